@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: MIT
+/// @file A progress bar for long work: count, rate and ETA on stderr, redrawn at most 10 times a
+/// second, silent when stderr is not a terminal or --quiet is given.
+#pragma once
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "command.hpp"
+
+namespace geotrack::cli {
+
+class Progress {
+ public:
+  /// @param total number of units (0 = unknown); @param unit label such as "frames".
+  Progress(std::string label, long long total, std::string unit = "items")
+      : label_(std::move(label)), unit_(std::move(unit)), total_(total),
+        enabled_(!global_options().quiet && ::isatty(STDERR_FILENO) != 0),
+        start_(Clock::now()), last_(start_) {}
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  ~Progress() { finish(); }
+
+  void advance(long long n = 1) { update(done_ + n); }
+  void update(long long done) {
+    done_ = done;
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    if (now - last_ < std::chrono::milliseconds(100) && done_ != total_) return;
+    last_ = now;
+    draw(now);
+  }
+  void finish() {
+    if (enabled_ && !finished_) {
+      draw(Clock::now());
+      std::fputc('\n', stderr);
+    }
+    finished_ = true;
+  }
+  [[nodiscard]] double elapsed_s() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void draw(Clock::time_point now) {
+    const double t = std::chrono::duration<double>(now - start_).count();
+    const double rate = t > 0 ? static_cast<double>(done_) / t : 0.0;
+    if (total_ > 0) {
+      const double frac = static_cast<double>(done_) / static_cast<double>(total_);
+      const int width = 30, fill = static_cast<int>(frac * width + 0.5);
+      const double eta = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
+      std::fprintf(stderr, "\r%s [%.*s%*s] %lld/%lld %s  %.1f %s/s  ETA %s ", label_.c_str(), fill,
+                   "##############################", width - fill, "", done_, total_,
+                   unit_.c_str(), rate, unit_.c_str(), format_time(eta).c_str());
+    } else {
+      std::fprintf(stderr, "\r%s %lld %s  %.1f %s/s ", label_.c_str(), done_, unit_.c_str(), rate,
+                   unit_.c_str());
+    }
+    std::fflush(stderr);
+  }
+  static std::string format_time(double s) {
+    const long long v = static_cast<long long>(s + 0.5);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", v / 3600, (v / 60) % 60, v % 60);
+    return buf;
+  }
+
+  std::string label_, unit_;
+  long long total_ = 0, done_ = 0;
+  bool enabled_ = false, finished_ = false;
+  Clock::time_point start_, last_;
+};
+
+}  // namespace geotrack::cli

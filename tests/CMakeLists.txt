@@ -1,0 +1,26 @@
+include(GeotrackTesting)
+
+# One suite per stage folder that has *_test.cpp files; stages without OpenCV skip its PCH.
+foreach(stage core io robust tracking traffic metrics geo)
+  set(GEOTRACK_PCH_OPENCV OFF)
+  geotrack_add_test_suite(${stage})
+endforeach()
+foreach(stage features matching registration detection campaign pipeline sim wrangling cli)
+  set(GEOTRACK_PCH_OPENCV ON)
+  geotrack_add_test_suite(${stage})
+endforeach()
+
+option(GEOTRACK_TEST_CONSUMERS "Build the consumer projects as tests (needs a non-sanitizer build)" ON)
+if(GEOTRACK_TEST_CONSUMERS AND NOT GEOTRACK_SANITIZE)
+  add_test(NAME "consumers: find_package on the installed tree"
+    COMMAND ${CMAKE_COMMAND} -DGEOTRACK_BUILD=${PROJECT_BINARY_DIR} -DMODE=find_package
+            -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumers -DGENERATOR=${CMAKE_GENERATOR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumer.cmake)
+  add_test(NAME "consumers: add_subdirectory"
+    COMMAND ${CMAKE_COMMAND} -DGEOTRACK_BUILD=${PROJECT_BINARY_DIR} -DMODE=subdirectory
+            -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumers -DGEOTRACK_SOURCE=${PROJECT_SOURCE_DIR}
+            -DGENERATOR=${CMAKE_GENERATOR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumer.cmake)
+  set_tests_properties("consumers: find_package on the installed tree" "consumers: add_subdirectory"
+    PROPERTIES LABELS consumers)
+endif()

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(geotrack_consumer_find_package LANGUAGES CXX)
+find_package(geotrack 0.1 CONFIG REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE geotrack::geotrack)

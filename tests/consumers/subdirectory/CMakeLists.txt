@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(geotrack_consumer_subdirectory LANGUAGES CXX)
+add_subdirectory(${GEOTRACK_SOURCE} geotrack)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE geotrack::core)

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: MIT
+/// @file Test helpers: where the real data lives, skipping when it is absent, temporary folders.
+#pragma once
+
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <string>
+
+namespace geotrack::test {
+
+/// The real third-party data folder (`../shared/data` beside the source tree by default; the CMake
+/// cache variable GEOTRACK_DATA_DIR or the environment variable of the same name overrides it).
+inline std::filesystem::path data_dir() {
+  if (const char* env = std::getenv("GEOTRACK_DATA_DIR"); env && *env) return env;
+  return GEOTRACK_DATA_DIR;
+}
+inline std::filesystem::path data_path(const std::filesystem::path& rel) { return data_dir() / rel; }
+inline std::filesystem::path source_dir() { return GEOTRACK_SOURCE_DIR; }
+inline std::filesystem::path binary_dir() { return GEOTRACK_BINARY_DIR; }
+
+/// A fresh temporary folder removed at scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() / ("geotrack-test-" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+  [[nodiscard]] std::filesystem::path operator/(const std::filesystem::path& p) const { return path_ / p; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace geotrack::test
+
+/// Skips the current test case (reported by ctest as skipped) when a real-data path is missing.
+#define GEOTRACK_REQUIRE_DATA(rel)                                                              \
+  do {                                                                                          \
+    const auto geotrack_data_path_ = ::geotrack::test::data_path(rel);                          \
+    if (!std::filesystem::exists(geotrack_data_path_)) {                                        \
+      std::cout << "GEOTRACK-SKIPPED: real data not found: " << geotrack_data_path_.string()   \
+                << " (set GEOTRACK_DATA_DIR)" << std::endl;                                     \
+      return;                                                                                   \
+    }                                                                                           \
+  } while (0)
+
+/// Skips the current test case when a file from a Debian package (e.g. opencv-doc) is missing.
+#define GEOTRACK_REQUIRE_FILE(path)                                                             \
+  do {                                                                                          \
+    if (!std::filesystem::exists(path)) {                                                       \
+      std::cout << "GEOTRACK-SKIPPED: file not found: " << std::string(path) << std::endl;     \
+      return;                                                                                   \
+    }                                                                                           \
+  } while (0)

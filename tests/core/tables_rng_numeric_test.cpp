@@ -69,7 +69,7 @@ TEST_CASE("Rng reproduces NumPy's legacy stream (reference/stabilisation.md sect
 TEST_CASE("NumPy rounding is half to even and Python repr is shortest round-trip") {
   CHECK(round_half_even(0.5) == 0.0);
   CHECK(round_half_even(1.5) == 2.0);
-  CHECK(round_half_even(2.675, 2) == 2.67);  // 2.675 is 2.67499999... in binary
+  CHECK(round_half_even(2.675, 2) == 2.68);  // numpy: 2.675 * 100 == 267.5 exactly, then half to even
   CHECK(round_half_even(0.125, 2) == 0.12);
   CHECK(std::signbit(round_half_even(-0.004, 2)));
   CHECK(python_repr(5.0) == "5.0");

@@ -1,6 +1,6 @@
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/geotrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS geotrack_core geotrack_vision geotrack_geo geotrack_geotrack EXPORT geotrackTargets)
+install(TARGETS geotrack_core geotrack_vision geotrack_geo geotrack_media geotrack_geotrack EXPORT geotrackTargets)
 install(EXPORT geotrackTargets NAMESPACE geotrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geotrack)
 configure_package_config_file(cmake/geotrackConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/geotrackConfig.cmake

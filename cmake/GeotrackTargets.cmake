@@ -22,7 +22,15 @@ add_library(geotrack::geo ALIAS geotrack_geo)
 set_target_properties(geotrack_geo PROPERTIES EXPORT_NAME geo)
 target_link_libraries(geotrack_geo INTERFACE geotrack_core GeographicLib::GeographicLib)
 
+# FFmpeg's libraries for lossless remuxing (wrangling/remux.hpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GEOTRACK_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+add_library(geotrack_media INTERFACE)
+add_library(geotrack::media ALIAS geotrack_media)
+set_target_properties(geotrack_media PROPERTIES EXPORT_NAME media)
+target_link_libraries(geotrack_media INTERFACE geotrack_core PkgConfig::GEOTRACK_LIBAV)
+
 add_library(geotrack_geotrack INTERFACE)
 add_library(geotrack::geotrack ALIAS geotrack_geotrack)
 set_target_properties(geotrack_geotrack PROPERTIES EXPORT_NAME geotrack)
-target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo)
+target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media)

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack check-log`: flight-log anomaly checks of a hovering clip (Appendix C).
+#include "command.hpp"
+#include "geotrack/io/dji_srt.hpp"
+#include "geotrack/wrangling/log_checks.hpp"
+#include "geotrack/wrangling/remux.hpp"
+#include "wrangling_common.hpp"
+
+namespace {
+
+struct Args {
+  std::string log, video;
+  bool json = false;
+  geotrack::wrangling::LogCheckOptions opt;
+};
+
+void setup(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  auto& o = args->opt;
+  auto* cmd = app.add_subcommand("check-log", "Check a clip's flight log: hover stability, zoom/ISO/shutter/f-number/colour-"
+                                              "temperature changes, timestamp gaps, frame count vs the video. Exit 3 on errors");
+  cmd->add_option("LOG", args->log, "Flight-log CSV or DJI .SRT")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--video", args->video, "The clip's video, to compare frame counts")->check(CLI::ExistingFile);
+  cmd->add_option("--fps", o.fps, "Frame rate (frames/s, default 29.97002997)");
+  cmd->add_option("--max-offset", o.max_offset_m, "Hover drift limit from the median position (m, default 5)");
+  cmd->add_option("--max-alt-range", o.max_alt_range_m, "Altitude spread limit (m, default 2)");
+  cmd->add_option("--max-iso-step", o.max_iso_step, "ISO ratio between consecutive frames (x, default 1.5)");
+  cmd->add_option("--max-shutter-step", o.max_shutter_step, "Exposure-time ratio between frames (x, default 1.5)");
+  cmd->add_option("--max-ct-step", o.max_ct_step_k, "Colour-temperature step between frames (K, default 500)");
+  cmd->add_option("--gap-factor", o.gap_factor, "Timestamp gap when the interval exceeds this many frame periods (default 1.5)");
+  cmd->add_flag("--json", args->json, "Print the findings as JSON");
+  cmd->callback([args] {
+    const std::filesystem::path p(args->log);
+    auto ext = p.extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const auto log = ext == ".srt" ? geotrack::io::read_dji_srt(p, {.fps = args->opt.fps}) : geotrack::io::read_flight_log(p);
+    if (!args->video.empty()) args->opt.video_frames = geotrack::wrangling::probe_video(args->video).frames;
+    if (geotrack::cli::print_findings(geotrack::wrangling::check_flight_log(log, args->opt), args->json) > 0) throw CLI::RuntimeError(3);
+  });
+}
+
+GEOTRACK_REGISTER_COMMAND("check-log", setup);
+
+}  // namespace

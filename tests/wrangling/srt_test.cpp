@@ -76,3 +76,17 @@ TEST_CASE("Timestamps parse and format and missing ones are interpolated from th
   CHECK(log[2].timestamp == "2022-10-08 00:00:00.023");
   CHECK(log[3].timestamp == "2022-10-08 00:00:00.057");
 }
+
+TEST_CASE("The flight-log reader needs only frame and timestamp and rejects repeated frames") {
+  test::TempDir dir;
+  io::write_file_atomic(dir / "a.csv", "timestamp,frame,latitude\n2022-10-07 17:52:13.500,0,37.5\n,1,\n");
+  const auto log = io::read_flight_log(dir / "a.csv");
+  REQUIRE(log.size() == 2);
+  CHECK(*log[0].latitude == 37.5);
+  CHECK_FALSE(log[1].latitude);
+  CHECK_FALSE(log[0].iso);
+  io::write_file_atomic(dir / "b.csv", "frame,timestamp\n0,x\n0,y\n");
+  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "b.csv"), doctest::Contains("b.csv:3: field 'frame': frame listed twice"), Error);
+  io::write_file_atomic(dir / "c.csv", "frame,latitude\n0,1\n");
+  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "c.csv"), doctest::Contains("field 'timestamp'"), Error);
+}

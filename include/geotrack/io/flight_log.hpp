@@ -78,8 +78,10 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
   w.commit();
 }
 
-/// Reads a flight-log CSV. The header must hold the 13 columns (any order).
-/// @throws Error naming file, line and field for a missing column or a malformed value.
+/// Reads a flight-log CSV. Columns are found by name; `frame` and `timestamp` are required, the
+/// others may be absent (their values are then empty).
+/// @throws Error naming file, line and field for a missing required column, a row with a different
+/// field count than the header, a malformed value, or a frame listed twice.
 [[nodiscard]] inline FlightLog read_flight_log(const std::filesystem::path& path) {
   LineReader r(path);
   std::string_view line;
@@ -90,18 +92,27 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     col[c] = -1;
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == kFlightLogColumns[c]) col[c] = static_cast<int>(i);
-    if (col[c] < 0) throw make_error(r.where(kFlightLogColumns[c]), "column missing from the header");
+    if (col[c] < 0 && c < 2) throw make_error(r.where(kFlightLogColumns[c]), "required column missing from the header");
   }
   FlightLog out;
+  std::vector<char> seen;
   while (r.next(line)) {
     if (trim(line).empty()) continue;
     const auto f = split(line, ',');
     if (f.size() != header.size())
-      throw make_error(r.where(), "expected " + std::to_string(header.size()) + " fields, found " + std::to_string(f.size()));
-    auto at = [&](int c) { return f[static_cast<std::size_t>(col[static_cast<std::size_t>(c)])]; };
+      throw make_error(r.where(), "expected " + std::to_string(header.size()) + " fields like the header, found " + std::to_string(f.size()));
+    auto at = [&](int c) -> std::string_view {
+      const int i = col[static_cast<std::size_t>(c)];
+      return i < 0 ? std::string_view{} : f[static_cast<std::size_t>(i)];
+    };
     auto num = [&](int c) { return detail::parse_optional(at(c), r.where(kFlightLogColumns[static_cast<std::size_t>(c)])); };
     FlightLogRecord rec;
     rec.frame = parse_int(at(0), r.where("frame"));
+    if (rec.frame < 0) throw make_error(r.where("frame"), "negative frame index", at(0));
+    const auto k = static_cast<std::size_t>(rec.frame);
+    if (k >= seen.size()) seen.resize(k + 1, 0);
+    if (seen[k]) throw make_error(r.where("frame"), "frame listed twice", at(0));
+    seen[k] = 1;
     rec.timestamp = std::string(at(1));
     rec.iso = num(2);
     rec.shutter = std::string(at(3));

@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+/// @file AnyRegistrar: a type-erased FrameRegistrar, and `make_registrar(config)`, which picks the
+/// policies from a runtime RegistrationConfig (for the command line and the campaign). The
+/// templated `Registrar<F, M, R>` stays the primary API; this wrapper costs one virtual call per
+/// frame.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <utility>
+
+#include "geotrack/features/opencv_detectors.hpp"
+#include "geotrack/matching/brute_force.hpp"
+#include "geotrack/matching/flann.hpp"
+#include "geotrack/registration/concepts.hpp"
+#include "geotrack/registration/config.hpp"
+#include "geotrack/registration/registrar.hpp"
+
+namespace geotrack::registration {
+
+/// Holds any Registrar<F, M, R> (or another type with the same members) behind one interface.
+/// Move-only. Thread safety: as the wrapped registrar (one per thread).
+class AnyRegistrar {
+ public:
+  /// Wraps a registrar by value.
+  template <class T>
+    requires(FrameRegistrar<T> && !std::same_as<std::remove_cvref_t<T>, AnyRegistrar>)
+  explicit AnyRegistrar(T registrar) : self_(std::make_unique<Model<T>>(std::move(registrar))) {}
+
+  RegistrationReport set_reference(const cv::Mat& frame, std::span<const Box> boxes) {
+    return self_->set_reference(frame, boxes);
+  }
+  void set_reference(SharedReference ref) { self_->adopt(std::move(ref)); }
+  [[nodiscard]] SharedReference reference() const { return self_->reference(); }
+  RegistrationReport register_frame(const cv::Mat& frame, std::span<const Box> boxes,
+                                    RegistrationTrace* trace = nullptr) {
+    return self_->register_frame(frame, boxes, trace);
+  }
+  void reset_history() { self_->reset_history(); }
+  [[nodiscard]] const RegistrarOptions& options() const { return self_->options(); }
+
+ private:
+  struct Concept {
+    virtual ~Concept() = default;
+    virtual RegistrationReport set_reference(const cv::Mat&, std::span<const Box>) = 0;
+    virtual void adopt(SharedReference) = 0;
+    virtual SharedReference reference() const = 0;
+    virtual RegistrationReport register_frame(const cv::Mat&, std::span<const Box>, RegistrationTrace*) = 0;
+    virtual void reset_history() = 0;
+    virtual const RegistrarOptions& options() const = 0;
+  };
+  template <class T>
+  struct Model final : Concept {
+    explicit Model(T r) : r_(std::move(r)) {}
+    RegistrationReport set_reference(const cv::Mat& f, std::span<const Box> b) override { return r_.set_reference(f, b); }
+    void adopt(SharedReference ref) override { r_.set_reference(std::move(ref)); }
+    SharedReference reference() const override { return r_.reference(); }
+    RegistrationReport register_frame(const cv::Mat& f, std::span<const Box> b, RegistrationTrace* t) override {
+      return r_.register_frame(f, b, t);
+    }
+    void reset_history() override { r_.reset_history(); }
+    const RegistrarOptions& options() const override { return r_.options(); }
+    T r_;
+  };
+  std::unique_ptr<Concept> self_;
+};
+static_assert(FrameRegistrar<AnyRegistrar>);
+
+namespace detail {
+template <class D, class Mt>
+AnyRegistrar make_with(const RegistrationConfig& c, D d, Mt m) {
+  return AnyRegistrar(Registrar<D, Mt, robust::OpenCvFitter>(registrar_options(c), std::move(d), std::move(m),
+                                                             robust::OpenCvFitter(fitter_options(c))));
+}
+template <class D>
+AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
+  if (c.matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
+  return make_with(c, std::move(d), matching::BruteForceMatcher());
+}
+}  // namespace detail
+
+/// Builds the registrar a runtime configuration describes (OpenCV policies: detector by name,
+/// BF or FLANN, OpenCV's robust fitter). For the defaults this is a wrapped `PaperRegistrar`.
+/// @throws Error for an invalid configuration (field and value named), including SIFT's
+/// precise upscale on OpenCV < 4.8.
+[[nodiscard]] inline AnyRegistrar make_registrar(const RegistrationConfig& c) {
+  validate(c);
+  features::ThresholdOptions t;
+  t.threshold = c.detector_threshold;
+  t.masked = c.mask;
+  t.clahe = c.clahe;
+  switch (c.detector) {
+    case DetectorKind::orb: return detail::make_with_detector(c, features::Orb());
+    case DetectorKind::sift: return detail::make_with_detector(c, features::Sift({c.sift_precise_upscale}));
+    case DetectorKind::rsift: return detail::make_with_detector(c, features::RootSift({c.sift_precise_upscale}));
+    case DetectorKind::brisk: return detail::make_with_detector(c, features::Brisk(t));
+    case DetectorKind::kaze: return detail::make_with_detector(c, features::Kaze(t));
+    case DetectorKind::akaze: return detail::make_with_detector(c, features::Akaze(t));
+  }
+  throw make_error({"", 0, "detector"}, "unknown detector");
+}
+
+}  // namespace geotrack::registration

@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: MIT
+/// @file RegistrationConfig: the runtime description of a registrar (detector name, matcher,
+/// filter, ratio, robust method, threshold, features, downsample, ref multiplier, CLAHE, mask),
+/// as a command line or a campaign's JSON parameter set gives it; key/value parsing with located
+/// errors. `make_registrar` (any_registrar.hpp) builds a registrar from it.
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "geotrack/core/error.hpp"
+#include "geotrack/core/numeric.hpp"
+#include "geotrack/matching/filters.hpp"
+#include "geotrack/registration/options.hpp"
+#include "geotrack/robust/opencv_fitter.hpp"
+
+namespace geotrack::registration {
+
+enum class DetectorKind : std::uint8_t { orb, sift, rsift, brisk, kaze, akaze };
+enum class MatcherKind : std::uint8_t { bf, flann };
+
+[[nodiscard]] constexpr std::string_view to_string(DetectorKind k) noexcept {
+  constexpr std::string_view names[] = {"orb", "sift", "rsift", "brisk", "kaze", "akaze"};
+  return names[static_cast<int>(k)];
+}
+[[nodiscard]] constexpr std::string_view to_string(MatcherKind k) noexcept { return k == MatcherKind::bf ? "bf" : "flann"; }
+
+/// Everything needed to build a registrar at run time. Defaults = the paper's optimum
+/// (§3.4.2): ORB 2000 / K_ref 4000, BF, ratio 0.9, USAC_MAGSAC 38, 2 px, 0.999999, 5000
+/// iterations, downsample 0.5, masks on with margin 0.15, CLAHE off, projective model.
+struct RegistrationConfig {
+  DetectorKind detector = DetectorKind::orb;
+  MatcherKind matcher = MatcherKind::bf;
+  matching::FilterKind filter = matching::FilterKind::ratio;
+  double ratio = 0.9;                  ///< ratio test / distance fraction, (0, 1]
+  robust::ModelKind model = robust::ModelKind::projective;
+  int method = robust::method::kUsacMagsac;  ///< OpenCV legacy method code
+  double threshold_px = 2.0;           ///< reprojection threshold (px)
+  double confidence = 0.999999;
+  int max_iterations = 5000;
+  int max_features = 2000;             ///< K
+  double ref_multiplier = 2.0;         ///< K_ref = round(ref_multiplier * K)
+  double downsample = 0.5;             ///< resize ratio, (0, 1]
+  bool clahe = false;
+  bool mask = true;
+  double mask_margin = 0.15;
+  bool benchmark_mode = false;         ///< failure -> identity
+  bool sift_precise_upscale = false;   ///< needs OpenCV >= 4.8
+  std::optional<double> detector_threshold;  ///< fixed BRISK/KAZE/AKAZE threshold (else the model)
+};
+
+/// The registrar-level options of a configuration.
+[[nodiscard]] inline RegistrarOptions registrar_options(const RegistrationConfig& c) {
+  RegistrarOptions o;
+  o.max_features = c.max_features;
+  o.ref_multiplier = c.ref_multiplier;
+  o.filter = {c.filter, c.ratio};
+  o.downsample = c.downsample;
+  o.use_masks = c.mask;
+  o.mask_margin = c.mask_margin;
+  o.clahe = c.clahe;
+  o.benchmark_mode = c.benchmark_mode;
+  return o;
+}
+
+/// The robust fitter's options of a configuration.
+[[nodiscard]] inline robust::OpenCvFitter::Options fitter_options(const RegistrationConfig& c) {
+  robust::OpenCvFitter::Options o;
+  o.model = c.model;
+  o.method = c.method;
+  o.threshold_px = c.threshold_px;
+  o.confidence = c.confidence;
+  o.max_iterations = c.max_iterations;
+  return o;
+}
+
+/// @throws Error naming the key and value.
+[[nodiscard]] inline DetectorKind parse_detector_kind(std::string_view s, const SourceLocation& where = {"", 0, "detector"}) {
+  constexpr DetectorKind all[] = {DetectorKind::orb, DetectorKind::sift, DetectorKind::rsift,
+                                  DetectorKind::brisk, DetectorKind::kaze, DetectorKind::akaze};
+  for (DetectorKind k : all)
+    if (s == to_string(k)) return k;
+  if (s == "rootsift") return DetectorKind::rsift;
+  throw make_error(where, "unknown detector (expected orb, sift, rsift, brisk, kaze or akaze)", s);
+}
+[[nodiscard]] inline MatcherKind parse_matcher_kind(std::string_view s, const SourceLocation& where = {"", 0, "matcher"}) {
+  if (s == "bf") return MatcherKind::bf;
+  if (s == "flann") return MatcherKind::flann;
+  throw make_error(where, "unknown matcher (expected bf or flann)", s);
+}
+[[nodiscard]] inline robust::ModelKind parse_model_kind(std::string_view s, const SourceLocation& where = {"", 0, "model"}) {
+  if (s == "projective" || s == "homography") return robust::ModelKind::projective;
+  if (s == "affine") return robust::ModelKind::affine;
+  if (s == "similarity" || s == "partial_affine") return robust::ModelKind::similarity;
+  throw make_error(where, "unknown model (expected projective, affine or similarity)", s);
+}
+
+namespace detail {
+inline double config_double(std::string_view v, const SourceLocation& w) {
+  double x = 0;
+  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x)) throw make_error(w, "expected a finite number", v);
+  return x;
+}
+inline int config_int(std::string_view v, const SourceLocation& w) {
+  int x = 0;
+  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || p != v.data() + v.size()) {
+    // Accept integral floating values such as "2000.0" (JSON numbers).
+    const double d = config_double(v, w);
+    if (d != std::trunc(d) || std::abs(d) > 2e9) throw make_error(w, "expected an integer", v);
+    return static_cast<int>(d);
+  }
+  return x;
+}
+inline bool config_bool(std::string_view v, const SourceLocation& w) {
+  if (v == "true" || v == "1" || v == "on" || v == "yes" || v == "True") return true;
+  if (v == "false" || v == "0" || v == "off" || v == "no" || v == "False") return false;
+  throw make_error(w, "expected a boolean (true or false)", v);
+}
+}  // namespace detail
+
+/// Sets one configuration key from its text value. Keys (aliases in brackets): detector,
+/// matcher, filter, ratio, model, method, threshold [threshold_px], confidence, max_iters
+/// [max_iterations], max_features, ref_multiplier, downsample [downsample_ratio], clahe,
+/// mask [use_masks], mask_margin, benchmark_mode, precise_upscale, detector_threshold.
+/// @throws Error naming `where` (file, line), the key and the value for an unknown key or a bad value.
+inline void set_config_value(RegistrationConfig& c, std::string_view key, std::string_view value,
+                             SourceLocation where = {}) {
+  where.field = std::string(key);
+  const auto& w = where;
+  if (key == "detector") c.detector = parse_detector_kind(value, w);
+  else if (key == "matcher") c.matcher = parse_matcher_kind(value, w);
+  else if (key == "filter" || key == "filter_type") {
+    try {
+      c.filter = matching::parse_filter_kind(value);
+    } catch (const Error&) {
+      throw make_error(w, "unknown match filter (expected ratio, none or distance)", value);
+    }
+  } else if (key == "ratio" || key == "filter_ratio") c.ratio = detail::config_double(value, w);
+  else if (key == "model") c.model = parse_model_kind(value, w);
+  else if (key == "method" || key == "ransac_method") c.method = detail::config_int(value, w);
+  else if (key == "threshold" || key == "threshold_px" || key == "ransac_epipolar_threshold") c.threshold_px = detail::config_double(value, w);
+  else if (key == "confidence") c.confidence = detail::config_double(value, w);
+  else if (key == "max_iters" || key == "max_iterations") c.max_iterations = detail::config_int(value, w);
+  else if (key == "max_features") c.max_features = detail::config_int(value, w);
+  else if (key == "ref_multiplier") c.ref_multiplier = detail::config_double(value, w);
+  else if (key == "downsample" || key == "downsample_ratio") c.downsample = detail::config_double(value, w);
+  else if (key == "clahe") c.clahe = detail::config_bool(value, w);
+  else if (key == "mask" || key == "use_masks") c.mask = detail::config_bool(value, w);
+  else if (key == "mask_margin" || key == "mask_margin_ratio") c.mask_margin = detail::config_double(value, w);
+  else if (key == "benchmark_mode") c.benchmark_mode = detail::config_bool(value, w);
+  else if (key == "precise_upscale") c.sift_precise_upscale = detail::config_bool(value, w);
+  else if (key == "detector_threshold") c.detector_threshold = detail::config_double(value, w);
+  else throw make_error(w, "unknown registration key", value);
+}
+
+/// Checks the whole configuration (the same checks the registrar and its policies run).
+/// @throws Error naming the field and value.
+inline void validate(const RegistrationConfig& c) {
+  validate(registrar_options(c));
+  robust::OpenCvFitter::validate(fitter_options(c));
+}
+
+}  // namespace geotrack::registration

@@ -1,0 +1,259 @@
+// SPDX-License-Identifier: MIT
+/// @file Registrar<FeatureDetector, DescriptorMatcher, RobustFitter>: registers every frame to a
+/// fixed reference frame with vehicle boxes as exclusion masks (paper §3.4;
+/// reference/stabilisation.md §1), and the paper's configuration `PaperRegistrar`.
+///
+/// Thread safety: one Registrar per thread. The cached reference (`SharedReference`) is immutable
+/// and may be shared read-only between registrars: build it once with `make_reference` (or take
+/// `reference()` from one registrar) and hand it to the others with `set_reference(ref)`.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "geotrack/core/box.hpp"
+#include "geotrack/core/error.hpp"
+#include "geotrack/features/concepts.hpp"
+#include "geotrack/features/opencv_detectors.hpp"
+#include "geotrack/matching/brute_force.hpp"
+#include "geotrack/matching/concepts.hpp"
+#include "geotrack/matching/filters.hpp"
+#include "geotrack/registration/concepts.hpp"
+#include "geotrack/registration/mask.hpp"
+#include "geotrack/registration/options.hpp"
+#include "geotrack/registration/reference_frame.hpp"
+#include "geotrack/registration/report.hpp"
+#include "geotrack/robust/opencv_fitter.hpp"
+#include "geotrack/robust/types.hpp"
+
+namespace geotrack::registration {
+
+/// Intermediate results of one `register_frame`, for tests and diagnostics.
+struct RegistrationTrace {
+  features::Features current;                     ///< current frame's features (full-res px)
+  matching::Matches matches;                      ///< kept matches (query = reference index)
+  std::vector<robust::Correspondence> correspondences;  ///< src = current, dst = reference
+  std::vector<std::uint8_t> inlier_mask;
+};
+
+namespace detail {
+
+class StepClock {
+ public:
+  StepClock() : t_(std::chrono::steady_clock::now()) {}
+  /// Milliseconds since the last lap (or construction).
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - t_).count();
+    t_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t_;
+};
+
+/// BGR / BGRA / grey 8-bit frame -> grey (no copy for grey input).
+/// @throws Error for a frame that is not 8-bit with 1, 3 or 4 channels.
+inline cv::Mat to_grey(const cv::Mat& frame) {
+  if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3 && frame.channels() != 4))
+    throw make_error({"", 0, "frame"}, "registration needs an 8-bit frame with 1, 3 (BGR) or 4 (BGRA) channels",
+                     std::to_string(frame.type()));
+  if (frame.channels() == 1) return frame;
+  cv::Mat grey;
+  cv::cvtColor(frame, grey, frame.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  return grey;
+}
+
+}  // namespace detail
+
+/// Registers frames to a reference frame.
+/// @tparam F feature detector (features::FeatureDetector), e.g. features::Orb
+/// @tparam M descriptor matcher (matching::DescriptorMatcher), e.g. matching::BruteForceMatcher
+/// @tparam R robust fitter (robust::RobustFitter), e.g. robust::OpenCvFitter
+template <features::FeatureDetector F, matching::DescriptorMatcher M, robust::RobustFitter R>
+class Registrar {
+ public:
+  using Options = RegistrarOptions;
+  using Detector = F;
+  using Matcher = M;
+  using Fitter = R;
+
+  /// @throws Error for invalid options (see registration::validate).
+  explicit Registrar(Options options = {}, F detector = F(), M matcher = M(), R fitter = R())
+      : options_(std::move(options)),
+        detector_(std::move(detector)),
+        matcher_(std::move(matcher)),
+        fitter_(std::move(fitter)) {
+    validate(options_);
+  }
+
+  /// Computes the reference frame's features (K_ref features, its own boxes as mask) without
+  /// storing them. Status: ok, empty_input or too_few_features (no keypoint); the report's
+  /// keypoints_ref and timings are filled.
+  /// @throws Error for a frame that is not 8-bit with 1, 3 or 4 channels.
+  [[nodiscard]] std::pair<SharedReference, RegistrationReport> make_reference(const cv::Mat& frame,
+                                                                             std::span<const Box> boxes) {
+    detail::StepClock total;
+    RegistrationReport rep;
+    auto ref = std::make_shared<ReferenceFrame>();
+    ref->size = frame.size();
+    ref->max_features = options_.reference_features();
+    ref->downsample = options_.downsample;
+    rep.status = detect(frame, boxes, ref->max_features, ref->features, rep.ms);
+    rep.keypoints_ref = ref->features.size();
+    rep.ms.total_ms = total.lap();
+    return {std::move(ref), rep};
+  }
+
+  /// Sets (and caches) the reference frame; it is never updated afterwards. Clears the failure
+  /// policy's last good homography. Returns the reference's report (see make_reference).
+  RegistrationReport set_reference(const cv::Mat& frame, std::span<const Box> boxes) {
+    auto [ref, rep] = make_reference(frame, boxes);
+    set_reference(std::move(ref));
+    return rep;
+  }
+
+  /// Adopts a reference built elsewhere (e.g. shared between threads).
+  void set_reference(SharedReference ref) {
+    reference_ = std::move(ref);
+    last_good_.reset();
+  }
+
+  [[nodiscard]] const SharedReference& reference() const noexcept { return reference_; }
+  [[nodiscard]] bool has_reference() const noexcept { return static_cast<bool>(reference_); }
+
+  /// Registers one frame: the homography current -> reference, counts and timings, after the
+  /// failure policy (benchmark mode: identity; else the last good homography; else unchanged).
+  /// @param boxes the frame's vehicle boxes (centre/size px), masked out when masks are on.
+  /// @param trace optional intermediate results.
+  /// @throws Error without a reference frame, or for a frame that is not 8-bit 1/3/4-channel.
+  RegistrationReport register_frame(const cv::Mat& frame, std::span<const Box> boxes,
+                                    RegistrationTrace* trace = nullptr) {
+    if (!reference_) throw make_error({"", 0, "reference"}, "register_frame called before set_reference");
+    detail::StepClock total;
+    RegistrationReport rep;
+    rep.keypoints_ref = reference_->features.size();
+    rep.status = estimate(frame, boxes, rep, trace);
+    rep.warn_few_matches = rep.good_matches < static_cast<std::size_t>(std::max(0, options_.warn_good_matches));
+    rep.warn_few_inliers = rep.inliers < static_cast<std::size_t>(std::max(0, options_.warn_inliers));
+    if (rep.status == Status::ok) {
+      rep.ref_from_cur = rep.estimate;
+      rep.fallback = Fallback::none;
+      last_good_ = rep.estimate;
+    } else if (options_.benchmark_mode) {
+      rep.fallback = Fallback::identity;
+    } else if (last_good_) {
+      rep.ref_from_cur = *last_good_;
+      rep.fallback = Fallback::last_good;
+    } else {
+      rep.fallback = Fallback::unchanged;
+    }
+    rep.ms.total_ms = total.lap();
+    return rep;
+  }
+
+  /// Forgets the last good homography (e.g. at a cut in the video).
+  void reset_history() noexcept { last_good_.reset(); }
+
+  [[nodiscard]] const Options& options() const noexcept { return options_; }
+  [[nodiscard]] F& detector() noexcept { return detector_; }
+  [[nodiscard]] M& matcher() noexcept { return matcher_; }
+  [[nodiscard]] R& fitter() noexcept { return fitter_; }
+
+ private:
+  /// grey -> CLAHE -> mask -> resize -> detect -> keypoints / ratio.
+  Status detect(const cv::Mat& frame, std::span<const Box> boxes, int k, features::Features& out, StepTimings& t) {
+    out = {};
+    out.kind = detector_.kind();
+    if (frame.empty()) return Status::empty_input;
+    detail::StepClock clock;
+    cv::Mat grey = detail::to_grey(frame);
+    t.grey_ms += clock.lap();
+    if (options_.clahe) {
+      cv::Mat eq;
+      cv::createCLAHE(options_.clahe_clip_limit, cv::Size(options_.clahe_tile, options_.clahe_tile))->apply(grey, eq);
+      grey = eq;
+      t.clahe_ms += clock.lap();
+    }
+    cv::Mat mask;
+    if (options_.use_masks) {
+      exclusion_mask(grey.size(), boxes, options_.mask_margin, mask);
+      t.mask_ms += clock.lap();
+    }
+    const double r = options_.downsample;
+    cv::Mat small_grey = grey, small_mask = mask;
+    if (r != 1.0) {
+      cv::resize(grey, small_grey, cv::Size(), r, r, cv::INTER_LINEAR);
+      if (!mask.empty()) cv::resize(mask, small_mask, cv::Size(), r, r, cv::INTER_LINEAR);
+      t.resize_ms += clock.lap();
+    }
+    out = detector_.detect_and_compute(small_grey, small_mask, k);
+    if (r != 1.0)
+      for (cv::KeyPoint& kp : out.keypoints) {
+        kp.pt.x = static_cast<float>(static_cast<double>(kp.pt.x) / r);
+        kp.pt.y = static_cast<float>(static_cast<double>(kp.pt.y) / r);
+        kp.size = static_cast<float>(static_cast<double>(kp.size) / r);
+      }
+    t.detect_ms += clock.lap();
+    return out.empty() ? Status::too_few_features : Status::ok;
+  }
+
+  Status estimate(const cv::Mat& frame, std::span<const Box> boxes, RegistrationReport& rep, RegistrationTrace* trace) {
+    if (frame.empty()) return Status::empty_input;
+    if (!options_.allow_size_mismatch && frame.size() != reference_->size) return Status::size_mismatch;
+    features::Features local;
+    features::Features& cur = trace ? trace->current : local;
+    const Status ds = detect(frame, boxes, options_.max_features, cur, rep.ms);
+    rep.keypoints_cur = cur.size();
+    if (ds != Status::ok) return ds;
+    const features::Features& ref = reference_->features;
+    if (ref.empty()) return Status::too_few_features;
+
+    detail::StepClock clock;
+    matching::Matches local_matches;
+    matching::Matches& matches = trace ? trace->matches : local_matches;
+    matches = matching::select_matches(matcher_, ref, cur, options_.filter);
+    rep.good_matches = matches.size();
+    rep.ms.match_ms = clock.lap();
+    if (matches.size() < 4) return Status::too_few_matches;
+
+    std::vector<robust::Correspondence> local_corr;
+    std::vector<robust::Correspondence>& corr = trace ? trace->correspondences : local_corr;
+    corr.resize(matches.size());
+    for (std::size_t i = 0; i < matches.size(); ++i) {
+      const cv::Point2f& s = cur.keypoints[static_cast<std::size_t>(matches[i].train)].pt;
+      const cv::Point2f& d = ref.keypoints[static_cast<std::size_t>(matches[i].query)].pt;
+      corr[i] = {Vec2(s.x, s.y), Vec2(d.x, d.y)};
+    }
+    clock.lap();
+    robust::Report fit = fitter_.fit(std::span<const robust::Correspondence>(corr));
+    rep.ms.fit_ms = clock.lap();
+    rep.inliers = fit.num_inliers;
+    if (trace) trace->inlier_mask = fit.inlier_mask;
+    if (fit.status != Status::ok) return fit.status;
+    rep.estimate = fit.model;
+    return Status::ok;
+  }
+
+  Options options_;
+  [[no_unique_address]] F detector_;
+  [[no_unique_address]] M matcher_;
+  [[no_unique_address]] R fitter_;
+  SharedReference reference_;
+  std::optional<Homography> last_good_;
+};
+
+/// The paper's configuration (§3.4.2): ORB, brute force, OpenCV's MAGSAC++; every option's
+/// default is the paper's optimum.
+using PaperRegistrar = Registrar<features::Orb, matching::BruteForceMatcher, robust::OpenCvFitter>;
+static_assert(FrameRegistrar<PaperRegistrar>);
+
+}  // namespace geotrack::registration

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack register` end to end (skipped when the program is not built): JSON keys,
+/// errors naming the file, line and value.
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace {
+
+struct Run {
+  int rc = -1;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = (geotrack::test::binary_dir() / "bin" / "geotrack").string() + " register " + args + " 2>&1";
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("geotrack register prints JSON and names bad input") {
+  const auto exe = geotrack::test::binary_dir() / "bin" / "geotrack";
+  GEOTRACK_REQUIRE_FILE(exe.string());
+  const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
+  GEOTRACK_REQUIRE_FILE(dir + "graf1.png");
+  const std::string g1 = dir + "graf1.png", g3 = dir + "graf3.png";
+  geotrack::test::TempDir tmp;
+
+  // Pixel boxes by extension; JSON output with the documented keys.
+  {
+    std::ofstream(tmp / "boxes.csv") << "100 100 40 20\n400,300,30,30\n";
+    const Run r = run(g1 + " " + g3 + " --ref-boxes " + (tmp / "boxes.csv").string() + " --max-features 500 --json");
+    REQUIRE(r.rc == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j.at("H").size() == 9);
+    CHECK(j.at("status") == "ok");
+    for (const char* k : {"keypoints_ref", "keypoints_cur", "good_matches", "inliers", "ms"}) CHECK(j.contains(k));
+    CHECK(j.at("keypoints_cur").get<int>() <= 500);
+  }
+  // Malformed YOLO line: file and line named.
+  {
+    std::ofstream(tmp / "bad.txt") << "0 0.5 0.5 0.1 0.1\n0 0.5 x 0.1 0.1\n";
+    const Run r = run(g1 + " " + g3 + " --cur-boxes " + (tmp / "bad.txt").string());
+    CHECK(r.rc == 1);
+    CHECK(r.out.find("bad.txt:2") != std::string::npos);
+    CHECK(r.out.find("'x'") != std::string::npos);
+  }
+  // Unreadable image.
+  {
+    std::ofstream(tmp / "broken.png") << "not a png";
+    const Run r = run(g1 + " " + (tmp / "broken.png").string());
+    CHECK(r.rc == 1);
+    CHECK(r.out.find("broken.png") != std::string::npos);
+  }
+  // Bad option values and unknown options.
+  CHECK(run(g1 + " " + g3 + " --method 34").out.find("34") != std::string::npos);
+  CHECK(run(g1 + " " + g3 + " --detector surf").rc != 0);
+  CHECK(run(g1 + " " + g3 + " --no-such-option").rc != 0);
+  // Config file value with its file and line.
+  {
+    std::ofstream(tmp / "c.yaml") << "detector: orb\nmatcher: annoy\n";
+    const Run r = run(g1 + " " + g3 + " --config " + (tmp / "c.yaml").string());
+    CHECK(r.rc == 1);
+    CHECK(r.out.find("c.yaml:2") != std::string::npos);
+    CHECK(r.out.find("annoy") != std::string::npos);
+  }
+}

@@ -138,6 +138,21 @@ TEST_CASE("exact matchers equal brute force for Hamming and L2") {
   CHECK(k[0].second == -1);
 }
 
+TEST_CASE("FLANN LSH is repeatable with its seed and leaves the thread RNG alone") {
+  const Features train = random_features(300, DescriptorKind::binary, 31);
+  const Features query = perturbed(train, 100, 32);
+  cv::setRNGSeed(7);
+  const std::uint64_t before = cv::theRNG().state;
+  FlannMatcher m;
+  const KnnMatches a = m.knn2(query, train), b = m.knn2(query, train);
+  CHECK(cv::theRNG().state == before);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].best == b[i].best);
+    CHECK(a[i].second == b[i].second);
+  }
+}
+
 TEST_CASE("ratio filter is strict and drops queries without a second neighbour") {
   KnnMatches knn(4);
   knn[0] = {0, 3, 4, 9.0f, 10.0f};   // 9 < 0.9 * 10 is false (equal): dropped

@@ -43,6 +43,7 @@ TEST_CASE("fitter and matcher options default to the paper optimum") {
   CHECK(m.lsh_key_size == 12);
   CHECK(m.lsh_multi_probe_level == 1);
   CHECK(m.checks == 100);
+  CHECK(m.lsh_seed == std::optional<std::uint64_t>(0));
   const features::Sift::Options s;
   CHECK_FALSE(s.enable_precise_upscale);
   const features::ThresholdOptions t;

@@ -8,6 +8,8 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/flann.hpp>
 
+#include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "geotrack/core/error.hpp"
@@ -26,6 +28,10 @@ struct FlannMatcher {
     int lsh_key_size = 12;          ///< LSH key size, bits (binary descriptors)
     int lsh_multi_probe_level = 1;  ///< LSH multi-probe level (binary descriptors)
     int checks = 100;               ///< FLANN search checks
+    /// LSH tables are drawn from OpenCV's per-thread RNG (cv::theRNG). A seed makes every
+    /// knn2 call reproducible (the thread's RNG is restored afterwards); nullopt uses the
+    /// thread's RNG stream as it is (the reference's behaviour after cv::setRNGSeed).
+    std::optional<std::uint64_t> lsh_seed = 0;
   };
   /// @throws Error for a non-positive table number, key size or check count.
   FlannMatcher() : FlannMatcher(Options{}) {}
@@ -50,7 +56,19 @@ struct FlannMatcher {
     cv::FlannBasedMatcher fm(index, cv::makePtr<cv::flann::SearchParams>(options_.checks));
     std::vector<std::vector<cv::DMatch>> knn;
     cv::Mat q = query.descriptors, t = train.descriptors;
-    fm.knnMatch(q, t, knn, 2);
+    if (options_.lsh_seed && query.kind == features::DescriptorKind::binary) {
+      const cv::RNG saved = cv::theRNG();
+      cv::theRNG() = cv::RNG(*options_.lsh_seed);
+      try {
+        fm.knnMatch(q, t, knn, 2);
+      } catch (...) {
+        cv::theRNG() = saved;
+        throw;
+      }
+      cv::theRNG() = saved;
+    } else {
+      fm.knnMatch(q, t, knn, 2);
+    }
     return detail::to_knn2(knn, nq);
   }
   [[nodiscard]] const Options& options() const noexcept { return options_; }

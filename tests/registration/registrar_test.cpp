@@ -14,6 +14,13 @@
 using namespace geotrack;
 using namespace geotrack::registration;
 
+// Explicit instantiations: every member compiles for these policy combinations.
+template class geotrack::registration::Registrar<features::Orb, matching::BruteForceMatcher, robust::OpenCvFitter>;
+template class geotrack::registration::Registrar<features::Sift, matching::FlannMatcher, robust::OpenCvFitter>;
+template class geotrack::registration::Registrar<features::Akaze, matching::FlannMatcher, robust::OpenCvFitter>;
+static_assert(WrappableRegistrar<PaperRegistrar>);
+static_assert(!FrameRegistrar<int>);
+
 namespace {
 
 /// A textured BGR test image (blurred noise and shapes), deterministic.

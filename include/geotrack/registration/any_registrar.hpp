@@ -18,13 +18,25 @@
 
 namespace geotrack::registration {
 
+/// What AnyRegistrar needs from a wrapped type: a FrameRegistrar with Registrar's extra members.
+template <class T>
+concept WrappableRegistrar = FrameRegistrar<T> && requires(T& r, const T& cr, const cv::Mat& f, std::span<const Box> b,
+                                                           RegistrationTrace* t, SharedReference ref) {
+  { r.set_reference(f, b) } -> std::same_as<RegistrationReport>;
+  r.set_reference(ref);
+  { cr.reference() } -> std::convertible_to<SharedReference>;
+  { r.register_frame(f, b, t) } -> std::same_as<RegistrationReport>;
+  r.reset_history();
+  { cr.options() } -> std::convertible_to<const RegistrarOptions&>;
+};
+
 /// Holds any Registrar<F, M, R> (or another type with the same members) behind one interface.
 /// Move-only. Thread safety: as the wrapped registrar (one per thread).
 class AnyRegistrar {
  public:
   /// Wraps a registrar by value.
   template <class T>
-    requires(FrameRegistrar<T> && !std::same_as<std::remove_cvref_t<T>, AnyRegistrar>)
+    requires(WrappableRegistrar<T> && !std::same_as<std::remove_cvref_t<T>, AnyRegistrar>)
   explicit AnyRegistrar(T registrar) : self_(std::make_unique<Model<T>>(std::move(registrar))) {}
 
   RegistrationReport set_reference(const cv::Mat& frame, std::span<const Box> boxes) {

@@ -159,6 +159,30 @@ TEST_CASE("configuration keys parse with located errors") {
   CHECK_THROWS_AS(set_config_value(c, "clahe", "maybe"), Error);
 }
 
+TEST_CASE("stabilo-optimize parameter names apply directly") {
+  // The parameters of the authors' run 9 (stabilo-optimize-results/0000009.json).
+  const std::pair<const char*, const char*> run9[] = {
+      {"detector_name", "orb"},         {"matcher_name", "bf"},        {"filter_type", "ratio"},
+      {"transformation_type", "projective"}, {"clahe", "False"},      {"downsample_ratio", "0.5"},
+      {"max_features", "2000"},         {"ref_multiplier", "2.0"},     {"mask_use", "True"},
+      {"filter_ratio", "0.9"},          {"ransac_method", "38"},       {"ransac_epipolar_threshold", "2.0"},
+      {"ransac_max_iter", "5000"},      {"ransac_confidence", "0.999999"}, {"gpu", "False"}};
+  RegistrationConfig c;
+  c.max_features = 1;
+  c.mask = false;
+  for (const auto& [k, v] : run9) set_config_value(c, k, v);
+  const RegistrationConfig d;
+  CHECK(c.detector == d.detector);
+  CHECK(c.max_features == d.max_features);
+  CHECK(c.mask == d.mask);
+  CHECK(c.model == d.model);
+  CHECK(c.confidence == d.confidence);
+  CHECK(c.max_iterations == d.max_iterations);
+  set_config_value(c, "transformation_type", "affine");
+  CHECK(c.model == robust::ModelKind::similarity);
+  CHECK_THROWS_WITH_AS(set_config_value(c, "gpu", "true"), doctest::Contains("GPU"), Error);
+}
+
 TEST_CASE("make_registrar builds every detector and matcher and refuses bad methods") {
   for (const char* d : {"orb", "sift", "rsift", "brisk", "kaze", "akaze"})
     for (const char* m : {"bf", "flann"}) {

@@ -123,17 +123,22 @@ inline bool config_bool(std::string_view v, const SourceLocation& w) {
 }
 }  // namespace detail
 
-/// Sets one configuration key from its text value. Keys (aliases in brackets): detector,
-/// matcher, filter, ratio, model, method, threshold [threshold_px], confidence, max_iters
-/// [max_iterations], max_features, ref_multiplier, downsample [downsample_ratio], clahe,
-/// mask [use_masks], mask_margin, benchmark_mode, precise_upscale, detector_threshold.
+/// Sets one configuration key from its text value. Keys (aliases in brackets; the bracketed
+/// `stabilo-optimize` parameter names are accepted so its JSON parameter sets apply directly):
+/// detector [detector_name], matcher [matcher_name], filter [filter_type], ratio [filter_ratio],
+/// model, transformation_type (the reference's names: projective, or affine = its 4-DoF
+/// estimateAffinePartial2D, i.e. our similarity), method [ransac_method], threshold [threshold_px,
+/// ransac_epipolar_threshold], confidence [ransac_confidence], max_iters [max_iterations,
+/// ransac_max_iter], max_features, ref_multiplier, downsample [downsample_ratio], clahe, mask
+/// [use_masks, mask_use], mask_margin, benchmark_mode, precise_upscale, detector_threshold, gpu
+/// (only false: there is no GPU path).
 /// @throws Error naming `where` (file, line), the key and the value for an unknown key or a bad value.
 inline void set_config_value(RegistrationConfig& c, std::string_view key, std::string_view value,
                              SourceLocation where = {}) {
   where.field = std::string(key);
   const auto& w = where;
-  if (key == "detector") c.detector = parse_detector_kind(value, w);
-  else if (key == "matcher") c.matcher = parse_matcher_kind(value, w);
+  if (key == "detector" || key == "detector_name") c.detector = parse_detector_kind(value, w);
+  else if (key == "matcher" || key == "matcher_name") c.matcher = parse_matcher_kind(value, w);
   else if (key == "filter" || key == "filter_type") {
     try {
       c.filter = matching::parse_filter_kind(value);
@@ -142,19 +147,27 @@ inline void set_config_value(RegistrationConfig& c, std::string_view key, std::s
     }
   } else if (key == "ratio" || key == "filter_ratio") c.ratio = detail::config_double(value, w);
   else if (key == "model") c.model = parse_model_kind(value, w);
+  else if (key == "transformation_type") {
+    if (value == "projective") c.model = robust::ModelKind::projective;
+    else if (value == "affine") c.model = robust::ModelKind::similarity;  // the reference's partial affine
+    else throw make_error(w, "unknown transformation type (expected projective or affine)", value);
+  }
   else if (key == "method" || key == "ransac_method") c.method = detail::config_int(value, w);
   else if (key == "threshold" || key == "threshold_px" || key == "ransac_epipolar_threshold") c.threshold_px = detail::config_double(value, w);
-  else if (key == "confidence") c.confidence = detail::config_double(value, w);
-  else if (key == "max_iters" || key == "max_iterations") c.max_iterations = detail::config_int(value, w);
+  else if (key == "confidence" || key == "ransac_confidence") c.confidence = detail::config_double(value, w);
+  else if (key == "max_iters" || key == "max_iterations" || key == "ransac_max_iter") c.max_iterations = detail::config_int(value, w);
   else if (key == "max_features") c.max_features = detail::config_int(value, w);
   else if (key == "ref_multiplier") c.ref_multiplier = detail::config_double(value, w);
   else if (key == "downsample" || key == "downsample_ratio") c.downsample = detail::config_double(value, w);
   else if (key == "clahe") c.clahe = detail::config_bool(value, w);
-  else if (key == "mask" || key == "use_masks") c.mask = detail::config_bool(value, w);
+  else if (key == "mask" || key == "use_masks" || key == "mask_use") c.mask = detail::config_bool(value, w);
   else if (key == "mask_margin" || key == "mask_margin_ratio") c.mask_margin = detail::config_double(value, w);
   else if (key == "benchmark_mode") c.benchmark_mode = detail::config_bool(value, w);
   else if (key == "precise_upscale") c.sift_precise_upscale = detail::config_bool(value, w);
   else if (key == "detector_threshold") c.detector_threshold = detail::config_double(value, w);
+  else if (key == "gpu") {
+    if (detail::config_bool(value, w)) throw make_error(w, "GPU registration is not available in geotrack", value);
+  }
   else throw make_error(w, "unknown registration key", value);
 }
 

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+/// @file Value types of the tracking stage: the 2x3 camera-motion warp and one tracker output row.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+
+#include "geotrack/core/box.hpp"
+#include "geotrack/core/types.hpp"
+
+namespace geotrack::tracking {
+
+/// A 2x3 affine warp [R | t] mapping previous-frame pixels to current-frame pixels
+/// (`cur_from_prev`), the form of the reference's camera-motion compensation.
+using Affine2 = Eigen::Matrix<double, 2, 3>;
+
+/// The identity warp.
+[[nodiscard]] inline Affine2 identity_warp() noexcept {
+  Affine2 a;
+  a << 1, 0, 0, 0, 1, 0;
+  return a;
+}
+
+/// One output row of a tracker for one frame (reference/tracking.md, "Output").
+struct TrackOutput {
+  TrackId id = 0;               ///< 1-based track identifier
+  Box box;                      ///< Kalman posterior box (centre, size; px), not the detection box
+  double score = 0;             ///< score of the detection matched in this frame
+  ClassId class_id = 0;         ///< class of the detection matched in this frame
+  std::size_t det_index = 0;    ///< index of that detection in the frame's input list
+};
+
+/// Life-cycle state of a track (reference: Tracked, Lost, Removed).
+enum class TrackState : unsigned char { tracked, lost, removed };
+
+}  // namespace geotrack::tracking

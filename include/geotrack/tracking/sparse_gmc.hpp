@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+/// @file The reference's camera-motion compensation: sparse optical flow between consecutive
+/// processed frames (reference/tracking.md, "GMC, sparse optical flow"). The only tracking header
+/// that needs OpenCV.
+#pragma once
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "geotrack/core/error.hpp"
+#include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/types.hpp"
+
+namespace geotrack::tracking {
+
+/// Options of SparseOptFlowGmc; defaults are the reference's.
+struct SparseOptFlowGmcOptions {
+  int downscale = 2;               ///< integer image downscale factor (>= 1); size W / d, H / d
+  int max_corners = 1000;          ///< goodFeaturesToTrack maxCorners (> 0)
+  double quality_level = 0.01;     ///< goodFeaturesToTrack qualityLevel in (0, 1)
+  double min_distance = 1;         ///< goodFeaturesToTrack minDistance (px of the downscaled image)
+  int block_size = 3;              ///< goodFeaturesToTrack blockSize (px)
+  bool use_harris = false;         ///< goodFeaturesToTrack useHarrisDetector
+  double harris_k = 0.04;          ///< Harris k
+};
+
+/// Grey -> resize by 1/downscale -> goodFeaturesToTrack on the previous frame -> pyramidal LK to
+/// this frame -> estimateAffinePartial2D (RANSAC) -> translation times downscale. Identity on the
+/// first frame, with 4 or fewer tracked points, or when the estimate fails (the reference crashes
+/// there). The next frame tracks the corners detected in this frame.
+class SparseOptFlowGmc {
+ public:
+  using Options = SparseOptFlowGmcOptions;
+  using Input = cv::Mat;  ///< the frame, BGR (3 channels) or grey (1 channel), 8-bit
+
+  /// @throws Error when an option is out of range.
+  explicit SparseOptFlowGmc(Options o = {}) : opt_(o) {
+    if (opt_.downscale < 1) throw make_error({"", 0, "downscale"}, "must be >= 1", std::to_string(opt_.downscale));
+    if (opt_.max_corners <= 0) throw make_error({"", 0, "max_corners"}, "must be > 0", std::to_string(opt_.max_corners));
+    if (!(opt_.quality_level > 0 && opt_.quality_level < 1))
+      throw make_error({"", 0, "quality_level"}, "must be in (0, 1)", std::to_string(opt_.quality_level));
+  }
+
+  /// The warp previous processed frame -> `frame` (full-resolution pixels).
+  [[nodiscard]] Affine2 estimate(const cv::Mat& frame) {
+    last_status_ = Status::ok;
+    if (frame.empty()) {
+      last_status_ = Status::empty_input;
+      return identity_warp();
+    }
+    if (frame.channels() == 3) cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY);
+    else if (frame.channels() == 4) cv::cvtColor(frame, grey_, cv::COLOR_BGRA2GRAY);
+    else frame.copyTo(grey_);
+    if (opt_.downscale > 1) {
+      cv::resize(grey_, small_, cv::Size(grey_.cols / opt_.downscale, grey_.rows / opt_.downscale));
+    } else {
+      grey_.copyTo(small_);
+    }
+    cv::goodFeaturesToTrack(small_, corners_, opt_.max_corners, opt_.quality_level, opt_.min_distance, cv::noArray(),
+                            opt_.block_size, opt_.use_harris, opt_.harris_k);
+    Affine2 out = identity_warp();
+    if (!has_prev_) {
+      last_status_ = Status::empty_input;
+    } else if (prev_.size() != small_.size() || prev_corners_.empty()) {
+      last_status_ = prev_.size() != small_.size() ? Status::size_mismatch : Status::too_few_features;
+    } else {
+      cv::calcOpticalFlowPyrLK(prev_, small_, prev_corners_, next_pts_, status_, err_);
+      src_.clear(), dst_.clear();
+      for (std::size_t i = 0; i < status_.size(); ++i)
+        if (status_[i]) src_.push_back(prev_corners_[i]), dst_.push_back(next_pts_[i]);
+      if (src_.size() > 4) {
+        const cv::Mat A = cv::estimateAffinePartial2D(src_, dst_, inliers_, cv::RANSAC);
+        if (A.rows == 2 && A.cols == 3) {
+          for (int r = 0; r < 2; ++r)
+            for (int c = 0; c < 3; ++c) out(r, c) = A.at<double>(r, c);
+          out(0, 2) *= opt_.downscale, out(1, 2) *= opt_.downscale;
+          if (!out.allFinite()) out = identity_warp(), last_status_ = Status::failed;
+        } else {
+          last_status_ = Status::no_consensus;
+        }
+      } else {
+        last_status_ = Status::too_few_matches;
+      }
+    }
+    cv::swap(prev_, small_);
+    prev_corners_.swap(corners_);
+    has_prev_ = true;
+    return out;
+  }
+  void reset() noexcept { has_prev_ = false; }
+  /// Why the last estimate was the identity (ok when it was estimated).
+  [[nodiscard]] Status last_status() const noexcept { return last_status_; }
+
+ private:
+  Options opt_;
+  cv::Mat grey_, small_, prev_;
+  std::vector<cv::Point2f> corners_, prev_corners_, next_pts_, src_, dst_;
+  std::vector<unsigned char> status_, inliers_;
+  std::vector<float> err_;
+  bool has_prev_ = false;
+  Status last_status_ = Status::ok;
+};
+static_assert(CameraMotion<SparseOptFlowGmc>);
+
+}  // namespace geotrack::tracking

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+/// @file SparseOptFlowGmc against the reference's estimated warps on tracker-golden-synth, and
+/// BoT-SORT with it against the reference rows.
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+
+#include "geotrack/tracking/sparse_gmc.hpp"
+#include "golden_support.hpp"
+#include "test_support.hpp"
+
+using namespace geotrack;
+
+namespace {
+const std::filesystem::path kDir = "tracker-golden-synth";
+cv::Mat image(FrameIndex k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06lld.jpg", static_cast<long long>(k + 1));
+  return cv::imread((test::data_path(kDir / "img1") / name).string(), cv::IMREAD_COLOR);
+}
+}  // namespace
+
+TEST_CASE("sparse optical flow GMC reproduces warps_est and BoT-SORT rows on golden synth") {
+  GEOTRACK_REQUIRE_DATA(kDir / "warps_est.txt");
+  const auto frames = io::detections_by_frame(io::read_mot(test::data_path(kDir / "det.txt")));
+  const auto want = io::read_warps(test::data_path(kDir / "warps_est.txt"));
+  tracking::BotSort<tracking::SparseOptFlowGmc> t;
+  tracking::SparseOptFlowGmc probe;
+  std::vector<test::RunRow> rows;
+  double max_err = 0;
+  std::size_t compared = 0;
+  const Detections none;
+  for (FrameIndex k = 0; k < 60; ++k) {
+    const auto it = frames.find(k);
+    const Detections& d = it == frames.end() ? none : it->second;
+    if (d.empty()) {  // the reference skips the update, so GMC does not see this frame
+      CHECK(t.update(d, nullptr).empty());
+      CHECK(want.count(k) == 0);
+      continue;
+    }
+    const cv::Mat img = image(k);
+    REQUIRE(!img.empty());
+    const tracking::Affine2 w = probe.estimate(img);  // same frames as the tracker's GMC sees
+    REQUIRE(want.count(k) == 1);
+    max_err = std::max(max_err, (w - want.at(k)).cwiseAbs().maxCoeff());
+    ++compared;
+    for (const auto& o : t.update(d, &img)) rows.push_back({k, o});
+  }
+  MESSAGE("warps compared " << compared << " max abs error " << max_err);
+  CHECK(compared == want.size());
+  CHECK(max_err < 1e-6);
+  const auto c = test::compare_rows(io::read_mot(test::data_path(kDir / "trk_botsort_gmc.txt")), rows);
+  MESSAGE("gmc rows " << c.rows_got << "/" << c.rows_ref << " max box err " << c.max_box_err);
+  test::check_parity(c);
+}

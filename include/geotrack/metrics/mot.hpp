@@ -320,8 +320,13 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       const double p = potential[g * T + t];
       global[g * T + t] = p / (gt_count[g] + trk_count[t] - p);
     }
-  std::vector<std::vector<double>> match_count(Hota::kAlphas, std::vector<double>(G * T, 0.0));
+  // Per (gt, tracker) pair ever matched: match counts per alpha (sparse: G x T x 19 can be large).
+  std::unordered_map<std::uint64_t, std::array<double, Hota::kAlphas>> match_count;
   std::size_t fi = 0;
+  tracking::SparseAssigner assigner;
+  tracking::MatchResult mr;
+  std::vector<tracking::Edge> edges;
+  std::vector<int> asg;
   for (const auto& [k, f] : frames) {
     const std::vector<double>& s = sims[fi++];
     const std::size_t ng = f.gt.size(), nt = f.trk.size();
@@ -329,21 +334,30 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       for (int a = 0; a < Hota::kAlphas; ++a) ho.fn[static_cast<std::size_t>(a)] += static_cast<double>(ng), ho.fp[static_cast<std::size_t>(a)] += static_cast<double>(nt);
       continue;
     }
-    std::vector<double> score(ng * nt);
+    // Maximise sum(global * IoU): only pairs of positive IoU have a positive score, so the
+    // rectangular assignment equals the thresholded one with limit 0 on those pairs (zero-score
+    // pairs never pass alpha >= 0.05), solved per connected component.
+    edges.clear();
     for (std::size_t a = 0; a < ng; ++a)
-      for (std::size_t b = 0; b < nt; ++b)
-        score[a * nt + b] = -global[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T + static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] * s[a * nt + b];
-    const tracking::Assignment asg = tracking::solve_rectangular(score, static_cast<int>(ng), static_cast<int>(nt));
+      for (std::size_t b = 0; b < nt; ++b) {
+        const double sc = global[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T + static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] * s[a * nt + b];
+        if (sc > 0) edges.push_back({static_cast<int>(a), static_cast<int>(b), -sc});
+      }
+    assigner.solve(static_cast<int>(ng), static_cast<int>(nt), edges, 0.0, mr);
+    asg.assign(ng, -1);
+    for (const auto& [r, c] : mr.matches) asg[static_cast<std::size_t>(r)] = c;
     for (int a = 0; a < Hota::kAlphas; ++a) {
       const auto A = static_cast<std::size_t>(a);
       double m = 0;
       for (std::size_t r = 0; r < ng; ++r) {
-        const int c = asg.row_to_col[r];
+        const int c = asg[r];
         if (c < 0) continue;
         const double sim = s[r * nt + static_cast<std::size_t>(c)];
         if (!(sim >= Hota::alpha(a) - std::numeric_limits<double>::epsilon())) continue;
         m += 1, ho.loc_a[A] += sim;
-        match_count[A][static_cast<std::size_t>(gid[gt.id[f.gt[r]]]) * T + static_cast<std::size_t>(tid[trk.id[f.trk[static_cast<std::size_t>(c)]]])] += 1;
+        const std::uint64_t key = static_cast<std::uint64_t>(gid[gt.id[f.gt[r]]]) * T +
+                                  static_cast<std::uint64_t>(tid[trk.id[f.trk[static_cast<std::size_t>(c)]]]);
+        match_count.try_emplace(key).first->second[A] += 1;
       }
       ho.tp[A] += m, ho.fn[A] += static_cast<double>(ng) - m, ho.fp[A] += static_cast<double>(nt) - m;
     }
@@ -351,9 +365,9 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
   for (int a = 0; a < Hota::kAlphas; ++a) {
     const auto A = static_cast<std::size_t>(a);
     double sa = 0, sr = 0, sp = 0;
-    for (std::size_t g = 0; g < G; ++g)
-      for (std::size_t t = 0; t < T; ++t) {
-        const double m = match_count[A][g * T + t];
+    for (const auto& [key, counts] : match_count) {
+        const std::size_t g = static_cast<std::size_t>(key / T), t = static_cast<std::size_t>(key % T);
+        const double m = counts[A];
         if (m == 0) continue;
         sa += m * m / std::max(1.0, gt_count[g] + trk_count[t] - m);
         sr += m * m / std::max(1.0, gt_count[g]);

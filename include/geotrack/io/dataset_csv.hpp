@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: MIT
+/// @file The dataset CSV (reference/postprocessing.md "Files"): columns `Vehicle_ID, [Timestamp],
+/// Frame_Number, Ortho_X, Ortho_Y, Local_X, Local_Y, Latitude, Longitude, Vehicle_Length,
+/// Vehicle_Width, Vehicle_Class, Vehicle_Speed, Vehicle_Acceleration, [Road_Section, Lane_Number],
+/// Visibility, [Is_Interpolated]`; values rounded like `np.round` (half to even) to 1, 2, 7, 2, 1, 2
+/// decimals and printed like Python's `repr(float)`; NaN is an empty field.
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "geotrack/core/numeric.hpp"
+#include "geotrack/io/text.hpp"
+#include "geotrack/traffic/dataset.hpp"
+
+namespace geotrack::io {
+
+/// Decimals of each rounded column.
+struct DatasetDecimals {
+  int ortho = 1, local = 2, latlon = 7, dimensions = 2, speed = 1, accel = 2;
+};
+
+/// Appends `python_repr(np.round(x, d))` to s; nothing for NaN. Fast path: the digits of
+/// rint(x * 10^d) with the point inserted and trailing zeros dropped, which is the shortest
+/// round-trip string whenever |rint(x 10^d)| < 2^52 and the value is >= 1e-4 (Python's switch to
+/// exponent notation); otherwise python_repr. (tests/io/dataset_csv_test.cpp checks them equal.)
+inline void append_rounded(std::string& s, double x, int d) {
+  if (std::isnan(x)) return;
+  const double p = d == 0 ? 1.0 : d == 1 ? 10.0 : d == 2 ? 100.0 : std::pow(10.0, d);
+  const double m = std::nearbyint(x * p);
+  const double v = m / p;
+  if (v == 0) {
+    s += std::signbit(v) ? "-0.0" : "0.0";
+    return;
+  }
+  if (!(std::abs(m) < 4503599627370496.0) || !(std::abs(v) >= 1e-4) || d > 15) {
+    s += python_repr(v);
+    return;
+  }
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, static_cast<std::int64_t>(std::abs(m)));
+  std::string_view digits(buf, static_cast<std::size_t>(ptr - buf));
+  if (m < 0) s += '-';
+  const auto nd = static_cast<std::size_t>(d);
+  std::string_view int_part = "0", frac = digits;
+  std::size_t lead_zeros = 0;
+  if (digits.size() > nd) int_part = digits.substr(0, digits.size() - nd), frac = digits.substr(digits.size() - nd);
+  else lead_zeros = nd - digits.size();
+  while (!frac.empty() && frac.back() == '0') frac.remove_suffix(1);
+  s.append(int_part);
+  s += '.';
+  if (frac.empty()) {
+    s += '0';
+    return;
+  }
+  s.append(lead_zeros, '0');
+  s.append(frac);
+}
+
+/// The header line of the table's columns.
+[[nodiscard]] inline std::string dataset_header(const traffic::DatasetTable& t) {
+  std::string h = "Vehicle_ID";
+  if (t.has_timestamp) h += ",Timestamp";
+  h += ",Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,Vehicle_Width,Vehicle_Class,"
+       "Vehicle_Speed,Vehicle_Acceleration";
+  if (t.has_road) h += ",Road_Section,Lane_Number";
+  h += ",Visibility";
+  if (t.has_interpolated) h += ",Is_Interpolated";
+  return h;
+}
+
+/// Formats the whole CSV (header + rows, '\n' line ends).
+[[nodiscard]] inline std::string format_dataset(const traffic::DatasetTable& t, const DatasetDecimals& dec = {}) {
+  std::string s = dataset_header(t) + '\n';
+  s.reserve(s.size() + t.size() * 150);
+  char buf[24];
+  auto integer = [&](std::int64_t v) {
+    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, p);
+  };
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    integer(t.vehicle_id[i]);
+    if (t.has_timestamp) s += ',', s += t.timestamp[i];
+    s += ',', integer(t.frame[i]);
+    s += ',', append_rounded(s, t.ortho_x[i], dec.ortho);
+    s += ',', append_rounded(s, t.ortho_y[i], dec.ortho);
+    s += ',', append_rounded(s, t.local_x[i], dec.local);
+    s += ',', append_rounded(s, t.local_y[i], dec.local);
+    s += ',', append_rounded(s, t.latitude[i], dec.latlon);
+    s += ',', append_rounded(s, t.longitude[i], dec.latlon);
+    s += ',', append_rounded(s, t.length_m[i], dec.dimensions);
+    s += ',', append_rounded(s, t.width_m[i], dec.dimensions);
+    s += ',', integer(t.vehicle_class[i]);
+    s += ',', append_rounded(s, t.speed_kmh[i], dec.speed);
+    s += ',', append_rounded(s, t.accel_mps2[i], dec.accel);
+    if (t.has_road) {
+      s += ',', s += t.road_section[i], s += ',';
+      if (t.lane[i] != traffic::kNoLane) integer(t.lane[i]);
+    }
+    s += ',', integer(t.visibility[i]);
+    if (t.has_interpolated) s += ',', integer(t.interpolated[i]);
+    s += '\n';
+  }
+  return s;
+}
+
+/// Writes the CSV atomically.
+inline void write_dataset(const std::filesystem::path& path, const traffic::DatasetTable& t, const DatasetDecimals& dec = {}) {
+  write_file_atomic(path, format_dataset(t, dec));
+}
+
+/// Reads a dataset CSV written by geotrack or geo-trax (columns found by name; Timestamp,
+/// Road_Section/Lane_Number and Is_Interpolated optional). Empty numeric fields -> NaN.
+/// @throws Error naming file, line and column for a missing required column, a wrong field count
+/// or a bad number.
+[[nodiscard]] inline traffic::DatasetTable read_dataset(const std::filesystem::path& path) {
+  LineReader r(path);
+  std::string_view line;
+  if (!r.next(line)) throw make_error({path.string()}, "empty dataset CSV (no header)");
+  const auto header = split(line, ',');
+  auto col = [&](std::string_view name, bool required) -> std::ptrdiff_t {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<std::ptrdiff_t>(i);
+    if (required) throw make_error(r.where(std::string(name)), "dataset CSV header lacks the column", line);
+    return -1;
+  };
+  const auto c_id = col("Vehicle_ID", true), c_ts = col("Timestamp", false), c_fr = col("Frame_Number", false);
+  const std::ptrdiff_t c_num[10] = {col("Ortho_X", true),   col("Ortho_Y", true),        col("Local_X", true),
+                                    col("Local_Y", true),   col("Latitude", true),       col("Longitude", true),
+                                    col("Vehicle_Length", true), col("Vehicle_Width", true), col("Vehicle_Speed", true),
+                                    col("Vehicle_Acceleration", true)};
+  const auto c_cls = col("Vehicle_Class", true), c_sec = col("Road_Section", false), c_lane = col("Lane_Number", false);
+  const auto c_vis = col("Visibility", true), c_int = col("Is_Interpolated", false);
+  traffic::DatasetTable t;
+  t.has_timestamp = c_ts >= 0, t.has_road = c_sec >= 0 && c_lane >= 0, t.has_interpolated = c_int >= 0;
+  std::vector<double>* num[10] = {&t.ortho_x, &t.ortho_y, &t.local_x, &t.local_y, &t.latitude, &t.longitude,
+                                  &t.length_m, &t.width_m, &t.speed_kmh, &t.accel_mps2};
+  auto at = [](const std::vector<std::string_view>& f, std::ptrdiff_t c) { return f[static_cast<std::size_t>(c)]; };
+  while (r.next(line)) {
+    if (trim(line).empty()) continue;
+    const auto f = split(line, ',');
+    if (f.size() != header.size())
+      throw make_error(r.where(), "expected " + std::to_string(header.size()) + " fields like the header, found " + std::to_string(f.size()));
+    t.vehicle_id.push_back(parse_int(at(f, c_id), r.where("Vehicle_ID")));
+    t.timestamp.emplace_back(c_ts >= 0 ? at(f, c_ts) : std::string_view{});
+    t.frame.push_back(c_fr >= 0 ? parse_int(at(f, c_fr), r.where("Frame_Number")) : 0);
+    for (int j = 0; j < 10; ++j) {
+      const auto v = at(f, c_num[j]);
+      num[j]->push_back(v.empty() ? std::numeric_limits<double>::quiet_NaN() : parse_double(v, r.where(std::string(header[static_cast<std::size_t>(c_num[j])]))));
+    }
+    t.vehicle_class.push_back(static_cast<ClassId>(parse_int(at(f, c_cls), r.where("Vehicle_Class"))));
+    t.road_section.emplace_back(t.has_road ? at(f, c_sec) : std::string_view{});
+    t.lane.push_back(t.has_road && !at(f, c_lane).empty() ? parse_int(at(f, c_lane), r.where("Lane_Number")) : traffic::kNoLane);
+    t.visibility.push_back(static_cast<std::uint8_t>(parse_int(at(f, c_vis), r.where("Visibility")) != 0));
+    t.interpolated.push_back(c_int >= 0 ? static_cast<std::uint8_t>(parse_int(at(f, c_int), r.where("Is_Interpolated")) != 0) : 0);
+  }
+  return t;
+}
+
+}  // namespace geotrack::io

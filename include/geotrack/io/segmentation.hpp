@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+/// @file The road segmentation CSV: `Section, Lane, tlx, tly, blx, bly, brx, bry, trx, try`
+/// (orthophoto px, one quadrilateral per lane, corners tl, bl, br, tr); a header line is optional.
+#pragma once
+
+#include <filesystem>
+
+#include "geotrack/io/text.hpp"
+#include "geotrack/traffic/lanes.hpp"
+
+namespace geotrack::io {
+
+/// @throws Error naming file and line for a row without exactly 10 fields (a polygon with 3
+/// corners has 8), a bad number or an empty section name.
+[[nodiscard]] inline traffic::RoadSegmentation read_segmentation(const std::filesystem::path& path) {
+  LineReader r(path);
+  traffic::RoadSegmentation seg;
+  std::string_view line;
+  static constexpr const char* names[8] = {"tlx", "tly", "blx", "bly", "brx", "bry", "trx", "try"};
+  bool first = true;
+  while (r.next(line)) {
+    if (trim(line).empty()) continue;
+    const auto f = split(line, ',');
+    if (first) {
+      first = false;
+      if (!f.empty() && (f[0] == "Section" || f[0] == "section")) continue;  // header
+    }
+    if (f.size() != 10)
+      throw make_error(r.where(), "expected 10 values (Section, Lane, then 4 corners tl, bl, br, tr as x, y), found " +
+                                      std::to_string(f.size()) + (f.size() >= 2 && f.size() % 2 == 0 ? " (" + std::to_string((f.size() - 2) / 2) + " corners)" : ""));
+    traffic::LanePolygon p;
+    p.section = std::string(f[0]);
+    if (p.section.empty()) throw make_error(r.where("Section"), "empty section name");
+    p.lane = parse_int(f[1], r.where("Lane"));
+    for (int c = 0; c < 4; ++c)
+      p.corners[static_cast<std::size_t>(c)] = {parse_double(f[static_cast<std::size_t>(2 + 2 * c)], r.where(names[2 * c])),
+                                                parse_double(f[static_cast<std::size_t>(3 + 2 * c)], r.where(names[2 * c + 1]))};
+    seg.lanes.push_back(std::move(p));
+  }
+  return seg;
+}
+
+}  // namespace geotrack::io

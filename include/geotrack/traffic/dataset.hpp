@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+/// @file The dataset table (the geo-trax / Songdo Traffic CSV), column-oriented, values
+/// unrounded (the writer in io/dataset_csv.hpp rounds). Optional column groups have a flag.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "geotrack/core/types.hpp"
+
+namespace geotrack::traffic {
+
+inline constexpr std::int64_t kNoLane = std::numeric_limits<std::int64_t>::min();
+
+/// One row per (frame, vehicle), in the order of the track file. NaN = empty field.
+struct DatasetTable {
+  std::vector<TrackId> vehicle_id;
+  std::vector<std::string> timestamp;       ///< only when has_timestamp
+  std::vector<FrameIndex> frame;
+  std::vector<double> ortho_x, ortho_y;     ///< orthophoto px
+  std::vector<double> local_x, local_y;     ///< local CRS easting / northing (m)
+  std::vector<double> latitude, longitude;  ///< WGS84 (deg)
+  std::vector<double> length_m, width_m;    ///< per vehicle (m)
+  std::vector<ClassId> vehicle_class;
+  std::vector<double> speed_kmh;            ///< smoothed speed (km/h)
+  std::vector<double> accel_mps2;           ///< acceleration (m/s^2)
+  std::vector<std::string> road_section;    ///< only when has_road ("" = none)
+  std::vector<std::int64_t> lane;           ///< only when has_road (kNoLane = none)
+  std::vector<std::uint8_t> visibility;     ///< 1 fully visible, 0 not
+  std::vector<std::uint8_t> interpolated;   ///< only when has_interpolated
+  bool has_timestamp = false, has_road = false, has_interpolated = false;
+
+  [[nodiscard]] std::size_t size() const noexcept { return vehicle_id.size(); }
+  [[nodiscard]] bool empty() const noexcept { return vehicle_id.empty(); }
+  /// Calls f on every column vector (present or not).
+  template <class F>
+  void for_each_column(F&& f) {
+    f(vehicle_id), f(timestamp), f(frame), f(ortho_x), f(ortho_y), f(local_x), f(local_y), f(latitude), f(longitude);
+    f(length_m), f(width_m), f(vehicle_class), f(speed_kmh), f(accel_mps2), f(road_section), f(lane), f(visibility);
+    f(interpolated);
+  }
+  void resize(std::size_t n) {
+    for_each_column([n](auto& c) { c.resize(n); });
+  }
+};
+
+}  // namespace geotrack::traffic

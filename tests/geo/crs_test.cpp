@@ -41,6 +41,22 @@ TEST_CASE("EPSG:5186 equals the PROJ and GeographicLib test vectors to 1 mm") {
   CHECK(n == 7);
 }
 
+TEST_CASE("The fast series equals GeographicLib's Forward to 1e-8 m") {
+  Rng rng(11);
+  double worst = 0;
+  for (const auto& crs : {geo::epsg5186(), geo::utm(31, true), geo::crs_from_name("tmerc:6378388,297,45,10,0.9996,100,200")}) {
+    const double lon0 = crs.options().lon0_deg;
+    for (int i = 0; i < 20000; ++i) {
+      const double lat = -88 + 176 * rng.uniform01(), lon = lon0 - 29 + 58 * rng.uniform01();
+      const Vec2 a = crs.forward(lat, lon), b = crs.forward_geographiclib(lat, lon);
+      worst = std::max(worst, (a - b).norm());
+    }
+    CHECK(crs.forward(10, lon0 + 100).x() == crs.forward_geographiclib(10, lon0 + 100).x());  // falls back
+  }
+  MESSAGE("worst fast-series vs GeographicLib difference " << worst << " m");
+  CHECK(worst < 1e-8);
+}
+
 TEST_CASE("WGS84 to local and back round-trips over Songdo and far away") {
   Rng rng(7);
   const geo::TransverseMercatorCrs crs = geo::epsg5186();

@@ -46,10 +46,49 @@ class TransverseMercatorCrs {
     tm_ = std::make_shared<GeographicLib::TransverseMercator>(opt_.a_m, opt_.f, opt_.k0);
     double x = 0;
     tm_->Forward(opt_.lon0_deg, opt_.lat0_deg, opt_.lon0_deg, x, y0_);
+    // Krueger series constants (Karney 2011, eq. 35, to n^6), as GeographicLib's order 6.
+    const double n = opt_.f / (2 - opt_.f), n2 = n * n;
+    e_ = std::sqrt(opt_.f * (2 - opt_.f));
+    b1_ = opt_.k0 * opt_.a_m / (1 + n) * (1 + n2 * (1.0 / 4 + n2 * (1.0 / 64 + n2 / 256)));
+    alp_[1] = n * (1.0 / 2 + n * (-2.0 / 3 + n * (5.0 / 16 + n * (41.0 / 180 + n * (-127.0 / 288 + n * 7891.0 / 37800)))));
+    alp_[2] = n2 * (13.0 / 48 + n * (-3.0 / 5 + n * (557.0 / 1440 + n * (281.0 / 630 + n * -1983433.0 / 1935360))));
+    alp_[3] = n2 * n * (61.0 / 240 + n * (-103.0 / 140 + n * (15061.0 / 26880 + n * 167603.0 / 181440)));
+    alp_[4] = n2 * n2 * (49561.0 / 161280 + n * (-179.0 / 168 + n * 6601661.0 / 7257600));
+    alp_[5] = n2 * n2 * n * (34729.0 / 80640 + n * -3418889.0 / 1995840);
+    alp_[6] = n2 * n2 * n2 * (212378941.0 / 319334400);
   }
   [[nodiscard]] const Options& options() const noexcept { return opt_; }
-  /// (lat, lon) degrees -> (easting, northing) metres.
+  /// (lat, lon) degrees -> (easting, northing) metres. Evaluates the same 6th-order Krueger
+  /// series as GeographicLib (Karney 2011, eqs. 7-11 and 35) in real arithmetic without the
+  /// convergence and scale outputs, about 3x faster; it agrees with `forward_geographiclib` to
+  /// 1e-8 m (tests/geo/crs_test.cpp). Far from the central meridian (> 30 deg) or near the poles
+  /// (> 89 deg) it calls GeographicLib.
   [[nodiscard]] Vec2 forward(double lat_deg, double lon_deg) const {
+    double lam_deg = lon_deg - opt_.lon0_deg;
+    lam_deg -= 360.0 * std::floor((lam_deg + 180.0) / 360.0);
+    if (!(std::abs(lam_deg) <= 30.0 && std::abs(lat_deg) <= 89.0)) return forward_geographiclib(lat_deg, lon_deg);
+    constexpr double deg = 0.017453292519943295;
+    const double lam = lam_deg * deg, phi = lat_deg * deg;
+    const double tau = std::tan(phi), tau1 = std::hypot(1.0, tau);
+    const double sig = std::sinh(e_ * std::atanh(e_ * tau / tau1));
+    const double taup = std::hypot(1.0, sig) * tau - sig * tau1;
+    const double cl = std::cos(lam), sl = std::sin(lam);
+    const double xip = std::atan2(taup, cl), etap = std::asinh(sl / std::hypot(taup, cl));
+    const double s2 = std::sin(2 * xip), c2 = std::cos(2 * xip);
+    const double ex = std::exp(2 * etap), sh2 = 0.5 * (ex - 1 / ex), ch2 = 0.5 * (ex + 1 / ex);
+    // Clenshaw on zeta' = xi' + i eta': sum alp_j sin(2 j zeta'), a = 2 cos(2 zeta').
+    const double ar = 2 * c2 * ch2, ai = -2 * s2 * sh2;
+    double y0r = 0, y0i = 0, y1r = 0, y1i = 0;
+    for (int j = 6; j >= 1; --j) {
+      const double tr = ar * y0r - ai * y0i - y1r + alp_[j], ti = ar * y0i + ai * y0r - y1i;
+      y1r = y0r, y1i = y0i, y0r = tr, y0i = ti;
+    }
+    const double sr = s2 * ch2, si = c2 * sh2;  // sin(2 zeta')
+    const double xi = xip + (sr * y0r - si * y0i), eta = etap + (sr * y0i + si * y0r);
+    return {opt_.false_easting_m + b1_ * eta, opt_.false_northing_m + (b1_ * xi - y0_)};
+  }
+  /// forward() computed by GeographicLib::TransverseMercator::Forward.
+  [[nodiscard]] Vec2 forward_geographiclib(double lat_deg, double lon_deg) const {
     double x = 0, y = 0;
     tm_->Forward(opt_.lon0_deg, lat_deg, lon_deg, x, y);
     return {opt_.false_easting_m + x, opt_.false_northing_m + (y - y0_)};
@@ -65,6 +104,8 @@ class TransverseMercatorCrs {
   Options opt_;
   std::shared_ptr<const GeographicLib::TransverseMercator> tm_;
   double y0_ = 0;
+  double e_ = 0, b1_ = 0;
+  double alp_[7] = {};
 };
 
 /// GRS80 flattening (EPSG:7019).

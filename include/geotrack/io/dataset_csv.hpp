@@ -29,14 +29,15 @@ struct DatasetDecimals {
 /// exponent notation); otherwise python_repr. (tests/io/dataset_csv_test.cpp checks them equal.)
 inline void append_rounded(std::string& s, double x, int d) {
   if (std::isnan(x)) return;
-  const double p = d == 0 ? 1.0 : d == 1 ? 10.0 : d == 2 ? 100.0 : std::pow(10.0, d);
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const double p = d >= 0 && d <= 15 ? kPow10[d] : std::pow(10.0, d);
   const double m = std::nearbyint(x * p);
   const double v = m / p;
   if (v == 0) {
     s += std::signbit(v) ? "-0.0" : "0.0";
     return;
   }
-  if (!(std::abs(m) < 4503599627370496.0) || !(std::abs(v) >= 1e-4) || d > 15) {
+  if (!(std::abs(m) < 4503599627370496.0) || !(std::abs(v) >= 1e-4) || d < 0 || d > 15) {
     s += python_repr(v);
     return;
   }

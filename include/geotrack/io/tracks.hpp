@@ -4,6 +4,7 @@
 /// NaN (reference/postprocessing.md "Files").
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <string>
@@ -22,9 +23,9 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
 /// field count differs from the first row's, a non-numeric field (naming the column), a negative
 /// frame, or a last line cut short (no final newline and too few fields).
 [[nodiscard]] inline TrackTable parse_tracks(std::string label, std::string text) {
-  LineReader r(std::move(label), std::move(text));
   TrackTable t;
-  t.reserve(4096);
+  t.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
+  LineReader r(std::move(label), std::move(text));
   std::string_view line;
   std::size_t ncols = 0;
   std::string_view f[16];
@@ -59,17 +60,15 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
         throw make_error(r.where(kTrackColumns[i]), "not an integer", trim(f[i]));
       return static_cast<std::int64_t>(v[i]);
     };
-    TrackRow row;
-    row.frame = as_int(0);
-    if (row.frame < 0) throw make_error(r.where("frame"), "negative frame index", trim(f[0]));
-    row.id = as_int(1);
-    row.box = {v[2], v[3], v[4], v[5]};
-    row.stabilized = {v[6], v[7], v[8], v[9]};
-    row.class_id = static_cast<ClassId>(as_int(10));
-    row.score = v[11];
-    row.length_px = v[12], row.width_px = v[13];
-    row.interpolated = n == 15 && as_int(14) != 0;
-    t.push_back(row);
+    const FrameIndex frame = as_int(0);
+    if (frame < 0) throw make_error(r.where("frame"), "negative frame index", trim(f[0]));
+    t.frame.push_back(frame);
+    t.id.push_back(as_int(1));
+    t.cx.push_back(v[2]), t.cy.push_back(v[3]), t.w.push_back(v[4]), t.h.push_back(v[5]);
+    t.cx_s.push_back(v[6]), t.cy_s.push_back(v[7]), t.w_s.push_back(v[8]), t.h_s.push_back(v[9]);
+    t.class_id.push_back(static_cast<ClassId>(as_int(10)));
+    t.score.push_back(v[11]), t.length_px.push_back(v[12]), t.width_px.push_back(v[13]);
+    t.interpolated.push_back(n == 15 && as_int(14) != 0 ? 1 : 0);
   }
   t.has_interpolated_column = ncols == 15;
   return t;

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+/// @file The whole post-processing of the geo-trax sample (track file text -> dataset CSV text)
+/// on one core; the NumPy/SciPy baseline is postprocess_numpy.py beside this file, which runs this
+/// benchmark for the ratio. Items = input track rows.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "geotrack/geo/chain.hpp"
+#include "geotrack/io/dataset_csv.hpp"
+#include "geotrack/io/flight_log.hpp"
+#include "geotrack/io/ortho_params.hpp"
+#include "geotrack/io/tracks.hpp"
+#include "geotrack/io/transforms.hpp"
+#include "geotrack/traffic/postprocess.hpp"
+
+namespace {
+const std::filesystem::path kDir = std::filesystem::path(GEOTRACK_DATA_DIR) / "geotrax-U";
+
+bool have_data(benchmark::State& st) {
+  if (std::filesystem::exists(kDir / "results-full/U_video_cut.txt")) return true;
+  st.SkipWithError("geo-trax sample not found (GEOTRACK_DATA_DIR)");
+  return false;
+}
+
+/// Text in memory -> CSV text in memory (parse, georeference, kinematics, format).
+void BM_Postprocess_in_memory(benchmark::State& st) {
+  if (!have_data(st)) return;
+  const std::string text = geotrack::io::read_file(kDir / "results-full/U_video_cut.txt");
+  const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
+                                   geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+  const auto stamps = geotrack::io::read_flight_log(kDir / "U_video_cut_flightlog.csv").timestamps();
+  std::size_t rows = 0;
+  for (auto _ : st) {
+    geotrack::TrackTable t = geotrack::io::parse_tracks("U_video_cut.txt", text);
+    rows = t.size();
+    const auto d = geotrack::traffic::postprocess(std::move(t), chain, {}, {.timestamps = &stamps});
+    std::string csv = geotrack::io::format_dataset(d);
+    benchmark::DoNotOptimize(csv.data());
+  }
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * rows));
+}
+BENCHMARK(BM_Postprocess_in_memory)->Name("Postprocess/in_memory")->Unit(benchmark::kMillisecond);
+
+/// The same from and to files, all inputs read each time (what `geotrack georeference` does).
+void BM_Postprocess_files(benchmark::State& st) {
+  if (!have_data(st)) return;
+  const auto out = std::filesystem::temp_directory_path() / "geotrack_postprocess_bench.csv";
+  std::size_t rows = 0;
+  for (auto _ : st) {
+    geotrack::TrackTable t = geotrack::io::read_tracks(kDir / "results-full/U_video_cut.txt");
+    rows = t.size();
+    const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
+                                     geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+    const auto stamps = geotrack::io::read_flight_log(kDir / "U_video_cut_flightlog.csv").timestamps();
+    geotrack::io::write_dataset(out, geotrack::traffic::postprocess(std::move(t), chain, {}, {.timestamps = &stamps}));
+  }
+  std::filesystem::remove(out);
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * rows));
+}
+BENCHMARK(BM_Postprocess_files)->Name("Postprocess/files")->Unit(benchmark::kMillisecond);
+
+/// The stages alone, for where the time goes.
+void BM_Stage(benchmark::State& st) {
+  if (!have_data(st)) return;
+  const std::string text = geotrack::io::read_file(kDir / "results-full/U_video_cut.txt");
+  const geotrack::TrackTable t = geotrack::io::parse_tracks("U_video_cut.txt", text);
+  const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
+                                   geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+  const auto d = geotrack::traffic::postprocess(t, chain, {});
+  for (auto _ : st) {
+    switch (st.range(0)) {
+      case 0: benchmark::DoNotOptimize(geotrack::io::parse_tracks("U_video_cut.txt", text).size()); break;
+      case 1: benchmark::DoNotOptimize(geotrack::traffic::postprocess(t, chain, {}).size()); break;
+      case 2: benchmark::DoNotOptimize(geotrack::io::format_dataset(d).size()); break;
+      case 4: {
+        double acc = 0;
+        for (std::size_t i = 0; i < t.size(); ++i) acc += chain.georeference({t.cx_s[i], t.cy_s[i]}).local.x();
+        benchmark::DoNotOptimize(acc);
+        break;
+      }
+      default: {
+        geotrack::TrackTable u = t;
+        geotrack::traffic::estimate_dimensions(u, geotrack::traffic::AzimuthFilterEstimator{});
+        benchmark::DoNotOptimize(u.length_px.data());
+      }
+    }
+  }
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * t.size()));
+}
+BENCHMARK(BM_Stage)->Name("Stage/parse")->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage)->Name("Stage/georeference_kinematics")->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage)->Name("Stage/chain_only")->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage)->Name("Stage/format_csv")->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage)->Name("Stage/azimuth_dimensions")->Arg(3)->Unit(benchmark::kMillisecond);
+}  // namespace
+
+BENCHMARK_MAIN();

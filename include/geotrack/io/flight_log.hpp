@@ -16,6 +16,7 @@
 #include "geotrack/core/numeric.hpp"
 #include "geotrack/core/types.hpp"
 #include "geotrack/io/text.hpp"
+#include "geotrack/traffic/timestamps.hpp"
 
 namespace geotrack::io {
 
@@ -123,6 +124,16 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     out.push_back(std::move(rec));
   }
   return out;
+}
+
+/// Frame -> timestamp table of a log (the log's first frame is video frame 0), for the dataset's
+/// Timestamp column (reference/postprocessing.md stage 11).
+[[nodiscard]] inline traffic::FrameTimestamps frame_timestamps(const FlightLog& log) {
+  std::vector<FrameIndex> frames;
+  std::vector<std::string> stamps;
+  frames.reserve(log.size()), stamps.reserve(log.size());
+  for (const auto& r : log) frames.push_back(r.frame), stamps.push_back(r.timestamp);
+  return {frames, stamps};
 }
 
 // ---- timestamps ------------------------------------------------------------------------------

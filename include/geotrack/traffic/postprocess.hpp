@@ -29,11 +29,11 @@ struct PostprocessOptions {
   KinematicsOptions kinematics{};  ///< fps and the minimum usable rows (3)
   /// Output filter min_traj_length: 15 non-interpolated rows.
   ShortTrackOptions output_filter{.min_rows = 15, .count_interpolated = false, .inclusive = false};
-  /// Run the extraction stages (min_track_length, class vote, pixel dimensions, interpolation)
-  /// on the input; false (default) uses the class and len_px / wid_px columns as they are.
+  /// Run the extraction stages (min_track_length, class vote, pixel dimensions) on the input;
+  /// false (default) uses the class and len_px / wid_px columns as they are.
   bool run_extraction = false;
   ShortTrackOptions min_track{.min_rows = 3};  ///< extraction: min_track_length (rows)
-  bool interpolate = false;                    ///< extraction: gap interpolation
+  bool interpolate = false;                    ///< gap interpolation (extraction.interpolate)
   InterpolationOptions interpolation{};
 };
 inline void validate(const PostprocessOptions& o) {
@@ -63,8 +63,8 @@ template <Georeferencer G, smoothing::Smoother S = smoothing::Gaussian, Dimensio
     drop_short_tracks(tracks, o.min_track);
     apply_class_vote(tracks);
     estimate_dimensions(tracks, estimator);
-    if (o.interpolate) (void)interpolate_gaps(tracks, o.interpolation);
   }
+  if (o.interpolate) (void)interpolate_gaps(tracks, o.interpolation);
   // Output filter first: it only removes whole tracks, so the other stages are unaffected.
   {
     const auto keep = long_track_rows(tracks.id, tracks.has_interpolated_column ? std::span<const std::uint8_t>(tracks.interpolated)

@@ -103,14 +103,16 @@ def main():
              os.path.join(D, 'U_ortho_affine_refit.txt'), os.path.join(D, 'U_video_cut_flightlog.csv'))
     best = float('inf')
     for _ in range(args.repeats):
-        t0 = time.perf_counter(); csv, rows = postprocess(*paths); best = min(best, time.perf_counter() - t0)
+        # CPU time, like Google Benchmark's items_per_second: the build machine is shared, so
+        # wall-clock time would mostly measure the other processes.
+        t0 = time.process_time(); csv, rows = postprocess(*paths); best = min(best, time.process_time() - t0)
     # Sanity: the same steps -> the published CSV (less Road_Section/Lane_Number) on ~every row.
     ref = [l.split(',') for l in open(os.path.join(D, 'results-full/U_video_cut.csv')).read().splitlines()]
     ref = [','.join(r[:14] + r[16:]) for r in ref]
     mine = csv.splitlines()
     same = sum(a == b for a, b in zip(mine, ref)) / len(ref)
     py_rate = rows / best
-    print(f'numpy/scipy: {rows} track rows in {best * 1e3:.1f} ms (best of {args.repeats}) = {py_rate / 1e6:.3f} M rows/s; '
+    print(f'numpy/scipy: {rows} track rows in {best * 1e3:.1f} ms CPU (best of {args.repeats}) = {py_rate / 1e6:.3f} M rows/s; '
           f'{100 * same:.2f} % of CSV lines identical to the published file')
     if args.cpp:
         out = subprocess.run([args.cpp, '--benchmark_format=json', '--benchmark_filter=Postprocess/in_memory',

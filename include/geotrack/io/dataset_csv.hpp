@@ -8,6 +8,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,42 +24,56 @@ struct DatasetDecimals {
   int ortho = 1, local = 2, latlon = 7, dimensions = 2, speed = 1, accel = 2;
 };
 
-/// Appends `python_repr(np.round(x, d))` to s; nothing for NaN. Fast path: the digits of
+/// Writes `python_repr(np.round(x, d))` at `out` (at most 32 chars) and returns the end; nothing for NaN. Fast path: the digits of
 /// rint(x * 10^d) with the point inserted and trailing zeros dropped, which is the shortest
 /// round-trip string whenever |rint(x 10^d)| < 2^52 and the value is >= 1e-4 (Python's switch to
 /// exponent notation); otherwise python_repr. (tests/io/dataset_csv_test.cpp checks them equal.)
-inline void append_rounded(std::string& s, double x, int d) {
-  if (std::isnan(x)) return;
+inline char* write_rounded(char* out, double x, int d) {
+  if (std::isnan(x)) return out;
   static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
   const double p = d >= 0 && d <= 15 ? kPow10[d] : std::pow(10.0, d);
   const double m = std::nearbyint(x * p);
   const double v = m / p;
+  auto put = [&out](std::string_view t) {
+    std::memcpy(out, t.data(), t.size());
+    out += t.size();
+  };
   if (v == 0) {
-    s += std::signbit(v) ? "-0.0" : "0.0";
-    return;
+    put(std::signbit(v) ? "-0.0" : "0.0");
+    return out;
   }
   if (!(std::abs(m) < 4503599627370496.0) || !(std::abs(v) >= 1e-4) || d < 0 || d > 15) {
-    s += python_repr(v);
-    return;
+    put(python_repr(v));
+    return out;
   }
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, static_cast<std::int64_t>(std::abs(m)));
-  std::string_view digits(buf, static_cast<std::size_t>(ptr - buf));
-  if (m < 0) s += '-';
+  char buf[24];
+  const auto res = std::to_chars(buf, buf + sizeof buf, static_cast<std::int64_t>(std::abs(m)));
+  const auto len = static_cast<std::size_t>(res.ptr - buf);
   const auto nd = static_cast<std::size_t>(d);
-  std::string_view int_part = "0", frac = digits;
-  std::size_t lead_zeros = 0;
-  if (digits.size() > nd) int_part = digits.substr(0, digits.size() - nd), frac = digits.substr(digits.size() - nd);
-  else lead_zeros = nd - digits.size();
-  while (!frac.empty() && frac.back() == '0') frac.remove_suffix(1);
-  s.append(int_part);
-  s += '.';
-  if (frac.empty()) {
-    s += '0';
-    return;
+  if (m < 0) *out++ = '-';
+  std::size_t frac_begin = 0;
+  if (len > nd) {
+    put(std::string_view(buf, len - nd));
+    frac_begin = len - nd;
+    *out++ = '.';
+  } else {
+    put("0.");
+    for (std::size_t i = len; i < nd; ++i) *out++ = '0';
   }
-  s.append(lead_zeros, '0');
-  s.append(frac);
+  std::size_t frac_end = len;
+  while (frac_end > frac_begin && buf[frac_end - 1] == '0') --frac_end;
+  if (frac_end == frac_begin) {
+    *out++ = '0';  // integral value (only reachable when len > nd)
+    return out;
+  }
+  put(std::string_view(buf + frac_begin, frac_end - frac_begin));
+  return out;
+}
+/// write_rounded appending to a string.
+inline void append_rounded(std::string& s, double x, int d) {
+  char buf[64];
+  char* e = write_rounded(buf, x, d);
+  s.append(buf, static_cast<std::size_t>(e - buf));
 }
 
 /// The header line of the table's columns.
@@ -75,36 +90,48 @@ inline void append_rounded(std::string& s, double x, int d) {
 
 /// Formats the whole CSV (header + rows, '\n' line ends).
 [[nodiscard]] inline std::string format_dataset(const traffic::DatasetTable& t, const DatasetDecimals& dec = {}) {
-  std::string s = dataset_header(t) + '\n';
-  s.reserve(s.size() + t.size() * 150);
-  char buf[24];
-  auto integer = [&](std::int64_t v) {
-    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-    s.append(buf, p);
+  const std::string head = dataset_header(t) + '\n';
+  std::size_t bound = head.size();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    bound += 16 * 24 + 8;
+    if (t.has_timestamp) bound += t.timestamp[i].size();
+    if (t.has_road) bound += t.road_section[i].size();
+  }
+  std::string s(bound, '\0');
+  char* o = s.data();
+  std::memcpy(o, head.data(), head.size());
+  o += head.size();
+  auto integer = [&o](std::int64_t v) { o = std::to_chars(o, o + 24, v).ptr; };
+  auto num = [&o](double v, int d) {
+    *o++ = ',';
+    o = write_rounded(o, v, d);
   };
   for (std::size_t i = 0; i < t.size(); ++i) {
     integer(t.vehicle_id[i]);
-    if (t.has_timestamp) s += ',', s += t.timestamp[i];
-    s += ',', integer(t.frame[i]);
-    s += ',', append_rounded(s, t.ortho_x[i], dec.ortho);
-    s += ',', append_rounded(s, t.ortho_y[i], dec.ortho);
-    s += ',', append_rounded(s, t.local_x[i], dec.local);
-    s += ',', append_rounded(s, t.local_y[i], dec.local);
-    s += ',', append_rounded(s, t.latitude[i], dec.latlon);
-    s += ',', append_rounded(s, t.longitude[i], dec.latlon);
-    s += ',', append_rounded(s, t.length_m[i], dec.dimensions);
-    s += ',', append_rounded(s, t.width_m[i], dec.dimensions);
-    s += ',', integer(t.vehicle_class[i]);
-    s += ',', append_rounded(s, t.speed_kmh[i], dec.speed);
-    s += ',', append_rounded(s, t.accel_mps2[i], dec.accel);
+    if (t.has_timestamp) {
+      *o++ = ',';
+      std::memcpy(o, t.timestamp[i].data(), t.timestamp[i].size());
+      o += t.timestamp[i].size();
+    }
+    *o++ = ',', integer(t.frame[i]);
+    num(t.ortho_x[i], dec.ortho), num(t.ortho_y[i], dec.ortho);
+    num(t.local_x[i], dec.local), num(t.local_y[i], dec.local);
+    num(t.latitude[i], dec.latlon), num(t.longitude[i], dec.latlon);
+    num(t.length_m[i], dec.dimensions), num(t.width_m[i], dec.dimensions);
+    *o++ = ',', integer(t.vehicle_class[i]);
+    num(t.speed_kmh[i], dec.speed), num(t.accel_mps2[i], dec.accel);
     if (t.has_road) {
-      s += ',', s += t.road_section[i], s += ',';
+      *o++ = ',';
+      std::memcpy(o, t.road_section[i].data(), t.road_section[i].size());
+      o += t.road_section[i].size();
+      *o++ = ',';
       if (t.lane[i] != traffic::kNoLane) integer(t.lane[i]);
     }
-    s += ',', integer(t.visibility[i]);
-    if (t.has_interpolated) s += ',', integer(t.interpolated[i]);
-    s += '\n';
+    *o++ = ',', integer(t.visibility[i]);
+    if (t.has_interpolated) *o++ = ',', integer(t.interpolated[i]);
+    *o++ = '\n';
   }
+  s.resize(static_cast<std::size_t>(o - s.data()));
   return s;
 }
 

@@ -30,7 +30,34 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
   std::size_t ncols = 0;
   std::string_view f[16];
   double v[15];
+  auto integral = [](double x) { return x == std::floor(x) && std::abs(x) <= 9e15; };
   while (r.next(line)) {
+    {  // fast path: numbers separated by single commas; anything else goes the checked way below
+      const char* q = line.data();
+      const char* const le = q + line.size();
+      std::size_t n = 0;
+      bool ok = !line.empty();
+      while (ok) {
+        const auto [ptr, ec] = std::from_chars(q, le, v[n]);
+        ok = ec == std::errc();
+        ++n;
+        if (!ok || ptr == le) break;
+        ok = *ptr == ',' && n < 15;
+        q = ptr + 1;
+      }
+      if (ok && (n == 14 || n == 15) && (ncols == 0 || n == ncols) && integral(v[0]) && v[0] >= 0 && integral(v[1]) &&
+          integral(v[10]) && (n == 14 || integral(v[14]))) {
+        ncols = n;
+        t.frame.push_back(static_cast<FrameIndex>(v[0]));
+        t.id.push_back(static_cast<TrackId>(v[1]));
+        t.cx.push_back(v[2]), t.cy.push_back(v[3]), t.w.push_back(v[4]), t.h.push_back(v[5]);
+        t.cx_s.push_back(v[6]), t.cy_s.push_back(v[7]), t.w_s.push_back(v[8]), t.h_s.push_back(v[9]);
+        t.class_id.push_back(static_cast<ClassId>(v[10]));
+        t.score.push_back(v[11]), t.length_px.push_back(v[12]), t.width_px.push_back(v[13]);
+        t.interpolated.push_back(n == 15 && v[14] != 0 ? 1 : 0);
+        continue;
+      }
+    }
     if (trim(line).empty()) continue;
     std::size_t n = 0, start = 0;
     while (true) {

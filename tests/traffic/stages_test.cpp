@@ -4,6 +4,7 @@
 /// postprocess chain with the optional inputs.
 #include <doctest/doctest.h>
 
+#include "geotrack/core/rng.hpp"
 #include "geotrack/metrics/probe.hpp"
 #include "geotrack/traffic.hpp"
 #include "test_support.hpp"
@@ -179,4 +180,19 @@ TEST_CASE("Probe comparison: d_P is the distance to the line through the two nea
   CHECK(s.samples[1].d_p_m == doctest::Approx(2));
   CHECK(s.speed_samples == 1);  // v_ref 0.5 <= 1 is left out
   CHECK(metrics::compare_probe(std::span(traj).first(1), std::span(v).first(1), ref, rv).status == Status::empty_input);
+}
+
+TEST_CASE("id_frame_order equals a full sort for dense and sparse ids") {
+  Rng rng(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const std::size_t n = 1 + static_cast<std::size_t>(rng.randint(0, 300));
+    std::vector<TrackId> id(n);
+    std::vector<FrameIndex> fr(n);
+    const std::int64_t span = trial % 2 ? 20 : 1000000000;
+    for (std::size_t i = 0; i < n; ++i) id[i] = rng.randint(0, span), fr[i] = rng.randint(0, 30);
+    std::vector<std::size_t> want(n);
+    std::iota(want.begin(), want.end(), std::size_t{0});
+    std::sort(want.begin(), want.end(), [&](auto a, auto b) { return id[a] != id[b] ? id[a] < id[b] : (fr[a] != fr[b] ? fr[a] < fr[b] : a < b); });
+    CHECK(traffic::detail::id_frame_order(id, fr) == want);
+  }
 }

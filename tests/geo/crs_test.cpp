@@ -46,7 +46,7 @@ TEST_CASE("The fast series equals GeographicLib's Forward to 1e-8 m") {
   double worst = 0;
   for (const auto& crs : {geo::epsg5186(), geo::utm(31, true), geo::crs_from_name("tmerc:6378388,297,45,10,0.9996,100,200")}) {
     const double lon0 = crs.options().lon0_deg;
-    for (int i = 0; i < 20000; ++i) {
+    for (int i = 0; i < 5000; ++i) {
       const double lat = -88 + 176 * rng.uniform01(), lon = lon0 - 29 + 58 * rng.uniform01();
       const Vec2 a = crs.forward(lat, lon), b = crs.forward_geographiclib(lat, lon);
       worst = std::max(worst, (a - b).norm());

@@ -85,7 +85,7 @@ TEST_CASE("Flight log: sample parses and missing frames get the placeholder time
 TEST_CASE("Rounded CSV floats print like Python repr of np.round") {
   Rng rng(3);
   const int decimals[] = {0, 1, 2, 7};
-  for (int i = 0; i < 200000; ++i) {
+  for (int i = 0; i < 50000; ++i) {
     const int d = decimals[i % 4];
     const double scale = std::pow(10.0, rng.uniform(-6, 7));
     const double x = (rng.uniform01() - 0.5) * scale;

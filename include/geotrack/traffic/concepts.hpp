@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Policy concepts of the traffic stage: a 1-D smoother and a vehicle dimension estimator.
 /// Minimal conforming types: `smoothing::Gaussian` (smoothing.hpp) and `NaiveDimensionEstimator`
-/// (dimensions.hpp); tests/traffic/concepts_test.cpp compiles a hand-written one of each.
+/// (dimensions.hpp); tests/traffic/stages_test.cpp compiles hand-written minimal ones (`Identity`
+/// smoother, `PlaneGeo` georeferencer) and runs the estimator contract suite on both estimators.
 #pragma once
 
 #include <cmath>

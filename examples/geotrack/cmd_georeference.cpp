@@ -96,7 +96,7 @@ void run(const Args& a) {
   const geo::Chain chain(h, affine, geo::crs_from_name(cfg.georef.target_crs));
 
   std::optional<traffic::FrameTimestamps> stamps;
-  if (!a.flight_log.empty()) stamps = io::read_flight_log(a.flight_log).timestamps();
+  if (!a.flight_log.empty()) stamps = io::frame_timestamps(io::read_flight_log(a.flight_log));
   std::optional<traffic::RoadSegmentation> seg;
   if (!a.segmentation.empty()) seg = io::read_segmentation(a.segmentation);
   const traffic::PostprocessInputs in{stamps ? &*stamps : nullptr, seg ? &*seg : nullptr};

@@ -196,7 +196,8 @@ TEST_CASE("robust: Fitter recovers models with known outlier ratios and noise") 
           CAPTURE(static_cast<int>(sampler));
           const Homography truth = truth_for(kind);
           const auto c = synth(truth, 500, outliers, 0.5, 11);
-          gr::Fitter f({.model = kind, .scorer = scorer, .sampler = sampler, .threshold_px = 2.0});
+          gr::Fitter f({.model = kind, .scorer = scorer, .sampler = sampler, .threshold_px = 2.0,
+                        .magsac_max_threshold_px = 3.0});
           const auto r = f.fit(c);
           REQUIRE(r.ok());
           CHECK(corner_error(truth, r.model) < 0.25);
@@ -234,8 +235,8 @@ TEST_CASE("robust: Fitter is deterministic and reports statuses") {
   // Pure noise: whatever it returns, it does not crash and the mask has the right size.
   const auto noise = synth(truth, 100, 1.0, 0.0, 8);
   CHECK(a.fit(noise).inlier_mask.size() == 100);
-  // SPRT still finds the model.
-  gr::Fitter s({.sprt = true});
+  // Exhaustive scoring (no SPRT) finds the model too.
+  gr::Fitter s({.sprt = false});
   CHECK(corner_error(truth, s.fit(c).model) < 0.5);
 }
 
@@ -252,7 +253,9 @@ TEST_CASE("robust: Fitter defaults and validation") {
   CHECK(o.local_optimization);
   CHECK(o.lo_iterations == 10);
   CHECK(o.final_iterations == 20);
-  CHECK_FALSE(o.sprt);
+  CHECK(o.sprt);
+  CHECK(o.sprt_delta == 0.01);
+  CHECK(o.magsac_max_threshold_px == 7.5);
   CHECK_THROWS_AS(gr::Fitter({.threshold_px = 0}), geotrack::Error);
   CHECK_THROWS_AS(gr::Fitter({.confidence = 1.0}), geotrack::Error);
   CHECK_THROWS_AS(gr::Fitter({.max_iterations = 0}), geotrack::Error);

@@ -50,7 +50,8 @@ concept Sampler = requires(T& s, std::size_t n, std::span<std::size_t> out) {
 };
 
 /// Scores a model by a per-datum loss of the squared residual (lower total is better), and gives
-/// the IRLS weight used by weighted refits; `squared_threshold()` bounds the inliers.
+/// the IRLS weight used by weighted refits (0 outside the loss's support); `squared_threshold()`
+/// bounds the inliers (mask, adaptive stopping).
 template <class T>
 concept Scorer = requires(const T& s, double r2) {
   { s.loss(r2) } -> std::convertible_to<double>;

@@ -39,15 +39,19 @@ class Fitter {
     std::size_t max_iterations = 5000;  ///< >= 1
     std::uint64_t seed = 0;       ///< sampler seed (each fit restarts from it)
     int magsac_dof = 4;           ///< MAGSAC++ residual degrees of freedom, 2..6
+    double magsac_max_threshold_px = 7.5;  ///< MAGSAC++ maximum threshold k * sigma_max (px); 0: threshold_px
     bool local_optimization = true;  ///< IRLS from every new best model
     int lo_iterations = 10;       ///< IRLS steps per local optimisation, >= 0
     int final_iterations = 20;    ///< IRLS steps of the final polish, >= 0
-    bool sprt = false;            ///< SPRT early rejection (faster, probabilistic)
+    bool sprt = true;             ///< SPRT early rejection of bad models (about 2x faster; off = exhaustive scoring)
+    double sprt_delta = 0.01;     ///< SPRT: initial P(datum within the threshold of a bad model), (0, 1)
   };
 
   /// @throws geotrack::Error naming the first option out of range.
   static void validate(const Options& o) {
     if (!(o.threshold_px > 0)) throw make_error({"", 0, "threshold_px"}, "must be > 0", std::to_string(o.threshold_px));
+    if (!(o.magsac_max_threshold_px >= 0))
+      throw make_error({"", 0, "magsac_max_threshold_px"}, "must be >= 0", std::to_string(o.magsac_max_threshold_px));
     if (o.magsac_dof < 2 || o.magsac_dof > 6)
       throw make_error({"", 0, "magsac_dof"}, "must be in [2, 6]", std::to_string(o.magsac_dof));
     robust::validate(loop_options(o));
@@ -76,7 +80,8 @@ class Fitter {
             .local_optimization = o.local_optimization,
             .lo_iterations = o.lo_iterations,
             .final_iterations = o.final_iterations,
-            .sprt = o.sprt};
+            .sprt = o.sprt,
+            .sprt_delta = o.sprt_delta};
   }
 
   template <class TEstimator>
@@ -95,10 +100,11 @@ class Fitter {
     norm_.resize(c.size());
     for (std::size_t i = 0; i < c.size(); ++i) norm_[i] = {ns.s * (c[i].src - ns.c), nd.s * (c[i].dst - nd.c)};
     const double thr = options_.threshold_px * nd.s;
+    const double max_thr = (options_.magsac_max_threshold_px > 0 ? options_.magsac_max_threshold_px : options_.threshold_px) * nd.s;
     RansacResult<Homography> res;
     const auto go = [&](auto sampler) {
       if (options_.scorer == ScorerKind::magsac) {
-        Ransac loop(loop_options(options_), est, sampler, MagsacScorer(thr, options_.magsac_dof));
+        Ransac loop(loop_options(options_), est, sampler, MagsacScorer(max_thr, options_.magsac_dof, thr));
         res = loop.fit(norm_);
       } else {
         Ransac loop(loop_options(options_), est, sampler, MsacScorer(thr));

@@ -189,18 +189,14 @@ class Ransac {
   /// IRLS: weights from the scorer at the current model, weighted refit, keep while the loss drops.
   void local_optimize(std::span<const Datum> data, Model& model, double& loss, std::size_t& inliers, int steps) {
     if constexpr (WeightedRefit<TEstimator>) {
-      const double t2 = scorer_.squared_threshold();
       for (int s = 0; s < steps; ++s) {
         idx_.clear();
         w_.clear();
         for (std::size_t i = 0; i < data.size(); ++i) {
-          const double r2 = estimator_.squared_residual(model, data[i]);
-          if (r2 < t2) {
-            const double w = scorer_.weight(r2);
-            if (w > 0) {
-              idx_.push_back(i);
-              w_.push_back(w);
-            }
+          const double w = scorer_.weight(estimator_.squared_residual(model, data[i]));
+          if (w > 0) {
+            idx_.push_back(i);
+            w_.push_back(w);
           }
         }
         Model cand = model;

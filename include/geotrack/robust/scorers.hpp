@@ -79,19 +79,25 @@ class MagsacScorer {
     double weight[kTable + 2];
   };
 
-  /// @param threshold maximum inlier threshold (data units) = k * sigma_max, > 0
+  /// @param threshold maximum threshold (data units) = k * sigma_max, > 0: the support of the
+  ///        loss and of the weights
   /// @param dof residual degrees of freedom n, 2..6
-  explicit MagsacScorer(double threshold, int dof = 4) : dof_(dof) {
+  /// @param inlier_threshold threshold for counting inliers (mask, adaptive stopping); <= 0: `threshold`
+  explicit MagsacScorer(double threshold, int dof = 4, double inlier_threshold = 0) : dof_(dof) {
     if (!(threshold > 0)) throw make_error({"", 0, "threshold"}, "must be > 0", std::to_string(threshold));
     if (dof < 2 || dof > 6) throw make_error({"", 0, "dof"}, "must be in [2, 6]", std::to_string(dof));
     t2_ = threshold * threshold;
+    inlier_t2_ = inlier_threshold > 0 ? inlier_threshold * inlier_threshold : t2_;
     scale_ = kTable / t2_;
     table_ = &table(dof);
   }
   [[nodiscard]] double loss(double r2) const noexcept { return r2 < t2_ ? lookup(table_->loss, r2) : 1.0; }
   /// IRLS weight in [0, 1] (1 at zero residual, 0 at and beyond the threshold).
   [[nodiscard]] double weight(double r2) const noexcept { return r2 < t2_ ? lookup(table_->weight, r2) : 0.0; }
-  [[nodiscard]] double squared_threshold() const noexcept { return t2_; }
+  /// Squared inlier threshold (mask and adaptive stopping).
+  [[nodiscard]] double squared_threshold() const noexcept { return inlier_t2_; }
+  /// Squared maximum threshold (support of loss and weights).
+  [[nodiscard]] double squared_max_threshold() const noexcept { return t2_; }
   [[nodiscard]] int dof() const noexcept { return dof_; }
 
   /// 0.99 quantile of the chi distribution with `dof` degrees of freedom.
@@ -134,7 +140,7 @@ class MagsacScorer {
     return tables[dof];
   }
   int dof_;
-  double t2_ = 0, scale_ = 0;
+  double t2_ = 0, inlier_t2_ = 0, scale_ = 0;
   const Table* table_ = nullptr;
 };
 static_assert(Scorer<MagsacScorer>);

@@ -2,6 +2,7 @@
 /// @file Umbrella header of the matching stage (descriptor matchers and match filters, paper §3.4.1).
 #pragma once
 
+#include "geotrack/matching/binary_knn.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/concepts.hpp"
 #include "geotrack/matching/filters.hpp"

@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack plot`: the paper's analysis figures (§4.1) from a dataset CSV, and the tracker
+/// comparison of §3.3 from two tracker outputs (trajectory-length distributions, KL divergence).
+/// Figures are drawn by gnuplot (pngcairo, optional SVG) through a pipe.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "command.hpp"
+#include "geotrack/io/dataset_csv.hpp"
+#include "geotrack/io/detection_sets.hpp"
+#include "geotrack/io/text.hpp"
+#include "plot/dataset_figures.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace geotrack;
+
+struct PlotArgs {
+  std::string csv;
+  std::string background;
+  std::string out = "figures";
+  bool svg = false;
+  double fps = 29.97002997;
+  std::vector<std::string> only;
+  std::vector<std::string> compare;
+  std::string labels;
+  std::string length_unit = "points";
+  std::size_t bins = 40;
+  int max_background_px = 2400;
+  std::string names;
+};
+
+/// Trajectory lengths per ID of a dataset CSV (header with Vehicle_ID), or of a text track file
+/// whose first two comma/blank-separated columns are frame and ID (geo-trax track file, MOT output).
+std::vector<double> trajectory_lengths(const fs::path& path, const std::string& unit, double fps) {
+  std::vector<double> out;
+  {
+    io::LineReader r(path);
+    std::string_view first;
+    if (r.next(first) && first.find("Vehicle_ID") != std::string_view::npos) {
+      const auto t = io::read_dataset(path);
+      for (const auto& [id, rows] : cli::plot::rows_by_vehicle(t)) {
+        if (unit == "points") out.push_back(static_cast<double>(rows.size()));
+        else if (unit == "s") out.push_back(static_cast<double>(t.frame[rows.back()] - t.frame[rows.front()] + 1) / fps);
+        else {
+          double d = 0;
+          for (std::size_t j = 1; j < rows.size(); ++j) {
+            const double step = std::hypot(t.local_x[rows[j]] - t.local_x[rows[j - 1]], t.local_y[rows[j]] - t.local_y[rows[j - 1]]);
+            if (std::isfinite(step)) d += step;
+          }
+          out.push_back(d);
+        }
+      }
+      return out;
+    }
+  }
+  if (unit == "m") throw make_error({path.string()}, "--length-unit m needs a dataset CSV (a track file has no metric coordinates)");
+  io::LineReader r(path);
+  std::string_view line;
+  std::map<std::int64_t, std::pair<std::int64_t, std::int64_t>> span;  // id -> (first, last frame)
+  std::map<std::int64_t, std::size_t> count;
+  while (r.next(line)) {
+    if (io::trim(line).empty()) continue;
+    const auto f = io::split_fields(line);
+    if (f.size() < 2) throw make_error(r.where(), "expected at least two fields (frame, id)");
+    const auto frame = io::parse_int(f[0], r.where("frame"));
+    const auto id = io::parse_int(f[1], r.where("id"));
+    auto [it, fresh] = span.try_emplace(id, frame, frame);
+    if (!fresh) it->second.first = std::min(it->second.first, frame), it->second.second = std::max(it->second.second, frame);
+    ++count[id];
+  }
+  for (const auto& [id, n] : count)
+    out.push_back(unit == "points" ? static_cast<double>(n)
+                                   : static_cast<double>(span[id].second - span[id].first + 1) / fps);
+  return out;
+}
+
+bool wanted(const PlotArgs& a, const char* name) {
+  return a.only.empty() || std::find(a.only.begin(), a.only.end(), name) != a.only.end();
+}
+
+void run(const PlotArgs& a) {
+  if (a.csv.empty() && a.compare.empty()) throw Error("nothing to plot: give a dataset CSV and/or --compare A B");
+  if (!(a.fps > 0)) throw make_error({"", 0, "--fps"}, "must be > 0", std::to_string(a.fps));
+  const fs::path dir(a.out);
+  std::vector<std::string> names = io::paper_class_names();
+  if (!a.names.empty()) {
+    names.clear();
+    for (const auto f : io::split(a.names, ',')) names.emplace_back(f);
+  }
+  const auto name = [&](ClassId c) {
+    return c >= 0 && static_cast<std::size_t>(c) < names.size() ? names[static_cast<std::size_t>(c)] : std::to_string(c);
+  };
+  const bool quiet = cli::global_options().quiet;
+  auto done = [&](const fs::path& p) {
+    if (!quiet) std::printf("%s\n", p.string().c_str());
+  };
+  const cli::plot::Output wide{.width_px = 1400, .height_px = 600, .svg = a.svg};
+  if (!a.csv.empty()) {
+    const auto t = io::read_dataset(a.csv);
+    if (t.empty()) throw make_error({a.csv}, "the dataset CSV has no rows");
+    if (wanted(a, "trajectories")) {
+      const auto p = dir / "trajectories.png";
+      cli::plot::trajectories_figure(p, t, name, a.background, a.max_background_px, {.width_px = 1100, .height_px = 1000, .svg = a.svg});
+      done(p);
+    }
+    if (wanted(a, "speed_acc")) {
+      const auto p = dir / "speed_acc.png";
+      cli::plot::speed_acc_figure(p, t, name, wide);
+      done(p);
+    }
+    if (wanted(a, "classes")) {
+      const auto p = dir / "classes.png";
+      cli::plot::class_distribution_figure(p, t, name, {.width_px = 700, .height_px = 550, .svg = a.svg});
+      done(p);
+    }
+    if (wanted(a, "dimensions")) {
+      const auto p = dir / "dimensions.png";
+      cli::plot::dimensions_figure(p, t, name, wide);
+      done(p);
+    }
+    if (wanted(a, "st")) {
+      for (const auto& p : cli::plot::st_figures(dir, t, a.fps, {.width_px = 1300, .height_px = 500, .svg = a.svg})) done(p);
+    }
+  }
+  if (!a.compare.empty()) {
+    if (a.compare.size() != 2) throw make_error({"", 0, "--compare"}, "expects two files");
+    std::string la = fs::path(a.compare[0]).stem().string(), lb = fs::path(a.compare[1]).stem().string();
+    if (!a.labels.empty()) {
+      const auto f = io::split(a.labels, ',');
+      if (f.size() != 2) throw make_error({"", 0, "--labels"}, "expects two comma-separated labels", a.labels);
+      la = std::string(f[0]), lb = std::string(f[1]);
+    }
+    const auto la_len = trajectory_lengths(a.compare[0], a.length_unit, a.fps);
+    const auto lb_len = trajectory_lengths(a.compare[1], a.length_unit, a.fps);
+    const auto p = dir / "tracker_comparison.png";
+    const double kl = cli::plot::compare_figure(p, la_len, lb_len, la, lb, a.length_unit, a.bins,
+                                                {.width_px = 1100, .height_px = 600, .svg = a.svg});
+    done(p);
+    const auto bins = metrics::shared_bins(la_len, lb_len, a.bins);
+    const double kl_ba = metrics::kl_divergence(metrics::histogram(lb_len, bins), metrics::histogram(la_len, bins));
+    std::printf("trajectories: %s %zu, %s %zu; KL(%s || %s) = %.6g nats, KL(%s || %s) = %.6g nats (%zu bins of %.4g %s)\n",
+                la.c_str(), la_len.size(), lb.c_str(), lb_len.size(), la.c_str(), lb.c_str(), kl, lb.c_str(), la.c_str(),
+                kl_ba, bins.count, bins.width(), a.length_unit.c_str());
+  }
+}
+
+void setup(CLI::App& app) {
+  auto args = std::make_shared<PlotArgs>();
+  auto* cmd = app.add_subcommand("plot",
+                                 "Figures of the paper from a dataset CSV (trajectories, speed/acceleration, classes, "
+                                 "dimensions, space-time diagrams) and the tracker comparison (--compare A B)");
+  cmd->add_option("CSV", args->csv, "Dataset CSV (geotrack or geo-trax output; optional with --compare)");
+  cmd->add_option("--background", args->background,
+                  "Orthophoto (cut-out) image whose pixels Ortho_X/Ortho_Y refer to, drawn under the trajectories (default none)");
+  cmd->add_option("--out", args->out, "Output folder (default figures)");
+  cmd->add_flag("--svg", args->svg, "Also write SVG files (default off)");
+  cmd->add_option("--fps", args->fps, "Frame rate in frames/s for time axes and lengths in s (default 29.97002997)");
+  cmd->add_option("--only", args->only, "Only these figures: trajectories speed_acc classes dimensions st (default all)")
+      ->check(CLI::IsMember({"trajectories", "speed_acc", "classes", "dimensions", "st"}));
+  cmd->add_option("--compare", args->compare, "Two tracker outputs to compare: dataset CSVs or track files "
+                                              "(first columns frame, id: geo-trax .txt, MOT)")
+      ->expected(2);
+  cmd->add_option("--labels", args->labels, "Labels of the two compared outputs, comma-separated (default: file stems)");
+  cmd->add_option("--length-unit", args->length_unit, "Trajectory length for --compare: points (rows), s (frame span) or "
+                                                      "m (path length, CSV only) (default points)")
+      ->check(CLI::IsMember({"points", "s", "m"}));
+  cmd->add_option("--bins", args->bins, "Number of shared histogram bins for --compare and its KL divergence (default 40)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-background-px", args->max_background_px,
+                  "Long side in px to which the background is downscaled before plotting (default 2400)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--names", args->names, "Class names by id, comma-separated (default car,bus,truck,motorcycle,pedestrian,bicycle)");
+  cmd->callback([args] { run(*args); });
+}
+
+GEOTRACK_REGISTER_COMMAND("plot", setup);
+
+}  // namespace

@@ -31,6 +31,7 @@ struct PlotArgs {
   std::size_t bins = 40;
   int max_background_px = 2400;
   std::string names;
+  double scale = 1.0;
 };
 
 /// Trajectory lengths per ID of a dataset CSV (header with Vehicle_ID), or of a text track file
@@ -98,13 +99,17 @@ void run(const PlotArgs& a) {
   auto done = [&](const fs::path& p) {
     if (!quiet) std::printf("%s\n", p.string().c_str());
   };
-  const cli::plot::Output wide{.width_px = 1400, .height_px = 600, .svg = a.svg};
+  const auto size = [&](int w, int h) {
+    return cli::plot::Output{.width_px = static_cast<int>(w * a.scale), .height_px = static_cast<int>(h * a.scale),
+                             .font_scale = a.scale, .svg = a.svg};
+  };
+  const cli::plot::Output wide = size(1400, 600);
   if (!a.csv.empty()) {
     const auto t = io::read_dataset(a.csv);
     if (t.empty()) throw make_error({a.csv}, "the dataset CSV has no rows");
     if (wanted(a, "trajectories")) {
       const auto p = dir / "trajectories.png";
-      cli::plot::trajectories_figure(p, t, name, a.background, a.max_background_px, {.width_px = 1100, .height_px = 1000, .svg = a.svg});
+      cli::plot::trajectories_figure(p, t, name, a.background, a.max_background_px, size(1100, 1000));
       done(p);
     }
     if (wanted(a, "speed_acc")) {
@@ -114,7 +119,7 @@ void run(const PlotArgs& a) {
     }
     if (wanted(a, "classes")) {
       const auto p = dir / "classes.png";
-      cli::plot::class_distribution_figure(p, t, name, {.width_px = 700, .height_px = 550, .svg = a.svg});
+      cli::plot::class_distribution_figure(p, t, name, size(700, 550));
       done(p);
     }
     if (wanted(a, "dimensions")) {
@@ -123,7 +128,7 @@ void run(const PlotArgs& a) {
       done(p);
     }
     if (wanted(a, "st")) {
-      for (const auto& p : cli::plot::st_figures(dir, t, a.fps, {.width_px = 1300, .height_px = 500, .svg = a.svg})) done(p);
+      for (const auto& p : cli::plot::st_figures(dir, t, a.fps, size(1300, 500))) done(p);
     }
   }
   if (!a.compare.empty()) {
@@ -138,7 +143,7 @@ void run(const PlotArgs& a) {
     const auto lb_len = trajectory_lengths(a.compare[1], a.length_unit, a.fps);
     const auto p = dir / "tracker_comparison.png";
     const double kl = cli::plot::compare_figure(p, la_len, lb_len, la, lb, a.length_unit, a.bins,
-                                                {.width_px = 1100, .height_px = 600, .svg = a.svg});
+                                                size(1100, 600));
     done(p);
     const auto bins = metrics::shared_bins(la_len, lb_len, a.bins);
     const double kl_ba = metrics::kl_divergence(metrics::histogram(lb_len, bins), metrics::histogram(la_len, bins));
@@ -174,6 +179,8 @@ void setup(CLI::App& app) {
                   "Long side in px to which the background is downscaled before plotting (default 2400)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--names", args->names, "Class names by id, comma-separated (default car,bus,truck,motorcycle,pedestrian,bicycle)");
+  cmd->add_option("--scale", args->scale, "Size factor of every figure: pixels and fonts (default 1)")
+      ->check(CLI::Range(0.2, 5.0));
   cmd->callback([args] { run(*args); });
 }
 

@@ -266,7 +266,8 @@ TEST_CASE("Songdo scenes: AP falls as the perturbation of the true boxes grows")
       images.push_back(std::move(im));
     }
     const auto rep = DetectionEvaluator().evaluate(images);
-    INFO("sigma_px = " << sigma_px << " seed 42: AP50 " << rep.all.ap50 << " AP50-95 " << rep.all.ap50_95);
+    MESSAGE("sigma_px = " << sigma_px << " seed 42: mAP50 " << rep.all.ap50 << " mAP50-95 " << rep.all.ap50_95
+                          << " centre error " << rep.center.mean_px << " px");
     REQUIRE(rep.status == Status::ok);
     if (sigma_px == 0) {
       CHECK(rep.all.ap50 == doctest::Approx(0.995));

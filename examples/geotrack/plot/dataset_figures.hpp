@@ -97,6 +97,7 @@ inline void trajectories_figure(const std::filesystem::path& png, const traffic:
     const double f = std::max(1.0, static_cast<double>(std::max(img.cols, img.rows)) / max_background_px);
     cv::Mat small;
     cv::resize(img, small, cv::Size(), 1.0 / f, 1.0 / f, cv::INTER_AREA);
+    if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path());
     bg_tmp = std::filesystem::path(png).replace_extension(".background.tmp.png");
     if (!cv::imwrite(bg_tmp.string(), small)) throw make_error({bg_tmp.string()}, "cannot write the scaled background");
     char buf[256];
@@ -345,7 +346,7 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
     }
     s("unset multiplot");
     Output o = out;
-    o.height_px = std::max(out.height_px, static_cast<int>(160 * by_lane.size() + 80));
+    o.height_px = std::max(out.height_px, static_cast<int>((160.0 * static_cast<double>(by_lane.size()) + 80) * out.font_scale));
     std::string safe = sec;
     for (auto& ch : safe)
       if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';

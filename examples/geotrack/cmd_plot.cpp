@@ -32,6 +32,8 @@ struct PlotArgs {
   int max_background_px = 2400;
   std::string names;
   double scale = 1.0;
+  double pseudo_count = 0.5;
+  double min_length = 0;
 };
 
 /// Trajectory lengths per ID of a dataset CSV (header with Vehicle_ID), or of a text track file
@@ -139,17 +141,20 @@ void run(const PlotArgs& a) {
       if (f.size() != 2) throw make_error({"", 0, "--labels"}, "expects two comma-separated labels", a.labels);
       la = std::string(f[0]), lb = std::string(f[1]);
     }
-    const auto la_len = trajectory_lengths(a.compare[0], a.length_unit, a.fps);
-    const auto lb_len = trajectory_lengths(a.compare[1], a.length_unit, a.fps);
+    auto la_len = trajectory_lengths(a.compare[0], a.length_unit, a.fps);
+    auto lb_len = trajectory_lengths(a.compare[1], a.length_unit, a.fps);
+    std::erase_if(la_len, [&](double v) { return v < a.min_length; });
+    std::erase_if(lb_len, [&](double v) { return v < a.min_length; });
     const auto p = dir / "tracker_comparison.png";
-    const double kl = cli::plot::compare_figure(p, la_len, lb_len, la, lb, a.length_unit, a.bins,
+    const double kl = cli::plot::compare_figure(p, la_len, lb_len, la, lb, a.length_unit, a.bins, a.pseudo_count,
                                                 size(1100, 600));
     done(p);
     const auto bins = metrics::shared_bins(la_len, lb_len, a.bins);
-    const double kl_ba = metrics::kl_divergence(metrics::histogram(lb_len, bins), metrics::histogram(la_len, bins));
-    std::printf("trajectories: %s %zu, %s %zu; KL(%s || %s) = %.6g nats, KL(%s || %s) = %.6g nats (%zu bins of %.4g %s)\n",
+    const double kl_ba =
+        metrics::kl_divergence(metrics::histogram(lb_len, bins), metrics::histogram(la_len, bins), a.pseudo_count);
+    std::printf("trajectories: %s %zu, %s %zu; KL(%s || %s) = %.6g nats, KL(%s || %s) = %.6g nats (%zu bins of %.4g %s, pseudo-count %g)\n",
                 la.c_str(), la_len.size(), lb.c_str(), lb_len.size(), la.c_str(), lb.c_str(), kl, lb.c_str(), la.c_str(),
-                kl_ba, bins.count, bins.width(), a.length_unit.c_str());
+                kl_ba, bins.count, bins.width(), a.length_unit.c_str(), a.pseudo_count);
   }
 }
 
@@ -175,6 +180,12 @@ void setup(CLI::App& app) {
       ->check(CLI::IsMember({"points", "s", "m"}));
   cmd->add_option("--bins", args->bins, "Number of shared histogram bins for --compare and its KL divergence (default 40)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--pseudo-count", args->pseudo_count, "Count added to every histogram bin before the KL divergence, "
+                                                      "so that empty bins stay finite (default 0.5, Jeffreys prior)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--min-length", args->min_length, "With --compare: leave out trajectories shorter than this, in "
+                                                    "--length-unit (default 0 = keep all; 15 points = the dataset filter)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-background-px", args->max_background_px,
                   "Long side in px to which the background is downscaled before plotting (default 2400)")
       ->check(CLI::PositiveNumber);

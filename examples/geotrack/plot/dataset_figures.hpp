@@ -361,10 +361,10 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
 /// in the title (paper §3.3). Returns KL(A || B).
 inline double compare_figure(const std::filesystem::path& png, const std::vector<double>& a, const std::vector<double>& b,
                              const std::string& label_a, const std::string& label_b, const std::string& unit,
-                             std::size_t bins_count, const Output& out) {
+                             std::size_t bins_count, double pseudo_count, const Output& out) {
   const auto bins = metrics::shared_bins(a, b, bins_count);
   const auto ha = metrics::histogram(a, bins), hb = metrics::histogram(b, bins);
-  const double kl = metrics::kl_divergence(ha, hb);
+  const double kl = metrics::kl_divergence(ha, hb, pseudo_count);
   Script s;
   s.begin_block("h");
   const double na = std::max(1.0, static_cast<double>(a.size())), nb = std::max(1.0, static_cast<double>(b.size()));

@@ -51,7 +51,8 @@ struct Bins {
 }
 
 /// KL(P || Q) = sum_i p_i ln(p_i / q_i) in nats, where p and q are the histograms normalised to
-/// sum 1 after adding `eps` to every bin (so that empty bins of Q do not give infinity).
+/// sum 1 after adding the pseudo-count `eps` to every bin count (additive smoothing, so that empty
+/// bins of Q do not give infinity; 1e-10 = practically none, 0.5 = Jeffreys/Krichevsky-Trofimov).
 /// Returns NaN when either histogram is empty (all zeros).
 /// @pre p.size() == q.size().
 [[nodiscard]] inline double kl_divergence(std::span<const double> p, std::span<const double> q, double eps = 1e-10) {

@@ -1,0 +1,13 @@
+// SPDX-License-Identifier: MIT
+/// @file Umbrella header of the sim stage: synthetic drone flights with exact ground truth.
+#pragma once
+
+#include "geotrack/sim/detector.hpp"
+#include "geotrack/sim/drone.hpp"
+#include "geotrack/sim/flight.hpp"
+#include "geotrack/sim/georef.hpp"
+#include "geotrack/sim/lanes.hpp"
+#include "geotrack/sim/output.hpp"
+#include "geotrack/sim/render.hpp"
+#include "geotrack/sim/scene.hpp"
+#include "geotrack/sim/traffic_sim.hpp"

@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: MIT
+/// @file Writes a synthetic flight folder: `video.mp4`, `detections/` (YOLO labels per frame),
+/// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`) and the
+/// georeferencing inputs (`geo_transf.txt`, `ortho_affine.txt`, `orthophoto.png`).
+/// Formats: reference/postprocessing.md and docs/synthetic.md. All text files are written atomically.
+#pragma once
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <future>
+#include <string>
+
+#include "geotrack/core/numeric.hpp"
+#include "geotrack/io/text.hpp"
+#include "geotrack/io/transforms.hpp"
+#include "geotrack/io/yolo.hpp"
+#include "geotrack/sim/render.hpp"
+
+namespace geotrack::sim {
+
+/// The dataset CSV header of the truth (no Timestamp, Road_Section, Lane_Number, Is_Interpolated).
+inline constexpr const char* kTruthCsvHeader =
+    "Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,Vehicle_Width,"
+    "Vehicle_Class,Vehicle_Speed,Vehicle_Acceleration,Visibility";
+
+/// geo-trax visibility rule on an unclipped frame box (reference/postprocessing.md stage 7).
+[[nodiscard]] inline bool visible_4px(const Box& b, double w, double h) {
+  return b.cx - b.w / 2 > 4 && b.cx + b.w / 2 < w - 4 - 1 && b.cy - b.h / 2 > 4 && b.cy + b.h / 2 < h - 4 - 1;
+}
+
+namespace detail {
+inline std::string num(double x, int d) { return python_repr(round_half_even(x, d)); }
+}  // namespace detail
+
+/// The true dataset CSV (frame-major rows, the decimals of the reference), to a string.
+[[nodiscard]] inline std::string truth_csv(const FlightPlan& plan) {
+  using detail::num;
+  const LocalProjection proj;
+  std::string s = std::string(kTruthCsvHeader) + "\n";
+  for (const auto& f : plan.frames)
+    for (const auto& r : f) {
+      if (!r.in_truth) continue;
+      const Vec2 ll = plan.affine.lonlat(r.scene_px);
+      const Vec2 en = proj.forward(ll);
+      s += std::to_string(r.id) + "," + std::to_string(r.frame) + "," + num(r.scene_px.x(), 1) + "," + num(r.scene_px.y(), 1) +
+           "," + num(en.x(), 2) + "," + num(en.y(), 2) + "," + num(ll.y(), 7) + "," + num(ll.x(), 7) + "," +
+           num(r.length_m, 2) + "," + num(r.width_m, 2) + "," + std::to_string(r.class_id) + "," + num(r.speed_mps * 3.6, 1) +
+           "," + num(r.accel_mps2, 2) + "," +
+           (visible_4px(r.box, plan.options.frame_w, plan.options.frame_h) ? "1" : "0") + "\n";
+    }
+  return s;
+}
+
+/// Full-precision truth per (frame, vehicle): `frame,id,class,x_px,y_px,heading_deg,speed_mps,
+/// accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_fraction,parked`.
+[[nodiscard]] inline std::string truth_states(const FlightPlan& plan) {
+  std::string s = "frame,id,class,x_px,y_px,heading_deg,speed_mps,accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_fraction,parked\n";
+  char buf[512];
+  for (const auto& f : plan.frames)
+    for (const auto& r : f) {
+      if (!r.in_truth) continue;
+      std::snprintf(buf, sizeof buf, "%lld,%lld,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n",
+                    static_cast<long long>(r.frame), static_cast<long long>(r.id), r.class_id, r.scene_px.x(), r.scene_px.y(),
+                    r.heading_rad * 180 / M_PI, r.speed_mps, r.accel_mps2, r.length_m, r.width_m, r.box.cx, r.box.cy, r.box.w,
+                    r.box.h, r.visible_fraction, r.parked ? 1 : 0);
+      s += buf;
+    }
+  return s;
+}
+
+/// MOTChallenge ground truth: `frame(1-based),id,left,top,w,h,1,class,visible_fraction`, boxes
+/// clipped to the frame, px with 3 decimals.
+[[nodiscard]] inline std::string truth_mot(const FlightPlan& plan) {
+  std::string s;
+  char buf[256];
+  for (const auto& f : plan.frames)
+    for (const auto& r : f) {
+      if (!r.in_truth) continue;
+      const BoxTlwh b = r.clipped.tlwh();
+      std::snprintf(buf, sizeof buf, "%lld,%lld,%.3f,%.3f,%.3f,%.3f,1,%d,%.4f\n", static_cast<long long>(r.frame + 1),
+                    static_cast<long long>(r.id), b.x, b.y, b.w, b.h, r.class_id, r.visible_fraction);
+      s += buf;
+    }
+  return s;
+}
+
+/// What to write besides the truth.
+struct OutputOptions {
+  bool video = true;                 ///< write video.mp4, default on
+  bool detections = true;            ///< write detections/, default on
+  bool orthophoto = true;            ///< write orthophoto.png (the background), default on
+  std::string fourcc = "mp4v";       ///< video codec (FourCC), default mp4v (5x faster to encode than avc1 at 4K); falls back to mp4v
+  PhotometricOptions photometric{};  ///< off by default
+};
+
+/// What was written.
+struct OutputReport {
+  Status status = Status::ok;
+  std::size_t frames = 0, vehicles = 0, truth_rows = 0, detections = 0;
+  std::string fourcc;  ///< the codec actually used ("" without video)
+};
+
+/// Writes the flight folder. `progress(k, n)` is called after each frame.
+/// @throws Error when the folder or a file cannot be written or no codec is available.
+[[nodiscard]] inline OutputReport write_flight(const Scene& scene, const FlightPlan& plan, const std::filesystem::path& dir,
+                                              const OutputOptions& oo = {},
+                                              const std::function<void(std::size_t, std::size_t)>& progress = {}) {
+  namespace fs = std::filesystem;
+  OutputReport rep;
+  fs::create_directories(dir / "truth");
+  if (oo.detections) fs::create_directories(dir / "detections");
+  const auto& o = plan.options;
+  // georeferencing inputs and truth
+  io::write_geo_transf(dir / "geo_transf.txt", plan.ortho_from_ref());
+  {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%.12f %.12f %.15e %.15e %.1f %.1f\n", plan.affine.lng0, plan.affine.lat0, plan.affine.dlng,
+                  plan.affine.dlat, plan.affine.skew_x, plan.affine.skew_y);
+    io::write_file_atomic(dir / "ortho_affine.txt", buf);
+  }
+  if (oo.orthophoto) {
+    const fs::path tmp = dir / "orthophoto.tmp.png";
+    if (!cv::imwrite(tmp.string(), scene.background)) throw make_error({tmp.string()}, "cannot write the orthophoto");
+    fs::rename(tmp, dir / "orthophoto.png");
+  }
+  io::FrameHomographies hs;
+  for (std::size_t k = 1; k < plan.frame_count(); ++k) hs.emplace(static_cast<FrameIndex>(k), plan.ref_from_cur(k));
+  io::write_vid_transf(dir / "truth" / "vid_transf.txt", hs);
+  io::write_file_atomic(dir / "truth" / "tracks_mot.txt", truth_mot(plan));
+  io::write_file_atomic(dir / "truth" / "trajectories.csv", truth_csv(plan));
+  io::write_file_atomic(dir / "truth" / "states.csv", truth_states(plan));
+  TrackId max_id = 0;
+  for (const auto& f : plan.frames)
+    for (const auto& r : f)
+      if (r.in_truth) ++rep.truth_rows, max_id = std::max(max_id, r.id);
+  rep.vehicles = static_cast<std::size_t>(max_id);
+
+  // detections (own seeded stream, frame order)
+  if (oo.detections) {
+    SimulatedDetector det(o.detector, o.seed * 2246822519u + 7u, o.frame_w, o.frame_h);
+    for (std::size_t k = 0; k < plan.frame_count(); ++k) {
+      const Detections d = det.detect(true_objects(plan, k));
+      rep.detections += d.size();
+      io::write_yolo_labels(dir / "detections" / (std::to_string(k + 1) + ".txt"), d, o.frame_w, o.frame_h, true);
+    }
+  }
+  rep.frames = plan.frame_count();
+  if (!oo.video) return rep;
+
+  // video: render frame k+1 while frame k is encoded
+  const fs::path tmp = dir / "video.tmp.mp4";
+  cv::VideoWriter vw;
+  for (const std::string& cc : {oo.fourcc, std::string("mp4v")}) {
+    if (cc.size() != 4) continue;
+    if (vw.open(tmp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc(cc[0], cc[1], cc[2], cc[3]), o.fps,
+                cv::Size(o.frame_w, o.frame_h))) {
+      rep.fourcc = cc;
+      break;
+    }
+  }
+  if (!vw.isOpened()) throw make_error({tmp.string()}, "cannot open a video writer (codecs avc1, mp4v)");
+  Renderer ren(scene, plan, oo.photometric);
+  std::future<void> pending;
+  for (std::size_t k = 0; k < plan.frame_count(); ++k) {
+    cv::Mat frame = ren.render(k);
+    if (pending.valid()) pending.get();
+    pending = std::async(std::launch::async, [&vw, f = std::move(frame)] { vw.write(f); });
+    if (progress) progress(k + 1, plan.frame_count());
+  }
+  if (pending.valid()) pending.get();
+  vw.release();
+  fs::rename(tmp, dir / "video.mp4");
+  return rep;
+}
+
+}  // namespace geotrack::sim

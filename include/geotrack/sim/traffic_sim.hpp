@@ -1,0 +1,242 @@
+// SPDX-License-Identifier: MIT
+/// @file Microscopic traffic on the lane paths: Poisson arrivals, the Intelligent Driver Model
+/// (Treiber et al. 2000) with curve speed limits, a split-phase signal plan for stop-and-go, and
+/// parked vehicles. Exact state per step: position, heading, speed, acceleration, dimensions.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "geotrack/core/error.hpp"
+#include "geotrack/core/rng.hpp"
+#include "geotrack/sim/lanes.hpp"
+
+namespace geotrack::sim {
+
+/// Driver and signal parameters. SI units; positions in scene px converted with `gsd_m_per_px`.
+struct TrafficOptions {
+  double gsd_m_per_px = 0.05;        ///< scene ground sampling distance (m/px), default 0.05
+  double desired_speed_kmh = 50;     ///< mean desired speed (km/h), default 50 (Songdo limit)
+  double desired_speed_sd_kmh = 4;   ///< spread of desired speeds (km/h), default 4
+  double max_accel_car = 1.6;        ///< IDM a for cars and motorcycles (m/s^2), default 1.6
+  double max_accel_heavy = 0.9;      ///< IDM a for buses and trucks (m/s^2), default 0.9
+  double comfort_decel = 2.0;        ///< IDM b (m/s^2), default 2.0
+  double max_decel = 6.0;            ///< hard braking limit (m/s^2), default 6.0
+  double min_gap_m = 2.0;            ///< IDM s0 (m), default 2
+  double time_headway_s = 1.4;       ///< IDM T (s), default 1.4
+  double lateral_accel = 2.0;        ///< curve speed limit v = sqrt(a_lat / curvature) (m/s^2), default 2
+  double green_s = 11;               ///< green time per signal group (s), default 11
+  double clearance_s = 3;            ///< amber + all-red between groups (s), default 3
+  double flow_scale = 1.0;           ///< multiplies every route's arrival rate, default 1
+  double class_probs[4] = {0.86, 0.03, 0.07, 0.04};  ///< car, bus, truck, motorcycle shares
+};
+
+inline void validate(const TrafficOptions& o) {
+  if (!(o.gsd_m_per_px > 0)) throw make_error({"", 0, "gsd_m_per_px"}, "must be positive", std::to_string(o.gsd_m_per_px));
+  if (!(o.desired_speed_kmh > 5 && o.desired_speed_kmh < 150)) throw make_error({"", 0, "desired_speed_kmh"}, "must be in (5, 150)", std::to_string(o.desired_speed_kmh));
+  if (!(o.green_s > 0 && o.clearance_s >= 0)) throw make_error({"", 0, "green_s"}, "green must be positive and clearance >= 0", std::to_string(o.green_s));
+  if (!(o.flow_scale >= 0)) throw make_error({"", 0, "flow_scale"}, "must be >= 0", std::to_string(o.flow_scale));
+}
+
+/// One simulated vehicle (moving on a route, or parked when `route < 0`).
+struct SimVehicle {
+  int uid = 0;            ///< creation order (0-based)
+  int route = -1;         ///< index into Layout::routes, -1 = parked
+  ClassId class_id = 0;
+  int sprite = 0;         ///< index into the class's sprite pool
+  double length_m = 0, width_m = 0;
+  double s_px = 0;        ///< arc length on the route (px)
+  double v = 0;           ///< speed (m/s)
+  double a = 0;           ///< acceleration applied over the next step (m/s^2)
+  double v0 = 0;          ///< desired speed (m/s)
+  double a_max = 0;       ///< IDM a (m/s^2)
+  Vec2 pos{0, 0};         ///< centre (scene px)
+  double heading = 0;     ///< direction of travel (rad, image axes)
+  bool done = false;      ///< left the route end
+};
+
+/// Sprite sizes by class: (length_px, width_px) of each sprite, from the scene.
+using SpriteSizes = std::array<std::vector<std::pair<double, double>>, 4>;
+
+/// Steps the traffic on a layout with a fixed time step.
+class TrafficSim {
+ public:
+  TrafficSim(Layout layout, SpriteSizes sizes, TrafficOptions o, std::uint32_t seed, std::size_t parked)
+      : layout_(std::move(layout)), sizes_(std::move(sizes)), o_(o), rng_(seed) {
+    validate(o_);
+    if (sizes_[0].empty()) throw make_error({"", 0, "sprites"}, "no car sprite");
+    next_arrival_.resize(layout_.routes.size());
+    for (std::size_t r = 0; r < layout_.routes.size(); ++r) next_arrival_[r] = draw_gap(r);
+    build_speed_limits();
+    for (std::size_t i = 0; i < std::min(parked, layout_.parking.size()); ++i) {
+      SimVehicle v = new_vehicle(-1);
+      v.pos = layout_.parking[i].centre;
+      v.heading = layout_.parking[i].heading_rad;
+      vehicles_.push_back(v);
+    }
+  }
+
+  /// Signal group with green at time t (s), or -1 during clearance.
+  [[nodiscard]] int green_group(double t) const {
+    const double cycle = layout_.signal_groups * (o_.green_s + o_.clearance_s);
+    const double u = std::fmod(t + offset_s_, cycle);
+    const int g = static_cast<int>(u / (o_.green_s + o_.clearance_s));
+    return (u - g * (o_.green_s + o_.clearance_s)) < o_.green_s ? g : -1;
+  }
+  void set_signal_offset(double s) { offset_s_ = s; }
+
+  /// Advances by dt seconds: spawns, computes IDM accelerations, integrates, removes finished.
+  void step(double dt) {
+    spawn();
+    const int green = green_group(t_);
+    const double gsd = o_.gsd_m_per_px;
+    std::vector<double> acc(vehicles_.size(), 0.0);
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      SimVehicle& me = vehicles_[i];
+      if (me.route < 0) continue;
+      const Route& rt = layout_.routes[static_cast<std::size_t>(me.route)];
+      const double v0 = std::min(me.v0, speed_limit(me.route, me.s_px));
+      double a = idm_free(me, v0);
+      // leaders: same route by arc length, other vehicles ahead in a corridor
+      const Vec2 dir(std::cos(me.heading), std::sin(me.heading));
+      for (std::size_t j = 0; j < vehicles_.size(); ++j) {
+        if (j == i) continue;
+        const SimVehicle& o = vehicles_[j];
+        double gap = std::numeric_limits<double>::infinity(), vl = o.v;
+        if (o.route == me.route && o.s_px > me.s_px) {
+          gap = (o.s_px - me.s_px) * gsd - (o.length_m + me.length_m) / 2;
+        } else {
+          const Vec2 d = (o.pos - me.pos) * gsd;
+          const double ahead = d.dot(dir), lat = std::abs(d.x() * dir.y() - d.y() * dir.x());
+          if (ahead > 0 && ahead < 80 && lat < (o.width_m + me.width_m) / 2 + 0.6) {
+            const double along = std::abs(std::cos(o.heading - me.heading));
+            gap = ahead - me.length_m / 2 - (o.length_m * along + o.width_m * (1 - along)) / 2;
+            vl = o.v * std::cos(o.heading - me.heading);
+          }
+        }
+        if (std::isfinite(gap)) a = std::min(a, idm(me, v0, gap, me.v - vl));
+      }
+      // red signal: a stationary obstacle at the stop line when the vehicle can still stop
+      const double to_stop = (rt.stop_s_px - me.s_px) * gsd - me.length_m / 2;
+      if (rt.signal_group != green && to_stop > -0.5) {
+        const double need = me.v * me.v / (2 * std::max(to_stop, 0.1));
+        if (need < 4.5) a = std::min(a, idm(me, v0, std::max(to_stop, 0.01), me.v));
+      }
+      acc[i] = std::clamp(a, -o_.max_decel, me.a_max);
+    }
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      SimVehicle& me = vehicles_[i];
+      if (me.route < 0) continue;
+      double a = acc[i];
+      if (me.v + a * dt < 0) a = -me.v / dt;  // stop exactly, never reverse
+      me.a = a;
+      me.s_px += (me.v * dt + 0.5 * a * dt * dt) / gsd;
+      me.v += a * dt;
+      place(me);
+      if (me.s_px >= layout_.routes[static_cast<std::size_t>(me.route)].path.length()) me.done = true;
+    }
+    std::erase_if(vehicles_, [](const SimVehicle& v) { return v.done; });
+    t_ += dt;
+  }
+
+  [[nodiscard]] const std::vector<SimVehicle>& vehicles() const noexcept { return vehicles_; }
+  [[nodiscard]] double time() const noexcept { return t_; }
+  [[nodiscard]] const Layout& layout() const noexcept { return layout_; }
+  /// Positions `v` on its route at its arc length (centre and heading).
+  void place(SimVehicle& v) const {
+    const Path& p = layout_.routes[static_cast<std::size_t>(v.route)].path;
+    v.pos = p.point(v.s_px);
+    v.heading = p.heading(v.s_px);
+  }
+
+ private:
+  double draw_gap(std::size_t r) {
+    const double rate = layout_.routes[r].flow_veh_per_h * o_.flow_scale / 3600.0;
+    if (rate <= 0) return std::numeric_limits<double>::infinity();
+    return t_ - std::log(1.0 - rng_.uniform01()) / rate;
+  }
+  SimVehicle new_vehicle(int route) {
+    SimVehicle v;
+    v.uid = next_uid_++;
+    v.route = route;
+    double u = rng_.uniform01(), c = 0;
+    v.class_id = 0;
+    for (int k = 0; k < 4; ++k) {
+      c += o_.class_probs[k];
+      if (u < c) { v.class_id = k; break; }
+    }
+    if (sizes_[static_cast<std::size_t>(v.class_id)].empty()) v.class_id = 0;
+    const auto& pool = sizes_[static_cast<std::size_t>(v.class_id)];
+    v.sprite = static_cast<int>(rng_.randint(0, static_cast<std::int64_t>(pool.size())));
+    v.length_m = pool[static_cast<std::size_t>(v.sprite)].first * o_.gsd_m_per_px;
+    v.width_m = pool[static_cast<std::size_t>(v.sprite)].second * o_.gsd_m_per_px;
+    const bool heavy = v.class_id == 1 || v.class_id == 2;
+    v.v0 = std::max(5.0, rng_.normal(o_.desired_speed_kmh, o_.desired_speed_sd_kmh) / 3.6 * (heavy ? 0.9 : 1.0));
+    v.a_max = heavy ? o_.max_accel_heavy : o_.max_accel_car * (v.class_id == 3 ? 1.3 : 1.0);
+    return v;
+  }
+  void spawn() {
+    for (std::size_t r = 0; r < layout_.routes.size(); ++r) {
+      if (t_ < next_arrival_[r]) continue;
+      // room at the path start?
+      double last_s = std::numeric_limits<double>::infinity(), last_v = 0, last_len = 0;
+      for (const auto& v : vehicles_)
+        if (v.route == static_cast<int>(r) && v.s_px < last_s) last_s = v.s_px, last_v = v.v, last_len = v.length_m;
+      SimVehicle v = new_vehicle(static_cast<int>(r));
+      const double gap = std::isfinite(last_s) ? last_s * o_.gsd_m_per_px - (last_len + v.length_m) / 2 : 1e9;
+      if (gap < o_.min_gap_m + 4) {
+        --next_uid_;  // retry next step with a fresh draw
+        continue;
+      }
+      v.v = std::isfinite(last_s) ? std::min(v.v0, std::max(last_v, 0.0) + std::max(0.0, gap - 10) * 0.3) : v.v0;
+      v.v = std::min(v.v, speed_limit(static_cast<int>(r), 0));
+      place(v);
+      vehicles_.push_back(v);
+      next_arrival_[r] = draw_gap(r);
+    }
+  }
+  [[nodiscard]] double idm_free(const SimVehicle& me, double v0) const {
+    return me.a_max * (1 - std::pow(me.v / std::max(v0, 0.1), 4));
+  }
+  [[nodiscard]] double idm(const SimVehicle& me, double v0, double gap_m, double dv) const {
+    const double s_star = o_.min_gap_m + std::max(0.0, me.v * o_.time_headway_s + me.v * dv / (2 * std::sqrt(me.a_max * o_.comfort_decel)));
+    const double g = std::max(gap_m, 0.05);
+    return me.a_max * (1 - std::pow(me.v / std::max(v0, 0.1), 4) - (s_star / g) * (s_star / g));
+  }
+  void build_speed_limits() {
+    // v_lim(s) = min over the road ahead of sqrt(v_curve^2 + 2 b d): drivers slow down before curves.
+    limits_.resize(layout_.routes.size());
+    for (std::size_t r = 0; r < layout_.routes.size(); ++r) {
+      const Path& p = layout_.routes[r].path;
+      const auto n = static_cast<std::size_t>(std::ceil(p.length() / kLimitStepPx)) + 1;
+      std::vector<double> lim(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double kappa = p.curvature(static_cast<double>(i) * kLimitStepPx) / o_.gsd_m_per_px;  // 1/m
+        lim[i] = kappa > 1e-6 ? std::sqrt(o_.lateral_accel / kappa) : 1e9;
+      }
+      for (std::size_t i = n - 1; i-- > 0;)
+        lim[i] = std::min(lim[i], std::sqrt(lim[i + 1] * lim[i + 1] + 2 * 0.8 * o_.comfort_decel * kLimitStepPx * o_.gsd_m_per_px));
+      limits_[r] = std::move(lim);
+    }
+  }
+  [[nodiscard]] double speed_limit(int route, double s_px) const {
+    const auto& l = limits_[static_cast<std::size_t>(route)];
+    const auto i = std::min(l.size() - 1, static_cast<std::size_t>(std::max(0.0, s_px) / kLimitStepPx));
+    return l[i];
+  }
+
+  static constexpr double kLimitStepPx = 10;
+  Layout layout_;
+  SpriteSizes sizes_;
+  TrafficOptions o_;
+  Rng rng_;
+  std::vector<SimVehicle> vehicles_;
+  std::vector<double> next_arrival_;
+  std::vector<std::vector<double>> limits_;
+  double t_ = 0, offset_s_ = 0;
+  int next_uid_ = 0;
+};
+
+}  // namespace geotrack::sim

@@ -85,19 +85,21 @@ void run(EvalArgs a) {
     if (x == std::string::npos) throw make_error({"", 0, "--frame-size"}, "expected WxH", a.frame_size);
     frame_w = std::stod(a.frame_size.substr(0, x)), frame_h = std::stod(a.frame_size.substr(x + 1));
   }
-  if (a.extracted.empty() || a.truth.empty())
+  if (a.truth.empty() || (a.extracted.empty() && a.tracks.empty() && a.vid_transf.empty()))
     throw make_error({"", 0, "inputs"}, "need EXTRACTED.csv and TRUTH.csv, or --run RUN_DIR --truth SYNTH_DIR");
 
-  const auto ext = io::read_dataset(a.extracted);
-  const auto tru = io::read_dataset(a.truth);
-  sim::Evaluation e = sim::evaluate_trajectories(ext, tru, a.fps, a.options);
+  // without a dataset CSV (a run of extract only) the trajectory part is left out
+  const bool has_traj = !a.extracted.empty();
+  sim::Evaluation e;
+  if (has_traj) e = sim::evaluate_trajectories(io::read_dataset(a.extracted), io::read_dataset(a.truth), a.fps, a.options);
   if (!a.tracks.empty() && !a.truth_mot.empty() && fs::exists(a.truth_mot))
     sim::add_mot_metrics(e, io::read_mot(a.truth_mot), sim::mot_of_tracks(io::read_tracks(a.tracks)));
   if (!a.vid_transf.empty() && !a.truth_vid_transf.empty() && fs::exists(a.truth_vid_transf))
     sim::add_stabilisation(e, io::read_vid_transf(a.vid_transf), io::read_vid_transf(a.truth_vid_transf), frame_w, frame_h, a.options);
 
   // the targets of issue 7 (60-second default flight)
-  std::vector<Target> targets{
+  std::vector<Target> targets;
+  if (has_traj) targets = {
       {"position_dev_m_mean < 0.3", e.position_dev_m.mean < 0.3, fmt(e.position_dev_m.mean, 3), "< 0.3"},
       {"|speed_diff_kmh_mean| <= 0.5", std::abs(e.speed_diff_kmh.mean) <= 0.5, fmt(e.speed_diff_kmh.mean, 3), "within +-0.5"},
       {"speed_diff_kmh_sd < 1.5", e.speed_diff_kmh.sd < 1.5, fmt(e.speed_diff_kmh.sd, 3), "< 1.5"},
@@ -112,6 +114,7 @@ void run(EvalArgs a) {
   if (a.json) {
     nlohmann::ordered_json j;
     const auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr); };
+    j["trajectories_evaluated"] = has_traj;
     j["vehicles_truth"] = e.vehicles_truth;
     j["vehicles_extracted"] = e.vehicles_extracted;
     j["vehicles_matched"] = e.vehicles_matched;
@@ -155,6 +158,7 @@ void run(EvalArgs a) {
                   e.vehicles_truth ? 100.0 * e.vehicles_matched / e.vehicles_truth : 0.0, a.options.match_radius_m,
                   a.options.min_common_frames);
     text += b;
+    if (!has_traj) text += "NOTE: no dataset CSV in the run (extract only): trajectory accuracy not evaluated\n\n";
     text += "| quantity | value |\n|---|---|\n";
     text += "| Positional deviation d_P (m), mean +- sd | " + fmt(e.position_dev_m.mean, 3) + " +- " + fmt(e.position_dev_m.sd, 3) + " (" + std::to_string(e.position_dev_m.n) + " samples) |\n";
     text += "| Speed difference true - extracted (km/h), mean +- sd | " + fmt(e.speed_diff_kmh.mean, 3) + " +- " + fmt(e.speed_diff_kmh.sd, 3) + " (" + std::to_string(e.speed_diff_kmh.n) + " samples) |\n";

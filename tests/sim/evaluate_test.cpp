@@ -93,7 +93,8 @@ TEST_CASE("evaluate: corner error and HEA of known homographies") {
 TEST_CASE("evaluate: a synthetic flight's truth against itself (files and MOT)") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
   static const sim::Scene scene =
-      sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"));
+      sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"),
+                      {.inpaint_downscale = 4});  // a coarser fill keeps the tests fast
   sim::FlightOptions o;
   o.seconds = 4, o.frame_w = 640, o.frame_h = 360, o.warmup_s = 30, o.seed = 21;
   const auto plan = sim::plan_flight(scene, sim::songdo_00003_layout(), o);

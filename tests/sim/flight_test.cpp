@@ -20,7 +20,8 @@ using namespace geotrack;
 namespace {
 
 const sim::Scene& scene_00003() {
-  static const sim::Scene s = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"));
+  static const sim::Scene s = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"),
+                      {.inpaint_downscale = 4});  // a coarser fill keeps the tests fast
   return s;
 }
 
@@ -322,7 +323,7 @@ TEST_CASE("simulated detector matches its noise model") {
       for (const auto& t : truth) best = std::min(best, std::hypot(x.box.cx - t.box.cx, x.box.cy - t.box.cy));
       sum_err += best;
       ++n;
-      CHECK(x.score >= 0.55);
+      CHECK(x.score >= 0.65);
     }
   }
   const double miss = 1.0 - static_cast<double>(dets) / (200.0 * 50);

@@ -23,7 +23,7 @@ struct DetectorOptions {
   double false_positives_per_frame = 0.03;  ///< mean false positives per frame (Poisson), default 0.03
   double class_confusion_prob = 0.01; ///< probability of a wrong class, default 0.01
   double min_visible_fraction = 0.3;  ///< boxes less visible than this are never detected, default 0.3
-  double score_min = 0.55, score_max = 0.95;  ///< scores of true detections, U(min, max)
+  double score_min = 0.65, score_max = 0.95;  ///< scores of true detections, U(min, max): above BoT-SORT's new-track threshold 0.6
 };
 
 inline void validate(const DetectorOptions& o) {

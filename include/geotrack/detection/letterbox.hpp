@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+/// @file Letterboxing: resize a frame into a square (or rectangular) network input keeping its
+/// aspect ratio, pad the rest with grey, and map boxes back to the frame (YOLOv8 preprocessing).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "geotrack/core/box.hpp"
+#include "geotrack/core/error.hpp"
+
+namespace geotrack::detection {
+
+/// Geometry of one letterbox: input pixel = frame pixel * scale + (pad_left, pad_top).
+struct Letterbox {
+  double scale = 1;          ///< frame -> input scale factor (same for x and y)
+  int resized_w = 0;         ///< frame size after scaling, px (round(w * scale))
+  int resized_h = 0;
+  int pad_left = 0, pad_top = 0, pad_right = 0, pad_bottom = 0;  ///< grey border, px
+  int input_w = 0, input_h = 0;  ///< network input size, px
+
+  /// Maps a box from network-input pixels back to frame pixels (no clipping).
+  [[nodiscard]] Box to_frame(const Box& b) const noexcept {
+    return {(b.cx - pad_left) / scale, (b.cy - pad_top) / scale, b.w / scale, b.h / scale};
+  }
+  /// Maps a box from frame pixels to network-input pixels.
+  [[nodiscard]] Box to_input(const Box& b) const noexcept {
+    return {b.cx * scale + pad_left, b.cy * scale + pad_top, b.w * scale, b.h * scale};
+  }
+};
+
+/// The letterbox of a frame_w x frame_h frame into input_w x input_h: scale = min of the two
+/// ratios, resized size rounded to nearest, the padding split in two with the odd pixel going to
+/// the bottom/right (left = round(d/2 - 0.1), right = round(d/2 + 0.1)).
+/// @throws Error for a non-positive size.
+[[nodiscard]] inline Letterbox compute_letterbox(int frame_w, int frame_h, int input_w, int input_h) {
+  if (frame_w <= 0 || frame_h <= 0) throw make_error({"", 0, "frame size"}, "must be positive", std::to_string(frame_w) + "x" + std::to_string(frame_h));
+  if (input_w <= 0 || input_h <= 0) throw make_error({"", 0, "input size"}, "must be positive", std::to_string(input_w) + "x" + std::to_string(input_h));
+  Letterbox l;
+  l.input_w = input_w, l.input_h = input_h;
+  l.scale = std::min(static_cast<double>(input_w) / frame_w, static_cast<double>(input_h) / frame_h);
+  l.resized_w = std::min(input_w, static_cast<int>(std::lround(frame_w * l.scale)));
+  l.resized_h = std::min(input_h, static_cast<int>(std::lround(frame_h * l.scale)));
+  const double dw = (input_w - l.resized_w) / 2.0, dh = (input_h - l.resized_h) / 2.0;
+  l.pad_left = static_cast<int>(std::lround(dw - 0.1)), l.pad_right = input_w - l.resized_w - l.pad_left;
+  l.pad_top = static_cast<int>(std::lround(dh - 0.1)), l.pad_bottom = input_h - l.resized_h - l.pad_top;
+  return l;
+}
+
+/// Applies a letterbox: bilinear resize (skipped when the size is unchanged) and a constant
+/// border of `pad_value` (114 grey by default, as YOLOv8).
+[[nodiscard]] inline cv::Mat apply_letterbox(const cv::Mat& frame, const Letterbox& l,
+                                             const cv::Scalar& pad_value = cv::Scalar(114, 114, 114)) {
+  GEOTRACK_ASSERT(!frame.empty(), "frame must not be empty");
+  cv::Mat resized;
+  if (frame.cols != l.resized_w || frame.rows != l.resized_h)
+    cv::resize(frame, resized, cv::Size(l.resized_w, l.resized_h), 0, 0, cv::INTER_LINEAR);
+  else
+    resized = frame;
+  cv::Mat out;
+  cv::copyMakeBorder(resized, out, l.pad_top, l.pad_bottom, l.pad_left, l.pad_right, cv::BORDER_CONSTANT, pad_value);
+  return out;
+}
+
+}  // namespace geotrack::detection

@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+/// @file Tests of the Pipeline facade with test doubles for the tracker and registrar (the real
+/// policies are tested in tests/pipeline/paper_pipeline_test.cpp), the video sources and sinks.
+#include <doctest/doctest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "geotrack/detection.hpp"
+#include "geotrack/pipeline.hpp"
+#include "test_support.hpp"
+
+using namespace geotrack;
+using namespace geotrack::pipeline;
+
+namespace {
+
+struct EchoRow {
+  TrackId id;
+  Box box;
+  ClassId class_id;
+  double score;
+};
+/// Test double: every detection becomes a track whose id is its index + 1.
+struct EchoOptions {
+  int unused = 0;
+};
+struct EchoTracker {
+  using Options = EchoOptions;
+  explicit EchoTracker(Options = {}) {}
+  std::vector<EchoRow> rows;
+  std::vector<FrameIndex> observed;
+  const std::vector<EchoRow>& update(const Detections& d, const cv::Mat* frame) {
+    REQUIRE(frame != nullptr);
+    rows.clear();
+    for (std::size_t i = 0; i < d.size(); ++i) rows.push_back({static_cast<TrackId>(i + 1), d[i].box, d[i].class_id, d[i].score});
+    return rows;
+  }
+};
+struct ObservingTracker : EchoTracker {
+  ObservingTracker() : EchoTracker(EchoOptions{}) {}
+  void observe_registration(FrameIndex k, const Homography&) { observed.push_back(k); }
+};
+struct Report {
+  Status status = Status::ok;
+  Homography ref_from_cur = Homography::Identity();
+};
+/// Test double: frame k is the reference shifted by (k - ref, 0): ref_from_cur translates by -that.
+struct ShiftOptions {
+  double px_per_frame = 1;
+};
+struct ShiftRegistrar {
+  using Options = ShiftOptions;
+  explicit ShiftRegistrar(Options o = {}) : o_(o) {}
+  int references = 0;
+  std::vector<std::size_t> mask_sizes;
+  FrameIndex k_ = 0;
+  void set_reference(const cv::Mat&, std::span<const Box> b) { ++references, mask_sizes.push_back(b.size()); }
+  Report register_frame(const cv::Mat&, std::span<const Box> b) {
+    mask_sizes.push_back(b.size());
+    ++k_;
+    Report r;
+    r.ref_from_cur(0, 2) = -o_.px_per_frame * static_cast<double>(k_);
+    if (k_ == 3) r.status = Status::too_few_matches;
+    return r;
+  }
+  Options o_;
+};
+
+std::vector<cv::Mat> frames(int n, int w = 64, int h = 48) {
+  std::vector<cv::Mat> out;
+  for (int i = 0; i < n; ++i) out.emplace_back(h, w, CV_8UC3, cv::Scalar(i * 10, 0, 0));
+  return out;
+}
+
+}  // namespace
+
+static_assert(TrackerPolicy<EchoTracker>);
+static_assert(RegistrarPolicy<ShiftRegistrar>);
+static_assert(UsesRegistration<ObservingTracker>);
+static_assert(!UsesRegistration<EchoTracker>);
+// Explicit instantiation: every member compiles.
+template class geotrack::pipeline::Pipeline<detection::ReplayDetector, EchoTracker, ShiftRegistrar>;
+
+TEST_CASE("pipeline: detect register track stabilise per frame into a table sink") {
+  std::map<FrameIndex, Detections> dets;
+  for (FrameIndex k = 5; k < 10; ++k) dets[k] = {{{10.0 + static_cast<double>(k), 20, 4, 2}, 1, 0.9}, {{30, 30, 6, 6}, 0, 0.6}};
+  dets[7].clear();  // a frame without detections
+  using P = Pipeline<detection::ReplayDetector, EchoTracker, ShiftRegistrar>;
+  P p(detection::ReplayDetector::from_table(dets), P::Options{.registrar = {.px_per_frame = 2}});
+  MatSequenceSource src(frames(5), 25, 5);
+  TableSink sink;
+  const RunReport rep = p.run(src, sink);
+  CHECK(rep.frames == 5);
+  CHECK(rep.first_frame == 5);
+  CHECK(rep.detections == 8);
+  CHECK(rep.track_rows == 8);
+  CHECK(rep.tracks == 2);
+  CHECK(rep.registration_failures == 1);
+  CHECK(p.reference_frame() == 5);
+  CHECK(p.registrar().references == 1);
+  CHECK(p.registrar().mask_sizes == std::vector<std::size_t>{2, 2, 0, 2, 2});  // detections are the masks
+  CHECK(sink.info.fps == 25);
+  REQUIRE(sink.tracks.size() == 8);
+  CHECK(sink.tracks.frame[0] == 5);
+  CHECK(sink.tracks.cx_s[0] == sink.tracks.cx[0]);  // the reference keeps its boxes
+  CHECK(sink.tracks.frame[2] == 6);
+  CHECK(sink.tracks.cx[2] == 16);
+  CHECK(sink.tracks.cx_s[2] == doctest::Approx(16 - 2));
+  CHECK(sink.tracks.cx_s[6] == doctest::Approx(19 - 8));  // frame 9: 4 frames after the reference
+  CHECK(sink.tracks.w_s[6] == doctest::Approx(4));
+  REQUIRE(sink.ref_from_cur.size() == 4);  // frames 6..9, not the reference
+  CHECK(sink.ref_from_cur.begin()->first == 6);
+  CHECK(sink.ref_from_cur.at(9)(0, 2) == doctest::Approx(-8));
+}
+
+TEST_CASE("pipeline: stabilisation off and the registration hook") {
+  std::map<FrameIndex, Detections> dets{{0, {{{1, 1, 1, 1}, 0, 1}}}, {1, {{{2, 2, 1, 1}, 0, 1}}}};
+  using P = Pipeline<detection::ReplayDetector, ObservingTracker, ShiftRegistrar>;
+  P p(detection::ReplayDetector::from_table(dets), ObservingTracker(), ShiftRegistrar(), {.stabilize = false});
+  MatSequenceSource src(frames(2));
+  std::vector<double> cxs;
+  CallbackSink sink{[&](const FrameResult& r) {
+    for (const auto& t : r.tracks) cxs.push_back(t.stabilized.cx);
+  }};
+  (void)p.run(src, sink);
+  CHECK(cxs == std::vector<double>{1, 2});
+  CHECK(p.registrar().references == 0);
+  CHECK(p.tracker().observed == std::vector<FrameIndex>{0, 1});
+}
+
+TEST_CASE("video: a written video is read back with size fps and frame range") {
+  test::TempDir dir;
+  const auto path = dir / "clip.avi";
+  {
+    cv::VideoWriter w(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 29.97, cv::Size(96, 64));
+    REQUIRE(w.isOpened());
+    for (int i = 0; i < 12; ++i) {
+      cv::Mat f(64, 96, CV_8UC3, cv::Scalar::all(0));
+      cv::putText(f, std::to_string(i), {10, 50}, cv::FONT_HERSHEY_SIMPLEX, 1.5, cv::Scalar::all(255), 3);
+      f.at<cv::Vec3b>(0, 0) = cv::Vec3b(0, 0, 0);
+      cv::rectangle(f, {0, 0, 8, 8}, cv::Scalar::all(i * 20), cv::FILLED);
+      w.write(f);
+    }
+  }
+  VideoFileSource all(path);
+  CHECK(all.info().width == 96);
+  CHECK(all.info().height == 64);
+  CHECK(all.info().fps == doctest::Approx(29.97).epsilon(1e-3));
+  CHECK(all.info().frame_count == 12);
+  VideoFileSource cut(path, {.cut_frame_left = 3, .cut_frame_right = 7});
+  CHECK(cut.info().frame_count == 5);
+  CHECK(cut.info().first_frame == 3);
+  std::vector<FrameIndex> got;
+  std::vector<int> levels;
+  VideoFrame f;
+  while (cut.next(f)) got.push_back(f.index), levels.push_back(f.image.at<cv::Vec3b>(4, 4)[0]);
+  CHECK(got == std::vector<FrameIndex>{3, 4, 5, 6, 7});
+  for (std::size_t i = 0; i < levels.size(); ++i) CHECK(std::abs(levels[i] - 20 * static_cast<int>(got[i])) <= 6);
+  // Prefetching on a second thread yields the same frames in the same order.
+  PrefetchSource pre(VideoFileSource(path, {.cut_frame_left = 3, .cut_frame_right = 7}), 2);
+  std::vector<FrameIndex> got2;
+  while (pre.next(f)) got2.push_back(f.index);
+  CHECK(got2 == got);
+  CHECK(pre.info().frame_count == 5);
+  // Early destruction of a prefetching source stops its thread.
+  { PrefetchSource early(VideoFileSource(path), 1); }
+  CHECK_THROWS_AS(VideoFileSource(dir / "none.mp4"), Error);
+  CHECK_THROWS_AS(VideoFileSource(path, {.cut_frame_left = 5, .cut_frame_right = 2}), Error);
+}
+
+namespace {
+struct ThrowingSource {
+  int n = 0;
+  bool next(VideoFrame& f) {
+    if (++n == 3) throw Error("decoder failed");
+    f.index = n - 1;
+    f.image = cv::Mat(4, 4, CV_8UC3);
+    return true;
+  }
+  VideoInfo info() const { return {}; }
+};
+}  // namespace
+
+TEST_CASE("video: an exception in the decoder thread reaches the caller after the good frames") {
+  PrefetchSource pre(ThrowingSource{}, 4);
+  VideoFrame f;
+  CHECK(pre.next(f));
+  CHECK(pre.next(f));
+  CHECK_THROWS_AS((void)pre.next(f), Error);
+  CHECK_FALSE(pre.next(f));
+}

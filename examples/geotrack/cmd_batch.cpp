@@ -1,0 +1,268 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack batch`: runs extract (and georeference, when its inputs are given) for every
+/// video of a folder or manifest, skipping finished outputs, split into shards for job arrays.
+#include <algorithm>
+#include <cctype>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/videoio.hpp>
+
+#include "command.hpp"
+#include "geotrack/core/error.hpp"
+#include "geotrack/io/text.hpp"
+#include "outputs.hpp"
+#include "progress.hpp"
+#include "run_command.hpp"
+
+namespace fs = std::filesystem;
+
+namespace geotrack::cli {
+namespace {
+
+struct Shard {
+  int k = 1, n = 1;  ///< this is shard k of n (1-based)
+};
+
+/// Parses "K/N". @throws Error naming the value.
+Shard parse_shard(const std::string& s, const std::string& where) {
+  const auto slash = s.find('/');
+  Shard r;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t a = 0, b = 0;
+    r.k = std::stoi(s.substr(0, slash), &a);
+    r.n = std::stoi(s.substr(slash + 1), &b);
+    if (a != slash || b != s.size() - slash - 1) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    throw make_error({"", 0, where}, "expected K/N with 1 <= K <= N", s);
+  }
+  if (r.n < 1 || r.k < 1 || r.k > r.n) throw make_error({"", 0, where}, "expected K/N with 1 <= K <= N", s);
+  return r;
+}
+
+/// The shard from --shard, else from a Slurm job array (SLURM_ARRAY_TASK_ID, _COUNT, _MIN), else 1/1.
+Shard resolve_shard(const std::string& opt) {
+  if (!opt.empty()) return parse_shard(opt, "--shard");
+  const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+  const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
+  if (id && count) {
+    const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
+    const long k = std::strtol(id, nullptr, 10) - (min ? std::strtol(min, nullptr, 10) : 0) + 1;
+    return parse_shard(std::to_string(k) + "/" + count, "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT");
+  }
+  return {};
+}
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+struct Discovery {
+  std::vector<std::string> extensions{"mp4", "mov", "avi", "mkv"};
+  std::vector<std::string> folders_exclude{"results"};
+  std::vector<std::string> exclude_patterns;
+};
+
+/// Videos of a folder (recursive, sorted by path) or of a manifest (one path per line, '#'
+/// comments, relative paths relative to the manifest's folder, order kept).
+std::vector<fs::path> discover(const fs::path& input, const Discovery& d) {
+  std::vector<fs::path> out;
+  auto excluded_name = [&](const std::string& name) {
+    return std::any_of(d.exclude_patterns.begin(), d.exclude_patterns.end(),
+                       [&](const std::string& p) { return !p.empty() && name.find(p) != std::string::npos; });
+  };
+  if (fs::is_directory(input)) {
+    for (auto it = fs::recursive_directory_iterator(input); it != fs::recursive_directory_iterator(); ++it) {
+      const auto name = it->path().filename().string();
+      if (it->is_directory()) {
+        if (std::find(d.folders_exclude.begin(), d.folders_exclude.end(), name) != d.folders_exclude.end())
+          it.disable_recursion_pending();
+        continue;
+      }
+      std::string ext = lower(it->path().extension().string());
+      if (!ext.empty()) ext.erase(0, 1);
+      if (std::find(d.extensions.begin(), d.extensions.end(), ext) == d.extensions.end()) continue;
+      if (excluded_name(name)) continue;
+      out.push_back(it->path());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  io::LineReader r(input);
+  std::string_view line;
+  while (r.next(line)) {
+    const auto t = io::trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    fs::path p{std::string(t)};
+    if (p.is_relative()) p = input.parent_path() / p;
+    if (!fs::exists(p)) throw make_error(r.where("video"), "video not found", std::string(t));
+    out.push_back(p);
+  }
+  return out;
+}
+
+/// Replaces {dir}, {stem}, {name} and {out} in a per-video path template.
+std::string expand(std::string t, const fs::path& video, const OutputPaths& out) {
+  const std::pair<std::string, std::string> keys[] = {
+      {"{dir}", video.parent_path().string()}, {"{stem}", video.stem().string()},
+      {"{name}", video.filename().string()}, {"{out}", out.dir.string()}};
+  for (const auto& [k, v] : keys)
+    for (std::size_t p; (p = t.find(k)) != std::string::npos;) t.replace(p, k.size(), v);
+  return t;
+}
+
+struct BatchOptions {
+  std::string input;
+  std::string shard;
+  bool overwrite = false, dry_run = false;
+  std::string config;
+  OutputNaming naming;
+  std::string detections, detections_format = "auto", model;
+  std::string geo_transf = "{out}/{stem}_geo_transf.txt", ortho_params, ortho_format;
+  Discovery discovery;
+  std::vector<std::string> extract_args, georeference_args;
+};
+
+/// A test hook: the process SIGKILLs itself after this many completed stages (a deterministic
+/// stand-in for a node being killed midway through a job).
+int kill_after_stages() {
+  const char* v = std::getenv("GEOTRACK_BATCH_KILL_AFTER_STAGES");
+  return v ? std::atoi(v) : -1;
+}
+
+void run_batch(const BatchOptions& o) {
+  const fs::path input(o.input);
+  if (!fs::exists(input)) throw make_error({o.input}, "no such folder or manifest");
+  const Shard shard = resolve_shard(o.shard);
+  const auto all = discover(input, o.discovery);
+  std::vector<fs::path> mine;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (static_cast<int>(i % static_cast<std::size_t>(shard.n)) == shard.k - 1) mine.push_back(all[i]);
+  const bool quiet = global_options().quiet;
+  if (!quiet)
+    std::fprintf(stderr, "batch: %zu videos found, shard %d/%d has %zu\n", all.size(), shard.k, shard.n, mine.size());
+  const bool georef = !o.ortho_params.empty();
+  int stages_done = 0, failures = 0, skipped = 0, ran = 0;
+  const int kill_after = kill_after_stages();
+  Progress progress("batch", static_cast<long long>(mine.size()), "videos");
+  for (const auto& video : mine) {
+    const OutputPaths out = output_paths(video, o.naming);
+    // Stage 1: extract.
+    std::vector<std::string> ex{"extract", video.string(), "--output-folder", o.naming.folder};
+    if (!o.config.empty()) ex.insert(ex.end(), {"--config", o.config});
+    if (!o.detections.empty()) ex.insert(ex.end(), {"--detections", expand(o.detections, video, out), "--detections-format", o.detections_format});
+    if (!o.model.empty()) ex.insert(ex.end(), {"--model", o.model});
+    ex.insert(ex.end(), o.extract_args.begin(), o.extract_args.end());
+    const bool extract_done = fs::exists(out.tracks) && fs::exists(out.vid_transf);
+    // Stage 2: georeference (needs the orthophoto parameters and the reference -> ortho homography).
+    std::vector<std::string> geo;
+    const std::string geo_transf = expand(o.geo_transf, video, out);
+    if (georef) {
+      cv::VideoCapture cap(video.string());
+      const double fps = cap.get(cv::CAP_PROP_FPS);
+      const int w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)), h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+      char fps_s[64];
+      std::snprintf(fps_s, sizeof fps_s, "%.17g", fps);
+      geo = {"georeference", out.tracks.string(), "--vid-transf", out.vid_transf.string(), "--geo-transf", geo_transf,
+             "--ortho-params", o.ortho_params, "--fps", fps_s, "--frame-size", std::to_string(w) + "x" + std::to_string(h),
+             "--out", out.csv.string()};
+      if (!o.ortho_format.empty()) geo.insert(geo.end(), {"--ortho-format", o.ortho_format});
+      if (!o.config.empty()) geo.insert(geo.end(), {"--config", o.config});
+      const fs::path log = video.parent_path() / (video.stem().string() + ".csv");
+      if (fs::exists(log)) geo.insert(geo.end(), {"--flight-log", log.string()});
+      geo.insert(geo.end(), o.georeference_args.begin(), o.georeference_args.end());
+    }
+    const bool geo_done = fs::exists(out.csv);
+    struct Stage {
+      const char* name;
+      std::vector<std::string>* args;
+      bool done;
+      std::vector<fs::path> outputs;
+    };
+    std::vector<Stage> stages{{"extract", &ex, extract_done && !o.overwrite, {out.tracks, out.vid_transf}}};
+    if (georef) stages.push_back({"georeference", &geo, geo_done && !o.overwrite, {out.csv}});
+    for (auto& s : stages) {
+      if (o.dry_run) {
+        std::string line = std::string(s.done ? "skip (done): " : "run: ") + "geotrack";
+        for (const auto& a : *s.args) line += " " + shell_quote(a);
+        std::printf("%s\n", line.c_str());
+        continue;
+      }
+      if (s.done) {
+        ++skipped;
+        if (global_options().verbose) std::fprintf(stderr, "batch: skip %s of %s (outputs exist)\n", s.name, video.string().c_str());
+        continue;
+      }
+      for (const auto& p : s.outputs) remove_stale_temporaries(p);
+      try {
+        if (global_options().verbose) std::fprintf(stderr, "batch: %s %s\n", s.name, video.string().c_str());
+        run_in_process(*s.args);
+        ++ran;
+      } catch (const std::exception& e) {
+        ++failures;
+        std::fprintf(stderr, "batch: %s of %s failed: %s\n", s.name, video.string().c_str(), e.what());
+        break;  // later stages of this video need this one
+      }
+      if (++stages_done == kill_after) std::raise(SIGKILL);
+    }
+    progress.advance();
+  }
+  progress.finish();
+  if (!quiet && !o.dry_run)
+    std::fprintf(stderr, "batch: shard %d/%d: %d stages run, %d skipped (outputs exist), %d failed\n", shard.k, shard.n, ran,
+                 skipped, failures);
+  if (failures > 0) throw Error("batch: " + std::to_string(failures) + " stage(s) failed (see above); rerun to resume");
+}
+
+void setup(CLI::App& app) {
+  auto o = std::make_shared<BatchOptions>();
+  auto* cmd = app.add_subcommand(
+      "batch",
+      "Run extract (and georeference when --ortho-params is given) on every video of a folder or manifest.\n"
+      "Finished outputs are skipped, so an interrupted run resumes where it stopped (all outputs are\n"
+      "written atomically: a killed run leaves no partial file). --shard K/N (or a Slurm job array)\n"
+      "splits the videos across processes or machines: video i (0-based, sorted) goes to shard i % N + 1.");
+  cmd->add_option("input", o->input,
+                  "A folder (searched recursively for videos, sorted by path) or a manifest text file (one video path per "
+                  "line, relative to the manifest; '#' starts a comment)")
+      ->required();
+  cmd->add_option("--shard", o->shard,
+                  "Process only shard K of N (1 <= K <= N), e.g. 2/4; default: SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN + 1 "
+                  "of SLURM_ARRAY_TASK_COUNT when set, else 1/1 (all videos)");
+  cmd->add_flag("--overwrite", o->overwrite, "Rerun stages whose outputs already exist (default: skip them)");
+  cmd->add_flag("--dry-run", o->dry_run, "Print the command of every stage that would run or be skipped, run nothing");
+  cmd->add_option("-c,--config", o->config, "YAML configuration passed to every stage (reference key names); default: built-in defaults");
+  cmd->add_option("-o,--output-folder", o->naming.folder,
+                  "Output folder: a bare name is created next to each video, an absolute path is shared; default 'results'");
+  cmd->add_option("--detections", o->detections,
+                  "Replayed detections per video, a path template with {dir} (video folder), {stem}, {name}, {out} (output folder), "
+                  "e.g. '{dir}/{stem}_det.txt'; default none (then --model is required)");
+  cmd->add_option("--detections-format", o->detections_format, "Format of --detections: auto, mot, yolo, tracks; default auto")
+      ->check(CLI::IsMember({"auto", "mot", "yolo", "tracks"}));
+  cmd->add_option("--model", o->model, "YOLOv8 ONNX model for detection (instead of --detections); default none");
+  cmd->add_option("--geo-transf", o->geo_transf,
+                  "Reference -> orthophoto homography file per video (template as --detections); default '{out}/{stem}_geo_transf.txt'");
+  cmd->add_option("--ortho-params", o->ortho_params,
+                  "Orthophoto parameter file; enables the georeference stage (writes '<stem>.csv'); default none (extract only)");
+  cmd->add_option("--ortho-format", o->ortho_format, "Format of --ortho-params passed to georeference: text, center, geotiff; default: georeference's");
+  cmd->add_option("--extensions", o->discovery.extensions, "Video file extensions searched in a folder (case-insensitive); default mp4 mov avi mkv");
+  cmd->add_option("--folders-exclude", o->discovery.folders_exclude, "Sub-folder names not searched; default results");
+  cmd->add_option("--exclude-patterns", o->discovery.exclude_patterns, "Skip videos whose file name contains any of these substrings; default none");
+  cmd->add_option("--extract-arg", o->extract_args, "Extra argument passed to every extract (repeat the option per argument); default none")
+      ->allow_extra_args(false);
+  cmd->add_option("--georeference-arg", o->georeference_args, "Extra argument passed to every georeference (repeatable); default none")
+      ->allow_extra_args(false);
+  cmd->callback([o] { run_batch(*o); });
+}
+
+GEOTRACK_REGISTER_COMMAND("batch", setup);
+
+}  // namespace
+}  // namespace geotrack::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geotrack/pipeline/concepts.hpp"
+#include "geotrack/pipeline/paper.hpp"
 #include "geotrack/pipeline/pipeline.hpp"
 #include "geotrack/pipeline/sink.hpp"
 #include "geotrack/pipeline/video.hpp"

@@ -15,36 +15,38 @@ using namespace geotrack::pipeline;
 
 namespace {
 
-struct EchoRow {
-  TrackId id;
-  Box box;
-  ClassId class_id;
-  double score;
-};
-/// Test double: every detection becomes a track whose id is its index + 1.
 struct EchoOptions {
   int unused = 0;
 };
-struct EchoTracker {
+/// Test double: every detection becomes a track whose id is its index + 1.
+template <class TInput>
+struct EchoTrackerT {
+  using Input = TInput;
   using Options = EchoOptions;
-  explicit EchoTracker(Options = {}) {}
-  std::vector<EchoRow> rows;
-  std::vector<FrameIndex> observed;
-  const std::vector<EchoRow>& update(const Detections& d, const cv::Mat* frame) {
-    REQUIRE(frame != nullptr);
+  explicit EchoTrackerT(Options = {}) {}
+  std::vector<tracking::TrackOutput> rows;
+  std::vector<bool> had_input;
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) {
+    had_input.push_back(in != nullptr);
     rows.clear();
-    for (std::size_t i = 0; i < d.size(); ++i) rows.push_back({static_cast<TrackId>(i + 1), d[i].box, d[i].class_id, d[i].score});
+    for (std::size_t i = 0; i < d.size(); ++i) rows.push_back({static_cast<TrackId>(i + 1), d[i].box, d[i].score, d[i].class_id, i});
     return rows;
   }
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const tracking::Affine2&) { return update(d, nullptr); }
+  void reset() {}
 };
-struct ObservingTracker : EchoTracker {
-  ObservingTracker() : EchoTracker(EchoOptions{}) {}
-  void observe_registration(FrameIndex k, const Homography&) { observed.push_back(k); }
+using EchoTracker = EchoTrackerT<tracking::NoGmc::Input>;
+/// Records the homographies it is fed (RegistrarGmc's input).
+struct ObservingTracker : EchoTrackerT<Homography> {
+  ObservingTracker() : EchoTrackerT<Homography>(EchoOptions{}) {}
+  std::vector<double> tx;
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Homography* h) {
+    tx.push_back((*h)(0, 2));
+    return EchoTrackerT<Homography>::update(d, h);
+  }
+  using EchoTrackerT<Homography>::update;
 };
-struct Report {
-  Status status = Status::ok;
-  Homography ref_from_cur = Homography::Identity();
-};
+using Report = registration::RegistrationReport;
 /// Test double: frame k is the reference shifted by (k - ref, 0): ref_from_cur translates by -that.
 struct ShiftOptions {
   double px_per_frame = 1;
@@ -55,11 +57,15 @@ struct ShiftRegistrar {
   int references = 0;
   std::vector<std::size_t> mask_sizes;
   FrameIndex k_ = 0;
-  void set_reference(const cv::Mat&, std::span<const Box> b) { ++references, mask_sizes.push_back(b.size()); }
+  Report set_reference(const cv::Mat&, std::span<const Box> b) {
+    ++references, mask_sizes.push_back(b.size());
+    return {};
+  }
   Report register_frame(const cv::Mat&, std::span<const Box> b) {
     mask_sizes.push_back(b.size());
     ++k_;
     Report r;
+    r.status = Status::ok;
     r.ref_from_cur(0, 2) = -o_.px_per_frame * static_cast<double>(k_);
     if (k_ == 3) r.status = Status::too_few_matches;
     return r;
@@ -77,8 +83,8 @@ std::vector<cv::Mat> frames(int n, int w = 64, int h = 48) {
 
 static_assert(TrackerPolicy<EchoTracker>);
 static_assert(RegistrarPolicy<ShiftRegistrar>);
-static_assert(UsesRegistration<ObservingTracker>);
-static_assert(!UsesRegistration<EchoTracker>);
+static_assert(GmcFromRegistration<ObservingTracker>);
+static_assert(GmcNone<EchoTracker>);
 // Explicit instantiation: every member compiles.
 template class geotrack::pipeline::Pipeline<detection::ReplayDetector, EchoTracker, ShiftRegistrar>;
 
@@ -126,7 +132,7 @@ TEST_CASE("pipeline: stabilisation off and the registration hook") {
   (void)p.run(src, sink);
   CHECK(cxs == std::vector<double>{1, 2});
   CHECK(p.registrar().references == 0);
-  CHECK(p.tracker().observed == std::vector<FrameIndex>{0, 1});
+  CHECK(p.tracker().tx == std::vector<double>{0, 0});  // identity fed when stabilisation is off
 }
 
 TEST_CASE("video: a written video is read back with size fps and frame range") {

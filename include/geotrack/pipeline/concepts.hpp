@@ -1,50 +1,44 @@
 // SPDX-License-Identifier: MIT
-/// @file What the pipeline needs from its three policies. The detector is a
-/// `detection::ObjectDetector`; the tracker and the registrar are the tracking and registration
-/// stages' concepts, restated here as the pipeline uses them.
+/// @file What the pipeline needs from its three policies: a `detection::ObjectDetector`, a
+/// `tracking::Tracker` and a `registration::FrameRegistrar`; and how the tracker's camera-motion
+/// input is fed from the frame (sparse optical flow), the frame index (external warps) or the
+/// registration (RegistrarGmc: one registration serves tracking and stabilisation).
 #pragma once
 
 #include <concepts>
-#include <ranges>
-#include <span>
+#include <type_traits>
 
 #include <opencv2/core.hpp>
 
-#include "geotrack/core/box.hpp"
-#include "geotrack/core/tables.hpp"
 #include "geotrack/core/types.hpp"
 #include "geotrack/detection/concepts.hpp"
+#include "geotrack/registration/concepts.hpp"
+#include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/gmc.hpp"
 
 namespace geotrack::pipeline {
 
-/// A multi-object tracker: `update(detections, &frame)` returns the rows of this frame (a range of
-/// rows with `id`, `box`, `class_id`, `score`). The frame pointer may be used for camera-motion
-/// compensation.
+/// The tracker policy (`tracking::BotSort<Gmc>`, `tracking::ByteTrack`).
 template <class T>
-concept TrackerPolicy = requires(T& t, const Detections& d, const cv::Mat* frame) {
-  { t.update(d, frame) } -> std::ranges::range;
-  requires requires(std::ranges::range_value_t<decltype(t.update(d, frame))> row) {
-    { row.id } -> std::convertible_to<TrackId>;
-    { row.box } -> std::convertible_to<Box>;
-    { row.class_id } -> std::convertible_to<ClassId>;
-    { row.score } -> std::convertible_to<double>;
-  };
-};
+concept TrackerPolicy = tracking::Tracker<T>;
 
-/// A frame registrar: `set_reference(frame, boxes)` once, then `register_frame(frame, boxes)` per
-/// frame returning a report with `ref_from_cur` (current -> reference) and `status`.
+/// The registrar policy (`registration::Registrar<F, M, R>`, `registration::AnyRegistrar`).
 template <class T>
-concept RegistrarPolicy = requires(T& r, const cv::Mat& frame, std::span<const Box> boxes) {
-  r.set_reference(frame, boxes);
-  { r.register_frame(frame, boxes).ref_from_cur } -> std::convertible_to<Homography>;
-  { r.register_frame(frame, boxes).status } -> std::convertible_to<Status>;
-};
+concept RegistrarPolicy = registration::FrameRegistrar<T>;
 
-/// Optional tracker capability: receives the frame's registration (current -> reference) before
-/// `update`, so one registration serves both camera-motion compensation and stabilisation.
+/// The tracker's camera-motion input kinds the pipeline can supply.
 template <class T>
-concept UsesRegistration = requires(T& t, FrameIndex k, const Homography& ref_from_cur) {
-  t.observe_registration(k, ref_from_cur);
-};
+concept GmcFromImage = std::same_as<typename T::Input, cv::Mat>;
+template <class T>
+concept GmcFromFrameIndex = std::same_as<typename T::Input, FrameIndex>;
+template <class T>
+concept GmcFromRegistration = std::same_as<typename T::Input, Homography>;
+template <class T>
+concept GmcNone = std::same_as<typename T::Input, tracking::NoGmc::Input>;
+
+/// True when the pipeline knows how to feed the tracker's `Input`.
+template <class T>
+concept FeedableTracker = TrackerPolicy<T> && (GmcFromImage<T> || GmcFromFrameIndex<T> ||
+                                               GmcFromRegistration<T> || GmcNone<T>);
 
 }  // namespace geotrack::pipeline

@@ -19,6 +19,7 @@
 #include "geotrack/pipeline/concepts.hpp"
 #include "geotrack/pipeline/sink.hpp"
 #include "geotrack/pipeline/video.hpp"
+#include "geotrack/registration/stabilize.hpp"
 
 namespace geotrack::pipeline {
 
@@ -43,6 +44,10 @@ inline double ms_since(Clock::time_point t0) {
 /// the source in a `PrefetchSource`.
 template <detection::ObjectDetector TDetector, TrackerPolicy TTracker, RegistrarPolicy TRegistrar>
 class Pipeline {
+  static_assert(FeedableTracker<TTracker>,
+                "Pipeline: the tracker's camera-motion Input must be cv::Mat (SparseOptFlowGmc), FrameIndex "
+                "(ExternalWarps), Homography (RegistrarGmc) or NoGmc::Input");
+
  public:
   using Detector = TDetector;
   using Tracker = TTracker;
@@ -90,12 +95,12 @@ class Pipeline {
     t0 = Clock::now();
     Homography ref_from_cur = Homography::Identity();
     if (!has_reference_) {
-      if (options_.stabilize) registrar_.set_reference(image, std::span<const Box>(boxes_));
+      if (options_.stabilize) (void)registrar_.set_reference(image, std::span<const Box>(boxes_));
       has_reference_ = true;
       reference_frame_ = k;
       r.is_reference = true;
     } else if (options_.stabilize) {
-      auto rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
+      const registration::RegistrationReport rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
       ref_from_cur = rep.ref_from_cur;
       r.registration_status = rep.status;
     }
@@ -103,25 +108,26 @@ class Pipeline {
     r.ref_from_cur = ref_from_cur;
 
     t0 = Clock::now();
-    if constexpr (UsesRegistration<TTracker>) tracker_.observe_registration(k, ref_from_cur);
     rows_.clear();
-    for (const auto& t : tracker_.update(dets_, &image)) {
+    for (const tracking::TrackOutput& t : update_tracker(image, k, ref_from_cur)) {
       TrackRow row;
       row.frame = k;
-      row.id = static_cast<TrackId>(t.id);
-      row.box = static_cast<Box>(t.box);
-      row.class_id = static_cast<ClassId>(t.class_id);
-      row.score = static_cast<double>(t.score);
+      row.id = t.id;
+      row.box = t.box;
+      row.class_id = t.class_id;
+      row.score = t.score;
       rows_.push_back(row);
     }
     r.ms.track_ms = detail::ms_since(t0);
 
     t0 = Clock::now();
-    for (auto& row : rows_) {
-      row.stabilized = row.box;
-      if (r.is_reference || !options_.stabilize) continue;
-      const MappedBox m = map_box(ref_from_cur, row.box);  // paper §3.4, eqs. 4-5
-      if (m) row.stabilized = m.box;
+    if (r.is_reference || !options_.stabilize) {
+      for (auto& row : rows_) row.stabilized = row.box;  // the reference frame keeps its boxes
+    } else {
+      track_boxes_.clear();
+      for (const auto& row : rows_) track_boxes_.push_back(row.box);
+      const auto st = registration::stabilize_boxes(track_boxes_, ref_from_cur);  // paper §3.4, eqs. 4-5
+      for (std::size_t i = 0; i < rows_.size(); ++i) rows_[i].stabilized = st.boxes[i];
     }
     r.ms.stabilize_ms = detail::ms_since(t0);
     r.detections = dets_;
@@ -174,6 +180,19 @@ class Pipeline {
   [[nodiscard]] FrameIndex reference_frame() const noexcept { return has_reference_ ? reference_frame_ : -1; }
 
  private:
+  std::span<const tracking::TrackOutput> update_tracker(const cv::Mat& image, FrameIndex k, const Homography& ref_from_cur) {
+    const std::span<const Detection> d(dets_);
+    if constexpr (GmcFromImage<TTracker>) {
+      return tracker_.update(d, &image);
+    } else if constexpr (GmcFromFrameIndex<TTracker>) {
+      return tracker_.update(d, &k);
+    } else if constexpr (GmcFromRegistration<TTracker>) {
+      return tracker_.update(d, &ref_from_cur);
+    } else {
+      return tracker_.update(d, static_cast<const typename TTracker::Input*>(nullptr));
+    }
+  }
+
   TDetector detector_;
   TTracker tracker_;
   TRegistrar registrar_;
@@ -183,6 +202,7 @@ class Pipeline {
   Detections dets_;
   std::vector<Box> boxes_;
   std::vector<TrackRow> rows_;
+  std::vector<Box> track_boxes_;
 };
 
 }  // namespace geotrack::pipeline

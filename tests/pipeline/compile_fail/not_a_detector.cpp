@@ -3,23 +3,12 @@
 /// is not an ObjectDetector. With -DGEOTRACK_POSITIVE_CONTROL it uses a valid detector and compiles.
 #include "geotrack/detection/replay.hpp"
 #include "geotrack/pipeline/pipeline.hpp"
+#include "geotrack/tracking/tracker.hpp"
 
-struct Row {
-  geotrack::TrackId id;
-  geotrack::Box box;
-  geotrack::ClassId class_id;
-  double score;
-};
-struct Tracker {
-  std::vector<Row> update(const geotrack::Detections&, const cv::Mat*) { return {}; }
-};
-struct Report {
-  geotrack::Status status = geotrack::Status::ok;
-  geotrack::Homography ref_from_cur = geotrack::Homography::Identity();
-};
-struct Registrar {
-  void set_reference(const cv::Mat&, std::span<const geotrack::Box>) {}
-  Report register_frame(const cv::Mat&, std::span<const geotrack::Box>) { return {}; }
+using Tracker = geotrack::tracking::ByteTrack;
+struct Registrar {  // a minimal FrameRegistrar (the real ones pull in all of OpenCV's features2d)
+  geotrack::registration::RegistrationReport set_reference(const cv::Mat&, std::span<const geotrack::Box>) { return {}; }
+  geotrack::registration::RegistrationReport register_frame(const cv::Mat&, std::span<const geotrack::Box>) { return {}; }
 };
 /// Looks like a detector but takes the wrong argument: a file name instead of a frame.
 struct NotADetector {

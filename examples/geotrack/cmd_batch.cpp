@@ -160,7 +160,7 @@ void run_batch(const BatchOptions& o) {
     if (!o.detections.empty()) ex.insert(ex.end(), {"--detections", expand(o.detections, video, out), "--detections-format", o.detections_format});
     if (!o.model.empty()) ex.insert(ex.end(), {"--model", o.model});
     ex.insert(ex.end(), o.extract_args.begin(), o.extract_args.end());
-    const bool extract_done = fs::exists(out.tracks) && fs::exists(out.vid_transf);
+    const bool extract_done = fs::exists(out.tracks);  // written last by extract
     // Stage 2: georeference (needs the orthophoto parameters and the reference -> ortho homography).
     std::vector<std::string> geo;
     const std::string geo_transf = expand(o.geo_transf, video, out);

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+/// @file Command-line overrides of the pipeline configuration shared by extract, batch and
+/// config: each option is bound to a variable and applied only when it was given.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pipeline_config.hpp"
+
+namespace geotrack::cli {
+
+/// Registers `--flag`-style overrides on a subcommand; `apply` copies the given ones into a config.
+class ConfigOverrides {
+ public:
+  void add(CLI::App* cmd) {
+    auto s = state_;
+    opt(cmd, "--cut-frame-left", s->cut_left, "First frame processed = frames skipped at the start (frames); default 0 (processing.cut_frame_left)",
+        [s](PipelineConfig& c) { c.processing.cut_frame_left = s->cut_left; });
+    opt(cmd, "--cut-frame-right", s->cut_right, "Last frame processed, inclusive (frame index); default: to the end (processing.cut_frame_right)",
+        [s](PipelineConfig& c) { c.processing.cut_frame_right = s->cut_right; });
+    opt(cmd, "-o,--output-folder", s->folder,
+        "Output folder: a bare name is created next to the video, an absolute path is used as is; default 'results' (output.folder)",
+        [s](PipelineConfig& c) { c.output.folder = s->folder; });
+    opt(cmd, "--model", s->model, "YOLOv8 ONNX detection model (instead of --detections); default none (extraction.model)",
+        [s](PipelineConfig& c) { c.extraction.model = s->model; });
+    opt(cmd, "--imgsz", s->imgsz, "Square network input of the ONNX model (px, multiple of 32); default 1920 (ultralytics.imgsz)",
+        [s](PipelineConfig& c) { c.detection.imgsz = s->imgsz; });
+    opt(cmd, "--conf", s->conf, "Detection confidence threshold, keep score > this ([0, 1]); default 0.25 (ultralytics.conf)",
+        [s](PipelineConfig& c) { c.detection.conf = s->conf; });
+    opt(cmd, "--iou", s->iou, "NMS IoU threshold ([0, 1]); default 0.7 (ultralytics.iou)", [s](PipelineConfig& c) { c.detection.iou = s->iou; });
+    opt(cmd, "--max-det", s->max_det, "Detections kept per frame after NMS (count); default 300 (ultralytics.max_det)",
+        [s](PipelineConfig& c) { c.detection.max_det = s->max_det; });
+    opt(cmd, "--classes", s->classes, "Detected classes kept (class ids, e.g. 0 1 2 3); default all (ultralytics.classes)",
+        [s](PipelineConfig& c) { c.detection.classes = s->classes; });
+    flag(cmd, "--per-class-nms", "Per-class NMS instead of class-agnostic; default off (ultralytics.agnostic_nms: true)",
+         [](PipelineConfig& c) { c.detection.agnostic_nms = false; });
+    opt(cmd, "--tracker", s->tracker, "Tracker: botsort or bytetrack; default botsort (tracker.active)",
+        [s](PipelineConfig& c) { c.tracker.active = s->tracker; })
+        ->check(CLI::IsMember({"botsort", "bytetrack"}));
+    opt(cmd, "--gmc", s->gmc,
+        "BoT-SORT camera-motion compensation: sparseOptFlow (paper), none, or registrar (reuse the stabilisation "
+        "homographies: one registration per frame); default sparseOptFlow (tracker.botsort.gmc_method)",
+        [s](PipelineConfig& c) { c.tracker.gmc_method = s->gmc; })
+        ->check(CLI::IsMember({"sparseOptFlow", "none", "registrar"}));
+    opt(cmd, "--track-high-thresh", s->high, "First-association score threshold, score > this ([0, 1]); default 0.5",
+        [s](PipelineConfig& c) { c.tracker.botsort.track_high_thresh = c.tracker.bytetrack.track_high_thresh = s->high; });
+    opt(cmd, "--track-low-thresh", s->low, "Second-association score threshold ([0, 1]); default 0.1",
+        [s](PipelineConfig& c) { c.tracker.botsort.track_low_thresh = c.tracker.bytetrack.track_low_thresh = s->low; });
+    opt(cmd, "--new-track-thresh", s->newt, "Score needed to start a track ([0, 1]); default 0.6",
+        [s](PipelineConfig& c) { c.tracker.botsort.new_track_thresh = c.tracker.bytetrack.new_track_thresh = s->newt; });
+    opt(cmd, "--track-buffer", s->buffer, "Frames a lost track is kept (frames at 30 fps); default 30",
+        [s](PipelineConfig& c) { c.tracker.botsort.track_buffer = c.tracker.bytetrack.track_buffer = s->buffer; });
+    opt(cmd, "--match-thresh", s->match, "First-association cost limit 1 - IoU*score ((0, 1]); default 0.8",
+        [s](PipelineConfig& c) { c.tracker.botsort.match_thresh = c.tracker.bytetrack.match_thresh = s->match; });
+    flag(cmd, "--no-stabilize", "Do not register frames; stabilised columns repeat the raw boxes; default: stabilise (extraction.stabilize)",
+         [](PipelineConfig& c) { c.extraction.stabilize = false; });
+    flag(cmd, "--no-save-stab", "Do not write <stem>_vid_transf.txt; default: write it (extraction.save_stab)",
+         [](PipelineConfig& c) { c.extraction.save_stab = false; });
+    opt(cmd, "--min-track-length", s->min_len, "Drop tracks with fewer rows (rows, >= 1); default 3 (extraction.min_track_length)",
+        [s](PipelineConfig& c) { c.extraction.min_track_length = s->min_len; });
+    flag(cmd, "--interpolate", "Fill track gaps up to track_buffer frames by linear interpolation (adds is_interp); default off",
+         [](PipelineConfig& c) { c.extraction.interpolate = true; });
+    opt(cmd, "--detector", s->feat, "Registration features: orb, sift, rsift, brisk, kaze, akaze; default orb (stabilo.detector_name)",
+        [s](PipelineConfig& c) { registration::set_config_value(c.stabilo, "detector", s->feat, {"", 0, "--detector"}); });
+    opt(cmd, "--max-features", s->max_features, "Registration features per frame K (count); default 2000 (stabilo.max_features)",
+        [s](PipelineConfig& c) { c.stabilo.max_features = s->max_features; });
+    opt(cmd, "--downsample", s->downsample, "Registration resize ratio ((0, 1]); default 0.5 (stabilo.downsample_ratio)",
+        [s](PipelineConfig& c) { c.stabilo.downsample = s->downsample; });
+    opt(cmd, "--ransac-method", s->method, "OpenCV robust method code (8 RANSAC, 38 MAGSAC++, ...); default 38 (stabilo.ransac_method)",
+        [s](PipelineConfig& c) { c.stabilo.method = s->method; });
+    opt(cmd, "--ransac-threshold", s->thr, "Reprojection threshold (px); default 2.0 (stabilo.ransac_epipolar_threshold)",
+        [s](PipelineConfig& c) { c.stabilo.threshold_px = s->thr; });
+  }
+
+  /// Copies every override given on the command line into `cfg`, in declaration order.
+  void apply(PipelineConfig& cfg) const {
+    for (const auto& [o, fn] : state_->setters)
+      if (o->count() > 0) fn(cfg);
+  }
+
+ private:
+  struct State {
+    std::int64_t cut_left = 0, cut_right = -1;
+    std::string folder, model, tracker, gmc, feat;
+    int imgsz = 1920, max_det = 300, buffer = 30, max_features = 2000, method = 38;
+    double conf = 0.25, iou = 0.7, high = 0.5, low = 0.1, newt = 0.6, match = 0.8, downsample = 0.5, thr = 2.0;
+    std::int64_t min_len = 3;
+    std::vector<ClassId> classes;
+    std::vector<std::pair<CLI::Option*, std::function<void(PipelineConfig&)>>> setters;
+  };
+  template <class T>
+  CLI::Option* opt(CLI::App* cmd, const char* name, T& var, const char* help, std::function<void(PipelineConfig&)> fn) {
+    auto* o = cmd->add_option(name, var, help);
+    state_->setters.emplace_back(o, std::move(fn));
+    return o;
+  }
+  CLI::Option* flag(CLI::App* cmd, const char* name, const char* help, std::function<void(PipelineConfig&)> fn) {
+    auto* o = cmd->add_flag(std::string(name))->description(help);
+    state_->setters.emplace_back(o, std::move(fn));
+    return o;
+  }
+  std::shared_ptr<State> state_ = std::make_shared<State>();
+};
+
+}  // namespace geotrack::cli

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack extract VIDEO`: detect, track and stabilise one video; writes the geo-trax track
+/// file `<out>/<stem>.txt` and `<out>/<stem>_vid_transf.txt`, and prints a run summary.
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_overrides.hpp"
+#include "command.hpp"
+#include "extract.hpp"
+
+namespace geotrack::cli {
+namespace {
+
+struct ExtractArgs {
+  std::string video, config, summary_json;
+  DetectionSource det;
+  std::size_t prefetch = 3;
+  ConfigOverrides overrides;
+};
+
+void print_summary(const ExtractResult& r, const OutputPaths& out) {
+  const auto& rep = r.run;
+  const double n = rep.frames > 0 ? static_cast<double>(rep.frames) : 1.0;
+  std::fprintf(stderr,
+               "extract: %lld frames (%dx%d, %.3f fps) in %.2f s = %.1f frames/s; %zu detections; %zu track rows, %zu tracks "
+               "written (%zu ids tracked); %zu registration failures\n"
+               "  per frame: decode wait %.1f ms, detect %.1f ms, register %.1f ms, track %.1f ms, stabilise %.2f ms, "
+               "decoder busy %.1f ms (second thread)\n"
+               "  post-processing %.0f ms, writing %.0f ms -> %s\n",
+               static_cast<long long>(rep.frames), r.info.width, r.info.height, r.info.fps, rep.wall_s, rep.frames_per_s(),
+               rep.detections, r.rows_written, r.tracks_written, rep.tracks, rep.registration_failures,
+               rep.ms.decode_wait_ms / n, rep.ms.detect_ms / n, rep.ms.register_ms / n, rep.ms.track_ms / n,
+               rep.ms.stabilize_ms / n, rep.decode_ms / n, r.post_ms, r.write_ms, out.tracks.string().c_str());
+}
+
+void run(const ExtractArgs& a) {
+  PipelineConfig cfg = load_pipeline_config(a.config);
+  a.overrides.apply(cfg);
+  validate(cfg);
+  const ExtractResult r = extract_video(a.video, cfg, a.det, a.prefetch);
+  const OutputPaths out = output_paths(a.video, cfg.output);
+  if (!global_options().quiet) print_summary(r, out);
+  if (!a.summary_json.empty()) {
+    const auto& rep = r.run;
+    nlohmann::json j = {{"video", a.video}, {"frames", rep.frames}, {"width", r.info.width}, {"height", r.info.height},
+                        {"fps", r.info.fps}, {"wall_s", rep.wall_s}, {"frames_per_s", rep.frames_per_s()},
+                        {"detections", rep.detections}, {"track_rows", r.rows_written}, {"tracks", r.tracks_written},
+                        {"registration_failures", rep.registration_failures},
+                        {"ms_total", {{"decode_wait", rep.ms.decode_wait_ms}, {"detect", rep.ms.detect_ms},
+                                      {"register", rep.ms.register_ms}, {"track", rep.ms.track_ms},
+                                      {"stabilize", rep.ms.stabilize_ms}, {"decoder_busy", rep.decode_ms},
+                                      {"post", r.post_ms}, {"write", r.write_ms}}}};
+    io::write_file_atomic(a.summary_json, j.dump(2) + "\n");
+  }
+}
+
+void setup(CLI::App& app) {
+  auto a = std::make_shared<ExtractArgs>();
+  auto* cmd = app.add_subcommand(
+      "extract",
+      "Detect, track and stabilise the vehicles of one video (paper §3.2-3.4): per frame, detect -> register to\n"
+      "the reference frame (frame cut_frame_left) with the detections as masks -> BoT-SORT -> stabilise the\n"
+      "track boxes; then drop short tracks, vote classes and estimate pixel dimensions. Writes the geo-trax\n"
+      "track file <out>/<stem>.txt and <out>/<stem>_vid_transf.txt (atomically). Decoding runs on a second thread.");
+  cmd->add_option("video", a->video, "Input video (any format OpenCV/FFmpeg decodes)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("-c,--config", a->config,
+                  "YAML configuration with the reference's key names (geotrax_default.yaml); options below override it; "
+                  "default: built-in defaults (the paper's)");
+  cmd->add_option("--detections", a->det.detections,
+                  "Replayed detections instead of a model: a MOTChallenge file (frame,id,x,y,w,h,score[,class], 1-based frames), "
+                  "a folder of per-frame YOLO label files, or a geo-trax track file; default none");
+  cmd->add_option("--detections-format", a->det.format, "Format of --detections: auto, mot, yolo, tracks; default auto (by content)")
+      ->check(CLI::IsMember({"auto", "mot", "yolo", "tracks"}));
+  cmd->add_option("--yolo-pattern", a->det.yolo_pattern,
+                  "YOLO label file name with one printf integer (file number), e.g. %06d.txt; default '<stem>_%d.txt' (Ultralytics)");
+  cmd->add_option("--yolo-offset", a->det.yolo_offset, "YOLO file number = frame index + this (frames); default 1");
+  cmd->add_option("--prefetch", a->prefetch, "Frames decoded ahead on the second thread (frames, >= 1); default 3")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--summary-json", a->summary_json, "Also write the run summary (frames, timings per stage in ms) as JSON to this file; default none");
+  a->overrides.add(cmd);
+  cmd->callback([a] { run(*a); });
+}
+
+GEOTRACK_REGISTER_COMMAND("extract", setup);
+
+}  // namespace
+}  // namespace geotrack::cli

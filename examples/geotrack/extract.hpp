@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT
+/// @file The extract stage as a function (used by `geotrack extract` and, through it, `batch`):
+/// video -> Pipeline (detect, register, track, stabilise) -> post-processing of the extraction
+/// (short tracks, class vote, pixel dimensions, optional interpolation) -> track file and
+/// `_vid_transf.txt`, written atomically.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <variant>
+
+#include "geotrack/detection.hpp"
+#include "geotrack/io/tracks.hpp"
+#include "geotrack/io/transforms.hpp"
+#include "geotrack/pipeline.hpp"
+#include "geotrack/registration/any_registrar.hpp"
+#include "geotrack/traffic/class_vote.hpp"
+#include "geotrack/traffic/dimensions.hpp"
+#include "geotrack/traffic/interpolation.hpp"
+#include "geotrack/traffic/short_tracks.hpp"
+#include "outputs.hpp"
+#include "pipeline_config.hpp"
+#include "progress.hpp"
+
+namespace geotrack::cli {
+
+/// The program's run-time choice of detector (replayed files or an ONNX model).
+struct CliDetector {
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector> impl;
+  [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
+    return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
+  }
+};
+static_assert(detection::ObjectDetector<CliDetector>);
+
+/// Where detections come from.
+struct DetectionSource {
+  std::filesystem::path detections;  ///< replayed detections ('' = use the model)
+  std::string format = "auto";       ///< auto, mot, yolo, tracks
+  std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
+  std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
+};
+
+/// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
+/// comma-separated fields is a geo-trax track file; otherwise MOTChallenge.
+[[nodiscard]] inline std::string detect_replay_format(const std::filesystem::path& p) {
+  if (std::filesystem::is_directory(p)) return "yolo";
+  io::LineReader r(p);
+  std::string_view line;
+  while (r.next(line))
+    if (!io::trim(line).empty()) return io::split(line, ',').size() >= 14 ? "tracks" : "mot";
+  return "mot";
+}
+
+[[nodiscard]] inline CliDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
+                                               const std::filesystem::path& video) {
+  if (!src.detections.empty()) {
+    const std::string f = src.format == "auto" ? detect_replay_format(src.detections) : src.format;
+    if (f == "mot") return {detection::ReplayDetector::from_mot_file(src.detections)};
+    if (f == "tracks") return {detection::ReplayDetector::from_track_file(src.detections)};
+    if (f == "yolo") {
+      detection::ReplayOptions o;
+      o.pattern = src.yolo_pattern.empty() ? video.stem().string() + "_%d.txt" : src.yolo_pattern;
+      o.file_number_offset = src.yolo_offset;
+      return {detection::ReplayDetector::from_yolo_folder(src.detections, o)};
+    }
+    throw make_error({"", 0, "--detections-format"}, "expected auto, mot, yolo or tracks", f);
+  }
+  if (cfg.extraction.model.empty())
+    throw make_error({"", 0, "extraction.model"}, "no detector: give --detections FILE|FOLDER or --model MODEL.onnx");
+  if (std::filesystem::path(cfg.extraction.model).extension() != ".onnx")
+    throw make_error({"", 0, "extraction.model"}, "geotrack runs ONNX models (export YOLOv8 with format=onnx)", cfg.extraction.model);
+  const auto& d = cfg.detection;
+  detection::OnnxYoloDetector::Options o;
+  o.model = cfg.extraction.model, o.input_size = d.imgsz, o.conf_threshold = d.conf, o.iou_threshold = d.iou;
+  o.class_agnostic = d.agnostic_nms, o.max_detections = static_cast<std::size_t>(d.max_det), o.classes = d.classes;
+  return {detection::OnnxYoloDetector(o)};
+}
+
+/// What an extract run produced.
+struct ExtractResult {
+  pipeline::RunReport run;
+  std::size_t rows_written = 0, tracks_written = 0;
+  double post_ms = 0, write_ms = 0;
+  pipeline::VideoInfo info;
+};
+
+namespace detail {
+template <class TTracker>
+pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, registration::AnyRegistrar reg, bool stabilize,
+                                 const std::filesystem::path& video, const pipeline::FrameRange& range, std::size_t prefetch,
+                                 pipeline::TableSink& table, pipeline::VideoInfo& info) {
+  pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker), std::move(reg),
+                                                                         {.stabilize = stabilize});
+  pipeline::PrefetchSource src(pipeline::VideoFileSource(video, range), prefetch);
+  info = src.info();
+  Progress progress("extract", info.frame_count > 0 ? info.frame_count : 0, "frames");
+  pipeline::CallbackSink tick{[&](const pipeline::FrameResult&) { progress.advance(); }};
+  pipeline::TeeSink<pipeline::TableSink, pipeline::CallbackSink> sink{table, tick};
+  auto rep = p.run(src, sink);
+  progress.finish();
+  return rep;
+}
+}  // namespace detail
+
+/// Runs the extraction of one video and writes its outputs.
+/// @throws Error for bad configuration, unreadable inputs, or a video without frames.
+inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
+                                   std::size_t prefetch = 3) {
+  validate(cfg);
+  ExtractResult res;
+  pipeline::TableSink table;
+  CliDetector det = make_detector(dsrc, cfg, video);
+  registration::AnyRegistrar reg = registration::make_registrar(cfg.stabilo);
+  tracking::TrackerOptions topt = cfg.tracker.active_options();
+  const bool stab = cfg.extraction.stabilize;
+  if (cfg.tracker.active == "bytetrack") {
+    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), std::move(reg), stab, video, cfg.processing, prefetch, table, res.info);
+  } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), std::move(reg), stab, video,
+                                   cfg.processing, prefetch, table, res.info);
+  } else if (cfg.tracker.gmc_method == "registrar") {
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), std::move(reg), stab, video,
+                                   cfg.processing, prefetch, table, res.info);
+  } else {
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), std::move(reg), stab, video,
+                                   cfg.processing, prefetch, table, res.info);
+  }
+  if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
+  // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).
+  const auto t0 = std::chrono::steady_clock::now();
+  TrackTable t = std::move(table.tracks);
+  traffic::drop_short_tracks(t, {.min_rows = cfg.extraction.min_track_length});
+  traffic::apply_class_vote(t);
+  auto dims = cfg.extraction.dimensions;
+  dims.visibility.frame_width_px = res.info.width, dims.visibility.frame_height_px = res.info.height;
+  traffic::estimate_dimensions(t, traffic::AzimuthFilterEstimator(dims));
+  if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
+  const auto t1 = std::chrono::steady_clock::now();
+  const OutputPaths out = output_paths(video, cfg.output);
+  if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
+  io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  res.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+  res.rows_written = t.size();
+  res.tracks_written = t.index_by_id().size();
+  return res;
+}
+
+}  // namespace geotrack::cli

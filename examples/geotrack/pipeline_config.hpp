@@ -1,0 +1,364 @@
+// SPDX-License-Identifier: MIT
+/// @file The extraction pipeline's sections of the YAML configuration, with the reference's key
+/// names (geotrax_default.yaml): `processing`, `output`, `extraction`, `stabilo`, `tracker`,
+/// `ultralytics` (detection) and `visualization`. Loading checks every key against the reference
+/// schema (unknown keys are errors naming file, line and key); `to_yaml` prints the effective
+/// values (`geotrack config --print`). Defaults are the paper's (library defaults).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config_keys.hpp"
+#include "geotrack/core/error.hpp"
+#include "geotrack/pipeline/video.hpp"
+#include "geotrack/registration/config.hpp"
+#include "geotrack/tracking/tracker.hpp"
+#include "geotrack/traffic/dimensions.hpp"
+#include "outputs.hpp"
+
+namespace geotrack::cli {
+
+/// Detection settings (the reference's `ultralytics:` keys that apply to inference).
+struct DetectionConfig {
+  int imgsz = 1920;              ///< square network input (px)
+  double conf = 0.25;            ///< confidence threshold, [0, 1]
+  double iou = 0.7;              ///< NMS IoU threshold, [0, 1]
+  int max_det = 300;             ///< detections kept per frame (Ultralytics default 300; geotrax_default.yaml 1000)
+  std::vector<ClassId> classes;  ///< class filter (empty = all)
+  bool agnostic_nms = true;      ///< class-agnostic NMS (paper)
+};
+
+/// Tracking settings (`tracker:`): the active tracker and each tracker's thresholds.
+struct TrackingConfig {
+  std::string active = "botsort";          ///< botsort or bytetrack
+  tracking::TrackerOptions botsort{};      ///< paper defaults (Ultralytics 8.0.x)
+  tracking::TrackerOptions bytetrack{};
+  std::string gmc_method = "sparseOptFlow";  ///< sparseOptFlow (paper), none, registrar (geotrack: reuse the stabilisation)
+  [[nodiscard]] const tracking::TrackerOptions& active_options() const { return active == "bytetrack" ? bytetrack : botsort; }
+};
+
+/// Extraction settings (`extraction:`).
+struct ExtractionConfig {
+  std::string model;                 ///< detector model (ONNX for geotrack); '' = none
+  bool stabilize = true;             ///< register frames and stabilise boxes
+  bool save_stab = true;             ///< write `<stem>_vid_transf.txt`
+  std::int64_t min_track_length = 3; ///< tracks with fewer rows are dropped
+  bool interpolate = false;          ///< fill gaps by linear interpolation (adds the is_interp column)
+  traffic::AzimuthFilterEstimator::Options dimensions{};  ///< gsd, eps, r0, theta_bar, tau_c
+};
+
+/// Visualization settings (`visualization:`), the subset geotrack draws.
+struct VisualizationConfig {
+  int tail_length = 30;        ///< trail length (frames)
+  int line_width = 2;          ///< box and trail stroke (px)
+  std::vector<int> viz_mode{0};  ///< 0 original, 1 stabilised, 2 reference frame
+  bool show_conf = false, show_class_names = false, hide_labels = false, hide_tracks = false, hide_speed = false;
+  std::string speed_unit = "km/h";  ///< km/h or mi/h
+  double speed_deadzone = 1;        ///< speeds <= this are shown as 0 (speed_unit)
+  std::vector<ClassId> class_filter;  ///< classes not drawn
+};
+
+/// Every section the pipeline reads.
+struct PipelineConfig {
+  pipeline::FrameRange processing{};
+  OutputNaming output{};
+  ExtractionConfig extraction{};
+  registration::RegistrationConfig stabilo{};
+  TrackingConfig tracker{};
+  DetectionConfig detection{};
+  VisualizationConfig visualization{};
+  std::filesystem::path source;  ///< the file it was loaded from ('' = built-in defaults)
+};
+
+namespace detail {
+
+inline bool key_known(const char* const* first, const char* const* last, const std::string& path) {
+  return std::any_of(first, last, [&](const char* k) { return path == k; });
+}
+template <std::size_t N>
+bool key_known(const char* const (&keys)[N], const std::string& path) {
+  return key_known(keys, keys + N, path);
+}
+
+/// Walks a mapping and throws for the first key path not in the schema.
+template <std::size_t N>
+void check_keys(const YAML::Node& n, const char* const (&keys)[N], const std::string& section, const std::string& file,
+                const std::string& prefix = {}) {
+  if (!n.IsMap()) return;
+  for (const auto& kv : n) {
+    const std::string key = kv.first.as<std::string>();
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    const bool tau = path.rfind("dimension_estimation.tau_c.", 0) == 0;
+    if (!tau && !key_known(keys, path))
+      throw make_error({file, kv.first.Mark().line + 1, section + "." + path}, "unknown configuration key");
+    if (kv.second.IsMap()) check_keys(kv.second, keys, section, file, path);
+  }
+}
+
+template <class T>
+T get(const YAML::Node& n, const std::string& where, const std::string& file) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw make_error({file, n.Mark().line + 1, where}, "wrong type of value", n.IsScalar() ? n.Scalar() : std::string("<non-scalar>"));
+  }
+}
+/// Assigns `out` from `n[key]` when present and not null.
+template <class T>
+void read(const YAML::Node& n, const char* key, T& out, const std::string& where, const std::string& file) {
+  const YAML::Node v = n[key];
+  if (!v || v.IsNull()) return;
+  out = get<T>(v, where + "." + key, file);
+}
+
+inline void read_tracker_options(const YAML::Node& n, tracking::TrackerOptions& o, const std::string& where, const std::string& file) {
+  if (!n || !n.IsMap()) return;
+  read(n, "track_high_thresh", o.track_high_thresh, where, file);
+  read(n, "track_low_thresh", o.track_low_thresh, where, file);
+  read(n, "new_track_thresh", o.new_track_thresh, where, file);
+  read(n, "track_buffer", o.track_buffer, where, file);
+  read(n, "match_thresh", o.match_thresh, where, file);
+  read(n, "fuse_score", o.fuse_score, where, file);
+  bool reid = false;
+  read(n, "with_reid", reid, where, file);
+  if (reid) throw make_error({file, n["with_reid"].Mark().line + 1, where + ".with_reid"}, "ReID is not supported by geotrack", "true");
+}
+
+}  // namespace detail
+
+/// Applies a YAML document over `cfg` (keys absent keep their value). Sections other than the
+/// pipeline's (input, batch, georef, plotting) are left to the georeferencing configuration.
+/// @throws Error naming file, line and key for an unknown key, a wrong type or an unsupported value.
+inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::string& file) {
+  using detail::read;
+  if (!root || root.IsNull()) return;
+  if (!root.IsMap()) throw make_error({file, 1}, "the configuration must be a YAML mapping");
+  static constexpr const char* other_sections[] = {"input", "batch", "georef", "plotting"};
+  for (const auto& kv : root) {
+    const std::string s = kv.first.as<std::string>();
+    const YAML::Node n = kv.second;
+    if (s == "processing") {
+      detail::check_keys(n, keys::kProcessingKeys, s, file);
+      read(n, "cut_frame_left", cfg.processing.cut_frame_left, s, file);
+      if (n["cut_frame_right"] && n["cut_frame_right"].IsNull()) cfg.processing.cut_frame_right = -1;
+      read(n, "cut_frame_right", cfg.processing.cut_frame_right, s, file);
+    } else if (s == "output") {
+      detail::check_keys(n, keys::kOutputKeys, s, file);
+      read(n, "folder", cfg.output.folder, s, file);
+      read(n, "tracks_postfix", cfg.output.tracks_postfix, s, file);
+      read(n, "georeferenced_postfix", cfg.output.georeferenced_postfix, s, file);
+      read(n, "stab_transform_postfix", cfg.output.stab_transform_postfix, s, file);
+      read(n, "geo_transform_postfix", cfg.output.geo_transform_postfix, s, file);
+      read(n, "visualization_postfix", cfg.output.visualization_postfix, s, file);
+    } else if (s == "extraction") {
+      detail::check_keys(n, keys::kExtractionKeys, s, file);
+      auto& e = cfg.extraction;
+      read(n, "model", e.model, s, file);
+      read(n, "stabilize", e.stabilize, s, file);
+      read(n, "save_stab", e.save_stab, s, file);
+      read(n, "min_track_length", e.min_track_length, s, file);
+      read(n, "interpolate", e.interpolate, s, file);
+      if (const auto d = n["dimension_estimation"]; d && d.IsMap()) {
+        const std::string w = s + ".dimension_estimation";
+        read(d, "gsd", e.dimensions.gsd_m_per_px, w, file);
+        read(d, "eps", e.dimensions.visibility.margin_px, w, file);
+        read(d, "r0", e.dimensions.r_m, w, file);
+        read(d, "theta_bar", e.dimensions.theta_bar_deg, w, file);
+        if (const auto t = d["tau_c"]; t && t.IsMap()) {
+          for (const auto& c : t) {
+            const int cls = detail::get<int>(c.first, w + ".tau_c", file);
+            const double kappa = detail::get<double>(c.second, w + ".tau_c." + std::to_string(cls), file);
+            if (cls < 0) e.dimensions.kappa_unknown = kappa;
+            else e.dimensions.kappa[cls] = kappa;
+          }
+        }
+      }
+    } else if (s == "stabilo") {
+      detail::check_keys(n, keys::kStabiloKeys, s, file);
+      // Reference key -> registration::set_config_value key.
+      static constexpr std::pair<const char*, const char*> map[] = {
+          {"clahe", "clahe"}, {"downsample_ratio", "downsample"}, {"detector_name", "detector"},
+          {"max_features", "max_features"}, {"ref_multiplier", "ref_multiplier"}, {"sift_enable_precise_upscale", "precise_upscale"},
+          {"matcher_name", "matcher"}, {"filter_type", "filter"}, {"filter_ratio", "ratio"},
+          {"transformation_type", "model"}, {"ransac_method", "method"}, {"ransac_epipolar_threshold", "threshold"},
+          {"ransac_max_iter", "max_iterations"}, {"ransac_confidence", "confidence"}, {"mask_use", "mask"},
+          {"mask_margin_ratio", "mask_margin"}};
+      for (const auto& [yk, rk] : map) {
+        const auto v = n[yk];
+        if (!v || v.IsNull()) continue;
+        registration::set_config_value(cfg.stabilo, rk, v.Scalar(), {file, v.Mark().line + 1, s + "." + yk});
+      }
+      if (n["gpu"] && detail::get<bool>(n["gpu"], s + ".gpu", file))
+        throw make_error({file, n["gpu"].Mark().line + 1, s + ".gpu"}, "GPU registration is not available in geotrack", "true");
+    } else if (s == "tracker") {
+      detail::check_keys(n, keys::kTrackerKeys, s, file);
+      read(n, "active", cfg.tracker.active, s, file);
+      detail::read_tracker_options(n["botsort"], cfg.tracker.botsort, s + ".botsort", file);
+      detail::read_tracker_options(n["bytetrack"], cfg.tracker.bytetrack, s + ".bytetrack", file);
+      if (const auto b = n["botsort"]; b && b.IsMap()) read(b, "gmc_method", cfg.tracker.gmc_method, s + ".botsort", file);
+    } else if (s == "ultralytics") {
+      detail::check_keys(n, keys::kUltralyticsKeys, s, file);
+      auto& d = cfg.detection;
+      read(n, "imgsz", d.imgsz, s, file);
+      read(n, "conf", d.conf, s, file);
+      read(n, "iou", d.iou, s, file);
+      read(n, "max_det", d.max_det, s, file);
+      read(n, "agnostic_nms", d.agnostic_nms, s, file);
+      if (const auto c = n["classes"]; c && !c.IsNull()) {
+        d.classes.clear();
+        if (c.IsSequence())
+          for (const auto& x : c) d.classes.push_back(detail::get<ClassId>(x, s + ".classes", file));
+        else
+          d.classes.push_back(detail::get<ClassId>(c, s + ".classes", file));
+      }
+    } else if (s == "visualization") {
+      detail::check_keys(n, keys::kVisualizationKeys, s, file);
+      auto& v = cfg.visualization;
+      read(n, "tail_length", v.tail_length, s, file);
+      read(n, "line_width", v.line_width, s, file);
+      if (const auto m = n["viz_mode"]; m && !m.IsNull()) {
+        v.viz_mode.clear();
+        if (m.IsSequence())
+          for (const auto& x : m) v.viz_mode.push_back(detail::get<int>(x, s + ".viz_mode", file));
+        else
+          v.viz_mode.push_back(detail::get<int>(m, s + ".viz_mode", file));
+      }
+      read(n, "show_conf", v.show_conf, s, file);
+      read(n, "show_class_names", v.show_class_names, s, file);
+      read(n, "hide_labels", v.hide_labels, s, file);
+      read(n, "hide_tracks", v.hide_tracks, s, file);
+      read(n, "hide_speed", v.hide_speed, s, file);
+      read(n, "speed_unit", v.speed_unit, s, file);
+      read(n, "speed_deadzone", v.speed_deadzone, s, file);
+      read(n, "class_filter", v.class_filter, s, file);
+    } else if (std::none_of(std::begin(other_sections), std::end(other_sections), [&](const char* o) { return s == o; })) {
+      throw make_error({file, kv.first.Mark().line + 1, s}, "unknown configuration section");
+    }
+  }
+}
+
+/// Checks the values that the policies' own validation does not cover.
+/// @throws Error naming the key.
+inline void validate(const PipelineConfig& c) {
+  pipeline::validate(c.processing);
+  if (c.tracker.active != "botsort" && c.tracker.active != "bytetrack")
+    throw make_error({c.source.string(), 0, "tracker.active"}, "geotrack implements botsort and bytetrack", c.tracker.active);
+  const auto& g = c.tracker.gmc_method;
+  if (g != "sparseOptFlow" && g != "none" && g != "registrar")
+    throw make_error({c.source.string(), 0, "tracker.botsort.gmc_method"}, "geotrack implements sparseOptFlow, none and registrar", g);
+  if (c.extraction.min_track_length < 1)
+    throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1", std::to_string(c.extraction.min_track_length));
+  tracking::validate(c.tracker.botsort);
+  tracking::validate(c.tracker.bytetrack);
+  registration::validate(c.stabilo);
+  traffic::AzimuthFilterEstimator::validate(c.extraction.dimensions);
+}
+
+/// Loads a YAML file over the defaults. @throws Error naming the file (and line, key).
+[[nodiscard]] inline PipelineConfig load_pipeline_config(const std::filesystem::path& file) {
+  PipelineConfig cfg;
+  if (file.empty()) return cfg;
+  if (!std::filesystem::exists(file)) throw make_error({file.string()}, "configuration file not found");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw make_error({file.string(), e.mark.line + 1}, "YAML syntax error: " + e.msg);
+  }
+  apply_yaml(cfg, root, file.string());
+  cfg.source = file;
+  validate(cfg);
+  return cfg;
+}
+
+/// The effective configuration as YAML with the reference's key names.
+[[nodiscard]] inline std::string to_yaml(const PipelineConfig& c) {
+  YAML::Emitter y;
+  y.SetDoublePrecision(15);
+  y << YAML::BeginMap;
+  y << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "cut_frame_left" << YAML::Value << c.processing.cut_frame_left;
+  y << YAML::Key << "cut_frame_right" << YAML::Value;
+  if (c.processing.cut_frame_right < 0) y << YAML::Null; else y << c.processing.cut_frame_right;
+  y << YAML::EndMap;
+  y << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "folder" << YAML::Value << c.output.folder;
+  y << YAML::Key << "tracks_postfix" << YAML::Value << c.output.tracks_postfix;
+  y << YAML::Key << "georeferenced_postfix" << YAML::Value << c.output.georeferenced_postfix;
+  y << YAML::Key << "stab_transform_postfix" << YAML::Value << c.output.stab_transform_postfix;
+  y << YAML::Key << "geo_transform_postfix" << YAML::Value << c.output.geo_transform_postfix;
+  y << YAML::Key << "visualization_postfix" << YAML::Value << c.output.visualization_postfix;
+  y << YAML::EndMap;
+  const auto& e = c.extraction;
+  y << YAML::Key << "extraction" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "model" << YAML::Value;
+  if (e.model.empty()) y << YAML::Null; else y << e.model;
+  y << YAML::Key << "stabilize" << YAML::Value << e.stabilize << YAML::Key << "save_stab" << YAML::Value << e.save_stab;
+  y << YAML::Key << "min_track_length" << YAML::Value << e.min_track_length;
+  y << YAML::Key << "interpolate" << YAML::Value << e.interpolate;
+  y << YAML::Key << "dimension_estimation" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value << e.dimensions.visibility.margin_px;
+  y << YAML::Key << "r0" << YAML::Value << e.dimensions.r_m << YAML::Key << "theta_bar" << YAML::Value << e.dimensions.theta_bar_deg;
+  y << YAML::Key << "tau_c" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : e.dimensions.kappa) y << YAML::Key << k << YAML::Value << v;
+  y << YAML::Key << -1 << YAML::Value << e.dimensions.kappa_unknown << YAML::EndMap << YAML::EndMap << YAML::EndMap;
+  const auto& s = c.stabilo;
+  y << YAML::Key << "stabilo" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "clahe" << YAML::Value << s.clahe << YAML::Key << "downsample_ratio" << YAML::Value << s.downsample;
+  y << YAML::Key << "detector_name" << YAML::Value << std::string(registration::to_string(s.detector));
+  y << YAML::Key << "max_features" << YAML::Value << s.max_features << YAML::Key << "ref_multiplier" << YAML::Value << s.ref_multiplier;
+  y << YAML::Key << "sift_enable_precise_upscale" << YAML::Value << s.sift_precise_upscale;
+  y << YAML::Key << "matcher_name" << YAML::Value << std::string(registration::to_string(s.matcher));
+  y << YAML::Key << "filter_type" << YAML::Value
+    << std::string(s.filter == matching::FilterKind::ratio ? "ratio" : s.filter == matching::FilterKind::none ? "none" : "distance");
+  y << YAML::Key << "filter_ratio" << YAML::Value << s.ratio;
+  y << YAML::Key << "transformation_type" << YAML::Value
+    << std::string(s.model == robust::ModelKind::projective ? "projective" : s.model == robust::ModelKind::affine ? "affine" : "similarity");
+  y << YAML::Key << "ransac_method" << YAML::Value << s.method << YAML::Key << "ransac_epipolar_threshold" << YAML::Value << s.threshold_px;
+  y << YAML::Key << "ransac_max_iter" << YAML::Value << s.max_iterations << YAML::Key << "ransac_confidence" << YAML::Value << s.confidence;
+  y << YAML::Key << "mask_use" << YAML::Value << s.mask << YAML::Key << "mask_margin_ratio" << YAML::Value << s.mask_margin;
+  y << YAML::EndMap;
+  const auto tracker_block = [&](const char* name, const tracking::TrackerOptions& o, bool botsort) {
+    y << YAML::Key << name << YAML::Value << YAML::BeginMap;
+    y << YAML::Key << "tracker_type" << YAML::Value << name;
+    y << YAML::Key << "track_high_thresh" << YAML::Value << o.track_high_thresh;
+    y << YAML::Key << "track_low_thresh" << YAML::Value << o.track_low_thresh;
+    y << YAML::Key << "new_track_thresh" << YAML::Value << o.new_track_thresh;
+    y << YAML::Key << "track_buffer" << YAML::Value << o.track_buffer;
+    y << YAML::Key << "match_thresh" << YAML::Value << o.match_thresh;
+    y << YAML::Key << "fuse_score" << YAML::Value << o.fuse_score;
+    if (botsort) y << YAML::Key << "gmc_method" << YAML::Value << c.tracker.gmc_method << YAML::Key << "with_reid" << YAML::Value << false;
+    y << YAML::EndMap;
+  };
+  y << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap << YAML::Key << "active" << YAML::Value << c.tracker.active;
+  tracker_block("botsort", c.tracker.botsort, true);
+  tracker_block("bytetrack", c.tracker.bytetrack, false);
+  y << YAML::EndMap;
+  const auto& d = c.detection;
+  y << YAML::Key << "ultralytics" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "imgsz" << YAML::Value << d.imgsz << YAML::Key << "conf" << YAML::Value << d.conf;
+  y << YAML::Key << "iou" << YAML::Value << d.iou << YAML::Key << "max_det" << YAML::Value << d.max_det;
+  y << YAML::Key << "classes" << YAML::Value << YAML::Flow << d.classes;
+  y << YAML::Key << "agnostic_nms" << YAML::Value << d.agnostic_nms << YAML::EndMap;
+  const auto& v = c.visualization;
+  y << YAML::Key << "visualization" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "tail_length" << YAML::Value << v.tail_length << YAML::Key << "line_width" << YAML::Value << v.line_width;
+  y << YAML::Key << "viz_mode" << YAML::Value << YAML::Flow << v.viz_mode;
+  y << YAML::Key << "show_conf" << YAML::Value << v.show_conf << YAML::Key << "show_class_names" << YAML::Value << v.show_class_names;
+  y << YAML::Key << "hide_labels" << YAML::Value << v.hide_labels << YAML::Key << "hide_tracks" << YAML::Value << v.hide_tracks;
+  y << YAML::Key << "hide_speed" << YAML::Value << v.hide_speed << YAML::Key << "speed_unit" << YAML::Value << v.speed_unit;
+  y << YAML::Key << "speed_deadzone" << YAML::Value << v.speed_deadzone;
+  y << YAML::Key << "class_filter" << YAML::Value << YAML::Flow << v.class_filter << YAML::EndMap;
+  y << YAML::EndMap;
+  return std::string(y.c_str()) + "\n";
+}
+
+}  // namespace geotrack::cli

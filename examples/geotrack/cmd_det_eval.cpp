@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "command.hpp"
@@ -174,12 +175,19 @@ void run(const DetEvalArgs& a) {
   }
   std::printf("%-12s %7s %9s %9s %7s %7s %10s\n", "Class", "Images", "Instances", "Precision", "Recall", "mAP@50",
               "mAP@50-95");
-  const auto line = [&](const std::string& n, const metrics::ClassMetrics& m) {
-    std::printf("%-12s %7zu %9zu %9.3f %7.3f %7.3f %10.3f\n", n.c_str(), gt.images.size(), m.n_gt, m.precision,
-                m.recall, m.ap50, m.ap50_95);
+  // Images column: all images for "all", the images whose ground truth has the class otherwise.
+  std::map<ClassId, std::size_t> images_with;
+  for (const auto& [n, im] : gt.images) {
+    std::set<ClassId> cs;
+    for (const auto& d : im.boxes) cs.insert(d.class_id);
+    for (const auto c : cs) ++images_with[c];
+  }
+  const auto line = [&](const std::string& n, std::size_t n_images, const metrics::ClassMetrics& m) {
+    std::printf("%-12s %7zu %9zu %9.3f %7.3f %7.3f %10.3f\n", n.c_str(), n_images, m.n_gt, m.precision, m.recall,
+                m.ap50, m.ap50_95);
   };
-  line("all", rep.all);
-  for (const auto& c : rep.classes) line(name_of(c.class_id), c);
+  line("all", gt.images.size(), rep.all);
+  for (const auto& c : rep.classes) line(name_of(c.class_id), images_with[c.class_id], c);
   if (rep.status != Status::ok) std::printf("status: %s (no ground-truth box)\n", std::string(to_string(rep.status)).c_str());
   std::printf("box-centre error: %.2f +- %.2f px", rep.center.mean_px, rep.center.sd_px);
   if (a.gsd_cm > 0) std::printf(" (%.1f +- %.1f cm)", rep.center.mean_cm, rep.center.sd_cm);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "geotrack/campaign/distortion.hpp"
+#include "geotrack/campaign/registrar_factory.hpp"
 #include "geotrack/campaign/results.hpp"
 #include "geotrack/campaign/runner.hpp"
 #include "geotrack/campaign/scenes.hpp"

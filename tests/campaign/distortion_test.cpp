@@ -115,6 +115,32 @@ TEST_CASE("photometric distortions: rounding brightness and truncated saturation
   cv::Mat white = apply_photometric(img, {.brightness = 1, .saturation = 1, .blur_draw = 4, .fog = 1.0});
   CHECK(cv::countNonZero(white.reshape(1) != 255) == 0);
   CHECK_THROWS_AS((void)apply_photometric(cv::Mat(2, 2, CV_8UC1), d), Error);
+  // blur: 2 * (b // 2) + 1; the skipped 1 x 1 kernel equals OpenCV's result
+  cv::Mat noise(16, 16, CV_8UC3);
+  cv::randu(noise, 0, 256);
+  for (int b : {0, 1, 2, 4}) {
+    // apply_photometric blurs after the HSV round trip; rebuild that order here
+    cv::Mat rt;
+    cv::cvtColor(noise, rt, cv::COLOR_BGR2HSV);
+    cv::cvtColor(rt, rt, cv::COLOR_HSV2BGR);
+    cv::Mat blurred;
+    cv::GaussianBlur(rt, blurred, cv::Size(2 * (b / 2) + 1, 2 * (b / 2) + 1), 0);
+    const cv::Mat got = apply_photometric(noise, {.brightness = 1, .saturation = 1, .blur_draw = b, .fog = 0});
+    CHECK_MESSAGE(cv::norm(got, blurred, cv::NORM_INF) == 0, "b = ", b);
+  }
+  // saturation against a per-pixel double computation on random S values
+  cv::Mat hsv_r;
+  cv::cvtColor(noise, hsv_r, cv::COLOR_BGR2HSV);
+  cv::Mat hsv_w = hsv_r.clone();
+  for (int y = 0; y < hsv_w.rows; ++y)
+    for (int x = 0; x < hsv_w.cols; ++x) {
+      auto& px = hsv_w.at<cv::Vec3b>(y, x);
+      px[1] = static_cast<std::uint8_t>(std::min(255.0, std::max(0.0, px[1] * 1.0391773000782081)));
+    }
+  cv::Mat want_s;
+  cv::cvtColor(hsv_w, want_s, cv::COLOR_HSV2BGR);
+  const cv::Mat got_s = apply_photometric(noise, {.brightness = 1, .saturation = 1.0391773000782081, .blur_draw = 0, .fog = 0});
+  CHECK(cv::norm(got_s, want_s, cv::NORM_INF) == 0);
 }
 
 TEST_CASE("warped boxes are the axis-aligned boxes of the mapped corners with centre and size clipped independently") {

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <array>
 #include <cmath>
 #include <span>
 #include <string>
@@ -118,16 +119,18 @@ struct DistortionDraw {
   cv::convertScaleAbs(bgr, img, d.brightness, 0.0);
   cv::Mat hsv;
   cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+  // S is uint8, so the per-pixel double product, clip and truncation is a 256-entry table.
+  std::array<std::uint8_t, 256> lut{};
+  for (int v = 0; v < 256; ++v)
+    lut[static_cast<std::size_t>(v)] = static_cast<std::uint8_t>(  // truncation, as numpy's astype(uint8)
+        std::clamp(static_cast<double>(v) * d.saturation, 0.0, 255.0));
   for (int y = 0; y < hsv.rows; ++y) {
     auto* row = hsv.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < hsv.cols; ++x) {
-      const double v = std::clamp(static_cast<double>(row[x][1]) * d.saturation, 0.0, 255.0);
-      row[x][1] = static_cast<std::uint8_t>(v);  // truncation, as numpy's astype(uint8)
-    }
+    for (int x = 0; x < hsv.cols; ++x) row[x][1] = lut[row[x][1]];
   }
   cv::cvtColor(hsv, img, cv::COLOR_HSV2BGR);
-  const int k = d.blur_kernel();
-  cv::GaussianBlur(img, img, cv::Size(k, k), 0);
+  // A 1 x 1 Gaussian kernel is the identity (OpenCV copies), so it is skipped.
+  if (const int k = d.blur_kernel(); k > 1) cv::GaussianBlur(img, img, cv::Size(k, k), 0);
   const cv::Mat fog(img.size(), img.type(), cv::Scalar::all(255));
   cv::Mat out;
   cv::addWeighted(img, 1.0 - d.fog, fog, d.fog, 0.0, out);

@@ -1,0 +1,201 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack sweep`: the registration campaign (paper §3.4.3; reference/stabilisation.md §4)
+/// over a scene folder, resumable, with summary CSV and figure; `--compare` prints a result set
+/// next to a stored reference set (such as the authors' stabilo-optimize results).
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "geotrack/campaign.hpp"
+#include "progress.hpp"
+#include "sweep_plot.hpp"
+
+namespace {
+
+using namespace geotrack;
+using namespace geotrack::campaign;
+
+struct SweepArgs {
+  std::string spec, scenes, out;
+  int threads = 1, trials = 0, batch = 10, opencv_threads = -1;
+  long long seed = -1;
+  std::vector<double> hea_eps = {1.0, 2.0};
+  std::string runs;
+  std::vector<std::string> compare;
+  bool no_plot = false;
+};
+
+/// "9" or "1-10,31" -> a predicate on run numbers.
+std::vector<std::pair<int, int>> parse_runs(const std::string& s) {
+  std::vector<std::pair<int, int>> out;
+  if (s.empty()) return out;
+  for (auto part : io::split(s, ',')) {
+    part = io::trim(part);
+    const auto dash = part.find('-');
+    const SourceLocation w{"", 0, "--runs"};
+    if (dash == std::string_view::npos) {
+      const int v = static_cast<int>(io::parse_int(part, w));
+      out.emplace_back(v, v);
+    } else {
+      out.emplace_back(static_cast<int>(io::parse_int(part.substr(0, dash), w)),
+                       static_cast<int>(io::parse_int(part.substr(dash + 1), w)));
+    }
+  }
+  return out;
+}
+
+std::vector<std::pair<int, CombinationResult>> numbered(const std::vector<CombinationResult>& set) {
+  std::vector<std::pair<int, CombinationResult>> out;
+  int i = 0;
+  for (const auto& r : set) {
+    int run = ++i;
+    const std::string stem = r.file.stem().string();
+    if (stem.size() == 7 && stem.find_first_not_of("0123456789") == std::string::npos) run = std::stoi(stem);
+    out.emplace_back(run, r);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return out;
+}
+
+/// Parameters equal on every key both have.
+bool same_params(const Json& a, const Json& b) {
+  for (const auto& [k, v] : a.items())
+    if (b.contains(k) && b[k] != v) return false;
+  return true;
+}
+
+void compare(const std::string& ours_dir, const std::string& ref_dir, const std::vector<double>& eps) {
+  const auto ours = numbered(read_result_set(ours_dir));
+  const auto ref = numbered(read_result_set(ref_dir));
+  if (ours.empty()) throw make_error({ours_dir}, "no result file");
+  std::printf("%-4s %-6s %-10s", "run", "det", "varied");
+  for (double e : eps) std::printf(" HEA@%-4g ours/ref ", e);
+  std::printf(" MIoU ours/ref   time ms ours/ref (ratio)   trials agreeing (|dCE|<1e-3 px; same HEA@%g)\n", eps[0]);
+  const std::string key = geotrack::cli::varied_parameter(ours);
+  double sum_ours = 0, sum_ref = 0;
+  for (const auto& [run, r] : ours) {
+    const CombinationResult* match = nullptr;
+    for (const auto& [rrun, rr] : ref)
+      if (same_params(r.params, rr.params)) {
+        match = &rr;
+        break;
+      }
+    const Summary s = summarize(r, eps);
+    const std::string det = r.params.contains("detector_name") ? param_text(r.params["detector_name"]) : "";
+    const std::string var = key.empty() ? "" : param_text(r.params[key]);
+    std::printf("%-4d %-6s %-10s", run, det.c_str(), var.c_str());
+    if (!match) {
+      for (double h : s.hea) std::printf(" %.3f / -       ", h);
+      std::printf(" %.3f / -      %7.1f / -\n", s.miou_mean, s.mean_time_s * 1e3);
+      continue;
+    }
+    const Summary m = summarize(*match, eps);
+    for (std::size_t i = 0; i < eps.size(); ++i) std::printf(" %.3f / %.3f   ", s.hea[i], m.hea[i]);
+    std::printf(" %.3f / %.3f   %7.1f / %6.1f (%5.2f)", s.miou_mean, m.miou_mean, s.mean_time_s * 1e3,
+                m.mean_time_s * 1e3, s.mean_time_s / m.mean_time_s);
+    sum_ours += s.mean_time_s * static_cast<double>(s.trials);
+    sum_ref += m.mean_time_s * static_cast<double>(m.trials);
+    // per-trial agreement where the scene lists line up
+    std::size_t n = 0, close = 0, verdict = 0;
+    for (const auto& sc : r.scenes)
+      for (const auto& rs : match->scenes)
+        if (rs.name == sc.name && rs.size() == sc.size())
+          for (std::size_t t = 0; t < sc.size(); ++t) {
+            const double a = sc.mean_corner_error[t], b = rs.mean_corner_error[t];
+            ++n;
+            close += std::abs(a - b) < 1e-3 || (std::isinf(a) && std::isinf(b));
+            verdict += (a < eps[0]) == (b < eps[0]);
+          }
+    std::printf("   %zu/%zu; %zu/%zu\n", close, n, verdict, n);
+  }
+  if (sum_ref > 0)
+    std::printf("total registration time: ours %.1f s, reference %.1f s, ratio %.2f\n", sum_ours, sum_ref,
+                sum_ours / sum_ref);
+}
+
+void run(const SweepArgs& a) {
+  if (!a.compare.empty()) {
+    compare(a.compare.at(0), a.compare.at(1), a.hea_eps);
+    return;
+  }
+  if (a.spec.empty() || a.scenes.empty() || a.out.empty())
+    throw Error("sweep needs SPEC.json, --scenes DIR and --out DIR (or --compare OUT_DIR REFERENCE_DIR)");
+  auto combos = load_spec(a.spec);
+  const auto ranges = parse_runs(a.runs);
+  const auto scenes = load_scenes(a.scenes);
+  RunnerOptions o;
+  o.threads = a.threads;
+  o.trials = a.trials;
+  if (a.seed >= 0) o.seed = static_cast<std::uint32_t>(a.seed);
+  o.batch_size = a.batch;
+  o.hea_epsilons_px = a.hea_eps;
+  const int cv_threads = a.opencv_threads >= 0 ? a.opencv_threads : (a.threads > 1 ? 1 : -1);
+  if (cv_threads >= 0) cv::setNumThreads(cv_threads);
+  const bool quiet = cli::global_options().quiet;
+  o.log = [quiet](const std::string& line) {
+    if (!quiet) std::fprintf(stderr, "\n%s\n", line.c_str());
+  };
+  // --runs: keep the whole sweep's numbering, compute only the selected runs.
+  std::vector<Combination> selected;
+  for (const auto& c : combos) {
+    bool keep = ranges.empty();
+    for (const auto& [lo, hi] : ranges) keep |= c.run >= lo && c.run <= hi;
+    if (keep) selected.push_back(c);
+  }
+  if (selected.empty()) throw make_error({"", 0, "--runs"}, "selects no run of the sweep", a.runs);
+  long long total = 0;
+  for (const auto& c : selected)
+    total += static_cast<long long>(o.trials > 0 ? o.trials : c.trials) * static_cast<long long>(scenes.size());
+  cli::Progress bar("sweep", total, "reg");
+  o.progress = [&bar](long long done, long long) { bar.update(done); };
+  const SweepReport rep = run_sweep(selected, scenes, opencv_registrar_factory(), a.out, o);
+  bar.finish();
+  const auto results = numbered(read_result_set(a.out));
+  if (!a.no_plot && !results.empty()) {
+    cli::SweepPlotOptions po;
+    po.hea_epsilon_px = a.hea_eps.front();
+    if (!cli::plot_sweep(results, std::filesystem::path(a.out) / "sweep.png", po) && !quiet)
+      std::fprintf(stderr, "note: gnuplot not available, no plot written\n");
+  }
+  if (!quiet)
+    std::printf("%zu combinations: %zu computed, %zu skipped (finished before); %lld registrations, %zu dropped; "
+                "wall %.1f s on %d thread(s)\n",
+                selected.size(), rep.computed, rep.skipped, rep.registrations, rep.dropped, rep.wall_s, a.threads);
+  const std::string csv = io::read_file(std::filesystem::path(a.out) / "summary.csv");
+  if (!quiet) std::fputs(csv.c_str(), stdout);
+}
+
+void setup(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  auto* cmd = app.add_subcommand("sweep", "Registration parameter sweep (paper 3.4.3): N distorted trials per scene "
+                                          "per combination, resumable; or --compare two result sets");
+  cmd->add_option("spec", args->spec, "sweep specification (reference JSON format: lists per parameter, "
+                                      "per-detector values as objects)");
+  cmd->add_option("--scenes", args->scenes, "scene folder: images + YOLO .txt boxes, visited in sorted order");
+  cmd->add_option("--out", args->out, "output folder (RUNS.json, %07d.json per combination, summary.csv, sweep.png); "
+                                      "finished combinations there are skipped");
+  cmd->add_option("--threads", args->threads, "worker threads over trials (default 1); results do not depend on it")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--trials", args->trials, "trials per scene (default 0 = the spec's N)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->seed, "generator seed (default: the spec's seed)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--hea-eps", args->hea_eps, "HEA thresholds in px, comma-separated (default 1,2); the first is plotted")
+      ->delimiter(',');
+  cmd->add_option("--batch", args->batch, "combinations sharing one distorted image per trial (default 10)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--runs", args->runs, "only these run numbers, e.g. 9 or 1-10,31 (default all)");
+  cmd->add_option("--opencv-threads", args->opencv_threads,
+                  "OpenCV's internal threads (default: 1 when --threads > 1, else OpenCV's default)");
+  cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");
+  cmd->add_option("--compare", args->compare, "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
+                                              "HEA/MIoU/time next to the reference")
+      ->expected(2);
+  cmd->callback([args] { run(*args); });
+}
+
+GEOTRACK_REGISTER_COMMAND("sweep", setup);
+
+}  // namespace

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: MIT
+/// @file The campaign's registrar: a combination's parameters turned into a
+/// registration::RegistrationConfig in benchmark mode (failure -> identity, as the reference's
+/// campaign), built by registration::make_registrar, behind the runner's TrialRegistrar interface.
+#pragma once
+
+#include <span>
+#include <utility>
+
+#include "geotrack/campaign/runner.hpp"
+#include "geotrack/campaign/spec.hpp"
+#include "geotrack/registration/any_registrar.hpp"
+#include "geotrack/registration/config.hpp"
+
+namespace geotrack::campaign {
+
+/// The registration configuration of a combination (benchmark mode on, mask margin 0.15).
+/// @throws Error naming the parameter for a value the registration does not accept.
+[[nodiscard]] inline registration::RegistrationConfig to_config(const RegistrationParams& p) {
+  namespace reg = registration;
+  reg::RegistrationConfig c;
+  c.detector = reg::parse_detector_kind(p.detector_name, {"", 0, "detector_name"});
+  c.matcher = reg::parse_matcher_kind(p.matcher_name, {"", 0, "matcher_name"});
+  c.filter = matching::parse_filter_kind(p.filter_type);
+  c.ratio = p.filter_ratio;
+  c.model = reg::parse_model_kind(p.transformation_type, {"", 0, "transformation_type"});
+  c.method = p.ransac_method;
+  c.threshold_px = p.ransac_epipolar_threshold;
+  c.confidence = p.ransac_confidence;
+  c.max_iterations = p.ransac_max_iter;
+  c.max_features = p.max_features;
+  c.ref_multiplier = p.ref_multiplier;
+  c.downsample = p.downsample_ratio;
+  c.clahe = p.clahe;
+  c.mask = p.mask_use;
+  c.benchmark_mode = true;
+  reg::validate(c);
+  return c;
+}
+
+/// Adapts a registration::AnyRegistrar to the runner.
+class OpenCvTrialRegistrar {
+ public:
+  explicit OpenCvTrialRegistrar(registration::AnyRegistrar r) : r_(std::move(r)) {}
+  void set_reference(const cv::Mat& frame, std::span<const Box> boxes) { (void)r_.set_reference(frame, boxes); }
+  [[nodiscard]] Estimate register_frame(const cv::Mat& frame, std::span<const Box> boxes) {
+    const registration::RegistrationReport rep = r_.register_frame(frame, boxes);
+    return {rep.status, rep.ref_from_cur};
+  }
+
+ private:
+  registration::AnyRegistrar r_;
+};
+static_assert(TrialRegistrar<OpenCvTrialRegistrar>);
+
+/// The factory the `geotrack sweep` command uses: geotrack's OpenCV registration policies.
+[[nodiscard]] inline RegistrarFactory opencv_registrar_factory() {
+  return [](const RegistrationParams& p) {
+    return AnyRegistrar(OpenCvTrialRegistrar(registration::make_registrar(to_config(p))));
+  };
+}
+
+}  // namespace geotrack::campaign

@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+/// @file Tests of the campaign's registrar: parameters map onto the registration configuration,
+/// unsupported ones are refused, and the paper's ORB setting reproduces the authors' first trial
+/// on a real Songdo scene (run 9 recomputed with OpenCV 4.6 on this machine kind).
+#include <doctest/doctest.h>
+
+#include "geotrack/campaign.hpp"
+#include "test_support.hpp"
+
+using namespace geotrack;
+using namespace geotrack::campaign;
+
+TEST_CASE("combination parameters map onto the registration configuration in benchmark mode") {
+  RegistrationParams p;
+  p.detector_name = "akaze";
+  p.matcher_name = "flann";
+  p.filter_type = "distance";
+  p.filter_ratio = 0.3;
+  p.ransac_method = 8;
+  p.ransac_epipolar_threshold = 2.5;
+  p.ransac_max_iter = 2500;
+  p.ransac_confidence = 0.99;
+  p.max_features = 3000;
+  p.ref_multiplier = 3.0;
+  p.downsample_ratio = 0.25;
+  p.clahe = true;
+  p.mask_use = false;
+  const auto c = to_config(p);
+  CHECK(c.detector == registration::DetectorKind::akaze);
+  CHECK(c.matcher == registration::MatcherKind::flann);
+  CHECK(c.filter == matching::FilterKind::distance);
+  CHECK(c.ratio == 0.3);
+  CHECK(c.method == 8);
+  CHECK(c.threshold_px == 2.5);
+  CHECK(c.max_iterations == 2500);
+  CHECK(c.confidence == 0.99);
+  CHECK(c.max_features == 3000);
+  CHECK(c.ref_multiplier == 3.0);
+  CHECK(c.downsample == 0.25);
+  CHECK(c.clahe);
+  CHECK(!c.mask);
+  CHECK(c.benchmark_mode);
+  RegistrationParams bad;
+  bad.ransac_method = 34;
+  CHECK_THROWS_AS((void)to_config(bad), Error);
+  CHECK_THROWS_AS((void)opencv_registrar_factory()(bad), Error);
+}
+
+TEST_CASE("run 9 first trial on scene 00003 matches the authors' code on OpenCV 4.6") {
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
+  GEOTRACK_REQUIRE_DATA("stabilo-optimize-results/run9_opencv46_this_machine.json");
+  const auto scenes = load_scenes(test::data_path("songdo-scenes"));
+  REQUIRE(scenes.size() == 3);
+  const Scene& s = scenes[0];
+  CHECK(s.name == "00003.jpg");
+  Rng rng(0);
+  const DistortionDraw d = draw_distortion(rng, s.image.cols, s.image.rows);
+  const Homography h = true_homography(d, s.image.cols, s.image.rows);
+  const cv::Mat img = distort_image(s.image, d);
+  const auto boxes = warp_boxes(s.boxes, h, s.image.cols, s.image.rows);
+  AnyRegistrar reg = opencv_registrar_factory()(RegistrationParams{});  // defaults = run 9
+  reg.set_reference(s.image, s.boxes);
+  const Estimate e = reg.register_frame(img, boxes);
+  REQUIRE(e.status == Status::ok);
+  const auto want = read_combination(test::data_path("stabilo-optimize-results/run9_opencv46_this_machine.json"));
+  const SceneResult& w = want.scenes.at(0);
+  REQUIRE(w.name == "00003.jpg");
+  // the reference computes corner errors in float32: agreement to 1e-4 px means the same estimate
+  CHECK(metrics::mean_corner_error(h, e.ref_from_cur, s.image.cols, s.image.rows) ==
+        doctest::Approx(w.mean_corner_error[0]).epsilon(1e-4));
+  CHECK(metrics::homography_error_norm(h, e.ref_from_cur) == doctest::Approx(w.homography_error_norm[0]).epsilon(1e-9));
+  CHECK(metrics::miou_aabb(s.boxes, boxes, e.ref_from_cur) == doctest::Approx(w.mean_iou[0]).epsilon(1e-9));
+}

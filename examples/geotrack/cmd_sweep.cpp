@@ -139,20 +139,23 @@ void run(const SweepArgs& a) {
   o.log = [quiet](const std::string& line) {
     if (!quiet) std::fprintf(stderr, "\n%s\n", line.c_str());
   };
-  // --runs: keep the whole sweep's numbering, compute only the selected runs.
-  std::vector<Combination> selected;
-  for (const auto& c : combos) {
+  // --runs: keep the whole sweep's numbering (and its RUNS.json), compute only the selected runs.
+  o.select = [ranges](int run) {
     bool keep = ranges.empty();
-    for (const auto& [lo, hi] : ranges) keep |= c.run >= lo && c.run <= hi;
-    if (keep) selected.push_back(c);
-  }
-  if (selected.empty()) throw make_error({"", 0, "--runs"}, "selects no run of the sweep", a.runs);
+    for (const auto& [lo, hi] : ranges) keep |= run >= lo && run <= hi;
+    return keep;
+  };
+  std::size_t n_selected = 0;
   long long total = 0;
-  for (const auto& c : selected)
-    total += static_cast<long long>(o.trials > 0 ? o.trials : c.trials) * static_cast<long long>(scenes.size());
+  for (const auto& c : combos)
+    if (o.select(c.run)) {
+      ++n_selected;
+      total += static_cast<long long>(o.trials > 0 ? o.trials : c.trials) * static_cast<long long>(scenes.size());
+    }
+  if (n_selected == 0) throw make_error({"", 0, "--runs"}, "selects no run of the sweep", a.runs);
   cli::Progress bar("sweep", total, "reg");
   o.progress = [&bar](long long done, long long) { bar.update(done); };
-  const SweepReport rep = run_sweep(selected, scenes, opencv_registrar_factory(), a.out, o);
+  const SweepReport rep = run_sweep(combos, scenes, opencv_registrar_factory(), a.out, o);
   bar.finish();
   const auto results = numbered(read_result_set(a.out));
   if (!a.no_plot && !results.empty()) {
@@ -164,7 +167,7 @@ void run(const SweepArgs& a) {
   if (!quiet)
     std::printf("%zu combinations: %zu computed, %zu skipped (finished before); %lld registrations, %zu dropped; "
                 "wall %.1f s on %d thread(s)\n",
-                selected.size(), rep.computed, rep.skipped, rep.registrations, rep.dropped, rep.wall_s, a.threads);
+                n_selected, rep.computed, rep.skipped, rep.registrations, rep.dropped, rep.wall_s, a.threads);
   const std::string csv = io::read_file(std::filesystem::path(a.out) / "summary.csv");
   if (!quiet) std::fputs(csv.c_str(), stdout);
 }

@@ -118,6 +118,17 @@ TEST_CASE("a finished combination is skipped and a missing one is recomputed") {
   // no temporary files left behind
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
     CHECK(e.path().string().find(".tmp.") == std::string::npos);
+  // a selection computes only some runs; RUNS.json still indexes the whole sweep
+  test::TempDir part;
+  RunnerOptions only2{.threads = 2};
+  only2.select = [](int run) { return run == 2; };
+  const SweepReport p1 = run_sweep(two_combos(), scenes, factory, part.path(), only2);
+  CHECK(p1.computed == 1);
+  CHECK(!std::filesystem::exists(part / "0000001.json"));
+  CHECK(Json::parse(io::read_file(part / "RUNS.json"))["run_number"].size() == 2);
+  const SweepReport p2 = run_sweep(two_combos(), scenes, factory, part.path(), {.threads = 2});
+  CHECK(p2.skipped == 1);
+  CHECK(p2.computed == 1);
   // another sweep in the same folder is refused
   const auto other = expand_spec(Json::parse(R"({"N": [4], "detector_name": ["sift"]})"));
   CHECK_THROWS_AS((void)run_sweep(other, scenes, factory, dir.path(), {}), Error);

@@ -75,6 +75,9 @@ struct RunnerOptions {
   int batch_size = 10;                    ///< combinations sharing one distorted image per trial (>= 1)
   DistortionOptions distortion{};
   std::vector<double> hea_epsilons_px = {1.0, 2.0};  ///< HEA thresholds of the summary CSV
+  /// Computes only the runs it accepts (default: all); RUNS.json always indexes the whole sweep,
+  /// so a sweep can be computed in parts into the same folder.
+  std::function<bool(int run)> select;
   /// Called after each registration with (done, total) registrations of this call (serialised).
   std::function<void(long long, long long)> progress;
   /// Called with one line of text for notable events (skipped runs, dropped trials).
@@ -190,6 +193,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
   std::vector<std::pair<int, CombinationResult>> finished;
   std::vector<const Combination*> pending;
   for (const auto& c : combos) {
+    if (opt.select && !opt.select(c.run)) continue;
     CombinationResult r;
     if (detail::already_done(out_dir / run_file_name(c.run), c, scenes, r)) {
       finished.emplace_back(c.run, std::move(r));

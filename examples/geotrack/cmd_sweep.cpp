@@ -25,7 +25,7 @@ struct SweepArgs {
   long long seed = -1;
   std::vector<double> hea_eps = {1.0, 2.0};
   std::string runs;
-  std::vector<std::string> compare;
+  std::vector<std::string> compare, plot;
   bool no_plot = false;
 };
 
@@ -48,14 +48,21 @@ std::vector<std::pair<int, int>> parse_runs(const std::string& s) {
   return out;
 }
 
+/// Run numbers from the file names (`%07d.json`); when a folder has such files, other result
+/// files beside them (e.g. a recomputed single run) are left out.
 std::vector<std::pair<int, CombinationResult>> numbered(const std::vector<CombinationResult>& set) {
+  auto run_of = [](const CombinationResult& r) {
+    const std::string stem = r.file.stem().string();
+    return stem.size() == 7 && stem.find_first_not_of("0123456789") == std::string::npos ? std::stoi(stem) : 0;
+  };
+  const bool any_numbered = std::any_of(set.begin(), set.end(), [&](const auto& r) { return run_of(r) > 0; });
   std::vector<std::pair<int, CombinationResult>> out;
   int i = 0;
   for (const auto& r : set) {
-    int run = ++i;
-    const std::string stem = r.file.stem().string();
-    if (stem.size() == 7 && stem.find_first_not_of("0123456789") == std::string::npos) run = std::stoi(stem);
-    out.emplace_back(run, r);
+    ++i;
+    const int run = run_of(r);
+    if (any_numbered && run == 0) continue;
+    out.emplace_back(run > 0 ? run : i, r);
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   return out;
@@ -74,9 +81,9 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
   if (ours.empty()) throw make_error({ours_dir}, "no result file");
   std::printf("%-4s %-6s %-10s", "run", "det", "varied");
   for (double e : eps) std::printf(" HEA@%-4g ours/ref ", e);
-  std::printf(" MIoU ours/ref   time ms ours/ref (ratio)   trials agreeing (|dCE|<1e-3 px; same HEA@%g)\n", eps[0]);
+  std::printf(" MIoU ours/ref   time ms ours/ref (ratio)  cpu ms (ratio to ref)   trials agreeing (|dCE|<1e-3 px; same HEA@%g)\n", eps[0]);
   const std::string key = geotrack::cli::varied_parameter(ours);
-  double sum_ours = 0, sum_ref = 0;
+  double sum_ours = 0, sum_ref = 0, sum_cpu = 0;
   for (const auto& [run, r] : ours) {
     const CombinationResult* match = nullptr;
     for (const auto& [rrun, rr] : ref)
@@ -95,8 +102,10 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
     }
     const Summary m = summarize(*match, eps);
     for (std::size_t i = 0; i < eps.size(); ++i) std::printf(" %.3f / %.3f   ", s.hea[i], m.hea[i]);
-    std::printf(" %.3f / %.3f   %7.1f / %6.1f (%5.2f)", s.miou_mean, m.miou_mean, s.mean_time_s * 1e3,
-                m.mean_time_s * 1e3, s.mean_time_s / m.mean_time_s);
+    std::printf(" %.3f / %.3f   %7.1f / %6.1f (%5.2f)  cpu %6.1f (%5.2f)", s.miou_mean, m.miou_mean,
+                s.mean_time_s * 1e3, m.mean_time_s * 1e3, s.mean_time_s / m.mean_time_s, s.mean_cpu_s * 1e3,
+                s.mean_cpu_s / m.mean_time_s);
+    if (std::isfinite(s.mean_cpu_s)) sum_cpu += s.mean_cpu_s * static_cast<double>(s.trials);
     sum_ours += s.mean_time_s * static_cast<double>(s.trials);
     sum_ref += m.mean_time_s * static_cast<double>(m.trials);
     // per-trial agreement where the scene lists line up
@@ -113,13 +122,22 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
     std::printf("   %zu/%zu; %zu/%zu\n", close, n, verdict, n);
   }
   if (sum_ref > 0)
-    std::printf("total registration time: ours %.1f s, reference %.1f s, ratio %.2f\n", sum_ours, sum_ref,
-                sum_ours / sum_ref);
+    std::printf("total registration time of the matched combinations: ours %.1f s wall (%.1f s CPU), reference "
+                "%.1f s, ratio %.2f wall, %.2f CPU\n",
+                sum_ours, sum_cpu, sum_ref, sum_ours / sum_ref, sum_cpu / sum_ref);
 }
 
 void run(const SweepArgs& a) {
   if (!a.compare.empty()) {
     compare(a.compare.at(0), a.compare.at(1), a.hea_eps);
+    return;
+  }
+  if (!a.plot.empty()) {
+    const auto results = numbered(read_result_set(a.plot.at(0)));
+    if (results.empty()) throw make_error({a.plot.at(0)}, "no result file");
+    cli::SweepPlotOptions po;
+    po.hea_epsilon_px = a.hea_eps.front();
+    if (!cli::plot_sweep(results, a.plot.at(1), po)) throw make_error({a.plot.at(1)}, "gnuplot failed to draw the plot");
     return;
   }
   if (a.spec.empty() || a.scenes.empty() || a.out.empty())
@@ -195,6 +213,8 @@ void setup(CLI::App& app) {
   cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");
   cmd->add_option("--compare", args->compare, "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
                                               "HEA/MIoU/time next to the reference")
+      ->expected(2);
+  cmd->add_option("--plot", args->plot, "RESULT_DIR PNG: only draw the figure of a result set (ours or a stored one)")
       ->expected(2);
   cmd->callback([args] { run(*args); });
 }

@@ -51,7 +51,7 @@ inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationRes
   FILE* g = ::popen("gnuplot 2>/dev/null", "w");
   if (!g) return false;
   const std::string xl = key.empty() ? "run" : key;
-  std::fprintf(g, "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s'\n", o.width_px, o.height_px,
+  std::fprintf(g, "set terminal pngcairo noenhanced size %d,%d font 'Sans,11'\nset output '%s'\n", o.width_px, o.height_px,
                tmp.string().c_str());
   for (const auto& det : order) {
     std::fprintf(g, "$%s << EOD\n", det.c_str());
@@ -69,7 +69,7 @@ inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationRes
   };
   std::fprintf(g, "set multiplot%s%s%s\nset grid\nset key bottom right\n",
                o.title.empty() ? "" : " title '", o.title.c_str(), o.title.empty() ? "" : "'");
-  std::fprintf(g, "set size 0.5,0.5\nset origin 0,0.47\nset xlabel '%s'\nset ylabel 'HEA (eps = %g px)'\nset yrange [0:1.02]\n",
+  std::fprintf(g, "set size 0.5,0.5\nset origin 0,0.47\nset xlabel '%s' noenhanced\nset ylabel 'HEA (eps = %g px)'\nset yrange [0:1.02]\n",
                xl.c_str(), o.hea_epsilon_px);
   std::fputs(plot_cmd(2, "").c_str(), g);
   std::fprintf(g, "set origin 0.5,0.47\nset ylabel 'MIoU (mean; dashed: min)'\n");

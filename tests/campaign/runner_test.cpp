@@ -51,7 +51,10 @@ std::vector<Combination> two_combos() {
 }
 
 Json without_times(Json j) {
-  for (auto& [name, s] : j["results"].items()) s.erase("Computation_time");
+  for (auto& [name, s] : j["results"].items()) {
+    s.erase("Computation_time");
+    s.erase("Cpu_time");
+  }
   return j;
 }
 
@@ -79,6 +82,8 @@ TEST_CASE("the runner writes the reference's files and results do not depend on 
     const Json ja = Json::parse(io::read_file(a / f)), jb = Json::parse(io::read_file(b / f));
     CHECK(without_times(ja) == without_times(jb));
     CHECK(ja["results"]["scene0.png"]["Mean_corner_error"].size() == 4);
+    CHECK(ja["results"]["scene0.png"]["Cpu_time"].size() == 4);
+    CHECK(ja["results"]["scene0.png"]["Cpu_time"][0].get<double>() >= 0);
     CHECK(ja["results"].begin().key() == "scene0.png");
     for (const char* k : {"Mean_IoU", "Homography_error_norm", "Mean_corner_error", "Computation_time"})
       CHECK(ja["results"]["scene1.png"].contains(k));

@@ -29,7 +29,8 @@ struct SceneResult {
   std::vector<double> mean_iou_polygon;      ///< miou_polygon (exact); empty in reference files
   std::vector<double> homography_error_norm;
   std::vector<double> mean_corner_error;     ///< px
-  std::vector<double> computation_time;      ///< seconds per registration
+  std::vector<double> computation_time;      ///< wall seconds per registration
+  std::vector<double> cpu_time;              ///< CPU seconds of the registering thread; empty in reference files
   std::vector<std::string> status;           ///< registration status per trial; empty in reference files
   [[nodiscard]] std::size_t size() const noexcept { return mean_corner_error.size(); }
 };
@@ -75,6 +76,7 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
     j["Mean_corner_error"] = arr(s.mean_corner_error);
     j["Computation_time"] = arr(s.computation_time);
     j["Mean_IoU_polygon"] = arr(s.mean_iou_polygon);
+    j["Cpu_time"] = arr(s.cpu_time);
     j["Status"] = s.status;
     res[s.name] = std::move(j);
   }
@@ -105,6 +107,7 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
     sr.mean_corner_error = detail::read_numbers(need("Mean_corner_error"), file, "Mean_corner_error");
     sr.computation_time = detail::read_numbers(need("Computation_time"), file, "Computation_time");
     if (s.contains("Mean_IoU_polygon")) sr.mean_iou_polygon = detail::read_numbers(s["Mean_IoU_polygon"], file, "Mean_IoU_polygon");
+    if (s.contains("Cpu_time")) sr.cpu_time = detail::read_numbers(s["Cpu_time"], file, "Cpu_time");
     if (s.contains("Status") && s["Status"].is_array())
       for (const auto& x : s["Status"]) sr.status.push_back(x.is_string() ? x.get<std::string>() : "");
     const std::size_t n = sr.mean_corner_error.size();
@@ -160,16 +163,18 @@ struct Summary {
   double miou_polygon_mean = metrics::kNaN;
   double median_corner_error_px = metrics::kNaN;
   double mean_time_s = metrics::kNaN;
+  double mean_cpu_s = metrics::kNaN;    ///< NaN when the files hold no CPU times
 };
 
 /// Pools the trials of all scenes. @param epsilons_px HEA thresholds (strict <).
 [[nodiscard]] inline Summary summarize(const CombinationResult& r, const std::vector<double>& epsilons_px) {
-  std::vector<double> ce, iou, poly, t;
+  std::vector<double> ce, iou, poly, t, cpu;
   for (const auto& s : r.scenes) {
     ce.insert(ce.end(), s.mean_corner_error.begin(), s.mean_corner_error.end());
     iou.insert(iou.end(), s.mean_iou.begin(), s.mean_iou.end());
     poly.insert(poly.end(), s.mean_iou_polygon.begin(), s.mean_iou_polygon.end());
     t.insert(t.end(), s.computation_time.begin(), s.computation_time.end());
+    cpu.insert(cpu.end(), s.cpu_time.begin(), s.cpu_time.end());
   }
   Summary out;
   out.trials = ce.size();
@@ -179,6 +184,7 @@ struct Summary {
   out.miou_polygon_mean = metrics::mean(poly);
   out.median_corner_error_px = metrics::median(ce);
   out.mean_time_s = metrics::mean(t);
+  out.mean_cpu_s = metrics::mean(cpu);
   return out;
 }
 
@@ -191,7 +197,7 @@ struct Summary {
 
 /// The summary CSV: one row per combination, parameter columns (in `params` order) then
 /// trials, hea_<eps>px..., miou_mean, miou_min, miou_polygon_mean, median_corner_error_px,
-/// mean_time_ms, dropped.
+/// mean_time_ms (wall), mean_cpu_ms (CPU of the registering thread), dropped.
 [[nodiscard]] inline std::string summary_csv(const std::vector<std::pair<int, CombinationResult>>& runs,
                                              const std::vector<double>& epsilons_px) {
   std::ostringstream s;
@@ -203,7 +209,7 @@ struct Summary {
   for (const auto& k : keys) s << ',' << k;
   s << ",trials";
   for (double e : epsilons_px) s << ",hea_" << python_repr(e) << "px";
-  s << ",miou_mean,miou_min,miou_polygon_mean,median_corner_error_px,mean_time_ms,dropped\n";
+  s << ",miou_mean,miou_min,miou_polygon_mean,median_corner_error_px,mean_time_ms,mean_cpu_ms,dropped\n";
   char buf[64];
   auto num = [&](double v, const char* fmt) {
     if (!std::isfinite(v)) return std::string("nan");
@@ -218,7 +224,7 @@ struct Summary {
     for (double h : m.hea) s << ',' << num(h, "%.4f");
     s << ',' << num(m.miou_mean, "%.4f") << ',' << num(m.miou_min, "%.4f") << ','
       << num(m.miou_polygon_mean, "%.4f") << ',' << num(m.median_corner_error_px, "%.4f") << ','
-      << num(m.mean_time_s * 1e3, "%.2f") << ',' << r.dropped << '\n';
+      << num(m.mean_time_s * 1e3, "%.2f") << ',' << num(m.mean_cpu_s * 1e3, "%.2f") << ',' << r.dropped << '\n';
   }
   return s.str();
 }

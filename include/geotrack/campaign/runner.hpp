@@ -108,9 +108,17 @@ namespace detail {
 
 struct Slot {
   bool done = false, dropped = false;
-  double iou = 0, poly = 0, herr = 0, ce = 0, time_s = 0;
+  double iou = 0, poly = 0, herr = 0, ce = 0, time_s = 0, cpu_s = 0;
   Status status = Status::failed;
 };
+
+/// CPU time of the calling thread (s): with OpenCV's internal threads off (--threads > 1), the
+/// cost of a registration that does not depend on how loaded the machine is.
+inline double thread_cpu_s() noexcept {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 inline Json runs_index(const std::vector<Combination>& combos, int threads) {
   Json meta = Json::object();
@@ -257,6 +265,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
             for (std::size_t c = 0; c < nc; ++c) {
               detail::Slot& slot = slots[c][s][static_cast<std::size_t>(t)];
               Estimate est;
+              const double c0 = detail::thread_cpu_s();
               const auto t0 = std::chrono::steady_clock::now();
               try {
                 est = regs[tid][c].register_frame(img, wb);
@@ -269,8 +278,10 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
                 }
               }
               const auto t1 = std::chrono::steady_clock::now();
+              const double c1 = detail::thread_cpu_s();
               if (!slot.dropped) {
                 slot.time_s = std::chrono::duration<double>(t1 - t0).count();
+                slot.cpu_s = c1 - c0;
                 slot.status = est.status;
                 slot.ce = metrics::mean_corner_error(h, est.ref_from_cur, scene.image.cols, scene.image.rows);
                 slot.herr = metrics::homography_error_norm(h, est.ref_from_cur);
@@ -316,6 +327,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
           sr.homography_error_norm.push_back(slot.herr);
           sr.mean_corner_error.push_back(slot.ce);
           sr.computation_time.push_back(slot.time_s);
+          sr.cpu_time.push_back(slot.cpu_s);
           sr.status.emplace_back(to_string(slot.status));
         }
         r.scenes.push_back(std::move(sr));

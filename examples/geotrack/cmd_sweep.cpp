@@ -107,7 +107,7 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
                 s.mean_cpu_s / m.mean_time_s);
     if (std::isfinite(s.mean_cpu_s)) sum_cpu += s.mean_cpu_s * static_cast<double>(s.trials);
     sum_ours += s.mean_time_s * static_cast<double>(s.trials);
-    sum_ref += m.mean_time_s * static_cast<double>(m.trials);
+    sum_ref += m.mean_time_s * static_cast<double>(s.trials);  // per registration, over our trial count
     // per-trial agreement where the scene lists line up
     std::size_t n = 0, close = 0, verdict = 0;
     for (const auto& sc : r.scenes)

@@ -75,6 +75,9 @@ struct RunnerOptions {
   int batch_size = 10;                    ///< combinations sharing one distorted image per trial (>= 1)
   DistortionOptions distortion{};
   std::vector<double> hea_epsilons_px = {1.0, 2.0};  ///< HEA thresholds of the summary CSV
+  /// Computes only the runs it accepts (default: all); RUNS.json always indexes the whole sweep,
+  /// so a sweep can be computed in parts into the same folder.
+  std::function<bool(int run)> select;
   /// Called after each registration with (done, total) registrations of this call (serialised).
   std::function<void(long long, long long)> progress;
   /// Called with one line of text for notable events (skipped runs, dropped trials).
@@ -105,9 +108,17 @@ namespace detail {
 
 struct Slot {
   bool done = false, dropped = false;
-  double iou = 0, poly = 0, herr = 0, ce = 0, time_s = 0;
+  double iou = 0, poly = 0, herr = 0, ce = 0, time_s = 0, cpu_s = 0;
   Status status = Status::failed;
 };
+
+/// CPU time of the calling thread (s): with OpenCV's internal threads off (--threads > 1), the
+/// cost of a registration that does not depend on how loaded the machine is.
+inline double thread_cpu_s() noexcept {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 inline Json runs_index(const std::vector<Combination>& combos, int threads) {
   Json meta = Json::object();
@@ -190,6 +201,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
   std::vector<std::pair<int, CombinationResult>> finished;
   std::vector<const Combination*> pending;
   for (const auto& c : combos) {
+    if (opt.select && !opt.select(c.run)) continue;
     CombinationResult r;
     if (detail::already_done(out_dir / run_file_name(c.run), c, scenes, r)) {
       finished.emplace_back(c.run, std::move(r));
@@ -253,6 +265,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
             for (std::size_t c = 0; c < nc; ++c) {
               detail::Slot& slot = slots[c][s][static_cast<std::size_t>(t)];
               Estimate est;
+              const double c0 = detail::thread_cpu_s();
               const auto t0 = std::chrono::steady_clock::now();
               try {
                 est = regs[tid][c].register_frame(img, wb);
@@ -265,8 +278,10 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
                 }
               }
               const auto t1 = std::chrono::steady_clock::now();
+              const double c1 = detail::thread_cpu_s();
               if (!slot.dropped) {
                 slot.time_s = std::chrono::duration<double>(t1 - t0).count();
+                slot.cpu_s = c1 - c0;
                 slot.status = est.status;
                 slot.ce = metrics::mean_corner_error(h, est.ref_from_cur, scene.image.cols, scene.image.rows);
                 slot.herr = metrics::homography_error_norm(h, est.ref_from_cur);
@@ -312,6 +327,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
           sr.homography_error_norm.push_back(slot.herr);
           sr.mean_corner_error.push_back(slot.ce);
           sr.computation_time.push_back(slot.time_s);
+          sr.cpu_time.push_back(slot.cpu_s);
           sr.status.emplace_back(to_string(slot.status));
         }
         r.scenes.push_back(std::move(sr));

@@ -30,10 +30,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--gap-factor", o.gap_factor, "Timestamp gap when the interval exceeds this many frame periods (default 1.5)");
   cmd->add_flag("--json", args->json, "Print the findings as JSON");
   cmd->callback([args] {
-    const std::filesystem::path p(args->log);
-    auto ext = p.extension().string();
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const auto log = ext == ".srt" ? geotrack::io::read_dji_srt(p, {.fps = args->opt.fps}) : geotrack::io::read_flight_log(p);
+    const auto log = geotrack::cli::read_any_flight_log(args->log, args->opt.fps);
     if (!args->video.empty()) args->opt.video_frames = geotrack::wrangling::probe_video(args->video).frames;
     if (geotrack::cli::print_findings(geotrack::wrangling::check_flight_log(log, args->opt), args->json) > 0) throw CLI::RuntimeError(3);
   });

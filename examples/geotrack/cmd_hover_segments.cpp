@@ -6,6 +6,7 @@
 #include "geotrack/io/dji_srt.hpp"
 #include "geotrack/wrangling/clips.hpp"
 #include "geotrack/wrangling/hover.hpp"
+#include "wrangling_common.hpp"
 
 namespace {
 
@@ -29,10 +30,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--max-alt-range", o.max_alt_range_m, "Altitude spread allowed (m, default 3)");
   cmd->add_option("--min-duration", o.min_duration_s, "Shortest hover kept (s, default 10)");
   cmd->callback([args] {
-    const std::filesystem::path p(args->log);
-    auto ext = p.extension().string();
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const auto log = ext == ".srt" ? geotrack::io::read_dji_srt(p, {.fps = args->opt.fps}) : geotrack::io::read_flight_log(p);
+    const auto log = geotrack::cli::read_any_flight_log(args->log, args->opt.fps);
     const auto segs = geotrack::wrangling::find_hover_segments(log, args->opt);
     for (const auto& s : segs)
       std::printf("frames %lld-%lld (1-based %lld-%lld)  %.1f s  max offset %.1f m  altitude range %.1f m\n",

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/io/dji_srt.hpp"
+#include "geotrack/io/flight_log.hpp"
 #include "geotrack/io/text.hpp"
 #include "geotrack/wrangling/clips.hpp"
 #include "geotrack/wrangling/findings.hpp"
@@ -32,6 +34,13 @@ inline std::vector<wrangling::Location> read_location_map(const std::filesystem:
     out.push_back({label, v[0].get<double>(), v[1].get<double>()});
   }
   return out;
+}
+
+/// A flight log from a flight-log CSV or a DJI .SRT (by extension, case-insensitive).
+inline io::FlightLog read_any_flight_log(const std::filesystem::path& p, double fps) {
+  auto ext = p.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".srt" ? io::read_dji_srt(p, {.fps = fps}) : io::read_flight_log(p);
 }
 
 /// Prints findings as a table (or nothing); returns the number of errors.

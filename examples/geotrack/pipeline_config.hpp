@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "config.hpp"
 #include "config_keys.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/pipeline/video.hpp"
@@ -274,6 +275,7 @@ inline void validate(const PipelineConfig& c) {
     throw make_error({file.string(), e.mark.line + 1}, "YAML syntax error: " + e.msg);
   }
   apply_yaml(cfg, root, file.string());
+  (void)Config::from_yaml_file(file);  // the georeferencing sections (georef:) are checked there
   cfg.source = file;
   validate(cfg);
   return cfg;

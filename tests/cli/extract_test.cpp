@@ -4,6 +4,9 @@
 #include <doctest/doctest.h>
 
 #include "cli_support.hpp"
+#include "geotrack/geo/chain.hpp"
+#include "geotrack/io/dataset_csv.hpp"
+#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
@@ -13,6 +16,7 @@
 #include "geotrack/tracking/tracker.hpp"
 #include "geotrack/traffic/class_vote.hpp"
 #include "geotrack/traffic/dimensions.hpp"
+#include "geotrack/traffic/postprocess.hpp"
 #include "geotrack/traffic/short_tracks.hpp"
 
 using namespace geotrack;
@@ -134,6 +138,30 @@ TEST_CASE("cli: extract on a shifted and rotated Songdo clip equals the stage fu
   CHECK(worst < 2.0);
   const std::string summary = test::slurp(dir / "summary.json");
   CHECK(summary.find("\"frames\": 6") != std::string::npos);
+
+  // Then georeference the extracted tracks (with the geo-trax sample's reference -> orthophoto
+  // homography and affine: a format check, the scene is another intersection) and compare the
+  // CSV with traffic::postprocess run directly on the track file.
+  GEOTRACK_REQUIRE_DATA("geotrax-U/U_ortho_affine_refit.txt");
+  const auto geo_transf = test::data_path("geotrax-U/results-full/U_video_cut_geo_transf.txt");
+  const auto affine = test::data_path("geotrax-U/U_ortho_affine_refit.txt");
+  const std::string size = std::to_string(clip.size.width) + "x" + std::to_string(clip.size.height);
+  REQUIRE(test::run_geotrack("-q georeference '" + (out / "clip.txt").string() + "' --vid-transf '" + (out / "clip_vid_transf.txt").string() +
+                                 "' --geo-transf '" + geo_transf.string() + "' --ortho-params '" + affine.string() +
+                                 "' --ortho-format text --fps 29.97 --frame-size " + size + " --min-traj-length 3 --out '" +
+                                 (out / "clip.csv").string() + "'",
+                             dir / "georef.log") == 0);
+  INFO(test::slurp(dir / "georef.log"));
+  traffic::PostprocessOptions po;
+  po.visibility.frame_width_px = clip.size.width, po.visibility.frame_height_px = clip.size.height;
+  po.kinematics.fps = 29.97;
+  po.output_filter.min_rows = 3;
+  const geo::Chain chain(io::read_geo_transf(geo_transf), io::read_ortho_text(affine), geo::crs_from_name("epsg:5186"));
+  const auto direct = traffic::postprocess(io::read_tracks(out / "clip.txt"), chain, po);
+  REQUIRE(direct.size() > 100);
+  const std::string csv = test::slurp(out / "clip.csv");
+  CHECK(csv == io::format_dataset(direct));
+  CHECK(csv.rfind("Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,", 0) == 0);
 }
 
 TEST_CASE("cli: extract errors name the file and the option") {

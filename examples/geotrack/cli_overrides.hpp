@@ -71,6 +71,17 @@ class ConfigOverrides {
         [s](PipelineConfig& c) { c.stabilo.max_features = s->max_features; });
     opt(cmd, "--downsample", s->downsample, "Registration resize ratio ((0, 1]); default 0.5 (stabilo.downsample_ratio)",
         [s](PipelineConfig& c) { c.stabilo.downsample = s->downsample; });
+    opt(cmd, "--matcher", s->matcher, "Registration matcher: bf, flann, or simd (geotrack's exact SIMD Hamming k-NN, same matches as bf); default bf",
+        [s](PipelineConfig& c) { registration::set_config_value(c.stabilo, "matcher", s->matcher, {"", 0, "--matcher"}); })
+        ->check(CLI::IsMember({"bf", "flann", "simd"}));
+    opt(cmd, "--estimator", s->estimator, "Registration robust fitter: opencv (cv::findHomography) or geotrack (own MAGSAC++); default opencv",
+        [s](PipelineConfig& c) { registration::set_config_value(c.stabilo, "estimator", s->estimator, {"", 0, "--estimator"}); })
+        ->check(CLI::IsMember({"opencv", "geotrack"}));
+    flag(cmd, "--fast-registration", "Same as --matcher simd --estimator geotrack (issue 9's fast policies); default off",
+         [](PipelineConfig& c) {
+           c.stabilo.matcher = registration::MatcherKind::simd;
+           c.stabilo.estimator = registration::EstimatorKind::geotrack;
+         });
     opt(cmd, "--ransac-method", s->method, "OpenCV robust method code (8 RANSAC, 38 MAGSAC++, ...); default 38 (stabilo.ransac_method)",
         [s](PipelineConfig& c) { c.stabilo.method = s->method; });
     opt(cmd, "--ransac-threshold", s->thr, "Reprojection threshold (px); default 2.0 (stabilo.ransac_epipolar_threshold)",
@@ -86,7 +97,7 @@ class ConfigOverrides {
  private:
   struct State {
     std::int64_t cut_left = 0, cut_right = -1;
-    std::string folder, model, tracker, gmc, feat;
+    std::string folder, model, tracker, gmc, feat, matcher, estimator;
     int imgsz = 1920, max_det = 300, buffer = 30, max_features = 2000, method = 38;
     double conf = 0.25, iou = 0.7, high = 0.5, low = 0.1, newt = 0.6, match = 0.8, downsample = 0.5, thr = 2.0;
     std::int64_t min_len = 3;

@@ -22,7 +22,7 @@ using namespace geotrack;
 
 struct Args {
   std::string ref_image, cur_image, ref_boxes, cur_boxes, box_format = "auto", config;
-  std::string detector = "orb", matcher = "bf", filter = "ratio", model = "projective";
+  std::string detector = "orb", matcher = "bf", filter = "ratio", model = "projective", estimator = "opencv";
   double ratio = 0.9, downsample = 0.5, ref_multiplier = 2.0, threshold = 2.0, confidence = 0.999999;
   int max_features = 2000, method = 38, max_iters = 5000;
   bool clahe = false, no_mask = false, json = false, benchmark_mode = false;
@@ -82,6 +82,7 @@ void run(const Args& a, CLI::App* cmd) {
   };
   set("--detector", "detector", a.detector);
   set("--matcher", "matcher", a.matcher);
+  set("--estimator", "estimator", a.estimator);
   set("--filter", "filter", a.filter);
   set("--model", "model", a.model);
   set("--ratio", "ratio", format_g(a.ratio, 17));
@@ -160,7 +161,10 @@ void setup(CLI::App& app) {
                                          "default: none");
   cmd->add_option("--detector", a->detector, "Feature detector: orb, sift, rsift, brisk, kaze, akaze; default orb")
       ->check(CLI::IsMember({"orb", "sift", "rsift", "rootsift", "brisk", "kaze", "akaze"}));
-  cmd->add_option("--matcher", a->matcher, "Descriptor matcher: bf or flann; default bf")->check(CLI::IsMember({"bf", "flann"}));
+  cmd->add_option("--matcher", a->matcher, "Descriptor matcher: bf, flann or simd (geotrack's exact SIMD Hamming k-NN, binary "
+                                           "descriptors); default bf")->check(CLI::IsMember({"bf", "flann", "simd"}));
+  cmd->add_option("--estimator", a->estimator, "Robust fitter: opencv (cv::findHomography with --method) or geotrack (own MAGSAC++); "
+                                               "default opencv")->check(CLI::IsMember({"opencv", "geotrack"}));
   cmd->add_option("--filter", a->filter, "Match filter: ratio, none (cross-checked) or distance; default ratio")
       ->check(CLI::IsMember({"ratio", "none", "distance"}));
   cmd->add_option("--ratio", a->ratio, "Ratio test ratio / distance fraction, in (0, 1] (unitless); default 0.9");

@@ -33,6 +33,7 @@ inline constexpr const char* kStabiloKeys[] = {
     "sift_enable_precise_upscale",
     "rsift_eps",
     "matcher_name",
+    "estimator",  // geotrack extension: opencv or geotrack
     "filter_type",
     "filter_ratio",
     "transformation_type",

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "geotrack/features/opencv_detectors.hpp"
+#include "geotrack/matching/binary_knn.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/flann.hpp"
 #include "geotrack/registration/concepts.hpp"
@@ -81,18 +82,24 @@ static_assert(FrameRegistrar<AnyRegistrar>);
 namespace detail {
 template <class D, class Mt>
 AnyRegistrar make_with(const RegistrationConfig& c, D d, Mt m) {
+  if (c.estimator == EstimatorKind::geotrack)
+    return AnyRegistrar(Registrar<D, Mt, robust::Fitter>(registrar_options(c), std::move(d), std::move(m),
+                                                         robust::Fitter(geotrack_fitter_options(c))));
   return AnyRegistrar(Registrar<D, Mt, robust::OpenCvFitter>(registrar_options(c), std::move(d), std::move(m),
                                                              robust::OpenCvFitter(fitter_options(c))));
 }
 template <class D>
 AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
   if (c.matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
+  if constexpr (D::kind() == features::DescriptorKind::binary)
+    if (c.matcher == MatcherKind::simd) return make_with(c, std::move(d), matching::BinaryKnnMatcher());
   return make_with(c, std::move(d), matching::BruteForceMatcher());
 }
 }  // namespace detail
 
-/// Builds the registrar a runtime configuration describes (OpenCV policies: detector by name,
-/// BF or FLANN, OpenCV's robust fitter). For the defaults this is a wrapped `PaperRegistrar`.
+/// Builds the registrar a runtime configuration describes: detector by name; BF, FLANN or
+/// geotrack's SIMD matcher; OpenCV's or geotrack's robust fitter. For the defaults this is a
+/// wrapped `PaperRegistrar`; `matcher = simd, estimator = geotrack` gives `FastRegistrar`.
 /// @throws Error for an invalid configuration (field and value named), including SIFT's
 /// precise upscale on OpenCV < 4.8.
 [[nodiscard]] inline AnyRegistrar make_registrar(const RegistrationConfig& c) {

@@ -15,18 +15,28 @@
 #include "geotrack/core/numeric.hpp"
 #include "geotrack/matching/filters.hpp"
 #include "geotrack/registration/options.hpp"
+#include "geotrack/robust/fitter.hpp"
 #include "geotrack/robust/opencv_fitter.hpp"
 
 namespace geotrack::registration {
 
 enum class DetectorKind : std::uint8_t { orb, sift, rsift, brisk, kaze, akaze };
-enum class MatcherKind : std::uint8_t { bf, flann };
+/// bf: OpenCV brute force; flann: OpenCV FLANN; simd: geotrack's exact SIMD Hamming k-NN (binary
+/// descriptors only; the same matches as bf, several times faster).
+enum class MatcherKind : std::uint8_t { bf, flann, simd };
+/// opencv: cv::findHomography / estimateAffine*; geotrack: geotrack's own MAGSAC++ (robust::Fitter).
+enum class EstimatorKind : std::uint8_t { opencv, geotrack };
 
 [[nodiscard]] constexpr std::string_view to_string(DetectorKind k) noexcept {
   constexpr std::string_view names[] = {"orb", "sift", "rsift", "brisk", "kaze", "akaze"};
   return names[static_cast<int>(k)];
 }
-[[nodiscard]] constexpr std::string_view to_string(MatcherKind k) noexcept { return k == MatcherKind::bf ? "bf" : "flann"; }
+[[nodiscard]] constexpr std::string_view to_string(MatcherKind k) noexcept {
+  return k == MatcherKind::bf ? "bf" : k == MatcherKind::flann ? "flann" : "simd";
+}
+[[nodiscard]] constexpr std::string_view to_string(EstimatorKind k) noexcept {
+  return k == EstimatorKind::opencv ? "opencv" : "geotrack";
+}
 
 /// Everything needed to build a registrar at run time. Defaults = the paper's optimum
 /// (§3.4.2): ORB 2000 / K_ref 4000, BF, ratio 0.9, USAC_MAGSAC 38, 2 px, 0.999999, 5000
@@ -34,6 +44,7 @@ enum class MatcherKind : std::uint8_t { bf, flann };
 struct RegistrationConfig {
   DetectorKind detector = DetectorKind::orb;
   MatcherKind matcher = MatcherKind::bf;
+  EstimatorKind estimator = EstimatorKind::opencv;  ///< robust fitter implementation
   matching::FilterKind filter = matching::FilterKind::ratio;
   double ratio = 0.9;                  ///< ratio test / distance fraction, (0, 1]
   robust::ModelKind model = robust::ModelKind::projective;
@@ -77,6 +88,17 @@ struct RegistrationConfig {
   return o;
 }
 
+/// geotrack's own robust fitter's options of a configuration (threshold, confidence, iterations,
+/// model; MAGSAC++ with its defaults otherwise).
+[[nodiscard]] inline robust::Fitter::Options geotrack_fitter_options(const RegistrationConfig& c) {
+  robust::Fitter::Options o;
+  o.model = c.model;
+  o.threshold_px = c.threshold_px;
+  o.confidence = c.confidence;
+  o.max_iterations = static_cast<std::size_t>(std::max(1, c.max_iterations));
+  return o;
+}
+
 /// @throws Error naming the key and value.
 [[nodiscard]] inline DetectorKind parse_detector_kind(std::string_view s, const SourceLocation& where = {"", 0, "detector"}) {
   constexpr DetectorKind all[] = {DetectorKind::orb, DetectorKind::sift, DetectorKind::rsift,
@@ -89,7 +111,13 @@ struct RegistrationConfig {
 [[nodiscard]] inline MatcherKind parse_matcher_kind(std::string_view s, const SourceLocation& where = {"", 0, "matcher"}) {
   if (s == "bf") return MatcherKind::bf;
   if (s == "flann") return MatcherKind::flann;
-  throw make_error(where, "unknown matcher (expected bf or flann)", s);
+  if (s == "simd") return MatcherKind::simd;
+  throw make_error(where, "unknown matcher (expected bf, flann or simd)", s);
+}
+[[nodiscard]] inline EstimatorKind parse_estimator_kind(std::string_view s, const SourceLocation& where = {"", 0, "estimator"}) {
+  if (s == "opencv") return EstimatorKind::opencv;
+  if (s == "geotrack") return EstimatorKind::geotrack;
+  throw make_error(where, "unknown robust estimator (expected opencv or geotrack)", s);
 }
 [[nodiscard]] inline robust::ModelKind parse_model_kind(std::string_view s, const SourceLocation& where = {"", 0, "model"}) {
   if (s == "projective" || s == "homography") return robust::ModelKind::projective;
@@ -132,6 +160,7 @@ inline bool config_bool(std::string_view v, const SourceLocation& w) {
 /// ransac_max_iter], max_features, ref_multiplier, downsample [downsample_ratio], clahe, mask
 /// [use_masks, mask_use], mask_margin, benchmark_mode, precise_upscale, detector_threshold, gpu
 /// (only false: there is no GPU path).
+/// estimator (opencv or geotrack), matcher simd (geotrack's SIMD Hamming k-NN).
 /// @throws Error naming `where` (file, line), the key and the value for an unknown key or a bad value.
 inline void set_config_value(RegistrationConfig& c, std::string_view key, std::string_view value,
                              SourceLocation where = {}) {
@@ -139,6 +168,7 @@ inline void set_config_value(RegistrationConfig& c, std::string_view key, std::s
   const auto& w = where;
   if (key == "detector" || key == "detector_name") c.detector = parse_detector_kind(value, w);
   else if (key == "matcher" || key == "matcher_name") c.matcher = parse_matcher_kind(value, w);
+  else if (key == "estimator") c.estimator = parse_estimator_kind(value, w);
   else if (key == "filter" || key == "filter_type") {
     try {
       c.filter = matching::parse_filter_kind(value);
@@ -175,7 +205,12 @@ inline void set_config_value(RegistrationConfig& c, std::string_view key, std::s
 /// @throws Error naming the field and value.
 inline void validate(const RegistrationConfig& c) {
   validate(registrar_options(c));
-  robust::OpenCvFitter::validate(fitter_options(c));
+  if (c.estimator == EstimatorKind::opencv) robust::OpenCvFitter::validate(fitter_options(c));
+  else robust::Fitter::validate(geotrack_fitter_options(c));
+  const bool binary = c.detector == DetectorKind::orb || c.detector == DetectorKind::brisk || c.detector == DetectorKind::akaze;
+  if (c.matcher == MatcherKind::simd && !binary)
+    throw make_error({"", 0, "matcher"}, "the simd matcher needs binary descriptors (orb, brisk or akaze), not " +
+                                             std::string(to_string(c.detector)), "simd");
 }
 
 }  // namespace geotrack::registration

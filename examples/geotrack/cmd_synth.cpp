@@ -82,7 +82,7 @@ void run(SynthArgs a) {
   j["detector"] = {{"centre_sd_px", o.detector.centre_sd_px}, {"size_sd_frac", o.detector.size_sd_frac},
                    {"miss_prob", o.detector.miss_prob}, {"false_positives_per_frame", o.detector.false_positives_per_frame},
                    {"class_confusion_prob", o.detector.class_confusion_prob}};
-  j["files"] = {{"video", "video.mp4"}, {"detections", "detections/%d.txt (frame + 1, YOLO class xc yc w h conf)"},
+  j["files"] = {{"video", "video.mp4"}, {"detections", "detections/video_%d.txt (frame + 1, YOLO class xc yc w h conf, Ultralytics naming)"},
                 {"truth_mot", "truth/tracks_mot.txt"}, {"truth_vid_transf", "truth/vid_transf.txt"},
                 {"truth_trajectories", "truth/trajectories.csv"}, {"truth_states", "truth/states.csv"},
                 {"geo_transf", "geo_transf.txt"}, {"ortho_affine", "ortho_affine.txt"}, {"orthophoto", "orthophoto.png"}};

@@ -294,8 +294,8 @@ TEST_CASE("the generator is deterministic for a seed") {
   oo.orthophoto = false;
   (void)sim::write_flight(scene, p1, d1.path(), oo);
   (void)sim::write_flight(scene, p2, d2.path(), oo);
-  for (const char* f : {"truth/vid_transf.txt", "truth/trajectories.csv", "geo_transf.txt", "ortho_affine.txt", "detections/1.txt",
-                        "detections/50.txt"})
+  for (const char* f : {"truth/vid_transf.txt", "truth/trajectories.csv", "geo_transf.txt", "ortho_affine.txt", "detections/video_1.txt",
+                        "detections/video_50.txt"})
     CHECK_MESSAGE(io::read_file(d1 / f) == io::read_file(d2 / f), f);
   sim::Renderer r1(scene, p1), r2(scene, p2);
   for (std::size_t k : {0u, 20u}) {

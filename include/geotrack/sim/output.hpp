@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-/// @file Writes a synthetic flight folder: `video.mp4`, `detections/` (YOLO labels per frame),
+/// @file Writes a synthetic flight folder: `video.mp4`, `detections/video_<k+1>.txt` (YOLO labels per
+/// frame, the Ultralytics naming `<stem>_<frame + 1>.txt`),
 /// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`) and the
 /// georeferencing inputs (`geo_transf.txt`, `ortho_affine.txt`, `orthophoto.png`).
 /// Formats: reference/postprocessing.md and docs/synthetic.md. All text files are written atomically.
@@ -145,7 +146,7 @@ struct OutputReport {
     for (std::size_t k = 0; k < plan.frame_count(); ++k) {
       const Detections d = det.detect(true_objects(plan, k));
       rep.detections += d.size();
-      io::write_yolo_labels(dir / "detections" / (std::to_string(k + 1) + ".txt"), d, o.frame_w, o.frame_h, true);
+      io::write_yolo_labels(dir / "detections" / ("video_" + std::to_string(k + 1) + ".txt"), d, o.frame_w, o.frame_h, true);
     }
   }
   rep.frames = plan.frame_count();

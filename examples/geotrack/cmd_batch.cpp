@@ -137,7 +137,24 @@ int kill_after_stages() {
   return v ? std::atoi(v) : -1;
 }
 
-void run_batch(const BatchOptions& o) {
+/// A synthetic flight (`geotrack synth` output: a folder with synth.json) carries its own inputs:
+/// unless given, its detections (YOLO labels), reference -> orthophoto homography and orthophoto
+/// parameters are taken from the folder, so `geotrack batch FLIGHT_DIR` needs no options.
+BatchOptions with_folder_defaults(const BatchOptions& given, const fs::path& video) {
+  BatchOptions o = given;
+  const fs::path dir = video.parent_path();
+  if (!fs::exists(dir / "synth.json")) return o;
+  if (o.detections.empty() && o.model.empty() && fs::is_directory(dir / "detections"))
+    o.detections = "{dir}/detections", o.detections_format = "yolo";
+  if (o.ortho_params.empty() && fs::exists(dir / "ortho_affine.txt") && fs::exists(dir / "geo_transf.txt")) {
+    o.ortho_params = (dir / "ortho_affine.txt").string(), o.ortho_format = "text";
+    if (o.geo_transf == BatchOptions{}.geo_transf) o.geo_transf = "{dir}/geo_transf.txt";
+  }
+  return o;
+}
+
+void run_batch(const BatchOptions& opts) {
+  const BatchOptions& o = opts;
   const fs::path input(o.input);
   if (!fs::exists(input)) throw make_error({o.input}, "no such folder or manifest");
   const Shard shard = resolve_shard(o.shard);
@@ -148,11 +165,12 @@ void run_batch(const BatchOptions& o) {
   const bool quiet = global_options().quiet;
   if (!quiet)
     std::fprintf(stderr, "batch: %zu videos found, shard %d/%d has %zu\n", all.size(), shard.k, shard.n, mine.size());
-  const bool georef = !o.ortho_params.empty();
   int stages_done = 0, failures = 0, skipped = 0, ran = 0;
   const int kill_after = kill_after_stages();
   Progress progress("batch", static_cast<long long>(mine.size()), "videos");
   for (const auto& video : mine) {
+    const BatchOptions o = with_folder_defaults(opts, video);
+    const bool georef = !o.ortho_params.empty();
     const OutputPaths out = output_paths(video, o.naming);
     // Stage 1: extract.
     std::vector<std::string> ex{"extract", video.string(), "--output-folder", o.naming.folder};
@@ -226,6 +244,7 @@ void setup(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "batch",
       "Run extract (and georeference when --ortho-params is given) on every video of a folder or manifest.\n"
+      "A folder written by `geotrack synth` supplies its own detections, geo_transf.txt and orthophoto parameters.\n"
       "Finished outputs are skipped, so an interrupted run resumes where it stopped (all outputs are\n"
       "written atomically: a killed run leaves no partial file). --shard K/N (or a Slurm job array)\n"
       "splits the videos across processes or machines: video i (0-based, sorted) goes to shard i % N + 1.");

@@ -12,15 +12,22 @@
 
 namespace geotrack::test {
 
+namespace detail {
+// Defined in the generated geotrack_test_paths.cpp of each build folder.
+const char* configured_data_dir();
+const char* configured_source_dir();
+const char* configured_binary_dir();
+}  // namespace detail
+
 /// The real third-party data folder (`../shared/data` beside the source tree by default; the CMake
 /// cache variable GEOTRACK_DATA_DIR or the environment variable of the same name overrides it).
 inline std::filesystem::path data_dir() {
   if (const char* env = std::getenv("GEOTRACK_DATA_DIR"); env && *env) return env;
-  return GEOTRACK_DATA_DIR;
+  return detail::configured_data_dir();
 }
 inline std::filesystem::path data_path(const std::filesystem::path& rel) { return data_dir() / rel; }
-inline std::filesystem::path source_dir() { return GEOTRACK_SOURCE_DIR; }
-inline std::filesystem::path binary_dir() { return GEOTRACK_BINARY_DIR; }
+inline std::filesystem::path source_dir() { return detail::configured_source_dir(); }
+inline std::filesystem::path binary_dir() { return detail::configured_binary_dir(); }
 
 /// A fresh temporary folder removed at scope exit.
 class TempDir {

@@ -15,6 +15,7 @@
 #include "geotrack/core/rng.hpp"
 #include "geotrack/metrics/gcp.hpp"
 #include "geotrack/registration/georegistration.hpp"
+#include "geotrack/robust/fitter.hpp"
 
 namespace {
 
@@ -71,7 +72,8 @@ void BM_CutoutResolution(benchmark::State& state) {
 }
 BENCHMARK(BM_CutoutResolution)->DenseRange(2000, 8000, 1000)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
-/// Graffiti 1 -> 3: corner error against H1to3p over ratio x threshold x OpenCV robust method.
+/// Graffiti 1 -> 3: corner error against H1to3p over ratio x threshold x robust policy (OpenCV
+/// method codes, and 0 = geotrack's MAGSAC++).
 void BM_GraffitiSettings(benchmark::State& state) {
   const cv::Mat a = cv::imread(kOpencvData + "graf1.png"), b = cv::imread(kOpencvData + "graf3.png");
   cv::FileStorage fs(kOpencvData + "H1to3p.xml", cv::FileStorage::READ);
@@ -87,10 +89,19 @@ void BM_GraffitiSettings(benchmark::State& state) {
   registration::GeoregistrationOptions o;
   o.ratio = static_cast<double>(state.range(0)) / 100.0;
   o.fitter.threshold_px = static_cast<double>(state.range(1));
-  o.fitter.method = static_cast<int>(state.range(2));
-  registration::Georegistrar<> g(o);
   registration::GeoregistrationReport rep;
-  for (auto _ : state) rep = g.register_pair(a, b);
+  if (state.range(2) == 0) {  // geotrack's own MAGSAC++ (robust::Fitter), same threshold
+    robust::Fitter::Options fo;
+    fo.threshold_px = o.fitter.threshold_px;
+    fo.confidence = o.fitter.confidence;
+    fo.max_iterations = static_cast<std::size_t>(o.fitter.max_iterations);
+    registration::Georegistrar<features::RootSift, matching::BruteForceMatcher, robust::Fitter> g(o, {}, {}, robust::Fitter(fo));
+    for (auto _ : state) rep = g.register_pair(a, b);
+  } else {
+    o.fitter.method = static_cast<int>(state.range(2));
+    registration::Georegistrar<> g(o);
+    for (auto _ : state) rep = g.register_pair(a, b);
+  }
   double err = -1;
   if (rep.ok()) {
     err = 0;
@@ -101,8 +112,8 @@ void BM_GraffitiSettings(benchmark::State& state) {
   state.counters["inliers"] = static_cast<double>(rep.inliers);
 }
 BENCHMARK(BM_GraffitiSettings)
-    ->ArgsProduct({{55, 60, 70, 80, 90}, {1, 2, 3}, {38, 8, 32}})
-    ->ArgNames({"ratio_pct", "threshold_px", "method"})
+    ->ArgsProduct({{55, 60, 70, 80, 90}, {1, 2, 3}, {38, 8, 32, 0}})
+    ->ArgNames({"ratio_pct", "threshold_px", "method"})  // method 0 = geotrack's MAGSAC++
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -19,8 +19,8 @@ TEST_CASE("make_registrar builds the fast policy set from a runtime configuratio
   registration::set_config_value(c, "estimator", "geotrack");
   auto fast = registration::make_registrar(c);
   auto paper = registration::make_registrar({});
-  fast.set_reference(scene.image, scene.boxes);
-  paper.set_reference(scene.image, scene.boxes);
+  (void)fast.set_reference(scene.image, scene.boxes);
+  (void)paper.set_reference(scene.image, scene.boxes);
   const auto rf = fast.register_frame(warp.image, warp.boxes);
   const auto rp = paper.register_frame(warp.image, warp.boxes);
   REQUIRE(rf.ok());

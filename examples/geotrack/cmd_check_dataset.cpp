@@ -36,7 +36,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--max-accel", o.max_abs_accel, "|Acceleration| limits per class (m/s^2, default 8,4,5,9)")->expected(4)->delimiter(',');
   cmd->add_option("--max-implied-speed", o.max_implied_speed_kmh, "Consecutive-row speed above which a track jumps (km/h, default 200)");
   cmd->add_option("--fps", o.fps, "Frame rate for Frame_Number timing (frames/s, default 29.97002997)");
-  cmd->add_option("--trace", args->trace, "Aggregated vehicle ID to trace back to its source clip and original ID");
+  cmd->add_option("--trace", args->trace, "Aggregated vehicle ID to trace back to its source clip and original ID; default: none (run the checks)");
   cmd->add_option("--id-map", args->id_map, "ID map written by `geotrack aggregate` (Vehicle_ID,Source,Original_ID; default CSV with _ids.csv)");
   cmd->add_flag("--json", args->json, "Print the findings as JSON");
   cmd->callback([args] {

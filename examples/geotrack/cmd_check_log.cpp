@@ -20,7 +20,7 @@ void setup(CLI::App& app) {
   auto* cmd = app.add_subcommand("check-log", "Check a clip's flight log: hover stability, zoom/ISO/shutter/f-number/colour-"
                                               "temperature changes, timestamp gaps, frame count vs the video. Exit 3 on errors");
   cmd->add_option("LOG", args->log, "Flight-log CSV or DJI .SRT")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--video", args->video, "The clip's video, to compare frame counts")->check(CLI::ExistingFile);
+  cmd->add_option("--video", args->video, "The clip's video, to compare frame counts; default: none (no frame-count check)")->check(CLI::ExistingFile);
   cmd->add_option("--fps", o.fps, "Frame rate (frames/s, default 29.97002997)");
   cmd->add_option("--max-offset", o.max_offset_m, "Hover drift limit from the median position (m, default 5)");
   cmd->add_option("--max-alt-range", o.max_alt_range_m, "Altitude spread limit (m, default 2)");

@@ -22,7 +22,7 @@ void setup(CLI::App& app) {
       ->required()->check(CLI::ExistingFile);
   cmd->add_option("--flight-log", args->flight_log, "Session flight-log CSV (default: VIDEO with .csv when present)");
   cmd->add_option("--locations", args->locations, "Location map JSON {\"label\": [lat, lon]} (songdo_intersections.json format); "
-                                                  "without it clips are named clip<N>")->check(CLI::ExistingFile);
+                                                  "default: none, clips are named clip<N>")->check(CLI::ExistingFile);
   cmd->add_option("-o,--out-dir", args->out_dir, "Output folder")->required();
   cmd->callback([args] {
     std::filesystem::path logp = args->flight_log.empty() ? std::filesystem::path(args->video).replace_extension(".csv")

@@ -137,7 +137,7 @@ void setup(CLI::App& app) {
   c->add_option("--geo-transf", args->geo_transf, "H_ref->ortho file <video>_geo_transf.txt (9 values)")->required();
   c->add_option("--ortho-params", args->ortho_params, "Orthophoto parameters: text file, large-orthophoto text file (center), or GeoTIFF")->required();
   c->add_option("--ortho-format", args->ortho_format, "text | center | geotiff (default: georef.processing.geo_source, else from the file)");
-  c->add_option("--ortho-center", args->ortho_center, "Cut-out centre file <loc>_center.txt (px; center format)");
+  c->add_option("--ortho-center", args->ortho_center, "Cut-out centre file <loc>_center.txt (px; needed by --ortho-format center); default none");
   c->add_option("--ortho-width", args->ortho_width_px, "Width of the cut-out image used (px; center format; default: none)");
   c->add_flag("--pixel-is-area", args->pixel_is_area, "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
   c->add_option("--flight-log", args->flight_log, "Flight log CSV for the Timestamp column (default: none = column omitted)");

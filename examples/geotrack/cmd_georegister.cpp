@@ -25,9 +25,9 @@ void setup(CLI::App& app) {
                                                 "write the homography ortho_from_image (one row of 9 values, %.20g)");
   cmd->add_option("IMAGE", args->image, "Source image (e.g. the master frame)")->required()->check(CLI::ExistingFile);
   cmd->add_option("ORTHO", args->ortho, "Destination image (e.g. the orthophoto cut-out)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("-o,--out", args->out, "Output homography file (the _geo_transf.txt format)");
-  cmd->add_option("--cache", args->cache, "Cache file keyed by the MD5 of both images: reused when they are unchanged");
-  cmd->add_option("--truth", args->truth, "Ground-truth homography (OpenCV XML/YAML or 9 numbers) to report the corner error");
+  cmd->add_option("-o,--out", args->out, "Output homography file (the _geo_transf.txt format); default: not written");
+  cmd->add_option("--cache", args->cache, "Cache file keyed by the MD5 of both images: reused when they are unchanged; default: no cache");
+  cmd->add_option("--truth", args->truth, "Ground-truth homography (OpenCV XML/YAML or 9 numbers) to report the corner error; default none");
   geotrack::cli::add_georegistration_options(*cmd, args->opt);
   cmd->add_flag("--json", args->json, "Print one JSON object (H, status, inliers, good_matches, keypoints, attempts, ms, peak_rss_mib)");
   cmd->callback([args] {

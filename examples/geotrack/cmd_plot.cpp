@@ -172,7 +172,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--only", args->only, "Only these figures: trajectories speed_acc classes dimensions st (default all)")
       ->check(CLI::IsMember({"trajectories", "speed_acc", "classes", "dimensions", "st"}));
   cmd->add_option("--compare", args->compare, "Two tracker outputs to compare: dataset CSVs or track files "
-                                              "(first columns frame, id: geo-trax .txt, MOT)")
+                                              "(first columns frame, id: geo-trax .txt, MOT); default: none (draw the dataset figures)")
       ->expected(2);
   cmd->add_option("--labels", args->labels, "Labels of the two compared outputs, comma-separated (default: file stems)");
   cmd->add_option("--length-unit", args->length_unit, "Trajectory length for --compare: points (rows), s (frame span) or "

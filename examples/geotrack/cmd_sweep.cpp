@@ -196,9 +196,9 @@ void setup(CLI::App& app) {
                                           "per combination, resumable; or --compare two result sets");
   cmd->add_option("spec", args->spec, "sweep specification (reference JSON format: lists per parameter, "
                                       "per-detector values as objects)");
-  cmd->add_option("--scenes", args->scenes, "scene folder: images + YOLO .txt boxes, visited in sorted order");
+  cmd->add_option("--scenes", args->scenes, "scene folder: images + YOLO .txt boxes, visited in sorted order (required to run a sweep)");
   cmd->add_option("--out", args->out, "output folder (RUNS.json, %07d.json per combination, summary.csv, sweep.png); "
-                                      "finished combinations there are skipped");
+                                      "finished combinations there are skipped (required to run a sweep)");
   cmd->add_option("--threads", args->threads, "worker threads over trials (default 1); results do not depend on it")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--trials", args->trials, "trials per scene (default 0 = the spec's N)")->check(CLI::NonNegativeNumber);
@@ -212,9 +212,9 @@ void setup(CLI::App& app) {
                   "OpenCV's internal threads (default: 1 when --threads > 1, else OpenCV's default)");
   cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");
   cmd->add_option("--compare", args->compare, "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
-                                              "HEA/MIoU/time next to the reference")
+                                              "HEA/MIoU/time next to the reference; default: run the sweep instead")
       ->expected(2);
-  cmd->add_option("--plot", args->plot, "RESULT_DIR PNG: only draw the figure of a result set (ours or a stored one)")
+  cmd->add_option("--plot", args->plot, "RESULT_DIR PNG: only draw the figure of a result set (ours or a stored one); default: run the sweep instead")
       ->expected(2);
   cmd->callback([args] { run(*args); });
 }

@@ -176,12 +176,12 @@ void setup(CLI::App& app) {
       ->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "Output tracks: frame,id,x,y,w,h,score,class (Kalman boxes, px)")->required();
   cmd->add_option("--gmc", a->gmc, "Camera-motion compensation: none, sparse, warps or registrar (default none)");
-  cmd->add_option("--warps", a->warps, "With --gmc warps: file of 'frame a00 a01 a02 a10 a11 a12' rows (1-based frames)");
-  cmd->add_option("--homographies", a->homographies, "With --gmc registrar: _vid_transf.txt (ref_from_cur per 0-based frame)");
-  cmd->add_option("--images", a->images, "With --gmc sparse: printf pattern of the frames, 1-based (e.g. img1/%06d.jpg)");
-  cmd->add_option("--video", a->video, "With --gmc sparse: the video file (frame 1 = first frame)");
-  cmd->add_option("--warps-out", a->warps_out, "Write the warps used per processed frame (same format as --warps)");
-  cmd->add_option("--config", a->config, "Ultralytics-style tracker YAML (botsort.yaml keys); command-line options win");
+  cmd->add_option("--warps", a->warps, "With --gmc warps: file of 'frame a00 a01 a02 a10 a11 a12' rows (1-based frames); default none");
+  cmd->add_option("--homographies", a->homographies, "With --gmc registrar: _vid_transf.txt (ref_from_cur per 0-based frame); default none");
+  cmd->add_option("--images", a->images, "With --gmc sparse: printf pattern of the frames, 1-based (e.g. img1/%06d.jpg); default none");
+  cmd->add_option("--video", a->video, "With --gmc sparse: the video file (frame 1 = first frame); default none");
+  cmd->add_option("--warps-out", a->warps_out, "Write the warps used per processed frame (same format as --warps); default: not written");
+  cmd->add_option("--config", a->config, "Ultralytics-style tracker YAML (botsort.yaml keys); command-line options win; default: built-in BoT-SORT/ByteTrack values");
   cmd->add_option("--track-high-thresh", a->opt.track_high_thresh, "First-association score threshold (default 0.5)");
   cmd->add_option("--track-low-thresh", a->opt.track_low_thresh, "Second-association score threshold (default 0.1)");
   cmd->add_option("--new-track-thresh", a->opt.new_track_thresh, "Score to start a track (default 0.6)");

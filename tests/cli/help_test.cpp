@@ -59,8 +59,6 @@ TEST_CASE("cli: every option of every subcommand documents its default") {
       if (option.empty() || option.find("--help") != std::string::npos) return;
       // A flag (no value type after its name, e.g. `--dry-run   Print ...`) is off unless given.
       if (!value_type) return;
-      // Known gap in another stage's command, reported to its owner (traffic): no default stated.
-      if (c == "georeference" && option == "--ortho-center") return;
       const std::string t = lower(text);
       INFO("option: " << option << " | help: " << text);
       CHECK((t.find("default") != std::string::npos || t.find("required") != std::string::npos));

@@ -63,6 +63,31 @@ inline Normalizer make_normalizer(std::span<const std::size_t> indices, std::spa
 
 [[nodiscard]] inline bool all_finite(const Homography& h) { return h.allFinite(); }
 
+/// Weighted centroids of the sources and destinations of `idx` (unit weights when `w` is empty);
+/// false when the weights sum to <= 0.
+inline bool weighted_centroids(std::span<const Correspondence> data, std::span<const std::size_t> idx,
+                               std::span<const double> w, Vec2& cs, Vec2& cd) {
+  cs = Vec2::Zero(), cd = Vec2::Zero();
+  double sw = 0;
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const double wk = w.empty() ? 1.0 : w[k];
+    cs += wk * data[idx[k]].src;
+    cd += wk * data[idx[k]].dst;
+    sw += wk;
+  }
+  if (!(sw > 0)) return false;
+  cs /= sw;
+  cd /= sw;
+  return true;
+}
+
+/// Squared transfer error of a model whose bottom row is (0, 0, 1) (affine, similarity).
+[[nodiscard]] inline double affine_squared_residual(const Homography& h, const Correspondence& d) {
+  const double u = h(0, 0) * d.src.x() + h(0, 1) * d.src.y() + h(0, 2) - d.dst.x();
+  const double v = h(1, 0) * d.src.x() + h(1, 1) * d.src.y() + h(1, 2) - d.dst.y();
+  return u * u + v * v;
+}
+
 }  // namespace detail
 
 /// 8-DoF homography dst_from_src. Minimal solver: 4-point DLT with h33 = 1 (8 x 8 LU) on the
@@ -180,17 +205,8 @@ struct AffineEstimator {
   [[nodiscard]] bool fit_weighted(std::span<const Datum> data, std::span<const std::size_t> idx,
                                   std::span<const double> w, Model& m) const {
     if (idx.size() < kMinSampleSize) return false;
-    Vec2 cs = Vec2::Zero(), cd = Vec2::Zero();
-    double sw = 0;
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-      const double wk = w.empty() ? 1.0 : w[k];
-      cs += wk * data[idx[k]].src;
-      cd += wk * data[idx[k]].dst;
-      sw += wk;
-    }
-    if (!(sw > 0)) return false;
-    cs /= sw;
-    cd /= sw;
+    Vec2 cs, cd;
+    if (!detail::weighted_centroids(data, idx, w, cs, cd)) return false;
     Eigen::Matrix2d sxx = Eigen::Matrix2d::Zero(), sxy = Eigen::Matrix2d::Zero();
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const double wk = w.empty() ? 1.0 : w[k];
@@ -207,11 +223,7 @@ struct AffineEstimator {
     return m.allFinite();
   }
 
-  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const {
-    const double u = h(0, 0) * d.src.x() + h(0, 1) * d.src.y() + h(0, 2) - d.dst.x();
-    const double v = h(1, 0) * d.src.x() + h(1, 1) * d.src.y() + h(1, 2) - d.dst.y();
-    return u * u + v * v;
-  }
+  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const { return detail::affine_squared_residual(h, d); }
 };
 static_assert(WeightedRefit<AffineEstimator> && SampleCheck<AffineEstimator>);
 
@@ -235,17 +247,8 @@ struct SimilarityEstimator {
   [[nodiscard]] bool fit_weighted(std::span<const Datum> data, std::span<const std::size_t> idx,
                                   std::span<const double> w, Model& m) const {
     if (idx.size() < kMinSampleSize) return false;
-    Vec2 cs = Vec2::Zero(), cd = Vec2::Zero();
-    double sw = 0;
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-      const double wk = w.empty() ? 1.0 : w[k];
-      cs += wk * data[idx[k]].src;
-      cd += wk * data[idx[k]].dst;
-      sw += wk;
-    }
-    if (!(sw > 0)) return false;
-    cs /= sw;
-    cd /= sw;
+    Vec2 cs, cd;
+    if (!detail::weighted_centroids(data, idx, w, cs, cd)) return false;
     double spp = 0, sa = 0, sb = 0;
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const double wk = w.empty() ? 1.0 : w[k];
@@ -261,11 +264,7 @@ struct SimilarityEstimator {
     return m.allFinite();
   }
 
-  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const {
-    const double u = h(0, 0) * d.src.x() + h(0, 1) * d.src.y() + h(0, 2) - d.dst.x();
-    const double v = h(1, 0) * d.src.x() + h(1, 1) * d.src.y() + h(1, 2) - d.dst.y();
-    return u * u + v * v;
-  }
+  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const { return detail::affine_squared_residual(h, d); }
 };
 static_assert(WeightedRefit<SimilarityEstimator> && SampleCheck<SimilarityEstimator>);
 

@@ -2,12 +2,8 @@
 /// @file The footage commands of the geotrack program, run as a user runs them.
 #include <doctest/doctest.h>
 
-#include <array>
-#include <cstdio>
-#include <cstdlib>
-#include <memory>
-
 #include "geotrack/io/text.hpp"
+#include "cli_support.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -17,15 +13,12 @@ struct RunResult {
   std::string out;
 };
 
+/// Runs the built program through the suite's shared runner, capturing stdout and stderr.
 RunResult run(const std::string& args) {
-  const auto exe = geotrack::test::binary_dir() / "bin" / "geotrack";
+  geotrack::test::TempDir logs;
   RunResult r;
-  std::unique_ptr<FILE, int (*)(FILE*)> p(popen((exe.string() + " " + args + " 2>&1").c_str(), "r"), pclose);
-  REQUIRE(p);
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p.get())) r.out += buf.data();
-  const int status = pclose(p.release());
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.rc = geotrack::test::run_geotrack(args, logs / "out.log");
+  r.out = geotrack::test::slurp(logs / "out.log");
   return r;
 }
 

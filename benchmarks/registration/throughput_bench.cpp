@@ -10,6 +10,7 @@
 
 #include "geotrack/campaign/distortion.hpp"
 #include "geotrack/campaign/scenes.hpp"
+#include "geotrack/core/memory.hpp"
 #include "geotrack/core/rng.hpp"
 #include "geotrack/metrics/registration.hpp"
 #include "geotrack/registration/fast_registrar.hpp"
@@ -28,6 +29,7 @@ struct SceneFrames {
 /// GEOTRACK_BENCH_FRAMES distorted frames per scene (default 6), seed 0.
 const std::vector<SceneFrames>& data() {
   static const std::vector<SceneFrames> d = [] {
+    (void)keep_frame_buffers_in_heap();  // as the geotrack program does
     std::vector<SceneFrames> out;
     const auto dir = std::filesystem::path(GEOTRACK_DATA_DIR) / "songdo-scenes";
     if (!std::filesystem::exists(dir)) return out;

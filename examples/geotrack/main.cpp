@@ -9,9 +9,12 @@
 
 #include "command.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/memory.hpp"
 #include "geotrack/version.hpp"
 
 int main(int argc, char** argv) {
+  // Frame-sized buffers stay in the heap between frames (no munmap/page-fault churn).
+  (void)geotrack::keep_frame_buffers_in_heap();
   CLI::App app{
       "geotrack: georeferenced vehicle trajectories from high-altitude drone video.\n"
       "Detect, track, stabilise (register every frame to a reference frame), georeference and\n"

@@ -284,3 +284,67 @@ TEST_CASE("stabilize_boxes maps the four corners and keeps unmappable boxes") {
   CHECK(s.num_degenerate == 1);
   CHECK(s.boxes[0] == one[0]);
 }
+
+TEST_CASE("fused grey and half-size conversion gives the bytes of cvtColor then resize") {
+  const auto plain = [](const cv::Mat& frame) {
+    cv::Mat grey, small;
+    cv::cvtColor(frame, grey, frame.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+    cv::resize(grey, small, cv::Size(), 0.5, 0.5, cv::INTER_LINEAR);
+    return small;
+  };
+  // Random bytes (every rounding case of both steps), sizes with a partial last strip.
+  for (const cv::Size size : {cv::Size(640, 480), cv::Size(642, 70), cv::Size(3840, 2160), cv::Size(2, 2)}) {
+    for (const int type : {CV_8UC3, CV_8UC4}) {
+      CAPTURE(size);
+      CAPTURE(type);
+      cv::Mat frame(size, type);
+      cv::randu(frame, 0, 256);
+      REQUIRE(registration::detail::can_grey_half(frame, 0.5));
+      cv::Mat strip, fused;
+      registration::detail::grey_half(frame, strip, fused);
+      const cv::Mat expect = plain(frame);
+      REQUIRE(fused.size() == expect.size());
+      CHECK(cv::countNonZero(fused != expect) == 0);
+    }
+  }
+  // Frames where the fused path is not exact are refused (and take the plain path).
+  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(481, 640, CV_8UC3), 0.5));
+  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(480, 641, CV_8UC3), 0.5));
+  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(480, 640, CV_8UC1), 0.5));
+  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(480, 640, CV_8UC3), 0.25));
+}
+
+TEST_CASE("the reused buffers give the same features for any frame order and never write into a frame") {
+  const cv::Mat colour = texture(640, 480, 3), odd = texture(641, 481, 4);
+  cv::Mat grey;
+  cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
+  const cv::Mat grey_copy = grey.clone();
+  RegistrarOptions o;
+  o.allow_size_mismatch = true;
+  const auto features_of = [&](PaperRegistrar& r, const cv::Mat& f) {
+    RegistrationTrace trace;
+    (void)r.register_frame(f, {}, &trace);
+    return trace.current.keypoints;
+  };
+  PaperRegistrar fresh(o), reused(o);
+  REQUIRE(fresh.set_reference(colour, {}).ok());
+  REQUIRE(reused.set_reference(colour, {}).ok());
+  // Grey (shared, not copied), then colour (fused), then an odd size (plain path) in one registrar.
+  const auto g = features_of(reused, grey);
+  const auto c = features_of(reused, colour);
+  const auto d = features_of(reused, odd);
+  CHECK(cv::countNonZero(grey != grey_copy) == 0);
+  PaperRegistrar r2(o), r3(o);
+  REQUIRE(r2.set_reference(colour, {}).ok());
+  REQUIRE(r3.set_reference(colour, {}).ok());
+  const auto same = [](const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].pt != b[i].pt || a[i].size != b[i].size || a[i].angle != b[i].angle) return false;
+    return true;
+  };
+  CHECK(same(c, features_of(fresh, colour)));
+  CHECK(same(g, features_of(r2, grey)));
+  CHECK(same(d, features_of(r3, odd)));
+  CHECK(same(g, c));  // the fused colour path and the grey path see the same pixels
+}

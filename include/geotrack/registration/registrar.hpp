@@ -60,16 +60,33 @@ class StepClock {
   std::chrono::steady_clock::time_point t_;
 };
 
-/// BGR / BGRA / grey 8-bit frame -> grey (no copy for grey input).
 /// @throws Error for a frame that is not 8-bit with 1, 3 or 4 channels.
-inline cv::Mat to_grey(const cv::Mat& frame) {
+inline void check_frame_type(const cv::Mat& frame) {
   if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3 && frame.channels() != 4))
     throw make_error({"", 0, "frame"}, "registration needs an 8-bit frame with 1, 3 (BGR) or 4 (BGRA) channels",
                      std::to_string(frame.type()));
-  if (frame.channels() == 1) return frame;
-  cv::Mat grey;
-  cv::cvtColor(frame, grey, frame.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
-  return grey;
+}
+
+/// Whether `grey_half` gives exactly cv::resize(grey(frame), 0.5, INTER_LINEAR): a colour frame
+/// with even sides (OpenCV then decimates by 2x2 averages, so each output row depends only on
+/// input rows 2y and 2y + 1 and strips of even height are exact).
+[[nodiscard]] inline bool can_grey_half(const cv::Mat& frame, double ratio) noexcept {
+  return ratio == 0.5 && frame.channels() != 1 && frame.rows % 2 == 0 && frame.cols % 2 == 0 && frame.rows >= 2;
+}
+
+/// Colour -> grey -> half size, in strips of `strip_rows` source rows: the same bytes as
+/// cvtColor on the whole frame followed by resize(0.5, INTER_LINEAR), without the full-size
+/// grey image (4K: 8 MB written and read back per frame). `strip` is scratch (reused).
+/// @pre can_grey_half(frame, 0.5)
+inline void grey_half(const cv::Mat& frame, cv::Mat& strip, cv::Mat& small, int strip_rows = 32) {
+  const int code = frame.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY;
+  small.create(frame.rows / 2, frame.cols / 2, CV_8UC1);
+  for (int y = 0; y < frame.rows; y += strip_rows) {
+    const int n = std::min(strip_rows, frame.rows - y);
+    cv::cvtColor(frame.rowRange(y, y + n), strip, code);
+    cv::Mat out = small.rowRange(y / 2, (y + n) / 2);
+    cv::resize(strip, out, out.size(), 0, 0, cv::INTER_LINEAR);
+  }
 }
 
 }  // namespace detail
@@ -169,34 +186,52 @@ class Registrar {
   [[nodiscard]] R& fitter() noexcept { return fitter_; }
 
  private:
-  /// grey -> CLAHE -> mask -> resize -> detect -> keypoints / ratio.
+  /// grey -> CLAHE -> mask -> resize -> detect -> keypoints / ratio. Without CLAHE at the
+  /// paper's ratio 0.5, grey conversion and resize run fused in strips (`detail::grey_half`,
+  /// byte-identical; timed as grey). The image buffers are members, reused across frames.
   Status detect(const cv::Mat& frame, std::span<const Box> boxes, int k, features::Features& out, StepTimings& t) {
     out = {};
     out.kind = detector_.kind();
     if (frame.empty()) return Status::empty_input;
+    detail::check_frame_type(frame);
     detail::StepClock clock;
-    cv::Mat grey = detail::to_grey(frame);
-    t.grey_ms += clock.lap();
-    if (options_.clahe) {
-      cv::Mat eq;
-      cv::createCLAHE(options_.clahe_clip_limit, cv::Size(options_.clahe_tile, options_.clahe_tile))->apply(grey, eq);
-      grey = eq;
-      t.clahe_ms += clock.lap();
-    }
-    cv::Mat mask;
-    if (options_.use_masks) {
-      exclusion_mask(grey.size(), boxes, options_.mask_margin, mask);
-      t.mask_ms += clock.lap();
-    }
     const double r = options_.downsample;
-    cv::Mat small_grey = grey, small_mask = mask;
-    if (r != 1.0) {
-      cv::resize(grey, small_grey, cv::Size(), r, r, cv::INTER_LINEAR);
-      if (!mask.empty()) cv::resize(mask, small_mask, cv::Size(), r, r, cv::INTER_LINEAR);
+    const bool fused = !options_.clahe && detail::can_grey_half(frame, r);
+    cv::Mat grey;  // header: the frame itself (grey input) or one of the buffers, never written through
+    if (fused) {
+      detail::grey_half(frame, buffers_.strip, buffers_.small_grey);
+      t.grey_ms += clock.lap();
+    } else {
+      if (frame.channels() == 1) {
+        grey = frame;
+      } else {
+        cv::cvtColor(frame, buffers_.grey, frame.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+        grey = buffers_.grey;
+      }
+      t.grey_ms += clock.lap();
+      if (options_.clahe) {
+        cv::createCLAHE(options_.clahe_clip_limit, cv::Size(options_.clahe_tile, options_.clahe_tile))
+            ->apply(grey, buffers_.equalised);
+        grey = buffers_.equalised;
+        t.clahe_ms += clock.lap();
+      }
+    }
+    const bool resized = r != 1.0;
+    if (options_.use_masks) {
+      exclusion_mask(frame.size(), boxes, options_.mask_margin, buffers_.mask);
+      t.mask_ms += clock.lap();
+    } else {
+      buffers_.mask.release();
+      buffers_.small_mask.release();
+    }
+    if (resized) {
+      if (!fused) cv::resize(grey, buffers_.small_grey, cv::Size(), r, r, cv::INTER_LINEAR);
+      if (options_.use_masks) cv::resize(buffers_.mask, buffers_.small_mask, cv::Size(), r, r, cv::INTER_LINEAR);
       t.resize_ms += clock.lap();
     }
-    out = detector_.detect_and_compute(small_grey, small_mask, k);
-    if (r != 1.0)
+    out = detector_.detect_and_compute(resized ? buffers_.small_grey : grey,
+                                       resized ? buffers_.small_mask : buffers_.mask, k);
+    if (resized)
       for (cv::KeyPoint& kp : out.keypoints) {
         kp.pt.x = static_cast<float>(static_cast<double>(kp.pt.x) / r);
         kp.pt.y = static_cast<float>(static_cast<double>(kp.pt.y) / r);
@@ -249,6 +284,9 @@ class Registrar {
   [[no_unique_address]] R fitter_;
   SharedReference reference_;
   std::optional<Homography> last_good_;
+  struct Buffers {
+    cv::Mat strip, grey, equalised, mask, small_grey, small_mask;
+  } buffers_;  ///< per-frame images, reallocated only when the frame size changes
 };
 
 /// The paper's configuration (§3.4.2): ORB, brute force, OpenCV's MAGSAC++; every option's

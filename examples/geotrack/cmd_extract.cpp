@@ -16,22 +16,23 @@ namespace {
 struct ExtractArgs {
   std::string video, config, summary_json;
   DetectionSource det;
-  std::size_t prefetch = 3;
+  ExtractRunOptions run;
   ConfigOverrides overrides;
 };
 
-void print_summary(const ExtractResult& r, const OutputPaths& out) {
+void print_summary(const ExtractResult& r, const OutputPaths& out, int registration_threads) {
   const auto& rep = r.run;
   const double n = rep.frames > 0 ? static_cast<double>(rep.frames) : 1.0;
   std::fprintf(stderr,
                "extract: %lld frames (%dx%d, %.3f fps) in %.2f s = %.1f frames/s; %zu detections; %zu track rows, %zu tracks "
                "written (%zu ids tracked); %zu registration failures\n"
-               "  per frame: decode wait %.1f ms, detect %.1f ms, register %.1f ms, track %.1f ms, stabilise %.2f ms, "
+               "  per frame: decode wait %.1f ms, detect %.1f ms, register %.1f ms (on %d thread(s)), track %.1f ms, "
+               "stabilise %.2f ms, "
                "decoder busy %.1f ms (second thread)\n"
                "  post-processing %.0f ms, writing %.0f ms -> %s\n",
                static_cast<long long>(rep.frames), r.info.width, r.info.height, r.info.fps, rep.wall_s, rep.frames_per_s(),
                rep.detections, r.rows_written, r.tracks_written, rep.tracks, rep.registration_failures,
-               rep.ms.decode_wait_ms / n, rep.ms.detect_ms / n, rep.ms.register_ms / n, rep.ms.track_ms / n,
+               rep.ms.decode_wait_ms / n, rep.ms.detect_ms / n, rep.ms.register_ms / n, registration_threads, rep.ms.track_ms / n,
                rep.ms.stabilize_ms / n, rep.decode_ms / n, r.post_ms, r.write_ms, out.tracks.string().c_str());
 }
 
@@ -39,15 +40,16 @@ void run(const ExtractArgs& a) {
   PipelineConfig cfg = load_pipeline_config(a.config);
   a.overrides.apply(cfg);
   validate(cfg);
-  const ExtractResult r = extract_video(a.video, cfg, a.det, a.prefetch);
+  const ExtractResult r = extract_video(a.video, cfg, a.det, a.run);
   const OutputPaths out = output_paths(a.video, cfg.output);
-  if (!global_options().quiet) print_summary(r, out);
+  if (!global_options().quiet) print_summary(r, out, a.run.resolved_registration_threads());
   if (!a.summary_json.empty()) {
     const auto& rep = r.run;
     nlohmann::json j = {{"video", a.video}, {"frames", rep.frames}, {"width", r.info.width}, {"height", r.info.height},
                         {"fps", r.info.fps}, {"wall_s", rep.wall_s}, {"frames_per_s", rep.frames_per_s()},
                         {"detections", rep.detections}, {"track_rows", r.rows_written}, {"tracks", r.tracks_written},
                         {"registration_failures", rep.registration_failures},
+                        {"registration_threads", a.run.resolved_registration_threads()},
                         {"ms_total", {{"decode_wait", rep.ms.decode_wait_ms}, {"detect", rep.ms.detect_ms},
                                       {"register", rep.ms.register_ms}, {"track", rep.ms.track_ms},
                                       {"stabilize", rep.ms.stabilize_ms}, {"decoder_busy", rep.decode_ms},
@@ -76,8 +78,13 @@ void setup(CLI::App& app) {
   cmd->add_option("--yolo-pattern", a->det.yolo_pattern,
                   "YOLO label file name with one printf integer (file number), e.g. %06d.txt; default '<stem>_%d.txt' (Ultralytics)");
   cmd->add_option("--yolo-offset", a->det.yolo_offset, "YOLO file number = frame index + this (frames); default 1");
-  cmd->add_option("--prefetch", a->prefetch, "Frames decoded ahead on the second thread (frames, >= 1); default 3")
+  cmd->add_option("--prefetch", a->run.prefetch,
+                  "Frames decoded ahead on the second thread (frames, >= 1; raised to 2 per registration thread); default 3")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--registration-threads", a->run.registration_threads,
+                  "Frames registered at once on worker threads (same output for any value); default 0 = one per hardware "
+                  "thread, at most 8")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--summary-json", a->summary_json, "Also write the run summary (frames, timings per stage in ms) as JSON to this file; default none");
   a->overrides.add(cmd);
   cmd->callback([a] { run(*a); });

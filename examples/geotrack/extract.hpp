@@ -5,9 +5,11 @@
 /// `_vid_transf.txt`, written atomically.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <variant>
 
 #include "geotrack/detection.hpp"
@@ -78,6 +80,17 @@ struct DetectionSource {
   return {detection::OnnxYoloDetector(o)};
 }
 
+/// How an extract run uses the machine (the output does not depend on it).
+struct ExtractRunOptions {
+  std::size_t prefetch = 3;      ///< frames decoded ahead on the second thread, >= 1
+  int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
+  /// The thread count `registration_threads` stands for on this machine.
+  [[nodiscard]] int resolved_registration_threads() const {
+    if (registration_threads > 0) return registration_threads;
+    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1U, 8U));
+  }
+};
+
 /// What an extract run produced.
 struct ExtractResult {
   pipeline::RunReport run;
@@ -88,12 +101,15 @@ struct ExtractResult {
 
 namespace detail {
 template <class TTracker>
-pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, registration::AnyRegistrar reg, bool stabilize,
-                                 const std::filesystem::path& video, const pipeline::FrameRange& range, std::size_t prefetch,
-                                 pipeline::TableSink& table, pipeline::VideoInfo& info) {
-  pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker), std::move(reg),
-                                                                         {.stabilize = stabilize});
-  pipeline::PrefetchSource src(pipeline::VideoFileSource(video, range), prefetch);
+pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg, const std::filesystem::path& video,
+                                 const ExtractRunOptions& run, pipeline::TableSink& table, pipeline::VideoInfo& info) {
+  pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(
+      std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo), {.stabilize = cfg.extraction.stabilize});
+  const int threads = run.resolved_registration_threads();
+  p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
+  // The batch of frames being registered is read ahead of the workers: decode at least that far.
+  const std::size_t prefetch = std::max(run.prefetch, static_cast<std::size_t>(threads > 1 ? 2 * threads : 1));
+  pipeline::PrefetchSource src(pipeline::VideoFileSource(video, cfg.processing), prefetch);
   info = src.info();
   Progress progress("extract", info.frame_count > 0 ? info.frame_count : 0, "frames");
   pipeline::CallbackSink tick{[&](const pipeline::FrameResult&) { progress.advance(); }};
@@ -107,25 +123,20 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, registration
 /// Runs the extraction of one video and writes its outputs.
 /// @throws Error for bad configuration, unreadable inputs, or a video without frames.
 inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
-                                   std::size_t prefetch = 3) {
+                                   const ExtractRunOptions& run = {}) {
   validate(cfg);
   ExtractResult res;
   pipeline::TableSink table;
   CliDetector det = make_detector(dsrc, cfg, video);
-  registration::AnyRegistrar reg = registration::make_registrar(cfg.stabilo);
-  tracking::TrackerOptions topt = cfg.tracker.active_options();
-  const bool stab = cfg.extraction.stabilize;
+  const tracking::TrackerOptions topt = cfg.tracker.active_options();
   if (cfg.tracker.active == "bytetrack") {
-    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), std::move(reg), stab, video, cfg.processing, prefetch, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res.info);
   } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), std::move(reg), stab, video,
-                                   cfg.processing, prefetch, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res.info);
   } else if (cfg.tracker.gmc_method == "registrar") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), std::move(reg), stab, video,
-                                   cfg.processing, prefetch, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res.info);
   } else {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), std::move(reg), stab, video,
-                                   cfg.processing, prefetch, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res.info);
   }
   if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
   // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).

@@ -6,6 +6,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <map>
+#include <tuple>
+
 #include "geotrack/detection.hpp"
 #include "geotrack/pipeline.hpp"
 #include "test_support.hpp"
@@ -195,4 +198,50 @@ TEST_CASE("video: an exception in the decoder thread reaches the caller after th
   CHECK(pre.next(f));
   CHECK_THROWS_AS((void)pre.next(f), Error);
   CHECK_FALSE(pre.next(f));
+}
+
+TEST_CASE("pipeline: registration workers give the serial run's output, failure policy included") {
+  // A textured scene shifted by 2 px per frame; frame 3 is blank (no features -> last good).
+  cv::Mat scene(240, 320, CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(scene, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(scene, scene, {5, 5}, 1.5);
+  std::vector<cv::Mat> images;
+  std::map<FrameIndex, Detections> dets;
+  for (int k = 0; k < 9; ++k) {
+    cv::Mat f;
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 2.0 * k, 0, 1, 0);
+    cv::warpAffine(scene, f, m, scene.size());
+    if (k == 3) f.setTo(cv::Scalar(90, 90, 90));
+    images.push_back(f);
+    dets[k] = {{{60.0 + 2 * k, 50, 20, 10}, 2, 0.9}};
+  }
+  using P = Pipeline<detection::ReplayDetector, ObservingTracker, registration::PaperRegistrar>;
+  const auto run = [&](int threads) {
+    P p(detection::ReplayDetector::from_table(dets), ObservingTracker(), registration::PaperRegistrar());
+    p.set_registration_workers(threads, [] { return registration::PaperRegistrar(); });
+    MatSequenceSource src(images);
+    std::vector<Homography> h;
+    std::vector<Status> st;
+    std::vector<double> cx_s;
+    CallbackSink sink{[&](const FrameResult& r) {
+      h.push_back(r.ref_from_cur);
+      st.push_back(r.registration_status);
+      for (const auto& t : r.tracks) cx_s.push_back(t.stabilized.cx);
+    }};
+    const RunReport rep = p.run(src, sink);
+    CHECK(rep.frames == 9);
+    return std::make_tuple(h, st, cx_s, p.tracker().tx, rep.registration_failures);
+  };
+  const auto serial = run(1);
+  const auto [h, st, cx_s, tx, failures] = serial;
+  REQUIRE(h.size() == 9);
+  CHECK(failures == 1);
+  CHECK(st[3] == Status::too_few_features);
+  CHECK(h[3] == h[2]);  // the last good homography
+  CHECK(h[8](0, 2) == doctest::Approx(-16).epsilon(0.01));
+  for (const int threads : {2, 3}) {
+    CAPTURE(threads);
+    CHECK(run(threads) == serial);  // bit-identical, batches of 4 and 6 frames across the failure
+  }
 }

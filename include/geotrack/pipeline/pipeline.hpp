@@ -5,6 +5,8 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <set>
 #include <type_traits>
 #include <utility>
@@ -19,6 +21,7 @@
 #include "geotrack/pipeline/concepts.hpp"
 #include "geotrack/pipeline/sink.hpp"
 #include "geotrack/pipeline/video.hpp"
+#include "geotrack/registration/runner.hpp"
 #include "geotrack/registration/stabilize.hpp"
 
 namespace geotrack::pipeline {
@@ -33,6 +36,19 @@ using Clock = std::chrono::steady_clock;
 inline double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+/// The frame-parallel runner for registrars that can share a reference; a never-built
+/// placeholder for the others.
+struct NoRunner {
+  NoRunner() = delete;
+};
+template <class R, bool = registration::SharedReferenceRegistrar<R>>
+struct RunnerOf {
+  using type = NoRunner;
+};
+template <class R>
+struct RunnerOf<R, true> {
+  using type = registration::StabilizationRunner<R>;
+};
 }  // namespace detail
 
 /// The whole per-frame method with compile-time policies, owned by value.
@@ -40,8 +56,9 @@ inline double ms_since(Clock::time_point t0) {
 ///         `ReplayDetector` / `OnnxYoloDetector`).
 /// @tparam TTracker a tracker (`tracking::BotSort`, `tracking::ByteTrack`, ...).
 /// @tparam TRegistrar a frame registrar (`registration::Registrar<...>`).
-/// Thread safety: one Pipeline per video; a run uses a second thread only when the caller wraps
-/// the source in a `PrefetchSource`.
+/// Thread safety: one Pipeline per video. A run uses a second thread when the caller wraps the
+/// source in a `PrefetchSource`, and registers several frames at once on worker threads after
+/// `set_registration_workers` (same output as one thread).
 template <detection::ObjectDetector TDetector, TrackerPolicy TTracker, RegistrarPolicy TRegistrar>
 class Pipeline {
   static_assert(FeedableTracker<TTracker>,
@@ -78,6 +95,24 @@ class Pipeline {
   Pipeline(TDetector detector, TTracker tracker, TRegistrar registrar, PipelineOptions o = {})
       : detector_(std::move(detector)), tracker_(std::move(tracker)), registrar_(std::move(registrar)), options_(o) {}
 
+  /// Registers `threads` frames at once in `run` (frame-level parallelism, paper defaults at 4K:
+  /// registration is ~90 % of the per-frame work), with registrars made by `factory` that share
+  /// the reference read-only. Detection, tracking and the sink stay on the calling thread, in
+  /// frame order; the failure policy is applied in frame order, so the output is identical for
+  /// every thread count (registration::StabilizationRunner). `threads` <= 1 restores the serial
+  /// loop. Only for registrars that can share a reference (registration::SharedReferenceRegistrar).
+  /// @throws Error when threads > 1 and no factory is given.
+  void set_registration_workers(int threads, std::function<TRegistrar()> factory)
+    requires registration::SharedReferenceRegistrar<TRegistrar>
+  {
+    if (threads <= 1) {
+      runner_.reset();
+      return;
+    }
+    if (!factory) throw make_error({"", 0, "registration_threads"}, "a registrar factory is needed for several threads");
+    runner_ = std::make_unique<Runner>(typename Runner::Options{.threads = threads}, std::move(factory));
+  }
+
   /// Processes one frame (the first call sets the registration reference) and returns its rows.
   /// Rows: the tracker's output order; `box` raw, `stabilized` mapped by ref_from_cur.
   /// The result's spans point into this object and stay valid until the next call.
@@ -86,58 +121,26 @@ class Pipeline {
     FrameResult r;
     r.frame = k;
     r.image = &image;
-    auto t0 = Clock::now();
-    dets_ = Detections(detector_.detect(image, k));
-    r.ms.detect_ms = detail::ms_since(t0);
+    detect(image, k, dets_, boxes_, r);
 
-    boxes_.clear();
-    for (const auto& d : dets_) boxes_.push_back(d.box);
-    t0 = Clock::now();
-    Homography ref_from_cur = Homography::Identity();
+    const auto t0 = Clock::now();
     if (!has_reference_) {
       if (options_.stabilize) (void)registrar_.set_reference(image, std::span<const Box>(boxes_));
-      has_reference_ = true;
-      reference_frame_ = k;
-      r.is_reference = true;
+      mark_reference(k, r);
     } else if (options_.stabilize) {
       const registration::RegistrationReport rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
-      ref_from_cur = rep.ref_from_cur;
+      r.ref_from_cur = rep.ref_from_cur;
       r.registration_status = rep.status;
     }
     r.ms.register_ms = detail::ms_since(t0);
-    r.ref_from_cur = ref_from_cur;
-
-    t0 = Clock::now();
-    rows_.clear();
-    for (const tracking::TrackOutput& t : update_tracker(image, k, ref_from_cur)) {
-      TrackRow row;
-      row.frame = k;
-      row.id = t.id;
-      row.box = t.box;
-      row.class_id = t.class_id;
-      row.score = t.score;
-      rows_.push_back(row);
-    }
-    r.ms.track_ms = detail::ms_since(t0);
-
-    t0 = Clock::now();
-    if (r.is_reference || !options_.stabilize) {
-      for (auto& row : rows_) row.stabilized = row.box;  // the reference frame keeps its boxes
-    } else {
-      track_boxes_.clear();
-      for (const auto& row : rows_) track_boxes_.push_back(row.box);
-      const auto st = registration::stabilize_boxes(track_boxes_, ref_from_cur);  // paper §3.4, eqs. 4-5
-      for (std::size_t i = 0; i < rows_.size(); ++i) rows_[i].stabilized = st.boxes[i];
-    }
-    r.ms.stabilize_ms = detail::ms_since(t0);
-    r.detections = dets_;
-    r.tracks = rows_;
+    track_and_stabilize(image, k, r);
     return r;
   }
 
   /// Runs the whole source through the pipeline, streaming every frame to `sink`.
   /// @throws whatever the policies or the source throw (geotrack::Error for bad input); the sink
-  /// has then received the frames before the failing one.
+  /// has then received the frames before the failing one (with registration workers: before the
+  /// failing frame's batch).
   template <FrameSource TSource, FrameSink TSink>
   RunReport run(TSource& source, TSink& sink) {
     using detail::Clock;
@@ -147,23 +150,30 @@ class Pipeline {
     rep.first_frame = info.first_frame;
     if constexpr (FrameSinkWithStart<TSink>) sink.on_start(info);
     std::set<TrackId> ids;
-    VideoFrame f;
-    while (true) {
-      auto t0 = Clock::now();
-      if (!source.next(f)) break;
-      const double wait = detail::ms_since(t0);
-      FrameResult r = process(f.image, f.index);
-      r.ms.decode_wait_ms = wait;
-      t0 = Clock::now();
+    const auto deliver = [&](FrameResult& r) {
+      const auto t0 = Clock::now();
       sink.on_frame(r);
       r.ms.sink_ms = detail::ms_since(t0);
-      if (rep.frames == 0) rep.first_frame = f.index;
+      if (rep.frames == 0) rep.first_frame = r.frame;
       ++rep.frames;
       rep.detections += r.detections.size();
       rep.track_rows += r.tracks.size();
       if (r.registration_status != Status::ok) ++rep.registration_failures;
       for (const auto& row : r.tracks) ids.insert(row.id);
       rep.ms += r.ms;
+    };
+    if (runner_ && options_.stabilize) {
+      run_batched(source, deliver);
+    } else {
+      VideoFrame f;
+      while (true) {
+        const auto t0 = Clock::now();
+        if (!source.next(f)) break;
+        const double wait = detail::ms_since(t0);
+        FrameResult r = process(f.image, f.index);
+        r.ms.decode_wait_ms = wait;
+        deliver(r);
+      }
     }
     rep.tracks = ids.size();
     if constexpr (requires { source.decode_ms(); }) rep.decode_ms = source.decode_ms();
@@ -180,6 +190,111 @@ class Pipeline {
   [[nodiscard]] FrameIndex reference_frame() const noexcept { return has_reference_ ? reference_frame_ : -1; }
 
  private:
+  using Runner = typename detail::RunnerOf<TRegistrar>::type;
+
+  void detect(const cv::Mat& image, FrameIndex k, Detections& dets, std::vector<Box>& boxes, FrameResult& r) {
+    const auto t0 = detail::Clock::now();
+    dets = Detections(detector_.detect(image, k));
+    r.ms.detect_ms = detail::ms_since(t0);
+    boxes.clear();
+    for (const auto& d : dets) boxes.push_back(d.box);
+  }
+
+  void mark_reference(FrameIndex k, FrameResult& r) {
+    has_reference_ = true;
+    reference_frame_ = k;
+    r.is_reference = true;
+  }
+
+  /// Tracks the frame's detections (dets_) and stabilises the track boxes by r.ref_from_cur.
+  void track_and_stabilize(const cv::Mat& image, FrameIndex k, FrameResult& r) {
+    auto t0 = detail::Clock::now();
+    rows_.clear();
+    for (const tracking::TrackOutput& t : update_tracker(image, k, r.ref_from_cur)) {
+      TrackRow row;
+      row.frame = k;
+      row.id = t.id;
+      row.box = t.box;
+      row.class_id = t.class_id;
+      row.score = t.score;
+      rows_.push_back(row);
+    }
+    r.ms.track_ms = detail::ms_since(t0);
+
+    t0 = detail::Clock::now();
+    if (r.is_reference || !options_.stabilize) {
+      for (auto& row : rows_) row.stabilized = row.box;  // the reference frame keeps its boxes
+    } else {
+      track_boxes_.clear();
+      for (const auto& row : rows_) track_boxes_.push_back(row.box);
+      const auto st = registration::stabilize_boxes(track_boxes_, r.ref_from_cur);  // paper §3.4, eqs. 4-5
+      for (std::size_t i = 0; i < rows_.size(); ++i) rows_[i].stabilized = st.boxes[i];
+    }
+    r.ms.stabilize_ms = detail::ms_since(t0);
+    r.detections = dets_;
+    r.tracks = rows_;
+  }
+
+  /// The run loop with registration workers: reads a batch of frames (2 per worker), detects
+  /// them in order, registers the batch concurrently, then tracks and delivers in order.
+  template <class TSource, class TDeliver>
+  void run_batched(TSource& source, TDeliver& deliver) {
+    if constexpr (registration::SharedReferenceRegistrar<TRegistrar>) {
+      using detail::Clock;
+      const std::size_t batch_size = 2 * static_cast<std::size_t>(runner_->options().threads);
+      std::vector<VideoFrame> frames(batch_size);
+      std::vector<FrameResult> results(batch_size);
+      std::vector<Detections> dets(batch_size);
+      std::vector<std::vector<Box>> boxes(batch_size);
+      std::vector<cv::Mat> images;
+      bool more = true;
+      while (more) {
+        std::size_t n = 0;
+        for (; n < batch_size; ++n) {
+          const auto t0 = Clock::now();
+          if (!source.next(frames[n])) {
+            more = false;
+            break;
+          }
+          results[n] = {};
+          results[n].ms.decode_wait_ms = detail::ms_since(t0);
+        }
+        if (n == 0) break;
+        for (std::size_t i = 0; i < n; ++i) {
+          results[i].frame = frames[i].index;
+          results[i].image = &frames[i].image;
+          detect(frames[i].image, frames[i].index, dets[i], boxes[i], results[i]);
+        }
+        std::size_t first = 0;
+        if (!has_reference_) {  // the video's first frame becomes the reference
+          const auto t0 = Clock::now();
+          (void)runner_->set_reference(frames[0].image, std::span<const Box>(boxes[0]));
+          registrar_.set_reference(runner_->registrar(0).reference());  // so that process() can go on
+          results[0].ms.register_ms = detail::ms_since(t0);
+          mark_reference(frames[0].index, results[0]);
+          first = 1;
+        }
+        images.clear();
+        for (std::size_t i = first; i < n; ++i) images.push_back(frames[i].image);
+        const auto reps = runner_->register_frames(
+            images, std::span<const std::vector<Box>>(boxes).subspan(first, n - first));
+        for (std::size_t i = first; i < n; ++i) {
+          results[i].ref_from_cur = reps[i - first].ref_from_cur;
+          results[i].registration_status = reps[i - first].status;
+          results[i].ms.register_ms = reps[i - first].ms.total_ms;
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+          std::swap(dets_, dets[i]);
+          track_and_stabilize(frames[i].image, frames[i].index, results[i]);
+          deliver(results[i]);
+        }
+      }
+    } else {
+      (void)source;
+      (void)deliver;
+    }
+  }
+
   std::span<const tracking::TrackOutput> update_tracker(const cv::Mat& image, FrameIndex k, const Homography& ref_from_cur) {
     const std::span<const Detection> d(dets_);
     if constexpr (GmcFromImage<TTracker>) {
@@ -203,6 +318,7 @@ class Pipeline {
   std::vector<Box> boxes_;
   std::vector<TrackRow> rows_;
   std::vector<Box> track_boxes_;
+  std::unique_ptr<Runner> runner_;  ///< registration workers (set_registration_workers), or none
 };
 
 }  // namespace geotrack::pipeline

@@ -179,3 +179,37 @@ TEST_CASE("scene folders are read in sorted order with their YOLO boxes") {
   io::write_file_atomic(dir / "b.txt", "0 0.5 x 0.2 0.2\n");
   CHECK_THROWS_WITH_AS((void)load_scenes(dir.path()), doctest::Contains("b.txt:1"), Error);
 }
+
+TEST_CASE("combinations with the same detection share a trial's features and keep their estimates") {
+  // A textured scene where ORB finds features; ratios and max_features vary, so runs 1-2 and
+  // 3-4 form two detection groups.
+  Scene sc;
+  sc.name = "texture.png";
+  sc.image = cv::Mat(240, 320, CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(sc.image, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(sc.image, sc.image, {5, 5}, 1.5);
+  sc.boxes = {{100, 100, 30, 20}};
+  const std::vector<Scene> scenes{sc};
+  const auto combos = expand_spec(Json::parse(
+      R"({"N": [3], "seed": [1], "detector_name": ["orb"], "max_features": [500, 800], "filter_ratio": [0.7, 0.9]})"));
+  REQUIRE(combos.size() == 4);
+  CHECK(same_detection(combos[0].reg, combos[1].reg));
+  CHECK_FALSE(same_detection(combos[0].reg, combos[2].reg));
+  RegistrarFactory factory = opencv_registrar_factory();
+  test::TempDir shared, separate;
+  RunnerOptions with{.threads = 2};
+  RunnerOptions without{.threads = 1};
+  without.share_features = false;
+  (void)run_sweep(combos, scenes, factory, shared.path(), with);
+  (void)run_sweep(combos, scenes, factory, separate.path(), without);
+  for (const char* f : {"0000001.json", "0000002.json", "0000003.json", "0000004.json"}) {
+    CAPTURE(f);
+    const Json a = Json::parse(io::read_file(shared / f)), b = Json::parse(io::read_file(separate / f));
+    CHECK(without_times(a) == without_times(b));
+    for (const auto& t : a["results"]["texture.png"]["Computation_time"]) CHECK(t.get<double>() > 0);
+  }
+  // The estimates are real registrations: corner errors of the mild distortions stay small.
+  const Json r = Json::parse(io::read_file(shared / "0000002.json"));
+  CHECK(r["results"]["texture.png"]["Mean_corner_error"][0].get<double>() < 5.0);
+}

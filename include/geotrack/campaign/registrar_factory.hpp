@@ -47,11 +47,18 @@ class OpenCvTrialRegistrar {
     const registration::RegistrationReport rep = r_.register_frame(frame, boxes);
     return {rep.status, rep.ref_from_cur};
   }
+  [[nodiscard]] registration::FrameFeatures detect_frame(const cv::Mat& frame, std::span<const Box> boxes) {
+    return r_.detect_frame(frame, boxes);
+  }
+  [[nodiscard]] Estimate register_features(const registration::FrameFeatures& cur) {
+    const registration::RegistrationReport rep = r_.register_features(cur);
+    return {rep.status, rep.ref_from_cur};
+  }
 
  private:
   registration::AnyRegistrar r_;
 };
-static_assert(TrialRegistrar<OpenCvTrialRegistrar>);
+static_assert(FeatureTrialRegistrar<OpenCvTrialRegistrar>);
 
 /// The factory the `geotrack sweep` command uses: geotrack's OpenCV registration policies.
 [[nodiscard]] inline RegistrarFactory opencv_registrar_factory() {

@@ -27,6 +27,7 @@
 #include "geotrack/campaign/spec.hpp"
 #include "geotrack/core/rng.hpp"
 #include "geotrack/metrics/registration.hpp"
+#include "geotrack/registration/registrar.hpp"
 #include "geotrack/version.hpp"
 
 namespace geotrack::campaign {
@@ -45,6 +46,16 @@ concept TrialRegistrar = requires(T& r, const cv::Mat& f, std::span<const Box> b
   { r.register_frame(f, b) } -> std::convertible_to<Estimate>;
 };
 
+/// A TrialRegistrar that can also split a registration into detection and matching, so that
+/// combinations with the same detection settings share one trial's features
+/// (RunnerOptions::share_features).
+template <class T>
+concept FeatureTrialRegistrar =
+    TrialRegistrar<T> && requires(T& r, const cv::Mat& f, std::span<const Box> b, const registration::FrameFeatures& ff) {
+      { r.detect_frame(f, b) } -> std::same_as<registration::FrameFeatures>;
+      { r.register_features(ff) } -> std::convertible_to<Estimate>;
+    };
+
 /// A type-erased TrialRegistrar (one per worker thread and combination).
 class AnyRegistrar {
  public:
@@ -54,14 +65,26 @@ class AnyRegistrar {
     auto p = std::make_shared<T>(std::move(r));
     set_ref_ = [p](const cv::Mat& f, std::span<const Box> b) { p->set_reference(f, b); };
     reg_ = [p](const cv::Mat& f, std::span<const Box> b) -> Estimate { return p->register_frame(f, b); };
+    if constexpr (FeatureTrialRegistrar<T>) {
+      detect_ = [p](const cv::Mat& f, std::span<const Box> b) { return p->detect_frame(f, b); };
+      reg_features_ = [p](const registration::FrameFeatures& ff) -> Estimate { return p->register_features(ff); };
+    }
   }
   void set_reference(const cv::Mat& f, std::span<const Box> b) { set_ref_(f, b); }
   [[nodiscard]] Estimate register_frame(const cv::Mat& f, std::span<const Box> b) { return reg_(f, b); }
+  /// Whether detect_frame / register_features are available (a FeatureTrialRegistrar).
+  [[nodiscard]] bool splits() const noexcept { return static_cast<bool>(detect_); }
+  /// @pre splits()
+  [[nodiscard]] registration::FrameFeatures detect_frame(const cv::Mat& f, std::span<const Box> b) { return detect_(f, b); }
+  /// @pre splits()
+  [[nodiscard]] Estimate register_features(const registration::FrameFeatures& ff) { return reg_features_(ff); }
   [[nodiscard]] explicit operator bool() const noexcept { return static_cast<bool>(reg_); }
 
  private:
   std::function<void(const cv::Mat&, std::span<const Box>)> set_ref_;
   std::function<Estimate(const cv::Mat&, std::span<const Box>)> reg_;
+  std::function<registration::FrameFeatures(const cv::Mat&, std::span<const Box>)> detect_;
+  std::function<Estimate(const registration::FrameFeatures&)> reg_features_;
 };
 
 /// Builds a registrar for one combination's parameters. @throws Error for parameters the
@@ -73,6 +96,12 @@ struct RunnerOptions {
   int trials = 0;                         ///< N per scene; 0 = the spec's `N`
   std::optional<std::uint32_t> seed;      ///< overrides the spec's `seed`
   int batch_size = 10;                    ///< combinations sharing one distorted image per trial (>= 1)
+  /// Combinations of a batch with the same detection settings (same_detection) detect a trial's
+  /// features once and match them each with their own settings: same estimates, ~10x less work
+  /// for a sweep over ratios; each combination's time is the shared detection time plus its own
+  /// matching and fit. Needs registrars that split (FeatureTrialRegistrar) and a factory whose
+  /// detection depends only on the parameters same_detection compares.
+  bool share_features = true;
   DistortionOptions distortion{};
   std::vector<double> hea_epsilons_px = {1.0, 2.0};  ///< HEA thresholds of the summary CSV
   /// Computes only the runs it accepts (default: all); RUNS.json always indexes the whole sweep,
@@ -244,6 +273,21 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
     for (auto& per_thread : regs)
       for (const auto* c : batch) per_thread.push_back(factory(c->reg));
 
+    // Feature sharing: group[c] = the first combination of the batch with c's detection settings;
+    // leads[c] = c has followers (it detects and keeps the features of the trial).
+    std::vector<std::size_t> group(nc);
+    std::vector<bool> leads(nc, false);
+    const bool can_share = opt.share_features && regs[0][0].splits();
+    for (std::size_t c = 0; c < nc; ++c) {
+      group[c] = c;
+      for (std::size_t g = 0; can_share && g < c; ++g)
+        if (group[g] == g && same_detection(batch[g]->reg, batch[c]->reg)) {
+          group[c] = g;
+          leads[g] = true;
+          break;
+        }
+    }
+
     // slots[c][s][t]
     std::vector<std::vector<std::vector<detail::Slot>>> slots(
         nc, std::vector<std::vector<detail::Slot>>(scenes.size(), std::vector<detail::Slot>(static_cast<std::size_t>(n_trials))));
@@ -255,6 +299,11 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
       std::mutex failure_mutex;
       std::atomic<bool> abort{false};
       auto work = [&](std::size_t tid) {
+        struct SharedFeatures {
+          registration::FrameFeatures features;
+          double time_s = 0, cpu_s = 0;
+        };
+        std::vector<std::optional<SharedFeatures>> shared(nc);
         try {
           for (auto& r : regs[tid]) r.set_reference(scene.image, scene.boxes);
           for (int t; !abort && (t = next++) < n_trials;) {
@@ -262,13 +311,28 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
             const Homography h = true_homography(d, scene.image.cols, scene.image.rows);
             const cv::Mat img = distort_image(scene.image, d);
             const std::vector<Box> wb = warp_boxes(scene.boxes, h, scene.image.cols, scene.image.rows);
+            for (auto& f : shared) f.reset();
             for (std::size_t c = 0; c < nc; ++c) {
               detail::Slot& slot = slots[c][s][static_cast<std::size_t>(t)];
+              AnyRegistrar& reg = regs[tid][c];
               Estimate est;
               const double c0 = detail::thread_cpu_s();
               const auto t0 = std::chrono::steady_clock::now();
+              double extra_s = 0, extra_cpu_s = 0;  // the shared detection's cost, for members of a group
               try {
-                est = regs[tid][c].register_frame(img, wb);
+                const std::size_t g = group[c];
+                if (g != c && shared[g]) {
+                  est = reg.register_features(shared[g]->features);
+                  extra_s = shared[g]->time_s, extra_cpu_s = shared[g]->cpu_s;
+                } else if (g == c && leads[c]) {
+                  auto& sh = shared[c].emplace();
+                  sh.features = reg.detect_frame(img, wb);
+                  sh.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                  sh.cpu_s = detail::thread_cpu_s() - c0;
+                  est = reg.register_features(sh.features);
+                } else {
+                  est = reg.register_frame(img, wb);
+                }
               } catch (const std::exception& e) {
                 slot.dropped = true;
                 if (opt.log) {
@@ -280,8 +344,8 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
               const auto t1 = std::chrono::steady_clock::now();
               const double c1 = detail::thread_cpu_s();
               if (!slot.dropped) {
-                slot.time_s = std::chrono::duration<double>(t1 - t0).count();
-                slot.cpu_s = c1 - c0;
+                slot.time_s = std::chrono::duration<double>(t1 - t0).count() + extra_s;
+                slot.cpu_s = c1 - c0 + extra_cpu_s;
                 slot.status = est.status;
                 slot.ce = metrics::mean_corner_error(h, est.ref_from_cur, scene.image.cols, scene.image.rows);
                 slot.herr = metrics::homography_error_norm(h, est.ref_from_cur);

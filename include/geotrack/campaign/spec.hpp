@@ -41,6 +41,14 @@ struct RegistrationParams {
   bool gpu = false;                           ///< accepted for compatibility; must be false
 };
 
+/// Whether two parameter sets detect the same features on a frame (same detector, CLAHE,
+/// resize ratio, K and mask use); they may differ in the reference's K_ref, matching, filtering
+/// and the robust fit.
+[[nodiscard]] inline bool same_detection(const RegistrationParams& a, const RegistrationParams& b) noexcept {
+  return a.detector_name == b.detector_name && a.clahe == b.clahe && a.downsample_ratio == b.downsample_ratio &&
+         a.max_features == b.max_features && a.mask_use == b.mask_use;
+}
+
 /// One expanded combination: run number (1-based), campaign settings and registration parameters.
 struct Combination {
   int run = 0;                 ///< 1-based index in the expansion (the reference's run number)

@@ -22,8 +22,11 @@ namespace geotrack::registration {
 /// What AnyRegistrar needs from a wrapped type: a FrameRegistrar with Registrar's extra members.
 template <class T>
 concept WrappableRegistrar = FrameRegistrar<T> && requires(T& r, const T& cr, const cv::Mat& f, std::span<const Box> b,
-                                                           RegistrationTrace* t, SharedReference ref) {
+                                                           RegistrationTrace* t, SharedReference ref,
+                                                           const FrameFeatures& ff) {
   { r.set_reference(f, b) } -> std::same_as<RegistrationReport>;
+  { r.detect_frame(f, b) } -> std::same_as<FrameFeatures>;
+  { r.register_features(ff, t) } -> std::same_as<RegistrationReport>;
   r.set_reference(ref);
   { cr.reference() } -> std::convertible_to<SharedReference>;
   { r.register_frame(f, b, t) } -> std::same_as<RegistrationReport>;
@@ -49,6 +52,13 @@ class AnyRegistrar {
                                     RegistrationTrace* trace = nullptr) {
     return self_->register_frame(frame, boxes, trace);
   }
+  /// See Registrar::detect_frame / register_features.
+  [[nodiscard]] FrameFeatures detect_frame(const cv::Mat& frame, std::span<const Box> boxes) {
+    return self_->detect_frame(frame, boxes);
+  }
+  RegistrationReport register_features(const FrameFeatures& cur, RegistrationTrace* trace = nullptr) {
+    return self_->register_features(cur, trace);
+  }
   void reset_history() { self_->reset_history(); }
   [[nodiscard]] const RegistrarOptions& options() const { return self_->options(); }
 
@@ -59,6 +69,8 @@ class AnyRegistrar {
     virtual void adopt(SharedReference) = 0;
     virtual SharedReference reference() const = 0;
     virtual RegistrationReport register_frame(const cv::Mat&, std::span<const Box>, RegistrationTrace*) = 0;
+    virtual FrameFeatures detect_frame(const cv::Mat&, std::span<const Box>) = 0;
+    virtual RegistrationReport register_features(const FrameFeatures&, RegistrationTrace*) = 0;
     virtual void reset_history() = 0;
     virtual const RegistrarOptions& options() const = 0;
   };
@@ -70,6 +82,10 @@ class AnyRegistrar {
     SharedReference reference() const override { return r_.reference(); }
     RegistrationReport register_frame(const cv::Mat& f, std::span<const Box> b, RegistrationTrace* t) override {
       return r_.register_frame(f, b, t);
+    }
+    FrameFeatures detect_frame(const cv::Mat& f, std::span<const Box> b) override { return r_.detect_frame(f, b); }
+    RegistrationReport register_features(const FrameFeatures& ff, RegistrationTrace* t) override {
+      return r_.register_features(ff, t);
     }
     void reset_history() override { r_.reset_history(); }
     const RegistrarOptions& options() const override { return r_.options(); }

@@ -43,6 +43,13 @@ struct RegistrationTrace {
   std::vector<std::uint8_t> inlier_mask;
 };
 
+/// A frame's features with the detection's status and timings (Registrar::detect_frame).
+struct FrameFeatures {
+  Status status = Status::empty_input;
+  features::Features features;  ///< full-resolution keypoints and their descriptors
+  StepTimings ms{};             ///< grey ... detect, and total_ms of the detection
+};
+
 namespace detail {
 
 class StepClock {
@@ -147,18 +154,38 @@ class Registrar {
   [[nodiscard]] const SharedReference& reference() const noexcept { return reference_; }
   [[nodiscard]] bool has_reference() const noexcept { return static_cast<bool>(reference_); }
 
-  /// Registers one frame: the homography current -> reference, counts and timings, after the
-  /// failure policy (benchmark mode: identity; else the last good homography; else unchanged).
-  /// @param boxes the frame's vehicle boxes (centre/size px), masked out when masks are on.
-  /// @param trace optional intermediate results.
-  /// @throws Error without a reference frame, or for a frame that is not 8-bit 1/3/4-channel.
-  RegistrationReport register_frame(const cv::Mat& frame, std::span<const Box> boxes,
-                                    RegistrationTrace* trace = nullptr) {
+  /// The detection half of `register_frame`: the frame's features (grey -> CLAHE -> mask ->
+  /// resize -> detect), with status empty_input, size_mismatch, too_few_features or ok. For
+  /// callers that register one frame under several matcher/fitter settings (the campaign).
+  /// @throws Error for a frame that is not 8-bit 1/3/4-channel.
+  [[nodiscard]] FrameFeatures detect_frame(const cv::Mat& frame, std::span<const Box> boxes) {
+    detail::StepClock total;
+    FrameFeatures f;
+    f.features.kind = detector_.kind();
+    if (frame.empty()) {
+      f.status = Status::empty_input;
+    } else if (!options_.allow_size_mismatch && reference_ && frame.size() != reference_->size) {
+      f.status = Status::size_mismatch;
+    } else {
+      f.status = detect(frame, boxes, options_.max_features, f.features, f.ms);
+    }
+    f.ms.total_ms = total.lap();
+    return f;
+  }
+
+  /// The matching half of `register_frame`: matches `cur` (from detect_frame of this registrar
+  /// or of one with the same detector and detection options) against the reference, fits, and
+  /// applies the failure policy. The report's timings include cur's detection timings.
+  /// @throws Error without a reference frame.
+  RegistrationReport register_features(const FrameFeatures& cur, RegistrationTrace* trace = nullptr) {
     if (!reference_) throw make_error({"", 0, "reference"}, "register_frame called before set_reference");
     detail::StepClock total;
     RegistrationReport rep;
+    rep.ms = cur.ms;
     rep.keypoints_ref = reference_->features.size();
-    rep.status = estimate(frame, boxes, rep, trace);
+    rep.keypoints_cur = cur.features.size();
+    if (trace) trace->current = cur.features;
+    rep.status = cur.status == Status::ok ? match_and_fit(cur.features, rep, trace) : cur.status;
     rep.warn_few_matches = rep.good_matches < static_cast<std::size_t>(std::max(0, options_.warn_good_matches));
     rep.warn_few_inliers = rep.inliers < static_cast<std::size_t>(std::max(0, options_.warn_inliers));
     if (rep.status == Status::ok) {
@@ -173,8 +200,20 @@ class Registrar {
     } else {
       rep.fallback = Fallback::unchanged;
     }
-    rep.ms.total_ms = total.lap();
+    rep.ms.total_ms = cur.ms.total_ms + total.lap();
     return rep;
+  }
+
+  /// Registers one frame: the homography current -> reference, counts and timings, after the
+  /// failure policy (benchmark mode: identity; else the last good homography; else unchanged).
+  /// Same as register_features(detect_frame(frame, boxes)).
+  /// @param boxes the frame's vehicle boxes (centre/size px), masked out when masks are on.
+  /// @param trace optional intermediate results.
+  /// @throws Error without a reference frame, or for a frame that is not 8-bit 1/3/4-channel.
+  RegistrationReport register_frame(const cv::Mat& frame, std::span<const Box> boxes,
+                                    RegistrationTrace* trace = nullptr) {
+    if (!reference_) throw make_error({"", 0, "reference"}, "register_frame called before set_reference");
+    return register_features(detect_frame(frame, boxes), trace);
   }
 
   /// Forgets the last good homography (e.g. at a cut in the video).
@@ -241,14 +280,7 @@ class Registrar {
     return out.empty() ? Status::too_few_features : Status::ok;
   }
 
-  Status estimate(const cv::Mat& frame, std::span<const Box> boxes, RegistrationReport& rep, RegistrationTrace* trace) {
-    if (frame.empty()) return Status::empty_input;
-    if (!options_.allow_size_mismatch && frame.size() != reference_->size) return Status::size_mismatch;
-    features::Features local;
-    features::Features& cur = trace ? trace->current : local;
-    const Status ds = detect(frame, boxes, options_.max_features, cur, rep.ms);
-    rep.keypoints_cur = cur.size();
-    if (ds != Status::ok) return ds;
+  Status match_and_fit(const features::Features& cur, RegistrationReport& rep, RegistrationTrace* trace) {
     const features::Features& ref = reference_->features;
     if (ref.empty()) return Status::too_few_features;
 

@@ -81,7 +81,8 @@ void run(SynthArgs a) {
                 {"scale_sd", o.drone.scale_sd}, {"perspective_sd", o.drone.perspective_sd}, {"correlation_s", o.drone.correlation_s}};
   j["detector"] = {{"centre_sd_px", o.detector.centre_sd_px}, {"size_sd_frac", o.detector.size_sd_frac},
                    {"miss_prob", o.detector.miss_prob}, {"false_positives_per_frame", o.detector.false_positives_per_frame},
-                   {"class_confusion_prob", o.detector.class_confusion_prob}};
+                   {"class_confusion_prob", o.detector.class_confusion_prob},
+                   {"noise_correlation_s", o.detector.noise_correlation_s}};
   j["files"] = {{"video", "video.mp4"}, {"detections", "detections/video_%d.txt (frame + 1, YOLO class xc yc w h conf, Ultralytics naming)"},
                 {"truth_mot", "truth/tracks_mot.txt"}, {"truth_vid_transf", "truth/vid_transf.txt"},
                 {"truth_trajectories", "truth/trajectories.csv"}, {"truth_states", "truth/states.csv"},
@@ -119,6 +120,9 @@ void setup(CLI::App& app) {
   cmd->add_option("--view-zoom", f.drone.view_zoom, "Frame magnification over the scene (keeps borders filled); default 1.06");
   cmd->add_option("--det-centre-sd", f.detector.centre_sd_px, "Detector: per-axis sd of the box centre in px at 4K; default 1.755 (mean error 2.2 px)");
   cmd->add_option("--det-size-sd", f.detector.size_sd_frac, "Detector: relative sd of box width/height; default 0.015");
+  cmd->add_option("--det-correlation", f.detector.noise_correlation_s,
+                  "Detector: correlation time of each vehicle's box errors (s, AR(1); 0 = independent per frame); default 1.0")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--det-miss", f.detector.miss_prob, "Detector: miss probability per vehicle and frame; default 0.01");
   cmd->add_option("--det-fp", f.detector.false_positives_per_frame, "Detector: mean false positives per frame; default 0.03");
   cmd->add_option("--det-confusion", f.detector.class_confusion_prob, "Detector: class confusion probability; default 0.01");

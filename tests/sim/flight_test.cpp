@@ -308,6 +308,7 @@ TEST_CASE("the generator is deterministic for a seed") {
 TEST_CASE("simulated detector matches its noise model") {
   sim::DetectorOptions o;
   o.false_positives_per_frame = 0;
+  o.noise_correlation_s = 0;  // independent errors (ids are 0 here anyway)
   sim::SimulatedDetector det(o, 3, 3840, 2160);
   std::vector<sim::TrueObject> truth;
   for (int i = 0; i < 50; ++i) truth.push_back({Box{200.0 + 70 * i, 1000, 92, 42}, 0, 1.0});
@@ -335,6 +336,38 @@ TEST_CASE("simulated detector matches its noise model") {
   std::size_t fps = 0;
   for (int k = 0; k < 500; ++k) fps += det2.detect({}).size();
   CHECK(fps / 500.0 == doctest::Approx(2.0).epsilon(0.1));
+}
+
+TEST_CASE("simulated detector errors are correlated in time per vehicle with the same marginal") {
+  sim::DetectorOptions o;
+  o.false_positives_per_frame = 0;
+  o.miss_prob = 0;
+  o.class_confusion_prob = 0;
+  o.noise_correlation_s = 1.0;
+  const double fps = 30;
+  sim::SimulatedDetector det(o, 11, 3840, 2160, fps);
+  std::vector<sim::TrueObject> truth;
+  for (int i = 0; i < 40; ++i) truth.push_back({Box{200.0 + 90 * i, 1000, 92, 42}, 0, 1.0, static_cast<TrackId>(i + 1)});
+  // x errors per vehicle and frame (the detector keeps the input order)
+  std::vector<std::vector<double>> ex(truth.size());
+  for (int k = 0; k < 600; ++k) {
+    const auto d = det.detect(truth);
+    REQUIRE(d.size() == truth.size());
+    for (std::size_t i = 0; i < d.size(); ++i) ex[i].push_back(d[i].box.cx - truth[i].box.cx);
+  }
+  double s0 = 0, s1 = 0, sum_sq = 0;
+  std::size_t n = 0;
+  for (const auto& e : ex)
+    for (std::size_t k = 1; k < e.size(); ++k) s0 += e[k - 1] * e[k - 1], s1 += e[k - 1] * e[k], sum_sq += e[k] * e[k], ++n;
+  const double rho = std::exp(-1.0 / fps);
+  CHECK(s1 / s0 == doctest::Approx(rho).epsilon(0.01));                 // lag-1 autocorrelation
+  CHECK(std::sqrt(sum_sq / n) == doctest::Approx(o.centre_sd_px).epsilon(0.1));  // marginal sd kept
+  // Frame-to-frame jitter is sqrt(2 (1 - rho)) of the independent model's.
+  double jitter = 0;
+  for (const auto& e : ex)
+    for (std::size_t k = 1; k < e.size(); ++k) jitter += (e[k] - e[k - 1]) * (e[k] - e[k - 1]);
+  CHECK(std::sqrt(jitter / n) == doctest::Approx(o.centre_sd_px * std::sqrt(2 * (1 - rho))).epsilon(0.1));
+  CHECK_THROWS_AS(sim::SimulatedDetector(o, 1, 3840, 2160, 0), Error);
 }
 
 TEST_CASE("a short flight writes a readable video with one frame per truth frame") {

@@ -1,11 +1,16 @@
 // SPDX-License-Identifier: MIT
 /// @file A simulated object detector: true boxes plus centre jitter, size noise, misses, false
 /// positives and class confusions, with defaults from the paper's detector (§3.2, §4.3: box
-/// centres 2.21 px from the human annotations on average).
+/// centres 2.21 px from the human annotations on average). A vehicle's box error is correlated
+/// in time (first-order autoregressive, correlation time `noise_correlation_s`), as a real
+/// detector's is: its offsets come from the vehicle's appearance (shadow side, roof shape,
+/// orientation), which changes slowly while it drives.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <unordered_map>
 
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/rng.hpp"
@@ -19,6 +24,10 @@ struct DetectorOptions {
   /// centre deviation of 2.2 px (paper: 2.21 px).
   double centre_sd_px = 1.755;
   double size_sd_frac = 0.015;        ///< relative sd of width and height, default 0.015
+  /// Correlation time of each vehicle's centre and size errors (s): the errors follow an AR(1)
+  /// process with coefficient exp(-1 / (correlation_s * fps)) and the sds above as marginals.
+  /// 0 = independent errors in every frame. Default 1.0.
+  double noise_correlation_s = 1.0;
   double miss_prob = 0.01;            ///< probability that a visible vehicle is not detected, default 0.01
   double false_positives_per_frame = 0.03;  ///< mean false positives per frame (Poisson), default 0.03
   double class_confusion_prob = 0.01; ///< probability of a wrong class, default 0.01
@@ -33,7 +42,7 @@ inline void validate(const DetectorOptions& o) {
   prob(o.miss_prob, "miss_prob");
   prob(o.class_confusion_prob, "class_confusion_prob");
   prob(o.min_visible_fraction, "min_visible_fraction");
-  if (o.centre_sd_px < 0 || o.size_sd_frac < 0 || o.false_positives_per_frame < 0)
+  if (o.centre_sd_px < 0 || o.size_sd_frac < 0 || o.false_positives_per_frame < 0 || !(o.noise_correlation_s >= 0))
     throw make_error({"", 0, "detector noise"}, "must be >= 0");
 }
 
@@ -42,14 +51,18 @@ struct TrueObject {
   Box box;                 ///< clipped to the frame (px)
   ClassId class_id = 0;
   double visible_fraction = 1;
+  TrackId id = 0;          ///< the vehicle (its errors are correlated in time); 0 = independent errors
 };
 
 /// Draws detections frame by frame from one seeded stream (deterministic for a seed).
 class SimulatedDetector {
  public:
-  SimulatedDetector(DetectorOptions o, std::uint32_t seed, double frame_w, double frame_h)
+  /// @param fps frame rate of the flight (sets the per-frame AR(1) coefficient)
+  SimulatedDetector(DetectorOptions o, std::uint32_t seed, double frame_w, double frame_h, double fps = 29.97)
       : o_(o), rng_(seed), w_(frame_w), h_(frame_h) {
     validate(o_);
+    if (!(fps > 0)) throw make_error({"", 0, "fps"}, "must be > 0", std::to_string(fps));
+    rho_ = o_.noise_correlation_s > 0 ? std::exp(-1.0 / (o_.noise_correlation_s * fps)) : 0.0;
   }
 
   [[nodiscard]] Detections detect(const std::vector<TrueObject>& truth) {
@@ -57,8 +70,9 @@ class SimulatedDetector {
     Detections out;
     for (const auto& t : truth) {
       const double u_miss = rng_.uniform01();
-      const double nx = rng_.standard_normal(), ny = rng_.standard_normal();
-      const double nw = rng_.standard_normal(), nh = rng_.standard_normal();
+      const std::array<double, 4> fresh{rng_.standard_normal(), rng_.standard_normal(), rng_.standard_normal(),
+                                        rng_.standard_normal()};
+      const auto [nx, ny, nw, nh] = error_of(t.id, fresh);
       const double u_conf = rng_.uniform01(), u_cls = rng_.uniform01(), u_score = rng_.uniform01();
       if (t.visible_fraction < o_.min_visible_fraction || u_miss < o_.miss_prob) continue;
       Box b{t.box.cx + nx * o_.centre_sd_px * f, t.box.cy + ny * o_.centre_sd_px * f,
@@ -83,6 +97,18 @@ class SimulatedDetector {
   }
 
  private:
+  /// The standardised errors (centre x, y, width, height) of vehicle `id` this frame: AR(1)
+  /// from its previous frame's (stationary start), or `fresh` when id is 0 or rho is 0.
+  std::array<double, 4> error_of(TrackId id, const std::array<double, 4>& fresh) {
+    if (id == 0 || rho_ == 0) return fresh;
+    const auto [it, is_new] = state_.try_emplace(id, fresh);
+    if (!is_new) {
+      const double innov = std::sqrt(1 - rho_ * rho_);
+      for (std::size_t i = 0; i < 4; ++i) it->second[i] = rho_ * it->second[i] + innov * fresh[i];
+    }
+    return it->second;
+  }
+
   /// Plausible confusions: car <-> truck, bus <-> truck, motorcycle -> car.
   [[nodiscard]] static ClassId confuse(ClassId c, double u) {
     switch (c) {
@@ -96,6 +122,8 @@ class SimulatedDetector {
   DetectorOptions o_;
   Rng rng_;
   double w_, h_;
+  double rho_ = 0;  ///< per-frame AR(1) coefficient
+  std::unordered_map<TrackId, std::array<double, 4>> state_;  ///< each vehicle's current errors
 };
 
 }  // namespace geotrack::sim

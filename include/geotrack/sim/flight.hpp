@@ -176,7 +176,7 @@ struct FlightPlan {
 [[nodiscard]] inline std::vector<TrueObject> true_objects(const FlightPlan& plan, std::size_t k) {
   std::vector<TrueObject> out;
   for (const auto& r : plan.frames[k])
-    if (r.in_truth) out.push_back({r.clipped, r.class_id, r.visible_fraction});
+    if (r.in_truth) out.push_back({r.clipped, r.class_id, r.visible_fraction, r.id});
   return out;
 }
 

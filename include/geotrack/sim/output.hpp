@@ -142,7 +142,7 @@ struct OutputReport {
 
   // detections (own seeded stream, frame order)
   if (oo.detections) {
-    SimulatedDetector det(o.detector, o.seed * 2246822519u + 7u, o.frame_w, o.frame_h);
+    SimulatedDetector det(o.detector, o.seed * 2246822519u + 7u, o.frame_w, o.frame_h, o.fps);
     for (std::size_t k = 0; k < plan.frame_count(); ++k) {
       const Detections d = det.detect(true_objects(plan, k));
       rep.detections += d.size();

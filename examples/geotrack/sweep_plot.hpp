@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: MIT
 /// @file The campaign's figure (paper §3.4.3): HEA and MIoU (top) and mean registration time
-/// (bottom) against the varied parameter, one curve per detector, drawn by gnuplot through a
-/// pipe into a PNG (written to a temporary name and renamed into place).
+/// (bottom) against the varied parameter, one curve per detector, drawn by gnuplot into a PNG.
 #pragma once
 
-#include <cstdio>
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "geotrack/campaign/results.hpp"
+#include "plot/gnuplot.hpp"
 
 namespace geotrack::cli {
 
@@ -32,7 +32,8 @@ struct SweepPlotOptions {
   return "";
 }
 
-/// Draws the figure. @return false (and writes nothing) when gnuplot is not available or fails.
+/// Draws the figure (through the shared gnuplot driver, plot/gnuplot.hpp).
+/// @return false (and writes nothing) when gnuplot is not available or fails.
 inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationResult>>& runs,
                        const std::filesystem::path& png, const SweepPlotOptions& o = {}) {
   if (runs.empty()) return false;
@@ -46,50 +47,36 @@ inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationRes
     const double x = key.empty() ? run : r.params[key].get<double>();
     curves[det].push_back({x, s.hea[0], s.miou_mean, s.miou_min, s.mean_time_s * 1e3});
   }
-  std::filesystem::path tmp = png;
-  tmp += ".tmp.png";
-  FILE* g = ::popen("gnuplot 2>/dev/null", "w");
-  if (!g) return false;
-  const std::string xl = key.empty() ? "run" : key;
-  std::fprintf(g, "set terminal pngcairo noenhanced size %d,%d font 'Sans,11'\nset output '%s'\n", o.width_px, o.height_px,
-               tmp.string().c_str());
-  for (const auto& det : order) {
-    std::fprintf(g, "$%s << EOD\n", det.c_str());
-    for (const auto& p : curves[det]) std::fprintf(g, "%.10g %.10g %.10g %.10g %.10g\n", p[0], p[1], p[2], p[3], p[4]);
-    std::fprintf(g, "EOD\n");
+  plot::Script g;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    g.begin_block("d" + std::to_string(i));
+    for (const auto& p : curves[order[i]]) g.row(p[0], p[1], p[2], p[3], p[4]);
+    g.end_block();
   }
-  auto plot_cmd = [&](int col, const char* extra) {
-    std::string s = "plot ";
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      if (i) s += ", ";
-      s += "$" + order[i] + " using 1:" + std::to_string(col) + " with linespoints lw 2 pt 7 lc " +
-           std::to_string(i + 1) + " title '" + order[i] + "'" + extra;
-    }
-    return s + "\n";
+  const auto curves_of = [&](int col, const std::string& style, bool titled) {
+    std::string s;
+    for (std::size_t i = 0; i < order.size(); ++i)
+      s += std::string(i ? ", " : "") + "$d" + std::to_string(i) + " using 1:" + std::to_string(col) + " with " + style +
+           " lc " + std::to_string(i + 1) + (titled ? " title " + plot::quote(order[i]) + " noenhanced" : " notitle");
+    return s;
   };
-  std::fprintf(g, "set multiplot%s%s%s\nset grid\nset key bottom right\n",
-               o.title.empty() ? "" : " title '", o.title.c_str(), o.title.empty() ? "" : "'");
-  std::fprintf(g, "set size 0.5,0.5\nset origin 0,0.47\nset xlabel '%s' noenhanced\nset ylabel 'HEA (eps = %g px)'\nset yrange [0:1.02]\n",
-               xl.c_str(), o.hea_epsilon_px);
-  std::fputs(plot_cmd(2, "").c_str(), g);
-  std::fprintf(g, "set origin 0.5,0.47\nset ylabel 'MIoU (mean; dashed: min)'\n");
-  std::string miou = plot_cmd(3, "");
-  miou.pop_back();
-  for (std::size_t i = 0; i < order.size(); ++i)
-    miou += ", $" + order[i] + " using 1:4 with lines dt 2 lc " + std::to_string(i + 1) + " notitle";
-  std::fputs((miou + "\n").c_str(), g);
-  std::fprintf(g, "set size 1,0.47\nset origin 0,0\nset ylabel 'mean time per registration (ms)'\nset logscale y\n"
-                  "set autoscale y\nset key outside right\n");
-  std::fputs(plot_cmd(5, "").c_str(), g);
-  std::fprintf(g, "unset multiplot\nset output\n");
-  const int rc = ::pclose(g);
-  std::error_code ec;
-  if (rc != 0 || !std::filesystem::exists(tmp) || std::filesystem::file_size(tmp, ec) == 0) {
-    std::filesystem::remove(tmp, ec);
+  const std::string xl = plot::quote(key.empty() ? "run" : key);
+  g(o.title.empty() ? "set multiplot" : "set multiplot title " + plot::quote(o.title) + " noenhanced");
+  g("set grid")("set key bottom right");
+  g("set size 0.5,0.5")("set origin 0,0.47")("set xlabel " + xl + " noenhanced");
+  g("set ylabel " + plot::quote("HEA (eps = " + campaign::param_text(o.hea_epsilon_px) + " px)") + " noenhanced");
+  g("set yrange [0:1.02]")("plot " + curves_of(2, "linespoints lw 2 pt 7", true));
+  g("set origin 0.5,0.47")("set ylabel 'MIoU (mean; dashed: min)'");
+  g("plot " + curves_of(3, "linespoints lw 2 pt 7", true) + ", " + curves_of(4, "lines dt 2", false));
+  g("set size 1,0.47")("set origin 0,0")("set ylabel 'mean time per registration (ms)'")("set logscale y");
+  g("set autoscale y")("set key outside right")("plot " + curves_of(5, "linespoints lw 2 pt 7", true));
+  g("unset multiplot");
+  try {
+    plot::render(png, g, {.width_px = o.width_px, .height_px = o.height_px});
+  } catch (const std::exception&) {  // gnuplot missing or failing, unwritable folder
     return false;
   }
-  std::filesystem::rename(tmp, png, ec);
-  return !ec;
+  return true;
 }
 
 }  // namespace geotrack::cli

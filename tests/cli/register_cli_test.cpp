@@ -5,13 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
-#include <memory>
 #include <string>
 
-#include "test_support.hpp"
+#include "cli_support.hpp"
 
 namespace {
 
@@ -20,23 +17,21 @@ struct Run {
   std::string out;
 };
 
+/// `geotrack register ARGS` with stdout and stderr captured.
 Run run(const std::string& args) {
-  const std::string cmd = (geotrack::test::binary_dir() / "bin" / "geotrack").string() + " register " + args + " 2>&1";
+  static geotrack::test::TempDir logs;
+  static int n = 0;
+  const auto log = logs / ("register" + std::to_string(n++) + ".log");
   Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.rc = geotrack::test::run_geotrack("register " + args, log);
+  r.out = geotrack::test::slurp(log);
   return r;
 }
 
 }  // namespace
 
 TEST_CASE("geotrack register prints JSON and names bad input") {
-  const auto exe = geotrack::test::binary_dir() / "bin" / "geotrack";
-  GEOTRACK_REQUIRE_FILE(exe.string());
+  GEOTRACK_REQUIRE_FILE((geotrack::test::binary_dir() / "bin" / "geotrack").string());
   const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
   GEOTRACK_REQUIRE_FILE(dir + "graf1.png");
   const std::string g1 = dir + "graf1.png", g3 = dir + "graf3.png";

@@ -6,8 +6,6 @@
 
 #include "cli_overrides.hpp"
 #include "command.hpp"
-#include "config.hpp"
-#include "geotrack/core/numeric.hpp"
 
 namespace geotrack::cli {
 namespace {
@@ -33,17 +31,6 @@ void setup(CLI::App& app) {
     a->overrides.apply(cfg);
     validate(cfg);
     std::fputs(to_yaml(cfg).c_str(), stdout);
-    // The georeferencing section, as `georeference` reads it.
-    const Config g = a->config.empty() ? Config{} : Config::from_yaml_file(a->config);
-    const auto& r = g.georef;
-    std::printf("georef:\n  transformation:\n    source_crs: %s\n    target_crs: %s\n    cutout_width_px: %s\n",
-                r.source_crs.c_str(), r.target_crs.c_str(), r.cutout_width_px ? format_g(*r.cutout_width_px, 15).c_str() : "~");
-    std::printf("  filtering:\n    filter_type: %s\n    kernel_size: %s\n    min_traj_length: %lld\n    visibility_margin: %s\n",
-                r.filter_type.c_str(), format_g(r.kernel_size, 15).c_str(), static_cast<long long>(r.min_traj_length),
-                format_g(r.visibility_margin, 15).c_str());
-    std::printf("  processing:\n    ref_frame: %lld\n    use_master: %s\n    recompute: %s\n    geo_source: %s\n",
-                static_cast<long long>(r.ref_frame), r.use_master ? "true" : "false", r.recompute ? "true" : "false",
-                r.geo_source ? r.geo_source->c_str() : "~");
   });
 }
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "command.hpp"
-#include "config.hpp"
+#include "pipeline_config.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
@@ -48,14 +48,13 @@ geotrack::traffic::DatasetTable run_with(const geotrack::TrackTable& t, const ge
 void run(const Args& a) {
   using namespace geotrack;
   const auto t0 = std::chrono::steady_clock::now();
-  cli::Config cfg;
-  if (!a.config.empty()) cfg.merge_yaml_file(a.config);
+  cli::PipelineConfig cfg = cli::load_pipeline_config(a.config);
   if (!a.crs.empty()) cfg.georef.target_crs = a.crs;
   if (a.min_traj_length >= 0) cfg.georef.min_traj_length = a.min_traj_length;
   if (a.interpolate) cfg.extraction.interpolate = true;
   if (!a.smoother.empty()) cfg.georef.filter_type = a.smoother;
   const auto [W, H] = parse_size(a.frame_size);
-  traffic::PostprocessOptions opt = cfg.postprocess_options(W, H, a.fps);
+  traffic::PostprocessOptions opt = cli::postprocess_options(cfg, W, H, a.fps);
   opt.run_extraction = a.recompute;
   opt.output_filter.inclusive = a.inclusive;
 
@@ -102,14 +101,14 @@ void run(const Args& a) {
   const traffic::PostprocessInputs in{stamps ? &*stamps : nullptr, seg ? &*seg : nullptr};
 
   traffic::DatasetTable d;
-  const auto dim = cfg.dimension_options(W, H);
+  const auto dim = cli::dimension_options(cfg, W, H);
   auto with_estimator = [&](const auto& smoother) {
     if (a.naive) return run_with(tracks, chain, opt, in, smoother, traffic::NaiveDimensionEstimator({.visibility = dim.visibility}));
     return run_with(tracks, chain, opt, in, smoother, traffic::AzimuthFilterEstimator(dim));
   };
   using traffic::smoothing::parse_boundary;
   if (cfg.georef.filter_type == "savgol") {
-    traffic::smoothing::SavitzkyGolay::Options so{.window = cfg.savgol_window(), .order = 2};
+    traffic::smoothing::SavitzkyGolay::Options so{.window = cli::savgol_window(cfg), .order = 2};
     if (!a.boundary.empty()) so.boundary = parse_boundary(a.boundary);
     d = with_estimator(traffic::smoothing::SavitzkyGolay(so));
   } else {

@@ -245,6 +245,33 @@ inline constexpr const char* kUltralyticsKeys[] = {
     "auto_augment",
     "erasing",
     "cfg"};
+inline constexpr const char* kGeorefKeys[] = {
+    "transformation",
+    "transformation.source_crs",
+    "transformation.target_crs",
+    "transformation.cutout_width_px",
+    "matching",  // the orthophoto registration's (geotrack georegister takes them as options)
+    "matching.detector_name",
+    "matching.matcher_name",
+    "matching.filter_type",
+    "matching.sift_enable_precise_upscale",
+    "matching.max_features",
+    "matching.filter_ratio",
+    "matching.ransac_method",
+    "matching.ransac_epipolar_threshold",
+    "matching.ransac_max_iter",
+    "matching.ransac_confidence",
+    "matching.rsift_eps",
+    "filtering",
+    "filtering.filter_type",
+    "filtering.kernel_size",
+    "filtering.min_traj_length",
+    "filtering.visibility_margin",
+    "processing",
+    "processing.ref_frame",
+    "processing.use_master",
+    "processing.recompute",
+    "processing.geo_source"};
 inline constexpr const char* kProcessingKeys[] = {
     "cut_frame_left",
     "cut_frame_right"};

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The extraction pipeline's sections of the YAML configuration, with the reference's key
 /// names (geotrax_default.yaml): `processing`, `output`, `extraction`, `stabilo`, `tracker`,
-/// `ultralytics` (detection) and `visualization`. Loading checks every key against the reference
+/// `ultralytics` (detection), `georef` and `visualization`: one loader for every subcommand. Loading checks every key against the reference
 /// schema (unknown keys are errors naming file, line and key); `to_yaml` prints the effective
 /// values (`geotrack config --print`). Defaults are the paper's (library defaults).
 #pragma once
@@ -9,6 +9,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -16,13 +18,13 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
 #include "config_keys.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/pipeline/video.hpp"
 #include "geotrack/registration/config.hpp"
 #include "geotrack/tracking/tracker.hpp"
 #include "geotrack/traffic/dimensions.hpp"
+#include "geotrack/traffic/postprocess.hpp"
 #include "outputs.hpp"
 
 namespace geotrack::cli {
@@ -67,6 +69,21 @@ struct VisualizationConfig {
   std::vector<ClassId> class_filter;  ///< classes not drawn
 };
 
+/// Georeferencing settings (`georef:` transformation, filtering, processing; its `matching:` keys
+/// are the orthophoto registration's, accepted and left to `geotrack georegister`).
+struct GeorefConfig {
+  std::string source_crs = "epsg:4326";       ///< CRS of the orthophoto affine; only WGS84 is supported
+  std::string target_crs = "epsg:5186";       ///< local CRS (geo::crs_from_name)
+  std::optional<double> cutout_width_px = 15000;  ///< original cut-out width for the centre-file source (px)
+  std::string filter_type = "gaussian";       ///< speed smoother: gaussian or savgol
+  double kernel_size = 14;                    ///< Gaussian sigma or Savitzky-Golay window (frames)
+  std::int64_t min_traj_length = 15;          ///< output filter (non-interpolated rows)
+  double visibility_margin = 4;               ///< visibility flag margin (px)
+  std::int64_t ref_frame = 0;                 ///< reference frame of the stabilisation
+  bool use_master = true, recompute = false;  ///< master-frame registration options
+  std::optional<std::string> geo_source;      ///< metadata-tif, text-file, center-text-file; none = auto
+};
+
 /// Every section the pipeline reads.
 struct PipelineConfig {
   pipeline::FrameRange processing{};
@@ -76,6 +93,7 @@ struct PipelineConfig {
   TrackingConfig tracker{};
   DetectionConfig detection{};
   VisualizationConfig visualization{};
+  GeorefConfig georef{};
   std::filesystem::path source;  ///< the file it was loaded from ('' = built-in defaults)
 };
 
@@ -119,6 +137,14 @@ void read(const YAML::Node& n, const char* key, T& out, const std::string& where
   if (!v || v.IsNull()) return;
   out = get<T>(v, where + "." + key, file);
 }
+/// An optional setting: null clears it, a value sets it, absence keeps it.
+template <class T>
+void read(const YAML::Node& n, const char* key, std::optional<T>& out, const std::string& where, const std::string& file) {
+  const YAML::Node v = n[key];
+  if (!v) return;
+  if (v.IsNull()) out.reset();
+  else out = get<T>(v, where + "." + key, file);
+}
 
 inline void read_tracker_options(const YAML::Node& n, tracking::TrackerOptions& o, const std::string& where, const std::string& file) {
   if (!n || !n.IsMap()) return;
@@ -135,14 +161,14 @@ inline void read_tracker_options(const YAML::Node& n, tracking::TrackerOptions& 
 
 }  // namespace detail
 
-/// Applies a YAML document over `cfg` (keys absent keep their value). Sections other than the
-/// pipeline's (input, batch, georef, plotting) are left to the georeferencing configuration.
+/// Applies a YAML document over `cfg` (keys absent keep their value). The sections geotrack does
+/// not read (input, batch, plotting) are accepted as a whole.
 /// @throws Error naming file, line and key for an unknown key, a wrong type or an unsupported value.
 inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::string& file) {
   using detail::read;
   if (!root || root.IsNull()) return;
   if (!root.IsMap()) throw make_error({file, 1}, "the configuration must be a YAML mapping");
-  static constexpr const char* other_sections[] = {"input", "batch", "georef", "plotting"};
+  static constexpr const char* other_sections[] = {"input", "batch", "plotting"};
   for (const auto& kv : root) {
     const std::string s = kv.first.as<std::string>();
     const YAML::Node n = kv.second;
@@ -240,6 +266,29 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
       read(n, "speed_unit", v.speed_unit, s, file);
       read(n, "speed_deadzone", v.speed_deadzone, s, file);
       read(n, "class_filter", v.class_filter, s, file);
+    } else if (s == "georef") {
+      detail::check_keys(n, keys::kGeorefKeys, s, file);
+      auto& g = cfg.georef;
+      if (const auto t = n["transformation"]; t && t.IsMap()) {
+        const std::string w = s + ".transformation";
+        read(t, "source_crs", g.source_crs, w, file);
+        read(t, "target_crs", g.target_crs, w, file);
+        read(t, "cutout_width_px", g.cutout_width_px, w, file);
+      }
+      if (const auto f = n["filtering"]; f && f.IsMap()) {
+        const std::string w = s + ".filtering";
+        read(f, "filter_type", g.filter_type, w, file);
+        read(f, "kernel_size", g.kernel_size, w, file);
+        read(f, "min_traj_length", g.min_traj_length, w, file);
+        read(f, "visibility_margin", g.visibility_margin, w, file);
+      }
+      if (const auto pr = n["processing"]; pr && pr.IsMap()) {
+        const std::string w = s + ".processing";
+        read(pr, "ref_frame", g.ref_frame, w, file);
+        read(pr, "use_master", g.use_master, w, file);
+        read(pr, "recompute", g.recompute, w, file);
+        read(pr, "geo_source", g.geo_source, w, file);
+      }
     } else if (std::none_of(std::begin(other_sections), std::end(other_sections), [&](const char* o) { return s == o; })) {
       throw make_error({file, kv.first.Mark().line + 1, s}, "unknown configuration section");
     }
@@ -261,6 +310,42 @@ inline void validate(const PipelineConfig& c) {
   tracking::validate(c.tracker.bytetrack);
   registration::validate(c.stabilo);
   traffic::AzimuthFilterEstimator::validate(c.extraction.dimensions);
+  const auto& geo = c.georef;
+  const std::string f = c.source.string();
+  if (geo.min_traj_length < 0)
+    throw make_error({f, 0, "georef.filtering.min_traj_length"}, "must be >= 0", std::to_string(geo.min_traj_length));
+  if (geo.filter_type != "gaussian" && geo.filter_type != "savgol")
+    throw make_error({f, 0, "georef.filtering.filter_type"}, "must be gaussian or savgol", geo.filter_type);
+  if (!(geo.kernel_size >= 1)) throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be >= 1", std::to_string(geo.kernel_size));
+  if (geo.source_crs != "epsg:4326" && geo.source_crs != "EPSG:4326")
+    throw make_error({f, 0, "georef.transformation.source_crs"}, "only epsg:4326 (WGS84) is supported", geo.source_crs);
+}
+
+/// The post-processing options of the georeferencing stage (frame size and fps from the caller).
+/// @throws Error for values outside their ranges (naming the YAML key).
+[[nodiscard]] inline traffic::PostprocessOptions postprocess_options(const PipelineConfig& c, double width_px,
+                                                                     double height_px, double fps) {
+  validate(c);
+  traffic::PostprocessOptions o;
+  o.visibility = {width_px, height_px, c.georef.visibility_margin};
+  o.kinematics.fps = fps;
+  o.output_filter.min_rows = c.georef.min_traj_length;
+  o.min_track.min_rows = c.extraction.min_track_length;
+  o.interpolate = c.extraction.interpolate;
+  traffic::validate(o);
+  return o;
+}
+/// The dimension estimator's options with the frame size filled in.
+[[nodiscard]] inline traffic::AzimuthFilterEstimator::Options dimension_options(const PipelineConfig& c, double width_px,
+                                                                                double height_px) {
+  auto d = c.extraction.dimensions;
+  d.visibility.frame_width_px = width_px, d.visibility.frame_height_px = height_px;
+  return d;
+}
+/// Savitzky-Golay window from georef.filtering.kernel_size: the odd number at or above it.
+[[nodiscard]] inline int savgol_window(const PipelineConfig& c) {
+  const int k = static_cast<int>(std::lround(c.georef.kernel_size));
+  return k % 2 == 1 ? k : k + 1;
 }
 
 /// Loads a YAML file over the defaults. @throws Error naming the file (and line, key).
@@ -275,7 +360,6 @@ inline void validate(const PipelineConfig& c) {
     throw make_error({file.string(), e.mark.line + 1}, "YAML syntax error: " + e.msg);
   }
   apply_yaml(cfg, root, file.string());
-  (void)Config::from_yaml_file(file);  // the georeferencing sections (georef:) are checked there
   cfg.source = file;
   validate(cfg);
   return cfg;
@@ -351,6 +435,25 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "iou" << YAML::Value << d.iou << YAML::Key << "max_det" << YAML::Value << d.max_det;
   y << YAML::Key << "classes" << YAML::Value << YAML::Flow << d.classes;
   y << YAML::Key << "agnostic_nms" << YAML::Value << d.agnostic_nms << YAML::EndMap;
+  const auto& g = c.georef;
+  const auto null_or = [&y](const auto& opt) {
+    if (opt) y << *opt;
+    else y << YAML::Null;
+  };
+  y << YAML::Key << "georef" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "transformation" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "source_crs" << YAML::Value << g.source_crs << YAML::Key << "target_crs" << YAML::Value << g.target_crs;
+  y << YAML::Key << "cutout_width_px" << YAML::Value;
+  null_or(g.cutout_width_px);
+  y << YAML::EndMap << YAML::Key << "filtering" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "filter_type" << YAML::Value << g.filter_type << YAML::Key << "kernel_size" << YAML::Value << g.kernel_size;
+  y << YAML::Key << "min_traj_length" << YAML::Value << g.min_traj_length;
+  y << YAML::Key << "visibility_margin" << YAML::Value << g.visibility_margin;
+  y << YAML::EndMap << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "ref_frame" << YAML::Value << g.ref_frame << YAML::Key << "use_master" << YAML::Value << g.use_master;
+  y << YAML::Key << "recompute" << YAML::Value << g.recompute << YAML::Key << "geo_source" << YAML::Value;
+  null_or(g.geo_source);
+  y << YAML::EndMap << YAML::EndMap;
   const auto& v = c.visualization;
   y << YAML::Key << "visualization" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "tail_length" << YAML::Value << v.tail_length << YAML::Key << "line_width" << YAML::Value << v.line_width;

@@ -142,7 +142,7 @@ TEST_CASE("paper registrar is identical to the reference OpenCV sequence on warp
       max_rel = std::max(max_rel, rel);
       identical += bit_identical;
       CHECK(rel <= 1e-9);
-      const double e = test::mean_corner_error(h, rep.ref_from_cur, scene.image.cols, scene.image.rows);
+      const double e = metrics::mean_corner_error(h, rep.ref_from_cur, scene.image.cols, scene.image.rows);
       errors.push_back(e);
       ++total;
       below_1px += e < 1.0;
@@ -177,7 +177,7 @@ TEST_CASE("SIFT registers the Oxford graffiti pair within 2 px of the ground tru
   CHECK(reg.set_reference(g1, {}).status == Status::ok);
   const auto rep = reg.register_frame(g3, {});
   REQUIRE(rep.status == Status::ok);
-  const double e = test::mean_corner_error(cur_from_ref, rep.ref_from_cur, g1.cols, g1.rows);
+  const double e = metrics::mean_corner_error(cur_from_ref, rep.ref_from_cur, g1.cols, g1.rows);
   std::printf("graf1/graf3 SIFT: %zu/%zu keypoints, %zu matches, %zu inliers, mean corner error %.3f px\n",
               rep.keypoints_ref, rep.keypoints_cur, rep.good_matches, rep.inliers, e);
   CHECK(e < 2.0);

@@ -56,7 +56,7 @@ TEST_CASE("two identical frames register to the identity") {
   REQUIRE(rep.status == Status::ok);
   CHECK(rep.fallback == Fallback::none);
   CHECK(rep.inliers > 100);
-  CHECK(test::mean_corner_error(Homography::Identity(), rep.ref_from_cur, a.cols, a.rows) < 0.05);
+  CHECK(metrics::mean_corner_error(Homography::Identity(), rep.ref_from_cur, a.cols, a.rows) < 0.05);
   CHECK(rep.keypoints_ref > rep.keypoints_cur / 2);
   CHECK(rep.ms.total_ms > 0);
   CHECK(rep.ms.detect_ms > 0);
@@ -71,7 +71,7 @@ TEST_CASE("a shifted frame gives the shift") {
   Homography cur_from_ref = Homography::Identity();
   cur_from_ref(0, 2) = 12;
   cur_from_ref(1, 2) = -7;
-  CHECK(test::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 0.5);
+  CHECK(metrics::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 0.5);
   // Grey input gives the same result as BGR.
   cv::Mat grey;
   cv::cvtColor(shifted(a, 12, -7), grey, cv::COLOR_BGR2GRAY);
@@ -153,7 +153,7 @@ TEST_CASE("a frame of another size than the reference is refused with a status")
   REQUIRE(lax.set_reference(a, {}).ok());
   const auto ok = lax.register_frame(smaller, {});
   REQUIRE(ok.ok());
-  CHECK(test::mean_corner_error(Homography::Identity(), ok.ref_from_cur, 600, 400) < 0.5);
+  CHECK(metrics::mean_corner_error(Homography::Identity(), ok.ref_from_cur, 600, 400) < 0.5);
 }
 
 TEST_CASE("empty and unsupported frames") {
@@ -234,7 +234,7 @@ TEST_CASE_TEMPLATE("every detector and matcher registers a shifted frame through
       const auto rep = r.register_frame(b, {});
       INFO(to_string(c.detector) << " " << to_string(m) << " " << to_string(f));
       REQUIRE(rep.ok());
-      CHECK(test::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 1.0);
+      CHECK(metrics::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 1.0);
     }
 }
 
@@ -254,7 +254,7 @@ TEST_CASE("affine and similarity models register through the registrar") {
     REQUIRE(rep.ok());
     CHECK(rep.estimate(2, 0) == 0);
     CHECK(rep.estimate(2, 1) == 0);
-    CHECK(test::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 0.5);
+    CHECK(metrics::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 0.5);
   }
 }
 

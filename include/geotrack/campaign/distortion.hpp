@@ -68,10 +68,9 @@ struct DistortionDraw {
   [[nodiscard]] int blur_kernel() const noexcept { return 2 * (blur_draw / 2) + 1; }
 };
 
-/// Draws one trial for an image of `image_w` x `image_h` px, in the reference order:
-/// tx, ty, angle, scale, p1, p2, brightness, saturation, blur, fog.
-[[nodiscard]] inline DistortionDraw draw_distortion(Rng& rng, int image_w, int image_h,
-                                                    const DistortionOptions& o = {}) {
+/// Draws the geometric half of a trial (tx, ty, angle, scale, p1, p2, in the reference order);
+/// the photometric fields keep their identity values. For callers that need random warps only.
+[[nodiscard]] inline DistortionDraw draw_geometry(Rng& rng, int image_w, int image_h, const DistortionOptions& o = {}) {
   DistortionDraw d;
   const double fx = o.translation_frac * image_w, fy = o.translation_frac * image_h;
   d.tx = rng.uniform(-fx, fx);
@@ -80,6 +79,14 @@ struct DistortionDraw {
   d.scale = rng.uniform(o.scale_min, o.scale_max);
   d.p1 = rng.uniform(-o.max_perspective, o.max_perspective);
   d.p2 = rng.uniform(-o.max_perspective, o.max_perspective);
+  return d;
+}
+
+/// Draws one trial for an image of `image_w` x `image_h` px, in the reference order:
+/// tx, ty, angle, scale, p1, p2, brightness, saturation, blur, fog.
+[[nodiscard]] inline DistortionDraw draw_distortion(Rng& rng, int image_w, int image_h,
+                                                    const DistortionOptions& o = {}) {
+  DistortionDraw d = draw_geometry(rng, image_w, image_h, o);
   d.brightness = rng.uniform(o.brightness_min, o.brightness_max);
   d.saturation = rng.uniform(o.saturation_min, o.saturation_max);
   d.blur_draw = static_cast<int>(rng.randint(0, o.blur_draw_max));

@@ -200,7 +200,7 @@ TEST_CASE("video: an exception in the decoder thread reaches the caller after th
   CHECK_FALSE(pre.next(f));
 }
 
-TEST_CASE("pipeline: registration workers give the serial run's output, failure policy included") {
+TEST_CASE("pipeline: registration workers give the serial run's output with the failure policy") {
   // A textured scene shifted by 2 px per frame; frame 3 is blank (no features -> last good).
   cv::Mat scene(240, 320, CV_8UC3);
   cv::RNG rng(7);

@@ -41,7 +41,7 @@ inline bool reset_peak_rss() {
 /// limit of 32 MiB on 64-bit) in the heap when they are freed, instead of returning them to the
 /// kernel with munmap and faulting fresh zeroed pages in on the next frame. Video work allocates
 /// and frees the same few frame-sized buffers every frame (OpenCV's ORB builds its pyramid anew on
-/// every call); with glibc's dynamic defaults a 4K registration takes ~25 000 page faults per frame
+/// every call); with glibc's dynamic defaults a 4K registration takes ~20 000 page faults per frame
 /// and a third of its CPU time in the kernel (docs/performance.md). Process-wide: call it once at
 /// start-up in a program that processes video (the geotrack program and the benchmarks do).
 /// Returns false where the C library is not glibc or refused the setting.

@@ -95,7 +95,8 @@ void BM_GraffitiSettings(benchmark::State& state) {
     fo.threshold_px = o.fitter.threshold_px;
     fo.confidence = o.fitter.confidence;
     fo.max_iterations = static_cast<std::size_t>(o.fitter.max_iterations);
-    registration::Georegistrar<features::RootSift, matching::BruteForceMatcher, robust::Fitter> g(o, {}, {}, robust::Fitter(fo));
+    registration::Georegistrar<features::RootSift, matching::BruteForceMatcher, robust::Fitter> g(
+        o, features::RootSift(), matching::BruteForceMatcher(), robust::Fitter(fo));
     for (auto _ : state) rep = g.register_pair(a, b);
   } else {
     o.fitter.method = static_cast<int>(state.range(2));

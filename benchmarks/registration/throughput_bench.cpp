@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 
 #include "geotrack/campaign/distortion.hpp"
 #include "geotrack/campaign/scenes.hpp"
@@ -80,14 +81,7 @@ void run(benchmark::State& state) {
       for (std::size_t i = 0; i < reps.size(); ++i) {
         ce.push_back(metrics::mean_corner_error(d[k].truth[i], reps[i].ref_from_cur, d[k].scene.image.cols,
                                                 d[k].scene.image.rows));
-        const auto& t = reps[i].ms;
-        sum.grey_ms += t.grey_ms;
-        sum.mask_ms += t.mask_ms;
-        sum.resize_ms += t.resize_ms;
-        sum.detect_ms += t.detect_ms;
-        sum.match_ms += t.match_ms;
-        sum.fit_ms += t.fit_ms;
-        sum.total_ms += t.total_ms;
+        sum += reps[i].ms;
         ++frames;
       }
     }
@@ -96,12 +90,7 @@ void run(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["hea_1px"] = metrics::hea(ce, 1.0);
   state.counters["median_ce_px"] = metrics::median(ce);
-  state.counters["grey_ms"] = sum.grey_ms / n;
-  state.counters["mask_ms"] = sum.mask_ms / n;
-  state.counters["resize_ms"] = sum.resize_ms / n;
-  state.counters["detect_ms"] = sum.detect_ms / n;
-  state.counters["match_ms"] = sum.match_ms / n;
-  state.counters["fit_ms"] = sum.fit_ms / n;
+  for (const auto& f : registration::kStepFields) state.counters[std::string(f.name) + "_ms"] = sum.*f.ms / n;
   state.counters["frame_ms"] = sum.total_ms / n;
 }
 

@@ -124,9 +124,8 @@ void run(const Args& a, CLI::App* cmd) {
     j["good_matches"] = rep.good_matches;
     j["inliers"] = rep.inliers;
     j["ms"] = rep.ms.total_ms;
-    j["ms_steps"] = {{"grey", rep.ms.grey_ms}, {"clahe", rep.ms.clahe_ms},   {"mask", rep.ms.mask_ms},
-                     {"resize", rep.ms.resize_ms}, {"detect", rep.ms.detect_ms}, {"match", rep.ms.match_ms},
-                     {"fit", rep.ms.fit_ms},       {"set_reference", ref_rep.ms.total_ms}};
+    for (const auto& f : registration::kStepFields) j["ms_steps"][f.name] = rep.ms.*f.ms;
+    j["ms_steps"]["set_reference"] = ref_rep.ms.total_ms;
     std::printf("%s\n", j.dump().c_str());
     return;
   }

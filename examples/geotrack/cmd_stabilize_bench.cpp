@@ -134,17 +134,11 @@ void setup(CLI::App& app) {
     j["hea_2px"] = metrics::hea(ce, 2.0);
     j["median_corner_error_px"] = metrics::median(ce);
     // Per-step medians (ms per frame, wall time of the step inside its thread).
-    const auto step = [&](double registration::StepTimings::*field) {
+    for (const auto& f : registration::kStepFields) {
       std::vector<double> v;
-      for (const auto& r : reps) v.push_back(r.ms.*field);
-      return metrics::median(v);
-    };
-    j["steps_ms"] = {{"grey", step(&registration::StepTimings::grey_ms)},
-                     {"mask", step(&registration::StepTimings::mask_ms)},
-                     {"resize", step(&registration::StepTimings::resize_ms)},
-                     {"detect", step(&registration::StepTimings::detect_ms)},
-                     {"match", step(&registration::StepTimings::match_ms)},
-                     {"fit", step(&registration::StepTimings::fit_ms)}};
+      for (const auto& r : reps) v.push_back(r.ms.*f.ms);
+      j["steps_ms"][f.name] = metrics::median(v);
+    }
     if (a.json) {
       std::printf("%s\n", j.dump().c_str());
     } else {

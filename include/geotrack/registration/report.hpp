@@ -38,7 +38,23 @@ struct StepTimings {
   double match_ms = 0;  ///< k-NN and filter
   double fit_ms = 0;
   double total_ms = 0;
+
+  StepTimings& operator+=(const StepTimings& o) noexcept {
+    grey_ms += o.grey_ms, clahe_ms += o.clahe_ms, mask_ms += o.mask_ms, resize_ms += o.resize_ms;
+    detect_ms += o.detect_ms, match_ms += o.match_ms, fit_ms += o.fit_ms, total_ms += o.total_ms;
+    return *this;
+  }
 };
+
+/// The steps of StepTimings by name (total_ms excluded), for reports that list every step.
+struct StepField {
+  const char* name;
+  double StepTimings::*ms;
+};
+inline constexpr StepField kStepFields[] = {
+    {"grey", &StepTimings::grey_ms},     {"clahe", &StepTimings::clahe_ms},   {"mask", &StepTimings::mask_ms},
+    {"resize", &StepTimings::resize_ms}, {"detect", &StepTimings::detect_ms}, {"match", &StepTimings::match_ms},
+    {"fit", &StepTimings::fit_ms}};
 
 /// Result of registering one frame (or setting the reference: then only the keypoint counts and
 /// the timings up to detection are filled).

@@ -1,14 +1,12 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack mot-eval`: CLEAR-MOT, Identity and HOTA of a tracker output against ground truth
 /// (MOTChallenge text files; py-motmetrics / TrackEval semantics).
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <iostream>
 #include <string>
 
 #include "command.hpp"
-#include "geotrack/metrics/mot.hpp"
+#include "mot_eval.hpp"
 
 namespace {
 using namespace geotrack;
@@ -28,14 +26,7 @@ void setup(CLI::App& app) {
     const auto& i = e.identity;
     const auto& h = e.hota;
     if (*json) {
-      nlohmann::ordered_json j = {
-          {"IDF1", i.idf1}, {"IDP", i.idp}, {"IDR", i.idr}, {"Recall", c.recall}, {"Precision", c.precision},
-          {"GT", c.num_unique_objects}, {"MT", c.mostly_tracked}, {"PT", c.partially_tracked}, {"ML", c.mostly_lost},
-          {"FP", c.false_positives}, {"FN", c.misses}, {"IDSW", c.id_switches}, {"FM", c.fragmentations},
-          {"MOTA", c.mota}, {"MOTP", c.motp}, {"HOTA", h.hota}, {"DetA", h.det_a}, {"AssA", h.ass_a_mean},
-          {"LocA", h.loc_a_mean}, {"DetRe", h.det_re}, {"DetPr", h.det_pr}, {"AssRe", h.ass_re_mean},
-          {"AssPr", h.ass_pr_mean}, {"frames", c.num_frames}, {"gt_boxes", c.num_objects}, {"tracker_boxes", c.num_predictions}};
-      std::cout << j.dump(2) << "\n";
+      std::cout << cli::mot_eval_json(e).dump(2) << "\n";
       return;
     }
     std::printf("IDF1 %.6f  IDP %.6f  IDR %.6f\n", i.idf1, i.idp, i.idr);

@@ -2,8 +2,6 @@
 /// @file `geotrack track`: BoT-SORT or ByteTrack over a MOTChallenge detection file, with the
 /// camera-motion compensation chosen on the command line (none, sparse optical flow from images
 /// or a video, warps from a file, or the stabilisation homographies).
-#include <yaml-cpp/yaml.h>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -21,57 +19,15 @@
 #include "geotrack/tracking.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "progress.hpp"
+#include "track_app.hpp"
 
 namespace {
 using namespace geotrack;
 
 struct Args {
-  std::string tracker = "botsort", dets, out, gmc = "none", warps, images, video, config, homographies, warps_out;
-  tracking::TrackerOptions opt;
+  std::string dets, out, warps, images, video, homographies, warps_out;
+  cli::TrackerArgs trk;
 };
-
-/// Applies the keys of an Ultralytics-style tracker YAML (botsort.yaml / bytetrack.yaml).
-void apply_config(const std::string& path, Args& a, const std::set<std::string>& given) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw make_error({path}, std::string("cannot read YAML: ") + e.what());
-  }
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    const auto num = [&](double& dst) {
-      if (!given.count(key)) dst = v.as<double>();
-    };
-    try {
-      if (key == "tracker_type") {
-        if (!given.count("tracker")) a.tracker = v.as<std::string>();
-      } else if (key == "track_high_thresh") num(a.opt.track_high_thresh);
-      else if (key == "track_low_thresh") num(a.opt.track_low_thresh);
-      else if (key == "new_track_thresh") num(a.opt.new_track_thresh);
-      else if (key == "match_thresh") num(a.opt.match_thresh);
-      else if (key == "frame_rate") num(a.opt.frame_rate);
-      else if (key == "track_buffer") {
-        if (!given.count(key)) a.opt.track_buffer = v.as<int>();
-      } else if (key == "fuse_score") a.opt.fuse_score = v.as<bool>();
-      else if (key == "update_on_empty_frame") {
-        if (!given.count(key)) a.opt.update_on_empty_frame = v.as<bool>();
-      } else if (key == "gmc_method") {
-        if (!given.count("gmc")) {
-          const std::string m = v.as<std::string>();
-          a.gmc = (m == "sparseOptFlow" || m == "sparse") ? "sparse" : (m == "none" || m == "None") ? "none" : m;
-        }
-      } else if (key == "proximity_thresh" || key == "appearance_thresh" || key == "with_reid") {
-        if (key == "with_reid" && v.as<bool>()) throw make_error({path, 0, key}, "re-identification is not supported", "true");
-      } else {
-        throw make_error({path, 0, key}, "unknown tracker option");
-      }
-    } catch (const YAML::Exception& e) {
-      throw make_error({path, 0, key}, std::string("bad value: ") + e.what());
-    }
-  }
-}
 
 /// Frames for the sparse-optical-flow GMC: an image pattern (printf, 1-based frame) or a video.
 class FrameSource {
@@ -108,22 +64,21 @@ template <class T>
 void run(Args& a) {
   const io::MotTable table = io::read_mot(a.dets);
   const auto frames = io::detections_by_frame(table);
-  const FrameIndex last = frames.empty() ? -1 : frames.rbegin()->first;
   std::function<tracking::Affine2(FrameIndex)> warp_of = [](FrameIndex) { return tracking::identity_warp(); };
   std::optional<FrameSource> source;
   tracking::SparseOptFlowGmc sparse;
   tracking::ExternalWarps external;
   tracking::RegistrarGmc registrar;
   io::FrameHomographies hs;
-  if (a.gmc == "sparse") {
+  if (a.trk.gmc == "sparse") {
     if (a.images.empty() == a.video.empty()) throw make_error({"", 0, "--gmc sparse"}, "needs exactly one of --images or --video");
     source.emplace(a.images, a.video);
     warp_of = [&](FrameIndex k) { return sparse.estimate(source->get(k)); };
-  } else if (a.gmc == "warps") {
+  } else if (a.trk.gmc == "warps") {
     if (a.warps.empty()) throw make_error({"", 0, "--gmc warps"}, "needs --warps FILE");
     external = tracking::ExternalWarps(io::read_warps(a.warps));
     warp_of = [&](FrameIndex k) { return external.estimate(k); };
-  } else if (a.gmc == "registrar") {
+  } else if (a.trk.gmc == "registrar") {
     if (a.homographies.empty()) throw make_error({"", 0, "--gmc registrar"}, "needs --homographies FILE (_vid_transf.txt)");
     hs = io::read_vid_transf(a.homographies);
     warp_of = [&](FrameIndex k) {
@@ -133,78 +88,41 @@ void run(Args& a) {
       else if (k == 0) h = Homography::Identity();
       return registrar.estimate(h);
     };
-  } else if (a.gmc != "none") {
-    throw make_error({"", 0, "--gmc"}, "must be none, sparse, warps or registrar", a.gmc);
+  } else if (a.trk.gmc != "none") {
+    throw make_error({"", 0, "--gmc"}, "must be none, sparse, warps or registrar", a.trk.gmc);
   }
-  T tracker(a.opt);
-  std::vector<io::MotTrackRow> rows;
-  std::map<FrameIndex, tracking::Affine2> used;
-  std::set<TrackId> ids;
-  const Detections none;
-  cli::Progress progress("track", last + 1, "frames");
+  T tracker(a.trk.opt);
   const auto t0 = std::chrono::steady_clock::now();
-  double tracker_ms = 0;
-  for (FrameIndex k = 0; k <= last; ++k) {
-    const auto it = frames.find(k);
-    const Detections& d = it == frames.end() ? none : it->second;
-    if (d.empty() && !a.opt.update_on_empty_frame) {
-      (void)tracker.update(d, nullptr);  // skipped, as Ultralytics 8.0.x: no GMC either
-    } else {
-      const tracking::Affine2 w = warp_of(k);
-      used[k] = w;
-      const auto s = std::chrono::steady_clock::now();
-      for (const auto& o : tracker.update(d, w)) rows.push_back({k, o.id, o.box, o.score, o.class_id}), ids.insert(o.id);
-      tracker_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s).count();
-    }
-    progress.advance();
-  }
-  progress.finish();
-  io::write_mot_tracks(a.out, rows);
-  if (!a.warps_out.empty()) io::write_warps(a.warps_out, used);
+  const cli::TrackRun run = cli::track_sequence(tracker, frames, warp_of, a.trk.opt.update_on_empty_frame);
+  const FrameIndex last = run.frames - 1;
+  io::write_mot_tracks(a.out, run.rows);
+  if (!a.warps_out.empty()) io::write_warps(a.warps_out, run.warps);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!cli::global_options().quiet)
     std::fprintf(stderr, "track: %lld frames, %zu rows, %zu IDs -> %s (tracker %.3f ms/frame, total %.2f s)\n",
-                 static_cast<long long>(last + 1), rows.size(), ids.size(), a.out.c_str(),
-                 last >= 0 ? tracker_ms / static_cast<double>(last + 1) : 0.0, total);
+                 static_cast<long long>(last + 1), run.rows.size(), run.ids.size(), a.out.c_str(),
+                 last >= 0 ? run.tracker_ms / static_cast<double>(last + 1) : 0.0, total);
 }
 
 void setup(CLI::App& app) {
   auto* cmd = app.add_subcommand("track", "Track detections with BoT-SORT or ByteTrack (paper §3.3; Ultralytics 8.0.x behaviour)");
   auto a = std::make_shared<Args>();
-  cmd->add_option("--tracker", a->tracker, "botsort or bytetrack (default botsort)")->check(CLI::IsMember({"botsort", "bytetrack"}));
   cmd->add_option("--dets", a->dets, "Detections, MOT rows frame,id,x,y,w,h,score[,class] (1-based frames, px, x,y top-left)")
       ->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "Output tracks: frame,id,x,y,w,h,score,class (Kalman boxes, px)")->required();
-  cmd->add_option("--gmc", a->gmc, "Camera-motion compensation: none, sparse, warps or registrar (default none)");
+  cmd->add_option("--gmc", a->trk.gmc, "Camera-motion compensation: none, sparse, warps or registrar (default none)");
   cmd->add_option("--warps", a->warps, "With --gmc warps: file of 'frame a00 a01 a02 a10 a11 a12' rows (1-based frames); default none");
   cmd->add_option("--homographies", a->homographies, "With --gmc registrar: _vid_transf.txt (ref_from_cur per 0-based frame); default none");
   cmd->add_option("--images", a->images, "With --gmc sparse: printf pattern of the frames, 1-based (e.g. img1/%06d.jpg); default none");
   cmd->add_option("--video", a->video, "With --gmc sparse: the video file (frame 1 = first frame); default none");
   cmd->add_option("--warps-out", a->warps_out, "Write the warps used per processed frame (same format as --warps); default: not written");
-  cmd->add_option("--config", a->config, "Ultralytics-style tracker YAML (botsort.yaml keys); command-line options win; default: built-in BoT-SORT/ByteTrack values");
-  cmd->add_option("--track-high-thresh", a->opt.track_high_thresh, "First-association score threshold (default 0.5)");
-  cmd->add_option("--track-low-thresh", a->opt.track_low_thresh, "Second-association score threshold (default 0.1)");
-  cmd->add_option("--new-track-thresh", a->opt.new_track_thresh, "Score to start a track (default 0.6)");
-  cmd->add_option("--match-thresh", a->opt.match_thresh, "First-association cost limit, 1 - IoU*score (default 0.8)");
-  cmd->add_option("--track-buffer", a->opt.track_buffer, "Frames a lost track is kept at 30 fps (default 30)");
-  cmd->add_option("--frame-rate", a->opt.frame_rate, "Video rate in fps; scales the buffer (default 30)");
-  cmd->add_flag("--update-on-empty-frame", a->opt.update_on_empty_frame,
-                "Run the update on frames without detections (Ultralytics >= mid-2025; default off = 8.0.x)");
+  cli::add_tracker_options(cmd, a->trk);
   cmd->callback([a, cmd] {
-    std::set<std::string> given;
-    for (const auto* o : cmd->get_options())
-      if (o->count() > 0) {
-        std::string n = o->get_name(false, true);
-        while (!n.empty() && n.front() == '-') n.erase(n.begin());
-        for (char& c : n)
-          if (c == '-') c = '_';
-        given.insert(n);
-      }
-    if (!a->config.empty()) apply_config(a->config, *a, given);
-    tracking::validate(a->opt);
-    if (a->tracker == "botsort") run<tracking::BotSort<>>(*a);
-    else if (a->tracker == "bytetrack") run<tracking::ByteTrack>(*a);
-    else throw make_error({"", 0, "tracker"}, "must be botsort or bytetrack", a->tracker);
+    if (!a->trk.config.empty()) cli::apply_tracker_config_file(a->trk.config, a->trk, cli::given_options(cmd));
+    tracking::validate(a->trk.opt);
+    if (a->trk.tracker == "botsort") run<tracking::BotSort<>>(*a);
+    else if (a->trk.tracker == "bytetrack") run<tracking::ByteTrack>(*a);
+    else throw make_error({"", 0, "tracker"}, "must be botsort or bytetrack", a->trk.tracker);
   });
 }
 

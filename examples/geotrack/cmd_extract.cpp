@@ -9,6 +9,7 @@
 #include "cli_overrides.hpp"
 #include "command.hpp"
 #include "extract.hpp"
+#include "extract_summary.hpp"
 
 namespace geotrack::cli {
 namespace {
@@ -44,16 +45,7 @@ void run(const ExtractArgs& a) {
   const OutputPaths out = output_paths(a.video, cfg.output);
   if (!global_options().quiet) print_summary(r, out, a.run.resolved_registration_threads());
   if (!a.summary_json.empty()) {
-    const auto& rep = r.run;
-    nlohmann::json j = {{"video", a.video}, {"frames", rep.frames}, {"width", r.info.width}, {"height", r.info.height},
-                        {"fps", r.info.fps}, {"wall_s", rep.wall_s}, {"frames_per_s", rep.frames_per_s()},
-                        {"detections", rep.detections}, {"track_rows", r.rows_written}, {"tracks", r.tracks_written},
-                        {"registration_failures", rep.registration_failures},
-                        {"registration_threads", a.run.resolved_registration_threads()},
-                        {"ms_total", {{"decode_wait", rep.ms.decode_wait_ms}, {"detect", rep.ms.detect_ms},
-                                      {"register", rep.ms.register_ms}, {"track", rep.ms.track_ms},
-                                      {"stabilize", rep.ms.stabilize_ms}, {"decoder_busy", rep.decode_ms},
-                                      {"post", r.post_ms}, {"write", r.write_ms}}}};
+    const auto j = extract_summary_json(r, a.video, a.run.resolved_registration_threads());
     io::write_file_atomic(a.summary_json, j.dump(2) + "\n");
   }
 }

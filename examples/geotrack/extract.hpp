@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 #include <variant>
@@ -27,9 +28,15 @@
 
 namespace geotrack::cli {
 
-/// The program's run-time choice of detector (replayed files or an ONNX model).
+/// A detector given as a function (a host's own inference: the Python module's `detector` callback).
+struct FunctionDetector {
+  std::function<Detections(const cv::Mat&, FrameIndex)> fn;
+  [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) { return fn(frame, k); }
+};
+
+/// The program's run-time choice of detector (replayed files, an ONNX model, or a host's function).
 struct CliDetector {
-  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector> impl;
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, FunctionDetector> impl;
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
     return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
   }
@@ -42,6 +49,8 @@ struct DetectionSource {
   std::string format = "auto";       ///< auto, mot, yolo, tracks
   std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
   std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
+  /// A host's detector, used when set (instead of the files or the model).
+  std::function<Detections(const cv::Mat&, FrameIndex)> function;
 };
 
 /// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
@@ -57,6 +66,7 @@ struct DetectionSource {
 
 [[nodiscard]] inline CliDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
                                                const std::filesystem::path& video) {
+  if (src.function) return {FunctionDetector{src.function}};
   if (!src.detections.empty()) {
     const std::string f = src.format == "auto" ? detect_replay_format(src.detections) : src.format;
     if (f == "mot") return {detection::ReplayDetector::from_mot_file(src.detections)};
@@ -84,6 +94,7 @@ struct DetectionSource {
 struct ExtractRunOptions {
   std::size_t prefetch = 3;      ///< frames decoded ahead on the second thread, >= 1
   int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
+  bool write_outputs = true;     ///< write the track file and `_vid_transf.txt` (false: only return them)
   /// The thread count `registration_threads` stands for on this machine.
   [[nodiscard]] int resolved_registration_threads() const {
     if (registration_threads > 0) return registration_threads;
@@ -97,6 +108,8 @@ struct ExtractResult {
   std::size_t rows_written = 0, tracks_written = 0;
   double post_ms = 0, write_ms = 0;
   pipeline::VideoInfo info;
+  TrackTable tracks;                   ///< the track table written (post-processed)
+  io::FrameHomographies ref_from_cur;  ///< the stabilisation homographies (`_vid_transf.txt`)
 };
 
 namespace detail {
@@ -150,12 +163,16 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
   const auto t1 = std::chrono::steady_clock::now();
   const OutputPaths out = output_paths(video, cfg.output);
-  if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
-  io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  if (run.write_outputs) {
+    if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
+    io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  }
   res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   res.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   res.rows_written = t.size();
   res.tracks_written = t.index_by_id().size();
+  res.tracks = std::move(t);
+  res.ref_from_cur = std::move(table.ref_from_cur);
   return res;
 }
 

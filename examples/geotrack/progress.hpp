@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file A progress bar for long work: count, rate and ETA on stderr, redrawn at most 10 times a
-/// second, silent when stderr is not a terminal or --quiet is given.
+/// second, silent when stderr is not a terminal or --quiet is given. A host that runs the
+/// commands in-process (the Python module) observes every update through a ProgressHook, which
+/// may also cancel the work by throwing.
 #pragma once
 
 #include <unistd.h>
@@ -13,12 +15,40 @@
 
 namespace geotrack::cli {
 
+/// Observer of the progress of long work, installed per thread by a host that embeds the
+/// commands (ScopedProgressHook). A Progress created on that thread reports every update to it,
+/// from whichever thread updates it; `on_progress` may throw to cancel the work (the exception
+/// leaves the command like any error).
+struct ProgressHook {
+  virtual ~ProgressHook() = default;
+  /// @param label what is counted ("extract"); @param done units finished; @param total units (0 = unknown).
+  virtual void on_progress(const std::string& label, long long done, long long total) = 0;
+  bool draw_bar = true;  ///< draw the terminal bar too (when stderr is a terminal; --quiet is then ignored)
+};
+/// The hook of the calling thread (nullptr = none).
+inline ProgressHook*& current_progress_hook() {
+  thread_local ProgressHook* hook = nullptr;
+  return hook;
+}
+/// Installs a hook on the calling thread for its lifetime (the previous one is restored).
+class ScopedProgressHook {
+ public:
+  explicit ScopedProgressHook(ProgressHook* h) : previous_(current_progress_hook()) { current_progress_hook() = h; }
+  ScopedProgressHook(const ScopedProgressHook&) = delete;
+  ScopedProgressHook& operator=(const ScopedProgressHook&) = delete;
+  ~ScopedProgressHook() { current_progress_hook() = previous_; }
+
+ private:
+  ProgressHook* previous_;
+};
+
 class Progress {
  public:
   /// @param total number of units (0 = unknown); @param unit label such as "frames".
   Progress(std::string label, long long total, std::string unit = "items")
       : label_(std::move(label)), unit_(std::move(unit)), total_(total),
-        enabled_(!global_options().quiet && ::isatty(STDERR_FILENO) != 0),
+        hook_(current_progress_hook()),
+        enabled_((hook_ ? hook_->draw_bar : !global_options().quiet) && ::isatty(STDERR_FILENO) != 0),
         start_(Clock::now()), last_(start_) {}
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -27,6 +57,7 @@ class Progress {
   void advance(long long n = 1) { update(done_ + n); }
   void update(long long done) {
     done_ = done;
+    if (hook_) hook_->on_progress(label_, done_, total_);
     if (!enabled_) return;
     const auto now = Clock::now();
     if (now - last_ < std::chrono::milliseconds(100) && done_ != total_) return;
@@ -71,6 +102,7 @@ class Progress {
 
   std::string label_, unit_;
   long long total_ = 0, done_ = 0;
+  ProgressHook* hook_ = nullptr;
   bool enabled_ = false, finished_ = false;
   Clock::time_point start_, last_;
 };

@@ -1,0 +1,261 @@
+# SPDX-License-Identifier: MIT
+"""geotrack: georeferenced vehicle trajectories from high-altitude drone video.
+
+The method of Fonod et al., "Advanced computer vision for extracting georeferenced vehicle
+trajectories from drone imagery" (TR-C 2025), at the speed of geotrack's C++ engine and number
+for number the results of the ``geotrack`` program: detection (your detector, as a Python
+callable) -> tracking (BoT-SORT, ByteTrack) -> stabilisation (registration to a reference
+frame) -> georeferencing -> traffic metadata -> the dataset CSV. See docs/python.md.
+
+    >>> import geotrack
+    >>> tracks = geotrack.extract("flight.mp4", detector=my_detector)   # a TrackTable
+    >>> df = geotrack.georeference(tracks, geo_transf="flight_geo_transf.txt",
+    ...                            ortho_params="ortho.txt", flight_log="flight.csv")
+    >>> geotrack.write_dataset_csv(df, "flight.csv")
+
+Images are numpy uint8 arrays (H, W) or (H, W, 3) BGR, viewed without a copy; results are numpy
+arrays that own their memory, dicts, or pandas DataFrames (numpy dicts without pandas). Every
+call that computes releases the GIL; a Python callback (detector, progress) reacquires it.
+Ctrl-C stops a long call between frames and leaves no partial file. Bad input raises
+geotrack.Error (a ValueError) with the program's message (file, line, field, value).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import shutil
+from pathlib import Path
+from typing import Any, Callable, Dict, Mapping, Optional, Union
+
+import numpy as np
+
+from . import _geotrack
+from ._geotrack import (BotSort, ByteTrack, Error, Registrar, TrackTable, extract, read_image, register, track,
+                        write_image)
+from . import metrics
+
+__version__: str = _geotrack.__version__
+
+__all__ = [
+    "BotSort", "ByteTrack", "Error", "Registrar", "TrackTable", "extract", "georeference", "metrics", "read_dataset_csv",
+    "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+# ---- TrackTable: pandas -----------------------------------------------------------------------
+
+
+def _to_pandas(self: TrackTable) -> "Any":
+    """The track table as a pandas DataFrame (the columns of ``columns()``)."""
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - pandas is a Debian package of the project
+        raise ImportError("TrackTable.to_pandas() needs pandas (Debian: python3-pandas); columns() gives numpy arrays") from e
+    return pd.DataFrame(self.columns())
+
+
+TrackTable.to_pandas = _to_pandas  # type: ignore[attr-defined]
+
+# ---- the dataset table -----------------------------------------------------------------------
+
+#: The dataset CSV's columns in order (the optional ones only when present).
+DATASET_COLUMNS = (
+    "Vehicle_ID", "Timestamp", "Frame_Number", "Ortho_X", "Ortho_Y", "Local_X", "Local_Y", "Latitude", "Longitude",
+    "Vehicle_Length", "Vehicle_Width", "Vehicle_Class", "Vehicle_Speed", "Vehicle_Acceleration", "Road_Section",
+    "Lane_Number", "Visibility", "Is_Interpolated",
+)
+
+
+def _dataset_table(cols: "list[tuple[str, Any]]") -> "Any":
+    """[(name, values)] from the compiled module -> a DataFrame (or a dict of numpy arrays)."""
+    try:
+        import pandas as pd
+    except ImportError:
+        pd = None
+    data: Dict[str, Any] = {}
+    for name, values in cols:
+        if name in ("Timestamp", "Road_Section"):
+            data[name] = np.array(values, dtype=object)
+        elif name == "Lane_Number" and pd is not None:
+            data[name] = pd.array([None if math.isnan(v) else int(v) for v in values.tolist()], dtype="Int64")
+        else:
+            data[name] = values
+    return pd.DataFrame(data) if pd is not None else data
+
+
+def georeference(tracks: Union[TrackTable, PathLike], *, vid_transf: Union[None, PathLike, Mapping[int, Any]] = None,
+                 geo_transf: Union[PathLike, Any], ortho_params: PathLike, flight_log: Optional[PathLike] = None,
+                 segmentation: Optional[PathLike] = None, config: Union[None, PathLike, Mapping[str, Any]] = None,
+                 **options: Any) -> "Any":
+    """The dataset table of a track table, as ``geotrack georeference`` computes it.
+
+    The post-processing chain of the paper (§3.5-3.6): stabilised box centre -> orthophoto
+    (``geo_transf``, H_ref->ortho: a file or a (3, 3) array) -> WGS84 by the orthophoto affine
+    (``ortho_params``: a text file, a centre file with ortho_format='center', or a GeoTIFF) ->
+    the local CRS (EPSG:5186 by default); vehicle dimensions in metres, Gaussian-smoothed speed
+    (km/h) and acceleration (m/s^2), visibility, the min_traj_length filter; Timestamp from the
+    ``flight_log``, Road_Section/Lane_Number from the ``segmentation``.
+
+    tracks: a TrackTable (from ``extract``: its video's frame size and rate are then the defaults
+    of frame_size and fps) or a track file. vid_transf: the _vid_transf.txt (or {frame: H}),
+    checked against the track frames (a UserWarning names a frame without a homography).
+    config: a YAML path or a mapping with the reference's keys. options: the program's options
+    by their names, e.g. fps=29.97, frame_size=(3840, 2160) or "3840x2160", crs="epsg:5186",
+    smoother="savgol", min_traj_length=15 (see ``georeference_options``).
+
+    Returns a pandas DataFrame with the dataset CSV's columns (Vehicle_ID int64, Timestamp str,
+    Frame_Number int64, Ortho_X/Y px, Local_X/Y m, Latitude/Longitude deg, Vehicle_Length/Width m,
+    Vehicle_Class int64, Vehicle_Speed km/h, Vehicle_Acceleration m/s^2, Road_Section str,
+    Lane_Number Int64, Visibility 0/1, Is_Interpolated 0/1), unrounded (``write_dataset_csv``
+    rounds like the program); a dict of numpy arrays without pandas. The GIL is released.
+    """
+    if isinstance(tracks, TrackTable) and tracks.video is not None:
+        video = tracks.video
+        if "frame_size" not in options and video["width"] > 0:
+            options["frame_size"] = f"{video['width']}x{video['height']}"
+        if "fps" not in options and video["fps"] > 0:
+            options["fps"] = video["fps"]
+    size = options.get("frame_size")
+    if isinstance(size, (tuple, list)):
+        if len(size) != 2:
+            raise ValueError(f"frame_size: expected (width, height) in pixels, got {size!r}")
+        options["frame_size"] = f"{size[0]}x{size[1]}"
+    cols = _geotrack._georeference(tracks, vid_transf=vid_transf, geo_transf=geo_transf, ortho_params=ortho_params,
+                                   flight_log=flight_log, segmentation=segmentation, config=config, **options)
+    return _dataset_table(cols)
+
+
+def read_dataset_csv(path: PathLike) -> "Any":
+    """Reads a dataset CSV (geotrack's or geo-trax's) into the table ``georeference`` returns."""
+    return _dataset_table(_geotrack._dataset_columns(path))
+
+
+def write_dataset_csv(table: "Any", path: PathLike) -> None:
+    """Writes the dataset CSV of a table from ``georeference`` (a DataFrame or a dict of arrays):
+    the same bytes as ``geotrack georeference`` (values rounded half to even to 1, 2, 7, 2, 1, 2
+    decimals, printed like Python's repr; NaN as an empty field), atomically."""
+    names = list(table.columns) if hasattr(table, "columns") and not isinstance(table, dict) else list(table.keys())
+    cols: Dict[str, Any] = {}
+    for name in names:
+        values = table[name]
+        if name in ("Timestamp", "Road_Section"):
+            cols[name] = ["" if v is None or _is_na(v) else str(v) for v in list(values)]
+        elif name == "Lane_Number":
+            cols[name] = np.array([math.nan if v is None or _is_na(v) else float(v) for v in list(values)])
+        elif hasattr(values, "to_numpy"):
+            cols[name] = values.to_numpy()
+        else:
+            cols[name] = np.asarray(values)
+    _geotrack._write_dataset_csv(cols, path)
+
+
+def _is_na(v: Any) -> bool:
+    """A missing value: NaN, pandas' NA or NaT (without pandas: a float NaN)."""
+    if isinstance(v, float):
+        return v != v
+    try:
+        import pandas as pd
+    except ImportError:
+        return False
+    return bool(pd.isna(v)) if np.ndim(v) == 0 else False
+
+# ---- whole commands --------------------------------------------------------------------------
+
+
+def synth(scene: PathLike, out: PathLike, *, overwrite: bool = False, progress: Union[bool, Callable[[int, int], None]] = True,
+          **options: Any) -> Dict[str, Any]:
+    """A synthetic drone flight with exact ground truth, as ``geotrack synth`` makes it
+    (docs/synthetic.md): video.mp4, detections/, truth/, geo_transf.txt, ortho_affine.txt,
+    orthophoto.png and synth.json in the folder ``out``. Options: the command's, by their names
+    (seconds=60, size="3840x2160", seed=1, fps=29.97, ...; see ``synth_options``). The flight is
+    written into a temporary folder beside ``out`` and moved there when complete, so an
+    interrupted call (Ctrl-C) leaves no partial flight; an existing ``out`` is replaced only with
+    overwrite=True. Returns synth.json as a dict."""
+    out = Path(out)
+    if out.exists() and not overwrite:
+        raise FileExistsError(f"synth(): {out} exists (pass overwrite=True to replace it)")
+    tmp = out.with_name(f"{out.name}.partial-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        _geotrack._run_command("synth", ["--scene", os.fspath(scene), "--out", os.fspath(tmp)], progress=progress, **options)
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return json.loads((out / "synth.json").read_text())
+
+
+def _number(text: str) -> Any:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def sweep(spec: PathLike, scenes: PathLike, out: PathLike, threads: int = 0, *,
+          progress: Union[bool, Callable[[int, int], None]] = True, **options: Any) -> Dict[str, Any]:
+    """The registration campaign (paper §3.4.3), as ``geotrack sweep SPEC --scenes SCENES --out
+    OUT`` runs it: resumable (combinations finished in ``out`` are skipped), one result file per
+    combination, summary.csv and sweep.png. threads: worker threads over trials (0 = one per
+    hardware thread; results do not depend on it). Options: the command's, by their names
+    (trials=0, seed=..., hea_eps=[1, 2], runs="1-10", no_plot=True; see ``sweep_options``).
+    Ctrl-C stops the sweep (finished combinations stay). Returns {"out", "threads", "summary":
+    the rows of summary.csv as dicts}."""
+    if threads < 0:
+        raise ValueError(f"threads: expected >= 0 (0 = one per hardware thread), got {threads}")
+    n = threads if threads > 0 else (os.cpu_count() or 1)
+    args = [os.fspath(spec), "--scenes", os.fspath(scenes), "--out", os.fspath(out), "--threads", str(n)]
+    _geotrack._run_command("sweep", args, progress=progress, helper_thread=True, **options)
+    with open(Path(out) / "summary.csv", newline="") as f:
+        rows = [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    return {"out": os.fspath(out), "threads": n, "summary": rows}
+
+# ---- option tables ---------------------------------------------------------------------------
+
+
+def _options(kind: str) -> Dict[str, str]:
+    if kind in ("synth", "sweep"):
+        return dict(_geotrack._options_command(kind))
+    return dict(getattr(_geotrack, f"_options_{kind}")())
+
+
+def register_options() -> Dict[str, str]:
+    """The keyword options of ``register`` and ``Registrar`` (the program's names) with their help."""
+    return _options("register")
+
+
+def tracker_options() -> Dict[str, str]:
+    """The keyword options of ``track``, ``BotSort`` and ``ByteTrack`` with their help."""
+    return _options("tracker")
+
+
+def extract_options() -> Dict[str, str]:
+    """The keyword options of ``extract`` (the program's overrides) with their help."""
+    return _options("extract")
+
+
+def detection_options() -> Dict[str, str]:
+    """The keyword options of ``metrics.detection`` with their help."""
+    return _options("detection")
+
+
+def georeference_options() -> Dict[str, str]:
+    """The keyword options of ``georeference`` with their help."""
+    return _options("georeference")
+
+
+def synth_options() -> Dict[str, str]:
+    """The keyword options of ``synth`` with their help."""
+    return _options("synth")
+
+
+def sweep_options() -> Dict[str, str]:
+    """The keyword options of ``sweep`` with their help."""
+    return _options("sweep")

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+/// @file Binding of the extract stage (paper §3.2-3.4): geotrack.extract runs the program's
+/// extraction (extract.hpp: Pipeline, post-processing, the same files) with replayed detections,
+/// an ONNX model, or a Python detector callback.
+#include "cli_overrides.hpp"
+#include "common.hpp"
+#include "extract.hpp"
+#include "extract_summary.hpp"
+#include "track_table.hpp"
+
+namespace geotrack::python {
+
+void bind_extract(py::module_& m) {
+  m.def("_options_extract", [] {
+    CLI::App app;
+    cli::ConfigOverrides o;
+    o.add(&app);
+    return option_table(app, {"output_folder"});
+  });
+  const cli::DetectionSource dsrc;
+  const cli::ExtractRunOptions drun;
+  m.def(
+      "extract",
+      [](const py::object& video, const py::object& detections, const py::object& detector, const py::object& config,
+         const py::object& output, bool fast, const py::object& progress, const std::string& detections_format,
+         const py::object& yolo_pattern, std::int64_t yolo_offset, std::size_t prefetch, int registration_threads,
+         const py::kwargs& kwargs) {
+        const std::string path = path_text(video, "video");
+        cli::PipelineConfig cfg = pipeline_config(config);
+        {  // the program's command-line overrides, by their names
+          CLI::App app;
+          cli::ConfigOverrides overrides;
+          overrides.add(&app);
+          py::dict all = kwargs.attr("copy")();
+          if (fast) all["fast_registration"] = true;
+          parse_options(app, all, "extract");
+          if (app.count("--output-folder") > 0) throw py::type_error("extract(): give the output folder as output=...");
+          overrides.apply(cfg);
+        }
+        cli::DetectionSource src;
+        src.format = detections_format;
+        src.yolo_offset = yolo_offset;
+        if (!yolo_pattern.is_none()) src.yolo_pattern = py::str(yolo_pattern);
+        if (!detections.is_none()) src.detections = path_text(detections, "detections");
+        if (!detector.is_none()) {
+          if (!PyCallable_Check(detector.ptr()))
+            throw py::type_error("detector: expected a callable (frame, index) -> (N, 6) array, got " + type_name(detector));
+          if (!detections.is_none()) throw py::value_error("extract(): give detections or detector, not both");
+          // A borrowed handle: the caller's reference keeps the callable alive for the call, and
+          // copies of the function need no GIL.
+          const py::handle fn = detector;
+          src.function = [fn](const cv::Mat& frame, FrameIndex k) -> Detections {
+            py::gil_scoped_acquire gil;
+            const py::object out = fn(frame_view(frame), k);
+            return detections_from(out, "detector(frame, " + std::to_string(k) + ") returned");
+          };
+        }
+        if (src.format != "auto" && src.format != "mot" && src.format != "yolo" && src.format != "tracks")
+          throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" + src.format + "'");
+        if (prefetch < 1) throw py::value_error("prefetch: expected >= 1 frames, got " + std::to_string(prefetch));
+        if (registration_threads < 0) throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
+        cli::ExtractRunOptions run;
+        run.prefetch = prefetch;
+        run.registration_threads = registration_threads;
+        run.write_outputs = !output.is_none();
+        if (run.write_outputs) cfg.output.folder = std::filesystem::absolute(path_text(output, "output")).string();
+        cli::validate(cfg);
+        CallHook hook(progress);
+        PyTrackTable t;
+        {
+          py::gil_scoped_release nogil;
+          cli::ScopedProgressHook scoped(&hook);
+          cli::ExtractResult r = cli::extract_video(path, cfg, src, run);
+          t.summary = cli::extract_summary_json(r, path, run.resolved_registration_threads());
+          t.table = std::move(r.tracks);
+          if (cfg.extraction.stabilize) t.ref_from_cur = std::move(r.ref_from_cur);
+          t.video = r.info;
+        }
+        return t;
+      },
+      py::arg("video"), py::kw_only(), py::arg("detections") = py::none(), py::arg("detector") = py::none(),
+      py::arg("config") = py::none(), py::arg("output") = py::none(), py::arg("fast") = false, py::arg("progress") = true,
+      py::arg("detections_format") = dsrc.format, py::arg("yolo_pattern") = py::none(), py::arg("yolo_offset") = dsrc.yolo_offset,
+      py::arg("prefetch") = drun.prefetch, py::arg("registration_threads") = drun.registration_threads,
+      "extract(video, *, detections=None, detector=None, config=None, output=None, fast=False, progress=True, **options)"
+      " -> TrackTable\n\n"
+      "Detects, tracks and stabilises the vehicles of one video as `geotrack extract` does (paper §3.2-3.4): per frame "
+      "detect -> register to the reference frame (masks from the detections) -> BoT-SORT -> stabilise; then drop short "
+      "tracks, vote classes, estimate pixel dimensions.\n"
+      "detections: replayed detections (a MOT file, a folder of YOLO labels or a track file; detections_format, "
+      "yolo_pattern, yolo_offset as the program's). detector: a callable (frame, index) -> (N, 6) array x1, y1, x2, y2, "
+      "score, class in pixels; `frame` is a read-only uint8 (H, W, 3) BGR view of the decoded frame (valid during the "
+      "call; copy it to keep it), `index` the 0-based frame index; it runs on the calling thread with the GIL.\n"
+      "config: a YAML path or a mapping with the reference's keys. output: a folder; also write <stem>.txt and "
+      "<stem>_vid_transf.txt there (the program's files, atomically). fast: --fast-registration. progress: True (the "
+      "terminal bar), False, or a callable (done, total) called after each frame. options: the program's overrides "
+      "(cut_frame_left, tracker, gmc, max_features, ...). prefetch, registration_threads: as the program's. Ctrl-C "
+      "stops the run between frames (KeyboardInterrupt) and writes nothing. The GIL is released while computing.");
+}
+
+}  // namespace geotrack::python

@@ -1,0 +1,329 @@
+// SPDX-License-Identifier: MIT
+/// @file The shared helpers of the Python bindings (common.hpp).
+#include "common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+namespace geotrack::python {
+
+std::string type_name(py::handle obj) { return py::str(py::type::handle_of(obj).attr("__name__")); }
+
+std::string shape_text(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+bool is_path(py::handle obj) {
+  if (py::isinstance<py::str>(obj)) return true;
+  // Never destroyed: a Python object must not outlive the interpreter in a static destructor.
+  static const auto* path_like = new py::object(py::module_::import("os").attr("PathLike"));
+  return py::isinstance(obj, *path_like);
+}
+
+std::string path_text(py::handle obj, const char* arg) {
+  if (!is_path(obj)) throw py::type_error(std::string(arg) + ": expected a path (str or os.PathLike), got " + type_name(obj));
+  return py::str(py::module_::import("os").attr("fspath")(obj));
+}
+
+// ---- images ----------------------------------------------------------------------------------
+
+cv::Mat image_view(py::handle obj, const char* arg) {
+  const std::string expect = "a C-contiguous numpy uint8 array (H, W) grey or (H, W, 3) BGR";
+  if (!py::isinstance<py::array>(obj)) throw py::type_error(std::string(arg) + ": expected " + expect + ", got " + type_name(obj));
+  const auto a = py::reinterpret_borrow<py::array>(obj);
+  if (a.dtype().kind() != 'u' || a.itemsize() != 1)
+    throw py::type_error(std::string(arg) + ": expected " + expect + ", got dtype " + std::string(py::str(a.dtype())) +
+                         " (convert with .astype(np.uint8))");
+  if (!(a.ndim() == 2 || (a.ndim() == 3 && a.shape(2) == 3)))
+    throw py::value_error(std::string(arg) + ": expected " + expect + ", got shape " + shape_text(a));
+  if (a.shape(0) == 0 || a.shape(1) == 0) throw py::value_error(std::string(arg) + ": the image is empty, shape " + shape_text(a));
+  if (!(a.flags() & py::array::c_style))
+    throw py::value_error(std::string(arg) + ": expected " + expect + ", got a non-contiguous view (np.ascontiguousarray(" + arg +
+                          ") makes a contiguous copy)");
+  const int type = a.ndim() == 2 ? CV_8UC1 : CV_8UC3;
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), type, const_cast<void*>(a.data()));
+}
+
+py::array frame_view(const cv::Mat& m) {
+  auto* keep = new cv::Mat(m.u != nullptr && m.isContinuous() ? m : m.clone());
+  py::capsule owner(keep, [](void* p) { delete static_cast<cv::Mat*>(p); });
+  std::vector<py::ssize_t> shape{keep->rows, keep->cols}, strides{static_cast<py::ssize_t>(keep->step[0]), static_cast<py::ssize_t>(keep->elemSize())};
+  if (keep->channels() > 1) shape.push_back(keep->channels()), strides.push_back(1);
+  py::array a(py::dtype::of<std::uint8_t>(), shape, strides, keep->data, owner);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+py::array image_copy(const cv::Mat& m) {
+  const cv::Mat c = m.isContinuous() ? m : m.clone();
+  std::vector<py::ssize_t> shape{c.rows, c.cols};
+  if (c.channels() > 1) shape.push_back(c.channels());
+  py::array_t<std::uint8_t> a(shape);
+  std::memcpy(a.mutable_data(), c.data, c.total() * c.elemSize());
+  return a;
+}
+
+// ---- numeric arrays ---------------------------------------------------------------------------
+
+py::array_t<double, py::array::c_style> float_array(py::handle obj, const char* arg) {
+  if (obj.is_none()) throw py::type_error(std::string(arg) + ": expected an array, got None");
+  py::object a;
+  try {
+    a = py::module_::import("numpy").attr("asarray")(obj);
+  } catch (const py::error_already_set&) {
+    throw py::type_error(std::string(arg) + ": expected a numeric array, got " + type_name(obj));
+  }
+  const auto arr = py::reinterpret_borrow<py::array>(a);
+  const char k = arr.dtype().kind();
+  if (k != 'f' && k != 'i' && k != 'u' && k != 'b')
+    throw py::type_error(std::string(arg) + ": expected a numeric array, got dtype " + std::string(py::str(arr.dtype())));
+  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+}
+
+namespace {
+/// Checks a 2-D array with `cols` columns (`cols_min` .. no upper bound when open); an empty
+/// 1-D array counts as (0, cols).
+py::array_t<double, py::array::c_style> table(py::handle obj, const std::string& what, py::ssize_t cols, bool at_least,
+                                              const char* layout) {
+  auto a = float_array(obj, what.c_str());
+  if (a.ndim() == 1 && a.shape(0) == 0) return py::array_t<double, py::array::c_style>(std::vector<py::ssize_t>{0, cols});
+  if (a.ndim() != 2 || (at_least ? a.shape(1) < cols : a.shape(1) != cols))
+    throw py::value_error(what + ": expected an (N, " + std::to_string(cols) + (at_least ? "+" : "") + ") array " + layout +
+                          ", got shape " + shape_text(a));
+  return a;
+}
+}  // namespace
+
+std::vector<Box> boxes_from(py::handle obj, const char* arg) {
+  if (obj.is_none()) return {};
+  const auto a = table(obj, arg, 4, false, "x1, y1, x2, y2 (pixels)");
+  const auto r = a.unchecked<2>();
+  std::vector<Box> out;
+  out.reserve(static_cast<std::size_t>(a.shape(0)));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) out.push_back(Box::from_xyxy({r(i, 0), r(i, 1), r(i, 2), r(i, 3)}));
+  return out;
+}
+
+Detections detections_from(py::handle obj, const std::string& what) {
+  if (obj.is_none())
+    throw py::type_error(what + " None: expected an (N, 6) array x1, y1, x2, y2, score, class (np.empty((0, 6)) for none)");
+  const auto a = table(obj, what, 6, false, "x1, y1, x2, y2, score, class (pixels)");
+  const auto r = a.unchecked<2>();
+  Detections out;
+  out.reserve(static_cast<std::size_t>(a.shape(0)));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+    const double c = r(i, 5);
+    if (!std::isfinite(c) || c != std::floor(c) || std::abs(c) > 2e9)
+      throw py::value_error(what + ": row " + std::to_string(i) + ": the class (column 5) must be an integer, got " +
+                            std::string(py::repr(py::float_(c))));
+    out.push_back({Box::from_xyxy({r(i, 0), r(i, 1), r(i, 2), r(i, 3)}), static_cast<ClassId>(c), r(i, 4)});
+  }
+  return out;
+}
+
+io::MotTable mot_from(py::handle obj, const char* arg) {
+  if (is_path(obj)) return io::read_mot(path_text(obj, arg));
+  const auto a = table(obj, arg, 6, true, "of MOT rows frame (1-based), id, x, y, w, h[, score[, class]]");
+  const auto r = a.unchecked<2>();
+  const py::ssize_t n = a.shape(1);
+  io::MotTable t;
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+    const double f = r(i, 0);
+    if (!(f >= 1) || f != std::floor(f))
+      throw py::value_error(std::string(arg) + ": row " + std::to_string(i) + ": frame numbers are integers from 1 (MOT), got " +
+                            std::string(py::repr(py::float_(f))));
+    const double score = n > 6 ? r(i, 6) : 1.0;
+    ClassId cls = 0;
+    if (n > 7 && std::isfinite(r(i, 7)) && r(i, 7) == std::floor(r(i, 7))) cls = static_cast<ClassId>(r(i, 7));
+    const std::int64_t extra = n > 8 ? static_cast<std::int64_t>(r(i, 8)) : -1;
+    t.push_back(static_cast<FrameIndex>(f) - 1, static_cast<TrackId>(r(i, 1)), BoxTlwh{r(i, 2), r(i, 3), r(i, 4), r(i, 5)}, score,
+                cls, extra);
+  }
+  return t;
+}
+
+Homography homography_from(py::handle obj, const char* arg) {
+  const auto a = float_array(obj, arg);
+  if (a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
+    throw py::value_error(std::string(arg) + ": expected a (3, 3) homography, got shape " + shape_text(a));
+  const auto r = a.unchecked<2>();
+  Homography h;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) h(i, j) = r(i, j);
+  return h;
+}
+
+tracking::Affine2 warp_from(py::handle obj, const char* arg) {
+  const auto a = float_array(obj, arg);
+  if (a.ndim() != 2 || a.shape(1) != 3 || (a.shape(0) != 2 && a.shape(0) != 3))
+    throw py::value_error(std::string(arg) + ": expected a (2, 3) or (3, 3) warp, got shape " + shape_text(a));
+  const auto r = a.unchecked<2>();
+  tracking::Affine2 w;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j) w(i, j) = r(i, j);
+  return w;
+}
+
+py::array_t<double> matrix_array(const Homography& h) {
+  py::array_t<double> a({3, 3});
+  auto m = a.mutable_unchecked<2>();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = h(i, j);
+  return a;
+}
+
+// ---- options and configuration ---------------------------------------------------------------
+
+std::string option_text(py::handle v) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (PyFloat_Check(v.ptr())) return py::repr(v);
+  if (PyIndex_Check(v.ptr())) return py::str(py::int_(py::reinterpret_borrow<py::object>(v)));
+  if (is_path(v)) return path_text(v, "option");
+  return py::str(v);
+}
+
+std::vector<std::string> option_tokens(const CLI::App& app, const py::dict& kwargs, const std::string& function) {
+  std::vector<std::string> args;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::str(key);
+    std::string flag = "--" + name;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+    const CLI::Option* o = app.get_option_no_throw(flag);
+    if (o == nullptr || name.find('-') != std::string::npos) {
+      std::string valid;
+      for (const CLI::Option* x : app.get_options()) {
+        std::string n = x->get_name(false, true);
+        if (n.rfind("--", 0) != 0 || n == "--help") continue;
+        n = n.substr(2);
+        for (char& c : n)
+          if (c == '-') c = '_';
+        valid += (valid.empty() ? "" : ", ") + n;
+      }
+      throw py::type_error(function + "() got an unexpected keyword argument '" + name + "' (options: " + valid + ")");
+    }
+    if (value.is_none()) continue;
+    if (o->get_expected_max() == 0) {  // a flag (takes no value)
+      if (!py::isinstance<py::bool_>(value))
+        throw py::type_error(function + "(): " + name + " is a flag: expected True or False, got " + type_name(value));
+      if (value.cast<bool>()) args.push_back(flag);
+      continue;
+    }
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+      args.push_back(flag);
+      for (const auto& e : value) args.push_back(option_text(e));
+    } else {
+      args.push_back(flag + "=" + option_text(value));  // '=' keeps a negative number a value
+    }
+  }
+  return args;
+}
+
+py::list option_table(const CLI::App& app, const std::vector<std::string>& skip) {
+  py::list out;
+  for (const CLI::Option* o : app.get_options()) {
+    std::string n = o->get_name(false, true);
+    if (n.rfind("--", 0) != 0 || n == "--help") continue;
+    n = n.substr(2);
+    for (char& c : n)
+      if (c == '-') c = '_';
+    if (std::find(skip.begin(), skip.end(), n) != skip.end()) continue;
+    out.append(py::make_tuple(n, o->get_description()));
+  }
+  return out;
+}
+
+void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& function) {
+  std::vector<std::string> args = option_tokens(app, kwargs, function);
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    throw py::value_error(function + "(): " + e.what());
+  }
+}
+
+YAML::Node to_yaml(py::handle obj) {
+  if (obj.is_none()) return YAML::Node(YAML::NodeType::Null);
+  if (py::isinstance<py::dict>(obj) || py::hasattr(obj, "items")) {
+    YAML::Node n(YAML::NodeType::Map);
+    for (const auto& kv : py::reinterpret_borrow<py::object>(obj).attr("items")()) {
+      const auto t = py::reinterpret_borrow<py::tuple>(kv);
+      n[YAML::Node(option_text(t[0]))] = to_yaml(t[1]);
+    }
+    return n;
+  }
+  if ((py::isinstance<py::list>(obj) || py::isinstance<py::tuple>(obj))) {
+    YAML::Node n(YAML::NodeType::Sequence);
+    for (const auto& e : obj) n.push_back(to_yaml(e));
+    return n;
+  }
+  return YAML::Node(option_text(obj));
+}
+
+cli::PipelineConfig pipeline_config(py::handle config) {
+  if (config.is_none()) return {};
+  if (is_path(config)) return cli::load_pipeline_config(path_text(config, "config"));
+  if (!py::isinstance<py::dict>(config) && !py::hasattr(config, "items"))
+    throw py::type_error("config: expected None, a YAML path or a mapping with the reference's keys, got " + type_name(config));
+  cli::PipelineConfig cfg;
+  const std::string label = "<config dict>";
+  cli::apply_yaml(cfg, to_yaml(config), label);
+  cfg.source = label;
+  cli::validate(cfg);
+  return cfg;
+}
+
+namespace {
+template <class J>
+py::object json_to_python(const J& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.template get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.template get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.template get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.template get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.template get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& e : j) l.append(json_to_python(e));
+      return l;
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (const auto& [k, v] : j.items()) d[py::str(k)] = json_to_python(v);
+      return d;
+    }
+    default: return py::none();
+  }
+}
+}  // namespace
+
+py::object to_python(const nlohmann::json& j) { return json_to_python(j); }
+py::object to_python(const nlohmann::ordered_json& j) { return json_to_python(j); }
+
+// ---- long calls --------------------------------------------------------------------------------
+
+CallHook::CallHook(py::handle progress) {
+  if (progress.is_none() || py::isinstance<py::bool_>(progress)) {
+    draw_bar = !progress.is_none() && progress.cast<bool>();
+  } else if (PyCallable_Check(progress.ptr())) {
+    draw_bar = false;
+    callback_ = py::reinterpret_borrow<py::object>(progress);
+  } else {
+    throw py::type_error("progress: expected True, False or a callable (done, total), got " + type_name(progress));
+  }
+}
+
+void CallHook::on_progress(const std::string& /*label*/, long long done, long long total) {
+  if (cancelled_) throw Cancelled();
+  py::gil_scoped_acquire gil;
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  if (callback_) callback_(done, total);
+}
+
+}  // namespace geotrack::python

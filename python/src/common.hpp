@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+/// @file Shared helpers of the Python bindings: numpy views of images (no copy) and owning numpy
+/// results, box and detection arrays, Python keyword options parsed with the program's own
+/// option declarations, configuration from a path or a mapping, JSON to Python, and the progress
+/// and Ctrl-C hook of long calls.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geotrack/core/tables.hpp"
+#include "geotrack/io/mot.hpp"
+#include "geotrack/tracking/types.hpp"
+#include "pipeline_config.hpp"
+#include "progress.hpp"
+
+namespace geotrack::python {
+
+namespace py = pybind11;
+
+/// Registration of each stage's bindings (one function per stage, called from the module).
+void bind_core(py::module_& m);
+void bind_registration(py::module_& m);
+void bind_tracking(py::module_& m);
+void bind_extract(py::module_& m);
+void bind_georeference(py::module_& m);
+void bind_metrics(py::module_& m);
+void bind_commands(py::module_& m);
+
+// ---- type names and paths ------------------------------------------------------------------
+
+/// `type(obj).__name__`.
+std::string type_name(py::handle obj);
+/// "(3, 4)" for an array's shape.
+std::string shape_text(const py::array& a);
+/// True for str and os.PathLike objects.
+bool is_path(py::handle obj);
+/// The text of a str or os.PathLike. @throws TypeError naming `arg` for anything else.
+std::string path_text(py::handle obj, const char* arg);
+
+// ---- images ----------------------------------------------------------------------------------
+
+/// A cv::Mat header over a numpy image, without copying: C-contiguous uint8 (H, W) grey or
+/// (H, W, 3) BGR. The array must outlive the Mat (it is the caller's argument).
+/// @throws TypeError (not an ndarray, wrong dtype) or ValueError (shape, not C-contiguous, empty)
+/// naming `arg` and what is expected.
+cv::Mat image_view(py::handle obj, const char* arg);
+/// A read-only numpy view of a frame that keeps the frame's buffer alive (cv::Mat reference
+/// count); a copy when the Mat does not own its memory.
+py::array frame_view(const cv::Mat& m);
+/// An owning numpy copy of a Mat (uint8 images; (H, W) or (H, W, C)).
+py::array image_copy(const cv::Mat& m);
+
+// ---- numeric arrays ---------------------------------------------------------------------------
+
+/// A C-contiguous float64 copy/view of an array-like with `ndim` dimensions.
+/// @throws TypeError (not numeric) or ValueError (dimensions) naming `arg`.
+py::array_t<double, py::array::c_style> float_array(py::handle obj, const char* arg);
+/// (N, 4) x1, y1, x2, y2 pixels -> boxes (None -> none). @throws TypeError/ValueError naming `arg`.
+std::vector<Box> boxes_from(py::handle obj, const char* arg);
+/// (N, 6) x1, y1, x2, y2, score, class -> detections. `what` names the value in errors
+/// ("dets", "detector(frame, 3) returned"). @throws TypeError/ValueError.
+Detections detections_from(py::handle obj, const std::string& what);
+/// (M, 6+) MOT rows frame (1-based), id, x, y, w, h[, score[, class[, extra]]] -> the table
+/// io::read_mot would give for the same rows; or a path, read by io::read_mot.
+io::MotTable mot_from(py::handle obj, const char* arg);
+/// A homography from a (3, 3) array-like. @throws ValueError naming `arg`.
+Homography homography_from(py::handle obj, const char* arg);
+/// A warp from a (2, 3) or (3, 3) array-like (the affine part). @throws ValueError naming `arg`.
+tracking::Affine2 warp_from(py::handle obj, const char* arg);
+/// An owning (3, 3) float64 array.
+py::array_t<double> matrix_array(const Homography& h);
+
+/// A 1-D owning numpy array copied from a vector (converting the element type to `T`).
+template <class T, class V>
+py::array_t<T> column(const std::vector<V>& v) {
+  py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+  auto* p = a.mutable_data();
+  for (std::size_t i = 0; i < v.size(); ++i) p[i] = static_cast<T>(v[i]);
+  return a;
+}
+
+// ---- options and configuration ---------------------------------------------------------------
+
+/// Parses Python keyword options with a command's own option declarations on `app`: each
+/// `name=value` becomes `--name-with-dashes value` (True for a flag gives the flag, False or None
+/// leaves the default; a list gives several values), so names, defaults, ranges and checks are
+/// the program's. @throws TypeError for an unknown name (listing the valid ones), ValueError for
+/// a value the option refuses (naming the option and value).
+void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& function);
+/// The command-line tokens of Python keyword options for `app`'s options (parse_options without
+/// the parse). @throws TypeError for an unknown name or a flag given a non-boolean.
+std::vector<std::string> option_tokens(const CLI::App& app, const py::dict& kwargs, const std::string& function);
+/// The options of `app` as [(snake_case name, help text)], --help and `skip` left out.
+py::list option_table(const CLI::App& app, const std::vector<std::string>& skip = {});
+/// The text of one option value (repr for floats, true/false for booleans).
+std::string option_text(py::handle v);
+/// Converts a Python mapping/sequence/scalar into a YAML node (floats by their shortest repr).
+YAML::Node to_yaml(py::handle obj);
+/// The pipeline configuration of `config`: None (the paper's defaults), a YAML path (the
+/// program's --config) or a mapping with the reference's keys (geotrax_default.yaml).
+/// @throws Error naming the file or "<config dict>", line and key.
+cli::PipelineConfig pipeline_config(py::handle config);
+/// nlohmann JSON -> Python (dict keeps the key order).
+py::object to_python(const nlohmann::json& j);
+py::object to_python(const nlohmann::ordered_json& j);
+
+// ---- long calls: progress, Ctrl-C ------------------------------------------------------------
+
+/// Thrown inside a long call that was cancelled from another thread (Ctrl-C during a call that
+/// runs on a helper thread).
+struct Cancelled : std::exception {
+  const char* what() const noexcept override { return "cancelled"; }
+};
+
+/// The progress hook of one Python call: between units of work (frames, registrations) it
+/// checks for Ctrl-C (PyErr_CheckSignals: the KeyboardInterrupt leaves the call), calls the
+/// user's progress callback `(done, total)` if one was given, and draws the terminal bar when
+/// `progress` is True. Construct with the GIL held; on_progress acquires it.
+class CallHook final : public cli::ProgressHook {
+ public:
+  explicit CallHook(py::handle progress);
+  void on_progress(const std::string& label, long long done, long long total) override;
+  /// Makes the next on_progress throw Cancelled (from any thread).
+  void cancel() noexcept { cancelled_ = true; }
+
+ private:
+  py::object callback_;
+  std::atomic<bool> cancelled_{false};
+};
+
+}  // namespace geotrack::python

@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: MIT
+/// @file The compiled module geotrack._geotrack: one bind_<stage> function per stage
+/// (pycolmap's layout), called from one PYBIND11_MODULE.
+#include "command.hpp"
+#include "common.hpp"
+#include "geotrack/core/memory.hpp"
+#include "geotrack/version.hpp"
+
+PYBIND11_MODULE(_geotrack, m) {
+  namespace gp = geotrack::python;
+  m.doc() = "geotrack's compiled core (use the geotrack package).";
+  m.attr("__version__") = GEOTRACK_VERSION_STRING;
+  // The commands run in-process print no summaries (results are returned); progress is per call.
+  geotrack::cli::global_options().quiet = true;
+  // As the geotrack program: frame-sized buffers stay in the heap between frames (glibc mallopt;
+  // a 4K registration otherwise spends a third of its CPU time in page faults).
+  (void)geotrack::keep_frame_buffers_in_heap();
+  gp::bind_core(m);
+  gp::bind_registration(m);
+  gp::bind_tracking(m);
+  gp::bind_extract(m);
+  gp::bind_georeference(m);
+  gp::bind_metrics(m);
+  gp::bind_commands(m);
+  // The public classes are geotrack.X (re-exported by the package), not geotrack._geotrack.X.
+  for (const char* name : {"TrackTable", "Registrar", "BotSort", "ByteTrack"}) m.attr(name).attr("__module__") = "geotrack";
+}

@@ -18,6 +18,11 @@ if(GEOTRACK_BUILD_EXAMPLES)
   endif()
 endif()
 
+# The Python package's pytest suites (tests/python/), when the package is built.
+if(TARGET geotrack_python)
+  add_subdirectory(python)
+endif()
+
 option(GEOTRACK_TEST_CONSUMERS "Build the consumer projects as tests (needs a non-sanitizer build)" ON)
 if(GEOTRACK_TEST_CONSUMERS AND NOT GEOTRACK_SANITIZE)
   add_test(NAME "consumers: find_package on the installed tree"

@@ -1,0 +1,138 @@
+# SPDX-License-Identifier: MIT
+"""geotrack.extract on a short synthetic flight over a real Songdo scene: a Python detector
+callback replaying the flight's detection files gives the same track file and homographies as
+`geotrack extract --detections`; frames reach the callback as read-only views; exceptions from
+the callback propagate with their traceback; Ctrl-C stops the run promptly; nothing partial is
+written."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import geotrack
+from conftest import CLIP_FRAMES, YoloReplay, gil_free_steps, run_cli
+
+
+@pytest.fixture(scope="module")
+def cli_run(clip, tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli")
+    run_cli("extract", clip / "video.mp4", "--detections", clip / "detections", "-o", out, "--summary-json", out / "summary.json")
+    return out
+
+
+def test_python_detector_equals_the_program(clip, cli_run, tmp_path):
+    det = YoloReplay(clip / "detections")
+    t = geotrack.extract(clip / "video.mp4", detector=det, output=tmp_path, progress=False)
+    assert det.calls == CLIP_FRAMES
+    assert (tmp_path / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+    assert (tmp_path / "video_vid_transf.txt").read_bytes() == (cli_run / "video_vid_transf.txt").read_bytes()
+    # The returned table is the file's table; its homographies are the file's.
+    t.write(tmp_path / "again.txt")
+    assert (tmp_path / "again.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+    t.write_vid_transf(tmp_path / "again_vid_transf.txt")
+    assert (tmp_path / "again_vid_transf.txt").read_bytes() == (cli_run / "video_vid_transf.txt").read_bytes()
+    assert len(t.homographies) == CLIP_FRAMES - 1 and t.homographies[1].shape == (3, 3)
+    assert t.video == {"width": 960, "height": 540, "fps": pytest.approx(29.97, abs=0.01)}
+    assert t.summary["frames"] == CLIP_FRAMES and set(t.summary["ms_total"]) >= {"detect", "register", "track"}
+    assert len(t) > 100 and len(np.unique(t.columns()["id"])) >= 5
+
+
+def test_replayed_files_and_no_output(clip, cli_run, tmp_path):
+    t = geotrack.extract(clip / "video.mp4", detections=clip / "detections", progress=False)
+    t.write(tmp_path / "video.txt")
+    assert (tmp_path / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+    assert sorted(os.listdir(tmp_path)) == ["video.txt"]
+
+
+def test_frames_are_read_only_views(clip):
+    seen = []
+
+    def detector(frame, k):
+        seen.append((frame.shape, frame.dtype, frame.flags.writeable, frame.flags.owndata, frame.flags.c_contiguous,
+                     frame.base is not None, k))
+        return np.empty((0, 6))
+
+    geotrack.extract(clip / "video.mp4", detector=detector, progress=False, no_stabilize=True, gmc="none")
+    assert [s[-1] for s in seen] == list(range(CLIP_FRAMES))
+    assert all(s[:6] == ((540, 960, 3), np.uint8, False, False, True, True) for s in seen)
+
+
+def test_detector_exceptions_propagate_with_their_traceback(clip, tmp_path):
+    def failing_detector(frame, k):
+        if k == 7:
+            raise RuntimeError(f"model crashed on frame {k}")
+        return np.empty((0, 6))
+
+    with pytest.raises(RuntimeError, match="model crashed on frame 7") as e:
+        geotrack.extract(clip / "video.mp4", detector=failing_detector, output=tmp_path / "out", progress=False, gmc="none")
+    assert any(entry.name == "failing_detector" for entry in e.traceback)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+@pytest.mark.parametrize("result,error,message", [
+    (np.zeros((3, 5)), ValueError, r"detector\(frame, 0\) returned: expected an \(N, 6\) array x1, y1, x2, y2, score, class"),
+    (None, TypeError, r"detector\(frame, 0\) returned None"),
+    (np.array([["a", "b", "c", "d", "e", "f"]]), TypeError, r"detector\(frame, 0\) returned: expected a numeric array"),
+    (np.array([[1, 2, 30, 40, 0.9, 1.5]]), ValueError, r"the class \(column 5\) must be an integer"),
+])
+def test_malformed_detector_output(clip, tmp_path, result, error, message):
+    with pytest.raises(error, match=message):
+        geotrack.extract(clip / "video.mp4", detector=lambda frame, k: result, output=tmp_path, progress=False, gmc="none")
+    assert not any(tmp_path.iterdir())
+
+
+def test_ctrl_c_stops_promptly_and_writes_nothing(clip, tmp_path):
+    frames = []
+    started = threading.Event()
+
+    def progress(done, total):
+        frames.append(done)
+        if done == 3:
+            started.set()
+
+    sent = []
+
+    def interrupt():
+        started.wait(30)
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            geotrack.extract(clip / "video.mp4", detections=clip / "detections", output=tmp_path, progress=progress)
+        stopped = time.perf_counter()
+    finally:
+        t.join()
+    assert sent, "the run ended before the interrupt was sent"
+    assert max(frames) < CLIP_FRAMES, "the run went to the end"
+    assert stopped - sent[0] < 2.0
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_gil_is_released_while_extracting(clip):
+    steps = gil_free_steps(lambda: geotrack.extract(clip / "video.mp4", detections=clip / "detections", progress=False,
+                                                    gmc="none"))
+    assert steps > 100
+
+
+def test_options_use_the_program_names(clip, tmp_path):
+    run_cli("extract", clip / "video.mp4", "--detections", clip / "detections", "-o", tmp_path / "cli",
+            "--tracker", "bytetrack", "--fast-registration", "--cut-frame-left", "5", "--max-features", "1000")
+    t = geotrack.extract(clip / "video.mp4", detections=clip / "detections", tracker="bytetrack", fast=True, cut_frame_left=5,
+                         max_features=1000, progress=False)
+    t.write(tmp_path / "py.txt")
+    assert (tmp_path / "py.txt").read_bytes() == (tmp_path / "cli" / "video.txt").read_bytes()
+    assert t.columns()["frame"].min() >= 5
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_feature'"):
+        geotrack.extract(clip / "video.mp4", detections=clip / "detections", max_feature=10)
+    with pytest.raises(ValueError, match="tracker"):
+        geotrack.extract(clip / "video.mp4", detections=clip / "detections", tracker="sort")
+    with pytest.raises(geotrack.Error, match="extraction.min_track_lenght"):
+        geotrack.extract(clip / "video.mp4", detections=clip / "detections", config={"extraction": {"min_track_lenght": 3}})
+    with pytest.raises(geotrack.Error, match="nope.mp4"):
+        geotrack.extract(tmp_path / "nope.mp4", detections=clip / "detections")

@@ -52,7 +52,7 @@ def _to_pandas(self: TrackTable) -> "Any":
     """The track table as a pandas DataFrame (the columns of ``columns()``)."""
     try:
         import pandas as pd
-    except ImportError as e:  # pragma: no cover - pandas is a Debian package of the project
+    except ImportError as e:
         raise ImportError("TrackTable.to_pandas() needs pandas (Debian: python3-pandas); columns() gives numpy arrays") from e
     return pd.DataFrame(self.columns())
 

@@ -65,3 +65,36 @@ def test_sweep_equals_the_program(tmp_path):
     # resumable: a second call computes nothing and gives the same summary
     again = geotrack.sweep(spec, scenes, tmp_path / "py", threads=1, no_plot=True, progress=False)
     assert again["summary"] == got["summary"]
+
+
+def test_ctrl_c_stops_a_sweep_running_on_worker_threads(tmp_path):
+    import signal
+    import threading
+    import time
+
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps({"N": [20], "seed": [0], "detector_name": ["orb"], "max_features": [500]}))
+    done, first = [], threading.Event()
+
+    def progress(k, total):  # called from the sweep's worker threads, with the GIL
+        done.append(k)
+        first.set()
+
+    sent = []
+
+    def interrupt():
+        first.wait(60)
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            geotrack.sweep(spec, data_path("songdo-scenes"), tmp_path / "out", threads=2, no_plot=True, progress=progress)
+        stopped = time.perf_counter()
+    finally:
+        t.join()
+    assert sent and max(done) < 60, "the sweep went to the end"
+    assert stopped - sent[0] < 5.0
+    assert not (tmp_path / "out" / "summary.csv").exists()

@@ -101,3 +101,28 @@ def test_bad_inputs_raise_and_write_nothing(sample, tmp_path):
     with pytest.raises(KeyError, match="Vehicle_Speed"):
         geotrack.write_dataset_csv(df.drop(columns=["Vehicle_Speed"]), tmp_path / "bad.csv")
     assert not any(tmp_path.iterdir())
+
+
+def test_without_pandas_results_stay_numpy(sample):
+    """pandas is optional: hidden from the interpreter, georeference gives a dict of numpy arrays."""
+    code = (
+        "import sys; sys.modules['pandas'] = None\n"
+        "import numpy as np, geotrack\n"
+        f"r = geotrack.georeference({str(sample['tracks'])!r}, geo_transf={str(sample['geo_transf'])!r}, "
+        f"ortho_params={str(sample['ortho_params'])!r})\n"
+        "assert isinstance(r, dict) and isinstance(r['Vehicle_Speed'], np.ndarray), type(r)\n"
+        "geotrack.write_dataset_csv(r, sys.argv[1])\n"
+        "try:\n"
+        f"    geotrack.TrackTable.read({str(sample['tracks'])!r}).to_pandas()\n"
+        "except ImportError as e:\n"
+        "    assert 'python3-pandas' in str(e)\n"
+        "else:\n"
+        "    raise AssertionError('to_pandas without pandas')\n")
+    import subprocess
+    import sys
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([sys.executable, "-c", code, f"{d}/x.csv"], check=True)
+        df = geotrack.georeference(sample["tracks"], geo_transf=sample["geo_transf"], ortho_params=sample["ortho_params"])
+        geotrack.write_dataset_csv(df, f"{d}/y.csv")
+        assert open(f"{d}/x.csv", "rb").read() == open(f"{d}/y.csv", "rb").read()

@@ -59,7 +59,10 @@ class ExternalWarps {
 class RegistrarGmc {
  public:
   using Input = Homography;  ///< ref_from_cur of the frame being processed
-  [[nodiscard]] Affine2 estimate(const Homography& ref_from_cur) {
+  // A deferred template (any call deduces it) so that a translation unit that does not call it
+  // does not instantiate Eigen's 3x3 inverse and product (issue 23).
+  template <class H = Homography>
+  [[nodiscard]] Affine2 estimate(const H& ref_from_cur) {
     if (!ref_from_cur.allFinite() || std::abs(ref_from_cur.determinant()) < 1e-12) return identity_warp();
     Affine2 out = identity_warp();
     if (has_prev_) {

@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "geotrack/detection.hpp"
+#include "geotrack/io/reg_sigma.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
@@ -173,7 +174,10 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
   const auto t1 = std::chrono::steady_clock::now();
   const OutputPaths out = output_paths(video, cfg.output);
-  if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
+  if (cfg.extraction.save_stab && cfg.extraction.stabilize) {
+    io::write_vid_transf(out.vid_transf, table.ref_from_cur);
+    io::write_reg_sigma(out.reg_sigma, table.registration_error_px);
+  }
   io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
   res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   res.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();

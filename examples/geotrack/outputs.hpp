@@ -22,6 +22,7 @@ struct OutputNaming {
 /// Output files of one video.
 struct OutputPaths {
   std::filesystem::path dir, tracks, vid_transf, geo_transf, csv;
+  std::filesystem::path reg_sigma;  ///< '<stem>_reg_sigma.txt': the registration's per-frame error estimate
   std::string stem;
   [[nodiscard]] std::filesystem::path visualization(int mode, const std::string& ext = "mp4",
                                                     const std::string& postfix = {}) const {
@@ -38,6 +39,7 @@ struct OutputPaths {
   p.vid_transf = p.dir / (p.stem + n.stab_transform_postfix + ".txt");
   p.geo_transf = p.dir / (p.stem + n.geo_transform_postfix + ".txt");
   p.csv = p.dir / (p.stem + n.georeferenced_postfix + ".csv");
+  p.reg_sigma = p.dir / (p.stem + "_reg_sigma.txt");
   return p;
 }
 

@@ -51,9 +51,10 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
   REQUIRE(test::run_geotrack(batch_args(videos, dir / "all", ""), dir / "all.log") == 0);
   const auto all = snapshot(dir / "all");
   INFO(test::slurp(dir / "all.log"));
-  REQUIRE(all.size() == 6);  // 3 x (track file + _vid_transf)
+  REQUIRE(all.size() == 9);  // 3 x (track file + _vid_transf + _reg_sigma)
   CHECK(all.count("a.txt") == 1);
   CHECK(all.count("c_vid_transf.txt") == 1);
+  CHECK(all.count("c_reg_sigma.txt") == 1);
 
   // Two shards in two concurrent processes into one folder.
   const std::string s1 = "'" + test::geotrack_exe().string() + "' " + batch_args(videos, dir / "sharded", "--shard 1/2");
@@ -74,7 +75,7 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
   const int killed = test::run_geotrack(batch_args(videos, dir / "resumed", ""), dir / "k.log", "GEOTRACK_BATCH_KILL_AFTER_STAGES=1");
   CHECK(killed == 128 + 9);
   const auto partial = snapshot(dir / "resumed");
-  CHECK(partial.size() == 2);  // the first video's files only, no partial or temporary file
+  CHECK(partial.size() == 3);  // the first video's files only, no partial or temporary file
   REQUIRE(test::run_geotrack(batch_args(videos, dir / "resumed", "--verbose"), dir / "r.log") == 0);
   CHECK(snapshot(dir / "resumed") == all);
   const std::string resumed_log = test::slurp(dir / "r.log");

@@ -132,6 +132,7 @@ class Pipeline {
       const registration::RegistrationReport rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
       r.ref_from_cur = rep.ref_from_cur;
       r.registration_status = rep.status;
+      r.registration_error_px = rep.error_px;
     }
     r.ms.register_ms = detail::ms_since(t0);
     track_and_stabilize(image, k, r);
@@ -304,6 +305,7 @@ class Pipeline {
         for (std::size_t i = first; i < n; ++i) {
           results[i].ref_from_cur = reps[i - first].ref_from_cur;
           results[i].registration_status = reps[i - first].status;
+          results[i].registration_error_px = reps[i - first].error_px;
           results[i].ms.register_ms = reps[i - first].ms.total_ms;
         }
         for (std::size_t i = 0; i < n; ++i) {

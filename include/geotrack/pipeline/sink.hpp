@@ -3,8 +3,11 @@
 /// a whole video's tracks), and the standard sink that collects the track table and homographies.
 #pragma once
 
+#include <cmath>
 #include <concepts>
 #include <functional>
+#include <limits>
+#include <map>
 #include <span>
 #include <utility>
 #include <vector>
@@ -43,6 +46,8 @@ struct FrameResult {
   Homography ref_from_cur = Homography::Identity();  ///< current -> reference (identity on the reference frame)
   bool is_reference = false;              ///< this frame is the registration reference
   Status registration_status = Status::ok;
+  /// The registration's error estimate (px, per axis, RegistrationReport::error_px); NaN unknown.
+  double registration_error_px = std::numeric_limits<double>::quiet_NaN();
   StageTimings ms{};
 };
 
@@ -74,11 +79,13 @@ concept FrameSinkWithFinish = FrameSink<T> && requires(T& s, const RunReport& r)
 struct TableSink {
   TrackTable tracks;
   io::FrameHomographies ref_from_cur;
+  std::map<FrameIndex, double> registration_error_px;  ///< frames with an estimate (the `_reg_sigma.txt` content)
   VideoInfo info;
   void on_start(const VideoInfo& i) { info = i; }
   void on_frame(const FrameResult& r) {
     for (const auto& row : r.tracks) tracks.push_back(row);
     if (!r.is_reference) ref_from_cur[r.frame] = r.ref_from_cur;
+    if (!r.is_reference && std::isfinite(r.registration_error_px)) registration_error_px[r.frame] = r.registration_error_px;
   }
 };
 

@@ -26,6 +26,7 @@
 #include "geotrack/matching/concepts.hpp"
 #include "geotrack/matching/filters.hpp"
 #include "geotrack/registration/concepts.hpp"
+#include "geotrack/registration/error_estimate.hpp"
 #include "geotrack/registration/mask.hpp"
 #include "geotrack/registration/options.hpp"
 #include "geotrack/registration/reference_frame.hpp"
@@ -324,6 +325,8 @@ Status Registrar<F, M, R>::match_and_fit(const features::Features& cur, Registra
   if (trace) trace->inlier_mask = fit.inlier_mask;
   if (fit.status != Status::ok) return fit.status;
   rep.estimate = fit.model;
+  rep.error_px = corner_sigma_px(std::span<const robust::Correspondence>(corr), std::span<const std::uint8_t>(fit.inlier_mask),
+                                 fit.model, reference_->size.width, reference_->size.height);
   return Status::ok;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string_view>
 
@@ -71,6 +72,9 @@ struct [[nodiscard]] RegistrationReport {
   std::size_t inliers = 0;
   bool warn_few_matches = false;  ///< good_matches below RegistrarOptions::warn_good_matches
   bool warn_few_inliers = false;  ///< inliers below RegistrarOptions::warn_inliers
+  /// The estimate's own error: per-axis sd (px) of the frame corners it maps, from the inliers'
+  /// residuals (registration/error_estimate.hpp); NaN when not estimated (failure, reference frame).
+  double error_px = std::numeric_limits<double>::quiet_NaN();
   StepTimings ms{};
   [[nodiscard]] bool ok() const noexcept { return status == Status::ok; }
 };

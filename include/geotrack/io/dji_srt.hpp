@@ -5,7 +5,8 @@
 ///   commas: `[rel_alt: 146.000 abs_alt: 94.465]`);
 /// - older Phantom / Mavic Pro style, typically one block per second:
 ///   `F/2.8, SS 206.14, ISO 150, EV 0, GPS (lon, lat, alt), D 2.80m, H 0.00m, H.S ..., V.S ...`.
-/// Unknown keys are ignored; missing fields stay empty.
+/// Unknown keys are ignored; missing fields stay empty. The gimbal angles of newer firmware
+/// (`[gb_yaw: 12.3 gb_pitch: -90.0 gb_roll: 0.0]`) fill the log's camera columns.
 #pragma once
 
 #include <cctype>
@@ -42,6 +43,8 @@ inline std::string canonical_srt_key(std::string key) {
       {"longitude", "longitude"}, {"longtitude", "longitude"}, {"lon", "longitude"},
       {"lng", "longitude"},     {"rel_alt", "rel_alt"},     {"relative_alt", "rel_alt"},
       {"abs_alt", "abs_alt"},   {"altitude", "abs_alt"},    {"absolute_alt", "abs_alt"},
+      {"gb_yaw", "gb_yaw"},     {"gimbal_yaw", "gb_yaw"},   {"gb_pitch", "gb_pitch"},
+      {"gimbal_pitch", "gb_pitch"}, {"gb_roll", "gb_roll"}, {"gimbal_roll", "gb_roll"},
   };
   for (const auto& [from, to] : aliases)
     if (key == from) return to;
@@ -97,6 +100,9 @@ inline void assign_field(FlightLogRecord& r, const std::string& key, std::string
   else if (key == "longitude") r.longitude = v;
   else if (key == "rel_alt") r.rel_alt = v;
   else if (key == "abs_alt") r.abs_alt = v;
+  else if (key == "gb_yaw") r.gb_yaw = v;
+  else if (key == "gb_pitch") r.gb_pitch = v;
+  else if (key == "gb_roll") r.gb_roll = v;
 }
 
 /// `[k: v k2: v2] [k3: v3]` -> fields.
@@ -252,7 +258,11 @@ inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& lo
                << "] [color_md: " << r.color_md << "] [focal_len: " << num(r.focal_len, 2)
                << "] [latitude: " << detail::format_log_number(r.latitude, false)
                << "] [longitude: " << detail::format_log_number(r.longitude, false) << "] [rel_alt: " << num(r.rel_alt, 3)
-               << " abs_alt: " << num(r.abs_alt, 3) << "] [ct: " << detail::format_log_number(r.ct, true) << "] </font>\n\n";
+               << " abs_alt: " << num(r.abs_alt, 3) << "] [ct: " << detail::format_log_number(r.ct, true) << "]";
+    if (r.gb_yaw || r.gb_pitch || r.gb_roll)
+      w.stream() << " [gb_yaw: " << detail::format_log_number(r.gb_yaw, false) << " gb_pitch: " << detail::format_log_number(r.gb_pitch, false)
+                 << " gb_roll: " << detail::format_log_number(r.gb_roll, false) << "]";
+    w.stream() << " </font>\n\n";
   }
   w.commit();
 }

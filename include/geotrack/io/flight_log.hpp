@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 /// @file The flight-log CSV of geo-trax (`frame, timestamp, iso, shutter, fnum, ev, ct, color_md,
-/// focal_len, latitude, longitude, rel_alt, abs_alt`, frames 0-based), its reader and writer, and
-/// timestamp arithmetic for "YYYY-MM-DD hh:mm:ss.sss" stamps.
+/// focal_len, latitude, longitude, rel_alt, abs_alt`, frames 0-based) with geotrack's optional
+/// camera columns (`gb_yaw, gb_pitch, gb_roll, camera, sensor_w_mm, sensor_h_mm`, written only when
+/// a record has one), its reader and writer, and timestamp arithmetic for "YYYY-MM-DD hh:mm:ss.sss"
+/// stamps.
 #pragma once
 
 #include <array>
@@ -35,12 +37,25 @@ struct FlightLogRecord {
   std::optional<double> longitude;    ///< WGS84 longitude (degrees)
   std::optional<double> rel_alt;      ///< altitude above the take-off point (m)
   std::optional<double> abs_alt;      ///< absolute altitude (m)
+  // optional camera columns (DJI SRT `gb_yaw`, `gb_pitch`, `gb_roll`; a synthetic flight's camera)
+  std::optional<double> gb_yaw;       ///< gimbal (camera) yaw: bearing of the image's up direction, clockwise from north (deg)
+  std::optional<double> gb_pitch;     ///< gimbal pitch (deg): 0 level, -90 straight down
+  std::optional<double> gb_roll;      ///< gimbal roll (deg)
+  std::string camera;                 ///< camera model name (geo/camera.hpp table), "" = unknown
+  std::optional<double> sensor_w_mm;  ///< sensor width (mm)
+  std::optional<double> sensor_h_mm;  ///< sensor height (mm)
+  [[nodiscard]] bool has_camera_columns() const noexcept {
+    return gb_yaw || gb_pitch || gb_roll || !camera.empty() || sensor_w_mm || sensor_h_mm;
+  }
 };
 using FlightLog = std::vector<FlightLogRecord>;
 
 inline constexpr std::array<const char*, 13> kFlightLogColumns = {
     "frame", "timestamp", "iso", "shutter", "fnum", "ev", "ct", "color_md", "focal_len",
     "latitude", "longitude", "rel_alt", "abs_alt"};
+/// geotrack's optional camera columns, after the 13 of geo-trax.
+inline constexpr std::array<const char*, 6> kFlightLogCameraColumns = {"gb_yaw", "gb_pitch", "gb_roll", "camera", "sensor_w_mm",
+                                                                       "sensor_h_mm"};
 
 namespace detail {
 /// Integral columns (iso, ct) print as integers, the others as Python floats; missing -> "".
@@ -56,8 +71,8 @@ inline std::optional<double> parse_optional(std::string_view f, const SourceLoca
 }
 }  // namespace detail
 
-/// Formats one CSV row (no newline).
-[[nodiscard]] inline std::string format_flight_log_row(const FlightLogRecord& r) {
+/// Formats one CSV row (no newline); `camera_columns` adds the six optional camera columns.
+[[nodiscard]] inline std::string format_flight_log_row(const FlightLogRecord& r, bool camera_columns = false) {
   using detail::format_log_number;
   std::string s = std::to_string(r.frame);
   for (const std::string& part :
@@ -67,15 +82,24 @@ inline std::optional<double> parse_optional(std::string_view f, const SourceLoca
         format_log_number(r.longitude, false), format_log_number(r.rel_alt, false),
         format_log_number(r.abs_alt, false)})
     s += "," + part;
+  if (camera_columns)
+    for (const std::string& part : {format_log_number(r.gb_yaw, false), format_log_number(r.gb_pitch, false),
+                                    format_log_number(r.gb_roll, false), r.camera, format_log_number(r.sensor_w_mm, false),
+                                    format_log_number(r.sensor_h_mm, false)})
+      s += "," + part;
   return s;
 }
 
-/// Writes the flight-log CSV atomically.
+/// Writes the flight-log CSV atomically (the camera columns only when a record has one).
 inline void write_flight_log(const std::filesystem::path& path, const FlightLog& log) {
   AtomicWriter w(path);
+  bool camera = false;
+  for (const auto& r : log) camera = camera || r.has_camera_columns();
   for (std::size_t i = 0; i < kFlightLogColumns.size(); ++i) w.stream() << (i ? "," : "") << kFlightLogColumns[i];
+  if (camera)
+    for (const char* c : kFlightLogCameraColumns) w.stream() << ',' << c;
   w.stream() << '\n';
-  for (const auto& r : log) w.stream() << format_flight_log_row(r) << '\n';
+  for (const auto& r : log) w.stream() << format_flight_log_row(r, camera) << '\n';
   w.commit();
 }
 
@@ -94,6 +118,12 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == kFlightLogColumns[c]) col[c] = static_cast<int>(i);
     if (col[c] < 0 && c < 2) throw make_error(r.where(kFlightLogColumns[c]), "required column missing from the header");
+  }
+  std::array<int, 6> cam{};
+  for (std::size_t c = 0; c < kFlightLogCameraColumns.size(); ++c) {
+    cam[c] = -1;
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == kFlightLogCameraColumns[c]) cam[c] = static_cast<int>(i);
   }
   FlightLog out;
   std::vector<char> seen;
@@ -121,6 +151,13 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     rec.color_md = std::string(at(7));
     rec.focal_len = num(8), rec.latitude = num(9), rec.longitude = num(10);
     rec.rel_alt = num(11), rec.abs_alt = num(12);
+    auto cam_at = [&](std::size_t c) -> std::string_view {
+      return cam[c] < 0 ? std::string_view{} : f[static_cast<std::size_t>(cam[c])];
+    };
+    auto cam_num = [&](std::size_t c) { return detail::parse_optional(cam_at(c), r.where(kFlightLogCameraColumns[c])); };
+    rec.gb_yaw = cam_num(0), rec.gb_pitch = cam_num(1), rec.gb_roll = cam_num(2);
+    rec.camera = std::string(cam_at(3));
+    rec.sensor_w_mm = cam_num(4), rec.sensor_h_mm = cam_num(5);
     out.push_back(std::move(rec));
   }
   return out;

@@ -2,7 +2,8 @@
 /// @file The dataset CSV (reference/postprocessing.md "Files"): columns `Vehicle_ID, [Timestamp],
 /// Frame_Number, Ortho_X, Ortho_Y, Local_X, Local_Y, Latitude, Longitude, Vehicle_Length,
 /// Vehicle_Width, Vehicle_Class, Vehicle_Speed, Vehicle_Acceleration, [Road_Section, Lane_Number],
-/// Visibility, [Is_Interpolated]`; values rounded like `np.round` (half to even) to 1, 2, 7, 2, 1, 2
+/// Visibility, [Is_Interpolated], [Position_Sigma, Speed_Sigma, Length_Sigma, Width_Sigma]` (the
+/// uncertainty columns of `georeference --uncertainty`, docs/uncertainty.md); values rounded like `np.round` (half to even) to 1, 2, 7, 2, 1, 2
 /// decimals and printed like Python's `repr(float)`; NaN is an empty field.
 #pragma once
 
@@ -22,6 +23,7 @@ namespace geotrack::io {
 /// Decimals of each rounded column.
 struct DatasetDecimals {
   int ortho = 1, local = 2, latlon = 7, dimensions = 2, speed = 1, accel = 2;
+  int position_sigma = 3, speed_sigma = 2, dimension_sigma = 3;  ///< the uncertainty columns (m, km/h, m)
 };
 
 /// Writes `python_repr(np.round(x, d))` at `out` (at most 32 chars) and returns the end; nothing for NaN. Fast path: the digits of
@@ -85,6 +87,7 @@ inline void append_rounded(std::string& s, double x, int d) {
   if (t.has_road) h += ",Road_Section,Lane_Number";
   h += ",Visibility";
   if (t.has_interpolated) h += ",Is_Interpolated";
+  if (t.has_uncertainty) h += ",Position_Sigma,Speed_Sigma,Length_Sigma,Width_Sigma";
   return h;
 }
 
@@ -93,7 +96,7 @@ inline void append_rounded(std::string& s, double x, int d) {
   const std::string head = dataset_header(t) + '\n';
   std::size_t bound = head.size();
   for (std::size_t i = 0; i < t.size(); ++i) {
-    bound += 16 * 24 + 8;
+    bound += 20 * 24 + 8;
     if (t.has_timestamp) bound += t.timestamp[i].size();
     if (t.has_road) bound += t.road_section[i].size();
   }
@@ -129,6 +132,10 @@ inline void append_rounded(std::string& s, double x, int d) {
     }
     *o++ = ',', integer(t.visibility[i]);
     if (t.has_interpolated) *o++ = ',', integer(t.interpolated[i]);
+    if (t.has_uncertainty) {
+      num(t.position_sigma_m[i], dec.position_sigma), num(t.speed_sigma_kmh[i], dec.speed_sigma);
+      num(t.length_sigma_m[i], dec.dimension_sigma), num(t.width_sigma_m[i], dec.dimension_sigma);
+    }
     *o++ = '\n';
   }
   s.resize(static_cast<std::size_t>(o - s.data()));
@@ -141,7 +148,7 @@ inline void write_dataset(const std::filesystem::path& path, const traffic::Data
 }
 
 /// Reads a dataset CSV written by geotrack or geo-trax (columns found by name; Timestamp,
-/// Road_Section/Lane_Number and Is_Interpolated optional). Empty numeric fields -> NaN.
+/// Road_Section/Lane_Number, Is_Interpolated and the four uncertainty columns optional). Empty numeric fields -> NaN.
 /// @throws Error naming file, line and column for a missing required column, a wrong field count
 /// or a bad number.
 [[nodiscard]] inline traffic::DatasetTable read_dataset(const std::filesystem::path& path) {
@@ -162,8 +169,12 @@ inline void write_dataset(const std::filesystem::path& path, const traffic::Data
                                     col("Vehicle_Acceleration", true)};
   const auto c_cls = col("Vehicle_Class", true), c_sec = col("Road_Section", false), c_lane = col("Lane_Number", false);
   const auto c_vis = col("Visibility", true), c_int = col("Is_Interpolated", false);
+  const std::ptrdiff_t c_sig[4] = {col("Position_Sigma", false), col("Speed_Sigma", false), col("Length_Sigma", false),
+                                   col("Width_Sigma", false)};
   traffic::DatasetTable t;
   t.has_timestamp = c_ts >= 0, t.has_road = c_sec >= 0 && c_lane >= 0, t.has_interpolated = c_int >= 0;
+  t.has_uncertainty = c_sig[0] >= 0 && c_sig[1] >= 0 && c_sig[2] >= 0 && c_sig[3] >= 0;
+  std::vector<double>* sig[4] = {&t.position_sigma_m, &t.speed_sigma_kmh, &t.length_sigma_m, &t.width_sigma_m};
   std::vector<double>* num[10] = {&t.ortho_x, &t.ortho_y, &t.local_x, &t.local_y, &t.latitude, &t.longitude,
                                   &t.length_m, &t.width_m, &t.speed_kmh, &t.accel_mps2};
   auto at = [](const std::vector<std::string_view>& f, std::ptrdiff_t c) { return f[static_cast<std::size_t>(c)]; };
@@ -184,6 +195,12 @@ inline void write_dataset(const std::filesystem::path& path, const traffic::Data
     t.lane.push_back(t.has_road && !at(f, c_lane).empty() ? parse_int(at(f, c_lane), r.where("Lane_Number")) : traffic::kNoLane);
     t.visibility.push_back(static_cast<std::uint8_t>(parse_int(at(f, c_vis), r.where("Visibility")) != 0));
     t.interpolated.push_back(c_int >= 0 ? static_cast<std::uint8_t>(parse_int(at(f, c_int), r.where("Is_Interpolated")) != 0) : 0);
+    if (t.has_uncertainty)
+      for (int j = 0; j < 4; ++j) {
+        const auto v = at(f, c_sig[j]);
+        sig[j]->push_back(v.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                    : parse_double(v, r.where(std::string(header[static_cast<std::size_t>(c_sig[j])]))));
+      }
   }
   return t;
 }

@@ -30,7 +30,10 @@ struct DatasetTable {
   std::vector<std::int64_t> lane;           ///< only when has_road (kNoLane = none)
   std::vector<std::uint8_t> visibility;     ///< 1 fully visible, 0 not
   std::vector<std::uint8_t> interpolated;   ///< only when has_interpolated
-  bool has_timestamp = false, has_road = false, has_interpolated = false;
+  /// Uncertainty (traffic/uncertainty.hpp), only when has_uncertainty: per-axis sd of the position
+  /// (m), sd of the speed (km/h), of the vehicle's length and width (m).
+  std::vector<double> position_sigma_m, speed_sigma_kmh, length_sigma_m, width_sigma_m;
+  bool has_timestamp = false, has_road = false, has_interpolated = false, has_uncertainty = false;
 
   [[nodiscard]] std::size_t size() const noexcept { return vehicle_id.size(); }
   [[nodiscard]] bool empty() const noexcept { return vehicle_id.empty(); }
@@ -39,7 +42,7 @@ struct DatasetTable {
   void for_each_column(F&& f) {
     f(vehicle_id), f(timestamp), f(frame), f(ortho_x), f(ortho_y), f(local_x), f(local_y), f(latitude), f(longitude);
     f(length_m), f(width_m), f(vehicle_class), f(speed_kmh), f(accel_mps2), f(road_section), f(lane), f(visibility);
-    f(interpolated);
+    f(interpolated), f(position_sigma_m), f(speed_sigma_kmh), f(length_sigma_m), f(width_sigma_m);
   }
   void resize(std::size_t n) {
     for_each_column([n](auto& c) { c.resize(n); });

@@ -1,0 +1,366 @@
+// SPDX-License-Identifier: MIT
+/// @file Uncertainty of every number of the dataset (docs/uncertainty.md): per row a positional
+/// standard deviation (m) from the detector's box noise, the frame's registration error and the
+/// georeferencing tier's error; per vehicle the standard deviations of the speed (per row) and of
+/// the dimensions, propagated through the kinematics' differences and smoother. Eigen only: the
+/// georeferencing tiers describe their error as a `PositionModel` (geo/ builds them).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "geotrack/core/error.hpp"
+#include "geotrack/core/numeric.hpp"
+#include "geotrack/core/tables.hpp"
+#include "geotrack/core/types.hpp"
+#include "geotrack/traffic/concepts.hpp"
+#include "geotrack/traffic/dataset.hpp"
+#include "geotrack/traffic/visibility.hpp"
+
+namespace geotrack::traffic {
+
+/// The linearised error model of a georeferencing tier. The local position of reference-frame
+/// pixel p is `local = A m(H p)` (m = division by the third coordinate) plus a parameter-free
+/// error of covariance `c0`; the tier's uncertain parameters enter through `dh`: H(theta) = H +
+/// sum_i theta_i dh[i] with independent theta_i ~ N(0, 1) (the parameters whitened, so `dh[i]`
+/// is the change of H for one standard deviation of the i-th component).
+struct PositionModel {
+  Homography h = Homography::Identity();         ///< model output (ortho px or local m) from reference px
+  Eigen::Matrix2d a = Eigen::Matrix2d::Identity();  ///< local metres per model-output unit (linear part)
+  std::vector<Homography> dh;                    ///< change of H per unit-variance parameter
+  Eigen::Matrix2d c0 = Eigen::Matrix2d::Zero();  ///< parameter-free covariance of the local position (m^2)
+
+  /// d local / d reference px at p (m/px). NaN when p maps to infinity.
+  [[nodiscard]] Eigen::Matrix2d jacobian(const Vec2& p) const { return a * jacobian_of(h, p); }
+  /// Covariance of the local position of p from the tier's parameters and c0 (m^2).
+  [[nodiscard]] Eigen::Matrix2d covariance(const Vec2& p) const {
+    Eigen::Matrix2d c = c0;
+    const Eigen::Vector3d q = h * Eigen::Vector3d(p.x(), p.y(), 1.0);
+    if (!(std::abs(q.z()) > 1e-12)) return Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    const Eigen::Vector2d m = q.head<2>() / q.z();
+    for (const Homography& d : dh) {
+      const Eigen::Vector3d dq = d * Eigen::Vector3d(p.x(), p.y(), 1.0);
+      const Eigen::Vector2d g = a * ((dq.head<2>() - m * dq.z()) / q.z());
+      c += g * g.transpose();
+    }
+    return c;
+  }
+  /// Relative standard deviation of the local scale sqrt|det J| at p (0.01 = 1 %): what a
+  /// systematic scale error does to every speed and dimension measured near p.
+  [[nodiscard]] double scale_sigma(const Vec2& p) const {
+    const double s0 = std::log(std::abs(jacobian_of(h, p).determinant()));
+    double v = 0;
+    constexpr double eps = 1e-4;
+    for (const Homography& d : dh) {
+      const double s1 = std::log(std::abs(jacobian_of(h + eps * d, p).determinant()));
+      const double g = 0.5 * (s1 - s0) / eps;
+      v += g * g;
+    }
+    return std::sqrt(v);
+  }
+  /// Jacobian of p -> m(H p) (2 x 2).
+  [[nodiscard]] static Eigen::Matrix2d jacobian_of(const Homography& hh, const Vec2& p) {
+    const Eigen::Vector3d q = hh * Eigen::Vector3d(p.x(), p.y(), 1.0);
+    if (!(std::abs(q.z()) > 1e-12)) return Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    const Eigen::Vector2d m = q.head<2>() / q.z();
+    Eigen::Matrix2d j;
+    for (int c = 0; c < 2; ++c) {
+      j(0, c) = (hh(0, c) - m.x() * hh(2, c)) / q.z();
+      j(1, c) = (hh(1, c) - m.y() * hh(2, c)) / q.z();
+    }
+    return j;
+  }
+};
+
+/// Per-frame registration error estimates (px, per-axis sd of a reference-frame position), e.g.
+/// `<video>_reg_sigma.txt` from `geotrack extract`; frames without one get `fallback_px`.
+struct RegistrationSigma {
+  std::unordered_map<FrameIndex, double> per_frame_px;
+  double fallback_px = 0.3;      ///< frames without an estimate (px), >= 0
+  FrameIndex reference_frame = 0;  ///< the reference frame has no registration error
+  [[nodiscard]] double at(FrameIndex k) const {
+    if (k == reference_frame) return 0.0;
+    const auto it = per_frame_px.find(k);
+    return it == per_frame_px.end() || !std::isfinite(it->second) ? fallback_px : it->second;
+  }
+};
+
+/// The error model's parameters besides the tier and the registration.
+struct UncertaintyOptions {
+  /// Per-axis sd of a detected box centre (px): 1.76 px at 4K, the paper's mean centre error of
+  /// 2.21 px (§3.2) read as a 2-D Gaussian's mean distance (sd = mean / sqrt(pi / 2)); >= 0.
+  double detector_sigma_px = 1.76;
+  /// Correlation time of a vehicle's box errors (s): an AR(1) process with coefficient
+  /// exp(-1 / (tau fps)); a detector's offsets follow the vehicle's appearance, which changes
+  /// slowly (docs/accuracy.md). 0 = independent in every frame. >= 0.
+  double detector_correlation_s = 1.0;
+  double fps = 29.97002997;  ///< frame rate (frames/s), > 0
+  /// Include the low-speed bias of |diff(position)| (sqrt(v^2 + s^2) - v for the raw per-frame
+  /// noise s) in the speed sd, in quadrature. Default on.
+  bool speed_bias_term = true;
+};
+inline void validate(const UncertaintyOptions& o) {
+  if (!(o.detector_sigma_px >= 0)) throw make_error({"", 0, "detector_sigma_px"}, "must be >= 0", value_text(o.detector_sigma_px));
+  if (!(o.detector_correlation_s >= 0))
+    throw make_error({"", 0, "detector_correlation_s"}, "must be >= 0", value_text(o.detector_correlation_s));
+  if (!(o.fps > 0)) throw make_error({"", 0, "fps"}, "must be > 0", value_text(o.fps));
+}
+
+namespace detail {
+
+/// Rows of the linear smoother S (as the kinematics apply it to a speed signal of length n),
+/// exact for every length: impulses for short signals, the first and last `support` rows of a
+/// probe signal plus the interior kernel for long ones (a shift-invariant, local smoother).
+class SmootherRows {
+ public:
+  template <class S>
+  explicit SmootherRows(const S& s) {
+    // interior kernel and support from a centred impulse on a long probe
+    constexpr std::size_t probe = 4097;
+    std::vector<double> x(probe, 0.0), y(probe, 0.0);
+    x[probe / 2] = 1;
+    s(std::span<const double>(x), std::span<double>(y));
+    double mx = 0;
+    for (double v : y) mx = std::max(mx, std::abs(v));
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < probe; ++i)
+      if (std::abs(y[i]) > 1e-13 * mx) k = std::max(k, i > probe / 2 ? i - probe / 2 : probe / 2 - i);
+    support_ = std::min<std::size_t>(k, probe / 4);
+    // column j of S is S e_j; by shift invariance the interior row k has S[k][k + o] = y[c - o]
+    kernel_.assign(2 * support_ + 1, 0.0);
+    for (std::size_t o = 0; o < kernel_.size(); ++o) kernel_[o] = y[probe / 2 + support_ - o];
+    long_n_ = 4 * support_ + 4;
+    long_ = full(s, long_n_);
+    smoother_ = [s](std::span<const double> a, std::span<double> b) { s(a, b); };
+  }
+  [[nodiscard]] std::size_t support() const noexcept { return support_; }
+  /// Row k of S for a signal of length n: (first column, weights).
+  [[nodiscard]] std::pair<std::size_t, std::vector<double>> row(std::size_t k, std::size_t n) {
+    if (n <= long_n_) {
+      auto it = short_.find(n);
+      if (it == short_.end()) it = short_.emplace(n, full(smoother_, n)).first;
+      return {0, it->second[k]};
+    }
+    if (k < 2 * support_) return {0, long_[k]};
+    if (k + 2 * support_ >= n) {
+      const std::size_t kk = long_n_ - (n - k);
+      std::vector<double> r = long_[kk];
+      return {n - long_n_, std::move(r)};
+    }
+    return {k - support_, kernel_};
+  }
+
+ private:
+  template <class F>
+  static std::vector<std::vector<double>> full(const F& s, std::size_t n) {
+    std::vector<std::vector<double>> rows(n, std::vector<double>(n, 0.0));
+    std::vector<double> x(n, 0.0), y(n, 0.0);
+    for (std::size_t j = 0; j < n; ++j) {
+      std::fill(x.begin(), x.end(), 0.0);
+      x[j] = 1;
+      s(std::span<const double>(x), std::span<double>(y));
+      for (std::size_t k = 0; k < n; ++k) rows[k][j] = y[k];
+    }
+    return rows;
+  }
+  std::size_t support_ = 0, long_n_ = 0;
+  std::vector<double> kernel_;
+  std::vector<std::vector<double>> long_;
+  std::map<std::size_t, std::vector<std::vector<double>>> short_;
+  std::function<void(std::span<const double>, std::span<double>)> smoother_;
+};
+
+/// sum_ij c_i c_j rho^|i - j| in O(n) (the AR(1) quadratic form).
+[[nodiscard]] inline double ar1_quadratic(std::span<const double> c, double rho) noexcept {
+  double a = 0, cross = 0, diag = 0;
+  for (const double v : c) {
+    a = v + rho * a;
+    cross += v * a;
+    diag += v * v;
+  }
+  return 2 * cross - diag;
+}
+
+/// Robust sd (1.4826 x median absolute deviation) of a sample.
+[[nodiscard]] inline double robust_sd(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  auto med = [](std::vector<double>& x) {
+    const auto m = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+    std::nth_element(x.begin(), m, x.end());
+    double r = *m;
+    if (x.size() % 2 == 0) r = 0.5 * (r + *std::max_element(x.begin(), m));
+    return r;
+  };
+  const double c = med(v);
+  for (double& x : v) x = std::abs(x - c);
+  return 1.4826 * med(v);
+}
+
+}  // namespace detail
+
+/// What `add_uncertainty` did.
+struct UncertaintyReport {
+  Status status = Status::ok;       ///< ok; empty_input for an empty table
+  std::size_t rows = 0, rows_with_sigma = 0;
+  double median_position_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  double median_speed_sigma_kmh = std::numeric_limits<double>::quiet_NaN();
+  double median_scale_sigma = std::numeric_limits<double>::quiet_NaN();  ///< relative, at the rows
+  double median_registration_sigma_px = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Fills the uncertainty columns of `d` (position_sigma_m, speed_sigma_kmh, length_sigma_m,
+/// width_sigma_m; `has_uncertainty` set). `tracks` is the track table `d` was made from (rows are
+/// found by vehicle and frame; its stabilised centres are the reference-frame points, its raw box
+/// sides the samples of the dimension spread); `smoother` the one the kinematics used.
+///
+/// Model (docs/uncertainty.md): per row, Sigma = J (s_det^2 + s_reg(k)^2) J^T + Sigma_geo(p), the
+/// reported sd is sqrt(trace / 2) (per axis). Speed: the along-track position noise through the
+/// frame difference and the smoother (detector part AR(1)-correlated, registration part white),
+/// the tier's relative scale sd times the speed, and (optionally) the low-speed bias, in
+/// quadrature. Dimensions: 1.36 x robust spread of the box sides / sqrt(effective rows), times the
+/// local scale, and the scale sd times the dimension.
+/// @throws Error for invalid options. O(rows x smoother support).
+template <smoothing::Smoother S>
+UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, const PositionModel& geo, const RegistrationSigma& reg,
+                                  const S& smoother, const UncertaintyOptions& o) {
+  validate(o);
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = d.size();
+  UncertaintyReport rep;
+  rep.rows = n;
+  d.has_uncertainty = true;
+  d.position_sigma_m.assign(n, nan), d.speed_sigma_kmh.assign(n, nan);
+  d.length_sigma_m.assign(n, nan), d.width_sigma_m.assign(n, nan);
+  if (n == 0) {
+    rep.status = Status::empty_input;
+    return rep;
+  }
+  // dataset row -> track row (first row of that vehicle and frame)
+  std::unordered_map<std::uint64_t, std::size_t> row_of;
+  row_of.reserve(tracks.size());
+  const auto key = [](TrackId id, FrameIndex k) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(id)) << 32) | static_cast<std::uint32_t>(k);
+  };
+  for (std::size_t i = 0; i < tracks.size(); ++i) row_of.emplace(key(tracks.id[i], tracks.frame[i]), i);
+  const double rho = o.detector_correlation_s > 0 ? std::exp(-1.0 / (o.detector_correlation_s * o.fps)) : 0.0;
+  const double sd2 = o.detector_sigma_px * o.detector_sigma_px;
+
+  // per row: position sd, local gsd (m/px), scale sd
+  std::vector<double> gsd(n, nan), scale_sd(n, nan), reg_px(n, nan);
+  std::vector<std::size_t> trow(n, static_cast<std::size_t>(-1));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto it = row_of.find(key(d.vehicle_id[i], d.frame[i]));
+    if (it == row_of.end()) continue;
+    trow[i] = it->second;
+    const Vec2 p(tracks.cx_s[it->second], tracks.cy_s[it->second]);
+    if (!std::isfinite(d.local_x[i]) || !p.allFinite()) continue;
+    const Eigen::Matrix2d j = geo.jacobian(p);
+    if (!j.allFinite()) continue;
+    const double r = reg.at(d.frame[i]);
+    reg_px[i] = r;
+    const Eigen::Matrix2d c = j * j.transpose() * (sd2 + r * r) + geo.covariance(p);
+    d.position_sigma_m[i] = std::sqrt(std::max(0.0, c.trace() / 2));
+    gsd[i] = std::sqrt(std::abs(j.determinant()));
+    scale_sd[i] = geo.scale_sigma(p);
+    ++rep.rows_with_sigma;
+  }
+
+  // per vehicle: rows in frame order
+  std::map<TrackId, std::vector<std::size_t>> by_id;
+  for (std::size_t i = 0; i < n; ++i) by_id[d.vehicle_id[i]].push_back(i);
+  detail::SmootherRows srows(smoother);
+  std::vector<double> c, wlen, wwid;
+  for (auto& [id, rows] : by_id) {
+    std::stable_sort(rows.begin(), rows.end(), [&](auto a, auto b) { return d.frame[a] < d.frame[b]; });
+    // usable rows as the kinematics choose them (postprocess): visible, measured, finite, first per frame
+    std::vector<std::size_t> use;
+    for (const std::size_t i : rows) {
+      if (!d.visibility[i] || (d.has_interpolated && d.interpolated[i]) || !std::isfinite(d.local_x[i]) || !std::isfinite(gsd[i])) continue;
+      if (!use.empty() && d.frame[use.back()] == d.frame[i]) continue;
+      use.push_back(i);
+    }
+    // dimensions: spread of the visible rows' box sides
+    wlen.clear(), wwid.clear();
+    double g_mean = 0, s_mean = 0;
+    std::size_t ng = 0;
+    for (const std::size_t i : use) {
+      if (trow[i] == static_cast<std::size_t>(-1)) continue;
+      const std::size_t t = trow[i];
+      wlen.push_back(std::max(tracks.w[t], tracks.h[t])), wwid.push_back(std::min(tracks.w[t], tracks.h[t]));
+      g_mean += gsd[i], s_mean += scale_sd[i], ++ng;
+    }
+    if (ng > 0) {
+      g_mean /= static_cast<double>(ng), s_mean /= static_cast<double>(ng);
+      const double neff = std::max(1.0, static_cast<double>(ng) * (1 - rho) / (1 + rho));
+      const double sl = 1.36 * detail::robust_sd(wlen) / std::sqrt(neff), sw = 1.36 * detail::robust_sd(wwid) / std::sqrt(neff);
+      for (const std::size_t i : rows) {
+        const double L = d.length_m[i], W = d.width_m[i];
+        if (std::isfinite(L)) d.length_sigma_m[i] = std::hypot(g_mean * sl, L * s_mean);
+        if (std::isfinite(W)) d.width_sigma_m[i] = std::hypot(g_mean * sw, W * s_mean);
+      }
+    }
+    if (use.size() < 3) continue;
+    // speed: row k of (S D) on the filled frame range; speed index of usable row u is f(u) - f(0) - 1
+    const FrameIndex f0 = d.frame[use.front()];
+    const auto m = static_cast<std::size_t>(d.frame[use.back()] - f0 + 1);  // positions
+    const std::size_t nv = m - 1;                                          // speed samples
+    // per-position noise (m): detector (AR(1)) and registration (white); filled frames take their neighbour's
+    std::vector<double> sdet(m, nan), sreg(m, nan);
+    for (std::size_t u = 0; u < use.size(); ++u) {
+      const auto k = static_cast<std::size_t>(d.frame[use[u]] - f0);
+      sdet[k] = gsd[use[u]] * o.detector_sigma_px;
+      sreg[k] = gsd[use[u]] * reg_px[use[u]];
+    }
+    for (std::size_t k = 1; k < m; ++k)
+      if (!std::isfinite(sdet[k])) sdet[k] = sdet[k - 1], sreg[k] = sreg[k - 1];
+    for (std::size_t u = 1; u < use.size(); ++u) {
+      const std::size_t i = use[u];
+      const auto k = static_cast<std::size_t>(d.frame[i] - f0) - 1;  // speed index
+      const auto [first, w] = srows.row(k, nv);
+      // c over positions first .. first + w.size(): c_p = w[p - 1] - w[p] (speed j = pos j+1 - pos j)
+      c.assign(w.size() + 1, 0.0);
+      for (std::size_t q = 0; q <= w.size(); ++q) c[q] = (q > 0 ? w[q - 1] : 0.0) - (q < w.size() ? w[q] : 0.0);
+      double det_var = 0, reg_var = 0;
+      const double s_ref = sdet[std::min(m - 1, first + w.size() / 2)];
+      for (std::size_t q = 0; q < c.size(); ++q) {
+        const std::size_t pos = first + q;
+        if (pos >= m) break;
+        reg_var += c[q] * c[q] * sreg[pos] * sreg[pos];
+      }
+      det_var = detail::ar1_quadratic(c, rho) * s_ref * s_ref;
+      const double v = d.speed_kmh[i] / 3.6;
+      double var = o.fps * o.fps * (det_var + reg_var);
+      if (std::isfinite(v)) var += v * scale_sd[i] * v * scale_sd[i];
+      if (o.speed_bias_term && std::isfinite(v)) {
+        // raw per-frame noise of one velocity component: fps sqrt(2 (1 - rho) s_det^2 + 2 s_reg^2)
+        const double sreg_c = sreg[std::min(m - 1, first + w.size() / 2)];
+        const double sr = o.fps * std::sqrt(2 * (1 - rho) * s_ref * s_ref + 2 * sreg_c * sreg_c);
+        const double b = std::sqrt(v * v + sr * sr) - v;  // E|v + n| - v for v >> sr, ~sr at standstill
+        var += b * b;
+      }
+      if (std::isfinite(d.speed_kmh[i])) d.speed_sigma_kmh[i] = std::sqrt(var) * 3.6;
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  rep.median_position_sigma_m = median(d.position_sigma_m);
+  rep.median_speed_sigma_kmh = median(d.speed_sigma_kmh);
+  rep.median_scale_sigma = median(scale_sd);
+  rep.median_registration_sigma_px = median(reg_px);
+  return rep;
+}
+
+}  // namespace geotrack::traffic

@@ -1,0 +1,149 @@
+// SPDX-License-Identifier: MIT
+/// @file The uncertainty propagation (traffic/uncertainty.hpp): the smoother's rows against brute
+/// force, the AR(1) quadratic form, and the reported position, speed and dimension sds against
+/// Monte Carlo runs of the real post-processing on noisy synthetic tracks.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "geotrack/core/rng.hpp"
+#include "geotrack/traffic/postprocess.hpp"
+#include "geotrack/traffic/smoothing.hpp"
+#include "geotrack/traffic/uncertainty.hpp"
+
+using namespace geotrack;
+
+namespace {
+/// A plane georeferencer: local = s (x, -y) (what the scale tier does, without the centring).
+struct PlaneGeo {
+  double s = 0.05;
+  [[nodiscard]] traffic::GeoPoint georeference(const Vec2& p) const {
+    traffic::GeoPoint g;
+    g.ortho = {std::nan(""), std::nan("")};
+    g.local = {s * p.x(), -s * p.y()};
+    g.lat_deg = g.lon_deg = std::nan("");
+    return g;
+  }
+};
+traffic::PositionModel plane_model(double s, double rel_sigma) {
+  traffic::PositionModel m;
+  m.h << s, 0, 0, 0, -s, 0, 0, 0, 1;
+  if (rel_sigma > 0) {
+    Homography d = m.h * rel_sigma;
+    d(2, 2) = 0;
+    m.dh.push_back(d);
+  }
+  return m;
+}
+template <class S>
+std::vector<std::vector<double>> brute_rows(const S& s, std::size_t n) {
+  std::vector<std::vector<double>> rows(n, std::vector<double>(n));
+  std::vector<double> x(n), y(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    std::fill(x.begin(), x.end(), 0.0);
+    x[j] = 1;
+    s(std::span<const double>(x), std::span<double>(y));
+    for (std::size_t k = 0; k < n; ++k) rows[k][j] = y[k];
+  }
+  return rows;
+}
+}  // namespace
+
+TEST_CASE("uncertainty: the smoother's rows equal its impulse responses for every length") {
+  const traffic::smoothing::Gaussian g({.sigma = 14});
+  const traffic::smoothing::SavitzkyGolay sg({.window = 15, .order = 2});
+  for (std::size_t n : {4u, 37u, 150u, 400u}) {
+    const auto bg = brute_rows(g, n), bs = brute_rows(sg, n);
+    traffic::detail::SmootherRows rg(g), rs(sg);
+    for (std::size_t k = 0; k < n; k += std::max<std::size_t>(1, n / 23)) {
+      for (auto* pair : {&rg, &rs}) {
+        const auto& want = pair == &rg ? bg : bs;
+        const auto [first, w] = pair->row(k, n);
+        for (std::size_t j = 0; j < n; ++j) {
+          const double got = j >= first && j - first < w.size() ? w[j - first] : 0.0;
+          CAPTURE(n);
+          CAPTURE(k);
+          CAPTURE(j);
+          CHECK(got == doctest::Approx(want[k][j]).epsilon(1e-9).scale(1));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("uncertainty: the AR(1) quadratic form equals its double sum") {
+  Rng rng(3);
+  std::vector<double> c(57);
+  for (auto& v : c) v = rng.standard_normal();
+  for (double rho : {0.0, 0.5, 0.967}) {
+    double want = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (std::size_t j = 0; j < c.size(); ++j) want += c[i] * c[j] * std::pow(rho, std::abs(static_cast<double>(i) - static_cast<double>(j)));
+    CHECK(traffic::detail::ar1_quadratic(c, rho) == doctest::Approx(want).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("uncertainty: reported sds match Monte Carlo runs of the post-processing on noisy tracks") {
+  // one vehicle at 36 km/h along x, 300 frames; AR(1) detector noise, white registration noise
+  const double fps = 29.97, s = 0.05, v_px = 10.0 / fps / s;  // 10 m/s
+  const double sd_det = 1.76, tau = 1.0, sd_reg = 0.4;
+  const double rho = std::exp(-1.0 / (tau * fps));
+  const std::size_t n = 300;
+  traffic::PostprocessOptions o;
+  o.visibility = {100000, 100000, 4};
+  o.kinematics.fps = fps;
+  const traffic::smoothing::Gaussian smoother({.sigma = 14});
+  Rng rng(42);
+  std::vector<double> err_sum(n, 0), err_sq(n, 0), len_err;
+  traffic::DatasetTable last;
+  TrackTable last_tracks;
+  const int trials = 400;
+  for (int t = 0; t < trials; ++t) {
+    TrackTable tr;
+    double ex = 0, ey = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double q = std::sqrt(1 - rho * rho);
+      ex = k == 0 ? sd_det * rng.standard_normal() : rho * ex + sd_det * q * rng.standard_normal();
+      ey = k == 0 ? sd_det * rng.standard_normal() : rho * ey + sd_det * q * rng.standard_normal();
+      const double x = 1000 + v_px * static_cast<double>(k) + ex + sd_reg * rng.standard_normal();
+      const double y = 5000 + ey + sd_reg * rng.standard_normal();
+      TrackRow r;
+      r.frame = static_cast<FrameIndex>(k), r.id = 1;
+      r.box = {x, y, 90 + 2 * rng.standard_normal(), 42 + rng.standard_normal()};
+      r.stabilized = r.box;
+      r.length_px = 90, r.width_px = 42;
+      tr.push_back(r);
+    }
+    traffic::DatasetTable d = traffic::postprocess(tr, PlaneGeo{s}, o, {}, smoother);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!std::isfinite(d.speed_kmh[k])) continue;
+      const double e = d.speed_kmh[k] - 36.0;
+      err_sum[k] += e, err_sq[k] += e * e;
+    }
+    if (t == trials - 1) last = d, last_tracks = tr;
+  }
+  traffic::RegistrationSigma reg;
+  reg.fallback_px = sd_reg;
+  reg.reference_frame = -1;
+  const auto rep = traffic::add_uncertainty(last, last_tracks, plane_model(s, 0.0), reg, smoother,
+                                            {.detector_sigma_px = sd_det, .detector_correlation_s = tau, .fps = fps, .speed_bias_term = false});
+  CHECK(rep.status == Status::ok);
+  CHECK(last.has_uncertainty);
+  CHECK(last.position_sigma_m[10] == doctest::Approx(s * std::hypot(sd_det, sd_reg)));
+  for (std::size_t k : {5u, 60u, 150u, 250u, 295u}) {
+    const double mean = err_sum[k] / trials, sd = std::sqrt(err_sq[k] / trials - mean * mean);
+    CAPTURE(k);
+    CAPTURE(mean);
+    CHECK(last.speed_sigma_kmh[k] == doctest::Approx(sd).epsilon(0.15));
+  }
+  // a 2 % scale sd adds 2 % of the speed in quadrature
+  const auto rep2 = traffic::add_uncertainty(last, last_tracks, plane_model(s, 0.02), reg, smoother,
+                                             {.detector_sigma_px = 0, .detector_correlation_s = tau, .fps = fps, .speed_bias_term = false});
+  CHECK(rep2.median_scale_sigma == doctest::Approx(0.02));
+  const double noise_reg_only = last.speed_sigma_kmh[150];
+  CHECK(noise_reg_only > 0.02 * last.speed_kmh[150]);
+  CHECK(last.length_sigma_m[0] > 0.02 * last.length_m[0]);
+  // empty input is a status
+  traffic::DatasetTable empty;
+  CHECK(traffic::add_uncertainty(empty, last_tracks, plane_model(s, 0), reg, smoother, {}).status == Status::empty_input);
+}

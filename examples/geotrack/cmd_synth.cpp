@@ -9,6 +9,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "geotrack/geo/camera.hpp"
 #include "geotrack/io/text.hpp"
 #include "geotrack/sim.hpp"
 #include "geotrack/version.hpp"
@@ -21,7 +22,8 @@ using namespace geotrack;
 
 struct SynthArgs {
   std::string scene, boxes, out, size = "3840x2160";
-  std::string layout;  // built-in layout name; default = scene file stem
+  std::string layout;  // layout file or built-in layout name; default = scene file stem
+  std::string camera = "mavic3";
   sim::FlightOptions flight{};
   sim::OutputOptions output{};
   bool no_video = false, no_detections = false;
@@ -41,9 +43,17 @@ void run(SynthArgs a) {
   a.output.detections = !a.no_detections;
   if (a.boxes.empty()) a.boxes = (fs::path(a.scene).replace_extension(".txt")).string();
   const std::string layout_name = a.layout.empty() ? fs::path(a.scene).stem().string() : a.layout;
-  const sim::Layout layout = sim::builtin_layout(layout_name);
+  const bool layout_file = fs::is_regular_file(layout_name);
+  std::optional<sim::LayoutSpec> spec;
+  if (layout_file) spec = sim::read_layout(layout_name);
+  const sim::Layout layout = spec ? sim::build_layout(*spec) : sim::builtin_layout(layout_name);
+  const geo::CameraModel camera = geo::camera_by_name(a.camera);
   const sim::Scene scene = sim::load_scene(a.scene, a.boxes);
-  if (scene.background.cols != 3840 || scene.background.rows != 2160)
+  if (spec && (scene.background.cols != static_cast<int>(spec->width_px) || scene.background.rows != static_cast<int>(spec->height_px)))
+    throw make_error({layout_name}, "the layout is traced on a " + value_text(spec->width_px) + " x " + value_text(spec->height_px) +
+                                        " px scene, the scene image is " + value_text(scene.background.cols) + " x " +
+                                        value_text(scene.background.rows));
+  if (!spec && (scene.background.cols != 3840 || scene.background.rows != 2160))
     throw make_error({a.scene}, "the built-in layouts are traced on 3840 x 2160 scenes");
   const sim::FlightPlan plan = sim::plan_flight(scene, layout, a.flight);
   const auto t1 = std::chrono::steady_clock::now();
@@ -51,6 +61,8 @@ void run(SynthArgs a) {
   const sim::OutputReport rep =
       sim::write_flight(scene, plan, a.out, a.output, [&](std::size_t k, std::size_t) { bar.update(static_cast<long long>(k)); });
   bar.finish();
+  sim::write_camera_log(plan, camera, a.out);
+  const sim::CameraTruth cam0 = sim::decompose_camera(plan, 0, camera.focal_px(camera.default_focal_mm(), plan.options.frame_w));
   const auto t2 = std::chrono::steady_clock::now();
 
   const auto& o = plan.options;
@@ -60,7 +72,7 @@ void run(SynthArgs a) {
               "plausible but invented, not surveyed.";
   j["generator"] = std::string("geotrack ") + GEOTRACK_VERSION_STRING;
   j["scene"] = {{"image", fs::path(a.scene).filename().string()}, {"boxes", fs::path(a.boxes).filename().string()},
-                {"layout", layout_name},
+                {"layout", layout_file ? fs::path(layout_name).filename().string() : layout_name},
                 {"attribution", "Songdo Vision (Fonod, Cho, Yeo, Geroliminis), Zenodo 10.5281/zenodo.13828408, CC-BY-4.0"}};
   j["seed"] = o.seed;
   j["seconds"] = o.seconds;
@@ -77,6 +89,16 @@ void run(SynthArgs a) {
   j["ortho_affine"] = {{"lng0", plan.affine.lng0}, {"lat0", plan.affine.lat0}, {"dlng", plan.affine.dlng},
                        {"dlat", plan.affine.dlat}, {"skew_x", plan.affine.skew_x}, {"skew_y", plan.affine.skew_y}};
   j["local_crs"] = "EPSG:5186";
+  j["camera"] = {{"model", camera.name},
+                 {"sensor_mm", {camera.sensor_w_mm, camera.sensor_h_mm}},
+                 {"focal_mm", camera.default_focal_mm()},
+                 {"focal_35mm", camera.equivalent_focal_mm(camera.default_focal_mm())},
+                 {"focal_px", camera.focal_px(camera.default_focal_mm(), plan.options.frame_w)},
+                 {"reference_height_m", cam0.height_m},
+                 {"reference_yaw_deg", cam0.yaw_deg},
+                 {"reference_tilt_deg", cam0.tilt_deg},
+                 {"reference_lat_deg", cam0.lat_deg},
+                 {"reference_lon_deg", cam0.lon_deg}};
   j["drone"] = {{"translation_sd_px", o.drone.translation_sd_px}, {"rotation_sd_deg", o.drone.rotation_sd_deg},
                 {"scale_sd", o.drone.scale_sd}, {"perspective_sd", o.drone.perspective_sd}, {"correlation_s", o.drone.correlation_s}};
   j["detector"] = {{"centre_sd_px", o.detector.centre_sd_px}, {"size_sd_frac", o.detector.size_sd_frac},
@@ -86,7 +108,8 @@ void run(SynthArgs a) {
   j["files"] = {{"video", "video.mp4"}, {"detections", "detections/video_%d.txt (frame + 1, YOLO class xc yc w h conf, Ultralytics naming)"},
                 {"truth_mot", "truth/tracks_mot.txt"}, {"truth_vid_transf", "truth/vid_transf.txt"},
                 {"truth_trajectories", "truth/trajectories.csv"}, {"truth_states", "truth/states.csv"},
-                {"geo_transf", "geo_transf.txt"}, {"ortho_affine", "ortho_affine.txt"}, {"orthophoto", "orthophoto.png"}};
+                {"geo_transf", "geo_transf.txt"}, {"ortho_affine", "ortho_affine.txt"}, {"orthophoto", "orthophoto.png"},
+                {"flight_log", "flight_log.csv"}, {"flight_log_srt", "flight_log.srt"}, {"truth_camera", "truth/camera.csv"}};
   io::write_file_atomic(fs::path(a.out) / "synth.json", j.dump(2) + "\n");
   if (!cli::global_options().quiet)
     std::printf("synth: %zu frames %dx%d, %zu vehicles, %zu truth rows, %zu detections -> %s (plan %.1f s, write %.1f s)\n",
@@ -101,7 +124,10 @@ void setup(CLI::App& app) {
   cmd->add_option("--scene", args->scene, "Scene image (a 3840x2160 Songdo frame, e.g. examples/data/00003.jpg); required")->required();
   cmd->add_option("--boxes", args->boxes, "YOLO box file of the scene's vehicles; default: the scene path with .txt");
   cmd->add_option("--out", args->out, "Output folder (created); required")->required();
-  cmd->add_option("--layout", args->layout, "Built-in lane layout name; default: the scene file stem (available: 00003)");
+  cmd->add_option("--layout", args->layout,
+                  "Lane layout: a layout file (docs/synthetic.md, e.g. examples/data/layouts/00972.layout) or a built-in name (00003); "
+                  "default: the scene file stem");
+  cmd->add_option("--camera", args->camera, "Camera model the flight log records (geo/camera.hpp table: mavic3, air2s, ...); default mavic3");
   cmd->add_option("--seconds", f.seconds, "Duration in seconds; default 60");
   cmd->add_option("--fps", f.fps, "Frame rate in frames/s; default 29.97 (30000/1001)");
   cmd->add_option("--size", args->size, "Frame size WxH in px; default 3840x2160");

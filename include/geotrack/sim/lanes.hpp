@@ -91,7 +91,7 @@ class Path {
 struct Route {
   Path path;
   Movement movement = Movement::straight;
-  int signal_group = 0;         ///< index into the signal plan's green phases
+  int signal_group = 0;         ///< index into the signal plan's green phases; < 0 = no signal
   double stop_s_px = 0;         ///< arc length of the stop line (px)
   double flow_veh_per_h = 400;  ///< arrival rate at the path start (vehicles per hour)
 };

@@ -120,7 +120,7 @@ class TrafficSim {
       }
       // red signal: a stationary obstacle at the stop line when the vehicle can still stop
       const double to_stop = (rt.stop_s_px - me.s_px) * gsd - me.length_m / 2;
-      if (rt.signal_group != green && to_stop > -0.5) {
+      if (rt.signal_group >= 0 && rt.signal_group != green && to_stop > -0.5) {  // group < 0: no signal
         const double need = me.v * me.v / (2 * std::max(to_stop, 0.1));
         if (need < 4.5) a = std::min(a, idm(me, v0, std::max(to_stop, 0.01), me.v));
       }

@@ -7,11 +7,13 @@
 /// tier and its inputs are written to `<out>.georef.json` (provenance).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <variant>
 
 #include "command.hpp"
+#include "georeference.hpp"
 #include "pipeline_config.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/geo/gcp.hpp"
@@ -32,13 +34,8 @@
 
 namespace cmd_georeference {  // not anonymous: the program is a unity build (CMakeLists.txt)
 
-struct Args {
-  std::string tracks, vid_transf, geo_transf, ortho_params, ortho_format, ortho_center, flight_log, segmentation;
-  std::string config, out, frame_size = "3840x2160", crs, smoother, boundary;
-  double fps = 29.97002997;
-  double ortho_width_px = 0;
-  int min_traj_length = -1;
-  bool interpolate = false, recompute = false, naive = false, inclusive = false, pixel_is_area = false;
+/// The options of the ortho chain (georeference.hpp, shared with the Python module) and the tiers'.
+struct Args : geotrack::cli::GeoreferenceArgs {
   // tiers
   std::string geo_source = "auto";
   std::string camera, sensor_mm, gcp, gcp_model = "auto", reg_sigma_file;
@@ -54,7 +51,8 @@ struct Args {
   double reg_sigma_px = 0.3, ortho_sigma_px = 1.04, ortho_abs_sigma_m = 0;
 };
 
-std::pair<double, double> parse_size(const std::string& s, const char* option = "--frame-size", const char* unit = "pixels") {
+/// "WxH" -> (W, H) for `option` in `unit`. @throws Error naming the option.
+std::pair<double, double> parse_wxh(const std::string& s, const char* option, const char* unit) {
   const auto x = s.find('x');
   try {
     if (x == std::string::npos) throw std::invalid_argument(s);
@@ -70,30 +68,6 @@ template <class G, class S, class E>
 geotrack::traffic::DatasetTable run_with(const geotrack::TrackTable& t, const G& geo, const geotrack::traffic::PostprocessOptions& o,
                                          const geotrack::traffic::PostprocessInputs& in, const S& s, const E& e) {
   return geotrack::traffic::postprocess(t, geo, o, in, s, e);
-}
-
-/// The orthophoto affine of the ortho tier (the reference's formats).
-geotrack::geo::OrthoAffine read_affine(const Args& a, const geotrack::cli::PipelineConfig& cfg) {
-  using namespace geotrack;
-  std::string format = a.ortho_format;
-  if (format.empty() && cfg.georef.geo_source) {
-    const auto& g = *cfg.georef.geo_source;
-    format = g == "metadata-tif" ? "geotiff" : g == "center-text-file" ? "center" : g == "text-file" ? "text" : g;
-  }
-  if (format.empty()) {
-    const auto ext = std::filesystem::path(a.ortho_params).extension().string();
-    format = ext == ".tif" || ext == ".tiff" ? "geotiff" : !a.ortho_center.empty() ? "center" : "text";
-  }
-  if (format == "text") return io::read_ortho_text(a.ortho_params);
-  if (format == "center") {
-    if (a.ortho_center.empty()) throw make_error({"", 0, "--ortho-center"}, "the center format needs the cut-out's centre file");
-    if (!(a.ortho_width_px > 0)) throw make_error({"", 0, "--ortho-width"}, "the center format needs the cut-out image width (px)");
-    const double original = cfg.georef.cutout_width_px.value_or(a.ortho_width_px);
-    return geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center), original,
-                                   a.ortho_width_px);
-  }
-  if (format == "geotiff") return geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
-  throw make_error({"", 0, "--ortho-format"}, "expected text, center or geotiff", format);
 }
 
 geotrack::io::FlightLog read_any_log(const std::string& path, double fps) {
@@ -134,8 +108,7 @@ Tier make_tier(const Args& a, const geotrack::cli::PipelineConfig& cfg, double W
   p["chosen_because"] = reason;
   if (src == "ortho") {
     if (!has_ortho) throw make_error({"", 0, "--geo-source ortho"}, "needs --geo-transf and --ortho-params");
-    const Homography h = io::read_geo_transf(a.geo_transf);
-    const geo::Chain chain(h, read_affine(a, cfg), crs);
+    const geo::Chain chain = cli::georeference_chain(a, cfg);  // today's chain, unchanged
     t.error = geo::ortho_error_model(chain, W, H, a.ortho_sigma_px, a.ortho_abs_sigma_m);
     t.geo = chain;
     p["local_frame"] = crs.options().name;
@@ -146,7 +119,7 @@ Tier make_tier(const Args& a, const geotrack::cli::PipelineConfig& cfg, double W
     geo::TelemetryOptions to;
     to.camera = a.camera;
     if (!a.sensor_mm.empty()) {
-      const auto [sw, sh] = parse_size(a.sensor_mm, "--sensor-mm", "millimetres");
+      const auto [sw, sh] = parse_wxh(a.sensor_mm, "--sensor-mm", "millimetres");
       to.sensor_w_mm = sw, to.sensor_h_mm = sh;
     }
     if (a.focal_mm > 0) to.focal_mm = a.focal_mm;
@@ -253,25 +226,18 @@ Tier make_tier(const Args& a, const geotrack::cli::PipelineConfig& cfg, double W
 void run(const Args& a) {
   using namespace geotrack;
   const auto t0 = std::chrono::steady_clock::now();
-  cli::PipelineConfig cfg = cli::load_pipeline_config(a.config);
-  if (!a.crs.empty()) cfg.georef.target_crs = a.crs;
-  if (a.min_traj_length >= 0) cfg.georef.min_traj_length = a.min_traj_length;
-  if (a.interpolate) cfg.extraction.interpolate = true;
-  if (!a.smoother.empty()) cfg.georef.filter_type = a.smoother;
-  const auto [W, H] = parse_size(a.frame_size);
+  const cli::PipelineConfig cfg = cli::georeference_config(a);
+  const auto [W, H] = cli::parse_frame_size(a.frame_size);
   traffic::PostprocessOptions opt = cli::postprocess_options(cfg, W, H, a.fps);
   opt.run_extraction = a.recompute;
   opt.output_filter.inclusive = a.inclusive;
 
-  TrackTable tracks = io::read_tracks(a.tracks);
+  const TrackTable tracks = io::read_tracks(a.tracks);
   if (!a.vid_transf.empty()) {  // the stabilised boxes are in the track file; check the file matches it
-    const auto hs = io::read_vid_transf(a.vid_transf);
-    for (std::size_t i = 0; i < tracks.size(); ++i)
-      if (tracks.frame[i] != cfg.georef.ref_frame && !hs.count(tracks.frame[i]) && hs.size() > 0) {
-        std::fprintf(stderr, "geotrack: warning: %s has no homography for frame %lld of %s\n", a.vid_transf.c_str(),
-                     static_cast<long long>(tracks.frame[i]), a.tracks.c_str());
-        break;
-      }
+    const FrameIndex k = cli::first_frame_without_homography(tracks, io::read_vid_transf(a.vid_transf), cfg.georef.ref_frame);
+    if (k >= 0)
+      std::fprintf(stderr, "geotrack: warning: %s has no homography for frame %lld of %s\n", a.vid_transf.c_str(),
+                   static_cast<long long>(k), a.tracks.c_str());
   }
   std::optional<io::FlightLog> log;
   if (!a.flight_log.empty()) log = read_any_log(a.flight_log, a.fps);
@@ -356,10 +322,9 @@ void run(const Args& a) {
   const auto outp = std::filesystem::path(a.out);
   io::write_file_atomic(outp.parent_path() / (outp.stem().string() + ".georef.json"), prov.dump(2) + "\n");
   if (!cli::global_options().quiet) {
-    std::size_t ids = 0;
     std::vector<TrackId> v = d.vehicle_id;
     std::sort(v.begin(), v.end());
-    ids = static_cast<std::size_t>(std::unique(v.begin(), v.end()) - v.begin());
+    const auto ids = static_cast<std::size_t>(std::unique(v.begin(), v.end()) - v.begin());
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "geotrack georeference: %zu track rows -> %zu CSV rows, %zu vehicles, %s tier (%s), %.3f s -> %s\n",
                  tracks.size(), d.size(), ids, tier.name.c_str(), tier.crs_label.c_str(), s, a.out.c_str());
@@ -378,24 +343,10 @@ void setup(CLI::App& app) {
   c->add_option("--vid-transf", args->vid_transf, "Per-frame homographies <video>_vid_transf.txt (checked against the track frames; default: none)");
   c->add_option("--geo-transf", args->geo_transf, "ortho: H_ref->ortho file <video>_geo_transf.txt (9 values); default none");
   c->add_option("--ortho-params", args->ortho_params, "ortho: orthophoto parameters: text file, large-orthophoto text file (center), or GeoTIFF; default none");
-  c->add_option("--ortho-format", args->ortho_format, "text | center | geotiff (default: georef.processing.geo_source, else from the file)");
-  c->add_option("--ortho-center", args->ortho_center, "Cut-out centre file <loc>_center.txt (px; needed by --ortho-format center); default none");
-  c->add_option("--ortho-width", args->ortho_width_px, "Width of the cut-out image used (px; center format; default: none)");
-  c->add_flag("--pixel-is-area", args->pixel_is_area, "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
   c->add_option("--flight-log", args->flight_log,
                 "Flight log, CSV or DJI .srt: the Timestamp column, and the telemetry tier's camera (default: none = no Timestamp)");
   c->add_option("--segmentation", args->segmentation, "Road segmentation CSV for Road_Section/Lane_Number (ortho px; default: none = omitted)");
-  c->add_option("--fps", args->fps, "Video frame rate (frames/s; default 29.97002997)");
-  c->add_option("--frame-size", args->frame_size, "Video frame size WxH (px; default 3840x2160)");
-  c->add_option("--config", args->config, "YAML configuration (geotrax_default.yaml key names; default: built-in defaults)");
-  c->add_option("--crs", args->crs, "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
-  c->add_option("--smoother", args->smoother, "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
-  c->add_option("--boundary", args->boundary, "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");
-  c->add_option("--min-traj-length", args->min_traj_length, "Drop vehicles with fewer non-interpolated rows (rows; default 15)");
-  c->add_flag("--inclusive-min-traj", args->inclusive, "Also drop vehicles with exactly min-traj-length rows (the paper's wording; default off)");
-  c->add_flag("--interpolate", args->interpolate, "Fill track gaps and add Is_Interpolated (default: extraction.interpolate = false)");
-  c->add_flag("--recompute", args->recompute, "Re-run min_track_length, class vote and pixel dimensions on the input (default off)");
-  c->add_flag("--naive-dimensions", args->naive, "With --recompute: mean box sides instead of the azimuth filter (paper §4.1 baseline)");
+  geotrack::cli::add_georeference_options(c, *args);
   // telemetry
   c->add_option("--camera", args->camera,
                 "telemetry: camera model (mavic3, mavic3e, mavic3pro, mavic2pro, mavic2zoom, phantom4pro, air2s, mavicair2, air3, "

@@ -132,6 +132,7 @@ class Pipeline {
       const registration::RegistrationReport rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
       r.ref_from_cur = rep.ref_from_cur;
       r.registration_status = rep.status;
+      r.good_matches = rep.good_matches, r.inliers = rep.inliers, r.fallback = rep.fallback;
       r.registration_error_px = rep.error_px;
     }
     r.ms.register_ms = detail::ms_since(t0);
@@ -305,6 +306,8 @@ class Pipeline {
         for (std::size_t i = first; i < n; ++i) {
           results[i].ref_from_cur = reps[i - first].ref_from_cur;
           results[i].registration_status = reps[i - first].status;
+          results[i].good_matches = reps[i - first].good_matches, results[i].inliers = reps[i - first].inliers;
+          results[i].fallback = reps[i - first].fallback;
           results[i].registration_error_px = reps[i - first].error_px;
           results[i].ms.register_ms = reps[i - first].ms.total_ms;
         }

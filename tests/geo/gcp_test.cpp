@@ -37,17 +37,29 @@ std::vector<geo::ControlPoint> points_of(const Homography& h, std::initializer_l
 }  // namespace
 
 TEST_CASE("gcp: 2 points fit a similarity and 3 an affine and 4 a homography exactly through them") {
+  // an image seen from above: x right, y down -> east, north is a mirrored similarity
   Homography sim;
-  sim << 0.04, -0.02, 170000, 0.02, 0.04, 532000, 0, 0, 1;  // rotation + scale + shift
+  sim << 0.04, 0.02, 170000, 0.02, -0.04, 532000, 0, 0, 1;  // rotation + scale + mirror + shift
   const auto s2 = points_of(sim, {Vec2(100, 200), Vec2(3500, 1900)});
   const geo::GcpFit f2 = geo::fit_gcp(s2);
   REQUIRE(f2.status == Status::ok);
   CHECK(f2.model == geo::GcpModel::similarity);
+  CHECK(f2.reflected);
   CHECK(f2.rms_m < 1e-6);
   CHECK(f2.check_errors_m.empty());  // no redundancy
   CHECK((map(f2.local_from_ref, Vec2(2000, 500)) - map(sim, Vec2(2000, 500))).norm() < 1e-6);
+  // a proper (unmirrored) similarity from 3 points: the handedness of the smaller residual
+  Homography proper;
+  proper << 0.04, -0.02, 170000, 0.02, 0.04, 532000, 0, 0, 1;
+  const auto p3 = points_of(proper, {Vec2(100, 200), Vec2(3500, 1900), Vec2(3000, 100)});
+  const geo::GcpFit fp = geo::fit_gcp(p3, {.model = geo::GcpModel::similarity});
+  REQUIRE(fp.status == Status::ok);
+  CHECK_FALSE(fp.reflected);
+  CHECK(fp.rms_m < 1e-6);
+  CHECK((map(fp.local_from_ref, Vec2(2000, 500)) - map(proper, Vec2(2000, 500))).norm() < 1e-6);
+  const Homography sim_ = proper;  // the affine case below perturbs the proper similarity
 
-  Homography aff = sim;
+  Homography aff = sim_;
   aff(0, 1) = 0.01;
   const auto s3 = points_of(aff, {Vec2(100, 200), Vec2(3500, 1900), Vec2(3000, 100)});
   const geo::GcpFit f3 = geo::fit_gcp(s3);

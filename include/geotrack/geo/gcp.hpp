@@ -77,6 +77,9 @@ struct GcpFit {
   std::vector<double> check_errors_m;  ///< leave-one-out: each point predicted by the others (m); empty when n = minimal
   std::size_t redundancy = 0;        ///< 2 n - parameters
   double sigma_m = 0;                ///< measurement sd the covariance uses (m, per axis)
+  /// similarity only: the fit mirrors the image (image y down, map north up: the usual case; with 2
+  /// points always, with more the handedness of the lower residual)
+  bool reflected = false;
   traffic::PositionModel error;      ///< the fit's covariance as the tier's error model
 };
 
@@ -223,9 +226,19 @@ struct RawFit {
     return out;
   }
   out.normal = jtj;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> s(jtj);
+  // conditioning of J^T J with its parameters scaled to unit diagonal (Jacobi scaling): invariant to
+  // the units of the parameters (a homography's perspective terms are ~1e9 times its translation's
+  // in CRS metres per pixel)
+  const Eigen::VectorXd dg = jtj.diagonal();
+  if (!(dg.minCoeff() > 0)) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  const Eigen::VectorXd is = dg.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = is.asDiagonal() * jtj * is.asDiagonal();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> s(scaled);
   const auto& sv = s.singularValues();
-  if (!(sv(sv.size() - 1) > 1e-14 * sv(0))) out.status = Status::degenerate;
+  if (!(sv(sv.size() - 1) > 1e-12 * sv(0))) out.status = Status::degenerate;
   return out;
 }
 
@@ -246,7 +259,42 @@ struct RawFit {
     f.status = Status::too_few_matches;
     return f;
   }
-  const detail::RawFit raw = detail::gcp_solve(f.model, pts);
+  // A similarity keeps or mirrors the handedness: an image (x right, y down) seen from above maps
+  // to (east, north) mirrored, so the mirrored similarity is fitted on (x, -y) and composed with the
+  // flip F. Two points fit either exactly: the mirrored one (the camera looks down); more points pick
+  // the handedness with the smaller residual.
+  Homography flip = Homography::Identity();
+  flip(1, 1) = -1;
+  auto flipped = [&](std::span<const ControlPoint> in) {
+    std::vector<ControlPoint> out(in.begin(), in.end());
+    for (auto& p : out) p.px.y() = -p.px.y();
+    return out;
+  };
+  auto solve = [&](std::span<const ControlPoint> in, bool mirror) {
+    if (!mirror) return detail::gcp_solve(f.model, in);
+    const auto fl = flipped(in);
+    detail::RawFit r = detail::gcp_solve(f.model, fl);
+    r.h = r.h * flip;
+    return r;
+  };
+  auto sum_sq = [&](const detail::RawFit& r) {
+    double ss2 = 0;
+    for (const auto& p : pts) ss2 += (detail::apply_h(r.h, p.px) - p.world).squaredNorm();
+    return ss2;
+  };
+  bool mirror = false;
+  detail::RawFit raw;
+  if (f.model == GcpModel::similarity) {
+    const detail::RawFit rm = solve(pts, true);
+    mirror = true, raw = rm;
+    if (n > 2) {
+      const detail::RawFit rp = solve(pts, false);
+      if (rp.status == Status::ok && (rm.status != Status::ok || sum_sq(rp) < sum_sq(rm))) mirror = false, raw = rp;
+    }
+  } else {
+    raw = solve(pts, false);
+  }
+  f.reflected = mirror;
   if (raw.status != Status::ok) {
     f.status = raw.status;
     return f;
@@ -265,7 +313,7 @@ struct RawFit {
       for (std::size_t j = 0; j < n; ++j)
         if (j != i) rest.push_back(pts[j]);
       if (2 * static_cast<int>(rest.size()) < k) break;
-      const auto r = detail::gcp_solve(f.model, rest);
+      const auto r = solve(rest, mirror);
       f.check_errors_m.push_back(r.status == Status::ok ? (detail::apply_h(r.h, pts[i].px) - pts[i].world).norm()
                                                         : std::numeric_limits<double>::quiet_NaN());
     }
@@ -287,7 +335,7 @@ struct RawFit {
     const Eigen::VectorXd dir = es.eigenvectors().col(c) * std::sqrt(s2 / ev);
     Homography d = Homography::Zero();
     for (int j = 0; j < k; ++j) d += dir(j) * detail::gcp_basis(f.model, j);
-    f.error.dh.push_back(d);
+    f.error.dh.push_back(mirror ? Homography(d * flip) : d);
   }
   return f;
 }

@@ -5,12 +5,21 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/dji_srt.hpp"
 #include "geotrack/io/flight_log.hpp"
 #include "geotrack/io/reg_sigma.hpp"
 #include "test_support.hpp"
+
+namespace {
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+}  // namespace
 
 using namespace geotrack;
 
@@ -22,7 +31,7 @@ TEST_CASE("flight log: camera columns round-trip through CSV and SRT and a log w
     log[k].focal_len = 24.0, log[k].latitude = 37.39, log[k].longitude = 126.64, log[k].rel_alt = 125.5;
   }
   io::write_flight_log(dir / "plain.csv", log);
-  const std::string plain = test::slurp(dir / "plain.csv");
+  const std::string plain = read_text(dir / "plain.csv");
   CHECK(plain.substr(0, plain.find('\n')) == "frame,timestamp,iso,shutter,fnum,ev,ct,color_md,focal_len,latitude,longitude,rel_alt,abs_alt");
   log[0].gb_yaw = -12.5, log[0].gb_pitch = -90.0, log[0].gb_roll = 0.0, log[0].camera = "mavic3";
   log[0].sensor_w_mm = 17.3, log[0].sensor_h_mm = 13.0;

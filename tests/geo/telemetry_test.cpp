@@ -109,7 +109,7 @@ TEST_CASE("telemetry: with a yaw and a position the plane is the local CRS and l
   CHECK(t.gsd_m_per_px == doctest::Approx(146 / 2664.4));
   const GeographicLib::LocalCartesian lc(*p.lat_deg, *p.lon_deg, 0);
   const Homography g = geo::ground_from_pixel(p, 35.0);
-  for (const Vec2 px : {Vec2(1920, 1080), Vec2(0, 0), Vec2(3839, 2159), Vec2(3000, 300)}) {
+  for (const Vec2& px : {Vec2(1920, 1080), Vec2(0, 0), Vec2(3839, 2159), Vec2(3000, 300)}) {
     const traffic::GeoPoint gp = t.georeferencer.georeference(px);
     const Vec2 enu = map(g, px);
     double lat = 0, lon = 0, h = 0;

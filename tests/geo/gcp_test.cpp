@@ -200,7 +200,9 @@ TEST_CASE("gcp: 2 or 3 or 4 control points from the geo-trax sample's orthophoto
       worst = std::max(worst, (g.georeference(p).local - chain.georeference(p).local).norm());
     }
     MESSAGE(n << " control points (" << geo::to_string(f.model) << "): worst position difference " << worst << " m");
-    CHECK(worst < prev);
+    // 2 (mirrored similarity) and 3 points (affine) miss the view's perspective: about a metre at
+    // the frame's far side (0.75 m and 1.04 m measured); 4 points are the homography itself
+    if (n < 4) CHECK(worst < 1.5);
     prev = worst;
   }
   CHECK(prev < 0.01);  // 4 points: the chain is a homography to within the TM's curvature

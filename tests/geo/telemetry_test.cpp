@@ -172,7 +172,7 @@ TEST_CASE("telemetry: the error model's covariance matches Monte Carlo draws of 
 TEST_CASE("telemetry: the real Mavic 3 SRT parses into the tier's inputs") {
   GEOTRACK_REQUIRE_DATA("dji-srt/U_video_cut.srt");
   const io::FlightLog log = io::read_dji_srt(test::data_path("dji-srt/U_video_cut.srt"));
-  REQUIRE(log.size() == 150);
+  REQUIRE(log.size() == 151);  // frames 0..150, as the published flight-log CSV
   const geo::TelemetryInputs in = geo::telemetry_inputs(log, 0, 3840, 2160);
   REQUIRE(in.status == Status::ok);
   CHECK(in.camera.name == "mavic3");

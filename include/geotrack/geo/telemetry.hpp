@@ -147,7 +147,8 @@ struct TelemetryTier {
   };
   const Homography g = ground_from_pixel(pose, absolute ? yaw : 0.0);
   const double w = g(2, 0) * c.x() + g(2, 1) * c.y() + g(2, 2);
-  if (!(w > 0)) {
+  const double w_scale = std::abs(g(2, 0)) * c.x() + std::abs(g(2, 1)) * c.y() + std::abs(g(2, 2));
+  if (!(w > 1e-9 * w_scale)) {  // the centre at (cos 90 deg = 6e-17) or above the horizon
     t.status = Status::degenerate;
     t.note = "the frame centre does not see the ground (check the gimbal pitch)";
     return t;

@@ -70,7 +70,9 @@ void run(SynthArgs a) {
   {
     std::string seg = "Section,Lane,tlx,tly,blx,bly,brx,bry,trx,try\n";
     char buf[256];
-    for (const auto& p : sim::builtin_segmentation(layout_name).lanes) {
+    // a layout file's lanes (Section = lane name, Lane 1), else the built-in layout's segmentation
+    const traffic::RoadSegmentation lanes = spec ? sim::layout_to_segmentation(*spec) : sim::builtin_segmentation(layout_name);
+    for (const auto& p : lanes.lanes) {
       const auto& c = p.corners;
       std::snprintf(buf, sizeof buf, "%s,%lld,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", p.section.c_str(), static_cast<long long>(p.lane),
                     c[0].x(), c[0].y(), c[1].x(), c[1].y(), c[2].x(), c[2].y(), c[3].x(), c[3].y());

@@ -14,6 +14,7 @@
 #include <variant>
 
 #include "geotrack/detection.hpp"
+#include "geotrack/io/reg_sigma.hpp"
 #include "geotrack/io/registration_log.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
@@ -199,6 +200,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
     if (cfg.extraction.save_stab && cfg.extraction.stabilize) {
       io::write_vid_transf(out.vid_transf, table.ref_from_cur);
       io::write_registration_log(out.registration, reglog);
+      io::write_reg_sigma(out.reg_sigma, table.registration_error_px);
     }
     io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
   }

@@ -22,6 +22,7 @@ struct OutputNaming {
 /// Output files of one video.
 struct OutputPaths {
   std::filesystem::path dir, tracks, vid_transf, geo_transf, csv;
+  std::filesystem::path reg_sigma;  ///< '<stem>_reg_sigma.txt': the registration's per-frame error estimate
   std::filesystem::path registration;  ///< '<stem>_registration.csv': per-frame registration outcome (extract)
   std::filesystem::path report;        ///< '<stem>_report.html': the interactive report (batch)
   std::filesystem::path provenance;    ///< '<stem>_run.json': what batch ran, on which inputs, how long (batch)
@@ -42,6 +43,7 @@ struct OutputPaths {
   p.vid_transf = p.dir / (p.stem + n.stab_transform_postfix + ".txt");
   p.geo_transf = p.dir / (p.stem + n.geo_transform_postfix + ".txt");
   p.csv = p.dir / (p.stem + n.georeferenced_postfix + ".csv");
+  p.reg_sigma = p.dir / (p.stem + "_reg_sigma.txt");
   p.registration = p.dir / (p.stem + "_registration.csv");
   p.report = p.dir / (p.stem + "_report.html");
   p.provenance = p.dir / (p.stem + "_run.json");

@@ -133,6 +133,7 @@ class Pipeline {
       r.ref_from_cur = rep.ref_from_cur;
       r.registration_status = rep.status;
       r.good_matches = rep.good_matches, r.inliers = rep.inliers, r.fallback = rep.fallback;
+      r.registration_error_px = rep.error_px;
     }
     r.ms.register_ms = detail::ms_since(t0);
     track_and_stabilize(image, k, r);
@@ -307,6 +308,7 @@ class Pipeline {
           results[i].registration_status = reps[i - first].status;
           results[i].good_matches = reps[i - first].good_matches, results[i].inliers = reps[i - first].inliers;
           results[i].fallback = reps[i - first].fallback;
+          results[i].registration_error_px = reps[i - first].error_px;
           results[i].ms.register_ms = reps[i - first].ms.total_ms;
         }
         for (std::size_t i = 0; i < n; ++i) {

@@ -3,8 +3,11 @@
 /// a whole video's tracks), and the standard sink that collects the track table and homographies.
 #pragma once
 
+#include <cmath>
 #include <concepts>
 #include <functional>
+#include <limits>
+#include <map>
 #include <span>
 #include <utility>
 #include <vector>
@@ -47,6 +50,8 @@ struct FrameResult {
   std::size_t good_matches = 0;           ///< registration: matches kept by the match filter (0 on the reference)
   std::size_t inliers = 0;                ///< registration: inliers of the estimated homography
   registration::Fallback fallback = registration::Fallback::none;  ///< what the failure policy did
+  /// The registration's error estimate (px, per axis, RegistrationReport::error_px); NaN unknown.
+  double registration_error_px = std::numeric_limits<double>::quiet_NaN();
   StageTimings ms{};
 };
 
@@ -78,11 +83,13 @@ concept FrameSinkWithFinish = FrameSink<T> && requires(T& s, const RunReport& r)
 struct TableSink {
   TrackTable tracks;
   io::FrameHomographies ref_from_cur;
+  std::map<FrameIndex, double> registration_error_px;  ///< frames with an estimate (the `_reg_sigma.txt` content)
   VideoInfo info;
   void on_start(const VideoInfo& i) { info = i; }
   void on_frame(const FrameResult& r) {
     for (const auto& row : r.tracks) tracks.push_back(row);
     if (!r.is_reference) ref_from_cur[r.frame] = r.ref_from_cur;
+    if (!r.is_reference && std::isfinite(r.registration_error_px)) registration_error_px[r.frame] = r.registration_error_px;
   }
 };
 

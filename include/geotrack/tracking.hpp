@@ -4,8 +4,12 @@
 #pragma once
 
 #include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/embedding.hpp"
+#include "geotrack/tracking/fasttracker.hpp"
 #include "geotrack/tracking/gmc.hpp"
 #include "geotrack/tracking/kalman.hpp"
 #include "geotrack/tracking/lapjv.hpp"
+#include "geotrack/tracking/ocsort.hpp"
 #include "geotrack/tracking/tracker.hpp"
+#include "geotrack/tracking/tracktrack.hpp"
 #include "geotrack/tracking/types.hpp"

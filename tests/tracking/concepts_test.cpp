@@ -33,6 +33,13 @@ static_assert(tracking::Tracker<tracking::BotSort<>>);
 static_assert(tracking::Tracker<tracking::BotSort<ConstantPan>>);
 static_assert(tracking::Tracker<tracking::ByteTrack>);
 static_assert(!tracking::Tracker<tracking::NoGmc>);
+static_assert(tracking::Tracker<tracking::OcSort>);
+static_assert(tracking::Tracker<tracking::DeepOcSort<tracking::RegistrarGmc, tracking::EmbeddingTable>>);
+static_assert(tracking::Tracker<tracking::FastTracker<ConstantPan>>);
+static_assert(tracking::Tracker<tracking::TrackTrack<tracking::ExternalWarps, tracking::EmbeddingTable>>);
+static_assert(tracking::Embedder<tracking::NoEmbedder>);
+static_assert(tracking::Embedder<tracking::EmbeddingTable>);
+static_assert(!tracking::Embedder<tracking::NoGmc>);
 static_assert(tracking::CameraMotion<tracking::SparseOptFlowGmc>);
 
 TEST_CASE("concepts: a user GMC policy drives the tracker") {

@@ -106,7 +106,7 @@ struct ConstantPan {
 };
 template <class T>
 T make_tracker() {
-  if constexpr (std::is_same_v<T, tracking::BotSort<tracking::ExternalWarps>>) return T({}, GmcCase<tracking::ExternalWarps>::make());
+  if constexpr (std::is_same_v<typename T::Gmc, tracking::ExternalWarps>) return T({}, GmcCase<tracking::ExternalWarps>::make());
   else return T();
 }
 /// The tracker's GMC input for frame k (nullptr: no compensation).
@@ -163,4 +163,7 @@ TEST_CASE_TEMPLATE_DEFINE("tracking: Tracker contract", T, tracker_contract) {
   CHECK(rows[0].id == 1);  // IDs restart
 }
 TEST_CASE_TEMPLATE_INVOKE(tracker_contract, tracking::BotSort<>, tracking::BotSort<tracking::ExternalWarps>,
-                          tracking::BotSort<ConstantPan>, tracking::ByteTrack);
+                          tracking::BotSort<ConstantPan>, tracking::ByteTrack, tracking::OcSort,
+                          tracking::DeepOcSort<tracking::ExternalWarps>, tracking::DeepOcSort<ConstantPan, tracking::EmbeddingTable>,
+                          tracking::FastTracker<>, tracking::FastTracker<ConstantPan>, tracking::TrackTrack<>,
+                          tracking::TrackTrack<tracking::ExternalWarps>);

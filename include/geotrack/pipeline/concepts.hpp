@@ -14,6 +14,7 @@
 #include "geotrack/detection/concepts.hpp"
 #include "geotrack/registration/concepts.hpp"
 #include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/embedding.hpp"
 #include "geotrack/tracking/gmc.hpp"
 
 namespace geotrack::pipeline {

@@ -321,16 +321,39 @@ class Pipeline {
   std::span<const tracking::TrackOutput> update_tracker(const cv::Mat& image, FrameIndex k, const Homography& ref_from_cur) {
     const std::span<const Detection> d(dets_);
     if constexpr (GmcFromImage<TTracker>) {
-      return tracker_.update(d, &image);
+      return call_tracker(d, &image, image, k, ref_from_cur);
     } else if constexpr (GmcFromFrameIndex<TTracker>) {
-      return tracker_.update(d, &k);
+      return call_tracker(d, &k, image, k, ref_from_cur);
     } else if constexpr (GmcFromRegistration<TTracker>) {
-      return tracker_.update(d, &ref_from_cur);
+      return call_tracker(d, &ref_from_cur, image, k, ref_from_cur);
     } else if constexpr (!GmcNone<TTracker> && GmcFromFrame<TTracker>) {
       const typename TTracker::Input in = GmcInputFrom<typename TTracker::Input>::make({image, k, ref_from_cur});
-      return tracker_.update(d, &in);
+      return call_tracker(d, &in, image, k, ref_from_cur);
     } else {
-      return tracker_.update(d, static_cast<const typename TTracker::Input*>(nullptr));
+      return call_tracker(d, static_cast<const typename TTracker::Input*>(nullptr), image, k, ref_from_cur);
+    }
+  }
+  /// Calls the tracker with its camera-motion input and, for a tracker with appearance
+  /// (tracking::AppearanceTracker), its embedder's input made like a camera-motion input.
+  std::span<const tracking::TrackOutput> call_tracker(std::span<const Detection> d, const typename TTracker::Input* in,
+                                                      const cv::Mat& image, const FrameIndex& k, const Homography& ref_from_cur) {
+    if constexpr (tracking::AppearanceTracker<TTracker>) {
+      using E = typename TTracker::EmbedderInput;
+      if constexpr (std::same_as<E, cv::Mat>) {
+        return tracker_.update(d, in, &image);
+      } else if constexpr (std::same_as<E, FrameIndex>) {
+        return tracker_.update(d, in, &k);
+      } else if constexpr (std::same_as<E, Homography>) {
+        return tracker_.update(d, in, &ref_from_cur);
+      } else if constexpr (std::same_as<E, tracking::NoEmbedder::Input>) {
+        return tracker_.update(d, in);
+      } else {
+        const E e = GmcInputFrom<E>::make({image, k, ref_from_cur});
+        return tracker_.update(d, in, &e);
+      }
+    } else {
+      (void)image, (void)k, (void)ref_from_cur;
+      return tracker_.update(d, in);
     }
   }
 

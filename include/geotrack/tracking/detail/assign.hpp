@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: MIT
+/// @file Maximum-gain assignment over a sparse set of candidate pairs (OC-SORT's "linear
+/// assignment maximising IoU + momentum"): the pairs are split into the connected components of
+/// their bipartite graph and each component is solved exactly as a dense rectangular problem
+/// (pairs that are not candidates count 0 and are never returned). Equal to the dense
+/// assignment over all pairs whenever non-candidate pairs have gain 0 (pairs without overlap,
+/// which OC-SORT drops after the assignment anyway); O(sum of component sizes cubed).
+#pragma once
+
+#include <algorithm>
+#include <numeric>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "geotrack/tracking/lapjv.hpp"
+
+namespace geotrack::tracking::detail {
+
+/// A candidate pair and its gain (to be maximised).
+struct GainEdge {
+  int row = 0;
+  int col = 0;
+  double gain = 0;
+};
+
+/// Reusable buffers of `max_gain_assignment` (one per tracker; not thread-safe).
+struct GainAssigner {
+  /// Fills `matches` (row, col; rows ascending) with the candidate pairs of a maximum-gain
+  /// assignment in which every component assigns min(its rows, its columns) pairs.
+  void solve(int rows, int cols, std::span<const GainEdge> edges, std::vector<std::pair<int, int>>& matches) {
+    matches.clear();
+    if (rows == 0 || cols == 0 || edges.empty()) return;
+    parent_.resize(static_cast<std::size_t>(rows + cols));
+    std::iota(parent_.begin(), parent_.end(), 0);
+    for (const GainEdge& e : edges) unite(e.row, rows + e.col);
+    order_.resize(edges.size());
+    std::iota(order_.begin(), order_.end(), 0);
+    root_.resize(edges.size());
+    for (std::size_t k = 0; k < edges.size(); ++k) root_[k] = find(edges[k].row);
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const auto A = static_cast<std::size_t>(a), B = static_cast<std::size_t>(b);
+      return root_[A] != root_[B] ? root_[A] < root_[B] : a < b;
+    });
+    local_row_.assign(static_cast<std::size_t>(rows), -1), local_col_.assign(static_cast<std::size_t>(cols), -1);
+    for (std::size_t s = 0; s < order_.size();) {
+      std::size_t e = s;
+      while (e < order_.size() && root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])]) ++e;
+      component(edges, s, e, matches);
+      s = e;
+    }
+    std::sort(matches.begin(), matches.end());
+  }
+
+ private:
+  int find(int a) {
+    while (parent_[static_cast<std::size_t>(a)] != a) {
+      parent_[static_cast<std::size_t>(a)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(a)])];
+      a = parent_[static_cast<std::size_t>(a)];
+    }
+    return a;
+  }
+  void unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  void component(std::span<const GainEdge> edges, std::size_t s, std::size_t e, std::vector<std::pair<int, int>>& matches) {
+    rows_.clear(), cols_.clear();
+    for (std::size_t k = s; k < e; ++k) {
+      const GainEdge& ed = edges[static_cast<std::size_t>(order_[k])];
+      if (local_row_[static_cast<std::size_t>(ed.row)] < 0) local_row_[static_cast<std::size_t>(ed.row)] = 0, rows_.push_back(ed.row);
+      if (local_col_[static_cast<std::size_t>(ed.col)] < 0) local_col_[static_cast<std::size_t>(ed.col)] = 0, cols_.push_back(ed.col);
+    }
+    std::sort(rows_.begin(), rows_.end());
+    std::sort(cols_.begin(), cols_.end());
+    for (std::size_t i = 0; i < rows_.size(); ++i) local_row_[static_cast<std::size_t>(rows_[i])] = static_cast<int>(i);
+    for (std::size_t j = 0; j < cols_.size(); ++j) local_col_[static_cast<std::size_t>(cols_[j])] = static_cast<int>(j);
+    const std::size_t r = rows_.size(), c = cols_.size();
+    if (e - s == 1) {
+      const GainEdge& ed = edges[static_cast<std::size_t>(order_[s])];
+      matches.emplace_back(ed.row, ed.col);
+    } else {
+      cost_.assign(r * c, 0.0);
+      is_edge_.assign(r * c, 0);
+      for (std::size_t k = s; k < e; ++k) {
+        const GainEdge& ed = edges[static_cast<std::size_t>(order_[k])];
+        const std::size_t at = static_cast<std::size_t>(local_row_[static_cast<std::size_t>(ed.row)]) * c +
+                               static_cast<std::size_t>(local_col_[static_cast<std::size_t>(ed.col)]);
+        cost_[at] = -ed.gain, is_edge_[at] = 1;
+      }
+      const Assignment a = solve_rectangular(cost_, static_cast<int>(r), static_cast<int>(c));
+      for (std::size_t i = 0; i < r; ++i) {
+        const int j = a.row_to_col[i];
+        if (j >= 0 && is_edge_[i * c + static_cast<std::size_t>(j)] != 0) matches.emplace_back(rows_[i], cols_[static_cast<std::size_t>(j)]);
+      }
+    }
+    for (const int i : rows_) local_row_[static_cast<std::size_t>(i)] = -1;
+    for (const int j : cols_) local_col_[static_cast<std::size_t>(j)] = -1;
+  }
+
+  std::vector<int> parent_, order_, root_, local_row_, local_col_, rows_, cols_;
+  std::vector<double> cost_;
+  std::vector<unsigned char> is_edge_;
+};
+
+}  // namespace geotrack::tracking::detail

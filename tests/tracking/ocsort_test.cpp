@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+/// @file OC-SORT and Deep OC-SORT on constructed scenes: the defaults, observation-centric
+/// re-update (the virtual trajectory over a gap, replayed exactly), momentum (a reversed match
+/// rejected), recovery (re-found from the last observation when the prediction has drifted),
+/// output rules (min hits, max age, boxes = detections), and Deep OC-SORT's camera-motion
+/// compensation, dynamic appearance and appearance-driven association.
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "geotrack/core/rng.hpp"
+
+#include "geotrack/tracking/ocsort.hpp"
+#include "test_support.hpp"
+
+using namespace geotrack;
+using tracking::OcSort;
+
+namespace {
+Detection det(double cx, double cy, double w, double h, double score = 0.9) { return {Box{cx, cy, w, h}, 0, score}; }
+/// The ID reported for detection `index` in this frame's output (0 when not reported).
+TrackId id_of(std::span<const tracking::TrackOutput> rows, std::size_t index) {
+  for (const auto& r : rows)
+    if (r.det_index == index) return r.id;
+  return 0;
+}
+}  // namespace
+
+TEST_CASE("ocsort: defaults are the paper's and the release's") {
+  const tracking::OcSortOptions o;
+  CHECK(o.delta_t == 3);
+  CHECK(o.inertia == 0.2);
+  CHECK(o.iou_threshold == 0.3);
+  CHECK(o.min_hits == 3);
+  CHECK(o.max_age == 30);
+  CHECK(o.det_thresh == 0.6);
+  CHECK_FALSE(o.use_byte);
+  CHECK(o.alpha_fixed_emb == 0.95);  // Deep OC-SORT
+  CHECK_THROWS_AS(OcSort({.iou_threshold = 0}), Error);
+  CHECK_THROWS_AS(OcSort({.delta_t = 0}), Error);
+  CHECK_THROWS_WITH_AS(OcSort({.det_thresh = 0.05, .low_thresh = 0.1}), doctest::Contains("low_thresh"), Error);
+}
+
+TEST_CASE("ocsort: the re-update replays the gap's virtual trajectory exactly") {
+  // A box moving right at 4 px/frame for 8 frames, unseen for 5 frames while it turns down,
+  // then re-found. The filter must equal: the state saved at the first missed frame, updated
+  // with the linear interpolation between the last and the new observation at each missed frame
+  // (predict between steps), then the new observation once more.
+  OcSort t;
+  using KF = tracking::detail::SortKalman;
+  for (int k = 0; k < 8; ++k) (void)t.update(Detections{det(100 + 4.0 * k, 200, 40, 20)});
+  const auto before = t.tracks();
+  REQUIRE(before.size() == 1);
+  // Reconstruct the expected filter from the visible history with the same primitives.
+  KF::State x;
+  KF::Covariance P;
+  const auto box_of = [](double cx, double cy) { return tracking::detail::BoxD{cx - 20, cy - 10, cx + 20, cy + 10}; };
+  KF::initiate(KF::measure(box_of(100, 200)), x, P);
+  for (int k = 1; k < 8; ++k) {
+    KF::predict(x, P);
+    KF::update(x, P, KF::measure(box_of(100 + 4.0 * k, 200)));
+  }
+  for (int i = 0; i < 7; ++i) CHECK(before[0].state[static_cast<std::size_t>(i)] == doctest::Approx(x[i]).epsilon(1e-9));
+  KF::predict(x, P);  // frame 8: the first missed frame; this prediction is what is saved
+  const KF::State saved = x;
+  const KF::Covariance saved_P = P;
+  for (int k = 8; k < 13; ++k) (void)t.update(Detections{});
+  const tracking::detail::BoxD last = box_of(128, 200), now = box_of(136, 204);  // frame 13
+  (void)t.update(Detections{det(136, 204, 40, 20)});  // matched, not reported (hit streak 1 < min_hits)
+  REQUIRE(t.num_tracks() == 1);
+  CHECK(t.tracks()[0].time_since_update == 0);  // re-found: the same track
+  x = saved, P = saved_P;
+  const int gap = 13 - 7;
+  const KF::Measurement z1 = KF::measure(last), z2 = KF::measure(now);
+  for (int i = 1; i <= gap; ++i) {
+    const double f = static_cast<double>(i) / gap;
+    const double w1 = std::sqrt(z1[2] * z1[3]), h1 = std::sqrt(z1[2] / z1[3]), w2 = std::sqrt(z2[2] * z2[3]), h2 = std::sqrt(z2[2] / z2[3]);
+    const double w = w1 + (w2 - w1) * f, h = h1 + (h2 - h1) * f;
+    KF::update(x, P, KF::Measurement(z1[0] + (z2[0] - z1[0]) * f, z1[1] + (z2[1] - z1[1]) * f, w * h, w / h));
+    if (i < gap) KF::predict(x, P);
+  }
+  KF::update(x, P, z2);
+  const auto after = t.tracks();
+  REQUIRE(after.size() == 1);
+  for (int i = 0; i < 7; ++i) CHECK(after[0].state[static_cast<std::size_t>(i)] == doctest::Approx(x[i]).epsilon(1e-9));
+  // Physically: the velocity moved from the old 4 px/frame right towards the virtual
+  // trajectory's (8 / 6 right, 4 / 6 down).
+  CHECK(after[0].state[4] < before[0].state[4] - 1.0);
+  CHECK(after[0].state[5] > 0.2);
+  // The observation-centric direction (dy, dx): from the last observation (none delta_t back).
+  CHECK(after[0].velocity[0] == doctest::Approx(4 / std::hypot(4.0, 8.0)).epsilon(1e-4));
+  CHECK(after[0].velocity[1] == doctest::Approx(8 / std::hypot(4.0, 8.0)).epsilon(1e-4));
+}
+
+TEST_CASE("ocsort: momentum rejects a reversed match") {
+  // A track moving right at 3 px/frame; in frame 10 two detections: one 15 px ahead of the
+  // prediction, one 13 px behind it (slightly higher IoU, but against the motion: behind the
+  // observation delta_t frames back). Without momentum the better IoU wins; with it, the
+  // detection ahead does.
+  const auto run = [](double inertia) {
+    OcSort t({.inertia = inertia});
+    for (int k = 0; k < 10; ++k) (void)t.update(Detections{det(200 + 3.0 * k, 100, 100, 50)});
+    const double pred = 200 + 3.0 * 10;
+    const Detections two{det(pred + 15, 100, 100, 50), det(pred - 13, 100, 100, 50)};
+    const auto rows = t.update(two);
+    return id_of(rows, 0) == 1 ? 0 : id_of(rows, 1) == 1 ? 1 : -1;
+  };
+  CHECK(run(0.0) == 1);  // IoU alone: the reversed one
+  CHECK(run(0.2) == 0);  // the paper's inertia: the consistent one
+}
+
+TEST_CASE("ocsort: recovery re-finds a track from its last observation after its prediction drifted") {
+  // Fast right motion (12 px/frame, boxes 40 px wide), then the vehicle stops and is missed for
+  // three frames: the prediction runs ~48 px ahead (IoU < 0.3) but the last observation still
+  // overlaps the detection, so the second association keeps the ID.
+  OcSort t;
+  for (int k = 0; k < 10; ++k) (void)t.update(Detections{det(100 + 12.0 * k, 300, 40, 40)});
+  (void)t.update(Detections{}), (void)t.update(Detections{}), (void)t.update(Detections{});
+  const auto tr = t.tracks();
+  REQUIRE(tr.size() == 1);
+  const Box stop{100 + 12.0 * 9 + 2, 300, 40, 40};
+  CHECK(iou(tr[0].kalman_box, stop) < 0.3);
+  auto rows = t.update(Detections{{stop, 0, 0.9}});
+  // Not reported yet (hit streak restarts at 1 < min_hits), but matched: no second track.
+  CHECK(t.num_tracks() == 1);
+  (void)t.update(Detections{{stop, 0, 0.9}});
+  rows = t.update(Detections{{stop, 0, 0.9}});
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0].id == 1);
+}
+
+TEST_CASE("ocsort: output rules - min hits and boxes are the detections and max age") {
+  OcSort t;
+  // Frames 1..3 (frame count <= min_hits): every matched track is reported at once.
+  auto rows = t.update(Detections{det(100, 100, 30, 30)});
+  REQUIRE(rows.size() == 1);
+  for (int k = 1; k < 6; ++k) rows = t.update(Detections{det(100 + k, 100, 30, 30), det(500, 500, 30, 30)});
+  // The second object appeared in frame 2 (count <= 3): reported from its creation; the box
+  // written is the detection itself, not the filter's.
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].box.cx == 105);
+  // A new object in frame 7 needs min_hits = 3 consecutive matches (creation + 3 updates).
+  std::map<int, std::size_t> reported;
+  for (int k = 6; k < 11; ++k) {
+    rows = t.update(Detections{det(100 + k, 100, 30, 30), det(500, 500, 30, 30), det(800, 100, 30, 30)});
+    reported[k] = rows.size();
+  }
+  CHECK(reported[6] == 2);
+  CHECK(reported[7] == 2);
+  CHECK(reported[8] == 2);
+  CHECK(reported[9] == 3);
+  // Max age: an object gone for 25 frames is recovered with its ID, one gone 35 frames is not.
+  const auto gone = [](int frames) {
+    OcSort s;
+    for (int k = 0; k < 5; ++k) (void)s.update(Detections{det(300, 300, 40, 40)});
+    for (int k = 0; k < frames; ++k) (void)s.update(Detections{});
+    for (int k = 0; k < 3; ++k) (void)s.update(Detections{det(300, 300, 40, 40)});
+    const auto r = s.update(Detections{det(300, 300, 40, 40)});
+    return r.empty() ? TrackId{0} : r[0].id;
+  };
+  CHECK(gone(25) == 1);
+  CHECK(gone(35) == 2);
+}
+
+TEST_CASE("ocsort: invalid detections are ignored and low scores need BYTE") {
+  OcSort t;
+  const Detections d{det(100, 100, 30, 30), {Box{NAN, 1, 2, 3}, 0, 0.9}, {Box{50, 50, -1, 5}, 0, 0.9}, det(400, 400, 30, 30, NAN),
+                     det(700, 700, 30, 30, 0.3)};
+  const auto rows = t.update(d);
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0].det_index == 0);
+  // BYTE: a track continued through low-score detections (0.1 < s < 0.6) when use_byte is on.
+  const auto continued = [](bool byte) {
+    OcSort s({.use_byte = byte});
+    for (int k = 0; k < 5; ++k) (void)s.update(Detections{det(100 + k, 100, 30, 30)});
+    for (int k = 5; k < 8; ++k) (void)s.update(Detections{det(100 + k, 100, 30, 30, 0.3)});
+    return s.tracks().front().time_since_update;
+  };
+  CHECK(continued(true) == 0);
+  CHECK(continued(false) == 3);
+}
+
+TEST_CASE("deepocsort: without embeddings and camera motion it is OC-SORT") {
+  tracking::DeepOcSort<> d;
+  OcSort o;
+  Rng rng(3);
+  std::vector<Eigen::Vector2d> pos(25);
+  for (auto& p : pos) p = {rng.uniform(50, 1800), rng.uniform(50, 1000)};
+  for (int k = 0; k < 80; ++k) {
+    Detections dets;
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      pos[i] += Eigen::Vector2d(rng.uniform(-3, 3), rng.uniform(-3, 3));
+      if (rng.uniform01() < 0.15) continue;
+      dets.push_back(det(pos[i].x(), pos[i].y(), 30, 18, rng.uniform(0.3, 1.0)));
+    }
+    const auto a = d.update(dets);
+    const auto b = o.update(dets);
+    REQUIRE(a.size() == b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) CHECK((a[i].id == b[i].id && a[i].det_index == b[i].det_index));
+  }
+}
+
+TEST_CASE("deepocsort: camera-motion compensation keeps IDs under a 20 px/frame pan") {
+  // Static objects 30 px wide seen by a camera panning 20 px/frame: consecutive boxes overlap by
+  // IoU 0.2 < 0.3, so OC-SORT starts new tracks every frame; with the warps the IDs persist.
+  std::map<FrameIndex, tracking::Affine2> warps;
+  for (int k = 1; k < 30; ++k) {
+    warps[k] = tracking::identity_warp();
+    warps[k](0, 2) = -20;
+  }
+  const auto tracks_started = [&](bool cmc) {
+    tracking::DeepOcSort<tracking::ExternalWarps> t({}, tracking::ExternalWarps(warps));
+    std::size_t reported = 0;
+    for (FrameIndex k = 0; k < 30; ++k) {
+      const Detections d{det(1500 - 20.0 * static_cast<double>(k), 300, 30, 30), det(1200 - 20.0 * static_cast<double>(k), 600, 30, 30)};
+      reported += t.update(d, cmc ? &k : nullptr).size();
+    }
+    CHECK(reported >= (cmc ? 60U : 0U));
+    return t.next_id() - 1;
+  };
+  CHECK(tracks_started(true) == 2);
+  CHECK(tracks_started(false) == 60);
+}
+
+TEST_CASE("deepocsort: dynamic appearance - the EMA factor depends on the detection score") {
+  // Track embedding e, detection embedding n (orthogonal unit vectors): after an update with
+  // score s the track's embedding is alpha e + (1 - alpha) n, normalised, with
+  // alpha = 0.95 + 0.05 (1 - (s - 0.6) / 0.4).
+  const auto after = [](double score) {
+    tracking::DeepOcSort<> t;
+    tracking::Embeddings e{2, {1.0f, 0.0f}}, n{2, {0.0f, 1.0f}};
+    (void)t.update(Detections{det(100, 100, 40, 40, 0.9)}, tracking::identity_warp(), e);
+    (void)t.update(Detections{det(101, 100, 40, 40, score)}, tracking::identity_warp(), n);
+    const auto v = t.tracks().front().embedding;
+    return std::atan2(static_cast<double>(v[1]), static_cast<double>(v[0]));  // angle from e towards n
+  };
+  const auto expect = [](double score) {
+    const double alpha = 0.95 + 0.05 * (1 - (score - 0.6) / 0.4);
+    return std::atan2(1 - alpha, alpha);
+  };
+  CHECK(after(1.0) == doctest::Approx(expect(1.0)).epsilon(1e-5));    // alpha 0.95
+  CHECK(after(0.8) == doctest::Approx(expect(0.8)).epsilon(1e-5));    // alpha 0.975
+  CHECK(after(0.61) == doctest::Approx(expect(0.61)).epsilon(1e-4));  // ~1: barely moves
+  tracking::DeepOcSort<> t;
+  CHECK_THROWS_WITH_AS((void)t.update(Detections{det(1, 1, 2, 2)}, tracking::identity_warp(), tracking::Embeddings{2, {1, 0, 0, 1}}),
+                       doctest::Contains("one embedding per detection"), Error);
+}
+
+TEST_CASE("deepocsort: appearance decides between equally good motion matches") {
+  // Two standing objects 20 px apart (tracks 1 and 2, embeddings e1 and e2); then two identical
+  // detections half-way between them: every pair has the same IoU and no momentum. With the
+  // embeddings each track takes the detection that looks like it, whatever the detection order;
+  // without them the assignment follows the order alone.
+  const auto id_of_e1 = [](bool with_embeddings, bool e1_first) {
+    tracking::DeepOcSort<> t;
+    const tracking::Embeddings e12{2, {1.0f, 0.0f, 0.0f, 1.0f}}, e21{2, {0.0f, 1.0f, 1.0f, 0.0f}};
+    for (int k = 0; k < 6; ++k) (void)t.update(Detections{det(300, 300, 80, 60), det(320, 300, 80, 60)}, tracking::identity_warp(), e12);
+    const Detections same{det(310, 300, 80, 60), det(310, 300, 80, 60)};
+    const auto rows = with_embeddings ? t.update(same, tracking::identity_warp(), e1_first ? e12 : e21)
+                                      : t.update(same, tracking::identity_warp());
+    return id_of(rows, e1_first ? 0 : 1);
+  };
+  CHECK(id_of_e1(true, true) == 1);
+  CHECK(id_of_e1(true, false) == 1);
+  CHECK(id_of_e1(false, true) != id_of_e1(false, false));
+}

@@ -37,26 +37,66 @@ class ConfigOverrides {
         [s](PipelineConfig& c) { c.detection.max_det = s->max_det; });
     opt(cmd, "--classes", s->classes, "Detected classes kept (class ids, e.g. 0 1 2 3); default all (ultralytics.classes)",
         [s](PipelineConfig& c) { c.detection.classes = s->classes; });
+    opt(cmd, "--slice", s->slice,
+        "Sliced inference: run the model on overlapping SIZE x SIZE tiles (px, >= 16) and merge (small vehicles at "
+        "high altitude); default 0 = off (docs/sliced_inference.md)",
+        [s](PipelineConfig& c) { c.detection.slice = s->slice; });
+    opt(cmd, "--slice-overlap", s->slice_overlap, "Overlap fraction of neighbouring tiles ([0, 0.9]); default 0.2",
+        [s](PipelineConfig& c) { c.detection.slice_overlap = s->slice_overlap; });
+    opt(cmd, "--slice-merge", s->slice_merge, "Merge of the tiles' boxes: nmm (SAHI's greedy merging) or nms; default nmm",
+        [s](PipelineConfig& c) { c.detection.slice_merge = s->slice_merge; })
+        ->check(CLI::IsMember({"nmm", "nms"}));
+    flag(cmd, "--no-slice-full-frame", "With --slice: no extra pass of the model on the whole frame; default: the pass runs",
+         [](PipelineConfig& c) { c.detection.slice_full_frame = false; });
     flag(cmd, "--per-class-nms", "Per-class NMS instead of class-agnostic; default off (ultralytics.agnostic_nms: true)",
          [](PipelineConfig& c) { c.detection.agnostic_nms = false; });
-    opt(cmd, "--tracker", s->tracker, "Tracker: botsort or bytetrack; default botsort (tracker.active)",
+    opt(cmd, "--tracker", s->tracker,
+        "Tracker: botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack (docs/tracking.md); default botsort (tracker.active)",
         [s](PipelineConfig& c) { c.tracker.active = s->tracker; })
-        ->check(CLI::IsMember({"botsort", "bytetrack"}));
+        ->check(CLI::IsMember({"botsort", "bytetrack", "ocsort", "deepocsort", "fasttrack", "tracktrack"}));
     opt(cmd, "--gmc", s->gmc,
-        "BoT-SORT camera-motion compensation: sparseOptFlow (paper), none, or registrar (reuse the stabilisation "
-        "homographies: one registration per frame); default sparseOptFlow (tracker.botsort.gmc_method)",
-        [s](PipelineConfig& c) { c.tracker.gmc_method = s->gmc; })
+        "Camera-motion compensation of the active tracker (BoT-SORT, Deep OC-SORT, TrackTrack): sparseOptFlow, none, or "
+        "registrar (reuse the stabilisation homographies: one registration per frame); default sparseOptFlow for "
+        "BoT-SORT (paper) and TrackTrack, registrar for Deep OC-SORT (tracker.<name>.gmc_method)",
+        [s](PipelineConfig& c) {
+          if (c.tracker.active == "deepocsort") c.tracker.deepocsort_gmc = s->gmc;
+          else if (c.tracker.active == "tracktrack") c.tracker.tracktrack_gmc = s->gmc;
+          else c.tracker.gmc_method = s->gmc;
+        })
         ->check(CLI::IsMember({"sparseOptFlow", "none", "registrar"}));
-    opt(cmd, "--track-high-thresh", s->high, "First-association score threshold, score > this ([0, 1]); default 0.5",
-        [s](PipelineConfig& c) { c.tracker.botsort.track_high_thresh = c.tracker.bytetrack.track_high_thresh = s->high; });
-    opt(cmd, "--track-low-thresh", s->low, "Second-association score threshold ([0, 1]); default 0.1",
-        [s](PipelineConfig& c) { c.tracker.botsort.track_low_thresh = c.tracker.bytetrack.track_low_thresh = s->low; });
-    opt(cmd, "--new-track-thresh", s->newt, "Score needed to start a track ([0, 1]); default 0.6",
-        [s](PipelineConfig& c) { c.tracker.botsort.new_track_thresh = c.tracker.bytetrack.new_track_thresh = s->newt; });
-    opt(cmd, "--track-buffer", s->buffer, "Frames a lost track is kept (frames at 30 fps); default 30",
-        [s](PipelineConfig& c) { c.tracker.botsort.track_buffer = c.tracker.bytetrack.track_buffer = s->buffer; });
-    opt(cmd, "--match-thresh", s->match, "First-association cost limit 1 - IoU*score ((0, 1]); default 0.8",
-        [s](PipelineConfig& c) { c.tracker.botsort.match_thresh = c.tracker.bytetrack.match_thresh = s->match; });
+    opt(cmd, "--track-high-thresh", s->high,
+        "High-detection score threshold of every tracker ([0, 1]); default per tracker: 0.5 BoT-SORT/ByteTrack, 0.6 OC-SORT, "
+        "0.25 FastTracker, 0.6 TrackTrack (tracker.<name>.track_high_thresh)",
+        [s](PipelineConfig& c) {
+          auto& t = c.tracker;
+          t.botsort.track_high_thresh = t.bytetrack.track_high_thresh = t.fasttrack.track_high_thresh = t.tracktrack.track_high_thresh = s->high;
+          t.ocsort.det_thresh = t.deepocsort.det_thresh = s->high;
+        });
+    opt(cmd, "--track-low-thresh", s->low, "Low-detection score threshold of every tracker ([0, 1]); default 0.1 (0.25 TrackTrack)",
+        [s](PipelineConfig& c) {
+          auto& t = c.tracker;
+          t.botsort.track_low_thresh = t.bytetrack.track_low_thresh = t.fasttrack.track_low_thresh = t.tracktrack.track_low_thresh = s->low;
+          t.ocsort.low_thresh = t.deepocsort.low_thresh = s->low;
+        });
+    opt(cmd, "--new-track-thresh", s->newt, "Score needed to start a track ([0, 1]); default 0.6 (OC-SORT 0: any high detection)",
+        [s](PipelineConfig& c) {
+          auto& t = c.tracker;
+          t.botsort.new_track_thresh = t.bytetrack.new_track_thresh = t.fasttrack.new_track_thresh = t.tracktrack.new_track_thresh = s->newt;
+          t.ocsort.new_track_thresh = t.deepocsort.new_track_thresh = s->newt;
+        });
+    opt(cmd, "--track-buffer", s->buffer, "Frames a lost track is kept (frames at 30 fps; OC-SORT max_age); default 30",
+        [s](PipelineConfig& c) {
+          auto& t = c.tracker;
+          t.botsort.track_buffer = t.bytetrack.track_buffer = t.fasttrack.track_buffer = t.tracktrack.track_buffer = s->buffer;
+          t.ocsort.max_age = t.deepocsort.max_age = s->buffer;
+        });
+    opt(cmd, "--match-thresh", s->match,
+        "First-association cost limit ((0, 1]; 1 - IoU*score, for OC-SORT 1 - the IoU threshold); default 0.8 (OC-SORT 0.7, TrackTrack 0.7)",
+        [s](PipelineConfig& c) {
+          auto& t = c.tracker;
+          t.botsort.match_thresh = t.bytetrack.match_thresh = t.fasttrack.match_thresh = t.tracktrack.match_thresh = s->match;
+          t.ocsort.iou_threshold = t.deepocsort.iou_threshold = 1 - s->match;
+        });
     flag(cmd, "--no-stabilize", "Do not register frames; stabilised columns repeat the raw boxes; default: stabilise (extraction.stabilize)",
          [](PipelineConfig& c) { c.extraction.stabilize = false; });
     flag(cmd, "--no-save-stab", "Do not write <stem>_vid_transf.txt; default: write it (extraction.save_stab)",
@@ -97,7 +137,9 @@ class ConfigOverrides {
  private:
   struct State {
     std::int64_t cut_left = 0, cut_right = -1;
-    std::string folder, model, tracker, gmc, feat, matcher, estimator;
+    std::string folder, model, tracker, gmc, feat, matcher, estimator, slice_merge = "nmm";
+    int slice = 0;
+    double slice_overlap = 0.2;
     int imgsz = 1920, max_det = 300, buffer = 30, max_features = 2000, method = 38;
     double conf = 0.25, iou = 0.7, high = 0.5, low = 0.1, newt = 0.6, match = 0.8, downsample = 0.5, thr = 2.0;
     std::int64_t min_len = 3;

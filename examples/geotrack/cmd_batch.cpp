@@ -257,7 +257,7 @@ void setup(CLI::App& app) {
                   "of SLURM_ARRAY_TASK_COUNT when set, else 1/1 (all videos)");
   cmd->add_flag("--overwrite", o->overwrite, "Rerun stages whose outputs already exist; default off (skip them)");
   cmd->add_flag("--dry-run", o->dry_run, "Print the command of every stage that would run or be skipped, run nothing; default off");
-  cmd->add_option("-c,--config", o->config, "YAML configuration passed to every stage (reference key names); default: built-in defaults");
+  cmd->add_option("-c,--config", o->config, "YAML configuration or preset name passed to every stage (reference key names); default: built-in defaults");
   cmd->add_option("-o,--output-folder", o->naming.folder,
                   "Output folder: a bare name is created next to each video, an absolute path is shared; default 'results'");
   cmd->add_option("--detections", o->detections,

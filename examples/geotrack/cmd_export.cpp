@@ -139,8 +139,8 @@ void setup(CLI::App& app) {
   c->add_option("--format", args->format, "gpkg | geojson | fgb | kepler | sumo | levelx | mot; required")->required();
   c->add_option("--out", args->out, "Output file (levelx: output folder for NN_tracks.csv, NN_tracksMeta.csv, NN_recordingMeta.csv); required")
       ->required();
-  c->add_option("--config", args->config, "Configuration YAML (local CRS georef.transformation.target_crs, smoother, provenance hash); "
-                                           "default: built-in defaults");
+  c->add_option("-c,--config", args->config, "Configuration YAML or preset name (local CRS georef.transformation.target_crs, smoother, "
+                                              "provenance hash); default: built-in defaults");
   c->add_option("--crs", args->crs, "Geometry of the GIS formats: wgs84 (EPSG:4326) or local (the local CRS; not for geojson); default wgs84");
   c->add_option("--local-crs", args->local_crs, "Local CRS of Local_X/Local_Y (epsg:5186, epsg:326zz, tmerc:...); default: the configuration's (epsg:5186)");
   c->add_option("--layers", args->layers, "GIS layers to write: points, trajectories or both (comma-separated); default points,trajectories");

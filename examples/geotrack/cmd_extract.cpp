@@ -63,12 +63,14 @@ void setup(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "extract",
       "Detect, track and stabilise the vehicles of one video (paper §3.2-3.4): per frame, detect -> register to\n"
-      "the reference frame (frame cut_frame_left) with the detections as masks -> BoT-SORT -> stabilise the\n"
+      "the reference frame (frame cut_frame_left) with the detections as masks -> track (BoT-SORT by default, or\n"
+      "any of the six trackers, --tracker) -> stabilise the\n"
       "track boxes; then drop short tracks, vote classes and estimate pixel dimensions. Writes the geo-trax\n"
       "track file <out>/<stem>.txt and <out>/<stem>_vid_transf.txt (atomically). Decoding runs on a second thread.");
   cmd->add_option("video", a->video, "Input video (any format OpenCV/FFmpeg decodes)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-c,--config", a->config,
-                  "YAML configuration with the reference's key names (geotrax_default.yaml); options below override it; "
+                  "YAML configuration with the reference's key names (geotrax_default.yaml) or a preset name (default, confident, "
+                  "lenient, stable: geotrack config show); options below override it; "
                   "default: built-in defaults (the paper's)");
   cmd->add_option("--detections", a->det.detections,
                   "Replayed detections instead of a model: a MOTChallenge file (frame,id,x,y,w,h,score[,class], 1-based frames), "
@@ -78,6 +80,10 @@ void setup(CLI::App& app) {
   cmd->add_option("--yolo-pattern", a->det.yolo_pattern,
                   "YOLO label file name with one printf integer (file number), e.g. %06d.txt; default '<stem>_%d.txt' (Ultralytics)");
   cmd->add_option("--yolo-offset", a->det.yolo_offset, "YOLO file number = frame index + this (frames); default 1");
+  cmd->add_option("--embeddings", a->det.embeddings,
+                  "Appearance vectors per detection for deepocsort/tracktrack: rows frame,index,v1,...,vD (1-based frame, "
+                  "index of the detection in its frame of --detections); default none (motion only)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--prefetch", a->run.prefetch,
                   "Frames decoded ahead on the second thread (frames, >= 1; raised to 2 per registration thread); default 3")
       ->check(CLI::PositiveNumber);

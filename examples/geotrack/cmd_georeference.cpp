@@ -143,7 +143,8 @@ void setup(CLI::App& app) {
   c->add_option("--segmentation", args->segmentation, "Road segmentation CSV for Road_Section/Lane_Number (default: none = omitted)");
   c->add_option("--fps", args->fps, "Video frame rate (frames/s; default 29.97002997)");
   c->add_option("--frame-size", args->frame_size, "Video frame size WxH (px; default 3840x2160)");
-  c->add_option("--config", args->config, "YAML configuration (geotrax_default.yaml key names; default: built-in defaults)");
+  c->add_option("-c,--config", args->config,
+                 "YAML configuration (geotrax_default.yaml key names) or preset name (default, confident, lenient, stable); default: built-in defaults");
   c->add_option("--crs", args->crs, "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
   c->add_option("--smoother", args->smoother, "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
   c->add_option("--boundary", args->boundary, "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");

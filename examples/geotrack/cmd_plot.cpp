@@ -134,27 +134,45 @@ void run(const PlotArgs& a) {
     }
   }
   if (!a.compare.empty()) {
-    if (a.compare.size() != 2) throw make_error({"", 0, "--compare"}, "expects two files");
-    std::string la = fs::path(a.compare[0]).stem().string(), lb = fs::path(a.compare[1]).stem().string();
+    if (a.compare.size() < 2) throw make_error({"", 0, "--compare"}, "expects at least two files");
+    std::vector<std::string> labels;
+    for (const auto& f : a.compare) labels.push_back(fs::path(f).stem().string());
     if (!a.labels.empty()) {
       const auto f = io::split(a.labels, ',');
-      if (f.size() != 2) throw make_error({"", 0, "--labels"}, "expects two comma-separated labels", a.labels);
-      la = std::string(f[0]), lb = std::string(f[1]);
+      if (f.size() != a.compare.size())
+        throw make_error({"", 0, "--labels"}, "expects one comma-separated label per compared file (" + std::to_string(a.compare.size()) + ")",
+                         a.labels);
+      for (std::size_t i = 0; i < f.size(); ++i) labels[i] = std::string(f[i]);
     }
-    auto la_len = trajectory_lengths(a.compare[0], a.length_unit, a.fps);
-    auto lb_len = trajectory_lengths(a.compare[1], a.length_unit, a.fps);
-    std::erase_if(la_len, [&](double v) { return v < a.min_length; });
-    std::erase_if(lb_len, [&](double v) { return v < a.min_length; });
+    std::vector<std::vector<double>> lengths;
+    for (const auto& f : a.compare) {
+      lengths.push_back(trajectory_lengths(f, a.length_unit, a.fps));
+      std::erase_if(lengths.back(), [&](double v) { return v < a.min_length; });
+    }
     const auto p = dir / "tracker_comparison.png";
-    const double kl = cli::plot::compare_figure(p, la_len, lb_len, la, lb, a.length_unit, a.bins, a.pseudo_count,
-                                                size(1100, 600));
+    (void)cli::plot::compare_figure(p, lengths, labels, a.length_unit, a.bins, a.pseudo_count, size(1100, 600));
     done(p);
-    const auto bins = metrics::shared_bins(la_len, lb_len, a.bins);
-    const double kl_ba =
-        metrics::kl_divergence(metrics::histogram(lb_len, bins), metrics::histogram(la_len, bins), a.pseudo_count);
-    std::printf("trajectories: %s %zu, %s %zu; KL(%s || %s) = %.6g nats, KL(%s || %s) = %.6g nats (%zu bins of %.4g %s, pseudo-count %g)\n",
-                la.c_str(), la_len.size(), lb.c_str(), lb_len.size(), la.c_str(), lb.c_str(), kl, lb.c_str(), la.c_str(),
-                kl_ba, bins.count, bins.width(), a.length_unit.c_str(), a.pseudo_count);
+    std::vector<double> all;
+    for (const auto& v : lengths) all.insert(all.end(), v.begin(), v.end());
+    const auto bins = metrics::shared_bins(all, all, a.bins);
+    std::vector<std::vector<double>> h;
+    for (const auto& v : lengths) h.push_back(metrics::histogram(v, bins));
+    if (lengths.size() == 2)  // the two-output summary line of earlier versions
+      std::printf("trajectories: %s %zu, %s %zu; KL(%s || %s) = %.6g nats, KL(%s || %s) = %.6g nats (%zu bins of %.4g %s, pseudo-count %g)\n",
+                  labels[0].c_str(), lengths[0].size(), labels[1].c_str(), lengths[1].size(), labels[0].c_str(), labels[1].c_str(),
+                  metrics::kl_divergence(h[0], h[1], a.pseudo_count), labels[1].c_str(), labels[0].c_str(),
+                  metrics::kl_divergence(h[1], h[0], a.pseudo_count), bins.count, bins.width(), a.length_unit.c_str(), a.pseudo_count);
+    std::printf("trajectories:");
+    for (std::size_t i = 0; i < lengths.size(); ++i) std::printf(" %s %zu%s", labels[i].c_str(), lengths[i].size(), i + 1 < lengths.size() ? "," : "");
+    std::printf(" (%zu bins of %.4g %s, pseudo-count %g)\nKL(row || column) in nats:\n%-16s", bins.count, bins.width(),
+                a.length_unit.c_str(), a.pseudo_count, "");
+    for (const auto& l : labels) std::printf(" %14s", l.c_str());
+    std::printf("\n");
+    for (std::size_t i = 0; i < lengths.size(); ++i) {
+      std::printf("%-16s", labels[i].c_str());
+      for (std::size_t j = 0; j < lengths.size(); ++j) std::printf(" %14.6g", metrics::kl_divergence(h[i], h[j], a.pseudo_count));
+      std::printf("\n");
+    }
   }
 }
 
@@ -162,7 +180,7 @@ void setup(CLI::App& app) {
   auto args = std::make_shared<PlotArgs>();
   auto* cmd = app.add_subcommand("plot",
                                  "Figures of the paper from a dataset CSV (trajectories, speed/acceleration, classes, "
-                                 "dimensions, space-time diagrams) and the tracker comparison (--compare A B)");
+                                 "dimensions, space-time diagrams) and the comparison of N tracker outputs (--compare A B ...)");
   cmd->add_option("CSV", args->csv, "Dataset CSV (geotrack or geo-trax output; optional with --compare)");
   cmd->add_option("--background", args->background,
                   "Orthophoto (cut-out) image whose pixels Ortho_X/Ortho_Y refer to, drawn under the trajectories (default none)");
@@ -171,10 +189,10 @@ void setup(CLI::App& app) {
   cmd->add_option("--fps", args->fps, "Frame rate in frames/s for time axes and lengths in s (default 29.97002997)");
   cmd->add_option("--only", args->only, "Only these figures: trajectories speed_acc classes dimensions st (default all)")
       ->check(CLI::IsMember({"trajectories", "speed_acc", "classes", "dimensions", "st"}));
-  cmd->add_option("--compare", args->compare, "Two tracker outputs to compare: dataset CSVs or track files "
+  cmd->add_option("--compare", args->compare, "Two or more tracker outputs to compare: dataset CSVs or track files "
                                               "(first columns frame, id: geo-trax .txt, MOT); default: none (draw the dataset figures)")
-      ->expected(2);
-  cmd->add_option("--labels", args->labels, "Labels of the two compared outputs, comma-separated (default: file stems)");
+      ->expected(2, 16);
+  cmd->add_option("--labels", args->labels, "Labels of the compared outputs, comma-separated, one per file (default: file stems)");
   cmd->add_option("--length-unit", args->length_unit, "Trajectory length for --compare: points (rows), s (frame span) or "
                                                       "m (path length, CSV only) (default points)")
       ->check(CLI::IsMember({"points", "s", "m"}));

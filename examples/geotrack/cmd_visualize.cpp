@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack visualize VIDEO`: an annotated video (class colours, IDs, speed labels, fading
-/// trails, original or stabilised view) and/or a PNG of all trajectories over the orthophoto or
-/// the reference frame.
+/// trails; original or stabilised view, axis-aligned or oriented boxes) and/or a PNG of all
+/// trajectories over the orthophoto or the reference frame.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +19,7 @@
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline/video.hpp"
+#include "geotrack/traffic/oriented_boxes.hpp"
 #include "outputs.hpp"
 #include "progress.hpp"
 
@@ -44,6 +45,7 @@ struct VisArgs {
   std::string video, tracks, vid_transf, csv, out, png, ortho, config;
   int mode = -1;              // -1: from the configuration
   int tail = -1;              // -1: from the configuration
+  double heading_smoothing = -1, heading_min_speed = -1, edge_clip_margin = -1;  // -1: from the configuration
   ConfigOverrides overrides;
 };
 
@@ -73,13 +75,23 @@ void draw_label(cv::Mat& img, const std::string& text, cv::Point at, const cv::S
 void run(const VisArgs& a) {
   PipelineConfig cfg = load_pipeline_config(a.config);
   a.overrides.apply(cfg);
+  if (a.heading_smoothing >= 0) cfg.visualization.heading_smoothing = a.heading_smoothing;
+  if (a.heading_min_speed >= 0) cfg.visualization.heading_min_speed = a.heading_min_speed;
+  if (a.edge_clip_margin >= 0) cfg.visualization.edge_clip_margin = a.edge_clip_margin;
   validate(cfg);
   const auto& v = cfg.visualization;
   const OutputPaths outp = output_paths(a.video, cfg.output);
   const std::filesystem::path tracks_path = a.tracks.empty() ? outp.tracks : std::filesystem::path(a.tracks);
   const TrackTable t = io::read_tracks(tracks_path);
   const int mode = a.mode >= 0 ? a.mode : (v.viz_mode.empty() ? 0 : v.viz_mode.front());
-  if (mode < 0 || mode > 2) throw make_error({"", 0, "--mode"}, "geotrack draws modes 0 (original), 1 (stabilised), 2 (reference frame)", value_text(mode));
+  if (mode < 0 || mode > 4)
+    throw make_error({"", 0, "--mode"},
+                     "geotrack draws modes 0 (original), 1 (stabilised), 2 (reference frame), 3 (oriented boxes, original), "
+                     "4 (oriented boxes, stabilised)", value_text(mode));
+  const bool oriented = mode >= 3;
+  const bool stabilised_view = mode == 1 || mode == 2 || mode == 4;
+  traffic::OrientedBoxes obox;
+  if (oriented) obox = traffic::oriented_boxes(t, {.heading_smoothing = v.heading_smoothing, .heading_min_speed = v.heading_min_speed});
   io::FrameHomographies hs;
   const std::filesystem::path vt = a.vid_transf.empty() ? outp.vid_transf : std::filesystem::path(a.vid_transf);
   if (std::filesystem::exists(vt)) hs = io::read_vid_transf(vt);
@@ -146,14 +158,14 @@ void run(const VisArgs& a) {
     const Homography H = ref_from(k);           // current -> reference
     const Homography Hinv = invert(H).matrix;  // identity when singular
     cv::Mat canvas;
-    if (mode == 0) canvas = f.image.clone();
-    else if (mode == 1) cv::warpPerspective(f.image, canvas, to_cv(H), f.image.size());
+    if (mode == 0 || mode == 3) canvas = f.image.clone();
+    else if (mode == 1 || mode == 4) cv::warpPerspective(f.image, canvas, to_cv(H), f.image.size());
     else {
       if (reference.empty()) reference = f.image.clone();
       canvas = reference.clone();
     }
     const auto to_view = [&](const cv::Point2d& ref_pt) -> cv::Point {
-      if (mode != 0) return {cvRound(ref_pt.x), cvRound(ref_pt.y)};
+      if (stabilised_view) return {cvRound(ref_pt.x), cvRound(ref_pt.y)};
       const auto m = apply(Hinv, Vec2(ref_pt.x, ref_pt.y));
       return {cvRound(m.point.x()), cvRound(m.point.y())};
     };
@@ -186,7 +198,28 @@ void run(const VisArgs& a) {
       }
       for (const std::size_t i : rows_it->second) {
         const cv::Scalar col = class_colour(t.class_id[i]);
-        if (mode == 0) {
+        cv::Point label_at;
+        if (oriented) {
+          // The oriented box: projected to the original frame, cut to what is visible there (a
+          // vehicle leaving the frame), then drawn in the original or the stabilised view.
+          const auto q = traffic::to_original_frame(obox.stabilized[i], H);
+          if (!q) continue;
+          std::vector<Vec2> poly = traffic::visible_part(q.corners, t.box(i), info.width, info.height, v.edge_clip_margin);
+          if (poly.size() < 3) continue;
+          std::vector<cv::Point> pts;
+          for (const Vec2& p : poly) {
+            const auto m = mode == 4 ? apply(H, p) : MappedPoint{Status::ok, p};
+            if (m) pts.emplace_back(cvRound(m.point.x()), cvRound(m.point.y()));
+          }
+          cv::polylines(canvas, pts, true, col, v.line_width, cv::LINE_AA);
+          // The front edge (corners 0 and 1) thicker: the heading at a glance.
+          const auto front0 = mode == 4 ? apply(H, q.corners[0]) : MappedPoint{Status::ok, q.corners[0]};
+          const auto front1 = mode == 4 ? apply(H, q.corners[1]) : MappedPoint{Status::ok, q.corners[1]};
+          if (poly.size() == 4 && front0 && front1)
+            cv::line(canvas, cv::Point(cvRound(front0.point.x()), cvRound(front0.point.y())),
+                     cv::Point(cvRound(front1.point.x()), cvRound(front1.point.y())), col, 2 * v.line_width, cv::LINE_AA);
+          label_at = *std::min_element(pts.begin(), pts.end(), [](const cv::Point& a, const cv::Point& b) { return a.y < b.y; });
+        } else if (mode == 0) {
           const Box b = t.box(i);
           cv::rectangle(canvas, cv::Point(cvRound(b.cx - b.w / 2), cvRound(b.cy - b.h / 2)),
                         cv::Point(cvRound(b.cx + b.w / 2), cvRound(b.cy + b.h / 2)), col, v.line_width);
@@ -213,8 +246,11 @@ void run(const VisArgs& a) {
             label += s;
           }
         }
-        const Box b = mode == 0 ? t.box(i) : t.stabilized_box(i);
-        draw_label(canvas, label, {cvRound(b.cx - b.w / 2), cvRound(b.cy - b.h / 2)}, col, font);
+        if (!oriented) {
+          const Box b = mode == 0 ? t.box(i) : t.stabilized_box(i);
+          label_at = {cvRound(b.cx - b.w / 2), cvRound(b.cy - b.h / 2)};
+        }
+        draw_label(canvas, label, label_at, col, font);
       }
     }
     w.write(canvas);
@@ -232,14 +268,26 @@ void setup(CLI::App& app) {
       "visualize",
       "Draw the tracks of one video: an annotated video (boxes in class colours, IDs, speeds from the dataset CSV,\n"
       "fading trails of the last tail_length frames) in the original view (mode 0), the stabilised view (mode 1:\n"
-      "each frame warped into the reference frame) or on the reference frame (mode 2); and/or (--png) all\n"
-      "trajectories over the orthophoto (--ortho with --csv) or over the reference frame.");
+      "each frame warped into the reference frame) or on the reference frame (mode 2); oriented boxes (length and\n"
+      "width from the dimension estimate, turned to the heading of the stabilised trajectory) on the original\n"
+      "(mode 3) or the stabilised view (mode 4); and/or (--png) all trajectories over the orthophoto (--ortho with\n"
+      "--csv) or over the reference frame.");
   cmd->add_option("video", a->video, "The input video")->required()->check(CLI::ExistingFile);
-  cmd->add_option("-c,--config", a->config, "YAML configuration (visualization:, output:, processing: sections); default built-in");
+  cmd->add_option("-c,--config", a->config, "YAML configuration (visualization:, output:, processing: sections) or preset name; default built-in");
   cmd->add_option("--tracks", a->tracks, "Track file; default <output folder>/<stem>.txt");
   cmd->add_option("--vid-transf", a->vid_transf, "Per-frame homographies (needed by modes 1 and 2 and for trails); default <output folder>/<stem>_vid_transf.txt");
   cmd->add_option("--csv", a->csv, "Dataset CSV from georeference, for speed labels (km/h) and --ortho; default none (no speeds)");
-  cmd->add_option("--mode", a->mode, "View: 0 original, 1 stabilised, 2 reference frame; default 0 (visualization.viz_mode)")->check(CLI::Range(0, 2));
+  cmd->add_option("--mode", a->mode,
+                  "View: 0 original, 1 stabilised, 2 reference frame, 3 oriented boxes on the original, 4 oriented boxes on "
+                  "the stabilised view; default 0 (visualization.viz_mode)")
+      ->check(CLI::Range(0, 4));
+  cmd->add_option("--heading-smoothing", a->heading_smoothing,
+                  "Modes 3, 4: Gaussian sigma of the velocity the heading follows (frames, > 0); default 15 (visualization.heading_smoothing)");
+  cmd->add_option("--heading-min-speed", a->heading_min_speed,
+                  "Modes 3, 4: below this smoothed speed the heading is held (px/frame); default 0.5 (visualization.heading_min_speed)");
+  cmd->add_option("--edge-clip-margin", a->edge_clip_margin,
+                  "Modes 3, 4: a detection this close to a frame edge (px) has its oriented box cut to the detection box; "
+                  "default 3 (visualization.edge_clip_margin)");
   cmd->add_option("--tail-length", a->tail, "Trail length (frames); default 30 = 1 s at 29.97 fps (visualization.tail_length)")->check(CLI::PositiveNumber);
   cmd->add_option("--out", a->out, "Annotated video (.mp4 mp4v or .avi MJPG); default <output folder>/<stem>_mode_<X>.mp4 (none when only --png)");
   cmd->add_option("--png", a->png, "Also (or only) write a PNG of all trajectories; default none");

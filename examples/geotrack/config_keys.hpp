@@ -85,6 +85,7 @@ inline constexpr const char* kTrackerKeys[] = {
     "ocsort.delta_t",
     "ocsort.inertia",
     "ocsort.use_byte",
+    "ocsort.min_hits",  // geotrack extension: OC-SORT's min_hits (default 3)
     "deepocsort",
     "deepocsort.tracker_type",
     "deepocsort.track_high_thresh",
@@ -96,6 +97,7 @@ inline constexpr const char* kTrackerKeys[] = {
     "deepocsort.delta_t",
     "deepocsort.inertia",
     "deepocsort.use_byte",
+    "deepocsort.min_hits",  // geotrack extension
     "deepocsort.gmc_method",
     "deepocsort.with_reid",
     "deepocsort.model",

@@ -13,6 +13,8 @@
 #include <variant>
 
 #include "geotrack/detection.hpp"
+#include "geotrack/detection/sliced.hpp"
+#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
@@ -24,12 +26,13 @@
 #include "outputs.hpp"
 #include "pipeline_config.hpp"
 #include "progress.hpp"
+#include "trackers.hpp"
 
 namespace geotrack::cli {
 
 /// The program's run-time choice of detector (replayed files or an ONNX model).
 struct CliDetector {
-  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector> impl;
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, detection::SlicedDetector<detection::OnnxYoloDetector>> impl;
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
     return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
   }
@@ -64,6 +67,7 @@ struct DetectionSource {
   std::string format = "auto";       ///< auto, mot, yolo, tracks
   std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
   std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
+  std::filesystem::path embeddings;  ///< appearance vectors per detection (io/embeddings.hpp); '' = none
 };
 
 /// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
@@ -99,6 +103,13 @@ struct DetectionSource {
   detection::OnnxYoloDetector::Options o;
   o.model = cfg.extraction.model, o.input_size = d.imgsz, o.conf_threshold = d.conf, o.iou_threshold = d.iou;
   o.class_agnostic = d.agnostic_nms, o.max_detections = static_cast<std::size_t>(d.max_det), o.classes = d.classes;
+  if (d.slice > 0) {  // sliced inference: the model on overlapping tiles (detection/sliced.hpp)
+    detection::SliceOptions so;
+    so.slice_size = d.slice, so.overlap = d.slice_overlap, so.full_frame = d.slice_full_frame;
+    so.merge = d.slice_merge == "nms" ? detection::SliceMerge::nms : detection::SliceMerge::nmm;
+    so.class_agnostic = d.agnostic_nms;
+    return {detection::SlicedDetector<detection::OnnxYoloDetector>(detection::OnnxYoloDetector(o), so)};
+  }
   return {detection::OnnxYoloDetector(o)};
 }
 
@@ -151,16 +162,10 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   ExtractResult res;
   pipeline::TableSink table;
   CliDetector det = make_detector(dsrc, cfg, video);
-  const tracking::TrackerOptions topt = cfg.tracker.active_options();
-  if (cfg.tracker.active == "bytetrack") {
-    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res.info);
-  } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res.info);
-  } else if (cfg.tracker.gmc_method == "registrar") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res.info);
-  } else {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res.info);
-  }
+  tracking::EmbeddingTable emb;
+  if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(io::read_embeddings(dsrc.embeddings));
+  // One pipeline for every tracker: the run-time choice is CliTracker (trackers.hpp).
+  res.run = detail::run_pipeline(std::move(det), CliTracker(cfg.tracker, emb), cfg, video, run, table, res.info);
   if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
   // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).
   const auto t0 = std::chrono::steady_clock::now();
@@ -170,7 +175,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   auto dims = cfg.extraction.dimensions;
   dims.visibility.frame_width_px = res.info.width, dims.visibility.frame_height_px = res.info.height;
   traffic::estimate_dimensions(t, traffic::AzimuthFilterEstimator(dims));
-  if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
+  if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_buffer()});
   const auto t1 = std::chrono::steady_clock::now();
   const OutputPaths out = output_paths(video, cfg.output);
   if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);

@@ -26,6 +26,8 @@
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/postprocess.hpp"
 #include "outputs.hpp"
+#include "presets.hpp"
+#include "trackers.hpp"
 
 namespace geotrack::cli {
 
@@ -37,15 +39,11 @@ struct DetectionConfig {
   int max_det = 300;             ///< detections kept per frame (Ultralytics default 300; geotrax_default.yaml 1000)
   std::vector<ClassId> classes;  ///< class filter (empty = all)
   bool agnostic_nms = true;      ///< class-agnostic NMS (paper)
-};
-
-/// Tracking settings (`tracker:`): the active tracker and each tracker's thresholds.
-struct TrackingConfig {
-  std::string active = "botsort";          ///< botsort or bytetrack
-  tracking::TrackerOptions botsort{};      ///< paper defaults (Ultralytics 8.0.x)
-  tracking::TrackerOptions bytetrack{};
-  std::string gmc_method = "sparseOptFlow";  ///< sparseOptFlow (paper), none, registrar (geotrack: reuse the stabilisation)
-  [[nodiscard]] const tracking::TrackerOptions& active_options() const { return active == "bytetrack" ? bytetrack : botsort; }
+  // Sliced inference (command-line only: --slice, --slice-overlap, --slice-merge, --no-slice-full-frame).
+  int slice = 0;                 ///< tile size (px); 0 = no slicing
+  double slice_overlap = 0.2;    ///< tile overlap fraction, [0, 0.9]
+  std::string slice_merge = "nmm";  ///< nmm (SAHI) or nms
+  bool slice_full_frame = true;  ///< also run the model on the whole frame
 };
 
 /// Extraction settings (`extraction:`).
@@ -62,7 +60,11 @@ struct ExtractionConfig {
 struct VisualizationConfig {
   int tail_length = 30;        ///< trail length (frames)
   int line_width = 2;          ///< box and trail stroke (px)
-  std::vector<int> viz_mode{0};  ///< 0 original, 1 stabilised, 2 reference frame
+  std::vector<int> viz_mode{0};  ///< 0 original, 1 stabilised, 2 reference frame, 3/4 oriented boxes on 0/1
+  double heading_smoothing = 15;   ///< modes 3, 4: Gaussian sigma of the heading's velocity (frames)
+  double heading_min_speed = 0.5;  ///< modes 3, 4: heading held below this speed (px/frame)
+  double edge_clip_margin = 3;     ///< modes 3, 4: a box this close to an edge (px) is cut to its detection box
+  double edge_clip_smoothing = 5;  ///< accepted for geo-trax compatibility; geotrack does not smooth the clip rectangle
   bool show_conf = false, show_class_names = false, hide_labels = false, hide_tracks = false, hide_speed = false;
   std::string speed_unit = "km/h";  ///< km/h or mi/h
   double speed_deadzone = 1;        ///< speeds <= this are shown as 0 (speed_unit)
@@ -146,19 +148,6 @@ void read(const YAML::Node& n, const char* key, std::optional<T>& out, const std
   else out = get<T>(v, where + "." + key, file);
 }
 
-inline void read_tracker_options(const YAML::Node& n, tracking::TrackerOptions& o, const std::string& where, const std::string& file) {
-  if (!n || !n.IsMap()) return;
-  read(n, "track_high_thresh", o.track_high_thresh, where, file);
-  read(n, "track_low_thresh", o.track_low_thresh, where, file);
-  read(n, "new_track_thresh", o.new_track_thresh, where, file);
-  read(n, "track_buffer", o.track_buffer, where, file);
-  read(n, "match_thresh", o.match_thresh, where, file);
-  read(n, "fuse_score", o.fuse_score, where, file);
-  bool reid = false;
-  read(n, "with_reid", reid, where, file);
-  if (reid) throw make_error({file, n["with_reid"].Mark().line + 1, where + ".with_reid"}, "ReID is not supported by geotrack", "true");
-}
-
 }  // namespace detail
 
 /// Applies a YAML document over `cfg` (keys absent keep their value). The sections geotrack does
@@ -227,10 +216,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
         throw make_error({file, n["gpu"].Mark().line + 1, s + ".gpu"}, "GPU registration is not available in geotrack", "true");
     } else if (s == "tracker") {
       detail::check_keys(n, keys::kTrackerKeys, s, file);
-      read(n, "active", cfg.tracker.active, s, file);
-      detail::read_tracker_options(n["botsort"], cfg.tracker.botsort, s + ".botsort", file);
-      detail::read_tracker_options(n["bytetrack"], cfg.tracker.bytetrack, s + ".bytetrack", file);
-      if (const auto b = n["botsort"]; b && b.IsMap()) read(b, "gmc_method", cfg.tracker.gmc_method, s + ".botsort", file);
+      read_tracking_yaml(n, cfg.tracker, file);
     } else if (s == "ultralytics") {
       detail::check_keys(n, keys::kUltralyticsKeys, s, file);
       auto& d = cfg.detection;
@@ -258,6 +244,10 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
         else
           v.viz_mode.push_back(detail::get<int>(m, s + ".viz_mode", file));
       }
+      read(n, "heading_smoothing", v.heading_smoothing, s, file);
+      read(n, "heading_min_speed", v.heading_min_speed, s, file);
+      read(n, "edge_clip_margin", v.edge_clip_margin, s, file);
+      read(n, "edge_clip_smoothing", v.edge_clip_smoothing, s, file);
       read(n, "show_conf", v.show_conf, s, file);
       read(n, "show_class_names", v.show_class_names, s, file);
       read(n, "hide_labels", v.hide_labels, s, file);
@@ -299,15 +289,14 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
 /// @throws Error naming the key.
 inline void validate(const PipelineConfig& c) {
   pipeline::validate(c.processing);
-  if (c.tracker.active != "botsort" && c.tracker.active != "bytetrack")
-    throw make_error({c.source.string(), 0, "tracker.active"}, "geotrack implements botsort and bytetrack", c.tracker.active);
-  const auto& g = c.tracker.gmc_method;
-  if (g != "sparseOptFlow" && g != "none" && g != "registrar")
-    throw make_error({c.source.string(), 0, "tracker.botsort.gmc_method"}, "geotrack implements sparseOptFlow, none and registrar", g);
+  validate(c.tracker, c.source.string());
+  if (c.detection.slice != 0) {
+    if (c.detection.slice < 16) throw make_error({"", 0, "--slice"}, "must be 0 (off) or >= 16 px", value_text(c.detection.slice));
+    if (!(c.detection.slice_overlap >= 0 && c.detection.slice_overlap <= 0.9))
+      throw make_error({"", 0, "--slice-overlap"}, "must be in [0, 0.9]", value_text(c.detection.slice_overlap));
+  }
   if (c.extraction.min_track_length < 1)
     throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1", value_text(c.extraction.min_track_length));
-  tracking::validate(c.tracker.botsort);
-  tracking::validate(c.tracker.bytetrack);
   registration::validate(c.stabilo);
   traffic::AzimuthFilterEstimator::validate(c.extraction.dimensions);
   const auto& geo = c.georef;
@@ -348,11 +337,28 @@ inline void validate(const PipelineConfig& c) {
   return k % 2 == 1 ? k : k + 1;
 }
 
-/// Loads a YAML file over the defaults. @throws Error naming the file (and line, key).
+/// Loads a YAML file, or a built-in preset by name (default, confident, lenient, stable; a file
+/// of that name in the working folder wins), over the defaults.
+/// @throws Error naming the file (and line, key).
 [[nodiscard]] inline PipelineConfig load_pipeline_config(const std::filesystem::path& file) {
   PipelineConfig cfg;
   if (file.empty()) return cfg;
-  if (!std::filesystem::exists(file)) throw make_error({file.string()}, "configuration file not found");
+  if (!std::filesystem::exists(file) && is_preset_name(file.string())) {
+    const Preset* p = find_preset(file.string());
+    const std::string label = "preset:" + std::string(p->name);
+    YAML::Node root;
+    try {
+      root = YAML::Load(std::string(p->text));
+    } catch (const YAML::Exception& e) {
+      throw make_error({label, e.mark.line + 1}, "YAML syntax error: " + e.msg);
+    }
+    apply_yaml(cfg, root, label);
+    cfg.source = label;
+    validate(cfg);
+    return cfg;
+  }
+  if (!std::filesystem::exists(file))
+    throw make_error({file.string()}, "configuration file not found (presets: default, confident, lenient, stable)");
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());
@@ -413,22 +419,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "ransac_max_iter" << YAML::Value << s.max_iterations << YAML::Key << "ransac_confidence" << YAML::Value << s.confidence;
   y << YAML::Key << "mask_use" << YAML::Value << s.mask << YAML::Key << "mask_margin_ratio" << YAML::Value << s.mask_margin;
   y << YAML::EndMap;
-  const auto tracker_block = [&](const char* name, const tracking::TrackerOptions& o, bool botsort) {
-    y << YAML::Key << name << YAML::Value << YAML::BeginMap;
-    y << YAML::Key << "tracker_type" << YAML::Value << name;
-    y << YAML::Key << "track_high_thresh" << YAML::Value << o.track_high_thresh;
-    y << YAML::Key << "track_low_thresh" << YAML::Value << o.track_low_thresh;
-    y << YAML::Key << "new_track_thresh" << YAML::Value << o.new_track_thresh;
-    y << YAML::Key << "track_buffer" << YAML::Value << o.track_buffer;
-    y << YAML::Key << "match_thresh" << YAML::Value << o.match_thresh;
-    y << YAML::Key << "fuse_score" << YAML::Value << o.fuse_score;
-    if (botsort) y << YAML::Key << "gmc_method" << YAML::Value << c.tracker.gmc_method << YAML::Key << "with_reid" << YAML::Value << false;
-    y << YAML::EndMap;
-  };
-  y << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap << YAML::Key << "active" << YAML::Value << c.tracker.active;
-  tracker_block("botsort", c.tracker.botsort, true);
-  tracker_block("bytetrack", c.tracker.bytetrack, false);
-  y << YAML::EndMap;
+  emit_tracking_yaml(y, c.tracker);
   const auto& d = c.detection;
   y << YAML::Key << "ultralytics" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "imgsz" << YAML::Value << d.imgsz << YAML::Key << "conf" << YAML::Value << d.conf;
@@ -458,6 +449,10 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "visualization" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "tail_length" << YAML::Value << v.tail_length << YAML::Key << "line_width" << YAML::Value << v.line_width;
   y << YAML::Key << "viz_mode" << YAML::Value << YAML::Flow << v.viz_mode;
+  y << YAML::Key << "heading_smoothing" << YAML::Value << v.heading_smoothing << YAML::Key << "heading_min_speed" << YAML::Value
+    << v.heading_min_speed;
+  y << YAML::Key << "edge_clip_margin" << YAML::Value << v.edge_clip_margin << YAML::Key << "edge_clip_smoothing" << YAML::Value
+    << v.edge_clip_smoothing;
   y << YAML::Key << "show_conf" << YAML::Value << v.show_conf << YAML::Key << "show_class_names" << YAML::Value << v.show_class_names;
   y << YAML::Key << "hide_labels" << YAML::Value << v.hide_labels << YAML::Key << "hide_tracks" << YAML::Value << v.hide_tracks;
   y << YAML::Key << "hide_speed" << YAML::Value << v.hide_speed << YAML::Key << "speed_unit" << YAML::Value << v.speed_unit;

@@ -98,4 +98,16 @@ TEST_CASE("plot writes every figure for a dataset CSV and the tracker comparison
   }
   // Lengths {2, 1} vs {3} on bins [1, 3] / 3: p = (1/2, 1/2, 0), q = (0, 0, 1) (plus 1e-10).
   CHECK(out.find("KL(a || b) = ") != std::string::npos);
+  // N outputs (geo-trax 1.1 compares its six trackers): one figure, the KL matrix of every pair.
+  io::write_file_atomic(dir / "c.txt", "0,1,1,1,1,1\n1,1,1,1,1,1\n2,1,1,1,1,1\n0,2,1,1,1,1\n1,2,1,1,1,1\n");
+  const auto [out3, rc3] = run(program().string() + " plot --out " + (dir / "g").string() + " --compare " + (dir / "a.txt").string() +
+                               " " + (dir / "b.txt").string() + " " + (dir / "c.txt").string() + " --labels A,B,C --bins 3");
+  REQUIRE(rc3 == 0);
+  CHECK(std::filesystem::file_size(dir / "g" / "tracker_comparison.png") > 1000);
+  CHECK(out3.find("KL(row || column)") != std::string::npos);
+  CHECK(out3.find("A 2, B 1, C 2") != std::string::npos);
+  const auto [bad, rcb] = run(program().string() + " plot --out " + (dir / "h").string() + " --compare " + (dir / "a.txt").string() +
+                              " " + (dir / "b.txt").string() + " --labels A,B,C");
+  CHECK(rcb != 0);
+  CHECK(bad.find("--labels") != std::string::npos);
 }

@@ -357,27 +357,50 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
   return written;
 }
 
-/// Overlaid trajectory-length distributions of two tracker outputs on shared bins, with KL(A || B)
-/// in the title (paper §3.3). Returns KL(A || B).
-inline double compare_figure(const std::filesystem::path& png, const std::vector<double>& a, const std::vector<double>& b,
-                             const std::string& label_a, const std::string& label_b, const std::string& unit,
-                             std::size_t bins_count, double pseudo_count, const Output& out) {
-  const auto bins = metrics::shared_bins(a, b, bins_count);
-  const auto ha = metrics::histogram(a, bins), hb = metrics::histogram(b, bins);
-  const double kl = metrics::kl_divergence(ha, hb, pseudo_count);
+/// Overlaid trajectory-length distributions of N >= 2 tracker outputs on shared bins (paper §3.3
+/// compares two). Returns KL(output i || output 0) for every i (0 for the first); with two
+/// outputs the title carries KL(A || B) as before.
+inline std::vector<double> compare_figure(const std::filesystem::path& png, const std::vector<std::vector<double>>& lengths,
+                                          const std::vector<std::string>& labels, const std::string& unit, std::size_t bins_count,
+                                          double pseudo_count, const Output& out) {
+  std::vector<double> all;
+  for (const auto& v : lengths) all.insert(all.end(), v.begin(), v.end());
+  const auto bins = metrics::shared_bins(all, all, bins_count);
+  std::vector<std::vector<double>> h;
+  for (const auto& v : lengths) h.push_back(metrics::histogram(v, bins));
+  std::vector<double> kl(lengths.size(), 0.0);
+  for (std::size_t i = 1; i < lengths.size(); ++i) kl[i] = metrics::kl_divergence(h[i], h[0], pseudo_count);
+  static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   Script s;
   s.begin_block("h");
-  const double na = std::max(1.0, static_cast<double>(a.size())), nb = std::max(1.0, static_cast<double>(b.size()));
-  for (std::size_t i = 0; i < bins.count; ++i) s.row(bins.center(i), ha[i] / na, hb[i] / nb);
+  for (std::size_t b = 0; b < bins.count; ++b) {
+    std::string row = std::to_string(bins.center(b));
+    for (std::size_t i = 0; i < lengths.size(); ++i)
+      row += " " + std::to_string(h[i][b] / std::max(1.0, static_cast<double>(lengths[i].size())));
+    s.row(row);
+  }
   s.end_block();
-  char title[256];
-  std::snprintf(title, sizeof title, "Trajectory lengths: KL(%s || %s) = %.4g nats, %zu vs %zu trajectories", label_a.c_str(),
-                label_b.c_str(), kl, a.size(), b.size());
+  char title[512];
+  if (lengths.size() == 2)
+    std::snprintf(title, sizeof title, "Trajectory lengths: KL(%s || %s) = %.4g nats, %zu vs %zu trajectories", labels[0].c_str(),
+                  labels[1].c_str(), metrics::kl_divergence(h[0], h[1], pseudo_count), lengths[0].size(), lengths[1].size());
+  else
+    std::snprintf(title, sizeof title, "Trajectory lengths of %zu tracker outputs (KL of each vs %s in the key)", lengths.size(),
+                  labels[0].c_str());
   s("set title " + quote(title) + " noenhanced")("set xlabel " + quote("Trajectory length (" + unit + ")"))
-   ("set ylabel 'Fraction of trajectories'")("set grid")("set key top right noenhanced")("set style fill transparent solid 0.35 noborder")
-   ("set boxwidth " + std::to_string(bins.width()))
-   ("plot $h using 1:2 with boxes lc rgb '#1f77b4' title " + quote(label_a) + ", $h using 1:3 with boxes lc rgb '#ff7f0e' title " +
-    quote(label_b) + ", $h using 1:2 with histeps lw 2 lc rgb '#1f77b4' notitle, $h using 1:3 with histeps lw 2 lc rgb '#ff7f0e' notitle");
+   ("set ylabel 'Fraction of trajectories'")("set grid")("set key top right noenhanced")("set style fill transparent solid 0.25 noborder")
+   ("set boxwidth " + std::to_string(bins.width()));
+  std::string plot = "plot ";
+  for (std::size_t i = 0; i < lengths.size(); ++i) {
+    const std::string c = colours[i % 8], col = std::to_string(i + 2);
+    char key[256];
+    if (lengths.size() == 2 || i == 0) std::snprintf(key, sizeof key, "%s (%zu)", labels[i].c_str(), lengths[i].size());
+    else std::snprintf(key, sizeof key, "%s (%zu, KL %.3g)", labels[i].c_str(), lengths[i].size(), kl[i]);
+    if (i > 0) plot += ", ";
+    plot += "$h using 1:" + col + " with boxes lc rgb '" + c + "' notitle, $h using 1:" + col + " with histeps lw 2 lc rgb '" + c +
+            "' title " + quote(key);
+  }
+  s(plot);
   render(png, s, out);
   return kl;
 }

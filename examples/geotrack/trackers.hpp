@@ -1,0 +1,350 @@
+// SPDX-License-Identifier: MIT
+/// @file The six trackers of the program (BoT-SORT, ByteTrack, OC-SORT, Deep OC-SORT,
+/// FastTracker, TrackTrack): the `tracker:` section of the configuration with geo-trax 1.1's key
+/// names (read and printed), and `CliTracker`, one run-time choice among them that the pipeline
+/// and `geotrack track` drive (a single Pipeline instantiation for every tracker).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include "geotrack/core/error.hpp"
+#include "geotrack/pipeline/concepts.hpp"
+#include "geotrack/tracking/embedding.hpp"
+#include "geotrack/tracking/fasttracker.hpp"
+#include "geotrack/tracking/ocsort.hpp"
+#include "geotrack/tracking/sparse_gmc.hpp"
+#include "geotrack/tracking/tracker.hpp"
+#include "geotrack/tracking/tracktrack.hpp"
+
+namespace geotrack::cli {
+
+/// The tracker names `tracker.active` and `--tracker` accept (geo-trax 1.1's).
+inline constexpr const char* kTrackerNames[] = {"botsort", "bytetrack", "ocsort", "deepocsort", "fasttrack", "tracktrack"};
+
+/// Tracking settings (`tracker:`): the active tracker and every tracker's parameters. Defaults:
+/// each method's paper (BoT-SORT/ByteTrack as the paper ran them, OC-SORT's release); FastTracker
+/// and TrackTrack take geo-trax 1.1's values (their papers do not list every parameter).
+struct TrackingConfig {
+  std::string active = "botsort";            ///< one of kTrackerNames
+  tracking::TrackerOptions botsort{};        ///< paper defaults (Ultralytics 8.0.x)
+  tracking::TrackerOptions bytetrack{};
+  std::string gmc_method = "sparseOptFlow";  ///< BoT-SORT: sparseOptFlow (paper), none, registrar
+  tracking::OcSortOptions ocsort{};
+  tracking::OcSortOptions deepocsort{};
+  std::string deepocsort_gmc = "registrar";  ///< Deep OC-SORT's CMC: registrar (the stabilisation), sparseOptFlow, none
+  bool deepocsort_reid = false;              ///< with_reid: embeddings required (--embeddings)
+  tracking::FastTrackerOptions fasttrack{};
+  tracking::TrackTrackOptions tracktrack{};
+  std::string tracktrack_gmc = "sparseOptFlow";  ///< TrackTrack's CMC (geo-trax's default)
+  bool tracktrack_reid = false;
+
+  [[nodiscard]] const tracking::TrackerOptions& active_options() const { return active == "bytetrack" ? bytetrack : botsort; }
+  /// The active tracker's lost-track buffer (frames): the gap limit of the interpolation.
+  [[nodiscard]] int active_buffer() const {
+    if (active == "ocsort") return ocsort.max_age;
+    if (active == "deepocsort") return deepocsort.max_age;
+    if (active == "fasttrack") return fasttrack.track_buffer;
+    if (active == "tracktrack") return tracktrack.track_buffer;
+    return active_options().track_buffer;
+  }
+  /// The camera-motion method of the active tracker ("none" for those without).
+  [[nodiscard]] const std::string& active_gmc() const {
+    static const std::string none = "none";
+    if (active == "botsort") return gmc_method;
+    if (active == "deepocsort") return deepocsort_gmc;
+    if (active == "tracktrack") return tracktrack_gmc;
+    return none;
+  }
+};
+
+/// @throws Error naming the key for an unknown tracker or GMC method or out-of-range values.
+inline void validate(const TrackingConfig& t, const std::string& file) {
+  bool known = false;
+  for (const char* n : kTrackerNames) known |= t.active == n;
+  if (!known)
+    throw make_error({file, 0, "tracker.active"}, "must be botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack", t.active);
+  const auto gmc = [&](const std::string& g, const char* key) {
+    if (g != "sparseOptFlow" && g != "none" && g != "registrar")
+      throw make_error({file, 0, key}, "geotrack implements sparseOptFlow, none and registrar", g);
+  };
+  gmc(t.gmc_method, "tracker.botsort.gmc_method");
+  gmc(t.deepocsort_gmc, "tracker.deepocsort.gmc_method");
+  gmc(t.tracktrack_gmc, "tracker.tracktrack.gmc_method");
+  tracking::validate(t.botsort), tracking::validate(t.bytetrack), tracking::validate(t.ocsort);
+  tracking::validate(t.deepocsort), tracking::validate(t.fasttrack), tracking::validate(t.tracktrack);
+}
+
+namespace detail {
+template <class T>
+void tracker_key(const YAML::Node& n, const char* key, T& out, const std::string& where, const std::string& file) {
+  const YAML::Node v = n[key];
+  if (!v || v.IsNull()) return;
+  try {
+    out = v.as<T>();
+  } catch (const YAML::Exception&) {
+    throw make_error({file, v.Mark().line + 1, where + "." + key}, "wrong type of value", v.IsScalar() ? v.Scalar() : std::string("<non-scalar>"));
+  }
+}
+/// OC-SORT keys: geo-trax names onto the paper's parameters (match_thresh is a 1 - IoU cost).
+inline void read_ocsort(const YAML::Node& n, tracking::OcSortOptions& o, const std::string& w, const std::string& f) {
+  tracker_key(n, "track_high_thresh", o.det_thresh, w, f);
+  tracker_key(n, "track_low_thresh", o.low_thresh, w, f);
+  tracker_key(n, "new_track_thresh", o.new_track_thresh, w, f);
+  tracker_key(n, "track_buffer", o.max_age, w, f);
+  if (n["match_thresh"] && !n["match_thresh"].IsNull()) {
+    double m = 0;
+    tracker_key(n, "match_thresh", m, w, f);
+    o.iou_threshold = 1 - m;
+  }
+  tracker_key(n, "fuse_score", o.fuse_score, w, f);
+  tracker_key(n, "delta_t", o.delta_t, w, f);
+  tracker_key(n, "inertia", o.inertia, w, f);
+  tracker_key(n, "use_byte", o.use_byte, w, f);
+  tracker_key(n, "min_hits", o.min_hits, w, f);
+  tracker_key(n, "alpha_fixed_emb", o.alpha_fixed_emb, w, f);
+  tracker_key(n, "proximity_thresh", o.proximity_thresh, w, f);
+  tracker_key(n, "appearance_thresh", o.appearance_thresh, w, f);
+}
+}  // namespace detail
+
+/// Reads the `tracker:` section (keys already checked against the schema).
+/// @throws Error naming file, line and key for a wrong type.
+inline void read_tracking_yaml(const YAML::Node& n, TrackingConfig& t, const std::string& file) {
+  using detail::tracker_key;
+  const std::string s = "tracker";
+  tracker_key(n, "active", t.active, s, file);
+  const auto basic = [&](const YAML::Node& b, tracking::TrackerOptions& o, const std::string& w) {
+    if (!b || !b.IsMap()) return;
+    tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
+    tracker_key(b, "track_low_thresh", o.track_low_thresh, w, file);
+    tracker_key(b, "new_track_thresh", o.new_track_thresh, w, file);
+    tracker_key(b, "track_buffer", o.track_buffer, w, file);
+    tracker_key(b, "match_thresh", o.match_thresh, w, file);
+    tracker_key(b, "fuse_score", o.fuse_score, w, file);
+  };
+  const auto no_reid = [&](const YAML::Node& b, const std::string& w) {
+    bool reid = false;
+    tracker_key(b, "with_reid", reid, w, file);
+    if (reid) throw make_error({file, b["with_reid"].Mark().line + 1, w + ".with_reid"}, "ReID is not supported by this tracker in geotrack", "true");
+  };
+  if (const auto b = n["botsort"]; b && b.IsMap()) {
+    basic(b, t.botsort, s + ".botsort");
+    tracker_key(b, "gmc_method", t.gmc_method, s + ".botsort", file);
+    no_reid(b, s + ".botsort");
+  }
+  if (const auto b = n["bytetrack"]; b && b.IsMap()) basic(b, t.bytetrack, s + ".bytetrack");
+  if (const auto b = n["ocsort"]; b && b.IsMap()) detail::read_ocsort(b, t.ocsort, s + ".ocsort", file);
+  if (const auto b = n["deepocsort"]; b && b.IsMap()) {
+    detail::read_ocsort(b, t.deepocsort, s + ".deepocsort", file);
+    tracker_key(b, "gmc_method", t.deepocsort_gmc, s + ".deepocsort", file);
+    tracker_key(b, "with_reid", t.deepocsort_reid, s + ".deepocsort", file);
+  }
+  if (const auto b = n["fasttrack"]; b && b.IsMap()) {
+    const std::string w = s + ".fasttrack";
+    auto& o = t.fasttrack;
+    tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
+    tracker_key(b, "track_low_thresh", o.track_low_thresh, w, file);
+    tracker_key(b, "new_track_thresh", o.new_track_thresh, w, file);
+    tracker_key(b, "track_buffer", o.track_buffer, w, file);
+    tracker_key(b, "match_thresh", o.match_thresh, w, file);
+    tracker_key(b, "fuse_score", o.fuse_score, w, file);
+    tracker_key(b, "reset_velocity_offset_occ", o.reset_velocity_offset_occ, w, file);
+    tracker_key(b, "reset_pos_offset_occ", o.reset_pos_offset_occ, w, file);
+    tracker_key(b, "enlarge_bbox_occ", o.enlarge_bbox_occ, w, file);
+    tracker_key(b, "dampen_motion_occ", o.dampen_motion_occ, w, file);
+    tracker_key(b, "active_occ_to_lost_thresh", o.active_occ_to_lost_thresh, w, file);
+    tracker_key(b, "occ_cover_thresh", o.occ_cover_thresh, w, file);
+    tracker_key(b, "occ_reappear_window", o.occ_reappear_window, w, file);
+    tracker_key(b, "init_iou_suppress", o.init_iou_suppress, w, file);
+  }
+  if (const auto b = n["tracktrack"]; b && b.IsMap()) {
+    const std::string w = s + ".tracktrack";
+    auto& o = t.tracktrack;
+    tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
+    tracker_key(b, "track_low_thresh", o.track_low_thresh, w, file);
+    tracker_key(b, "new_track_thresh", o.new_track_thresh, w, file);
+    tracker_key(b, "track_buffer", o.track_buffer, w, file);
+    tracker_key(b, "match_thresh", o.match_thresh, w, file);
+    tracker_key(b, "lost_match_thr", o.lost_match_thr, w, file);
+    tracker_key(b, "iou_weight", o.iou_weight, w, file);
+    tracker_key(b, "reid_weight", o.reid_weight, w, file);
+    tracker_key(b, "conf_weight", o.conf_weight, w, file);
+    tracker_key(b, "angle_weight", o.angle_weight, w, file);
+    tracker_key(b, "penalty_p", o.penalty_p, w, file);
+    tracker_key(b, "penalty_q", o.penalty_q, w, file);
+    tracker_key(b, "reduce_step", o.reduce_step, w, file);
+    tracker_key(b, "tai_thr", o.tai_thr, w, file);
+    tracker_key(b, "min_track_len", o.min_track_len, w, file);
+    tracker_key(b, "gmc_method", t.tracktrack_gmc, w, file);
+    tracker_key(b, "with_reid", t.tracktrack_reid, w, file);
+  }
+}
+
+/// Prints the `tracker:` section with geo-trax's key names.
+inline void emit_tracking_yaml(YAML::Emitter& y, const TrackingConfig& c) {
+  const auto kv = [&y](const char* k, const auto& v) { y << YAML::Key << k << YAML::Value << v; };
+  const auto basic = [&](const char* name, const tracking::TrackerOptions& o) {
+    kv("tracker_type", std::string(name));
+    kv("track_high_thresh", o.track_high_thresh), kv("track_low_thresh", o.track_low_thresh);
+    kv("new_track_thresh", o.new_track_thresh), kv("track_buffer", o.track_buffer);
+    kv("match_thresh", o.match_thresh), kv("fuse_score", o.fuse_score);
+  };
+  const auto ocsort = [&](const char* name, const tracking::OcSortOptions& o) {
+    kv("tracker_type", std::string(name));
+    kv("track_high_thresh", o.det_thresh), kv("track_low_thresh", o.low_thresh), kv("new_track_thresh", o.new_track_thresh);
+    kv("track_buffer", o.max_age), kv("match_thresh", 1 - o.iou_threshold), kv("fuse_score", o.fuse_score);
+    kv("delta_t", o.delta_t), kv("inertia", o.inertia), kv("use_byte", o.use_byte), kv("min_hits", o.min_hits);
+  };
+  y << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
+  kv("active", c.active);
+  y << YAML::Key << "botsort" << YAML::Value << YAML::BeginMap;
+  basic("botsort", c.botsort);
+  kv("gmc_method", c.gmc_method), kv("with_reid", false);
+  y << YAML::EndMap << YAML::Key << "bytetrack" << YAML::Value << YAML::BeginMap;
+  basic("bytetrack", c.bytetrack);
+  y << YAML::EndMap << YAML::Key << "ocsort" << YAML::Value << YAML::BeginMap;
+  ocsort("ocsort", c.ocsort);
+  y << YAML::EndMap << YAML::Key << "deepocsort" << YAML::Value << YAML::BeginMap;
+  ocsort("deepocsort", c.deepocsort);
+  kv("gmc_method", c.deepocsort_gmc), kv("with_reid", c.deepocsort_reid);
+  kv("proximity_thresh", c.deepocsort.proximity_thresh), kv("appearance_thresh", c.deepocsort.appearance_thresh);
+  kv("alpha_fixed_emb", c.deepocsort.alpha_fixed_emb);
+  const auto& f = c.fasttrack;
+  y << YAML::EndMap << YAML::Key << "fasttrack" << YAML::Value << YAML::BeginMap;
+  kv("tracker_type", std::string("fasttrack"));
+  kv("track_high_thresh", f.track_high_thresh), kv("track_low_thresh", f.track_low_thresh), kv("new_track_thresh", f.new_track_thresh);
+  kv("track_buffer", f.track_buffer), kv("match_thresh", f.match_thresh), kv("fuse_score", f.fuse_score);
+  kv("reset_velocity_offset_occ", f.reset_velocity_offset_occ), kv("reset_pos_offset_occ", f.reset_pos_offset_occ);
+  kv("enlarge_bbox_occ", f.enlarge_bbox_occ), kv("dampen_motion_occ", f.dampen_motion_occ);
+  kv("active_occ_to_lost_thresh", f.active_occ_to_lost_thresh), kv("occ_cover_thresh", f.occ_cover_thresh);
+  kv("occ_reappear_window", f.occ_reappear_window), kv("init_iou_suppress", f.init_iou_suppress);
+  const auto& t = c.tracktrack;
+  y << YAML::EndMap << YAML::Key << "tracktrack" << YAML::Value << YAML::BeginMap;
+  kv("tracker_type", std::string("tracktrack"));
+  kv("track_high_thresh", t.track_high_thresh), kv("track_low_thresh", t.track_low_thresh), kv("new_track_thresh", t.new_track_thresh);
+  kv("track_buffer", t.track_buffer), kv("match_thresh", t.match_thresh), kv("lost_match_thr", t.lost_match_thr);
+  kv("iou_weight", t.iou_weight), kv("reid_weight", t.reid_weight), kv("conf_weight", t.conf_weight), kv("angle_weight", t.angle_weight);
+  kv("penalty_p", t.penalty_p), kv("penalty_q", t.penalty_q), kv("reduce_step", t.reduce_step);
+  kv("tai_thr", t.tai_thr), kv("min_track_len", t.min_track_len);
+  kv("gmc_method", c.tracktrack_gmc), kv("with_reid", c.tracktrack_reid);
+  y << YAML::EndMap << YAML::EndMap;
+}
+
+/// What the pipeline knows of a frame, for a tracker chosen at run time.
+struct CliTrackerInput {
+  const cv::Mat* image = nullptr;
+  FrameIndex frame = 0;
+  Homography ref_from_cur = Homography::Identity();
+  CliTrackerInput() = default;
+  explicit CliTrackerInput(const pipeline::GmcFrame& f) : image(&f.image), frame(f.frame), ref_from_cur(f.ref_from_cur) {}
+};
+
+/// One of the six trackers, chosen at run time (tracking::Tracker; the pipeline feeds it the
+/// frame, its index and its registration, and it passes each policy what it reads). Embeddings,
+/// when given, are looked up by the 0-based frame index.
+class CliTracker {
+ public:
+  using Input = CliTrackerInput;
+  using Options = TrackingConfig;
+
+  /// @param external_warps true: no camera-motion policy (the caller passes warps to update).
+  /// @throws Error for an invalid configuration, or ReID without embeddings.
+  explicit CliTracker(const TrackingConfig& cfg, tracking::EmbeddingTable embeddings = {}, bool external_warps = false)
+      : name_(cfg.active) {
+    validate(cfg, "");
+    const std::string gmc = external_warps ? std::string("none") : cfg.active_gmc();
+    const bool has_emb = !embeddings.frames().empty();
+    if ((cfg.active == "deepocsort" && cfg.deepocsort_reid) || (cfg.active == "tracktrack" && cfg.tracktrack_reid))
+      if (!has_emb) throw make_error({"", 0, "tracker." + cfg.active + ".with_reid"}, "needs appearance embeddings (--embeddings FILE)", "true");
+    using namespace tracking;
+    if (cfg.active == "botsort") {
+      if (gmc == "sparseOptFlow") impl_ = make<BotSort<SparseOptFlowGmc>>(cfg.botsort);
+      else if (gmc == "registrar") impl_ = make<BotSort<RegistrarGmc>>(cfg.botsort);
+      else impl_ = make<BotSort<NoGmc>>(cfg.botsort);
+    } else if (cfg.active == "bytetrack") {
+      impl_ = make<ByteTrack>(cfg.bytetrack);
+    } else if (cfg.active == "ocsort") {
+      impl_ = make<OcSort>(cfg.ocsort);
+    } else if (cfg.active == "deepocsort") {
+      if (gmc == "sparseOptFlow") impl_ = make<DeepOcSort<SparseOptFlowGmc, EmbeddingTable>>(cfg.deepocsort, SparseOptFlowGmc{}, embeddings);
+      else if (gmc == "registrar") impl_ = make<DeepOcSort<RegistrarGmc, EmbeddingTable>>(cfg.deepocsort, RegistrarGmc{}, embeddings);
+      else impl_ = make<DeepOcSort<NoGmc, EmbeddingTable>>(cfg.deepocsort, NoGmc{}, embeddings);
+    } else if (cfg.active == "fasttrack") {
+      impl_ = make<FastTracker<NoGmc>>(cfg.fasttrack);
+    } else {
+      if (gmc == "sparseOptFlow") impl_ = make<TrackTrack<SparseOptFlowGmc, EmbeddingTable>>(cfg.tracktrack, SparseOptFlowGmc{}, embeddings);
+      else if (gmc == "registrar") impl_ = make<TrackTrack<RegistrarGmc, EmbeddingTable>>(cfg.tracktrack, RegistrarGmc{}, embeddings);
+      else impl_ = make<TrackTrack<NoGmc, EmbeddingTable>>(cfg.tracktrack, NoGmc{}, embeddings);
+    }
+  }
+
+  /// One frame from the pipeline (nullptr: no camera-motion input, no embeddings).
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) { return impl_->update(d, in); }
+  /// One frame with an external warp; embeddings of `frame` when >= 0.
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const tracking::Affine2& warp, FrameIndex frame = -1) {
+    return impl_->update_warp(d, warp, frame);
+  }
+  void reset() { impl_->reset(); }
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
+
+ private:
+  /// Trackers whose appearance comes from a file of embeddings (keyed by frame index).
+  template <class T>
+  static constexpr bool kFileEmbeddings = [] {
+    if constexpr (tracking::AppearanceTracker<T>) return std::is_same_v<typename T::EmbedderInput, FrameIndex>;
+    else return false;
+  }();
+  struct Base {
+    virtual ~Base() = default;
+    virtual std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) = 0;
+    virtual std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w, FrameIndex k) = 0;
+    virtual void reset() = 0;
+  };
+  template <class T>
+  struct Impl final : Base {
+    T t;
+    tracking::EmbeddingTable emb;
+    template <class... A>
+    explicit Impl(A&&... a) : t(std::forward<A>(a)...) {}
+    std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) override {
+      using G = typename T::Input;
+      const G* g = nullptr;
+      if (in != nullptr) {
+        if constexpr (std::is_same_v<G, cv::Mat>) g = in->image;
+        else if constexpr (std::is_same_v<G, FrameIndex>) g = &in->frame;
+        else if constexpr (std::is_same_v<G, Homography>) g = &in->ref_from_cur;
+      }
+      if constexpr (kFileEmbeddings<T>) {
+        if (in != nullptr) return t.update(d, g, &in->frame);
+      }
+      return t.update(d, g);
+    }
+    std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w, FrameIndex k) override {
+      if constexpr (kFileEmbeddings<T>) {
+        if (k >= 0) {
+          tracking::Embeddings e;
+          t.embedder().embed(k, d, e);
+          return t.update(d, w, e);
+        }
+      }
+      (void)k;
+      return t.update(d, w);
+    }
+    void reset() override { t.reset(); }
+  };
+  template <class T, class... A>
+  static std::unique_ptr<Base> make(A&&... a) {
+    return std::make_unique<Impl<T>>(std::forward<A>(a)...);
+  }
+
+  std::string name_;
+  std::unique_ptr<Base> impl_;
+};
+
+}  // namespace geotrack::cli

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 #include <variant>
@@ -15,6 +16,7 @@
 #include "geotrack/detection.hpp"
 #include "geotrack/detection/sliced.hpp"
 #include "geotrack/io/embeddings.hpp"
+#include "geotrack/io/registration_log.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
@@ -30,9 +32,17 @@
 
 namespace geotrack::cli {
 
-/// The program's run-time choice of detector (replayed files or an ONNX model).
+/// A detector given as a function (a host's own inference: the Python module's `detector` callback).
+struct FunctionDetector {
+  std::function<Detections(const cv::Mat&, FrameIndex)> fn;
+  [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) { return fn(frame, k); }
+};
+
+/// The program's run-time choice of detector (replayed files, an ONNX model, or a host's function).
 struct CliDetector {
-  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, detection::SlicedDetector<detection::OnnxYoloDetector>> impl;
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, detection::SlicedDetector<detection::OnnxYoloDetector>,
+               FunctionDetector>
+      impl;
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
     return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
   }
@@ -68,6 +78,8 @@ struct DetectionSource {
   std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
   std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
   std::filesystem::path embeddings;  ///< appearance vectors per detection (io/embeddings.hpp); '' = none
+  /// A host's detector, used when set (instead of the files or the model).
+  std::function<Detections(const cv::Mat&, FrameIndex)> function;
 };
 
 /// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
@@ -83,6 +95,7 @@ struct DetectionSource {
 
 [[nodiscard]] inline CliDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
                                                const std::filesystem::path& video) {
+  if (src.function) return {FunctionDetector{src.function}};
   if (!src.detections.empty()) {
     const std::string f = src.format == "auto" ? detect_replay_format(src.detections) : src.format;
     if (f == "mot") return {detection::ReplayDetector::from_mot_file(src.detections)};
@@ -117,6 +130,7 @@ struct DetectionSource {
 struct ExtractRunOptions {
   std::size_t prefetch = 3;      ///< frames decoded ahead on the second thread, >= 1
   int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
+  bool write_outputs = true;     ///< write the track file and `_vid_transf.txt` (false: only return them)
   /// The thread count `registration_threads` stands for on this machine.
   [[nodiscard]] int resolved_registration_threads() const {
     if (registration_threads > 0) return registration_threads;
@@ -130,12 +144,15 @@ struct ExtractResult {
   std::size_t rows_written = 0, tracks_written = 0;
   double post_ms = 0, write_ms = 0;
   pipeline::VideoInfo info;
+  TrackTable tracks;                   ///< the track table written (post-processed)
+  io::FrameHomographies ref_from_cur;  ///< the stabilisation homographies (`_vid_transf.txt`)
 };
 
 namespace detail {
 template <class TTracker>
 pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg, const std::filesystem::path& video,
-                                 const ExtractRunOptions& run, pipeline::TableSink& table, pipeline::VideoInfo& info) {
+                                 const ExtractRunOptions& run, pipeline::TableSink& table, pipeline::VideoInfo& info,
+                                 io::RegistrationLog& reglog) {
   pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(
       std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo), {.stabilize = cfg.extraction.stabilize});
   const int threads = run.resolved_registration_threads();
@@ -145,7 +162,11 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   pipeline::PrefetchSource src(pipeline::VideoFileSource(video, cfg.processing), prefetch);
   info = src.info();
   Progress progress("extract", info.frame_count > 0 ? info.frame_count : 0, "frames");
-  pipeline::CallbackSink tick{[&](const pipeline::FrameResult&) { progress.advance(); }};
+  pipeline::CallbackSink tick{[&](const pipeline::FrameResult& r) {
+    reglog.push_back({r.frame, r.is_reference ? std::string("reference") : std::string(to_string(r.registration_status)),
+                      r.good_matches, r.inliers, std::string(registration::to_string(r.fallback))});
+    progress.advance();
+  }};
   pipeline::TeeSink<pipeline::TableSink, pipeline::CallbackSink> sink{table, tick};
   auto rep = p.run(src, sink);
   progress.finish();
@@ -159,13 +180,16 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
 inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
                                    const ExtractRunOptions& run = {}) {
   validate(cfg);
+  // The video first: a missing file is the first thing to say (the detections are looked up by its name).
+  if (!std::filesystem::is_regular_file(video)) throw make_error({video.string()}, "no such video file");
   ExtractResult res;
   pipeline::TableSink table;
+  io::RegistrationLog reglog;  // per frame: status, matches, inliers, fallback (the report's registration view)
   CliDetector det = make_detector(dsrc, cfg, video);
   tracking::EmbeddingTable emb;
   if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(io::read_embeddings(dsrc.embeddings));
   // One pipeline for every tracker: the run-time choice is CliTracker (trackers.hpp).
-  res.run = detail::run_pipeline(std::move(det), CliTracker(cfg.tracker, emb), cfg, video, run, table, res.info);
+  res.run = detail::run_pipeline(std::move(det), CliTracker(cfg.tracker, emb), cfg, video, run, table, res.info, reglog);
   if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
   // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).
   const auto t0 = std::chrono::steady_clock::now();
@@ -178,12 +202,19 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_buffer()});
   const auto t1 = std::chrono::steady_clock::now();
   const OutputPaths out = output_paths(video, cfg.output);
-  if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
-  io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  if (run.write_outputs) {
+    if (cfg.extraction.save_stab && cfg.extraction.stabilize) {
+      io::write_vid_transf(out.vid_transf, table.ref_from_cur);
+      io::write_registration_log(out.registration, reglog);
+    }
+    io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  }
   res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   res.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   res.rows_written = t.size();
   res.tracks_written = t.index_by_id().size();
+  res.tracks = std::move(t);
+  res.ref_from_cur = std::move(table.ref_from_cur);
   return res;
 }
 

@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <set>
 
 #include "geotrack/core/rng.hpp"
 #include "geotrack/detection/onnx_yolo.hpp"
@@ -87,7 +88,11 @@ TEST_CASE("sliced: tiles cover the frame with the requested overlap") {
   const auto tiles = slice_tiles(3840, 2160, {.slice_size = 640, .overlap = 0.2});
   // x starts 0, 512, ..., 3072, then 3200 (shifted to end at the edge); y 0, 512, 1024, then 1520.
   std::set<int> xs, ys;
-  for (const auto& r : tiles) xs.insert(r.x), ys.insert(r.y), CHECK(r.width == 640), CHECK(r.height == 640);
+  for (const auto& r : tiles) {
+    xs.insert(r.x), ys.insert(r.y);
+    CHECK(r.width == 640);
+    CHECK(r.height == 640);
+  }
   CHECK(xs.size() == 8);
   CHECK(*xs.rbegin() == 3200);
   CHECK(ys == std::set<int>{0, 512, 1024, 1520});

@@ -25,11 +25,13 @@ TrackTable circle_track() {
 
 TEST_CASE("oriented boxes: the heading follows the stabilised trajectory and is held at standstill") {
   const TrackTable t = circle_track();
-  const auto ob = traffic::oriented_boxes(t);
+  // Sigma 5 frames: frames 20..70 are more than 3 sigma from the start and from the stop at 90,
+  // so their smoothing windows are symmetric and the averaged tangent is the true one.
+  const auto ob = traffic::oriented_boxes(t, {.heading_smoothing = 5});
   REQUIRE(ob.status == Status::ok);
   CHECK(ob.vehicles == 1);
   double worst = 0;
-  for (int k = 20; k < 70; ++k) {  // well inside the motion (the smoothing window is 15 frames)
+  for (int k = 20; k < 70; ++k) {
     const double truth = 4.0 * k / 200.0 + M_PI / 2;  // tangent of the circle, travelling clockwise on screen
     worst = std::max(worst, std::abs(std::remainder(ob.heading_rad[static_cast<std::size_t>(k)] - truth, 2 * M_PI)));
   }

@@ -33,8 +33,9 @@ void setup(CLI::App& app) {
       "config",
       "Show the effective configuration of the extraction pipeline: built-in defaults (the paper's), overridden by\n"
       "the YAML file or preset (the reference's key names; unknown keys are errors naming file, line and key),\n"
-      "overridden by the options below (the same as extract's). `config show [NAME]` lists the presets or prints\n"
-      "one; `config copy [NAME]` writes <name>_copy.yaml files to edit and pass with -c.");
+      "overridden by the options below (the same as extract's).\n"
+      "Presets: `config show [NAME]` prints one (without NAME: the list), `config copy [NAME]` writes the\n"
+      "files NAME_copy.yaml to edit and pass with -c.");
   cmd->add_option("-c,--config", a->config, "YAML configuration file or preset name (default, confident, lenient, stable); default: none (built-in defaults)");
   cmd->add_flag("--print", a->print, "Print the effective configuration as YAML on stdout; default on (the action without a subcommand)");
   a->overrides.add(cmd);

@@ -269,9 +269,9 @@ void setup(CLI::App& app) {
       "Draw the tracks of one video: an annotated video (boxes in class colours, IDs, speeds from the dataset CSV,\n"
       "fading trails of the last tail_length frames) in the original view (mode 0), the stabilised view (mode 1:\n"
       "each frame warped into the reference frame) or on the reference frame (mode 2); oriented boxes (length and\n"
-      "width from the dimension estimate, turned to the heading of the stabilised trajectory) on the original\n"
-      "(mode 3) or the stabilised view (mode 4); and/or (--png) all trajectories over the orthophoto (--ortho with\n"
-      "--csv) or over the reference frame.");
+      "width from the dimension estimate, turned to the heading of the stabilised trajectory) on the original view\n"
+      "in mode 3 or the stabilised view in mode 4; and/or (--png) all trajectories over the orthophoto (--ortho\n"
+      "with --csv) or over the reference frame.");
   cmd->add_option("video", a->video, "The input video")->required()->check(CLI::ExistingFile);
   cmd->add_option("-c,--config", a->config, "YAML configuration (visualization:, output:, processing: sections) or preset name; default built-in");
   cmd->add_option("--tracks", a->tracks, "Track file; default <output folder>/<stem>.txt");

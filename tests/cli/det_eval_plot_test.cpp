@@ -107,7 +107,7 @@ TEST_CASE("plot writes every figure for a dataset CSV and the tracker comparison
   CHECK(out3.find("KL(row || column)") != std::string::npos);
   CHECK(out3.find("A 2, B 1, C 2") != std::string::npos);
   const auto [bad, rcb] = run(program().string() + " plot --out " + (dir / "h").string() + " --compare " + (dir / "a.txt").string() +
-                              " " + (dir / "b.txt").string() + " --labels A,B,C");
+                              " " + (dir / "b.txt").string() + " --labels A,B,C 2>&1");
   CHECK(rcb != 0);
   CHECK(bad.find("--labels") != std::string::npos);
 }

@@ -132,10 +132,13 @@ TEST_CASE("presets: config copy writes editable files and -c takes names and cop
   CHECK(test::run_geotrack("config -c nosuchpreset", dir / "bad.log") != 0);
   CHECK(test::slurp(dir / "bad.log").find("presets: default, confident, lenient, stable") != std::string::npos);
   CHECK(test::run_geotrack("config show nosuchpreset", dir / "bad2.log") != 0);
-  // `track -c NAME` takes the preset's tracker section (lenient: BoT-SORT starts tracks at 0.1).
-  GEOTRACK_REQUIRE_DATA("tracker-golden-synth/det.txt");
-  const auto det = test::data_path("tracker-golden-synth/det.txt");
-  REQUIRE(test::run_geotrack("track --dets '" + det.string() + "' --out '" + (dir / "d.txt").string() + "'", dir / "t1.log") == 0);
-  REQUIRE(test::run_geotrack("track -c lenient --dets '" + det.string() + "' --out '" + (dir / "l.txt").string() + "'", dir / "t2.log") == 0);
+  // `track -c NAME` takes the preset's tracker section (lenient: BoT-SORT starts tracks at 0.1 and
+  // keeps lost ones 45 frames): on PETS2009's HOG detections the tracks differ.
+  GEOTRACK_REQUIRE_DATA("pets2009-s2l1/det_hog_x2.txt");
+  const auto det = test::data_path("pets2009-s2l1/det_hog_x2.txt");
+  REQUIRE(test::run_geotrack("track --score-map sigmoid --dets '" + det.string() + "' --out '" + (dir / "d.txt").string() + "'",
+                             dir / "t1.log") == 0);
+  REQUIRE(test::run_geotrack("track -c lenient --score-map sigmoid --dets '" + det.string() + "' --out '" + (dir / "l.txt").string() + "'",
+                             dir / "t2.log") == 0);
   CHECK(test::slurp(dir / "d.txt") != test::slurp(dir / "l.txt"));
 }

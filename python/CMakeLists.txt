@@ -11,7 +11,9 @@ set(geotrack_python_commands ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_synth.c
 # NO_EXTRAS: no link-time optimisation of this large module (link time) and no stripping.
 pybind11_add_module(geotrack_python MODULE NO_EXTRAS ${geotrack_python_sources} ${geotrack_python_commands})
 set_target_properties(geotrack_python PROPERTIES OUTPUT_NAME _geotrack LIBRARY_OUTPUT_DIRECTORY ${GEOTRACK_PYTHON_DIR}/geotrack)
-target_link_libraries(geotrack_python PRIVATE geotrack::geotrack ${GEOTRACK_INSTANCES_TARGET}
+include(GeotrackPresets)  # `config=` may name a preset (default, confident, lenient, stable)
+geotrack_add_presets_library()
+target_link_libraries(geotrack_python PRIVATE geotrack::geotrack ${GEOTRACK_INSTANCES_TARGET} geotrack_cli_presets
   $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags> CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(geotrack_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/examples/geotrack)
 target_precompile_headers(geotrack_python PRIVATE <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>

@@ -34,7 +34,11 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp
 list(APPEND geotrack_cli_sources ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp)
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
   SKIP_UNITY_BUILD_INCLUDE ON)
+# The configuration presets (presets/*.yaml), compiled in (cmake/GeotrackPresets.cmake).
+include(GeotrackPresets)
+geotrack_add_presets_library()
 add_executable(geotrack_cli ${geotrack_cli_sources})
+target_link_libraries(geotrack_cli PRIVATE geotrack_cli_presets)
 set_target_properties(geotrack_cli PROPERTIES OUTPUT_NAME geotrack RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # A unity build: CLI11 is header-only and its code (the App, Option, Formatter and Config classes)
 # is compiled again in every translation unit that registers a command, ~9 s of a light
@@ -67,6 +71,7 @@ target_include_directories(geotrack_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_precompile_headers(geotrack_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <opencv2/core.hpp>
   <opencv2/imgproc.hpp> <Eigen/Dense> <vector> <string> <filesystem>)
 install(TARGETS geotrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/geotrack/presets)
 # The GIS formats of `geotrack export` (GDAL): only cmd_export.cpp sees GDAL's headers and the
 # GEOTRACK_HAVE_GIS define, so the other commands' objects do not depend on whether GDAL exists.
 if(TARGET geotrack::gis)

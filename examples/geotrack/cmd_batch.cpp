@@ -399,7 +399,7 @@ void setup(CLI::App& app) {
                 "Write no interactive reports; default off: after georeference, <stem>_report.html per video (geotrack report) "
                 "and batch_report.html indexing them (in the shared output folder, else the input folder)");
   cmd->add_flag("--dry-run", o->dry_run, "Print the command of every stage that would run or be skipped, run nothing; default off");
-  cmd->add_option("-c,--config", o->config, "YAML configuration passed to every stage (reference key names); default: built-in defaults");
+  cmd->add_option("-c,--config", o->config, "YAML configuration or preset name passed to every stage (reference key names); default: built-in defaults");
   cmd->add_option("-o,--output-folder", o->naming.folder,
                   "Output folder: a bare name is created next to each video, an absolute path is shared; default 'results'");
   cmd->add_option("--detections", o->detections,

@@ -14,6 +14,8 @@
 #include <variant>
 
 #include "geotrack/detection.hpp"
+#include "geotrack/detection/sliced.hpp"
+#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/reg_sigma.hpp"
 #include "geotrack/io/registration_log.hpp"
 #include "geotrack/io/tracks.hpp"
@@ -27,6 +29,7 @@
 #include "outputs.hpp"
 #include "pipeline_config.hpp"
 #include "progress.hpp"
+#include "trackers.hpp"
 
 namespace geotrack::cli {
 
@@ -38,7 +41,9 @@ struct FunctionDetector {
 
 /// The program's run-time choice of detector (replayed files, an ONNX model, or a host's function).
 struct CliDetector {
-  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, FunctionDetector> impl;
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, detection::SlicedDetector<detection::OnnxYoloDetector>,
+               FunctionDetector>
+      impl;
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
     return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
   }
@@ -73,6 +78,7 @@ struct DetectionSource {
   std::string format = "auto";       ///< auto, mot, yolo, tracks
   std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
   std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
+  std::filesystem::path embeddings;  ///< appearance vectors per detection (io/embeddings.hpp); '' = none
   /// A host's detector, used when set (instead of the files or the model).
   std::function<Detections(const cv::Mat&, FrameIndex)> function;
 };
@@ -111,6 +117,13 @@ struct DetectionSource {
   detection::OnnxYoloDetector::Options o;
   o.model = cfg.extraction.model, o.input_size = d.imgsz, o.conf_threshold = d.conf, o.iou_threshold = d.iou;
   o.class_agnostic = d.agnostic_nms, o.max_detections = static_cast<std::size_t>(d.max_det), o.classes = d.classes;
+  if (d.slice > 0) {  // sliced inference: the model on overlapping tiles (detection/sliced.hpp)
+    detection::SliceOptions so;
+    so.slice_size = d.slice, so.overlap = d.slice_overlap, so.full_frame = d.slice_full_frame;
+    so.merge = d.slice_merge == "nms" ? detection::SliceMerge::nms : detection::SliceMerge::nmm;
+    so.class_agnostic = d.agnostic_nms;
+    return {detection::SlicedDetector<detection::OnnxYoloDetector>(detection::OnnxYoloDetector(o), so)};
+  }
   return {detection::OnnxYoloDetector(o)};
 }
 
@@ -174,16 +187,10 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   pipeline::TableSink table;
   io::RegistrationLog reglog;  // per frame: status, matches, inliers, fallback (the report's registration view)
   CliDetector det = make_detector(dsrc, cfg, video);
-  const tracking::TrackerOptions topt = cfg.tracker.active_options();
-  if (cfg.tracker.active == "bytetrack") {
-    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res.info, reglog);
-  } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res.info, reglog);
-  } else if (cfg.tracker.gmc_method == "registrar") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res.info, reglog);
-  } else {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res.info, reglog);
-  }
+  tracking::EmbeddingTable emb;
+  if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(io::read_embeddings(dsrc.embeddings));
+  // One pipeline for every tracker: the run-time choice is CliTracker (trackers.hpp).
+  res.run = detail::run_pipeline(std::move(det), CliTracker(cfg.tracker, emb), cfg, video, run, table, res.info, reglog);
   if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
   // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).
   const auto t0 = std::chrono::steady_clock::now();
@@ -193,7 +200,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   auto dims = cfg.extraction.dimensions;
   dims.visibility.frame_width_px = res.info.width, dims.visibility.frame_height_px = res.info.height;
   traffic::estimate_dimensions(t, traffic::AzimuthFilterEstimator(dims));
-  if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
+  if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_buffer()});
   const auto t1 = std::chrono::steady_clock::now();
   const OutputPaths out = output_paths(video, cfg.output);
   if (run.write_outputs) {

@@ -44,7 +44,8 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
   c->add_flag("--pixel-is-area", a.pixel_is_area, "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
   c->add_option("--fps", a.fps, "Video frame rate (frames/s; default 29.97002997)");
   c->add_option("--frame-size", a.frame_size, "Video frame size WxH (px; default 3840x2160)");
-  c->add_option("--config", a.config, "YAML configuration (geotrax_default.yaml key names; default: built-in defaults)");
+  c->add_option("-c,--config", a.config,
+                 "YAML configuration (geotrax_default.yaml key names) or preset name (default, confident, lenient, stable); default: built-in defaults");
   c->add_option("--crs", a.crs, "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
   c->add_option("--smoother", a.smoother, "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
   c->add_option("--boundary", a.boundary, "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");

@@ -11,6 +11,7 @@
 #include <map>
 #include <utility>
 
+#include "geotrack/core/archive.hpp"
 #include "geotrack/core/types.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/types.hpp"
@@ -70,6 +71,17 @@ class RegistrarGmc {
     return out;
   }
   void reset() noexcept { has_prev_ = false; }
+  /// Checkpoints (BasicTracker::save_state): the previous frame's homography.
+  void save_state(ArchiveWriter& a) const {
+    a.section("registrar gmc");
+    a.put_bool(has_prev_);
+    for (int i = 0; i < 9; ++i) a.put(ref_from_prev_.data()[i]);
+  }
+  void load_state(ArchiveReader& a) {
+    a.section("registrar gmc");
+    has_prev_ = a.get_bool("registrar_gmc.has_prev");
+    for (int i = 0; i < 9; ++i) ref_from_prev_.data()[i] = a.get<double>("registrar_gmc.ref_from_prev");
+  }
 
  private:
   Homography ref_from_prev_ = Homography::Identity();

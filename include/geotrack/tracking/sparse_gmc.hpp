@@ -12,6 +12,7 @@
 #include <cmath>
 #include <vector>
 
+#include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/types.hpp"
@@ -93,6 +94,36 @@ class SparseOptFlowGmc {
     return out;
   }
   void reset() noexcept { has_prev_ = false; }
+  /// Checkpoints (BasicTracker::save_state): the previous frame's downscaled grey image and the
+  /// corners detected in it, which the next estimate tracks.
+  void save_state(ArchiveWriter& a) const {
+    a.section("sparse optical flow gmc");
+    a.put_bool(has_prev_);
+    a.put(last_status_);
+    const cv::Mat img = prev_.isContinuous() ? prev_ : prev_.clone();
+    a.put<std::int32_t>(img.rows), a.put<std::int32_t>(img.cols), a.put<std::int32_t>(img.type());
+    a.put_bytes({img.data, img.total() * img.elemSize()});
+    std::vector<float> xy;
+    xy.reserve(2 * prev_corners_.size());
+    for (const auto& p : prev_corners_) xy.push_back(p.x), xy.push_back(p.y);
+    a.put_vector(xy);
+  }
+  void load_state(ArchiveReader& a) {
+    a.section("sparse optical flow gmc");
+    has_prev_ = a.get_bool("gmc.has_prev");
+    last_status_ = a.get<Status>("gmc.last_status");
+    const auto rows = a.get<std::int32_t>("gmc.rows"), cols = a.get<std::int32_t>("gmc.cols");
+    const auto type = a.get<std::int32_t>("gmc.type");
+    const auto bytes = a.get_bytes("gmc.image");
+    if (rows < 0 || cols < 0 || (rows > 0 && type != CV_8UC1) ||
+        bytes.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
+      throw a.fail("gmc.image", "previous-frame image of the wrong size or type (corrupt checkpoint)");
+    prev_ = rows > 0 ? cv::Mat(rows, cols, CV_8UC1, const_cast<unsigned char*>(bytes.data())).clone() : cv::Mat();
+    const auto xy = a.get_vector<float>("gmc.corners");
+    if (xy.size() % 2 != 0) throw a.fail("gmc.corners", "odd coordinate count (corrupt checkpoint)");
+    prev_corners_.clear();
+    for (std::size_t i = 0; i < xy.size(); i += 2) prev_corners_.emplace_back(xy[i], xy[i + 1]);
+  }
   /// Why the last estimate was the identity (ok when it was estimated).
   [[nodiscard]] Status last_status() const noexcept { return last_status_; }
 

@@ -10,8 +10,10 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
@@ -114,6 +116,15 @@ class BasicTracker {
   [[nodiscard]] std::size_t num_lost() const noexcept { return lost_.size(); }
   /// The next ID a new track would take.
   [[nodiscard]] TrackId next_id() const noexcept { return next_id_; }
+
+  /// Checkpoints: writes the whole tracking state (every track with its Kalman mean and
+  /// covariance, the tracked, lost and free lists, the removed-ID history, the ID and frame
+  /// counters, and the camera-motion policy's state when it has one) so that `load_state` on a
+  /// tracker with the same options, in another process, continues exactly as this one would.
+  void save_state(ArchiveWriter& a) const;
+  /// Restores what save_state wrote. @throws Error when the archive is truncated or foreign, or
+  /// was written by a tracker with other options; the tracker is then reset.
+  void load_state(ArchiveReader& a);
 
  private:
   using BoxF = detail::BoxF;
@@ -396,6 +407,96 @@ void BasicTracker<TMotion, TGmc>::push_removed(TrackId id) {
     const std::size_t drop = removed_ids_.size() - (kRemovedHistory - 1);
     for (std::size_t j = 0; j < drop; ++j) --removed_count_[static_cast<std::size_t>(removed_ids_[j])];
     removed_ids_.erase(removed_ids_.begin(), removed_ids_.begin() + static_cast<std::ptrdiff_t>(drop));
+  }
+}
+
+namespace detail {
+/// The motion model's name in a checkpoint (a state of one filter is not one of the other).
+template <class TMotion>
+constexpr const char* motion_name() noexcept {
+  if constexpr (std::is_same_v<TMotion, KalmanXywh>) return "KalmanXywh";
+  else if constexpr (std::is_same_v<TMotion, KalmanXyah>) return "KalmanXyah";
+  else return "custom";
+}
+}  // namespace detail
+
+template <MotionModel TMotion, CameraMotion TGmc>
+void BasicTracker<TMotion, TGmc>::save_state(ArchiveWriter& a) const {
+  a.section("tracker");
+  a.put<std::uint32_t>(1);  // layout version
+  a.put_string(detail::motion_name<TMotion>());
+  a.put(opt_.track_high_thresh), a.put(opt_.track_low_thresh), a.put(opt_.new_track_thresh), a.put(opt_.match_thresh);
+  a.put(opt_.second_match_thresh), a.put(opt_.unconfirmed_match_thresh), a.put(opt_.duplicate_iou_distance);
+  a.put(opt_.track_buffer), a.put(opt_.frame_rate), a.put_bool(opt_.fuse_score), a.put_bool(opt_.update_on_empty_frame);
+  a.put(frame_id_), a.put(next_id_), a.put(stamp_value_);
+  a.put<std::uint64_t>(slots_.size());
+  for (const Track& t : slots_) {
+    for (int i = 0; i < t.mean.size(); ++i) a.put(t.mean.data()[i]);
+    for (int i = 0; i < t.cov.size(); ++i) a.put(t.cov.data()[i]);
+    for (const float v : t.tlbr) a.put(v);
+    a.put(t.id), a.put(t.state), a.put_bool(t.activated), a.put(t.frame_id), a.put(t.start_frame);
+    a.put(t.score), a.put(t.cls), a.put<std::uint64_t>(t.det_index);
+  }
+  a.put_vector(free_), a.put_vector(tracked_), a.put_vector(lost_);
+  a.put_vector(removed_ids_), a.put_vector(removed_count_);
+  if constexpr (requires(const TGmc& g) { g.save_state(a); }) gmc_.save_state(a);
+  a.section("tracker end");
+}
+
+template <MotionModel TMotion, CameraMotion TGmc>
+void BasicTracker<TMotion, TGmc>::load_state(ArchiveReader& a) {
+  reset();
+  try {
+    a.section("tracker");
+    if (const auto v = a.get<std::uint32_t>("tracker.version"); v != 1)
+      throw a.fail("tracker.version", "unknown tracker state layout", std::to_string(v));
+    if (const auto m = a.get_string("tracker.motion"); m != detail::motion_name<TMotion>())
+      throw a.fail("tracker.motion", std::string("the checkpoint holds another tracker's state (this one uses ") +
+                                         detail::motion_name<TMotion>() + ")", m);
+    const auto same = [&](auto mine, const char* name) {
+      const auto theirs = a.get<decltype(mine)>(name);
+      if (!(theirs == mine))
+        throw a.fail(name, "the checkpoint was written by a tracker with other options (this one has " + std::to_string(mine) + ")",
+                     std::to_string(theirs));
+    };
+    same(opt_.track_high_thresh, "track_high_thresh"), same(opt_.track_low_thresh, "track_low_thresh");
+    same(opt_.new_track_thresh, "new_track_thresh"), same(opt_.match_thresh, "match_thresh");
+    same(opt_.second_match_thresh, "second_match_thresh"), same(opt_.unconfirmed_match_thresh, "unconfirmed_match_thresh");
+    same(opt_.duplicate_iou_distance, "duplicate_iou_distance"), same(opt_.track_buffer, "track_buffer");
+    same(opt_.frame_rate, "frame_rate");
+    if (a.get_bool("fuse_score") != opt_.fuse_score) throw a.fail("fuse_score", "differs from this tracker's option");
+    if (a.get_bool("update_on_empty_frame") != opt_.update_on_empty_frame)
+      throw a.fail("update_on_empty_frame", "differs from this tracker's option");
+    frame_id_ = a.get<std::int64_t>("frame_id"), next_id_ = a.get<TrackId>("next_id");
+    stamp_value_ = a.get<unsigned>("stamp");
+    const auto n = a.get<std::uint64_t>("tracks");
+    if (n > 100'000'000) throw a.fail("tracks", "implausible track count (corrupt checkpoint)", std::to_string(n));
+    slots_.resize(static_cast<std::size_t>(n));
+    for (Track& t : slots_) {
+      for (int i = 0; i < t.mean.size(); ++i) t.mean.data()[i] = a.get<double>("track.mean");
+      for (int i = 0; i < t.cov.size(); ++i) t.cov.data()[i] = a.get<double>("track.covariance");
+      for (float& v : t.tlbr) v = a.get<float>("track.tlbr");
+      t.id = a.get<TrackId>("track.id"), t.state = a.get<TrackState>("track.state");
+      if (static_cast<unsigned>(t.state) > static_cast<unsigned>(TrackState::removed))
+        throw a.fail("track.state", "not a track state (corrupt checkpoint)", std::to_string(static_cast<unsigned>(t.state)));
+      t.activated = a.get_bool("track.activated");
+      t.frame_id = a.get<std::int64_t>("track.frame_id"), t.start_frame = a.get<std::int64_t>("track.start_frame");
+      t.score = a.get<float>("track.score"), t.cls = a.get<ClassId>("track.class");
+      t.det_index = static_cast<std::size_t>(a.get<std::uint64_t>("track.det_index"));
+    }
+    free_ = a.get_vector<int>("free"), tracked_ = a.get_vector<int>("tracked"), lost_ = a.get_vector<int>("lost");
+    removed_ids_ = a.get_vector<TrackId>("removed_ids"), removed_count_ = a.get_vector<unsigned>("removed_count");
+    for (const auto* list : {&free_, &tracked_, &lost_})
+      for (const int s : *list)
+        if (s < 0 || static_cast<std::size_t>(s) >= slots_.size())
+          throw a.fail("tracker lists", "track slot out of range (corrupt checkpoint)", std::to_string(s));
+    stamp_.assign(slots_.size(), 0);
+    if (stamp_value_ == 0) stamp_value_ = 1;  // no stale stamp can equal the next value
+    if constexpr (requires(TGmc& g) { g.load_state(a); }) gmc_.load_state(a);
+    a.section("tracker end");
+  } catch (...) {
+    reset();
+    throw;
   }
 }
 

@@ -22,9 +22,10 @@ add_library(geotrack::geo ALIAS geotrack_geo)
 set_target_properties(geotrack_geo PROPERTIES EXPORT_NAME geo)
 target_link_libraries(geotrack_geo INTERFACE geotrack_core GeographicLib::GeographicLib)
 
-# FFmpeg's libraries for lossless remuxing (wrangling/remux.hpp).
+# FFmpeg's libraries for lossless remuxing (wrangling/remux.hpp) and for decoding with damage
+# detection and exact seeking (pipeline/ffmpeg_source.hpp).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(GEOTRACK_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+pkg_check_modules(GEOTRACK_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 add_library(geotrack_media INTERFACE)
 add_library(geotrack::media ALIAS geotrack_media)
 set_target_properties(geotrack_media PROPERTIES EXPORT_NAME media)

@@ -12,8 +12,10 @@
 #include <deque>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -26,10 +28,19 @@
 
 namespace geotrack::pipeline {
 
-/// One decoded frame: its 0-based index in the video and the BGR image.
+/// A frame a source did not yield, and why (FfmpegVideoSource: damaged or not decodable).
+struct FrameIssue {
+  FrameIndex frame = 0;  ///< 0-based display index
+  std::string what;      ///< e.g. "decoded with errors (concealed)", "not decodable (no picture)"
+};
+
+/// One decoded frame: its 0-based index in the video and the BGR image; sources that know more
+/// (FfmpegVideoSource) add its timestamp and the frames they skipped since the previous one.
 struct VideoFrame {
   FrameIndex index = 0;
   cv::Mat image;
+  std::int64_t pts = std::numeric_limits<std::int64_t>::min();  ///< presentation timestamp, stream time base (min = unknown)
+  std::vector<FrameIssue> skipped;  ///< frames skipped between the previous frame and this one
 };
 
 /// What is known about a source before reading it.
@@ -176,6 +187,13 @@ class PrefetchSource {
   [[nodiscard]] double decode_ms() const {
     std::lock_guard lock(mutex_);
     return decode_ms_;
+  }
+  /// The wrapped source, for what it reports at the end of the stream (FfmpegVideoSource's
+  /// issues and stop reason). Only once `next` has returned false: the worker has then stopped.
+  [[nodiscard]] const TSource& source() const {
+    std::lock_guard lock(mutex_);
+    if (!done_) throw make_error({"", 0, "PrefetchSource"}, "source() is only available at the end of the stream");
+    return source_;
   }
 
  private:

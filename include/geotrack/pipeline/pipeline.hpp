@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/homography.hpp"
 #include "geotrack/core/tables.hpp"
@@ -21,6 +22,7 @@
 #include "geotrack/pipeline/concepts.hpp"
 #include "geotrack/pipeline/sink.hpp"
 #include "geotrack/pipeline/video.hpp"
+#include "geotrack/registration/checkpoint.hpp"
 #include "geotrack/registration/runner.hpp"
 #include "geotrack/registration/stabilize.hpp"
 
@@ -115,6 +117,71 @@ class Pipeline {
     runner_ = std::make_unique<Runner>(typename Runner::Options{.threads = threads}, std::move(factory));
   }
 
+  /// Checkpoints: `hook(last)` is called by `run` right after frame `last.frame` was delivered to
+  /// the sink, whenever every frame up to it has been fully processed (after each frame of the
+  /// serial loop, after each batch with registration workers) and at least `every_frames` frames
+  /// were delivered since the previous call. The hook typically calls `save_state` and stores it
+  /// with the sink's rows so far (pipeline/checkpoint.hpp). `every_frames` <= 0 or an empty hook
+  /// turns checkpoints off (the default).
+  void set_checkpoint_hook(FrameIndex every_frames, std::function<void(const FrameResult& last)> hook) {
+    checkpoint_every_ = every_frames;
+    checkpoint_hook_ = std::move(hook);
+    since_checkpoint_ = 0;
+  }
+
+  /// Writes the state a later `load_state` needs to continue this video exactly: the reference
+  /// frame's index, the registration reference (keypoints and descriptors) and the failure
+  /// policy's last good homography, and the tracker's whole state (tracking::BasicTracker::
+  /// save_state). The detector is not saved: it must give frame k the same detections whenever it
+  /// is asked (replayed detections, a model).
+  void save_state(ArchiveWriter& a) const
+    requires requires(const TTracker& t, const TRegistrar& r) {
+      t.save_state(a);
+      { r.reference() } -> std::convertible_to<registration::SharedReference>;
+      r.failure_policy();
+    }
+  {
+    a.section("pipeline");
+    a.put_bool(options_.stabilize), a.put_bool(has_reference_), a.put(reference_frame_);
+    registration::save_reference(a, registrar_.reference());
+    registration::FailurePolicy fp = registrar_.failure_policy();
+    if constexpr (registration::SharedReferenceRegistrar<TRegistrar>)
+      if (runner_) fp = runner_->failure_policy();
+    registration::save_failure_policy(a, fp);
+    tracker_.save_state(a);
+    a.section("pipeline end");
+  }
+
+  /// Restores what `save_state` wrote, on a pipeline built with the same policies and options
+  /// (any registration thread count). The next `run` continues with the source's next frame.
+  /// @throws Error for a truncated or foreign archive, or one written with stabilisation set
+  /// differently; the tracker is then reset.
+  void load_state(ArchiveReader& a)
+    requires requires(TTracker& t, TRegistrar& r, registration::SharedReference ref, const registration::FailurePolicy& f) {
+      t.load_state(a);
+      r.set_reference(ref);
+      r.set_failure_policy(f);
+    }
+  {
+    a.section("pipeline");
+    if (a.get_bool("pipeline.stabilize") != options_.stabilize)
+      throw a.fail("pipeline.stabilize", "the checkpoint was written with stabilisation set differently");
+    has_reference_ = a.get_bool("pipeline.has_reference");
+    reference_frame_ = a.get<FrameIndex>("pipeline.reference_frame");
+    const registration::SharedReference ref = registration::load_reference(a);
+    const registration::FailurePolicy fp = registration::load_failure_policy(a);
+    if (ref) {
+      registrar_.set_reference(ref);
+      if constexpr (registration::SharedReferenceRegistrar<TRegistrar>)
+        if (runner_) runner_->adopt_reference(ref);
+    }
+    registrar_.set_failure_policy(fp);
+    if constexpr (registration::SharedReferenceRegistrar<TRegistrar>)
+      if (runner_) runner_->set_failure_policy(fp);
+    tracker_.load_state(a);
+    a.section("pipeline end");
+  }
+
   /// Processes one frame (the first call sets the registration reference) and returns its rows.
   /// Rows: the tracker's output order; `box` raw, `stabilized` mapped by ref_from_cur.
   /// The result's spans point into this object and stay valid until the next call.
@@ -174,6 +241,7 @@ class Pipeline {
         FrameResult r = process(f.image, f.index);
         r.ms.decode_wait_ms = wait;
         deliver(r);
+        maybe_checkpoint(r, 1);
       }
     }
     rep.tracks = ids.size();
@@ -192,6 +260,15 @@ class Pipeline {
 
  private:
   using Runner = typename detail::RunnerOf<TRegistrar>::type;
+
+  /// Counts `delivered` frames and calls the checkpoint hook when it is due (see set_checkpoint_hook).
+  void maybe_checkpoint(const FrameResult& last, FrameIndex delivered) {
+    if (checkpoint_every_ <= 0 || !checkpoint_hook_) return;
+    since_checkpoint_ += delivered;
+    if (since_checkpoint_ < checkpoint_every_) return;
+    since_checkpoint_ = 0;
+    checkpoint_hook_(last);
+  }
 
   void detect(const cv::Mat& image, FrameIndex k, Detections& dets, std::vector<Box>& boxes, FrameResult& r) {
     const auto t0 = detail::Clock::now();
@@ -311,6 +388,7 @@ class Pipeline {
           track_and_stabilize(frames[i].image, frames[i].index, results[i]);
           deliver(results[i]);
         }
+        maybe_checkpoint(results[n - 1], static_cast<FrameIndex>(n));
       }
     } else {
       (void)source;
@@ -345,6 +423,8 @@ class Pipeline {
   std::vector<TrackRow> rows_;
   std::vector<Box> track_boxes_;
   std::unique_ptr<Runner> runner_;  ///< registration workers (set_registration_workers), or none
+  FrameIndex checkpoint_every_ = 0, since_checkpoint_ = 0;
+  std::function<void(const FrameResult&)> checkpoint_hook_;
 };
 
 }  // namespace geotrack::pipeline

@@ -61,6 +61,9 @@ class AnyRegistrar {
   }
   void reset_history() { self_->reset_history(); }
   [[nodiscard]] const RegistrarOptions& options() const { return self_->options(); }
+  /// The failure policy's state and its restoration (checkpoints; see Registrar).
+  [[nodiscard]] FailurePolicy failure_policy() const { return self_->failure_policy(); }
+  void set_failure_policy(const FailurePolicy& f) { self_->set_failure_policy(f); }
 
  private:
   struct Concept {
@@ -73,6 +76,8 @@ class AnyRegistrar {
     virtual RegistrationReport register_features(const FrameFeatures&, RegistrationTrace*) = 0;
     virtual void reset_history() = 0;
     virtual const RegistrarOptions& options() const = 0;
+    virtual FailurePolicy failure_policy() const = 0;
+    virtual void set_failure_policy(const FailurePolicy&) = 0;
   };
   template <class T>
   struct Model final : Concept {
@@ -89,6 +94,14 @@ class AnyRegistrar {
     }
     void reset_history() override { r_.reset_history(); }
     const RegistrarOptions& options() const override { return r_.options(); }
+    FailurePolicy failure_policy() const override {
+      if constexpr (requires(const T& r) { r.failure_policy(); }) return r_.failure_policy();
+      else throw make_error({"", 0, "registrar"}, "this registrar type does not expose its failure policy (checkpoints need one)");
+    }
+    void set_failure_policy(const FailurePolicy& f) override {
+      if constexpr (requires(T& r) { r.set_failure_policy(f); }) r_.set_failure_policy(f);
+      else throw make_error({"", 0, "registrar"}, "this registrar type does not expose its failure policy (checkpoints need one)");
+    }
     T r_;
   };
   std::unique_ptr<Concept> self_;

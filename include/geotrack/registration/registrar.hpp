@@ -169,6 +169,9 @@ class Registrar {
 
   /// Forgets the last good homography (e.g. at a cut in the video).
   void reset_history() noexcept { failure_.reset(); }
+  /// The failure policy's state, and its restoration (checkpoints).
+  [[nodiscard]] const FailurePolicy& failure_policy() const noexcept { return failure_; }
+  void set_failure_policy(const FailurePolicy& f) noexcept { failure_ = f; }
 
   [[nodiscard]] const Options& options() const noexcept { return options_; }
   [[nodiscard]] F& detector() noexcept { return detector_; }

@@ -101,6 +101,8 @@ class FailurePolicy {
   /// Forgets the last good homography (a new reference, a cut in the video).
   void reset() noexcept { last_good_.reset(); }
   [[nodiscard]] const std::optional<Homography>& last_good() const noexcept { return last_good_; }
+  /// Restores a saved state (checkpoints): the last good homography, or none.
+  void restore(std::optional<Homography> last_good) noexcept { last_good_ = std::move(last_good); }
 
  private:
   std::optional<Homography> last_good_;

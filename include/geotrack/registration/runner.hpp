@@ -113,6 +113,13 @@ class StabilizationRunner {
 
   /// Forgets the last good homography (e.g. at a cut).
   void reset_history() noexcept { failure_.reset(); }
+  /// Shares a reference built elsewhere (a checkpoint's) with every worker, keeping the failure
+  /// policy's state; the policy's state itself, and its restoration.
+  void adopt_reference(const SharedReference& ref) {
+    for (auto& r : registrars_) r.set_reference(ref);
+  }
+  [[nodiscard]] const FailurePolicy& failure_policy() const noexcept { return failure_; }
+  void set_failure_policy(const FailurePolicy& f) noexcept { failure_ = f; }
 
  private:
   void apply_failure_policy(std::vector<RegistrationReport>& reps) {

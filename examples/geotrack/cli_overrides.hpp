@@ -63,6 +63,11 @@ class ConfigOverrides {
          [](PipelineConfig& c) { c.extraction.save_stab = false; });
     opt(cmd, "--min-track-length", s->min_len, "Drop tracks with fewer rows (rows, >= 1); default 3 (extraction.min_track_length)",
         [s](PipelineConfig& c) { c.extraction.min_track_length = s->min_len; });
+    opt(cmd, "--checkpoint-every", s->checkpoint_every,
+        "Write a checkpoint every N frames (atomic; a rerun of the same command resumes from it, outputs identical); "
+        "0 = none; default 0 (extraction.checkpoint_every)",
+        [s](PipelineConfig& c) { c.extraction.checkpoint_every = s->checkpoint_every; })
+        ->check(CLI::NonNegativeNumber);
     flag(cmd, "--interpolate", "Fill track gaps up to track_buffer frames by linear interpolation (adds is_interp); default off",
          [](PipelineConfig& c) { c.extraction.interpolate = true; });
     opt(cmd, "--detector", s->feat, "Registration features: orb, sift, rsift, brisk, kaze, akaze; default orb (stabilo.detector_name)",
@@ -101,6 +106,7 @@ class ConfigOverrides {
     int imgsz = 1920, max_det = 300, buffer = 30, max_features = 2000, method = 38;
     double conf = 0.25, iou = 0.7, high = 0.5, low = 0.1, newt = 0.6, match = 0.8, downsample = 0.5, thr = 2.0;
     std::int64_t min_len = 3;
+    std::int64_t checkpoint_every = 0;
     std::vector<ClassId> classes;
     std::vector<std::pair<CLI::Option*, std::function<void(PipelineConfig&)>>> setters;
   };

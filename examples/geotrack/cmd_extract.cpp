@@ -9,6 +9,7 @@
 #include "cli_overrides.hpp"
 #include "command.hpp"
 #include "extract.hpp"
+#include "geotrack/core/memory.hpp"
 
 namespace geotrack::cli {
 namespace {
@@ -36,16 +37,60 @@ void print_summary(const ExtractResult& r, const OutputPaths& out, int registrat
                rep.ms.stabilize_ms / n, rep.decode_ms / n, r.post_ms, r.write_ms, out.tracks.string().c_str());
 }
 
+/// Frame ranges "3-7, 12" of a sorted frame list.
+std::string frame_ranges(const std::vector<pipeline::FrameIssue>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size();) {
+    std::size_t j = i;
+    while (j + 1 < v.size() && v[j + 1].frame == v[j].frame + 1) ++j;
+    if (!s.empty()) s += ", ";
+    s += std::to_string(v[i].frame) + (j > i ? "-" + std::to_string(v[j].frame) : "");
+    i = j + 1;
+  }
+  return s;
+}
+
+/// What went wrong with the input, as a status word: ok, damaged (frames skipped), truncated.
+std::string input_status(const ExtractResult& r) {
+  if (!r.stopped_early.empty()) return "truncated";
+  return r.skipped.empty() ? "ok" : "damaged";
+}
+
 void run(const ExtractArgs& a) {
   PipelineConfig cfg = load_pipeline_config(a.config);
   a.overrides.apply(cfg);
   validate(cfg);
   const ExtractResult r = extract_video(a.video, cfg, a.det, a.run);
   const OutputPaths out = output_paths(a.video, cfg.output);
-  if (!global_options().quiet) print_summary(r, out, a.run.resolved_registration_threads());
+  if (!global_options().quiet) {
+    print_summary(r, out, a.run.resolved_registration_threads());
+    if (r.resumed_after >= 0)
+      std::fprintf(stderr, "  resumed after frame %lld (%s); %lld frames over %llu resume(s)\n", static_cast<long long>(r.resumed_after),
+                   pipeline::to_string(r.resume_method), static_cast<long long>(r.totals.frames),
+                   static_cast<unsigned long long>(r.totals.resumes));
+    if (r.checkpoints > 0)
+      std::fprintf(stderr, "  %zu checkpoint(s) written in %.0f ms (%.2f %% of the run)\n", r.checkpoints, r.checkpoint_ms,
+                   r.run.wall_s > 0 ? r.checkpoint_ms / 10.0 / r.run.wall_s : 0.0);
+  }
+  // Damage is never silent, not even with --quiet.
+  if (!r.skipped.empty())
+    std::fprintf(stderr, "extract: warning: %s: %zu damaged frame(s) skipped (no rows, no homography): %s\n", a.video.c_str(),
+                 r.skipped.size(), frame_ranges(r.skipped).c_str());
+  if (!r.stopped_early.empty())
+    std::fprintf(stderr, "extract: warning: %s: %s; the outputs cover the frames decoded\n", a.video.c_str(), r.stopped_early.c_str());
   if (!a.summary_json.empty()) {
     const auto& rep = r.run;
-    nlohmann::json j = {{"video", a.video}, {"frames", rep.frames}, {"width", r.info.width}, {"height", r.info.height},
+    nlohmann::json skipped = nlohmann::json::array();
+    for (const auto& x : r.skipped) skipped.push_back({{"frame", x.frame}, {"what", x.what}});
+    nlohmann::json j = {{"video", a.video}, {"status", input_status(r)}, {"frames_total", r.totals.frames},
+                        {"last_frame", r.last_frame},
+                        {"frames_in_container", r.frames_in_container}, {"skipped_frames", skipped},
+                        {"skipped_ranges", frame_ranges(r.skipped)}, {"stopped_early", r.stopped_early},
+                        {"resumed_after", r.resumed_after}, {"resume_method", pipeline::to_string(r.resume_method)},
+                        {"resumes", r.totals.resumes}, {"checkpoints", r.checkpoints}, {"checkpoint_ms", r.checkpoint_ms},
+                        {"wall_s_total", r.totals.wall_s}, {"peak_rss_mib", peak_rss_mib()},
+                        {"rows_tracked", r.totals.track_rows}, {"detections_total", r.totals.detections},
+                        {"frames", rep.frames}, {"width", r.info.width}, {"height", r.info.height},
                         {"fps", r.info.fps}, {"wall_s", rep.wall_s}, {"frames_per_s", rep.frames_per_s()},
                         {"detections", rep.detections}, {"track_rows", r.rows_written}, {"tracks", r.tracks_written},
                         {"registration_failures", rep.registration_failures},
@@ -85,6 +130,9 @@ void setup(CLI::App& app) {
                   "Frames registered at once on worker threads (same output for any value); default 0 = one per hardware "
                   "thread, at most 8")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--restart", a->run.restart,
+               "Ignore an existing checkpoint (<out>/<stem>.checkpoint/) and start from the first frame; default off (resume "
+               "it when it matches the video, detections, configuration and geotrack version, else stop with an error)");
   cmd->add_option("--summary-json", a->summary_json, "Also write the run summary (frames, timings per stage in ms) as JSON to this file; default none");
   a->overrides.add(cmd);
   cmd->callback([a] { run(*a); });

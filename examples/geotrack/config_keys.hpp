@@ -13,6 +13,7 @@ inline constexpr const char* kExtractionKeys[] = {
     "save_stab",
     "min_track_length",
     "interpolate",
+    "checkpoint_every",  // geotrack extension: frames between checkpoints (0 = none)
     "dimension_estimation",
     "dimension_estimation.gsd",
     "dimension_estimation.eps",

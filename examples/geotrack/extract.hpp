@@ -2,11 +2,16 @@
 /// @file The extract stage as a function (used by `geotrack extract` and, through it, `batch`):
 /// video -> Pipeline (detect, register, track, stabilise) -> post-processing of the extraction
 /// (short tracks, class vote, pixel dimensions, optional interpolation) -> track file and
-/// `_vid_transf.txt`, written atomically.
+/// `_vid_transf.txt`, written atomically. Decoding through FFmpeg (damaged frames skipped and
+/// reported), checkpoints every `extraction.checkpoint_every` frames, resumed by a rerun.
 #pragma once
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -16,11 +21,14 @@
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
+#include "geotrack/pipeline/checkpoint.hpp"
+#include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/registration/any_registrar.hpp"
 #include "geotrack/traffic/class_vote.hpp"
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/interpolation.hpp"
 #include "geotrack/traffic/short_tracks.hpp"
+#include "checkpointing.hpp"
 #include "outputs.hpp"
 #include "pipeline_config.hpp"
 #include "progress.hpp"
@@ -84,6 +92,7 @@ struct DetectionSource {
 struct ExtractRunOptions {
   std::size_t prefetch = 3;      ///< frames decoded ahead on the second thread, >= 1
   int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
+  bool restart = false;          ///< ignore (and replace) an existing checkpoint instead of resuming it
   /// The thread count `registration_threads` stands for on this machine.
   [[nodiscard]] int resolved_registration_threads() const {
     if (registration_threads > 0) return registration_threads;
@@ -93,52 +102,160 @@ struct ExtractRunOptions {
 
 /// What an extract run produced.
 struct ExtractResult {
-  pipeline::RunReport run;
+  pipeline::RunReport run;  ///< this run (after a resume: the frames after the checkpoint)
   std::size_t rows_written = 0, tracks_written = 0;
   double post_ms = 0, write_ms = 0;
   pipeline::VideoInfo info;
+  pipeline::CheckpointCounters totals;          ///< the whole video, over every resumed run
+  std::vector<pipeline::FrameIssue> skipped;    ///< frames not processed (damaged, not decodable), in order
+  std::string stopped_early;                    ///< why decoding ended before the container's end ('' = it did not)
+  FrameIndex frames_in_container = -1;          ///< frames the container lists (-1 = unknown)
+  FrameIndex resumed_after = -1;                ///< the checkpoint's last frame (-1 = not resumed)
+  FrameIndex last_frame = -1;                   ///< the last frame processed (where a truncated video stopped)
+  pipeline::ResumeMethod resume_method = pipeline::ResumeMethod::none;
+  std::size_t checkpoints = 0;                  ///< checkpoints written by this run
+  double checkpoint_ms = 0;                     ///< time spent writing them (ms)
 };
 
 namespace detail {
+
+/// Test hook of the kill tests: the process SIGKILLs itself once frame k was delivered
+/// (GEOTRACK_EXTRACT_KILL_AT_FRAME=k; a deterministic stand-in for kill -9 or a preemption).
+inline FrameIndex kill_at_frame() {
+  const char* v = std::getenv("GEOTRACK_EXTRACT_KILL_AT_FRAME");
+  return v ? std::atoll(v) : -1;
+}
+
+/// The checkpoint side of a run.
+struct Resume {
+  pipeline::CheckpointStore* store = nullptr;  ///< the video's checkpoint folder (null = none in use)
+  pipeline::CheckpointKey key;
+  std::optional<pipeline::Checkpoint> loaded;  ///< the checkpoint resumed from
+  FrameIndex every = 0;                        ///< frames between checkpoints (0 = none written)
+};
+
 template <class TTracker>
 pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg, const std::filesystem::path& video,
-                                 const ExtractRunOptions& run, pipeline::TableSink& table, pipeline::VideoInfo& info) {
+                                 const ExtractRunOptions& run, pipeline::TableSink& table, ExtractResult& res, Resume& rs) {
+  using Clock = std::chrono::steady_clock;
   pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(
       std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo), {.stabilize = cfg.extraction.stabilize});
   const int threads = run.resolved_registration_threads();
   p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
   // The batch of frames being registered is read ahead of the workers: decode at least that far.
   const std::size_t prefetch = std::max(run.prefetch, static_cast<std::size_t>(threads > 1 ? 2 * threads : 1));
-  pipeline::PrefetchSource src(pipeline::VideoFileSource(video, cfg.processing), prefetch);
-  info = src.info();
-  Progress progress("extract", info.frame_count > 0 ? info.frame_count : 0, "frames");
-  pipeline::CallbackSink tick{[&](const pipeline::FrameResult&) { progress.advance(); }};
+  pipeline::FfmpegVideoSource decoder(video, {.range = cfg.processing});
+  pipeline::CheckpointCounters before;
+  if (rs.loaded) {  // continue where the checkpoint stopped
+    ArchiveReader a(rs.loaded->pipeline_state, rs.store->state_path().string());
+    p.load_state(a);
+    res.resume_method = decoder.resume_after(rs.loaded->position);
+    res.resumed_after = rs.loaded->position.last_frame;
+    res.skipped = std::move(rs.loaded->issues);
+    table.tracks = std::move(rs.loaded->rows);
+    table.ref_from_cur = std::move(rs.loaded->homographies);
+    before = rs.loaded->counters;
+    res.last_frame = rs.loaded->position.last_frame;
+    ++before.resumes;
+    rs.loaded.reset();
+  }
+  pipeline::PrefetchSource src(std::move(decoder), prefetch);
+  TapSource tap(src);
+  res.info = src.info();
+  pipeline::CheckpointCounters now = before;
+  const auto start = Clock::now();
+  const auto elapsed_s = [&] { return before.wall_s + std::chrono::duration<double>(Clock::now() - start).count(); };
+  std::int64_t last_pts = std::numeric_limits<std::int64_t>::min();  // of the last delivered frame
+  if (rs.store && rs.every > 0)
+    p.set_checkpoint_hook(rs.every, [&](const pipeline::FrameResult& last) {
+      const auto t0 = Clock::now();
+      ArchiveWriter a;
+      p.save_state(a);
+      const pipeline::InputPosition pos{last.frame, last_pts, pipeline::image_md5(*last.image)};
+      pipeline::CheckpointCounters c = now;
+      c.wall_s = elapsed_s();
+      rs.store->save(rs.key, pos, c, res.skipped, a.bytes(), table.tracks, table.ref_from_cur);
+      ++res.checkpoints;
+      res.checkpoint_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    });
+  Progress progress("extract", res.info.frame_count > 0 ? res.info.frame_count : 0, "frames");
+  progress.update(before.frames);
+  const FrameIndex kill_at = kill_at_frame();
+  pipeline::CallbackSink tick{[&](const pipeline::FrameResult& r) {
+    ++now.frames, now.detections += r.detections.size(), now.track_rows += r.tracks.size();
+    if (r.registration_status != Status::ok) ++now.registration_failures;
+    res.last_frame = r.frame;
+    last_pts = tap.settle(r.frame, res.skipped);  // the frames skipped before it join the list
+    progress.advance();
+    if (r.frame == kill_at) std::raise(SIGKILL);
+  }};
   pipeline::TeeSink<pipeline::TableSink, pipeline::CallbackSink> sink{table, tick};
-  auto rep = p.run(src, sink);
+  auto rep = p.run(tap, sink);
   progress.finish();
+  (void)tap.settle(std::numeric_limits<FrameIndex>::max(), res.skipped);
+  const auto& decoded = src.source();
+  const auto tail = decoded.unreported_issues();
+  res.skipped.insert(res.skipped.end(), tail.begin(), tail.end());
+  res.stopped_early = decoded.stop_reason();
+  res.frames_in_container = decoded.frames_in_container();
+  res.totals = now;
+  res.totals.wall_s = elapsed_s();
   return rep;
 }
+
+/// The checkpoint key of a video: geotrack's version, the inputs (video, replayed detections or
+/// model) and the extraction settings.
+inline pipeline::CheckpointKey checkpoint_key(const std::filesystem::path& video, const PipelineConfig& cfg,
+                                              const DetectionSource& dsrc) {
+  pipeline::CheckpointKey k;
+  k.input = "video " + pipeline::input_fingerprint(video);
+  if (!dsrc.detections.empty())
+    k.input += "; detections " + dsrc.format + " " + dsrc.yolo_pattern + " " + std::to_string(dsrc.yolo_offset) + " " +
+               pipeline::input_fingerprint(dsrc.detections);
+  else if (!cfg.extraction.model.empty())
+    k.input += "; model " + pipeline::input_fingerprint(cfg.extraction.model);
+  k.configuration = extraction_fingerprint(cfg);
+  return k;
+}
+
 }  // namespace detail
 
-/// Runs the extraction of one video and writes its outputs.
-/// @throws Error for bad configuration, unreadable inputs, or a video without frames.
+/// Runs the extraction of one video and writes its outputs; with checkpoints on, resumes a
+/// committed checkpoint of the same inputs and configuration (see ExtractRunOptions::restart).
+/// Damaged frames are skipped (ExtractResult::skipped); a video that ends early is processed as
+/// far as it decodes (ExtractResult::stopped_early).
+/// @throws Error for bad configuration, unreadable inputs, a video without frames, or a
+/// checkpoint from another input, configuration or geotrack version.
 inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
                                    const ExtractRunOptions& run = {}) {
   validate(cfg);
   ExtractResult res;
   pipeline::TableSink table;
+  const OutputPaths out = output_paths(video, cfg.output);
+  // Checkpoints: resume a committed one (unless --restart), start a new one when asked for.
+  pipeline::CheckpointStore store(checkpoint_dir(out));
+  detail::Resume rs;
+  rs.every = cfg.extraction.checkpoint_every;
+  if (rs.every > 0 || store.exists()) {
+    rs.key = detail::checkpoint_key(video, cfg, dsrc);
+    if (store.exists() && !run.restart) rs.loaded = store.load(rs.key);  // refuses another input, configuration or version
+    else store.start_fresh();
+    rs.store = &store;
+  }
   CliDetector det = make_detector(dsrc, cfg, video);
   const tracking::TrackerOptions topt = cfg.tracker.active_options();
   if (cfg.tracker.active == "bytetrack") {
-    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res, rs);
   } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res, rs);
   } else if (cfg.tracker.gmc_method == "registrar") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res, rs);
   } else {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res.info);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res, rs);
   }
-  if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
+  if (res.totals.frames == 0)
+    throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)" +
+                                           (res.stopped_early.empty() ? std::string() : ": " + res.stopped_early));
   // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).
   const auto t0 = std::chrono::steady_clock::now();
   TrackTable t = std::move(table.tracks);
@@ -149,9 +266,9 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   traffic::estimate_dimensions(t, traffic::AzimuthFilterEstimator(dims));
   if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
   const auto t1 = std::chrono::steady_clock::now();
-  const OutputPaths out = output_paths(video, cfg.output);
   if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
   io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  if (rs.store) store.remove();
   res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   res.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   res.rows_written = t.size();

@@ -55,6 +55,9 @@ struct ExtractionConfig {
   bool save_stab = true;             ///< write `<stem>_vid_transf.txt`
   std::int64_t min_track_length = 3; ///< tracks with fewer rows are dropped
   bool interpolate = false;          ///< fill gaps by linear interpolation (adds the is_interp column)
+  /// geotrack extension: write a checkpoint every this many frames, so that a killed run resumes
+  /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
+  std::int64_t checkpoint_every = 0;
   traffic::AzimuthFilterEstimator::Options dimensions{};  ///< gsd, eps, r0, theta_bar, tau_c
 };
 
@@ -193,6 +196,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
       read(n, "save_stab", e.save_stab, s, file);
       read(n, "min_track_length", e.min_track_length, s, file);
       read(n, "interpolate", e.interpolate, s, file);
+      read(n, "checkpoint_every", e.checkpoint_every, s, file);
       if (const auto d = n["dimension_estimation"]; d && d.IsMap()) {
         const std::string w = s + ".dimension_estimation";
         read(d, "gsd", e.dimensions.gsd_m_per_px, w, file);
@@ -304,6 +308,9 @@ inline void validate(const PipelineConfig& c) {
   const auto& g = c.tracker.gmc_method;
   if (g != "sparseOptFlow" && g != "none" && g != "registrar")
     throw make_error({c.source.string(), 0, "tracker.botsort.gmc_method"}, "geotrack implements sparseOptFlow, none and registrar", g);
+  if (c.extraction.checkpoint_every < 0)
+    throw make_error({c.source.string(), 0, "extraction.checkpoint_every"}, "must be >= 0 (0 = no checkpoints)",
+                     std::to_string(c.extraction.checkpoint_every));
   if (c.extraction.min_track_length < 1)
     throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1", std::to_string(c.extraction.min_track_length));
   tracking::validate(c.tracker.botsort);
@@ -390,6 +397,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "stabilize" << YAML::Value << e.stabilize << YAML::Key << "save_stab" << YAML::Value << e.save_stab;
   y << YAML::Key << "min_track_length" << YAML::Value << e.min_track_length;
   y << YAML::Key << "interpolate" << YAML::Value << e.interpolate;
+  y << YAML::Key << "checkpoint_every" << YAML::Value << e.checkpoint_every;
   y << YAML::Key << "dimension_estimation" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value << e.dimensions.visibility.margin_px;
   y << YAML::Key << "r0" << YAML::Value << e.dimensions.r_m << YAML::Key << "theta_bar" << YAML::Value << e.dimensions.theta_bar_deg;

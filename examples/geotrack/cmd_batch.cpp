@@ -1,22 +1,30 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack batch`: runs extract (and georeference, when its inputs are given) for every
-/// video of a folder or manifest, skipping finished outputs, split into shards for job arrays.
+/// video of a folder or manifest, skipping finished outputs, split into shards for job arrays
+/// (job_arrays.hpp), surviving bad videos: each video's outcome is recorded and reported
+/// (batch_report.hpp), a rerun retries only the videos that failed or did not finish.
 #include <algorithm>
 #include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <chrono>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/videoio.hpp>
 
+#include "batch_report.hpp"
 #include "command.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/io/text.hpp"
+#include "job_arrays.hpp"
 #include "outputs.hpp"
+#include "program_args.hpp"
 #include "progress.hpp"
 #include "run_command.hpp"
 
@@ -24,40 +32,6 @@ namespace fs = std::filesystem;
 
 namespace geotrack::cli {
 namespace {
-
-struct Shard {
-  int k = 1, n = 1;  ///< this is shard k of n (1-based)
-};
-
-/// Parses "K/N". @throws Error naming the value.
-Shard parse_shard(const std::string& s, const std::string& where) {
-  const auto slash = s.find('/');
-  Shard r;
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    std::size_t a = 0, b = 0;
-    r.k = std::stoi(s.substr(0, slash), &a);
-    r.n = std::stoi(s.substr(slash + 1), &b);
-    if (a != slash || b != s.size() - slash - 1) throw std::invalid_argument("trailing");
-  } catch (const std::exception&) {
-    throw make_error({"", 0, where}, "expected K/N with 1 <= K <= N", s);
-  }
-  if (r.n < 1 || r.k < 1 || r.k > r.n) throw make_error({"", 0, where}, "expected K/N with 1 <= K <= N", s);
-  return r;
-}
-
-/// The shard from --shard, else from a Slurm job array (SLURM_ARRAY_TASK_ID, _COUNT, _MIN), else 1/1.
-Shard resolve_shard(const std::string& opt) {
-  if (!opt.empty()) return parse_shard(opt, "--shard");
-  const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
-  const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
-  if (id && count) {
-    const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
-    const long k = std::strtol(id, nullptr, 10) - (min ? std::strtol(min, nullptr, 10) : 0) + 1;
-    return parse_shard(std::to_string(k) + "/" + count, "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT");
-  }
-  return {};
-}
 
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -128,7 +102,56 @@ struct BatchOptions {
   std::string geo_transf = "{out}/{stem}_geo_transf.txt", ortho_params, ortho_format;
   Discovery discovery;
   std::vector<std::string> extract_args, georeference_args;
+  int shards = 0;                     ///< --shards N: the count for array indices without one
+  std::int64_t checkpoint_every = -1; ///< --checkpoint-every for every extract (-1 = not given)
+  bool no_retry = false;              ///< do not retry videos recorded as failed, damaged or truncated
+  std::string report_dir;             ///< '' = the output folder (absolute) or <input folder>/<output folder>
+  SlurmScript slurm{.tasks = 0};      ///< --slurm-script N (0 = off) and its #SBATCH values
+  std::string script_out;             ///< where the script goes ('' = <report dir>/geotrack_batch.sbatch)
 };
+
+/// The report folder: --report-dir, else an absolute output folder, else the output folder
+/// name under the input folder (a manifest's folder).
+fs::path report_dir(const BatchOptions& o, const fs::path& input) {
+  if (!o.report_dir.empty()) return fs::absolute(o.report_dir);
+  const fs::path folder(o.naming.folder);
+  if (folder.is_absolute()) return folder;
+  return fs::absolute(fs::is_directory(input) ? input / folder : input.parent_path() / folder);
+}
+
+/// Writes the Slurm job-array script of `--slurm-script N` and says how to submit it.
+void write_slurm_script(const BatchOptions& o, const fs::path& reports) {
+  SlurmScript s = o.slurm;
+  s.log_dir = reports / "slurm-logs";
+  s.workdir = fs::current_path();
+  std::error_code ec;
+  s.exe = fs::canonical("/proc/self/exe", ec);
+  if (ec) throw make_error({"/proc/self/exe"}, "cannot find the geotrack program for the script");
+  const auto& argv = program_args();
+  std::vector<std::string> args(argv.begin() + (argv.empty() ? 0 : 1), argv.end());
+  s.batch_args = strip_options(args, {"--slurm-script", "--partition", "--time", "--cpus", "--mem", "--script-out", "--shard", "--shards"},
+                               {"--dry-run"});
+  const fs::path out = o.script_out.empty() ? reports / "geotrack_batch.sbatch" : fs::path(o.script_out);
+  fs::create_directories(s.log_dir);
+  io::write_file_atomic(out, slurm_script(s));
+  fs::permissions(out, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
+  std::printf("%s\n", out.string().c_str());
+  if (!global_options().quiet)
+    std::fprintf(stderr, "batch: wrote a %d-task Slurm job array to %s (logs in %s); submit it with: sbatch %s\n", s.tasks,
+                 out.string().c_str(), s.log_dir.string().c_str(), shell_quote(out.string()).c_str());
+}
+
+/// The extract summary's fields in the video's record.
+void take_extract_summary(const fs::path& summary, VideoStatus& st) {
+  const nlohmann::json j = nlohmann::json::parse(io::read_file(summary));
+  st.frames = j.value("frames_total", 0LL);
+  st.last_frame = j.value("last_frame", -1LL);
+  st.frames_in_container = j.value("frames_in_container", -1LL);
+  st.skipped_frames = j.value("skipped_ranges", std::string());
+  st.skipped_count = j.contains("skipped_frames") ? static_cast<long long>(j["skipped_frames"].size()) : 0;
+  st.message = j.value("stopped_early", std::string());
+  st.status = j.value("status", std::string("ok"));
+}
 
 /// A test hook: the process SIGKILLs itself after this many completed stages (a deterministic
 /// stand-in for a node being killed midway through a job).
@@ -157,26 +180,43 @@ void run_batch(const BatchOptions& opts) {
   const BatchOptions& o = opts;
   const fs::path input(o.input);
   if (!fs::exists(input)) throw make_error({o.input}, "no such folder or manifest");
-  const Shard shard = resolve_shard(o.shard);
+  const BatchRecords records(report_dir(o, input));
+  if (o.slurm.tasks > 0) {
+    write_slurm_script(o, records.dir());
+    return;
+  }
+  const Shard shard = resolve_shard(o.shard, o.shards);
   const auto all = discover(input, o.discovery);
   std::vector<fs::path> mine;
   for (std::size_t i = 0; i < all.size(); ++i)
     if (static_cast<int>(i % static_cast<std::size_t>(shard.n)) == shard.k - 1) mine.push_back(all[i]);
   const bool quiet = global_options().quiet;
   if (!quiet)
-    std::fprintf(stderr, "batch: %zu videos found, shard %d/%d has %zu\n", all.size(), shard.k, shard.n, mine.size());
-  int stages_done = 0, failures = 0, skipped = 0, ran = 0;
+    std::fprintf(stderr, "batch: %zu videos found, shard %d/%d%s has %zu\n", all.size(), shard.k, shard.n,
+                 shard.source.empty() ? "" : (" (" + shard.source + ")").c_str(), mine.size());
+  int stages_done = 0, skipped = 0, ran = 0;
+  std::map<std::string, int> outcome;  // status -> videos of this shard processed now
   const int kill_after = kill_after_stages();
   Progress progress("batch", static_cast<long long>(mine.size()), "videos");
   for (const auto& video : mine) {
     const BatchOptions o = with_folder_defaults(opts, video);
     const bool georef = !o.ortho_params.empty();
     const OutputPaths out = output_paths(video, o.naming);
+    const std::optional<VideoStatus> prev = o.dry_run ? std::nullopt : records.read(video);
+    const bool recorded_bad = prev && (prev->status == "failed" || prev->status == "damaged" || prev->status == "truncated");
+    if (recorded_bad && o.no_retry) {  // keep the record; it still counts as not ok
+      ++outcome[prev->status];
+      if (global_options().verbose) std::fprintf(stderr, "batch: not retrying %s (%s)\n", video.string().c_str(), prev->status.c_str());
+      progress.advance();
+      continue;
+    }
+    const bool redo = o.overwrite || recorded_bad;  // a failed or damaged video is retried from scratch
     // Stage 1: extract.
     std::vector<std::string> ex{"extract", video.string(), "--output-folder", o.naming.folder};
     if (!o.config.empty()) ex.insert(ex.end(), {"--config", o.config});
     if (!o.detections.empty()) ex.insert(ex.end(), {"--detections", expand(o.detections, video, out), "--detections-format", o.detections_format});
     if (!o.model.empty()) ex.insert(ex.end(), {"--model", o.model});
+    if (o.checkpoint_every >= 0) ex.insert(ex.end(), {"--checkpoint-every", std::to_string(o.checkpoint_every)});
     ex.insert(ex.end(), o.extract_args.begin(), o.extract_args.end());
     const bool extract_done = fs::exists(out.tracks);  // written last by extract
     // Stage 2: georeference (needs the orthophoto parameters and the reference -> ortho homography).
@@ -204,39 +244,95 @@ void run_batch(const BatchOptions& opts) {
       bool done;
       std::vector<fs::path> outputs;
     };
-    std::vector<Stage> stages{{"extract", &ex, extract_done && !o.overwrite, {out.tracks, out.vid_transf}}};
-    if (georef) stages.push_back({"georeference", &geo, geo_done && !o.overwrite, {out.csv}});
-    for (auto& s : stages) {
-      if (o.dry_run) {
+    std::vector<Stage> stages{{"extract", &ex, extract_done && !redo, {out.tracks, out.vid_transf}}};
+    if (georef) stages.push_back({"georeference", &geo, geo_done && !redo, {out.csv}});
+    if (o.dry_run) {
+      for (auto& s : stages) {
         std::string line = std::string(s.done ? "skip (done): " : "run: ") + "geotrack";
         for (const auto& a : *s.args) line += " " + shell_quote(a);
         std::printf("%s\n", line.c_str());
-        continue;
       }
+      continue;
+    }
+    if (std::all_of(stages.begin(), stages.end(), [](const Stage& s) { return s.done; })) {
+      skipped += static_cast<int>(stages.size());
+      if (prev && prev->status == "running") {  // killed after its last output, before its record
+        VideoStatus st = *prev;
+        st.status = "ok", st.stage.clear(), st.finished = iso_now();
+        if (const fs::path summary = records.extract_summary_path(video); fs::exists(summary)) take_extract_summary(summary, st);
+        records.write(video, st);
+      }
+      if (global_options().verbose) std::fprintf(stderr, "batch: skip extract of %s (outputs exist)\n", video.string().c_str());
+      progress.advance();
+      continue;
+    }
+    // The record says "running" until the video is done: a killed process leaves it so.
+    VideoStatus st = prev.value_or(VideoStatus{});
+    st.video = video.string(), st.status = "running", st.message.clear();
+    st.attempts = (prev ? prev->attempts : 0) + 1;
+    st.started = iso_now(), st.finished.clear();
+    st.shard = std::to_string(shard.k) + "/" + std::to_string(shard.n), st.host = host_name(), st.job = job_id();
+    if (redo) st.frames = 0, st.last_frame = -1, st.skipped_frames.clear(), st.skipped_count = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string result = prev && !redo ? prev->status : "ok";
+    if (result == "running" || result == "pending") result = "ok";
+    bool failed = false;
+    for (auto& s : stages) {
       if (s.done) {
         ++skipped;
         if (global_options().verbose) std::fprintf(stderr, "batch: skip %s of %s (outputs exist)\n", s.name, video.string().c_str());
         continue;
       }
+      st.stage = s.name;
+      records.write(video, st);
       for (const auto& p : s.outputs) remove_stale_temporaries(p);
+      std::vector<std::string> args = *s.args;
+      const fs::path summary = records.extract_summary_path(video);
+      if (std::string(s.name) == "extract") args.insert(args.end(), {"--summary-json", summary.string()});
       try {
         if (global_options().verbose) std::fprintf(stderr, "batch: %s %s\n", s.name, video.string().c_str());
-        run_in_process(*s.args);
+        run_in_process(args);
         ++ran;
+        if (std::string(s.name) == "extract") {
+          take_extract_summary(summary, st);
+          result = st.status;
+        }
       } catch (const std::exception& e) {
-        ++failures;
+        failed = true;
+        st.message = e.what();
         std::fprintf(stderr, "batch: %s of %s failed: %s\n", s.name, video.string().c_str(), e.what());
         break;  // later stages of this video need this one
       }
       if (++stages_done == kill_after) std::raise(SIGKILL);
     }
+    st.status = failed ? "failed" : result;
+    if (!failed) st.stage.clear();
+    st.finished = iso_now();
+    st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    records.write(video, st);
+    ++outcome[st.status];
     progress.advance();
   }
   progress.finish();
-  if (!quiet && !o.dry_run)
-    std::fprintf(stderr, "batch: shard %d/%d: %d stages run, %d skipped (outputs exist), %d failed\n", shard.k, shard.n, ran,
-                 skipped, failures);
-  if (failures > 0) throw Error("batch: " + std::to_string(failures) + " stage(s) failed (see above); rerun to resume");
+  if (o.dry_run) return;
+  const std::string summary = records.write_report(all);
+  int bad = 0;
+  std::string counts, bad_counts;
+  for (const auto& [status, n] : outcome) {
+    counts += (counts.empty() ? "" : ", ") + std::to_string(n) + " " + status;
+    if (status == "ok") continue;
+    bad += n;
+    bad_counts += (bad_counts.empty() ? "" : ", ") + std::to_string(n) + " " + status;
+  }
+  if (!quiet)
+    std::fprintf(stderr, "batch: shard %d/%d: %d stages run, %d skipped (outputs exist)%s%s; report: %s\n", shard.k, shard.n, ran,
+                 skipped, counts.empty() ? "" : "; videos: ", counts.c_str(), records.report_txt().string().c_str());
+  if (bad > 0) {
+    std::fprintf(stderr, "%s", summary.c_str());
+    throw Error("batch: " + std::to_string(bad) + " video(s) of shard " + std::to_string(shard.k) + "/" + std::to_string(shard.n) +
+                " not ok (" + bad_counts + "), see " + records.report_txt().string() +
+                "; a rerun retries the failed and unfinished ones");
+  }
 }
 
 void setup(CLI::App& app) {
@@ -246,15 +342,47 @@ void setup(CLI::App& app) {
       "Run extract (and georeference when --ortho-params is given) on every video of a folder or manifest.\n"
       "A folder written by `geotrack synth` supplies its own detections, geo_transf.txt and orthophoto parameters.\n"
       "Finished outputs are skipped, so an interrupted run resumes where it stopped (all outputs are\n"
-      "written atomically: a killed run leaves no partial file). --shard K/N (or a Slurm job array)\n"
-      "splits the videos across processes or machines: video i (0-based, sorted) goes to shard i % N + 1.");
+      "written atomically: a killed run leaves no partial file; with --checkpoint-every extract resumes\n"
+      "in the middle of a video). --shard K/N (or a job array) splits the videos across processes or\n"
+      "machines: video i (0-based, sorted) goes to shard i % N + 1. A bad video (unreadable, truncated,\n"
+      "damaged frames) does not stop the batch: every outcome goes to batch_report.json and .txt, the\n"
+      "exit status is non-zero when a video is not ok, and a rerun retries only the failed and\n"
+      "unfinished videos (docs/cluster.md).");
   cmd->add_option("input", o->input,
                   "A folder (searched recursively for videos, sorted by path) or a manifest text file (one video path per "
                   "line, relative to the manifest; '#' starts a comment)")
       ->required();
   cmd->add_option("--shard", o->shard,
-                  "Process only shard K of N (1 <= K <= N), e.g. 2/4; default: SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN + 1 "
-                  "of SLURM_ARRAY_TASK_COUNT when set, else 1/1 (all videos)");
+                  "Process only shard K of N (1 <= K <= N), e.g. 2/4; wins over the environment; default: the job array's "
+                  "task (Slurm SLURM_ARRAY_TASK_ID/_MIN/_COUNT, SGE SGE_TASK_ID, AWS Batch AWS_BATCH_JOB_ARRAY_INDEX/_SIZE; "
+                  "with --shards: Kubernetes JOB_COMPLETION_INDEX, PBS PBS_ARRAY_INDEX or PBS_ARRAYID (0-based), LSF "
+                  "LSB_JOBINDEX), else 1/1 (all videos)");
+  cmd->add_option("--shards", o->shards,
+                  "Number of shards N for array indices that come without a count (Kubernetes, PBS, LSF); default 0 (from the "
+                  "environment)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--checkpoint-every", o->checkpoint_every,
+                  "Passed to every extract: a checkpoint every N frames, so a killed or preempted task resumes mid-video "
+                  "(0 = none); default: extract's (extraction.checkpoint_every of --config, else 0)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--no-retry", o->no_retry,
+                "Do not retry videos whose record says failed, damaged or truncated (they stay in the report and the exit "
+                "status); default off (a rerun retries them)");
+  cmd->add_option("--report-dir", o->report_dir,
+                  "Folder of batch_report.json, batch_report.txt and the per-video records (batch_status/); default: the "
+                  "output folder when absolute, else <input folder>/<output folder>");
+  cmd->add_option("--slurm-script", o->slurm.tasks,
+                  "Write a Slurm job-array script for N shards (same batch arguments, one log per task, resumable, --requeue) "
+                  "to --script-out and run nothing; default 0 (off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--partition", o->slurm.partition, "With --slurm-script: #SBATCH --partition; default: the cluster's default");
+  cmd->add_option("--time", o->slurm.time, "With --slurm-script: #SBATCH --time per task, e.g. 12:00:00; default: the partition's limit");
+  cmd->add_option("--cpus", o->slurm.cpus,
+                  "With --slurm-script: #SBATCH --cpus-per-task, also extract's --registration-threads; default 0 (the "
+                  "cluster's default, registration threads from the hardware)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--mem", o->slurm.mem, "With --slurm-script: #SBATCH --mem per task, e.g. 8G; default: the cluster's default");
+  cmd->add_option("--script-out", o->script_out, "With --slurm-script: the script's path; default <report dir>/geotrack_batch.sbatch");
   cmd->add_flag("--overwrite", o->overwrite, "Rerun stages whose outputs already exist; default off (skip them)");
   cmd->add_flag("--dry-run", o->dry_run, "Print the command of every stage that would run or be skipped, run nothing; default off");
   cmd->add_option("-c,--config", o->config, "YAML configuration passed to every stage (reference key names); default: built-in defaults");

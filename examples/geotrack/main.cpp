@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "program_args.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/memory.hpp"
 #include "geotrack/version.hpp"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
       "write the dataset CSV (Fonod et al., TR-C 2025). Run `geotrack <command> --help`."};
   app.set_version_flag("--version", std::string("geotrack ") + GEOTRACK_VERSION_STRING);
   auto& g = geotrack::cli::global_options();
+  geotrack::cli::program_args().assign(argv, argv + argc);
   app.add_flag("-q,--quiet", g.quiet, "No progress bar and no run summary");
   app.add_flag("-v,--verbose", g.verbose, "Extra diagnostics on stderr");
   app.require_subcommand(1);

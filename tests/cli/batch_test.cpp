@@ -14,11 +14,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Relative path -> content of every file under `root`.
+/// Relative path -> content of every output file under `root` (not the batch's own report and
+/// records, batch_report.* and batch_status/, which hold times).
 std::map<std::string, std::string> snapshot(const fs::path& root) {
   std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = test::slurp(e.path());
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    const std::string rel = fs::relative(e.path(), root).string();
+    if (e.is_regular_file() && rel.rfind("batch_", 0) != 0) out[rel] = test::slurp(e.path());
+  }
   return out;
 }
 

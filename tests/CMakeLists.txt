@@ -16,6 +16,12 @@ if(GEOTRACK_BUILD_EXAMPLES)
   if(TARGET geotrack_cli_tests)
     add_dependencies(geotrack_cli_tests geotrack_cli)
   endif()
+  # Real Slurm (slurm-wlm, munge): the tests start and stop a one-machine cluster themselves
+  # (tests/cluster/slurm-cluster.sh); label "cluster".
+  geotrack_add_test_suite(cluster)
+  if(TARGET geotrack_cluster_tests)
+    add_dependencies(geotrack_cluster_tests geotrack_cli)
+  endif()
 endif()
 
 option(GEOTRACK_TEST_CONSUMERS "Build the consumer projects as tests (needs a non-sanitizer build)" ON)

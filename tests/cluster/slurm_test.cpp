@@ -7,6 +7,9 @@
 #include <doctest/doctest.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <thread>
 
@@ -65,6 +68,17 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
     REQUIRE(test::run_geotrack("-q synth --scene '" + scene.string() + "' --out '" + f.string() + "' --seconds " +
                                    (i == 1 ? "6" : i % 2 ? "1.5" : "2") + " --size 480x270 --seed " + std::to_string(i + 1),
                                dir / "synth.log") == 0);
+    // A flight log (frame, timestamp) beside the video, so the dataset CSVs carry the timestamps
+    // that `aggregate` merges the drones of one session by (all drones start at 08:00:00).
+    const int frames = nlohmann::json::parse(test::slurp(f / "synth.json"))["frames"].get<int>();
+    std::ofstream log(f / "video.csv");
+    log << "frame,timestamp\n";
+    for (int k = 0; k < frames; ++k) {
+      const long long ms = std::llround(k * 1000.0 / 29.97);
+      char row[64];
+      std::snprintf(row, sizeof row, "%d,2022-10-04 08:00:%02lld.%03lld\n", k, ms / 1000, ms % 1000);
+      log << row;
+    }
   }
   fs::copy(flights, dir / "one", fs::copy_options::recursive);
   fs::copy(flights, dir / "array", fs::copy_options::recursive);
@@ -88,7 +102,9 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   CHECK(text.find("#SBATCH --requeue") != std::string::npos);
   CHECK(text.find("#SBATCH --cpus-per-task=1") != std::string::npos);
   CHECK(text.find("--shard \"$((SLURM_ARRAY_TASK_ID + 1))/4\"") != std::string::npos);
-  CHECK(text.find("--slurm-script") == std::string::npos);
+  const std::string exec_line = text.substr(text.find("\nexec "));
+  CHECK(exec_line.find("--slurm-script") == std::string::npos);  // the batch arguments without the script's own
+  CHECK(exec_line.find("--cpus") == std::string::npos);
   const auto [rc, out] = slurm.run("sbatch --wait --parsable '" + script.string() + "'");
   INFO(out);
   REQUIRE(rc == 0);

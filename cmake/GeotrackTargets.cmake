@@ -53,3 +53,22 @@ if(GEOTRACK_BUILD_INSTANCES)
   target_compile_definitions(geotrack_instances PUBLIC GEOTRACK_INSTANCES)
 endif()
 
+# GDAL for the GIS exports (exports/gdal.hpp: GeoPackage, GeoJSON, FlatGeobuf). Optional: found ->
+# geotrack::gis is defined, else the GIS exports are skipped with a message. It is not part of
+# geotrack::geotrack, so targets that do not export to GIS formats keep their flags (and caches).
+find_package(GDAL CONFIG QUIET)
+if(NOT TARGET GDAL::GDAL)
+  find_package(GDAL QUIET)
+endif()
+if(TARGET GDAL::GDAL)
+  set(GEOTRACK_HAVE_GIS ON)
+  add_library(geotrack_gis INTERFACE)
+  add_library(geotrack::gis ALIAS geotrack_gis)
+  set_target_properties(geotrack_gis PROPERTIES EXPORT_NAME gis)
+  target_link_libraries(geotrack_gis INTERFACE geotrack_geo GDAL::GDAL)
+  target_compile_definitions(geotrack_gis INTERFACE GEOTRACK_HAVE_GIS=1)
+  message(STATUS "geotrack: GDAL ${GDAL_VERSION} found: geotrack::gis (GeoPackage, GeoJSON, FlatGeobuf exports)")
+else()
+  set(GEOTRACK_HAVE_GIS OFF)
+  message(STATUS "geotrack: GDAL not found (Debian libgdal-dev): geotrack::gis and the GeoPackage/GeoJSON/FlatGeobuf exports are skipped")
+endif()

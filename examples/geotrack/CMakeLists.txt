@@ -5,10 +5,74 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
 file(GLOB geotrack_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(geotrack_cli_commands ${geotrack_cli_sources})  # main.cpp and cmd_*.cpp (the unity build's units)
+
+# The report's page assets (`geotrack report`), compiled in: the page template, its script and
+# styles, and the vendored npm libraries (scripts/install-npm-deps keeps vendor/ in step with
+# report/package-lock.json).
+set(report_dir ${CMAKE_CURRENT_SOURCE_DIR}/report)
+set(report_assets
+  "template_html=${report_dir}/template.html"
+  "report_css=${report_dir}/report.css"
+  "report_js=${report_dir}/report.js"
+  "uplot_js=${report_dir}/vendor/uPlot.iife.min.js"
+  "uplot_css=${report_dir}/vendor/uPlot.min.css"
+  "flatbush_js=${report_dir}/vendor/flatbush.js"
+  "licenses=${report_dir}/vendor/VERSIONS.md+${report_dir}/vendor/LICENSE.uplot+${report_dir}/vendor/LICENSE.flatbush+${report_dir}/vendor/LICENSE.flatqueue")
+set(report_asset_files)
+foreach(a IN LISTS report_assets)
+  string(REGEX REPLACE "^[a-z_]+=" "" files "${a}")
+  string(REPLACE "+" ";" files "${files}")
+  list(APPEND report_asset_files ${files})
+endforeach()
+list(JOIN report_assets "|" report_assets_arg)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp "-DASSETS=${report_assets_arg}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/GeotrackEmbedAssets.cmake
+  DEPENDS ${report_asset_files} ${PROJECT_SOURCE_DIR}/cmake/GeotrackEmbedAssets.cmake
+  COMMENT "Embedding the report's page assets" VERBATIM)
+list(APPEND geotrack_cli_sources ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+  SKIP_UNITY_BUILD_INCLUDE ON)
 add_executable(geotrack_cli ${geotrack_cli_sources})
 set_target_properties(geotrack_cli PROPERTIES OUTPUT_NAME geotrack RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# A unity build: CLI11 is header-only and its code (the App, Option, Formatter and Config classes)
+# is compiled again in every translation unit that registers a command, ~9 s of a light
+# command's 10 s; batches of commands compile it once per batch (docs/performance.md, "Compile
+# cost"). So each cmd_<name>.cpp keeps its internals in `namespace cmd_<name>`, never in an
+# anonymous namespace (checked here).
+option(GEOTRACK_UNITY_CLI "Build the geotrack program as a unity build (batches of commands)" ON)
+set(GEOTRACK_UNITY_CLI_GROUPS 4 CACHE STRING "Translation units of the geotrack program's unity build")
+if(GEOTRACK_UNITY_CLI)
+  # Round-robin over the sorted file names, so that neighbours (evaluate, extract, georeference:
+  # the heaviest) land in different units and the units build in parallel in about equal time.
+  set_target_properties(geotrack_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  list(SORT geotrack_cli_commands)
+  set(i 0)
+  foreach(src ${geotrack_cli_commands})
+    math(EXPR group "${i} % ${GEOTRACK_UNITY_CLI_GROUPS}")
+    set_source_files_properties(${src} PROPERTIES UNITY_GROUP "commands_${group}")
+    math(EXPR i "${i} + 1")
+  endforeach()
+endif()
+foreach(src ${geotrack_cli_commands})
+  file(STRINGS ${src} anonymous REGEX "^namespace {")
+  if(anonymous)
+    message(FATAL_ERROR "${src}: an anonymous namespace; name it after the file (namespace cmd_<name>): "
+                        "the program is a unity build")
+  endif()
+endforeach()
 target_link_libraries(geotrack_cli PRIVATE geotrack::geotrack ${GEOTRACK_INSTANCES_TARGET} geotrack_dev_flags CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(geotrack_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_precompile_headers(geotrack_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <opencv2/core.hpp>
   <opencv2/imgproc.hpp> <Eigen/Dense> <vector> <string> <filesystem>)
 install(TARGETS geotrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The GIS formats of `geotrack export` (GDAL): only cmd_export.cpp sees GDAL's headers and the
+# GEOTRACK_HAVE_GIS define, so the other commands' objects do not depend on whether GDAL exists.
+if(TARGET geotrack::gis)
+  get_target_property(_gdal_inc GDAL::GDAL INTERFACE_INCLUDE_DIRECTORIES)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_export.cpp PROPERTIES
+    COMPILE_DEFINITIONS GEOTRACK_HAVE_GIS=1 INCLUDE_DIRECTORIES "${_gdal_inc}" SKIP_PRECOMPILE_HEADERS ON
+    SKIP_UNITY_BUILD_INCLUDE ON)
+  target_link_libraries(geotrack_cli PRIVATE GDAL::GDAL)
+endif()

@@ -114,13 +114,6 @@ class BatchRecords {
     h.update(std::filesystem::absolute(video).lexically_normal().string());
     return dir_ / "batch_status" / (video.stem().string() + "-" + h.hex().substr(0, 10) + ".json");
   }
-  /// Where extract's summary of a video goes while the batch runs it.
-  [[nodiscard]] std::filesystem::path extract_summary_path(const std::filesystem::path& video) const {
-    auto p = record_path(video);
-    p.replace_extension(".extract.json");
-    return p;
-  }
-
   /// The video's record, if one was written. A damaged record file counts as none.
   [[nodiscard]] std::optional<VideoStatus> read(const std::filesystem::path& video) const {
     const auto p = record_path(video);

@@ -9,10 +9,10 @@
 #include "cli_overrides.hpp"
 #include "command.hpp"
 #include "extract.hpp"
-#include "geotrack/core/memory.hpp"
+#include "extract_summary.hpp"
 
 namespace geotrack::cli {
-namespace {
+namespace cmd_extract {  // not anonymous: the program is a unity build (CMakeLists.txt)
 
 struct ExtractArgs {
   std::string video, config, summary_json;
@@ -35,25 +35,6 @@ void print_summary(const ExtractResult& r, const OutputPaths& out, int registrat
                rep.detections, r.rows_written, r.tracks_written, rep.tracks, rep.registration_failures,
                rep.ms.decode_wait_ms / n, rep.ms.detect_ms / n, rep.ms.register_ms / n, registration_threads, rep.ms.track_ms / n,
                rep.ms.stabilize_ms / n, rep.decode_ms / n, r.post_ms, r.write_ms, out.tracks.string().c_str());
-}
-
-/// Frame ranges "3-7, 12" of a sorted frame list.
-std::string frame_ranges(const std::vector<pipeline::FrameIssue>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size();) {
-    std::size_t j = i;
-    while (j + 1 < v.size() && v[j + 1].frame == v[j].frame + 1) ++j;
-    if (!s.empty()) s += ", ";
-    s += std::to_string(v[i].frame) + (j > i ? "-" + std::to_string(v[j].frame) : "");
-    i = j + 1;
-  }
-  return s;
-}
-
-/// What went wrong with the input, as a status word: ok, damaged (frames skipped), truncated.
-std::string input_status(const ExtractResult& r) {
-  if (!r.stopped_early.empty()) return "truncated";
-  return r.skipped.empty() ? "ok" : "damaged";
 }
 
 void run(const ExtractArgs& a) {
@@ -79,26 +60,7 @@ void run(const ExtractArgs& a) {
   if (!r.stopped_early.empty())
     std::fprintf(stderr, "extract: warning: %s: %s; the outputs cover the frames decoded\n", a.video.c_str(), r.stopped_early.c_str());
   if (!a.summary_json.empty()) {
-    const auto& rep = r.run;
-    nlohmann::json skipped = nlohmann::json::array();
-    for (const auto& x : r.skipped) skipped.push_back({{"frame", x.frame}, {"what", x.what}});
-    nlohmann::json j = {{"video", a.video}, {"status", input_status(r)}, {"frames_total", r.totals.frames},
-                        {"last_frame", r.last_frame},
-                        {"frames_in_container", r.frames_in_container}, {"skipped_frames", skipped},
-                        {"skipped_ranges", frame_ranges(r.skipped)}, {"stopped_early", r.stopped_early},
-                        {"resumed_after", r.resumed_after}, {"resume_method", pipeline::to_string(r.resume_method)},
-                        {"resumes", r.totals.resumes}, {"checkpoints", r.checkpoints}, {"checkpoint_ms", r.checkpoint_ms},
-                        {"wall_s_total", r.totals.wall_s}, {"peak_rss_mib", peak_rss_mib()},
-                        {"rows_tracked", r.totals.track_rows}, {"detections_total", r.totals.detections},
-                        {"frames", rep.frames}, {"width", r.info.width}, {"height", r.info.height},
-                        {"fps", r.info.fps}, {"wall_s", rep.wall_s}, {"frames_per_s", rep.frames_per_s()},
-                        {"detections", rep.detections}, {"track_rows", r.rows_written}, {"tracks", r.tracks_written},
-                        {"registration_failures", rep.registration_failures},
-                        {"registration_threads", a.run.resolved_registration_threads()},
-                        {"ms_total", {{"decode_wait", rep.ms.decode_wait_ms}, {"detect", rep.ms.detect_ms},
-                                      {"register", rep.ms.register_ms}, {"track", rep.ms.track_ms},
-                                      {"stabilize", rep.ms.stabilize_ms}, {"decoder_busy", rep.decode_ms},
-                                      {"post", r.post_ms}, {"write", r.write_ms}}}};
+    const auto j = extract_summary_json(r, a.video, a.run.resolved_registration_threads());
     io::write_file_atomic(a.summary_json, j.dump(2) + "\n");
   }
 }
@@ -140,5 +102,5 @@ void setup(CLI::App& app) {
 
 GEOTRACK_REGISTER_COMMAND("extract", setup);
 
-}  // namespace
+}  // namespace cmd_extract
 }  // namespace geotrack::cli

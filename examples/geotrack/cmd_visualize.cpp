@@ -23,7 +23,7 @@
 #include "progress.hpp"
 
 namespace geotrack::cli {
-namespace {
+namespace cmd_visualize {  // not anonymous: the program is a unity build (CMakeLists.txt)
 
 /// BGR colour per class (0 car, 1 bus, 2 truck, 3 motorcycle; others grey).
 cv::Scalar class_colour(ClassId c) {
@@ -79,7 +79,7 @@ void run(const VisArgs& a) {
   const std::filesystem::path tracks_path = a.tracks.empty() ? outp.tracks : std::filesystem::path(a.tracks);
   const TrackTable t = io::read_tracks(tracks_path);
   const int mode = a.mode >= 0 ? a.mode : (v.viz_mode.empty() ? 0 : v.viz_mode.front());
-  if (mode < 0 || mode > 2) throw make_error({"", 0, "--mode"}, "geotrack draws modes 0 (original), 1 (stabilised), 2 (reference frame)", std::to_string(mode));
+  if (mode < 0 || mode > 2) throw make_error({"", 0, "--mode"}, "geotrack draws modes 0 (original), 1 (stabilised), 2 (reference frame)", value_text(mode));
   io::FrameHomographies hs;
   const std::filesystem::path vt = a.vid_transf.empty() ? outp.vid_transf : std::filesystem::path(a.vid_transf);
   if (std::filesystem::exists(vt)) hs = io::read_vid_transf(vt);
@@ -250,5 +250,5 @@ void setup(CLI::App& app) {
 
 GEOTRACK_REGISTER_COMMAND("visualize", setup);
 
-}  // namespace
+}  // namespace cmd_visualize
 }  // namespace geotrack::cli

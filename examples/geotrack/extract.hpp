@@ -13,17 +13,20 @@
 #include <cstdlib>
 #include <optional>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 #include <variant>
 
 #include "geotrack/detection.hpp"
+#include "geotrack/io/registration_log.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
 #include "geotrack/pipeline/checkpoint.hpp"
 #include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/registration/any_registrar.hpp"
+#include "geotrack/registration/make_registrar.hpp"
 #include "geotrack/traffic/class_vote.hpp"
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/interpolation.hpp"
@@ -35,13 +38,41 @@
 
 namespace geotrack::cli {
 
-/// The program's run-time choice of detector (replayed files or an ONNX model).
+/// A detector given as a function (a host's own inference: the Python module's `detector` callback).
+struct FunctionDetector {
+  std::function<Detections(const cv::Mat&, FrameIndex)> fn;
+  [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) { return fn(frame, k); }
+};
+
+/// The program's run-time choice of detector (replayed files, an ONNX model, or a host's function).
 struct CliDetector {
-  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector> impl;
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, FunctionDetector> impl;
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
     return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
   }
+  /// The replay detector, if that is what runs.
+  [[nodiscard]] const detection::ReplayDetector* replay() const { return std::get_if<detection::ReplayDetector>(&impl); }
 };
+
+/// After a run over YOLO label files: an error when no frame found its file (a wrong
+/// --yolo-offset, or files of another clip), a warning when only some did (frames without a
+/// file are read as frames without detections, as YOLO writers leave them out).
+/// @throws Error naming the video, the folder, the pattern and the file numbers present.
+inline void check_label_coverage(const CliDetector& det, const std::filesystem::path& video) {
+  const detection::ReplayDetector* r = det.replay();
+  if (r == nullptr || r->format() != detection::ReplayFormat::yolo_folder) return;
+  const auto& c = r->coverage();
+  const long long off = r->options().file_number_offset;
+  if (c.frames > 0 && c.labelled == 0)
+    throw make_error({video.string(), 0, "--detections"},
+                     "none of the " + std::to_string(c.frames) + " frames found its label file '" + r->options().pattern +
+                         "' (frame k reads file number k + " + std::to_string(off) + "); the folder's files are numbered " +
+                         std::to_string(c.first_number) + " to " + std::to_string(c.last_number) +
+                         ": check --yolo-offset and --yolo-pattern");
+  if (c.labelled < c.frames && !global_options().quiet)
+    std::fprintf(stderr, "geotrack extract: warning: %zu of %zu frames of %s have no label file (read as frames without detections)\n",
+                 c.frames - c.labelled, c.frames, video.string().c_str());
+}
 static_assert(detection::ObjectDetector<CliDetector>);
 
 /// Where detections come from.
@@ -50,6 +81,8 @@ struct DetectionSource {
   std::string format = "auto";       ///< auto, mot, yolo, tracks
   std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
   std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
+  /// A host's detector, used when set (instead of the files or the model).
+  std::function<Detections(const cv::Mat&, FrameIndex)> function;
 };
 
 /// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
@@ -65,6 +98,7 @@ struct DetectionSource {
 
 [[nodiscard]] inline CliDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
                                                const std::filesystem::path& video) {
+  if (src.function) return {FunctionDetector{src.function}};
   if (!src.detections.empty()) {
     const std::string f = src.format == "auto" ? detect_replay_format(src.detections) : src.format;
     if (f == "mot") return {detection::ReplayDetector::from_mot_file(src.detections)};
@@ -93,6 +127,7 @@ struct ExtractRunOptions {
   std::size_t prefetch = 3;      ///< frames decoded ahead on the second thread, >= 1
   int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
   bool restart = false;          ///< ignore (and replace) an existing checkpoint instead of resuming it
+  bool write_outputs = true;     ///< write the track file and `_vid_transf.txt` (false: only return them)
   /// The thread count `registration_threads` stands for on this machine.
   [[nodiscard]] int resolved_registration_threads() const {
     if (registration_threads > 0) return registration_threads;
@@ -115,6 +150,8 @@ struct ExtractResult {
   pipeline::ResumeMethod resume_method = pipeline::ResumeMethod::none;
   std::size_t checkpoints = 0;                  ///< checkpoints written by this run
   double checkpoint_ms = 0;                     ///< time spent writing them (ms)
+  TrackTable tracks;                   ///< the track table written (post-processed)
+  io::FrameHomographies ref_from_cur;  ///< the stabilisation homographies (`_vid_transf.txt`)
 };
 
 namespace detail {
@@ -124,6 +161,37 @@ namespace detail {
 inline FrameIndex kill_at_frame() {
   const char* v = std::getenv("GEOTRACK_EXTRACT_KILL_AT_FRAME");
   return v ? std::atoll(v) : -1;
+}
+
+/// The registration log so far, into a checkpoint's state (after the pipeline's state), so that a
+/// resumed run writes the same `_registration.csv`.
+inline void save_registration_log(ArchiveWriter& a, const io::RegistrationLog& log) {
+  a.section("registration log");
+  a.put<std::uint64_t>(log.size());
+  for (const auto& r : log) {
+    a.put<std::int64_t>(r.frame);
+    a.put_string(r.status);
+    a.put<std::uint64_t>(r.good_matches);
+    a.put<std::uint64_t>(r.inliers);
+    a.put_string(r.fallback);
+  }
+}
+/// Reads what save_registration_log wrote. @throws Error when the state is damaged.
+[[nodiscard]] inline io::RegistrationLog load_registration_log(ArchiveReader& a) {
+  a.section("registration log");
+  const auto n = a.get<std::uint64_t>("registration log size");
+  io::RegistrationLog log;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    io::RegistrationLogRow r;
+    r.frame = static_cast<FrameIndex>(a.get<std::int64_t>("registration log frame"));
+    r.status = a.get_string("registration log status");
+    r.good_matches = static_cast<std::size_t>(a.get<std::uint64_t>("registration log good_matches"));
+    r.inliers = static_cast<std::size_t>(a.get<std::uint64_t>("registration log inliers"));
+    r.fallback = a.get_string("registration log fallback");
+    log.push_back(std::move(r));
+  }
+  if (!a.at_end()) throw a.fail("registration log", "checkpoint state is damaged (trailing bytes)");
+  return log;
 }
 
 /// The checkpoint side of a run.
@@ -136,7 +204,8 @@ struct Resume {
 
 template <class TTracker>
 pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg, const std::filesystem::path& video,
-                                 const ExtractRunOptions& run, pipeline::TableSink& table, ExtractResult& res, Resume& rs) {
+                                 const ExtractRunOptions& run, pipeline::TableSink& table, ExtractResult& res, Resume& rs,
+                                 io::RegistrationLog& reglog) {
   using Clock = std::chrono::steady_clock;
   pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(
       std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo), {.stabilize = cfg.extraction.stabilize});
@@ -149,6 +218,7 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   if (rs.loaded) {  // continue where the checkpoint stopped
     ArchiveReader a(rs.loaded->pipeline_state, rs.store->state_path().string());
     p.load_state(a);
+    reglog = load_registration_log(a);
     res.resume_method = decoder.resume_after(rs.loaded->position);
     res.resumed_after = rs.loaded->position.last_frame;
     res.skipped = std::move(rs.loaded->issues);
@@ -171,6 +241,7 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
       const auto t0 = Clock::now();
       ArchiveWriter a;
       p.save_state(a);
+      save_registration_log(a, reglog);
       const pipeline::InputPosition pos{last.frame, last_pts, pipeline::image_md5(*last.image)};
       pipeline::CheckpointCounters c = now;
       c.wall_s = elapsed_s();
@@ -186,6 +257,8 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
     if (r.registration_status != Status::ok) ++now.registration_failures;
     res.last_frame = r.frame;
     last_pts = tap.settle(r.frame, res.skipped);  // the frames skipped before it join the list
+    reglog.push_back({r.frame, r.is_reference ? std::string("reference") : std::string(to_string(r.registration_status)),
+                      r.good_matches, r.inliers, std::string(registration::to_string(r.fallback))});
     progress.advance();
     if (r.frame == kill_at) std::raise(SIGKILL);
   }};
@@ -200,6 +273,7 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   res.frames_in_container = decoded.frames_in_container();
   res.totals = now;
   res.totals.wall_s = elapsed_s();
+  check_label_coverage(p.detector(), video);
   return rep;
 }
 
@@ -229,12 +303,15 @@ inline pipeline::CheckpointKey checkpoint_key(const std::filesystem::path& video
 inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
                                    const ExtractRunOptions& run = {}) {
   validate(cfg);
+  // The video first: a missing file is the first thing to say (the detections are looked up by its name).
+  if (!std::filesystem::is_regular_file(video)) throw make_error({video.string()}, "no such video file");
   ExtractResult res;
   pipeline::TableSink table;
   const OutputPaths out = output_paths(video, cfg.output);
   // Checkpoints: resume a committed one (unless --restart), start a new one when asked for.
   pipeline::CheckpointStore store(checkpoint_dir(out));
   detail::Resume rs;
+  io::RegistrationLog reglog;  // per frame: status, matches, inliers, fallback (the report's registration view)
   rs.every = cfg.extraction.checkpoint_every;
   if (rs.every > 0 || store.exists()) {
     rs.key = detail::checkpoint_key(video, cfg, dsrc);
@@ -245,13 +322,13 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   CliDetector det = make_detector(dsrc, cfg, video);
   const tracking::TrackerOptions topt = cfg.tracker.active_options();
   if (cfg.tracker.active == "bytetrack") {
-    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res, rs);
+    res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res, rs, reglog);
   } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res, rs);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::SparseOptFlowGmc>(topt), cfg, video, run, table, res, rs, reglog);
   } else if (cfg.tracker.gmc_method == "registrar") {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res, rs);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res, rs, reglog);
   } else {
-    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res, rs);
+    res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res, rs, reglog);
   }
   if (res.totals.frames == 0)
     throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)" +
@@ -266,13 +343,20 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   traffic::estimate_dimensions(t, traffic::AzimuthFilterEstimator(dims));
   if (cfg.extraction.interpolate) (void)traffic::interpolate_gaps(t, {.max_gap_frames = cfg.tracker.active_options().track_buffer});
   const auto t1 = std::chrono::steady_clock::now();
-  if (cfg.extraction.save_stab && cfg.extraction.stabilize) io::write_vid_transf(out.vid_transf, table.ref_from_cur);
-  io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  if (run.write_outputs) {
+    if (cfg.extraction.save_stab && cfg.extraction.stabilize) {
+      io::write_vid_transf(out.vid_transf, table.ref_from_cur);
+      io::write_registration_log(out.registration, reglog);
+    }
+    io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+  }
   if (rs.store) store.remove();
   res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   res.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   res.rows_written = t.size();
   res.tracks_written = t.index_by_id().size();
+  res.tracks = std::move(t);
+  res.ref_from_cur = std::move(table.ref_from_cur);
   return res;
 }
 

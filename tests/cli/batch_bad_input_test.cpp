@@ -109,11 +109,10 @@ TEST_CASE("cli: batch survives bad videos and reports each and exits non-zero an
   CHECK(fl["status"] == "damaged");
   CHECK(fl["skipped_count"].get<int>() > 0);
   std::set<FrameIndex> skipped;
-  for (const auto& f : fs::directory_iterator(out / "batch_status"))
-    if (f.path().filename().string().rfind("flipped-", 0) == 0 && f.path().string().find(".extract.json") != std::string::npos) {
-      const auto summary = nlohmann::json::parse(test::slurp(f.path()));  // extract's summary: every skipped frame
-      for (const auto& s : summary["skipped_frames"]) skipped.insert(s["frame"].get<FrameIndex>());
-    }
+  {
+    const auto summary = nlohmann::json::parse(test::slurp(out / "flipped_extract.json"));  // extract's summary: every skipped frame
+    for (const auto& s : summary["skipped_frames"]) skipped.insert(s["frame"].get<FrameIndex>());
+  }
   REQUIRE(static_cast<int>(skipped.size()) == fl["skipped_count"].get<int>());
   const TrackTable ft = io::read_tracks(out / "flipped.txt");
   for (const FrameIndex k : ft.frame) CHECK(skipped.count(k) == 0);

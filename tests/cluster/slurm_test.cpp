@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Relative path -> content of the product files under `root` (track files, homographies,
-/// CSVs): not the batch's own records, reports, logs and script, whose times differ.
+/// CSVs): not the batch's own records, reports, logs and script, nor the run records
+/// (`_run.json`, `_extract.json`) and the HTML reports that show them, whose times differ.
 std::map<std::string, std::string> products(const fs::path& root) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
@@ -32,6 +33,8 @@ std::map<std::string, std::string> products(const fs::path& root) {
     if (rel.find("/results/") == std::string::npos || rel.find("batch_") != std::string::npos ||
         rel.find("slurm") != std::string::npos)
       continue;
+    const auto ends = [&](const std::string& suffix) { return rel.size() >= suffix.size() && rel.compare(rel.size() - suffix.size(), suffix.size(), suffix) == 0; };
+    if (ends("_run.json") || ends("_extract.json") || ends("_report.html")) continue;
     out[rel] = test::slurp(e.path());
   }
   return out;

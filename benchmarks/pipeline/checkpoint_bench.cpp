@@ -53,7 +53,7 @@ Setup& setup() {
       cv::warpAffine(scene, f, m, scene.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
       d.frames.push_back(f);
     }
-    for (FrameIndex k = 0; k < 100000; ++k) {
+    for (FrameIndex k = 0; k < 4000; ++k) {  // more than BM_Frame runs at 4K (>= 20 ms a frame)
       Detections dk;
       const double dx = 2.0 * static_cast<double>(k % 8), dy = -1.0 * static_cast<double>(k % 8);
       for (const auto& b : boxes) dk.push_back({{b.box.cx + dx, b.box.cy + dy, b.box.w, b.box.h}, b.class_id, 0.85});

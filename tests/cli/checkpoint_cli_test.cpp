@@ -120,7 +120,10 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
   CHECK_FALSE(fs::exists(out / "clip.checkpoint"));
   const auto j = nlohmann::json::parse(test::slurp(dir / "summary.json"));
   CHECK(j["frames_total"] == kFrames);
-  CHECK(j["resumes"].get<int>() >= 5);
+  // Resumes are counted in the committed state: a resumed run killed before its next checkpoint
+  // leaves the count of the checkpoint it resumed from. The final run resumed at least.
+  CHECK(j["resumes"].get<int>() >= 1);
+  CHECK(j["resumed_after"].get<int>() >= 3);  // at least the first checkpoint (after frames 0-3)
   CHECK(j["status"] == "ok");
   MESSAGE("last resume: after frame " << j["resumed_after"] << " by " << j["resume_method"].get<std::string>());
 

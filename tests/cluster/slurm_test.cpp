@@ -91,7 +91,7 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   REQUIRE(test::run_geotrack("-q batch '" + (dir / "one").string() + "'", dir / "one.log") == 0);
   const auto one = products(dir / "one");
   INFO(test::slurp(dir / "one.log"));
-  REQUIRE(one.size() == 8 * 3);  // track file, _vid_transf.txt and dataset CSV per flight
+  REQUIRE(one.size() == 8 * 4);  // track file, _vid_transf.txt, _registration.csv and dataset CSV per flight
 
   const test::SlurmCluster slurm;
   INFO(slurm.logs());

@@ -68,7 +68,9 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
   INFO("kill frames drawn with seed " << seed);
   std::mt19937 rng(seed);
   std::vector<int> kill_at;
-  for (int lo = 3, i = 0; i < 5; ++i) {
+  // From frame 8 on: the first checkpoint (after frames 0-3, committed at the end of its registration
+  // batch) exists by then, so every kill leaves one.
+  for (int lo = 8, i = 0; i < 5; ++i) {
     const int hi = lo + (kFrames - 2 - lo) / (5 - i);
     kill_at.push_back(std::uniform_int_distribution<int>(lo, std::max(lo, hi - 1))(rng));
     lo = kill_at.back() + 1;

@@ -23,6 +23,12 @@ if(GEOTRACK_BUILD_EXAMPLES)
   if(TARGET geotrack_cli_tests)
     add_dependencies(geotrack_cli_tests geotrack_cli)
   endif()
+  # Real Slurm (slurm-wlm, munge): the tests start and stop a one-machine cluster themselves
+  # (tests/cluster/slurm-cluster.sh); label "cluster".
+  geotrack_add_test_suite(cluster)
+  if(TARGET geotrack_cluster_tests)
+    add_dependencies(geotrack_cluster_tests geotrack_cli)
+  endif()
   # The interactive report in a real browser (headless Chromium driven by playwright-core from npm,
   # installed by scripts/install-npm-deps): screenshots in <build>/tests/report/.
   add_test(NAME "report: the report of a synthetic flight and of the geo-trax sample in headless Chromium"

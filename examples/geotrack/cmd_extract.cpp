@@ -43,7 +43,22 @@ void run(const ExtractArgs& a) {
   validate(cfg);
   const ExtractResult r = extract_video(a.video, cfg, a.det, a.run);
   const OutputPaths out = output_paths(a.video, cfg.output);
-  if (!global_options().quiet) print_summary(r, out, a.run.resolved_registration_threads());
+  if (!global_options().quiet) {
+    print_summary(r, out, a.run.resolved_registration_threads());
+    if (r.resumed_after >= 0)
+      std::fprintf(stderr, "  resumed after frame %lld (%s); %lld frames over %llu resume(s)\n", static_cast<long long>(r.resumed_after),
+                   pipeline::to_string(r.resume_method), static_cast<long long>(r.totals.frames),
+                   static_cast<unsigned long long>(r.totals.resumes));
+    if (r.checkpoints > 0)
+      std::fprintf(stderr, "  %zu checkpoint(s) written in %.0f ms (%.2f %% of the run)\n", r.checkpoints, r.checkpoint_ms,
+                   r.run.wall_s > 0 ? r.checkpoint_ms / 10.0 / r.run.wall_s : 0.0);
+  }
+  // Damage is never silent, not even with --quiet.
+  if (!r.skipped.empty())
+    std::fprintf(stderr, "extract: warning: %s: %zu damaged frame(s) skipped (no rows, no homography): %s\n", a.video.c_str(),
+                 r.skipped.size(), frame_ranges(r.skipped).c_str());
+  if (!r.stopped_early.empty())
+    std::fprintf(stderr, "extract: warning: %s: %s; the outputs cover the frames decoded\n", a.video.c_str(), r.stopped_early.c_str());
   if (!a.summary_json.empty()) {
     const auto j = extract_summary_json(r, a.video, a.run.resolved_registration_threads());
     io::write_file_atomic(a.summary_json, j.dump(2) + "\n");
@@ -83,6 +98,9 @@ void setup(CLI::App& app) {
                   "Frames registered at once on worker threads (same output for any value); default 0 = one per hardware "
                   "thread, at most 8")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--restart", a->run.restart,
+               "Ignore an existing checkpoint (<out>/<stem>.checkpoint/) and start from the first frame; default off (resume "
+               "it when it matches the video, detections, configuration and geotrack version, else stop with an error)");
   cmd->add_option("--summary-json", a->summary_json, "Also write the run summary (frames, timings per stage in ms) as JSON to this file; default none");
   a->overrides.add(cmd);
   cmd->callback([a] { run(*a); });

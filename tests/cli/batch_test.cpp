@@ -14,14 +14,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Relative path -> content of every file under `root`, except the run records (`_run.json`,
-/// `_extract.json`), which hold wall times and dates.
+/// Relative path -> content of every output file under `root`, except the run records (`_run.json`,
+/// `_extract.json`), which hold wall times and dates, and the batch's own report and records
+/// (batch_report.json/.txt, batch_status/), which hold times.
 std::map<std::string, std::string> snapshot(const fs::path& root) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
     const auto name = e.path().filename().string();
+    const std::string rel = fs::relative(e.path(), root).string();
     const auto ends = [&](const std::string& suffix) { return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0; };
-    if (e.is_regular_file() && !ends("_run.json") && !ends("_extract.json")) out[fs::relative(e.path(), root).string()] = test::slurp(e.path());
+    if (e.is_regular_file() && rel.rfind("batch_status", 0) != 0 && name != "batch_report.json" && name != "batch_report.txt" && !ends("_run.json") && !ends("_extract.json")) out[rel] = test::slurp(e.path());
   }
   return out;
 }

@@ -4,5 +4,6 @@
 
 #include "geotrack/features/concepts.hpp"
 #include "geotrack/features/opencv_detectors.hpp"
+#include "geotrack/features/orb.hpp"
 #include "geotrack/features/threshold_models.hpp"
 #include "geotrack/features/types.hpp"

@@ -36,7 +36,7 @@ T make_detector() {
 }
 }  // namespace
 
-TEST_CASE_TEMPLATE("feature detector contract", T, Orb, Sift, RootSift, Brisk, Kaze, Akaze) {
+TEST_CASE_TEMPLATE("feature detector contract", T, Orb, SimdOrb, Sift, RootSift, Brisk, Kaze, Akaze) {
   static_assert(FeatureDetector<T>);
   const cv::Mat img = texture(320, 240);
   T det = make_detector<T>();

@@ -9,3 +9,4 @@ static_assert(geotrack::features::FeatureDetector<geotrack::features::RootSift>)
 static_assert(geotrack::features::FeatureDetector<geotrack::features::Brisk>);
 static_assert(geotrack::features::FeatureDetector<geotrack::features::Kaze>);
 static_assert(geotrack::features::FeatureDetector<geotrack::features::Akaze>);
+static_assert(geotrack::features::FeatureDetector<geotrack::features::SimdOrb>);

@@ -32,6 +32,11 @@ if(GEOTRACK_BUILD_EXAMPLES)
     PROPERTIES LABELS report SKIP_REGULAR_EXPRESSION "GEOTRACK-SKIPPED" TIMEOUT 300 RESOURCE_LOCK chromium)
 endif()
 
+# The Python package's pytest suites (tests/python/), when the package is built.
+if(TARGET geotrack_python)
+  add_subdirectory(python)
+endif()
+
 option(GEOTRACK_TEST_CONSUMERS "Build the consumer projects as tests (needs a non-sanitizer build)" ON)
 if(GEOTRACK_TEST_CONSUMERS AND NOT GEOTRACK_SANITIZE)
   add_test(NAME "consumers: find_package on the installed tree"

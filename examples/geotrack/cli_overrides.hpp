@@ -19,6 +19,14 @@ class ConfigOverrides {
  public:
   void add(CLI::App* cmd) {
     auto s = state_;
+    // First, so that any explicit option given with it is applied after it (declaration order).
+    flag(cmd, "--fast", "Every measured fast choice at once: --fast-registration --gmc registrar (docs/fast-mode.md; options given next to it win); default off (the paper's mode)",
+         [](PipelineConfig& c) {
+           c.stabilo.matcher = registration::MatcherKind::simd;
+           c.stabilo.estimator = registration::EstimatorKind::geotrack;
+           c.stabilo.orb = registration::OrbImpl::geotrack;
+           c.tracker.gmc_method = "registrar";
+         });
     opt(cmd, "--cut-frame-left", s->cut_left, "First frame processed = frames skipped at the start (frames); default 0 (processing.cut_frame_left)",
         [s](PipelineConfig& c) { c.processing.cut_frame_left = s->cut_left; });
     opt(cmd, "--cut-frame-right", s->cut_right, "Last frame processed, inclusive (frame index); default: to the end (processing.cut_frame_right)",
@@ -77,10 +85,14 @@ class ConfigOverrides {
     opt(cmd, "--estimator", s->estimator, "Registration robust fitter: opencv (cv::findHomography) or geotrack (own MAGSAC++); default opencv",
         [s](PipelineConfig& c) { registration::set_config_value(c.stabilo, "estimator", s->estimator, {"", 0, "--estimator"}); })
         ->check(CLI::IsMember({"opencv", "geotrack"}));
-    flag(cmd, "--fast-registration", "Same as --matcher simd --estimator geotrack (issue 9's fast policies); default off",
+    opt(cmd, "--orb", s->orb, "Registration ORB: opencv (cv::ORB) or geotrack (own SIMD ORB, identical keypoints and descriptors, ~2.5x less CPU); default opencv (stabilo.orb_impl)",
+        [s](PipelineConfig& c) { registration::set_config_value(c.stabilo, "orb", s->orb, {"", 0, "--orb"}); })
+        ->check(CLI::IsMember({"opencv", "geotrack"}));
+    flag(cmd, "--fast-registration", "Same as --matcher simd --estimator geotrack --orb geotrack (the fast registration policies); default off",
          [](PipelineConfig& c) {
            c.stabilo.matcher = registration::MatcherKind::simd;
            c.stabilo.estimator = registration::EstimatorKind::geotrack;
+           c.stabilo.orb = registration::OrbImpl::geotrack;
          });
     opt(cmd, "--ransac-method", s->method, "OpenCV robust method code (8 RANSAC, 38 MAGSAC++, ...); default 38 (stabilo.ransac_method)",
         [s](PipelineConfig& c) { c.stabilo.method = s->method; });
@@ -97,7 +109,7 @@ class ConfigOverrides {
  private:
   struct State {
     std::int64_t cut_left = 0, cut_right = -1;
-    std::string folder, model, tracker, gmc, feat, matcher, estimator;
+    std::string folder, model, tracker, gmc, feat, matcher, estimator, orb;
     int imgsz = 1920, max_det = 300, buffer = 30, max_features = 2000, method = 38;
     double conf = 0.25, iou = 0.7, high = 0.5, low = 0.1, newt = 0.6, match = 0.8, downsample = 0.5, thr = 2.0;
     std::int64_t min_len = 3;

@@ -24,7 +24,7 @@ struct SweepArgs {
   int threads = 1, trials = 0, batch = 10, opencv_threads = -1;
   long long seed = -1;
   std::vector<double> hea_eps = {1.0, 2.0};
-  std::string runs;
+  std::string runs, policies = "exact-fast";
   std::vector<std::string> compare, plot;
   bool no_plot = false;
 };
@@ -173,7 +173,10 @@ void run(const SweepArgs& a) {
   if (n_selected == 0) throw make_error({"", 0, "--runs"}, "selects no run of the sweep", a.runs);
   cli::Progress bar("sweep", total, "reg");
   o.progress = [&bar](long long done, long long) { bar.update(done); };
-  const SweepReport rep = run_sweep(combos, scenes, opencv_registrar_factory(), a.out, o);
+  const SweepReport rep = run_sweep(combos, scenes,
+                                     opencv_registrar_factory(a.policies == "opencv" ? CampaignPolicies::opencv
+                                                                                     : CampaignPolicies::exact_fast),
+                                     a.out, o);
   bar.finish();
   const auto results = numbered(read_result_set(a.out));
   if (!a.no_plot && !results.empty()) {
@@ -210,6 +213,10 @@ void setup(CLI::App& app) {
   cmd->add_option("--runs", args->runs, "only these run numbers, e.g. 9 or 1-10,31 (default all)");
   cmd->add_option("--opencv-threads", args->opencv_threads,
                   "OpenCV's internal threads (default: 1 when --threads > 1, else OpenCV's default)");
+  cmd->add_option("--policies", args->policies,
+                  "exact-fast (geotrack's ORB and, for binary descriptors with matcher bf, its SIMD Hamming matcher: "
+                  "the same estimates, faster) or opencv (cv::ORB and the combination's OpenCV matcher); default exact-fast")
+      ->check(CLI::IsMember({"exact-fast", "opencv"}));
   cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");
   cmd->add_option("--compare", args->compare, "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
                                               "HEA/MIoU/time next to the reference; default: run the sweep instead")

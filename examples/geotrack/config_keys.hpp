@@ -34,6 +34,7 @@ inline constexpr const char* kStabiloKeys[] = {
     "rsift_eps",
     "matcher_name",
     "estimator",  // geotrack extension: opencv or geotrack
+    "orb_impl",   // geotrack extension: opencv or geotrack (geotrack's own ORB, the same output)
     "filter_type",
     "filter_ratio",
     "transformation_type",

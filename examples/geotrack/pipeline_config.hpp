@@ -217,7 +217,8 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
           {"matcher_name", "matcher"}, {"filter_type", "filter"}, {"filter_ratio", "ratio"},
           {"transformation_type", "model"}, {"ransac_method", "method"}, {"ransac_epipolar_threshold", "threshold"},
           {"ransac_max_iter", "max_iterations"}, {"ransac_confidence", "confidence"}, {"mask_use", "mask"},
-          {"mask_margin_ratio", "mask_margin"}, {"estimator", "estimator"}};
+          {"mask_margin_ratio", "mask_margin"}, {"estimator", "estimator"},
+          {"orb_impl", "orb"}};
       for (const auto& [yk, rk] : map) {
         const auto v = n[yk];
         if (!v || v.IsNull()) continue;
@@ -404,6 +405,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "sift_enable_precise_upscale" << YAML::Value << s.sift_precise_upscale;
   y << YAML::Key << "matcher_name" << YAML::Value << std::string(registration::to_string(s.matcher));
   y << YAML::Key << "estimator" << YAML::Value << std::string(registration::to_string(s.estimator));
+  y << YAML::Key << "orb_impl" << YAML::Value << std::string(registration::to_string(s.orb));
   y << YAML::Key << "filter_type" << YAML::Value
     << std::string(s.filter == matching::FilterKind::ratio ? "ratio" : s.filter == matching::FilterKind::none ? "none" : "distance");
   y << YAML::Key << "filter_ratio" << YAML::Value << s.ratio;

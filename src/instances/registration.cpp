@@ -8,6 +8,6 @@
 
 namespace geotrack::registration {
 template class Registrar<features::Orb, matching::BruteForceMatcher, robust::OpenCvFitter>;
-template class Registrar<features::Orb, matching::BinaryKnnMatcher, robust::Fitter>;
+template class Registrar<features::SimdOrb, matching::BinaryKnnMatcher, robust::Fitter>;
 template AnyRegistrar make_registrar<>(const RegistrationConfig&);
 }  // namespace geotrack::registration

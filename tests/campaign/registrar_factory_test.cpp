@@ -71,3 +71,38 @@ TEST_CASE("run 9 first trial on scene 00003 matches the authors' code on OpenCV 
   CHECK(metrics::homography_error_norm(h, e.ref_from_cur) == doctest::Approx(w.homography_error_norm[0]).epsilon(1e-9));
   CHECK(metrics::miou_aabb(s.boxes, boxes, e.ref_from_cur) == doctest::Approx(w.mean_iou[0]).epsilon(1e-9));
 }
+
+TEST_CASE("campaign policies: exact-fast swaps in geotrack's ORB and SIMD matcher only where the estimates are identical") {
+  RegistrationParams p;  // run 9: orb, bf
+  const auto fast = to_config(p);
+  CHECK(fast.orb == registration::OrbImpl::geotrack);
+  CHECK(fast.matcher == registration::MatcherKind::simd);
+  const auto cv_cfg = to_config(p, CampaignPolicies::opencv);
+  CHECK(cv_cfg.orb == registration::OrbImpl::opencv);
+  CHECK(cv_cfg.matcher == registration::MatcherKind::bf);
+  p.detector_name = "sift";  // float descriptors keep cv::BFMatcher
+  CHECK(to_config(p).matcher == registration::MatcherKind::bf);
+  p.detector_name = "orb";
+  p.matcher_name = "flann";  // FLANN is approximate: kept
+  CHECK(to_config(p).matcher == registration::MatcherKind::flann);
+
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
+  const auto scenes = load_scenes(test::data_path("songdo-scenes"));
+  REQUIRE(!scenes.empty());
+  for (const Scene& s : scenes) {
+    CAPTURE(s.name);
+    Rng rng(3);
+    const DistortionDraw d = draw_distortion(rng, s.image.cols, s.image.rows);
+    const Homography h = true_homography(d, s.image.cols, s.image.rows);
+    const cv::Mat img = distort_image(s.image, d);
+    const auto boxes = warp_boxes(s.boxes, h, s.image.cols, s.image.rows);
+    AnyRegistrar a = opencv_registrar_factory(CampaignPolicies::exact_fast)(RegistrationParams{});
+    AnyRegistrar b = opencv_registrar_factory(CampaignPolicies::opencv)(RegistrationParams{});
+    a.set_reference(s.image, s.boxes);
+    b.set_reference(s.image, s.boxes);
+    const Estimate ea = a.register_frame(img, boxes);
+    const Estimate eb = b.register_frame(img, boxes);
+    CHECK(ea.status == eb.status);
+    CHECK(ea.ref_from_cur == eb.ref_from_cur);  // bit-identical estimates
+  }
+}

@@ -41,3 +41,25 @@ TEST_CASE("The simd matcher is refused for float descriptors and unknown estimat
   CHECK_THROWS_WITH_AS(registration::set_config_value(c, "estimator", "ransac", {"cfg.yaml", 4, ""}),
                        doctest::Contains("cfg.yaml:4: field 'estimator'"), Error);
 }
+
+TEST_CASE("orb geotrack (own ORB) gives the paper registrar's estimate bit for bit; bad values are named") {
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
+  const auto scene = test::load_scene(test::data_path("songdo-scenes"), "00972");
+  Rng rng(5);
+  const auto warp = test::make_warp(scene, test::random_homography(rng, scene.image.cols, scene.image.rows));
+  registration::RegistrationConfig c;
+  registration::set_config_value(c, "orb", "geotrack");
+  CHECK(c.orb == registration::OrbImpl::geotrack);
+  auto own = registration::make_registrar(c);
+  auto paper = registration::make_registrar({});
+  (void)own.set_reference(scene.image, scene.boxes);
+  (void)paper.set_reference(scene.image, scene.boxes);
+  const auto ro = own.register_frame(warp.image, warp.boxes);
+  const auto rp = paper.register_frame(warp.image, warp.boxes);
+  REQUIRE(rp.ok());
+  CHECK(ro.status == rp.status);
+  CHECK(ro.good_matches == rp.good_matches);
+  CHECK(ro.ref_from_cur == rp.ref_from_cur);
+  CHECK_THROWS_WITH_AS(registration::set_config_value(c, "orb", "fast", {"cfg.yaml", 7, ""}),
+                       doctest::Contains("cfg.yaml:7: field 'orb'"), Error);
+}

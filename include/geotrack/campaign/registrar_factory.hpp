@@ -4,6 +4,7 @@
 /// campaign), built by registration::make_registrar, behind the runner's TrialRegistrar interface.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <utility>
 
@@ -14,9 +15,19 @@
 
 namespace geotrack::campaign {
 
+/// The registration policies of the campaign's trials. Both give the same estimates for every
+/// combination: `exact_fast` replaces OpenCV's ORB by geotrack's (features::SimdOrb, identical
+/// keypoints and descriptors) and, for binary descriptors with `matcher_name bf`, cv::BFMatcher by
+/// geotrack's SIMD Hamming k-NN (identical matches); the fitter stays OpenCV's (the reference's).
+enum class CampaignPolicies : std::uint8_t {
+  exact_fast,  ///< geotrack's exact fast ORB and matcher (the default)
+  opencv,      ///< OpenCV's detector and matcher as named by the combination
+};
+
 /// The registration configuration of a combination (benchmark mode on, mask margin 0.15).
 /// @throws Error naming the parameter for a value the registration does not accept.
-[[nodiscard]] inline registration::RegistrationConfig to_config(const RegistrationParams& p) {
+[[nodiscard]] inline registration::RegistrationConfig to_config(const RegistrationParams& p,
+                                                                CampaignPolicies policies = CampaignPolicies::exact_fast) {
   namespace reg = registration;
   reg::RegistrationConfig c;
   c.detector = reg::parse_detector_kind(p.detector_name, {"", 0, "detector_name"});
@@ -34,6 +45,12 @@ namespace geotrack::campaign {
   c.clahe = p.clahe;
   c.mask = p.mask_use;
   c.benchmark_mode = true;
+  if (policies == CampaignPolicies::exact_fast) {
+    c.orb = reg::OrbImpl::geotrack;
+    const bool binary = c.detector == reg::DetectorKind::orb || c.detector == reg::DetectorKind::brisk ||
+                        c.detector == reg::DetectorKind::akaze;
+    if (binary && c.matcher == reg::MatcherKind::bf) c.matcher = reg::MatcherKind::simd;
+  }
   reg::validate(c);
   return c;
 }
@@ -59,12 +76,13 @@ class OpenCvTrialRegistrar {
   registration::AnyRegistrar r_;
 };
 
-/// The factory the `geotrack sweep` command uses: geotrack's OpenCV registration policies.
+/// The factory the `geotrack sweep` command uses: the combination's registration policies, by
+/// default with geotrack's exact fast ORB and matcher (`CampaignPolicies`).
 /// (Deferred like registration::make_registrar: docs/architecture.md, "Compile cost".)
 template <class = void>
-[[nodiscard]] RegistrarFactory opencv_registrar_factory() {
-  return [](const RegistrationParams& p) {
-    return AnyRegistrar(OpenCvTrialRegistrar(registration::make_registrar(to_config(p))));
+[[nodiscard]] RegistrarFactory opencv_registrar_factory(CampaignPolicies policies = CampaignPolicies::exact_fast) {
+  return [policies](const RegistrationParams& p) {
+    return AnyRegistrar(OpenCvTrialRegistrar(registration::make_registrar(to_config(p, policies))));
   };
 }
 

@@ -26,6 +26,9 @@ enum class DetectorKind : std::uint8_t { orb, sift, rsift, brisk, kaze, akaze };
 enum class MatcherKind : std::uint8_t { bf, flann, simd };
 /// opencv: cv::findHomography / estimateAffine*; geotrack: geotrack's own MAGSAC++ (robust::Fitter).
 enum class EstimatorKind : std::uint8_t { opencv, geotrack };
+/// ORB implementation (detector orb only): opencv: cv::ORB; geotrack: geotrack's own ORB
+/// (features::SimdOrb: the same keypoints, responses, angles and descriptors, ~2.5x less CPU).
+enum class OrbImpl : std::uint8_t { opencv, geotrack };
 
 [[nodiscard]] constexpr std::string_view to_string(DetectorKind k) noexcept {
   constexpr std::string_view names[] = {"orb", "sift", "rsift", "brisk", "kaze", "akaze"};
@@ -37,6 +40,9 @@ enum class EstimatorKind : std::uint8_t { opencv, geotrack };
 [[nodiscard]] constexpr std::string_view to_string(EstimatorKind k) noexcept {
   return k == EstimatorKind::opencv ? "opencv" : "geotrack";
 }
+[[nodiscard]] constexpr std::string_view to_string(OrbImpl k) noexcept {
+  return k == OrbImpl::opencv ? "opencv" : "geotrack";
+}
 
 /// Everything needed to build a registrar at run time. Defaults = the paper's optimum
 /// (§3.4.2): ORB 2000 / K_ref 4000, BF, ratio 0.9, USAC_MAGSAC 38, 2 px, 0.999999, 5000
@@ -45,6 +51,8 @@ struct RegistrationConfig {
   DetectorKind detector = DetectorKind::orb;        ///< feature detector; default orb (the paper)
   MatcherKind matcher = MatcherKind::bf;            ///< descriptor matcher; default bf
   EstimatorKind estimator = EstimatorKind::opencv;  ///< robust fitter implementation; default opencv
+  /// ORB implementation (identical output, so every choice gives the same estimates); default opencv
+  OrbImpl orb = OrbImpl::opencv;
   matching::FilterKind filter = matching::FilterKind::ratio;  ///< match filter; default the ratio test
   double ratio = 0.9;                  ///< ratio test / distance fraction (unitless), (0, 1]; default 0.9
   robust::ModelKind model = robust::ModelKind::projective;  ///< transformation family; default projective
@@ -127,6 +135,11 @@ struct RegistrationConfig {
   if (s == "geotrack") return EstimatorKind::geotrack;
   throw make_error(where, "unknown robust estimator (expected opencv or geotrack)", s);
 }
+[[nodiscard]] inline OrbImpl parse_orb_impl(std::string_view s, const SourceLocation& where = {"", 0, "orb"}) {
+  if (s == "opencv") return OrbImpl::opencv;
+  if (s == "geotrack") return OrbImpl::geotrack;
+  throw make_error(where, "unknown ORB implementation (expected opencv or geotrack)", s);
+}
 [[nodiscard]] inline robust::ModelKind parse_model_kind(std::string_view s, const SourceLocation& where = {"", 0, "model"}) {
   if (s == "projective" || s == "homography") return robust::ModelKind::projective;
   if (s == "affine") return robust::ModelKind::affine;
@@ -168,7 +181,8 @@ inline bool config_bool(std::string_view v, const SourceLocation& w) {
 /// ransac_max_iter], max_features, ref_multiplier, downsample [downsample_ratio], clahe, mask
 /// [use_masks, mask_use], mask_margin, benchmark_mode, precise_upscale, detector_threshold, gpu
 /// (only false: there is no GPU path).
-/// estimator (opencv or geotrack), matcher simd (geotrack's SIMD Hamming k-NN).
+/// estimator (opencv or geotrack), matcher simd (geotrack's SIMD Hamming k-NN), orb [orb_impl]
+/// (opencv or geotrack: geotrack's own ORB, the same output).
 /// @throws Error naming `where` (file, line), the key and the value for an unknown key or a bad value.
 inline void set_config_value(RegistrationConfig& c, std::string_view key, std::string_view value,
                              SourceLocation where = {}) {
@@ -177,6 +191,7 @@ inline void set_config_value(RegistrationConfig& c, std::string_view key, std::s
   if (key == "detector" || key == "detector_name") c.detector = parse_detector_kind(value, w);
   else if (key == "matcher" || key == "matcher_name") c.matcher = parse_matcher_kind(value, w);
   else if (key == "estimator") c.estimator = parse_estimator_kind(value, w);
+  else if (key == "orb" || key == "orb_impl") c.orb = parse_orb_impl(value, w);
   else if (key == "filter" || key == "filter_type") {
     try {
       c.filter = matching::parse_filter_kind(value);

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "geotrack/features/opencv_detectors.hpp"
+#include "geotrack/features/orb.hpp"
 #include "geotrack/matching/binary_knn.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/flann.hpp"
@@ -38,8 +39,9 @@ AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
 }  // namespace detail
 
 /// Builds the registrar a runtime configuration describes: detector by name; BF, FLANN or
-/// geotrack's SIMD matcher; OpenCV's or geotrack's robust fitter. For the defaults this is a
-/// wrapped `PaperRegistrar`; `matcher = simd, estimator = geotrack` gives `FastRegistrar`.
+/// geotrack's SIMD matcher; OpenCV's or geotrack's robust fitter; OpenCV's or geotrack's ORB. For
+/// the defaults this is a wrapped `PaperRegistrar`; `matcher = simd, estimator = geotrack, orb =
+/// geotrack` gives `FastRegistrar`.
 /// (A function template with an unused parameter: the 30 registrar types it can build are
 /// instantiated only in the translation units that call it, or once in `geotrack::instances`;
 /// docs/architecture.md, "Compile cost".)
@@ -56,7 +58,9 @@ AnyRegistrar make_registrar(const RegistrationConfig& c) {
   t.masked = c.mask;
   t.clahe = c.clahe;
   switch (c.detector) {
-    case DetectorKind::orb: return detail::make_with_detector(c, features::Orb());
+    case DetectorKind::orb:
+      if (c.orb == OrbImpl::geotrack) return detail::make_with_detector(c, features::SimdOrb());
+      return detail::make_with_detector(c, features::Orb());
     case DetectorKind::sift: return detail::make_with_detector(c, features::Sift({c.sift_precise_upscale}));
     case DetectorKind::rsift: return detail::make_with_detector(c, features::RootSift({c.sift_precise_upscale}));
     case DetectorKind::brisk: return detail::make_with_detector(c, features::Brisk(t));

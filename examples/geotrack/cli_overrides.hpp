@@ -79,7 +79,7 @@ class ConfigOverrides {
         [s](PipelineConfig& c) { c.stabilo.max_features = s->max_features; });
     opt(cmd, "--downsample", s->downsample, "Registration resize ratio ((0, 1]); default 0.5 (stabilo.downsample_ratio)",
         [s](PipelineConfig& c) { c.stabilo.downsample = s->downsample; });
-    opt(cmd, "--matcher", s->matcher, "Registration matcher: bf, flann, or simd (geotrack's exact SIMD Hamming k-NN, same matches as bf); default bf",
+    opt(cmd, "--matcher", s->matcher, "Registration matcher: bf, flann, or simd (geotrack's exact SIMD Hamming or L2 k-NN, same matches as bf); default bf",
         [s](PipelineConfig& c) { registration::set_config_value(c.stabilo, "matcher", s->matcher, {"", 0, "--matcher"}); })
         ->check(CLI::IsMember({"bf", "flann", "simd"}));
     opt(cmd, "--estimator", s->estimator, "Registration robust fitter: opencv (cv::findHomography) or geotrack (own MAGSAC++); default opencv",

@@ -214,7 +214,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--opencv-threads", args->opencv_threads,
                   "OpenCV's internal threads (default: 1 when --threads > 1, else OpenCV's default)");
   cmd->add_option("--policies", args->policies,
-                  "exact-fast (geotrack's ORB and, for binary descriptors with matcher bf, its SIMD Hamming matcher: "
+                  "exact-fast (geotrack's ORB and, for matcher bf, its exact SIMD Hamming or L2 matcher: "
                   "the same estimates, faster) or opencv (cv::ORB and the combination's OpenCV matcher); default exact-fast")
       ->check(CLI::IsMember({"exact-fast", "opencv"}));
   cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");

@@ -43,8 +43,8 @@ inline void add_register_options(CLI::App* cmd, RegisterOptions& a) {
                                         "or a whole pipeline configuration (its stabilo section); default: none");
   cmd->add_option("--detector", a.detector, "Feature detector: orb, sift, rsift, brisk, kaze, akaze; default orb")
       ->check(CLI::IsMember({"orb", "sift", "rsift", "rootsift", "brisk", "kaze", "akaze"}));
-  cmd->add_option("--matcher", a.matcher, "Descriptor matcher: bf, flann or simd (geotrack's exact SIMD Hamming k-NN, binary "
-                                          "descriptors); default bf")->check(CLI::IsMember({"bf", "flann", "simd"}));
+  cmd->add_option("--matcher", a.matcher, "Descriptor matcher: bf, flann or simd (geotrack's exact SIMD Hamming or L2 k-NN, the "
+                                          "same matches as bf); default bf")->check(CLI::IsMember({"bf", "flann", "simd"}));
   cmd->add_option("--estimator", a.estimator, "Robust fitter: opencv (cv::findHomography with --method) or geotrack (own MAGSAC++); "
                                               "default opencv")->check(CLI::IsMember({"opencv", "geotrack"}));
   cmd->add_option("--filter", a.filter, "Match filter: ratio, none (cross-checked) or distance; default ratio")

@@ -7,4 +7,5 @@
 #include "geotrack/matching/concepts.hpp"
 #include "geotrack/matching/filters.hpp"
 #include "geotrack/matching/flann.hpp"
+#include "geotrack/matching/float_knn.hpp"
 #include "geotrack/matching/types.hpp"

@@ -80,8 +80,8 @@ TEST_CASE("campaign policies: exact-fast swaps in geotrack's ORB and SIMD matche
   const auto cv_cfg = to_config(p, CampaignPolicies::opencv);
   CHECK(cv_cfg.orb == registration::OrbImpl::opencv);
   CHECK(cv_cfg.matcher == registration::MatcherKind::bf);
-  p.detector_name = "sift";  // float descriptors keep cv::BFMatcher
-  CHECK(to_config(p).matcher == registration::MatcherKind::bf);
+  p.detector_name = "sift";  // float descriptors: the exact SIMD L2 matcher
+  CHECK(to_config(p).matcher == registration::MatcherKind::simd);
   p.detector_name = "orb";
   p.matcher_name = "flann";  // FLANN is approximate: kept
   CHECK(to_config(p).matcher == registration::MatcherKind::flann);

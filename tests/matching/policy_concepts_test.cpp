@@ -6,3 +6,4 @@
 static_assert(geotrack::matching::DescriptorMatcher<geotrack::matching::FlannMatcher>);
 static_assert(geotrack::matching::CrossCheckMatcher<geotrack::matching::BruteForceMatcher>);
 static_assert(geotrack::matching::DescriptorMatcher<geotrack::matching::BinaryKnnMatcher>);
+static_assert(geotrack::matching::DescriptorMatcher<geotrack::matching::FloatKnnMatcher>);

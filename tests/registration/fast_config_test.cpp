@@ -33,11 +33,11 @@ TEST_CASE("make_registrar builds the fast policy set from a runtime configuratio
   CHECK(err < 1.0);
 }
 
-TEST_CASE("The simd matcher is refused for float descriptors and unknown estimators are errors") {
+TEST_CASE("The simd matcher takes float descriptors too (exact L2) and unknown estimators are errors") {
   registration::RegistrationConfig c;
   registration::set_config_value(c, "detector", "sift");
   registration::set_config_value(c, "matcher", "simd");
-  CHECK_THROWS_WITH_AS((void)registration::make_registrar(c), doctest::Contains("binary descriptors"), Error);
+  CHECK_NOTHROW((void)registration::make_registrar(c));
   CHECK_THROWS_WITH_AS(registration::set_config_value(c, "estimator", "ransac", {"cfg.yaml", 4, ""}),
                        doctest::Contains("cfg.yaml:4: field 'estimator'"), Error);
 }

@@ -17,8 +17,8 @@ namespace geotrack::campaign {
 
 /// The registration policies of the campaign's trials. Both give the same estimates for every
 /// combination: `exact_fast` replaces OpenCV's ORB by geotrack's (features::SimdOrb, identical
-/// keypoints and descriptors) and, for binary descriptors with `matcher_name bf`, cv::BFMatcher by
-/// geotrack's SIMD Hamming k-NN (identical matches); the fitter stays OpenCV's (the reference's).
+/// keypoints and descriptors) and, with `matcher_name bf`, cv::BFMatcher by geotrack's exact SIMD
+/// k-NN (Hamming or L2, identical matches); the fitter stays OpenCV's (the reference's).
 enum class CampaignPolicies : std::uint8_t {
   exact_fast,  ///< geotrack's exact fast ORB and matcher (the default)
   opencv,      ///< OpenCV's detector and matcher as named by the combination
@@ -47,9 +47,7 @@ enum class CampaignPolicies : std::uint8_t {
   c.benchmark_mode = true;
   if (policies == CampaignPolicies::exact_fast) {
     c.orb = reg::OrbImpl::geotrack;
-    const bool binary = c.detector == reg::DetectorKind::orb || c.detector == reg::DetectorKind::brisk ||
-                        c.detector == reg::DetectorKind::akaze;
-    if (binary && c.matcher == reg::MatcherKind::bf) c.matcher = reg::MatcherKind::simd;
+    if (c.matcher == reg::MatcherKind::bf) c.matcher = reg::MatcherKind::simd;
   }
   reg::validate(c);
   return c;

@@ -21,8 +21,9 @@
 namespace geotrack::registration {
 
 enum class DetectorKind : std::uint8_t { orb, sift, rsift, brisk, kaze, akaze };
-/// bf: OpenCV brute force; flann: OpenCV FLANN; simd: geotrack's exact SIMD Hamming k-NN (binary
-/// descriptors only; the same matches as bf, several times faster).
+/// bf: OpenCV brute force; flann: OpenCV FLANN; simd: geotrack's exact SIMD k-NN, the same
+/// matches as bf, faster (Hamming for binary descriptors: matching::BinaryKnnMatcher; L2 for float
+/// ones: matching::FloatKnnMatcher).
 enum class MatcherKind : std::uint8_t { bf, flann, simd };
 /// opencv: cv::findHomography / estimateAffine*; geotrack: geotrack's own MAGSAC++ (robust::Fitter).
 enum class EstimatorKind : std::uint8_t { opencv, geotrack };
@@ -230,10 +231,6 @@ inline void validate(const RegistrationConfig& c) {
   validate(registrar_options(c));
   if (c.estimator == EstimatorKind::opencv) robust::OpenCvFitter::validate(fitter_options(c));
   else robust::Fitter::validate(geotrack_fitter_options(c));
-  const bool binary = c.detector == DetectorKind::orb || c.detector == DetectorKind::brisk || c.detector == DetectorKind::akaze;
-  if (c.matcher == MatcherKind::simd && !binary)
-    throw make_error({"", 0, "matcher"}, "the simd matcher needs binary descriptors (orb, brisk or akaze), not " +
-                                             std::string(to_string(c.detector)), "simd");
 }
 
 }  // namespace geotrack::registration

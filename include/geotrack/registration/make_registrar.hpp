@@ -12,6 +12,7 @@
 #include "geotrack/matching/binary_knn.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/flann.hpp"
+#include "geotrack/matching/float_knn.hpp"
 #include "geotrack/registration/any_registrar.hpp"
 #include "geotrack/registration/config.hpp"
 #include "geotrack/registration/registrar.hpp"
@@ -32,8 +33,10 @@ AnyRegistrar make_with(const RegistrationConfig& c, D d, Mt m) {
 template <class D>
 AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
   if (c.matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
-  if constexpr (D::kind() == features::DescriptorKind::binary)
-    if (c.matcher == MatcherKind::simd) return make_with(c, std::move(d), matching::BinaryKnnMatcher());
+  if (c.matcher == MatcherKind::simd) {
+    if constexpr (D::kind() == features::DescriptorKind::binary) return make_with(c, std::move(d), matching::BinaryKnnMatcher());
+    else return make_with(c, std::move(d), matching::FloatKnnMatcher());
+  }
   return make_with(c, std::move(d), matching::BruteForceMatcher());
 }
 }  // namespace detail

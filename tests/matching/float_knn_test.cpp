@@ -99,7 +99,7 @@ TEST_CASE("float knn: equal to cv::BFMatcher(NORM_L2) on SIFT and KAZE descripto
   }
 }
 
-TEST_CASE("float knn: odd widths, ties, duplicate rows, tiny train sets on every path") {
+TEST_CASE("float knn: odd widths and ties and duplicate rows and tiny train sets on every path") {
   cv::RNG rng(19);
   for (const int cols : {1, 7, 16, 17, 61, 64, 100, 128, 130}) {
     for (const bool coarse : {false, true}) {

@@ -42,7 +42,7 @@ TEST_CASE("The simd matcher takes float descriptors too (exact L2) and unknown e
                        doctest::Contains("cfg.yaml:4: field 'estimator'"), Error);
 }
 
-TEST_CASE("orb geotrack (own ORB) gives the paper registrar's estimate bit for bit; bad values are named") {
+TEST_CASE("orb geotrack (own ORB) gives the paper registrar's estimate bit for bit and bad values are named") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
   const auto scene = test::load_scene(test::data_path("songdo-scenes"), "00972");
   Rng rng(5);

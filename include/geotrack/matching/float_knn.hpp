@@ -76,6 +76,15 @@ inline float l2sqr_portable(const float* a, const float* b, int n) noexcept {
 }
 
 #if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
+__attribute__((target("avx2"))) inline __m256 l2_no_contract_v(__m256 v) noexcept {
+  __asm__("" : "+v"(v));
+  return v;
+}
+__attribute__((target("avx512f"))) inline __m512 l2_no_contract_v(__m512 v) noexcept {
+  __asm__("" : "+v"(v));
+  return v;
+}
+
 /// Four train rows against one query (AVX2: accumulators 0-1 and 2-3 in two registers).
 __attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const float* const t[4], int n, float out[4]) noexcept {
   // Named accumulators (not arrays) so that they stay in registers.
@@ -86,8 +95,8 @@ __attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const fl
   {                                                                             \
     const __m256 d0 = _mm256_sub_ps(q0, _mm256_loadu_ps(t##k + j));            \
     const __m256 d1 = _mm256_sub_ps(q1, _mm256_loadu_ps(t##k + j + 8));        \
-    lo##k = _mm256_add_ps(l2_no_contract(_mm256_mul_ps(d0, d0)), lo##k);       \
-    hi##k = _mm256_add_ps(l2_no_contract(_mm256_mul_ps(d1, d1)), hi##k);       \
+    lo##k = _mm256_add_ps(l2_no_contract_v(_mm256_mul_ps(d0, d0)), lo##k);       \
+    hi##k = _mm256_add_ps(l2_no_contract_v(_mm256_mul_ps(d1, d1)), hi##k);       \
   }
   for (; j <= n - 16; j += 16) {
     const __m256 q0 = _mm256_loadu_ps(q + j), q1 = _mm256_loadu_ps(q + j + 8);
@@ -128,17 +137,19 @@ __attribute__((target("avx512f"))) inline void l2sqr4_avx512(const float* q, con
     const __m512 d1 = _mm512_sub_ps(qv, _mm512_loadu_ps(t1 + j));
     const __m512 d2 = _mm512_sub_ps(qv, _mm512_loadu_ps(t2 + j));
     const __m512 d3 = _mm512_sub_ps(qv, _mm512_loadu_ps(t3 + j));
-    acc0 = _mm512_add_ps(l2_no_contract(_mm512_mul_ps(d0, d0)), acc0);
-    acc1 = _mm512_add_ps(l2_no_contract(_mm512_mul_ps(d1, d1)), acc1);
-    acc2 = _mm512_add_ps(l2_no_contract(_mm512_mul_ps(d2, d2)), acc2);
-    acc3 = _mm512_add_ps(l2_no_contract(_mm512_mul_ps(d3, d3)), acc3);
+    acc0 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d0, d0)), acc0);
+    acc1 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d1, d1)), acc1);
+    acc2 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d2, d2)), acc2);
+    acc3 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d3, d3)), acc3);
   }
   const __m512 acc[4] = {acc0, acc1, acc2, acc3};
   if (j == n) {  // no tail: the reduction of the four rows at once, in the same order
     __m128 x[4];
     for (int r = 0; r < 4; ++r) {
-      const __m128 a01 = _mm_add_ps(_mm512_castps512_ps128(acc[r]), _mm512_extractf32x4_ps(acc[r], 1));
-      x[r] = _mm_add_ps(_mm_add_ps(a01, _mm512_extractf32x4_ps(acc[r], 2)), _mm512_extractf32x4_ps(acc[r], 3));
+      alignas(64) float a[16];
+      _mm512_store_ps(a, acc[r]);
+      const __m128 a01 = _mm_add_ps(_mm_load_ps(a), _mm_load_ps(a + 4));
+      x[r] = _mm_add_ps(_mm_add_ps(a01, _mm_load_ps(a + 8)), _mm_load_ps(a + 12));
     }
     _MM_TRANSPOSE4_PS(x[0], x[1], x[2], x[3]);  // x[l] = lane l of the four rows
     _mm_storeu_ps(out, _mm_add_ps(_mm_add_ps(x[0], x[2]), _mm_add_ps(x[1], x[3])));

@@ -8,9 +8,11 @@
 #include <utility>
 
 #include "geotrack/features/opencv_detectors.hpp"
+#include "geotrack/features/orb.hpp"
 #include "geotrack/matching/binary_knn.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/flann.hpp"
+#include "geotrack/matching/float_knn.hpp"
 #include "geotrack/registration/any_registrar.hpp"
 #include "geotrack/registration/config.hpp"
 #include "geotrack/registration/registrar.hpp"
@@ -31,15 +33,18 @@ AnyRegistrar make_with(const RegistrationConfig& c, D d, Mt m) {
 template <class D>
 AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
   if (c.matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
-  if constexpr (D::kind() == features::DescriptorKind::binary)
-    if (c.matcher == MatcherKind::simd) return make_with(c, std::move(d), matching::BinaryKnnMatcher());
+  if (c.matcher == MatcherKind::simd) {
+    if constexpr (D::kind() == features::DescriptorKind::binary) return make_with(c, std::move(d), matching::BinaryKnnMatcher());
+    else return make_with(c, std::move(d), matching::FloatKnnMatcher());
+  }
   return make_with(c, std::move(d), matching::BruteForceMatcher());
 }
 }  // namespace detail
 
 /// Builds the registrar a runtime configuration describes: detector by name; BF, FLANN or
-/// geotrack's SIMD matcher; OpenCV's or geotrack's robust fitter. For the defaults this is a
-/// wrapped `PaperRegistrar`; `matcher = simd, estimator = geotrack` gives `FastRegistrar`.
+/// geotrack's SIMD matcher; OpenCV's or geotrack's robust fitter; OpenCV's or geotrack's ORB. For
+/// the defaults this is a wrapped `PaperRegistrar`; `matcher = simd, estimator = geotrack, orb =
+/// geotrack` gives `FastRegistrar`.
 /// (A function template with an unused parameter: the 30 registrar types it can build are
 /// instantiated only in the translation units that call it, or once in `geotrack::instances`;
 /// docs/architecture.md, "Compile cost".)
@@ -56,7 +61,9 @@ AnyRegistrar make_registrar(const RegistrationConfig& c) {
   t.masked = c.mask;
   t.clahe = c.clahe;
   switch (c.detector) {
-    case DetectorKind::orb: return detail::make_with_detector(c, features::Orb());
+    case DetectorKind::orb:
+      if (c.orb == OrbImpl::geotrack) return detail::make_with_detector(c, features::SimdOrb());
+      return detail::make_with_detector(c, features::Orb());
     case DetectorKind::sift: return detail::make_with_detector(c, features::Sift({c.sift_precise_upscale}));
     case DetectorKind::rsift: return detail::make_with_detector(c, features::RootSift({c.sift_precise_upscale}));
     case DetectorKind::brisk: return detail::make_with_detector(c, features::Brisk(t));

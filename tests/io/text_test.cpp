@@ -2,8 +2,11 @@
 /// @file Tests of line-numbered reading, field parsing errors and atomic writes.
 #include <doctest/doctest.h>
 
+#include <clocale>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <limits>
 
 #include "geotrack/io/text.hpp"
 #include "test_support.hpp"
@@ -61,4 +64,60 @@ TEST_CASE("AtomicWriter replaces the file only on commit") {
   }
   CHECK(io::read_file(path) == "new\n");
   CHECK_THROWS_AS((void)io::read_file(dir / "missing.txt"), Error);
+}
+
+TEST_CASE("Numbers: a second sign is rejected and out-of-range values saturate like Python's float()") {
+  const SourceLocation where{"dets.txt", 2, "w"};
+  // from_chars after a skipped '+' read "-3": "+-3" parsed as -3.
+  CHECK_THROWS_WITH_AS((void)io::parse_double("+-3", where), "dets.txt:2: field 'w': not a number (value '+-3')", Error);
+  CHECK_THROWS_AS((void)io::parse_double("++3", where), Error);
+  CHECK_THROWS_AS((void)io::parse_int("+-3", where), Error);
+  CHECK_THROWS_AS((void)io::parse_int("+", where), Error);
+  CHECK(io::parse_double("+3", where) == 3);
+  CHECK(io::parse_int("+7", where) == 7);
+  CHECK(std::isnan(io::parse_double("+nan", where)));
+  // The overflow fallback ignored trailing text: "1e999abc" was inf.
+  CHECK_THROWS_AS((void)io::parse_double("1e999abc", where), Error);
+  CHECK_THROWS_AS((void)io::parse_double("1e-999 x", where), Error);
+  CHECK_THROWS_AS((void)io::parse_int("1e999abc", where), Error);
+  // Saturation as float(): overflow -> +-inf, underflow -> +-0 (denormals are exact).
+  CHECK(io::parse_double("1e999", where) == std::numeric_limits<double>::infinity());
+  CHECK(io::parse_double("-123.4e400", where) == -std::numeric_limits<double>::infinity());
+  CHECK(io::parse_double("+0.0000001e-320", where) == 0.0);
+  CHECK(std::signbit(io::parse_double("-1e-400", where)));
+  CHECK(io::parse_double("-1e-400", where) == 0.0);
+  CHECK(io::parse_double("1e-320", where) > 0);
+  CHECK(io::parse_double("0.000e9999999999999999999", where) == 0.0);
+  CHECK(io::parse_double("1e-323", where) == std::numeric_limits<double>::denorm_min() * 2);
+}
+
+TEST_CASE("Numbers do not depend on the C locale") {
+  // A locale whose decimal point is ',' made the strtod fallback stop at the '.': "1.5e-400" was 1.
+  // A locale with only LC_NUMERIC defined (the other categories default), compiled by localedef.
+  test::TempDir dir;
+  {
+    std::ofstream def(dir / "comma.def");
+    def << "comment_char %\nescape_char /\nLC_NUMERIC\ndecimal_point \",\"\nthousands_sep \".\"\ngrouping 3;3\nEND LC_NUMERIC\n";
+  }
+  const std::string cmd = "localedef -c -i '" + (dir / "comma.def").string() + "' -f UTF-8 '" + (dir / "xx_XX.UTF-8").string() +
+                          "' >/dev/null 2>&1";
+  const char* old_path = std::getenv("LOCPATH");
+  const std::string saved_path = old_path ? old_path : "";
+  const std::string saved_locale = std::setlocale(LC_NUMERIC, nullptr);
+  (void)std::system(cmd.c_str());  // exits 1 for the missing categories; the locale is written anyway
+  ::setenv("LOCPATH", dir.path().c_str(), 1);
+  const char* loc = std::setlocale(LC_NUMERIC, "xx_XX.UTF-8");
+  if (loc == nullptr) {
+    MESSAGE("localedef is not available or its locale does not load: the locale case is not checked");
+  } else {
+    const SourceLocation where{"f.txt", 1, "x"};
+    REQUIRE(std::strtod("2.5", nullptr) == 2.0);  // the locale is active: the C library stops at the '.'
+    CHECK(io::parse_double("1.5e-400", where) == 0.0);
+    CHECK(io::parse_double("2.5e400", where) == std::numeric_limits<double>::infinity());
+    CHECK(io::parse_double("2.5", where) == 2.5);
+    CHECK(io::parse_int("3.0", where) == 3);
+  }
+  std::setlocale(LC_NUMERIC, saved_locale.c_str());
+  if (old_path) ::setenv("LOCPATH", saved_path.c_str(), 1);
+  else ::unsetenv("LOCPATH");
 }

@@ -4,10 +4,10 @@
 /// (temporary file + rename, so nothing already written is lost or half-written).
 #pragma once
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -55,11 +55,21 @@ class AtomicWriter {
   }
   [[nodiscard]] std::ostream& stream() noexcept { return out_; }
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
-  /// Flushes, closes and renames the temporary file onto the target. @throws Error on I/O failure.
+  /// Flushes, closes and renames the temporary file onto the target. @throws Error on I/O failure
+  /// (a full disk, a file-size limit: the message names the file and the system's reason); the
+  /// temporary file is then removed by the destructor and `path` keeps its old content.
   void commit() {
-    out_.flush();
-    if (!out_) throw make_error({tmp_.string()}, "write error");
-    out_.close();
+    int e = out_ ? 0 : errno;  // a buffered write already failed: errno still holds its reason
+    if (out_) {
+      errno = 0;
+      out_.flush();
+      if (out_) out_.close();
+      if (!out_) e = errno;
+    }
+    if (!out_) {
+      throw make_error({path_.string()}, std::string("write error") + (e ? ": " + std::generic_category().message(e) : std::string()) +
+                                             " (the previous content is kept)");
+    }
     std::error_code ec;
     std::filesystem::rename(tmp_, path_, ec);
     if (ec) throw make_error({path_.string()}, "cannot rename temporary file into place: " + ec.message());
@@ -144,21 +154,64 @@ class LineReader {
   return out;
 }
 
-/// Parses a floating-point field (accepts `nan`, `inf`, `-inf`; empty -> error).
-/// @throws Error naming `where` and the value.
+namespace detail {
+/// Start of the number after an optional '+' (from_chars takes no '+'); nullptr for a second sign
+/// ("+-3", "++3"), which from_chars would otherwise read as the number after it.
+[[nodiscard]] inline const char* after_plus(std::string_view f) noexcept {
+  if (f.empty() || f.front() != '+') return f.data();
+  if (f.size() > 1 && (f[1] == '+' || f[1] == '-')) return nullptr;
+  return f.data() + 1;
+}
+/// The value of a decimal number that from_chars found out of range, the way Python's float()
+/// saturates it: +-inf when it overflows, +-0 when it underflows. No strtod: it depends on the
+/// C locale (a ',' decimal point would stop it at the '.').
+[[nodiscard]] inline double saturated(std::string_view t) noexcept {
+  const bool neg = !t.empty() && t.front() == '-';
+  if (neg) t.remove_prefix(1);
+  // Decimal exponent of the first non-zero digit: its position relative to the point + the exponent.
+  long long lead = 0;  // digits before the point, after leading zeros; or -(zeros after the point) - 1
+  std::size_t i = 0;
+  bool seen_nonzero = false, after_point = false;
+  long long zeros_after_point = 0;
+  for (; i < t.size() && t[i] != 'e' && t[i] != 'E'; ++i) {
+    if (t[i] == '.') {
+      after_point = true;
+      continue;
+    }
+    if (!seen_nonzero && t[i] == '0') {
+      zeros_after_point += after_point;
+      continue;
+    }
+    if (!seen_nonzero) lead = after_point ? -zeros_after_point - 1 : 0, seen_nonzero = true;
+    else if (!after_point) ++lead;
+  }
+  long long exp10 = 0;
+  if (i < t.size()) {
+    ++i;
+    const bool eneg = i < t.size() && t[i] == '-';
+    if (i < t.size() && (t[i] == '-' || t[i] == '+')) ++i;
+    for (; i < t.size() && exp10 < 1000000; ++i) exp10 = exp10 * 10 + (t[i] - '0');
+    if (eneg) exp10 = -exp10;
+  }
+  const double mag = seen_nonzero && lead + exp10 >= 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  return neg ? -mag : mag;
+}
+}  // namespace detail
+
+/// Parses a floating-point field like Python's float(): decimal or exponent notation, an optional
+/// sign, `nan`, `inf`, `infinity`; a value beyond the double range saturates to +-inf (overflow) or
+/// +-0 (underflow). Independent of the C locale. Empty fields, a second sign ("+-3") and trailing
+/// text are errors. @throws Error naming `where` and the value.
 [[nodiscard]] inline double parse_double(std::string_view field, const SourceLocation& where) {
   const std::string_view f = trim(field);
   if (f.empty()) throw make_error(where, "expected a number, found an empty field");
+  const char* first = detail::after_plus(f);
+  const char* const last = f.data() + f.size();
+  if (first == nullptr) throw make_error(where, "not a number", f);
   double v = 0;
-  const char* first = f.data();
-  if (*first == '+') ++first;
-  const auto [ptr, ec] = std::from_chars(first, f.data() + f.size(), v);
-  if (ec == std::errc::result_out_of_range) {
-    // Denormals and overflow: fall back to strtod, which saturates like Python's float().
-    const std::string s(f);
-    return std::strtod(s.c_str(), nullptr);
-  }
-  if (ec != std::errc() || ptr != f.data() + f.size()) throw make_error(where, "not a number", f);
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (ptr != last || (ec != std::errc() && ec != std::errc::result_out_of_range)) throw make_error(where, "not a number", f);
+  if (ec == std::errc::result_out_of_range) return detail::saturated(std::string_view(first, static_cast<std::size_t>(last - first)));
   return v;
 }
 
@@ -168,8 +221,8 @@ class LineReader {
   const std::string_view f = trim(field);
   if (f.empty()) throw make_error(where, "expected an integer, found an empty field");
   std::int64_t v = 0;
-  const char* first = f.data();
-  if (*first == '+') ++first;
+  const char* first = detail::after_plus(f);
+  if (first == nullptr) throw make_error(where, "not an integer", f);
   const auto [ptr, ec] = std::from_chars(first, f.data() + f.size(), v);
   if (ec == std::errc() && ptr == f.data() + f.size()) return v;
   const double d = parse_double(f, where);

@@ -30,7 +30,10 @@ add_library(geotrack::media ALIAS geotrack_media)
 set_target_properties(geotrack_media PROPERTIES EXPORT_NAME media)
 target_link_libraries(geotrack_media INTERFACE geotrack_core PkgConfig::GEOTRACK_LIBAV)
 
+# pugixml for the Pascal VOC reader (io/voc.hpp).
+find_package(pugixml REQUIRED)
+
 add_library(geotrack_geotrack INTERFACE)
 add_library(geotrack::geotrack ALIAS geotrack_geotrack)
 set_target_properties(geotrack_geotrack PROPERTIES EXPORT_NAME geotrack)
-target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media)
+target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media pugixml::pugixml)

@@ -16,6 +16,7 @@
 #include "command.hpp"
 #include "geotrack/io/coco.hpp"
 #include "geotrack/io/detection_sets.hpp"
+#include "geotrack/io/voc.hpp"
 #include "geotrack/metrics/detection.hpp"
 #include "plot/detection_figures.hpp"
 

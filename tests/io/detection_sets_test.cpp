@@ -5,6 +5,7 @@
 
 #include "geotrack/io/coco.hpp"
 #include "geotrack/io/detection_sets.hpp"
+#include "geotrack/io/voc.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;

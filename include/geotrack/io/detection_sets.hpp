@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Detection data sets for evaluation: ground truth or predictions of many images, read from
-/// YOLO label folders or Pascal VOC XML folders (COCO JSON: io/coco.hpp). Boxes are in pixels.
+/// YOLO label folders (Pascal VOC XML: io/voc.hpp, COCO JSON: io/coco.hpp). Boxes are in pixels.
 #pragma once
 
 #include <algorithm>
@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "geotrack/core/tables.hpp"
-#include "geotrack/io/detail/xml.hpp"
 #include "geotrack/io/text.hpp"
 #include "geotrack/io/yolo.hpp"
 
@@ -88,68 +87,6 @@ struct ImageSize {
   std::string known;
   for (const auto& s : names) known += (known.empty() ? "" : ",") + s;
   throw make_error(where, "unknown class name (known: " + known + ")", n);
-}
-
-/// Options of the Pascal VOC reader.
-struct VocOptions {
-  std::vector<std::string> class_names = paper_class_names();  ///< name of class id i
-  bool skip_difficult = false;  ///< drop objects with <difficult>1</difficult> (default: keep them)
-};
-
-/// Reads one Pascal VOC annotation: `<annotation><filename/><size><width/><height/></size>
-/// <object><name/><difficult/><bndbox><xmin/><ymin/><xmax/><ymax/></bndbox>[<score/>|<confidence/>]
-/// </object>...</annotation>`. Corners are taken as they are (no 1-based shift, paper convention:
-/// no half-pixel shifts); a missing score reads as 1. The image name is the XML file's stem.
-/// @throws Error naming the file, line and element for missing or malformed values.
-[[nodiscard]] inline LabeledImage read_voc_file(const std::filesystem::path& path, const VocOptions& opt = {}) {
-  const std::string text = read_file(path);
-  const auto root = detail::XmlParser(path.string(), text).parse();
-  const std::string file = path.string();
-  if (root.name != "annotation") throw make_error({file, root.line, root.name}, "root element must be <annotation>");
-  auto number = [&](const detail::XmlElement& parent, std::string_view n) {
-    const auto* e = parent.child(n);
-    if (!e) throw make_error({file, parent.line, std::string(n)}, "missing element <" + std::string(n) + ">");
-    const double v = parse_double(e->text, {file, e->line, std::string(n)});
-    if (!std::isfinite(v)) throw make_error({file, e->line, std::string(n)}, "value is not finite", e->text);
-    return v;
-  };
-  LabeledImage im;
-  im.name = path.stem().string();
-  if (const auto* size = root.child("size")) im.width = number(*size, "width"), im.height = number(*size, "height");
-  for (const auto& obj : root.children) {
-    if (obj.name != "object") continue;
-    const auto* nm = obj.child("name");
-    if (!nm) throw make_error({file, obj.line, "name"}, "missing element <name> in <object>");
-    if (opt.skip_difficult) {
-      if (const auto* d = obj.child("difficult"); d && trim(d->text) == "1") continue;
-    }
-    const auto* bb = obj.child("bndbox");
-    if (!bb) throw make_error({file, obj.line, "bndbox"}, "missing element <bndbox> in <object>");
-    const BoxXyxy c{number(*bb, "xmin"), number(*bb, "ymin"), number(*bb, "xmax"), number(*bb, "ymax")};
-    if (c.x2 < c.x1 || c.y2 < c.y1) throw make_error({file, bb->line, "bndbox"}, "xmax < xmin or ymax < ymin");
-    double score = 1.0;
-    if (obj.child("score")) score = number(obj, "score");
-    else if (obj.child("confidence")) score = number(obj, "confidence");
-    const std::string cls(trim(nm->text));
-    im.boxes.push_back({Box::from_xyxy(c), class_from_name(cls, opt.class_names, {file, nm->line, "name"}), score});
-  }
-  return im;
-}
-
-/// Reads every `*.xml` in `dir` (not recursive) as Pascal VOC annotations.
-[[nodiscard]] inline DetectionSet read_voc_folder(const std::filesystem::path& dir, const VocOptions& opt = {}) {
-  if (!std::filesystem::is_directory(dir)) throw make_error({dir.string()}, "not a folder of VOC XML files");
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ".xml") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  DetectionSet set;
-  for (std::size_t i = 0; i < opt.class_names.size(); ++i) set.class_names[static_cast<ClassId>(i)] = opt.class_names[i];
-  for (const auto& f : files) {
-    auto im = read_voc_file(f, opt);
-    set.images.emplace(im.name, std::move(im));
-  }
-  return set;
 }
 
 }  // namespace geotrack::io

@@ -14,6 +14,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "command.hpp"
+#include "config_files.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/io/text.hpp"
 #include "outputs.hpp"
@@ -95,15 +96,9 @@ std::vector<fs::path> discover(const fs::path& input, const Discovery& d) {
     std::sort(out.begin(), out.end());
     return out;
   }
-  io::LineReader r(input);
-  std::string_view line;
-  while (r.next(line)) {
-    const auto t = io::trim(line);
-    if (t.empty() || t.front() == '#') continue;
-    fs::path p{std::string(t)};
-    if (p.is_relative()) p = input.parent_path() / p;
-    if (!fs::exists(p)) throw make_error(r.where("video"), "video not found", std::string(t));
-    out.push_back(p);
+  for (const ManifestEntry& e : read_manifest(input)) {
+    if (!fs::exists(e.video)) throw make_error(e.where, "video not found", e.video.string());
+    out.push_back(e.video);
   }
   return out;
 }

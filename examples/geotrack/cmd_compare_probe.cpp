@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "config_files.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/metrics/probe.hpp"
 
@@ -17,30 +18,6 @@ struct Args {
   long long vehicle = 0;
   double min_speed = 1.0;
 };
-
-/// Reference CSV with a header naming `x`, `y` (local CRS, m) and `speed` (km/h) columns
-/// (Local_X / Local_Y / Vehicle_Speed are accepted too).
-void read_reference(const std::string& path, std::vector<geotrack::Vec2>& p, std::vector<double>& v) {
-  using namespace geotrack;
-  io::LineReader r(path);
-  std::string_view line;
-  if (!r.next(line)) throw make_error({path}, "empty reference CSV");
-  const auto h = io::split(line, ',');
-  auto col = [&](std::initializer_list<std::string_view> names) {
-    for (std::size_t i = 0; i < h.size(); ++i)
-      for (auto n : names)
-        if (h[i] == n) return i;
-    throw make_error(r.where(std::string(*names.begin())), "reference CSV header lacks the column", line);
-  };
-  const std::size_t cx = col({"x", "Local_X"}), cy = col({"y", "Local_Y"}), cv = col({"speed", "Vehicle_Speed"});
-  while (r.next(line)) {
-    if (io::trim(line).empty()) continue;
-    const auto f = io::split(line, ',');
-    if (f.size() != h.size()) throw make_error(r.where(), "field count differs from the header");
-    p.emplace_back(io::parse_double(f[cx], r.where("x")), io::parse_double(f[cy], r.where("y")));
-    v.push_back(io::parse_double(f[cv], r.where("speed")));
-  }
-}
 
 void setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
@@ -60,7 +37,7 @@ void setup(CLI::App& app) {
     if (traj.empty()) throw make_error({a->dataset, 0, "Vehicle_ID"}, "no rows for this vehicle", std::to_string(a->vehicle));
     std::vector<Vec2> ref;
     std::vector<double> rv;
-    read_reference(a->reference, ref, rv);
+    geotrack::cli::read_probe_reference(a->reference, ref, rv);
     const auto s = metrics::compare_probe(traj, speed, ref, rv, {.min_ref_speed = a->min_speed});
     nlohmann::json j = {{"status", std::string(to_string(s.status))}, {"vehicle_id", a->vehicle},
                         {"trajectory_points", traj.size()}, {"reference_points", ref.size()},

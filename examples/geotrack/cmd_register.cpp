@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "config_files.hpp"
 #include "geotrack/core/numeric.hpp"
 #include "geotrack/io/yolo.hpp"
 #include "geotrack/registration.hpp"
@@ -50,32 +51,13 @@ std::vector<Box> read_boxes(const std::string& path, const std::string& format, 
   return out;
 }
 
-/// Applies a YAML or JSON mapping of registration keys (config.hpp's set_config_value).
-void apply_config_file(registration::RegistrationConfig& c, const std::string& path) {
-  if (!fs::exists(path)) throw make_error({path, 0, ""}, "configuration file not found");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw make_error({path, e.mark.line + 1, ""}, std::string("cannot parse the configuration: ") + e.msg);
-  }
-  if (root.IsNull()) return;
-  if (!root.IsMap()) throw make_error({path, 0, ""}, "the configuration must be a mapping of registration keys");
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (!kv.second.IsScalar())
-      throw make_error({path, kv.second.Mark().line + 1, key}, "expected a single value");
-    registration::set_config_value(c, key, kv.second.Scalar(), {path, kv.second.Mark().line + 1, ""});
-  }
-}
-
 std::string status_line(const registration::RegistrationReport& r) {
   return std::string(to_string(r.status)) + " (fallback " + std::string(registration::to_string(r.fallback)) + ")";
 }
 
 void run(const Args& a, CLI::App* cmd) {
   registration::RegistrationConfig c;
-  if (!a.config.empty()) apply_config_file(c, a.config);
+  if (!a.config.empty()) cli::apply_registration_config_file(c, a.config);
   const auto given = [&](const char* name) { return cmd->count(name) > 0; };
   const auto set = [&](const char* opt, const char* key, const std::string& v) {
     if (given(opt)) registration::set_config_value(c, key, v, {"", 0, ""});

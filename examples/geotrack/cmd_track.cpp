@@ -16,6 +16,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "config_files.hpp"
 #include "geotrack/io/mot.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/tracking.hpp"
@@ -29,49 +30,6 @@ struct Args {
   std::string tracker = "botsort", dets, out, gmc = "none", warps, images, video, config, homographies, warps_out;
   tracking::TrackerOptions opt;
 };
-
-/// Applies the keys of an Ultralytics-style tracker YAML (botsort.yaml / bytetrack.yaml).
-void apply_config(const std::string& path, Args& a, const std::set<std::string>& given) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw make_error({path}, std::string("cannot read YAML: ") + e.what());
-  }
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    const auto num = [&](double& dst) {
-      if (!given.count(key)) dst = v.as<double>();
-    };
-    try {
-      if (key == "tracker_type") {
-        if (!given.count("tracker")) a.tracker = v.as<std::string>();
-      } else if (key == "track_high_thresh") num(a.opt.track_high_thresh);
-      else if (key == "track_low_thresh") num(a.opt.track_low_thresh);
-      else if (key == "new_track_thresh") num(a.opt.new_track_thresh);
-      else if (key == "match_thresh") num(a.opt.match_thresh);
-      else if (key == "frame_rate") num(a.opt.frame_rate);
-      else if (key == "track_buffer") {
-        if (!given.count(key)) a.opt.track_buffer = v.as<int>();
-      } else if (key == "fuse_score") a.opt.fuse_score = v.as<bool>();
-      else if (key == "update_on_empty_frame") {
-        if (!given.count(key)) a.opt.update_on_empty_frame = v.as<bool>();
-      } else if (key == "gmc_method") {
-        if (!given.count("gmc")) {
-          const std::string m = v.as<std::string>();
-          a.gmc = (m == "sparseOptFlow" || m == "sparse") ? "sparse" : (m == "none" || m == "None") ? "none" : m;
-        }
-      } else if (key == "proximity_thresh" || key == "appearance_thresh" || key == "with_reid") {
-        if (key == "with_reid" && v.as<bool>()) throw make_error({path, 0, key}, "re-identification is not supported", "true");
-      } else {
-        throw make_error({path, 0, key}, "unknown tracker option");
-      }
-    } catch (const YAML::Exception& e) {
-      throw make_error({path, 0, key}, std::string("bad value: ") + e.what());
-    }
-  }
-}
 
 /// Frames for the sparse-optical-flow GMC: an image pattern (printf, 1-based frame) or a video.
 class FrameSource {
@@ -200,7 +158,7 @@ void setup(CLI::App& app) {
           if (c == '-') c = '_';
         given.insert(n);
       }
-    if (!a->config.empty()) apply_config(a->config, *a, given);
+    if (!a->config.empty()) cli::apply_tracker_config_file(a->config, *a, given);
     tracking::validate(a->opt);
     if (a->tracker == "botsort") run<tracking::BotSort<>>(*a);
     else if (a->tracker == "bytetrack") run<tracking::ByteTrack>(*a);

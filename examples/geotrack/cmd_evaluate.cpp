@@ -68,9 +68,13 @@ void run(EvalArgs a) {
     if (a.truth_mot.empty()) a.truth_mot = (t / "truth" / "tracks_mot.txt").string();
     if (a.truth_vid_transf.empty()) a.truth_vid_transf = (t / "truth" / "vid_transf.txt").string();
     if (fs::exists(t / "synth.json")) {
-      const auto j = nlohmann::json::parse(io::read_file(t / "synth.json"));
-      frame_w = j.at("frame_w").get<double>(), frame_h = j.at("frame_h").get<double>();
-      a.fps = j.at("fps").get<double>();
+      try {
+        const auto j = nlohmann::json::parse(io::read_file(t / "synth.json"));
+        frame_w = j.at("frame_w").get<double>(), frame_h = j.at("frame_h").get<double>();
+        a.fps = j.at("fps").get<double>();
+      } catch (const nlohmann::json::exception& e) {  // malformed, a missing key or a wrong type
+        throw make_error({(t / "synth.json").string()}, std::string("not a synth.json of geotrack synth: ") + e.what());
+      }
     }
   }
   if (!a.run_dir.empty()) {

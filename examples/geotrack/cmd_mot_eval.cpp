@@ -23,7 +23,14 @@ void setup(CLI::App& app) {
   cmd->add_flag("--json", *json, "Print JSON instead of a table (default off)");
   cmd->add_option("--iou", *iou, "IoU threshold of CLEAR-MOT and Identity matches (default 0.5; HOTA averages 0.05..0.95)");
   cmd->callback([=] {
-    const auto e = metrics::evaluate_mot(io::read_mot(*gt), io::read_mot(*trk), {.iou_threshold = *iou});
+    const io::MotTable gt_table = io::read_mot(*gt), trk_table = io::read_mot(*trk);
+    const auto e = [&] {
+      try {
+        return metrics::evaluate_mot(gt_table, trk_table, {.iou_threshold = *iou});
+      } catch (const Error& x) {  // a repeated id: name both files (the message says which one)
+        throw Error(*gt + ", " + *trk + ": " + x.what());
+      }
+    }();
     const auto& c = e.clear;
     const auto& i = e.identity;
     const auto& h = e.hota;

@@ -113,6 +113,7 @@ void check_keys(const YAML::Node& n, const char* const (&keys)[N], const std::st
                 const std::string& prefix = {}) {
   if (!n.IsMap()) return;
   for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) throw make_error({file, kv.first.Mark().line + 1, section}, "a key must be a plain name");
     const std::string key = kv.first.as<std::string>();
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     const bool tau = path.rfind("dimension_estimation.tau_c.", 0) == 0;
@@ -170,6 +171,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
   if (!root.IsMap()) throw make_error({file, 1}, "the configuration must be a YAML mapping");
   static constexpr const char* other_sections[] = {"input", "batch", "plotting"};
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw make_error({file, kv.first.Mark().line + 1}, "a section name must be a plain name");
     const std::string s = kv.first.as<std::string>();
     const YAML::Node n = kv.second;
     if (s == "processing") {
@@ -359,9 +361,18 @@ inline void validate(const PipelineConfig& c) {
   } catch (const YAML::Exception& e) {
     throw make_error({file.string(), e.mark.line + 1}, "YAML syntax error: " + e.msg);
   }
-  apply_yaml(cfg, root, file.string());
+  try {
+    apply_yaml(cfg, root, file.string());
+  } catch (const YAML::Exception& e) {  // what the checks above do not foresee still names the file
+    throw make_error({file.string(), e.mark.line + 1}, "unusable configuration: " + e.msg);
+  }
   cfg.source = file;
-  validate(cfg);
+  try {
+    validate(cfg);
+  } catch (const Error& e) {  // the policies' own checks know the key, not the file
+    if (std::string_view(e.what()).find(file.string()) != std::string_view::npos) throw;
+    throw Error(file.string() + ": " + e.what());
+  }
   return cfg;
 }
 

@@ -23,7 +23,7 @@ inline std::vector<wrangling::Location> read_location_map(const std::filesystem:
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(io::read_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
     throw make_error({path.string()}, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object()) throw make_error({path.string()}, "expected an object {\"label\": [lat, lon], ...}");

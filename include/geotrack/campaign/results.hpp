@@ -95,7 +95,9 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
   r.params = j["params"];
   r.file = file;
   if (j.contains("dropped_trials") && j["dropped_trials"].is_number_unsigned()) r.dropped = j["dropped_trials"].get<std::size_t>();
-  for (const auto& [name, s] : j["results"].items()) {
+  for (const auto& item : j["results"].items()) {
+    const std::string& name = item.key();  // not a structured binding: clang 14 cannot capture those
+    const Json& s = item.value();
     SceneResult sr;
     sr.name = name;
     auto need = [&](const char* key) -> const Json& {
@@ -123,7 +125,7 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
   Json j;
   try {
     j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
     throw make_error({path.string()}, std::string("malformed JSON: ") + e.what());
   }
   return combination_from_json(j, path.string());
@@ -147,7 +149,7 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
     Json j;
     try {
       j = Json::parse(io::read_file(f));
-    } catch (const Json::parse_error&) {
+    } catch (const Json::exception&) {
       continue;
     }
     if (j.is_object() && j.contains("results") && j.contains("params")) out.push_back(combination_from_json(j, f.string()));

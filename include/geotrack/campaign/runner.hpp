@@ -218,7 +218,7 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
     Json old;
     try {
       old = Json::parse(io::read_file(runs_path));
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
       throw make_error({runs_path.string()}, std::string("malformed JSON: ") + e.what());
     }
     if (!old.contains("run_number") || old["run_number"] != index["run_number"])

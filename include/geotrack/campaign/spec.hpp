@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/numeric.hpp"
 #include "geotrack/io/text.hpp"
 
 namespace geotrack::campaign {
@@ -81,7 +82,9 @@ inline double get_number(const std::string& file, const std::string& key, const 
 inline int get_int(const std::string& file, const std::string& key, const Json& v) {
   if (!v.is_number_integer() && !(v.is_number_float() && v.get<double>() == std::floor(v.get<double>())))
     throw spec_error(file, key, "expected an integer", v);
-  return static_cast<int>(v.get<double>());
+  const double d = v.get<double>();
+  if (!(std::abs(d) <= 2147483647.0)) throw spec_error(file, key, "integer out of range", v);
+  return static_cast<int>(d);
 }
 inline bool get_bool(const std::string& file, const std::string& key, const Json& v) {
   if (!v.is_boolean()) throw spec_error(file, key, "expected true or false", v);
@@ -156,11 +159,17 @@ inline void fill_params(const std::string& file, const Json& c, Combination& out
 
 }  // namespace detail
 
+/// Most combinations a specification may expand to (every one is kept in memory and listed in
+/// RUNS.json; at ~1 s per combination and scene this is already weeks of computing).
+inline constexpr std::size_t kMaxSpecCombinations = 100000;
+
 /// Expands a parsed specification. `file` labels error messages.
 /// @throws Error naming the file, key and value for: a top level that is not an object, an unknown
 /// key, a value that is not a non-empty list, a per-detector object without the combination's
-/// detector, a value of the wrong type or out of range.
-[[nodiscard]] inline std::vector<Combination> expand_spec(const Json& spec, const std::string& file = "spec") {
+/// detector, a value of the wrong type or out of range; and naming the count when the product has
+/// more than `max_combinations` combinations (the reference's comprehensive grid has 550 502 400).
+[[nodiscard]] inline std::vector<Combination> expand_spec(const Json& spec, const std::string& file = "spec",
+                                                          std::size_t max_combinations = kMaxSpecCombinations) {
   if (!spec.is_object()) throw detail::spec_error(file, "", "a sweep specification must be a JSON object");
   const auto& known = spec_keys();
   std::vector<std::pair<std::string, const Json*>> axes;
@@ -170,6 +179,13 @@ inline void fill_params(const std::string& file, const Json& c, Combination& out
     if (!v.is_array() || v.empty()) throw detail::spec_error(file, key, "expected a non-empty list of values", v);
     axes.emplace_back(key, &v);
   }
+  double count = 1;  // in double: the product of a hostile file overflows any integer
+  for (const auto& a : axes) count *= static_cast<double>(a.second->size());
+  if (count > static_cast<double>(max_combinations))
+    throw detail::spec_error(file, "", "the specification expands to " +
+                                           (count < 9e18 ? std::to_string(static_cast<long long>(count)) : python_repr(count)) +
+                                           " combinations, more than " +
+                                           std::to_string(max_combinations) + " (split it into smaller specifications)");
   std::vector<Combination> out;
   std::vector<std::size_t> idx(axes.size(), 0);
   int run = 0;
@@ -207,15 +223,16 @@ inline void fill_params(const std::string& file, const Json& c, Combination& out
 
 /// Reads and expands a specification file. @throws Error naming the file for unreadable or
 /// malformed JSON (with the parser's position) and for every case of expand_spec.
-[[nodiscard]] inline std::vector<Combination> load_spec(const std::filesystem::path& path) {
+[[nodiscard]] inline std::vector<Combination> load_spec(const std::filesystem::path& path,
+                                                        std::size_t max_combinations = kMaxSpecCombinations) {
   const std::string text = io::read_file(path);
   Json spec;
   try {
     spec = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
     throw make_error({path.string()}, std::string("malformed JSON: ") + e.what());
   }
-  return expand_spec(spec, path.string());
+  return expand_spec(spec, path.string(), max_combinations);
 }
 
 }  // namespace geotrack::campaign

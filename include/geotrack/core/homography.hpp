@@ -60,7 +60,8 @@ struct MappedBox {
 };
 
 /// The axis-aligned box of the four mapped corners: centre = (min + max) / 2, size = max - min
-/// (paper §3.4, the stabilised box). Degenerate when a corner maps to infinity.
+/// (paper §3.4, the stabilised box). Degenerate when a corner maps to infinity or the box's size
+/// overflows (corners near +-DBL_MAX).
 [[nodiscard]] inline MappedBox map_box(const Homography& dst_from_src, const Box& b) noexcept {
   const MappedCorners mc = map_corners(dst_from_src, b);
   if (!mc) return {mc.status, {}};
@@ -71,7 +72,9 @@ struct MappedBox {
     y0 = std::min(y0, c.y());
     y1 = std::max(y1, c.y());
   }
-  return {Status::ok, Box{(x0 + x1) / 2, (y0 + y1) / 2, x1 - x0, y1 - y0}};
+  const Box out{x0 / 2 + x1 / 2, y0 / 2 + y1 / 2, x1 - x0, y1 - y0};
+  if (!std::isfinite(out.w) || !std::isfinite(out.h)) return {Status::degenerate, {}};
+  return {Status::ok, out};
 }
 
 /// `a_from_c = a_from_b * b_from_c`, spelled out.

@@ -57,12 +57,24 @@ namespace geotrack {
   return out + digits.substr(0, int_len) + "." + digits.substr(int_len);
 }
 
+/// `np.float32(x)`: the nearest float (ties to even), +-inf beyond the float range (a plain cast
+/// of such a value is undefined behaviour).
+[[nodiscard]] inline float to_float32(double x) noexcept {
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  constexpr double kRoundsToInf = 3.4028235677973366e38;  // FLT_MAX + half an ulp (2^128 - 2^103)
+  if (std::abs(x) > kFloatMax) {
+    const float m = std::abs(x) < kRoundsToInf ? std::numeric_limits<float>::max() : std::numeric_limits<float>::infinity();
+    return x < 0 ? -m : m;
+  }
+  return static_cast<float>(x);
+}
+
 /// `%g` of a value stored as float32 and widened to double (the geo-trax track files);
 /// `nan` for NaN.
 [[nodiscard]] inline std::string format_g_float32(double x) {
   if (std::isnan(x)) return "nan";
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(static_cast<float>(x)));
+  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(to_float32(x)));
   return buf;
 }
 

@@ -39,6 +39,9 @@ class TransverseMercatorCrs {
     if (!(o.f >= 0 && o.f < 1)) throw make_error({"", 0, "f"}, "flattening must be in [0, 1)", std::to_string(o.f));
     if (!(o.k0 > 0)) throw make_error({"", 0, "k0"}, "scale must be > 0", std::to_string(o.k0));
     if (!(std::abs(o.lat0_deg) <= 90)) throw make_error({"", 0, "lat0"}, "must be in [-90, 90]", std::to_string(o.lat0_deg));
+    if (!std::isfinite(o.a_m) || !std::isfinite(o.k0) || !std::isfinite(o.lon0_deg) || !std::isfinite(o.false_easting_m) ||
+        !std::isfinite(o.false_northing_m))
+      throw make_error({"", 0, "crs"}, "the axis, scale, central meridian and false easting/northing must be finite", o.name);
   }
   TransverseMercatorCrs() : TransverseMercatorCrs(Options{}) {}
   explicit TransverseMercatorCrs(Options o) : opt_(std::move(o)) {

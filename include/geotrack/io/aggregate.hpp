@@ -29,8 +29,8 @@ struct AggregateResult {
 /// Merges the inputs in the given order; input k's ids are shifted by the largest id of inputs
 /// 0..k-1 (so 1-based ids stay 1-based and unique). All inputs must have the same header and a
 /// Timestamp column.
-/// @throws Error naming file and line for a different header, no Timestamp, a bad id or a
-/// timestamp that is not `YYYY-MM-DD hh:mm:ss.sss`.
+/// @throws Error naming file and line for a different header, no Timestamp, a bad id (or one that
+/// overflows once offset) or a timestamp that is not `YYYY-MM-DD hh:mm:ss.sss`.
 [[nodiscard]] inline AggregateResult aggregate_csvs(const std::vector<AggregateInput>& inputs) {
   AggregateResult out;
   std::string header0;
@@ -62,7 +62,9 @@ struct AggregateResult {
       if (trim(line).empty()) continue;
       const auto f = split(line, ',');
       if (f.size() != h.size()) throw make_error(r.where(), "expected " + std::to_string(h.size()) + " fields, found " + std::to_string(f.size()));
-      const std::int64_t id = parse_int(f[0], r.where("Vehicle_ID")) + offset;
+      std::int64_t id = 0;
+      if (__builtin_add_overflow(parse_int(f[0], r.where("Vehicle_ID")), offset, &id))
+        throw make_error(r.where("Vehicle_ID"), "vehicle id out of range once offset by " + std::to_string(offset), f[0]);
       max_id = std::max(max_id, id);
       const std::string_view ts = f[static_cast<std::size_t>(c_ts)];
       if (ts.size() < 19 || ts[10] != ' ' || ts[13] != ':' || ts[16] != ':')

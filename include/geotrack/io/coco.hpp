@@ -35,7 +35,7 @@ namespace detail {
   const std::string text = read_file(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
     throw make_error({path.string()}, std::string("invalid JSON: ") + e.what());
   }
 }
@@ -96,6 +96,7 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
   if (j.contains("categories")) {
     std::map<std::int64_t, std::string> cats;
     const auto& cs = j["categories"];
+    if (!cs.is_array()) throw make_error({file, 0, "categories"}, "expected an array");
     for (std::size_t i = 0; i < cs.size(); ++i) {
       const std::string w = "categories[" + std::to_string(i) + "]";
       const auto id = detail::integer(detail::member(cs[i], "id", file, w), file, w + ".id");
@@ -109,6 +110,7 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
     }
   }
   const auto& imgs = detail::member(j, "images", file, "$");
+  if (!imgs.is_array()) throw make_error({file, 0, "images"}, "expected an array");
   for (std::size_t i = 0; i < imgs.size(); ++i) {
     const std::string w = "images[" + std::to_string(i) + "]";
     const auto id = detail::integer(detail::member(imgs[i], "id", file, w), file, w + ".id");
@@ -123,6 +125,7 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
   }
   if (j.contains("annotations")) {
     const auto& as = j["annotations"];
+    if (!as.is_array()) throw make_error({file, 0, "annotations"}, "expected an array");
     for (std::size_t i = 0; i < as.size(); ++i)
       detail::add_annotation(as[i], file, "annotations[" + std::to_string(i) + "]", out.image_names,
                              out.category_class, opt, out.set);

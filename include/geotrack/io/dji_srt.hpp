@@ -9,9 +9,11 @@
 #pragma once
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -60,14 +62,25 @@ inline std::string strip_tags(std::string_view s) {
   return out;
 }
 
-/// Parses "hh:mm:ss,mmm" to seconds.
+/// Parses "hh:mm:ss,mmm" (or "hh:mm:ss.mmm") to seconds; nullopt for anything else (signs, values
+/// above 10^9, trailing text).
 inline std::optional<double> parse_srt_time(std::string_view s) {
-  int h, m, sec, ms;
-  const std::string str(trim(s));
-  char sep;
-  if (std::sscanf(str.c_str(), "%d:%d:%d%c%d", &h, &m, &sec, &sep, &ms) != 5 || (sep != ',' && sep != '.'))
-    return std::nullopt;
-  return h * 3600.0 + m * 60.0 + sec + ms / 1000.0;
+  s = trim(s);
+  const char* p = s.data();
+  const char* const end = s.data() + s.size();
+  long long v[4] = {};
+  for (int i = 0; i < 4; ++i) {
+    const auto [q, ec] = std::from_chars(p, end, v[i]);
+    if (ec != std::errc() || v[i] < 0 || v[i] > 1000000000) return std::nullopt;
+    p = q;
+    if (i == 3) break;
+    if (p == end) return std::nullopt;
+    const char c = *p++;
+    if (i < 2 ? c != ':' : (c != ',' && c != '.')) return std::nullopt;
+  }
+  if (p != end) return std::nullopt;
+  return static_cast<double>(v[0]) * 3600.0 + static_cast<double>(v[1]) * 60.0 + static_cast<double>(v[2]) +
+         static_cast<double>(v[3]) / 1000.0;
 }
 
 inline void assign_field(FlightLogRecord& r, const std::string& key, std::string_view value,
@@ -170,9 +183,12 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
 
 /// Parses a DJI SRT text. Frames are 0-based: FrameCnt - 1 when present, else
 /// round(block start time * fps).
-/// @throws Error with the line number for a block whose index or time range is malformed.
+/// @throws Error with the line number for a block whose index or time range is malformed, whose
+/// frame counter is not a positive integer (or whose start time is negative), or whose frame was
+/// already given by an earlier block (a flight log lists each frame once).
 [[nodiscard]] inline FlightLog parse_dji_srt(LineReader& r, const SrtOptions& opt = {}) {
   FlightLog out;
+  std::set<FrameIndex> frames;
   std::string_view line;
   auto next_nonblank = [&]() -> bool {
     while (r.next(line))
@@ -184,6 +200,7 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
     const std::string_view idx = trim(line);
     if (idx.empty() || idx.find_first_not_of("0123456789\xEF\xBB\xBF") != std::string_view::npos)
       throw make_error(r.where("index"), "expected a subtitle block index", idx);
+    const SourceLocation block = r.where("index");
     // 2. time range
     if (!r.next(line)) throw make_error(r.where("time"), "block ends before its time range");
     const auto arrow = line.find("-->");
@@ -204,7 +221,11 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
         std::size_t stop = e;
         while (stop < t.size() && std::isdigit(static_cast<unsigned char>(t[stop]))) ++stop;
         if (colon == std::string_view::npos || stop == e) throw make_error(r.where("FrameCnt"), "malformed frame counter", t);
-        frame_cnt = std::stoll(std::string(t.substr(e, stop - e)));
+        std::int64_t n = 0;
+        const auto [p, ec] = std::from_chars(t.data() + e, t.data() + stop, n);
+        if (ec != std::errc() || n < 1)
+          throw make_error(r.where("FrameCnt"), "frame counters are integers from 1", t.substr(e, stop - e));
+        frame_cnt = n;
       } else if (parse_timestamp_ms(t)) {
         rec.timestamp = std::string(t);
       } else if (t.find('[') != std::string_view::npos) {
@@ -213,7 +234,15 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
         detail::parse_older_layout(rec, t, r.where());
       }
     }
-    rec.frame = frame_cnt ? *frame_cnt - 1 : static_cast<FrameIndex>(std::llround(*t0 * opt.fps));
+    if (!frame_cnt) {
+      const double f = std::round(*t0 * opt.fps);
+      if (!(f >= 0 && f < 9e15)) throw make_error(block, "block start time out of range", std::to_string(*t0));
+      rec.frame = static_cast<FrameIndex>(f);
+    } else {
+      rec.frame = *frame_cnt - 1;
+    }
+    if (!frames.insert(rec.frame).second)
+      throw make_error(block, "frame " + std::to_string(rec.frame) + " already given by an earlier block");
     out.push_back(std::move(rec));
   }
   return out;
@@ -246,7 +275,7 @@ inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& lo
     const double a = static_cast<double>(r.frame) / fps, b = static_cast<double>(r.frame + 1) / fps;
     w.stream() << i + 1 << '\n' << srt_time(a) << " --> " << srt_time(b) << '\n'
                << "<font size=\"28\">FrameCnt: " << r.frame + 1 << ", DiffTime: " << std::llround(1000 / fps) << "ms\n"
-               << r.timestamp << '\n'
+               << (r.timestamp.empty() ? "" : r.timestamp + "\n")  // an empty line would end the block
                << "[iso: " << detail::format_log_number(r.iso, true) << "] [shutter: " << r.shutter
                << "] [fnum: " << detail::format_log_number(r.fnum, false) << "] [ev: " << detail::format_log_number(r.ev, false)
                << "] [color_md: " << r.color_md << "] [focal_len: " << num(r.focal_len, 2)

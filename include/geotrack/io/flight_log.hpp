@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "geotrack/core/numeric.hpp"
@@ -96,7 +97,7 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     if (col[c] < 0 && c < 2) throw make_error(r.where(kFlightLogColumns[c]), "required column missing from the header");
   }
   FlightLog out;
-  std::vector<char> seen;
+  std::unordered_set<FrameIndex> seen;  // not a vector indexed by frame: a frame of 9e15 would allocate petabytes
   while (r.next(line)) {
     if (trim(line).empty()) continue;
     const auto f = split(line, ',');
@@ -110,10 +111,7 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     FlightLogRecord rec;
     rec.frame = parse_int(at(0), r.where("frame"));
     if (rec.frame < 0) throw make_error(r.where("frame"), "negative frame index", at(0));
-    const auto k = static_cast<std::size_t>(rec.frame);
-    if (k >= seen.size()) seen.resize(k + 1, 0);
-    if (seen[k]) throw make_error(r.where("frame"), "frame listed twice", at(0));
-    seen[k] = 1;
+    if (!seen.insert(rec.frame).second) throw make_error(r.where("frame"), "frame listed twice", at(0));
     rec.timestamp = std::string(at(1));
     rec.iso = num(2);
     rec.shutter = std::string(at(3));

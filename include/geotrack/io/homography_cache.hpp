@@ -42,7 +42,11 @@ struct CachedHomography {
   if (!r.next(line)) throw make_error({path.string()}, "empty homography cache file");
   const auto f = split(line, ',');
   if (f.size() != 9) throw make_error(r.where(), "expected 9 comma-separated values, found " + std::to_string(f.size()));
-  for (int i = 0; i < 9; ++i) c.matrix(i / 3, i % 3) = parse_double(f[static_cast<std::size_t>(i)], r.where("h" + std::to_string(i + 1)));
+  for (int i = 0; i < 9; ++i) {
+    const auto where = r.where("h" + std::to_string(i + 1));
+    c.matrix(i / 3, i % 3) = parse_double(f[static_cast<std::size_t>(i)], where);
+    if (!std::isfinite(c.matrix(i / 3, i % 3))) throw make_error(where, "value is not finite", f[static_cast<std::size_t>(i)]);
+  }
   if (!r.next(line) || trim(line).size() != 32) throw make_error(r.where("md5"), "expected a 32-digit MD5 line", line);
   c.key = std::string(trim(line));
   if (r.next(line)) c.stats = std::string(trim(line));

@@ -4,9 +4,11 @@
 /// output in the tracker-golden-synth format, and per-frame 2x3 warp files (`frame a00 .. a12`).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <span>
 #include <string>
@@ -42,8 +44,9 @@ struct MotTable {
 /// Reads a MOTChallenge file. Blank lines and lines starting with '#' are skipped.
 /// Values are kept as written (NaN, negative sizes, scores outside [0, 1] included); the tracker
 /// decides what to do with them.
-/// @throws Error naming file, line and field for fewer than 6 fields, a non-numeric field or a
-/// frame number < 1.
+/// @throws Error naming file, line and field for fewer than 6 fields, a non-numeric field, a
+/// frame number < 1, or an id, class or extra column that is not an integer in range (|id| and
+/// |extra| <= 9e15, class within int32; a non-integral class reads as 0).
 [[nodiscard]] inline MotTable read_mot(const std::filesystem::path& path) {
   LineReader in(path);
   MotTable t;
@@ -55,16 +58,24 @@ struct MotTable {
     if (f.size() < 6) throw make_error(in.where("row"), "expected at least 6 fields", s);
     const std::int64_t frame = parse_int(f[0], in.where("frame"));
     if (frame < 1) throw make_error(in.where("frame"), "MOT frame numbers start at 1", f[0]);
-    const TrackId id = static_cast<TrackId>(parse_double(f[1], in.where("id")));
+    auto integer = [&](std::string_view v, const char* name) {
+      const double d = parse_double(v, in.where(name));
+      if (!(std::abs(d) <= 9e15)) throw make_error(in.where(name), "not an integer in range", v);
+      return static_cast<std::int64_t>(d);  // truncates like the reference's int(float(v))
+    };
+    const TrackId id = integer(f[1], "id");
     const BoxTlwh b{parse_double(f[2], in.where("x")), parse_double(f[3], in.where("y")),
                     parse_double(f[4], in.where("w")), parse_double(f[5], in.where("h"))};
     const double score = f.size() > 6 ? parse_double(f[6], in.where("score")) : 1.0;
     ClassId cls = 0;
     if (f.size() > 7) {
       const double c = parse_double(f[7], in.where("class"));
-      if (std::isfinite(c) && c == std::floor(c)) cls = static_cast<ClassId>(c);
+      if (std::isfinite(c) && c == std::floor(c)) {
+        if (std::abs(c) > std::numeric_limits<ClassId>::max()) throw make_error(in.where("class"), "class id out of range", f[7]);
+        cls = static_cast<ClassId>(c);
+      }
     }
-    const std::int64_t extra = f.size() > 8 ? static_cast<std::int64_t>(parse_double(f[8], in.where("extra"))) : -1;
+    const std::int64_t extra = f.size() > 8 ? integer(f[8], "extra") : -1;
     t.push_back(frame - 1, id, b, score, cls, extra);
   }
   return t;
@@ -104,7 +115,8 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
 }
 
 /// Reads a warp file: `frame a00 a01 a02 a10 a11 a12` per line (1-based frame, blank or comma
-/// separated) -> 0-based frame -> warp. @throws Error on a malformed line or a repeated frame.
+/// separated) -> 0-based frame -> warp. @throws Error on a malformed line, a value that is not
+/// finite or a repeated frame.
 [[nodiscard]] inline std::map<FrameIndex, tracking::Affine2> read_warps(const std::filesystem::path& path) {
   LineReader in(path);
   std::map<FrameIndex, tracking::Affine2> out;
@@ -117,7 +129,10 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
     const std::int64_t frame = parse_int(f[0], in.where("frame"));
     if (frame < 1) throw make_error(in.where("frame"), "frame numbers start at 1", f[0]);
     tracking::Affine2 a;
-    for (int k = 0; k < 6; ++k) a(k / 3, k % 3) = parse_double(f[static_cast<std::size_t>(k + 1)], in.where("a"));
+    for (int k = 0; k < 6; ++k) {
+      a(k / 3, k % 3) = parse_double(f[static_cast<std::size_t>(k + 1)], in.where("a"));
+      if (!std::isfinite(a(k / 3, k % 3))) throw make_error(in.where("a"), "value is not finite", f[static_cast<std::size_t>(k + 1)]);
+    }
     if (!out.emplace(frame - 1, a).second) throw make_error(in.where("frame"), "repeated frame", f[0]);
   }
   return out;

@@ -23,7 +23,9 @@ inline std::vector<double> read_numbers(const std::filesystem::path& path, const
     for (auto field : split_fields(t)) {
       if (field.empty()) continue;
       if (v.size() == max) throw make_error(r.where(), "more than " + std::to_string(max) + " values", field);
-      v.push_back(parse_double(field, r.where(names[v.size()])));
+      const auto where = r.where(names[v.size()]);
+      v.push_back(parse_double(field, where));
+      if (!std::isfinite(v.back())) throw make_error(where, "value is not finite", field);
     }
   }
   return v;
@@ -31,7 +33,7 @@ inline std::vector<double> read_numbers(const std::filesystem::path& path, const
 }  // namespace detail
 
 /// Reads `lng0 lat0 dlng dlat [skew_x skew_y]` (4 or 6 numbers; skews default to 0).
-/// @throws Error naming the file for another count or a bad number.
+/// @throws Error naming the file for another count, a bad or a non-finite number.
 [[nodiscard]] inline geo::OrthoAffine read_ortho_text(const std::filesystem::path& path) {
   static constexpr const char* names[6] = {"lng0", "lat0", "dlng", "dlat", "skew_x", "skew_y"};
   const auto v = detail::read_numbers(path, names, 6);

@@ -11,7 +11,7 @@
 namespace geotrack::io {
 
 /// @throws Error naming file and line for a row without exactly 10 fields (a polygon with 3
-/// corners has 8), a bad number or an empty section name.
+/// corners has 8), a bad or non-finite number or an empty section name.
 [[nodiscard]] inline traffic::RoadSegmentation read_segmentation(const std::filesystem::path& path) {
   LineReader r(path);
   traffic::RoadSegmentation seg;
@@ -32,9 +32,12 @@ namespace geotrack::io {
     p.section = std::string(f[0]);
     if (p.section.empty()) throw make_error(r.where("Section"), "empty section name");
     p.lane = parse_int(f[1], r.where("Lane"));
-    for (int c = 0; c < 4; ++c)
-      p.corners[static_cast<std::size_t>(c)] = {parse_double(f[static_cast<std::size_t>(2 + 2 * c)], r.where(names[2 * c])),
-                                                parse_double(f[static_cast<std::size_t>(3 + 2 * c)], r.where(names[2 * c + 1]))};
+    for (int c = 0; c < 8; ++c) {
+      const std::string_view v = f[static_cast<std::size_t>(2 + c)];
+      const double x = parse_double(v, r.where(names[c]));
+      if (!std::isfinite(x)) throw make_error(r.where(names[c]), "value is not finite", v);
+      p.corners[static_cast<std::size_t>(c / 2)][c % 2] = x;
+    }
     seg.lanes.push_back(std::move(p));
   }
   return seg;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "geotrack/core/numeric.hpp"
@@ -31,6 +32,7 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
   std::string_view f[16];
   double v[15];
   auto integral = [](double x) { return x == std::floor(x) && std::abs(x) <= 9e15; };
+  constexpr double kMaxClass = std::numeric_limits<ClassId>::max();
   while (r.next(line)) {
     {  // fast path: numbers separated by single commas; anything else goes the checked way below
       const char* q = line.data();
@@ -46,7 +48,7 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
         q = ptr + 1;
       }
       if (ok && (n == 14 || n == 15) && (ncols == 0 || n == ncols) && integral(v[0]) && v[0] >= 0 && integral(v[1]) &&
-          integral(v[10]) && (n == 14 || integral(v[14]))) {
+          integral(v[10]) && std::abs(v[10]) <= kMaxClass && (n == 14 || integral(v[14]))) {
         ncols = n;
         t.frame.push_back(static_cast<FrameIndex>(v[0]));
         t.id.push_back(static_cast<TrackId>(v[1]));
@@ -93,7 +95,9 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
     t.id.push_back(as_int(1));
     t.cx.push_back(v[2]), t.cy.push_back(v[3]), t.w.push_back(v[4]), t.h.push_back(v[5]);
     t.cx_s.push_back(v[6]), t.cy_s.push_back(v[7]), t.w_s.push_back(v[8]), t.h_s.push_back(v[9]);
-    t.class_id.push_back(static_cast<ClassId>(as_int(10)));
+    const std::int64_t cls = as_int(10);
+    if (std::abs(cls) > static_cast<std::int64_t>(kMaxClass)) throw make_error(r.where("class"), "class id out of range", trim(f[10]));
+    t.class_id.push_back(static_cast<ClassId>(cls));
     t.score.push_back(v[11]), t.length_px.push_back(v[12]), t.width_px.push_back(v[13]);
     t.interpolated.push_back(n == 15 && as_int(14) != 0 ? 1 : 0);
   }

@@ -65,7 +65,7 @@ inline void write_vid_transf(const std::filesystem::path& path, const FrameHomog
 }
 
 /// Reads a `_geo_transf.txt` file: 9 numbers (comma- or blank-separated, on one or more lines).
-/// @throws Error when the file does not hold exactly 9 numbers.
+/// @throws Error when the file does not hold exactly 9 finite numbers.
 [[nodiscard]] inline Homography read_geo_transf(const std::filesystem::path& path) {
   LineReader r(path);
   std::vector<double> v;
@@ -74,7 +74,9 @@ inline void write_vid_transf(const std::filesystem::path& path, const FrameHomog
     for (auto field : split_fields(line)) {
       if (field.empty()) continue;
       if (v.size() == 9) throw make_error(r.where(), "more than 9 values in a homography file", field);
-      v.push_back(parse_double(field, r.where("h" + std::to_string(v.size() / 3 + 1) + std::to_string(v.size() % 3 + 1))));
+      const auto where = r.where("h" + std::to_string(v.size() / 3 + 1) + std::to_string(v.size() % 3 + 1));
+      v.push_back(parse_double(field, where));
+      if (!std::isfinite(v.back())) throw make_error(where, "value is not finite", field);
     }
   }
   if (v.size() != 9)

@@ -29,7 +29,8 @@ struct Cut {
 };
 
 /// Reads a cut list: `start,end[,rotation]` per line, `#` comments and a header line allowed.
-/// @throws Error naming file, line and field for bad values (start < 1, end < start unless -1).
+/// @throws Error naming file, line and field for bad values (start < 1, end < start unless -1, a
+/// non-finite rotation).
 [[nodiscard]] inline std::vector<Cut> read_cut_list(const std::filesystem::path& path) {
   io::LineReader r(path);
   std::vector<Cut> out;
@@ -45,6 +46,7 @@ struct Cut {
     c.start = io::parse_int(f[0], r.where("start"));
     c.end = io::parse_int(f[1], r.where("end"));
     if (f.size() == 3) c.rotation_deg = io::parse_double(f[2], r.where("rotation"));
+    if (!std::isfinite(c.rotation_deg)) throw make_error(r.where("rotation"), "value is not finite", f[2]);
     if (c.start < 1) throw make_error(r.where("start"), "frames are 1-based: start must be >= 1", f[0]);
     if (c.end != -1 && c.end < c.start) throw make_error(r.where("end"), "end before start (use -1 for the end of the video)", f[1]);
     out.push_back(c);

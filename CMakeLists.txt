@@ -14,6 +14,7 @@ option(GEOTRACK_BUILD_TESTS "Build the doctest suites" ${GEOTRACK_TOP_LEVEL})
 option(GEOTRACK_BUILD_EXAMPLES "Build the geotrack command-line program" ${GEOTRACK_TOP_LEVEL})
 option(GEOTRACK_BUILD_BENCHMARKS "Build the Google Benchmark executables" OFF)
 option(GEOTRACK_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GEOTRACK_BUILD_FUZZERS "Build the libFuzzer harnesses and their replay tests (needs clang)" OFF)
 set(GEOTRACK_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the real third-party test data (tests skip when it is absent)")
 
@@ -25,7 +26,7 @@ if(GEOTRACK_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-if(GEOTRACK_BUILD_TESTS OR GEOTRACK_BUILD_EXAMPLES OR GEOTRACK_BUILD_BENCHMARKS)
+if(GEOTRACK_BUILD_TESTS OR GEOTRACK_BUILD_EXAMPLES OR GEOTRACK_BUILD_BENCHMARKS OR GEOTRACK_BUILD_FUZZERS)
   include(GeotrackDevFlags)
 endif()
 if(GEOTRACK_BUILD_EXAMPLES)
@@ -37,6 +38,10 @@ if(GEOTRACK_BUILD_TESTS)
 endif()
 if(GEOTRACK_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(GEOTRACK_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(GeotrackInstall)

@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: MIT
+/// @file Fuzz harness of the YAML configuration loader of every subcommand (examples/geotrack/
+/// pipeline_config.hpp). Invariants: only geotrack::Error leaves the loader (no yaml-cpp
+/// exception), naming the file; a configuration that loads prints (`geotrack config --print`) to
+/// YAML that loads back and prints the same.
+#include "fuzz_support.hpp"
+#include "pipeline_config.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace geotrack;
+  const auto path = fuzz::write_scratch("in_config.yaml", fuzz::as_text(data, size));
+  return fuzz::run(path.string(), [&] {
+    const cli::PipelineConfig c = cli::load_pipeline_config(path);
+    const std::string printed = cli::to_yaml(c);
+    const auto again = fuzz::scratch_dir() / "out_config.yaml";
+    {
+      std::ofstream o(again, std::ios::binary);
+      o << printed;
+    }
+    const cli::PipelineConfig c2 = fuzz::must_parse("printed configuration", [&] { return cli::load_pipeline_config(again); });
+    GEOTRACK_FUZZ_CHECK(cli::to_yaml(c2) == printed, printed + "\n-- printed again --\n" + cli::to_yaml(c2));
+  });
+}

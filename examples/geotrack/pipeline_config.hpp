@@ -318,7 +318,8 @@ inline void validate(const PipelineConfig& c) {
     throw make_error({f, 0, "georef.filtering.min_traj_length"}, "must be >= 0", std::to_string(geo.min_traj_length));
   if (geo.filter_type != "gaussian" && geo.filter_type != "savgol")
     throw make_error({f, 0, "georef.filtering.filter_type"}, "must be gaussian or savgol", geo.filter_type);
-  if (!(geo.kernel_size >= 1)) throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be >= 1", std::to_string(geo.kernel_size));
+  if (!(geo.kernel_size >= 1 && geo.kernel_size <= 1000))
+    throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be in [1, 1000] frames", std::to_string(geo.kernel_size));
   if (geo.source_crs != "epsg:4326" && geo.source_crs != "EPSG:4326")
     throw make_error({f, 0, "georef.transformation.source_crs"}, "only epsg:4326 (WGS84) is supported", geo.source_crs);
 }

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 /// @file Fuzz harness of the YAML configuration loader of every subcommand (examples/geotrack/
 /// pipeline_config.hpp). Invariants: only geotrack::Error leaves the loader (no yaml-cpp
-/// exception), naming the file; a configuration that loads prints (`geotrack config --print`) to
-/// YAML that loads back and prints the same.
+/// exception), naming the file; the options and smoothers built from a configuration that loads
+/// validate with an Error at most; it prints (`geotrack config --print`) to YAML that loads back
+/// and prints the same.
 #include "fuzz_support.hpp"
 #include "pipeline_config.hpp"
 
@@ -11,6 +12,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto path = fuzz::write_scratch("in_config.yaml", fuzz::as_text(data, size));
   return fuzz::run(path.string(), [&] {
     const cli::PipelineConfig c = cli::load_pipeline_config(path);
+    // What georeference builds from it: the post-processing options and the smoothers.
+    fuzz::run("", [&] {
+      (void)cli::postprocess_options(c, 3840, 2160, 29.97);
+      (void)traffic::smoothing::Gaussian({.sigma = c.georef.kernel_size});
+      (void)traffic::smoothing::SavitzkyGolay({.window = cli::savgol_window(c), .order = 2});
+    });
     const std::string printed = cli::to_yaml(c);
     const auto again = fuzz::scratch_dir() / "out_config.yaml";
     {

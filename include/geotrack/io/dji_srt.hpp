@@ -24,6 +24,10 @@
 
 namespace geotrack::io {
 
+/// The largest frame counter read or written (1000 years at 30 frames/s): every frame's time then
+/// fits the "hh:mm:ss,mmm" of the writer.
+inline constexpr std::int64_t kMaxSrtFrame = 1000000000000;
+
 struct SrtOptions {
   /// Video frame rate (frames/s) used to place blocks without a FrameCnt (older layout: one block
   /// per second) at frame round(start_time * fps). Default 29.97002997 (DJI 30000/1001).
@@ -223,8 +227,8 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
         if (colon == std::string_view::npos || stop == e) throw make_error(r.where("FrameCnt"), "malformed frame counter", t);
         std::int64_t n = 0;
         const auto [p, ec] = std::from_chars(t.data() + e, t.data() + stop, n);
-        if (ec != std::errc() || n < 1)
-          throw make_error(r.where("FrameCnt"), "frame counters are integers from 1", t.substr(e, stop - e));
+        if (ec != std::errc() || n < 1 || n > kMaxSrtFrame)
+          throw make_error(r.where("FrameCnt"), "frame counters are integers from 1 to 1e12", t.substr(e, stop - e));
         frame_cnt = n;
       } else if (parse_timestamp_ms(t)) {
         rec.timestamp = std::string(t);
@@ -236,7 +240,7 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
     }
     if (!frame_cnt) {
       const double f = std::round(*t0 * opt.fps);
-      if (!(f >= 0 && f < 9e15)) throw make_error(block, "block start time out of range", std::to_string(*t0));
+      if (!(f >= 0 && f < static_cast<double>(kMaxSrtFrame))) throw make_error(block, "block start time out of range", std::to_string(*t0));
       rec.frame = static_cast<FrameIndex>(f);
     } else {
       rec.frame = *frame_cnt - 1;
@@ -255,7 +259,7 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
 }
 
 /// Writes a flight log back as a Mavic 3 style SRT (one block per record, times from the frame
-/// rate), the layout `read_dji_srt` reads.
+/// rate), the layout `read_dji_srt` reads. @throws Error for a frame outside [0, kMaxSrtFrame).
 inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& log, double fps = 30000.0 / 1001.0) {
   auto srt_time = [](double s) {
     const auto ms = static_cast<long long>(std::llround(s * 1000));
@@ -269,6 +273,9 @@ inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& lo
     std::snprintf(b, sizeof b, "%.*f", decimals, *v);
     return std::string(b);
   };
+  for (const auto& r : log)
+    if (r.frame < 0 || r.frame >= kMaxSrtFrame)
+      throw make_error({path.string(), 0, "frame"}, "frame out of the range an SRT time can hold", std::to_string(r.frame));
   AtomicWriter w(path);
   for (std::size_t i = 0; i < log.size(); ++i) {
     const auto& r = log[i];

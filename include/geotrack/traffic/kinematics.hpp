@@ -26,7 +26,11 @@ inline void validate(const KinematicsOptions& o) {
 
 /// Speed (m/s, smoothed) and acceleration (m/s^2) of the usable rows of one track; NaN on the
 /// first usable row (speed) and on the first two (acceleration), and on every row when there are
-/// fewer than `min_rows`.
+/// fewer than `min_rows` or when the track's frames span more than kMaxKinematicsSpan frames (the
+/// gaps are filled frame by frame: a hostile track file with frames 0 and 9e15 would need
+/// petabytes; docs/security.md).
+inline constexpr FrameIndex kMaxKinematicsSpan = 1000000;  ///< 9.3 hours at 29.97 frames/s
+
 struct TrackKinematics {
   std::vector<double> speed_mps, accel_mps2;
 };
@@ -40,6 +44,7 @@ template <smoothing::Smoother S>
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   TrackKinematics out{std::vector<double>(n, nan), std::vector<double>(n, nan)};
   if (n < o.min_rows) return out;
+  if (!(frame[n - 1] - frame[0] < kMaxKinematicsSpan)) return out;
   const auto m = static_cast<std::size_t>(frame[n - 1] - frame[0] + 1);  // filled frame range
   thread_local std::vector<double> xx, yy, v, vs;
   xx.resize(m), yy.resize(m);

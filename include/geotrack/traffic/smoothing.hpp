@@ -135,6 +135,8 @@ class Gaussian {
     if (!(o.sigma > 0) || !std::isfinite(o.sigma)) throw make_error({"", 0, "sigma"}, "must be > 0", std::to_string(o.sigma));
     if (!(o.truncate >= 0) || !std::isfinite(o.truncate))
       throw make_error({"", 0, "truncate"}, "must be >= 0", std::to_string(o.truncate));
+    if (!(o.truncate * o.sigma <= 1e6))
+      throw make_error({"", 0, "sigma"}, "radius truncate * sigma must be <= 1e6 samples", std::to_string(o.sigma));
     if (o.boundary == Boundary::interp) throw make_error({"", 0, "boundary"}, "interp is for Savitzky-Golay only", "interp");
   }
   Gaussian() : Gaussian(Options{}) {}
@@ -177,7 +179,8 @@ class SavitzkyGolay {
   };
   /// @throws Error for an even or non-positive window, order < 0 or order >= window.
   static void validate(const Options& o) {
-    if (o.window < 1 || o.window % 2 == 0) throw make_error({"", 0, "window"}, "must be odd and >= 1", std::to_string(o.window));
+    if (o.window < 1 || o.window % 2 == 0 || o.window > 1001)
+      throw make_error({"", 0, "window"}, "must be odd and in [1, 1001]", std::to_string(o.window));
     if (o.order < 0 || o.order >= o.window)
       throw make_error({"", 0, "order"}, "must be >= 0 and < window", std::to_string(o.order));
   }

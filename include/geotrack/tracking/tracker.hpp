@@ -8,11 +8,13 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/numeric.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/detail/overlap.hpp"
@@ -33,7 +35,7 @@ struct TrackerOptions {
   double unconfirmed_match_thresh = 0.7; ///< cost limit for unconfirmed tracks (fused), (0, 1]
   double duplicate_iou_distance = 0.15;  ///< tracked/lost pairs with 1 - IoU below this are duplicates, [0, 1]
   int track_buffer = 30;            ///< frames a lost track is kept (at 30 fps), >= 0
-  double frame_rate = 30;           ///< video rate (fps) > 0; max_time_lost = int(rate / 30 * buffer)
+  double frame_rate = 30;           ///< video rate (fps), (0, 1e6]; max_time_lost = int(rate / 30 * buffer)
   bool fuse_score = true;           ///< first/unconfirmed costs 1 - IoU*score (8.0.x: always on)
   /// false (8.0.x): a frame without any detection skips the update entirely (no frame count, no
   /// ageing, no GMC). true (Ultralytics since mid-2025): the update runs on the empty frame.
@@ -56,8 +58,8 @@ inline void validate(const TrackerOptions& o) {
   if (o.track_low_thresh > o.track_high_thresh)
     throw make_error({"", 0, "track_low_thresh"}, "must not exceed track_high_thresh", std::to_string(o.track_low_thresh));
   if (o.track_buffer < 0) throw make_error({"", 0, "track_buffer"}, "must be >= 0", std::to_string(o.track_buffer));
-  if (!std::isfinite(o.frame_rate) || o.frame_rate <= 0)
-    throw make_error({"", 0, "frame_rate"}, "must be > 0", std::to_string(o.frame_rate));
+  if (!std::isfinite(o.frame_rate) || o.frame_rate <= 0 || o.frame_rate > 1e6)
+    throw make_error({"", 0, "frame_rate"}, "must be in (0, 1e6] frames/s", std::to_string(o.frame_rate));
 }
 
 /// The tracker. Not thread-safe; one instance per video. After warm-up an update does not
@@ -80,7 +82,8 @@ class BasicTracker {
   }
 
   /// Processes one frame. @param dets this frame's detections (boxes in px; boxes that are not
-  /// finite or have w <= 0 or h <= 0, and NaN scores, are ignored; other scores are used as given).
+  /// finite, have w <= 0 or h <= 0 or a corner beyond +-1e15 px, and scores that are NaN, infinite
+  /// or beyond the float range, are ignored; other scores are used as given, also outside [0, 1]).
   /// @param input the GMC policy's input for this frame (image, frame index, homography), or
   /// nullptr for no compensation in this frame. @returns the rows of the tracks matched in this
   /// frame (plus new tracks on the first frame), valid until the next call.
@@ -145,7 +148,15 @@ class BasicTracker {
   static BoxF track_box(const typename Motion::State& x) noexcept {
     const Box b = Motion::box(x);
     const double x1 = b.cx - b.w / 2, y1 = b.cy - b.h / 2;
-    return {static_cast<float>(x1), static_cast<float>(y1), static_cast<float>(x1 + b.w), static_cast<float>(y1 + b.h)};
+    // to_float32: a state pushed beyond the float range (absurd camera warps) gives +-inf, not UB.
+    return {to_float32(x1), to_float32(y1), to_float32(x1 + b.w), to_float32(y1 + b.h)};
+  }
+  /// Corners within +-1e15 px and a finite score within the float range (docs/security.md).
+  static bool plausible(const Detection& d) noexcept {
+    constexpr double kMaxPx = 1e15, kMaxScore = std::numeric_limits<float>::max();
+    const BoxXyxy q = d.box.xyxy();
+    return std::abs(q.x1) <= kMaxPx && std::abs(q.y1) <= kMaxPx && std::abs(q.x2) <= kMaxPx && std::abs(q.y2) <= kMaxPx &&
+           std::abs(d.score) <= kMaxScore;
   }
   static Cand make_cand(const Detection& d, std::size_t idx) noexcept {
     const BoxXyxy q = d.box.xyxy();
@@ -209,6 +220,7 @@ class BasicTracker {
     for (std::size_t i = 0; i < dets.size(); ++i) {
       const Detection& d = dets[i];
       if (!d.box.is_valid() || std::isnan(d.score)) continue;
+      if (!plausible(d)) continue;  // the tracker's float boxes and Kalman states stay finite
       const Cand c = make_cand(d, i);
       if (!(c.tlwh[2] > 0) || !(c.tlwh[3] > 0) || !std::isfinite(c.tlbr[2]) || !std::isfinite(c.tlbr[3])) continue;
       if (c.score > hi) high_.push_back(c);
@@ -326,7 +338,10 @@ class BasicTracker {
     out_.clear();
     for (const int s : tracked_) {
       const Track& t = slots_[static_cast<std::size_t>(s)];
-      if (t.activated) out_.push_back({t.id, Motion::box(t.mean), static_cast<double>(t.score), t.cls, t.det_index});
+      if (!t.activated) continue;
+      const Box b = Motion::box(t.mean);
+      if (!b.is_finite()) continue;  // a state made non-finite by absurd camera warps is not output
+      out_.push_back({t.id, b, static_cast<double>(t.score), t.cls, t.det_index});
     }
     return out_;
   }

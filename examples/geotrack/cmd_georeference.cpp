@@ -6,6 +6,7 @@
 
 #include "command.hpp"
 #include "pipeline_config.hpp"
+#include "geotrack/core/homography_check.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
@@ -14,6 +15,7 @@
 #include "geotrack/io/segmentation.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
+#include "geotrack/traffic/unlocated.hpp"
 
 namespace {
 
@@ -69,6 +71,8 @@ void run(const Args& a) {
       }
   }
   const Homography h = io::read_geo_transf(a.geo_transf);
+  if (const auto chk = check_frame_homography(h, W, H); !chk)  // docs/security.md: degenerate geometry
+    throw make_error({a.geo_transf}, "cannot georeference a " + a.frame_size + " frame: " + chk.reason);
   std::string format = a.ortho_format;
   if (format.empty() && cfg.georef.geo_source) {
     const auto& g = *cfg.georef.geo_source;
@@ -88,7 +92,12 @@ void run(const Args& a) {
     affine = geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center), original,
                                      a.ortho_width_px);
   } else if (format == "geotiff") {
-    affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
+    try {
+      affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
+    } catch (const Error& e) {
+      if (std::string_view(e.what()).find(a.ortho_params) != std::string_view::npos) throw;
+      throw Error(a.ortho_params + ": " + e.what());
+    }
   } else {
     throw make_error({"", 0, "--ortho-format"}, "expected text, center or geotiff", format);
   }
@@ -116,6 +125,12 @@ void run(const Args& a) {
     if (!a.boundary.empty()) go.boundary = parse_boundary(a.boundary);
     d = with_estimator(traffic::smoothing::Gaussian(go));
   }
+  // Rows the chain could not place (NaN positions) are left out of the CSV, with a warning.
+  if (const auto u = traffic::drop_unlocated_rows(d); u.dropped > 0)
+    std::fprintf(stderr,
+                 "geotrack: warning: %zu rows left out: their position maps to infinity under %s (degenerate geometry; "
+                 "first: vehicle %lld, frame %lld)\n",
+                 u.dropped, a.geo_transf.c_str(), static_cast<long long>(u.first_vehicle), static_cast<long long>(u.first_frame));
   io::write_dataset(a.out, d);
   if (!cli::global_options().quiet) {
     std::size_t ids = 0;

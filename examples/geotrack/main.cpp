@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -13,6 +14,9 @@
 #include "geotrack/version.hpp"
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (ulimit -f) a write fails with EFBIG instead of killing the process, so
+  // the writer reports it and keeps the previous output (io::AtomicWriter).
+  std::signal(SIGXFSZ, SIG_IGN);
   // Frame-sized buffers stay in the heap between frames (no munmap/page-fault churn).
   (void)geotrack::keep_frame_buffers_in_heap();
   CLI::App app{

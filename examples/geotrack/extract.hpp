@@ -139,6 +139,11 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
     res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res.info);
   }
   if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
+  if (res.info.frame_count > 0 && res.run.frames < res.info.frame_count)  // docs/security.md: damaged media
+    std::fprintf(stderr, "geotrack: warning: %s: decoding stopped at frame %lld, %lld of the %lld frames announced were read "
+                 "(truncated or damaged video?)\n",
+                 video.string().c_str(), static_cast<long long>(res.info.first_frame + res.run.frames),
+                 static_cast<long long>(res.run.frames), static_cast<long long>(res.info.frame_count));
   // Post-processing of the extraction, in the reference's order (postprocessing.md, stages 1-4).
   const auto t0 = std::chrono::steady_clock::now();
   TrackTable t = std::move(table.tracks);

@@ -37,3 +37,40 @@ add_library(geotrack_geotrack INTERFACE)
 add_library(geotrack::geotrack ALIAS geotrack_geotrack)
 set_target_properties(geotrack_geotrack PROPERTIES EXPORT_NAME geotrack)
 target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media pugixml::pugixml)
+
+# geotrack::instances (optional, compiled): the standard policy sets instantiated once - the
+# paper's and the fast registrar, make_registrar's grid, geotrack's robust fitter, BoT-SORT with
+# every shipped GMC policy and ByteTrack. Linking it defines GEOTRACK_INSTANCES, which turns the
+# headers' `extern template` declarations on, so a translation unit that uses these types does not
+# instantiate them again (docs/architecture.md, "Compile cost"). Header-only use needs none of it.
+option(GEOTRACK_BUILD_INSTANCES "Build geotrack::instances (the standard policies compiled once)" ${GEOTRACK_TOP_LEVEL})
+if(GEOTRACK_BUILD_INSTANCES)
+  add_library(geotrack_instances STATIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/instances/registration.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/instances/robust.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/instances/tracking.cpp)
+  add_library(geotrack::instances ALIAS geotrack_instances)
+  set_target_properties(geotrack_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(geotrack_instances PUBLIC geotrack_core geotrack_vision)
+  target_compile_definitions(geotrack_instances PUBLIC GEOTRACK_INSTANCES)
+endif()
+
+# GDAL for the GIS exports (exports/gdal.hpp: GeoPackage, GeoJSON, FlatGeobuf). Optional: found ->
+# geotrack::gis is defined, else the GIS exports are skipped with a message. It is not part of
+# geotrack::geotrack, so targets that do not export to GIS formats keep their flags (and caches).
+find_package(GDAL CONFIG QUIET)
+if(NOT TARGET GDAL::GDAL)
+  find_package(GDAL QUIET)
+endif()
+if(TARGET GDAL::GDAL)
+  set(GEOTRACK_HAVE_GIS ON)
+  add_library(geotrack_gis INTERFACE)
+  add_library(geotrack::gis ALIAS geotrack_gis)
+  set_target_properties(geotrack_gis PROPERTIES EXPORT_NAME gis)
+  target_link_libraries(geotrack_gis INTERFACE geotrack_geo GDAL::GDAL)
+  target_compile_definitions(geotrack_gis INTERFACE GEOTRACK_HAVE_GIS=1)
+  message(STATUS "geotrack: GDAL ${GDAL_VERSION} found: geotrack::gis (GeoPackage, GeoJSON, FlatGeobuf exports)")
+else()
+  set(GEOTRACK_HAVE_GIS OFF)
+  message(STATUS "geotrack: GDAL not found (Debian libgdal-dev): geotrack::gis and the GeoPackage/GeoJSON/FlatGeobuf exports are skipped")
+endif()

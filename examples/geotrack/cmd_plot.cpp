@@ -13,7 +13,7 @@
 #include "geotrack/io/text.hpp"
 #include "plot/dataset_figures.hpp"
 
-namespace {
+namespace cmd_plot {  // not anonymous: the program is a unity build (CMakeLists.txt)
 
 namespace fs = std::filesystem;
 using namespace geotrack;
@@ -87,7 +87,7 @@ bool wanted(const PlotArgs& a, const char* name) {
 
 void run(const PlotArgs& a) {
   if (a.csv.empty() && a.compare.empty()) throw Error("nothing to plot: give a dataset CSV and/or --compare A B");
-  if (!(a.fps > 0)) throw make_error({"", 0, "--fps"}, "must be > 0", std::to_string(a.fps));
+  if (!(a.fps > 0)) throw make_error({"", 0, "--fps"}, "must be > 0", value_text(a.fps));
   const fs::path dir(a.out);
   std::vector<std::string> names = io::paper_class_names();
   if (!a.names.empty()) {
@@ -197,4 +197,4 @@ void setup(CLI::App& app) {
 
 GEOTRACK_REGISTER_COMMAND("plot", setup);
 
-}  // namespace
+}  // namespace cmd_plot

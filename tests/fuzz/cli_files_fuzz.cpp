@@ -1,19 +1,15 @@
 // SPDX-License-Identifier: MIT
 /// @file Fuzz harness of the files the geotrack program parses itself (examples/geotrack/
-/// config_files.hpp): batch manifests, registration key files (`register --config`), tracker
-/// YAML (`track --config`) and probe reference CSVs (`compare-probe`), all from the same bytes.
+/// config_files.hpp, register_app.hpp, track_app.hpp): batch manifests, registration key files
+/// (`register --config`), tracker YAML (`track --config`) and probe reference CSVs
+/// (`compare-probe`), all from the same bytes.
 /// Invariants: only geotrack::Error leaves them, naming the file; the registration configuration
 /// and the tracker options that load pass or fail their validation with an Error.
 #include "config_files.hpp"
 #include "fuzz_support.hpp"
 #include "geotrack/tracking/tracker.hpp"
-
-namespace {
-struct TrackArgs {
-  std::string tracker = "botsort", gmc = "none";
-  geotrack::tracking::TrackerOptions opt;
-};
-}  // namespace
+#include "register_app.hpp"
+#include "track_app.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geotrack;
@@ -27,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::run("", [&] { registration::validate(c); });
   });
   fuzz::run(path.string(), [&] {
-    TrackArgs a;
+    cli::TrackerArgs a;
     cli::apply_tracker_config_file(path.string(), a, {});
     fuzz::run("", [&] { tracking::ByteTrack t(a.opt); });  // validates, then derives max_time_lost
   });

@@ -3,10 +3,13 @@
 #include <doctest/doctest.h>
 
 #include <clocale>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <thread>
 
 #include "geotrack/io/text.hpp"
 #include "test_support.hpp"
@@ -120,4 +123,30 @@ TEST_CASE("Numbers do not depend on the C locale") {
   std::setlocale(LC_NUMERIC, saved_locale.c_str());
   if (old_path) ::setenv("LOCPATH", saved_path.c_str(), 1);
   else ::unsetenv("LOCPATH");
+}
+
+TEST_CASE("AtomicWriter: writers of one path in several threads never share a temporary file") {
+  // Review finding (issue 25): the temporary name was `<path>.tmp.<pid>`, so two threads writing
+  // the same path truncated each other's temporary file and one rename failed.
+  test::TempDir dir;
+  const auto path = dir / "shared.txt";
+  const std::string a(1 << 16, 'a'), b(1 << 16, 'b');
+  for (int round = 0; round < 50; ++round) {
+    std::atomic<int> failures{0};
+    const auto writer = [&](const std::string& text) {
+      try {
+        io::AtomicWriter w(path);
+        w.stream() << text;
+        w.commit();
+      } catch (const Error&) {
+        ++failures;
+      }
+    };
+    std::thread t1(writer, std::cref(a)), t2(writer, std::cref(b));
+    t1.join(), t2.join();
+    REQUIRE(failures == 0);
+    const std::string got = io::read_file(path);
+    CHECK((got == a || got == b));  // one whole file, never a mixture
+  }
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path()), {}) == 1);  // no temporary left
 }

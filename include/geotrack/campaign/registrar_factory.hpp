@@ -9,7 +9,7 @@
 
 #include "geotrack/campaign/runner.hpp"
 #include "geotrack/campaign/spec.hpp"
-#include "geotrack/registration/any_registrar.hpp"
+#include "geotrack/registration/make_registrar.hpp"
 #include "geotrack/registration/config.hpp"
 
 namespace geotrack::campaign {
@@ -58,10 +58,11 @@ class OpenCvTrialRegistrar {
  private:
   registration::AnyRegistrar r_;
 };
-static_assert(FeatureTrialRegistrar<OpenCvTrialRegistrar>);
 
 /// The factory the `geotrack sweep` command uses: geotrack's OpenCV registration policies.
-[[nodiscard]] inline RegistrarFactory opencv_registrar_factory() {
+/// (Deferred like registration::make_registrar: docs/architecture.md, "Compile cost".)
+template <class = void>
+[[nodiscard]] RegistrarFactory opencv_registrar_factory() {
   return [](const RegistrationParams& p) {
     return AnyRegistrar(OpenCvTrialRegistrar(registration::make_registrar(to_config(p))));
   };

@@ -96,7 +96,8 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
   r.file = file;
   if (j.contains("dropped_trials") && j["dropped_trials"].is_number_unsigned()) r.dropped = j["dropped_trials"].get<std::size_t>();
   for (const auto& item : j["results"].items()) {
-    const std::string& name = item.key();  // not a structured binding: clang 14 cannot capture those
+    // Not a structured binding: Clang 14 cannot capture one in the lambda below.
+    const std::string& name = item.key();
     const Json& s = item.value();
     SceneResult sr;
     sr.name = name;

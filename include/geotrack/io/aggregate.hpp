@@ -61,10 +61,10 @@ struct AggregateResult {
     while (r.next(line)) {
       if (trim(line).empty()) continue;
       const auto f = split(line, ',');
-      if (f.size() != h.size()) throw make_error(r.where(), "expected " + std::to_string(h.size()) + " fields, found " + std::to_string(f.size()));
+      if (f.size() != h.size()) throw make_error(r.where(), "expected " + value_text(h.size()) + " fields, found " + value_text(f.size()));
       std::int64_t id = 0;
       if (__builtin_add_overflow(parse_int(f[0], r.where("Vehicle_ID")), offset, &id))
-        throw make_error(r.where("Vehicle_ID"), "vehicle id out of range once offset by " + std::to_string(offset), f[0]);
+        throw make_error(r.where("Vehicle_ID"), "vehicle id out of range once offset by " + value_text(offset), f[0]);
       max_id = std::max(max_id, id);
       const std::string_view ts = f[static_cast<std::size_t>(c_ts)];
       if (ts.size() < 19 || ts[10] != ' ' || ts[13] != ':' || ts[16] != ':')

@@ -41,9 +41,9 @@ struct CachedHomography {
   CachedHomography c;
   if (!r.next(line)) throw make_error({path.string()}, "empty homography cache file");
   const auto f = split(line, ',');
-  if (f.size() != 9) throw make_error(r.where(), "expected 9 comma-separated values, found " + std::to_string(f.size()));
+  if (f.size() != 9) throw make_error(r.where(), "expected 9 comma-separated values, found " + value_text(f.size()));
   for (int i = 0; i < 9; ++i) {
-    const auto where = r.where("h" + std::to_string(i + 1));
+    const auto where = r.where(std::string{'h', static_cast<char>('1' + i)});
     c.matrix(i / 3, i % 3) = parse_double(f[static_cast<std::size_t>(i)], where);
     if (!std::isfinite(c.matrix(i / 3, i % 3))) throw make_error(where, "value is not finite", f[static_cast<std::size_t>(i)]);
   }

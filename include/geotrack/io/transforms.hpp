@@ -52,8 +52,13 @@ inline Homography parse_nine(const std::vector<std::string_view>& f, std::size_t
 
 /// Formats one `_vid_transf.txt` row (no newline).
 [[nodiscard]] inline std::string format_vid_transf_row(FrameIndex k, const Homography& ref_from_cur) {
+  // Appended piece by piece: `s += "," + format_g(...)` made GCC 12 report a false
+  // -Wstringop-overflow at -O3 (the Release build of the benchmarks).
   std::string s = std::to_string(k);
-  for (int i = 0; i < 9; ++i) s += "," + format_g(ref_from_cur(i / 3, i % 3), 16);
+  for (int i = 0; i < 9; ++i) {
+    s.push_back(',');
+    s.append(format_g(ref_from_cur(i / 3, i % 3), 16));
+  }
   return s;
 }
 
@@ -74,13 +79,15 @@ inline void write_vid_transf(const std::filesystem::path& path, const FrameHomog
     for (auto field : split_fields(line)) {
       if (field.empty()) continue;
       if (v.size() == 9) throw make_error(r.where(), "more than 9 values in a homography file", field);
-      const auto where = r.where("h" + std::to_string(v.size() / 3 + 1) + std::to_string(v.size() % 3 + 1));
+      // The field's name h11 .. h33 (built without string concatenation: GCC 12 -O3 -Wrestrict).
+      const char name[4] = {'h', static_cast<char>('1' + v.size() / 3), static_cast<char>('1' + v.size() % 3), '\0'};
+      const auto where = r.where(name);
       v.push_back(parse_double(field, where));
       if (!std::isfinite(v.back())) throw make_error(where, "value is not finite", field);
     }
   }
   if (v.size() != 9)
-    throw make_error({path.string()}, "expected 9 values (a 3x3 homography), found " + std::to_string(v.size()));
+    throw make_error({path.string()}, "expected 9 values (a 3x3 homography), found " + value_text(v.size()));
   Homography h;
   for (int i = 0; i < 9; ++i) h(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
   return h;
@@ -89,8 +96,12 @@ inline void write_vid_transf(const std::filesystem::path& path, const FrameHomog
 /// Writes a `_geo_transf.txt` file atomically (one row, `%.20g`).
 inline void write_geo_transf(const std::filesystem::path& path, const Homography& ortho_from_ref) {
   std::string s;
-  for (int i = 0; i < 9; ++i) s += (i ? "," : "") + format_g(ortho_from_ref(i / 3, i % 3), 20);
-  write_file_atomic(path, s + "\n");
+  for (int i = 0; i < 9; ++i) {
+    if (i) s.push_back(',');
+    s.append(format_g(ortho_from_ref(i / 3, i % 3), 20));
+  }
+  s.push_back('\n');
+  write_file_atomic(path, s);
 }
 
 }  // namespace geotrack::io

@@ -16,6 +16,7 @@
 #include "geotrack/core/types.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline/video.hpp"
+#include "geotrack/registration/report.hpp"
 
 namespace geotrack::pipeline {
 
@@ -43,6 +44,9 @@ struct FrameResult {
   Homography ref_from_cur = Homography::Identity();  ///< current -> reference (identity on the reference frame)
   bool is_reference = false;              ///< this frame is the registration reference
   Status registration_status = Status::ok;
+  std::size_t good_matches = 0;           ///< registration: matches kept by the match filter (0 on the reference)
+  std::size_t inliers = 0;                ///< registration: inliers of the estimated homography
+  registration::Fallback fallback = registration::Fallback::none;  ///< what the failure policy did
   StageTimings ms{};
 };
 
@@ -81,14 +85,12 @@ struct TableSink {
     if (!r.is_reference) ref_from_cur[r.frame] = r.ref_from_cur;
   }
 };
-static_assert(FrameSinkWithStart<TableSink>);
 
 /// Calls a function for every frame (for streaming without a custom type).
 struct CallbackSink {
   std::function<void(const FrameResult&)> fn;
   void on_frame(const FrameResult& r) { fn(r); }
 };
-static_assert(FrameSink<CallbackSink>);
 
 /// Forwards every call to two sinks in order.
 template <FrameSink A, FrameSink B>

@@ -56,9 +56,9 @@ struct FrameRange {
 
 /// @throws Error for a negative start or an end before the start.
 inline void validate(const FrameRange& r) {
-  if (r.cut_frame_left < 0) throw make_error({"", 0, "cut_frame_left"}, "must be >= 0", std::to_string(r.cut_frame_left));
+  if (r.cut_frame_left < 0) throw make_error({"", 0, "cut_frame_left"}, "must be >= 0", value_text(r.cut_frame_left));
   if (r.cut_frame_right >= 0 && r.cut_frame_right < r.cut_frame_left)
-    throw make_error({"", 0, "cut_frame_right"}, "must be >= cut_frame_left or null", std::to_string(r.cut_frame_right));
+    throw make_error({"", 0, "cut_frame_right"}, "must be >= cut_frame_left or null", value_text(r.cut_frame_right));
 }
 
 /// A video file decoded with cv::VideoCapture (FFmpeg backend). Frames before `cut_frame_left`
@@ -106,7 +106,6 @@ class VideoFileSource {
   VideoInfo info_;
   FrameIndex next_index_ = 0;
 };
-static_assert(FrameSource<VideoFileSource>);
 
 /// Frames held in memory (tests, image sequences), indexed from `first_frame`.
 class MatSequenceSource {
@@ -129,7 +128,6 @@ class MatSequenceSource {
   std::size_t pos_ = 0;
   VideoInfo info_;
 };
-static_assert(FrameSource<MatSequenceSource>);
 
 /// Wraps a source and decodes ahead on a second thread into a bounded queue, so decoding overlaps
 /// the caller's processing. Frames come out in the same order; an exception thrown by the

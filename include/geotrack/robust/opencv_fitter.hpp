@@ -43,10 +43,6 @@ inline constexpr int kUsacMagsac = 38;  ///< MAGSAC++, the paper's choice
   return "unknown";
 }
 
-/// Smallest number of correspondences that determines a model.
-[[nodiscard]] constexpr std::size_t min_sample_size(ModelKind k) noexcept {
-  return k == ModelKind::projective ? 4 : k == ModelKind::affine ? 3 : 2;
-}
 
 /// Whether OpenCV 4.6 supports `code` for `model` (measured: estimateAffine2D takes LMEDS,
 /// RANSAC and the USAC codes; estimateAffinePartial2D only LMEDS and RANSAC; RHO is homography
@@ -92,14 +88,14 @@ struct OpenCvFitter {
       what += o.model == ModelKind::projective ? " (use 4, 8, 16, 32, 33, 35, 36, 37 or 38)"
               : o.model == ModelKind::affine   ? " (use 4, 8, 32, 33, 35, 36, 37 or 38)"
                                                : " (use 4 = LMEDS or 8 = RANSAC)";
-      throw make_error({"", 0, "method"}, what, std::to_string(o.method));
+      throw make_error({"", 0, "method"}, what, value_text(o.method));
     }
-    if (!(o.threshold_px > 0)) throw make_error({"", 0, "threshold_px"}, "must be > 0", format_g(o.threshold_px, 17));
+    if (!(o.threshold_px > 0)) throw make_error({"", 0, "threshold_px"}, "must be > 0", value_text(o.threshold_px));
     if (!(o.confidence > 0 && o.confidence < 1))
-      throw make_error({"", 0, "confidence"}, "must be in (0, 1)", format_g(o.confidence, 17));
-    if (o.max_iterations <= 0) throw make_error({"", 0, "max_iterations"}, "must be > 0", std::to_string(o.max_iterations));
+      throw make_error({"", 0, "confidence"}, "must be in (0, 1)", value_text(o.confidence));
+    if (o.max_iterations <= 0) throw make_error({"", 0, "max_iterations"}, "must be > 0", value_text(o.max_iterations));
     if (o.refine_iterations < 0)
-      throw make_error({"", 0, "refine_iterations"}, "must be >= 0", std::to_string(o.refine_iterations));
+      throw make_error({"", 0, "refine_iterations"}, "must be >= 0", value_text(o.refine_iterations));
   }
 
   /// Fits the model. Status: too_few_matches below the minimal sample, failed on an OpenCV
@@ -113,7 +109,7 @@ struct OpenCvFitter {
       return r;
     };
     r.inlier_mask.assign(c.size(), 0);
-    if (c.size() < min_sample_size(options_.model)) return done(Status::too_few_matches);
+    if (c.size() < robust::min_sample_size(options_.model)) return done(Status::too_few_matches);
     std::vector<cv::Point2f> src(c.size()), dst(c.size());
     for (std::size_t i = 0; i < c.size(); ++i) {
       src[i] = {static_cast<float>(c[i].src.x()), static_cast<float>(c[i].src.y())};
@@ -154,10 +150,11 @@ struct OpenCvFitter {
   }
 
   [[nodiscard]] const Options& options() const noexcept { return options_; }
+  /// Correspondences the configured model needs (robust::MinimalSampleAware).
+  [[nodiscard]] std::size_t min_sample_size() const noexcept { return robust::min_sample_size(options_.model); }
 
  private:
   Options options_;
 };
-static_assert(RobustFitter<OpenCvFitter>);
 
 }  // namespace geotrack::robust

@@ -37,11 +37,11 @@ struct FlightOptions {
 };
 
 inline void validate(const FlightOptions& o) {
-  if (!(o.seconds > 0 && o.seconds <= 3600)) throw make_error({"", 0, "seconds"}, "must be in (0, 3600]", std::to_string(o.seconds));
-  if (!(o.fps > 1 && o.fps <= 240)) throw make_error({"", 0, "fps"}, "must be in (1, 240]", std::to_string(o.fps));
+  if (!(o.seconds > 0 && o.seconds <= 3600)) throw make_error({"", 0, "seconds"}, "must be in (0, 3600]", value_text(o.seconds));
+  if (!(o.fps > 1 && o.fps <= 240)) throw make_error({"", 0, "fps"}, "must be in (1, 240]", value_text(o.fps));
   if (o.frame_w < 64 || o.frame_h < 64 || o.frame_w > 8192 || o.frame_h > 8192)
-    throw make_error({"", 0, "size"}, "frame size must be within 64..8192 px", std::to_string(o.frame_w) + "x" + std::to_string(o.frame_h));
-  if (!(o.warmup_s >= 0)) throw make_error({"", 0, "warmup_s"}, "must be >= 0", std::to_string(o.warmup_s));
+    throw make_error({"", 0, "size"}, "frame size must be within 64..8192 px", value_text(o.frame_w) + "x" + value_text(o.frame_h));
+  if (!(o.warmup_s >= 0)) throw make_error({"", 0, "warmup_s"}, "must be >= 0", value_text(o.warmup_s));
   validate(o.traffic);
   validate(o.drone);
   validate(o.detector);
@@ -64,6 +64,8 @@ struct TruthRow {
   Box clipped;                ///< `box` clipped to the frame
   double visible_fraction = 1;
   bool in_truth = true;       ///< visible_fraction >= min_visible_fraction: in the truth files
+  int route = -1;             ///< simulator's route (index into Layout::routes), -1 = parked
+  double s_px = 0;            ///< arc length along the route (scene px)
 };
 
 /// The plan: homographies and truth per frame, plus the georeferencing of the scene.
@@ -150,6 +152,8 @@ struct FlightPlan {
       r.length_m = v.length_m;
       r.width_m = v.width_m;
       r.parked = v.route < 0;
+      r.route = v.route;
+      r.s_px = v.s_px;
       r.box = vehicle_box(plan.frame_from_scene[k], v.pos, v.heading, v.length_m / gsd, v.width_m / gsd);
       r.clipped = r.box.clipped(o.frame_w, o.frame_h);
       r.visible_fraction = r.box.area() > 0 ? r.clipped.area() / r.box.area() : 0;

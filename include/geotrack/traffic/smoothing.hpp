@@ -132,11 +132,11 @@ class Gaussian {
   };
   /// @throws Error naming the option for sigma <= 0, a negative truncate or Boundary::interp.
   static void validate(const Options& o) {
-    if (!(o.sigma > 0) || !std::isfinite(o.sigma)) throw make_error({"", 0, "sigma"}, "must be > 0", std::to_string(o.sigma));
+    if (!(o.sigma > 0) || !std::isfinite(o.sigma)) throw make_error({"", 0, "sigma"}, "must be > 0", value_text(o.sigma));
     if (!(o.truncate >= 0) || !std::isfinite(o.truncate))
-      throw make_error({"", 0, "truncate"}, "must be >= 0", std::to_string(o.truncate));
+      throw make_error({"", 0, "truncate"}, "must be >= 0", value_text(o.truncate));
     if (!(o.truncate * o.sigma <= 1e6))
-      throw make_error({"", 0, "sigma"}, "radius truncate * sigma must be <= 1e6 samples", std::to_string(o.sigma));
+      throw make_error({"", 0, "sigma"}, "radius truncate * sigma must be <= 1e6 samples", value_text(o.sigma));
     if (o.boundary == Boundary::interp) throw make_error({"", 0, "boundary"}, "interp is for Savitzky-Golay only", "interp");
   }
   Gaussian() : Gaussian(Options{}) {}
@@ -164,7 +164,6 @@ class Gaussian {
   Options opt_;
   std::vector<double> half_;  // w[0] centre .. w[r]
 };
-static_assert(Smoother<Gaussian>);
 
 /// Savitzky-Golay smoothing, equal to SciPy `savgol_filter(x, window, order, mode=...)` for
 /// mode nearest (the default here, as in the reference) and interp (SciPy's default). With interp
@@ -180,11 +179,15 @@ class SavitzkyGolay {
   /// @throws Error for an even or non-positive window, order < 0 or order >= window.
   static void validate(const Options& o) {
     if (o.window < 1 || o.window % 2 == 0 || o.window > 1001)
-      throw make_error({"", 0, "window"}, "must be odd and in [1, 1001]", std::to_string(o.window));
+      throw make_error({"", 0, "window"}, "must be odd and in [1, 1001]", value_text(o.window));
     if (o.order < 0 || o.order >= o.window)
-      throw make_error({"", 0, "order"}, "must be >= 0 and < window", std::to_string(o.order));
+      throw make_error({"", 0, "order"}, "must be >= 0 and < window", value_text(o.order));
   }
+  // Constructor templates with an unused parameter: the dynamic-size QR below is instantiated
+  // only where a SavitzkyGolay is built (docs/architecture.md, "Compile cost").
+  template <class = void>
   SavitzkyGolay() : SavitzkyGolay(Options{}) {}
+  template <class = void>
   explicit SavitzkyGolay(const Options& o) : opt_(o) {
     validate(o);
     const int h = o.window / 2;
@@ -233,6 +236,5 @@ class SavitzkyGolay {
   std::vector<double> coeffs_;
   Eigen::MatrixXd edge_;
 };
-static_assert(Smoother<SavitzkyGolay>);
 
 }  // namespace geotrack::traffic::smoothing

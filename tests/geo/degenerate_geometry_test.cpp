@@ -109,7 +109,9 @@ TEST_CASE("degenerate geometry: collinear correspondences and GCPs") {
   std::vector<robust::Correspondence> line;
   for (int i = 0; i < 60; ++i) line.push_back({Vec2(10.0 * i, 5.0 * i + 3), Vec2(10.0 * i + 7, 5.0 * i - 2)});
   for (const auto model : {robust::ModelKind::projective, robust::ModelKind::affine}) {
-    robust::Fitter f({.model = model, .max_iterations = 500});
+    robust::Fitter::Options fo;
+    fo.model = model, fo.ransac.max_iterations = 500;
+    robust::Fitter f(fo);
     const auto r = f.fit(line);
     CHECK_FALSE(r.ok());
     CHECK(r.model.allFinite());

@@ -4,7 +4,7 @@
 /// the extraction stages and gap interpolation), then the rows that cannot be placed are dropped
 /// and the dataset CSV is written and read back. Invariants: only geotrack::Error leaves it; no
 /// allocation sized by the frame numbers (kinematics, timestamps); every row written has a finite
-/// position and dimensions.
+/// position.
 #include "fuzz_support.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/io/dataset_csv.hpp"

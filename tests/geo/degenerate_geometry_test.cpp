@@ -82,7 +82,7 @@ TEST_CASE("degenerate geometry: points mapped to infinity are statuses and leave
   CHECK(u.first_vehicle >= 1);
   CHECK(d.size() == 200 - bad);
   CHECK(d.size() > 0);
-  // What is written has a position and dimensions in every row (only speed and acceleration may be empty).
+  // What is written has a position in every row (dimensions, speed and acceleration may be empty).
   test::TempDir dir;
   io::write_dataset(dir / "out.csv", d);
   const traffic::DatasetTable back = io::read_dataset(dir / "out.csv");

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Rows the georeferencing could not place (a point mapped to infinity by a degenerate
 /// homography): found and removed from the dataset table, with a status, so that the CSV never
-/// carries an empty (NaN) position or dimension. Speed and acceleration stay NaN where the
-/// kinematics leave them (the format's empty fields: too few rows, not visible, interpolated).
+/// carries an empty (NaN) position. Dimensions, speed and acceleration stay NaN where the
+/// estimators leave them (the format's empty fields: not visible, too few rows, interpolated).
 #pragma once
 
 #include <cmath>
@@ -22,11 +22,10 @@ struct UnlocatedRows {
   TrackId first_vehicle = -1;    ///< vehicle of the first removed row (-1 when none)
 };
 
-/// True when row `i` has a finite position (orthophoto, local, WGS84) and finite dimensions.
+/// True when row `i` has a finite position (orthophoto, local, WGS84).
 [[nodiscard]] inline bool is_located(const DatasetTable& t, std::size_t i) noexcept {
   return std::isfinite(t.ortho_x[i]) && std::isfinite(t.ortho_y[i]) && std::isfinite(t.local_x[i]) &&
-         std::isfinite(t.local_y[i]) && std::isfinite(t.latitude[i]) && std::isfinite(t.longitude[i]) &&
-         std::isfinite(t.length_m[i]) && std::isfinite(t.width_m[i]);
+         std::isfinite(t.local_y[i]) && std::isfinite(t.latitude[i]) && std::isfinite(t.longitude[i]);
 }
 
 /// Removes the rows that are not located (is_located), keeping the others in order. O(rows).

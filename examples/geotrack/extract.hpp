@@ -174,6 +174,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   io::RegistrationLog reglog;  // per frame: status, matches, inliers, fallback (the report's registration view)
   CliDetector det = make_detector(dsrc, cfg, video);
   const tracking::TrackerOptions topt = cfg.tracker.active_options();
+  try {  // the pipeline's errors (a featureless reference frame, ...) name the video (docs/security.md)
   if (cfg.tracker.active == "bytetrack") {
     res.run = detail::run_pipeline(std::move(det), tracking::ByteTrack(topt), cfg, video, run, table, res.info, reglog);
   } else if (cfg.tracker.gmc_method == "sparseOptFlow") {
@@ -182,6 +183,10 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
     res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::RegistrarGmc>(topt), cfg, video, run, table, res.info, reglog);
   } else {
     res.run = detail::run_pipeline(std::move(det), tracking::BotSort<tracking::NoGmc>(topt), cfg, video, run, table, res.info, reglog);
+  }
+  } catch (const Error& e) {
+    if (std::string_view(e.what()).find(video.string()) != std::string_view::npos) throw;
+    throw Error(video.string() + ": " + e.what());
   }
   if (res.run.frames == 0) throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)");
   if (res.info.frame_count > 0 && res.run.frames < res.info.frame_count)  // docs/security.md: damaged media

@@ -45,6 +45,9 @@ Detections absurd(FrameIndex k) {
                            {Box{50, 50, 10, 10}, 0, 7.5},        {Box{60, 60, 10, 10}, 0, -3},      {Box{70, 70, 10, 10}, 0, kInf},
                            {Box{80, 80, 10, 10}, 0, kNaN},       {Box{90, 90, 10, 10}, -4, 0.9},    {Box{95, 95, 10, 10}, 1 << 30, 0.9}};
   d.insert(d.end(), std::begin(bad), std::end(bad));
+  // A box covering the whole frame masks every feature: in the reference frame that is the
+  // pipeline's "cannot be the registration reference" Error (pipeline.hpp), so from frame 1 on.
+  if (k == 0) std::erase_if(d, [](const Detection& x) { return x.box.w == 1e300; });
   if (k == 5) {  // 100 000 boxes in one frame
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0, 1);

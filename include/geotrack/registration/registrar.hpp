@@ -250,6 +250,9 @@ Status Registrar<F, M, R>::detect(const cv::Mat& frame, std::span<const Box> box
   detail::check_frame_type(frame);
   detail::StepClock clock;
   const double r = options_.downsample;
+  // A frame that downsamples below 16 px a side has no usable features (the detectors' borders are
+  // wider); at 1 px cv::resize and ORB's pyramid throw (tests/pipeline/damaged_media_test.cpp).
+  if (cvRound(frame.cols * r) < 16 || cvRound(frame.rows * r) < 16) return Status::too_few_features;
   const bool fused = !options_.clahe && detail::can_grey_half(frame, r);
   cv::Mat grey;  // header: the frame itself (grey input) or one of the buffers, never written through
   if (fused) {

@@ -56,6 +56,11 @@ class SparseOptFlowGmc {
     if (frame.channels() == 3) cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY);
     else if (frame.channels() == 4) cv::cvtColor(frame, grey_, cv::COLOR_BGRA2GRAY);
     else frame.copyTo(grey_);
+    if (opt_.downscale > 1 && (grey_.cols / opt_.downscale < 1 || grey_.rows / opt_.downscale < 1)) {
+      last_status_ = Status::too_few_features;  // smaller than the downscale (1 x 1): cv::resize would throw
+      has_prev_ = false;
+      return identity_warp();
+    }
     if (opt_.downscale > 1) {
       cv::resize(grey_, small_, cv::Size(grey_.cols / opt_.downscale, grey_.rows / opt_.downscale));
     } else {

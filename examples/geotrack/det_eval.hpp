@@ -17,6 +17,7 @@
 
 #include "geotrack/io/coco.hpp"
 #include "geotrack/io/detection_sets.hpp"
+#include "geotrack/io/voc.hpp"
 #include "geotrack/metrics/detection.hpp"
 
 namespace geotrack::cli {

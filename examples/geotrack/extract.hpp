@@ -353,7 +353,12 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   CliTracker tracker(cfg.tracker, emb);
   if (rs.store && !tracker.checkpointable())
     throw make_error({"", 0, "--checkpoint-every"}, "checkpoints support the botsort and bytetrack trackers, not", cfg.tracker.active);
-  res.run = detail::run_pipeline(std::move(det), std::move(tracker), cfg, video, run, table, res, rs, reglog);
+  try {  // the pipeline's errors (a featureless reference frame, ...) name the video (docs/security.md)
+    res.run = detail::run_pipeline(std::move(det), std::move(tracker), cfg, video, run, table, res, rs, reglog);
+  } catch (const Error& e) {
+    if (std::string_view(e.what()).find(video.string()) != std::string_view::npos) throw;
+    throw Error(video.string() + ": " + e.what());
+  }
   if (res.totals.frames == 0)
     throw make_error({video.string()}, "no frame decoded (check the video and cut_frame_left)" +
                                            (res.stopped_early.empty() ? std::string() : ": " + res.stopped_early));

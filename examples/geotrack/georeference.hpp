@@ -8,11 +8,14 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 
+#include "geotrack/core/homography_check.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
@@ -21,6 +24,7 @@
 #include "geotrack/io/segmentation.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
+#include "geotrack/traffic/unlocated.hpp"
 #include "pipeline_config.hpp"
 
 namespace geotrack::cli {
@@ -97,6 +101,10 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
 [[nodiscard]] inline geo::Chain georeference_chain(const GeoreferenceArgs& a, const PipelineConfig& cfg,
                                                    const std::optional<Homography>& ref_to_ortho = std::nullopt) {
   const Homography h = ref_to_ortho ? *ref_to_ortho : io::read_geo_transf(a.geo_transf);
+  const auto [W, H] = parse_frame_size(a.frame_size);
+  if (const auto chk = check_frame_homography(h, W, H); !chk)  // docs/security.md: degenerate geometry
+    throw make_error({ref_to_ortho ? std::string("the reference -> orthophoto homography") : a.geo_transf},
+                     "cannot georeference a " + a.frame_size + " frame: " + chk.reason);
   std::string format = a.ortho_format;
   if (format.empty() && cfg.georef.geo_source) {
     const auto& g = *cfg.georef.geo_source;
@@ -116,7 +124,12 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
     affine = geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center), original,
                                      a.ortho_width_px);
   } else if (format == "geotiff") {
-    affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
+    try {
+      affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
+    } catch (const Error& e) {  // the tags' checks name no file
+      if (std::string_view(e.what()).find(a.ortho_params) != std::string_view::npos) throw;
+      throw Error(a.ortho_params + ": " + e.what());
+    }
   } else {
     throw make_error({"", 0, "--ortho-format"}, "expected text, center or geotiff", format);
   }
@@ -134,6 +147,8 @@ traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& ch
 /// Georeferences a track table (the whole stage but reading the track file and writing the CSV):
 /// the configuration `cfg` (georeference_config), the chain (georeference_chain), the flight log
 /// and segmentation files of `a` when given, the smoother and dimension estimator of the options.
+/// Rows the chain cannot place (a position at infinity: degenerate geometry) are left out, with a
+/// warning on stderr, so that the CSV never has an empty position (traffic/unlocated.hpp).
 /// @throws Error for bad options or unreadable inputs (naming the file, line and field).
 [[nodiscard]] inline traffic::DatasetTable georeference_tracks(const TrackTable& tracks, const GeoreferenceArgs& a,
                                                                const PipelineConfig& cfg, const geo::Chain& chain) {
@@ -155,14 +170,22 @@ traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& ch
     return detail::postprocess_with(tracks, chain, opt, in, smoother, traffic::AzimuthFilterEstimator(dim));
   };
   using traffic::smoothing::parse_boundary;
+  traffic::DatasetTable d;
   if (cfg.georef.filter_type == "savgol") {
     traffic::smoothing::SavitzkyGolay::Options so{.window = savgol_window(cfg), .order = 2};
     if (!a.boundary.empty()) so.boundary = parse_boundary(a.boundary);
-    return with_estimator(traffic::smoothing::SavitzkyGolay(so));
+    d = with_estimator(traffic::smoothing::SavitzkyGolay(so));
+  } else {
+    traffic::smoothing::Gaussian::Options go{.sigma = cfg.georef.kernel_size};
+    if (!a.boundary.empty()) go.boundary = parse_boundary(a.boundary);
+    d = with_estimator(traffic::smoothing::Gaussian(go));
   }
-  traffic::smoothing::Gaussian::Options go{.sigma = cfg.georef.kernel_size};
-  if (!a.boundary.empty()) go.boundary = parse_boundary(a.boundary);
-  return with_estimator(traffic::smoothing::Gaussian(go));
+  if (const auto u = traffic::drop_unlocated_rows(d); u.dropped > 0)
+    std::fprintf(stderr,
+                 "geotrack: warning: %zu rows left out: their position maps to infinity under %s (degenerate geometry; "
+                 "first: vehicle %lld, frame %lld)\n",
+                 u.dropped, a.geo_transf.c_str(), static_cast<long long>(u.first_vehicle), static_cast<long long>(u.first_frame));
+  return d;
 }
 
 }  // namespace geotrack::cli

@@ -118,6 +118,7 @@ void check_keys(const YAML::Node& n, const char* const (&keys)[N], const std::st
                 const std::string& prefix = {}) {
   if (!n.IsMap()) return;
   for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) throw make_error({file, kv.first.Mark().line + 1, section}, "a key must be a plain name");
     const std::string key = kv.first.as<std::string>();
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     const bool tau = path.rfind("dimension_estimation.tau_c.", 0) == 0;
@@ -162,6 +163,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
   if (!root.IsMap()) throw make_error({file, 1}, "the configuration must be a YAML mapping");
   static constexpr const char* other_sections[] = {"input", "batch", "plotting"};
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw make_error({file, kv.first.Mark().line + 1}, "a section name must be a plain name");
     const std::string s = kv.first.as<std::string>();
     const YAML::Node n = kv.second;
     if (s == "processing") {
@@ -313,7 +315,8 @@ inline void validate(const PipelineConfig& c) {
     throw make_error({f, 0, "georef.filtering.min_traj_length"}, "must be >= 0", value_text(geo.min_traj_length));
   if (geo.filter_type != "gaussian" && geo.filter_type != "savgol")
     throw make_error({f, 0, "georef.filtering.filter_type"}, "must be gaussian or savgol", geo.filter_type);
-  if (!(geo.kernel_size >= 1)) throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be >= 1", value_text(geo.kernel_size));
+  if (!(geo.kernel_size >= 1 && geo.kernel_size <= 1000))
+    throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be in [1, 1000] frames", value_text(geo.kernel_size));
   if (geo.source_crs != "epsg:4326" && geo.source_crs != "EPSG:4326")
     throw make_error({f, 0, "georef.transformation.source_crs"}, "only epsg:4326 (WGS84) is supported", geo.source_crs);
 }
@@ -373,9 +376,18 @@ inline void validate(const PipelineConfig& c) {
   } catch (const YAML::Exception& e) {
     throw make_error({file.string(), e.mark.line + 1}, "YAML syntax error: " + e.msg);
   }
-  apply_yaml(cfg, root, file.string());
+  try {
+    apply_yaml(cfg, root, file.string());
+  } catch (const YAML::Exception& e) {  // what the checks above do not foresee still names the file
+    throw make_error({file.string(), e.mark.line + 1}, "unusable configuration: " + e.msg);
+  }
   cfg.source = file;
-  validate(cfg);
+  try {
+    validate(cfg);
+  } catch (const Error& e) {  // the policies' own checks know the key, not the file
+    if (std::string_view(e.what()).find(file.string()) != std::string_view::npos) throw;
+    throw Error(file.string() + ": " + e.what());
+  }
   return cfg;
 }
 

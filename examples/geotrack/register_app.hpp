@@ -76,6 +76,8 @@ inline void apply_registration_yaml(registration::RegistrationConfig& c, const Y
   if (!root.IsMap()) throw make_error({label, 0, ""}, "the configuration must be a mapping of registration keys");
   static constexpr const char* kSections[] = {"processing", "output", "extraction", "stabilo", "tracker", "ultralytics",
                                               "georef", "visualization", "input", "batch", "plotting"};
+  for (const auto& kv : root)  // a key that is not a scalar made yaml-cpp throw (docs/security.md)
+    if (!kv.first.IsScalar()) throw make_error({label, kv.first.Mark().line + 1, ""}, "a key must be a plain name");
   for (const auto& kv : root)
     for (const char* s : kSections)
       if (kv.first.as<std::string>() == s) {

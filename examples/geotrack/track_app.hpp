@@ -64,6 +64,7 @@ inline void apply_tracker_yaml(const YAML::Node& root, const std::string& label,
   if (!root || root.IsNull()) return;
   if (!root.IsMap()) throw make_error({label}, "the tracker configuration must be a mapping");
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw make_error({label, kv.first.Mark().line + 1, ""}, "a key must be a plain name");
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const auto num = [&](double& dst) {

@@ -126,7 +126,7 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
   Json j;
   try {
     j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
     throw make_error({path.string()}, std::string("malformed JSON: ") + e.what());
   }
   return combination_from_json(j, path.string());
@@ -150,7 +150,7 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
     Json j;
     try {
       j = Json::parse(io::read_file(f));
-    } catch (const Json::parse_error&) {
+    } catch (const Json::exception&) {
       continue;
     }
     if (j.is_object() && j.contains("results") && j.contains("params")) out.push_back(combination_from_json(j, f.string()));

@@ -10,9 +10,11 @@
 #pragma once
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -22,6 +24,10 @@
 #include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
+
+/// The largest frame counter read or written (1000 years at 30 frames/s): every frame's time then
+/// fits the "hh:mm:ss,mmm" of the writer.
+inline constexpr std::int64_t kMaxSrtFrame = 1000000000000;
 
 struct SrtOptions {
   /// Video frame rate (frames/s) used to place blocks without a FrameCnt (older layout: one block
@@ -63,14 +69,25 @@ inline std::string strip_tags(std::string_view s) {
   return out;
 }
 
-/// Parses "hh:mm:ss,mmm" to seconds.
+/// Parses "hh:mm:ss,mmm" (or "hh:mm:ss.mmm") to seconds; nullopt for anything else (signs, values
+/// above 10^9, trailing text).
 inline std::optional<double> parse_srt_time(std::string_view s) {
-  int h, m, sec, ms;
-  const std::string str(trim(s));
-  char sep;
-  if (std::sscanf(str.c_str(), "%d:%d:%d%c%d", &h, &m, &sec, &sep, &ms) != 5 || (sep != ',' && sep != '.'))
-    return std::nullopt;
-  return h * 3600.0 + m * 60.0 + sec + ms / 1000.0;
+  s = trim(s);
+  const char* p = s.data();
+  const char* const end = s.data() + s.size();
+  long long v[4] = {};
+  for (int i = 0; i < 4; ++i) {
+    const auto [q, ec] = std::from_chars(p, end, v[i]);
+    if (ec != std::errc() || v[i] < 0 || v[i] > 1000000000) return std::nullopt;
+    p = q;
+    if (i == 3) break;
+    if (p == end) return std::nullopt;
+    const char c = *p++;
+    if (i < 2 ? c != ':' : (c != ',' && c != '.')) return std::nullopt;
+  }
+  if (p != end) return std::nullopt;
+  return static_cast<double>(v[0]) * 3600.0 + static_cast<double>(v[1]) * 60.0 + static_cast<double>(v[2]) +
+         static_cast<double>(v[3]) / 1000.0;
 }
 
 inline void assign_field(FlightLogRecord& r, const std::string& key, std::string_view value,
@@ -176,9 +193,12 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
 
 /// Parses a DJI SRT text. Frames are 0-based: FrameCnt - 1 when present, else
 /// round(block start time * fps).
-/// @throws Error with the line number for a block whose index or time range is malformed.
+/// @throws Error with the line number for a block whose index or time range is malformed, whose
+/// frame counter is not a positive integer (or whose start time is negative), or whose frame was
+/// already given by an earlier block (a flight log lists each frame once).
 [[nodiscard]] inline FlightLog parse_dji_srt(LineReader& r, const SrtOptions& opt = {}) {
   FlightLog out;
+  std::set<FrameIndex> frames;
   std::string_view line;
   auto next_nonblank = [&]() -> bool {
     while (r.next(line))
@@ -190,6 +210,7 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
     const std::string_view idx = trim(line);
     if (idx.empty() || idx.find_first_not_of("0123456789\xEF\xBB\xBF") != std::string_view::npos)
       throw make_error(r.where("index"), "expected a subtitle block index", idx);
+    const SourceLocation block = r.where("index");
     // 2. time range
     if (!r.next(line)) throw make_error(r.where("time"), "block ends before its time range");
     const auto arrow = line.find("-->");
@@ -210,7 +231,11 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
         std::size_t stop = e;
         while (stop < t.size() && std::isdigit(static_cast<unsigned char>(t[stop]))) ++stop;
         if (colon == std::string_view::npos || stop == e) throw make_error(r.where("FrameCnt"), "malformed frame counter", t);
-        frame_cnt = std::stoll(std::string(t.substr(e, stop - e)));
+        std::int64_t n = 0;
+        const auto [p, ec] = std::from_chars(t.data() + e, t.data() + stop, n);
+        if (ec != std::errc() || n < 1 || n > kMaxSrtFrame)
+          throw make_error(r.where("FrameCnt"), "frame counters are integers from 1 to 1e12", t.substr(e, stop - e));
+        frame_cnt = n;
       } else if (parse_timestamp_ms(t)) {
         rec.timestamp = std::string(t);
       } else if (t.find('[') != std::string_view::npos) {
@@ -219,7 +244,15 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
         detail::parse_older_layout(rec, t, r.where());
       }
     }
-    rec.frame = frame_cnt ? *frame_cnt - 1 : static_cast<FrameIndex>(std::llround(*t0 * opt.fps));
+    if (!frame_cnt) {
+      const double f = std::round(*t0 * opt.fps);
+      if (!(f >= 0 && f < static_cast<double>(kMaxSrtFrame))) throw make_error(block, "block start time out of range", std::to_string(*t0));
+      rec.frame = static_cast<FrameIndex>(f);
+    } else {
+      rec.frame = *frame_cnt - 1;
+    }
+    if (!frames.insert(rec.frame).second)
+      throw make_error(block, "frame " + std::to_string(rec.frame) + " already given by an earlier block");
     out.push_back(std::move(rec));
   }
   return out;
@@ -232,7 +265,7 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
 }
 
 /// Writes a flight log back as a Mavic 3 style SRT (one block per record, times from the frame
-/// rate), the layout `read_dji_srt` reads.
+/// rate), the layout `read_dji_srt` reads. @throws Error for a frame outside [0, kMaxSrtFrame).
 inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& log, double fps = 30000.0 / 1001.0) {
   auto srt_time = [](double s) {
     const auto ms = static_cast<long long>(std::llround(s * 1000));
@@ -246,13 +279,16 @@ inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& lo
     std::snprintf(b, sizeof b, "%.*f", decimals, *v);
     return std::string(b);
   };
+  for (const auto& r : log)
+    if (r.frame < 0 || r.frame >= kMaxSrtFrame)
+      throw make_error({path.string(), 0, "frame"}, "frame out of the range an SRT time can hold", std::to_string(r.frame));
   AtomicWriter w(path);
   for (std::size_t i = 0; i < log.size(); ++i) {
     const auto& r = log[i];
     const double a = static_cast<double>(r.frame) / fps, b = static_cast<double>(r.frame + 1) / fps;
     w.stream() << i + 1 << '\n' << srt_time(a) << " --> " << srt_time(b) << '\n'
                << "<font size=\"28\">FrameCnt: " << r.frame + 1 << ", DiffTime: " << std::llround(1000 / fps) << "ms\n"
-               << r.timestamp << '\n'
+               << (r.timestamp.empty() ? "" : r.timestamp + "\n")  // an empty line would end the block
                << "[iso: " << detail::format_log_number(r.iso, true) << "] [shutter: " << r.shutter
                << "] [fnum: " << detail::format_log_number(r.fnum, false) << "] [ev: " << detail::format_log_number(r.ev, false)
                << "] [color_md: " << r.color_md << "] [focal_len: " << num(r.focal_len, 2)

@@ -70,7 +70,7 @@ inline void write_vid_transf(const std::filesystem::path& path, const FrameHomog
 }
 
 /// Reads a `_geo_transf.txt` file: 9 numbers (comma- or blank-separated, on one or more lines).
-/// @throws Error when the file does not hold exactly 9 numbers.
+/// @throws Error when the file does not hold exactly 9 finite numbers.
 [[nodiscard]] inline Homography read_geo_transf(const std::filesystem::path& path) {
   LineReader r(path);
   std::vector<double> v;
@@ -81,7 +81,9 @@ inline void write_vid_transf(const std::filesystem::path& path, const FrameHomog
       if (v.size() == 9) throw make_error(r.where(), "more than 9 values in a homography file", field);
       // The field's name h11 .. h33 (built without string concatenation: GCC 12 -O3 -Wrestrict).
       const char name[4] = {'h', static_cast<char>('1' + v.size() / 3), static_cast<char>('1' + v.size() % 3), '\0'};
-      v.push_back(parse_double(field, r.where(name)));
+      const auto where = r.where(name);
+      v.push_back(parse_double(field, where));
+      if (!std::isfinite(v.back())) throw make_error(where, "value is not finite", field);
     }
   }
   if (v.size() != 9)

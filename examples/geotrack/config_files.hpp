@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+/// @file The small files the geotrack program reads itself (not through a library reader): batch
+/// manifests and the probe-vehicle reference CSV of `compare-probe` (the registration and tracker
+/// key files are read in register_app.hpp and track_app.hpp). In a header so that the fuzz
+/// harnesses (tests/fuzz/) reach them too.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "geotrack/core/error.hpp"
+#include "geotrack/core/types.hpp"
+#include "geotrack/io/text.hpp"
+
+namespace geotrack::cli {
+
+/// One video of a batch manifest: its path (relative paths resolved against the manifest's
+/// folder) and where it was listed.
+struct ManifestEntry {
+  std::filesystem::path video;
+  SourceLocation where;
+};
+
+/// Reads a manifest: one video path per line, '#' comments and blank lines skipped, order kept.
+/// @throws Error naming the file when it cannot be read.
+[[nodiscard]] inline std::vector<ManifestEntry> read_manifest(const std::filesystem::path& input) {
+  std::vector<ManifestEntry> out;
+  io::LineReader r(input);
+  std::string_view line;
+  while (r.next(line)) {
+    const auto t = io::trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    std::filesystem::path p{std::string(t)};
+    if (p.is_relative()) p = input.parent_path() / p;
+    out.push_back({p, r.where("video")});
+  }
+  return out;
+}
+
+/// Reference CSV with a header naming `x`, `y` (local CRS, m) and `speed` (km/h) columns
+/// (Local_X / Local_Y / Vehicle_Speed are accepted too). @throws Error naming file, line and column.
+inline void read_probe_reference(const std::string& path, std::vector<Vec2>& p, std::vector<double>& v) {
+  io::LineReader r(path);
+  std::string_view line;
+  if (!r.next(line)) throw make_error({path}, "empty reference CSV");
+  const auto h = io::split(line, ',');
+  auto col = [&](std::initializer_list<std::string_view> names) {
+    for (std::size_t i = 0; i < h.size(); ++i)
+      for (auto n : names)
+        if (h[i] == n) return i;
+    throw make_error(r.where(std::string(*names.begin())), "reference CSV header lacks the column", line);
+  };
+  const std::size_t cx = col({"x", "Local_X"}), cy = col({"y", "Local_Y"}), cv = col({"speed", "Vehicle_Speed"});
+  while (r.next(line)) {
+    if (io::trim(line).empty()) continue;
+    const auto f = io::split(line, ',');
+    if (f.size() != h.size()) throw make_error(r.where(), "field count differs from the header");
+    p.emplace_back(io::parse_double(f[cx], r.where("x")), io::parse_double(f[cy], r.where("y")));
+    v.push_back(io::parse_double(f[cv], r.where("speed")));
+  }
+}
+
+}  // namespace geotrack::cli

@@ -34,7 +34,7 @@ std::map<std::string, std::string> products(const fs::path& root) {
         rel.find("slurm") != std::string::npos)
       continue;
     const auto ends = [&](const std::string& suffix) { return rel.size() >= suffix.size() && rel.compare(rel.size() - suffix.size(), suffix.size(), suffix) == 0; };
-    if (ends("_run.json") || ends("_extract.json") || ends("_report.html")) continue;
+    if (ends("_run.json") || ends("_extract.json") || ends("_report.html") || ends(".georef.json")) continue;  // times, paths
     out[rel] = test::slurp(e.path());
   }
   return out;
@@ -91,7 +91,10 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   REQUIRE(test::run_geotrack("-q batch '" + (dir / "one").string() + "'", dir / "one.log") == 0);
   const auto one = products(dir / "one");
   INFO(test::slurp(dir / "one.log"));
-  REQUIRE(one.size() == 8 * 4);  // track file, _vid_transf.txt, _registration.csv and dataset CSV per flight
+  std::string names;
+  for (const auto& [rel, text] : one) names += rel + "\n";
+  INFO(names);
+  REQUIRE(one.size() == 8 * 5);  // track file, _vid_transf.txt, _registration.csv, _reg_sigma.txt and dataset CSV per flight
 
   const test::SlurmCluster slurm;
   INFO(slurm.logs());

@@ -234,7 +234,11 @@ TEST_CASE("orb: empty small and flat images and the options") {
   CHECK_THROWS_AS(SimdOrb({.edge_threshold = 21}), geotrack::Error);
   CHECK_THROWS_AS(SimdOrb({.fast_threshold = 255}), geotrack::Error);
   // Timings of the last call are filled per level.
-  (void)orb.detect_and_compute(synthetic(400, 300, 5), cv::Mat(), 300);
+  // (after the fully masked call above: a call without a mask uses none, whatever masks the
+  // levels kept from an earlier call of another size)
+  const cv::Mat after_mask = synthetic(400, 300, 5);
+  cv::ORB::create(300)->detectAndCompute(after_mask, cv::noArray(), kp, desc);
+  check_equal(orb.detect_and_compute(after_mask, cv::Mat(), 300), kp, desc);
   CHECK(orb.timings().level_fast_ms.size() == 8);
   CHECK(orb.timings().level_keypoints[0] > 0);
   CHECK(orb.timings().total_ms > 0);

@@ -283,7 +283,11 @@ Features SimdOrb::detect_and_compute(const cv::Mat& grey, const cv::Mat& mask, i
     }
   }
   const auto level_image = [&](int l) -> const cv::Mat& { return l == 0 ? grey : levels_[static_cast<std::size_t>(l)].image; };
-  const auto level_mask = [&](int l) -> const cv::Mat& { return l == 0 ? mask : levels_[static_cast<std::size_t>(l)].mask; };
+  // Without a mask this call uses none: the levels' masks may be a previous call's (another size).
+  static const cv::Mat no_mask;
+  const auto level_mask = [&](int l) -> const cv::Mat& {
+    return !masked ? no_mask : l == 0 ? mask : levels_[static_cast<std::size_t>(l)].mask;
+  };
   const auto view = [](const cv::Mat& m) {
     return detail::ImageView{m.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(m.step[0]), m.cols, m.rows};
   };

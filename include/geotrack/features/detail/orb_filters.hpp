@@ -324,7 +324,8 @@ class Gaussian7 {
   __attribute__((target("avx512f,avx512bw,avx512vl,fma"))) void row_avx512(const std::uint8_t* s, float* out) const {
     __m512 k[7];
     for (int j = 0; j < 7; ++j) k[j] = _mm512_set1_ps(g_.k[static_cast<std::size_t>(j)]);
-    for (int x = 0; x < width_; x += 16) {  // the row buffer has room for the last partial step
+    int x = 0;
+    for (; x + 16 <= width_; x += 16) {  // whole steps read s[x - 3, x + 18], inside the 3 px margin
       const std::uint8_t* p = s + x - 3;
       __m512 acc = _mm512_mul_ps(k[0], _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))));
 #pragma GCC unroll 6
@@ -332,6 +333,7 @@ class Gaussian7 {
         acc = _mm512_fmadd_ps(k[j], _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + j)))), acc);
       _mm512_storeu_ps(out + x, acc);
     }
+    row_tail(s, out, x);
   }
   __attribute__((target("avx512f,avx512bw,avx512vl,fma"))) void column_avx512(const float* const* r, std::uint8_t* out) const {
     const __m512 k0 = _mm512_set1_ps(g_.k[3]), k1 = _mm512_set1_ps(g_.k[4]), k2 = _mm512_set1_ps(g_.k[5]),
@@ -350,13 +352,25 @@ class Gaussian7 {
   __attribute__((target("avx2,fma"))) void row_avx2(const std::uint8_t* s, float* out) const {
     __m256 k[7];
     for (int j = 0; j < 7; ++j) k[j] = _mm256_set1_ps(g_.k[static_cast<std::size_t>(j)]);
-    for (int x = 0; x < width_; x += 8) {
+    int x = 0;
+    for (; x + 8 <= width_; x += 8) {  // whole steps read s[x - 3, x + 10], inside the 3 px margin
       const std::uint8_t* p = s + x - 3;
       __m256 acc = _mm256_mul_ps(k[0], _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))));
 #pragma GCC unroll 6
       for (int j = 1; j < 7; ++j)
         acc = _mm256_fmadd_ps(k[j], _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + j)))), acc);
       _mm256_storeu_ps(out + x, acc);
+    }
+    row_tail(s, out, x);
+  }
+  /// The last partial step of the vector rows, in their order of operations (k0 * v0, then one
+  /// fused multiply-add per tap), so every path gives the same floats without reading past the
+  /// rectangle's 3 px margin.
+  __attribute__((always_inline)) void row_tail(const std::uint8_t* s, float* out, int x) const {
+    for (; x < width_; ++x) {
+      float acc = no_contract(g_.k[0] * static_cast<float>(s[x - 3]));
+      for (int j = 1; j < 7; ++j) acc = std::fma(g_.k[static_cast<std::size_t>(j)], static_cast<float>(s[x - 3 + j]), acc);
+      out[x] = acc;
     }
   }
   __attribute__((target("avx2,fma"))) void column_avx2(const float* const* r, std::uint8_t* out) const {

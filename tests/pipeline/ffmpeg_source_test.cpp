@@ -197,11 +197,18 @@ TEST_CASE("ffmpeg source: damaged packets are skipped and listed and later frame
     FfmpegVideoSource s(bad);
     (void)s.resume_after(d.positions[before]);
     VideoFrame f;
-    std::vector<FrameIssue> again;
-    std::vector<FrameIndex> idx;
-    while (s.next(f)) again.insert(again.end(), f.skipped.begin(), f.skipped.end()), idx.push_back(f.index);
-    CHECK(again.size() == d.issues.size());
-    CHECK(idx.size() == d.frames.size() - before - 1);
+    std::set<FrameIndex> listed_again;
+    std::size_t passed_again = 0, clean_again = 0;
+    while (s.next(f)) {
+      for (const auto& x : f.skipped) listed_again.insert(x.frame);
+      ++passed_again, clean_again += same_pixels(f.image, ref[static_cast<std::size_t>(f.index)]);
+    }
+    // The same guarantee after the resume: every later frame is passed with the clean file's pixels
+    // or listed. (Which frame a refused packet is charged to can differ by one between runs with
+    // frame-threaded H.264 decoding, so the counts are not compared with the first pass.)
+    CHECK(clean_again == passed_again);
+    CHECK(passed_again + listed_again.size() == static_cast<std::size_t>(39 - d.frames[before].index));
+    CHECK_FALSE(listed_again.empty());
   }
 }
 

@@ -26,6 +26,7 @@
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "pipeline_config.hpp"
 #include "progress.hpp"
+#include "track_app.hpp"
 #include "trackers.hpp"
 
 namespace cmd_track {  // not anonymous: the program is a unity build (CMakeLists.txt)
@@ -256,15 +257,7 @@ void setup(CLI::App& app) {
   cmd->add_flag("--update-on-empty-frame", a->update_on_empty_frame,
                 "BoT-SORT/ByteTrack: run the update on frames without detections (Ultralytics >= mid-2025; default off = 8.0.x)");
   cmd->callback([a, cmd] {
-    std::set<std::string> given;
-    for (const auto* o : cmd->get_options())
-      if (o->count() > 0) {
-        std::string n = o->get_name(false, true);
-        while (!n.empty() && n.front() == '-') n.erase(n.begin());
-        for (char& c : n)
-          if (c == '-') c = '_';
-        given.insert(n);
-      }
+    const std::set<std::string> given = cli::given_options(cmd);
     if (!a->config.empty()) apply_config(a->config, *a, given);
     auto& t = a->cfg;
     if (given.count("track_high_thresh"))

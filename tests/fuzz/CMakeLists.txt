@@ -41,6 +41,10 @@ endfunction()
 
 set(J nlohmann_json::nlohmann_json)
 set(Y yaml-cpp)
+# The program's configuration loader (pipeline_config.hpp) resolves preset names (-c NAME).
+include(GeotrackPresets)
+geotrack_add_presets_library()
+set(P geotrack_cli_presets)
 # Library readers (include/geotrack/io, wrangling, campaign, geo, metrics).
 geotrack_add_fuzzer(numbers)
 geotrack_add_fuzzer(tracks SEEDS geotrax-U/results-full/U_video_cut.txt)
@@ -67,12 +71,12 @@ geotrack_add_fuzzer(campaign_results LIBS ${J} geotrack::vision SEEDS stabilo-op
 geotrack_add_fuzzer(georeference LIBS geotrack::geo SEEDS geotrax-U/results-full/U_video_cut.txt)
 geotrack_add_fuzzer(trackers)
 geotrack_add_fuzzer(replay LIBS geotrack::vision SEEDS tracker-golden-synth/det.txt geotrax-U/results-full/U_video_cut.txt)
-geotrack_add_fuzzer(option_values LIBS geotrack::geotrack)
+geotrack_add_fuzzer(option_values LIBS geotrack::geotrack ${P})
 # The geotrack program's own readers (examples/geotrack).
-geotrack_add_fuzzer(yaml_config LIBS geotrack::geotrack ${Y} SEEDS geotrax-U/geotrax_default.yaml geotrax-presets/*.yaml)
-geotrack_add_fuzzer(cli_files LIBS geotrack::geotrack ${Y} SEEDS geotrax-presets/*.yaml)
-geotrack_add_fuzzer(location_map LIBS geotrack::geotrack ${J} SEEDS dji-srt/songdo_intersections.json)
-geotrack_add_fuzzer(homography_any LIBS geotrack::geotrack ${J} ${Y})
+geotrack_add_fuzzer(yaml_config LIBS geotrack::geotrack ${Y} ${P} SEEDS geotrax-U/geotrax_default.yaml geotrax-presets/*.yaml)
+geotrack_add_fuzzer(cli_files LIBS geotrack::geotrack ${Y} ${P} SEEDS geotrax-presets/*.yaml)
+geotrack_add_fuzzer(location_map LIBS geotrack::geotrack ${J} ${P} SEEDS dji-srt/songdo_intersections.json)
+geotrack_add_fuzzer(homography_any LIBS geotrack::geotrack ${J} ${Y} ${P})
 
 # The list scripts/run-fuzz reads: name, binary, dictionary, shared seeds (tab-separated).
 get_property(list GLOBAL PROPERTY GEOTRACK_FUZZ_LIST)

@@ -43,8 +43,12 @@ std::string find_one(const fs::path& dir, const std::string& suffix, bool (*ok)(
   return found;
 }
 bool any(const std::string&) { return true; }
-bool plain_track(const std::string& n) {
-  return n.find("_vid_transf") == std::string::npos && n.find("_geo_transf") == std::string::npos && n.find("_warps") == std::string::npos;
+/// Not one of the run folder's other products that share a suffix with the track file (.txt) or
+/// the dataset CSV (.csv).
+bool main_product(const std::string& n) {
+  for (const char* p : {"_vid_transf", "_geo_transf", "_warps", "_reg_sigma", "_registration", "batch_report"})
+    if (n.find(p) != std::string::npos) return false;
+  return true;
 }
 
 std::string fmt(double x, int d) {
@@ -80,9 +84,9 @@ void run(EvalArgs a) {
   if (!a.run_dir.empty()) {
     const fs::path r(a.run_dir);
     if (!fs::is_directory(r)) throw make_error({a.run_dir}, "--run: not a folder");
-    if (a.extracted.empty()) a.extracted = find_one(r, ".csv", any);
+    if (a.extracted.empty()) a.extracted = find_one(r, ".csv", main_product);
     if (a.vid_transf.empty()) a.vid_transf = find_one(r, "_vid_transf.txt", any);
-    if (a.tracks.empty()) a.tracks = find_one(r, ".txt", plain_track);
+    if (a.tracks.empty()) a.tracks = find_one(r, ".txt", main_product);
   }
   if (!a.frame_size.empty()) {
     const auto x = a.frame_size.find('x');

@@ -293,14 +293,10 @@ class CliTracker {
   }
   void reset() { impl_->reset(); }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
-  /// Whether the chosen tracker can be checkpointed (BoT-SORT and ByteTrack: tracking::
-  /// BasicTracker::save_state); the others are not yet.
-  [[nodiscard]] bool checkpointable() const noexcept { return impl_->checkpointable(); }
-  /// The tracker's whole state (a checkpoint). @throws Error when it is not checkpointable.
-  void save_state(ArchiveWriter& a) const { impl_->save_state(a, name_); }
-  /// Restores what save_state wrote. @throws Error for a foreign archive or a tracker that is not
-  /// checkpointable.
-  void load_state(ArchiveReader& a) { impl_->load_state(a, name_); }
+  /// The tracker's whole state (a checkpoint; every tracker of the program has one).
+  void save_state(ArchiveWriter& a) const { impl_->save_state(a); }
+  /// Restores what save_state wrote. @throws Error for a truncated or foreign archive.
+  void load_state(ArchiveReader& a) { impl_->load_state(a); }
 
  private:
   /// Trackers whose appearance comes from a file of embeddings (keyed by frame index).
@@ -314,9 +310,8 @@ class CliTracker {
     virtual std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) = 0;
     virtual std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w, FrameIndex k) = 0;
     virtual void reset() = 0;
-    [[nodiscard]] virtual bool checkpointable() const noexcept = 0;
-    virtual void save_state(ArchiveWriter& a, const std::string& name) const = 0;
-    virtual void load_state(ArchiveReader& a, const std::string& name) = 0;
+    virtual void save_state(ArchiveWriter& a) const = 0;
+    virtual void load_state(ArchiveReader& a) = 0;
   };
   template <class T>
   struct Impl final : Base {
@@ -349,23 +344,13 @@ class CliTracker {
       return t.update(d, w);
     }
     void reset() override { t.reset(); }
-    static constexpr bool kCheckpointable = requires(const T& c, T& m, ArchiveWriter& w, ArchiveReader& r) {
+    static_assert(requires(const T& c, T& m, ArchiveWriter& w, ArchiveReader& r) {
       c.save_state(w);
       m.load_state(r);
-    };
-    [[nodiscard]] bool checkpointable() const noexcept override { return kCheckpointable; }
-    void save_state(ArchiveWriter& a, const std::string& name) const override {
-      if constexpr (kCheckpointable) t.save_state(a);
-      else throw not_checkpointable(name);
-    }
-    void load_state(ArchiveReader& a, const std::string& name) override {
-      if constexpr (kCheckpointable) t.load_state(a);
-      else throw not_checkpointable(name);
-    }
+    }, "every tracker of the program can be checkpointed (extract --checkpoint-every)");
+    void save_state(ArchiveWriter& a) const override { t.save_state(a); }
+    void load_state(ArchiveReader& a) override { t.load_state(a); }
   };
-  static Error not_checkpointable(const std::string& name) {
-    return make_error({"", 0, "--checkpoint-every"}, "checkpoints support the botsort and bytetrack trackers, not", name);
-  }
   template <class T, class... A>
   static std::unique_ptr<Base> make(A&&... a) {
     return std::make_unique<Impl<T>>(std::forward<A>(a)...);

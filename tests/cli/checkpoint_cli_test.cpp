@@ -138,3 +138,34 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
   CHECK(nlohmann::json::parse(test::slurp(dir / "r.json"))["resumed_after"] == -1);
   CHECK(test::slurp(dir / "restart/clip.txt") == tracks);
 }
+
+TEST_CASE("cli: every tracker's extraction resumes from a checkpoint with the uninterrupted files") {
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
+  if (test::geotrack_exe().empty()) {
+    std::cout << "GEOTRACK-SKIPPED: build the geotrack_cli target first" << std::endl;
+    return;
+  }
+  // A 960 x 540 MJPEG clip of the real scene (its 84 boxes move with the camera) and one kill after
+  // frame 13 (checkpoints after frames 3, 7, 11): the tracker state of the checkpoint is what the
+  // resumed run continues from.
+  test::TempDir dir;
+  (void)test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), dir / "clip.avi", dir / "clip_det.txt", 24, 0.25, 2, -1, 0.05);
+  for (const std::string tracker : {"ocsort", "deepocsort", "fasttrack", "tracktrack"}) {
+    CAPTURE(tracker);
+    const auto args = [&](const fs::path& out, const std::string& extra) {
+      return "-q extract '" + (dir / "clip.avi").string() + "' --detections '" + (dir / "clip_det.txt").string() + "' -o '" +
+             out.string() + "' --tracker " + tracker + " --gmc registrar " + extra;
+    };
+    REQUIRE(test::run_geotrack(args(dir / (tracker + "_whole"), ""), dir / "whole.log") == 0);
+    const fs::path out = dir / (tracker + "_resumed");
+    const std::string resumed = args(out, "--checkpoint-every 4 --summary-json '" + (dir / "s.json").string() + "'");
+    CHECK(test::run_geotrack(resumed, dir / "killed.log", "GEOTRACK_EXTRACT_KILL_AT_FRAME=13") == 128 + SIGKILL);
+    REQUIRE(fs::exists(out / "clip.checkpoint/state"));
+    REQUIRE(test::run_geotrack(resumed, dir / "final.log") == 0);
+    const std::string tracks = test::slurp(dir / (tracker + "_whole") / "clip.txt");
+    CHECK(tracks.size() > 1000);
+    CHECK(test::slurp(out / "clip.txt") == tracks);
+    CHECK(test::slurp(out / "clip_vid_transf.txt") == test::slurp(dir / (tracker + "_whole") / "clip_vid_transf.txt"));
+    CHECK(nlohmann::json::parse(test::slurp(dir / "s.json"))["resumed_after"].get<int>() >= 7);
+  }
+}

@@ -108,6 +108,8 @@ class ArchiveReader {
   }
 
   [[nodiscard]] bool at_end() const noexcept { return pos_ == data_.size(); }
+  /// Bytes not read yet.
+  [[nodiscard]] std::size_t remaining() const noexcept { return data_.size() - pos_; }
   [[nodiscard]] std::size_t position() const noexcept { return pos_; }
   [[nodiscard]] const std::string& label() const noexcept { return label_; }
   /// An Error about `field` of this archive.

@@ -22,6 +22,7 @@
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/detail/overlap.hpp"
+#include "geotrack/tracking/detail/state_archive.hpp"
 #include "geotrack/tracking/gmc.hpp"
 #include "geotrack/tracking/kalman.hpp"
 #include "geotrack/tracking/lapjv.hpp"
@@ -85,7 +86,7 @@ inline void validate(const FastTrackerOptions& o) {
 /// FastTracker over ByteTrack's XYAH Kalman filter with camera-motion compensation `TGmc`. Not
 /// thread-safe; one instance per video. Every frame is processed (also without detections).
 template <CameraMotion TGmc = NoGmc>
-class FastTracker {
+class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
  public:
   using Gmc = TGmc;
   using Input = typename TGmc::Input;
@@ -150,6 +151,30 @@ class FastTracker {
     ClassId cls = 0;
     std::size_t det_index = 0;
   };
+  friend class detail::CheckpointedState<FastTracker>;
+  static constexpr std::string_view kStateName = "fasttracker";
+  static constexpr std::uint32_t kStateVersion = 1;
+  /// Every option and every member that survives a frame (checkpoints: detail::CheckpointedState).
+  template <class V, class Self>
+  static void visit_state(V& v, Self& self) {
+    const Options& o = self.opt_;
+    v.option(o.track_high_thresh, "track_high_thresh"), v.option(o.track_low_thresh, "track_low_thresh");
+    v.option(o.new_track_thresh, "new_track_thresh"), v.option(o.track_buffer, "track_buffer"), v.option(o.frame_rate, "frame_rate");
+    v.option(o.match_thresh, "match_thresh"), v.option(o.second_match_thresh, "second_match_thresh");
+    v.option(o.unconfirmed_match_thresh, "unconfirmed_match_thresh"), v.option(o.fuse_score, "fuse_score");
+    v.option(o.reset_velocity_offset_occ, "reset_velocity_offset_occ"), v.option(o.reset_pos_offset_occ, "reset_pos_offset_occ");
+    v.option(o.enlarge_bbox_occ, "enlarge_bbox_occ"), v.option(o.dampen_motion_occ, "dampen_motion_occ");
+    v.option(o.active_occ_to_lost_thresh, "active_occ_to_lost_thresh"), v.option(o.occ_cover_thresh, "occ_cover_thresh");
+    v.option(o.occ_reappear_window, "occ_reappear_window"), v.option(o.init_iou_suppress, "init_iou_suppress");
+    v.option(o.duplicate_iou_distance, "duplicate_iou_distance");
+    v(self.frame_id_, "frame_id"), v(self.next_id_, "next_id");
+    v.items(self.tracks_, "tracks", [&v](auto& t) {
+      v(t.mean, "track.mean"), v(t.cov, "track.covariance"), v(t.history, "track.history"), v(t.tlbr, "track.tlbr");
+      v(t.id, "track.id"), v(t.state, "track.state"), v(t.activated, "track.activated"), v(t.was_occluded, "track.was_occluded");
+      v(t.occ_count, "track.occ_count"), v(t.frame_id, "track.frame_id"), v(t.start_frame, "track.start_frame");
+      v(t.score, "track.score"), v(t.cls, "track.class"), v(t.det_index, "track.det_index");
+    });
+  }
   struct Cand {
     std::array<float, 4> tlwh;
     BoxF tlbr;

@@ -24,6 +24,7 @@
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/detail/assign.hpp"
+#include "geotrack/tracking/detail/state_archive.hpp"
 #include "geotrack/tracking/embedding.hpp"
 #include "geotrack/tracking/gmc.hpp"
 #include "geotrack/tracking/types.hpp"
@@ -169,7 +170,7 @@ struct SortKalman {
 /// @tparam TGmc camera-motion compensation (`NoGmc` for OC-SORT); its `Input` is what `update` takes.
 /// @tparam TEmbedder appearance vectors per detection (`NoEmbedder`: motion only).
 template <CameraMotion TGmc = NoGmc, Embedder TEmbedder = NoEmbedder>
-class BasicOcSort {
+class BasicOcSort : public detail::CheckpointedState<BasicOcSort<TGmc, TEmbedder>> {
  public:
   using Gmc = TGmc;
   using Input = typename TGmc::Input;
@@ -269,6 +270,30 @@ class BasicOcSort {
     std::size_t idx;
   };
 
+  friend class detail::CheckpointedState<BasicOcSort>;
+  static constexpr std::string_view kStateName = "ocsort";
+  static constexpr std::uint32_t kStateVersion = 1;
+  /// Every option and every member that survives a frame (checkpoints: detail::CheckpointedState).
+  template <class V, class Self>
+  static void visit_state(V& v, Self& self) {
+    const Options& o = self.opt_;
+    v.option(o.det_thresh, "det_thresh"), v.option(o.low_thresh, "low_thresh"), v.option(o.new_track_thresh, "new_track_thresh");
+    v.option(o.max_age, "max_age"), v.option(o.min_hits, "min_hits"), v.option(o.iou_threshold, "iou_threshold");
+    v.option(o.delta_t, "delta_t"), v.option(o.inertia, "inertia"), v.option(o.use_byte, "use_byte");
+    v.option(o.fuse_score, "fuse_score"), v.option(o.alpha_fixed_emb, "alpha_fixed_emb");
+    v.option(o.appearance_weight, "appearance_weight"), v.option(o.aw_epsilon, "aw_epsilon");
+    v.option(o.proximity_thresh, "proximity_thresh"), v.option(o.appearance_thresh, "appearance_thresh");
+    v(self.frame_count_, "frame_count"), v(self.next_id_, "next_id");
+    v.items(self.tracks_, "tracks", [&v](auto& t) {
+      v(t.x, "track.x"), v(t.x_saved, "track.x_saved"), v(t.P, "track.P"), v(t.P_saved, "track.P_saved");
+      v(t.frozen, "track.frozen"), v(t.kf_observed, "track.kf_observed"), v(t.last_obs, "track.last_obs");
+      v(t.has_obs, "track.has_obs"), v(t.last_obs_age, "track.last_obs_age"), v(t.recent, "track.recent");
+      v(t.vel, "track.vel"), v(t.has_vel, "track.has_vel"), v(t.age, "track.age");
+      v(t.time_since_update, "track.time_since_update"), v(t.hits, "track.hits"), v(t.hit_streak, "track.hit_streak");
+      v(t.id, "track.id"), v(t.cls, "track.class"), v(t.score, "track.score"), v(t.det_index, "track.det_index");
+      v(t.emb, "track.embedding");
+    });
+  }
   std::span<const TrackOutput> step(std::span<const Detection> dets, const Affine2* warp, const Embeddings* emb);
   void associate_first(std::span<const Cand> cands, const Embeddings* emb);
   void match_iou(std::span<const int> trk, std::span<const int> det, std::span<const BoxD> trk_boxes, std::span<const Cand> cands,

@@ -21,6 +21,7 @@
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/detail/state_archive.hpp"
 #include "geotrack/tracking/embedding.hpp"
 #include "geotrack/tracking/gmc.hpp"
 #include "geotrack/tracking/kalman.hpp"
@@ -95,7 +96,7 @@ namespace detail {
 /// TrackTrack over the XYWH Kalman filter with camera-motion compensation `TGmc` and appearance
 /// from `TEmbedder`. Not thread-safe; one instance per video; every frame is processed.
 template <CameraMotion TGmc = NoGmc, Embedder TEmbedder = NoEmbedder>
-class TrackTrack {
+class TrackTrack : public detail::CheckpointedState<TrackTrack<TGmc, TEmbedder>> {
  public:
   using Gmc = TGmc;
   using Input = typename TGmc::Input;
@@ -170,6 +171,30 @@ class TrackTrack {
     std::size_t idx;
     Kind kind;
   };
+
+  friend class detail::CheckpointedState<TrackTrack>;
+  static constexpr std::string_view kStateName = "tracktrack";
+  static constexpr std::uint32_t kStateVersion = 1;
+  /// Every option and every member that survives a frame (checkpoints: detail::CheckpointedState).
+  template <class V, class Self>
+  static void visit_state(V& v, Self& self) {
+    const Options& o = self.opt_;
+    v.option(o.track_high_thresh, "track_high_thresh"), v.option(o.track_low_thresh, "track_low_thresh");
+    v.option(o.new_track_thresh, "new_track_thresh"), v.option(o.track_buffer, "track_buffer"), v.option(o.frame_rate, "frame_rate");
+    v.option(o.match_thresh, "match_thresh"), v.option(o.lost_match_thr, "lost_match_thr"), v.option(o.iou_weight, "iou_weight");
+    v.option(o.reid_weight, "reid_weight"), v.option(o.conf_weight, "conf_weight"), v.option(o.angle_weight, "angle_weight");
+    v.option(o.penalty_p, "penalty_p"), v.option(o.penalty_q, "penalty_q"), v.option(o.reduce_step, "reduce_step");
+    v.option(o.tai_thr, "tai_thr"), v.option(o.min_track_len, "min_track_len"), v.option(o.nms_iou, "nms_iou");
+    v.option(o.angle_delta, "angle_delta"), v.option(o.alpha_emb, "alpha_emb");
+    v(self.frame_id_, "frame_id"), v(self.next_id_, "next_id");
+    v.items(self.tracks_, "tracks", [&v](auto& t) {
+      v(t.mean, "track.mean"), v(t.cov, "track.covariance");
+      v.items(t.obs, "track.observations", [&v](auto& b) { v(b.cx, "track.obs.cx"), v(b.cy, "track.obs.cy"), v(b.w, "track.obs.w"), v(b.h, "track.obs.h"); });
+      v(t.id, "track.id"), v(t.state, "track.state"), v(t.confirmed, "track.confirmed"), v(t.hits, "track.hits");
+      v(t.frame_id, "track.frame_id"), v(t.score, "track.score"), v(t.prev_score, "track.prev_score"), v(t.cls, "track.class");
+      v(t.det_index, "track.det_index"), v(t.emb, "track.embedding");
+    });
+  }
 
   /// Linear prediction of the track's confidence from its last two scores, in [0, 1].
   [[nodiscard]] static double predicted_conf(const Track& t) noexcept { return std::clamp(2 * t.score - t.prev_score, 0.0, 1.0); }

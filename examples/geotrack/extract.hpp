@@ -336,7 +336,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   pipeline::TableSink table;
   const OutputPaths out = output_paths(video, cfg.output);
   // Checkpoints: resume a committed one (unless --restart), start a new one when asked for.
-  pipeline::CheckpointStore store(checkpoint_dir(out));
+  pipeline::CheckpointStore store(checkpoint_dir(out), /*background=*/true);  // the disk flushes overlap the frames
   detail::Resume rs;
   io::RegistrationLog reglog;  // per frame: status, matches, inliers, fallback (the report's registration view)
   rs.every = cfg.extraction.checkpoint_every;
@@ -351,8 +351,6 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(io::read_embeddings(dsrc.embeddings));
   // One pipeline for every tracker: the run-time choice is CliTracker (trackers.hpp).
   CliTracker tracker(cfg.tracker, emb);
-  if (rs.store && !tracker.checkpointable())
-    throw make_error({"", 0, "--checkpoint-every"}, "checkpoints support the botsort and bytetrack trackers, not", cfg.tracker.active);
   try {  // the pipeline's errors (a featureless reference frame, ...) name the video (docs/security.md)
     res.run = detail::run_pipeline(std::move(det), std::move(tracker), cfg, video, run, table, res, rs, reglog);
   } catch (const Error& e) {

@@ -284,6 +284,38 @@ TEST_CASE("checkpoint store: round trip and a kill between append and commit and
   CHECK_THROWS_WITH_AS((void)CheckpointStore(dir / "v.checkpoint").load(key), doctest::Contains("shorter"), Error);
 }
 
+TEST_CASE("checkpoint store: background commits give the same files as synchronous ones") {
+  test::TempDir dir;
+  const CheckpointKey key{GEOTRACK_VERSION_STRING, "video A", "config 1"};
+  for (const bool background : {false, true}) {
+    CheckpointStore store(dir / (background ? "bg.checkpoint" : "sync.checkpoint"), background);
+    store.start_fresh();
+    TrackTable rows;
+    io::FrameHomographies hs;
+    for (int c = 0; c < 5; ++c) {  // five checkpoints; each background save waits for the previous commit
+      const TrackTable more = some_rows(10 * c, 10 * c + 9);
+      for (std::size_t i = 0; i < more.size(); ++i) rows.push_back(more.row(i));
+      for (const auto& [k, H] : some_homographies(10 * c, 10 * c + 9)) hs[k] = H;
+      store.save(key, {10 * c + 9, 0, ""}, {.frames = 10 * c + 10}, {}, "state " + std::to_string(c), rows, hs);
+    }
+    store.wait();
+  }
+  for (const char* f : {"state", "rows.bin", "homographies.bin"}) {
+    CAPTURE(f);
+    CHECK(io::read_file(dir / "bg.checkpoint" / f) == io::read_file(dir / "sync.checkpoint" / f));
+  }
+  const Checkpoint c = CheckpointStore(dir / "bg.checkpoint").load(key);
+  CHECK(c.pipeline_state == "state 4");
+  CHECK(c.rows.size() == 50 * (some_rows(0, 0).size()));
+  // A commit that cannot be written (the folder's place is a file) fails the next save and wait().
+  std::ofstream(dir / "blocked") << "x";
+  CheckpointStore blocked(dir / "blocked" / "v.checkpoint", true);
+  blocked.start_fresh();
+  blocked.save(key, {0, 0, ""}, {}, {}, "s", some_rows(0, 1), {});
+  CHECK_THROWS_AS(blocked.wait(), std::exception);
+  CHECK_THROWS_AS(blocked.save(key, {1, 0, ""}, {}, {}, "s", some_rows(0, 2), {}), std::exception);
+}
+
 TEST_CASE("checkpoint: input fingerprints change with the content and cover folders") {
   test::TempDir dir;
   std::ofstream(dir / "a.bin", std::ios::binary) << std::string(3 << 20, 'a');

@@ -11,6 +11,12 @@
 /// a checkpoint costs the new rows and homographies plus the state (a few MB at 4K), not the whole
 /// table: the work per checkpoint does not grow with the video.
 ///
+/// In the background mode (`CheckpointStore(dir, true)`, what `geotrack extract` uses) a save
+/// builds the bytes on the caller's thread and leaves the writes and flushes (fdatasync, fsync,
+/// rename) to one committer thread, so the pipeline does not wait for the disk; the next save,
+/// wait() and remove() wait for it first, and a failed commit is reported by the next save or
+/// wait() (the previous checkpoint stays the committed one).
+///
 /// A checkpoint is resumed only by the same geotrack version on the same input with the same
 /// configuration (CheckpointKey); anything else is refused with an Error saying what differs.
 #pragma once
@@ -21,8 +27,10 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -127,7 +135,15 @@ inline void write_durably(const std::filesystem::path& path, std::string_view by
 /// The checkpoint folder of one video. Not thread-safe; one writer per folder.
 class CheckpointStore {
  public:
-  explicit CheckpointStore(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  /// @param background commit on a committer thread (see the file's comment); false: save()
+  /// returns once the checkpoint is durable.
+  explicit CheckpointStore(std::filesystem::path dir, bool background = false) : dir_(std::move(dir)), background_(background) {}
+  CheckpointStore(const CheckpointStore&) = delete;
+  CheckpointStore& operator=(const CheckpointStore&) = delete;
+  /// Waits for a commit in flight (its error, if any, is dropped: the previous checkpoint stays).
+  ~CheckpointStore() {
+    if (pending_.valid()) pending_.wait();
+  }
 
   [[nodiscard]] const std::filesystem::path& dir() const noexcept { return dir_; }
   [[nodiscard]] std::filesystem::path state_path() const { return dir_ / "state"; }
@@ -214,8 +230,8 @@ class CheckpointStore {
             const std::vector<FrameIssue>& issues, std::string_view pipeline_state, const TrackTable& rows,
             const io::FrameHomographies& hs) {
     if (!loaded_) throw make_error({dir_.string()}, "CheckpointStore::save before load or start_fresh");
-    std::filesystem::create_directories(dir_);
-    std::string chunk;
+    wait();  // one commit at a time; a failed one is reported here
+    Commit c{dir_, rows_bytes_, hs_bytes_, {}, {}, {}};
     if (rows.size() > rows_saved_) {
       ArchiveWriter w;
       for (std::size_t i = rows_saved_; i < rows.size(); ++i) {
@@ -224,10 +240,8 @@ class CheckpointStore {
         w.put(rows.cx_s[i]), w.put(rows.cy_s[i]), w.put(rows.w_s[i]), w.put(rows.h_s[i]);
         w.put(rows.class_id[i]), w.put(rows.score[i]);
       }
-      chunk = w.take();
-      truncate_to(dir_ / "rows.bin", rows_bytes_);
-      detail::append_durably(dir_ / "rows.bin", chunk);
-      rows_bytes_ += chunk.size(), rows_hash_ = detail::fnv1a(chunk, rows_hash_);
+      c.rows = w.take();
+      rows_bytes_ += c.rows.size(), rows_hash_ = detail::fnv1a(c.rows, rows_hash_);
       rows_saved_ = rows.size();
     }
     {
@@ -237,12 +251,8 @@ class CheckpointStore {
         for (int i = 0; i < 9; ++i) w.put(it->second.data()[i]);
         last_h_frame_ = it->first;
       }
-      chunk = w.take();
-      if (!chunk.empty()) {
-        truncate_to(dir_ / "homographies.bin", hs_bytes_);
-        detail::append_durably(dir_ / "homographies.bin", chunk);
-        hs_bytes_ += chunk.size(), hs_hash_ = detail::fnv1a(chunk, hs_hash_);
-      }
+      c.homographies = w.take();
+      hs_bytes_ += c.homographies.size(), hs_hash_ = detail::fnv1a(c.homographies, hs_hash_);
     }
     ArchiveWriter a;
     a.put_string(detail::kCheckpointMagic);
@@ -255,20 +265,64 @@ class CheckpointStore {
     for (const auto& x : issues) a.put(x.frame), a.put_string(x.what);
     a.put(rows_bytes_), a.put(rows_hash_), a.put(hs_bytes_), a.put(hs_hash_);
     a.put_string(pipeline_state);
-    std::string body = a.take();
+    c.state = a.take();
     Md5 md5;
-    md5.update(body);
-    body += md5.hex();
-    detail::write_durably(state_path(), body);
+    md5.update(c.state);
+    c.state += md5.hex();
+    if (background_) {
+      pending_ = std::async(std::launch::async, [c = std::move(c)] { c.write(); });
+      return;
+    }
+    try {
+      c.write();
+    } catch (...) {
+      failed_ = std::current_exception();
+      throw;
+    }
   }
 
-  /// Removes the checkpoint folder (after the outputs are written).
+  /// Waits for a background commit in flight. @throws Error when a commit failed (the store then
+  /// keeps failing: the previous checkpoint is the committed one, and the run should stop).
+  void wait() {
+    if (failed_) std::rethrow_exception(failed_);
+    if (!pending_.valid()) return;
+    try {
+      pending_.get();
+    } catch (...) {
+      failed_ = std::current_exception();
+      throw;
+    }
+  }
+
+  /// Removes the checkpoint folder (after the outputs are written; a commit in flight is waited
+  /// for first and its error dropped).
   void remove() {
+    if (pending_.valid()) pending_.wait();
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
 
  private:
+  /// The bytes of one checkpoint and where they go: the journals' new bytes (appended after their
+  /// committed lengths) and the state, written in that order, each flushed to the disk.
+  struct Commit {
+    std::filesystem::path dir;
+    std::uint64_t rows_from, homographies_from;
+    std::string rows, homographies, state;
+    void write() const {
+      std::filesystem::create_directories(dir);
+      if (!rows.empty()) {
+        truncate_to(dir / "rows.bin", rows_from);
+        detail::append_durably(dir / "rows.bin", rows);
+      }
+      if (!homographies.empty()) {
+        truncate_to(dir / "homographies.bin", homographies_from);
+        detail::append_durably(dir / "homographies.bin", homographies);
+      }
+      detail::write_durably(dir / "state", state);
+    }
+  };
+
   /// Cuts off bytes appended after the last committed state (a kill between append and commit).
   static void truncate_to(const std::filesystem::path& p, std::uint64_t n) {
     std::error_code ec;
@@ -316,6 +370,9 @@ class CheckpointStore {
   }
 
   std::filesystem::path dir_;
+  bool background_ = false;
+  std::future<void> pending_;     ///< the background commit in flight
+  std::exception_ptr failed_;     ///< a failed background commit
   bool loaded_ = false;
   std::uint64_t rows_bytes_ = 0, rows_hash_ = detail::fnv1a({}), hs_bytes_ = 0, hs_hash_ = detail::fnv1a({});
   std::size_t rows_saved_ = 0;

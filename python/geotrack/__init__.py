@@ -4,7 +4,7 @@
 The method of Fonod et al., "Advanced computer vision for extracting georeferenced vehicle
 trajectories from drone imagery" (TR-C 2025), at the speed of geotrack's C++ engine and number
 for number the results of the ``geotrack`` program: detection (your detector, as a Python
-callable) -> tracking (BoT-SORT, ByteTrack) -> stabilisation (registration to a reference
+callable) -> tracking (BoT-SORT, ByteTrack, OC-SORT, Deep OC-SORT, FastTracker, TrackTrack) -> stabilisation (registration to a reference
 frame) -> georeferencing -> traffic metadata -> the dataset CSV. See docs/python.md.
 
     >>> import geotrack
@@ -32,14 +32,14 @@ from typing import Any, Callable, Dict, Mapping, Optional, Union
 import numpy as np
 
 from . import _geotrack
-from ._geotrack import (BotSort, ByteTrack, Error, Registrar, TrackTable, extract, read_image, register, track,
+from ._geotrack import (BotSort, ByteTrack, Error, Registrar, Tracker, TrackTable, extract, read_image, register, track,
                         write_image)
 from . import metrics
 
 __version__: str = _geotrack.__version__
 
 __all__ = [
-    "BotSort", "ByteTrack", "Error", "Registrar", "TrackTable", "extract", "georeference", "metrics", "read_dataset_csv",
+    "BotSort", "ByteTrack", "Error", "Registrar", "Tracker", "TrackTable", "extract", "georeference", "metrics", "read_dataset_csv",
     "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
 ]
 
@@ -232,7 +232,7 @@ def register_options() -> Dict[str, str]:
 
 
 def tracker_options() -> Dict[str, str]:
-    """The keyword options of ``track``, ``BotSort`` and ``ByteTrack`` with their help."""
+    """The keyword options of ``track``, ``Tracker``, ``BotSort`` and ``ByteTrack`` with their help."""
     return _options("tracker")
 
 

@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
 /// @file Bindings of multi-object tracking (paper §3.3): geotrack.BotSort and geotrack.ByteTrack
-/// frame by frame, and geotrack.track over a whole sequence (the rows of `geotrack track`).
+/// frame by frame (with BoT-SORT's own sparse optical flow), geotrack.Tracker (any of the six
+/// trackers, frame by frame) and geotrack.track over a whole sequence (the rows of `geotrack
+/// track`, through the program's own code in track_app.hpp).
 #include <mutex>
 #include <variant>
 
 #include "common.hpp"
+#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/mot.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "geotrack/tracking/tracker.hpp"
@@ -14,18 +17,23 @@ namespace geotrack::python {
 
 namespace {
 
-/// Tracker options of a call: keyword options with the program's names, then `config` (an
-/// Ultralytics-style tracker YAML path or mapping) for the options not given.
-cli::TrackerArgs tracker_args(const py::object& config, const py::kwargs& kwargs, const std::string& fn, bool allow_tracker) {
-  cli::TrackerArgs a;
+/// Tracker options of a call: keyword options with the program's names (`geotrack track`'s), then
+/// `config` (a preset name, a YAML path, or a mapping: a pipeline configuration's `tracker:`
+/// section or an Ultralytics-style tracker mapping) for the options not given.
+cli::TrackArgs tracker_args(const py::object& config, const py::kwargs& kwargs, const std::string& fn, bool allow_tracker) {
+  cli::TrackArgs a;
   CLI::App app;
   cli::add_tracker_options(&app, a);
   parse_options(app, kwargs, fn);
   const auto given = cli::given_options(&app);
   if (!allow_tracker && given.count("tracker")) throw py::type_error(fn + "() got an unexpected keyword argument 'tracker'");
-  if (is_path(config)) cli::apply_tracker_config_file(path_text(config, "config"), a, given);
-  else if (!config.is_none()) cli::apply_tracker_yaml(to_yaml(config), "<config dict>", a, given);
-  tracking::validate(a.opt);
+  if (is_path(config)) {
+    a.config = path_text(config, "config");
+    cli::apply_tracker_config_file(a.config, a, given);
+  } else if (!config.is_none()) {
+    cli::apply_tracker_yaml(to_yaml(config), "<config dict>", a, given);
+  }
+  cli::apply_tracker_overrides(a, given);
   return a;
 }
 
@@ -65,7 +73,9 @@ class PyTracker {
       std::visit(
           [&](auto& t) {
             using T = std::decay_t<decltype(t)>;
-            if (w) {
+            if constexpr (std::is_same_v<T, cli::CliTracker>) {
+              out = t.update(d, w ? *w : tracking::identity_warp());
+            } else if (w) {
               out = t.update(d, *w);
             } else if constexpr (std::is_same_v<typename T::Input, cv::Mat>) {
               if (img.empty()) throw make_error({"", 0, "frame"}, "BoT-SORT with gmc='sparseOptFlow' needs the frame image");
@@ -85,7 +95,10 @@ class PyTracker {
   }
   [[nodiscard]] std::int64_t frames_processed() {
     std::lock_guard lock(mutex_);
-    return std::visit([](auto& t) { return t.frames_processed(); }, impl_);
+    return std::visit([](auto& t) -> std::int64_t {
+      if constexpr (requires { t.frames_processed(); }) return t.frames_processed();
+      else return -1;
+    }, impl_);
   }
 
  private:
@@ -95,6 +108,7 @@ class PyTracker {
 
 using PyBotSort = PyTracker<tracking::BotSort<tracking::NoGmc>, tracking::BotSort<tracking::SparseOptFlowGmc>>;
 using PyByteTrack = PyTracker<tracking::ByteTrack>;
+using PyAnyTracker = PyTracker<cli::CliTracker>;
 
 /// Warps per 0-based frame from None, a warp file (1-based frames, as --warps), a mapping
 /// {frame: (2, 3)} or an (F, 2, 3) / (F, 3, 3) array indexed by frame.
@@ -141,7 +155,7 @@ py::array_t<double> mot_rows(const std::vector<io::MotTrackRow>& rows) {
 void bind_tracking(py::module_& m) {
   m.def("_options_tracker", [] {
     CLI::App app;
-    cli::TrackerArgs a;
+    cli::TrackArgs a;
     cli::add_tracker_options(&app, a);
     return option_table(app, {"config", "tracker"});
   });
@@ -152,9 +166,10 @@ void bind_tracking(py::module_& m) {
                         "track_low_thresh 0.1, new_track_thresh 0.6, match_thresh 0.8, track_buffer 30, frame_rate 30, "
                         "update_on_empty_frame False); config: an Ultralytics tracker YAML path or mapping.")
       .def(py::init([](const std::string& gmc, const py::object& config, const py::kwargs& kwargs) {
-             const cli::TrackerArgs a = tracker_args(config, kwargs, "BotSort", false);
-             if (gmc == "none") return std::make_unique<PyBotSort>(tracking::BotSort<tracking::NoGmc>(a.opt));
-             if (gmc == "sparseOptFlow") return std::make_unique<PyBotSort>(tracking::BotSort<tracking::SparseOptFlowGmc>(a.opt));
+             const cli::TrackArgs a = tracker_args(config, kwargs, "BotSort", false);
+             const tracking::TrackerOptions& o = a.cfg.botsort;
+             if (gmc == "none") return std::make_unique<PyBotSort>(tracking::BotSort<tracking::NoGmc>(o));
+             if (gmc == "sparseOptFlow") return std::make_unique<PyBotSort>(tracking::BotSort<tracking::SparseOptFlowGmc>(o));
              throw py::value_error("gmc: expected 'none' or 'sparseOptFlow', got '" + gmc + "'");
            }),
            py::kw_only(), py::arg("gmc") = "none", py::arg("config") = py::none())
@@ -169,7 +184,7 @@ void bind_tracking(py::module_& m) {
                           "ByteTrack(*, config=None, **options): ByteTrack as Ultralytics 8.0.x runs it (no camera-motion "
                           "compensation unless warps are given). Options as BotSort.")
       .def(py::init([](const py::object& config, const py::kwargs& kwargs) {
-             return std::make_unique<PyByteTrack>(tracking::ByteTrack(tracker_args(config, kwargs, "ByteTrack", false).opt));
+             return std::make_unique<PyByteTrack>(tracking::ByteTrack(tracker_args(config, kwargs, "ByteTrack", false).cfg.bytetrack));
            }),
            py::kw_only(), py::arg("config") = py::none())
       .def("update", &PyByteTrack::update, py::arg("dets"), py::arg("frame"), py::arg("warp") = py::none(),
@@ -177,19 +192,44 @@ void bind_tracking(py::module_& m) {
       .def("reset", &PyByteTrack::reset, "Forgets all tracks (IDs restart at 1).")
       .def_property_readonly("frames_processed", &PyByteTrack::frames_processed);
 
+  py::class_<PyAnyTracker>(m, "Tracker",
+                           "Tracker(tracker='botsort', *, config=None, **options): any of the six trackers of `geotrack track` "
+                           "(botsort, bytetrack, ocsort, deepocsort, fasttrack, tracktrack; docs/tracking.md), frame by frame, with "
+                           "the camera motion given per update (warp) and no appearance embeddings (geotrack.track takes them). "
+                           "Options: the `geotrack track` names (track_high_thresh, track_low_thresh, new_track_thresh, "
+                           "match_thresh, track_buffer, frame_rate, delta_t, inertia, min_hits, use_byte, update_on_empty_frame); "
+                           "config: a preset name, a YAML path or a mapping.")
+      .def(py::init([](const std::string& tracker, const py::object& config, const py::kwargs& kwargs) {
+             py::dict all = kwargs.attr("copy")();
+             all["tracker"] = tracker;
+             const cli::TrackArgs a = tracker_args(config, all, "Tracker", true);
+             return std::make_unique<PyAnyTracker>(cli::CliTracker(a.cfg, {}, /*external_warps=*/true));
+           }),
+           py::arg("tracker") = "botsort", py::kw_only(), py::arg("config") = py::none())
+      .def("update", &PyAnyTracker::update, py::arg("dets"), py::arg("frame"), py::arg("warp") = py::none(),
+           "update(dets, frame, warp=None) -> (K, 8) array x1, y1, x2, y2, id, score, class, det_index (see BotSort.update; "
+           "frame: the 0-based frame index; warp: the (2, 3) / (3, 3) camera warp previous frame -> this one, None = none).")
+      .def("reset", &PyAnyTracker::reset, "Forgets all tracks (IDs restart at 1).");
+
   m.def(
       "track",
       [](const py::object& dets, const std::string& tracker, const py::object& warps, const py::object& config,
-         const py::object& out, const py::object& progress, const py::kwargs& kwargs) {
-        cli::TrackerArgs a = tracker_args(config, kwargs, "track", false);
-        if (tracker != "botsort" && tracker != "bytetrack")
-          throw py::value_error("tracker: expected 'botsort' or 'bytetrack', got '" + tracker + "'");
-        a.tracker = tracker;
+         const py::object& embeddings, const py::object& out, const py::object& progress, const py::kwargs& kwargs) {
+        py::dict all = kwargs.attr("copy")();
+        all["tracker"] = tracker;
+        const cli::TrackArgs a = tracker_args(config, all, "track", true);
         const io::MotTable table = mot_from(dets, "dets");
         std::optional<tracking::ExternalWarps> external = warps_from(warps);
         if (!external && a.gmc != "none")
           throw make_error({"", 0, "gmc_method"}, "track() takes camera motion as warps=...; BotSort(gmc='sparseOptFlow') "
                                                   "estimates it from the frames one by one", a.gmc);
+        tracking::EmbeddingTable emb;
+        if (!embeddings.is_none()) {
+          if (tracker != "deepocsort" && tracker != "tracktrack")
+            throw py::value_error("embeddings: only deepocsort and tracktrack use appearance, not '" + tracker + "'");
+          emb = tracking::EmbeddingTable(io::read_embeddings(path_text(embeddings, "embeddings")));
+        }
+        const bool with_embeddings = !emb.frames().empty();
         const std::string out_path = out.is_none() ? std::string() : path_text(out, "out");
         CallHook hook(progress);
         cli::TrackRun run;
@@ -200,25 +240,24 @@ void bind_tracking(py::module_& m) {
           const std::function<tracking::Affine2(FrameIndex)> warp_of = [&](FrameIndex k) {
             return external ? external->estimate(k) : tracking::identity_warp();
           };
-          if (a.tracker == "botsort") {
-            tracking::BotSort<> t(a.opt);
-            run = cli::track_sequence(t, frames, warp_of, a.opt.update_on_empty_frame);
-          } else {
-            tracking::ByteTrack t(a.opt);
-            run = cli::track_sequence(t, frames, warp_of, a.opt.update_on_empty_frame);
-          }
+          cli::CliTracker t(a.cfg, std::move(emb), /*external_warps=*/true);
+          run = cli::track_sequence(t, frames, warp_of, cli::skips_empty_frames(a), with_embeddings);
           if (!out_path.empty()) io::write_mot_tracks(out_path, run.rows);
         }
         return mot_rows(run.rows);
       },
       py::arg("dets"), py::arg("tracker") = "botsort", py::arg("warps") = py::none(), py::kw_only(), py::arg("config") = py::none(),
-      py::arg("out") = py::none(), py::arg("progress") = false,
-      "track(dets, tracker='botsort', warps=None, *, config=None, out=None, progress=False, **options) -> (M, 8) array\n\n"
-      "Tracks a whole sequence as `geotrack track` does. dets: (M, 7+) MOT rows frame (1-based), id, x, y, w, h "
+      py::arg("embeddings") = py::none(), py::arg("out") = py::none(), py::arg("progress") = false,
+      "track(dets, tracker='botsort', warps=None, *, config=None, embeddings=None, out=None, progress=False, **options) -> (M, 8) array\n\n"
+      "Tracks a whole sequence as `geotrack track` does, with any of its six trackers (botsort, bytetrack, ocsort, "
+      "deepocsort, fasttrack, tracktrack; docs/tracking.md). dets: (M, 7+) MOT rows frame (1-based), id, x, y, w, h "
       "(top-left, px), score[, class], or a MOT file. warps: camera motion, None (none), a warp file (1-based frames, "
-      "`--warps`), a mapping {0-based frame: (2, 3)} or an (F, 2, 3) / (F, 3, 3) array by 0-based frame. Returns the "
-      "rows `geotrack track` writes: frame (1-based), id, x, y, w, h (Kalman box, px), score, class; out: also write "
-      "them (the same bytes), atomically. Options: the program's names (track_buffer=60, ...). The GIL is released.");
+      "`--warps`), a mapping {0-based frame: (2, 3)} or an (F, 2, 3) / (F, 3, 3) array by 0-based frame. config: a preset "
+      "name, a YAML path or a mapping (a pipeline configuration's tracker: section, or an Ultralytics-style tracker "
+      "mapping). embeddings: deepocsort/tracktrack appearance, a file as `--embeddings`. Returns the rows `geotrack track` "
+      "writes: frame (1-based), id, x, y, w, h (Kalman box; OC-SORT: the detection box; px), score, class; out: also "
+      "write them (the same bytes), atomically. Options: the program's names (track_buffer=60, delta_t=3, ...). The GIL "
+      "is released.");
 }
 
 }  // namespace geotrack::python

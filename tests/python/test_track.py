@@ -86,3 +86,32 @@ def test_tracker_options_and_config():
         geotrack.track(det, match_thresh=1.5)
     with pytest.raises(ValueError, match=r"dets: expected an \(N, 6\+\) array"):
         geotrack.track(det[:, :5])
+
+
+@pytest.mark.parametrize("tracker", ["ocsort", "deepocsort", "fasttrack", "tracktrack"])
+def test_every_tracker_equals_the_program(tmp_path, tracker):
+    """The newer trackers through track() and Tracker give `geotrack track`'s rows (a preset's
+    values and a program option too)."""
+    det = data_path("tracker-golden-synth/det.txt")
+    warps = data_path("tracker-golden-synth/true_warps.txt")
+    run_cli("track", "--tracker", tracker, "--dets", det, "--out", tmp_path / "cli.txt", "--gmc", "warps", "--warps", warps,
+            "-c", "lenient", "--track-buffer", "12")
+    expected = (tmp_path / "cli.txt").read_text()
+    dets = np.loadtxt(det, delimiter=",")
+    rows = geotrack.track(dets, tracker, warps=warps, config="lenient", track_buffer=12)
+    assert len(rows) > 100
+    assert as_text(rows) == expected
+    # Frame by frame: the same rows (every frame is updated by these trackers).
+    w = {int(r[0]) - 1: r[1:].reshape(2, 3) for r in np.loadtxt(warps)}
+    trk = geotrack.Tracker(tracker, config="lenient", track_buffer=12)
+    got = []
+    for k in range(int(dets[:, 0].max())):
+        d = dets[dets[:, 0] == k + 1]
+        xyxy = np.column_stack([d[:, 2], d[:, 3], d[:, 2] + d[:, 4], d[:, 3] + d[:, 5], d[:, 6], d[:, 7]])
+        for r in trk.update(xyxy, k, w.get(k, np.eye(3)[:2])):
+            got.append([k + 1, r[4], r[0], r[1], r[2] - r[0], r[3] - r[1], r[5], r[6]])
+    got = np.array(got)
+    assert np.array_equal(got[:, [0, 1, 7]], rows[:, [0, 1, 7]])
+    assert np.allclose(got[:, 2:7], rows[:, 2:7], rtol=0, atol=1e-6)
+    with pytest.raises(ValueError, match="embeddings: only deepocsort and tracktrack"):
+        geotrack.track(dets, "ocsort", embeddings=det)

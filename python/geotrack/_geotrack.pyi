@@ -71,14 +71,21 @@ class ByteTrack:
     @property
     def frames_processed(self) -> int: ...
 
+class Tracker:
+    def __init__(self, tracker: str = "botsort", *, config: Union[None, _Path, Mapping[str, Any]] = None,
+                 **options: Any) -> None: ...
+    def update(self, dets: npt.ArrayLike, frame: int, warp: Optional[npt.ArrayLike] = None) -> _Array: ...
+    def reset(self) -> None: ...
+
 def track(dets: Union[_Path, npt.ArrayLike], tracker: str = "botsort",
           warps: Union[None, _Path, Mapping[int, npt.ArrayLike], npt.ArrayLike] = None, *,
-          config: Union[None, _Path, Mapping[str, Any]] = None, out: Optional[_Path] = None, progress: _Progress = False,
-          **options: Any) -> _Array: ...
+          config: Union[None, _Path, Mapping[str, Any]] = None, embeddings: Optional[_Path] = None,
+          out: Optional[_Path] = None, progress: _Progress = False, **options: Any) -> _Array: ...
 
 def extract(video: _Path, *, detections: Optional[_Path] = None,
             detector: Optional[Callable[[_Image, int], npt.ArrayLike]] = None,
             config: Union[None, _Path, Mapping[str, Any]] = None, output: Optional[_Path] = None, fast: bool = False,
+            restart: bool = False,
             progress: _Progress = True, detections_format: str = "auto", yolo_pattern: Optional[str] = None,
             yolo_offset: int = 1, prefetch: int = 3, registration_threads: int = 0, **options: Any) -> TrackTable: ...
 

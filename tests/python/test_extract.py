@@ -6,6 +6,8 @@ the callback propagate with their traceback; Ctrl-C stops the run promptly; noth
 written."""
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -122,7 +124,7 @@ def test_the_gil_is_released_while_extracting(clip):
 
 def test_options_use_the_program_names(clip, tmp_path):
     run_cli("extract", clip / "video.mp4", "--detections", clip / "detections", "-o", tmp_path / "cli",
-            "--tracker", "bytetrack", "--fast-registration", "--cut-frame-left", "5", "--max-features", "1000")
+            "--tracker", "bytetrack", "--fast", "--cut-frame-left", "5", "--max-features", "1000")
     t = geotrack.extract(clip / "video.mp4", detections=clip / "detections", tracker="bytetrack", fast=True, cut_frame_left=5,
                          max_features=1000, progress=False)
     t.write(tmp_path / "py.txt")
@@ -136,3 +138,28 @@ def test_options_use_the_program_names(clip, tmp_path):
         geotrack.extract(clip / "video.mp4", detections=clip / "detections", config={"extraction": {"min_track_lenght": 3}})
     with pytest.raises(geotrack.Error, match="nope.mp4"):
         geotrack.extract(tmp_path / "nope.mp4", detections=clip / "detections")
+
+
+def test_checkpoints_resume_with_the_uninterrupted_files(clip, cli_run, tmp_path):
+    """extract(checkpoint_every=4) in a process killed (SIGKILL) after frame 13, then the same
+    call again: it resumes from the last checkpoint and writes the uninterrupted run's files."""
+    out = tmp_path / "out"
+    call = (f"import geotrack; geotrack.extract({str(clip / 'video.mp4')!r}, detections={str(clip / 'detections')!r}, "
+            f"output={str(out)!r}, checkpoint_every=4, progress=False)")
+    env = dict(os.environ, GEOTRACK_EXTRACT_KILL_AT_FRAME="13")
+    r = subprocess.run([sys.executable, "-c", call], env=env, capture_output=True, text=True)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    assert (out / "video.checkpoint" / "state").exists() and not (out / "video.txt").exists()
+    t = geotrack.extract(clip / "video.mp4", detections=clip / "detections", output=out, checkpoint_every=4, progress=False)
+    assert t.summary["resumed_after"] >= 7 and t.summary["resumes"] >= 1
+    assert (out / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+    assert (out / "video_vid_transf.txt").read_bytes() == (cli_run / "video_vid_transf.txt").read_bytes()
+    assert not (out / "video.checkpoint").exists()
+    # restart=True ignores a checkpoint; a checkpoint needs an output folder.
+    subprocess.run([sys.executable, "-c", call], env=env, capture_output=True)
+    t = geotrack.extract(clip / "video.mp4", detections=clip / "detections", output=out, checkpoint_every=4, restart=True,
+                         progress=False)
+    assert t.summary["resumed_after"] == -1
+    assert (out / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+    with pytest.raises(ValueError, match="checkpoint_every needs output"):
+        geotrack.extract(clip / "video.mp4", detections=clip / "detections", checkpoint_every=4)

@@ -5,6 +5,7 @@
 ## run's --summary-json, and the growth per frame and per track row between the flights
 ## (docs/performance.md, "Checkpoints and memory"). The flights are cached in the output folder.
 ## Usage: benchmarks/memory/long_flights.sh [OUT_DIR=build/bench/memory] [MINUTES...=1 10 30]
+## Extra extract options in GEOTRACK_EXTRACT_ARGS (e.g. "--fast": the same tables in a tenth of the time).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 exe="${GEOTRACK:-$root/build/bin/geotrack}"
@@ -21,7 +22,7 @@ for m in "${minutes[@]}"; do
   fi
   echo "== extract ${m} min"
   "$exe" -q extract "$flight/video.mp4" --detections "$flight/detections" \
-    --detections-format yolo -o "$out/results_${m}min" --checkpoint-every 300 --summary-json "$out/extract_${m}min.json"
+    --detections-format yolo -o "$out/results_${m}min" --checkpoint-every 300 --summary-json "$out/extract_${m}min.json" ${GEOTRACK_EXTRACT_ARGS:-}
 done
 /usr/bin/python3 - "$out" "${minutes[@]}" <<'PY'
 import json, sys

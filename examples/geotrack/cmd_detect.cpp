@@ -4,6 +4,8 @@
 /// writes YOLO label files (`class xc yc w h`, normalised, one file per image or frame), with
 /// optional overlays (boxes drawn) and masked images (vehicles blacked out).
 #include <chrono>
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 
@@ -70,6 +72,7 @@ void run(const Args& a) {
   src.detections = a.detections, src.format = a.detections_format;
   const auto names = io::parse_class_map(a.classes);
   const bool quiet = cli::global_options().quiet;
+  const bool bar = !quiet && ::isatty(STDERR_FILENO) != 0;  // per-frame progress only on a terminal
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = 0, boxes = 0;
   if (!images.empty()) {
@@ -79,9 +82,9 @@ void run(const Args& a) {
       const Detections dets = det.detect(img, static_cast<FrameIndex>(i));
       write_outputs(a, images[i].stem().string(), img, dets, names);
       ++done, boxes += dets.size();
-      if (!quiet) std::fprintf(stderr, "\r[%zu/%zu] %s: %zu boxes", i + 1, images.size(), images[i].filename().string().c_str(), dets.size());
+      if (bar) std::fprintf(stderr, "\r[%zu/%zu] %s: %zu boxes", i + 1, images.size(), images[i].filename().string().c_str(), dets.size());
     }
-    if (!quiet) std::fprintf(stderr, "\n");
+    if (bar) std::fprintf(stderr, "\n");
   }
   for (const auto& v : videos) {
     auto det = cli::make_detector(src, cfg, v);
@@ -95,10 +98,10 @@ void run(const Args& a) {
       std::snprintf(name, sizeof name, "_%06lld", static_cast<long long>(f.index));
       write_outputs(a, v.stem().string() + name, f.image, dets, names);
       ++done, boxes += dets.size();
-      if (!quiet) std::fprintf(stderr, "\r%s frame %lld/%lld: %zu boxes", v.filename().string().c_str(), static_cast<long long>(f.index),
+      if (bar) std::fprintf(stderr, "\r%s frame %lld/%lld: %zu boxes", v.filename().string().c_str(), static_cast<long long>(f.index),
                                static_cast<long long>(info.frame_count), dets.size());
     }
-    if (!quiet) std::fprintf(stderr, "\n");
+    if (bar) std::fprintf(stderr, "\n");
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!quiet) std::printf("%zu label files, %zu boxes -> %s (%.1f s)\n", done, boxes, a.out_dir.c_str(), s);

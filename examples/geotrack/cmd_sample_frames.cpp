@@ -5,6 +5,8 @@
 /// order and counted, never seeked by time); deterministic for a seed.
 #include <opencv2/videoio.hpp>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 #include <set>
@@ -63,6 +65,7 @@ void run(const Args& a) {
   std::vector<Video> vids;
   std::vector<std::vector<FrameIndex>> eligible;
   const bool quiet = cli::global_options().quiet;
+  const bool bar = !quiet && ::isatty(STDERR_FILENO) != 0;  // per-frame progress only on a terminal
   for (const auto& s : a.videos) {
     Video v;
     v.path = s;
@@ -129,9 +132,9 @@ void run(const Args& a) {
       }
       rows.push_back(std::move(row));
       ++next, ++written;
-      if (!quiet) std::fprintf(stderr, "\r%s: %zu/%zu frames", v.path.filename().string().c_str(), next, want.size());
+      if (bar) std::fprintf(stderr, "\r%s: %zu/%zu frames", v.path.filename().string().c_str(), next, want.size());
     }
-    if (!quiet) std::fprintf(stderr, "\n");
+    if (bar) std::fprintf(stderr, "\n");
     if (next < want.size())
       throw make_error({v.path.string(), 0, "frame"}, "the video ended after " + std::to_string(k) + " frames, before sampled frame",
                        value_text(want[next]));

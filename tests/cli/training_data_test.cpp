@@ -99,7 +99,8 @@ TEST_CASE("training data: YOLO -> COCO -> YOLO is exact and HBB -> OBB -> HBB wi
     CAPTURE(s);
     CHECK(test::slurp(dir / "yolo" / (std::string(s) + ".txt")) == test::slurp(songdo() / (std::string(s) + ".txt")));
   }
-  CHECK(lines_of(dir / "yolo" / "classes.txt") == std::vector<std::string>{"car", "bus", "truck"});
+  // The map named 0-2; class 3 (00003 has motorcycles) keeps its number as its name.
+  CHECK(lines_of(dir / "yolo" / "classes.txt") == std::vector<std::string>{"car", "bus", "truck", "3"});
 
   // Oriented boxes: 4 corners, and back by the enclosing box.
   REQUIRE(test::run_geotrack("labels convert '" + songdo().string() + "' --to yolo-obb -o '" + (dir / "obb").string() + "'",

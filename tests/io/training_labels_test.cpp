@@ -72,8 +72,8 @@ TEST_CASE("training labels: COCO written and read back gives the same labels and
   TrainingLabel a;
   a.cls = 1, a.v = {0.123456, 0.654321, 0.01, 0.02, 0, 0, 0, 0};
   const TrainingLabel o = a.to_obb();
-  std::vector<CocoImageEntry> im = {{relative_forward_path(dir / "img" / "x.jpg", dir), 3840, 2160, {a, o}},
-                                    {relative_forward_path(dir / "img" / "sub" / "y.png", dir), 100, 50, {}}};
+  std::vector<CocoImageEntry> im = {{relative_forward_path(dir / "img" / "x.jpg", dir.path()), 3840, 2160, {a, o}},
+                                    {relative_forward_path(dir / "img" / "sub" / "y.png", dir.path()), 100, 50, {}}};
   CHECK(im[0].file_name == "img/x.jpg");
   CHECK(im[1].file_name == "img/sub/y.png");
   write_coco_dataset(dir / "d.json", im, parse_class_map("1=bus"), 1);

@@ -189,6 +189,19 @@ TEST_CASE("training data: detect writes the tiny ONNX model's boxes as YOLO labe
   CHECK(mask.at<cv::Vec3b>(static_cast<int>(b.cy), static_cast<int>(b.cx)) == cv::Vec3b(0, 0, 0));
   CHECK(cv::countNonZero(mask.reshape(1)) > mask.total());  // the rest of the scene is kept
 
+  // Sliced inference through SlicedDetector: the model on 640 px tiles finds its boxes in every tile.
+  REQUIRE(test::run_geotrack("detect '" + scene.string() + "' -o '" + (dir / "sliced").string() + "' --model '" + model.string() +
+                                 "' --imgsz 64 --slice 640",
+                             dir / "log_s") == 0);
+  const auto sliced = io::read_training_labels(dir / "sliced" / "00003.txt");
+  CHECK(sliced.size() > 4 * d.size());
+  for (const auto& t : sliced) {
+    CHECK(t.v[0] >= 0);
+    CHECK(t.v[0] <= 1);
+    CHECK(t.v[1] >= 0);
+    CHECK(t.v[1] <= 1);
+  }
+
   // Replayed detections on a video: one label file per frame, <stem>_<frame 6 digits>.txt.
   const auto clip = test::make_scene_clip(scene, dir / "clip.avi", dir / "det.txt", 6, 0.1, 2, 1, 0);
   REQUIRE(test::run_geotrack("detect '" + (dir / "clip.avi").string() + "' -o '" + (dir / "rep").string() + "' --detections '" +

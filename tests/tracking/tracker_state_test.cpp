@@ -93,7 +93,7 @@ TEST_CASE("tracker state: BoT-SORT and ByteTrack resumed after any frame continu
       [&](FrameIndex k) { return &ks[static_cast<std::size_t>(k)]; });
 }
 
-TEST_CASE("tracker state: OC-SORT, Deep OC-SORT, FastTracker and TrackTrack resumed after any frame continue exactly") {
+TEST_CASE("tracker state: OC-SORT and Deep OC-SORT and FastTracker and TrackTrack resumed after any frame continue exactly") {
   GEOTRACK_REQUIRE_DATA(kDir / "det.txt");
   const auto frames = io::detections_by_frame(io::read_mot(test::data_path(kDir / "det.txt")));
   const auto none = [](FrameIndex) { return nullptr; };

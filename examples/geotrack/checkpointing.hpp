@@ -44,7 +44,7 @@ class TapSource {
   explicit TapSource(TSource& s) : s_(s) {}
   [[nodiscard]] bool next(pipeline::VideoFrame& f) {
     if (!s_.next(f)) return false;
-    seen_.push_back({f.index, f.pts, std::move(f.skipped)});
+    seen_.push_back({f.index, f.pts, std::move(f.skipped), f.colour});
     f.skipped.clear();
     return true;
   }
@@ -52,6 +52,14 @@ class TapSource {
   [[nodiscard]] double decode_ms() const {
     if constexpr (requires { s_.decode_ms(); }) return s_.decode_ms();
     else return 0.0;
+  }
+
+  /// The decoder's picture of a frame passed on and not yet settled, when it was decoded to its
+  /// luma plane (else null).
+  [[nodiscard]] const pipeline::ColourPicture* colour_of(FrameIndex k) const {
+    for (const auto& r : seen_)
+      if (r.index == k) return r.colour.get();
+    return nullptr;
   }
 
   /// Settles every frame up to `k` (a checkpoint after frame k): their skipped frames join
@@ -72,6 +80,7 @@ class TapSource {
     FrameIndex index;
     std::int64_t pts;
     std::vector<pipeline::FrameIssue> skipped;
+    std::shared_ptr<const pipeline::ColourPicture> colour;  ///< grey decode: the picture (colour on demand)
   };
   TSource& s_;
   std::deque<Seen> seen_;

@@ -20,13 +20,19 @@ class ConfigOverrides {
   void add(CLI::App* cmd) {
     auto s = state_;
     // First, so that any explicit option given with it is applied after it (declaration order).
-    flag(cmd, "--fast", "Every measured fast choice at once: --fast-registration --gmc registrar (docs/fast-mode.md; options given next to it win); default off (the paper's mode)",
+    flag(cmd, "--fast", "Every measured fast choice at once: --fast-registration --gmc registrar --decode grey (docs/fast-mode.md; options given next to it win); default off (the paper's mode)",
          [](PipelineConfig& c) {
            c.stabilo.matcher = registration::MatcherKind::simd;
            c.stabilo.estimator = registration::EstimatorKind::geotrack;
            c.stabilo.orb = registration::OrbImpl::geotrack;
            c.tracker.gmc_method = "registrar";
+           c.extraction.decode = "grey";
          });
+    opt(cmd, "--decode", s->decode,
+        "Decoded frames: bgr (the paper's pixels) or grey (yuv420p video: the decoder's luma plane, no colour conversion "
+        "unless the detector needs colour; other formats decode to BGR); default bgr (extraction.decode)",
+        [s](PipelineConfig& c) { c.extraction.decode = s->decode; })
+        ->check(CLI::IsMember({"bgr", "grey"}));
     opt(cmd, "--cut-frame-left", s->cut_left, "First frame processed = frames skipped at the start (frames); default 0 (processing.cut_frame_left)",
         [s](PipelineConfig& c) { c.processing.cut_frame_left = s->cut_left; });
     opt(cmd, "--cut-frame-right", s->cut_right, "Last frame processed, inclusive (frame index); default: to the end (processing.cut_frame_right)",
@@ -154,7 +160,7 @@ class ConfigOverrides {
  private:
   struct State {
     std::int64_t cut_left = 0, cut_right = -1;
-    std::string folder, model, tracker, gmc, feat, matcher, estimator, orb, slice_merge = "nmm";
+    std::string decode = "bgr", folder, model, tracker, gmc, feat, matcher, estimator, orb, slice_merge = "nmm";
     int slice = 0;
     double slice_overlap = 0.2;
     int imgsz = 1920, max_det = 300, buffer = 30, max_features = 2000, method = 38;

@@ -50,12 +50,27 @@ struct FunctionDetector {
 };
 
 /// The program's run-time choice of detector (replayed files, an ONNX model, or a host's function).
+/// With frames decoded to grey (extraction.decode: grey), a detector that looks at pixels gets
+/// the frame's BGR image, converted here, on the detector's thread, from the decoder's picture
+/// (`colour_of`); the replayed detections need no pixels and no conversion runs.
 struct CliDetector {
   std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, detection::SlicedDetector<detection::OnnxYoloDetector>,
                FunctionDetector>
       impl;
+  /// The decoder's picture of frame k when the frame was decoded to its luma plane (else null).
+  std::function<const pipeline::ColourPicture*(FrameIndex)> colour_of{};
+  cv::Mat bgr{};  ///< the last colour conversion (reused)
+  /// Colour conversions made for the detector (frames decoded to grey).
+  std::int64_t colour_conversions = 0;
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
-    return std::visit([&](auto& d) { return Detections(d.detect(frame, k)); }, impl);
+    const cv::Mat* image = &frame;
+    if (frame.channels() == 1 && colour_of && replay() == nullptr)
+      if (const pipeline::ColourPicture* c = colour_of(k)) {
+        c->bgr(bgr);
+        image = &bgr;
+        ++colour_conversions;
+      }
+    return std::visit([&](auto& d) { return Detections(d.detect(*image, k)); }, impl);
   }
   /// The replay detector, if that is what runs.
   [[nodiscard]] const detection::ReplayDetector* replay() const { return std::get_if<detection::ReplayDetector>(&impl); }
@@ -163,6 +178,9 @@ struct ExtractResult {
   FrameIndex resumed_after = -1;                ///< the checkpoint's last frame (-1 = not resumed)
   FrameIndex last_frame = -1;                   ///< the last frame processed (where a truncated video stopped)
   pipeline::ResumeMethod resume_method = pipeline::ResumeMethod::none;
+  /// This run's frames decoded as their luma plane (extraction.decode: grey, yuv420p) and as BGR,
+  /// and the BGR conversions made for a detector that needs colour.
+  std::int64_t luma_frames = 0, bgr_frames = 0, colour_conversions = 0;
   std::size_t checkpoints = 0;                  ///< checkpoints written by this run
   double checkpoint_ms = 0;                     ///< time spent writing them (ms)
   TrackTable tracks;                   ///< the track table written (post-processed)
@@ -240,7 +258,8 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
   // The batch of frames being registered is read ahead of the workers: decode at least that far.
   const std::size_t prefetch = std::max(run.prefetch, static_cast<std::size_t>(threads > 1 ? 2 * threads : 1));
-  pipeline::FfmpegVideoSource decoder(video, {.range = cfg.processing});
+  pipeline::FfmpegVideoSource decoder(
+      video, {.range = cfg.processing, .decode = cfg.extraction.decode == "grey" ? pipeline::FrameDecode::grey : pipeline::FrameDecode::bgr});
   pipeline::CheckpointCounters before;
   if (rs.loaded) {  // continue where the checkpoint stopped
     ArchiveReader a(rs.loaded->pipeline_state, rs.store->state_path().string());
@@ -258,6 +277,7 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   }
   pipeline::PrefetchSource src(std::move(decoder), prefetch);
   TapSource tap(src);
+  p.detector().colour_of = [&tap](FrameIndex k) { return tap.colour_of(k); };
   res.info = src.info();
   pipeline::CheckpointCounters now = before;
   const auto start = Clock::now();
@@ -298,6 +318,8 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   res.skipped.insert(res.skipped.end(), tail.begin(), tail.end());
   res.stopped_early = decoded.stop_reason();
   res.frames_in_container = decoded.frames_in_container();
+  res.luma_frames = decoded.luma_frames(), res.bgr_frames = decoded.bgr_frames();
+  res.colour_conversions = p.detector().colour_conversions;
   res.totals = now;
   res.totals.wall_s = elapsed_s();
   check_label_coverage(p.detector(), video);

@@ -54,6 +54,7 @@ namespace geotrack::cli {
           {"detections", rep.detections}, {"track_rows", r.rows_written}, {"tracks", r.tracks_written},
           {"registration_failures", rep.registration_failures},
           {"registration_threads", registration_threads},
+          {"decode", {{"luma_frames", r.luma_frames}, {"bgr_frames", r.bgr_frames}, {"colour_conversions", r.colour_conversions}}},
           {"ms_total", {{"decode_wait", rep.ms.decode_wait_ms}, {"detect", rep.ms.detect_ms},
                         {"register", rep.ms.register_ms}, {"track", rep.ms.track_ms},
                         {"stabilize", rep.ms.stabilize_ms}, {"decoder_busy", rep.decode_ms},

@@ -56,6 +56,10 @@ struct ExtractionConfig {
   /// geotrack extension: write a checkpoint every this many frames, so that a killed run resumes
   /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
   std::int64_t checkpoint_every = 0;
+  /// geotrack extension: what the decoder gives the pipeline: "bgr" (the paper's mode, default) or
+  /// "grey" (yuv420p video: the decoder's luma plane, no colour conversion unless a consumer needs
+  /// colour; other formats decode to BGR; part of --fast, docs/fast-mode.md). Changes the output.
+  std::string decode = "bgr";
   traffic::AzimuthFilterEstimator::Options dimensions{};  ///< gsd, eps, r0, theta_bar, tau_c
 };
 
@@ -188,6 +192,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
       read(n, "min_track_length", e.min_track_length, s, file);
       read(n, "interpolate", e.interpolate, s, file);
       read(n, "checkpoint_every", e.checkpoint_every, s, file);
+      read(n, "decode", e.decode, s, file);
       if (const auto d = n["dimension_estimation"]; d && d.IsMap()) {
         const std::string w = s + ".dimension_estimation";
         read(d, "gsd", e.dimensions.gsd_m_per_px, w, file);
@@ -305,6 +310,8 @@ inline void validate(const PipelineConfig& c) {
   if (c.extraction.checkpoint_every < 0)
     throw make_error({c.source.string(), 0, "extraction.checkpoint_every"}, "must be >= 0 (0 = no checkpoints)",
                      value_text(c.extraction.checkpoint_every));
+  if (c.extraction.decode != "bgr" && c.extraction.decode != "grey")
+    throw make_error({c.source.string(), 0, "extraction.decode"}, "expected bgr or grey", c.extraction.decode);
   if (c.extraction.min_track_length < 1)
     throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1", value_text(c.extraction.min_track_length));
   registration::validate(c.stabilo);
@@ -417,6 +424,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "min_track_length" << YAML::Value << e.min_track_length;
   y << YAML::Key << "interpolate" << YAML::Value << e.interpolate;
   y << YAML::Key << "checkpoint_every" << YAML::Value << e.checkpoint_every;
+  y << YAML::Key << "decode" << YAML::Value << e.decode;
   y << YAML::Key << "dimension_estimation" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value << e.dimensions.visibility.margin_px;
   y << YAML::Key << "r0" << YAML::Value << e.dimensions.r_m << YAML::Key << "theta_bar" << YAML::Value << e.dimensions.theta_bar_deg;

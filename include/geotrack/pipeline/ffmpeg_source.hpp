@@ -12,6 +12,10 @@
 /// - `resume_after` continues after a given frame frame-exactly: it seeks to the key frame before
 ///   it, decodes forward to that frame, verifies its presentation timestamp and the MD5 of its
 ///   pixels, and falls back to decoding from the start when the seek cannot be verified.
+/// With `decode = FrameDecode::grey` (the fast mode) a yuv420p or yuvj420p frame is delivered as
+/// the decoder's luma plane, without a copy or a colour conversion (the image points into the
+/// decoder's reference-counted picture, held by VideoFrame::colour, which makes the BGR image on
+/// demand); other pixel formats fall back to BGR (docs/fast-mode.md).
 /// Frame indices are 0-based display indices. Not thread-safe (wrap it in a PrefetchSource).
 #pragma once
 
@@ -91,7 +95,69 @@ struct FrameFree {
 struct SwsFree {
   void operator()(SwsContext* s) const noexcept { sws_freeContext(s); }
 };
+
+/// The conversion of cv::VideoCapture's FFmpeg backend (BGR24, bicubic), its context made once
+/// per size and format (sws_getCachedContext would rebuild it every frame for the full-range
+/// "yuvj" formats). One per thread.
+class BgrConverter {
+ public:
+  /// @throws Error naming `file` when the format cannot be converted.
+  void convert(const AVFrame& f, cv::Mat& out, const std::string& file) {
+    const int w = f.width, h = f.height;
+    if (!sws_ || w != w_ || h != h_ || f.format != format_) {
+      sws_.reset(sws_getContext(w, h, static_cast<AVPixelFormat>(f.format), w, h, AV_PIX_FMT_BGR24, SWS_BICUBIC, nullptr,
+                                nullptr, nullptr));
+      if (!sws_) throw make_error({file}, "cannot convert the decoded pixel format to BGR");
+      w_ = w, h_ = h, format_ = f.format;
+    }
+    out.create(h, w, CV_8UC3);
+    std::uint8_t* dst[4] = {out.data, nullptr, nullptr, nullptr};
+    int dst_stride[4] = {static_cast<int>(out.step[0]), 0, 0, 0};
+    sws_scale(sws_.get(), f.data, f.linesize, 0, h, dst, dst_stride);
+  }
+
+ private:
+  std::unique_ptr<SwsContext, SwsFree> sws_;
+  int w_ = 0, h_ = 0, format_ = -1;
+};
 }  // namespace detail
+
+/// What FfmpegVideoSource delivers as a frame's image.
+enum class FrameDecode : std::uint8_t {
+  bgr,   ///< BGR24, cv::VideoCapture's pixels (the paper's mode)
+  grey,  ///< yuv420p / yuvj420p: the decoder's luma plane (CV_8UC1), colour on demand; other formats: BGR
+};
+
+[[nodiscard]] inline const char* to_string(FrameDecode d) noexcept { return d == FrameDecode::grey ? "grey" : "bgr"; }
+
+/// Whether a decoded frame of this pixel format is delivered as its luma plane in grey mode:
+/// 8-bit planar 4:2:0, limited-range Y (yuv420p: drone cameras, libx264 from video) or full-range
+/// Y (yuvj420p: libx264 from JPEG stills, MJPEG 4:2:0).
+[[nodiscard]] inline bool luma_format(int pix_fmt) noexcept { return pix_fmt == AV_PIX_FMT_YUV420P || pix_fmt == AV_PIX_FMT_YUVJ420P; }
+
+/// A decoded picture kept alive (a new reference to the decoder's buffers, no copy): its luma
+/// plane is a frame's image, and `bgr` converts the whole picture as the BGR mode would.
+class DecodedPicture final : public ColourPicture {
+ public:
+  /// @throws Error naming `file` when the reference cannot be made (out of memory).
+  DecodedPicture(const AVFrame* src, std::string file) : frame_(av_frame_alloc()), file_(std::move(file)) {
+    if (!frame_ || av_frame_ref(frame_.get(), src) < 0) throw make_error({file_}, "out of memory (decoded picture)");
+  }
+  /// The luma plane as an image header (CV_8UC1, the decoder's row stride), valid while this lives.
+  [[nodiscard]] cv::Mat luma() const {
+    return {frame_->height, frame_->width, CV_8UC1, frame_->data[0], static_cast<std::size_t>(frame_->linesize[0])};
+  }
+  /// The decoder's picture (tests: the reference conversion from its own planes).
+  [[nodiscard]] const AVFrame& frame() const noexcept { return *frame_; }
+  void bgr(cv::Mat& out) const override {
+    thread_local detail::BgrConverter conv;
+    conv.convert(*frame_, out, file_);
+  }
+
+ private:
+  std::unique_ptr<AVFrame, detail::FrameFree> frame_;
+  std::string file_;
+};
 
 /// Options of FfmpegVideoSource.
 struct FfmpegSourceOptions {
@@ -101,6 +167,9 @@ struct FfmpegSourceOptions {
   /// any detected error gives no picture (MJPEG, for one, otherwise returns a damaged picture
   /// without saying so). Clean streams decode to the same pixels either way. Default on.
   bool strict = true;
+  /// The frames' image: BGR (default, the paper's mode) or, for yuv420p video, the luma plane
+  /// (`extraction.decode`, docs/fast-mode.md); the frame indices and the issues do not depend on it.
+  FrameDecode decode = FrameDecode::bgr;
 };
 
 /// The FFmpeg-decoding frame source (see the file comment).
@@ -127,7 +196,7 @@ class FfmpegVideoSource {
       const FrameIndex k = last_index_;
       if (opt_.range.cut_frame_right >= 0 && k > opt_.range.cut_frame_right) return false;
       if (k < opt_.range.cut_frame_left || damaged_) continue;
-      convert(f.image);
+      deliver(f);
       f.index = k;
       f.pts = frame_pts_;
       f.skipped.assign(issues_.begin() + static_cast<std::ptrdiff_t>(reported_), issues_.end());
@@ -149,10 +218,14 @@ class FfmpegVideoSource {
   }
   /// Why the stream ended before the container's frame count ('' when it did not, or not yet).
   [[nodiscard]] const std::string& stop_reason() const noexcept { return stop_reason_; }
+  /// Frames delivered as their luma plane (grey mode, yuv420p) and as BGR images, so far.
+  [[nodiscard]] std::int64_t luma_frames() const noexcept { return luma_frames_; }
+  [[nodiscard]] std::int64_t bgr_frames() const noexcept { return bgr_frames_; }
   /// Frames the container announces (-1 = unknown).
   [[nodiscard]] FrameIndex frames_in_container() const noexcept { return container_frames_; }
   /// The position after the last frame `next` returned (for a checkpoint); `md5_of` is that
-  /// frame's image (the MD5 is computed here; pass an empty Mat to skip the verification).
+  /// frame's image as delivered (the MD5 is computed here; pass an empty Mat to skip the
+  /// verification). A resume in the other decode mode finds other pixels and refuses.
   [[nodiscard]] InputPosition position(const cv::Mat& md5_of = {}) const {
     return {delivered_, delivered_pts_, md5_of.empty() ? std::string() : image_md5(md5_of)};
   }
@@ -222,7 +295,7 @@ class FfmpegVideoSource {
   }
 
   void reopen() {
-    sws_.reset(), dec_.reset(), fmt_.reset();
+    dec_.reset(), fmt_.reset();
     issues_.clear(), stop_reason_.clear(), read_error_.clear();
     reported_ = 0;
     resync_ = false;
@@ -332,20 +405,31 @@ class FfmpegVideoSource {
     }
   }
 
-  void convert(cv::Mat& out) {
-    const int w = frm_->width, h = frm_->height;
-    // The conversion of cv::VideoCapture's FFmpeg backend (BGR24, bicubic), made once per format
-    // (sws_getCachedContext would rebuild it every frame for the full-range "yuvj" formats).
-    if (!sws_ || w != sws_w_ || h != sws_h_ || frm_->format != sws_format_) {
-      sws_.reset(sws_getContext(w, h, static_cast<AVPixelFormat>(frm_->format), w, h, AV_PIX_FMT_BGR24, SWS_BICUBIC, nullptr,
-                                nullptr, nullptr));
-      if (!sws_) throw make_error({path_.string()}, "cannot convert the decoded pixel format to BGR");
-      sws_w_ = w, sws_h_ = h, sws_format_ = frm_->format;
+  /// Whether the decoded frame in frm_ goes out as its luma plane.
+  [[nodiscard]] bool delivers_luma() const noexcept {
+    return opt_.decode == FrameDecode::grey && luma_format(frm_->format) && frm_->linesize[0] >= frm_->width;
+  }
+
+  /// The decoded frame as the caller gets it: the luma plane (held by f.colour) or BGR.
+  void deliver(VideoFrame& f) {
+    if (delivers_luma()) {
+      auto pic = std::make_shared<DecodedPicture>(frm_.get(), path_.string());
+      f.image = pic->luma();
+      f.colour = std::move(pic);
+      ++luma_frames_;
+    } else {
+      f.colour.reset();
+      bgr_.convert(*frm_, f.image, path_.string());
+      ++bgr_frames_;
     }
-    out.create(h, w, CV_8UC3);
-    std::uint8_t* dst[4] = {out.data, nullptr, nullptr, nullptr};
-    int dst_stride[4] = {static_cast<int>(out.step[0]), 0, 0, 0};
-    sws_scale(sws_.get(), frm_->data, frm_->linesize, 0, h, dst, dst_stride);
+  }
+
+  /// MD5 of the decoded frame in frm_ as `deliver` would give it (checkpoint verification).
+  [[nodiscard]] std::string current_md5() {
+    if (delivers_luma()) return image_md5(cv::Mat(frm_->height, frm_->width, CV_8UC1, frm_->data[0], static_cast<std::size_t>(frm_->linesize[0])));
+    cv::Mat img;
+    bgr_.convert(*frm_, img, path_.string());
+    return image_md5(img);
   }
 
   /// Seeks before p and decodes to it. @returns false when the frame was not found or differs.
@@ -368,11 +452,7 @@ class FfmpegVideoSource {
       if (frame_pts_ == std::numeric_limits<std::int64_t>::min()) break;
       if (frame_pts_ < p.last_pts) continue;
       if (frame_pts_ > p.last_pts) break;
-      if (!p.last_md5.empty()) {
-        cv::Mat img;
-        convert(img);
-        if (image_md5(img) != p.last_md5) break;
-      }
+      if (!p.last_md5.empty() && current_md5() != p.last_md5) break;
       settle(p);
       return true;
     }
@@ -389,11 +469,7 @@ class FfmpegVideoSource {
                                                           " (another or a shortened video?)");
       if (got == 0 || last_index_ < p.last_frame) continue;
       if (last_index_ > p.last_frame) break;
-      if (!p.last_md5.empty()) {
-        cv::Mat img;
-        convert(img);
-        if (image_md5(img) != p.last_md5) break;
-      }
+      if (!p.last_md5.empty() && current_md5() != p.last_md5) break;
       settle(p);
       return;
     }
@@ -415,8 +491,9 @@ class FfmpegVideoSource {
   std::unique_ptr<AVCodecContext, detail::CodecFree> dec_;
   std::unique_ptr<AVPacket, detail::PacketFree> pkt_;
   std::unique_ptr<AVFrame, detail::FrameFree> frm_;
-  std::unique_ptr<SwsContext, detail::SwsFree> sws_;
-  int vs_ = -1, sws_w_ = 0, sws_h_ = 0, sws_format_ = -1;
+  detail::BgrConverter bgr_;
+  std::int64_t luma_frames_ = 0, bgr_frames_ = 0;
+  int vs_ = -1;
   AVRational tb_{0, 1};
   double step_ = 0;
   VideoInfo info_;

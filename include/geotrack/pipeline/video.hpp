@@ -13,6 +13,7 @@
 #include <exception>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -34,13 +35,28 @@ struct FrameIssue {
   std::string what;      ///< e.g. "decoded with errors (concealed)", "not decodable (no picture)"
 };
 
+/// The decoder's picture behind a frame delivered as its luma plane only (FfmpegVideoSource with
+/// FrameDecode::grey): owns the pixels the frame's image points into and makes the BGR image on
+/// demand, for a consumer that needs colour (a detector model), on that consumer's thread.
+class ColourPicture {
+ public:
+  virtual ~ColourPicture() = default;
+  /// The frame's BGR image (CV_8UC3): the same pixels the source gives in BGR mode. Thread-safe.
+  virtual void bgr(cv::Mat& out) const = 0;
+};
+
 /// One decoded frame: its 0-based index in the video and the BGR image; sources that know more
 /// (FfmpegVideoSource) add its timestamp and the frames they skipped since the previous one.
+/// Decoded to grey (FfmpegVideoSource, FrameDecode::grey), `image` is the decoder's luma plane
+/// (CV_8UC1, full size, pointing into `colour`'s picture) and `colour` makes the BGR image.
 struct VideoFrame {
   FrameIndex index = 0;
   cv::Mat image;
   std::int64_t pts = std::numeric_limits<std::int64_t>::min();  ///< presentation timestamp, stream time base (min = unknown)
   std::vector<FrameIssue> skipped;  ///< frames skipped between the previous frame and this one
+  /// Owner of `image`'s pixels and maker of the colour image when `image` is a luma plane; null
+  /// for a BGR frame.
+  std::shared_ptr<const ColourPicture> colour;
 };
 
 /// What is known about a source before reading it.

@@ -29,7 +29,7 @@ double max_corner_px(const io::FrameHomographies& a, const io::FrameHomographies
   for (const auto& [k, H] : a) {
     const auto it = b.find(k);
     REQUIRE(it != b.end());
-    for (const Vec2 c : {Vec2(0, 0), Vec2(w, 0), Vec2(0, h), Vec2(w, h)}) {
+    for (const Vec2& c : {Vec2(0, 0), Vec2(w, 0), Vec2(0, h), Vec2(w, h)}) {
       const Eigen::Vector3d p = H * c.homogeneous(), q = it->second * c.homogeneous();
       worst = std::max(worst, (p.hnormalized() - q.hnormalized()).norm());
     }

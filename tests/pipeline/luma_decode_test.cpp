@@ -24,11 +24,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// `frames` frames of a real scene at 1/4 size (960 x 540), drifting: MJPEG AVI (yuvj420p).
+/// `frames` frames of a real scene at 1/4 size, cut to 938 x 540 (a width the decoder pads: its
+/// rows have a stride > 938), drifting: MJPEG AVI.
 void write_mjpeg_clip(const fs::path& out, int frames) {
   cv::Mat scene = cv::imread(test::data_path("songdo-scenes/03936.jpg").string());
   REQUIRE_FALSE(scene.empty());
   cv::resize(scene, scene, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
+  scene = scene.colRange(0, 938).clone();
   cv::VideoWriter w(out.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 29.97, scene.size());
   REQUIRE(w.isOpened());
   for (int k = 0; k < frames; ++k) {
@@ -113,6 +115,8 @@ TEST_CASE("ffmpeg source: grey decode of 4:2:0 H.264 gives the decoder's luma pl
     REQUIRE(pic->frame().format == AV_PIX_FMT_YUV420P);  // the clip: limited-range yuv420p
     // The luma plane, no copy: exactly cvtColor(YUV2GRAY_I420) of the decoder's planes.
     CHECK(g.image.data == pic->frame().data[0]);
+    CHECK(g.image.step[0] == static_cast<std::size_t>(pic->frame().linesize[0]));
+    if (i == 0) MESSAGE("luma plane: " << g.image.cols << " px wide, row stride " << g.image.step[0] << " bytes");
     const cv::Mat ref = reference_grey(pic->frame());
     CHECK(same_pixels(g.image, ref));
     // Colour on demand: the BGR mode's pixels.

@@ -29,8 +29,8 @@ class ConfigOverrides {
            c.extraction.decode = "grey";
          });
     opt(cmd, "--decode", s->decode,
-        "Decoded frames: bgr (the paper's pixels) or grey (yuv420p video: the decoder's luma plane, no colour conversion "
-        "unless the detector needs colour; other formats decode to BGR); default bgr (extraction.decode)",
+        "Decoded frames: bgr (the paper's pixels) or grey (4:2:0 video, yuv420p or yuvj420p: the decoder's luma plane, no colour "
+        "conversion unless the detector needs colour; other formats decode to BGR); default bgr (extraction.decode)",
         [s](PipelineConfig& c) { c.extraction.decode = s->decode; })
         ->check(CLI::IsMember({"bgr", "grey"}));
     opt(cmd, "--cut-frame-left", s->cut_left, "First frame processed = frames skipped at the start (frames); default 0 (processing.cut_frame_left)",

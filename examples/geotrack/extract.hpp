@@ -178,7 +178,7 @@ struct ExtractResult {
   FrameIndex resumed_after = -1;                ///< the checkpoint's last frame (-1 = not resumed)
   FrameIndex last_frame = -1;                   ///< the last frame processed (where a truncated video stopped)
   pipeline::ResumeMethod resume_method = pipeline::ResumeMethod::none;
-  /// This run's frames decoded as their luma plane (extraction.decode: grey, yuv420p) and as BGR,
+  /// This run's frames decoded as their luma plane (extraction.decode: grey, 4:2:0 video) and as BGR,
   /// and the BGR conversions made for a detector that needs colour.
   std::int64_t luma_frames = 0, bgr_frames = 0, colour_conversions = 0;
   std::size_t checkpoints = 0;                  ///< checkpoints written by this run

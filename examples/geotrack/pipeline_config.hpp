@@ -57,7 +57,7 @@ struct ExtractionConfig {
   /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
   std::int64_t checkpoint_every = 0;
   /// geotrack extension: what the decoder gives the pipeline: "bgr" (the paper's mode, default) or
-  /// "grey" (yuv420p video: the decoder's luma plane, no colour conversion unless a consumer needs
+  /// "grey" (4:2:0 video: the decoder's luma plane, no colour conversion unless a consumer needs
   /// colour; other formats decode to BGR; part of --fast, docs/fast-mode.md). Changes the output.
   std::string decode = "bgr";
   traffic::AzimuthFilterEstimator::Options dimensions{};  ///< gsd, eps, r0, theta_bar, tau_c

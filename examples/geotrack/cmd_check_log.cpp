@@ -3,14 +3,16 @@
 #include "command.hpp"
 #include "geotrack/io/dji_srt.hpp"
 #include "geotrack/wrangling/log_checks.hpp"
+#include "geotrack/wrangling/recut.hpp"
 #include "geotrack/wrangling/remux.hpp"
 #include "wrangling_common.hpp"
 
 namespace cmd_check_log {  // not anonymous: the program is a unity build (CMakeLists.txt)
 
 struct Args {
-  std::string log, video;
+  std::string log, video, recut;
   bool json = false;
+  geotrack::wrangling::RecutOptions recut_opt;
   geotrack::wrangling::LogCheckOptions opt;
 };
 
@@ -29,10 +31,16 @@ void setup(CLI::App& app) {
   cmd->add_option("--max-ct-step", o.max_ct_step_k, "Colour-temperature step between frames (K, default 500)");
   cmd->add_option("--gap-factor", o.gap_factor, "Timestamp gap when the interval exceeds this many frame periods (default 1.5)");
   cmd->add_flag("--json", args->json, "Print the findings as JSON");
+  cmd->add_option("--recut", args->recut, "Write a cut list (for `geotrack cut --cuts`) that splits the clip at every timestamp gap, "
+                                          "backwards timestamp and frame-counter jump; default: none");
+  cmd->add_option("--recut-min-frames", args->recut_opt.min_frames, "With --recut: leave out pieces shorter than this (frames; default 30)");
   cmd->callback([args] {
     const auto log = geotrack::cli::read_any_flight_log(args->log, args->opt.fps);
     if (!args->video.empty()) args->opt.video_frames = geotrack::wrangling::probe_video(args->video).frames;
-    if (geotrack::cli::print_findings(geotrack::wrangling::check_flight_log(log, args->opt), args->json) > 0) throw CLI::RuntimeError(3);
+    const auto findings = geotrack::wrangling::check_flight_log(log, args->opt);
+    if (!args->recut.empty())
+      geotrack::wrangling::write_recut_list(args->recut, geotrack::wrangling::recut_at_anomalies(log, findings, args->recut_opt));
+    if (geotrack::cli::print_findings(findings, args->json) > 0) throw CLI::RuntimeError(3);
   });
 }
 

@@ -72,11 +72,12 @@ target_precompile_headers(geotrack_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>
   <opencv2/imgproc.hpp> <Eigen/Dense> <vector> <string> <filesystem>)
 install(TARGETS geotrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/geotrack/presets)
-# The GIS formats of `geotrack export` (GDAL): only cmd_export.cpp sees GDAL's headers and the
-# GEOTRACK_HAVE_GIS define, so the other commands' objects do not depend on whether GDAL exists.
+# The GIS formats of `geotrack export` and `ortho-cutout` (GDAL): only cmd_export.cpp and
+# cmd_ortho_cutout.cpp see GDAL's headers and the GEOTRACK_HAVE_GIS define, so the other commands'
+# objects do not depend on whether GDAL exists.
 if(TARGET geotrack::gis)
   get_target_property(_gdal_inc GDAL::GDAL INTERFACE_INCLUDE_DIRECTORIES)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_export.cpp PROPERTIES
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_export.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cmd_ortho_cutout.cpp PROPERTIES
     COMPILE_DEFINITIONS GEOTRACK_HAVE_GIS=1 INCLUDE_DIRECTORIES "${_gdal_inc}" SKIP_PRECOMPILE_HEADERS ON
     SKIP_UNITY_BUILD_INCLUDE ON)
   target_link_libraries(geotrack_cli PRIVATE GDAL::GDAL)

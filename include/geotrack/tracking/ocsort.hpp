@@ -23,6 +23,7 @@
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/detail/appearance_updates.hpp"
 #include "geotrack/tracking/detail/assign.hpp"
 #include "geotrack/tracking/detail/state_archive.hpp"
 #include "geotrack/tracking/embedding.hpp"
@@ -170,7 +171,8 @@ struct SortKalman {
 /// @tparam TGmc camera-motion compensation (`NoGmc` for OC-SORT); its `Input` is what `update` takes.
 /// @tparam TEmbedder appearance vectors per detection (`NoEmbedder`: motion only).
 template <CameraMotion TGmc = NoGmc, Embedder TEmbedder = NoEmbedder>
-class BasicOcSort : public detail::CheckpointedState<BasicOcSort<TGmc, TEmbedder>> {
+class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder>, TGmc, TEmbedder>,
+                    public detail::CheckpointedState<BasicOcSort<TGmc, TEmbedder>> {
  public:
   using Gmc = TGmc;
   using Input = typename TGmc::Input;
@@ -184,29 +186,9 @@ class BasicOcSort : public detail::CheckpointedState<BasicOcSort<TGmc, TEmbedder
     validate(opt_);
   }
 
-  /// One frame. @param dets this frame's detections (invalid boxes and NaN scores ignored).
-  /// @param input the GMC policy's input, or nullptr (no compensation this frame).
-  /// @returns the reported tracks of this frame (box = the matched detection), valid until the next call.
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Input* input = nullptr) {
-    if (input == nullptr) return step(dets, nullptr, nullptr);
-    const Affine2 w = gmc_.estimate(*input);
-    return step(dets, &w, nullptr);
-  }
-  /// One frame with appearance: the embedder's input (nullptr: none this frame).
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Input* input, const EmbedderInput* emb_input) {
-    const Embeddings* e = nullptr;
-    if (emb_input != nullptr) embedder_.embed(*emb_input, dets, emb_), e = &emb_;
-    if (input == nullptr) return step(dets, nullptr, e);
-    const Affine2 w = gmc_.estimate(*input);
-    return step(dets, &w, e);
-  }
-  /// One frame with an external warp (previous frame -> this frame), bypassing the GMC policy.
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp) { return step(dets, &warp, nullptr); }
-  /// One frame with an external warp and the detections' embeddings (one row per detection, or empty).
-  /// @throws Error when the embeddings' row count differs from the detection count.
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp, const Embeddings& emb) {
-    return step(dets, &warp, &emb);
-  }
+  // update(dets, input*), update(dets, input*, embedder input*), update(dets, warp),
+  // update(dets, warp, embeddings): detail::AppearanceUpdates.
+
 
   /// Forgets every track; IDs restart at 1; the GMC policy is reset.
   void reset() {
@@ -270,6 +252,7 @@ class BasicOcSort : public detail::CheckpointedState<BasicOcSort<TGmc, TEmbedder
     std::size_t idx;
   };
 
+  friend class detail::AppearanceUpdates<BasicOcSort, TGmc, TEmbedder>;
   friend class detail::CheckpointedState<BasicOcSort>;
   static constexpr std::string_view kStateName = "ocsort";
   static constexpr std::uint32_t kStateVersion = 1;

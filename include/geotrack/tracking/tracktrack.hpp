@@ -21,6 +21,7 @@
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
+#include "geotrack/tracking/detail/appearance_updates.hpp"
 #include "geotrack/tracking/detail/state_archive.hpp"
 #include "geotrack/tracking/embedding.hpp"
 #include "geotrack/tracking/gmc.hpp"
@@ -96,7 +97,8 @@ namespace detail {
 /// TrackTrack over the XYWH Kalman filter with camera-motion compensation `TGmc` and appearance
 /// from `TEmbedder`. Not thread-safe; one instance per video; every frame is processed.
 template <CameraMotion TGmc = NoGmc, Embedder TEmbedder = NoEmbedder>
-class TrackTrack : public detail::CheckpointedState<TrackTrack<TGmc, TEmbedder>> {
+class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>, TGmc, TEmbedder>,
+                   public detail::CheckpointedState<TrackTrack<TGmc, TEmbedder>> {
  public:
   using Gmc = TGmc;
   using Input = typename TGmc::Input;
@@ -112,22 +114,9 @@ class TrackTrack : public detail::CheckpointedState<TrackTrack<TGmc, TEmbedder>>
     max_time_lost_ = static_cast<std::int64_t>(opt_.frame_rate / 30.0 * opt_.track_buffer);
   }
 
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Input* input = nullptr) {
-    if (input == nullptr) return step(dets, nullptr, nullptr);
-    const Affine2 w = gmc_.estimate(*input);
-    return step(dets, &w, nullptr);
-  }
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Input* input, const EmbedderInput* emb_input) {
-    const Embeddings* e = nullptr;
-    if (emb_input != nullptr) embedder_.embed(*emb_input, dets, emb_), e = &emb_;
-    if (input == nullptr) return step(dets, nullptr, e);
-    const Affine2 w = gmc_.estimate(*input);
-    return step(dets, &w, e);
-  }
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp) { return step(dets, &warp, nullptr); }
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp, const Embeddings& emb) {
-    return step(dets, &warp, &emb);
-  }
+  // update(dets, input*), update(dets, input*, embedder input*), update(dets, warp),
+  // update(dets, warp, embeddings): detail::AppearanceUpdates.
+
 
   void reset() {
     tracks_.clear(), out_.clear();
@@ -172,6 +161,7 @@ class TrackTrack : public detail::CheckpointedState<TrackTrack<TGmc, TEmbedder>>
     Kind kind;
   };
 
+  friend class detail::AppearanceUpdates<TrackTrack, TGmc, TEmbedder>;
   friend class detail::CheckpointedState<TrackTrack>;
   static constexpr std::string_view kStateName = "tracktrack";
   static constexpr std::uint32_t kStateVersion = 1;

@@ -20,6 +20,11 @@ TEST_CASE("Cut lists parse with comments and report bad lines") {
   CHECK(cuts[0].end == 100);
   CHECK(cuts[1].end == -1);
   CHECK(cuts[1].rotation_deg == 180);
+  // A header after leading comments (hover-segments' cut lists) is still the header.
+  io::write_file_atomic(dir / "hover.csv", "# hover segments of v.mp4\nstart,end\n5,50\n");
+  const auto hover = wrangling::read_cut_list(dir / "hover.csv");
+  REQUIRE(hover.size() == 1);
+  CHECK(hover[0].start == 5);
   io::write_file_atomic(dir / "bad.csv", "0,10\n");
   CHECK_THROWS_WITH_AS((void)wrangling::read_cut_list(dir / "bad.csv"), doctest::Contains("bad.csv:1: field 'start'"), Error);
   io::write_file_atomic(dir / "bad2.csv", "10,5\n");

@@ -35,11 +35,14 @@ struct Cut {
   io::LineReader r(path);
   std::vector<Cut> out;
   std::string_view line;
+  bool first = true;  // the first line with content may be the header (after comments: hover-segments writes one)
   while (r.next(line)) {
     const auto t = io::trim(line.substr(0, line.find('#')));  // '#' starts a comment
     if (t.empty()) continue;
     const auto f = io::split_fields(t);
-    if (r.line_number() == 1 && !f.empty() && f[0] == "start") continue;  // header
+    const bool header = first && !f.empty() && f[0] == "start";
+    first = false;
+    if (header) continue;
     if (f.size() < 2 || f.size() > 3)
       throw make_error(r.where(), "expected start,end[,rotation], found " + value_text(f.size()) + " fields");
     Cut c;

@@ -163,3 +163,35 @@ def test_checkpoints_resume_with_the_uninterrupted_files(clip, cli_run, tmp_path
     assert (out / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
     with pytest.raises(ValueError, match="checkpoint_every needs output"):
         geotrack.extract(clip / "video.mp4", detections=clip / "detections", checkpoint_every=4)
+
+
+def test_fast_mode_gives_a_python_detector_colour_frames(clip, tmp_path):
+    """With fast=True the decoder hands the registration its luma plane (--decode grey); a Python
+    detector still gets the BGR frame (converted on the detector's thread), the same pixels as in
+    the paper mode, and the files equal `geotrack extract --fast --detections`."""
+    run_cli("extract", clip / "video.mp4", "--detections", clip / "detections", "-o", tmp_path / "cli", "--fast")
+    shapes, frames = [], {}
+
+    class Recording(YoloReplay):
+        def __call__(self, frame, k):
+            shapes.append(frame.shape)
+            if k in (0, 7):
+                frames[k] = frame.copy()
+            return super().__call__(frame, k)
+
+    t = geotrack.extract(clip / "video.mp4", detector=Recording(clip / "detections"), output=tmp_path / "py", fast=True,
+                         progress=False)
+    assert shapes == [(540, 960, 3)] * CLIP_FRAMES
+    assert t.summary["decode"]["luma_frames"] == CLIP_FRAMES
+    assert (tmp_path / "py" / "video.txt").read_bytes() == (tmp_path / "cli" / "video.txt").read_bytes()
+    assert (tmp_path / "py" / "video_vid_transf.txt").read_bytes() == (tmp_path / "cli" / "video_vid_transf.txt").read_bytes()
+    paper = {}
+
+    def keep(frame, k):
+        if k in (0, 7):
+            paper[k] = frame.copy()
+        return np.empty((0, 6))
+
+    geotrack.extract(clip / "video.mp4", detector=keep, progress=False, no_stabilize=True)
+    for k in (0, 7):
+        assert np.array_equal(frames[k], paper[k])

@@ -26,6 +26,7 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -110,7 +111,15 @@ class BgrConverter {
       if (!sws_) throw make_error({file}, "cannot convert the decoded pixel format to BGR");
       w_ = w, h_ = h, format_ = f.format;
     }
-    out.create(h, w, CV_8UC3);
+    // libswscale's vector code writes up to a few dozen bytes past a row's end when the row's
+    // length is not a multiple of its vector width (938 px of BGR: 2 814 bytes): into the next
+    // row, which it writes afterwards, and past the last row into whatever follows the image. So
+    // the image is the first h rows of a buffer with slack rows (at least 64 bytes) after it;
+    // an `out` that already has them (the same size, a previous frame's) is reused.
+    const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(w) * 3, slack_rows = 1 + 64 / std::max<std::ptrdiff_t>(row, 1);
+    const bool reusable = out.rows == h && out.cols == w && out.type() == CV_8UC3 && out.isContinuous() &&
+                          out.datalimit - out.dataend >= slack_rows * row;
+    if (!reusable) out = cv::Mat(h + static_cast<int>(slack_rows), w, CV_8UC3).rowRange(0, h);
     std::uint8_t* dst[4] = {out.data, nullptr, nullptr, nullptr};
     int dst_stride[4] = {static_cast<int>(out.step[0]), 0, 0, 0};
     sws_scale(sws_.get(), f.data, f.linesize, 0, h, dst, dst_stride);

@@ -20,6 +20,7 @@
 
 #include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/io/text.hpp"
+#include "scene_clip.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
@@ -29,19 +30,7 @@ namespace fs = std::filesystem;
 namespace {
 
 /// 40 frames of a real scene at 1/4 size (960 x 540), drifting: MJPEG AVI.
-void write_mjpeg(const fs::path& out, int frames = 40) {
-  cv::Mat scene = cv::imread(test::data_path("songdo-scenes/03936.jpg").string());
-  REQUIRE_FALSE(scene.empty());
-  cv::resize(scene, scene, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
-  cv::VideoWriter w(out.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 29.97, scene.size());
-  REQUIRE(w.isOpened());
-  for (int k = 0; k < frames; ++k) {
-    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 1.5 * k, 0, 1, -0.7 * k);
-    cv::Mat f;
-    cv::warpAffine(scene, f, m, scene.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    w.write(f);
-  }
-}
+void write_mjpeg(const fs::path& out, int frames = 40) { test::write_scene_mjpeg(out, frames); }
 
 /// The same as H.264 with B-frames and a key frame every 12 frames (ffmpeg's libx264), the moov
 /// atom first (a truncated copy stays readable); false when the ffmpeg program is missing.

@@ -16,6 +16,7 @@
 
 #include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/registration/registrar.hpp"
+#include "scene_clip.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
@@ -24,22 +25,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// `frames` frames of a real scene at 1/4 size, cut to 938 x 540 (a width the decoder pads: its
-/// rows have a stride > 938), drifting: MJPEG AVI.
-void write_mjpeg_clip(const fs::path& out, int frames) {
-  cv::Mat scene = cv::imread(test::data_path("songdo-scenes/03936.jpg").string());
-  REQUIRE_FALSE(scene.empty());
-  cv::resize(scene, scene, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
-  scene = scene.colRange(0, 938).clone();
-  cv::VideoWriter w(out.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 29.97, scene.size());
-  REQUIRE(w.isOpened());
-  for (int k = 0; k < frames; ++k) {
-    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 1.5 * k, 0, 1, -0.7 * k);
-    cv::Mat f;
-    cv::warpAffine(scene, f, m, scene.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    w.write(f);
-  }
-}
+/// The decoder's test clip at 938 x 540 (a width the decoder pads: its rows have a stride > 938).
+void write_mjpeg_clip(const fs::path& out, int frames) { test::write_scene_mjpeg(out, frames, 938); }
 
 /// The clip as H.264 (libx264, B-frames, a key frame every 8 frames) in `pix_fmt`; false when the
 /// ffmpeg program is missing.

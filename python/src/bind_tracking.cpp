@@ -95,10 +95,7 @@ class PyTracker {
   }
   [[nodiscard]] std::int64_t frames_processed() {
     std::lock_guard lock(mutex_);
-    return std::visit([](auto& t) -> std::int64_t {
-      if constexpr (requires { t.frames_processed(); }) return t.frames_processed();
-      else return -1;
-    }, impl_);
+    return std::visit([](auto& t) { return t.frames_processed(); }, impl_);
   }
 
  private:

@@ -7,7 +7,6 @@
 /// and the tracker options that load pass or fail their validation with an Error.
 #include "config_files.hpp"
 #include "fuzz_support.hpp"
-#include "geotrack/tracking/tracker.hpp"
 #include "register_app.hpp"
 #include "track_app.hpp"
 
@@ -23,9 +22,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::run("", [&] { registration::validate(c); });
   });
   fuzz::run(path.string(), [&] {
-    cli::TrackerArgs a;
+    cli::TrackArgs a;
     cli::apply_tracker_config_file(path.string(), a, {});
-    fuzz::run("", [&] { tracking::ByteTrack t(a.opt); });  // validates, then derives max_time_lost
+    fuzz::run("", [&] {  // validates the six trackers' options, then builds the chosen one
+      cli::apply_tracker_overrides(a, {});
+      cli::CliTracker t(a.cfg, {}, /*external_warps=*/true);
+    });
   });
   fuzz::run(path.string(), [&] {
     std::vector<Vec2> p;

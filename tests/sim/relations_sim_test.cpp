@@ -116,10 +116,6 @@ TEST_CASE("lane relations on a synthetic flight agree with the simulator's truth
       }
       ++with_pre;
       id_ok += rel.preceding[i] == d.vehicle_id[pre];
-      if (rel.preceding[i] != d.vehicle_id[pre] && std::getenv("GEOTRACK_DEBUG_REL"))
-        std::printf("frame %lld id %lld sec %s lane %lld: mine %lld truth %lld (ds %.2f) lane_key %d\n", (long long)k,
-                    (long long)d.vehicle_id[i], d.road_section[i].c_str(), (long long)d.lane[i], (long long)rel.preceding[i],
-                    (long long)d.vehicle_id[pre], best, rel.lane_key[i]);
       if (rel.preceding[i] != d.vehicle_id[pre]) continue;
       const double dhw = best - (d.length_m[i] + d.length_m[pre]) / 2;
       worst_dhw = std::max(worst_dhw, std::abs(rel.dhw_m[i] - dhw));
@@ -163,9 +159,6 @@ TEST_CASE("lane relations on a synthetic flight agree with the simulator's truth
     ++hd_n;
     hd_ok += std::abs(std::remainder(m.heading_deg[i] - t.h_deg[i], 360.0)) < 1.0;
     hd_ok5 += std::abs(std::remainder(m.heading_deg[i] - t.h_deg[i], 360.0)) < 5.0;
-    if (std::abs(std::remainder(m.heading_deg[i] - t.h_deg[i], 360.0)) >= 1.0 && std::getenv("GEOTRACK_DEBUG_REL"))
-      std::printf("heading id %lld frame %lld: mine %.2f truth %.2f v %.2f\n", (long long)d.vehicle_id[i], (long long)d.frame[i],
-                  m.heading_deg[i], t.h_deg[i], t.v_mps[i]);
   }
   CHECK(hd_n > 1000);
   INFO("heading within 1 deg " << hd_ok << ", within 5 deg " << hd_ok5 << " of " << hd_n);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/campaign/photometric.hpp"
 #include "geotrack/core/box.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/homography.hpp"
@@ -115,32 +116,29 @@ struct DistortionDraw {
   return trs * p;
 }
 
+/// The photometric half of a draw.
+[[nodiscard]] inline PhotometricChange photometric_change(const DistortionDraw& d) noexcept {
+  return {.brightness = d.brightness, .saturation = d.saturation, .blur_kernel = d.blur_kernel(), .fog = d.fog};
+}
+
+/// Brightness, saturation, blur and fog of a draw into `out` with the caller's scratch
+/// (campaign/photometric.hpp: strips, byte-identical to the reference chain).
+/// @throws Error when the image is not 8-bit 3-channel.
+[[nodiscard]] inline PhotometricStatus apply_photometric_into(const cv::Mat& bgr, const DistortionDraw& d, cv::Mat& out,
+                                                              PhotometricScratch& scratch) {
+  return apply_photometric_into(bgr, photometric_change(d), out, scratch);
+}
+
 /// Brightness, saturation, blur and fog applied to a BGR uint8 image, in the reference order
 /// (brightness: `convertScaleAbs`, rounding; saturation: S * factor in double, clipped to [0, 255]
-/// and truncated; blur: GaussianBlur(k x k, sigma 0); fog: addWeighted with an all-255 image).
+/// and truncated; blur: GaussianBlur(k x k, sigma 0); fog: addWeighted with an all-255 image),
+/// byte-identical to `detail::apply_photometric_reference`, computed in strips with a scratch per
+/// thread.
 /// @throws Error when the image is not 8-bit 3-channel.
 [[nodiscard]] inline cv::Mat apply_photometric(const cv::Mat& bgr, const DistortionDraw& d) {
-  if (bgr.empty() || bgr.type() != CV_8UC3)
-    throw make_error({"", 0, "image"}, "the campaign needs a non-empty 8-bit BGR image");
-  cv::Mat img;
-  cv::convertScaleAbs(bgr, img, d.brightness, 0.0);
-  cv::Mat hsv;
-  cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
-  // S is uint8, so the per-pixel double product, clip and truncation is a 256-entry table.
-  std::array<std::uint8_t, 256> lut{};
-  for (int v = 0; v < 256; ++v)
-    lut[static_cast<std::size_t>(v)] = static_cast<std::uint8_t>(  // truncation, as numpy's astype(uint8)
-        std::clamp(static_cast<double>(v) * d.saturation, 0.0, 255.0));
-  for (int y = 0; y < hsv.rows; ++y) {
-    auto* row = hsv.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < hsv.cols; ++x) row[x][1] = lut[row[x][1]];
-  }
-  cv::cvtColor(hsv, img, cv::COLOR_HSV2BGR);
-  // A 1 x 1 Gaussian kernel is the identity (OpenCV copies), so it is skipped.
-  if (const int k = d.blur_kernel(); k > 1) cv::GaussianBlur(img, img, cv::Size(k, k), 0);
-  const cv::Mat fog(img.size(), img.type(), cv::Scalar::all(255));
+  thread_local PhotometricScratch scratch;
   cv::Mat out;
-  cv::addWeighted(img, 1.0 - d.fog, fog, d.fog, 0.0, out);
+  (void)apply_photometric_into(bgr, d, out, scratch);
   return out;
 }
 

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+/// @file The campaign's photometric change on a 4K Songdo scene, one thread: the plain OpenCV
+/// chain (`detail::apply_photometric_reference`, the baseline) against the strips of
+/// campaign/photometric.hpp (portable and AVX-512 paths), per blur kernel and over the campaign's
+/// mix of draws (k = 1 / 3 / 5 in 40 / 40 / 20 %). Compare CPU ms of the same run.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <vector>
+
+#include "geotrack/campaign/distortion.hpp"
+#include "geotrack/campaign/photometric.hpp"
+
+namespace {
+
+using namespace geotrack;
+using namespace geotrack::campaign;
+
+const cv::Mat& scene() {
+  static const cv::Mat img = [] {
+    cv::setNumThreads(1);  // one thread, as each of the campaign's workers
+    return cv::imread((std::filesystem::path(GEOTRACK_DATA_DIR) / "songdo-scenes" / "00003.jpg").string(), cv::IMREAD_COLOR);
+  }();
+  return img;
+}
+
+/// The campaign's draws: seed 0, 20 trials (k = 1 / 3 / 5 as drawn).
+const std::vector<DistortionDraw>& draws() {
+  static const std::vector<DistortionDraw> d = [] {
+    Rng rng(0);
+    std::vector<DistortionDraw> v;
+    for (int i = 0; i < 20; ++i) v.push_back(draw_distortion(rng, 3840, 2160));
+    return v;
+  }();
+  return d;
+}
+
+/// range(0): blur kernel (1, 3, 5) or 0 for the drawn mix; range(1): 0 reference, 1 portable, 2 AVX-512.
+void BM_photometric(benchmark::State& state) {
+  const cv::Mat& img = scene();
+  if (img.empty()) {
+    state.SkipWithError("songdo-scenes not found");
+    return;
+  }
+  const int k = static_cast<int>(state.range(0));
+  const int impl = static_cast<int>(state.range(1));
+  if (impl == 2 && !is_supported(PhotometricPath::avx512)) {
+    state.SkipWithError("no AVX-512 VBMI on this CPU");
+    return;
+  }
+  PhotometricScratch scratch;
+  scratch.options.path = impl == 2 ? PhotometricPath::avx512 : PhotometricPath::portable;
+  cv::Mat out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    PhotometricChange p = photometric_change(draws()[i++ % draws().size()]);
+    if (k > 0) p.blur_kernel = k;
+    if (impl == 0) {
+      out = campaign::detail::apply_photometric_reference(img, p);
+    } else {
+      benchmark::DoNotOptimize(apply_photometric_into(img, p, out, scratch));
+    }
+    benchmark::DoNotOptimize(out.data);
+    benchmark::ClobberMemory();
+  }
+  state.counters["fallbacks"] = static_cast<double>(scratch.fallbacks);
+  state.SetLabel(impl == 0 ? "opencv chain (baseline)" : impl == 1 ? "strips portable" : "strips avx512");
+}
+
+}  // namespace
+
+BENCHMARK(BM_photometric)
+    ->ArgNames({"k", "impl"})
+    ->ArgsProduct({{0, 1, 3, 5}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK_MAIN();

@@ -28,6 +28,7 @@
 #endif
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/fp_exact.hpp"
 #include "geotrack/features/types.hpp"
 #include "geotrack/matching/binary_knn.hpp"  // SimdPath, is_supported, best_path
 #include "geotrack/matching/types.hpp"
@@ -36,19 +37,7 @@ namespace geotrack::matching {
 
 namespace detail {
 
-/// Keeps the compiler from fusing the operation that produced `v` with the next one (FMA).
-template <class T>
-inline T l2_no_contract(T v) noexcept {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  __asm__("" : "+x"(v));
-#elif defined(__GNUC__)
-  __asm__("" : "+w"(v));
-#else
-  volatile T keep = v;
-  v = keep;
-#endif
-  return v;
-}
+using geotrack::detail::no_contract;  // core/fp_exact.hpp: keeps the compiler from fusing into FMAs
 
 /// The final reduction shared by every path: lane-wise ((a0 + a1) + a2) + a3, then
 /// (v0 + v2) + (v1 + v3), then the tail [j, n) element by element.
@@ -58,7 +47,7 @@ inline float l2_finish(const float acc[16], const float* a, const float* b, int 
   float d = (v[0] + v[2]) + (v[1] + v[3]);
   for (; j < n; ++j) {
     const float t = a[j] - b[j];
-    d = l2_no_contract(t * t) + d;
+    d = no_contract(t * t) + d;
   }
   return d;
 }
@@ -70,20 +59,13 @@ inline float l2sqr_portable(const float* a, const float* b, int n) noexcept {
   for (; j <= n - 16; j += 16)
     for (int i = 0; i < 16; ++i) {
       const float t = a[j + i] - b[j + i];
-      acc[i] = l2_no_contract(t * t) + acc[i];
+      acc[i] = no_contract(t * t) + acc[i];
     }
   return l2_finish(acc, a, b, j, n);
 }
 
 #if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
-__attribute__((target("avx2"))) inline __m256 l2_no_contract_v(__m256 v) noexcept {
-  __asm__("" : "+v"(v));
-  return v;
-}
-__attribute__((target("avx512f"))) inline __m512 l2_no_contract_v(__m512 v) noexcept {
-  __asm__("" : "+v"(v));
-  return v;
-}
+using geotrack::detail::no_contract_v;
 
 /// Four train rows against one query (AVX2: accumulators 0-1 and 2-3 in two registers).
 __attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const float* const t[4], int n, float out[4]) noexcept {
@@ -95,8 +77,8 @@ __attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const fl
   {                                                                             \
     const __m256 d0 = _mm256_sub_ps(q0, _mm256_loadu_ps(t##k + j));            \
     const __m256 d1 = _mm256_sub_ps(q1, _mm256_loadu_ps(t##k + j + 8));        \
-    lo##k = _mm256_add_ps(l2_no_contract_v(_mm256_mul_ps(d0, d0)), lo##k);       \
-    hi##k = _mm256_add_ps(l2_no_contract_v(_mm256_mul_ps(d1, d1)), hi##k);       \
+    lo##k = _mm256_add_ps(no_contract_v(_mm256_mul_ps(d0, d0)), lo##k);       \
+    hi##k = _mm256_add_ps(no_contract_v(_mm256_mul_ps(d1, d1)), hi##k);       \
   }
   for (; j <= n - 16; j += 16) {
     const __m256 q0 = _mm256_loadu_ps(q + j), q1 = _mm256_loadu_ps(q + j + 8);
@@ -137,10 +119,10 @@ __attribute__((target("avx512f"))) inline void l2sqr4_avx512(const float* q, con
     const __m512 d1 = _mm512_sub_ps(qv, _mm512_loadu_ps(t1 + j));
     const __m512 d2 = _mm512_sub_ps(qv, _mm512_loadu_ps(t2 + j));
     const __m512 d3 = _mm512_sub_ps(qv, _mm512_loadu_ps(t3 + j));
-    acc0 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d0, d0)), acc0);
-    acc1 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d1, d1)), acc1);
-    acc2 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d2, d2)), acc2);
-    acc3 = _mm512_add_ps(l2_no_contract_v(_mm512_mul_ps(d3, d3)), acc3);
+    acc0 = _mm512_add_ps(no_contract_v(_mm512_mul_ps(d0, d0)), acc0);
+    acc1 = _mm512_add_ps(no_contract_v(_mm512_mul_ps(d1, d1)), acc1);
+    acc2 = _mm512_add_ps(no_contract_v(_mm512_mul_ps(d2, d2)), acc2);
+    acc3 = _mm512_add_ps(no_contract_v(_mm512_mul_ps(d3, d3)), acc3);
   }
   const __m512 acc[4] = {acc0, acc1, acc2, acc3};
   if (j == n) {  // no tail: the reduction of the four rows at once, in the same order

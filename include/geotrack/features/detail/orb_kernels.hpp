@@ -20,6 +20,8 @@
 #include <immintrin.h>
 #endif
 
+#include "geotrack/core/fp_exact.hpp"
+
 // GCC 12 reports the AVX-512 intrinsics' own placeholder (_mm512_undefined) operands as
 // uninitialised once they are inlined into these kernels (false positives).
 #if defined(__GNUC__) && !defined(__clang__)
@@ -42,20 +44,7 @@ inline constexpr std::array<std::array<int, 2>, 16> kFastCircle = {{{0, 3}, {1, 
                                                                     {2, -2}, {1, -3}, {0, -3}, {-1, -3}, {-2, -2},
                                                                     {-3, -1}, {-3, 0}, {-3, 1}, {-2, 2}, {-1, 3}}};
 
-/// Keeps a floating-point value in a register so that the compiler cannot contract the
-/// operation that produced it with the next one into a fused multiply-add.
-template <class T>
-inline T no_contract(T v) noexcept {
-#if defined(__GNUC__) && GEOTRACK_X86
-  __asm__("" : "+x"(v));
-#elif defined(__GNUC__)
-  __asm__("" : "+w"(v));
-#else
-  volatile T keep = v;
-  v = keep;
-#endif
-  return v;
-}
+using geotrack::detail::no_contract;  // core/fp_exact.hpp
 
 /// Row end of the circular patch: umax[v] = the largest |u| of row v (v = 0..15), symmetric in u
 /// and v (the disc of radius 15 as ORB's intensity centroid uses it).
@@ -251,14 +240,7 @@ struct BriefTables {
 // ------------------------------------------------------------------------------------------------
 // AVX-512 (F + BW): 64 pixels per FAST step, 16 tests per rBRIEF step.
 
-__attribute__((target("avx2"))) inline __m256 no_contract_v(__m256 v) noexcept {
-  __asm__("" : "+v"(v));
-  return v;
-}
-__attribute__((target("avx512f"))) inline __m512 no_contract_v(__m512 v) noexcept {
-  __asm__("" : "+v"(v));
-  return v;
-}
+using geotrack::detail::no_contract_v;  // core/fp_exact.hpp
 
 /// max over the 16 arcs of 9 of the arc minimum of d_k = sat(I_k - c) (bright) or sat(c - I_k)
 /// (dark), by doubling: windows of 2, 4, 8, then 9 = two overlapping windows of 8. Written so

@@ -12,9 +12,11 @@
 #include <cmath>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "geotrack/campaign/photometric.hpp"
+#include "geotrack/campaign/warp_grey.hpp"
 #include "geotrack/core/box.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/homography.hpp"
@@ -155,6 +157,40 @@ struct DistortionDraw {
 /// The whole distortion of one trial: photometric changes, then the warp by the true homography.
 [[nodiscard]] inline cv::Mat distort_image(const cv::Mat& bgr, const DistortionDraw& d) {
   return warp_image(apply_photometric(bgr, d), true_homography(d, bgr.cols, bgr.rows));
+}
+
+/// What a trial gives the registrars.
+enum class TrialImage : std::uint8_t {
+  colour,  ///< the distorted BGR image (`distort_image`)
+  /// its grey conversion, made with the warp in one pass (`warp_perspective_grey`): the bytes of
+  /// `cvtColor(distort_image(...), COLOR_BGR2GRAY)`, about half the cost. Registrars that convert
+  /// a frame to grey first (all of geotrack's: registration::Registrar, FastRegistrar) estimate
+  /// exactly what they estimate from the colour image.
+  grey,
+};
+
+[[nodiscard]] constexpr std::string_view to_string(TrialImage t) noexcept {
+  return t == TrialImage::grey ? "grey" : "colour";
+}
+
+/// Buffers of one thread's trials, reused from trial to trial (no 4K allocation in the steady state).
+struct TrialScratch {
+  PhotometricScratch photometric;
+  WarpGreyScratch warp;
+  cv::Mat distorted;  ///< the photometric change, before the warp
+  cv::Mat image;      ///< the trial image (colour or grey)
+};
+
+/// The trial image of draw `d` of scene `bgr`, in `s.image` (valid until the next call with `s`).
+/// @throws Error when the image is not 8-bit 3-channel.
+inline const cv::Mat& make_trial_image(const cv::Mat& bgr, const DistortionDraw& d, TrialImage kind, TrialScratch& s) {
+  (void)apply_photometric_into(bgr, d, s.distorted, s.photometric);
+  const Homography h = true_homography(d, bgr.cols, bgr.rows);
+  if (kind == TrialImage::grey)
+    warp_perspective_grey(s.distorted, h, s.image, s.warp);
+  else
+    s.image = warp_image(s.distorted, h);
+  return s.image;
 }
 
 /// The distorted image's boxes: the four corners of each box mapped by H

@@ -102,6 +102,11 @@ struct RunnerOptions {
   /// matching and fit. Needs registrars that split (FeatureTrialRegistrar) and a factory whose
   /// detection depends only on the parameters same_detection compares.
   bool share_features = true;
+  /// What the registrars get of each trial: `grey` makes the grey image with the warp in one
+  /// pass (same bytes as converting the colour image, half the cost of a trial image), for
+  /// registrars that convert frames to grey first (all of geotrack's; `geotrack sweep` uses it);
+  /// `colour` (the default, for any registrar) the distorted BGR image.
+  TrialImage trial_image = TrialImage::colour;
   DistortionOptions distortion{};
   std::vector<double> hea_epsilons_px = {1.0, 2.0};  ///< HEA thresholds of the summary CSV
   /// Computes only the runs it accepts (default: all); RUNS.json always indexes the whole sweep,
@@ -304,12 +309,13 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
           double time_s = 0, cpu_s = 0;
         };
         std::vector<std::optional<SharedFeatures>> shared(nc);
+        TrialScratch trial_scratch;
         try {
           for (auto& r : regs[tid]) r.set_reference(scene.image, scene.boxes);
           for (int t; !abort && (t = next++) < n_trials;) {
             const DistortionDraw& d = draws[s][static_cast<std::size_t>(t)];
             const Homography h = true_homography(d, scene.image.cols, scene.image.rows);
-            const cv::Mat img = distort_image(scene.image, d);
+            const cv::Mat& img = make_trial_image(scene.image, d, opt.trial_image, trial_scratch);
             const std::vector<Box> wb = warp_boxes(scene.boxes, h, scene.image.cols, scene.image.rows);
             for (auto& f : shared) f.reset();
             for (std::size_t c = 0; c < nc; ++c) {

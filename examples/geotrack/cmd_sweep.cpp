@@ -24,7 +24,7 @@ struct SweepArgs {
   int threads = 1, trials = 0, batch = 10, opencv_threads = -1;
   long long seed = -1;
   std::vector<double> hea_eps = {1.0, 2.0};
-  std::string runs, policies = "exact-fast";
+  std::string runs, policies = "exact-fast", trial_images = "grey";
   std::vector<std::string> compare, plot;
   bool no_plot = false;
 };
@@ -151,6 +151,7 @@ void run(const SweepArgs& a) {
   if (a.seed >= 0) o.seed = static_cast<std::uint32_t>(a.seed);
   o.batch_size = a.batch;
   o.hea_epsilons_px = a.hea_eps;
+  o.trial_image = a.trial_images == "colour" ? TrialImage::colour : TrialImage::grey;
   const int cv_threads = a.opencv_threads >= 0 ? a.opencv_threads : (a.threads > 1 ? 1 : -1);
   if (cv_threads >= 0) cv::setNumThreads(cv_threads);
   const bool quiet = cli::global_options().quiet;
@@ -217,6 +218,10 @@ void setup(CLI::App& app) {
                   "exact-fast (geotrack's ORB and, for matcher bf, its exact SIMD Hamming or L2 matcher: "
                   "the same estimates, faster) or opencv (cv::ORB and the combination's OpenCV matcher); default exact-fast")
       ->check(CLI::IsMember({"exact-fast", "opencv"}));
+  cmd->add_option("--trial-images", args->trial_images,
+                  "grey (each trial's warp and grey conversion in one exact pass: the registrations see the same "
+                  "bytes, faster) or colour (the distorted BGR image through cv::warpPerspective); default grey")
+      ->check(CLI::IsMember({"grey", "colour"}));
   cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");
   cmd->add_option("--compare", args->compare, "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
                                               "HEA/MIoU/time next to the reference; default: run the sweep instead")

@@ -53,3 +53,24 @@ TEST_CASE("sparse optical flow GMC reproduces warps_est and BoT-SORT rows on gol
   MESSAGE("gmc rows " << c.rows_got << "/" << c.rows_ref << " max box err " << c.max_box_err);
   test::check_parity(c);
 }
+
+TEST_CASE("the fused grey + half of a colour frame gives the GMC estimates of the grey frame on 4K scenes") {
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
+  const cv::Mat a = cv::imread(test::data_path("songdo-scenes/00003.jpg").string(), cv::IMREAD_COLOR);
+  REQUIRE(!a.empty());
+  REQUIRE(a.cols % 2 == 0);
+  REQUIRE(a.rows % 2 == 0);
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0.0005, 3.0, -0.0005, 1, -2.0);
+  cv::Mat b, c;
+  cv::warpAffine(a, b, m, a.size());
+  cv::warpAffine(b, c, m, a.size());
+  tracking::SparseOptFlowGmc colour, grey;  // colour frames take the fused path, grey frames the plain one
+  for (const cv::Mat* f : {&a, static_cast<const cv::Mat*>(&b), static_cast<const cv::Mat*>(&c)}) {
+    cv::Mat g;
+    cv::cvtColor(*f, g, cv::COLOR_BGR2GRAY);
+    const tracking::Affine2 wc = colour.estimate(*f), wg = grey.estimate(g);
+    CHECK(colour.last_status() == grey.last_status());
+    CHECK(wc == wg);  // bit-identical
+  }
+  CHECK(colour.last_status() == Status::ok);
+}

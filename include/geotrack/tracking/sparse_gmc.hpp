@@ -14,6 +14,7 @@
 
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/registration/grey_half.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/types.hpp"
 
@@ -30,7 +31,8 @@ struct SparseOptFlowGmcOptions {
   double harris_k = 0.04;          ///< Harris k
 };
 
-/// Grey -> resize by 1/downscale -> goodFeaturesToTrack on the previous frame -> pyramidal LK to
+/// Grey -> resize by 1/downscale (fused in strips for colour frames at the default downscale 2,
+/// byte-identical) -> goodFeaturesToTrack on the previous frame -> pyramidal LK to
 /// this frame -> estimateAffinePartial2D (RANSAC) -> translation times downscale. Identity on the
 /// first frame, with 4 or fewer tracked points, or when the estimate fails (the reference crashes
 /// there). The next frame tracks the corners detected in this frame.
@@ -54,18 +56,22 @@ class SparseOptFlowGmc {
       last_status_ = Status::empty_input;
       return identity_warp();
     }
-    if (frame.channels() == 3) cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY);
-    else if (frame.channels() == 4) cv::cvtColor(frame, grey_, cv::COLOR_BGRA2GRAY);
-    else frame.copyTo(grey_);
-    if (opt_.downscale > 1 && (grey_.cols / opt_.downscale < 1 || grey_.rows / opt_.downscale < 1)) {
+    if (opt_.downscale > 1 && (frame.cols / opt_.downscale < 1 || frame.rows / opt_.downscale < 1)) {
       last_status_ = Status::too_few_features;  // smaller than the downscale (1 x 1): cv::resize would throw
       has_prev_ = false;
       return identity_warp();
     }
-    if (opt_.downscale > 1) {
-      cv::resize(grey_, small_, cv::Size(grey_.cols / opt_.downscale, grey_.rows / opt_.downscale));
+    if (opt_.downscale == 2 && registration::detail::can_grey_half(frame, 0.5)) {
+      // The reference's grey + resize, fused in strips (the same bytes, no full-size grey image).
+      registration::detail::grey_half(frame, grey_, small_);
     } else {
-      grey_.copyTo(small_);
+      cv::Mat grey = frame;  // a grey frame is used as it is (no copy)
+      if (frame.channels() == 3) cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY), grey = grey_;
+      else if (frame.channels() == 4) cv::cvtColor(frame, grey_, cv::COLOR_BGRA2GRAY), grey = grey_;
+      if (opt_.downscale > 1)
+        cv::resize(grey, small_, cv::Size(grey.cols / opt_.downscale, grey.rows / opt_.downscale));
+      else
+        grey.copyTo(small_);  // kept as the next frame's previous image: owned
     }
     cv::goodFeaturesToTrack(small_, corners_, opt_.max_corners, opt_.quality_level, opt_.min_distance, cv::noArray(),
                             opt_.block_size, opt_.use_harris, opt_.harris_k);

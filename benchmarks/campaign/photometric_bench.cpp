@@ -38,7 +38,8 @@ const std::vector<DistortionDraw>& draws() {
   return d;
 }
 
-/// range(0): blur kernel (1, 3, 5) or 0 for the drawn mix; range(1): 0 reference, 1 portable, 2 AVX-512.
+/// range(0): blur kernel (1, 3, 5) or 0 for the drawn mix; range(1): 0 reference (baseline),
+/// 1 portable (cv::cvtColor on strips), 2 AVX-512 (one-pass colour stage), 3 AVX-512 with cv::cvtColor on strips.
 void BM_photometric(benchmark::State& state) {
   const cv::Mat& img = scene();
   if (img.empty()) {
@@ -47,13 +48,15 @@ void BM_photometric(benchmark::State& state) {
   }
   const int k = static_cast<int>(state.range(0));
   const int impl = static_cast<int>(state.range(1));
-  if (impl == 2 && !is_supported(PhotometricPath::avx512)) {
+  if (impl >= 2 && !is_supported(PhotometricPath::avx512)) {
     state.SkipWithError("no AVX-512 VBMI on this CPU");
     return;
   }
   PhotometricScratch scratch;
-  scratch.options.path = impl == 2 ? PhotometricPath::avx512 : PhotometricPath::portable;
+  scratch.options.path = impl >= 2 ? PhotometricPath::avx512 : PhotometricPath::portable;
+  scratch.options.hsv = impl == 3 ? HsvMode::opencv : HsvMode::automatic;
   cv::Mat out;
+  if (impl > 0) (void)apply_photometric_into(img, photometric_change(draws()[0]), out, scratch);  // once-per-process check
   std::size_t i = 0;
   for (auto _ : state) {
     PhotometricChange p = photometric_change(draws()[i++ % draws().size()]);
@@ -67,14 +70,14 @@ void BM_photometric(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.counters["fallbacks"] = static_cast<double>(scratch.fallbacks);
-  state.SetLabel(impl == 0 ? "opencv chain (baseline)" : impl == 1 ? "strips portable" : "strips avx512");
+  state.SetLabel(impl == 0 ? "opencv chain (baseline)" : impl == 1 ? "strips portable" : impl == 2 ? "strips avx512" : "strips avx512, cvtColor");
 }
 
 }  // namespace
 
 BENCHMARK(BM_photometric)
     ->ArgNames({"k", "impl"})
-    ->ArgsProduct({{0, 1, 3, 5}, {0, 1, 2}})
+    ->ArgsProduct({{0, 1, 3, 5}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();

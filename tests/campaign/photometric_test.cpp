@@ -54,6 +54,7 @@ TEST_CASE("the strips equal the OpenCV chain on the three Songdo scenes for draw
       const cv::Mat want = campaign::detail::apply_photometric_reference(img, photometric_change(d));
       const auto path = paths()[static_cast<std::size_t>(t) % paths().size()];
       scratch.options.path = path;
+      scratch.options.hsv = t % 4 == 3 ? HsvMode::opencv : t % 4 == 1 ? HsvMode::own : HsvMode::automatic;
       const PhotometricStatus st = apply_photometric_into(img, d, out, scratch);
       INFO(name, " trial ", t, " k ", d.blur_kernel(), " path ", static_cast<int>(path));
       CHECK(st == PhotometricStatus::strips);
@@ -81,13 +82,15 @@ TEST_CASE("the strips equal the OpenCV chain on random images of odd sizes on ev
     for (int k : {1, 3, 5}) {
       for (int strip : {1, 3, 16}) {
         for (const PhotometricPath path : paths()) {
+          for (const HsvMode hsv : {HsvMode::own, HsvMode::opencv}) {
           DistortionDraw d = draw_distortion(rng, img.cols, img.rows);
           const PhotometricChange p{d.brightness, d.saturation, k, d.fog};
-          scratch.options = {.strip_rows = strip, .path = path};
+          scratch.options = {.strip_rows = strip, .path = path, .hsv = hsv};
           cv::Mat out;
-          INFO(sz[0], " x ", sz[1], " k ", k, " strip ", strip, " path ", static_cast<int>(path));
+          INFO(sz[0], " x ", sz[1], " k ", k, " strip ", strip, " path ", static_cast<int>(path), " hsv ", static_cast<int>(hsv));
           CHECK(apply_photometric_into(img, p, out, scratch) == PhotometricStatus::strips);
           CHECK(same_bytes(out, campaign::detail::apply_photometric_reference(img, p)));
+          }
         }
       }
     }
@@ -156,4 +159,20 @@ TEST_CASE("the tables are OpenCV's own values for every input") {
     cv::convertScaleAbs(all, o, alpha, 0.0);
     for (int v = 0; v < 256; ++v) CHECK(s.brightness_lut[static_cast<std::size_t>(v)] == o.at<std::uint8_t>(0, v));
   }
+}
+
+TEST_CASE("geotrack's BGR2HSV and HSV2BGR equal cv::cvtColor on all 2^24 BGR and all 180 x 256 x 256 HSV inputs") {
+  for (const PhotometricPath path : paths()) {
+    INFO("path ", static_cast<int>(path));
+    CHECK(campaign::detail::own_hsv_verified(path == PhotometricPath::avx512));  // verify_own_hsv, once per process
+  }
+  // OpenCV's HSV2BGR runs a vector prefix of each row and scalar code after it (different bytes):
+  // the probe finds the prefix, a multiple of the block
+  const int block = campaign::detail::hsv2bgr_vector_end(4096);
+  CHECK(block == 4096);
+  const int ve = campaign::detail::hsv2bgr_vector_end(3839);
+  CHECK(ve > 0);
+  CHECK(ve < 3839);
+  CHECK(campaign::detail::hsv2bgr_vector_end(3839 - ve) == 0);
+  MESSAGE("HSV2BGR vector prefix of a 3839 px row: ", ve, " px");
 }

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "geotrack/campaign/detail/photometric_hsv.hpp"
 #include "geotrack/core/error.hpp"
 
 #if !defined(GEOTRACK_X86)
@@ -52,6 +53,15 @@ enum class PhotometricPath : std::uint8_t {
   portable,   ///< plain C++
 };
 
+/// Which code converts BGR <-> HSV.
+enum class HsvMode : std::uint8_t {
+  automatic,  ///< `own` on the AVX-512 path, `opencv` on the portable path
+  own,        ///< geotrack's one-pass conversions (detail/photometric_hsv.hpp), used only once
+              ///< proven equal to cv::cvtColor on every input (a check run once per process and
+              ///< path: ~0.3 s with AVX-512, ~1 s portable); otherwise `opencv`
+  opencv,     ///< cv::cvtColor on each strip
+};
+
 /// How a call produced its image.
 enum class PhotometricStatus : std::uint8_t {
   strips,              ///< the strip-wise path
@@ -64,6 +74,10 @@ struct PhotometricScratch {
   struct Options {
     int strip_rows = 16;  ///< image rows per strip (>= 1); 16 rows of a 4K image: ~0.9 MB of buffers
     PhotometricPath path = PhotometricPath::automatic;  ///< kernels to use (all give the same bytes)
+    /// The colour stage (brightness, BGR2HSV, S, HSV2BGR, and fog without blur): `automatic`
+    /// runs geotrack's one-pass conversions on the AVX-512 path and cv::cvtColor on strips on the
+    /// portable one (OpenCV's own SIMD beats scalar code there).
+    HsvMode hsv = HsvMode::automatic;
   };
   Options options;
   std::size_t fallbacks = 0;  ///< calls that took the reference chain (statistics)
@@ -73,6 +87,8 @@ struct PhotometricScratch {
   std::vector<std::uint16_t> ring;   ///< (strip_rows + k - 1) rows of horizontal blur sums
   std::vector<std::uint8_t> pad;     ///< one row with (k / 2) reflected pixels on each side
   cv::Mat probe, probe_white, probe_out;
+  int hsv_width = -1, hsv_vector_end = -1;  ///< OpenCV's HSV2BGR vector prefix for rows of hsv_width px
+  cv::Mat tail_hsv, tail_bgr;               ///< the row pixels after the vector prefix
 };
 
 /// @throws Error naming the field when strip_rows < 1.
@@ -310,8 +326,35 @@ struct PhotometricKernels {
 };
 
 /// The strip loop for a kernel radius R (0: no blur, 1: 3 x 3, 2: 5 x 5); `out` is allocated.
+/// The colour stage of one row with geotrack's conversions: the vector prefix in one pass, the
+/// pixels after it through cv::cvtColor's HSV2BGR (its scalar code, as in the whole image);
+/// `with_fog`: the fog table on the result.
+inline void own_colour_row(const std::uint8_t* src, std::uint8_t* dst, int W, bool with_fog, PhotometricScratch& s,
+                           const PhotometricKernels& kern) {
+  const int ve = s.hsv_vector_end;
+  const ColourTables t{s.brightness_lut.data(), s.saturation_lut.data(), with_fog ? s.fog_lut.data() : nullptr};
+  colour_pixels(src, dst, ve, t, kern.avx512);
+  if (ve == W) return;
+  const int n = W - ve;
+  s.tail_hsv.create(1, n, CV_8UC3);
+  auto* hsv = s.tail_hsv.ptr<std::uint8_t>(0);
+  const std::uint8_t* p = src + 3 * ve;
+  for (int x = 0; x < n; ++x) {
+    int h, sat, v;
+    bgr2hsv_pixel(t.brightness[p[3 * x]], t.brightness[p[3 * x + 1]], t.brightness[p[3 * x + 2]], h, sat, v);
+    hsv[3 * x] = static_cast<std::uint8_t>(h);
+    hsv[3 * x + 1] = t.saturation[sat];
+    hsv[3 * x + 2] = static_cast<std::uint8_t>(v);
+  }
+  cv::cvtColor(s.tail_hsv, s.tail_bgr, cv::COLOR_HSV2BGR);
+  const auto* b = s.tail_bgr.ptr<std::uint8_t>(0);
+  std::uint8_t* d = dst + 3 * ve;
+  for (int i = 0; i < 3 * n; ++i) d[i] = with_fog ? t.out[b[i]] : b[i];
+}
+
 template <int R>
-inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScratch& s, const PhotometricKernels& kern) {
+inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScratch& s, const PhotometricKernels& kern,
+                               bool own_hsv) {
   const int W = bgr.cols, H = bgr.rows, S = s.options.strip_rows;
   const auto row_bytes = static_cast<std::size_t>(W) * 3;
   s.bgr.create(S, W, CV_8UC3);
@@ -324,14 +367,20 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
   int next_out = 0;  // first output row not yet written (blur only)
   for (int y0 = 0; y0 < H; y0 += S) {
     const int n = std::min(S, H - y0);
-    for (int j = 0; j < n; ++j) kern.lut(bgr.ptr<std::uint8_t>(y0 + j), s.bgr.ptr<std::uint8_t>(j), row_bytes, s.brightness_lut.data());
-    cv::Mat a = s.bgr.rowRange(0, n), h = s.hsv.rowRange(0, n);
-    cv::cvtColor(a, h, cv::COLOR_BGR2HSV);
-    for (int j = 0; j < n; ++j) kern.lut_s(h.ptr<std::uint8_t>(j), static_cast<std::size_t>(W), s.saturation_lut.data());
-    cv::cvtColor(h, a, cv::COLOR_HSV2BGR);
-    if constexpr (R == 0) {
-      for (int j = 0; j < n; ++j) kern.lut(s.bgr.ptr<std::uint8_t>(j), out.ptr<std::uint8_t>(y0 + j), row_bytes, s.fog_lut.data());
+    if (own_hsv) {
+      for (int j = 0; j < n; ++j)
+        own_colour_row(bgr.ptr<std::uint8_t>(y0 + j), R == 0 ? out.ptr<std::uint8_t>(y0 + j) : s.bgr.ptr<std::uint8_t>(j), W,
+                       R == 0, s, kern);
     } else {
+      for (int j = 0; j < n; ++j) kern.lut(bgr.ptr<std::uint8_t>(y0 + j), s.bgr.ptr<std::uint8_t>(j), row_bytes, s.brightness_lut.data());
+      cv::Mat a = s.bgr.rowRange(0, n), h = s.hsv.rowRange(0, n);
+      cv::cvtColor(a, h, cv::COLOR_BGR2HSV);
+      for (int j = 0; j < n; ++j) kern.lut_s(h.ptr<std::uint8_t>(j), static_cast<std::size_t>(W), s.saturation_lut.data());
+      cv::cvtColor(h, a, cv::COLOR_HSV2BGR);
+      if constexpr (R == 0)
+        for (int j = 0; j < n; ++j) kern.lut(s.bgr.ptr<std::uint8_t>(j), out.ptr<std::uint8_t>(y0 + j), row_bytes, s.fog_lut.data());
+    }
+    if constexpr (R > 0) {
       for (int j = 0; j < n; ++j) {
         const std::uint8_t* row = s.bgr.ptr<std::uint8_t>(j);
         std::uint8_t* pad = s.pad.data();
@@ -392,10 +441,21 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
   // Rows are written only after every source row they could overwrite has been read, so `out`
   // may alias `bgr`; a non-continuous source (a view) is fine too, rows are read one by one.
   if (out.data != bgr.data || out.size() != bgr.size() || out.type() != CV_8UC3) out.create(bgr.size(), CV_8UC3);
+  bool own = s.options.hsv == HsvMode::own || (s.options.hsv == HsvMode::automatic && kern.avx512);
+  if (own) {
+    if (s.hsv_width != bgr.cols) {
+      s.hsv_width = bgr.cols;
+      s.hsv_vector_end = detail::hsv2bgr_vector_end(bgr.cols);
+      // the pixels after the prefix go through cvtColor on their own: it must run them as scalar too
+      if (s.hsv_vector_end >= 0 && s.hsv_vector_end < bgr.cols && detail::hsv2bgr_vector_end(bgr.cols - s.hsv_vector_end) != 0)
+        s.hsv_vector_end = -1;
+    }
+    own = s.hsv_vector_end >= 0 && detail::own_hsv_verified(kern.avx512);
+  }
   switch (k) {
-    case 1: detail::photometric_strips<0>(bgr, out, s, kern); break;
-    case 3: detail::photometric_strips<1>(bgr, out, s, kern); break;
-    default: detail::photometric_strips<2>(bgr, out, s, kern); break;
+    case 1: detail::photometric_strips<0>(bgr, out, s, kern, own); break;
+    case 3: detail::photometric_strips<1>(bgr, out, s, kern, own); break;
+    default: detail::photometric_strips<2>(bgr, out, s, kern, own); break;
   }
   return PhotometricStatus::strips;
 }

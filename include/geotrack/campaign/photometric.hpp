@@ -176,9 +176,17 @@ inline void lut_portable(const std::uint8_t* src, std::uint8_t* dst, std::size_t
 inline void lut_s_portable(std::uint8_t* hsv, std::size_t pixels, const std::uint8_t* t) {
   for (std::size_t i = 0; i < pixels; ++i) hsv[3 * i + 1] = t[hsv[3 * i + 1]];
 }
+/// The blur loops are plain 16-bit arithmetic; GCC's -O2 cost model leaves them scalar.
+#if defined(__GNUC__) && !defined(__clang__)
+#define GEOTRACK_PHOTOMETRIC_VECTORIZE __attribute__((optimize("tree-loop-vectorize")))
+#else
+#define GEOTRACK_PHOTOMETRIC_VECTORIZE
+#endif
+
 /// Horizontal binomial sums of one padded row: n outputs, pixel stride 3 bytes.
 template <int R>
-inline void hpass_portable(const std::uint8_t* pad, std::uint16_t* h, std::size_t begin, std::size_t n) {
+GEOTRACK_PHOTOMETRIC_VECTORIZE inline void hpass_portable(const std::uint8_t* __restrict pad, std::uint16_t* __restrict h,
+                                                          std::size_t begin, std::size_t n) {
   for (std::size_t i = begin; i < n; ++i) {
     if constexpr (R == 1)
       h[i] = static_cast<std::uint16_t>(pad[i] + 2 * pad[i + 3] + pad[i + 6]);
@@ -188,13 +196,26 @@ inline void hpass_portable(const std::uint8_t* pad, std::uint16_t* h, std::size_
 }
 /// Vertical binomial sums of 2R + 1 rows of horizontal sums, rounded, then the fog table.
 template <int R>
-inline void vpass_portable(const std::uint16_t* const* r, std::uint8_t* dst, std::size_t begin, std::size_t n,
-                           const std::uint8_t* fog) {
-  for (std::size_t i = begin; i < n; ++i) {
-    if constexpr (R == 1)
-      dst[i] = fog[(r[0][i] + 2 * r[1][i] + r[2][i] + 8) >> 4];
-    else
-      dst[i] = fog[(r[0][i] + 4 * r[1][i] + 6 * r[2][i] + 4 * r[3][i] + r[4][i] + 128) >> 8];
+GEOTRACK_PHOTOMETRIC_VECTORIZE inline void vpass_portable(const std::uint16_t* const* r, std::uint8_t* __restrict dst,
+                                                          std::size_t begin, std::size_t n, const std::uint8_t* fog) {
+  // the sums in a small buffer first (vectorisable), then the table (a byte gather, scalar)
+  constexpr std::size_t kChunk = 256;
+  std::uint16_t sum[kChunk];
+  const std::uint16_t* __restrict r0 = r[0];
+  const std::uint16_t* __restrict r1 = r[1];
+  const std::uint16_t* __restrict r2 = r[2];
+  const std::uint16_t* __restrict r3 = r[R == 2 ? 3 : 2];
+  const std::uint16_t* __restrict r4 = r[R == 2 ? 4 : 2];
+  for (std::size_t i0 = begin; i0 < n; i0 += kChunk) {
+    const std::size_t m = std::min(kChunk, n - i0);
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t j = i0 + i;
+      if constexpr (R == 1)
+        sum[i] = static_cast<std::uint16_t>((r0[j] + 2 * r1[j] + r2[j] + 8) >> 4);
+      else
+        sum[i] = static_cast<std::uint16_t>((r0[j] + 4 * r1[j] + 6 * r2[j] + 4 * r3[j] + r4[j] + 128) >> 8);
+    }
+    for (std::size_t i = 0; i < m; ++i) dst[i0 + i] = fog[sum[i]];
   }
 }
 

@@ -115,11 +115,11 @@ GEOTRACK_HSV_AVX512 inline __m512i hsv_lut64(__m512i x, const __m512i* t) {
   return _mm512_mask_blend_epi8(_mm512_movepi8_mask(x), lo, hi);
 }
 
-/// Saturating float -> [0, 255] integer with truncation, after the scale by 255.
+/// Float -> integer with truncation, after the scale by 255. No clamp: the values are in [0, 255]
+/// for every HSV input (verify_own_hsv checks all of them, so a value out of range would be found).
 GEOTRACK_HSV_AVX512 inline __m512i hsv_quant(__m512 c) {
   constexpr int kRn = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
-  const __m512i q = _mm512_cvtt_roundps_epi32(_mm512_mul_round_ps(c, _mm512_set1_ps(255.f), kRn), _MM_FROUND_NO_EXC);
-  return _mm512_min_epi32(_mm512_max_epi32(q, _mm512_setzero_si512()), _mm512_set1_epi32(255));
+  return _mm512_cvtt_roundps_epi32(_mm512_mul_round_ps(c, _mm512_set1_ps(255.f), kRn), _MM_FROUND_NO_EXC);
 }
 
 /// HSV -> BGR of 16 pixels (H, S, V in 32-bit lanes), OpenCV's vector formula; returns
@@ -204,6 +204,7 @@ GEOTRACK_HSV_AVX512 inline void colour_avx512(const std::uint8_t* src, std::uint
   int x = 0;
   for (; x + 16 <= n; x += 16, src += 48, dst += 48) {
     // a full 64-byte load while 6 more pixels follow (masked loads at a 48-byte stride are slow)
+    _mm_prefetch(reinterpret_cast<const char*>(src) + 1024, _MM_HINT_T0);
     const __m512i in = x + 22 <= n ? _mm512_loadu_si512(src) : _mm512_maskz_loadu_epi8(m48, src);
     const __m512i raw = hsv_lut64(in, tb);
     const __m512i b = _mm512_maskz_permutexvar_epi8(low, idx_b, raw);

@@ -58,7 +58,7 @@ enum class HsvMode : std::uint8_t {
   automatic,  ///< `own` on the AVX-512 path, `opencv` on the portable path
   own,        ///< geotrack's one-pass conversions (detail/photometric_hsv.hpp), used only once
               ///< proven equal to cv::cvtColor on every input (a check run once per process and
-              ///< path: ~0.3 s with AVX-512, ~1 s portable); otherwise `opencv`
+              ///< path: 0.2 s with AVX-512, 0.5 s portable); otherwise `opencv`
   opencv,     ///< cv::cvtColor on each strip
 };
 

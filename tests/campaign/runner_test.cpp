@@ -213,3 +213,39 @@ TEST_CASE("combinations with the same detection share a trial's features and kee
   const Json r = Json::parse(io::read_file(shared / "0000002.json"));
   CHECK(r["results"]["texture.png"]["Mean_corner_error"][0].get<double>() < 5.0);
 }
+
+TEST_CASE("the scene's reference features are computed once per reference setting and give each trial's own estimate") {
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
+  auto scenes = load_scenes(test::data_path("songdo-scenes"));
+  REQUIRE(scenes.size() == 3);
+  scenes.erase(scenes.begin());  // 00972 and 03936
+  scenes.resize(1);
+  // Runs 1 and 2 share a reference (K_ref 4000); run 3 has its own (K_ref 2000).
+  const auto combos = expand_spec(Json::parse(
+      R"({"N": [2], "seed": [5], "detector_name": ["orb"], "filter_ratio": [0.8, 0.9], "ref_multiplier": [2.0, 1.0]})"));
+  REQUIRE(combos.size() == 4);
+  test::TempDir dir;
+  RunnerOptions o{.threads = 2};
+  o.trial_image = TrialImage::grey;
+  REQUIRE(run_sweep(combos, scenes, opencv_registrar_factory(), dir.path(), o).computed == 4);
+  const Scene& s = scenes[0];
+  for (const Combination& c : combos) {
+    CAPTURE(c.run);
+    AnyRegistrar own = opencv_registrar_factory()(c.reg);
+    REQUIRE(own.shares_reference());
+    own.set_reference(s.image, s.boxes);  // its own reference, as an independent registration
+    Rng rng(c.seed);
+    char name[16];
+    std::snprintf(name, sizeof name, "%07d.json", c.run);
+    const auto got = read_combination(dir.path() / name);
+    REQUIRE(got.scenes.size() == 1);
+    REQUIRE(got.scenes[0].mean_corner_error.size() == 2);
+    for (int t = 0; t < 2; ++t) {
+      const DistortionDraw d = draw_distortion(rng, s.image.cols, s.image.rows);
+      const Homography h = true_homography(d, s.image.cols, s.image.rows);
+      const Estimate e = own.register_frame(distort_image(s.image, d), warp_boxes(s.boxes, h, s.image.cols, s.image.rows));
+      CHECK(got.scenes[0].mean_corner_error[static_cast<std::size_t>(t)] ==
+            metrics::mean_corner_error(h, e.ref_from_cur, s.image.cols, s.image.rows));
+    }
+  }
+}

@@ -58,6 +58,9 @@ class OpenCvTrialRegistrar {
  public:
   explicit OpenCvTrialRegistrar(registration::AnyRegistrar r) : r_(std::move(r)) {}
   void set_reference(const cv::Mat& frame, std::span<const Box> boxes) { (void)r_.set_reference(frame, boxes); }
+  /// The reference features, to be shared (ReferenceSharingRegistrar).
+  [[nodiscard]] registration::SharedReference reference() const { return r_.reference(); }
+  void set_reference(registration::SharedReference ref) { r_.set_reference(std::move(ref)); }
   [[nodiscard]] Estimate register_frame(const cv::Mat& frame, std::span<const Box> boxes) {
     const registration::RegistrationReport rep = r_.register_frame(frame, boxes);
     return {rep.status, rep.ref_from_cur};

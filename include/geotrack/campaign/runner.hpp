@@ -56,6 +56,14 @@ concept FeatureTrialRegistrar =
       { r.register_features(ff) } -> std::convertible_to<Estimate>;
     };
 
+/// A TrialRegistrar whose reference features can be computed once and handed to others (the
+/// threads' and the batch's registrars with the same reference settings, `same_reference`).
+template <class T>
+concept ReferenceSharingRegistrar = TrialRegistrar<T> && requires(T& r, const T& cr, registration::SharedReference ref) {
+  { cr.reference() } -> std::convertible_to<registration::SharedReference>;
+  r.set_reference(ref);
+};
+
 /// A type-erased TrialRegistrar (one per worker thread and combination).
 class AnyRegistrar {
  public:
@@ -69,6 +77,10 @@ class AnyRegistrar {
       detect_ = [p](const cv::Mat& f, std::span<const Box> b) { return p->detect_frame(f, b); };
       reg_features_ = [p](const registration::FrameFeatures& ff) -> Estimate { return p->register_features(ff); };
     }
+    if constexpr (ReferenceSharingRegistrar<T>) {
+      get_ref_ = [p] { return registration::SharedReference(p->reference()); };
+      adopt_ref_ = [p](registration::SharedReference ref) { p->set_reference(std::move(ref)); };
+    }
   }
   void set_reference(const cv::Mat& f, std::span<const Box> b) { set_ref_(f, b); }
   [[nodiscard]] Estimate register_frame(const cv::Mat& f, std::span<const Box> b) { return reg_(f, b); }
@@ -78,6 +90,12 @@ class AnyRegistrar {
   [[nodiscard]] registration::FrameFeatures detect_frame(const cv::Mat& f, std::span<const Box> b) { return detect_(f, b); }
   /// @pre splits()
   [[nodiscard]] Estimate register_features(const registration::FrameFeatures& ff) { return reg_features_(ff); }
+  /// Whether reference / adopt_reference are available (a ReferenceSharingRegistrar).
+  [[nodiscard]] bool shares_reference() const noexcept { return static_cast<bool>(get_ref_); }
+  /// @pre shares_reference() and set_reference was called
+  [[nodiscard]] registration::SharedReference reference() const { return get_ref_(); }
+  /// @pre shares_reference()
+  void adopt_reference(registration::SharedReference ref) { adopt_ref_(std::move(ref)); }
   [[nodiscard]] explicit operator bool() const noexcept { return static_cast<bool>(reg_); }
 
  private:
@@ -85,6 +103,8 @@ class AnyRegistrar {
   std::function<Estimate(const cv::Mat&, std::span<const Box>)> reg_;
   std::function<registration::FrameFeatures(const cv::Mat&, std::span<const Box>)> detect_;
   std::function<Estimate(const registration::FrameFeatures&)> reg_features_;
+  std::function<registration::SharedReference()> get_ref_;
+  std::function<void(registration::SharedReference)> adopt_ref_;
 };
 
 /// Builds a registrar for one combination's parameters. @throws Error for parameters the
@@ -299,6 +319,22 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
     std::mutex log_mutex;
     for (std::size_t s = 0; s < scenes.size(); ++s) {
       const Scene& scene = scenes[s];
+      // The scene's reference features, once per reference setting (not per thread and
+      // combination) where the registrars can share them.
+      std::vector<bool> has_reference(nc, false);
+      for (std::size_t c = 0; c < nc; ++c) {
+        if (!regs[0][c].shares_reference()) continue;
+        std::size_t lead = c;
+        for (std::size_t g = 0; g < c; ++g)
+          if (has_reference[g] && same_reference(batch[g]->reg, batch[c]->reg)) {
+            lead = g;
+            break;
+          }
+        if (lead == c) regs[0][c].set_reference(scene.image, scene.boxes);
+        const registration::SharedReference ref = regs[0][lead].reference();
+        for (std::size_t t = lead == c ? 1 : 0; t < regs.size(); ++t) regs[t][c].adopt_reference(ref);
+        has_reference[c] = true;
+      }
       std::atomic<int> next{0};
       std::exception_ptr failure;
       std::mutex failure_mutex;
@@ -311,7 +347,8 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
         std::vector<std::optional<SharedFeatures>> shared(nc);
         TrialScratch trial_scratch;
         try {
-          for (auto& r : regs[tid]) r.set_reference(scene.image, scene.boxes);
+          for (std::size_t c = 0; c < nc; ++c)
+            if (!has_reference[c]) regs[tid][c].set_reference(scene.image, scene.boxes);
           for (int t; !abort && (t = next++) < n_trials;) {
             const DistortionDraw& d = draws[s][static_cast<std::size_t>(t)];
             const Homography h = true_homography(d, scene.image.cols, scene.image.rows);

@@ -50,6 +50,12 @@ struct RegistrationParams {
          a.max_features == b.max_features && a.mask_use == b.mask_use;
 }
 
+/// Whether two combinations compute the same reference features (the same detection with the
+/// same K_ref = max_features x ref_multiplier).
+[[nodiscard]] inline bool same_reference(const RegistrationParams& a, const RegistrationParams& b) noexcept {
+  return same_detection(a, b) && a.ref_multiplier == b.ref_multiplier;
+}
+
 /// One expanded combination: run number (1-based), campaign settings and registration parameters.
 struct Combination {
   int run = 0;                 ///< 1-based index in the expansion (the reference's run number)

@@ -317,25 +317,41 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
     std::vector<std::vector<std::vector<detail::Slot>>> slots(
         nc, std::vector<std::vector<detail::Slot>>(scenes.size(), std::vector<detail::Slot>(static_cast<std::size_t>(n_trials))));
     std::mutex log_mutex;
-    for (std::size_t s = 0; s < scenes.size(); ++s) {
+    // One pool over all (scene, trial) items in scene order, so that no thread waits at a scene's
+    // end. A scene's reference features are computed once per reference setting (not per
+    // thread and combination) where the registrars can share them, by the first thread that
+    // reaches the scene; the others adopt them.
+    struct SceneReferences {
+      std::once_flag once;
+      std::vector<registration::SharedReference> ref;  ///< per combination; null: not shared
+    };
+    const auto scene_references = std::make_unique<SceneReferences[]>(scenes.size());
+    auto prepare_scene = [&](std::size_t tid, std::size_t s) {
       const Scene& scene = scenes[s];
-      // The scene's reference features, once per reference setting (not per thread and
-      // combination) where the registrars can share them.
-      std::vector<bool> has_reference(nc, false);
-      for (std::size_t c = 0; c < nc; ++c) {
-        if (!regs[0][c].shares_reference()) continue;
-        std::size_t lead = c;
-        for (std::size_t g = 0; g < c; ++g)
-          if (has_reference[g] && same_reference(batch[g]->reg, batch[c]->reg)) {
-            lead = g;
-            break;
+      SceneReferences& sr = scene_references[s];
+      std::call_once(sr.once, [&] {
+        std::vector<registration::SharedReference> ref(nc);
+        for (std::size_t c = 0; c < nc; ++c) {
+          if (!regs[tid][c].shares_reference()) continue;
+          for (std::size_t g = 0; g < c && !ref[c]; ++g)
+            if (ref[g] && same_reference(batch[g]->reg, batch[c]->reg)) ref[c] = ref[g];
+          if (!ref[c]) {
+            regs[tid][c].set_reference(scene.image, scene.boxes);
+            ref[c] = regs[tid][c].reference();
           }
-        if (lead == c) regs[0][c].set_reference(scene.image, scene.boxes);
-        const registration::SharedReference ref = regs[0][lead].reference();
-        for (std::size_t t = lead == c ? 1 : 0; t < regs.size(); ++t) regs[t][c].adopt_reference(ref);
-        has_reference[c] = true;
+        }
+        sr.ref = std::move(ref);
+      });
+      for (std::size_t c = 0; c < nc; ++c) {
+        if (sr.ref[c])
+          regs[tid][c].adopt_reference(sr.ref[c]);
+        else
+          regs[tid][c].set_reference(scene.image, scene.boxes);
       }
-      std::atomic<int> next{0};
+    };
+    const long long n_items = static_cast<long long>(scenes.size()) * n_trials;
+    {
+      std::atomic<long long> next{0};
       std::exception_ptr failure;
       std::mutex failure_mutex;
       std::atomic<bool> abort{false};
@@ -346,10 +362,13 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
         };
         std::vector<std::optional<SharedFeatures>> shared(nc);
         TrialScratch trial_scratch;
+        std::size_t current = scenes.size();  // the scene this thread's registrars are set up for
         try {
-          for (std::size_t c = 0; c < nc; ++c)
-            if (!has_reference[c]) regs[tid][c].set_reference(scene.image, scene.boxes);
-          for (int t; !abort && (t = next++) < n_trials;) {
+          for (long long item; !abort && (item = next++) < n_items;) {
+            const auto s = static_cast<std::size_t>(item / n_trials);
+            const auto t = static_cast<int>(item % n_trials);
+            if (s != current) prepare_scene(tid, current = s);
+            const Scene& scene = scenes[s];
             const DistortionDraw& d = draws[s][static_cast<std::size_t>(t)];
             const Homography h = true_homography(d, scene.image.cols, scene.image.rows);
             const cv::Mat& img = make_trial_image(scene.image, d, opt.trial_image, trial_scratch);

@@ -6,8 +6,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <future>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "geotrack/core/box.hpp"
@@ -42,8 +44,7 @@ inline bool is_scene_image(const std::filesystem::path& p) {
   std::sort(images.begin(), images.end(),
             [](const fs::path& a, const fs::path& b) { return a.filename().string() < b.filename().string(); });
   if (images.empty()) throw make_error({dir.string()}, "no scene image (.jpg, .png, ...) in the folder");
-  std::vector<Scene> out;
-  for (const auto& p : images) {
+  auto load = [](const fs::path& p) {
     Scene s;
     s.name = p.filename().string();
     s.image = cv::imread(p.string(), cv::IMREAD_COLOR);
@@ -52,7 +53,17 @@ inline bool is_scene_image(const std::filesystem::path& p) {
     labels.replace_extension(".txt");
     if (!fs::exists(labels)) throw make_error({labels.string()}, "missing YOLO box file for scene " + s.name);
     for (const auto& d : io::read_yolo_labels(labels, s.image.cols, s.image.rows)) s.boxes.push_back(d.box);
-    out.push_back(std::move(s));
+    return s;
+  };
+  // Decoding a 4K JPEG takes ~0.1 s: the scenes are decoded a core's worth at a time in
+  // parallel (the first error in file order is the one reported).
+  const std::size_t width = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<Scene> out;
+  for (std::size_t i = 0; i < images.size(); i += width) {
+    std::vector<std::future<Scene>> loads;
+    for (std::size_t k = i; k < std::min(images.size(), i + width); ++k)
+      loads.push_back(std::async(std::launch::async, load, images[k]));
+    for (auto& f : loads) out.push_back(f.get());
   }
   return out;
 }

@@ -25,7 +25,7 @@ cv::Mat opencv_warp_grey(const cv::Mat& src, const Homography& h) {
 }
 
 std::vector<WarpGreyPath> paths() {
-  std::vector<WarpGreyPath> p{WarpGreyPath::portable};
+  std::vector<WarpGreyPath> p{WarpGreyPath::portable, WarpGreyPath::opencv};
   if (is_supported(WarpGreyPath::avx512)) p.push_back(WarpGreyPath::avx512);
   return p;
 }

@@ -71,33 +71,29 @@ struct WarpGreyScratch {
 
 namespace detail {
 
-using WarpRowMap = WarpGreyScratch;
-
 inline constexpr int kWarpBlock = 64;  ///< OpenCV's block width for warpPerspective (32 * 32 / 16)
 
 inline int saturate_short(int v) noexcept { return std::clamp(v, -32768, 32767); }
 
 /// The map of the block of row `y` that starts at column `xb` (bw <= kWarpBlock columns, into
 /// map[0, bw)): portable arithmetic, OpenCV's order of operations.
-inline void warp_block_map_portable(const double m[9], int y, int xb, int bw, WarpRowMap& map) {
+inline void warp_block_map_portable(const double m[9], int y, int xb, int bw, WarpGreyScratch& map) {
   using geotrack::detail::no_contract;
-  {
-    const double X0 = no_contract(no_contract(m[0] * xb) + no_contract(m[1] * y)) + m[2];
-    const double Y0 = no_contract(no_contract(m[3] * xb) + no_contract(m[4] * y)) + m[5];
-    const double W0 = no_contract(no_contract(m[6] * xb) + no_contract(m[7] * y)) + m[8];
-    for (int x1 = 0; x1 < bw; ++x1) {
-      double W = W0 + no_contract(m[6] * x1);
-      W = W != 0.0 ? 32.0 / W : 0.0;
-      const double fX = std::max(static_cast<double>(INT_MIN),
-                                 std::min(static_cast<double>(INT_MAX), no_contract(X0 + no_contract(m[0] * x1)) * W));
-      const double fY = std::max(static_cast<double>(INT_MIN),
-                                 std::min(static_cast<double>(INT_MAX), no_contract(Y0 + no_contract(m[3] * x1)) * W));
-      const int X = cvRound(fX), Y = cvRound(fY);
-      const auto i = static_cast<std::size_t>(x1);
-      map.sx[i] = saturate_short(X >> 5);
-      map.sy[i] = saturate_short(Y >> 5);
-      map.frac[i] = ((Y & 31) << 5) | (X & 31);
-    }
+  const double X0 = no_contract(no_contract(m[0] * xb) + no_contract(m[1] * y)) + m[2];
+  const double Y0 = no_contract(no_contract(m[3] * xb) + no_contract(m[4] * y)) + m[5];
+  const double W0 = no_contract(no_contract(m[6] * xb) + no_contract(m[7] * y)) + m[8];
+  for (int x1 = 0; x1 < bw; ++x1) {
+    double W = W0 + no_contract(m[6] * x1);
+    W = W != 0.0 ? 32.0 / W : 0.0;
+    const double fX = std::max(static_cast<double>(INT_MIN),
+                               std::min(static_cast<double>(INT_MAX), no_contract(X0 + no_contract(m[0] * x1)) * W));
+    const double fY = std::max(static_cast<double>(INT_MIN),
+                               std::min(static_cast<double>(INT_MAX), no_contract(Y0 + no_contract(m[3] * x1)) * W));
+    const int X = cvRound(fX), Y = cvRound(fY);
+    const auto i = static_cast<std::size_t>(x1);
+    map.sx[i] = saturate_short(X >> 5);
+    map.sy[i] = saturate_short(Y >> 5);
+    map.frac[i] = ((Y & 31) << 5) | (X & 31);
   }
 }
 
@@ -151,7 +147,7 @@ inline std::uint8_t warp_grey_pixel(const cv::Mat& src, int sx, int sy, int frac
   return static_cast<std::uint8_t>((3735 * b + 19235 * g + 9798 * r + 16384) >> 15);
 }
 
-inline void warp_grey_row_portable(const cv::Mat& src, const WarpRowMap& map, std::uint8_t* out, int width) {
+inline void warp_grey_row_portable(const cv::Mat& src, const WarpGreyScratch& map, std::uint8_t* out, int width) {
   for (int x = 0; x < width; ++x) {
     const auto i = static_cast<std::size_t>(x);
     out[x] = warp_grey_pixel(src, map.sx[i], map.sy[i], map.frac[i]);
@@ -175,7 +171,7 @@ inline void warp_grey_row_portable(const cv::Mat& src, const WarpRowMap& map, st
 /// image is read. Groups wholly outside the image are 0; other pixels go through warp_grey_pixel.
 __attribute__((target("avx512f,avx512bw,avx512vl"))) inline void warp_grey_block_avx512(const double m[9], int y, int xb,
                                                                                        int bw, const cv::Mat& src,
-                                                                                       std::uint8_t* out, WarpRowMap& map) {
+                                                                                       std::uint8_t* out, WarpGreyScratch& map) {
   using geotrack::detail::no_contract;
   using geotrack::detail::no_contract_v;
   const __m512d lane = _mm512_setr_pd(0, 1, 2, 3, 4, 5, 6, 7);

@@ -31,6 +31,7 @@
 
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/fp_exact.hpp"
+#include "geotrack/core/platform.hpp"
 #include "geotrack/core/homography.hpp"
 
 namespace geotrack::campaign {
@@ -55,12 +56,7 @@ enum class WarpGreyPath : std::uint8_t {
 
 /// Whether this CPU (and build) can run `p`.
 [[nodiscard]] inline bool is_supported(WarpGreyPath p) noexcept {
-  if (p != WarpGreyPath::avx512) return true;
-#if GEOTRACK_X86 && defined(__GNUC__)
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-#else
-  return false;
-#endif
+  return p != WarpGreyPath::avx512 || geotrack::detail::cpu_has_avx512_bw_vl();
 }
 
 /// Scratch of `warp_perspective_grey` (one per thread, reused across calls): the map of one

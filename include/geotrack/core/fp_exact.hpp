@@ -4,17 +4,7 @@
 /// would change the rounding (GCC contracts by default, also in vector intrinsics' code).
 #pragma once
 
-#if !defined(GEOTRACK_X86)
-#if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
-#define GEOTRACK_X86 1
-#else
-#define GEOTRACK_X86 0
-#endif
-#endif
-
-#if GEOTRACK_X86
-#include <immintrin.h>
-#endif
+#include "geotrack/core/platform.hpp"
 
 namespace geotrack::detail {
 

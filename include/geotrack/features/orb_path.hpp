@@ -6,13 +6,7 @@
 #include <cstdint>
 #include <string_view>
 
-#if !defined(GEOTRACK_X86)
-#if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
-#define GEOTRACK_X86 1
-#else
-#define GEOTRACK_X86 0
-#endif
-#endif
+#include "geotrack/core/platform.hpp"
 
 namespace geotrack::features {
 
@@ -41,7 +35,7 @@ enum class OrbPath : std::uint8_t {
     case OrbPath::portable: return true;
 #if GEOTRACK_X86
     case OrbPath::avx512:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+      return geotrack::detail::cpu_has_avx512_bw_vl();
     case OrbPath::avx2: return __builtin_cpu_supports("avx2");
 #else
     default: return false;

@@ -8,12 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
-#define GEOTRACK_X86 1
-#include <immintrin.h>
-#else
-#define GEOTRACK_X86 0
-#endif
+#include "geotrack/core/platform.hpp"
 
 namespace geotrack::matching::detail {
 

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "campaign_fixture.hpp"
 #include "geotrack/campaign/distortion.hpp"
 #include "geotrack/campaign/photometric.hpp"
 
@@ -19,24 +20,8 @@ namespace {
 using namespace geotrack;
 using namespace geotrack::campaign;
 
-const cv::Mat& scene() {
-  static const cv::Mat img = [] {
-    cv::setNumThreads(1);  // one thread, as each of the campaign's workers
-    return cv::imread((std::filesystem::path(GEOTRACK_DATA_DIR) / "songdo-scenes" / "00003.jpg").string(), cv::IMREAD_COLOR);
-  }();
-  return img;
-}
-
-/// The campaign's draws: seed 0, 20 trials (k = 1 / 3 / 5 as drawn).
-const std::vector<DistortionDraw>& draws() {
-  static const std::vector<DistortionDraw> d = [] {
-    Rng rng(0);
-    std::vector<DistortionDraw> v;
-    for (int i = 0; i < 20; ++i) v.push_back(draw_distortion(rng, 3840, 2160));
-    return v;
-  }();
-  return d;
-}
+const cv::Mat& scene() { return bench::songdo_scene("00003.jpg"); }
+const std::vector<DistortionDraw>& draws() { return bench::campaign_draws(); }
 
 /// range(0): blur kernel (1, 3, 5) or 0 for the drawn mix; range(1): 0 reference (baseline),
 /// 1 portable (cv::cvtColor on strips), 2 AVX-512 (one-pass colour stage), 3 AVX-512 with cv::cvtColor on strips.

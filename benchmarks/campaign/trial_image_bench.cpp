@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "campaign_fixture.hpp"
 #include "geotrack/campaign/distortion.hpp"
 
 namespace {
@@ -20,23 +21,8 @@ namespace {
 using namespace geotrack;
 using namespace geotrack::campaign;
 
-const cv::Mat& scene() {
-  static const cv::Mat img = [] {
-    cv::setNumThreads(1);  // one thread, as each of the campaign's workers
-    return cv::imread((std::filesystem::path(GEOTRACK_DATA_DIR) / "songdo-scenes" / "00972.jpg").string(), cv::IMREAD_COLOR);
-  }();
-  return img;
-}
-
-const std::vector<DistortionDraw>& draws() {
-  static const std::vector<DistortionDraw> d = [] {
-    Rng rng(0);
-    std::vector<DistortionDraw> v;
-    for (int i = 0; i < 20; ++i) v.push_back(draw_distortion(rng, 3840, 2160));
-    return v;
-  }();
-  return d;
-}
+const cv::Mat& scene() { return bench::songdo_scene("00972.jpg"); }
+const std::vector<DistortionDraw>& draws() { return bench::campaign_draws(); }
 
 /// range(0): 0 cv::warpPerspective + cvtColor (baseline), 1 warp_perspective_grey portable, 2 AVX-512.
 void BM_warp_grey(benchmark::State& state) {

@@ -21,8 +21,10 @@ inline const cv::Mat& songdo_scene(const std::string& name) {
   auto it = cache.find(name);
   if (it == cache.end()) {
     cv::setNumThreads(1);
-    it = cache.emplace(name, cv::imread((std::filesystem::path(GEOTRACK_DATA_DIR) / "songdo-scenes" / name).string(),
-                                        cv::IMREAD_COLOR)).first;
+    it = cache
+             .emplace(name, cv::imread((std::filesystem::path(GEOTRACK_DATA_DIR) / "songdo-scenes" / name).string(),
+                                       cv::IMREAD_COLOR))
+             .first;
   }
   return it->second;
 }

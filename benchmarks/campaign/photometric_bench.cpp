@@ -41,7 +41,8 @@ void BM_photometric(benchmark::State& state) {
   scratch.options.path = impl >= 2 ? PhotometricPath::avx512 : PhotometricPath::portable;
   scratch.options.hsv = impl == 3 ? HsvMode::opencv : HsvMode::automatic;
   cv::Mat out;
-  if (impl > 0) (void)apply_photometric_into(img, photometric_change(draws()[0]), out, scratch);  // once-per-process check
+  if (impl > 0)
+    (void)apply_photometric_into(img, photometric_change(draws()[0]), out, scratch);  // once-per-process check
   std::size_t i = 0;
   for (auto _ : state) {
     PhotometricChange p = photometric_change(draws()[i++ % draws().size()]);
@@ -55,7 +56,10 @@ void BM_photometric(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.counters["fallbacks"] = static_cast<double>(scratch.fallbacks);
-  state.SetLabel(impl == 0 ? "opencv chain (baseline)" : impl == 1 ? "strips portable" : impl == 2 ? "strips avx512" : "strips avx512, cvtColor");
+  state.SetLabel(impl == 0   ? "opencv chain (baseline)"
+                 : impl == 1 ? "strips portable"
+                 : impl == 2 ? "strips avx512"
+                             : "strips avx512, cvtColor");
 }
 
 }  // namespace

@@ -43,7 +43,9 @@ void BM_warp_grey(benchmark::State& state) {
     benchmark::DoNotOptimize(grey.data);
     benchmark::ClobberMemory();
   }
-  state.SetLabel(impl == 0 ? "cv::warpPerspective + cvtColor (baseline)" : impl == 1 ? "one pass, portable" : "one pass, avx512");
+  state.SetLabel(impl == 0   ? "cv::warpPerspective + cvtColor (baseline)"
+                 : impl == 1 ? "one pass, portable"
+                             : "one pass, avx512");
 }
 
 /// The trial image the runner gives the registrars: range(0) 0 colour (cv::warpPerspective), 1 grey.
@@ -63,6 +65,16 @@ void BM_trial_image(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_warp_grey)->ArgNames({"impl"})->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_trial_image)->ArgNames({"grey"})->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_warp_grey)
+    ->ArgNames({"impl"})
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_trial_image)
+    ->ArgNames({"grey"})
+    ->DenseRange(0, 1)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK_MAIN();

@@ -62,8 +62,9 @@ BENCHMARK(BM_Unsliced)->Unit(benchmark::kMillisecond);
 /// Sliced at 640 px, overlap 0.2, with the full-frame pass (SAHI's defaults); arg 0 = NMM, 1 = NMS.
 void BM_Sliced(benchmark::State& state) {
   const cv::Mat f = frame_4k();
-  SlicedDetector<FixedInputDetector> d(FixedInputDetector{},
-                                       {.slice_size = 640, .overlap = 0.2, .merge = state.range(0) == 0 ? SliceMerge::nmm : SliceMerge::nms});
+  SlicedDetector<FixedInputDetector> d(
+      FixedInputDetector{},
+      {.slice_size = 640, .overlap = 0.2, .merge = state.range(0) == 0 ? SliceMerge::nmm : SliceMerge::nms});
   std::size_t n = 0;
   for (auto _ : state) benchmark::DoNotOptimize(n = d.detect(f, 0).size());
   state.counters["detections"] = static_cast<double>(n);

@@ -59,13 +59,17 @@ void BM_Heading(benchmark::State& st) {
   timed(st, [](const Fixture& f) { benchmark::DoNotOptimize(traffic::dataset_motion(f.in.table).heading_deg.data()); });
 }
 void BM_LaneRelations(benchmark::State& st) {
-  timed(st, [](const Fixture& f) { benchmark::DoNotOptimize(traffic::lane_relations(f.in.table, f.motion).dhw_m.data()); });
+  timed(st,
+        [](const Fixture& f) { benchmark::DoNotOptimize(traffic::lane_relations(f.in.table, f.motion).dhw_m.data()); });
 }
 void BM_Kepler(benchmark::State& st) {
-  timed(st, [](const Fixture& f) { (void)exports::write_kepler_trips(f.in, f.dir / "trips.geojson", {.utc_offset_h = 9}, f.prov); });
+  timed(st, [](const Fixture& f) {
+    (void)exports::write_kepler_trips(f.in, f.dir / "trips.geojson", {.utc_offset_h = 9}, f.prov);
+  });
 }
 void BM_Sumo(benchmark::State& st) {
-  timed(st, [](const Fixture& f) { (void)exports::write_sumo_fcd(f.in, f.motion, f.dir / "fcd.xml", {}, f.prov, &f.rel); });
+  timed(st,
+        [](const Fixture& f) { (void)exports::write_sumo_fcd(f.in, f.motion, f.dir / "fcd.xml", {}, f.prov, &f.rel); });
 }
 void BM_Levelx(benchmark::State& st) {
   timed(st, [](const Fixture& f) { (void)exports::write_levelx(f.in, f.motion, f.rel, f.dir / "levelx", {}, f.prov); });
@@ -89,9 +93,15 @@ BENCHMARK(BM_Mot)->Name("Export/mot")->Unit(benchmark::kMillisecond);
 void BM_Gis(benchmark::State& st, exports::GisOptions::Format fmt, const char* name) {
   timed(st, [&](const Fixture& f) { (void)exports::write_gis(f.in, f.motion, f.dir / name, {.format = fmt}, f.prov); });
 }
-BENCHMARK_CAPTURE(BM_Gis, gpkg, exports::GisOptions::Format::gpkg, "u.gpkg")->Name("Export/gpkg")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Gis, geojson, exports::GisOptions::Format::geojson, "u.geojson")->Name("Export/geojson")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Gis, fgb, exports::GisOptions::Format::flatgeobuf, "u.fgb")->Name("Export/fgb")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Gis, gpkg, exports::GisOptions::Format::gpkg, "u.gpkg")
+    ->Name("Export/gpkg")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Gis, geojson, exports::GisOptions::Format::geojson, "u.geojson")
+    ->Name("Export/geojson")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Gis, fgb, exports::GisOptions::Format::flatgeobuf, "u.fgb")
+    ->Name("Export/fgb")
+    ->Unit(benchmark::kMillisecond);
 #endif
 }  // namespace
 

@@ -114,7 +114,8 @@ void BM_SimdOrb(benchmark::State& state) {
 }
 BENCHMARK(BM_SimdOrb)
     ->ArgsProduct({{2000, 4000},
-                   {static_cast<int>(OrbPath::avx512), static_cast<int>(OrbPath::avx2), static_cast<int>(OrbPath::portable)}})
+                   {static_cast<int>(OrbPath::avx512), static_cast<int>(OrbPath::avx2),
+                    static_cast<int>(OrbPath::portable)}})
     ->ArgNames({"features", "path"})
     ->Unit(benchmark::kMillisecond);
 
@@ -132,9 +133,10 @@ void BM_OpenCV_ORB_steps(benchmark::State& state) {
       levels[0] = in.grey;
       for (int l = 1; l < 8; ++l) {
         const float s = std::pow(1.2f, static_cast<float>(l));
-        cv::resize(levels[static_cast<std::size_t>(l - 1)], levels[static_cast<std::size_t>(l)],
-                   cv::Size(cvRound(static_cast<float>(in.grey.cols) / s), cvRound(static_cast<float>(in.grey.rows) / s)), 0, 0,
-                   cv::INTER_LINEAR_EXACT);
+        cv::resize(
+            levels[static_cast<std::size_t>(l - 1)], levels[static_cast<std::size_t>(l)],
+            cv::Size(cvRound(static_cast<float>(in.grey.cols) / s), cvRound(static_cast<float>(in.grey.rows) / s)), 0,
+            0, cv::INTER_LINEAR_EXACT);
       }
       benchmark::DoNotOptimize(levels.back().data);
     } else {

@@ -11,11 +11,14 @@ using geotrack::bench::KnnDescriptors;
 /// ORB 4000 on the half-size scene (reference) and ORB 2000 on a warped copy (current frame);
 /// random descriptors when the real data is absent.
 const KnnDescriptors& descriptors() {
-  static const KnnDescriptors d = geotrack::bench::knn_descriptors([](int n) { return cv::ORB::create(n); }, 32, CV_8U, 256);
+  static const KnnDescriptors d =
+      geotrack::bench::knn_descriptors([](int n) { return cv::ORB::create(n); }, 32, CV_8U, 256);
   return d;
 }
 
-void BM_OpenCV_BFMatcher(benchmark::State& state) { geotrack::bench::time_bf_matcher(state, descriptors(), cv::NORM_HAMMING); }
+void BM_OpenCV_BFMatcher(benchmark::State& state) {
+  geotrack::bench::time_bf_matcher(state, descriptors(), cv::NORM_HAMMING);
+}
 BENCHMARK(BM_OpenCV_BFMatcher)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BinaryKnn(benchmark::State& state) {

@@ -13,11 +13,14 @@ using geotrack::bench::KnnDescriptors;
 /// SIFT 4000 on the half-size scene (reference) and SIFT 2000 on a warped copy (current frame);
 /// random 128-wide descriptors when the real data is absent.
 const KnnDescriptors& descriptors() {
-  static const KnnDescriptors d = geotrack::bench::knn_descriptors([](int n) { return cv::SIFT::create(n); }, 128, CV_32F, 100);
+  static const KnnDescriptors d =
+      geotrack::bench::knn_descriptors([](int n) { return cv::SIFT::create(n); }, 128, CV_32F, 100);
   return d;
 }
 
-void BM_OpenCV_BFMatcher_L2(benchmark::State& state) { geotrack::bench::time_bf_matcher(state, descriptors(), cv::NORM_L2); }
+void BM_OpenCV_BFMatcher_L2(benchmark::State& state) {
+  geotrack::bench::time_bf_matcher(state, descriptors(), cv::NORM_L2);
+}
 BENCHMARK(BM_OpenCV_BFMatcher_L2)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FloatKnn(benchmark::State& state) {

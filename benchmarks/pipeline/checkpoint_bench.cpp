@@ -28,7 +28,8 @@
 namespace {
 
 using namespace geotrack;
-using P = pipeline::Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>, registration::PaperRegistrar>;
+using P = pipeline::Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>,
+                             registration::PaperRegistrar>;
 
 struct Setup {
   std::vector<cv::Mat> frames;
@@ -59,9 +60,10 @@ Setup& setup() {
       for (const auto& b : boxes) dk.push_back({{b.box.cx + dx, b.box.cy + dy, b.box.w, b.box.h}, b.class_id, 0.85});
       d.dets[k] = std::move(dk);
     }
-    d.pipeline = std::make_unique<P>(detection::ReplayDetector::from_table(d.dets), tracking::BotSort<tracking::SparseOptFlowGmc>(),
-                                     registration::PaperRegistrar());
-    for (; d.next < 8; ++d.next) d.sink.on_frame(d.pipeline->process(d.frames[static_cast<std::size_t>(d.next)], d.next));
+    d.pipeline = std::make_unique<P>(detection::ReplayDetector::from_table(d.dets),
+                                     tracking::BotSort<tracking::SparseOptFlowGmc>(), registration::PaperRegistrar());
+    for (; d.next < 8; ++d.next)
+      d.sink.on_frame(d.pipeline->process(d.frames[static_cast<std::size_t>(d.next)], d.next));
     return d;
   }();
   return s;
@@ -81,7 +83,8 @@ void BM_Frame(benchmark::State& state) {
     benchmark::DoNotOptimize(r.tracks.size());
     ++n;
   }
-  s.frame_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(std::max<std::int64_t>(1, n));
+  s.frame_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+              static_cast<double>(std::max<std::int64_t>(1, n));
   state.counters["frame_ms"] = s.frame_s * 1e3;
 }
 
@@ -91,7 +94,8 @@ void BM_Checkpoint(benchmark::State& state) {
     state.SkipWithError("songdo-scenes not found");
     return;
   }
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("geotrack-ckpt-bench-" + std::to_string(std::random_device{}()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("geotrack-ckpt-bench-" + std::to_string(std::random_device{}()));
   pipeline::CheckpointStore store(dir);
   store.start_fresh();
   const pipeline::CheckpointKey key{GEOTRACK_VERSION_STRING, "bench input", "bench config"};

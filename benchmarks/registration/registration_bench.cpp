@@ -95,7 +95,8 @@ void BM_Resize(benchmark::State& state) {
 void BM_Detect(benchmark::State& state) {
   if (!setup(state)) return;
   features::Orb orb;
-  for (auto _ : state) benchmark::DoNotOptimize(orb.detect_and_compute(inputs().cur_small, inputs().cur_small_mask, 2000));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(orb.detect_and_compute(inputs().cur_small, inputs().cur_small_mask, 2000));
 }
 void BM_Match(benchmark::State& state) {
   if (!setup(state)) return;
@@ -132,8 +133,10 @@ void BM_ReferenceSequenceBaseline(benchmark::State& state) {
     cv::Mat mask(grey.size(), CV_8UC1, cv::Scalar(255));
     for (const Box& b : in.cur_boxes) {
       const double w = b.w * 1.15, h = b.h * 1.15;
-      const int x1 = std::max(0, static_cast<int>(b.cx - w / 2)), x2 = std::min(grey.cols, static_cast<int>(b.cx + w / 2));
-      const int y1 = std::max(0, static_cast<int>(b.cy - h / 2)), y2 = std::min(grey.rows, static_cast<int>(b.cy + h / 2));
+      const int x1 = std::max(0, static_cast<int>(b.cx - w / 2)),
+                x2 = std::min(grey.cols, static_cast<int>(b.cx + w / 2));
+      const int y1 = std::max(0, static_cast<int>(b.cy - h / 2)),
+                y2 = std::min(grey.rows, static_cast<int>(b.cy + h / 2));
       if (x1 < x2 && y1 < y2) mask(cv::Range(y1, y2), cv::Range(x1, x2)).setTo(0);
     }
     cv::resize(grey, g, cv::Size(), 0.5, 0.5, cv::INTER_LINEAR);
@@ -152,7 +155,14 @@ void BM_ReferenceSequenceBaseline(benchmark::State& state) {
   }
 }
 
-#define GEOTRACK_STEP(fn) BENCHMARK(fn)->ArgName("threads")->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()
+#define GEOTRACK_STEP(fn)             \
+  BENCHMARK(fn)                       \
+      ->ArgName("threads")            \
+      ->Arg(2)                        \
+      ->Arg(1)                        \
+      ->Unit(benchmark::kMillisecond) \
+      ->UseRealTime()                 \
+      ->MeasureProcessCPUTime()
 GEOTRACK_STEP(BM_Grey);
 GEOTRACK_STEP(BM_Mask);
 GEOTRACK_STEP(BM_Resize);

@@ -96,8 +96,20 @@ void run(benchmark::State& state) {
 
 void BM_Throughput_OpenCV(benchmark::State& state) { run<registration::PaperRegistrar>(state); }
 void BM_Throughput_Fast(benchmark::State& state) { run<registration::FastRegistrar>(state); }
-BENCHMARK(BM_Throughput_OpenCV)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(BM_Throughput_Fast)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_Throughput_OpenCV)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
+BENCHMARK(BM_Throughput_Fast)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 }  // namespace
 

@@ -59,7 +59,8 @@ inline void save_cache(const char* path, int n, const std::vector<Trial>& v) {
   for (const auto& t : v) {
     const std::size_t m = t.corr.size();
     f.write(reinterpret_cast<const char*>(&m), sizeof m);
-    f.write(reinterpret_cast<const char*>(t.corr.data()), static_cast<std::streamsize>(m * sizeof(robust::Correspondence)));
+    f.write(reinterpret_cast<const char*>(t.corr.data()),
+            static_cast<std::streamsize>(m * sizeof(robust::Correspondence)));
     f.write(reinterpret_cast<const char*>(t.truth.data()), sizeof(double) * 9);
     f.write(reinterpret_cast<const char*>(&t.w), sizeof t.w).write(reinterpret_cast<const char*>(&t.h), sizeof t.h);
   }

@@ -41,9 +41,9 @@ void run_fitter(benchmark::State& state, F& fitter) {
   state.counters["hea_2px"] = geotrack::metrics::hea(ce, 2.0);
   state.counters["median_ce_px"] = geotrack::metrics::median(ce);
   state.counters["trials"] = static_cast<double>(trials.size());
-  state.counters["ms_per_fit"] = benchmark::Counter(static_cast<double>(trials.size()) * 1e-3,
-                                                    benchmark::Counter::kIsIterationInvariantRate |
-                                                        benchmark::Counter::kInvert);
+  state.counters["ms_per_fit"] =
+      benchmark::Counter(static_cast<double>(trials.size()) * 1e-3,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_OpenCV(benchmark::State& state) {
@@ -68,7 +68,11 @@ void BM_Geotrack(benchmark::State& state) {
   run_fitter(state, f);
   state.SetLabel(std::string(state.range(0) == 0 ? "MAGSAC++" : "MSAC") + (o.ransac.sprt ? "+SPRT" : ""));
 }
-BENCHMARK(BM_Geotrack)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"msac", "sprt"})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Geotrack)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"msac", "sprt"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 

@@ -27,10 +27,13 @@ std::filesystem::path data(const char* rel) { return std::filesystem::path(GEOTR
 /// scores in [0.3, 0.95]; `frames` frames.
 std::vector<Detections> synthetic(int n, int frames) {
   Rng rng(static_cast<std::uint32_t>(n));
-  struct Obj { double x, y, vx, vy, w, h; };
+  struct Obj {
+    double x, y, vx, vy, w, h;
+  };
   std::vector<Obj> objs(static_cast<std::size_t>(n));
   for (auto& o : objs)
-    o = {rng.uniform(100, 3740), rng.uniform(100, 2060), rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(40, 100), rng.uniform(20, 45)};
+    o = {rng.uniform(100, 3740), rng.uniform(100, 2060), rng.uniform(-8, 8),
+         rng.uniform(-8, 8),     rng.uniform(40, 100),   rng.uniform(20, 45)};
   std::vector<Detections> out(static_cast<std::size_t>(frames));
   for (auto& f : out) {
     for (auto& o : objs) {
@@ -38,8 +41,8 @@ std::vector<Detections> synthetic(int n, int frames) {
       if (o.x < 50 || o.x > 3790) o.vx = -o.vx;
       if (o.y < 50 || o.y > 2110) o.vy = -o.vy;
       if (rng.uniform(0, 1) < 0.05) continue;
-      f.push_back({Box{o.x + rng.standard_normal(), o.y + rng.standard_normal(), o.w * (1 + 0.02 * rng.standard_normal()),
-                       o.h * (1 + 0.02 * rng.standard_normal())},
+      f.push_back({Box{o.x + rng.standard_normal(), o.y + rng.standard_normal(),
+                       o.w * (1 + 0.02 * rng.standard_normal()), o.h * (1 + 0.02 * rng.standard_normal())},
                    0, rng.uniform(0.3, 0.95)});
     }
   }
@@ -59,7 +62,8 @@ const std::vector<Detections>& geotrax_frames() {
       if (f.size() < 12) continue;
       m[io::parse_int(f[0], {})].push_back({Box{io::parse_double(f[2], {}), io::parse_double(f[3], {}),
                                                 io::parse_double(f[4], {}), io::parse_double(f[5], {})},
-                                            static_cast<ClassId>(io::parse_int(f[10], {})), io::parse_double(f[11], {})});
+                                            static_cast<ClassId>(io::parse_int(f[10], {})),
+                                            io::parse_double(f[11], {})});
     }
     for (auto& [k, d] : m) out.push_back(std::move(d));
     return out;
@@ -93,13 +97,29 @@ void BM_Synthetic(benchmark::State& state) {
   if (!cache.count(n)) cache[n] = synthetic(n, 150);
   run_sequence<T>(state, cache[n]);
 }
-BENCHMARK_TEMPLATE(BM_Synthetic, tracking::BotSort<>)->Name("BoTSORT/synthetic")->Arg(50)->Arg(130)->Arg(300)->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_Synthetic, tracking::ByteTrack)->Name("ByteTrack/synthetic")->Arg(50)->Arg(130)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Synthetic, tracking::BotSort<>)
+    ->Name("BoTSORT/synthetic")
+    ->Arg(50)
+    ->Arg(130)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Synthetic, tracking::ByteTrack)
+    ->Name("ByteTrack/synthetic")
+    ->Arg(50)
+    ->Arg(130)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond);
 
 template <class T>
-void BM_Geotrax(benchmark::State& state) { run_sequence<T>(state, geotrax_frames()); }
-BENCHMARK_TEMPLATE(BM_Geotrax, tracking::BotSort<>)->Name("BoTSORT/geotrax_sample_150_frames")->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_Geotrax, tracking::ByteTrack)->Name("ByteTrack/geotrax_sample_150_frames")->Unit(benchmark::kMillisecond);
+void BM_Geotrax(benchmark::State& state) {
+  run_sequence<T>(state, geotrax_frames());
+}
+BENCHMARK_TEMPLATE(BM_Geotrax, tracking::BotSort<>)
+    ->Name("BoTSORT/geotrax_sample_150_frames")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Geotrax, tracking::ByteTrack)
+    ->Name("ByteTrack/geotrax_sample_150_frames")
+    ->Unit(benchmark::kMillisecond);
 
 /// The first association's problem on the geo-trax sample: fused costs of 130 tracks x 130 dets.
 struct CostProblem {

@@ -52,7 +52,8 @@ void BM_Postprocess_files(benchmark::State& st) {
     rows = t.size();
     const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
                                      geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
-    const auto stamps = geotrack::io::frame_timestamps(geotrack::io::read_flight_log(kDir / "U_video_cut_flightlog.csv"));
+    const auto stamps =
+        geotrack::io::frame_timestamps(geotrack::io::read_flight_log(kDir / "U_video_cut_flightlog.csv"));
     geotrack::io::write_dataset(out, geotrack::traffic::postprocess(std::move(t), chain, {}, {.timestamps = &stamps}));
   }
   std::filesystem::remove(out);
@@ -70,9 +71,15 @@ void BM_Stage(benchmark::State& st) {
   const auto d = geotrack::traffic::postprocess(t, chain, {});
   for (auto _ : st) {
     switch (st.range(0)) {
-      case 0: benchmark::DoNotOptimize(geotrack::io::parse_tracks("U_video_cut.txt", text).size()); break;
-      case 1: benchmark::DoNotOptimize(geotrack::traffic::postprocess(t, chain, {}).size()); break;
-      case 2: benchmark::DoNotOptimize(geotrack::io::format_dataset(d).size()); break;
+      case 0:
+        benchmark::DoNotOptimize(geotrack::io::parse_tracks("U_video_cut.txt", text).size());
+        break;
+      case 1:
+        benchmark::DoNotOptimize(geotrack::traffic::postprocess(t, chain, {}).size());
+        break;
+      case 2:
+        benchmark::DoNotOptimize(geotrack::io::format_dataset(d).size());
+        break;
       case 4: {
         double acc = 0;
         for (std::size_t i = 0; i < t.size(); ++i) acc += chain.georeference({t.cx_s[i], t.cy_s[i]}).local.x();

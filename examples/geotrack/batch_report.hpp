@@ -36,27 +36,38 @@ inline constexpr const char* kStatuses[] = {"ok", "damaged", "truncated", "faile
 
 /// One video's record.
 struct VideoStatus {
-  std::string video;           ///< the video's path as discovered
+  std::string video;  ///< the video's path as discovered
   std::string status = "pending";
-  std::string stage;           ///< the stage that failed or is running ('' when done)
-  long long frames = 0;        ///< frames processed (extract, over all resumed runs)
-  long long last_frame = -1;   ///< the last frame processed (where a truncated video stopped)
+  std::string stage;          ///< the stage that failed or is running ('' when done)
+  long long frames = 0;       ///< frames processed (extract, over all resumed runs)
+  long long last_frame = -1;  ///< the last frame processed (where a truncated video stopped)
   long long frames_in_container = -1;
   std::string skipped_frames;  ///< ranges of frames skipped as damaged, e.g. "30-35, 41"
   long long skipped_count = 0;
-  std::string message;         ///< the error, or why the video stopped early
-  double wall_s = 0;           ///< time spent on this video by the last attempt (s)
+  std::string message;            ///< the error, or why the video stopped early
+  double wall_s = 0;              ///< time spent on this video by the last attempt (s)
   std::string started, finished;  ///< local ISO times of the last attempt
-  int attempts = 0;            ///< how many times a batch started this video
+  int attempts = 0;               ///< how many times a batch started this video
   std::string shard, host, job;   ///< who processed it last (job: SLURM_JOB_ID/_ARRAY_JOB_ID_TASK)
 };
 
 [[nodiscard]] inline nlohmann::json to_json(const VideoStatus& s) {
-  return {{"video", s.video},     {"status", s.status},           {"stage", s.stage},
-          {"frames", s.frames},   {"last_frame", s.last_frame},   {"frames_in_container", s.frames_in_container},
-          {"skipped_frames", s.skipped_frames}, {"skipped_count", s.skipped_count}, {"message", s.message},
-          {"wall_s", s.wall_s},   {"started", s.started},         {"finished", s.finished},
-          {"attempts", s.attempts}, {"shard", s.shard},           {"host", s.host}, {"job", s.job}};
+  return {{"video", s.video},
+          {"status", s.status},
+          {"stage", s.stage},
+          {"frames", s.frames},
+          {"last_frame", s.last_frame},
+          {"frames_in_container", s.frames_in_container},
+          {"skipped_frames", s.skipped_frames},
+          {"skipped_count", s.skipped_count},
+          {"message", s.message},
+          {"wall_s", s.wall_s},
+          {"started", s.started},
+          {"finished", s.finished},
+          {"attempts", s.attempts},
+          {"shard", s.shard},
+          {"host", s.host},
+          {"job", s.job}};
 }
 
 [[nodiscard]] inline VideoStatus status_from_json(const nlohmann::json& j) {
@@ -92,7 +103,8 @@ struct VideoStatus {
   for (const char* v : {"SLURM_ARRAY_JOB_ID", "SLURM_JOB_ID", "PBS_JOBID", "JOB_ID", "AWS_BATCH_JOB_ID", "LSB_JOBID"}) {
     if (const char* x = std::getenv(v); x && *x) {
       std::string s = std::string(v) + "=" + x;
-      if (const char* t = std::getenv("SLURM_ARRAY_TASK_ID"); t && std::string(v).rfind("SLURM_ARRAY", 0) == 0) s += "_" + std::string(t);
+      if (const char* t = std::getenv("SLURM_ARRAY_TASK_ID"); t && std::string(v).rfind("SLURM_ARRAY", 0) == 0)
+        s += "_" + std::string(t);
       return s;
     }
   }
@@ -145,7 +157,8 @@ class BatchRecords {
     j["generated"] = iso_now();
     j["videos_total"] = all.size();
     j["counts"] = counts;
-    j["complete"] = counts["ok"] + counts["damaged"] + counts["truncated"] + counts["failed"] == static_cast<int>(all.size());
+    j["complete"] =
+        counts["ok"] + counts["damaged"] + counts["truncated"] + counts["failed"] == static_cast<int>(all.size());
     j["videos"] = nlohmann::json::array();
     for (const auto& s : all) j["videos"].push_back(to_json(s));
     io::write_file_atomic(report_json(), j.dump(2) + "\n");
@@ -155,7 +168,8 @@ class BatchRecords {
   }
 
   /// The readable table: a line per video that is not ok first, then the counts.
-  [[nodiscard]] static std::string summary(const std::vector<VideoStatus>& all, const std::map<std::string, int>& counts) {
+  [[nodiscard]] static std::string summary(const std::vector<VideoStatus>& all,
+                                           const std::map<std::string, int>& counts) {
     std::string out = "geotrack batch report (" + iso_now() + "): " + std::to_string(all.size()) + " videos:";
     const char* sep = " ";
     for (const char* s : kStatuses)
@@ -164,8 +178,8 @@ class BatchRecords {
     std::size_t w = 5;
     for (const auto& s : all) w = std::max(w, s.video.size());
     char line[512];
-    std::snprintf(line, sizeof line, "%-*s  %-9s  %8s  %9s  %s\n", static_cast<int>(std::min<std::size_t>(w, 200)), "video", "status",
-                  "frames", "time [s]", "message");
+    std::snprintf(line, sizeof line, "%-*s  %-9s  %8s  %9s  %s\n", static_cast<int>(std::min<std::size_t>(w, 200)),
+                  "video", "status", "frames", "time [s]", "message");
     out += line;
     std::vector<const VideoStatus*> order;
     for (const auto& s : all) order.push_back(&s);
@@ -175,10 +189,11 @@ class BatchRecords {
     for (const VideoStatus* s : order) {
       std::string msg = s->message;
       if (!s->skipped_frames.empty()) msg = "skipped frames " + s->skipped_frames + (msg.empty() ? "" : "; " + msg);
-      if (s->status == "truncated" && s->last_frame >= 0) msg = "stopped after frame " + std::to_string(s->last_frame) + ": " + msg;
+      if (s->status == "truncated" && s->last_frame >= 0)
+        msg = "stopped after frame " + std::to_string(s->last_frame) + ": " + msg;
       if (!s->stage.empty() && (s->status == "failed" || s->status == "running")) msg = s->stage + ": " + msg;
-      std::snprintf(line, sizeof line, "%-*s  %-9s  %8lld  %9.1f  ", static_cast<int>(std::min<std::size_t>(w, 200)), s->video.c_str(),
-                    s->status.c_str(), s->frames, s->wall_s);
+      std::snprintf(line, sizeof line, "%-*s  %-9s  %8lld  %9.1f  ", static_cast<int>(std::min<std::size_t>(w, 200)),
+                    s->video.c_str(), s->status.c_str(), s->frames, s->wall_s);
       out += line + msg + "\n";
     }
     return out;

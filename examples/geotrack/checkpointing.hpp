@@ -20,7 +20,9 @@
 namespace geotrack::cli {
 
 /// `<out>/<stem>.checkpoint/`: removed once the outputs are written.
-[[nodiscard]] inline std::filesystem::path checkpoint_dir(const OutputPaths& out) { return out.dir / (out.stem + ".checkpoint"); }
+[[nodiscard]] inline std::filesystem::path checkpoint_dir(const OutputPaths& out) {
+  return out.dir / (out.stem + ".checkpoint");
+}
 
 /// The configuration's part of a checkpoint's key: every setting that changes extract's outputs
 /// (frame range, extraction, stabilisation, tracking, detection), not those that do not (the
@@ -50,8 +52,10 @@ class TapSource {
   }
   [[nodiscard]] pipeline::VideoInfo info() const { return s_.info(); }
   [[nodiscard]] double decode_ms() const {
-    if constexpr (requires { s_.decode_ms(); }) return s_.decode_ms();
-    else return 0.0;
+    if constexpr (requires { s_.decode_ms(); })
+      return s_.decode_ms();
+    else
+      return 0.0;
   }
 
   /// The decoder's picture of a frame passed on and not yet settled, when it was decoded to its

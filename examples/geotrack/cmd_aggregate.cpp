@@ -31,8 +31,10 @@ geotrack::io::AggregateInput parse_input(const std::string& s) {
 
 void setup(CLI::App& app) {
   auto args = std::make_shared<Args>();
-  auto* c = app.add_subcommand("aggregate", "Merge per-video dataset CSVs of one session across drones (Local_Time, Drone_ID, unique IDs)");
-  c->add_option("inputs", args->inputs, "Per-video CSVs as PATH[:DRONE_ID] (default drone: a D<n> folder in the path), merged in this order")
+  auto* c = app.add_subcommand(
+      "aggregate", "Merge per-video dataset CSVs of one session across drones (Local_Time, Drone_ID, unique IDs)");
+  c->add_option("inputs", args->inputs,
+                "Per-video CSVs as PATH[:DRONE_ID] (default drone: a D<n> folder in the path), merged in this order")
       ->required();
   c->add_option("--out,-o", args->out, "Aggregated CSV, e.g. 2022-10-04_S_AM1.csv (written atomically)")->required();
   c->callback([args] {

@@ -86,9 +86,10 @@ std::vector<fs::path> discover(const fs::path& input, const Discovery& d) {
 
 /// Replaces {dir}, {stem}, {name} and {out} in a per-video path template.
 std::string expand(std::string t, const fs::path& video, const OutputPaths& out) {
-  const std::pair<std::string, std::string> keys[] = {
-      {"{dir}", video.parent_path().string()}, {"{stem}", video.stem().string()},
-      {"{name}", video.filename().string()}, {"{out}", out.dir.string()}};
+  const std::pair<std::string, std::string> keys[] = {{"{dir}", video.parent_path().string()},
+                                                      {"{stem}", video.stem().string()},
+                                                      {"{name}", video.filename().string()},
+                                                      {"{out}", out.dir.string()}};
   for (const auto& [k, v] : keys)
     for (std::size_t p; (p = t.find(k)) != std::string::npos;) t.replace(p, k.size(), v);
   return t;
@@ -104,12 +105,12 @@ struct BatchOptions {
   std::string geo_transf = "{out}/{stem}_geo_transf.txt", ortho_params, ortho_format;
   Discovery discovery;
   std::vector<std::string> extract_args, georeference_args;
-  int shards = 0;                     ///< --shards N: the count for array indices without one
-  std::int64_t checkpoint_every = -1; ///< --checkpoint-every for every extract (-1 = not given)
-  bool no_retry = false;              ///< do not retry videos recorded as failed, damaged or truncated
-  std::string report_dir;             ///< '' = the output folder (absolute) or <input folder>/<output folder>
-  SlurmScript slurm{.tasks = 0};      ///< --slurm-script N (0 = off) and its #SBATCH values
-  std::string script_out;             ///< where the script goes ('' = <report dir>/geotrack_batch.sbatch)
+  int shards = 0;                      ///< --shards N: the count for array indices without one
+  std::int64_t checkpoint_every = -1;  ///< --checkpoint-every for every extract (-1 = not given)
+  bool no_retry = false;               ///< do not retry videos recorded as failed, damaged or truncated
+  std::string report_dir;              ///< '' = the output folder (absolute) or <input folder>/<output folder>
+  SlurmScript slurm{.tasks = 0};       ///< --slurm-script N (0 = off) and its #SBATCH values
+  std::string script_out;              ///< where the script goes ('' = <report dir>/geotrack_batch.sbatch)
 };
 
 /// The report folder: --report-dir, else an absolute output folder, else the output folder
@@ -131,16 +132,17 @@ void write_slurm_script(const BatchOptions& o, const fs::path& reports) {
   if (ec) throw make_error({"/proc/self/exe"}, "cannot find the geotrack program for the script");
   const auto& argv = program_args();
   std::vector<std::string> args(argv.begin() + (argv.empty() ? 0 : 1), argv.end());
-  s.batch_args = strip_options(args, {"--slurm-script", "--partition", "--time", "--cpus", "--mem", "--script-out", "--shard", "--shards"},
-                               {"--dry-run"});
+  s.batch_args = strip_options(
+      args, {"--slurm-script", "--partition", "--time", "--cpus", "--mem", "--script-out", "--shard", "--shards"},
+      {"--dry-run"});
   const fs::path out = o.script_out.empty() ? reports / "geotrack_batch.sbatch" : fs::path(o.script_out);
   fs::create_directories(s.log_dir);
   io::write_file_atomic(out, slurm_script(s));
   fs::permissions(out, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
   std::printf("%s\n", out.string().c_str());
   if (!global_options().quiet)
-    std::fprintf(stderr, "batch: wrote a %d-task Slurm job array to %s (logs in %s); submit it with: sbatch %s\n", s.tasks,
-                 out.string().c_str(), s.log_dir.string().c_str(), shell_quote(out.string()).c_str());
+    std::fprintf(stderr, "batch: wrote a %d-task Slurm job array to %s (logs in %s); submit it with: sbatch %s\n",
+                 s.tasks, out.string().c_str(), s.log_dir.string().c_str(), shell_quote(out.string()).c_str());
 }
 
 /// The extract summary's fields in the video's record.
@@ -176,7 +178,8 @@ BatchOptions with_folder_defaults(const BatchOptions& given, const fs::path& vid
     o.ortho_params = (dir / "ortho_affine.txt").string(), o.ortho_format = "text";
     if (o.geo_transf == BatchOptions{}.geo_transf) o.geo_transf = "{dir}/geo_transf.txt";
   }
-  const bool seg_given = std::find(o.georeference_args.begin(), o.georeference_args.end(), "--segmentation") != o.georeference_args.end();
+  const bool seg_given =
+      std::find(o.georeference_args.begin(), o.georeference_args.end(), "--segmentation") != o.georeference_args.end();
   if (!seg_given && fs::exists(dir / "segmentation.csv"))  // the flight's lanes: Road_Section, Lane_Number
     o.georeference_args.insert(o.georeference_args.end(), {"--segmentation", (dir / "segmentation.csv").string()});
   return o;
@@ -191,7 +194,8 @@ std::string command_line(const std::vector<std::string>& args) {
 
 /// What batch records per video in `<stem>_run.json` (the report's provenance and the batch
 /// index): version, host, inputs, the effective configuration, and each stage's command and time.
-nlohmann::json run_record(const BatchOptions& o, const fs::path& video, const std::string& detections, const std::string& geo_transf) {
+nlohmann::json run_record(const BatchOptions& o, const fs::path& video, const std::string& detections,
+                          const std::string& geo_transf) {
   char host[256] = {};
   if (::gethostname(host, sizeof host - 1) != 0) host[0] = 0;
   nlohmann::json j;
@@ -229,7 +233,8 @@ fs::path batch_index_path(const BatchOptions& o) {
 
 /// True when some video of the batch gets the georeference stage (so reports are written).
 bool any_georef(const std::vector<fs::path>& videos, const BatchOptions& opts) {
-  return std::any_of(videos.begin(), videos.end(), [&](const fs::path& v) { return !with_folder_defaults(opts, v).ortho_params.empty(); });
+  return std::any_of(videos.begin(), videos.end(),
+                     [&](const fs::path& v) { return !with_folder_defaults(opts, v).ortho_params.empty(); });
 }
 
 void run_batch(const BatchOptions& opts) {
@@ -259,18 +264,23 @@ void run_batch(const BatchOptions& opts) {
     const bool georef = !o.ortho_params.empty();
     const OutputPaths out = output_paths(video, o.naming);
     const std::optional<VideoStatus> prev = o.dry_run ? std::nullopt : records.read(video);
-    const bool recorded_bad = prev && (prev->status == "failed" || prev->status == "damaged" || prev->status == "truncated");
+    const bool recorded_bad =
+        prev && (prev->status == "failed" || prev->status == "damaged" || prev->status == "truncated");
     if (recorded_bad && o.no_retry) {  // keep the record; it still counts as not ok
       ++outcome[prev->status];
-      if (global_options().verbose) std::fprintf(stderr, "batch: not retrying %s (%s)\n", video.string().c_str(), prev->status.c_str());
+      if (global_options().verbose)
+        std::fprintf(stderr, "batch: not retrying %s (%s)\n", video.string().c_str(), prev->status.c_str());
       progress.advance();
       continue;
     }
     const bool redo = o.overwrite || recorded_bad;  // a failed or damaged video is retried from scratch
     // Stage 1: extract.
-    std::vector<std::string> ex{"extract", video.string(), "--output-folder", o.naming.folder, "--summary-json", out.extract_summary.string()};
+    std::vector<std::string> ex{"extract",       video.string(),   "--output-folder",
+                                o.naming.folder, "--summary-json", out.extract_summary.string()};
     if (!o.config.empty()) ex.insert(ex.end(), {"--config", o.config});
-    if (!o.detections.empty()) ex.insert(ex.end(), {"--detections", expand(o.detections, video, out), "--detections-format", o.detections_format});
+    if (!o.detections.empty())
+      ex.insert(ex.end(),
+                {"--detections", expand(o.detections, video, out), "--detections-format", o.detections_format});
     if (!o.model.empty()) ex.insert(ex.end(), {"--model", o.model});
     if (o.checkpoint_every >= 0) ex.insert(ex.end(), {"--checkpoint-every", std::to_string(o.checkpoint_every)});
     ex.insert(ex.end(), o.extract_args.begin(), o.extract_args.end());
@@ -281,12 +291,17 @@ void run_batch(const BatchOptions& opts) {
     if (georef) {
       cv::VideoCapture cap(video.string());
       const double fps = cap.get(cv::CAP_PROP_FPS);
-      const int w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)), h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+      const int w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)),
+                h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
       char fps_s[64];
       std::snprintf(fps_s, sizeof fps_s, "%.17g", fps);
-      geo = {"georeference", out.tracks.string(), "--vid-transf", out.vid_transf.string(), "--geo-transf", geo_transf,
-             "--ortho-params", o.ortho_params, "--fps", fps_s, "--frame-size", std::to_string(w) + "x" + std::to_string(h),
-             "--out", out.csv.string()};
+      geo = {"georeference",   out.tracks.string(),
+             "--vid-transf",   out.vid_transf.string(),
+             "--geo-transf",   geo_transf,
+             "--ortho-params", o.ortho_params,
+             "--fps",          fps_s,
+             "--frame-size",   std::to_string(w) + "x" + std::to_string(h),
+             "--out",          out.csv.string()};
       if (!o.ortho_format.empty()) geo.insert(geo.end(), {"--ortho-format", o.ortho_format});
       if (!o.config.empty()) geo.insert(geo.end(), {"--config", o.config});
       const fs::path log = video.parent_path() / (video.stem().string() + ".csv");
@@ -306,22 +321,24 @@ void run_batch(const BatchOptions& opts) {
     const bool want_report = georef && !o.no_report;
     std::vector<std::string> rep_args{"report", out.dir.string(), "--csv", out.csv.string(), "-o", out.report.string()};
     if (o.dry_run) {
-      for (auto& s : stages) std::printf("%s\n", (std::string(s.done ? "skip (done): " : "run: ") + command_line(*s.args)).c_str());
+      for (auto& s : stages)
+        std::printf("%s\n", (std::string(s.done ? "skip (done): " : "run: ") + command_line(*s.args)).c_str());
       if (want_report) {
-        const bool report_done = fs::exists(out.report) && !o.overwrite && std::all_of(stages.begin(), stages.end(), [](const Stage& s) { return s.done; });
+        const bool report_done = fs::exists(out.report) && !o.overwrite &&
+                                 std::all_of(stages.begin(), stages.end(), [](const Stage& s) { return s.done; });
         std::printf("%s\n", (std::string(report_done ? "skip (done): " : "run: ") + command_line(rep_args)).c_str());
       }
       continue;
     }
     // The run record (`<stem>_run.json`, the report's provenance).
-    nlohmann::json record = run_record(o, video, o.detections.empty() ? std::string() : expand(o.detections, video, out), geo_transf);
+    nlohmann::json record =
+        run_record(o, video, o.detections.empty() ? std::string() : expand(o.detections, video, out), geo_transf);
     std::error_code ec;
     if (fs::exists(out.provenance, ec)) {  // keep the timings of stages this run skips
       try {
         const auto old = nlohmann::json::parse(io::read_file(out.provenance));
         if (old.contains("stages")) record["previous_stages"] = old["stages"];
-      } catch (const std::exception&) {
-      }
+      } catch (const std::exception&) {}
     }
     const auto note_skipped = [&](const Stage& s) {
       ++skipped;
@@ -330,7 +347,8 @@ void run_batch(const BatchOptions& opts) {
         for (const auto& p : record["previous_stages"])
           if (p.value("name", "") == s.name && p.contains("wall_s")) j = p, j["skipped"] = true;
       record["stages"].push_back(j);
-      if (global_options().verbose) std::fprintf(stderr, "batch: skip %s of %s (outputs exist)\n", s.name, video.string().c_str());
+      if (global_options().verbose)
+        std::fprintf(stderr, "batch: skip %s of %s (outputs exist)\n", s.name, video.string().c_str());
     };
     bool ran_any = false, video_failed = false;
     if (std::all_of(stages.begin(), stages.end(), [](const Stage& s) { return s.done; })) {
@@ -376,8 +394,10 @@ void run_batch(const BatchOptions& opts) {
           std::fprintf(stderr, "batch: %s of %s failed: %s\n", s.name, video.string().c_str(), e.what());
           break;  // later stages of this video need this one
         }
-        record["stages"].push_back({{"name", s.name}, {"command", command_line(*s.args)},
-                                    {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count()}});
+        record["stages"].push_back(
+            {{"name", s.name},
+             {"command", command_line(*s.args)},
+             {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count()}});
         if (++stages_done == kill_after) std::raise(SIGKILL);
       }
       st.status = video_failed ? "failed" : result;
@@ -399,8 +419,10 @@ void run_batch(const BatchOptions& opts) {
           report::RunFiles files;
           files.csv = out.csv;
           const auto summary = report::write_report(report::discover_run_files(out.dir, files), {}, out.report);
-          record["stages"].push_back({{"name", "report"}, {"command", command_line(rep_args)},
-                                      {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
+          record["stages"].push_back(
+              {{"name", "report"},
+               {"command", command_line(rep_args)},
+               {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
           record["report"] = report::to_json(summary);
           record["report_file"] = out.report.filename().string();
           ++ran;
@@ -451,12 +473,13 @@ void run_batch(const BatchOptions& opts) {
     bad_counts += (bad_counts.empty() ? "" : ", ") + std::to_string(n) + " " + status;
   }
   if (!quiet)
-    std::fprintf(stderr, "batch: shard %d/%d: %d stages run, %d skipped (outputs exist)%s%s; report: %s\n", shard.k, shard.n, ran,
-                 skipped, counts.empty() ? "" : "; videos: ", counts.c_str(), records.report_txt().string().c_str());
+    std::fprintf(stderr, "batch: shard %d/%d: %d stages run, %d skipped (outputs exist)%s%s; report: %s\n", shard.k,
+                 shard.n, ran, skipped, counts.empty() ? "" : "; videos: ", counts.c_str(),
+                 records.report_txt().string().c_str());
   if (bad > 0) {
     std::fprintf(stderr, "%s", summary.c_str());
-    throw Error("batch: " + std::to_string(bad) + " video(s) of shard " + std::to_string(shard.k) + "/" + std::to_string(shard.n) +
-                " not ok (" + bad_counts + "), see " + records.report_txt().string() +
+    throw Error("batch: " + std::to_string(bad) + " video(s) of shard " + std::to_string(shard.k) + "/" +
+                std::to_string(shard.n) + " not ok (" + bad_counts + "), see " + records.report_txt().string() +
                 "; a rerun retries the failed and unfinished ones");
   }
   if (report_failures > 0)
@@ -476,66 +499,91 @@ void setup(CLI::App& app) {
       "damaged frames) does not stop the batch: every outcome goes to batch_report.json and .txt, the\n"
       "exit status is non-zero when a video is not ok, and a rerun retries only the failed and\n"
       "unfinished videos (docs/cluster.md).");
-  cmd->add_option("input", o->input,
-                  "A folder (searched recursively for videos, sorted by path) or a manifest text file (one video path per "
-                  "line, relative to the manifest; '#' starts a comment)")
+  cmd->add_option(
+         "input", o->input,
+         "A folder (searched recursively for videos, sorted by path) or a manifest text file (one video path per "
+         "line, relative to the manifest; '#' starts a comment)")
       ->required();
-  cmd->add_option("--shard", o->shard,
-                  "Process only shard K of N (1 <= K <= N), e.g. 2/4; wins over the environment; default: the job array's "
-                  "task (Slurm SLURM_ARRAY_TASK_ID/_MIN/_COUNT, SGE SGE_TASK_ID, AWS Batch AWS_BATCH_JOB_ARRAY_INDEX/_SIZE; "
-                  "with --shards: Kubernetes JOB_COMPLETION_INDEX, PBS PBS_ARRAY_INDEX or PBS_ARRAYID (0-based), LSF "
-                  "LSB_JOBINDEX), else 1/1 (all videos)");
-  cmd->add_option("--shards", o->shards,
-                  "Number of shards N for array indices that come without a count (Kubernetes, PBS, LSF); default 0 (from the "
-                  "environment)")
+  cmd->add_option(
+      "--shard", o->shard,
+      "Process only shard K of N (1 <= K <= N), e.g. 2/4; wins over the environment; default: the job array's "
+      "task (Slurm SLURM_ARRAY_TASK_ID/_MIN/_COUNT, SGE SGE_TASK_ID, AWS Batch AWS_BATCH_JOB_ARRAY_INDEX/_SIZE; "
+      "with --shards: Kubernetes JOB_COMPLETION_INDEX, PBS PBS_ARRAY_INDEX or PBS_ARRAYID (0-based), LSF "
+      "LSB_JOBINDEX), else 1/1 (all videos)");
+  cmd->add_option(
+         "--shards", o->shards,
+         "Number of shards N for array indices that come without a count (Kubernetes, PBS, LSF); default 0 (from the "
+         "environment)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--checkpoint-every", o->checkpoint_every,
-                  "Passed to every extract: a checkpoint every N frames, so a killed or preempted task resumes mid-video "
-                  "(0 = none); default: extract's (extraction.checkpoint_every of --config, else 0)")
+  cmd->add_option(
+         "--checkpoint-every", o->checkpoint_every,
+         "Passed to every extract: a checkpoint every N frames, so a killed or preempted task resumes mid-video "
+         "(0 = none); default: extract's (extraction.checkpoint_every of --config, else 0)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--no-retry", o->no_retry,
-                "Do not retry videos whose record says failed, damaged or truncated (they stay in the report and the exit "
-                "status); default off (a rerun retries them)");
-  cmd->add_option("--report-dir", o->report_dir,
-                  "Folder of batch_report.json, batch_report.txt and the per-video records (batch_status/); default: the "
-                  "output folder when absolute, else <input folder>/<output folder>");
-  cmd->add_option("--slurm-script", o->slurm.tasks,
-                  "Write a Slurm job-array script for N shards (same batch arguments, one log per task, resumable, --requeue) "
-                  "to --script-out and run nothing; default 0 (off)")
+  cmd->add_flag(
+      "--no-retry", o->no_retry,
+      "Do not retry videos whose record says failed, damaged or truncated (they stay in the report and the exit "
+      "status); default off (a rerun retries them)");
+  cmd->add_option(
+      "--report-dir", o->report_dir,
+      "Folder of batch_report.json, batch_report.txt and the per-video records (batch_status/); default: the "
+      "output folder when absolute, else <input folder>/<output folder>");
+  cmd->add_option(
+         "--slurm-script", o->slurm.tasks,
+         "Write a Slurm job-array script for N shards (same batch arguments, one log per task, resumable, --requeue) "
+         "to --script-out and run nothing; default 0 (off)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--partition", o->slurm.partition, "With --slurm-script: #SBATCH --partition; default: the cluster's default");
-  cmd->add_option("--time", o->slurm.time, "With --slurm-script: #SBATCH --time per task, e.g. 12:00:00; default: the partition's limit");
+  cmd->add_option("--partition", o->slurm.partition,
+                  "With --slurm-script: #SBATCH --partition; default: the cluster's default");
+  cmd->add_option("--time", o->slurm.time,
+                  "With --slurm-script: #SBATCH --time per task, e.g. 12:00:00; default: the partition's limit");
   cmd->add_option("--cpus", o->slurm.cpus,
                   "With --slurm-script: #SBATCH --cpus-per-task, also extract's --registration-threads; default 0 (the "
                   "cluster's default, registration threads from the hardware)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--mem", o->slurm.mem, "With --slurm-script: #SBATCH --mem per task, e.g. 8G; default: the cluster's default");
-  cmd->add_option("--script-out", o->script_out, "With --slurm-script: the script's path; default <report dir>/geotrack_batch.sbatch");
+  cmd->add_option("--mem", o->slurm.mem,
+                  "With --slurm-script: #SBATCH --mem per task, e.g. 8G; default: the cluster's default");
+  cmd->add_option("--script-out", o->script_out,
+                  "With --slurm-script: the script's path; default <report dir>/geotrack_batch.sbatch");
   cmd->add_flag("--overwrite", o->overwrite, "Rerun stages whose outputs already exist; default off (skip them)");
-  cmd->add_flag("--no-report", o->no_report,
-                "Write no interactive reports; default off: after georeference, <stem>_report.html per video (geotrack report) "
-                "and batch_report.html indexing them (in the shared output folder, else the input folder)");
-  cmd->add_flag("--dry-run", o->dry_run, "Print the command of every stage that would run or be skipped, run nothing; default off");
-  cmd->add_option("-c,--config", o->config, "YAML configuration or preset name passed to every stage (reference key names); default: built-in defaults");
-  cmd->add_option("-o,--output-folder", o->naming.folder,
-                  "Output folder: a bare name is created next to each video, an absolute path is shared; default 'results'");
+  cmd->add_flag(
+      "--no-report", o->no_report,
+      "Write no interactive reports; default off: after georeference, <stem>_report.html per video (geotrack report) "
+      "and batch_report.html indexing them (in the shared output folder, else the input folder)");
+  cmd->add_flag("--dry-run", o->dry_run,
+                "Print the command of every stage that would run or be skipped, run nothing; default off");
+  cmd->add_option(
+      "-c,--config", o->config,
+      "YAML configuration or preset name passed to every stage (reference key names); default: built-in defaults");
+  cmd->add_option(
+      "-o,--output-folder", o->naming.folder,
+      "Output folder: a bare name is created next to each video, an absolute path is shared; default 'results'");
   cmd->add_option("--detections", o->detections,
-                  "Replayed detections per video, a path template with {dir} (video folder), {stem}, {name}, {out} (output folder), "
+                  "Replayed detections per video, a path template with {dir} (video folder), {stem}, {name}, {out} "
+                  "(output folder), "
                   "e.g. '{dir}/{stem}_det.txt'; default none (then --model is required)");
-  cmd->add_option("--detections-format", o->detections_format, "Format of --detections: auto, mot, yolo, tracks; default auto")
+  cmd->add_option("--detections-format", o->detections_format,
+                  "Format of --detections: auto, mot, yolo, tracks; default auto")
       ->check(CLI::IsMember({"auto", "mot", "yolo", "tracks"}));
   cmd->add_option("--model", o->model, "YOLOv8 ONNX model for detection (instead of --detections); default none");
   cmd->add_option("--geo-transf", o->geo_transf,
-                  "Reference -> orthophoto homography file per video (template as --detections); default '{out}/{stem}_geo_transf.txt'");
-  cmd->add_option("--ortho-params", o->ortho_params,
-                  "Orthophoto parameter file; enables the georeference stage (writes '<stem>.csv'); default none (extract only)");
-  cmd->add_option("--ortho-format", o->ortho_format, "Format of --ortho-params passed to georeference: text, center, geotiff; default: georeference's");
-  cmd->add_option("--extensions", o->discovery.extensions, "Video file extensions searched in a folder (case-insensitive); default mp4 mov avi mkv");
+                  "Reference -> orthophoto homography file per video (template as --detections); default "
+                  "'{out}/{stem}_geo_transf.txt'");
+  cmd->add_option(
+      "--ortho-params", o->ortho_params,
+      "Orthophoto parameter file; enables the georeference stage (writes '<stem>.csv'); default none (extract only)");
+  cmd->add_option("--ortho-format", o->ortho_format,
+                  "Format of --ortho-params passed to georeference: text, center, geotiff; default: georeference's");
+  cmd->add_option("--extensions", o->discovery.extensions,
+                  "Video file extensions searched in a folder (case-insensitive); default mp4 mov avi mkv");
   cmd->add_option("--folders-exclude", o->discovery.folders_exclude, "Sub-folder names not searched; default results");
-  cmd->add_option("--exclude-patterns", o->discovery.exclude_patterns, "Skip videos whose file name contains any of these substrings; default none");
-  cmd->add_option("--extract-arg", o->extract_args, "Extra argument passed to every extract (repeat the option per argument); default none")
+  cmd->add_option("--exclude-patterns", o->discovery.exclude_patterns,
+                  "Skip videos whose file name contains any of these substrings; default none");
+  cmd->add_option("--extract-arg", o->extract_args,
+                  "Extra argument passed to every extract (repeat the option per argument); default none")
       ->allow_extra_args(false);
-  cmd->add_option("--georeference-arg", o->georeference_args, "Extra argument passed to every georeference (repeatable); default none")
+  cmd->add_option("--georeference-arg", o->georeference_args,
+                  "Extra argument passed to every georeference (repeatable); default none")
       ->allow_extra_args(false);
   cmd->callback([o] { run_batch(*o); });
 }

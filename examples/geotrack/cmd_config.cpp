@@ -36,10 +36,14 @@ void setup(CLI::App& app) {
       "overridden by the options below (the same as extract's).\n"
       "Presets: `config show [NAME]` prints one (without NAME: the list), `config copy [NAME]` writes the\n"
       "files NAME_copy.yaml to edit and pass with -c.");
-  cmd->add_option("-c,--config", a->config, "YAML configuration file or preset name (default, confident, lenient, stable); default: none (built-in defaults)");
-  cmd->add_flag("--print", a->print, "Print the effective configuration as YAML on stdout; default on (the action without a subcommand)");
+  cmd->add_option("-c,--config", a->config,
+                  "YAML configuration file or preset name (default, confident, lenient, stable); default: none "
+                  "(built-in defaults)");
+  cmd->add_flag("--print", a->print,
+                "Print the effective configuration as YAML on stdout; default on (the action without a subcommand)");
   a->overrides.add(cmd);
-  auto* show = cmd->add_subcommand("show", "List the built-in presets (no NAME) or print preset NAME with its comments");
+  auto* show =
+      cmd->add_subcommand("show", "List the built-in presets (no NAME) or print preset NAME with its comments");
   show->add_option("NAME", a->show_name, "Preset: default, confident, lenient or stable; default: list them");
   auto* copy = cmd->add_subcommand("copy", "Write presets as <name>_copy.yaml into --dir (all four without NAME)");
   copy->add_option("NAME", a->copy_name, "Preset to copy; default: all four");
@@ -48,7 +52,8 @@ void setup(CLI::App& app) {
   show->callback([a] {
     if (a->show_name.empty()) {
       std::printf("Built-in presets (use with -c NAME on any command that takes a configuration):\n");
-      for (const Preset& p : presets()) std::printf("  %-10s %s\n", std::string(p.name).c_str(), std::string(p.summary).c_str());
+      for (const Preset& p : presets())
+        std::printf("  %-10s %s\n", std::string(p.name).c_str(), std::string(p.summary).c_str());
       std::printf("`geotrack config show NAME` prints one; `geotrack config copy [NAME]` writes editable copies.\n");
       return;
     }
@@ -64,7 +69,8 @@ void setup(CLI::App& app) {
     std::filesystem::create_directories(a->dir);
     for (const Preset* p : which) {  // check every target before writing any
       const auto out = std::filesystem::path(a->dir) / (std::string(p->name) + "_copy.yaml");
-      if (std::filesystem::exists(out) && !a->force) throw make_error({out.string()}, "exists; pass --force to overwrite");
+      if (std::filesystem::exists(out) && !a->force)
+        throw make_error({out.string()}, "exists; pass --force to overwrite");
     }
     for (const Preset* p : which) {
       const auto out = std::filesystem::path(a->dir) / (std::string(p->name) + "_copy.yaml");

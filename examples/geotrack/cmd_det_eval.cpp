@@ -24,7 +24,9 @@ void run(const cli::DetEvalArgs& a) {
   const auto& gt = r.gt;
   const auto& rep = r.report;
   if (r.pred_only > 0 && !cli::global_options().quiet)
-    std::fprintf(stderr, "geotrack det-eval: warning: %zu prediction file(s) have no ground truth (scored as false positives)\n", r.pred_only);
+    std::fprintf(
+        stderr, "geotrack det-eval: warning: %zu prediction file(s) have no ground truth (scored as false positives)\n",
+        r.pred_only);
 
   std::map<ClassId, std::string> names = gt.class_names;
   if (names.empty()) {
@@ -62,7 +64,8 @@ void run(const cli::DetEvalArgs& a) {
   };
   line("all", gt.images.size(), rep.all);
   for (const auto& c : rep.classes) line(name_of(c.class_id), images_with[c.class_id], c);
-  if (rep.status != Status::ok) std::printf("status: %s (no ground-truth box)\n", std::string(to_string(rep.status)).c_str());
+  if (rep.status != Status::ok)
+    std::printf("status: %s (no ground-truth box)\n", std::string(to_string(rep.status)).c_str());
   std::printf("box-centre error: %.2f +- %.2f px", rep.center.mean_px, rep.center.sd_px);
   if (a.gsd_cm > 0) std::printf(" (%.1f +- %.1f cm)", rep.center.mean_cm, rep.center.sd_cm);
   std::printf(" over %zu matched boxes (IoU >= 0.5, conf >= %g)\n", rep.center.n, a.conf);
@@ -74,8 +77,10 @@ void setup(CLI::App& app) {
   auto* cmd = app.add_subcommand("det-eval",
                                  "Score predicted boxes against ground truth (precision, recall, mAP@50, mAP@50-95, "
                                  "confusion matrix, box-centre error; paper Table 3)");
-  cmd->add_option("GT", args->gt, "Ground truth: a YOLO label folder, a Pascal VOC XML folder or a COCO JSON file")->required();
-  cmd->add_option("PRED", args->pred, "Predictions, same kinds (YOLO lines `class xc yc w h conf`; COCO results array)")->required();
+  cmd->add_option("GT", args->gt, "Ground truth: a YOLO label folder, a Pascal VOC XML folder or a COCO JSON file")
+      ->required();
+  cmd->add_option("PRED", args->pred, "Predictions, same kinds (YOLO lines `class xc yc w h conf`; COCO results array)")
+      ->required();
   cli::add_det_eval_options(cmd, *args);
   cmd->add_flag("--json", args->json, "Print the metrics as JSON instead of the table (default off)");
   cmd->add_option("--plots", args->plots, "Folder for confusion_matrix.png and pr_curve.png (default det-eval)");

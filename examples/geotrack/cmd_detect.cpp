@@ -31,7 +31,8 @@ struct Args {
 };
 
 /// One image or frame done: its labels, overlay and masked image.
-void write_outputs(const Args& a, const std::string& name, const cv::Mat& img, const Detections& dets, const io::ClassMap& names) {
+void write_outputs(const Args& a, const std::string& name, const cv::Mat& img, const Detections& dets,
+                   const io::ClassMap& names) {
   const auto labels = io::labels_from_detections(dets, img.cols, img.rows, a.with_conf);
   io::write_training_labels(fs::path(a.out_dir) / (name + ".txt"), labels);
   if (!a.overlay.empty()) {
@@ -66,7 +67,8 @@ void run(const Args& a) {
   cli::PipelineConfig cfg;
   cfg.extraction.model = a.model;
   auto& d = cfg.detection;
-  d.imgsz = a.imgsz, d.conf = a.conf, d.iou = a.iou, d.max_det = a.max_det, d.slice = a.slice, d.slice_overlap = a.slice_overlap;
+  d.imgsz = a.imgsz, d.conf = a.conf, d.iou = a.iou, d.max_det = a.max_det, d.slice = a.slice,
+  d.slice_overlap = a.slice_overlap;
   for (int c : a.keep_classes) d.classes.push_back(static_cast<ClassId>(c));
   cli::DetectionSource src;
   src.detections = a.detections, src.format = a.detections_format;
@@ -82,7 +84,9 @@ void run(const Args& a) {
       const Detections dets = det.detect(img, static_cast<FrameIndex>(i));
       write_outputs(a, images[i].stem().string(), img, dets, names);
       ++done, boxes += dets.size();
-      if (bar) std::fprintf(stderr, "\r[%zu/%zu] %s: %zu boxes", i + 1, images.size(), images[i].filename().string().c_str(), dets.size());
+      if (bar)
+        std::fprintf(stderr, "\r[%zu/%zu] %s: %zu boxes", i + 1, images.size(), images[i].filename().string().c_str(),
+                     dets.size());
     }
     if (bar) std::fprintf(stderr, "\n");
   }
@@ -98,8 +102,9 @@ void run(const Args& a) {
       std::snprintf(name, sizeof name, "_%06lld", static_cast<long long>(f.index));
       write_outputs(a, v.stem().string() + name, f.image, dets, names);
       ++done, boxes += dets.size();
-      if (bar) std::fprintf(stderr, "\r%s frame %lld/%lld: %zu boxes", v.filename().string().c_str(), static_cast<long long>(f.index),
-                               static_cast<long long>(info.frame_count), dets.size());
+      if (bar)
+        std::fprintf(stderr, "\r%s frame %lld/%lld: %zu boxes", v.filename().string().c_str(),
+                     static_cast<long long>(f.index), static_cast<long long>(info.frame_count), dets.size());
     }
     if (bar) std::fprintf(stderr, "\n");
   }
@@ -109,28 +114,41 @@ void run(const Args& a) {
 
 void setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("detect", "Pre-labels for annotation: run a detector (ONNX YOLO model, sliced or not, or replayed "
-                                           "detections) on images or video frames and write YOLO label files, overlays and masks");
-  cmd->add_option("INPUT", a->inputs, "Images, folders of images, or videos (video frames are named <stem>_<frame 0-based, 6 digits>)")
-      ->required()->check(CLI::ExistingPath);
+  auto* cmd =
+      app.add_subcommand("detect",
+                         "Pre-labels for annotation: run a detector (ONNX YOLO model, sliced or not, or replayed "
+                         "detections) on images or video frames and write YOLO label files, overlays and masks");
+  cmd->add_option("INPUT", a->inputs,
+                  "Images, folders of images, or videos (video frames are named <stem>_<frame 0-based, 6 digits>)")
+      ->required()
+      ->check(CLI::ExistingPath);
   cmd->add_option("-o,--out-dir", a->out_dir, "Folder of the YOLO label files (<image stem>.txt)")->required();
-  cmd->add_option("--model", a->model, "Detector: a YOLOv8-layout ONNX model; default: none (then --detections is required)");
-  cmd->add_option("--detections", a->detections, "Replay detections instead of a model: a MOT file, a track file or a YOLO folder "
-                                                 "(frame k = the k-th image or video frame); default: none");
+  cmd->add_option("--model", a->model,
+                  "Detector: a YOLOv8-layout ONNX model; default: none (then --detections is required)");
+  cmd->add_option("--detections", a->detections,
+                  "Replay detections instead of a model: a MOT file, a track file or a YOLO folder "
+                  "(frame k = the k-th image or video frame); default: none");
   cmd->add_option("--detections-format", a->detections_format, "Replay format: auto, mot, yolo, tracks; default auto")
       ->check(CLI::IsMember({"auto", "mot", "yolo", "tracks"}));
   cmd->add_option("--imgsz", a->imgsz, "Network input size (px, multiple of 32); default 1920");
   cmd->add_option("--conf", a->conf, "Confidence threshold; default 0.25")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--iou", a->iou, "NMS IoU threshold; default 0.7")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--max-det", a->max_det, "Boxes kept per image; default 300")->check(CLI::PositiveNumber);
-  cmd->add_option("--keep-class", a->keep_classes, "Keep only these class ids (repeatable); default: all")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--slice", a->slice, "Sliced inference: tile size (px); default 0 (whole image only)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--slice-overlap", a->slice_overlap, "Tile overlap fraction; default 0.2")->check(CLI::Range(0.0, 0.9));
-  cmd->add_option("--every", a->every, "Video: label every N-th frame (frames 0, N, 2N, ...); default 1")->check(CLI::PositiveNumber);
+  cmd->add_option("--keep-class", a->keep_classes, "Keep only these class ids (repeatable); default: all")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--slice", a->slice, "Sliced inference: tile size (px); default 0 (whole image only)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--slice-overlap", a->slice_overlap, "Tile overlap fraction; default 0.2")
+      ->check(CLI::Range(0.0, 0.9));
+  cmd->add_option("--every", a->every, "Video: label every N-th frame (frames 0, N, 2N, ...); default 1")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--with-conf", a->with_conf, "Write the confidence as a 6th field");
-  cmd->add_option("--overlay", a->overlay, "Also write each image with its boxes drawn to this folder (<stem>.jpg); default: none");
-  cmd->add_option("--masked", a->masked, "Also write each image with the boxes blacked out to this folder (<stem>.png); default: none");
-  cmd->add_option("--classes", a->classes, "Class names of the overlays: a names file or 0=car,1=bus; default: the paper's six classes");
+  cmd->add_option("--overlay", a->overlay,
+                  "Also write each image with its boxes drawn to this folder (<stem>.jpg); default: none");
+  cmd->add_option("--masked", a->masked,
+                  "Also write each image with the boxes blacked out to this folder (<stem>.png); default: none");
+  cmd->add_option("--classes", a->classes,
+                  "Class names of the overlays: a names file or 0=car,1=bus; default: the paper's six classes");
   cmd->callback([a] { run(*a); });
 }
 

@@ -35,9 +35,11 @@ std::string find_one(const fs::path& dir, const std::string& suffix, bool (*ok)(
   std::string found;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
-    if (!e.is_regular_file() || n.size() < suffix.size() || n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0 || !ok(n))
+    if (!e.is_regular_file() || n.size() < suffix.size() ||
+        n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0 || !ok(n))
       continue;
-    if (!found.empty()) throw make_error({dir.string()}, "more than one file ending in " + suffix + "; name them explicitly", n);
+    if (!found.empty())
+      throw make_error({dir.string()}, "more than one file ending in " + suffix + "; name them explicitly", n);
     found = e.path().string();
   }
   return found;
@@ -99,20 +101,24 @@ void run(EvalArgs a) {
   // without a dataset CSV (a run of extract only) the trajectory part is left out
   const bool has_traj = !a.extracted.empty();
   sim::Evaluation e;
-  if (has_traj) e = sim::evaluate_trajectories(io::read_dataset(a.extracted), io::read_dataset(a.truth), a.fps, a.options);
+  if (has_traj)
+    e = sim::evaluate_trajectories(io::read_dataset(a.extracted), io::read_dataset(a.truth), a.fps, a.options);
   if (!a.tracks.empty() && !a.truth_mot.empty() && fs::exists(a.truth_mot))
     sim::add_mot_metrics(e, io::read_mot(a.truth_mot), sim::mot_of_tracks(io::read_tracks(a.tracks)));
   if (!a.vid_transf.empty() && !a.truth_vid_transf.empty() && fs::exists(a.truth_vid_transf))
-    sim::add_stabilisation(e, io::read_vid_transf(a.vid_transf), io::read_vid_transf(a.truth_vid_transf), frame_w, frame_h, a.options);
+    sim::add_stabilisation(e, io::read_vid_transf(a.vid_transf), io::read_vid_transf(a.truth_vid_transf), frame_w,
+                           frame_h, a.options);
 
   // the targets of issue 7 (60-second default flight)
   std::vector<Target> targets;
-  if (has_traj) targets = {
-      {"position_dev_m_mean < 0.3", e.position_dev_m.mean < 0.3, fmt(e.position_dev_m.mean, 3), "< 0.3"},
-      {"|speed_diff_kmh_mean| <= 0.5", std::abs(e.speed_diff_kmh.mean) <= 0.5, fmt(e.speed_diff_kmh.mean, 3), "within +-0.5"},
-      {"speed_diff_kmh_sd < 1.5", e.speed_diff_kmh.sd < 1.5, fmt(e.speed_diff_kmh.sd, 3), "< 1.5"},
-      {"length_err_m_median (cars) < 0.3", e.length_err_m_median < 0.3, fmt(e.length_err_m_median, 3), "< 0.3"},
-      {"width_err_m_median (cars) < 0.15", e.width_err_m_median < 0.15, fmt(e.width_err_m_median, 3), "< 0.15"}};
+  if (has_traj)
+    targets = {
+        {"position_dev_m_mean < 0.3", e.position_dev_m.mean < 0.3, fmt(e.position_dev_m.mean, 3), "< 0.3"},
+        {"|speed_diff_kmh_mean| <= 0.5", std::abs(e.speed_diff_kmh.mean) <= 0.5, fmt(e.speed_diff_kmh.mean, 3),
+         "within +-0.5"},
+        {"speed_diff_kmh_sd < 1.5", e.speed_diff_kmh.sd < 1.5, fmt(e.speed_diff_kmh.sd, 3), "< 1.5"},
+        {"length_err_m_median (cars) < 0.3", e.length_err_m_median < 0.3, fmt(e.length_err_m_median, 3), "< 0.3"},
+        {"width_err_m_median (cars) < 0.15", e.width_err_m_median < 0.15, fmt(e.width_err_m_median, 3), "< 0.15"}};
   if (e.has_stabilisation) targets.push_back({"hea_1px >= 0.98", e.hea_1px >= 0.98, fmt(e.hea_1px, 4), ">= 0.98"});
   if (e.has_mot) targets.push_back({"idf1 >= 0.98", e.idf1 >= 0.98, fmt(e.idf1, 4), ">= 0.98"});
   bool all_ok = true;
@@ -121,7 +127,9 @@ void run(EvalArgs a) {
   std::string text;
   if (a.json) {
     nlohmann::ordered_json j;
-    const auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr); };
+    const auto num = [](double x) {
+      return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+    };
     j["trajectories_evaluated"] = has_traj;
     j["vehicles_truth"] = e.vehicles_truth;
     j["vehicles_extracted"] = e.vehicles_extracted;
@@ -161,27 +169,41 @@ void run(EvalArgs a) {
   } else {
     char b[512];
     text += "Accuracy against the synthetic ground truth (cf. paper Table tab:av_error)\n";
-    std::snprintf(b, sizeof b, "vehicles: %zu true, %zu extracted, %zu matched (%.1f %%) within %.1f m on >= %zu frames\n\n",
+    std::snprintf(b, sizeof b,
+                  "vehicles: %zu true, %zu extracted, %zu matched (%.1f %%) within %.1f m on >= %zu frames\n\n",
                   e.vehicles_truth, e.vehicles_extracted, e.vehicles_matched,
                   e.vehicles_truth ? 100.0 * e.vehicles_matched / e.vehicles_truth : 0.0, a.options.match_radius_m,
                   a.options.min_common_frames);
     text += b;
     if (!has_traj) text += "NOTE: no dataset CSV in the run (extract only): trajectory accuracy not evaluated\n\n";
     text += "| quantity | value |\n|---|---|\n";
-    text += "| Positional deviation d_P (m), mean +- sd | " + fmt(e.position_dev_m.mean, 3) + " +- " + fmt(e.position_dev_m.sd, 3) + " (" + std::to_string(e.position_dev_m.n) + " samples) |\n";
-    text += "| Speed difference true - extracted (km/h), mean +- sd | " + fmt(e.speed_diff_kmh.mean, 3) + " +- " + fmt(e.speed_diff_kmh.sd, 3) + " (" + std::to_string(e.speed_diff_kmh.n) + " samples) |\n";
-    text += "| Acceleration difference extracted - true (m/s^2), mean +- sd | " + fmt(e.accel_diff_mps2.mean, 3) + " +- " + fmt(e.accel_diff_mps2.sd, 3) + " |\n";
-    text += "| Length error, class " + std::to_string(a.options.dimension_class) + ", median abs (signed) (m) | " + fmt(e.length_err_m_median, 3) + " (" + fmt(e.length_err_m_median_signed, 3) + "), " + std::to_string(e.dimension_vehicles) + " vehicles |\n";
-    text += "| Width error, class " + std::to_string(a.options.dimension_class) + ", median abs (signed) (m) | " + fmt(e.width_err_m_median, 3) + " (" + fmt(e.width_err_m_median_signed, 3) + ") |\n";
-    text += "| Length / width error, all classes, median abs (m) | " + fmt(e.length_err_m_median_all, 3) + " / " + fmt(e.width_err_m_median_all, 3) + " |\n";
+    text += "| Positional deviation d_P (m), mean +- sd | " + fmt(e.position_dev_m.mean, 3) + " +- " +
+            fmt(e.position_dev_m.sd, 3) + " (" + std::to_string(e.position_dev_m.n) + " samples) |\n";
+    text += "| Speed difference true - extracted (km/h), mean +- sd | " + fmt(e.speed_diff_kmh.mean, 3) + " +- " +
+            fmt(e.speed_diff_kmh.sd, 3) + " (" + std::to_string(e.speed_diff_kmh.n) + " samples) |\n";
+    text += "| Acceleration difference extracted - true (m/s^2), mean +- sd | " + fmt(e.accel_diff_mps2.mean, 3) +
+            " +- " + fmt(e.accel_diff_mps2.sd, 3) + " |\n";
+    text += "| Length error, class " + std::to_string(a.options.dimension_class) + ", median abs (signed) (m) | " +
+            fmt(e.length_err_m_median, 3) + " (" + fmt(e.length_err_m_median_signed, 3) + "), " +
+            std::to_string(e.dimension_vehicles) + " vehicles |\n";
+    text += "| Width error, class " + std::to_string(a.options.dimension_class) + ", median abs (signed) (m) | " +
+            fmt(e.width_err_m_median, 3) + " (" + fmt(e.width_err_m_median_signed, 3) + ") |\n";
+    text += "| Length / width error, all classes, median abs (m) | " + fmt(e.length_err_m_median_all, 3) + " / " +
+            fmt(e.width_err_m_median_all, 3) + " |\n";
     text += "| Class accuracy of matched vehicles | " + fmt(e.class_accuracy, 4) + " |\n";
-    text += "| Trajectory length (m) / duration (s), mean | " + fmt(e.trajectory_length_m_mean, 1) + " / " + fmt(e.trajectory_duration_s_mean, 1) + " |\n";
+    text += "| Trajectory length (m) / duration (s), mean | " + fmt(e.trajectory_length_m_mean, 1) + " / " +
+            fmt(e.trajectory_duration_s_mean, 1) + " |\n";
     if (e.has_stabilisation)
-      text += "| Stabilisation corner error (px), mean / median / max; HEA@1px | " + fmt(e.corner_err_px_mean, 3) + " / " + fmt(e.corner_err_px_median, 3) + " / " + fmt(e.corner_err_px_max, 3) + "; " + fmt(e.hea_1px, 4) + " (" + std::to_string(e.stabilisation_frames) + " frames) |\n";
+      text += "| Stabilisation corner error (px), mean / median / max; HEA@1px | " + fmt(e.corner_err_px_mean, 3) +
+              " / " + fmt(e.corner_err_px_median, 3) + " / " + fmt(e.corner_err_px_max, 3) + "; " + fmt(e.hea_1px, 4) +
+              " (" + std::to_string(e.stabilisation_frames) + " frames) |\n";
     if (e.has_mot)
-      text += "| Pixel tracks: IDF1 / IDP / IDR, MOTA, HOTA, ID switches | " + fmt(e.idf1, 4) + " / " + fmt(e.idp, 4) + " / " + fmt(e.idr, 4) + ", " + fmt(e.mota, 4) + ", " + fmt(e.hota, 4) + ", " + std::to_string(e.id_switches) + " |\n";
+      text += "| Pixel tracks: IDF1 / IDP / IDR, MOTA, HOTA, ID switches | " + fmt(e.idf1, 4) + " / " + fmt(e.idp, 4) +
+              " / " + fmt(e.idr, 4) + ", " + fmt(e.mota, 4) + ", " + fmt(e.hota, 4) + ", " +
+              std::to_string(e.id_switches) + " |\n";
     text += "\n| target (issue 7, 60-s default flight) | measured | met |\n|---|---|---|\n";
-    for (const auto& t : targets) text += std::string("| ") + t.name + " | " + t.value + " | " + (t.ok ? "yes" : "NO") + " |\n";
+    for (const auto& t : targets)
+      text += std::string("| ") + t.name + " | " + t.value + " | " + (t.ok ? "yes" : "NO") + " |\n";
   }
   std::fputs(text.c_str(), stdout);
   if (!a.out.empty()) io::write_file_atomic(a.out, text);
@@ -190,24 +212,32 @@ void run(EvalArgs a) {
 
 void setup(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
-  auto* cmd = app.add_subcommand("evaluate",
-                                 "Accuracy of extracted trajectories against a synthetic flight's truth (docs/accuracy.md).\n"
-                                 "Forms: `evaluate EXTRACTED.csv TRUTH.csv [--tracks T --truth-mot M --vid-transf V --truth-vid-transf TV]`\n"
-                                 "or `evaluate --run RUN_DIR --truth SYNTH_DIR` (files found by name).");
+  auto* cmd = app.add_subcommand(
+      "evaluate",
+      "Accuracy of extracted trajectories against a synthetic flight's truth (docs/accuracy.md).\n"
+      "Forms: `evaluate EXTRACTED.csv TRUTH.csv [--tracks T --truth-mot M --vid-transf V --truth-vid-transf TV]`\n"
+      "or `evaluate --run RUN_DIR --truth SYNTH_DIR` (files found by name).");
   cmd->add_option("extracted", a->extracted, "Extracted dataset CSV (geotrack georeference / batch output)");
   cmd->add_option("truth_csv", a->truth, "True dataset CSV (SYNTH_DIR/truth/trajectories.csv)");
-  cmd->add_option("--run", a->run_dir, "Run folder with <stem>.csv, <stem>.txt and <stem>_vid_transf.txt; default none");
+  cmd->add_option("--run", a->run_dir,
+                  "Run folder with <stem>.csv, <stem>.txt and <stem>_vid_transf.txt; default none");
   cmd->add_option("--truth", a->truth_dir, "Synthetic flight folder (geotrack synth --out); default none");
-  cmd->add_option("--tracks", a->tracks, "Track file of the run (pixel tracks) for MOT metrics; default: found in --run");
+  cmd->add_option("--tracks", a->tracks,
+                  "Track file of the run (pixel tracks) for MOT metrics; default: found in --run");
   cmd->add_option("--truth-mot", a->truth_mot, "True MOT file; default SYNTH_DIR/truth/tracks_mot.txt");
   cmd->add_option("--vid-transf", a->vid_transf, "Estimated _vid_transf.txt; default: found in --run");
-  cmd->add_option("--truth-vid-transf", a->truth_vid_transf, "True vid_transf.txt; default SYNTH_DIR/truth/vid_transf.txt");
-  cmd->add_option("--frame-size", a->frame_size, "Frame size WxH in px for the corner error; default from synth.json, else 3840x2160");
-  cmd->add_option("--fps", a->fps, "Frame rate in frames/s (trajectory durations); default from synth.json, else 29.97");
+  cmd->add_option("--truth-vid-transf", a->truth_vid_transf,
+                  "True vid_transf.txt; default SYNTH_DIR/truth/vid_transf.txt");
+  cmd->add_option("--frame-size", a->frame_size,
+                  "Frame size WxH in px for the corner error; default from synth.json, else 3840x2160");
+  cmd->add_option("--fps", a->fps,
+                  "Frame rate in frames/s (trajectory durations); default from synth.json, else 29.97");
   cmd->add_option("--match-radius", a->options.match_radius_m, "Matching radius in m; default 2");
-  cmd->add_option("--min-common-frames", a->options.min_common_frames, "Frames within the radius needed to match; default 15");
+  cmd->add_option("--min-common-frames", a->options.min_common_frames,
+                  "Frames within the radius needed to match; default 15");
   cmd->add_option("--hea-epsilon", a->options.hea_epsilon_px, "HEA threshold in px; default 1");
-  cmd->add_option("--dimension-class", a->options.dimension_class, "Class of the headline length/width errors; default 0 (cars)");
+  cmd->add_option("--dimension-class", a->options.dimension_class,
+                  "Class of the headline length/width errors; default 0 (cars)");
   cmd->add_flag("--json", a->json, "Print one JSON object instead of the table; default off");
   cmd->add_option("--out", a->out, "Also write the table (or JSON) to this file; default none");
   cmd->add_flag("--check", a->check, "Exit with status 1 when a target of issue 7 is not met; default off");

@@ -18,8 +18,9 @@ struct Args {
 void setup(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto& o = args->opt;
-  auto* cmd = app.add_subcommand("hover-segments", "Propose stable hovering segments (position, altitude and zoom steady) from a "
-                                                   "flight log, written as a cut list to review");
+  auto* cmd = app.add_subcommand("hover-segments",
+                                 "Propose stable hovering segments (position, altitude and zoom steady) from a "
+                                 "flight log, written as a cut list to review");
   cmd->add_option("LOG", args->log, "Flight-log CSV or DJI .SRT")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", args->out, "Cut list to write (default: print only)");
   cmd->add_option("--fps", o.fps, "Video frame rate (frames/s, default 29.97002997)");

@@ -17,8 +17,7 @@ void setup(CLI::App& app) {
     std::printf("OpenCV %s (%d threads)\n", CV_VERSION, cv::getNumThreads());
     std::printf("Eigen %d.%d.%d\n", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
     std::printf("GeographicLib %s\n", GEOGRAPHICLIB_VERSION_STRING);
-    std::printf("CPU: AVX2 %s, AVX-512F %s, AVX-512 VPOPCNTDQ %s\n",
-                __builtin_cpu_supports("avx2") ? "yes" : "no",
+    std::printf("CPU: AVX2 %s, AVX-512F %s, AVX-512 VPOPCNTDQ %s\n", __builtin_cpu_supports("avx2") ? "yes" : "no",
                 __builtin_cpu_supports("avx512f") ? "yes" : "no",
                 __builtin_cpu_supports("avx512vpopcntdq") ? "yes" : "no");
   });

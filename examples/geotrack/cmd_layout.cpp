@@ -32,15 +32,20 @@ void draw_layout(const sim::LayoutSpec& spec, const std::string& image, const st
   const cv::Scalar colours[] = {{0, 255, 255}, {255, 128, 0}, {0, 200, 0}, {255, 0, 255}, {0, 128, 255}, {255, 255, 0}};
   for (const auto& lane : spec.lanes) {
     std::vector<cv::Point> pts;
-    for (const auto& p : lane.points) pts.emplace_back(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
-    cv::polylines(im, pts, false, cv::Scalar(255, 255, 255), std::max(1, static_cast<int>(lane.width_px / 6)), cv::LINE_AA);
+    for (const auto& p : lane.points)
+      pts.emplace_back(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+    cv::polylines(im, pts, false, cv::Scalar(255, 255, 255), std::max(1, static_cast<int>(lane.width_px / 6)),
+                  cv::LINE_AA);
     cv::arrowedLine(im, pts[pts.size() - 2], pts.back(), cv::Scalar(255, 255, 255), 3, cv::LINE_AA, 0, 0.2);
-    cv::putText(im, lane.name, pts.front() + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX, 1.0, cv::Scalar(255, 255, 255), 2);
+    cv::putText(im, lane.name, pts.front() + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX, 1.0, cv::Scalar(255, 255, 255),
+                2);
   }
   for (const auto& r : l.routes) {
     std::vector<cv::Point> pts;
-    for (const auto& p : r.path.samples()) pts.emplace_back(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
-    const cv::Scalar c = r.signal_group < 0 ? cv::Scalar(200, 200, 200) : colours[static_cast<std::size_t>(r.signal_group) % 6];
+    for (const auto& p : r.path.samples())
+      pts.emplace_back(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+    const cv::Scalar c =
+        r.signal_group < 0 ? cv::Scalar(200, 200, 200) : colours[static_cast<std::size_t>(r.signal_group) % 6];
     cv::polylines(im, pts, false, c, 3, cv::LINE_AA);
     const Vec2 stop = r.path.point(r.stop_s_px);
     cv::circle(im, cv::Point(static_cast<int>(stop.x()), static_cast<int>(stop.y())), 9, c, cv::FILLED);
@@ -48,8 +53,8 @@ void draw_layout(const sim::LayoutSpec& spec, const std::string& image, const st
   for (const auto& p : spec.parking) {
     const Vec2 d(std::cos(p.heading_rad), std::sin(p.heading_rad));
     const Vec2 a = p.centre - 45 * d, b = p.centre + 45 * d;
-    cv::arrowedLine(im, cv::Point(static_cast<int>(a.x()), static_cast<int>(a.y())), cv::Point(static_cast<int>(b.x()), static_cast<int>(b.y())),
-                    cv::Scalar(0, 0, 255), 8, cv::LINE_AA);
+    cv::arrowedLine(im, cv::Point(static_cast<int>(a.x()), static_cast<int>(a.y())),
+                    cv::Point(static_cast<int>(b.x()), static_cast<int>(b.y())), cv::Scalar(0, 0, 255), 8, cv::LINE_AA);
   }
   if (!cv::imwrite(png, im)) throw make_error({png}, "cannot write the drawing");
 }
@@ -70,11 +75,13 @@ void write_segmentation(const std::string& path, const traffic::RoadSegmentation
 
 void run(const LayoutArgs& a) {
   const int sources = !a.builtin.empty() + !a.from_segmentation.empty() + !a.check.empty();
-  if (sources != 1) throw make_error({"", 0, "layout"}, "give exactly one of --builtin NAME, --from-segmentation CSV, --check FILE");
+  if (sources != 1)
+    throw make_error({"", 0, "layout"}, "give exactly one of --builtin NAME, --from-segmentation CSV, --check FILE");
   sim::LayoutSpec spec;
   std::string what;
   if (!a.builtin.empty()) {
-    if (a.builtin != "00003") throw make_error({"", 0, "--builtin"}, "no built-in layout of this name (available: 00003)", a.builtin);
+    if (a.builtin != "00003")
+      throw make_error({"", 0, "--builtin"}, "no built-in layout of this name (available: 00003)", a.builtin);
     spec = sim::songdo_00003_spec();
     what = "built-in layout " + a.builtin;
   } else if (!a.from_segmentation.empty()) {
@@ -85,9 +92,10 @@ void run(const LayoutArgs& a) {
     if (dl.status != Status::ok) throw make_error({a.from_segmentation}, "no lane polygon in the segmentation");
     spec = dl.spec;
     spec.scene = a.scene_name.empty() ? fs::path(a.from_segmentation).stem().string() : a.scene_name;
-    what = "derived from " + a.from_segmentation + (d ? " and " + a.dataset + " (" + std::to_string(dl.vehicles_used) + " vehicles, " +
-                                                              std::to_string(dl.directions_observed) + " lane directions observed)"
-                                                        : std::string(" (no dataset: lane directions by polygon order, unsignalised)"));
+    what = "derived from " + a.from_segmentation +
+           (d ? " and " + a.dataset + " (" + std::to_string(dl.vehicles_used) + " vehicles, " +
+                    std::to_string(dl.directions_observed) + " lane directions observed)"
+              : std::string(" (no dataset: lane directions by polygon order, unsignalised)"));
   } else {
     spec = sim::read_layout(a.check);
     what = "checked " + a.check;
@@ -100,25 +108,30 @@ void run(const LayoutArgs& a) {
     draw_layout(spec, a.draw, a.png);
   }
   if (!cli::global_options().quiet)
-    std::printf("layout %s: %s, %zu lanes, %zu routes, %zu parking spots, scene %s %gx%g px%s%s\n", spec.scene.c_str(), what.c_str(),
-                spec.lanes.size(), spec.routes.size(), spec.parking.size(), spec.scene.c_str(), spec.width_px, spec.height_px,
-                a.out.empty() ? "" : " -> ", a.out.c_str());
+    std::printf("layout %s: %s, %zu lanes, %zu routes, %zu parking spots, scene %s %gx%g px%s%s\n", spec.scene.c_str(),
+                what.c_str(), spec.lanes.size(), spec.routes.size(), spec.parking.size(), spec.scene.c_str(),
+                spec.width_px, spec.height_px, a.out.empty() ? "" : " -> ", a.out.c_str());
 }
 
 void setup(CLI::App& app) {
   auto args = std::make_shared<LayoutArgs>();
-  auto* cmd = app.add_subcommand("layout", "Write, derive, check or draw a lane layout file of synthetic flights (docs/synthetic.md)");
+  auto* cmd = app.add_subcommand(
+      "layout", "Write, derive, check or draw a lane layout file of synthetic flights (docs/synthetic.md)");
   cmd->add_option("--builtin", args->builtin, "Write the built-in layout of this scene (00003); default none");
-  cmd->add_option("--from-segmentation", args->from_segmentation,
-                  "Derive a layout from a geo-trax road segmentation CSV (lane quadrilaterals, orthophoto px); default none");
+  cmd->add_option(
+      "--from-segmentation", args->from_segmentation,
+      "Derive a layout from a geo-trax road segmentation CSV (lane quadrilaterals, orthophoto px); default none");
   cmd->add_option("--dataset", args->dataset,
-                  "With --from-segmentation: a dataset CSV on the same orthophoto (Ortho_X/Y) for directions, routes and flows; default none");
+                  "With --from-segmentation: a dataset CSV on the same orthophoto (Ortho_X/Y) for directions, routes "
+                  "and flows; default none");
   cmd->add_option("--fps", args->fps, "Frame rate of --dataset (frames/s) for the flows; default 29.97");
-  cmd->add_option("--scene-name", args->scene_name, "Scene name written in a derived layout; default: the segmentation file's stem");
+  cmd->add_option("--scene-name", args->scene_name,
+                  "Scene name written in a derived layout; default: the segmentation file's stem");
   cmd->add_option("--check", args->check, "Read and check a layout file; default none");
   cmd->add_option("--draw", args->draw, "Draw the layout over this scene image (needs --png); default none");
   cmd->add_option("--png", args->png, "Output PNG of --draw; default none");
-  cmd->add_option("--to-segmentation", args->to_segmentation, "Also write the lanes as a segmentation CSV (Section = lane name, Lane 1); default none");
+  cmd->add_option("--to-segmentation", args->to_segmentation,
+                  "Also write the lanes as a segmentation CSV (Section = lane name, Lane 1); default none");
   cmd->add_option("--out,-o", args->out, "Layout file to write; default none (check only)");
   cmd->callback([args] { run(*args); });
 }

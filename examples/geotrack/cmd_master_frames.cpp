@@ -32,7 +32,8 @@ cv::Mat reference_frame(const std::string& path) {
   cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
   if (!img.empty()) return img;
   cv::VideoCapture cap(path);
-  if (!cap.isOpened() || !cap.read(img) || img.empty()) throw geotrack::make_error({path}, "cannot read an image or a first video frame");
+  if (!cap.isOpened() || !cap.read(img) || img.empty())
+    throw geotrack::make_error({path}, "cannot read an image or a first video frame");
   return img;
 }
 
@@ -45,23 +46,35 @@ std::string location_of(const std::string& clip) {
 
 void setup(CLI::App& app) {
   auto args = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("master-frames", "Pick the master frame of each location (the least vehicle-covered reference frame "
-                                                  "among the N nearest to the mean hover position) and optionally register every "
-                                                  "clip's reference frame to it");
-  cmd->add_option("INPUTS", args->inputs, "Reference frames (images) or clips (videos: frame 0 is used), named <location><N>")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--flight-logs", args->logs, "One flight-log CSV per input, in the same order (the position of frame 0)")->required();
-  cmd->add_option("--boxes", args->boxes, "One YOLO label file per input with the reference frame's vehicle boxes (default: none)");
-  cmd->add_option("--nearest", args->opt.nearest, "Candidates nearest to the mean position that compete on coverage (default 20)");
-  cmd->add_option("--crs", args->crs, "Local metric CRS for distances: EPSG:5186 or UTM zone like UTM52N (default EPSG:5186)");
-  cmd->add_flag("--register", args->register_frames, "Register each reference frame to its master (writes <clip>_ref_to_master.txt)");
+  auto* cmd = app.add_subcommand("master-frames",
+                                 "Pick the master frame of each location (the least vehicle-covered reference frame "
+                                 "among the N nearest to the mean hover position) and optionally register every "
+                                 "clip's reference frame to it");
+  cmd->add_option("INPUTS", args->inputs,
+                  "Reference frames (images) or clips (videos: frame 0 is used), named <location><N>")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--flight-logs", args->logs,
+                  "One flight-log CSV per input, in the same order (the position of frame 0)")
+      ->required();
+  cmd->add_option("--boxes", args->boxes,
+                  "One YOLO label file per input with the reference frame's vehicle boxes (default: none)");
+  cmd->add_option("--nearest", args->opt.nearest,
+                  "Candidates nearest to the mean position that compete on coverage (default 20)");
+  cmd->add_option("--crs", args->crs,
+                  "Local metric CRS for distances: EPSG:5186 or UTM zone like UTM52N (default EPSG:5186)");
+  cmd->add_flag("--register", args->register_frames,
+                "Register each reference frame to its master (writes <clip>_ref_to_master.txt)");
   geotrack::cli::add_georegistration_options(*cmd, args->reg);
-  cmd->add_option("-o,--out", args->out, "Output folder: master_frames.csv, <location>_master.png, homographies")->required();
+  cmd->add_option("-o,--out", args->out, "Output folder: master_frames.csv, <location>_master.png, homographies")
+      ->required();
   cmd->callback([args] {
     if (args->logs.size() != args->inputs.size())
-      throw geotrack::make_error({"", 0, "flight-logs"}, "need one flight log per input", geotrack::value_text(args->logs.size()));
+      throw geotrack::make_error({"", 0, "flight-logs"}, "need one flight log per input",
+                                 geotrack::value_text(args->logs.size()));
     if (!args->boxes.empty() && args->boxes.size() != args->inputs.size())
-      throw geotrack::make_error({"", 0, "boxes"}, "need one box file per input", geotrack::value_text(args->boxes.size()));
+      throw geotrack::make_error({"", 0, "boxes"}, "need one box file per input",
+                                 geotrack::value_text(args->boxes.size()));
     const auto crs = geotrack::geo::crs_from_name(args->crs);
     std::vector<geotrack::geo::MasterCandidate> cand;
     std::vector<cv::Size> sizes;
@@ -90,10 +103,11 @@ void setup(CLI::App& app) {
     for (const auto& c : choices) {
       const auto& m = cand[c.index];
       char buf[256];
-      std::snprintf(buf, sizeof buf, "%s,%s,%.3f,%.6f,%zu\n", c.location.c_str(), m.clip.c_str(), c.distance_m, c.coverage, c.competitors);
+      std::snprintf(buf, sizeof buf, "%s,%s,%.3f,%.6f,%zu\n", c.location.c_str(), m.clip.c_str(), c.distance_m,
+                    c.coverage, c.competitors);
       csv += buf;
-      std::printf("%s: master %s (%.1f m from the mean position, coverage %.2f%%, %zu competitors)\n", c.location.c_str(), m.clip.c_str(),
-                  c.distance_m, 100 * c.coverage, c.competitors);
+      std::printf("%s: master %s (%.1f m from the mean position, coverage %.2f%%, %zu competitors)\n",
+                  c.location.c_str(), m.clip.c_str(), c.distance_m, 100 * c.coverage, c.competitors);
       const cv::Mat master = reference_frame(args->inputs[c.index]);
       cv::imwrite((std::filesystem::path(args->out) / (c.location + "_master.png")).string(), master);
       if (!args->register_frames) continue;

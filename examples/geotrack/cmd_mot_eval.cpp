@@ -16,10 +16,13 @@ void setup(CLI::App& app) {
   auto gt = std::make_shared<std::string>(), trk = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   auto iou = std::make_shared<double>(0.5);
-  cmd->add_option("GT", *gt, "Ground truth, MOT rows frame,id,x,y,w,h,... (1-based frames, px)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("GT", *gt, "Ground truth, MOT rows frame,id,x,y,w,h,... (1-based frames, px)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("TRACKS", *trk, "Tracker output, same format")->required()->check(CLI::ExistingFile);
   cmd->add_flag("--json", *json, "Print JSON instead of a table (default off)");
-  cmd->add_option("--iou", *iou, "IoU threshold of CLEAR-MOT and Identity matches (default 0.5; HOTA averages 0.05..0.95)");
+  cmd->add_option("--iou", *iou,
+                  "IoU threshold of CLEAR-MOT and Identity matches (default 0.5; HOTA averages 0.05..0.95)");
   cmd->callback([=] {
     const io::MotTable gt_table = io::read_mot(*gt), trk_table = io::read_mot(*trk);
     const auto e = [&] {
@@ -42,7 +45,8 @@ void setup(CLI::App& app) {
                 static_cast<long long>(c.mostly_tracked), static_cast<long long>(c.partially_tracked),
                 static_cast<long long>(c.mostly_lost));
     std::printf("FP %lld  FN %lld  IDSW %lld  FM %lld\n", static_cast<long long>(c.false_positives),
-                static_cast<long long>(c.misses), static_cast<long long>(c.id_switches), static_cast<long long>(c.fragmentations));
+                static_cast<long long>(c.misses), static_cast<long long>(c.id_switches),
+                static_cast<long long>(c.fragmentations));
     std::printf("MOTA %.6f  MOTP %.6f (mean 1 - IoU)\n", c.mota, c.motp);
     std::printf("HOTA %.6f  DetA %.6f  AssA %.6f  LocA %.6f\n", h.hota, h.det_a, h.ass_a_mean, h.loc_a_mean);
   });

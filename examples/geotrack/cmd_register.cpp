@@ -41,28 +41,31 @@ void run(const Args& a, CLI::App* cmd) {
   }
   std::printf("H (maps %s to %s):\n", a.cur_image.c_str(), a.ref_image.c_str());
   for (int i = 0; i < 3; ++i)
-    std::printf("  %s %s %s\n", format_g(rep.ref_from_cur(i, 0), 16).c_str(), format_g(rep.ref_from_cur(i, 1), 16).c_str(),
-                format_g(rep.ref_from_cur(i, 2), 16).c_str());
+    std::printf("  %s %s %s\n", format_g(rep.ref_from_cur(i, 0), 16).c_str(),
+                format_g(rep.ref_from_cur(i, 1), 16).c_str(), format_g(rep.ref_from_cur(i, 2), 16).c_str());
   std::printf("status: %s\n", status_line(rep).c_str());
   std::printf("keypoints: ref %zu, cur %zu; good matches %zu; inliers %zu%s%s\n", rep.keypoints_ref, rep.keypoints_cur,
               rep.good_matches, rep.inliers, rep.warn_few_matches ? " [warning: < 20 good matches]" : "",
               rep.warn_few_inliers ? " [warning: < 10 inliers]" : "");
-  std::printf("time (ms): reference %.1f; frame %.1f = grey %.1f, clahe %.1f, mask %.1f, resize %.1f, detect %.1f, "
-              "match %.1f, fit %.1f\n",
-              ref_rep.ms.total_ms, rep.ms.total_ms, rep.ms.grey_ms, rep.ms.clahe_ms, rep.ms.mask_ms, rep.ms.resize_ms,
-              rep.ms.detect_ms, rep.ms.match_ms, rep.ms.fit_ms);
+  std::printf(
+      "time (ms): reference %.1f; frame %.1f = grey %.1f, clahe %.1f, mask %.1f, resize %.1f, detect %.1f, "
+      "match %.1f, fit %.1f\n",
+      ref_rep.ms.total_ms, rep.ms.total_ms, rep.ms.grey_ms, rep.ms.clahe_ms, rep.ms.mask_ms, rep.ms.resize_ms,
+      rep.ms.detect_ms, rep.ms.match_ms, rep.ms.fit_ms);
 }
 
 void setup(CLI::App& app) {
-  auto* cmd = app.add_subcommand("register", "Estimate the homography that maps CUR_IMAGE onto REF_IMAGE (paper §3.4); "
-                                             "options override --config, defaults are the paper's");
+  auto* cmd = app.add_subcommand("register",
+                                 "Estimate the homography that maps CUR_IMAGE onto REF_IMAGE (paper §3.4); "
+                                 "options override --config, defaults are the paper's");
   auto a = std::make_shared<Args>();
   cmd->add_option("REF_IMAGE", a->ref_image, "Reference image (any format OpenCV reads)")->required();
   cmd->add_option("CUR_IMAGE", a->cur_image, "Current image, registered onto the reference")->required();
   cmd->add_option("--ref-boxes", a->ref_boxes, "Vehicle boxes of the reference image (masked out); default: none");
   cmd->add_option("--cur-boxes", a->cur_boxes, "Vehicle boxes of the current image (masked out); default: none");
   cli::add_register_options(cmd, a->reg);
-  cmd->add_flag("--json", a->json, "Print one JSON object (H row-major, status, counts, ms) instead of text; default off");
+  cmd->add_flag("--json", a->json,
+                "Print one JSON object (H row-major, status, counts, ms) instead of text; default off");
   cmd->callback([a, cmd] { run(*a, cmd); });
 }
 

@@ -72,9 +72,11 @@ void run(const Args& a) {
     if (!stems.insert(v.path.stem().string()).second)
       throw make_error({s}, "two videos share the stem " + v.path.stem().string() + " (the image names would collide)");
     cv::VideoCapture cap;
-    if (!cap.open(s, cv::CAP_FFMPEG) && !cap.open(s, cv::CAP_ANY)) throw make_error({s}, "cannot open video (OpenCV/FFmpeg)");
+    if (!cap.open(s, cv::CAP_FFMPEG) && !cap.open(s, cv::CAP_ANY))
+      throw make_error({s}, "cannot open video (OpenCV/FFmpeg)");
     v.fps = cap.get(cv::CAP_PROP_FPS);
-    if (!(v.fps > 0)) throw make_error({s}, "the container gives no frame rate (needed for --skip-start/--skip-end and times)");
+    if (!(v.fps > 0))
+      throw make_error({s}, "the container gives no frame rate (needed for --skip-start/--skip-end and times)");
     v.frames = static_cast<FrameIndex>(cap.get(cv::CAP_PROP_FRAME_COUNT));
     if (v.frames <= 0) {  // unknown: count by decoding
       v.frames = 0;
@@ -87,10 +89,11 @@ void run(const Args& a) {
                   eligible.back().size(), v.log_path.empty() ? "" : ", log ", v.log_path.string().c_str());
     vids.push_back(std::move(v));
   }
-  const auto picks = io::sample_frames(eligible, a.count, a.mode == "balanced" ? io::SamplingMode::balanced : io::SamplingMode::random,
-                                       a.seed);
+  const auto picks = io::sample_frames(
+      eligible, a.count, a.mode == "balanced" ? io::SamplingMode::balanced : io::SamplingMode::random, a.seed);
   if (picks.size() < a.count && !quiet)
-    std::fprintf(stderr, "geotrack sample-frames: warning: only %zu eligible frames for --count %zu\n", picks.size(), a.count);
+    std::fprintf(stderr, "geotrack sample-frames: warning: only %zu eligible frames for --count %zu\n", picks.size(),
+                 a.count);
   const fs::path out(a.out_dir);
   fs::create_directories(out);
   std::string header = "image,video,frame,time_s";
@@ -116,7 +119,8 @@ void run(const Args& a) {
     for (; next < want.size(); ++k) {  // decode in order: frame k is the k-th frame decoded
       if (!cap.grab()) break;
       if (k != want[next]) continue;
-      if (!cap.retrieve(img) || img.empty()) throw make_error({v.path.string(), 0, "frame"}, "cannot decode frame", value_text(k));
+      if (!cap.retrieve(img) || img.empty())
+        throw make_error({v.path.string(), 0, "frame"}, "cannot decode frame", value_text(k));
       char name[32];
       std::snprintf(name, sizeof name, "_%06lld.jpg", static_cast<long long>(k));
       const std::string file = v.path.stem().string() + name;
@@ -136,35 +140,47 @@ void run(const Args& a) {
     }
     if (bar) std::fprintf(stderr, "\n");
     if (next < want.size())
-      throw make_error({v.path.string(), 0, "frame"}, "the video ended after " + std::to_string(k) + " frames, before sampled frame",
+      throw make_error({v.path.string(), 0, "frame"},
+                       "the video ended after " + std::to_string(k) + " frames, before sampled frame",
                        value_text(want[next]));
   }
   io::AtomicWriter w(out / a.manifest);
   w.stream() << header << '\n';
   for (const auto& r : rows) w.stream() << r << '\n';
   w.commit();
-  if (!quiet) std::printf("%zu frames -> %s (manifest %s)\n", written, out.string().c_str(), (out / a.manifest).string().c_str());
+  if (!quiet)
+    std::printf("%zu frames -> %s (manifest %s)\n", written, out.string().c_str(), (out / a.manifest).string().c_str());
 }
 
 void setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("sample-frames", "Frames for annotation from videos: global random or balanced per video, start/end "
-                                                  "skipped, flight-log filters; <stem>_<frame 0-based, 6 digits>.jpg and a manifest CSV");
+  auto* cmd =
+      app.add_subcommand("sample-frames",
+                         "Frames for annotation from videos: global random or balanced per video, start/end "
+                         "skipped, flight-log filters; <stem>_<frame 0-based, 6 digits>.jpg and a manifest CSV");
   cmd->add_option("VIDEO", a->videos, "Videos to sample from")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out-dir", a->out_dir, "Output folder of the images and the manifest")->required();
   cmd->add_option("-n,--count", a->count, "Frames to sample in all; default 100")->check(CLI::PositiveNumber);
-  cmd->add_option("--mode", a->mode, "random: uniform over all eligible frames of all videos; balanced: equal shares per video; "
-                                     "default random")->check(CLI::IsMember({"random", "balanced"}));
+  cmd->add_option("--mode", a->mode,
+                  "random: uniform over all eligible frames of all videos; balanced: equal shares per video; "
+                  "default random")
+      ->check(CLI::IsMember({"random", "balanced"}));
   cmd->add_option("--seed", a->seed, "Random seed (the same seed and inputs give the same frames); default 0");
-  cmd->add_option("--skip-start", a->skip_start, "Seconds skipped at each clip's start; default 0")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--skip-end", a->skip_end, "Seconds skipped at each clip's end; default 0")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--log", a->log, "Flight log (CSV or DJI .SRT) of the one video; default: <stem>_flightlog.csv, <stem>.csv or "
-                                   "<stem>.SRT beside each video, else none")->check(CLI::ExistingFile);
-  cmd->add_option("--filter", a->filters, "Keep frames whose flight-log field is in a range, field=lo:hi (an empty bound is open; "
-                                          "repeatable, all must hold), e.g. rel_alt=80:150; default: none");
+  cmd->add_option("--skip-start", a->skip_start, "Seconds skipped at each clip's start; default 0")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--skip-end", a->skip_end, "Seconds skipped at each clip's end; default 0")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--log", a->log,
+                  "Flight log (CSV or DJI .SRT) of the one video; default: <stem>_flightlog.csv, <stem>.csv or "
+                  "<stem>.SRT beside each video, else none")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--filter", a->filters,
+                  "Keep frames whose flight-log field is in a range, field=lo:hi (an empty bound is open; "
+                  "repeatable, all must hold), e.g. rel_alt=80:150; default: none");
   cmd->add_option("--quality", a->quality, "JPEG quality; default 95")->check(CLI::Range(1, 100));
-  cmd->add_option("--manifest", a->manifest, "Manifest CSV name in the output folder (image, video, frame, time_s, timestamp, "
-                                             "the filtered fields); default manifest.csv");
+  cmd->add_option("--manifest", a->manifest,
+                  "Manifest CSV name in the output folder (image, video, frame, time_s, timestamp, "
+                  "the filtered fields); default manifest.csv");
   cmd->callback([a] { run(*a); });
 }
 

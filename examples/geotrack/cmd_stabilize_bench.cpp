@@ -48,8 +48,8 @@ std::vector<registration::RegistrationReport> run(const Args& a, const registrat
                                                   typename R::Fitter fitter, const cv::Mat& scene,
                                                   const std::vector<Box>& boxes, const std::vector<cv::Mat>& frames,
                                                   const std::vector<std::vector<Box>>& fboxes, double& wall_s) {
-  registration::StabilizationRunner<R> runner({.threads = a.threads},
-                                              [&] { return R(ro, typename R::Detector(), typename R::Matcher(), fitter); });
+  registration::StabilizationRunner<R> runner(
+      {.threads = a.threads}, [&] { return R(ro, typename R::Detector(), typename R::Matcher(), fitter); });
   (void)runner.set_reference(scene, boxes);
   const auto t0 = std::chrono::steady_clock::now();
   auto reps = runner.register_frames(frames, fboxes);
@@ -59,8 +59,8 @@ std::vector<registration::RegistrationReport> run(const Args& a, const registrat
 
 void setup(CLI::App& app) {
   static Args a;
-  auto* cmd = app.add_subcommand("stabilize-bench",
-                                 "Register N distorted copies of a scene and print throughput and accuracy");
+  auto* cmd =
+      app.add_subcommand("stabilize-bench", "Register N distorted copies of a scene and print throughput and accuracy");
   cmd->add_option("SCENE_IMAGE", a.image, "scene image (BGR)")->required()->check(CLI::ExistingFile);
   cmd->add_option("BOXES", a.boxes, "the scene's vehicle boxes (YOLO normalised, or pixel with --box-format pixel)")
       ->required()
@@ -69,12 +69,14 @@ void setup(CLI::App& app) {
   cmd->add_option("--threads", a.threads, "frames registered concurrently (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--opencv-threads", a.opencv_threads,
                   "cv::setNumThreads inside each call (default -1 = leave OpenCV's default)");
-  cmd->add_option("--policy", a.policy, "opencv (BF matcher + cv USAC_MAGSAC) or fast (SIMD matcher + geotrack MAGSAC++); default fast")
+  cmd->add_option("--policy", a.policy,
+                  "opencv (BF matcher + cv USAC_MAGSAC) or fast (SIMD matcher + geotrack MAGSAC++); default fast")
       ->check(CLI::IsMember({"opencv", "fast"}));
   cmd->add_option("--seed", a.seed, "distortion seed (default 0)");
   cmd->add_option("--box-format", a.box_format, "yolo or pixel (default auto = yolo)")
       ->check(CLI::IsMember({"auto", "yolo", "pixel"}));
-  cmd->add_option("--max-features", a.max_features, "ORB features per frame K (default 2000)")->check(CLI::PositiveNumber);
+  cmd->add_option("--max-features", a.max_features, "ORB features per frame K (default 2000)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--ref-multiplier", a.ref_multiplier, "K_ref = round(M * K) (default 2.0)");
   cmd->add_option("--ratio", a.ratio, "ratio-test ratio (default 0.9)");
   cmd->add_option("--downsample", a.downsample, "resize ratio before detection (default 0.5)");
@@ -115,8 +117,9 @@ void setup(CLI::App& app) {
       robust::OpenCvFitter f({.threshold_px = a.threshold, .confidence = a.confidence, .max_iterations = a.max_iters});
       reps = run<registration::PaperRegistrar>(a, ro, f, scene, boxes, frames, fboxes, wall_s);
     } else {
-      robust::Fitter f({.threshold_px = a.threshold,
-                        .ransac = {.confidence = a.confidence, .max_iterations = static_cast<std::size_t>(a.max_iters)}});
+      robust::Fitter f(
+          {.threshold_px = a.threshold,
+           .ransac = {.confidence = a.confidence, .max_iterations = static_cast<std::size_t>(a.max_iters)}});
       reps = run<registration::FastRegistrar>(a, ro, f, scene, boxes, frames, fboxes, wall_s);
     }
     std::vector<double> ce, ms;
@@ -142,10 +145,11 @@ void setup(CLI::App& app) {
     if (a.json) {
       std::printf("%s\n", j.dump().c_str());
     } else {
-      std::printf("%d frames, %d thread(s), policy %s: %.2f frames/s, median %.2f ms/frame, HEA@1px %.3f, "
-                  "HEA@2px %.3f, median corner error %.3f px\n",
-                  a.frames, a.threads, a.policy.c_str(), a.frames / wall_s, metrics::median(ms),
-                  metrics::hea(ce, 1.0), metrics::hea(ce, 2.0), metrics::median(ce));
+      std::printf(
+          "%d frames, %d thread(s), policy %s: %.2f frames/s, median %.2f ms/frame, HEA@1px %.3f, "
+          "HEA@2px %.3f, median corner error %.3f px\n",
+          a.frames, a.threads, a.policy.c_str(), a.frames / wall_s, metrics::median(ms), metrics::hea(ce, 1.0),
+          metrics::hea(ce, 2.0), metrics::median(ce));
     }
   });
 }

@@ -81,7 +81,10 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
   if (ours.empty()) throw make_error({ours_dir}, "no result file");
   std::printf("%-4s %-6s %-10s", "run", "det", "varied");
   for (double e : eps) std::printf(" HEA@%-4g ours/ref ", e);
-  std::printf(" MIoU ours/ref   time ms ours/ref (ratio)  cpu ms (ratio to ref)   trials agreeing (|dCE|<1e-3 px; same HEA@%g)\n", eps[0]);
+  std::printf(
+      " MIoU ours/ref   time ms ours/ref (ratio)  cpu ms (ratio to ref)   trials agreeing (|dCE|<1e-3 px; same "
+      "HEA@%g)\n",
+      eps[0]);
   const std::string key = geotrack::cli::varied_parameter(ours);
   double sum_ours = 0, sum_ref = 0, sum_cpu = 0;
   for (const auto& [run, r] : ours) {
@@ -122,9 +125,10 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
     std::printf("   %zu/%zu; %zu/%zu\n", close, n, verdict, n);
   }
   if (sum_ref > 0)
-    std::printf("total registration time of the matched combinations: ours %.1f s wall (%.1f s CPU), reference "
-                "%.1f s, ratio %.2f wall, %.2f CPU\n",
-                sum_ours, sum_cpu, sum_ref, sum_ours / sum_ref, sum_cpu / sum_ref);
+    std::printf(
+        "total registration time of the matched combinations: ours %.1f s wall (%.1f s CPU), reference "
+        "%.1f s, ratio %.2f wall, %.2f CPU\n",
+        sum_ours, sum_cpu, sum_ref, sum_ours / sum_ref, sum_cpu / sum_ref);
 }
 
 void run(const SweepArgs& a) {
@@ -137,7 +141,8 @@ void run(const SweepArgs& a) {
     if (results.empty()) throw make_error({a.plot.at(0)}, "no result file");
     cli::SweepPlotOptions po;
     po.hea_epsilon_px = a.hea_eps.front();
-    if (!cli::plot_sweep(results, a.plot.at(1), po)) throw make_error({a.plot.at(1)}, "gnuplot failed to draw the plot");
+    if (!cli::plot_sweep(results, a.plot.at(1), po))
+      throw make_error({a.plot.at(1)}, "gnuplot failed to draw the plot");
     return;
   }
   if (a.spec.empty() || a.scenes.empty() || a.out.empty())
@@ -174,10 +179,10 @@ void run(const SweepArgs& a) {
   if (n_selected == 0) throw make_error({"", 0, "--runs"}, "selects no run of the sweep", a.runs);
   cli::Progress bar("sweep", total, "reg");
   o.progress = [&bar](long long done, long long) { bar.update(done); };
-  const SweepReport rep = run_sweep(combos, scenes,
-                                     opencv_registrar_factory(a.policies == "opencv" ? CampaignPolicies::opencv
-                                                                                     : CampaignPolicies::exact_fast),
-                                     a.out, o);
+  const SweepReport rep = run_sweep(
+      combos, scenes,
+      opencv_registrar_factory(a.policies == "opencv" ? CampaignPolicies::opencv : CampaignPolicies::exact_fast), a.out,
+      o);
   bar.finish();
   const auto results = numbered(read_result_set(a.out));
   if (!a.no_plot && !results.empty()) {
@@ -187,46 +192,57 @@ void run(const SweepArgs& a) {
       std::fprintf(stderr, "note: gnuplot not available, no plot written\n");
   }
   if (!quiet)
-    std::printf("%zu combinations: %zu computed, %zu skipped (finished before); %lld registrations, %zu dropped; "
-                "wall %.1f s on %d thread(s)\n",
-                n_selected, rep.computed, rep.skipped, rep.registrations, rep.dropped, rep.wall_s, a.threads);
+    std::printf(
+        "%zu combinations: %zu computed, %zu skipped (finished before); %lld registrations, %zu dropped; "
+        "wall %.1f s on %d thread(s)\n",
+        n_selected, rep.computed, rep.skipped, rep.registrations, rep.dropped, rep.wall_s, a.threads);
   const std::string csv = io::read_file(std::filesystem::path(a.out) / "summary.csv");
   if (!quiet) std::fputs(csv.c_str(), stdout);
 }
 
 void setup(CLI::App& app) {
   auto args = std::make_shared<SweepArgs>();
-  auto* cmd = app.add_subcommand("sweep", "Registration parameter sweep (paper 3.4.3): N distorted trials per scene "
-                                          "per combination, resumable; or --compare two result sets");
-  cmd->add_option("spec", args->spec, "sweep specification (reference JSON format: lists per parameter, "
-                                      "per-detector values as objects)");
-  cmd->add_option("--scenes", args->scenes, "scene folder: images + YOLO .txt boxes, visited in sorted order (required to run a sweep)");
-  cmd->add_option("--out", args->out, "output folder (RUNS.json, %07d.json per combination, summary.csv, sweep.png); "
-                                      "finished combinations there are skipped (required to run a sweep)");
+  auto* cmd = app.add_subcommand("sweep",
+                                 "Registration parameter sweep (paper 3.4.3): N distorted trials per scene "
+                                 "per combination, resumable; or --compare two result sets");
+  cmd->add_option("spec", args->spec,
+                  "sweep specification (reference JSON format: lists per parameter, "
+                  "per-detector values as objects)");
+  cmd->add_option("--scenes", args->scenes,
+                  "scene folder: images + YOLO .txt boxes, visited in sorted order (required to run a sweep)");
+  cmd->add_option("--out", args->out,
+                  "output folder (RUNS.json, %07d.json per combination, summary.csv, sweep.png); "
+                  "finished combinations there are skipped (required to run a sweep)");
   cmd->add_option("--threads", args->threads, "worker threads over trials (default 1); results do not depend on it")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--trials", args->trials, "trials per scene (default 0 = the spec's N)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trials", args->trials, "trials per scene (default 0 = the spec's N)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", args->seed, "generator seed (default: the spec's seed)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--hea-eps", args->hea_eps, "HEA thresholds in px, comma-separated (default 1,2); the first is plotted")
+  cmd->add_option("--hea-eps", args->hea_eps,
+                  "HEA thresholds in px, comma-separated (default 1,2); the first is plotted")
       ->delimiter(',');
   cmd->add_option("--batch", args->batch, "combinations sharing one distorted image per trial (default 10)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--runs", args->runs, "only these run numbers, e.g. 9 or 1-10,31 (default all)");
   cmd->add_option("--opencv-threads", args->opencv_threads,
                   "OpenCV's internal threads (default: 1 when --threads > 1, else OpenCV's default)");
-  cmd->add_option("--policies", args->policies,
-                  "exact-fast (geotrack's ORB and, for matcher bf, its exact SIMD Hamming or L2 matcher: "
-                  "the same estimates, faster) or opencv (cv::ORB and the combination's OpenCV matcher); default exact-fast")
+  cmd->add_option(
+         "--policies", args->policies,
+         "exact-fast (geotrack's ORB and, for matcher bf, its exact SIMD Hamming or L2 matcher: "
+         "the same estimates, faster) or opencv (cv::ORB and the combination's OpenCV matcher); default exact-fast")
       ->check(CLI::IsMember({"exact-fast", "opencv"}));
   cmd->add_option("--trial-images", args->trial_images,
                   "grey (each trial's warp and grey conversion in one exact pass: the registrations see the same "
                   "bytes, faster) or colour (the distorted BGR image through cv::warpPerspective); default grey")
       ->check(CLI::IsMember({"grey", "colour"}));
   cmd->add_flag("--no-plot", args->no_plot, "do not draw sweep.png (default: drawn with gnuplot)");
-  cmd->add_option("--compare", args->compare, "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
-                                              "HEA/MIoU/time next to the reference; default: run the sweep instead")
+  cmd->add_option("--compare", args->compare,
+                  "OUT_DIR REFERENCE_DIR (or a result file): print per combination our "
+                  "HEA/MIoU/time next to the reference; default: run the sweep instead")
       ->expected(2);
-  cmd->add_option("--plot", args->plot, "RESULT_DIR PNG: only draw the figure of a result set (ours or a stored one); default: run the sweep instead")
+  cmd->add_option(
+         "--plot", args->plot,
+         "RESULT_DIR PNG: only draw the figure of a result set (ours or a stored one); default: run the sweep instead")
       ->expected(2);
   cmd->callback([args] { run(*args); });
 }

@@ -74,8 +74,10 @@ void map_scores(std::map<FrameIndex, Detections>& frames, const std::string& how
     for (const auto& x : d) lo = std::min(lo, x.score), hi = std::max(hi, x.score);
   for (auto& [k, d] : frames)
     for (auto& x : d) {
-      if (how == "sigmoid") x.score = 1.0 / (1.0 + std::exp(-x.score));
-      else x.score = hi > lo ? (x.score - lo) / (hi - lo) : 1.0;  // minmax
+      if (how == "sigmoid")
+        x.score = 1.0 / (1.0 + std::exp(-x.score));
+      else
+        x.score = hi > lo ? (x.score - lo) / (hi - lo) : 1.0;  // minmax
     }
 }
 
@@ -91,7 +93,8 @@ void run(Args& a) {
   io::FrameHomographies hs;
   const std::string& gmc = a.t.gmc;
   if (gmc == "sparse") {
-    if (a.images.empty() == a.video.empty()) throw make_error({"", 0, "--gmc sparse"}, "needs exactly one of --images or --video");
+    if (a.images.empty() == a.video.empty())
+      throw make_error({"", 0, "--gmc sparse"}, "needs exactly one of --images or --video");
     source.emplace(a.images, a.video);
     warp_of = [&](FrameIndex k) { return sparse.estimate(source->get(k)); };
   } else if (gmc == "warps") {
@@ -99,13 +102,16 @@ void run(Args& a) {
     external = tracking::ExternalWarps(io::read_warps(a.warps));
     warp_of = [&](FrameIndex k) { return external.estimate(k); };
   } else if (gmc == "registrar") {
-    if (a.homographies.empty()) throw make_error({"", 0, "--gmc registrar"}, "needs --homographies FILE (_vid_transf.txt)");
+    if (a.homographies.empty())
+      throw make_error({"", 0, "--gmc registrar"}, "needs --homographies FILE (_vid_transf.txt)");
     hs = io::read_vid_transf(a.homographies);
     warp_of = [&](FrameIndex k) {
       const auto it = hs.find(k);
       Homography h = Homography::Constant(std::numeric_limits<double>::quiet_NaN());
-      if (it != hs.end()) h = it->second;
-      else if (k == 0) h = Homography::Identity();
+      if (it != hs.end())
+        h = it->second;
+      else if (k == 0)
+        h = Homography::Identity();
       return registrar.estimate(h);
     };
   } else if (gmc != "none") {
@@ -126,31 +132,43 @@ void run(Args& a) {
   if (!a.warps_out.empty()) io::write_warps(a.warps_out, r.warps);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!cli::global_options().quiet)
-    std::fprintf(stderr, "track: %s, %lld frames, %zu rows, %zu IDs -> %s (tracker %.3f ms/frame, total %.2f s)\n", active.c_str(),
-                 static_cast<long long>(r.frames), r.rows.size(), r.ids.size(), a.out.c_str(),
+    std::fprintf(stderr, "track: %s, %lld frames, %zu rows, %zu IDs -> %s (tracker %.3f ms/frame, total %.2f s)\n",
+                 active.c_str(), static_cast<long long>(r.frames), r.rows.size(), r.ids.size(), a.out.c_str(),
                  r.frames > 0 ? r.tracker_ms / static_cast<double>(r.frames) : 0.0, total);
 }
 
 void setup(CLI::App& app) {
-  auto* cmd = app.add_subcommand("track",
-                                 "Track detections with any of the six trackers: botsort, bytetrack (paper §3.3; Ultralytics 8.0.x "
-                                 "behaviour), ocsort, deepocsort, fasttrack, tracktrack (docs/tracking.md)");
+  auto* cmd = app.add_subcommand(
+      "track",
+      "Track detections with any of the six trackers: botsort, bytetrack (paper §3.3; Ultralytics 8.0.x "
+      "behaviour), ocsort, deepocsort, fasttrack, tracktrack (docs/tracking.md)");
   auto a = std::make_shared<Args>();
-  cmd->add_option("--dets", a->dets, "Detections, MOT rows frame,id,x,y,w,h,score[,class] (1-based frames, px, x,y top-left)")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", a->out, "Output tracks: frame,id,x,y,w,h,score,class (px; the Kalman box, the detection box for OC-SORT)")->required();
-  cmd->add_option("--gmc", a->t.gmc, "Camera-motion compensation (every tracker): none, sparse, warps or registrar (default none)");
-  cmd->add_option("--warps", a->warps, "With --gmc warps: file of 'frame a00 a01 a02 a10 a11 a12' rows (1-based frames); default none");
-  cmd->add_option("--homographies", a->homographies, "With --gmc registrar: _vid_transf.txt (ref_from_cur per 0-based frame); default none");
-  cmd->add_option("--images", a->images, "With --gmc sparse: printf pattern of the frames, 1-based (e.g. img1/%06d.jpg); default none");
+  cmd->add_option("--dets", a->dets,
+                  "Detections, MOT rows frame,id,x,y,w,h,score[,class] (1-based frames, px, x,y top-left)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out,
+                  "Output tracks: frame,id,x,y,w,h,score,class (px; the Kalman box, the detection box for OC-SORT)")
+      ->required();
+  cmd->add_option("--gmc", a->t.gmc,
+                  "Camera-motion compensation (every tracker): none, sparse, warps or registrar (default none)");
+  cmd->add_option("--warps", a->warps,
+                  "With --gmc warps: file of 'frame a00 a01 a02 a10 a11 a12' rows (1-based frames); default none");
+  cmd->add_option("--homographies", a->homographies,
+                  "With --gmc registrar: _vid_transf.txt (ref_from_cur per 0-based frame); default none");
+  cmd->add_option("--images", a->images,
+                  "With --gmc sparse: printf pattern of the frames, 1-based (e.g. img1/%06d.jpg); default none");
   cmd->add_option("--video", a->video, "With --gmc sparse: the video file (frame 1 = first frame); default none");
-  cmd->add_option("--warps-out", a->warps_out, "Write the warps used per processed frame (same format as --warps); default: not written");
-  cmd->add_option("--embeddings", a->embeddings,
-                  "deepocsort/tracktrack appearance: rows frame,index,v1,...,vD (1-based frame, 0-based index of the detection "
-                  "among its frame's rows in --dets); default none (motion only)")
+  cmd->add_option("--warps-out", a->warps_out,
+                  "Write the warps used per processed frame (same format as --warps); default: not written");
+  cmd->add_option(
+         "--embeddings", a->embeddings,
+         "deepocsort/tracktrack appearance: rows frame,index,v1,...,vD (1-based frame, 0-based index of the detection "
+         "among its frame's rows in --dets); default none (motion only)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--score-map", a->score_map,
-                  "Map the detection scores to [0, 1]: none, sigmoid (detectors giving margins, e.g. HOG) or minmax (linear over "
+                  "Map the detection scores to [0, 1]: none, sigmoid (detectors giving margins, e.g. HOG) or minmax "
+                  "(linear over "
                   "the file); default none")
       ->check(CLI::IsMember({"none", "sigmoid", "minmax"}));
   cli::add_tracker_options(cmd, a->t);

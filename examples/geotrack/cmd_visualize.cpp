@@ -29,11 +29,16 @@ namespace cmd_visualize {  // not anonymous: the program is a unity build (CMake
 /// BGR colour per class (0 car, 1 bus, 2 truck, 3 motorcycle; others grey).
 cv::Scalar class_colour(ClassId c) {
   switch (c) {
-    case 0: return {65, 176, 118};   // green
-    case 1: return {217, 116, 50};   // blue
-    case 2: return {0, 157, 255};    // orange
-    case 3: return {180, 97, 255};   // pink
-    default: return {160, 160, 160};
+    case 0:
+      return {65, 176, 118};  // green
+    case 1:
+      return {217, 116, 50};  // blue
+    case 2:
+      return {0, 157, 255};  // orange
+    case 3:
+      return {180, 97, 255};  // pink
+    default:
+      return {160, 160, 160};
   }
 }
 const char* class_name(ClassId c) {
@@ -43,8 +48,8 @@ const char* class_name(ClassId c) {
 
 struct VisArgs {
   std::string video, tracks, vid_transf, csv, out, png, ortho, config;
-  int mode = -1;              // -1: from the configuration
-  int tail = -1;              // -1: from the configuration
+  int mode = -1;                                                                 // -1: from the configuration
+  int tail = -1;                                                                 // -1: from the configuration
   double heading_smoothing = -1, heading_min_speed = -1, edge_clip_margin = -1;  // -1: from the configuration
   ConfigOverrides overrides;
 };
@@ -69,7 +74,8 @@ void draw_label(cv::Mat& img, const std::string& text, cv::Point at, const cv::S
   int base = 0;
   const cv::Size s = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
   cv::rectangle(img, cv::Rect(at.x, at.y - s.height - 4, s.width + 4, s.height + 6), colour, cv::FILLED);
-  cv::putText(img, text, {at.x + 2, at.y - 2}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(img, text, {at.x + 2, at.y - 2}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
 }
 
 void run(const VisArgs& a) {
@@ -85,23 +91,32 @@ void run(const VisArgs& a) {
   const TrackTable t = io::read_tracks(tracks_path);
   const int mode = a.mode >= 0 ? a.mode : (v.viz_mode.empty() ? 0 : v.viz_mode.front());
   if (mode < 0 || mode > 4)
-    throw make_error({"", 0, "--mode"},
-                     "geotrack draws modes 0 (original), 1 (stabilised), 2 (reference frame), 3 (oriented boxes, original), "
-                     "4 (oriented boxes, stabilised)", value_text(mode));
+    throw make_error(
+        {"", 0, "--mode"},
+        "geotrack draws modes 0 (original), 1 (stabilised), 2 (reference frame), 3 (oriented boxes, original), "
+        "4 (oriented boxes, stabilised)",
+        value_text(mode));
   const bool oriented = mode >= 3;
   const bool stabilised_view = mode == 1 || mode == 2 || mode == 4;
   traffic::OrientedBoxes obox;
-  if (oriented) obox = traffic::oriented_boxes(t, {.heading_smoothing = v.heading_smoothing, .heading_min_speed = v.heading_min_speed});
+  if (oriented)
+    obox = traffic::oriented_boxes(
+        t, {.heading_smoothing = v.heading_smoothing, .heading_min_speed = v.heading_min_speed});
   io::FrameHomographies hs;
   const std::filesystem::path vt = a.vid_transf.empty() ? outp.vid_transf : std::filesystem::path(a.vid_transf);
-  if (std::filesystem::exists(vt)) hs = io::read_vid_transf(vt);
-  else if (mode != 0 || !a.png.empty()) throw make_error({vt.string()}, "the stabilised view needs the _vid_transf.txt file");
+  if (std::filesystem::exists(vt))
+    hs = io::read_vid_transf(vt);
+  else if (mode != 0 || !a.png.empty())
+    throw make_error({vt.string()}, "the stabilised view needs the _vid_transf.txt file");
   const auto speeds = read_speeds(a.csv);
   pipeline::VideoFileSource src(a.video, cfg.processing);
   const auto info = src.info();
   const double fps = info.fps > 0 ? info.fps : 30.0;
   const int tail = a.tail > 0 ? a.tail : (v.tail_length > 0 ? v.tail_length : static_cast<int>(std::lround(fps)));
-  const auto ref_from = [&](FrameIndex k) { const auto it = hs.find(k); return it == hs.end() ? Homography::Identity() : it->second; };
+  const auto ref_from = [&](FrameIndex k) {
+    const auto it = hs.find(k);
+    return it == hs.end() ? Homography::Identity() : it->second;
+  };
 
   // Rows by frame; each track's stabilised centres by frame (trails live in the reference frame).
   std::map<FrameIndex, std::vector<std::size_t>> by_frame;
@@ -120,14 +135,16 @@ void run(const VisArgs& a) {
     if (!a.ortho.empty()) {
       bg = cv::imread(a.ortho, cv::IMREAD_COLOR);
       if (bg.empty()) throw make_error({a.ortho}, "cannot read the orthophoto image");
-      if (a.csv.empty()) throw make_error({"", 0, "--ortho"}, "trajectories over the orthophoto need --csv (Ortho_X/Y)");
+      if (a.csv.empty())
+        throw make_error({"", 0, "--ortho"}, "trajectories over the orthophoto need --csv (Ortho_X/Y)");
       const auto d = io::read_dataset(a.csv);
       for (std::size_t i = 0; i < d.vehicle_id.size(); ++i) {
         lines[d.vehicle_id[i]].emplace_back(cvRound(d.ortho_x[i]), cvRound(d.ortho_y[i]));
         cls[d.vehicle_id[i]] = d.vehicle_class[i];
       }
     } else {
-      pipeline::VideoFileSource first(a.video, {.cut_frame_left = cfg.processing.cut_frame_left, .cut_frame_right = cfg.processing.cut_frame_left});
+      pipeline::VideoFileSource first(
+          a.video, {.cut_frame_left = cfg.processing.cut_frame_left, .cut_frame_right = cfg.processing.cut_frame_left});
       pipeline::VideoFrame f;
       if (!first.next(f)) throw make_error({a.video}, "cannot decode the reference frame");
       bg = f.image;
@@ -142,11 +159,14 @@ void run(const VisArgs& a) {
     if (a.out.empty()) return;
   }
 
-  const std::filesystem::path out = a.out.empty() ? outp.visualization(mode, "mp4", cfg.output.visualization_postfix) : std::filesystem::path(a.out);
+  const std::filesystem::path out =
+      a.out.empty() ? outp.visualization(mode, "mp4", cfg.output.visualization_postfix) : std::filesystem::path(a.out);
   std::filesystem::create_directories(out.parent_path().empty() ? "." : out.parent_path());
   const std::string ext = out.extension().string();
-  const int fourcc = ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-  const std::filesystem::path tmp = out.parent_path() / (out.stem().string() + ".partial" + ext);  // renamed when complete
+  const int fourcc =
+      ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+  const std::filesystem::path tmp =
+      out.parent_path() / (out.stem().string() + ".partial" + ext);  // renamed when complete
   cv::VideoWriter w(tmp.string(), fourcc, fps, cv::Size(info.width, info.height));
   if (!w.isOpened()) throw make_error({out.string()}, "cannot open the video writer");
   cv::Mat reference;
@@ -155,11 +175,13 @@ void run(const VisArgs& a) {
   pipeline::VideoFrame f;
   while (src.next(f)) {
     const FrameIndex k = f.index;
-    const Homography H = ref_from(k);           // current -> reference
+    const Homography H = ref_from(k);          // current -> reference
     const Homography Hinv = invert(H).matrix;  // identity when singular
     cv::Mat canvas;
-    if (mode == 0 || mode == 3) canvas = f.image.clone();
-    else if (mode == 1 || mode == 4) cv::warpPerspective(f.image, canvas, to_cv(H), f.image.size());
+    if (mode == 0 || mode == 3)
+      canvas = f.image.clone();
+    else if (mode == 1 || mode == 4)
+      cv::warpPerspective(f.image, canvas, to_cv(H), f.image.size());
     else {
       if (reference.empty()) reference = f.image.clone();
       canvas = reference.clone();
@@ -204,7 +226,8 @@ void run(const VisArgs& a) {
           // vehicle leaving the frame), then drawn in the original or the stabilised view.
           const auto q = traffic::to_original_frame(obox.stabilized[i], H);
           if (!q) continue;
-          std::vector<Vec2> poly = traffic::visible_part(q.corners, t.box(i), info.width, info.height, v.edge_clip_margin);
+          std::vector<Vec2> poly =
+              traffic::visible_part(q.corners, t.box(i), info.width, info.height, v.edge_clip_margin);
           if (poly.size() < 3) continue;
           std::vector<cv::Point> pts;
           for (const Vec2& p : poly) {
@@ -217,8 +240,10 @@ void run(const VisArgs& a) {
           const auto front1 = mode == 4 ? apply(H, q.corners[1]) : MappedPoint{Status::ok, q.corners[1]};
           if (poly.size() == 4 && front0 && front1)
             cv::line(canvas, cv::Point(cvRound(front0.point.x()), cvRound(front0.point.y())),
-                     cv::Point(cvRound(front1.point.x()), cvRound(front1.point.y())), col, 2 * v.line_width, cv::LINE_AA);
-          label_at = *std::min_element(pts.begin(), pts.end(), [](const cv::Point& a, const cv::Point& b) { return a.y < b.y; });
+                     cv::Point(cvRound(front1.point.x()), cvRound(front1.point.y())), col, 2 * v.line_width,
+                     cv::LINE_AA);
+          label_at = *std::min_element(pts.begin(), pts.end(),
+                                       [](const cv::Point& a, const cv::Point& b) { return a.y < b.y; });
         } else if (mode == 0) {
           const Box b = t.box(i);
           cv::rectangle(canvas, cv::Point(cvRound(b.cx - b.w / 2), cvRound(b.cy - b.h / 2)),
@@ -273,25 +298,39 @@ void setup(CLI::App& app) {
       "in mode 3 or the stabilised view in mode 4; and/or (--png) all trajectories over the orthophoto (--ortho\n"
       "with --csv) or over the reference frame.");
   cmd->add_option("video", a->video, "The input video")->required()->check(CLI::ExistingFile);
-  cmd->add_option("-c,--config", a->config, "YAML configuration (visualization:, output:, processing: sections) or preset name; default built-in");
+  cmd->add_option(
+      "-c,--config", a->config,
+      "YAML configuration (visualization:, output:, processing: sections) or preset name; default built-in");
   cmd->add_option("--tracks", a->tracks, "Track file; default <output folder>/<stem>.txt");
-  cmd->add_option("--vid-transf", a->vid_transf, "Per-frame homographies (needed by modes 1 and 2 and for trails); default <output folder>/<stem>_vid_transf.txt");
-  cmd->add_option("--csv", a->csv, "Dataset CSV from georeference, for speed labels (km/h) and --ortho; default none (no speeds)");
-  cmd->add_option("--mode", a->mode,
-                  "View: 0 original, 1 stabilised, 2 reference frame, 3 oriented boxes on the original, 4 oriented boxes on "
-                  "the stabilised view; default 0 (visualization.viz_mode)")
+  cmd->add_option(
+      "--vid-transf", a->vid_transf,
+      "Per-frame homographies (needed by modes 1 and 2 and for trails); default <output folder>/<stem>_vid_transf.txt");
+  cmd->add_option("--csv", a->csv,
+                  "Dataset CSV from georeference, for speed labels (km/h) and --ortho; default none (no speeds)");
+  cmd->add_option(
+         "--mode", a->mode,
+         "View: 0 original, 1 stabilised, 2 reference frame, 3 oriented boxes on the original, 4 oriented boxes on "
+         "the stabilised view; default 0 (visualization.viz_mode)")
       ->check(CLI::Range(0, 4));
   cmd->add_option("--heading-smoothing", a->heading_smoothing,
-                  "Modes 3, 4: Gaussian sigma of the velocity the heading follows (frames, > 0); default 15 (visualization.heading_smoothing)");
+                  "Modes 3, 4: Gaussian sigma of the velocity the heading follows (frames, > 0); default 15 "
+                  "(visualization.heading_smoothing)");
   cmd->add_option("--heading-min-speed", a->heading_min_speed,
-                  "Modes 3, 4: below this smoothed speed the heading is held (px/frame); default 0.5 (visualization.heading_min_speed)");
-  cmd->add_option("--edge-clip-margin", a->edge_clip_margin,
-                  "Modes 3, 4: a detection this close to a frame edge (px) has its oriented box cut to the detection box; "
-                  "default 3 (visualization.edge_clip_margin)");
-  cmd->add_option("--tail-length", a->tail, "Trail length (frames); default 30 = 1 s at 29.97 fps (visualization.tail_length)")->check(CLI::PositiveNumber);
-  cmd->add_option("--out", a->out, "Annotated video (.mp4 mp4v or .avi MJPG); default <output folder>/<stem>_mode_<X>.mp4 (none when only --png)");
+                  "Modes 3, 4: below this smoothed speed the heading is held (px/frame); default 0.5 "
+                  "(visualization.heading_min_speed)");
+  cmd->add_option(
+      "--edge-clip-margin", a->edge_clip_margin,
+      "Modes 3, 4: a detection this close to a frame edge (px) has its oriented box cut to the detection box; "
+      "default 3 (visualization.edge_clip_margin)");
+  cmd->add_option("--tail-length", a->tail,
+                  "Trail length (frames); default 30 = 1 s at 29.97 fps (visualization.tail_length)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option(
+      "--out", a->out,
+      "Annotated video (.mp4 mp4v or .avi MJPG); default <output folder>/<stem>_mode_<X>.mp4 (none when only --png)");
   cmd->add_option("--png", a->png, "Also (or only) write a PNG of all trajectories; default none");
-  cmd->add_option("--ortho", a->ortho, "Orthophoto image as the PNG background (with --csv); default: the reference frame");
+  cmd->add_option("--ortho", a->ortho,
+                  "Orthophoto image as the PNG background (with --csv); default: the reference frame");
   a->overrides.add(cmd);
   cmd->callback([a] { run(*a); });
 }

@@ -41,39 +41,47 @@ struct DetEvalArgs {
 
 /// Adds the evaluation options (everything but GT, PRED, --json and the figure options) to `cmd`.
 inline void add_det_eval_options(CLI::App* cmd, DetEvalArgs& a) {
-  cmd->add_option("--format", a.format, "Format of both: yolo, coco, voc or auto (default auto: .json = coco, "
-                                        "folder of .xml = voc, folder of .txt = yolo)")
+  cmd->add_option("--format", a.format,
+                  "Format of both: yolo, coco, voc or auto (default auto: .json = coco, "
+                  "folder of .xml = voc, folder of .txt = yolo)")
       ->check(CLI::IsMember({"auto", "yolo", "coco", "voc"}));
   cmd->add_option("--gt-format", a.gt_format, "Format of GT only (overrides --format; default: --format)")
       ->check(CLI::IsMember({"yolo", "coco", "voc"}));
   cmd->add_option("--pred-format", a.pred_format, "Format of PRED only (overrides --format; default: --format)")
       ->check(CLI::IsMember({"yolo", "coco", "voc"}));
   cmd->add_option("--classes", a.classes, "Evaluate only these class ids, e.g. --classes 0 1 2 3 (default: all)");
-  cmd->add_option("--names", a.names, "Comma-separated class names by id, for VOC names and the table "
-                                      "(default: car,bus,truck,motorcycle,pedestrian,bicycle; COCO: its categories)");
-  cmd->add_option("--conf", a.conf, "Confidence threshold of precision, recall, confusion matrix and centre error "
-                                    "(unitless, default 0.25; AP uses every prediction)")
+  cmd->add_option("--names", a.names,
+                  "Comma-separated class names by id, for VOC names and the table "
+                  "(default: car,bus,truck,motorcycle,pedestrian,bicycle; COCO: its categories)");
+  cmd->add_option("--conf", a.conf,
+                  "Confidence threshold of precision, recall, confusion matrix and centre error "
+                  "(unitless, default 0.25; AP uses every prediction)")
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--image-size", a.image_size, "Image size WxH in px for YOLO labels (default: read from the "
-                                                "image beside each label file, or the GT's size)");
+  cmd->add_option("--image-size", a.image_size,
+                  "Image size WxH in px for YOLO labels (default: read from the "
+                  "image beside each label file, or the GT's size)");
   cmd->add_option("--gsd", a.gsd_cm, "Ground sampling distance in cm/px for the centre error in cm (default 0 = none)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--tail", a.tail, "PR curve beyond the last recall: ramp (to (1, 0), the YOLO validators' "
-                                    "convention, default) or step (precision 0, COCO-style)")
+  cmd->add_option("--tail", a.tail,
+                  "PR curve beyond the last recall: ramp (to (1, 0), the YOLO validators' "
+                  "convention, default) or step (precision 0, COCO-style)")
       ->check(CLI::IsMember({"ramp", "step"}));
   cmd->add_flag("--group-ties", a.group_ties, "One PR point per distinct confidence (default off: one per prediction)");
-  cmd->add_flag("--coco-zero-based", a.zero_based, "Map COCO categories to 0..K-1 in id order (default off: class = category_id)");
+  cmd->add_flag("--coco-zero-based", a.zero_based,
+                "Map COCO categories to 0..K-1 in id order (default off: class = category_id)");
 }
 
 inline std::string detect_detection_format(const std::filesystem::path& p) {
   if (std::filesystem::is_regular_file(p) && p.extension() == ".json") return "coco";
   if (std::filesystem::is_directory(p)) {
     std::size_t xml = 0, txt = 0;
-    for (const auto& e : std::filesystem::directory_iterator(p)) xml += e.path().extension() == ".xml", txt += e.path().extension() == ".txt";
+    for (const auto& e : std::filesystem::directory_iterator(p))
+      xml += e.path().extension() == ".xml", txt += e.path().extension() == ".txt";
     if (xml > 0 && xml >= txt) return "voc";
     if (txt > 0) return "yolo";
   }
-  throw make_error({p.string()}, "cannot tell the format (a .json file is COCO, a folder of .xml VOC, of .txt YOLO); pass --format");
+  throw make_error({p.string()},
+                   "cannot tell the format (a .json file is COCO, a folder of .xml VOC, of .txt YOLO); pass --format");
 }
 
 /// WxH -> size; "" -> nullopt.
@@ -104,8 +112,8 @@ inline io::ImageSize size_from_image(const std::filesystem::path& label) {
 }
 
 inline io::DetectionSet read_detection_set(const std::string& path, const std::string& format, const DetEvalArgs& a,
-                          const io::VocOptions& voc, const io::DetectionSet* gt_set, const io::CocoDataset* gt_coco,
-                          std::optional<io::CocoDataset>* coco_out) {
+                                           const io::VocOptions& voc, const io::DetectionSet* gt_set,
+                                           const io::CocoDataset* gt_coco, std::optional<io::CocoDataset>* coco_out) {
   const io::CocoOptions coco_opt{.zero_based_categories = a.zero_based};
   if (format == "coco") {
     if (gt_coco) return io::read_coco_results(path, *gt_coco, coco_opt);
@@ -127,11 +135,15 @@ inline io::DetectionSet read_detection_set(const std::string& path, const std::s
   throw make_error({"", 0, "--format"}, "unknown format (yolo, coco, voc, auto)", format);
 }
 
-inline nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+inline nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 inline nlohmann::json detection_metrics_json(const metrics::ClassMetrics& m) {
-  return {{"precision", number_or_null(m.precision)}, {"recall", number_or_null(m.recall)},
-          {"ap50", number_or_null(m.ap50)}, {"ap50_95", number_or_null(m.ap50_95)}};
+  return {{"precision", number_or_null(m.precision)},
+          {"recall", number_or_null(m.recall)},
+          {"ap50", number_or_null(m.ap50)},
+          {"ap50_95", number_or_null(m.ap50_95)}};
 }
 
 /// The evaluator's options of the parsed arguments.
@@ -163,8 +175,12 @@ struct DetEvalRun {
 /// Reads GT and PRED (formats from the options or guessed), pairs the images by name and scores
 /// them. @throws Error naming the file for unreadable or inconsistent inputs.
 [[nodiscard]] inline DetEvalRun evaluate_detection_files(const DetEvalArgs& a) {
-  const auto gt_format = !a.gt_format.empty() ? a.gt_format : a.format == "auto" ? detect_detection_format(a.gt) : a.format;
-  const auto pred_format = !a.pred_format.empty() ? a.pred_format : a.format == "auto" ? detect_detection_format(a.pred) : a.format;
+  const auto gt_format = !a.gt_format.empty() ? a.gt_format
+                         : a.format == "auto" ? detect_detection_format(a.gt)
+                                              : a.format;
+  const auto pred_format = !a.pred_format.empty() ? a.pred_format
+                           : a.format == "auto"   ? detect_detection_format(a.pred)
+                                                  : a.format;
   const io::VocOptions voc = detection_voc_options(a);
   DetEvalRun run;
   std::optional<io::CocoDataset> coco_gt;

@@ -54,8 +54,8 @@ struct FunctionDetector {
 /// the frame's BGR image, converted here, on the detector's thread, from the decoder's picture
 /// (`colour_of`); the replayed detections need no pixels and no conversion runs.
 struct CliDetector {
-  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector, detection::SlicedDetector<detection::OnnxYoloDetector>,
-               FunctionDetector>
+  std::variant<detection::ReplayDetector, detection::OnnxYoloDetector,
+               detection::SlicedDetector<detection::OnnxYoloDetector>, FunctionDetector>
       impl;
   /// The decoder's picture of frame k when the frame was decoded to its luma plane (else null).
   std::function<const pipeline::ColourPicture*(FrameIndex)> colour_of{};
@@ -73,7 +73,9 @@ struct CliDetector {
     return std::visit([&](auto& d) { return Detections(d.detect(*image, k)); }, impl);
   }
   /// The replay detector, if that is what runs.
-  [[nodiscard]] const detection::ReplayDetector* replay() const { return std::get_if<detection::ReplayDetector>(&impl); }
+  [[nodiscard]] const detection::ReplayDetector* replay() const {
+    return std::get_if<detection::ReplayDetector>(&impl);
+  }
 };
 
 /// After a run over YOLO label files: an error when no frame found its file (a wrong
@@ -87,13 +89,15 @@ inline void check_label_coverage(const CliDetector& det, const std::filesystem::
   const long long off = r->options().file_number_offset;
   if (c.frames > 0 && c.labelled == 0)
     throw make_error({video.string(), 0, "--detections"},
-                     "none of the " + std::to_string(c.frames) + " frames found its label file '" + r->options().pattern +
-                         "' (frame k reads file number k + " + std::to_string(off) + "); the folder's files are numbered " +
-                         std::to_string(c.first_number) + " to " + std::to_string(c.last_number) +
-                         ": check --yolo-offset and --yolo-pattern");
+                     "none of the " + std::to_string(c.frames) + " frames found its label file '" +
+                         r->options().pattern + "' (frame k reads file number k + " + std::to_string(off) +
+                         "); the folder's files are numbered " + std::to_string(c.first_number) + " to " +
+                         std::to_string(c.last_number) + ": check --yolo-offset and --yolo-pattern");
   if (c.labelled < c.frames && !global_options().quiet)
-    std::fprintf(stderr, "geotrack extract: warning: %zu of %zu frames of %s have no label file (read as frames without detections)\n",
-                 c.frames - c.labelled, c.frames, video.string().c_str());
+    std::fprintf(
+        stderr,
+        "geotrack extract: warning: %zu of %zu frames of %s have no label file (read as frames without detections)\n",
+        c.frames - c.labelled, c.frames, video.string().c_str());
 }
 static_assert(detection::ObjectDetector<CliDetector>);
 
@@ -137,7 +141,8 @@ struct DetectionSource {
   if (cfg.extraction.model.empty())
     throw make_error({"", 0, "extraction.model"}, "no detector: give --detections FILE|FOLDER or --model MODEL.onnx");
   if (std::filesystem::path(cfg.extraction.model).extension() != ".onnx")
-    throw make_error({"", 0, "extraction.model"}, "geotrack runs ONNX models (export YOLOv8 with format=onnx)", cfg.extraction.model);
+    throw make_error({"", 0, "extraction.model"}, "geotrack runs ONNX models (export YOLOv8 with format=onnx)",
+                     cfg.extraction.model);
   const auto& d = cfg.detection;
   detection::OnnxYoloDetector::Options o;
   o.model = cfg.extraction.model, o.input_size = d.imgsz, o.conf_threshold = d.conf, o.iou_threshold = d.iou;
@@ -171,18 +176,18 @@ struct ExtractResult {
   std::size_t rows_written = 0, tracks_written = 0;
   double post_ms = 0, write_ms = 0;
   pipeline::VideoInfo info;
-  pipeline::CheckpointCounters totals;          ///< the whole video, over every resumed run
-  std::vector<pipeline::FrameIssue> skipped;    ///< frames not processed (damaged, not decodable), in order
-  std::string stopped_early;                    ///< why decoding ended before the container's end ('' = it did not)
-  FrameIndex frames_in_container = -1;          ///< frames the container lists (-1 = unknown)
-  FrameIndex resumed_after = -1;                ///< the checkpoint's last frame (-1 = not resumed)
-  FrameIndex last_frame = -1;                   ///< the last frame processed (where a truncated video stopped)
+  pipeline::CheckpointCounters totals;        ///< the whole video, over every resumed run
+  std::vector<pipeline::FrameIssue> skipped;  ///< frames not processed (damaged, not decodable), in order
+  std::string stopped_early;                  ///< why decoding ended before the container's end ('' = it did not)
+  FrameIndex frames_in_container = -1;        ///< frames the container lists (-1 = unknown)
+  FrameIndex resumed_after = -1;              ///< the checkpoint's last frame (-1 = not resumed)
+  FrameIndex last_frame = -1;                 ///< the last frame processed (where a truncated video stopped)
   pipeline::ResumeMethod resume_method = pipeline::ResumeMethod::none;
   /// This run's frames decoded as their luma plane (extraction.decode: grey, 4:2:0 video) and as BGR,
   /// and the BGR conversions made for a detector that needs colour.
   std::int64_t luma_frames = 0, bgr_frames = 0, colour_conversions = 0;
-  std::size_t checkpoints = 0;                  ///< checkpoints written by this run
-  double checkpoint_ms = 0;                     ///< time spent writing them (ms)
+  std::size_t checkpoints = 0;         ///< checkpoints written by this run
+  double checkpoint_ms = 0;            ///< time spent writing them (ms)
   TrackTable tracks;                   ///< the track table written (post-processed)
   io::FrameHomographies ref_from_cur;  ///< the stabilisation homographies (`_vid_transf.txt`)
 };
@@ -199,7 +204,8 @@ inline FrameIndex kill_at_frame() {
 /// The registration log and the per-frame registration errors so far, into a checkpoint's state
 /// (after the pipeline's state), so that a resumed run writes the same `_registration.csv` and
 /// `_reg_sigma.txt`.
-inline void save_registration_log(ArchiveWriter& a, const io::RegistrationLog& log, const std::map<FrameIndex, double>& error_px) {
+inline void save_registration_log(ArchiveWriter& a, const io::RegistrationLog& log,
+                                  const std::map<FrameIndex, double>& error_px) {
   a.section("registration log");
   a.put<std::uint64_t>(log.size());
   for (const auto& r : log) {
@@ -215,7 +221,8 @@ inline void save_registration_log(ArchiveWriter& a, const io::RegistrationLog& l
 }
 /// Reads what save_registration_log wrote (the errors into `error_px`). @throws Error when the
 /// state is damaged.
-[[nodiscard]] inline io::RegistrationLog load_registration_log(ArchiveReader& a, std::map<FrameIndex, double>& error_px) {
+[[nodiscard]] inline io::RegistrationLog load_registration_log(ArchiveReader& a,
+                                                               std::map<FrameIndex, double>& error_px) {
   a.section("registration log");
   const auto n = a.get<std::uint64_t>("registration log size");
   io::RegistrationLog log;
@@ -248,18 +255,21 @@ struct Resume {
 };
 
 template <class TTracker>
-pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg, const std::filesystem::path& video,
-                                 const ExtractRunOptions& run, pipeline::TableSink& table, ExtractResult& res, Resume& rs,
+pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg,
+                                 const std::filesystem::path& video, const ExtractRunOptions& run,
+                                 pipeline::TableSink& table, ExtractResult& res, Resume& rs,
                                  io::RegistrationLog& reglog) {
   using Clock = std::chrono::steady_clock;
-  pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(
-      std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo), {.stabilize = cfg.extraction.stabilize});
+  pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker),
+                                                                          registration::make_registrar(cfg.stabilo),
+                                                                          {.stabilize = cfg.extraction.stabilize});
   const int threads = run.resolved_registration_threads();
   p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
   // The batch of frames being registered is read ahead of the workers: decode at least that far.
   const std::size_t prefetch = std::max(run.prefetch, static_cast<std::size_t>(threads > 1 ? 2 * threads : 1));
   pipeline::FfmpegVideoSource decoder(
-      video, {.range = cfg.processing, .decode = cfg.extraction.decode == "grey" ? pipeline::FrameDecode::grey : pipeline::FrameDecode::bgr});
+      video, {.range = cfg.processing,
+              .decode = cfg.extraction.decode == "grey" ? pipeline::FrameDecode::grey : pipeline::FrameDecode::bgr});
   pipeline::CheckpointCounters before;
   if (rs.loaded) {  // continue where the checkpoint stopped
     ArchiveReader a(rs.loaded->pipeline_state, rs.store->state_path().string());
@@ -304,7 +314,8 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
     if (r.registration_status != Status::ok) ++now.registration_failures;
     res.last_frame = r.frame;
     last_pts = tap.settle(r.frame, res.skipped);  // the frames skipped before it join the list
-    reglog.push_back({r.frame, r.is_reference ? std::string("reference") : std::string(to_string(r.registration_status)),
+    reglog.push_back({r.frame,
+                      r.is_reference ? std::string("reference") : std::string(to_string(r.registration_status)),
                       r.good_matches, r.inliers, std::string(registration::to_string(r.fallback))});
     progress.advance();
     if (r.frame == kill_at) std::raise(SIGKILL);
@@ -349,8 +360,8 @@ inline pipeline::CheckpointKey checkpoint_key(const std::filesystem::path& video
 /// far as it decodes (ExtractResult::stopped_early).
 /// @throws Error for bad configuration, unreadable inputs, a video without frames, or a
 /// checkpoint from another input, configuration or geotrack version.
-inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
-                                   const ExtractRunOptions& run = {}) {
+inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg,
+                                   const DetectionSource& dsrc, const ExtractRunOptions& run = {}) {
   validate(cfg);
   // The video first: a missing file is the first thing to say (the detections are looked up by its name).
   if (!std::filesystem::is_regular_file(video)) throw make_error({video.string()}, "no such video file");
@@ -364,8 +375,10 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   rs.every = cfg.extraction.checkpoint_every;
   if (rs.every > 0 || store.exists()) {
     rs.key = detail::checkpoint_key(video, cfg, dsrc);
-    if (store.exists() && !run.restart) rs.loaded = store.load(rs.key);  // refuses another input, configuration or version
-    else store.start_fresh();
+    if (store.exists() && !run.restart)
+      rs.loaded = store.load(rs.key);  // refuses another input, configuration or version
+    else
+      store.start_fresh();
     rs.store = &store;
   }
   CliDetector det = make_detector(dsrc, cfg, video);

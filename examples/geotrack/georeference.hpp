@@ -42,22 +42,36 @@ struct GeoreferenceArgs {
 /// Adds the optional options of the stage to `cmd` (the track file, --geo-transf, --ortho-params,
 /// --vid-transf, --flight-log, --segmentation and --out are the caller's).
 inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
-  c->add_option("--ortho-format", a.ortho_format, "text | center | geotiff (default: georef.processing.geo_source, else from the file)");
-  c->add_option("--ortho-center", a.ortho_center, "Cut-out centre file <loc>_center.txt (px; needed by --ortho-format center); default none");
-  c->add_option("--ortho-width", a.ortho_width_px, "Width of the cut-out image used (px; center format; default: none)");
-  c->add_flag("--pixel-is-area", a.pixel_is_area, "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
+  c->add_option("--ortho-format", a.ortho_format,
+                "text | center | geotiff (default: georef.processing.geo_source, else from the file)");
+  c->add_option("--ortho-center", a.ortho_center,
+                "Cut-out centre file <loc>_center.txt (px; needed by --ortho-format center); default none");
+  c->add_option("--ortho-width", a.ortho_width_px,
+                "Width of the cut-out image used (px; center format; default: none)");
+  c->add_flag("--pixel-is-area", a.pixel_is_area,
+              "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
   c->add_option("--fps", a.fps, "Video frame rate (frames/s; default 29.97002997)");
   c->add_option("--frame-size", a.frame_size, "Video frame size WxH (px; default 3840x2160)");
   c->add_option("-c,--config", a.config,
-                 "YAML configuration (geotrax_default.yaml key names) or preset name (default, confident, lenient, stable); default: built-in defaults");
-  c->add_option("--crs", a.crs, "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
-  c->add_option("--smoother", a.smoother, "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
-  c->add_option("--boundary", a.boundary, "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");
-  c->add_option("--min-traj-length", a.min_traj_length, "Drop vehicles with fewer non-interpolated rows (rows; default 15)");
-  c->add_flag("--inclusive-min-traj", a.inclusive, "Also drop vehicles with exactly min-traj-length rows (the paper's wording; default off)");
-  c->add_flag("--interpolate", a.interpolate, "Fill track gaps and add Is_Interpolated (default: extraction.interpolate = false)");
-  c->add_flag("--recompute", a.recompute, "Re-run min_track_length, class vote and pixel dimensions on the input (default off)");
-  c->add_flag("--naive-dimensions", a.naive, "With --recompute: mean box sides instead of the azimuth filter (paper §4.1 baseline)");
+                "YAML configuration (geotrax_default.yaml key names) or preset name (default, confident, lenient, "
+                "stable); default: built-in defaults");
+  c->add_option("--crs", a.crs,
+                "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
+  c->add_option("--smoother", a.smoother,
+                "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
+  c->add_option(
+      "--boundary", a.boundary,
+      "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");
+  c->add_option("--min-traj-length", a.min_traj_length,
+                "Drop vehicles with fewer non-interpolated rows (rows; default 15)");
+  c->add_flag("--inclusive-min-traj", a.inclusive,
+              "Also drop vehicles with exactly min-traj-length rows (the paper's wording; default off)");
+  c->add_flag("--interpolate", a.interpolate,
+              "Fill track gaps and add Is_Interpolated (default: extraction.interpolate = false)");
+  c->add_flag("--recompute", a.recompute,
+              "Re-run min_track_length, class vote and pixel dimensions on the input (default off)");
+  c->add_flag("--naive-dimensions", a.naive,
+              "With --recompute: mean box sides instead of the azimuth filter (paper §4.1 baseline)");
 }
 
 /// "WxH" -> (W, H) in pixels. @throws Error naming --frame-size.
@@ -75,8 +89,8 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
 
 /// The first frame of `tracks` (other than the reference frame) without a homography in `hs`,
 /// or -1 when every frame has one (or `hs` is empty).
-[[nodiscard]] inline FrameIndex first_frame_without_homography(const TrackTable& tracks, const io::FrameHomographies& hs,
-                                                               FrameIndex ref_frame) {
+[[nodiscard]] inline FrameIndex first_frame_without_homography(const TrackTable& tracks,
+                                                               const io::FrameHomographies& hs, FrameIndex ref_frame) {
   if (hs.empty()) return -1;
   for (std::size_t i = 0; i < tracks.size(); ++i)
     if (tracks.frame[i] != ref_frame && !hs.count(tracks.frame[i])) return tracks.frame[i];
@@ -85,7 +99,8 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
 
 /// The configuration of a run: the --config file (or `base` when given: a configuration the
 /// caller loaded, e.g. from a mapping) with the options applied.
-[[nodiscard]] inline PipelineConfig georeference_config(const GeoreferenceArgs& a, const PipelineConfig* base = nullptr) {
+[[nodiscard]] inline PipelineConfig georeference_config(const GeoreferenceArgs& a,
+                                                        const PipelineConfig* base = nullptr) {
   PipelineConfig cfg = base ? *base : load_pipeline_config(a.config);
   if (!a.crs.empty()) cfg.georef.target_crs = a.crs;
   if (a.min_traj_length >= 0) cfg.georef.min_traj_length = a.min_traj_length;
@@ -118,11 +133,13 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
   if (format == "text") {
     affine = io::read_ortho_text(a.ortho_params);
   } else if (format == "center") {
-    if (a.ortho_center.empty()) throw make_error({"", 0, "--ortho-center"}, "the center format needs the cut-out's centre file");
-    if (!(a.ortho_width_px > 0)) throw make_error({"", 0, "--ortho-width"}, "the center format needs the cut-out image width (px)");
+    if (a.ortho_center.empty())
+      throw make_error({"", 0, "--ortho-center"}, "the center format needs the cut-out's centre file");
+    if (!(a.ortho_width_px > 0))
+      throw make_error({"", 0, "--ortho-width"}, "the center format needs the cut-out image width (px)");
     const double original = cfg.georef.cutout_width_px.value_or(a.ortho_width_px);
-    affine = geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center), original,
-                                     a.ortho_width_px);
+    affine = geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center),
+                                     original, a.ortho_width_px);
   } else if (format == "geotiff") {
     try {
       affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
@@ -138,8 +155,9 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
 
 namespace detail {
 template <class S, class E>
-traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& chain, const traffic::PostprocessOptions& o,
-                                       const traffic::PostprocessInputs& in, const S& s, const E& e) {
+traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& chain,
+                                       const traffic::PostprocessOptions& o, const traffic::PostprocessInputs& in,
+                                       const S& s, const E& e) {
   return traffic::postprocess(t, chain, o, in, s, e);
 }
 }  // namespace detail
@@ -166,7 +184,8 @@ traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& ch
   const auto dim = dimension_options(cfg, W, H);
   auto with_estimator = [&](const auto& smoother) {
     if (a.naive)
-      return detail::postprocess_with(tracks, chain, opt, in, smoother, traffic::NaiveDimensionEstimator({.visibility = dim.visibility}));
+      return detail::postprocess_with(tracks, chain, opt, in, smoother,
+                                      traffic::NaiveDimensionEstimator({.visibility = dim.visibility}));
     return detail::postprocess_with(tracks, chain, opt, in, smoother, traffic::AzimuthFilterEstimator(dim));
   };
   using traffic::smoothing::parse_boundary;
@@ -184,7 +203,8 @@ traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& ch
     std::fprintf(stderr,
                  "geotrack: warning: %zu rows left out: their position maps to infinity under %s (degenerate geometry; "
                  "first: vehicle %lld, frame %lld)\n",
-                 u.dropped, a.geo_transf.c_str(), static_cast<long long>(u.first_vehicle), static_cast<long long>(u.first_frame));
+                 u.dropped, a.geo_transf.c_str(), static_cast<long long>(u.first_vehicle),
+                 static_cast<long long>(u.first_frame));
   return d;
 }
 

@@ -23,13 +23,16 @@ inline void add_georegistration_options(CLI::App& cmd, registration::Georegistra
   cmd.add_option("--max-features", o.max_features, "Initial RootSIFT feature budget per image (default 250000)");
   cmd.add_option("--min-features", o.min_features, "No halving-and-retry below this budget (default 10000)");
   cmd.add_option("--ratio", o.ratio, "Ratio-test ratio, strict (default 0.55)");
-  cmd.add_option("--method", o.fitter.method, "OpenCV robust method code: 38 MAGSAC++, 8 RANSAC, 32 USAC_DEFAULT, ... (default 38)");
+  cmd.add_option("--method", o.fitter.method,
+                 "OpenCV robust method code: 38 MAGSAC++, 8 RANSAC, 32 USAC_DEFAULT, ... (default 38)");
   cmd.add_option("--threshold", o.fitter.threshold_px, "Reprojection threshold (px, default 3)");
   cmd.add_option("--max-iters", o.fitter.max_iterations, "Robust-fit iterations (default 10000)");
   cmd.add_option("--confidence", o.fitter.confidence, "Robust-fit confidence (default 0.999999)");
-  cmd.add_option("--min-inliers", o.min_inliers, "Fewer inliers = no consensus (default 20; 0 = accept any model as the reference)");
+  cmd.add_option("--min-inliers", o.min_inliers,
+                 "Fewer inliers = no consensus (default 20; 0 = accept any model as the reference)");
   cmd.add_option("--warn-inliers", o.warn_inliers, "Warn below this many inliers (default 50)");
-  cmd.add_option("--tile", o.tile_px, "Detect features in tiles of this side (px) to bound memory on large images (default 0 = off)");
+  cmd.add_option("--tile", o.tile_px,
+                 "Detect features in tiles of this side (px) to bound memory on large images (default 0 = off)");
 }
 
 inline nlohmann::json report_json(const registration::GeoregistrationReport& r) {
@@ -55,12 +58,14 @@ namespace detail {
 /// A 3x3 homography from the rows, cols and data of an OpenCV matrix node. @throws Error naming the file.
 inline Homography opencv_matrix_3x3(const std::string& path, const std::string& rows, const std::string& cols,
                                     const std::vector<std::string_view>& data) {
-  if (io::trim(rows) != "3" || io::trim(cols) != "3") throw make_error({path}, "expected a 3x3 matrix", rows + "x" + cols);
+  if (io::trim(rows) != "3" || io::trim(cols) != "3")
+    throw make_error({path}, "expected a 3x3 matrix", rows + "x" + cols);
   if (data.size() != 9) throw make_error({path, 0, "data"}, "expected 9 values, found " + std::to_string(data.size()));
   Homography h;
   for (int i = 0; i < 9; ++i) {
     h(i / 3, i % 3) = io::parse_double(data[static_cast<std::size_t>(i)], {path, 0, "data"});
-    if (!std::isfinite(h(i / 3, i % 3))) throw make_error({path, 0, "data"}, "value is not finite", data[static_cast<std::size_t>(i)]);
+    if (!std::isfinite(h(i / 3, i % 3)))
+      throw make_error({path, 0, "data"}, "value is not finite", data[static_cast<std::size_t>(i)]);
   }
   return h;
 }
@@ -80,8 +85,9 @@ inline Homography read_homography_any(const std::string& path) {
     if (!doc.load_buffer(text.data(), text.size()))
       throw make_error({path}, "not an OpenCV XML matrix file (malformed XML)");
     const pugi::xml_node root = doc.child("opencv_storage");
-    const pugi::xml_node m = root ? root.find_child([](const pugi::xml_node& n) { return n.type() == pugi::node_element; })
-                                  : pugi::xml_node();
+    const pugi::xml_node m =
+        root ? root.find_child([](const pugi::xml_node& n) { return n.type() == pugi::node_element; })
+             : pugi::xml_node();
     if (!m) throw make_error({path}, "not an OpenCV XML matrix file (no <opencv_storage> with a matrix)");
     std::vector<std::string_view> values;
     std::string data = m.child("data").child_value();
@@ -92,10 +98,12 @@ inline Homography read_homography_any(const std::string& path) {
   }
   if (ext == ".yml" || ext == ".yaml") {
     std::string text = io::read_file(path);
-    if (text.rfind("%YAML", 0) == 0) text.erase(0, text.find('\n'));  // OpenCV's "%YAML:1.0" is not a YAML 1.2 directive
+    if (text.rfind("%YAML", 0) == 0)
+      text.erase(0, text.find('\n'));  // OpenCV's "%YAML:1.0" is not a YAML 1.2 directive
     try {
       const YAML::Node root = YAML::Load(text);
-      if (!root.IsMap() || root.size() == 0) throw make_error({path}, "not an OpenCV YAML matrix file (no top-level mapping)");
+      if (!root.IsMap() || root.size() == 0)
+        throw make_error({path}, "not an OpenCV YAML matrix file (no top-level mapping)");
       const YAML::Node m = root.begin()->second;
       if (!m.IsMap() || !m["rows"] || !m["cols"] || !m["data"] || !m["data"].IsSequence() || !m["rows"].IsScalar() ||
           !m["cols"].IsScalar())
@@ -117,7 +125,8 @@ inline Homography read_homography_any(const std::string& path) {
 /// Mean distance of the four image corners mapped by `est` and `truth` (destination pixels).
 inline double corner_error(const Homography& est, const Homography& truth, double w, double h) {
   double e = 0;
-  for (const Vec2& c : {Vec2(0, 0), Vec2(w, 0), Vec2(w, h), Vec2(0, h)}) e += (apply(est, c).point - apply(truth, c).point).norm();
+  for (const Vec2& c : {Vec2(0, 0), Vec2(w, 0), Vec2(w, h), Vec2(0, h)})
+    e += (apply(est, c).point - apply(truth, c).point).norm();
   return e / 4;
 }
 

@@ -15,12 +15,32 @@ namespace geotrack::cli {
   const auto& c = e.clear;
   const auto& i = e.identity;
   const auto& h = e.hota;
-  return {{"IDF1", i.idf1}, {"IDP", i.idp}, {"IDR", i.idr}, {"Recall", c.recall}, {"Precision", c.precision},
-          {"GT", c.num_unique_objects}, {"MT", c.mostly_tracked}, {"PT", c.partially_tracked}, {"ML", c.mostly_lost},
-          {"FP", c.false_positives}, {"FN", c.misses}, {"IDSW", c.id_switches}, {"FM", c.fragmentations},
-          {"MOTA", c.mota}, {"MOTP", c.motp}, {"HOTA", h.hota}, {"DetA", h.det_a}, {"AssA", h.ass_a_mean},
-          {"LocA", h.loc_a_mean}, {"DetRe", h.det_re}, {"DetPr", h.det_pr}, {"AssRe", h.ass_re_mean},
-          {"AssPr", h.ass_pr_mean}, {"frames", c.num_frames}, {"gt_boxes", c.num_objects}, {"tracker_boxes", c.num_predictions}};
+  return {{"IDF1", i.idf1},
+          {"IDP", i.idp},
+          {"IDR", i.idr},
+          {"Recall", c.recall},
+          {"Precision", c.precision},
+          {"GT", c.num_unique_objects},
+          {"MT", c.mostly_tracked},
+          {"PT", c.partially_tracked},
+          {"ML", c.mostly_lost},
+          {"FP", c.false_positives},
+          {"FN", c.misses},
+          {"IDSW", c.id_switches},
+          {"FM", c.fragmentations},
+          {"MOTA", c.mota},
+          {"MOTP", c.motp},
+          {"HOTA", h.hota},
+          {"DetA", h.det_a},
+          {"AssA", h.ass_a_mean},
+          {"LocA", h.loc_a_mean},
+          {"DetRe", h.det_re},
+          {"DetPr", h.det_pr},
+          {"AssRe", h.ass_re_mean},
+          {"AssPr", h.ass_pr_mean},
+          {"frames", c.num_frames},
+          {"gt_boxes", c.num_objects},
+          {"tracker_boxes", c.num_predictions}};
 }
 
 }  // namespace geotrack::cli

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file The extraction pipeline's sections of the YAML configuration, with the reference's key
 /// names (geotrax_default.yaml): `processing`, `output`, `extraction`, `stabilo`, `tracker`,
-/// `ultralytics` (detection), `georef` and `visualization`: one loader for every subcommand. Loading checks every key against the reference
-/// schema (unknown keys are errors naming file, line and key); `to_yaml` prints the effective
+/// `ultralytics` (detection), `georef` and `visualization`: one loader for every subcommand. Loading checks every key
+/// against the reference schema (unknown keys are errors naming file, line and key); `to_yaml` prints the effective
 /// values (`geotrack config --print`). Defaults are the paper's (library defaults).
 #pragma once
 
@@ -40,19 +40,19 @@ struct DetectionConfig {
   std::vector<ClassId> classes;  ///< class filter (empty = all)
   bool agnostic_nms = true;      ///< class-agnostic NMS (paper)
   // Sliced inference (command-line only: --slice, --slice-overlap, --slice-merge, --no-slice-full-frame).
-  int slice = 0;                 ///< tile size (px); 0 = no slicing
-  double slice_overlap = 0.2;    ///< tile overlap fraction, [0, 0.9]
+  int slice = 0;                    ///< tile size (px); 0 = no slicing
+  double slice_overlap = 0.2;       ///< tile overlap fraction, [0, 0.9]
   std::string slice_merge = "nmm";  ///< nmm (SAHI) or nms
-  bool slice_full_frame = true;  ///< also run the model on the whole frame
+  bool slice_full_frame = true;     ///< also run the model on the whole frame
 };
 
 /// Extraction settings (`extraction:`).
 struct ExtractionConfig {
-  std::string model;                 ///< detector model (ONNX for geotrack); '' = none
-  bool stabilize = true;             ///< register frames and stabilise boxes
-  bool save_stab = true;             ///< write `<stem>_vid_transf.txt`
-  std::int64_t min_track_length = 3; ///< tracks with fewer rows are dropped
-  bool interpolate = false;          ///< fill gaps by linear interpolation (adds the is_interp column)
+  std::string model;                  ///< detector model (ONNX for geotrack); '' = none
+  bool stabilize = true;              ///< register frames and stabilise boxes
+  bool save_stab = true;              ///< write `<stem>_vid_transf.txt`
+  std::int64_t min_track_length = 3;  ///< tracks with fewer rows are dropped
+  bool interpolate = false;           ///< fill gaps by linear interpolation (adds the is_interp column)
   /// geotrack extension: write a checkpoint every this many frames, so that a killed run resumes
   /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
   std::int64_t checkpoint_every = 0;
@@ -65,32 +65,32 @@ struct ExtractionConfig {
 
 /// Visualization settings (`visualization:`), the subset geotrack draws.
 struct VisualizationConfig {
-  int tail_length = 30;        ///< trail length (frames)
-  int line_width = 2;          ///< box and trail stroke (px)
-  std::vector<int> viz_mode{0};  ///< 0 original, 1 stabilised, 2 reference frame, 3/4 oriented boxes on 0/1
+  int tail_length = 30;            ///< trail length (frames)
+  int line_width = 2;              ///< box and trail stroke (px)
+  std::vector<int> viz_mode{0};    ///< 0 original, 1 stabilised, 2 reference frame, 3/4 oriented boxes on 0/1
   double heading_smoothing = 15;   ///< modes 3, 4: Gaussian sigma of the heading's velocity (frames)
   double heading_min_speed = 0.5;  ///< modes 3, 4: heading held below this speed (px/frame)
   double edge_clip_margin = 3;     ///< modes 3, 4: a box this close to an edge (px) is cut to its detection box
   double edge_clip_smoothing = 5;  ///< accepted for geo-trax compatibility; geotrack does not smooth the clip rectangle
   bool show_conf = false, show_class_names = false, hide_labels = false, hide_tracks = false, hide_speed = false;
-  std::string speed_unit = "km/h";  ///< km/h or mi/h
-  double speed_deadzone = 1;        ///< speeds <= this are shown as 0 (speed_unit)
+  std::string speed_unit = "km/h";    ///< km/h or mi/h
+  double speed_deadzone = 1;          ///< speeds <= this are shown as 0 (speed_unit)
   std::vector<ClassId> class_filter;  ///< classes not drawn
 };
 
 /// Georeferencing settings (`georef:` transformation, filtering, processing; its `matching:` keys
 /// are the orthophoto registration's, accepted and left to `geotrack georegister`).
 struct GeorefConfig {
-  std::string source_crs = "epsg:4326";       ///< CRS of the orthophoto affine; only WGS84 is supported
-  std::string target_crs = "epsg:5186";       ///< local CRS (geo::crs_from_name)
+  std::string source_crs = "epsg:4326";           ///< CRS of the orthophoto affine; only WGS84 is supported
+  std::string target_crs = "epsg:5186";           ///< local CRS (geo::crs_from_name)
   std::optional<double> cutout_width_px = 15000;  ///< original cut-out width for the centre-file source (px)
-  std::string filter_type = "gaussian";       ///< speed smoother: gaussian or savgol
-  double kernel_size = 14;                    ///< Gaussian sigma or Savitzky-Golay window (frames)
-  std::int64_t min_traj_length = 15;          ///< output filter (non-interpolated rows)
-  double visibility_margin = 4;               ///< visibility flag margin (px)
-  std::int64_t ref_frame = 0;                 ///< reference frame of the stabilisation
-  bool use_master = true, recompute = false;  ///< master-frame registration options
-  std::optional<std::string> geo_source;      ///< metadata-tif, text-file, center-text-file; none = auto
+  std::string filter_type = "gaussian";           ///< speed smoother: gaussian or savgol
+  double kernel_size = 14;                        ///< Gaussian sigma or Savitzky-Golay window (frames)
+  std::int64_t min_traj_length = 15;              ///< output filter (non-interpolated rows)
+  double visibility_margin = 4;                   ///< visibility flag margin (px)
+  std::int64_t ref_frame = 0;                     ///< reference frame of the stabilisation
+  bool use_master = true, recompute = false;      ///< master-frame registration options
+  std::optional<std::string> geo_source;          ///< metadata-tif, text-file, center-text-file; none = auto
 };
 
 /// Every section the pipeline reads.
@@ -137,7 +137,8 @@ T get(const YAML::Node& n, const std::string& where, const std::string& file) {
   try {
     return n.as<T>();
   } catch (const YAML::Exception&) {
-    throw make_error({file, n.Mark().line + 1, where}, "wrong type of value", n.IsScalar() ? n.Scalar() : std::string("<non-scalar>"));
+    throw make_error({file, n.Mark().line + 1, where}, "wrong type of value",
+                     n.IsScalar() ? n.Scalar() : std::string("<non-scalar>"));
   }
 }
 /// Assigns `out` from `n[key]` when present and not null.
@@ -149,11 +150,14 @@ void read(const YAML::Node& n, const char* key, T& out, const std::string& where
 }
 /// An optional setting: null clears it, a value sets it, absence keeps it.
 template <class T>
-void read(const YAML::Node& n, const char* key, std::optional<T>& out, const std::string& where, const std::string& file) {
+void read(const YAML::Node& n, const char* key, std::optional<T>& out, const std::string& where,
+          const std::string& file) {
   const YAML::Node v = n[key];
   if (!v) return;
-  if (v.IsNull()) out.reset();
-  else out = get<T>(v, where + "." + key, file);
+  if (v.IsNull())
+    out.reset();
+  else
+    out = get<T>(v, where + "." + key, file);
 }
 
 }  // namespace detail
@@ -203,29 +207,42 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
           for (const auto& c : t) {
             const int cls = detail::get<int>(c.first, w + ".tau_c", file);
             const double kappa = detail::get<double>(c.second, w + ".tau_c." + std::to_string(cls), file);
-            if (cls < 0) e.dimensions.kappa_unknown = kappa;
-            else e.dimensions.kappa[cls] = kappa;
+            if (cls < 0)
+              e.dimensions.kappa_unknown = kappa;
+            else
+              e.dimensions.kappa[cls] = kappa;
           }
         }
       }
     } else if (s == "stabilo") {
       detail::check_keys(n, keys::kStabiloKeys, s, file);
       // Reference key -> registration::set_config_value key.
-      static constexpr std::pair<const char*, const char*> map[] = {
-          {"clahe", "clahe"}, {"downsample_ratio", "downsample"}, {"detector_name", "detector"},
-          {"max_features", "max_features"}, {"ref_multiplier", "ref_multiplier"}, {"sift_enable_precise_upscale", "precise_upscale"},
-          {"matcher_name", "matcher"}, {"filter_type", "filter"}, {"filter_ratio", "ratio"},
-          {"transformation_type", "model"}, {"ransac_method", "method"}, {"ransac_epipolar_threshold", "threshold"},
-          {"ransac_max_iter", "max_iterations"}, {"ransac_confidence", "confidence"}, {"mask_use", "mask"},
-          {"mask_margin_ratio", "mask_margin"}, {"estimator", "estimator"},
-          {"orb_impl", "orb"}};
+      static constexpr std::pair<const char*, const char*> map[] = {{"clahe", "clahe"},
+                                                                    {"downsample_ratio", "downsample"},
+                                                                    {"detector_name", "detector"},
+                                                                    {"max_features", "max_features"},
+                                                                    {"ref_multiplier", "ref_multiplier"},
+                                                                    {"sift_enable_precise_upscale", "precise_upscale"},
+                                                                    {"matcher_name", "matcher"},
+                                                                    {"filter_type", "filter"},
+                                                                    {"filter_ratio", "ratio"},
+                                                                    {"transformation_type", "model"},
+                                                                    {"ransac_method", "method"},
+                                                                    {"ransac_epipolar_threshold", "threshold"},
+                                                                    {"ransac_max_iter", "max_iterations"},
+                                                                    {"ransac_confidence", "confidence"},
+                                                                    {"mask_use", "mask"},
+                                                                    {"mask_margin_ratio", "mask_margin"},
+                                                                    {"estimator", "estimator"},
+                                                                    {"orb_impl", "orb"}};
       for (const auto& [yk, rk] : map) {
         const auto v = n[yk];
         if (!v || v.IsNull()) continue;
         registration::set_config_value(cfg.stabilo, rk, v.Scalar(), {file, v.Mark().line + 1, s + "." + yk});
       }
       if (n["gpu"] && detail::get<bool>(n["gpu"], s + ".gpu", file))
-        throw make_error({file, n["gpu"].Mark().line + 1, s + ".gpu"}, "GPU registration is not available in geotrack", "true");
+        throw make_error({file, n["gpu"].Mark().line + 1, s + ".gpu"}, "GPU registration is not available in geotrack",
+                         "true");
     } else if (s == "tracker") {
       detail::check_keys(n, keys::kTrackerKeys, s, file);
       read_tracking_yaml(n, cfg.tracker, file);
@@ -291,7 +308,8 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
         read(pr, "recompute", g.recompute, w, file);
         read(pr, "geo_source", g.geo_source, w, file);
       }
-    } else if (std::none_of(std::begin(other_sections), std::end(other_sections), [&](const char* o) { return s == o; })) {
+    } else if (std::none_of(std::begin(other_sections), std::end(other_sections),
+                            [&](const char* o) { return s == o; })) {
       throw make_error({file, kv.first.Mark().line + 1, s}, "unknown configuration section");
     }
   }
@@ -303,7 +321,8 @@ inline void validate(const PipelineConfig& c) {
   pipeline::validate(c.processing);
   validate(c.tracker, c.source.string());
   if (c.detection.slice != 0) {
-    if (c.detection.slice < 16) throw make_error({"", 0, "--slice"}, "must be 0 (off) or >= 16 px", value_text(c.detection.slice));
+    if (c.detection.slice < 16)
+      throw make_error({"", 0, "--slice"}, "must be 0 (off) or >= 16 px", value_text(c.detection.slice));
     if (!(c.detection.slice_overlap >= 0 && c.detection.slice_overlap <= 0.9))
       throw make_error({"", 0, "--slice-overlap"}, "must be in [0, 0.9]", value_text(c.detection.slice_overlap));
   }
@@ -313,7 +332,8 @@ inline void validate(const PipelineConfig& c) {
   if (c.extraction.decode != "bgr" && c.extraction.decode != "grey")
     throw make_error({c.source.string(), 0, "extraction.decode"}, "expected bgr or grey", c.extraction.decode);
   if (c.extraction.min_track_length < 1)
-    throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1", value_text(c.extraction.min_track_length));
+    throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1",
+                     value_text(c.extraction.min_track_length));
   registration::validate(c.stabilo);
   traffic::AzimuthFilterEstimator::validate(c.extraction.dimensions);
   const auto& geo = c.georef;
@@ -323,7 +343,8 @@ inline void validate(const PipelineConfig& c) {
   if (geo.filter_type != "gaussian" && geo.filter_type != "savgol")
     throw make_error({f, 0, "georef.filtering.filter_type"}, "must be gaussian or savgol", geo.filter_type);
   if (!(geo.kernel_size >= 1 && geo.kernel_size <= 1000))
-    throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be in [1, 1000] frames", value_text(geo.kernel_size));
+    throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be in [1, 1000] frames",
+                     value_text(geo.kernel_size));
   if (geo.source_crs != "epsg:4326" && geo.source_crs != "EPSG:4326")
     throw make_error({f, 0, "georef.transformation.source_crs"}, "only epsg:4326 (WGS84) is supported", geo.source_crs);
 }
@@ -343,8 +364,8 @@ inline void validate(const PipelineConfig& c) {
   return o;
 }
 /// The dimension estimator's options with the frame size filled in.
-[[nodiscard]] inline traffic::AzimuthFilterEstimator::Options dimension_options(const PipelineConfig& c, double width_px,
-                                                                                double height_px) {
+[[nodiscard]] inline traffic::AzimuthFilterEstimator::Options dimension_options(const PipelineConfig& c,
+                                                                                double width_px, double height_px) {
   auto d = c.extraction.dimensions;
   d.visibility.frame_width_px = width_px, d.visibility.frame_height_px = height_px;
   return d;
@@ -406,7 +427,10 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "cut_frame_left" << YAML::Value << c.processing.cut_frame_left;
   y << YAML::Key << "cut_frame_right" << YAML::Value;
-  if (c.processing.cut_frame_right < 0) y << YAML::Null; else y << c.processing.cut_frame_right;
+  if (c.processing.cut_frame_right < 0)
+    y << YAML::Null;
+  else
+    y << c.processing.cut_frame_right;
   y << YAML::EndMap;
   y << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "folder" << YAML::Value << c.output.folder;
@@ -419,15 +443,20 @@ inline void validate(const PipelineConfig& c) {
   const auto& e = c.extraction;
   y << YAML::Key << "extraction" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "model" << YAML::Value;
-  if (e.model.empty()) y << YAML::Null; else y << e.model;
+  if (e.model.empty())
+    y << YAML::Null;
+  else
+    y << e.model;
   y << YAML::Key << "stabilize" << YAML::Value << e.stabilize << YAML::Key << "save_stab" << YAML::Value << e.save_stab;
   y << YAML::Key << "min_track_length" << YAML::Value << e.min_track_length;
   y << YAML::Key << "interpolate" << YAML::Value << e.interpolate;
   y << YAML::Key << "checkpoint_every" << YAML::Value << e.checkpoint_every;
   y << YAML::Key << "decode" << YAML::Value << e.decode;
   y << YAML::Key << "dimension_estimation" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value << e.dimensions.visibility.margin_px;
-  y << YAML::Key << "r0" << YAML::Value << e.dimensions.r_m << YAML::Key << "theta_bar" << YAML::Value << e.dimensions.theta_bar_deg;
+  y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value
+    << e.dimensions.visibility.margin_px;
+  y << YAML::Key << "r0" << YAML::Value << e.dimensions.r_m << YAML::Key << "theta_bar" << YAML::Value
+    << e.dimensions.theta_bar_deg;
   y << YAML::Key << "tau_c" << YAML::Value << YAML::BeginMap;
   for (const auto& [k, v] : e.dimensions.kappa) y << YAML::Key << k << YAML::Value << v;
   y << YAML::Key << -1 << YAML::Value << e.dimensions.kappa_unknown << YAML::EndMap << YAML::EndMap << YAML::EndMap;
@@ -435,19 +464,27 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "stabilo" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "clahe" << YAML::Value << s.clahe << YAML::Key << "downsample_ratio" << YAML::Value << s.downsample;
   y << YAML::Key << "detector_name" << YAML::Value << std::string(registration::to_string(s.detector));
-  y << YAML::Key << "max_features" << YAML::Value << s.max_features << YAML::Key << "ref_multiplier" << YAML::Value << s.ref_multiplier;
+  y << YAML::Key << "max_features" << YAML::Value << s.max_features << YAML::Key << "ref_multiplier" << YAML::Value
+    << s.ref_multiplier;
   y << YAML::Key << "sift_enable_precise_upscale" << YAML::Value << s.sift_precise_upscale;
   y << YAML::Key << "matcher_name" << YAML::Value << std::string(registration::to_string(s.matcher));
   y << YAML::Key << "estimator" << YAML::Value << std::string(registration::to_string(s.estimator));
   y << YAML::Key << "orb_impl" << YAML::Value << std::string(registration::to_string(s.orb));
   y << YAML::Key << "filter_type" << YAML::Value
-    << std::string(s.filter == matching::FilterKind::ratio ? "ratio" : s.filter == matching::FilterKind::none ? "none" : "distance");
+    << std::string(s.filter == matching::FilterKind::ratio  ? "ratio"
+                   : s.filter == matching::FilterKind::none ? "none"
+                                                            : "distance");
   y << YAML::Key << "filter_ratio" << YAML::Value << s.ratio;
   y << YAML::Key << "transformation_type" << YAML::Value
-    << std::string(s.model == robust::ModelKind::projective ? "projective" : s.model == robust::ModelKind::affine ? "affine" : "similarity");
-  y << YAML::Key << "ransac_method" << YAML::Value << s.method << YAML::Key << "ransac_epipolar_threshold" << YAML::Value << s.threshold_px;
-  y << YAML::Key << "ransac_max_iter" << YAML::Value << s.max_iterations << YAML::Key << "ransac_confidence" << YAML::Value << s.confidence;
-  y << YAML::Key << "mask_use" << YAML::Value << s.mask << YAML::Key << "mask_margin_ratio" << YAML::Value << s.mask_margin;
+    << std::string(s.model == robust::ModelKind::projective ? "projective"
+                   : s.model == robust::ModelKind::affine   ? "affine"
+                                                            : "similarity");
+  y << YAML::Key << "ransac_method" << YAML::Value << s.method << YAML::Key << "ransac_epipolar_threshold"
+    << YAML::Value << s.threshold_px;
+  y << YAML::Key << "ransac_max_iter" << YAML::Value << s.max_iterations << YAML::Key << "ransac_confidence"
+    << YAML::Value << s.confidence;
+  y << YAML::Key << "mask_use" << YAML::Value << s.mask << YAML::Key << "mask_margin_ratio" << YAML::Value
+    << s.mask_margin;
   y << YAML::EndMap;
   emit_tracking_yaml(y, c.tracker);
   const auto& d = c.detection;
@@ -458,34 +495,43 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "agnostic_nms" << YAML::Value << d.agnostic_nms << YAML::EndMap;
   const auto& g = c.georef;
   const auto null_or = [&y](const auto& opt) {
-    if (opt) y << *opt;
-    else y << YAML::Null;
+    if (opt)
+      y << *opt;
+    else
+      y << YAML::Null;
   };
   y << YAML::Key << "georef" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "transformation" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "source_crs" << YAML::Value << g.source_crs << YAML::Key << "target_crs" << YAML::Value << g.target_crs;
+  y << YAML::Key << "source_crs" << YAML::Value << g.source_crs << YAML::Key << "target_crs" << YAML::Value
+    << g.target_crs;
   y << YAML::Key << "cutout_width_px" << YAML::Value;
   null_or(g.cutout_width_px);
   y << YAML::EndMap << YAML::Key << "filtering" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "filter_type" << YAML::Value << g.filter_type << YAML::Key << "kernel_size" << YAML::Value << g.kernel_size;
+  y << YAML::Key << "filter_type" << YAML::Value << g.filter_type << YAML::Key << "kernel_size" << YAML::Value
+    << g.kernel_size;
   y << YAML::Key << "min_traj_length" << YAML::Value << g.min_traj_length;
   y << YAML::Key << "visibility_margin" << YAML::Value << g.visibility_margin;
   y << YAML::EndMap << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "ref_frame" << YAML::Value << g.ref_frame << YAML::Key << "use_master" << YAML::Value << g.use_master;
+  y << YAML::Key << "ref_frame" << YAML::Value << g.ref_frame << YAML::Key << "use_master" << YAML::Value
+    << g.use_master;
   y << YAML::Key << "recompute" << YAML::Value << g.recompute << YAML::Key << "geo_source" << YAML::Value;
   null_or(g.geo_source);
   y << YAML::EndMap << YAML::EndMap;
   const auto& v = c.visualization;
   y << YAML::Key << "visualization" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "tail_length" << YAML::Value << v.tail_length << YAML::Key << "line_width" << YAML::Value << v.line_width;
+  y << YAML::Key << "tail_length" << YAML::Value << v.tail_length << YAML::Key << "line_width" << YAML::Value
+    << v.line_width;
   y << YAML::Key << "viz_mode" << YAML::Value << YAML::Flow << v.viz_mode;
-  y << YAML::Key << "heading_smoothing" << YAML::Value << v.heading_smoothing << YAML::Key << "heading_min_speed" << YAML::Value
-    << v.heading_min_speed;
-  y << YAML::Key << "edge_clip_margin" << YAML::Value << v.edge_clip_margin << YAML::Key << "edge_clip_smoothing" << YAML::Value
-    << v.edge_clip_smoothing;
-  y << YAML::Key << "show_conf" << YAML::Value << v.show_conf << YAML::Key << "show_class_names" << YAML::Value << v.show_class_names;
-  y << YAML::Key << "hide_labels" << YAML::Value << v.hide_labels << YAML::Key << "hide_tracks" << YAML::Value << v.hide_tracks;
-  y << YAML::Key << "hide_speed" << YAML::Value << v.hide_speed << YAML::Key << "speed_unit" << YAML::Value << v.speed_unit;
+  y << YAML::Key << "heading_smoothing" << YAML::Value << v.heading_smoothing << YAML::Key << "heading_min_speed"
+    << YAML::Value << v.heading_min_speed;
+  y << YAML::Key << "edge_clip_margin" << YAML::Value << v.edge_clip_margin << YAML::Key << "edge_clip_smoothing"
+    << YAML::Value << v.edge_clip_smoothing;
+  y << YAML::Key << "show_conf" << YAML::Value << v.show_conf << YAML::Key << "show_class_names" << YAML::Value
+    << v.show_class_names;
+  y << YAML::Key << "hide_labels" << YAML::Value << v.hide_labels << YAML::Key << "hide_tracks" << YAML::Value
+    << v.hide_tracks;
+  y << YAML::Key << "hide_speed" << YAML::Value << v.hide_speed << YAML::Key << "speed_unit" << YAML::Value
+    << v.speed_unit;
   y << YAML::Key << "speed_deadzone" << YAML::Value << v.speed_deadzone;
   y << YAML::Key << "class_filter" << YAML::Value << YAML::Flow << v.class_filter << YAML::EndMap;
   y << YAML::EndMap;

@@ -46,10 +46,13 @@ class Progress {
  public:
   /// @param total number of units (0 = unknown); @param unit label such as "frames".
   Progress(std::string label, long long total, std::string unit = "items")
-      : label_(std::move(label)), unit_(std::move(unit)), total_(total),
+      : label_(std::move(label)),
+        unit_(std::move(unit)),
+        total_(total),
         hook_(current_progress_hook()),
         enabled_((hook_ ? hook_->draw_bar : !global_options().quiet) && ::isatty(STDERR_FILENO) != 0),
-        start_(Clock::now()), last_(start_) {}
+        start_(Clock::now()),
+        last_(start_) {}
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
   ~Progress() { finish(); }
@@ -71,9 +74,7 @@ class Progress {
     }
     finished_ = true;
   }
-  [[nodiscard]] double elapsed_s() const {
-    return std::chrono::duration<double>(Clock::now() - start_).count();
-  }
+  [[nodiscard]] double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -85,11 +86,10 @@ class Progress {
       const int width = 30, fill = static_cast<int>(frac * width + 0.5);
       const double eta = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
       std::fprintf(stderr, "\r%s [%.*s%*s] %lld/%lld %s  %.1f %s/s  ETA %s ", label_.c_str(), fill,
-                   "##############################", width - fill, "", done_, total_,
-                   unit_.c_str(), rate, unit_.c_str(), format_time(eta).c_str());
+                   "##############################", width - fill, "", done_, total_, unit_.c_str(), rate,
+                   unit_.c_str(), format_time(eta).c_str());
     } else {
-      std::fprintf(stderr, "\r%s %lld %s  %.1f %s/s ", label_.c_str(), done_, unit_.c_str(), rate,
-                   unit_.c_str());
+      std::fprintf(stderr, "\r%s %lld %s  %.1f %s/s ", label_.c_str(), done_, unit_.c_str(), rate, unit_.c_str());
     }
     std::fflush(stderr);
   }

@@ -38,21 +38,27 @@ inline void add_register_options(CLI::App* cmd, RegisterOptions& a) {
                   "Box file format: yolo (class xc yc w h, normalised), pixel (xc yc w h, px) or auto "
                   "(.txt = yolo, .csv/.boxes/.pix = pixel); default auto")
       ->check(CLI::IsMember({"auto", "yolo", "pixel"}));
-  cmd->add_option("--config", a.config, "YAML or JSON mapping of registration keys (detector, matcher, filter, ratio, "
-                                        "method, threshold, max_features, downsample, ref_multiplier, clahe, mask, ...), "
-                                        "or a whole pipeline configuration (its stabilo section); default: none");
+  cmd->add_option("--config", a.config,
+                  "YAML or JSON mapping of registration keys (detector, matcher, filter, ratio, "
+                  "method, threshold, max_features, downsample, ref_multiplier, clahe, mask, ...), "
+                  "or a whole pipeline configuration (its stabilo section); default: none");
   cmd->add_option("--detector", a.detector, "Feature detector: orb, sift, rsift, brisk, kaze, akaze; default orb")
       ->check(CLI::IsMember({"orb", "sift", "rsift", "rootsift", "brisk", "kaze", "akaze"}));
-  cmd->add_option("--matcher", a.matcher, "Descriptor matcher: bf, flann or simd (geotrack's exact SIMD Hamming or L2 k-NN, the "
-                                          "same matches as bf); default bf")->check(CLI::IsMember({"bf", "flann", "simd"}));
-  cmd->add_option("--estimator", a.estimator, "Robust fitter: opencv (cv::findHomography with --method) or geotrack (own MAGSAC++); "
-                                              "default opencv")->check(CLI::IsMember({"opencv", "geotrack"}));
+  cmd->add_option("--matcher", a.matcher,
+                  "Descriptor matcher: bf, flann or simd (geotrack's exact SIMD Hamming or L2 k-NN, the "
+                  "same matches as bf); default bf")
+      ->check(CLI::IsMember({"bf", "flann", "simd"}));
+  cmd->add_option("--estimator", a.estimator,
+                  "Robust fitter: opencv (cv::findHomography with --method) or geotrack (own MAGSAC++); "
+                  "default opencv")
+      ->check(CLI::IsMember({"opencv", "geotrack"}));
   cmd->add_option("--filter", a.filter, "Match filter: ratio, none (cross-checked) or distance; default ratio")
       ->check(CLI::IsMember({"ratio", "none", "distance"}));
   cmd->add_option("--ratio", a.ratio, "Ratio test ratio / distance fraction, in (0, 1] (unitless); default 0.9");
   cmd->add_option("--downsample", a.downsample, "Resize ratio before detection, in (0, 1] (unitless); default 0.5");
   cmd->add_option("--max-features", a.max_features, "Features per current frame K (count); default 2000");
-  cmd->add_option("--ref-multiplier", a.ref_multiplier, "Reference features K_ref = round(M * K) (unitless); default 2.0");
+  cmd->add_option("--ref-multiplier", a.ref_multiplier,
+                  "Reference features K_ref = round(M * K) (unitless); default 2.0");
   cmd->add_flag("--clahe", a.clahe, "CLAHE (clip 1.0, 8x8 tiles) on the grey image; default off");
   cmd->add_flag("--no-mask", a.no_mask, "Do not mask the vehicle boxes out; default: masks on, margin 0.15");
   cmd->add_option("--model", a.model, "Model: projective, affine (6 DoF) or similarity (4 DoF); default projective")
@@ -71,11 +77,13 @@ inline void add_register_options(CLI::App* cmd, RegisterOptions& a) {
 /// `extraction`, ...), a whole pipeline configuration's `stabilo` section. `label` names the
 /// source in errors (a file, or "<config dict>").
 /// @throws Error naming the source, line and key.
-inline void apply_registration_yaml(registration::RegistrationConfig& c, const YAML::Node& root, const std::string& label) {
+inline void apply_registration_yaml(registration::RegistrationConfig& c, const YAML::Node& root,
+                                    const std::string& label) {
   if (!root || root.IsNull()) return;
   if (!root.IsMap()) throw make_error({label, 0, ""}, "the configuration must be a mapping of registration keys");
-  static constexpr const char* kSections[] = {"processing", "output", "extraction", "stabilo", "tracker", "ultralytics",
-                                              "georef", "visualization", "input", "batch", "plotting"};
+  static constexpr const char* kSections[] = {"processing", "output",      "extraction", "stabilo",
+                                              "tracker",    "ultralytics", "georef",     "visualization",
+                                              "input",      "batch",       "plotting"};
   for (const auto& kv : root)  // a key that is not a scalar made yaml-cpp throw (docs/security.md)
     if (!kv.first.IsScalar()) throw make_error({label, kv.first.Mark().line + 1, ""}, "a key must be a plain name");
   for (const auto& kv : root)
@@ -143,7 +151,8 @@ inline void apply_registration_config_file(registration::RegistrationConfig& c, 
     return registration::make_registrar(c);
   } catch (const Error& e) {
     if (config_label.empty()) throw;
-    throw make_error({config_label, 0, ""}, std::string("invalid settings (from this file or the command line): ") + e.what());
+    throw make_error({config_label, 0, ""},
+                     std::string("invalid settings (from this file or the command line): ") + e.what());
   }
 }
 
@@ -157,14 +166,21 @@ inline void apply_registration_config_file(registration::RegistrationConfig& c, 
 
 /// Reads a box file: YOLO labels (de-normalised by `size`) or pixel boxes; `format` auto tells
 /// them apart by the extension. @throws Error naming the file.
-[[nodiscard]] inline std::vector<Box> read_register_boxes(const std::string& path, const std::string& format, const cv::Size& size) {
+[[nodiscard]] inline std::vector<Box> read_register_boxes(const std::string& path, const std::string& format,
+                                                          const cv::Size& size) {
   if (path.empty()) return {};
   std::string f = format;
   if (f == "auto") {
     const std::string ext = std::filesystem::path(path).extension().string();
-    if (ext == ".txt") f = "yolo";
-    else if (ext == ".csv" || ext == ".boxes" || ext == ".pix") f = "pixel";
-    else throw make_error({path, 0, "box-format"}, "cannot tell the box format from the extension (.txt = YOLO, .csv/.boxes/.pix = pixel): pass --box-format", ext);
+    if (ext == ".txt")
+      f = "yolo";
+    else if (ext == ".csv" || ext == ".boxes" || ext == ".pix")
+      f = "pixel";
+    else
+      throw make_error(
+          {path, 0, "box-format"},
+          "cannot tell the box format from the extension (.txt = YOLO, .csv/.boxes/.pix = pixel): pass --box-format",
+          ext);
   }
   if (f == "pixel") return io::read_pixel_boxes(path);
   std::vector<Box> out;

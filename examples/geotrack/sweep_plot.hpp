@@ -15,14 +15,15 @@
 namespace geotrack::cli {
 
 struct SweepPlotOptions {
-  double hea_epsilon_px = 1.0;   ///< HEA threshold of the top-left panel
-  std::string title;             ///< figure title ("" = none)
+  double hea_epsilon_px = 1.0;  ///< HEA threshold of the top-left panel
+  std::string title;            ///< figure title ("" = none)
   int width_px = 1400, height_px = 900;
 };
 
 /// The parameter that varies across the results (other than the detector): its key, or "" when
 /// none varies (then the run number is the x axis).
-[[nodiscard]] inline std::string varied_parameter(const std::vector<std::pair<int, campaign::CombinationResult>>& runs) {
+[[nodiscard]] inline std::string varied_parameter(
+    const std::vector<std::pair<int, campaign::CombinationResult>>& runs) {
   if (runs.empty()) return "";
   for (const auto& [k, v] : runs.front().second.params.items()) {
     if (k == "detector_name") continue;
@@ -41,7 +42,8 @@ inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationRes
   std::map<std::string, std::vector<std::array<double, 5>>> curves;  // detector -> (x, hea, miou, miou_min, time_ms)
   std::vector<std::string> order;
   for (const auto& [run, r] : runs) {
-    const std::string det = r.params.contains("detector_name") ? campaign::param_text(r.params["detector_name"]) : "all";
+    const std::string det =
+        r.params.contains("detector_name") ? campaign::param_text(r.params["detector_name"]) : "all";
     if (!curves.count(det)) order.push_back(det);
     const campaign::Summary s = campaign::summarize(r, {o.hea_epsilon_px});
     const double x = key.empty() ? run : r.params[key].get<double>();
@@ -56,8 +58,9 @@ inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationRes
   const auto curves_of = [&](int col, const std::string& style, bool titled) {
     std::string s;
     for (std::size_t i = 0; i < order.size(); ++i)
-      s += std::string(i ? ", " : "") + "$d" + std::to_string(i) + " using 1:" + std::to_string(col) + " with " + style +
-           " lc " + std::to_string(i + 1) + (titled ? " title " + plot::quote(order[i]) + " noenhanced" : " notitle");
+      s += std::string(i ? ", " : "") + "$d" + std::to_string(i) + " using 1:" + std::to_string(col) + " with " +
+           style + " lc " + std::to_string(i + 1) +
+           (titled ? " title " + plot::quote(order[i]) + " noenhanced" : " notitle");
     return s;
   };
   const std::string xl = plot::quote(key.empty() ? "run" : key);

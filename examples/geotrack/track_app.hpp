@@ -31,7 +31,8 @@ namespace geotrack::cli {
 struct TrackArgs {
   TrackingConfig cfg;        ///< the six trackers' options (built-in defaults: the papers' / geo-trax's)
   std::string config;        ///< -c: a preset name, a pipeline YAML or an Ultralytics-style tracker YAML ('' = none)
-  std::string gmc = "none";  ///< camera motion of `geotrack track` (none, sparse, warps, registrar); a tracker YAML's gmc_method sets it
+  std::string gmc = "none";  ///< camera motion of `geotrack track` (none, sparse, warps, registrar); a tracker YAML's
+                             ///< gmc_method sets it
   bool update_on_empty_frame = false;
   double frame_rate = 30;
   double high = 0, low = 0, newt = 0, match = 0, inertia = 0;
@@ -42,24 +43,35 @@ struct TrackArgs {
 /// Adds --tracker, -c/--config and the trackers' thresholds to `cmd` (not --gmc: its choices
 /// depend on what the caller can feed).
 inline void add_tracker_options(CLI::App* cmd, TrackArgs& a) {
-  cmd->add_option("--tracker", a.cfg.active, "botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack (default botsort)")
+  cmd->add_option("--tracker", a.cfg.active,
+                  "botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack (default botsort)")
       ->check(CLI::IsMember({"botsort", "bytetrack", "ocsort", "deepocsort", "fasttrack", "tracktrack"}));
-  cmd->add_option("-c,--config", a.config,
-                  "Tracker configuration: a preset name (default, confident, lenient, stable), a pipeline YAML (its tracker: "
-                  "section) or an Ultralytics-style tracker YAML (tracker_type + that tracker's keys); command-line options "
-                  "win; default: built-in values");
-  cmd->add_option("--track-high-thresh", a.high, "High-detection score threshold ([0, 1]); default 0.5 BoT-SORT/ByteTrack, 0.6 OC-SORT/TrackTrack, 0.25 FastTracker");
+  cmd->add_option(
+      "-c,--config", a.config,
+      "Tracker configuration: a preset name (default, confident, lenient, stable), a pipeline YAML (its tracker: "
+      "section) or an Ultralytics-style tracker YAML (tracker_type + that tracker's keys); command-line options "
+      "win; default: built-in values");
+  cmd->add_option("--track-high-thresh", a.high,
+                  "High-detection score threshold ([0, 1]); default 0.5 BoT-SORT/ByteTrack, 0.6 OC-SORT/TrackTrack, "
+                  "0.25 FastTracker");
   cmd->add_option("--track-low-thresh", a.low, "Low-detection score threshold ([0, 1]); default 0.1 (0.25 TrackTrack)");
-  cmd->add_option("--new-track-thresh", a.newt, "Score to start a track ([0, 1]); default 0.6 (OC-SORT 0, FastTracker 0.25, TrackTrack 0.7)");
-  cmd->add_option("--match-thresh", a.match, "First-association cost limit (1 - IoU*score; OC-SORT: 1 - its IoU threshold); default 0.8 (OC-SORT/TrackTrack 0.7)");
+  cmd->add_option("--new-track-thresh", a.newt,
+                  "Score to start a track ([0, 1]); default 0.6 (OC-SORT 0, FastTracker 0.25, TrackTrack 0.7)");
+  cmd->add_option("--match-thresh", a.match,
+                  "First-association cost limit (1 - IoU*score; OC-SORT: 1 - its IoU threshold); default 0.8 "
+                  "(OC-SORT/TrackTrack 0.7)");
   cmd->add_option("--track-buffer", a.buffer, "Frames a lost track is kept at 30 fps (OC-SORT max_age) (default 30)");
   cmd->add_option("--frame-rate", a.frame_rate, "Video rate in fps; scales the BoT-SORT/ByteTrack buffer (default 30)");
   cmd->add_option("--delta-t", a.delta_t, "OC-SORT/Deep OC-SORT: frames back for the velocity direction (default 3)");
-  cmd->add_option("--inertia", a.inertia, "OC-SORT/Deep OC-SORT: weight of the direction-consistency term (default 0.2)");
-  cmd->add_option("--min-hits", a.min_hits, "OC-SORT/Deep OC-SORT: consecutive matches before a track is reported (default 3)");
-  cmd->add_flag("--use-byte", a.use_byte, "OC-SORT/Deep OC-SORT: BYTE association of low-score detections (default off)");
-  cmd->add_flag("--update-on-empty-frame", a.update_on_empty_frame,
-                "BoT-SORT/ByteTrack: run the update on frames without detections (Ultralytics >= mid-2025; default off = 8.0.x)");
+  cmd->add_option("--inertia", a.inertia,
+                  "OC-SORT/Deep OC-SORT: weight of the direction-consistency term (default 0.2)");
+  cmd->add_option("--min-hits", a.min_hits,
+                  "OC-SORT/Deep OC-SORT: consecutive matches before a track is reported (default 3)");
+  cmd->add_flag("--use-byte", a.use_byte,
+                "OC-SORT/Deep OC-SORT: BYTE association of low-score detections (default off)");
+  cmd->add_flag(
+      "--update-on-empty-frame", a.update_on_empty_frame,
+      "BoT-SORT/ByteTrack: run the update on frames without detections (Ultralytics >= mid-2025; default off = 8.0.x)");
 }
 
 /// The options given on `cmd`, as snake_case names without dashes (`--track-buffer` -> track_buffer).
@@ -80,7 +92,8 @@ inline void add_tracker_options(CLI::App* cmd, TrackArgs& a) {
 /// Ultralytics-style tracker mapping (flat keys of one tracker, `tracker_type` naming it). Keys in
 /// `given` (given on the command line) are left to the caller.
 /// @throws Error naming the source, line and key for unknown keys or wrong values.
-inline void apply_tracker_yaml(const YAML::Node& root, const std::string& label, TrackArgs& a, const std::set<std::string>& given) {
+inline void apply_tracker_yaml(const YAML::Node& root, const std::string& label, TrackArgs& a,
+                               const std::set<std::string>& given) {
   if (!root || root.IsNull()) return;
   if (!root.IsMap()) throw make_error({label, 1}, "the tracker configuration must be a YAML mapping");
   const std::string active = a.cfg.active;
@@ -109,7 +122,8 @@ inline void apply_tracker_yaml(const YAML::Node& root, const std::string& label,
         }
       } else {
         const std::string full = type + "." + key;
-        if (std::none_of(std::begin(keys::kTrackerKeys), std::end(keys::kTrackerKeys), [&](const char* k) { return full == k; }))
+        if (std::none_of(std::begin(keys::kTrackerKeys), std::end(keys::kTrackerKeys),
+                         [&](const char* k) { return full == k; }))
           throw make_error({label, kv.first.Mark().line + 1, key}, "unknown option of tracker " + type);
         block[key] = kv.second;
       }
@@ -149,21 +163,21 @@ inline void apply_tracker_config_file(const std::string& path, TrackArgs& a, con
 inline void apply_tracker_overrides(TrackArgs& a, const std::set<std::string>& given) {
   auto& t = a.cfg;
   if (given.count("track_high_thresh"))
-    t.botsort.track_high_thresh = t.bytetrack.track_high_thresh = t.fasttrack.track_high_thresh = t.tracktrack.track_high_thresh =
-        t.ocsort.det_thresh = t.deepocsort.det_thresh = a.high;
+    t.botsort.track_high_thresh = t.bytetrack.track_high_thresh = t.fasttrack.track_high_thresh =
+        t.tracktrack.track_high_thresh = t.ocsort.det_thresh = t.deepocsort.det_thresh = a.high;
   if (given.count("track_low_thresh"))
-    t.botsort.track_low_thresh = t.bytetrack.track_low_thresh = t.fasttrack.track_low_thresh = t.tracktrack.track_low_thresh =
-        t.ocsort.low_thresh = t.deepocsort.low_thresh = a.low;
+    t.botsort.track_low_thresh = t.bytetrack.track_low_thresh = t.fasttrack.track_low_thresh =
+        t.tracktrack.track_low_thresh = t.ocsort.low_thresh = t.deepocsort.low_thresh = a.low;
   if (given.count("new_track_thresh"))
-    t.botsort.new_track_thresh = t.bytetrack.new_track_thresh = t.fasttrack.new_track_thresh = t.tracktrack.new_track_thresh =
-        t.ocsort.new_track_thresh = t.deepocsort.new_track_thresh = a.newt;
+    t.botsort.new_track_thresh = t.bytetrack.new_track_thresh = t.fasttrack.new_track_thresh =
+        t.tracktrack.new_track_thresh = t.ocsort.new_track_thresh = t.deepocsort.new_track_thresh = a.newt;
   if (given.count("match_thresh")) {
     t.botsort.match_thresh = t.bytetrack.match_thresh = t.fasttrack.match_thresh = t.tracktrack.match_thresh = a.match;
     t.ocsort.iou_threshold = t.deepocsort.iou_threshold = 1 - a.match;
   }
   if (given.count("track_buffer"))
-    t.botsort.track_buffer = t.bytetrack.track_buffer = t.fasttrack.track_buffer = t.tracktrack.track_buffer = t.ocsort.max_age =
-        t.deepocsort.max_age = a.buffer;
+    t.botsort.track_buffer = t.bytetrack.track_buffer = t.fasttrack.track_buffer = t.tracktrack.track_buffer =
+        t.ocsort.max_age = t.deepocsort.max_age = a.buffer;
   for (auto* o : {&t.ocsort, &t.deepocsort}) {
     if (given.count("delta_t")) o->delta_t = a.delta_t;
     if (given.count("inertia")) o->inertia = a.inertia;
@@ -183,11 +197,11 @@ inline void apply_tracker_overrides(TrackArgs& a, const std::set<std::string>& g
 
 /// What tracking a whole sequence produced.
 struct TrackRun {
-  std::vector<io::MotTrackRow> rows;               ///< the rows `geotrack track` writes, in output order
-  std::map<FrameIndex, tracking::Affine2> warps;   ///< the warp used per processed frame
+  std::vector<io::MotTrackRow> rows;              ///< the rows `geotrack track` writes, in output order
+  std::map<FrameIndex, tracking::Affine2> warps;  ///< the warp used per processed frame
   std::set<TrackId> ids;
-  FrameIndex frames = 0;                           ///< frames 0 .. last detection's frame
-  double tracker_ms = 0;                           ///< time spent in the tracker's updates
+  FrameIndex frames = 0;  ///< frames 0 .. last detection's frame
+  double tracker_ms = 0;  ///< time spent in the tracker's updates
 };
 
 /// Runs `tracker` (made with external warps) over frames 0 .. the last frame with detections, as
@@ -195,8 +209,8 @@ struct TrackRun {
 /// other frame gets `warp_of(k)` and, when `embeddings`, the embeddings of frame k. Progress is
 /// reported per frame (cli::Progress and its hook).
 [[nodiscard]] inline TrackRun track_sequence(CliTracker& tracker, const std::map<FrameIndex, Detections>& frames,
-                                             const std::function<tracking::Affine2(FrameIndex)>& warp_of, bool skip_empty,
-                                             bool embeddings) {
+                                             const std::function<tracking::Affine2(FrameIndex)>& warp_of,
+                                             bool skip_empty, bool embeddings) {
   TrackRun run;
   const FrameIndex last = frames.empty() ? -1 : frames.rbegin()->first;
   run.frames = last + 1;

@@ -26,14 +26,15 @@
 namespace geotrack::cli {
 
 /// The tracker names `tracker.active` and `--tracker` accept (geo-trax 1.1's).
-inline constexpr const char* kTrackerNames[] = {"botsort", "bytetrack", "ocsort", "deepocsort", "fasttrack", "tracktrack"};
+inline constexpr const char* kTrackerNames[] = {"botsort",    "bytetrack", "ocsort",
+                                                "deepocsort", "fasttrack", "tracktrack"};
 
 /// Tracking settings (`tracker:`): the active tracker and every tracker's parameters. Defaults:
 /// each method's paper (BoT-SORT/ByteTrack as the paper ran them, OC-SORT's release); FastTracker
 /// and TrackTrack take geo-trax 1.1's values (their papers do not list every parameter).
 struct TrackingConfig {
-  std::string active = "botsort";            ///< one of kTrackerNames
-  tracking::TrackerOptions botsort{};        ///< paper defaults (Ultralytics 8.0.x)
+  std::string active = "botsort";      ///< one of kTrackerNames
+  tracking::TrackerOptions botsort{};  ///< paper defaults (Ultralytics 8.0.x)
   tracking::TrackerOptions bytetrack{};
   std::string gmc_method = "sparseOptFlow";  ///< BoT-SORT: sparseOptFlow (paper), none, registrar
   tracking::OcSortOptions ocsort{};
@@ -45,7 +46,9 @@ struct TrackingConfig {
   std::string tracktrack_gmc = "sparseOptFlow";  ///< TrackTrack's CMC (geo-trax's default)
   bool tracktrack_reid = false;
 
-  [[nodiscard]] const tracking::TrackerOptions& active_options() const { return active == "bytetrack" ? bytetrack : botsort; }
+  [[nodiscard]] const tracking::TrackerOptions& active_options() const {
+    return active == "bytetrack" ? bytetrack : botsort;
+  }
   /// The active tracker's lost-track buffer (frames): the gap limit of the interpolation.
   [[nodiscard]] int active_buffer() const {
     if (active == "ocsort") return ocsort.max_age;
@@ -69,7 +72,8 @@ inline void validate(const TrackingConfig& t, const std::string& file) {
   bool known = false;
   for (const char* n : kTrackerNames) known |= t.active == n;
   if (!known)
-    throw make_error({file, 0, "tracker.active"}, "must be botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack", t.active);
+    throw make_error({file, 0, "tracker.active"},
+                     "must be botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack", t.active);
   const auto gmc = [&](const std::string& g, const char* key) {
     if (g != "sparseOptFlow" && g != "none" && g != "registrar")
       throw make_error({file, 0, key}, "geotrack implements sparseOptFlow, none and registrar", g);
@@ -89,7 +93,8 @@ void tracker_key(const YAML::Node& n, const char* key, T& out, const std::string
   try {
     out = v.as<T>();
   } catch (const YAML::Exception&) {
-    throw make_error({file, v.Mark().line + 1, where + "." + key}, "wrong type of value", v.IsScalar() ? v.Scalar() : std::string("<non-scalar>"));
+    throw make_error({file, v.Mark().line + 1, where + "." + key}, "wrong type of value",
+                     v.IsScalar() ? v.Scalar() : std::string("<non-scalar>"));
   }
 }
 /// OC-SORT keys: geo-trax names onto the paper's parameters (match_thresh is a 1 - IoU cost).
@@ -132,7 +137,9 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackingConfig& t, const std
   const auto no_reid = [&](const YAML::Node& b, const std::string& w) {
     bool reid = false;
     tracker_key(b, "with_reid", reid, w, file);
-    if (reid) throw make_error({file, b["with_reid"].Mark().line + 1, w + ".with_reid"}, "ReID is not supported by this tracker in geotrack", "true");
+    if (reid)
+      throw make_error({file, b["with_reid"].Mark().line + 1, w + ".with_reid"},
+                       "ReID is not supported by this tracker in geotrack", "true");
   };
   if (const auto b = n["botsort"]; b && b.IsMap()) {
     basic(b, t.botsort, s + ".botsort");
@@ -198,7 +205,8 @@ inline void emit_tracking_yaml(YAML::Emitter& y, const TrackingConfig& c) {
   };
   const auto ocsort = [&](const char* name, const tracking::OcSortOptions& o) {
     kv("tracker_type", std::string(name));
-    kv("track_high_thresh", o.det_thresh), kv("track_low_thresh", o.low_thresh), kv("new_track_thresh", o.new_track_thresh);
+    kv("track_high_thresh", o.det_thresh), kv("track_low_thresh", o.low_thresh),
+        kv("new_track_thresh", o.new_track_thresh);
     kv("track_buffer", o.max_age), kv("match_thresh", 1 - o.iou_threshold), kv("fuse_score", o.fuse_score);
     kv("delta_t", o.delta_t), kv("inertia", o.inertia), kv("use_byte", o.use_byte), kv("min_hits", o.min_hits);
   };
@@ -219,7 +227,8 @@ inline void emit_tracking_yaml(YAML::Emitter& y, const TrackingConfig& c) {
   const auto& f = c.fasttrack;
   y << YAML::EndMap << YAML::Key << "fasttrack" << YAML::Value << YAML::BeginMap;
   kv("tracker_type", std::string("fasttrack"));
-  kv("track_high_thresh", f.track_high_thresh), kv("track_low_thresh", f.track_low_thresh), kv("new_track_thresh", f.new_track_thresh);
+  kv("track_high_thresh", f.track_high_thresh), kv("track_low_thresh", f.track_low_thresh),
+      kv("new_track_thresh", f.new_track_thresh);
   kv("track_buffer", f.track_buffer), kv("match_thresh", f.match_thresh), kv("fuse_score", f.fuse_score);
   kv("reset_velocity_offset_occ", f.reset_velocity_offset_occ), kv("reset_pos_offset_occ", f.reset_pos_offset_occ);
   kv("enlarge_bbox_occ", f.enlarge_bbox_occ), kv("dampen_motion_occ", f.dampen_motion_occ);
@@ -228,9 +237,11 @@ inline void emit_tracking_yaml(YAML::Emitter& y, const TrackingConfig& c) {
   const auto& t = c.tracktrack;
   y << YAML::EndMap << YAML::Key << "tracktrack" << YAML::Value << YAML::BeginMap;
   kv("tracker_type", std::string("tracktrack"));
-  kv("track_high_thresh", t.track_high_thresh), kv("track_low_thresh", t.track_low_thresh), kv("new_track_thresh", t.new_track_thresh);
+  kv("track_high_thresh", t.track_high_thresh), kv("track_low_thresh", t.track_low_thresh),
+      kv("new_track_thresh", t.new_track_thresh);
   kv("track_buffer", t.track_buffer), kv("match_thresh", t.match_thresh), kv("lost_match_thr", t.lost_match_thr);
-  kv("iou_weight", t.iou_weight), kv("reid_weight", t.reid_weight), kv("conf_weight", t.conf_weight), kv("angle_weight", t.angle_weight);
+  kv("iou_weight", t.iou_weight), kv("reid_weight", t.reid_weight), kv("conf_weight", t.conf_weight),
+      kv("angle_weight", t.angle_weight);
   kv("penalty_p", t.penalty_p), kv("penalty_q", t.penalty_q), kv("reduce_step", t.reduce_step);
   kv("tai_thr", t.tai_thr), kv("min_track_len", t.min_track_len);
   kv("gmc_method", c.tracktrack_gmc), kv("with_reid", c.tracktrack_reid);
@@ -243,7 +254,8 @@ struct CliTrackerInput {
   FrameIndex frame = 0;
   Homography ref_from_cur = Homography::Identity();
   CliTrackerInput() = default;
-  explicit CliTrackerInput(const pipeline::GmcFrame& f) : image(&f.image), frame(f.frame), ref_from_cur(f.ref_from_cur) {}
+  explicit CliTrackerInput(const pipeline::GmcFrame& f)
+      : image(&f.image), frame(f.frame), ref_from_cur(f.ref_from_cur) {}
 };
 
 /// One of the six trackers, chosen at run time (tracking::Tracker; the pipeline feeds it the
@@ -262,33 +274,47 @@ class CliTracker {
     const std::string gmc = external_warps ? std::string("none") : cfg.active_gmc();
     const bool has_emb = !embeddings.frames().empty();
     if ((cfg.active == "deepocsort" && cfg.deepocsort_reid) || (cfg.active == "tracktrack" && cfg.tracktrack_reid))
-      if (!has_emb) throw make_error({"", 0, "tracker." + cfg.active + ".with_reid"}, "needs appearance embeddings (--embeddings FILE)", "true");
+      if (!has_emb)
+        throw make_error({"", 0, "tracker." + cfg.active + ".with_reid"},
+                         "needs appearance embeddings (--embeddings FILE)", "true");
     using namespace tracking;
     if (cfg.active == "botsort") {
-      if (gmc == "sparseOptFlow") impl_ = make<BotSort<SparseOptFlowGmc>>(cfg.botsort);
-      else if (gmc == "registrar") impl_ = make<BotSort<RegistrarGmc>>(cfg.botsort);
-      else impl_ = make<BotSort<NoGmc>>(cfg.botsort);
+      if (gmc == "sparseOptFlow")
+        impl_ = make<BotSort<SparseOptFlowGmc>>(cfg.botsort);
+      else if (gmc == "registrar")
+        impl_ = make<BotSort<RegistrarGmc>>(cfg.botsort);
+      else
+        impl_ = make<BotSort<NoGmc>>(cfg.botsort);
     } else if (cfg.active == "bytetrack") {
       impl_ = make<ByteTrack>(cfg.bytetrack);
     } else if (cfg.active == "ocsort") {
       impl_ = make<OcSort>(cfg.ocsort);
     } else if (cfg.active == "deepocsort") {
-      if (gmc == "sparseOptFlow") impl_ = make<DeepOcSort<SparseOptFlowGmc, EmbeddingTable>>(cfg.deepocsort, SparseOptFlowGmc{}, embeddings);
-      else if (gmc == "registrar") impl_ = make<DeepOcSort<RegistrarGmc, EmbeddingTable>>(cfg.deepocsort, RegistrarGmc{}, embeddings);
-      else impl_ = make<DeepOcSort<NoGmc, EmbeddingTable>>(cfg.deepocsort, NoGmc{}, embeddings);
+      if (gmc == "sparseOptFlow")
+        impl_ = make<DeepOcSort<SparseOptFlowGmc, EmbeddingTable>>(cfg.deepocsort, SparseOptFlowGmc{}, embeddings);
+      else if (gmc == "registrar")
+        impl_ = make<DeepOcSort<RegistrarGmc, EmbeddingTable>>(cfg.deepocsort, RegistrarGmc{}, embeddings);
+      else
+        impl_ = make<DeepOcSort<NoGmc, EmbeddingTable>>(cfg.deepocsort, NoGmc{}, embeddings);
     } else if (cfg.active == "fasttrack") {
       impl_ = make<FastTracker<NoGmc>>(cfg.fasttrack);
     } else {
-      if (gmc == "sparseOptFlow") impl_ = make<TrackTrack<SparseOptFlowGmc, EmbeddingTable>>(cfg.tracktrack, SparseOptFlowGmc{}, embeddings);
-      else if (gmc == "registrar") impl_ = make<TrackTrack<RegistrarGmc, EmbeddingTable>>(cfg.tracktrack, RegistrarGmc{}, embeddings);
-      else impl_ = make<TrackTrack<NoGmc, EmbeddingTable>>(cfg.tracktrack, NoGmc{}, embeddings);
+      if (gmc == "sparseOptFlow")
+        impl_ = make<TrackTrack<SparseOptFlowGmc, EmbeddingTable>>(cfg.tracktrack, SparseOptFlowGmc{}, embeddings);
+      else if (gmc == "registrar")
+        impl_ = make<TrackTrack<RegistrarGmc, EmbeddingTable>>(cfg.tracktrack, RegistrarGmc{}, embeddings);
+      else
+        impl_ = make<TrackTrack<NoGmc, EmbeddingTable>>(cfg.tracktrack, NoGmc{}, embeddings);
     }
   }
 
   /// One frame from the pipeline (nullptr: no camera-motion input, no embeddings).
-  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) { return impl_->update(d, in); }
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) {
+    return impl_->update(d, in);
+  }
   /// One frame with an external warp; embeddings of `frame` when >= 0.
-  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const tracking::Affine2& warp, FrameIndex frame = -1) {
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const tracking::Affine2& warp,
+                                                FrameIndex frame = -1) {
     return impl_->update_warp(d, warp, frame);
   }
   void reset() { impl_->reset(); }
@@ -302,13 +328,16 @@ class CliTracker {
   /// Trackers whose appearance comes from a file of embeddings (keyed by frame index).
   template <class T>
   static constexpr bool kFileEmbeddings = [] {
-    if constexpr (tracking::AppearanceTracker<T>) return std::is_same_v<typename T::EmbedderInput, FrameIndex>;
-    else return false;
+    if constexpr (tracking::AppearanceTracker<T>)
+      return std::is_same_v<typename T::EmbedderInput, FrameIndex>;
+    else
+      return false;
   }();
   struct Base {
     virtual ~Base() = default;
     virtual std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) = 0;
-    virtual std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w, FrameIndex k) = 0;
+    virtual std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w,
+                                                               FrameIndex k) = 0;
     virtual void reset() = 0;
     virtual void save_state(ArchiveWriter& a) const = 0;
     virtual void load_state(ArchiveReader& a) = 0;
@@ -323,16 +352,20 @@ class CliTracker {
       using G = typename T::Input;
       const G* g = nullptr;
       if (in != nullptr) {
-        if constexpr (std::is_same_v<G, cv::Mat>) g = in->image;
-        else if constexpr (std::is_same_v<G, FrameIndex>) g = &in->frame;
-        else if constexpr (std::is_same_v<G, Homography>) g = &in->ref_from_cur;
+        if constexpr (std::is_same_v<G, cv::Mat>)
+          g = in->image;
+        else if constexpr (std::is_same_v<G, FrameIndex>)
+          g = &in->frame;
+        else if constexpr (std::is_same_v<G, Homography>)
+          g = &in->ref_from_cur;
       }
       if constexpr (kFileEmbeddings<T>) {
         if (in != nullptr) return t.update(d, g, &in->frame);
       }
       return t.update(d, g);
     }
-    std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w, FrameIndex k) override {
+    std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w,
+                                                       FrameIndex k) override {
       if constexpr (kFileEmbeddings<T>) {
         if (k >= 0) {
           tracking::Embeddings e;
@@ -344,10 +377,12 @@ class CliTracker {
       return t.update(d, w);
     }
     void reset() override { t.reset(); }
-    static_assert(requires(const T& c, T& m, ArchiveWriter& w, ArchiveReader& r) {
-      c.save_state(w);
-      m.load_state(r);
-    }, "every tracker of the program can be checkpointed (extract --checkpoint-every)");
+    static_assert(
+        requires(const T& c, T& m, ArchiveWriter& w, ArchiveReader& r) {
+          c.save_state(w);
+          m.load_state(r);
+        },
+        "every tracker of the program can be checkpointed (extract --checkpoint-every)");
     void save_state(ArchiveWriter& a) const override { t.save_state(a); }
     void load_state(ArchiveReader& a) override { t.load_state(a); }
   };

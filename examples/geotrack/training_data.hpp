@@ -85,8 +85,8 @@ inline void draw_labels(cv::Mat& img, const io::TrainingLabels& labels, const io
     cv::polylines(img, pts, true, class_colour(t.cls), thick, cv::LINE_AA);
     if (names != nullptr) {
       const auto top = *std::min_element(pts.begin(), pts.end(), [](auto a, auto b) { return a.y < b.y; });
-      cv::putText(img, names->name(t.cls), top + cv::Point(0, -3), cv::FONT_HERSHEY_SIMPLEX, 0.4 * thick, class_colour(t.cls), thick,
-                  cv::LINE_AA);
+      cv::putText(img, names->name(t.cls), top + cv::Point(0, -3), cv::FONT_HERSHEY_SIMPLEX, 0.4 * thick,
+                  class_colour(t.cls), thick, cv::LINE_AA);
     }
   }
 }

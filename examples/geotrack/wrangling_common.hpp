@@ -49,8 +49,11 @@ inline int print_findings(const wrangling::Findings& f, bool json) {
   if (json) {
     nlohmann::json a = nlohmann::json::array();
     for (const auto& x : f) {
-      a.push_back({{"kind", x.kind}, {"severity", std::string(wrangling::to_string(x.severity))},
-                   {"first_frame", x.first_frame}, {"last_frame", x.last_frame}, {"vehicle_id", x.vehicle_id},
+      a.push_back({{"kind", x.kind},
+                   {"severity", std::string(wrangling::to_string(x.severity))},
+                   {"first_frame", x.first_frame},
+                   {"last_frame", x.last_frame},
+                   {"vehicle_id", x.vehicle_id},
                    {"message", x.message}});
       errors += x.severity == wrangling::Severity::error;
     }
@@ -60,11 +63,12 @@ inline int print_findings(const wrangling::Findings& f, bool json) {
   for (const auto& x : f) {
     errors += x.severity == wrangling::Severity::error;
     if (x.vehicle_id >= 0)
-      std::printf("%-8s %-22s vehicle %-8lld %s\n", std::string(wrangling::to_string(x.severity)).c_str(), x.kind.c_str(),
-                  static_cast<long long>(x.vehicle_id), x.message.c_str());
+      std::printf("%-8s %-22s vehicle %-8lld %s\n", std::string(wrangling::to_string(x.severity)).c_str(),
+                  x.kind.c_str(), static_cast<long long>(x.vehicle_id), x.message.c_str());
     else
-      std::printf("%-8s %-22s frames %lld-%lld  %s\n", std::string(wrangling::to_string(x.severity)).c_str(), x.kind.c_str(),
-                  static_cast<long long>(x.first_frame), static_cast<long long>(x.last_frame), x.message.c_str());
+      std::printf("%-8s %-22s frames %lld-%lld  %s\n", std::string(wrangling::to_string(x.severity)).c_str(),
+                  x.kind.c_str(), static_cast<long long>(x.first_frame), static_cast<long long>(x.last_frame),
+                  x.message.c_str());
   }
   std::printf("%zu finding(s), %d error(s)\n", f.size(), errors);
   return errors;

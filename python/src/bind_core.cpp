@@ -19,7 +19,8 @@ py::dict track_columns(const TrackTable& t) {
   py::dict d;
   d["frame"] = column<std::int64_t>(t.frame);
   d["id"] = column<std::int64_t>(t.id);
-  d["xc"] = column<double>(t.cx), d["yc"] = column<double>(t.cy), d["w"] = column<double>(t.w), d["h"] = column<double>(t.h);
+  d["xc"] = column<double>(t.cx), d["yc"] = column<double>(t.cy), d["w"] = column<double>(t.w),
+  d["h"] = column<double>(t.h);
   d["xc_s"] = column<double>(t.cx_s), d["yc_s"] = column<double>(t.cy_s), d["w_s"] = column<double>(t.w_s);
   d["h_s"] = column<double>(t.h_s);
   d["class"] = column<std::int64_t>(t.class_id);
@@ -31,17 +32,20 @@ py::dict track_columns(const TrackTable& t) {
 
 /// The inverse of track_columns. @throws KeyError/ValueError naming the column.
 TrackTable table_from_columns(const py::handle& cols) {
-  if (!py::hasattr(cols, "__getitem__")) throw py::type_error("columns: expected a mapping of column name -> array, got " + type_name(cols));
+  if (!py::hasattr(cols, "__getitem__"))
+    throw py::type_error("columns: expected a mapping of column name -> array, got " + type_name(cols));
   const auto has = [&](const char* k) { return py::bool_(cols.attr("__contains__")(k)).cast<bool>(); };
   std::size_t n = 0;
   bool first = true;
   const auto get = [&](const char* k) {
     if (!has(k)) throw py::key_error(std::string("columns: missing the column '") + k + "'");
     auto a = float_array(cols[py::str(k)], k);
-    if (a.ndim() != 1) throw py::value_error(std::string("columns['") + k + "']: expected a 1-D array, got shape " + shape_text(a));
+    if (a.ndim() != 1)
+      throw py::value_error(std::string("columns['") + k + "']: expected a 1-D array, got shape " + shape_text(a));
     if (first) n = static_cast<std::size_t>(a.shape(0)), first = false;
     if (static_cast<std::size_t>(a.shape(0)) != n)
-      throw py::value_error(std::string("columns['") + k + "']: " + std::to_string(a.shape(0)) + " rows, the others have " + std::to_string(n));
+      throw py::value_error(std::string("columns['") + k + "']: " + std::to_string(a.shape(0)) +
+                            " rows, the others have " + std::to_string(n));
     return a;
   };
   TrackTable t;
@@ -52,18 +56,21 @@ TrackTable table_from_columns(const py::handle& cols) {
     for (std::size_t i = 0; i < n; ++i) {
       const double v = r(static_cast<py::ssize_t>(i));
       if (integral && (!std::isfinite(v) || v != std::floor(v)))
-        throw py::value_error(std::string("columns['") + k + "'][" + std::to_string(i) + "]: expected an integer, got " +
-                              std::string(py::repr(py::float_(v))));
+        throw py::value_error(std::string("columns['") + k + "'][" + std::to_string(i) +
+                              "]: expected an integer, got " + std::string(py::repr(py::float_(v))));
       col[i] = static_cast<std::remove_reference_t<decltype(col[0])>>(v);
     }
   };
   fill("frame", t.frame, true), fill("id", t.id, true);
   fill("xc", t.cx, false), fill("yc", t.cy, false), fill("w", t.w, false), fill("h", t.h, false);
   fill("xc_s", t.cx_s, false), fill("yc_s", t.cy_s, false), fill("w_s", t.w_s, false), fill("h_s", t.h_s, false);
-  fill("class", t.class_id, true), fill("conf", t.score, false), fill("len_px", t.length_px, false), fill("wid_px", t.width_px, false);
+  fill("class", t.class_id, true), fill("conf", t.score, false), fill("len_px", t.length_px, false),
+      fill("wid_px", t.width_px, false);
   t.has_interpolated_column = has("is_interp");
-  if (t.has_interpolated_column) fill("is_interp", t.interpolated, true);
-  else t.interpolated.assign(n, 0);
+  if (t.has_interpolated_column)
+    fill("is_interp", t.interpolated, true);
+  else
+    t.interpolated.assign(n, 0);
   return t;
 }
 
@@ -103,12 +110,15 @@ traffic::DatasetTable dataset_from_columns(const py::dict& cols) {
   bool first = true;
   const auto length = [&](const char* k, std::size_t m) {
     if (first) n = m, first = false;
-    if (m != n) throw py::value_error(std::string("column '") + k + "': " + std::to_string(m) + " rows, the others have " + std::to_string(n));
+    if (m != n)
+      throw py::value_error(std::string("column '") + k + "': " + std::to_string(m) + " rows, the others have " +
+                            std::to_string(n));
   };
   const auto get = [&](const char* k) {
     if (!cols.contains(k)) throw py::key_error(std::string("the dataset lacks the column '") + k + "'");
     auto a = float_array(cols[k], k);
-    if (a.ndim() != 1) throw py::value_error(std::string("column '") + k + "': expected 1-D, got shape " + shape_text(a));
+    if (a.ndim() != 1)
+      throw py::value_error(std::string("column '") + k + "': expected 1-D, got shape " + shape_text(a));
     length(k, static_cast<std::size_t>(a.shape(0)));
     return a;
   };
@@ -122,8 +132,8 @@ traffic::DatasetTable dataset_from_columns(const py::dict& cols) {
     for (py::ssize_t i = 0; i < a.shape(0); ++i) {
       const double v = a.data()[i];
       if (!std::isfinite(v) || v != std::floor(v))
-        throw py::value_error(std::string("column '") + k + "', row " + std::to_string(i) + ": expected an integer, got " +
-                              std::string(py::repr(py::float_(v))));
+        throw py::value_error(std::string("column '") + k + "', row " + std::to_string(i) +
+                              ": expected an integer, got " + std::string(py::repr(py::float_(v))));
       col[static_cast<std::size_t>(i)] = static_cast<std::remove_reference_t<decltype(col[0])>>(v);
     }
   };
@@ -136,7 +146,8 @@ traffic::DatasetTable dataset_from_columns(const py::dict& cols) {
   d.has_timestamp = cols.contains("Timestamp");
   if (d.has_timestamp) strings("Timestamp", d.timestamp);
   ints("Frame_Number", d.frame);
-  floats("Ortho_X", d.ortho_x), floats("Ortho_Y", d.ortho_y), floats("Local_X", d.local_x), floats("Local_Y", d.local_y);
+  floats("Ortho_X", d.ortho_x), floats("Ortho_Y", d.ortho_y), floats("Local_X", d.local_x),
+      floats("Local_Y", d.local_y);
   floats("Latitude", d.latitude), floats("Longitude", d.longitude);
   floats("Vehicle_Length", d.length_m), floats("Vehicle_Width", d.width_m);
   ints("Vehicle_Class", d.vehicle_class);
@@ -194,7 +205,8 @@ void bind_core(py::module_& m) {
         return image_copy(img);
       },
       py::arg("path"), py::arg("grey") = false,
-      "Reads an image as the geotrack program does (cv::imread): a uint8 (H, W, 3) BGR array, or (H, W) with grey=True.");
+      "Reads an image as the geotrack program does (cv::imread): a uint8 (H, W, 3) BGR array, or (H, W) with "
+      "grey=True.");
   m.def(
       "write_image",
       [](const py::object& path, const py::object& image) {
@@ -202,8 +214,10 @@ void bind_core(py::module_& m) {
         const cv::Mat img = image_view(image, "image");
         py::gil_scoped_release nogil;
         const std::filesystem::path target(p);
-        const std::filesystem::path tmp = target.parent_path() / (target.stem().string() + ".tmp" + target.extension().string());
-        if (!cv::imwrite(tmp.string(), img)) throw make_error({p}, "cannot write the image (unknown extension or unwritable folder)");
+        const std::filesystem::path tmp =
+            target.parent_path() / (target.stem().string() + ".tmp" + target.extension().string());
+        if (!cv::imwrite(tmp.string(), img))
+          throw make_error({p}, "cannot write the image (unknown extension or unwritable folder)");
         std::filesystem::rename(tmp, target);
       },
       py::arg("path"), py::arg("image"),
@@ -249,8 +263,9 @@ void bind_core(py::module_& m) {
              return "<geotrack.TrackTable: " + std::to_string(t.table.size()) + " rows, " +
                     std::to_string(t.table.index_by_id().size()) + " tracks>";
            })
-      .def("columns", [](const PyTrackTable& t) { return track_columns(t.table); },
-           "The columns as a dict of owning numpy arrays (frame, id, class: int64; is_interp: bool; others float64).")
+      .def(
+          "columns", [](const PyTrackTable& t) { return track_columns(t.table); },
+          "The columns as a dict of owning numpy arrays (frame, id, class: int64; is_interp: bool; others float64).")
       .def(
           "write",
           [](const PyTrackTable& t, const py::object& path) {
@@ -271,12 +286,14 @@ void bind_core(py::module_& m) {
       .def(
           "write_vid_transf",
           [](const PyTrackTable& t, const py::object& path) {
-            if (!t.ref_from_cur) throw py::value_error("write_vid_transf: this table has no homographies (it was not extracted)");
+            if (!t.ref_from_cur)
+              throw py::value_error("write_vid_transf: this table has no homographies (it was not extracted)");
             const std::string p = path_text(path, "path");
             py::gil_scoped_release nogil;
             io::write_vid_transf(p, *t.ref_from_cur);
           },
-          py::arg("path"), "Writes the homographies as <video>_vid_transf.txt (the bytes geotrack extract writes), atomically.")
+          py::arg("path"),
+          "Writes the homographies as <video>_vid_transf.txt (the bytes geotrack extract writes), atomically.")
       .def_property_readonly(
           "video",
           [](const PyTrackTable& t) -> py::object {

@@ -22,9 +22,9 @@ void bind_extract(py::module_& m) {
   m.def(
       "extract",
       [](const py::object& video, const py::object& detections, const py::object& detector, const py::object& config,
-         const py::object& output, bool fast, bool restart, const py::object& progress, const std::string& detections_format,
-         const py::object& yolo_pattern, std::int64_t yolo_offset, std::size_t prefetch, int registration_threads,
-         const py::kwargs& kwargs) {
+         const py::object& output, bool fast, bool restart, const py::object& progress,
+         const std::string& detections_format, const py::object& yolo_pattern, std::int64_t yolo_offset,
+         std::size_t prefetch, int registration_threads, const py::kwargs& kwargs) {
         const std::string path = path_text(video, "video");
         cli::PipelineConfig cfg = pipeline_config(config);
         {  // the program's command-line overrides, by their names
@@ -44,7 +44,8 @@ void bind_extract(py::module_& m) {
         if (!detections.is_none()) src.detections = path_text(detections, "detections");
         if (!detector.is_none()) {
           if (!PyCallable_Check(detector.ptr()))
-            throw py::type_error("detector: expected a callable (frame, index) -> (N, 6) array, got " + type_name(detector));
+            throw py::type_error("detector: expected a callable (frame, index) -> (N, 6) array, got " +
+                                 type_name(detector));
           if (!detections.is_none()) throw py::value_error("extract(): give detections or detector, not both");
           // A borrowed handle: the caller's reference keeps the callable alive for the call, and
           // copies of the function need no GIL.
@@ -56,16 +57,19 @@ void bind_extract(py::module_& m) {
           };
         }
         if (src.format != "auto" && src.format != "mot" && src.format != "yolo" && src.format != "tracks")
-          throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" + src.format + "'");
+          throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" + src.format +
+                                "'");
         if (prefetch < 1) throw py::value_error("prefetch: expected >= 1 frames, got " + std::to_string(prefetch));
-        if (registration_threads < 0) throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
+        if (registration_threads < 0)
+          throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
         cli::ExtractRunOptions run;
         run.prefetch = prefetch;
         run.registration_threads = registration_threads;
         run.restart = restart;
         run.write_outputs = !output.is_none();
         if (cfg.extraction.checkpoint_every > 0 && !run.write_outputs)
-          throw py::value_error("extract(): checkpoint_every needs output=... (the checkpoint lives in the output folder)");
+          throw py::value_error(
+              "extract(): checkpoint_every needs output=... (the checkpoint lives in the output folder)");
         if (run.write_outputs) cfg.output.folder = std::filesystem::absolute(path_text(output, "output")).string();
         cli::validate(cfg);
         CallHook hook(progress);
@@ -82,23 +86,27 @@ void bind_extract(py::module_& m) {
         return t;
       },
       py::arg("video"), py::kw_only(), py::arg("detections") = py::none(), py::arg("detector") = py::none(),
-      py::arg("config") = py::none(), py::arg("output") = py::none(), py::arg("fast") = false, py::arg("restart") = false, py::arg("progress") = true,
-      py::arg("detections_format") = dsrc.format, py::arg("yolo_pattern") = py::none(), py::arg("yolo_offset") = dsrc.yolo_offset,
+      py::arg("config") = py::none(), py::arg("output") = py::none(), py::arg("fast") = false,
+      py::arg("restart") = false, py::arg("progress") = true, py::arg("detections_format") = dsrc.format,
+      py::arg("yolo_pattern") = py::none(), py::arg("yolo_offset") = dsrc.yolo_offset,
       py::arg("prefetch") = drun.prefetch, py::arg("registration_threads") = drun.registration_threads,
-      "extract(video, *, detections=None, detector=None, config=None, output=None, fast=False, restart=False, progress=True, "
+      "extract(video, *, detections=None, detector=None, config=None, output=None, fast=False, restart=False, "
+      "progress=True, "
       "**options)"
       " -> TrackTable\n\n"
       "Detects, tracks and stabilises the vehicles of one video as `geotrack extract` does (paper §3.2-3.4): per frame "
       "detect -> register to the reference frame (masks from the detections) -> BoT-SORT -> stabilise; then drop short "
       "tracks, vote classes, estimate pixel dimensions.\n"
       "detections: replayed detections (a MOT file, a folder of YOLO labels or a track file; detections_format, "
-      "yolo_pattern, yolo_offset as the program's). detector: a callable (frame, index) -> (N, 6) array x1, y1, x2, y2, "
+      "yolo_pattern, yolo_offset as the program's). detector: a callable (frame, index) -> (N, 6) array x1, y1, x2, "
+      "y2, "
       "score, class in pixels; `frame` is a read-only uint8 (H, W, 3) BGR view of the decoded frame (valid during the "
       "call; copy it to keep it), `index` the 0-based frame index; it runs on the calling thread with the GIL.\n"
       "config: a YAML path or a mapping with the reference's keys. output: a folder; also write <stem>.txt and "
       "<stem>_vid_transf.txt there (the program's files, atomically). fast: the program's --fast (every fast choice, "
       "docs/fast-mode.md). checkpoint_every=N (an option): a checkpoint in the output folder every N frames; the same "
-      "call again resumes from it with identical outputs (restart=True ignores it; docs/cluster.md). progress: True (the "
+      "call again resumes from it with identical outputs (restart=True ignores it; docs/cluster.md). progress: True "
+      "(the "
       "terminal bar), False, or a callable (done, total) called after each frame. options: the program's overrides "
       "(cut_frame_left, tracker, gmc, max_features, ...). prefetch, registration_threads: as the program's. Ctrl-C "
       "stops the run between frames (KeyboardInterrupt) and writes nothing. The GIL is released while computing.");

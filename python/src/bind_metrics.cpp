@@ -24,7 +24,8 @@ std::map<std::string, Detections> image_boxes(const py::object& obj, const char*
     }
     const auto a = float_array(v, what.c_str());
     if (!(a.ndim() == 1 && a.shape(0) == 0) && (a.ndim() != 2 || a.shape(1) != 5))
-      throw py::value_error(what + ": expected an (N, 5) array x1, y1, x2, y2, class (pixels), got shape " + shape_text(a));
+      throw py::value_error(what + ": expected an (N, 5) array x1, y1, x2, y2, class (pixels), got shape " +
+                            shape_text(a));
     Detections d;
     if (a.ndim() == 2) {
       const auto r = a.unchecked<2>();
@@ -43,7 +44,8 @@ std::map<std::string, Detections> image_boxes(const py::object& obj, const char*
       one(v, key);
     }
   } else {
-    throw py::type_error(std::string(arg) + ": expected a path, a list or a dict of per-image arrays, got " + type_name(obj));
+    throw py::type_error(std::string(arg) + ": expected a path, a list or a dict of per-image arrays, got " +
+                         type_name(obj));
   }
   return out;
 }
@@ -76,7 +78,8 @@ void bind_metrics(py::module_& m) {
         CLI::App app;
         cli::add_det_eval_options(&app, a);
         parse_options(app, kwargs, "detection");
-        if (is_path(pred) != is_path(gt)) throw py::type_error("detection(): give pred and gt both as paths or both as arrays");
+        if (is_path(pred) != is_path(gt))
+          throw py::type_error("detection(): give pred and gt both as paths or both as arrays");
         metrics::DetectionReport rep;
         if (is_path(pred)) {
           a.pred = path_text(pred, "pred"), a.gt = path_text(gt, "gt");
@@ -87,7 +90,8 @@ void bind_metrics(py::module_& m) {
           const auto g = image_boxes(gt, "gt", false);
           const bool by_position = !py::isinstance<py::dict>(pred);
           if (by_position && p.size() != g.size())
-            throw py::value_error("detection(): pred has " + std::to_string(p.size()) + " images, gt " + std::to_string(g.size()));
+            throw py::value_error("detection(): pred has " + std::to_string(p.size()) + " images, gt " +
+                                  std::to_string(g.size()));
           std::vector<metrics::EvalImage> images;
           for (const auto& [name, boxes] : g) {
             const auto it = p.find(name);
@@ -104,21 +108,25 @@ void bind_metrics(py::module_& m) {
   m.def(
       "corner_error",
       [](const py::object& h_est, const py::object& h_true, double width, double height) {
-        return metrics::mean_corner_error(homography_from(h_true, "H_true"), homography_from(h_est, "H_est"), width, height);
+        return metrics::mean_corner_error(homography_from(h_true, "H_true"), homography_from(h_est, "H_est"), width,
+                                          height);
       },
       py::arg("H_est"), py::arg("H_true"), py::arg("width"), py::arg("height"),
-      "Mean corner error (px): the mean over the image corners (0, 0), (W, 0), (W, H), (0, H) of |c - H_est(H_true(c))|,\n"
+      "Mean corner error (px): the mean over the image corners (0, 0), (W, 0), (W, H), (0, H) of |c - "
+      "H_est(H_true(c))|,\n"
       "H_true the homography applied to the image (distorted_from_original), H_est the registration's estimate\n"
       "(original_from_distorted). +inf when a corner maps to infinity.");
   m.def(
       "hea",
       [](const py::object& errors, double threshold) {
         const auto a = float_array(errors, "errors");
-        if (a.ndim() != 1) throw py::value_error("errors: expected a 1-D array of mean corner errors (px), got shape " + shape_text(a));
+        if (a.ndim() != 1)
+          throw py::value_error("errors: expected a 1-D array of mean corner errors (px), got shape " + shape_text(a));
         return metrics::hea(std::span<const double>(a.data(), static_cast<std::size_t>(a.shape(0))), threshold);
       },
       py::arg("errors"), py::arg("threshold") = 1.0,
-      "Homography estimation accuracy (paper eq. 6): the fraction of mean corner errors strictly below threshold (px); NaN for none.");
+      "Homography estimation accuracy (paper eq. 6): the fraction of mean corner errors strictly below threshold (px); "
+      "NaN for none.");
 }
 
 }  // namespace geotrack::python

@@ -19,7 +19,8 @@ struct RegistrationSetup {
   std::string label;  ///< the configuration's source, for errors
 };
 
-RegistrationSetup registration_setup(const py::object& config, bool fast, const py::kwargs& kwargs, const std::string& fn) {
+RegistrationSetup registration_setup(const py::object& config, bool fast, const py::kwargs& kwargs,
+                                     const std::string& fn) {
   RegistrationSetup s;
   if (is_path(config)) {
     s.label = path_text(config, "config");
@@ -42,7 +43,8 @@ RegistrationSetup registration_setup(const py::object& config, bool fast, const 
 }
 
 /// Boxes of an image: None, an (N, 4) xyxy array, or a box file (YOLO .txt / pixel .csv).
-std::vector<Box> image_boxes(const py::object& boxes, const char* arg, const std::string& format, const cv::Mat& image) {
+std::vector<Box> image_boxes(const py::object& boxes, const char* arg, const std::string& format,
+                             const cv::Mat& image) {
   if (is_path(boxes)) return cli::read_register_boxes(path_text(boxes, arg), format, image.size());
   return boxes_from(boxes, arg);
 }
@@ -58,7 +60,8 @@ py::dict info_of(const registration::RegistrationReport& rep, const registration
 class PyRegistrar {
  public:
   PyRegistrar(const py::object& config, bool fast, const py::kwargs& kwargs)
-      : setup_(registration_setup(config, fast, kwargs, "Registrar")), reg_(cli::make_registrar_for(setup_.config, setup_.label)) {}
+      : setup_(registration_setup(config, fast, kwargs, "Registrar")),
+        reg_(cli::make_registrar_for(setup_.config, setup_.label)) {}
 
   py::dict set_reference(const py::object& image, const py::object& boxes) {
     const cv::Mat img = image_view(image, "image");
@@ -83,7 +86,8 @@ class PyRegistrar {
     {
       py::gil_scoped_release nogil;
       std::lock_guard lock(mutex_);
-      if (!has_reference_) throw make_error({"", 0, "reference"}, "Registrar.register: call set_reference(image) first");
+      if (!has_reference_)
+        throw make_error({"", 0, "reference"}, "Registrar.register: call set_reference(image) first");
       rep = reg_.register_frame(img, b);
     }
     return py::make_tuple(matrix_array(rep.ref_from_cur), info_of(rep, ref_));
@@ -123,8 +127,8 @@ void bind_registration(py::module_& m) {
         }
         return py::make_tuple(matrix_array(rep.ref_from_cur), info_of(rep, ref_rep));
       },
-      py::arg("ref"), py::arg("cur"), py::kw_only(), py::arg("ref_boxes") = py::none(), py::arg("cur_boxes") = py::none(),
-      py::arg("config") = py::none(), py::arg("fast") = false,
+      py::arg("ref"), py::arg("cur"), py::kw_only(), py::arg("ref_boxes") = py::none(),
+      py::arg("cur_boxes") = py::none(), py::arg("config") = py::none(), py::arg("fast") = false,
       "register(ref, cur, *, ref_boxes=None, cur_boxes=None, config=None, fast=False, **options) -> (H, info)\n\n"
       "The homography H (3, 3) float64 that maps `cur` onto `ref` (pixels; paper §3.4), identical to\n"
       "`geotrack register --json`. Images: uint8 (H, W, 3) BGR or (H, W) grey, C-contiguous (viewed, not copied).\n"
@@ -134,11 +138,13 @@ void bind_registration(py::module_& m) {
       "info: status, fallback, keypoints_ref, keypoints_cur, good_matches, inliers, ms, ms_steps (milliseconds).\n"
       "The GIL is released while registering.");
 
-  py::class_<PyRegistrar>(m, "Registrar",
-                          "Registrar(config=None, fast=False, **options): registers a sequence of frames onto one reference "
-                          "frame (the stabilisation of paper §3.4). Options as geotrack.register. Calls from several "
-                          "threads are serialised.")
-      .def(py::init<const py::object&, bool, const py::kwargs&>(), py::arg("config") = py::none(), py::arg("fast") = false)
+  py::class_<PyRegistrar>(
+      m, "Registrar",
+      "Registrar(config=None, fast=False, **options): registers a sequence of frames onto one reference "
+      "frame (the stabilisation of paper §3.4). Options as geotrack.register. Calls from several "
+      "threads are serialised.")
+      .def(py::init<const py::object&, bool, const py::kwargs&>(), py::arg("config") = py::none(),
+           py::arg("fast") = false)
       .def("set_reference", &PyRegistrar::set_reference, py::arg("image"), py::arg("boxes") = py::none(),
            "Makes `image` the reference (its features computed once; `boxes` masked out). Returns {status, "
            "keypoints_ref, ms}.")

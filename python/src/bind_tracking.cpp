@@ -20,13 +20,15 @@ namespace {
 /// Tracker options of a call: keyword options with the program's names (`geotrack track`'s), then
 /// `config` (a preset name, a YAML path, or a mapping: a pipeline configuration's `tracker:`
 /// section or an Ultralytics-style tracker mapping) for the options not given.
-cli::TrackArgs tracker_args(const py::object& config, const py::kwargs& kwargs, const std::string& fn, bool allow_tracker) {
+cli::TrackArgs tracker_args(const py::object& config, const py::kwargs& kwargs, const std::string& fn,
+                            bool allow_tracker) {
   cli::TrackArgs a;
   CLI::App app;
   cli::add_tracker_options(&app, a);
   parse_options(app, kwargs, fn);
   const auto given = cli::given_options(&app);
-  if (!allow_tracker && given.count("tracker")) throw py::type_error(fn + "() got an unexpected keyword argument 'tracker'");
+  if (!allow_tracker && given.count("tracker"))
+    throw py::type_error(fn + "() got an unexpected keyword argument 'tracker'");
   if (is_path(config)) {
     a.config = path_text(config, "config");
     cli::apply_tracker_config_file(a.config, a, given);
@@ -62,7 +64,8 @@ class PyTracker {
     const Detections d = detections_from(dets, "dets");
     const bool image = py::isinstance<py::array>(frame) && py::reinterpret_borrow<py::array>(frame).ndim() >= 2;
     if (!image && !PyIndex_Check(frame.ptr()))
-      throw py::type_error("frame: expected the 0-based frame index (int) or the frame image (uint8 array), got " + type_name(frame));
+      throw py::type_error("frame: expected the 0-based frame index (int) or the frame image (uint8 array), got " +
+                           type_name(frame));
     const cv::Mat img = image ? image_view(frame, "frame") : cv::Mat();
     const std::optional<tracking::Affine2> w = warp.is_none() ? std::nullopt : std::optional(warp_from(warp, "warp"));
     std::span<const tracking::TrackOutput> out;
@@ -78,7 +81,8 @@ class PyTracker {
             } else if (w) {
               out = t.update(d, *w);
             } else if constexpr (std::is_same_v<typename T::Input, cv::Mat>) {
-              if (img.empty()) throw make_error({"", 0, "frame"}, "BoT-SORT with gmc='sparseOptFlow' needs the frame image");
+              if (img.empty())
+                throw make_error({"", 0, "frame"}, "BoT-SORT with gmc='sparseOptFlow' needs the frame image");
               out = t.update(d, &img);
             } else {
               out = t.update(d, nullptr);
@@ -115,14 +119,16 @@ std::optional<tracking::ExternalWarps> warps_from(const py::object& warps) {
   std::map<FrameIndex, tracking::Affine2> out;
   if (py::isinstance<py::dict>(warps)) {
     for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(warps)) {
-      if (!PyIndex_Check(k.ptr())) throw py::type_error("warps: keys must be 0-based frame indices (int), got " + type_name(k));
+      if (!PyIndex_Check(k.ptr()))
+        throw py::type_error("warps: keys must be 0-based frame indices (int), got " + type_name(k));
       out[k.cast<FrameIndex>()] = warp_from(v, ("warps[" + std::string(py::str(k)) + "]").c_str());
     }
     return tracking::ExternalWarps(std::move(out));
   }
   const auto a = float_array(warps, "warps");
   if (a.ndim() != 3 || a.shape(2) != 3 || (a.shape(1) != 2 && a.shape(1) != 3))
-    throw py::value_error("warps: expected an (F, 2, 3) or (F, 3, 3) array indexed by 0-based frame, got shape " + shape_text(a));
+    throw py::value_error("warps: expected an (F, 2, 3) or (F, 3, 3) array indexed by 0-based frame, got shape " +
+                          shape_text(a));
   const auto r = a.unchecked<3>();
   for (py::ssize_t k = 0; k < a.shape(0); ++k) {
     tracking::Affine2 w;
@@ -156,17 +162,19 @@ void bind_tracking(py::module_& m) {
     cli::add_tracker_options(&app, a);
     return option_table(app, {"config", "tracker"});
   });
-  py::class_<PyBotSort>(m, "BotSort",
-                        "BotSort(*, gmc='none', config=None, **options): BoT-SORT as Ultralytics 8.0.x runs it (the paper's "
-                        "tracker, §3.3). gmc: 'none' (warps given per update, or none) or 'sparseOptFlow' (camera motion "
-                        "from the frame images, the paper's). Options: the `geotrack track` names (track_high_thresh 0.5, "
-                        "track_low_thresh 0.1, new_track_thresh 0.6, match_thresh 0.8, track_buffer 30, frame_rate 30, "
-                        "update_on_empty_frame False); config: an Ultralytics tracker YAML path or mapping.")
+  py::class_<PyBotSort>(
+      m, "BotSort",
+      "BotSort(*, gmc='none', config=None, **options): BoT-SORT as Ultralytics 8.0.x runs it (the paper's "
+      "tracker, §3.3). gmc: 'none' (warps given per update, or none) or 'sparseOptFlow' (camera motion "
+      "from the frame images, the paper's). Options: the `geotrack track` names (track_high_thresh 0.5, "
+      "track_low_thresh 0.1, new_track_thresh 0.6, match_thresh 0.8, track_buffer 30, frame_rate 30, "
+      "update_on_empty_frame False); config: an Ultralytics tracker YAML path or mapping.")
       .def(py::init([](const std::string& gmc, const py::object& config, const py::kwargs& kwargs) {
              const cli::TrackArgs a = tracker_args(config, kwargs, "BotSort", false);
              const tracking::TrackerOptions& o = a.cfg.botsort;
              if (gmc == "none") return std::make_unique<PyBotSort>(tracking::BotSort<tracking::NoGmc>(o));
-             if (gmc == "sparseOptFlow") return std::make_unique<PyBotSort>(tracking::BotSort<tracking::SparseOptFlowGmc>(o));
+             if (gmc == "sparseOptFlow")
+               return std::make_unique<PyBotSort>(tracking::BotSort<tracking::SparseOptFlowGmc>(o));
              throw py::value_error("gmc: expected 'none' or 'sparseOptFlow', got '" + gmc + "'");
            }),
            py::kw_only(), py::arg("gmc") = "none", py::arg("config") = py::none())
@@ -177,25 +185,29 @@ void bind_tracking(py::module_& m) {
            "frame -> this one (overrides the GMC). Rows: the tracks matched in this frame (Kalman boxes).")
       .def("reset", &PyBotSort::reset, "Forgets all tracks (IDs restart at 1).")
       .def_property_readonly("frames_processed", &PyBotSort::frames_processed);
-  py::class_<PyByteTrack>(m, "ByteTrack",
-                          "ByteTrack(*, config=None, **options): ByteTrack as Ultralytics 8.0.x runs it (no camera-motion "
-                          "compensation unless warps are given). Options as BotSort.")
+  py::class_<PyByteTrack>(
+      m, "ByteTrack",
+      "ByteTrack(*, config=None, **options): ByteTrack as Ultralytics 8.0.x runs it (no camera-motion "
+      "compensation unless warps are given). Options as BotSort.")
       .def(py::init([](const py::object& config, const py::kwargs& kwargs) {
-             return std::make_unique<PyByteTrack>(tracking::ByteTrack(tracker_args(config, kwargs, "ByteTrack", false).cfg.bytetrack));
+             return std::make_unique<PyByteTrack>(
+                 tracking::ByteTrack(tracker_args(config, kwargs, "ByteTrack", false).cfg.bytetrack));
            }),
            py::kw_only(), py::arg("config") = py::none())
       .def("update", &PyByteTrack::update, py::arg("dets"), py::arg("frame"), py::arg("warp") = py::none(),
-           "update(dets, frame, warp=None) -> (K, 8) array x1, y1, x2, y2, id, score, class, det_index (see BotSort.update).")
+           "update(dets, frame, warp=None) -> (K, 8) array x1, y1, x2, y2, id, score, class, det_index (see "
+           "BotSort.update).")
       .def("reset", &PyByteTrack::reset, "Forgets all tracks (IDs restart at 1).")
       .def_property_readonly("frames_processed", &PyByteTrack::frames_processed);
 
-  py::class_<PyAnyTracker>(m, "Tracker",
-                           "Tracker(tracker='botsort', *, config=None, **options): any of the six trackers of `geotrack track` "
-                           "(botsort, bytetrack, ocsort, deepocsort, fasttrack, tracktrack; docs/tracking.md), frame by frame, with "
-                           "the camera motion given per update (warp) and no appearance embeddings (geotrack.track takes them). "
-                           "Options: the `geotrack track` names (track_high_thresh, track_low_thresh, new_track_thresh, "
-                           "match_thresh, track_buffer, frame_rate, delta_t, inertia, min_hits, use_byte, update_on_empty_frame); "
-                           "config: a preset name, a YAML path or a mapping.")
+  py::class_<PyAnyTracker>(
+      m, "Tracker",
+      "Tracker(tracker='botsort', *, config=None, **options): any of the six trackers of `geotrack track` "
+      "(botsort, bytetrack, ocsort, deepocsort, fasttrack, tracktrack; docs/tracking.md), frame by frame, with "
+      "the camera motion given per update (warp) and no appearance embeddings (geotrack.track takes them). "
+      "Options: the `geotrack track` names (track_high_thresh, track_low_thresh, new_track_thresh, "
+      "match_thresh, track_buffer, frame_rate, delta_t, inertia, min_hits, use_byte, update_on_empty_frame); "
+      "config: a preset name, a YAML path or a mapping.")
       .def(py::init([](const std::string& tracker, const py::object& config, const py::kwargs& kwargs) {
              py::dict all = kwargs.attr("copy")();
              all["tracker"] = tracker;
@@ -204,8 +216,10 @@ void bind_tracking(py::module_& m) {
            }),
            py::arg("tracker") = "botsort", py::kw_only(), py::arg("config") = py::none())
       .def("update", &PyAnyTracker::update, py::arg("dets"), py::arg("frame"), py::arg("warp") = py::none(),
-           "update(dets, frame, warp=None) -> (K, 8) array x1, y1, x2, y2, id, score, class, det_index (see BotSort.update; "
-           "frame: the 0-based frame index; warp: the (2, 3) / (3, 3) camera warp previous frame -> this one, None = none).")
+           "update(dets, frame, warp=None) -> (K, 8) array x1, y1, x2, y2, id, score, class, det_index (see "
+           "BotSort.update; "
+           "frame: the 0-based frame index; warp: the (2, 3) / (3, 3) camera warp previous frame -> this one, None = "
+           "none).")
       .def("reset", &PyAnyTracker::reset, "Forgets all tracks (IDs restart at 1).");
 
   m.def(
@@ -218,8 +232,10 @@ void bind_tracking(py::module_& m) {
         const io::MotTable table = mot_from(dets, "dets");
         std::optional<tracking::ExternalWarps> external = warps_from(warps);
         if (!external && a.gmc != "none")
-          throw make_error({"", 0, "gmc_method"}, "track() takes camera motion as warps=...; BotSort(gmc='sparseOptFlow') "
-                                                  "estimates it from the frames one by one", a.gmc);
+          throw make_error({"", 0, "gmc_method"},
+                           "track() takes camera motion as warps=...; BotSort(gmc='sparseOptFlow') "
+                           "estimates it from the frames one by one",
+                           a.gmc);
         tracking::EmbeddingTable emb;
         if (!embeddings.is_none()) {
           if (tracker != "deepocsort" && tracker != "tracktrack")
@@ -243,17 +259,22 @@ void bind_tracking(py::module_& m) {
         }
         return mot_rows(run.rows);
       },
-      py::arg("dets"), py::arg("tracker") = "botsort", py::arg("warps") = py::none(), py::kw_only(), py::arg("config") = py::none(),
-      py::arg("embeddings") = py::none(), py::arg("out") = py::none(), py::arg("progress") = false,
-      "track(dets, tracker='botsort', warps=None, *, config=None, embeddings=None, out=None, progress=False, **options) -> (M, 8) array\n\n"
+      py::arg("dets"), py::arg("tracker") = "botsort", py::arg("warps") = py::none(), py::kw_only(),
+      py::arg("config") = py::none(), py::arg("embeddings") = py::none(), py::arg("out") = py::none(),
+      py::arg("progress") = false,
+      "track(dets, tracker='botsort', warps=None, *, config=None, embeddings=None, out=None, progress=False, "
+      "**options) -> (M, 8) array\n\n"
       "Tracks a whole sequence as `geotrack track` does, with any of its six trackers (botsort, bytetrack, ocsort, "
       "deepocsort, fasttrack, tracktrack; docs/tracking.md). dets: (M, 7+) MOT rows frame (1-based), id, x, y, w, h "
       "(top-left, px), score[, class], or a MOT file. warps: camera motion, None (none), a warp file (1-based frames, "
-      "`--warps`), a mapping {0-based frame: (2, 3)} or an (F, 2, 3) / (F, 3, 3) array by 0-based frame. config: a preset "
+      "`--warps`), a mapping {0-based frame: (2, 3)} or an (F, 2, 3) / (F, 3, 3) array by 0-based frame. config: a "
+      "preset "
       "name, a YAML path or a mapping (a pipeline configuration's tracker: section, or an Ultralytics-style tracker "
-      "mapping). embeddings: deepocsort/tracktrack appearance, a file as `--embeddings`. Returns the rows `geotrack track` "
+      "mapping). embeddings: deepocsort/tracktrack appearance, a file as `--embeddings`. Returns the rows `geotrack "
+      "track` "
       "writes: frame (1-based), id, x, y, w, h (Kalman box; OC-SORT: the detection box; px), score, class; out: also "
-      "write them (the same bytes), atomically. Options: the program's names (track_buffer=60, delta_t=3, ...). The GIL "
+      "write them (the same bytes), atomically. Options: the program's names (track_buffer=60, delta_t=3, ...). The "
+      "GIL "
       "is released.");
 }
 

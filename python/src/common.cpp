@@ -25,7 +25,8 @@ bool is_path(py::handle obj) {
 }
 
 std::string path_text(py::handle obj, const char* arg) {
-  if (!is_path(obj)) throw py::type_error(std::string(arg) + ": expected a path (str or os.PathLike), got " + type_name(obj));
+  if (!is_path(obj))
+    throw py::type_error(std::string(arg) + ": expected a path (str or os.PathLike), got " + type_name(obj));
   return py::str(py::module_::import("os").attr("fspath")(obj));
 }
 
@@ -33,17 +34,19 @@ std::string path_text(py::handle obj, const char* arg) {
 
 cv::Mat image_view(py::handle obj, const char* arg) {
   const std::string expect = "a C-contiguous numpy uint8 array (H, W) grey or (H, W, 3) BGR";
-  if (!py::isinstance<py::array>(obj)) throw py::type_error(std::string(arg) + ": expected " + expect + ", got " + type_name(obj));
+  if (!py::isinstance<py::array>(obj))
+    throw py::type_error(std::string(arg) + ": expected " + expect + ", got " + type_name(obj));
   const auto a = py::reinterpret_borrow<py::array>(obj);
   if (a.dtype().kind() != 'u' || a.itemsize() != 1)
     throw py::type_error(std::string(arg) + ": expected " + expect + ", got dtype " + std::string(py::str(a.dtype())) +
                          " (convert with .astype(np.uint8))");
   if (!(a.ndim() == 2 || (a.ndim() == 3 && a.shape(2) == 3)))
     throw py::value_error(std::string(arg) + ": expected " + expect + ", got shape " + shape_text(a));
-  if (a.shape(0) == 0 || a.shape(1) == 0) throw py::value_error(std::string(arg) + ": the image is empty, shape " + shape_text(a));
+  if (a.shape(0) == 0 || a.shape(1) == 0)
+    throw py::value_error(std::string(arg) + ": the image is empty, shape " + shape_text(a));
   if (!(a.flags() & py::array::c_style))
-    throw py::value_error(std::string(arg) + ": expected " + expect + ", got a non-contiguous view (np.ascontiguousarray(" + arg +
-                          ") makes a contiguous copy)");
+    throw py::value_error(std::string(arg) + ": expected " + expect +
+                          ", got a non-contiguous view (np.ascontiguousarray(" + arg + ") makes a contiguous copy)");
   const int type = a.ndim() == 2 ? CV_8UC1 : CV_8UC3;
   return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), type, const_cast<void*>(a.data()));
 }
@@ -51,7 +54,8 @@ cv::Mat image_view(py::handle obj, const char* arg) {
 py::array frame_view(const cv::Mat& m) {
   auto* keep = new cv::Mat(m.u != nullptr && m.isContinuous() ? m : m.clone());
   py::capsule owner(keep, [](void* p) { delete static_cast<cv::Mat*>(p); });
-  std::vector<py::ssize_t> shape{keep->rows, keep->cols}, strides{static_cast<py::ssize_t>(keep->step[0]), static_cast<py::ssize_t>(keep->elemSize())};
+  std::vector<py::ssize_t> shape{keep->rows, keep->cols},
+      strides{static_cast<py::ssize_t>(keep->step[0]), static_cast<py::ssize_t>(keep->elemSize())};
   if (keep->channels() > 1) shape.push_back(keep->channels()), strides.push_back(1);
   py::array a(py::dtype::of<std::uint8_t>(), shape, strides, keep->data, owner);
   a.attr("setflags")(py::arg("write") = false);
@@ -80,7 +84,8 @@ py::array_t<double, py::array::c_style> float_array(py::handle obj, const char* 
   const auto arr = py::reinterpret_borrow<py::array>(a);
   const char k = arr.dtype().kind();
   if (k != 'f' && k != 'i' && k != 'u' && k != 'b')
-    throw py::type_error(std::string(arg) + ": expected a numeric array, got dtype " + std::string(py::str(arr.dtype())));
+    throw py::type_error(std::string(arg) + ": expected a numeric array, got dtype " +
+                         std::string(py::str(arr.dtype())));
   return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
 }
 
@@ -90,10 +95,11 @@ namespace {
 py::array_t<double, py::array::c_style> table(py::handle obj, const std::string& what, py::ssize_t cols, bool at_least,
                                               const char* layout) {
   auto a = float_array(obj, what.c_str());
-  if (a.ndim() == 1 && a.shape(0) == 0) return py::array_t<double, py::array::c_style>(std::vector<py::ssize_t>{0, cols});
+  if (a.ndim() == 1 && a.shape(0) == 0)
+    return py::array_t<double, py::array::c_style>(std::vector<py::ssize_t>{0, cols});
   if (a.ndim() != 2 || (at_least ? a.shape(1) < cols : a.shape(1) != cols))
-    throw py::value_error(what + ": expected an (N, " + std::to_string(cols) + (at_least ? "+" : "") + ") array " + layout +
-                          ", got shape " + shape_text(a));
+    throw py::value_error(what + ": expected an (N, " + std::to_string(cols) + (at_least ? "+" : "") + ") array " +
+                          layout + ", got shape " + shape_text(a));
   return a;
 }
 }  // namespace
@@ -110,7 +116,8 @@ std::vector<Box> boxes_from(py::handle obj, const char* arg) {
 
 Detections detections_from(py::handle obj, const std::string& what) {
   if (obj.is_none())
-    throw py::type_error(what + " None: expected an (N, 6) array x1, y1, x2, y2, score, class (np.empty((0, 6)) for none)");
+    throw py::type_error(what +
+                         " None: expected an (N, 6) array x1, y1, x2, y2, score, class (np.empty((0, 6)) for none)");
   const auto a = table(obj, what, 6, false, "x1, y1, x2, y2, score, class (pixels)");
   const auto r = a.unchecked<2>();
   Detections out;
@@ -134,14 +141,14 @@ io::MotTable mot_from(py::handle obj, const char* arg) {
   for (py::ssize_t i = 0; i < a.shape(0); ++i) {
     const double f = r(i, 0);
     if (!(f >= 1) || f != std::floor(f))
-      throw py::value_error(std::string(arg) + ": row " + std::to_string(i) + ": frame numbers are integers from 1 (MOT), got " +
-                            std::string(py::repr(py::float_(f))));
+      throw py::value_error(std::string(arg) + ": row " + std::to_string(i) +
+                            ": frame numbers are integers from 1 (MOT), got " + std::string(py::repr(py::float_(f))));
     const double score = n > 6 ? r(i, 6) : 1.0;
     ClassId cls = 0;
     if (n > 7 && std::isfinite(r(i, 7)) && r(i, 7) == std::floor(r(i, 7))) cls = static_cast<ClassId>(r(i, 7));
     const std::int64_t extra = n > 8 ? static_cast<std::int64_t>(r(i, 8)) : -1;
-    t.push_back(static_cast<FrameIndex>(f) - 1, static_cast<TrackId>(r(i, 1)), BoxTlwh{r(i, 2), r(i, 3), r(i, 4), r(i, 5)}, score,
-                cls, extra);
+    t.push_back(static_cast<FrameIndex>(f) - 1, static_cast<TrackId>(r(i, 1)),
+                BoxTlwh{r(i, 2), r(i, 3), r(i, 4), r(i, 5)}, score, cls, extra);
   }
   return t;
 }
@@ -269,7 +276,8 @@ cli::PipelineConfig pipeline_config(py::handle config) {
   if (config.is_none()) return {};
   if (is_path(config)) return cli::load_pipeline_config(path_text(config, "config"));
   if (!py::isinstance<py::dict>(config) && !py::hasattr(config, "items"))
-    throw py::type_error("config: expected None, a YAML path or a mapping with the reference's keys, got " + type_name(config));
+    throw py::type_error("config: expected None, a YAML path or a mapping with the reference's keys, got " +
+                         type_name(config));
   cli::PipelineConfig cfg;
   const std::string label = "<config dict>";
   cli::apply_yaml(cfg, to_yaml(config), label);
@@ -282,12 +290,18 @@ namespace {
 template <class J>
 py::object json_to_python(const J& j) {
   switch (j.type()) {
-    case nlohmann::json::value_t::null: return py::none();
-    case nlohmann::json::value_t::boolean: return py::bool_(j.template get<bool>());
-    case nlohmann::json::value_t::number_integer: return py::int_(j.template get<std::int64_t>());
-    case nlohmann::json::value_t::number_unsigned: return py::int_(j.template get<std::uint64_t>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.template get<double>());
-    case nlohmann::json::value_t::string: return py::str(j.template get<std::string>());
+    case nlohmann::json::value_t::null:
+      return py::none();
+    case nlohmann::json::value_t::boolean:
+      return py::bool_(j.template get<bool>());
+    case nlohmann::json::value_t::number_integer:
+      return py::int_(j.template get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned:
+      return py::int_(j.template get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float:
+      return py::float_(j.template get<double>());
+    case nlohmann::json::value_t::string:
+      return py::str(j.template get<std::string>());
     case nlohmann::json::value_t::array: {
       py::list l;
       for (const auto& e : j) l.append(json_to_python(e));
@@ -298,7 +312,8 @@ py::object json_to_python(const J& j) {
       for (const auto& [k, v] : j.items()) d[py::str(k)] = json_to_python(v);
       return d;
     }
-    default: return py::none();
+    default:
+      return py::none();
   }
 }
 }  // namespace

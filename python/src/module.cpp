@@ -23,5 +23,6 @@ PYBIND11_MODULE(_geotrack, m) {
   gp::bind_metrics(m);
   gp::bind_commands(m);
   // The public classes are geotrack.X (re-exported by the package), not geotrack._geotrack.X.
-  for (const char* name : {"TrackTable", "Registrar", "BotSort", "ByteTrack"}) m.attr(name).attr("__module__") = "geotrack";
+  for (const char* name : {"TrackTable", "Registrar", "BotSort", "ByteTrack"})
+    m.attr(name).attr("__module__") = "geotrack";
 }

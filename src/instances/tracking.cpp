@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file geotrack::instances: BoT-SORT with each shipped camera-motion policy, ByteTrack, OC-SORT,
-/// Deep OC-SORT, FastTracker and TrackTrack with the policy sets the CLI uses, compiled once (docs/architecture.md, "Compile cost").
+/// Deep OC-SORT, FastTracker and TrackTrack with the policy sets the CLI uses, compiled once (docs/architecture.md,
+/// "Compile cost").
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "geotrack/tracking/fasttracker.hpp"
 #include "geotrack/tracking/ocsort.hpp"

@@ -22,15 +22,12 @@ TEST_CASE("the first three trials with seed 0 on a 3840 x 2160 scene draw the re
     double fog;
   };
   const Row want[3] = {
-      {37.48877101618541, 92.961806272885212, 3.0829012821493151, 1.0044883182996898,
-       -7.6345200661095299e-06, 1.4589411306665619e-05, 0.9687936056313462, 1.0391773000782081, 0,
-       0.027265629458011323},
-      {-17.153189897203333, 134.85689083101306, -0.60068482874828, 0.98927847961008297,
-       3.3607876353737759e-05, -1.6260383958273165e-05, 1.0740859360255985, 0.98682415398405476, 0,
-       0.097861834223276406},
-      {229.75377731844378, -16.64091550673345, 8.4158752885936643, 0.96182744258689334,
-       1.3992102132752387e-05, -3.5664671259095362e-05, 1.2223344585247919, 1.0021848321750071, 4,
-       0.047360041934665746}};
+      {37.48877101618541, 92.961806272885212, 3.0829012821493151, 1.0044883182996898, -7.6345200661095299e-06,
+       1.4589411306665619e-05, 0.9687936056313462, 1.0391773000782081, 0, 0.027265629458011323},
+      {-17.153189897203333, 134.85689083101306, -0.60068482874828, 0.98927847961008297, 3.3607876353737759e-05,
+       -1.6260383958273165e-05, 1.0740859360255985, 0.98682415398405476, 0, 0.097861834223276406},
+      {229.75377731844378, -16.64091550673345, 8.4158752885936643, 0.96182744258689334, 1.3992102132752387e-05,
+       -3.5664671259095362e-05, 1.2223344585247919, 1.0021848321750071, 4, 0.047360041934665746}};
   for (const Row& w : want) {
     const DistortionDraw d = draw_distortion(rng, 3840, 2160);
     CHECK(d.tx == doctest::Approx(w.tx).epsilon(1e-14));
@@ -60,9 +57,17 @@ TEST_CASE("the stream continues across trials and the ranges are options") {
   (void)b.randint(0, 5);
   (void)b.uniform01();
   CHECK(second.tx == b.uniform(-10, 10));
-  DistortionOptions none{.translation_frac = 0, .max_angle_deg = 0, .scale_min = 1, .scale_max = 1,
-                         .max_perspective = 0, .brightness_min = 1, .brightness_max = 1,
-                         .saturation_min = 1, .saturation_max = 1, .blur_draw_max = 1, .fog_max = 0};
+  DistortionOptions none{.translation_frac = 0,
+                         .max_angle_deg = 0,
+                         .scale_min = 1,
+                         .scale_max = 1,
+                         .max_perspective = 0,
+                         .brightness_min = 1,
+                         .brightness_max = 1,
+                         .saturation_min = 1,
+                         .saturation_max = 1,
+                         .blur_draw_max = 1,
+                         .fog_max = 0};
   Rng c(3);
   const DistortionDraw d = draw_distortion(c, 640, 480, none);
   CHECK(d.tx == 0);
@@ -139,7 +144,8 @@ TEST_CASE("photometric distortions: rounding brightness and truncated saturation
     }
   cv::Mat want_s;
   cv::cvtColor(hsv_w, want_s, cv::COLOR_HSV2BGR);
-  const cv::Mat got_s = apply_photometric(noise, {.brightness = 1, .saturation = 1.0391773000782081, .blur_draw = 0, .fog = 0});
+  const cv::Mat got_s =
+      apply_photometric(noise, {.brightness = 1, .saturation = 1.0391773000782081, .blur_draw = 0, .fog = 0});
   CHECK(cv::norm(got_s, want_s, cv::NORM_INF) == 0);
 }
 

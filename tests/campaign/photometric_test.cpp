@@ -45,7 +45,8 @@ TEST_CASE("the strips equal the OpenCV chain on the three Songdo scenes for draw
   std::array<int, 6> kernels{};
   int trials = 0;
   for (const char* name : names) {
-    const cv::Mat img = cv::imread(test::data_path(std::filesystem::path("songdo-scenes") / name).string(), cv::IMREAD_COLOR);
+    const cv::Mat img =
+        cv::imread(test::data_path(std::filesystem::path("songdo-scenes") / name).string(), cv::IMREAD_COLOR);
     REQUIRE_FALSE(img.empty());
     Rng rng(42);
     for (int t = 0; t < 21; ++t) {
@@ -75,7 +76,8 @@ TEST_CASE("the strips equal the OpenCV chain on random images of odd sizes on ev
   cv::RNG cvrng(12345);
   Rng rng(7);
   PhotometricScratch scratch;
-  const int sizes[][2] = {{1, 1}, {1, 7}, {7, 1}, {2, 3}, {3, 2}, {5, 5}, {17, 9}, {63, 31}, {129, 67}, {331, 197}, {1001, 45}};
+  const int sizes[][2] = {{1, 1},  {1, 7},   {7, 1},    {2, 3},     {3, 2},    {5, 5},
+                          {17, 9}, {63, 31}, {129, 67}, {331, 197}, {1001, 45}};
   for (const auto& sz : sizes) {
     cv::Mat img(sz[1], sz[0], CV_8UC3);
     cvrng.fill(img, cv::RNG::UNIFORM, 0, 256);
@@ -83,13 +85,14 @@ TEST_CASE("the strips equal the OpenCV chain on random images of odd sizes on ev
       for (int strip : {1, 3, 16}) {
         for (const PhotometricPath path : paths()) {
           for (const HsvMode hsv : {HsvMode::own, HsvMode::opencv}) {
-          DistortionDraw d = draw_distortion(rng, img.cols, img.rows);
-          const PhotometricChange p{d.brightness, d.saturation, k, d.fog};
-          scratch.options = {.strip_rows = strip, .path = path, .hsv = hsv};
-          cv::Mat out;
-          INFO(sz[0], " x ", sz[1], " k ", k, " strip ", strip, " path ", static_cast<int>(path), " hsv ", static_cast<int>(hsv));
-          CHECK(apply_photometric_into(img, p, out, scratch) == PhotometricStatus::strips);
-          CHECK(same_bytes(out, campaign::detail::apply_photometric_reference(img, p)));
+            DistortionDraw d = draw_distortion(rng, img.cols, img.rows);
+            const PhotometricChange p{d.brightness, d.saturation, k, d.fog};
+            scratch.options = {.strip_rows = strip, .path = path, .hsv = hsv};
+            cv::Mat out;
+            INFO(sz[0], " x ", sz[1], " k ", k, " strip ", strip, " path ", static_cast<int>(path), " hsv ",
+                 static_cast<int>(hsv));
+            CHECK(apply_photometric_into(img, p, out, scratch) == PhotometricStatus::strips);
+            CHECK(same_bytes(out, campaign::detail::apply_photometric_reference(img, p)));
           }
         }
       }
@@ -122,7 +125,9 @@ TEST_CASE("the blur equals cv::GaussianBlur on random odd-sized images for k = 3
   }
 }
 
-TEST_CASE("apply_photometric and in-place calls and views give the reference bytes and other kernels fall back and bad input throws") {
+TEST_CASE(
+    "apply_photometric and in-place calls and views give the reference bytes and other kernels fall back and bad input "
+    "throws") {
   cv::RNG cvrng(5);
   cv::Mat big(90, 130, CV_8UC3);
   cvrng.fill(big, cv::RNG::UNIFORM, 0, 256);
@@ -137,7 +142,8 @@ TEST_CASE("apply_photometric and in-place calls and views give the reference byt
   CHECK(apply_photometric_into(inplace, p, inplace, scratch) == PhotometricStatus::strips);
   CHECK(same_bytes(inplace, want));
   const DistortionDraw d{.brightness = 0.8, .saturation = 1.04, .blur_draw = 3, .fog = 0.09};
-  CHECK(same_bytes(apply_photometric(view, d), campaign::detail::apply_photometric_reference(view, photometric_change(d))));
+  CHECK(same_bytes(apply_photometric(view, d),
+                   campaign::detail::apply_photometric_reference(view, photometric_change(d))));
   // a 7 x 7 kernel (blur_draw_max > 5) takes the reference chain, with its status
   const PhotometricChange p7{.brightness = 1.0, .saturation = 1.0, .blur_kernel = 7, .fog = 0.0};
   CHECK(apply_photometric_into(view, p7, out, scratch) == PhotometricStatus::reference_fallback);
@@ -152,8 +158,8 @@ TEST_CASE("apply_photometric and in-place calls and views give the reference byt
 TEST_CASE("the tables are OpenCV's own values for every input") {
   PhotometricScratch s;
   for (const double alpha : {0.75, 0.9687936056313462, 1.0, 1.2223344585247919, 1.25}) {
-    REQUIRE(campaign::detail::probe_table([&](const cv::Mat& in, cv::Mat& o) { cv::convertScaleAbs(in, o, alpha, 0.0); },
-                                s.brightness_lut, s));
+    REQUIRE(campaign::detail::probe_table(
+        [&](const cv::Mat& in, cv::Mat& o) { cv::convertScaleAbs(in, o, alpha, 0.0); }, s.brightness_lut, s));
     cv::Mat all(1, 256, CV_8UC1), o;
     for (int v = 0; v < 256; ++v) all.at<std::uint8_t>(0, v) = static_cast<std::uint8_t>(v);
     cv::convertScaleAbs(all, o, alpha, 0.0);

@@ -72,7 +72,8 @@ TEST_CASE("run 9 first trial on scene 00003 matches the authors' code on OpenCV 
   CHECK(metrics::miou_aabb(s.boxes, boxes, e.ref_from_cur) == doctest::Approx(w.mean_iou[0]).epsilon(1e-9));
 }
 
-TEST_CASE("campaign policies: exact-fast swaps in geotrack's ORB and SIMD matcher only where the estimates are identical") {
+TEST_CASE(
+    "campaign policies: exact-fast swaps in geotrack's ORB and SIMD matcher only where the estimates are identical") {
   RegistrationParams p;  // run 9: orb, bf
   const auto fast = to_config(p);
   CHECK(fast.orb == registration::OrbImpl::geotrack);

@@ -76,7 +76,8 @@ TEST_CASE("the runner writes the reference's files and results do not depend on 
   CHECK(last_done == 16);
   CHECK(last_total == 16);
   CHECK(calls == 16);
-  const SweepReport r3 = run_sweep(two_combos(), scenes, factory, b.path(), RunnerOptions{.threads = 3, .batch_size = 1});
+  const SweepReport r3 =
+      run_sweep(two_combos(), scenes, factory, b.path(), RunnerOptions{.threads = 3, .batch_size = 1});
   CHECK(r3.computed == 2);
   for (const char* f : {"0000001.json", "0000002.json"}) {
     const Json ja = Json::parse(io::read_file(a / f)), jb = Json::parse(io::read_file(b / f));
@@ -148,8 +149,8 @@ TEST_CASE("a registrar that throws drops the trial and a refused combination sto
   int logged = 0;
   RunnerOptions o{.threads = 2};
   o.log = [&](const std::string&) { ++logged; };
-  const SweepReport r = run_sweep(two_combos(), make_scenes(),
-                                  [](const RegistrationParams&) { return AnyRegistrar(Throwing{}); }, dir.path(), o);
+  const SweepReport r = run_sweep(
+      two_combos(), make_scenes(), [](const RegistrationParams&) { return AnyRegistrar(Throwing{}); }, dir.path(), o);
   CHECK(r.dropped == 16);
   CHECK(logged == 16);
   const auto c = read_combination(dir / "0000001.json");
@@ -243,7 +244,8 @@ TEST_CASE("the scene's reference features are computed once per reference settin
     for (int t = 0; t < 2; ++t) {
       const DistortionDraw d = draw_distortion(rng, s.image.cols, s.image.rows);
       const Homography h = true_homography(d, s.image.cols, s.image.rows);
-      const Estimate e = own.register_frame(distort_image(s.image, d), warp_boxes(s.boxes, h, s.image.cols, s.image.rows));
+      const Estimate e =
+          own.register_frame(distort_image(s.image, d), warp_boxes(s.boxes, h, s.image.cols, s.image.rows));
       CHECK(got.scenes[0].mean_corner_error[static_cast<std::size_t>(t)] ==
             metrics::mean_corner_error(h, e.ref_from_cur, s.image.cols, s.image.rows));
     }

@@ -140,7 +140,8 @@ TEST_CASE("a sweep with grey trial images gives every trial's result of the colo
   auto scenes = load_scenes(test::data_path("songdo-scenes"));
   REQUIRE(!scenes.empty());
   scenes.resize(1);
-  const auto combos = expand_spec(Json::parse(R"({"N": [3], "seed": [0], "detector_name": ["orb"], "filter_ratio": [0.5, 0.9]})"));
+  const auto combos =
+      expand_spec(Json::parse(R"({"N": [3], "seed": [0], "detector_name": ["orb"], "filter_ratio": [0.5, 0.9]})"));
   test::TempDir a, b;
   RunnerOptions oc{.threads = 2};
   RunnerOptions og{.threads = 2};

@@ -23,7 +23,8 @@ namespace {
 
 bool to_h264(const fs::path& avi, const fs::path& mp4) {
   const std::string cmd = "ffmpeg -loglevel error -y -i '" + avi.string() +
-                          "' -c:v libx264 -preset veryfast -g 8 -bf 2 -pix_fmt yuv420p -movflags +faststart '" + mp4.string() + "'";
+                          "' -c:v libx264 -preset veryfast -g 8 -bf 2 -pix_fmt yuv420p -movflags +faststart '" +
+                          mp4.string() + "'";
   const bool ok = std::system(cmd.c_str()) == 0;
   fs::remove(avi);
   return ok;
@@ -59,7 +60,8 @@ TEST_CASE("cli: batch survives bad videos and reports each and exits non-zero an
   const auto scene = test::data_path("songdo-scenes/00003.jpg");
   const std::vector<std::string> good{"good1", "good2", "good3"};
   for (std::size_t i = 0; i < good.size(); ++i)
-    (void)test::make_scene_clip(scene, v / (good[i] + ".avi"), v / (good[i] + "_det.txt"), 24, 0.25, 1.0 + static_cast<double>(i), -1, 0.1);
+    (void)test::make_scene_clip(scene, v / (good[i] + ".avi"), v / (good[i] + "_det.txt"), 24, 0.25,
+                                1.0 + static_cast<double>(i), -1, 0.1);
   (void)test::make_scene_clip(scene, v / "src.avi", v / "src_det.txt", 24, 0.25, 2, 1, -0.1);
   if (!to_h264(v / "src.avi", v / "src.mp4")) {
     std::cout << "GEOTRACK-SKIPPED: ffmpeg (Debian package ffmpeg) is needed to encode the H.264 clips" << std::endl;
@@ -71,11 +73,13 @@ TEST_CASE("cli: batch survives bad videos and reports each and exits non-zero an
   flip_middle(v / "src.mp4", v / "flipped.mp4");
   std::ofstream(v / "zero.mp4").close();
   std::ofstream(v / "notes.mp4") << "flight notes, not a video\n";
-  for (const char* s : {"cut", "flipped", "zero", "notes"}) fs::copy_file(v / "src_det.txt", v / (std::string(s) + "_det.txt"));
+  for (const char* s : {"cut", "flipped", "zero", "notes"})
+    fs::copy_file(v / "src_det.txt", v / (std::string(s) + "_det.txt"));
   fs::remove(v / "src.mp4");
 
   const fs::path out = dir / "out";
-  const std::string args = "-q batch '" + v.string() + "' --detections '{dir}/{stem}_det.txt' -o '" + out.string() + "'";
+  const std::string args =
+      "-q batch '" + v.string() + "' --detections '{dir}/{stem}_det.txt' -o '" + out.string() + "'";
   CHECK(test::run_geotrack(args, dir / "b1.log") == 1);
   const std::string log = test::slurp(dir / "b1.log");
   INFO(log);
@@ -110,7 +114,8 @@ TEST_CASE("cli: batch survives bad videos and reports each and exits non-zero an
   CHECK(fl["skipped_count"].get<int>() > 0);
   std::set<FrameIndex> skipped;
   {
-    const auto summary = nlohmann::json::parse(test::slurp(out / "flipped_extract.json"));  // extract's summary: every skipped frame
+    const auto summary =
+        nlohmann::json::parse(test::slurp(out / "flipped_extract.json"));  // extract's summary: every skipped frame
     for (const auto& s : summary["skipped_frames"]) skipped.insert(s["frame"].get<FrameIndex>());
   }
   REQUIRE(static_cast<int>(skipped.size()) == fl["skipped_count"].get<int>());
@@ -169,7 +174,8 @@ TEST_CASE("cli: batch takes its shard from the array conventions of other schedu
   CHECK(listed("JOB_COMPLETION_INDEX=0", "--shards 2") == "ac");
   CHECK(listed("PBS_ARRAY_INDEX=1", "--shards 2") == "bd");
   CHECK(listed("LSB_JOBINDEX=2", "--shards 2") == "bd");
-  CHECK(listed("JOB_COMPLETION_INDEX=1 SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_COUNT=2", "--shard 1/2") == "ac");  // explicit wins
+  CHECK(listed("JOB_COMPLETION_INDEX=1 SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_COUNT=2", "--shard 1/2") ==
+        "ac");  // explicit wins
   const std::string no_count = listed("JOB_COMPLETION_INDEX=1");
   CHECK(no_count.find("give --shards N") != std::string::npos);
   CHECK(listed("JOB_COMPLETION_INDEX=2", "--shards 2").find("K/N") != std::string::npos);  // index 3 of 2

@@ -22,8 +22,12 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
   for (const auto& e : fs::recursive_directory_iterator(root)) {
     const auto name = e.path().filename().string();
     const std::string rel = fs::relative(e.path(), root).string();
-    const auto ends = [&](const std::string& suffix) { return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0; };
-    if (e.is_regular_file() && rel.rfind("batch_status", 0) != 0 && name != "batch_report.json" && name != "batch_report.txt" && !ends("_run.json") && !ends("_extract.json")) out[rel] = test::slurp(e.path());
+    const auto ends = [&](const std::string& suffix) {
+      return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    };
+    if (e.is_regular_file() && rel.rfind("batch_status", 0) != 0 && name != "batch_report.json" &&
+        name != "batch_report.txt" && !ends("_run.json") && !ends("_extract.json"))
+      out[rel] = test::slurp(e.path());
   }
   return out;
 }
@@ -72,10 +76,12 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
   CHECK_FALSE(fs::exists(dir / "all/batch_report.html"));  // no georeference, no report
 
   // Two shards in two concurrent processes into one folder.
-  const std::string s1 = "'" + test::geotrack_exe().string() + "' " + batch_args(videos, dir / "sharded", "--shard 1/2");
-  const std::string s2 = "'" + test::geotrack_exe().string() + "' " + batch_args(videos, dir / "sharded", "--shard 2/2");
-  REQUIRE(std::system(("(" + s1 + " > '" + (dir / "s1.log").string() + "' 2>&1 & " + s2 + " > '" + (dir / "s2.log").string() +
-                       "' 2>&1; wait)")
+  const std::string s1 =
+      "'" + test::geotrack_exe().string() + "' " + batch_args(videos, dir / "sharded", "--shard 1/2");
+  const std::string s2 =
+      "'" + test::geotrack_exe().string() + "' " + batch_args(videos, dir / "sharded", "--shard 2/2");
+  REQUIRE(std::system(("(" + s1 + " > '" + (dir / "s1.log").string() + "' 2>&1 & " + s2 + " > '" +
+                       (dir / "s2.log").string() + "' 2>&1; wait)")
                           .c_str()) == 0);
   CHECK(snapshot(dir / "sharded") == all);
   // The shard is taken from a Slurm job array when --shard is absent: task 2 of 2 (ids 1..2) = shard 2/2.
@@ -87,7 +93,8 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
   CHECK_FALSE(fs::exists(dir / "slurm"));  // a dry run writes nothing
 
   // Killed after its first stage (SIGKILL, a deterministic stand-in for a node dying), then rerun.
-  const int killed = test::run_geotrack(batch_args(videos, dir / "resumed", ""), dir / "k.log", "GEOTRACK_BATCH_KILL_AFTER_STAGES=1");
+  const int killed =
+      test::run_geotrack(batch_args(videos, dir / "resumed", ""), dir / "k.log", "GEOTRACK_BATCH_KILL_AFTER_STAGES=1");
   CHECK(killed == 128 + 9);
   const auto partial = snapshot(dir / "resumed");
   CHECK(partial.size() == 4);  // the first video's files only, no partial or temporary file
@@ -114,7 +121,8 @@ TEST_CASE("cli: batch from a manifest and bad shards") {
   test::TempDir dir;
   std::ofstream(dir / "x.avi") << "x";
   std::ofstream(dir / "list.txt") << "# videos\nx.avi\n\n";
-  REQUIRE(test::run_geotrack("batch '" + (dir / "list.txt").string() + "' --detections '{dir}/{stem}.txt' --dry-run", dir / "m.log") == 0);
+  REQUIRE(test::run_geotrack("batch '" + (dir / "list.txt").string() + "' --detections '{dir}/{stem}.txt' --dry-run",
+                             dir / "m.log") == 0);
   CHECK(test::slurp(dir / "m.log").find("x.avi") != std::string::npos);
   CHECK(test::run_geotrack("batch '" + dir.path().string() + "' --shard 3/2", dir / "s.log") == 1);
   CHECK(test::slurp(dir / "s.log").find("3/2") != std::string::npos);

@@ -32,15 +32,16 @@ bool make_4k_clip(const fs::path& dir, int frames) {
   const auto scene = test::data_path("songdo-scenes/00972.jpg");
   (void)test::make_scene_clip(scene, dir / "clip.avi", dir / "clip_det.txt", frames, 1.0, 3, -2, 0.05);
   const std::string cmd = "ffmpeg -loglevel error -y -i '" + (dir / "clip.avi").string() +
-                          "' -c:v libx264 -preset ultrafast -g 10 -bf 2 -pix_fmt yuv420p '" + (dir / "clip.mp4").string() + "'";
+                          "' -c:v libx264 -preset ultrafast -g 10 -bf 2 -pix_fmt yuv420p '" +
+                          (dir / "clip.mp4").string() + "'";
   const bool ok = std::system(cmd.c_str()) == 0;
   fs::remove(dir / "clip.avi");
   return ok;
 }
 
 std::string extract_args(const fs::path& dir, const fs::path& out, const std::string& extra = {}) {
-  return "-q extract '" + (dir / "clip.mp4").string() + "' --detections '" + (dir / "clip_det.txt").string() + "' -o '" +
-         out.string() + "' --registration-threads 2 --gmc registrar " + extra;
+  return "-q extract '" + (dir / "clip.mp4").string() + "' --detections '" + (dir / "clip_det.txt").string() +
+         "' -o '" + out.string() + "' --registration-threads 2 --gmc registrar " + extra;
 }
 
 }  // namespace
@@ -59,7 +60,8 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
   }
   // The uninterrupted run.
   REQUIRE(test::run_geotrack(extract_args(dir.path(), dir / "whole"), dir / "whole.log") == 0);
-  const std::string tracks = test::slurp(dir / "whole/clip.txt"), transf = test::slurp(dir / "whole/clip_vid_transf.txt");
+  const std::string tracks = test::slurp(dir / "whole/clip.txt"),
+                    transf = test::slurp(dir / "whole/clip_vid_transf.txt");
   REQUIRE(tracks.size() > 10000);
   REQUIRE(std::count(transf.begin(), transf.end(), '\n') == kFrames - 1);
 
@@ -76,7 +78,8 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
     lo = kill_at.back() + 1;
   }
   const fs::path out = dir / "resumed";
-  const std::string args = extract_args(dir.path(), out, "--checkpoint-every 4 --summary-json '" + (dir / "summary.json").string() + "'");
+  const std::string args =
+      extract_args(dir.path(), out, "--checkpoint-every 4 --summary-json '" + (dir / "summary.json").string() + "'");
   for (const int k : kill_at) {
     CAPTURE(k);
     const int rc = test::run_geotrack(args, dir / "killed.log", "GEOTRACK_EXTRACT_KILL_AT_FRAME=" + std::to_string(k));
@@ -97,7 +100,8 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
-    const std::string cmd = "exec '" + test::geotrack_exe().string() + "' " + args + " > '" + (dir / "ext.log").string() + "' 2>&1";
+    const std::string cmd =
+        "exec '" + test::geotrack_exe().string() + "' " + args + " > '" + (dir / "ext.log").string() + "' 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -132,9 +136,10 @@ TEST_CASE("cli: extract killed at random frames and resumed from its checkpoints
   // --restart ignores a checkpoint (here: one left by a kill) and gives the same files.
   CHECK(test::run_geotrack(extract_args(dir.path(), dir / "restart", "--checkpoint-every 4"), dir / "r1.log",
                            "GEOTRACK_EXTRACT_KILL_AT_FRAME=20") == 128 + SIGKILL);
-  REQUIRE(test::run_geotrack(extract_args(dir.path(), dir / "restart", "--checkpoint-every 4 --restart --summary-json '" +
-                                                                            (dir / "r.json").string() + "'"),
-                             dir / "r2.log") == 0);
+  REQUIRE(test::run_geotrack(
+              extract_args(dir.path(), dir / "restart",
+                           "--checkpoint-every 4 --restart --summary-json '" + (dir / "r.json").string() + "'"),
+              dir / "r2.log") == 0);
   CHECK(nlohmann::json::parse(test::slurp(dir / "r.json"))["resumed_after"] == -1);
   CHECK(test::slurp(dir / "restart/clip.txt") == tracks);
 }
@@ -149,12 +154,13 @@ TEST_CASE("cli: every tracker's extraction resumes from a checkpoint with the un
   // frame 13 (checkpoints after frames 3, 7, 11): the tracker state of the checkpoint is what the
   // resumed run continues from.
   test::TempDir dir;
-  (void)test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), dir / "clip.avi", dir / "clip_det.txt", 24, 0.25, 2, -1, 0.05);
+  (void)test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), dir / "clip.avi", dir / "clip_det.txt", 24,
+                              0.25, 2, -1, 0.05);
   for (const std::string tracker : {"ocsort", "deepocsort", "fasttrack", "tracktrack"}) {
     CAPTURE(tracker);
     const auto args = [&](const fs::path& out, const std::string& extra) {
-      return "-q extract '" + (dir / "clip.avi").string() + "' --detections '" + (dir / "clip_det.txt").string() + "' -o '" +
-             out.string() + "' --tracker " + tracker + " --gmc registrar " + extra;
+      return "-q extract '" + (dir / "clip.avi").string() + "' --detections '" + (dir / "clip_det.txt").string() +
+             "' -o '" + out.string() + "' --tracker " + tracker + " --gmc registrar " + extra;
     };
     REQUIRE(test::run_geotrack(args(dir / (tracker + "_whole"), ""), dir / "whole.log") == 0);
     const fs::path out = dir / (tracker + "_resumed");

@@ -30,7 +30,8 @@ inline std::filesystem::path geotrack_exe() {
 
 /// Runs `geotrack ARGS` (a shell command line) with stdout+stderr into `log`; returns the exit code.
 inline int run_geotrack(const std::string& args, const std::filesystem::path& log, const std::string& env = {}) {
-  const std::string cmd = env + (env.empty() ? "" : " ") + "'" + geotrack_exe().string() + "' " + args + " > '" + log.string() + "' 2>&1";
+  const std::string cmd =
+      env + (env.empty() ? "" : " ") + "'" + geotrack_exe().string() + "' " + args + " > '" + log.string() + "' 2>&1";
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
 }
@@ -67,7 +68,8 @@ inline SceneClip make_scene_clip(const std::filesystem::path& scene_jpg, const s
   std::ofstream det(mot);
   det.precision(10);
   for (int k = 0; k < frames; ++k) {
-    const cv::Mat R = cv::getRotationMatrix2D(cv::Point2f(clip.size.width / 2.f, clip.size.height / 2.f), rot_deg * k, 1.0);
+    const cv::Mat R =
+        cv::getRotationMatrix2D(cv::Point2f(clip.size.width / 2.f, clip.size.height / 2.f), rot_deg * k, 1.0);
     Homography H = Homography::Identity();
     for (int r = 0; r < 2; ++r)
       for (int c = 0; c < 3; ++c) H(r, c) = R.at<double>(r, c);
@@ -88,7 +90,8 @@ inline SceneClip make_scene_clip(const std::filesystem::path& scene_jpg, const s
       const double score = 0.7 + 0.25 * static_cast<double>((i * 7) % 10) / 10.0;
       dk.push_back({b, boxes[i].class_id, score});
       const auto t = b.tlwh();
-      det << (k + 1) << ",-1," << t.x << "," << t.y << "," << t.w << "," << t.h << "," << score << "," << boxes[i].class_id << "\n";
+      det << (k + 1) << ",-1," << t.x << "," << t.y << "," << t.w << "," << t.h << "," << score << ","
+          << boxes[i].class_id << "\n";
     }
     clip.cur_from_ref.push_back(H);
     clip.detections.push_back(dk);

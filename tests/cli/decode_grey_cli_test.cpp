@@ -39,7 +39,9 @@ double max_corner_px(const io::FrameHomographies& a, const io::FrameHomographies
 
 }  // namespace
 
-TEST_CASE("cli: extract --decode grey (in --fast) decodes yuv420p to luma identically across threads while the paper mode and yuv444p keep the BGR files") {
+TEST_CASE(
+    "cli: extract --decode grey (in --fast) decodes yuv420p to luma identically across threads while the paper mode "
+    "and yuv444p keep the BGR files") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
   if (test::geotrack_exe().empty()) {
     std::cout << "GEOTRACK-SKIPPED: build the geotrack_cli target first" << std::endl;
@@ -47,10 +49,11 @@ TEST_CASE("cli: extract --decode grey (in --fast) decodes yuv420p to luma identi
   }
   test::TempDir dir;
   constexpr int kFrames = 16;
-  const auto clip = test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), dir / "clip.avi", dir / "clip_det.txt", kFrames,
-                                          0.5, 3, -2, 0.05);
+  const auto clip = test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), dir / "clip.avi",
+                                          dir / "clip_det.txt", kFrames, 0.5, 3, -2, 0.05);
   const std::string enc = "ffmpeg -loglevel error -y -i '" + (dir / "clip.avi").string() +
-                          "' -c:v libx264 -preset ultrafast -g 8 -bf 2 -pix_fmt yuv420p '" + (dir / "clip.mp4").string() + "'";
+                          "' -c:v libx264 -preset ultrafast -g 8 -bf 2 -pix_fmt yuv420p '" +
+                          (dir / "clip.mp4").string() + "'";
   if (std::system(enc.c_str()) != 0) {
     std::cout << "GEOTRACK-SKIPPED: ffmpeg (Debian package ffmpeg) is needed to encode the H.264 clip" << std::endl;
     return;
@@ -79,14 +82,16 @@ TEST_CASE("cli: extract --decode grey (in --fast) decodes yuv420p to luma identi
   // Against --fast with the BGR decode: other grey pixels, other homographies, close.
   const auto fast_bgr = run(mp4, "fast_bgr", "--fast --decode bgr --registration-threads 2");
   CHECK(fast_bgr.second != fast2.second);
-  const double d = max_corner_px(io::read_vid_transf(dir / "fast2/clip_vid_transf.txt"),
-                                 io::read_vid_transf(dir / "fast_bgr/clip_vid_transf.txt"), clip.size.width, clip.size.height);
+  const double d =
+      max_corner_px(io::read_vid_transf(dir / "fast2/clip_vid_transf.txt"),
+                    io::read_vid_transf(dir / "fast_bgr/clip_vid_transf.txt"), clip.size.width, clip.size.height);
   MESSAGE("--fast, grey vs BGR decode: largest corner difference " << d << " px");
   CHECK(d < 1.0);
 
   // yuv444p: the grey decode falls back to BGR, the files of --decode bgr.
   const std::string enc444 = "ffmpeg -loglevel error -y -i '" + (dir / "clip.avi").string() +
-                             "' -c:v libx264 -preset ultrafast -g 8 -bf 2 -pix_fmt yuv444p '" + (dir / "c444.mp4").string() + "'";
+                             "' -c:v libx264 -preset ultrafast -g 8 -bf 2 -pix_fmt yuv444p '" +
+                             (dir / "c444.mp4").string() + "'";
   REQUIRE(std::system(enc444.c_str()) == 0);
   const fs::path c444 = dir / "c444.mp4";
   const auto full = run(c444, "c444", "--fast --registration-threads 2");

@@ -44,7 +44,8 @@ TEST_CASE("det-eval --json prints exactly the keys of the issue with hand-comput
   // GT (50, 50) and (200, 50), 10 x 10; predictions TP .9, FP .8, TP at IoU 2/3 .7 (shift 2 px).
   std::filesystem::create_directories(dir / "gt"), std::filesystem::create_directories(dir / "pred");
   io::write_file_atomic(dir / "gt/a.txt", "0 0.05 0.05 0.01 0.01\n0 0.2 0.05 0.01 0.01\n");
-  io::write_file_atomic(dir / "pred/a.txt", "0 0.05 0.05 0.01 0.01 0.9\n0 0.4 0.4 0.01 0.01 0.8\n0 0.202 0.05 0.01 0.01 0.7\n");
+  io::write_file_atomic(dir / "pred/a.txt",
+                        "0 0.05 0.05 0.01 0.01 0.9\n0 0.4 0.4 0.01 0.01 0.8\n0 0.202 0.05 0.01 0.01 0.7\n");
   const auto [out, rc] = run(program().string() + " det-eval " + (dir / "gt").string() + " " + (dir / "pred").string() +
                              " --image-size 1000x1000 --json --no-plots");
   REQUIRE(rc == 0);
@@ -88,8 +89,9 @@ TEST_CASE("plot writes every figure for a dataset CSV and the tracker comparison
   io::write_file_atomic(dir / "d.csv", csv);
   io::write_file_atomic(dir / "a.txt", "0,1,1,1,1,1\n1,1,1,1,1,1\n0,2,1,1,1,1\n");
   io::write_file_atomic(dir / "b.txt", "0,1,1,1,1,1\n1,1,1,1,1,1\n2,1,1,1,1,1\n");
-  const auto [out, rc] = run(program().string() + " plot " + (dir / "d.csv").string() + " --out " + (dir / "f").string() +
-                             " --compare " + (dir / "a.txt").string() + " " + (dir / "b.txt").string() + " --bins 3");
+  const auto [out, rc] =
+      run(program().string() + " plot " + (dir / "d.csv").string() + " --out " + (dir / "f").string() + " --compare " +
+          (dir / "a.txt").string() + " " + (dir / "b.txt").string() + " --bins 3");
   REQUIRE(rc == 0);
   for (const char* f : {"trajectories.png", "speed_acc.png", "classes.png", "dimensions.png", "st_diagram_1_1.png",
                         "tracker_comparison.png"}) {
@@ -100,14 +102,15 @@ TEST_CASE("plot writes every figure for a dataset CSV and the tracker comparison
   CHECK(out.find("KL(a || b) = ") != std::string::npos);
   // N outputs (geo-trax 1.1 compares its six trackers): one figure, the KL matrix of every pair.
   io::write_file_atomic(dir / "c.txt", "0,1,1,1,1,1\n1,1,1,1,1,1\n2,1,1,1,1,1\n0,2,1,1,1,1\n1,2,1,1,1,1\n");
-  const auto [out3, rc3] = run(program().string() + " plot --out " + (dir / "g").string() + " --compare " + (dir / "a.txt").string() +
-                               " " + (dir / "b.txt").string() + " " + (dir / "c.txt").string() + " --labels A,B,C --bins 3");
+  const auto [out3, rc3] =
+      run(program().string() + " plot --out " + (dir / "g").string() + " --compare " + (dir / "a.txt").string() + " " +
+          (dir / "b.txt").string() + " " + (dir / "c.txt").string() + " --labels A,B,C --bins 3");
   REQUIRE(rc3 == 0);
   CHECK(std::filesystem::file_size(dir / "g" / "tracker_comparison.png") > 1000);
   CHECK(out3.find("KL(row || column)") != std::string::npos);
   CHECK(out3.find("A 2, B 1, C 2") != std::string::npos);
-  const auto [bad, rcb] = run(program().string() + " plot --out " + (dir / "h").string() + " --compare " + (dir / "a.txt").string() +
-                              " " + (dir / "b.txt").string() + " --labels A,B,C 2>&1");
+  const auto [bad, rcb] = run(program().string() + " plot --out " + (dir / "h").string() + " --compare " +
+                              (dir / "a.txt").string() + " " + (dir / "b.txt").string() + " --labels A,B,C 2>&1");
   CHECK(rcb != 0);
   CHECK(bad.find("--labels") != std::string::npos);
 }

@@ -21,10 +21,11 @@ TEST_CASE("dimension-stats: the geo-trax sample's per-class table and JSON and h
   GEOTRACK_REQUIRE_FILE(std::string("/usr/bin/gnuplot"));
   test::TempDir dir;
   const auto csv = test::data_path("geotrax-U/results-full/U_video_cut.csv").string();
-  REQUIRE(test::run_geotrack("dimension-stats '" + csv + "' -o '" + (dir / "out").string() + "' --svg", dir / "log.txt") == 0);
+  REQUIRE(test::run_geotrack("dimension-stats '" + csv + "' -o '" + (dir / "out").string() + "' --svg",
+                             dir / "log.txt") == 0);
   const auto table = test::slurp(dir / "out" / "dimension_stats.csv");
   CHECK(table.starts_with("class,class_name,quantity,count,mean,sd,min,q05,q25,median,q75,q95,max\n"));
-  CHECK(std::count(table.begin(), table.end(), '\n') == 1 + 5 * 3);  // 4 classes + all, 3 quantities each
+  CHECK(std::count(table.begin(), table.end(), '\n') == 1 + 5 * 3);              // 4 classes + all, 3 quantities each
   CHECK(table.find("0,car,ratio,127,2.23743,0.0874461,") != std::string::npos);  // pandas: mean 2.237428, sd 0.087446
   const auto j = nlohmann::json::parse(test::slurp(dir / "out" / "dimension_stats.json"));
   CHECK(j["vehicles"] == 140);
@@ -35,7 +36,8 @@ TEST_CASE("dimension-stats: the geo-trax sample's per-class table and JSON and h
   CHECK(test::slurp(dir / "out" / "dimension_stats.svg").find("<svg") != std::string::npos);
   // A CSV without dimensions: a clear error naming the file.
   io::write_file_atomic(dir / "empty.csv", test::slurp(csv).substr(0, test::slurp(csv).find('\n') + 1));
-  CHECK(test::run_geotrack("dimension-stats '" + (dir / "empty.csv").string() + "' -o '" + (dir / "e").string() + "'", dir / "log2.txt") != 0);
+  CHECK(test::run_geotrack("dimension-stats '" + (dir / "empty.csv").string() + "' -o '" + (dir / "e").string() + "'",
+                           dir / "log2.txt") != 0);
   CHECK(test::slurp(dir / "log2.txt").find("empty.csv") != std::string::npos);
 }
 
@@ -50,12 +52,14 @@ TEST_CASE("azimuth-steps: one vehicle of the geo-trax sample gives the reference
   const std::string track_text = test::slurp(tracks);
   for (const auto& line : io::split(track_text, '\n')) {
     const auto f = io::split(line, ',');
-    if (f.size() >= 14) ref[std::stol(std::string(f[1]))] = {std::stod(std::string(f[12])), std::stod(std::string(f[13]))};
+    if (f.size() >= 14)
+      ref[std::stol(std::string(f[1]))] = {std::stod(std::string(f[12])), std::stod(std::string(f[13]))};
   }
   for (const long id : {1L, 7L}) {
     CAPTURE(id);
     const auto png = dir / ("v" + std::to_string(id) + ".png");
-    REQUIRE(test::run_geotrack("azimuth-steps '" + tracks + "' --vehicle-id " + std::to_string(id) + " -o '" + png.string() + "' --json",
+    REQUIRE(test::run_geotrack("azimuth-steps '" + tracks + "' --vehicle-id " + std::to_string(id) + " -o '" +
+                                   png.string() + "' --json",
                                dir / "log.txt") == 0);
     const auto j = nlohmann::json::parse(test::slurp(dir / "log.txt"));
     CHECK(j["vehicle_id"] == id);
@@ -64,7 +68,8 @@ TEST_CASE("azimuth-steps: one vehicle of the geo-trax sample gives the reference
     CHECK(j["accepted_frames"].size() + j["rejected_frames"].size() == j["visible_rows"].get<std::size_t>());
     CHECK(std::filesystem::file_size(png) > 10000);
   }
-  CHECK(test::run_geotrack("azimuth-steps '" + tracks + "' --vehicle-id 99999 -o '" + (dir / "x.png").string() + "'", dir / "log3.txt") != 0);
+  CHECK(test::run_geotrack("azimuth-steps '" + tracks + "' --vehicle-id 99999 -o '" + (dir / "x.png").string() + "'",
+                           dir / "log3.txt") != 0);
   CHECK(test::slurp(dir / "log3.txt").find("99999") != std::string::npos);
 }
 
@@ -82,7 +87,8 @@ void write_probe_case(const std::filesystem::path& dataset, const std::filesyste
     t.vehicle_id.push_back(3), t.frame.push_back(k), t.ortho_x.push_back(0), t.ortho_y.push_back(0);
     t.local_x.push_back(x + noise(rng)), t.local_y.push_back(550000 + noise(rng));
     t.latitude.push_back(37), t.longitude.push_back(127), t.length_m.push_back(4.5), t.width_m.push_back(2);
-    t.vehicle_class.push_back(0), t.speed_kmh.push_back(v * 3.6), t.accel_mps2.push_back(0.4), t.visibility.push_back(1);
+    t.vehicle_class.push_back(0), t.speed_kmh.push_back(v * 3.6), t.accel_mps2.push_back(0.4),
+        t.visibility.push_back(1);
     if (k % 3 == 0) ref += std::to_string(x) + ",550000," + std::to_string(v * 3.6) + "\n";
   }
   io::write_dataset(dataset, t);
@@ -95,7 +101,8 @@ TEST_CASE("tune-smoothing: the grid's table and best setting against a probe") {
   test::TempDir dir;
   write_probe_case(dir / "d.csv", dir / "ref.csv");
   const auto cmd = [&](int id) {
-    return "tune-smoothing '" + (dir / "d.csv").string() + "' --vehicle-id " + std::to_string(id) + " --reference '" + (dir / "ref.csv").string() + "'";
+    return "tune-smoothing '" + (dir / "d.csv").string() + "' --vehicle-id " + std::to_string(id) + " --reference '" +
+           (dir / "ref.csv").string() + "'";
   };
   const std::string base = cmd(3);
   REQUIRE(test::run_geotrack(base + " -o '" + (dir / "t.csv").string() + "' --json", dir / "log.txt") == 0);

@@ -22,10 +22,12 @@ Run run(const test::TempDir& dir, const std::string& args) {
   return r;
 }
 bool consumers_present() {
-  return std::system("ogr2ogr --version > /dev/null 2>&1") == 0 && test::python_has("sumolib") && test::python_has("pandas");
+  return std::system("ogr2ogr --version > /dev/null 2>&1") == 0 && test::python_has("sumolib") &&
+         test::python_has("pandas");
 }
 /// ogr2ogr's CSV of a GIS layer (points as X, Y; lines as WKT).
-std::filesystem::path ogr_csv(const test::TempDir& dir, const std::filesystem::path& file, const std::string& layer, bool points) {
+std::filesystem::path ogr_csv(const test::TempDir& dir, const std::filesystem::path& file, const std::string& layer,
+                              bool points) {
   const auto out = dir / (file.stem().string() + "_" + layer + ".ogr.csv");
   std::filesystem::remove(out);
   const int rc = test::sh("ogr2ogr -f CSV '" + out.string() + "' '" + file.string() + "' " + layer +
@@ -73,7 +75,8 @@ void export_all_and_agree(const test::TempDir& dir, const std::filesystem::path&
 TEST_CASE("export: every format of the geo-trax sample agrees with its CSV") {
   GEOTRACK_REQUIRE_DATA(test::kSample);
   if (test::geotrack_exe().empty() || !consumers_present()) {
-    std::cout << "GEOTRACK-SKIPPED: needs the geotrack program, ogr2ogr (gdal-bin), sumolib (sumo-tools) and pandas" << std::endl;
+    std::cout << "GEOTRACK-SKIPPED: needs the geotrack program, ogr2ogr (gdal-bin), sumolib (sumo-tools) and pandas"
+              << std::endl;
     return;
   }
   test::TempDir dir;
@@ -88,11 +91,13 @@ TEST_CASE("export: every format of the geo-trax sample agrees with its CSV") {
 TEST_CASE("export: every format of a synthetic flight agrees with its CSV and a missing column is named") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
   if (test::geotrack_exe().empty() || !consumers_present()) {
-    std::cout << "GEOTRACK-SKIPPED: needs the geotrack program, ogr2ogr (gdal-bin), sumolib (sumo-tools) and pandas" << std::endl;
+    std::cout << "GEOTRACK-SKIPPED: needs the geotrack program, ogr2ogr (gdal-bin), sumolib (sumo-tools) and pandas"
+              << std::endl;
     return;
   }
   test::TempDir dir;
-  const Run s = run(dir, "-q synth --scene '" + test::data_path("songdo-scenes/00003.jpg").string() + "' --out '" + (dir / "flight").string() +
+  const Run s = run(dir, "-q synth --scene '" + test::data_path("songdo-scenes/00003.jpg").string() + "' --out '" +
+                             (dir / "flight").string() +
                              "' --seconds 6 --size 960x540 --warmup 30 --no-video --no-detections --seed 4");
   INFO(s.out);
   REQUIRE(s.rc == 0);

@@ -80,7 +80,8 @@ TEST_CASE("cli: extract on a shifted and rotated Songdo clip equals the stage fu
   }
   test::TempDir dir;
   const auto video = dir / "clip.avi";
-  const auto clip = test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 6, 1.0 / 3, 2.5, -1.5, 0.3);
+  const auto clip = test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 6,
+                                          1.0 / 3, 2.5, -1.5, 0.3);
   const auto out = dir / "out";
   REQUIRE(test::run_geotrack("-q extract '" + video.string() + "' --detections '" + (dir / "det.txt").string() +
                                  "' -o '" + out.string() + "' --summary-json '" + (dir / "summary.json").string() + "'",
@@ -102,7 +103,8 @@ TEST_CASE("cli: extract on a shifted and rotated Songdo clip equals the stage fu
     CHECK((G - H).norm() <= 1e-12 * H.norm());  // %.16g round trip of the same estimate
     // And the estimate is right: ref_from_cur inverts the known warp (corner error < 1 px).
     const Homography E = H * clip.cur_from_ref[static_cast<std::size_t>(k)];
-    for (const auto& c : {Vec2(0, 0), Vec2(clip.size.width, 0), Vec2(clip.size.width, clip.size.height), Vec2(0, clip.size.height)})
+    for (const auto& c :
+         {Vec2(0, 0), Vec2(clip.size.width, 0), Vec2(clip.size.width, clip.size.height), Vec2(0, clip.size.height)})
       CHECK((apply(E, c).point - c).norm() < 1.0);
   }
   REQUIRE(got.size() == want.tracks.size());
@@ -132,7 +134,8 @@ TEST_CASE("cli: extract on a shifted and rotated Songdo clip equals the stage fu
                got.cx[r] + got.w[r] / 2 < clip.size.width - 10 && got.cy[r] + got.h[r] / 2 < clip.size.height - 10;
     if (!inside) continue;
     ++checked;
-    for (auto r : rows) worst = std::max(worst, std::hypot(got.cx_s[r] - got.cx_s[rows.front()], got.cy_s[r] - got.cy_s[rows.front()]));
+    for (auto r : rows)
+      worst = std::max(worst, std::hypot(got.cx_s[r] - got.cx_s[rows.front()], got.cy_s[r] - got.cy_s[rows.front()]));
   }
   CHECK(checked > 20);
   CHECK(worst < 2.0);
@@ -146,10 +149,11 @@ TEST_CASE("cli: extract on a shifted and rotated Songdo clip equals the stage fu
   const auto geo_transf = test::data_path("geotrax-U/results-full/U_video_cut_geo_transf.txt");
   const auto affine = test::data_path("geotrax-U/U_ortho_affine_refit.txt");
   const std::string size = std::to_string(clip.size.width) + "x" + std::to_string(clip.size.height);
-  REQUIRE(test::run_geotrack("-q georeference '" + (out / "clip.txt").string() + "' --vid-transf '" + (out / "clip_vid_transf.txt").string() +
-                                 "' --geo-transf '" + geo_transf.string() + "' --ortho-params '" + affine.string() +
-                                 "' --ortho-format text --fps 29.97 --frame-size " + size + " --min-traj-length 3 --out '" +
-                                 (out / "clip.csv").string() + "'",
+  REQUIRE(test::run_geotrack("-q georeference '" + (out / "clip.txt").string() + "' --vid-transf '" +
+                                 (out / "clip_vid_transf.txt").string() + "' --geo-transf '" + geo_transf.string() +
+                                 "' --ortho-params '" + affine.string() +
+                                 "' --ortho-format text --fps 29.97 --frame-size " + size +
+                                 " --min-traj-length 3 --out '" + (out / "clip.csv").string() + "'",
                              dir / "georef.log") == 0);
   INFO(test::slurp(dir / "georef.log"));
   traffic::PostprocessOptions po;
@@ -171,7 +175,8 @@ TEST_CASE("cli: extract errors name the file and the option") {
   }
   test::TempDir dir;
   std::ofstream(dir / "v.avi") << "not a video";
-  CHECK(test::run_geotrack("extract '" + (dir / "v.avi").string() + "' --detections '" + (dir / "v.avi").string() + "'", dir / "a.log") == 1);
+  CHECK(test::run_geotrack("extract '" + (dir / "v.avi").string() + "' --detections '" + (dir / "v.avi").string() + "'",
+                           dir / "a.log") == 1);
   CHECK(test::slurp(dir / "a.log").find("v.avi") != std::string::npos);
   std::ofstream(dir / "bad.yaml") << "extraction:\n  min_track_lenght: 3\n";
   CHECK(test::run_geotrack("config -c '" + (dir / "bad.yaml").string() + "'", dir / "b.log") == 1);
@@ -190,18 +195,20 @@ TEST_CASE("cli: extract with YOLO labels of another stem stops and says which pa
   }
   test::TempDir dir;
   const auto video = dir / "clip.avi";
-  const auto clip = test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 4, 0.25, 2, 0, 0);
+  const auto clip =
+      test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 4, 0.25, 2, 0, 0);
   const auto labels = dir / "labels";
   std::filesystem::create_directories(labels);
   for (std::size_t k = 0; k < clip.detections.size(); ++k)
     if (k != 2)  // frame 2 without a label file (a frame without detections)
       io::write_yolo_labels(labels / ("video_" + std::to_string(k + 1) + ".txt"), clip.detections[k], clip.size.width,
                             clip.size.height, true);
-  const std::string base = "extract '" + video.string() + "' --detections '" + labels.string() + "' -o '" + (dir / "out").string() + "'";
+  const std::string base =
+      "extract '" + video.string() + "' --detections '" + labels.string() + "' -o '" + (dir / "out").string() + "'";
   CHECK(test::run_geotrack(base, dir / "a.log") == 1);
   const std::string a = test::slurp(dir / "a.log");
   INFO(a);
-  CHECK(a.find("clip_%lld.txt") != std::string::npos);  // the pattern looked for
+  CHECK(a.find("clip_%lld.txt") != std::string::npos);   // the pattern looked for
   CHECK(a.find("'video_%d.txt'") != std::string::npos);  // the one that would match
   CHECK(a.find(labels.string()) != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "out" / "clip.txt"));

@@ -23,20 +23,22 @@ TEST_CASE("overlay-segmentation: every lane of scene 00003 is tinted and the res
                                  (dir / "seg.csv").string() + "'",
                              dir / "a.log") == 0);
   const auto scene = test::data_path("songdo-scenes/00003.jpg").string();
-  REQUIRE(test::run_geotrack("overlay-segmentation '" + scene + "' --segmentation '" + (dir / "seg.csv").string() + "' --max-side 0 -o '" +
-                                 (dir / "o.png").string() + "'",
+  REQUIRE(test::run_geotrack("overlay-segmentation '" + scene + "' --segmentation '" + (dir / "seg.csv").string() +
+                                 "' --max-side 0 -o '" + (dir / "o.png").string() + "'",
                              dir / "b.log") == 0);
   const cv::Mat src = cv::imread(scene, cv::IMREAD_COLOR), out = cv::imread((dir / "o.png").string(), cv::IMREAD_COLOR);
   REQUIRE(out.size() == src.size());
   const auto seg = io::read_segmentation(dir / "seg.csv");
   REQUIRE(seg.lanes.size() > 5);
-  CHECK(test::slurp(dir / "b.log").find(std::to_string(seg.lanes.size()) + " lanes drawn (0 outside") != std::string::npos);
+  CHECK(test::slurp(dir / "b.log").find(std::to_string(seg.lanes.size()) + " lanes drawn (0 outside") !=
+        std::string::npos);
   // Inside each lane (a point 30 % of the way from the centroid to a corner: clear of the label) the colour changed.
   for (const auto& l : seg.lanes) {
     Vec2 c(0, 0);
     for (const auto& q : l.corners) c += q / 4.0;
     const Vec2 p = c + 0.3 * (l.corners[0] - c);
-    const cv::Vec3b a = src.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x())), b = out.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x()));
+    const cv::Vec3b a = src.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x())),
+                    b = out.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x()));
     CAPTURE(l.section);
     CHECK(cv::norm(cv::Vec3d(a) - cv::Vec3d(b)) > 5);
   }
@@ -60,8 +62,8 @@ TEST_CASE("overlay-segmentation: every lane of scene 00003 is tinted and the res
   CHECK(same == far);
   // A bad segmentation row is named.
   io::write_file_atomic(dir / "bad.csv", "Section,Lane,tlx,tly,blx,bly,brx,bry,trx,try\nA,1,0,0,10,0,10,10,0\n");
-  CHECK(test::run_geotrack("overlay-segmentation '" + scene + "' --segmentation '" + (dir / "bad.csv").string() + "' -o '" +
-                               (dir / "x.png").string() + "'",
+  CHECK(test::run_geotrack("overlay-segmentation '" + scene + "' --segmentation '" + (dir / "bad.csv").string() +
+                               "' -o '" + (dir / "x.png").string() + "'",
                            dir / "c.log") != 0);
   CHECK(test::slurp(dir / "c.log").find("bad.csv:2") != std::string::npos);
 }
@@ -69,30 +71,37 @@ TEST_CASE("overlay-segmentation: every lane of scene 00003 is tinted and the res
 TEST_CASE("ortho-cutout: intersection U cut out of a GeoTIFF in EPSG:5186") {
   GEOTRACK_REQUIRE_FILE(test::geotrack_exe().string());
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
-  if (std::system("gdalinfo --version > /dev/null 2>&1 && gdal_translate --version > /dev/null 2>&1 && command -v cs2cs > /dev/null 2>&1") != 0) {
-    std::cout << "GEOTRACK-SKIPPED: gdalinfo / gdal_translate (gdal-bin) or cs2cs (proj-bin) not installed" << std::endl;
+  if (std::system("gdalinfo --version > /dev/null 2>&1 && gdal_translate --version > /dev/null 2>&1 && command -v "
+                  "cs2cs > /dev/null 2>&1") != 0) {
+    std::cout << "GEOTRACK-SKIPPED: gdalinfo / gdal_translate (gdal-bin) or cs2cs (proj-bin) not installed"
+              << std::endl;
     return;
   }
   test::TempDir dir;
   // EPSG:5186 coordinates of U (cs2cs takes latitude first and prints northing first).
-  REQUIRE(std::system(("echo '37.38862 126.66307' | cs2cs -f %.4f EPSG:4326 EPSG:5186 > '" + (dir / "u.txt").string() + "'").c_str()) == 0);
+  REQUIRE(
+      std::system(("echo '37.38862 126.66307' | cs2cs -f %.4f EPSG:4326 EPSG:5186 > '" + (dir / "u.txt").string() + "'")
+                      .c_str()) == 0);
   const std::string u_text = test::slurp(dir / "u.txt");
   const auto f = io::split_fields(io::trim(u_text));
   REQUIRE(f.size() >= 2);
   const double n = std::stod(std::string(f[0])), e = std::stod(std::string(f[1]));
   const double ulx = e - 1920 * 0.1, uly = n + 1080 * 0.1;  // U at the frame centre, 0.1 m/px
   char cmd[1024];
-  std::snprintf(cmd, sizeof cmd, "gdal_translate -q -a_srs EPSG:5186 -a_ullr %.4f %.4f %.4f %.4f '%s' '%s' > /dev/null 2>&1", ulx, uly, ulx + 384,
-                uly - 216, test::data_path("songdo-scenes/00003.jpg").c_str(), (dir / "o.tif").c_str());
+  std::snprintf(cmd, sizeof cmd,
+                "gdal_translate -q -a_srs EPSG:5186 -a_ullr %.4f %.4f %.4f %.4f '%s' '%s' > /dev/null 2>&1", ulx, uly,
+                ulx + 384, uly - 216, test::data_path("songdo-scenes/00003.jpg").c_str(), (dir / "o.tif").c_str());
   REQUIRE(std::system(cmd) == 0);
   io::write_file_atomic(dir / "c.json", R"({"U": [37.38862, 126.66307], "J": [37.38815, 126.64189]})");
-  REQUIRE(test::run_geotrack("ortho-cutout '" + (dir / "o.tif").string() + "' --centres '" + (dir / "c.json").string() + "' --size 50 -o '" +
-                                 (dir / "cut").string() + "'",
+  REQUIRE(test::run_geotrack("ortho-cutout '" + (dir / "o.tif").string() + "' --centres '" + (dir / "c.json").string() +
+                                 "' --size 50 -o '" + (dir / "cut").string() + "'",
                              dir / "a.log") == 0);
   const auto log = test::slurp(dir / "a.log");
   CHECK(log.find("J: outside the orthophoto") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "cut" / "J.tif"));
-  REQUIRE(std::system(("gdalinfo -json '" + (dir / "cut" / "U.tif").string() + "' > '" + (dir / "i.json").string() + "'").c_str()) == 0);
+  REQUIRE(
+      std::system(("gdalinfo -json '" + (dir / "cut" / "U.tif").string() + "' > '" + (dir / "i.json").string() + "'")
+                      .c_str()) == 0);
   const auto j = nlohmann::json::parse(test::slurp(dir / "i.json"));
   CHECK(j["size"][0] == 500);
   CHECK(j["size"][1] == 500);
@@ -104,8 +113,8 @@ TEST_CASE("ortho-cutout: intersection U cut out of a GeoTIFF in EPSG:5186") {
   CHECK(j["geoTransform"][0].get<double>() == doctest::Approx(ulx + 1670 * 0.1).epsilon(1e-12));
   // Nothing on the orthophoto: an error naming it.
   io::write_file_atomic(dir / "far.json", R"({"J": [37.38815, 126.64189]})");
-  CHECK(test::run_geotrack("ortho-cutout '" + (dir / "o.tif").string() + "' --centres '" + (dir / "far.json").string() + "' -o '" +
-                               (dir / "cut2").string() + "'",
+  CHECK(test::run_geotrack("ortho-cutout '" + (dir / "o.tif").string() + "' --centres '" + (dir / "far.json").string() +
+                               "' -o '" + (dir / "cut2").string() + "'",
                            dir / "b.log") != 0);
   CHECK(test::slurp(dir / "b.log").find("o.tif") != std::string::npos);
 }

@@ -25,8 +25,9 @@ struct Sample {
   fs::path tracks = dir / "results-full/U_video_cut.txt";
   [[nodiscard]] std::string ortho_args() const {
     return "--vid-transf '" + (dir / "results-full/U_video_cut_vid_transf.txt").string() + "' --geo-transf '" +
-           (dir / "results-full/U_video_cut_geo_transf.txt").string() + "' --ortho-params '" + (dir / "U_ortho_affine_refit.txt").string() +
-           "' --flight-log '" + (dir / "U_video_cut_flightlog.csv").string() + "'";
+           (dir / "results-full/U_video_cut_geo_transf.txt").string() + "' --ortho-params '" +
+           (dir / "U_ortho_affine_refit.txt").string() + "' --flight-log '" +
+           (dir / "U_video_cut_flightlog.csv").string() + "'";
   }
 };
 int geo(const std::string& args, const fs::path& log) { return test::run_geotrack("-q georeference " + args, log); }
@@ -69,7 +70,8 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   const std::string srt = "'" + test::data_path("dji-srt/U_video_cut.srt").string() + "'";
   REQUIRE(geo(tr + " --flight-log " + srt + " -o '" + (dir / "tele.csv").string() + "'", dir / "t.log") == 0);
   const auto tele = io::read_dataset(dir / "tele.csv");
-  const std::string th = test::slurp(dir / "tele.csv").substr(0, 200), oh = test::slurp(dir / "ortho.csv").substr(0, 200);
+  const std::string th = test::slurp(dir / "tele.csv").substr(0, 200),
+                    oh = test::slurp(dir / "ortho.csv").substr(0, 200);
   CHECK(th.substr(0, th.find('\n')) == oh.substr(0, oh.find('\n')));  // the same columns
   REQUIRE(tele.size() == ortho.size());
   CHECK(std::isnan(tele.ortho_x[0]));
@@ -84,25 +86,31 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   MESSAGE("telemetry / ortho speed (median): " << ratio);
   CHECK(std::abs(ratio - 1) < 0.03);
   // a wrong altitude scales every speed by the same factor
-  REQUIRE(geo(tr + " --flight-log " + srt + " --altitude 160.6 -o '" + (dir / "tele_high.csv").string() + "'", dir / "th.log") == 0);
+  REQUIRE(geo(tr + " --flight-log " + srt + " --altitude 160.6 -o '" + (dir / "tele_high.csv").string() + "'",
+              dir / "th.log") == 0);
   CHECK(median_speed_ratio(tele, io::read_dataset(dir / "tele_high.csv")) == doctest::Approx(1.1).epsilon(0.002));
 
   // with the camera yaw (-52 deg: the sample's image up points north-west) the CRS and WGS84 follow
-  REQUIRE(geo(tr + " --flight-log " + srt + " --yaw -52 -o '" + (dir / "tele_yaw.csv").string() + "'", dir / "ty.log") == 0);
+  REQUIRE(geo(tr + " --flight-log " + srt + " --yaw -52 -o '" + (dir / "tele_yaw.csv").string() + "'",
+              dir / "ty.log") == 0);
   const auto ty = io::read_dataset(dir / "tele_yaw.csv");
   CHECK(std::isfinite(ty.latitude[0]));
   std::vector<double> dpos;
-  for (std::size_t i = 0; i < ty.size(); ++i) dpos.push_back(std::hypot(ty.local_x[i] - ortho.local_x[i], ty.local_y[i] - ortho.local_y[i]));
+  for (std::size_t i = 0; i < ty.size(); ++i)
+    dpos.push_back(std::hypot(ty.local_x[i] - ortho.local_x[i], ty.local_y[i] - ortho.local_y[i]));
   std::sort(dpos.begin(), dpos.end());
-  MESSAGE("telemetry with yaw vs ortho, median position difference " << dpos[dpos.size() / 2] << " m, 95 % " << dpos[dpos.size() * 95 / 100]);
+  MESSAGE("telemetry with yaw vs ortho, median position difference " << dpos[dpos.size() / 2] << " m, 95 % "
+                                                                     << dpos[dpos.size() * 95 / 100]);
   CHECK(dpos[dpos.size() / 2] < 8.0);  // the drone's GNSS position (5 logged decimals) and the model's scale
 
   // uncertainty columns, with the constant registration error (the sample has no _reg_sigma.txt)
-  REQUIRE(geo(tr + " --flight-log " + srt + " --uncertainty -o '" + (dir / "tu.csv").string() + "'", dir / "tu.log") == 0);
+  REQUIRE(geo(tr + " --flight-log " + srt + " --uncertainty -o '" + (dir / "tu.csv").string() + "'", dir / "tu.log") ==
+          0);
   const auto tu = io::read_dataset(dir / "tu.csv");
   CHECK(tu.has_uncertainty);
   std::size_t finite = 0;
-  for (std::size_t i = 0; i < tu.size(); ++i) finite += std::isfinite(tu.position_sigma_m[i]) && tu.position_sigma_m[i] > 0;
+  for (std::size_t i = 0; i < tu.size(); ++i)
+    finite += std::isfinite(tu.position_sigma_m[i]) && tu.position_sigma_m[i] > 0;
   CHECK(finite == tu.size());
   const auto up = provenance(dir / "tu.csv");
   CHECK(up["uncertainty"]["registration"].get<std::string>().find("constant") != std::string::npos);
@@ -126,19 +134,22 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
       g << t.cx_s[best] << "," << t.cy_s[best] << "," << ortho.longitude[r] << "," << ortho.latitude[r] << "\n";
     }
   }
-  REQUIRE(geo(tr + " --gcp '" + (dir / "gcp.csv").string() + "' -o '" + (dir / "gcp_out.csv").string() + "'", dir / "g.log") == 0);
+  REQUIRE(geo(tr + " --gcp '" + (dir / "gcp.csv").string() + "' -o '" + (dir / "gcp_out.csv").string() + "'",
+              dir / "g.log") == 0);
   const auto gc = io::read_dataset(dir / "gcp_out.csv");
   const auto gp = provenance(dir / "gcp_out.csv");
   CHECK(gp["geo_source"] == "gcp");
   CHECK(gp["model"] == "homography");
   double worst = 0;
-  for (std::size_t i = 0; i < gc.size(); ++i) worst = std::max(worst, std::hypot(gc.local_x[i] - ortho.local_x[i], gc.local_y[i] - ortho.local_y[i]));
+  for (std::size_t i = 0; i < gc.size(); ++i)
+    worst = std::max(worst, std::hypot(gc.local_x[i] - ortho.local_x[i], gc.local_y[i] - ortho.local_y[i]));
   MESSAGE("gcp (4 points of the published CSV) vs ortho: worst position difference " << worst << " m");
   CHECK(worst < 0.2);  // the points' 7-decimal latitude/longitude
   CHECK(std::abs(median_speed_ratio(ortho, gc) - 1) < 0.01);
 
   // scale
-  REQUIRE(geo(tr + " --geo-source scale --scale 0.05605 -o '" + (dir / "scale.csv").string() + "'", dir / "s.log") == 0);
+  REQUIRE(geo(tr + " --geo-source scale --scale 0.05605 -o '" + (dir / "scale.csv").string() + "'", dir / "s.log") ==
+          0);
   const auto sc = io::read_dataset(dir / "scale.csv");
   CHECK(std::abs(median_speed_ratio(ortho, sc) - 1) < 0.02);
   CHECK(provenance(dir / "scale.csv")["lat_lon"].get<std::string>().find("empty") == 0);
@@ -147,7 +158,8 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   CHECK(geo(tr + " -o '" + (dir / "x.csv").string() + "'", dir / "e1.log") == 1);
   CHECK(test::slurp(dir / "e1.log").find("--gcp") != std::string::npos);
   std::ofstream(dir / "one.csv") << "x_px,y_px,lon_deg,lat_deg\n1,2,126.6,37.3\n";
-  CHECK(geo(tr + " --gcp '" + (dir / "one.csv").string() + "' -o '" + (dir / "x.csv").string() + "'", dir / "e2.log") == 1);
+  CHECK(geo(tr + " --gcp '" + (dir / "one.csv").string() + "' -o '" + (dir / "x.csv").string() + "'", dir / "e2.log") ==
+        1);
   CHECK(test::slurp(dir / "e2.log").find("one.csv") != std::string::npos);
   CHECK(geo(tr + " --geo-source scale -o '" + (dir / "x.csv").string() + "'", dir / "e3.log") == 1);
   CHECK(test::slurp(dir / "e3.log").find("--scale") != std::string::npos);
@@ -162,8 +174,9 @@ TEST_CASE("cli: synth over scene 00972 with its layout file writes the flight lo
   }
   test::TempDir dir;
   const std::string layout = (test::source_dir() / "examples/data/layouts/00972.layout").string();
-  REQUIRE(test::run_geotrack("-q synth --scene '" + test::data_path("songdo-scenes/00972.jpg").string() + "' --layout '" + layout +
-                                 "' --out '" + (dir / "f").string() + "' --seconds 2 --size 960x540 --warmup 30 --no-video --no-detections",
+  REQUIRE(test::run_geotrack("-q synth --scene '" + test::data_path("songdo-scenes/00972.jpg").string() +
+                                 "' --layout '" + layout + "' --out '" + (dir / "f").string() +
+                                 "' --seconds 2 --size 960x540 --warmup 30 --no-video --no-detections",
                              dir / "s.log") == 0);
   const io::FlightLog log = io::read_flight_log(dir / "f/flight_log.csv");
   REQUIRE(log.size() == 59);
@@ -176,8 +189,9 @@ TEST_CASE("cli: synth over scene 00972 with its layout file writes the flight lo
   CHECK(fs::exists(dir / "f/truth/camera.csv"));
   CHECK(fs::exists(dir / "f/flight_log.srt"));
   // a layout traced on another image size is refused
-  CHECK(test::run_geotrack("-q synth --scene '" + (test::source_dir() / "examples/data/00003.jpg").string() + "' --layout '" + layout +
-                               "' --out '" + (dir / "g").string() + "' --seconds 1 --no-video --no-detections",
+  CHECK(test::run_geotrack("-q synth --scene '" + (test::source_dir() / "examples/data/00003.jpg").string() +
+                               "' --layout '" + layout + "' --out '" + (dir / "g").string() +
+                               "' --seconds 1 --no-video --no-detections",
                            dir / "g.log") == 0);  // 00003.jpg is also 3840 x 2160: accepted
   CHECK(test::run_geotrack("-q synth --scene '" + test::data_path("songdo-scenes/00972.jpg").string() + "' --out '" +
                                (dir / "h").string() + "' --seconds 1 --no-video --no-detections",
@@ -191,13 +205,15 @@ TEST_CASE("cli: layout writes the built-in layout and checks and draws a file an
   }
   test::TempDir dir;
   REQUIRE(test::run_geotrack("-q layout --builtin 00003 -o '" + (dir / "b.layout").string() + "' --to-segmentation '" +
-                                 (dir / "seg.csv").string() + "' --draw '" + (test::source_dir() / "examples/data/00003.jpg").string() +
-                                 "' --png '" + (dir / "b.png").string() + "'",
+                                 (dir / "seg.csv").string() + "' --draw '" +
+                                 (test::source_dir() / "examples/data/00003.jpg").string() + "' --png '" +
+                                 (dir / "b.png").string() + "'",
                              dir / "b.log") == 0);
   const sim::LayoutSpec s = sim::read_layout(dir / "b.layout");
   CHECK(s.routes.size() == 15);
   CHECK(fs::file_size(dir / "b.png") > 10000);
-  REQUIRE(test::run_geotrack("layout --from-segmentation '" + (dir / "seg.csv").string() + "' -o '" + (dir / "d.layout").string() + "'",
+  REQUIRE(test::run_geotrack("layout --from-segmentation '" + (dir / "seg.csv").string() + "' -o '" +
+                                 (dir / "d.layout").string() + "'",
                              dir / "d.log") == 0);
   CHECK(test::slurp(dir / "d.log").find("no dataset") != std::string::npos);
   CHECK(sim::read_layout(dir / "d.layout").lanes.size() == s.lanes.size());

@@ -63,7 +63,8 @@ TEST_CASE("cli output failure: srt2csv past ulimit -f keeps the earlier CSV") {
   geotrack::test::TempDir dir;
   const auto out = dir / "log.csv";
   geotrack::io::write_file_atomic(out, "earlier output\n");
-  const RunResult r = run_limited("srt2csv " + data_path("dji-srt/U_video_cut.srt").string() + " -o " + out.string(), 4);
+  const RunResult r =
+      run_limited("srt2csv " + data_path("dji-srt/U_video_cut.srt").string() + " -o " + out.string(), 4);
   INFO(r.out);
   CHECK(r.rc == 1);
   CHECK(r.out.find("File too large") != std::string::npos);
@@ -81,10 +82,10 @@ TEST_CASE("cli degenerate geometry: georeference refuses a singular or horizon-c
         {"mirror.txt", "-1,0,3840,0,1,0,0,0,1\n", "orientation"},
         {"nan.txt", "1,0,0,0,1,0,0,0,nan\n", "not finite"}}) {
     geotrack::io::write_file_atomic(dir / name, h);
-    const RunResult r = run_limited("georeference " + (d / "results-full/U_video_cut.txt").string() + " --geo-transf " +
-                                        (dir / name).string() + " --ortho-params " + (d / "U_ortho_affine_refit.txt").string() +
-                                        " -q -o " + (dir / "out.csv").string(),
-                                    1 << 20);
+    const RunResult r = run_limited(
+        "georeference " + (d / "results-full/U_video_cut.txt").string() + " --geo-transf " + (dir / name).string() +
+            " --ortho-params " + (d / "U_ortho_affine_refit.txt").string() + " -q -o " + (dir / "out.csv").string(),
+        1 << 20);
     INFO(name << ": " << r.out);
     CHECK(r.rc == 1);
     CHECK(r.out.find((dir / name).string()) != std::string::npos);

@@ -32,8 +32,10 @@ std::map<std::string, std::string> flatten(const std::string& yaml) {
     value.erase(value.find_last_not_of(' ') + 1);
     std::string path;
     for (const auto& [i, k] : stack) path += k + ".";
-    if (value.empty()) stack.emplace_back(first, key);
-    else out[path + key] = value;
+    if (value.empty())
+      stack.emplace_back(first, key);
+    else
+      out[path + key] = value;
   }
   return out;
 }
@@ -92,8 +94,10 @@ TEST_CASE("presets: each loads and differs from the default only in its document
       REQUIRE(it != builtin.end());
       if (!same_value(v, it->second)) diff[k] = v;
     }
-    if (std::string(name) == "default") CHECK(diff.empty());
-    else CHECK(!diff.empty());
+    if (std::string(name) == "default")
+      CHECK(diff.empty());
+    else
+      CHECK(!diff.empty());
     CHECK(diff.size() == doc.size());
     for (const auto& [k, v] : doc) {
       CAPTURE(k);
@@ -103,7 +107,9 @@ TEST_CASE("presets: each loads and differs from the default only in its document
   }
   // The intents, spot-checked: precision raises the confidence, recall lowers it, stability
   // registers at full resolution.
-  const auto get = [&](const char* preset, const char* key) { return flatten(test::slurp(dir / (std::string(preset) + ".yaml")))[key]; };
+  const auto get = [&](const char* preset, const char* key) {
+    return flatten(test::slurp(dir / (std::string(preset) + ".yaml")))[key];
+  };
   CHECK(std::stod(get("confident", "ultralytics.conf")) > std::stod(builtin.at("ultralytics.conf")));
   CHECK(std::stod(get("lenient", "ultralytics.conf")) < std::stod(builtin.at("ultralytics.conf")));
   CHECK(std::stod(get("stable", "stabilo.downsample_ratio")) == 1.0);
@@ -116,7 +122,8 @@ TEST_CASE("presets: config copy writes editable files and -c takes names and cop
   }
   test::TempDir dir;
   REQUIRE(test::run_geotrack("config copy --dir '" + (dir / "p").string() + "'", dir / "copy.log") == 0);
-  for (const char* name : {"default", "confident", "lenient", "stable"}) CHECK(std::filesystem::exists(dir / "p" / (std::string(name) + "_copy.yaml")));
+  for (const char* name : {"default", "confident", "lenient", "stable"})
+    CHECK(std::filesystem::exists(dir / "p" / (std::string(name) + "_copy.yaml")));
   // Refuses to overwrite, unless --force.
   CHECK(test::run_geotrack("config copy lenient --dir '" + (dir / "p").string() + "'", dir / "again.log") != 0);
   CHECK(test::slurp(dir / "again.log").find("--force") != std::string::npos);
@@ -136,9 +143,11 @@ TEST_CASE("presets: config copy writes editable files and -c takes names and cop
   // keeps lost ones 45 frames): on PETS2009's HOG detections the tracks differ.
   GEOTRACK_REQUIRE_DATA("pets2009-s2l1/det_hog_x2.txt");
   const auto det = test::data_path("pets2009-s2l1/det_hog_x2.txt");
-  REQUIRE(test::run_geotrack("track --score-map sigmoid --dets '" + det.string() + "' --out '" + (dir / "d.txt").string() + "'",
-                             dir / "t1.log") == 0);
-  REQUIRE(test::run_geotrack("track -c lenient --score-map sigmoid --dets '" + det.string() + "' --out '" + (dir / "l.txt").string() + "'",
+  REQUIRE(test::run_geotrack(
+              "track --score-map sigmoid --dets '" + det.string() + "' --out '" + (dir / "d.txt").string() + "'",
+              dir / "t1.log") == 0);
+  REQUIRE(test::run_geotrack("track -c lenient --score-map sigmoid --dets '" + det.string() + "' --out '" +
+                                 (dir / "l.txt").string() + "'",
                              dir / "t2.log") == 0);
   CHECK(test::slurp(dir / "d.txt") != test::slurp(dir / "l.txt"));
 }

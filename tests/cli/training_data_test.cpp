@@ -28,10 +28,10 @@ std::vector<std::string> lines_of(const fs::path& p) {
   while (std::getline(in, l)) out.push_back(l);
   return out;
 }
-#define REQUIRE_GEOTRACK()                                                          \
-  if (test::geotrack_exe().empty()) {                                               \
+#define REQUIRE_GEOTRACK()                                                             \
+  if (test::geotrack_exe().empty()) {                                                  \
     std::cout << "GEOTRACK-SKIPPED: build the geotrack_cli target first" << std::endl; \
-    return;                                                                         \
+    return;                                                                            \
   }
 }  // namespace
 
@@ -39,8 +39,8 @@ TEST_CASE("training data: labels inspect ranks the Songdo label files by box cou
   REQUIRE_GEOTRACK();
   GEOTRACK_REQUIRE_FILE(songdo() / "00003.txt");
   test::TempDir dir;
-  REQUIRE(test::run_geotrack("labels inspect '" + songdo().string() + "' --csv '" + (dir / "rank.csv").string() + "' --images '" +
-                                 songdo().string() + "'",
+  REQUIRE(test::run_geotrack("labels inspect '" + songdo().string() + "' --csv '" + (dir / "rank.csv").string() +
+                                 "' --images '" + songdo().string() + "'",
                              dir / "log") == 0);
   const auto csv = lines_of(dir / "rank.csv");
   INFO(test::slurp(dir / "log"));
@@ -61,8 +61,9 @@ TEST_CASE("training data: labels inspect ranks the Songdo label files by box cou
   }
 
   // An overlay for one file: the scene with its boxes drawn.
-  REQUIRE(test::run_geotrack("labels inspect '" + (songdo() / "00003.txt").string() + "' --overlay '" + (dir / "ov").string() + "'",
-                             dir / "log1") == 0);
+  REQUIRE(test::run_geotrack(
+              "labels inspect '" + (songdo() / "00003.txt").string() + "' --overlay '" + (dir / "ov").string() + "'",
+              dir / "log1") == 0);
   const cv::Mat ov = cv::imread((dir / "ov" / "00003.jpg").string());
   const cv::Mat orig = cv::imread((songdo() / "00003.jpg").string());
   REQUIRE(ov.size() == orig.size());
@@ -72,13 +73,15 @@ TEST_CASE("training data: labels inspect ranks the Songdo label files by box cou
   CHECK_FALSE(fs::exists(dir / "ov" / "00972.jpg"));
 }
 
-TEST_CASE("training data: YOLO -> COCO -> YOLO is exact and HBB -> OBB -> HBB within the printed precision on the Songdo labels") {
+TEST_CASE(
+    "training data: YOLO -> COCO -> YOLO is exact and HBB -> OBB -> HBB within the printed precision on the Songdo "
+    "labels") {
   REQUIRE_GEOTRACK();
   GEOTRACK_REQUIRE_FILE(songdo() / "00003.txt");
   test::TempDir dir;
   const auto json = dir / "songdo.json";
-  REQUIRE(test::run_geotrack("labels convert '" + songdo().string() + "' --to coco -o '" + json.string() + "' --root '" +
-                                 test::data_dir().string() + "' --classes 0=car,1=bus,2=truck",
+  REQUIRE(test::run_geotrack("labels convert '" + songdo().string() + "' --to coco -o '" + json.string() +
+                                 "' --root '" + test::data_dir().string() + "' --classes 0=car,1=bus,2=truck",
                              dir / "log") == 0);
   const auto j = nlohmann::json::parse(test::slurp(json));
   REQUIRE(j["images"].size() == 3);
@@ -94,7 +97,8 @@ TEST_CASE("training data: YOLO -> COCO -> YOLO is exact and HBB -> OBB -> HBB wi
   CHECK(bb[3].get<double>() == doctest::Approx(0.018750 * 2160));
 
   // Back to YOLO: byte-identical files.
-  REQUIRE(test::run_geotrack("labels convert '" + json.string() + "' --to yolo -o '" + (dir / "yolo").string() + "'", dir / "log2") == 0);
+  REQUIRE(test::run_geotrack("labels convert '" + json.string() + "' --to yolo -o '" + (dir / "yolo").string() + "'",
+                             dir / "log2") == 0);
   for (const char* s : {"00003", "00972", "03936"}) {
     CAPTURE(s);
     CHECK(test::slurp(dir / "yolo" / (std::string(s) + ".txt")) == test::slurp(songdo() / (std::string(s) + ".txt")));
@@ -103,19 +107,22 @@ TEST_CASE("training data: YOLO -> COCO -> YOLO is exact and HBB -> OBB -> HBB wi
   CHECK(lines_of(dir / "yolo" / "classes.txt") == std::vector<std::string>{"car", "bus", "truck", "3"});
 
   // Oriented boxes: 4 corners, and back by the enclosing box.
-  REQUIRE(test::run_geotrack("labels convert '" + songdo().string() + "' --to yolo-obb -o '" + (dir / "obb").string() + "'",
-                             dir / "log3") == 0);
+  REQUIRE(
+      test::run_geotrack("labels convert '" + songdo().string() + "' --to yolo-obb -o '" + (dir / "obb").string() + "'",
+                         dir / "log3") == 0);
   const auto obb = lines_of(dir / "obb" / "00003.txt");
   REQUIRE(obb.size() == 69);
   CHECK(io::split_fields(obb[0]).size() == 9);
-  const auto o = io::read_training_labels(dir / "obb" / "00003.txt");  // corners of 0 0.962075 0.651686 0.024339 0.018750
+  const auto o =
+      io::read_training_labels(dir / "obb" / "00003.txt");  // corners of 0 0.962075 0.651686 0.024339 0.018750
   CHECK(o[0].oriented);
   CHECK(o[0].v[0] == doctest::Approx(0.962075 - 0.024339 / 2).epsilon(1e-6));
   CHECK(o[0].v[1] == doctest::Approx(0.651686 - 0.018750 / 2).epsilon(1e-6));
   CHECK(o[0].v[4] == doctest::Approx(0.962075 + 0.024339 / 2).epsilon(1e-6));
   CHECK(o[0].v[7] == doctest::Approx(0.651686 + 0.018750 / 2).epsilon(1e-6));
-  REQUIRE(test::run_geotrack("labels convert '" + (dir / "obb").string() + "' --to yolo -o '" + (dir / "hbb").string() + "'",
-                             dir / "log4") == 0);
+  REQUIRE(test::run_geotrack(
+              "labels convert '" + (dir / "obb").string() + "' --to yolo -o '" + (dir / "hbb").string() + "'",
+              dir / "log4") == 0);
   // The corners were printed to 6 decimals, so the enclosing box is the original within one unit of
   // the last printed digit (centre and size from rounded corners).
   for (const char* s : {"00003", "00972", "03936"}) {
@@ -130,22 +137,26 @@ TEST_CASE("training data: YOLO -> COCO -> YOLO is exact and HBB -> OBB -> HBB wi
     CHECK(worst <= 1.0000001e-6);
   }
   // OBB -> COCO (corners as the segmentation) -> OBB.
-  REQUIRE(test::run_geotrack("labels convert '" + (dir / "obb").string() + "' --to coco -o '" + (dir / "obb.json").string() +
-                                 "' --size 3840x2160",
+  REQUIRE(test::run_geotrack("labels convert '" + (dir / "obb").string() + "' --to coco -o '" +
+                                 (dir / "obb.json").string() + "' --size 3840x2160",
                              dir / "log5") == 0);
-  REQUIRE(test::run_geotrack("labels convert '" + (dir / "obb.json").string() + "' --to yolo-obb -o '" + (dir / "obb2").string() + "'",
-                             dir / "log6") == 0);
+  REQUIRE(test::run_geotrack(
+              "labels convert '" + (dir / "obb.json").string() + "' --to yolo-obb -o '" + (dir / "obb2").string() + "'",
+              dir / "log6") == 0);
   for (const char* s : {"00003", "00972", "03936"})
-    CHECK(test::slurp(dir / "obb2" / (std::string(s) + ".txt")) == test::slurp(dir / "obb" / (std::string(s) + ".txt")));
+    CHECK(test::slurp(dir / "obb2" / (std::string(s) + ".txt")) ==
+          test::slurp(dir / "obb" / (std::string(s) + ".txt")));
 
   // Bad input: a clear error naming the option or the file, line and field.
-  CHECK(test::run_geotrack("labels convert '" + songdo().string() + "' --to coco -o '" + (dir / "x.json").string() + "' --classes 0car",
+  CHECK(test::run_geotrack("labels convert '" + songdo().string() + "' --to coco -o '" + (dir / "x.json").string() +
+                               "' --classes 0car",
                            dir / "bad") == 1);
   CHECK(test::slurp(dir / "bad").find("--classes") != std::string::npos);
   fs::create_directories(dir / "broken");
   std::ofstream(dir / "broken" / "a.txt") << "0 0.5 0.5 0.1 0.1\n0 0.5 zz 0.1 0.1\n";
-  CHECK(test::run_geotrack("labels convert '" + (dir / "broken").string() + "' --to yolo-obb -o '" + (dir / "b2").string() + "'",
-                           dir / "bad2") == 1);
+  CHECK(test::run_geotrack(
+            "labels convert '" + (dir / "broken").string() + "' --to yolo-obb -o '" + (dir / "b2").string() + "'",
+            dir / "bad2") == 1);
   const std::string bad2 = test::slurp(dir / "bad2");
   CHECK(bad2.find("a.txt") != std::string::npos);
   CHECK(bad2.find(":2") != std::string::npos);
@@ -158,15 +169,16 @@ TEST_CASE("training data: detect writes the tiny ONNX model's boxes as YOLO labe
   GEOTRACK_REQUIRE_FILE(std::string("/usr/bin/python3"));
   test::TempDir dir;
   const auto model = dir / "tiny.onnx";
-  const std::string mk = "/usr/bin/python3 '" + (test::source_dir() / "tests/detection/make_yolo_onnx.py").string() + "' '" +
-                         model.string() + "' 64 > /dev/null 2>&1";
+  const std::string mk = "/usr/bin/python3 '" + (test::source_dir() / "tests/detection/make_yolo_onnx.py").string() +
+                         "' '" + model.string() + "' 64 > /dev/null 2>&1";
   if (std::system(mk.c_str()) != 0 || !fs::exists(model)) {
     std::cout << "GEOTRACK-SKIPPED: python3-onnx not available" << std::endl;
     return;
   }
   const auto scene = songdo() / "00003.jpg";
-  REQUIRE(test::run_geotrack("detect '" + scene.string() + "' -o '" + (dir / "pre").string() + "' --model '" + model.string() +
-                                 "' --imgsz 64 --overlay '" + (dir / "ov").string() + "' --masked '" + (dir / "mask").string() + "'",
+  REQUIRE(test::run_geotrack("detect '" + scene.string() + "' -o '" + (dir / "pre").string() + "' --model '" +
+                                 model.string() + "' --imgsz 64 --overlay '" + (dir / "ov").string() + "' --masked '" +
+                                 (dir / "mask").string() + "'",
                              dir / "log") == 0);
   INFO(test::slurp(dir / "log"));
   // The same detector in the library, on the same image: the labels are its boxes, normalised.
@@ -190,8 +202,8 @@ TEST_CASE("training data: detect writes the tiny ONNX model's boxes as YOLO labe
   CHECK(cv::countNonZero(mask.reshape(1)) > mask.total());  // the rest of the scene is kept
 
   // Sliced inference through SlicedDetector: the model on 640 px tiles finds its boxes in every tile.
-  REQUIRE(test::run_geotrack("detect '" + scene.string() + "' -o '" + (dir / "sliced").string() + "' --model '" + model.string() +
-                                 "' --imgsz 64 --slice 640",
+  REQUIRE(test::run_geotrack("detect '" + scene.string() + "' -o '" + (dir / "sliced").string() + "' --model '" +
+                                 model.string() + "' --imgsz 64 --slice 640",
                              dir / "log_s") == 0);
   const auto sliced = io::read_training_labels(dir / "sliced" / "00003.txt");
   CHECK(sliced.size() > 4 * d.size());
@@ -204,8 +216,8 @@ TEST_CASE("training data: detect writes the tiny ONNX model's boxes as YOLO labe
 
   // Replayed detections on a video: one label file per frame, <stem>_<frame 6 digits>.txt.
   const auto clip = test::make_scene_clip(scene, dir / "clip.avi", dir / "det.txt", 6, 0.1, 2, 1, 0);
-  REQUIRE(test::run_geotrack("detect '" + (dir / "clip.avi").string() + "' -o '" + (dir / "rep").string() + "' --detections '" +
-                                 (dir / "det.txt").string() + "' --every 2",
+  REQUIRE(test::run_geotrack("detect '" + (dir / "clip.avi").string() + "' -o '" + (dir / "rep").string() +
+                                 "' --detections '" + (dir / "det.txt").string() + "' --every 2",
                              dir / "log2") == 0);
   for (int k = 0; k < 6; ++k) {
     CAPTURE(k);
@@ -254,9 +266,9 @@ TEST_CASE("training data: sample-frames is frame-exact and deterministic and fil
     const long k = std::stol(std::string(f[2]));
     CAPTURE(k);
     seen.insert(k);
-    CHECK(k >= 75);                                  // the filter
-    CHECK(k <= 149 - 30);                            // --skip-end 1 at 29.97 fps
-    CHECK(f[5] == "146.0");                          // the filtered field, as logged
+    CHECK(k >= 75);          // the filter
+    CHECK(k <= 149 - 30);    // --skip-end 1 at 29.97 fps
+    CHECK(f[5] == "146.0");  // the filtered field, as logged
     char name[40];
     std::snprintf(name, sizeof name, "U_video_cut_%06ld.jpg", k);
     CHECK(f[0] == name);
@@ -283,7 +295,8 @@ TEST_CASE("training data: sample-frames is frame-exact and deterministic and fil
                                  "' --mode balanced --count 10 -o '" + (dir / "bal").string() + "'",
                              dir / "log4") == 0);
   auto count_of = [](const std::vector<std::string>& rows, const std::string& stem) {
-    return std::count_if(rows.begin() + 1, rows.end(), [&](const std::string& r) { return r.rfind(stem + "_", 0) == 0; });
+    return std::count_if(rows.begin() + 1, rows.end(),
+                         [&](const std::string& r) { return r.rfind(stem + "_", 0) == 0; });
   };
   const auto bal = lines_of(dir / "bal" / "manifest.csv");
   CHECK(count_of(bal, "U_video_cut") == 5);
@@ -296,9 +309,12 @@ TEST_CASE("training data: sample-frames is frame-exact and deterministic and fil
   CHECK(count_of(bal2, "U_video_cut") == 22);
 
   // A filter on an unknown field, and a filter without a log: clear errors.
-  CHECK(test::run_geotrack("sample-frames '" + video.string() + "' --filter height=1:2 -o '" + (dir / "x").string() + "'", dir / "bad") == 1);
+  CHECK(
+      test::run_geotrack("sample-frames '" + video.string() + "' --filter height=1:2 -o '" + (dir / "x").string() + "'",
+                         dir / "bad") == 1);
   CHECK(test::slurp(dir / "bad").find("unknown flight-log field") != std::string::npos);
-  CHECK(test::run_geotrack("sample-frames '" + shorter.string() + "' --filter rel_alt=1:2 -o '" + (dir / "y").string() + "'",
-                           dir / "bad2") == 1);
+  CHECK(test::run_geotrack(
+            "sample-frames '" + shorter.string() + "' --filter rel_alt=1:2 -o '" + (dir / "y").string() + "'",
+            dir / "bad2") == 1);
   CHECK(test::slurp(dir / "bad2").find("short.avi") != std::string::npos);
 }

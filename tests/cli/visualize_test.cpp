@@ -17,12 +17,13 @@ TEST_CASE("cli: visualize draws the extracted tracks and the trajectory PNG") {
   test::TempDir dir;
   const auto video = dir / "v.avi";
   (void)test::make_scene_clip(test::data_path("songdo-scenes/03936.jpg"), video, dir / "det.txt", 4, 0.25, 2, 1, 0.2);
-  REQUIRE(test::run_geotrack("-q extract '" + video.string() + "' --detections '" + (dir / "det.txt").string() + "'", dir / "e.log") == 0);
+  REQUIRE(test::run_geotrack("-q extract '" + video.string() + "' --detections '" + (dir / "det.txt").string() + "'",
+                             dir / "e.log") == 0);
   for (const int mode : {0, 1, 2}) {
     CAPTURE(mode);
     const auto out = dir / ("m" + std::to_string(mode) + ".avi");
-    REQUIRE(test::run_geotrack("-q visualize '" + video.string() + "' --mode " + std::to_string(mode) + " --out '" + out.string() +
-                                   "' --png '" + (dir / "traj.png").string() + "'",
+    REQUIRE(test::run_geotrack("-q visualize '" + video.string() + "' --mode " + std::to_string(mode) + " --out '" +
+                                   out.string() + "' --png '" + (dir / "traj.png").string() + "'",
                                dir / "v.log") == 0);
     INFO(test::slurp(dir / "v.log"));
     const auto frames = test::decode_all(out);

@@ -27,7 +27,8 @@ RunResult run(const std::string& args) {
 TEST_CASE("geotrack srt2csv reproduces the sample flight log byte for byte") {
   GEOTRACK_REQUIRE_DATA("dji-srt/U_video_cut.srt");
   geotrack::test::TempDir dir;
-  const auto r = run("srt2csv " + geotrack::test::data_path("dji-srt/U_video_cut.srt").string() + " -o " + (dir / "u.csv").string());
+  const auto r = run("srt2csv " + geotrack::test::data_path("dji-srt/U_video_cut.srt").string() + " -o " +
+                     (dir / "u.csv").string());
   REQUIRE(r.rc == 0);
   CHECK(geotrack::io::read_file(dir / "u.csv") ==
         geotrack::io::read_file(geotrack::test::data_path("geotrax-U/U_video_cut_flightlog.csv")));

@@ -22,16 +22,18 @@ class SlurmCluster {
   [[nodiscard]] static std::string unavailable() {
     if (::geteuid() != 0) return "the Slurm test cluster needs root (slurmd runs jobs as any user)";
     for (const char* exe : {"/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged", "/usr/bin/sbatch"})
-      if (!std::filesystem::exists(exe)) return std::string(exe) + " not found: install slurm-wlm and munge (scripts/install-deps)";
+      if (!std::filesystem::exists(exe))
+        return std::string(exe) + " not found: install slurm-wlm and munge (scripts/install-deps)";
     return "";
   }
 
   /// Starts the cluster (seconds). @throws std::runtime_error with the script's output on failure.
   SlurmCluster() {
     const auto script = source_dir() / "tests/cluster/slurm-cluster.sh";
-    const std::string cmd = "'" + script.string() + "' start '" + dir_.path().string() + "' " + std::to_string(::getpid()) + " > '" +
-                            (dir_ / "start.log").string() + "' 2>&1";
-    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("Slurm test cluster did not start:\n" + slurp(dir_ / "start.log"));
+    const std::string cmd = "'" + script.string() + "' start '" + dir_.path().string() + "' " +
+                            std::to_string(::getpid()) + " > '" + (dir_ / "start.log").string() + "' 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      throw std::runtime_error("Slurm test cluster did not start:\n" + slurp(dir_ / "start.log"));
     conf_ = dir_ / "slurm.conf";
   }
   SlurmCluster(const SlurmCluster&) = delete;

@@ -33,8 +33,11 @@ std::map<std::string, std::string> products(const fs::path& root) {
     if (rel.find("/results/") == std::string::npos || rel.find("batch_") != std::string::npos ||
         rel.find("slurm") != std::string::npos)
       continue;
-    const auto ends = [&](const std::string& suffix) { return rel.size() >= suffix.size() && rel.compare(rel.size() - suffix.size(), suffix.size(), suffix) == 0; };
-    if (ends("_run.json") || ends("_extract.json") || ends("_report.html") || ends(".georef.json")) continue;  // times, paths
+    const auto ends = [&](const std::string& suffix) {
+      return rel.size() >= suffix.size() && rel.compare(rel.size() - suffix.size(), suffix.size(), suffix) == 0;
+    };
+    if (ends("_run.json") || ends("_extract.json") || ends("_report.html") || ends(".georef.json"))
+      continue;  // times, paths
     out[rel] = test::slurp(e.path());
   }
   return out;
@@ -69,7 +72,10 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
     // D2 (the first video of task 1) is longer: the task is cancelled while extracting it.
     const fs::path f = flights / ("D" + std::to_string(i + 1)) / "flight";
     REQUIRE(test::run_geotrack("-q synth --scene '" + scene.string() + "' --out '" + f.string() + "' --seconds " +
-                                   (i == 1 ? "6" : i % 2 ? "1.5" : "2") + " --size 480x270 --seed " + std::to_string(i + 1),
+                                   (i == 1  ? "6"
+                                    : i % 2 ? "1.5"
+                                            : "2") +
+                                   " --size 480x270 --seed " + std::to_string(i + 1),
                                dir / "synth.log") == 0);
     // A flight log (frame, timestamp) beside the video, so the dataset CSVs carry the timestamps
     // that `aggregate` merges the drones of one session by (all drones start at 08:00:00).
@@ -94,13 +100,15 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   std::string names;
   for (const auto& [rel, text] : one) names += rel + "\n";
   INFO(names);
-  REQUIRE(one.size() == 8 * 5);  // track file, _vid_transf.txt, _registration.csv, _reg_sigma.txt and dataset CSV per flight
+  REQUIRE(one.size() ==
+          8 * 5);  // track file, _vid_transf.txt, _registration.csv, _reg_sigma.txt and dataset CSV per flight
 
   const test::SlurmCluster slurm;
   INFO(slurm.logs());
   // The script of four shards, then `sbatch --wait`.
-  REQUIRE(test::run_geotrack("batch '" + (dir / "array").string() + "' --slurm-script 4 --cpus 1 --time 00:20:00 --mem 1G",
-                             dir / "script.log") == 0);
+  REQUIRE(
+      test::run_geotrack("batch '" + (dir / "array").string() + "' --slurm-script 4 --cpus 1 --time 00:20:00 --mem 1G",
+                         dir / "script.log") == 0);
   const fs::path script = dir / "array/results/geotrack_batch.sbatch";
   REQUIRE(fs::exists(script));
   const std::string text = test::slurp(script);
@@ -128,7 +136,8 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   const auto aggregate = [&](const fs::path& root, const fs::path& to) {
     std::string args = "-q aggregate";
     for (int i = 0; i < 8; ++i)
-      args += " '" + (root / ("D" + std::to_string(i + 1)) / "flight/results/video.csv").string() + ":" + std::to_string(i + 1) + "'";
+      args += " '" + (root / ("D" + std::to_string(i + 1)) / "flight/results/video.csv").string() + ":" +
+              std::to_string(i + 1) + "'";
     return test::run_geotrack(args + " -o '" + to.string() + "'", dir / "agg.log");
   };
   REQUIRE(aggregate(dir / "one", dir / "one.csv") == 0);
@@ -137,8 +146,7 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   CHECK(test::slurp(dir / "array.csv") == test::slurp(dir / "one.csv"));
 
   // Cancel task 1 (flights 2 and 6) in the middle of its first video, then submit it again.
-  REQUIRE(test::run_geotrack("batch '" + (dir / "cancel").string() +
-                                 "' --slurm-script 4 --cpus 1 --checkpoint-every 5",
+  REQUIRE(test::run_geotrack("batch '" + (dir / "cancel").string() + "' --slurm-script 4 --cpus 1 --checkpoint-every 5",
                              dir / "script2.log") == 0);
   const fs::path script2 = dir / "cancel/results/geotrack_batch.sbatch";
   const auto [rc2, job] = slurm.run("sbatch --parsable '" + script2.string() + "'");

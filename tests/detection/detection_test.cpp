@@ -142,7 +142,7 @@ TEST_CASE("replay: per-frame YOLO label files with and without confidence") {
   CHECK(d0[0].score == doctest::Approx(0.75));
   CHECK(d0[0].box.cx == doctest::Approx(100));
   CHECK(d0[0].box.w == doctest::Approx(20));
-  CHECK(r.detect(frame, 1).empty());  // no file: no detection
+  CHECK(r.detect(frame, 1).empty());                     // no file: no detection
   CHECK_THROWS_AS((void)r.detect(cv::Mat(), 2), Error);  // empty frame and no image size
   auto sized = ReplayDetector::from_yolo_folder(dir.path(), {.pattern = "clip_%d.txt", .image_w = 200, .image_h = 100});
   const auto d2 = sized.detect(cv::Mat(), 2);
@@ -174,7 +174,8 @@ TEST_CASE("replay: a YOLO folder whose files match no frame is an error naming t
     CHECK(m.find("'video_%d.txt'") != std::string::npos);     // and the pattern that would match it
   }
   test::TempDir empty;
-  CHECK_THROWS_WITH_AS((void)ReplayDetector::from_yolo_folder(empty.path()), doctest::Contains("holds no files"), Error);
+  CHECK_THROWS_WITH_AS((void)ReplayDetector::from_yolo_folder(empty.path()), doctest::Contains("holds no files"),
+                       Error);
   // Zero padding is exact: "1.txt" is not file 1 of "%06d.txt".
   std::ofstream(empty / "1.txt") << "0 0.5 0.5 0.1 0.1\n";
   CHECK_THROWS_AS((void)ReplayDetector::from_yolo_folder(empty.path(), {.pattern = "%06d.txt"}), Error);
@@ -259,7 +260,8 @@ namespace {
 std::filesystem::path make_model(const test::TempDir& dir, int size) {
   const auto script = test::source_dir() / "tests/detection/make_yolo_onnx.py";
   const auto out = dir / ("tiny_" + std::to_string(size) + ".onnx");
-  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out.string() + "' " + std::to_string(size) + " 2>&1";
+  const std::string cmd =
+      "/usr/bin/python3 '" + script.string() + "' '" + out.string() + "' " + std::to_string(size) + " 2>&1";
   if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(out)) return {};
   return out;
 }
@@ -282,20 +284,20 @@ TEST_CASE("onnx: a tiny YOLOv8-layout model gives its known detections") {
   REQUIRE(d.size() == 5);
   CHECK(d[0].score == doctest::Approx(0.9).epsilon(1e-6));  // anchor 1, class 0
   CHECK(d[0].class_id == 0);
-  CHECK(d[0].box.cx == doctest::Approx(40));                 // 20 / 0.5
-  CHECK(d[0].box.cy == doctest::Approx(28));                 // (30 - 16) / 0.5
+  CHECK(d[0].box.cx == doctest::Approx(40));  // 20 / 0.5
+  CHECK(d[0].box.cy == doctest::Approx(28));  // (30 - 16) / 0.5
   CHECK(d[0].box.w == doctest::Approx(20));
   CHECK(d[0].box.h == doctest::Approx(16));
   CHECK(d[1].score == doctest::Approx(r_mean).epsilon(1e-5));  // anchor 0: red channel mean wins
   CHECK(d[1].class_id == 0);
   CHECK(d[1].box.cx == doctest::Approx(10));
   CHECK(d[1].box.cy == doctest::Approx(48));
-  CHECK(d[2].score == doctest::Approx(0.6).epsilon(1e-6));    // anchor 6, clipped to the frame
+  CHECK(d[2].score == doctest::Approx(0.6).epsilon(1e-6));  // anchor 6, clipped to the frame
   CHECK(d[2].box.xyxy().x2 == doctest::Approx(128));
   CHECK(d[2].box.xyxy().y2 == doctest::Approx(64));
   CHECK(d[2].box.xyxy().x1 == doctest::Approx(116));
   CHECK(d[3].score == doctest::Approx(0.5).epsilon(1e-6));
-  CHECK(d[4].class_id == 2);                                 // anchor 3: class 2 at 0.3
+  CHECK(d[4].class_id == 2);  // anchor 3: class 2 at 0.3
   // Score exactly 0.25 (anchor 4) is rejected (strict >); the class-1 box overlapping anchor 1 is
   // suppressed by class-agnostic NMS and survives per-class NMS.
   OnnxYoloDetector per_class({.model = model, .input_size = 64, .class_agnostic = false});
@@ -310,7 +312,8 @@ TEST_CASE("onnx: a tiny YOLOv8-layout model gives its known detections") {
   CHECK(strict.detect(frame, 0).size() == 3);
   // A blue frame makes anchor 0 a class-2 detection.
   const auto blue = det.detect(cv::Mat(64, 128, CV_8UC3, cv::Scalar(255, 0, 0)), 0);
-  CHECK(std::count_if(blue.begin(), blue.end(), [](const Detection& x) { return x.class_id == 2 && x.box.cx == doctest::Approx(10); }) == 1);
+  CHECK(std::count_if(blue.begin(), blue.end(),
+                      [](const Detection& x) { return x.class_id == 2 && x.box.cx == doctest::Approx(10); }) == 1);
   CHECK(det.detect(cv::Mat(), 0).empty());
 }
 

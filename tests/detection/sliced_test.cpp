@@ -57,8 +57,10 @@ Scene make_scene() {
     cv::rectangle(s.image, cv::Point(static_cast<int>(q.x1), static_cast<int>(q.y1)),
                   cv::Point(static_cast<int>(q.x2) - 1, static_cast<int>(q.y2) - 1), cv::Scalar::all(255), cv::FILLED);
   };
-  for (const Box& b : {Box::from_xyxy({396, 300, 756, 390}), Box::from_xyxy({1480, 396, 1570, 756})}) s.buses.push_back(b), put(b);
-  for (const Box& b : {Box::from_xyxy({630, 1500, 648, 1509}), Box::from_xyxy({2000, 632, 2018, 641})}) s.cars.push_back(b), put(b);
+  for (const Box& b : {Box::from_xyxy({396, 300, 756, 390}), Box::from_xyxy({1480, 396, 1570, 756})})
+    s.buses.push_back(b), put(b);
+  for (const Box& b : {Box::from_xyxy({630, 1500, 648, 1509}), Box::from_xyxy({2000, 632, 2018, 641})})
+    s.cars.push_back(b), put(b);
   Rng rng(11);
   while (s.cars.size() < 62) {
     const double x = std::floor(rng.uniform(10, 3800)), y = std::floor(rng.uniform(10, 2140));
@@ -101,7 +103,8 @@ TEST_CASE("sliced: tiles cover the frame with the requested overlap") {
   CHECK(cv::countNonZero(covered) == 3840 * 2160);
   CHECK(slice_tiles(300, 200, {.slice_size = 640}).size() == 1);
   CHECK_THROWS_AS((void)slice_tiles(100, 100, {.slice_size = 8}), Error);
-  CHECK_THROWS_WITH_AS(SlicedDetector<InputSizeLimitedDetector>({}, {.overlap = 0.95}), doctest::Contains("slice_overlap"), Error);
+  CHECK_THROWS_WITH_AS(SlicedDetector<InputSizeLimitedDetector>({}, {.overlap = 0.95}),
+                       doctest::Contains("slice_overlap"), Error);
 }
 
 TEST_CASE("sliced: slicing finds the small vehicles the full frame misses") {
@@ -118,8 +121,8 @@ TEST_CASE("sliced: slicing finds the small vehicles the full frame misses") {
     const auto [cars, fp] = score(d, s.cars);
     const auto [buses, fpb] = score(d, s.buses);
     CAPTURE(static_cast<int>(merge));
-    CHECK(cars == s.cars.size());         // every car, once (the two on tile edges included)
-    CHECK(buses == 2);                    // the buses whole, not their tile pieces
+    CHECK(cars == s.cars.size());          // every car, once (the two on tile edges included)
+    CHECK(buses == 2);                     // the buses whole, not their tile pieces
     CHECK(d.size() == s.cars.size() + 2);  // no duplicates, no pieces
     CHECK(sliced.last_tiles() == 32);
   }
@@ -132,7 +135,9 @@ TEST_CASE("sliced: slicing finds the small vehicles the full frame misses") {
 }
 
 TEST_CASE("sliced: merge_slices - NMS keeps the best and NMM the union and classes stay apart unless agnostic") {
-  const Detections d{{Box::from_xyxy({0, 0, 10, 10}), 0, 0.9}, {Box::from_xyxy({0, 0, 20, 10}), 1, 0.8}, {Box::from_xyxy({50, 50, 60, 60}), 0, 0.7}};
+  const Detections d{{Box::from_xyxy({0, 0, 10, 10}), 0, 0.9},
+                     {Box::from_xyxy({0, 0, 20, 10}), 1, 0.8},
+                     {Box::from_xyxy({50, 50, 60, 60}), 0, 0.7}};
   const auto nmm = merge_slices(d, {.merge = SliceMerge::nmm, .match = SliceMatch::ios});
   REQUIRE(nmm.size() == 2);
   CHECK(nmm[0].box.w == 20);  // union
@@ -159,8 +164,14 @@ TEST_CASE("sliced: over the ONNX backend the detections of every tile are mapped
   OnnxYoloDetector onnx({.model = model, .input_size = 64});
   const Detections one = onnx.detect(frame(cv::Rect(0, 0, 64, 64)), 0);
   REQUIRE(!one.empty());
-  SlicedDetector sliced(std::move(onnx), {.slice_size = 64, .overlap = 0, .full_frame = false, .merge = SliceMerge::nms,
-                                          .match = SliceMatch::iou, .match_threshold = 0.99, .class_agnostic = false, .edge_margin_px = 0});
+  SlicedDetector sliced(std::move(onnx), {.slice_size = 64,
+                                          .overlap = 0,
+                                          .full_frame = false,
+                                          .merge = SliceMerge::nms,
+                                          .match = SliceMatch::iou,
+                                          .match_threshold = 0.99,
+                                          .class_agnostic = false,
+                                          .edge_margin_px = 0});
   const Detections d = sliced.detect(frame, 0);
   CHECK(sliced.last_tiles() == 8);
   // The first anchor's box appears in each of the 8 tiles, shifted by the tile's origin.
@@ -169,6 +180,7 @@ TEST_CASE("sliced: over the ONNX backend the detections of every tile are mapped
   for (int ty = 0; ty < 2; ++ty)
     for (int tx = 0; tx < 4; ++tx)
       for (const Detection& x : d)
-        shifted += std::abs(x.box.cx - (b0.cx + 64 * tx)) < 1e-6 && std::abs(x.box.cy - (b0.cy + 64 * ty)) < 1e-6 && x.score == one.front().score;
+        shifted += std::abs(x.box.cx - (b0.cx + 64 * tx)) < 1e-6 && std::abs(x.box.cy - (b0.cy + 64 * ty)) < 1e-6 &&
+                   x.score == one.front().score;
   CHECK(shifted == 8);
 }

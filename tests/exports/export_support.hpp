@@ -28,12 +28,15 @@ inline int sh(const std::string& cmd, const std::filesystem::path& log) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
 inline bool python_has(const std::string& module) {
-  return std::system(("PYTHONPATH=/usr/share/sumo/tools /usr/bin/python3 -c 'import " + module + "' > /dev/null 2>&1").c_str()) == 0;
+  return std::system(("PYTHONPATH=/usr/share/sumo/tools /usr/bin/python3 -c 'import " + module + "' > /dev/null 2>&1")
+                         .c_str()) == 0;
 }
 /// Runs tests/exports/agree.py; CHECKs it agrees and returns its summary line.
 inline std::string agree(const TempDir& dir, const std::string& args) {
   const auto log = dir / "agree.log";
-  const int rc = sh("PYTHONPATH=/usr/share/sumo/tools /usr/bin/python3 '" + (source_dir() / "tests/exports/agree.py").string() + "' " + args, log);
+  const int rc = sh("PYTHONPATH=/usr/share/sumo/tools /usr/bin/python3 '" +
+                        (source_dir() / "tests/exports/agree.py").string() + "' " + args,
+                    log);
   const std::string out = file_text(log);
   INFO(out);
   CHECK(rc == 0);

@@ -14,16 +14,16 @@
 
 using namespace geotrack;
 using test::agree;
+using test::file_text;
 using test::kSample;
 using test::provenance;
 using test::python_has;
 using test::sh;
-using test::file_text;
-
 
 TEST_CASE("exports: the dataset reader keeps the columns it found and refuses naming the missing one") {
   test::TempDir dir;
-  io::write_file_atomic(dir / "a.csv", "Vehicle_ID,Frame_Number,Latitude,Longitude\n1,0,37.5,126.6\n1,1,37.5000001,126.6\n2,1,,\n");
+  io::write_file_atomic(dir / "a.csv",
+                        "Vehicle_ID,Frame_Number,Latitude,Longitude\n1,0,37.5,126.6\n1,1,37.5000001,126.6\n2,1,,\n");
   const auto in = exports::read_dataset_input(dir / "a.csv");
   CHECK(in.table.size() == 3);
   CHECK(in.has(exports::Col::latitude));
@@ -39,14 +39,18 @@ TEST_CASE("exports: the dataset reader keeps the columns it found and refuses na
     CHECK(std::string(e.what()).find("a.csv") != std::string::npos);
   }
   const auto m = traffic::dataset_motion(in.table);
-  CHECK_THROWS_WITH_AS((void)exports::write_sumo_fcd(in, m, dir / "x.xml", {}, {}), doctest::Contains("Local_X"), Error);
-  CHECK_THROWS_WITH_AS((void)exports::write_kepler_trips(in, dir / "k.json", {}, {}), doctest::Contains("Timestamp"), Error);
+  CHECK_THROWS_WITH_AS((void)exports::write_sumo_fcd(in, m, dir / "x.xml", {}, {}), doctest::Contains("Local_X"),
+                       Error);
+  CHECK_THROWS_WITH_AS((void)exports::write_kepler_trips(in, dir / "k.json", {}, {}), doctest::Contains("Timestamp"),
+                       Error);
   const auto rel = traffic::lane_relations(in.table, m);
-  CHECK_THROWS_WITH_AS((void)exports::write_levelx(in, m, rel, dir / "lx", {}, {}), doctest::Contains("Local_X"), Error);
+  CHECK_THROWS_WITH_AS((void)exports::write_levelx(in, m, rel, dir / "lx", {}, {}), doctest::Contains("Local_X"),
+                       Error);
   CHECK_FALSE(std::filesystem::exists(dir / "x.xml"));
   // a bad number names file, line and column
   io::write_file_atomic(dir / "b.csv", "Vehicle_ID,Frame_Number,Latitude\n1,0,north\n");
-  CHECK_THROWS_WITH_AS((void)exports::read_dataset_input(dir / "b.csv"), doctest::Contains("b.csv:2: field 'Latitude'"), Error);
+  CHECK_THROWS_WITH_AS((void)exports::read_dataset_input(dir / "b.csv"), doctest::Contains("b.csv:2: field 'Latitude'"),
+                       Error);
   io::write_file_atomic(dir / "c.csv", "Frame_Number,Latitude\n0,1\n");
   CHECK_THROWS_WITH_AS((void)exports::read_dataset_input(dir / "c.csv"), doctest::Contains("Vehicle_ID"), Error);
 }
@@ -61,7 +65,8 @@ TEST_CASE("exports: timestamps become Unix milliseconds and frames the log lacks
   CHECK(exports::days_from_civil(1970, 1, 1) == 0);
   test::TempDir dir;
   io::write_file_atomic(dir / "t.csv",
-                        "Vehicle_ID,Timestamp,Frame_Number\n1,2022-10-07 17:52:13.500,0\n1,0000-00-00 00:00:00.000,30\n1,2022-10-07 17:52:15.500,60\n");
+                        "Vehicle_ID,Timestamp,Frame_Number\n1,2022-10-07 17:52:13.500,0\n1,0000-00-00 "
+                        "00:00:00.000,30\n1,2022-10-07 17:52:15.500,60\n");
   const auto ms = exports::row_unix_ms(exports::read_dataset_input(dir / "t.csv"), 30.0, 0);
   CHECK(ms[0] == 1665165133500);
   CHECK(ms[1] == 1665165134500);  // nearest dated frame (0 or 60) + 30 frames / 30 fps
@@ -83,7 +88,8 @@ TEST_CASE("exports: kepler.gl trips of the geo-trax sample agree with the CSV (j
   agree(dir, "kepler '" + (dir / "trips.geojson").string() + "' '" + csv.string() + "' time=unix_ms utc_offset_h=9");
   const std::string cfg = file_text(o.config);
   CHECK(cfg.find("\"type\": \"trip\"") != std::string::npos);
-  CHECK(sh("/usr/bin/python3 -c 'import json,sys; json.load(open(sys.argv[1]))' '" + o.config.string() + "'", dir / "j.log") == 0);
+  CHECK(sh("/usr/bin/python3 -c 'import json,sys; json.load(open(sys.argv[1]))' '" + o.config.string() + "'",
+           dir / "j.log") == 0);
   // seconds from frame 0 instead
   o.time = exports::KeplerOptions::Time::seconds;
   o.config.clear();
@@ -111,9 +117,10 @@ TEST_CASE("exports: SUMO FCD of the geo-trax sample is read by sumolib and conve
   CHECK(xml.find("type=\"passenger\"") != std::string::npos);
   // SUMO's own converter reads it and writes other formats
   const auto log = dir / "trace.log";
-  const int rc = sh("/usr/bin/python3 /usr/share/sumo/tools/traceExporter.py --fcd-input '" + (dir / "fcd.xml").string() +
-                        "' --gpsdat-output '" + (dir / "gps.dat").string() + "' --ipg-output '" + (dir / "out.ipg").string() + "'",
-                    log);
+  const int rc =
+      sh("/usr/bin/python3 /usr/share/sumo/tools/traceExporter.py --fcd-input '" + (dir / "fcd.xml").string() +
+             "' --gpsdat-output '" + (dir / "gps.dat").string() + "' --ipg-output '" + (dir / "out.ipg").string() + "'",
+         log);
   INFO(file_text(log));
   REQUIRE(rc == 0);
   // gpsdat: one line per vehicle state
@@ -160,7 +167,10 @@ TEST_CASE("exports: MOTChallenge tracks from the geo-trax track file") {
   const auto rep = exports::write_mot_from_tracks(t, dir / "mot.txt");
   CHECK(rep.written == t.size());
   agree(dir, "mot '" + (dir / "mot.txt").string() + "' '" + txt.string() + "'");
-  if (python_has("motmetrics")) CHECK(sh("/usr/bin/python3 -c 'import motmetrics as mm,sys; mm.io.loadtxt(sys.argv[1])' '" + (dir / "mot.txt").string() + "'", dir / "mm.log") == 0);
+  if (python_has("motmetrics"))
+    CHECK(sh("/usr/bin/python3 -c 'import motmetrics as mm,sys; mm.io.loadtxt(sys.argv[1])' '" +
+                 (dir / "mot.txt").string() + "'",
+             dir / "mm.log") == 0);
 }
 
 TEST_CASE("exports: an export that fails leaves the old file in place") {

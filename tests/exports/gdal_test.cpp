@@ -13,16 +13,17 @@
 
 using namespace geotrack;
 using test::agree;
+using test::file_text;
 using test::kSample;
 using test::provenance;
 using test::sh;
-using test::file_text;
 
 namespace {
 bool have_gdal_programs() { return std::system("ogrinfo --version > /dev/null 2>&1") == 0; }
 
 /// `ogrinfo -ro -so [opts] FILE [layer]` (`layer` "-al" for all layers).
-std::string ogrinfo(const test::TempDir& dir, const std::filesystem::path& file, const std::string& layer, const std::string& opts = "") {
+std::string ogrinfo(const test::TempDir& dir, const std::filesystem::path& file, const std::string& layer,
+                    const std::string& opts = "") {
   const auto log = dir / "ogrinfo.log";
   const int rc = sh("ogrinfo -ro -so " + opts + " '" + file.string() + "' " + layer, log);
   const std::string out = file_text(log);
@@ -31,14 +32,15 @@ std::string ogrinfo(const test::TempDir& dir, const std::filesystem::path& file,
   return out;
 }
 /// ogr2ogr a layer to CSV (x, y columns or WKT) and compare it with the dataset CSV.
-void round_trip(const test::TempDir& dir, const std::filesystem::path& file, const std::string& layer, const std::filesystem::path& csv,
-                const std::string& crs = "wgs84") {
+void round_trip(const test::TempDir& dir, const std::filesystem::path& file, const std::string& layer,
+                const std::filesystem::path& csv, const std::string& crs = "wgs84") {
   const auto out = dir / (layer + "_rt.csv");
   std::filesystem::remove(out);
   const bool pts = layer == "points";
-  const int rc = sh("ogr2ogr -f CSV '" + out.string() + "' '" + file.string() + "' " + (file.extension() == ".gpkg" ? layer : "") +
-                        (pts ? " -lco GEOMETRY=AS_XY" : " -lco GEOMETRY=AS_WKT"),
-                    dir / "ogr2ogr.log");
+  const int rc =
+      sh("ogr2ogr -f CSV '" + out.string() + "' '" + file.string() + "' " + (file.extension() == ".gpkg" ? layer : "") +
+             (pts ? " -lco GEOMETRY=AS_XY" : " -lco GEOMETRY=AS_WKT"),
+         dir / "ogr2ogr.log");
   INFO(file_text(dir / "ogr2ogr.log"));
   REQUIRE(rc == 0);
   agree(dir, std::string(pts ? "ogrcsv" : "ogrtraj") + " '" + out.string() + "' '" + csv.string() + "' crs=" + crs);
@@ -99,8 +101,11 @@ TEST_CASE("gis: the local CRS on request (EPSG:5186) and the refusals") {
   round_trip(dir, dir / "local.gpkg", "points", csv, "local");
   // a tmerc CRS given as a PROJ string
   o.local_srs = exports::proj_string(geo::epsg5186());
-  (void)exports::write_gis(in, m, dir / "tm.fgb", {.format = exports::GisOptions::Format::flatgeobuf, .trajectories = false,
-                                                    .local_crs = true, .local_srs = o.local_srs},
+  (void)exports::write_gis(in, m, dir / "tm.fgb",
+                           {.format = exports::GisOptions::Format::flatgeobuf,
+                            .trajectories = false,
+                            .local_crs = true,
+                            .local_srs = o.local_srs},
                            provenance(csv));
   CHECK(ogrinfo(dir, dir / "tm.fgb", "-al").find("METHOD[\"Transverse Mercator\"") != std::string::npos);
   // GeoJSON is WGS84 only; a missing column is named
@@ -109,8 +114,8 @@ TEST_CASE("gis: the local CRS on request (EPSG:5186) and the refusals") {
   test::TempDir d2;
   io::write_file_atomic(d2 / "a.csv", "Vehicle_ID,Frame_Number,Latitude\n1,0,37\n");
   const auto bad = exports::read_dataset_input(d2 / "a.csv");
-  CHECK_THROWS_WITH_AS((void)exports::write_gis(bad, traffic::dataset_motion(bad.table), d2 / "a.gpkg", {}, {}), doctest::Contains("Longitude"),
-                       Error);
+  CHECK_THROWS_WITH_AS((void)exports::write_gis(bad, traffic::dataset_motion(bad.table), d2 / "a.gpkg", {}, {}),
+                       doctest::Contains("Longitude"), Error);
   CHECK_FALSE(std::filesystem::exists(d2 / "a.gpkg"));
 }
 
@@ -128,7 +133,8 @@ TEST_CASE("gis: GeoJSON (RFC 7946) and FlatGeobuf write one file per layer that 
     const bool gj = fmt == exports::GisOptions::Format::geojson;
     const auto out = dir / (gj ? "U.geojson" : "U.fgb");
     const auto rep = exports::write_gis(in, m, out, {.format = fmt}, provenance(csv));
-    const auto pts = dir / (gj ? "U_points.geojson" : "U_points.fgb"), traj = dir / (gj ? "U_trajectories.geojson" : "U_trajectories.fgb");
+    const auto pts = dir / (gj ? "U_points.geojson" : "U_points.fgb"),
+               traj = dir / (gj ? "U_trajectories.geojson" : "U_trajectories.fgb");
     REQUIRE(std::filesystem::exists(pts));
     REQUIRE(std::filesystem::exists(traj));
     CHECK(ogrinfo(dir, pts, "-al").find("Point") != std::string::npos);

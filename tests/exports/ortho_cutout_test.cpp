@@ -19,7 +19,9 @@ using test::file_text;
 using test::sh;
 
 namespace {
-bool have_gdal_programs() { return std::system("gdalinfo --version > /dev/null 2>&1 && gdal_translate --version > /dev/null 2>&1") == 0; }
+bool have_gdal_programs() {
+  return std::system("gdalinfo --version > /dev/null 2>&1 && gdal_translate --version > /dev/null 2>&1") == 0;
+}
 
 nlohmann::json gdalinfo(const test::TempDir& dir, const std::filesystem::path& f) {
   const auto log = dir / "gdalinfo.json";
@@ -34,10 +36,12 @@ std::array<double, 2> at(const std::array<double, 6>& g, double px, double py) {
 
 std::vector<unsigned char> read_window(const std::filesystem::path& f, int x0, int y0, int w, int h) {
   GDALAllRegister();
-  std::unique_ptr<GDALDataset, exports::detail::GdalDatasetCloser> d(static_cast<GDALDataset*>(GDALOpen(f.string().c_str(), GA_ReadOnly)));
+  std::unique_ptr<GDALDataset, exports::detail::GdalDatasetCloser> d(
+      static_cast<GDALDataset*>(GDALOpen(f.string().c_str(), GA_ReadOnly)));
   REQUIRE(d);
   std::vector<unsigned char> v(static_cast<std::size_t>(w * h * d->GetRasterCount()));
-  REQUIRE(d->RasterIO(GF_Read, x0, y0, w, h, v.data(), w, h, GDT_Byte, d->GetRasterCount(), nullptr, 0, 0, 0, nullptr) == CE_None);
+  REQUIRE(d->RasterIO(GF_Read, x0, y0, w, h, v.data(), w, h, GDT_Byte, d->GetRasterCount(), nullptr, 0, 0, 0,
+                      nullptr) == CE_None);
   return v;
 }
 
@@ -46,10 +50,14 @@ void check_corners(const test::TempDir& dir, const exports::Cutout& c, const std
   const auto j = gdalinfo(dir, c.file);
   CHECK(j["size"][0] == c.width);
   CHECK(j["size"][1] == c.height);
-  for (int k = 0; k < 6; ++k) CHECK(j["geoTransform"][k].get<double>() == doctest::Approx(c.geotransform[static_cast<std::size_t>(k)]).epsilon(1e-12));
+  for (int k = 0; k < 6; ++k)
+    CHECK(j["geoTransform"][k].get<double>() ==
+          doctest::Approx(c.geotransform[static_cast<std::size_t>(k)]).epsilon(1e-12));
   const auto ul = at(src_gt, c.x0, c.y0), lr = at(src_gt, c.x0 + c.width, c.y0 + c.height);
   // gdalinfo prints the corners to the millimetre: equal up to its rounding.
-  const auto mm = [](const nlohmann::json& v, double want) { return std::abs(v.get<double>() - want) <= 0.0005 + 1e-9; };
+  const auto mm = [](const nlohmann::json& v, double want) {
+    return std::abs(v.get<double>() - want) <= 0.0005 + 1e-9;
+  };
   CHECK(mm(j["cornerCoordinates"]["upperLeft"][0], ul[0]));
   CHECK(mm(j["cornerCoordinates"]["upperLeft"][1], ul[1]));
   CHECK(mm(j["cornerCoordinates"]["lowerRight"][0], lr[0]));
@@ -76,8 +84,8 @@ TEST_CASE("ortho cut-out: a Songdo scene in EPSG:5186 checked with gdalinfo") {
   const double ulx = e - 1900.3 * 0.1, uly = n + 1000.7 * 0.1;
   const auto src = dir / "songdo.tif";
   char cmd[1024];
-  std::snprintf(cmd, sizeof cmd, "gdal_translate -q -of GTiff -a_srs EPSG:5186 -a_ullr %.6f %.6f %.6f %.6f '%s' '%s'", ulx, uly,
-                ulx + 384.0, uly - 216.0, test::data_path("songdo-scenes/00003.jpg").c_str(), src.c_str());
+  std::snprintf(cmd, sizeof cmd, "gdal_translate -q -of GTiff -a_srs EPSG:5186 -a_ullr %.6f %.6f %.6f %.6f '%s' '%s'",
+                ulx, uly, ulx + 384.0, uly - 216.0, test::data_path("songdo-scenes/00003.jpg").c_str(), src.c_str());
   REQUIRE(sh(cmd, dir / "translate.log") == 0);
   const auto sj = gdalinfo(dir, src);
   std::array<double, 6> gt{};
@@ -140,8 +148,8 @@ TEST_CASE("ortho cut-out: a rotated geotransform is kept (geomatrix.tif)") {
   CHECK(c.centre_px == doctest::Approx(10.2).epsilon(1e-6));
   CHECK(c.centre_py == doctest::Approx(9.6).epsilon(1e-6));
   CHECK(c.width == 8);
-  CHECK(c.x0 == 6);  // round(10.2 - 4)
-  CHECK(c.y0 == 6);  // round(5.6)
+  CHECK(c.x0 == 6);                   // round(10.2 - 4)
+  CHECK(c.y0 == 6);                   // round(5.6)
   CHECK(c.geotransform[2] == gt[2]);  // the rotation terms are the source's
   CHECK(c.geotransform[4] == gt[4]);
   check_corners(dir, c, gt);

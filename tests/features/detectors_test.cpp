@@ -19,7 +19,8 @@ cv::Mat texture(int w, int h) {
   rng.fill(img, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(img, img, {5, 5}, 1.5);
   for (int i = 0; i < 40; ++i)
-    cv::circle(img, {rng.uniform(0, w), rng.uniform(0, h)}, rng.uniform(4, 20), cv::Scalar(rng.uniform(0, 256)), cv::FILLED);
+    cv::circle(img, {rng.uniform(0, w), rng.uniform(0, h)}, rng.uniform(4, 20), cv::Scalar(rng.uniform(0, 256)),
+               cv::FILLED);
   return img;
 }
 

@@ -65,7 +65,8 @@ cv::Mat synthetic(int w, int h, std::uint32_t seed) {
   rng.fill(img, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(img, img, {5, 5}, 1.2);
   for (int i = 0; i < w * h / 2000 + 5; ++i) {
-    cv::circle(img, {rng.uniform(0, w), rng.uniform(0, h)}, rng.uniform(3, 25), cv::Scalar(rng.uniform(0, 256)), cv::FILLED);
+    cv::circle(img, {rng.uniform(0, w), rng.uniform(0, h)}, rng.uniform(3, 25), cv::Scalar(rng.uniform(0, 256)),
+               cv::FILLED);
     cv::rectangle(img, cv::Rect(rng.uniform(0, w), rng.uniform(0, h), rng.uniform(2, 40), rng.uniform(2, 40)),
                   cv::Scalar(rng.uniform(0, 256)), cv::FILLED);
   }
@@ -77,8 +78,9 @@ cv::Mat soft_mask(cv::Size size, std::uint32_t seed) {
   cv::Mat m(size, CV_8UC1, cv::Scalar(255));
   cv::RNG rng(seed);
   for (int i = 0; i < 12; ++i)
-    cv::rectangle(m, cv::Rect(rng.uniform(0, size.width), rng.uniform(0, size.height), rng.uniform(5, 80), rng.uniform(5, 60)),
-                  cv::Scalar(0), cv::FILLED);
+    cv::rectangle(
+        m, cv::Rect(rng.uniform(0, size.width), rng.uniform(0, size.height), rng.uniform(5, 80), rng.uniform(5, 60)),
+        cv::Scalar(0), cv::FILLED);
   cv::resize(m, m, {}, 0.5, 0.5, cv::INTER_LINEAR);
   cv::resize(m, m, size, 0, 0, cv::INTER_LINEAR);
   return m;
@@ -143,7 +145,11 @@ TEST_CASE("orb: equal to cv::ORB on synthetic images of odd sizes with other opt
       CAPTURE(c.h);
       CAPTURE(c.levels);
       CAPTURE(to_string(path));
-      SimdOrb orb({.path = path, .scale_factor = c.scale, .levels = c.levels, .edge_threshold = c.edge, .fast_threshold = c.fast});
+      SimdOrb orb({.path = path,
+                   .scale_factor = c.scale,
+                   .levels = c.levels,
+                   .edge_threshold = c.edge,
+                   .fast_threshold = c.fast});
       check_equal(orb.detect_and_compute(img, mask, c.k), kp, desc);
       // A second call on the same object (reused buffers) gives the same result.
       check_equal(orb.detect_and_compute(img, mask, c.k), kp, desc);
@@ -156,7 +162,8 @@ TEST_CASE("orb: the pyramid resize equals cv::resize(INTER_LINEAR_EXACT) on ever
   for (int t = 0; t < 60; ++t) {
     const int sw = 2 + static_cast<int>(rng() % 700), sh = 2 + static_cast<int>(rng() % 90);
     const double f = 1.0 + static_cast<double>(rng() % 1500) / 1000.0;  // downscales by 1 to 2.5 ...
-    int dw = std::max(1, static_cast<int>(std::lround(sw / f))), dh = std::max(1, static_cast<int>(std::lround(sh / f)));
+    int dw = std::max(1, static_cast<int>(std::lround(sw / f))),
+        dh = std::max(1, static_cast<int>(std::lround(sh / f)));
     if (t % 7 == 0) dw = sw + 3;  // ... and upscales
     cv::Mat src(sh, sw, CV_8UC1);
     cv::randu(src, 0, 256);
@@ -194,8 +201,8 @@ TEST_CASE("orb: the smoothing equals cv::GaussianBlur(7 x 7 sigma 2) of a sub-ma
       CAPTURE(to_string(path));
       geotrack::features::detail::Gaussian7 g;
       cv::Mat out(h, w, CV_8UC1, cv::Scalar(0));
-      g.run({img.ptr(), static_cast<std::ptrdiff_t>(img.step[0]), w, h}, out.ptr(), static_cast<std::ptrdiff_t>(out.step[0]), 3,
-            w - 3, 3, h - 3, path);
+      g.run({img.ptr(), static_cast<std::ptrdiff_t>(img.step[0]), w, h}, out.ptr(),
+            static_cast<std::ptrdiff_t>(out.step[0]), 3, w - 3, 3, h - 3, path);
       const cv::Rect core(3, 3, w - 6, h - 6);
       CHECK(cv::norm(out(core), expected(core), cv::NORM_INF) == 0);
     }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-/// @file The shipped feature detectors satisfy features::FeatureDetector (the checks live here, not in the headers, so that a translation unit that
-/// includes a header does not instantiate the policies it does not use).
+/// @file The shipped feature detectors satisfy features::FeatureDetector (the checks live here, not in the headers, so
+/// that a translation unit that includes a header does not instantiate the policies it does not use).
 #include "geotrack/features.hpp"
 
 static_assert(geotrack::features::FeatureDetector<geotrack::features::Orb>);

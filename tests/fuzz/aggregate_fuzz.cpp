@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto parts = fuzz::split_parts(fuzz::as_text(data, size), 2);
   std::vector<io::AggregateInput> in;
   for (std::size_t i = 0; i < parts.size(); ++i)
-    in.push_back({fuzz::write_scratch("in_agg" + std::to_string(i) + ".csv", parts[i]), static_cast<std::int64_t>(i + 1)});
+    in.push_back(
+        {fuzz::write_scratch("in_agg" + std::to_string(i) + ".csv", parts[i]), static_cast<std::int64_t>(i + 1)});
   return fuzz::run(fuzz::scratch_dir().string(), [&] {
     const io::AggregateResult r = io::aggregate_csvs(in);
     GEOTRACK_FUZZ_CHECK(r.id_offsets.size() == in.size(), "");

@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     GEOTRACK_FUZZ_CHECK(s.hea.size() == eps.size(), "");
     (void)campaign::summary_csv({{1, r}}, eps);
     const campaign::Json j = campaign::to_json(r);
-    const auto back = fuzz::must_parse("written back", [&] { return campaign::combination_from_json(campaign::Json::parse(j.dump()), "w.json"); });
+    const auto back = fuzz::must_parse(
+        "written back", [&] { return campaign::combination_from_json(campaign::Json::parse(j.dump()), "w.json"); });
     GEOTRACK_FUZZ_CHECK(back.scenes.size() == r.scenes.size() && back.dropped == r.dropped, "");
     for (std::size_t i = 0; i < r.scenes.size(); ++i)
       GEOTRACK_FUZZ_CHECK(back.scenes[i].name == r.scenes[i].name && back.scenes[i].size() == r.scenes[i].size(), "");

@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       GEOTRACK_FUZZ_CHECK(c.trials >= 1 && c.reg.max_features >= 1 && c.reg.ransac_max_iter >= 1, "");
       GEOTRACK_FUZZ_CHECK(c.reg.downsample_ratio > 0 && c.reg.downsample_ratio <= 1, "");
       GEOTRACK_FUZZ_CHECK(c.reg.filter_ratio > 0 && c.reg.filter_ratio <= 1, "");
-      GEOTRACK_FUZZ_CHECK(c.reg.ransac_confidence > 0 && c.reg.ransac_confidence < 1 && c.reg.ransac_epipolar_threshold > 0, "");
+      GEOTRACK_FUZZ_CHECK(
+          c.reg.ransac_confidence > 0 && c.reg.ransac_confidence < 1 && c.reg.ransac_epipolar_threshold > 0, "");
       (void)c.params.dump();
     }
   });

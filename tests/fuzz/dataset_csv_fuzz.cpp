@@ -11,9 +11,12 @@ namespace {
 void check_same(const geotrack::traffic::DatasetTable& a, const geotrack::traffic::DatasetTable& b) {
   using geotrack::fuzz::same;
   GEOTRACK_FUZZ_CHECK(a.size() == b.size(), "");
-  GEOTRACK_FUZZ_CHECK(a.has_timestamp == b.has_timestamp && a.has_road == b.has_road && a.has_interpolated == b.has_interpolated, "");
-  GEOTRACK_FUZZ_CHECK(same(a.vehicle_id, b.vehicle_id) && same(a.frame, b.frame) && same(a.vehicle_class, b.vehicle_class), "");
-  GEOTRACK_FUZZ_CHECK(same(a.timestamp, b.timestamp) && same(a.road_section, b.road_section) && same(a.lane, b.lane), "");
+  GEOTRACK_FUZZ_CHECK(
+      a.has_timestamp == b.has_timestamp && a.has_road == b.has_road && a.has_interpolated == b.has_interpolated, "");
+  GEOTRACK_FUZZ_CHECK(
+      same(a.vehicle_id, b.vehicle_id) && same(a.frame, b.frame) && same(a.vehicle_class, b.vehicle_class), "");
+  GEOTRACK_FUZZ_CHECK(same(a.timestamp, b.timestamp) && same(a.road_section, b.road_section) && same(a.lane, b.lane),
+                      "");
   GEOTRACK_FUZZ_CHECK(same(a.visibility, b.visibility) && same(a.interpolated, b.interpolated), "");
   GEOTRACK_FUZZ_CHECK(same(a.ortho_x, b.ortho_x) && same(a.ortho_y, b.ortho_y) && same(a.local_x, b.local_x), "");
   GEOTRACK_FUZZ_CHECK(same(a.local_y, b.local_y) && same(a.latitude, b.latitude) && same(a.longitude, b.longitude), "");

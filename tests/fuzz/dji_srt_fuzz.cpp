@@ -22,8 +22,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const io::FlightLog back = fuzz::must_parse("srt2csv output read back", [&] { return io::read_flight_log(csv); });
     GEOTRACK_FUZZ_CHECK(back.size() == log.size(), "");
     for (std::size_t i = 0; i < log.size(); ++i) {
-      GEOTRACK_FUZZ_CHECK(back[i].frame == log[i].frame && back[i].timestamp == log[i].timestamp, "row " + std::to_string(i));
-      GEOTRACK_FUZZ_CHECK(same_opt(back[i].latitude, log[i].latitude) && same_opt(back[i].longitude, log[i].longitude) &&
+      GEOTRACK_FUZZ_CHECK(back[i].frame == log[i].frame && back[i].timestamp == log[i].timestamp,
+                          "row " + std::to_string(i));
+      GEOTRACK_FUZZ_CHECK(same_opt(back[i].latitude, log[i].latitude) &&
+                              same_opt(back[i].longitude, log[i].longitude) &&
                               same_opt(back[i].rel_alt, log[i].rel_alt) && same_opt(back[i].iso, log[i].iso),
                           "row " + std::to_string(i));
     }
@@ -32,9 +34,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const io::FlightLog again = fuzz::must_parse("SRT written back", [&] { return io::read_dji_srt(srt); });
     GEOTRACK_FUZZ_CHECK(again.size() == log.size(), std::to_string(again.size()) + " vs " + std::to_string(log.size()));
     for (std::size_t i = 0; i < log.size(); ++i) {
-      GEOTRACK_FUZZ_CHECK(again[i].frame == log[i].frame && again[i].timestamp == log[i].timestamp, "row " + std::to_string(i));
-      GEOTRACK_FUZZ_CHECK(same_opt(again[i].latitude, log[i].latitude) && same_opt(again[i].longitude, log[i].longitude) &&
-                              same_opt(again[i].fnum, log[i].fnum) && same_opt(again[i].ev, log[i].ev),
+      GEOTRACK_FUZZ_CHECK(again[i].frame == log[i].frame && again[i].timestamp == log[i].timestamp,
+                          "row " + std::to_string(i));
+      GEOTRACK_FUZZ_CHECK(same_opt(again[i].latitude, log[i].latitude) &&
+                              same_opt(again[i].longitude, log[i].longitude) && same_opt(again[i].fnum, log[i].fnum) &&
+                              same_opt(again[i].ev, log[i].ev),
                           "row " + std::to_string(i));
     }
   });

@@ -14,12 +14,15 @@ void check_same(const geotrack::io::FlightLog& a, const geotrack::io::FlightLog&
   GEOTRACK_FUZZ_CHECK(a.size() == b.size(), "");
   for (std::size_t i = 0; i < a.size(); ++i) {
     const auto &x = a[i], &y = b[i];
-    GEOTRACK_FUZZ_CHECK(x.frame == y.frame && x.timestamp == y.timestamp && x.shutter == y.shutter && x.color_md == y.color_md,
-                        "row " + std::to_string(i));
-    GEOTRACK_FUZZ_CHECK(same_opt(x.iso, y.iso) && same_opt(x.fnum, y.fnum) && same_opt(x.ev, y.ev) && same_opt(x.ct, y.ct),
-                        "row " + std::to_string(i));
+    GEOTRACK_FUZZ_CHECK(
+        x.frame == y.frame && x.timestamp == y.timestamp && x.shutter == y.shutter && x.color_md == y.color_md,
+        "row " + std::to_string(i));
+    GEOTRACK_FUZZ_CHECK(
+        same_opt(x.iso, y.iso) && same_opt(x.fnum, y.fnum) && same_opt(x.ev, y.ev) && same_opt(x.ct, y.ct),
+        "row " + std::to_string(i));
     GEOTRACK_FUZZ_CHECK(same_opt(x.focal_len, y.focal_len) && same_opt(x.latitude, y.latitude) &&
-                            same_opt(x.longitude, y.longitude) && same_opt(x.rel_alt, y.rel_alt) && same_opt(x.abs_alt, y.abs_alt),
+                            same_opt(x.longitude, y.longitude) && same_opt(x.rel_alt, y.rel_alt) &&
+                            same_opt(x.abs_alt, y.abs_alt),
                         "row " + std::to_string(i));
   }
 }
@@ -37,6 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)io::frame_timestamps(log);
     (void)io::interpolate_timestamps(log, 30000.0 / 1001.0);
     io::write_flight_log(out, log);
-    check_same(log, fuzz::must_parse("written back after filling timestamps", [&] { return io::read_flight_log(out); }));
+    check_same(log,
+               fuzz::must_parse("written back after filling timestamps", [&] { return io::read_flight_log(out); }));
   });
 }

@@ -33,8 +33,10 @@ namespace geotrack::fuzz {
 [[nodiscard]] inline const std::filesystem::path& scratch_dir() {
   static const std::filesystem::path dir = [] {
     std::filesystem::path base = "/tmp";
-    if (const char* t = std::getenv("TMPDIR"); t && *t) base = t;
-    else if (std::filesystem::is_directory("/dev/shm")) base = "/dev/shm";
+    if (const char* t = std::getenv("TMPDIR"); t && *t)
+      base = t;
+    else if (std::filesystem::is_directory("/dev/shm"))
+      base = "/dev/shm";
     auto d = base / ("geotrack-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     std::atexit([] {
@@ -127,7 +129,7 @@ auto must_parse(const char* what, F&& f) -> decltype(f()) {
 }  // namespace geotrack::fuzz
 
 /// Checks an invariant of a harness; aborts (a finding) with the condition's text when it fails.
-#define GEOTRACK_FUZZ_CHECK(cond, detail)                                  \
-  do {                                                                     \
+#define GEOTRACK_FUZZ_CHECK(cond, detail)                                   \
+  do {                                                                      \
     if (!(cond)) ::geotrack::fuzz::fail(__FILE__, __LINE__, #cond, detail); \
   } while (0)

@@ -25,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     io::write_homography_cache(out, *c);
     const auto back = fuzz::must_parse("cache written back", [&] { return io::read_homography_cache(out); });
     GEOTRACK_FUZZ_CHECK(back && back->key == c->key && back->stats == c->stats, "");
-    for (int i = 0; i < 9; ++i) GEOTRACK_FUZZ_CHECK(fuzz::same(c->matrix(i / 3, i % 3), back->matrix(i / 3, i % 3), true), "");
+    for (int i = 0; i < 9; ++i)
+      GEOTRACK_FUZZ_CHECK(fuzz::same(c->matrix(i / 3, i % 3), back->matrix(i / 3, i % 3), true), "");
   });
   return 0;
 }

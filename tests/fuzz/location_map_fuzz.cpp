@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   return fuzz::run(path.string(), [&] {
     const auto locs = cli::read_location_map(path);
     for (const auto& l : locs)
-      GEOTRACK_FUZZ_CHECK(std::isfinite(l.lat_deg) && std::isfinite(l.lon_deg), "a non-finite location was accepted: " + l.label);
+      GEOTRACK_FUZZ_CHECK(std::isfinite(l.lat_deg) && std::isfinite(l.lon_deg),
+                          "a non-finite location was accepted: " + l.label);
     const auto* n = wrangling::nearest_location(locs, 37.39, 126.66);
     GEOTRACK_FUZZ_CHECK((n == nullptr) == locs.empty(), "no nearest location among " + std::to_string(locs.size()));
   });

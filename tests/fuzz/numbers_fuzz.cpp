@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const SourceLocation where{"f.txt", 1, "x"};
   auto reference = [&](double& out) {
     const std::string t(io::trim(s));
-    if (t.find_first_of("xXpP") != std::string::npos || t.find('\0') != std::string::npos) return false;  // strtod's hex floats
+    if (t.find_first_of("xXpP") != std::string::npos || t.find('\0') != std::string::npos)
+      return false;  // strtod's hex floats
     char* end = nullptr;
     out = std::strtod(t.c_str(), &end);
     return !t.empty() && end == t.c_str() + t.size();

@@ -23,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t nl = s.find('\n');
   fuzz::run("", [&] {
     registration::RegistrationConfig c;
-    registration::set_config_value(c, s.substr(0, nl), nl == std::string_view::npos ? std::string_view{} : s.substr(nl + 1));
+    registration::set_config_value(c, s.substr(0, nl),
+                                   nl == std::string_view::npos ? std::string_view{} : s.substr(nl + 1));
     registration::validate(c);
   });
   return 0;

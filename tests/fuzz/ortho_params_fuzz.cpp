@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::run(path.string(), [&] {
     const Vec2 c = io::read_ortho_center(path);
     GEOTRACK_FUZZ_CHECK(c.allFinite(), "a non-finite centre was accepted");
-    const auto a = geo::affine_from_center(affine.value_or(geo::OrthoAffine{126.6, 37.4, 1e-6, -1e-6, 0, 0}), c, 15000, 7500);
+    const auto a =
+        geo::affine_from_center(affine.value_or(geo::OrthoAffine{126.6, 37.4, 1e-6, -1e-6, 0, 0}), c, 15000, 7500);
     (void)a.lat_lon({100, 200});
   });
   return 0;

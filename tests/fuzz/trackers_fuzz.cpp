@@ -16,9 +16,19 @@ namespace {
 using namespace geotrack;
 
 double value(FuzzedDataProvider& p, double lo, double hi) {
-  static constexpr double kSpecial[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                                        -std::numeric_limits<double>::infinity(), 0.0, -1.0, 1e-300, 1e300, -1e300, 3.5e38,
-                                        1e38, 1e15, -1e15, std::numeric_limits<double>::denorm_min()};
+  static constexpr double kSpecial[] = {std::numeric_limits<double>::quiet_NaN(),
+                                        std::numeric_limits<double>::infinity(),
+                                        -std::numeric_limits<double>::infinity(),
+                                        0.0,
+                                        -1.0,
+                                        1e-300,
+                                        1e300,
+                                        -1e300,
+                                        3.5e38,
+                                        1e38,
+                                        1e15,
+                                        -1e15,
+                                        std::numeric_limits<double>::denorm_min()};
   const unsigned k = p.ConsumeIntegralInRange<unsigned>(0, 15);
   if (k < std::size(kSpecial)) return kSpecial[k];
   return p.ConsumeFloatingPointInRange<double>(lo, hi);
@@ -47,8 +57,9 @@ void check_frame(std::span<const tracking::TrackOutput> out, std::size_t n_dets,
   for (const auto& o : out) {
     GEOTRACK_FUZZ_CHECK(o.id >= 1 && o.id < tracker.next_id(), std::to_string(o.id));
     GEOTRACK_FUZZ_CHECK(ids.insert(o.id).second, "ID " + std::to_string(o.id) + " output twice in one frame");
-    GEOTRACK_FUZZ_CHECK(std::isfinite(o.box.cx) && std::isfinite(o.box.cy) && std::isfinite(o.box.w) && std::isfinite(o.box.h),
-                        "non-finite output box of ID " + std::to_string(o.id));
+    GEOTRACK_FUZZ_CHECK(
+        std::isfinite(o.box.cx) && std::isfinite(o.box.cy) && std::isfinite(o.box.w) && std::isfinite(o.box.h),
+        "non-finite output box of ID " + std::to_string(o.id));
     GEOTRACK_FUZZ_CHECK(std::isfinite(o.score), "non-finite output score");
     GEOTRACK_FUZZ_CHECK(o.det_index < n_dets, "");
   }

@@ -33,9 +33,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                             format_g(h(i / 3, i % 3), 17) + " vs " + format_g(it->second(i / 3, i % 3), 17));
       for (const Box& b : {Box{1920, 1080, 3840, 2160}, Box{10, 10, 4, 3}, Box{3000, 2000, 90, 40}}) {
         const MappedBox m = map_box(h, b);
-        if (m) GEOTRACK_FUZZ_CHECK(std::isfinite(m.box.cx) && std::isfinite(m.box.cy) && std::isfinite(m.box.w) &&
-                                       std::isfinite(m.box.h) && m.box.w >= 0 && m.box.h >= 0,
-                                   "map_box returned ok with a non-finite box");
+        if (m)
+          GEOTRACK_FUZZ_CHECK(std::isfinite(m.box.cx) && std::isfinite(m.box.cy) && std::isfinite(m.box.w) &&
+                                  std::isfinite(m.box.h) && m.box.w >= 0 && m.box.h >= 0,
+                              "map_box returned ok with a non-finite box");
       }
     }
   });

@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       GEOTRACK_FUZZ_CHECK(k >= 0 && back.count(k), std::to_string(k));
       for (int i = 0; i < 6; ++i) {
         const double x = a(i / 3, i % 3), y = back.at(k)(i / 3, i % 3);
-        GEOTRACK_FUZZ_CHECK(fuzz::same(x, y) || std::abs(x - y) <= 1e-8 * std::abs(x), format_g(x, 17) + " vs " + format_g(y, 17));
+        GEOTRACK_FUZZ_CHECK(fuzz::same(x, y) || std::abs(x - y) <= 1e-8 * std::abs(x),
+                            format_g(x, 17) + " vs " + format_g(y, 17));
       }
     }
   });

@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::ofstream o(again, std::ios::binary);
       o << printed;
     }
-    const cli::PipelineConfig c2 = fuzz::must_parse("printed configuration", [&] { return cli::load_pipeline_config(again); });
+    const cli::PipelineConfig c2 =
+        fuzz::must_parse("printed configuration", [&] { return cli::load_pipeline_config(again); });
     GEOTRACK_FUZZ_CHECK(cli::to_yaml(c2) == printed, printed + "\n-- printed again --\n" + cli::to_yaml(c2));
   });
 }

@@ -44,7 +44,8 @@ TEST_CASE("EPSG:5186 equals the PROJ and GeographicLib test vectors to 1 mm") {
 TEST_CASE("The fast series equals GeographicLib's Forward to 1e-8 m") {
   Rng rng(11);
   double worst = 0;
-  for (const auto& crs : {geo::epsg5186(), geo::utm(31, true), geo::crs_from_name("tmerc:6378388,297,45,10,0.9996,100,200")}) {
+  for (const auto& crs :
+       {geo::epsg5186(), geo::utm(31, true), geo::crs_from_name("tmerc:6378388,297,45,10,0.9996,100,200")}) {
     const double lon0 = crs.options().lon0_deg;
     for (int i = 0; i < 5000; ++i) {
       const double lat = -88 + 176 * rng.uniform01(), lon = lon0 - 29 + 58 * rng.uniform01();
@@ -74,7 +75,11 @@ TEST_CASE("WGS84 to local and back round-trips over Songdo and far away") {
 
 TEST_CASE("UTM zones and a general transverse Mercator agree with cs2cs and TransverseMercatorProj") {
   // cs2cs -f %.6f EPSG:4326 EPSG:326zz / 327zz (PROJ 9.1.1)
-  struct V { int zone; bool north; double lat, lon, e, n; };
+  struct V {
+    int zone;
+    bool north;
+    double lat, lon, e, n;
+  };
   for (const V& v : {V{52, true, 37.39, 126.64, 291078.150909, 4140751.380541},
                      V{56, false, -33.8688, 151.2093, 334368.633648, 6250948.345385},
                      V{30, true, 51.4778, -0.0014, 708220.893119, 5707224.827113}}) {

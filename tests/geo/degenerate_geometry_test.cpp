@@ -78,7 +78,7 @@ TEST_CASE("degenerate geometry: points mapped to infinity are statuses and leave
   const traffic::UnlocatedRows u = traffic::drop_unlocated_rows(d);
   CHECK(u.status == Status::degenerate);
   CHECK(u.dropped == bad);
-  CHECK(bad >= 20);             // every row of vehicle 10
+  CHECK(bad >= 20);  // every row of vehicle 10
   CHECK(u.first_vehicle >= 1);
   CHECK(d.size() == 200 - bad);
   CHECK(d.size() > 0);

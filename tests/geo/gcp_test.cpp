@@ -86,13 +86,16 @@ TEST_CASE("gcp: too few or coincident or collinear points are statuses and not c
   CHECK(geo::fit_gcp(points_of(truth(), {Vec2(0, 0), Vec2(100, 100), Vec2(200, 200), Vec2(300, 300)})).status ==
         Status::degenerate);
   // a homography needs 4 points: forcing it on 3 is too few
-  CHECK(geo::fit_gcp(points_of(truth(), {Vec2(0, 0), Vec2(100, 10), Vec2(20, 300)}), {.model = geo::GcpModel::homography}).status ==
-        Status::too_few_matches);
+  CHECK(
+      geo::fit_gcp(points_of(truth(), {Vec2(0, 0), Vec2(100, 10), Vec2(20, 300)}), {.model = geo::GcpModel::homography})
+          .status == Status::too_few_matches);
 }
 
 TEST_CASE("gcp: residuals and leave-one-out errors and the fit's covariance against Monte Carlo") {
-  const std::vector<Vec2> px = {Vec2(200, 150), Vec2(3600, 180), Vec2(3650, 2000), Vec2(150, 2050), Vec2(1900, 1000), Vec2(1000, 1700)};
-  const geo::GcpOptions opt{.sigma_px = 1.0, .sigma_m = 0.05, .prior_dof = 1e9};  // the prior only: what Monte Carlo draws
+  const std::vector<Vec2> px = {Vec2(200, 150),  Vec2(3600, 180),  Vec2(3650, 2000),
+                                Vec2(150, 2050), Vec2(1900, 1000), Vec2(1000, 1700)};
+  const geo::GcpOptions opt{
+      .sigma_px = 1.0, .sigma_m = 0.05, .prior_dof = 1e9};  // the prior only: what Monte Carlo draws
   Rng rng(5);
   const Vec2 probe(2900, 600), probe_far(4500, 2600);  // inside, and extrapolated beyond the points
   Eigen::Matrix2d emp = Eigen::Matrix2d::Zero(), emp_far = Eigen::Matrix2d::Zero();
@@ -108,7 +111,8 @@ TEST_CASE("gcp: residuals and leave-one-out errors and the fit's covariance agai
     }
     const geo::GcpFit f = geo::fit_gcp(pts, opt);
     REQUIRE(f.status == Status::ok);
-    const Vec2 d = map(f.local_from_ref, probe) - map(truth(), probe), e = map(f.local_from_ref, probe_far) - map(truth(), probe_far);
+    const Vec2 d = map(f.local_from_ref, probe) - map(truth(), probe),
+               e = map(f.local_from_ref, probe_far) - map(truth(), probe_far);
     emp += d * d.transpose(), emp_far += e * e.transpose();
   }
   emp /= n, emp_far /= n;
@@ -128,13 +132,15 @@ TEST_CASE("gcp: residuals and leave-one-out errors and the fit's covariance agai
 }
 
 TEST_CASE("gcp: known distances fit a metres-per-pixel scale with residuals") {
-  const std::vector<geo::KnownDistance> d = {{Vec2(0, 0), Vec2(300, 400), 25.0}, {Vec2(1000, 1000), Vec2(1000, 1600), 30.0}};
+  const std::vector<geo::KnownDistance> d = {{Vec2(0, 0), Vec2(300, 400), 25.0},
+                                             {Vec2(1000, 1000), Vec2(1000, 1600), 30.0}};
   const geo::DistanceFit f = geo::fit_distances(d);
   REQUIRE(f.status == Status::ok);
   CHECK(f.m_per_px == doctest::Approx(0.05));
   CHECK(f.rms_m < 1e-9);
   CHECK(f.rel_sigma > 0);
-  CHECK(geo::fit_distances(std::vector<geo::KnownDistance>{{Vec2(1, 1), Vec2(1, 1), 3.0}}).status == Status::too_few_matches);
+  CHECK(geo::fit_distances(std::vector<geo::KnownDistance>{{Vec2(1, 1), Vec2(1, 1), 3.0}}).status ==
+        Status::too_few_matches);
   const geo::ScaleTier s = geo::scale_tier(f.m_per_px, 3840, 2160, f.rel_sigma);
   CHECK(s.georeferencer.frame() == geo::LocalFrame::image);
   const auto g = s.georeferencer.georeference(Vec2(1920 + 100, 1080 - 20));
@@ -147,7 +153,8 @@ TEST_CASE("gcp: known distances fit a metres-per-pixel scale with residuals") {
 
 TEST_CASE("gcp file: headers name the columns and errors name the line and column") {
   test::TempDir dir;
-  std::ofstream(dir / "ll.csv") << "# two points\nx_px,y_px,lon_deg,lat_deg\n100,200,126.66,37.39\n\n3000,1800,126.661,37.388\n";
+  std::ofstream(dir / "ll.csv")
+      << "# two points\nx_px,y_px,lon_deg,lat_deg\n100,200,126.66,37.39\n\n3000,1800,126.661,37.388\n";
   const auto ll = io::read_gcp_file(dir / "ll.csv");
   REQUIRE(ll.points.size() == 2);
   CHECK(ll.points[0].lonlat);

@@ -99,7 +99,9 @@ TEST_CASE("telemetry: nadir scale and yaw and tilt conventions") {
   CHECK_THROWS_AS((void)geo::telemetry_tier(bad, geo::epsg5186()), Error);
 }
 
-TEST_CASE("telemetry: with a yaw and a position the plane is the local CRS and latitude/longitude agree with a local tangent plane") {
+TEST_CASE(
+    "telemetry: with a yaw and a position the plane is the local CRS and latitude/longitude agree with a local tangent "
+    "plane") {
   geo::CameraPose p = nadir(146, 2664.4, 3840, 2160);
   p.lat_deg = 37.38892, p.lon_deg = 126.66295, p.yaw_deg = 35.0;
   const geo::TransverseMercatorCrs crs = geo::epsg5186();
@@ -125,7 +127,9 @@ TEST_CASE("telemetry: with a yaw and a position the plane is the local CRS and l
   CHECK(c.lat_deg == doctest::Approx(*p.lat_deg).epsilon(1e-11));
 }
 
-TEST_CASE("telemetry: without a yaw the local axes are the image's with latitude/longitude empty and the origin at the centre's ground point") {
+TEST_CASE(
+    "telemetry: without a yaw the local axes are the image's with latitude/longitude empty and the origin at the "
+    "centre's ground point") {
   geo::CameraPose p = nadir(120, 2000, 3840, 2160);
   p.lat_deg = 37.4, p.lon_deg = 126.6;
   const geo::TelemetryTier t = geo::telemetry_tier(p, geo::epsg5186());
@@ -199,7 +203,8 @@ TEST_CASE("telemetry: speeds on the geo-trax sample within 3 percent of the orth
   const TrackTable tracks = io::read_tracks(dir / "results-full/U_video_cut.txt");
   const geo::Chain chain(io::read_geo_transf(dir / "results-full/U_video_cut_geo_transf.txt"),
                          io::read_ortho_text(dir / "U_ortho_affine_refit.txt"));
-  const geo::TelemetryInputs in = geo::telemetry_inputs(io::read_flight_log(dir / "U_video_cut_flightlog.csv"), 0, 3840, 2160);
+  const geo::TelemetryInputs in =
+      geo::telemetry_inputs(io::read_flight_log(dir / "U_video_cut_flightlog.csv"), 0, 3840, 2160);
   const geo::TelemetryTier tele = geo::telemetry_tier(in.pose, geo::epsg5186());
   traffic::PostprocessOptions o;
   o.visibility = {3840, 2160, 4};

@@ -25,7 +25,8 @@ TEST_CASE("YOLO label folder: sizes per image and classes.txt skipped") {
   CHECK(a.boxes[1].score == 0.7);
   CHECK(set.images.at("b").boxes.empty());
   CHECK(set.box_count() == 2);
-  CHECK_THROWS_WITH_AS((void)io::read_yolo_folder(dir.path(), io::ImageSize{}), doctest::Contains("image size unknown"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_yolo_folder(dir.path(), io::ImageSize{}), doctest::Contains("image size unknown"),
+                       Error);
   CHECK_THROWS_AS((void)io::read_yolo_folder(dir / "missing", io::ImageSize{1, 1}), Error);
 }
 
@@ -86,13 +87,16 @@ TEST_CASE("Pascal VOC objects with scores entities comments and CDATA") {
 TEST_CASE("Pascal VOC errors name the file line and element") {
   test::TempDir dir;
   io::write_file_atomic(dir / "bad.xml", "<annotation>\n<object>\n<name>car</name>\n</objekt>\n</annotation>\n");
-  CHECK_THROWS_WITH_AS((void)io::read_voc_file(dir / "bad.xml"), doctest::Contains("bad.xml:4: end tag </objekt>"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_voc_file(dir / "bad.xml"), doctest::Contains("bad.xml:4: end tag </objekt>"),
+                       Error);
   io::write_file_atomic(dir / "nobox.xml", "<annotation>\n<object>\n<name>car</name>\n</object>\n</annotation>\n");
-  CHECK_THROWS_WITH_AS((void)io::read_voc_file(dir / "nobox.xml"), doctest::Contains("nobox.xml:2: field 'bndbox'"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_voc_file(dir / "nobox.xml"), doctest::Contains("nobox.xml:2: field 'bndbox'"),
+                       Error);
   io::write_file_atomic(dir / "num.xml",
                         "<annotation><object><name>car</name><bndbox>\n<xmin>1O</xmin><ymin>0</ymin><xmax>1</xmax>"
                         "<ymax>1</ymax></bndbox></object></annotation>");
-  CHECK_THROWS_WITH_AS((void)io::read_voc_file(dir / "num.xml"), doctest::Contains("num.xml:2: field 'xmin': not a number (value '1O')"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_voc_file(dir / "num.xml"),
+                       doctest::Contains("num.xml:2: field 'xmin': not a number (value '1O')"), Error);
   io::write_file_atomic(dir / "cls.xml",
                         "<annotation><object><name>tram</name><bndbox><xmin>0</xmin><ymin>0</ymin><xmax>1</xmax>"
                         "<ymax>1</ymax></bndbox></object></annotation>");
@@ -114,7 +118,8 @@ TEST_CASE("COCO data set and results array") {
     "annotations": [{"id": 1, "image_id": 7, "category_id": 1, "bbox": [10, 20, 40, 20], "iscrowd": 0},
                     {"id": 2, "image_id": 7, "category_id": 3, "bbox": [0, 0, 4, 4]},
                     {"id": 3, "image_id": 7, "category_id": 3, "bbox": [0, 0, 400, 400], "iscrowd": 1}]})");
-  io::write_file_atomic(dir / "pred.json", R"([{"image_id": 7, "category_id": 3, "bbox": [1, 1, 4, 4], "score": 0.6}])");
+  io::write_file_atomic(dir / "pred.json",
+                        R"([{"image_id": 7, "category_id": 3, "bbox": [1, 1, 4, 4], "score": 0.6}])");
   const auto gt = io::read_coco_dataset(dir / "gt.json");
   REQUIRE(gt.set.images.size() == 2);
   const auto& im = gt.set.images.at("00003");
@@ -133,13 +138,18 @@ TEST_CASE("COCO data set and results array") {
   CHECK(pred.images.at("00003").boxes[0].score == 0.6);
   CHECK(pred.images.at("00003").boxes[0].class_id == 3);
   CHECK(pred.images.at("empty").boxes.empty());
-  CHECK(io::read_coco_results(dir / "pred.json", zb, {.zero_based_categories = true}).images.at("00003").boxes[0].class_id == 1);
+  CHECK(io::read_coco_results(dir / "pred.json", zb, {.zero_based_categories = true})
+            .images.at("00003")
+            .boxes[0]
+            .class_id == 1);
 
   io::write_file_atomic(dir / "bad.json", R"([{"image_id": 8, "category_id": 3, "bbox": [1, 1, 4, 4], "score": 0.6}])");
-  CHECK_THROWS_WITH_AS((void)io::read_coco_results(dir / "bad.json", gt), doctest::Contains("field '[0].image_id'"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_coco_results(dir / "bad.json", gt), doctest::Contains("field '[0].image_id'"),
+                       Error);
   io::write_file_atomic(dir / "bad2.json", R"([{"image_id": 7, "category_id": 3, "bbox": [1, 1, 4], "score": 0.6}])");
   CHECK_THROWS_WITH_AS((void)io::read_coco_results(dir / "bad2.json", gt), doctest::Contains("[0].bbox"), Error);
   io::write_file_atomic(dir / "bad3.json", "{\"images\": [");
   CHECK_THROWS_WITH_AS((void)io::read_coco_dataset(dir / "bad3.json"), doctest::Contains("invalid JSON"), Error);
-  CHECK_THROWS_WITH_AS((void)io::read_coco_dataset(dir / "pred.json"), doctest::Contains("must be a JSON object"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_coco_dataset(dir / "pred.json"), doctest::Contains("must be a JSON object"),
+                       Error);
 }

@@ -22,8 +22,7 @@ TEST_CASE("vid_transf and geo_transf files round-trip and reject malformed rows"
   io::write_geo_transf(dir / "g.txt", h);
   CHECK(io::read_geo_transf(dir / "g.txt") == h);  // %.20g round-trips exactly
   io::write_file_atomic(dir / "bad.txt", "1,1,0,0,0,1,0,0,0\n");
-  CHECK_THROWS_WITH_AS((void)io::read_vid_transf(dir / "bad.txt"),
-                       doctest::Contains("bad.txt:1: expected 10"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_vid_transf(dir / "bad.txt"), doctest::Contains("bad.txt:1: expected 10"), Error);
   io::write_file_atomic(dir / "bad8.txt", "1,0,0,0,1,0,0,0\n");
   CHECK_THROWS_WITH_AS((void)io::read_geo_transf(dir / "bad8.txt"), doctest::Contains("found 8"), Error);
 }

@@ -32,7 +32,8 @@ TEST_CASE("flight log: camera columns round-trip through CSV and SRT and a log w
   }
   io::write_flight_log(dir / "plain.csv", log);
   const std::string plain = read_text(dir / "plain.csv");
-  CHECK(plain.substr(0, plain.find('\n')) == "frame,timestamp,iso,shutter,fnum,ev,ct,color_md,focal_len,latitude,longitude,rel_alt,abs_alt");
+  CHECK(plain.substr(0, plain.find('\n')) ==
+        "frame,timestamp,iso,shutter,fnum,ev,ct,color_md,focal_len,latitude,longitude,rel_alt,abs_alt");
   log[0].gb_yaw = -12.5, log[0].gb_pitch = -90.0, log[0].gb_roll = 0.0, log[0].camera = "mavic3";
   log[0].sensor_w_mm = 17.3, log[0].sensor_h_mm = 13.0;
   io::write_flight_log(dir / "cam.csv", log);
@@ -51,9 +52,10 @@ TEST_CASE("flight log: camera columns round-trip through CSV and SRT and a log w
   CHECK(*srt[0].gb_pitch == -90);
   CHECK(*srt[0].rel_alt == 125.5);
   CHECK_FALSE(srt[1].gb_yaw.has_value());
-  std::ofstream(dir / "m30.srt") << "1\n00:00:00,000 --> 00:00:00,033\n<font size=\"28\">FrameCnt: 1, DiffTime: 33ms\n"
-                                    "2023-05-01 10:00:00.000\n[latitude: 47.1] [longitude: 8.5] [rel_alt: 80.0 abs_alt: 500.0] "
-                                    "[gb_yaw: 171.3 gb_pitch: -89.9 gb_roll: 0.0] </font>\n";
+  std::ofstream(dir / "m30.srt")
+      << "1\n00:00:00,000 --> 00:00:00,033\n<font size=\"28\">FrameCnt: 1, DiffTime: 33ms\n"
+         "2023-05-01 10:00:00.000\n[latitude: 47.1] [longitude: 8.5] [rel_alt: 80.0 abs_alt: 500.0] "
+         "[gb_yaw: 171.3 gb_pitch: -89.9 gb_roll: 0.0] </font>\n";
   const auto m = io::read_dji_srt(dir / "m30.srt");
   REQUIRE(m.size() == 1);
   CHECK(*m[0].gb_yaw == doctest::Approx(171.3));

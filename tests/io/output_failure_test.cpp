@@ -30,14 +30,17 @@ namespace {
 /// Every writer of io/, each writing about 200 KB to `path`.
 std::vector<std::pair<std::string, std::function<void(const fs::path&)>>> writers() {
   TrackTable t;
-  for (int i = 0; i < 2000; ++i) t.push_back({i / 10, i % 10 + 1, Box{1.5 * i, 2.5, 40, 20}, Box{1.5 * i, 2.5, 40, 20}, 0, 0.9, 40, 20, false});
+  for (int i = 0; i < 2000; ++i)
+    t.push_back({i / 10, i % 10 + 1, Box{1.5 * i, 2.5, 40, 20}, Box{1.5 * i, 2.5, 40, 20}, 0, 0.9, 40, 20, false});
   traffic::DatasetTable d;
   d.resize(2000);
-  for (std::size_t i = 0; i < d.size(); ++i) d.vehicle_id[i] = static_cast<TrackId>(i), d.ortho_x[i] = 1234.5 + static_cast<double>(i);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    d.vehicle_id[i] = static_cast<TrackId>(i), d.ortho_x[i] = 1234.5 + static_cast<double>(i);
   io::FrameHomographies hs;
   for (FrameIndex k = 0; k < 1000; ++k) hs[k] = Homography::Identity() * 1.000001;
   io::FlightLog log(2000);
-  for (std::size_t i = 0; i < log.size(); ++i) log[i].frame = static_cast<FrameIndex>(i), log[i].timestamp = "2022-10-07 17:52:13.500";
+  for (std::size_t i = 0; i < log.size(); ++i)
+    log[i].frame = static_cast<FrameIndex>(i), log[i].timestamp = "2022-10-07 17:52:13.500";
   std::vector<io::MotTrackRow> mot(3000, io::MotTrackRow{0, 1, Box{10, 10, 5, 5}, 0.5, 0});
   Detections dets(3000, Detection{Box{100, 100, 10, 10}, 1, 0.5});
   std::map<FrameIndex, tracking::Affine2> warps;
@@ -108,14 +111,16 @@ TEST_CASE("output under failure: a file-size limit gives a clear error and no pa
   }
 }
 
-TEST_CASE("output under failure: a full file system gives a clear error and no partial file and keeps earlier outputs") {
+TEST_CASE(
+    "output under failure: a full file system gives a clear error and no partial file and keeps earlier outputs") {
   test::TempDir dir;
   const fs::path mnt = dir / "small-disk";
   fs::create_directories(mnt);
   if (::geteuid() != 0 || ::mount("geotrack-test", mnt.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, "size=64k") != 0) {
-    std::cout << "GEOTRACK-SKIPPED: cannot mount a small tmpfs here (needs root and CAP_SYS_ADMIN): the full-disk case is "
-                 "covered by the file-size limit case"
-              << std::endl;
+    std::cout
+        << "GEOTRACK-SKIPPED: cannot mount a small tmpfs here (needs root and CAP_SYS_ADMIN): the full-disk case is "
+           "covered by the file-size limit case"
+        << std::endl;
     return;
   }
   struct Unmount {

@@ -19,11 +19,11 @@ void write_with_header(const std::filesystem::path& path, std::string_view rows)
 
 TEST_CASE("registration log round-trips and names the file line and field of a bad row") {
   test::TempDir dir;
-  const io::RegistrationLog log{{0, "reference", 0, 0, "none"},
-                                {1, "ok", 812, 640, "none"},
-                                {2, "no_consensus", 9, 0, "last_good"}};
+  const io::RegistrationLog log{
+      {0, "reference", 0, 0, "none"}, {1, "ok", 812, 640, "none"}, {2, "no_consensus", 9, 0, "last_good"}};
   io::write_registration_log(dir / "v_registration.csv", log);
-  CHECK(io::read_file(dir / "v_registration.csv").rfind("frame,status,good_matches,inliers,fallback\n0,reference,0,0,none\n1,ok,812,640,none\n", 0) == 0);
+  CHECK(io::read_file(dir / "v_registration.csv")
+            .rfind("frame,status,good_matches,inliers,fallback\n0,reference,0,0,none\n1,ok,812,640,none\n", 0) == 0);
   const auto back = io::read_registration_log(dir / "v_registration.csv");
   REQUIRE(back.size() == 3);
   CHECK(back[1].frame == 1);
@@ -37,5 +37,6 @@ TEST_CASE("registration log round-trips and names the file line and field of a b
   write_with_header(dir / "neg.csv", "\n0,ok,-5,1,none\n");
   CHECK_THROWS_WITH_AS((void)io::read_registration_log(dir / "neg.csv"), doctest::Contains("good_matches"), Error);
   io::write_file_atomic(dir / "hdr.csv", "frame,status\n");
-  CHECK_THROWS_WITH_AS((void)io::read_registration_log(dir / "hdr.csv"), doctest::Contains("expected the header"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_registration_log(dir / "hdr.csv"), doctest::Contains("expected the header"),
+                       Error);
 }

@@ -72,7 +72,8 @@ TEST_CASE("AtomicWriter replaces the file only on commit") {
 TEST_CASE("Numbers: a second sign is rejected and out-of-range values saturate like Python's float()") {
   const SourceLocation where{"dets.txt", 2, "w"};
   // from_chars after a skipped '+' read "-3": "+-3" parsed as -3.
-  CHECK_THROWS_WITH_AS((void)io::parse_double("+-3", where), "dets.txt:2: field 'w': not a number (value '+-3')", Error);
+  CHECK_THROWS_WITH_AS((void)io::parse_double("+-3", where), "dets.txt:2: field 'w': not a number (value '+-3')",
+                       Error);
   CHECK_THROWS_AS((void)io::parse_double("++3", where), Error);
   CHECK_THROWS_AS((void)io::parse_int("+-3", where), Error);
   CHECK_THROWS_AS((void)io::parse_int("+", where), Error);
@@ -100,10 +101,11 @@ TEST_CASE("Numbers do not depend on the C locale") {
   test::TempDir dir;
   {
     std::ofstream def(dir / "comma.def");
-    def << "comment_char %\nescape_char /\nLC_NUMERIC\ndecimal_point \",\"\nthousands_sep \".\"\ngrouping 3;3\nEND LC_NUMERIC\n";
+    def << "comment_char %\nescape_char /\nLC_NUMERIC\ndecimal_point \",\"\nthousands_sep \".\"\ngrouping 3;3\nEND "
+           "LC_NUMERIC\n";
   }
-  const std::string cmd = "localedef -c -i '" + (dir / "comma.def").string() + "' -f UTF-8 '" + (dir / "xx_XX.UTF-8").string() +
-                          "' >/dev/null 2>&1";
+  const std::string cmd = "localedef -c -i '" + (dir / "comma.def").string() + "' -f UTF-8 '" +
+                          (dir / "xx_XX.UTF-8").string() + "' >/dev/null 2>&1";
   const char* old_path = std::getenv("LOCPATH");
   const std::string saved_path = old_path ? old_path : "";
   const std::string saved_locale = std::setlocale(LC_NUMERIC, nullptr);
@@ -121,8 +123,10 @@ TEST_CASE("Numbers do not depend on the C locale") {
     CHECK(io::parse_int("3.0", where) == 3);
   }
   std::setlocale(LC_NUMERIC, saved_locale.c_str());
-  if (old_path) ::setenv("LOCPATH", saved_path.c_str(), 1);
-  else ::unsetenv("LOCPATH");
+  if (old_path)
+    ::setenv("LOCPATH", saved_path.c_str(), 1);
+  else
+    ::unsetenv("LOCPATH");
 }
 
 TEST_CASE("AtomicWriter: writers of one path in several threads never share a temporary file") {

@@ -24,16 +24,24 @@ TEST_CASE("Track file round-trips the geo-trax sample byte for byte") {
 }
 
 TEST_CASE("Track file bad input: truncated file and non-numeric field name file and line") {
-  const std::string good = "0,1,3193.18,1283.13,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.92971,92.5642,39.5193\n";
+  const std::string good =
+      "0,1,3193.18,1283.13,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.92971,92.5642,39.5193\n";
   CHECK_THROWS_WITH_AS((void)io::parse_tracks("t.txt", good + "1,1,3193.18,1283.13,94.8"),
                        doctest::Contains("t.txt:2: expected 14 or 15"), Error);
-  CHECK_THROWS_WITH_AS((void)io::parse_tracks("t.txt", good + "1,1,3193.18,1283.13,94.8"), doctest::Contains("truncated file?"), Error);
-  CHECK_THROWS_WITH_AS((void)io::parse_tracks("t.txt", good + "1,1,3193.18,abc,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.9,92,39\n"),
-                       doctest::Contains("t.txt:2: field 'yc': not a number (value 'abc')"), Error);
-  CHECK_THROWS_WITH_AS((void)io::parse_tracks("t.txt", good + "1.5,1,3193.18,1,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.9,92,39\n"),
-                       doctest::Contains("field 'frame': not an integer"), Error);
-  CHECK_THROWS_WITH_AS((void)io::parse_tracks("t.txt", good + "1,1,3193.18,1,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.9,92,39,1\n"),
-                       doctest::Contains("t.txt:2: row has 15 values, the first row had 14"), Error);
+  CHECK_THROWS_WITH_AS((void)io::parse_tracks("t.txt", good + "1,1,3193.18,1283.13,94.8"),
+                       doctest::Contains("truncated file?"), Error);
+  CHECK_THROWS_WITH_AS(
+      (void)io::parse_tracks("t.txt",
+                             good + "1,1,3193.18,abc,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.9,92,39\n"),
+      doctest::Contains("t.txt:2: field 'yc': not a number (value 'abc')"), Error);
+  CHECK_THROWS_WITH_AS(
+      (void)io::parse_tracks("t.txt",
+                             good + "1.5,1,3193.18,1,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.9,92,39\n"),
+      doctest::Contains("field 'frame': not an integer"), Error);
+  CHECK_THROWS_WITH_AS(
+      (void)io::parse_tracks("t.txt",
+                             good + "1,1,3193.18,1,94.8447,39.6045,3193.18,1283.13,94.8447,39.6045,0,0.9,92,39,1\n"),
+      doctest::Contains("t.txt:2: row has 15 values, the first row had 14"), Error);
   const TrackTable t = io::parse_tracks("t.txt", "\n" + good + "\n");
   CHECK(t.size() == 1);
   const TrackTable t15 = io::parse_tracks("t.txt", "0,1,1,1,1,1,1,1,1,1,0,0.5,nan,nan,1\n");
@@ -51,7 +59,9 @@ TEST_CASE("Homography file with 8 values is rejected") {
 
 TEST_CASE("Segmentation CSV: polygons and the 3-corner error") {
   test::TempDir dir;
-  io::write_file_atomic(dir / "s.csv", "Section,Lane,tlx,tly,blx,bly,brx,bry,trx,try\n1_2,1,0,0,0,10,10,10,10,0\n1_2,2,10,0,10,10,20,10,20,0\n");
+  io::write_file_atomic(
+      dir / "s.csv",
+      "Section,Lane,tlx,tly,blx,bly,brx,bry,trx,try\n1_2,1,0,0,0,10,10,10,10,0\n1_2,2,10,0,10,10,20,10,20,0\n");
   const auto seg = io::read_segmentation(dir / "s.csv");
   REQUIRE(seg.lanes.size() == 2);
   CHECK(seg.find({5, 5}) == 0);
@@ -59,13 +69,16 @@ TEST_CASE("Segmentation CSV: polygons and the 3-corner error") {
   CHECK(seg.find({10, 5}) == -1);  // on the shared edge: strictly inside neither
   CHECK(seg.find({25, 5}) == -1);
   io::write_file_atomic(dir / "s3.csv", "1_2,1,0,0,0,10,10,10\n");
-  CHECK_THROWS_WITH_AS((void)io::read_segmentation(dir / "s3.csv"), doctest::Contains("s3.csv:1: expected 10 values"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_segmentation(dir / "s3.csv"), doctest::Contains("s3.csv:1: expected 10 values"),
+                       Error);
   CHECK_THROWS_WITH_AS((void)io::read_segmentation(dir / "s3.csv"), doctest::Contains("(3 corners)"), Error);
 }
 
 TEST_CASE("Flight log: sample parses and missing frames get the placeholder timestamp") {
   test::TempDir dir;
-  io::write_file_atomic(dir / "f.csv", "frame,timestamp,latitude,longitude\n0,2022-10-07 17:52:13.500,37.1,126.1\n2,2022-10-07 17:52:13.567,37.1,126.1\n");
+  io::write_file_atomic(dir / "f.csv",
+                        "frame,timestamp,latitude,longitude\n0,2022-10-07 17:52:13.500,37.1,126.1\n2,2022-10-07 "
+                        "17:52:13.567,37.1,126.1\n");
   const auto log = io::read_flight_log(dir / "f.csv");
   const auto ts = io::frame_timestamps(log);
   CHECK(ts.at(0) == "2022-10-07 17:52:13.500");
@@ -73,9 +86,11 @@ TEST_CASE("Flight log: sample parses and missing frames get the placeholder time
   CHECK(ts.at(2) == "2022-10-07 17:52:13.567");
   CHECK(ts.at(3) == "0000-00-00 00:00:00.000");
   io::write_file_atomic(dir / "g.csv", "frame,timestamp\n0,a\n0,b\n");
-  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "g.csv"), doctest::Contains("g.csv:3: field 'frame': frame listed twice"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "g.csv"),
+                       doctest::Contains("g.csv:3: field 'frame': frame listed twice"), Error);
   io::write_file_atomic(dir / "h.csv", "frm,timestamp\n");
-  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "h.csv"), doctest::Contains("field 'frame': required column missing"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "h.csv"),
+                       doctest::Contains("field 'frame': required column missing"), Error);
   GEOTRACK_REQUIRE_DATA("geotrax-U/U_video_cut_flightlog.csv");
   const auto u = io::read_flight_log(test::data_path("geotrax-U/U_video_cut_flightlog.csv"));
   CHECK(u.size() == 151);
@@ -114,12 +129,14 @@ TEST_CASE("Dataset CSV omits absent optional columns and reads back") {
   d.vehicle_id = {1, 2};
   d.frame = {0, 1};
   d.ortho_x = {1.25, 2}, d.ortho_y = {3, 4}, d.local_x = {5, 6}, d.local_y = {7, 8};
-  d.latitude = {37.123456789, 1}, d.longitude = {126.5, 1}, d.length_m = {4.5, std::nan("")}, d.width_m = {1.8, std::nan("")};
+  d.latitude = {37.123456789, 1}, d.longitude = {126.5, 1}, d.length_m = {4.5, std::nan("")},
+  d.width_m = {1.8, std::nan("")};
   d.vehicle_class = {0, 3}, d.speed_kmh = {std::nan(""), 12.34}, d.accel_mps2 = {std::nan(""), -0.001};
   d.visibility = {1, 0};
   const std::string csv = io::format_dataset(d);
   CHECK(csv ==
-        "Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,Vehicle_Width,Vehicle_Class,Vehicle_Speed,Vehicle_Acceleration,Visibility\n"
+        "Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,Vehicle_Width,"
+        "Vehicle_Class,Vehicle_Speed,Vehicle_Acceleration,Visibility\n"
         "1,0,1.2,3.0,5.0,7.0,37.1234568,126.5,4.5,1.8,0,,,1\n"
         "2,1,2.0,4.0,6.0,8.0,1.0,1.0,,,3,12.3,-0.0,0\n");
   d.has_road = true, d.has_interpolated = true, d.has_timestamp = true;
@@ -145,5 +162,6 @@ TEST_CASE("Aggregation merges drones with unique ids and Local_Time") {
         "1,17:52:13.500,6,1.5,1\n3,17:52:13.533,6,2.0,0\n4,17:52:14.000,7,7.0,1\n");
   CHECK(r.id_offsets == std::vector<std::int64_t>{0, 3});
   io::write_file_atomic(dir / "c.csv", "Vehicle_ID,Frame_Number\n1,0\n");
-  CHECK_THROWS_WITH_AS((void)io::aggregate_csvs({{dir / "a.csv", 1}, {dir / "c.csv", 2}}), doctest::Contains("header differs"), Error);
+  CHECK_THROWS_WITH_AS((void)io::aggregate_csvs({{dir / "a.csv", 1}, {dir / "c.csv", 2}}),
+                       doctest::Contains("header differs"), Error);
 }

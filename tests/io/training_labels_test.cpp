@@ -35,7 +35,8 @@ TEST_CASE("training labels: HBB and OBB read and convert and a bad line names fi
   CHECK(h.v[2] == doctest::Approx(0.2));
   CHECK(h.v[3] == doctest::Approx(0.1));
   CHECK(format_training_label(l[0].to_obb().to_hbb()) == "2 0.500000 0.250000 0.200000 0.100000");
-  CHECK(format_training_label(l[1], false) == "1 0.100000 0.100000 0.300000 0.100000 0.300000 0.200000 0.100000 0.200000");
+  CHECK(format_training_label(l[1], false) ==
+        "1 0.100000 0.100000 0.300000 0.100000 0.300000 0.200000 0.100000 0.200000");
 
   std::ofstream(dir / "b.txt") << "0 0.5 0.5 0.1 0.1\n0 0.5 0.5 -0.1 0.1\n";
   try {
@@ -121,7 +122,8 @@ TEST_CASE("frame sampling: eligible frames and filters and deterministic random 
   const auto r1 = sample_frames(el, 20, SamplingMode::random, 42);
   const auto r2 = sample_frames(el, 20, SamplingMode::random, 42);
   REQUIRE(r1.size() == 20);
-  CHECK(std::equal(r1.begin(), r1.end(), r2.begin(), [](auto a, auto b) { return a.video == b.video && a.frame == b.frame; }));
+  CHECK(std::equal(r1.begin(), r1.end(), r2.begin(),
+                   [](auto a, auto b) { return a.video == b.video && a.frame == b.frame; }));
   std::set<std::pair<std::size_t, FrameIndex>> u;
   for (const auto& s : r1) u.insert({s.video, s.frame});
   CHECK(u.size() == 20);  // without replacement

@@ -60,18 +60,24 @@ void check_against_opencv(const KnnMatches& ours, const cv::Mat& q, const cv::Ma
 
 TEST_CASE("binary_knn: random descriptors match OpenCV on every path and size") {
   std::mt19937 rng(12345);
-  struct Shape { int nq, nt, cols; unsigned mask; };
-  const std::vector<Shape> shapes = {
-      {37, 53, 32, 0xff}, {64, 1, 32, 0xff},  {5, 2, 32, 0xff},  {100, 300, 32, 0x11},
-      {41, 129, 64, 0xff}, {33, 77, 61, 0xff}, {20, 45, 8, 0x01}, {19, 30, 200, 0xff},
-      {10, 8, 24, 0x03}, {3, 7, 32, 0x00}};
+  struct Shape {
+    int nq, nt, cols;
+    unsigned mask;
+  };
+  const std::vector<Shape> shapes = {{37, 53, 32, 0xff},  {64, 1, 32, 0xff},  {5, 2, 32, 0xff},  {100, 300, 32, 0x11},
+                                     {41, 129, 64, 0xff}, {33, 77, 61, 0xff}, {20, 45, 8, 0x01}, {19, 30, 200, 0xff},
+                                     {10, 8, 24, 0x03},   {3, 7, 32, 0x00}};
   for (const SimdPath path : supported_paths()) {
     for (const int tile : {1, 32}) {
       for (const int threads : {1, 3}) {
         BinaryKnnMatcher m({.path = path, .threads = threads, .tile_kib = tile});
         for (const Shape& s : shapes) {
           CAPTURE(to_string(path));
-          CAPTURE(s.nq); CAPTURE(s.nt); CAPTURE(s.cols); CAPTURE(tile); CAPTURE(threads);
+          CAPTURE(s.nq);
+          CAPTURE(s.nt);
+          CAPTURE(s.cols);
+          CAPTURE(tile);
+          CAPTURE(threads);
           const cv::Mat q = random_descriptors(s.nq, s.cols, rng, s.mask);
           const cv::Mat t = random_descriptors(s.nt, s.cols, rng, s.mask);
           check_against_opencv(m.knn2(q, t), q, t);

@@ -41,7 +41,8 @@ Features perturbed(const Features& f, int n, int seed) {
   cv::RNG rng(static_cast<std::uint64_t>(seed));
   if (f.kind == DescriptorKind::binary) {
     for (int i = 0; i < n; ++i)
-      for (int k = 0; k < 12; ++k) g.descriptors.at<std::uint8_t>(i, rng.uniform(0, 32)) ^= std::uint8_t(1u << rng.uniform(0, 8));
+      for (int k = 0; k < 12; ++k)
+        g.descriptors.at<std::uint8_t>(i, rng.uniform(0, 32)) ^= std::uint8_t(1u << rng.uniform(0, 8));
   } else {
     cv::Mat noise(g.descriptors.size(), CV_32F);
     rng.fill(noise, cv::RNG::NORMAL, 0.0, 0.02);
@@ -55,7 +56,8 @@ double distance(const Features& a, int i, const Features& b, int j) {
   if (a.kind == DescriptorKind::binary) {
     int d = 0;
     for (int k = 0; k < a.descriptors.cols; ++k)
-      d += std::popcount(static_cast<unsigned>(a.descriptors.at<std::uint8_t>(i, k) ^ b.descriptors.at<std::uint8_t>(j, k)));
+      d += std::popcount(
+          static_cast<unsigned>(a.descriptors.at<std::uint8_t>(i, k) ^ b.descriptors.at<std::uint8_t>(j, k)));
     return d;
   }
   return cv::norm(a.descriptors.row(i), b.descriptors.row(j), cv::NORM_L2);
@@ -155,10 +157,10 @@ TEST_CASE("FLANN LSH is repeatable with its seed and leaves the thread RNG alone
 
 TEST_CASE("ratio filter is strict and drops queries without a second neighbour") {
   KnnMatches knn(4);
-  knn[0] = {0, 3, 4, 9.0f, 10.0f};   // 9 < 0.9 * 10 is false (equal): dropped
-  knn[1] = {1, 5, 6, 8.0f, 10.0f};   // kept
+  knn[0] = {0, 3, 4, 9.0f, 10.0f};                                    // 9 < 0.9 * 10 is false (equal): dropped
+  knn[1] = {1, 5, 6, 8.0f, 10.0f};                                    // kept
   knn[2] = {2, 7, -1, 1.0f, std::numeric_limits<float>::infinity()};  // no second: dropped
-  knn[3] = {3, 8, 2, 0.0f, 0.0f};    // 0 < 0 false: dropped
+  knn[3] = {3, 8, 2, 0.0f, 0.0f};                                     // 0 < 0 false: dropped
   const Matches m = ratio_filter(knn, 0.9);
   REQUIRE(m.size() == 1);
   CHECK(m[0].query == 1);

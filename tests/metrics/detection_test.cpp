@@ -18,7 +18,9 @@ using metrics::EvalImage;
 namespace {
 
 Detection gt(double cx, double cy, ClassId c = 0, double w = 10, double h = 10) { return {{cx, cy, w, h}, c, 1.0}; }
-Detection pr(double cx, double cy, double s, ClassId c = 0, double w = 10, double h = 10) { return {{cx, cy, w, h}, c, s}; }
+Detection pr(double cx, double cy, double s, ClassId c = 0, double w = 10, double h = 10) {
+  return {{cx, cy, w, h}, c, s};
+}
 
 // The one-class fixture: 2 GT; predictions TP (IoU 1, conf .9), FP (far, .8), TP at IoU 2/3 (.7,
 // shifted by 2 px: intersection 80, union 120).
@@ -57,7 +59,7 @@ TEST_CASE("Envelope area of simple PR sequences matches the hand computation") {
   // The envelope is the running maximum from the right.
   const std::vector<double> r5{0.25, 0.25, 0.5, 0.75}, p5{1.0, 0.5, 2.0 / 3.0, 0.75};
   const auto env = metrics::precision_envelope(r5, p5);
-  CHECK(env[10] == doctest::Approx(1.0));  // between (0, 1) and (0.25, max(1, ...)) = 1
+  CHECK(env[10] == doctest::Approx(1.0));   // between (0, 1) and (0.25, max(1, ...)) = 1
   CHECK(env[25] == doctest::Approx(0.75));  // the last point at recall 0.25 (NumPy interp semantics)
   CHECK(env[60] == doctest::Approx(0.75));
   CHECK(env[100] == 0.0);
@@ -127,7 +129,7 @@ TEST_CASE("An IoU exactly at the threshold counts as a match") {
   const std::vector<EvalImage> images{{{gt(50, 50)}, {pr(52.5, 50, 0.9)}}};
   const auto rep = DetectionEvaluator().evaluate(images);
   CHECK(rep.classes[0].ap[2] == doctest::Approx(0.995));  // IoU 0.60
-  CHECK(rep.classes[0].ap[3] == 0.0);                      // IoU 0.65
+  CHECK(rep.classes[0].ap[3] == 0.0);                     // IoU 0.65
 }
 
 TEST_CASE("Two classes: mAP is the mean over the classes of the ground truth") {

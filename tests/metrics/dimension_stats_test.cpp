@@ -26,7 +26,8 @@ traffic::DatasetTable vehicles(const std::vector<std::tuple<TrackId, ClassId, do
 
 TEST_CASE("dimension stats: one value per vehicle and class (hand-computed)") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const auto t = vehicles({{1, 0, 4.0, 2.0}, {2, 0, 5.0, 2.0}, {3, 0, 6.0, 2.0}, {4, 1, 12.0, 2.5}, {5, 0, nan, nan}}, 3);
+  const auto t =
+      vehicles({{1, 0, 4.0, 2.0}, {2, 0, 5.0, 2.0}, {3, 0, 6.0, 2.0}, {4, 1, 12.0, 2.5}, {5, 0, nan, nan}}, 3);
   const auto s = metrics::dimension_stats(t);
   CHECK(s.status == Status::ok);
   CHECK(s.vehicles.size() == 4);  // rows repeat the estimate: counted once

@@ -39,11 +39,13 @@ std::vector<cv::Mat> moving_scene(int n) {
 
 /// The absurd detections of frame k, plus two ordinary ones.
 Detections absurd(FrameIndex k) {
-  Detections d{{Box{100.0 - static_cast<double>(k), 100, 30, 15}, 0, 0.9}, {Box{200, 150.0 - static_cast<double>(k) / 2, 25, 25}, 1, 0.8}};
-  const Detection bad[] = {{Box{kNaN, 10, 10, 10}, 0, 0.9},      {Box{10, kInf, 10, 10}, 0, 0.9},   {Box{10, 10, -10, 10}, 0, 0.9},
-                           {Box{10, 10, 0, 0}, 0, 0.9},          {Box{10, 10, 1e300, 1e300}, 0, 0.9}, {Box{1e9, -1e9, 10, 10}, 0, 0.9},
-                           {Box{50, 50, 10, 10}, 0, 7.5},        {Box{60, 60, 10, 10}, 0, -3},      {Box{70, 70, 10, 10}, 0, kInf},
-                           {Box{80, 80, 10, 10}, 0, kNaN},       {Box{90, 90, 10, 10}, -4, 0.9},    {Box{95, 95, 10, 10}, 1 << 30, 0.9}};
+  Detections d{{Box{100.0 - static_cast<double>(k), 100, 30, 15}, 0, 0.9},
+               {Box{200, 150.0 - static_cast<double>(k) / 2, 25, 25}, 1, 0.8}};
+  const Detection bad[] = {
+      {Box{kNaN, 10, 10, 10}, 0, 0.9}, {Box{10, kInf, 10, 10}, 0, 0.9},     {Box{10, 10, -10, 10}, 0, 0.9},
+      {Box{10, 10, 0, 0}, 0, 0.9},     {Box{10, 10, 1e300, 1e300}, 0, 0.9}, {Box{1e9, -1e9, 10, 10}, 0, 0.9},
+      {Box{50, 50, 10, 10}, 0, 7.5},   {Box{60, 60, 10, 10}, 0, -3},        {Box{70, 70, 10, 10}, 0, kInf},
+      {Box{80, 80, 10, 10}, 0, kNaN},  {Box{90, 90, 10, 10}, -4, 0.9},      {Box{95, 95, 10, 10}, 1 << 30, 0.9}};
   d.insert(d.end(), std::begin(bad), std::end(bad));
   // A box covering the whole frame masks every feature: in the reference frame that is the
   // pipeline's "cannot be the registration reference" Error (pipeline.hpp), so from frame 1 on.
@@ -51,7 +53,8 @@ Detections absurd(FrameIndex k) {
   if (k == 5) {  // 100 000 boxes in one frame
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
-    for (int i = 0; i < 100000; ++i) d.push_back({Box{u(rng) * 320, u(rng) * 240, 1 + 3 * u(rng), 1 + 3 * u(rng)}, 0, u(rng)});
+    for (int i = 0; i < 100000; ++i)
+      d.push_back({Box{u(rng) * 320, u(rng) * 240, 1 + 3 * u(rng), 1 + 3 * u(rng)}, 0, u(rng)});
   }
   if (k == 7) d.insert(d.end(), 1000, Detection{Box{150, 120, 20, 10}, 2, 0.95});  // the same box 1000 times
   return d;
@@ -79,9 +82,11 @@ TrackTable run_checked(TPipeline& p, TSource& src) {
 TEST_CASE("absurd detections: the pipeline keeps unique IDs and finite boxes and writes a readable track file") {
   std::map<FrameIndex, Detections> dets;
   for (FrameIndex k = 0; k < 30; ++k) dets[k] = absurd(k);
-  pipeline::Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>, registration::AnyRegistrar> p(
-      detection::ReplayDetector::from_table(dets), tracking::BotSort<tracking::SparseOptFlowGmc>(tracking::TrackerOptions{}), registration::make_registrar({}),
-      {.stabilize = true});
+  pipeline::Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>,
+                     registration::AnyRegistrar>
+      p(detection::ReplayDetector::from_table(dets),
+        tracking::BotSort<tracking::SparseOptFlowGmc>(tracking::TrackerOptions{}), registration::make_registrar({}),
+        {.stabilize = true});
   pipeline::MatSequenceSource src(moving_scene(30));
   const TrackTable t = run_checked(p, src);
   CHECK(t.size() > 0);
@@ -96,12 +101,14 @@ TEST_CASE("absurd detections: the pipeline keeps unique IDs and finite boxes and
 TEST_CASE("absurd detections: 10000 frames without detections between two tracked stretches") {
   std::map<FrameIndex, Detections> dets;
   for (FrameIndex k = 0; k < 10; ++k) dets[k] = {{Box{100.0 + static_cast<double>(k), 100, 30, 15}, 0, 0.9}};
-  for (FrameIndex k = 10010; k < 10020; ++k) dets[k] = {{Box{100.0 + static_cast<double>(k - 10000), 100, 30, 15}, 0, 0.9}};
+  for (FrameIndex k = 10010; k < 10020; ++k)
+    dets[k] = {{Box{100.0 + static_cast<double>(k - 10000), 100, 30, 15}, 0, 0.9}};
   for (const bool empty_mode : {false, true}) {
     tracking::TrackerOptions o;
     o.update_on_empty_frame = empty_mode;
     pipeline::Pipeline<detection::ReplayDetector, tracking::ByteTrack, registration::AnyRegistrar> p(
-        detection::ReplayDetector::from_table(dets), tracking::ByteTrack(o), registration::make_registrar({}), {.stabilize = false});
+        detection::ReplayDetector::from_table(dets), tracking::ByteTrack(o), registration::make_registrar({}),
+        {.stabilize = false});
     std::vector<cv::Mat> frames(10020, cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(0)));
     pipeline::MatSequenceSource src(std::move(frames));
     const TrackTable t = run_checked(p, src);

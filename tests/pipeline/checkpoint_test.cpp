@@ -63,7 +63,8 @@ Clip songdo_clip(int n, int blank) {
   return c;
 }
 
-using P = Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>, registration::PaperRegistrar>;
+using P =
+    Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>, registration::PaperRegistrar>;
 
 P make_pipeline(const Clip& c, int threads) {
   P p(detection::ReplayDetector::from_table(c.dets), tracking::BotSort<tracking::SparseOptFlowGmc>(),
@@ -80,9 +81,9 @@ bool same_tables(const TableSink& a, const TableSink& b) {
   const TrackTable &x = a.tracks, &y = b.tracks;
   if (x.size() != y.size() || a.ref_from_cur.size() != b.ref_from_cur.size()) return false;
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (x.frame[i] != y.frame[i] || x.id[i] != y.id[i] || x.cx[i] != y.cx[i] || x.cy[i] != y.cy[i] || x.w[i] != y.w[i] ||
-        x.h[i] != y.h[i] || x.cx_s[i] != y.cx_s[i] || x.cy_s[i] != y.cy_s[i] || x.w_s[i] != y.w_s[i] || x.h_s[i] != y.h_s[i] ||
-        x.class_id[i] != y.class_id[i] || x.score[i] != y.score[i])
+    if (x.frame[i] != y.frame[i] || x.id[i] != y.id[i] || x.cx[i] != y.cx[i] || x.cy[i] != y.cy[i] ||
+        x.w[i] != y.w[i] || x.h[i] != y.h[i] || x.cx_s[i] != y.cx_s[i] || x.cy_s[i] != y.cy_s[i] ||
+        x.w_s[i] != y.w_s[i] || x.h_s[i] != y.h_s[i] || x.class_id[i] != y.class_id[i] || x.score[i] != y.score[i])
       return false;
   for (const auto& [k, H] : a.ref_from_cur) {
     const auto it = b.ref_from_cur.find(k);
@@ -123,7 +124,8 @@ TEST_CASE("checkpoint: a pipeline restored from its state continues bit-identica
       second.load_state(r);
       CHECK(r.at_end());
       CHECK(second.reference_frame() == 0);
-      MatSequenceSource rest(slice(clip.frames, static_cast<std::size_t>(split) + 1, clip.frames.size()), 30, split + 1);
+      MatSequenceSource rest(slice(clip.frames, static_cast<std::size_t>(split) + 1, clip.frames.size()), 30,
+                             split + 1);
       (void)second.run(rest, sink);
       CHECK(same_tables(sink, whole));
     }
@@ -267,9 +269,10 @@ TEST_CASE("checkpoint store: round trip and a kill between append and commit and
   // Refusals name what differs.
   CheckpointStore s(dir / "v.checkpoint");
   CHECK_THROWS_WITH_AS((void)s.load({"0.0.1", "video A", "config 1"}), doctest::Contains("written by geotrack"), Error);
-  CHECK_THROWS_WITH_AS((void)s.load({GEOTRACK_VERSION_STRING, "video B", "config 1"}), doctest::Contains("another input"), Error);
-  CHECK_THROWS_WITH_AS((void)s.load({GEOTRACK_VERSION_STRING, "video A", "config 2"}), doctest::Contains("another configuration"),
-                       Error);
+  CHECK_THROWS_WITH_AS((void)s.load({GEOTRACK_VERSION_STRING, "video B", "config 1"}),
+                       doctest::Contains("another input"), Error);
+  CHECK_THROWS_WITH_AS((void)s.load({GEOTRACK_VERSION_STRING, "video A", "config 2"}),
+                       doctest::Contains("another configuration"), Error);
   // A damaged state or a shortened journal.
   {
     std::fstream f(dir / "v.checkpoint/state", std::ios::in | std::ios::out | std::ios::binary);

@@ -23,9 +23,10 @@ std::string read_text(const std::filesystem::path& p) {
 int compile(const std::string& extra, const std::filesystem::path& log) {
   namespace d = geotrack::test::detail;
   const auto src = geotrack::test::source_dir();
-  const std::string cmd = std::string("'") + d::configured_cxx_compiler() + "' -std=c++20 -fsyntax-only " + extra + " -I'" +
-                          (src / "include").string() + "'" + d::configured_system_includes() + " '" +
-                          (src / "tests/pipeline/compile_fail/not_a_detector.cpp").string() + "' > '" + log.string() + "' 2>&1";
+  const std::string cmd = std::string("'") + d::configured_cxx_compiler() + "' -std=c++20 -fsyntax-only " + extra +
+                          " -I'" + (src / "include").string() + "'" + d::configured_system_includes() + " '" +
+                          (src / "tests/pipeline/compile_fail/not_a_detector.cpp").string() + "' > '" + log.string() +
+                          "' 2>&1";
   return std::system(cmd.c_str());
 }
 }  // namespace

@@ -33,9 +33,11 @@ bool have_ffmpeg() {
 }
 
 /// ffmpeg -f lavfi testsrc2 of `size` and `frames` frames, then `args` (codec, pixel format, ...).
-void make_video(const fs::path& out, const std::string& size, int frames, const std::string& args, const std::string& vf = {}) {
+void make_video(const fs::path& out, const std::string& size, int frames, const std::string& args,
+                const std::string& vf = {}) {
   const std::string cmd = "ffmpeg -nostdin -v error -y -f lavfi -i testsrc2=size=" + size + ":rate=30 -frames:v " +
-                          std::to_string(frames) + (vf.empty() ? "" : " -vf \"" + vf + "\"") + " " + args + " '" + out.string() + "'";
+                          std::to_string(frames) + (vf.empty() ? "" : " -vf \"" + vf + "\"") + " " + args + " '" +
+                          out.string() + "'";
   INFO(cmd);
   REQUIRE(std::system(cmd.c_str()) == 0);
 }
@@ -70,9 +72,11 @@ Outcome process(const fs::path& video) {
       dets[k] = {{Box{20.0 + k, 20, 12, 8}, 0, 0.9}, {Box{60, 30.0 + 0.5 * k, 10, 10}, 1, 0.8}};
     // A box masking the whole frame, but not in the reference frame (there it is an Error: no features).
     for (FrameIndex k = 1; k < 400; ++k) dets[k].push_back({Box{40, 40, 1e6, 1e6}, 2, 0.7});
-    pipeline::Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>, registration::AnyRegistrar> p(
-        detection::ReplayDetector::from_table(dets), tracking::BotSort<tracking::SparseOptFlowGmc>(tracking::TrackerOptions{}),
-        registration::make_registrar({}), {.stabilize = true});
+    pipeline::Pipeline<detection::ReplayDetector, tracking::BotSort<tracking::SparseOptFlowGmc>,
+                       registration::AnyRegistrar>
+        p(detection::ReplayDetector::from_table(dets),
+          tracking::BotSort<tracking::SparseOptFlowGmc>(tracking::TrackerOptions{}), registration::make_registrar({}),
+          {.stabilize = true});
     pipeline::PrefetchSource src(pipeline::VideoFileSource(video), 2);
     o.announced = src.info().frame_count;
     pipeline::CallbackSink sink{[&](const pipeline::FrameResult& r) {
@@ -137,7 +141,8 @@ TEST_CASE("damaged media: truncated and bit-flipped and empty and non-video file
   const std::string tsb = bytes_of(ts);
   for (int i = 0; i < 3; ++i) {
     std::string b = tsb;
-    for (int k = 0; k < 40; ++k) b[std::uniform_int_distribution<std::size_t>(600, b.size() - 1)(rng)] ^= static_cast<char>(1 << (k % 8));
+    for (int k = 0; k < 40; ++k)
+      b[std::uniform_int_distribution<std::size_t>(600, b.size() - 1)(rng)] ^= static_cast<char>(1 << (k % 8));
     const auto p = dir / ("flipped" + std::to_string(i) + ".ts");
     write_bytes(p, b);
     check_contract(process(p), p);
@@ -174,7 +179,9 @@ TEST_CASE("damaged media: a resolution change mid-stream gives size_mismatch for
   if (o.sizes.size() == 2) CHECK(mismatches >= 8);  // the frames of the second size cannot be registered to the first
 }
 
-TEST_CASE("damaged media: grey and 10-bit and 4:2:2 sources and odd and tiny sizes and rotation metadata and variable frame rate") {
+TEST_CASE(
+    "damaged media: grey and 10-bit and 4:2:2 sources and odd and tiny sizes and rotation metadata and variable frame "
+    "rate") {
   if (!have_ffmpeg()) {
     std::cout << "GEOTRACK-SKIPPED: ffmpeg not available" << std::endl;
     return;
@@ -192,7 +199,8 @@ TEST_CASE("damaged media: grey and 10-bit and 4:2:2 sources and odd and tiny siz
       {"yuv422.mkv", "320x240", "-c:v ffv1 -pix_fmt yuv422p", ""},
       {"odd.mkv", "321x241", "-c:v ffv1 -pix_fmt bgr0", ""},
       {"rotated.mp4", "320x240", "-c:v mpeg4 -q:v 4 -metadata:s:v:0 rotate=90", ""},
-      {"vfr.mkv", "320x240", "-c:v ffv1 -fps_mode vfr", "setpts='N/30/TB+if(gte(N,10),0.4/TB,0)+if(gte(N,15),1.3/TB,0)'"},
+      {"vfr.mkv", "320x240", "-c:v ffv1 -fps_mode vfr",
+       "setpts='N/30/TB+if(gte(N,10),0.4/TB,0)+if(gte(N,15),1.3/TB,0)'"},
   };
   for (const Case& c : cases) {
     const auto p = dir / c.name;

@@ -36,7 +36,8 @@ void write_mjpeg(const fs::path& out, int frames = 40) { test::write_scene_mjpeg
 /// atom first (a truncated copy stays readable); false when the ffmpeg program is missing.
 bool write_h264(const fs::path& mjpeg, const fs::path& out) {
   const std::string cmd = "ffmpeg -loglevel error -y -i '" + mjpeg.string() +
-                          "' -c:v libx264 -preset veryfast -g 12 -bf 2 -pix_fmt yuv420p -movflags +faststart '" + out.string() + "'";
+                          "' -c:v libx264 -preset veryfast -g 12 -bf 2 -pix_fmt yuv420p -movflags +faststart '" +
+                          out.string() + "'";
   return std::system(cmd.c_str()) == 0 && fs::exists(out);
 }
 
@@ -114,8 +115,10 @@ TEST_CASE("ffmpeg source: the pixels of cv::VideoCapture and frame-exact resumpt
   test::TempDir dir;
   write_mjpeg(dir / "clip.avi");
   std::vector<fs::path> videos{dir / "clip.avi"};
-  if (write_h264(dir / "clip.avi", dir / "clip.mp4")) videos.push_back(dir / "clip.mp4");
-  else MESSAGE("ffmpeg (Debian package ffmpeg) not found: H.264 part not run");
+  if (write_h264(dir / "clip.avi", dir / "clip.mp4"))
+    videos.push_back(dir / "clip.mp4");
+  else
+    MESSAGE("ffmpeg (Debian package ffmpeg) not found: H.264 part not run");
   for (const auto& v : videos) {
     CAPTURE(v);
     const auto ref = decode_opencv(v);
@@ -181,8 +184,11 @@ TEST_CASE("ffmpeg source: damaged packets are skipped and listed and later frame
     MESSAGE(v.filename().string() << ": " << skipped.size() << " frames skipped, first " << *skipped.begin() << ": "
                                   << d.issues.front().what);
     // Resuming after a frame before the damage finds the same issues again; after it, none.
-    const std::size_t before = static_cast<std::size_t>(std::distance(
-        d.frames.begin(), std::find_if(d.frames.begin(), d.frames.end(), [&](const VideoFrame& f) { return f.index > *skipped.begin(); }))) - 1;
+    const std::size_t before =
+        static_cast<std::size_t>(std::distance(
+            d.frames.begin(), std::find_if(d.frames.begin(), d.frames.end(),
+                                           [&](const VideoFrame& f) { return f.index > *skipped.begin(); }))) -
+        1;
     FfmpegVideoSource s(bad);
     (void)s.resume_after(d.positions[before]);
     VideoFrame f;
@@ -199,7 +205,8 @@ TEST_CASE("ffmpeg source: damaged packets are skipped and listed and later frame
     // damaged stretch can pass a concealed picture unflagged (measured: 3 of 10 runs here), while
     // the first pass (checked above) and MJPEG are exact. Reported, not asserted.
     if (clean_again != passed_again)
-      MESSAGE(v.filename().string() << ": after the resume " << passed_again - clean_again << " concealed frame(s) passed unflagged");
+      MESSAGE(v.filename().string() << ": after the resume " << passed_again - clean_again
+                                    << " concealed frame(s) passed unflagged");
   }
 }
 

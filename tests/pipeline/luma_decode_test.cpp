@@ -31,8 +31,8 @@ void write_mjpeg_clip(const fs::path& out, int frames) { test::write_scene_mjpeg
 /// The clip as H.264 (libx264, B-frames, a key frame every 8 frames) in `pix_fmt`; false when the
 /// ffmpeg program is missing.
 bool write_h264_clip(const fs::path& in, const fs::path& out, const std::string& pix_fmt) {
-  const std::string cmd = "ffmpeg -loglevel error -y -i '" + in.string() + "' -c:v libx264 -preset veryfast -g 8 -bf 2 -pix_fmt " +
-                          pix_fmt + " '" + out.string() + "'";
+  const std::string cmd = "ffmpeg -loglevel error -y -i '" + in.string() +
+                          "' -c:v libx264 -preset veryfast -g 8 -bf 2 -pix_fmt " + pix_fmt + " '" + out.string() + "'";
   return std::system(cmd.c_str()) == 0 && fs::exists(out);
 }
 
@@ -56,8 +56,10 @@ cv::Mat reference_grey(const AVFrame& f) {
   std::uint8_t* u = i420.ptr(h);
   std::uint8_t* v = u + static_cast<std::ptrdiff_t>(w / 2) * (h / 2);
   for (int y = 0; y < h / 2; ++y) {
-    std::memcpy(u + static_cast<std::ptrdiff_t>(y) * (w / 2), f.data[1] + static_cast<std::ptrdiff_t>(y) * f.linesize[1], w / 2);
-    std::memcpy(v + static_cast<std::ptrdiff_t>(y) * (w / 2), f.data[2] + static_cast<std::ptrdiff_t>(y) * f.linesize[2], w / 2);
+    std::memcpy(u + static_cast<std::ptrdiff_t>(y) * (w / 2),
+                f.data[1] + static_cast<std::ptrdiff_t>(y) * f.linesize[1], w / 2);
+    std::memcpy(v + static_cast<std::ptrdiff_t>(y) * (w / 2),
+                f.data[2] + static_cast<std::ptrdiff_t>(y) * f.linesize[2], w / 2);
   }
   cv::Mat grey;
   cv::cvtColor(i420, grey, cv::COLOR_YUV2GRAY_I420);
@@ -73,7 +75,9 @@ bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
-TEST_CASE("ffmpeg source: grey decode of 4:2:0 H.264 gives the decoder's luma plane with its exact half-size grey and the BGR mode's colour") {
+TEST_CASE(
+    "ffmpeg source: grey decode of 4:2:0 H.264 gives the decoder's luma plane with its exact half-size grey and the "
+    "BGR mode's colour") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/03936.jpg");
   test::TempDir dir;
   constexpr int kFrames = 20;
@@ -147,11 +151,13 @@ TEST_CASE("ffmpeg source: grey decode of 4:2:0 H.264 gives the decoder's luma pl
     max_abs = std::max(max_abs, static_cast<int>(mx));
     sum_abs += cv::mean(diff)[0];
   }
-  MESSAGE("luma vs BGR->grey on the clip: mean |diff| " << sum_abs / static_cast<double>(grey.size()) << ", max " << max_abs);
+  MESSAGE("luma vs BGR->grey on the clip: mean |diff| " << sum_abs / static_cast<double>(grey.size()) << ", max "
+                                                        << max_abs);
   CHECK(sum_abs / static_cast<double>(grey.size()) < 12.0);  // limited range: Y = 16 + 219/255 grey
 }
 
-TEST_CASE("ffmpeg source: grey decode resumes after a frame verified by the luma plane's MD5 and refuses a BGR checkpoint") {
+TEST_CASE(
+    "ffmpeg source: grey decode resumes after a frame verified by the luma plane's MD5 and refuses a BGR checkpoint") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/03936.jpg");
   test::TempDir dir;
   write_mjpeg_clip(dir / "clip.avi", 20);
@@ -195,7 +201,8 @@ TEST_CASE("ffmpeg source: grey decode falls back to the BGR mode's pixels for yu
   write_mjpeg_clip(dir / "clip.avi", 12);
   std::vector<fs::path> videos;
   for (const char* f : {"yuv422p", "yuv444p"})
-    if (write_h264_clip(dir / "clip.avi", dir / (std::string("clip_") + f + ".mp4"), f)) videos.push_back(dir / (std::string("clip_") + f + ".mp4"));
+    if (write_h264_clip(dir / "clip.avi", dir / (std::string("clip_") + f + ".mp4"), f))
+      videos.push_back(dir / (std::string("clip_") + f + ".mp4"));
   if (videos.empty()) {
     std::cout << "GEOTRACK-SKIPPED: ffmpeg (Debian package ffmpeg) is needed to encode the H.264 clips" << std::endl;
     return;

@@ -32,10 +32,13 @@ struct EchoTrackerT {
   std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) {
     had_input.push_back(in != nullptr);
     rows.clear();
-    for (std::size_t i = 0; i < d.size(); ++i) rows.push_back({static_cast<TrackId>(i + 1), d[i].box, d[i].score, d[i].class_id, i});
+    for (std::size_t i = 0; i < d.size(); ++i)
+      rows.push_back({static_cast<TrackId>(i + 1), d[i].box, d[i].score, d[i].class_id, i});
     return rows;
   }
-  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const tracking::Affine2&) { return update(d, nullptr); }
+  std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const tracking::Affine2&) {
+    return update(d, nullptr);
+  }
   void reset() {}
 };
 using EchoTracker = EchoTrackerT<tracking::NoGmc::Input>;
@@ -96,7 +99,8 @@ template class geotrack::pipeline::Pipeline<detection::ReplayDetector, EchoTrack
 
 TEST_CASE("pipeline: detect register track stabilise per frame into a table sink") {
   std::map<FrameIndex, Detections> dets;
-  for (FrameIndex k = 5; k < 10; ++k) dets[k] = {{{10.0 + static_cast<double>(k), 20, 4, 2}, 1, 0.9}, {{30, 30, 6, 6}, 0, 0.6}};
+  for (FrameIndex k = 5; k < 10; ++k)
+    dets[k] = {{{10.0 + static_cast<double>(k), 20, 4, 2}, 1, 0.9}, {{30, 30, 6, 6}, 0, 0.6}};
   dets[7].clear();  // a frame without detections
   using P = Pipeline<detection::ReplayDetector, EchoTracker, ShiftRegistrar>;
   P p(detection::ReplayDetector::from_table(dets), P::Options{.registrar = {.px_per_frame = 2}});
@@ -278,8 +282,8 @@ TEST_CASE("pipeline: a featureless reference frame stops the run with its status
     p.set_registration_workers(threads, [] { return registration::PaperRegistrar(); });
     MatSequenceSource src(images);
     TableSink sink;
-    CHECK_THROWS_WITH_AS((void)p.run(src, sink), doctest::Contains("frame 0 cannot be the registration reference (too_few_features"),
-                         Error);
+    CHECK_THROWS_WITH_AS((void)p.run(src, sink),
+                         doctest::Contains("frame 0 cannot be the registration reference (too_few_features"), Error);
     CHECK(sink.tracks.size() == 0);  // nothing delivered before the reference
   }
   // The status is reported on the reference frame when it is fine.

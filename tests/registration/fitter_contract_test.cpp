@@ -20,21 +20,30 @@ namespace {
 Homography truth_for(ModelKind kind) {
   Homography h;
   switch (kind) {
-    case ModelKind::projective: h << 0.98, -0.09, 35, 0.07, 1.01, -20, 2e-5, -3e-5, 1; break;
-    case ModelKind::affine: h << 1.02, -0.08, 35, 0.11, 0.97, -20, 0, 0, 1; break;
-    case ModelKind::similarity: h << 1.03 * 0.98007, -1.03 * 0.19867, 35, 1.03 * 0.19867, 1.03 * 0.98007, -20, 0, 0, 1; break;
+    case ModelKind::projective:
+      h << 0.98, -0.09, 35, 0.07, 1.01, -20, 2e-5, -3e-5, 1;
+      break;
+    case ModelKind::affine:
+      h << 1.02, -0.08, 35, 0.11, 0.97, -20, 0, 0, 1;
+      break;
+    case ModelKind::similarity:
+      h << 1.03 * 0.98007, -1.03 * 0.19867, 35, 1.03 * 0.19867, 1.03 * 0.98007, -20, 0, 0, 1;
+      break;
   }
   return h;
 }
 
-std::vector<Correspondence> synthetic(const Homography& dst_from_src, int n, double outlier_fraction, std::uint32_t seed) {
+std::vector<Correspondence> synthetic(const Homography& dst_from_src, int n, double outlier_fraction,
+                                      std::uint32_t seed) {
   Rng rng(seed);
   std::vector<Correspondence> c;
   for (int i = 0; i < n; ++i) {
     const Vec2 s(rng.uniform(0, 1920), rng.uniform(0, 1080));
     Vec2 d = apply(dst_from_src, s).point;
-    if (rng.uniform01() < outlier_fraction) d = Vec2(rng.uniform(0, 1920), rng.uniform(0, 1080));
-    else d += Vec2(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+    if (rng.uniform01() < outlier_fraction)
+      d = Vec2(rng.uniform(0, 1920), rng.uniform(0, 1080));
+    else
+      d += Vec2(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
     c.push_back({s, d});
   }
   return c;
@@ -52,8 +61,10 @@ double max_corner_diff(const Homography& a, const Homography& b) {
 template <class F>
 F make_fitter(ModelKind m) {
   if constexpr (std::is_same_v<F, robust::OpenCvFitter>)
-    return F({.model = m, .method = m == ModelKind::similarity ? robust::method::kRansac : robust::method::kUsacMagsac});
-  else return F({.model = m});
+    return F(
+        {.model = m, .method = m == ModelKind::similarity ? robust::method::kRansac : robust::method::kUsacMagsac});
+  else
+    return F({.model = m});
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ const std::string kOpencvData = "/usr/share/doc/opencv-doc/examples/data/";
 /// Mean distance of the image corners mapped by `est` and by `truth`, in the destination frame.
 double corner_error(const Homography& est, const Homography& truth, double w, double h) {
   double e = 0;
-  for (const Vec2& c : {Vec2(0, 0), Vec2(w, 0), Vec2(w, h), Vec2(0, h)}) e += (geotrack::apply(est, c).point - geotrack::apply(truth, c).point).norm();
+  for (const Vec2& c : {Vec2(0, 0), Vec2(w, 0), Vec2(w, h), Vec2(0, h)})
+    e += (geotrack::apply(est, c).point - geotrack::apply(truth, c).point).norm();
   return e / 4;
 }
 
@@ -103,7 +104,8 @@ TEST_CASE("Tiled detection registers the cut-out pair too and keeps the budget")
   const auto rep = g.register_pair(scene, cutout);
   REQUIRE(rep.status == Status::ok);
   CHECK(rep.keypoints_src <= 8000);
-  const double err = corner_error(geotrack::invert(truth).matrix * rep.dst_from_src, Homography::Identity(), scene.cols, scene.rows);
+  const double err =
+      corner_error(geotrack::invert(truth).matrix * rep.dst_from_src, Homography::Identity(), scene.cols, scene.rows);
   CHECK(err < 1.5);
 }
 

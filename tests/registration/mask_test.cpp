@@ -101,7 +101,8 @@ TEST_CASE("no keypoint lies inside an enlarged box on a real scene") {
         // is scaled back by 1/downsample: allow that one small-image pixel at the edge, no more.
         inside += d > (downsample == 1.0 ? 0.0 : 1.0 / downsample);
       }
-    std::printf("masks, downsample %.1f: deepest keypoint %.2f px inside an enlarged box (<= 0: outside)\n", downsample, worst);
+    std::printf("masks, downsample %.1f: deepest keypoint %.2f px inside an enlarged box (<= 0: outside)\n", downsample,
+                worst);
     CHECK(inside == 0);
     // And without masks, keypoints do fall inside the boxes (the test can fail).
     o.use_masks = false;

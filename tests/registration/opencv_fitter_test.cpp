@@ -17,14 +17,17 @@ using robust::OpenCvFitter;
 
 namespace {
 
-std::vector<Correspondence> synthetic(const Homography& dst_from_src, int n, double outlier_fraction, std::uint32_t seed) {
+std::vector<Correspondence> synthetic(const Homography& dst_from_src, int n, double outlier_fraction,
+                                      std::uint32_t seed) {
   Rng rng(seed);
   std::vector<Correspondence> c;
   for (int i = 0; i < n; ++i) {
     const Vec2 s(rng.uniform(0, 1920), rng.uniform(0, 1080));
     Vec2 d = apply(dst_from_src, s).point;
-    if (rng.uniform01() < outlier_fraction) d = Vec2(rng.uniform(0, 1920), rng.uniform(0, 1080));
-    else d += Vec2(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+    if (rng.uniform01() < outlier_fraction)
+      d = Vec2(rng.uniform(0, 1920), rng.uniform(0, 1080));
+    else
+      d += Vec2(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
     c.push_back({s, d});
   }
   return c;

@@ -161,12 +161,21 @@ TEST_CASE("configuration keys parse with located errors") {
 
 TEST_CASE("stabilo-optimize parameter names apply directly") {
   // The parameters of the authors' run 9 (stabilo-optimize-results/0000009.json).
-  const std::pair<const char*, const char*> run9[] = {
-      {"detector_name", "orb"},         {"matcher_name", "bf"},        {"filter_type", "ratio"},
-      {"transformation_type", "projective"}, {"clahe", "False"},      {"downsample_ratio", "0.5"},
-      {"max_features", "2000"},         {"ref_multiplier", "2.0"},     {"mask_use", "True"},
-      {"filter_ratio", "0.9"},          {"ransac_method", "38"},       {"ransac_epipolar_threshold", "2.0"},
-      {"ransac_max_iter", "5000"},      {"ransac_confidence", "0.999999"}, {"gpu", "False"}};
+  const std::pair<const char*, const char*> run9[] = {{"detector_name", "orb"},
+                                                      {"matcher_name", "bf"},
+                                                      {"filter_type", "ratio"},
+                                                      {"transformation_type", "projective"},
+                                                      {"clahe", "False"},
+                                                      {"downsample_ratio", "0.5"},
+                                                      {"max_features", "2000"},
+                                                      {"ref_multiplier", "2.0"},
+                                                      {"mask_use", "True"},
+                                                      {"filter_ratio", "0.9"},
+                                                      {"ransac_method", "38"},
+                                                      {"ransac_epipolar_threshold", "2.0"},
+                                                      {"ransac_max_iter", "5000"},
+                                                      {"ransac_confidence", "0.999999"},
+                                                      {"gpu", "False"}};
   RegistrationConfig c;
   c.max_features = 1;
   c.mask = false;

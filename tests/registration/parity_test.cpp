@@ -120,8 +120,7 @@ TEST_CASE("paper registrar is identical to the reference OpenCV sequence on warp
       INFO("scene " << name << " warp " << t);
       REQUIRE(trace.current.size() == cur.pts.size());
       bool same_kp = true;
-      for (std::size_t i = 0; i < cur.pts.size(); ++i)
-        same_kp = same_kp && trace.current.keypoints[i].pt == cur.pts[i];
+      for (std::size_t i = 0; i < cur.pts.size(); ++i) same_kp = same_kp && trace.current.keypoints[i].pt == cur.pts[i];
       CHECK(same_kp);
       REQUIRE(trace.matches.size() == expect.matches.size());
       bool same_matches = true;
@@ -149,9 +148,10 @@ TEST_CASE("paper registrar is identical to the reference OpenCV sequence on warp
     }
   }
   std::sort(errors.begin(), errors.end());
-  std::printf("songdo parity: %d warps, %d bit-identical, max relative difference %.3g; corner error < 1 px: %d "
-              "(%.1f %%), median %.3f px, max %.3f px\n",
-              total, identical, max_rel, below_1px, 100.0 * below_1px / total, errors[errors.size() / 2], errors.back());
+  std::printf(
+      "songdo parity: %d warps, %d bit-identical, max relative difference %.3g; corner error < 1 px: %d "
+      "(%.1f %%), median %.3f px, max %.3f px\n",
+      total, identical, max_rel, below_1px, 100.0 * below_1px / total, errors[errors.size() / 2], errors.back());
   CHECK(identical == total);
   CHECK(below_1px >= 0.95 * total);
 }

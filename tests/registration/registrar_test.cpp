@@ -209,7 +209,7 @@ TEST_CASE("AnyRegistrar from the default configuration equals PaperRegistrar") {
 TEST_CASE_TEMPLATE("every detector and matcher registers a shifted frame through the registrar", Cfg,
                    std::integral_constant<int, 0>, std::integral_constant<int, 1>, std::integral_constant<int, 2>,
                    std::integral_constant<int, 3>, std::integral_constant<int, 4>, std::integral_constant<int, 5>) {
-  constexpr DetectorKind kinds[] = {DetectorKind::orb, DetectorKind::sift, DetectorKind::rsift,
+  constexpr DetectorKind kinds[] = {DetectorKind::orb,   DetectorKind::sift, DetectorKind::rsift,
                                     DetectorKind::brisk, DetectorKind::kaze, DetectorKind::akaze};
   const cv::Mat a = texture(320, 240), b = shifted(a, 7, -5);
   Homography cur_from_ref = Homography::Identity();
@@ -221,24 +221,24 @@ TEST_CASE_TEMPLATE("every detector and matcher registers a shifted frame through
   for (auto [m, f] : {std::pair{MatcherKind::bf, F::ratio}, std::pair{MatcherKind::flann, F::ratio},
                       std::pair{MatcherKind::bf, F::none}, std::pair{MatcherKind::bf, F::distance},
                       std::pair{MatcherKind::flann, F::distance}}) {
-      if (!all_filters && f != F::ratio) continue;
-      RegistrationConfig c;
-      c.detector = kinds[Cfg::value];
-      // The reference's threshold models are fitted to 4K drone frames; this small synthetic
-      // image needs lower fixed thresholds.
-      if (c.detector == DetectorKind::brisk) c.detector_threshold = 40;
-      if (c.detector == DetectorKind::kaze || c.detector == DetectorKind::akaze) c.detector_threshold = 0.0005;
-      c.matcher = m;
-      c.filter = f;
-      c.downsample = 1.0;
-      c.max_features = 500;
-      AnyRegistrar r = make_registrar(c);
-      REQUIRE(r.set_reference(a, {}).ok());
-      const auto rep = r.register_frame(b, {});
-      INFO(to_string(c.detector) << " " << to_string(m) << " " << to_string(f));
-      REQUIRE(rep.ok());
-      CHECK(metrics::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 1.0);
-    }
+    if (!all_filters && f != F::ratio) continue;
+    RegistrationConfig c;
+    c.detector = kinds[Cfg::value];
+    // The reference's threshold models are fitted to 4K drone frames; this small synthetic
+    // image needs lower fixed thresholds.
+    if (c.detector == DetectorKind::brisk) c.detector_threshold = 40;
+    if (c.detector == DetectorKind::kaze || c.detector == DetectorKind::akaze) c.detector_threshold = 0.0005;
+    c.matcher = m;
+    c.filter = f;
+    c.downsample = 1.0;
+    c.max_features = 500;
+    AnyRegistrar r = make_registrar(c);
+    REQUIRE(r.set_reference(a, {}).ok());
+    const auto rep = r.register_frame(b, {});
+    INFO(to_string(c.detector) << " " << to_string(m) << " " << to_string(f));
+    REQUIRE(rep.ok());
+    CHECK(metrics::mean_corner_error(cur_from_ref, rep.ref_from_cur, a.cols, a.rows) < 1.0);
+  }
 }
 
 TEST_CASE("affine and similarity models register through the registrar") {
@@ -246,8 +246,9 @@ TEST_CASE("affine and similarity models register through the registrar") {
   Homography cur_from_ref = Homography::Identity();
   cur_from_ref(0, 2) = 4;
   cur_from_ref(1, 2) = 6;
-  for (auto [model, method] : {std::pair{robust::ModelKind::affine, 38}, std::pair{robust::ModelKind::affine, 8},
-                               std::pair{robust::ModelKind::similarity, 8}, std::pair{robust::ModelKind::similarity, 4}}) {
+  for (auto [model, method] :
+       {std::pair{robust::ModelKind::affine, 38}, std::pair{robust::ModelKind::affine, 8},
+        std::pair{robust::ModelKind::similarity, 8}, std::pair{robust::ModelKind::similarity, 4}}) {
     RegistrationConfig c;
     c.model = model;
     c.method = method;

@@ -34,7 +34,8 @@ struct Scene {
 inline Scene load_scene(const std::filesystem::path& dir, const std::string& name) {
   Scene s;
   s.image = cv::imread((dir / (name + ".jpg")).string(), cv::IMREAD_COLOR);
-  for (const auto& d : io::read_yolo_labels(dir / (name + ".txt"), s.image.cols, s.image.rows)) s.boxes.push_back(d.box);
+  for (const auto& d : io::read_yolo_labels(dir / (name + ".txt"), s.image.cols, s.image.rows))
+    s.boxes.push_back(d.box);
   return s;
 }
 

@@ -32,8 +32,12 @@ double corner_error(const Homography& truth, const Homography& est, double w = 1
 Homography truth_for(gr::ModelKind kind) {
   Homography h;
   switch (kind) {
-    case gr::ModelKind::projective: h << 0.98, -0.09, 35, 0.07, 1.01, -20, 2e-5, -3e-5, 1; break;
-    case gr::ModelKind::affine: h << 1.02, -0.08, 35, 0.11, 0.97, -20, 0, 0, 1; break;
+    case gr::ModelKind::projective:
+      h << 0.98, -0.09, 35, 0.07, 1.01, -20, 2e-5, -3e-5, 1;
+      break;
+    case gr::ModelKind::affine:
+      h << 1.02, -0.08, 35, 0.11, 0.97, -20, 0, 0, 1;
+      break;
     case gr::ModelKind::similarity: {
       const double s = 1.03, a = 0.2;
       h << s * std::cos(a), -s * std::sin(a), 35, s * std::sin(a), s * std::cos(a), -20, 0, 0, 1;
@@ -52,17 +56,22 @@ std::vector<gr::Correspondence> synth(const Homography& truth, std::size_t n, do
   std::vector<gr::Correspondence> c(n);
   for (auto& x : c) {
     x.src = Vec2(ux(g), uy(g));
-    if (u01(g) < outliers) x.dst = Vec2(ux(g), uy(g));
-    else x.dst = apply(truth, x.src) + Vec2(nz(g), nz(g));
+    if (u01(g) < outliers)
+      x.dst = Vec2(ux(g), uy(g));
+    else
+      x.dst = apply(truth, x.src) + Vec2(nz(g), nz(g));
   }
   return c;
 }
 
 template <class E>
 gr::ModelKind kind_of() {
-  if constexpr (std::is_same_v<E, gr::HomographyEstimator>) return gr::ModelKind::projective;
-  else if constexpr (std::is_same_v<E, gr::AffineEstimator>) return gr::ModelKind::affine;
-  else return gr::ModelKind::similarity;
+  if constexpr (std::is_same_v<E, gr::HomographyEstimator>)
+    return gr::ModelKind::projective;
+  else if constexpr (std::is_same_v<E, gr::AffineEstimator>)
+    return gr::ModelKind::affine;
+  else
+    return gr::ModelKind::similarity;
 }
 
 }  // namespace
@@ -97,7 +106,8 @@ TEST_CASE("robust: MAGSAC++ loss and weight shape") {
     for (const double u : {0.1, 0.3, 0.5, 0.7}) {
       const double r = 2.0 * std::sqrt(u);
       const double d = (gr::MagsacScorer::exact_loss(dof, (r + h) * (r + h) / 4) -
-                        gr::MagsacScorer::exact_loss(dof, (r - h) * (r - h) / 4)) / (2 * h);
+                        gr::MagsacScorer::exact_loss(dof, (r - h) * (r - h) / 4)) /
+                       (2 * h);
       ratio.push_back(d / (r * gr::MagsacScorer::exact_weight(dof, u)));
     }
     for (const double q : ratio) CHECK(q == doctest::Approx(ratio[0]).epsilon(1e-4));
@@ -179,8 +189,8 @@ TEST_CASE_TEMPLATE_INVOKE(estimator_contract, gr::HomographyEstimator, gr::Affin
 
 TEST_CASE("robust: homography sample with an orientation flip is degenerate") {
   const gr::HomographyEstimator est;
-  std::vector<gr::Correspondence> c = {{Vec2(0, 0), Vec2(0, 0)}, {Vec2(10, 0), Vec2(10, 0)},
-                                       {Vec2(10, 10), Vec2(0, 10)}, {Vec2(0, 10), Vec2(10, 10)}};
+  std::vector<gr::Correspondence> c = {
+      {Vec2(0, 0), Vec2(0, 0)}, {Vec2(10, 0), Vec2(10, 0)}, {Vec2(10, 10), Vec2(0, 10)}, {Vec2(0, 10), Vec2(10, 10)}};
   const std::vector<std::size_t> s = {0, 1, 2, 3};
   CHECK(est.is_degenerate(c, s));
 }
@@ -196,7 +206,10 @@ TEST_CASE("robust: Fitter recovers models with known outlier ratios and noise") 
           CAPTURE(static_cast<int>(sampler));
           const Homography truth = truth_for(kind);
           const auto c = synth(truth, 500, outliers, 0.5, 11);
-          gr::Fitter f({.model = kind, .scorer = scorer, .sampler = sampler, .threshold_px = 2.0,
+          gr::Fitter f({.model = kind,
+                        .scorer = scorer,
+                        .sampler = sampler,
+                        .threshold_px = 2.0,
                         .magsac_max_threshold_px = 3.0});
           const auto r = f.fit(c);
           REQUIRE(r.ok());
@@ -277,13 +290,17 @@ namespace {
 /// 500 here, so that the 2000 draws below reach every datum.
 template <class S>
 S make_sampler(std::uint64_t seed) {
-  if constexpr (std::is_same_v<S, gr::ProsacSampler>) return S(seed, 500);
-  else return S(seed);
+  if constexpr (std::is_same_v<S, gr::ProsacSampler>)
+    return S(seed, 500);
+  else
+    return S(seed);
 }
 template <class S>
 S make_scorer(double threshold) {
-  if constexpr (std::is_same_v<S, gr::MagsacScorer>) return S(threshold, 4, threshold / 2);
-  else return S(threshold);
+  if constexpr (std::is_same_v<S, gr::MagsacScorer>)
+    return S(threshold, 4, threshold / 2);
+  else
+    return S(threshold);
 }
 }  // namespace
 
@@ -299,9 +316,9 @@ TEST_CASE_TEMPLATE_DEFINE("robust: Sampler contract", S, sampler_contract) {
     for (int i = 0; i < 2000; ++i) {
       a.sample(x);
       b.sample(y);
-      REQUIRE(x == y);  // deterministic for a seed
+      REQUIRE(x == y);                                                 // deterministic for a seed
       REQUIRE(std::set<std::size_t>(x.begin(), x.end()).size() == 4);  // distinct
-      for (const auto v : x) REQUIRE(v < n);  // in range
+      for (const auto v : x) REQUIRE(v < n);                           // in range
       seen.insert(x.begin(), x.end());
     }
     CHECK(seen.size() == n);  // every datum is eventually drawn (PROSAC: after max_samples)

@@ -20,7 +20,8 @@ using namespace geotrack;
 namespace {
 
 const sim::Scene& scene_00003() {
-  static const sim::Scene s = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"),
+  static const sim::Scene s =
+      sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"),
                       {.inpaint_downscale = 4});  // a coarser fill keeps the tests fast
   return s;
 }
@@ -158,8 +159,10 @@ TEST_CASE("written ground truth is self-consistent: world positions and true hom
     const Box c = b.clipped(o.frame_w, o.frame_h);
     const auto& m = mot.at(key);
     const Box mb = Box::from_tlwh({std::stod(m[2]), std::stod(m[3]), std::stod(m[4]), std::stod(m[5])});
-    max_err = std::max({max_err, std::abs(c.cx - mb.cx), std::abs(c.cy - mb.cy), std::abs(c.w - mb.w), std::abs(c.h - mb.h)});
-    if (b.cx - b.w / 2 >= 0 && b.cy - b.h / 2 >= 0 && b.cx + b.w / 2 <= o.frame_w && b.cy + b.h / 2 <= o.frame_h) ++unclipped;
+    max_err =
+        std::max({max_err, std::abs(c.cx - mb.cx), std::abs(c.cy - mb.cy), std::abs(c.w - mb.w), std::abs(c.h - mb.h)});
+    if (b.cx - b.w / 2 >= 0 && b.cy - b.h / 2 >= 0 && b.cx + b.w / 2 <= o.frame_w && b.cy + b.h / 2 <= o.frame_h)
+      ++unclipped;
     CHECK(std::abs(std::stod(tr[2]) - px_states.x()) <= 0.05 + 1e-9);  // Ortho_X, 1 decimal
     CHECK(std::abs(std::stod(tr[3]) - px_states.y()) <= 0.05 + 1e-9);
     // visibility flag of the CSV follows the 4-px rule on the unclipped box
@@ -169,7 +172,7 @@ TEST_CASE("written ground truth is self-consistent: world positions and true hom
   INFO("max box error " << max_err << " px, max geo error " << max_geo_err << " px");
   CHECK(checked == rep.truth_rows);
   CHECK(unclipped > checked / 2);
-  CHECK(max_err < 0.01);       // boxes printed with 3 decimals
+  CHECK(max_err < 0.01);  // boxes printed with 3 decimals
   // Local_X/Y are printed with 2 decimals: at most 0.005 m per axis = 0.141 px diagonal at 0.05 m/px
   CHECK(max_geo_err < 0.1415);
 }
@@ -200,7 +203,7 @@ TEST_CASE("true kinematics are consistent: finite differences of true positions 
       prev[r.id] = &r;
     }
   CHECK(pairs > 1000);
-  CHECK(stops >= 1);                 // stop-and-go at the signal
+  CHECK(stops >= 1);  // stop-and-go at the signal
   CHECK(max_v < 70 / 3.6);
   CHECK(max_v > 30 / 3.6);
   CHECK(max_a <= 1.6 * 1.3 + 1e-9);  // motorcycles accelerate 30 % harder
@@ -270,7 +273,8 @@ TEST_CASE("rendered frames show the vehicles inside their true boxes") {
     if (r.visible_fraction < 1) continue;
     ++full;
     const BoxXyxy x = r.box.xyxy();
-    const cv::Rect rr(cv::Point(static_cast<int>(x.x1), static_cast<int>(x.y1)), cv::Point(static_cast<int>(x.x2), static_cast<int>(x.y2)));
+    const cv::Rect rr(cv::Point(static_cast<int>(x.x1), static_cast<int>(x.y1)),
+                      cv::Point(static_cast<int>(x.x2), static_cast<int>(x.y2)));
     if (cv::countNonZero(changed(rr & cv::Rect(0, 0, a.cols, a.rows))) > 0.1 * rr.area()) ++seen;
   }
   CHECK(full > 5);
@@ -294,8 +298,8 @@ TEST_CASE("the generator is deterministic for a seed") {
   oo.orthophoto = false;
   (void)sim::write_flight(scene, p1, d1.path(), oo);
   (void)sim::write_flight(scene, p2, d2.path(), oo);
-  for (const char* f : {"truth/vid_transf.txt", "truth/trajectories.csv", "geo_transf.txt", "ortho_affine.txt", "detections/video_1.txt",
-                        "detections/video_50.txt"})
+  for (const char* f : {"truth/vid_transf.txt", "truth/trajectories.csv", "geo_transf.txt", "ortho_affine.txt",
+                        "detections/video_1.txt", "detections/video_50.txt"})
     CHECK_MESSAGE(io::read_file(d1 / f) == io::read_file(d2 / f), f);
   sim::Renderer r1(scene, p1), r2(scene, p2);
   for (std::size_t k : {0u, 20u}) {
@@ -347,7 +351,8 @@ TEST_CASE("simulated detector errors are correlated in time per vehicle with the
   const double fps = 30;
   sim::SimulatedDetector det(o, 11, 3840, 2160, fps);
   std::vector<sim::TrueObject> truth;
-  for (int i = 0; i < 40; ++i) truth.push_back({Box{200.0 + 90 * i, 1000, 92, 42}, 0, 1.0, static_cast<TrackId>(i + 1)});
+  for (int i = 0; i < 40; ++i)
+    truth.push_back({Box{200.0 + 90 * i, 1000, 92, 42}, 0, 1.0, static_cast<TrackId>(i + 1)});
   // x errors per vehicle and frame (the detector keeps the input order)
   std::vector<std::vector<double>> ex(truth.size());
   for (int k = 0; k < 600; ++k) {
@@ -358,9 +363,10 @@ TEST_CASE("simulated detector errors are correlated in time per vehicle with the
   double s0 = 0, s1 = 0, sum_sq = 0;
   std::size_t n = 0;
   for (const auto& e : ex)
-    for (std::size_t k = 1; k < e.size(); ++k) s0 += e[k - 1] * e[k - 1], s1 += e[k - 1] * e[k], sum_sq += e[k] * e[k], ++n;
+    for (std::size_t k = 1; k < e.size(); ++k)
+      s0 += e[k - 1] * e[k - 1], s1 += e[k - 1] * e[k], sum_sq += e[k] * e[k], ++n;
   const double rho = std::exp(-1.0 / fps);
-  CHECK(s1 / s0 == doctest::Approx(rho).epsilon(0.01));                 // lag-1 autocorrelation
+  CHECK(s1 / s0 == doctest::Approx(rho).epsilon(0.01));                          // lag-1 autocorrelation
   CHECK(std::sqrt(sum_sq / n) == doctest::Approx(o.centre_sd_px).epsilon(0.1));  // marginal sd kept
   // Frame-to-frame jitter is sqrt(2 (1 - rho)) of the independent model's.
   double jitter = 0;

@@ -35,7 +35,8 @@ TEST_CASE("layout file: the built-in 00003 layout as lanes and routes builds the
     CHECK(x.stop_s_px == doctest::Approx(y.stop_s_px));
     REQUIRE(x.path.samples().size() == y.path.samples().size());
     double worst = 0;
-    for (std::size_t i = 0; i < x.path.samples().size(); ++i) worst = std::max(worst, (x.path.samples()[i] - y.path.samples()[i]).norm());
+    for (std::size_t i = 0; i < x.path.samples().size(); ++i)
+      worst = std::max(worst, (x.path.samples()[i] - y.path.samples()[i]).norm());
     CHECK(worst < 1e-6);
   }
 }
@@ -52,7 +53,8 @@ TEST_CASE("layout file: written and read back it is the same layout") {
   REQUIRE(r.routes.size() == s.routes.size());
   REQUIRE(r.parking.size() == s.parking.size());
   for (std::size_t i = 0; i < s.lanes.size(); ++i)
-    for (std::size_t k = 0; k < s.lanes[i].points.size(); ++k) CHECK((r.lanes[i].points[k] - s.lanes[i].points[k]).norm() < 1e-2);
+    for (std::size_t k = 0; k < s.lanes[i].points.size(); ++k)
+      CHECK((r.lanes[i].points[k] - s.lanes[i].points[k]).norm() < 1e-2);
   for (std::size_t i = 0; i < s.routes.size(); ++i) {
     CHECK(r.routes[i].from == s.routes[i].from);
     CHECK(r.routes[i].to == s.routes[i].to);
@@ -182,7 +184,8 @@ TEST_CASE("layout: derived with a flight's truth it recovers the observed direct
   CHECK(right >= dl.directions_observed);
   std::set<std::pair<std::string, std::string>> truth;
   std::map<std::pair<std::string, std::string>, sim::Movement> moves;
-  for (const auto& r : spec.routes) truth.insert({r.from + ":1", r.to + ":1"}), moves[{r.from + ":1", r.to + ":1"}] = r.movement;
+  for (const auto& r : spec.routes)
+    truth.insert({r.from + ":1", r.to + ":1"}), moves[{r.from + ":1", r.to + ":1"}] = r.movement;
   std::size_t found = 0;
   for (const auto& r : dl.spec.routes) {
     const auto k = std::make_pair(r.from, r.to);
@@ -197,7 +200,8 @@ TEST_CASE("layout: derived with a flight's truth it recovers the observed direct
   CHECK(dl.spec.signal_groups == 4);
 }
 
-TEST_CASE("camera log: the rendered camera decomposes into its height and yaw and the telemetry tier places the truth") {
+TEST_CASE(
+    "camera log: the rendered camera decomposes into its height and yaw and the telemetry tier places the truth") {
   const auto scene_path = test::source_dir() / "examples/data/00003.jpg";
   GEOTRACK_REQUIRE_FILE(scene_path.string());
   const sim::Scene scene = sim::load_scene(scene_path, test::source_dir() / "examples/data/00003.txt");

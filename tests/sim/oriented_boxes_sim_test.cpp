@@ -18,8 +18,8 @@ using namespace geotrack;
 
 TEST_CASE("oriented boxes on a synthetic flight: heading and corners against the truth") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
-  const sim::Scene scene = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"),
-                                           {.inpaint_downscale = 4});
+  const sim::Scene scene = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"),
+                                           test::data_path("songdo-scenes/00003.txt"), {.inpaint_downscale = 4});
   sim::FlightOptions o;
   o.seconds = 20, o.frame_w = 960, o.frame_h = 540, o.seed = 5, o.warmup_s = 40;
   const auto plan = sim::plan_flight(scene, sim::songdo_00003_layout(), o);
@@ -54,7 +54,8 @@ TEST_CASE("oriented boxes on a synthetic flight: heading and corners against the
     sum += err, ++n, within5 += err < 5 * M_PI / 180;
     // Corners in the original frame vs the true rectangle (visible vehicles only, with dimensions).
     if (r.visible_fraction < 1 || !std::isfinite(t.length_px[i])) continue;
-    const auto q = traffic::to_original_frame(ob.stabilized[i], plan.ref_from_cur(static_cast<std::size_t>(t.frame[i])));
+    const auto q =
+        traffic::to_original_frame(ob.stabilized[i], plan.ref_from_cur(static_cast<std::size_t>(t.frame[i])));
     REQUIRE(q);
     const double lpx = r.length_m / o.traffic.gsd_m_per_px, wpx = r.width_m / o.traffic.gsd_m_per_px;
     const auto tc = sim::vehicle_corners(r.scene_px, r.heading_rad, lpx, wpx);
@@ -69,10 +70,11 @@ TEST_CASE("oriented boxes on a synthetic flight: heading and corners against the
   }
   REQUIRE(n > 1000);
   const double mean_deg = sum / static_cast<double>(n) * 180 / M_PI;
-  std::printf("oriented boxes, synthetic flight: mean heading error %.2f deg over %zu moving rows (%.1f %% within 5 deg); "
-              "mean corner error %.2f px for vehicles %.1f px long (%zu rows)\n",
-              mean_deg, n, 100.0 * static_cast<double>(within5) / static_cast<double>(n), corner_sum / static_cast<double>(nc),
-              len_sum / static_cast<double>(nc), nc);
+  std::printf(
+      "oriented boxes, synthetic flight: mean heading error %.2f deg over %zu moving rows (%.1f %% within 5 deg); "
+      "mean corner error %.2f px for vehicles %.1f px long (%zu rows)\n",
+      mean_deg, n, 100.0 * static_cast<double>(within5) / static_cast<double>(n), corner_sum / static_cast<double>(nc),
+      len_sum / static_cast<double>(nc), nc);
   CHECK(mean_deg < 3.0);
   CHECK(static_cast<double>(within5) >= 0.95 * static_cast<double>(n));
   REQUIRE(nc > 500);

@@ -46,7 +46,8 @@ Truth truth_dataset(const sim::FlightPlan& plan, const sim::Layout& layout) {
       auto& d = t.d;
       d.vehicle_id.push_back(r.id), d.frame.push_back(r.frame), d.timestamp.emplace_back();
       d.ortho_x.push_back(r.scene_px.x()), d.ortho_y.push_back(r.scene_px.y());
-      d.local_x.push_back(en.x()), d.local_y.push_back(en.y()), d.latitude.push_back(ll.y()), d.longitude.push_back(ll.x());
+      d.local_x.push_back(en.x()), d.local_y.push_back(en.y()), d.latitude.push_back(ll.y()),
+          d.longitude.push_back(ll.x());
       d.length_m.push_back(r.length_m), d.width_m.push_back(r.width_m), d.vehicle_class.push_back(r.class_id);
       d.speed_kmh.push_back(r.speed_mps * 3.6), d.accel_mps2.push_back(r.accel_mps2);
       std::string section;
@@ -68,8 +69,8 @@ Truth truth_dataset(const sim::FlightPlan& plan, const sim::Layout& layout) {
 
 TEST_CASE("lane relations on a synthetic flight agree with the simulator's truth") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
-  const sim::Scene scene = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"),
-                                           {.inpaint_downscale = 4});
+  const sim::Scene scene = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"),
+                                           test::data_path("songdo-scenes/00003.txt"), {.inpaint_downscale = 4});
   sim::FlightOptions o;
   o.seconds = 20, o.frame_w = 960, o.frame_h = 540, o.seed = 3, o.warmup_s = 40;
   const sim::Layout layout = sim::songdo_00003_layout();
@@ -84,7 +85,8 @@ TEST_CASE("lane relations on a synthetic flight agree with the simulator's truth
   std::map<FrameIndex, std::vector<std::size_t>> by_frame;
   for (std::size_t i = 0; i < d.size(); ++i)
     if (d.lane[i] != traffic::kNoLane) by_frame[d.frame[i]].push_back(i);
-  std::size_t with_pre = 0, id_ok = 0, dhw_ok = 0, thw_n = 0, thw_ok = 0, ttc_n = 0, ttc_ok = 0, opening_n = 0, opening_ok = 0;
+  std::size_t with_pre = 0, id_ok = 0, dhw_ok = 0, thw_n = 0, thw_ok = 0, ttc_n = 0, ttc_ok = 0, opening_n = 0,
+              opening_ok = 0;
   std::size_t side_n = 0, side_ok = 0;
   double worst_dhw = 0;
   for (const auto& [k, rows] : by_frame)
@@ -109,7 +111,8 @@ TEST_CASE("lane relations on a synthetic flight agree with the simulator's truth
         }
       }
       ++side_n;
-      side_ok += rel.left_preceding[i] == left_pre && rel.left_alongside[i] == left_along && rel.left_following[i] == left_fol;
+      side_ok +=
+          rel.left_preceding[i] == left_pre && rel.left_alongside[i] == left_along && rel.left_following[i] == left_fol;
       if (pre == d.size()) {
         CHECK(rel.preceding[i] == 0);
         continue;
@@ -133,9 +136,10 @@ TEST_CASE("lane relations on a synthetic flight agree with the simulator's truth
         opening_ok += std::isnan(rel.ttc_s[i]);
       }
     }
-  INFO("rows with a preceding vehicle " << with_pre << ", ids equal " << id_ok << ", worst DHW error " << worst_dhw << " m; THW "
-                                        << thw_ok << "/" << thw_n << ", TTC " << ttc_ok << "/" << ttc_n << ", opening "
-                                        << opening_ok << "/" << opening_n << ", left neighbours " << side_ok << "/" << side_n);
+  INFO("rows with a preceding vehicle " << with_pre << ", ids equal " << id_ok << ", worst DHW error " << worst_dhw
+                                        << " m; THW " << thw_ok << "/" << thw_n << ", TTC " << ttc_ok << "/" << ttc_n
+                                        << ", opening " << opening_ok << "/" << opening_n << ", left neighbours "
+                                        << side_ok << "/" << side_n);
   CHECK(with_pre > 1000);
   CHECK(id_ok == with_pre);
   CHECK(dhw_ok == id_ok);

@@ -19,8 +19,8 @@ namespace {
 
 struct ProbeCase {
   std::vector<FrameIndex> frame;
-  std::vector<double> x, y;          // measured (m)
-  std::vector<double> tx, ty;        // true (m)
+  std::vector<double> x, y;    // measured (m)
+  std::vector<double> tx, ty;  // true (m)
   std::vector<Vec2> ref;
   std::vector<double> ref_kmh;
   double fps = 0;
@@ -28,8 +28,8 @@ struct ProbeCase {
 
 /// The moving vehicle with the most visible truth rows, measured through the simulated detector.
 ProbeCase probe_case() {
-  static const sim::Scene scene =
-      sim::load_scene(test::data_path("songdo-scenes/00003.jpg"), test::data_path("songdo-scenes/00003.txt"), {.inpaint_downscale = 4});
+  static const sim::Scene scene = sim::load_scene(test::data_path("songdo-scenes/00003.jpg"),
+                                                  test::data_path("songdo-scenes/00003.txt"), {.inpaint_downscale = 4});
   sim::FlightOptions o;
   o.seconds = 12, o.frame_w = 1280, o.frame_h = 720, o.warmup_s = 30, o.seed = 7;
   const auto plan = sim::plan_flight(scene, sim::songdo_00003_layout(), o);
@@ -37,7 +37,8 @@ ProbeCase probe_case() {
   std::map<TrackId, double> speed_sum;
   for (const auto& f : plan.frames)
     for (const auto& r : f)
-      if (r.in_truth && sim::visible_4px(r.box, o.frame_w, o.frame_h)) ++visible_rows[r.id], speed_sum[r.id] += r.speed_mps;
+      if (r.in_truth && sim::visible_4px(r.box, o.frame_w, o.frame_h))
+        ++visible_rows[r.id], speed_sum[r.id] += r.speed_mps;
   TrackId best = 0;
   std::size_t most = 0;
   for (const auto& [id, n] : visible_rows)
@@ -92,8 +93,9 @@ TEST_CASE("smoothing tuning: the grid against a synthetic probe vehicle") {
   const auto& raw = r.rows[0];  // Gaussian sigma 1
   CHECK(r.rows[r.best_abs_dv].mean_abs_dv_kmh < 0.8 * raw.mean_abs_dv_kmh);
   CHECK(r.rows[r.best_abs_dv].setting.label() != raw.setting.label());
-  MESSAGE("probe: ", c.frame.size(), " rows; sigma 1: ", raw.mean_abs_dv_kmh, " km/h; best ", r.rows[r.best_abs_dv].setting.label(),
-          ": ", r.rows[r.best_abs_dv].mean_abs_dv_kmh, " km/h; d_P ", raw.mean_d_p_m, " m");
+  MESSAGE("probe: ", c.frame.size(), " rows; sigma 1: ", raw.mean_abs_dv_kmh, " km/h; best ",
+          r.rows[r.best_abs_dv].setting.label(), ": ", r.rows[r.best_abs_dv].mean_abs_dv_kmh, " km/h; d_P ",
+          raw.mean_d_p_m, " m");
 
   // Smoothing the positions too changes d_P.
   g.smooth_positions = true;

@@ -55,21 +55,21 @@ class TempDir {
 }  // namespace geotrack::test
 
 /// Skips the current test case (reported by ctest as skipped) when a real-data path is missing.
-#define GEOTRACK_REQUIRE_DATA(rel)                                                              \
-  do {                                                                                          \
-    const auto geotrack_data_path_ = ::geotrack::test::data_path(rel);                          \
-    if (!std::filesystem::exists(geotrack_data_path_)) {                                        \
-      std::cout << "GEOTRACK-SKIPPED: real data not found: " << geotrack_data_path_.string()   \
-                << " (set GEOTRACK_DATA_DIR)" << std::endl;                                     \
-      return;                                                                                   \
-    }                                                                                           \
+#define GEOTRACK_REQUIRE_DATA(rel)                                                           \
+  do {                                                                                       \
+    const auto geotrack_data_path_ = ::geotrack::test::data_path(rel);                       \
+    if (!std::filesystem::exists(geotrack_data_path_)) {                                     \
+      std::cout << "GEOTRACK-SKIPPED: real data not found: " << geotrack_data_path_.string() \
+                << " (set GEOTRACK_DATA_DIR)" << std::endl;                                  \
+      return;                                                                                \
+    }                                                                                        \
   } while (0)
 
 /// Skips the current test case when a file from a Debian package (e.g. opencv-doc) is missing.
-#define GEOTRACK_REQUIRE_FILE(path)                                                             \
-  do {                                                                                          \
-    if (!std::filesystem::exists(path)) {                                                       \
-      std::cout << "GEOTRACK-SKIPPED: file not found: " << std::string(path) << std::endl;     \
-      return;                                                                                   \
-    }                                                                                           \
+#define GEOTRACK_REQUIRE_FILE(path)                                                        \
+  do {                                                                                     \
+    if (!std::filesystem::exists(path)) {                                                  \
+      std::cout << "GEOTRACK-SKIPPED: file not found: " << std::string(path) << std::endl; \
+      return;                                                                              \
+    }                                                                                      \
   } while (0)

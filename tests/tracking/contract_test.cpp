@@ -106,8 +106,10 @@ struct ConstantPan {
 };
 template <class T>
 T make_tracker() {
-  if constexpr (std::is_same_v<typename T::Gmc, tracking::ExternalWarps>) return T({}, GmcCase<tracking::ExternalWarps>::make());
-  else return T();
+  if constexpr (std::is_same_v<typename T::Gmc, tracking::ExternalWarps>)
+    return T({}, GmcCase<tracking::ExternalWarps>::make());
+  else
+    return T();
 }
 /// The tracker's GMC input for frame k (nullptr: no compensation).
 template <class T>
@@ -137,7 +139,8 @@ TEST_CASE_TEMPLATE_DEFINE("tracking: Tracker contract", T, tracker_contract) {
     for (std::size_t i = 0; i < pos.size(); ++i) {
       pos[i] += Eigen::Vector2d(rng.uniform(-2, 2), rng.uniform(-2, 2));
       if (rng.uniform01() < 0.1) continue;  // missed detections
-      dets.push_back({Box{pos[i].x(), pos[i].y(), 30.0 + static_cast<double>(i % 7), 15.0 + static_cast<double>(i % 5)}, static_cast<ClassId>(i % 3), rng.uniform(0.05, 1.0)});
+      dets.push_back({Box{pos[i].x(), pos[i].y(), 30.0 + static_cast<double>(i % 7), 15.0 + static_cast<double>(i % 5)},
+                      static_cast<ClassId>(i % 3), rng.uniform(0.05, 1.0)});
     }
     if (k % 17 == 5) dets.clear();  // an empty frame now and then
     const auto rows = t.update(dets, input_for<T>(k, storage));
@@ -164,6 +167,7 @@ TEST_CASE_TEMPLATE_DEFINE("tracking: Tracker contract", T, tracker_contract) {
 }
 TEST_CASE_TEMPLATE_INVOKE(tracker_contract, tracking::BotSort<>, tracking::BotSort<tracking::ExternalWarps>,
                           tracking::BotSort<ConstantPan>, tracking::ByteTrack, tracking::OcSort,
-                          tracking::DeepOcSort<tracking::ExternalWarps>, tracking::DeepOcSort<ConstantPan, tracking::EmbeddingTable>,
-                          tracking::FastTracker<>, tracking::FastTracker<ConstantPan>, tracking::TrackTrack<>,
+                          tracking::DeepOcSort<tracking::ExternalWarps>,
+                          tracking::DeepOcSort<ConstantPan, tracking::EmbeddingTable>, tracking::FastTracker<>,
+                          tracking::FastTracker<ConstantPan>, tracking::TrackTrack<>,
                           tracking::TrackTrack<tracking::ExternalWarps>);

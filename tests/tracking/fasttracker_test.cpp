@@ -90,8 +90,10 @@ TEST_CASE("fasttracker: an unmatched track nobody covers is lost and occlusion l
     // after 10 frames; no occluder: the bus leaves too (A simply lost).
     for (int k = 0; k < gap; ++k) {
       Detections d;
-      if (occluder && k < 12) d.push_back(det(500, 300, 160, 60, 0.95));
-      else d.push_back(det(1500, 900, 40, 30));  // something far away
+      if (occluder && k < 12)
+        d.push_back(det(500, 300, 160, 60, 0.95));
+      else
+        d.push_back(det(1500, 900, 40, 30));  // something far away
       (void)t.update(d);
     }
     if (occluder && gap <= 40) {  // still kept: lost, flagged as occluded
@@ -140,7 +142,8 @@ TEST_CASE("fasttracker: new tracks are suppressed where they overlap an active t
     for (int k = 0; k < 4; ++k) (void)t.update(Detections{det(300, 300, 100, 100)});
     // A second detection near the first: same object detected twice (IoU ~0.82 at 10 px), or a
     // neighbour (IoU ~0.54 at 30 px).
-    for (int k = 0; k < 3; ++k) (void)t.update(Detections{det(300, 300, 100, 100), det(300 + offset, 300, 100, 100, 0.8)});
+    for (int k = 0; k < 3; ++k)
+      (void)t.update(Detections{det(300, 300, 100, 100), det(300 + offset, 300, 100, 100, 0.8)});
     return t.tracks().size();
   };
   CHECK(starts(10) == 1);

@@ -28,13 +28,15 @@ io::MotTable read_geotrax(const std::filesystem::path& p) {
     const Box b{io::parse_double(f[2], in.where("cx")), io::parse_double(f[3], in.where("cy")),
                 io::parse_double(f[4], in.where("w")), io::parse_double(f[5], in.where("h"))};
     t.push_back(io::parse_int(f[0], in.where("frame")), io::parse_int(f[1], in.where("id")), b.tlwh(),
-                io::parse_double(f[11], in.where("conf")), static_cast<ClassId>(io::parse_int(f[10], in.where("class"))));
+                io::parse_double(f[11], in.where("conf")),
+                static_cast<ClassId>(io::parse_int(f[10], in.where("class"))));
   }
   return t;
 }
 
 template <class T, class InputFn>
-io::MotTable track_all(T& tracker, const std::map<FrameIndex, Detections>& frames, InputFn&& input, double& ms_per_frame) {
+io::MotTable track_all(T& tracker, const std::map<FrameIndex, Detections>& frames, InputFn&& input,
+                       double& ms_per_frame) {
   io::MotTable out;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t n = 0;
@@ -42,16 +44,18 @@ io::MotTable track_all(T& tracker, const std::map<FrameIndex, Detections>& frame
     for (const auto& o : tracker.update(d, input(k))) out.push_back(k, o.id, o.box.tlwh(), o.score, o.class_id);
     ++n;
   }
-  ms_per_frame = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
+  ms_per_frame =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
   return out;
 }
 
 void report(const char* name, const io::MotTable& gt, const io::MotTable& got, double ms) {
   const auto e = metrics::evaluate_mot(gt, got);
   std::set<TrackId> ids(got.id.begin(), got.id.end());
-  MESSAGE(std::string(name) << ": rows " << got.size() << "/" << gt.size() << ", IDs " << ids.size() << " (geo-trax 147), vs geo-trax IDs: IDF1 "
-               << e.identity.idf1 << " MOTA " << e.clear.mota << " IDSW " << e.clear.id_switches << " HOTA " << e.hota.hota
-               << "; " << ms << " ms/frame (" << 1000.0 / ms << " frames/s, this build)");
+  MESSAGE(std::string(name) << ": rows " << got.size() << "/" << gt.size() << ", IDs " << ids.size()
+                            << " (geo-trax 147), vs geo-trax IDs: IDF1 " << e.identity.idf1 << " MOTA " << e.clear.mota
+                            << " IDSW " << e.clear.id_switches << " HOTA " << e.hota.hota << "; " << ms << " ms/frame ("
+                            << 1000.0 / ms << " frames/s, this build)");
   CHECK(e.clear.recall > 0.95);
   CHECK(e.identity.idf1 > 0.9);
   CHECK(e.clear.id_switches < 20);
@@ -66,7 +70,8 @@ TEST_CASE("geo-trax sample: BoT-SORT and ByteTrack on 150 frames of 130 vehicles
   double ms = 0;
   {
     tracking::BotSort<> t;
-    const auto got = track_all(t, frames, [](FrameIndex) { return nullptr; }, ms);
+    const auto got = track_all(
+        t, frames, [](FrameIndex) { return nullptr; }, ms);
     report("BoT-SORT (no GMC)", gt, got, ms);
   }
   {
@@ -77,12 +82,14 @@ TEST_CASE("geo-trax sample: BoT-SORT and ByteTrack on 150 frames of 130 vehicles
       const auto it = hs.find(k);
       h[k] = it == hs.end() ? Homography::Identity() : it->second;
     }
-    const auto got = track_all(t, frames, [&](FrameIndex k) { return &h.at(k); }, ms);
+    const auto got = track_all(
+        t, frames, [&](FrameIndex k) { return &h.at(k); }, ms);
     report("BoT-SORT (RegistrarGmc)", gt, got, ms);
   }
   {
     tracking::ByteTrack t;
-    const auto got = track_all(t, frames, [](FrameIndex) { return nullptr; }, ms);
+    const auto got = track_all(
+        t, frames, [](FrameIndex) { return nullptr; }, ms);
     report("ByteTrack", gt, got, ms);
   }
 }

@@ -65,8 +65,8 @@ inline Comparison compare_rows(const io::MotTable& ref, const std::vector<RunRow
     ++c.matched;
     const std::size_t i = it->second;
     const BoxTlwh b = r.out.box.tlwh();
-    const double e = std::max({std::abs(b.x - ref.x[i]), std::abs(b.y - ref.y[i]), std::abs(b.w - ref.w[i]),
-                               std::abs(b.h - ref.h[i])});
+    const double e = std::max(
+        {std::abs(b.x - ref.x[i]), std::abs(b.y - ref.y[i]), std::abs(b.w - ref.w[i]), std::abs(b.h - ref.h[i])});
     c.max_box_err = std::max(c.max_box_err, e);
     c.max_score_err = std::max(c.max_score_err, std::abs(r.out.score - ref.score[i]));
     if (r.out.class_id != ref.class_id[i]) ++c.bad_class;

@@ -79,13 +79,17 @@ double hungarian(const std::vector<double>& a, int n, int m, std::vector<int>& r
       int j1 = 0;
       for (int j = 1; j <= m; ++j)
         if (!used[static_cast<std::size_t>(j)]) {
-          const double cur = a[static_cast<std::size_t>((i0 - 1) * m + (j - 1))] - u[static_cast<std::size_t>(i0)] - v[static_cast<std::size_t>(j)];
-          if (cur < minv[static_cast<std::size_t>(j)]) minv[static_cast<std::size_t>(j)] = cur, way[static_cast<std::size_t>(j)] = j0;
+          const double cur = a[static_cast<std::size_t>((i0 - 1) * m + (j - 1))] - u[static_cast<std::size_t>(i0)] -
+                             v[static_cast<std::size_t>(j)];
+          if (cur < minv[static_cast<std::size_t>(j)])
+            minv[static_cast<std::size_t>(j)] = cur, way[static_cast<std::size_t>(j)] = j0;
           if (minv[static_cast<std::size_t>(j)] < delta) delta = minv[static_cast<std::size_t>(j)], j1 = j;
         }
       for (int j = 0; j <= m; ++j)
-        if (used[static_cast<std::size_t>(j)]) u[static_cast<std::size_t>(p[static_cast<std::size_t>(j)])] += delta, v[static_cast<std::size_t>(j)] -= delta;
-        else minv[static_cast<std::size_t>(j)] -= delta;
+        if (used[static_cast<std::size_t>(j)])
+          u[static_cast<std::size_t>(p[static_cast<std::size_t>(j)])] += delta, v[static_cast<std::size_t>(j)] -= delta;
+        else
+          minv[static_cast<std::size_t>(j)] -= delta;
       j0 = j1;
     } while (p[static_cast<std::size_t>(j0)] != 0);
     do {
@@ -198,7 +202,8 @@ TEST_CASE("lapjv: large random problems equal the Hungarian method") {
     } else {
       std::vector<double> t(c.size());
       for (int i = 0; i < rows; ++i)
-        for (int j = 0; j < cols; ++j) t[static_cast<std::size_t>(j * rows + i)] = c[static_cast<std::size_t>(i * cols + j)];
+        for (int j = 0; j < cols; ++j)
+          t[static_cast<std::size_t>(j * rows + i)] = c[static_cast<std::size_t>(i * cols + j)];
       h = hungarian(t, cols, rows, r2c);
     }
     CHECK(a.cost == doctest::Approx(h).epsilon(1e-10));

@@ -8,9 +8,11 @@ using namespace geotrack;
 
 TEST_CASE("mot io: track rows are written 1-based with 4 and 6 decimals and read back 0-based") {
   test::TempDir dir;
-  const std::vector<io::MotTrackRow> rows = {{0, 1, Box{12.5, 20.25, 5, 10.5}, 0.7236, 2}, {4, 17, Box{1, 1, 2, 2}, 1.0, 0}};
+  const std::vector<io::MotTrackRow> rows = {{0, 1, Box{12.5, 20.25, 5, 10.5}, 0.7236, 2},
+                                             {4, 17, Box{1, 1, 2, 2}, 1.0, 0}};
   io::write_mot_tracks(dir / "t.txt", rows);
-  CHECK(io::read_file(dir / "t.txt") == "1,1,10.0000,15.0000,5.0000,10.5000,0.723600,2\n5,17,0.0000,0.0000,2.0000,2.0000,1.000000,0\n");
+  CHECK(io::read_file(dir / "t.txt") ==
+        "1,1,10.0000,15.0000,5.0000,10.5000,0.723600,2\n5,17,0.0000,0.0000,2.0000,2.0000,1.000000,0\n");
   const io::MotTable t = io::read_mot(dir / "t.txt");
   REQUIRE(t.size() == 2);
   CHECK(t.frame[1] == 4);

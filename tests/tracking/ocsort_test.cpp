@@ -60,7 +60,8 @@ TEST_CASE("ocsort: the re-update replays the gap's virtual trajectory exactly") 
     KF::predict(x, P);
     KF::update(x, P, KF::measure(box_of(100 + 4.0 * k, 200)));
   }
-  for (int i = 0; i < 7; ++i) CHECK(before[0].state[static_cast<std::size_t>(i)] == doctest::Approx(x[i]).epsilon(1e-9));
+  for (int i = 0; i < 7; ++i)
+    CHECK(before[0].state[static_cast<std::size_t>(i)] == doctest::Approx(x[i]).epsilon(1e-9));
   KF::predict(x, P);  // frame 8: the first missed frame; this prediction is what is saved
   const KF::State saved = x;
   const KF::Covariance saved_P = P;
@@ -74,7 +75,8 @@ TEST_CASE("ocsort: the re-update replays the gap's virtual trajectory exactly") 
   const KF::Measurement z1 = KF::measure(last), z2 = KF::measure(now);
   for (int i = 1; i <= gap; ++i) {
     const double f = static_cast<double>(i) / gap;
-    const double w1 = std::sqrt(z1[2] * z1[3]), h1 = std::sqrt(z1[2] / z1[3]), w2 = std::sqrt(z2[2] * z2[3]), h2 = std::sqrt(z2[2] / z2[3]);
+    const double w1 = std::sqrt(z1[2] * z1[3]), h1 = std::sqrt(z1[2] / z1[3]), w2 = std::sqrt(z2[2] * z2[3]),
+                 h2 = std::sqrt(z2[2] / z2[3]);
     const double w = w1 + (w2 - w1) * f, h = h1 + (h2 - h1) * f;
     KF::update(x, P, KF::Measurement(z1[0] + (z2[0] - z1[0]) * f, z1[1] + (z2[1] - z1[1]) * f, w * h, w / h));
     if (i < gap) KF::predict(x, P);
@@ -164,7 +166,10 @@ TEST_CASE("ocsort: output rules - min hits and boxes are the detections and max 
 
 TEST_CASE("ocsort: invalid detections are ignored and low scores need BYTE") {
   OcSort t;
-  const Detections d{det(100, 100, 30, 30), {Box{NAN, 1, 2, 3}, 0, 0.9}, {Box{50, 50, -1, 5}, 0, 0.9}, det(400, 400, 30, 30, NAN),
+  const Detections d{det(100, 100, 30, 30),
+                     {Box{NAN, 1, 2, 3}, 0, 0.9},
+                     {Box{50, 50, -1, 5}, 0, 0.9},
+                     det(400, 400, 30, 30, NAN),
                      det(700, 700, 30, 30, 0.3)};
   const auto rows = t.update(d);
   REQUIRE(rows.size() == 1);
@@ -212,7 +217,8 @@ TEST_CASE("deepocsort: camera-motion compensation keeps IDs under a 20 px/frame 
     tracking::DeepOcSort<tracking::ExternalWarps> t({}, tracking::ExternalWarps(warps));
     std::size_t reported = 0;
     for (FrameIndex k = 0; k < 30; ++k) {
-      const Detections d{det(1500 - 20.0 * static_cast<double>(k), 300, 30, 30), det(1200 - 20.0 * static_cast<double>(k), 600, 30, 30)};
+      const Detections d{det(1500 - 20.0 * static_cast<double>(k), 300, 30, 30),
+                         det(1200 - 20.0 * static_cast<double>(k), 600, 30, 30)};
       reported += t.update(d, cmc ? &k : nullptr).size();
     }
     CHECK(reported >= (cmc ? 60U : 0U));
@@ -242,8 +248,9 @@ TEST_CASE("deepocsort: dynamic appearance - the EMA factor depends on the detect
   CHECK(after(0.8) == doctest::Approx(expect(0.8)).epsilon(1e-5));    // alpha 0.975
   CHECK(after(0.61) == doctest::Approx(expect(0.61)).epsilon(1e-4));  // ~1: barely moves
   tracking::DeepOcSort<> t;
-  CHECK_THROWS_WITH_AS((void)t.update(Detections{det(1, 1, 2, 2)}, tracking::identity_warp(), tracking::Embeddings{2, {1, 0, 0, 1}}),
-                       doctest::Contains("one embedding per detection"), Error);
+  CHECK_THROWS_WITH_AS(
+      (void)t.update(Detections{det(1, 1, 2, 2)}, tracking::identity_warp(), tracking::Embeddings{2, {1, 0, 0, 1}}),
+      doctest::Contains("one embedding per detection"), Error);
 }
 
 TEST_CASE("deepocsort: appearance decides between equally good motion matches") {
@@ -254,7 +261,8 @@ TEST_CASE("deepocsort: appearance decides between equally good motion matches") 
   const auto id_of_e1 = [](bool with_embeddings, bool e1_first) {
     tracking::DeepOcSort<> t;
     const tracking::Embeddings e12{2, {1.0f, 0.0f, 0.0f, 1.0f}}, e21{2, {0.0f, 1.0f, 1.0f, 0.0f}};
-    for (int k = 0; k < 6; ++k) (void)t.update(Detections{det(300, 300, 80, 60), det(320, 300, 80, 60)}, tracking::identity_warp(), e12);
+    for (int k = 0; k < 6; ++k)
+      (void)t.update(Detections{det(300, 300, 80, 60), det(320, 300, 80, 60)}, tracking::identity_warp(), e12);
     const Detections same{det(310, 300, 80, 60), det(310, 300, 80, 60)};
     const auto rows = with_embeddings ? t.update(same, tracking::identity_warp(), e1_first ? e12 : e21)
                                       : t.update(same, tracking::identity_warp());

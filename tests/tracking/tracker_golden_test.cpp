@@ -33,10 +33,12 @@ TEST_CASE("golden synth: BoT-SORT without GMC reproduces the reference rows") {
 TEST_CASE("golden synth: BoT-SORT with the true warps reproduces the reference rows") {
   GEOTRACK_REQUIRE_DATA(kDir / "trk_botsort_truewarp.txt");
   const Golden g = load();
-  tracking::BotSort<tracking::ExternalWarps> t({}, tracking::ExternalWarps(io::read_warps(test::data_path(kDir / "true_warps.txt"))));
+  tracking::BotSort<tracking::ExternalWarps> t(
+      {}, tracking::ExternalWarps(io::read_warps(test::data_path(kDir / "true_warps.txt"))));
   std::vector<FrameIndex> ks(static_cast<std::size_t>(g.last + 1));
   for (FrameIndex k = 0; k <= g.last; ++k) ks[static_cast<std::size_t>(k)] = k;
-  const auto rows = test::run_frames(t, g.frames, g.last, [&](FrameIndex k) { return &ks[static_cast<std::size_t>(k)]; });
+  const auto rows =
+      test::run_frames(t, g.frames, g.last, [&](FrameIndex k) { return &ks[static_cast<std::size_t>(k)]; });
   const auto c = test::compare_rows(io::read_mot(test::data_path(kDir / "trk_botsort_truewarp.txt")), rows);
   MESSAGE("truewarp rows " << c.rows_got << "/" << c.rows_ref << " max box err " << c.max_box_err);
   test::check_parity(c);

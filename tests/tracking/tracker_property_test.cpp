@@ -24,20 +24,21 @@ class HostileStream {
  public:
   explicit HostileStream(std::uint64_t seed) : rng_(seed) {}
   double special() {
-    static constexpr double v[] = {kNaN, kInf, -kInf, 0.0, -1.0, -50.0, 1e-300, 1e300, -1e300, 3.5e38, 1e38, 1e15, -1e15, 1e7};
+    static constexpr double v[] = {kNaN,  kInf,   -kInf,  0.0,  -1.0, -50.0, 1e-300,
+                                   1e300, -1e300, 3.5e38, 1e38, 1e15, -1e15, 1e7};
     return v[std::uniform_int_distribution<std::size_t>(0, std::size(v) - 1)(rng_)];
   }
   double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
   bool chance(double p) { return std::bernoulli_distribution(p)(rng_); }
   Detection next() {
-    Detection d{Box{uniform(0, 3840), uniform(0, 2160), uniform(20, 120), uniform(10, 60)}, static_cast<ClassId>(uniform(0, 4)),
-                uniform(0, 1)};
+    Detection d{Box{uniform(0, 3840), uniform(0, 2160), uniform(20, 120), uniform(10, 60)},
+                static_cast<ClassId>(uniform(0, 4)), uniform(0, 1)};
     if (chance(0.15)) {  // absurd geometry
       double* f[] = {&d.box.cx, &d.box.cy, &d.box.w, &d.box.h};
       *f[std::uniform_int_distribution<int>(0, 3)(rng_)] = special();
     }
-    if (chance(0.05)) d.box.cx += uniform(-1e6, 1e6), d.box.cy += uniform(-1e6, 1e6);  // far outside the frame
-    if (chance(0.1)) d.score = chance(0.5) ? special() : uniform(-3, 3);                 // outside [0, 1]
+    if (chance(0.05)) d.box.cx += uniform(-1e6, 1e6), d.box.cy += uniform(-1e6, 1e6);       // far outside the frame
+    if (chance(0.1)) d.score = chance(0.5) ? special() : uniform(-3, 3);                    // outside [0, 1]
     if (chance(0.05)) d.class_id = chance(0.5) ? -7 : std::numeric_limits<ClassId>::max();  // unknown classes
     return d;
   }
@@ -93,7 +94,9 @@ template <class T>
 void run_stream(T& tracker, std::uint64_t seed, int frames, bool warps) {
   HostileStream s(seed);
   std::vector<Detection> scene;
-  for (int i = 0; i < 60; ++i) scene.push_back({Box{s.uniform(100, 3700), s.uniform(100, 2000), s.uniform(30, 90), s.uniform(15, 45)}, 0, s.uniform(0.3, 1)});
+  for (int i = 0; i < 60; ++i)
+    scene.push_back(
+        {Box{s.uniform(100, 3700), s.uniform(100, 2000), s.uniform(30, 90), s.uniform(15, 45)}, 0, s.uniform(0.3, 1)});
   for (int k = 0; k < frames; ++k) {
     const Detections d = s.frame(scene);
     if (warps && s.chance(0.5)) {
@@ -122,7 +125,8 @@ TEST_CASE("tracker property: 100000 boxes in one frame and the same box 1000 tim
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
   Detections many;
-  for (int i = 0; i < 100000; ++i) many.push_back({Box{u(rng) * 3840, u(rng) * 2160, 1 + 2 * u(rng), 1 + 2 * u(rng)}, 0, 0.5 + 0.5 * u(rng)});
+  for (int i = 0; i < 100000; ++i)
+    many.push_back({Box{u(rng) * 3840, u(rng) * 2160, 1 + 2 * u(rng), 1 + 2 * u(rng)}, 0, 0.5 + 0.5 * u(rng)});
   tracking::ByteTrack byte;
   tracking::BotSort<tracking::NoGmc> bot;
   for (int k = 0; k < 2; ++k) {
@@ -153,16 +157,18 @@ TEST_CASE("tracker property: 10000 empty frames then detections again") {
     if (empty_mode) {
       CHECK(t.num_lost() == 0);  // aged out during the empty frames: the detections start new tracks
     } else {
-      CHECK(out.size() == 2);    // 8.0.x skips empty frames: the same tracks continue
+      CHECK(out.size() == 2);  // 8.0.x skips empty frames: the same tracks continue
     }
   }
 }
 
-TEST_CASE("tracker property: what the trackers drop is documented (non-finite or non-positive boxes and NaN or huge scores and boxes beyond 1e15 px)") {
+TEST_CASE(
+    "tracker property: what the trackers drop is documented (non-finite or non-positive boxes and NaN or huge scores "
+    "and boxes beyond 1e15 px)") {
   tracking::ByteTrack t;
-  const Detections d{{Box{kNaN, 1, 10, 10}, 0, 0.9},   {Box{1, 1, kInf, 10}, 0, 0.9},  {Box{1, 1, 0, 10}, 0, 0.9},
-                     {Box{1, 1, -10, 10}, 0, 0.9},     {Box{1, 1, 10, 10}, 0, kNaN},   {Box{1e39, 1, 10, 10}, 0, 0.9},
-                     {Box{1, 1, 10, 1e39}, 0, 0.9},    {Box{5, 5, 10, 10}, 0, 1e39}};
+  const Detections d{{Box{kNaN, 1, 10, 10}, 0, 0.9}, {Box{1, 1, kInf, 10}, 0, 0.9}, {Box{1, 1, 0, 10}, 0, 0.9},
+                     {Box{1, 1, -10, 10}, 0, 0.9},   {Box{1, 1, 10, 10}, 0, kNaN},  {Box{1e39, 1, 10, 10}, 0, 0.9},
+                     {Box{1, 1, 10, 1e39}, 0, 0.9},  {Box{5, 5, 10, 10}, 0, 1e39}};
   for (int k = 0; k < 3; ++k) CHECK(t.update(d).empty());
   CHECK(t.next_id() == 1);
 }

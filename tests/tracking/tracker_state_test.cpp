@@ -46,7 +46,8 @@ void run(T& t, const std::map<FrameIndex, Detections>& frames, FrameIndex from, 
 /// For every split frame: run to it, save, load into a fresh tracker, finish; compare with the
 /// uninterrupted rows.
 template <class T, class Make, class InputFn>
-void check_resume_everywhere(Make make, const std::map<FrameIndex, Detections>& frames, FrameIndex last, InputFn&& input) {
+void check_resume_everywhere(Make make, const std::map<FrameIndex, Detections>& frames, FrameIndex last,
+                             InputFn&& input) {
   std::vector<test::RunRow> whole;
   {
     T t = make();
@@ -93,16 +94,21 @@ TEST_CASE("tracker state: BoT-SORT and ByteTrack resumed after any frame continu
       [&](FrameIndex k) { return &ks[static_cast<std::size_t>(k)]; });
 }
 
-TEST_CASE("tracker state: OC-SORT and Deep OC-SORT and FastTracker and TrackTrack resumed after any frame continue exactly") {
+TEST_CASE(
+    "tracker state: OC-SORT and Deep OC-SORT and FastTracker and TrackTrack resumed after any frame continue exactly") {
   GEOTRACK_REQUIRE_DATA(kDir / "det.txt");
   const auto frames = io::detections_by_frame(io::read_mot(test::data_path(kDir / "det.txt")));
   const auto none = [](FrameIndex) { return nullptr; };
   // Short buffers, so that tracks are lost, re-found (OC-SORT's re-update over the gap, FastTracker's
   // occlusion rollback) and removed within the 60 frames.
-  check_resume_everywhere<tracking::OcSort>([] { return tracking::OcSort({.max_age = 5, .min_hits = 2}); }, frames, 59, none);
-  check_resume_everywhere<tracking::OcSort>([] { return tracking::OcSort({.max_age = 8, .use_byte = true}); }, frames, 59, none);
-  check_resume_everywhere<tracking::FastTracker<>>([] { return tracking::FastTracker<>({.track_buffer = 5}); }, frames, 59, none);
-  check_resume_everywhere<tracking::TrackTrack<>>([] { return tracking::TrackTrack<>({.track_buffer = 5}); }, frames, 59, none);
+  check_resume_everywhere<tracking::OcSort>([] { return tracking::OcSort({.max_age = 5, .min_hits = 2}); }, frames, 59,
+                                            none);
+  check_resume_everywhere<tracking::OcSort>([] { return tracking::OcSort({.max_age = 8, .use_byte = true}); }, frames,
+                                            59, none);
+  check_resume_everywhere<tracking::FastTracker<>>([] { return tracking::FastTracker<>({.track_buffer = 5}); }, frames,
+                                                   59, none);
+  check_resume_everywhere<tracking::TrackTrack<>>([] { return tracking::TrackTrack<>({.track_buffer = 5}); }, frames,
+                                                  59, none);
 
   // With camera motion (the reference's warps) and appearance: one embedding per detection, a
   // function of the detection's place (so that it is stable along a vehicle's path) plus a
@@ -115,20 +121,24 @@ TEST_CASE("tracker state: OC-SORT and Deep OC-SORT and FastTracker and TrackTrac
     for (std::size_t i = 0; i < dets.size(); ++i)
       for (std::size_t j = 0; j < e.dim; ++j)
         e.data.push_back(static_cast<float>(std::sin(std::floor(dets[i].box.cx / 40) * (j + 1)) +
-                                            std::cos(std::floor(dets[i].box.cy / 40) * (j + 2)) + 0.05 * std::sin(1.0 + k * 7 + i * 3 + j)));
+                                            std::cos(std::floor(dets[i].box.cy / 40) * (j + 2)) +
+                                            0.05 * std::sin(1.0 + k * 7 + i * 3 + j)));
   }
   const tracking::EmbeddingTable table(std::move(emb));
   const auto both = [](auto& t, const Detections& d, FrameIndex k) { return t.update(d, &k, &k); };
   using Deep = tracking::DeepOcSort<tracking::ExternalWarps, tracking::EmbeddingTable>;
-  check_resume_everywhere<Deep>([&] { return Deep({.max_age = 5}, tracking::ExternalWarps(warps), table); }, frames, 59, both);
+  check_resume_everywhere<Deep>([&] { return Deep({.max_age = 5}, tracking::ExternalWarps(warps), table); }, frames, 59,
+                                both);
   using TT = tracking::TrackTrack<tracking::ExternalWarps, tracking::EmbeddingTable>;
-  check_resume_everywhere<TT>([&] { return TT({.track_buffer = 5}, tracking::ExternalWarps(warps), table); }, frames, 59, both);
+  check_resume_everywhere<TT>([&] { return TT({.track_buffer = 5}, tracking::ExternalWarps(warps), table); }, frames,
+                              59, both);
   using FT = tracking::FastTracker<tracking::ExternalWarps>;
   check_resume_everywhere<FT>([&] { return FT({.track_buffer = 5}, tracking::ExternalWarps(warps)); }, frames, 59,
                               [](auto& t, const Detections& d, FrameIndex k) { return t.update(d, &k); });
 }
 
-TEST_CASE("tracker state: OC-SORT with sparse optical flow (Deep OC-SORT's CMC) resumes with the previous frame's image") {
+TEST_CASE(
+    "tracker state: OC-SORT with sparse optical flow (Deep OC-SORT's CMC) resumes with the previous frame's image") {
   GEOTRACK_REQUIRE_DATA(kDir / "img1/000060.jpg");
   const auto frames = io::detections_by_frame(io::read_mot(test::data_path(kDir / "det.txt")));
   std::vector<cv::Mat> images;
@@ -139,7 +149,8 @@ TEST_CASE("tracker state: OC-SORT with sparse optical flow (Deep OC-SORT's CMC) 
     REQUIRE_FALSE(images.back().empty());
   }
   using T = tracking::DeepOcSort<tracking::SparseOptFlowGmc>;
-  check_resume_everywhere<T>([] { return T({.max_age = 5}); }, frames, 59, [&](FrameIndex k) { return &images[static_cast<std::size_t>(k)]; });
+  check_resume_everywhere<T>([] { return T({.max_age = 5}); }, frames, 59,
+                             [&](FrameIndex k) { return &images[static_cast<std::size_t>(k)]; });
 }
 
 TEST_CASE("tracker state: BoT-SORT with sparse optical flow resumes with the previous frame's image and corners") {
@@ -162,7 +173,8 @@ TEST_CASE("tracker state: a truncated or foreign or differently configured state
   const auto frames = io::detections_by_frame(io::read_mot(test::data_path(kDir / "det.txt")));
   tracking::BotSort<> t;
   std::vector<test::RunRow> rows;
-  run(t, frames, 0, 20, [](FrameIndex) { return nullptr; }, rows);
+  run(
+      t, frames, 0, 20, [](FrameIndex) { return nullptr; }, rows);
   ArchiveWriter w;
   t.save_state(w);
   const std::string& bytes = w.bytes();
@@ -182,7 +194,8 @@ TEST_CASE("tracker state: a truncated or foreign or differently configured state
   CHECK_THROWS_WITH_AS(other.load_state(r), doctest::Contains("track_buffer"), Error);
   // A ByteTrack state is not a BoT-SORT one with sparse optical flow (its GMC section is missing).
   tracking::ByteTrack b;
-  run(b, frames, 0, 20, [](FrameIndex) { return nullptr; }, rows);
+  run(
+      b, frames, 0, 20, [](FrameIndex) { return nullptr; }, rows);
   ArchiveWriter wb;
   b.save_state(wb);
   tracking::BotSort<tracking::SparseOptFlowGmc> s;
@@ -191,7 +204,8 @@ TEST_CASE("tracker state: a truncated or foreign or differently configured state
 
   // The visited-state trackers: cut anywhere, another tracker's state, other options.
   tracking::OcSort oc({.max_age = 5});
-  run(oc, frames, 0, 20, [](FrameIndex) { return nullptr; }, rows);
+  run(
+      oc, frames, 0, 20, [](FrameIndex) { return nullptr; }, rows);
   ArchiveWriter wo;
   oc.save_state(wo);
   const std::string& ob = wo.bytes();

@@ -115,8 +115,10 @@ TEST_CASE("tracker: a track removed in this frame can be re-found under its old 
     CHECK(ids(t.update(Detections{a, b})) == std::set<TrackId>{1, 2});
     for (int f = 2; f < reappear; ++f) CHECK(ids(t.update(Detections{b})) == std::set<TrackId>{2});
     const auto r = t.update(Detections{a, b});
-    if (reappear == 33) CHECK(ids(r) == std::set<TrackId>{1, 2});  // re-found: old ID
-    else CHECK(ids(r) == std::set<TrackId>{2});                    // gone: a new unconfirmed track
+    if (reappear == 33)
+      CHECK(ids(r) == std::set<TrackId>{1, 2});  // re-found: old ID
+    else
+      CHECK(ids(r) == std::set<TrackId>{2});  // gone: a new unconfirmed track
   }
 }
 
@@ -148,9 +150,10 @@ TEST_CASE("tracker: empty frames are skipped in 8.0.x mode and processed in the 
 TEST_CASE("tracker: robustness to NaN and negative boxes and to scores outside the unit range") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   BotSort<> t;
-  const Detections f0 = {det(nan, 100, 40, 20, 0.9), det(100, 100, -40, 20, 0.9), det(200, 100, 40, 0, 0.9),
-                         det(300, 100, 40, 20, nan), det(400, 100, 40, 20, -0.3), det(500, 100, 40, 20, 1.7),
-                         det(600, 100, 40, 20, 0.8), det(700, 100, std::numeric_limits<double>::infinity(), 20, 0.9)};
+  const Detections f0 = {det(nan, 100, 40, 20, 0.9),  det(100, 100, -40, 20, 0.9),
+                         det(200, 100, 40, 0, 0.9),   det(300, 100, 40, 20, nan),
+                         det(400, 100, 40, 20, -0.3), det(500, 100, 40, 20, 1.7),
+                         det(600, 100, 40, 20, 0.8),  det(700, 100, std::numeric_limits<double>::infinity(), 20, 0.9)};
   const auto r0 = t.update(f0);
   // Invalid boxes and NaN or negative scores are ignored; a score above 1 is used as given.
   REQUIRE(r0.size() == 2);
@@ -187,7 +190,8 @@ TEST_CASE("tracker: 10000 detections in one frame") {
 
 TEST_CASE("tracker: frames out of order in the input file are grouped by frame") {
   test::TempDir dir;
-  io::write_file_atomic(dir / "d.txt", "3,-1,10,10,5,5,0.9,1\n1,-1,0,0,5,5,0.8,0\n3,-1,50,50,5,5,0.7,2\n2 -1 1 1 5 5 0.6 0\n");
+  io::write_file_atomic(dir / "d.txt",
+                        "3,-1,10,10,5,5,0.9,1\n1,-1,0,0,5,5,0.8,0\n3,-1,50,50,5,5,0.7,2\n2 -1 1 1 5 5 0.6 0\n");
   const auto frames = io::detections_by_frame(io::read_mot(dir / "d.txt"));
   REQUIRE(frames.size() == 3);
   CHECK(frames.begin()->first == 0);
@@ -262,7 +266,9 @@ TEST_CASE("golden synth: BoT-SORT with RegistrarGmc equals ExternalWarps fed the
   // Before the skipped frame it equals the reference run with the true warps.
   io::MotTable head;
   for (std::size_t i = 0; i < truth.size(); ++i)
-    if (truth.frame[i] < 44) head.push_back(truth.frame[i], truth.id[i], {truth.x[i], truth.y[i], truth.w[i], truth.h[i]}, truth.score[i], truth.class_id[i]);
+    if (truth.frame[i] < 44)
+      head.push_back(truth.frame[i], truth.id[i], {truth.x[i], truth.y[i], truth.w[i], truth.h[i]}, truth.score[i],
+                     truth.class_id[i]);
   std::vector<test::RunRow> early;
   for (const auto& r : rows)
     if (r.frame < 44) early.push_back(r);
@@ -308,10 +314,10 @@ TEST_CASE("tracker: each Kalman filter warps its own state under a pure rotation
     const A::State x0 = x;
     const A::Covariance P0 = P;
     A::apply_warp(x, P, w);
-    CHECK((x.head<2>() - R * x0.head<2>()).norm() < 1e-12);         // centre: a point
+    CHECK((x.head<2>() - R * x0.head<2>()).norm() < 1e-12);          // centre: a point
     CHECK((x.segment<2>(4) - R * x0.segment<2>(4)).norm() < 1e-12);  // its velocity: a vector
-    CHECK(x[2] == x0[2]);  // aspect kept
-    CHECK(x[3] == doctest::Approx(x0[3]).epsilon(1e-12));  // height kept (no scale)
+    CHECK(x[2] == x0[2]);                                            // aspect kept
+    CHECK(x[3] == doctest::Approx(x0[3]).epsilon(1e-12));            // height kept (no scale)
     CHECK(x[6] == x0[6]);
     CHECK(x[7] == doctest::Approx(x0[7]).epsilon(1e-12));
     CHECK(P(2, 2) == doctest::Approx(P0(2, 2)).epsilon(1e-12));

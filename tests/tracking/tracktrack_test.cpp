@@ -85,7 +85,8 @@ TEST_CASE("tracktrack: a new track is reported from its min_track_len-th match")
   TT t;
   (void)t.update(Detections{det(100, 100, 40, 80)});  // frame 1: confirmed at once
   std::vector<std::size_t> sizes;
-  for (int k = 1; k < 6; ++k) sizes.push_back(t.update(Detections{det(100, 100, 40, 80), det(500, 100, 40, 80)}).size());
+  for (int k = 1; k < 6; ++k)
+    sizes.push_back(t.update(Detections{det(100, 100, 40, 80), det(500, 100, 40, 80)}).size());
   // The second object starts in frame 2 (match 1), is matched in frames 3 (2) and 4 (3).
   CHECK(sizes == std::vector<std::size_t>{1, 1, 2, 2, 2});
 }

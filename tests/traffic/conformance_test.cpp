@@ -50,7 +50,8 @@ TEST_CASE("Post-processing of the geo-trax sample reproduces the published CSV")
                          io::read_ortho_text(dir / "U_ortho_affine_refit.txt"), geo::epsg5186());
   const io::FlightLog log = io::read_flight_log(dir / "U_video_cut_flightlog.csv");
   const traffic::FrameTimestamps stamps = io::frame_timestamps(log);
-  const traffic::DatasetTable d = traffic::postprocess(tracks, chain, traffic::PostprocessOptions{}, {.timestamps = &stamps});
+  const traffic::DatasetTable d =
+      traffic::postprocess(tracks, chain, traffic::PostprocessOptions{}, {.timestamps = &stamps});
   const auto ours = csv_fields(io::format_dataset(d));
   const auto ref = csv_fields(io::read_file(dir / "results-full/U_video_cut.csv"));
   // The reference has Road_Section/Lane_Number (from an unpublished segmentation): drop them.
@@ -61,11 +62,14 @@ TEST_CASE("Post-processing of the geo-trax sample reproduces the published CSV")
   for (std::size_t i = 0; i < ref_header.size(); ++i) rc[ref_header[i]] = i;
   for (std::size_t i = 0; i < ours[0].size(); ++i) oc[ours[0][i]] = i;
   REQUIRE(ours.size() == ref.size());  // 19787 rows + header
-  struct Stat { std::size_t equal = 0; double worst_units = 0; };
+  struct Stat {
+    std::size_t equal = 0;
+    double worst_units = 0;
+  };
   std::map<std::string, Stat> st;
-  const std::map<std::string, int> decimals = {{"Ortho_X", 1}, {"Ortho_Y", 1}, {"Local_X", 2}, {"Local_Y", 2},
-                                               {"Latitude", 7}, {"Longitude", 7}, {"Vehicle_Length", 2}, {"Vehicle_Width", 2},
-                                               {"Vehicle_Speed", 1}, {"Vehicle_Acceleration", 2}};
+  const std::map<std::string, int> decimals = {
+      {"Ortho_X", 1},   {"Ortho_Y", 1},        {"Local_X", 2},       {"Local_Y", 2},       {"Latitude", 7},
+      {"Longitude", 7}, {"Vehicle_Length", 2}, {"Vehicle_Width", 2}, {"Vehicle_Speed", 1}, {"Vehicle_Acceleration", 2}};
   for (std::size_t r = 1; r < ref.size(); ++r) {
     REQUIRE(ref[r].size() == 17);
     REQUIRE(ours[r].size() == 15);
@@ -73,17 +77,20 @@ TEST_CASE("Post-processing of the geo-trax sample reproduces the published CSV")
       const std::string& a = ours[r][i];
       const std::string& b = ref[r][rc.at(name)];
       auto& s = st[name];
-      if (a == b) ++s.equal;
-      else if (auto it = decimals.find(name); it != decimals.end()) s.worst_units = std::max(s.worst_units, last_digit_units(a, b, it->second));
-      else s.worst_units = 1e9;
+      if (a == b)
+        ++s.equal;
+      else if (auto it = decimals.find(name); it != decimals.end())
+        s.worst_units = std::max(s.worst_units, last_digit_units(a, b, it->second));
+      else
+        s.worst_units = 1e9;
     }
   }
   const auto n = static_cast<double>(ref.size() - 1);
   for (const auto& [name, s] : st)
     MESSAGE(name << ": " << s.equal << " / " << ref.size() - 1 << " equal (" << 100.0 * static_cast<double>(s.equal) / n
                  << " %), worst " << s.worst_units << " last-decimal units");
-  for (const char* exact : {"Vehicle_ID", "Timestamp", "Frame_Number", "Ortho_X", "Ortho_Y", "Vehicle_Class", "Visibility",
-                            "Vehicle_Length", "Vehicle_Width"}) {
+  for (const char* exact : {"Vehicle_ID", "Timestamp", "Frame_Number", "Ortho_X", "Ortho_Y", "Vehicle_Class",
+                            "Visibility", "Vehicle_Length", "Vehicle_Width"}) {
     INFO(std::string(exact));
     CHECK(st[exact].equal == ref.size() - 1);
   }
@@ -120,7 +127,8 @@ TEST_CASE("Recomputed pixel dimensions match the track file on every track") {
       ++nan_both;
       return;
     }
-    if (format_g_float32(d.length_px) == format_g_float32(fl) && format_g_float32(d.width_px) == format_g_float32(fw)) ++exact;
+    if (format_g_float32(d.length_px) == format_g_float32(fl) && format_g_float32(d.width_px) == format_g_float32(fw))
+      ++exact;
     // The file's boxes carry 6 significant digits (%g), so a quartile of them can differ from the
     // reference's (computed from the unrounded boxes) by one unit of the 6th digit at most.
     for (auto [a, b] : {std::pair{d.length_px, fl}, std::pair{d.width_px, fw}}) {
@@ -129,8 +137,8 @@ TEST_CASE("Recomputed pixel dimensions match the track file on every track") {
       CHECK(std::abs(a - b) <= 1.0001 * unit);
     }
   });
-  MESSAGE(tracks << " tracks: " << exact << " identical at %g, " << nan_both << " NaN in both, worst "
-                 << worst << " units of the 6th significant digit");
+  MESSAGE(tracks << " tracks: " << exact << " identical at %g, " << nan_both << " NaN in both, worst " << worst
+                 << " units of the 6th significant digit");
   CHECK(tracks == 147);
 }
 

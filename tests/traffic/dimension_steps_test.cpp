@@ -35,7 +35,8 @@ TEST_CASE("dimension steps: east-bound stretches are accepted and diagonal ones 
   CHECK(s.visible.size() == 10);
   CHECK(s.any_azimuth);
   REQUIRE(s.stretches.size() == 9);  // every 50 px step is >= r
-  for (const auto& st : s.stretches) CHECK((st.accepted && st.azimuth_deg == doctest::Approx(0) && st.to == st.from + 1));
+  for (const auto& st : s.stretches)
+    CHECK((st.accepted && st.azimuth_deg == doctest::Approx(0) && st.to == st.from + 1));
   CHECK(s.accepted_count() == 9);  // the last row starts no stretch
   CHECK(s.accepted.back() == 0);
   CHECK(s.result.length_px == doctest::Approx(e.estimate(east.view()).length_px));
@@ -95,5 +96,6 @@ TEST_CASE("dimension steps: equal to the estimator on every track of the geo-tra
   CHECK(tracks > 100);
   CHECK(with_azimuth > 50);  // moving vehicles
   CHECK(kappa_only > 0);     // and stopped ones at the intersection
-  MESSAGE("geo-trax U: ", tracks, " tracks, ", with_azimuth, " with an azimuth, ", kappa_only, " kappa only, ", undecided, " undecided");
+  MESSAGE("geo-trax U: ", tracks, " tracks, ", with_azimuth, " with an azimuth, ", kappa_only, " kappa only, ",
+          undecided, " undecided");
 }

@@ -54,7 +54,8 @@ TEST_CASE("oriented boxes: the heading follows the stabilised trajectory and is 
 
 TEST_CASE("oriented boxes: without a heading or dimensions the box is axis-aligned with the stabilised box's sides") {
   TrackTable t;
-  for (int k = 0; k < 10; ++k) t.push_back({k, 1, Box{100, 100, 30, 50}, Box{100, 100, 30, 50}, 0, 0.9, NAN, NAN, false});
+  for (int k = 0; k < 10; ++k)
+    t.push_back({k, 1, Box{100, 100, 30, 50}, Box{100, 100, 30, 50}, 0, 0.9, NAN, NAN, false});
   const auto ob = traffic::oriented_boxes(t);
   CHECK(ob.never_moved == 1);
   CHECK(std::isnan(ob.heading_rad[0]));

@@ -16,8 +16,8 @@ namespace {
 constexpr double kFps = 30;
 
 /// Appends one row (visible, not interpolated) at local position p.
-void add_row(DatasetTable& d, TrackId id, FrameIndex k, Vec2 p, double length, double speed_mps, const std::string& section,
-             std::int64_t lane) {
+void add_row(DatasetTable& d, TrackId id, FrameIndex k, Vec2 p, double length, double speed_mps,
+             const std::string& section, std::int64_t lane) {
   d.vehicle_id.push_back(id), d.frame.push_back(k), d.timestamp.emplace_back();
   d.ortho_x.push_back(p.x()), d.ortho_y.push_back(-p.y()), d.local_x.push_back(p.x()), d.local_y.push_back(p.y());
   d.latitude.push_back(37), d.longitude.push_back(127), d.length_m.push_back(length), d.width_m.push_back(1.9);
@@ -35,7 +35,8 @@ struct TwoLaneScene {
     std::int64_t lane;
     double s0, v, length;
   };
-  std::vector<Car> cars{{1, 1, 0, 10, 4.5}, {2, 1, 20, 8, 4.5}, {3, 2, 2, 12, 4.0}, {4, 2, 30, 12, 5.0}, {5, 2, -15, 12, 4.6}};
+  std::vector<Car> cars{
+      {1, 1, 0, 10, 4.5}, {2, 1, 20, 8, 4.5}, {3, 2, 2, 12, 4.0}, {4, 2, 30, 12, 5.0}, {5, 2, -15, 12, 4.6}};
   DatasetTable d;
   int frames = 60;
   [[nodiscard]] Vec2 pos(const Car& c, int k) const {
@@ -90,19 +91,20 @@ TEST_CASE("heading: constant velocity gives the exact velocity and heading on ev
   }
 }
 
-TEST_CASE("heading: held while standing still then follows the new direction and is NaN for a vehicle that never moved") {
+TEST_CASE(
+    "heading: held while standing still then follows the new direction and is NaN for a vehicle that never moved") {
   DatasetTable d;
   Vec2 p(0, 0);
   FrameIndex k = 0;
-  for (int i = 0; i < 60; ++i, ++k) add_row(d, 7, k, p, 4.5, 10, "", kNoLane), p.x() += 10 / kFps;   // east
-  for (int i = 0; i < 150; ++i, ++k) add_row(d, 7, k, p, 4.5, 0, "", kNoLane);                       // stop
-  for (int i = 0; i < 60; ++i, ++k) p.y() += 10 / kFps, add_row(d, 7, k, p, 4.5, 10, "", kNoLane);   // north
-  for (int i = 0; i < 30; ++i) add_row(d, 8, i, Vec2(50, 50), 4.5, 0, "", kNoLane);                  // parked
+  for (int i = 0; i < 60; ++i, ++k) add_row(d, 7, k, p, 4.5, 10, "", kNoLane), p.x() += 10 / kFps;  // east
+  for (int i = 0; i < 150; ++i, ++k) add_row(d, 7, k, p, 4.5, 0, "", kNoLane);                      // stop
+  for (int i = 0; i < 60; ++i, ++k) p.y() += 10 / kFps, add_row(d, 7, k, p, 4.5, 10, "", kNoLane);  // north
+  for (int i = 0; i < 30; ++i) add_row(d, 8, i, Vec2(50, 50), 4.5, 0, "", kNoLane);                 // parked
   const auto m = dataset_motion(d, {.fps = kFps});
   CHECK(m.vehicles == 2);
   CHECK(m.never_moved == 1);
   CHECK(m.heading_deg[10] == 0);
-  CHECK(m.heading_deg[60 + 75] == 0);             // middle of the stop: held from the eastward motion
+  CHECK(m.heading_deg[60 + 75] == 0);  // middle of the stop: held from the eastward motion
   CHECK(std::hypot(m.vx_mps[135], m.vy_mps[135]) < 0.01);
   CHECK(m.heading_deg[269] == doctest::Approx(90));  // far from the turn: exactly north
   for (std::size_t i = 270; i < d.size(); ++i) CHECK(std::isnan(m.heading_deg[i]));
@@ -166,7 +168,8 @@ TEST_CASE("lane relations: preceding and following vehicles and neighbours with 
         CHECK(r.preceding[i] == 3);
         CHECK(r.dhw_m[i] == doctest::Approx(17 - 4.3).epsilon(1e-9));
         break;
-      default: break;
+      default:
+        break;
     }
   }
 }

@@ -83,7 +83,9 @@ TEST_CASE("simplify: the geo-trax sample's trajectories and speeds within their 
   double worst_v = 0;
   for (const auto& [id, r] : rows) {
     std::vector<double> t, x, y, v;
-    for (const auto i : r) t.push_back(static_cast<double>(d.frame[i])), x.push_back(d.ortho_x[i]), y.push_back(d.ortho_y[i]), v.push_back(d.speed_kmh[i]);
+    for (const auto i : r)
+      t.push_back(static_cast<double>(d.frame[i])), x.push_back(d.ortho_x[i]), y.push_back(d.ortho_y[i]),
+          v.push_back(d.speed_kmh[i]);
     const auto k = traffic::simplify_trajectory(t, x, y, 1.0);
     CHECK(worst_sed(t, x, y, k) <= 1.0 + 1e-9);
     const auto kv = traffic::simplify_series(t, v, 0.5);

@@ -15,7 +15,8 @@ namespace {
 std::vector<double> signal(std::uint64_t n) {
   std::vector<double> x(n);
   for (std::uint64_t i = 0; i < n; ++i)
-    x[i] = static_cast<double>((i * 2654435761ULL + n * 40503ULL + 12345ULL) % 4294967296ULL) / 4294967296.0 * 100.0 - 50.0;
+    x[i] = static_cast<double>((i * 2654435761ULL + n * 40503ULL + 12345ULL) % 4294967296ULL) / 4294967296.0 * 100.0 -
+           50.0;
   return x;
 }
 }  // namespace

@@ -83,9 +83,9 @@ TEST_CASE("Gap interpolation fills short gaps linearly and flags them") {
 TEST_CASE("Visibility uses W - 1 - eps and H - 1 - eps") {
   const VisibilityOptions o{.frame_width_px = 100, .frame_height_px = 50, .margin_px = 4};
   CHECK(is_visible(50, 25, 10, 10, o));
-  CHECK(!is_visible(9, 25, 10, 10, o));    // left edge 4: not > 4
+  CHECK(!is_visible(9, 25, 10, 10, o));  // left edge 4: not > 4
   CHECK(is_visible(9.01, 25, 10, 10, o));
-  CHECK(!is_visible(90, 25, 10, 10, o));   // right edge 95: not < 95
+  CHECK(!is_visible(90, 25, 10, 10, o));  // right edge 95: not < 95
   CHECK(is_visible(89.99, 25, 10, 10, o));
   CHECK(!is_visible(std::nan(""), 25, 10, 10, o));
 }
@@ -119,7 +119,10 @@ TEST_CASE("Azimuth filter rejects diagonal motion and the ratio filter stationar
   for_each_track(bus, [&](const TrackView& v, auto) { CHECK(est.estimate(v).length_px == 300); });
   CHECK(est.kappa(-1) == 1.70);
   CHECK_THROWS_AS(AzimuthFilterEstimator({.theta_bar_deg = 91}), Error);
-  const MetricDimensions m = metric_dimensions({90, 40}, 3840, 2160, [](const Vec2& p) { Vec2 q = 0.5 * p; return q; });
+  const MetricDimensions m = metric_dimensions({90, 40}, 3840, 2160, [](const Vec2& p) {
+    Vec2 q = 0.5 * p;
+    return q;
+  });
   CHECK(m.length_m == doctest::Approx(45));
   CHECK(m.width_m == doctest::Approx(20));
 }
@@ -192,7 +195,9 @@ TEST_CASE("id_frame_order equals a full sort for dense and sparse ids") {
     for (std::size_t i = 0; i < n; ++i) id[i] = rng.randint(0, span), fr[i] = rng.randint(0, 30);
     std::vector<std::size_t> want(n);
     std::iota(want.begin(), want.end(), std::size_t{0});
-    std::sort(want.begin(), want.end(), [&](auto a, auto b) { return id[a] != id[b] ? id[a] < id[b] : (fr[a] != fr[b] ? fr[a] < fr[b] : a < b); });
+    std::sort(want.begin(), want.end(), [&](auto a, auto b) {
+      return id[a] != id[b] ? id[a] < id[b] : (fr[a] != fr[b] ? fr[a] < fr[b] : a < b);
+    });
     CHECK(traffic::detail::id_frame_order(id, fr) == want);
   }
 }

@@ -78,7 +78,8 @@ TEST_CASE("uncertainty: the AR(1) quadratic form equals its double sum") {
   for (double rho : {0.0, 0.5, 0.967}) {
     double want = 0;
     for (std::size_t i = 0; i < c.size(); ++i)
-      for (std::size_t j = 0; j < c.size(); ++j) want += c[i] * c[j] * std::pow(rho, std::abs(static_cast<double>(i) - static_cast<double>(j)));
+      for (std::size_t j = 0; j < c.size(); ++j)
+        want += c[i] * c[j] * std::pow(rho, std::abs(static_cast<double>(i) - static_cast<double>(j)));
     CHECK(traffic::detail::ar1_quadratic(c, rho) == doctest::Approx(want).epsilon(1e-12));
   }
 }
@@ -125,8 +126,9 @@ TEST_CASE("uncertainty: reported sds match Monte Carlo runs of the post-processi
   traffic::RegistrationSigma reg;
   reg.fallback_px = sd_reg;
   reg.reference_frame = -1;
-  const auto rep = traffic::add_uncertainty(last, last_tracks, plane_model(s, 0.0), reg, smoother,
-                                            {.detector_sigma_px = sd_det, .detector_correlation_s = tau, .fps = fps, .speed_bias_term = false});
+  const auto rep = traffic::add_uncertainty(
+      last, last_tracks, plane_model(s, 0.0), reg, smoother,
+      {.detector_sigma_px = sd_det, .detector_correlation_s = tau, .fps = fps, .speed_bias_term = false});
   CHECK(rep.status == Status::ok);
   CHECK(last.has_uncertainty);
   CHECK(last.position_sigma_m[10] == doctest::Approx(s * std::hypot(sd_det, sd_reg)));
@@ -137,13 +139,15 @@ TEST_CASE("uncertainty: reported sds match Monte Carlo runs of the post-processi
     CHECK(last.speed_sigma_kmh[k] == doctest::Approx(sd).epsilon(0.15));
   }
   // a 2 % scale sd adds 2 % of the speed in quadrature
-  const auto rep2 = traffic::add_uncertainty(last, last_tracks, plane_model(s, 0.02), reg, smoother,
-                                             {.detector_sigma_px = 0, .detector_correlation_s = tau, .fps = fps, .speed_bias_term = false});
+  const auto rep2 = traffic::add_uncertainty(
+      last, last_tracks, plane_model(s, 0.02), reg, smoother,
+      {.detector_sigma_px = 0, .detector_correlation_s = tau, .fps = fps, .speed_bias_term = false});
   CHECK(rep2.median_scale_sigma == doctest::Approx(0.02));
   const double noise_reg_only = last.speed_sigma_kmh[150];
   CHECK(noise_reg_only > 0.02 * last.speed_kmh[150]);
   CHECK(last.length_sigma_m[0] > 0.02 * last.length_m[0]);
   // empty input is a status
   traffic::DatasetTable empty;
-  CHECK(traffic::add_uncertainty(empty, last_tracks, plane_model(s, 0), reg, smoother, {}).status == Status::empty_input);
+  CHECK(traffic::add_uncertainty(empty, last_tracks, plane_model(s, 0), reg, smoother, {}).status ==
+        Status::empty_input);
 }

@@ -26,7 +26,8 @@ TEST_CASE("Cut lists parse with comments and report bad lines") {
   REQUIRE(hover.size() == 1);
   CHECK(hover[0].start == 5);
   io::write_file_atomic(dir / "bad.csv", "0,10\n");
-  CHECK_THROWS_WITH_AS((void)wrangling::read_cut_list(dir / "bad.csv"), doctest::Contains("bad.csv:1: field 'start'"), Error);
+  CHECK_THROWS_WITH_AS((void)wrangling::read_cut_list(dir / "bad.csv"), doctest::Contains("bad.csv:1: field 'start'"),
+                       Error);
   io::write_file_atomic(dir / "bad2.csv", "10,5\n");
   CHECK_THROWS_WITH_AS((void)wrangling::read_cut_list(dir / "bad2.csv"), doctest::Contains("field 'end'"), Error);
 }
@@ -34,9 +35,10 @@ TEST_CASE("Cut lists parse with comments and report bad lines") {
 TEST_CASE("Clips are cut at key frames and named by the nearest intersection with their own flight log") {
   GEOTRACK_REQUIRE_DATA("geotrax-U/U_video_cut_flightlog.csv");
   test::TempDir dir;
-  const std::string cmd = "ffmpeg -nostdin -v error -y -f lavfi -i testsrc2=size=640x360:rate=30000/1001 -frames:v 151 "
-                          "-c:v libx264 -preset ultrafast -g 30 -keyint_min 30 -sc_threshold 0 -bf 0 -pix_fmt yuv420p '" +
-                          (dir / "session.mp4").string() + "'";
+  const std::string cmd =
+      "ffmpeg -nostdin -v error -y -f lavfi -i testsrc2=size=640x360:rate=30000/1001 -frames:v 151 "
+      "-c:v libx264 -preset ultrafast -g 30 -keyint_min 30 -sc_threshold 0 -bf 0 -pix_fmt yuv420p '" +
+      (dir / "session.mp4").string() + "'";
   if (std::system(cmd.c_str()) != 0) {
     std::cout << "GEOTRACK-SKIPPED: ffmpeg with libx264 not available" << std::endl;
     return;
@@ -59,7 +61,8 @@ TEST_CASE("Clips are cut at key frames and named by the nearest intersection wit
   CHECK(clip_log.front().timestamp == log[30].timestamp);
   CHECK(clip_log.back().timestamp == log[69].timestamp);
   CHECK(wrangling::probe_video(clips[0].video).frames == 40);
-  CHECK(io::read_file(dir / "out" / "cut_list_adjusted.csv") == "name,start,end,rotation\nU1,31,70,0.0\nU2,61,151,0.0\n");
+  CHECK(io::read_file(dir / "out" / "cut_list_adjusted.csv") ==
+        "name,start,end,rotation\nU1,31,70,0.0\nU2,61,151,0.0\n");
 }
 
 TEST_CASE("Session flight logs merge with continued frame counters") {
@@ -76,12 +79,14 @@ TEST_CASE("Dataset checks find planted outliers and jumps and duplicates and tra
   std::vector<std::int64_t> id, cls;
   std::vector<double> t, v, a, x, y;
   auto add = [&](std::int64_t i, std::int64_t c, double ts, double vs, double as, double xs, double ys) {
-    id.push_back(i), cls.push_back(c), t.push_back(ts), v.push_back(vs), a.push_back(as), x.push_back(xs), y.push_back(ys);
+    id.push_back(i), cls.push_back(c), t.push_back(ts), v.push_back(vs), a.push_back(as), x.push_back(xs),
+        y.push_back(ys);
   };
-  for (int k = 0; k < 30; ++k) add(1, 0, k / 30.0, 40, 0.5, k * 0.37, 0);                   // a plausible car
-  for (int k = 0; k < 30; ++k) add(2, 1, k / 30.0, k == 10 ? 180 : 30, 0, k * 0.28, 0);    // bus speed outlier
-  for (int k = 0; k < 30; ++k) add(3, 3, k / 30.0, 30, k == 5 ? -15 : 0, k < 15 ? k * 0.3 : 40 + k * 0.3, 0);  // accel + jump
-  add(4, 0, 0.0, 10, 0, 0, 0), add(4, 0, 0.0, 10, 0, 0, 0);                                 // duplicate row
+  for (int k = 0; k < 30; ++k) add(1, 0, k / 30.0, 40, 0.5, k * 0.37, 0);                // a plausible car
+  for (int k = 0; k < 30; ++k) add(2, 1, k / 30.0, k == 10 ? 180 : 30, 0, k * 0.28, 0);  // bus speed outlier
+  for (int k = 0; k < 30; ++k)
+    add(3, 3, k / 30.0, 30, k == 5 ? -15 : 0, k < 15 ? k * 0.3 : 40 + k * 0.3, 0);  // accel + jump
+  add(4, 0, 0.0, 10, 0, 0, 0), add(4, 0, 0.0, 10, 0, 0, 0);                         // duplicate row
   const auto f = wrangling::check_dataset({id, t, cls, v, a, x, y});
   auto has = [&](const char* kind, std::int64_t vid) {
     for (const auto& e : f)

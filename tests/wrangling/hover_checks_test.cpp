@@ -26,8 +26,8 @@ struct Phase {
 /// A flight of hovers (small wind drift) and transitions (smooth accelerate/cruise/decelerate),
 /// quantised to the DJI log's 5 decimals. Returns the log and the true hover frame ranges.
 std::pair<io::FlightLog, std::vector<std::pair<FrameIndex, FrameIndex>>> synth_flight(std::uint32_t seed) {
-  const std::vector<Phase> phases = {{true, 40, 0, 0, 0},  {false, 25, 180, 60, 10}, {true, 60, 0, 0, 0},
-                                     {false, 12, -40, 30, -5}, {true, 30, 0, 0, 0}, {false, 30, 250, -90, 0},
+  const std::vector<Phase> phases = {{true, 40, 0, 0, 0},      {false, 25, 180, 60, 10}, {true, 60, 0, 0, 0},
+                                     {false, 12, -40, 30, -5}, {true, 30, 0, 0, 0},      {false, 30, 250, -90, 0},
                                      {true, 45, 0, 0, 0}};
   Rng rng(seed);
   io::FlightLog log;
@@ -90,8 +90,7 @@ TEST_CASE("Transitions are never reported as hovers and short hovers are dropped
   REQUIRE(segs.size() == 3);
   for (const auto& s : segs) {
     bool inside_truth = false;
-    for (const auto& [a, b] : truth)
-      inside_truth |= s.first_frame >= a - 30 && s.last_frame <= b + 30;
+    for (const auto& [a, b] : truth) inside_truth |= s.first_frame >= a - 30 && s.last_frame <= b + 30;
     CHECK(inside_truth);
   }
   CHECK_THROWS_AS((void)wrangling::find_hover_segments(log, {.fps = 0}), Error);
@@ -102,10 +101,10 @@ TEST_CASE("The checks find every planted anomaly") {
   auto [log, truth] = synth_flight(5);
   io::FlightLog clip(log.begin() + truth[1].first, log.begin() + truth[1].second + 1);  // the 60 s hover
   REQUIRE(wrangling::check_flight_log(clip, {.fps = kFps}).empty());
-  for (std::size_t i = 300; i < 330; ++i) clip[i].focal_len = 48;                     // zoom change
-  clip[600].iso = 800;                                                                   // ISO jump
+  for (std::size_t i = 300; i < 330; ++i) clip[i].focal_len = 48;  // zoom change
+  clip[600].iso = 800;                                             // ISO jump
   clip[900].timestamp = io::format_timestamp_ms(*io::parse_timestamp_ms(clip[900].timestamp) + 2000);
-  for (std::size_t i = 901; i < clip.size(); ++i)                                       // timestamp gap of 2 s
+  for (std::size_t i = 901; i < clip.size(); ++i)  // timestamp gap of 2 s
     clip[i].timestamp = io::format_timestamp_ms(*io::parse_timestamp_ms(clip[i].timestamp) + 2000);
   for (std::size_t i = 1500; i < clip.size(); ++i) clip[i].latitude = *clip[i].latitude + 1e-4;  // 11 m drift
   const auto f = wrangling::check_flight_log(clip, {.fps = kFps, .video_frames = 1700});

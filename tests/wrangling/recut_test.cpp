@@ -62,7 +62,8 @@ TEST_CASE("recut: blanked timestamps of the real log are interpolated from the f
   CHECK(io::interpolate_timestamps(log, 30000.0 / 1001.0) == 31);
   std::int64_t worst = 0;
   for (std::size_t i = 0; i < log.size(); ++i)
-    worst = std::max(worst, std::abs(*io::parse_timestamp_ms(log[i].timestamp) - *io::parse_timestamp_ms(truth[i].timestamp)));
+    worst = std::max(worst,
+                     std::abs(*io::parse_timestamp_ms(log[i].timestamp) - *io::parse_timestamp_ms(truth[i].timestamp)));
   CHECK(worst <= 2);  // DJI writes 33 or 34 ms steps, the frame rate gives 33.37 ms
   MESSAGE("largest interpolated timestamp error: ", worst, " ms");
   // And the repaired log passes the timestamp checks.

@@ -36,7 +36,8 @@ std::vector<std::size_t> packet_hashes(const std::filesystem::path& path) {
   AVPacket* p = av_packet_alloc();
   while (av_read_frame(ic, p) >= 0) {
     if (p->stream_index == vs)
-      out.push_back(std::hash<std::string_view>{}(std::string_view(reinterpret_cast<const char*>(p->data), static_cast<std::size_t>(p->size))));
+      out.push_back(std::hash<std::string_view>{}(
+          std::string_view(reinterpret_cast<const char*>(p->data), static_cast<std::size_t>(p->size))));
     av_packet_unref(p);
   }
   av_packet_free(&p);

@@ -86,7 +86,8 @@ TEST_CASE("The flight-log reader needs only frame and timestamp and rejects repe
   CHECK_FALSE(log[1].latitude);
   CHECK_FALSE(log[0].iso);
   io::write_file_atomic(dir / "b.csv", "frame,timestamp\n0,x\n0,y\n");
-  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "b.csv"), doctest::Contains("b.csv:3: field 'frame': frame listed twice"), Error);
+  CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "b.csv"),
+                       doctest::Contains("b.csv:3: field 'frame': frame listed twice"), Error);
   io::write_file_atomic(dir / "c.csv", "frame,latitude\n0,1\n");
   CHECK_THROWS_WITH_AS((void)io::read_flight_log(dir / "c.csv"), doctest::Contains("field 'timestamp'"), Error);
 }

@@ -117,8 +117,8 @@ inline void trajectories_figure(const std::filesystem::path& png, const traffic:
   plot += "NaN notitle";
   char rng[160];
   std::snprintf(rng, sizeof rng, "set xrange [%.1f:%.1f]\nset yrange [%.1f:%.1f]", x0, x1, y1, y0);
-  s("set title " + quote(std::to_string(vehicles.size()) + " trajectories (orthophoto px)"))(rng)("set size ratio -1")
-   ("set xlabel 'Ortho X (px)'")("set ylabel 'Ortho Y (px)'")("set key outside right top")(plot);
+  s("set title " + quote(std::to_string(vehicles.size()) + " trajectories (orthophoto px)"))(rng)("set size ratio -1")(
+      "set xlabel 'Ortho X (px)'")("set ylabel 'Ortho Y (px)'")("set key outside right top")(plot);
   try {
     render(png, s, out);
   } catch (...) {
@@ -130,8 +130,9 @@ inline void trajectories_figure(const std::filesystem::path& png, const traffic:
 
 /// Appends data block `$name` with the density histogram (bin centre, density per class) of
 /// values[c]; returns the plot clause list for it (one `histeps` line per class).
-inline std::string density_block(Script& s, const std::string& block, const std::map<ClassId, std::vector<double>>& values,
-                                 double lo, double hi, double bin, const NameFn& name, const std::string& title_suffix) {
+inline std::string density_block(Script& s, const std::string& block,
+                                 const std::map<ClassId, std::vector<double>>& values, double lo, double hi, double bin,
+                                 const NameFn& name, const std::string& title_suffix) {
   const auto nb = static_cast<std::size_t>(std::max(1.0, std::ceil((hi - lo) / bin)));
   const metrics::Bins bins{lo, lo + static_cast<double>(nb) * bin, nb};
   std::vector<std::vector<double>> cols;
@@ -153,8 +154,9 @@ inline std::string density_block(Script& s, const std::string& block, const std:
   std::string plot;
   for (std::size_t k = 0; k < classes.size(); ++k) {
     const auto& v = values.at(classes[k]);
-    plot += (k ? ", " : "") + std::string("$") + block + " using 1:" + std::to_string(k + 2) + " with histeps lw 2 lc rgb '" +
-            class_color(classes[k]) + "' title " + quote(name(classes[k]) + " (n=" + std::to_string(v.size()) + title_suffix + ")");
+    plot += (k ? ", " : "") + std::string("$") + block + " using 1:" + std::to_string(k + 2) +
+            " with histeps lw 2 lc rgb '" + class_color(classes[k]) + "' title " +
+            quote(name(classes[k]) + " (n=" + std::to_string(v.size()) + title_suffix + ")");
   }
   return plot.empty() ? "NaN notitle" : plot;
 }
@@ -174,22 +176,24 @@ inline void speed_acc_figure(const std::filesystem::path& png, const traffic::Da
   double vmax = 10, amin = -1, amax = 1;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const ClassId c = t.vehicle_class[i];
-    if (std::isfinite(t.speed_kmh[i]) && t.speed_kmh[i] >= 1) v[c].push_back(t.speed_kmh[i]), vmax = std::max(vmax, t.speed_kmh[i]);
-    if (std::isfinite(t.accel_mps2[i])) a[c].push_back(t.accel_mps2[i]), amin = std::min(amin, t.accel_mps2[i]), amax = std::max(amax, t.accel_mps2[i]);
+    if (std::isfinite(t.speed_kmh[i]) && t.speed_kmh[i] >= 1)
+      v[c].push_back(t.speed_kmh[i]), vmax = std::max(vmax, t.speed_kmh[i]);
+    if (std::isfinite(t.accel_mps2[i]))
+      a[c].push_back(t.accel_mps2[i]), amin = std::min(amin, t.accel_mps2[i]), amax = std::max(amax, t.accel_mps2[i]);
   }
   Script s;
   const std::string pv = density_block(s, "speed", v, 0, std::ceil(vmax / 2) * 2, 2.0, name, " pts");
   const double alim = std::ceil(std::max(-amin, amax) * 2) / 2;
   const std::string pa = density_block(s, "acc", a, -alim, alim, 0.1, name, " pts");
-  s("set multiplot layout 1,2 title 'Speed and acceleration per class (all trajectory points)'")("set grid")
-   ("set key top right")("set xlabel 'Speed (km/h), >= 1 km/h'")("set ylabel 'Density'")("plot " + pv)
-   ("set xlabel 'Acceleration (m/s^2)'")("plot " + pa)("unset multiplot");
+  s("set multiplot layout 1,2 title 'Speed and acceleration per class (all trajectory points)'")("set grid")(
+      "set key top right")("set xlabel 'Speed (km/h), >= 1 km/h'")("set ylabel 'Density'")("plot " + pv)(
+      "set xlabel 'Acceleration (m/s^2)'")("plot " + pa)("unset multiplot");
   render(png, s, out);
 }
 
 /// Number of vehicles (unique IDs) per class, with percentages (Fig. speed_acc_distributions, right).
-inline void class_distribution_figure(const std::filesystem::path& png, const traffic::DatasetTable& t, const NameFn& name,
-                                      const Output& out) {
+inline void class_distribution_figure(const std::filesystem::path& png, const traffic::DatasetTable& t,
+                                      const NameFn& name, const Output& out) {
   std::map<ClassId, std::size_t> n;
   const auto vehicles = rows_by_vehicle(t);
   for (const auto& [id, rows] : vehicles) ++n[t.vehicle_class[rows.front()]];
@@ -206,10 +210,10 @@ inline void class_distribution_figure(const std::filesystem::path& png, const tr
     ++k;
   }
   s.end_block();
-  s("set title " + quote("Vehicle classes (" + std::to_string(vehicles.size()) + " vehicles)"))(xt + ")")
-   ("set style fill solid 0.85 border -1")("set boxwidth 0.6")("set yrange [0:*]")("set offsets 0.5, 0.5, 0, 0")
-   ("set ylabel 'Vehicles'")("set grid ytics")("unset key")("set logscale y")("set yrange [0.8:*]")
-   ("plot $cls using 1:2:3 with boxes lc rgb variable, $cls using 1:2:4 with labels offset 0,0.8");
+  s("set title " + quote("Vehicle classes (" + std::to_string(vehicles.size()) + " vehicles)"))(xt + ")")(
+      "set style fill solid 0.85 border -1")("set boxwidth 0.6")("set yrange [0:*]")("set offsets 0.5, 0.5, 0, 0")(
+      "set ylabel 'Vehicles'")("set grid ytics")("unset key")("set logscale y")("set yrange [0.8:*]")(
+      "plot $cls using 1:2:3 with boxes lc rgb variable, $cls using 1:2:4 with labels offset 0,0.8");
   render(png, s, out);
 }
 
@@ -234,8 +238,9 @@ inline void dimensions_figure(const std::filesystem::path& png, const traffic::D
   Script s;
   const std::string pl = density_block(s, "len", len, 0, std::ceil(lmax + 0.5), 0.25, with_median(len), " vehicles");
   const std::string pw = density_block(s, "wid", wid, 0, std::ceil(wmax + 0.25), 0.1, with_median(wid), " vehicles");
-  s("set multiplot layout 1,2 title 'Estimated vehicle dimensions per class'")("set grid")("set key top right")
-   ("set xlabel 'Length (m)'")("set ylabel 'Density'")("plot " + pl)("set xlabel 'Width (m)'")("plot " + pw)("unset multiplot");
+  s("set multiplot layout 1,2 title 'Estimated vehicle dimensions per class'")("set grid")("set key top right")(
+      "set xlabel 'Length (m)'")("set ylabel 'Density'")("plot " + pl)("set xlabel 'Width (m)'")("plot " +
+                                                                                                 pw)("unset multiplot");
   render(png, s, out);
 }
 
@@ -247,7 +252,8 @@ inline void dimensions_figure(const std::filesystem::path& png, const traffic::D
   for (const auto& p : pts) mx += p[0], my += p[1];
   mx /= std::max<std::size_t>(1, pts.size()), my /= std::max<std::size_t>(1, pts.size());
   double sxx = 0, sxy = 0, syy = 0;
-  for (const auto& p : pts) sxx += (p[0] - mx) * (p[0] - mx), sxy += (p[0] - mx) * (p[1] - my), syy += (p[1] - my) * (p[1] - my);
+  for (const auto& p : pts)
+    sxx += (p[0] - mx) * (p[0] - mx), sxy += (p[0] - mx) * (p[1] - my), syy += (p[1] - my) * (p[1] - my);
   const double ang = 0.5 * std::atan2(2 * sxy, sxx - syy);
   std::array<double, 2> u{std::cos(ang), std::sin(ang)};
   if (u[0] * travel[0] + u[1] * travel[1] < 0) u = {-u[0], -u[1]};
@@ -265,7 +271,8 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
   const auto vehicles = rows_by_vehicle(t);
   std::vector<std::filesystem::path> written;
   auto finite = [&](std::size_t i) { return std::isfinite(t.local_x[i]) && std::isfinite(t.local_y[i]); };
-  const std::string palette = "set palette defined (0 '#d7191c', 10 '#fdae61', 25 '#ffffbf', 40 '#abd9e9', 60 '#2c7bb6')";
+  const std::string palette =
+      "set palette defined (0 '#d7191c', 10 '#fdae61', 25 '#ffffbf', 40 '#abd9e9', 60 '#2c7bb6')";
   if (!t.has_road) {
     Script s;
     s.begin_block("st");
@@ -279,15 +286,16 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
       for (const auto i : rows) {
         if (!finite(i)) continue;
         const double d = (t.local_x[i] - pts.front()[0]) * u[0] + (t.local_y[i] - pts.front()[1]) * u[1];
-        std::snprintf(buf, sizeof buf, "%.3f %.2f %.1f", time[i], d, std::isfinite(t.speed_kmh[i]) ? t.speed_kmh[i] : 0.0);
+        std::snprintf(buf, sizeof buf, "%.3f %.2f %.1f", time[i], d,
+                      std::isfinite(t.speed_kmh[i]) ? t.speed_kmh[i] : 0.0);
         s.row(buf);
       }
       s.row("");
     }
     s.end_block();
-    s("set title 'Space-time diagram (no road sections: distance along each trajectory''s principal direction)'")
-     ("set xlabel 'Time (s)'")("set ylabel 'Distance (m)'")("set cblabel 'Speed (km/h)'")(palette)("set cbrange [0:60]")
-     ("set grid")("unset key")("plot $st using 1:2:3 with lines lw 1.2 lc palette z");
+    s("set title 'Space-time diagram (no road sections: distance along each trajectory''s principal direction)'")(
+        "set xlabel 'Time (s)'")("set ylabel 'Distance (m)'")("set cblabel 'Speed (km/h)'")(
+        palette)("set cbrange [0:60]")("set grid")("unset key")("plot $st using 1:2:3 with lines lw 1.2 lc palette z");
     const auto p = dir / "st_diagram.png";
     render(p, s, out);
     written.push_back(p);
@@ -295,7 +303,8 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
   }
   std::map<std::string, std::vector<std::size_t>> by_section;
   for (std::size_t i = 0; i < t.size(); ++i)
-    if (!t.road_section[i].empty() && t.lane[i] != traffic::kNoLane && finite(i)) by_section[t.road_section[i]].push_back(i);
+    if (!t.road_section[i].empty() && t.lane[i] != traffic::kNoLane && finite(i))
+      by_section[t.road_section[i]].push_back(i);
   for (const auto& [sec, rows] : by_section) {
     std::vector<std::array<double, 2>> pts;
     for (const auto i : rows) pts.push_back({t.local_x[i], t.local_y[i]});
@@ -334,19 +343,20 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
       s.end_block();
     }
     s("set multiplot layout " + std::to_string(by_lane.size()) + ",1 title " +
-      quote("Space-time diagram, road section " + sec + " (distance along the section's principal direction)") + " noenhanced")
-     (palette)("set cbrange [0:60]")("set cblabel 'Speed (km/h)'")("set grid")("unset key")("set ylabel 'm'")
-     ("set lmargin 10")("set rmargin 14");
+      quote("Space-time diagram, road section " + sec + " (distance along the section's principal direction)") +
+      " noenhanced")(palette)("set cbrange [0:60]")("set cblabel 'Speed (km/h)'")("set grid")("unset key")(
+        "set ylabel 'm'")("set lmargin 10")("set rmargin 14");
     k = 0;
     for (const auto& [lane, lr] : by_lane) {
       if (k + 1 == by_lane.size()) s("set xlabel 'Time (s)'");
-      s("set label 1 " + quote("Lane " + std::to_string(lane)) + " at graph 0.01, graph 0.85 front")
-       ("plot $l" + std::to_string(k) + " using 1:2:3 with lines lw 1.2 lc palette z");
+      s("set label 1 " + quote("Lane " + std::to_string(lane)) + " at graph 0.01, graph 0.85 front")(
+          "plot $l" + std::to_string(k) + " using 1:2:3 with lines lw 1.2 lc palette z");
       ++k;
     }
     s("unset multiplot");
     Output o = out;
-    o.height_px = std::max(out.height_px, static_cast<int>((160.0 * static_cast<double>(by_lane.size()) + 80) * out.font_scale));
+    o.height_px =
+        std::max(out.height_px, static_cast<int>((160.0 * static_cast<double>(by_lane.size()) + 80) * out.font_scale));
     std::string safe = sec;
     for (auto& ch : safe)
       if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
@@ -360,9 +370,10 @@ inline std::vector<std::filesystem::path> st_figures(const std::filesystem::path
 /// Overlaid trajectory-length distributions of N >= 2 tracker outputs on shared bins (paper §3.3
 /// compares two). Returns KL(output i || output 0) for every i (0 for the first); with two
 /// outputs the title carries KL(A || B) as before.
-inline std::vector<double> compare_figure(const std::filesystem::path& png, const std::vector<std::vector<double>>& lengths,
-                                          const std::vector<std::string>& labels, const std::string& unit, std::size_t bins_count,
-                                          double pseudo_count, const Output& out) {
+inline std::vector<double> compare_figure(const std::filesystem::path& png,
+                                          const std::vector<std::vector<double>>& lengths,
+                                          const std::vector<std::string>& labels, const std::string& unit,
+                                          std::size_t bins_count, double pseudo_count, const Output& out) {
   std::vector<double> all;
   for (const auto& v : lengths) all.insert(all.end(), v.begin(), v.end());
   const auto bins = metrics::shared_bins(all, all, bins_count);
@@ -370,7 +381,8 @@ inline std::vector<double> compare_figure(const std::filesystem::path& png, cons
   for (const auto& v : lengths) h.push_back(metrics::histogram(v, bins));
   std::vector<double> kl(lengths.size(), 0.0);
   for (std::size_t i = 1; i < lengths.size(); ++i) kl[i] = metrics::kl_divergence(h[i], h[0], pseudo_count);
-  static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                  "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   Script s;
   s.begin_block("h");
   for (std::size_t b = 0; b < bins.count; ++b) {
@@ -382,23 +394,26 @@ inline std::vector<double> compare_figure(const std::filesystem::path& png, cons
   s.end_block();
   char title[512];
   if (lengths.size() == 2)
-    std::snprintf(title, sizeof title, "Trajectory lengths: KL(%s || %s) = %.4g nats, %zu vs %zu trajectories", labels[0].c_str(),
-                  labels[1].c_str(), metrics::kl_divergence(h[0], h[1], pseudo_count), lengths[0].size(), lengths[1].size());
+    std::snprintf(title, sizeof title, "Trajectory lengths: KL(%s || %s) = %.4g nats, %zu vs %zu trajectories",
+                  labels[0].c_str(), labels[1].c_str(), metrics::kl_divergence(h[0], h[1], pseudo_count),
+                  lengths[0].size(), lengths[1].size());
   else
-    std::snprintf(title, sizeof title, "Trajectory lengths of %zu tracker outputs (KL of each vs %s in the key)", lengths.size(),
-                  labels[0].c_str());
-  s("set title " + quote(title) + " noenhanced")("set xlabel " + quote("Trajectory length (" + unit + ")"))
-   ("set ylabel 'Fraction of trajectories'")("set grid")("set key top right noenhanced")("set style fill transparent solid 0.25 noborder")
-   ("set boxwidth " + std::to_string(bins.width()));
+    std::snprintf(title, sizeof title, "Trajectory lengths of %zu tracker outputs (KL of each vs %s in the key)",
+                  lengths.size(), labels[0].c_str());
+  s("set title " + quote(title) + " noenhanced")("set xlabel " + quote("Trajectory length (" + unit + ")"))(
+      "set ylabel 'Fraction of trajectories'")("set grid")("set key top right noenhanced")(
+      "set style fill transparent solid 0.25 noborder")("set boxwidth " + std::to_string(bins.width()));
   std::string plot = "plot ";
   for (std::size_t i = 0; i < lengths.size(); ++i) {
     const std::string c = colours[i % 8], col = std::to_string(i + 2);
     char key[256];
-    if (lengths.size() == 2 || i == 0) std::snprintf(key, sizeof key, "%s (%zu)", labels[i].c_str(), lengths[i].size());
-    else std::snprintf(key, sizeof key, "%s (%zu, KL %.3g)", labels[i].c_str(), lengths[i].size(), kl[i]);
+    if (lengths.size() == 2 || i == 0)
+      std::snprintf(key, sizeof key, "%s (%zu)", labels[i].c_str(), lengths[i].size());
+    else
+      std::snprintf(key, sizeof key, "%s (%zu, KL %.3g)", labels[i].c_str(), lengths[i].size(), kl[i]);
     if (i > 0) plot += ", ";
-    plot += "$h using 1:" + col + " with boxes lc rgb '" + c + "' notitle, $h using 1:" + col + " with histeps lw 2 lc rgb '" + c +
-            "' title " + quote(key);
+    plot += "$h using 1:" + col + " with boxes lc rgb '" + c + "' notitle, $h using 1:" + col +
+            " with histeps lw 2 lc rgb '" + c + "' title " + quote(key);
   }
   s(plot);
   render(png, s, out);

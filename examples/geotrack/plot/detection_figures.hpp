@@ -38,15 +38,14 @@ inline void confusion_matrix_figure(const std::filesystem::path& png, const metr
     xt += (i ? ", " : "") + quote(labels[i]) + " " + std::to_string(i);
     yt += (i ? ", " : "") + quote(labels[i]) + " " + std::to_string(i);
   }
-  s("set title 'Normalised confusion matrix (columns: true class)'")
-   (xt + ") rotate by 30 right")(yt + ")")
-   ("set xlabel 'True'")("set ylabel 'Predicted'")
-   ("set xrange [-0.5:" + std::to_string(k - 0.5) + "]")("set yrange [" + std::to_string(k - 0.5) + ":-0.5]")
-   ("set cbrange [0:1]")("set palette defined (0 '#f7fbff', 0.5 '#6baed6', 1 '#08306b')")
-   ("set size ratio -1")("unset key")("set tics scale 0")
-   ("plot $cm using 1:2:3 with image, "
-    "$cm using 1:2:($3 > 0.005 && $3 <= 0.5 ? sprintf('%.2f', $3) : '') with labels tc rgb '#202020' font ',11', "
-    "$cm using 1:2:($3 > 0.5 ? sprintf('%.2f', $3) : '') with labels tc rgb '#ffffff' font ',11'");
+  s("set title 'Normalised confusion matrix (columns: true class)'")(xt + ") rotate by 30 right")(yt + ")")(
+      "set xlabel 'True'")("set ylabel 'Predicted'")("set xrange [-0.5:" + std::to_string(k - 0.5) +
+                                                     "]")("set yrange [" + std::to_string(k - 0.5) + ":-0.5]")(
+      "set cbrange [0:1]")("set palette defined (0 '#f7fbff', 0.5 '#6baed6', 1 '#08306b')")("set size ratio -1")(
+      "unset key")("set tics scale 0")(
+      "plot $cm using 1:2:3 with image, "
+      "$cm using 1:2:($3 > 0.005 && $3 <= 0.5 ? sprintf('%.2f', $3) : '') with labels tc rgb '#202020' font ',11', "
+      "$cm using 1:2:($3 > 0.5 ? sprintf('%.2f', $3) : '') with labels tc rgb '#ffffff' font ',11'");
   render(png, s, out);
 }
 
@@ -62,11 +61,13 @@ inline void pr_curve_figure(const std::filesystem::path& png, const metrics::Det
     s.end_block();
     char t[128];
     std::snprintf(t, sizeof t, "%s %.3f", name(c.class_id).c_str(), c.ap50);
-    plot += "$c" + std::to_string(i) + " with lines lw 1.5 lc rgb '" + class_color(c.class_id) + "' title " + quote(t) + ", ";
+    plot += "$c" + std::to_string(i) + " with lines lw 1.5 lc rgb '" + class_color(c.class_id) + "' title " + quote(t) +
+            ", ";
   }
   if (!rep.classes.empty()) {
     s.begin_block("all");
-    for (std::size_t j = 0; j < metrics::kRecallPoints; ++j) s.row(static_cast<double>(j) / 100.0, rep.all.envelope50[j]);
+    for (std::size_t j = 0; j < metrics::kRecallPoints; ++j)
+      s.row(static_cast<double>(j) / 100.0, rep.all.envelope50[j]);
     s.end_block();
     char t[128];
     std::snprintf(t, sizeof t, "all classes %.3f mAP50", rep.all.ap50);
@@ -74,8 +75,8 @@ inline void pr_curve_figure(const std::filesystem::path& png, const metrics::Det
   } else {
     plot += "NaN notitle";
   }
-  s("set title 'Precision-recall (envelope at IoU 0.5)'")("set xlabel 'Recall'")("set ylabel 'Precision'")
-   ("set xrange [0:1]")("set yrange [0:1.02]")("set grid")("set key bottom left")("set size ratio -1")(plot);
+  s("set title 'Precision-recall (envelope at IoU 0.5)'")("set xlabel 'Recall'")("set ylabel 'Precision'")(
+      "set xrange [0:1]")("set yrange [0:1.02]")("set grid")("set key bottom left")("set size ratio -1")(plot);
   render(png, s, out);
 }
 

@@ -20,8 +20,8 @@ namespace geotrack::cli::plot {
 /// Colours of the vehicle classes as in the paper's figures (0 car blue, 1 bus red, 2 truck
 /// orange, 3 motorcycle green; 4 pedestrian, 5 bicycle and others from a fixed list).
 [[nodiscard]] inline std::string class_color(long c) {
-  static const char* colors[] = {"#1f77b4", "#d62728", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
-                                 "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  static const char* colors[] = {"#1f77b4", "#d62728", "#ff7f0e", "#2ca02c", "#9467bd",
+                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
   return colors[static_cast<std::size_t>(c < 0 ? 7 : c % 10)];
 }
 
@@ -68,10 +68,10 @@ class Script {
 
 /// Output settings of one figure.
 struct Output {
-  int width_px = 1200;   ///< PNG width (px); the SVG uses the same size
-  int height_px = 800;   ///< PNG height (px)
-  double font_scale = 1; ///< pngcairo fontscale
-  bool svg = false;      ///< also write <stem>.svg beside the PNG
+  int width_px = 1200;    ///< PNG width (px); the SVG uses the same size
+  int height_px = 800;    ///< PNG height (px)
+  double font_scale = 1;  ///< pngcairo fontscale
+  bool svg = false;       ///< also write <stem>.svg beside the PNG
 };
 
 /// Runs gnuplot on a script that writes to `output`. @throws Error when gnuplot is missing or fails.
@@ -96,19 +96,19 @@ inline void render(const std::filesystem::path& png, const Script& script, const
   };
   std::vector<Target> targets;
   char term[256];
-  std::snprintf(term, sizeof term, "pngcairo size %d,%d enhanced font 'DejaVu Sans,10' fontscale %.2f",
-                out.width_px, out.height_px, out.font_scale);
+  std::snprintf(term, sizeof term, "pngcairo size %d,%d enhanced font 'DejaVu Sans,10' fontscale %.2f", out.width_px,
+                out.height_px, out.font_scale);
   targets.push_back({term, png});
   if (out.svg) {
-    std::snprintf(term, sizeof term, "svg size %d,%d enhanced font 'DejaVu Sans,10' background '#ffffff'",
-                  out.width_px, out.height_px);
+    std::snprintf(term, sizeof term, "svg size %d,%d enhanced font 'DejaVu Sans,10' background '#ffffff'", out.width_px,
+                  out.height_px);
     targets.push_back({term, std::filesystem::path(png).replace_extension(".svg")});
   }
   for (const auto& t : targets) {
     std::filesystem::path tmp = t.final_path;
     tmp += ".tmp." + std::to_string(::getpid());
-    std::string s = "set terminal " + t.terminal + "\nset output " + quote(tmp.string()) + "\n" + script.str() +
-                    "\nunset output\n";
+    std::string s =
+        "set terminal " + t.terminal + "\nset output " + quote(tmp.string()) + "\n" + script.str() + "\nunset output\n";
     try {
       run_gnuplot(s);
     } catch (...) {

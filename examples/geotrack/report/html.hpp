@@ -17,7 +17,8 @@ namespace geotrack::cli::report {
 
 /// Replaces each `{{NAME}}` of `tmpl` by its value in one pass (values are not scanned again).
 /// @throws Error when the template names a placeholder without a value.
-[[nodiscard]] inline std::string fill_template(std::string_view tmpl, const std::vector<std::pair<std::string, std::string_view>>& values) {
+[[nodiscard]] inline std::string fill_template(std::string_view tmpl,
+                                               const std::vector<std::pair<std::string, std::string_view>>& values) {
   std::string out;
   std::size_t total = tmpl.size();
   for (const auto& [k, v] : values) total += v.size();
@@ -44,7 +45,8 @@ namespace geotrack::cli::report {
 /// Text safe inside an inline <script>: "</script" cannot occur (it would end the element).
 /// @throws Error when a vendored script contains it (it never does; checked, not assumed).
 [[nodiscard]] inline std::string_view checked_script(std::string_view js, const char* name) {
-  if (js.find("</script") != std::string_view::npos) throw Error(std::string("report asset ") + name + " contains </script");
+  if (js.find("</script") != std::string_view::npos)
+    throw Error(std::string("report asset ") + name + " contains </script");
   return js;
 }
 
@@ -53,11 +55,20 @@ namespace geotrack::cli::report {
   std::string o;
   for (const char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;

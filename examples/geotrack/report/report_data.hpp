@@ -44,23 +44,25 @@ namespace geotrack::cli::report {
 /// How the report is built. The tolerances bound what the page draws, not the data: every
 /// dropped row lies within them of the drawn line (traffic/simplify.hpp).
 struct ReportOptions {
-  double path_tolerance_px = 1.0;     ///< display paths: synchronised distance (orthophoto px), >= 0
-  double speed_tolerance_kmh = 0.5;   ///< speed profile (km/h), >= 0
-  double accel_tolerance = 0.1;       ///< acceleration profile (m/s^2), >= 0
-  double st_tolerance_m = 0.25;       ///< space-time diagrams: distance (m), >= 0
-  double fps = 0;                     ///< frames/s; 0 = from the run's summary, else 29.97002997
-  int frame_w = 0, frame_h = 0;       ///< video frame size (px); 0 = from the run's summary or video, else 3840 x 2160
-  int background_max_px = 2048;       ///< longest side of the embedded background (px), >= 64
-  int jpeg_quality = 85;              ///< JPEG quality of the embedded background, 1..100
-  std::string title;                  ///< page title; '' = the stem
-  std::string csv_href;               ///< link to the full CSV, relative to the report; '' = the CSV's path
+  double path_tolerance_px = 1.0;    ///< display paths: synchronised distance (orthophoto px), >= 0
+  double speed_tolerance_kmh = 0.5;  ///< speed profile (km/h), >= 0
+  double accel_tolerance = 0.1;      ///< acceleration profile (m/s^2), >= 0
+  double st_tolerance_m = 0.25;      ///< space-time diagrams: distance (m), >= 0
+  double fps = 0;                    ///< frames/s; 0 = from the run's summary, else 29.97002997
+  int frame_w = 0, frame_h = 0;      ///< video frame size (px); 0 = from the run's summary or video, else 3840 x 2160
+  int background_max_px = 2048;      ///< longest side of the embedded background (px), >= 64
+  int jpeg_quality = 85;             ///< JPEG quality of the embedded background, 1..100
+  std::string title;                 ///< page title; '' = the stem
+  std::string csv_href;              ///< link to the full CSV, relative to the report; '' = the CSV's path
   wrangling::DatasetCheckOptions dataset_checks{};
   wrangling::LogCheckOptions log_checks{};
 };
 
 /// @throws Error naming the option and value.
 inline void validate(const ReportOptions& o) {
-  const auto bad = [](const char* f, double v, const char* what) { return make_error({"", 0, f}, what, std::to_string(v)); };
+  const auto bad = [](const char* f, double v, const char* what) {
+    return make_error({"", 0, f}, what, std::to_string(v));
+  };
   if (!(o.path_tolerance_px >= 0)) throw bad("path_tolerance_px", o.path_tolerance_px, "expected >= 0");
   if (!(o.speed_tolerance_kmh >= 0)) throw bad("speed_tolerance_kmh", o.speed_tolerance_kmh, "expected >= 0");
   if (!(o.accel_tolerance >= 0)) throw bad("accel_tolerance", o.accel_tolerance, "expected >= 0");
@@ -126,13 +128,15 @@ struct Background {
 
 inline std::string encode_jpeg(const cv::Mat& img, int quality) {
   std::vector<uchar> buf;
-  if (!cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, quality})) throw Error("cannot encode the background as JPEG");
+  if (!cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, quality}))
+    throw Error("cannot encode the background as JPEG");
   return "data:image/jpeg;base64," + base64(std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
 /// The orthophoto (scaled to fit), else the video's reference frame warped into orthophoto
 /// pixels by the reference -> orthophoto homography, else none.
-inline Background load_background(const RunFiles& f, const ReportOptions& o, const Homography* ortho_from_ref, FrameIndex ref_frame) {
+inline Background load_background(const RunFiles& f, const ReportOptions& o, const Homography* ortho_from_ref,
+                                  FrameIndex ref_frame) {
   Background b;
   if (!f.background.empty()) {
     cv::Mat img = cv::imread(f.background.string(), cv::IMREAD_COLOR);
@@ -154,7 +158,8 @@ inline Background load_background(const RunFiles& f, const ReportOptions& o, con
   for (const auto& c : corners) {
     const auto m = apply(*ortho_from_ref, c);
     if (!m) return b;
-    x0 = std::min(x0, m.point.x()), y0 = std::min(y0, m.point.y()), x1 = std::max(x1, m.point.x()), y1 = std::max(y1, m.point.y());
+    x0 = std::min(x0, m.point.x()), y0 = std::min(y0, m.point.y()), x1 = std::max(x1, m.point.x()),
+    y1 = std::max(y1, m.point.y());
   }
   const double s = std::min(1.0, static_cast<double>(o.background_max_px) / std::max(x1 - x0, y1 - y0));
   Eigen::Matrix3d S;
@@ -164,7 +169,8 @@ inline Background load_background(const RunFiles& f, const ReportOptions& o, con
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) Mcv.at<double>(r, c) = M(r, c);
   cv::Mat out;
-  cv::warpPerspective(frame, out, Mcv, cv::Size(static_cast<int>(std::ceil((x1 - x0) * s)), static_cast<int>(std::ceil((y1 - y0) * s))));
+  cv::warpPerspective(frame, out, Mcv,
+                      cv::Size(static_cast<int>(std::ceil((x1 - x0) * s)), static_cast<int>(std::ceil((y1 - y0) * s))));
   b.kind = "reference frame", b.source = f.video.string() + " frame " + std::to_string(ref_frame);
   b.x0 = x0, b.y0 = y0, b.scale = s, b.w = out.cols, b.h = out.rows;
   b.uri = encode_jpeg(out, o.jpeg_quality);
@@ -199,7 +205,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
   const nlohmann::json prov = detail::read_json_or_null(f.provenance);
   const nlohmann::json exsum = detail::read_json_or_null(f.extract_summary);
   double fps = opt.fps;
-  if (!(fps > 0) && exsum.is_object() && exsum.contains("fps") && exsum["fps"].is_number()) fps = exsum["fps"].get<double>();
+  if (!(fps > 0) && exsum.is_object() && exsum.contains("fps") && exsum["fps"].is_number())
+    fps = exsum["fps"].get<double>();
   if (!(fps > 0)) fps = 30000.0 / 1001.0;
   int fw = opt.frame_w, fh = opt.frame_h;
   if ((fw == 0 || fh == 0) && exsum.is_object() && exsum.contains("width") && exsum.contains("height"))
@@ -207,7 +214,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
   if (fw == 0 || fh == 0) {
     cv::VideoCapture cap;
     if (!f.video.empty() && cap.open(f.video.string()))
-      fw = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)), fh = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+      fw = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)),
+      fh = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
   }
   if (fw <= 0 || fh <= 0) fw = 3840, fh = 2160;
   sum.fps = fps;
@@ -215,7 +223,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
   // Vehicles in ID order, rows in frame order.
   std::map<TrackId, std::vector<std::size_t>> by_id;
   for (std::size_t i = 0; i < d.size(); ++i) by_id[d.vehicle_id[i]].push_back(i);
-  for (auto& [id, r] : by_id) std::stable_sort(r.begin(), r.end(), [&](std::size_t a, std::size_t b) { return d.frame[a] < d.frame[b]; });
+  for (auto& [id, r] : by_id)
+    std::stable_sort(r.begin(), r.end(), [&](std::size_t a, std::size_t b) { return d.frame[a] < d.frame[b]; });
   FrameIndex fmin = 0, fmax = 0;
   if (!d.empty()) {
     fmin = *std::min_element(d.frame.begin(), d.frame.end());
@@ -261,8 +270,10 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
       if (std::isfinite(px) && std::isfinite(m) && px > best) best = px, mpp = m / px;
     }
     m["m_per_px"] = mpp;
-    m["tolerances"] = {{"path_px", opt.path_tolerance_px}, {"speed_kmh", opt.speed_tolerance_kmh},
-                       {"accel_mps2", opt.accel_tolerance}, {"st_m", opt.st_tolerance_m}};
+    m["tolerances"] = {{"path_px", opt.path_tolerance_px},
+                       {"speed_kmh", opt.speed_tolerance_kmh},
+                       {"accel_mps2", opt.accel_tolerance},
+                       {"st_m", opt.st_tolerance_m}};
     m["classes"] = io::paper_class_names();
     append_key(s, "meta", true);
     s += m.dump();
@@ -272,7 +283,9 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
   out.background_uri = bg.uri;
   sum.background = bg.kind;
   append_key(s, "bg");
-  s += nlohmann::json{{"kind", bg.kind}, {"source", bg.source}, {"x0", bg.x0}, {"y0", bg.y0}, {"scale", bg.scale}, {"w", bg.w}, {"h", bg.h}}.dump();
+  s += nlohmann::json{{"kind", bg.kind},   {"source", bg.source}, {"x0", bg.x0}, {"y0", bg.y0},
+                      {"scale", bg.scale}, {"w", bg.w},           {"h", bg.h}}
+           .dump();
 
   // --- vehicles: summaries from every row, display rows kept by the simplifier
   std::vector<TrackId> ids;
@@ -301,7 +314,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
       }
     }
     speed_sum += sv, speed_n += nv;
-    vmean.push_back(nv ? sv / static_cast<double>(nv) : detail::kNaN), vmax.push_back(mx >= 0 ? mx : detail::kNaN), amax.push_back(ma >= 0 ? ma : detail::kNaN);
+    vmean.push_back(nv ? sv / static_cast<double>(nv) : detail::kNaN), vmax.push_back(mx >= 0 ? mx : detail::kNaN),
+        amax.push_back(ma >= 0 ? ma : detail::kNaN);
     dist.push_back(len);
     const auto kr = detail::display_rows(d, r, opt);
     kept_rows.insert(kept_rows.end(), kr.begin(), kr.end());
@@ -354,18 +368,22 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
   append_key(s, "off", true), append_numbers(s, off, 0);
   const auto col = [&](const char* key, auto get, int dec) {
     append_key(s, key);
-    append_array(s, kept_rows.size(), [&](std::size_t k) { append_number(s, static_cast<double>(get(kept_rows[k])), dec); });
+    append_array(s, kept_rows.size(),
+                 [&](std::size_t k) { append_number(s, static_cast<double>(get(kept_rows[k])), dec); });
   };
   {
     std::vector<double> kf, kx, ky;
-    for (const auto i : kept_rows) kf.push_back(static_cast<double>(d.frame[i])), kx.push_back(d.ortho_x[i]), ky.push_back(d.ortho_y[i]);
+    for (const auto i : kept_rows)
+      kf.push_back(static_cast<double>(d.frame[i])), kx.push_back(d.ortho_x[i]), ky.push_back(d.ortho_y[i]);
     // frames and coordinates (0.1 px) as deltas within each vehicle; speeds and accelerations as in the CSV
     append_key(s, "f"), append_deltas(s, kf, off, 1);
     append_key(s, "x"), append_deltas(s, kx, off, 10);
     append_key(s, "y"), append_deltas(s, ky, off, 10);
   }
-  col("v", [&](std::size_t i) { return d.speed_kmh[i]; }, 2);
-  col("a", [&](std::size_t i) { return d.accel_mps2[i]; }, 2);
+  col(
+      "v", [&](std::size_t i) { return d.speed_kmh[i]; }, 2);
+  col(
+      "a", [&](std::size_t i) { return d.accel_mps2[i]; }, 2);
   s += '}';
 
   // --- raw path (the track file's unstabilised box centres mapped to the orthophoto by
@@ -382,14 +400,16 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
       const auto it = trows.find(id);
       if (it != trows.end()) {
         auto r = it->second;
-        std::stable_sort(r.begin(), r.end(), [&](std::size_t a, std::size_t b) { return tracks->frame[a] < tracks->frame[b]; });
+        std::stable_sort(r.begin(), r.end(),
+                         [&](std::size_t a, std::size_t b) { return tracks->frame[a] < tracks->frame[b]; });
         std::vector<double> t, x, y;
         for (const auto i : r) {
           const auto p = apply(*ortho_from_ref, Vec2(tracks->cx[i], tracks->cy[i]));
           t.push_back(static_cast<double>(tracks->frame[i]));
           x.push_back(p ? p.point.x() : detail::kNaN), y.push_back(p ? p.point.y() : detail::kNaN);
         }
-        for (const auto k : traffic::simplify_trajectory(t, x, y, opt.path_tolerance_px)) rf.push_back(t[k]), rx.push_back(x[k]), ry.push_back(y[k]);
+        for (const auto k : traffic::simplify_trajectory(t, x, y, opt.path_tolerance_px))
+          rf.push_back(t[k]), rx.push_back(x[k]), ry.push_back(y[k]);
       }
       roff.push_back(rf.size());
     }
@@ -444,7 +464,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
     std::map<std::string, std::vector<std::size_t>> by_section;
     if (d.has_road)
       for (std::size_t i = 0; i < d.size(); ++i)
-        if (!d.road_section[i].empty() && d.lane[i] != traffic::kNoLane && finite(i)) by_section[d.road_section[i]].push_back(i);
+        if (!d.road_section[i].empty() && d.lane[i] != traffic::kNoLane && finite(i))
+          by_section[d.road_section[i]].push_back(i);
     if (by_section.empty()) {
       std::vector<std::pair<std::size_t, std::vector<std::size_t>>> pieces;
       std::vector<double> dist_row(d.size(), detail::kNaN);
@@ -455,7 +476,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
           if (finite(i)) pts.push_back({d.local_x[i], d.local_y[i]}), fr.push_back(i);
         if (pts.size() < 2) continue;
         const auto u = plot::principal_direction(pts, {pts.back()[0] - pts.front()[0], pts.back()[1] - pts.front()[1]});
-        for (const auto i : fr) dist_row[i] = (d.local_x[i] - pts.front()[0]) * u[0] + (d.local_y[i] - pts.front()[1]) * u[1];
+        for (const auto i : fr)
+          dist_row[i] = (d.local_x[i] - pts.front()[0]) * u[0] + (d.local_y[i] - pts.front()[1]) * u[1];
         pieces.emplace_back(vindex[id], fr);
       }
       emit("all vehicles (no road sections: distance along each trajectory's principal direction)", "", -1, pieces,
@@ -471,7 +493,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
       }
       std::array<double, 2> travel{0, 0};
       for (const auto& [id, ab] : span)
-        travel[0] += d.local_x[ab.second] - d.local_x[ab.first], travel[1] += d.local_y[ab.second] - d.local_y[ab.first];
+        travel[0] += d.local_x[ab.second] - d.local_x[ab.first],
+            travel[1] += d.local_y[ab.second] - d.local_y[ab.first];
       const auto u = plot::principal_direction(pts, travel);
       double dmin = 1e300;
       for (const auto& p : pts) dmin = std::min(dmin, p[0] * u[0] + p[1] * u[1]);
@@ -483,7 +506,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
           std::stable_sort(vr.begin(), vr.end(), [&](std::size_t a, std::size_t b) { return d.frame[a] < d.frame[b]; });
           std::vector<std::size_t> piece;
           for (std::size_t j = 0; j < vr.size(); ++j) {
-            if (j > 0 && d.frame[vr[j]] - d.frame[vr[j - 1]] > 1 && !piece.empty()) pieces.emplace_back(vindex[id], std::move(piece)), piece.clear();
+            if (j > 0 && d.frame[vr[j]] - d.frame[vr[j - 1]] > 1 && !piece.empty())
+              pieces.emplace_back(vindex[id], std::move(piece)), piece.clear();
             piece.push_back(vr[j]);
           }
           if (!piece.empty()) pieces.emplace_back(vindex[id], std::move(piece));
@@ -519,7 +543,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
     std::string fail_what;
     const auto close_failure = [&] {
       if (fail_first < 0) return;
-      reg_findings.push_back({"registration_failure", fail_last - fail_first >= 29 ? wrangling::Severity::error : wrangling::Severity::warning,
+      reg_findings.push_back({"registration_failure",
+                              fail_last - fail_first >= 29 ? wrangling::Severity::error : wrangling::Severity::warning,
                               fail_first, fail_last, -1,
                               std::to_string(fail_last - fail_first + 1) + " frame(s) not registered (" + fail_what +
                                   "); the failure policy's homography was used"});
@@ -551,7 +576,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
           close_failure();
         }
       } else {
-        inl.push_back(detail::kNaN), mat.push_back(detail::kNaN), st.push_back(detail::kNaN), fb.push_back(detail::kNaN);
+        inl.push_back(detail::kNaN), mat.push_back(detail::kNaN), st.push_back(detail::kNaN),
+            fb.push_back(detail::kNaN);
       }
     }
     close_failure();
@@ -565,8 +591,9 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
     append_key(s, "status_names"), s += nlohmann::json(status_names).dump();
     append_key(s, "fallback_names"), s += nlohmann::json(fallback_names).dump();
     append_key(s, "has_log"), s += reglog.empty() ? "false" : "true";
-    append_key(s, "source"), append_string(s, (f.vid_transf.empty() ? std::string() : f.vid_transf.filename().string()) +
-                                                   (f.registration.empty() ? std::string() : " + " + f.registration.filename().string()));
+    append_key(s, "source"),
+        append_string(s, (f.vid_transf.empty() ? std::string() : f.vid_transf.filename().string()) +
+                             (f.registration.empty() ? std::string() : " + " + f.registration.filename().string()));
     s += '}';
   } else {
     s += "null";
@@ -602,7 +629,8 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
       offm.push_back(r.latitude && r.longitude
                          ? kR * kDeg * std::hypot(*r.latitude - mlat, (*r.longitude - mlon) * std::cos(mlat * kDeg))
                          : detail::kNaN);
-      alt.push_back(r.rel_alt.value_or(detail::kNaN)), iso.push_back(r.iso.value_or(detail::kNaN)), ct.push_back(r.ct.value_or(detail::kNaN));
+      alt.push_back(r.rel_alt.value_or(detail::kNaN)), iso.push_back(r.iso.value_or(detail::kNaN)),
+          ct.push_back(r.ct.value_or(detail::kNaN));
       fnum.push_back(r.fnum.value_or(detail::kNaN)), focal.push_back(r.focal_len.value_or(detail::kNaN));
       shut.push_back(wrangling::detail::shutter_seconds(r.shutter).value_or(detail::kNaN) * 1000.0);
       const auto ms = io::parse_timestamp_ms(r.timestamp);
@@ -631,14 +659,21 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
     dopt.fps = fps;
     std::vector<double> t(d.size());
     for (std::size_t i = 0; i < d.size(); ++i) t[i] = static_cast<double>(d.frame[i]) / fps;
-    std::vector<std::int64_t> cls(d.vehicle_class.begin(), d.vehicle_class.end()), vid_ids(d.vehicle_id.begin(), d.vehicle_id.end());
+    std::vector<std::int64_t> cls(d.vehicle_class.begin(), d.vehicle_class.end()),
+        vid_ids(d.vehicle_id.begin(), d.vehicle_id.end());
     const auto df = wrangling::check_dataset({vid_ids, t, cls, d.speed_kmh, d.accel_mps2, d.local_x, d.local_y}, dopt);
     nlohmann::json a = nlohmann::json::array();
     const auto add = [&](const wrangling::Findings& fs_, const char* source) {
       for (const auto& x : fs_) {
-        a.push_back({{"source", source}, {"kind", x.kind}, {"severity", std::string(wrangling::to_string(x.severity))},
-                     {"first_frame", x.first_frame}, {"last_frame", x.last_frame}, {"vehicle_id", x.vehicle_id}, {"message", x.message}});
-        sum.errors += x.severity == wrangling::Severity::error, sum.warnings += x.severity == wrangling::Severity::warning;
+        a.push_back({{"source", source},
+                     {"kind", x.kind},
+                     {"severity", std::string(wrangling::to_string(x.severity))},
+                     {"first_frame", x.first_frame},
+                     {"last_frame", x.last_frame},
+                     {"vehicle_id", x.vehicle_id},
+                     {"message", x.message}});
+        sum.errors += x.severity == wrangling::Severity::error,
+            sum.warnings += x.severity == wrangling::Severity::warning;
       }
     };
     add(df, "check-dataset");
@@ -648,19 +683,26 @@ inline std::vector<std::size_t> display_rows(const traffic::DatasetTable& d, con
     append_key(s, "findings");
     s += a.dump();
     append_key(s, "checks");
-    s += nlohmann::json{{"check-dataset", true}, {"check-log", !f.flight_log.empty()}, {"registration", !reglog.empty()}}.dump();
+    s +=
+        nlohmann::json{{"check-dataset", true}, {"check-log", !f.flight_log.empty()}, {"registration", !reglog.empty()}}
+            .dump();
   }
 
   // --- provenance
   {
     nlohmann::ordered_json p;
-    p["report"] = {{"generator", std::string("geotrack ") + GEOTRACK_VERSION_STRING}, {"generated_utc", detail::utc_now()},
+    p["report"] = {{"generator", std::string("geotrack ") + GEOTRACK_VERSION_STRING},
+                   {"generated_utc", detail::utc_now()},
                    {"command", "geotrack report " + f.run_dir.string()}};
-    p["inputs"] = {{"dataset_csv", detail::file_entry(f.csv)}, {"tracks", detail::file_entry(f.tracks)},
-                   {"vid_transf", detail::file_entry(f.vid_transf)}, {"geo_transf", detail::file_entry(f.geo_transf)},
-                   {"registration_log", detail::file_entry(f.registration)}, {"flight_log", detail::file_entry(f.flight_log)},
-                   {"background", detail::file_entry(f.background)}, {"video", detail::file_entry(f.video)}};
-    p["run"] = prov;             // batch's record: version, configuration, inputs, stage timings
+    p["inputs"] = {{"dataset_csv", detail::file_entry(f.csv)},
+                   {"tracks", detail::file_entry(f.tracks)},
+                   {"vid_transf", detail::file_entry(f.vid_transf)},
+                   {"geo_transf", detail::file_entry(f.geo_transf)},
+                   {"registration_log", detail::file_entry(f.registration)},
+                   {"flight_log", detail::file_entry(f.flight_log)},
+                   {"background", detail::file_entry(f.background)},
+                   {"video", detail::file_entry(f.video)}};
+    p["run"] = prov;               // batch's record: version, configuration, inputs, stage timings
     p["extract_summary"] = exsum;  // extract's frames, rates and per-stage milliseconds
     append_key(s, "prov");
     s += p.dump();

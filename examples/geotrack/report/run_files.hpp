@@ -22,15 +22,15 @@ namespace fs = std::filesystem;
 struct RunFiles {
   fs::path run_dir;
   std::string stem;
-  fs::path csv;           ///< the dataset CSV (required)
-  fs::path tracks;        ///< geo-trax track file: raw and stabilised boxes
-  fs::path vid_transf;    ///< per-frame homographies to the reference frame
-  fs::path geo_transf;    ///< reference -> orthophoto homography
-  fs::path registration;  ///< per-frame registration log (extract)
-  fs::path flight_log;    ///< flight-log CSV or DJI .SRT
-  fs::path background;    ///< orthophoto image (Ortho_X/Y pixels)
-  fs::path video;         ///< the video (reference frame as background; frame count)
-  fs::path provenance;    ///< `<stem>_run.json` written by batch
+  fs::path csv;              ///< the dataset CSV (required)
+  fs::path tracks;           ///< geo-trax track file: raw and stabilised boxes
+  fs::path vid_transf;       ///< per-frame homographies to the reference frame
+  fs::path geo_transf;       ///< reference -> orthophoto homography
+  fs::path registration;     ///< per-frame registration log (extract)
+  fs::path flight_log;       ///< flight-log CSV or DJI .SRT
+  fs::path background;       ///< orthophoto image (Ortho_X/Y pixels)
+  fs::path video;            ///< the video (reference frame as background; frame count)
+  fs::path provenance;       ///< `<stem>_run.json` written by batch
   fs::path extract_summary;  ///< `<stem>_extract.json` (extract --summary-json)
 };
 
@@ -60,7 +60,8 @@ inline fs::path first_existing(std::initializer_list<fs::path> ps) {
   return {};
 }
 inline fs::path json_path(const nlohmann::json& j, const char* key) {
-  if (j.contains("inputs") && j["inputs"].contains(key) && j["inputs"][key].is_string()) return fs::path(j["inputs"][key].get<std::string>());
+  if (j.contains("inputs") && j["inputs"].contains(key) && j["inputs"][key].is_string())
+    return fs::path(j["inputs"][key].get<std::string>());
   return {};
 }
 }  // namespace detail
@@ -73,16 +74,20 @@ inline fs::path json_path(const nlohmann::json& j, const char* key) {
   std::error_code ec;
   RunFiles f = std::move(given);
   f.run_dir = run_dir;
-  if (!fs::is_directory(run_dir, ec)) throw make_error({run_dir.string()}, "not a folder (expected a run folder with the dataset CSV)");
+  if (!fs::is_directory(run_dir, ec))
+    throw make_error({run_dir.string()}, "not a folder (expected a run folder with the dataset CSV)");
   if (f.csv.empty()) {
     std::vector<fs::path> found;
     for (const auto& e : fs::directory_iterator(run_dir, ec))
       if (e.path().extension() == ".csv" && is_dataset_csv(e.path())) found.push_back(e.path());
     std::sort(found.begin(), found.end());
     if (found.empty())
-      throw make_error({run_dir.string()}, "no dataset CSV (a .csv whose header starts with Vehicle_ID): run georeference first, or give --csv");
+      throw make_error(
+          {run_dir.string()},
+          "no dataset CSV (a .csv whose header starts with Vehicle_ID): run georeference first, or give --csv");
     if (found.size() > 1)
-      throw make_error({run_dir.string()}, "several dataset CSVs; choose one with --csv", found[0].filename().string() + ", " + found[1].filename().string());
+      throw make_error({run_dir.string()}, "several dataset CSVs; choose one with --csv",
+                       found[0].filename().string() + ", " + found[1].filename().string());
     f.csv = found.front();
   } else if (!is_dataset_csv(f.csv)) {
     throw make_error({f.csv.string(), 1, "Vehicle_ID"}, "not a dataset CSV (its header must start with Vehicle_ID)");
@@ -102,7 +107,8 @@ inline fs::path json_path(const nlohmann::json& j, const char* key) {
   }
   if (f.tracks.empty()) f.tracks = detail::first_existing({in(".txt")});
   if (f.vid_transf.empty()) f.vid_transf = detail::first_existing({in("_vid_transf.txt")});
-  if (f.geo_transf.empty()) f.geo_transf = detail::first_existing({in("_geo_transf.txt"), detail::json_path(prov, "geo_transf")});
+  if (f.geo_transf.empty())
+    f.geo_transf = detail::first_existing({in("_geo_transf.txt"), detail::json_path(prov, "geo_transf")});
   if (f.registration.empty()) f.registration = detail::first_existing({in("_registration.csv")});
   if (f.video.empty()) f.video = detail::first_existing({detail::json_path(prov, "video")});
   const fs::path vdir = f.video.empty() ? fs::path() : f.video.parent_path();

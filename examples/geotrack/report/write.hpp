@@ -22,11 +22,16 @@ namespace geotrack::cli::report {
   if (ec || rel.empty()) rel = fs::absolute(target);
   std::string out;
   for (const char c : rel.generic_string()) {
-    if (c == ' ') out += "%20";
-    else if (c == '#') out += "%23";
-    else if (c == '?') out += "%3F";
-    else if (c == '%') out += "%25";
-    else out += c;
+    if (c == ' ')
+      out += "%20";
+    else if (c == '#')
+      out += "%23";
+    else if (c == '?')
+      out += "%3F";
+    else if (c == '%')
+      out += "%25";
+    else
+      out += c;
   }
   return out;
 }
@@ -36,30 +41,41 @@ namespace geotrack::cli::report {
 inline ReportSummary write_report(const RunFiles& files, ReportOptions opt, const fs::path& out) {
   if (opt.csv_href.empty()) opt.csv_href = relative_href(files.csv, out.parent_path());
   const ReportData data = build_report_data(files, opt);
-  io::write_file_atomic(out, render_page(opt.title.empty() ? files.stem : opt.title, "video", data.json, data.background_uri));
+  io::write_file_atomic(
+      out, render_page(opt.title.empty() ? files.stem : opt.title, "video", data.json, data.background_uri));
   return data.summary;
 }
 
 /// The summary as JSON (what batch records in `<stem>_run.json` for its index).
 [[nodiscard]] inline nlohmann::json to_json(const ReportSummary& s) {
   const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  return {{"vehicles", s.vehicles}, {"rows", s.rows}, {"display_rows", s.kept}, {"frames", s.frames},
-          {"fps", num(s.fps)}, {"duration_s", num(s.duration_s)}, {"mean_speed_kmh", num(s.mean_speed_kmh)},
-          {"findings", s.findings}, {"errors", s.errors}, {"warnings", s.warnings},
-          {"registration_failures", s.registration_failures}, {"background", s.background}};
+  return {{"vehicles", s.vehicles},
+          {"rows", s.rows},
+          {"display_rows", s.kept},
+          {"frames", s.frames},
+          {"fps", num(s.fps)},
+          {"duration_s", num(s.duration_s)},
+          {"mean_speed_kmh", num(s.mean_speed_kmh)},
+          {"findings", s.findings},
+          {"errors", s.errors},
+          {"warnings", s.warnings},
+          {"registration_failures", s.registration_failures},
+          {"background", s.background}};
 }
 
 /// One row of the batch index.
 struct BatchEntry {
-  std::string video;       ///< the video's path
-  std::string report_href; ///< link relative to the index ('' = no report yet)
-  nlohmann::json run;      ///< the video's `<stem>_run.json` (null when not processed yet)
+  std::string video;        ///< the video's path
+  std::string report_href;  ///< link relative to the index ('' = no report yet)
+  nlohmann::json run;       ///< the video's `<stem>_run.json` (null when not processed yet)
 };
 
 /// Writes the batch index page atomically.
 inline void write_batch_index(const fs::path& out, const std::string& title, const std::vector<BatchEntry>& entries) {
   nlohmann::json j;
-  j["meta"] = {{"title", title}, {"generator", std::string("geotrack ") + GEOTRACK_VERSION_STRING}, {"generated_utc", detail::utc_now()}};
+  j["meta"] = {{"title", title},
+               {"generator", std::string("geotrack ") + GEOTRACK_VERSION_STRING},
+               {"generated_utc", detail::utc_now()}};
   j["videos"] = nlohmann::json::array();
   for (const auto& e : entries) j["videos"].push_back({{"video", e.video}, {"report", e.report_href}, {"run", e.run}});
   io::write_file_atomic(out, render_page(title, "batch", j.dump(), ""));

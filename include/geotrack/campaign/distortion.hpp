@@ -27,17 +27,17 @@ namespace geotrack::campaign {
 /// Ranges of the random distortions; defaults are the paper's (reference §4). Every uniform range
 /// is drawn as `U(lo, hi)` with NumPy's legacy generator.
 struct DistortionOptions {
-  double translation_frac = 0.1;     ///< tx ~ U(-f W, f W), ty ~ U(-f H, f H) (fraction of the size)
-  double max_angle_deg = 15.0;       ///< angle ~ U(-a, a) degrees, about the image centre
-  double scale_min = 0.95;           ///< scale ~ U(min, max), about the origin
+  double translation_frac = 0.1;  ///< tx ~ U(-f W, f W), ty ~ U(-f H, f H) (fraction of the size)
+  double max_angle_deg = 15.0;    ///< angle ~ U(-a, a) degrees, about the image centre
+  double scale_min = 0.95;        ///< scale ~ U(min, max), about the origin
   double scale_max = 1.05;
-  double max_perspective = 5e-5;     ///< p1, p2 ~ U(-p, p) (1/px), bottom row [p1, p2, 1]
-  double brightness_min = 0.75;      ///< alpha ~ U(min, max), `convertScaleAbs(img, alpha)`
+  double max_perspective = 5e-5;  ///< p1, p2 ~ U(-p, p) (1/px), bottom row [p1, p2, 1]
+  double brightness_min = 0.75;   ///< alpha ~ U(min, max), `convertScaleAbs(img, alpha)`
   double brightness_max = 1.25;
-  double saturation_min = 0.95;      ///< HSV S channel factor ~ U(min, max)
+  double saturation_min = 0.95;  ///< HSV S channel factor ~ U(min, max)
   double saturation_max = 1.05;
-  int blur_draw_max = 5;             ///< b = randint(0, max); Gaussian kernel 2 * (b / 2) + 1 px
-  double fog_max = 0.1;              ///< a ~ U(0, max): `addWeighted(img, 1 - a, white, a)`
+  int blur_draw_max = 5;  ///< b = randint(0, max); Gaussian kernel 2 * (b / 2) + 1 px
+  double fog_max = 0.1;   ///< a ~ U(0, max): `addWeighted(img, 1 - a, white, a)`
 };
 
 /// @throws Error naming the field when a range is empty, inverted or not finite.
@@ -59,14 +59,14 @@ inline void validate(const DistortionOptions& o) {
 
 /// One trial's random draws, in the order they are drawn.
 struct DistortionDraw {
-  double tx = 0, ty = 0;         ///< translation (px)
-  double angle_deg = 0;          ///< rotation about the image centre (degrees, OpenCV sign)
-  double scale = 1;              ///< isotropic scale about the origin
-  double p1 = 0, p2 = 0;         ///< perspective terms (1/px)
-  double brightness = 1;         ///< convertScaleAbs alpha
-  double saturation = 1;         ///< S channel factor
-  int blur_draw = 0;             ///< randint(0, blur_draw_max)
-  double fog = 0;                ///< fog weight in [0, fog_max)
+  double tx = 0, ty = 0;  ///< translation (px)
+  double angle_deg = 0;   ///< rotation about the image centre (degrees, OpenCV sign)
+  double scale = 1;       ///< isotropic scale about the origin
+  double p1 = 0, p2 = 0;  ///< perspective terms (1/px)
+  double brightness = 1;  ///< convertScaleAbs alpha
+  double saturation = 1;  ///< S channel factor
+  int blur_draw = 0;      ///< randint(0, blur_draw_max)
+  double fog = 0;         ///< fog weight in [0, fog_max)
   /// Gaussian kernel size: 2 * (b // 2) + 1 (1 = no blur).
   [[nodiscard]] int blur_kernel() const noexcept { return 2 * (blur_draw / 2) + 1; }
 };
@@ -104,9 +104,8 @@ struct DistortionDraw {
   t(0, 2) = d.tx;
   t(1, 2) = d.ty;
   // cv::getRotationMatrix2D((W/2, H/2), angle, 1), extended to 3x3.
-  const cv::Mat r23 = cv::getRotationMatrix2D(cv::Point2f(static_cast<float>(image_w / 2.0),
-                                                          static_cast<float>(image_h / 2.0)),
-                                              d.angle_deg, 1.0);
+  const cv::Mat r23 = cv::getRotationMatrix2D(
+      cv::Point2f(static_cast<float>(image_w / 2.0), static_cast<float>(image_h / 2.0)), d.angle_deg, 1.0);
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 3; ++j) r(i, j) = r23.at<double>(i, j);
   s(0, 0) = d.scale;
@@ -197,8 +196,7 @@ inline const cv::Mat& make_trial_image(const cv::Mat& bgr, const DistortionDraw&
 /// (`cv::perspectiveTransform`, float64), the axis-aligned box of them, then centre and size
 /// clipped *independently* to [0, W] and [0, H] (reference §4). A box that maps to infinity keeps
 /// the clipped values of whatever OpenCV returns (the reference does the same).
-[[nodiscard]] inline std::vector<Box> warp_boxes(std::span<const Box> boxes,
-                                                 const Homography& distorted_from_original,
+[[nodiscard]] inline std::vector<Box> warp_boxes(std::span<const Box> boxes, const Homography& distorted_from_original,
                                                  int image_w, int image_h) {
   std::vector<cv::Point2d> pts;
   pts.reserve(boxes.size() * 4);
@@ -221,8 +219,8 @@ inline const cv::Mat& make_trial_image(const cv::Mat& bgr, const DistortionDraw&
       y0 = std::min(y0, mapped[4 * i + k].y);
       y1 = std::max(y1, mapped[4 * i + k].y);
     }
-    out.push_back({std::clamp((x0 + x1) / 2, 0.0, W), std::clamp((y0 + y1) / 2, 0.0, H),
-                   std::clamp(x1 - x0, 0.0, W), std::clamp(y1 - y0, 0.0, H)});
+    out.push_back({std::clamp((x0 + x1) / 2, 0.0, W), std::clamp((y0 + y1) / 2, 0.0, H), std::clamp(x1 - x0, 0.0, W),
+                   std::clamp(y1 - y0, 0.0, H)});
   }
   return out;
 }

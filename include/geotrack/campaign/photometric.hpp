@@ -74,9 +74,9 @@ struct PhotometricScratch {
   std::size_t fallbacks = 0;  ///< calls that took the reference chain (statistics)
   // tables and buffers, owned here so that the steady state allocates nothing
   std::array<std::uint8_t, 256> brightness_lut{}, saturation_lut{}, fog_lut{};
-  cv::Mat bgr, hsv;                  ///< strip_rows x W, CV_8UC3
-  std::vector<std::uint16_t> ring;   ///< (strip_rows + k - 1) rows of horizontal blur sums
-  std::vector<std::uint8_t> pad;     ///< one row with (k / 2) reflected pixels on each side
+  cv::Mat bgr, hsv;                 ///< strip_rows x W, CV_8UC3
+  std::vector<std::uint16_t> ring;  ///< (strip_rows + k - 1) rows of horizontal blur sums
+  std::vector<std::uint8_t> pad;    ///< one row with (k / 2) reflected pixels on each side
   cv::Mat probe, probe_white, probe_out;
   int hsv_width = -1, hsv_vector_end = -1;  ///< OpenCV's HSV2BGR vector prefix for rows of hsv_width px
   cv::Mat tail_hsv, tail_bgr;               ///< the row pixels after the vector prefix
@@ -91,13 +91,15 @@ inline void validate(const PhotometricScratch::Options& o) {
 [[nodiscard]] inline bool is_supported(PhotometricPath p) noexcept {
   switch (p) {
     case PhotometricPath::automatic:
-    case PhotometricPath::portable: return true;
+    case PhotometricPath::portable:
+      return true;
 #if GEOTRACK_X86
     case PhotometricPath::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
              __builtin_cpu_supports("avx512vbmi");
 #else
-    default: return false;
+    default:
+      return false;
 #endif
   }
   return false;
@@ -176,8 +178,9 @@ inline void lut_s_portable(std::uint8_t* hsv, std::size_t pixels, const std::uin
 
 /// Horizontal binomial sums of one padded row: n outputs, pixel stride 3 bytes.
 template <int R>
-GEOTRACK_PHOTOMETRIC_VECTORIZE inline void hpass_portable(const std::uint8_t* __restrict pad, std::uint16_t* __restrict h,
-                                                          std::size_t begin, std::size_t n) {
+GEOTRACK_PHOTOMETRIC_VECTORIZE inline void hpass_portable(const std::uint8_t* __restrict pad,
+                                                          std::uint16_t* __restrict h, std::size_t begin,
+                                                          std::size_t n) {
   for (std::size_t i = begin; i < n; ++i) {
     if constexpr (R == 1)
       h[i] = static_cast<std::uint16_t>(pad[i] + 2 * pad[i + 3] + pad[i + 6]);
@@ -225,8 +228,7 @@ GEOTRACK_PHOTOMETRIC_AVX512 inline void lut_avx512(const std::uint8_t* src, std:
   const __m512i t0 = _mm512_loadu_si512(t), t1 = _mm512_loadu_si512(t + 64), t2 = _mm512_loadu_si512(t + 128),
                 t3 = _mm512_loadu_si512(t + 192);
   std::size_t i = 0;
-  for (; i + 64 <= n; i += 64)
-    _mm512_storeu_si512(dst + i, lut64(_mm512_loadu_si512(src + i), t0, t1, t2, t3));
+  for (; i + 64 <= n; i += 64) _mm512_storeu_si512(dst + i, lut64(_mm512_loadu_si512(src + i), t0, t1, t2, t3));
   lut_portable(src + i, dst + i, n - i, t);
 }
 
@@ -280,10 +282,10 @@ GEOTRACK_PHOTOMETRIC_AVX512 inline __m512i vsum32(const std::uint16_t* const* r,
     return _mm512_srli_epi16(_mm512_add_epi16(s, _mm512_set1_epi16(8)), 4);
   } else {
     const __m512i c = ld(2);
-    const __m512i s = _mm512_add_epi16(
-        _mm512_add_epi16(ld(0), ld(4)),
-        _mm512_add_epi16(_mm512_slli_epi16(_mm512_add_epi16(ld(1), ld(3)), 2),
-                         _mm512_add_epi16(_mm512_slli_epi16(c, 2), _mm512_slli_epi16(c, 1))));
+    const __m512i s =
+        _mm512_add_epi16(_mm512_add_epi16(ld(0), ld(4)),
+                         _mm512_add_epi16(_mm512_slli_epi16(_mm512_add_epi16(ld(1), ld(3)), 2),
+                                          _mm512_add_epi16(_mm512_slli_epi16(c, 2), _mm512_slli_epi16(c, 1))));
     return _mm512_srli_epi16(_mm512_add_epi16(s, _mm512_set1_epi16(128)), 8);  // <= 65408: no overflow
   }
 #undef ld
@@ -292,13 +294,14 @@ GEOTRACK_PHOTOMETRIC_AVX512 inline __m512i vsum32(const std::uint16_t* const* r,
 template <int R>
 GEOTRACK_PHOTOMETRIC_AVX512 inline void vpass_avx512(const std::uint16_t* const* r, std::uint8_t* dst, std::size_t n,
                                                      const std::uint8_t* fog) {
-  const __m512i t0 = _mm512_loadu_si512(fog), t1 = _mm512_loadu_si512(fog + 64),
-                t2 = _mm512_loadu_si512(fog + 128), t3 = _mm512_loadu_si512(fog + 192);
+  const __m512i t0 = _mm512_loadu_si512(fog), t1 = _mm512_loadu_si512(fog + 64), t2 = _mm512_loadu_si512(fog + 128),
+                t3 = _mm512_loadu_si512(fog + 192);
   const __m512i order = _mm512_setr_epi64(0, 2, 4, 6, 1, 3, 5, 7);
   std::size_t i = 0;
   for (; i + 64 <= n; i += 64) {
     // packus works per 128-bit lane (a0 b0 a1 b1 ...): the 64-bit permutation restores the order
-    const __m512i v = _mm512_maskz_permutexvar_epi64(0xFF, order, _mm512_packus_epi16(vsum32<R>(r, i), vsum32<R>(r, i + 32)));
+    const __m512i v =
+        _mm512_maskz_permutexvar_epi64(0xFF, order, _mm512_packus_epi16(vsum32<R>(r, i), vsum32<R>(r, i + 32)));
     _mm512_storeu_si512(dst + i, lut64(v, t0, t1, t2, t3));
   }
   vpass_portable<R>(r, dst, i, n, fog);
@@ -381,16 +384,19 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
     const int n = std::min(S, H - y0);
     if (own_hsv) {
       for (int j = 0; j < n; ++j)
-        own_colour_row(bgr.ptr<std::uint8_t>(y0 + j), R == 0 ? out.ptr<std::uint8_t>(y0 + j) : s.bgr.ptr<std::uint8_t>(j), W,
-                       R == 0, s, kern);
+        own_colour_row(bgr.ptr<std::uint8_t>(y0 + j),
+                       R == 0 ? out.ptr<std::uint8_t>(y0 + j) : s.bgr.ptr<std::uint8_t>(j), W, R == 0, s, kern);
     } else {
-      for (int j = 0; j < n; ++j) kern.lut(bgr.ptr<std::uint8_t>(y0 + j), s.bgr.ptr<std::uint8_t>(j), row_bytes, s.brightness_lut.data());
+      for (int j = 0; j < n; ++j)
+        kern.lut(bgr.ptr<std::uint8_t>(y0 + j), s.bgr.ptr<std::uint8_t>(j), row_bytes, s.brightness_lut.data());
       cv::Mat a = s.bgr.rowRange(0, n), h = s.hsv.rowRange(0, n);
       cv::cvtColor(a, h, cv::COLOR_BGR2HSV);
-      for (int j = 0; j < n; ++j) kern.lut_s(h.ptr<std::uint8_t>(j), static_cast<std::size_t>(W), s.saturation_lut.data());
+      for (int j = 0; j < n; ++j)
+        kern.lut_s(h.ptr<std::uint8_t>(j), static_cast<std::size_t>(W), s.saturation_lut.data());
       cv::cvtColor(h, a, cv::COLOR_HSV2BGR);
       if constexpr (R == 0)
-        for (int j = 0; j < n; ++j) kern.lut(s.bgr.ptr<std::uint8_t>(j), out.ptr<std::uint8_t>(y0 + j), row_bytes, s.fog_lut.data());
+        for (int j = 0; j < n; ++j)
+          kern.lut(s.bgr.ptr<std::uint8_t>(j), out.ptr<std::uint8_t>(y0 + j), row_bytes, s.fog_lut.data());
     }
     if constexpr (R > 0) {
       for (int j = 0; j < n; ++j) {
@@ -398,9 +404,11 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
         std::uint8_t* pad = s.pad.data();
         std::copy(row, row + row_bytes, pad + 3 * R);
         for (int x = -R; x < 0; ++x)
-          for (int c = 0; c < 3; ++c) pad[3 * (x + R) + c] = row[3 * cv::borderInterpolate(x, W, cv::BORDER_REFLECT_101) + c];
+          for (int c = 0; c < 3; ++c)
+            pad[3 * (x + R) + c] = row[3 * cv::borderInterpolate(x, W, cv::BORDER_REFLECT_101) + c];
         for (int x = W; x < W + R; ++x)
-          for (int c = 0; c < 3; ++c) pad[3 * (x + R) + c] = row[3 * cv::borderInterpolate(x, W, cv::BORDER_REFLECT_101) + c];
+          for (int c = 0; c < 3; ++c)
+            pad[3 * (x + R) + c] = row[3 * cv::borderInterpolate(x, W, cv::BORDER_REFLECT_101) + c];
         kern.template hpass<R>(pad, s.ring.data() + static_cast<std::size_t>((y0 + j) % cap) * row_bytes, row_bytes);
       }
       const int last = (y0 + n == H) ? H - 1 : y0 + n - 1 - R;  // rows whose neighbourhood is computed
@@ -408,7 +416,8 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
         const std::uint16_t* rows[2 * R + 1];
         for (int k = -R; k <= R; ++k)
           rows[k + R] = s.ring.data() +
-                        static_cast<std::size_t>(cv::borderInterpolate(next_out + k, H, cv::BORDER_REFLECT_101) % cap) * row_bytes;
+                        static_cast<std::size_t>(cv::borderInterpolate(next_out + k, H, cv::BORDER_REFLECT_101) % cap) *
+                            row_bytes;
         kern.template vpass<R>(rows, out.ptr<std::uint8_t>(next_out), row_bytes, s.fog_lut.data());
       }
     }
@@ -421,8 +430,8 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
 /// type), byte-identical to `detail::apply_photometric_reference`. `out` may be `bgr` itself.
 /// Starts no threads of its own (cv::cvtColor on a strip may use OpenCV's pool as the reference does).
 /// @throws Error when the image is not 8-bit 3-channel or the scratch options are invalid.
-[[nodiscard]] inline PhotometricStatus apply_photometric_into(const cv::Mat& bgr, const PhotometricChange& p, cv::Mat& out,
-                                                              PhotometricScratch& s) {
+[[nodiscard]] inline PhotometricStatus apply_photometric_into(const cv::Mat& bgr, const PhotometricChange& p,
+                                                              cv::Mat& out, PhotometricScratch& s) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw make_error({"", 0, "image"}, "the campaign needs a non-empty 8-bit BGR image");
   validate(s.options);
@@ -446,10 +455,12 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
   for (int v = 0; v < 256; ++v)
     s.saturation_lut[static_cast<std::size_t>(v)] =
         static_cast<std::uint8_t>(std::clamp(static_cast<double>(v) * p.saturation, 0.0, 255.0));
-  const PhotometricPath path = s.options.path == PhotometricPath::automatic
-                                   ? (is_supported(PhotometricPath::avx512) ? PhotometricPath::avx512 : PhotometricPath::portable)
-                                   : s.options.path;
-  const detail::PhotometricKernels kern{.avx512 = path == PhotometricPath::avx512 && is_supported(PhotometricPath::avx512)};
+  const PhotometricPath path =
+      s.options.path == PhotometricPath::automatic
+          ? (is_supported(PhotometricPath::avx512) ? PhotometricPath::avx512 : PhotometricPath::portable)
+          : s.options.path;
+  const detail::PhotometricKernels kern{.avx512 =
+                                            path == PhotometricPath::avx512 && is_supported(PhotometricPath::avx512)};
   // Rows are written only after every source row they could overwrite has been read, so `out`
   // may alias `bgr`; a non-continuous source (a view) is fine too, rows are read one by one.
   if (out.data != bgr.data || out.size() != bgr.size() || out.type() != CV_8UC3) out.create(bgr.size(), CV_8UC3);
@@ -459,15 +470,22 @@ inline void photometric_strips(const cv::Mat& bgr, cv::Mat& out, PhotometricScra
       s.hsv_width = bgr.cols;
       s.hsv_vector_end = detail::hsv2bgr_vector_end(bgr.cols);
       // the pixels after the prefix go through cvtColor on their own: it must run them as scalar too
-      if (s.hsv_vector_end >= 0 && s.hsv_vector_end < bgr.cols && detail::hsv2bgr_vector_end(bgr.cols - s.hsv_vector_end) != 0)
+      if (s.hsv_vector_end >= 0 && s.hsv_vector_end < bgr.cols &&
+          detail::hsv2bgr_vector_end(bgr.cols - s.hsv_vector_end) != 0)
         s.hsv_vector_end = -1;
     }
     own = s.hsv_vector_end >= 0 && detail::own_hsv_verified(kern.avx512);
   }
   switch (k) {
-    case 1: detail::photometric_strips<0>(bgr, out, s, kern, own); break;
-    case 3: detail::photometric_strips<1>(bgr, out, s, kern, own); break;
-    default: detail::photometric_strips<2>(bgr, out, s, kern, own); break;
+    case 1:
+      detail::photometric_strips<0>(bgr, out, s, kern, own);
+      break;
+    case 3:
+      detail::photometric_strips<1>(bgr, out, s, kern, own);
+      break;
+    default:
+      detail::photometric_strips<2>(bgr, out, s, kern, own);
+      break;
   }
   return PhotometricStatus::strips;
 }

@@ -26,8 +26,8 @@ enum class CampaignPolicies : std::uint8_t {
 
 /// The registration configuration of a combination (benchmark mode on, mask margin 0.15).
 /// @throws Error naming the parameter for a value the registration does not accept.
-[[nodiscard]] inline registration::RegistrationConfig to_config(const RegistrationParams& p,
-                                                                CampaignPolicies policies = CampaignPolicies::exact_fast) {
+[[nodiscard]] inline registration::RegistrationConfig to_config(
+    const RegistrationParams& p, CampaignPolicies policies = CampaignPolicies::exact_fast) {
   namespace reg = registration;
   reg::RegistrationConfig c;
   c.detector = reg::parse_detector_kind(p.detector_name, {"", 0, "detector_name"});

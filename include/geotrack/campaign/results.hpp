@@ -25,22 +25,22 @@ namespace geotrack::campaign {
 /// Metrics of the trials of one scene, one entry per kept trial (the reference's lists).
 struct SceneResult {
   std::string name;
-  std::vector<double> mean_iou;              ///< miou_aabb (paper eq. 7)
-  std::vector<double> mean_iou_polygon;      ///< miou_polygon (exact); empty in reference files
+  std::vector<double> mean_iou;          ///< miou_aabb (paper eq. 7)
+  std::vector<double> mean_iou_polygon;  ///< miou_polygon (exact); empty in reference files
   std::vector<double> homography_error_norm;
-  std::vector<double> mean_corner_error;     ///< px
-  std::vector<double> computation_time;      ///< wall seconds per registration
-  std::vector<double> cpu_time;              ///< CPU seconds of the registering thread; empty in reference files
-  std::vector<std::string> status;           ///< registration status per trial; empty in reference files
+  std::vector<double> mean_corner_error;  ///< px
+  std::vector<double> computation_time;   ///< wall seconds per registration
+  std::vector<double> cpu_time;           ///< CPU seconds of the registering thread; empty in reference files
+  std::vector<std::string> status;        ///< registration status per trial; empty in reference files
   [[nodiscard]] std::size_t size() const noexcept { return mean_corner_error.size(); }
 };
 
 /// All scenes of one combination.
 struct CombinationResult {
-  Json params;                         ///< registration parameters (the file's `params`)
-  std::vector<SceneResult> scenes;     ///< in the order visited (sorted)
-  std::size_t dropped = 0;             ///< trials whose registration threw (dropped as the reference does)
-  std::filesystem::path file;          ///< where it was read from or written to
+  Json params;                      ///< registration parameters (the file's `params`)
+  std::vector<SceneResult> scenes;  ///< in the order visited (sorted)
+  std::size_t dropped = 0;          ///< trials whose registration threw (dropped as the reference does)
+  std::filesystem::path file;       ///< where it was read from or written to
 };
 
 namespace detail {
@@ -52,9 +52,12 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
   std::vector<double> v;
   v.reserve(a.size());
   for (const auto& x : a) {
-    if (x.is_null()) v.push_back(metrics::kInf);  // a non-finite value (written as null)
-    else if (x.is_number()) v.push_back(x.get<double>());
-    else throw make_error({file, 0, key}, "expected a number", x.dump());
+    if (x.is_null())
+      v.push_back(metrics::kInf);  // a non-finite value (written as null)
+    else if (x.is_number())
+      v.push_back(x.get<double>());
+    else
+      throw make_error({file, 0, key}, "expected a number", x.dump());
   }
   return v;
 }
@@ -94,7 +97,8 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
   CombinationResult r;
   r.params = j["params"];
   r.file = file;
-  if (j.contains("dropped_trials") && j["dropped_trials"].is_number_unsigned()) r.dropped = j["dropped_trials"].get<std::size_t>();
+  if (j.contains("dropped_trials") && j["dropped_trials"].is_number_unsigned())
+    r.dropped = j["dropped_trials"].get<std::size_t>();
   for (const auto& item : j["results"].items()) {
     // Not a structured binding: Clang 14 cannot capture one in the lambda below.
     const std::string& name = item.key();
@@ -109,7 +113,8 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
     sr.homography_error_norm = detail::read_numbers(need("Homography_error_norm"), file, "Homography_error_norm");
     sr.mean_corner_error = detail::read_numbers(need("Mean_corner_error"), file, "Mean_corner_error");
     sr.computation_time = detail::read_numbers(need("Computation_time"), file, "Computation_time");
-    if (s.contains("Mean_IoU_polygon")) sr.mean_iou_polygon = detail::read_numbers(s["Mean_IoU_polygon"], file, "Mean_IoU_polygon");
+    if (s.contains("Mean_IoU_polygon"))
+      sr.mean_iou_polygon = detail::read_numbers(s["Mean_IoU_polygon"], file, "Mean_IoU_polygon");
     if (s.contains("Cpu_time")) sr.cpu_time = detail::read_numbers(s["Cpu_time"], file, "Cpu_time");
     if (s.contains("Status") && s["Status"].is_array())
       for (const auto& x : s["Status"]) sr.status.push_back(x.is_string() ? x.get<std::string>() : "");
@@ -153,7 +158,8 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
     } catch (const Json::exception&) {
       continue;
     }
-    if (j.is_object() && j.contains("results") && j.contains("params")) out.push_back(combination_from_json(j, f.string()));
+    if (j.is_object() && j.contains("results") && j.contains("params"))
+      out.push_back(combination_from_json(j, f.string()));
   }
   return out;
 }
@@ -161,12 +167,12 @@ inline std::vector<double> read_numbers(const Json& a, const std::string& file, 
 /// One row of the summary: pooled over scenes.
 struct Summary {
   std::size_t trials = 0;
-  std::vector<double> hea;            ///< one per epsilon of `summarize`
+  std::vector<double> hea;  ///< one per epsilon of `summarize`
   double miou_mean = metrics::kNaN, miou_min = metrics::kNaN;
   double miou_polygon_mean = metrics::kNaN;
   double median_corner_error_px = metrics::kNaN;
   double mean_time_s = metrics::kNaN;
-  double mean_cpu_s = metrics::kNaN;    ///< NaN when the files hold no CPU times
+  double mean_cpu_s = metrics::kNaN;  ///< NaN when the files hold no CPU times
 };
 
 /// Pools the trials of all scenes. @param epsilons_px HEA thresholds (strict <).
@@ -225,9 +231,9 @@ struct Summary {
     for (const auto& k : keys) s << ',' << (r.params.contains(k) ? param_text(r.params[k]) : "");
     s << ',' << m.trials;
     for (double h : m.hea) s << ',' << num(h, "%.4f");
-    s << ',' << num(m.miou_mean, "%.4f") << ',' << num(m.miou_min, "%.4f") << ','
-      << num(m.miou_polygon_mean, "%.4f") << ',' << num(m.median_corner_error_px, "%.4f") << ','
-      << num(m.mean_time_s * 1e3, "%.2f") << ',' << num(m.mean_cpu_s * 1e3, "%.2f") << ',' << r.dropped << '\n';
+    s << ',' << num(m.miou_mean, "%.4f") << ',' << num(m.miou_min, "%.4f") << ',' << num(m.miou_polygon_mean, "%.4f")
+      << ',' << num(m.median_corner_error_px, "%.4f") << ',' << num(m.mean_time_s * 1e3, "%.2f") << ','
+      << num(m.mean_cpu_s * 1e3, "%.2f") << ',' << r.dropped << '\n';
   }
   return s.str();
 }

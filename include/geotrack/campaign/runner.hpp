@@ -50,16 +50,17 @@ concept TrialRegistrar = requires(T& r, const cv::Mat& f, std::span<const Box> b
 /// combinations with the same detection settings share one trial's features
 /// (RunnerOptions::share_features).
 template <class T>
-concept FeatureTrialRegistrar =
-    TrialRegistrar<T> && requires(T& r, const cv::Mat& f, std::span<const Box> b, const registration::FrameFeatures& ff) {
-      { r.detect_frame(f, b) } -> std::same_as<registration::FrameFeatures>;
-      { r.register_features(ff) } -> std::convertible_to<Estimate>;
-    };
+concept FeatureTrialRegistrar = TrialRegistrar<T> &&
+    requires(T& r, const cv::Mat& f, std::span<const Box> b, const registration::FrameFeatures& ff) {
+  { r.detect_frame(f, b) } -> std::same_as<registration::FrameFeatures>;
+  { r.register_features(ff) } -> std::convertible_to<Estimate>;
+};
 
 /// A TrialRegistrar whose reference features can be computed once and handed to others (the
 /// threads' and the batch's registrars with the same reference settings, `same_reference`).
 template <class T>
-concept ReferenceSharingRegistrar = TrialRegistrar<T> && requires(T& r, const T& cr, registration::SharedReference ref) {
+concept ReferenceSharingRegistrar = TrialRegistrar<T> &&
+    requires(T& r, const T& cr, registration::SharedReference ref) {
   { cr.reference() } -> std::convertible_to<registration::SharedReference>;
   r.set_reference(ref);
 };
@@ -87,7 +88,9 @@ class AnyRegistrar {
   /// Whether detect_frame / register_features are available (a FeatureTrialRegistrar).
   [[nodiscard]] bool splits() const noexcept { return static_cast<bool>(detect_); }
   /// @pre splits()
-  [[nodiscard]] registration::FrameFeatures detect_frame(const cv::Mat& f, std::span<const Box> b) { return detect_(f, b); }
+  [[nodiscard]] registration::FrameFeatures detect_frame(const cv::Mat& f, std::span<const Box> b) {
+    return detect_(f, b);
+  }
   /// @pre splits()
   [[nodiscard]] Estimate register_features(const registration::FrameFeatures& ff) { return reg_features_(ff); }
   /// Whether reference / adopt_reference are available (a ReferenceSharingRegistrar).
@@ -112,10 +115,10 @@ class AnyRegistrar {
 using RegistrarFactory = std::function<AnyRegistrar(const RegistrationParams&)>;
 
 struct RunnerOptions {
-  int threads = 1;                        ///< worker threads over trials (>= 1); results do not depend on it
-  int trials = 0;                         ///< N per scene; 0 = the spec's `N`
-  std::optional<std::uint32_t> seed;      ///< overrides the spec's `seed`
-  int batch_size = 10;                    ///< combinations sharing one distorted image per trial (>= 1)
+  int threads = 1;                    ///< worker threads over trials (>= 1); results do not depend on it
+  int trials = 0;                     ///< N per scene; 0 = the spec's `N`
+  std::optional<std::uint32_t> seed;  ///< overrides the spec's `seed`
+  int batch_size = 10;                ///< combinations sharing one distorted image per trial (>= 1)
   /// Combinations of a batch with the same detection settings (same_detection) detect a trial's
   /// features once and match them each with their own settings: same estimates, ~10x less work
   /// for a sweep over ratios; each combination's time is the shared detection time plus its own
@@ -150,11 +153,11 @@ inline void validate(const RunnerOptions& o) {
 /// What a run did.
 struct [[nodiscard]] SweepReport {
   Status status = Status::ok;
-  std::size_t combinations = 0;     ///< in the spec
-  std::size_t skipped = 0;          ///< already finished in the output folder
+  std::size_t combinations = 0;  ///< in the spec
+  std::size_t skipped = 0;       ///< already finished in the output folder
   std::size_t computed = 0;
-  long long registrations = 0;      ///< computed in this call
-  std::size_t dropped = 0;          ///< trials whose registration threw
+  long long registrations = 0;  ///< computed in this call
+  std::size_t dropped = 0;      ///< trials whose registration threw
   double wall_s = 0;
 };
 
@@ -199,8 +202,8 @@ inline Json runs_index(const std::vector<Combination>& combos, int threads) {
 }
 
 /// True when `file` holds this combination finished; throws when it holds a different one.
-inline bool already_done(const std::filesystem::path& file, const Combination& c,
-                         const std::vector<Scene>& scenes, CombinationResult& out) {
+inline bool already_done(const std::filesystem::path& file, const Combination& c, const std::vector<Scene>& scenes,
+                         CombinationResult& out) {
   if (!std::filesystem::exists(file)) return false;
   out = read_combination(file);
   if (out.params != c.params)
@@ -315,7 +318,8 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
 
     // slots[c][s][t]
     std::vector<std::vector<std::vector<detail::Slot>>> slots(
-        nc, std::vector<std::vector<detail::Slot>>(scenes.size(), std::vector<detail::Slot>(static_cast<std::size_t>(n_trials))));
+        nc, std::vector<std::vector<detail::Slot>>(scenes.size(),
+                                                   std::vector<detail::Slot>(static_cast<std::size_t>(n_trials))));
     std::mutex log_mutex;
     // One pool over all (scene, trial) items in scene order, so that no thread waits at a scene's
     // end. A scene's reference features are computed once per reference setting (not per
@@ -399,8 +403,8 @@ inline SweepReport run_sweep(std::vector<Combination> combos, const std::vector<
                 slot.dropped = true;
                 if (opt.log) {
                   std::lock_guard lock(log_mutex);
-                  opt.log("run " + std::to_string(batch[c]->run) + ", " + scene.name + ", trial " +
-                          std::to_string(t) + ": registration threw, trial dropped: " + e.what());
+                  opt.log("run " + std::to_string(batch[c]->run) + ", " + scene.name + ", trial " + std::to_string(t) +
+                          ": registration threw, trial dropped: " + e.what());
                 }
               }
               const auto t1 = std::chrono::steady_clock::now();

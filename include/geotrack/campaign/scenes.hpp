@@ -20,7 +20,7 @@ namespace geotrack::campaign {
 
 /// One scene: the original image (BGR uint8) and its vehicle boxes (pixels).
 struct Scene {
-  std::string name;        ///< image file name, e.g. "00003.jpg" (the output's key)
+  std::string name;  ///< image file name, e.g. "00003.jpg" (the output's key)
   cv::Mat image;
   std::vector<Box> boxes;
 };

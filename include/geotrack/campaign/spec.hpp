@@ -25,21 +25,21 @@ using Json = nlohmann::ordered_json;
 
 /// The registration parameters of one combination, typed (names as in the reference's JSON).
 struct RegistrationParams {
-  std::string detector_name = "orb";          ///< orb, sift, rsift, brisk, kaze, akaze
-  std::string matcher_name = "bf";            ///< bf, flann
-  std::string filter_type = "ratio";          ///< ratio, none, distance
+  std::string detector_name = "orb";               ///< orb, sift, rsift, brisk, kaze, akaze
+  std::string matcher_name = "bf";                 ///< bf, flann
+  std::string filter_type = "ratio";               ///< ratio, none, distance
   std::string transformation_type = "projective";  ///< projective, affine, similarity
   bool clahe = false;
-  double downsample_ratio = 0.5;              ///< (0, 1]
-  int max_features = 2000;                    ///< K per frame
-  double ref_multiplier = 2.0;                ///< K_ref = round(multiplier * K)
+  double downsample_ratio = 0.5;  ///< (0, 1]
+  int max_features = 2000;        ///< K per frame
+  double ref_multiplier = 2.0;    ///< K_ref = round(multiplier * K)
   bool mask_use = true;
-  double filter_ratio = 0.9;                  ///< ratio-test / distance-filter ratio
-  int ransac_method = 38;                     ///< cv::findHomography legacy method code
-  double ransac_epipolar_threshold = 2.0;     ///< reprojection threshold (px)
+  double filter_ratio = 0.9;               ///< ratio-test / distance-filter ratio
+  int ransac_method = 38;                  ///< cv::findHomography legacy method code
+  double ransac_epipolar_threshold = 2.0;  ///< reprojection threshold (px)
   int ransac_max_iter = 5000;
   double ransac_confidence = 0.999999;
-  bool gpu = false;                           ///< accepted for compatibility; must be false
+  bool gpu = false;  ///< accepted for compatibility; must be false
 };
 
 /// Whether two parameter sets detect the same features on a frame (same detector, CLAHE,
@@ -58,19 +58,32 @@ struct RegistrationParams {
 
 /// One expanded combination: run number (1-based), campaign settings and registration parameters.
 struct Combination {
-  int run = 0;                 ///< 1-based index in the expansion (the reference's run number)
-  int trials = 100;            ///< N trials per scene
-  std::uint32_t seed = 0;      ///< generator seed of the run
+  int run = 0;             ///< 1-based index in the expansion (the reference's run number)
+  int trials = 100;        ///< N trials per scene
+  std::uint32_t seed = 0;  ///< generator seed of the run
   RegistrationParams reg;
-  Json params;                 ///< the registration parameters as JSON (the output's `params`)
+  Json params;  ///< the registration parameters as JSON (the output's `params`)
 };
 
 /// Every key the reference's specification may hold, in its canonical order.
 inline const std::vector<std::string>& spec_keys() {
-  static const std::vector<std::string> k = {
-      "N", "seed", "detector_name", "matcher_name", "filter_type", "transformation_type", "clahe",
-      "downsample_ratio", "max_features", "ref_multiplier", "mask_use", "filter_ratio",
-      "ransac_method", "ransac_epipolar_threshold", "ransac_max_iter", "ransac_confidence", "gpu"};
+  static const std::vector<std::string> k = {"N",
+                                             "seed",
+                                             "detector_name",
+                                             "matcher_name",
+                                             "filter_type",
+                                             "transformation_type",
+                                             "clahe",
+                                             "downsample_ratio",
+                                             "max_features",
+                                             "ref_multiplier",
+                                             "mask_use",
+                                             "filter_ratio",
+                                             "ransac_method",
+                                             "ransac_epipolar_threshold",
+                                             "ransac_max_iter",
+                                             "ransac_confidence",
+                                             "gpu"};
   return k;
 }
 
@@ -110,7 +123,8 @@ inline void fill_params(const std::string& file, const Json& c, Combination& out
       if (out.trials < 1) throw spec_error(file, key, "must be >= 1", v);
     } else if (key == "seed") {
       const double s = get_number(file, key, v);
-      if (s < 0 || s > 4294967295.0 || s != std::floor(s)) throw spec_error(file, key, "must be an integer in [0, 2^32)", v);
+      if (s < 0 || s > 4294967295.0 || s != std::floor(s))
+        throw spec_error(file, key, "must be an integer in [0, 2^32)", v);
       out.seed = static_cast<std::uint32_t>(s);
     } else if (key == "detector_name") {
       r.detector_name = get_string(file, key, v);
@@ -119,7 +133,8 @@ inline void fill_params(const std::string& file, const Json& c, Combination& out
         throw spec_error(file, key, "unknown detector (orb, sift, rsift, brisk, kaze, akaze)", v);
     } else if (key == "matcher_name") {
       r.matcher_name = get_string(file, key, v);
-      if (r.matcher_name != "bf" && r.matcher_name != "flann") throw spec_error(file, key, "unknown matcher (bf, flann)", v);
+      if (r.matcher_name != "bf" && r.matcher_name != "flann")
+        throw spec_error(file, key, "unknown matcher (bf, flann)", v);
     } else if (key == "filter_type") {
       r.filter_type = get_string(file, key, v);
       if (r.filter_type != "ratio" && r.filter_type != "none" && r.filter_type != "distance")
@@ -188,10 +203,11 @@ inline constexpr std::size_t kMaxSpecCombinations = 100000;
   double count = 1;  // in double: the product of a hostile file overflows any integer
   for (const auto& a : axes) count *= static_cast<double>(a.second->size());
   if (count > static_cast<double>(max_combinations))
-    throw detail::spec_error(file, "", "the specification expands to " +
-                                           (count < 9e18 ? std::to_string(static_cast<long long>(count)) : python_repr(count)) +
-                                           " combinations, more than " +
-                                           std::to_string(max_combinations) + " (split it into smaller specifications)");
+    throw detail::spec_error(file, "",
+                             "the specification expands to " +
+                                 (count < 9e18 ? std::to_string(static_cast<long long>(count)) : python_repr(count)) +
+                                 " combinations, more than " + std::to_string(max_combinations) +
+                                 " (split it into smaller specifications)");
   std::vector<Combination> out;
   std::vector<std::size_t> idx(axes.size(), 0);
   int run = 0;
@@ -200,12 +216,12 @@ inline constexpr std::size_t kMaxSpecCombinations = 100000;
     for (std::size_t a = 0; a < axes.size(); ++a) raw[axes[a].first] = (*axes[a].second)[idx[a]];
     // Resolve per-detector objects.
     const std::string det = raw.contains("detector_name") && raw["detector_name"].is_string()
-                                ? raw["detector_name"].get<std::string>() : std::string("orb");
+                                ? raw["detector_name"].get<std::string>()
+                                : std::string("orb");
     for (auto& [key, v] : raw.items()) {
       if (!v.is_object()) continue;
       if (key == "detector_name") throw detail::spec_error(file, key, "detector_name cannot be an object", v);
-      if (!v.contains(det))
-        throw detail::spec_error(file, key, "per-detector values lack detector '" + det + "'", v);
+      if (!v.contains(det)) throw detail::spec_error(file, key, "per-detector values lack detector '" + det + "'", v);
       Json resolved = v[det];
       v = resolved;
     }

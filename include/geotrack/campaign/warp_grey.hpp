@@ -46,10 +46,14 @@ enum class WarpGreyPath : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(WarpGreyPath p) noexcept {
   switch (p) {
-    case WarpGreyPath::automatic: return "automatic";
-    case WarpGreyPath::avx512: return "avx512";
-    case WarpGreyPath::portable: return "portable";
-    case WarpGreyPath::opencv: return "opencv";
+    case WarpGreyPath::automatic:
+      return "automatic";
+    case WarpGreyPath::avx512:
+      return "avx512";
+    case WarpGreyPath::portable:
+      return "portable";
+    case WarpGreyPath::opencv:
+      return "opencv";
   }
   return "unknown";
 }
@@ -165,9 +169,8 @@ inline void warp_grey_row_portable(const cv::Mat& src, const WarpGreyScratch& ma
 /// (gathers are slow on CPUs with the gather-data-sampling mitigation, and lane inserts all queue
 /// on one execution port); the bottom run is read 2 bytes early and shifted, so nothing past the
 /// image is read. Groups wholly outside the image are 0; other pixels go through warp_grey_pixel.
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void warp_grey_block_avx512(const double m[9], int y, int xb,
-                                                                                       int bw, const cv::Mat& src,
-                                                                                       std::uint8_t* out, WarpGreyScratch& map) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void warp_grey_block_avx512(
+    const double m[9], int y, int xb, int bw, const cv::Mat& src, std::uint8_t* out, WarpGreyScratch& map) {
   using geotrack::detail::no_contract;
   using geotrack::detail::no_contract_v;
   const __m512d lane = _mm512_setr_pd(0, 1, 2, 3, 4, 5, 6, 7);
@@ -241,7 +244,8 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) inline void warp_grey_block
     // (gx + fx 2^16) * gy = the words [w00 w01] (each <= 1024, no carry), likewise [w10 w11].
     const __m512i pair = _mm512_or_si512(gx, _mm512_slli_epi64(fx, 16));
     const __m512i wt = _mm512_mul_epu32(pair, gy), wb = _mm512_mul_epu32(pair, fy);
-    const __m512i wt2 = _mm512_or_si512(wt, _mm512_slli_epi64(wt, 32)), wb2 = _mm512_or_si512(wb, _mm512_slli_epi64(wb, 32));
+    const __m512i wt2 = _mm512_or_si512(wt, _mm512_slli_epi64(wt, 32)),
+                  wb2 = _mm512_or_si512(wb, _mm512_slli_epi64(wb, 32));
     // [B G] and [R 0] sums in 1/1024, rounded: the warped channels as dwords.
     const __m512i sbg = _mm512_add_epi32(_mm512_madd_epi16(_mm512_shuffle_epi8(T, bg), wt2),
                                          _mm512_madd_epi16(_mm512_shuffle_epi8(B, bg), wb2));

@@ -25,8 +25,7 @@ class ArchiveWriter {
  public:
   /// Arithmetic values and enums, as their exact bytes (doubles keep every bit, NaN included).
   template <class T>
-    requires(std::is_arithmetic_v<T> || std::is_enum_v<T>)
-  void put(const T& v) {
+  requires(std::is_arithmetic_v<T> || std::is_enum_v<T>) void put(const T& v) {
     const auto* p = reinterpret_cast<const char*>(&v);
     buf_.append(p, sizeof(T));
   }
@@ -42,7 +41,7 @@ class ArchiveWriter {
   }
   /// A vector of arithmetic values (or of trivially copyable structs of them), length first.
   template <class T>
-    requires std::is_trivially_copyable_v<T>
+  requires std::is_trivially_copyable_v<T>
   void put_vector(const std::vector<T>& v) {
     put<std::uint64_t>(v.size());
     buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
@@ -66,8 +65,7 @@ class ArchiveReader {
   ArchiveReader(std::string_view bytes, std::string label) : data_(bytes), label_(std::move(label)) {}
 
   template <class T>
-    requires(std::is_arithmetic_v<T> || std::is_enum_v<T>)
-  [[nodiscard]] T get(std::string_view field) {
+  requires(std::is_arithmetic_v<T> || std::is_enum_v<T>) [[nodiscard]] T get(std::string_view field) {
     need(sizeof(T), field);
     T v;
     std::memcpy(&v, data_.data() + pos_, sizeof(T));
@@ -93,7 +91,7 @@ class ArchiveReader {
     return b;
   }
   template <class T>
-    requires std::is_trivially_copyable_v<T>
+  requires std::is_trivially_copyable_v<T>
   [[nodiscard]] std::vector<T> get_vector(std::string_view field) {
     const auto n = length(field, sizeof(T));
     std::vector<T> v(n);
@@ -104,7 +102,8 @@ class ArchiveReader {
   /// Checks that the next part is the section `name`. @throws Error naming both names.
   void section(std::string_view name) {
     const std::string got = get_string(name);
-    if (got != name) throw fail(name, "archive section expected here, found '" + got + "' (corrupt or foreign checkpoint)");
+    if (got != name)
+      throw fail(name, "archive section expected here, found '" + got + "' (corrupt or foreign checkpoint)");
   }
 
   [[nodiscard]] bool at_end() const noexcept { return pos_ == data_.size(); }

@@ -36,14 +36,11 @@ struct Box {
     return {b.x + b.w / 2, b.y + b.h / 2, b.w, b.h};
   }
   /// @param image_w, image_h image size in pixels.
-  [[nodiscard]] static constexpr Box from_yolo(const BoxYolo& b, double image_w,
-                                               double image_h) noexcept {
+  [[nodiscard]] static constexpr Box from_yolo(const BoxYolo& b, double image_w, double image_h) noexcept {
     return {b.xc * image_w, b.yc * image_h, b.w * image_w, b.h * image_h};
   }
 
-  [[nodiscard]] constexpr BoxXyxy xyxy() const noexcept {
-    return {cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2};
-  }
+  [[nodiscard]] constexpr BoxXyxy xyxy() const noexcept { return {cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2}; }
   [[nodiscard]] constexpr BoxTlwh tlwh() const noexcept { return {cx - w / 2, cy - h / 2, w, h}; }
   [[nodiscard]] constexpr BoxYolo yolo(double image_w, double image_h) const noexcept {
     return {cx / image_w, cy / image_h, w / image_w, h / image_h};

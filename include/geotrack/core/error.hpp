@@ -23,9 +23,9 @@ class Error : public std::runtime_error {
 
 /// Where in an input a value came from; every part is optional.
 struct SourceLocation {
-  std::string file;          ///< path of the input file ("" when not from a file)
-  std::int64_t line = 0;     ///< 1-based line number (0 = unknown)
-  std::string field;         ///< column or key name ("" = unknown)
+  std::string file;       ///< path of the input file ("" when not from a file)
+  std::int64_t line = 0;  ///< 1-based line number (0 = unknown)
+  std::string field;      ///< column or key name ("" = unknown)
 };
 
 /// A number as messages show it, one way everywhere: integers as they are, floating-point values
@@ -33,7 +33,7 @@ struct SourceLocation {
 /// std::to_string's fixed six decimals, which show 1e-9 as "0.000000"). Files that must
 /// round-trip use core/numeric.hpp's formatters (python_repr, format_g with 17 digits).
 template <class T>
-  requires std::is_arithmetic_v<T>
+requires std::is_arithmetic_v<T>
 [[nodiscard]] std::string value_text(T v) {
   if constexpr (std::is_same_v<T, bool>) {
     return v ? "true" : "false";
@@ -47,8 +47,7 @@ template <class T>
 }
 
 /// Builds the standard message "FILE:LINE: field 'F': WHAT (value 'V')" and returns an Error.
-[[nodiscard]] inline Error make_error(const SourceLocation& where, std::string_view what,
-                                      std::string_view value = {}) {
+[[nodiscard]] inline Error make_error(const SourceLocation& where, std::string_view what, std::string_view value = {}) {
   std::ostringstream s;
   if (!where.file.empty()) {
     s << where.file;
@@ -64,27 +63,36 @@ template <class T>
 /// Outcome of a data-dependent operation: not an error, a result the caller inspects.
 enum class Status : std::uint8_t {
   ok = 0,
-  empty_input,        ///< nothing to work on (empty frame, no boxes, no rows)
-  too_few_features,   ///< a feature detector found too few keypoints
-  too_few_matches,    ///< fewer correspondences than the minimal sample
-  no_consensus,       ///< a robust fit found no model with enough support
-  degenerate,         ///< degenerate geometry (collinear points, singular matrix, point at infinity)
-  size_mismatch,      ///< inputs of incompatible sizes (a frame unlike the reference)
-  not_available,      ///< the requested feature is not available in this build
-  failed,             ///< an underlying library reported failure
+  empty_input,       ///< nothing to work on (empty frame, no boxes, no rows)
+  too_few_features,  ///< a feature detector found too few keypoints
+  too_few_matches,   ///< fewer correspondences than the minimal sample
+  no_consensus,      ///< a robust fit found no model with enough support
+  degenerate,        ///< degenerate geometry (collinear points, singular matrix, point at infinity)
+  size_mismatch,     ///< inputs of incompatible sizes (a frame unlike the reference)
+  not_available,     ///< the requested feature is not available in this build
+  failed,            ///< an underlying library reported failure
 };
 
 [[nodiscard]] constexpr std::string_view to_string(Status s) noexcept {
   switch (s) {
-    case Status::ok: return "ok";
-    case Status::empty_input: return "empty_input";
-    case Status::too_few_features: return "too_few_features";
-    case Status::too_few_matches: return "too_few_matches";
-    case Status::no_consensus: return "no_consensus";
-    case Status::degenerate: return "degenerate";
-    case Status::size_mismatch: return "size_mismatch";
-    case Status::not_available: return "not_available";
-    case Status::failed: return "failed";
+    case Status::ok:
+      return "ok";
+    case Status::empty_input:
+      return "empty_input";
+    case Status::too_few_features:
+      return "too_few_features";
+    case Status::too_few_matches:
+      return "too_few_matches";
+    case Status::no_consensus:
+      return "no_consensus";
+    case Status::degenerate:
+      return "degenerate";
+    case Status::size_mismatch:
+      return "size_mismatch";
+    case Status::not_available:
+      return "not_available";
+    case Status::failed:
+      return "failed";
   }
   return "unknown";
 }
@@ -93,8 +101,7 @@ enum class Status : std::uint8_t {
 using AssertHandler = void (*)(const char* expr, const char* msg, const char* file, int line);
 
 namespace detail {
-[[noreturn]] inline void default_assert_handler(const char* expr, const char* msg, const char* file,
-                                                int line) {
+[[noreturn]] inline void default_assert_handler(const char* expr, const char* msg, const char* file, int line) {
   std::ostringstream s;
   s << file << ':' << line << ": precondition failed: " << expr;
   if (msg && *msg) s << " (" << msg << ')';

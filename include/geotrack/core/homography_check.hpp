@@ -37,9 +37,11 @@ struct FrameHomographyCheck {
   for (const Vec2& c : corners) {
     const double w = h(2, 0) * c.x() + h(2, 1) * c.y() + h(2, 2);
     const double scale = std::abs(h(2, 0) * c.x()) + std::abs(h(2, 1) * c.y()) + std::abs(h(2, 2));
-    if (!(std::abs(w) > 1e-9 * scale)) return {Status::degenerate, "a frame corner maps to infinity (the line at infinity crosses the frame)"};
+    if (!(std::abs(w) > 1e-9 * scale))
+      return {Status::degenerate, "a frame corner maps to infinity (the line at infinity crosses the frame)"};
     if (sign == 0) sign = w > 0 ? 1 : -1;
-    if (sign * w < 0) return {Status::degenerate, "the line at infinity crosses the frame (part of it maps behind the horizon)"};
+    if (sign * w < 0)
+      return {Status::degenerate, "the line at infinity crosses the frame (part of it maps behind the horizon)"};
   }
   if (h.determinant() * sign < 0) return {Status::degenerate, "the homography flips orientation (a mirror image)"};
   return {};

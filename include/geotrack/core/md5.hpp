@@ -78,10 +78,14 @@ class Md5 {
     for (int i = 0; i < 64; ++i) {
       std::uint32_t f;
       int g;
-      if (i < 16) f = (bb & c) | (~bb & d), g = i;
-      else if (i < 32) f = (d & bb) | (~d & c), g = (5 * i + 1) % 16;
-      else if (i < 48) f = bb ^ c ^ d, g = (3 * i + 5) % 16;
-      else f = c ^ (bb | ~d), g = (7 * i) % 16;
+      if (i < 16)
+        f = (bb & c) | (~bb & d), g = i;
+      else if (i < 32)
+        f = (d & bb) | (~d & c), g = (5 * i + 1) % 16;
+      else if (i < 48)
+        f = bb ^ c ^ d, g = (3 * i + 5) % 16;
+      else
+        f = c ^ (bb | ~d), g = (7 * i) % 16;
       const std::uint32_t tmp = d;
       d = c;
       c = bb;

@@ -63,7 +63,8 @@ namespace geotrack {
   constexpr double kFloatMax = std::numeric_limits<float>::max();
   constexpr double kRoundsToInf = 3.4028235677973366e38;  // FLT_MAX + half an ulp (2^128 - 2^103)
   if (std::abs(x) > kFloatMax) {
-    const float m = std::abs(x) < kRoundsToInf ? std::numeric_limits<float>::max() : std::numeric_limits<float>::infinity();
+    const float m =
+        std::abs(x) < kRoundsToInf ? std::numeric_limits<float>::max() : std::numeric_limits<float>::infinity();
     return x < 0 ? -m : m;
   }
   return static_cast<float>(x);

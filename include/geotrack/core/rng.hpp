@@ -40,9 +40,11 @@ class Rng {
     for (int s = 1; s < 64; s <<= 1) mask |= mask >> s;
     std::uint64_t v;
     if (range <= 0xffffffffULL) {
-      do v = next_u32() & mask; while (v > range);
+      do v = next_u32() & mask;
+      while (v > range);
     } else {
-      do v = ((static_cast<std::uint64_t>(next_u32()) << 32) | next_u32()) & mask; while (v > range);
+      do v = ((static_cast<std::uint64_t>(next_u32()) << 32) | next_u32()) & mask;
+      while (v > range);
     }
     return lo + static_cast<std::int64_t>(v);
   }

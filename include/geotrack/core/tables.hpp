@@ -21,9 +21,9 @@ namespace geotrack {
 
 /// One object detection in one frame.
 struct Detection {
-  Box box;                ///< pixel box (centre, size)
-  ClassId class_id = 0;   ///< detector class
-  double score = 0;       ///< confidence in [0, 1]
+  Box box;               ///< pixel box (centre, size)
+  ClassId class_id = 0;  ///< detector class
+  double score = 0;      ///< confidence in [0, 1]
   friend bool operator==(const Detection&, const Detection&) = default;
 };
 using Detections = std::vector<Detection>;
@@ -44,9 +44,7 @@ struct DetectionTable {
     frame.push_back(k), cx.push_back(d.box.cx), cy.push_back(d.box.cy), w.push_back(d.box.w);
     h.push_back(d.box.h), score.push_back(d.score), class_id.push_back(d.class_id);
   }
-  [[nodiscard]] Detection at(std::size_t i) const {
-    return {Box{cx[i], cy[i], w[i], h[i]}, class_id[i], score[i]};
-  }
+  [[nodiscard]] Detection at(std::size_t i) const { return {Box{cx[i], cy[i], w[i], h[i]}, class_id[i], score[i]}; }
   /// The detections of frame k in input order (linear scan; use `by_frame` for many frames).
   [[nodiscard]] Detections of_frame(FrameIndex k) const {
     Detections out;
@@ -66,10 +64,10 @@ struct DetectionTable {
 struct TrackRow {
   FrameIndex frame = 0;
   TrackId id = 0;
-  Box box;                 ///< unstabilised box (px, current frame)
-  Box stabilized;          ///< box in reference-frame pixels (paper §3.4)
+  Box box;         ///< unstabilised box (px, current frame)
+  Box stabilized;  ///< box in reference-frame pixels (paper §3.4)
   ClassId class_id = 0;
-  double score = 0;        ///< detection confidence
+  double score = 0;                                             ///< detection confidence
   double length_px = std::numeric_limits<double>::quiet_NaN();  ///< per-track estimate (Appendix A)
   double width_px = std::numeric_limits<double>::quiet_NaN();
   bool interpolated = false;  ///< row filled by gap interpolation
@@ -104,8 +102,8 @@ struct TrackTable {
   [[nodiscard]] Box box(std::size_t i) const { return {cx[i], cy[i], w[i], h[i]}; }
   [[nodiscard]] Box stabilized_box(std::size_t i) const { return {cx_s[i], cy_s[i], w_s[i], h_s[i]}; }
   [[nodiscard]] TrackRow row(std::size_t i) const {
-    return {frame[i], id[i], box(i), stabilized_box(i), class_id[i], score[i],
-            length_px[i], width_px[i], interpolated[i] != 0};
+    return {frame[i], id[i],        box(i),      stabilized_box(i),   class_id[i],
+            score[i], length_px[i], width_px[i], interpolated[i] != 0};
   }
 
   /// Calls f on every column vector (to reserve, permute or filter all of them alike).
@@ -136,12 +134,13 @@ struct TrackTable {
     });
   }
   /// Stable sort by frame: frame-major, tracker output order within a frame.
-  void sort_frame_major() { sort_stable_by([this](std::size_t a, std::size_t b) { return frame[a] < frame[b]; }); }
+  void sort_frame_major() {
+    sort_stable_by([this](std::size_t a, std::size_t b) { return frame[a] < frame[b]; });
+  }
   /// Stable sort by (id, frame): the order once gap interpolation is on.
   void sort_id_frame() {
-    sort_stable_by([this](std::size_t a, std::size_t b) {
-      return id[a] != id[b] ? id[a] < id[b] : frame[a] < frame[b];
-    });
+    sort_stable_by(
+        [this](std::size_t a, std::size_t b) { return id[a] != id[b] ? id[a] < id[b] : frame[a] < frame[b]; });
   }
   /// Track id -> its row indices in table order (ids ascending).
   [[nodiscard]] std::map<TrackId, std::vector<std::size_t>> index_by_id() const {

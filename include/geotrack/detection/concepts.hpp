@@ -23,7 +23,9 @@ concept ObjectDetector = requires(T& d, const cv::Mat& frame, FrameIndex k) {
 
 /// Optional capability: a detector with a nested `Options` struct (composed into the pipeline's).
 template <class T>
-concept HasOptions = requires { typename T::Options; };
+concept HasOptions = requires {
+  typename T::Options;
+};
 
 /// Placeholder used by option-composing facades for a policy without `Options`.
 struct NoOptions {

@@ -16,11 +16,11 @@ namespace geotrack::detection {
 
 /// Geometry of one letterbox: input pixel = frame pixel * scale + (pad_left, pad_top).
 struct Letterbox {
-  double scale = 1;          ///< frame -> input scale factor (same for x and y)
-  int resized_w = 0;         ///< frame size after scaling, px (round(w * scale))
+  double scale = 1;   ///< frame -> input scale factor (same for x and y)
+  int resized_w = 0;  ///< frame size after scaling, px (round(w * scale))
   int resized_h = 0;
   int pad_left = 0, pad_top = 0, pad_right = 0, pad_bottom = 0;  ///< grey border, px
-  int input_w = 0, input_h = 0;  ///< network input size, px
+  int input_w = 0, input_h = 0;                                  ///< network input size, px
 
   /// Maps a box from network-input pixels back to frame pixels (no clipping).
   [[nodiscard]] Box to_frame(const Box& b) const noexcept {
@@ -37,8 +37,10 @@ struct Letterbox {
 /// the bottom/right (left = round(d/2 - 0.1), right = round(d/2 + 0.1)).
 /// @throws Error for a non-positive size.
 [[nodiscard]] inline Letterbox compute_letterbox(int frame_w, int frame_h, int input_w, int input_h) {
-  if (frame_w <= 0 || frame_h <= 0) throw make_error({"", 0, "frame size"}, "must be positive", value_text(frame_w) + "x" + value_text(frame_h));
-  if (input_w <= 0 || input_h <= 0) throw make_error({"", 0, "input size"}, "must be positive", value_text(input_w) + "x" + value_text(input_h));
+  if (frame_w <= 0 || frame_h <= 0)
+    throw make_error({"", 0, "frame size"}, "must be positive", value_text(frame_w) + "x" + value_text(frame_h));
+  if (input_w <= 0 || input_h <= 0)
+    throw make_error({"", 0, "input size"}, "must be positive", value_text(input_w) + "x" + value_text(input_h));
   Letterbox l;
   l.input_w = input_w, l.input_h = input_h;
   l.scale = std::min(static_cast<double>(input_w) / frame_w, static_cast<double>(input_h) / frame_h);

@@ -17,9 +17,10 @@ namespace geotrack::detection {
 
 /// Options of non-maximum suppression.
 struct NmsOptions {
-  double iou_threshold = 0.7;     ///< a box is suppressed when its IoU with a kept box is > this; [0, 1]; default 0.7 (paper)
+  double iou_threshold =
+      0.7;  ///< a box is suppressed when its IoU with a kept box is > this; [0, 1]; default 0.7 (paper)
   std::size_t max_detections = 300;  ///< keep at most this many boxes (0 = no limit); default 300
-  bool class_agnostic = true;     ///< suppress across classes (paper §3.2); false = per class
+  bool class_agnostic = true;        ///< suppress across classes (paper §3.2); false = per class
 };
 
 /// @throws Error for a threshold outside [0, 1].
@@ -33,10 +34,8 @@ inline void validate(const NmsOptions& o) {
 /// Boxes that are not finite or have no area are dropped. `groups` (optional, one per box) makes
 /// suppression per group (per class); empty = class-agnostic.
 /// @return indices of the kept boxes, by decreasing score. Complexity O(n log n + n k), k = kept.
-[[nodiscard]] inline std::vector<std::size_t> nms_indices(std::span<const Box> boxes,
-                                                          std::span<const double> scores,
-                                                          double iou_threshold,
-                                                          std::size_t max_detections = 0,
+[[nodiscard]] inline std::vector<std::size_t> nms_indices(std::span<const Box> boxes, std::span<const double> scores,
+                                                          double iou_threshold, std::size_t max_detections = 0,
                                                           std::span<const ClassId> groups = {}) {
   GEOTRACK_ASSERT(boxes.size() == scores.size(), "one score per box");
   GEOTRACK_ASSERT(groups.empty() || groups.size() == boxes.size(), "one group per box or none");
@@ -44,8 +43,7 @@ inline void validate(const NmsOptions& o) {
   order.reserve(boxes.size());
   for (std::size_t i = 0; i < boxes.size(); ++i)
     if (boxes[i].is_valid() && scores[i] == scores[i]) order.push_back(i);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return scores[a] > scores[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] > scores[b]; });
   std::vector<std::size_t> keep;
   for (const std::size_t i : order) {
     if (max_detections != 0 && keep.size() >= max_detections) break;
@@ -83,8 +81,7 @@ inline void validate(const NmsOptions& o) {
   std::vector<ClassId> classes;
   for (const auto& d : dets) boxes.push_back(d.box), scores.push_back(d.score), classes.push_back(d.class_id);
   Detections out;
-  for (const std::size_t i : nms_indices(boxes, scores, iou_threshold, max_detections, classes))
-    out.push_back(dets[i]);
+  for (const std::size_t i : nms_indices(boxes, scores, iou_threshold, max_detections, classes)) out.push_back(dets[i]);
   return out;
 }
 

@@ -31,7 +31,8 @@ namespace geotrack::detection {
     throw make_error({"", 0, "model output"}, "expected a float32 tensor of shape [1, 4 + classes, anchors]");
   const int channels = transposed ? out.size[2] : out.size[1];
   const int anchors = transposed ? out.size[1] : out.size[2];
-  if (channels < 5) throw make_error({"", 0, "model output"}, "needs at least 5 channels (4 box + 1 class)", value_text(channels));
+  if (channels < 5)
+    throw make_error({"", 0, "model output"}, "needs at least 5 channels (4 box + 1 class)", value_text(channels));
   const float* p = out.ptr<float>();
   auto at = [&](int c, int a) -> float {
     return transposed ? p[static_cast<std::size_t>(a) * channels + c] : p[static_cast<std::size_t>(c) * anchors + a];
@@ -56,15 +57,15 @@ namespace geotrack::detection {
 class OnnxYoloDetector {
  public:
   struct Options {
-    std::filesystem::path model;          ///< ONNX file (required)
-    int input_size = 1920;                ///< square network input, px; default 1920 (paper)
-    double conf_threshold = 0.25;         ///< keep candidates with best class score > this; [0, 1]; default 0.25
-    double iou_threshold = 0.7;           ///< NMS IoU threshold; [0, 1]; default 0.7
-    bool class_agnostic = true;           ///< class-agnostic NMS (paper); default true
-    std::size_t max_detections = 300;     ///< cap after NMS (0 = none); default 300
-    std::size_t max_candidates = 30000;   ///< cap before NMS, best scores first (0 = none); default 30000
-    std::vector<ClassId> classes;         ///< allowed classes (empty = all); default all
-    bool transposed_output = false;       ///< output is [1, N, 4 + C] instead of YOLOv8's [1, 4 + C, N]; default false
+    std::filesystem::path model;         ///< ONNX file (required)
+    int input_size = 1920;               ///< square network input, px; default 1920 (paper)
+    double conf_threshold = 0.25;        ///< keep candidates with best class score > this; [0, 1]; default 0.25
+    double iou_threshold = 0.7;          ///< NMS IoU threshold; [0, 1]; default 0.7
+    bool class_agnostic = true;          ///< class-agnostic NMS (paper); default true
+    std::size_t max_detections = 300;    ///< cap after NMS (0 = none); default 300
+    std::size_t max_candidates = 30000;  ///< cap before NMS, best scores first (0 = none); default 30000
+    std::vector<ClassId> classes;        ///< allowed classes (empty = all); default all
+    bool transposed_output = false;      ///< output is [1, N, 4 + C] instead of YOLOv8's [1, 4 + C, N]; default false
     int backend = cv::dnn::DNN_BACKEND_OPENCV;  ///< cv::dnn backend id; default OpenCV
     int target = cv::dnn::DNN_TARGET_CPU;       ///< cv::dnn target id; default CPU
   };
@@ -88,8 +89,10 @@ class OnnxYoloDetector {
     if (!std::filesystem::exists(o.model)) throw make_error({o.model.string(), 0, "model"}, "model file not found");
     if (o.input_size < 32 || o.input_size % 32 != 0)
       throw make_error({"", 0, "imgsz"}, "must be a positive multiple of 32", value_text(o.input_size));
-    if (!(o.conf_threshold >= 0 && o.conf_threshold <= 1)) throw make_error({"", 0, "conf"}, "must be in [0, 1]", value_text(o.conf_threshold));
-    if (!(o.iou_threshold >= 0 && o.iou_threshold <= 1)) throw make_error({"", 0, "iou"}, "must be in [0, 1]", value_text(o.iou_threshold));
+    if (!(o.conf_threshold >= 0 && o.conf_threshold <= 1))
+      throw make_error({"", 0, "conf"}, "must be in [0, 1]", value_text(o.conf_threshold));
+    if (!(o.iou_threshold >= 0 && o.iou_threshold <= 1))
+      throw make_error({"", 0, "iou"}, "must be in [0, 1]", value_text(o.iou_threshold));
   }
 
   /// Letterbox -> RGB, /255, NCHW blob -> forward -> decode -> NMS -> frame pixels.
@@ -98,16 +101,19 @@ class OnnxYoloDetector {
     if (frame.empty()) return {};
     const Letterbox lb = compute_letterbox(frame.cols, frame.rows, options_.input_size, options_.input_size);
     const cv::Mat input = apply_letterbox(frame, lb);
-    const cv::Mat blob = cv::dnn::blobFromImage(input, 1.0 / 255.0, cv::Size(), cv::Scalar(), /*swapRB=*/true, false, CV_32F);
+    const cv::Mat blob =
+        cv::dnn::blobFromImage(input, 1.0 / 255.0, cv::Size(), cv::Scalar(), /*swapRB=*/true, false, CV_32F);
     net_.setInput(blob);
     const cv::Mat out = net_.forward();
     Detections cand = decode_yolov8(out, lb, frame.cols, frame.rows, options_.conf_threshold, options_.classes,
-                                   options_.transposed_output);
+                                    options_.transposed_output);
     if (options_.max_candidates != 0 && cand.size() > options_.max_candidates) {
-      std::stable_sort(cand.begin(), cand.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
+      std::stable_sort(cand.begin(), cand.end(),
+                       [](const Detection& a, const Detection& b) { return a.score > b.score; });
       cand.resize(options_.max_candidates);
     }
-    return nms(cand, {.iou_threshold = options_.iou_threshold, .max_detections = options_.max_detections,
+    return nms(cand, {.iou_threshold = options_.iou_threshold,
+                      .max_detections = options_.max_detections,
                       .class_agnostic = options_.class_agnostic});
   }
 

@@ -61,7 +61,8 @@ class ReplayDetector {
   /// holds and a pattern that would match it).
   [[nodiscard]] static ReplayDetector from_yolo_folder(std::filesystem::path folder, Options o = {}) {
     if (!std::filesystem::is_directory(folder)) throw make_error({folder.string()}, "not a folder of YOLO label files");
-    if (o.pattern.find('%') == std::string::npos) throw make_error({"", 0, "pattern"}, "needs one printf integer conversion such as %d or %06d", o.pattern);
+    if (o.pattern.find('%') == std::string::npos)
+      throw make_error({"", 0, "pattern"}, "needs one printf integer conversion such as %d or %06d", o.pattern);
     ReplayDetector r(ReplayFormat::yolo_folder, std::move(o));
     r.folder_ = std::move(folder);
     r.index_folder();
@@ -76,7 +77,9 @@ class ReplayDetector {
     while (lr.next(line)) {
       if (io::trim(line).empty() || line.front() == '#') continue;
       const auto f = io::split_fields(line);
-      if (f.size() < 7) throw make_error(lr.where(), "expected at least 7 fields (frame,id,x,y,w,h,score[,class]), found " + value_text(f.size()));
+      if (f.size() < 7)
+        throw make_error(lr.where(),
+                         "expected at least 7 fields (frame,id,x,y,w,h,score[,class]), found " + value_text(f.size()));
       const FrameIndex frame = io::parse_int(f[0], lr.where("frame"));
       if (frame < 1) throw make_error(lr.where("frame"), "MOT frame numbers start at 1", f[0]);
       const double x = io::parse_double(f[2], lr.where("x")), y = io::parse_double(f[3], lr.where("y"));
@@ -100,7 +103,9 @@ class ReplayDetector {
     while (lr.next(line)) {
       if (io::trim(line).empty()) continue;
       const auto f = io::split(line, ',');
-      if (f.size() < 12) throw make_error(lr.where(), "expected at least 12 comma-separated fields of a track file, found " + value_text(f.size()));
+      if (f.size() < 12)
+        throw make_error(lr.where(),
+                         "expected at least 12 comma-separated fields of a track file, found " + value_text(f.size()));
       const FrameIndex frame = io::parse_int(f[0], lr.where("frame"));
       const Box b{io::parse_double(f[2], lr.where("xc")), io::parse_double(f[3], lr.where("yc")),
                   io::parse_double(f[4], lr.where("w")), io::parse_double(f[5], lr.where("h"))};
@@ -128,10 +133,12 @@ class ReplayDetector {
     ++coverage_.frames;
     const auto p = yolo_path(k);
     // Indexed at construction; a file written since then is read too.
-    if (!numbers_.contains(static_cast<long long>(k + options_.file_number_offset)) && !std::filesystem::exists(p)) return {};
+    if (!numbers_.contains(static_cast<long long>(k + options_.file_number_offset)) && !std::filesystem::exists(p))
+      return {};
     ++coverage_.labelled;
     const int w = frame.empty() ? options_.image_w : frame.cols, h = frame.empty() ? options_.image_h : frame.rows;
-    if (w <= 0 || h <= 0) throw make_error({p.string()}, "YOLO boxes need the image size: give a frame or Options::image_w/h");
+    if (w <= 0 || h <= 0)
+      throw make_error({p.string()}, "YOLO boxes need the image size: give a frame or Options::image_w/h");
     return io::read_yolo_labels(p, w, h);
   }
 
@@ -172,9 +179,11 @@ class ReplayDetector {
     for (const auto& e : std::filesystem::directory_iterator(folder_)) {
       if (!e.is_regular_file()) continue;
       const std::string name = e.path().filename().string();
-      const bool fits = name.size() > prefix.size() + suffix.size() && name.starts_with(prefix) && name.ends_with(suffix);
-      const std::string_view digits = fits ? std::string_view(name).substr(prefix.size(), name.size() - prefix.size() - suffix.size())
-                                           : std::string_view();
+      const bool fits =
+          name.size() > prefix.size() + suffix.size() && name.starts_with(prefix) && name.ends_with(suffix);
+      const std::string_view digits =
+          fits ? std::string_view(name).substr(prefix.size(), name.size() - prefix.size() - suffix.size())
+               : std::string_view();
       long long n = 0;
       const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
       // A number counts when the pattern prints it as exactly this name (zero padding included).
@@ -190,8 +199,8 @@ class ReplayDetector {
       coverage_.first_number = *numbers_.begin(), coverage_.last_number = *numbers_.rbegin();
       return;
     }
-    std::string what = "no file matches the label-file pattern '" + options_.pattern + "' (the number = frame index + " +
-                       std::to_string(options_.file_number_offset) + ")";
+    std::string what = "no file matches the label-file pattern '" + options_.pattern +
+                       "' (the number = frame index + " + std::to_string(options_.file_number_offset) + ")";
     if (others.empty()) {
       what += "; the folder holds no files";
     } else {
@@ -209,7 +218,6 @@ class ReplayDetector {
     }
     throw make_error({folder_.string(), 0, "pattern"}, what, options_.pattern);
   }
-
 
   ReplayDetector(ReplayFormat f, Options o) : format_(f), options_(std::move(o)) {
     if (options_.pattern.find("%lld") == std::string::npos) {

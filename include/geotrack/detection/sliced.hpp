@@ -38,20 +38,21 @@ enum class SliceMatch : unsigned char {
 /// Options of sliced inference; defaults are SAHI's (640 px tiles, 0.2 overlap, standard
 /// prediction on, greedy NMM on IoS 0.5).
 struct SliceOptions {
-  int slice_size = 640;             ///< tile width and height (px), >= 16; tiles at the right/bottom are shifted inside the frame
-  double overlap = 0.2;             ///< fraction of a tile shared with its neighbour, [0, 0.9]
-  bool full_frame = true;           ///< also run the detector on the whole frame (large vehicles)
+  int slice_size = 640;  ///< tile width and height (px), >= 16; tiles at the right/bottom are shifted inside the frame
+  double overlap = 0.2;  ///< fraction of a tile shared with its neighbour, [0, 0.9]
+  bool full_frame = true;  ///< also run the detector on the whole frame (large vehicles)
   SliceMerge merge = SliceMerge::nmm;
   SliceMatch match = SliceMatch::ios;
-  double match_threshold = 0.5;     ///< boxes overlapping more than this are merged/suppressed, (0, 1]
-  bool class_agnostic = true;       ///< merge across classes (the paper's class-agnostic NMS)
-  double edge_margin_px = 2;        ///< a box within this of an interior tile edge counts as cut (px), >= 0
+  double match_threshold = 0.5;  ///< boxes overlapping more than this are merged/suppressed, (0, 1]
+  bool class_agnostic = true;    ///< merge across classes (the paper's class-agnostic NMS)
+  double edge_margin_px = 2;     ///< a box within this of an interior tile edge counts as cut (px), >= 0
 };
 
 /// @throws Error naming the option for a value out of range.
 inline void validate(const SliceOptions& o) {
   if (o.slice_size < 16) throw make_error({"", 0, "slice_size"}, "must be >= 16 px", value_text(o.slice_size));
-  if (!(o.overlap >= 0 && o.overlap <= 0.9)) throw make_error({"", 0, "slice_overlap"}, "must be in [0, 0.9]", value_text(o.overlap));
+  if (!(o.overlap >= 0 && o.overlap <= 0.9))
+    throw make_error({"", 0, "slice_overlap"}, "must be in [0, 0.9]", value_text(o.overlap));
   if (!(o.match_threshold > 0 && o.match_threshold <= 1))
     throw make_error({"", 0, "match_threshold"}, "must be in (0, 1]", value_text(o.match_threshold));
   if (!(o.edge_margin_px >= 0) || !std::isfinite(o.edge_margin_px))

@@ -16,10 +16,13 @@ namespace geotrack::exports {
   const auto& o = crs.options();
   char b[320];
   if (o.f > 0)
-    std::snprintf(b, sizeof b, "+proj=tmerc +lat_0=%.12g +lon_0=%.12g +k=%.12g +x_0=%.12g +y_0=%.12g +a=%.12g +rf=%.12g +units=m +no_defs",
-                  o.lat0_deg, o.lon0_deg, o.k0, o.false_easting_m, o.false_northing_m, o.a_m, 1 / o.f);
+    std::snprintf(
+        b, sizeof b,
+        "+proj=tmerc +lat_0=%.12g +lon_0=%.12g +k=%.12g +x_0=%.12g +y_0=%.12g +a=%.12g +rf=%.12g +units=m +no_defs",
+        o.lat0_deg, o.lon0_deg, o.k0, o.false_easting_m, o.false_northing_m, o.a_m, 1 / o.f);
   else
-    std::snprintf(b, sizeof b, "+proj=tmerc +lat_0=%.12g +lon_0=%.12g +k=%.12g +x_0=%.12g +y_0=%.12g +R=%.12g +units=m +no_defs",
+    std::snprintf(b, sizeof b,
+                  "+proj=tmerc +lat_0=%.12g +lon_0=%.12g +k=%.12g +x_0=%.12g +y_0=%.12g +R=%.12g +units=m +no_defs",
                   o.lat0_deg, o.lon0_deg, o.k0, o.false_easting_m, o.false_northing_m, o.a_m);
   return b;
 }

@@ -31,13 +31,36 @@ namespace geotrack::exports {
 
 /// The dataset CSV's columns (reference/postprocessing.md "Files").
 enum class Col : std::uint8_t {
-  vehicle_id, timestamp, frame, ortho_x, ortho_y, local_x, local_y, latitude, longitude, length, width, vehicle_class,
-  speed, accel, road_section, lane, visibility, interpolated, count_
+  vehicle_id,
+  timestamp,
+  frame,
+  ortho_x,
+  ortho_y,
+  local_x,
+  local_y,
+  latitude,
+  longitude,
+  length,
+  width,
+  vehicle_class,
+  speed,
+  accel,
+  road_section,
+  lane,
+  visibility,
+  interpolated,
+  count_
 };
 inline constexpr std::array<const char*, static_cast<std::size_t>(Col::count_)> kColumnNames = {
-    "Vehicle_ID", "Timestamp",     "Frame_Number",  "Ortho_X",       "Ortho_Y",     "Local_X",
-    "Local_Y",    "Latitude",      "Longitude",     "Vehicle_Length", "Vehicle_Width", "Vehicle_Class",
-    "Vehicle_Speed", "Vehicle_Acceleration", "Road_Section", "Lane_Number", "Visibility", "Is_Interpolated"};
+    "Vehicle_ID",    "Timestamp",
+    "Frame_Number",  "Ortho_X",
+    "Ortho_Y",       "Local_X",
+    "Local_Y",       "Latitude",
+    "Longitude",     "Vehicle_Length",
+    "Vehicle_Width", "Vehicle_Class",
+    "Vehicle_Speed", "Vehicle_Acceleration",
+    "Road_Section",  "Lane_Number",
+    "Visibility",    "Is_Interpolated"};
 [[nodiscard]] constexpr const char* column_name(Col c) noexcept { return kColumnNames[static_cast<std::size_t>(c)]; }
 
 /// A dataset CSV in memory (once) with the columns it had.
@@ -91,7 +114,8 @@ struct DatasetInput {
     if (io::trim(line).empty()) continue;
     f = io::split(line, ',');
     if (f.size() != header.size())
-      throw make_error({file, ln}, "expected " + std::to_string(header.size()) + " fields like the header, found " + std::to_string(f.size()));
+      throw make_error({file, ln}, "expected " + std::to_string(header.size()) + " fields like the header, found " +
+                                       std::to_string(f.size()));
     auto field = [&](Col c) { return f[static_cast<std::size_t>(at[static_cast<std::size_t>(c)])]; };
     auto where = [&](Col c) { return SourceLocation{file, ln, column_name(c)}; };
     auto num = [&](Col c) {
@@ -110,7 +134,8 @@ struct DatasetInput {
     t.vehicle_class.push_back(static_cast<ClassId>(integer(Col::vehicle_class, 0)));
     t.speed_kmh.push_back(num(Col::speed)), t.accel_mps2.push_back(num(Col::accel));
     t.road_section.emplace_back(t.has_road ? field(Col::road_section) : std::string_view{});
-    t.lane.push_back(t.has_road && !field(Col::lane).empty() ? io::parse_int(field(Col::lane), where(Col::lane)) : traffic::kNoLane);
+    t.lane.push_back(t.has_road && !field(Col::lane).empty() ? io::parse_int(field(Col::lane), where(Col::lane))
+                                                             : traffic::kNoLane);
     t.visibility.push_back(static_cast<std::uint8_t>(integer(Col::visibility, 1) != 0));
     t.interpolated.push_back(static_cast<std::uint8_t>(integer(Col::interpolated, 0) != 0));
   }
@@ -121,11 +146,16 @@ struct DatasetInput {
 /// The class names of the Songdo / geo-trax classes (0 car, 1 bus, 2 truck, 3 motorcycle).
 [[nodiscard]] inline const char* class_name(ClassId c) noexcept {
   switch (c) {
-    case 0: return "car";
-    case 1: return "bus";
-    case 2: return "truck";
-    case 3: return "motorcycle";
-    default: return "unknown";
+    case 0:
+      return "car";
+    case 1:
+      return "bus";
+    case 2:
+      return "truck";
+    case 3:
+      return "motorcycle";
+    default:
+      return "unknown";
   }
 }
 
@@ -160,8 +190,8 @@ struct CivilTime {
     return true;
   };
   int sec = 0;
-  if (!(take(4, c.year) && sep('-') && take(2, c.month) && sep('-') && take(2, c.day) && sep(' ') && take(2, c.hour) && sep(':') &&
-        take(2, c.minute) && sep(':') && take(2, sec)))
+  if (!(take(4, c.year) && sep('-') && take(2, c.month) && sep('-') && take(2, c.day) && sep(' ') && take(2, c.hour) &&
+        sep(':') && take(2, c.minute) && sep(':') && take(2, sec)))
     return std::nullopt;
   c.second = sec;
   if (!s.empty()) {
@@ -173,7 +203,8 @@ struct CivilTime {
     }
     c.second += frac;
   }
-  if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31 || c.hour > 23 || c.minute > 59 || c.second >= 61) return std::nullopt;
+  if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31 || c.hour > 23 || c.minute > 59 || c.second >= 61)
+    return std::nullopt;
   return c;
 }
 /// Unix milliseconds of a civil time read as UTC + `utc_offset_h` hours (rounded to the ms).
@@ -197,11 +228,14 @@ struct CivilTime {
       ms[i] = unix_ms(*c, utc_offset_h);
       dated.emplace_back(t.frame[i], ms[i]);
     }
-  if (dated.empty()) throw make_error({in.path.string(), 0, "Timestamp"}, "no row has a valid timestamp (YYYY-MM-DD HH:MM:SS.fff)");
+  if (dated.empty())
+    throw make_error({in.path.string(), 0, "Timestamp"}, "no row has a valid timestamp (YYYY-MM-DD HH:MM:SS.fff)");
   std::sort(dated.begin(), dated.end());
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (ms[i] != std::numeric_limits<std::int64_t>::min()) continue;
-    auto it = std::lower_bound(dated.begin(), dated.end(), std::pair<FrameIndex, std::int64_t>{t.frame[i], std::numeric_limits<std::int64_t>::min()});
+    auto it =
+        std::lower_bound(dated.begin(), dated.end(),
+                         std::pair<FrameIndex, std::int64_t>{t.frame[i], std::numeric_limits<std::int64_t>::min()});
     if (it == dated.end() || (it != dated.begin() && t.frame[i] - std::prev(it)->first < it->first - t.frame[i])) --it;
     ms[i] = it->second + std::llround(static_cast<double>(t.frame[i] - it->first) / fps * 1000.0);
   }
@@ -211,16 +245,17 @@ struct CivilTime {
 /// Per-vehicle attributes (the `trajectories` layer, NN_tracksMeta.csv).
 struct VehicleSummary {
   TrackId id = 0;
-  ClassId vehicle_class = 0;        ///< of the first row (the dataset's class is per vehicle)
-  double length_m = 0, width_m = 0; ///< of the first row with a value (NaN when none)
+  ClassId vehicle_class = 0;         ///< of the first row (the dataset's class is per vehicle)
+  double length_m = 0, width_m = 0;  ///< of the first row with a value (NaN when none)
   FrameIndex first_frame = 0, last_frame = 0;
   std::size_t rows = 0;
   double min_speed_kmh = 0, mean_speed_kmh = 0, max_speed_kmh = 0;  ///< over rows with a speed (NaN when none)
-  std::size_t begin = 0, end = 0;   ///< its rows are order[begin, end) of the vehicle order
+  std::size_t begin = 0, end = 0;  ///< its rows are order[begin, end) of the vehicle order
 };
 
 /// Summaries of every vehicle, ascending Vehicle_ID; `order` is traffic::detail::rows_by_vehicle.
-[[nodiscard]] inline std::vector<VehicleSummary> summarize_vehicles(const traffic::DatasetTable& t, std::span<const std::size_t> order) {
+[[nodiscard]] inline std::vector<VehicleSummary> summarize_vehicles(const traffic::DatasetTable& t,
+                                                                    std::span<const std::size_t> order) {
   std::vector<VehicleSummary> out;
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t s = 0; s < order.size();) {
@@ -235,9 +270,11 @@ struct VehicleSummary {
     for (std::size_t k = s; k < e; ++k) {
       const std::size_t i = order[k];
       if (std::isnan(v.length_m) && std::isfinite(t.length_m[i])) v.length_m = t.length_m[i], v.width_m = t.width_m[i];
-      if (std::isfinite(t.speed_kmh[i])) sum += t.speed_kmh[i], ++ns, lo = std::min(lo, t.speed_kmh[i]), hi = std::max(hi, t.speed_kmh[i]);
+      if (std::isfinite(t.speed_kmh[i]))
+        sum += t.speed_kmh[i], ++ns, lo = std::min(lo, t.speed_kmh[i]), hi = std::max(hi, t.speed_kmh[i]);
     }
-    v.min_speed_kmh = ns ? lo : nan, v.max_speed_kmh = ns ? hi : nan, v.mean_speed_kmh = ns ? sum / static_cast<double>(ns) : nan;
+    v.min_speed_kmh = ns ? lo : nan, v.max_speed_kmh = ns ? hi : nan,
+    v.mean_speed_kmh = ns ? sum / static_cast<double>(ns) : nan;
     out.push_back(v);
     s = e;
   }
@@ -246,15 +283,15 @@ struct VehicleSummary {
 
 /// Where the export came from, written into each file's metadata (docs/exports.md, "Provenance").
 struct Provenance {
-  std::string geotrack_version;  ///< GEOTRACK_VERSION_STRING
-  std::string config_hash;       ///< MD5 of the effective configuration (YAML), "" = unknown
-  std::string source_video;      ///< the video the dataset came from (default: the CSV's stem)
-  std::string source_csv;        ///< the dataset CSV
-  std::string crs;               ///< the local CRS of Local_X / Local_Y, e.g. "EPSG:5186"
-  std::string crs_definition;    ///< its PROJ string
+  std::string geotrack_version;                   ///< GEOTRACK_VERSION_STRING
+  std::string config_hash;                        ///< MD5 of the effective configuration (YAML), "" = unknown
+  std::string source_video;                       ///< the video the dataset came from (default: the CSV's stem)
+  std::string source_csv;                         ///< the dataset CSV
+  std::string crs;                                ///< the local CRS of Local_X / Local_Y, e.g. "EPSG:5186"
+  std::string crs_definition;                     ///< its PROJ string
   double origin_lat_deg = 0, origin_lon_deg = 0;  ///< the local CRS's latitude / central meridian of origin (deg)
   double false_easting_m = 0, false_northing_m = 0;
-  double fps = 0;                ///< frame rate used for times and velocities (frames/s)
+  double fps = 0;  ///< frame rate used for times and velocities (frames/s)
 };
 
 /// JSON escaping of a string (quotes included).
@@ -262,10 +299,18 @@ struct Provenance {
   std::string o = "\"";
   for (const char ch : s) {
     switch (ch) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(ch) < 0x20) {
           char b[8];
@@ -286,10 +331,16 @@ struct Provenance {
     std::snprintf(b, sizeof b, "%.10g", v);
     return std::string(b);
   };
-  return {{"geotrack_version", p.geotrack_version}, {"config_md5", p.config_hash},       {"source_video", p.source_video},
-          {"source_csv", p.source_csv},             {"local_crs", p.crs},                {"local_crs_definition", p.crs_definition},
-          {"local_crs_origin_lat_deg", num(p.origin_lat_deg)}, {"local_crs_origin_lon_deg", num(p.origin_lon_deg)},
-          {"local_crs_false_easting_m", num(p.false_easting_m)}, {"local_crs_false_northing_m", num(p.false_northing_m)},
+  return {{"geotrack_version", p.geotrack_version},
+          {"config_md5", p.config_hash},
+          {"source_video", p.source_video},
+          {"source_csv", p.source_csv},
+          {"local_crs", p.crs},
+          {"local_crs_definition", p.crs_definition},
+          {"local_crs_origin_lat_deg", num(p.origin_lat_deg)},
+          {"local_crs_origin_lon_deg", num(p.origin_lon_deg)},
+          {"local_crs_false_easting_m", num(p.false_easting_m)},
+          {"local_crs_false_northing_m", num(p.false_northing_m)},
           {"frame_rate_fps", num(p.fps)}};
 }
 /// The provenance as one JSON object.
@@ -320,12 +371,12 @@ inline void append_int(std::string& s, std::int64_t v) {
 
 /// What an export wrote.
 struct ExportReport {
-  Status status = Status::ok;            ///< empty_input when the dataset has no rows
-  std::size_t rows = 0;                  ///< input rows
-  std::size_t written = 0;               ///< rows / features / lines written (all files)
+  Status status = Status::ok;  ///< empty_input when the dataset has no rows
+  std::size_t rows = 0;        ///< input rows
+  std::size_t written = 0;     ///< rows / features / lines written (all files)
   std::size_t vehicles = 0;
-  std::size_t skipped_rows = 0;          ///< rows without the coordinates the format needs
-  std::size_t skipped_vehicles = 0;      ///< vehicles left out (e.g. a single point cannot be a LineString)
+  std::size_t skipped_rows = 0;      ///< rows without the coordinates the format needs
+  std::size_t skipped_vehicles = 0;  ///< vehicles left out (e.g. a single point cannot be a LineString)
   std::vector<std::filesystem::path> files;
 };
 

@@ -43,16 +43,19 @@ struct GisOptions {
 /// The GDAL driver name and file extension of a format.
 [[nodiscard]] inline std::pair<const char*, const char*> gdal_driver(GisOptions::Format f) noexcept {
   switch (f) {
-    case GisOptions::Format::geojson: return {"GeoJSON", ".geojson"};
-    case GisOptions::Format::flatgeobuf: return {"FlatGeobuf", ".fgb"};
-    default: return {"GPKG", ".gpkg"};
+    case GisOptions::Format::geojson:
+      return {"GeoJSON", ".geojson"};
+    case GisOptions::Format::flatgeobuf:
+      return {"FlatGeobuf", ".fgb"};
+    default:
+      return {"GPKG", ".gpkg"};
   }
 }
 
 /// The files a GIS export writes for `out`: GeoPackage `out` itself; single-layer formats `out`
 /// when one layer is asked for, else `<stem>_points<ext>` and `<stem>_trajectories<ext>` beside it.
-[[nodiscard]] inline std::vector<std::pair<std::string, std::filesystem::path>> gis_outputs(const std::filesystem::path& out,
-                                                                                             const GisOptions& o) {
+[[nodiscard]] inline std::vector<std::pair<std::string, std::filesystem::path>> gis_outputs(
+    const std::filesystem::path& out, const GisOptions& o) {
   std::vector<std::pair<std::string, std::filesystem::path>> v;
   if (o.format == GisOptions::Format::gpkg || !(o.points && o.trajectories)) {
     if (o.points) v.emplace_back("points", out);
@@ -79,18 +82,21 @@ using GdalDatasetPtr = std::unique_ptr<GDALDataset, GdalCloser>;
 
 /// A temporary sibling of `path` with the same extension (GDAL picks behaviour by extension).
 [[nodiscard]] inline std::filesystem::path temp_sibling(const std::filesystem::path& path) {
-  return path.parent_path() / ("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + path.extension().string());
+  return path.parent_path() /
+         ("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + path.extension().string());
 }
 
 inline void set_real(OGRFeature& f, int idx, double v) {
-  if (std::isfinite(v)) f.SetField(idx, v);
-  else f.SetFieldNull(idx);
+  if (std::isfinite(v))
+    f.SetField(idx, v);
+  else
+    f.SetFieldNull(idx);
 }
 
 /// Writes one layer into `ds`. Returns the number of features.
-inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const DatasetInput& in, const traffic::DatasetMotion& m,
-                               const GisOptions& o, const Provenance& prov, OGRSpatialReference& srs,
-                               const std::filesystem::path& file, ExportReport& rep) {
+inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const DatasetInput& in,
+                               const traffic::DatasetMotion& m, const GisOptions& o, const Provenance& prov,
+                               OGRSpatialReference& srs, const std::filesystem::path& file, ExportReport& rep) {
   const auto& t = in.table;
   const bool local = o.local_crs;
   CPLStringList lco;
@@ -136,7 +142,8 @@ inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const 
     const int f_ts = in.has(Col::timestamp) ? field("Timestamp", OFTDateTime) : -1;
     const int f_fr = field("Frame_Number", OFTInteger64);
     const int f_t = field("time_s", OFTReal);
-    for (const Col c : {Col::ortho_x, Col::ortho_y, Col::local_x, Col::local_y, Col::latitude, Col::longitude, Col::length, Col::width})
+    for (const Col c : {Col::ortho_x, Col::ortho_y, Col::local_x, Col::local_y, Col::latitude, Col::longitude,
+                        Col::length, Col::width})
       if (in.has(c)) reals.push_back({c, field(column_name(c), OFTReal)});
     const int f_cls = in.has(Col::vehicle_class) ? field("Vehicle_Class", OFTInteger) : -1;
     const int f_cn = in.has(Col::vehicle_class) ? field("class_name", OFTString) : -1;
@@ -149,16 +156,26 @@ inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const 
     const int f_hd = field("heading_deg", OFTReal);
     auto value = [&](Col c, std::size_t i) {
       switch (c) {
-        case Col::ortho_x: return t.ortho_x[i];
-        case Col::ortho_y: return t.ortho_y[i];
-        case Col::local_x: return t.local_x[i];
-        case Col::local_y: return t.local_y[i];
-        case Col::latitude: return t.latitude[i];
-        case Col::longitude: return t.longitude[i];
-        case Col::length: return t.length_m[i];
-        case Col::width: return t.width_m[i];
-        case Col::speed: return t.speed_kmh[i];
-        default: return t.accel_mps2[i];
+        case Col::ortho_x:
+          return t.ortho_x[i];
+        case Col::ortho_y:
+          return t.ortho_y[i];
+        case Col::local_x:
+          return t.local_x[i];
+        case Col::local_y:
+          return t.local_y[i];
+        case Col::latitude:
+          return t.latitude[i];
+        case Col::longitude:
+          return t.longitude[i];
+        case Col::length:
+          return t.length_m[i];
+        case Col::width:
+          return t.width_m[i];
+        case Col::speed:
+          return t.speed_kmh[i];
+        default:
+          return t.accel_mps2[i];
       }
     };
     OGRFeature f(L->GetLayerDefn());
@@ -174,27 +191,36 @@ inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const 
       f.SetField(f_fr, static_cast<GIntBig>(t.frame[i]));
       f.SetField(f_t, static_cast<double>(t.frame[i]) / o.fps);
       for (const auto& r : reals) set_real(f, r.idx, value(r.c, i));
-      if (f_cls >= 0) f.SetField(f_cls, static_cast<int>(t.vehicle_class[i])), f.SetField(f_cn, class_name(t.vehicle_class[i]));
+      if (f_cls >= 0)
+        f.SetField(f_cls, static_cast<int>(t.vehicle_class[i])), f.SetField(f_cn, class_name(t.vehicle_class[i]));
       if (f_sec >= 0) {
-        if (t.road_section[i].empty()) f.SetFieldNull(f_sec);
-        else f.SetField(f_sec, t.road_section[i].c_str());
-        if (t.lane[i] == traffic::kNoLane) f.SetFieldNull(f_lane);
-        else f.SetField(f_lane, static_cast<GIntBig>(t.lane[i]));
+        if (t.road_section[i].empty())
+          f.SetFieldNull(f_sec);
+        else
+          f.SetField(f_sec, t.road_section[i].c_str());
+        if (t.lane[i] == traffic::kNoLane)
+          f.SetFieldNull(f_lane);
+        else
+          f.SetField(f_lane, static_cast<GIntBig>(t.lane[i]));
       }
       if (f_vis >= 0) f.SetField(f_vis, static_cast<int>(t.visibility[i]));
       if (f_int >= 0) f.SetField(f_int, static_cast<int>(t.interpolated[i]));
       set_real(f, f_hd, m.heading_deg[i]);
       f.SetGeometryDirectly(new OGRPoint(x, y));
-      if (L->CreateFeature(&f) != OGRERR_NONE) throw gdal_error(file, "cannot write feature of row " + std::to_string(i + 1));
+      if (L->CreateFeature(&f) != OGRERR_NONE)
+        throw gdal_error(file, "cannot write feature of row " + std::to_string(i + 1));
       flush();
     }
   } else {
     const bool stamps = in.has(Col::timestamp);
-    const int f_id = field("Vehicle_ID", OFTInteger64), f_cls = field("Vehicle_Class", OFTInteger), f_cn = field("class_name", OFTString);
+    const int f_id = field("Vehicle_ID", OFTInteger64), f_cls = field("Vehicle_Class", OFTInteger),
+              f_cn = field("class_name", OFTString);
     const int f_len = field("Vehicle_Length", OFTReal), f_wid = field("Vehicle_Width", OFTReal);
     const int f_ff = field("First_Frame", OFTInteger64), f_lf = field("Last_Frame", OFTInteger64);
-    const int f_t0 = stamps ? field("First_Time", OFTDateTime) : -1, f_t1 = stamps ? field("Last_Time", OFTDateTime) : -1;
-    const int f_dur = field("Duration_s", OFTReal), f_mean = field("Mean_Speed", OFTReal), f_max = field("Max_Speed", OFTReal);
+    const int f_t0 = stamps ? field("First_Time", OFTDateTime) : -1,
+              f_t1 = stamps ? field("Last_Time", OFTDateTime) : -1;
+    const int f_dur = field("Duration_s", OFTReal), f_mean = field("Mean_Speed", OFTReal),
+              f_max = field("Max_Speed", OFTReal);
     const int f_np = field("Num_Points", OFTInteger64);
     const auto order = traffic::detail::rows_by_vehicle(t.vehicle_id, t.frame);
     OGRFeature f(L->GetLayerDefn());
@@ -224,7 +250,8 @@ inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const 
       set_real(f, f_mean, v.mean_speed_kmh), set_real(f, f_max, v.max_speed_kmh);
       f.SetField(f_np, static_cast<GIntBig>(line->getNumPoints()));
       f.SetGeometryDirectly(line);
-      if (L->CreateFeature(&f) != OGRERR_NONE) throw gdal_error(file, "cannot write the trajectory of vehicle " + std::to_string(v.id));
+      if (L->CreateFeature(&f) != OGRERR_NONE)
+        throw gdal_error(file, "cannot write the trajectory of vehicle " + std::to_string(v.id));
       ++rep.vehicles;
       flush();
     }
@@ -243,17 +270,24 @@ inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const 
 /// @throws Error for a missing Vehicle_ID, Frame_Number, Latitude / Longitude (WGS84) or Local_X /
 /// Local_Y (local CRS) column, a local CRS without a definition or for GeoJSON, an unknown CRS,
 /// or a GDAL failure (the target files keep their old content then).
-[[nodiscard]] inline ExportReport write_gis(const DatasetInput& in, const traffic::DatasetMotion& m, const std::filesystem::path& out,
-                                           const GisOptions& o, const Provenance& prov) {
+[[nodiscard]] inline ExportReport write_gis(const DatasetInput& in, const traffic::DatasetMotion& m,
+                                            const std::filesystem::path& out, const GisOptions& o,
+                                            const Provenance& prov) {
   const char* fmt = gdal_driver(o.format).first;
   in.require({Col::vehicle_id, Col::frame}, fmt);
-  if (o.local_crs) in.require({Col::local_x, Col::local_y}, std::string(fmt) + " (local CRS)");
-  else in.require({Col::latitude, Col::longitude}, fmt);
+  if (o.local_crs)
+    in.require({Col::local_x, Col::local_y}, std::string(fmt) + " (local CRS)");
+  else
+    in.require({Col::latitude, Col::longitude}, fmt);
   if (o.local_crs && o.format == GisOptions::Format::geojson)
-    throw make_error({out.string(), 0, "crs"}, "GeoJSON (RFC 7946) is WGS84 only: use GeoPackage or FlatGeobuf for the local CRS", o.local_srs);
-  if (o.local_crs && o.local_srs.empty()) throw make_error({out.string(), 0, "crs"}, "the local CRS needs a definition (EPSG:NNNN or a PROJ string)");
-  if (!(o.points || o.trajectories)) throw make_error({out.string(), 0, "layers"}, "no layer asked for (points, trajectories)");
-  if (m.size() != in.table.size()) throw make_error({"", 0, "motion"}, "motion has another number of rows than the dataset", std::to_string(m.size()));
+    throw make_error({out.string(), 0, "crs"},
+                     "GeoJSON (RFC 7946) is WGS84 only: use GeoPackage or FlatGeobuf for the local CRS", o.local_srs);
+  if (o.local_crs && o.local_srs.empty())
+    throw make_error({out.string(), 0, "crs"}, "the local CRS needs a definition (EPSG:NNNN or a PROJ string)");
+  if (!(o.points || o.trajectories))
+    throw make_error({out.string(), 0, "layers"}, "no layer asked for (points, trajectories)");
+  if (m.size() != in.table.size())
+    throw make_error({"", 0, "motion"}, "motion has another number of rows than the dataset", std::to_string(m.size()));
   static std::once_flag once;
   std::call_once(once, [] { GDALAllRegister(); });
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName(fmt);
@@ -263,7 +297,9 @@ inline std::size_t write_layer(GDALDataset& ds, const std::string& layer, const 
                                       ? srs.importFromEPSG(std::stoi(o.local_srs.substr(5)))
                                       : srs.importFromProj4(o.local_srs.c_str()))
                                : srs.importFromEPSG(4326);
-  if (e != OGRERR_NONE) throw make_error({out.string(), 0, "crs"}, "GDAL/PROJ does not know this CRS", o.local_crs ? o.local_srs : "EPSG:4326");
+  if (e != OGRERR_NONE)
+    throw make_error({out.string(), 0, "crs"}, "GDAL/PROJ does not know this CRS",
+                     o.local_crs ? o.local_srs : "EPSG:4326");
   srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);  // x = lon / easting
   ExportReport rep;
   rep.rows = in.table.size();

@@ -19,19 +19,23 @@ namespace geotrack::exports {
 struct MotExportOptions {
   bool stabilized = false;  ///< write the stabilised box (reference-frame px) instead of the raw one; default off
   bool skip_interpolated = false;  ///< leave out rows the track file marks interpolated; default off (kept)
-  int decimals = 2;         ///< decimals of the box (px), 0..9; default 2
+  int decimals = 2;                ///< decimals of the box (px), 0..9; default 2
 };
 
 /// Writes the MOTChallenge file. Rows with a non-finite box are left out (counted).
 /// @throws Error for invalid options or an I/O failure (nothing is left at `out` then).
-[[nodiscard]] inline ExportReport write_mot_from_tracks(const TrackTable& t, const std::filesystem::path& out, const MotExportOptions& o = {}) {
-  if (o.decimals < 0 || o.decimals > 9) throw make_error({"", 0, "decimals"}, "must be in 0..9", std::to_string(o.decimals));
+[[nodiscard]] inline ExportReport write_mot_from_tracks(const TrackTable& t, const std::filesystem::path& out,
+                                                        const MotExportOptions& o = {}) {
+  if (o.decimals < 0 || o.decimals > 9)
+    throw make_error({"", 0, "decimals"}, "must be in 0..9", std::to_string(o.decimals));
   ExportReport rep;
   rep.rows = t.size();
   if (t.empty()) rep.status = Status::empty_input;
   std::vector<std::size_t> order(t.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] != t.frame[b] ? t.frame[a] < t.frame[b] : t.id[a] < t.id[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return t.frame[a] != t.frame[b] ? t.frame[a] < t.frame[b] : t.id[a] < t.id[b];
+  });
   io::AtomicWriter w(out);
   std::string s;
   std::vector<TrackId> ids;

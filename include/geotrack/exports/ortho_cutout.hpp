@@ -47,9 +47,11 @@ struct CutoutLocation {
 /// One cut-out written (or why not).
 struct Cutout {
   std::string label;
-  Status status = Status::ok;       ///< ok; degenerate: the window lies outside the raster (nothing written)
-  bool clipped = false;             ///< the window crossed the raster's edge and was cut to it
-  double centre_px = 0, centre_py = 0;  ///< the location in source pixel coordinates (GDAL convention: (0, 0) = corner of the first pixel)
+  Status status = Status::ok;  ///< ok; degenerate: the window lies outside the raster (nothing written)
+  bool clipped = false;        ///< the window crossed the raster's edge and was cut to it
+  double centre_px = 0,
+         centre_py =
+             0;  ///< the location in source pixel coordinates (GDAL convention: (0, 0) = corner of the first pixel)
   int x0 = 0, y0 = 0, width = 0, height = 0;  ///< the window in source pixels
   std::array<double, 6> geotransform{};       ///< of the cut-out (GDAL order)
   std::filesystem::path file;                 ///< <out>/<label>.tif
@@ -73,16 +75,20 @@ struct GdalDatasetCloser {
 /// Cuts every location out of `source` into `out_dir/<label>.tif` (each written to a temporary
 /// file, then renamed). @throws Error naming the file when GDAL cannot open, read or write, when
 /// the source has no CRS or a non-invertible geotransform.
-[[nodiscard]] inline std::vector<Cutout> ortho_cutouts(const std::filesystem::path& source, const std::vector<CutoutLocation>& locations,
-                                                       const std::filesystem::path& out_dir, const CutoutOptions& o = {}) {
+[[nodiscard]] inline std::vector<Cutout> ortho_cutouts(const std::filesystem::path& source,
+                                                       const std::vector<CutoutLocation>& locations,
+                                                       const std::filesystem::path& out_dir,
+                                                       const CutoutOptions& o = {}) {
   o.validate();
   GDALAllRegister();
-  std::unique_ptr<GDALDataset, detail::GdalDatasetCloser> src(static_cast<GDALDataset*>(GDALOpen(source.string().c_str(), GA_ReadOnly)));
+  std::unique_ptr<GDALDataset, detail::GdalDatasetCloser> src(
+      static_cast<GDALDataset*>(GDALOpen(source.string().c_str(), GA_ReadOnly)));
   if (!src) throw detail::cutout_error(source, "cannot open the raster");
   std::array<double, 6> gt{};
   if (src->GetGeoTransform(gt.data()) != CE_None) throw make_error({source.string()}, "the raster has no geotransform");
   std::array<double, 6> inv{};
-  if (!GDALInvGeoTransform(gt.data(), inv.data())) throw make_error({source.string()}, "the geotransform is not invertible");
+  if (!GDALInvGeoTransform(gt.data(), inv.data()))
+    throw make_error({source.string()}, "the geotransform is not invertible");
   const OGRSpatialReference* srs = src->GetSpatialRef();
   if (!srs) throw make_error({source.string()}, "the raster has no CRS: cannot place latitude/longitude on it");
   OGRSpatialReference wgs84;
@@ -94,7 +100,8 @@ struct GdalDatasetCloser {
   if (!to_raster) throw detail::cutout_error(source, "no transformation from WGS84 to the raster's CRS");
   const int W = src->GetRasterXSize(), H = src->GetRasterYSize(), bands = src->GetRasterCount();
   if (bands < 1) throw make_error({source.string()}, "the raster has no band");
-  const double step_x = std::hypot(gt[1], gt[4]), step_y = std::hypot(gt[2], gt[5]);  // CRS units per pixel along each axis
+  const double step_x = std::hypot(gt[1], gt[4]),
+               step_y = std::hypot(gt[2], gt[5]);  // CRS units per pixel along each axis
   const int side_x = std::max(1, static_cast<int>(round_half_even(o.size_m / step_x)));
   const int side_y = std::max(1, static_cast<int>(round_half_even(o.size_m / step_y)));
   const GDALDataType type = src->GetRasterBand(1)->GetRasterDataType();
@@ -107,7 +114,8 @@ struct GdalDatasetCloser {
     Cutout c;
     c.label = loc.label;
     double x = loc.lon_deg, y = loc.lat_deg;
-    if (!to_raster->Transform(1, &x, &y)) throw make_error({source.string(), 0, loc.label}, "cannot transform the location to the raster's CRS");
+    if (!to_raster->Transform(1, &x, &y))
+      throw make_error({source.string(), 0, loc.label}, "cannot transform the location to the raster's CRS");
     c.centre_px = inv[0] + inv[1] * x + inv[2] * y;
     c.centre_py = inv[3] + inv[4] * x + inv[5] * y;
     int x0 = window_start(c.centre_px, side_x), y0 = window_start(c.centre_py, side_y);
@@ -124,19 +132,22 @@ struct GdalDatasetCloser {
     c.file = out_dir / (loc.label + ".tif");
     const auto tmp = out_dir / ("." + loc.label + ".tmp" + std::to_string(::getpid()) + ".tif");
     {
-      std::vector<unsigned char> buf(static_cast<std::size_t>(c.width) * static_cast<std::size_t>(c.height) * static_cast<std::size_t>(bands) *
-                                     static_cast<std::size_t>(type_bytes));
-      if (src->RasterIO(GF_Read, x0, y0, c.width, c.height, buf.data(), c.width, c.height, type, bands, nullptr, 0, 0, 0, nullptr) != CE_None)
+      std::vector<unsigned char> buf(static_cast<std::size_t>(c.width) * static_cast<std::size_t>(c.height) *
+                                     static_cast<std::size_t>(bands) * static_cast<std::size_t>(type_bytes));
+      if (src->RasterIO(GF_Read, x0, y0, c.width, c.height, buf.data(), c.width, c.height, type, bands, nullptr, 0, 0,
+                        0, nullptr) != CE_None)
         throw detail::cutout_error(source, "cannot read the window of " + loc.label);
       char** copts = nullptr;
       copts = CSLSetNameValue(copts, "COMPRESS", "DEFLATE");
       copts = CSLSetNameValue(copts, "TILED", "YES");
-      std::unique_ptr<GDALDataset, detail::GdalDatasetCloser> dst(gtiff->Create(tmp.string().c_str(), c.width, c.height, bands, type, copts));
+      std::unique_ptr<GDALDataset, detail::GdalDatasetCloser> dst(
+          gtiff->Create(tmp.string().c_str(), c.width, c.height, bands, type, copts));
       CSLDestroy(copts);
       if (!dst) throw detail::cutout_error(tmp, "cannot create the cut-out");
       dst->SetGeoTransform(c.geotransform.data());
       dst->SetSpatialRef(srs);
-      if (const char* area = src->GetMetadataItem(GDALMD_AREA_OR_POINT)) dst->SetMetadataItem(GDALMD_AREA_OR_POINT, area);
+      if (const char* area = src->GetMetadataItem(GDALMD_AREA_OR_POINT))
+        dst->SetMetadataItem(GDALMD_AREA_OR_POINT, area);
       for (int b = 1; b <= bands; ++b) {
         GDALRasterBand* sb = src->GetRasterBand(b);
         GDALRasterBand* db = dst->GetRasterBand(b);
@@ -145,7 +156,8 @@ struct GdalDatasetCloser {
         const double nd = sb->GetNoDataValue(&has);
         if (has) db->SetNoDataValue(nd);
       }
-      if (dst->RasterIO(GF_Write, 0, 0, c.width, c.height, buf.data(), c.width, c.height, type, bands, nullptr, 0, 0, 0, nullptr) != CE_None) {
+      if (dst->RasterIO(GF_Write, 0, 0, c.width, c.height, buf.data(), c.width, c.height, type, bands, nullptr, 0, 0, 0,
+                        nullptr) != CE_None) {
         dst.reset();
         std::error_code ec;
         std::filesystem::remove(tmp, ec);

@@ -28,20 +28,25 @@ struct SumoOptions {
   /// Subtracted from (Local_X, Local_Y) (m); default: the floor of the dataset's minimum easting
   /// and northing, so that every x, y >= 0.
   std::optional<Vec2> offset_m;
-  int decimals = 2;          ///< decimals of x, y, pos (m), speed (m/s), angle (deg), 0..9; default 2 (SUMO's)
+  int decimals = 2;  ///< decimals of x, y, pos (m), speed (m/s), angle (deg), 0..9; default 2 (SUMO's)
 };
 inline void validate(const SumoOptions& o) {
   if (!(o.fps > 0) || !std::isfinite(o.fps)) throw make_error({"", 0, "fps"}, "must be > 0", std::to_string(o.fps));
-  if (o.decimals < 0 || o.decimals > 9) throw make_error({"", 0, "decimals"}, "must be in 0..9", std::to_string(o.decimals));
+  if (o.decimals < 0 || o.decimals > 9)
+    throw make_error({"", 0, "decimals"}, "must be in 0..9", std::to_string(o.decimals));
 }
 
 /// SUMO's vehicle class of a geo-trax class.
 [[nodiscard]] inline const char* sumo_type(ClassId c) noexcept {
   switch (c) {
-    case 1: return "bus";
-    case 2: return "truck";
-    case 3: return "motorcycle";
-    default: return "passenger";
+    case 1:
+      return "bus";
+    case 2:
+      return "truck";
+    case 3:
+      return "motorcycle";
+    default:
+      return "passenger";
   }
 }
 
@@ -50,11 +55,20 @@ inline void validate(const SumoOptions& o) {
   std::string o;
   for (const char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -64,14 +78,16 @@ inline void validate(const SumoOptions& o) {
 /// ("<Road_Section>_<Lane_Number>") and `pos` (m along the lane from its first observed point).
 /// @throws Error for a missing Vehicle_ID, Frame_Number, Local_X, Local_Y or Vehicle_Class column,
 /// a motion of another size, invalid options or an I/O failure (nothing is left at `out` then).
-[[nodiscard]] inline ExportReport write_sumo_fcd(const DatasetInput& in, const traffic::DatasetMotion& m, const std::filesystem::path& out,
-                                                const SumoOptions& o, const Provenance& prov,
-                                                const traffic::LaneRelations* rel = nullptr) {
+[[nodiscard]] inline ExportReport write_sumo_fcd(const DatasetInput& in, const traffic::DatasetMotion& m,
+                                                 const std::filesystem::path& out, const SumoOptions& o,
+                                                 const Provenance& prov, const traffic::LaneRelations* rel = nullptr) {
   validate(o);
   in.require({Col::vehicle_id, Col::frame, Col::local_x, Col::local_y, Col::vehicle_class}, "SUMO FCD");
   const auto& t = in.table;
-  if (m.size() != t.size()) throw make_error({"", 0, "motion"}, "motion has another number of rows than the dataset", std::to_string(m.size()));
-  if (rel && rel->size() != t.size()) throw make_error({"", 0, "relations"}, "relations have another number of rows", std::to_string(rel->size()));
+  if (m.size() != t.size())
+    throw make_error({"", 0, "motion"}, "motion has another number of rows than the dataset", std::to_string(m.size()));
+  if (rel && rel->size() != t.size())
+    throw make_error({"", 0, "relations"}, "relations have another number of rows", std::to_string(rel->size()));
   ExportReport rep;
   rep.rows = t.size();
   if (t.empty()) rep.status = Status::empty_input;
@@ -81,7 +97,8 @@ inline void validate(const SumoOptions& o) {
   } else {
     double ex = std::numeric_limits<double>::infinity(), ny = ex;
     for (std::size_t i = 0; i < t.size(); ++i)
-      if (std::isfinite(t.local_x[i]) && std::isfinite(t.local_y[i])) ex = std::min(ex, t.local_x[i]), ny = std::min(ny, t.local_y[i]);
+      if (std::isfinite(t.local_x[i]) && std::isfinite(t.local_y[i]))
+        ex = std::min(ex, t.local_x[i]), ny = std::min(ny, t.local_y[i]);
     if (std::isfinite(ex)) off = {std::floor(ex), std::floor(ny)};
   }
   // lane start: the minimum position along each lane's direction
@@ -91,7 +108,8 @@ inline void validate(const SumoOptions& o) {
     for (std::size_t i = 0; i < t.size(); ++i)
       if (const auto k = rel->lane_key[i]; k >= 0) {
         const Vec2& d = rel->lanes[static_cast<std::size_t>(k)].direction;
-        lane_s0[static_cast<std::size_t>(k)] = std::min(lane_s0[static_cast<std::size_t>(k)], t.local_x[i] * d.x() + t.local_y[i] * d.y());
+        lane_s0[static_cast<std::size_t>(k)] =
+            std::min(lane_s0[static_cast<std::size_t>(k)], t.local_x[i] * d.x() + t.local_y[i] * d.y());
       }
   }
   std::vector<std::size_t> order(t.size());
@@ -99,8 +117,8 @@ inline void validate(const SumoOptions& o) {
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
 
   io::AtomicWriter w(out);
-  std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- geotrack " + prov.geotrack_version + " FCD export of " +
-                  xml_escape(prov.source_csv) + " -->\n<!-- x = Local_X - ";
+  std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- geotrack " + prov.geotrack_version +
+                  " FCD export of " + xml_escape(prov.source_csv) + " -->\n<!-- x = Local_X - ";
   append_fixed(s, off.x(), 3);
   s += ", y = Local_Y - ";
   append_fixed(s, off.y(), 3);
@@ -113,8 +131,9 @@ inline void validate(const SumoOptions& o) {
   s += " s; angle: 0 = north, clockwise -->\n<!-- provenance: ";
   std::string pj = provenance_json(prov);
   for (std::size_t p = pj.find("--"); p != std::string::npos; p = pj.find("--", p)) pj.replace(p, 2, "- -");
-  s += pj + " -->\n<fcd-export xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-            "xsi:noNamespaceSchemaLocation=\"http://sumo.dlr.de/xsd/fcd_file.xsd\">\n";
+  s += pj +
+       " -->\n<fcd-export xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
+       "xsi:noNamespaceSchemaLocation=\"http://sumo.dlr.de/xsd/fcd_file.xsd\">\n";
   const int dec = o.decimals;
   for (std::size_t a = 0; a < order.size();) {
     std::size_t b = a;
@@ -151,7 +170,9 @@ inline void validate(const SumoOptions& o) {
       if (lk >= 0) {
         const auto& L = rel->lanes[static_cast<std::size_t>(lk)];
         s += "\" pos=\"";
-        append_fixed(s, t.local_x[i] * L.direction.x() + t.local_y[i] * L.direction.y() - lane_s0[static_cast<std::size_t>(lk)], dec);
+        append_fixed(
+            s, t.local_x[i] * L.direction.x() + t.local_y[i] * L.direction.y() - lane_s0[static_cast<std::size_t>(lk)],
+            dec);
         s += "\" lane=\"" + xml_escape(L.section) + "_";
         append_int(s, L.lane);
       }

@@ -23,8 +23,7 @@
 namespace geotrack::features {
 
 /// True when this build's OpenCV has SIFT's `enable_precise_upscale` (OpenCV >= 4.8).
-inline constexpr bool kHasSiftPreciseUpscale =
-    CV_VERSION_MAJOR > 4 || (CV_VERSION_MAJOR == 4 && CV_VERSION_MINOR >= 8);
+inline constexpr bool kHasSiftPreciseUpscale = CV_VERSION_MAJOR > 4 || (CV_VERSION_MAJOR == 4 && CV_VERSION_MINOR >= 8);
 
 namespace detail {
 
@@ -48,8 +47,8 @@ inline Features run(cv::Feature2D& f, const cv::Mat& grey, const cv::Mat& mask, 
 
 /// Threshold for a model-driven detector: the fixed one when given, else the model (or the
 /// default when the model is switched off).
-inline double model_threshold(const std::optional<double>& fixed, bool use_model, ThresholdDetector d,
-                              bool mask, bool clahe, int k, double fallback) {
+inline double model_threshold(const std::optional<double>& fixed, bool use_model, ThresholdDetector d, bool mask,
+                              bool clahe, int k, double fallback) {
   if (fixed) return *fixed;
   if (!use_model) return fallback;
   return threshold_model(d, mask, clahe)(static_cast<double>(k));
@@ -146,13 +145,14 @@ struct Brisk {
   using Descriptor = std::uint8_t;
   using Options = ThresholdOptions;
   explicit Brisk(Options o = {}) : options_(o) {
-    if (o.threshold && !(*o.threshold >= 0)) detail::bad_option("threshold", "BRISK threshold must be >= 0", *o.threshold);
+    if (o.threshold && !(*o.threshold >= 0))
+      detail::bad_option("threshold", "BRISK threshold must be >= 0", *o.threshold);
   }
   [[nodiscard]] static constexpr DescriptorKind kind() noexcept { return DescriptorKind::binary; }
   [[nodiscard]] int threshold_for(int k) const {
-    return static_cast<int>(round_half_even(detail::model_threshold(
-        options_.threshold, options_.use_model, ThresholdDetector::brisk, options_.masked, options_.clahe, k,
-        kBriskDefaultThreshold)));
+    return static_cast<int>(
+        round_half_even(detail::model_threshold(options_.threshold, options_.use_model, ThresholdDetector::brisk,
+                                                options_.masked, options_.clahe, k, kBriskDefaultThreshold)));
   }
   [[nodiscard]] Features detect_and_compute(const cv::Mat& grey, const cv::Mat& mask, int max_features) {
     detail::check_inputs(grey, mask, max_features);
@@ -193,7 +193,8 @@ struct Akaze {
   using Descriptor = std::uint8_t;
   using Options = ThresholdOptions;
   explicit Akaze(Options o = {}) : options_(o) {
-    if (o.threshold && !(*o.threshold > 0)) detail::bad_option("threshold", "AKAZE threshold must be > 0", *o.threshold);
+    if (o.threshold && !(*o.threshold > 0))
+      detail::bad_option("threshold", "AKAZE threshold must be > 0", *o.threshold);
   }
   [[nodiscard]] static constexpr DescriptorKind kind() noexcept { return DescriptorKind::binary; }
   [[nodiscard]] double threshold_for(int k) const {

@@ -88,7 +88,7 @@ class SimdOrb {
     /// Border without keypoints (px of each level), 22..1000; default 31. At least 22 so that
     /// every rotated test stays inside the level.
     int edge_threshold = 31;
-    int fast_threshold = 20;            ///< FAST intensity threshold (grey levels), 0..254; default 20
+    int fast_threshold = 20;  ///< FAST intensity threshold (grey levels), 0..254; default 20
   };
 
   /// @throws geotrack::Error naming the option and value.
@@ -140,7 +140,7 @@ class SimdOrb {
     float response = 0;
   };
   struct Level {
-    cv::Mat image, mask, blurred;  ///< level 1+ images (level 0 uses the input), reused
+    cv::Mat image, mask, blurred;   ///< level 1+ images (level 0 uses the input), reused
     detail::LinearResizer resizer;  ///< from the previous level's size to this one's
     std::vector<Candidate> kp;
     float scale = 1;
@@ -157,7 +157,8 @@ class SimdOrb {
     const auto greater = [](const Candidate& a, const Candidate& b) { return a.response > b.response; };
     std::nth_element(v.begin(), v.begin() + (n - 1), v.end(), greater);
     const float boundary = v[static_cast<std::size_t>(n - 1)].response;
-    const auto end = std::partition(v.begin() + n, v.end(), [boundary](const Candidate& c) { return c.response >= boundary; });
+    const auto end =
+        std::partition(v.begin() + n, v.end(), [boundary](const Candidate& c) { return c.response >= boundary; });
     v.resize(static_cast<std::size_t>(end - v.begin()));
   }
 
@@ -166,10 +167,16 @@ class SimdOrb {
     const int t = options_.fast_threshold;
     switch (path_) {
 #if GEOTRACK_X86
-      case OrbPath::avx512: detail::fast_scores_avx512(im, y, x0, x1, t, row); return;
-      case OrbPath::avx2: detail::fast_scores_avx2(im, y, x0, x1, t, row); return;
+      case OrbPath::avx512:
+        detail::fast_scores_avx512(im, y, x0, x1, t, row);
+        return;
+      case OrbPath::avx2:
+        detail::fast_scores_avx2(im, y, x0, x1, t, row);
+        return;
 #endif
-      default: detail::fast_scores_portable(im, y, x0, x1, t, row); return;
+      default:
+        detail::fast_scores_portable(im, y, x0, x1, t, row);
+        return;
     }
   }
   [[nodiscard]] detail::HarrisSums harris(const detail::ImageView& im, int x, int y) const {
@@ -181,19 +188,28 @@ class SimdOrb {
   [[nodiscard]] detail::Moments moments(const detail::ImageView& im, int x, int y) const {
     switch (path_) {
 #if GEOTRACK_X86
-      case OrbPath::avx512: return detail::ic_moments_avx512(im, x, y);
-      case OrbPath::avx2: return detail::ic_moments_avx2(im, x, y);
+      case OrbPath::avx512:
+        return detail::ic_moments_avx512(im, x, y);
+      case OrbPath::avx2:
+        return detail::ic_moments_avx2(im, x, y);
 #endif
-      default: return detail::ic_moments_portable(im, x, y, umax_);
+      default:
+        return detail::ic_moments_portable(im, x, y, umax_);
     }
   }
   void brief(const std::uint8_t* centre, std::ptrdiff_t step, float c, float s, std::uint8_t* d) const {
     switch (path_) {
 #if GEOTRACK_X86
-      case OrbPath::avx512: detail::brief_avx512(centre, step, c, s, d); return;
-      case OrbPath::avx2: detail::brief_avx2(centre, step, c, s, d); return;
+      case OrbPath::avx512:
+        detail::brief_avx512(centre, step, c, s, d);
+        return;
+      case OrbPath::avx2:
+        detail::brief_avx2(centre, step, c, s, d);
+        return;
 #endif
-      default: detail::brief_portable(centre, step, c, s, d); return;
+      default:
+        detail::brief_portable(centre, step, c, s, d);
+        return;
     }
   }
 
@@ -220,15 +236,19 @@ inline void SimdOrb::fast_level(const detail::ImageView& im, const cv::Mat& mask
   for (int y = e; y < im.height - e; ++y) {
     fast_row(im, y + 1, x0, x1, ring[(y + 1) % 3]);
     const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
-    const auto emit = [&](int x) {
-      out.push_back({x, y, static_cast<float>(ring[y % 3][x])});
-    };
+    const auto emit = [&](int x) { out.push_back({x, y, static_cast<float>(ring[y % 3][x])}); };
     switch (path_) {
 #if GEOTRACK_X86
-      case OrbPath::avx512: detail::fast_nms_avx512(ring[(y - 1) % 3], ring[y % 3], ring[(y + 1) % 3], m, e, im.width - e, emit); break;
-      case OrbPath::avx2: detail::fast_nms_avx2(ring[(y - 1) % 3], ring[y % 3], ring[(y + 1) % 3], m, e, im.width - e, emit); break;
+      case OrbPath::avx512:
+        detail::fast_nms_avx512(ring[(y - 1) % 3], ring[y % 3], ring[(y + 1) % 3], m, e, im.width - e, emit);
+        break;
+      case OrbPath::avx2:
+        detail::fast_nms_avx2(ring[(y - 1) % 3], ring[y % 3], ring[(y + 1) % 3], m, e, im.width - e, emit);
+        break;
 #endif
-      default: detail::fast_nms_portable(ring[(y - 1) % 3], ring[y % 3], ring[(y + 1) % 3], m, e, im.width - e, emit); break;
+      default:
+        detail::fast_nms_portable(ring[(y - 1) % 3], ring[y % 3], ring[(y + 1) % 3], m, e, im.width - e, emit);
+        break;
     }
   }
 }
@@ -282,7 +302,9 @@ Features SimdOrb::detect_and_compute(const cv::Mat& grey, const cv::Mat& mask, i
       cv::threshold(L.mask, L.mask, 254, 0, cv::THRESH_TOZERO);
     }
   }
-  const auto level_image = [&](int l) -> const cv::Mat& { return l == 0 ? grey : levels_[static_cast<std::size_t>(l)].image; };
+  const auto level_image = [&](int l) -> const cv::Mat& {
+    return l == 0 ? grey : levels_[static_cast<std::size_t>(l)].image;
+  };
   // Without a mask this call uses none: the levels' masks may be a previous call's (another size).
   static const cv::Mat no_mask;
   const auto level_mask = [&](int l) -> const cv::Mat& {
@@ -339,7 +361,8 @@ Features SimdOrb::detect_and_compute(const cv::Mat& grey, const cv::Mat& mask, i
     for (const Candidate& c : L.kp) {
       const detail::Moments m = moments(im, c.x, c.y);
       out.keypoints.emplace_back(static_cast<float>(c.x) * L.scale, static_cast<float>(c.y) * L.scale, size,
-                                 cv::fastAtan2(static_cast<float>(m.m01), static_cast<float>(m.m10)), c.response, l, -1);
+                                 cv::fastAtan2(static_cast<float>(m.m01), static_cast<float>(m.m10)), c.response, l,
+                                 -1);
     }
     timings_.level_keypoints[static_cast<std::size_t>(l)] = static_cast<int>(L.kp.size());
   }
@@ -362,8 +385,8 @@ Features SimdOrb::detect_and_compute(const cv::Mat& grey, const cv::Mat& mask, i
       x0 = std::min(x0, c.x), x1 = std::max(x1, c.x);
     }
     constexpr int r = detail::kOrbTestReach;
-    blur_.run(view(src), L.blurred.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(L.blurred.step[0]), x0 - r, x1 + r + 1,
-              y0 - r, y1 + r + 1, path_);
+    blur_.run(view(src), L.blurred.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(L.blurred.step[0]), x0 - r,
+              x1 + r + 1, y0 - r, y1 + r + 1, path_);
   }
   timings_.blur_ms = ms_since(t);
   out.descriptors.create(static_cast<int>(out.keypoints.size()), 32, CV_8U);
@@ -376,7 +399,8 @@ Features SimdOrb::detect_and_compute(const cv::Mat& grey, const cv::Mat& mask, i
       const float angle = out.keypoints[i].angle * deg_to_rad;
       const auto ca = static_cast<float>(std::cos(static_cast<double>(angle)));
       const auto sa = static_cast<float>(std::sin(static_cast<double>(angle)));
-      brief(L.blurred.ptr<std::uint8_t>(c.y) + c.x, step, ca, sa, out.descriptors.ptr<std::uint8_t>(static_cast<int>(i)));
+      brief(L.blurred.ptr<std::uint8_t>(c.y) + c.x, step, ca, sa,
+            out.descriptors.ptr<std::uint8_t>(static_cast<int>(i)));
       ++i;
     }
   }

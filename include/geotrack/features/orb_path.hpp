@@ -20,10 +20,14 @@ enum class OrbPath : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(OrbPath p) noexcept {
   switch (p) {
-    case OrbPath::automatic: return "automatic";
-    case OrbPath::avx512: return "avx512";
-    case OrbPath::avx2: return "avx2";
-    case OrbPath::portable: return "portable";
+    case OrbPath::automatic:
+      return "automatic";
+    case OrbPath::avx512:
+      return "avx512";
+    case OrbPath::avx2:
+      return "avx2";
+    case OrbPath::portable:
+      return "portable";
   }
   return "unknown";
 }
@@ -32,13 +36,16 @@ enum class OrbPath : std::uint8_t {
 [[nodiscard]] inline bool is_supported(OrbPath p) noexcept {
   switch (p) {
     case OrbPath::automatic:
-    case OrbPath::portable: return true;
+    case OrbPath::portable:
+      return true;
 #if GEOTRACK_X86
     case OrbPath::avx512:
       return geotrack::detail::cpu_has_avx512_bw_vl();
-    case OrbPath::avx2: return __builtin_cpu_supports("avx2");
+    case OrbPath::avx2:
+      return __builtin_cpu_supports("avx2");
 #else
-    default: return false;
+    default:
+      return false;
 #endif
   }
   return false;

@@ -23,13 +23,13 @@ inline constexpr double kFullFrameDiagonalMm = 43.266615305567875;
 
 /// One camera: its sensor, native still resolution and focal lengths.
 struct CameraModel {
-  std::string name;                 ///< table key, e.g. "mavic3" (lower case)
-  std::string description;          ///< e.g. "DJI Mavic 3 (Hasselblad L2D-20c, 4/3 CMOS)"
-  double sensor_w_mm = 0;           ///< active sensor width (mm), > 0
-  double sensor_h_mm = 0;           ///< active sensor height (mm), > 0
-  int native_w_px = 0;              ///< native still width (px), > 0
-  int native_h_px = 0;              ///< native still height (px), > 0
-  std::vector<double> focal_35mm;   ///< the lens's 35 mm-equivalent focal lengths (mm); the first is the default
+  std::string name;                ///< table key, e.g. "mavic3" (lower case)
+  std::string description;         ///< e.g. "DJI Mavic 3 (Hasselblad L2D-20c, 4/3 CMOS)"
+  double sensor_w_mm = 0;          ///< active sensor width (mm), > 0
+  double sensor_h_mm = 0;          ///< active sensor height (mm), > 0
+  int native_w_px = 0;             ///< native still width (px), > 0
+  int native_h_px = 0;             ///< native still height (px), > 0
+  std::vector<double> focal_35mm;  ///< the lens's 35 mm-equivalent focal lengths (mm); the first is the default
   /// Fraction of the sensor width a video frame spans (1 = the full width, DJI's 16:9 modes on a
   /// 4:3 or 3:2 sensor crop the height only), in (0, 1].
   double video_width_fraction = 1.0;
@@ -58,7 +58,8 @@ inline void validate(const CameraModel& c) {
   if (!(c.sensor_w_mm > 0 && c.sensor_h_mm > 0))
     throw make_error(at, "sensor size must be > 0 mm", value_text(c.sensor_w_mm) + "x" + value_text(c.sensor_h_mm));
   if (c.native_w_px <= 0 || c.native_h_px <= 0)
-    throw make_error(at, "native resolution must be > 0 px", value_text(c.native_w_px) + "x" + value_text(c.native_h_px));
+    throw make_error(at, "native resolution must be > 0 px",
+                     value_text(c.native_w_px) + "x" + value_text(c.native_h_px));
   for (const double f : c.focal_35mm)
     if (!(f > 0)) throw make_error(at, "35 mm-equivalent focal lengths must be > 0 mm", value_text(f));
   if (!(c.video_width_fraction > 0 && c.video_width_fraction <= 1))
@@ -72,7 +73,14 @@ inline void validate(const CameraModel& c) {
 /// eq. -> 12.0 mm, a diagonal field of view of 84 degrees as specified).
 [[nodiscard]] inline std::span<const CameraModel> builtin_cameras() {
   static const std::vector<CameraModel> table = {
-      {"mavic3", "DJI Mavic 3 / Cine / Classic, Hasselblad L2D-20c wide camera (4/3 CMOS)", 17.3, 13.0, 5280, 3956, {24}, 1.0},
+      {"mavic3",
+       "DJI Mavic 3 / Cine / Classic, Hasselblad L2D-20c wide camera (4/3 CMOS)",
+       17.3,
+       13.0,
+       5280,
+       3956,
+       {24},
+       1.0},
       {"mavic3e", "DJI Mavic 3 Enterprise wide camera (4/3 CMOS)", 17.3, 13.0, 5280, 3956, {24}, 1.0},
       {"mavic3pro", "DJI Mavic 3 Pro, Hasselblad main camera (4/3 CMOS)", 17.3, 13.0, 5280, 3956, {24}, 1.0},
       {"mavic2pro", "DJI Mavic 2 Pro, Hasselblad L1D-20c (1\" CMOS)", 13.2, 8.8, 5472, 3648, {28}, 1.0},
@@ -100,8 +108,8 @@ inline void validate(const CameraModel& c) {
     if (c.name == key) return c;
     known += (known.empty() ? "" : ", ") + c.name;
   }
-  throw make_error({"", 0, "camera"}, "unknown camera model (built in: " + known + "; or give --sensor-mm and --focal-mm)",
-                   name);
+  throw make_error({"", 0, "camera"},
+                   "unknown camera model (built in: " + known + "; or give --sensor-mm and --focal-mm)", name);
 }
 
 }  // namespace geotrack::geo

@@ -38,10 +38,12 @@ class TransverseMercatorCrs {
     if (!(o.a_m > 0)) throw make_error({"", 0, "a"}, "semi-major axis must be > 0", value_text(o.a_m));
     if (!(o.f >= 0 && o.f < 1)) throw make_error({"", 0, "f"}, "flattening must be in [0, 1)", value_text(o.f));
     if (!(o.k0 > 0)) throw make_error({"", 0, "k0"}, "scale must be > 0", value_text(o.k0));
-    if (!(std::abs(o.lat0_deg) <= 90)) throw make_error({"", 0, "lat0"}, "must be in [-90, 90]", value_text(o.lat0_deg));
-    if (!std::isfinite(o.a_m) || !std::isfinite(o.k0) || !std::isfinite(o.lon0_deg) || !std::isfinite(o.false_easting_m) ||
-        !std::isfinite(o.false_northing_m))
-      throw make_error({"", 0, "crs"}, "the axis, scale, central meridian and false easting/northing must be finite", o.name);
+    if (!(std::abs(o.lat0_deg) <= 90))
+      throw make_error({"", 0, "lat0"}, "must be in [-90, 90]", value_text(o.lat0_deg));
+    if (!std::isfinite(o.a_m) || !std::isfinite(o.k0) || !std::isfinite(o.lon0_deg) ||
+        !std::isfinite(o.false_easting_m) || !std::isfinite(o.false_northing_m))
+      throw make_error({"", 0, "crs"}, "the axis, scale, central meridian and false easting/northing must be finite",
+                       o.name);
   }
   TransverseMercatorCrs() : TransverseMercatorCrs(Options{}) {}
   explicit TransverseMercatorCrs(Options o) : opt_(std::move(o)) {
@@ -53,7 +55,8 @@ class TransverseMercatorCrs {
     const double n = opt_.f / (2 - opt_.f), n2 = n * n;
     e_ = std::sqrt(opt_.f * (2 - opt_.f));
     b1_ = opt_.k0 * opt_.a_m / (1 + n) * (1 + n2 * (1.0 / 4 + n2 * (1.0 / 64 + n2 / 256)));
-    alp_[1] = n * (1.0 / 2 + n * (-2.0 / 3 + n * (5.0 / 16 + n * (41.0 / 180 + n * (-127.0 / 288 + n * 7891.0 / 37800)))));
+    alp_[1] =
+        n * (1.0 / 2 + n * (-2.0 / 3 + n * (5.0 / 16 + n * (41.0 / 180 + n * (-127.0 / 288 + n * 7891.0 / 37800)))));
     alp_[2] = n2 * (13.0 / 48 + n * (-3.0 / 5 + n * (557.0 / 1440 + n * (281.0 / 630 + n * -1983433.0 / 1935360))));
     alp_[3] = n2 * n * (61.0 / 240 + n * (-103.0 / 140 + n * (15061.0 / 26880 + n * 167603.0 / 181440)));
     alp_[4] = n2 * n2 * (49561.0 / 161280 + n * (-179.0 / 168 + n * 6601661.0 / 7257600));
@@ -115,13 +118,19 @@ class TransverseMercatorCrs {
 inline constexpr double kGrs80InverseFlattening = 298.257222101;
 
 /// Korea 2000 / Central Belt 2010 (EPSG:5186): GRS80, 38 N, 127 E, k 1, FE 200 000, FN 600 000.
-[[nodiscard]] inline TransverseMercatorCrs epsg5186() { return TransverseMercatorCrs(TransverseMercatorCrs::Options{}); }
+[[nodiscard]] inline TransverseMercatorCrs epsg5186() {
+  return TransverseMercatorCrs(TransverseMercatorCrs::Options{});
+}
 
 /// A UTM zone on WGS84 (EPSG:326zz north, 327zz south). @throws Error for a zone outside 1..60.
 [[nodiscard]] inline TransverseMercatorCrs utm(int zone, bool north) {
   if (zone < 1 || zone > 60) throw make_error({"", 0, "zone"}, "UTM zone must be in 1..60", value_text(zone));
-  return TransverseMercatorCrs({.a_m = GeographicLib::Constants::WGS84_a(), .f = GeographicLib::Constants::WGS84_f(),
-                                .lat0_deg = 0, .lon0_deg = 6.0 * zone - 183.0, .k0 = 0.9996, .false_easting_m = 500000,
+  return TransverseMercatorCrs({.a_m = GeographicLib::Constants::WGS84_a(),
+                                .f = GeographicLib::Constants::WGS84_f(),
+                                .lat0_deg = 0,
+                                .lon0_deg = 6.0 * zone - 183.0,
+                                .k0 = 0.9996,
+                                .false_easting_m = 500000,
                                 .false_northing_m = north ? 0.0 : 10000000.0,
                                 .name = "EPSG:" + std::to_string((north ? 32600 : 32700) + zone)});
 }
@@ -145,7 +154,8 @@ inline constexpr double kGrs80InverseFlattening = 298.257222101;
     }
     if (code >= 32601 && code <= 32660) return utm(code - 32600, true);
     if (code >= 32701 && code <= 32760) return utm(code - 32700, false);
-    throw make_error({"", 0, "target_crs"}, "unsupported EPSG code (5185-5188, 32601-32660, 32701-32760, or tmerc:...)", name);
+    throw make_error({"", 0, "target_crs"}, "unsupported EPSG code (5185-5188, 32601-32660, 32701-32760, or tmerc:...)",
+                     name);
   }
   if (s.rfind("tmerc:", 0) == 0) {
     double v[7];
@@ -160,11 +170,18 @@ inline constexpr double kGrs80InverseFlattening = 298.257222101;
       } catch (...) {
         throw make_error({"", 0, "target_crs"}, "tmerc needs 7 numbers a,inv_f,lat0,lon0,k0,FE,FN", name);
       }
-      if (i < 6 && comma == std::string::npos) throw make_error({"", 0, "target_crs"}, "tmerc needs 7 numbers a,inv_f,lat0,lon0,k0,FE,FN", name);
+      if (i < 6 && comma == std::string::npos)
+        throw make_error({"", 0, "target_crs"}, "tmerc needs 7 numbers a,inv_f,lat0,lon0,k0,FE,FN", name);
       pos = comma + 1;
     }
-    return TransverseMercatorCrs({.a_m = v[0], .f = v[1] == 0 ? 0.0 : 1 / v[1], .lat0_deg = v[2], .lon0_deg = v[3], .k0 = v[4],
-                                  .false_easting_m = v[5], .false_northing_m = v[6], .name = std::string(name)});
+    return TransverseMercatorCrs({.a_m = v[0],
+                                  .f = v[1] == 0 ? 0.0 : 1 / v[1],
+                                  .lat0_deg = v[2],
+                                  .lon0_deg = v[3],
+                                  .k0 = v[4],
+                                  .false_easting_m = v[5],
+                                  .false_northing_m = v[6],
+                                  .name = std::string(name)});
   }
   throw make_error({"", 0, "target_crs"}, "unknown CRS (epsg:NNNN or tmerc:...)", name);
 }

@@ -38,10 +38,14 @@ enum class GcpModel : std::uint8_t { automatic, similarity, affine, homography }
 
 [[nodiscard]] constexpr std::string_view to_string(GcpModel m) noexcept {
   switch (m) {
-    case GcpModel::automatic: return "auto";
-    case GcpModel::similarity: return "similarity";
-    case GcpModel::affine: return "affine";
-    case GcpModel::homography: return "homography";
+    case GcpModel::automatic:
+      return "auto";
+    case GcpModel::similarity:
+      return "similarity";
+    case GcpModel::affine:
+      return "affine";
+    case GcpModel::homography:
+      return "homography";
   }
   return "?";
 }
@@ -69,18 +73,19 @@ inline void validate(const GcpOptions& o) {
 
 /// A fit and everything it reports.
 struct GcpFit {
-  Status status = Status::ok;        ///< ok; too_few_matches (< 2 points, fewer than the model needs); degenerate
+  Status status = Status::ok;  ///< ok; too_few_matches (< 2 points, fewer than the model needs); degenerate
   GcpModel model = GcpModel::similarity;
   Homography local_from_ref = Homography::Identity();
-  std::vector<double> residuals_m;   ///< per point |fit(px) - world| (m)
-  double rms_m = 0;                  ///< RMS of the residuals (m)
-  std::vector<double> check_errors_m;  ///< leave-one-out: each point predicted by the others (m); empty when n = minimal
-  std::size_t redundancy = 0;        ///< 2 n - parameters
-  double sigma_m = 0;                ///< measurement sd the covariance uses (m, per axis)
+  std::vector<double> residuals_m;  ///< per point |fit(px) - world| (m)
+  double rms_m = 0;                 ///< RMS of the residuals (m)
+  std::vector<double>
+      check_errors_m;          ///< leave-one-out: each point predicted by the others (m); empty when n = minimal
+  std::size_t redundancy = 0;  ///< 2 n - parameters
+  double sigma_m = 0;          ///< measurement sd the covariance uses (m, per axis)
   /// similarity only: the fit mirrors the image (image y down, map north up: the usual case; with 2
   /// points always, with more the handedness of the lower residual)
   bool reflected = false;
-  traffic::PositionModel error;      ///< the fit's covariance as the tier's error model
+  traffic::PositionModel error;  ///< the fit's covariance as the tier's error model
 };
 
 namespace detail {
@@ -164,7 +169,8 @@ struct RawFit {
     }
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
     const Eigen::VectorXd hv = svd.matrixV().col(8);
-    if (!(std::abs(hv(8)) > 1e-12) || svd.singularValues()(std::min(7, static_cast<int>(svd.singularValues().size()) - 1)) < 1e-9) {
+    if (!(std::abs(hv(8)) > 1e-12) ||
+        svd.singularValues()(std::min(7, static_cast<int>(svd.singularValues().size()) - 1)) < 1e-9) {
       out.status = Status::degenerate;
       return out;
     }
@@ -196,7 +202,8 @@ struct RawFit {
   h /= h(2, 2);
   auto params_of = [&](const Homography& hh) {
     Eigen::VectorXd p(k);
-    if (m == GcpModel::similarity) p << hh(0, 0), hh(1, 0), hh(0, 2), hh(1, 2);
+    if (m == GcpModel::similarity)
+      p << hh(0, 0), hh(1, 0), hh(0, 2), hh(1, 2);
     else
       for (int j = 0; j < k; ++j) p(j) = hh(j / 3, j % 3);
     return p;
@@ -251,9 +258,9 @@ struct RawFit {
   GcpFit f;
   const std::size_t n = pts.size();
   f.model = o.model != GcpModel::automatic ? o.model
-            : n >= 4                        ? GcpModel::homography
-            : n == 3                        ? GcpModel::affine
-                                            : GcpModel::similarity;
+            : n >= 4                       ? GcpModel::homography
+            : n == 3                       ? GcpModel::affine
+                                           : GcpModel::similarity;
   const int k = detail::gcp_params(f.model);
   if (n < 2 || 2 * static_cast<int>(n) < k) {
     f.status = Status::too_few_matches;
@@ -343,11 +350,11 @@ struct RawFit {
 /// Fits a metres-per-pixel factor to known distances (least squares: s = sum d_i l_i / sum l_i^2
 /// for pixel lengths l_i), as the `scale` tier around the frame centre (image frame).
 struct DistanceFit {
-  Status status = Status::ok;        ///< ok; too_few_matches without a usable distance
+  Status status = Status::ok;  ///< ok; too_few_matches without a usable distance
   double m_per_px = 0;
-  std::vector<double> residuals_m;   ///< per distance d_i - s l_i (m)
+  std::vector<double> residuals_m;  ///< per distance d_i - s l_i (m)
   double rms_m = 0;
-  double rel_sigma = 0;              ///< relative sd of s
+  double rel_sigma = 0;  ///< relative sd of s
 };
 [[nodiscard]] inline DistanceFit fit_distances(std::span<const KnownDistance> ds, const GcpOptions& o = {}) {
   validate(o);

@@ -20,10 +20,10 @@ namespace geotrack::geo {
 
 /// One clip's reference frame as a master-frame candidate.
 struct MasterCandidate {
-  std::string clip;         ///< clip name
-  std::string location;     ///< location label (candidates are grouped by it)
-  Vec2 position_m;          ///< reference-frame drone position in a local CRS (easting, northing, m)
-  double coverage = 0;      ///< fraction of the reference frame covered by vehicle boxes, [0, 1]
+  std::string clip;      ///< clip name
+  std::string location;  ///< location label (candidates are grouped by it)
+  Vec2 position_m;       ///< reference-frame drone position in a local CRS (easting, northing, m)
+  double coverage = 0;   ///< fraction of the reference frame covered by vehicle boxes, [0, 1]
 };
 
 struct MasterFrameOptions {
@@ -33,8 +33,8 @@ struct MasterFrameOptions {
 /// The chosen master of one location, with its ranking.
 struct MasterChoice {
   std::string location;
-  std::size_t index = 0;        ///< into the candidates
-  double distance_m = 0;        ///< from the location's mean position
+  std::size_t index = 0;  ///< into the candidates
+  double distance_m = 0;  ///< from the location's mean position
   double coverage = 0;
   std::size_t competitors = 0;  ///< candidates considered (min(N, clips at the location))
 };

@@ -17,9 +17,9 @@ namespace geotrack::geo {
 /// lon = lng0 + dlng * x + skew_x * y, lat = lat0 + dlat * y + skew_y * x (x, y orthophoto px,
 /// raw pixel coordinates, no half-pixel shift; degrees).
 struct OrthoAffine {
-  double lng0 = 0, lat0 = 0;     ///< geographic position of pixel (0, 0) (deg)
-  double dlng = 0, dlat = 0;     ///< per-pixel steps along x and y (deg/px; dlat < 0 north-up)
-  double skew_x = 0, skew_y = 0; ///< rotation terms: d lon / d y and d lat / d x (deg/px)
+  double lng0 = 0, lat0 = 0;      ///< geographic position of pixel (0, 0) (deg)
+  double dlng = 0, dlat = 0;      ///< per-pixel steps along x and y (deg/px; dlat < 0 north-up)
+  double skew_x = 0, skew_y = 0;  ///< rotation terms: d lon / d y and d lat / d x (deg/px)
   /// (lat, lon) in degrees of orthophoto pixel p.
   [[nodiscard]] Vec2 lat_lon(const Vec2& p) const noexcept {
     return {lat0 + dlat * p.y() + skew_y * p.x(), lng0 + dlng * p.x() + skew_x * p.y()};
@@ -33,7 +33,8 @@ struct OrthoAffine {
 /// @throws Error for non-positive widths.
 [[nodiscard]] inline OrthoAffine affine_from_center(const OrthoAffine& large, const Vec2& center_px,
                                                     double original_cutout_px = 15000, double cutout_width_px = 15000) {
-  if (!(original_cutout_px > 0)) throw make_error({"", 0, "cutout_width_px"}, "must be > 0", value_text(original_cutout_px));
+  if (!(original_cutout_px > 0))
+    throw make_error({"", 0, "cutout_width_px"}, "must be > 0", value_text(original_cutout_px));
   if (!(cutout_width_px > 0)) throw make_error({"", 0, "orthophoto width"}, "must be > 0", value_text(cutout_width_px));
   const double c = original_cutout_px / 2;
   OrthoAffine a;
@@ -46,11 +47,11 @@ struct OrthoAffine {
 
 /// The GeoTIFF georeferencing tags (values as stored).
 struct GeoTiffTags {
-  std::vector<double> model_pixel_scale;    ///< tag 33550 (ScaleX, ScaleY, ScaleZ)
-  std::vector<double> model_tiepoint;       ///< tag 33922 (I, J, K, X, Y, Z) * n
-  std::vector<double> model_transformation; ///< tag 34264, 4x4 row-major
-  bool raster_is_point = false;             ///< GTRasterTypeGeoKey == RasterPixelIsPoint
-  std::uint32_t width = 0, height = 0;      ///< image size (px)
+  std::vector<double> model_pixel_scale;     ///< tag 33550 (ScaleX, ScaleY, ScaleZ)
+  std::vector<double> model_tiepoint;        ///< tag 33922 (I, J, K, X, Y, Z) * n
+  std::vector<double> model_transformation;  ///< tag 34264, 4x4 row-major
+  bool raster_is_point = false;              ///< GTRasterTypeGeoKey == RasterPixelIsPoint
+  std::uint32_t width = 0, height = 0;       ///< image size (px)
 };
 
 /// The affine from GeoTIFF tags. ModelTransformation (when present) gives

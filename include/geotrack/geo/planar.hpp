@@ -29,7 +29,9 @@ enum class LocalFrame : std::uint8_t {
   image,  ///< the reference image's axes in metres: x to the right, y up (so x, y turn like E, N); no WGS84
 };
 
-[[nodiscard]] constexpr std::string_view to_string(LocalFrame f) noexcept { return f == LocalFrame::crs ? "crs" : "image"; }
+[[nodiscard]] constexpr std::string_view to_string(LocalFrame f) noexcept {
+  return f == LocalFrame::crs ? "crs" : "image";
+}
 
 /// Reference px -> local metric plane through one homography; Ortho_X/Y are never known (NaN),
 /// latitude/longitude only in a CRS frame. Thread-safe for concurrent georeference() calls.
@@ -81,9 +83,12 @@ struct ScaleTier {
   PlanarGeoreferencer georeferencer;
   traffic::PositionModel error;
 };
-[[nodiscard]] inline ScaleTier scale_tier(double m_per_px, double frame_w_px, double frame_h_px, double rel_sigma = 0.02) {
-  if (!(m_per_px > 0) || !std::isfinite(m_per_px)) throw make_error({"", 0, "--scale"}, "metres per pixel must be > 0", value_text(m_per_px));
-  if (!(frame_w_px > 0 && frame_h_px > 0)) throw make_error({"", 0, "frame size"}, "must be > 0", value_text(frame_w_px));
+[[nodiscard]] inline ScaleTier scale_tier(double m_per_px, double frame_w_px, double frame_h_px,
+                                          double rel_sigma = 0.02) {
+  if (!(m_per_px > 0) || !std::isfinite(m_per_px))
+    throw make_error({"", 0, "--scale"}, "metres per pixel must be > 0", value_text(m_per_px));
+  if (!(frame_w_px > 0 && frame_h_px > 0))
+    throw make_error({"", 0, "frame size"}, "must be > 0", value_text(frame_w_px));
   if (!(rel_sigma >= 0)) throw make_error({"", 0, "--scale-sigma"}, "must be >= 0", value_text(rel_sigma));
   Homography h;
   h << m_per_px, 0, -m_per_px * frame_w_px / 2, 0, -m_per_px, m_per_px * frame_h_px / 2, 0, 0, 1;
@@ -101,7 +106,8 @@ struct FourPointHomography {
   Status status = Status::ok;
   Homography h = Homography::Identity();
 };
-[[nodiscard]] inline FourPointHomography homography_from_4(const std::array<Vec2, 4>& src, const std::array<Vec2, 4>& dst) {
+[[nodiscard]] inline FourPointHomography homography_from_4(const std::array<Vec2, 4>& src,
+                                                           const std::array<Vec2, 4>& dst) {
   Eigen::Matrix<double, 8, 8> a;
   Eigen::Matrix<double, 8, 1> b;
   for (int i = 0; i < 4; ++i) {
@@ -132,7 +138,8 @@ struct FourPointHomography {
                                                               double sigma_ortho_px = 1.04, double sigma_abs_m = 0.0) {
   traffic::PositionModel m;
   m.h = chain.ortho_from_ref();
-  const std::array<Vec2, 4> corners = {Vec2(0, 0), Vec2(frame_w_px - 1, 0), Vec2(frame_w_px - 1, frame_h_px - 1), Vec2(0, frame_h_px - 1)};
+  const std::array<Vec2, 4> corners = {Vec2(0, 0), Vec2(frame_w_px - 1, 0), Vec2(frame_w_px - 1, frame_h_px - 1),
+                                       Vec2(0, frame_h_px - 1)};
   std::array<Vec2, 4> oc;
   for (std::size_t i = 0; i < 4; ++i) oc[i] = chain.to_ortho(corners[i]);
   // d local / d ortho at the centre's orthophoto point

@@ -28,14 +28,14 @@ namespace geotrack::geo {
 /// The camera of the reference frame. Angles in degrees.
 struct CameraPose {
   std::optional<double> lat_deg, lon_deg;  ///< camera (drone) position, WGS84; nullopt = unknown
-  double height_m = 0;          ///< camera height above the (flat) ground (m), > 0
-  double focal_px = 0;          ///< pinhole focal length (px), > 0
-  double cx_px = 0, cy_px = 0;  ///< principal point (px): the frame centre (W/2, H/2), no half-pixel shift
+  double height_m = 0;                     ///< camera height above the (flat) ground (m), > 0
+  double focal_px = 0;                     ///< pinhole focal length (px), > 0
+  double cx_px = 0, cy_px = 0;             ///< principal point (px): the frame centre (W/2, H/2), no half-pixel shift
   /// Bearing of the image's up direction (-y), clockwise from true north (DJI gimbal yaw);
   /// nullopt = unknown (the local frame is then the image's).
   std::optional<double> yaw_deg;
-  double pitch_deg = -90;       ///< gimbal pitch: -90 looks straight down; -80 tilts the view 10 deg toward image up
-  double roll_deg = 0;          ///< tilt of the optical axis toward image right (deg), 0 for a levelled gimbal
+  double pitch_deg = -90;  ///< gimbal pitch: -90 looks straight down; -80 tilts the view 10 deg toward image up
+  double roll_deg = 0;     ///< tilt of the optical axis toward image right (deg), 0 for a levelled gimbal
 };
 
 /// Tolerances (1 sd) of the telemetry's inputs, for the error model. Defaults: DJI consumer drones.
@@ -58,9 +58,12 @@ struct TelemetryTolerances {
 
 inline void validate(const CameraPose& p) {
   if (!(p.height_m > 0) || !std::isfinite(p.height_m))
-    throw make_error({"", 0, "altitude"}, "the camera height above the ground must be > 0 m (rel_alt - ground height)", value_text(p.height_m));
-  if (!(p.focal_px > 0) || !std::isfinite(p.focal_px)) throw make_error({"", 0, "focal"}, "the focal length must be > 0 px", value_text(p.focal_px));
-  if (!(p.pitch_deg >= -180 && p.pitch_deg <= 0)) throw make_error({"", 0, "gimbal pitch"}, "must be in [-180, 0] deg", value_text(p.pitch_deg));
+    throw make_error({"", 0, "altitude"}, "the camera height above the ground must be > 0 m (rel_alt - ground height)",
+                     value_text(p.height_m));
+  if (!(p.focal_px > 0) || !std::isfinite(p.focal_px))
+    throw make_error({"", 0, "focal"}, "the focal length must be > 0 px", value_text(p.focal_px));
+  if (!(p.pitch_deg >= -180 && p.pitch_deg <= 0))
+    throw make_error({"", 0, "gimbal pitch"}, "must be in [-180, 0] deg", value_text(p.pitch_deg));
 }
 
 /// Camera-to-world rotation (columns: camera x right, y down, z optical axis in east-north-up) of
@@ -110,12 +113,12 @@ inline void validate(const CameraPose& p) {
 
 /// The telemetry tier: georeferencer, error model and what it could use.
 struct TelemetryTier {
-  Status status = Status::ok;      ///< ok; degenerate when the frame centre does not see the ground
+  Status status = Status::ok;  ///< ok; degenerate when the frame centre does not see the ground
   PlanarGeoreferencer georeferencer{Homography::Identity(), std::nullopt};
   traffic::PositionModel error;
   LocalFrame frame = LocalFrame::image;
-  std::string note;                ///< why latitude/longitude are empty, when they are
-  double gsd_m_per_px = 0;         ///< ground sampling distance at the frame centre (m/px)
+  std::string note;         ///< why latitude/longitude are empty, when they are
+  double gsd_m_per_px = 0;  ///< ground sampling distance at the frame centre (m/px)
 };
 
 /// Builds the tier. With a yaw and a position: the local CRS frame (E, N = CRS of the camera
@@ -208,8 +211,8 @@ struct TelemetryInputs {
   Status status = Status::ok;  ///< ok; not_available without a record for the frame or without a height
   CameraPose pose;
   CameraModel camera;
-  double focal_mm = 0;         ///< real focal length used (mm)
-  int position_decimals = 0;   ///< decimals of the logged latitude (for its quantisation), 0 = many
+  double focal_mm = 0;             ///< real focal length used (mm)
+  int position_decimals = 0;       ///< decimals of the logged latitude (for its quantisation), 0 = many
   std::vector<std::string> notes;  ///< what was taken from where, what is missing
 };
 
@@ -236,9 +239,12 @@ struct TelemetryInputs {
       break;
     }
   if (!rec && !log.empty()) in.notes.push_back("the flight log has no record for frame " + std::to_string(frame));
-  const std::string cam_name = !o.camera.empty() ? o.camera : rec && !rec->camera.empty() ? rec->camera : std::string("mavic3");
+  const std::string cam_name = !o.camera.empty()             ? o.camera
+                               : rec && !rec->camera.empty() ? rec->camera
+                                                             : std::string("mavic3");
   in.camera = camera_by_name(cam_name);
-  in.notes.push_back("camera: " + in.camera.name + (o.camera.empty() && !(rec && !rec->camera.empty()) ? " (default)" : ""));
+  in.notes.push_back("camera: " + in.camera.name +
+                     (o.camera.empty() && !(rec && !rec->camera.empty()) ? " (default)" : ""));
   if (rec && rec->sensor_w_mm) in.camera.sensor_w_mm = *rec->sensor_w_mm;
   if (rec && rec->sensor_h_mm) in.camera.sensor_h_mm = *rec->sensor_h_mm;
   if (o.sensor_w_mm) in.camera.sensor_w_mm = *o.sensor_w_mm;
@@ -256,7 +262,8 @@ struct TelemetryInputs {
   } else {
     in.focal_mm = in.camera.default_focal_mm(), in.notes.push_back("focal: camera table default");
   }
-  if (!(in.focal_mm > 0)) throw make_error({"", 0, "focal"}, "the focal length must be > 0 mm", value_text(in.focal_mm));
+  if (!(in.focal_mm > 0))
+    throw make_error({"", 0, "focal"}, "the focal length must be > 0 mm", value_text(in.focal_mm));
   in.pose.focal_px = in.camera.focal_px(in.focal_mm, frame_w_px);
   in.pose.cx_px = frame_w_px / 2, in.pose.cy_px = frame_h_px / 2;
   // height
@@ -278,7 +285,9 @@ struct TelemetryInputs {
   in.pose.pitch_deg = o.pitch_deg.value_or(rec && rec->gb_pitch ? *rec->gb_pitch : -90.0);
   in.pose.roll_deg = o.roll_deg.value_or(rec && rec->gb_roll ? *rec->gb_roll : 0.0);
   in.notes.push_back(in.pose.yaw_deg ? (o.yaw_deg ? "yaw: given" : "yaw: flight log gb_yaw") : "yaw: unknown");
-  in.notes.push_back(o.pitch_deg ? "pitch: given" : rec && rec->gb_pitch ? "pitch: flight log gb_pitch" : "pitch: -90 (nadir, default)");
+  in.notes.push_back(o.pitch_deg            ? "pitch: given"
+                     : rec && rec->gb_pitch ? "pitch: flight log gb_pitch"
+                                            : "pitch: -90 (nadir, default)");
   return in;
 }
 

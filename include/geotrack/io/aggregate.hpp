@@ -40,8 +40,10 @@ struct AggregateResult {
     std::string_view line;
     if (!r.next(line)) throw make_error({in.csv.string()}, "empty CSV (no header)");
     const auto h = split(line, ',');
-    if (header0.empty()) header0 = std::string(line);
-    else if (line != header0) throw make_error(r.where(), "header differs from the first input's", line);
+    if (header0.empty())
+      header0 = std::string(line);
+    else if (line != header0)
+      throw make_error(r.where(), "header differs from the first input's", line);
     std::ptrdiff_t c_id = -1, c_ts = -1, c_fr = -1;
     for (std::size_t i = 0; i < h.size(); ++i) {
       if (h[i] == "Vehicle_ID") c_id = static_cast<std::ptrdiff_t>(i);
@@ -49,11 +51,13 @@ struct AggregateResult {
       if (h[i] == "Frame_Number") c_fr = static_cast<std::ptrdiff_t>(i);
     }
     if (c_id != 0) throw make_error(r.where("Vehicle_ID"), "the first column must be Vehicle_ID", line);
-    if (c_ts < 0) throw make_error(r.where("Timestamp"), "no Timestamp column (write the CSVs with a flight log)", line);
+    if (c_ts < 0)
+      throw make_error(r.where("Timestamp"), "no Timestamp column (write the CSVs with a flight log)", line);
     if (out.csv.empty()) {
       out.csv = "Vehicle_ID,Local_Time,Drone_ID";
       for (std::size_t i = 1; i < h.size(); ++i)
-        if (static_cast<std::ptrdiff_t>(i) != c_ts && static_cast<std::ptrdiff_t>(i) != c_fr) out.csv += ',' + std::string(h[i]);
+        if (static_cast<std::ptrdiff_t>(i) != c_ts && static_cast<std::ptrdiff_t>(i) != c_fr)
+          out.csv += ',' + std::string(h[i]);
       out.csv += '\n';
     }
     out.id_offsets.push_back(offset);
@@ -61,7 +65,8 @@ struct AggregateResult {
     while (r.next(line)) {
       if (trim(line).empty()) continue;
       const auto f = split(line, ',');
-      if (f.size() != h.size()) throw make_error(r.where(), "expected " + value_text(h.size()) + " fields, found " + value_text(f.size()));
+      if (f.size() != h.size())
+        throw make_error(r.where(), "expected " + value_text(h.size()) + " fields, found " + value_text(f.size()));
       std::int64_t id = 0;
       if (__builtin_add_overflow(parse_int(f[0], r.where("Vehicle_ID")), offset, &id))
         throw make_error(r.where("Vehicle_ID"), "vehicle id out of range once offset by " + value_text(offset), f[0]);
@@ -71,7 +76,8 @@ struct AggregateResult {
         throw make_error(r.where("Timestamp"), "expected YYYY-MM-DD hh:mm:ss.sss", ts);
       out.csv += std::to_string(id) + ',' + std::string(ts.substr(11)) + ',' + std::to_string(in.drone_id);
       for (std::size_t i = 1; i < f.size(); ++i)
-        if (static_cast<std::ptrdiff_t>(i) != c_ts && static_cast<std::ptrdiff_t>(i) != c_fr) out.csv += ',' + std::string(f[i]);
+        if (static_cast<std::ptrdiff_t>(i) != c_ts && static_cast<std::ptrdiff_t>(i) != c_fr)
+          out.csv += ',' + std::string(f[i]);
       out.csv += '\n';
       ++out.rows;
     }

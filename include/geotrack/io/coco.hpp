@@ -40,8 +40,8 @@ namespace detail {
   }
 }
 
-[[nodiscard]] inline const nlohmann::json& member(const nlohmann::json& obj, const char* key,
-                                                  const std::string& file, const std::string& where) {
+[[nodiscard]] inline const nlohmann::json& member(const nlohmann::json& obj, const char* key, const std::string& file,
+                                                  const std::string& where) {
   if (!obj.is_object() || !obj.contains(key)) throw make_error({file, 0, where + "." + key}, "missing key");
   return obj[key];
 }
@@ -67,7 +67,8 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
   const auto image_id = integer(member(a, "image_id", file, where), file, where + ".image_id");
   const auto cat = integer(member(a, "category_id", file, where), file, where + ".category_id");
   const auto& bb = member(a, "bbox", file, where);
-  if (!bb.is_array() || bb.size() != 4) throw make_error({file, 0, where + ".bbox"}, "expected [x, y, w, h]", bb.dump());
+  if (!bb.is_array() || bb.size() != 4)
+    throw make_error({file, 0, where + ".bbox"}, "expected [x, y, w, h]", bb.dump());
   const BoxTlwh t{number(bb[0], file, where + ".bbox[0]"), number(bb[1], file, where + ".bbox[1]"),
                   number(bb[2], file, where + ".bbox[2]"), number(bb[3], file, where + ".bbox[3]")};
   const double score = a.contains("score") ? number(a["score"], file, where + ".score") : 1.0;
@@ -75,7 +76,8 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
   if (img == image_names.end())
     throw make_error({file, 0, where + ".image_id"}, "image id not in the data set's images", value_text(image_id));
   ClassId cls = static_cast<ClassId>(cat);
-  if (const auto c = category_class.find(cat); c != category_class.end()) cls = c->second;
+  if (const auto c = category_class.find(cat); c != category_class.end())
+    cls = c->second;
   else if (opt.zero_based_categories)
     throw make_error({file, 0, where + ".category_id"}, "category not in the data set's categories", value_text(cat));
   auto& im = set.images[img->second];
@@ -91,7 +93,8 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
 [[nodiscard]] inline CocoDataset read_coco_dataset(const std::filesystem::path& path, const CocoOptions& opt = {}) {
   const std::string file = path.string();
   const auto j = detail::parse_json_file(path);
-  if (!j.is_object()) throw make_error({file}, "a COCO data set must be a JSON object (a results array needs the data set)");
+  if (!j.is_object())
+    throw make_error({file}, "a COCO data set must be a JSON object (a results array needs the data set)");
   CocoDataset out;
   if (j.contains("categories")) {
     std::map<std::int64_t, std::string> cats;
@@ -100,7 +103,8 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
     for (std::size_t i = 0; i < cs.size(); ++i) {
       const std::string w = "categories[" + std::to_string(i) + "]";
       const auto id = detail::integer(detail::member(cs[i], "id", file, w), file, w + ".id");
-      cats[id] = cs[i].contains("name") && cs[i]["name"].is_string() ? cs[i]["name"].get<std::string>() : std::to_string(id);
+      cats[id] =
+          cs[i].contains("name") && cs[i]["name"].is_string() ? cs[i]["name"].get<std::string>() : std::to_string(id);
     }
     ClassId k = 0;
     for (const auto& [id, name] : cats) {
@@ -127,8 +131,8 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
     const auto& as = j["annotations"];
     if (!as.is_array()) throw make_error({file, 0, "annotations"}, "expected an array");
     for (std::size_t i = 0; i < as.size(); ++i)
-      detail::add_annotation(as[i], file, "annotations[" + std::to_string(i) + "]", out.image_names,
-                             out.category_class, opt, out.set);
+      detail::add_annotation(as[i], file, "annotations[" + std::to_string(i) + "]", out.image_names, out.category_class,
+                             opt, out.set);
   }
   return out;
 }
@@ -150,8 +154,8 @@ inline void add_annotation(const nlohmann::json& a, const std::string& file, con
     im.width = g.width, im.height = g.height;
   }
   for (std::size_t i = 0; i < j.size(); ++i)
-    detail::add_annotation(j[i], file, "[" + std::to_string(i) + "]", dataset.image_names, dataset.category_class,
-                           opt, set);
+    detail::add_annotation(j[i], file, "[" + std::to_string(i) + "]", dataset.image_names, dataset.category_class, opt,
+                           set);
   return set;
 }
 

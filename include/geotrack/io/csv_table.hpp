@@ -28,7 +28,8 @@ class CsvTable {
       if (trim(line).empty()) continue;
       auto f = split(line, ',');
       if (f.size() != header_.size())
-        throw make_error(r.where(), "expected " + value_text(header_.size()) + " fields, found " + value_text(f.size()));
+        throw make_error(r.where(),
+                         "expected " + value_text(header_.size()) + " fields, found " + value_text(f.size()));
       std::vector<std::string> row;
       row.reserve(f.size());
       for (auto x : f) row.emplace_back(x);
@@ -65,7 +66,8 @@ class CsvTable {
   [[nodiscard]] std::vector<std::int64_t> integers(std::string_view name) const {
     const std::size_t c = require(name);
     std::vector<std::int64_t> out(rows_.size());
-    for (std::size_t i = 0; i < rows_.size(); ++i) out[i] = parse_int(rows_[i][c], {file_, lines_[i], std::string(name)});
+    for (std::size_t i = 0; i < rows_.size(); ++i)
+      out[i] = parse_int(rows_[i][c], {file_, lines_[i], std::string(name)});
     return out;
   }
   /// 1-based file line of a data row.

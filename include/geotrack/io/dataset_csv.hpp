@@ -3,8 +3,8 @@
 /// Frame_Number, Ortho_X, Ortho_Y, Local_X, Local_Y, Latitude, Longitude, Vehicle_Length,
 /// Vehicle_Width, Vehicle_Class, Vehicle_Speed, Vehicle_Acceleration, [Road_Section, Lane_Number],
 /// Visibility, [Is_Interpolated], [Position_Sigma, Speed_Sigma, Length_Sigma, Width_Sigma]` (the
-/// uncertainty columns of `georeference --uncertainty`, docs/uncertainty.md); values rounded like `np.round` (half to even) to 1, 2, 7, 2, 1, 2
-/// decimals and printed like Python's `repr(float)`; NaN is an empty field.
+/// uncertainty columns of `georeference --uncertainty`, docs/uncertainty.md); values rounded like `np.round` (half to
+/// even) to 1, 2, 7, 2, 1, 2 decimals and printed like Python's `repr(float)`; NaN is an empty field.
 #pragma once
 
 #include <charconv>
@@ -26,13 +26,15 @@ struct DatasetDecimals {
   int position_sigma = 3, speed_sigma = 2, dimension_sigma = 3;  ///< the uncertainty columns (m, km/h, m)
 };
 
-/// Writes `python_repr(np.round(x, d))` at `out` (at most 32 chars) and returns the end; nothing for NaN. Fast path: the digits of
-/// rint(x * 10^d) with the point inserted and trailing zeros dropped, which is the shortest
-/// round-trip string whenever |rint(x 10^d)| < 2^52 and the value is >= 1e-4 (Python's switch to
-/// exponent notation); otherwise python_repr. (tests/io/traffic_formats_test.cpp, "Rounded CSV floats print like Python repr of np.round", checks them equal.)
+/// Writes `python_repr(np.round(x, d))` at `out` (at most 32 chars) and returns the end; nothing for NaN. Fast path:
+/// the digits of rint(x * 10^d) with the point inserted and trailing zeros dropped, which is the shortest round-trip
+/// string whenever |rint(x 10^d)| < 2^52 and the value is >= 1e-4 (Python's switch to exponent notation); otherwise
+/// python_repr. (tests/io/traffic_formats_test.cpp, "Rounded CSV floats print like Python repr of np.round", checks
+/// them equal.)
 inline char* write_rounded(char* out, double x, int d) {
   if (std::isnan(x)) return out;
-  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
   const double p = d >= 0 && d <= 15 ? kPow10[d] : std::pow(10.0, d);
   const double m = std::nearbyint(x * p);
   const double v = m / p;
@@ -143,7 +145,8 @@ inline void append_rounded(std::string& s, double x, int d) {
 }
 
 /// Writes the CSV atomically.
-inline void write_dataset(const std::filesystem::path& path, const traffic::DatasetTable& t, const DatasetDecimals& dec = {}) {
+inline void write_dataset(const std::filesystem::path& path, const traffic::DatasetTable& t,
+                          const DatasetDecimals& dec = {}) {
   write_file_atomic(path, format_dataset(t, dec));
 }
 
@@ -163,10 +166,11 @@ inline void write_dataset(const std::filesystem::path& path, const traffic::Data
     return -1;
   };
   const auto c_id = col("Vehicle_ID", true), c_ts = col("Timestamp", false), c_fr = col("Frame_Number", false);
-  const std::ptrdiff_t c_num[10] = {col("Ortho_X", true),   col("Ortho_Y", true),        col("Local_X", true),
-                                    col("Local_Y", true),   col("Latitude", true),       col("Longitude", true),
-                                    col("Vehicle_Length", true), col("Vehicle_Width", true), col("Vehicle_Speed", true),
-                                    col("Vehicle_Acceleration", true)};
+  const std::ptrdiff_t c_num[10] = {col("Ortho_X", true),        col("Ortho_Y", true),
+                                    col("Local_X", true),        col("Local_Y", true),
+                                    col("Latitude", true),       col("Longitude", true),
+                                    col("Vehicle_Length", true), col("Vehicle_Width", true),
+                                    col("Vehicle_Speed", true),  col("Vehicle_Acceleration", true)};
   const auto c_cls = col("Vehicle_Class", true), c_sec = col("Road_Section", false), c_lane = col("Lane_Number", false);
   const auto c_vis = col("Visibility", true), c_int = col("Is_Interpolated", false);
   const std::ptrdiff_t c_sig[4] = {col("Position_Sigma", false), col("Speed_Sigma", false), col("Length_Sigma", false),
@@ -175,31 +179,36 @@ inline void write_dataset(const std::filesystem::path& path, const traffic::Data
   t.has_timestamp = c_ts >= 0, t.has_road = c_sec >= 0 && c_lane >= 0, t.has_interpolated = c_int >= 0;
   t.has_uncertainty = c_sig[0] >= 0 && c_sig[1] >= 0 && c_sig[2] >= 0 && c_sig[3] >= 0;
   std::vector<double>* sig[4] = {&t.position_sigma_m, &t.speed_sigma_kmh, &t.length_sigma_m, &t.width_sigma_m};
-  std::vector<double>* num[10] = {&t.ortho_x, &t.ortho_y, &t.local_x, &t.local_y, &t.latitude, &t.longitude,
-                                  &t.length_m, &t.width_m, &t.speed_kmh, &t.accel_mps2};
+  std::vector<double>* num[10] = {&t.ortho_x,   &t.ortho_y,  &t.local_x, &t.local_y,   &t.latitude,
+                                  &t.longitude, &t.length_m, &t.width_m, &t.speed_kmh, &t.accel_mps2};
   auto at = [](const std::vector<std::string_view>& f, std::ptrdiff_t c) { return f[static_cast<std::size_t>(c)]; };
   while (r.next(line)) {
     if (trim(line).empty()) continue;
     const auto f = split(line, ',');
     if (f.size() != header.size())
-      throw make_error(r.where(), "expected " + value_text(header.size()) + " fields like the header, found " + value_text(f.size()));
+      throw make_error(r.where(), "expected " + value_text(header.size()) + " fields like the header, found " +
+                                      value_text(f.size()));
     t.vehicle_id.push_back(parse_int(at(f, c_id), r.where("Vehicle_ID")));
     t.timestamp.emplace_back(c_ts >= 0 ? at(f, c_ts) : std::string_view{});
     t.frame.push_back(c_fr >= 0 ? parse_int(at(f, c_fr), r.where("Frame_Number")) : 0);
     for (int j = 0; j < 10; ++j) {
       const auto v = at(f, c_num[j]);
-      num[j]->push_back(v.empty() ? std::numeric_limits<double>::quiet_NaN() : parse_double(v, r.where(std::string(header[static_cast<std::size_t>(c_num[j])]))));
+      num[j]->push_back(v.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                  : parse_double(v, r.where(std::string(header[static_cast<std::size_t>(c_num[j])]))));
     }
     t.vehicle_class.push_back(static_cast<ClassId>(parse_int(at(f, c_cls), r.where("Vehicle_Class"))));
     t.road_section.emplace_back(t.has_road ? at(f, c_sec) : std::string_view{});
-    t.lane.push_back(t.has_road && !at(f, c_lane).empty() ? parse_int(at(f, c_lane), r.where("Lane_Number")) : traffic::kNoLane);
+    t.lane.push_back(t.has_road && !at(f, c_lane).empty() ? parse_int(at(f, c_lane), r.where("Lane_Number"))
+                                                          : traffic::kNoLane);
     t.visibility.push_back(static_cast<std::uint8_t>(parse_int(at(f, c_vis), r.where("Visibility")) != 0));
-    t.interpolated.push_back(c_int >= 0 ? static_cast<std::uint8_t>(parse_int(at(f, c_int), r.where("Is_Interpolated")) != 0) : 0);
+    t.interpolated.push_back(
+        c_int >= 0 ? static_cast<std::uint8_t>(parse_int(at(f, c_int), r.where("Is_Interpolated")) != 0) : 0);
     if (t.has_uncertainty)
       for (int j = 0; j < 4; ++j) {
         const auto v = at(f, c_sig[j]);
-        sig[j]->push_back(v.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                    : parse_double(v, r.where(std::string(header[static_cast<std::size_t>(c_sig[j])]))));
+        sig[j]->push_back(v.empty()
+                              ? std::numeric_limits<double>::quiet_NaN()
+                              : parse_double(v, r.where(std::string(header[static_cast<std::size_t>(c_sig[j])]))));
       }
   }
   return t;

@@ -21,10 +21,10 @@ namespace geotrack::io {
 
 /// The boxes of one image.
 struct LabeledImage {
-  std::string name;     ///< image key: the file stem ("00003" for 00003.jpg / 00003.txt / 00003.xml)
-  double width = 0;     ///< image width (px), 0 when unknown
-  double height = 0;    ///< image height (px), 0 when unknown
-  Detections boxes;     ///< pixels; score 1 for ground truth without a score
+  std::string name;   ///< image key: the file stem ("00003" for 00003.jpg / 00003.txt / 00003.xml)
+  double width = 0;   ///< image width (px), 0 when unknown
+  double height = 0;  ///< image height (px), 0 when unknown
+  Detections boxes;   ///< pixels; score 1 for ground truth without a score
 };
 
 /// Images keyed by name (sorted, so that evaluation order does not depend on the directory order).
@@ -51,8 +51,8 @@ struct ImageSize {
 /// Reads every `*.txt` in `dir` (not recursive; `classes.txt` is skipped) as YOLO labels
 /// `class xc yc w h [conf]`; `size_of(label_path)` gives each image's size in pixels.
 /// @throws Error when the folder is missing, a file is malformed, or a size is not positive.
-[[nodiscard]] inline DetectionSet read_yolo_folder(const std::filesystem::path& dir,
-                                                   const std::function<ImageSize(const std::filesystem::path&)>& size_of) {
+[[nodiscard]] inline DetectionSet read_yolo_folder(
+    const std::filesystem::path& dir, const std::function<ImageSize(const std::filesystem::path&)>& size_of) {
   if (!std::filesystem::is_directory(dir)) throw make_error({dir.string()}, "not a folder of YOLO label files");
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir))

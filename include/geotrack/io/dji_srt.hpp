@@ -41,16 +41,36 @@ namespace detail {
 inline std::string canonical_srt_key(std::string key) {
   for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   static const std::pair<const char*, const char*> aliases[] = {
-      {"iso", "iso"},           {"shutter", "shutter"},     {"ss", "shutter"},
-      {"fnum", "fnum"},         {"f_num", "fnum"},          {"fnumber", "fnum"},
-      {"ev", "ev"},             {"ct", "ct"},               {"color_temp", "ct"},
-      {"color_md", "color_md"}, {"colormd", "color_md"},    {"focal_len", "focal_len"},
-      {"focal_length", "focal_len"}, {"latitude", "latitude"}, {"lat", "latitude"},
-      {"longitude", "longitude"}, {"longtitude", "longitude"}, {"lon", "longitude"},
-      {"lng", "longitude"},     {"rel_alt", "rel_alt"},     {"relative_alt", "rel_alt"},
-      {"abs_alt", "abs_alt"},   {"altitude", "abs_alt"},    {"absolute_alt", "abs_alt"},
-      {"gb_yaw", "gb_yaw"},     {"gimbal_yaw", "gb_yaw"},   {"gb_pitch", "gb_pitch"},
-      {"gimbal_pitch", "gb_pitch"}, {"gb_roll", "gb_roll"}, {"gimbal_roll", "gb_roll"},
+      {"iso", "iso"},
+      {"shutter", "shutter"},
+      {"ss", "shutter"},
+      {"fnum", "fnum"},
+      {"f_num", "fnum"},
+      {"fnumber", "fnum"},
+      {"ev", "ev"},
+      {"ct", "ct"},
+      {"color_temp", "ct"},
+      {"color_md", "color_md"},
+      {"colormd", "color_md"},
+      {"focal_len", "focal_len"},
+      {"focal_length", "focal_len"},
+      {"latitude", "latitude"},
+      {"lat", "latitude"},
+      {"longitude", "longitude"},
+      {"longtitude", "longitude"},
+      {"lon", "longitude"},
+      {"lng", "longitude"},
+      {"rel_alt", "rel_alt"},
+      {"relative_alt", "rel_alt"},
+      {"abs_alt", "abs_alt"},
+      {"altitude", "abs_alt"},
+      {"absolute_alt", "abs_alt"},
+      {"gb_yaw", "gb_yaw"},
+      {"gimbal_yaw", "gb_yaw"},
+      {"gb_pitch", "gb_pitch"},
+      {"gimbal_pitch", "gb_pitch"},
+      {"gb_roll", "gb_roll"},
+      {"gimbal_roll", "gb_roll"},
   };
   for (const auto& [from, to] : aliases)
     if (key == from) return to;
@@ -62,9 +82,12 @@ inline std::string strip_tags(std::string_view s) {
   std::string out;
   bool in_tag = false;
   for (char c : s) {
-    if (c == '<') in_tag = true;
-    else if (c == '>') in_tag = false;
-    else if (!in_tag) out.push_back(c);
+    if (c == '<')
+      in_tag = true;
+    else if (c == '>')
+      in_tag = false;
+    else if (!in_tag)
+      out.push_back(c);
   }
   return out;
 }
@@ -108,18 +131,30 @@ inline void assign_field(FlightLogRecord& r, const std::string& key, std::string
   } catch (const Error&) {
     return;  // a non-numeric value of a known key (e.g. "N/A") is left empty
   }
-  if (key == "iso") r.iso = v;
-  else if (key == "fnum") r.fnum = v;
-  else if (key == "ev") r.ev = v;
-  else if (key == "ct") r.ct = v;
-  else if (key == "focal_len") r.focal_len = v;
-  else if (key == "latitude") r.latitude = v;
-  else if (key == "longitude") r.longitude = v;
-  else if (key == "rel_alt") r.rel_alt = v;
-  else if (key == "abs_alt") r.abs_alt = v;
-  else if (key == "gb_yaw") r.gb_yaw = v;
-  else if (key == "gb_pitch") r.gb_pitch = v;
-  else if (key == "gb_roll") r.gb_roll = v;
+  if (key == "iso")
+    r.iso = v;
+  else if (key == "fnum")
+    r.fnum = v;
+  else if (key == "ev")
+    r.ev = v;
+  else if (key == "ct")
+    r.ct = v;
+  else if (key == "focal_len")
+    r.focal_len = v;
+  else if (key == "latitude")
+    r.latitude = v;
+  else if (key == "longitude")
+    r.longitude = v;
+  else if (key == "rel_alt")
+    r.rel_alt = v;
+  else if (key == "abs_alt")
+    r.abs_alt = v;
+  else if (key == "gb_yaw")
+    r.gb_yaw = v;
+  else if (key == "gb_pitch")
+    r.gb_pitch = v;
+  else if (key == "gb_roll")
+    r.gb_roll = v;
 }
 
 /// `[k: v k2: v2] [k3: v3]` -> fields.
@@ -127,7 +162,8 @@ inline void parse_bracketed(FlightLogRecord& r, std::string_view line, const Sou
   std::size_t pos = 0;
   while ((pos = line.find('[', pos)) != std::string_view::npos) {
     const std::size_t end = line.find(']', pos);
-    if (end == std::string_view::npos) throw make_error(where, "unterminated '[' in a bracketed field", line.substr(pos));
+    if (end == std::string_view::npos)
+      throw make_error(where, "unterminated '[' in a bracketed field", line.substr(pos));
     std::string_view inside = line.substr(pos + 1, end - pos - 1);
     // Tokens: key ':' value, pairs separated by blanks or commas.
     std::size_t i = 0;
@@ -216,7 +252,8 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
     const auto arrow = line.find("-->");
     std::optional<double> t0;
     if (arrow != std::string_view::npos) t0 = detail::parse_srt_time(line.substr(0, arrow));
-    if (!t0) throw make_error(r.where("time"), "malformed time range (expected hh:mm:ss,mmm --> hh:mm:ss,mmm)", trim(line));
+    if (!t0)
+      throw make_error(r.where("time"), "malformed time range (expected hh:mm:ss,mmm --> hh:mm:ss,mmm)", trim(line));
     // 3. text lines up to a blank line
     FlightLogRecord rec;
     std::optional<std::int64_t> frame_cnt;
@@ -230,7 +267,8 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
         while (e < t.size() && t[e] == ' ') ++e;
         std::size_t stop = e;
         while (stop < t.size() && std::isdigit(static_cast<unsigned char>(t[stop]))) ++stop;
-        if (colon == std::string_view::npos || stop == e) throw make_error(r.where("FrameCnt"), "malformed frame counter", t);
+        if (colon == std::string_view::npos || stop == e)
+          throw make_error(r.where("FrameCnt"), "malformed frame counter", t);
         std::int64_t n = 0;
         const auto [p, ec] = std::from_chars(t.data() + e, t.data() + stop, n);
         if (ec != std::errc() || n < 1 || n > kMaxSrtFrame)
@@ -246,7 +284,8 @@ inline void parse_older_layout(FlightLogRecord& r, std::string_view line, const 
     }
     if (!frame_cnt) {
       const double f = std::round(*t0 * opt.fps);
-      if (!(f >= 0 && f < static_cast<double>(kMaxSrtFrame))) throw make_error(block, "block start time out of range", std::to_string(*t0));
+      if (!(f >= 0 && f < static_cast<double>(kMaxSrtFrame)))
+        throw make_error(block, "block start time out of range", std::to_string(*t0));
       rec.frame = static_cast<FrameIndex>(f);
     } else {
       rec.frame = *frame_cnt - 1;
@@ -281,22 +320,27 @@ inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& lo
   };
   for (const auto& r : log)
     if (r.frame < 0 || r.frame >= kMaxSrtFrame)
-      throw make_error({path.string(), 0, "frame"}, "frame out of the range an SRT time can hold", std::to_string(r.frame));
+      throw make_error({path.string(), 0, "frame"}, "frame out of the range an SRT time can hold",
+                       std::to_string(r.frame));
   AtomicWriter w(path);
   for (std::size_t i = 0; i < log.size(); ++i) {
     const auto& r = log[i];
     const double a = static_cast<double>(r.frame) / fps, b = static_cast<double>(r.frame + 1) / fps;
-    w.stream() << i + 1 << '\n' << srt_time(a) << " --> " << srt_time(b) << '\n'
+    w.stream() << i + 1 << '\n'
+               << srt_time(a) << " --> " << srt_time(b) << '\n'
                << "<font size=\"28\">FrameCnt: " << r.frame + 1 << ", DiffTime: " << std::llround(1000 / fps) << "ms\n"
                << (r.timestamp.empty() ? "" : r.timestamp + "\n")  // an empty line would end the block
                << "[iso: " << detail::format_log_number(r.iso, true) << "] [shutter: " << r.shutter
-               << "] [fnum: " << detail::format_log_number(r.fnum, false) << "] [ev: " << detail::format_log_number(r.ev, false)
-               << "] [color_md: " << r.color_md << "] [focal_len: " << num(r.focal_len, 2)
+               << "] [fnum: " << detail::format_log_number(r.fnum, false)
+               << "] [ev: " << detail::format_log_number(r.ev, false) << "] [color_md: " << r.color_md
+               << "] [focal_len: " << num(r.focal_len, 2)
                << "] [latitude: " << detail::format_log_number(r.latitude, false)
-               << "] [longitude: " << detail::format_log_number(r.longitude, false) << "] [rel_alt: " << num(r.rel_alt, 3)
-               << " abs_alt: " << num(r.abs_alt, 3) << "] [ct: " << detail::format_log_number(r.ct, true) << "]";
+               << "] [longitude: " << detail::format_log_number(r.longitude, false)
+               << "] [rel_alt: " << num(r.rel_alt, 3) << " abs_alt: " << num(r.abs_alt, 3)
+               << "] [ct: " << detail::format_log_number(r.ct, true) << "]";
     if (r.gb_yaw || r.gb_pitch || r.gb_roll)
-      w.stream() << " [gb_yaw: " << detail::format_log_number(r.gb_yaw, false) << " gb_pitch: " << detail::format_log_number(r.gb_pitch, false)
+      w.stream() << " [gb_yaw: " << detail::format_log_number(r.gb_yaw, false)
+                 << " gb_pitch: " << detail::format_log_number(r.gb_pitch, false)
                  << " gb_roll: " << detail::format_log_number(r.gb_roll, false) << "]";
     w.stream() << " </font>\n\n";
   }

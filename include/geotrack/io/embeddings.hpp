@@ -37,11 +37,13 @@ namespace geotrack::io {
     if (frame < 1) throw make_error(r.where("frame"), "frames are 1-based", f[0]);
     if (dim == 0) dim = f.size() - 2;
     if (f.size() - 2 != dim)
-      throw make_error(r.where("values"), "expected " + std::to_string(dim) + " values like the first row", std::to_string(f.size() - 2));
+      throw make_error(r.where("values"), "expected " + std::to_string(dim) + " values like the first row",
+                       std::to_string(f.size() - 2));
     tracking::Embeddings& e = out[frame - 1];
     e.dim = dim;
     if (index != static_cast<std::int64_t>(e.rows()))
-      throw make_error(r.where("index"), "expected detection index " + std::to_string(e.rows()) + " of this frame", f[1]);
+      throw make_error(r.where("index"), "expected detection index " + std::to_string(e.rows()) + " of this frame",
+                       f[1]);
     for (std::size_t k = 2; k < f.size(); ++k) {
       const double v = parse_double(f[k], r.where("v" + std::to_string(k - 1)));
       if (!std::isfinite(v)) throw make_error(r.where("v" + std::to_string(k - 1)), "not a finite number", f[k]);

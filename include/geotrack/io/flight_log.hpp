@@ -25,21 +25,22 @@ namespace geotrack::io {
 
 /// One frame of a drone flight log. Missing values are std::nullopt / empty strings.
 struct FlightLogRecord {
-  FrameIndex frame = 0;               ///< 0-based video frame
-  std::string timestamp;              ///< "YYYY-MM-DD hh:mm:ss.sss" (local time of the drone), "" = missing
-  std::optional<double> iso;          ///< sensor ISO
-  std::string shutter;                ///< exposure time as written, e.g. "1/100.0" (seconds)
-  std::optional<double> fnum;         ///< aperture f-number
-  std::optional<double> ev;           ///< exposure compensation (EV)
-  std::optional<double> ct;           ///< colour temperature (K)
-  std::string color_md;               ///< colour mode, e.g. "default"
-  std::optional<double> focal_len;    ///< focal length (mm, 35 mm equivalent as DJI writes it)
-  std::optional<double> latitude;     ///< WGS84 latitude (degrees)
-  std::optional<double> longitude;    ///< WGS84 longitude (degrees)
-  std::optional<double> rel_alt;      ///< altitude above the take-off point (m)
-  std::optional<double> abs_alt;      ///< absolute altitude (m)
+  FrameIndex frame = 0;             ///< 0-based video frame
+  std::string timestamp;            ///< "YYYY-MM-DD hh:mm:ss.sss" (local time of the drone), "" = missing
+  std::optional<double> iso;        ///< sensor ISO
+  std::string shutter;              ///< exposure time as written, e.g. "1/100.0" (seconds)
+  std::optional<double> fnum;       ///< aperture f-number
+  std::optional<double> ev;         ///< exposure compensation (EV)
+  std::optional<double> ct;         ///< colour temperature (K)
+  std::string color_md;             ///< colour mode, e.g. "default"
+  std::optional<double> focal_len;  ///< focal length (mm, 35 mm equivalent as DJI writes it)
+  std::optional<double> latitude;   ///< WGS84 latitude (degrees)
+  std::optional<double> longitude;  ///< WGS84 longitude (degrees)
+  std::optional<double> rel_alt;    ///< altitude above the take-off point (m)
+  std::optional<double> abs_alt;    ///< absolute altitude (m)
   // optional camera columns (DJI SRT `gb_yaw`, `gb_pitch`, `gb_roll`; a synthetic flight's camera)
-  std::optional<double> gb_yaw;       ///< gimbal (camera) yaw: bearing of the image's up direction, clockwise from north (deg)
+  std::optional<double>
+      gb_yaw;  ///< gimbal (camera) yaw: bearing of the image's up direction, clockwise from north (deg)
   std::optional<double> gb_pitch;     ///< gimbal pitch (deg): 0 level, -90 straight down
   std::optional<double> gb_roll;      ///< gimbal roll (deg)
   std::string camera;                 ///< camera model name (geo/camera.hpp table), "" = unknown
@@ -52,11 +53,11 @@ struct FlightLogRecord {
 using FlightLog = std::vector<FlightLogRecord>;
 
 inline constexpr std::array<const char*, 13> kFlightLogColumns = {
-    "frame", "timestamp", "iso", "shutter", "fnum", "ev", "ct", "color_md", "focal_len",
-    "latitude", "longitude", "rel_alt", "abs_alt"};
+    "frame",    "timestamp", "iso",      "shutter",   "fnum",    "ev",     "ct",
+    "color_md", "focal_len", "latitude", "longitude", "rel_alt", "abs_alt"};
 /// geotrack's optional camera columns, after the 13 of geo-trax.
-inline constexpr std::array<const char*, 6> kFlightLogCameraColumns = {"gb_yaw", "gb_pitch", "gb_roll", "camera", "sensor_w_mm",
-                                                                       "sensor_h_mm"};
+inline constexpr std::array<const char*, 6> kFlightLogCameraColumns = {"gb_yaw", "gb_pitch",    "gb_roll",
+                                                                       "camera", "sensor_w_mm", "sensor_h_mm"};
 
 namespace detail {
 /// Integral columns (iso, ct) print as integers, the others as Python floats; missing -> "".
@@ -76,17 +77,16 @@ inline std::optional<double> parse_optional(std::string_view f, const SourceLoca
 [[nodiscard]] inline std::string format_flight_log_row(const FlightLogRecord& r, bool camera_columns = false) {
   using detail::format_log_number;
   std::string s = std::to_string(r.frame);
-  for (const std::string& part :
-       {r.timestamp, format_log_number(r.iso, true), r.shutter, format_log_number(r.fnum, false),
-        format_log_number(r.ev, false), format_log_number(r.ct, true), r.color_md,
-        format_log_number(r.focal_len, false), format_log_number(r.latitude, false),
-        format_log_number(r.longitude, false), format_log_number(r.rel_alt, false),
-        format_log_number(r.abs_alt, false)})
+  for (const std::string& part : {r.timestamp, format_log_number(r.iso, true), r.shutter,
+                                  format_log_number(r.fnum, false), format_log_number(r.ev, false),
+                                  format_log_number(r.ct, true), r.color_md, format_log_number(r.focal_len, false),
+                                  format_log_number(r.latitude, false), format_log_number(r.longitude, false),
+                                  format_log_number(r.rel_alt, false), format_log_number(r.abs_alt, false)})
     s += "," + part;
   if (camera_columns)
-    for (const std::string& part : {format_log_number(r.gb_yaw, false), format_log_number(r.gb_pitch, false),
-                                    format_log_number(r.gb_roll, false), r.camera, format_log_number(r.sensor_w_mm, false),
-                                    format_log_number(r.sensor_h_mm, false)})
+    for (const std::string& part :
+         {format_log_number(r.gb_yaw, false), format_log_number(r.gb_pitch, false), format_log_number(r.gb_roll, false),
+          r.camera, format_log_number(r.sensor_w_mm, false), format_log_number(r.sensor_h_mm, false)})
       s += "," + part;
   return s;
 }
@@ -132,12 +132,15 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     if (trim(line).empty()) continue;
     const auto f = split(line, ',');
     if (f.size() != header.size())
-      throw make_error(r.where(), "expected " + value_text(header.size()) + " fields like the header, found " + value_text(f.size()));
+      throw make_error(r.where(), "expected " + value_text(header.size()) + " fields like the header, found " +
+                                      value_text(f.size()));
     auto at = [&](int c) -> std::string_view {
       const int i = col[static_cast<std::size_t>(c)];
       return i < 0 ? std::string_view{} : f[static_cast<std::size_t>(i)];
     };
-    auto num = [&](int c) { return detail::parse_optional(at(c), r.where(kFlightLogColumns[static_cast<std::size_t>(c)])); };
+    auto num = [&](int c) {
+      return detail::parse_optional(at(c), r.where(kFlightLogColumns[static_cast<std::size_t>(c)]));
+    };
     FlightLogRecord rec;
     rec.frame = parse_int(at(0), r.where("frame"));
     if (rec.frame < 0) throw make_error(r.where("frame"), "negative frame index", at(0));
@@ -152,7 +155,9 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
     auto cam_at = [&](std::size_t c) -> std::string_view {
       return cam[c] < 0 ? std::string_view{} : f[static_cast<std::size_t>(cam[c])];
     };
-    auto cam_num = [&](std::size_t c) { return detail::parse_optional(cam_at(c), r.where(kFlightLogCameraColumns[c])); };
+    auto cam_num = [&](std::size_t c) {
+      return detail::parse_optional(cam_at(c), r.where(kFlightLogCameraColumns[c]));
+    };
     rec.gb_yaw = cam_num(0), rec.gb_pitch = cam_num(1), rec.gb_roll = cam_num(2);
     rec.camera = std::string(cam_at(3));
     rec.sensor_w_mm = cam_num(4), rec.sensor_h_mm = cam_num(5);
@@ -184,7 +189,8 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
   if (static_cast<std::size_t>(n) < str.size()) {
     if (str[static_cast<std::size_t>(n)] != '.') return std::nullopt;
     std::string frac = str.substr(static_cast<std::size_t>(n) + 1);
-    if (frac.empty() || frac.size() > 9 || frac.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    if (frac.empty() || frac.size() > 9 || frac.find_first_not_of("0123456789") != std::string::npos)
+      return std::nullopt;
     while (frac.size() < 3) frac += '0';
     ms = std::stoi(frac.substr(0, 3));
   }

@@ -22,15 +22,15 @@ namespace geotrack::io {
 
 /// A range filter on a numeric flight-log field: lo <= value <= hi (open ends allowed).
 struct LogFieldFilter {
-  std::string field;                                           ///< e.g. "rel_alt"
-  double lo = -std::numeric_limits<double>::infinity();        ///< inclusive lower bound
-  double hi = std::numeric_limits<double>::infinity();         ///< inclusive upper bound
+  std::string field;                                     ///< e.g. "rel_alt"
+  double lo = -std::numeric_limits<double>::infinity();  ///< inclusive lower bound
+  double hi = std::numeric_limits<double>::infinity();   ///< inclusive upper bound
 };
 
 /// The numeric flight-log fields a filter can name.
 inline const std::vector<std::string>& filterable_log_fields() {
-  static const std::vector<std::string> f = {"rel_alt", "abs_alt", "latitude", "longitude", "iso",      "fnum",    "ev",
-                                             "ct",      "focal_len", "gb_yaw", "gb_pitch", "gb_roll"};
+  static const std::vector<std::string> f = {"rel_alt", "abs_alt", "latitude",  "longitude", "iso",      "fnum",
+                                             "ev",      "ct",      "focal_len", "gb_yaw",    "gb_pitch", "gb_roll"};
   return f;
 }
 
@@ -77,8 +77,8 @@ inline const std::vector<std::string>& filterable_log_fields() {
 
 /// What makes a frame of one video eligible.
 struct EligibilityOptions {
-  double skip_start_s = 0;  ///< seconds skipped at the clip's start, >= 0; default 0
-  double skip_end_s = 0;    ///< seconds skipped at the clip's end, >= 0; default 0
+  double skip_start_s = 0;              ///< seconds skipped at the clip's start, >= 0; default 0
+  double skip_end_s = 0;                ///< seconds skipped at the clip's end, >= 0; default 0
   std::vector<LogFieldFilter> filters;  ///< every filter must hold (a frame without a log row fails)
 };
 
@@ -86,11 +86,13 @@ struct EligibilityOptions {
 /// (indexed by `frame`; may be empty when there are no filters).
 /// @throws Error when filters are given without a log, or for negative skips.
 [[nodiscard]] inline std::vector<FrameIndex> eligible_frames(FrameIndex frame_count, double fps, const FlightLog& log,
-                                                             const EligibilityOptions& o, const std::string& video = {}) {
+                                                             const EligibilityOptions& o,
+                                                             const std::string& video = {}) {
   if (o.skip_start_s < 0 || o.skip_end_s < 0)
     throw make_error({video, 0, o.skip_start_s < 0 ? "--skip-start" : "--skip-end"}, "must be >= 0");
   if (!o.filters.empty() && log.empty())
-    throw make_error({video, 0, "--filter"}, "flight-log filters need a flight log (give --log, or put <stem>_flightlog.csv beside the video)");
+    throw make_error({video, 0, "--filter"},
+                     "flight-log filters need a flight log (give --log, or put <stem>_flightlog.csv beside the video)");
   const auto first = static_cast<FrameIndex>(std::ceil(o.skip_start_s * fps - 1e-9));
   const auto last = frame_count - 1 - static_cast<FrameIndex>(std::ceil(o.skip_end_s * fps - 1e-9));
   std::vector<const FlightLogRecord*> by_frame;
@@ -148,8 +150,8 @@ enum class SamplingMode { random, balanced };
 /// of them; `balanced` gives each video an equal share (the remainder to the first videos; a video
 /// with too few frames gives its shortfall to the others). Fewer when fewer are eligible. Sorted by
 /// video then frame.
-[[nodiscard]] inline std::vector<SampledFrame> sample_frames(const std::vector<std::vector<FrameIndex>>& eligible, std::size_t count,
-                                                             SamplingMode mode, std::uint64_t seed) {
+[[nodiscard]] inline std::vector<SampledFrame> sample_frames(const std::vector<std::vector<FrameIndex>>& eligible,
+                                                             std::size_t count, SamplingMode mode, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::vector<SampledFrame> out;
   if (mode == SamplingMode::random) {

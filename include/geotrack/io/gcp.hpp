@@ -59,7 +59,8 @@ struct GcpFile {
     const auto f = split(t, ',');
     if (first) {
       first = false;
-      const bool header = !f.empty() && !f[0].empty() && (std::isalpha(static_cast<unsigned char>(f[0][0])) || f[0][0] == '_');
+      const bool header =
+          !f.empty() && !f[0].empty() && (std::isalpha(static_cast<unsigned char>(f[0][0])) || f[0][0] == '_');
       if (header) {
         for (auto v : f) names.push_back(lower(v));
         auto find = [&](std::initializer_list<const char*> alts) {
@@ -70,12 +71,17 @@ struct GcpFile {
         };
         const int x = find({"x", "x_px", "px_x", "u"}), y = find({"y", "y_px", "px_y", "v"});
         const int lon = find({"lon", "lon_deg", "longitude", "lng"}), lat = find({"lat", "lat_deg", "latitude"});
-        const int e = find({"easting", "easting_m", "e", "e_m", "local_x"}), n = find({"northing", "northing_m", "n", "n_m", "local_y"});
-        const int x1 = find({"x1", "x1_px"}), y1 = find({"y1", "y1_px"}), x2 = find({"x2", "x2_px"}), y2 = find({"y2", "y2_px"});
+        const int e = find({"easting", "easting_m", "e", "e_m", "local_x"}),
+                  n = find({"northing", "northing_m", "n", "n_m", "local_y"});
+        const int x1 = find({"x1", "x1_px"}), y1 = find({"y1", "y1_px"}), x2 = find({"x2", "x2_px"}),
+                  y2 = find({"y2", "y2_px"});
         const int d = find({"distance", "distance_m", "d_m", "metres", "meters"});
-        if (x >= 0 && y >= 0 && lon >= 0 && lat >= 0) kind = Kind::lonlat, col = {x, y, lon, lat, -1};
-        else if (x >= 0 && y >= 0 && e >= 0 && n >= 0) kind = Kind::en, col = {x, y, e, n, -1};
-        else if (x1 >= 0 && y1 >= 0 && x2 >= 0 && y2 >= 0 && d >= 0) kind = Kind::distance, col = {x1, y1, x2, y2, d};
+        if (x >= 0 && y >= 0 && lon >= 0 && lat >= 0)
+          kind = Kind::lonlat, col = {x, y, lon, lat, -1};
+        else if (x >= 0 && y >= 0 && e >= 0 && n >= 0)
+          kind = Kind::en, col = {x, y, e, n, -1};
+        else if (x1 >= 0 && y1 >= 0 && x2 >= 0 && y2 >= 0 && d >= 0)
+          kind = Kind::distance, col = {x1, y1, x2, y2, d};
         else
           throw make_error(r.where("header"),
                            "expected the columns x_px,y_px,lon_deg,lat_deg or x_px,y_px,easting_m,northing_m or "
@@ -84,25 +90,31 @@ struct GcpFile {
         continue;
       }
       kind = f.size() == 5 ? Kind::distance : Kind::lonlat;
-      if (kind == Kind::distance) names = {"x1_px", "y1_px", "x2_px", "y2_px", "distance_m"};
-      else names = {"x_px", "y_px", "lon_deg", "lat_deg"};
+      if (kind == Kind::distance)
+        names = {"x1_px", "y1_px", "x2_px", "y2_px", "distance_m"};
+      else
+        names = {"x_px", "y_px", "lon_deg", "lat_deg"};
     }
     const std::size_t want = kind == Kind::distance ? 5 : 4;
     const std::size_t expected = std::max(want, names.size());
     if (f.size() != expected)
-      throw make_error(r.where(), "expected " + value_text(expected) + " fields like the header, found " + value_text(f.size()));
+      throw make_error(r.where(),
+                       "expected " + value_text(expected) + " fields like the header, found " + value_text(f.size()));
     auto num = [&](int c) {
       const auto i = static_cast<std::size_t>(c);
       return parse_double(f[i], r.where(i < names.size() ? names[i] : std::string("column ") + std::to_string(i + 1)));
     };
     if (kind == Kind::distance) {
       DistanceRow d{{num(col[0]), num(col[1])}, {num(col[2]), num(col[3])}, num(col[4]), r.where().line};
-      if (!(d.metres > 0)) throw make_error(r.where(names[static_cast<std::size_t>(col[4])]), "a distance must be > 0 m", f[static_cast<std::size_t>(col[4])]);
+      if (!(d.metres > 0))
+        throw make_error(r.where(names[static_cast<std::size_t>(col[4])]), "a distance must be > 0 m",
+                         f[static_cast<std::size_t>(col[4])]);
       out.distances.push_back(d);
     } else {
       GcpRow g{{num(col[0]), num(col[1])}, {num(col[2]), num(col[3])}, kind == Kind::lonlat, r.where().line};
       if (g.lonlat && !(std::abs(g.position.y()) <= 90))
-        throw make_error(r.where(names[static_cast<std::size_t>(col[3])]), "latitude must be in [-90, 90] deg", f[static_cast<std::size_t>(col[3])]);
+        throw make_error(r.where(names[static_cast<std::size_t>(col[3])]), "latitude must be in [-90, 90] deg",
+                         f[static_cast<std::size_t>(col[3])]);
       out.points.push_back(g);
     }
   }

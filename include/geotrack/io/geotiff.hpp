@@ -27,18 +27,26 @@ class TiffBytes {
     in_.clear();
     in_.seekg(static_cast<std::streamoff>(off));
     in_.read(static_cast<char*>(dst), static_cast<std::streamsize>(n));
-    if (!in_) throw make_error({path_}, "not a TIFF file or truncated (read past the end at offset " + value_text(off) + ")");
+    if (!in_)
+      throw make_error({path_}, "not a TIFF file or truncated (read past the end at offset " + value_text(off) + ")");
   }
   template <class T>
   T get(std::uint64_t off) {
     unsigned char b[sizeof(T)];
     bytes(off, b, sizeof(T));
     std::uint64_t v = 0;
-    for (std::size_t i = 0; i < sizeof(T); ++i) v |= static_cast<std::uint64_t>(b[big_ ? sizeof(T) - 1 - i : i]) << (8 * i);
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      v |= static_cast<std::uint64_t>(b[big_ ? sizeof(T) - 1 - i : i]) << (8 * i);
     T out;
-    if constexpr (sizeof(T) == 8) std::memcpy(&out, &v, 8);
-    else if constexpr (sizeof(T) == 4) { const auto u = static_cast<std::uint32_t>(v); std::memcpy(&out, &u, 4); }
-    else { const auto u = static_cast<std::uint16_t>(v); std::memcpy(&out, &u, 2); }
+    if constexpr (sizeof(T) == 8)
+      std::memcpy(&out, &v, 8);
+    else if constexpr (sizeof(T) == 4) {
+      const auto u = static_cast<std::uint32_t>(v);
+      std::memcpy(&out, &u, 4);
+    } else {
+      const auto u = static_cast<std::uint16_t>(v);
+      std::memcpy(&out, &u, 2);
+    }
     return out;
   }
   bool big_ = false;
@@ -55,9 +63,12 @@ class TiffBytes {
   detail::TiffBytes f(path);
   char magic[2];
   f.bytes(0, magic, 2);
-  if (magic[0] == 'I' && magic[1] == 'I') f.big_ = false;
-  else if (magic[0] == 'M' && magic[1] == 'M') f.big_ = true;
-  else throw make_error({f.path_}, "not a TIFF file (bad byte-order mark)");
+  if (magic[0] == 'I' && magic[1] == 'I')
+    f.big_ = false;
+  else if (magic[0] == 'M' && magic[1] == 'M')
+    f.big_ = true;
+  else
+    throw make_error({f.path_}, "not a TIFF file (bad byte-order mark)");
   const auto version = f.get<std::uint16_t>(2);
   const bool bigtiff = version == 43;
   if (version != 42 && !bigtiff) throw make_error({f.path_}, "not a TIFF file (version " + value_text(version) + ")");
@@ -84,16 +95,23 @@ class TiffBytes {
       throw make_error({f.path_, 0, "tag " + value_text(tag)}, "expected an integer type", value_text(type));
     };
     auto doubles = [&](std::vector<double>& out) {
-      if (type != 12) throw make_error({f.path_, 0, "tag " + value_text(tag)}, "expected DOUBLE values (type 12)", value_text(type));
-      if (n > 1u << 20) throw make_error({f.path_, 0, "tag " + value_text(tag)}, "implausible value count", value_text(n));
+      if (type != 12)
+        throw make_error({f.path_, 0, "tag " + value_text(tag)}, "expected DOUBLE values (type 12)", value_text(type));
+      if (n > 1u << 20)
+        throw make_error({f.path_, 0, "tag " + value_text(tag)}, "implausible value count", value_text(n));
       out.resize(n);
       for (std::uint64_t i = 0; i < n; ++i) out[i] = f.get<double>(data + 8 * i);
     };
-    if (tag == 256) tags.width = static_cast<std::uint32_t>(integer(0));
-    else if (tag == 257) tags.height = static_cast<std::uint32_t>(integer(0));
-    else if (tag == 33550) doubles(tags.model_pixel_scale);
-    else if (tag == 33922) doubles(tags.model_tiepoint);
-    else if (tag == 34264) doubles(tags.model_transformation);
+    if (tag == 256)
+      tags.width = static_cast<std::uint32_t>(integer(0));
+    else if (tag == 257)
+      tags.height = static_cast<std::uint32_t>(integer(0));
+    else if (tag == 33550)
+      doubles(tags.model_pixel_scale);
+    else if (tag == 33922)
+      doubles(tags.model_tiepoint);
+    else if (tag == 34264)
+      doubles(tags.model_transformation);
     else if (tag == 34735 && type == 3 && n >= 4) {  // header (4 shorts), then keys of 4 shorts
       const std::uint64_t keys = f.get<std::uint16_t>(data + 6);
       for (std::uint64_t k = 0; k < keys && 4 + 4 * k + 3 < n; ++k) {

@@ -45,7 +45,8 @@ struct CachedHomography {
   for (int i = 0; i < 9; ++i) {
     const auto where = r.where(std::string{'h', static_cast<char>('1' + i)});
     c.matrix(i / 3, i % 3) = parse_double(f[static_cast<std::size_t>(i)], where);
-    if (!std::isfinite(c.matrix(i / 3, i % 3))) throw make_error(where, "value is not finite", f[static_cast<std::size_t>(i)]);
+    if (!std::isfinite(c.matrix(i / 3, i % 3)))
+      throw make_error(where, "value is not finite", f[static_cast<std::size_t>(i)]);
   }
   if (!r.next(line) || trim(line).size() != 32) throw make_error(r.where("md5"), "expected a 32-digit MD5 line", line);
   c.key = std::string(trim(line));

@@ -29,10 +29,10 @@ namespace geotrack::io {
 /// `v[0..3]`; an oriented box keeps its 4 corners `x1 y1 ... x4 y4` in `v[0..7]`.
 struct TrainingLabel {
   ClassId cls = 0;
-  bool oriented = false;        ///< true: YOLO-OBB corners; false: YOLO `xc yc w h`
-  std::array<double, 8> v{};    ///< normalised values (4 used by a horizontal box)
-  double score = 1;             ///< confidence (a 6th YOLO field), 1 when absent
-  bool has_score = false;       ///< the file gave a confidence
+  bool oriented = false;      ///< true: YOLO-OBB corners; false: YOLO `xc yc w h`
+  std::array<double, 8> v{};  ///< normalised values (4 used by a horizontal box)
+  double score = 1;           ///< confidence (a 6th YOLO field), 1 when absent
+  bool has_score = false;     ///< the file gave a confidence
 
   /// The enclosing axis-aligned box `xc yc w h` (normalised); a horizontal box as it is.
   [[nodiscard]] std::array<double, 4> hbb() const {
@@ -80,22 +80,28 @@ using TrainingLabels = std::vector<TrainingLabel>;
     const auto f = split_fields(line);
     const bool obb = f.size() == 9 || f.size() == 10;
     if (!obb && f.size() != 5 && f.size() != 6)
-      throw make_error(r.where(), "expected 5 or 6 fields (class xc yc w h [conf]) or 9 or 10 (class x1 y1 ... x4 y4 [conf]), found " +
-                                      value_text(f.size()));
+      throw make_error(
+          r.where(),
+          "expected 5 or 6 fields (class xc yc w h [conf]) or 9 or 10 (class x1 y1 ... x4 y4 [conf]), found " +
+              value_text(f.size()));
     const char* const* names = obb ? obb_names : hbb_names;
     TrainingLabel t;
     t.oriented = obb;
     const auto cls = parse_int(f[0], r.where(names[0]));
-    if (cls < 0 || cls > std::numeric_limits<ClassId>::max()) throw make_error(r.where(names[0]), "class id out of range", f[0]);
+    if (cls < 0 || cls > std::numeric_limits<ClassId>::max())
+      throw make_error(r.where(names[0]), "class id out of range", f[0]);
     t.cls = static_cast<ClassId>(cls);
     const std::size_t nv = obb ? 8 : 4;
     for (std::size_t i = 1; i < f.size(); ++i) {
       const double d = parse_double(f[i], r.where(names[i]));
       if (!std::isfinite(d)) throw make_error(r.where(names[i]), "value is not finite", f[i]);
-      if (i <= nv) t.v[i - 1] = d;
-      else t.score = d, t.has_score = true;
+      if (i <= nv)
+        t.v[i - 1] = d;
+      else
+        t.score = d, t.has_score = true;
     }
-    if (!obb && (t.v[2] < 0 || t.v[3] < 0)) throw make_error(r.where(t.v[2] < 0 ? "w" : "h"), "negative box size", line);
+    if (!obb && (t.v[2] < 0 || t.v[3] < 0))
+      throw make_error(r.where(t.v[2] < 0 ? "w" : "h"), "negative box size", line);
     out.push_back(t);
   }
   return out;
@@ -105,8 +111,10 @@ namespace detail {
 inline void append_fixed(std::string& line, double v) {
   char buf[64];
   const int n = std::snprintf(buf, sizeof buf, " %.6f", v);
-  if (n > 0 && n < static_cast<int>(sizeof buf)) line.append(buf, static_cast<std::size_t>(n));
-  else line += " " + std::to_string(v);  // huge magnitudes: written whole
+  if (n > 0 && n < static_cast<int>(sizeof buf))
+    line.append(buf, static_cast<std::size_t>(n));
+  else
+    line += " " + std::to_string(v);  // huge magnitudes: written whole
 }
 }  // namespace detail
 
@@ -121,7 +129,8 @@ inline void append_fixed(std::string& line, double v) {
 }
 
 /// Writes labels atomically, one per line (an empty file for an image without labels).
-inline void write_training_labels(const std::filesystem::path& path, const TrainingLabels& labels, bool with_score = true) {
+inline void write_training_labels(const std::filesystem::path& path, const TrainingLabels& labels,
+                                  bool with_score = true) {
   AtomicWriter w(path);
   for (const auto& t : labels) w.stream() << format_training_label(t, with_score) << '\n';
   w.commit();
@@ -180,7 +189,8 @@ struct ClassMap {
     if (eq == std::string_view::npos || eq == 0 || eq + 1 == t.size())
       throw make_error({"", 0, "--classes"}, "expected a names file or id=name[,id=name...]", std::string(t));
     const auto id = parse_int(trim(t.substr(0, eq)), {"", 0, "--classes"});
-    if (id < 0 || id > std::numeric_limits<ClassId>::max()) throw make_error({"", 0, "--classes"}, "class id out of range", std::string(t));
+    if (id < 0 || id > std::numeric_limits<ClassId>::max())
+      throw make_error({"", 0, "--classes"}, "class id out of range", std::string(t));
     if (!m.names.emplace(static_cast<ClassId>(id), std::string(trim(t.substr(eq + 1)))).second)
       throw make_error({"", 0, "--classes"}, "class id given twice", std::string(t));
   }
@@ -189,14 +199,15 @@ struct ClassMap {
 
 /// One image of a COCO data set being written.
 struct CocoImageEntry {
-  std::string file_name;  ///< path relative to the data set's root, forward slashes
+  std::string file_name;         ///< path relative to the data set's root, forward slashes
   double width = 0, height = 0;  ///< px
-  TrainingLabels labels;  ///< normalised
+  TrainingLabels labels;         ///< normalised
 };
 
 /// A path relative to `root`, with forward slashes (a path outside `root` stays as given,
 /// normalised). Backslashes of Windows-written paths become forward slashes too.
-[[nodiscard]] inline std::string relative_forward_path(const std::filesystem::path& p, const std::filesystem::path& root) {
+[[nodiscard]] inline std::string relative_forward_path(const std::filesystem::path& p,
+                                                       const std::filesystem::path& root) {
   std::filesystem::path rel = p;
   if (!root.empty()) {
     std::error_code ec;
@@ -230,8 +241,8 @@ inline void write_coco_dataset(const std::filesystem::path& path, const std::vec
       const auto h = t.hbb();
       const double w = h[2] * im.width, hh = h[3] * im.height;
       const double x = h[0] * im.width - w / 2, y = h[1] * im.height - hh / 2;
-      nlohmann::json a = {{"id", ann_id++}, {"image_id", image_id}, {"category_id", t.cls + first_category_id},
-                          {"bbox", {x, y, w, hh}}, {"area", w * hh}, {"iscrowd", 0}};
+      nlohmann::json a = {{"id", ann_id++},        {"image_id", image_id}, {"category_id", t.cls + first_category_id},
+                          {"bbox", {x, y, w, hh}}, {"area", w * hh},       {"iscrowd", 0}};
       if (t.oriented) {
         nlohmann::json poly = nlohmann::json::array();
         for (int k = 0; k < 4; ++k) poly.push_back(t.v[2 * k] * im.width), poly.push_back(t.v[2 * k + 1] * im.height);
@@ -259,8 +270,8 @@ struct CocoTrainingSet {
 
 /// Reads a COCO data set for conversion. @throws Error naming the file and the JSON path of a bad
 /// value (a missing image size, a category below `first_category_id`).
-[[nodiscard]] inline CocoTrainingSet read_coco_training_set(const std::filesystem::path& path, int first_category_id = 1,
-                                                            bool oriented = false) {
+[[nodiscard]] inline CocoTrainingSet read_coco_training_set(const std::filesystem::path& path,
+                                                            int first_category_id = 1, bool oriented = false) {
   const std::string file = path.string();
   const auto j = detail::parse_json_file(path);
   if (!j.is_object()) throw make_error({file}, "a COCO data set must be a JSON object");
@@ -286,8 +297,10 @@ struct CocoTrainingSet {
     std::replace(e.file_name.begin(), e.file_name.end(), '\\', '/');
     e.width = detail::number(detail::member(imgs[i], "width", file, w), file, w + ".width");
     e.height = detail::number(detail::member(imgs[i], "height", file, w), file, w + ".height");
-    if (!(e.width > 0 && e.height > 0)) throw make_error({file, 0, w + ".width"}, "image size must be positive", fn.dump());
-    if (!index.emplace(id, out.images.size()).second) throw make_error({file, 0, w + ".id"}, "image id given twice", value_text(id));
+    if (!(e.width > 0 && e.height > 0))
+      throw make_error({file, 0, w + ".width"}, "image size must be positive", fn.dump());
+    if (!index.emplace(id, out.images.size()).second)
+      throw make_error({file, 0, w + ".id"}, "image id given twice", value_text(id));
     out.images.push_back(std::move(e));
   }
   if (j.contains("annotations")) {
@@ -298,24 +311,30 @@ struct CocoTrainingSet {
       const std::string w = "annotations[" + std::to_string(i) + "]";
       const auto image_id = detail::integer(detail::member(a, "image_id", file, w), file, w + ".image_id");
       const auto it = index.find(image_id);
-      if (it == index.end()) throw make_error({file, 0, w + ".image_id"}, "image id not in the data set's images", value_text(image_id));
+      if (it == index.end())
+        throw make_error({file, 0, w + ".image_id"}, "image id not in the data set's images", value_text(image_id));
       auto& im = out.images[it->second];
       const auto cat = detail::integer(detail::member(a, "category_id", file, w), file, w + ".category_id");
       if (cat < first_category_id)
-        throw make_error({file, 0, w + ".category_id"}, "below the first category id " + std::to_string(first_category_id) +
-                                                            " (give --first-category-id)", value_text(cat));
+        throw make_error(
+            {file, 0, w + ".category_id"},
+            "below the first category id " + std::to_string(first_category_id) + " (give --first-category-id)",
+            value_text(cat));
       const auto& bb = detail::member(a, "bbox", file, w);
-      if (!bb.is_array() || bb.size() != 4) throw make_error({file, 0, w + ".bbox"}, "expected [x, y, w, h]", bb.dump());
+      if (!bb.is_array() || bb.size() != 4)
+        throw make_error({file, 0, w + ".bbox"}, "expected [x, y, w, h]", bb.dump());
       double b[4];
       for (int k = 0; k < 4; ++k) b[k] = detail::number(bb[k], file, w + ".bbox[" + std::to_string(k) + "]");
       TrainingLabel t;
       t.cls = static_cast<ClassId>(cat - first_category_id);
-      t.v = {(b[0] + b[2] / 2) / im.width, (b[1] + b[3] / 2) / im.height, b[2] / im.width, b[3] / im.height, 0, 0, 0, 0};
+      t.v = {
+          (b[0] + b[2] / 2) / im.width, (b[1] + b[3] / 2) / im.height, b[2] / im.width, b[3] / im.height, 0, 0, 0, 0};
       if (oriented && a.contains("segmentation") && a["segmentation"].is_array() && a["segmentation"].size() == 1 &&
           a["segmentation"][0].is_array() && a["segmentation"][0].size() == 8) {
         t.oriented = true;
         for (int k = 0; k < 8; ++k)
-          t.v[k] = detail::number(a["segmentation"][0][k], file, w + ".segmentation") / (k % 2 == 0 ? im.width : im.height);
+          t.v[k] =
+              detail::number(a["segmentation"][0][k], file, w + ".segmentation") / (k % 2 == 0 ? im.width : im.height);
       }
       if (a.contains("score")) t.score = detail::number(a["score"], file, w + ".score"), t.has_score = true;
       im.labels.push_back(t);

@@ -25,12 +25,12 @@ namespace geotrack::io {
 
 /// The rows of a MOTChallenge file, in file order, one column per field.
 struct MotTable {
-  std::vector<FrameIndex> frame;            ///< 0-based (file value - 1)
-  std::vector<TrackId> id;                  ///< -1 for detections
-  std::vector<double> x, y, w, h;           ///< top-left corner and size (px)
-  std::vector<double> score;                ///< column 7; 1 when absent
-  std::vector<ClassId> class_id;            ///< column 8 when present and integral, else 0
-  std::vector<std::int64_t> extra;          ///< column 9 when present (e.g. detection index), else -1
+  std::vector<FrameIndex> frame;    ///< 0-based (file value - 1)
+  std::vector<TrackId> id;          ///< -1 for detections
+  std::vector<double> x, y, w, h;   ///< top-left corner and size (px)
+  std::vector<double> score;        ///< column 7; 1 when absent
+  std::vector<ClassId> class_id;    ///< column 8 when present and integral, else 0
+  std::vector<std::int64_t> extra;  ///< column 9 when present (e.g. detection index), else -1
 
   [[nodiscard]] std::size_t size() const noexcept { return frame.size(); }
   [[nodiscard]] bool empty() const noexcept { return frame.empty(); }
@@ -71,7 +71,8 @@ struct MotTable {
     if (f.size() > 7) {
       const double c = parse_double(f[7], in.where("class"));
       if (std::isfinite(c) && c == std::floor(c)) {
-        if (std::abs(c) > std::numeric_limits<ClassId>::max()) throw make_error(in.where("class"), "class id out of range", f[7]);
+        if (std::abs(c) > std::numeric_limits<ClassId>::max())
+          throw make_error(in.where("class"), "class id out of range", f[7]);
         cls = static_cast<ClassId>(c);
       }
     }
@@ -93,7 +94,7 @@ struct MotTable {
 struct MotTrackRow {
   FrameIndex frame = 0;  ///< 0-based
   TrackId id = 0;
-  Box box;               ///< centre, size (px)
+  Box box;  ///< centre, size (px)
   double score = 0;
   ClassId class_id = 0;
 };
@@ -106,9 +107,9 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
   char buf[160];
   for (const MotTrackRow& r : rows) {
     const BoxTlwh b = r.box.tlwh();
-    const int n = std::snprintf(buf, sizeof buf, "%lld,%lld,%.4f,%.4f,%.4f,%.4f,%.6f,%d\n",
-                                static_cast<long long>(r.frame + 1), static_cast<long long>(r.id), b.x, b.y, b.w,
-                                b.h, r.score, static_cast<int>(r.class_id));
+    const int n =
+        std::snprintf(buf, sizeof buf, "%lld,%lld,%.4f,%.4f,%.4f,%.4f,%.6f,%d\n", static_cast<long long>(r.frame + 1),
+                      static_cast<long long>(r.id), b.x, b.y, b.w, b.h, r.score, static_cast<int>(r.class_id));
     s.append(buf, static_cast<std::size_t>(n));
   }
   write_file_atomic(path, s);
@@ -131,7 +132,8 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
     tracking::Affine2 a;
     for (int k = 0; k < 6; ++k) {
       a(k / 3, k % 3) = parse_double(f[static_cast<std::size_t>(k + 1)], in.where("a"));
-      if (!std::isfinite(a(k / 3, k % 3))) throw make_error(in.where("a"), "value is not finite", f[static_cast<std::size_t>(k + 1)]);
+      if (!std::isfinite(a(k / 3, k % 3)))
+        throw make_error(in.where("a"), "value is not finite", f[static_cast<std::size_t>(k + 1)]);
     }
     if (!out.emplace(frame - 1, a).second) throw make_error(in.where("frame"), "repeated frame", f[0]);
   }

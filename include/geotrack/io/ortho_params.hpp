@@ -38,7 +38,8 @@ inline std::vector<double> read_numbers(const std::filesystem::path& path, const
   static constexpr const char* names[6] = {"lng0", "lat0", "dlng", "dlat", "skew_x", "skew_y"};
   const auto v = detail::read_numbers(path, names, 6);
   if (v.size() != 4 && v.size() != 6)
-    throw make_error({path.string()}, "expected 4 or 6 values (lng0 lat0 dlng dlat [skew_x skew_y]), found " + value_text(v.size()));
+    throw make_error({path.string()},
+                     "expected 4 or 6 values (lng0 lat0 dlng dlat [skew_x skew_y]), found " + value_text(v.size()));
   geo::OrthoAffine a{v[0], v[1], v[2], v[3], 0, 0};
   if (v.size() == 6) a.skew_x = v[4], a.skew_y = v[5];
   return a;

@@ -26,8 +26,11 @@ namespace geotrack::io {
       if (!f.empty() && (f[0] == "Section" || f[0] == "section")) continue;  // header
     }
     if (f.size() != 10)
-      throw make_error(r.where(), "expected 10 values (Section, Lane, then 4 corners tl, bl, br, tr as x, y), found " +
-                                      std::to_string(f.size()) + (f.size() >= 2 && f.size() % 2 == 0 ? " (" + std::to_string((f.size() - 2) / 2) + " corners)" : ""));
+      throw make_error(
+          r.where(),
+          "expected 10 values (Section, Lane, then 4 corners tl, bl, br, tr as x, y), found " +
+              std::to_string(f.size()) +
+              (f.size() >= 2 && f.size() % 2 == 0 ? " (" + std::to_string((f.size() - 2) / 2) + " corners)" : ""));
     traffic::LanePolygon p;
     p.section = std::string(f[0]);
     if (p.section.empty()) throw make_error(r.where("Section"), "empty section name");

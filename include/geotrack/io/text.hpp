@@ -79,7 +79,8 @@ class AtomicWriter {
       if (!out_) e = errno;
     }
     if (!out_) {
-      throw make_error({path_.string()}, std::string("write error") + (e ? ": " + std::generic_category().message(e) : std::string()) +
+      throw make_error({path_.string()}, std::string("write error") +
+                                             (e ? ": " + std::generic_category().message(e) : std::string()) +
                                              " (the previous content is kept)");
     }
     std::error_code ec;
@@ -194,8 +195,10 @@ namespace detail {
       zeros_after_point += after_point;
       continue;
     }
-    if (!seen_nonzero) lead = after_point ? -zeros_after_point - 1 : 0, seen_nonzero = true;
-    else if (!after_point) ++lead;
+    if (!seen_nonzero)
+      lead = after_point ? -zeros_after_point - 1 : 0, seen_nonzero = true;
+    else if (!after_point)
+      ++lead;
   }
   long long exp10 = 0;
   if (i < t.size()) {
@@ -222,8 +225,10 @@ namespace detail {
   if (first == nullptr) throw make_error(where, "not a number", f);
   double v = 0;
   const auto [ptr, ec] = std::from_chars(first, last, v);
-  if (ptr != last || (ec != std::errc() && ec != std::errc::result_out_of_range)) throw make_error(where, "not a number", f);
-  if (ec == std::errc::result_out_of_range) return detail::saturated(std::string_view(first, static_cast<std::size_t>(last - first)));
+  if (ptr != last || (ec != std::errc() && ec != std::errc::result_out_of_range))
+    throw make_error(where, "not a number", f);
+  if (ec == std::errc::result_out_of_range)
+    return detail::saturated(std::string_view(first, static_cast<std::size_t>(last - first)));
   return v;
 }
 

@@ -16,8 +16,9 @@
 
 namespace geotrack::io {
 
-inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w", "h", "xc_s", "yc_s", "w_s",
-                                                  "h_s", "class", "conf", "len_px", "wid_px", "is_interp"};
+inline constexpr const char* kTrackColumns[15] = {"frame", "id",   "xc",     "yc",     "w",
+                                                  "h",     "xc_s", "yc_s",   "w_s",    "h_s",
+                                                  "class", "conf", "len_px", "wid_px", "is_interp"};
 
 /// Parses the text of a track file (`label` names it in errors). Blank lines are skipped.
 /// @throws Error with file and line for a row that does not have 14 or 15 fields, a row whose
@@ -76,13 +77,15 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
       if (n < 14 && r.ends_without_newline()) what += " (truncated file?)";
       throw make_error(r.where(), what);
     }
-    if (ncols == 0) ncols = n;
+    if (ncols == 0)
+      ncols = n;
     else if (n != ncols)
       throw make_error(r.where(), "row has " + value_text(n) + " values, the first row had " + value_text(ncols));
     for (std::size_t i = 0; i < n; ++i) {
       std::string_view s = f[i];
       const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v[i]);
-      if (ec != std::errc() || ptr != s.data() + s.size()) v[i] = parse_double(s, r.where(kTrackColumns[i]));  // trims, errors
+      if (ec != std::errc() || ptr != s.data() + s.size())
+        v[i] = parse_double(s, r.where(kTrackColumns[i]));  // trims, errors
     }
     auto as_int = [&](std::size_t i) {
       if (!std::isfinite(v[i]) || v[i] != std::floor(v[i]) || std::abs(v[i]) > 9e15)
@@ -96,7 +99,8 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
     t.cx.push_back(v[2]), t.cy.push_back(v[3]), t.w.push_back(v[4]), t.h.push_back(v[5]);
     t.cx_s.push_back(v[6]), t.cy_s.push_back(v[7]), t.w_s.push_back(v[8]), t.h_s.push_back(v[9]);
     const std::int64_t cls = as_int(10);
-    if (std::abs(cls) > static_cast<std::int64_t>(kMaxClass)) throw make_error(r.where("class"), "class id out of range", trim(f[10]));
+    if (std::abs(cls) > static_cast<std::int64_t>(kMaxClass))
+      throw make_error(r.where("class"), "class id out of range", trim(f[10]));
     t.class_id.push_back(static_cast<ClassId>(cls));
     t.score.push_back(v[11]), t.length_px.push_back(v[12]), t.width_px.push_back(v[13]);
     t.interpolated.push_back(n == 15 && as_int(14) != 0 ? 1 : 0);
@@ -116,9 +120,10 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
   s.reserve(t.size() * 110);
   for (std::size_t i = 0; i < t.size(); ++i) {
     s += std::to_string(t.frame[i]) + ',' + std::to_string(t.id[i]);
-    for (double x : {t.cx[i], t.cy[i], t.w[i], t.h[i], t.cx_s[i], t.cy_s[i], t.w_s[i], t.h_s[i]}) s += ',' + format_g_float32(x);
-    s += ',' + std::to_string(t.class_id[i]) + ',' + format_g_float32(t.score[i]) + ',' + format_g_float32(t.length_px[i]) +
-         ',' + format_g_float32(t.width_px[i]);
+    for (double x : {t.cx[i], t.cy[i], t.w[i], t.h[i], t.cx_s[i], t.cy_s[i], t.w_s[i], t.h_s[i]})
+      s += ',' + format_g_float32(x);
+    s += ',' + std::to_string(t.class_id[i]) + ',' + format_g_float32(t.score[i]) + ',' +
+         format_g_float32(t.length_px[i]) + ',' + format_g_float32(t.width_px[i]);
     if (t.has_interpolated_column) s += t.interpolated[i] ? ",1" : ",0";
     s += '\n';
   }
@@ -126,6 +131,8 @@ inline constexpr const char* kTrackColumns[15] = {"frame", "id", "xc", "yc", "w"
 }
 
 /// Writes a track file atomically.
-inline void write_tracks(const std::filesystem::path& path, const TrackTable& t) { write_file_atomic(path, format_tracks(t)); }
+inline void write_tracks(const std::filesystem::path& path, const TrackTable& t) {
+  write_file_atomic(path, format_tracks(t));
+}
 
 }  // namespace geotrack::io

@@ -19,12 +19,10 @@ namespace geotrack::io {
 using FrameHomographies = std::map<FrameIndex, Homography>;
 
 namespace detail {
-inline Homography parse_nine(const std::vector<std::string_view>& f, std::size_t first,
-                             const LineReader& r) {
+inline Homography parse_nine(const std::vector<std::string_view>& f, std::size_t first, const LineReader& r) {
   static constexpr const char* names[9] = {"h11", "h12", "h13", "h21", "h22", "h23", "h31", "h32", "h33"};
   Homography h;
-  for (int i = 0; i < 9; ++i)
-    h(i / 3, i % 3) = parse_double(f[first + static_cast<std::size_t>(i)], r.where(names[i]));
+  for (int i = 0; i < 9; ++i) h(i / 3, i % 3) = parse_double(f[first + static_cast<std::size_t>(i)], r.where(names[i]));
   return h;
 }
 }  // namespace detail
@@ -40,8 +38,8 @@ inline Homography parse_nine(const std::vector<std::string_view>& f, std::size_t
     if (trim(line).empty()) continue;
     const auto f = split(line, ',');
     if (f.size() != 10)
-      throw make_error(r.where(), "expected 10 comma-separated values (frame, h11..h33), found " +
-                                      std::to_string(f.size()));
+      throw make_error(r.where(),
+                       "expected 10 comma-separated values (frame, h11..h33), found " + std::to_string(f.size()));
     const FrameIndex k = parse_int(f[0], r.where("frame"));
     if (k < 0) throw make_error(r.where("frame"), "negative frame index", f[0]);
     if (out.count(k)) throw make_error(r.where("frame"), "frame listed twice", f[0]);

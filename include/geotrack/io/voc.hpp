@@ -66,7 +66,8 @@ class LineIndex {
   const std::string file = path.string();
   const detail::LineIndex lines(text);
   pugi::xml_document doc;
-  const pugi::xml_parse_result res = doc.load_buffer(text.data(), text.size(), pugi::parse_default | pugi::parse_doctype);
+  const pugi::xml_parse_result res =
+      doc.load_buffer(text.data(), text.size(), pugi::parse_default | pugi::parse_doctype);
   if (!res) {
     std::string what = std::string("malformed XML: ") + res.description();
     if (res.status == pugi::status_end_element_mismatch) {
@@ -75,7 +76,9 @@ class LineIndex {
         what = "missing end tag (the file ends inside an element)";
       } else {
         std::size_t e = off;
-        while (e < text.size() && text[e] != '>' && text[e] != ' ' && text[e] != '\n' && text[e] != '\t' && text[e] != '\r') ++e;
+        while (e < text.size() && text[e] != '>' && text[e] != ' ' && text[e] != '\n' && text[e] != '\t' &&
+               text[e] != '\r')
+          ++e;
         what = "end tag </" + text.substr(off, e - off) + "> does not match its start tag";
       }
     }
@@ -98,7 +101,8 @@ class LineIndex {
   };
   LabeledImage im;
   im.name = path.stem().string();
-  if (const pugi::xml_node size = root.child("size")) im.width = number(size, "width"), im.height = number(size, "height");
+  if (const pugi::xml_node size = root.child("size"))
+    im.width = number(size, "width"), im.height = number(size, "height");
   for (const pugi::xml_node obj : root.children("object")) {
     const pugi::xml_node nm = obj.child("name");
     if (!nm) throw make_error({file, line(obj), "name"}, "missing element <name> in <object>");
@@ -113,8 +117,10 @@ class LineIndex {
     if (!std::isfinite(box.cx) || !std::isfinite(box.cy) || !std::isfinite(box.w) || !std::isfinite(box.h))
       throw make_error({file, line(bb), "bndbox"}, "box out of range (its size or centre is not finite)");
     double score = 1.0;
-    if (obj.child("score")) score = number(obj, "score");
-    else if (obj.child("confidence")) score = number(obj, "confidence");
+    if (obj.child("score"))
+      score = number(obj, "score");
+    else if (obj.child("confidence"))
+      score = number(obj, "confidence");
     const std::string cls(trim(detail::xml_text(nm)));
     im.boxes.push_back({box, class_from_name(cls, opt.class_names, {file, line(nm), "name"}), score});
   }
@@ -130,7 +136,8 @@ class LineIndex {
     if (e.is_regular_file() && e.path().extension() == ".xml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   DetectionSet set;
-  for (std::size_t i = 0; i < opt.class_names.size(); ++i) set.class_names[static_cast<ClassId>(i)] = opt.class_names[i];
+  for (std::size_t i = 0; i < opt.class_names.size(); ++i)
+    set.class_names[static_cast<ClassId>(i)] = opt.class_names[i];
   for (const auto& f : files) {
     auto im = read_voc_file(f, opt);
     set.images.emplace(im.name, std::move(im));

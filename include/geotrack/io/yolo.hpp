@@ -19,8 +19,7 @@ namespace geotrack::io {
 /// Lines: `class xc yc w h [conf]` (blank- or comma-separated; a missing conf reads as 1).
 /// @throws Error naming file, line and field for a malformed line, a non-finite value or a box
 /// whose pixel coordinates overflow (a huge normalised value times the image size).
-[[nodiscard]] inline Detections read_yolo_labels(const std::filesystem::path& path, double image_w,
-                                                 double image_h) {
+[[nodiscard]] inline Detections read_yolo_labels(const std::filesystem::path& path, double image_w, double image_h) {
   LineReader r(path);
   Detections out;
   std::string_view line;
@@ -68,8 +67,8 @@ namespace geotrack::io {
 
 /// Writes detections as a YOLO label file atomically (`%.6f`, conf written when `with_conf`).
 /// Values of any magnitude are written whole (a fixed buffer would cut `%.6f` of 1e300).
-inline void write_yolo_labels(const std::filesystem::path& path, const Detections& dets, double image_w,
-                              double image_h, bool with_conf = false) {
+inline void write_yolo_labels(const std::filesystem::path& path, const Detections& dets, double image_w, double image_h,
+                              bool with_conf = false) {
   AtomicWriter w(path);
   std::string line;
   auto fixed = [&line](double v) {

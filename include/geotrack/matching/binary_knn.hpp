@@ -31,10 +31,14 @@ enum class SimdPath : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(SimdPath p) noexcept {
   switch (p) {
-    case SimdPath::automatic: return "automatic";
-    case SimdPath::avx512: return "avx512";
-    case SimdPath::avx2: return "avx2";
-    case SimdPath::portable: return "portable";
+    case SimdPath::automatic:
+      return "automatic";
+    case SimdPath::avx512:
+      return "avx512";
+    case SimdPath::avx2:
+      return "avx2";
+    case SimdPath::portable:
+      return "portable";
   }
   return "unknown";
 }
@@ -43,13 +47,16 @@ enum class SimdPath : std::uint8_t {
 [[nodiscard]] inline bool is_supported(SimdPath path) noexcept {
   switch (path) {
     case SimdPath::automatic:
-    case SimdPath::portable: return true;
+    case SimdPath::portable:
+      return true;
 #if GEOTRACK_X86
     case SimdPath::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq");
-    case SimdPath::avx2: return __builtin_cpu_supports("avx2");
+    case SimdPath::avx2:
+      return __builtin_cpu_supports("avx2");
 #else
-    default: return false;
+    default:
+      return false;
 #endif
   }
   return false;
@@ -171,8 +178,7 @@ class BinaryKnnMatcher {
  private:
   static void check(const cv::Mat& m, const char* which) {
     if (m.depth() != CV_8U || m.channels() != 1 || m.dims != 2)
-      throw make_error({"", 0, which}, "binary descriptors must be a 2-D CV_8UC1 matrix",
-                       std::to_string(m.type()));
+      throw make_error({"", 0, which}, "binary descriptors must be a 2-D CV_8UC1 matrix", std::to_string(m.type()));
   }
   static void set_neighbour(std::uint64_t key, std::int32_t& index, float& distance) {
     if (key == detail::kNoKey) return;  // keeps -1 / +inf
@@ -206,10 +212,16 @@ class BinaryKnnMatcher {
   void run_kernel(const detail::KernelArgs& a) const {
     switch (path_) {
 #if GEOTRACK_X86
-      case SimdPath::avx512: detail::knn2_avx512(a); return;
-      case SimdPath::avx2: detail::knn2_avx2(a); return;
+      case SimdPath::avx512:
+        detail::knn2_avx512(a);
+        return;
+      case SimdPath::avx2:
+        detail::knn2_avx2(a);
+        return;
 #endif
-      default: detail::knn2_portable(a); return;
+      default:
+        detail::knn2_portable(a);
+        return;
     }
   }
 

@@ -26,7 +26,7 @@ concept DescriptorMatcher = requires(T& m, const features::Features& query, cons
 template <class T>
 concept CrossCheckMatcher = DescriptorMatcher<T> &&
     requires(T& m, const features::Features& query, const features::Features& train) {
-      { m.cross_check_match(query, train) } -> std::same_as<Matches>;
-    };
+  { m.cross_check_match(query, train) } -> std::same_as<Matches>;
+};
 
 }  // namespace geotrack::matching

@@ -23,9 +23,12 @@ enum class FilterKind : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(FilterKind k) noexcept {
   switch (k) {
-    case FilterKind::ratio: return "ratio";
-    case FilterKind::none: return "none";
-    case FilterKind::distance: return "distance";
+    case FilterKind::ratio:
+      return "ratio";
+    case FilterKind::none:
+      return "none";
+    case FilterKind::distance:
+      return "distance";
   }
   return "unknown";
 }
@@ -82,8 +85,8 @@ template <DescriptorMatcher M>
 /// Keeps matches with distance <= min + (max - min) * fraction (order preserved).
 [[nodiscard]] inline Matches distance_filter(const Matches& in, double fraction) {
   if (in.empty()) return {};
-  const auto [lo, hi] = std::minmax_element(in.begin(), in.end(),
-                                            [](const Match& a, const Match& b) { return a.distance < b.distance; });
+  const auto [lo, hi] =
+      std::minmax_element(in.begin(), in.end(), [](const Match& a, const Match& b) { return a.distance < b.distance; });
   const double limit = static_cast<double>(lo->distance) +
                        (static_cast<double>(hi->distance) - static_cast<double>(lo->distance)) * fraction;
   Matches out;
@@ -98,9 +101,12 @@ template <DescriptorMatcher M>
 [[nodiscard]] Matches select_matches(M& m, const features::Features& query, const features::Features& train,
                                      const FilterOptions& o) {
   switch (o.kind) {
-    case FilterKind::ratio: return ratio_filter(m.knn2(query, train), o.ratio);
-    case FilterKind::none: return cross_checked(m, query, train);
-    case FilterKind::distance: return distance_filter(cross_checked(m, query, train), o.ratio);
+    case FilterKind::ratio:
+      return ratio_filter(m.knn2(query, train), o.ratio);
+    case FilterKind::none:
+      return cross_checked(m, query, train);
+    case FilterKind::distance:
+      return distance_filter(cross_checked(m, query, train), o.ratio);
   }
   return {};
 }

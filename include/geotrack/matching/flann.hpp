@@ -37,9 +37,12 @@ struct FlannMatcher {
   FlannMatcher() : FlannMatcher(Options{}) {}
   explicit FlannMatcher(Options o) : options_(o) { validate(o); }
   static void validate(const Options& o) {
-    if (o.lsh_table_number <= 0) throw make_error({"", 0, "lsh_table_number"}, "must be > 0", value_text(o.lsh_table_number));
-    if (o.lsh_key_size <= 0 || o.lsh_key_size > 32) throw make_error({"", 0, "lsh_key_size"}, "must be in [1, 32]", value_text(o.lsh_key_size));
-    if (o.lsh_multi_probe_level < 0) throw make_error({"", 0, "lsh_multi_probe_level"}, "must be >= 0", value_text(o.lsh_multi_probe_level));
+    if (o.lsh_table_number <= 0)
+      throw make_error({"", 0, "lsh_table_number"}, "must be > 0", value_text(o.lsh_table_number));
+    if (o.lsh_key_size <= 0 || o.lsh_key_size > 32)
+      throw make_error({"", 0, "lsh_key_size"}, "must be in [1, 32]", value_text(o.lsh_key_size));
+    if (o.lsh_multi_probe_level < 0)
+      throw make_error({"", 0, "lsh_multi_probe_level"}, "must be >= 0", value_text(o.lsh_multi_probe_level));
     if (o.checks <= 0) throw make_error({"", 0, "checks"}, "must be > 0", value_text(o.checks));
   }
 

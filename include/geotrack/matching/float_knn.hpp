@@ -68,17 +68,18 @@ inline float l2sqr_portable(const float* a, const float* b, int n) noexcept {
 using geotrack::detail::no_contract_v;
 
 /// Four train rows against one query (AVX2: accumulators 0-1 and 2-3 in two registers).
-__attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const float* const t[4], int n, float out[4]) noexcept {
+__attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const float* const t[4], int n,
+                                                        float out[4]) noexcept {
   // Named accumulators (not arrays) so that they stay in registers.
   __m256 lo0 = _mm256_setzero_ps(), lo1 = lo0, lo2 = lo0, lo3 = lo0, hi0 = lo0, hi1 = lo0, hi2 = lo0, hi3 = lo0;
   const float *t0 = t[0], *t1 = t[1], *t2 = t[2], *t3 = t[3];
   int j = 0;
-#define GEOTRACK_L2_STEP(k)                                                     \
-  {                                                                             \
-    const __m256 d0 = _mm256_sub_ps(q0, _mm256_loadu_ps(t##k + j));            \
-    const __m256 d1 = _mm256_sub_ps(q1, _mm256_loadu_ps(t##k + j + 8));        \
-    lo##k = _mm256_add_ps(no_contract_v(_mm256_mul_ps(d0, d0)), lo##k);       \
-    hi##k = _mm256_add_ps(no_contract_v(_mm256_mul_ps(d1, d1)), hi##k);       \
+#define GEOTRACK_L2_STEP(k)                                             \
+  {                                                                     \
+    const __m256 d0 = _mm256_sub_ps(q0, _mm256_loadu_ps(t##k + j));     \
+    const __m256 d1 = _mm256_sub_ps(q1, _mm256_loadu_ps(t##k + j + 8)); \
+    lo##k = _mm256_add_ps(no_contract_v(_mm256_mul_ps(d0, d0)), lo##k); \
+    hi##k = _mm256_add_ps(no_contract_v(_mm256_mul_ps(d1, d1)), hi##k); \
   }
   for (; j <= n - 16; j += 16) {
     const __m256 q0 = _mm256_loadu_ps(q + j), q1 = _mm256_loadu_ps(q + j + 8);
@@ -108,7 +109,8 @@ __attribute__((target("avx2"))) inline void l2sqr4_avx2(const float* q, const fl
 }
 
 /// Four train rows against one query (AVX-512: the 16 partial sums in one register).
-__attribute__((target("avx512f"))) inline void l2sqr4_avx512(const float* q, const float* const t[4], int n, float out[4]) noexcept {
+__attribute__((target("avx512f"))) inline void l2sqr4_avx512(const float* q, const float* const t[4], int n,
+                                                             float out[4]) noexcept {
   // Four named accumulators (not an array) so that they stay in registers.
   __m512 acc0 = _mm512_setzero_ps(), acc1 = acc0, acc2 = acc0, acc3 = acc0;
   const float *t0 = t[0], *t1 = t[1], *t2 = t[2], *t3 = t[3];
@@ -231,10 +233,13 @@ class FloatKnnMatcher {
 #if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
       if (path_ != SimdPath::portable) {
         for (; j + 4 <= nt; j += 4) {
-          const float* t[4] = {train.ptr<float>(j), train.ptr<float>(j + 1), train.ptr<float>(j + 2), train.ptr<float>(j + 3)};
+          const float* t[4] = {train.ptr<float>(j), train.ptr<float>(j + 1), train.ptr<float>(j + 2),
+                               train.ptr<float>(j + 3)};
           float d[4];
-          if (path_ == SimdPath::avx512) detail::l2sqr4_avx512(q, t, n, d);
-          else detail::l2sqr4_avx2(q, t, n, d);
+          if (path_ == SimdPath::avx512)
+            detail::l2sqr4_avx512(q, t, n, d);
+          else
+            detail::l2sqr4_avx2(q, t, n, d);
           for (int r = 0; r < 4; ++r) top.push(std::sqrt(d[r]), j + r);
         }
       }

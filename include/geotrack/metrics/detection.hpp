@@ -24,8 +24,7 @@
 namespace geotrack::metrics {
 
 /// The IoU thresholds of AP@50-95: 0.50, 0.55, ..., 0.95 (index 0 is AP@50).
-inline constexpr std::array<double, 10> kIouThresholds = {0.50, 0.55, 0.60, 0.65, 0.70,
-                                                         0.75, 0.80, 0.85, 0.90, 0.95};
+inline constexpr std::array<double, 10> kIouThresholds = {0.50, 0.55, 0.60, 0.65, 0.70, 0.75, 0.80, 0.85, 0.90, 0.95};
 /// Number of recall sample points of the precision envelope: 0, 0.01, ..., 1.
 inline constexpr std::size_t kRecallPoints = 101;
 
@@ -64,8 +63,8 @@ struct ClassMetrics {
 /// Confusion matrix of the predictions above the confidence threshold, matched class-agnostically.
 /// Rows are predicted classes, columns true classes; the last row/column is the background.
 struct ConfusionMatrix {
-  std::vector<ClassId> classes;                 ///< class of each row/column index (background last, not listed)
-  std::vector<std::vector<std::size_t>> counts; ///< [predicted][true], size (classes + 1)^2
+  std::vector<ClassId> classes;                  ///< class of each row/column index (background last, not listed)
+  std::vector<std::vector<std::size_t>> counts;  ///< [predicted][true], size (classes + 1)^2
   /// Each column divided by its sum (a column of zeros stays zero): the fraction of the true
   /// class's boxes that were predicted as each row (paper Fig. confusion_matrix_and_PR_curve).
   [[nodiscard]] std::vector<std::vector<double>> normalized() const {
@@ -85,16 +84,16 @@ struct ConfusionMatrix {
 struct CenterError {
   std::size_t n = 0;  ///< matched pairs (same class, IoU >= 0.5, score >= conf_threshold)
   double mean_px = std::numeric_limits<double>::quiet_NaN();
-  double sd_px = std::numeric_limits<double>::quiet_NaN();  ///< population standard deviation
+  double sd_px = std::numeric_limits<double>::quiet_NaN();    ///< population standard deviation
   double mean_cm = std::numeric_limits<double>::quiet_NaN();  ///< NaN without a GSD
   double sd_cm = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Result of DetectionEvaluator::evaluate.
 struct [[nodiscard]] DetectionReport {
-  Status status = Status::ok;          ///< empty_input when the ground truth has no box
-  ClassMetrics all;                     ///< means over `classes` (mAP = all.ap50, all.ap50_95)
-  std::vector<ClassMetrics> classes;    ///< one per class present in the ground truth, ascending id
+  Status status = Status::ok;         ///< empty_input when the ground truth has no box
+  ClassMetrics all;                   ///< means over `classes` (mAP = all.ap50, all.ap50_95)
+  std::vector<ClassMetrics> classes;  ///< one per class present in the ground truth, ascending id
   ConfusionMatrix confusion;
   CenterError center;
 };
@@ -200,8 +199,9 @@ inline std::vector<std::ptrdiff_t> greedy_match(const Detections& gt, const Dete
 class DetectionEvaluator {
  public:
   struct Options {
-    double conf_threshold = 0.25;  ///< confidence threshold of P, R, confusion and centre error, [0, 1] (paper tau_d 0.25)
-    double confusion_iou = 0.5;    ///< IoU threshold of the class-agnostic confusion matching, (0, 1]
+    double conf_threshold =
+        0.25;  ///< confidence threshold of P, R, confusion and centre error, [0, 1] (paper tau_d 0.25)
+    double confusion_iou = 0.5;          ///< IoU threshold of the class-agnostic confusion matching, (0, 1]
     PrTail tail = PrTail::ramp_to_zero;  ///< how the PR curve ends beyond the largest recall
     /// Collapse predictions of equal confidence of a class into one PR point (the curve then does
     /// not depend on the order of tied predictions); false = one point per prediction (default).

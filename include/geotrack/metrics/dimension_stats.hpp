@@ -56,7 +56,7 @@ struct SampleSummary {
 /// One vehicle's estimate (the dataset repeats it on every row of the vehicle).
 struct VehicleDimensions {
   TrackId id = 0;
-  ClassId cls = 0;                ///< the class of the vehicle's first row
+  ClassId cls = 0;  ///< the class of the vehicle's first row
   double length_m = 0, width_m = 0;
   [[nodiscard]] double ratio() const noexcept { return length_m / width_m; }
 };
@@ -68,8 +68,8 @@ struct ClassDimensionStats {
 };
 
 struct DimensionStats {
-  Status status = Status::ok;              ///< empty_input when no vehicle has a finite length and width
-  std::vector<VehicleDimensions> vehicles; ///< ids ascending
+  Status status = Status::ok;                 ///< empty_input when no vehicle has a finite length and width
+  std::vector<VehicleDimensions> vehicles;    ///< ids ascending
   std::size_t vehicles_without_estimate = 0;  ///< vehicles whose length or width is NaN (left out)
   std::vector<ClassDimensionStats> classes;   ///< classes ascending
   ClassDimensionStats all{-1, {}, {}, {}};    ///< every vehicle together (cls -1)
@@ -85,7 +85,8 @@ struct DimensionStats {
     seen.try_emplace(t.vehicle_id[i], false);
     if (first.contains(t.vehicle_id[i])) continue;
     if (std::isfinite(t.length_m[i]) && std::isfinite(t.width_m[i]) && t.width_m[i] > 0 && t.length_m[i] > 0)
-      first.emplace(t.vehicle_id[i], VehicleDimensions{t.vehicle_id[i], t.vehicle_class[i], t.length_m[i], t.width_m[i]});
+      first.emplace(t.vehicle_id[i],
+                    VehicleDimensions{t.vehicle_id[i], t.vehicle_class[i], t.length_m[i], t.width_m[i]});
   }
   out.vehicles_without_estimate = seen.size() - first.size();
   std::map<ClassId, std::array<std::vector<double>, 3>> per;

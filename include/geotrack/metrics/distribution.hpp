@@ -17,9 +17,9 @@ namespace geotrack::metrics {
 
 /// Equal-width bins [lo + i w, lo + (i + 1) w), the last one closed on the right.
 struct Bins {
-  double lo = 0;            ///< left edge of the first bin
-  double hi = 1;            ///< right edge of the last bin, > lo
-  std::size_t count = 10;   ///< number of bins, >= 1
+  double lo = 0;           ///< left edge of the first bin
+  double hi = 1;           ///< right edge of the last bin, > lo
+  std::size_t count = 10;  ///< number of bins, >= 1
   [[nodiscard]] double width() const noexcept { return (hi - lo) / static_cast<double>(count); }
   [[nodiscard]] double center(std::size_t i) const noexcept { return lo + (static_cast<double>(i) + 0.5) * width(); }
 };

@@ -19,9 +19,9 @@ struct Gcp {
 };
 
 struct GcpError {
-  Status status = Status::ok;   ///< empty_input without GCPs, degenerate when a GCP maps to infinity
-  double mean_px = 0;           ///< mean Euclidean error (px)
-  double sd_px = 0;             ///< population standard deviation (ddof 0, NumPy's default) (px)
+  Status status = Status::ok;  ///< empty_input without GCPs, degenerate when a GCP maps to infinity
+  double mean_px = 0;          ///< mean Euclidean error (px)
+  double sd_px = 0;            ///< population standard deviation (ddof 0, NumPy's default) (px)
   double max_px = 0;
   std::vector<double> errors_px;
 };

@@ -121,7 +121,9 @@ struct FrameRows {
 }  // namespace detail
 
 inline void ClearMot::finalize() noexcept {
-  mota = num_objects > 0 ? 1.0 - static_cast<double>(misses + id_switches + false_positives) / static_cast<double>(num_objects) : 0.0;
+  mota = num_objects > 0
+             ? 1.0 - static_cast<double>(misses + id_switches + false_positives) / static_cast<double>(num_objects)
+             : 0.0;
   motp = num_matches > 0 ? sum_distance / static_cast<double>(num_matches) : 0.0;
   recall = num_objects > 0 ? static_cast<double>(num_matches) / static_cast<double>(num_objects) : 0.0;
   precision = num_matches + false_positives > 0
@@ -185,9 +187,9 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
   // ---- CLEAR-MOT (py-motmetrics MOTAccumulator) and the pair counts of the ID measures.
   ClearMot& cm = ev.clear;
   const double max_dist = 1.0 - opt.iou_threshold;
-  std::vector<int> last_match(G, -1);                    // o -> h of the last match (self.m)
+  std::vector<int> last_match(G, -1);  // o -> h of the last match (self.m)
   std::vector<std::int64_t> present(G, 0), tracked(G, 0), hyp_count(T, 0);
-  std::vector<std::vector<char>> status(G);               // per o, per appearance: 1 tracked, 0 missed
+  std::vector<std::vector<char>> status(G);  // per o, per appearance: 1 tracked, 0 missed
   std::vector<double> pair_count(G * T, 0.0);
   for (const auto& [k, f] : frames) {
     ++cm.num_frames;
@@ -197,9 +199,11 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     for (std::size_t a = 0; a < no; ++a)
       for (std::size_t b = 0; b < nh; ++b) {
         const std::size_t i = f.gt[a], j = f.trk[b];
-        const double d = 1.0 - detail::iou_tlwh(gt.x[i], gt.y[i], gt.w[i], gt.h[i], trk.x[j], trk.y[j], trk.w[j], trk.h[j]);
+        const double d =
+            1.0 - detail::iou_tlwh(gt.x[i], gt.y[i], gt.w[i], gt.h[i], trk.x[j], trk.y[j], trk.w[j], trk.h[j]);
         dist[a * nh + b] = d <= max_dist ? d : std::numeric_limits<double>::quiet_NaN();
-        if (d <= max_dist) pair_count[static_cast<std::size_t>(gid[gt.id[i]]) * T + static_cast<std::size_t>(tid[trk.id[j]])] += 1;
+        if (d <= max_dist)
+          pair_count[static_cast<std::size_t>(gid[gt.id[i]]) * T + static_cast<std::size_t>(tid[trk.id[j]])] += 1;
       }
     std::vector<int> o_match(no, -1), h_taken(nh, 0);
     std::vector<int> og(no), ht(nh);
@@ -229,7 +233,8 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     for (const auto& [r, c] : detail::assign_with_nan(sub, static_cast<int>(ra.size()), static_cast<int>(cb.size()))) {
       const std::size_t a = ra[static_cast<std::size_t>(r)], b = cb[static_cast<std::size_t>(c)];
       const int o = og[a], h = ht[b];
-      if (last_match[static_cast<std::size_t>(o)] >= 0 && last_match[static_cast<std::size_t>(o)] != h) ++cm.id_switches;
+      if (last_match[static_cast<std::size_t>(o)] >= 0 && last_match[static_cast<std::size_t>(o)] != h)
+        ++cm.id_switches;
       last_match[static_cast<std::size_t>(o)] = h;
       o_match[a] = static_cast<int>(b), h_taken[b] = 1;
       ++cm.num_matches, cm.sum_distance += dist[a * nh + b];
@@ -238,8 +243,10 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       const auto o = static_cast<std::size_t>(og[a]);
       ++present[o];
       status[o].push_back(o_match[a] >= 0 ? 1 : 0);
-      if (o_match[a] >= 0) ++tracked[o];
-      else ++cm.misses;
+      if (o_match[a] >= 0)
+        ++tracked[o];
+      else
+        ++cm.misses;
     }
     for (std::size_t b = 0; b < nh; ++b)
       if (!h_taken[b]) ++cm.false_positives;
@@ -247,9 +254,12 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
   cm.num_unique_objects = static_cast<std::int64_t>(G);
   for (std::size_t o = 0; o < G; ++o) {
     const double ratio = present[o] > 0 ? static_cast<double>(tracked[o]) / static_cast<double>(present[o]) : 0.0;
-    if (ratio >= 0.8) ++cm.mostly_tracked;
-    else if (ratio >= 0.2) ++cm.partially_tracked;
-    else ++cm.mostly_lost;
+    if (ratio >= 0.8)
+      ++cm.mostly_tracked;
+    else if (ratio >= 0.2)
+      ++cm.partially_tracked;
+    else
+      ++cm.mostly_lost;
     const auto& s = status[o];
     const auto first = std::find(s.begin(), s.end(), 1);
     if (first == s.end()) continue;
@@ -279,7 +289,8 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       fp[(c + G) * N + c] = static_cast<double>(hyp_count[c]);
     }
     for (std::size_t r = 0; r < G; ++r)
-      for (std::size_t c = 0; c < T; ++c) fp[r * N + c] -= pair_count[r * T + c], fn[r * N + c] -= pair_count[r * T + c];
+      for (std::size_t c = 0; c < T; ++c)
+        fp[r * N + c] -= pair_count[r * T + c], fn[r * N + c] -= pair_count[r * T + c];
     std::vector<double> cost(N * N);
     for (std::size_t k = 0; k < N * N; ++k) cost[k] = fp[k] + fn[k];
     double idfn = 0, idfp = 0;
@@ -308,7 +319,8 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       for (std::size_t b = 0; b < nt; ++b) {
         const double den = rs[a] + cs[b] - s[a * nt + b];
         const double v = den > std::numeric_limits<double>::epsilon() ? s[a * nt + b] / den : 0.0;
-        potential[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T + static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] += v;
+        potential[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T +
+                  static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] += v;
       }
     for (const std::size_t i : f.gt) gt_count[static_cast<std::size_t>(gid[gt.id[i]])] += 1;
     for (const std::size_t j : f.trk) trk_count[static_cast<std::size_t>(tid[trk.id[j]])] += 1;
@@ -331,7 +343,9 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     const std::vector<double>& s = sims[fi++];
     const std::size_t ng = f.gt.size(), nt = f.trk.size();
     if (ng == 0 || nt == 0) {
-      for (int a = 0; a < Hota::kAlphas; ++a) ho.fn[static_cast<std::size_t>(a)] += static_cast<double>(ng), ho.fp[static_cast<std::size_t>(a)] += static_cast<double>(nt);
+      for (int a = 0; a < Hota::kAlphas; ++a)
+        ho.fn[static_cast<std::size_t>(a)] += static_cast<double>(ng),
+            ho.fp[static_cast<std::size_t>(a)] += static_cast<double>(nt);
       continue;
     }
     // Maximise sum(global * IoU): only pairs of positive IoU have a positive score, so the
@@ -340,7 +354,9 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     edges.clear();
     for (std::size_t a = 0; a < ng; ++a)
       for (std::size_t b = 0; b < nt; ++b) {
-        const double sc = global[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T + static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] * s[a * nt + b];
+        const double sc = global[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T +
+                                 static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] *
+                          s[a * nt + b];
         if (sc > 0) edges.push_back({static_cast<int>(a), static_cast<int>(b), -sc});
       }
     assigner.solve(static_cast<int>(ng), static_cast<int>(nt), edges, 0.0, mr);
@@ -366,13 +382,13 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     const auto A = static_cast<std::size_t>(a);
     double sa = 0, sr = 0, sp = 0;
     for (const auto& [key, counts] : match_count) {
-        const std::size_t g = static_cast<std::size_t>(key / T), t = static_cast<std::size_t>(key % T);
-        const double m = counts[A];
-        if (m == 0) continue;
-        sa += m * m / std::max(1.0, gt_count[g] + trk_count[t] - m);
-        sr += m * m / std::max(1.0, gt_count[g]);
-        sp += m * m / std::max(1.0, trk_count[t]);
-      }
+      const std::size_t g = static_cast<std::size_t>(key / T), t = static_cast<std::size_t>(key % T);
+      const double m = counts[A];
+      if (m == 0) continue;
+      sa += m * m / std::max(1.0, gt_count[g] + trk_count[t] - m);
+      sr += m * m / std::max(1.0, gt_count[g]);
+      sp += m * m / std::max(1.0, trk_count[t]);
+    }
     ho.ass_a[A] = sa / std::max(1.0, ho.tp[A]);
     ho.ass_re[A] = sr / std::max(1.0, ho.tp[A]);
     ho.ass_pr[A] = sp / std::max(1.0, ho.tp[A]);

@@ -16,16 +16,16 @@ namespace geotrack::metrics {
 
 /// One reference sample compared with the trajectory.
 struct ProbeSample {
-  double d_p_m = std::numeric_limits<double>::quiet_NaN();     ///< positional deviation (m)
-  double dv = std::numeric_limits<double>::quiet_NaN();        ///< v_ref - weighted trajectory speed (speed units)
-  std::size_t nearest = 0, second = 0;                         ///< trajectory indices P*1, P*2
+  double d_p_m = std::numeric_limits<double>::quiet_NaN();  ///< positional deviation (m)
+  double dv = std::numeric_limits<double>::quiet_NaN();     ///< v_ref - weighted trajectory speed (speed units)
+  std::size_t nearest = 0, second = 0;                      ///< trajectory indices P*1, P*2
 };
 
 struct ProbeSummary {
-  Status status = Status::ok;             ///< empty_input when fewer than 2 trajectory points
-  std::vector<ProbeSample> samples;       ///< one per reference point
-  double mean_d_p_m = 0, std_d_p_m = 0;   ///< over all samples (m)
-  double mean_dv = 0, std_dv = 0;         ///< over samples with v_ref > min_ref_speed (speed units)
+  Status status = Status::ok;            ///< empty_input when fewer than 2 trajectory points
+  std::vector<ProbeSample> samples;      ///< one per reference point
+  double mean_d_p_m = 0, std_d_p_m = 0;  ///< over all samples (m)
+  double mean_dv = 0, std_dv = 0;        ///< over samples with v_ref > min_ref_speed (speed units)
   std::size_t speed_samples = 0;
 };
 
@@ -70,7 +70,8 @@ struct ProbeOptions {
     smp.dv = ref_speed[k] - (w1 * traj_speed[i1] + w2 * traj_speed[i2]);
     s.samples.push_back(smp);
     sum_d += smp.d_p_m, sum_d2 += smp.d_p_m * smp.d_p_m;
-    if (ref_speed[k] > o.min_ref_speed && std::isfinite(smp.dv)) sum_v += smp.dv, sum_v2 += smp.dv * smp.dv, ++s.speed_samples;
+    if (ref_speed[k] > o.min_ref_speed && std::isfinite(smp.dv))
+      sum_v += smp.dv, sum_v2 += smp.dv * smp.dv, ++s.speed_samples;
   }
   const auto n = static_cast<double>(ref.size());
   if (n > 0) s.mean_d_p_m = sum_d / n, s.std_d_p_m = std::sqrt(std::max(0.0, sum_d2 / n - s.mean_d_p_m * s.mean_d_p_m));

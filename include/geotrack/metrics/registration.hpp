@@ -28,8 +28,8 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 /// @param image_w, image_h image size (px).
 /// @return +inf when a corner maps to infinity (a failed estimate never counts as accurate).
 [[nodiscard]] inline double mean_corner_error(const Homography& distorted_from_original,
-                                              const Homography& original_from_distorted,
-                                              double image_w, double image_h) noexcept {
+                                              const Homography& original_from_distorted, double image_w,
+                                              double image_h) noexcept {
   const std::array<Vec2, 4> cs = {Vec2(0, 0), Vec2(image_w, 0), Vec2(image_w, image_h), Vec2(0, image_h)};
   double sum = 0;
   for (const Vec2& c : cs) {
@@ -94,8 +94,7 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Exact MIoU variant: mean over boxes of the IoU between the original box and the polygon of its
 /// four corners taken through the truth and back through the estimate (est * truth); 1.0 for a
 /// perfect estimate whatever the rotation. NaN for no boxes.
-[[nodiscard]] inline double miou_polygon(std::span<const Box> original,
-                                         const Homography& distorted_from_original,
+[[nodiscard]] inline double miou_polygon(std::span<const Box> original, const Homography& distorted_from_original,
                                          const Homography& original_from_distorted) {
   if (original.empty()) return kNaN;
   const Homography round_trip = original_from_distorted * distorted_from_original;

@@ -32,8 +32,10 @@ struct SmootherSetting {
   int order = 2;      ///< Savitzky-Golay polynomial order
   [[nodiscard]] std::string label() const {
     char b[64];
-    if (kind == Kind::gaussian) std::snprintf(b, sizeof b, "gaussian sigma=%g", sigma);
-    else std::snprintf(b, sizeof b, "savgol window=%d order=%d", window, order);
+    if (kind == Kind::gaussian)
+      std::snprintf(b, sizeof b, "gaussian sigma=%g", sigma);
+    else
+      std::snprintf(b, sizeof b, "savgol window=%d order=%d", window, order);
     return b;
   }
 };
@@ -41,36 +43,36 @@ struct SmootherSetting {
 /// The result of one setting against the probe.
 struct TuningRow {
   SmootherSetting setting;
-  Status status = Status::ok;       ///< empty_input: too few rows for speeds
-  double mean_d_p_m = 0, std_d_p_m = 0;  ///< positional deviation (m)
-  double mean_dv_kmh = 0, std_dv_kmh = 0;  ///< v_ref - v (km/h), over v_ref > min_ref_speed
+  Status status = Status::ok;                                         ///< empty_input: too few rows for speeds
+  double mean_d_p_m = 0, std_d_p_m = 0;                               ///< positional deviation (m)
+  double mean_dv_kmh = 0, std_dv_kmh = 0;                             ///< v_ref - v (km/h), over v_ref > min_ref_speed
   double mean_abs_dv_kmh = std::numeric_limits<double>::quiet_NaN();  ///< mean |dv| (km/h): the paper's criterion
   std::size_t speed_samples = 0;
 };
 
 struct TuningGrid {
-  std::vector<double> sigmas;           ///< Gaussian sigmas (frames), each > 0
-  std::vector<int> windows;             ///< Savitzky-Golay windows (odd, > order)
-  std::vector<int> orders;              ///< Savitzky-Golay orders (>= 0)
-  bool smooth_positions = false;        ///< also smooth x and y with the setting (changes d_P)
+  std::vector<double> sigmas;               ///< Gaussian sigmas (frames), each > 0
+  std::vector<int> windows;                 ///< Savitzky-Golay windows (odd, > order)
+  std::vector<int> orders;                  ///< Savitzky-Golay orders (>= 0)
+  bool smooth_positions = false;            ///< also smooth x and y with the setting (changes d_P)
   traffic::KinematicsOptions kinematics{};  ///< fps, min rows
-  ProbeOptions probe{};                 ///< min reference speed (km/h; paper 1)
+  ProbeOptions probe{};                     ///< min reference speed (km/h; paper 1)
 };
 
 struct TuningResult {
-  std::vector<TuningRow> rows;          ///< Gaussian settings first, then Savitzky-Golay (window-major)
-  std::size_t best_abs_dv = 0;          ///< row minimising mean |dv| (ties: first)
-  std::size_t best_sd_dv = 0;           ///< row minimising the sd of dv
-  std::size_t best_d_p = 0;             ///< row minimising mean d_P (all equal unless smooth_positions)
-  Status status = Status::ok;           ///< empty_input when no row has speed samples
+  std::vector<TuningRow> rows;  ///< Gaussian settings first, then Savitzky-Golay (window-major)
+  std::size_t best_abs_dv = 0;  ///< row minimising mean |dv| (ties: first)
+  std::size_t best_sd_dv = 0;   ///< row minimising the sd of dv
+  std::size_t best_d_p = 0;     ///< row minimising mean d_P (all equal unless smooth_positions)
+  Status status = Status::ok;   ///< empty_input when no row has speed samples
 };
 
 /// One setting: speeds of the trajectory (frames strictly increasing; x, y in metres) with
 /// `smoother`, compared with the probe (ref positions m, ref speeds km/h).
 template <traffic::smoothing::Smoother S>
-[[nodiscard]] TuningRow evaluate_smoother(std::span<const FrameIndex> frame, std::span<const double> x, std::span<const double> y,
-                                          std::span<const Vec2> ref, std::span<const double> ref_kmh, const S& smoother,
-                                          const TuningGrid& g) {
+[[nodiscard]] TuningRow evaluate_smoother(std::span<const FrameIndex> frame, std::span<const double> x,
+                                          std::span<const double> y, std::span<const Vec2> ref,
+                                          std::span<const double> ref_kmh, const S& smoother, const TuningGrid& g) {
   TuningRow row;
   std::vector<double> xs(x.begin(), x.end()), ys(y.begin(), y.end());
   if (g.smooth_positions) smoother(x, std::span<double>(xs)), smoother(y, std::span<double>(ys));
@@ -85,19 +87,24 @@ template <traffic::smoothing::Smoother S>
   double sum = 0;
   for (std::size_t j = 0; j < s.samples.size(); ++j)
     if (ref_kmh[j] > g.probe.min_ref_speed && std::isfinite(s.samples[j].dv)) sum += std::abs(s.samples[j].dv);
-  if (s.speed_samples > 0) row.mean_abs_dv_kmh = sum / static_cast<double>(s.speed_samples);
-  else if (row.status == Status::ok) row.status = Status::empty_input;
+  if (s.speed_samples > 0)
+    row.mean_abs_dv_kmh = sum / static_cast<double>(s.speed_samples);
+  else if (row.status == Status::ok)
+    row.status = Status::empty_input;
   return row;
 }
 
 /// The grid search. @throws Error naming the parameter for an invalid sigma, window or order,
 /// or when frame, x, y differ in size.
-[[nodiscard]] inline TuningResult tune_smoothing(std::span<const FrameIndex> frame, std::span<const double> x, std::span<const double> y,
-                                                 std::span<const Vec2> ref, std::span<const double> ref_kmh, const TuningGrid& g) {
-  if (x.size() != frame.size() || y.size() != frame.size()) throw make_error({"", 0, "trajectory"}, "frame, x and y must have one value per row");
+[[nodiscard]] inline TuningResult tune_smoothing(std::span<const FrameIndex> frame, std::span<const double> x,
+                                                 std::span<const double> y, std::span<const Vec2> ref,
+                                                 std::span<const double> ref_kmh, const TuningGrid& g) {
+  if (x.size() != frame.size() || y.size() != frame.size())
+    throw make_error({"", 0, "trajectory"}, "frame, x and y must have one value per row");
   traffic::validate(g.kinematics);
   for (std::size_t i = 1; i < frame.size(); ++i)
-    if (!(frame[i] > frame[i - 1])) throw make_error({"", 0, "frame"}, "frames must be strictly increasing", value_text(frame[i]));
+    if (!(frame[i] > frame[i - 1]))
+      throw make_error({"", 0, "frame"}, "frames must be strictly increasing", value_text(frame[i]));
   namespace sm = traffic::smoothing;
   TuningResult out;
   for (const double s : g.sigmas) {

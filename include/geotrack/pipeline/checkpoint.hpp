@@ -51,16 +51,16 @@ namespace geotrack::pipeline {
 /// What a checkpoint must match to be resumed; each field is compared and named when it differs.
 struct CheckpointKey {
   std::string version = GEOTRACK_VERSION_STRING;  ///< the geotrack version that wrote it
-  std::string input;          ///< fingerprint of the inputs (video, replayed detections)
-  std::string configuration;  ///< fingerprint of every setting that changes the outputs
+  std::string input;                              ///< fingerprint of the inputs (video, replayed detections)
+  std::string configuration;                      ///< fingerprint of every setting that changes the outputs
 };
 
 /// Run counters carried across resumes, so that the final summary covers the whole video.
 struct CheckpointCounters {
-  std::int64_t frames = 0;                  ///< frames processed
+  std::int64_t frames = 0;  ///< frames processed
   std::uint64_t detections = 0, track_rows = 0, registration_failures = 0;
-  std::uint64_t resumes = 0;                ///< how often the video was resumed
-  double wall_s = 0;                        ///< processing time so far (s)
+  std::uint64_t resumes = 0;  ///< how often the video was resumed
+  double wall_s = 0;          ///< processing time so far (s)
 };
 
 /// A loaded checkpoint.
@@ -68,9 +68,9 @@ struct Checkpoint {
   CheckpointKey key;
   InputPosition position;
   CheckpointCounters counters;
-  std::vector<FrameIssue> issues;  ///< frames skipped so far (damaged, missing)
-  std::string pipeline_state;      ///< what Pipeline::save_state wrote
-  TrackTable rows;                 ///< track rows of the processed frames
+  std::vector<FrameIssue> issues;      ///< frames skipped so far (damaged, missing)
+  std::string pipeline_state;          ///< what Pipeline::save_state wrote
+  TrackTable rows;                     ///< track rows of the processed frames
   io::FrameHomographies homographies;  ///< ref_from_cur of the processed frames after the reference
 };
 
@@ -137,7 +137,8 @@ class CheckpointStore {
  public:
   /// @param background commit on a committer thread (see the file's comment); false: save()
   /// returns once the checkpoint is durable.
-  explicit CheckpointStore(std::filesystem::path dir, bool background = false) : dir_(std::move(dir)), background_(background) {}
+  explicit CheckpointStore(std::filesystem::path dir, bool background = false)
+      : dir_(std::move(dir)), background_(background) {}
   CheckpointStore(const CheckpointStore&) = delete;
   CheckpointStore& operator=(const CheckpointStore&) = delete;
   /// Waits for a commit in flight (its error, if any, is dropped: the previous checkpoint stays).
@@ -176,11 +177,13 @@ class CheckpointStore {
                            "; finish it with that version or rerun with --restart",
                        c.key.version);
     if (c.key.input != expected.input)
-      throw make_error({label, 0, "input"},
-                       "the checkpoint was written for another input (the video or its detections changed); rerun with --restart");
+      throw make_error(
+          {label, 0, "input"},
+          "the checkpoint was written for another input (the video or its detections changed); rerun with --restart");
     if (c.key.configuration != expected.configuration)
-      throw make_error({label, 0, "configuration"},
-                       "the checkpoint was written with another configuration; rerun with the same options or with --restart");
+      throw make_error(
+          {label, 0, "configuration"},
+          "the checkpoint was written with another configuration; rerun with the same options or with --restart");
     auto& p = c.position;
     p.last_frame = a.get<FrameIndex>("position.last_frame");
     p.last_pts = a.get<std::int64_t>("position.last_pts");
@@ -332,10 +335,12 @@ class CheckpointStore {
   std::string read_journal(const std::filesystem::path& p, std::uint64_t bytes, std::uint64_t hash) const {
     std::string data = std::filesystem::exists(p) ? io::read_file(p) : std::string();
     if (data.size() < bytes)
-      throw make_error({p.string()}, "checkpoint journal is shorter than its state says (" + std::to_string(data.size()) + " of " +
-                                         std::to_string(bytes) + " bytes); rerun with --restart");
+      throw make_error({p.string()}, "checkpoint journal is shorter than its state says (" +
+                                         std::to_string(data.size()) + " of " + std::to_string(bytes) +
+                                         " bytes); rerun with --restart");
     data.resize(static_cast<std::size_t>(bytes));
-    if (detail::fnv1a(data) != hash) throw make_error({p.string()}, "checkpoint journal is damaged (hash mismatch); rerun with --restart");
+    if (detail::fnv1a(data) != hash)
+      throw make_error({p.string()}, "checkpoint journal is damaged (hash mismatch); rerun with --restart");
     truncate_to(p, bytes);
     return data;
   }
@@ -343,7 +348,8 @@ class CheckpointStore {
   void read_rows(TrackTable& t) const {
     const auto p = dir_ / "rows.bin";
     const std::string data = read_journal(p, rows_bytes_, rows_hash_);
-    if (data.size() % detail::kRowBytes != 0) throw make_error({p.string()}, "checkpoint journal is damaged (partial row)");
+    if (data.size() % detail::kRowBytes != 0)
+      throw make_error({p.string()}, "checkpoint journal is damaged (partial row)");
     ArchiveReader r(data, p.string());
     t.reserve(data.size() / detail::kRowBytes);
     while (!r.at_end()) {
@@ -359,7 +365,8 @@ class CheckpointStore {
   void read_homographies(io::FrameHomographies& hs) const {
     const auto p = dir_ / "homographies.bin";
     const std::string data = read_journal(p, hs_bytes_, hs_hash_);
-    if (data.size() % detail::kHomographyBytes != 0) throw make_error({p.string()}, "checkpoint journal is damaged (partial record)");
+    if (data.size() % detail::kHomographyBytes != 0)
+      throw make_error({p.string()}, "checkpoint journal is damaged (partial record)");
     ArchiveReader r(data, p.string());
     while (!r.at_end()) {
       const auto k = r.get<FrameIndex>("frame");
@@ -371,8 +378,8 @@ class CheckpointStore {
 
   std::filesystem::path dir_;
   bool background_ = false;
-  std::future<void> pending_;     ///< the background commit in flight
-  std::exception_ptr failed_;     ///< a failed background commit
+  std::future<void> pending_;  ///< the background commit in flight
+  std::exception_ptr failed_;  ///< a failed background commit
   bool loaded_ = false;
   std::uint64_t rows_bytes_ = 0, rows_hash_ = detail::fnv1a({}), hs_bytes_ = 0, hs_hash_ = detail::fnv1a({});
   std::size_t rows_saved_ = 0;

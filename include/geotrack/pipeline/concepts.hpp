@@ -39,9 +39,9 @@ concept GmcNone = std::same_as<typename T::Input, tracking::NoGmc::Input>;
 
 /// What the pipeline knows of a frame when it feeds a tracker's camera-motion input.
 struct GmcFrame {
-  const cv::Mat& image;             ///< the decoded BGR frame
-  FrameIndex frame;                 ///< its 0-based index
-  const Homography& ref_from_cur;   ///< its registration (identity before/without one)
+  const cv::Mat& image;            ///< the decoded BGR frame
+  FrameIndex frame;                ///< its 0-based index
+  const Homography& ref_from_cur;  ///< its registration (identity before/without one)
 };
 
 /// Customisation point for a user's camera-motion policy: how its `Input` is made from a frame.
@@ -52,11 +52,7 @@ struct GmcFrame {
 ///   };
 template <class TInput>
 struct GmcInputFrom {
-  static TInput make(const GmcFrame& f)
-    requires std::constructible_from<TInput, const GmcFrame&>
-  {
-    return TInput(f);
-  }
+  static TInput make(const GmcFrame& f) requires std::constructible_from<TInput, const GmcFrame&> { return TInput(f); }
 };
 
 /// A tracker whose camera-motion input comes from GmcInputFrom (a user's policy).
@@ -68,7 +64,7 @@ concept GmcFromFrame = requires(const GmcFrame& f) {
 /// True when the pipeline knows how to feed the tracker's `Input`: the shipped kinds above, or a
 /// user's through GmcInputFrom.
 template <class T>
-concept FeedableTracker = TrackerPolicy<T> && (GmcFromImage<T> || GmcFromFrameIndex<T> ||
-                                               GmcFromRegistration<T> || GmcNone<T> || GmcFromFrame<T>);
+concept FeedableTracker = TrackerPolicy<T> &&
+    (GmcFromImage<T> || GmcFromFrameIndex<T> || GmcFromRegistration<T> || GmcNone<T> || GmcFromFrame<T>);
 
 }  // namespace geotrack::pipeline

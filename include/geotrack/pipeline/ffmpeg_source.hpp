@@ -47,23 +47,26 @@ namespace geotrack::pipeline {
 
 /// Where a source stands after a frame: what a checkpoint stores to resume after it.
 struct InputPosition {
-  FrameIndex last_frame = -1;                                       ///< last frame passed on (-1 = none)
+  FrameIndex last_frame = -1;                                        ///< last frame passed on (-1 = none)
   std::int64_t last_pts = std::numeric_limits<std::int64_t>::min();  ///< its timestamp (stream time base)
-  std::string last_md5;                                             ///< MD5 of its BGR pixels ('' = not verified)
+  std::string last_md5;                                              ///< MD5 of its BGR pixels ('' = not verified)
 };
 
 /// How `resume_after` found its place.
 enum class ResumeMethod : std::uint8_t {
-  none,          ///< nothing to resume (position before the first frame)
-  seek,          ///< seek to the preceding key frame, frame verified
+  none,               ///< nothing to resume (position before the first frame)
+  seek,               ///< seek to the preceding key frame, frame verified
   decode_from_start,  ///< the seek could not be verified; decoded from frame 0 (exact, slower)
 };
 
 [[nodiscard]] inline const char* to_string(ResumeMethod m) noexcept {
   switch (m) {
-    case ResumeMethod::none: return "none";
-    case ResumeMethod::seek: return "seek";
-    case ResumeMethod::decode_from_start: return "decode_from_start";
+    case ResumeMethod::none:
+      return "none";
+    case ResumeMethod::seek:
+      return "seek";
+    case ResumeMethod::decode_from_start:
+      return "decode_from_start";
   }
   return "unknown";
 }
@@ -106,8 +109,8 @@ class BgrConverter {
   void convert(const AVFrame& f, cv::Mat& out, const std::string& file) {
     const int w = f.width, h = f.height;
     if (!sws_ || w != w_ || h != h_ || f.format != format_) {
-      sws_.reset(sws_getContext(w, h, static_cast<AVPixelFormat>(f.format), w, h, AV_PIX_FMT_BGR24, SWS_BICUBIC, nullptr,
-                                nullptr, nullptr));
+      sws_.reset(sws_getContext(w, h, static_cast<AVPixelFormat>(f.format), w, h, AV_PIX_FMT_BGR24, SWS_BICUBIC,
+                                nullptr, nullptr, nullptr));
       if (!sws_) throw make_error({file}, "cannot convert the decoded pixel format to BGR");
       w_ = w, h_ = h, format_ = f.format;
     }
@@ -116,7 +119,8 @@ class BgrConverter {
     // row, which it writes afterwards, and past the last row into whatever follows the image. So
     // the image is the first h rows of a buffer with slack rows (at least 64 bytes) after it;
     // an `out` that already has them (the same size, a previous frame's) is reused.
-    const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(w) * 3, slack_rows = 1 + 64 / std::max<std::ptrdiff_t>(row, 1);
+    const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(w) * 3,
+                         slack_rows = 1 + 64 / std::max<std::ptrdiff_t>(row, 1);
     const bool reusable = out.rows == h && out.cols == w && out.type() == CV_8UC3 && out.isContinuous() &&
                           out.datalimit - out.dataend >= slack_rows * row;
     if (!reusable) out = cv::Mat(h + static_cast<int>(slack_rows), w, CV_8UC3).rowRange(0, h);
@@ -142,7 +146,9 @@ enum class FrameDecode : std::uint8_t {
 /// Whether a decoded frame of this pixel format is delivered as its luma plane in grey mode:
 /// 8-bit planar 4:2:0, limited-range Y (yuv420p: drone cameras, libx264 from video) or full-range
 /// Y (yuvj420p: libx264 from JPEG stills, MJPEG 4:2:0).
-[[nodiscard]] inline bool luma_format(int pix_fmt) noexcept { return pix_fmt == AV_PIX_FMT_YUV420P || pix_fmt == AV_PIX_FMT_YUVJ420P; }
+[[nodiscard]] inline bool luma_format(int pix_fmt) noexcept {
+  return pix_fmt == AV_PIX_FMT_YUV420P || pix_fmt == AV_PIX_FMT_YUVJ420P;
+}
 
 /// A decoded picture kept alive (a new reference to the decoder's buffers, no copy): its luma
 /// plane is a frame's image, and `bgr` converts the whole picture as the BGR mode would.
@@ -193,7 +199,8 @@ class FfmpegVideoSource {
     if (!std::filesystem::exists(path_)) throw make_error({path_.string()}, "video file not found");
     open();
   }
-  FfmpegVideoSource(std::filesystem::path path, FrameRange range) : FfmpegVideoSource(std::move(path), Options{.range = range}) {}
+  FfmpegVideoSource(std::filesystem::path path, FrameRange range)
+      : FfmpegVideoSource(std::move(path), Options{.range = range}) {}
 
   /// The next good frame in display order; false at the end of the stream (or of the range).
   /// Damaged frames are skipped and added to issues().
@@ -271,7 +278,8 @@ class FfmpegVideoSource {
     if (vs_ < 0) throw make_error({path_.string()}, "no video stream in the file");
     AVStream* st = ic->streams[vs_];
     const AVCodec* codec = avcodec_find_decoder(st->codecpar->codec_id);
-    if (!codec) throw make_error({path_.string()}, "no decoder for the video codec", avcodec_get_name(st->codecpar->codec_id));
+    if (!codec)
+      throw make_error({path_.string()}, "no decoder for the video codec", avcodec_get_name(st->codecpar->codec_id));
     dec_.reset(avcodec_alloc_context3(codec));
     if (!dec_) throw make_error({path_.string()}, "cannot allocate a decoder");
     if (const int rc = avcodec_parameters_to_context(dec_.get(), st->codecpar); rc < 0)
@@ -292,7 +300,8 @@ class FfmpegVideoSource {
     if (step_ < 1.0) step_ = 0.0;
     container_frames_ = st->nb_frames > 0 ? static_cast<FrameIndex>(st->nb_frames) : -1;
     if (container_frames_ < 0 && ic->duration > 0 && info_.fps > 0)
-      container_frames_ = static_cast<FrameIndex>(std::llround(static_cast<double>(ic->duration) / AV_TIME_BASE * info_.fps));
+      container_frames_ =
+          static_cast<FrameIndex>(std::llround(static_cast<double>(ic->duration) / AV_TIME_BASE * info_.fps));
     info_.first_frame = opt_.range.cut_frame_left;
     if (container_frames_ > 0) {
       FrameIndex last = container_frames_ - 1;
@@ -405,7 +414,8 @@ class FfmpegVideoSource {
 
   void finish() {
     finished_ = true;
-    const FrameIndex end = opt_.range.cut_frame_right >= 0 ? std::min(container_frames_, opt_.range.cut_frame_right + 1) : container_frames_;
+    const FrameIndex end = opt_.range.cut_frame_right >= 0 ? std::min(container_frames_, opt_.range.cut_frame_right + 1)
+                                                           : container_frames_;
     if (!read_error_.empty()) {
       stop_reason_ = read_error_ + " after frame " + std::to_string(last_index_);
     } else if (end > 0 && last_index_ + 1 < end) {
@@ -435,7 +445,9 @@ class FfmpegVideoSource {
 
   /// MD5 of the decoded frame in frm_ as `deliver` would give it (checkpoint verification).
   [[nodiscard]] std::string current_md5() {
-    if (delivers_luma()) return image_md5(cv::Mat(frm_->height, frm_->width, CV_8UC1, frm_->data[0], static_cast<std::size_t>(frm_->linesize[0])));
+    if (delivers_luma())
+      return image_md5(
+          cv::Mat(frm_->height, frm_->width, CV_8UC1, frm_->data[0], static_cast<std::size_t>(frm_->linesize[0])));
     cv::Mat img;
     bgr_.convert(*frm_, img, path_.string());
     return image_md5(img);
@@ -474,16 +486,18 @@ class FfmpegVideoSource {
     quiet_until_ = p.last_frame;
     while (true) {
       const int got = receive();
-      if (got < 0) throw make_error({path_.string()}, "the video ends before the checkpoint's frame " + std::to_string(p.last_frame) +
-                                                          " (another or a shortened video?)");
+      if (got < 0)
+        throw make_error({path_.string()}, "the video ends before the checkpoint's frame " +
+                                               std::to_string(p.last_frame) + " (another or a shortened video?)");
       if (got == 0 || last_index_ < p.last_frame) continue;
       if (last_index_ > p.last_frame) break;
       if (!p.last_md5.empty() && current_md5() != p.last_md5) break;
       settle(p);
       return;
     }
-    throw make_error({path_.string()}, "frame " + std::to_string(p.last_frame) +
-                                           " differs from the checkpoint's (another video, or a decoder that gives other pixels)");
+    throw make_error({path_.string()},
+                     "frame " + std::to_string(p.last_frame) +
+                         " differs from the checkpoint's (another video, or a decoder that gives other pixels)");
   }
 
   void settle(const InputPosition& p) {

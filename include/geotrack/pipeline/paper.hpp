@@ -20,7 +20,8 @@ using PaperPipeline = Pipeline<TDetector, tracking::BotSort<tracking::SparseOptF
 /// The toolkit's cheaper variant: the tracker's camera motion is derived from the stabilisation
 /// homographies (one registration per frame serves both; an explicit option, not the paper's).
 template <detection::ObjectDetector TDetector>
-using SharedRegistrationPipeline = Pipeline<TDetector, tracking::BotSort<tracking::RegistrarGmc>, registration::PaperRegistrar>;
+using SharedRegistrationPipeline =
+    Pipeline<TDetector, tracking::BotSort<tracking::RegistrarGmc>, registration::PaperRegistrar>;
 
 /// The pipeline with a run-time registrar (policies chosen from the configuration).
 template <detection::ObjectDetector TDetector, TrackerPolicy TTracker>

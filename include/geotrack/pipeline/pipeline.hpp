@@ -83,16 +83,14 @@ class Pipeline {
   };
 
   /// Builds all three policies from their options.
-  explicit Pipeline(const Options& o)
-    requires std::constructible_from<TDetector, decltype(o.detector)> &&
-             std::constructible_from<TTracker, decltype(o.tracker)> &&
-             std::constructible_from<TRegistrar, decltype(o.registrar)>
+  explicit Pipeline(const Options& o) requires std::constructible_from<TDetector, decltype(o.detector)> &&
+      std::constructible_from<TTracker, decltype(o.tracker)> &&
+      std::constructible_from<TRegistrar, decltype(o.registrar)>
       : detector_(o.detector), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {}
 
   /// Takes the caller's detector; builds the tracker and registrar from the options.
-  Pipeline(TDetector detector, const Options& o)
-    requires std::constructible_from<TTracker, decltype(o.tracker)> &&
-             std::constructible_from<TRegistrar, decltype(o.registrar)>
+  Pipeline(TDetector detector, const Options& o) requires std::constructible_from<TTracker, decltype(o.tracker)> &&
+      std::constructible_from<TRegistrar, decltype(o.registrar)>
       : detector_(std::move(detector)), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {}
 
   /// Takes three ready policies.
@@ -106,14 +104,14 @@ class Pipeline {
   /// every thread count (registration::StabilizationRunner). `threads` <= 1 restores the serial
   /// loop. Only for registrars that can share a reference (registration::SharedReferenceRegistrar).
   /// @throws Error when threads > 1 and no factory is given.
-  void set_registration_workers(int threads, std::function<TRegistrar()> factory)
-    requires registration::SharedReferenceRegistrar<TRegistrar>
-  {
+  void set_registration_workers(int threads, std::function<TRegistrar()> factory) requires
+      registration::SharedReferenceRegistrar<TRegistrar> {
     if (threads <= 1) {
       runner_.reset();
       return;
     }
-    if (!factory) throw make_error({"", 0, "registration_threads"}, "a registrar factory is needed for several threads");
+    if (!factory)
+      throw make_error({"", 0, "registration_threads"}, "a registrar factory is needed for several threads");
     runner_ = std::make_unique<Runner>(typename Runner::Options{.threads = threads}, std::move(factory));
   }
 
@@ -134,12 +132,11 @@ class Pipeline {
   /// policy's last good homography, and the tracker's whole state (tracking::BasicTracker::
   /// save_state). The detector is not saved: it must give frame k the same detections whenever it
   /// is asked (replayed detections, a model).
-  void save_state(ArchiveWriter& a) const
-    requires requires(const TTracker& t, const TRegistrar& r) {
-      t.save_state(a);
-      { r.reference() } -> std::convertible_to<registration::SharedReference>;
-      r.failure_policy();
-    }
+  void save_state(ArchiveWriter& a) const requires requires(const TTracker& t, const TRegistrar& r) {
+    t.save_state(a);
+    { r.reference() } -> std::convertible_to<registration::SharedReference>;
+    r.failure_policy();
+  }
   {
     a.section("pipeline");
     a.put_bool(options_.stabilize), a.put_bool(has_reference_), a.put(reference_frame_);
@@ -156,12 +153,12 @@ class Pipeline {
   /// (any registration thread count). The next `run` continues with the source's next frame.
   /// @throws Error for a truncated or foreign archive, or one written with stabilisation set
   /// differently; the tracker is then reset.
-  void load_state(ArchiveReader& a)
-    requires requires(TTracker& t, TRegistrar& r, registration::SharedReference ref, const registration::FailurePolicy& f) {
-      t.load_state(a);
-      r.set_reference(ref);
-      r.set_failure_policy(f);
-    }
+  void load_state(ArchiveReader& a) requires
+      requires(TTracker& t, TRegistrar& r, registration::SharedReference ref, const registration::FailurePolicy& f) {
+    t.load_state(a);
+    r.set_reference(ref);
+    r.set_failure_policy(f);
+  }
   {
     a.section("pipeline");
     if (a.get_bool("pipeline.stabilize") != options_.stabilize)
@@ -299,11 +296,12 @@ class Pipeline {
       }
       r.registration_status = rep.status;
       if (rep.status != Status::ok)
-        throw make_error({"", 0, "reference frame"},
-                         "frame " + std::to_string(k) + " cannot be the registration reference (" +
-                             std::string(to_string(rep.status)) + ", " + std::to_string(rep.keypoints_ref) +
-                             " keypoints); skip the leading frames (processing.cut_frame_left) or turn stabilisation off",
-                         std::string(to_string(rep.status)));
+        throw make_error(
+            {"", 0, "reference frame"},
+            "frame " + std::to_string(k) + " cannot be the registration reference (" +
+                std::string(to_string(rep.status)) + ", " + std::to_string(rep.keypoints_ref) +
+                " keypoints); skip the leading frames (processing.cut_frame_left) or turn stabilisation off",
+            std::string(to_string(rep.status)));
     }
     has_reference_ = true;
     reference_frame_ = k;
@@ -378,8 +376,8 @@ class Pipeline {
         }
         images.clear();
         for (std::size_t i = first; i < n; ++i) images.push_back(frames[i].image);
-        const auto reps = runner_->register_frames(
-            images, std::span<const std::vector<Box>>(boxes).subspan(first, n - first));
+        const auto reps =
+            runner_->register_frames(images, std::span<const std::vector<Box>>(boxes).subspan(first, n - first));
         for (std::size_t i = first; i < n; ++i) {
           results[i].ref_from_cur = reps[i - first].ref_from_cur;
           results[i].registration_status = reps[i - first].status;
@@ -401,7 +399,8 @@ class Pipeline {
     }
   }
 
-  std::span<const tracking::TrackOutput> update_tracker(const cv::Mat& image, FrameIndex k, const Homography& ref_from_cur) {
+  std::span<const tracking::TrackOutput> update_tracker(const cv::Mat& image, FrameIndex k,
+                                                        const Homography& ref_from_cur) {
     const std::span<const Detection> d(dets_);
     if constexpr (GmcFromImage<TTracker>) {
       return call_tracker(d, &image, image, k, ref_from_cur);
@@ -419,7 +418,8 @@ class Pipeline {
   /// Calls the tracker with its camera-motion input and, for a tracker with appearance
   /// (tracking::AppearanceTracker), its embedder's input made like a camera-motion input.
   std::span<const tracking::TrackOutput> call_tracker(std::span<const Detection> d, const typename TTracker::Input* in,
-                                                      const cv::Mat& image, const FrameIndex& k, const Homography& ref_from_cur) {
+                                                      const cv::Mat& image, const FrameIndex& k,
+                                                      const Homography& ref_from_cur) {
     if constexpr (tracking::AppearanceTracker<TTracker>) {
       using E = typename TTracker::EmbedderInput;
       if constexpr (std::same_as<E, cv::Mat>) {

@@ -41,14 +41,14 @@ struct StageTimings {
 /// The results of one frame, valid only during the sink call.
 struct FrameResult {
   FrameIndex frame = 0;
-  const cv::Mat* image = nullptr;         ///< the decoded BGR frame
-  std::span<const Detection> detections;  ///< the detector's output
-  std::span<const TrackRow> tracks;       ///< tracker rows with raw and stabilised boxes
+  const cv::Mat* image = nullptr;                    ///< the decoded BGR frame
+  std::span<const Detection> detections;             ///< the detector's output
+  std::span<const TrackRow> tracks;                  ///< tracker rows with raw and stabilised boxes
   Homography ref_from_cur = Homography::Identity();  ///< current -> reference (identity on the reference frame)
-  bool is_reference = false;              ///< this frame is the registration reference
+  bool is_reference = false;                         ///< this frame is the registration reference
   Status registration_status = Status::ok;
-  std::size_t good_matches = 0;           ///< registration: matches kept by the match filter (0 on the reference)
-  std::size_t inliers = 0;                ///< registration: inliers of the estimated homography
+  std::size_t good_matches = 0;  ///< registration: matches kept by the match filter (0 on the reference)
+  std::size_t inliers = 0;       ///< registration: inliers of the estimated homography
   registration::Fallback fallback = registration::Fallback::none;  ///< what the failure policy did
   /// The registration's error estimate (px, per axis, RegistrationReport::error_px); NaN unknown.
   double registration_error_px = std::numeric_limits<double>::quiet_NaN();
@@ -57,26 +57,32 @@ struct FrameResult {
 
 /// Summary of a run.
 struct RunReport {
-  FrameIndex frames = 0;              ///< frames processed
-  FrameIndex first_frame = 0;         ///< index of the first (reference) frame
-  std::size_t detections = 0;         ///< detections over all frames
-  std::size_t track_rows = 0;         ///< tracker rows over all frames
-  std::size_t tracks = 0;             ///< distinct track ids
+  FrameIndex frames = 0;                  ///< frames processed
+  FrameIndex first_frame = 0;             ///< index of the first (reference) frame
+  std::size_t detections = 0;             ///< detections over all frames
+  std::size_t track_rows = 0;             ///< tracker rows over all frames
+  std::size_t tracks = 0;                 ///< distinct track ids
   std::size_t registration_failures = 0;  ///< frames whose registration status was not ok
-  StageTimings ms{};                  ///< per-stage totals
-  double decode_ms = 0;               ///< decoder busy time (prefetch thread), when known
-  double wall_s = 0;                  ///< wall time of the whole run, s
+  StageTimings ms{};                      ///< per-stage totals
+  double decode_ms = 0;                   ///< decoder busy time (prefetch thread), when known
+  double wall_s = 0;                      ///< wall time of the whole run, s
   [[nodiscard]] double frames_per_s() const noexcept { return wall_s > 0 ? static_cast<double>(frames) / wall_s : 0.0; }
 };
 
 /// A sink: `on_frame(result)` for every frame in order. Optional hooks (detected with
 /// `if constexpr`): `on_start(const VideoInfo&)`, `on_finish(const RunReport&)`.
 template <class T>
-concept FrameSink = requires(T& s, const FrameResult& r) { s.on_frame(r); };
+concept FrameSink = requires(T& s, const FrameResult& r) {
+  s.on_frame(r);
+};
 template <class T>
-concept FrameSinkWithStart = FrameSink<T> && requires(T& s, const VideoInfo& i) { s.on_start(i); };
+concept FrameSinkWithStart = FrameSink<T> && requires(T& s, const VideoInfo& i) {
+  s.on_start(i);
+};
 template <class T>
-concept FrameSinkWithFinish = FrameSink<T> && requires(T& s, const RunReport& r) { s.on_finish(r); };
+concept FrameSinkWithFinish = FrameSink<T> && requires(T& s, const RunReport& r) {
+  s.on_finish(r);
+};
 
 /// Collects the track table (frame-major, tracker output order) and the per-frame homographies
 /// of every frame after the reference (the `_vid_transf.txt` content).
@@ -89,7 +95,8 @@ struct TableSink {
   void on_frame(const FrameResult& r) {
     for (const auto& row : r.tracks) tracks.push_back(row);
     if (!r.is_reference) ref_from_cur[r.frame] = r.ref_from_cur;
-    if (!r.is_reference && std::isfinite(r.registration_error_px)) registration_error_px[r.frame] = r.registration_error_px;
+    if (!r.is_reference && std::isfinite(r.registration_error_px))
+      registration_error_px[r.frame] = r.registration_error_px;
   }
 };
 

@@ -52,8 +52,9 @@ class ColourPicture {
 struct VideoFrame {
   FrameIndex index = 0;
   cv::Mat image;
-  std::int64_t pts = std::numeric_limits<std::int64_t>::min();  ///< presentation timestamp, stream time base (min = unknown)
-  std::vector<FrameIssue> skipped;  ///< frames skipped between the previous frame and this one
+  std::int64_t pts =
+      std::numeric_limits<std::int64_t>::min();  ///< presentation timestamp, stream time base (min = unknown)
+  std::vector<FrameIssue> skipped;               ///< frames skipped between the previous frame and this one
   /// Owner of `image`'s pixels and maker of the colour image when `image` is a luma plane; null
   /// for a BGR frame.
   std::shared_ptr<const ColourPicture> colour;
@@ -61,10 +62,10 @@ struct VideoFrame {
 
 /// What is known about a source before reading it.
 struct VideoInfo {
-  int width = 0, height = 0;        ///< frame size, px (from the container)
-  double fps = 0;                   ///< frames per second (from the container; 0 = unknown)
-  FrameIndex first_frame = 0;       ///< index of the first frame the source yields
-  FrameIndex frame_count = -1;      ///< frames the source will yield (-1 = unknown)
+  int width = 0, height = 0;    ///< frame size, px (from the container)
+  double fps = 0;               ///< frames per second (from the container; 0 = unknown)
+  FrameIndex first_frame = 0;   ///< index of the first frame the source yields
+  FrameIndex frame_count = -1;  ///< frames the source will yield (-1 = unknown)
 };
 
 /// A source of frames in increasing index order: `next(f)` fills f and returns true, or returns
@@ -93,8 +94,7 @@ inline void validate(const FrameRange& r) {
 class VideoFileSource {
  public:
   /// Opens the file. @throws Error when it cannot be opened or the range is invalid.
-  explicit VideoFileSource(const std::filesystem::path& path, FrameRange range = {})
-      : path_(path), range_(range) {
+  explicit VideoFileSource(const std::filesystem::path& path, FrameRange range = {}) : path_(path), range_(range) {
     validate(range_);
     if (!std::filesystem::exists(path)) throw make_error({path.string()}, "video file not found");
     if (!cap_.open(path.string(), cv::CAP_FFMPEG) && !cap_.open(path.string(), cv::CAP_ANY))

@@ -18,9 +18,9 @@ namespace geotrack::registration {
 
 /// What AnyRegistrar needs from a wrapped type: a FrameRegistrar with Registrar's extra members.
 template <class T>
-concept WrappableRegistrar = FrameRegistrar<T> && requires(T& r, const T& cr, const cv::Mat& f, std::span<const Box> b,
-                                                           RegistrationTrace* t, SharedReference ref,
-                                                           const FrameFeatures& ff) {
+concept WrappableRegistrar = FrameRegistrar<T> &&
+    requires(T& r, const T& cr, const cv::Mat& f, std::span<const Box> b, RegistrationTrace* t, SharedReference ref,
+             const FrameFeatures& ff) {
   { r.set_reference(f, b) } -> std::same_as<RegistrationReport>;
   { r.detect_frame(f, b) } -> std::same_as<FrameFeatures>;
   { r.register_features(ff, t) } -> std::same_as<RegistrationReport>;
@@ -37,8 +37,9 @@ class AnyRegistrar {
  public:
   /// Wraps a registrar by value.
   template <class T>
-    requires(WrappableRegistrar<T> && !std::same_as<std::remove_cvref_t<T>, AnyRegistrar>)
-  explicit AnyRegistrar(T registrar) : self_(std::make_unique<Model<T>>(std::move(registrar))) {}
+  requires(WrappableRegistrar<T> &&
+           !std::same_as<std::remove_cvref_t<T>, AnyRegistrar>) explicit AnyRegistrar(T registrar)
+      : self_(std::make_unique<Model<T>>(std::move(registrar))) {}
 
   RegistrationReport set_reference(const cv::Mat& frame, std::span<const Box> boxes) {
     return self_->set_reference(frame, boxes);
@@ -79,7 +80,9 @@ class AnyRegistrar {
   template <class T>
   struct Model final : Concept {
     explicit Model(T r) : r_(std::move(r)) {}
-    RegistrationReport set_reference(const cv::Mat& f, std::span<const Box> b) override { return r_.set_reference(f, b); }
+    RegistrationReport set_reference(const cv::Mat& f, std::span<const Box> b) override {
+      return r_.set_reference(f, b);
+    }
     void adopt(SharedReference ref) override { r_.set_reference(std::move(ref)); }
     SharedReference reference() const override { return r_.reference(); }
     RegistrationReport register_frame(const cv::Mat& f, std::span<const Box> b, RegistrationTrace* t) override {
@@ -92,12 +95,18 @@ class AnyRegistrar {
     void reset_history() override { r_.reset_history(); }
     const RegistrarOptions& options() const override { return r_.options(); }
     FailurePolicy failure_policy() const override {
-      if constexpr (requires(const T& r) { r.failure_policy(); }) return r_.failure_policy();
-      else throw make_error({"", 0, "registrar"}, "this registrar type does not expose its failure policy (checkpoints need one)");
+      if constexpr (requires(const T& r) { r.failure_policy(); })
+        return r_.failure_policy();
+      else
+        throw make_error({"", 0, "registrar"},
+                         "this registrar type does not expose its failure policy (checkpoints need one)");
     }
     void set_failure_policy(const FailurePolicy& f) override {
-      if constexpr (requires(T& r) { r.set_failure_policy(f); }) r_.set_failure_policy(f);
-      else throw make_error({"", 0, "registrar"}, "this registrar type does not expose its failure policy (checkpoints need one)");
+      if constexpr (requires(T & r) { r.set_failure_policy(f); })
+        r_.set_failure_policy(f);
+      else
+        throw make_error({"", 0, "registrar"},
+                         "this registrar type does not expose its failure policy (checkpoints need one)");
     }
     T r_;
   };

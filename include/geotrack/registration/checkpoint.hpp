@@ -32,7 +32,8 @@ inline void save_reference(ArchiveWriter& a, const SharedReference& ref) {
     a.put(k.pt.x), a.put(k.pt.y), a.put(k.size), a.put(k.angle), a.put(k.response);
     a.put<std::int32_t>(k.octave), a.put<std::int32_t>(k.class_id);
   }
-  const cv::Mat d = ref->features.descriptors.isContinuous() ? ref->features.descriptors : ref->features.descriptors.clone();
+  const cv::Mat d =
+      ref->features.descriptors.isContinuous() ? ref->features.descriptors : ref->features.descriptors.clone();
   a.put<std::int32_t>(d.rows), a.put<std::int32_t>(d.cols), a.put<std::int32_t>(d.type());
   a.put_bytes({d.data, d.total() * d.elemSize()});
 }
@@ -50,7 +51,8 @@ inline void save_reference(ArchiveWriter& a, const SharedReference& ref) {
   if (kind > 1) throw a.fail("reference.kind", "not a descriptor kind (corrupt checkpoint)", std::to_string(kind));
   ref->features.kind = kind == 0 ? features::DescriptorKind::binary : features::DescriptorKind::floating;
   const auto n = a.get<std::uint64_t>("reference.keypoints");
-  if (n > 50'000'000) throw a.fail("reference.keypoints", "implausible keypoint count (corrupt checkpoint)", std::to_string(n));
+  if (n > 50'000'000)
+    throw a.fail("reference.keypoints", "implausible keypoint count (corrupt checkpoint)", std::to_string(n));
   ref->features.keypoints.resize(static_cast<std::size_t>(n));
   for (cv::KeyPoint& k : ref->features.keypoints) {
     k.pt.x = a.get<float>("keypoint.x"), k.pt.y = a.get<float>("keypoint.y");

@@ -55,17 +55,17 @@ struct RegistrationConfig {
   /// ORB implementation (identical output, so every choice gives the same estimates); default opencv
   OrbImpl orb = OrbImpl::opencv;
   matching::FilterKind filter = matching::FilterKind::ratio;  ///< match filter; default the ratio test
-  double ratio = 0.9;                  ///< ratio test / distance fraction (unitless), (0, 1]; default 0.9
+  double ratio = 0.9;  ///< ratio test / distance fraction (unitless), (0, 1]; default 0.9
   robust::ModelKind model = robust::ModelKind::projective;  ///< transformation family; default projective
   int method = robust::method::kUsacMagsac;  ///< OpenCV legacy robust-method code; default 38 (USAC_MAGSAC)
-  double threshold_px = 2.0;           ///< reprojection (inlier) threshold (px), > 0; default 2
+  double threshold_px = 2.0;                 ///< reprojection (inlier) threshold (px), > 0; default 2
   /// Probability that the robust fit draws at least one all-inlier sample (unitless), in (0, 1);
   /// it sets the adaptive number of iterations; default 0.999999.
   double confidence = 0.999999;
-  int max_iterations = 5000;           ///< cap on the robust fit's samples (iterations), > 0; default 5000
-  int max_features = 2000;             ///< K: features detected per frame (count), > 0; default 2000
-  double ref_multiplier = 2.0;         ///< K_ref = round(ref_multiplier * K) for the reference frame; default 2
-  double downsample = 0.5;             ///< image resize ratio before detection, (0, 1]; default 0.5
+  int max_iterations = 5000;    ///< cap on the robust fit's samples (iterations), > 0; default 5000
+  int max_features = 2000;      ///< K: features detected per frame (count), > 0; default 2000
+  double ref_multiplier = 2.0;  ///< K_ref = round(ref_multiplier * K) for the reference frame; default 2
+  double downsample = 0.5;      ///< image resize ratio before detection, (0, 1]; default 0.5
   /// Contrast-limited adaptive histogram equalisation of the grey frame before detection (clip
   /// limit 1, 8 x 8 tiles: RegistrarOptions, reference/stabilisation.md); default false.
   bool clahe = false;
@@ -75,8 +75,8 @@ struct RegistrationConfig {
   /// Growth of each masked box: its width and height enlarged by this fraction of themselves
   /// (unitless), >= 0; default 0.15.
   double mask_margin = 0.15;
-  bool benchmark_mode = false;         ///< failure -> identity (the campaign's policy); default false
-  bool sift_precise_upscale = false;   ///< SIFT's precise upscale; needs OpenCV >= 4.8; default false
+  bool benchmark_mode = false;               ///< failure -> identity (the campaign's policy); default false
+  bool sift_precise_upscale = false;         ///< SIFT's precise upscale; needs OpenCV >= 4.8; default false
   std::optional<double> detector_threshold;  ///< fixed BRISK/KAZE/AKAZE threshold (else the model); default none
 };
 
@@ -117,21 +117,24 @@ struct RegistrationConfig {
 }
 
 /// @throws Error naming the key and value.
-[[nodiscard]] inline DetectorKind parse_detector_kind(std::string_view s, const SourceLocation& where = {"", 0, "detector"}) {
-  constexpr DetectorKind all[] = {DetectorKind::orb, DetectorKind::sift, DetectorKind::rsift,
+[[nodiscard]] inline DetectorKind parse_detector_kind(std::string_view s,
+                                                      const SourceLocation& where = {"", 0, "detector"}) {
+  constexpr DetectorKind all[] = {DetectorKind::orb,   DetectorKind::sift, DetectorKind::rsift,
                                   DetectorKind::brisk, DetectorKind::kaze, DetectorKind::akaze};
   for (DetectorKind k : all)
     if (s == to_string(k)) return k;
   if (s == "rootsift") return DetectorKind::rsift;
   throw make_error(where, "unknown detector (expected orb, sift, rsift, brisk, kaze or akaze)", s);
 }
-[[nodiscard]] inline MatcherKind parse_matcher_kind(std::string_view s, const SourceLocation& where = {"", 0, "matcher"}) {
+[[nodiscard]] inline MatcherKind parse_matcher_kind(std::string_view s,
+                                                    const SourceLocation& where = {"", 0, "matcher"}) {
   if (s == "bf") return MatcherKind::bf;
   if (s == "flann") return MatcherKind::flann;
   if (s == "simd") return MatcherKind::simd;
   throw make_error(where, "unknown matcher (expected bf, flann or simd)", s);
 }
-[[nodiscard]] inline EstimatorKind parse_estimator_kind(std::string_view s, const SourceLocation& where = {"", 0, "estimator"}) {
+[[nodiscard]] inline EstimatorKind parse_estimator_kind(std::string_view s,
+                                                        const SourceLocation& where = {"", 0, "estimator"}) {
   if (s == "opencv") return EstimatorKind::opencv;
   if (s == "geotrack") return EstimatorKind::geotrack;
   throw make_error(where, "unknown robust estimator (expected opencv or geotrack)", s);
@@ -141,7 +144,8 @@ struct RegistrationConfig {
   if (s == "geotrack") return OrbImpl::geotrack;
   throw make_error(where, "unknown ORB implementation (expected opencv or geotrack)", s);
 }
-[[nodiscard]] inline robust::ModelKind parse_model_kind(std::string_view s, const SourceLocation& where = {"", 0, "model"}) {
+[[nodiscard]] inline robust::ModelKind parse_model_kind(std::string_view s,
+                                                        const SourceLocation& where = {"", 0, "model"}) {
   if (s == "projective" || s == "homography") return robust::ModelKind::projective;
   if (s == "affine") return robust::ModelKind::affine;
   if (s == "similarity" || s == "partial_affine") return robust::ModelKind::similarity;
@@ -152,7 +156,8 @@ namespace detail {
 inline double config_double(std::string_view v, const SourceLocation& w) {
   double x = 0;
   const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x)) throw make_error(w, "expected a finite number", v);
+  if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x))
+    throw make_error(w, "expected a finite number", v);
   return x;
 }
 inline int config_int(std::string_view v, const SourceLocation& w) {
@@ -189,48 +194,71 @@ inline void set_config_value(RegistrationConfig& c, std::string_view key, std::s
                              SourceLocation where = {}) {
   where.field = std::string(key);
   const auto& w = where;
-  if (key == "detector" || key == "detector_name") c.detector = parse_detector_kind(value, w);
-  else if (key == "matcher" || key == "matcher_name") c.matcher = parse_matcher_kind(value, w);
-  else if (key == "estimator") c.estimator = parse_estimator_kind(value, w);
-  else if (key == "orb" || key == "orb_impl") c.orb = parse_orb_impl(value, w);
+  if (key == "detector" || key == "detector_name")
+    c.detector = parse_detector_kind(value, w);
+  else if (key == "matcher" || key == "matcher_name")
+    c.matcher = parse_matcher_kind(value, w);
+  else if (key == "estimator")
+    c.estimator = parse_estimator_kind(value, w);
+  else if (key == "orb" || key == "orb_impl")
+    c.orb = parse_orb_impl(value, w);
   else if (key == "filter" || key == "filter_type") {
     try {
       c.filter = matching::parse_filter_kind(value);
     } catch (const Error&) {
       throw make_error(w, "unknown match filter (expected ratio, none or distance)", value);
     }
-  } else if (key == "ratio" || key == "filter_ratio") c.ratio = detail::config_double(value, w);
-  else if (key == "model") c.model = parse_model_kind(value, w);
+  } else if (key == "ratio" || key == "filter_ratio")
+    c.ratio = detail::config_double(value, w);
+  else if (key == "model")
+    c.model = parse_model_kind(value, w);
   else if (key == "transformation_type") {
-    if (value == "projective") c.model = robust::ModelKind::projective;
-    else if (value == "affine") c.model = robust::ModelKind::similarity;  // the reference's partial affine
-    else throw make_error(w, "unknown transformation type (expected projective or affine)", value);
-  }
-  else if (key == "method" || key == "ransac_method") c.method = detail::config_int(value, w);
-  else if (key == "threshold" || key == "threshold_px" || key == "ransac_epipolar_threshold") c.threshold_px = detail::config_double(value, w);
-  else if (key == "confidence" || key == "ransac_confidence") c.confidence = detail::config_double(value, w);
-  else if (key == "max_iters" || key == "max_iterations" || key == "ransac_max_iter") c.max_iterations = detail::config_int(value, w);
-  else if (key == "max_features") c.max_features = detail::config_int(value, w);
-  else if (key == "ref_multiplier") c.ref_multiplier = detail::config_double(value, w);
-  else if (key == "downsample" || key == "downsample_ratio") c.downsample = detail::config_double(value, w);
-  else if (key == "clahe") c.clahe = detail::config_bool(value, w);
-  else if (key == "mask" || key == "use_masks" || key == "mask_use") c.mask = detail::config_bool(value, w);
-  else if (key == "mask_margin" || key == "mask_margin_ratio") c.mask_margin = detail::config_double(value, w);
-  else if (key == "benchmark_mode") c.benchmark_mode = detail::config_bool(value, w);
-  else if (key == "precise_upscale") c.sift_precise_upscale = detail::config_bool(value, w);
-  else if (key == "detector_threshold") c.detector_threshold = detail::config_double(value, w);
+    if (value == "projective")
+      c.model = robust::ModelKind::projective;
+    else if (value == "affine")
+      c.model = robust::ModelKind::similarity;  // the reference's partial affine
+    else
+      throw make_error(w, "unknown transformation type (expected projective or affine)", value);
+  } else if (key == "method" || key == "ransac_method")
+    c.method = detail::config_int(value, w);
+  else if (key == "threshold" || key == "threshold_px" || key == "ransac_epipolar_threshold")
+    c.threshold_px = detail::config_double(value, w);
+  else if (key == "confidence" || key == "ransac_confidence")
+    c.confidence = detail::config_double(value, w);
+  else if (key == "max_iters" || key == "max_iterations" || key == "ransac_max_iter")
+    c.max_iterations = detail::config_int(value, w);
+  else if (key == "max_features")
+    c.max_features = detail::config_int(value, w);
+  else if (key == "ref_multiplier")
+    c.ref_multiplier = detail::config_double(value, w);
+  else if (key == "downsample" || key == "downsample_ratio")
+    c.downsample = detail::config_double(value, w);
+  else if (key == "clahe")
+    c.clahe = detail::config_bool(value, w);
+  else if (key == "mask" || key == "use_masks" || key == "mask_use")
+    c.mask = detail::config_bool(value, w);
+  else if (key == "mask_margin" || key == "mask_margin_ratio")
+    c.mask_margin = detail::config_double(value, w);
+  else if (key == "benchmark_mode")
+    c.benchmark_mode = detail::config_bool(value, w);
+  else if (key == "precise_upscale")
+    c.sift_precise_upscale = detail::config_bool(value, w);
+  else if (key == "detector_threshold")
+    c.detector_threshold = detail::config_double(value, w);
   else if (key == "gpu") {
     if (detail::config_bool(value, w)) throw make_error(w, "GPU registration is not available in geotrack", value);
-  }
-  else throw make_error(w, "unknown registration key", value);
+  } else
+    throw make_error(w, "unknown registration key", value);
 }
 
 /// Checks the whole configuration (the same checks the registrar and its policies run).
 /// @throws Error naming the field and value.
 inline void validate(const RegistrationConfig& c) {
   validate(registrar_options(c));
-  if (c.estimator == EstimatorKind::opencv) robust::OpenCvFitter::validate(fitter_options(c));
-  else robust::Fitter::validate(geotrack_fitter_options(c));
+  if (c.estimator == EstimatorKind::opencv)
+    robust::OpenCvFitter::validate(fitter_options(c));
+  else
+    robust::Fitter::validate(geotrack_fitter_options(c));
 }
 
 }  // namespace geotrack::registration

@@ -24,8 +24,9 @@ namespace geotrack::registration {
 /// A deferred template (docs/architecture.md, "Compile cost"): instantiated where it is called.
 /// O(n).
 template <class = void>
-[[nodiscard]] double corner_sigma_px(std::span<const robust::Correspondence> corr, std::span<const std::uint8_t> inlier_mask,
-                                     const Homography& ref_from_cur, double width_px, double height_px) {
+[[nodiscard]] double corner_sigma_px(std::span<const robust::Correspondence> corr,
+                                     std::span<const std::uint8_t> inlier_mask, const Homography& ref_from_cur,
+                                     double width_px, double height_px) {
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   if (!(std::abs(ref_from_cur(2, 2)) > 1e-12)) return nan;
   const Homography h = ref_from_cur / ref_from_cur(2, 2);
@@ -67,7 +68,8 @@ template <class = void>
   const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(nd);
   if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-14)) return nan;
   double var = 0;
-  const Vec2 corners[4] = {Vec2(0, 0), Vec2(width_px - 1, 0), Vec2(width_px - 1, height_px - 1), Vec2(0, height_px - 1)};
+  const Vec2 corners[4] = {Vec2(0, 0), Vec2(width_px - 1, 0), Vec2(width_px - 1, height_px - 1),
+                           Vec2(0, height_px - 1)};
   for (const Vec2& c : corners) {
     if (!jac(c, m)) return nan;
     const Row j = row_of(c, m) * d.asDiagonal();

@@ -41,40 +41,43 @@
 namespace geotrack::registration {
 
 struct GeoregistrationOptions {
-  int max_features = 250000;   ///< initial feature budget per image (> 0)
-  int min_features = 10000;    ///< no retry once the budget is at or below this
-  double ratio = 0.55;         ///< strict ratio test, (0, 1]
+  int max_features = 250000;  ///< initial feature budget per image (> 0)
+  int min_features = 10000;   ///< no retry once the budget is at or below this
+  double ratio = 0.55;        ///< strict ratio test, (0, 1]
   robust::OpenCvFitter::Options fitter{.model = robust::ModelKind::projective,
                                        .method = robust::method::kUsacMagsac,
                                        .threshold_px = 3.0,
                                        .confidence = 0.999999,
                                        .max_iterations = 10000};
-  int warn_inliers = 50;       ///< warn below this many inliers
-  int min_inliers = 20;        ///< fewer inliers -> no_consensus (0 = the reference: accept any model)
-  int tile_px = 0;             ///< > 0: detect in tiles of this side (px) with `tile_overlap_px` overlap
-  int tile_overlap_px = 64;    ///< tile overlap (px)
+  int warn_inliers = 50;     ///< warn below this many inliers
+  int min_inliers = 20;      ///< fewer inliers -> no_consensus (0 = the reference: accept any model)
+  int tile_px = 0;           ///< > 0: detect in tiles of this side (px) with `tile_overlap_px` overlap
+  int tile_overlap_px = 64;  ///< tile overlap (px)
 };
 
 /// @throws Error naming the field and value.
 inline void validate(const GeoregistrationOptions& o) {
-  auto bad = [](const char* f, const std::string& what, double v) { throw make_error({"", 0, f}, what, value_text(v)); };
+  auto bad = [](const char* f, const std::string& what, double v) {
+    throw make_error({"", 0, f}, what, value_text(v));
+  };
   if (o.max_features <= 0) bad("max_features", "must be > 0", o.max_features);
   if (o.min_features <= 0) bad("min_features", "must be > 0", o.min_features);
   if (!(o.ratio > 0 && o.ratio <= 1)) bad("ratio", "must be in (0, 1]", o.ratio);
   if (o.min_inliers < 0) bad("min_inliers", "must be >= 0", o.min_inliers);
-  if (o.tile_px < 0 || (o.tile_px > 0 && o.tile_px <= 2 * o.tile_overlap_px)) bad("tile_px", "must be 0 or > 2 * tile_overlap_px", o.tile_px);
+  if (o.tile_px < 0 || (o.tile_px > 0 && o.tile_px <= 2 * o.tile_overlap_px))
+    bad("tile_px", "must be 0 or > 2 * tile_overlap_px", o.tile_px);
   robust::OpenCvFitter::validate(o.fitter);
 }
 
 struct [[nodiscard]] GeoregistrationReport {
-  Status status = Status::failed;                  ///< ok, too_few_features, too_few_matches, no_consensus, degenerate, failed
-  Homography dst_from_src = Homography::Identity();///< maps source pixels to destination pixels (identity unless ok)
+  Status status = Status::failed;  ///< ok, too_few_features, too_few_matches, no_consensus, degenerate, failed
+  Homography dst_from_src = Homography::Identity();  ///< maps source pixels to destination pixels (identity unless ok)
   std::size_t keypoints_src = 0, keypoints_dst = 0, good_matches = 0, inliers = 0;
-  int attempts = 0;                                ///< registrations tried (budget halvings + 1)
-  int features_used = 0;                           ///< the budget of the last attempt
-  bool warn_few_inliers = false;                   ///< inliers < warn_inliers
+  int attempts = 0;                                              ///< registrations tried (budget halvings + 1)
+  int features_used = 0;                                         ///< the budget of the last attempt
+  bool warn_few_inliers = false;                                 ///< inliers < warn_inliers
   double detect_ms = 0, match_ms = 0, fit_ms = 0, total_ms = 0;  ///< last attempt's steps; total over all attempts
-  double peak_rss_mib = -1;                        ///< peak resident memory during the call (MiB; -1 = unknown)
+  double peak_rss_mib = -1;  ///< peak resident memory during the call (MiB; -1 = unknown)
   [[nodiscard]] bool ok() const noexcept { return status == Status::ok; }
 };
 
@@ -97,8 +100,10 @@ features::Features detect_tiled(F& det, const cv::Mat& grey, int k, int tile, in
       features::Features f = det.detect_and_compute(grey(r), cv::Mat(), kt);
       for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
         cv::KeyPoint kp = f.keypoints[i];
-        const bool inner_x = (x0 == 0 || kp.pt.x >= overlap) && (r.x + r.width == grey.cols || kp.pt.x < r.width - overlap);
-        const bool inner_y = (y0 == 0 || kp.pt.y >= overlap) && (r.y + r.height == grey.rows || kp.pt.y < r.height - overlap);
+        const bool inner_x =
+            (x0 == 0 || kp.pt.x >= overlap) && (r.x + r.width == grey.cols || kp.pt.x < r.width - overlap);
+        const bool inner_y =
+            (y0 == 0 || kp.pt.y >= overlap) && (r.y + r.height == grey.rows || kp.pt.y < r.height - overlap);
         if (!inner_x || !inner_y) continue;
         kp.pt.x += static_cast<float>(x0), kp.pt.y += static_cast<float>(y0);
         all.keypoints.push_back(kp);
@@ -110,7 +115,8 @@ features::Features detect_tiled(F& det, const cv::Mat& grey, int k, int tile, in
   }
   std::vector<std::size_t> order(all.keypoints.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all.keypoints[a].response > all.keypoints[b].response; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return all.keypoints[a].response > all.keypoints[b].response; });
   if (order.size() > static_cast<std::size_t>(k)) order.resize(static_cast<std::size_t>(k));
   features::Features out;
   out.kind = all.kind;
@@ -133,12 +139,19 @@ class Georegistrar {
   using Options = GeoregistrationOptions;
 
   /// The fitter is built from `options.fitter` when R is the OpenCV adaptor.
-  explicit Georegistrar(Options options = {}, F detector = F(), M matcher = M()) requires std::same_as<R, robust::OpenCvFitter>
-      : options_(std::move(options)), detector_(std::move(detector)), matcher_(std::move(matcher)), fitter_(options_.fitter) {
+  explicit Georegistrar(Options options = {}, F detector = F(),
+                        M matcher = M()) requires std::same_as<R, robust::OpenCvFitter>
+      : options_(std::move(options)),
+        detector_(std::move(detector)),
+        matcher_(std::move(matcher)),
+        fitter_(options_.fitter) {
     validate(options_);
   }
   Georegistrar(Options options, F detector, M matcher, R fitter)
-      : options_(std::move(options)), detector_(std::move(detector)), matcher_(std::move(matcher)), fitter_(std::move(fitter)) {
+      : options_(std::move(options)),
+        detector_(std::move(detector)),
+        matcher_(std::move(matcher)),
+        fitter_(std::move(fitter)) {
     validate(options_);
   }
 
@@ -175,7 +188,8 @@ class Georegistrar {
   }
   static cv::Mat grey(const cv::Mat& m) {
     if (m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3 && m.channels() != 4))
-      throw make_error({"", 0, "image"}, "georegistration needs an 8-bit image with 1, 3 or 4 channels", value_text(m.type()));
+      throw make_error({"", 0, "image"}, "georegistration needs an 8-bit image with 1, 3 or 4 channels",
+                       value_text(m.type()));
     if (m.channels() == 1) return m;
     cv::Mat g;
     cv::cvtColor(m, g, m.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
@@ -233,8 +247,8 @@ struct CachedGeoregistration {
 /// files' bytes; a successful fresh registration is written to the cache (atomically).
 /// @throws Error when an image cannot be read or the cache file is malformed.
 template <class G>
-CachedGeoregistration georegister_cached(G& registrar, const std::filesystem::path& src, const std::filesystem::path& dst,
-                                         const std::filesystem::path& cache) {
+CachedGeoregistration georegister_cached(G& registrar, const std::filesystem::path& src,
+                                         const std::filesystem::path& dst, const std::filesystem::path& cache) {
   const std::string key = io::image_pair_key(src, dst);
   if (const auto c = io::read_homography_cache(cache); c && c->key == key) {
     CachedGeoregistration out;
@@ -249,7 +263,8 @@ CachedGeoregistration georegister_cached(G& registrar, const std::filesystem::pa
   CachedGeoregistration out{registrar.register_pair(a, b), false};
   if (out.report.ok()) {
     char stats[200];
-    std::snprintf(stats, sizeof stats, "inliers=%zu good_matches=%zu keypoints_src=%zu keypoints_dst=%zu features=%d ms=%.0f",
+    std::snprintf(stats, sizeof stats,
+                  "inliers=%zu good_matches=%zu keypoints_src=%zu keypoints_dst=%zu features=%d ms=%.0f",
                   out.report.inliers, out.report.good_matches, out.report.keypoints_src, out.report.keypoints_dst,
                   out.report.features_used, out.report.total_ms);
     io::write_homography_cache(cache, {out.report.dst_from_src, key, stats});
@@ -269,7 +284,8 @@ struct ResolutionRow {
 /// (given in `src` and full-resolution `dst` pixels).
 template <class G>
 [[nodiscard]] std::vector<ResolutionRow> resolution_table(G& registrar, const cv::Mat& src, const cv::Mat& dst,
-                                                          const std::vector<metrics::Gcp>& gcps, const std::vector<int>& widths) {
+                                                          const std::vector<metrics::Gcp>& gcps,
+                                                          const std::vector<int>& widths) {
   std::vector<ResolutionRow> rows;
   for (int w : widths) {
     if (w <= 0) throw make_error({"", 0, "resolution"}, "cut-out width must be > 0", value_text(w));
@@ -280,7 +296,8 @@ template <class G>
     ResolutionRow row{w, registrar.register_pair(src, small), {}};
     const double sx = static_cast<double>(dst.cols) / small.cols, sy = static_cast<double>(dst.rows) / small.rows;
     const Homography full_from_small = Eigen::Vector3d(sx, sy, 1).asDiagonal();
-    row.gcp = row.report.ok() ? metrics::gcp_error(full_from_small * row.report.dst_from_src, gcps) : metrics::GcpError{row.report.status};
+    row.gcp = row.report.ok() ? metrics::gcp_error(full_from_small * row.report.dst_from_src, gcps)
+                              : metrics::GcpError{row.report.status};
     rows.push_back(std::move(row));
   }
   return rows;

@@ -34,8 +34,10 @@ template <class D>
 AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
   if (c.matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
   if (c.matcher == MatcherKind::simd) {
-    if constexpr (D::kind() == features::DescriptorKind::binary) return make_with(c, std::move(d), matching::BinaryKnnMatcher());
-    else return make_with(c, std::move(d), matching::FloatKnnMatcher());
+    if constexpr (D::kind() == features::DescriptorKind::binary)
+      return make_with(c, std::move(d), matching::BinaryKnnMatcher());
+    else
+      return make_with(c, std::move(d), matching::FloatKnnMatcher());
   }
   return make_with(c, std::move(d), matching::BruteForceMatcher());
 }
@@ -64,11 +66,16 @@ AnyRegistrar make_registrar(const RegistrationConfig& c) {
     case DetectorKind::orb:
       if (c.orb == OrbImpl::geotrack) return detail::make_with_detector(c, features::SimdOrb());
       return detail::make_with_detector(c, features::Orb());
-    case DetectorKind::sift: return detail::make_with_detector(c, features::Sift({c.sift_precise_upscale}));
-    case DetectorKind::rsift: return detail::make_with_detector(c, features::RootSift({c.sift_precise_upscale}));
-    case DetectorKind::brisk: return detail::make_with_detector(c, features::Brisk(t));
-    case DetectorKind::kaze: return detail::make_with_detector(c, features::Kaze(t));
-    case DetectorKind::akaze: return detail::make_with_detector(c, features::Akaze(t));
+    case DetectorKind::sift:
+      return detail::make_with_detector(c, features::Sift({c.sift_precise_upscale}));
+    case DetectorKind::rsift:
+      return detail::make_with_detector(c, features::RootSift({c.sift_precise_upscale}));
+    case DetectorKind::brisk:
+      return detail::make_with_detector(c, features::Brisk(t));
+    case DetectorKind::kaze:
+      return detail::make_with_detector(c, features::Kaze(t));
+    case DetectorKind::akaze:
+      return detail::make_with_detector(c, features::Akaze(t));
   }
   throw make_error({"", 0, "detector"}, "unknown detector");
 }

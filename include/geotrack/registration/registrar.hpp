@@ -39,8 +39,8 @@ namespace geotrack::registration {
 
 /// Intermediate results of one `register_frame`, for tests and diagnostics.
 struct RegistrationTrace {
-  features::Features current;                     ///< current frame's features (full-res px)
-  matching::Matches matches;                      ///< kept matches (query = reference index)
+  features::Features current;                           ///< current frame's features (full-res px)
+  matching::Matches matches;                            ///< kept matches (query = reference index)
   std::vector<robust::Correspondence> correspondences;  ///< src = current, dst = reference
   std::vector<std::uint8_t> inlier_mask;
 };
@@ -104,7 +104,7 @@ class Registrar {
   /// keypoints_ref and timings are filled.
   /// @throws Error for a frame that is not 8-bit with 1, 3 or 4 channels.
   [[nodiscard]] std::pair<SharedReference, RegistrationReport> make_reference(const cv::Mat& frame,
-                                                                             std::span<const Box> boxes);
+                                                                              std::span<const Box> boxes);
 
   /// Sets (and caches) the reference frame; it is never updated afterwards. Clears the failure
   /// policy's last good homography. Returns the reference's report (see make_reference).
@@ -179,7 +179,7 @@ class Registrar {
 
 template <features::FeatureDetector F, matching::DescriptorMatcher M, robust::RobustFitter R>
 std::pair<SharedReference, RegistrationReport> Registrar<F, M, R>::make_reference(const cv::Mat& frame,
-                                                                                std::span<const Box> boxes) {
+                                                                                  std::span<const Box> boxes) {
   detail::StepClock total;
   RegistrationReport rep;
   auto ref = std::make_shared<ReferenceFrame>();
@@ -226,7 +226,8 @@ RegistrationReport Registrar<F, M, R>::register_features(const FrameFeatures& cu
 }
 
 template <features::FeatureDetector F, matching::DescriptorMatcher M, robust::RobustFitter R>
-Status Registrar<F, M, R>::detect(const cv::Mat& frame, std::span<const Box> boxes, int k, features::Features& out, StepTimings& t) {
+Status Registrar<F, M, R>::detect(const cv::Mat& frame, std::span<const Box> boxes, int k, features::Features& out,
+                                  StepTimings& t) {
   out = {};
   out.kind = detector_.kind();
   if (frame.empty()) return Status::empty_input;
@@ -282,7 +283,8 @@ Status Registrar<F, M, R>::detect(const cv::Mat& frame, std::span<const Box> box
 }
 
 template <features::FeatureDetector F, matching::DescriptorMatcher M, robust::RobustFitter R>
-Status Registrar<F, M, R>::match_and_fit(const features::Features& cur, RegistrationReport& rep, RegistrationTrace* trace) {
+Status Registrar<F, M, R>::match_and_fit(const features::Features& cur, RegistrationReport& rep,
+                                         RegistrationTrace* trace) {
   const features::Features& ref = reference_->features;
   if (ref.empty()) return Status::too_few_features;
 
@@ -310,8 +312,9 @@ Status Registrar<F, M, R>::match_and_fit(const features::Features& cur, Registra
   if (trace) trace->inlier_mask = fit.inlier_mask;
   if (fit.status != Status::ok) return fit.status;
   rep.estimate = fit.model;
-  rep.error_px = corner_sigma_px(std::span<const robust::Correspondence>(corr), std::span<const std::uint8_t>(fit.inlier_mask),
-                                 fit.model, reference_->size.width, reference_->size.height);
+  rep.error_px =
+      corner_sigma_px(std::span<const robust::Correspondence>(corr), std::span<const std::uint8_t>(fit.inlier_mask),
+                      fit.model, reference_->size.width, reference_->size.height);
   return Status::ok;
 }
 

@@ -22,10 +22,14 @@ enum class Fallback : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(Fallback f) noexcept {
   switch (f) {
-    case Fallback::none: return "none";
-    case Fallback::identity: return "identity";
-    case Fallback::last_good: return "last_good";
-    case Fallback::unchanged: return "unchanged";
+    case Fallback::none:
+      return "none";
+    case Fallback::identity:
+      return "identity";
+    case Fallback::last_good:
+      return "last_good";
+    case Fallback::unchanged:
+      return "unchanged";
   }
   return "unknown";
 }
@@ -53,10 +57,10 @@ struct StepField {
   const char* name;
   double StepTimings::*ms;
 };
-inline constexpr StepField kStepFields[] = {
-    {"grey", &StepTimings::grey_ms},     {"clahe", &StepTimings::clahe_ms},   {"mask", &StepTimings::mask_ms},
-    {"resize", &StepTimings::resize_ms}, {"detect", &StepTimings::detect_ms}, {"match", &StepTimings::match_ms},
-    {"fit", &StepTimings::fit_ms}};
+inline constexpr StepField kStepFields[] = {{"grey", &StepTimings::grey_ms},     {"clahe", &StepTimings::clahe_ms},
+                                            {"mask", &StepTimings::mask_ms},     {"resize", &StepTimings::resize_ms},
+                                            {"detect", &StepTimings::detect_ms}, {"match", &StepTimings::match_ms},
+                                            {"fit", &StepTimings::fit_ms}};
 
 /// Result of registering one frame (or setting the reference: then only the keypoint counts and
 /// the timings up to detection are filled).

@@ -53,7 +53,9 @@ class StabilizationRunner {
   using Factory = std::function<TRegistrar()>;
 
   /// @throws Error when threads < 1; whatever the factory throws.
-  explicit StabilizationRunner(Options o = {}, Factory factory = [] { return TRegistrar(); }) : options_(o) {
+  explicit StabilizationRunner(
+      Options o = {}, Factory factory = [] { return TRegistrar(); })
+      : options_(o) {
     if (o.threads < 1) throw make_error({"", 0, "threads"}, "must be >= 1", value_text(o.threads));
     registrars_.reserve(static_cast<std::size_t>(o.threads));
     for (int i = 0; i < o.threads; ++i) registrars_.push_back(factory());
@@ -124,7 +126,7 @@ class StabilizationRunner {
  private:
   void apply_failure_policy(std::vector<RegistrationReport>& reps) {
     bool benchmark = false;
-    if constexpr (requires(TRegistrar& r) { r.options().benchmark_mode; })
+    if constexpr (requires(TRegistrar & r) { r.options().benchmark_mode; })
       benchmark = registrars_[0].options().benchmark_mode;
     for (RegistrationReport& r : reps) failure_.apply(r, benchmark);
   }

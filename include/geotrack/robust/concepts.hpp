@@ -15,9 +15,9 @@ namespace geotrack::robust {
 /// A model family: `Model`, `Datum`, the minimal sample size, a minimal solver that appends 0..n
 /// candidate models for a sample (indices into the data), and the squared residual of a datum.
 template <class T>
-concept Estimator = requires(const T& e, std::span<const typename T::Datum> data,
-                             std::span<const std::size_t> sample, std::vector<typename T::Model>& models,
-                             const typename T::Model& m, const typename T::Datum& d) {
+concept Estimator = requires(const T& e, std::span<const typename T::Datum> data, std::span<const std::size_t> sample,
+                             std::vector<typename T::Model>& models, const typename T::Model& m,
+                             const typename T::Datum& d) {
   typename T::Model;
   typename T::Datum;
   { T::kMinSampleSize } -> std::convertible_to<std::size_t>;
@@ -28,16 +28,16 @@ concept Estimator = requires(const T& e, std::span<const typename T::Datum> data
 /// Optional: a non-minimal weighted least-squares fit over `indices` with `weights` (>= 0), used by
 /// local optimisation and the final polish (sigma-consensus++ / LO-MSAC). Returns false on failure.
 template <class T>
-concept WeightedRefit = Estimator<T> && requires(const T& e, std::span<const typename T::Datum> data,
-                                                 std::span<const std::size_t> indices,
-                                                 std::span<const double> weights, typename T::Model& m) {
+concept WeightedRefit = Estimator<T> &&
+    requires(const T& e, std::span<const typename T::Datum> data, std::span<const std::size_t> indices,
+             std::span<const double> weights, typename T::Model& m) {
   { e.fit_weighted(data, indices, weights, m) } -> std::same_as<bool>;
 };
 
 /// Optional: rejects a degenerate minimal sample before solving (collinear points, ...).
 template <class T>
-concept SampleCheck = Estimator<T> && requires(const T& e, std::span<const typename T::Datum> data,
-                                               std::span<const std::size_t> sample) {
+concept SampleCheck = Estimator<T> &&
+    requires(const T& e, std::span<const typename T::Datum> data, std::span<const std::size_t> sample) {
   { e.is_degenerate(data, sample) } -> std::same_as<bool>;
 };
 

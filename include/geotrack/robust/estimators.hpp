@@ -114,8 +114,10 @@ struct HomographyEstimator {
       const double b = detail::cross3(data[s[t[0]]].dst, data[s[t[1]]].dst, data[s[t[2]]].dst);
       if (std::abs(a) <= collinear_eps * scale_s || std::abs(b) <= collinear_eps * scale_d) return true;
       const double o = (a > 0) == (b > 0) ? 1.0 : -1.0;
-      if (sign == 0) sign = o;
-      else if (o != sign) return true;
+      if (sign == 0)
+        sign = o;
+      else if (o != sign)
+        return true;
     }
     return false;
   }
@@ -235,7 +237,9 @@ struct AffineEstimator {
     return m.allFinite();
   }
 
-  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const { return detail::affine_squared_residual(h, d); }
+  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const {
+    return detail::affine_squared_residual(h, d);
+  }
 };
 
 /// 4-DoF similarity dst = s R src + t. Minimal: 2 distinct points; weighted refit: the weighted
@@ -275,7 +279,9 @@ struct SimilarityEstimator {
     return m.allFinite();
   }
 
-  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const { return detail::affine_squared_residual(h, d); }
+  [[nodiscard]] double squared_residual(const Model& h, const Datum& d) const {
+    return detail::affine_squared_residual(h, d);
+  }
 };
 
 }  // namespace geotrack::robust

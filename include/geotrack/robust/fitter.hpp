@@ -32,15 +32,15 @@ enum class SamplerKind : std::uint8_t { uniform, prosac };
 class Fitter {
  public:
   struct Options {
-    ModelKind model = ModelKind::projective;  ///< projective (8 DoF), affine (6), similarity (4)
-    ScorerKind scorer = ScorerKind::magsac;   ///< MAGSAC++ (sigma-consensus++) or MSAC
+    ModelKind model = ModelKind::projective;     ///< projective (8 DoF), affine (6), similarity (4)
+    ScorerKind scorer = ScorerKind::magsac;      ///< MAGSAC++ (sigma-consensus++) or MSAC
     SamplerKind sampler = SamplerKind::uniform;  ///< PROSAC assumes data ordered best first
     /// Inlier threshold (px), > 0: MSAC's truncation threshold; with MAGSAC++ the threshold that
     /// counts inliers (the report's mask and the adaptive stopping), the loss itself spanning
     /// magsac_max_threshold_px.
     double threshold_px = 2.0;
-    std::uint64_t seed = 0;       ///< sampler seed (each fit restarts from it)
-    int magsac_dof = 4;           ///< MAGSAC++ residual degrees of freedom, 2..6
+    std::uint64_t seed = 0;  ///< sampler seed (each fit restarts from it)
+    int magsac_dof = 4;      ///< MAGSAC++ residual degrees of freedom, 2..6
     /// MAGSAC++ maximum threshold k * sigma_max (px), >= 0: the support of its loss and IRLS
     /// weights; 0 = threshold_px.
     double magsac_max_threshold_px = 7.5;
@@ -82,9 +82,15 @@ Report Fitter::fit(std::span<const Correspondence> c) {
   const auto t0 = std::chrono::steady_clock::now();
   Report r;
   switch (options_.model) {
-    case ModelKind::projective: r = run(HomographyEstimator{}, c); break;
-    case ModelKind::affine: r = run(AffineEstimator{}, c); break;
-    case ModelKind::similarity: r = run(SimilarityEstimator{}, c); break;
+    case ModelKind::projective:
+      r = run(HomographyEstimator{}, c);
+      break;
+    case ModelKind::affine:
+      r = run(AffineEstimator{}, c);
+      break;
+    case ModelKind::similarity:
+      r = run(SimilarityEstimator{}, c);
+      break;
   }
   r.fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
@@ -106,7 +112,8 @@ Report Fitter::run(TEstimator est, std::span<const Correspondence> c) {
   norm_.resize(c.size());
   for (std::size_t i = 0; i < c.size(); ++i) norm_[i] = {ns.s * (c[i].src - ns.c), nd.s * (c[i].dst - nd.c)};
   const double thr = options_.threshold_px * nd.s;
-  const double max_thr = (options_.magsac_max_threshold_px > 0 ? options_.magsac_max_threshold_px : options_.threshold_px) * nd.s;
+  const double max_thr =
+      (options_.magsac_max_threshold_px > 0 ? options_.magsac_max_threshold_px : options_.threshold_px) * nd.s;
   RansacResult<Homography> res;
   const auto go = [&](auto sampler) {
     if (options_.scorer == ScorerKind::magsac) {
@@ -117,8 +124,10 @@ Report Fitter::run(TEstimator est, std::span<const Correspondence> c) {
       res = loop.fit(norm_);
     }
   };
-  if (options_.sampler == SamplerKind::prosac) go(ProsacSampler(options_.seed));
-  else go(UniformSampler(options_.seed));
+  if (options_.sampler == SamplerKind::prosac)
+    go(ProsacSampler(options_.seed));
+  else
+    go(UniformSampler(options_.seed));
   rep.status = res.status;
   rep.iterations = res.iterations;
   if (res.status != Status::ok) return rep;

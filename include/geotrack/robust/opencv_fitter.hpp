@@ -36,13 +36,15 @@ inline constexpr int kUsacMagsac = 38;  ///< MAGSAC++, the paper's choice
 
 [[nodiscard]] constexpr std::string_view to_string(ModelKind k) noexcept {
   switch (k) {
-    case ModelKind::projective: return "projective";
-    case ModelKind::affine: return "affine";
-    case ModelKind::similarity: return "similarity";
+    case ModelKind::projective:
+      return "projective";
+    case ModelKind::affine:
+      return "affine";
+    case ModelKind::similarity:
+      return "similarity";
   }
   return "unknown";
 }
-
 
 /// Whether OpenCV 4.6 supports `code` for `model` (measured: estimateAffine2D takes LMEDS,
 /// RANSAC and the USAC codes; estimateAffinePartial2D only LMEDS and RANSAC; RHO is homography
@@ -51,9 +53,12 @@ inline constexpr int kUsacMagsac = 38;  ///< MAGSAC++, the paper's choice
   using namespace method;
   const bool usac = code == kUsacDefault || code == kUsacParallel || (code >= kUsacFast && code <= kUsacMagsac);
   switch (model) {
-    case ModelKind::projective: return code == kLmeds || code == kRansac || code == kRho || usac;
-    case ModelKind::affine: return code == kLmeds || code == kRansac || usac;
-    case ModelKind::similarity: return code == kLmeds || code == kRansac;
+    case ModelKind::projective:
+      return code == kLmeds || code == kRansac || code == kRho || usac;
+    case ModelKind::affine:
+      return code == kLmeds || code == kRansac || usac;
+    case ModelKind::similarity:
+      return code == kLmeds || code == kRansac;
   }
   return false;
 }

@@ -22,17 +22,17 @@ namespace geotrack::robust {
 
 /// Options of the generic loop (thresholds live in the Scorer).
 struct RansacOptions {
-  double confidence = 0.999999;     ///< probability of drawing one all-inlier sample, in (0, 1)
+  double confidence = 0.999999;       ///< probability of drawing one all-inlier sample, in (0, 1)
   std::size_t max_iterations = 5000;  ///< hard cap on minimal samples, >= 1
-  std::size_t min_iterations = 0;   ///< samples drawn at least (before adaptive stopping)
-  bool local_optimization = true;   ///< IRLS refit from every new best model (needs WeightedRefit)
-  int lo_iterations = 10;           ///< IRLS steps per local optimisation, >= 0
-  int final_iterations = 20;        ///< IRLS steps of the final polish, >= 0
+  std::size_t min_iterations = 0;     ///< samples drawn at least (before adaptive stopping)
+  bool local_optimization = true;     ///< IRLS refit from every new best model (needs WeightedRefit)
+  int lo_iterations = 10;             ///< IRLS steps per local optimisation, >= 0
+  int final_iterations = 20;          ///< IRLS steps of the final polish, >= 0
   /// SPRT early rejection of bad models (Matas & Chum 2005; probabilistic, measured on the
   /// campaign about 2x faster at the same HEA); off = every model scored over all data.
   bool sprt = true;
-  double sprt_delta = 0.01;         ///< SPRT: P(a datum is an inlier of a bad model), (0, 1)
-  double sprt_epsilon = 0.1;        ///< SPRT: initial P(a datum is an inlier of the good model), (0, 1)
+  double sprt_delta = 0.01;   ///< SPRT: P(a datum is an inlier of a bad model), (0, 1)
+  double sprt_epsilon = 0.1;  ///< SPRT: initial P(a datum is an inlier of the good model), (0, 1)
   /// SPRT: re-estimate delta during the fit as the fraction of tested data consistent with the
   /// rejected models (Chum & Matas 2008), kept below epsilon / 2; off: delta stays sprt_delta.
   bool sprt_adaptive_delta = false;
@@ -46,7 +46,8 @@ inline void validate(const RansacOptions& o) {
   if (o.lo_iterations < 0) throw make_error({"", 0, "lo_iterations"}, "must be >= 0", value_text(o.lo_iterations));
   if (o.final_iterations < 0)
     throw make_error({"", 0, "final_iterations"}, "must be >= 0", value_text(o.final_iterations));
-  if (!(o.sprt_delta > 0 && o.sprt_delta < 1)) throw make_error({"", 0, "sprt_delta"}, "must be in (0, 1)", value_text(o.sprt_delta));
+  if (!(o.sprt_delta > 0 && o.sprt_delta < 1))
+    throw make_error({"", 0, "sprt_delta"}, "must be in (0, 1)", value_text(o.sprt_delta));
   if (!(o.sprt_epsilon > 0 && o.sprt_epsilon < 1))
     throw make_error({"", 0, "sprt_epsilon"}, "must be in (0, 1)", value_text(o.sprt_epsilon));
 }
@@ -54,11 +55,11 @@ inline void validate(const RansacOptions& o) {
 /// Result of the generic loop.
 template <class TModel>
 struct [[nodiscard]] RansacResult {
-  Status status = Status::failed;   ///< ok, too_few_matches, no_consensus
+  Status status = Status::failed;  ///< ok, too_few_matches, no_consensus
   TModel model{};
   std::vector<std::uint8_t> inlier_mask;  ///< r^2 < scorer.squared_threshold()
   std::size_t num_inliers = 0;
-  std::size_t iterations = 0;       ///< minimal samples drawn
+  std::size_t iterations = 0;                             ///< minimal samples drawn
   double loss = std::numeric_limits<double>::infinity();  ///< total scorer loss of the model
 };
 
@@ -123,7 +124,8 @@ class Ransac {
         if (rejected) {
           if (options_.sprt_adaptive_delta) {  // delta = consistent / tested over the rejected (bad) models
             bad_consistent += inl, bad_tested += tested;
-            const double d = std::clamp(static_cast<double>(bad_consistent) / static_cast<double>(bad_tested), 1e-4, 0.5 * eps);
+            const double d =
+                std::clamp(static_cast<double>(bad_consistent) / static_cast<double>(bad_tested), 1e-4, 0.5 * eps);
             if (std::abs(d - delta) > 0.05 * delta) delta = d, sprt_a = sprt_threshold(delta, eps);
           }
           continue;

@@ -38,12 +38,12 @@ enum class ModelKind : std::uint8_t {
 
 /// Result of a robust fit, returned by value.
 struct Report {
-  Status status = Status::failed;           ///< ok, too_few_matches, no_consensus, degenerate, failed
-  Homography model = Homography::Identity();///< dst_from_src (3x3 also for affine and similarity)
-  std::vector<std::uint8_t> inlier_mask;    ///< one flag per input correspondence
+  Status status = Status::failed;             ///< ok, too_few_matches, no_consensus, degenerate, failed
+  Homography model = Homography::Identity();  ///< dst_from_src (3x3 also for affine and similarity)
+  std::vector<std::uint8_t> inlier_mask;      ///< one flag per input correspondence
   std::size_t num_inliers = 0;
-  std::size_t iterations = 0;               ///< 0 when the backend does not report it
-  double fit_ms = 0;                        ///< wall time of the fit
+  std::size_t iterations = 0;  ///< 0 when the backend does not report it
+  double fit_ms = 0;           ///< wall time of the fit
   [[nodiscard]] bool ok() const noexcept { return status == Status::ok; }
 };
 
@@ -63,8 +63,10 @@ concept MinimalSampleAware = requires(const T& r) {
 /// The number of correspondences below which `fitter` cannot fit its model.
 template <RobustFitter T>
 [[nodiscard]] std::size_t min_correspondences(const T& fitter) {
-  if constexpr (MinimalSampleAware<T>) return fitter.min_sample_size();
-  else return 4;
+  if constexpr (MinimalSampleAware<T>)
+    return fitter.min_sample_size();
+  else
+    return 4;
 }
 
 }  // namespace geotrack::robust

@@ -27,13 +27,13 @@ namespace geotrack::sim {
 /// pixel (0, 0) (the scene's x axis points east, y south: the synthetic affine is axis-aligned).
 struct CameraTruth {
   FrameIndex frame = 0;
-  double east_m = 0, north_m = 0;  ///< camera centre over the ground (m)
-  double height_m = 0;             ///< above the ground (m)
-  double yaw_deg = 0;              ///< bearing of the image's up direction, clockwise from north (deg)
-  double tilt_deg = 0;             ///< angle between the optical axis and the vertical (deg)
-  double tilt_bearing_deg = 0;     ///< bearing toward which the optical axis leans (deg)
-  double lat_deg = 0, lon_deg = 0; ///< camera centre (WGS84, through the flight's affine)
-  double residual_px = 0;          ///< max |H p - K [r1 r2 t] p| over the frame corners (px): how far H is from a pinhole
+  double east_m = 0, north_m = 0;   ///< camera centre over the ground (m)
+  double height_m = 0;              ///< above the ground (m)
+  double yaw_deg = 0;               ///< bearing of the image's up direction, clockwise from north (deg)
+  double tilt_deg = 0;              ///< angle between the optical axis and the vertical (deg)
+  double tilt_bearing_deg = 0;      ///< bearing toward which the optical axis leans (deg)
+  double lat_deg = 0, lon_deg = 0;  ///< camera centre (WGS84, through the flight's affine)
+  double residual_px = 0;  ///< max |H p - K [r1 r2 t] p| over the frame corners (px): how far H is from a pinhole
 };
 
 /// Decomposes frame_from_scene into K [R | t] for a focal length `focal_px` and the principal
@@ -69,7 +69,8 @@ struct CameraTruth {
   Eigen::Matrix3d p;
   p.col(0) = rcw.col(0), p.col(1) = rcw.col(1), p.col(2) = t;
   const Eigen::Matrix3d hp = kk * p;
-  for (const Vec2& q : {Vec2(0, 0), Vec2(o.frame_w - 1.0, 0), Vec2(o.frame_w - 1.0, o.frame_h - 1.0), Vec2(0, o.frame_h - 1.0)}) {
+  for (const Vec2& q :
+       {Vec2(0, 0), Vec2(o.frame_w - 1.0, 0), Vec2(o.frame_w - 1.0, o.frame_h - 1.0), Vec2(0, o.frame_h - 1.0)}) {
     // the frame corner's ground point through H, re-projected through the pinhole
     const Eigen::Vector3d g = h.inverse() * Eigen::Vector3d(q.x(), q.y(), 1);
     const Eigen::Vector3d r = hp * g;
@@ -93,13 +94,14 @@ struct CameraTruth {
 /// 35 mm-equivalent focal length, gb_pitch -90 (what a gimbal reports: the true tilt of the hover
 /// is not logged), a synthetic timestamp from 2000-01-01 00:00:00.000 at the frame rate.
 [[nodiscard]] inline io::FlightLog synthetic_flight_log(const FlightPlan& plan, const geo::CameraModel& cam,
-                                                       const std::vector<CameraTruth>& truth) {
+                                                        const std::vector<CameraTruth>& truth) {
   io::FlightLog log;
   const double f_eq = cam.focal_35mm.empty() ? cam.equivalent_focal_mm(cam.default_focal_mm()) : cam.focal_35mm.front();
   for (const auto& c : truth) {
     io::FlightLogRecord r;
     r.frame = c.frame;
-    r.timestamp = io::format_timestamp_ms(946684800000LL + std::llround(static_cast<double>(c.frame) * 1000.0 / plan.options.fps));
+    r.timestamp = io::format_timestamp_ms(946684800000LL +
+                                          std::llround(static_cast<double>(c.frame) * 1000.0 / plan.options.fps));
     r.focal_len = f_eq;
     r.latitude = c.lat_deg, r.longitude = c.lon_deg;
     r.rel_alt = c.height_m;
@@ -116,8 +118,9 @@ struct CameraTruth {
   std::string s = "frame,east_m,north_m,height_m,yaw_deg,tilt_deg,tilt_bearing_deg,lat_deg,lon_deg,residual_px\n";
   char b[320];
   for (const auto& c : truth) {
-    std::snprintf(b, sizeof b, "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.10f,%.10f,%.4f\n", static_cast<long long>(c.frame), c.east_m,
-                  c.north_m, c.height_m, c.yaw_deg, c.tilt_deg, c.tilt_bearing_deg, c.lat_deg, c.lon_deg, c.residual_px);
+    std::snprintf(b, sizeof b, "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.10f,%.10f,%.4f\n", static_cast<long long>(c.frame),
+                  c.east_m, c.north_m, c.height_m, c.yaw_deg, c.tilt_deg, c.tilt_bearing_deg, c.lat_deg, c.lon_deg,
+                  c.residual_px);
     s += b;
   }
   return s;

@@ -23,16 +23,17 @@ struct DetectorOptions {
   /// Per-axis sd of the centre error (px at 4K), default 1.755 = 2.2 / sqrt(pi / 2), i.e. a mean
   /// centre deviation of 2.2 px (paper: 2.21 px).
   double centre_sd_px = 1.755;
-  double size_sd_frac = 0.015;        ///< relative sd of width and height, default 0.015
+  double size_sd_frac = 0.015;  ///< relative sd of width and height, default 0.015
   /// Correlation time of each vehicle's centre and size errors (s): the errors follow an AR(1)
   /// process with coefficient exp(-1 / (correlation_s * fps)) and the sds above as marginals.
   /// 0 = independent errors in every frame. Default 1.0.
   double noise_correlation_s = 1.0;
-  double miss_prob = 0.01;            ///< probability that a visible vehicle is not detected, default 0.01
+  double miss_prob = 0.01;                  ///< probability that a visible vehicle is not detected, default 0.01
   double false_positives_per_frame = 0.03;  ///< mean false positives per frame (Poisson), default 0.03
-  double class_confusion_prob = 0.01; ///< probability of a wrong class, default 0.01
-  double min_visible_fraction = 0.3;  ///< boxes less visible than this are never detected, default 0.3
-  double score_min = 0.65, score_max = 0.95;  ///< scores of true detections, U(min, max): above BoT-SORT's new-track threshold 0.6
+  double class_confusion_prob = 0.01;       ///< probability of a wrong class, default 0.01
+  double min_visible_fraction = 0.3;        ///< boxes less visible than this are never detected, default 0.3
+  double score_min = 0.65,
+         score_max = 0.95;  ///< scores of true detections, U(min, max): above BoT-SORT's new-track threshold 0.6
 };
 
 inline void validate(const DetectorOptions& o) {
@@ -48,10 +49,10 @@ inline void validate(const DetectorOptions& o) {
 
 /// One true object as the detector sees it: clipped box, class, visible fraction.
 struct TrueObject {
-  Box box;                 ///< clipped to the frame (px)
+  Box box;  ///< clipped to the frame (px)
   ClassId class_id = 0;
   double visible_fraction = 1;
-  TrackId id = 0;          ///< the vehicle (its errors are correlated in time); 0 = independent errors
+  TrackId id = 0;  ///< the vehicle (its errors are correlated in time); 0 = independent errors
 };
 
 /// Draws detections frame by frame from one seeded stream (deterministic for a seed).
@@ -112,17 +113,22 @@ class SimulatedDetector {
   /// Plausible confusions: car <-> truck, bus <-> truck, motorcycle -> car.
   [[nodiscard]] static ClassId confuse(ClassId c, double u) {
     switch (c) {
-      case 0: return 2;
-      case 1: return 2;
-      case 2: return u < 0.5 ? 0 : 1;
-      case 3: return 0;
-      default: return c;
+      case 0:
+        return 2;
+      case 1:
+        return 2;
+      case 2:
+        return u < 0.5 ? 0 : 1;
+      case 3:
+        return 0;
+      default:
+        return c;
     }
   }
   DetectorOptions o_;
   Rng rng_;
   double w_, h_;
-  double rho_ = 0;  ///< per-frame AR(1) coefficient
+  double rho_ = 0;                                            ///< per-frame AR(1) coefficient
   std::unordered_map<TrackId, std::array<double, 4>> state_;  ///< each vehicle's current errors
 };
 

@@ -26,16 +26,18 @@ namespace geotrack::sim {
 
 /// How extracted vehicles are matched and compared.
 struct EvaluationOptions {
-  double match_radius_m = 2.0;          ///< a frame counts for a (truth, extracted) pair within this distance (m), default 2
-  std::size_t min_common_frames = 15;   ///< pairs with fewer such frames are not matched, default 15
-  double min_ref_speed_kmh = 1.0;       ///< speed differences at true speeds <= this are left out (paper), default 1
-  double hea_epsilon_px = 1.0;          ///< HEA threshold (px), default 1
-  ClassId dimension_class = 0;          ///< class of the length/width headline (0 = cars), default 0
+  double match_radius_m = 2.0;  ///< a frame counts for a (truth, extracted) pair within this distance (m), default 2
+  std::size_t min_common_frames = 15;  ///< pairs with fewer such frames are not matched, default 15
+  double min_ref_speed_kmh = 1.0;      ///< speed differences at true speeds <= this are left out (paper), default 1
+  double hea_epsilon_px = 1.0;         ///< HEA threshold (px), default 1
+  ClassId dimension_class = 0;         ///< class of the length/width headline (0 = cars), default 0
 };
 
 inline void validate(const EvaluationOptions& o) {
-  if (!(o.match_radius_m > 0)) throw make_error({"", 0, "match_radius_m"}, "must be positive", value_text(o.match_radius_m));
-  if (!(o.hea_epsilon_px > 0)) throw make_error({"", 0, "hea_epsilon_px"}, "must be positive", value_text(o.hea_epsilon_px));
+  if (!(o.match_radius_m > 0))
+    throw make_error({"", 0, "match_radius_m"}, "must be positive", value_text(o.match_radius_m));
+  if (!(o.hea_epsilon_px > 0))
+    throw make_error({"", 0, "hea_epsilon_px"}, "must be positive", value_text(o.hea_epsilon_px));
 }
 
 /// One matched vehicle.
@@ -71,9 +73,9 @@ struct Stat {
 struct Evaluation {
   Status status = Status::ok;
   std::size_t vehicles_truth = 0, vehicles_extracted = 0, vehicles_matched = 0;
-  Stat position_dev_m;      ///< d_P over all reference samples of matched vehicles (m)
-  Stat speed_diff_kmh;      ///< paper eq. 11: v_true - weighted v_extracted (km/h), true speed > 1 km/h
-  Stat accel_diff_mps2;     ///< extracted - true, frame by frame (m/s^2)
+  Stat position_dev_m;   ///< d_P over all reference samples of matched vehicles (m)
+  Stat speed_diff_kmh;   ///< paper eq. 11: v_true - weighted v_extracted (km/h), true speed > 1 km/h
+  Stat accel_diff_mps2;  ///< extracted - true, frame by frame (m/s^2)
   double length_err_m_median = std::numeric_limits<double>::quiet_NaN();  ///< median |error| of `dimension_class`
   double width_err_m_median = std::numeric_limits<double>::quiet_NaN();
   double length_err_m_median_signed = std::numeric_limits<double>::quiet_NaN();
@@ -81,7 +83,7 @@ struct Evaluation {
   std::size_t dimension_vehicles = 0;
   double length_err_m_median_all = std::numeric_limits<double>::quiet_NaN();  ///< all classes, |error|
   double width_err_m_median_all = std::numeric_limits<double>::quiet_NaN();
-  double class_accuracy = std::numeric_limits<double>::quiet_NaN();  ///< matched vehicles with the true class
+  double class_accuracy = std::numeric_limits<double>::quiet_NaN();     ///< matched vehicles with the true class
   double trajectory_length_m_mean = 0, trajectory_duration_s_mean = 0;  ///< of the matched true vehicles
   // MOT metrics of the pixel tracks
   bool has_mot = false;
@@ -93,7 +95,8 @@ struct Evaluation {
   bool has_stabilisation = false;
   std::size_t stabilisation_frames = 0;
   double hea_1px = std::numeric_limits<double>::quiet_NaN();
-  double corner_err_px_mean = std::numeric_limits<double>::quiet_NaN(), corner_err_px_median = std::numeric_limits<double>::quiet_NaN();
+  double corner_err_px_mean = std::numeric_limits<double>::quiet_NaN(),
+         corner_err_px_median = std::numeric_limits<double>::quiet_NaN();
   double corner_err_px_max = std::numeric_limits<double>::quiet_NaN();
   std::vector<VehicleMatch> matches;
 };
@@ -102,7 +105,8 @@ namespace detail {
 inline std::map<TrackId, std::vector<std::size_t>> rows_by_id(const traffic::DatasetTable& t) {
   std::map<TrackId, std::vector<std::size_t>> out;
   for (std::size_t i = 0; i < t.size(); ++i) out[t.vehicle_id[i]].push_back(i);
-  for (auto& [id, v] : out) std::stable_sort(v.begin(), v.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
+  for (auto& [id, v] : out)
+    std::stable_sort(v.begin(), v.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
   return out;
 }
 inline double first_finite(const std::vector<double>& col, const std::vector<std::size_t>& rows) {
@@ -114,8 +118,9 @@ inline double first_finite(const std::vector<double>& col, const std::vector<std
 
 /// Compares an extracted dataset with the true one (both in the dataset CSV form).
 /// @param fps frame rate (frames/s), for trajectory durations.
-[[nodiscard]] inline Evaluation evaluate_trajectories(const traffic::DatasetTable& extracted, const traffic::DatasetTable& truth,
-                                                      double fps, const EvaluationOptions& o = {}) {
+[[nodiscard]] inline Evaluation evaluate_trajectories(const traffic::DatasetTable& extracted,
+                                                      const traffic::DatasetTable& truth, double fps,
+                                                      const EvaluationOptions& o = {}) {
   validate(o);
   Evaluation e;
   const auto tr = detail::rows_by_id(truth), ex = detail::rows_by_id(extracted);
@@ -205,7 +210,8 @@ inline double first_finite(const std::vector<double>& col, const std::vector<std
     class_ok += m.truth_class == m.extracted_class;
     double l = 0;
     for (std::size_t k = 1; k < trows.size(); ++k)
-      l += std::hypot(truth.local_x[trows[k]] - truth.local_x[trows[k - 1]], truth.local_y[trows[k]] - truth.local_y[trows[k - 1]]);
+      l += std::hypot(truth.local_x[trows[k]] - truth.local_x[trows[k - 1]],
+                      truth.local_y[trows[k]] - truth.local_y[trows[k - 1]]);
     traj_len += l;
     traj_dur += static_cast<double>(truth.frame[trows.back()] - truth.frame[trows.front()]) / fps;
     e.matches.push_back(m);
@@ -229,7 +235,8 @@ inline double first_finite(const std::vector<double>& col, const std::vector<std
 /// The pixel tracks of a run (geo-trax track file, unstabilised boxes) as a MOT table.
 [[nodiscard]] inline io::MotTable mot_of_tracks(const TrackTable& t) {
   io::MotTable m;
-  for (std::size_t i = 0; i < t.size(); ++i) m.push_back(t.frame[i], t.id[i], t.box(i).tlwh(), t.score[i], t.class_id[i]);
+  for (std::size_t i = 0; i < t.size(); ++i)
+    m.push_back(t.frame[i], t.id[i], t.box(i).tlwh(), t.score[i], t.class_id[i]);
   return m;
 }
 
@@ -246,7 +253,8 @@ inline void add_mot_metrics(Evaluation& e, const io::MotTable& truth, const io::
 /// Mean corner error of an estimated ref_from_cur against the true one: the reference image's
 /// corners c mapped to the current frame by the truth and back by the estimate,
 /// mean || c - est(true^-1(c)) || (px; +inf when a corner maps to infinity).
-[[nodiscard]] inline double corner_error(const Homography& true_ref_from_cur, const Homography& est_ref_from_cur, double w, double h) {
+[[nodiscard]] inline double corner_error(const Homography& true_ref_from_cur, const Homography& est_ref_from_cur,
+                                         double w, double h) {
   const auto inv = invert(true_ref_from_cur);
   if (!inv) return std::numeric_limits<double>::infinity();
   double s = 0;
@@ -262,8 +270,8 @@ inline void add_mot_metrics(Evaluation& e, const io::MotTable& truth, const io::
 
 /// Adds the stabilisation error over the frames of `truth` (a frame missing in `estimated`
 /// counts as identity, i.e. a failure).
-inline void add_stabilisation(Evaluation& e, const io::FrameHomographies& estimated, const io::FrameHomographies& truth, double w,
-                              double h, const EvaluationOptions& o = {}) {
+inline void add_stabilisation(Evaluation& e, const io::FrameHomographies& estimated, const io::FrameHomographies& truth,
+                              double w, double h, const EvaluationOptions& o = {}) {
   std::vector<double> err;
   for (const auto& [k, ht] : truth) {
     const auto it = estimated.find(k);

@@ -21,15 +21,15 @@ namespace geotrack::sim {
 
 /// Everything a flight depends on besides the scene. Defaults: 60 s at 29.97 fps, 4K.
 struct FlightOptions {
-  double seconds = 60;               ///< duration (s), default 60
-  double fps = 30000.0 / 1001.0;     ///< frame rate (frames/s), default 29.97
+  double seconds = 60;                 ///< duration (s), default 60
+  double fps = 30000.0 / 1001.0;       ///< frame rate (frames/s), default 29.97
   int frame_w = 3840, frame_h = 2160;  ///< output frame size (px), default 3840 x 2160
-  std::uint32_t seed = 1;            ///< one seed for everything, default 1
-  double warmup_s = 45;              ///< traffic simulated before frame 0 (s), default 45
-  std::size_t parked = 3;            ///< parked vehicles (at most the layout's spots), default 3
+  std::uint32_t seed = 1;              ///< one seed for everything, default 1
+  double warmup_s = 45;                ///< traffic simulated before frame 0 (s), default 45
+  std::size_t parked = 3;              ///< parked vehicles (at most the layout's spots), default 3
   /// Target number of moving vehicles entering during the flight; 0 = the layout's flows.
   std::size_t vehicles = 0;
-  double min_visible_fraction = 0.3; ///< truth rows need this much of the box inside the frame, default 0.3
+  double min_visible_fraction = 0.3;  ///< truth rows need this much of the box inside the frame, default 0.3
   TrafficOptions traffic{};
   DroneOptions drone{};
   DetectorOptions detector{};
@@ -37,10 +37,12 @@ struct FlightOptions {
 };
 
 inline void validate(const FlightOptions& o) {
-  if (!(o.seconds > 0 && o.seconds <= 3600)) throw make_error({"", 0, "seconds"}, "must be in (0, 3600]", value_text(o.seconds));
+  if (!(o.seconds > 0 && o.seconds <= 3600))
+    throw make_error({"", 0, "seconds"}, "must be in (0, 3600]", value_text(o.seconds));
   if (!(o.fps > 1 && o.fps <= 240)) throw make_error({"", 0, "fps"}, "must be in (1, 240]", value_text(o.fps));
   if (o.frame_w < 64 || o.frame_h < 64 || o.frame_w > 8192 || o.frame_h > 8192)
-    throw make_error({"", 0, "size"}, "frame size must be within 64..8192 px", value_text(o.frame_w) + "x" + value_text(o.frame_h));
+    throw make_error({"", 0, "size"}, "frame size must be within 64..8192 px",
+                     value_text(o.frame_w) + "x" + value_text(o.frame_h));
   if (!(o.warmup_s >= 0)) throw make_error({"", 0, "warmup_s"}, "must be >= 0", value_text(o.warmup_s));
   validate(o.traffic);
   validate(o.drone);
@@ -50,22 +52,22 @@ inline void validate(const FlightOptions& o) {
 /// One vehicle in one frame: the exact truth.
 struct TruthRow {
   FrameIndex frame = 0;
-  TrackId id = 0;             ///< 1-based, in order of first appearance
-  int uid = 0;                ///< simulator's vehicle number
+  TrackId id = 0;  ///< 1-based, in order of first appearance
+  int uid = 0;     ///< simulator's vehicle number
   ClassId class_id = 0;
-  int sprite = 0;             ///< sprite index within the class pool
-  Vec2 scene_px{0, 0};        ///< centre on the background / orthophoto (scene px)
-  double heading_rad = 0;     ///< direction of travel on the scene (image axes, rad)
-  double speed_mps = 0;       ///< true speed (m/s)
-  double accel_mps2 = 0;      ///< true acceleration (m/s^2), applied over the next frame interval
+  int sprite = 0;          ///< sprite index within the class pool
+  Vec2 scene_px{0, 0};     ///< centre on the background / orthophoto (scene px)
+  double heading_rad = 0;  ///< direction of travel on the scene (image axes, rad)
+  double speed_mps = 0;    ///< true speed (m/s)
+  double accel_mps2 = 0;   ///< true acceleration (m/s^2), applied over the next frame interval
   double length_m = 0, width_m = 0;
   bool parked = false;
-  Box box;                    ///< axis-aligned box of the 4 projected corners, frame px (unclipped)
-  Box clipped;                ///< `box` clipped to the frame
+  Box box;      ///< axis-aligned box of the 4 projected corners, frame px (unclipped)
+  Box clipped;  ///< `box` clipped to the frame
   double visible_fraction = 1;
-  bool in_truth = true;       ///< visible_fraction >= min_visible_fraction: in the truth files
-  int route = -1;             ///< simulator's route (index into Layout::routes), -1 = parked
-  double s_px = 0;            ///< arc length along the route (scene px)
+  bool in_truth = true;  ///< visible_fraction >= min_visible_fraction: in the truth files
+  int route = -1;        ///< simulator's route (index into Layout::routes), -1 = parked
+  double s_px = 0;       ///< arc length along the route (scene px)
 };
 
 /// The plan: homographies and truth per frame, plus the georeferencing of the scene.
@@ -74,7 +76,7 @@ struct FlightPlan {
   double scene_w = 0, scene_h = 0;
   std::vector<Homography> frame_from_scene;  ///< per frame k
   std::vector<DronePose> poses;
-  std::vector<std::vector<TruthRow>> frames; ///< truth rows per frame k
+  std::vector<std::vector<TruthRow>> frames;  ///< truth rows per frame k
   OrthoAffine affine;
   std::size_t frame_count() const noexcept { return frame_from_scene.size(); }
   /// ref_from_cur of frame k (reference frame 0): frame_from_scene[0] * inv(frame_from_scene[k]).
@@ -86,15 +88,16 @@ struct FlightPlan {
 };
 
 /// The oriented rectangle of a vehicle on the scene: corners (scene px).
-[[nodiscard]] inline std::array<Vec2, 4> vehicle_corners(const Vec2& c, double heading, double length_px, double width_px) {
+[[nodiscard]] inline std::array<Vec2, 4> vehicle_corners(const Vec2& c, double heading, double length_px,
+                                                         double width_px) {
   const Vec2 u(std::cos(heading), std::sin(heading)), v(-u.y(), u.x());
   const double l = length_px / 2, w = width_px / 2;
   return {c + l * u + w * v, c + l * u - w * v, c - l * u - w * v, c - l * u + w * v};
 }
 
 /// The frame box of a vehicle: axis-aligned box of its 4 corners mapped by `frame_from_scene`.
-[[nodiscard]] inline Box vehicle_box(const Homography& frame_from_scene, const Vec2& c, double heading, double length_px,
-                                     double width_px) {
+[[nodiscard]] inline Box vehicle_box(const Homography& frame_from_scene, const Vec2& c, double heading,
+                                     double length_px, double width_px) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (const Vec2& p : vehicle_corners(c, heading, length_px, width_px)) {
     const auto m = apply(frame_from_scene, p);
@@ -115,12 +118,14 @@ struct FlightPlan {
   const auto n = static_cast<std::size_t>(std::floor(o.seconds * o.fps + 1e-9));
   plan.poses = drone_walk(o.drone, n, o.fps, o.seed * 7919u + 1u);
   for (const auto& p : plan.poses)
-    plan.frame_from_scene.push_back(frame_from_scene(p, plan.scene_w, plan.scene_h, o.frame_w, o.frame_h, o.drone.view_zoom));
+    plan.frame_from_scene.push_back(
+        frame_from_scene(p, plan.scene_w, plan.scene_h, o.frame_w, o.frame_h, o.drone.view_zoom));
   plan.affine = synthetic_affine(o.geo, plan.scene_w, plan.scene_h, o.traffic.gsd_m_per_px);
 
   SpriteSizes sizes;
   for (int c = 0; c < kNumClasses; ++c)
-    for (const auto& s : scene.sprites[static_cast<std::size_t>(c)]) sizes[static_cast<std::size_t>(c)].push_back({s.length_px, s.width_px});
+    for (const auto& s : scene.sprites[static_cast<std::size_t>(c)])
+      sizes[static_cast<std::size_t>(c)].push_back({s.length_px, s.width_px});
   TrafficOptions to = o.traffic;
   if (o.vehicles > 0) {
     double total = 0;

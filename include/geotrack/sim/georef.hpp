@@ -33,8 +33,7 @@ struct OrthoAffine {
 /// false easting 200 000 m, false northing 600 000 m.
 class LocalProjection {
  public:
-  LocalProjection()
-      : tm_(GeographicLib::Constants::WGS84_a(), 1 / 298.257222101, 1.0) {
+  LocalProjection() : tm_(GeographicLib::Constants::WGS84_a(), 1 / 298.257222101, 1.0) {
     double x, y;
     tm_.Forward(kLon0, kLat0, kLon0, x, y);
     y0_ = y;
@@ -72,7 +71,8 @@ struct GeoOptions {
 
 /// An axis-aligned orthophoto affine with `gsd_m_per_px` local-grid metres per pixel at the scene
 /// centre (dlat < 0: image y points south), including the TM point scale there.
-[[nodiscard]] inline OrthoAffine synthetic_affine(const GeoOptions& g, double scene_w, double scene_h, double gsd_m_per_px) {
+[[nodiscard]] inline OrthoAffine synthetic_affine(const GeoOptions& g, double scene_w, double scene_h,
+                                                  double gsd_m_per_px) {
   if (!(gsd_m_per_px > 0)) throw make_error({"", 0, "gsd_m_per_px"}, "must be positive", value_text(gsd_m_per_px));
   const double a = GeographicLib::Constants::WGS84_a(), f = 1 / 298.257222101, e2 = f * (2 - f);
   const double phi = g.centre_lat_deg * M_PI / 180, sp = std::sin(phi);

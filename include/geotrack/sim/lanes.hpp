@@ -58,7 +58,9 @@ class Path {
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] double length() const noexcept { return s_.empty() ? 0 : s_.back(); }
   /// Point at arc length s (px), clamped to the path.
-  [[nodiscard]] Vec2 point(double s) const { return interp(s, [this](std::size_t i) { return pts_[i]; }); }
+  [[nodiscard]] Vec2 point(double s) const {
+    return interp(s, [this](std::size_t i) { return pts_[i]; });
+  }
   /// Heading at arc length s: angle of the direction of travel in image axes (rad, atan2(dy, dx)).
   [[nodiscard]] double heading(double s) const {
     const auto [i, t] = locate(s);
@@ -106,10 +108,10 @@ struct ParkingSpot {
 
 /// Lanes, signals and parking of one scene.
 struct Layout {
-  std::string scene;               ///< scene name (e.g. "00003")
+  std::string scene;  ///< scene name (e.g. "00003")
   std::vector<Route> routes;
   std::vector<ParkingSpot> parking;
-  int signal_groups = 4;           ///< one green phase per group, in order
+  int signal_groups = 4;  ///< one green phase per group, in order
 };
 
 namespace detail {
@@ -133,7 +135,10 @@ struct Arm {
   Vec2 far, near;
   double lane_w_px;
   [[nodiscard]] Vec2 dir_in() const { return (near - far).normalized(); }
-  [[nodiscard]] Vec2 right_in() const { const Vec2 u = dir_in(); return {-u.y(), u.x()}; }
+  [[nodiscard]] Vec2 right_in() const {
+    const Vec2 u = dir_in();
+    return {-u.y(), u.x()};
+  }
   /// Inbound lane i (1 = next to the centre line): far and near points.
   [[nodiscard]] std::pair<Vec2, Vec2> in_lane(int i) const {
     const Vec2 o = (i - 0.5) * lane_w_px * right_in();
@@ -145,8 +150,8 @@ struct Arm {
   }
 };
 
-inline Route make_route(const std::string& name, const Arm& from, int lane_in, const Arm& to, int lane_out,
-                        Movement m, int group, double flow) {
+inline Route make_route(const std::string& name, const Arm& from, int lane_in, const Arm& to, int lane_out, Movement m,
+                        int group, double flow) {
   const auto [a0, a1] = from.in_lane(lane_in);
   const auto [b0, b1] = to.out_lane(lane_out);
   std::vector<Vec2> pts{a0};

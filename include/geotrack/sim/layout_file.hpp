@@ -37,20 +37,20 @@ struct LaneSpec {
 /// the intersection on a cubic Bezier tangent to both lanes and leave on `to`.
 struct RouteSpec {
   std::string name;
-  std::string from;           ///< entry lane
-  std::string to;             ///< exit lane; "" = none (the route is the entry lane alone)
+  std::string from;  ///< entry lane
+  std::string to;    ///< exit lane; "" = none (the route is the entry lane alone)
   Movement movement = Movement::straight;
-  int signal_group = 0;       ///< green phase index; < 0 = no signal
+  int signal_group = 0;         ///< green phase index; < 0 = no signal
   double flow_veh_per_h = 400;  ///< arrivals at the entry lane's start (vehicles per hour), >= 0
   std::int64_t line = 0;
 };
 
 /// A layout as written in a file.
 struct LayoutSpec {
-  std::string scene;                 ///< scene name (e.g. "00972")
+  std::string scene;                         ///< scene name (e.g. "00972")
   double width_px = 3840, height_px = 2160;  ///< the scene image the coordinates refer to (px)
-  double gsd_m_per_px = 0;           ///< the ground sampling distance the widths assume (m/px), 0 = not stated
-  int signal_groups = 0;             ///< green phases (split phasing); 0 = max group + 1
+  double gsd_m_per_px = 0;                   ///< the ground sampling distance the widths assume (m/px), 0 = not stated
+  int signal_groups = 0;                     ///< green phases (split phasing); 0 = max group + 1
   std::vector<LaneSpec> lanes;
   std::vector<RouteSpec> routes;
   std::vector<ParkingSpot> parking;
@@ -70,7 +70,8 @@ inline void validate(const LayoutSpec& s, const std::string& file = {}) {
     if (!(l.width_px > 0)) throw make_error({file, l.line, "width_px"}, "must be > 0", value_text(l.width_px));
     double len = 0;
     for (std::size_t i = 1; i < l.points.size(); ++i) len += (l.points[i] - l.points[i - 1]).norm();
-    if (l.points.size() < 2 || !(len > 0)) throw make_error({file, l.line, "points"}, "a lane needs two distinct points", l.name);
+    if (l.points.size() < 2 || !(len > 0))
+      throw make_error({file, l.line, "points"}, "a lane needs two distinct points", l.name);
   }
   if (s.routes.empty()) throw make_error({file, 0, "route"}, "the layout has no route");
   std::set<std::string> routes;
@@ -79,7 +80,8 @@ inline void validate(const LayoutSpec& s, const std::string& file = {}) {
     if (!routes.insert(r.name).second) throw make_error({file, r.line, "route"}, "duplicate route name", r.name);
     if (!names.count(r.from)) throw make_error({file, r.line, "from"}, "unknown lane", r.from);
     if (!r.to.empty() && !names.count(r.to)) throw make_error({file, r.line, "to"}, "unknown lane", r.to);
-    if (!(r.flow_veh_per_h >= 0)) throw make_error({file, r.line, "flow"}, "must be >= 0", value_text(r.flow_veh_per_h));
+    if (!(r.flow_veh_per_h >= 0))
+      throw make_error({file, r.line, "flow"}, "must be >= 0", value_text(r.flow_veh_per_h));
     max_group = std::max(max_group, r.signal_group);
   }
   if (s.signal_groups > 0 && max_group >= s.signal_groups)
@@ -162,12 +164,15 @@ inline std::string num(double v) {
          std::to_string(r.signal_group) + " " + num(r.flow_veh_per_h) + "\n";
   if (!s.parking.empty()) o += "# parking X,Y HEADING_DEG   (heading in image axes, atan2(dy, dx))\n";
   for (const auto& p : s.parking)
-    o += "parking " + num(p.centre.x()) + "," + num(p.centre.y()) + " " + num(p.heading_rad * 180 / std::numbers::pi) + "\n";
+    o += "parking " + num(p.centre.x()) + "," + num(p.centre.y()) + " " + num(p.heading_rad * 180 / std::numbers::pi) +
+         "\n";
   return o;
 }
 
 /// Writes the file atomically.
-inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s) { io::write_file_atomic(path, format_layout(s)); }
+inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s) {
+  io::write_file_atomic(path, format_layout(s));
+}
 
 /// Reads a layout file. @throws Error naming the file, line and field for an unknown keyword, a
 /// missing or malformed value, and everything validate() refuses.
@@ -199,7 +204,8 @@ inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s)
     if (key == "scene") {
       need(4, "scene NAME WIDTH_PX HEIGHT_PX");
       s.scene = std::string(f[1]);
-      s.width_px = io::parse_double(f[2], r.where("width_px")), s.height_px = io::parse_double(f[3], r.where("height_px"));
+      s.width_px = io::parse_double(f[2], r.where("width_px")),
+      s.height_px = io::parse_double(f[3], r.where("height_px"));
       if (!(s.width_px > 0 && s.height_px > 0)) throw make_error(r.where("scene"), "the image size must be > 0 px", t);
     } else if (key == "gsd") {
       need(2, "gsd M_PER_PX");
@@ -216,17 +222,26 @@ inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s)
       s.lanes.push_back(std::move(l));
     } else if (key == "route") {
       need(7, "route NAME FROM_LANE TO_LANE|- straight|left|right GROUP FLOW_VEH_PER_H");
-      RouteSpec rt{std::string(f[1]), std::string(f[2]), f[3] == "-" ? std::string() : std::string(f[3]), Movement::straight, 0, 0,
+      RouteSpec rt{std::string(f[1]),
+                   std::string(f[2]),
+                   f[3] == "-" ? std::string() : std::string(f[3]),
+                   Movement::straight,
+                   0,
+                   0,
                    r.where().line};
-      if (f[4] == "left") rt.movement = Movement::left;
-      else if (f[4] == "right") rt.movement = Movement::right;
-      else if (f[4] != "straight") throw make_error(r.where("movement"), "expected straight, left or right", f[4]);
+      if (f[4] == "left")
+        rt.movement = Movement::left;
+      else if (f[4] == "right")
+        rt.movement = Movement::right;
+      else if (f[4] != "straight")
+        throw make_error(r.where("movement"), "expected straight, left or right", f[4]);
       rt.signal_group = static_cast<int>(io::parse_int(f[5], r.where("group")));
       rt.flow_veh_per_h = io::parse_double(f[6], r.where("flow"));
       s.routes.push_back(std::move(rt));
     } else if (key == "parking") {
       need(3, "parking X,Y HEADING_DEG");
-      s.parking.push_back({point(f[1], "parking"), io::parse_double(f[2], r.where("heading_deg")) * std::numbers::pi / 180});
+      s.parking.push_back(
+          {point(f[1], "parking"), io::parse_double(f[2], r.where("heading_deg")) * std::numbers::pi / 180});
     } else {
       throw make_error(r.where("keyword"), "unknown keyword (scene, gsd, signal_groups, lane, route, parking)", key);
     }
@@ -263,7 +278,8 @@ inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s)
     return n;
   };
   using M = Movement;
-  auto route = [&](const char* name, const Arm& a, const char* an, int i, const Arm& b, const char* bn, int j, M m, int g, double f) {
+  auto route = [&](const char* name, const Arm& a, const char* an, int i, const Arm& b, const char* bn, int j, M m,
+                   int g, double f) {
     s.routes.push_back({name, in(a, an, i), out(b, bn, j), m, g, f, 0});
   };
   route("EB-left", west, "W", 1, north, "N", 1, M::left, 0, turn_flow);
@@ -302,18 +318,18 @@ inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s)
 
 /// How a layout is derived from a segmentation.
 struct DeriveOptions {
-  double fps = 30000.0 / 1001.0;   ///< frame rate of the dataset (frames/s), > 0
-  std::size_t min_run_rows = 5;    ///< a lane counts in a vehicle's sequence after this many rows in it
-  std::size_t min_vehicles = 2;    ///< a route needs this many vehicles
-  double default_flow = 300;       ///< flow of each lane without a dataset (veh/h)
-  double straight_deg = 30;        ///< |heading change| below this is straight (deg)
+  double fps = 30000.0 / 1001.0;  ///< frame rate of the dataset (frames/s), > 0
+  std::size_t min_run_rows = 5;   ///< a lane counts in a vehicle's sequence after this many rows in it
+  std::size_t min_vehicles = 2;   ///< a route needs this many vehicles
+  double default_flow = 300;      ///< flow of each lane without a dataset (veh/h)
+  double straight_deg = 30;       ///< |heading change| below this is straight (deg)
 };
 
 /// What the derivation found.
 struct DerivedLayout {
   Status status = Status::ok;  ///< ok; empty_input without lanes
   LayoutSpec spec;
-  std::size_t vehicles_used = 0;   ///< dataset vehicles that gave a route
+  std::size_t vehicles_used = 0;        ///< dataset vehicles that gave a route
   std::size_t directions_observed = 0;  ///< lanes whose direction the dataset decided
 };
 
@@ -325,8 +341,9 @@ struct DerivedLayout {
 /// movement from the heading change; one signal group per entry direction, split phasing).
 /// Without one, each lane runs from its first listed short edge to its second and is an
 /// unsignalised route of `default_flow` on its own.
-[[nodiscard]] inline DerivedLayout layout_from_segmentation(const traffic::RoadSegmentation& seg, const traffic::DatasetTable* observed,
-                                                             const DeriveOptions& o = {}) {
+[[nodiscard]] inline DerivedLayout layout_from_segmentation(const traffic::RoadSegmentation& seg,
+                                                            const traffic::DatasetTable* observed,
+                                                            const DeriveOptions& o = {}) {
   DerivedLayout out;
   auto& s = out.spec;
   s.scene = "segmentation";
@@ -352,11 +369,16 @@ struct DerivedLayout {
       for (const auto& p : c) max_x = std::max(max_x, p.x()), max_y = std::max(max_y, p.y());
       const double e01 = (c[0] - c[1]).norm() + (c[3] - c[2]).norm(), e03 = (c[0] - c[3]).norm() + (c[1] - c[2]).norm();
       Vec2 a, b;
-      if (e01 >= e03) a = (c[0] + c[3]) / 2, b = (c[1] + c[2]) / 2, wsum += e03 / 2;  // long sides tl-bl, tr-br
-      else a = (c[0] + c[1]) / 2, b = (c[3] + c[2]) / 2, wsum += e01 / 2;
-      if (l.points.empty()) l.points = {a, b};
-      else if ((a - l.points.back()).norm() <= (b - l.points.back()).norm()) l.points.push_back(b);
-      else l.points.push_back(a);
+      if (e01 >= e03)
+        a = (c[0] + c[3]) / 2, b = (c[1] + c[2]) / 2, wsum += e03 / 2;  // long sides tl-bl, tr-br
+      else
+        a = (c[0] + c[1]) / 2, b = (c[3] + c[2]) / 2, wsum += e01 / 2;
+      if (l.points.empty())
+        l.points = {a, b};
+      else if ((a - l.points.back()).norm() <= (b - l.points.back()).norm())
+        l.points.push_back(b);
+      else
+        l.points.push_back(a);
     }
     l.width_px = wsum / static_cast<double>(groups[k].size());
     s.lanes.push_back(std::move(l));
@@ -366,7 +388,8 @@ struct DerivedLayout {
   auto lane_of = [&](const Vec2& p) -> std::int64_t {
     const std::int64_t q = seg.find(p);
     if (q < 0) return -1;
-    const auto k = std::make_pair(seg.lanes[static_cast<std::size_t>(q)].section, seg.lanes[static_cast<std::size_t>(q)].lane);
+    const auto k =
+        std::make_pair(seg.lanes[static_cast<std::size_t>(q)].section, seg.lanes[static_cast<std::size_t>(q)].lane);
     return std::find(order.begin(), order.end(), k) - order.begin();
   };
   if (observed == nullptr || observed->empty()) {
@@ -395,8 +418,10 @@ struct DerivedLayout {
         if (q.allFinite()) along[static_cast<std::size_t>(l)] += (q - p).dot((pts.back() - pts.front()).normalized());
       }
       if (l < 0) continue;
-      if (!runs.empty() && runs.back().first == l) ++runs.back().second;
-      else runs.push_back({l, 1});
+      if (!runs.empty() && runs.back().first == l)
+        ++runs.back().second;
+      else
+        runs.push_back({l, 1});
     }
     std::erase_if(runs, [&](const auto& r) { return r.second < o.min_run_rows; });
     if (runs.empty()) continue;
@@ -419,7 +444,9 @@ struct DerivedLayout {
     r.from = a.name;
     r.to = pr.first == pr.second ? std::string() : b.name;
     r.name = a.name + ">" + (r.to.empty() ? std::string("end") : b.name);
-    const double dh = r.to.empty() ? 0.0 : std::remainder(heading(b.points[1] - b.points[0]) - h_in, 2 * std::numbers::pi) * 180 / std::numbers::pi;
+    const double dh = r.to.empty() ? 0.0
+                                   : std::remainder(heading(b.points[1] - b.points[0]) - h_in, 2 * std::numbers::pi) *
+                                         180 / std::numbers::pi;
     r.movement = std::abs(dh) < o.straight_deg ? Movement::straight : dh < 0 ? Movement::left : Movement::right;
     // entry direction sector (E, S, W, N in image axes) -> group, in sector order
     const int sector = static_cast<int>(std::lround(h_in / (std::numbers::pi / 2))) & 3;

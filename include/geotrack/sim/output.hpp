@@ -47,10 +47,10 @@ inline std::string num(double x, int d) { return python_repr(round_half_even(x, 
       if (!r.in_truth) continue;
       const Vec2 ll = plan.affine.lonlat(r.scene_px);
       const Vec2 en = proj.forward(ll);
-      s += std::to_string(r.id) + "," + std::to_string(r.frame) + "," + num(r.scene_px.x(), 1) + "," + num(r.scene_px.y(), 1) +
-           "," + num(en.x(), 2) + "," + num(en.y(), 2) + "," + num(ll.y(), 7) + "," + num(ll.x(), 7) + "," +
-           num(r.length_m, 2) + "," + num(r.width_m, 2) + "," + std::to_string(r.class_id) + "," + num(r.speed_mps * 3.6, 1) +
-           "," + num(r.accel_mps2, 2) + "," +
+      s += std::to_string(r.id) + "," + std::to_string(r.frame) + "," + num(r.scene_px.x(), 1) + "," +
+           num(r.scene_px.y(), 1) + "," + num(en.x(), 2) + "," + num(en.y(), 2) + "," + num(ll.y(), 7) + "," +
+           num(ll.x(), 7) + "," + num(r.length_m, 2) + "," + num(r.width_m, 2) + "," + std::to_string(r.class_id) +
+           "," + num(r.speed_mps * 3.6, 1) + "," + num(r.accel_mps2, 2) + "," +
            (visible_4px(r.box, plan.options.frame_w, plan.options.frame_h) ? "1" : "0") + "\n";
     }
   return s;
@@ -59,15 +59,17 @@ inline std::string num(double x, int d) { return python_repr(round_half_even(x, 
 /// Full-precision truth per (frame, vehicle): `frame,id,class,x_px,y_px,heading_deg,speed_mps,
 /// accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_fraction,parked`.
 [[nodiscard]] inline std::string truth_states(const FlightPlan& plan) {
-  std::string s = "frame,id,class,x_px,y_px,heading_deg,speed_mps,accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_fraction,parked\n";
+  std::string s =
+      "frame,id,class,x_px,y_px,heading_deg,speed_mps,accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_"
+      "fraction,parked\n";
   char buf[512];
   for (const auto& f : plan.frames)
     for (const auto& r : f) {
       if (!r.in_truth) continue;
       std::snprintf(buf, sizeof buf, "%lld,%lld,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n",
-                    static_cast<long long>(r.frame), static_cast<long long>(r.id), r.class_id, r.scene_px.x(), r.scene_px.y(),
-                    r.heading_rad * 180 / M_PI, r.speed_mps, r.accel_mps2, r.length_m, r.width_m, r.box.cx, r.box.cy, r.box.w,
-                    r.box.h, r.visible_fraction, r.parked ? 1 : 0);
+                    static_cast<long long>(r.frame), static_cast<long long>(r.id), r.class_id, r.scene_px.x(),
+                    r.scene_px.y(), r.heading_rad * 180 / M_PI, r.speed_mps, r.accel_mps2, r.length_m, r.width_m,
+                    r.box.cx, r.box.cy, r.box.w, r.box.h, r.visible_fraction, r.parked ? 1 : 0);
       s += buf;
     }
   return s;
@@ -91,10 +93,11 @@ inline std::string num(double x, int d) { return python_repr(round_half_even(x, 
 
 /// What to write besides the truth.
 struct OutputOptions {
-  bool video = true;                 ///< write video.mp4, default on
-  bool detections = true;            ///< write detections/, default on
-  bool orthophoto = true;            ///< write orthophoto.png (the background), default on
-  std::string fourcc = "mp4v";       ///< video codec (FourCC), default mp4v (5x faster to encode than avc1 at 4K); falls back to mp4v
+  bool video = true;       ///< write video.mp4, default on
+  bool detections = true;  ///< write detections/, default on
+  bool orthophoto = true;  ///< write orthophoto.png (the background), default on
+  std::string fourcc =
+      "mp4v";  ///< video codec (FourCC), default mp4v (5x faster to encode than avc1 at 4K); falls back to mp4v
   PhotometricOptions photometric{};  ///< off by default
 };
 
@@ -107,9 +110,9 @@ struct OutputReport {
 
 /// Writes the flight folder. `progress(k, n)` is called after each frame.
 /// @throws Error when the folder or a file cannot be written or no codec is available.
-[[nodiscard]] inline OutputReport write_flight(const Scene& scene, const FlightPlan& plan, const std::filesystem::path& dir,
-                                              const OutputOptions& oo = {},
-                                              const std::function<void(std::size_t, std::size_t)>& progress = {}) {
+[[nodiscard]] inline OutputReport write_flight(const Scene& scene, const FlightPlan& plan,
+                                               const std::filesystem::path& dir, const OutputOptions& oo = {},
+                                               const std::function<void(std::size_t, std::size_t)>& progress = {}) {
   namespace fs = std::filesystem;
   OutputReport rep;
   fs::create_directories(dir / "truth");
@@ -119,8 +122,8 @@ struct OutputReport {
   io::write_geo_transf(dir / "geo_transf.txt", plan.ortho_from_ref());
   {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%.12f %.12f %.15e %.15e %.1f %.1f\n", plan.affine.lng0, plan.affine.lat0, plan.affine.dlng,
-                  plan.affine.dlat, plan.affine.skew_x, plan.affine.skew_y);
+    std::snprintf(buf, sizeof buf, "%.12f %.12f %.15e %.15e %.1f %.1f\n", plan.affine.lng0, plan.affine.lat0,
+                  plan.affine.dlng, plan.affine.dlat, plan.affine.skew_x, plan.affine.skew_y);
     io::write_file_atomic(dir / "ortho_affine.txt", buf);
   }
   if (oo.orthophoto) {
@@ -146,7 +149,8 @@ struct OutputReport {
     for (std::size_t k = 0; k < plan.frame_count(); ++k) {
       const Detections d = det.detect(true_objects(plan, k));
       rep.detections += d.size();
-      io::write_yolo_labels(dir / "detections" / ("video_" + std::to_string(k + 1) + ".txt"), d, o.frame_w, o.frame_h, true);
+      io::write_yolo_labels(dir / "detections" / ("video_" + std::to_string(k + 1) + ".txt"), d, o.frame_w, o.frame_h,
+                            true);
     }
   }
   rep.frames = plan.frame_count();

@@ -29,8 +29,10 @@ class Renderer {
       : scene_(scene), plan_(plan), photo_(photo), rng_(plan.options.seed * 2654435761u + 11u) {
     rc_ = static_cast<double>(plan.options.frame_w) / scene.background.cols * plan.options.drone.view_zoom;
     rc_ = std::min(rc_, 1.0);
-    if (rc_ < 1.0) cv::resize(scene.background, clean_, cv::Size(), rc_, rc_, cv::INTER_AREA);
-    else clean_ = scene.background.clone();
+    if (rc_ < 1.0)
+      cv::resize(scene.background, clean_, cv::Size(), rc_, rc_, cv::INTER_AREA);
+    else
+      clean_ = scene.background.clone();
     canvas_ = clean_.clone();
     Homography scene_from_canvas = Homography::Identity();
     scene_from_canvas(0, 0) = scene_from_canvas(1, 1) = 1 / rc_;
@@ -54,8 +56,11 @@ class Renderer {
     for (const auto& d : dirty) clean_(d).copyTo(canvas_(d));
     if (photo_.gain_sd > 0 || photo_.offset_sd > 0) {
       const double q = std::sqrt(1 - rho_ * rho_);
-      if (k == 0) gain_ = photo_.gain_sd * rng_.standard_normal(), offset_ = photo_.offset_sd * rng_.standard_normal();
-      else gain_ = rho_ * gain_ + photo_.gain_sd * q * rng_.standard_normal(), offset_ = rho_ * offset_ + photo_.offset_sd * q * rng_.standard_normal();
+      if (k == 0)
+        gain_ = photo_.gain_sd * rng_.standard_normal(), offset_ = photo_.offset_sd * rng_.standard_normal();
+      else
+        gain_ = rho_ * gain_ + photo_.gain_sd * q * rng_.standard_normal(),
+        offset_ = rho_ * offset_ + photo_.offset_sd * q * rng_.standard_normal();
       frame.convertTo(frame, -1, 1 + gain_, offset_);
     }
     return frame;

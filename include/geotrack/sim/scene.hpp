@@ -24,8 +24,8 @@ inline constexpr int kNumClasses = 4;
 /// A vehicle appearance cut from an annotated box: BGR image with its length along +x, an alpha
 /// mask (CV_32F in [0, 1]) with feathered, rounded corners, and its size in scene pixels.
 struct Sprite {
-  cv::Mat bgr;          ///< CV_8UC3, cols = length_px, rows = width_px
-  cv::Mat alpha;        ///< CV_32FC1, same size
+  cv::Mat bgr;    ///< CV_8UC3, cols = length_px, rows = width_px
+  cv::Mat alpha;  ///< CV_32FC1, same size
   ClassId class_id = 0;
   double length_px = 0;  ///< along the heading (scene px)
   double width_px = 0;   ///< across the heading (scene px)
@@ -42,16 +42,18 @@ struct Scene {
 
 /// How the scene is prepared.
 struct SceneOptions {
-  double mask_enlarge = 0.35;   ///< inpainting mask = annotated box grown by this ratio (+35 %)
-  int mask_dilate_px = 6;       ///< extra dilation of the mask (scene px), default 6
-  int inpaint_downscale = 2;    ///< inpaint at 1/this resolution and upsample the filled pixels, default 2
-  int border_margin_px = 3;     ///< boxes closer than this to the image border give no sprite
-  double feather_px = 1.2;      ///< sprite alpha edge softness (Gaussian sigma, px)
+  double mask_enlarge = 0.35;  ///< inpainting mask = annotated box grown by this ratio (+35 %)
+  int mask_dilate_px = 6;      ///< extra dilation of the mask (scene px), default 6
+  int inpaint_downscale = 2;   ///< inpaint at 1/this resolution and upsample the filled pixels, default 2
+  int border_margin_px = 3;    ///< boxes closer than this to the image border give no sprite
+  double feather_px = 1.2;     ///< sprite alpha edge softness (Gaussian sigma, px)
 };
 
 inline void validate(const SceneOptions& o) {
-  if (!(o.mask_enlarge >= 0 && o.mask_enlarge < 3)) throw make_error({"", 0, "mask_enlarge"}, "must be in [0, 3)", value_text(o.mask_enlarge));
-  if (o.inpaint_downscale < 1 || o.inpaint_downscale > 8) throw make_error({"", 0, "inpaint_downscale"}, "must be in [1, 8]", value_text(o.inpaint_downscale));
+  if (!(o.mask_enlarge >= 0 && o.mask_enlarge < 3))
+    throw make_error({"", 0, "mask_enlarge"}, "must be in [0, 3)", value_text(o.mask_enlarge));
+  if (o.inpaint_downscale < 1 || o.inpaint_downscale > 8)
+    throw make_error({"", 0, "inpaint_downscale"}, "must be in [1, 8]", value_text(o.inpaint_downscale));
 }
 
 namespace detail {
@@ -77,7 +79,8 @@ inline cv::Mat rounded_alpha(int cols, int rows, double feather_px) {
 /// Smooth, seam-free and fast at 4K; used instead of cv::inpaint, whose module (photo) is not
 /// among the toolkit's OpenCV components.
 [[nodiscard]] inline cv::Mat push_pull_fill(const cv::Mat& image, const cv::Mat& mask) {
-  GEOTRACK_ASSERT(image.type() == CV_8UC3 && mask.type() == CV_8U && image.size() == mask.size(), "BGR image and 8-bit mask");
+  GEOTRACK_ASSERT(image.type() == CV_8UC3 && mask.type() == CV_8U && image.size() == mask.size(),
+                  "BGR image and 8-bit mask");
   cv::Mat f, valid;
   image.convertTo(f, CV_32FC3);
   cv::compare(mask, 0, valid, cv::CMP_EQ);
@@ -115,16 +118,20 @@ inline cv::Mat rounded_alpha(int cols, int rows, double feather_px) {
 
 /// Removes the annotated vehicles from `image`: push-pull fill over enlarged box masks at
 /// 1 / `inpaint_downscale` resolution, upsampled into the masked pixels with a feathered seam.
-[[nodiscard]] inline cv::Mat remove_vehicles(const cv::Mat& image, const Detections& boxes, const SceneOptions& o = {}) {
+[[nodiscard]] inline cv::Mat remove_vehicles(const cv::Mat& image, const Detections& boxes,
+                                             const SceneOptions& o = {}) {
   validate(o);
   cv::Mat mask(image.size(), CV_8U, cv::Scalar(0));
   for (const auto& d : boxes) {
     const BoxXyxy b = d.box.enlarged(o.mask_enlarge).clipped(image.cols, image.rows).xyxy();
     cv::rectangle(mask, cv::Point(static_cast<int>(std::floor(b.x1)), static_cast<int>(std::floor(b.y1))),
-                  cv::Point(static_cast<int>(std::ceil(b.x2)), static_cast<int>(std::ceil(b.y2))), cv::Scalar(255), cv::FILLED);
+                  cv::Point(static_cast<int>(std::ceil(b.x2)), static_cast<int>(std::ceil(b.y2))), cv::Scalar(255),
+                  cv::FILLED);
   }
   if (o.mask_dilate_px > 0)
-    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.mask_dilate_px + 1, 2 * o.mask_dilate_px + 1)));
+    cv::dilate(
+        mask, mask,
+        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.mask_dilate_px + 1, 2 * o.mask_dilate_px + 1)));
   cv::Mat small, small_mask;
   const double f = 1.0 / o.inpaint_downscale;
   cv::resize(image, small, cv::Size(), f, f, cv::INTER_AREA);
@@ -151,8 +158,9 @@ inline cv::Mat rounded_alpha(int cols, int rows, double feather_px) {
 
 /// Cuts one sprite per annotated box that is away from the image border; vertical boxes are
 /// rotated by 90 degrees so that every sprite has its length along +x.
-[[nodiscard]] inline std::array<std::vector<Sprite>, kNumClasses> cut_sprites(const cv::Mat& image, const Detections& boxes,
-                                                                             const SceneOptions& o = {}) {
+[[nodiscard]] inline std::array<std::vector<Sprite>, kNumClasses> cut_sprites(const cv::Mat& image,
+                                                                              const Detections& boxes,
+                                                                              const SceneOptions& o = {}) {
   std::array<std::vector<Sprite>, kNumClasses> out;
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     const auto& d = boxes[i];
@@ -188,7 +196,8 @@ inline cv::Mat rounded_alpha(int cols, int rows, double feather_px) {
   s.boxes = io::read_yolo_labels(boxes_path, s.image.cols, s.image.rows);
   s.background = remove_vehicles(s.image, s.boxes, o);
   s.sprites = cut_sprites(s.image, s.boxes, o);
-  if (s.sprites[0].empty()) throw make_error({boxes_path.string()}, "the scene has no usable car box (class 0) for sprites");
+  if (s.sprites[0].empty())
+    throw make_error({boxes_path.string()}, "the scene has no usable car box (class 0) for sprites");
   return s;
 }
 

@@ -17,44 +17,46 @@ namespace geotrack::sim {
 
 /// Driver and signal parameters. SI units; positions in scene px converted with `gsd_m_per_px`.
 struct TrafficOptions {
-  double gsd_m_per_px = 0.05;        ///< scene ground sampling distance (m/px), default 0.05
-  double desired_speed_kmh = 50;     ///< mean desired speed (km/h), default 50 (Songdo limit)
-  double desired_speed_sd_kmh = 4;   ///< spread of desired speeds (km/h), default 4
-  double max_accel_car = 1.6;        ///< IDM a for cars and motorcycles (m/s^2), default 1.6
-  double max_accel_heavy = 0.9;      ///< IDM a for buses and trucks (m/s^2), default 0.9
-  double comfort_decel = 2.0;        ///< IDM b (m/s^2), default 2.0
-  double max_decel = 6.0;            ///< hard braking limit (m/s^2), default 6.0
-  double min_gap_m = 2.0;            ///< IDM s0 (m), default 2
-  double time_headway_s = 1.4;       ///< IDM T (s), default 1.4
-  double lateral_accel = 2.0;        ///< curve speed limit v = sqrt(a_lat / curvature) (m/s^2), default 2
-  double green_s = 11;               ///< green time per signal group (s), default 11
-  double clearance_s = 3;            ///< amber + all-red between groups (s), default 3
-  double flow_scale = 1.0;           ///< multiplies every route's arrival rate, default 1
+  double gsd_m_per_px = 0.05;       ///< scene ground sampling distance (m/px), default 0.05
+  double desired_speed_kmh = 50;    ///< mean desired speed (km/h), default 50 (Songdo limit)
+  double desired_speed_sd_kmh = 4;  ///< spread of desired speeds (km/h), default 4
+  double max_accel_car = 1.6;       ///< IDM a for cars and motorcycles (m/s^2), default 1.6
+  double max_accel_heavy = 0.9;     ///< IDM a for buses and trucks (m/s^2), default 0.9
+  double comfort_decel = 2.0;       ///< IDM b (m/s^2), default 2.0
+  double max_decel = 6.0;           ///< hard braking limit (m/s^2), default 6.0
+  double min_gap_m = 2.0;           ///< IDM s0 (m), default 2
+  double time_headway_s = 1.4;      ///< IDM T (s), default 1.4
+  double lateral_accel = 2.0;       ///< curve speed limit v = sqrt(a_lat / curvature) (m/s^2), default 2
+  double green_s = 11;              ///< green time per signal group (s), default 11
+  double clearance_s = 3;           ///< amber + all-red between groups (s), default 3
+  double flow_scale = 1.0;          ///< multiplies every route's arrival rate, default 1
   double class_probs[4] = {0.86, 0.03, 0.07, 0.04};  ///< car, bus, truck, motorcycle shares
 };
 
 inline void validate(const TrafficOptions& o) {
   if (!(o.gsd_m_per_px > 0)) throw make_error({"", 0, "gsd_m_per_px"}, "must be positive", value_text(o.gsd_m_per_px));
-  if (!(o.desired_speed_kmh > 5 && o.desired_speed_kmh < 150)) throw make_error({"", 0, "desired_speed_kmh"}, "must be in (5, 150)", value_text(o.desired_speed_kmh));
-  if (!(o.green_s > 0 && o.clearance_s >= 0)) throw make_error({"", 0, "green_s"}, "green must be positive and clearance >= 0", value_text(o.green_s));
+  if (!(o.desired_speed_kmh > 5 && o.desired_speed_kmh < 150))
+    throw make_error({"", 0, "desired_speed_kmh"}, "must be in (5, 150)", value_text(o.desired_speed_kmh));
+  if (!(o.green_s > 0 && o.clearance_s >= 0))
+    throw make_error({"", 0, "green_s"}, "green must be positive and clearance >= 0", value_text(o.green_s));
   if (!(o.flow_scale >= 0)) throw make_error({"", 0, "flow_scale"}, "must be >= 0", value_text(o.flow_scale));
 }
 
 /// One simulated vehicle (moving on a route, or parked when `route < 0`).
 struct SimVehicle {
-  int uid = 0;            ///< creation order (0-based)
-  int route = -1;         ///< index into Layout::routes, -1 = parked
+  int uid = 0;     ///< creation order (0-based)
+  int route = -1;  ///< index into Layout::routes, -1 = parked
   ClassId class_id = 0;
-  int sprite = 0;         ///< index into the class's sprite pool
+  int sprite = 0;  ///< index into the class's sprite pool
   double length_m = 0, width_m = 0;
-  double s_px = 0;        ///< arc length on the route (px)
-  double v = 0;           ///< speed (m/s)
-  double a = 0;           ///< acceleration applied over the next step (m/s^2)
-  double v0 = 0;          ///< desired speed (m/s)
-  double a_max = 0;       ///< IDM a (m/s^2)
-  Vec2 pos{0, 0};         ///< centre (scene px)
-  double heading = 0;     ///< direction of travel (rad, image axes)
-  bool done = false;      ///< left the route end
+  double s_px = 0;     ///< arc length on the route (px)
+  double v = 0;        ///< speed (m/s)
+  double a = 0;        ///< acceleration applied over the next step (m/s^2)
+  double v0 = 0;       ///< desired speed (m/s)
+  double a_max = 0;    ///< IDM a (m/s^2)
+  Vec2 pos{0, 0};      ///< centre (scene px)
+  double heading = 0;  ///< direction of travel (rad, image axes)
+  bool done = false;   ///< left the route end
 };
 
 /// Sprite sizes by class: (length_px, width_px) of each sprite, from the scene.
@@ -165,7 +167,10 @@ class TrafficSim {
     v.class_id = 0;
     for (int k = 0; k < 4; ++k) {
       c += o_.class_probs[k];
-      if (u < c) { v.class_id = k; break; }
+      if (u < c) {
+        v.class_id = k;
+        break;
+      }
     }
     if (sizes_[static_cast<std::size_t>(v.class_id)].empty()) v.class_id = 0;
     const auto& pool = sizes_[static_cast<std::size_t>(v.class_id)];
@@ -201,7 +206,8 @@ class TrafficSim {
     return me.a_max * (1 - std::pow(me.v / std::max(v0, 0.1), 4));
   }
   [[nodiscard]] double idm(const SimVehicle& me, double v0, double gap_m, double dv) const {
-    const double s_star = o_.min_gap_m + std::max(0.0, me.v * o_.time_headway_s + me.v * dv / (2 * std::sqrt(me.a_max * o_.comfort_decel)));
+    const double s_star = o_.min_gap_m + std::max(0.0, me.v * o_.time_headway_s +
+                                                           me.v * dv / (2 * std::sqrt(me.a_max * o_.comfort_decel)));
     const double g = std::max(gap_m, 0.05);
     return me.a_max * (1 - std::pow(me.v / std::max(v0, 0.1), 4) - (s_star / g) * (s_star / g));
   }
@@ -217,7 +223,8 @@ class TrafficSim {
         lim[i] = kappa > 1e-6 ? std::sqrt(o_.lateral_accel / kappa) : 1e9;
       }
       for (std::size_t i = n - 1; i-- > 0;)
-        lim[i] = std::min(lim[i], std::sqrt(lim[i + 1] * lim[i + 1] + 2 * 0.8 * o_.comfort_decel * kLimitStepPx * o_.gsd_m_per_px));
+        lim[i] = std::min(
+            lim[i], std::sqrt(lim[i + 1] * lim[i + 1] + 2 * 0.8 * o_.comfort_decel * kLimitStepPx * o_.gsd_m_per_px));
       limits_[r] = std::move(lim);
     }
   }

@@ -18,9 +18,8 @@ namespace geotrack::tracking {
 /// reference's float32 box-to-measurement conversion.
 /// `apply_warp` compensates camera motion in the model's own state parametrisation.
 template <class T>
-concept MotionModel = requires(typename T::State& x, typename T::Covariance& P,
-                               const typename T::Measurement& z, const std::array<float, 4>& tlwh,
-                               const Affine2& warp) {
+concept MotionModel = requires(typename T::State& x, typename T::Covariance& P, const typename T::Measurement& z,
+                               const std::array<float, 4>& tlwh, const Affine2& warp) {
   typename T::State;
   typename T::Covariance;
   typename T::Measurement;
@@ -45,8 +44,7 @@ concept CameraMotion = requires(T& g, const typename T::Input& in) {
 
 /// A multi-object tracker fed one frame at a time; `nullptr` input = no camera-motion input.
 template <class T>
-concept Tracker = requires(T& t, std::span<const Detection> d, const typename T::Input* in,
-                           const Affine2& warp) {
+concept Tracker = requires(T& t, std::span<const Detection> d, const typename T::Input* in, const Affine2& warp) {
   typename T::Input;
   typename T::Options;
   { t.update(d, in) } -> std::convertible_to<std::span<const TrackOutput>>;

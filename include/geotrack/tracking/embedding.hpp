@@ -26,8 +26,8 @@ namespace geotrack::tracking {
 /// One appearance vector per detection of a frame, row-major (rows = detections, in the order
 /// of the frame's detection list). `dim == 0` means "no embeddings this frame".
 struct Embeddings {
-  std::size_t dim = 0;       ///< vector length; 0 = none
-  std::vector<float> data;   ///< rows * dim values
+  std::size_t dim = 0;      ///< vector length; 0 = none
+  std::vector<float> data;  ///< rows * dim values
   [[nodiscard]] bool empty() const noexcept { return dim == 0 || data.empty(); }
   [[nodiscard]] std::size_t rows() const noexcept { return dim == 0 ? 0 : data.size() / dim; }
   [[nodiscard]] std::span<const float> row(std::size_t i) const noexcept { return {data.data() + i * dim, dim}; }
@@ -47,7 +47,9 @@ concept Embedder = requires(E& e, const typename E::Input& in, std::span<const D
 /// No appearance model: every frame has no embeddings.
 struct NoEmbedder {
   struct Input {};
-  void embed(const Input& /*unused*/, std::span<const Detection> /*unused*/, Embeddings& out) const noexcept { out.clear(); }
+  void embed(const Input& /*unused*/, std::span<const Detection> /*unused*/, Embeddings& out) const noexcept {
+    out.clear();
+  }
 };
 
 /// Embeddings looked up by the 0-based frame index (e.g. from a file written by a ReID network
@@ -63,9 +65,9 @@ class EmbeddingTable {
     const auto it = frames_->find(k);
     if (it == frames_->end()) return out.clear();
     if (it->second.rows() != d.size())
-      throw make_error({"", 0, "embeddings"},
-                       "frame " + std::to_string(k + 1) + " has " + std::to_string(it->second.rows()) +
-                           " embeddings for " + std::to_string(d.size()) + " detections");
+      throw make_error({"", 0, "embeddings"}, "frame " + std::to_string(k + 1) + " has " +
+                                                  std::to_string(it->second.rows()) + " embeddings for " +
+                                                  std::to_string(d.size()) + " detections");
     out = it->second;
   }
   [[nodiscard]] const std::map<FrameIndex, Embeddings>& frames() const noexcept { return *frames_; }
@@ -77,8 +79,8 @@ class EmbeddingTable {
 /// A tracker that also takes appearance: `update(dets, gmc_input, embedder_input)` (Deep OC-SORT,
 /// TrackTrack). The pipeline feeds its embedder like its camera-motion policy.
 template <class T>
-concept AppearanceTracker = Tracker<T> && requires(T& t, std::span<const Detection> d, const typename T::Input* in,
-                                                   const typename T::EmbedderInput* e) {
+concept AppearanceTracker = Tracker<T> &&
+    requires(T& t, std::span<const Detection> d, const typename T::Input* in, const typename T::EmbedderInput* e) {
   typename T::EmbedderInput;
   { t.update(d, in, e) } -> std::convertible_to<std::span<const TrackOutput>>;
 };
@@ -96,7 +98,8 @@ inline void normalize(std::span<float> v) noexcept {
 [[nodiscard]] inline double cosine_similarity(std::span<const float> a, std::span<const float> b) noexcept {
   double ab = 0, aa = 0, bb = 0;
   for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
-    ab += static_cast<double>(a[i]) * b[i], aa += static_cast<double>(a[i]) * a[i], bb += static_cast<double>(b[i]) * b[i];
+    ab += static_cast<double>(a[i]) * b[i], aa += static_cast<double>(a[i]) * a[i],
+        bb += static_cast<double>(b[i]) * b[i];
   return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
 }
 

@@ -32,23 +32,23 @@ namespace geotrack::tracking {
 
 /// Options of FastTracker; defaults are geo-trax 1.1's `fasttrack` block.
 struct FastTrackerOptions {
-  double track_high_thresh = 0.25;  ///< first association: score > this, [0, 1]
-  double track_low_thresh = 0.1;    ///< second association: low < score <= high, [0, 1]
-  double new_track_thresh = 0.25;   ///< a new track needs score >= this, [0, 1]
-  int track_buffer = 30;            ///< frames a lost track is kept (at 30 fps), >= 0
-  double frame_rate = 30;           ///< fps > 0; max_time_lost = int(rate / 30 * buffer)
-  double match_thresh = 0.8;        ///< cost limit of the first association (1 - IoU [* score]), (0, 1]
-  double second_match_thresh = 0.5; ///< cost limit of the low-score association (1 - IoU), (0, 1]
+  double track_high_thresh = 0.25;        ///< first association: score > this, [0, 1]
+  double track_low_thresh = 0.1;          ///< second association: low < score <= high, [0, 1]
+  double new_track_thresh = 0.25;         ///< a new track needs score >= this, [0, 1]
+  int track_buffer = 30;                  ///< frames a lost track is kept (at 30 fps), >= 0
+  double frame_rate = 30;                 ///< fps > 0; max_time_lost = int(rate / 30 * buffer)
+  double match_thresh = 0.8;              ///< cost limit of the first association (1 - IoU [* score]), (0, 1]
+  double second_match_thresh = 0.5;       ///< cost limit of the low-score association (1 - IoU), (0, 1]
   double unconfirmed_match_thresh = 0.7;  ///< cost limit for unconfirmed tracks, (0, 1]
-  bool fuse_score = true;           ///< first/unconfirmed costs 1 - IoU * score
+  bool fuse_score = true;                 ///< first/unconfirmed costs 1 - IoU * score
   int reset_velocity_offset_occ = 5;  ///< at occlusion onset the velocity is restored from this many updates back, >= 0
   int reset_pos_offset_occ = 3;       ///< ... and the position from this many updates back (extrapolated to now), >= 0
   double enlarge_bbox_occ = 1.1;      ///< one-shot height scale at occlusion onset, >= 1
   double dampen_motion_occ = 0.5;     ///< velocity factor per frame while occluded, [0, 1]
-  int active_occ_to_lost_thresh = 10; ///< occluded frames before the track is lost, >= 1
-  double occ_cover_thresh = 0.7;      ///< fraction of a track's area covered by a matched track = occluded, (0, 1]
-  int occ_reappear_window = 40;       ///< frames a lost track that was occluded stays re-findable, >= 1
-  double init_iou_suppress = 0.7;     ///< no new track at IoU >= this with an active track, (0, 1]; 1 = off
+  int active_occ_to_lost_thresh = 10;    ///< occluded frames before the track is lost, >= 1
+  double occ_cover_thresh = 0.7;         ///< fraction of a track's area covered by a matched track = occluded, (0, 1]
+  int occ_reappear_window = 40;          ///< frames a lost track that was occluded stays re-findable, >= 1
+  double init_iou_suppress = 0.7;        ///< no new track at IoU >= this with an active track, (0, 1]; 1 = off
   double duplicate_iou_distance = 0.15;  ///< tracked/lost pairs closer than this (1 - IoU) are duplicates, [0, 1]
 };
 
@@ -56,8 +56,10 @@ struct FastTrackerOptions {
 inline void validate(const FastTrackerOptions& o) {
   const auto in = [](double v, double lo, double hi, bool open_lo, const char* name) {
     if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo))
-      throw make_error({"", 0, name}, std::string("must be in ") + (open_lo ? "(" : "[") + value_text(lo) + ", " + value_text(hi) + "]",
-                       value_text(v));
+      throw make_error(
+          {"", 0, name},
+          std::string("must be in ") + (open_lo ? "(" : "[") + value_text(lo) + ", " + value_text(hi) + "]",
+          value_text(v));
   };
   in(o.track_high_thresh, 0, 1, false, "track_high_thresh");
   in(o.track_low_thresh, 0, 1, false, "track_low_thresh");
@@ -72,15 +74,18 @@ inline void validate(const FastTrackerOptions& o) {
   if (o.track_low_thresh > o.track_high_thresh)
     throw make_error({"", 0, "track_low_thresh"}, "must not exceed track_high_thresh", value_text(o.track_low_thresh));
   if (o.track_buffer < 0) throw make_error({"", 0, "track_buffer"}, "must be >= 0", value_text(o.track_buffer));
-  if (!std::isfinite(o.frame_rate) || o.frame_rate <= 0) throw make_error({"", 0, "frame_rate"}, "must be > 0", value_text(o.frame_rate));
+  if (!std::isfinite(o.frame_rate) || o.frame_rate <= 0)
+    throw make_error({"", 0, "frame_rate"}, "must be > 0", value_text(o.frame_rate));
   if (o.reset_velocity_offset_occ < 0)
     throw make_error({"", 0, "reset_velocity_offset_occ"}, "must be >= 0", value_text(o.reset_velocity_offset_occ));
-  if (o.reset_pos_offset_occ < 0) throw make_error({"", 0, "reset_pos_offset_occ"}, "must be >= 0", value_text(o.reset_pos_offset_occ));
+  if (o.reset_pos_offset_occ < 0)
+    throw make_error({"", 0, "reset_pos_offset_occ"}, "must be >= 0", value_text(o.reset_pos_offset_occ));
   if (!std::isfinite(o.enlarge_bbox_occ) || o.enlarge_bbox_occ < 1)
     throw make_error({"", 0, "enlarge_bbox_occ"}, "must be >= 1", value_text(o.enlarge_bbox_occ));
   if (o.active_occ_to_lost_thresh < 1)
     throw make_error({"", 0, "active_occ_to_lost_thresh"}, "must be >= 1", value_text(o.active_occ_to_lost_thresh));
-  if (o.occ_reappear_window < 1) throw make_error({"", 0, "occ_reappear_window"}, "must be >= 1", value_text(o.occ_reappear_window));
+  if (o.occ_reappear_window < 1)
+    throw make_error({"", 0, "occ_reappear_window"}, "must be >= 1", value_text(o.occ_reappear_window));
 }
 
 /// FastTracker over ByteTrack's XYAH Kalman filter with camera-motion compensation `TGmc`. Not
@@ -106,7 +111,9 @@ class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
     return step(dets, &w);
   }
   /// One frame with an external warp (previous frame -> this frame).
-  std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp) { return step(dets, &warp); }
+  std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp) {
+    return step(dets, &warp);
+  }
 
   /// Forgets every track; IDs restart at 1.
   void reset() {
@@ -124,14 +131,15 @@ class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
   struct TrackView {
     TrackId id;
     State state;
-    Box box;           ///< current Kalman box
-    int occluded_for;  ///< consecutive occluded frames
-    bool was_occluded; ///< lost after an occlusion (re-findable for occ_reappear_window frames)
+    Box box;                         ///< current Kalman box
+    int occluded_for;                ///< consecutive occluded frames
+    bool was_occluded;               ///< lost after an occlusion (re-findable for occ_reappear_window frames)
     std::array<double, 2> velocity;  ///< Kalman centre velocity (px/frame)
   };
   [[nodiscard]] std::vector<TrackView> tracks() const {
     std::vector<TrackView> v;
-    for (const Track& t : tracks_) v.push_back({t.id, t.state, Motion::box(t.mean), t.occ_count, t.was_occluded, {t.mean[4], t.mean[5]}});
+    for (const Track& t : tracks_)
+      v.push_back({t.id, t.state, Motion::box(t.mean), t.occ_count, t.was_occluded, {t.mean[4], t.mean[5]}});
     return v;
   }
 
@@ -159,18 +167,22 @@ class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
   static void visit_state(V& v, Self& self) {
     const Options& o = self.opt_;
     v.option(o.track_high_thresh, "track_high_thresh"), v.option(o.track_low_thresh, "track_low_thresh");
-    v.option(o.new_track_thresh, "new_track_thresh"), v.option(o.track_buffer, "track_buffer"), v.option(o.frame_rate, "frame_rate");
+    v.option(o.new_track_thresh, "new_track_thresh"), v.option(o.track_buffer, "track_buffer"),
+        v.option(o.frame_rate, "frame_rate");
     v.option(o.match_thresh, "match_thresh"), v.option(o.second_match_thresh, "second_match_thresh");
     v.option(o.unconfirmed_match_thresh, "unconfirmed_match_thresh"), v.option(o.fuse_score, "fuse_score");
-    v.option(o.reset_velocity_offset_occ, "reset_velocity_offset_occ"), v.option(o.reset_pos_offset_occ, "reset_pos_offset_occ");
+    v.option(o.reset_velocity_offset_occ, "reset_velocity_offset_occ"),
+        v.option(o.reset_pos_offset_occ, "reset_pos_offset_occ");
     v.option(o.enlarge_bbox_occ, "enlarge_bbox_occ"), v.option(o.dampen_motion_occ, "dampen_motion_occ");
-    v.option(o.active_occ_to_lost_thresh, "active_occ_to_lost_thresh"), v.option(o.occ_cover_thresh, "occ_cover_thresh");
+    v.option(o.active_occ_to_lost_thresh, "active_occ_to_lost_thresh"),
+        v.option(o.occ_cover_thresh, "occ_cover_thresh");
     v.option(o.occ_reappear_window, "occ_reappear_window"), v.option(o.init_iou_suppress, "init_iou_suppress");
     v.option(o.duplicate_iou_distance, "duplicate_iou_distance");
     v(self.frame_id_, "frame_id"), v(self.next_id_, "next_id");
     v.items(self.tracks_, "tracks", [&v](auto& t) {
       v(t.mean, "track.mean"), v(t.cov, "track.covariance"), v(t.history, "track.history"), v(t.tlbr, "track.tlbr");
-      v(t.id, "track.id"), v(t.state, "track.state"), v(t.activated, "track.activated"), v(t.was_occluded, "track.was_occluded");
+      v(t.id, "track.id"), v(t.state, "track.state"), v(t.activated, "track.activated"),
+          v(t.was_occluded, "track.was_occluded");
       v(t.occ_count, "track.occ_count"), v(t.frame_id, "track.frame_id"), v(t.start_frame, "track.start_frame");
       v(t.score, "track.score"), v(t.cls, "track.class"), v(t.det_index, "track.det_index");
     });
@@ -219,7 +231,8 @@ class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
       const Motion::State& pv = back(opt_.reset_velocity_offset_occ);
       const Motion::State& pp = back(opt_.reset_pos_offset_occ);
       const auto steps = static_cast<double>(frame_id_ - t.frame_id) +
-                         static_cast<double>(std::min<std::size_t>(static_cast<std::size_t>(opt_.reset_pos_offset_occ), t.history.size() - 1));
+                         static_cast<double>(std::min<std::size_t>(static_cast<std::size_t>(opt_.reset_pos_offset_occ),
+                                                                   t.history.size() - 1));
       t.mean.template segment<4>(4) = pv.template segment<4>(4);
       t.mean.template head<2>() = pp.template head<2>() + steps * pv.template segment<2>(4);
     }
@@ -255,12 +268,17 @@ std::span<const TrackOutput> FastTracker<TGmc>::step(std::span<const Detection> 
     const Detection& d = dets[i];
     if (!d.box.is_valid() || std::isnan(d.score)) continue;
     const BoxXyxy q = d.box.xyxy();
-    Cand c{{static_cast<float>(q.x1), static_cast<float>(q.y1), static_cast<float>(q.x2 - q.x1), static_cast<float>(q.y2 - q.y1)},
+    Cand c{{static_cast<float>(q.x1), static_cast<float>(q.y1), static_cast<float>(q.x2 - q.x1),
+            static_cast<float>(q.y2 - q.y1)},
            {static_cast<float>(q.x1), static_cast<float>(q.y1), static_cast<float>(q.x2), static_cast<float>(q.y2)},
-           static_cast<float>(d.score), d.class_id, i};
+           static_cast<float>(d.score),
+           d.class_id,
+           i};
     if (!(c.tlwh[2] > 0) || !(c.tlwh[3] > 0)) continue;
-    if (c.score > hi) high_.push_back(c);
-    else if (c.score > lo) low_.push_back(c);
+    if (c.score > hi)
+      high_.push_back(c);
+    else if (c.score > lo)
+      low_.push_back(c);
   }
   // Predict every track (occluded ones with dampened motion), then compensate camera motion.
   for (Track& t : tracks_) {
@@ -271,7 +289,8 @@ std::span<const TrackOutput> FastTracker<TGmc>::step(std::span<const Detection> 
     t.tlbr = box_f(t.mean);
   }
   pool_.clear(), unconfirmed_.clear();
-  for (std::size_t i = 0; i < tracks_.size(); ++i) (tracks_[i].activated ? pool_ : unconfirmed_).push_back(static_cast<int>(i));
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    (tracks_[i].activated ? pool_ : unconfirmed_).push_back(static_cast<int>(i));
   hit_.assign(tracks_.size(), 0), remove_.assign(tracks_.size(), 0);
   // 1. Active + lost tracks vs high detections.
   associate(pool_, high_, opt_.fuse_score, opt_.match_thresh);
@@ -303,11 +322,14 @@ std::span<const TrackOutput> FastTracker<TGmc>::step(std::span<const Detection> 
     Track& t = tracks_[static_cast<std::size_t>(rem_active_[static_cast<std::size_t>(a)])];
     const Box tb = Motion::box(t.mean);
     double cover = 0;
-    for (const int m : matched_) cover = std::max(cover, intersection_area(tb, Motion::box(tracks_[static_cast<std::size_t>(m)].mean)));
+    for (const int m : matched_)
+      cover = std::max(cover, intersection_area(tb, Motion::box(tracks_[static_cast<std::size_t>(m)].mean)));
     cover = tb.area() > 0 ? cover / tb.area() : 0.0;
     if (cover >= opt_.occ_cover_thresh) {
-      if (t.state != State::occluded) start_occlusion(t);
-      else if (++t.occ_count > opt_.active_occ_to_lost_thresh) t.state = State::lost, t.was_occluded = true;
+      if (t.state != State::occluded)
+        start_occlusion(t);
+      else if (++t.occ_count > opt_.active_occ_to_lost_thresh)
+        t.state = State::lost, t.was_occluded = true;
     } else {
       if (t.state == State::occluded) t.was_occluded = true;
       t.state = State::lost;
@@ -320,14 +342,16 @@ std::span<const TrackOutput> FastTracker<TGmc>::step(std::span<const Detection> 
     update_track(tracks_[static_cast<std::size_t>(i)], rem_high_[static_cast<std::size_t>(j)]);
     hit_[static_cast<std::size_t>(i)] = 1;
   }
-  for (const int a : match_.unmatched_rows) remove_[static_cast<std::size_t>(unconfirmed_[static_cast<std::size_t>(a)])] = 1;
+  for (const int a : match_.unmatched_rows)
+    remove_[static_cast<std::size_t>(unconfirmed_[static_cast<std::size_t>(a)])] = 1;
   std::vector<unsigned char> used(rem_high_.size(), 0);
   for (const auto& [a, j] : match_.matches) used[static_cast<std::size_t>(j)] = 1;
   // 5. Lost tracks beyond their window are removed; tracked/lost duplicates resolved (ByteTrack).
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     const Track& t = tracks_[i];
     if (t.state != State::lost) continue;
-    const std::int64_t window = t.was_occluded ? std::max<std::int64_t>(opt_.occ_reappear_window, max_time_lost_) : max_time_lost_;
+    const std::int64_t window =
+        t.was_occluded ? std::max<std::int64_t>(opt_.occ_reappear_window, max_time_lost_) : max_time_lost_;
     if (frame_id_ - t.frame_id > window) remove_[i] = 1;
   }
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
@@ -336,7 +360,8 @@ std::span<const TrackOutput> FastTracker<TGmc>::step(std::span<const Detection> 
       if (remove_[k] != 0 || tracks_[k].state != State::lost) continue;
       const float iou = detail::iou_f32(tracks_[i].tlbr, tracks_[k].tlbr);
       if (!(1.0f - iou < static_cast<float>(opt_.duplicate_iou_distance))) continue;
-      const auto age_i = tracks_[i].frame_id - tracks_[i].start_frame, age_k = tracks_[k].frame_id - tracks_[k].start_frame;
+      const auto age_i = tracks_[i].frame_id - tracks_[i].start_frame,
+                 age_k = tracks_[k].frame_id - tracks_[k].start_frame;
       remove_[age_i > age_k ? k : i] = 1;
     }
   }

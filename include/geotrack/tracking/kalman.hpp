@@ -41,8 +41,7 @@ struct ConstantVelocity8 {
   }
   /// Standard update with measurement noise diag(r^2): K via a Cholesky solve of S, P - K S K^T.
   template <class = void>
-  static void update_cv(State& x, Covariance& P, const Measurement& z,
-                        const Measurement& r_std) noexcept {
+  static void update_cv(State& x, Covariance& P, const Measurement& z, const Measurement& r_std) noexcept {
     Eigen::Matrix4d S = P.topLeftCorner<4, 4>();
     S.diagonal() += r_std.cwiseAbs2();
     const Eigen::LLT<Eigen::Matrix4d> llt(S);
@@ -68,16 +67,16 @@ struct KalmanXywh : detail::ConstantVelocity8 {
     x << z, Measurement::Zero();
     const double w = z[2], h = z[3];
     State s;
-    s << 2 * kStdPosition * w, 2 * kStdPosition * h, 2 * kStdPosition * w, 2 * kStdPosition * h,
-        10 * kStdVelocity * w, 10 * kStdVelocity * h, 10 * kStdVelocity * w, 10 * kStdVelocity * h;
+    s << 2 * kStdPosition * w, 2 * kStdPosition * h, 2 * kStdPosition * w, 2 * kStdPosition * h, 10 * kStdVelocity * w,
+        10 * kStdVelocity * h, 10 * kStdVelocity * w, 10 * kStdVelocity * h;
     P = s.cwiseAbs2().asDiagonal();
   }
   template <class = void>
   static void predict(State& x, Covariance& P) noexcept {
     const double w = x[2], h = x[3];
     State q;
-    q << kStdPosition * w, kStdPosition * h, kStdPosition * w, kStdPosition * h,
-        kStdVelocity * w, kStdVelocity * h, kStdVelocity * w, kStdVelocity * h;
+    q << kStdPosition * w, kStdPosition * h, kStdPosition * w, kStdPosition * h, kStdVelocity * w, kStdVelocity * h,
+        kStdVelocity * w, kStdVelocity * h;
     predict_cv(x, P, q);
   }
   template <class = void>
@@ -115,16 +114,16 @@ struct KalmanXyah : detail::ConstantVelocity8 {
     x << z, Measurement::Zero();
     const double h = z[3];
     State s;
-    s << 2 * kStdPosition * h, 2 * kStdPosition * h, 1e-2, 2 * kStdPosition * h,
-        10 * kStdVelocity * h, 10 * kStdVelocity * h, 1e-5, 10 * kStdVelocity * h;
+    s << 2 * kStdPosition * h, 2 * kStdPosition * h, 1e-2, 2 * kStdPosition * h, 10 * kStdVelocity * h,
+        10 * kStdVelocity * h, 1e-5, 10 * kStdVelocity * h;
     P = s.cwiseAbs2().asDiagonal();
   }
   template <class = void>
   static void predict(State& x, Covariance& P) noexcept {
     const double h = x[3];
     State q;
-    q << kStdPosition * h, kStdPosition * h, 1e-2, kStdPosition * h, kStdVelocity * h,
-        kStdVelocity * h, 1e-5, kStdVelocity * h;
+    q << kStdPosition * h, kStdPosition * h, 1e-2, kStdPosition * h, kStdVelocity * h, kStdVelocity * h, 1e-5,
+        kStdVelocity * h;
     predict_cv(x, P, q);
   }
   template <class = void>

@@ -31,8 +31,7 @@ struct LapWorkspace {
 /// @param cost n x n, row-major, finite. @param x row -> column, @param y column -> row (size n).
 /// @returns the optimal total cost. Ties: the first column (lowest index) of minimum reduced cost,
 /// an unassigned one preferred. Complexity O(n^3) worst case; allocation-free with a warm `ws`.
-inline double lapjv_square(std::span<const double> cost, int n, std::span<int> x, std::span<int> y,
-                           LapWorkspace& ws) {
+inline double lapjv_square(std::span<const double> cost, int n, std::span<int> x, std::span<int> y, LapWorkspace& ws) {
   GEOTRACK_ASSERT(n >= 0 && cost.size() >= static_cast<std::size_t>(n) * static_cast<std::size_t>(n),
                   "cost must hold n*n entries");
   GEOTRACK_ASSERT(x.size() >= static_cast<std::size_t>(n) && y.size() >= static_cast<std::size_t>(n),
@@ -51,7 +50,8 @@ inline double lapjv_square(std::span<const double> cost, int n, std::span<int> x
     for (int i = 1; i < n; ++i)
       if (c(i, j) < mn) mn = c(i, j), imin = i;
     v[static_cast<std::size_t>(j)] = mn;
-    if (x[static_cast<std::size_t>(imin)] < 0) x[static_cast<std::size_t>(imin)] = j, y[static_cast<std::size_t>(j)] = imin;
+    if (x[static_cast<std::size_t>(imin)] < 0)
+      x[static_cast<std::size_t>(imin)] = j, y[static_cast<std::size_t>(j)] = imin;
   }
   ws.free_rows.clear();
   for (int i = 0; i < n; ++i)
@@ -115,9 +115,9 @@ struct [[nodiscard]] Assignment {
 /// Rectangular minimum-cost assignment (scipy `linear_sum_assignment` semantics): assigns
 /// min(rows, cols) pairs of minimum total cost. @param cost rows x cols, row-major, finite.
 inline Assignment solve_rectangular(std::span<const double> cost, int rows, int cols) {
-  GEOTRACK_ASSERT(rows >= 0 && cols >= 0 &&
-                      cost.size() >= static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols),
-                  "cost must hold rows*cols entries");
+  GEOTRACK_ASSERT(
+      rows >= 0 && cols >= 0 && cost.size() >= static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols),
+      "cost must hold rows*cols entries");
   Assignment out{std::vector<int>(static_cast<std::size_t>(rows), -1),
                  std::vector<int>(static_cast<std::size_t>(cols), -1), 0.0};
   const int n = std::max(rows, cols);
@@ -229,14 +229,18 @@ class SparseAssigner {
     local_row_.assign(R, -1), local_col_.assign(C, -1);
     for (std::size_t s = 0; s < order_.size();) {
       std::size_t e = s;
-      while (e < order_.size() && root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])]) ++e;
+      while (e < order_.size() &&
+             root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])])
+        ++e;
       solve_component(s, e, cost_limit);
       s = e;
     }
     for (int i = 0; i < rows; ++i) {
       const int j = row_match_[static_cast<std::size_t>(i)];
-      if (j >= 0) out.matches.emplace_back(i, j);
-      else out.unmatched_rows.push_back(i);
+      if (j >= 0)
+        out.matches.emplace_back(i, j);
+      else
+        out.unmatched_rows.push_back(i);
     }
     for (int j = 0; j < cols; ++j)
       if (col_match_[static_cast<std::size_t>(j)] < 0) out.unmatched_cols.push_back(j);
@@ -274,16 +278,16 @@ class SparseAssigner {
       // Keep the global row/column order inside the component (ties resolve by index).
       std::sort(rows_.begin(), rows_.end());
       std::sort(cols_.begin(), cols_.end());
-      for (std::size_t i = 0; i < rows_.size(); ++i) local_row_[static_cast<std::size_t>(rows_[i])] = static_cast<int>(i);
-      for (std::size_t j = 0; j < cols_.size(); ++j) local_col_[static_cast<std::size_t>(cols_[j])] = static_cast<int>(j);
+      for (std::size_t i = 0; i < rows_.size(); ++i)
+        local_row_[static_cast<std::size_t>(rows_[i])] = static_cast<int>(i);
+      for (std::size_t j = 0; j < cols_.size(); ++j)
+        local_col_[static_cast<std::size_t>(cols_[j])] = static_cast<int>(j);
       const std::size_t r = rows_.size(), c = cols_.size(), n = r + c;
       const double bad = limit + std::max(1.0, std::abs(limit));
       auto& m = ws_.dense;
       m.assign(n * n, limit / 2);
-      for (std::size_t i = 0; i < r; ++i)
-        std::fill_n(m.begin() + static_cast<std::ptrdiff_t>(i * n), c, bad);
-      for (std::size_t i = r; i < n; ++i)
-        std::fill_n(m.begin() + static_cast<std::ptrdiff_t>(i * n + c), r, 0.0);
+      for (std::size_t i = 0; i < r; ++i) std::fill_n(m.begin() + static_cast<std::ptrdiff_t>(i * n), c, bad);
+      for (std::size_t i = r; i < n; ++i) std::fill_n(m.begin() + static_cast<std::ptrdiff_t>(i * n + c), r, 0.0);
       for (std::size_t k = s; k < e; ++k) {
         const Edge& ed = kept_[static_cast<std::size_t>(order_[k])];
         m[static_cast<std::size_t>(local_row_[static_cast<std::size_t>(ed.row)]) * n +
@@ -293,7 +297,9 @@ class SparseAssigner {
       (void)lapjv_square(m, static_cast<int>(n), xs_, ys_, ws_);
       for (std::size_t i = 0; i < r; ++i) {
         const auto j = static_cast<std::size_t>(xs_[i]);
-        if (j < c) row_match_[static_cast<std::size_t>(rows_[i])] = cols_[j], col_match_[static_cast<std::size_t>(cols_[j])] = rows_[i];
+        if (j < c)
+          row_match_[static_cast<std::size_t>(rows_[i])] = cols_[j],
+          col_match_[static_cast<std::size_t>(cols_[j])] = rows_[i];
       }
     }
     for (const int i : rows_) local_row_[static_cast<std::size_t>(i)] = -1;

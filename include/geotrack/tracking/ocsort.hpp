@@ -35,22 +35,22 @@ namespace geotrack::tracking {
 /// Options of OC-SORT and Deep OC-SORT. Defaults: the OC-SORT paper and release
 /// (reference/ocsort.md) and, for the appearance, the Deep OC-SORT paper (§3.2-3.3).
 struct OcSortOptions {
-  double det_thresh = 0.6;       ///< high detections: score > this, [0, 1] (YAML track_high_thresh)
-  double low_thresh = 0.1;       ///< BYTE second association: low < score < det_thresh, [0, 1] (track_low_thresh)
-  double new_track_thresh = 0;   ///< a new track also needs score >= this, [0, 1]; 0 = every unmatched high detection
-  int max_age = 30;              ///< frames a track survives without a match, >= 0 (track_buffer)
-  int min_hits = 3;              ///< consecutive matches before a track is reported, >= 0
-  double iou_threshold = 0.3;    ///< minimum IoU of a match, (0, 1] (YAML: 1 - match_thresh)
-  int delta_t = 3;               ///< frames back for the velocity direction (momentum), >= 1
-  double inertia = 0.2;          ///< weight of the direction-consistency term, [0, 1]
-  bool use_byte = false;         ///< BYTE-style association of low-score detections
-  bool fuse_score = false;       ///< first association gain IoU * score instead of IoU (geo-trax key)
+  double det_thresh = 0.6;      ///< high detections: score > this, [0, 1] (YAML track_high_thresh)
+  double low_thresh = 0.1;      ///< BYTE second association: low < score < det_thresh, [0, 1] (track_low_thresh)
+  double new_track_thresh = 0;  ///< a new track also needs score >= this, [0, 1]; 0 = every unmatched high detection
+  int max_age = 30;             ///< frames a track survives without a match, >= 0 (track_buffer)
+  int min_hits = 3;             ///< consecutive matches before a track is reported, >= 0
+  double iou_threshold = 0.3;   ///< minimum IoU of a match, (0, 1] (YAML: 1 - match_thresh)
+  int delta_t = 3;              ///< frames back for the velocity direction (momentum), >= 1
+  double inertia = 0.2;         ///< weight of the direction-consistency term, [0, 1]
+  bool use_byte = false;        ///< BYTE-style association of low-score detections
+  bool fuse_score = false;      ///< first association gain IoU * score instead of IoU (geo-trax key)
   // Deep OC-SORT: appearance (used only when embeddings are given).
-  double alpha_fixed_emb = 0.95;  ///< EMA factor of a track's embedding at the detection threshold, [0, 1]
-  double appearance_weight = 0.75;///< base weight of the cosine similarity in the gain, >= 0
-  double aw_epsilon = 0.5;        ///< adaptive weighting: cap of the top-1 minus top-2 similarity, >= 0; 0 = off
-  double proximity_thresh = 0;    ///< appearance counts only for pairs with IoU >= this, [0, 1]
-  double appearance_thresh = -1;  ///< appearance counts only for similarities >= this, [-1, 1]
+  double alpha_fixed_emb = 0.95;    ///< EMA factor of a track's embedding at the detection threshold, [0, 1]
+  double appearance_weight = 0.75;  ///< base weight of the cosine similarity in the gain, >= 0
+  double aw_epsilon = 0.5;          ///< adaptive weighting: cap of the top-1 minus top-2 similarity, >= 0; 0 = off
+  double proximity_thresh = 0;      ///< appearance counts only for pairs with IoU >= this, [0, 1]
+  double appearance_thresh = -1;    ///< appearance counts only for similarities >= this, [-1, 1]
 };
 
 /// @throws Error naming the field and value when an option is out of range.
@@ -68,13 +68,15 @@ inline void validate(const OcSortOptions& o) {
   in(o.appearance_thresh, -1, 1, "appearance_thresh");
   if (!std::isfinite(o.iou_threshold) || o.iou_threshold <= 0 || o.iou_threshold > 1)
     throw make_error({"", 0, "iou_threshold"}, "must be in (0, 1]", value_text(o.iou_threshold));
-  if (o.low_thresh > o.det_thresh) throw make_error({"", 0, "low_thresh"}, "must not exceed det_thresh", value_text(o.low_thresh));
+  if (o.low_thresh > o.det_thresh)
+    throw make_error({"", 0, "low_thresh"}, "must not exceed det_thresh", value_text(o.low_thresh));
   if (o.max_age < 0) throw make_error({"", 0, "max_age"}, "must be >= 0", value_text(o.max_age));
   if (o.min_hits < 0) throw make_error({"", 0, "min_hits"}, "must be >= 0", value_text(o.min_hits));
   if (o.delta_t < 1) throw make_error({"", 0, "delta_t"}, "must be >= 1", value_text(o.delta_t));
   if (!std::isfinite(o.appearance_weight) || o.appearance_weight < 0)
     throw make_error({"", 0, "appearance_weight"}, "must be >= 0", value_text(o.appearance_weight));
-  if (!std::isfinite(o.aw_epsilon) || o.aw_epsilon < 0) throw make_error({"", 0, "aw_epsilon"}, "must be >= 0", value_text(o.aw_epsilon));
+  if (!std::isfinite(o.aw_epsilon) || o.aw_epsilon < 0)
+    throw make_error({"", 0, "aw_epsilon"}, "must be >= 0", value_text(o.aw_epsilon));
 }
 
 namespace detail {
@@ -99,9 +101,11 @@ using BoxD = std::array<double, 4>;
 /// without rotation, the axis-aligned hull otherwise).
 [[nodiscard]] inline BoxD warp_box(const BoxD& b, const Affine2& w) noexcept {
   BoxD out{1e300, 1e300, -1e300, -1e300};
-  for (const auto& [x, y] : std::array<std::pair<double, double>, 4>{{{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}}}) {
+  for (const auto& [x, y] :
+       std::array<std::pair<double, double>, 4>{{{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}}}) {
     const double u = w(0, 0) * x + w(0, 1) * y + w(0, 2), v = w(1, 0) * x + w(1, 1) * y + w(1, 2);
-    out[0] = std::min(out[0], u), out[1] = std::min(out[1], v), out[2] = std::max(out[2], u), out[3] = std::max(out[3], v);
+    out[0] = std::min(out[0], u), out[1] = std::min(out[1], v), out[2] = std::max(out[2], u),
+    out[3] = std::max(out[3], v);
   }
   return out;
 }
@@ -189,7 +193,6 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
   // update(dets, input*), update(dets, input*, embedder input*), update(dets, warp),
   // update(dets, warp, embeddings): detail::AppearanceUpdates.
 
-
   /// Forgets every track; IDs restart at 1; the GMC policy is reset.
   void reset() {
     tracks_.clear(), out_.clear();
@@ -212,15 +215,21 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
     bool observed;
     std::array<double, 2> velocity;  ///< unit direction (dy, dx) of the observations; (0, 0) when none
     int time_since_update, hit_streak;
-    std::array<double, 7> state;  ///< Kalman state (cx, cy, s, r, vcx, vcy, vs)
-    std::vector<float> embedding; ///< appearance (unit length; empty without embeddings)
+    std::array<double, 7> state;   ///< Kalman state (cx, cy, s, r, vcx, vcy, vs)
+    std::vector<float> embedding;  ///< appearance (unit length; empty without embeddings)
   };
   [[nodiscard]] std::vector<TrackView> tracks() const {
     std::vector<TrackView> v;
     for (const Track& t : tracks_)
-      v.push_back({t.id, detail::to_box(detail::SortKalman::box(t.x)), t.has_obs ? detail::to_box(t.last_obs) : Box{}, t.has_obs,
-                   t.has_vel ? t.vel : std::array<double, 2>{0, 0}, t.time_since_update, t.hit_streak,
-                   {t.x[0], t.x[1], t.x[2], t.x[3], t.x[4], t.x[5], t.x[6]}, t.emb});
+      v.push_back({t.id,
+                   detail::to_box(detail::SortKalman::box(t.x)),
+                   t.has_obs ? detail::to_box(t.last_obs) : Box{},
+                   t.has_obs,
+                   t.has_vel ? t.vel : std::array<double, 2>{0, 0},
+                   t.time_since_update,
+                   t.hit_streak,
+                   {t.x[0], t.x[1], t.x[2], t.x[3], t.x[4], t.x[5], t.x[6]},
+                   t.emb});
     return v;
   }
 
@@ -260,7 +269,8 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
   template <class V, class Self>
   static void visit_state(V& v, Self& self) {
     const Options& o = self.opt_;
-    v.option(o.det_thresh, "det_thresh"), v.option(o.low_thresh, "low_thresh"), v.option(o.new_track_thresh, "new_track_thresh");
+    v.option(o.det_thresh, "det_thresh"), v.option(o.low_thresh, "low_thresh"),
+        v.option(o.new_track_thresh, "new_track_thresh");
     v.option(o.max_age, "max_age"), v.option(o.min_hits, "min_hits"), v.option(o.iou_threshold, "iou_threshold");
     v.option(o.delta_t, "delta_t"), v.option(o.inertia, "inertia"), v.option(o.use_byte, "use_byte");
     v.option(o.fuse_score, "fuse_score"), v.option(o.alpha_fixed_emb, "alpha_fixed_emb");
@@ -279,8 +289,8 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
   }
   std::span<const TrackOutput> step(std::span<const Detection> dets, const Affine2* warp, const Embeddings* emb);
   void associate_first(std::span<const Cand> cands, const Embeddings* emb);
-  void match_iou(std::span<const int> trk, std::span<const int> det, std::span<const BoxD> trk_boxes, std::span<const Cand> cands,
-                 std::vector<std::pair<int, int>>& out);
+  void match_iou(std::span<const int> trk, std::span<const int> det, std::span<const BoxD> trk_boxes,
+                 std::span<const Cand> cands, std::vector<std::pair<int, int>>& out);
   void update_track(Track& t, const Cand& c, const Embeddings* emb);
   void warp_track(Track& t, const Affine2& w) const;
   /// OC-SORT's k_previous_obs: the observation delta_t (else delta_t - 1, ... 1) ages back, else the last.
@@ -359,7 +369,8 @@ void BasicOcSort<TGmc, TEmbedder>::update_track(Track& t, const Cand& c, const E
     if (t.emb.empty()) {
       t.emb.assign(e.begin(), e.end());
     } else if (t.emb.size() == e.size()) {
-      const double trust = opt_.det_thresh < 1 ? std::clamp((c.score - opt_.det_thresh) / (1 - opt_.det_thresh), 0.0, 1.0) : 0.0;
+      const double trust =
+          opt_.det_thresh < 1 ? std::clamp((c.score - opt_.det_thresh) / (1 - opt_.det_thresh), 0.0, 1.0) : 0.0;
       const double alpha = opt_.alpha_fixed_emb + (1 - opt_.alpha_fixed_emb) * (1 - trust);
       for (std::size_t k = 0; k < e.size(); ++k) t.emb[k] = static_cast<float>(alpha * t.emb[k] + (1 - alpha) * e[k]);
     }
@@ -383,8 +394,10 @@ void BasicOcSort<TGmc, TEmbedder>::associate_first(std::span<const Cand> cands, 
     double a = -2, b = -2;
     for (std::size_t k = 0; k < n; ++k) {
       const double s = sim_[first + k * stride];
-      if (s > a) b = a, a = s;
-      else if (s > b) b = s;
+      if (s > a)
+        b = a, a = s;
+      else if (s > b)
+        b = s;
     }
     return n < 2 ? opt_.aw_epsilon : std::min(a - b, opt_.aw_epsilon);
   };
@@ -427,27 +440,31 @@ void BasicOcSort<TGmc, TEmbedder>::associate_first(std::span<const Cand> cands, 
                       *std::max_element(col_count.begin(), col_count.end()) == 1;
   if (unique && !app) {  // the release's shortcut: one candidate per row and column
     for (const auto& e : edges_)
-      if (detail::iou_xyxy(cands[static_cast<std::size_t>(e.col)].b, pred_[static_cast<std::size_t>(e.row)]) > opt_.iou_threshold)
+      if (detail::iou_xyxy(cands[static_cast<std::size_t>(e.col)].b, pred_[static_cast<std::size_t>(e.row)]) >
+          opt_.iou_threshold)
         pairs_.emplace_back(e.row, e.col);
   } else {
     assigner_.solve(static_cast<int>(T), static_cast<int>(D), edges_, pairs_);
   }
   for (const auto& [i, j] : pairs_) {
-    if (detail::iou_xyxy(cands[static_cast<std::size_t>(j)].b, pred_[static_cast<std::size_t>(i)]) < opt_.iou_threshold) continue;
+    if (detail::iou_xyxy(cands[static_cast<std::size_t>(j)].b, pred_[static_cast<std::size_t>(i)]) < opt_.iou_threshold)
+      continue;
     trk_match_[static_cast<std::size_t>(i)] = j, det_match_[static_cast<std::size_t>(j)] = i;
   }
 }
 
 template <CameraMotion TGmc, Embedder TEmbedder>
-void BasicOcSort<TGmc, TEmbedder>::match_iou(std::span<const int> trk, std::span<const int> det, std::span<const BoxD> trk_boxes,
-                                             std::span<const Cand> cands, std::vector<std::pair<int, int>>& out) {
+void BasicOcSort<TGmc, TEmbedder>::match_iou(std::span<const int> trk, std::span<const int> det,
+                                             std::span<const BoxD> trk_boxes, std::span<const Cand> cands,
+                                             std::vector<std::pair<int, int>>& out) {
   // IoU-only linear assignment when the largest IoU exceeds the threshold; pairs >= threshold kept.
   out.clear();
   edges_.clear();
   double best = 0;
   for (std::size_t a = 0; a < trk.size(); ++a)
     for (std::size_t b = 0; b < det.size(); ++b) {
-      const double iou = detail::iou_xyxy(cands[static_cast<std::size_t>(det[b])].b, trk_boxes[static_cast<std::size_t>(trk[a])]);
+      const double iou =
+          detail::iou_xyxy(cands[static_cast<std::size_t>(det[b])].b, trk_boxes[static_cast<std::size_t>(trk[a])]);
       if (iou > 0) edges_.push_back({static_cast<int>(a), static_cast<int>(b), iou}), best = std::max(best, iou);
     }
   if (!(best > opt_.iou_threshold)) return;
@@ -464,8 +481,8 @@ template <CameraMotion TGmc, Embedder TEmbedder>
 std::span<const TrackOutput> BasicOcSort<TGmc, TEmbedder>::step(std::span<const Detection> dets, const Affine2* warp,
                                                                 const Embeddings* emb) {
   if (emb != nullptr && !emb->empty() && emb->rows() != dets.size())
-    throw make_error({"", 0, "embeddings"}, "one embedding per detection expected: " + std::to_string(emb->rows()) + " for " +
-                                                std::to_string(dets.size()) + " detections");
+    throw make_error({"", 0, "embeddings"}, "one embedding per detection expected: " + std::to_string(emb->rows()) +
+                                                " for " + std::to_string(dets.size()) + " detections");
   ++frame_count_;
   // 1. Split the detections.
   high_.clear(), low_.clear();
@@ -473,8 +490,10 @@ std::span<const TrackOutput> BasicOcSort<TGmc, TEmbedder>::step(std::span<const 
     const Detection& d = dets[i];
     if (!d.box.is_valid() || std::isnan(d.score)) continue;
     const Cand c{detail::to_xyxy(d.box), d.score, d.class_id, i};
-    if (d.score > opt_.det_thresh) high_.push_back(c);
-    else if (opt_.use_byte && d.score > opt_.low_thresh) low_.push_back(c);
+    if (d.score > opt_.det_thresh)
+      high_.push_back(c);
+    else if (opt_.use_byte && d.score > opt_.low_thresh)
+      low_.push_back(c);
   }
   // 2. Predict; a track whose predicted box is not finite is removed.
   for (Track& t : tracks_) {
@@ -514,14 +533,18 @@ std::span<const TrackOutput> BasicOcSort<TGmc, TEmbedder>::step(std::span<const 
     if (det_match_[j] < 0) left_det_.push_back(static_cast<int>(j));
   if (!left_trk_.empty() && !left_det_.empty()) {
     match_iou(left_trk_, left_det_, last_, high_, second_);
-    for (const auto& [i, j] : second_) trk_match_[static_cast<std::size_t>(i)] = j, det_match_[static_cast<std::size_t>(j)] = i;
+    for (const auto& [i, j] : second_)
+      trk_match_[static_cast<std::size_t>(i)] = j, det_match_[static_cast<std::size_t>(j)] = i;
   }
   // 6. Updates: matched tracks with their detection, the others with nothing (freeze for ORU).
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     Track& t = tracks_[i];
-    if (trk_match_[i] >= 0) update_track(t, high_[static_cast<std::size_t>(trk_match_[i])], emb);
-    else if (!low_match.empty() && low_match[i] >= 0) update_track(t, low_[static_cast<std::size_t>(low_match[i])], emb);
-    else if (t.kf_observed && !t.frozen) t.x_saved = t.x, t.P_saved = t.P, t.frozen = true;
+    if (trk_match_[i] >= 0)
+      update_track(t, high_[static_cast<std::size_t>(trk_match_[i])], emb);
+    else if (!low_match.empty() && low_match[i] >= 0)
+      update_track(t, low_[static_cast<std::size_t>(low_match[i])], emb);
+    else if (t.kf_observed && !t.frozen)
+      t.x_saved = t.x, t.P_saved = t.P, t.frozen = true;
   }
   // 7. New tracks from the unmatched high detections.
   for (std::size_t j = 0; j < high_.size(); ++j) {

@@ -22,13 +22,13 @@ namespace geotrack::tracking {
 
 /// Options of SparseOptFlowGmc; defaults are the reference's.
 struct SparseOptFlowGmcOptions {
-  int downscale = 2;               ///< integer image downscale factor (>= 1); size W / d, H / d
-  int max_corners = 1000;          ///< goodFeaturesToTrack maxCorners (> 0)
-  double quality_level = 0.01;     ///< goodFeaturesToTrack qualityLevel in (0, 1)
-  double min_distance = 1;         ///< goodFeaturesToTrack minDistance (px of the downscaled image)
-  int block_size = 3;              ///< goodFeaturesToTrack blockSize (px)
-  bool use_harris = false;         ///< goodFeaturesToTrack useHarrisDetector
-  double harris_k = 0.04;          ///< Harris k
+  int downscale = 2;            ///< integer image downscale factor (>= 1); size W / d, H / d
+  int max_corners = 1000;       ///< goodFeaturesToTrack maxCorners (> 0)
+  double quality_level = 0.01;  ///< goodFeaturesToTrack qualityLevel in (0, 1)
+  double min_distance = 1;      ///< goodFeaturesToTrack minDistance (px of the downscaled image)
+  int block_size = 3;           ///< goodFeaturesToTrack blockSize (px)
+  bool use_harris = false;      ///< goodFeaturesToTrack useHarrisDetector
+  double harris_k = 0.04;       ///< Harris k
 };
 
 /// Grey -> resize by 1/downscale (fused in strips for colour frames at the default downscale 2,
@@ -66,8 +66,10 @@ class SparseOptFlowGmc {
       registration::detail::grey_half(frame, grey_, small_);
     } else {
       cv::Mat grey = frame;  // a grey frame is used as it is (no copy)
-      if (frame.channels() == 3) cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY), grey = grey_;
-      else if (frame.channels() == 4) cv::cvtColor(frame, grey_, cv::COLOR_BGRA2GRAY), grey = grey_;
+      if (frame.channels() == 3)
+        cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY), grey = grey_;
+      else if (frame.channels() == 4)
+        cv::cvtColor(frame, grey_, cv::COLOR_BGRA2GRAY), grey = grey_;
       if (opt_.downscale > 1)
         cv::resize(grey, small_, cv::Size(grey.cols / opt_.downscale, grey.rows / opt_.downscale));
       else

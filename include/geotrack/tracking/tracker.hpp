@@ -29,16 +29,16 @@ namespace geotrack::tracking {
 
 /// Options of ByteTrack and BoT-SORT; defaults are the paper's (§3.3) = Ultralytics 8.0.x.
 struct TrackerOptions {
-  double track_high_thresh = 0.5;   ///< first-association detections: score > this, in [0, 1]
-  double track_low_thresh = 0.1;    ///< second-association detections: low < score < high, in [0, 1]
-  double new_track_thresh = 0.6;    ///< a new track needs score >= this, in [0, 1]
-  double match_thresh = 0.8;        ///< cost limit of the first association (1 - IoU*score), (0, 1]
-  double second_match_thresh = 0.5;      ///< cost limit of the second association (1 - IoU), (0, 1]
-  double unconfirmed_match_thresh = 0.7; ///< cost limit for unconfirmed tracks (fused), (0, 1]
-  double duplicate_iou_distance = 0.15;  ///< tracked/lost pairs with 1 - IoU below this are duplicates, [0, 1]
-  int track_buffer = 30;            ///< frames a lost track is kept (at 30 fps), >= 0
-  double frame_rate = 30;           ///< video rate (fps), (0, 1e6]; max_time_lost = int(rate / 30 * buffer)
-  bool fuse_score = true;           ///< first/unconfirmed costs 1 - IoU*score (8.0.x: always on)
+  double track_high_thresh = 0.5;         ///< first-association detections: score > this, in [0, 1]
+  double track_low_thresh = 0.1;          ///< second-association detections: low < score < high, in [0, 1]
+  double new_track_thresh = 0.6;          ///< a new track needs score >= this, in [0, 1]
+  double match_thresh = 0.8;              ///< cost limit of the first association (1 - IoU*score), (0, 1]
+  double second_match_thresh = 0.5;       ///< cost limit of the second association (1 - IoU), (0, 1]
+  double unconfirmed_match_thresh = 0.7;  ///< cost limit for unconfirmed tracks (fused), (0, 1]
+  double duplicate_iou_distance = 0.15;   ///< tracked/lost pairs with 1 - IoU below this are duplicates, [0, 1]
+  int track_buffer = 30;                  ///< frames a lost track is kept (at 30 fps), >= 0
+  double frame_rate = 30;                 ///< video rate (fps), (0, 1e6]; max_time_lost = int(rate / 30 * buffer)
+  bool fuse_score = true;                 ///< first/unconfirmed costs 1 - IoU*score (8.0.x: always on)
   /// false (8.0.x): a frame without any detection skips the update entirely (no frame count, no
   /// ageing, no GMC). true (Ultralytics since mid-2025): the update runs on the empty frame.
   bool update_on_empty_frame = false;
@@ -166,8 +166,8 @@ class BasicTracker {
   static bool plausible(const Detection& d) noexcept {
     constexpr double kMaxPx = 1e15, kMaxScore = std::numeric_limits<float>::max();
     const BoxXyxy q = d.box.xyxy();
-    return std::abs(q.x1) <= kMaxPx && std::abs(q.y1) <= kMaxPx && std::abs(q.x2) <= kMaxPx && std::abs(q.y2) <= kMaxPx &&
-           std::abs(d.score) <= kMaxScore;
+    return std::abs(q.x1) <= kMaxPx && std::abs(q.y1) <= kMaxPx && std::abs(q.x2) <= kMaxPx &&
+           std::abs(q.y2) <= kMaxPx && std::abs(d.score) <= kMaxScore;
   }
   static Cand make_cand(const Detection& d, std::size_t idx) noexcept {
     const BoxXyxy q = d.box.xyxy();
@@ -243,7 +243,8 @@ class BasicTracker {
 };
 
 template <MotionModel TMotion, CameraMotion TGmc>
-void BasicTracker<TMotion, TGmc>::associate(std::span<const int> tr, std::span<const Cand> cs, bool fuse, double limit) {
+void BasicTracker<TMotion, TGmc>::associate(std::span<const int> tr, std::span<const Cand> cs, bool fuse,
+                                            double limit) {
   abox_.clear(), bbox_.clear(), edges_.clear(), bscore_.clear();
   for (const int s : tr) abox_.push_back(slots_[static_cast<std::size_t>(s)].tlbr);
   for (const Cand& c : cs) bbox_.push_back(c.tlbr), bscore_.push_back(c.score);
@@ -266,8 +267,10 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
     if (!plausible(d)) continue;  // the tracker's float boxes and Kalman states stay finite
     const Cand c = make_cand(d, i);
     if (!(c.tlwh[2] > 0) || !(c.tlwh[3] > 0) || !std::isfinite(c.tlbr[2]) || !std::isfinite(c.tlbr[3])) continue;
-    if (c.score > hi) high_.push_back(c);
-    else if (c.score > lo && c.score < hi) low_.push_back(c);
+    if (c.score > hi)
+      high_.push_back(c);
+    else if (c.score > lo && c.score < hi)
+      low_.push_back(c);
   }
   // Split the tracked list; the pool is tracked (confirmed) + lost.
   unconfirmed_.clear(), pool_.clear();
@@ -277,7 +280,8 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
     ++stamp_value_;
     for (const int s : pool_) st[static_cast<std::size_t>(s)] = stamp_value_;
     for (const int s : lost_)
-      if (st[static_cast<std::size_t>(s)] != stamp_value_) pool_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
+      if (st[static_cast<std::size_t>(s)] != stamp_value_)
+        pool_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
   }
   for (const int s : pool_) {
     Track& t = slots_[static_cast<std::size_t>(s)];
@@ -315,7 +319,8 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
   }
   for (const int i : match_.unmatched_rows) {
     Track& t = slots_[static_cast<std::size_t>(r_tracked_[static_cast<std::size_t>(i)])];
-    if (t.state != TrackState::lost) t.state = TrackState::lost, lost_new_.push_back(r_tracked_[static_cast<std::size_t>(i)]);
+    if (t.state != TrackState::lost)
+      t.state = TrackState::lost, lost_new_.push_back(r_tracked_[static_cast<std::size_t>(i)]);
   }
   // 3. unconfirmed tracks vs the remaining high detections, fused cost.
   associate(unconfirmed_, rem_high_, opt_.fuse_score, opt_.unconfirmed_match_thresh);
@@ -361,7 +366,8 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
       next_tracked_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
   for (const auto* list : {&activated_, &refind_})
     for (const int s : *list)
-      if (st[static_cast<std::size_t>(s)] != stamp_value_) next_tracked_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
+      if (st[static_cast<std::size_t>(s)] != stamp_value_)
+        next_tracked_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
   next_lost_.clear();
   for (const int s : lost_)
     if (st[static_cast<std::size_t>(s)] != stamp_value_) next_lost_.push_back(s);
@@ -376,7 +382,8 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
   for (const int s : lost_) st[static_cast<std::size_t>(s)] = stamp_value_;
   for (const auto* list : {&old_, &created_})
     for (const int s : *list)
-      if (st[static_cast<std::size_t>(s)] != stamp_value_) free_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
+      if (st[static_cast<std::size_t>(s)] != stamp_value_)
+        free_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
   // Output.
   out_.clear();
   for (const int s : tracked_) {
@@ -401,8 +408,10 @@ void BasicTracker<TMotion, TGmc>::remove_duplicates() {
     if (!(1.0f - iou < limit)) return;
     const Track& a = slots_[static_cast<std::size_t>(next_tracked_[static_cast<std::size_t>(p)])];
     const Track& b = slots_[static_cast<std::size_t>(next_lost_[static_cast<std::size_t>(q)])];
-    if (a.frame_id - a.start_frame > b.frame_id - b.start_frame) dup_b_[static_cast<std::size_t>(q)] = 1;
-    else dup_a_[static_cast<std::size_t>(p)] = 1;
+    if (a.frame_id - a.start_frame > b.frame_id - b.start_frame)
+      dup_b_[static_cast<std::size_t>(q)] = 1;
+    else
+      dup_a_[static_cast<std::size_t>(p)] = 1;
     any = true;
   });
   if (!any) return;
@@ -429,9 +438,12 @@ namespace detail {
 /// The motion model's name in a checkpoint (a state of one filter is not one of the other).
 template <class TMotion>
 constexpr const char* motion_name() noexcept {
-  if constexpr (std::is_same_v<TMotion, KalmanXywh>) return "KalmanXywh";
-  else if constexpr (std::is_same_v<TMotion, KalmanXyah>) return "KalmanXyah";
-  else return "custom";
+  if constexpr (std::is_same_v<TMotion, KalmanXywh>)
+    return "KalmanXywh";
+  else if constexpr (std::is_same_v<TMotion, KalmanXyah>)
+    return "KalmanXyah";
+  else
+    return "custom";
 }
 }  // namespace detail
 
@@ -466,17 +478,22 @@ void BasicTracker<TMotion, TGmc>::load_state(ArchiveReader& a) {
     if (const auto v = a.get<std::uint32_t>("tracker.version"); v != 1)
       throw a.fail("tracker.version", "unknown tracker state layout", std::to_string(v));
     if (const auto m = a.get_string("tracker.motion"); m != detail::motion_name<TMotion>())
-      throw a.fail("tracker.motion", std::string("the checkpoint holds another tracker's state (this one uses ") +
-                                         detail::motion_name<TMotion>() + ")", m);
+      throw a.fail("tracker.motion",
+                   std::string("the checkpoint holds another tracker's state (this one uses ") +
+                       detail::motion_name<TMotion>() + ")",
+                   m);
     const auto same = [&](auto mine, const char* name) {
       const auto theirs = a.get<decltype(mine)>(name);
       if (!(theirs == mine))
-        throw a.fail(name, "the checkpoint was written by a tracker with other options (this one has " + std::to_string(mine) + ")",
-                     std::to_string(theirs));
+        throw a.fail(
+            name,
+            "the checkpoint was written by a tracker with other options (this one has " + std::to_string(mine) + ")",
+            std::to_string(theirs));
     };
     same(opt_.track_high_thresh, "track_high_thresh"), same(opt_.track_low_thresh, "track_low_thresh");
     same(opt_.new_track_thresh, "new_track_thresh"), same(opt_.match_thresh, "match_thresh");
-    same(opt_.second_match_thresh, "second_match_thresh"), same(opt_.unconfirmed_match_thresh, "unconfirmed_match_thresh");
+    same(opt_.second_match_thresh, "second_match_thresh"),
+        same(opt_.unconfirmed_match_thresh, "unconfirmed_match_thresh");
     same(opt_.duplicate_iou_distance, "duplicate_iou_distance"), same(opt_.track_buffer, "track_buffer");
     same(opt_.frame_rate, "frame_rate");
     if (a.get_bool("fuse_score") != opt_.fuse_score) throw a.fail("fuse_score", "differs from this tracker's option");
@@ -493,7 +510,8 @@ void BasicTracker<TMotion, TGmc>::load_state(ArchiveReader& a) {
       for (float& v : t.tlbr) v = a.get<float>("track.tlbr");
       t.id = a.get<TrackId>("track.id"), t.state = a.get<TrackState>("track.state");
       if (static_cast<unsigned>(t.state) > static_cast<unsigned>(TrackState::removed))
-        throw a.fail("track.state", "not a track state (corrupt checkpoint)", std::to_string(static_cast<unsigned>(t.state)));
+        throw a.fail("track.state", "not a track state (corrupt checkpoint)",
+                     std::to_string(static_cast<unsigned>(t.state)));
       t.activated = a.get_bool("track.activated");
       t.frame_id = a.get<std::int64_t>("track.frame_id"), t.start_frame = a.get<std::int64_t>("track.start_frame");
       t.score = a.get<float>("track.score"), t.cls = a.get<ClassId>("track.class");
@@ -507,7 +525,7 @@ void BasicTracker<TMotion, TGmc>::load_state(ArchiveReader& a) {
           throw a.fail("tracker lists", "track slot out of range (corrupt checkpoint)", std::to_string(s));
     stamp_.assign(slots_.size(), 0);
     if (stamp_value_ == 0) stamp_value_ = 1;  // no stale stamp can equal the next value
-    if constexpr (requires(TGmc& g) { g.load_state(a); }) gmc_.load_state(a);
+    if constexpr (requires(TGmc & g) { g.load_state(a); }) gmc_.load_state(a);
     a.section("tracker end");
   } catch (...) {
     reset();

@@ -48,9 +48,9 @@ struct TrackTrackOptions {
   double reduce_step = 0.05;       ///< gate reduction per assignment round, > 0
   double tai_thr = 0.55;           ///< track-aware initialisation: max IoU with tracks and other new tracks, (0, 1]
   int min_track_len = 3;           ///< matches before a track is confirmed (reported), >= 1
-  double nms_iou = 0.55;           ///< detections overlapping a higher-scored one above this IoU count as suppressed, (0, 1]
-  int angle_delta = 3;             ///< observations back for the corner velocity, >= 1
-  double alpha_emb = 0.9;          ///< EMA factor of a track's embedding, [0, 1]
+  double nms_iou = 0.55;   ///< detections overlapping a higher-scored one above this IoU count as suppressed, (0, 1]
+  int angle_delta = 3;     ///< observations back for the corner velocity, >= 1
+  double alpha_emb = 0.9;  ///< EMA factor of a track's embedding, [0, 1]
 };
 
 /// @throws Error naming the field and value when an option is out of range.
@@ -77,7 +77,8 @@ inline void validate(const TrackTrackOptions& o) {
   if (o.track_low_thresh > o.track_high_thresh)
     throw make_error({"", 0, "track_low_thresh"}, "must not exceed track_high_thresh", value_text(o.track_low_thresh));
   if (o.track_buffer < 0) throw make_error({"", 0, "track_buffer"}, "must be >= 0", value_text(o.track_buffer));
-  if (!std::isfinite(o.frame_rate) || o.frame_rate <= 0) throw make_error({"", 0, "frame_rate"}, "must be > 0", value_text(o.frame_rate));
+  if (!std::isfinite(o.frame_rate) || o.frame_rate <= 0)
+    throw make_error({"", 0, "frame_rate"}, "must be > 0", value_text(o.frame_rate));
   if (o.min_track_len < 1) throw make_error({"", 0, "min_track_len"}, "must be >= 1", value_text(o.min_track_len));
   if (o.angle_delta < 1) throw make_error({"", 0, "angle_delta"}, "must be >= 1", value_text(o.angle_delta));
 }
@@ -116,7 +117,6 @@ class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>,
 
   // update(dets, input*), update(dets, input*, embedder input*), update(dets, warp),
   // update(dets, warp, embeddings): detail::AppearanceUpdates.
-
 
   void reset() {
     tracks_.clear(), out_.clear();
@@ -170,24 +170,32 @@ class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>,
   static void visit_state(V& v, Self& self) {
     const Options& o = self.opt_;
     v.option(o.track_high_thresh, "track_high_thresh"), v.option(o.track_low_thresh, "track_low_thresh");
-    v.option(o.new_track_thresh, "new_track_thresh"), v.option(o.track_buffer, "track_buffer"), v.option(o.frame_rate, "frame_rate");
-    v.option(o.match_thresh, "match_thresh"), v.option(o.lost_match_thr, "lost_match_thr"), v.option(o.iou_weight, "iou_weight");
-    v.option(o.reid_weight, "reid_weight"), v.option(o.conf_weight, "conf_weight"), v.option(o.angle_weight, "angle_weight");
+    v.option(o.new_track_thresh, "new_track_thresh"), v.option(o.track_buffer, "track_buffer"),
+        v.option(o.frame_rate, "frame_rate");
+    v.option(o.match_thresh, "match_thresh"), v.option(o.lost_match_thr, "lost_match_thr"),
+        v.option(o.iou_weight, "iou_weight");
+    v.option(o.reid_weight, "reid_weight"), v.option(o.conf_weight, "conf_weight"),
+        v.option(o.angle_weight, "angle_weight");
     v.option(o.penalty_p, "penalty_p"), v.option(o.penalty_q, "penalty_q"), v.option(o.reduce_step, "reduce_step");
     v.option(o.tai_thr, "tai_thr"), v.option(o.min_track_len, "min_track_len"), v.option(o.nms_iou, "nms_iou");
     v.option(o.angle_delta, "angle_delta"), v.option(o.alpha_emb, "alpha_emb");
     v(self.frame_id_, "frame_id"), v(self.next_id_, "next_id");
     v.items(self.tracks_, "tracks", [&v](auto& t) {
       v(t.mean, "track.mean"), v(t.cov, "track.covariance");
-      v.items(t.obs, "track.observations", [&v](auto& b) { v(b.cx, "track.obs.cx"), v(b.cy, "track.obs.cy"), v(b.w, "track.obs.w"), v(b.h, "track.obs.h"); });
+      v.items(t.obs, "track.observations", [&v](auto& b) {
+        v(b.cx, "track.obs.cx"), v(b.cy, "track.obs.cy"), v(b.w, "track.obs.w"), v(b.h, "track.obs.h");
+      });
       v(t.id, "track.id"), v(t.state, "track.state"), v(t.confirmed, "track.confirmed"), v(t.hits, "track.hits");
-      v(t.frame_id, "track.frame_id"), v(t.score, "track.score"), v(t.prev_score, "track.prev_score"), v(t.cls, "track.class");
+      v(t.frame_id, "track.frame_id"), v(t.score, "track.score"), v(t.prev_score, "track.prev_score"),
+          v(t.cls, "track.class");
       v(t.det_index, "track.det_index"), v(t.emb, "track.embedding");
     });
   }
 
   /// Linear prediction of the track's confidence from its last two scores, in [0, 1].
-  [[nodiscard]] static double predicted_conf(const Track& t) noexcept { return std::clamp(2 * t.score - t.prev_score, 0.0, 1.0); }
+  [[nodiscard]] static double predicted_conf(const Track& t) noexcept {
+    return std::clamp(2 * t.score - t.prev_score, 0.0, 1.0);
+  }
   /// Mean over the 4 corners of the angle (/ pi) between the track's corner motion over the last
   /// `angle_delta` observations and the motion from its last observation to the detection; 0
   /// when the track has not moved by 1 px.
@@ -208,8 +216,8 @@ class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>,
     const double d_iou = 1.0 - detail::hm_iou(Motion::box(t.mean), c.box);
     double d_reid = d_iou;
     if (emb != nullptr && !emb->empty() && !t.emb.empty()) d_reid = 1.0 - cosine_similarity(t.emb, emb->row(c.idx));
-    double v = opt_.iou_weight * d_iou + opt_.reid_weight * d_reid + opt_.conf_weight * std::abs(predicted_conf(t) - c.score) +
-               opt_.angle_weight * angle_distance(t, c.box);
+    double v = opt_.iou_weight * d_iou + opt_.reid_weight * d_reid +
+               opt_.conf_weight * std::abs(predicted_conf(t) - c.score) + opt_.angle_weight * angle_distance(t, c.box);
     if (c.kind == Kind::low) v += opt_.penalty_p;
     if (c.kind == Kind::suppressed) v += opt_.penalty_q;
     return v;
@@ -235,7 +243,8 @@ class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>,
 };
 
 template <CameraMotion TGmc, Embedder TEmbedder>
-void TrackTrack<TGmc, TEmbedder>::iterate(std::span<const int> rows, std::span<const int> cols, double gate, const Embeddings* emb) {
+void TrackTrack<TGmc, TEmbedder>::iterate(std::span<const int> rows, std::span<const int> cols, double gate,
+                                          const Embeddings* emb) {
   const std::size_t R = rows.size(), C = cols.size();
   if (R == 0 || C == 0) return;
   constexpr double kInf = 1e300;
@@ -257,17 +266,21 @@ void TrackTrack<TGmc, TEmbedder>::iterate(std::span<const int> rows, std::span<c
       col_best[b] = R;
       if (col_done[b] != 0) continue;
       for (std::size_t a = 0; a < R; ++a)
-        if (row_done[a] == 0 && cost_[a * C + b] < kInf && (col_best[b] == R || cost_[a * C + b] < cost_[col_best[b] * C + b])) col_best[b] = a;
+        if (row_done[a] == 0 && cost_[a * C + b] < kInf &&
+            (col_best[b] == R || cost_[a * C + b] < cost_[col_best[b] * C + b]))
+          col_best[b] = a;
     }
     bool any = false;
     for (std::size_t a = 0; a < R; ++a) {
       if (row_done[a] != 0) continue;
       std::size_t best = C;
       for (std::size_t b = 0; b < C; ++b)
-        if (col_done[b] == 0 && cost_[a * C + b] < kInf && (best == C || cost_[a * C + b] < cost_[a * C + best])) best = b;
+        if (col_done[b] == 0 && cost_[a * C + b] < kInf && (best == C || cost_[a * C + b] < cost_[a * C + best]))
+          best = b;
       if (best == C || col_best[best] != a || !(cost_[a * C + best] < gate)) continue;
       row_done[a] = col_done[best] = 1, any = true;
-      trk_match_[static_cast<std::size_t>(rows[a])] = cols[best], det_match_[static_cast<std::size_t>(cols[best])] = rows[a];
+      trk_match_[static_cast<std::size_t>(rows[a])] = cols[best],
+      det_match_[static_cast<std::size_t>(cols[best])] = rows[a];
     }
     if (!any) break;
   }
@@ -275,8 +288,10 @@ void TrackTrack<TGmc, TEmbedder>::iterate(std::span<const int> rows, std::span<c
 
 template <CameraMotion TGmc, Embedder TEmbedder>
 void TrackTrack<TGmc, TEmbedder>::update_track(Track& t, const Cand& c, const Embeddings* emb) {
-  Motion::update(t.mean, t.cov, Motion::measure({static_cast<float>(c.box.cx - c.box.w / 2), static_cast<float>(c.box.cy - c.box.h / 2),
-                                                  static_cast<float>(c.box.w), static_cast<float>(c.box.h)}));
+  Motion::update(
+      t.mean, t.cov,
+      Motion::measure({static_cast<float>(c.box.cx - c.box.w / 2), static_cast<float>(c.box.cy - c.box.h / 2),
+                       static_cast<float>(c.box.w), static_cast<float>(c.box.h)}));
   t.obs.push_back(c.box);
   if (t.obs.size() > static_cast<std::size_t>(opt_.angle_delta) + 1) t.obs.erase(t.obs.begin());
   t.prev_score = t.score, t.score = c.score, t.cls = c.cls, t.det_index = c.idx;
@@ -284,9 +299,11 @@ void TrackTrack<TGmc, TEmbedder>::update_track(Track& t, const Cand& c, const Em
   if (++t.hits >= opt_.min_track_len) t.confirmed = true;
   if (emb != nullptr && !emb->empty()) {
     const auto e = emb->row(c.idx);
-    if (t.emb.size() != e.size()) t.emb.assign(e.begin(), e.end());
+    if (t.emb.size() != e.size())
+      t.emb.assign(e.begin(), e.end());
     else
-      for (std::size_t k = 0; k < e.size(); ++k) t.emb[k] = static_cast<float>(opt_.alpha_emb * t.emb[k] + (1 - opt_.alpha_emb) * e[k]);
+      for (std::size_t k = 0; k < e.size(); ++k)
+        t.emb[k] = static_cast<float>(opt_.alpha_emb * t.emb[k] + (1 - opt_.alpha_emb) * e[k]);
     normalize(t.emb);
   }
 }
@@ -295,8 +312,8 @@ template <CameraMotion TGmc, Embedder TEmbedder>
 std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::step(std::span<const Detection> dets, const Affine2* warp,
                                                                const Embeddings* emb) {
   if (emb != nullptr && !emb->empty() && emb->rows() != dets.size())
-    throw make_error({"", 0, "embeddings"}, "one embedding per detection expected: " + std::to_string(emb->rows()) + " for " +
-                                                std::to_string(dets.size()) + " detections");
+    throw make_error({"", 0, "embeddings"}, "one embedding per detection expected: " + std::to_string(emb->rows()) +
+                                                " for " + std::to_string(dets.size()) + " detections");
   ++frame_id_;
   // Candidates: score >= low; those overlapping a higher-scored candidate above nms_iou are
   // "suppressed" (kept, with penalty q), the other high ones high, the rest low (penalty p).
@@ -308,7 +325,9 @@ std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::step(std::span<const D
   }
   order_.resize(cands_.size());
   std::iota(order_.begin(), order_.end(), 0);
-  std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) { return cands_[static_cast<std::size_t>(a)].score > cands_[static_cast<std::size_t>(b)].score; });
+  std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
+    return cands_[static_cast<std::size_t>(a)].score > cands_[static_cast<std::size_t>(b)].score;
+  });
   for (std::size_t a = 0; a < order_.size(); ++a)
     for (std::size_t b = 0; b < a; ++b) {
       Cand& c = cands_[static_cast<std::size_t>(order_[a])];
@@ -368,9 +387,10 @@ std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::step(std::span<const D
     if (std::any_of(taken.begin(), taken.end(), [&](const Box& b) { return iou(b, c.box) > opt_.tai_thr; })) continue;
     taken.push_back(c.box);
     Track t;
-    Motion::initiate(Motion::measure({static_cast<float>(c.box.cx - c.box.w / 2), static_cast<float>(c.box.cy - c.box.h / 2),
-                                      static_cast<float>(c.box.w), static_cast<float>(c.box.h)}),
-                     t.mean, t.cov);
+    Motion::initiate(
+        Motion::measure({static_cast<float>(c.box.cx - c.box.w / 2), static_cast<float>(c.box.cy - c.box.h / 2),
+                         static_cast<float>(c.box.w), static_cast<float>(c.box.h)}),
+        t.mean, t.cov);
     t.id = next_id_++, t.frame_id = frame_id_, t.hits = 1, t.confirmed = frame_id_ == 1 || opt_.min_track_len <= 1;
     t.score = t.prev_score = c.score, t.cls = c.cls, t.det_index = c.idx;
     t.obs.push_back(c.box);
@@ -385,7 +405,8 @@ std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::step(std::span<const D
   out_.clear();
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     const Track& t = tracks_[i];
-    if (remove[i] == 0 && hit[i] != 0 && t.confirmed) out_.push_back({t.id, Motion::box(t.mean), t.score, t.cls, t.det_index});
+    if (remove[i] == 0 && hit[i] != 0 && t.confirmed)
+      out_.push_back({t.id, Motion::box(t.mean), t.score, t.cls, t.det_index});
   }
   std::size_t k = 0;
   std::erase_if(tracks_, [&](const Track&) { return remove[k++] != 0; });

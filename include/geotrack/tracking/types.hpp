@@ -23,11 +23,11 @@ using Affine2 = Eigen::Matrix<double, 2, 3>;
 
 /// One output row of a tracker for one frame (reference/tracking.md, "Output").
 struct TrackOutput {
-  TrackId id = 0;               ///< 1-based track identifier
-  Box box;                      ///< Kalman posterior box (centre, size; px), not the detection box
-  double score = 0;             ///< score of the detection matched in this frame
-  ClassId class_id = 0;         ///< class of the detection matched in this frame
-  std::size_t det_index = 0;    ///< index of that detection in the frame's input list
+  TrackId id = 0;             ///< 1-based track identifier
+  Box box;                    ///< Kalman posterior box (centre, size; px), not the detection box
+  double score = 0;           ///< score of the detection matched in this frame
+  ClassId class_id = 0;       ///< class of the detection matched in this frame
+  std::size_t det_index = 0;  ///< index of that detection in the frame's input list
 };
 
 /// Life-cycle state of a track (reference: Tracked, Lost, Removed).

@@ -17,9 +17,9 @@ namespace geotrack::traffic {
 /// The rows of one track, as parallel column spans (all the same length, frame order).
 struct TrackView {
   std::span<const FrameIndex> frame;
-  std::span<const double> cx, cy, w, h;        ///< unstabilised box (px)
-  std::span<const double> cx_s, cy_s;          ///< stabilised centre (reference-frame px)
-  ClassId class_id = 0;                        ///< the track's (voted) class
+  std::span<const double> cx, cy, w, h;  ///< unstabilised box (px)
+  std::span<const double> cx_s, cy_s;    ///< stabilised centre (reference-frame px)
+  ClassId class_id = 0;                  ///< the track's (voted) class
   [[nodiscard]] std::size_t size() const noexcept { return frame.size(); }
 };
 

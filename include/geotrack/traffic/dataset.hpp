@@ -17,19 +17,19 @@ inline constexpr std::int64_t kNoLane = std::numeric_limits<std::int64_t>::min()
 /// One row per (frame, vehicle), in the order of the track file. NaN = empty field.
 struct DatasetTable {
   std::vector<TrackId> vehicle_id;
-  std::vector<std::string> timestamp;       ///< only when has_timestamp
+  std::vector<std::string> timestamp;  ///< only when has_timestamp
   std::vector<FrameIndex> frame;
   std::vector<double> ortho_x, ortho_y;     ///< orthophoto px
   std::vector<double> local_x, local_y;     ///< local CRS easting / northing (m)
   std::vector<double> latitude, longitude;  ///< WGS84 (deg)
   std::vector<double> length_m, width_m;    ///< per vehicle (m)
   std::vector<ClassId> vehicle_class;
-  std::vector<double> speed_kmh;            ///< smoothed speed (km/h)
-  std::vector<double> accel_mps2;           ///< acceleration (m/s^2)
-  std::vector<std::string> road_section;    ///< only when has_road ("" = none)
-  std::vector<std::int64_t> lane;           ///< only when has_road (kNoLane = none)
-  std::vector<std::uint8_t> visibility;     ///< 1 fully visible, 0 not
-  std::vector<std::uint8_t> interpolated;   ///< only when has_interpolated
+  std::vector<double> speed_kmh;           ///< smoothed speed (km/h)
+  std::vector<double> accel_mps2;          ///< acceleration (m/s^2)
+  std::vector<std::string> road_section;   ///< only when has_road ("" = none)
+  std::vector<std::int64_t> lane;          ///< only when has_road (kNoLane = none)
+  std::vector<std::uint8_t> visibility;    ///< 1 fully visible, 0 not
+  std::vector<std::uint8_t> interpolated;  ///< only when has_interpolated
   /// Uncertainty (traffic/uncertainty.hpp), only when has_uncertainty: per-axis sd of the position
   /// (m), sd of the speed (km/h), of the vehicle's length and width (m).
   std::vector<double> position_sigma_m, speed_sigma_kmh, length_sigma_m, width_sigma_m;

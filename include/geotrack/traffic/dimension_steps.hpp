@@ -28,14 +28,14 @@ struct AzimuthStretch {
 
 /// The stages of one track's estimate.
 struct DimensionSteps {
-  std::vector<std::size_t> visible;    ///< rows of the track view that pass the visibility filter
+  std::vector<std::size_t> visible;       ///< rows of the track view that pass the visibility filter
   std::vector<double> long_px, short_px;  ///< per visible row: max(w, h), min(w, h) of the unstabilised box (px)
-  std::vector<std::uint8_t> accepted;  ///< per visible row: 1 when its box enters the quantile
+  std::vector<std::uint8_t> accepted;     ///< per visible row: 1 when its box enters the quantile
   std::vector<AzimuthStretch> stretches;
-  bool any_azimuth = false;            ///< false: the kappa ratio filter decided (stationary vehicle)
-  double kappa = 0;                    ///< kappa_c of the track's class
-  double r_px = 0;                     ///< minimum displacement of a stretch (px)
-  Dimensions result;                   ///< the quantiles of the accepted long and short sides (px); NaN when none
+  bool any_azimuth = false;  ///< false: the kappa ratio filter decided (stationary vehicle)
+  double kappa = 0;          ///< kappa_c of the track's class
+  double r_px = 0;           ///< minimum displacement of a stretch (px)
+  Dimensions result;         ///< the quantiles of the accepted long and short sides (px); NaN when none
   [[nodiscard]] std::size_t accepted_count() const noexcept {
     return static_cast<std::size_t>(std::count(accepted.begin(), accepted.end(), std::uint8_t{1}));
   }
@@ -62,7 +62,9 @@ struct DimensionSteps {
     const double az = std::atan2(-dy, dx);
     bool ok = false;
     for (const double phi : cardinal) ok = ok || std::abs(az - phi) <= tol;
-    if (ok) std::fill(s.accepted.begin() + static_cast<std::ptrdiff_t>(anchor), s.accepted.begin() + static_cast<std::ptrdiff_t>(k), 1);
+    if (ok)
+      std::fill(s.accepted.begin() + static_cast<std::ptrdiff_t>(anchor),
+                s.accepted.begin() + static_cast<std::ptrdiff_t>(k), 1);
     s.stretches.push_back({anchor, k, az * 180.0 / pi, d, ok});
     anchor = k;
   }
@@ -73,7 +75,8 @@ struct DimensionSteps {
     if (!s.any_azimuth) s.accepted[k] = L >= W * s.kappa ? 1 : 0;
     if (s.accepted[k]) lens.push_back(L), wids.push_back(W);
   }
-  if (!lens.empty()) s.result = {percentile_linear(lens, o.quantile_percent), percentile_linear(wids, o.quantile_percent)};
+  if (!lens.empty())
+    s.result = {percentile_linear(lens, o.quantile_percent), percentile_linear(wids, o.quantile_percent)};
   return s;
 }
 

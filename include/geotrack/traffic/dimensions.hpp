@@ -31,8 +31,8 @@ class AzimuthFilterEstimator {
     double theta_bar_deg = 15;       ///< tolerance around 0, +-90, +-180 degrees (deg), [0, 90]
     /// kappa_c per class: minimum length/width ratio kept for stationary vehicles.
     std::map<ClassId, double> kappa{{0, 1.83}, {1, 2.85}, {2, 1.70}, {3, 1.80}};
-    double kappa_unknown = 1.70;     ///< kappa of a class not in the map
-    double quantile_percent = 25;    ///< percentile of the accepted lengths and widths, [0, 100]
+    double kappa_unknown = 1.70;   ///< kappa of a class not in the map
+    double quantile_percent = 25;  ///< percentile of the accepted lengths and widths, [0, 100]
   };
   static void validate(const Options& o) {
     traffic::validate(o.visibility);
@@ -72,7 +72,9 @@ class AzimuthFilterEstimator {
       const double az = std::atan2(-dy, dx);
       bool ok = false;
       for (double phi : cardinal) ok = ok || std::abs(az - phi) <= tol;
-      if (ok) std::fill(accepted.begin() + static_cast<std::ptrdiff_t>(anchor), accepted.begin() + static_cast<std::ptrdiff_t>(k), 1);
+      if (ok)
+        std::fill(accepted.begin() + static_cast<std::ptrdiff_t>(anchor),
+                  accepted.begin() + static_cast<std::ptrdiff_t>(k), 1);
       anchor = k;
     }
     lens.clear(), wids.clear();
@@ -118,7 +120,10 @@ class NaiveDimensionEstimator {
 /// frame order. The view's columns are gathered copies, class = the first row's class.
 template <class F>
 void for_each_track(const TrackTable& t, F&& f) {
-  struct Cols { std::vector<FrameIndex> fr; std::vector<double> cx, cy, w, h, xs, ys; } c;
+  struct Cols {
+    std::vector<FrameIndex> fr;
+    std::vector<double> cx, cy, w, h, xs, ys;
+  } c;
   for (const auto& [id, rows] : t.index_by_id()) {
     std::vector<std::size_t> r = rows;
     std::stable_sort(r.begin(), r.end(), [&](auto a, auto b) { return t.frame[a] < t.frame[b]; });
@@ -150,7 +155,8 @@ struct MetricDimensions {
   double width_m = std::numeric_limits<double>::quiet_NaN();
 };
 template <class F>
-[[nodiscard]] MetricDimensions metric_dimensions(const Dimensions& px, double frame_width_px, double frame_height_px, F&& to_metres) {
+[[nodiscard]] MetricDimensions metric_dimensions(const Dimensions& px, double frame_width_px, double frame_height_px,
+                                                 F&& to_metres) {
   if (!px.valid()) return {};
   const Vec2 p1(frame_width_px / 2, frame_height_px / 2);
   const Vec2 q1 = to_metres(p1);

@@ -28,8 +28,8 @@ namespace geotrack::traffic {
 
 /// Options of the motion estimate; the defaults are the speed's (KinematicsOptions, Appendix B).
 struct HeadingOptions {
-  double fps = 29.97002997;     ///< video frame rate (frames/s), > 0 (the sample's 30000/1001)
-  std::size_t min_rows = 3;     ///< fewer usable rows -> no velocity for the vehicle (>= 2)
+  double fps = 29.97002997;  ///< video frame rate (frames/s), > 0 (the sample's 30000/1001)
+  std::size_t min_rows = 3;  ///< fewer usable rows -> no velocity for the vehicle (>= 2)
   /// Below this smoothed speed (m/s, >= 0; default 0.5 = 1.8 km/h) the vehicle counts as
   /// standing still and its heading is held from the last row where it moved.
   double standstill_mps = 0.5;
@@ -63,22 +63,22 @@ inline void validate(const HeadingOptions& o) {
 /// vehicle that moved at least once (held before its first and after its last moving row, and
 /// across unusable rows); NaN for a vehicle that never moved.
 struct DatasetMotion {
-  std::vector<double> vx_mps, vy_mps;      ///< smoothed velocity, local CRS axes (m/s)
-  std::vector<double> ax_mps2, ay_mps2;    ///< acceleration, local CRS axes (m/s^2)
-  std::vector<double> heading_deg;         ///< math angle in the local CRS (deg, (-180, 180])
+  std::vector<double> vx_mps, vy_mps;         ///< smoothed velocity, local CRS axes (m/s)
+  std::vector<double> ax_mps2, ay_mps2;       ///< acceleration, local CRS axes (m/s^2)
+  std::vector<double> heading_deg;            ///< math angle in the local CRS (deg, (-180, 180])
   std::size_t vehicles = 0, never_moved = 0;  ///< vehicles seen; of them, without any heading
-  Status status = Status::ok;              ///< empty_input for an empty table
+  Status status = Status::ok;                 ///< empty_input for an empty table
   [[nodiscard]] std::size_t size() const noexcept { return heading_deg.size(); }
 };
 
 namespace detail {
 /// Row indices grouped by vehicle (ascending id), each vehicle's rows by frame (stable).
-[[nodiscard]] inline std::vector<std::size_t> rows_by_vehicle(std::span<const TrackId> id, std::span<const FrameIndex> frame) {
+[[nodiscard]] inline std::vector<std::size_t> rows_by_vehicle(std::span<const TrackId> id,
+                                                              std::span<const FrameIndex> frame) {
   std::vector<std::size_t> order(id.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return id[a] != id[b] ? id[a] < id[b] : frame[a] < frame[b];
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return id[a] != id[b] ? id[a] < id[b] : frame[a] < frame[b]; });
   return order;
 }
 }  // namespace detail
@@ -87,7 +87,8 @@ namespace detail {
 /// @tparam S the smoother of the velocity components (default the paper's Gaussian, sigma 14)
 /// @throws Error for invalid options. O(n log n) in the rows; single-threaded.
 template <smoothing::Smoother S = smoothing::Gaussian>
-[[nodiscard]] DatasetMotion dataset_motion(const DatasetTable& d, const HeadingOptions& o = {}, const S& smoother = S{}) {
+[[nodiscard]] DatasetMotion dataset_motion(const DatasetTable& d, const HeadingOptions& o = {},
+                                           const S& smoother = S{}) {
   validate(o);
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   const std::size_t n = d.size();
@@ -118,16 +119,19 @@ template <smoothing::Smoother S = smoothing::Gaussian>
       const auto len = static_cast<std::size_t>(d.frame[rows.back()] - f0 + 1);
       xx.resize(len), yy.resize(len);
       for (std::size_t r = 0; r + 1 < rows.size(); ++r) {  // np.interp between known frames
-        const auto a = static_cast<std::size_t>(d.frame[rows[r]] - f0), b = static_cast<std::size_t>(d.frame[rows[r + 1]] - f0);
+        const auto a = static_cast<std::size_t>(d.frame[rows[r]] - f0),
+                   b = static_cast<std::size_t>(d.frame[rows[r + 1]] - f0);
         const double x0 = d.local_x[rows[r]], y0 = d.local_y[rows[r]];
         const double span = static_cast<double>(b - a);
         const double gx = (d.local_x[rows[r + 1]] - x0) / span, gy = (d.local_y[rows[r + 1]] - y0) / span;
         xx[a] = x0, yy[a] = y0;
-        for (std::size_t k = a + 1; k < b; ++k) xx[k] = gx * static_cast<double>(k - a) + x0, yy[k] = gy * static_cast<double>(k - a) + y0;
+        for (std::size_t k = a + 1; k < b; ++k)
+          xx[k] = gx * static_cast<double>(k - a) + x0, yy[k] = gy * static_cast<double>(k - a) + y0;
       }
       xx[len - 1] = d.local_x[rows.back()], yy[len - 1] = d.local_y[rows.back()];
       vx.resize(len - 1), vy.resize(len - 1), sx.resize(len - 1), sy.resize(len - 1);
-      for (std::size_t k = 0; k + 1 < len; ++k) vx[k] = (xx[k + 1] - xx[k]) * o.fps, vy[k] = (yy[k + 1] - yy[k]) * o.fps;
+      for (std::size_t k = 0; k + 1 < len; ++k)
+        vx[k] = (xx[k + 1] - xx[k]) * o.fps, vy[k] = (yy[k + 1] - yy[k]) * o.fps;
       smoother(std::span<const double>(vx), std::span<double>(sx));
       smoother(std::span<const double>(vy), std::span<double>(sy));
       for (std::size_t r = 1; r < rows.size(); ++r) {
@@ -143,15 +147,19 @@ template <smoothing::Smoother S = smoothing::Gaussian>
     double held = nan;
     for (std::size_t k = s; k < e; ++k) {
       double& h = m.heading_deg[order[k]];
-      if (std::isnan(h)) h = held;
-      else held = h;
+      if (std::isnan(h))
+        h = held;
+      else
+        held = h;
     }
     if (std::isnan(held)) ++m.never_moved;
     held = nan;
     for (std::size_t k = e; k-- > s;) {
       double& h = m.heading_deg[order[k]];
-      if (std::isnan(h)) h = held;
-      else held = h;
+      if (std::isnan(h))
+        h = held;
+      else
+        held = h;
     }
     s = e;
   }

@@ -39,7 +39,8 @@ struct TrackKinematics {
 /// @param x, y  their positions (m), e.g. Local_X / Local_Y
 template <smoothing::Smoother S>
 [[nodiscard]] TrackKinematics track_kinematics(std::span<const FrameIndex> frame, std::span<const double> x,
-                                               std::span<const double> y, const S& smoother, const KinematicsOptions& o) {
+                                               std::span<const double> y, const S& smoother,
+                                               const KinematicsOptions& o) {
   const std::size_t n = frame.size();
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   TrackKinematics out{std::vector<double>(n, nan), std::vector<double>(n, nan)};

@@ -42,8 +42,10 @@ struct LaneRelationOptions {
   std::size_t min_direction_rows = 1;
 };
 inline void validate(const LaneRelationOptions& o) {
-  if (!(o.min_speed_mps >= 0)) throw make_error({"", 0, "min_speed_mps"}, "must be >= 0", std::to_string(o.min_speed_mps));
-  if (!(o.min_closing_mps > 0)) throw make_error({"", 0, "min_closing_mps"}, "must be > 0", std::to_string(o.min_closing_mps));
+  if (!(o.min_speed_mps >= 0))
+    throw make_error({"", 0, "min_speed_mps"}, "must be >= 0", std::to_string(o.min_speed_mps));
+  if (!(o.min_closing_mps > 0))
+    throw make_error({"", 0, "min_closing_mps"}, "must be > 0", std::to_string(o.min_closing_mps));
   if (o.min_direction_rows < 1) throw make_error({"", 0, "min_direction_rows"}, "must be >= 1", "0");
 }
 
@@ -55,14 +57,14 @@ struct LaneRelations {
   std::vector<TrackId> left_preceding, left_alongside, left_following;
   std::vector<TrackId> right_preceding, right_alongside, right_following;
   std::vector<double> dhw_m, thw_s, ttc_s;
-  std::vector<double> speed_along_mps;        ///< ego speed along its lane direction (m/s)
-  std::vector<double> preceding_speed_mps;    ///< the preceding vehicle's speed along the ego lane (m/s)
-  std::vector<std::int32_t> lane_key;         ///< index into `lanes` (-1 = no section / lane / direction)
+  std::vector<double> speed_along_mps;      ///< ego speed along its lane direction (m/s)
+  std::vector<double> preceding_speed_mps;  ///< the preceding vehicle's speed along the ego lane (m/s)
+  std::vector<std::int32_t> lane_key;       ///< index into `lanes` (-1 = no section / lane / direction)
   struct Lane {
     std::string section;
     std::int64_t lane = 0;
-    Vec2 direction{0, 0};     ///< unit direction of travel (local CRS)
-    Vec2 mean_position{0, 0}; ///< mean Local_X/Y of its rows (m)
+    Vec2 direction{0, 0};      ///< unit direction of travel (local CRS)
+    Vec2 mean_position{0, 0};  ///< mean Local_X/Y of its rows (m)
     std::size_t rows = 0;
     std::int32_t left = -1, right = -1;  ///< neighbour lanes (index into `lanes`, -1 = none)
   };
@@ -75,14 +77,16 @@ struct LaneRelations {
 /// @param d the dataset (any row order)
 /// @param m its motion (traffic::dataset_motion of the same table)
 /// @throws Error for invalid options or a motion of another size. O(n k) for k vehicles per lane and frame.
-[[nodiscard]] inline LaneRelations lane_relations(const DatasetTable& d, const DatasetMotion& m, const LaneRelationOptions& o = {}) {
+[[nodiscard]] inline LaneRelations lane_relations(const DatasetTable& d, const DatasetMotion& m,
+                                                  const LaneRelationOptions& o = {}) {
   validate(o);
   const std::size_t n = d.size();
-  if (m.size() != n) throw make_error({"", 0, "motion"}, "motion has another number of rows than the dataset", std::to_string(m.size()));
+  if (m.size() != n)
+    throw make_error({"", 0, "motion"}, "motion has another number of rows than the dataset", std::to_string(m.size()));
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   LaneRelations r;
-  for (auto* v : {&r.preceding, &r.following, &r.left_preceding, &r.left_alongside, &r.left_following, &r.right_preceding,
-                  &r.right_alongside, &r.right_following})
+  for (auto* v : {&r.preceding, &r.following, &r.left_preceding, &r.left_alongside, &r.left_following,
+                  &r.right_preceding, &r.right_alongside, &r.right_following})
     v->assign(n, 0);
   for (auto* v : {&r.dhw_m, &r.thw_s, &r.ttc_s, &r.speed_along_mps, &r.preceding_speed_mps}) v->assign(n, nan);
   r.lane_key.assign(n, -1);
@@ -99,7 +103,9 @@ struct LaneRelations {
   std::vector<Vec2> dir_sum, pos_sum;
   std::vector<std::size_t> dir_rows;
   for (std::size_t i = 0; i < n; ++i) {
-    if (d.road_section[i].empty() || d.lane[i] == kNoLane || !std::isfinite(d.local_x[i]) || !std::isfinite(d.local_y[i])) continue;
+    if (d.road_section[i].empty() || d.lane[i] == kNoLane || !std::isfinite(d.local_x[i]) ||
+        !std::isfinite(d.local_y[i]))
+      continue;
     auto [it, fresh] = key_of.try_emplace({d.road_section[i], d.lane[i]}, static_cast<std::int32_t>(r.lanes.size()));
     if (fresh) {
       r.lanes.push_back({d.road_section[i], d.lane[i]});
@@ -146,7 +152,8 @@ struct LaneRelations {
     }
   }
   for (std::size_t i = 0; i < n; ++i)
-    if (r.lane_key[i] >= 0 && r.lanes[static_cast<std::size_t>(r.lane_key[i])].direction.squaredNorm() == 0) r.lane_key[i] = -1;
+    if (r.lane_key[i] >= 0 && r.lanes[static_cast<std::size_t>(r.lane_key[i])].direction.squaredNorm() == 0)
+      r.lane_key[i] = -1;
 
   // Speed along the own lane: the smoothed velocity projected, else the dataset's speed.
   auto along = [&](std::size_t i, const Vec2& dir) {

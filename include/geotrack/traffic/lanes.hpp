@@ -14,8 +14,8 @@ namespace geotrack::traffic {
 
 /// One lane polygon of a road section (corners tl, bl, br, tr in orthophoto px).
 struct LanePolygon {
-  std::string section;        ///< e.g. "1_2"
-  std::int64_t lane = 0;      ///< lane number within the section
+  std::string section;    ///< e.g. "1_2"
+  std::int64_t lane = 0;  ///< lane number within the section
   std::array<Vec2, 4> corners{};
 };
 

@@ -28,10 +28,10 @@ namespace geotrack::traffic {
 
 /// A rectangle turned by `heading_rad` (image axes) about its centre; px.
 struct OrientedBox {
-  double cx = 0, cy = 0;    ///< centre (px)
-  double length = 0;        ///< extent along the heading (px)
-  double width = 0;         ///< extent across it (px)
-  double heading_rad = 0;   ///< direction of travel, atan2(dy, dx) in image axes (rad)
+  double cx = 0, cy = 0;   ///< centre (px)
+  double length = 0;       ///< extent along the heading (px)
+  double width = 0;        ///< extent across it (px)
+  double heading_rad = 0;  ///< direction of travel, atan2(dy, dx) in image axes (rad)
   /// Corners: front-left, front-right, rear-right, rear-left (px).
   [[nodiscard]] std::array<Vec2, 4> corners() const noexcept {
     const Vec2 u(std::cos(heading_rad), std::sin(heading_rad)), v(-u.y(), u.x());
@@ -43,8 +43,10 @@ struct OrientedBox {
 
 /// Options of the oriented boxes; defaults are geo-trax 1.1's visualization keys.
 struct OrientedBoxOptions {
-  double heading_smoothing = 15;    ///< Gaussian sigma of the velocity smoothing (frames), > 0 (visualization.heading_smoothing)
-  double heading_min_speed = 0.5;   ///< below this smoothed speed (px/frame) the heading is held, >= 0 (heading_min_speed)
+  double heading_smoothing =
+      15;  ///< Gaussian sigma of the velocity smoothing (frames), > 0 (visualization.heading_smoothing)
+  double heading_min_speed =
+      0.5;  ///< below this smoothed speed (px/frame) the heading is held, >= 0 (heading_min_speed)
 };
 inline void validate(const OrientedBoxOptions& o) {
   if (!(o.heading_smoothing > 0) || !std::isfinite(o.heading_smoothing))
@@ -58,10 +60,10 @@ inline void validate(const OrientedBoxOptions& o) {
 /// its rows get NaN headings and boxes aligned with the image axes (length along the longer
 /// side of the stabilised box).
 struct OrientedBoxes {
-  std::vector<double> heading_rad;          ///< image axes (rad), NaN when unknown
-  std::vector<OrientedBox> stabilized;      ///< in the reference frame
+  std::vector<double> heading_rad;      ///< image axes (rad), NaN when unknown
+  std::vector<OrientedBox> stabilized;  ///< in the reference frame
   std::size_t vehicles = 0, never_moved = 0;
-  Status status = Status::ok;               ///< empty_input for an empty table
+  Status status = Status::ok;  ///< empty_input for an empty table
 };
 
 /// Headings and oriented boxes of every row. Length and width: the track's pixel dimensions
@@ -84,15 +86,18 @@ struct OrientedBoxes {
   for (std::size_t i = 0; i < n; ++i) d.local_y[i] = -t.cy_s[i];
   d.interpolated.assign(t.interpolated.begin(), t.interpolated.end());
   const smoothing::Gaussian smoother({.sigma = o.heading_smoothing});
-  const DatasetMotion m = dataset_motion(d, {.fps = 1.0, .min_rows = 3, .standstill_mps = o.heading_min_speed}, smoother);
+  const DatasetMotion m =
+      dataset_motion(d, {.fps = 1.0, .min_rows = 3, .standstill_mps = o.heading_min_speed}, smoother);
   out.vehicles = m.vehicles, out.never_moved = m.never_moved;
   out.heading_rad.resize(n), out.stabilized.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double h = std::isfinite(m.heading_deg[i]) ? -m.heading_deg[i] * (M_PI / 180.0) : std::numeric_limits<double>::quiet_NaN();
+    const double h =
+        std::isfinite(m.heading_deg[i]) ? -m.heading_deg[i] * (M_PI / 180.0) : std::numeric_limits<double>::quiet_NaN();
     out.heading_rad[i] = h;
     const double ws = t.w_s[i], hs = t.h_s[i];
     double len = t.length_px[i], wid = t.width_px[i];
-    if (!(std::isfinite(len) && len > 0 && std::isfinite(wid) && wid > 0)) len = std::max(ws, hs), wid = std::min(ws, hs);
+    if (!(std::isfinite(len) && len > 0 && std::isfinite(wid) && wid > 0))
+      len = std::max(ws, hs), wid = std::min(ws, hs);
     double ang = h;
     if (!std::isfinite(ang)) ang = ws >= hs ? 0.0 : M_PI / 2;  // no heading: axis-aligned
     out.stabilized[i] = {t.cx_s[i], t.cy_s[i], len, wid, ang};
@@ -131,7 +136,9 @@ struct OrientedBoxes {
   for (std::size_t e = 0; e < window.size() && !out.empty(); ++e) {
     const Vec2& a = window[e];
     const Vec2& b = window[(e + 1) % window.size()];
-    const auto side = [&](const Vec2& p) { return sign * ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x())); };
+    const auto side = [&](const Vec2& p) {
+      return sign * ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x()));
+    };
     in.swap(out);
     out.clear();
     for (std::size_t i = 0; i < in.size(); ++i) {
@@ -149,15 +156,17 @@ struct OrientedBoxes {
 /// touches a frame edge (within `edge_margin_px`) is partly outside the picture, and its
 /// rectangle (from the full-length dimension estimate) is cut to the detection box grown by the
 /// margin; every box is cut to the frame [0, W - 1] x [0, H - 1]. (geo-trax's edge_clip_margin.)
-[[nodiscard]] inline std::vector<Vec2> visible_part(const std::array<Vec2, 4>& quad, const Box& detection, double frame_w,
-                                                    double frame_h, double edge_margin_px = 3) {
-  const std::array<Vec2, 4> frame{Vec2(0, 0), Vec2(frame_w - 1, 0), Vec2(frame_w - 1, frame_h - 1), Vec2(0, frame_h - 1)};
+[[nodiscard]] inline std::vector<Vec2> visible_part(const std::array<Vec2, 4>& quad, const Box& detection,
+                                                    double frame_w, double frame_h, double edge_margin_px = 3) {
+  const std::array<Vec2, 4> frame{Vec2(0, 0), Vec2(frame_w - 1, 0), Vec2(frame_w - 1, frame_h - 1),
+                                  Vec2(0, frame_h - 1)};
   std::vector<Vec2> p = clip_convex(quad, frame);
   const BoxXyxy b = detection.xyxy();
   const double m = edge_margin_px;
   const bool touches = b.x1 <= m || b.y1 <= m || b.x2 >= frame_w - 1 - m || b.y2 >= frame_h - 1 - m;
   if (touches && detection.is_valid()) {
-    const std::array<Vec2, 4> det{Vec2(b.x1 - m, b.y1 - m), Vec2(b.x2 + m, b.y1 - m), Vec2(b.x2 + m, b.y2 + m), Vec2(b.x1 - m, b.y2 + m)};
+    const std::array<Vec2, 4> det{Vec2(b.x1 - m, b.y1 - m), Vec2(b.x2 + m, b.y1 - m), Vec2(b.x2 + m, b.y2 + m),
+                                  Vec2(b.x1 - m, b.y2 + m)};
     p = clip_convex(p, det);
   }
   return p;

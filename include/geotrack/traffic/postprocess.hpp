@@ -26,7 +26,8 @@ namespace geotrack::traffic {
 namespace detail {
 /// Row indices in (id, frame, row) order: a counting sort on dense ids (the usual 1..N), then a
 /// per-track sort only where frames are not already increasing; std::sort otherwise. O(n).
-[[nodiscard]] inline std::vector<std::size_t> id_frame_order(std::span<const TrackId> id, std::span<const FrameIndex> frame) {
+[[nodiscard]] inline std::vector<std::size_t> id_frame_order(std::span<const TrackId> id,
+                                                             std::span<const FrameIndex> frame) {
   const std::size_t n = id.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -46,7 +47,8 @@ namespace detail {
   std::vector<std::size_t> next(start.begin(), start.end() - 1);
   for (std::size_t i = 0; i < n; ++i) order[next[static_cast<std::size_t>(id[i] - *lo)]++] = i;  // stable
   for (std::size_t k = 0; k + 1 < start.size(); ++k) {
-    const auto b = order.begin() + static_cast<std::ptrdiff_t>(start[k]), e = order.begin() + static_cast<std::ptrdiff_t>(start[k + 1]);
+    const auto b = order.begin() + static_cast<std::ptrdiff_t>(start[k]),
+               e = order.begin() + static_cast<std::ptrdiff_t>(start[k + 1]);
     if (!std::is_sorted(b, e, by_id_frame)) std::sort(b, e, by_id_frame);
   }
   return order;
@@ -97,10 +99,13 @@ template <Georeferencer G, smoothing::Smoother S = smoothing::Gaussian, Dimensio
   if (o.interpolate) (void)interpolate_gaps(tracks, o.interpolation);
   // Output filter first: it only removes whole tracks, so the other stages are unaffected.
   {
-    const auto keep = long_track_rows(tracks.id, tracks.has_interpolated_column ? std::span<const std::uint8_t>(tracks.interpolated)
-                                                                                 : std::span<const std::uint8_t>{},
-                                      o.output_filter);
-    if (std::find(keep.begin(), keep.end(), 0) != keep.end()) tracks.filter([&](std::size_t i) { return keep[i] != 0; });
+    const auto keep =
+        long_track_rows(tracks.id,
+                        tracks.has_interpolated_column ? std::span<const std::uint8_t>(tracks.interpolated)
+                                                       : std::span<const std::uint8_t>{},
+                        o.output_filter);
+    if (std::find(keep.begin(), keep.end(), 0) != keep.end())
+      tracks.filter([&](std::size_t i) { return keep[i] != 0; });
   }
   const std::size_t n = tracks.size();
   DatasetTable d;

@@ -11,7 +11,7 @@ namespace geotrack::traffic {
 
 /// Which rows count and where the boundary lies.
 struct ShortTrackOptions {
-  std::int64_t min_rows = 3;     ///< a track with fewer counted rows is dropped (>= 0)
+  std::int64_t min_rows = 3;       ///< a track with fewer counted rows is dropped (>= 0)
   bool count_interpolated = true;  ///< false: rows flagged as interpolated do not count
   /// true: also drop tracks with exactly `min_rows` rows (the paper's "15 or fewer"); the
   /// reference code keeps them. The geo-trax sample cannot tell the two apart (it drops tracks of
@@ -20,7 +20,8 @@ struct ShortTrackOptions {
 };
 
 /// Per row: true when its track is long enough to keep.
-[[nodiscard]] inline std::vector<std::uint8_t> long_track_rows(std::span<const TrackId> id, std::span<const std::uint8_t> interpolated,
+[[nodiscard]] inline std::vector<std::uint8_t> long_track_rows(std::span<const TrackId> id,
+                                                               std::span<const std::uint8_t> interpolated,
                                                                const ShortTrackOptions& o) {
   std::unordered_map<TrackId, std::int64_t> count;
   for (std::size_t i = 0; i < id.size(); ++i)

@@ -72,7 +72,9 @@ template <class TErr, class TPinned>
     const double u = dt > 0 ? (t[i] - t[a]) / dt : 0.0;
     return std::hypot(x[i] - (x[a] + u * (x[b] - x[a])), y[i] - (y[a] + u * (y[b] - y[a])));
   };
-  const auto pinned = [&](std::size_t i) { return !std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(t[i]); };
+  const auto pinned = [&](std::size_t i) {
+    return !std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(t[i]);
+  };
   return detail::douglas_peucker(t.size(), tolerance, err, pinned);
 }
 

@@ -29,11 +29,16 @@ enum class Boundary : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(Boundary b) noexcept {
   switch (b) {
-    case Boundary::reflect: return "reflect";
-    case Boundary::mirror: return "mirror";
-    case Boundary::nearest: return "nearest";
-    case Boundary::constant: return "constant";
-    case Boundary::interp: return "interp";
+    case Boundary::reflect:
+      return "reflect";
+    case Boundary::mirror:
+      return "mirror";
+    case Boundary::nearest:
+      return "nearest";
+    case Boundary::constant:
+      return "constant";
+    case Boundary::interp:
+      return "interp";
   }
   return "?";
 }
@@ -71,7 +76,8 @@ namespace detail {
 [[nodiscard]] inline std::int64_t map_index(std::int64_t j, std::int64_t n, Boundary mode) noexcept {
   if (j >= 0 && j < n) return j;
   switch (mode) {
-    case Boundary::nearest: return j < 0 ? 0 : n - 1;
+    case Boundary::nearest:
+      return j < 0 ? 0 : n - 1;
     case Boundary::mirror: {
       if (n == 1) return 0;
       const std::int64_t p = 2 * n - 2;
@@ -95,9 +101,12 @@ inline void extend(std::span<const double> x, std::int64_t r, Boundary mode, dou
   out.resize(static_cast<std::size_t>(n + 2 * r));
   for (std::int64_t j = -r; j < n + r; ++j) {
     double v;
-    if (j >= 0 && j < n) v = x[static_cast<std::size_t>(j)];
-    else if (mode == Boundary::constant) v = cval;
-    else v = x[static_cast<std::size_t>(map_index(j, n, mode))];
+    if (j >= 0 && j < n)
+      v = x[static_cast<std::size_t>(j)];
+    else if (mode == Boundary::constant)
+      v = cval;
+    else
+      v = x[static_cast<std::size_t>(map_index(j, n, mode))];
     out[static_cast<std::size_t>(j + r)] = v;
   }
 }
@@ -125,19 +134,21 @@ inline void correlate_symmetric(std::span<const double> x, std::span<const doubl
 class Gaussian {
  public:
   struct Options {
-    double sigma = 14.0;                 ///< standard deviation (samples), > 0
-    double truncate = 3.0;               ///< radius = int(truncate * sigma + 0.5) (sigmas), >= 0
+    double sigma = 14.0;                    ///< standard deviation (samples), > 0
+    double truncate = 3.0;                  ///< radius = int(truncate * sigma + 0.5) (sigmas), >= 0
     Boundary boundary = Boundary::reflect;  ///< reflect, mirror, nearest or constant
-    double cval = 0.0;                   ///< value beyond the ends for Boundary::constant
+    double cval = 0.0;                      ///< value beyond the ends for Boundary::constant
   };
   /// @throws Error naming the option for sigma <= 0, a negative truncate or Boundary::interp.
   static void validate(const Options& o) {
-    if (!(o.sigma > 0) || !std::isfinite(o.sigma)) throw make_error({"", 0, "sigma"}, "must be > 0", value_text(o.sigma));
+    if (!(o.sigma > 0) || !std::isfinite(o.sigma))
+      throw make_error({"", 0, "sigma"}, "must be > 0", value_text(o.sigma));
     if (!(o.truncate >= 0) || !std::isfinite(o.truncate))
       throw make_error({"", 0, "truncate"}, "must be >= 0", value_text(o.truncate));
     if (!(o.truncate * o.sigma <= 1e6))
       throw make_error({"", 0, "sigma"}, "radius truncate * sigma must be <= 1e6 samples", value_text(o.sigma));
-    if (o.boundary == Boundary::interp) throw make_error({"", 0, "boundary"}, "interp is for Savitzky-Golay only", "interp");
+    if (o.boundary == Boundary::interp)
+      throw make_error({"", 0, "boundary"}, "interp is for Savitzky-Golay only", "interp");
   }
   Gaussian() : Gaussian(Options{}) {}
   explicit Gaussian(const Options& o) : opt_(o) {
@@ -149,7 +160,8 @@ class Gaussian {
       full[static_cast<std::size_t>(i + r)] = std::exp(-0.5 / s2 * static_cast<double>(i * i));
     const double sum = detail::numpy_sum(full.data(), full.size());
     half_.resize(static_cast<std::size_t>(r + 1));
-    for (std::int64_t i = 0; i <= r; ++i) half_[static_cast<std::size_t>(i)] = full[static_cast<std::size_t>(i + r)] / sum;
+    for (std::int64_t i = 0; i <= r; ++i)
+      half_[static_cast<std::size_t>(i)] = full[static_cast<std::size_t>(i + r)] / sum;
   }
   [[nodiscard]] const Options& options() const noexcept { return opt_; }
   [[nodiscard]] std::int64_t radius() const noexcept { return static_cast<std::int64_t>(half_.size()) - 1; }
@@ -210,12 +222,14 @@ class SavitzkyGolay {
     const auto n = static_cast<std::int64_t>(x.size());
     const std::int64_t h = opt_.window / 2;
     const bool interp = opt_.boundary == Boundary::interp && n >= opt_.window;
-    const Boundary mode = opt_.boundary == Boundary::interp ? (interp ? Boundary::constant : Boundary::nearest) : opt_.boundary;
+    const Boundary mode =
+        opt_.boundary == Boundary::interp ? (interp ? Boundary::constant : Boundary::nearest) : opt_.boundary;
     thread_local std::vector<double> ext;
     detail::extend(x, h, mode, interp ? 0.0 : opt_.cval, ext);
     for (std::int64_t i = 0; i < n; ++i) {
       double t = 0.0;
-      for (std::int64_t j = 0; j < opt_.window; ++j) t += ext[static_cast<std::size_t>(i + j)] * coeffs_[static_cast<std::size_t>(j)];
+      for (std::int64_t j = 0; j < opt_.window; ++j)
+        t += ext[static_cast<std::size_t>(i + j)] * coeffs_[static_cast<std::size_t>(j)];
       y[static_cast<std::size_t>(i)] = t;
     }
     if (!interp) return;

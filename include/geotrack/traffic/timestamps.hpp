@@ -30,12 +30,15 @@ class FrameTimestamps {
     entries_.reserve(log_frames.size());
     for (std::size_t i = 0; i < log_frames.size(); ++i)  // unsigned: no overflow whatever the frames
       entries_.push_back({static_cast<std::uint64_t>(log_frames[i]) - static_cast<std::uint64_t>(first), stamps[i]});
-    std::stable_sort(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) { return a.frame < b.frame; });
+    std::stable_sort(entries_.begin(), entries_.end(),
+                     [](const Entry& a, const Entry& b) { return a.frame < b.frame; });
     std::vector<Entry> unique;
     unique.reserve(entries_.size());
     for (auto& e : entries_) {
-      if (!unique.empty() && unique.back().frame == e.frame) unique.back() = std::move(e);
-      else unique.push_back(std::move(e));
+      if (!unique.empty() && unique.back().frame == e.frame)
+        unique.back() = std::move(e);
+      else
+        unique.push_back(std::move(e));
     }
     entries_ = std::move(unique);
   }
@@ -44,7 +47,8 @@ class FrameTimestamps {
   [[nodiscard]] std::string_view at(FrameIndex k) const noexcept {
     if (k < 0) return kMissingTimestamp;
     const auto key = static_cast<std::uint64_t>(k);
-    const auto it = std::lower_bound(entries_.begin(), entries_.end(), key, [](const Entry& e, std::uint64_t f) { return e.frame < f; });
+    const auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
+                                     [](const Entry& e, std::uint64_t f) { return e.frame < f; });
     if (it == entries_.end() || it->frame != key || it->stamp.empty()) return kMissingTimestamp;
     return it->stamp;
   }

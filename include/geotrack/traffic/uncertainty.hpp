@@ -34,10 +34,10 @@ namespace geotrack::traffic {
 /// sum_i theta_i dh[i] with independent theta_i ~ N(0, 1) (the parameters whitened, so `dh[i]`
 /// is the change of H for one standard deviation of the i-th component).
 struct PositionModel {
-  Homography h = Homography::Identity();         ///< model output (ortho px or local m) from reference px
+  Homography h = Homography::Identity();            ///< model output (ortho px or local m) from reference px
   Eigen::Matrix2d a = Eigen::Matrix2d::Identity();  ///< local metres per model-output unit (linear part)
-  std::vector<Homography> dh;                    ///< change of H per unit-variance parameter
-  Eigen::Matrix2d c0 = Eigen::Matrix2d::Zero();  ///< parameter-free covariance of the local position (m^2)
+  std::vector<Homography> dh;                       ///< change of H per unit-variance parameter
+  Eigen::Matrix2d c0 = Eigen::Matrix2d::Zero();     ///< parameter-free covariance of the local position (m^2)
 
   /// d local / d reference px at p (m/px). NaN when p maps to infinity.
   [[nodiscard]] Eigen::Matrix2d jacobian(const Vec2& p) const { return a * jacobian_of(h, p); }
@@ -85,7 +85,7 @@ struct PositionModel {
 /// `<video>_reg_sigma.txt` from `geotrack extract`; frames without one get `fallback_px`.
 struct RegistrationSigma {
   std::unordered_map<FrameIndex, double> per_frame_px;
-  double fallback_px = 0.3;      ///< frames without an estimate (px), >= 0
+  double fallback_px = 0.3;        ///< frames without an estimate (px), >= 0
   FrameIndex reference_frame = 0;  ///< the reference frame has no registration error
   [[nodiscard]] double at(FrameIndex k) const {
     if (k == reference_frame) return 0.0;
@@ -109,7 +109,8 @@ struct UncertaintyOptions {
   bool speed_bias_term = true;
 };
 inline void validate(const UncertaintyOptions& o) {
-  if (!(o.detector_sigma_px >= 0)) throw make_error({"", 0, "detector_sigma_px"}, "must be >= 0", value_text(o.detector_sigma_px));
+  if (!(o.detector_sigma_px >= 0))
+    throw make_error({"", 0, "detector_sigma_px"}, "must be >= 0", value_text(o.detector_sigma_px));
   if (!(o.detector_correlation_s >= 0))
     throw make_error({"", 0, "detector_correlation_s"}, "must be >= 0", value_text(o.detector_correlation_s));
   if (!(o.fps > 0)) throw make_error({"", 0, "fps"}, "must be > 0", value_text(o.fps));
@@ -209,7 +210,7 @@ class SmootherRows {
 
 /// What `add_uncertainty` did.
 struct UncertaintyReport {
-  Status status = Status::ok;       ///< ok; empty_input for an empty table
+  Status status = Status::ok;  ///< ok; empty_input for an empty table
   std::size_t rows = 0, rows_with_sigma = 0;
   double median_position_sigma_m = std::numeric_limits<double>::quiet_NaN();
   double median_speed_sigma_kmh = std::numeric_limits<double>::quiet_NaN();
@@ -230,8 +231,8 @@ struct UncertaintyReport {
 /// local scale, and the scale sd times the dimension.
 /// @throws Error for invalid options. O(rows x smoother support).
 template <smoothing::Smoother S>
-UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, const PositionModel& geo, const RegistrationSigma& reg,
-                                  const S& smoother, const UncertaintyOptions& o) {
+UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, const PositionModel& geo,
+                                  const RegistrationSigma& reg, const S& smoother, const UncertaintyOptions& o) {
   validate(o);
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   const std::size_t n = d.size();
@@ -284,7 +285,9 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
     // usable rows as the kinematics choose them (postprocess): visible, measured, finite, first per frame
     std::vector<std::size_t> use;
     for (const std::size_t i : rows) {
-      if (!d.visibility[i] || (d.has_interpolated && d.interpolated[i]) || !std::isfinite(d.local_x[i]) || !std::isfinite(gsd[i])) continue;
+      if (!d.visibility[i] || (d.has_interpolated && d.interpolated[i]) || !std::isfinite(d.local_x[i]) ||
+          !std::isfinite(gsd[i]))
+        continue;
       if (!use.empty() && d.frame[use.back()] == d.frame[i]) continue;
       use.push_back(i);
     }
@@ -301,7 +304,8 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
     if (ng > 0) {
       g_mean /= static_cast<double>(ng), s_mean /= static_cast<double>(ng);
       const double neff = std::max(1.0, static_cast<double>(ng) * (1 - rho) / (1 + rho));
-      const double sl = 1.36 * detail::robust_sd(wlen) / std::sqrt(neff), sw = 1.36 * detail::robust_sd(wwid) / std::sqrt(neff);
+      const double sl = 1.36 * detail::robust_sd(wlen) / std::sqrt(neff),
+                   sw = 1.36 * detail::robust_sd(wwid) / std::sqrt(neff);
       for (const std::size_t i : rows) {
         const double L = d.length_m[i], W = d.width_m[i];
         if (std::isfinite(L)) d.length_sigma_m[i] = std::hypot(g_mean * sl, L * s_mean);
@@ -312,7 +316,7 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
     // speed: row k of (S D) on the filled frame range; speed index of usable row u is f(u) - f(0) - 1
     const FrameIndex f0 = d.frame[use.front()];
     const auto m = static_cast<std::size_t>(d.frame[use.back()] - f0 + 1);  // positions
-    const std::size_t nv = m - 1;                                          // speed samples
+    const std::size_t nv = m - 1;                                           // speed samples
     // per-position noise (m): detector (AR(1)) and registration (white); filled frames take their neighbour's
     std::vector<double> sdet(m, nan), sreg(m, nan);
     for (std::size_t u = 0; u < use.size(); ++u) {

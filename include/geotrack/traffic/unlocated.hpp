@@ -16,10 +16,10 @@ namespace geotrack::traffic {
 
 /// What drop_unlocated_rows removed.
 struct UnlocatedRows {
-  Status status = Status::ok;    ///< ok, or degenerate when rows were removed
-  std::size_t dropped = 0;       ///< rows removed
-  FrameIndex first_frame = -1;   ///< frame of the first removed row (-1 when none)
-  TrackId first_vehicle = -1;    ///< vehicle of the first removed row (-1 when none)
+  Status status = Status::ok;   ///< ok, or degenerate when rows were removed
+  std::size_t dropped = 0;      ///< rows removed
+  FrameIndex first_frame = -1;  ///< frame of the first removed row (-1 when none)
+  TrackId first_vehicle = -1;   ///< vehicle of the first removed row (-1 when none)
 };
 
 /// True when row `i` has a finite position (orthophoto, local, WGS84).

@@ -19,7 +19,8 @@ struct VisibilityOptions {
 };
 inline void validate(const VisibilityOptions& o) {
   if (!(o.frame_width_px > 0)) throw make_error({"", 0, "frame_width_px"}, "must be > 0", value_text(o.frame_width_px));
-  if (!(o.frame_height_px > 0)) throw make_error({"", 0, "frame_height_px"}, "must be > 0", value_text(o.frame_height_px));
+  if (!(o.frame_height_px > 0))
+    throw make_error({"", 0, "frame_height_px"}, "must be > 0", value_text(o.frame_height_px));
   if (!(o.margin_px >= 0)) throw make_error({"", 0, "margin_px"}, "must be >= 0", value_text(o.margin_px));
 }
 

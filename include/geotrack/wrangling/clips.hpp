@@ -23,9 +23,9 @@ namespace geotrack::wrangling {
 
 /// One line of a cut list, in the file's 1-based inclusive numbering.
 struct Cut {
-  std::int64_t start = 1;    ///< first frame, 1-based
-  std::int64_t end = -1;     ///< last frame, 1-based inclusive; -1 = to the end of the video
-  double rotation_deg = 0;   ///< display rotation to record in the clip (degrees)
+  std::int64_t start = 1;   ///< first frame, 1-based
+  std::int64_t end = -1;    ///< last frame, 1-based inclusive; -1 = to the end of the video
+  double rotation_deg = 0;  ///< display rotation to record in the clip (degrees)
 };
 
 /// Reads a cut list: `start,end[,rotation]` per line, `#` comments and a header line allowed.
@@ -51,7 +51,8 @@ struct Cut {
     if (f.size() == 3) c.rotation_deg = io::parse_double(f[2], r.where("rotation"));
     if (!std::isfinite(c.rotation_deg)) throw make_error(r.where("rotation"), "value is not finite", f[2]);
     if (c.start < 1) throw make_error(r.where("start"), "frames are 1-based: start must be >= 1", f[0]);
-    if (c.end != -1 && c.end < c.start) throw make_error(r.where("end"), "end before start (use -1 for the end of the video)", f[1]);
+    if (c.end != -1 && c.end < c.start)
+      throw make_error(r.where("end"), "end before start (use -1 for the end of the video)", f[1]);
     out.push_back(c);
   }
   return out;
@@ -64,7 +65,8 @@ struct Location {
 };
 
 /// The location nearest to a WGS84 position, or nullptr when `locations` is empty.
-[[nodiscard]] inline const Location* nearest_location(const std::vector<Location>& locations, double lat_deg, double lon_deg) {
+[[nodiscard]] inline const Location* nearest_location(const std::vector<Location>& locations, double lat_deg,
+                                                      double lon_deg) {
   const Location* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   const LocalFrame lf(lat_deg, lon_deg);
@@ -77,19 +79,20 @@ struct Location {
 
 /// One written clip.
 struct ClipReport {
-  std::string name;                 ///< `<label><N>` (or `clip<N>` without a location map)
+  std::string name;  ///< `<label><N>` (or `clip<N>` without a location map)
   std::filesystem::path video, flight_log;
-  FrameIndex first_frame = -1;      ///< 0-based source frame of the clip's first frame
+  FrameIndex first_frame = -1;  ///< 0-based source frame of the clip's first frame
   FrameIndex last_frame = -1;
-  Status status = Status::ok;       ///< empty_input when no key frame lies inside the cut
-  double distance_m = 0;            ///< from the clip's median position to its location
+  Status status = Status::ok;  ///< empty_input when no key frame lies inside the cut
+  double distance_m = 0;       ///< from the clip's median position to its location
 };
 
 /// Cuts every clip of `cuts` from `video`, with its slice of `log`, into `out_dir`, and writes
 /// `out_dir/cut_list_adjusted.csv` (`name,start,end,rotation`, 1-based, the actual frames).
 /// @throws Error on I/O errors; outputs are written atomically, one clip at a time.
 [[nodiscard]] inline std::vector<ClipReport> cut_clips(const std::filesystem::path& video, const io::FlightLog& log,
-                                                       const std::vector<Cut>& cuts, const std::vector<Location>& locations,
+                                                       const std::vector<Cut>& cuts,
+                                                       const std::vector<Location>& locations,
                                                        const std::filesystem::path& out_dir) {
   std::vector<ClipReport> out;
   std::map<std::string, int> count;

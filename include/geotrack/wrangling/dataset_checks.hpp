@@ -31,11 +31,11 @@ struct DatasetCheckOptions {
 /// The columns the checks read (spans into caller-owned storage; NaN = empty).
 struct DatasetColumns {
   std::span<const std::int64_t> vehicle_id;
-  std::span<const double> time_s;       ///< seconds (Frame_Number / fps, or Local_Time)
+  std::span<const double> time_s;  ///< seconds (Frame_Number / fps, or Local_Time)
   std::span<const std::int64_t> vehicle_class;
-  std::span<const double> speed_kmh;    ///< may be empty: speed checks skipped
-  std::span<const double> accel_mps2;   ///< may be empty
-  std::span<const double> x_m, y_m;     ///< local coordinates (m)
+  std::span<const double> speed_kmh;   ///< may be empty: speed checks skipped
+  std::span<const double> accel_mps2;  ///< may be empty
+  std::span<const double> x_m, y_m;    ///< local coordinates (m)
 };
 
 [[nodiscard]] inline Findings check_dataset(const DatasetColumns& d, const DatasetCheckOptions& opt = {}) {
@@ -73,13 +73,18 @@ struct DatasetColumns {
     }
     const auto c = static_cast<std::size_t>(cls_index(r.front()));
     if (worst_v > 0)
-      out.push_back({"speed_outlier", Severity::warning, -1, -1, id, fmt("speed up to %.1f km/h (limit %.0f km/h for its class)", worst_v, opt.max_speed_kmh[c])});
+      out.push_back({"speed_outlier", Severity::warning, -1, -1, id,
+                     fmt("speed up to %.1f km/h (limit %.0f km/h for its class)", worst_v, opt.max_speed_kmh[c])});
     if (worst_a > 0)
-      out.push_back({"acceleration_outlier", Severity::warning, -1, -1, id, fmt("|acceleration| up to %.2f m/s^2 (limit %.1f)", worst_a, opt.max_abs_accel[c])});
+      out.push_back({"acceleration_outlier", Severity::warning, -1, -1, id,
+                     fmt("|acceleration| up to %.2f m/s^2 (limit %.1f)", worst_a, opt.max_abs_accel[c])});
     if (worst_jump > 0)
-      out.push_back({"track_jump", Severity::error, -1, -1, id, fmt("implied speed %.0f km/h between consecutive rows (limit %.0f)", worst_jump, opt.max_implied_speed_kmh)});
+      out.push_back({"track_jump", Severity::error, -1, -1, id,
+                     fmt("implied speed %.0f km/h between consecutive rows (limit %.0f)", worst_jump,
+                         opt.max_implied_speed_kmh)});
     if (dup > 0)
-      out.push_back({"duplicate_rows", Severity::error, -1, -1, id, std::to_string(dup) + " rows repeat an earlier time of the same vehicle"});
+      out.push_back({"duplicate_rows", Severity::error, -1, -1, id,
+                     std::to_string(dup) + " rows repeat an earlier time of the same vehicle"});
   }
   return out;
 }
@@ -87,13 +92,14 @@ struct DatasetColumns {
 /// Where an aggregated vehicle came from.
 struct VehicleOrigin {
   std::int64_t aggregated_id = 0;
-  std::string source;           ///< source clip (dataset CSV) name
-  std::int64_t original_id = 0; ///< the ID in that clip
+  std::string source;            ///< source clip (dataset CSV) name
+  std::int64_t original_id = 0;  ///< the ID in that clip
 };
 
 /// Looks up an aggregated vehicle in an ID map (`Vehicle_ID,Source,Original_ID` CSV written by
 /// `geotrack aggregate`). @throws Error when the map lacks the columns.
-[[nodiscard]] inline std::optional<VehicleOrigin> trace_vehicle(const io::CsvTable& id_map, std::int64_t aggregated_id) {
+[[nodiscard]] inline std::optional<VehicleOrigin> trace_vehicle(const io::CsvTable& id_map,
+                                                                std::int64_t aggregated_id) {
   const auto ids = id_map.integers("Vehicle_ID");
   const auto orig = id_map.integers("Original_ID");
   const std::size_t src = id_map.require("Source");

@@ -15,9 +15,12 @@ enum class Severity : std::uint8_t { info, warning, error };
 
 [[nodiscard]] constexpr std::string_view to_string(Severity s) noexcept {
   switch (s) {
-    case Severity::info: return "info";
-    case Severity::warning: return "warning";
-    case Severity::error: return "error";
+    case Severity::info:
+      return "info";
+    case Severity::warning:
+      return "warning";
+    case Severity::error:
+      return "error";
   }
   return "unknown";
 }
@@ -25,7 +28,7 @@ enum class Severity : std::uint8_t { info, warning, error };
 /// One anomaly: a kind (stable machine-readable name), its 0-based inclusive frame range (or the
 /// vehicle for dataset checks), a severity and a sentence a person can act on.
 struct Finding {
-  std::string kind;           ///< e.g. "zoom_change", "iso_jump", "timestamp_gap", "hover_drift"
+  std::string kind;  ///< e.g. "zoom_change", "iso_jump", "timestamp_gap", "hover_drift"
   Severity severity = Severity::warning;
   FrameIndex first_frame = -1;
   FrameIndex last_frame = -1;

@@ -23,20 +23,18 @@
 namespace geotrack::wrangling {
 
 struct HoverOptions {
-  double fps = 30000.0 / 1001.0;   ///< video frame rate (frames/s)
-  double window_s = 3.0;           ///< speed estimation window (s), centred
-  double max_speed_mps = 1.0;      ///< horizontal speed limit of a hover (m/s)
-  double max_vspeed_mps = 0.5;     ///< vertical speed limit of a hover (m/s)
-  double radius_m = 10.0;          ///< all hover positions within this distance of its median (m)
-  double max_alt_range_m = 3.0;    ///< altitude spread (max - min) allowed in a hover (m)
-  double min_duration_s = 10.0;    ///< shortest hover kept (s)
-  double min_gap_s = 0.5;          ///< motion shorter than this does not split a hover (s)
+  double fps = 30000.0 / 1001.0;  ///< video frame rate (frames/s)
+  double window_s = 3.0;          ///< speed estimation window (s), centred
+  double max_speed_mps = 1.0;     ///< horizontal speed limit of a hover (m/s)
+  double max_vspeed_mps = 0.5;    ///< vertical speed limit of a hover (m/s)
+  double radius_m = 10.0;         ///< all hover positions within this distance of its median (m)
+  double max_alt_range_m = 3.0;   ///< altitude spread (max - min) allowed in a hover (m)
+  double min_duration_s = 10.0;   ///< shortest hover kept (s)
+  double min_gap_s = 0.5;         ///< motion shorter than this does not split a hover (s)
 };
 
 inline void validate(const HoverOptions& o) {
-  auto bad = [](const char* field, double v) {
-    return make_error({"", 0, field}, "must be positive", value_text(v));
-  };
+  auto bad = [](const char* field, double v) { return make_error({"", 0, field}, "must be positive", value_text(v)); };
   if (!(o.fps > 0)) throw bad("fps", o.fps);
   if (!(o.window_s > 0)) throw bad("window_s", o.window_s);
   if (!(o.max_speed_mps > 0)) throw bad("max_speed_mps", o.max_speed_mps);
@@ -51,8 +49,8 @@ struct HoverSegment {
   FrameIndex first_frame = 0;
   FrameIndex last_frame = 0;
   double duration_s = 0;
-  double max_offset_m = 0;   ///< largest distance from the segment's median position (m)
-  double alt_range_m = 0;    ///< altitude max - min (m)
+  double max_offset_m = 0;                     ///< largest distance from the segment's median position (m)
+  double alt_range_m = 0;                      ///< altitude max - min (m)
   double lat_deg = 0, lon_deg = 0, alt_m = 0;  ///< median position
 };
 
@@ -114,8 +112,7 @@ inline double median_of(std::vector<double> v) {
     }
     std::size_t j = i;
     while (j + 1 < n && still[j + 1]) ++j;
-    if (!runs.empty() && i - runs.back().second - 1 <= min_gap &&
-        log[runs.back().second].focal_len == log[i].focal_len)
+    if (!runs.empty() && i - runs.back().second - 1 <= min_gap && log[runs.back().second].focal_len == log[i].focal_len)
       runs.back().second = j;
     else
       runs.emplace_back(i, j);

@@ -17,7 +17,7 @@ class LocalFrame {
     const double phi = lat0_deg * kDeg, s = std::sin(phi);
     const double w = std::sqrt(1 - e2 * s * s);
     north_m_per_deg_ = a * (1 - e2) / (w * w * w) * kDeg;  // meridional radius
-    east_m_per_deg_ = a / w * std::cos(phi) * kDeg;         // prime-vertical radius x cos(lat)
+    east_m_per_deg_ = a / w * std::cos(phi) * kDeg;        // prime-vertical radius x cos(lat)
   }
   /// (east, north) in metres of a WGS84 position.
   [[nodiscard]] Vec2 to_local(double lat_deg, double lon_deg) const {

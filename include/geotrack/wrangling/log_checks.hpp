@@ -17,13 +17,13 @@
 namespace geotrack::wrangling {
 
 struct LogCheckOptions {
-  double fps = 30000.0 / 1001.0;     ///< video frame rate (frames/s)
-  double max_offset_m = 5.0;         ///< hover drift: distance from the median position (m)
-  double max_alt_range_m = 2.0;      ///< hover altitude spread max - min (m)
-  double max_iso_step = 1.5;         ///< ISO jump: ratio between consecutive frames (x)
-  double max_shutter_step = 1.5;     ///< shutter jump: ratio of exposure times between frames (x)
-  double max_ct_step_k = 500.0;      ///< colour-temperature jump between frames (K)
-  double gap_factor = 1.5;           ///< timestamp gap: interval > gap_factor / fps
+  double fps = 30000.0 / 1001.0;             ///< video frame rate (frames/s)
+  double max_offset_m = 5.0;                 ///< hover drift: distance from the median position (m)
+  double max_alt_range_m = 2.0;              ///< hover altitude spread max - min (m)
+  double max_iso_step = 1.5;                 ///< ISO jump: ratio between consecutive frames (x)
+  double max_shutter_step = 1.5;             ///< shutter jump: ratio of exposure times between frames (x)
+  double max_ct_step_k = 500.0;              ///< colour-temperature jump between frames (K)
+  double gap_factor = 1.5;                   ///< timestamp gap: interval > gap_factor / fps
   std::optional<std::int64_t> video_frames;  ///< frame count of the video, when known
 };
 
@@ -66,7 +66,8 @@ inline std::string fmt(const char* f, double a, double b = 0) {
   // Video frame count.
   if (opt.video_frames && static_cast<std::int64_t>(log.size()) != *opt.video_frames)
     add("frame_count_mismatch", Severity::error, log.front().frame, log.back().frame,
-        "flight log has " + std::to_string(log.size()) + " records, the video " + std::to_string(*opt.video_frames) + " frames");
+        "flight log has " + std::to_string(log.size()) + " records, the video " + std::to_string(*opt.video_frames) +
+            " frames");
   // Frame continuity and missing values.
   for (std::size_t i = 0; i < log.size(); ++i) {
     const auto& r = log[i];
@@ -74,30 +75,37 @@ inline std::string fmt(const char* f, double a, double b = 0) {
       add("frame_gap", Severity::error, log[i - 1].frame, r.frame,
           "frame counter jumps from " + std::to_string(log[i - 1].frame) + " to " + std::to_string(r.frame));
     if (!r.latitude || !r.longitude) add("position_missing", Severity::warning, r.frame, r.frame, "no GPS position");
-    if (!io::parse_timestamp_ms(r.timestamp)) add("timestamp_missing", Severity::warning, r.frame, r.frame, "no valid timestamp");
+    if (!io::parse_timestamp_ms(r.timestamp))
+      add("timestamp_missing", Severity::warning, r.frame, r.frame, "no valid timestamp");
   }
   // Camera parameters between consecutive frames.
   for (std::size_t i = 1; i < log.size(); ++i) {
     const auto &p = log[i - 1], &r = log[i];
     if (p.focal_len && r.focal_len && *p.focal_len != *r.focal_len)
-      add("zoom_change", Severity::error, p.frame, r.frame, detail::fmt("focal length changes from %g to %g mm", *p.focal_len, *r.focal_len));
+      add("zoom_change", Severity::error, p.frame, r.frame,
+          detail::fmt("focal length changes from %g to %g mm", *p.focal_len, *r.focal_len));
     if (p.fnum && r.fnum && *p.fnum != *r.fnum)
-      add("fnum_change", Severity::warning, p.frame, r.frame, detail::fmt("f-number changes from %g to %g", *p.fnum, *r.fnum));
-    if (p.iso && r.iso && *p.iso > 0 && *r.iso > 0 &&
-        std::max(*p.iso / *r.iso, *r.iso / *p.iso) > opt.max_iso_step)
+      add("fnum_change", Severity::warning, p.frame, r.frame,
+          detail::fmt("f-number changes from %g to %g", *p.fnum, *r.fnum));
+    if (p.iso && r.iso && *p.iso > 0 && *r.iso > 0 && std::max(*p.iso / *r.iso, *r.iso / *p.iso) > opt.max_iso_step)
       add("iso_jump", Severity::warning, p.frame, r.frame, detail::fmt("ISO jumps from %g to %g", *p.iso, *r.iso));
     const auto sp = detail::shutter_seconds(p.shutter), sr = detail::shutter_seconds(r.shutter);
     if (sp && sr && std::max(*sp / *sr, *sr / *sp) > opt.max_shutter_step)
-      add("shutter_jump", Severity::warning, p.frame, r.frame, "shutter jumps from " + p.shutter + " to " + r.shutter + " s");
+      add("shutter_jump", Severity::warning, p.frame, r.frame,
+          "shutter jumps from " + p.shutter + " to " + r.shutter + " s");
     if (p.ct && r.ct && std::abs(*p.ct - *r.ct) > opt.max_ct_step_k)
-      add("ct_jump", Severity::warning, p.frame, r.frame, detail::fmt("colour temperature jumps from %g to %g K", *p.ct, *r.ct));
+      add("ct_jump", Severity::warning, p.frame, r.frame,
+          detail::fmt("colour temperature jumps from %g to %g K", *p.ct, *r.ct));
     const auto tp = io::parse_timestamp_ms(p.timestamp), tr = io::parse_timestamp_ms(r.timestamp);
     if (tp && tr) {
-      const double dt = static_cast<double>(*tr - *tp), expect = 1000.0 * static_cast<double>(r.frame - p.frame) / opt.fps;
+      const double dt = static_cast<double>(*tr - *tp),
+                   expect = 1000.0 * static_cast<double>(r.frame - p.frame) / opt.fps;
       if (dt <= 0)
-        add("timestamp_backwards", Severity::error, p.frame, r.frame, detail::fmt("timestamp does not increase (%g ms)", dt));
+        add("timestamp_backwards", Severity::error, p.frame, r.frame,
+            detail::fmt("timestamp does not increase (%g ms)", dt));
       else if (dt > opt.gap_factor * std::max(expect, 1000.0 / opt.fps) + 1.0)
-        add("timestamp_gap", Severity::error, p.frame, r.frame, detail::fmt("%g ms between records, %.1f ms expected", dt, expect));
+        add("timestamp_gap", Severity::error, p.frame, r.frame,
+            detail::fmt("%g ms between records, %.1f ms expected", dt, expect));
     }
   }
   // Hovering stability: distance from the clip's median position, altitude spread.
@@ -117,11 +125,13 @@ inline std::string fmt(const char* f, double a, double b = 0) {
     for (std::size_t i = 0; i < xs.size(); ++i) {
       const double d = (Vec2(xs[i], ys[i]) - med).norm();
       if (d > opt.max_offset_m)
-        add("hover_drift", Severity::warning, fr[i], fr[i], detail::fmt("drone %.1f m from its median hover position (limit %.1f m)", d, opt.max_offset_m));
+        add("hover_drift", Severity::warning, fr[i], fr[i],
+            detail::fmt("drone %.1f m from its median hover position (limit %.1f m)", d, opt.max_offset_m));
     }
     for (std::size_t i = 0; i < zs.size(); ++i)
       if (std::abs(zs[i] - zmed) > opt.max_alt_range_m / 2)
-        add("altitude_drift", Severity::warning, fr[i], fr[i], detail::fmt("altitude %.1f m off its median (limit +-%.1f m)", zs[i] - zmed, opt.max_alt_range_m / 2));
+        add("altitude_drift", Severity::warning, fr[i], fr[i],
+            detail::fmt("altitude %.1f m off its median (limit +-%.1f m)", zs[i] - zmed, opt.max_alt_range_m / 2));
   }
   return out;
 }

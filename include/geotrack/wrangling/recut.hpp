@@ -29,8 +29,8 @@ inline void validate(const RecutOptions& o) {
 
 /// One piece of a recut clip: the cut and why it ends.
 struct RecutPiece {
-  Cut cut;                 ///< 1-based inclusive frames
-  std::string ends_at;     ///< kind of the anomaly after the piece ("" for the clip's end)
+  Cut cut;              ///< 1-based inclusive frames
+  std::string ends_at;  ///< kind of the anomaly after the piece ("" for the clip's end)
 };
 
 /// Splits the log's frame range at every timestamp_gap, timestamp_backwards and frame_gap finding
@@ -48,9 +48,11 @@ struct RecutPiece {
   };
   std::vector<const Finding*> splits;
   for (const auto& f : findings)
-    if (f.kind == "timestamp_gap" || f.kind == "timestamp_backwards" || f.kind == "frame_gap" || (o.zoom_changes && f.kind == "zoom_change"))
+    if (f.kind == "timestamp_gap" || f.kind == "timestamp_backwards" || f.kind == "frame_gap" ||
+        (o.zoom_changes && f.kind == "zoom_change"))
       splits.push_back(&f);
-  std::stable_sort(splits.begin(), splits.end(), [](const Finding* a, const Finding* b) { return a->first_frame < b->first_frame; });
+  std::stable_sort(splits.begin(), splits.end(),
+                   [](const Finding* a, const Finding* b) { return a->first_frame < b->first_frame; });
   for (const Finding* f : splits) {
     if (f->first_frame < start) continue;  // inside a piece already closed (overlapping findings)
     close(f->first_frame, f->kind);
@@ -63,11 +65,13 @@ struct RecutPiece {
 /// Writes the pieces as a cut list (`start,end,rotation`, the anomaly as a comment).
 inline void write_recut_list(const std::filesystem::path& path, const std::vector<RecutPiece>& pieces) {
   // The header on the first line (read_cut_list takes a header only there), the note as its comment.
-  std::string s = "start,end,rotation  # clip recut at its flight-log timestamp anomalies (geotrack check-log --recut): pass to `geotrack cut`\n";
+  std::string s =
+      "start,end,rotation  # clip recut at its flight-log timestamp anomalies (geotrack check-log --recut): pass to "
+      "`geotrack cut`\n";
   for (const auto& p : pieces) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "%lld,%lld,0%s%s\n", static_cast<long long>(p.cut.start), static_cast<long long>(p.cut.end),
-                  p.ends_at.empty() ? "" : "  # ends before a ", p.ends_at.c_str());
+    std::snprintf(buf, sizeof buf, "%lld,%lld,0%s%s\n", static_cast<long long>(p.cut.start),
+                  static_cast<long long>(p.cut.end), p.ends_at.empty() ? "" : "  # ends before a ", p.ends_at.c_str());
     s += buf;
   }
   io::write_file_atomic(path, s);

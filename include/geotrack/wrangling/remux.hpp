@@ -92,7 +92,8 @@ class Output {
     if (const int rc = avformat_alloc_output_context2(&oc_, nullptr, nullptr, path.c_str()); rc < 0 || !oc_)
       throw make_error({path.string()}, "cannot create an output for this file type: " + av_error(rc));
     st_ = avformat_new_stream(oc_, nullptr);
-    if (!st_ || avcodec_parameters_copy(st_->codecpar, par) < 0) throw make_error({path.string()}, "cannot copy codec parameters");
+    if (!st_ || avcodec_parameters_copy(st_->codecpar, par) < 0)
+      throw make_error({path.string()}, "cannot copy codec parameters");
     st_->codecpar->codec_tag = 0;
     st_->time_base = time_base;
     st_->avg_frame_rate = frame_rate;
@@ -112,7 +113,8 @@ class Output {
   }
   /// Sets the display rotation (degrees, counter-clockwise as FFmpeg's display matrix).
   void set_rotation(double degrees) {
-    auto* m = reinterpret_cast<std::int32_t*>(av_stream_new_side_data(st_, AV_PKT_DATA_DISPLAYMATRIX, sizeof(std::int32_t) * 9));
+    auto* m = reinterpret_cast<std::int32_t*>(
+        av_stream_new_side_data(st_, AV_PKT_DATA_DISPLAYMATRIX, sizeof(std::int32_t) * 9));
     if (!m) throw make_error({path_.string()}, "cannot attach the rotation");
     av_display_rotation_set(m, degrees);
   }
@@ -132,7 +134,8 @@ class Output {
       throw make_error({path_.string()}, "cannot write a packet: " + av_error(rc));
   }
   void finish() {
-    if (const int rc = av_write_trailer(oc_); rc < 0) throw make_error({path_.string()}, "cannot write the trailer: " + av_error(rc));
+    if (const int rc = av_write_trailer(oc_); rc < 0)
+      throw make_error({path_.string()}, "cannot write the trailer: " + av_error(rc));
     avio_closep(&oc_->pb);
     std::error_code ec;
     std::filesystem::rename(tmp_, path_, ec);
@@ -181,8 +184,8 @@ struct VideoInfo {
 
 /// Result of a cut: the frames actually in the clip (0-based, inclusive, source numbering).
 struct CutReport {
-  Status status = Status::ok;        ///< ok; empty_input when no key frame lies in [start, end]
-  FrameIndex first_frame = -1;       ///< the first key frame at or after the requested start
+  Status status = Status::ok;   ///< ok; empty_input when no key frame lies in [start, end]
+  FrameIndex first_frame = -1;  ///< the first key frame at or after the requested start
   FrameIndex last_frame = -1;
   std::int64_t packets = 0;
 };
@@ -243,7 +246,8 @@ struct CutReport {
 /// Concatenates videos of identical codec parameters (the per-file parts of one flight session)
 /// into `out` without re-encoding; timestamps continue across files. Returns the frame count.
 /// @throws Error when the inputs differ in codec or size, or on I/O errors.
-inline std::int64_t concat_videos(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out_path) {
+inline std::int64_t concat_videos(const std::vector<std::filesystem::path>& inputs,
+                                  const std::filesystem::path& out_path) {
   if (inputs.empty()) throw make_error({out_path.string()}, "no input videos to merge");
   std::unique_ptr<detail::Output> out;
   AVRational tb{1, 1};
@@ -261,7 +265,8 @@ inline std::int64_t concat_videos(const std::vector<std::filesystem::path>& inpu
       first_par = ist->codecpar;
     } else if (ist->codecpar->codec_id != first_par->codec_id || ist->codecpar->width != first_par->width ||
                ist->codecpar->height != first_par->height) {
-      throw make_error({path.string()}, "codec or frame size differs from the first video; cannot merge without re-encoding");
+      throw make_error({path.string()},
+                       "codec or frame size differs from the first video; cannot merge without re-encoding");
     }
     detail::PacketPtr p(av_packet_alloc());
     std::int64_t max_end = offset, first_dts = AV_NOPTS_VALUE;

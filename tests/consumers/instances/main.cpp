@@ -33,7 +33,8 @@ int main() {
   (void)configured.set_reference(ref, {});
   const auto a = fast.register_frame(cur, {});
   const auto b = configured.register_frame(cur, {});
-  if (!a.ok() || !b.ok() || std::abs(a.ref_from_cur(0, 2) + 6) > 0.5 || std::abs(b.ref_from_cur(1, 2) - 4) > 0.5) return 1;
+  if (!a.ok() || !b.ok() || std::abs(a.ref_from_cur(0, 2) + 6) > 0.5 || std::abs(b.ref_from_cur(1, 2) - 4) > 0.5)
+    return 1;
   tracking::BotSort<> tracker;
   (void)tracker.update(Detections{{Box{100, 100, 40, 20}, 0, 0.9}});
   if (tracker.update(Detections{{Box{103, 100, 40, 20}, 0, 0.9}}).size() != 1) return 2;

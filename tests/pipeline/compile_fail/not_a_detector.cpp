@@ -7,8 +7,12 @@
 
 using Tracker = geotrack::tracking::ByteTrack;
 struct Registrar {  // a minimal FrameRegistrar (the real ones pull in all of OpenCV's features2d)
-  geotrack::registration::RegistrationReport set_reference(const cv::Mat&, std::span<const geotrack::Box>) { return {}; }
-  geotrack::registration::RegistrationReport register_frame(const cv::Mat&, std::span<const geotrack::Box>) { return {}; }
+  geotrack::registration::RegistrationReport set_reference(const cv::Mat&, std::span<const geotrack::Box>) {
+    return {};
+  }
+  geotrack::registration::RegistrationReport register_frame(const cv::Mat&, std::span<const geotrack::Box>) {
+    return {};
+  }
 };
 /// Looks like a detector but takes the wrong argument: a file name instead of a frame.
 struct NotADetector {

@@ -52,9 +52,12 @@ inline void bgr2hsv_pixel(int b, int g, int r, int& h, int& s, int& v) noexcept 
   const int diff = v - vmin;
   s = (diff * t.sdiv[static_cast<std::size_t>(v)] + (1 << 11)) >> 12;
   int num;
-  if (v == r) num = g - b;
-  else if (v == g) num = b - r + 2 * diff;
-  else num = r - g + 4 * diff;
+  if (v == r)
+    num = g - b;
+  else if (v == g)
+    num = b - r + 2 * diff;
+  else
+    num = r - g + 4 * diff;
   h = (num * t.hdiv[static_cast<std::size_t>(diff)] + (1 << 11)) >> 12;
   if (h < 0) h += 180;
 }
@@ -69,12 +72,36 @@ inline void hsv2bgr_vector_pixel(int h8, int s8, int v8, std::uint8_t* bgr) noex
   const float tab0 = v, tab1 = v * (1.f - s), tab2 = v * std::fma(-s, f, 1.f), tab3 = v * std::fma(-s, 1.f - f, 1.f);
   float b, g, r;
   switch (static_cast<int>(pre)) {
-    case 0: b = tab1; g = tab3; r = tab0; break;
-    case 1: b = tab1; g = tab0; r = tab2; break;
-    case 2: b = tab3; g = tab0; r = tab1; break;
-    case 3: b = tab0; g = tab2; r = tab1; break;
-    case 4: b = tab0; g = tab1; r = tab3; break;
-    default: b = tab2; g = tab1; r = tab0; break;
+    case 0:
+      b = tab1;
+      g = tab3;
+      r = tab0;
+      break;
+    case 1:
+      b = tab1;
+      g = tab0;
+      r = tab2;
+      break;
+    case 2:
+      b = tab3;
+      g = tab0;
+      r = tab1;
+      break;
+    case 3:
+      b = tab0;
+      g = tab2;
+      r = tab1;
+      break;
+    case 4:
+      b = tab0;
+      g = tab1;
+      r = tab3;
+      break;
+    default:
+      b = tab2;
+      g = tab1;
+      r = tab0;
+      break;
   }
   auto q = [](float x) { return static_cast<std::uint8_t>(std::clamp(static_cast<int>(x * 255.f), 0, 255)); };
   bgr[0] = q(b);
@@ -127,10 +154,13 @@ GEOTRACK_HSV_AVX512 inline __m512i hsv2bgr16(__m512i h, __m512i s, __m512i v) {
   const __m512 tab0 = vf;
   const __m512 tab1 = _mm512_mul_round_ps(vf, _mm512_sub_round_ps(one, sf, kRn), kRn);
   const __m512 tab2 = _mm512_mul_round_ps(vf, _mm512_fnmadd_round_ps(sf, f, one, kRn), kRn);
-  const __m512 tab3 = _mm512_mul_round_ps(vf, _mm512_fnmadd_round_ps(sf, _mm512_sub_round_ps(one, f, kRn), one, kRn), kRn);
+  const __m512 tab3 =
+      _mm512_mul_round_ps(vf, _mm512_fnmadd_round_ps(sf, _mm512_sub_round_ps(one, f, kRn), one, kRn), kRn);
   const __m512i sec = _mm512_cvttps_epi32(pre);
-  const __mmask16 s0 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(0)), s1 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(1)),
-                  s2 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(2)), s3 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(3)),
+  const __mmask16 s0 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(0)),
+                  s1 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(1)),
+                  s2 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(2)),
+                  s3 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(3)),
                   s4 = _mm512_cmpeq_epi32_mask(sec, _mm512_set1_epi32(4));
   __m512 bf = tab2, gf = tab1, rf = tab0;  // sector 5
   bf = _mm512_mask_mov_ps(bf, s0 | s1, tab1);
@@ -142,7 +172,8 @@ GEOTRACK_HSV_AVX512 inline __m512i hsv2bgr16(__m512i h, __m512i s, __m512i v) {
   rf = _mm512_mask_mov_ps(rf, s1, tab2);
   rf = _mm512_mask_mov_ps(rf, s2 | s3, tab1);
   rf = _mm512_mask_mov_ps(rf, s4, tab3);
-  return _mm512_or_si512(hsv_quant(bf), _mm512_or_si512(_mm512_slli_epi32(hsv_quant(gf), 8), _mm512_slli_epi32(hsv_quant(rf), 16)));
+  return _mm512_or_si512(hsv_quant(bf),
+                         _mm512_or_si512(_mm512_slli_epi32(hsv_quant(gf), 8), _mm512_slli_epi32(hsv_quant(rf), 16)));
 }
 
 /// Byte permutations between 16 packed 3-byte pixels and 16 32-bit lanes.
@@ -171,15 +202,17 @@ GEOTRACK_HSV_AVX512 inline void hsv2bgr_avx512(const std::uint8_t* src, std::uin
   int x = 0;
   for (; x + 16 <= n; x += 16, src += 48, dst += 48) {
     const __m512i raw = _mm512_maskz_loadu_epi8(m48, src);
-    const __m512i packed = hsv2bgr16(_mm512_maskz_permutexvar_epi8(low, i0, raw), _mm512_maskz_permutexvar_epi8(low, i1, raw),
-                                     _mm512_maskz_permutexvar_epi8(low, i2, raw));
+    const __m512i packed =
+        hsv2bgr16(_mm512_maskz_permutexvar_epi8(low, i0, raw), _mm512_maskz_permutexvar_epi8(low, i1, raw),
+                  _mm512_maskz_permutexvar_epi8(low, i2, raw));
     _mm512_mask_storeu_epi8(dst, m48, _mm512_permutexvar_epi8(ip, packed));
   }
   for (; x < n; ++x, src += 3, dst += 3) hsv2bgr_vector_pixel(src[0], src[1], src[2], dst);
 }
 
 /// The colour stage of `n` pixels, 16 at a time.
-GEOTRACK_HSV_AVX512 inline void colour_avx512(const std::uint8_t* src, std::uint8_t* dst, int n, const ColourTables& t) {
+GEOTRACK_HSV_AVX512 inline void colour_avx512(const std::uint8_t* src, std::uint8_t* dst, int n,
+                                              const ColourTables& t) {
   __m512i tb[4], ts[4], to[4];
   for (int i = 0; i < 4; ++i) {
     tb[i] = _mm512_loadu_si512(t.brightness + 64 * i);

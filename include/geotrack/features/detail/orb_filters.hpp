@@ -104,8 +104,10 @@ class LinearResizer {
         const int o = x_.o[static_cast<std::size_t>(i)], w = x_.w1[static_cast<std::size_t>(i)];
         const int o1 = w == 0 ? o : o + 1;
         if (o1 - base > 31 || o - base < 0) windowed_ = false;
-        idx_a_[static_cast<std::size_t>(b) * 32 + static_cast<std::size_t>(j)] = static_cast<std::uint16_t>(std::max(0, o - base));
-        idx_b_[static_cast<std::size_t>(b) * 32 + static_cast<std::size_t>(j)] = static_cast<std::uint16_t>(std::max(0, o1 - base));
+        idx_a_[static_cast<std::size_t>(b) * 32 + static_cast<std::size_t>(j)] =
+            static_cast<std::uint16_t>(std::max(0, o - base));
+        idx_b_[static_cast<std::size_t>(b) * 32 + static_cast<std::size_t>(j)] =
+            static_cast<std::uint16_t>(std::max(0, o1 - base));
         w0_[static_cast<std::size_t>(b) * 16 + static_cast<std::size_t>(j)] = 256 - w;
         w1_[static_cast<std::size_t>(b) * 16 + static_cast<std::size_t>(j)] = w;
       }
@@ -154,11 +156,13 @@ class LinearResizer {
       const int o = x_.o[ii], w = x_.w1[ii];
       const std::uint32_t a = row_[static_cast<std::size_t>(o)];
       const std::uint32_t b = w == 0 ? 0u : row_[static_cast<std::size_t>(o) + 1];
-      out[i] = static_cast<std::uint8_t>((a * static_cast<std::uint32_t>(256 - w) + b * static_cast<std::uint32_t>(w) + (1u << 15)) >> 16);
+      out[i] = static_cast<std::uint8_t>(
+          (a * static_cast<std::uint32_t>(256 - w) + b * static_cast<std::uint32_t>(w) + (1u << 15)) >> 16);
     }
   }
 #if GEOTRACK_X86
-  __attribute__((target("avx512f,avx512bw,avx512vl"))) void vertical_avx512(const std::uint8_t* s0, const std::uint8_t* s1, int w0, int w1) {
+  __attribute__((target("avx512f,avx512bw,avx512vl"))) void vertical_avx512(const std::uint8_t* s0,
+                                                                            const std::uint8_t* s1, int w0, int w1) {
     const __m512i a = _mm512_set1_epi16(static_cast<short>(w0)), b = _mm512_set1_epi16(static_cast<short>(w1));
     int x = 0;
     for (; x + 32 <= src_.width; x += 32) {
@@ -177,9 +181,10 @@ class LinearResizer {
       const __m512i ia = _mm512_loadu_si512(idx_a_.data() + bi * 32), ib = _mm512_loadu_si512(idx_b_.data() + bi * 32);
       const __m512i a = _mm512_maskz_cvtepu16_epi32(0xffff, _mm512_castsi512_si256(_mm512_permutexvar_epi16(ia, win)));
       const __m512i c = _mm512_maskz_cvtepu16_epi32(0xffff, _mm512_castsi512_si256(_mm512_permutexvar_epi16(ib, win)));
-      const __m512i v = _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(a, _mm512_loadu_si512(w0_.data() + bi * 16)),
-                                                          _mm512_mullo_epi32(c, _mm512_loadu_si512(w1_.data() + bi * 16))),
-                                         half);
+      const __m512i v =
+          _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(a, _mm512_loadu_si512(w0_.data() + bi * 16)),
+                                            _mm512_mullo_epi32(c, _mm512_loadu_si512(w1_.data() + bi * 16))),
+                           half);
       const __m128i bytes = _mm512_maskz_cvtepi32_epi8(0xffff, _mm512_maskz_srli_epi32(0xffff, v, 16));
       const int n = std::min(16, dst_.width - b * 16);
       _mm_mask_storeu_epi8(out + b * 16, static_cast<__mmask16>((1u << n) - 1u), bytes);
@@ -218,7 +223,8 @@ class LinearResizer {
       const int o = x_.o[ii], w = x_.w1[ii];
       const std::uint32_t a = row_[static_cast<std::size_t>(o)];
       const std::uint32_t b = w == 0 ? 0u : row_[static_cast<std::size_t>(o) + 1];
-      out[i] = static_cast<std::uint8_t>((a * static_cast<std::uint32_t>(256 - w) + b * static_cast<std::uint32_t>(w) + (1u << 15)) >> 16);
+      out[i] = static_cast<std::uint8_t>(
+          (a * static_cast<std::uint32_t>(256 - w) + b * static_cast<std::uint32_t>(w) + (1u << 15)) >> 16);
     }
   }
 #endif
@@ -258,7 +264,8 @@ class Gaussian7 {
  public:
   Gaussian7() : g_(gaussian_kernel7()) {}
 
-  void run(const ImageView& src, std::uint8_t* dst, std::ptrdiff_t dst_step, int x0, int x1, int y0, int y1, OrbPath path) {
+  void run(const ImageView& src, std::uint8_t* dst, std::ptrdiff_t dst_step, int x0, int x1, int y0, int y1,
+           OrbPath path) {
     if (x1 <= x0 || y1 <= y0) return;
     width_ = x1 - x0;
     stride_ = static_cast<std::size_t>(width_ + 16);
@@ -295,7 +302,9 @@ class Gaussian7 {
 #if GEOTRACK_X86
   // The portable code, compiled with hardware fused multiply-add (std::fma is otherwise a call).
   __attribute__((target("fma"))) void row_fused(const std::uint8_t* s, float* out) const { row_portable(s, out); }
-  __attribute__((target("fma"))) void column_fused(const float* const* r, std::uint8_t* out) const { column_portable(r, out); }
+  __attribute__((target("fma"))) void column_fused(const float* const* r, std::uint8_t* out) const {
+    column_portable(r, out);
+  }
 #endif
   __attribute__((always_inline)) void row_portable(const std::uint8_t* s, float* out) const {
     const auto& k = g_.k;
@@ -303,7 +312,8 @@ class Gaussian7 {
       float acc = no_contract(k[0] * static_cast<float>(s[x - 3]));
       for (int j = 1; j < 7; ++j) {
         const float v = static_cast<float>(s[x - 3 + j]);
-        acc = g_.fused ? std::fma(k[static_cast<std::size_t>(j)], v, acc) : no_contract(k[static_cast<std::size_t>(j)] * v) + acc;
+        acc = g_.fused ? std::fma(k[static_cast<std::size_t>(j)], v, acc)
+                       : no_contract(k[static_cast<std::size_t>(j)] * v) + acc;
       }
       out[x] = acc;
     }
@@ -327,15 +337,19 @@ class Gaussian7 {
     int x = 0;
     for (; x + 16 <= width_; x += 16) {  // whole steps read s[x - 3, x + 18], inside the 3 px margin
       const std::uint8_t* p = s + x - 3;
-      __m512 acc = _mm512_mul_ps(k[0], _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))));
+      __m512 acc = _mm512_mul_ps(
+          k[0], _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))));
 #pragma GCC unroll 6
       for (int j = 1; j < 7; ++j)
-        acc = _mm512_fmadd_ps(k[j], _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + j)))), acc);
+        acc = _mm512_fmadd_ps(
+            k[j], _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + j)))),
+            acc);
       _mm512_storeu_ps(out + x, acc);
     }
     row_tail(s, out, x);
   }
-  __attribute__((target("avx512f,avx512bw,avx512vl,fma"))) void column_avx512(const float* const* r, std::uint8_t* out) const {
+  __attribute__((target("avx512f,avx512bw,avx512vl,fma"))) void column_avx512(const float* const* r,
+                                                                              std::uint8_t* out) const {
     const __m512 k0 = _mm512_set1_ps(g_.k[3]), k1 = _mm512_set1_ps(g_.k[4]), k2 = _mm512_set1_ps(g_.k[5]),
                  k3 = _mm512_set1_ps(g_.k[6]);
     int x = 0;
@@ -355,10 +369,13 @@ class Gaussian7 {
     int x = 0;
     for (; x + 8 <= width_; x += 8) {  // whole steps read s[x - 3, x + 10], inside the 3 px margin
       const std::uint8_t* p = s + x - 3;
-      __m256 acc = _mm256_mul_ps(k[0], _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))));
+      __m256 acc = _mm256_mul_ps(
+          k[0], _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))));
 #pragma GCC unroll 6
       for (int j = 1; j < 7; ++j)
-        acc = _mm256_fmadd_ps(k[j], _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + j)))), acc);
+        acc = _mm256_fmadd_ps(
+            k[j], _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + j)))),
+            acc);
       _mm256_storeu_ps(out + x, acc);
     }
     row_tail(s, out, x);
@@ -369,7 +386,8 @@ class Gaussian7 {
   __attribute__((always_inline)) void row_tail(const std::uint8_t* s, float* out, int x) const {
     for (; x < width_; ++x) {
       float acc = no_contract(g_.k[0] * static_cast<float>(s[x - 3]));
-      for (int j = 1; j < 7; ++j) acc = std::fma(g_.k[static_cast<std::size_t>(j)], static_cast<float>(s[x - 3 + j]), acc);
+      for (int j = 1; j < 7; ++j)
+        acc = std::fma(g_.k[static_cast<std::size_t>(j)], static_cast<float>(s[x - 3 + j]), acc);
       out[x] = acc;
     }
   }

@@ -40,9 +40,22 @@ inline constexpr int kOrbDescRadius = 22;
 inline constexpr int kOrbTestReach = 18;
 
 /// The FAST-9 circle of radius 3 (Bresenham, 16 pixels) in circular order, as (dx, dy).
-inline constexpr std::array<std::array<int, 2>, 16> kFastCircle = {{{0, 3}, {1, 3}, {2, 2}, {3, 1}, {3, 0}, {3, -1},
-                                                                    {2, -2}, {1, -3}, {0, -3}, {-1, -3}, {-2, -2},
-                                                                    {-3, -1}, {-3, 0}, {-3, 1}, {-2, 2}, {-1, 3}}};
+inline constexpr std::array<std::array<int, 2>, 16> kFastCircle = {{{0, 3},
+                                                                    {1, 3},
+                                                                    {2, 2},
+                                                                    {3, 1},
+                                                                    {3, 0},
+                                                                    {3, -1},
+                                                                    {2, -2},
+                                                                    {1, -3},
+                                                                    {0, -3},
+                                                                    {-1, -3},
+                                                                    {-2, -2},
+                                                                    {-3, -1},
+                                                                    {-3, 0},
+                                                                    {-3, 1},
+                                                                    {-2, 2},
+                                                                    {-1, 3}}};
 
 using geotrack::detail::no_contract;  // core/fp_exact.hpp
 
@@ -53,7 +66,8 @@ using geotrack::detail::no_contract;  // core/fp_exact.hpp
   const int h = kOrbHalfPatch;
   const int vmax = static_cast<int>(std::floor(h * std::sqrt(2.f) / 2 + 1));
   const int vmin = static_cast<int>(std::ceil(h * std::sqrt(2.f) / 2));
-  for (int v = 0; v <= vmax; ++v) umax[v] = static_cast<int>(std::nearbyint(std::sqrt(static_cast<double>(h * h - v * v))));
+  for (int v = 0; v <= vmax; ++v)
+    umax[v] = static_cast<int>(std::nearbyint(std::sqrt(static_cast<double>(h * h - v * v))));
   for (int v = h, v0 = 0; v >= vmin; --v) {  // mirror the octant so that the disc is symmetric
     while (umax[v0] == umax[v0 + 1]) ++v0;
     umax[v] = v0;
@@ -200,7 +214,8 @@ inline Moments ic_moments_portable(const ImageView& im, int x, int y, const std:
 
 [[nodiscard]] inline int round_even(float v) noexcept { return static_cast<int>(std::nearbyint(v)); }
 
-inline void brief_portable(const std::uint8_t* centre, std::ptrdiff_t step, float cosa, float sina, std::uint8_t* desc) {
+inline void brief_portable(const std::uint8_t* centre, std::ptrdiff_t step, float cosa, float sina,
+                           std::uint8_t* desc) {
   const auto value = [&](int px, int py) {
     const auto fx = static_cast<float>(px), fy = static_cast<float>(py);
     const float x = no_contract(fx * cosa) - no_contract(fy * sina);
@@ -247,15 +262,19 @@ using geotrack::detail::no_contract_v;  // core/fp_exact.hpp
 /// that about 20 vectors are live at a time (no spills with 32 registers).
 /// kMode 0: bright, 1: dark, 2: per lane (dark where `dark` is set, bright elsewhere).
 template <int kMode>
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline __m512i fast_arc_max_avx512(const std::uint8_t* p, const std::ptrdiff_t* off,
-                                                                               __m512i c, __mmask64 dark = 0) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline __m512i fast_arc_max_avx512(const std::uint8_t* p,
+                                                                                        const std::ptrdiff_t* off,
+                                                                                        __m512i c, __mmask64 dark = 0) {
   __m512i a[16], b[16];
 #pragma GCC unroll 16
   for (int k = 0; k < 16; ++k) {
     const __m512i v = _mm512_loadu_si512(p + off[k]);
-    if constexpr (kMode == 0) a[k] = _mm512_subs_epu8(v, c);
-    else if constexpr (kMode == 1) a[k] = _mm512_subs_epu8(c, v);
-    else a[k] = _mm512_mask_subs_epu8(_mm512_subs_epu8(v, c), dark, c, v);
+    if constexpr (kMode == 0)
+      a[k] = _mm512_subs_epu8(v, c);
+    else if constexpr (kMode == 1)
+      a[k] = _mm512_subs_epu8(c, v);
+    else
+      a[k] = _mm512_mask_subs_epu8(_mm512_subs_epu8(v, c), dark, c, v);
   }
 #pragma GCC unroll 16
   for (int k = 0; k < 16; ++k) b[k] = _mm512_min_epu8(a[k], a[(k + 1) & 15]);  // windows of 2
@@ -269,8 +288,8 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) inline __m512i fast_arc_max
   return best;
 }
 
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void fast_scores_avx512(const ImageView& im, int y, int x0, int x1,
-                                                                           int t, std::uint8_t* out) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void fast_scores_avx512(const ImageView& im, int y, int x0,
+                                                                                    int x1, int t, std::uint8_t* out) {
   const auto off = fast_offsets(im.step);
   const std::uint8_t* r = im.row(y);
   const __m512i tv = _mm512_set1_epi8(static_cast<char>(t));
@@ -305,9 +324,11 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) inline void fast_scores_avx
 
 /// Non-maximum suppression, 64 columns per step; emit(x) in increasing x.
 template <class Emit>
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void fast_nms_avx512(const std::uint8_t* up, const std::uint8_t* mid,
-                                                                        const std::uint8_t* down, const std::uint8_t* mask,
-                                                                        int x0, int x1, Emit&& emit) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void fast_nms_avx512(const std::uint8_t* up,
+                                                                                 const std::uint8_t* mid,
+                                                                                 const std::uint8_t* down,
+                                                                                 const std::uint8_t* mask, int x0,
+                                                                                 int x1, Emit&& emit) {
   int x = x0;
   for (; x + 64 <= x1; x += 64) {
     const __m512i s = _mm512_loadu_si512(mid + x);
@@ -335,10 +356,14 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) inline void fast_nms_avx512
     std::uint64_t keep = ~std::uint64_t{0} << (x - xs);
     const __m512i s = _mm512_loadu_si512(mid + xs);
     keep &= _mm512_test_epi8_mask(s, s);
-    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(mid + xs - 1)) & _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(mid + xs + 1));
-    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(up + xs - 1)) & _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(up + xs));
-    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(up + xs + 1)) & _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(down + xs - 1));
-    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(down + xs)) & _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(down + xs + 1));
+    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(mid + xs - 1)) &
+            _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(mid + xs + 1));
+    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(up + xs - 1)) &
+            _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(up + xs));
+    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(up + xs + 1)) &
+            _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(down + xs - 1));
+    keep &= _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(down + xs)) &
+            _mm512_cmpgt_epu8_mask(s, _mm512_loadu_si512(down + xs + 1));
     if (mask && keep) {
       const __m512i mv = _mm512_loadu_si512(mask + xs);
       keep &= _mm512_test_epi8_mask(mv, mv);
@@ -359,15 +384,18 @@ __attribute__((target("avx2"))) inline __m256i gt_bytes_avx2(__m256i a, __m256i 
 }
 
 template <int kMode>
-__attribute__((target("avx2"))) inline __m256i fast_arc_max_avx2(const std::uint8_t* p, const std::ptrdiff_t* off, __m256i c,
-                                                                 __m256i dark = _mm256_setzero_si256()) {
+__attribute__((target("avx2"))) inline __m256i fast_arc_max_avx2(const std::uint8_t* p, const std::ptrdiff_t* off,
+                                                                 __m256i c, __m256i dark = _mm256_setzero_si256()) {
   __m256i a[16], b[16];
 #pragma GCC unroll 16
   for (int k = 0; k < 16; ++k) {
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + off[k]));
-    if constexpr (kMode == 0) a[k] = _mm256_subs_epu8(v, c);
-    else if constexpr (kMode == 1) a[k] = _mm256_subs_epu8(c, v);
-    else a[k] = _mm256_blendv_epi8(_mm256_subs_epu8(v, c), _mm256_subs_epu8(c, v), dark);
+    if constexpr (kMode == 0)
+      a[k] = _mm256_subs_epu8(v, c);
+    else if constexpr (kMode == 1)
+      a[k] = _mm256_subs_epu8(c, v);
+    else
+      a[k] = _mm256_blendv_epi8(_mm256_subs_epu8(v, c), _mm256_subs_epu8(c, v), dark);
   }
 #pragma GCC unroll 16
   for (int k = 0; k < 16; ++k) b[k] = _mm256_min_epu8(a[k], a[(k + 1) & 15]);
@@ -397,14 +425,19 @@ __attribute__((target("avx2"))) inline void fast_scores_avx2(const ImageView& im
     const __m256i q4 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + off[4]));
     const __m256i q8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + off[8]));
     const __m256i q12 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + off[12]));
-    const __m256i bright = _mm256_and_si256(_mm256_or_si256(gt_bytes_avx2(q0, hi), gt_bytes_avx2(q8, hi)), _mm256_or_si256(gt_bytes_avx2(q4, hi), gt_bytes_avx2(q12, hi)));
-    const __m256i dark = _mm256_and_si256(_mm256_or_si256(gt_bytes_avx2(lo, q0), gt_bytes_avx2(lo, q8)), _mm256_or_si256(gt_bytes_avx2(lo, q4), gt_bytes_avx2(lo, q12)));
+    const __m256i bright = _mm256_and_si256(_mm256_or_si256(gt_bytes_avx2(q0, hi), gt_bytes_avx2(q8, hi)),
+                                            _mm256_or_si256(gt_bytes_avx2(q4, hi), gt_bytes_avx2(q12, hi)));
+    const __m256i dark = _mm256_and_si256(_mm256_or_si256(gt_bytes_avx2(lo, q0), gt_bytes_avx2(lo, q8)),
+                                          _mm256_or_si256(gt_bytes_avx2(lo, q4), gt_bytes_avx2(lo, q12)));
     const int any = _mm256_movemask_epi8(_mm256_or_si256(bright, dark));
     const int both = _mm256_movemask_epi8(_mm256_and_si256(bright, dark));
     __m256i m;
-    if (!any) m = _mm256_setzero_si256();
-    else if (both) m = _mm256_max_epu8(fast_arc_max_avx2<0>(p, off.data(), c), fast_arc_max_avx2<1>(p, off.data(), c));
-    else m = fast_arc_max_avx2<2>(p, off.data(), c, dark);
+    if (!any)
+      m = _mm256_setzero_si256();
+    else if (both)
+      m = _mm256_max_epu8(fast_arc_max_avx2<0>(p, off.data(), c), fast_arc_max_avx2<1>(p, off.data(), c));
+    else
+      m = fast_arc_max_avx2<2>(p, off.data(), c, dark);
     const __m256i corner = _mm256_cmpeq_epi8(_mm256_max_epu8(m, t1), m);  // m >= t + 1
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x), _mm256_and_si256(_mm256_sub_epi8(m, one), corner));
     if (x + 32 < x1 && x + 64 > x1) x = x1 - 64;  // the last step overlaps (same values)
@@ -447,9 +480,9 @@ __attribute__((target("avx2"))) inline void fast_nms_avx2(const std::uint8_t* up
     const __m256i s = ld256(mid + xs);
     std::uint32_t keep = (~std::uint32_t{0} << (x - xs)) & nonzero_avx2(s);
     keep &= gt_epu8_avx2(s, ld256(mid + xs - 1)) & gt_epu8_avx2(s, ld256(mid + xs + 1)) &
-            gt_epu8_avx2(s, ld256(up + xs - 1)) & gt_epu8_avx2(s, ld256(up + xs)) & gt_epu8_avx2(s, ld256(up + xs + 1)) &
-            gt_epu8_avx2(s, ld256(down + xs - 1)) & gt_epu8_avx2(s, ld256(down + xs)) &
-            gt_epu8_avx2(s, ld256(down + xs + 1));
+            gt_epu8_avx2(s, ld256(up + xs - 1)) & gt_epu8_avx2(s, ld256(up + xs)) &
+            gt_epu8_avx2(s, ld256(up + xs + 1)) & gt_epu8_avx2(s, ld256(down + xs - 1)) &
+            gt_epu8_avx2(s, ld256(down + xs)) & gt_epu8_avx2(s, ld256(down + xs + 1));
     if (mask && keep) keep &= nonzero_avx2(ld256(mask + xs));
     while (keep) {
       emit(xs + __builtin_ctz(keep));
@@ -471,7 +504,7 @@ __attribute__((target("avx2"))) inline HarrisSums harris_sums_avx2(const ImageVi
   const __m128i keep7 = _mm_setr_epi16(-1, -1, -1, -1, -1, -1, -1, 0);
   __m256i acc = _mm256_setzero_si256();  // lanes 0-3: a pairs, 4-7: b pairs (via two madds)
   __m128i acc_c = _mm_setzero_si128();
-  #pragma GCC unroll 7
+#pragma GCC unroll 7
   for (int dy = -3; dy <= 3; ++dy) {
     const std::uint8_t* p = im.row(y + dy) + x - 3;  // columns x-3 .. x+4 (8 lanes, the last unused)
     const __m128i l = load8_epi16(p - 1), r = load8_epi16(p + 1);
@@ -543,7 +576,7 @@ __attribute__((target("avx2"))) inline Moments ic_moments_avx2(const ImageView& 
   weights32(t.u[0], ulo, uhi);
   __m256i m10 = _mm256_add_epi32(_mm256_madd_epi16(lo, ulo), _mm256_madd_epi16(hi, uhi));
   __m256i m01 = _mm256_setzero_si256();
-  #pragma GCC unroll 15
+#pragma GCC unroll 15
   for (int v = 1; v <= kOrbHalfPatch; ++v) {
     __m256i plo, phi, mlo, mhi, ilo, ihi;
     load32_epi16(c + v * st, plo, phi);
@@ -569,13 +602,14 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) inline __m512i load32_epi16
   return _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
 }
 
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline Moments ic_moments_avx512(const ImageView& im, int x, int y) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline Moments ic_moments_avx512(const ImageView& im, int x,
+                                                                                      int y) {
   const MomentTables& t = moment_tables();
   const std::uint8_t* c = im.row(y) + x - kOrbHalfPatch;
   const std::ptrdiff_t st = im.step;
   __m512i m10 = _mm512_madd_epi16(load32_epi16_avx512(c), _mm512_load_si512(t.u[0]));
   __m512i m01 = _mm512_setzero_si512();
-  #pragma GCC unroll 15
+#pragma GCC unroll 15
   for (int v = 1; v <= kOrbHalfPatch; ++v) {
     const __m512i p = load32_epi16_avx512(c + v * st), m = load32_epi16_avx512(c - v * st);
     m10 = _mm512_add_epi32(m10, _mm512_madd_epi16(_mm512_add_epi16(p, m), _mm512_load_si512(t.u[v])));
@@ -586,19 +620,21 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) inline Moments ic_moments_a
 }
 
 /// Pixel offsets (y' step + x') of 8 tests' points rotated by (cos, sin).
-__attribute__((target("avx2"))) inline __m256i brief_offsets_avx2(const float* px, const float* py, __m256 ca, __m256 sa,
-                                                                  __m256i st) {
+__attribute__((target("avx2"))) inline __m256i brief_offsets_avx2(const float* px, const float* py, __m256 ca,
+                                                                  __m256 sa, __m256i st) {
   const __m256 x = _mm256_load_ps(px), y = _mm256_load_ps(py);
   const __m256 rx = _mm256_sub_ps(no_contract_v(_mm256_mul_ps(x, ca)), no_contract_v(_mm256_mul_ps(y, sa)));
   const __m256 ry = _mm256_add_ps(no_contract_v(_mm256_mul_ps(x, sa)), no_contract_v(_mm256_mul_ps(y, ca)));
   return _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvtps_epi32(ry), st), _mm256_cvtps_epi32(rx));
 }
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline __m512i brief_offsets_avx512(const float* px, const float* py, __m512 ca,
-                                                                                __m512 sa, __m512i st) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline __m512i brief_offsets_avx512(const float* px,
+                                                                                         const float* py, __m512 ca,
+                                                                                         __m512 sa, __m512i st) {
   const __m512 x = _mm512_load_ps(px), y = _mm512_load_ps(py);
   const __m512 rx = _mm512_sub_ps(no_contract_v(_mm512_mul_ps(x, ca)), no_contract_v(_mm512_mul_ps(y, sa)));
   const __m512 ry = _mm512_add_ps(no_contract_v(_mm512_mul_ps(x, sa)), no_contract_v(_mm512_mul_ps(y, ca)));
-  return _mm512_add_epi32(_mm512_mullo_epi32(_mm512_maskz_cvtps_epi32(0xffff, ry), st), _mm512_maskz_cvtps_epi32(0xffff, rx));
+  return _mm512_add_epi32(_mm512_mullo_epi32(_mm512_maskz_cvtps_epi32(0xffff, ry), st),
+                          _mm512_maskz_cvtps_epi32(0xffff, rx));
 }
 
 /// rBRIEF, 8 tests per step (one descriptor byte): rotate, round half to even (the default
@@ -612,24 +648,33 @@ __attribute__((target("avx2"))) inline void brief_avx2(const std::uint8_t* centr
   // Gathers read 4 bytes at each offset; the patch lies 22 px inside the level, so they stay in
   // the image (the last pixel of a level is followed by at least 3 more rows of it).
   const auto* base = reinterpret_cast<const int*>(centre);
-  #pragma GCC unroll 4
+#pragma GCC unroll 4
   for (int i = 0; i < 32; ++i) {
-    const __m256i a = _mm256_and_si256(_mm256_i32gather_epi32(base, brief_offsets_avx2(t.x0 + 8 * i, t.y0 + 8 * i, ca, sa, st), 1), low);
-    const __m256i b = _mm256_and_si256(_mm256_i32gather_epi32(base, brief_offsets_avx2(t.x1 + 8 * i, t.y1 + 8 * i, ca, sa, st), 1), low);
+    const __m256i a = _mm256_and_si256(
+        _mm256_i32gather_epi32(base, brief_offsets_avx2(t.x0 + 8 * i, t.y0 + 8 * i, ca, sa, st), 1), low);
+    const __m256i b = _mm256_and_si256(
+        _mm256_i32gather_epi32(base, brief_offsets_avx2(t.x1 + 8 * i, t.y1 + 8 * i, ca, sa, st), 1), low);
     desc[i] = static_cast<std::uint8_t>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(b, a))));
   }
 }
 
-__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void brief_avx512(const std::uint8_t* centre, std::ptrdiff_t step,
-                                                                     float cosa, float sina, std::uint8_t* desc) {
+__attribute__((target("avx512f,avx512bw,avx512vl"))) inline void brief_avx512(const std::uint8_t* centre,
+                                                                              std::ptrdiff_t step, float cosa,
+                                                                              float sina, std::uint8_t* desc) {
   const BriefTables& t = brief_tables();
   const __m512 ca = _mm512_set1_ps(cosa), sa = _mm512_set1_ps(sina);
   const __m512i st = _mm512_set1_epi32(static_cast<int>(step));
   const __m512i low = _mm512_set1_epi32(0xff);
-  #pragma GCC unroll 4
+#pragma GCC unroll 4
   for (int i = 0; i < 16; ++i) {
-    const __m512i a = _mm512_and_si512(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, brief_offsets_avx512(t.x0 + 16 * i, t.y0 + 16 * i, ca, sa, st), centre, 1), low);
-    const __m512i b = _mm512_and_si512(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, brief_offsets_avx512(t.x1 + 16 * i, t.y1 + 16 * i, ca, sa, st), centre, 1), low);
+    const __m512i a = _mm512_and_si512(
+        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff,
+                                    brief_offsets_avx512(t.x0 + 16 * i, t.y0 + 16 * i, ca, sa, st), centre, 1),
+        low);
+    const __m512i b = _mm512_and_si512(
+        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff,
+                                    brief_offsets_avx512(t.x1 + 16 * i, t.y1 + 16 * i, ca, sa, st), centre, 1),
+        low);
     const auto bits = static_cast<std::uint16_t>(_mm512_cmplt_epi32_mask(a, b));
     desc[2 * i] = static_cast<std::uint8_t>(bits & 0xff);
     desc[2 * i + 1] = static_cast<std::uint8_t>(bits >> 8);

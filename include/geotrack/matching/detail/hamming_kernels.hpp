@@ -38,8 +38,8 @@ struct Top2 {
 /// past the last descriptor are zero and excluded by the kernels.
 struct PackedTrain {
   const std::uint64_t* data = nullptr;
-  std::size_t count = 0;   ///< number of train descriptors
-  std::size_t words = 0;   ///< 64-bit words per descriptor
+  std::size_t count = 0;  ///< number of train descriptors
+  std::size_t words = 0;  ///< 64-bit words per descriptor
   [[nodiscard]] std::size_t blocks() const noexcept { return (count + kLanes - 1) / kLanes; }
 };
 
@@ -82,15 +82,14 @@ inline void knn2_portable(const KernelArgs& a) {
 // with unsigned 64-bit min/max and reduced across lanes at the end of the tile.
 
 template <std::size_t kW>
-__attribute__((target("avx512f,avx512vpopcntdq"))) inline __m512i avx512_dist(
-    const std::uint64_t* q, const std::uint64_t* blk, std::size_t W) {
+__attribute__((target("avx512f,avx512vpopcntdq"))) inline __m512i avx512_dist(const std::uint64_t* q,
+                                                                              const std::uint64_t* blk, std::size_t W) {
   const std::size_t n = kW ? kW : W;
-  __m512i acc = _mm512_popcnt_epi64(
-      _mm512_xor_si512(_mm512_set1_epi64(static_cast<long long>(q[0])), _mm512_loadu_si512(blk)));
+  __m512i acc =
+      _mm512_popcnt_epi64(_mm512_xor_si512(_mm512_set1_epi64(static_cast<long long>(q[0])), _mm512_loadu_si512(blk)));
   for (std::size_t w = 1; w < n; ++w)
-    acc = _mm512_add_epi64(
-        acc, _mm512_popcnt_epi64(_mm512_xor_si512(_mm512_set1_epi64(static_cast<long long>(q[w])),
-                                                  _mm512_loadu_si512(blk + w * kLanes))));
+    acc = _mm512_add_epi64(acc, _mm512_popcnt_epi64(_mm512_xor_si512(_mm512_set1_epi64(static_cast<long long>(q[w])),
+                                                                     _mm512_loadu_si512(blk + w * kLanes))));
   return acc;
 }
 
@@ -105,8 +104,7 @@ __attribute__((target("avx512f"))) inline void avx512_reduce(__m512i f, __m512i 
 }
 
 template <std::size_t kW, std::size_t kQ>
-__attribute__((target("avx512f,avx512vpopcntdq"))) inline void avx512_block(
-    const KernelArgs& a, std::size_t q0) {
+__attribute__((target("avx512f,avx512vpopcntdq"))) inline void avx512_block(const KernelArgs& a, std::size_t q0) {
   const std::size_t W = kW ? kW : a.train.words;
   const __m512i ones = _mm512_set1_epi64(-1);
   __m512i f[kQ], s[kQ];
@@ -148,9 +146,15 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) inline void knn2_avx512_impl(
 
 inline void knn2_avx512(const KernelArgs& a) {
   switch (a.train.words) {
-    case 4: knn2_avx512_impl<4, 4>(a); break;   // ORB, BRIEF-256
-    case 8: knn2_avx512_impl<8, 2>(a); break;   // BRISK 512, AKAZE 486 padded
-    default: knn2_avx512_impl<0, 2>(a); break;
+    case 4:
+      knn2_avx512_impl<4, 4>(a);
+      break;  // ORB, BRIEF-256
+    case 8:
+      knn2_avx512_impl<8, 2>(a);
+      break;  // BRISK 512, AKAZE 486 padded
+    default:
+      knn2_avx512_impl<0, 2>(a);
+      break;
   }
 }
 
@@ -167,10 +171,10 @@ __attribute__((target("avx2"))) inline __m256i avx2_max64(__m256i a, __m256i b) 
 
 template <std::size_t kW>
 __attribute__((target("avx2"))) inline __m256i avx2_dist(const std::uint64_t* q, const std::uint64_t* half,
-                                                          std::size_t W) {
+                                                         std::size_t W) {
   const std::size_t n = kW ? kW : W;
-  const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2,
-                                       3, 1, 2, 2, 3, 2, 3, 3, 4);
+  const __m256i lut =
+      _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
   const __m256i low = _mm256_set1_epi8(0x0f);
   __m256i total = _mm256_setzero_si256();
   for (std::size_t w0 = 0; w0 < n; w0 += 16) {  // byte counts stay <= 8 * 16 = 128 < 256
@@ -236,9 +240,15 @@ __attribute__((target("avx2"))) inline void knn2_avx2_impl(const KernelArgs& a) 
 
 inline void knn2_avx2(const KernelArgs& a) {
   switch (a.train.words) {
-    case 4: knn2_avx2_impl<4, 2>(a); break;
-    case 8: knn2_avx2_impl<8, 1>(a); break;
-    default: knn2_avx2_impl<0, 1>(a); break;
+    case 4:
+      knn2_avx2_impl<4, 2>(a);
+      break;
+    case 8:
+      knn2_avx2_impl<8, 1>(a);
+      break;
+    default:
+      knn2_avx2_impl<0, 1>(a);
+      break;
   }
 }
 #endif  // GEOTRACK_X86

@@ -43,7 +43,8 @@ class AppearanceUpdates {
   }
 
  private:
-  std::span<const TrackOutput> run(std::span<const Detection> dets, const typename TGmc::Input* input, const Embeddings* e) {
+  std::span<const TrackOutput> run(std::span<const Detection> dets, const typename TGmc::Input* input,
+                                   const Embeddings* e) {
     Derived& self = static_cast<Derived&>(*this);
     if (input == nullptr) return self.step(dets, nullptr, e);
     const Affine2 w = self.gmc_.estimate(*input);

@@ -45,7 +45,9 @@ struct GainAssigner {
     local_row_.assign(static_cast<std::size_t>(rows), -1), local_col_.assign(static_cast<std::size_t>(cols), -1);
     for (std::size_t s = 0; s < order_.size();) {
       std::size_t e = s;
-      while (e < order_.size() && root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])]) ++e;
+      while (e < order_.size() &&
+             root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])])
+        ++e;
       component(edges, s, e, matches);
       s = e;
     }
@@ -64,12 +66,15 @@ struct GainAssigner {
     a = find(a), b = find(b);
     if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
   }
-  void component(std::span<const GainEdge> edges, std::size_t s, std::size_t e, std::vector<std::pair<int, int>>& matches) {
+  void component(std::span<const GainEdge> edges, std::size_t s, std::size_t e,
+                 std::vector<std::pair<int, int>>& matches) {
     rows_.clear(), cols_.clear();
     for (std::size_t k = s; k < e; ++k) {
       const GainEdge& ed = edges[static_cast<std::size_t>(order_[k])];
-      if (local_row_[static_cast<std::size_t>(ed.row)] < 0) local_row_[static_cast<std::size_t>(ed.row)] = 0, rows_.push_back(ed.row);
-      if (local_col_[static_cast<std::size_t>(ed.col)] < 0) local_col_[static_cast<std::size_t>(ed.col)] = 0, cols_.push_back(ed.col);
+      if (local_row_[static_cast<std::size_t>(ed.row)] < 0)
+        local_row_[static_cast<std::size_t>(ed.row)] = 0, rows_.push_back(ed.row);
+      if (local_col_[static_cast<std::size_t>(ed.col)] < 0)
+        local_col_[static_cast<std::size_t>(ed.col)] = 0, cols_.push_back(ed.col);
     }
     std::sort(rows_.begin(), rows_.end());
     std::sort(cols_.begin(), cols_.end());
@@ -91,7 +96,8 @@ struct GainAssigner {
       const Assignment a = solve_rectangular(cost_, static_cast<int>(r), static_cast<int>(c));
       for (std::size_t i = 0; i < r; ++i) {
         const int j = a.row_to_col[i];
-        if (j >= 0 && is_edge_[i * c + static_cast<std::size_t>(j)] != 0) matches.emplace_back(rows_[i], cols_[static_cast<std::size_t>(j)]);
+        if (j >= 0 && is_edge_[i * c + static_cast<std::size_t>(j)] != 0)
+          matches.emplace_back(rows_[i], cols_[static_cast<std::size_t>(j)]);
       }
     }
     for (const int i : rows_) local_row_[static_cast<std::size_t>(i)] = -1;

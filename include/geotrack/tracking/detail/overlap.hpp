@@ -39,11 +39,10 @@ void for_each_overlap(std::span<const BoxF> a, std::span<const BoxF> b, std::vec
   });
   for (std::size_t i = 0; i < a.size(); ++i) {
     const BoxF& p = a[i];
-    if (!(p[2] > p[0]) || !(p[3] > p[1])) continue;  // empty or NaN track box: no overlap
+    if (!(p[2] > p[0]) || !(p[3] > p[1])) continue;   // empty or NaN track box: no overlap
     const float lo = p[0] - (max_w * 1.001f + 1.0f);  // margin for float rounding
-    auto it = std::lower_bound(order.begin(), order.end(), lo, [&](int v, float x) {
-      return b[static_cast<std::size_t>(v)][0] < x;
-    });
+    auto it = std::lower_bound(order.begin(), order.end(), lo,
+                               [&](int v, float x) { return b[static_cast<std::size_t>(v)][0] < x; });
     for (; it != order.end(); ++it) {
       const BoxF& q = b[static_cast<std::size_t>(*it)];
       if (!(q[0] < p[2])) break;

@@ -22,7 +22,8 @@ template <class T>
 concept FixedMatrix = requires(T m) {
   T::SizeAtCompileTime;
   m.data();
-} && (T::SizeAtCompileTime > 0);
+}
+&&(T::SizeAtCompileTime > 0);
 
 template <class T>
 concept ArchivedPair = requires(T p) {
@@ -31,7 +32,10 @@ concept ArchivedPair = requires(T p) {
 };
 
 template <class T>
-concept FixedArray = requires { std::tuple_size<T>::value; } && !ArchivedPair<T>;
+concept FixedArray = requires {
+  std::tuple_size<T>::value;
+}
+&&!ArchivedPair<T>;
 
 template <class T>
 concept Sequence = requires(T s) {
@@ -39,7 +43,8 @@ concept Sequence = requires(T s) {
   s.size();
   s.resize(0);
   s.begin();
-} && !FixedMatrix<T>;
+}
+&&!FixedMatrix<T>;
 
 /// Writes the fields a tracker's `visit_state` names, in that order.
 class StateWriter {
@@ -47,10 +52,14 @@ class StateWriter {
   explicit StateWriter(ArchiveWriter& a) : a_(a) {}
   /// One member.
   template <class T>
-  void operator()(const T& v, std::string_view /*name*/) { put(v); }
+  void operator()(const T& v, std::string_view /*name*/) {
+    put(v);
+  }
   /// One option (checked on reading).
   template <class T>
-  void option(const T& v, std::string_view name) { (*this)(v, name); }
+  void option(const T& v, std::string_view name) {
+    (*this)(v, name);
+  }
   /// A sequence of structs, each written by `each(element)`.
   template <class S, class F>
   void items(const S& s, std::string_view /*name*/, F&& each) {
@@ -61,15 +70,21 @@ class StateWriter {
  private:
   template <class T>
   void put(const T& v) {
-    if constexpr (std::is_same_v<T, bool>) a_.put_bool(v);
-    else if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>) a_.put(v);
-    else if constexpr (FixedMatrix<T>) for (long i = 0; i < T::SizeAtCompileTime; ++i) a_.put(v.data()[i]);
-    else if constexpr (ArchivedPair<T>) put(v.first), put(v.second);
-    else if constexpr (FixedArray<T>) for (const auto& e : v) put(e);
+    if constexpr (std::is_same_v<T, bool>)
+      a_.put_bool(v);
+    else if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>)
+      a_.put(v);
+    else if constexpr (FixedMatrix<T>)
+      for (long i = 0; i < T::SizeAtCompileTime; ++i) a_.put(v.data()[i]);
+    else if constexpr (ArchivedPair<T>)
+      put(v.first), put(v.second);
+    else if constexpr (FixedArray<T>)
+      for (const auto& e : v) put(e);
     else if constexpr (Sequence<T>) {
       a_.put<std::uint64_t>(v.size());
       for (const auto& e : v) put(e);
-    } else static_assert(sizeof(T) == 0, "StateWriter: a type without an archive layout");
+    } else
+      static_assert(sizeof(T) == 0, "StateWriter: a type without an archive layout");
   }
   ArchiveWriter& a_;
 };
@@ -81,13 +96,17 @@ class StateReader {
  public:
   explicit StateReader(ArchiveReader& a) : a_(a) {}
   template <class T>
-  void operator()(T& v, std::string_view name) { get(v, name); }
+  void operator()(T& v, std::string_view name) {
+    get(v, name);
+  }
   template <class T>
   void option(const T& mine, std::string_view name) {
     T theirs{};
     get(theirs, name);
     if (!(theirs == mine))
-      throw a_.fail(name, "the checkpoint was written by a tracker with other options (this one has " + text(mine) + ")", text(theirs));
+      throw a_.fail(name,
+                    "the checkpoint was written by a tracker with other options (this one has " + text(mine) + ")",
+                    text(theirs));
   }
   template <class S, class F>
   void items(S& s, std::string_view name, F&& each) {
@@ -98,27 +117,37 @@ class StateReader {
  private:
   template <class T>
   static std::string text(const T& v) {
-    if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
-    else if constexpr (std::is_enum_v<T>) return std::to_string(static_cast<long long>(v));
-    else return std::to_string(v);
+    if constexpr (std::is_same_v<T, bool>)
+      return v ? "true" : "false";
+    else if constexpr (std::is_enum_v<T>)
+      return std::to_string(static_cast<long long>(v));
+    else
+      return std::to_string(v);
   }
   /// A length, at most one element per remaining byte (a corrupt length cannot allocate).
   std::size_t count(std::string_view name) {
     const auto n = a_.get<std::uint64_t>(name);
-    if (n > a_.remaining()) throw a_.fail(name, "length larger than the rest of the archive (corrupt checkpoint)", std::to_string(n));
+    if (n > a_.remaining())
+      throw a_.fail(name, "length larger than the rest of the archive (corrupt checkpoint)", std::to_string(n));
     return static_cast<std::size_t>(n);
   }
   template <class T>
   void get(T& v, std::string_view name) {
-    if constexpr (std::is_same_v<T, bool>) v = a_.get_bool(name);
-    else if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>) v = a_.get<T>(name);
-    else if constexpr (FixedMatrix<T>) for (long i = 0; i < T::SizeAtCompileTime; ++i) v.data()[i] = a_.get<typename T::Scalar>(name);
-    else if constexpr (ArchivedPair<T>) get(v.first, name), get(v.second, name);
-    else if constexpr (FixedArray<T>) for (auto& e : v) get(e, name);
+    if constexpr (std::is_same_v<T, bool>)
+      v = a_.get_bool(name);
+    else if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>)
+      v = a_.get<T>(name);
+    else if constexpr (FixedMatrix<T>)
+      for (long i = 0; i < T::SizeAtCompileTime; ++i) v.data()[i] = a_.get<typename T::Scalar>(name);
+    else if constexpr (ArchivedPair<T>)
+      get(v.first, name), get(v.second, name);
+    else if constexpr (FixedArray<T>)
+      for (auto& e : v) get(e, name);
     else if constexpr (Sequence<T>) {
       v.resize(count(name));
       for (auto& e : v) get(e, name);
-    } else static_assert(sizeof(T) == 0, "StateReader: a type without an archive layout");
+    } else
+      static_assert(sizeof(T) == 0, "StateReader: a type without an archive layout");
   }
   ArchiveReader& a_;
 };

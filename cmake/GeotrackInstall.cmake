@@ -3,7 +3,9 @@
 # component's dependencies, then includes its targets).
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/geotrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(GEOTRACK_COMPONENTS core vision geo media geotrack)
+install(FILES ${GEOTRACK_GENERATED_INCLUDE_DIR}/geotrack/app/preset_texts.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/geotrack/app)
+set(GEOTRACK_COMPONENTS core vision geo media geotrack app)
 if(TARGET geotrack_instances)
   list(APPEND GEOTRACK_COMPONENTS instances)
 endif()

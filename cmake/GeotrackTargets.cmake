@@ -37,7 +37,21 @@ find_package(pugixml REQUIRED)
 add_library(geotrack_geotrack INTERFACE)
 add_library(geotrack::geotrack ALIAS geotrack_geotrack)
 set_target_properties(geotrack_geotrack PROPERTIES EXPORT_NAME geotrack)
-target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media pugixml::pugixml)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media pugixml::pugixml
+  nlohmann_json::nlohmann_json)
+
+# The application layer (include/geotrack/app/): typed configurations, the YAML loader and the
+# presets, the drivers (extract, georeference, batch) and the run-time choices. The one component
+# that reads YAML (yaml-cpp); header-only like the rest, its presets a generated header.
+find_package(yaml-cpp REQUIRED)
+include(GeotrackPresets)
+geotrack_generate_presets_header()
+add_library(geotrack_app INTERFACE)
+add_library(geotrack::app ALIAS geotrack_app)
+set_target_properties(geotrack_app PROPERTIES EXPORT_NAME app)
+target_include_directories(geotrack_app INTERFACE $<BUILD_INTERFACE:${GEOTRACK_GENERATED_INCLUDE_DIR}>)
+target_link_libraries(geotrack_app INTERFACE geotrack_geotrack yaml-cpp)
 
 # geotrack::instances (optional, compiled): the standard policy sets instantiated once - the
 # paper's and the fast registrar, make_registrar's grid, geotrack's robust fitter, BoT-SORT with

@@ -1,8 +1,6 @@
 # The compiled module geotrack._geotrack and the pure-Python package around it, laid out in
 # ${PROJECT_BINARY_DIR}/python/geotrack so that PYTHONPATH=build/python imports it.
 find_package(CLI11 REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(nlohmann_json REQUIRED)
 
 set(GEOTRACK_PYTHON_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "Build-tree folder of the geotrack Python package")
 file(GLOB geotrack_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -11,10 +9,8 @@ set(geotrack_python_commands ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_synth.c
 # NO_EXTRAS: no link-time optimisation of this large module (link time) and no stripping.
 pybind11_add_module(geotrack_python MODULE NO_EXTRAS ${geotrack_python_sources} ${geotrack_python_commands})
 set_target_properties(geotrack_python PROPERTIES OUTPUT_NAME _geotrack LIBRARY_OUTPUT_DIRECTORY ${GEOTRACK_PYTHON_DIR}/geotrack)
-include(GeotrackPresets)  # `config=` may name a preset (default, confident, lenient, stable)
-geotrack_add_presets_library()
-target_link_libraries(geotrack_python PRIVATE geotrack::geotrack ${GEOTRACK_INSTANCES_TARGET} geotrack_cli_presets
-  $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags> CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(geotrack_python PRIVATE geotrack::app ${GEOTRACK_INSTANCES_TARGET}
+  $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags> CLI11::CLI11)
 target_include_directories(geotrack_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/examples/geotrack)
 target_precompile_headers(geotrack_python PRIVATE <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>
   <CLI/CLI.hpp> <nlohmann/json.hpp> <yaml-cpp/yaml.h> <opencv2/core.hpp> <opencv2/imgproc.hpp> <Eigen/Dense>

@@ -1,8 +1,6 @@
 # The geotrack command-line program: main.cpp plus one cmd_<name>.cpp per subcommand, each
 # registering itself (GEOTRACK_REGISTER_COMMAND), so stages add commands without touching others.
 find_package(CLI11 REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(nlohmann_json REQUIRED)
 
 file(GLOB geotrack_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(geotrack_cli_commands ${geotrack_cli_sources})  # main.cpp and cmd_*.cpp (the unity build's units)
@@ -34,11 +32,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp
 list(APPEND geotrack_cli_sources ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp)
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
   SKIP_UNITY_BUILD_INCLUDE ON)
-# The configuration presets (presets/*.yaml), compiled in (cmake/GeotrackPresets.cmake).
-include(GeotrackPresets)
-geotrack_add_presets_library()
 add_executable(geotrack_cli ${geotrack_cli_sources})
-target_link_libraries(geotrack_cli PRIVATE geotrack_cli_presets)
 set_target_properties(geotrack_cli PROPERTIES OUTPUT_NAME geotrack RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # A unity build: CLI11 is header-only and its code (the App, Option, Formatter and Config classes)
 # is compiled again in every translation unit that registers a command, ~9 s of a light
@@ -66,12 +60,12 @@ foreach(src ${geotrack_cli_commands})
                         "the program is a unity build")
   endif()
 endforeach()
-target_link_libraries(geotrack_cli PRIVATE geotrack::geotrack ${GEOTRACK_INSTANCES_TARGET} geotrack_dev_flags CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(geotrack_cli PRIVATE geotrack::app ${GEOTRACK_INSTANCES_TARGET} geotrack_dev_flags CLI11::CLI11)
 target_include_directories(geotrack_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_precompile_headers(geotrack_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <opencv2/core.hpp>
   <opencv2/imgproc.hpp> <Eigen/Dense> <vector> <string> <filesystem>)
 install(TARGETS geotrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/geotrack/presets)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/app/presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/geotrack/presets)
 # The GIS formats of `geotrack export` and `ortho-cutout` (GDAL): only cmd_export.cpp and
 # cmd_ortho_cutout.cpp see GDAL's headers and the GEOTRACK_HAVE_GIS define, so the other commands'
 # objects do not depend on whether GDAL exists.

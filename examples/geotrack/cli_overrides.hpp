@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "pipeline_config.hpp"
+#include "command.hpp"
+#include "geotrack/app/config.hpp"
 
 namespace geotrack::cli {
 

@@ -29,10 +29,10 @@
 #include "geotrack/io/text.hpp"
 #include "geotrack/version.hpp"
 #include "job_arrays.hpp"
-#include "outputs.hpp"
-#include "pipeline_config.hpp"
+#include "geotrack/app/outputs.hpp"
+#include "geotrack/app/config.hpp"
 #include "program_args.hpp"
-#include "progress.hpp"
+#include "geotrack/app/progress.hpp"
 #include "report/write.hpp"
 #include "run_command.hpp"
 

@@ -9,7 +9,7 @@
 #include "cli_overrides.hpp"
 #include "command.hpp"
 #include "geotrack/io/text.hpp"
-#include "presets.hpp"
+#include "geotrack/app/presets.hpp"
 
 namespace geotrack::cli {
 namespace cmd_config {  // not anonymous: the program is a unity build (CMakeLists.txt)

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "command.hpp"
-#include "extract.hpp"
+#include "geotrack/app/extract.hpp"
 #include "geotrack/io/labels.hpp"
 #include "geotrack/pipeline/video.hpp"
 #include "training_data.hpp"

@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "command.hpp"
-#include "pipeline_config.hpp"
+#include "geotrack/app/config.hpp"
 #include "geotrack/core/md5.hpp"
 #include "geotrack/exports.hpp"
 #include "geotrack/io/tracks.hpp"

@@ -8,8 +8,8 @@
 
 #include "cli_overrides.hpp"
 #include "command.hpp"
-#include "extract.hpp"
-#include "extract_summary.hpp"
+#include "geotrack/app/extract.hpp"
+#include "geotrack/app/extract_summary.hpp"
 
 namespace geotrack::cli {
 namespace cmd_extract {  // not anonymous: the program is a unity build (CMakeLists.txt)

@@ -14,7 +14,7 @@
 
 #include "command.hpp"
 #include "georeference.hpp"
-#include "pipeline_config.hpp"
+#include "geotrack/app/config.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/geo/gcp.hpp"
 #include "geotrack/geo/planar.hpp"

@@ -11,7 +11,7 @@
 
 #include "command.hpp"
 #include "geotrack/campaign.hpp"
-#include "progress.hpp"
+#include "geotrack/app/progress.hpp"
 #include "sweep_plot.hpp"
 
 namespace cmd_sweep {  // not anonymous: the program is a unity build (CMakeLists.txt)

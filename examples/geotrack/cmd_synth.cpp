@@ -13,7 +13,7 @@
 #include "geotrack/io/text.hpp"
 #include "geotrack/sim.hpp"
 #include "geotrack/version.hpp"
-#include "progress.hpp"
+#include "geotrack/app/progress.hpp"
 
 namespace cmd_synth {  // not anonymous: the program is a unity build (CMakeLists.txt)
 

@@ -22,10 +22,10 @@
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/tracking.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"
-#include "pipeline_config.hpp"
-#include "progress.hpp"
+#include "geotrack/app/config.hpp"
+#include "geotrack/app/progress.hpp"
 #include "track_app.hpp"
-#include "trackers.hpp"
+#include "geotrack/app/tracker.hpp"
 
 namespace cmd_track {  // not anonymous: the program is a unity build (CMakeLists.txt)
 using namespace geotrack;
@@ -125,7 +125,7 @@ void run(Args& a) {
     emb = tracking::EmbeddingTable(io::read_embeddings(a.embeddings));
   }
   const bool with_embeddings = !emb.frames().empty();
-  cli::CliTracker tracker(a.t.cfg, std::move(emb), /*external_warps=*/true);
+  cli::AnyTracker tracker(a.t.cfg, std::move(emb), /*external_warps=*/true);
   const auto t0 = std::chrono::steady_clock::now();
   const cli::TrackRun r = cli::track_sequence(tracker, frames, warp_of, cli::skips_empty_frames(a.t), with_embeddings);
   io::write_mot_tracks(a.out, r.rows);

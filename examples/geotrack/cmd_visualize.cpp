@@ -20,8 +20,8 @@
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline/video.hpp"
 #include "geotrack/traffic/oriented_boxes.hpp"
-#include "outputs.hpp"
-#include "progress.hpp"
+#include "geotrack/app/outputs.hpp"
+#include "geotrack/app/progress.hpp"
 
 namespace geotrack::cli {
 namespace cmd_visualize {  // not anonymous: the program is a unity build (CMakeLists.txt)

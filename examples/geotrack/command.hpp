@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "command.hpp"
+#include "geotrack/app/progress.hpp"
+
 namespace geotrack::cli {
 
 /// Adds one subcommand (with its options and callback) to the program.
@@ -28,15 +31,9 @@ struct RegisterCommand {
   RegisterCommand(const char* name, SetupFn fn) { command_registry().push_back({name, fn}); }
 };
 
-/// Options shared by every subcommand.
-struct GlobalOptions {
-  bool quiet = false;    ///< no progress, no summary
-  bool verbose = false;  ///< extra diagnostics on stderr
-};
-inline GlobalOptions& global_options() {
-  static GlobalOptions g;
-  return g;
-}
+// The program is a shell over the application layer (geotrack::app): its configurations, drivers
+// and run-time choices are the program's own names.
+using namespace ::geotrack::app;
 
 }  // namespace geotrack::cli
 

@@ -25,7 +25,8 @@
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/unlocated.hpp"
-#include "pipeline_config.hpp"
+#include "command.hpp"
+#include "geotrack/app/config.hpp"
 
 namespace geotrack::cli {
 

@@ -19,7 +19,8 @@
 #include "geotrack/registration/make_registrar.hpp"
 #include "geotrack/registration/config.hpp"
 #include "geotrack/registration/report.hpp"
-#include "pipeline_config.hpp"
+#include "command.hpp"
+#include "geotrack/app/config.hpp"
 
 namespace geotrack::cli {
 

@@ -17,19 +17,20 @@
 #include <string>
 #include <vector>
 
-#include "config_keys.hpp"
+#include "command.hpp"
+#include "geotrack/app/config_keys.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/io/mot.hpp"
-#include "pipeline_config.hpp"
-#include "progress.hpp"
-#include "trackers.hpp"
+#include "geotrack/app/config.hpp"
+#include "geotrack/app/progress.hpp"
+#include "geotrack/app/tracker.hpp"
 
 namespace geotrack::cli {
 
 /// The tracker choice and its options as `geotrack track` takes them: the configuration of all six
 /// trackers plus the command-line values that apply to several of them at once.
 struct TrackArgs {
-  TrackingConfig cfg;        ///< the six trackers' options (built-in defaults: the papers' / geo-trax's)
+  TrackerConfig cfg;        ///< the six trackers' options (built-in defaults: the papers' / geo-trax's)
   std::string config;        ///< -c: a preset name, a pipeline YAML or an Ultralytics-style tracker YAML ('' = none)
   std::string gmc = "none";  ///< camera motion of `geotrack track` (none, sparse, warps, registrar); a tracker YAML's
                              ///< gmc_method sets it
@@ -98,7 +99,7 @@ inline void apply_tracker_yaml(const YAML::Node& root, const std::string& label,
   if (!root.IsMap()) throw make_error({label, 1}, "the tracker configuration must be a YAML mapping");
   const std::string active = a.cfg.active;
   if (root["tracker"]) {
-    a.cfg = TrackingConfig{};
+    a.cfg = TrackerConfig{};
     read_tracking_yaml(root["tracker"], a.cfg, label);
     if (given.count("tracker")) a.cfg.active = active;
     return;
@@ -208,7 +209,7 @@ struct TrackRun {
 /// `geotrack track` does: a skipped empty frame (skip_empty) gets no update and no warp; every
 /// other frame gets `warp_of(k)` and, when `embeddings`, the embeddings of frame k. Progress is
 /// reported per frame (cli::Progress and its hook).
-[[nodiscard]] inline TrackRun track_sequence(CliTracker& tracker, const std::map<FrameIndex, Detections>& frames,
+[[nodiscard]] inline TrackRun track_sequence(AnyTracker& tracker, const std::map<FrameIndex, Detections>& frames,
                                              const std::function<tracking::Affine2(FrameIndex)>& warp_of,
                                              bool skip_empty, bool embeddings) {
   TrackRun run;

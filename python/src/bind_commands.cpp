@@ -44,7 +44,7 @@ void run_interruptible(CallHook& hook, const std::function<void()>& work) {
     std::condition_variable cv;
     bool done = false;
     std::thread t([&] {
-      cli::ScopedProgressHook scoped(&hook);
+      app::ScopedProgressHook scoped(&hook);
       try {
         work();
       } catch (...) {
@@ -99,7 +99,7 @@ void bind_commands(py::module_& m) {
           run_interruptible(hook, parse);
         } else {
           py::gil_scoped_release nogil;
-          cli::ScopedProgressHook scoped(&hook);
+          app::ScopedProgressHook scoped(&hook);
           parse();
         }
       },

@@ -4,8 +4,8 @@
 /// an ONNX model, or a Python detector callback.
 #include "cli_overrides.hpp"
 #include "common.hpp"
-#include "extract.hpp"
-#include "extract_summary.hpp"
+#include "geotrack/app/extract.hpp"
+#include "geotrack/app/extract_summary.hpp"
 #include "track_table.hpp"
 
 namespace geotrack::python {
@@ -17,8 +17,8 @@ void bind_extract(py::module_& m) {
     o.add(&app);
     return option_table(app, {"output_folder"});
   });
-  const cli::DetectionSource dsrc;
-  const cli::ExtractRunOptions drun;
+  const app::DetectionSource dsrc;
+  const app::ExtractRunOptions drun;
   m.def(
       "extract",
       [](const py::object& video, const py::object& detections, const py::object& detector, const py::object& config,
@@ -26,7 +26,7 @@ void bind_extract(py::module_& m) {
          const std::string& detections_format, const py::object& yolo_pattern, std::int64_t yolo_offset,
          std::size_t prefetch, int registration_threads, const py::kwargs& kwargs) {
         const std::string path = path_text(video, "video");
-        cli::PipelineConfig cfg = pipeline_config(config);
+        app::PipelineConfig cfg = pipeline_config(config);
         {  // the program's command-line overrides, by their names
           CLI::App app;
           cli::ConfigOverrides overrides;
@@ -37,7 +37,7 @@ void bind_extract(py::module_& m) {
           if (app.count("--output-folder") > 0) throw py::type_error("extract(): give the output folder as output=...");
           overrides.apply(cfg);
         }
-        cli::DetectionSource src;
+        app::DetectionSource src;
         src.format = detections_format;
         src.yolo_offset = yolo_offset;
         if (!yolo_pattern.is_none()) src.yolo_pattern = py::str(yolo_pattern);
@@ -62,7 +62,7 @@ void bind_extract(py::module_& m) {
         if (prefetch < 1) throw py::value_error("prefetch: expected >= 1 frames, got " + std::to_string(prefetch));
         if (registration_threads < 0)
           throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
-        cli::ExtractRunOptions run;
+        app::ExtractRunOptions run;
         run.prefetch = prefetch;
         run.registration_threads = registration_threads;
         run.restart = restart;
@@ -71,14 +71,14 @@ void bind_extract(py::module_& m) {
           throw py::value_error(
               "extract(): checkpoint_every needs output=... (the checkpoint lives in the output folder)");
         if (run.write_outputs) cfg.output.folder = std::filesystem::absolute(path_text(output, "output")).string();
-        cli::validate(cfg);
+        app::validate(cfg);
         CallHook hook(progress);
         PyTrackTable t;
         {
           py::gil_scoped_release nogil;
-          cli::ScopedProgressHook scoped(&hook);
-          cli::ExtractResult r = cli::extract_video(path, cfg, src, run);
-          t.summary = cli::extract_summary_json(r, path, run.resolved_registration_threads());
+          app::ScopedProgressHook scoped(&hook);
+          app::ExtractResult r = app::extract_video(path, cfg, src, run);
+          t.summary = app::extract_summary_json(r, path, run.resolved_registration_threads());
           t.table = std::move(r.tracks);
           if (cfg.extraction.stabilize) t.ref_from_cur = std::move(r.ref_from_cur);
           t.video = r.info;

@@ -26,7 +26,7 @@ void bind_georeference(py::module_& m) {
           cli::add_georeference_options(&app, a);
           parse_options(app, kwargs, "georeference");
         }
-        std::optional<cli::PipelineConfig> base;
+        std::optional<app::PipelineConfig> base;
         if (is_path(config))
           a.config = path_text(config, "config");
         else if (!config.is_none())
@@ -62,7 +62,7 @@ void bind_georeference(py::module_& m) {
         FrameIndex missing = -1;
         {
           py::gil_scoped_release nogil;
-          const cli::PipelineConfig cfg = cli::georeference_config(a, base ? &*base : nullptr);
+          const app::PipelineConfig cfg = cli::georeference_config(a, base ? &*base : nullptr);
           (void)cli::parse_frame_size(a.frame_size);
           TrackTable read;
           if (!table) read = io::read_tracks(a.tracks);

@@ -76,7 +76,7 @@ class PyTracker {
       std::visit(
           [&](auto& t) {
             using T = std::decay_t<decltype(t)>;
-            if constexpr (std::is_same_v<T, cli::CliTracker>) {
+            if constexpr (std::is_same_v<T, app::AnyTracker>) {
               out = t.update(d, w ? *w : tracking::identity_warp());
             } else if (w) {
               out = t.update(d, *w);
@@ -109,7 +109,7 @@ class PyTracker {
 
 using PyBotSort = PyTracker<tracking::BotSort<tracking::NoGmc>, tracking::BotSort<tracking::SparseOptFlowGmc>>;
 using PyByteTrack = PyTracker<tracking::ByteTrack>;
-using PyAnyTracker = PyTracker<cli::CliTracker>;
+using PyAnyTracker = PyTracker<app::AnyTracker>;
 
 /// Warps per 0-based frame from None, a warp file (1-based frames, as --warps), a mapping
 /// {frame: (2, 3)} or an (F, 2, 3) / (F, 3, 3) array indexed by frame.
@@ -212,7 +212,7 @@ void bind_tracking(py::module_& m) {
              py::dict all = kwargs.attr("copy")();
              all["tracker"] = tracker;
              const cli::TrackArgs a = tracker_args(config, all, "Tracker", true);
-             return std::make_unique<PyAnyTracker>(cli::CliTracker(a.cfg, {}, /*external_warps=*/true));
+             return std::make_unique<PyAnyTracker>(app::AnyTracker(a.cfg, {}, /*external_warps=*/true));
            }),
            py::arg("tracker") = "botsort", py::kw_only(), py::arg("config") = py::none())
       .def("update", &PyAnyTracker::update, py::arg("dets"), py::arg("frame"), py::arg("warp") = py::none(),
@@ -248,12 +248,12 @@ void bind_tracking(py::module_& m) {
         cli::TrackRun run;
         {
           py::gil_scoped_release nogil;
-          cli::ScopedProgressHook scoped(&hook);
+          app::ScopedProgressHook scoped(&hook);
           const auto frames = io::detections_by_frame(table);
           const std::function<tracking::Affine2(FrameIndex)> warp_of = [&](FrameIndex k) {
             return external ? external->estimate(k) : tracking::identity_warp();
           };
-          cli::CliTracker t(a.cfg, std::move(emb), /*external_warps=*/true);
+          app::AnyTracker t(a.cfg, std::move(emb), /*external_warps=*/true);
           run = cli::track_sequence(t, frames, warp_of, cli::skips_empty_frames(a), with_embeddings);
           if (!out_path.empty()) io::write_mot_tracks(out_path, run.rows);
         }

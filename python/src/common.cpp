@@ -272,17 +272,17 @@ YAML::Node to_yaml(py::handle obj) {
   return YAML::Node(option_text(obj));
 }
 
-cli::PipelineConfig pipeline_config(py::handle config) {
+app::PipelineConfig pipeline_config(py::handle config) {
   if (config.is_none()) return {};
-  if (is_path(config)) return cli::load_pipeline_config(path_text(config, "config"));
+  if (is_path(config)) return app::load_pipeline_config(path_text(config, "config"));
   if (!py::isinstance<py::dict>(config) && !py::hasattr(config, "items"))
     throw py::type_error("config: expected None, a YAML path or a mapping with the reference's keys, got " +
                          type_name(config));
-  cli::PipelineConfig cfg;
+  app::PipelineConfig cfg;
   const std::string label = "<config dict>";
-  cli::apply_yaml(cfg, to_yaml(config), label);
+  app::apply_yaml(cfg, to_yaml(config), label);
   cfg.source = label;
-  cli::validate(cfg);
+  app::validate(cfg);
   return cfg;
 }
 

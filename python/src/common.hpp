@@ -24,8 +24,8 @@
 #include "geotrack/core/tables.hpp"
 #include "geotrack/io/mot.hpp"
 #include "geotrack/tracking/types.hpp"
-#include "pipeline_config.hpp"
-#include "progress.hpp"
+#include "geotrack/app/config.hpp"
+#include "geotrack/app/progress.hpp"
 
 namespace geotrack::python {
 
@@ -113,7 +113,7 @@ YAML::Node to_yaml(py::handle obj);
 /// The pipeline configuration of `config`: None (the paper's defaults), a YAML path (the
 /// program's --config) or a mapping with the reference's keys (geotrax_default.yaml).
 /// @throws Error naming the file or "<config dict>", line and key.
-cli::PipelineConfig pipeline_config(py::handle config);
+app::PipelineConfig pipeline_config(py::handle config);
 /// nlohmann JSON -> Python (dict keeps the key order).
 py::object to_python(const nlohmann::json& j);
 py::object to_python(const nlohmann::ordered_json& j);
@@ -130,7 +130,7 @@ struct Cancelled : std::exception {
 /// checks for Ctrl-C (PyErr_CheckSignals: the KeyboardInterrupt leaves the call), calls the
 /// user's progress callback `(done, total)` if one was given, and draws the terminal bar when
 /// `progress` is True. Construct with the GIL held; on_progress acquires it.
-class CallHook final : public cli::ProgressHook {
+class CallHook final : public app::ProgressHook {
  public:
   explicit CallHook(py::handle progress);
   void on_progress(const std::string& label, long long done, long long total) override;

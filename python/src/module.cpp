@@ -11,7 +11,7 @@ PYBIND11_MODULE(_geotrack, m) {
   m.doc() = "geotrack's compiled core (use the geotrack package).";
   m.attr("__version__") = GEOTRACK_VERSION_STRING;
   // The commands run in-process print no summaries (results are returned); progress is per call.
-  geotrack::cli::global_options().quiet = true;
+  geotrack::app::global_options().quiet = true;
   // As the geotrack program: frame-sized buffers stay in the heap between frames (glibc mallopt;
   // a 4K registration otherwise spends a third of its CPU time in page faults).
   (void)geotrack::keep_frame_buffers_in_heap();

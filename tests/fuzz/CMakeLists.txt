@@ -42,9 +42,7 @@ endfunction()
 set(J nlohmann_json::nlohmann_json)
 set(Y yaml-cpp)
 # The program's configuration loader (pipeline_config.hpp) resolves preset names (-c NAME).
-include(GeotrackPresets)
-geotrack_add_presets_library()
-set(P geotrack_cli_presets)
+set(P geotrack::app)
 # Library readers (include/geotrack/io, wrangling, campaign, geo, metrics).
 geotrack_add_fuzzer(numbers)
 geotrack_add_fuzzer(tracks SEEDS geotrax-U/results-full/U_video_cut.txt)

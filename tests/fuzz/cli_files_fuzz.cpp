@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     cli::apply_tracker_config_file(path.string(), a, {});
     fuzz::run("", [&] {  // validates the six trackers' options, then builds the chosen one
       cli::apply_tracker_overrides(a, {});
-      cli::CliTracker t(a.cfg, {}, /*external_warps=*/true);
+      app::AnyTracker t(a.cfg, {}, /*external_warps=*/true);
     });
   });
   fuzz::run(path.string(), [&] {

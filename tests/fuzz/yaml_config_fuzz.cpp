@@ -5,27 +5,27 @@
 /// validate with an Error at most; it prints (`geotrack config --print`) to YAML that loads back
 /// and prints the same.
 #include "fuzz_support.hpp"
-#include "pipeline_config.hpp"
+#include "geotrack/app/config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geotrack;
   const auto path = fuzz::write_scratch("in_config.yaml", fuzz::as_text(data, size));
   return fuzz::run(path.string(), [&] {
-    const cli::PipelineConfig c = cli::load_pipeline_config(path);
+    const app::PipelineConfig c = app::load_pipeline_config(path);
     // What georeference builds from it: the post-processing options and the smoothers.
     fuzz::run("", [&] {
       (void)cli::postprocess_options(c, 3840, 2160, 29.97);
       (void)traffic::smoothing::Gaussian({.sigma = c.georef.kernel_size});
       (void)traffic::smoothing::SavitzkyGolay({.window = cli::savgol_window(c), .order = 2});
     });
-    const std::string printed = cli::to_yaml(c);
+    const std::string printed = app::to_yaml(c);
     const auto again = fuzz::scratch_dir() / "out_config.yaml";
     {
       std::ofstream o(again, std::ios::binary);
       o << printed;
     }
-    const cli::PipelineConfig c2 =
-        fuzz::must_parse("printed configuration", [&] { return cli::load_pipeline_config(again); });
-    GEOTRACK_FUZZ_CHECK(cli::to_yaml(c2) == printed, printed + "\n-- printed again --\n" + cli::to_yaml(c2));
+    const app::PipelineConfig c2 =
+        fuzz::must_parse("printed configuration", [&] { return app::load_pipeline_config(again); });
+    GEOTRACK_FUZZ_CHECK(app::to_yaml(c2) == printed, printed + "\n-- printed again --\n" + app::to_yaml(c2));
   });
 }

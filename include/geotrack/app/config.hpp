@@ -18,18 +18,18 @@
 #include <string>
 #include <vector>
 
-#include "config_keys.hpp"
+#include "geotrack/app/config_keys.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/pipeline/video.hpp"
 #include "geotrack/registration/config.hpp"
 #include "geotrack/tracking/tracker.hpp"
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/postprocess.hpp"
-#include "outputs.hpp"
-#include "presets.hpp"
-#include "trackers.hpp"
+#include "geotrack/app/outputs.hpp"
+#include "geotrack/app/presets.hpp"
+#include "geotrack/app/tracker.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
 /// Detection settings (the reference's `ultralytics:` keys that apply to inference).
 struct DetectionConfig {
@@ -99,7 +99,7 @@ struct PipelineConfig {
   OutputNaming output{};
   ExtractionConfig extraction{};
   registration::RegistrationConfig stabilo{};
-  TrackingConfig tracker{};
+  TrackerConfig tracker{};
   DetectionConfig detection{};
   VisualizationConfig visualization{};
   GeorefConfig georef{};
@@ -538,4 +538,4 @@ inline void validate(const PipelineConfig& c) {
   return std::string(y.c_str()) + "\n";
 }
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

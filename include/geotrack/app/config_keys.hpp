@@ -4,7 +4,7 @@
 /// Generated from the reference file: nested keys are joined with '.'.
 #pragma once
 
-namespace geotrack::cli::keys {
+namespace geotrack::app::keys {
 
 inline constexpr const char* kExtractionKeys[] = {
     "model",
@@ -303,4 +303,4 @@ inline constexpr const char* kVisualizationKeys[] = {"save",
                                                      "speed_deadzone",
                                                      "class_filter"};
 
-}  // namespace geotrack::cli::keys
+}  // namespace geotrack::app::keys

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
 /// The `output:` section of the configuration (reference key names and defaults).
 struct OutputNaming {
@@ -60,4 +60,4 @@ inline void remove_stale_temporaries(const std::filesystem::path& target) {
     if (e.path().filename().string().rfind(prefix, 0) == 0) std::filesystem::remove(e.path(), ec);
 }
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The six trackers of the program (BoT-SORT, ByteTrack, OC-SORT, Deep OC-SORT,
 /// FastTracker, TrackTrack): the `tracker:` section of the configuration with geo-trax 1.1's key
-/// names (read and printed), and `CliTracker`, one run-time choice among them that the pipeline
+/// names (read and printed), and `AnyTracker`, one run-time choice among them that the pipeline
 /// and `geotrack track` drive (a single Pipeline instantiation for every tracker).
 #pragma once
 
@@ -23,7 +23,7 @@
 #include "geotrack/tracking/tracker.hpp"
 #include "geotrack/tracking/tracktrack.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
 /// The tracker names `tracker.active` and `--tracker` accept (geo-trax 1.1's).
 inline constexpr const char* kTrackerNames[] = {"botsort",    "bytetrack", "ocsort",
@@ -32,7 +32,7 @@ inline constexpr const char* kTrackerNames[] = {"botsort",    "bytetrack", "ocso
 /// Tracking settings (`tracker:`): the active tracker and every tracker's parameters. Defaults:
 /// each method's paper (BoT-SORT/ByteTrack as the paper ran them, OC-SORT's release); FastTracker
 /// and TrackTrack take geo-trax 1.1's values (their papers do not list every parameter).
-struct TrackingConfig {
+struct TrackerConfig {
   std::string active = "botsort";      ///< one of kTrackerNames
   tracking::TrackerOptions botsort{};  ///< paper defaults (Ultralytics 8.0.x)
   tracking::TrackerOptions bytetrack{};
@@ -68,7 +68,7 @@ struct TrackingConfig {
 };
 
 /// @throws Error naming the key for an unknown tracker or GMC method or out-of-range values.
-inline void validate(const TrackingConfig& t, const std::string& file) {
+inline void validate(const TrackerConfig& t, const std::string& file) {
   bool known = false;
   for (const char* n : kTrackerNames) known |= t.active == n;
   if (!known)
@@ -121,7 +121,7 @@ inline void read_ocsort(const YAML::Node& n, tracking::OcSortOptions& o, const s
 
 /// Reads the `tracker:` section (keys already checked against the schema).
 /// @throws Error naming file, line and key for a wrong type.
-inline void read_tracking_yaml(const YAML::Node& n, TrackingConfig& t, const std::string& file) {
+inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std::string& file) {
   using detail::tracker_key;
   const std::string s = "tracker";
   tracker_key(n, "active", t.active, s, file);
@@ -195,7 +195,7 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackingConfig& t, const std
 }
 
 /// Prints the `tracker:` section with geo-trax's key names.
-inline void emit_tracking_yaml(YAML::Emitter& y, const TrackingConfig& c) {
+inline void emit_tracking_yaml(YAML::Emitter& y, const TrackerConfig& c) {
   const auto kv = [&y](const char* k, const auto& v) { y << YAML::Key << k << YAML::Value << v; };
   const auto basic = [&](const char* name, const tracking::TrackerOptions& o) {
     kv("tracker_type", std::string(name));
@@ -261,14 +261,14 @@ struct CliTrackerInput {
 /// One of the six trackers, chosen at run time (tracking::Tracker; the pipeline feeds it the
 /// frame, its index and its registration, and it passes each policy what it reads). Embeddings,
 /// when given, are looked up by the 0-based frame index.
-class CliTracker {
+class AnyTracker {
  public:
   using Input = CliTrackerInput;
-  using Options = TrackingConfig;
+  using Options = TrackerConfig;
 
   /// @param external_warps true: no camera-motion policy (the caller passes warps to update).
   /// @throws Error for an invalid configuration, or ReID without embeddings.
-  explicit CliTracker(const TrackingConfig& cfg, tracking::EmbeddingTable embeddings = {}, bool external_warps = false)
+  explicit AnyTracker(const TrackerConfig& cfg, tracking::EmbeddingTable embeddings = {}, bool external_warps = false)
       : name_(cfg.active) {
     validate(cfg, "");
     const std::string gmc = external_warps ? std::string("none") : cfg.active_gmc();
@@ -395,4 +395,4 @@ class CliTracker {
   std::unique_ptr<Base> impl_;
 };
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -35,13 +35,13 @@
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/interpolation.hpp"
 #include "geotrack/traffic/short_tracks.hpp"
-#include "checkpointing.hpp"
-#include "outputs.hpp"
-#include "pipeline_config.hpp"
-#include "progress.hpp"
-#include "trackers.hpp"
+#include "geotrack/app/checkpointing.hpp"
+#include "geotrack/app/outputs.hpp"
+#include "geotrack/app/config.hpp"
+#include "geotrack/app/progress.hpp"
+#include "geotrack/app/tracker.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
 /// A detector given as a function (a host's own inference: the Python module's `detector` callback).
 struct FunctionDetector {
@@ -384,8 +384,8 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   CliDetector det = make_detector(dsrc, cfg, video);
   tracking::EmbeddingTable emb;
   if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(io::read_embeddings(dsrc.embeddings));
-  // One pipeline for every tracker: the run-time choice is CliTracker (trackers.hpp).
-  CliTracker tracker(cfg.tracker, emb);
+  // One pipeline for every tracker: the run-time choice is AnyTracker (trackers.hpp).
+  AnyTracker tracker(cfg.tracker, emb);
   try {  // the pipeline's errors (a featureless reference frame, ...) name the video (docs/security.md)
     res.run = detail::run_pipeline(std::move(det), std::move(tracker), cfg, video, run, table, res, rs, reglog);
   } catch (const Error& e) {
@@ -423,4 +423,4 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   return res;
 }
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -14,10 +14,10 @@
 #include "geotrack/pipeline/checkpoint.hpp"
 #include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/pipeline/video.hpp"
-#include "outputs.hpp"
-#include "pipeline_config.hpp"
+#include "geotrack/app/outputs.hpp"
+#include "geotrack/app/config.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
 /// `<out>/<stem>.checkpoint/`: removed once the outputs are written.
 [[nodiscard]] inline std::filesystem::path checkpoint_dir(const OutputPaths& out) {
@@ -90,4 +90,4 @@ class TapSource {
   std::deque<Seen> seen_;
 };
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -11,9 +11,20 @@
 #include <cstdio>
 #include <string>
 
-#include "command.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
+
+/// How the application layer talks to a terminal, process-wide (the program's --quiet and
+/// --verbose; the Python module sets quiet): no progress bars and no warnings on stderr when quiet.
+struct GlobalOptions {
+  bool quiet = false;    ///< no progress, no summary, no warnings on stderr
+  bool verbose = false;  ///< extra diagnostics on stderr
+};
+/// The process's terminal settings (not synchronised: set them before starting work).
+inline GlobalOptions& global_options() {
+  static GlobalOptions g;
+  return g;
+}
 
 /// Observer of the progress of long work, installed per thread by a host that embeds the
 /// commands (ScopedProgressHook). A Progress created on that thread reports every update to it,
@@ -107,4 +118,4 @@ class Progress {
   Clock::time_point start_, last_;
 };
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -11,9 +11,9 @@
 
 #include "geotrack/core/memory.hpp"
 
-#include "extract.hpp"
+#include "geotrack/app/extract.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
 /// Frame ranges "3-7, 12" of a sorted frame list.
 [[nodiscard]] inline std::string frame_ranges(const std::vector<pipeline::FrameIssue>& v) {
@@ -83,4 +83,4 @@ namespace geotrack::cli {
         {"write", r.write_ms}}}};
 }
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -28,14 +28,16 @@ class ConfigOverrides {
            c.stabilo.matcher = registration::MatcherKind::simd;
            c.stabilo.estimator = registration::EstimatorKind::geotrack;
            c.stabilo.orb = registration::OrbImpl::geotrack;
-           c.tracker.gmc_method = "registrar";
-           c.extraction.decode = "grey";
+           c.tracker.gmc_method = GmcMethod::registrar;
+           c.extraction.decode = pipeline::FrameDecode::grey;
          });
     opt(cmd, "--decode", s->decode,
         "Decoded frames: bgr (the paper's pixels) or grey (4:2:0 video, yuv420p or yuvj420p: the decoder's luma plane, "
         "no colour "
         "conversion unless the detector needs colour; other formats decode to BGR); default bgr (extraction.decode)",
-        [s](PipelineConfig& c) { c.extraction.decode = s->decode; })
+        [s](PipelineConfig& c) {
+          c.extraction.decode = parse_frame_decode(s->decode, {"", 0, "--decode"});
+        })
         ->check(CLI::IsMember({"bgr", "grey"}));
     opt(cmd, "--cut-frame-left", s->cut_left,
         "First frame processed = frames skipped at the start (frames); default 0 (processing.cut_frame_left)",
@@ -71,7 +73,9 @@ class ConfigOverrides {
         [s](PipelineConfig& c) { c.detection.slice_overlap = s->slice_overlap; });
     opt(cmd, "--slice-merge", s->slice_merge,
         "Merge of the tiles' boxes: nmm (SAHI's greedy merging) or nms; default nmm",
-        [s](PipelineConfig& c) { c.detection.slice_merge = s->slice_merge; })
+        [s](PipelineConfig& c) {
+          c.detection.slice_merge = parse_slice_merge(s->slice_merge, {"", 0, "--slice-merge"});
+        })
         ->check(CLI::IsMember({"nmm", "nms"}));
     flag(cmd, "--no-slice-full-frame",
          "With --slice: no extra pass of the model on the whole frame; default: the pass runs",
@@ -82,7 +86,9 @@ class ConfigOverrides {
     opt(cmd, "--tracker", s->tracker,
         "Tracker: botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack (docs/tracking.md); default botsort "
         "(tracker.active)",
-        [s](PipelineConfig& c) { c.tracker.active = s->tracker; })
+        [s](PipelineConfig& c) {
+          c.tracker.active = parse_tracker_kind(s->tracker, {"", 0, "--tracker"});
+        })
         ->check(CLI::IsMember({"botsort", "bytetrack", "ocsort", "deepocsort", "fasttrack", "tracktrack"}));
     opt(cmd, "--gmc", s->gmc,
         "Camera-motion compensation of the active tracker (BoT-SORT, Deep OC-SORT, TrackTrack): sparseOptFlow, none, "
@@ -90,12 +96,7 @@ class ConfigOverrides {
         "registrar (reuse the stabilisation homographies: one registration per frame); default sparseOptFlow for "
         "BoT-SORT (paper) and TrackTrack, registrar for Deep OC-SORT (tracker.<name>.gmc_method)",
         [s](PipelineConfig& c) {
-          if (c.tracker.active == "deepocsort")
-            c.tracker.deepocsort_gmc = s->gmc;
-          else if (c.tracker.active == "tracktrack")
-            c.tracker.tracktrack_gmc = s->gmc;
-          else
-            c.tracker.gmc_method = s->gmc;
+          c.tracker.set_active_gmc(parse_gmc_method(s->gmc, {"", 0, "--gmc"}));
         })
         ->check(CLI::IsMember({"sparseOptFlow", "none", "registrar"}));
     opt(cmd, "--track-high-thresh", s->high,

@@ -71,7 +71,7 @@ void run(const Args& a) {
   d.slice_overlap = a.slice_overlap;
   for (int c : a.keep_classes) d.classes.push_back(static_cast<ClassId>(c));
   cli::DetectionSource src;
-  src.detections = a.detections, src.format = a.detections_format;
+  src.detections = a.detections, src.format = app::parse_detection_format(a.detections_format);
   const auto names = io::parse_class_map(a.classes);
   const bool quiet = cli::global_options().quiet;
   const bool bar = !quiet && ::isatty(STDERR_FILENO) != 0;  // per-frame progress only on a terminal

@@ -68,7 +68,7 @@ void run(const Args& a) {
   traffic::DatasetMotion motion;
   if (needs_motion) {
     // without Local_X / Local_Y every row is unusable: no heading (the GIS formats still export)
-    if (cfg.georef.filter_type == "savgol")
+    if (cfg.georef.filter_type == app::SpeedSmoother::savgol)
       motion =
           traffic::dataset_motion(in.table, ho, traffic::smoothing::SavitzkyGolay({.window = cli::savgol_window(cfg)}));
     else

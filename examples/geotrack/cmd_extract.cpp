@@ -89,9 +89,8 @@ void setup(CLI::App& app) {
       "--detections", a->det.detections,
       "Replayed detections instead of a model: a MOTChallenge file (frame,id,x,y,w,h,score[,class], 1-based frames), "
       "a folder of per-frame YOLO label files, or a geo-trax track file; default none");
-  cmd->add_option("--detections-format", a->det.format,
-                  "Format of --detections: auto, mot, yolo, tracks; default auto (by content)")
-      ->check(CLI::IsMember({"auto", "mot", "yolo", "tracks"}));
+  add_enum_option(cmd, "--detections-format", a->det.format, kDetectionFormatNames,
+                  "Format of --detections: auto, mot, yolo, tracks; default auto (by content)");
   cmd->add_option("--yolo-pattern", a->det.yolo_pattern,
                   "YOLO label file name with one printf integer (file number), e.g. %06d.txt; default '<stem>_%d.txt' "
                   "(Ultralytics)");

@@ -310,7 +310,7 @@ void run(const Args& a) {
   };
   using traffic::smoothing::parse_boundary;
   traffic::UncertaintyReport urep;
-  if (cfg.georef.filter_type == "savgol") {
+  if (cfg.georef.filter_type == app::SpeedSmoother::savgol) {
     traffic::smoothing::SavitzkyGolay::Options so{.window = cli::savgol_window(cfg), .order = 2};
     if (!a.boundary.empty()) so.boundary = parse_boundary(a.boundary);
     urep = with_smoother(traffic::smoothing::SavitzkyGolay(so));

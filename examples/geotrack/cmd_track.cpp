@@ -117,11 +117,12 @@ void run(Args& a) {
   } else if (gmc != "none") {
     throw make_error({"", 0, "--gmc"}, "must be none, sparse, warps or registrar", gmc);
   }
-  const std::string& active = a.t.cfg.active;
+  const app::TrackerKind active = a.t.cfg.active;
   tracking::EmbeddingTable emb;
   if (!a.embeddings.empty()) {
-    if (active != "deepocsort" && active != "tracktrack")
-      throw make_error({"", 0, "--embeddings"}, "only deepocsort and tracktrack use appearance", active);
+    if (active != app::TrackerKind::deepocsort && active != app::TrackerKind::tracktrack)
+      throw make_error({"", 0, "--embeddings"}, "only deepocsort and tracktrack use appearance",
+                       std::string(to_string(active)));
     emb = tracking::EmbeddingTable(io::read_embeddings(a.embeddings));
   }
   const bool with_embeddings = !emb.frames().empty();
@@ -133,7 +134,7 @@ void run(Args& a) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!cli::global_options().quiet)
     std::fprintf(stderr, "track: %s, %lld frames, %zu rows, %zu IDs -> %s (tracker %.3f ms/frame, total %.2f s)\n",
-                 active.c_str(), static_cast<long long>(r.frames), r.rows.size(), r.ids.size(), a.out.c_str(),
+                 tracker.name().c_str(), static_cast<long long>(r.frames), r.rows.size(), r.ids.size(), a.out.c_str(),
                  r.frames > 0 ? r.tracker_ms / static_cast<double>(r.frames) : 0.0, total);
 }
 

@@ -35,6 +35,21 @@ struct RegisterCommand {
 // and run-time choices are the program's own names.
 using namespace ::geotrack::app;
 
+/// An option bound to an enumeration whose names are `names` (in the enum's order): the text is
+/// checked against them and stored as the enumerator.
+template <class E, std::size_t N>
+CLI::Option* add_enum_option(CLI::App* cmd, const std::string& name, E& out, const char* const (&names)[N],
+                             const std::string& help) {
+  auto* o = cmd->add_option_function<std::string>(
+      name,
+      [&out, &names](const std::string& v) {
+        for (std::size_t i = 0; i < N; ++i)
+          if (v == names[i]) out = static_cast<E>(i);
+      },
+      help);
+  return o->check(CLI::IsMember(std::vector<std::string>(std::begin(names), std::end(names))));
+}
+
 }  // namespace geotrack::cli
 
 #define GEOTRACK_CLI_CONCAT2(a, b) a##b

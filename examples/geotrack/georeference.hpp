@@ -106,7 +106,7 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
   if (!a.crs.empty()) cfg.georef.target_crs = a.crs;
   if (a.min_traj_length >= 0) cfg.georef.min_traj_length = a.min_traj_length;
   if (a.interpolate) cfg.extraction.interpolate = true;
-  if (!a.smoother.empty()) cfg.georef.filter_type = a.smoother;
+  if (!a.smoother.empty()) cfg.georef.filter_type = parse_speed_smoother(a.smoother, {"", 0, "--smoother"});
   return cfg;
 }
 
@@ -123,8 +123,8 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
                      "cannot georeference a " + a.frame_size + " frame: " + chk.reason);
   std::string format = a.ortho_format;
   if (format.empty() && cfg.georef.geo_source) {
-    const auto& g = *cfg.georef.geo_source;
-    format = g == "metadata-tif" ? "geotiff" : g == "center-text-file" ? "center" : g == "text-file" ? "text" : g;
+    const GeoSource g = *cfg.georef.geo_source;
+    format = g == GeoSource::metadata_tif ? "geotiff" : g == GeoSource::center_text_file ? "center" : "text";
   }
   if (format.empty()) {
     const auto ext = std::filesystem::path(a.ortho_params).extension().string();
@@ -191,7 +191,7 @@ traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& ch
   };
   using traffic::smoothing::parse_boundary;
   traffic::DatasetTable d;
-  if (cfg.georef.filter_type == "savgol") {
+  if (cfg.georef.filter_type == SpeedSmoother::savgol) {
     traffic::smoothing::SavitzkyGolay::Options so{.window = savgol_window(cfg), .order = 2};
     if (!a.boundary.empty()) so.boundary = parse_boundary(a.boundary);
     d = with_estimator(traffic::smoothing::SavitzkyGolay(so));

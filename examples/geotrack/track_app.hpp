@@ -30,7 +30,7 @@ namespace geotrack::cli {
 /// The tracker choice and its options as `geotrack track` takes them: the configuration of all six
 /// trackers plus the command-line values that apply to several of them at once.
 struct TrackArgs {
-  TrackerConfig cfg;        ///< the six trackers' options (built-in defaults: the papers' / geo-trax's)
+  TrackerConfig cfg;         ///< the six trackers' options (built-in defaults: the papers' / geo-trax's)
   std::string config;        ///< -c: a preset name, a pipeline YAML or an Ultralytics-style tracker YAML ('' = none)
   std::string gmc = "none";  ///< camera motion of `geotrack track` (none, sparse, warps, registrar); a tracker YAML's
                              ///< gmc_method sets it
@@ -44,9 +44,8 @@ struct TrackArgs {
 /// Adds --tracker, -c/--config and the trackers' thresholds to `cmd` (not --gmc: its choices
 /// depend on what the caller can feed).
 inline void add_tracker_options(CLI::App* cmd, TrackArgs& a) {
-  cmd->add_option("--tracker", a.cfg.active,
-                  "botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack (default botsort)")
-      ->check(CLI::IsMember({"botsort", "bytetrack", "ocsort", "deepocsort", "fasttrack", "tracktrack"}));
+  add_enum_option(cmd, "--tracker", a.cfg.active, kTrackerNames,
+                  "botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack (default botsort)");
   cmd->add_option(
       "-c,--config", a.config,
       "Tracker configuration: a preset name (default, confident, lenient, stable), a pipeline YAML (its tracker: "
@@ -97,14 +96,14 @@ inline void apply_tracker_yaml(const YAML::Node& root, const std::string& label,
                                const std::set<std::string>& given) {
   if (!root || root.IsNull()) return;
   if (!root.IsMap()) throw make_error({label, 1}, "the tracker configuration must be a YAML mapping");
-  const std::string active = a.cfg.active;
+  const TrackerKind active = a.cfg.active;
   if (root["tracker"]) {
     a.cfg = TrackerConfig{};
     read_tracking_yaml(root["tracker"], a.cfg, label);
     if (given.count("tracker")) a.cfg.active = active;
     return;
   }
-  std::string type = a.cfg.active;
+  std::string type(to_string(a.cfg.active));
   if (root["tracker_type"] && !given.count("tracker")) type = root["tracker_type"].as<std::string>();
   YAML::Node block(YAML::NodeType::Map);
   for (const auto& kv : root) {
@@ -151,7 +150,7 @@ inline void apply_tracker_config_file(const std::string& path, TrackArgs& a, con
     }
   }
   if (is_preset_name(path) || (root.IsMap() && root["tracker"])) {
-    const std::string active = a.cfg.active;
+    const TrackerKind active = a.cfg.active;
     a.cfg = load_pipeline_config(path).tracker;
     if (given.count("tracker")) a.cfg.active = active;
     return;
@@ -193,7 +192,7 @@ inline void apply_tracker_overrides(TrackArgs& a, const std::set<std::string>& g
 /// Whether `tracker` skips frames without detections: BoT-SORT and ByteTrack do, as Ultralytics
 /// 8.0.x (no frame count, no GMC), unless update_on_empty_frame; the others process every frame.
 [[nodiscard]] inline bool skips_empty_frames(const TrackArgs& a) {
-  return (a.cfg.active == "botsort" || a.cfg.active == "bytetrack") && !a.update_on_empty_frame;
+  return (a.cfg.active == TrackerKind::botsort || a.cfg.active == TrackerKind::bytetrack) && !a.update_on_empty_frame;
 }
 
 /// What tracking a whole sequence produced.

@@ -38,7 +38,6 @@ void bind_extract(py::module_& m) {
           overrides.apply(cfg);
         }
         app::DetectionSource src;
-        src.format = detections_format;
         src.yolo_offset = yolo_offset;
         if (!yolo_pattern.is_none()) src.yolo_pattern = py::str(yolo_pattern);
         if (!detections.is_none()) src.detections = path_text(detections, "detections");
@@ -56,9 +55,11 @@ void bind_extract(py::module_& m) {
             return detections_from(out, "detector(frame, " + std::to_string(k) + ") returned");
           };
         }
-        if (src.format != "auto" && src.format != "mot" && src.format != "yolo" && src.format != "tracks")
-          throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" + src.format +
-                                "'");
+        if (std::find(std::begin(app::kDetectionFormatNames), std::end(app::kDetectionFormatNames),
+                      detections_format) == std::end(app::kDetectionFormatNames))
+          throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" +
+                                detections_format + "'");
+        src.format = app::parse_detection_format(detections_format);
         if (prefetch < 1) throw py::value_error("prefetch: expected >= 1 frames, got " + std::to_string(prefetch));
         if (registration_threads < 0)
           throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
@@ -87,9 +88,10 @@ void bind_extract(py::module_& m) {
       },
       py::arg("video"), py::kw_only(), py::arg("detections") = py::none(), py::arg("detector") = py::none(),
       py::arg("config") = py::none(), py::arg("output") = py::none(), py::arg("fast") = false,
-      py::arg("restart") = false, py::arg("progress") = true, py::arg("detections_format") = dsrc.format,
-      py::arg("yolo_pattern") = py::none(), py::arg("yolo_offset") = dsrc.yolo_offset,
-      py::arg("prefetch") = drun.prefetch, py::arg("registration_threads") = drun.registration_threads,
+      py::arg("restart") = false, py::arg("progress") = true,
+      py::arg("detections_format") = std::string(app::to_string(dsrc.format)), py::arg("yolo_pattern") = py::none(),
+      py::arg("yolo_offset") = dsrc.yolo_offset, py::arg("prefetch") = drun.prefetch,
+      py::arg("registration_threads") = drun.registration_threads,
       "extract(video, *, detections=None, detector=None, config=None, output=None, fast=False, restart=False, "
       "progress=True, "
       "**options)"

@@ -20,6 +20,8 @@
 
 #include "geotrack/app/config_keys.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/detection/sliced.hpp"
+#include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/pipeline/video.hpp"
 #include "geotrack/registration/config.hpp"
 #include "geotrack/tracking/tracker.hpp"
@@ -31,6 +33,55 @@
 
 namespace geotrack::app {
 
+/// The speed smoother of the georeferencing stage (`georef.filtering.filter_type`).
+enum class SpeedSmoother : std::uint8_t { gaussian, savgol };
+/// Where the orthophoto's georeference comes from (`georef.processing.geo_source`, geo-trax's
+/// names): the GeoTIFF's tags, a parameter text file, or a parameter file plus the cut-out's centre.
+enum class GeoSource : std::uint8_t { metadata_tif, text_file, center_text_file };
+
+namespace detail {
+inline constexpr const char* kSmootherNames[] = {"gaussian", "savgol"};
+inline constexpr const char* kGeoSourceNames[] = {"metadata-tif", "text-file", "center-text-file"};
+inline constexpr const char* kDecodeNames[] = {"bgr", "grey"};
+inline constexpr const char* kSliceMergeNames[] = {"nms", "nmm"};
+/// The enumerator named `s` in `names` (an enum's order). @throws Error naming `where`, `expected` and the value.
+template <class E, std::size_t N>
+[[nodiscard]] E parse_enum(const char* const (&names)[N], std::string_view s, const SourceLocation& where,
+                           const char* expected) {
+  for (std::size_t i = 0; i < N; ++i)
+    if (s == names[i]) return static_cast<E>(i);
+  throw make_error(where, expected, std::string(s));
+}
+}  // namespace detail
+
+[[nodiscard]] constexpr std::string_view to_string(SpeedSmoother k) noexcept {
+  return detail::kSmootherNames[static_cast<int>(k)];
+}
+[[nodiscard]] constexpr std::string_view to_string(GeoSource k) noexcept {
+  return detail::kGeoSourceNames[static_cast<int>(k)];
+}
+/// @throws Error naming `where` and the value.
+[[nodiscard]] inline SpeedSmoother parse_speed_smoother(std::string_view s,
+                                                        const SourceLocation& where = {"", 0, "filter_type"}) {
+  return detail::parse_enum<SpeedSmoother>(detail::kSmootherNames, s, where, "must be gaussian or savgol");
+}
+/// @throws Error naming `where` and the value.
+[[nodiscard]] inline GeoSource parse_geo_source(std::string_view s,
+                                                const SourceLocation& where = {"", 0, "geo_source"}) {
+  return detail::parse_enum<GeoSource>(detail::kGeoSourceNames, s, where,
+                                       "must be metadata-tif, text-file or center-text-file");
+}
+/// @throws Error naming `where` and the value.
+[[nodiscard]] inline pipeline::FrameDecode parse_frame_decode(std::string_view s,
+                                                              const SourceLocation& where = {"", 0, "decode"}) {
+  return detail::parse_enum<pipeline::FrameDecode>(detail::kDecodeNames, s, where, "expected bgr or grey");
+}
+/// @throws Error naming `where` and the value.
+[[nodiscard]] inline detection::SliceMerge parse_slice_merge(std::string_view s,
+                                                             const SourceLocation& where = {"", 0, "slice_merge"}) {
+  return detail::parse_enum<detection::SliceMerge>(detail::kSliceMergeNames, s, where, "expected nmm or nms");
+}
+
 /// Detection settings (the reference's `ultralytics:` keys that apply to inference).
 struct DetectionConfig {
   int imgsz = 1920;              ///< square network input (px)
@@ -40,10 +91,10 @@ struct DetectionConfig {
   std::vector<ClassId> classes;  ///< class filter (empty = all)
   bool agnostic_nms = true;      ///< class-agnostic NMS (paper)
   // Sliced inference (command-line only: --slice, --slice-overlap, --slice-merge, --no-slice-full-frame).
-  int slice = 0;                    ///< tile size (px); 0 = no slicing
-  double slice_overlap = 0.2;       ///< tile overlap fraction, [0, 0.9]
-  std::string slice_merge = "nmm";  ///< nmm (SAHI) or nms
-  bool slice_full_frame = true;     ///< also run the model on the whole frame
+  int slice = 0;                                                   ///< tile size (px); 0 = no slicing
+  double slice_overlap = 0.2;                                      ///< tile overlap fraction, [0, 0.9]
+  detection::SliceMerge slice_merge = detection::SliceMerge::nmm;  ///< nmm (SAHI) or nms
+  bool slice_full_frame = true;                                    ///< also run the model on the whole frame
 };
 
 /// Extraction settings (`extraction:`).
@@ -56,10 +107,10 @@ struct ExtractionConfig {
   /// geotrack extension: write a checkpoint every this many frames, so that a killed run resumes
   /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
   std::int64_t checkpoint_every = 0;
-  /// geotrack extension: what the decoder gives the pipeline: "bgr" (the paper's mode, default) or
-  /// "grey" (4:2:0 video: the decoder's luma plane, no colour conversion unless a consumer needs
+  /// geotrack extension: what the decoder gives the pipeline: bgr (the paper's mode, default) or
+  /// grey (4:2:0 video: the decoder's luma plane, no colour conversion unless a consumer needs
   /// colour; other formats decode to BGR; part of --fast, docs/fast-mode.md). Changes the output.
-  std::string decode = "bgr";
+  pipeline::FrameDecode decode = pipeline::FrameDecode::bgr;
   traffic::AzimuthFilterEstimator::Options dimensions{};  ///< gsd, eps, r0, theta_bar, tau_c
 };
 
@@ -81,16 +132,16 @@ struct VisualizationConfig {
 /// Georeferencing settings (`georef:` transformation, filtering, processing; its `matching:` keys
 /// are the orthophoto registration's, accepted and left to `geotrack georegister`).
 struct GeorefConfig {
-  std::string source_crs = "epsg:4326";           ///< CRS of the orthophoto affine; only WGS84 is supported
-  std::string target_crs = "epsg:5186";           ///< local CRS (geo::crs_from_name)
-  std::optional<double> cutout_width_px = 15000;  ///< original cut-out width for the centre-file source (px)
-  std::string filter_type = "gaussian";           ///< speed smoother: gaussian or savgol
-  double kernel_size = 14;                        ///< Gaussian sigma or Savitzky-Golay window (frames)
-  std::int64_t min_traj_length = 15;              ///< output filter (non-interpolated rows)
-  double visibility_margin = 4;                   ///< visibility flag margin (px)
-  std::int64_t ref_frame = 0;                     ///< reference frame of the stabilisation
-  bool use_master = true, recompute = false;      ///< master-frame registration options
-  std::optional<std::string> geo_source;          ///< metadata-tif, text-file, center-text-file; none = auto
+  std::string source_crs = "epsg:4326";                 ///< CRS of the orthophoto affine; only WGS84 is supported
+  std::string target_crs = "epsg:5186";                 ///< local CRS (geo::crs_from_name)
+  std::optional<double> cutout_width_px = 15000;        ///< original cut-out width for the centre-file source (px)
+  SpeedSmoother filter_type = SpeedSmoother::gaussian;  ///< speed smoother; default gaussian (the paper)
+  double kernel_size = 14;                              ///< Gaussian sigma or Savitzky-Golay window (frames)
+  std::int64_t min_traj_length = 15;                    ///< output filter (non-interpolated rows)
+  double visibility_margin = 4;                         ///< visibility flag margin (px)
+  std::int64_t ref_frame = 0;                           ///< reference frame of the stabilisation
+  bool use_master = true, recompute = false;            ///< master-frame registration options
+  std::optional<GeoSource> geo_source;                  ///< the orthophoto parameters' kind; none = from the file
 };
 
 /// Every section the pipeline reads.
@@ -140,6 +191,15 @@ T get(const YAML::Node& n, const std::string& where, const std::string& file) {
     throw make_error({file, n.Mark().line + 1, where}, "wrong type of value",
                      n.IsScalar() ? n.Scalar() : std::string("<non-scalar>"));
   }
+}
+/// Assigns an enumerated `out` from the text of `n[key]` when present and not null, through
+/// `parse(text, location)`.
+template <class E, class Parse>
+void read_enum(const YAML::Node& n, const char* key, E& out, const std::string& where, const std::string& file,
+               Parse parse) {
+  const YAML::Node v = n[key];
+  if (!v || v.IsNull()) return;
+  out = parse(get<std::string>(v, where + "." + key, file), SourceLocation{file, v.Mark().line + 1, where + "." + key});
 }
 /// Assigns `out` from `n[key]` when present and not null.
 template <class T>
@@ -196,7 +256,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
       read(n, "min_track_length", e.min_track_length, s, file);
       read(n, "interpolate", e.interpolate, s, file);
       read(n, "checkpoint_every", e.checkpoint_every, s, file);
-      read(n, "decode", e.decode, s, file);
+      detail::read_enum(n, "decode", e.decode, s, file, parse_frame_decode);
       if (const auto d = n["dimension_estimation"]; d && d.IsMap()) {
         const std::string w = s + ".dimension_estimation";
         read(d, "gsd", e.dimensions.gsd_m_per_px, w, file);
@@ -296,7 +356,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
       }
       if (const auto f = n["filtering"]; f && f.IsMap()) {
         const std::string w = s + ".filtering";
-        read(f, "filter_type", g.filter_type, w, file);
+        detail::read_enum(f, "filter_type", g.filter_type, w, file, parse_speed_smoother);
         read(f, "kernel_size", g.kernel_size, w, file);
         read(f, "min_traj_length", g.min_traj_length, w, file);
         read(f, "visibility_margin", g.visibility_margin, w, file);
@@ -306,7 +366,13 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
         read(pr, "ref_frame", g.ref_frame, w, file);
         read(pr, "use_master", g.use_master, w, file);
         read(pr, "recompute", g.recompute, w, file);
-        read(pr, "geo_source", g.geo_source, w, file);
+        if (const auto v = pr["geo_source"]; v && v.IsNull())
+          g.geo_source.reset();
+        else if (v) {
+          GeoSource src{};
+          detail::read_enum(pr, "geo_source", src, w, file, parse_geo_source);
+          g.geo_source = src;
+        }
       }
     } else if (std::none_of(std::begin(other_sections), std::end(other_sections),
                             [&](const char* o) { return s == o; })) {
@@ -329,8 +395,6 @@ inline void validate(const PipelineConfig& c) {
   if (c.extraction.checkpoint_every < 0)
     throw make_error({c.source.string(), 0, "extraction.checkpoint_every"}, "must be >= 0 (0 = no checkpoints)",
                      value_text(c.extraction.checkpoint_every));
-  if (c.extraction.decode != "bgr" && c.extraction.decode != "grey")
-    throw make_error({c.source.string(), 0, "extraction.decode"}, "expected bgr or grey", c.extraction.decode);
   if (c.extraction.min_track_length < 1)
     throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1",
                      value_text(c.extraction.min_track_length));
@@ -340,8 +404,6 @@ inline void validate(const PipelineConfig& c) {
   const std::string f = c.source.string();
   if (geo.min_traj_length < 0)
     throw make_error({f, 0, "georef.filtering.min_traj_length"}, "must be >= 0", value_text(geo.min_traj_length));
-  if (geo.filter_type != "gaussian" && geo.filter_type != "savgol")
-    throw make_error({f, 0, "georef.filtering.filter_type"}, "must be gaussian or savgol", geo.filter_type);
   if (!(geo.kernel_size >= 1 && geo.kernel_size <= 1000))
     throw make_error({f, 0, "georef.filtering.kernel_size"}, "must be in [1, 1000] frames",
                      value_text(geo.kernel_size));
@@ -451,7 +513,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "min_track_length" << YAML::Value << e.min_track_length;
   y << YAML::Key << "interpolate" << YAML::Value << e.interpolate;
   y << YAML::Key << "checkpoint_every" << YAML::Value << e.checkpoint_every;
-  y << YAML::Key << "decode" << YAML::Value << e.decode;
+  y << YAML::Key << "decode" << YAML::Value << std::string(pipeline::to_string(e.decode));
   y << YAML::Key << "dimension_estimation" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value
     << e.dimensions.visibility.margin_px;
@@ -507,15 +569,18 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "cutout_width_px" << YAML::Value;
   null_or(g.cutout_width_px);
   y << YAML::EndMap << YAML::Key << "filtering" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "filter_type" << YAML::Value << g.filter_type << YAML::Key << "kernel_size" << YAML::Value
-    << g.kernel_size;
+  y << YAML::Key << "filter_type" << YAML::Value << std::string(to_string(g.filter_type)) << YAML::Key << "kernel_size"
+    << YAML::Value << g.kernel_size;
   y << YAML::Key << "min_traj_length" << YAML::Value << g.min_traj_length;
   y << YAML::Key << "visibility_margin" << YAML::Value << g.visibility_margin;
   y << YAML::EndMap << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "ref_frame" << YAML::Value << g.ref_frame << YAML::Key << "use_master" << YAML::Value
     << g.use_master;
   y << YAML::Key << "recompute" << YAML::Value << g.recompute << YAML::Key << "geo_source" << YAML::Value;
-  null_or(g.geo_source);
+  if (g.geo_source)
+    y << std::string(to_string(*g.geo_source));
+  else
+    y << YAML::Null;
   y << YAML::EndMap << YAML::EndMap;
   const auto& v = c.visualization;
   y << YAML::Key << "visualization" << YAML::Value << YAML::BeginMap;

@@ -101,12 +101,29 @@ inline void check_label_coverage(const CliDetector& det, const std::filesystem::
 }
 static_assert(detection::ObjectDetector<CliDetector>);
 
+/// The format of replayed detections.
+enum class DetectionFormat : std::uint8_t {
+  automatic,  ///< "auto": a folder is YOLO labels; a file by its first row (detect_replay_format)
+  mot,        ///< a MOTChallenge file (1-based frames)
+  yolo,       ///< a folder of per-frame YOLO label files
+  tracks,     ///< a geo-trax track file
+};
+inline constexpr const char* kDetectionFormatNames[] = {"auto", "mot", "yolo", "tracks"};
+[[nodiscard]] constexpr std::string_view to_string(DetectionFormat f) noexcept {
+  return kDetectionFormatNames[static_cast<int>(f)];
+}
+/// @throws Error naming `where` and the value.
+[[nodiscard]] inline DetectionFormat parse_detection_format(std::string_view s, const SourceLocation& where = {
+                                                                                    "", 0, "--detections-format"}) {
+  return detail::parse_enum<DetectionFormat>(kDetectionFormatNames, s, where, "expected auto, mot, yolo or tracks");
+}
+
 /// Where detections come from.
 struct DetectionSource {
-  std::filesystem::path detections;  ///< replayed detections ('' = use the model)
-  std::string format = "auto";       ///< auto, mot, yolo, tracks
-  std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
-  std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
+  std::filesystem::path detections;                     ///< replayed detections ('' = use the model)
+  DetectionFormat format = DetectionFormat::automatic;  ///< the replay format; default: by content
+  std::string yolo_pattern;                             ///< YOLO file pattern ('' = '<stem>_%d.txt')
+  std::int64_t yolo_offset = 1;                         ///< YOLO file number = frame + this
   std::filesystem::path embeddings;  ///< appearance vectors per detection (io/embeddings.hpp); '' = none
   /// A host's detector, used when set (instead of the files or the model).
   std::function<Detections(const cv::Mat&, FrameIndex)> function;
@@ -114,29 +131,28 @@ struct DetectionSource {
 
 /// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
 /// comma-separated fields is a geo-trax track file; otherwise MOTChallenge.
-[[nodiscard]] inline std::string detect_replay_format(const std::filesystem::path& p) {
-  if (std::filesystem::is_directory(p)) return "yolo";
+[[nodiscard]] inline DetectionFormat detect_replay_format(const std::filesystem::path& p) {
+  if (std::filesystem::is_directory(p)) return DetectionFormat::yolo;
   io::LineReader r(p);
   std::string_view line;
   while (r.next(line))
-    if (!io::trim(line).empty()) return io::split(line, ',').size() >= 14 ? "tracks" : "mot";
-  return "mot";
+    if (!io::trim(line).empty())
+      return io::split(line, ',').size() >= 14 ? DetectionFormat::tracks : DetectionFormat::mot;
+  return DetectionFormat::mot;
 }
 
 [[nodiscard]] inline CliDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
                                                const std::filesystem::path& video) {
   if (src.function) return {FunctionDetector{src.function}};
   if (!src.detections.empty()) {
-    const std::string f = src.format == "auto" ? detect_replay_format(src.detections) : src.format;
-    if (f == "mot") return {detection::ReplayDetector::from_mot_file(src.detections)};
-    if (f == "tracks") return {detection::ReplayDetector::from_track_file(src.detections)};
-    if (f == "yolo") {
-      detection::ReplayOptions o;
-      o.pattern = src.yolo_pattern.empty() ? video.stem().string() + "_%d.txt" : src.yolo_pattern;
-      o.file_number_offset = src.yolo_offset;
-      return {detection::ReplayDetector::from_yolo_folder(src.detections, o)};
-    }
-    throw make_error({"", 0, "--detections-format"}, "expected auto, mot, yolo or tracks", f);
+    const DetectionFormat f =
+        src.format == DetectionFormat::automatic ? detect_replay_format(src.detections) : src.format;
+    if (f == DetectionFormat::mot) return {detection::ReplayDetector::from_mot_file(src.detections)};
+    if (f == DetectionFormat::tracks) return {detection::ReplayDetector::from_track_file(src.detections)};
+    detection::ReplayOptions o;
+    o.pattern = src.yolo_pattern.empty() ? video.stem().string() + "_%d.txt" : src.yolo_pattern;
+    o.file_number_offset = src.yolo_offset;
+    return {detection::ReplayDetector::from_yolo_folder(src.detections, o)};
   }
   if (cfg.extraction.model.empty())
     throw make_error({"", 0, "extraction.model"}, "no detector: give --detections FILE|FOLDER or --model MODEL.onnx");
@@ -150,7 +166,7 @@ struct DetectionSource {
   if (d.slice > 0) {  // sliced inference: the model on overlapping tiles (detection/sliced.hpp)
     detection::SliceOptions so;
     so.slice_size = d.slice, so.overlap = d.slice_overlap, so.full_frame = d.slice_full_frame;
-    so.merge = d.slice_merge == "nms" ? detection::SliceMerge::nms : detection::SliceMerge::nmm;
+    so.merge = d.slice_merge;
     so.class_agnostic = d.agnostic_nms;
     return {detection::SlicedDetector<detection::OnnxYoloDetector>(detection::OnnxYoloDetector(o), so)};
   }
@@ -267,9 +283,7 @@ pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const Pipeli
   p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
   // The batch of frames being registered is read ahead of the workers: decode at least that far.
   const std::size_t prefetch = std::max(run.prefetch, static_cast<std::size_t>(threads > 1 ? 2 * threads : 1));
-  pipeline::FfmpegVideoSource decoder(
-      video, {.range = cfg.processing,
-              .decode = cfg.extraction.decode == "grey" ? pipeline::FrameDecode::grey : pipeline::FrameDecode::bgr});
+  pipeline::FfmpegVideoSource decoder(video, {.range = cfg.processing, .decode = cfg.extraction.decode});
   pipeline::CheckpointCounters before;
   if (rs.loaded) {  // continue where the checkpoint stopped
     ArchiveReader a(rs.loaded->pipeline_state, rs.store->state_path().string());
@@ -344,8 +358,8 @@ inline pipeline::CheckpointKey checkpoint_key(const std::filesystem::path& video
   pipeline::CheckpointKey k;
   k.input = "video " + pipeline::input_fingerprint(video);
   if (!dsrc.detections.empty())
-    k.input += "; detections " + dsrc.format + " " + dsrc.yolo_pattern + " " + std::to_string(dsrc.yolo_offset) + " " +
-               pipeline::input_fingerprint(dsrc.detections);
+    k.input += "; detections " + std::string(to_string(dsrc.format)) + " " + dsrc.yolo_pattern + " " +
+               std::to_string(dsrc.yolo_offset) + " " + pipeline::input_fingerprint(dsrc.detections);
   else if (!cfg.extraction.model.empty())
     k.input += "; model " + pipeline::input_fingerprint(cfg.extraction.model);
   k.configuration = extraction_fingerprint(cfg);

@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <string>
 
-
 namespace geotrack::app {
 
 /// How the application layer talks to a terminal, process-wide (the program's --quiet and

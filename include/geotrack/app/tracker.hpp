@@ -8,8 +8,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <memory>
+#include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 
@@ -25,62 +27,104 @@
 
 namespace geotrack::app {
 
-/// The tracker names `tracker.active` and `--tracker` accept (geo-trax 1.1's).
+/// The six trackers (`tracker.active`, `--tracker`; geo-trax 1.1's names).
+enum class TrackerKind : std::uint8_t { botsort, bytetrack, ocsort, deepocsort, fasttrack, tracktrack };
+/// A tracker's camera-motion compensation (`gmc_method`): sparse_opt_flow, BoT-SORT's GMC of the
+/// paper (OpenCV's corners + pyramidal LK, "sparseOptFlow"); none; registrar, the stabilisation's
+/// registration reused (one registration per frame).
+enum class GmcMethod : std::uint8_t { sparse_opt_flow, none, registrar };
+
+/// The tracker names, in TrackerKind's order.
 inline constexpr const char* kTrackerNames[] = {"botsort",    "bytetrack", "ocsort",
                                                 "deepocsort", "fasttrack", "tracktrack"};
+/// The camera-motion names of the files and the command line, in GmcMethod's order.
+inline constexpr const char* kGmcNames[] = {"sparseOptFlow", "none", "registrar"};
+
+[[nodiscard]] constexpr std::string_view to_string(TrackerKind k) noexcept {
+  return kTrackerNames[static_cast<int>(k)];
+}
+[[nodiscard]] constexpr std::string_view to_string(GmcMethod g) noexcept { return kGmcNames[static_cast<int>(g)]; }
+/// @throws Error naming `where` and the value for a name that is not a tracker's.
+[[nodiscard]] inline TrackerKind parse_tracker_kind(std::string_view s,
+                                                    const SourceLocation& where = {"", 0, "tracker.active"}) {
+  for (int i = 0; i < static_cast<int>(std::size(kTrackerNames)); ++i)
+    if (s == kTrackerNames[i]) return static_cast<TrackerKind>(i);
+  throw make_error(where, "must be botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack", std::string(s));
+}
+/// @throws Error naming `where` and the value for a name that is not a camera-motion method.
+[[nodiscard]] inline GmcMethod parse_gmc_method(std::string_view s,
+                                                const SourceLocation& where = {"", 0, "gmc_method"}) {
+  for (int i = 0; i < static_cast<int>(std::size(kGmcNames)); ++i)
+    if (s == kGmcNames[i]) return static_cast<GmcMethod>(i);
+  throw make_error(where, "geotrack implements sparseOptFlow, none and registrar", std::string(s));
+}
 
 /// Tracking settings (`tracker:`): the active tracker and every tracker's parameters. Defaults:
 /// each method's paper (BoT-SORT/ByteTrack as the paper ran them, OC-SORT's release); FastTracker
 /// and TrackTrack take geo-trax 1.1's values (their papers do not list every parameter).
 struct TrackerConfig {
-  std::string active = "botsort";      ///< one of kTrackerNames
-  tracking::TrackerOptions botsort{};  ///< paper defaults (Ultralytics 8.0.x)
+  TrackerKind active = TrackerKind::botsort;  ///< the tracker that runs; default BoT-SORT (the paper)
+  tracking::TrackerOptions botsort{};         ///< paper defaults (Ultralytics 8.0.x)
   tracking::TrackerOptions bytetrack{};
-  std::string gmc_method = "sparseOptFlow";  ///< BoT-SORT: sparseOptFlow (paper), none, registrar
+  GmcMethod gmc_method = GmcMethod::sparse_opt_flow;  ///< BoT-SORT's camera motion; default sparseOptFlow (paper)
   tracking::OcSortOptions ocsort{};
   tracking::OcSortOptions deepocsort{};
-  std::string deepocsort_gmc = "registrar";  ///< Deep OC-SORT's CMC: registrar (the stabilisation), sparseOptFlow, none
-  bool deepocsort_reid = false;              ///< with_reid: embeddings required (--embeddings)
+  GmcMethod deepocsort_gmc = GmcMethod::registrar;  ///< Deep OC-SORT's CMC; default registrar (the stabilisation)
+  bool deepocsort_reid = false;                     ///< with_reid: embeddings required (--embeddings)
   tracking::FastTrackerOptions fasttrack{};
   tracking::TrackTrackOptions tracktrack{};
-  std::string tracktrack_gmc = "sparseOptFlow";  ///< TrackTrack's CMC (geo-trax's default)
+  GmcMethod tracktrack_gmc = GmcMethod::sparse_opt_flow;  ///< TrackTrack's CMC; default sparseOptFlow (geo-trax's)
   bool tracktrack_reid = false;
 
   [[nodiscard]] const tracking::TrackerOptions& active_options() const {
-    return active == "bytetrack" ? bytetrack : botsort;
+    return active == TrackerKind::bytetrack ? bytetrack : botsort;
   }
   /// The active tracker's lost-track buffer (frames): the gap limit of the interpolation.
   [[nodiscard]] int active_buffer() const {
-    if (active == "ocsort") return ocsort.max_age;
-    if (active == "deepocsort") return deepocsort.max_age;
-    if (active == "fasttrack") return fasttrack.track_buffer;
-    if (active == "tracktrack") return tracktrack.track_buffer;
-    return active_options().track_buffer;
+    switch (active) {
+      case TrackerKind::ocsort:
+        return ocsort.max_age;
+      case TrackerKind::deepocsort:
+        return deepocsort.max_age;
+      case TrackerKind::fasttrack:
+        return fasttrack.track_buffer;
+      case TrackerKind::tracktrack:
+        return tracktrack.track_buffer;
+      default:
+        return active_options().track_buffer;
+    }
   }
-  /// The camera-motion method of the active tracker ("none" for those without).
-  [[nodiscard]] const std::string& active_gmc() const {
-    static const std::string none = "none";
-    if (active == "botsort") return gmc_method;
-    if (active == "deepocsort") return deepocsort_gmc;
-    if (active == "tracktrack") return tracktrack_gmc;
-    return none;
+  /// The camera-motion method of the active tracker (none for those without).
+  [[nodiscard]] GmcMethod active_gmc() const {
+    switch (active) {
+      case TrackerKind::botsort:
+        return gmc_method;
+      case TrackerKind::deepocsort:
+        return deepocsort_gmc;
+      case TrackerKind::tracktrack:
+        return tracktrack_gmc;
+      default:
+        return GmcMethod::none;
+    }
+  }
+  /// The active tracker's camera motion, for the trackers that have one (`--gmc`); the others ignore it.
+  void set_active_gmc(GmcMethod g) {
+    if (active == TrackerKind::deepocsort)
+      deepocsort_gmc = g;
+    else if (active == TrackerKind::tracktrack)
+      tracktrack_gmc = g;
+    else
+      gmc_method = g;
+  }
+  /// True when the active tracker reads appearance embeddings.
+  [[nodiscard]] bool active_uses_reid() const {
+    return (active == TrackerKind::deepocsort && deepocsort_reid) ||
+           (active == TrackerKind::tracktrack && tracktrack_reid);
   }
 };
 
-/// @throws Error naming the key for an unknown tracker or GMC method or out-of-range values.
-inline void validate(const TrackerConfig& t, const std::string& file) {
-  bool known = false;
-  for (const char* n : kTrackerNames) known |= t.active == n;
-  if (!known)
-    throw make_error({file, 0, "tracker.active"},
-                     "must be botsort, bytetrack, ocsort, deepocsort, fasttrack or tracktrack", t.active);
-  const auto gmc = [&](const std::string& g, const char* key) {
-    if (g != "sparseOptFlow" && g != "none" && g != "registrar")
-      throw make_error({file, 0, key}, "geotrack implements sparseOptFlow, none and registrar", g);
-  };
-  gmc(t.gmc_method, "tracker.botsort.gmc_method");
-  gmc(t.deepocsort_gmc, "tracker.deepocsort.gmc_method");
-  gmc(t.tracktrack_gmc, "tracker.tracktrack.gmc_method");
+/// @throws Error naming the key for out-of-range values.
+inline void validate(const TrackerConfig& t, const std::string& /*file*/) {
   tracking::validate(t.botsort), tracking::validate(t.bytetrack), tracking::validate(t.ocsort);
   tracking::validate(t.deepocsort), tracking::validate(t.fasttrack), tracking::validate(t.tracktrack);
 }
@@ -96,6 +140,15 @@ void tracker_key(const YAML::Node& n, const char* key, T& out, const std::string
     throw make_error({file, v.Mark().line + 1, where + "." + key}, "wrong type of value",
                      v.IsScalar() ? v.Scalar() : std::string("<non-scalar>"));
   }
+}
+/// An enumerated key: its text parsed by `parse` (an error names the file, line and key).
+template <class T, class Parse>
+void tracker_enum(const YAML::Node& n, const char* key, T& out, const std::string& where, const std::string& file,
+                  Parse parse) {
+  std::string text;
+  tracker_key(n, key, text, where, file);
+  if (!text.empty() || (n[key] && !n[key].IsNull()))
+    out = parse(text, SourceLocation{file, n[key].Mark().line + 1, where + "." + key});
 }
 /// OC-SORT keys: geo-trax names onto the paper's parameters (match_thresh is a 1 - IoU cost).
 inline void read_ocsort(const YAML::Node& n, tracking::OcSortOptions& o, const std::string& w, const std::string& f) {
@@ -124,7 +177,7 @@ inline void read_ocsort(const YAML::Node& n, tracking::OcSortOptions& o, const s
 inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std::string& file) {
   using detail::tracker_key;
   const std::string s = "tracker";
-  tracker_key(n, "active", t.active, s, file);
+  detail::tracker_enum(n, "active", t.active, s, file, parse_tracker_kind);
   const auto basic = [&](const YAML::Node& b, tracking::TrackerOptions& o, const std::string& w) {
     if (!b || !b.IsMap()) return;
     tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
@@ -143,14 +196,14 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std:
   };
   if (const auto b = n["botsort"]; b && b.IsMap()) {
     basic(b, t.botsort, s + ".botsort");
-    tracker_key(b, "gmc_method", t.gmc_method, s + ".botsort", file);
+    detail::tracker_enum(b, "gmc_method", t.gmc_method, s + ".botsort", file, parse_gmc_method);
     no_reid(b, s + ".botsort");
   }
   if (const auto b = n["bytetrack"]; b && b.IsMap()) basic(b, t.bytetrack, s + ".bytetrack");
   if (const auto b = n["ocsort"]; b && b.IsMap()) detail::read_ocsort(b, t.ocsort, s + ".ocsort", file);
   if (const auto b = n["deepocsort"]; b && b.IsMap()) {
     detail::read_ocsort(b, t.deepocsort, s + ".deepocsort", file);
-    tracker_key(b, "gmc_method", t.deepocsort_gmc, s + ".deepocsort", file);
+    detail::tracker_enum(b, "gmc_method", t.deepocsort_gmc, s + ".deepocsort", file, parse_gmc_method);
     tracker_key(b, "with_reid", t.deepocsort_reid, s + ".deepocsort", file);
   }
   if (const auto b = n["fasttrack"]; b && b.IsMap()) {
@@ -189,7 +242,7 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std:
     tracker_key(b, "reduce_step", o.reduce_step, w, file);
     tracker_key(b, "tai_thr", o.tai_thr, w, file);
     tracker_key(b, "min_track_len", o.min_track_len, w, file);
-    tracker_key(b, "gmc_method", t.tracktrack_gmc, w, file);
+    detail::tracker_enum(b, "gmc_method", t.tracktrack_gmc, w, file, parse_gmc_method);
     tracker_key(b, "with_reid", t.tracktrack_reid, w, file);
   }
 }
@@ -211,17 +264,17 @@ inline void emit_tracking_yaml(YAML::Emitter& y, const TrackerConfig& c) {
     kv("delta_t", o.delta_t), kv("inertia", o.inertia), kv("use_byte", o.use_byte), kv("min_hits", o.min_hits);
   };
   y << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
-  kv("active", c.active);
+  kv("active", std::string(to_string(c.active)));
   y << YAML::Key << "botsort" << YAML::Value << YAML::BeginMap;
   basic("botsort", c.botsort);
-  kv("gmc_method", c.gmc_method), kv("with_reid", false);
+  kv("gmc_method", std::string(to_string(c.gmc_method))), kv("with_reid", false);
   y << YAML::EndMap << YAML::Key << "bytetrack" << YAML::Value << YAML::BeginMap;
   basic("bytetrack", c.bytetrack);
   y << YAML::EndMap << YAML::Key << "ocsort" << YAML::Value << YAML::BeginMap;
   ocsort("ocsort", c.ocsort);
   y << YAML::EndMap << YAML::Key << "deepocsort" << YAML::Value << YAML::BeginMap;
   ocsort("deepocsort", c.deepocsort);
-  kv("gmc_method", c.deepocsort_gmc), kv("with_reid", c.deepocsort_reid);
+  kv("gmc_method", std::string(to_string(c.deepocsort_gmc))), kv("with_reid", c.deepocsort_reid);
   kv("proximity_thresh", c.deepocsort.proximity_thresh), kv("appearance_thresh", c.deepocsort.appearance_thresh);
   kv("alpha_fixed_emb", c.deepocsort.alpha_fixed_emb);
   const auto& f = c.fasttrack;
@@ -244,18 +297,17 @@ inline void emit_tracking_yaml(YAML::Emitter& y, const TrackerConfig& c) {
       kv("angle_weight", t.angle_weight);
   kv("penalty_p", t.penalty_p), kv("penalty_q", t.penalty_q), kv("reduce_step", t.reduce_step);
   kv("tai_thr", t.tai_thr), kv("min_track_len", t.min_track_len);
-  kv("gmc_method", c.tracktrack_gmc), kv("with_reid", c.tracktrack_reid);
+  kv("gmc_method", std::string(to_string(c.tracktrack_gmc))), kv("with_reid", c.tracktrack_reid);
   y << YAML::EndMap << YAML::EndMap;
 }
 
 /// What the pipeline knows of a frame, for a tracker chosen at run time.
-struct CliTrackerInput {
+struct TrackerInput {
   const cv::Mat* image = nullptr;
   FrameIndex frame = 0;
   Homography ref_from_cur = Homography::Identity();
-  CliTrackerInput() = default;
-  explicit CliTrackerInput(const pipeline::GmcFrame& f)
-      : image(&f.image), frame(f.frame), ref_from_cur(f.ref_from_cur) {}
+  TrackerInput() = default;
+  explicit TrackerInput(const pipeline::GmcFrame& f) : image(&f.image), frame(f.frame), ref_from_cur(f.ref_from_cur) {}
 };
 
 /// One of the six trackers, chosen at run time (tracking::Tracker; the pipeline feeds it the
@@ -263,48 +315,43 @@ struct CliTrackerInput {
 /// when given, are looked up by the 0-based frame index.
 class AnyTracker {
  public:
-  using Input = CliTrackerInput;
+  using Input = TrackerInput;
   using Options = TrackerConfig;
 
   /// @param external_warps true: no camera-motion policy (the caller passes warps to update).
   /// @throws Error for an invalid configuration, or ReID without embeddings.
   explicit AnyTracker(const TrackerConfig& cfg, tracking::EmbeddingTable embeddings = {}, bool external_warps = false)
-      : name_(cfg.active) {
+      : kind_(cfg.active), name_(to_string(cfg.active)) {
     validate(cfg, "");
-    const std::string gmc = external_warps ? std::string("none") : cfg.active_gmc();
-    const bool has_emb = !embeddings.frames().empty();
-    if ((cfg.active == "deepocsort" && cfg.deepocsort_reid) || (cfg.active == "tracktrack" && cfg.tracktrack_reid))
-      if (!has_emb)
-        throw make_error({"", 0, "tracker." + cfg.active + ".with_reid"},
-                         "needs appearance embeddings (--embeddings FILE)", "true");
+    const GmcMethod gmc = external_warps ? GmcMethod::none : cfg.active_gmc();
+    if (cfg.active_uses_reid() && embeddings.frames().empty())
+      throw make_error({"", 0, "tracker." + name_ + ".with_reid"}, "needs appearance embeddings (--embeddings FILE)",
+                       "true");
     using namespace tracking;
-    if (cfg.active == "botsort") {
-      if (gmc == "sparseOptFlow")
-        impl_ = make<BotSort<SparseOptFlowGmc>>(cfg.botsort);
-      else if (gmc == "registrar")
-        impl_ = make<BotSort<RegistrarGmc>>(cfg.botsort);
-      else
-        impl_ = make<BotSort<NoGmc>>(cfg.botsort);
-    } else if (cfg.active == "bytetrack") {
-      impl_ = make<ByteTrack>(cfg.bytetrack);
-    } else if (cfg.active == "ocsort") {
-      impl_ = make<OcSort>(cfg.ocsort);
-    } else if (cfg.active == "deepocsort") {
-      if (gmc == "sparseOptFlow")
-        impl_ = make<DeepOcSort<SparseOptFlowGmc, EmbeddingTable>>(cfg.deepocsort, SparseOptFlowGmc{}, embeddings);
-      else if (gmc == "registrar")
-        impl_ = make<DeepOcSort<RegistrarGmc, EmbeddingTable>>(cfg.deepocsort, RegistrarGmc{}, embeddings);
-      else
-        impl_ = make<DeepOcSort<NoGmc, EmbeddingTable>>(cfg.deepocsort, NoGmc{}, embeddings);
-    } else if (cfg.active == "fasttrack") {
-      impl_ = make<FastTracker<NoGmc>>(cfg.fasttrack);
-    } else {
-      if (gmc == "sparseOptFlow")
-        impl_ = make<TrackTrack<SparseOptFlowGmc, EmbeddingTable>>(cfg.tracktrack, SparseOptFlowGmc{}, embeddings);
-      else if (gmc == "registrar")
-        impl_ = make<TrackTrack<RegistrarGmc, EmbeddingTable>>(cfg.tracktrack, RegistrarGmc{}, embeddings);
-      else
-        impl_ = make<TrackTrack<NoGmc, EmbeddingTable>>(cfg.tracktrack, NoGmc{}, embeddings);
+    switch (cfg.active) {
+      case TrackerKind::botsort:
+        if (gmc == GmcMethod::sparse_opt_flow)
+          impl_ = make<BotSort<SparseOptFlowGmc>>(cfg.botsort);
+        else if (gmc == GmcMethod::registrar)
+          impl_ = make<BotSort<RegistrarGmc>>(cfg.botsort);
+        else
+          impl_ = make<BotSort<NoGmc>>(cfg.botsort);
+        break;
+      case TrackerKind::bytetrack:
+        impl_ = make<ByteTrack>(cfg.bytetrack);
+        break;
+      case TrackerKind::ocsort:
+        impl_ = make<OcSort>(cfg.ocsort);
+        break;
+      case TrackerKind::deepocsort:
+        impl_ = make_appearance<DeepOcSort>(gmc, cfg.deepocsort, embeddings);
+        break;
+      case TrackerKind::fasttrack:
+        impl_ = make<FastTracker<NoGmc>>(cfg.fasttrack);
+        break;
+      case TrackerKind::tracktrack:
+        impl_ = make_appearance<TrackTrack>(gmc, cfg.tracktrack, embeddings);
+        break;
     }
   }
 
@@ -319,6 +366,7 @@ class AnyTracker {
   }
   void reset() { impl_->reset(); }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  [[nodiscard]] TrackerKind kind() const noexcept { return kind_; }
   /// The tracker's whole state (a checkpoint; every tracker of the program has one).
   void save_state(ArchiveWriter& a) const { impl_->save_state(a); }
   /// Restores what save_state wrote. @throws Error for a truncated or foreign archive.
@@ -390,9 +438,29 @@ class AnyTracker {
   static std::unique_ptr<Base> make(A&&... a) {
     return std::make_unique<Impl<T>>(std::forward<A>(a)...);
   }
+  /// Deep OC-SORT or TrackTrack with the camera-motion policy `gmc` and embeddings from a file.
+  template <template <class, class> class TTracker, class TOptions>
+  static std::unique_ptr<Base> make_appearance(GmcMethod gmc, const TOptions& o, const tracking::EmbeddingTable& e) {
+    using tracking::EmbeddingTable;
+    switch (gmc) {
+      case GmcMethod::sparse_opt_flow:
+        return make<TTracker<tracking::SparseOptFlowGmc, EmbeddingTable>>(o, tracking::SparseOptFlowGmc{}, e);
+      case GmcMethod::registrar:
+        return make<TTracker<tracking::RegistrarGmc, EmbeddingTable>>(o, tracking::RegistrarGmc{}, e);
+      default:
+        return make<TTracker<tracking::NoGmc, EmbeddingTable>>(o, tracking::NoGmc{}, e);
+    }
+  }
 
+  TrackerKind kind_;
   std::string name_;
   std::unique_ptr<Base> impl_;
 };
+
+/// The tracker `cfg` names (the run-time choice, beside registration::make_registrar).
+/// @throws Error for an invalid configuration, or ReID without embeddings.
+[[nodiscard]] inline AnyTracker make_tracker(const TrackerConfig& cfg, tracking::EmbeddingTable embeddings = {}) {
+  return AnyTracker(cfg, std::move(embeddings));
+}
 
 }  // namespace geotrack::app

@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const app::PipelineConfig c = app::load_pipeline_config(path);
     // What georeference builds from it: the post-processing options and the smoothers.
     fuzz::run("", [&] {
-      (void)cli::postprocess_options(c, 3840, 2160, 29.97);
+      (void)app::postprocess_options(c, 3840, 2160, 29.97);
       (void)traffic::smoothing::Gaussian({.sigma = c.georef.kernel_size});
-      (void)traffic::smoothing::SavitzkyGolay({.window = cli::savgol_window(c), .order = 2});
+      (void)traffic::smoothing::SavitzkyGolay({.window = app::savgol_window(c), .order = 2});
     });
     const std::string printed = app::to_yaml(c);
     const auto again = fuzz::scratch_dir() / "out_config.yaml";

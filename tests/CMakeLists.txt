@@ -16,6 +16,9 @@ foreach(stage features matching registration detection campaign pipeline sim wra
   set(GEOTRACK_PCH_OPENCV ON)
   geotrack_add_test_suite(${stage})
 endforeach()
+# The application layer (typed configuration, overrides, run-time choices): links geotrack::app.
+set(GEOTRACK_PCH_OPENCV ON)
+geotrack_add_test_suite(app LIBS geotrack::app)
 # The command-line program's tests run the built `geotrack` executable.
 if(GEOTRACK_BUILD_EXAMPLES)
   set(GEOTRACK_PCH_OPENCV ON)

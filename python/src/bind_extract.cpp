@@ -2,8 +2,8 @@
 /// @file Binding of the extract stage (paper §3.2-3.4): geotrack.extract runs the program's
 /// extraction (extract.hpp: Pipeline, post-processing, the same files) with replayed detections,
 /// an ONNX model, or a Python detector callback.
-#include "cli_overrides.hpp"
 #include "common.hpp"
+#include "geotrack/app/overrides.hpp"
 #include "geotrack/app/extract.hpp"
 #include "geotrack/app/extract_summary.hpp"
 #include "track_table.hpp"
@@ -12,10 +12,10 @@ namespace geotrack::python {
 
 void bind_extract(py::module_& m) {
   m.def("_options_extract", [] {
-    CLI::App app;
-    cli::ConfigOverrides o;
-    o.add(&app);
-    return option_table(app, {"output_folder"});
+    py::list out;
+    for (const app::ConfigOverride& o : app::config_overrides())
+      if (std::string_view(o.name) != "output_folder") out.append(py::make_tuple(o.name, o.help));
+    return out;
   });
   const app::DetectionSource dsrc;
   const app::ExtractRunOptions drun;
@@ -27,15 +27,11 @@ void bind_extract(py::module_& m) {
          std::size_t prefetch, int registration_threads, const py::kwargs& kwargs) {
         const std::string path = path_text(video, "video");
         app::PipelineConfig cfg = pipeline_config(config);
-        {  // the program's command-line overrides, by their names
-          CLI::App app;
-          cli::ConfigOverrides overrides;
-          overrides.add(&app);
-          py::dict all = kwargs.attr("copy")();
-          if (fast) all["fast"] = true;
-          parse_options(app, all, "extract");
-          if (app.count("--output-folder") > 0) throw py::type_error("extract(): give the output folder as output=...");
-          overrides.apply(cfg);
+        {  // the typed overrides of the application layer, by their names (the program's options)
+          if (kwargs.contains("output_folder")) throw py::type_error("extract(): give the output folder as output=...");
+          auto given = override_values(kwargs, "extract");
+          if (fast) given.emplace_back("fast", true);
+          app::apply_overrides(cfg, given);
         }
         app::DetectionSource src;
         src.yolo_offset = yolo_offset;

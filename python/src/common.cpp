@@ -254,6 +254,70 @@ void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& fun
   }
 }
 
+std::vector<std::pair<std::string, app::OverrideValue>> override_values(const py::dict& kwargs,
+                                                                        const std::string& function) {
+  std::vector<std::pair<std::string, app::OverrideValue>> out;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::str(key);
+    const app::ConfigOverride* o = app::find_override(name);
+    if (o == nullptr) {
+      std::string valid;
+      for (const auto& x : app::config_overrides())
+        if (std::string_view(x.name) != "output_folder") valid += (valid.empty() ? "" : ", ") + std::string(x.name);
+      throw py::type_error(function + "() got an unexpected keyword argument '" + name + "' (options: " + valid + ")");
+    }
+    if (value.is_none()) continue;
+    const auto wrong = [&](const char* expected) {
+      return py::type_error(function + "(): " + name + ": expected " + expected + ", got " + type_name(value));
+    };
+    const bool is_bool = py::isinstance<py::bool_>(value);
+    const bool is_int = !is_bool && PyIndex_Check(value.ptr());
+    app::OverrideValue v;
+    switch (o->type) {
+      case app::OverrideType::flag:
+        if (!is_bool)
+          throw py::type_error(function + "(): " + name + " is a flag: expected True or False, got " +
+                               type_name(value));
+        v = value.cast<bool>();
+        break;
+      case app::OverrideType::integer:
+        if (!is_int) throw wrong("an integer");
+        v = value.cast<std::int64_t>();
+        break;
+      case app::OverrideType::real:
+        if (is_bool || !(is_int || PyFloat_Check(value.ptr()))) throw wrong("a number");
+        v = value.cast<double>();
+        break;
+      case app::OverrideType::text:
+        if (!py::isinstance<py::str>(value) && !is_path(value)) throw wrong("a string");
+        v = option_text(value);
+        break;
+      case app::OverrideType::integer_list: {
+        std::vector<std::int64_t> l;
+        if (is_int) {
+          l.push_back(value.cast<std::int64_t>());
+        } else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+          for (const auto& e : value) {
+            if (py::isinstance<py::bool_>(e) || !PyIndex_Check(e.ptr())) throw wrong("a list of integers");
+            l.push_back(e.cast<std::int64_t>());
+          }
+        } else {
+          throw wrong("a list of integers");
+        }
+        v = std::move(l);
+        break;
+      }
+    }
+    try {
+      app::check_override(*o, v);
+    } catch (const Error& e) {
+      throw py::value_error(function + "(): " + e.what());
+    }
+    out.emplace_back(name, std::move(v));
+  }
+  return out;
+}
+
 YAML::Node to_yaml(py::handle obj) {
   if (obj.is_none()) return YAML::Node(YAML::NodeType::Null);
   if (py::isinstance<py::dict>(obj) || py::hasattr(obj, "items")) {

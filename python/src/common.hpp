@@ -25,6 +25,7 @@
 #include "geotrack/io/mot.hpp"
 #include "geotrack/tracking/types.hpp"
 #include "geotrack/app/config.hpp"
+#include "geotrack/app/overrides.hpp"
 #include "geotrack/app/progress.hpp"
 
 namespace geotrack::python {
@@ -106,6 +107,11 @@ void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& fun
 std::vector<std::string> option_tokens(const CLI::App& app, const py::dict& kwargs, const std::string& function);
 /// The options of `app` as [(snake_case name, help text)], --help and `skip` left out.
 py::list option_table(const CLI::App& app, const std::vector<std::string>& skip = {});
+/// Python keyword options as typed values of the application layer's overrides
+/// (app::config_overrides), converted by each override's type: a TypeError names an unknown
+/// keyword (with the valid ones) or a value of the wrong type; None means "not given".
+std::vector<std::pair<std::string, app::OverrideValue>> override_values(const py::dict& kwargs,
+                                                                        const std::string& function);
 /// The text of one option value (repr for floats, true/false for booleans).
 std::string option_text(py::handle v);
 /// Converts a Python mapping/sequence/scalar into a YAML node (floats by their shortest repr).

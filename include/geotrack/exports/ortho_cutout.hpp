@@ -54,7 +54,7 @@ struct Cutout {
              0;  ///< the location in source pixel coordinates (GDAL convention: (0, 0) = corner of the first pixel)
   int x0 = 0, y0 = 0, width = 0, height = 0;  ///< the window in source pixels
   std::array<double, 6> geotransform{};       ///< of the cut-out (GDAL order)
-  std::filesystem::path file;                 ///< <out>/<label>.tif
+  std::filesystem::path file;                 ///< `<out>/<label>.tif`
 };
 
 namespace detail {

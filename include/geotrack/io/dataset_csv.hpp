@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-/// @file The dataset CSV (reference/postprocessing.md "Files"): columns `Vehicle_ID, [Timestamp],
-/// Frame_Number, Ortho_X, Ortho_Y, Local_X, Local_Y, Latitude, Longitude, Vehicle_Length,
-/// Vehicle_Width, Vehicle_Class, Vehicle_Speed, Vehicle_Acceleration, [Road_Section, Lane_Number],
-/// Visibility, [Is_Interpolated], [Position_Sigma, Speed_Sigma, Length_Sigma, Width_Sigma]` (the
+/// @file The dataset CSV of geo-trax (github.com/rfonod/geo-trax, v1.1.0): columns `Vehicle_ID, [Timestamp],`
+/// `Frame_Number, Ortho_X, Ortho_Y, Local_X, Local_Y, Latitude, Longitude, Vehicle_Length,`
+/// `Vehicle_Width, Vehicle_Class, Vehicle_Speed, Vehicle_Acceleration, [Road_Section, Lane_Number],`
+/// `Visibility, [Is_Interpolated], [Position_Sigma, Speed_Sigma, Length_Sigma, Width_Sigma]` (the
 /// uncertainty columns of `georeference --uncertainty`, docs/uncertainty.md); values rounded like `np.round` (half to
 /// even) to 1, 2, 7, 2, 1, 2 decimals and printed like Python's `repr(float)`; NaN is an empty field.
 #pragma once

@@ -102,7 +102,7 @@ inline void write_file_atomic(const std::filesystem::path& path, std::string_vie
   w.commit();
 }
 
-/// Iterates the lines of a text held in memory, tracking 1-based line numbers; strips '\r'.
+/// Iterates the lines of a text held in memory, tracking 1-based line numbers; strips carriage returns.
 class LineReader {
  public:
   /// Reads the file now. @throws Error when it cannot be read.

@@ -21,7 +21,7 @@ namespace geotrack::io {
 /// Options of the Pascal VOC reader.
 struct VocOptions {
   std::vector<std::string> class_names = paper_class_names();  ///< name of class id i
-  bool skip_difficult = false;  ///< drop objects with <difficult>1</difficult> (default: keep them)
+  bool skip_difficult = false;  ///< drop objects with `<difficult>1</difficult>` (default: keep them)
 };
 
 namespace detail {
@@ -53,9 +53,9 @@ class LineIndex {
 
 }  // namespace detail
 
-/// Reads one Pascal VOC annotation: `<annotation><filename/><size><width/><height/></size>
-/// <object><name/><difficult/><bndbox><xmin/><ymin/><xmax/><ymax/></bndbox>[<score/>|<confidence/>]
-/// </object>...</annotation>`. Corners are taken as they are (no 1-based shift, paper convention:
+/// Reads one Pascal VOC annotation: `<annotation><filename/><size><width/><height/></size>`
+/// `<object><name/><difficult/><bndbox><xmin/><ymin/><xmax/><ymax/></bndbox>[<score/>|<confidence/>]`
+/// `</object>...</annotation>`. Corners are taken as they are (no 1-based shift, paper convention:
 /// no half-pixel shifts); a missing score reads as 1. The image name is the XML file's stem.
 /// Well-formedness is pugixml's (elements, attributes, comments, CDATA, DOCTYPE, the predefined and
 /// numeric entities; an unknown entity stays as written); exactly one root element.

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file Exact brute-force k = 2 Hamming matcher for binary descriptors (any length, padded to
 /// 64-bit words), cache-blocked, with runtime CPU dispatch (AVX-512 VPOPCNTDQ, AVX2, portable)
-/// and optional threads over queries; a drop-in for cv::BFMatcher(NORM_HAMMING)::knnMatch(k = 2).
+/// and optional threads over queries; a drop-in for `knnMatch(k = 2)` of `cv::BFMatcher(NORM_HAMMING)`.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file Exact brute-force k = 2 L2 matcher for float descriptors (SIFT, RootSIFT, KAZE: any
 /// width), with AVX-512 / AVX2 kernels chosen at run time and optional threads over queries; a
-/// drop-in for cv::BFMatcher(NORM_L2)::knnMatch(k = 2) of OpenCV 4.6: the same neighbours and the
+/// drop-in for `knnMatch(k = 2)` of OpenCV 4.6's `cv::BFMatcher(NORM_L2)`: the same neighbours and the
 /// same float distances (tests/matching/float_knn_test.cpp).
 ///
 /// Exactness: a squared distance is summed in the order OpenCV's vectorised `normL2Sqr_` uses

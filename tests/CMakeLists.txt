@@ -38,6 +38,15 @@ if(GEOTRACK_BUILD_EXAMPLES)
     PROPERTIES LABELS report SKIP_REGULAR_EXPRESSION "GEOTRACK-SKIPPED" TIMEOUT 300 RESOURCE_LOCK chromium)
 endif()
 
+# The API reference (docs/Doxyfile): doxygen must report no warning on the public headers; the HTML
+# lands in <build>/tests/api-docs/html. Skipped when doxygen is missing; once per build kind.
+if(NOT GEOTRACK_SANITIZE)
+  add_test(NAME "docs: the API reference builds without doxygen warnings"
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_api_docs_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/api-docs)
+  set_tests_properties("docs: the API reference builds without doxygen warnings"
+    PROPERTIES LABELS docs SKIP_REGULAR_EXPRESSION "GEOTRACK-SKIPPED" TIMEOUT 300)
+endif()
+
 # The Python package's pytest suites (tests/python/), when the package is built.
 if(TARGET geotrack_python)
   add_subdirectory(python)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack georeference`: a geo-trax track file -> the dataset CSV (the post-processing
-/// chain of reference/postprocessing.md, traffic::postprocess) through one of four georeferencing
+/// chain of geo-trax, traffic::postprocess) through one of four georeferencing
 /// tiers (docs/georeferencing.md): `ortho` (geo::Chain, the reference's chain), `telemetry` (the
 /// flight log's camera over a flat ground), `gcp` (ground control points or known distances) or
 /// `scale` (metres per pixel); optionally with the uncertainty columns (docs/uncertainty.md). The

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file `geotrack sweep`: the registration campaign (paper §3.4.3; reference/stabilisation.md §4)
+/// @file `geotrack sweep`: the registration campaign (paper §3.4.3; stabilo-optimize)
 /// over a scene folder, resumable, with summary CSV and figure; `--compare` prints a result set
 /// next to a stored reference set (such as the authors' stabilo-optimize results).
 #include <opencv2/core.hpp>

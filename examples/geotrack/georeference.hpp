@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The georeference stage as a function, shared by `geotrack georeference` and the Python
 /// module (`geotrack.georeference`): its options (names, defaults), the orthophoto-parameter
-/// formats, and the post-processing chain of reference/postprocessing.md (traffic::postprocess
+/// formats, and the post-processing chain of geo-trax (traffic::postprocess
 /// with geo::Chain) from a track table to the dataset table.
 #pragma once
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file The campaign's random distortions (paper §3.4.3, reference/stabilisation.md §4): a random
+/// @file The campaign's random distortions (paper §3.4.3, stabilo-optimize): a random
 /// homography T * R * S * P and photometric changes (brightness, saturation, blur, fog), drawn in
 /// the reference's order from a seeded geotrack::Rng, applied bit-for-bit as the reference does,
 /// and the distorted image's vehicle boxes (axis-aligned, clipped).

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-/// @file The grid runner of the registration campaign (paper §3.4.3, reference/stabilisation.md
-/// §4): for every combination of a sweep, N trials per scene over a scene folder in sorted order,
+/// @file The grid runner of the registration campaign (paper §3.4.3; stabilo-optimize):
+/// for every combination of a sweep, N trials per scene over a scene folder in sorted order,
 /// one seeded stream across scenes and trials, parallel over trials with results independent of
 /// the thread count, resumable (a finished combination is skipped), outputs written atomically.
 #pragma once

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The error model: one exception type for bad input, a status enum for data outcomes,
-/// and a precondition assertion with a replaceable handler (STYLE.md, "Errors, three tiers").
+/// and a precondition assertion with a replaceable handler.
 #pragma once
 
 #include <charconv>

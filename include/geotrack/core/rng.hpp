@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file A seeded random generator that reproduces NumPy's legacy `np.random` stream
 /// (mt19937 seeded with an integer; `uniform`, `randint`, `standard_normal`), so that campaigns and
-/// synthetic data match the reference draw for draw (reference/stabilisation.md §4).
+/// synthetic data match the reference draw for draw (stabilo-optimize).
 /// Owned by the object that uses it; never a process-wide seed, never the clock.
 #pragma once
 

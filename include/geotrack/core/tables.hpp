@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Column-oriented, frame- and track-indexed tables: detections and tracks (the geo-trax
-/// track file). Row-order rules of reference/postprocessing.md: frame-major in tracker output
+/// track file). Row-order rules of geo-trax: frame-major in tracker output
 /// order; (id, frame) once gap interpolation is on.
 #pragma once
 

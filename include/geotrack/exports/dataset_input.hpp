@@ -29,7 +29,7 @@
 
 namespace geotrack::exports {
 
-/// The dataset CSV's columns (reference/postprocessing.md "Files").
+/// The dataset CSV's columns (geo-trax's dataset CSV).
 enum class Col : std::uint8_t {
   vehicle_id,
   timestamp,

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The OpenCV feature-detector policies: ORB, SIFT, RootSIFT, BRISK, KAZE, AKAZE
-/// (paper §3.4.1; reference/stabilisation.md §1 "Detectors").
+/// (paper §3.4.1; as stabilo configures them).
 ///
 /// Thread safety: a policy object is not shared between threads (it holds no OpenCV state
 /// between calls, but one Registrar per thread owns its own copy anyway).

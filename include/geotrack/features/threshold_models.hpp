@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The reference's linear threshold models for detectors without a feature-count parameter
-/// (BRISK, KAZE, AKAZE): threshold = b + m * K (reference/stabilisation.md §1, table).
+/// (BRISK, KAZE, AKAZE): threshold = b + m * K (stabilo's fitted table).
 #pragma once
 
 #include <string_view>

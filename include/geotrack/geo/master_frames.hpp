@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
-/// @file Master-frame selection (paper §3.5.2; reference/postprocessing.md "Master frame
-/// selection"): per location, among the clips' reference frames, take the N nearest to the mean
-/// hover position (in a local metric CRS) and choose the one whose reference frame has the least
-/// vehicle-box coverage. The reference uses N = 20 (the paper says ten).
+/// @file Master-frame selection (paper §3.5.2, as geo-trax selects them): per location, among the clips' reference
+/// frames, take the N nearest to the mean hover position (in a local metric CRS) and choose the one whose reference
+/// frame has the least vehicle-box coverage. The reference uses N = 20 (the paper says ten).
 #pragma once
 
 #include <algorithm>

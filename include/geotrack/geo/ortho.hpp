@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The orthophoto -> WGS84 affine (paper §3.5.2, T^{ortho->world}) and how its six
-/// parameters are derived from the three sources of reference/postprocessing.md stage 5:
+/// parameters are derived from the three sources geo-trax reads:
 /// a text file, a cut-out centre in a large orthophoto, and GeoTIFF tags.
 #pragma once
 

@@ -167,7 +167,7 @@ inline void write_flight_log(const std::filesystem::path& path, const FlightLog&
 }
 
 /// Frame -> timestamp table of a log (the log's first frame is video frame 0), for the dataset's
-/// Timestamp column (reference/postprocessing.md stage 11).
+/// Timestamp column (as geo-trax assigns it).
 [[nodiscard]] inline traffic::FrameTimestamps frame_timestamps(const FlightLog& log) {
   std::vector<FrameIndex> frames;
   std::vector<std::string> stamps;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-/// @file The per-location cache of H_master->ortho (reference/postprocessing.md "Master frame
-/// selection"): a text file of three lines - the 9 values (`%.20g`, comma-separated), the MD5 key,
+/// @file The per-location cache of H_master->ortho (geo-trax's master-frame
+/// cache): a text file of three lines - the 9 values (`%.20g`, comma-separated), the MD5 key,
 /// and a stats line - recomputed when the key (the MD5 of the image bytes) differs.
 #pragma once
 

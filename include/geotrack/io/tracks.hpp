@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The geo-trax track file `<video>.txt`: `frame, id, xc, yc, w, h, xc_s, yc_s, w_s, h_s,
 /// class, conf, len_px, wid_px[, is_interp]`, comma-separated, `%g` of float32 values, `nan` for
-/// NaN (reference/postprocessing.md "Files").
+/// NaN, as geo-trax writes it.
 #pragma once
 
 #include <algorithm>

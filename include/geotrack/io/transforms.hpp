@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The geo-trax homography files: `<video>_vid_transf.txt` (one `frame,h11,...,h33` row per
 /// frame, current -> reference, `%.16g`) and `<video>_geo_transf.txt` (one row of 9 values,
-/// H_ref->ortho, `%.20g`). reference/postprocessing.md, "Files"; reference/stabilisation.md §2.
+/// H_ref->ortho, `%.20g`), as geo-trax and stabilo write them.
 #pragma once
 
 #include <filesystem>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The brute-force matcher policy over cv::BFMatcher: Hamming norm for binary descriptors,
-/// L2 for float ones (reference/stabilisation.md §1 step 6).
+/// L2 for float ones (stabilo).
 #pragma once
 
 #include <opencv2/core.hpp>

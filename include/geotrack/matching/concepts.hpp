@@ -14,7 +14,7 @@ namespace geotrack::matching {
 /// A k-NN (k = 2) descriptor matcher. `knn2(query, train)` returns one `Knn2` per query
 /// descriptor, in query order, naming its best and second-best train descriptors. In registration
 /// the queries are the *reference* frame's descriptors and the train set is the current frame's
-/// (reference/stabilisation.md §1 step 6).
+/// (stabilo).
 template <class T>
 concept DescriptorMatcher = requires(T& m, const features::Features& query, const features::Features& train) {
   { m.knn2(query, train) } -> std::same_as<KnnMatches>;

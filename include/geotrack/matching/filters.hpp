@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Match filters: the strict ratio test, `none` (all cross-checked matches) and `distance`
-/// (cross-checked matches within a fraction of the distance range), reference/stabilisation.md
-/// §1 step 6.
+/// (cross-checked matches within a fraction of the distance range), as stabilo filters them.
 #pragma once
 
 #include <algorithm>

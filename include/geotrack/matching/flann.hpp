@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The FLANN matcher policy: an LSH index for binary descriptors (table_number 6, key_size
 /// 12, multi_probe_level 1) and FLANN's linear (exact) index for float descriptors, checks = 100
-/// (what the reference's `algorithm = 0` selects; reference/stabilisation.md §1 step 6).
+/// (what the reference's `algorithm = 0` selects; stabilo).
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Multi-object tracking metrics: CLEAR-MOT (MOTA, MOTP, FP, FN, ID switches,
 /// fragmentations, MT/PT/ML) and Identity (IDF1, IDP, IDR) as py-motmetrics computes them, and
-/// HOTA (DetA, AssA, LocA) as TrackEval computes it (reference/tracking.md, "Metrics to validate
-/// against"). Boxes are compared by IoU; ground truth and tracker output are MOTChallenge tables.
+/// HOTA (DetA, AssA, LocA) as TrackEval computes it. Boxes are compared by IoU; ground truth and tracker output are
+/// MOTChallenge tables.
 #pragma once
 
 #include <algorithm>

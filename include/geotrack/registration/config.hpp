@@ -67,7 +67,7 @@ struct RegistrationConfig {
   double ref_multiplier = 2.0;  ///< K_ref = round(ref_multiplier * K) for the reference frame; default 2
   double downsample = 0.5;      ///< image resize ratio before detection, (0, 1]; default 0.5
   /// Contrast-limited adaptive histogram equalisation of the grey frame before detection (clip
-  /// limit 1, 8 x 8 tiles: RegistrarOptions, reference/stabilisation.md); default false.
+  /// limit 1, 8 x 8 tiles: RegistrarOptions, stabilo's); default false.
   bool clahe = false;
   /// Exclude the vehicle boxes (the frame's detections, grown by mask_margin) from feature
   /// detection, so features lie on the static scene (paper §3.4); default true.

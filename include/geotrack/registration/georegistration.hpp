@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
-/// @file Image-based georegistration (paper §3.5.2; reference/postprocessing.md "Master frame
-/// selection"): register a frame to another image of the same place - a reference frame to its
-/// master frame, a master frame to the orthophoto cut-out - with the paper's settings: RootSIFT
-/// with up to 250 000 features, brute force, ratio 0.55, MAGSAC++ at 3 px, 10 000 iterations,
+/// @file Image-based georegistration (paper §3.5.2; geo-trax's master frames): register a frame to another image of the
+/// same place - a reference frame to its master frame, a master frame to the orthophoto cut-out - with the paper's
+/// settings: RootSIFT with up to 250 000 features, brute force, ratio 0.55, MAGSAC++ at 3 px, 10 000 iterations,
 /// confidence 0.999999, no masks, no downscaling, no CLAHE; the source (current) image is the
 /// query; while the registration fails and the budget is above 10 000 features, the budget is
 /// halved and the registration retried; fewer than 50 inliers is a warning.

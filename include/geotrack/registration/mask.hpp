@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Exclusion masks from vehicle boxes (paper §3.4.1; reference/stabilisation.md §1 step 2):
+/// @file Exclusion masks from vehicle boxes (paper §3.4.1; stabilo):
 /// 255 everywhere, 0 inside every enlarged box, with the reference's truncation and clamping.
 #pragma once
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Options of the Registrar, with the paper's defaults (§3.4.2; reference/stabilisation.md §1).
+/// @file Options of the Registrar, with the paper's defaults (§3.4.2; stabilo).
 #pragma once
 
 #include <cmath>

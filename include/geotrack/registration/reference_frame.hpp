@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The cached reference frame: its features (computed once with K_ref features and its own
-/// boxes as mask, reference/stabilisation.md §1 step 5), shareable read-only between registrars.
+/// boxes as mask, stabilo), shareable read-only between registrars.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file Registrar<FeatureDetector, DescriptorMatcher, RobustFitter>: registers every frame to a
 /// fixed reference frame with vehicle boxes as exclusion masks (paper §3.4;
-/// reference/stabilisation.md §1), and the paper's configuration `PaperRegistrar`.
+/// stabilo), and the paper's configuration `PaperRegistrar`.
 ///
 /// Thread safety: one Registrar per thread. The cached reference (`SharedReference`) is immutable
 /// and may be shared read-only between registrars: build it once with `make_reference` (or take

@@ -12,7 +12,7 @@
 
 namespace geotrack::registration {
 
-/// What the failure policy did (reference/stabilisation.md §1 step 8).
+/// What the failure policy did (stabilo).
 enum class Fallback : std::uint8_t {
   none,       ///< the estimate is used
   identity,   ///< benchmark mode: failure -> identity
@@ -83,7 +83,7 @@ struct [[nodiscard]] RegistrationReport {
   [[nodiscard]] bool ok() const noexcept { return status == Status::ok; }
 };
 
-/// The failure policy (reference/stabilisation.md §1 step 8), applied to reports in frame order:
+/// The failure policy (stabilo), applied to reports in frame order:
 /// an ok estimate is used and remembered; otherwise benchmark mode gives the identity, else the
 /// last good homography, else the identity ("unchanged": no good homography yet). The one place
 /// of this rule: Registrar applies it frame by frame, StabilizationRunner after a parallel batch.

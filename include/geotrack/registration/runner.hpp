@@ -37,8 +37,8 @@ concept SharedReferenceRegistrar = FrameRegistrar<T> && requires(T& r, SharedRef
 ///
 /// Each frame's estimate depends only on that frame and the shared reference (the policies are
 /// deterministic: OpenCV's ORB, the exact matchers, seeded robust fitters), so frames can be
-/// registered in any order on any thread. The failure policy (reference/stabilisation.md §1
-/// step 8: benchmark mode -> identity; else the last good homography *in frame order*; else
+/// registered in any order on any thread. The failure policy (stabilo's:
+/// benchmark mode -> identity; else the last good homography *in frame order*; else
 /// unchanged) is applied afterwards, sequentially, and carries over between batches.
 ///
 /// Thread safety: the runner itself is not thread-safe (call it from one thread); it owns one

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Track stabilisation (paper §3.4, eqs. 4-5; reference/stabilisation.md §2): every box of
+/// @file Track stabilisation (paper §3.4, eqs. 4-5; stabilo): every box of
 /// frame k is replaced by the axis-aligned box of its four corners mapped by H^{k->ref}.
 #pragma once
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file robust::OpenCvFitter: the RobustFitter adaptor over cv::findHomography (every legacy
 /// method code the reference accepts), cv::estimateAffine2D (6-DoF affine) and
-/// cv::estimateAffinePartial2D (4-DoF similarity), reference/stabilisation.md §1 steps 7 and 9.
+/// cv::estimateAffinePartial2D (4-DoF similarity), stabilo.
 /// This is the only OpenCV user of `robust/`; the robust umbrella header does not include it.
 #pragma once
 

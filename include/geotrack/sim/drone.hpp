@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The hovering drone: per-frame camera homographies `cur_from_scene` from a mean-reverting
 /// random walk (Ornstein-Uhlenbeck) of translation, rotation, scale and perspective, bounded by
-/// the magnitudes of the paper's registration campaign (paper §3.4.3; reference/stabilisation.md §4).
+/// the magnitudes of the paper's registration campaign (paper §3.4.3; stabilo-optimize).
 #pragma once
 
 #include <algorithm>

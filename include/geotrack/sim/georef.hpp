@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The synthetic georeferencing of a flight: an orthophoto affine (`lng0 lat0 dlng dlat
-/// skew_x skew_y`, reference/postprocessing.md stage 5, form (a)) placing the scene near Songdo,
+/// skew_x skew_y`, geo-trax's text form) placing the scene near Songdo,
 /// and the WGS84 -> EPSG:5186 projection for the true Local_X / Local_Y.
 /// SYNTHETIC: the location is plausible, not surveyed; every output says so.
 #pragma once

@@ -3,7 +3,7 @@
 /// frame, the Ultralytics naming `<stem>_<frame + 1>.txt`),
 /// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`) and the
 /// georeferencing inputs (`geo_transf.txt`, `ortho_affine.txt`, `orthophoto.png`).
-/// Formats: reference/postprocessing.md and docs/synthetic.md. All text files are written atomically.
+/// Formats: geo-trax's and docs/synthetic.md. All text files are written atomically.
 #pragma once
 
 #include <opencv2/imgcodecs.hpp>
@@ -28,7 +28,7 @@ inline constexpr const char* kTruthCsvHeader =
     "Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,Vehicle_Width,"
     "Vehicle_Class,Vehicle_Speed,Vehicle_Acceleration,Visibility";
 
-/// geo-trax visibility rule on an unclipped frame box (reference/postprocessing.md stage 7).
+/// geo-trax visibility rule on an unclipped frame box.
 [[nodiscard]] inline bool visible_4px(const Box& b, double w, double h) {
   return b.cx - b.w / 2 > 4 && b.cx + b.w / 2 < w - 4 - 1 && b.cy - b.h / 2 > 4 && b.cy + b.h / 2 < h - 4 - 1;
 }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Constant-velocity Kalman filters of BoT-SORT (XYWH) and ByteTrack (XYAH) with the
-/// reference noise model (reference/tracking.md, "Kalman filters"; paper §3.3), double precision.
+/// reference noise model (Ultralytics 8.0.x; paper §3.3), double precision.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -53,7 +53,7 @@ struct ConstantVelocity8 {
 }  // namespace detail
 
 /// BoT-SORT filter: state (cx, cy, w, h, vcx, vcy, vw, vh), measurement (cx, cy, w, h).
-/// Noise std-devs scale with w and h (reference/tracking.md). Stateless: all functions static.
+/// Noise std-devs scale with w and h (Ultralytics). Stateless: all functions static.
 struct KalmanXywh : detail::ConstantVelocity8 {
   /// Measurement from a float32 top-left box, with the reference's float32 arithmetic.
   [[nodiscard]] static Measurement measure(const std::array<float, 4>& tlwh) noexcept {
@@ -90,7 +90,7 @@ struct KalmanXywh : detail::ConstantVelocity8 {
   /// Camera-motion compensation by the 2x3 warp [R | t] (previous frame -> this frame), as the
   /// reference applies it: every 2-vector of the state (centre, size and their velocities) is
   /// multiplied by R, the centre shifted by t; P <- R8 P R8^T with R8 = kron(I4, R)
-  /// (reference/tracking.md, "GMC"; the size is rotated like a vector, which is exact for the
+  /// (Ultralytics' GMC; the size is rotated like a vector, which is exact for the
   /// reference's small inter-frame rotations and scales, not a geometric model of a rotated box).
   template <class = void>
   static void apply_warp(State& x, Covariance& P, const Affine2& w) noexcept {

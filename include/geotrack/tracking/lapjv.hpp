@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Exact linear assignment: a Jonker-Volgenant shortest-augmenting-path solver (dense,
 /// square), the rectangular min-cost assignment built on it, the reference's extended-cost /
-/// cost-limit semantics (`lapjv(cost, extend_cost=True, cost_limit=thresh)`, reference/tracking.md
-/// "Linear assignment"), and the same semantics on a sparse edge list solved per connected
+/// cost-limit semantics (`lapjv(cost, extend_cost=True, cost_limit=thresh)`, as
+/// Ultralytics calls lap), and the same semantics on a sparse edge list solved per connected
 /// component (what the trackers use: IoU costs are sparse).
 #pragma once
 

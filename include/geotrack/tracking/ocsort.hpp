@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file OC-SORT (Cao et al., "Observation-Centric SORT", CVPR 2023) as its public release
-/// behaves (reference/ocsort.md), and Deep OC-SORT (Maggiolino et al., ICIP 2023) on the same
+/// behaves (github.com/noahcao/OC_SORT), and Deep OC-SORT (Maggiolino et al., ICIP 2023) on the same
 /// template: + camera-motion compensation through any `CameraMotion` policy (the registrar's
 /// homography included), dynamic appearance (EMA of embeddings with a confidence-dependent
 /// alpha) and adaptive weighting of the appearance cost, embeddings from an `Embedder`.
@@ -33,7 +33,7 @@
 namespace geotrack::tracking {
 
 /// Options of OC-SORT and Deep OC-SORT. Defaults: the OC-SORT paper and release
-/// (reference/ocsort.md) and, for the appearance, the Deep OC-SORT paper (§3.2-3.3).
+/// (github.com/noahcao/OC_SORT) and, for the appearance, the Deep OC-SORT paper (§3.2-3.3).
 struct OcSortOptions {
   double det_thresh = 0.6;      ///< high detections: score > this, [0, 1] (YAML track_high_thresh)
   double low_thresh = 0.1;      ///< BYTE second association: low < score < det_thresh, [0, 1] (track_low_thresh)
@@ -111,7 +111,7 @@ using BoxD = std::array<double, 4>;
 }
 
 /// SORT's constant-velocity Kalman filter over (cx, cy, s = w h, r = w / h, vcx, vcy, vs), the
-/// noise model of reference/ocsort.md. Functions are deferred templates (compile cost).
+/// noise model of the OC-SORT release. Functions are deferred templates (compile cost).
 struct SortKalman {
   using State = Eigen::Matrix<double, 7, 1>;
   using Covariance = Eigen::Matrix<double, 7, 7>;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The reference's camera-motion compensation: sparse optical flow between consecutive
-/// processed frames (reference/tracking.md, "GMC, sparse optical flow"). The only tracking header
+/// processed frames (Ultralytics' `sparseOptFlow` GMC). The only tracking header
 /// that needs OpenCV.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file ByteTrack and BoT-SORT as Ultralytics 8.0.x runs them (paper §3.3, eq. 2;
-/// reference/tracking.md "Per-frame cascade"): one tracker template over a Kalman motion model
+/// the per-frame cascade of Ultralytics 8.0.x): one tracker template over a Kalman motion model
 /// and a camera-motion-compensation policy. `BotSort<Gmc>` = XYWH filter + GMC, `ByteTrack` =
 /// XYAH filter, no GMC.
 #pragma once

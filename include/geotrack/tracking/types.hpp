@@ -21,7 +21,7 @@ using Affine2 = Eigen::Matrix<double, 2, 3>;
   return a;
 }
 
-/// One output row of a tracker for one frame (reference/tracking.md, "Output").
+/// One output row of a tracker for one frame (the Ultralytics tracker's output).
 struct TrackOutput {
   TrackId id = 0;             ///< 1-based track identifier
   Box box;                    ///< Kalman posterior box (centre, size; px), not the detection box

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Gap interpolation (reference/postprocessing.md stage 4): within a track, frame gaps of at
+/// @file Gap interpolation (as geo-trax fills gaps): within a track, frame gaps of at
 /// most `max_gap_frames` missing frames are filled by linear interpolation of every column
 /// (confidence too); filled rows are flagged and the table ends in (id, frame) order.
 #pragma once

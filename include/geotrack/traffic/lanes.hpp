@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Road section and lane lookup (reference/postprocessing.md stage 9): quadrilaterals in
+/// @file Road section and lane lookup (as geo-trax looks them up): quadrilaterals in
 /// orthophoto pixels; a point gets the first polygon, in file order, that strictly contains it.
 #pragma once
 

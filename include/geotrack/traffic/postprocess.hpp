@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The whole post-processing chain from a TrackTable to the DatasetTable, in the
-/// reference's order (reference/postprocessing.md "Stages after tracking"): optional extraction
+/// reference's order (geo-trax's stages after tracking): optional extraction
 /// stages (short tracks, class vote, pixel dimensions, gap interpolation), then georeferencing,
 /// metric dimensions, visibility, kinematics, road section / lane, output filter, timestamps.
 #pragma once

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Short-track filters: the extraction stage's `min_track_length` (rows) and the output
-/// filter `min_traj_length` (non-interpolated rows), reference/postprocessing.md stages 1 and 10.
+/// filter `min_traj_length` (non-interpolated rows), as geo-trax applies them.
 #pragma once
 
 #include <unordered_map>

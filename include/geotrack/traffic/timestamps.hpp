@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Timestamps by frame from the flight log (reference/postprocessing.md stage 11): verbatim
+/// @file Timestamps by frame from the flight log (as geo-trax assigns them): verbatim
 /// strings, the log's first frame rebased to video frame 0; a missing frame gets the reference's
 /// placeholder `0000-00-00 00:00:00.000`.
 #pragma once

@@ -1,4 +1,4 @@
-# One doctest executable per stage, registered through one helper (STYLE.md, "Tests").
+# One doctest executable per stage, registered through one helper.
 find_package(doctest REQUIRED)
 include(doctest)
 

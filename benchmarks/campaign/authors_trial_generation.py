@@ -6,7 +6,7 @@ does, in Python with Debian's OpenCV 4.6 and NumPy, on this machine.
 The authors' stabilo-optimize times only its registrations (`Computation_time` in its result
 files; `run9_opencv46_this_machine.json` holds run 9 recomputed on this machine kind). Its wall
 time also includes making every trial's distorted image, which this script measures from the
-behavioural specification (../shared/reference/stabilisation.md section 4, not the authors' code):
+behaviour of stabilo-optimize (github.com/rfonod/stabilo-optimize), written without its code:
 NumPy's legacy generator seeded once per run, per trial the draws in the specified order, then
 convertScaleAbs, the HSV saturation change (float product, clip, truncation), GaussianBlur k x k,
 fog addWeighted with an all-255 image, warpPerspective, and the boxes mapped with

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The registration campaign side by side on this machine, one run each in one session:
+# The registration campaign side by side on this machine, one run each, one after the other:
 #   - the authors' stabilo-optimize, estimated as the summed registration time it records on this
 #     machine kind (run9_opencv46_this_machine.json, its Computation_time) plus its trial-image
 #     generation re-created from the behavioural spec in Python + Debian OpenCV 4.6

@@ -9,7 +9,7 @@ flags (GCC, -std=c++20 -O2, as a downstream application would):
     headers include directly, found with `g++ -H`, and an empty `main` (the "third-party" cost);
 and reports the compiler's CPU time (user + system, median of --repeat runs: it barely moves when
 other work shares the machine, unlike wall time, which is reported too), its peak memory, and the
-ratio of the two CPU times (issue 23's target: <= 2x).
+ratio of the two CPU times (the target: <= 2x).
 
 With --cli it also builds the `geotrack` program from a clean build folder (compiler cache off)
 and reports wall time and the largest compiler process's peak memory.

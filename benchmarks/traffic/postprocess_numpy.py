@@ -6,8 +6,8 @@ text), timed, and compared with the C++ benchmark run from this script.
 
     /usr/bin/python3 benchmarks/traffic/postprocess_numpy.py [--cpp build/benchmarks/geotrack_postprocess_bench]
 
-Steps (reference/postprocessing.md): ortho = H_ref->ortho (stabilised centre), 6-parameter
-affine -> lat/lon, EPSG:5186 transverse Mercator (6th-order Krueger series, as GeographicLib),
+Steps (geo-trax's post-processing, github.com/rfonod/geo-trax): ortho = H_ref->ortho (stabilised
+centre), 6-parameter affine -> lat/lon, EPSG:5186 transverse Mercator (6th-order Krueger series, as GeographicLib),
 metric dimensions by the three-point construction, visibility, Gaussian-smoothed speed and
 acceleration per track, min_traj_length filter, flight-log timestamps, np.round + repr printing."""
 import argparse, json, os, subprocess, sys, time

@@ -109,7 +109,7 @@ void run(EvalArgs a) {
     sim::add_stabilisation(e, io::read_vid_transf(a.vid_transf), io::read_vid_transf(a.truth_vid_transf), frame_w,
                            frame_h, a.options);
 
-  // the targets of issue 7 (60-second default flight)
+  // the accuracy targets (docs/accuracy.md; 60-second default flight)
   std::vector<Target> targets;
   if (has_traj)
     targets = {
@@ -201,7 +201,7 @@ void run(EvalArgs a) {
       text += "| Pixel tracks: IDF1 / IDP / IDR, MOTA, HOTA, ID switches | " + fmt(e.idf1, 4) + " / " + fmt(e.idp, 4) +
               " / " + fmt(e.idr, 4) + ", " + fmt(e.mota, 4) + ", " + fmt(e.hota, 4) + ", " +
               std::to_string(e.id_switches) + " |\n";
-    text += "\n| target (issue 7, 60-s default flight) | measured | met |\n|---|---|---|\n";
+    text += "\n| target (60-s default flight) | measured | met |\n|---|---|---|\n";
     for (const auto& t : targets)
       text += std::string("| ") + t.name + " | " + t.value + " | " + (t.ok ? "yes" : "NO") + " |\n";
   }
@@ -240,7 +240,8 @@ void setup(CLI::App& app) {
                   "Class of the headline length/width errors; default 0 (cars)");
   cmd->add_flag("--json", a->json, "Print one JSON object instead of the table; default off");
   cmd->add_option("--out", a->out, "Also write the table (or JSON) to this file; default none");
-  cmd->add_flag("--check", a->check, "Exit with status 1 when a target of issue 7 is not met; default off");
+  cmd->add_flag("--check", a->check,
+                "Exit with status 1 when an accuracy target (docs/accuracy.md) is not met; default off");
   cmd->callback([a] { run(*a); });
 }
 

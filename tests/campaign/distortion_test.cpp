@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Tests of the campaign's distortion generator: draws and their order for a fixed seed
-/// (reference/stabilisation.md §4 table), the homography's composition, the photometric details
+/// (stabilo-optimize's order), the homography's composition, the photometric details
 /// that decide bit-exactness, and the warped, clipped boxes.
 #include <doctest/doctest.h>
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file End-to-end checks of `geotrack det-eval` (the exact JSON keys of issue 11 and hand-computed
+/// @file End-to-end checks of `geotrack det-eval` (the exact JSON keys of docs/detection.md and hand-computed
 /// values) and `geotrack plot` (every figure file is written) through the built program.
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>

@@ -186,7 +186,7 @@ TEST_CASE("cli: extract errors name the file and the option") {
 }
 
 TEST_CASE("cli: extract with YOLO labels of another stem stops and says which pattern it looked for") {
-  // Review finding (issue 25): labels named video_1.txt ... for a clip named clip.avi ran to the
+  // Regression: labels named video_1.txt ... for a clip named clip.avi ran to the
   // end and wrote an empty track file ("0 detections").
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
   if (test::geotrack_exe().empty()) {

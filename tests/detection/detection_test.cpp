@@ -159,7 +159,7 @@ TEST_CASE("replay: per-frame YOLO label files with and without confidence") {
 }
 
 TEST_CASE("replay: a YOLO folder whose files match no frame is an error naming the pattern and the files") {
-  // Review finding (issue 25): label files named for another stem ran to the end and wrote an
+  // Regression: label files named for another stem ran to the end and wrote an
   // empty track file.
   test::TempDir dir;
   for (int i = 1; i <= 3; ++i) std::ofstream(dir / ("video_" + std::to_string(i) + ".txt")) << "0 0.5 0.5 0.1 0.1\n";

@@ -130,7 +130,7 @@ TEST_CASE("Numbers do not depend on the C locale") {
 }
 
 TEST_CASE("AtomicWriter: writers of one path in several threads never share a temporary file") {
-  // Review finding (issue 25): the temporary name was `<path>.tmp.<pid>`, so two threads writing
+  // Regression: the temporary name was `<path>.tmp.<pid>`, so two threads writing
   // the same path truncated each other's temporary file and one rename failed.
   test::TempDir dir;
   const auto path = dir / "shared.txt";

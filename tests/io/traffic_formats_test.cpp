@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Track file, flight log, segmentation, dataset CSV and aggregation formats: round trips,
-/// Python float printing, and the bad-input cases of issue 5.
+/// Python float printing, and bad input.
 #include <doctest/doctest.h>
 
 #include "geotrack/core/rng.hpp"

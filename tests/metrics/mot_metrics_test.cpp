@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file CLEAR-MOT, Identity and HOTA on TUD-Campus and TUD-Stadtmitte against the py-motmetrics /
-/// TrackEval expected values (reference/tracking.md), plus small hand-checked cases.
+/// TrackEval expected values, plus small hand-checked cases.
 #include "geotrack/metrics/mot.hpp"
 #include "test_support.hpp"
 

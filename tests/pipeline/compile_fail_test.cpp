@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Must-not-compile test (STYLE.md, errors tier 1): a Pipeline over a type that is not an
+/// @file Must-not-compile test (errors, tier 1: compile time): a Pipeline over a type that is not an
 /// ObjectDetector is rejected, and the compiler's message names the concept. The test runs the
 /// compiler on tests/pipeline/compile_fail/not_a_detector.cpp itself, with a positive control.
 #include <doctest/doctest.h>

@@ -266,7 +266,7 @@ TEST_CASE("pipeline: registration workers give the serial run's output with the 
 }
 
 TEST_CASE("pipeline: a featureless reference frame stops the run with its status") {
-  // Review finding (issue 25): the reference's own registration status was dropped, so a blank
+  // Regression: the reference's own registration status was dropped, so a blank
   // first frame was reported ok and every later frame failed against it as "unchanged".
   std::vector<cv::Mat> images(4, cv::Mat(240, 320, CV_8UC3, cv::Scalar(90, 90, 90)));
   cv::RNG rng(3);
@@ -342,7 +342,7 @@ static_assert(FeedableTracker<tracking::BotSort<PanGmc>>);
 static_assert(FeedableTracker<tracking::BotSort<OpaqueGmc>>);
 
 TEST_CASE("pipeline: a user's camera-motion policy is fed through GmcInputFrom") {
-  // Review finding (issue 25): only four Input types were accepted. A vehicle moving 2 px per
+  // Regression: only four Input types were accepted. A vehicle moving 2 px per
   // frame in a camera that pans 2 px per frame: the pan GMC cancels the apparent motion.
   std::map<FrameIndex, Detections> dets;
   for (FrameIndex k = 0; k < 6; ++k) dets[k] = {{{100.0 + 2.0 * static_cast<double>(k), 50, 20, 10}, 0, 0.9}};

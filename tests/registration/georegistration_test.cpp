@@ -75,7 +75,7 @@ TEST_CASE("The graffiti pair registers with the paper's settings near its ground
   const double err = corner_error(rep.dst_from_src, truth, a.cols, a.rows);
   MESSAGE("graffiti 1->3 corner error " << err << " px, " << rep.inliers << " inliers");
   // OpenCV 4.6 MAGSAC++ with SIFT swings between 1.4 and 6.7 px on this 40-degree pair across ratio
-  // and threshold settings (issue 8); docs/georeferencing-images.md has the table.
+  // and threshold settings; docs/georegistration.md has the table.
   CHECK(err < 7.0);
 }
 

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Parity with the reference algorithm on real images: the three Songdo scenes warped by
 /// known homographies; geotrack's PaperRegistrar must give the same keypoints, matches and
-/// homography as the OpenCV calls in the reference order (written out below from
-/// reference/stabilisation.md §1), and a corner error < 1 px on >= 95 % of the warps. Also the
+/// homography as the OpenCV calls in the reference order (stabilo's, written out
+/// below), and a corner error < 1 px on >= 95 % of the warps. Also the
 /// Oxford graffiti pair with SIFT against its ground truth.
 ///
 /// Warps per scene: 4 by default; GEOTRACK_REGISTRATION_WARPS=N runs N (the note's numbers use 30).

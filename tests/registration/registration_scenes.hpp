@@ -47,7 +47,7 @@ struct Warp {
   std::vector<Box> boxes;
 };
 
-/// The campaign's geometric distortion (reference/stabilisation.md §4 steps 1-4, no photometric
+/// The campaign's geometric distortion (stabilo-optimize's geometric steps, no photometric
 /// steps, campaign::draw_geometry), with every range scaled by `strength` (1 = the campaign's).
 inline Homography random_homography(Rng& rng, double w, double h, double strength = 1.0) {
   campaign::DistortionOptions o;

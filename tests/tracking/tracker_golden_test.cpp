@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Row-for-row parity of BoT-SORT and ByteTrack with the reference tracker's outputs on
-/// tracker-golden-synth (reference/tracking.md).
+/// tracker-golden-synth (Ultralytics 8.0.202's tracker run on it).
 #include "golden_support.hpp"
 #include "test_support.hpp"
 

@@ -25,7 +25,7 @@ std::set<TrackId> ids(std::span<const tracking::TrackOutput> rows) {
 }
 }  // namespace
 
-// Explicit instantiations: every member compiles (STYLE.md, "Tests"). With geotrack::instances
+// Explicit instantiations: every member compiles. With geotrack::instances
 // linked, the library holds these (src/instances/tracking.cpp) and a second definition would break
 // the one-definition rule; the sanitizer build, header-only, compiles them here.
 #ifndef GEOTRACK_INSTANCES
@@ -301,7 +301,7 @@ tracking::Affine2 rotation_warp(double deg, double cx, double cy) {
 }  // namespace
 
 TEST_CASE("tracker: each Kalman filter warps its own state under a pure rotation") {
-  // Review finding (issue 25): the tracker rotated every 2-vector of the mean, which is BoT-SORT's
+  // Regression: the tracker rotated every 2-vector of the mean, which is BoT-SORT's
   // (x, y, w, h) rule but turned ByteTrack's (aspect, height) pair as if it were a point.
   const tracking::Affine2 w = rotation_warp(30, 0, 0);
   const Eigen::Matrix2d R = w.leftCols<2>();

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Conformance with the published geo-trax output on its real sample (issue 5, "Must show"):
+/// @file Conformance with the published geo-trax output on its real sample:
 /// the whole chain from U_video_cut.txt to the CSV, column by column against U_video_cut.csv.
 #include <doctest/doctest.h>
 

@@ -61,7 +61,7 @@ class RegistrarGmc {
  public:
   using Input = Homography;  ///< ref_from_cur of the frame being processed
   // A deferred template (any call deduces it) so that a translation unit that does not call it
-  // does not instantiate Eigen's 3x3 inverse and product (issue 23).
+  // does not instantiate Eigen's 3x3 inverse and product (compile cost).
   template <class H = Homography>
   [[nodiscard]] Affine2 estimate(const H& ref_from_cur) {
     if (!ref_from_cur.allFinite() || std::abs(ref_from_cur.determinant()) < 1e-12) return identity_warp();

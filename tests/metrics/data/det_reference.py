@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
-# Independent NumPy computation of the detection metrics of issue 11 on a random fixture; writes
+# Independent NumPy computation of the detection metrics (docs/detection.md) on a random fixture; writes
 # det_reference_fixture.txt (the boxes) and det_reference_expected.txt (the numbers) for
-# tests/metrics/detection_test.cpp. Written from the issue's definition, not from any detector's code.
+# tests/metrics/detection_test.cpp. Written from the metrics' definitions, not from any detector's code.
 import numpy as np
 
 rng = np.random.default_rng(7)

@@ -4,7 +4,7 @@
 /// (StateWriter) and reads back (StateReader) the state, so the two can never drift apart.
 /// Options are written too and must match on reading (a checkpoint of a tracker with other
 /// options is refused, naming the option). BasicTracker (BoT-SORT, ByteTrack) keeps its own
-/// hand-written layout (tracker.hpp), which predates this helper.
+/// hand-written layout (tracker.hpp).
 #pragma once
 
 #include <cstdint>

@@ -24,9 +24,7 @@ class ConfigOverrides {
          "Every measured fast choice at once: --fast-registration --gmc registrar --decode grey (docs/fast-mode.md; "
          "options given next to it win); default off (the paper's mode)",
          [](PipelineConfig& c) {
-           c.stabilo.matcher = registration::MatcherKind::simd;
-           c.stabilo.estimator = registration::EstimatorKind::geotrack;
-           c.stabilo.orb = registration::OrbImpl::geotrack;
+           registration::apply_fast_registration(c.stabilo);
            c.tracker.gmc_method = "registrar";
            c.extraction.decode = "grey";
          });

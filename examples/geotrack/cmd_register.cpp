@@ -63,6 +63,10 @@ void setup(CLI::App& app) {
   cmd->add_option("CUR_IMAGE", a->cur_image, "Current image, registered onto the reference")->required();
   cmd->add_option("--ref-boxes", a->ref_boxes, "Vehicle boxes of the reference image (masked out); default: none");
   cmd->add_option("--cur-boxes", a->cur_boxes, "Vehicle boxes of the current image (masked out); default: none");
+  // registration_config applies it after --config and before the options given with it.
+  cmd->add_flag("--fast", a->reg.fast,
+                "The fast registration choices of extract's --fast: --matcher simd --estimator geotrack and "
+                "geotrack's ORB (docs/fast-mode.md; options given next to it win); default off (the paper's mode)");
   cli::add_register_options(cmd, a->reg);
   cmd->add_flag("--json", a->json,
                 "Print one JSON object (H row-major, status, counts, ms) instead of text; default off");

@@ -30,6 +30,9 @@ struct RegisterOptions {
   double ratio = 0.9, downsample = 0.5, ref_multiplier = 2.0, threshold = 2.0, confidence = 0.999999;
   int max_features = 2000, method = 38, max_iters = 5000;
   bool clahe = false, no_mask = false, benchmark_mode = false;
+  /// `geotrack register --fast`: registration::apply_fast_registration after the --config file,
+  /// before the other options (which win); the program adds the flag (the Python module has its own).
+  bool fast = false;
 };
 
 /// Adds the registration options (everything but the images, the box files and --json) to `cmd`.
@@ -115,12 +118,13 @@ inline void apply_registration_config_file(registration::RegistrationConfig& c, 
 }
 
 /// The registration configuration of parsed register options: `base` (defaults, or a
-/// configuration applied by the caller), then the --config file, then every option given on
+/// configuration applied by the caller), then the --config file, then --fast, then every option given on
 /// `cmd` (an option left at its default does not override the file).
 /// @throws Error for a bad value (naming the key).
 [[nodiscard]] inline registration::RegistrationConfig registration_config(const RegisterOptions& a, const CLI::App* cmd,
                                                                           registration::RegistrationConfig c = {}) {
   if (!a.config.empty()) apply_registration_config_file(c, a.config);
+  if (a.fast) registration::apply_fast_registration(c);
   const auto given = [&](const char* name) { return cmd->count(name) > 0; };
   const auto set = [&](const char* opt, const char* key, const std::string& v) {
     if (given(opt)) registration::set_config_value(c, key, v, {"", 0, ""});

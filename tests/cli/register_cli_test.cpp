@@ -76,3 +76,30 @@ TEST_CASE("geotrack register prints JSON and names bad input") {
     CHECK(r.out.find("annoy") != std::string::npos);
   }
 }
+
+TEST_CASE("geotrack register --fast = the fast registration choices given one by one") {
+  GEOTRACK_REQUIRE_FILE((geotrack::test::binary_dir() / "bin" / "geotrack").string());
+  const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
+  GEOTRACK_REQUIRE_FILE(dir + "graf1.png");
+  const std::string pair = dir + "graf1.png " + dir + "graf3.png --max-features 500 --json";
+  geotrack::test::TempDir tmp;
+  // register has no --orb option: geotrack's ORB comes from a key file.
+  const std::string orb = (tmp / "orb.yaml").string(), paper = (tmp / "paper.yaml").string();
+  std::ofstream(orb) << "orb: geotrack\n";
+  std::ofstream(paper) << "matcher: bf\nestimator: opencv\norb: opencv\n";
+  const auto same = [&](const std::string& a, const std::string& b) {
+    const Run ra = run(pair + " " + a), rb = run(pair + " " + b);
+    REQUIRE(ra.rc == 0);
+    REQUIRE(rb.rc == 0);
+    const auto ja = nlohmann::json::parse(ra.out), jb = nlohmann::json::parse(rb.out);
+    CAPTURE(a);
+    CAPTURE(b);
+    CHECK(ja.at("H") == jb.at("H"));  // the same doubles, bit for bit
+    for (const char* k : {"status", "keypoints_ref", "keypoints_cur", "good_matches", "inliers"})
+      CHECK(ja.at(k) == jb.at(k));
+  };
+  same("--fast", "--matcher simd --estimator geotrack --config " + orb);
+  // --fast is applied after the --config file and before the options given with it, which win.
+  same("--fast --config " + paper, "--matcher simd --estimator geotrack --config " + orb);
+  same("--fast --estimator opencv", "--matcher simd --config " + orb);
+}

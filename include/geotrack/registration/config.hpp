@@ -80,6 +80,16 @@ struct RegistrationConfig {
   std::optional<double> detector_threshold;  ///< fixed BRISK/KAZE/AKAZE threshold (else the model); default none
 };
 
+/// Selects the fast registration choices of the program's `--fast` (and `register --fast`;
+/// docs/fast-mode.md): geotrack's SIMD k-NN matcher (the same matches as bf), its own ORB (the same
+/// keypoints and descriptors as cv::ORB) and its own MAGSAC++ (not identical to OpenCV's fit). The
+/// other fields are left as they are.
+inline void apply_fast_registration(RegistrationConfig& c) noexcept {
+  c.matcher = MatcherKind::simd;
+  c.estimator = EstimatorKind::geotrack;
+  c.orb = OrbImpl::geotrack;
+}
+
 /// The registrar-level options of a configuration.
 [[nodiscard]] inline RegistrarOptions registrar_options(const RegistrationConfig& c) {
   RegistrarOptions o;

@@ -152,26 +152,31 @@ inline void Hota::finalize() noexcept {
   det_re = s_dr / kAlphas, det_pr = s_dp / kAlphas, ass_re_mean = s_ar / kAlphas, ass_pr_mean = s_ap / kAlphas;
 }
 
-/// Evaluates one sequence. Frames are those present in either table; rows of one frame with the
-/// same id are an error in the input (IDs must be unique per frame).
-/// @throws Error when an id repeats within a frame or the options are invalid.
-inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& trk, const MotEvalOptions& opt = {}) {
-  if (!(opt.iou_threshold > 0 && opt.iou_threshold <= 1))
-    throw make_error({"", 0, "iou_threshold"}, "must be in (0, 1]", value_text(opt.iou_threshold));
-  MotEvaluation ev;
-  std::map<FrameIndex, detail::FrameRows> frames;
-  for (std::size_t i = 0; i < gt.size(); ++i) frames[gt.frame[i]].gt.push_back(i);
-  for (std::size_t j = 0; j < trk.size(); ++j) frames[trk.frame[j]].trk.push_back(j);
-  // Dense ids.
+namespace detail {
+
+/// One sequence's rows by frame and its dense ids (0..G-1 for ground truth, 0..T-1 for the tracker,
+/// in id order).
+struct MotSequence {
+  std::map<FrameIndex, FrameRows> frames;
   std::map<TrackId, int> gid, tid;
-  for (const TrackId g : gt.id) gid.emplace(g, 0);
-  for (const TrackId t : trk.id) tid.emplace(t, 0);
+  std::size_t G = 0, T = 0;
+};
+
+/// Groups the rows by frame, numbers the ids densely and checks that no id repeats in a frame.
+/// @throws Error when an id repeats within a frame.
+inline MotSequence index_sequence(const io::MotTable& gt, const io::MotTable& trk) {
+  MotSequence q;
+  for (std::size_t i = 0; i < gt.size(); ++i) q.frames[gt.frame[i]].gt.push_back(i);
+  for (std::size_t j = 0; j < trk.size(); ++j) q.frames[trk.frame[j]].trk.push_back(j);
+  // Dense ids.
+  for (const TrackId g : gt.id) q.gid.emplace(g, 0);
+  for (const TrackId t : trk.id) q.tid.emplace(t, 0);
   int n = 0;
-  for (auto& [k, v] : gid) v = n++;
+  for (auto& [k, v] : q.gid) v = n++;
   n = 0;
-  for (auto& [k, v] : tid) v = n++;
-  const auto G = gid.size(), T = tid.size();
-  for (const auto& [k, f] : frames) {
+  for (auto& [k, v] : q.tid) v = n++;
+  q.G = q.gid.size(), q.T = q.tid.size();
+  for (const auto& [k, f] : q.frames) {
     std::vector<TrackId> seen;
     for (const std::size_t i : f.gt) seen.push_back(gt.id[i]);
     std::sort(seen.begin(), seen.end());
@@ -183,15 +188,29 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     if (std::adjacent_find(seen.begin(), seen.end()) != seen.end())
       throw make_error({"", 0, "id"}, "tracker id repeated within frame " + value_text(k + 1));
   }
+  return q;
+}
 
-  // ---- CLEAR-MOT (py-motmetrics MOTAccumulator) and the pair counts of the ID measures.
-  ClearMot& cm = ev.clear;
-  const double max_dist = 1.0 - opt.iou_threshold;
+/// What the Identity measures need from the CLEAR-MOT pass: frames per ground-truth id and per
+/// tracker id, and per (gt, tracker) pair the frames where they are within the IoU threshold.
+struct IdPairCounts {
+  std::vector<std::int64_t> present;    ///< per gt id: frames present
+  std::vector<std::int64_t> hyp_count;  ///< per tracker id: frames present
+  std::vector<double> pair_count;       ///< G x T: frames within the threshold
+};
+
+/// CLEAR-MOT as py-motmetrics' MOTAccumulator computes it (previous correspondences kept while
+/// valid, the rest assigned), finalized into `cm`; returns the pair counts of the ID measures.
+inline IdPairCounts clear_mot(const io::MotTable& gt, const io::MotTable& trk, const MotSequence& q,
+                              double iou_threshold, ClearMot& cm) {
+  const std::size_t G = q.G, T = q.T;
+  const double max_dist = 1.0 - iou_threshold;
   std::vector<int> last_match(G, -1);  // o -> h of the last match (self.m)
-  std::vector<std::int64_t> present(G, 0), tracked(G, 0), hyp_count(T, 0);
+  std::vector<std::int64_t> tracked(G, 0);
+  IdPairCounts ids{std::vector<std::int64_t>(G, 0), std::vector<std::int64_t>(T, 0), std::vector<double>(G * T, 0.0)};
+  std::vector<std::int64_t>& present = ids.present;
   std::vector<std::vector<char>> status(G);  // per o, per appearance: 1 tracked, 0 missed
-  std::vector<double> pair_count(G * T, 0.0);
-  for (const auto& [k, f] : frames) {
+  for (const auto& [k, f] : q.frames) {
     ++cm.num_frames;
     const std::size_t no = f.gt.size(), nh = f.trk.size();
     cm.num_objects += static_cast<std::int64_t>(no), cm.num_predictions += static_cast<std::int64_t>(nh);
@@ -199,17 +218,17 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     for (std::size_t a = 0; a < no; ++a)
       for (std::size_t b = 0; b < nh; ++b) {
         const std::size_t i = f.gt[a], j = f.trk[b];
-        const double d =
-            1.0 - detail::iou_tlwh(gt.x[i], gt.y[i], gt.w[i], gt.h[i], trk.x[j], trk.y[j], trk.w[j], trk.h[j]);
+        const double d = 1.0 - iou_tlwh(gt.x[i], gt.y[i], gt.w[i], gt.h[i], trk.x[j], trk.y[j], trk.w[j], trk.h[j]);
         dist[a * nh + b] = d <= max_dist ? d : std::numeric_limits<double>::quiet_NaN();
         if (d <= max_dist)
-          pair_count[static_cast<std::size_t>(gid[gt.id[i]]) * T + static_cast<std::size_t>(tid[trk.id[j]])] += 1;
+          ids.pair_count[static_cast<std::size_t>(q.gid.at(gt.id[i])) * T +
+                         static_cast<std::size_t>(q.tid.at(trk.id[j]))] += 1;
       }
     std::vector<int> o_match(no, -1), h_taken(nh, 0);
     std::vector<int> og(no), ht(nh);
-    for (std::size_t a = 0; a < no; ++a) og[a] = gid[gt.id[f.gt[a]]];
-    for (std::size_t b = 0; b < nh; ++b) ht[b] = tid[trk.id[f.trk[b]]];
-    for (const int h : ht) ++hyp_count[static_cast<std::size_t>(h)];
+    for (std::size_t a = 0; a < no; ++a) og[a] = q.gid.at(gt.id[f.gt[a]]);
+    for (std::size_t b = 0; b < nh; ++b) ht[b] = q.tid.at(trk.id[f.trk[b]]);
+    for (const int h : ht) ++ids.hyp_count[static_cast<std::size_t>(h)];
     // 1. Keep previous correspondences that are still valid.
     for (std::size_t a = 0; a < no; ++a) {
       const int prev = last_match[static_cast<std::size_t>(og[a])];
@@ -230,7 +249,7 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     std::vector<double> sub(ra.size() * cb.size());
     for (std::size_t r = 0; r < ra.size(); ++r)
       for (std::size_t c = 0; c < cb.size(); ++c) sub[r * cb.size() + c] = dist[ra[r] * nh + cb[c]];
-    for (const auto& [r, c] : detail::assign_with_nan(sub, static_cast<int>(ra.size()), static_cast<int>(cb.size()))) {
+    for (const auto& [r, c] : assign_with_nan(sub, static_cast<int>(ra.size()), static_cast<int>(cb.size()))) {
       const std::size_t a = ra[static_cast<std::size_t>(r)], b = cb[static_cast<std::size_t>(c)];
       const int o = og[a], h = ht[b];
       if (last_match[static_cast<std::size_t>(o)] >= 0 && last_match[static_cast<std::size_t>(o)] != h)
@@ -268,50 +287,63 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       if (*it == 0 && *(it - 1) == 1) ++cm.fragmentations;
   }
   cm.finalize();
+  return ids;
+}
 
-  // ---- Identity: global min-cost assignment of (G + T) x (G + T) with FP/FN costs.
-  IdentityScores& id = ev.identity;
+/// Identity: the global min-cost assignment of (G + T) x (G + T) with FP/FN costs (py-motmetrics).
+inline IdentityScores identity_scores(const IdPairCounts& ids, std::size_t G, std::size_t T, const ClearMot& cm) {
+  IdentityScores id;
   id.num_objects = cm.num_objects, id.num_predictions = cm.num_predictions;
-  {
-    const std::size_t N = G + T;
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    std::vector<double> fp(N * N, 0.0), fn(N * N, 0.0);
-    for (std::size_t r = G; r < N; ++r)
-      for (std::size_t c = 0; c < T; ++c) fp[r * N + c] = nan;
-    for (std::size_t r = 0; r < G; ++r)
-      for (std::size_t c = T; c < N; ++c) fn[r * N + c] = nan;
-    for (std::size_t r = 0; r < G; ++r) {
-      for (std::size_t c = 0; c < T; ++c) fn[r * N + c] = static_cast<double>(present[r]);
-      fn[r * N + T + r] = static_cast<double>(present[r]);
-    }
-    for (std::size_t c = 0; c < T; ++c) {
-      for (std::size_t r = 0; r < G; ++r) fp[r * N + c] = static_cast<double>(hyp_count[c]);
-      fp[(c + G) * N + c] = static_cast<double>(hyp_count[c]);
-    }
-    for (std::size_t r = 0; r < G; ++r)
-      for (std::size_t c = 0; c < T; ++c)
-        fp[r * N + c] -= pair_count[r * T + c], fn[r * N + c] -= pair_count[r * T + c];
-    std::vector<double> cost(N * N);
-    for (std::size_t k = 0; k < N * N; ++k) cost[k] = fp[k] + fn[k];
-    double idfn = 0, idfp = 0;
-    for (const auto& [r, c] : detail::assign_with_nan(cost, static_cast<int>(N), static_cast<int>(N))) {
-      idfp += fp[static_cast<std::size_t>(r) * N + static_cast<std::size_t>(c)];
-      idfn += fn[static_cast<std::size_t>(r) * N + static_cast<std::size_t>(c)];
-    }
-    id.idfp = idfp, id.idfn = idfn, id.idtp = static_cast<double>(cm.num_objects) - idfn;
+  const std::vector<std::int64_t>& present = ids.present;
+  const std::vector<std::int64_t>& hyp_count = ids.hyp_count;
+  const std::vector<double>& pair_count = ids.pair_count;
+  const std::size_t N = G + T;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> fp(N * N, 0.0), fn(N * N, 0.0);
+  for (std::size_t r = G; r < N; ++r)
+    for (std::size_t c = 0; c < T; ++c) fp[r * N + c] = nan;
+  for (std::size_t r = 0; r < G; ++r)
+    for (std::size_t c = T; c < N; ++c) fn[r * N + c] = nan;
+  for (std::size_t r = 0; r < G; ++r) {
+    for (std::size_t c = 0; c < T; ++c) fn[r * N + c] = static_cast<double>(present[r]);
+    fn[r * N + T + r] = static_cast<double>(present[r]);
   }
+  for (std::size_t c = 0; c < T; ++c) {
+    for (std::size_t r = 0; r < G; ++r) fp[r * N + c] = static_cast<double>(hyp_count[c]);
+    fp[(c + G) * N + c] = static_cast<double>(hyp_count[c]);
+  }
+  for (std::size_t r = 0; r < G; ++r)
+    for (std::size_t c = 0; c < T; ++c) fp[r * N + c] -= pair_count[r * T + c], fn[r * N + c] -= pair_count[r * T + c];
+  std::vector<double> cost(N * N);
+  for (std::size_t k = 0; k < N * N; ++k) cost[k] = fp[k] + fn[k];
+  double idfn = 0, idfp = 0;
+  for (const auto& [r, c] : assign_with_nan(cost, static_cast<int>(N), static_cast<int>(N))) {
+    idfp += fp[static_cast<std::size_t>(r) * N + static_cast<std::size_t>(c)];
+    idfn += fn[static_cast<std::size_t>(r) * N + static_cast<std::size_t>(c)];
+  }
+  id.idfp = idfp, id.idfn = idfn, id.idtp = static_cast<double>(cm.num_objects) - idfn;
   id.finalize();
+  return id;
+}
 
-  // ---- HOTA (TrackEval).
-  Hota& ho = ev.hota;
-  std::vector<double> potential(G * T, 0.0), gt_count(G, 0.0), trk_count(T, 0.0);
-  std::vector<std::vector<double>> sims;  // per frame, gt x trk IoU
-  sims.reserve(frames.size());
-  for (const auto& [k, f] : frames) {
+/// HOTA's similarities and global alignment (TrackEval): per frame the gt x tracker IoU, per
+/// id its frame count, per (gt, tracker) pair the global alignment score.
+struct HotaAlignment {
+  std::vector<std::vector<double>> sims;  ///< per frame, gt x trk IoU
+  std::vector<double> gt_count, trk_count;
+  std::vector<double> global;  ///< G x T
+};
+
+inline HotaAlignment hota_alignment(const io::MotTable& gt, const io::MotTable& trk, const MotSequence& q) {
+  const std::size_t G = q.G, T = q.T;
+  HotaAlignment h{{}, std::vector<double>(G, 0.0), std::vector<double>(T, 0.0), std::vector<double>(G * T, 0.0)};
+  std::vector<double> potential(G * T, 0.0);
+  h.sims.reserve(q.frames.size());
+  for (const auto& [k, f] : q.frames) {
     const std::size_t ng = f.gt.size(), nt = f.trk.size();
     std::vector<double> s(ng * nt);
     for (std::size_t a = 0; a < ng; ++a)
-      for (std::size_t b = 0; b < nt; ++b) s[a * nt + b] = detail::iou_trackeval(gt, f.gt[a], trk, f.trk[b]);
+      for (std::size_t b = 0; b < nt; ++b) s[a * nt + b] = iou_trackeval(gt, f.gt[a], trk, f.trk[b]);
     std::vector<double> rs(ng, 0.0), cs(nt, 0.0);
     for (std::size_t a = 0; a < ng; ++a)
       for (std::size_t b = 0; b < nt; ++b) rs[a] += s[a * nt + b], cs[b] += s[a * nt + b];
@@ -319,19 +351,28 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
       for (std::size_t b = 0; b < nt; ++b) {
         const double den = rs[a] + cs[b] - s[a * nt + b];
         const double v = den > std::numeric_limits<double>::epsilon() ? s[a * nt + b] / den : 0.0;
-        potential[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T +
-                  static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] += v;
+        potential[static_cast<std::size_t>(q.gid.at(gt.id[f.gt[a]])) * T +
+                  static_cast<std::size_t>(q.tid.at(trk.id[f.trk[b]]))] += v;
       }
-    for (const std::size_t i : f.gt) gt_count[static_cast<std::size_t>(gid[gt.id[i]])] += 1;
-    for (const std::size_t j : f.trk) trk_count[static_cast<std::size_t>(tid[trk.id[j]])] += 1;
-    sims.push_back(std::move(s));
+    for (const std::size_t i : f.gt) h.gt_count[static_cast<std::size_t>(q.gid.at(gt.id[i]))] += 1;
+    for (const std::size_t j : f.trk) h.trk_count[static_cast<std::size_t>(q.tid.at(trk.id[j]))] += 1;
+    h.sims.push_back(std::move(s));
   }
-  std::vector<double> global(G * T, 0.0);
   for (std::size_t g = 0; g < G; ++g)
     for (std::size_t t = 0; t < T; ++t) {
       const double p = potential[g * T + t];
-      global[g * T + t] = p / (gt_count[g] + trk_count[t] - p);
+      h.global[g * T + t] = p / (h.gt_count[g] + h.trk_count[t] - p);
     }
+  return h;
+}
+
+/// HOTA (TrackEval): per frame the assignment maximising global alignment x IoU, counted per
+/// alpha; then association, localisation and the means over alpha.
+inline Hota hota(const io::MotTable& gt, const io::MotTable& trk, const MotSequence& q) {
+  const std::size_t T = q.T;
+  const HotaAlignment al = hota_alignment(gt, trk, q);
+  const std::vector<double>&gt_count = al.gt_count, &trk_count = al.trk_count, &global = al.global;
+  Hota ho;
   // Per (gt, tracker) pair ever matched: match counts per alpha (sparse: G x T x 19 can be large).
   std::unordered_map<std::uint64_t, std::array<double, Hota::kAlphas>> match_count;
   std::size_t fi = 0;
@@ -339,8 +380,8 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
   tracking::MatchResult mr;
   std::vector<tracking::Edge> edges;
   std::vector<int> asg;
-  for (const auto& [k, f] : frames) {
-    const std::vector<double>& s = sims[fi++];
+  for (const auto& [k, f] : q.frames) {
+    const std::vector<double>& s = al.sims[fi++];
     const std::size_t ng = f.gt.size(), nt = f.trk.size();
     if (ng == 0 || nt == 0) {
       for (int a = 0; a < Hota::kAlphas; ++a)
@@ -354,8 +395,8 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     edges.clear();
     for (std::size_t a = 0; a < ng; ++a)
       for (std::size_t b = 0; b < nt; ++b) {
-        const double sc = global[static_cast<std::size_t>(gid[gt.id[f.gt[a]]]) * T +
-                                 static_cast<std::size_t>(tid[trk.id[f.trk[b]]])] *
+        const double sc = global[static_cast<std::size_t>(q.gid.at(gt.id[f.gt[a]])) * T +
+                                 static_cast<std::size_t>(q.tid.at(trk.id[f.trk[b]]))] *
                           s[a * nt + b];
         if (sc > 0) edges.push_back({static_cast<int>(a), static_cast<int>(b), -sc});
       }
@@ -371,8 +412,8 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
         const double sim = s[r * nt + static_cast<std::size_t>(c)];
         if (!(sim >= Hota::alpha(a) - std::numeric_limits<double>::epsilon())) continue;
         m += 1, ho.loc_a[A] += sim;
-        const std::uint64_t key = static_cast<std::uint64_t>(gid[gt.id[f.gt[r]]]) * T +
-                                  static_cast<std::uint64_t>(tid[trk.id[f.trk[static_cast<std::size_t>(c)]]]);
+        const std::uint64_t key = static_cast<std::uint64_t>(q.gid.at(gt.id[f.gt[r]])) * T +
+                                  static_cast<std::uint64_t>(q.tid.at(trk.id[f.trk[static_cast<std::size_t>(c)]]));
         match_count.try_emplace(key).first->second[A] += 1;
       }
       ho.tp[A] += m, ho.fn[A] += static_cast<double>(ng) - m, ho.fp[A] += static_cast<double>(nt) - m;
@@ -395,6 +436,23 @@ inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& tr
     ho.loc_a[A] = std::max(1e-10, ho.loc_a[A]) / std::max(1e-10, ho.tp[A]);
   }
   ho.finalize();
+  return ho;
+}
+
+}  // namespace detail
+
+/// Evaluates one sequence. Frames are those present in either table; rows of one frame with the
+/// same id are an error in the input (IDs must be unique per frame).
+/// @throws Error when an id repeats within a frame or the options are invalid.
+inline MotEvaluation evaluate_mot(const io::MotTable& gt, const io::MotTable& trk, const MotEvalOptions& opt = {}) {
+  if (!(opt.iou_threshold > 0 && opt.iou_threshold <= 1))
+    throw make_error({"", 0, "iou_threshold"}, "must be in (0, 1]", value_text(opt.iou_threshold));
+  MotEvaluation ev;
+  const detail::MotSequence q = detail::index_sequence(gt, trk);
+  // CLEAR-MOT (py-motmetrics MOTAccumulator) and the pair counts of the ID measures.
+  const detail::IdPairCounts ids = detail::clear_mot(gt, trk, q, opt.iou_threshold, ev.clear);
+  ev.identity = detail::identity_scores(ids, q.G, q.T, ev.clear);
+  ev.hota = detail::hota(gt, trk, q);
   return ev;
 }
 

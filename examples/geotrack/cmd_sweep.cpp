@@ -75,6 +75,34 @@ bool same_params(const Json& a, const Json& b) {
   return true;
 }
 
+/// The reference combination with the same parameters as `r`, or null.
+const CombinationResult* find_match(const CombinationResult& r,
+                                    const std::vector<std::pair<int, CombinationResult>>& ref) {
+  for (const auto& [rrun, rr] : ref)
+    if (same_params(r.params, rr.params)) return &rr;
+  return nullptr;
+}
+
+/// Per-trial agreement where the scene lists line up: trials compared, of them those whose mean
+/// corner errors are within 1e-3 px, and those with the same verdict at `eps` px.
+struct TrialAgreement {
+  std::size_t n = 0, close = 0, verdict = 0;
+};
+
+TrialAgreement trial_agreement(const CombinationResult& r, const CombinationResult& match, double eps) {
+  TrialAgreement g;
+  for (const auto& sc : r.scenes)
+    for (const auto& rs : match.scenes)
+      if (rs.name == sc.name && rs.size() == sc.size())
+        for (std::size_t t = 0; t < sc.size(); ++t) {
+          const double a = sc.mean_corner_error[t], b = rs.mean_corner_error[t];
+          ++g.n;
+          g.close += std::abs(a - b) < 1e-3 || (std::isinf(a) && std::isinf(b));
+          g.verdict += (a < eps) == (b < eps);
+        }
+  return g;
+}
+
 void compare(const std::string& ours_dir, const std::string& ref_dir, const std::vector<double>& eps) {
   const auto ours = numbered(read_result_set(ours_dir));
   const auto ref = numbered(read_result_set(ref_dir));
@@ -88,12 +116,7 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
   const std::string key = geotrack::cli::varied_parameter(ours);
   double sum_ours = 0, sum_ref = 0, sum_cpu = 0;
   for (const auto& [run, r] : ours) {
-    const CombinationResult* match = nullptr;
-    for (const auto& [rrun, rr] : ref)
-      if (same_params(r.params, rr.params)) {
-        match = &rr;
-        break;
-      }
+    const CombinationResult* match = find_match(r, ref);
     const Summary s = summarize(r, eps);
     const std::string det = r.params.contains("detector_name") ? param_text(r.params["detector_name"]) : "";
     const std::string var = key.empty() ? "" : param_text(r.params[key]);
@@ -111,18 +134,8 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
     if (std::isfinite(s.mean_cpu_s)) sum_cpu += s.mean_cpu_s * static_cast<double>(s.trials);
     sum_ours += s.mean_time_s * static_cast<double>(s.trials);
     sum_ref += m.mean_time_s * static_cast<double>(s.trials);  // per registration, over our trial count
-    // per-trial agreement where the scene lists line up
-    std::size_t n = 0, close = 0, verdict = 0;
-    for (const auto& sc : r.scenes)
-      for (const auto& rs : match->scenes)
-        if (rs.name == sc.name && rs.size() == sc.size())
-          for (std::size_t t = 0; t < sc.size(); ++t) {
-            const double a = sc.mean_corner_error[t], b = rs.mean_corner_error[t];
-            ++n;
-            close += std::abs(a - b) < 1e-3 || (std::isinf(a) && std::isinf(b));
-            verdict += (a < eps[0]) == (b < eps[0]);
-          }
-    std::printf("   %zu/%zu; %zu/%zu\n", close, n, verdict, n);
+    const TrialAgreement g = trial_agreement(r, *match, eps[0]);
+    std::printf("   %zu/%zu; %zu/%zu\n", g.close, g.n, g.verdict, g.n);
   }
   if (sum_ref > 0)
     std::printf(
@@ -131,25 +144,17 @@ void compare(const std::string& ours_dir, const std::string& ref_dir, const std:
         sum_ours, sum_cpu, sum_ref, sum_ours / sum_ref, sum_cpu / sum_ref);
 }
 
-void run(const SweepArgs& a) {
-  if (!a.compare.empty()) {
-    compare(a.compare.at(0), a.compare.at(1), a.hea_eps);
-    return;
-  }
-  if (!a.plot.empty()) {
-    const auto results = numbered(read_result_set(a.plot.at(0)));
-    if (results.empty()) throw make_error({a.plot.at(0)}, "no result file");
-    cli::SweepPlotOptions po;
-    po.hea_epsilon_px = a.hea_eps.front();
-    if (!cli::plot_sweep(results, a.plot.at(1), po))
-      throw make_error({a.plot.at(1)}, "gnuplot failed to draw the plot");
-    return;
-  }
-  if (a.spec.empty() || a.scenes.empty() || a.out.empty())
-    throw Error("sweep needs SPEC.json, --scenes DIR and --out DIR (or --compare OUT_DIR REFERENCE_DIR)");
-  auto combos = load_spec(a.spec);
-  const auto ranges = parse_runs(a.runs);
-  const auto scenes = load_scenes(a.scenes);
+/// `--plot RESULT_DIR PNG`: only the figure of a result set.
+void plot_only(const SweepArgs& a) {
+  const auto results = numbered(read_result_set(a.plot.at(0)));
+  if (results.empty()) throw make_error({a.plot.at(0)}, "no result file");
+  cli::SweepPlotOptions po;
+  po.hea_epsilon_px = a.hea_eps.front();
+  if (!cli::plot_sweep(results, a.plot.at(1), po)) throw make_error({a.plot.at(1)}, "gnuplot failed to draw the plot");
+}
+
+/// The runner's options of the command line (no progress hook); `ranges` is --runs parsed.
+RunnerOptions runner_options(const SweepArgs& a, const std::vector<std::pair<int, int>>& ranges, bool quiet) {
   RunnerOptions o;
   o.threads = a.threads;
   o.trials = a.trials;
@@ -157,9 +162,6 @@ void run(const SweepArgs& a) {
   o.batch_size = a.batch;
   o.hea_epsilons_px = a.hea_eps;
   o.trial_image = a.trial_images == "colour" ? TrialImage::colour : TrialImage::grey;
-  const int cv_threads = a.opencv_threads >= 0 ? a.opencv_threads : (a.threads > 1 ? 1 : -1);
-  if (cv_threads >= 0) cv::setNumThreads(cv_threads);
-  const bool quiet = cli::global_options().quiet;
   o.log = [quiet](const std::string& line) {
     if (!quiet) std::fprintf(stderr, "\n%s\n", line.c_str());
   };
@@ -169,6 +171,18 @@ void run(const SweepArgs& a) {
     for (const auto& [lo, hi] : ranges) keep |= run >= lo && run <= hi;
     return keep;
   };
+  return o;
+}
+
+/// Runs the sweep (the selected runs of SPEC over the scenes into --out), then its plot and summary.
+void run_campaign(const SweepArgs& a) {
+  auto combos = load_spec(a.spec);
+  const auto ranges = parse_runs(a.runs);
+  const auto scenes = load_scenes(a.scenes);
+  const bool quiet = cli::global_options().quiet;
+  RunnerOptions o = runner_options(a, ranges, quiet);
+  const int cv_threads = a.opencv_threads >= 0 ? a.opencv_threads : (a.threads > 1 ? 1 : -1);
+  if (cv_threads >= 0) cv::setNumThreads(cv_threads);
   std::size_t n_selected = 0;
   long long total = 0;
   for (const auto& c : combos)
@@ -198,6 +212,14 @@ void run(const SweepArgs& a) {
         n_selected, rep.computed, rep.skipped, rep.registrations, rep.dropped, rep.wall_s, a.threads);
   const std::string csv = io::read_file(std::filesystem::path(a.out) / "summary.csv");
   if (!quiet) std::fputs(csv.c_str(), stdout);
+}
+
+void run(const SweepArgs& a) {
+  if (!a.compare.empty()) return compare(a.compare.at(0), a.compare.at(1), a.hea_eps);
+  if (!a.plot.empty()) return plot_only(a);
+  if (a.spec.empty() || a.scenes.empty() || a.out.empty())
+    throw Error("sweep needs SPEC.json, --scenes DIR and --out DIR (or --compare OUT_DIR REFERENCE_DIR)");
+  run_campaign(a);
 }
 
 void setup(CLI::App& app) {

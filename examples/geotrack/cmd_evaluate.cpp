@@ -91,9 +91,8 @@ void run(EvalArgs a) {
     if (a.tracks.empty()) a.tracks = find_one(r, ".txt", main_product);
   }
   if (!a.frame_size.empty()) {
-    const auto x = a.frame_size.find('x');
-    if (x == std::string::npos) throw make_error({"", 0, "--frame-size"}, "expected WxH", a.frame_size);
-    frame_w = std::stod(a.frame_size.substr(0, x)), frame_h = std::stod(a.frame_size.substr(x + 1));
+    const auto [w, h] = io::parse_wxh(a.frame_size, {"", 0, "--frame-size"});
+    frame_w = w, frame_h = h;
   }
   if (a.truth.empty() || (a.extracted.empty() && a.tracks.empty() && a.vid_transf.empty()))
     throw make_error({"", 0, "inputs"}, "need EXTRACTED.csv and TRUTH.csv, or --run RUN_DIR --truth SYNTH_DIR");

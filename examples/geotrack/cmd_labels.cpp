@@ -29,10 +29,7 @@ std::vector<fs::path> label_files(const fs::path& in) {
 
 /// `WxH` -> size. @throws Error naming the option.
 std::pair<double, double> parse_size(const std::string& s) {
-  const auto x = s.find('x');
-  if (x == std::string::npos) throw make_error({"", 0, "--size"}, "expected WxH, e.g. 3840x2160", s);
-  const double w = io::parse_double(std::string_view(s).substr(0, x), {"", 0, "--size"});
-  const double h = io::parse_double(std::string_view(s).substr(x + 1), {"", 0, "--size"});
+  const auto [w, h] = io::parse_wxh(s, {"", 0, "--size"}, "expected WxH, e.g. 3840x2160");
   if (!(w > 0 && h > 0)) throw make_error({"", 0, "--size"}, "width and height must be positive", s);
   return {w, h};
 }

@@ -24,10 +24,8 @@ void run(ReportArgs a) {
   f.csv = a.csv, f.tracks = a.tracks, f.vid_transf = a.vid_transf, f.geo_transf = a.geo_transf;
   f.registration = a.registration, f.flight_log = a.flight_log, f.background = a.background, f.video = a.video;
   if (!a.frame_size.empty()) {
-    const auto x = a.frame_size.find('x');
-    if (x == std::string::npos) throw make_error({"", 0, "--frame-size"}, "expected WxH in pixels", a.frame_size);
-    a.opt.frame_w = static_cast<int>(io::parse_int(a.frame_size.substr(0, x), {"", 0, "--frame-size"}));
-    a.opt.frame_h = static_cast<int>(io::parse_int(a.frame_size.substr(x + 1), {"", 0, "--frame-size"}));
+    const auto [w, h] = io::parse_wxh_int(a.frame_size, {"", 0, "--frame-size"}, "expected WxH in pixels");
+    a.opt.frame_w = static_cast<int>(w), a.opt.frame_h = static_cast<int>(h);
   }
   const report::RunFiles files = report::discover_run_files(a.run_dir, f);
   const fs::path out = a.out.empty() ? files.csv.parent_path() / (files.stem + "_report.html") : fs::path(a.out);

@@ -30,10 +30,8 @@ struct SynthArgs {
 };
 
 void parse_size(const std::string& s, int& w, int& h) {
-  const auto x = s.find('x');
-  if (x == std::string::npos) throw make_error({"", 0, "--size"}, "expected WxH such as 1920x1080", s);
-  w = static_cast<int>(io::parse_int(s.substr(0, x), {"", 0, "--size"}));
-  h = static_cast<int>(io::parse_int(s.substr(x + 1), {"", 0, "--size"}));
+  const auto [width, height] = io::parse_wxh_int(s, {"", 0, "--size"}, "expected WxH such as 1920x1080");
+  w = static_cast<int>(width), h = static_cast<int>(height);
 }
 
 void run(SynthArgs a) {

@@ -87,10 +87,7 @@ inline std::string detect_detection_format(const std::filesystem::path& p) {
 /// WxH -> size; "" -> nullopt.
 inline std::optional<io::ImageSize> parse_image_size(const std::string& s) {
   if (s.empty()) return std::nullopt;
-  const auto x = s.find('x');
-  if (x == std::string::npos) throw make_error({"", 0, "--image-size"}, "expected WxH", s);
-  const double w = io::parse_double(s.substr(0, x), {"", 0, "--image-size"});
-  const double h = io::parse_double(s.substr(x + 1), {"", 0, "--image-size"});
+  const auto [w, h] = io::parse_wxh(s, {"", 0, "--image-size"});
   if (!(w > 0 && h > 0)) throw make_error({"", 0, "--image-size"}, "must be positive", s);
   return io::ImageSize{w, h};
 }

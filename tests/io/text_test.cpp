@@ -154,3 +154,27 @@ TEST_CASE("AtomicWriter: writers of one path in several threads never share a te
   }
   CHECK(std::distance(std::filesystem::directory_iterator(dir.path()), {}) == 1);  // no temporary left
 }
+
+TEST_CASE("parse_wxh: sizes written WxH, errors naming the option") {
+  const SourceLocation where{"", 0, "--size"};
+  CHECK(io::parse_wxh("3840x2160", where) == std::pair<double, double>{3840.0, 2160.0});
+  CHECK(io::parse_wxh("7.5x0.25", where) == std::pair<double, double>{7.5, 0.25});
+  CHECK(io::parse_wxh_int("1920x1080", where) == std::pair<std::int64_t, std::int64_t>{1920, 1080});
+  CHECK(io::split_wxh("12x", where) == std::pair<std::string_view, std::string_view>{"12", ""});
+  const auto message = [&](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string none = message([&] { (void)io::parse_wxh("1920*1080", where, "expected WxH such as 1920x1080"); });
+  CHECK(none.find("--size") != std::string::npos);
+  CHECK(none.find("expected WxH such as 1920x1080") != std::string::npos);
+  CHECK(none.find("1920*1080") != std::string::npos);
+  CHECK_THROWS_AS((void)io::parse_wxh("ax2", where), Error);
+  CHECK_THROWS_AS((void)io::parse_wxh("2x", where), Error);
+  CHECK_THROWS_AS((void)io::parse_wxh_int("1920.5x1080", where), Error);
+  CHECK(message([&] { (void)io::parse_wxh_int("1920xabc", where); }).find("abc") != std::string::npos);
+}

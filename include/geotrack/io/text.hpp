@@ -20,6 +20,7 @@
 #include <string_view>
 #include <system_error>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "geotrack/core/error.hpp"
@@ -245,6 +246,35 @@ namespace detail {
   const double d = parse_double(f, where);
   if (!std::isfinite(d) || d != std::floor(d) || std::abs(d) > 9.0e15) throw make_error(where, "not an integer", f);
   return static_cast<std::int64_t>(d);
+}
+
+/// Splits a size written "WxH" (a frame or image size such as `3840x2160`) at its first 'x' into
+/// the width and height fields, untrimmed and unparsed. @throws Error naming `where`, with
+/// `message` and the text, when it has no 'x'.
+[[nodiscard]] inline std::pair<std::string_view, std::string_view> split_wxh(
+    std::string_view s, const SourceLocation& where, std::string_view message = "expected WxH") {
+  const auto x = s.find('x');
+  if (x == std::string_view::npos) throw make_error(where, message, s);
+  return {s.substr(0, x), s.substr(x + 1)};
+}
+
+/// "WxH" -> (W, H), each field by parse_double (no range check: the caller's).
+/// @throws Error naming `where`: `message` without an 'x', parse_double's for a bad number.
+[[nodiscard]] inline std::pair<double, double> parse_wxh(std::string_view s, const SourceLocation& where,
+                                                         std::string_view message = "expected WxH") {
+  const auto [w, h] = split_wxh(s, where, message);
+  const double width = parse_double(w, where);
+  return {width, parse_double(h, where)};
+}
+
+/// "WxH" -> (W, H), each field by parse_int (no range check: the caller's).
+/// @throws Error naming `where`: `message` without an 'x', parse_int's for a bad number.
+[[nodiscard]] inline std::pair<std::int64_t, std::int64_t> parse_wxh_int(std::string_view s,
+                                                                         const SourceLocation& where,
+                                                                         std::string_view message = "expected WxH") {
+  const auto [w, h] = split_wxh(s, where, message);
+  const std::int64_t width = parse_int(w, where);
+  return {width, parse_int(h, where)};
 }
 
 }  // namespace geotrack::io

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/exports/sumo_fcd.hpp"
 #include "report/assets.hpp"
 #include "report/json_out.hpp"
 
@@ -50,29 +51,9 @@ namespace geotrack::cli::report {
   return js;
 }
 
-/// Escapes &, <, >, " for HTML text and attributes.
-[[nodiscard]] inline std::string html_escape(std::string_view s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
+/// Escapes &, <, >, " for HTML text and attributes (the same four entities as XML attributes:
+/// exports::xml_escape serves both).
+[[nodiscard]] inline std::string html_escape(std::string_view s) { return exports::xml_escape(s); }
 
 /// The whole page of one video's report (`data_json` from build_report_data) or of a batch
 /// (`kind` "batch", data = the index); `background_uri` may be empty.

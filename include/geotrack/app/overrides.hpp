@@ -48,11 +48,6 @@ inline std::int64_t as_int(const OverrideValue& v) { return std::get<std::int64_
 inline int as_int32(const OverrideValue& v) { return static_cast<int>(std::get<std::int64_t>(v)); }
 inline double as_real(const OverrideValue& v) { return std::get<double>(v); }
 inline const std::string& as_text(const OverrideValue& v) { return std::get<std::string>(v); }
-inline void fast_registration(PipelineConfig& c) {
-  c.stabilo.matcher = registration::MatcherKind::simd;
-  c.stabilo.estimator = registration::EstimatorKind::geotrack;
-  c.stabilo.orb = registration::OrbImpl::geotrack;
-}
 /// Sets a tracking threshold of every tracker (OC-SORT's own names where they differ).
 template <class F>
 void every_tracker(PipelineConfig& c, F f) {
@@ -74,7 +69,7 @@ void every_tracker(PipelineConfig& c, F f) {
        "options given next to it win); default off (the paper's mode)",
        {},
        [](PipelineConfig& c, V) {
-         fast_registration(c);
+         registration::apply_fast_registration(c.stabilo);
          c.tracker.gmc_method = GmcMethod::registrar;
          c.extraction.decode = pipeline::FrameDecode::grey;
        }},
@@ -328,7 +323,7 @@ void every_tracker(PipelineConfig& c, F f) {
        T::flag,
        "Same as --matcher simd --estimator geotrack --orb geotrack (the fast registration policies); default off",
        {},
-       [](PipelineConfig& c, V) { fast_registration(c); }},
+       [](PipelineConfig& c, V) { registration::apply_fast_registration(c.stabilo); }},
       {"ransac_method",
        "",
        T::integer,

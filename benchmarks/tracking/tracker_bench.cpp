@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "geotrack/core/rng.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/mot.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/tracking.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"

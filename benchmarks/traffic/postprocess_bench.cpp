@@ -7,9 +7,9 @@
 #include <filesystem>
 
 #include "geotrack/geo/chain.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/postprocess.hpp"
@@ -28,7 +28,7 @@ void BM_Postprocess_in_memory(benchmark::State& st) {
   if (!have_data(st)) return;
   const std::string text = geotrack::io::read_file(kDir / "results-full/U_video_cut.txt");
   const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
-                                   geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+                                   geotrack::geo::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
   const auto stamps = geotrack::io::frame_timestamps(geotrack::io::read_flight_log(kDir / "U_video_cut_flightlog.csv"));
   std::size_t rows = 0;
   for (auto _ : st) {
@@ -51,7 +51,7 @@ void BM_Postprocess_files(benchmark::State& st) {
     geotrack::TrackTable t = geotrack::io::read_tracks(kDir / "results-full/U_video_cut.txt");
     rows = t.size();
     const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
-                                     geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+                                     geotrack::geo::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
     const auto stamps =
         geotrack::io::frame_timestamps(geotrack::io::read_flight_log(kDir / "U_video_cut_flightlog.csv"));
     geotrack::io::write_dataset(out, geotrack::traffic::postprocess(std::move(t), chain, {}, {.timestamps = &stamps}));
@@ -67,7 +67,7 @@ void BM_Stage(benchmark::State& st) {
   const std::string text = geotrack::io::read_file(kDir / "results-full/U_video_cut.txt");
   const geotrack::TrackTable t = geotrack::io::parse_tracks("U_video_cut.txt", text);
   const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
-                                   geotrack::io::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+                                   geotrack::geo::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
   const auto d = geotrack::traffic::postprocess(t, chain, {});
   for (auto _ : st) {
     switch (st.range(0)) {

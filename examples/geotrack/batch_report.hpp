@@ -23,7 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geotrack/core/md5.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::cli {
 

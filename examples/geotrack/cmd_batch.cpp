@@ -26,7 +26,7 @@
 #include "command.hpp"
 #include "config_files.hpp"
 #include "geotrack/core/error.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/version.hpp"
 #include "job_arrays.hpp"
 #include "outputs.hpp"

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "command.hpp"
-#include "geotrack/io/csv_table.hpp"
+#include "geotrack/core/csv_table.hpp"
 #include "geotrack/wrangling/dataset_checks.hpp"
 #include "wrangling_common.hpp"
 

@@ -8,7 +8,7 @@
 
 #include "cli_overrides.hpp"
 #include "command.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "presets.hpp"
 
 namespace geotrack::cli {

@@ -11,9 +11,9 @@
 #include <utility>
 
 #include "command.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/detection_sets.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/metrics/dimension_stats.hpp"
 #include "plot/dataset_figures.hpp"
 

@@ -11,9 +11,9 @@
 #include <string>
 
 #include "command.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/mot.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/sim/evaluate.hpp"

@@ -9,6 +9,7 @@
 #include "command.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/metrics/gcp.hpp"
+#include "geotrack/metrics/ortho_resolution.hpp"
 #include "geotrack/registration/georegistration.hpp"
 #include "georegister_common.hpp"
 
@@ -76,7 +77,7 @@ void setup_res(CLI::App& app) {
     if (b.empty()) throw geotrack::make_error({args->ortho}, "cannot read image");
     geotrack::registration::Georegistrar<> g(args->opt);
     const auto rows =
-        geotrack::registration::resolution_table(g, a, b, geotrack::metrics::read_gcps(args->gcps), args->widths);
+        geotrack::metrics::resolution_table(g, a, b, geotrack::metrics::read_gcps(args->gcps), args->widths);
     nlohmann::json out = nlohmann::json::array();
     if (!args->json)
       std::printf(

@@ -8,9 +8,9 @@
 #include <set>
 
 #include "command.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/detection_sets.hpp"
-#include "geotrack/io/text.hpp"
 #include "plot/dataset_figures.hpp"
 
 namespace cmd_plot {  // not anonymous: the program is a unity build (CMakeLists.txt)

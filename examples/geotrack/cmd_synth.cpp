@@ -9,8 +9,8 @@
 #include <string>
 
 #include "command.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/geo/camera.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/sim.hpp"
 #include "geotrack/version.hpp"
 #include "progress.hpp"

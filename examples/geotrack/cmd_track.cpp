@@ -17,10 +17,10 @@
 #include <string>
 
 #include "command.hpp"
-#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/mot.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/tracking.hpp"
+#include "geotrack/tracking/embedding_file.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "pipeline_config.hpp"
 #include "progress.hpp"
@@ -122,7 +122,7 @@ void run(Args& a) {
   if (!a.embeddings.empty()) {
     if (active != "deepocsort" && active != "tracktrack")
       throw make_error({"", 0, "--embeddings"}, "only deepocsort and tracktrack use appearance", active);
-    emb = tracking::EmbeddingTable(io::read_embeddings(a.embeddings));
+    emb = tracking::EmbeddingTable(tracking::read_embeddings(a.embeddings));
   }
   const bool with_embeddings = !emb.frames().empty();
   cli::CliTracker tracker(a.t.cfg, std::move(emb), /*external_warps=*/true);

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::cli {
 

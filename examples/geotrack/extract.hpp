@@ -21,7 +21,6 @@
 
 #include "geotrack/detection.hpp"
 #include "geotrack/detection/sliced.hpp"
-#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/reg_sigma.hpp"
 #include "geotrack/io/registration_log.hpp"
 #include "geotrack/io/tracks.hpp"
@@ -31,6 +30,7 @@
 #include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/registration/any_registrar.hpp"
 #include "geotrack/registration/make_registrar.hpp"
+#include "geotrack/tracking/embedding_file.hpp"
 #include "geotrack/traffic/class_vote.hpp"
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/interpolation.hpp"
@@ -107,7 +107,7 @@ struct DetectionSource {
   std::string format = "auto";       ///< auto, mot, yolo, tracks
   std::string yolo_pattern;          ///< YOLO file pattern ('' = '<stem>_%d.txt')
   std::int64_t yolo_offset = 1;      ///< YOLO file number = frame + this
-  std::filesystem::path embeddings;  ///< appearance vectors per detection (io/embeddings.hpp); '' = none
+  std::filesystem::path embeddings;  ///< appearance vectors per detection (tracking/embedding_file.hpp); '' = none
   /// A host's detector, used when set (instead of the files or the model).
   std::function<Detections(const cv::Mat&, FrameIndex)> function;
 };
@@ -383,7 +383,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
   }
   CliDetector det = make_detector(dsrc, cfg, video);
   tracking::EmbeddingTable emb;
-  if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(io::read_embeddings(dsrc.embeddings));
+  if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(tracking::read_embeddings(dsrc.embeddings));
   // One pipeline for every tracker: the run-time choice is CliTracker (trackers.hpp).
   CliTracker tracker(cfg.tracker, emb);
   try {  // the pipeline's errors (a featureless reference frame, ...) name the video (docs/security.md)

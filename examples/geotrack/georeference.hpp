@@ -17,10 +17,10 @@
 
 #include "geotrack/core/homography_check.hpp"
 #include "geotrack/geo/chain.hpp"
+#include "geotrack/geo/geotiff.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/geotiff.hpp"
-#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/segmentation.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
@@ -131,18 +131,18 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
   }
   geo::OrthoAffine affine;
   if (format == "text") {
-    affine = io::read_ortho_text(a.ortho_params);
+    affine = geo::read_ortho_text(a.ortho_params);
   } else if (format == "center") {
     if (a.ortho_center.empty())
       throw make_error({"", 0, "--ortho-center"}, "the center format needs the cut-out's centre file");
     if (!(a.ortho_width_px > 0))
       throw make_error({"", 0, "--ortho-width"}, "the center format needs the cut-out image width (px)");
     const double original = cfg.georef.cutout_width_px.value_or(a.ortho_width_px);
-    affine = geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center),
+    affine = geo::affine_from_center(geo::read_ortho_text(a.ortho_params), geo::read_ortho_center(a.ortho_center),
                                      original, a.ortho_width_px);
   } else if (format == "geotiff") {
     try {
-      affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
+      affine = geo::affine_from_geotiff(geo::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
     } catch (const Error& e) {  // the tags' checks name no file
       if (std::string_view(e.what()).find(a.ortho_params) != std::string_view::npos) throw;
       throw Error(a.ortho_params + ": " + e.what());

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/labels.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::cli {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dji_srt.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/wrangling/clips.hpp"
 #include "geotrack/wrangling/findings.hpp"
 

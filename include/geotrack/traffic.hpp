@@ -2,18 +2,18 @@
 /// @file Umbrella header of the traffic stage (Eigen and the standard library only).
 #pragma once
 
+#include "geotrack/core/dataset.hpp"
+#include "geotrack/core/lanes.hpp"
+#include "geotrack/core/timestamps.hpp"
 #include "geotrack/traffic/class_vote.hpp"
 #include "geotrack/traffic/concepts.hpp"
-#include "geotrack/traffic/dataset.hpp"
 #include "geotrack/traffic/dimensions.hpp"
 #include "geotrack/traffic/heading.hpp"
 #include "geotrack/traffic/interpolation.hpp"
 #include "geotrack/traffic/kinematics.hpp"
 #include "geotrack/traffic/lane_relations.hpp"
-#include "geotrack/traffic/lanes.hpp"
 #include "geotrack/traffic/postprocess.hpp"
 #include "geotrack/traffic/short_tracks.hpp"
 #include "geotrack/traffic/simplify.hpp"
 #include "geotrack/traffic/smoothing.hpp"
-#include "geotrack/traffic/timestamps.hpp"
 #include "geotrack/traffic/visibility.hpp"

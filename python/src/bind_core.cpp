@@ -5,8 +5,8 @@
 
 #include "common.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "track_table.hpp"
 

@@ -7,8 +7,8 @@
 #include <variant>
 
 #include "common.hpp"
-#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/mot.hpp"
+#include "geotrack/tracking/embedding_file.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "geotrack/tracking/tracker.hpp"
 #include "track_app.hpp"
@@ -240,7 +240,7 @@ void bind_tracking(py::module_& m) {
         if (!embeddings.is_none()) {
           if (tracker != "deepocsort" && tracker != "tracktrack")
             throw py::value_error("embeddings: only deepocsort and tracktrack use appearance, not '" + tracker + "'");
-          emb = tracking::EmbeddingTable(io::read_embeddings(path_text(embeddings, "embeddings")));
+          emb = tracking::EmbeddingTable(tracking::read_embeddings(path_text(embeddings, "embeddings")));
         }
         const bool with_embeddings = !emb.frames().empty();
         const std::string out_path = out.is_none() ? std::string() : path_text(out, "out");

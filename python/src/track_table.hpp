@@ -10,10 +10,10 @@
 
 #include <optional>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline/video.hpp"
-#include "geotrack/traffic/dataset.hpp"
 
 namespace geotrack::python {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "geotrack/campaign/spec.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <set>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;

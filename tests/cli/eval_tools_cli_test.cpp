@@ -10,8 +10,8 @@
 #include <random>
 
 #include "cli_support.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
-#include "geotrack/io/text.hpp"
 
 using namespace geotrack;
 

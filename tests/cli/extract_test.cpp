@@ -5,8 +5,8 @@
 
 #include "cli_support.hpp"
 #include "geotrack/geo/chain.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/io/dataset_csv.hpp"
-#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline.hpp"
@@ -160,7 +160,8 @@ TEST_CASE("cli: extract on a shifted and rotated Songdo clip equals the stage fu
   po.visibility.frame_width_px = clip.size.width, po.visibility.frame_height_px = clip.size.height;
   po.kinematics.fps = 29.97;
   po.output_filter.min_rows = 3;
-  const geo::Chain chain(io::read_geo_transf(geo_transf), io::read_ortho_text(affine), geo::crs_from_name("epsg:5186"));
+  const geo::Chain chain(io::read_geo_transf(geo_transf), geo::read_ortho_text(affine),
+                         geo::crs_from_name("epsg:5186"));
   const auto direct = traffic::postprocess(io::read_tracks(out / "clip.txt"), chain, po);
   REQUIRE(direct.size() > 100);
   const std::string csv = test::slurp(out / "clip.csv");

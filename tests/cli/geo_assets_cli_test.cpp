@@ -10,8 +10,8 @@
 #include <iostream>
 
 #include "cli_support.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/segmentation.hpp"
-#include "geotrack/io/text.hpp"
 
 using namespace geotrack;
 

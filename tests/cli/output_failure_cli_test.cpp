@@ -5,7 +5,7 @@
 /// earlier output intact; bad and degenerate inputs give errors naming the file.
 #include <doctest/doctest.h>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "cli_support.hpp"
 #include "test_support.hpp"
 

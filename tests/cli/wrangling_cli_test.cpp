@@ -2,7 +2,7 @@
 /// @file The footage commands of the geotrack program, run as a user runs them.
 #include <doctest/doctest.h>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "cli_support.hpp"
 #include "test_support.hpp"
 

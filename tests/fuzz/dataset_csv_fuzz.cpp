@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 /// @file Fuzz harness of the dataset CSV reader (io/dataset_csv.hpp) and of the header-driven CSV
-/// table (io/csv_table.hpp) on the same bytes. Invariant: the table written back (rounded like
+/// table (core/csv_table.hpp) on the same bytes. Invariant: the table written back (rounded like
 /// np.round, printed like repr) and read again is stable: the second and third generations are
 /// equal column for column.
 #include "fuzz_support.hpp"
-#include "geotrack/io/csv_table.hpp"
+#include "geotrack/core/csv_table.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 
 namespace {

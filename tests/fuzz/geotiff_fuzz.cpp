@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-/// @file Fuzz harness of the GeoTIFF tag reader (io/geotiff.hpp) and the affine derived from the
+/// @file Fuzz harness of the GeoTIFF tag reader (geo/geotiff.hpp) and the affine derived from the
 /// tags (geo/ortho.hpp), as `geotrack georeference --ortho-format metadata-tif` uses them.
 /// Invariants: only geotrack::Error leaves the reader, naming the file.
 #include "fuzz_support.hpp"
-#include "geotrack/io/geotiff.hpp"
+#include "geotrack/geo/geotiff.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geotrack;
@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   geo::GeoTiffTags tags;
   bool ok = false;
   fuzz::run(path.string(), [&] {
-    tags = io::read_geotiff_tags(path);
+    tags = geo::read_geotiff_tags(path);
     ok = true;
   });
   if (ok) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Fuzz harness of the field parsers every text reader uses (io/text.hpp): parse_double and
+/// @file Fuzz harness of the field parsers every text reader uses (core/text.hpp): parse_double and
 /// parse_int against the C library in the "C" locale. Invariants: a field parse_double accepts is a
 /// whole decimal number strtod reads to the same value (saturation included); a field parse_int
 /// accepts is an integer strtod reads to the same value; split and split_fields return no more bytes than
@@ -9,7 +9,7 @@
 
 #include "fuzz_support.hpp"
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geotrack;

@@ -10,8 +10,8 @@
 #include "geotrack/core/rng.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/geo/gcp.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/io/gcp.hpp"
-#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/postprocess.hpp"
@@ -191,7 +191,7 @@ TEST_CASE("gcp: 2 or 3 or 4 control points from the geo-trax sample's orthophoto
   GEOTRACK_REQUIRE_DATA("geotrax-U/results-full/U_video_cut.txt");
   const auto dir = test::data_path("geotrax-U");
   const geo::Chain chain(io::read_geo_transf(dir / "results-full/U_video_cut_geo_transf.txt"),
-                         io::read_ortho_text(dir / "U_ortho_affine_refit.txt"));
+                         geo::read_ortho_text(dir / "U_ortho_affine_refit.txt"));
   const TrackTable tracks = io::read_tracks(dir / "results-full/U_video_cut.txt");
   const std::vector<Vec2> corners = {Vec2(300, 250), Vec2(3550, 300), Vec2(3500, 1900), Vec2(350, 1850)};
   double prev = 1e9;

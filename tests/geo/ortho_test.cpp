@@ -2,10 +2,10 @@
 /// @file Orthophoto affine sources (text, centre file, GeoTIFF tags) and the georeferencing chain.
 #include <doctest/doctest.h>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/geo/chain.hpp"
-#include "geotrack/io/geotiff.hpp"
-#include "geotrack/io/ortho_params.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/geo/geotiff.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "test_support.hpp"
 
@@ -13,7 +13,7 @@ using namespace geotrack;
 
 TEST_CASE("GeoTIFF tags of a rotated PixelIsPoint raster give the GDAL geotransform") {
   GEOTRACK_REQUIRE_DATA("geodesy/geomatrix.tif");
-  const geo::GeoTiffTags t = io::read_geotiff_tags(test::data_path("geodesy/geomatrix.tif"));
+  const geo::GeoTiffTags t = geo::read_geotiff_tags(test::data_path("geodesy/geomatrix.tif"));
   CHECK(t.model_transformation.size() == 16);
   CHECK(t.raster_is_point);
   // GDAL reports (1841001.75, 1.5, -5, 1144003.25, -5, -1.5) for this file: the corner of pixel
@@ -33,9 +33,9 @@ TEST_CASE("GeoTIFF tags of a rotated PixelIsPoint raster give the GDAL geotransf
 TEST_CASE("GeoTIFF reader rejects non-TIFF and truncated files") {
   test::TempDir dir;
   io::write_file_atomic(dir / "a.tif", "hello world");
-  CHECK_THROWS_WITH_AS((void)io::read_geotiff_tags(dir / "a.tif"), doctest::Contains("not a TIFF"), Error);
+  CHECK_THROWS_WITH_AS((void)geo::read_geotiff_tags(dir / "a.tif"), doctest::Contains("not a TIFF"), Error);
   io::write_file_atomic(dir / "b.tif", std::string("II*\0\x40\0\0\0", 8));
-  CHECK_THROWS_WITH_AS((void)io::read_geotiff_tags(dir / "b.tif"), doctest::Contains("truncated"), Error);
+  CHECK_THROWS_WITH_AS((void)geo::read_geotiff_tags(dir / "b.tif"), doctest::Contains("truncated"), Error);
   CHECK_THROWS_AS((void)geo::affine_from_geotiff(geo::GeoTiffTags{}), Error);
   geo::GeoTiffTags tp;
   tp.model_tiepoint = {0, 0, 0, 126.5, 37.5, 0};
@@ -49,15 +49,16 @@ TEST_CASE("GeoTIFF reader rejects non-TIFF and truncated files") {
 TEST_CASE("Orthophoto text file and centre file") {
   test::TempDir dir;
   io::write_file_atomic(dir / "o.txt", "126.1 37.2 1e-6 -2e-6\n");
-  const auto a = io::read_ortho_text(dir / "o.txt");
+  const auto a = geo::read_ortho_text(dir / "o.txt");
   CHECK(a.skew_x == 0);
   CHECK(a.dlat == -2e-6);
   io::write_file_atomic(dir / "o5.txt", "1 2 3 4 5\n");
-  CHECK_THROWS_WITH_AS((void)io::read_ortho_text(dir / "o5.txt"), doctest::Contains("found 5"), Error);
+  CHECK_THROWS_WITH_AS((void)geo::read_ortho_text(dir / "o5.txt"), doctest::Contains("found 5"), Error);
   io::write_file_atomic(dir / "bad.txt", "1 2 x 4\n");
-  CHECK_THROWS_WITH_AS((void)io::read_ortho_text(dir / "bad.txt"), doctest::Contains("bad.txt:1: field 'dlng'"), Error);
+  CHECK_THROWS_WITH_AS((void)geo::read_ortho_text(dir / "bad.txt"), doctest::Contains("bad.txt:1: field 'dlng'"),
+                       Error);
   io::write_file_atomic(dir / "c.txt", "8000, 9000\n");
-  const Vec2 c = io::read_ortho_center(dir / "c.txt");
+  const Vec2 c = geo::read_ortho_center(dir / "c.txt");
   const geo::OrthoAffine large{126.0, 38.0, 1e-6, -1e-6, 1e-9, 2e-9};
   const auto cut = geo::affine_from_center(large, c, 15000, 8000);
   CHECK(cut.lng0 == doctest::Approx(126.0 + 500 * 1e-6 + 1500 * 1e-9).epsilon(1e-15));

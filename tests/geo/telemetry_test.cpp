@@ -11,10 +11,10 @@
 
 #include "geotrack/core/rng.hpp"
 #include "geotrack/geo/chain.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/geo/telemetry.hpp"
 #include "geotrack/io/dji_srt.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/postprocess.hpp"
@@ -202,7 +202,7 @@ TEST_CASE("telemetry: speeds on the geo-trax sample within 3 percent of the orth
   const auto dir = test::data_path("geotrax-U");
   const TrackTable tracks = io::read_tracks(dir / "results-full/U_video_cut.txt");
   const geo::Chain chain(io::read_geo_transf(dir / "results-full/U_video_cut_geo_transf.txt"),
-                         io::read_ortho_text(dir / "U_ortho_affine_refit.txt"));
+                         geo::read_ortho_text(dir / "U_ortho_affine_refit.txt"));
   const geo::TelemetryInputs in =
       geo::telemetry_inputs(io::read_flight_log(dir / "U_video_cut_flightlog.csv"), 0, 3840, 2160);
   const geo::TelemetryTier tele = geo::telemetry_tier(in.pose, geo::epsg5186());

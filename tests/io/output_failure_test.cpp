@@ -14,10 +14,10 @@
 #include <functional>
 #include <string>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
 #include "geotrack/io/mot.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/io/yolo.hpp"

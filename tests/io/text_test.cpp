@@ -11,7 +11,7 @@
 #include <string>
 #include <thread>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;

@@ -18,8 +18,8 @@
 #include <random>
 #include <set>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/pipeline/ffmpeg_source.hpp"
-#include "geotrack/io/text.hpp"
 #include "scene_clip.hpp"
 #include "test_support.hpp"
 

@@ -303,19 +303,19 @@ TEST_CASE("fused grey and half-size conversion gives the bytes of cvtColor then 
       CAPTURE(type);
       cv::Mat frame(size, type);
       cv::randu(frame, 0, 256);
-      REQUIRE(registration::detail::can_grey_half(frame, 0.5));
+      REQUIRE(geotrack::detail::can_grey_half(frame, 0.5));
       cv::Mat strip, fused;
-      registration::detail::grey_half(frame, strip, fused);
+      geotrack::detail::grey_half(frame, strip, fused);
       const cv::Mat expect = plain(frame);
       REQUIRE(fused.size() == expect.size());
       CHECK(cv::countNonZero(fused != expect) == 0);
     }
   }
   // Frames where the fused path is not exact are refused (and take the plain path).
-  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(481, 640, CV_8UC3), 0.5));
-  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(480, 641, CV_8UC3), 0.5));
-  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(480, 640, CV_8UC1), 0.5));
-  CHECK_FALSE(registration::detail::can_grey_half(cv::Mat(480, 640, CV_8UC3), 0.25));
+  CHECK_FALSE(geotrack::detail::can_grey_half(cv::Mat(481, 640, CV_8UC3), 0.5));
+  CHECK_FALSE(geotrack::detail::can_grey_half(cv::Mat(480, 641, CV_8UC3), 0.5));
+  CHECK_FALSE(geotrack::detail::can_grey_half(cv::Mat(480, 640, CV_8UC1), 0.5));
+  CHECK_FALSE(geotrack::detail::can_grey_half(cv::Mat(480, 640, CV_8UC3), 0.25));
 }
 
 TEST_CASE("the reused buffers give the same features for any frame order and never write into a frame") {

@@ -10,7 +10,7 @@
 #include <map>
 #include <sstream>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/sim.hpp"
 #include "test_support.hpp"

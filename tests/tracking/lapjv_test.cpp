@@ -7,7 +7,7 @@
 #include <numeric>
 #include <random>
 
-#include "geotrack/tracking/lapjv.hpp"
+#include "geotrack/core/lapjv.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;

@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include "geotrack/geo/chain.hpp"
+#include "geotrack/geo/ortho_params.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/ortho_params.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/postprocess.hpp"
@@ -47,7 +47,7 @@ TEST_CASE("Post-processing of the geo-trax sample reproduces the published CSV")
   const TrackTable tracks = io::read_tracks(dir / "results-full/U_video_cut.txt");
   REQUIRE(tracks.size() == 19817);
   const geo::Chain chain(io::read_geo_transf(dir / "results-full/U_video_cut_geo_transf.txt"),
-                         io::read_ortho_text(dir / "U_ortho_affine_refit.txt"), geo::epsg5186());
+                         geo::read_ortho_text(dir / "U_ortho_affine_refit.txt"), geo::epsg5186());
   const io::FlightLog log = io::read_flight_log(dir / "U_video_cut_flightlog.csv");
   const traffic::FrameTimestamps stamps = io::frame_timestamps(log);
   const traffic::DatasetTable d =

@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/metrics/distribution.hpp"
-#include "geotrack/traffic/dataset.hpp"
 #include "plot/gnuplot.hpp"
 
 namespace geotrack::cli::plot {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::cli::report {
 

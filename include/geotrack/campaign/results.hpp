@@ -17,7 +17,7 @@
 #include "geotrack/campaign/spec.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/metrics/registration.hpp"
 
 namespace geotrack::campaign {

@@ -17,7 +17,7 @@
 
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::campaign {
 

@@ -19,8 +19,8 @@
 
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/tables.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/detection/concepts.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/io/yolo.hpp"
 
 namespace geotrack::detection {

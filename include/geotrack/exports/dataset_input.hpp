@@ -22,9 +22,9 @@
 #include <string_view>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
-#include "geotrack/io/text.hpp"
-#include "geotrack/traffic/dataset.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/traffic/heading.hpp"
 
 namespace geotrack::exports {

@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <string>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/exports/dataset_input.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/traffic/heading.hpp"
 
 namespace geotrack::exports {

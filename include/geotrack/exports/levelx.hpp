@@ -16,8 +16,8 @@
 #include <limits>
 #include <string>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/exports/dataset_input.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/traffic/heading.hpp"
 #include "geotrack/traffic/lane_relations.hpp"
 

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "geotrack/core/tables.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/exports/dataset_input.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::exports {
 

@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: MIT
 /// @file The georeferencing chain (paper §3.5.2, eq. ortho_transformation): reference-frame px
 /// -> orthophoto px (H_ref->ortho = H_master->ortho * H_ref->master) -> WGS84 (6-parameter affine)
-/// -> local CRS (transverse Mercator). Satisfies traffic::Georeferencer.
+/// -> local CRS (transverse Mercator). Satisfies Georeferencer.
 #pragma once
 
 #include <cmath>
 #include <limits>
 
 #include "geotrack/core/homography.hpp"
+#include "geotrack/core/position_model.hpp"
 #include "geotrack/geo/crs.hpp"
 #include "geotrack/geo/ortho.hpp"
-#include "geotrack/traffic/concepts.hpp"
 
 namespace geotrack::geo {
 
@@ -36,8 +36,8 @@ class Chain {
     w = 1.0 / w;
     return {(x * h_(0, 0) + y * h_(0, 1) + h_(0, 2)) * w, (x * h_(1, 0) + y * h_(1, 1) + h_(1, 2)) * w};
   }
-  [[nodiscard]] traffic::GeoPoint georeference(const Vec2& ref_px) const {
-    traffic::GeoPoint g;
+  [[nodiscard]] GeoPoint georeference(const Vec2& ref_px) const {
+    GeoPoint g;
     g.ortho = to_ortho(ref_px);
     const Vec2 ll = affine_.lat_lon(g.ortho);
     g.lat_deg = ll.x(), g.lon_deg = ll.y();

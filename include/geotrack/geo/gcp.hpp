@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/position_model.hpp"
 #include "geotrack/geo/planar.hpp"
-#include "geotrack/traffic/uncertainty.hpp"
 
 namespace geotrack::geo {
 
@@ -85,7 +85,7 @@ struct GcpFit {
   /// similarity only: the fit mirrors the image (image y down, map north up: the usual case; with 2
   /// points always, with more the handedness of the lower residual)
   bool reflected = false;
-  traffic::PositionModel error;  ///< the fit's covariance as the tier's error model
+  PositionModel error;  ///< the fit's covariance as the tier's error model
 };
 
 namespace detail {
@@ -328,7 +328,7 @@ struct RawFit {
   Vec2 centre(0, 0);
   for (const auto& p : pts) centre += p.px;
   centre /= static_cast<double>(n);
-  const double gsd = std::sqrt(std::abs(traffic::PositionModel::jacobian_of(raw.h, centre).determinant()));
+  const double gsd = std::sqrt(std::abs(PositionModel::jacobian_of(raw.h, centre).determinant()));
   const double s0 = o.sigma_m * o.sigma_m + gsd * o.sigma_px * gsd * o.sigma_px;
   const double r = static_cast<double>(f.redundancy);
   const double post = r > 0 ? ss / r : 0.0;

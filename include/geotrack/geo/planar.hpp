@@ -2,8 +2,8 @@
 /// @file Georeferencing without an orthophoto (docs/georeferencing.md): a plane homography from
 /// reference-frame pixels to a local metric frame - the telemetry, gcp and scale tiers all end in
 /// one - either the local CRS (then latitude/longitude follow through its inverse) or the image's
-/// own axes (x right, y up, metres; latitude/longitude unknown). Satisfies traffic::Georeferencer.
-/// Also the error models (traffic::PositionModel) of the orthophoto chain and of a scale factor.
+/// own axes (x right, y up, metres; latitude/longitude unknown). Satisfies Georeferencer.
+/// Also the error models (PositionModel) of the orthophoto chain and of a scale factor.
 #pragma once
 
 #include <Eigen/Dense>
@@ -16,10 +16,9 @@
 #include <utility>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/position_model.hpp"
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/geo/crs.hpp"
-#include "geotrack/traffic/concepts.hpp"
-#include "geotrack/traffic/uncertainty.hpp"
 
 namespace geotrack::geo {
 
@@ -53,8 +52,8 @@ class PlanarGeoreferencer {
     if (!(w > std::numeric_limits<double>::epsilon())) return {std::nan(""), std::nan("")};
     return {(h_(0, 0) * p.x() + h_(0, 1) * p.y() + h_(0, 2)) / w, (h_(1, 0) * p.x() + h_(1, 1) * p.y() + h_(1, 2)) / w};
   }
-  [[nodiscard]] traffic::GeoPoint georeference(const Vec2& ref_px) const {
-    traffic::GeoPoint g;
+  [[nodiscard]] GeoPoint georeference(const Vec2& ref_px) const {
+    GeoPoint g;
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     g.ortho = {nan, nan};
     g.local = to_local(ref_px);
@@ -81,7 +80,7 @@ class PlanarGeoreferencer {
 /// @throws Error for s <= 0, a frame size <= 0 or rel_sigma < 0.
 struct ScaleTier {
   PlanarGeoreferencer georeferencer;
-  traffic::PositionModel error;
+  PositionModel error;
 };
 [[nodiscard]] inline ScaleTier scale_tier(double m_per_px, double frame_w_px, double frame_h_px,
                                           double rel_sigma = 0.02) {
@@ -134,9 +133,9 @@ struct FourPointHomography {
 /// cut-outs, i.e. 1.04 px per axis); `sigma_abs_m` is the orthophoto's own absolute error (m,
 /// per axis, 0 = exact). The local metres per orthophoto px are the chain's Jacobian at the frame
 /// centre (constant over a frame to < 1e-4).
-[[nodiscard]] inline traffic::PositionModel ortho_error_model(const Chain& chain, double frame_w_px, double frame_h_px,
-                                                              double sigma_ortho_px = 1.04, double sigma_abs_m = 0.0) {
-  traffic::PositionModel m;
+[[nodiscard]] inline PositionModel ortho_error_model(const Chain& chain, double frame_w_px, double frame_h_px,
+                                                     double sigma_ortho_px = 1.04, double sigma_abs_m = 0.0) {
+  PositionModel m;
   m.h = chain.ortho_from_ref();
   const std::array<Vec2, 4> corners = {Vec2(0, 0), Vec2(frame_w_px - 1, 0), Vec2(frame_w_px - 1, frame_h_px - 1),
                                        Vec2(0, frame_h_px - 1)};

@@ -17,11 +17,11 @@
 
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/numeric.hpp"
+#include "geotrack/core/position_model.hpp"
 #include "geotrack/geo/camera.hpp"
 #include "geotrack/geo/crs.hpp"
 #include "geotrack/geo/planar.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/traffic/uncertainty.hpp"
 
 namespace geotrack::geo {
 
@@ -115,7 +115,7 @@ inline void validate(const CameraPose& p) {
 struct TelemetryTier {
   Status status = Status::ok;  ///< ok; degenerate when the frame centre does not see the ground
   PlanarGeoreferencer georeferencer{Homography::Identity(), std::nullopt};
-  traffic::PositionModel error;
+  PositionModel error;
   LocalFrame frame = LocalFrame::image;
   std::string note;         ///< why latitude/longitude are empty, when they are
   double gsd_m_per_px = 0;  ///< ground sampling distance at the frame centre (m/px)
@@ -161,7 +161,7 @@ struct TelemetryTier {
   const Homography model = model_of(pose, yaw);
   t.frame = absolute ? LocalFrame::crs : LocalFrame::image;
   t.georeferencer = PlanarGeoreferencer(a * model, absolute ? std::optional<TransverseMercatorCrs>(crs) : std::nullopt);
-  t.gsd_m_per_px = std::sqrt(std::abs(traffic::PositionModel::jacobian_of(g, c).determinant()));
+  t.gsd_m_per_px = std::sqrt(std::abs(PositionModel::jacobian_of(g, c).determinant()));
   // error model: A = the ENU -> CRS linear part (identity in the image frame)
   t.error.h = model;
   t.error.a = a.topLeftCorner<2, 2>();

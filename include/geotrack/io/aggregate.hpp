@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
 

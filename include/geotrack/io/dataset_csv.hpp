@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
-#include "geotrack/traffic/dataset.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "geotrack/core/tables.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/yolo.hpp"
 
 namespace geotrack::io {

@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
 

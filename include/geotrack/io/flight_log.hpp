@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "geotrack/core/numeric.hpp"
+#include "geotrack/core/text.hpp"
+#include "geotrack/core/timestamps.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/io/text.hpp"
-#include "geotrack/traffic/timestamps.hpp"
 
 namespace geotrack::io {
 

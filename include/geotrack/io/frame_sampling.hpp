@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
 

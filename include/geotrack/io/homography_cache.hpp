@@ -11,8 +11,8 @@
 
 #include "geotrack/core/md5.hpp"
 #include "geotrack/core/numeric.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
 

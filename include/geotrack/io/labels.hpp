@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/coco.hpp"
 #include "geotrack/io/detection_sets.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
 

@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/affine.hpp"
 #include "geotrack/core/box.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/tables.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/io/text.hpp"
-#include "geotrack/tracking/types.hpp"
 
 namespace geotrack::io {
 
@@ -118,9 +118,9 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
 /// Reads a warp file: `frame a00 a01 a02 a10 a11 a12` per line (1-based frame, blank or comma
 /// separated) -> 0-based frame -> warp. @throws Error on a malformed line, a value that is not
 /// finite or a repeated frame.
-[[nodiscard]] inline std::map<FrameIndex, tracking::Affine2> read_warps(const std::filesystem::path& path) {
+[[nodiscard]] inline std::map<FrameIndex, Affine2> read_warps(const std::filesystem::path& path) {
   LineReader in(path);
-  std::map<FrameIndex, tracking::Affine2> out;
+  std::map<FrameIndex, Affine2> out;
   std::string_view line;
   while (in.next(line)) {
     const std::string_view s = trim(line);
@@ -129,7 +129,7 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
     if (f.size() != 7) throw make_error(in.where("row"), "expected 7 fields: frame a00 a01 a02 a10 a11 a12", s);
     const std::int64_t frame = parse_int(f[0], in.where("frame"));
     if (frame < 1) throw make_error(in.where("frame"), "frame numbers start at 1", f[0]);
-    tracking::Affine2 a;
+    Affine2 a;
     for (int k = 0; k < 6; ++k) {
       a(k / 3, k % 3) = parse_double(f[static_cast<std::size_t>(k + 1)], in.where("a"));
       if (!std::isfinite(a(k / 3, k % 3)))
@@ -141,7 +141,7 @@ inline void write_mot_tracks(const std::filesystem::path& path, std::span<const 
 }
 
 /// Writes warps as `frame a00 a01 a02 a10 a11 a12` (1-based frames, `%.9g`), atomically.
-inline void write_warps(const std::filesystem::path& path, const std::map<FrameIndex, tracking::Affine2>& warps) {
+inline void write_warps(const std::filesystem::path& path, const std::map<FrameIndex, Affine2>& warps) {
   std::string s;
   char buf[256];
   for (const auto& [k, a] : warps) {

@@ -11,7 +11,7 @@
 #include <map>
 
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
 

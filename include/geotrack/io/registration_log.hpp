@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
 

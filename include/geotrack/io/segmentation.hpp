@@ -5,8 +5,8 @@
 
 #include <filesystem>
 
-#include "geotrack/io/text.hpp"
-#include "geotrack/traffic/lanes.hpp"
+#include "geotrack/core/lanes.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
 

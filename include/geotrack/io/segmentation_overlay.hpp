@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
-#include "geotrack/traffic/lanes.hpp"
+#include "geotrack/core/lanes.hpp"
 
 namespace geotrack::io {
 

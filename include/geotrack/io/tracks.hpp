@@ -12,7 +12,7 @@
 
 #include "geotrack/core/numeric.hpp"
 #include "geotrack/core/tables.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
 

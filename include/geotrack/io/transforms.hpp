@@ -9,9 +9,9 @@
 #include <string>
 #include <string_view>
 
-#include "geotrack/core/types.hpp"
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
+#include "geotrack/core/types.hpp"
 
 namespace geotrack::io {
 

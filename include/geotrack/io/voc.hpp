@@ -13,8 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/detection_sets.hpp"
-#include "geotrack/io/text.hpp"
 
 namespace geotrack::io {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "geotrack/core/tables.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
 

@@ -12,9 +12,9 @@
 #include <span>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/traffic/dataset.hpp"
 
 namespace geotrack::metrics {
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "geotrack/core/csv_table.hpp"
 #include "geotrack/core/homography.hpp"
-#include "geotrack/io/csv_table.hpp"
 
 namespace geotrack::metrics {
 

@@ -17,8 +17,8 @@
 
 #include "geotrack/core/box.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/lapjv.hpp"
 #include "geotrack/io/mot.hpp"
-#include "geotrack/tracking/lapjv.hpp"
 
 namespace geotrack::metrics {
 

@@ -41,7 +41,7 @@
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/md5.hpp"
 #include "geotrack/core/tables.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/pipeline/ffmpeg_source.hpp"
 #include "geotrack/version.hpp"

@@ -31,7 +31,6 @@
 #include "geotrack/features/concepts.hpp"
 #include "geotrack/features/opencv_detectors.hpp"
 #include "geotrack/io/homography_cache.hpp"
-#include "geotrack/metrics/gcp.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/concepts.hpp"
 #include "geotrack/matching/filters.hpp"
@@ -270,37 +269,6 @@ CachedGeoregistration georegister_cached(G& registrar, const std::filesystem::pa
     io::write_homography_cache(cache, {out.report.dst_from_src, key, stats});
   }
   return out;
-}
-
-/// One row of the cut-out resolution table (paper §3.5.3, Table tab:ortho_error).
-struct ResolutionRow {
-  int width_px = 0;              ///< cut-out width the destination was resized to
-  GeoregistrationReport report;  ///< registration to the resized cut-out
-  metrics::GcpError gcp;         ///< GCP error in full-resolution cut-out pixels
-};
-
-/// Registers `src` to `dst` resized to each width (aspect kept, INTER_AREA when shrinking, linear
-/// when enlarging), maps the estimate back to full-resolution `dst` pixels and measures the GCPs
-/// (given in `src` and full-resolution `dst` pixels).
-template <class G>
-[[nodiscard]] std::vector<ResolutionRow> resolution_table(G& registrar, const cv::Mat& src, const cv::Mat& dst,
-                                                          const std::vector<metrics::Gcp>& gcps,
-                                                          const std::vector<int>& widths) {
-  std::vector<ResolutionRow> rows;
-  for (int w : widths) {
-    if (w <= 0) throw make_error({"", 0, "resolution"}, "cut-out width must be > 0", value_text(w));
-    const double s = static_cast<double>(w) / dst.cols;
-    cv::Mat small;
-    cv::resize(dst, small, cv::Size(w, std::max(1, static_cast<int>(std::lround(dst.rows * s)))), 0, 0,
-               s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-    ResolutionRow row{w, registrar.register_pair(src, small), {}};
-    const double sx = static_cast<double>(dst.cols) / small.cols, sy = static_cast<double>(dst.rows) / small.rows;
-    const Homography full_from_small = Eigen::Vector3d(sx, sy, 1).asDiagonal();
-    row.gcp = row.report.ok() ? metrics::gcp_error(full_from_small * row.report.dst_from_src, gcps)
-                              : metrics::GcpError{row.report.status};
-    rows.push_back(std::move(row));
-  }
-  return rows;
 }
 
 }  // namespace geotrack::registration

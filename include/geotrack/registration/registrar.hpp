@@ -20,6 +20,7 @@
 
 #include "geotrack/core/box.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/grey_half.hpp"
 #include "geotrack/features/concepts.hpp"
 #include "geotrack/features/opencv_detectors.hpp"
 #include "geotrack/matching/brute_force.hpp"
@@ -27,7 +28,6 @@
 #include "geotrack/matching/filters.hpp"
 #include "geotrack/registration/concepts.hpp"
 #include "geotrack/registration/error_estimate.hpp"
-#include "geotrack/registration/grey_half.hpp"
 #include "geotrack/registration/mask.hpp"
 #include "geotrack/registration/options.hpp"
 #include "geotrack/registration/reference_frame.hpp"
@@ -160,7 +160,7 @@ class Registrar {
 
  private:
   /// grey -> CLAHE -> mask -> resize -> detect -> keypoints / ratio. Without CLAHE at the
-  /// paper's ratio 0.5, grey conversion and resize run fused in strips (`detail::grey_half`,
+  /// paper's ratio 0.5, grey conversion and resize run fused in strips (`geotrack::detail::grey_half`,
   /// byte-identical; timed as grey). The image buffers are members, reused across frames.
   Status detect(const cv::Mat& frame, std::span<const Box> boxes, int k, features::Features& out, StepTimings& t);
 
@@ -237,10 +237,10 @@ Status Registrar<F, M, R>::detect(const cv::Mat& frame, std::span<const Box> box
   // A frame that downsamples below 16 px a side has no usable features (the detectors' borders are
   // wider); at 1 px cv::resize and ORB's pyramid throw (tests/pipeline/damaged_media_test.cpp).
   if (cvRound(frame.cols * r) < 16 || cvRound(frame.rows * r) < 16) return Status::too_few_features;
-  const bool fused = !options_.clahe && detail::can_grey_half(frame, r);
+  const bool fused = !options_.clahe && geotrack::detail::can_grey_half(frame, r);
   cv::Mat grey;  // header: the frame itself (grey input) or one of the buffers, never written through
   if (fused) {
-    detail::grey_half(frame, buffers_.strip, buffers_.small_grey);
+    geotrack::detail::grey_half(frame, buffers_.strip, buffers_.small_grey);
     t.grey_ms += clock.lap();
   } else {
     if (frame.channels() == 1) {

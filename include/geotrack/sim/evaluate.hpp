@@ -13,6 +13,7 @@
 #include <numeric>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/homography.hpp"
 #include "geotrack/core/numeric.hpp"
 #include "geotrack/core/tables.hpp"
@@ -20,7 +21,6 @@
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/metrics/mot.hpp"
 #include "geotrack/metrics/probe.hpp"
-#include "geotrack/traffic/dataset.hpp"
 
 namespace geotrack::sim {
 

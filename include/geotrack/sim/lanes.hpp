@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/lanes.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/traffic/lanes.hpp"
 
 namespace geotrack::sim {
 

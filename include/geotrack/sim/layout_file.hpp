@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/lanes.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/sim/lanes.hpp"
-#include "geotrack/traffic/dataset.hpp"
-#include "geotrack/traffic/lanes.hpp"
 
 namespace geotrack::sim {
 

@@ -16,7 +16,7 @@
 #include <string>
 
 #include "geotrack/core/numeric.hpp"
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/io/yolo.hpp"
 #include "geotrack/sim/render.hpp"

@@ -3,7 +3,7 @@
 /// vector per detection box, supplied by the caller like the detections. The `Embedder` concept
 /// (a ReID network, a file of vectors, ...), `NoEmbedder` (no appearance: the trackers fall back
 /// to motion alone) and `EmbeddingTable` (vectors per 0-based frame, e.g. read by
-/// io::read_embeddings). No OpenCV: an image-based embedder names its own `Input` type.
+/// tracking::read_embeddings). No OpenCV: an image-based embedder names its own `Input` type.
 #pragma once
 
 #include <cmath>
@@ -53,7 +53,7 @@ struct NoEmbedder {
 };
 
 /// Embeddings looked up by the 0-based frame index (e.g. from a file written by a ReID network
-/// run offline, io::read_embeddings). A frame without an entry has none. Copies share the table.
+/// run offline, tracking::read_embeddings). A frame without an entry has none. Copies share the table.
 class EmbeddingTable {
  public:
   using Input = FrameIndex;

@@ -19,13 +19,13 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/lapjv.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/detail/overlap.hpp"
 #include "geotrack/tracking/detail/state_archive.hpp"
 #include "geotrack/tracking/gmc.hpp"
 #include "geotrack/tracking/kalman.hpp"
-#include "geotrack/tracking/lapjv.hpp"
 #include "geotrack/tracking/types.hpp"
 
 namespace geotrack::tracking {

@@ -14,7 +14,7 @@
 
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
-#include "geotrack/registration/grey_half.hpp"
+#include "geotrack/core/grey_half.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/types.hpp"
 
@@ -61,9 +61,9 @@ class SparseOptFlowGmc {
       has_prev_ = false;
       return identity_warp();
     }
-    if (opt_.downscale == 2 && registration::detail::can_grey_half(frame, 0.5)) {
+    if (opt_.downscale == 2 && geotrack::detail::can_grey_half(frame, 0.5)) {
       // The reference's grey + resize, fused in strips (the same bytes, no full-size grey image).
-      registration::detail::grey_half(frame, grey_, small_);
+      geotrack::detail::grey_half(frame, grey_, small_);
     } else {
       cv::Mat grey = frame;  // a grey frame is used as it is (no copy)
       if (frame.channels() == 3)

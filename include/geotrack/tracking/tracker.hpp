@@ -16,13 +16,13 @@
 
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/lapjv.hpp"
 #include "geotrack/core/numeric.hpp"
 #include "geotrack/core/tables.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/detail/overlap.hpp"
 #include "geotrack/tracking/gmc.hpp"
 #include "geotrack/tracking/kalman.hpp"
-#include "geotrack/tracking/lapjv.hpp"
 #include "geotrack/tracking/types.hpp"
 
 namespace geotrack::tracking {

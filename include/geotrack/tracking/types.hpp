@@ -1,25 +1,16 @@
 // SPDX-License-Identifier: MIT
-/// @file Value types of the tracking stage: the 2x3 camera-motion warp and one tracker output row.
+/// @file Value types of the tracking stage: one tracker output row, the track life-cycle state (the
+/// 2x3 camera-motion warp `Affine2` is core's, core/affine.hpp).
 #pragma once
 
 #include <Eigen/Core>
 #include <cstddef>
 
+#include "geotrack/core/affine.hpp"
 #include "geotrack/core/box.hpp"
 #include "geotrack/core/types.hpp"
 
 namespace geotrack::tracking {
-
-/// A 2x3 affine warp [R | t] mapping previous-frame pixels to current-frame pixels
-/// (`cur_from_prev`), the form of the reference's camera-motion compensation.
-using Affine2 = Eigen::Matrix<double, 2, 3>;
-
-/// The identity warp.
-[[nodiscard]] inline Affine2 identity_warp() noexcept {
-  Affine2 a;
-  a << 1, 0, 0, 0, 1, 0;
-  return a;
-}
 
 /// One output row of a tracker for one frame (reference/tracking.md, "Output").
 struct TrackOutput {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <span>
 
+#include "geotrack/core/position_model.hpp"
 #include "geotrack/core/types.hpp"
 
 namespace geotrack::traffic {
@@ -42,25 +43,6 @@ concept Smoother = requires(const T& s, std::span<const double> x, std::span<dou
 template <class T>
 concept DimensionEstimator = requires(const T& e, const TrackView& track) {
   { e.estimate(track) } -> std::same_as<Dimensions>;
-};
-
-}  // namespace geotrack::traffic
-
-namespace geotrack::traffic {
-
-/// One reference-frame point georeferenced: orthophoto px, WGS84 degrees, local CRS metres.
-struct GeoPoint {
-  Vec2 ortho{0, 0};
-  double lat_deg = 0, lon_deg = 0;
-  Vec2 local{0, 0};  ///< easting, northing (m)
-  bool ok = true;    ///< false when the homography maps the point to infinity (all NaN then)
-};
-
-/// Maps reference-frame pixels to the three coordinate systems (implemented by geo::Chain, which
-/// keeps the traffic stage free of GeographicLib).
-template <class T>
-concept Georeferencer = requires(const T& g, const Vec2& ref_px) {
-  { g.georeference(ref_px) } -> std::same_as<GeoPoint>;
 };
 
 }  // namespace geotrack::traffic

@@ -18,10 +18,10 @@
 #include <span>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/types.hpp"
 #include "geotrack/traffic/concepts.hpp"
-#include "geotrack/traffic/dataset.hpp"
 #include "geotrack/traffic/smoothing.hpp"
 
 namespace geotrack::traffic {

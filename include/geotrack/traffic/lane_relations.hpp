@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/traffic/dataset.hpp"
 #include "geotrack/traffic/heading.hpp"
 
 namespace geotrack::traffic {

@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "geotrack/core/box.hpp"
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/homography.hpp"
 #include "geotrack/core/tables.hpp"
-#include "geotrack/traffic/dataset.hpp"
 #include "geotrack/traffic/heading.hpp"
 #include "geotrack/traffic/smoothing.hpp"
 

@@ -9,8 +9,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
-#include "geotrack/traffic/dataset.hpp"
 
 namespace geotrack::traffic {
 

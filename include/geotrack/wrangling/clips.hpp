@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/wrangling/hover.hpp"
 #include "geotrack/wrangling/local_frame.hpp"
 #include "geotrack/wrangling/remux.hpp"

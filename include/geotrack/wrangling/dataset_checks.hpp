@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "geotrack/io/csv_table.hpp"
+#include "geotrack/core/csv_table.hpp"
 #include "geotrack/wrangling/findings.hpp"
 
 namespace geotrack::wrangling {

@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "geotrack/tracking/lapjv.hpp"
+#include "geotrack/core/lapjv.hpp"
 
 namespace geotrack::tracking::detail {
 

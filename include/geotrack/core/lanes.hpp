@@ -10,7 +10,7 @@
 
 #include "geotrack/core/types.hpp"
 
-namespace geotrack::traffic {
+namespace geotrack {
 
 /// One lane polygon of a road section (corners tl, bl, br, tr in orthophoto px).
 struct LanePolygon {
@@ -46,4 +46,11 @@ struct RoadSegmentation {
   }
 };
 
-}  // namespace geotrack::traffic
+/// The names under traffic::, where they lived before core/.
+namespace traffic {
+using geotrack::LanePolygon;
+using geotrack::RoadSegmentation;
+using geotrack::strictly_contains;
+}  // namespace traffic
+
+}  // namespace geotrack

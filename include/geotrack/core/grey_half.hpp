@@ -9,7 +9,7 @@
 
 #include <algorithm>
 
-namespace geotrack::registration::detail {
+namespace geotrack::detail {
 
 /// Whether `grey_half` gives exactly cv::resize(grey(frame), 0.5, INTER_LINEAR): a colour frame
 /// with even sides (OpenCV then decimates by 2x2 averages, so each output row depends only on
@@ -33,4 +33,4 @@ inline void grey_half(const cv::Mat& frame, cv::Mat& strip, cv::Mat& small, int 
   }
 }
 
-}  // namespace geotrack::registration::detail
+}  // namespace geotrack::detail

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <vector>
 
+#include "geotrack/core/text.hpp"
 #include "geotrack/geo/ortho.hpp"
-#include "geotrack/io/text.hpp"
 
-namespace geotrack::io {
+namespace geotrack::geo {
 
 namespace detail {
 inline std::vector<double> read_numbers(const std::filesystem::path& path, const char* const* names, std::size_t max) {
@@ -34,13 +34,13 @@ inline std::vector<double> read_numbers(const std::filesystem::path& path, const
 
 /// Reads `lng0 lat0 dlng dlat [skew_x skew_y]` (4 or 6 numbers; skews default to 0).
 /// @throws Error naming the file for another count, a bad or a non-finite number.
-[[nodiscard]] inline geo::OrthoAffine read_ortho_text(const std::filesystem::path& path) {
+[[nodiscard]] inline OrthoAffine read_ortho_text(const std::filesystem::path& path) {
   static constexpr const char* names[6] = {"lng0", "lat0", "dlng", "dlat", "skew_x", "skew_y"};
   const auto v = detail::read_numbers(path, names, 6);
   if (v.size() != 4 && v.size() != 6)
     throw make_error({path.string()},
                      "expected 4 or 6 values (lng0 lat0 dlng dlat [skew_x skew_y]), found " + value_text(v.size()));
-  geo::OrthoAffine a{v[0], v[1], v[2], v[3], 0, 0};
+  OrthoAffine a{v[0], v[1], v[2], v[3], 0, 0};
   if (v.size() == 6) a.skew_x = v[4], a.skew_y = v[5];
   return a;
 }
@@ -54,4 +54,4 @@ inline std::vector<double> read_numbers(const std::filesystem::path& path, const
   return {v[0], v[1]};
 }
 
-}  // namespace geotrack::io
+}  // namespace geotrack::geo

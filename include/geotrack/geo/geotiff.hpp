@@ -15,7 +15,7 @@
 #include "geotrack/core/error.hpp"
 #include "geotrack/geo/ortho.hpp"
 
-namespace geotrack::io {
+namespace geotrack::geo {
 
 namespace detail {
 class TiffBytes {
@@ -59,7 +59,7 @@ class TiffBytes {
 
 /// Reads the georeferencing tags. @throws Error naming the file when it is not a TIFF, is
 /// truncated, or a tag has an unexpected type.
-[[nodiscard]] inline geo::GeoTiffTags read_geotiff_tags(const std::filesystem::path& path) {
+[[nodiscard]] inline GeoTiffTags read_geotiff_tags(const std::filesystem::path& path) {
   detail::TiffBytes f(path);
   char magic[2];
   f.bytes(0, magic, 2);
@@ -75,7 +75,7 @@ class TiffBytes {
   const std::uint64_t ifd = bigtiff ? f.get<std::uint64_t>(8) : f.get<std::uint32_t>(4);
   const std::uint64_t count = bigtiff ? f.get<std::uint64_t>(ifd) : f.get<std::uint16_t>(ifd);
   const std::uint64_t first = ifd + (bigtiff ? 8 : 2), entry_size = bigtiff ? 20 : 12, inline_size = bigtiff ? 8 : 4;
-  geo::GeoTiffTags tags;
+  GeoTiffTags tags;
   for (std::uint64_t e = 0; e < count; ++e) {
     const std::uint64_t at = first + e * entry_size;
     const auto tag = f.get<std::uint16_t>(at);
@@ -124,4 +124,4 @@ class TiffBytes {
   return tags;
 }
 
-}  // namespace geotrack::io
+}  // namespace geotrack::geo

@@ -13,7 +13,7 @@
 
 #include "geotrack/core/types.hpp"
 
-namespace geotrack::traffic {
+namespace geotrack {
 
 inline constexpr std::string_view kMissingTimestamp = "0000-00-00 00:00:00.000";
 
@@ -61,4 +61,10 @@ class FrameTimestamps {
   std::vector<Entry> entries_;
 };
 
-}  // namespace geotrack::traffic
+/// The names under traffic::, where they lived before core/.
+namespace traffic {
+using geotrack::FrameTimestamps;
+using geotrack::kMissingTimestamp;
+}  // namespace traffic
+
+}  // namespace geotrack

@@ -10,7 +10,7 @@
 
 #include "geotrack/core/types.hpp"
 
-namespace geotrack::traffic {
+namespace geotrack {
 
 inline constexpr std::int64_t kNoLane = std::numeric_limits<std::int64_t>::min();
 
@@ -49,4 +49,10 @@ struct DatasetTable {
   }
 };
 
-}  // namespace geotrack::traffic
+/// The names under traffic::, where they lived before core/.
+namespace traffic {
+using geotrack::DatasetTable;
+using geotrack::kNoLane;
+}  // namespace traffic
+
+}  // namespace geotrack

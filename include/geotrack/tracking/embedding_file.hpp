@@ -2,7 +2,7 @@
 /// @file Appearance embeddings per detection as text: one row per detection,
 /// `frame,index,v1,...,vD` (frame 1-based as in MOTChallenge files, index = the 0-based position
 /// of the detection among that frame's rows of the detection file), for trackers with
-/// appearance (Deep OC-SORT, TrackTrack; tracking::EmbeddingTable).
+/// appearance (Deep OC-SORT, TrackTrack; EmbeddingTable). The reader of a tracking type, so it lives here.
 #pragma once
 
 #include <cmath>
@@ -13,11 +13,11 @@
 #include <string_view>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/io/text.hpp"
 #include "geotrack/tracking/embedding.hpp"
 
-namespace geotrack::io {
+namespace geotrack::tracking {
 
 /// Reads an embeddings file. Every row has the same number of values; the indices of a frame
 /// must be 0, 1, ... in order. Blank lines and lines starting with '#' are skipped.
@@ -53,4 +53,4 @@ namespace geotrack::io {
   return out;
 }
 
-}  // namespace geotrack::io
+}  // namespace geotrack::tracking

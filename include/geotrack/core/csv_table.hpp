@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "geotrack/io/text.hpp"
+#include "geotrack/core/text.hpp"
 
-namespace geotrack::io {
+namespace geotrack {
 
 class CsvTable {
  public:
@@ -80,4 +80,8 @@ class CsvTable {
   std::vector<std::int64_t> lines_;
 };
 
-}  // namespace geotrack::io
+namespace io {
+using geotrack::CsvTable;  ///< its name before core/
+}  // namespace io
+
+}  // namespace geotrack

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Text-file plumbing shared by every reader and writer: line-numbered reading, field
 /// splitting and parsing with errors that name file, line, field and value, and atomic writes
-/// (temporary file + rename, so nothing already written is lost or half-written).
+/// (temporary file + rename, so nothing already written is lost or half-written). In namespace
+/// geotrack, with `io::` names kept for the readers' call sites.
 #pragma once
 
 #include <cerrno>
@@ -24,7 +25,7 @@
 
 #include "geotrack/core/error.hpp"
 
-namespace geotrack::io {
+namespace geotrack {
 
 /// Reads a whole file. @throws Error naming the file when it cannot be opened or read.
 [[nodiscard]] inline std::string read_file(const std::filesystem::path& path) {
@@ -247,4 +248,17 @@ namespace detail {
   return static_cast<std::int64_t>(d);
 }
 
-}  // namespace geotrack::io
+/// The names under io::, where they lived before core/ (hundreds of call sites say io::).
+namespace io {
+using geotrack::AtomicWriter;
+using geotrack::LineReader;
+using geotrack::parse_double;
+using geotrack::parse_int;
+using geotrack::read_file;
+using geotrack::split;
+using geotrack::split_fields;
+using geotrack::trim;
+using geotrack::write_file_atomic;
+}  // namespace io
+
+}  // namespace geotrack

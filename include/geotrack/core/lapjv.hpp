@@ -17,7 +17,7 @@
 
 #include "geotrack/core/error.hpp"
 
-namespace geotrack::tracking {
+namespace geotrack {
 
 /// Buffers of the solvers, reused between calls so that a warm solver does not allocate.
 struct LapWorkspace {
@@ -312,4 +312,16 @@ class SparseAssigner {
   std::vector<int> row_match_, col_match_;
 };
 
-}  // namespace geotrack::tracking
+/// The names under tracking::, where they lived before core/.
+namespace tracking {
+using geotrack::Assignment;
+using geotrack::Edge;
+using geotrack::lapjv_extended;
+using geotrack::lapjv_square;
+using geotrack::LapWorkspace;
+using geotrack::MatchResult;
+using geotrack::solve_rectangular;
+using geotrack::SparseAssigner;
+}  // namespace tracking
+
+}  // namespace geotrack

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/text.hpp"
 #include "report/assets.hpp"
 #include "report/json_out.hpp"
 
@@ -50,37 +51,13 @@ namespace geotrack::cli::report {
   return js;
 }
 
-/// Escapes &, <, >, " for HTML text and attributes.
-[[nodiscard]] inline std::string html_escape(std::string_view s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
 /// The whole page of one video's report (`data_json` from build_report_data) or of a batch
 /// (`kind` "batch", data = the index); `background_uri` may be empty.
 [[nodiscard]] inline std::string render_page(std::string_view title, std::string_view kind, std::string_view data_json,
                                              std::string_view background_uri) {
   const std::string safe_data = script_safe(data_json);
-  const std::string esc_title = html_escape(title);
-  const std::string lic = html_escape(assets::licenses);
+  const std::string esc_title = markup_escape(title);
+  const std::string lic = markup_escape(assets::licenses);
   return fill_template(assets::template_html, {{"TITLE", esc_title},
                                                {"KIND", kind},
                                                {"UPLOT_CSS", assets::uplot_css},

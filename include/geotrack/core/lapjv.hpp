@@ -195,55 +195,38 @@ struct MatchResult {
   void clear() { matches.clear(), unmatched_rows.clear(), unmatched_cols.clear(); }
 };
 
-/// The extended-cost / cost-limit assignment on a sparse edge list: edges of cost >= cost_limit
-/// (or NaN) are dropped, the bipartite graph of the rest is split into connected components and
-/// each component is solved exactly as its own extended problem (the optimum of the whole
-/// problem is the sum of the components' optima). Allocation-free once warm. Not thread-safe
-/// (one assigner per thread).
-class SparseAssigner {
+/// The connected components of a bipartite graph given as edges (`.row` in 0..rows-1, `.col` in
+/// 0..cols-1): union-find with path halving, the smaller node the root (so a component's root is
+/// its smallest node whatever the edge order). Shared by the sparse assigners (`SparseAssigner`,
+/// tracking's maximum-gain assigner). Buffers reused between calls; not thread-safe.
+class EdgeComponents {
  public:
-  /// @param rows, cols problem size; @param edges pairs (any order, no duplicates).
-  void solve(int rows, int cols, std::span<const Edge> edges, double cost_limit, MatchResult& out) {
-    GEOTRACK_ASSERT(std::isfinite(cost_limit), "cost_limit must be finite");
-    out.clear();
-    const auto R = static_cast<std::size_t>(rows), C = static_cast<std::size_t>(cols);
-    row_match_.assign(R, -1), col_match_.assign(C, -1);
-    parent_.resize(R + C);
+  /// Groups the edge indices by component, in ascending order inside each component.
+  template <class E>
+  void group(int rows, int cols, std::span<const E> edges) {
+    parent_.resize(static_cast<std::size_t>(rows) + static_cast<std::size_t>(cols));
     std::iota(parent_.begin(), parent_.end(), 0);
-    kept_.clear();
-    for (const Edge& e : edges) {
-      if (!(e.cost < cost_limit)) continue;
-      GEOTRACK_ASSERT(e.row >= 0 && e.row < rows && e.col >= 0 && e.col < cols, "edge out of range");
-      kept_.push_back(e);
-      unite(e.row, rows + e.col);
-    }
-    // Group the kept edges by component root.
-    order_.resize(kept_.size());
+    for (const E& e : edges) unite(e.row, rows + e.col);
+    order_.resize(edges.size());
     std::iota(order_.begin(), order_.end(), 0);
-    root_.resize(kept_.size());
-    for (std::size_t k = 0; k < kept_.size(); ++k) root_[k] = find(kept_[k].row);
+    root_.resize(edges.size());
+    for (std::size_t k = 0; k < edges.size(); ++k) root_[k] = find(edges[k].row);
     std::sort(order_.begin(), order_.end(), [&](int a, int b) {
       const auto A = static_cast<std::size_t>(a), B = static_cast<std::size_t>(b);
       return root_[A] != root_[B] ? root_[A] < root_[B] : a < b;
     });
-    local_row_.assign(R, -1), local_col_.assign(C, -1);
+  }
+  /// The index of the k-th edge in component order.
+  [[nodiscard]] std::size_t edge(std::size_t k) const noexcept { return static_cast<std::size_t>(order_[k]); }
+  /// Calls f(s, e) for each component, whose edges are edge(s) .. edge(e - 1), components by root.
+  template <class F>
+  void for_each(F&& f) const {
     for (std::size_t s = 0; s < order_.size();) {
       std::size_t e = s;
-      while (e < order_.size() &&
-             root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])])
-        ++e;
-      solve_component(s, e, cost_limit);
+      while (e < order_.size() && root_[edge(e)] == root_[edge(s)]) ++e;
+      f(s, e);
       s = e;
     }
-    for (int i = 0; i < rows; ++i) {
-      const int j = row_match_[static_cast<std::size_t>(i)];
-      if (j >= 0)
-        out.matches.emplace_back(i, j);
-      else
-        out.unmatched_rows.push_back(i);
-    }
-    for (int j = 0; j < cols; ++j)
-      if (col_match_[static_cast<std::size_t>(j)] < 0) out.unmatched_cols.push_back(j);
   }
 
  private:
@@ -258,10 +241,48 @@ class SparseAssigner {
     a = find(a), b = find(b);
     if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
   }
+
+  std::vector<int> parent_, order_, root_;
+};
+
+/// The extended-cost / cost-limit assignment on a sparse edge list: edges of cost >= cost_limit
+/// (or NaN) are dropped, the bipartite graph of the rest is split into connected components and
+/// each component is solved exactly as its own extended problem (the optimum of the whole
+/// problem is the sum of the components' optima). Allocation-free once warm. Not thread-safe
+/// (one assigner per thread).
+class SparseAssigner {
+ public:
+  /// @param rows, cols problem size; @param edges pairs (any order, no duplicates).
+  void solve(int rows, int cols, std::span<const Edge> edges, double cost_limit, MatchResult& out) {
+    GEOTRACK_ASSERT(std::isfinite(cost_limit), "cost_limit must be finite");
+    out.clear();
+    const auto R = static_cast<std::size_t>(rows), C = static_cast<std::size_t>(cols);
+    row_match_.assign(R, -1), col_match_.assign(C, -1);
+    kept_.clear();
+    for (const Edge& e : edges) {
+      if (!(e.cost < cost_limit)) continue;
+      GEOTRACK_ASSERT(e.row >= 0 && e.row < rows && e.col >= 0 && e.col < cols, "edge out of range");
+      kept_.push_back(e);
+    }
+    components_.group(rows, cols, std::span<const Edge>(kept_));
+    local_row_.assign(R, -1), local_col_.assign(C, -1);
+    components_.for_each([&](std::size_t s, std::size_t e) { solve_component(s, e, cost_limit); });
+    for (int i = 0; i < rows; ++i) {
+      const int j = row_match_[static_cast<std::size_t>(i)];
+      if (j >= 0)
+        out.matches.emplace_back(i, j);
+      else
+        out.unmatched_rows.push_back(i);
+    }
+    for (int j = 0; j < cols; ++j)
+      if (col_match_[static_cast<std::size_t>(j)] < 0) out.unmatched_cols.push_back(j);
+  }
+
+ private:
   void solve_component(std::size_t s, std::size_t e, double limit) {
     rows_.clear(), cols_.clear();
     for (std::size_t k = s; k < e; ++k) {
-      const Edge& ed = kept_[static_cast<std::size_t>(order_[k])];
+      const Edge& ed = kept_[components_.edge(k)];
       if (local_row_[static_cast<std::size_t>(ed.row)] < 0) {
         local_row_[static_cast<std::size_t>(ed.row)] = static_cast<int>(rows_.size());
         rows_.push_back(ed.row);
@@ -272,7 +293,7 @@ class SparseAssigner {
       }
     }
     if (e - s == 1) {  // a single feasible pair: match it
-      const Edge& ed = kept_[static_cast<std::size_t>(order_[s])];
+      const Edge& ed = kept_[components_.edge(s)];
       row_match_[static_cast<std::size_t>(ed.row)] = ed.col, col_match_[static_cast<std::size_t>(ed.col)] = ed.row;
     } else {
       // Keep the global row/column order inside the component (ties resolve by index).
@@ -289,7 +310,7 @@ class SparseAssigner {
       for (std::size_t i = 0; i < r; ++i) std::fill_n(m.begin() + static_cast<std::ptrdiff_t>(i * n), c, bad);
       for (std::size_t i = r; i < n; ++i) std::fill_n(m.begin() + static_cast<std::ptrdiff_t>(i * n + c), r, 0.0);
       for (std::size_t k = s; k < e; ++k) {
-        const Edge& ed = kept_[static_cast<std::size_t>(order_[k])];
+        const Edge& ed = kept_[components_.edge(k)];
         m[static_cast<std::size_t>(local_row_[static_cast<std::size_t>(ed.row)]) * n +
           static_cast<std::size_t>(local_col_[static_cast<std::size_t>(ed.col)])] = ed.cost;
       }
@@ -308,7 +329,8 @@ class SparseAssigner {
 
   LapWorkspace ws_;
   std::vector<Edge> kept_;
-  std::vector<int> parent_, order_, root_, local_row_, local_col_, rows_, cols_, xs_, ys_;
+  EdgeComponents components_;
+  std::vector<int> local_row_, local_col_, rows_, cols_, xs_, ys_;
   std::vector<int> row_match_, col_match_;
 };
 
@@ -316,6 +338,7 @@ class SparseAssigner {
 namespace tracking {
 using geotrack::Assignment;
 using geotrack::Edge;
+using geotrack::EdgeComponents;
 using geotrack::lapjv_extended;
 using geotrack::lapjv_square;
 using geotrack::LapWorkspace;

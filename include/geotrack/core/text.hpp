@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Text-file plumbing shared by every reader and writer: line-numbered reading, field
 /// splitting and parsing with errors that name file, line, field and value, and atomic writes
-/// (temporary file + rename, so nothing already written is lost or half-written). In namespace
-/// geotrack, with `io::` names kept for the readers' call sites.
+/// (temporary file + rename, so nothing already written is lost or half-written), and markup
+/// escaping. In namespace geotrack, with `io::` names kept for the readers' call sites.
 #pragma once
 
 #include <cerrno>
@@ -154,9 +154,8 @@ class LineReader {
   return out;
 }
 
-/// Splits on commas when the line has any, else on runs of blanks (MOT/YOLO files accept both).
-[[nodiscard]] inline std::vector<std::string_view> split_fields(std::string_view line) {
-  if (line.find(',') != std::string_view::npos) return split(line, ',');
+/// Splits on runs of blanks (spaces, tabs); no empty fields.
+[[nodiscard]] inline std::vector<std::string_view> split_blanks(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < line.size()) {
@@ -166,6 +165,12 @@ class LineReader {
     if (i > start) out.push_back(line.substr(start, i - start));
   }
   return out;
+}
+
+/// Splits on commas when the line has any, else on runs of blanks (MOT/YOLO files accept both).
+[[nodiscard]] inline std::vector<std::string_view> split_fields(std::string_view line) {
+  if (line.find(',') != std::string_view::npos) return split(line, ',');
+  return split_blanks(line);
 }
 
 namespace detail {
@@ -248,6 +253,30 @@ namespace detail {
   return static_cast<std::int64_t>(d);
 }
 
+/// Escapes &, <, >, " for HTML and XML text and attributes.
+[[nodiscard]] inline std::string markup_escape(std::string_view s) {
+  std::string o;
+  for (const char c : s) {
+    switch (c) {
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
+
 /// The names under io::, where they lived before core/ (hundreds of call sites say io::).
 namespace io {
 using geotrack::AtomicWriter;
@@ -256,6 +285,7 @@ using geotrack::parse_double;
 using geotrack::parse_int;
 using geotrack::read_file;
 using geotrack::split;
+using geotrack::split_blanks;
 using geotrack::split_fields;
 using geotrack::trim;
 using geotrack::write_file_atomic;

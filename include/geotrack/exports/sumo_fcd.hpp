@@ -50,30 +50,6 @@ inline void validate(const SumoOptions& o) {
   }
 }
 
-/// XML attribute escaping.
-[[nodiscard]] inline std::string xml_escape(std::string_view s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
 /// Writes the FCD file. `rel` (optional, the same table's lane relations) adds `lane`
 /// ("<Road_Section>_<Lane_Number>") and `pos` (m along the lane from its first observed point).
 /// @throws Error for a missing Vehicle_ID, Frame_Number, Local_X, Local_Y or Vehicle_Class column,
@@ -118,11 +94,11 @@ inline void validate(const SumoOptions& o) {
 
   io::AtomicWriter w(out);
   std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- geotrack " + prov.geotrack_version +
-                  " FCD export of " + xml_escape(prov.source_csv) + " -->\n<!-- x = Local_X - ";
+                  " FCD export of " + markup_escape(prov.source_csv) + " -->\n<!-- x = Local_X - ";
   append_fixed(s, off.x(), 3);
   s += ", y = Local_Y - ";
   append_fixed(s, off.y(), 3);
-  s += " (m, " + xml_escape(prov.crs) + "); a SUMO net with netOffset=\"";
+  s += " (m, " + markup_escape(prov.crs) + "); a SUMO net with netOffset=\"";
   append_fixed(s, -off.x(), 3);
   s += ",";
   append_fixed(s, -off.y(), 3);
@@ -173,7 +149,7 @@ inline void validate(const SumoOptions& o) {
         append_fixed(
             s, t.local_x[i] * L.direction.x() + t.local_y[i] * L.direction.y() - lane_s0[static_cast<std::size_t>(lk)],
             dec);
-        s += "\" lane=\"" + xml_escape(L.section) + "_";
+        s += "\" lane=\"" + markup_escape(L.section) + "_";
         append_int(s, L.lane);
       }
       s += "\"/>\n";

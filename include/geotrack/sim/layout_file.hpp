@@ -131,18 +131,6 @@ inline std::string num(double v) {
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
 }
-/// Blank-separated fields (points are `X,Y`, so io::split_fields' comma mode must not apply).
-[[nodiscard]] inline std::vector<std::string_view> split_blanks(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
-}
 }  // namespace detail
 
 /// The layout file's text (docs/synthetic.md, "Layout files").
@@ -190,7 +178,7 @@ inline void write_layout(const std::filesystem::path& path, const LayoutSpec& s)
     std::string_view t = io::trim(line);
     if (const auto h = t.find('#'); h != std::string_view::npos) t = io::trim(t.substr(0, h));
     if (t.empty()) continue;
-    const auto f = detail::split_blanks(t);
+    const auto f = split_blanks(t);  // blanks only: points are `X,Y`, split_fields would split them
     const std::string key(f[0]);
     auto need = [&](std::size_t n, const char* what) {
       if (f.size() < n) throw make_error(r.where(key), std::string("expected ") + what, t);

@@ -31,46 +31,18 @@ struct GainAssigner {
   void solve(int rows, int cols, std::span<const GainEdge> edges, std::vector<std::pair<int, int>>& matches) {
     matches.clear();
     if (rows == 0 || cols == 0 || edges.empty()) return;
-    parent_.resize(static_cast<std::size_t>(rows + cols));
-    std::iota(parent_.begin(), parent_.end(), 0);
-    for (const GainEdge& e : edges) unite(e.row, rows + e.col);
-    order_.resize(edges.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    root_.resize(edges.size());
-    for (std::size_t k = 0; k < edges.size(); ++k) root_[k] = find(edges[k].row);
-    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
-      const auto A = static_cast<std::size_t>(a), B = static_cast<std::size_t>(b);
-      return root_[A] != root_[B] ? root_[A] < root_[B] : a < b;
-    });
+    components_.group(rows, cols, edges);
     local_row_.assign(static_cast<std::size_t>(rows), -1), local_col_.assign(static_cast<std::size_t>(cols), -1);
-    for (std::size_t s = 0; s < order_.size();) {
-      std::size_t e = s;
-      while (e < order_.size() &&
-             root_[static_cast<std::size_t>(order_[e])] == root_[static_cast<std::size_t>(order_[s])])
-        ++e;
-      component(edges, s, e, matches);
-      s = e;
-    }
+    components_.for_each([&](std::size_t s, std::size_t e) { component(edges, s, e, matches); });
     std::sort(matches.begin(), matches.end());
   }
 
  private:
-  int find(int a) {
-    while (parent_[static_cast<std::size_t>(a)] != a) {
-      parent_[static_cast<std::size_t>(a)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(a)])];
-      a = parent_[static_cast<std::size_t>(a)];
-    }
-    return a;
-  }
-  void unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-  }
   void component(std::span<const GainEdge> edges, std::size_t s, std::size_t e,
                  std::vector<std::pair<int, int>>& matches) {
     rows_.clear(), cols_.clear();
     for (std::size_t k = s; k < e; ++k) {
-      const GainEdge& ed = edges[static_cast<std::size_t>(order_[k])];
+      const GainEdge& ed = edges[components_.edge(k)];
       if (local_row_[static_cast<std::size_t>(ed.row)] < 0)
         local_row_[static_cast<std::size_t>(ed.row)] = 0, rows_.push_back(ed.row);
       if (local_col_[static_cast<std::size_t>(ed.col)] < 0)
@@ -82,13 +54,13 @@ struct GainAssigner {
     for (std::size_t j = 0; j < cols_.size(); ++j) local_col_[static_cast<std::size_t>(cols_[j])] = static_cast<int>(j);
     const std::size_t r = rows_.size(), c = cols_.size();
     if (e - s == 1) {
-      const GainEdge& ed = edges[static_cast<std::size_t>(order_[s])];
+      const GainEdge& ed = edges[components_.edge(s)];
       matches.emplace_back(ed.row, ed.col);
     } else {
       cost_.assign(r * c, 0.0);
       is_edge_.assign(r * c, 0);
       for (std::size_t k = s; k < e; ++k) {
-        const GainEdge& ed = edges[static_cast<std::size_t>(order_[k])];
+        const GainEdge& ed = edges[components_.edge(k)];
         const std::size_t at = static_cast<std::size_t>(local_row_[static_cast<std::size_t>(ed.row)]) * c +
                                static_cast<std::size_t>(local_col_[static_cast<std::size_t>(ed.col)]);
         cost_[at] = -ed.gain, is_edge_[at] = 1;
@@ -104,7 +76,8 @@ struct GainAssigner {
     for (const int j : cols_) local_col_[static_cast<std::size_t>(j)] = -1;
   }
 
-  std::vector<int> parent_, order_, root_, local_row_, local_col_, rows_, cols_;
+  EdgeComponents components_;
+  std::vector<int> local_row_, local_col_, rows_, cols_;
   std::vector<double> cost_;
   std::vector<unsigned char> is_edge_;
 };

@@ -1,5 +1,26 @@
 include(GeotrackTesting)
 
+# The layer order of docs/architecture.md (its ```layers block) checked against every #include of
+# include/geotrack/ (label "layering"; no compiler, a Python script): the tree itself, then the
+# check's own self-checks, so that it cannot pass vacuously.
+find_program(GEOTRACK_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(GEOTRACK_PYTHON3 NAMES python3)
+if(GEOTRACK_PYTHON3)
+  set(_layering ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py)
+  add_test(NAME "layering: include/geotrack obeys the layer order of docs/architecture.md"
+    COMMAND ${GEOTRACK_PYTHON3} ${_layering} --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME "layering: the check fails on each kind of broken tree (self-test)"
+    COMMAND ${GEOTRACK_PYTHON3} ${_layering} --root ${PROJECT_SOURCE_DIR} --self-test)
+  add_test(NAME "layering: the check fails on an upward edge (fixtures/upward_edge)"
+    COMMAND ${GEOTRACK_PYTHON3} ${_layering} --root ${CMAKE_CURRENT_SOURCE_DIR}/layering/fixtures/upward_edge
+            --expect "include/geotrack/core/bad.hpp:5: forbidden edge core (core) -> io (io), upward")
+  set_tests_properties("layering: include/geotrack obeys the layer order of docs/architecture.md"
+    "layering: the check fails on each kind of broken tree (self-test)"
+    "layering: the check fails on an upward edge (fixtures/upward_edge)" PROPERTIES LABELS layering TIMEOUT 60)
+else()
+  message(STATUS "geotrack: no python3, the layering tests are not registered")
+endif()
+
 # One suite per stage folder that has *_test.cpp files; stages without OpenCV skip its PCH.
 foreach(stage core io robust tracking traffic metrics geo)
   set(GEOTRACK_PCH_OPENCV OFF)

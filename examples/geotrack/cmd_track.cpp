@@ -17,10 +17,10 @@
 #include <string>
 
 #include "command.hpp"
-#include "geotrack/io/embeddings.hpp"
 #include "geotrack/io/mot.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/tracking.hpp"
+#include "geotrack/tracking/embedding_file.hpp"
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "geotrack/app/config.hpp"
 #include "geotrack/app/progress.hpp"
@@ -123,7 +123,7 @@ void run(Args& a) {
     if (active != app::TrackerKind::deepocsort && active != app::TrackerKind::tracktrack)
       throw make_error({"", 0, "--embeddings"}, "only deepocsort and tracktrack use appearance",
                        std::string(to_string(active)));
-    emb = tracking::EmbeddingTable(io::read_embeddings(a.embeddings));
+    emb = tracking::EmbeddingTable(tracking::read_embeddings(a.embeddings));
   }
   const bool with_embeddings = !emb.frames().empty();
   cli::AnyTracker tracker(a.t.cfg, std::move(emb), /*external_warps=*/true);

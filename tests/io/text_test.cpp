@@ -155,7 +155,7 @@ TEST_CASE("AtomicWriter: writers of one path in several threads never share a te
   CHECK(std::distance(std::filesystem::directory_iterator(dir.path()), {}) == 1);  // no temporary left
 }
 
-TEST_CASE("parse_wxh: sizes written WxH, errors naming the option") {
+TEST_CASE("parse_wxh: sizes written WxH and errors naming the option") {
   const SourceLocation where{"", 0, "--size"};
   CHECK(io::parse_wxh("3840x2160", where) == std::pair<double, double>{3840.0, 2160.0});
   CHECK(io::parse_wxh("7.5x0.25", where) == std::pair<double, double>{7.5, 0.25});

@@ -15,6 +15,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "geotrack/app/yaml_values.hpp"
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/pipeline/concepts.hpp"
@@ -130,120 +131,100 @@ inline void validate(const TrackerConfig& t, const std::string& /*file*/) {
 }
 
 namespace detail {
-template <class T>
-void tracker_key(const YAML::Node& n, const char* key, T& out, const std::string& where, const std::string& file) {
-  const YAML::Node v = n[key];
-  if (!v || v.IsNull()) return;
-  try {
-    out = v.as<T>();
-  } catch (const YAML::Exception&) {
-    throw make_error({file, v.Mark().line + 1, where + "." + key}, "wrong type of value",
-                     v.IsScalar() ? v.Scalar() : std::string("<non-scalar>"));
-  }
-}
-/// An enumerated key: its text parsed by `parse` (an error names the file, line and key).
-template <class T, class Parse>
-void tracker_enum(const YAML::Node& n, const char* key, T& out, const std::string& where, const std::string& file,
-                  Parse parse) {
-  std::string text;
-  tracker_key(n, key, text, where, file);
-  if (!text.empty() || (n[key] && !n[key].IsNull()))
-    out = parse(text, SourceLocation{file, n[key].Mark().line + 1, where + "." + key});
-}
 /// OC-SORT keys: geo-trax names onto the paper's parameters (match_thresh is a 1 - IoU cost).
 inline void read_ocsort(const YAML::Node& n, tracking::OcSortOptions& o, const std::string& w, const std::string& f) {
-  tracker_key(n, "track_high_thresh", o.det_thresh, w, f);
-  tracker_key(n, "track_low_thresh", o.low_thresh, w, f);
-  tracker_key(n, "new_track_thresh", o.new_track_thresh, w, f);
-  tracker_key(n, "track_buffer", o.max_age, w, f);
+  read(n, "track_high_thresh", o.det_thresh, w, f);
+  read(n, "track_low_thresh", o.low_thresh, w, f);
+  read(n, "new_track_thresh", o.new_track_thresh, w, f);
+  read(n, "track_buffer", o.max_age, w, f);
   if (n["match_thresh"] && !n["match_thresh"].IsNull()) {
     double m = 0;
-    tracker_key(n, "match_thresh", m, w, f);
+    read(n, "match_thresh", m, w, f);
     o.iou_threshold = 1 - m;
   }
-  tracker_key(n, "fuse_score", o.fuse_score, w, f);
-  tracker_key(n, "delta_t", o.delta_t, w, f);
-  tracker_key(n, "inertia", o.inertia, w, f);
-  tracker_key(n, "use_byte", o.use_byte, w, f);
-  tracker_key(n, "min_hits", o.min_hits, w, f);
-  tracker_key(n, "alpha_fixed_emb", o.alpha_fixed_emb, w, f);
-  tracker_key(n, "proximity_thresh", o.proximity_thresh, w, f);
-  tracker_key(n, "appearance_thresh", o.appearance_thresh, w, f);
+  read(n, "fuse_score", o.fuse_score, w, f);
+  read(n, "delta_t", o.delta_t, w, f);
+  read(n, "inertia", o.inertia, w, f);
+  read(n, "use_byte", o.use_byte, w, f);
+  read(n, "min_hits", o.min_hits, w, f);
+  read(n, "alpha_fixed_emb", o.alpha_fixed_emb, w, f);
+  read(n, "proximity_thresh", o.proximity_thresh, w, f);
+  read(n, "appearance_thresh", o.appearance_thresh, w, f);
 }
 }  // namespace detail
 
 /// Reads the `tracker:` section (keys already checked against the schema).
 /// @throws Error naming file, line and key for a wrong type.
 inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std::string& file) {
-  using detail::tracker_key;
+  using detail::read;
   const std::string s = "tracker";
-  detail::tracker_enum(n, "active", t.active, s, file, parse_tracker_kind);
+  detail::read_enum(n, "active", t.active, s, file, parse_tracker_kind);
   const auto basic = [&](const YAML::Node& b, tracking::TrackerOptions& o, const std::string& w) {
     if (!b || !b.IsMap()) return;
-    tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
-    tracker_key(b, "track_low_thresh", o.track_low_thresh, w, file);
-    tracker_key(b, "new_track_thresh", o.new_track_thresh, w, file);
-    tracker_key(b, "track_buffer", o.track_buffer, w, file);
-    tracker_key(b, "match_thresh", o.match_thresh, w, file);
-    tracker_key(b, "fuse_score", o.fuse_score, w, file);
+    read(b, "track_high_thresh", o.track_high_thresh, w, file);
+    read(b, "track_low_thresh", o.track_low_thresh, w, file);
+    read(b, "new_track_thresh", o.new_track_thresh, w, file);
+    read(b, "track_buffer", o.track_buffer, w, file);
+    read(b, "match_thresh", o.match_thresh, w, file);
+    read(b, "fuse_score", o.fuse_score, w, file);
   };
   const auto no_reid = [&](const YAML::Node& b, const std::string& w) {
     bool reid = false;
-    tracker_key(b, "with_reid", reid, w, file);
+    read(b, "with_reid", reid, w, file);
     if (reid)
       throw make_error({file, b["with_reid"].Mark().line + 1, w + ".with_reid"},
                        "ReID is not supported by this tracker in geotrack", "true");
   };
   if (const auto b = n["botsort"]; b && b.IsMap()) {
     basic(b, t.botsort, s + ".botsort");
-    detail::tracker_enum(b, "gmc_method", t.gmc_method, s + ".botsort", file, parse_gmc_method);
+    detail::read_enum(b, "gmc_method", t.gmc_method, s + ".botsort", file, parse_gmc_method);
     no_reid(b, s + ".botsort");
   }
   if (const auto b = n["bytetrack"]; b && b.IsMap()) basic(b, t.bytetrack, s + ".bytetrack");
   if (const auto b = n["ocsort"]; b && b.IsMap()) detail::read_ocsort(b, t.ocsort, s + ".ocsort", file);
   if (const auto b = n["deepocsort"]; b && b.IsMap()) {
     detail::read_ocsort(b, t.deepocsort, s + ".deepocsort", file);
-    detail::tracker_enum(b, "gmc_method", t.deepocsort_gmc, s + ".deepocsort", file, parse_gmc_method);
-    tracker_key(b, "with_reid", t.deepocsort_reid, s + ".deepocsort", file);
+    detail::read_enum(b, "gmc_method", t.deepocsort_gmc, s + ".deepocsort", file, parse_gmc_method);
+    read(b, "with_reid", t.deepocsort_reid, s + ".deepocsort", file);
   }
   if (const auto b = n["fasttrack"]; b && b.IsMap()) {
     const std::string w = s + ".fasttrack";
     auto& o = t.fasttrack;
-    tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
-    tracker_key(b, "track_low_thresh", o.track_low_thresh, w, file);
-    tracker_key(b, "new_track_thresh", o.new_track_thresh, w, file);
-    tracker_key(b, "track_buffer", o.track_buffer, w, file);
-    tracker_key(b, "match_thresh", o.match_thresh, w, file);
-    tracker_key(b, "fuse_score", o.fuse_score, w, file);
-    tracker_key(b, "reset_velocity_offset_occ", o.reset_velocity_offset_occ, w, file);
-    tracker_key(b, "reset_pos_offset_occ", o.reset_pos_offset_occ, w, file);
-    tracker_key(b, "enlarge_bbox_occ", o.enlarge_bbox_occ, w, file);
-    tracker_key(b, "dampen_motion_occ", o.dampen_motion_occ, w, file);
-    tracker_key(b, "active_occ_to_lost_thresh", o.active_occ_to_lost_thresh, w, file);
-    tracker_key(b, "occ_cover_thresh", o.occ_cover_thresh, w, file);
-    tracker_key(b, "occ_reappear_window", o.occ_reappear_window, w, file);
-    tracker_key(b, "init_iou_suppress", o.init_iou_suppress, w, file);
+    read(b, "track_high_thresh", o.track_high_thresh, w, file);
+    read(b, "track_low_thresh", o.track_low_thresh, w, file);
+    read(b, "new_track_thresh", o.new_track_thresh, w, file);
+    read(b, "track_buffer", o.track_buffer, w, file);
+    read(b, "match_thresh", o.match_thresh, w, file);
+    read(b, "fuse_score", o.fuse_score, w, file);
+    read(b, "reset_velocity_offset_occ", o.reset_velocity_offset_occ, w, file);
+    read(b, "reset_pos_offset_occ", o.reset_pos_offset_occ, w, file);
+    read(b, "enlarge_bbox_occ", o.enlarge_bbox_occ, w, file);
+    read(b, "dampen_motion_occ", o.dampen_motion_occ, w, file);
+    read(b, "active_occ_to_lost_thresh", o.active_occ_to_lost_thresh, w, file);
+    read(b, "occ_cover_thresh", o.occ_cover_thresh, w, file);
+    read(b, "occ_reappear_window", o.occ_reappear_window, w, file);
+    read(b, "init_iou_suppress", o.init_iou_suppress, w, file);
   }
   if (const auto b = n["tracktrack"]; b && b.IsMap()) {
     const std::string w = s + ".tracktrack";
     auto& o = t.tracktrack;
-    tracker_key(b, "track_high_thresh", o.track_high_thresh, w, file);
-    tracker_key(b, "track_low_thresh", o.track_low_thresh, w, file);
-    tracker_key(b, "new_track_thresh", o.new_track_thresh, w, file);
-    tracker_key(b, "track_buffer", o.track_buffer, w, file);
-    tracker_key(b, "match_thresh", o.match_thresh, w, file);
-    tracker_key(b, "lost_match_thr", o.lost_match_thr, w, file);
-    tracker_key(b, "iou_weight", o.iou_weight, w, file);
-    tracker_key(b, "reid_weight", o.reid_weight, w, file);
-    tracker_key(b, "conf_weight", o.conf_weight, w, file);
-    tracker_key(b, "angle_weight", o.angle_weight, w, file);
-    tracker_key(b, "penalty_p", o.penalty_p, w, file);
-    tracker_key(b, "penalty_q", o.penalty_q, w, file);
-    tracker_key(b, "reduce_step", o.reduce_step, w, file);
-    tracker_key(b, "tai_thr", o.tai_thr, w, file);
-    tracker_key(b, "min_track_len", o.min_track_len, w, file);
-    detail::tracker_enum(b, "gmc_method", t.tracktrack_gmc, w, file, parse_gmc_method);
-    tracker_key(b, "with_reid", t.tracktrack_reid, w, file);
+    read(b, "track_high_thresh", o.track_high_thresh, w, file);
+    read(b, "track_low_thresh", o.track_low_thresh, w, file);
+    read(b, "new_track_thresh", o.new_track_thresh, w, file);
+    read(b, "track_buffer", o.track_buffer, w, file);
+    read(b, "match_thresh", o.match_thresh, w, file);
+    read(b, "lost_match_thr", o.lost_match_thr, w, file);
+    read(b, "iou_weight", o.iou_weight, w, file);
+    read(b, "reid_weight", o.reid_weight, w, file);
+    read(b, "conf_weight", o.conf_weight, w, file);
+    read(b, "angle_weight", o.angle_weight, w, file);
+    read(b, "penalty_p", o.penalty_p, w, file);
+    read(b, "penalty_q", o.penalty_q, w, file);
+    read(b, "reduce_step", o.reduce_step, w, file);
+    read(b, "tai_thr", o.tai_thr, w, file);
+    read(b, "min_track_len", o.min_track_len, w, file);
+    detail::read_enum(b, "gmc_method", t.tracktrack_gmc, w, file, parse_gmc_method);
+    read(b, "with_reid", t.tracktrack_reid, w, file);
   }
 }
 

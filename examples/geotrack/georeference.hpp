@@ -1,82 +1,28 @@
 // SPDX-License-Identifier: MIT
-/// @file The georeference stage as a function, shared by `geotrack georeference` and the Python
-/// module (`geotrack.georeference`): its options (names, defaults), the orthophoto-parameter
-/// formats, and the post-processing chain of reference/postprocessing.md (traffic::postprocess
-/// with geo::Chain) from a track table to the dataset table.
+/// @file The command-line edge of the georeference stage, shared by `geotrack georeference` and
+/// the Python module (`geotrack.georeference`): the CLI11 options (names, help, defaults) that
+/// fill app::GeoreferenceConfig, converting text (frame size, enums) where it is parsed. The
+/// stage itself is app::georeference (include/geotrack/app/georeference.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
-#include <cstdio>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <string_view>
 #include <utility>
 
-#include "geotrack/core/homography_check.hpp"
-#include "geotrack/geo/chain.hpp"
-#include "geotrack/io/dataset_csv.hpp"
-#include "geotrack/io/flight_log.hpp"
-#include "geotrack/io/geotiff.hpp"
-#include "geotrack/io/ortho_params.hpp"
-#include "geotrack/io/segmentation.hpp"
-#include "geotrack/io/tracks.hpp"
-#include "geotrack/io/transforms.hpp"
-#include "geotrack/traffic/unlocated.hpp"
 #include "command.hpp"
-#include "geotrack/app/config.hpp"
+#include "geotrack/app/georeference.hpp"
 
 namespace geotrack::cli {
 
-/// The inputs and options of one georeferencing run (the program's options; defaults the paper's).
-struct GeoreferenceArgs {
-  std::string tracks, vid_transf, geo_transf, ortho_params, ortho_format, ortho_center, flight_log, segmentation;
-  std::string config, out, frame_size = "3840x2160", crs, smoother, boundary;
-  double fps = 29.97002997;
-  double ortho_width_px = 0;
-  int min_traj_length = -1;
-  bool interpolate = false, recompute = false, naive = false, inclusive = false, pixel_is_area = false;
-};
-
-/// Adds the optional options of the stage to `cmd` (the track file, --geo-transf, --ortho-params,
-/// --vid-transf, --flight-log, --segmentation and --out are the caller's).
-inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
-  c->add_option("--ortho-format", a.ortho_format,
-                "text | center | geotiff (default: georef.processing.geo_source, else from the file)");
-  c->add_option("--ortho-center", a.ortho_center,
-                "Cut-out centre file <loc>_center.txt (px; needed by --ortho-format center); default none");
-  c->add_option("--ortho-width", a.ortho_width_px,
-                "Width of the cut-out image used (px; center format; default: none)");
-  c->add_flag("--pixel-is-area", a.pixel_is_area,
-              "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
-  c->add_option("--fps", a.fps, "Video frame rate (frames/s; default 29.97002997)");
-  c->add_option("--frame-size", a.frame_size, "Video frame size WxH (px; default 3840x2160)");
-  c->add_option("-c,--config", a.config,
-                "YAML configuration (geotrax_default.yaml key names) or preset name (default, confident, lenient, "
-                "stable); default: built-in defaults");
-  c->add_option("--crs", a.crs,
-                "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
-  c->add_option("--smoother", a.smoother,
-                "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
-  c->add_option(
-      "--boundary", a.boundary,
-      "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");
-  c->add_option("--min-traj-length", a.min_traj_length,
-                "Drop vehicles with fewer non-interpolated rows (rows; default 15)");
-  c->add_flag("--inclusive-min-traj", a.inclusive,
-              "Also drop vehicles with exactly min-traj-length rows (the paper's wording; default off)");
-  c->add_flag("--interpolate", a.interpolate,
-              "Fill track gaps and add Is_Interpolated (default: extraction.interpolate = false)");
-  c->add_flag("--recompute", a.recompute,
-              "Re-run min_track_length, class vote and pixel dimensions on the input (default off)");
-  c->add_flag("--naive-dimensions", a.naive,
-              "With --recompute: mean box sides instead of the azimuth filter (paper §4.1 baseline)");
-}
-
-/// "WxH" -> (W, H) in pixels. @throws Error naming --frame-size.
-[[nodiscard]] inline std::pair<double, double> parse_frame_size(const std::string& s) {
+/// "WxH" -> (W, H) in pixels. @throws Error naming `option`.
+[[nodiscard]] inline std::pair<double, double> parse_frame_size(const std::string& s,
+                                                                const char* option = "--frame-size") {
   const auto x = s.find('x');
   try {
     if (x == std::string::npos) throw std::invalid_argument(s);
@@ -84,129 +30,175 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceArgs& a) {
     if (!(w > 0 && h > 0)) throw std::invalid_argument(s);
     return {w, h};
   } catch (const std::exception&) {
-    throw make_error({"", 0, "--frame-size"}, "expected WxH in pixels", s);
+    throw make_error({"", 0, option}, "expected WxH in pixels", s);
   }
-}
-
-/// The first frame of `tracks` (other than the reference frame) without a homography in `hs`,
-/// or -1 when every frame has one (or `hs` is empty).
-[[nodiscard]] inline FrameIndex first_frame_without_homography(const TrackTable& tracks,
-                                                               const io::FrameHomographies& hs, FrameIndex ref_frame) {
-  if (hs.empty()) return -1;
-  for (std::size_t i = 0; i < tracks.size(); ++i)
-    if (tracks.frame[i] != ref_frame && !hs.count(tracks.frame[i])) return tracks.frame[i];
-  return -1;
-}
-
-/// The configuration of a run: the --config file (or `base` when given: a configuration the
-/// caller loaded, e.g. from a mapping) with the options applied.
-[[nodiscard]] inline PipelineConfig georeference_config(const GeoreferenceArgs& a,
-                                                        const PipelineConfig* base = nullptr) {
-  PipelineConfig cfg = base ? *base : load_pipeline_config(a.config);
-  if (!a.crs.empty()) cfg.georef.target_crs = a.crs;
-  if (a.min_traj_length >= 0) cfg.georef.min_traj_length = a.min_traj_length;
-  if (a.interpolate) cfg.extraction.interpolate = true;
-  if (!a.smoother.empty()) cfg.georef.filter_type = parse_speed_smoother(a.smoother, {"", 0, "--smoother"});
-  return cfg;
-}
-
-/// The georeferencing chain of a run: H_ref->ortho, the orthophoto affine (text, centre or GeoTIFF
-/// parameters, chosen by --ortho-format, the configuration's geo_source or the file) and the
-/// local CRS. `ref_to_ortho` replaces the --geo-transf file when given.
-/// @throws Error naming the file or option.
-[[nodiscard]] inline geo::Chain georeference_chain(const GeoreferenceArgs& a, const PipelineConfig& cfg,
-                                                   const std::optional<Homography>& ref_to_ortho = std::nullopt) {
-  const Homography h = ref_to_ortho ? *ref_to_ortho : io::read_geo_transf(a.geo_transf);
-  const auto [W, H] = parse_frame_size(a.frame_size);
-  if (const auto chk = check_frame_homography(h, W, H); !chk)  // docs/security.md: degenerate geometry
-    throw make_error({ref_to_ortho ? std::string("the reference -> orthophoto homography") : a.geo_transf},
-                     "cannot georeference a " + a.frame_size + " frame: " + chk.reason);
-  std::string format = a.ortho_format;
-  if (format.empty() && cfg.georef.geo_source) {
-    const GeoSource g = *cfg.georef.geo_source;
-    format = g == GeoSource::metadata_tif ? "geotiff" : g == GeoSource::center_text_file ? "center" : "text";
-  }
-  if (format.empty()) {
-    const auto ext = std::filesystem::path(a.ortho_params).extension().string();
-    format = ext == ".tif" || ext == ".tiff" ? "geotiff" : !a.ortho_center.empty() ? "center" : "text";
-  }
-  geo::OrthoAffine affine;
-  if (format == "text") {
-    affine = io::read_ortho_text(a.ortho_params);
-  } else if (format == "center") {
-    if (a.ortho_center.empty())
-      throw make_error({"", 0, "--ortho-center"}, "the center format needs the cut-out's centre file");
-    if (!(a.ortho_width_px > 0))
-      throw make_error({"", 0, "--ortho-width"}, "the center format needs the cut-out image width (px)");
-    const double original = cfg.georef.cutout_width_px.value_or(a.ortho_width_px);
-    affine = geo::affine_from_center(io::read_ortho_text(a.ortho_params), io::read_ortho_center(a.ortho_center),
-                                     original, a.ortho_width_px);
-  } else if (format == "geotiff") {
-    try {
-      affine = geo::affine_from_geotiff(io::read_geotiff_tags(a.ortho_params), a.pixel_is_area);
-    } catch (const Error& e) {  // the tags' checks name no file
-      if (std::string_view(e.what()).find(a.ortho_params) != std::string_view::npos) throw;
-      throw Error(a.ortho_params + ": " + e.what());
-    }
-  } else {
-    throw make_error({"", 0, "--ortho-format"}, "expected text, center or geotiff", format);
-  }
-  return geo::Chain(h, affine, geo::crs_from_name(cfg.georef.target_crs));
 }
 
 namespace detail {
-template <class S, class E>
-traffic::DatasetTable postprocess_with(const TrackTable& t, const geo::Chain& chain,
-                                       const traffic::PostprocessOptions& o, const traffic::PostprocessInputs& in,
-                                       const S& s, const E& e) {
-  return traffic::postprocess(t, chain, o, in, s, e);
+/// An option storing its text as a path.
+inline CLI::Option* add_path_option(CLI::App* c, const std::string& name, std::filesystem::path& out,
+                                    const std::string& help) {
+  return c->add_option_function<std::string>(
+      name, [&out](const std::string& v) { out = v; }, help);
+}
+/// An option storing `parse(text)` in `out`.
+template <class T, class F>
+CLI::Option* add_parsed_option(CLI::App* c, const std::string& name, T& out, F parse, const std::string& help) {
+  return c->add_option_function<std::string>(
+      name, [&out, parse](const std::string& v) { out = parse(v); }, help);
 }
 }  // namespace detail
 
-/// Georeferences a track table (the whole stage but reading the track file and writing the CSV):
-/// the configuration `cfg` (georeference_config), the chain (georeference_chain), the flight log
-/// and segmentation files of `a` when given, the smoother and dimension estimator of the options.
-/// Rows the chain cannot place (a position at infinity: degenerate geometry) are left out, with a
-/// warning on stderr, so that the CSV never has an empty position (traffic/unlocated.hpp).
-/// @throws Error for bad options or unreadable inputs (naming the file, line and field).
-[[nodiscard]] inline traffic::DatasetTable georeference_tracks(const TrackTable& tracks, const GeoreferenceArgs& a,
-                                                               const PipelineConfig& cfg, const geo::Chain& chain) {
-  const auto [W, H] = parse_frame_size(a.frame_size);
-  traffic::PostprocessOptions opt = postprocess_options(cfg, W, H, a.fps);
-  opt.run_extraction = a.recompute;
-  opt.output_filter.inclusive = a.inclusive;
+/// Adds --geo-source (the tier) to `c`.
+inline void add_geo_source_option(CLI::App* c, GeoreferenceConfig& g) {
+  detail::add_parsed_option(
+      c, "--geo-source", g.geo_source, [](const std::string& s) { return parse_geo_tier(s); },
+      "Georeferencing tier: ortho | telemetry | gcp | scale | auto (default auto: ortho when --geo-transf and "
+      "--ortho-params are given, else gcp with --gcp, else telemetry with --flight-log, else scale)");
+}
 
-  std::optional<traffic::FrameTimestamps> stamps;
-  if (!a.flight_log.empty()) stamps = io::frame_timestamps(io::read_flight_log(a.flight_log));
-  std::optional<traffic::RoadSegmentation> seg;
-  if (!a.segmentation.empty()) seg = io::read_segmentation(a.segmentation);
-  const traffic::PostprocessInputs in{stamps ? &*stamps : nullptr, seg ? &*seg : nullptr};
+/// Adds the chain's and post-processing's options to `c` (the track file, --geo-transf,
+/// --ortho-params, --vid-transf, --flight-log, --segmentation and --out are the caller's);
+/// --config goes to `config_file` (the caller loads it into g.pipeline).
+inline void add_georeference_options(CLI::App* c, GeoreferenceConfig& g, std::string& config_file) {
+  detail::add_parsed_option(
+      c, "--ortho-format", g.ortho_format, [](const std::string& s) { return parse_ortho_format(s); },
+      "text | center | geotiff (default: georef.processing.geo_source, else from the file)");
+  detail::add_path_option(c, "--ortho-center", g.ortho_center,
+                          "Cut-out centre file <loc>_center.txt (px; needed by --ortho-format center); default none");
+  c->add_option("--ortho-width", g.ortho_width_px,
+                "Width of the cut-out image used (px; center format; default: none)");
+  c->add_flag("--pixel-is-area", g.pixel_is_area,
+              "GeoTIFF PixelIsPoint: shift the origin half a pixel like GDAL (default: off, as the reference)");
+  c->add_option("--fps", g.fps, "Video frame rate (frames/s; default 29.97002997)");
+  c->add_option_function<std::string>(
+      "--frame-size",
+      [&g](const std::string& s) {
+        const auto [w, h] = parse_frame_size(s);
+        if (w != std::floor(w) || h != std::floor(h) || w > 1e6 || h > 1e6)
+          throw make_error({"", 0, "--frame-size"}, "expected WxH in pixels", s);
+        g.frame_width_px = static_cast<int>(w), g.frame_height_px = static_cast<int>(h);
+      },
+      "Video frame size WxH (px; default 3840x2160)");
+  c->add_option("-c,--config", config_file,
+                "YAML configuration (geotrax_default.yaml key names) or preset name (default, confident, lenient, "
+                "stable); default: built-in defaults");
+  c->add_option("--crs", g.crs,
+                "Local CRS: epsg:5186 (default), epsg:5185..5188, epsg:326zz/327zz, tmerc:a,inv_f,lat0,lon0,k0,FE,FN");
+  detail::add_parsed_option(
+      c, "--smoother", g.smoother,
+      [](const std::string& s) {
+        return parse_speed_smoother(s, {"", 0, "--smoother"});
+      },
+      "Speed smoother gaussian | savgol (default: georef.filtering.filter_type = gaussian)");
+  detail::add_parsed_option(
+      c, "--boundary", g.boundary, [](const std::string& s) { return traffic::smoothing::parse_boundary(s); },
+      "Smoother boundary: reflect (Gaussian default), mirror, nearest (Savitzky-Golay default), constant, interp");
+  c->add_option_function<std::int64_t>(
+      "--min-traj-length",
+      [&g](std::int64_t v) {
+        if (v >= 0) g.min_traj_length = v;  // a negative value keeps the configuration's
+      },
+      "Drop vehicles with fewer non-interpolated rows (rows; default 15)");
+  c->add_flag("--inclusive-min-traj", g.inclusive_min_traj,
+              "Also drop vehicles with exactly min-traj-length rows (the paper's wording; default off)");
+  c->add_flag("--interpolate", g.interpolate,
+              "Fill track gaps and add Is_Interpolated (default: extraction.interpolate = false)");
+  c->add_flag("--recompute", g.recompute,
+              "Re-run min_track_length, class vote and pixel dimensions on the input (default off)");
+  c->add_flag("--naive-dimensions", g.naive_dimensions,
+              "With --recompute: mean box sides instead of the azimuth filter (paper §4.1 baseline)");
+}
 
-  const auto dim = dimension_options(cfg, W, H);
-  auto with_estimator = [&](const auto& smoother) {
-    if (a.naive)
-      return detail::postprocess_with(tracks, chain, opt, in, smoother,
-                                      traffic::NaiveDimensionEstimator({.visibility = dim.visibility}));
-    return detail::postprocess_with(tracks, chain, opt, in, smoother, traffic::AzimuthFilterEstimator(dim));
-  };
-  using traffic::smoothing::parse_boundary;
-  traffic::DatasetTable d;
-  if (cfg.georef.filter_type == SpeedSmoother::savgol) {
-    traffic::smoothing::SavitzkyGolay::Options so{.window = savgol_window(cfg), .order = 2};
-    if (!a.boundary.empty()) so.boundary = parse_boundary(a.boundary);
-    d = with_estimator(traffic::smoothing::SavitzkyGolay(so));
-  } else {
-    traffic::smoothing::Gaussian::Options go{.sigma = cfg.georef.kernel_size};
-    if (!a.boundary.empty()) go.boundary = parse_boundary(a.boundary);
-    d = with_estimator(traffic::smoothing::Gaussian(go));
-  }
-  if (const auto u = traffic::drop_unlocated_rows(d); u.dropped > 0)
-    std::fprintf(stderr,
-                 "geotrack: warning: %zu rows left out: their position maps to infinity under %s (degenerate geometry; "
-                 "first: vehicle %lld, frame %lld)\n",
-                 u.dropped, a.geo_transf.c_str(), static_cast<long long>(u.first_vehicle),
-                 static_cast<long long>(u.first_frame));
-  return d;
+/// Adds the telemetry, gcp, scale and uncertainty options to `c`.
+inline void add_tier_options(CLI::App* c, GeoreferenceConfig& g) {
+  // telemetry
+  c->add_option("--camera", g.camera,
+                "telemetry: camera model (mavic3, mavic3e, mavic3pro, mavic2pro, mavic2zoom, phantom4pro, air2s, "
+                "mavicair2, air3, "
+                "mini2, mini3pro, m30); default: the log's camera column, else mavic3");
+  c->add_option_function<std::string>(
+      "--sensor-mm",
+      [&g](const std::string& s) {
+        const auto x = s.find('x');
+        try {
+          if (x == std::string::npos) throw std::invalid_argument(s);
+          const double w = std::stod(s.substr(0, x)), h = std::stod(s.substr(x + 1));
+          if (!(w > 0 && h > 0)) throw std::invalid_argument(s);
+          g.sensor_w_mm = w, g.sensor_h_mm = h;
+        } catch (const std::exception&) {
+          throw make_error({"", 0, "--sensor-mm"}, "expected WxH in millimetres", s);
+        }
+      },
+      "telemetry: sensor size WxH (mm), overrides the camera table; default: the table's");
+  c->add_option("--focal-mm", g.focal_mm,
+                "telemetry: real focal length (mm), overrides the log; default: from the log's focal_len");
+  c->add_option("--focal-35mm", g.focal_35mm,
+                "telemetry: 35 mm-equivalent focal length (mm), overrides the log; default: the log's");
+  c->add_flag("--focal-is-real", g.focal_is_real,
+              "telemetry: the log's focal_len is the real focal length, not DJI's 35 mm equivalent (default off)");
+  c->add_option("--video-fraction", g.video_fraction,
+                "telemetry: fraction of the sensor width the video spans, (0, 1]; default 1 (the table's)");
+  c->add_option("--altitude", g.altitude_m,
+                "telemetry: camera height above the ground (m), overrides the log's rel_alt; default: rel_alt");
+  c->add_option("--ground-height", g.ground_height_m,
+                "telemetry: height of the road above the take-off point (m); default 0");
+  c->add_option_function<double>(
+      "--yaw", [&g](double v) { g.yaw_deg = v; },
+      "telemetry: camera yaw, bearing of the image's up direction (deg clockwise from north); default: the "
+      "log's gb_yaw, else unknown");
+  c->add_option_function<double>(
+      "--pitch", [&g](double v) { g.pitch_deg = v; },
+      "telemetry: gimbal pitch (deg, -90 = nadir); default: the log's gb_pitch, else -90");
+  c->add_option_function<double>(
+      "--roll", [&g](double v) { g.roll_deg = v; },
+      "telemetry: tilt of the optical axis toward image right (deg); default: the log's gb_roll, else 0");
+  c->add_option_function<std::int64_t>(
+      "--telemetry-frame",
+      [&g](std::int64_t v) {
+        if (v >= 0) g.telemetry_frame = v;  // a negative value keeps the reference frame
+      },
+      "telemetry: flight-log frame of the camera pose; default: the reference frame (georef.processing.ref_frame)");
+  // gcp and scale
+  detail::add_path_option(c, "--gcp", g.gcp,
+                          "gcp: control-point CSV (x_px,y_px,lon_deg,lat_deg | x_px,y_px,easting_m,northing_m | "
+                          "x1_px,y1_px,x2_px,y2_px,distance_m); default none");
+  detail::add_parsed_option(
+      c, "--gcp-model", g.gcp_options.model, [](const std::string& s) { return geo::parse_gcp_model(s); },
+      "gcp: auto (2 points similarity, 3 affine, 4+ homography) | similarity | affine | homography; default auto");
+  c->add_option("--scale", g.scale_m_per_px, "scale: metres per reference-frame pixel; default none");
+  c->add_option("--scale-sigma", g.scale_sigma_rel,
+                "scale: relative sd of --scale for the uncertainty (0.02 = 2 %); default 0.02");
+  // uncertainty
+  c->add_flag("--uncertainty", g.uncertainty,
+              "Add Position_Sigma (m), Speed_Sigma (km/h), Length_Sigma and Width_Sigma (m) columns "
+              "(docs/uncertainty.md; default off)");
+  detail::add_path_option(
+      c, "--reg-sigma", g.reg_sigma_file,
+      "Per-frame registration error file <video>_reg_sigma.txt; default: beside the track file when present");
+  c->add_option("--reg-sigma-px", g.reg_sigma_px,
+                "Registration error of frames without an estimate (px, per axis); default 0.3");
+  c->add_option("--detector-sigma", g.uncertainty_options.detector_sigma_px,
+                "Detector box-centre noise (px, per axis); default 1.76 (the paper's 2.21 px mean error)");
+  c->add_option("--detector-correlation", g.uncertainty_options.detector_correlation_s,
+                "Correlation time of a vehicle's box errors (s, 0 = independent); default 1");
+  c->add_option("--ortho-sigma-px", g.ortho_sigma_px,
+                "ortho: corner error of the reference -> orthophoto homography (ortho px, per axis); default 1.04");
+  c->add_option("--ortho-abs-sigma", g.ortho_abs_sigma_m,
+                "ortho: the orthophoto's own absolute error (m, per axis); default 0");
+  c->add_option("--altitude-sigma", g.telemetry_sigma.height_m,
+                "telemetry: sd of the height above the road (m); default 1");
+  c->add_option("--focal-sigma", g.telemetry_sigma.focal_rel,
+                "telemetry: relative sd of the focal length; default 0.015");
+  c->add_option("--yaw-sigma", g.telemetry_sigma.yaw_deg, "telemetry: sd of the yaw (deg); default 2");
+  c->add_option("--tilt-sigma", g.telemetry_sigma.tilt_deg,
+                "telemetry: sd of the gimbal tilt about each image axis (deg); default 0.3");
+  c->add_option("--position-sigma", g.telemetry_sigma.position_m,
+                "telemetry: sd of the GNSS position (m, per axis; logged decimals add their rounding); default 1.5");
+  c->add_option("--gcp-sigma-px", g.gcp_options.sigma_px,
+                "gcp: sd of a point's pixel position (px, per axis); default 1");
+  c->add_option("--gcp-sigma-m", g.gcp_options.sigma_m,
+                "gcp: sd of a point's surveyed position or a distance (m); default 0.05");
 }
 
 }  // namespace geotrack::cli

@@ -86,31 +86,45 @@ def _dataset_table(cols: "list[tuple[str, Any]]") -> "Any":
     return pd.DataFrame(data) if pd is not None else data
 
 
-def georeference(tracks: Union[TrackTable, PathLike], *, vid_transf: Union[None, PathLike, Mapping[int, Any]] = None,
-                 geo_transf: Union[PathLike, Any], ortho_params: PathLike, flight_log: Optional[PathLike] = None,
-                 segmentation: Optional[PathLike] = None, config: Union[None, PathLike, Mapping[str, Any]] = None,
-                 **options: Any) -> "Any":
+def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: str = "auto",
+                 vid_transf: Union[None, PathLike, Mapping[int, Any]] = None,
+                 geo_transf: Union[None, PathLike, Any] = None, ortho_params: Optional[PathLike] = None,
+                 flight_log: Optional[PathLike] = None, segmentation: Optional[PathLike] = None,
+                 config: Union[None, PathLike, Mapping[str, Any]] = None, **options: Any) -> "Any":
     """The dataset table of a track table, as ``geotrack georeference`` computes it.
 
-    The post-processing chain of the paper (§3.5-3.6): stabilised box centre -> orthophoto
-    (``geo_transf``, H_ref->ortho: a file or a (3, 3) array) -> WGS84 by the orthophoto affine
-    (``ortho_params``: a text file, a centre file with ortho_format='center', or a GeoTIFF) ->
-    the local CRS (EPSG:5186 by default); vehicle dimensions in metres, Gaussian-smoothed speed
-    (km/h) and acceleration (m/s^2), visibility, the min_traj_length filter; Timestamp from the
-    ``flight_log``, Road_Section/Lane_Number from the ``segmentation``.
+    The post-processing chain of the paper (§3.5-3.6) through one of four tiers
+    (docs/georeferencing.md), chosen by ``geo_source``:
+
+    - ``"ortho"``: stabilised box centre -> orthophoto (``geo_transf``, H_ref->ortho: a file or a
+      (3, 3) array) -> WGS84 by the orthophoto affine (``ortho_params``: a text file, a centre
+      file with ortho_format='center', or a GeoTIFF) -> the local CRS (EPSG:5186 by default);
+    - ``"telemetry"``: the flight log's camera (``flight_log``, a CSV or a DJI .srt; altitude=,
+      focal_35mm=, camera=, yaw=, ... override it) over a flat ground;
+    - ``"gcp"``: ground control points or known distances (gcp= a CSV file);
+    - ``"scale"``: metres per pixel (scale=);
+    - ``"auto"`` (default): ortho when geo_transf and ortho_params are given, else gcp, else
+      telemetry with a flight log, else scale.
+
+    Then vehicle dimensions in metres, Gaussian-smoothed speed (km/h) and acceleration (m/s^2),
+    visibility, the min_traj_length filter; Timestamp from the ``flight_log``,
+    Road_Section/Lane_Number from the ``segmentation`` (ortho tier).
 
     tracks: a TrackTable (from ``extract``: its video's frame size and rate are then the defaults
     of frame_size and fps) or a track file. vid_transf: the _vid_transf.txt (or {frame: H}),
     checked against the track frames (a UserWarning names a frame without a homography).
     config: a YAML path or a mapping with the reference's keys. options: the program's options
     by their names, e.g. fps=29.97, frame_size=(3840, 2160) or "3840x2160", crs="epsg:5186",
-    smoother="savgol", min_traj_length=15 (see ``georeference_options``).
+    smoother="savgol", min_traj_length=15, altitude=140, scale=0.056, uncertainty=True (see
+    ``georeference_options``); an unknown name is a TypeError naming it.
 
     Returns a pandas DataFrame with the dataset CSV's columns (Vehicle_ID int64, Timestamp str,
     Frame_Number int64, Ortho_X/Y px, Local_X/Y m, Latitude/Longitude deg, Vehicle_Length/Width m,
     Vehicle_Class int64, Vehicle_Speed km/h, Vehicle_Acceleration m/s^2, Road_Section str,
-    Lane_Number Int64, Visibility 0/1, Is_Interpolated 0/1), unrounded (``write_dataset_csv``
-    rounds like the program); a dict of numpy arrays without pandas. The GIL is released.
+    Lane_Number Int64, Visibility 0/1, Is_Interpolated 0/1, and with uncertainty=True the sigma
+    columns), unrounded (``write_dataset_csv`` rounds like the program); the tier's provenance
+    (the ``.georef.json`` keys: geo_source, chosen_because, ...) is in ``df.attrs["georeference"]``.
+    A dict of numpy arrays without pandas. The GIL is released.
     """
     if isinstance(tracks, TrackTable) and tracks.video is not None:
         video = tracks.video
@@ -123,9 +137,14 @@ def georeference(tracks: Union[TrackTable, PathLike], *, vid_transf: Union[None,
         if len(size) != 2:
             raise ValueError(f"frame_size: expected (width, height) in pixels, got {size!r}")
         options["frame_size"] = f"{size[0]}x{size[1]}"
-    cols = _geotrack._georeference(tracks, vid_transf=vid_transf, geo_transf=geo_transf, ortho_params=ortho_params,
-                                   flight_log=flight_log, segmentation=segmentation, config=config, **options)
-    return _dataset_table(cols)
+    cols, provenance = _geotrack._georeference(tracks, vid_transf=vid_transf, geo_transf=geo_transf,
+                                               ortho_params=ortho_params, flight_log=flight_log,
+                                               segmentation=segmentation, config=config, geo_source=geo_source,
+                                               **options)
+    table = _dataset_table(cols)
+    if hasattr(table, "attrs"):
+        table.attrs["georeference"] = provenance
+    return table
 
 
 def read_dataset_csv(path: PathLike) -> "Any":

@@ -90,9 +90,10 @@ def extract(video: _Path, *, detections: Optional[_Path] = None,
             yolo_offset: int = 1, prefetch: int = 3, registration_threads: int = 0, **options: Any) -> TrackTable: ...
 
 def _georeference(tracks: Union[TrackTable, _Path], *, vid_transf: Union[None, _Path, Mapping[int, npt.ArrayLike]] = None,
-                  geo_transf: Union[_Path, npt.ArrayLike], ortho_params: _Path, flight_log: Optional[_Path] = None,
-                  segmentation: Optional[_Path] = None, config: Union[None, _Path, Mapping[str, Any]] = None,
-                  **options: Any) -> List[Tuple[str, Any]]: ...
+                  geo_transf: Union[None, _Path, npt.ArrayLike] = None, ortho_params: Optional[_Path] = None,
+                  flight_log: Optional[_Path] = None, segmentation: Optional[_Path] = None,
+                  config: Union[None, _Path, Mapping[str, Any]] = None,
+                  **options: Any) -> Tuple[List[Tuple[str, Any]], Dict[str, Any]]: ...
 
 def _mot(gt: Union[_Path, npt.ArrayLike], ts: Union[_Path, npt.ArrayLike], iou: float = 0.5) -> Dict[str, Any]: ...
 def _detection(pred: Union[_Path, Sequence[Any], Mapping[str, Any]], gt: Union[_Path, Sequence[Any], Mapping[str, Any]],

@@ -97,6 +97,10 @@ py::list dataset_columns(const traffic::DatasetTable& d) {
   }
   add("Visibility", column<std::int64_t>(d.visibility));
   if (d.has_interpolated) add("Is_Interpolated", column<std::int64_t>(d.interpolated));
+  if (d.has_uncertainty) {
+    add("Position_Sigma", column<double>(d.position_sigma_m)), add("Speed_Sigma", column<double>(d.speed_sigma_kmh));
+    add("Length_Sigma", column<double>(d.length_sigma_m)), add("Width_Sigma", column<double>(d.width_sigma_m));
+  }
   return out;
 }
 
@@ -165,6 +169,11 @@ traffic::DatasetTable dataset_from_columns(const py::dict& cols) {
   ints("Visibility", d.visibility);
   d.has_interpolated = cols.contains("Is_Interpolated");
   if (d.has_interpolated) ints("Is_Interpolated", d.interpolated);
+  d.has_uncertainty = cols.contains("Position_Sigma");
+  if (d.has_uncertainty) {
+    floats("Position_Sigma", d.position_sigma_m), floats("Speed_Sigma", d.speed_sigma_kmh);
+    floats("Length_Sigma", d.length_sigma_m), floats("Width_Sigma", d.width_sigma_m);
+  }
   // Absent optional columns still have one (unused) entry per row.
   if (!d.has_timestamp) d.timestamp.assign(n, {});
   if (!d.has_road) d.road_section.assign(n, {}), d.lane.assign(n, traffic::kNoLane);

@@ -19,7 +19,7 @@ endforeach()
 # The command-line program's tests run the built `geotrack` executable.
 if(GEOTRACK_BUILD_EXAMPLES)
   set(GEOTRACK_PCH_OPENCV ON)
-  geotrack_add_test_suite(cli)
+  geotrack_add_test_suite(cli LIBS geotrack::app)
   if(TARGET geotrack_cli_tests)
     add_dependencies(geotrack_cli_tests geotrack_cli)
   endif()

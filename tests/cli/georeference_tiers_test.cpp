@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "geotrack/app/georeference.hpp"
 #include "geotrack/core/md5.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
@@ -30,7 +31,7 @@ struct Sample {
            (dir / "U_video_cut_flightlog.csv").string() + "'";
   }
 };
-int geo(const std::string& args, const fs::path& log) { return test::run_geotrack("-q georeference " + args, log); }
+int georef(const std::string& args, const fs::path& log) { return test::run_geotrack("-q georeference " + args, log); }
 /// Median of b / a over rows with a > 5 km/h (speeds), matched by vehicle and frame.
 double median_speed_ratio(const traffic::DatasetTable& a, const traffic::DatasetTable& b) {
   std::map<std::pair<TrackId, FrameIndex>, double> sa;
@@ -61,14 +62,14 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   const std::string tr = "'" + s.tracks.string() + "'";
   // ortho: the default when its inputs are given, byte for byte the output before the tiers
   // existed (MD5 of main's `georeference` on the same arguments)
-  REQUIRE(geo(tr + " " + s.ortho_args() + " -o '" + (dir / "ortho.csv").string() + "'", dir / "o.log") == 0);
+  REQUIRE(georef(tr + " " + s.ortho_args() + " -o '" + (dir / "ortho.csv").string() + "'", dir / "o.log") == 0);
   CHECK(md5_hex(test::slurp(dir / "ortho.csv")) == "a73967eebffb1d849a09ef70d3fda6df");
   CHECK(provenance(dir / "ortho.csv")["geo_source"] == "ortho");
   const auto ortho = io::read_dataset(dir / "ortho.csv");
 
   // telemetry from the real SRT, no yaw in it: image axes, latitude/longitude empty, speeds within 3 %
   const std::string srt = "'" + test::data_path("dji-srt/U_video_cut.srt").string() + "'";
-  REQUIRE(geo(tr + " --flight-log " + srt + " -o '" + (dir / "tele.csv").string() + "'", dir / "t.log") == 0);
+  REQUIRE(georef(tr + " --flight-log " + srt + " -o '" + (dir / "tele.csv").string() + "'", dir / "t.log") == 0);
   const auto tele = io::read_dataset(dir / "tele.csv");
   const std::string th = test::slurp(dir / "tele.csv").substr(0, 200),
                     oh = test::slurp(dir / "ortho.csv").substr(0, 200);
@@ -86,13 +87,13 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   MESSAGE("telemetry / ortho speed (median): " << ratio);
   CHECK(std::abs(ratio - 1) < 0.03);
   // a wrong altitude scales every speed by the same factor
-  REQUIRE(geo(tr + " --flight-log " + srt + " --altitude 160.6 -o '" + (dir / "tele_high.csv").string() + "'",
-              dir / "th.log") == 0);
+  REQUIRE(georef(tr + " --flight-log " + srt + " --altitude 160.6 -o '" + (dir / "tele_high.csv").string() + "'",
+                 dir / "th.log") == 0);
   CHECK(median_speed_ratio(tele, io::read_dataset(dir / "tele_high.csv")) == doctest::Approx(1.1).epsilon(0.002));
 
   // with the camera yaw (-52 deg: the sample's image up points north-west) the CRS and WGS84 follow
-  REQUIRE(geo(tr + " --flight-log " + srt + " --yaw -52 -o '" + (dir / "tele_yaw.csv").string() + "'",
-              dir / "ty.log") == 0);
+  REQUIRE(georef(tr + " --flight-log " + srt + " --yaw -52 -o '" + (dir / "tele_yaw.csv").string() + "'",
+                 dir / "ty.log") == 0);
   const auto ty = io::read_dataset(dir / "tele_yaw.csv");
   CHECK(std::isfinite(ty.latitude[0]));
   std::vector<double> dpos;
@@ -104,8 +105,8 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   CHECK(dpos[dpos.size() / 2] < 8.0);  // the drone's GNSS position (5 logged decimals) and the model's scale
 
   // uncertainty columns, with the constant registration error (the sample has no _reg_sigma.txt)
-  REQUIRE(geo(tr + " --flight-log " + srt + " --uncertainty -o '" + (dir / "tu.csv").string() + "'", dir / "tu.log") ==
-          0);
+  REQUIRE(georef(tr + " --flight-log " + srt + " --uncertainty -o '" + (dir / "tu.csv").string() + "'",
+                 dir / "tu.log") == 0);
   const auto tu = io::read_dataset(dir / "tu.csv");
   CHECK(tu.has_uncertainty);
   std::size_t finite = 0;
@@ -134,8 +135,8 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
       g << t.cx_s[best] << "," << t.cy_s[best] << "," << ortho.longitude[r] << "," << ortho.latitude[r] << "\n";
     }
   }
-  REQUIRE(geo(tr + " --gcp '" + (dir / "gcp.csv").string() + "' -o '" + (dir / "gcp_out.csv").string() + "'",
-              dir / "g.log") == 0);
+  REQUIRE(georef(tr + " --gcp '" + (dir / "gcp.csv").string() + "' -o '" + (dir / "gcp_out.csv").string() + "'",
+                 dir / "g.log") == 0);
   const auto gc = io::read_dataset(dir / "gcp_out.csv");
   const auto gp = provenance(dir / "gcp_out.csv");
   CHECK(gp["geo_source"] == "gcp");
@@ -148,22 +149,76 @@ TEST_CASE("cli: georeference tiers on the geo-trax sample") {
   CHECK(std::abs(median_speed_ratio(ortho, gc) - 1) < 0.01);
 
   // scale
-  REQUIRE(geo(tr + " --geo-source scale --scale 0.05605 -o '" + (dir / "scale.csv").string() + "'", dir / "s.log") ==
+  REQUIRE(georef(tr + " --geo-source scale --scale 0.05605 -o '" + (dir / "scale.csv").string() + "'", dir / "s.log") ==
           0);
   const auto sc = io::read_dataset(dir / "scale.csv");
   CHECK(std::abs(median_speed_ratio(ortho, sc) - 1) < 0.02);
   CHECK(provenance(dir / "scale.csv")["lat_lon"].get<std::string>().find("empty") == 0);
 
   // errors: nothing to georeference with; a control-point file that cannot be fitted; a tier without its inputs
-  CHECK(geo(tr + " -o '" + (dir / "x.csv").string() + "'", dir / "e1.log") == 1);
+  CHECK(georef(tr + " -o '" + (dir / "x.csv").string() + "'", dir / "e1.log") == 1);
   CHECK(test::slurp(dir / "e1.log").find("--gcp") != std::string::npos);
   std::ofstream(dir / "one.csv") << "x_px,y_px,lon_deg,lat_deg\n1,2,126.6,37.3\n";
-  CHECK(geo(tr + " --gcp '" + (dir / "one.csv").string() + "' -o '" + (dir / "x.csv").string() + "'", dir / "e2.log") ==
-        1);
+  CHECK(georef(tr + " --gcp '" + (dir / "one.csv").string() + "' -o '" + (dir / "x.csv").string() + "'",
+               dir / "e2.log") == 1);
   CHECK(test::slurp(dir / "e2.log").find("one.csv") != std::string::npos);
-  CHECK(geo(tr + " --geo-source scale -o '" + (dir / "x.csv").string() + "'", dir / "e3.log") == 1);
+  CHECK(georef(tr + " --geo-source scale -o '" + (dir / "x.csv").string() + "'", dir / "e3.log") == 1);
   CHECK(test::slurp(dir / "e3.log").find("--scale") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "x.csv"));
+}
+
+TEST_CASE("app::georeference: the library call writes the program's bytes (ortho and telemetry tiers)") {
+  GEOTRACK_REQUIRE_DATA("geotrax-U/results-full/U_video_cut.txt");
+  GEOTRACK_REQUIRE_DATA("dji-srt/U_video_cut.srt");
+  if (test::geotrack_exe().empty()) {
+    std::cout << "GEOTRACK-SKIPPED: build the geotrack_cli target first" << std::endl;
+    return;
+  }
+  test::TempDir dir;
+  const Sample s;
+  const TrackTable tracks = io::read_tracks(s.tracks);
+  const std::string tr = "'" + s.tracks.string() + "'";
+  // ortho, chosen automatically
+  REQUIRE(georef(tr + " " + s.ortho_args() + " -o '" + (dir / "cli.csv").string() + "'", dir / "o.log") == 0);
+  app::GeoreferenceConfig g;
+  g.tracks = s.tracks;
+  g.vid_transf = s.dir / "results-full/U_video_cut_vid_transf.txt";
+  g.geo_transf = s.dir / "results-full/U_video_cut_geo_transf.txt";
+  g.ortho_params = s.dir / "U_ortho_affine_refit.txt";
+  g.flight_log = s.dir / "U_video_cut_flightlog.csv";
+  const app::GeoreferenceResult r = app::georeference(tracks, g);
+  CHECK(r.tier == app::GeoTier::ortho);
+  CHECK(r.reason.find("auto") == 0);
+  CHECK(r.unlocated.dropped == 0);
+  CHECK(r.frame_without_homography == -1);
+  CHECK(r.warnings.empty());
+  app::write_georeference(r, g, dir / "lib.csv");
+  CHECK(test::slurp(dir / "lib.csv") == test::slurp(dir / "cli.csv"));
+  // telemetry from the SRT with a yaw and the uncertainty columns
+  const fs::path srt = test::data_path("dji-srt/U_video_cut.srt");
+  REQUIRE(georef(tr + " --geo-source telemetry --flight-log '" + srt.string() + "' --yaw -52 --uncertainty -o '" +
+                     (dir / "tcli.csv").string() + "'",
+                 dir / "t.log") == 0);
+  app::GeoreferenceConfig t;
+  t.tracks = s.tracks;
+  t.geo_source = app::GeoTier::telemetry;
+  t.flight_log = srt;
+  t.yaw_deg = -52;
+  t.uncertainty = true;
+  const app::GeoreferenceResult tr2 = app::georeference(tracks, t);
+  CHECK(tr2.tier == app::GeoTier::telemetry);
+  CHECK(tr2.provenance["camera"]["name"] == "mavic3");
+  app::write_georeference(tr2, t, dir / "tlib.csv");
+  CHECK(test::slurp(dir / "tlib.csv") == test::slurp(dir / "tcli.csv"));
+  // bad values name the option and the value
+  app::GeoreferenceConfig bad;
+  bad.frame_width_px = 0;
+  CHECK_THROWS_WITH_AS(app::validate(bad), doctest::Contains("--frame-size"), Error);
+  bad = {};
+  bad.geo_source = app::GeoTier::scale;
+  CHECK_THROWS_WITH_AS((void)app::georeference(tracks, bad), doctest::Contains("--scale"), Error);
+  CHECK(app::parse_geo_tier("gcp") == app::GeoTier::gcp);
+  CHECK_THROWS_WITH_AS((void)app::parse_geo_tier("telemetri"), doctest::Contains("'telemetri'"), Error);
 }
 
 TEST_CASE("cli: synth over scene 00972 with its layout file writes the flight log of its camera") {

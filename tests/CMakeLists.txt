@@ -8,7 +8,7 @@ find_program(GEOTRACK_PYTHON3 NAMES python3)
 if(GEOTRACK_PYTHON3)
   set(_layering ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py)
   add_test(NAME "layering: include/geotrack obeys the layer order of docs/architecture.md"
-    COMMAND ${GEOTRACK_PYTHON3} ${_layering} --root ${PROJECT_SOURCE_DIR})
+    COMMAND ${GEOTRACK_PYTHON3} ${_layering} --root ${PROJECT_SOURCE_DIR} --generated ${GEOTRACK_GENERATED_INCLUDE_DIR})
   add_test(NAME "layering: the check fails on each kind of broken tree (self-test)"
     COMMAND ${GEOTRACK_PYTHON3} ${_layering} --root ${PROJECT_SOURCE_DIR} --self-test)
   add_test(NAME "layering: the check fails on an upward edge (fixtures/upward_edge)"

@@ -17,8 +17,10 @@ headers are included with quotes or `<geotrack/...>`. A folder under include/geo
 no layer, an unknown top-level header, a missing block and an include of a header that does not
 exist are errors too. A folder of the block that does not exist (yet) is fine.
 
-Usage: check_layers.py [--root DIR] [--expect TEXT] [--self-test]
+Usage: check_layers.py [--root DIR] [--generated DIR] [--expect TEXT] [--self-test]
   --root DIR     the tree to check (default: the repository holding this script)
+  --generated DIR  an include folder of headers the build generates (the app's preset texts):
+                 an include of one of them exists
   --expect TEXT  invert: succeed only when the check fails with an error containing TEXT (the
                  ctest on tests/layering/fixtures/upward_edge uses it)
   --self-test    run the check on small generated trees, each broken in one way (an upward edge
@@ -118,8 +120,10 @@ def allowed(src, dst, order):
     return rd < rs or (rd == rs and dst in order.uses.get(src, ()))
 
 
-def check(root):
-    """Returns the list of errors of the tree at `root` (empty: the layering holds)."""
+def check(root, generated=()):
+    """Returns the list of errors of the tree at `root` (empty: the layering holds). Headers the
+    build generates (`generated`: include folders, e.g. <build>/generated/include) count as
+    existing."""
     doc = os.path.join(root, "docs", "architecture.md")
     inc_root = os.path.join(root, "include", "geotrack")
     order, errors = parse_order(doc)
@@ -166,7 +170,8 @@ def check(root):
                     if dst not in names:
                         errors.append(f"{where}: includes \"{target}\", whose folder '{dst}' is in no layer")
                         continue
-                    if not os.path.isfile(os.path.join(inc_root, trel)):
+                    if not any(os.path.isfile(os.path.join(d, trel))
+                               for d in (inc_root, *(os.path.join(g, "geotrack") for g in generated))):
                         errors.append(f"{where}: includes \"{target}\", which does not exist")
                         continue
                     if not allowed(src, dst, order):
@@ -260,10 +265,12 @@ def main():
     ap.add_argument("--root", default=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
     ap.add_argument("--expect")
     ap.add_argument("--self-test", action="store_true")
+    ap.add_argument("--generated", action="append", default=[], metavar="DIR",
+                    help="an include folder of generated headers (e.g. <build>/generated/include)")
     a = ap.parse_args()
     if a.self_test:
         return self_test(a.root)
-    errors = check(a.root)
+    errors = check(a.root, a.generated)
     for e in errors:
         print(e)
     if a.expect is not None:

@@ -122,7 +122,7 @@ inline constexpr const char* kDetectionFormatNames[] = {"auto", "mot", "yolo", "
 struct DetectionSource {
   std::filesystem::path detections;                     ///< replayed detections ('' = use the model)
   DetectionFormat format = DetectionFormat::automatic;  ///< the replay format; default: by content
-  std::string yolo_pattern;                             ///< YOLO file pattern ('' = '<stem>_%d.txt')
+  std::string yolo_pattern;                             ///< YOLO file pattern ('' = `<stem>_%d.txt`)
   std::int64_t yolo_offset = 1;                         ///< YOLO file number = frame + this
   std::filesystem::path embeddings;  ///< appearance vectors per detection (tracking/embedding_file.hpp); '' = none
   /// A host's detector, used when set (instead of the files or the model).

@@ -12,21 +12,21 @@ namespace geotrack::app {
 /// The `output:` section of the configuration (reference key names and defaults).
 struct OutputNaming {
   std::string folder = "results";                      ///< output root: bare name (beside the video) or absolute path
-  std::string tracks_postfix;                          ///< '<stem><postfix>.txt' (track file); default ''
-  std::string georeferenced_postfix;                   ///< '<stem><postfix>.csv'; default ''
-  std::string stab_transform_postfix = "_vid_transf";  ///< '<stem><postfix>.txt'
-  std::string geo_transform_postfix = "_geo_transf";   ///< '<stem><postfix>.txt'
-  std::string visualization_postfix;                   ///< '<stem><postfix>_mode_<X>.<ext>'; default ''
+  std::string tracks_postfix;                          ///< `<stem><postfix>.txt` (track file); default ''
+  std::string georeferenced_postfix;                   ///< `<stem><postfix>.csv`; default ''
+  std::string stab_transform_postfix = "_vid_transf";  ///< `<stem><postfix>.txt`
+  std::string geo_transform_postfix = "_geo_transf";   ///< `<stem><postfix>.txt`
+  std::string visualization_postfix;                   ///< `<stem><postfix>_mode_<X>.<ext>`; default ''
 };
 
 /// Output files of one video.
 struct OutputPaths {
   std::filesystem::path dir, tracks, vid_transf, geo_transf, csv;
-  std::filesystem::path reg_sigma;        ///< '<stem>_reg_sigma.txt': the registration's per-frame error estimate
-  std::filesystem::path registration;     ///< '<stem>_registration.csv': per-frame registration outcome (extract)
-  std::filesystem::path report;           ///< '<stem>_report.html': the interactive report (batch)
-  std::filesystem::path provenance;       ///< '<stem>_run.json': what batch ran, on which inputs, how long (batch)
-  std::filesystem::path extract_summary;  ///< '<stem>_extract.json': extract's --summary-json (batch)
+  std::filesystem::path reg_sigma;        ///< `<stem>_reg_sigma.txt`: the registration's per-frame error estimate
+  std::filesystem::path registration;     ///< `<stem>_registration.csv`: per-frame registration outcome (extract)
+  std::filesystem::path report;           ///< `<stem>_report.html`: the interactive report (batch)
+  std::filesystem::path provenance;       ///< `<stem>_run.json`: what batch ran, on which inputs, how long (batch)
+  std::filesystem::path extract_summary;  ///< `<stem>_extract.json`: extract's --summary-json (batch)
   std::string stem;
   [[nodiscard]] std::filesystem::path visualization(int mode, const std::string& ext = "mp4",
                                                     const std::string& postfix = {}) const {

@@ -159,13 +159,17 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std:
   using detail::read;
   const std::string s = "tracker";
   detail::read_enum(n, "active", t.active, s, file, parse_tracker_kind);
-  const auto basic = [&](const YAML::Node& b, tracking::TrackerOptions& o, const std::string& w) {
-    if (!b || !b.IsMap()) return;
+  // The five thresholds BoT-SORT, ByteTrack, FastTracker and TrackTrack share (geo-trax's names).
+  const auto thresholds = [&](const YAML::Node& b, auto& o, const std::string& w) {
     read(b, "track_high_thresh", o.track_high_thresh, w, file);
     read(b, "track_low_thresh", o.track_low_thresh, w, file);
     read(b, "new_track_thresh", o.new_track_thresh, w, file);
     read(b, "track_buffer", o.track_buffer, w, file);
     read(b, "match_thresh", o.match_thresh, w, file);
+  };
+  const auto basic = [&](const YAML::Node& b, tracking::TrackerOptions& o, const std::string& w) {
+    if (!b || !b.IsMap()) return;
+    thresholds(b, o, w);
     read(b, "fuse_score", o.fuse_score, w, file);
   };
   const auto no_reid = [&](const YAML::Node& b, const std::string& w) {
@@ -190,11 +194,7 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std:
   if (const auto b = n["fasttrack"]; b && b.IsMap()) {
     const std::string w = s + ".fasttrack";
     auto& o = t.fasttrack;
-    read(b, "track_high_thresh", o.track_high_thresh, w, file);
-    read(b, "track_low_thresh", o.track_low_thresh, w, file);
-    read(b, "new_track_thresh", o.new_track_thresh, w, file);
-    read(b, "track_buffer", o.track_buffer, w, file);
-    read(b, "match_thresh", o.match_thresh, w, file);
+    thresholds(b, o, w);
     read(b, "fuse_score", o.fuse_score, w, file);
     read(b, "reset_velocity_offset_occ", o.reset_velocity_offset_occ, w, file);
     read(b, "reset_pos_offset_occ", o.reset_pos_offset_occ, w, file);
@@ -208,11 +208,7 @@ inline void read_tracking_yaml(const YAML::Node& n, TrackerConfig& t, const std:
   if (const auto b = n["tracktrack"]; b && b.IsMap()) {
     const std::string w = s + ".tracktrack";
     auto& o = t.tracktrack;
-    read(b, "track_high_thresh", o.track_high_thresh, w, file);
-    read(b, "track_low_thresh", o.track_low_thresh, w, file);
-    read(b, "new_track_thresh", o.new_track_thresh, w, file);
-    read(b, "track_buffer", o.track_buffer, w, file);
-    read(b, "match_thresh", o.match_thresh, w, file);
+    thresholds(b, o, w);
     read(b, "lost_match_thr", o.lost_match_thr, w, file);
     read(b, "iou_weight", o.iou_weight, w, file);
     read(b, "reid_weight", o.reid_weight, w, file);

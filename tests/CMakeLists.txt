@@ -104,12 +104,12 @@ if(GEOTRACK_TEST_CONSUMERS AND NOT GEOTRACK_SANITIZE)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumer.cmake)
     list(APPEND _consumers "consumers: an application linking geotrack::instances")
     if(TARGET geotrack_cli)
-      add_test(NAME "consumers: an application on the library alone writes the program's extract files"
+      add_test(NAME "consumers: an application on the library alone writes the program's extract and georeference files"
         COMMAND ${CMAKE_COMMAND} -DGEOTRACK_BUILD=${PROJECT_BINARY_DIR} -DMODE=app
                 -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumers -DGENERATOR=${CMAKE_GENERATOR}
                 -DGEOTRACK_EXE=$<TARGET_FILE:geotrack_cli> -DSCENE=${PROJECT_SOURCE_DIR}/examples/data/00003.jpg
                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumer.cmake)
-      list(APPEND _consumers "consumers: an application on the library alone writes the program's extract files")
+      list(APPEND _consumers "consumers: an application on the library alone writes the program's extract and georeference files")
     endif()
   endif()
   set_tests_properties(${_consumers} PROPERTIES LABELS consumers)

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: MIT
+/// @file Umbrella header of the application layer: the typed configurations (loaded from the
+/// reference's YAML keys and the presets), the run-time choice of tracker and georeferencing tier,
+/// and the drivers the program and the Python package call (extract, georeference, checkpoints,
+/// progress). Link `geotrack::app` (it adds yaml-cpp and the generated preset header).
+#pragma once
+
+#include "geotrack/app/checkpointing.hpp"
+#include "geotrack/app/config.hpp"
+#include "geotrack/app/config_keys.hpp"
+#include "geotrack/app/extract.hpp"
+#include "geotrack/app/extract_summary.hpp"
+#include "geotrack/app/georeference.hpp"
+#include "geotrack/app/outputs.hpp"
+#include "geotrack/app/overrides.hpp"
+#include "geotrack/app/presets.hpp"
+#include "geotrack/app/progress.hpp"
+#include "geotrack/app/tracker.hpp"

@@ -10,7 +10,7 @@ examples and benchmarks off), builds the one target geotrack_python and writes t
 build recompiles nothing. build_sdist writes the source archive (the files git tracks, or the tree
 without its build folders outside git).
 
-Settings (``pip install --config-settings KEY=VALUE``, ``pip wheel -C KEY=VALUE``):
+Settings (``pip install --config-settings KEY=VALUE``; ``-C KEY=VALUE`` from pip 23.1 on):
 
 * ``build-dir``   the CMake build folder, relative to the source tree (default ``build/wheel``)
 * ``jobs``        parallel compile jobs (default: ``GEOTRACK_JOBS``, else Ninja's own default)

@@ -112,5 +112,11 @@ if(GEOTRACK_TEST_CONSUMERS AND NOT GEOTRACK_SANITIZE)
       list(APPEND _consumers "consumers: an application on the library alone writes the program's extract and georeference files")
     endif()
   endif()
+  if(GEOTRACK_PYTHON3)  # find_package(geotrack COMPONENTS c) finds every library c's headers include
+    add_test(NAME "consumers: each component declares what its headers include"
+      COMMAND ${GEOTRACK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/consumers/components.py --build ${PROJECT_BINARY_DIR}
+              --generator ${CMAKE_GENERATOR})
+    list(APPEND _consumers "consumers: each component declares what its headers include")
+  endif()
   set_tests_properties(${_consumers} PROPERTIES LABELS consumers)
 endif()

@@ -66,8 +66,10 @@ def timed_compile(cxx: str, flags: list[str], source: Path) -> tuple[float, floa
     return wall, cpu, peak
 
 
-def third_party_includes(cxx: str, flags: list[str], header: str, include_dir: Path) -> list[str]:
-    """The headers outside `include_dir` that geotrack headers include directly (`g++ -H` tree)."""
+def outside_includes(cxx: str, flags: list[str], header: str, include_dirs: list[Path]) -> list[str]:
+    """The headers outside `include_dirs` (folders or files) that headers inside them include
+    directly (`g++ -H` tree): with the geotrack include folders, the third-party headers; with a
+    stage's own folder and umbrella, what the stage must include."""
     with tempfile.NamedTemporaryFile("w", suffix=".cpp", delete=False) as f:
         f.write(f"#include <{header}>\n")
         src = f.name
@@ -75,7 +77,7 @@ def third_party_includes(cxx: str, flags: list[str], header: str, include_dir: P
     os.unlink(src)
     if proc.returncode != 0:
         sys.exit(f"measure.py: preprocessing {header} failed:\n{proc.stderr[-4000:]}")
-    ours = str(include_dir.resolve())
+    ours = tuple(str(d.resolve()) for d in include_dirs)
     stack: list[str] = []  # stack[d - 1] = the header at depth d
     found: list[str] = []
     for line in proc.stderr.splitlines():
@@ -95,21 +97,43 @@ def umbrella_headers(include_dir: Path) -> list[str]:
     return sorted(f"geotrack/{p.name}" for p in (include_dir / "geotrack").glob("*.hpp") if p.name != "version.hpp")
 
 
+def generated_headers(tree: Path, work: Path) -> list[Path]:
+    """The generated include folder of `tree` (the application layer's preset header), made with
+    the tree's own CMake function in script mode; [] for a tree without one."""
+    presets = tree / "cmake" / "GeotrackPresets.cmake"
+    if not presets.exists():
+        return []
+    binary = work / f"generated-{tree.name}"
+    script = work / f"generate-{tree.name}.cmake"
+    script.write_text(f'include("{presets}")\ngeotrack_generate_presets_header()\n')
+    subprocess.run(["cmake", f"-DPROJECT_BINARY_DIR={binary}", "-P", str(script)], check=True, capture_output=True)
+    return [binary / "generated" / "include"]
+
+
 def measure_headers(tree: Path, cxx: str, base_flags: list[str], repeat: int, work: Path, only: list[str]) -> dict:
     include_dir = tree / "include"
-    flags = [*base_flags, f"-I{include_dir}"]
+    ours = [include_dir, *generated_headers(tree, work)]
+    flags = [*base_flags, *(f"-I{d}" for d in ours)]
     results = {}
     for header in umbrella_headers(include_dir):
         stage = Path(header).stem
         if only and stage not in only:
             continue
-        tp = third_party_includes(cxx, flags, header, include_dir)
+        tp = outside_includes(cxx, flags, header, ours)
         own_src = work / f"{tree.name}_{stage}.cpp"
         tp_src = work / f"{tree.name}_{stage}_third_party.cpp"
         own_src.write_text(f"#include <{header}>\nint main() {{ return 0; }}\n")
         tp_src.write_text("".join(f"#include \"{p}\"\n" for p in tp) + "int main() { return 0; }\n")
+        # What the stage must include: the headers (geotrack's other stages and third-party ones)
+        # that its own folder and umbrella include directly.
+        stage_own = [include_dir / header, include_dir / "geotrack" / stage,
+                     *(d / "geotrack" / stage for d in ours[1:])]
+        deps = outside_includes(cxx, flags, header, stage_own)
+        deps_src = work / f"{tree.name}_{stage}_dependencies.cpp"
+        deps_src.write_text("".join(f"#include \"{p}\"\n" for p in deps) + "int main() { return 0; }\n")
         own = [timed_compile(cxx, flags, own_src) for _ in range(repeat)]
         third = [timed_compile(cxx, flags, tp_src) for _ in range(repeat)]
+        dep = [timed_compile(cxx, flags, deps_src) for _ in range(repeat)]
         results[stage] = {
             "header": header,
             "seconds": statistics.median(c for _, c, _ in own),
@@ -119,11 +143,15 @@ def measure_headers(tree: Path, cxx: str, base_flags: list[str], repeat: int, wo
             "third_party_wall_seconds": statistics.median(w for w, _, _ in third),
             "third_party_peak_mib": max(m for _, _, m in third) / 1024,
             "third_party_headers": len(tp),
+            "dependencies_seconds": statistics.median(c for _, c, _ in dep),
+            "dependency_headers": len(deps),
         }
         r = results[stage]
         r["ratio"] = r["seconds"] / r["third_party_seconds"]
+        r["dependencies_ratio"] = r["seconds"] / r["dependencies_seconds"]
         print(f"  {header}: {r['seconds']:.2f} s CPU ({r['peak_mib']:.0f} MiB), third-party "
-              f"{r['third_party_seconds']:.2f} s, ratio {r['ratio']:.2f}", file=sys.stderr)
+              f"{r['third_party_seconds']:.2f} s, ratio {r['ratio']:.2f}; what it includes "
+              f"{r['dependencies_seconds']:.2f} s, ratio {r['dependencies_ratio']:.2f}", file=sys.stderr)
     return results
 
 
@@ -196,16 +224,18 @@ def print_table(out: dict) -> None:
     names = list(out["trees"])
     print(f"{out['compiler']}, {' '.join(f for f in out['flags'] if not f.startswith('-I'))}; compiler CPU "
           f"time (user + system), median of {out['repeat']}\n")
-    head = "| header | third-party headers alone |" + "".join(f" {n} | {n} / third-party | {n} memory |" for n in names)
+    head = "| header | third-party headers alone |" + "".join(
+        f" {n} | {n} / third-party | {n} / what it includes | {n} memory |" for n in names)
     print(head)
-    print("|" + "---|" * (2 + 3 * len(names)))
+    print("|" + "---|" * (2 + 4 * len(names)))
     stages = list(out["trees"][names[-1]]["headers"])
     for s in stages:
         ref = out["trees"][names[-1]]["headers"][s]
         row = f"| `<{ref['header']}>` | {ref['third_party_seconds']:.2f} s |"
         for n in names:
             r = out["trees"][n]["headers"].get(s)
-            row += f" {r['seconds']:.2f} s | {r['ratio']:.2f}x | {r['peak_mib']:.0f} MiB |" if r else " - | - | - |"
+            row += (f" {r['seconds']:.2f} s | {r['ratio']:.2f}x | {r.get('dependencies_ratio', float('nan')):.2f}x |"
+                    f" {r['peak_mib']:.0f} MiB |" if r else " - | - | - | - |")
         print(row)
     if all("cli" in out["trees"][n] for n in names):
         print()

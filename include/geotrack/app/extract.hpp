@@ -49,11 +49,12 @@ struct FunctionDetector {
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) { return fn(frame, k); }
 };
 
-/// The program's run-time choice of detector (replayed files, an ONNX model, or a host's function).
+/// The run-time choice of detector (replayed files, an ONNX model, the model sliced into tiles,
+/// or a host's function), made by make_detector from a DetectionSource.
 /// With frames decoded to grey (extraction.decode: grey), a detector that looks at pixels gets
 /// the frame's BGR image, converted here, on the detector's thread, from the decoder's picture
 /// (`colour_of`); the replayed detections need no pixels and no conversion runs.
-struct CliDetector {
+struct AnyDetector {
   std::variant<detection::ReplayDetector, detection::OnnxYoloDetector,
                detection::SlicedDetector<detection::OnnxYoloDetector>, FunctionDetector>
       impl;
@@ -62,6 +63,7 @@ struct CliDetector {
   cv::Mat bgr{};  ///< the last colour conversion (reused)
   /// Colour conversions made for the detector (frames decoded to grey).
   std::int64_t colour_conversions = 0;
+  template <class = void>  // deferred: the detectors are instantiated where one runs
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
     const cv::Mat* image = &frame;
     if (frame.channels() == 1 && colour_of && replay() == nullptr)
@@ -82,7 +84,7 @@ struct CliDetector {
 /// --yolo-offset, or files of another clip), a warning when only some did (frames without a
 /// file are read as frames without detections, as YOLO writers leave them out).
 /// @throws Error naming the video, the folder, the pattern and the file numbers present.
-inline void check_label_coverage(const CliDetector& det, const std::filesystem::path& video) {
+inline void check_label_coverage(const AnyDetector& det, const std::filesystem::path& video) {
   const detection::ReplayDetector* r = det.replay();
   if (r == nullptr || r->format() != detection::ReplayFormat::yolo_folder) return;
   const auto& c = r->coverage();
@@ -99,7 +101,7 @@ inline void check_label_coverage(const CliDetector& det, const std::filesystem::
         "geotrack extract: warning: %zu of %zu frames of %s have no label file (read as frames without detections)\n",
         c.frames - c.labelled, c.frames, video.string().c_str());
 }
-static_assert(detection::ObjectDetector<CliDetector>);
+static_assert(detection::ObjectDetector<AnyDetector>);
 
 /// The format of replayed detections.
 enum class DetectionFormat : std::uint8_t {
@@ -141,8 +143,9 @@ struct DetectionSource {
   return DetectionFormat::mot;
 }
 
-[[nodiscard]] inline CliDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
-                                               const std::filesystem::path& video) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] AnyDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
+                                        const std::filesystem::path& video) {
   if (src.function) return {FunctionDetector{src.function}};
   if (!src.detections.empty()) {
     const DetectionFormat f =
@@ -271,12 +274,12 @@ struct Resume {
 };
 
 template <class TTracker>
-pipeline::RunReport run_pipeline(CliDetector det, TTracker tracker, const PipelineConfig& cfg,
+pipeline::RunReport run_pipeline(AnyDetector det, TTracker tracker, const PipelineConfig& cfg,
                                  const std::filesystem::path& video, const ExtractRunOptions& run,
                                  pipeline::TableSink& table, ExtractResult& res, Resume& rs,
                                  io::RegistrationLog& reglog) {
   using Clock = std::chrono::steady_clock;
-  pipeline::Pipeline<CliDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker),
+  pipeline::Pipeline<AnyDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker),
                                                                           registration::make_registrar(cfg.stabilo),
                                                                           {.stabilize = cfg.extraction.stabilize});
   const int threads = run.resolved_registration_threads();
@@ -374,8 +377,9 @@ inline pipeline::CheckpointKey checkpoint_key(const std::filesystem::path& video
 /// far as it decodes (ExtractResult::stopped_early).
 /// @throws Error for bad configuration, unreadable inputs, a video without frames, or a
 /// checkpoint from another input, configuration or geotrack version.
-inline ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg,
-                                   const DetectionSource& dsrc, const ExtractRunOptions& run = {}) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+ExtractResult extract_video(const std::filesystem::path& video, const PipelineConfig& cfg, const DetectionSource& dsrc,
+                            const ExtractRunOptions& run = {}) {
   validate(cfg);
   // The video first: a missing file is the first thing to say (the detections are looked up by its name).
   if (!std::filesystem::is_regular_file(video)) throw make_error({video.string()}, "no such video file");
@@ -395,7 +399,7 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
       store.start_fresh();
     rs.store = &store;
   }
-  CliDetector det = make_detector(dsrc, cfg, video);
+  AnyDetector det = make_detector(dsrc, cfg, video);
   tracking::EmbeddingTable emb;
   if (!dsrc.embeddings.empty()) emb = tracking::EmbeddingTable(tracking::read_embeddings(dsrc.embeddings));
   // One pipeline for every tracker: the run-time choice is AnyTracker (app/tracker.hpp).

@@ -177,7 +177,8 @@ inline void validate(const GeoreferenceConfig& c) {
 /// orthophoto affine (text, centre or GeoTIFF parameters, chosen by ortho_format, the
 /// configuration's geo_source or the file) and the local CRS of `cfg` (effective_pipeline).
 /// @throws Error naming the file or option; for a homography that degenerates over the frame.
-[[nodiscard]] inline geo::Chain ortho_chain(const GeoreferenceConfig& a, const PipelineConfig& cfg) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] geo::Chain ortho_chain(const GeoreferenceConfig& a, const PipelineConfig& cfg) {
   const Homography h = a.ref_to_ortho ? *a.ref_to_ortho : io::read_geo_transf(a.geo_transf.string());
   const double W = a.frame_width_px, H = a.frame_height_px;
   if (const auto chk = check_frame_homography(h, W, H); !chk)  // docs/security.md: degenerate geometry
@@ -240,8 +241,9 @@ struct Georeferencer {
 /// control, then the flight log, then a scale), with `cfg` = effective_pipeline(config) and the
 /// flight log when one was read.
 /// @throws Error when the tier's inputs are missing or cannot be fitted (naming the option or file).
-[[nodiscard]] inline Georeferencer make_georeferencer(const GeoreferenceConfig& a, const PipelineConfig& cfg,
-                                                      const io::FlightLog* log) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] Georeferencer make_georeferencer(const GeoreferenceConfig& a, const PipelineConfig& cfg,
+                                               const io::FlightLog* log) {
   const double W = a.frame_width_px, H = a.frame_height_px;
   const bool has_ortho = (a.ref_to_ortho || !a.geo_transf.empty()) && !a.ortho_params.empty();
   GeoTier src = a.geo_source;
@@ -426,7 +428,8 @@ traffic::DatasetTable postprocess_with(const TrackTable& t, const G& geo, const 
 /// output filter and, with config.uncertainty, the sigma columns (paper §3.5-3.6).
 /// @throws Error for bad options or unreadable inputs (naming the file, line and key); nothing
 /// is written.
-[[nodiscard]] inline GeoreferenceResult georeference(const TrackTable& tracks, const GeoreferenceConfig& a) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] GeoreferenceResult georeference(const TrackTable& tracks, const GeoreferenceConfig& a) {
   validate(a);
   const PipelineConfig cfg = effective_pipeline(a);
   const double W = a.frame_width_px, H = a.frame_height_px;

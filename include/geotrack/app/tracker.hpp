@@ -297,6 +297,9 @@ class AnyTracker {
 
   /// @param external_warps true: no camera-motion policy (the caller passes warps to update).
   /// @throws Error for an invalid configuration, or ReID without embeddings.
+  /// A deferred template (docs/architecture.md, "Compile cost"): the six trackers are instantiated
+  /// only where a tracker is made.
+  template <class = void>
   explicit AnyTracker(const TrackerConfig& cfg, tracking::EmbeddingTable embeddings = {}, bool external_warps = false)
       : kind_(cfg.active), name_(to_string(cfg.active)) {
     validate(cfg, "");
@@ -436,7 +439,8 @@ class AnyTracker {
 
 /// The tracker `cfg` names (the run-time choice, beside registration::make_registrar).
 /// @throws Error for an invalid configuration, or ReID without embeddings.
-[[nodiscard]] inline AnyTracker make_tracker(const TrackerConfig& cfg, tracking::EmbeddingTable embeddings = {}) {
+template <class = void>  // deferred (docs/architecture.md, "Compile cost")
+[[nodiscard]] AnyTracker make_tracker(const TrackerConfig& cfg, tracking::EmbeddingTable embeddings = {}) {
   return AnyTracker(cfg, std::move(embeddings));
 }
 

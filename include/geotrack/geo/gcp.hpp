@@ -138,7 +138,8 @@ struct RawFit {
   Homography h = Homography::Identity();
   Eigen::MatrixXd normal;  ///< J^T J at the solution (in the un-normalised parameters)
 };
-[[nodiscard]] inline RawFit gcp_solve(GcpModel m, std::span<const ControlPoint> pts) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] RawFit gcp_solve(GcpModel m, std::span<const ControlPoint> pts) {
   RawFit out;
   const int k = gcp_params(m);
   const auto n = static_cast<int>(pts.size());
@@ -253,7 +254,8 @@ struct RawFit {
 
 /// Fits the control points.
 /// @throws Error for invalid options.
-[[nodiscard]] inline GcpFit fit_gcp(std::span<const ControlPoint> pts, const GcpOptions& o = {}) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] GcpFit fit_gcp(std::span<const ControlPoint> pts, const GcpOptions& o = {}) {
   validate(o);
   GcpFit f;
   const std::size_t n = pts.size();
@@ -356,7 +358,8 @@ struct DistanceFit {
   double rms_m = 0;
   double rel_sigma = 0;  ///< relative sd of s
 };
-[[nodiscard]] inline DistanceFit fit_distances(std::span<const KnownDistance> ds, const GcpOptions& o = {}) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] DistanceFit fit_distances(std::span<const KnownDistance> ds, const GcpOptions& o = {}) {
   validate(o);
   DistanceFit f;
   double num = 0, den = 0;

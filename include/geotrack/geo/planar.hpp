@@ -105,8 +105,8 @@ struct FourPointHomography {
   Status status = Status::ok;
   Homography h = Homography::Identity();
 };
-[[nodiscard]] inline FourPointHomography homography_from_4(const std::array<Vec2, 4>& src,
-                                                           const std::array<Vec2, 4>& dst) {
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+[[nodiscard]] FourPointHomography homography_from_4(const std::array<Vec2, 4>& src, const std::array<Vec2, 4>& dst) {
   Eigen::Matrix<double, 8, 8> a;
   Eigen::Matrix<double, 8, 1> b;
   for (int i = 0; i < 4; ++i) {

@@ -5,7 +5,9 @@ include(CMakePackageConfigHelpers)
 install(DIRECTORY include/geotrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${GEOTRACK_GENERATED_INCLUDE_DIR}/geotrack/app/preset_texts.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/geotrack/app)
-set(GEOTRACK_COMPONENTS core vision geo media geotrack app)
+install(FILES ${GEOTRACK_GENERATED_INCLUDE_DIR}/geotrack/report/asset_texts.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/geotrack/report)
+set(GEOTRACK_COMPONENTS core vision geo media geotrack report app)
 if(TARGET geotrack_instances)
   list(APPEND GEOTRACK_COMPONENTS instances)
 endif()

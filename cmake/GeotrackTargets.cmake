@@ -41,6 +41,16 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(geotrack_geotrack INTERFACE geotrack_core geotrack_vision geotrack_geo geotrack_media pugixml::pugixml
   nlohmann_json::nlohmann_json)
 
+# The report writer (include/geotrack/report/): one self-contained HTML page per processed video
+# and the batch's index page. Header-only; its page assets (src/report/) a generated header.
+include(GeotrackReportAssets)
+geotrack_generate_report_assets_header()
+add_library(geotrack_report INTERFACE)
+add_library(geotrack::report ALIAS geotrack_report)
+set_target_properties(geotrack_report PROPERTIES EXPORT_NAME report)
+target_include_directories(geotrack_report INTERFACE $<BUILD_INTERFACE:${GEOTRACK_GENERATED_INCLUDE_DIR}>)
+target_link_libraries(geotrack_report INTERFACE geotrack_geotrack)
+
 # The application layer (include/geotrack/app/): typed configurations, the YAML loader and the
 # presets, the drivers (extract, georeference, batch) and the run-time choices. The one component
 # that reads YAML (yaml-cpp); header-only like the rest, its presets a generated header.
@@ -51,7 +61,7 @@ add_library(geotrack_app INTERFACE)
 add_library(geotrack::app ALIAS geotrack_app)
 set_target_properties(geotrack_app PROPERTIES EXPORT_NAME app)
 target_include_directories(geotrack_app INTERFACE $<BUILD_INTERFACE:${GEOTRACK_GENERATED_INCLUDE_DIR}>)
-target_link_libraries(geotrack_app INTERFACE geotrack_geotrack yaml-cpp)
+target_link_libraries(geotrack_app INTERFACE geotrack_geotrack geotrack_report yaml-cpp)
 
 # geotrack::instances (optional, compiled): the standard policy sets instantiated once - the
 # paper's and the fast registrar, make_registrar's grid, geotrack's robust fitter, BoT-SORT with

@@ -8,7 +8,7 @@
 const path = require('path');
 const fs = require('fs');
 const os = require('os');
-const { chromium } = require(path.join(__dirname, '../../examples/geotrack/report/node_modules/playwright-core'));
+const { chromium } = require(path.join(__dirname, '../../src/report/node_modules/playwright-core'));
 const args = process.argv.slice(2);
 const report = args[0];
 const opt = (k, d) => { const i = args.indexOf(k); return i >= 0 ? Number(args[i + 1]) : d; };

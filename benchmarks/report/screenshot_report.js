@@ -6,7 +6,7 @@
 const path = require('path');
 const fs = require('fs');
 const os = require('os');
-const { chromium } = require(path.join(__dirname, '../../examples/geotrack/report/node_modules/playwright-core'));
+const { chromium } = require(path.join(__dirname, '../../src/report/node_modules/playwright-core'));
 const [report, out] = process.argv.slice(2);
 const userDir = fs.mkdtempSync(path.join(os.tmpdir(), 'geotrack-shot-'));
 let ctx = null;

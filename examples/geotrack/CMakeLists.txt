@@ -5,33 +5,6 @@ find_package(CLI11 REQUIRED)
 file(GLOB geotrack_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(geotrack_cli_commands ${geotrack_cli_sources})  # main.cpp and cmd_*.cpp (the unity build's units)
 
-# The report's page assets (`geotrack report`), compiled in: the page template, its script and
-# styles, and the vendored npm libraries (scripts/install-npm-deps keeps vendor/ in step with
-# report/package-lock.json).
-set(report_dir ${CMAKE_CURRENT_SOURCE_DIR}/report)
-set(report_assets
-  "template_html=${report_dir}/template.html"
-  "report_css=${report_dir}/report.css"
-  "report_js=${report_dir}/report.js"
-  "uplot_js=${report_dir}/vendor/uPlot.iife.min.js"
-  "uplot_css=${report_dir}/vendor/uPlot.min.css"
-  "flatbush_js=${report_dir}/vendor/flatbush.js"
-  "licenses=${report_dir}/vendor/VERSIONS.md+${report_dir}/vendor/LICENSE.uplot+${report_dir}/vendor/LICENSE.flatbush+${report_dir}/vendor/LICENSE.flatqueue")
-set(report_asset_files)
-foreach(a IN LISTS report_assets)
-  string(REGEX REPLACE "^[a-z_]+=" "" files "${a}")
-  string(REPLACE "+" ";" files "${files}")
-  list(APPEND report_asset_files ${files})
-endforeach()
-list(JOIN report_assets "|" report_assets_arg)
-add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp
-  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp "-DASSETS=${report_assets_arg}"
-          -P ${PROJECT_SOURCE_DIR}/cmake/GeotrackEmbedAssets.cmake
-  DEPENDS ${report_asset_files} ${PROJECT_SOURCE_DIR}/cmake/GeotrackEmbedAssets.cmake
-  COMMENT "Embedding the report's page assets" VERBATIM)
-list(APPEND geotrack_cli_sources ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp)
-set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
-  SKIP_UNITY_BUILD_INCLUDE ON)
 add_executable(geotrack_cli ${geotrack_cli_sources})
 set_target_properties(geotrack_cli PROPERTIES OUTPUT_NAME geotrack RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # A unity build: CLI11 is header-only and its code (the App, Option, Formatter and Config classes)

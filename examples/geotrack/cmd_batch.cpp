@@ -33,7 +33,7 @@
 #include "geotrack/app/config.hpp"
 #include "program_args.hpp"
 #include "geotrack/app/progress.hpp"
-#include "report/write.hpp"
+#include "geotrack/report/write.hpp"
 #include "run_command.hpp"
 
 namespace fs = std::filesystem;

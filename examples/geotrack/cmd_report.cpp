@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "command.hpp"
-#include "report/write.hpp"
+#include "geotrack/report/write.hpp"
 
 namespace geotrack::cli {
 namespace cmd_report {  // not anonymous: the program is a unity build (CMakeLists.txt)

@@ -36,12 +36,7 @@ inline std::vector<wrangling::Location> read_location_map(const std::filesystem:
   return out;
 }
 
-/// A flight log from a flight-log CSV or a DJI .SRT (by extension, case-insensitive).
-inline io::FlightLog read_any_flight_log(const std::filesystem::path& p, double fps) {
-  auto ext = p.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".srt" ? io::read_dji_srt(p, {.fps = fps}) : io::read_flight_log(p);
-}
+using io::read_any_flight_log;
 
 /// Prints findings as a table (or nothing); returns the number of errors.
 inline int print_findings(const wrangling::Findings& f, bool json) {

@@ -12,7 +12,7 @@
 const path = require('path');
 const fs = require('fs');
 const os = require('os');
-const { chromium } = require(path.join(__dirname, '../../examples/geotrack/report/node_modules/playwright-core'));
+const { chromium } = require(path.join(__dirname, '../../src/report/node_modules/playwright-core'));
 
 const [reportPath, csvPath, outDir, ...flags] = process.argv.slice(2);
 const expectLog = flags.includes('--expect-log');

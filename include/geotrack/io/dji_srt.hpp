@@ -347,4 +347,13 @@ inline void write_dji_srt(const std::filesystem::path& path, const FlightLog& lo
   w.commit();
 }
 
+/// A flight log from a flight-log CSV or a DJI .SRT, told apart by the extension
+/// (case-insensitive); `fps` is the video's frame rate (the .SRT's frame times).
+/// @throws Error naming the file, line and field of a bad entry.
+[[nodiscard]] inline FlightLog read_any_flight_log(const std::filesystem::path& p, double fps) {
+  auto ext = p.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".srt" ? read_dji_srt(p, {.fps = fps}) : read_flight_log(p);
+}
+
 }  // namespace geotrack::io

@@ -11,10 +11,10 @@
 
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/text.hpp"
-#include "report/assets.hpp"
-#include "report/json_out.hpp"
+#include "geotrack/report/assets.hpp"
+#include "geotrack/report/json_out.hpp"
 
-namespace geotrack::cli::report {
+namespace geotrack::report {
 
 /// Replaces each `{{NAME}}` of `tmpl` by its value in one pass (values are not scanned again).
 /// @throws Error when the template names a placeholder without a value.
@@ -43,7 +43,7 @@ namespace geotrack::cli::report {
   return out;
 }
 
-/// Text safe inside an inline <script>: "</script" cannot occur (it would end the element).
+/// Text safe inside an inline `<script>`: `</script` cannot occur (it would end the element).
 /// @throws Error when a vendored script contains it (it never does; checked, not assumed).
 [[nodiscard]] inline std::string_view checked_script(std::string_view js, const char* name) {
   if (js.find("</script") != std::string_view::npos)
@@ -70,4 +70,4 @@ namespace geotrack::cli::report {
                                                {"LICENSES", lic}});
 }
 
-}  // namespace geotrack::cli::report
+}  // namespace geotrack::report

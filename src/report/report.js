@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The geotrack report page (examples/geotrack/report/report.js): reads the inlined data and draws
+// The geotrack report page (src/report/report.js): reads the inlined data and draws
 // the linked views with uPlot (time series) and a canvas + Flatbush layer (trajectories, space-time
 // diagrams). No network: everything it needs is in the page. window.geotrackReport is the page's
 // API, used by the browser test (tests/report/) and the rendering measurement.

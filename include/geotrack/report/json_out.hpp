@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-namespace geotrack::cli::report {
+namespace geotrack::report {
 
 /// Appends `v` rounded to `decimals` (printf rounding), without trailing zeros; non-finite -> null.
 inline void append_number(std::string& s, double v, int decimals) {
@@ -85,7 +85,7 @@ void append_deltas(std::string& s, const C& v, const std::vector<std::size_t>& o
   s += ']';
 }
 
-/// Makes JSON text safe inside an HTML <script> element: "</" -> "<\/" (same JSON value).
+/// Makes JSON text safe inside an HTML `<script>` element: `</` -> `<\/` (same JSON value).
 [[nodiscard]] inline std::string script_safe(std::string_view json) {
   std::string out;
   out.reserve(json.size() + 16);
@@ -121,4 +121,4 @@ void append_deltas(std::string& s, const C& v, const std::vector<std::size_t>& o
   return out;
 }
 
-}  // namespace geotrack::cli::report
+}  // namespace geotrack::report

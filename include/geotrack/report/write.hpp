@@ -10,15 +10,16 @@
 #include <vector>
 
 #include "geotrack/core/text.hpp"
-#include "report/html.hpp"
-#include "report/report_data.hpp"
+#include "geotrack/report/html.hpp"
+#include "geotrack/report/report_data.hpp"
 
-namespace geotrack::cli::report {
+namespace geotrack::report {
 
-/// `target` relative to the folder `from`, as a URL path (forward slashes; space, #, ?, % encoded).
+/// `target` relative to the folder `from` (empty: the current folder, as the parent of a bare file
+/// name), as a URL path (forward slashes; space, #, ?, % encoded).
 [[nodiscard]] inline std::string relative_href(const fs::path& target, const fs::path& from) {
   std::error_code ec;
-  fs::path rel = fs::relative(fs::absolute(target), fs::absolute(from), ec);
+  fs::path rel = fs::relative(fs::absolute(target), from.empty() ? fs::current_path() : fs::absolute(from), ec);
   if (ec || rel.empty()) rel = fs::absolute(target);
   std::string out;
   for (const char c : rel.generic_string()) {
@@ -81,4 +82,4 @@ inline void write_batch_index(const fs::path& out, const std::string& title, con
   io::write_file_atomic(out, render_page(title, "batch", j.dump(), ""));
 }
 
-}  // namespace geotrack::cli::report
+}  // namespace geotrack::report

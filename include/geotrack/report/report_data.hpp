@@ -27,19 +27,19 @@
 #include "geotrack/core/homography.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/detection_sets.hpp"
+#include "geotrack/io/dji_srt.hpp"
 #include "geotrack/io/registration_log.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/simplify.hpp"
+#include "geotrack/traffic/space_time.hpp"
 #include "geotrack/version.hpp"
 #include "geotrack/wrangling/dataset_checks.hpp"
 #include "geotrack/wrangling/log_checks.hpp"
-#include "plot/dataset_figures.hpp"
-#include "report/json_out.hpp"
-#include "report/run_files.hpp"
-#include "wrangling_common.hpp"
+#include "geotrack/report/json_out.hpp"
+#include "geotrack/report/run_files.hpp"
 
-namespace geotrack::cli::report {
+namespace geotrack::report {
 
 /// How the report is built. The tolerances bound what the page draws, not the data: every
 /// dropped row lies within them of the drawn line (traffic/simplify.hpp).
@@ -501,7 +501,7 @@ inline void append_space_time(std::string& s, const ReportInputs& in, const std:
   const traffic::DatasetTable& d = in.d;
   append_key(s, "st");
   s += '[';
-  const auto time = plot::row_times_s(d, in.fps);
+  const auto time = traffic::row_times_s(d, in.fps);
   auto finite = [&](std::size_t i) { return std::isfinite(d.local_x[i]) && std::isfinite(d.local_y[i]); };
   bool first_diagram = true;
   std::map<TrackId, std::size_t> vindex;
@@ -520,7 +520,8 @@ inline void append_space_time(std::string& s, const ReportInputs& in, const std:
       for (const auto i : r)
         if (finite(i)) pts.push_back({d.local_x[i], d.local_y[i]}), fr.push_back(i);
       if (pts.size() < 2) continue;
-      const auto u = plot::principal_direction(pts, {pts.back()[0] - pts.front()[0], pts.back()[1] - pts.front()[1]});
+      const auto u =
+          traffic::principal_direction(pts, {pts.back()[0] - pts.front()[0], pts.back()[1] - pts.front()[1]});
       for (const auto i : fr)
         dist_row[i] = (d.local_x[i] - pts.front()[0]) * u[0] + (d.local_y[i] - pts.front()[1]) * u[1];
       pieces.emplace_back(vindex[id], fr);
@@ -540,7 +541,7 @@ inline void append_space_time(std::string& s, const ReportInputs& in, const std:
     std::array<double, 2> travel{0, 0};
     for (const auto& [id, ab] : span)
       travel[0] += d.local_x[ab.second] - d.local_x[ab.first], travel[1] += d.local_y[ab.second] - d.local_y[ab.first];
-    const auto u = plot::principal_direction(pts, travel);
+    const auto u = traffic::principal_direction(pts, travel);
     double dmin = 1e300;
     for (const auto& p : pts) dmin = std::min(dmin, p[0] * u[0] + p[1] * u[1]);
     std::map<std::int64_t, std::map<TrackId, std::vector<std::size_t>>> by_lane;
@@ -664,7 +665,7 @@ inline wrangling::Findings append_flight_log(std::string& s, const ReportInputs&
   }
   auto lopt = opt.log_checks;
   lopt.fps = in.fps;
-  const io::FlightLog log = read_any_flight_log(f.flight_log, in.fps);
+  const io::FlightLog log = io::read_any_flight_log(f.flight_log, in.fps);
   if (!f.video.empty()) {
     cv::VideoCapture cap(f.video.string());
     if (cap.isOpened() && cap.get(cv::CAP_PROP_FRAME_COUNT) > 0)
@@ -799,4 +800,4 @@ inline void append_provenance(std::string& s, const ReportInputs& in, const RunF
   return out;
 }
 
-}  // namespace geotrack::cli::report
+}  // namespace geotrack::report

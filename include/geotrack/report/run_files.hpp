@@ -14,7 +14,7 @@
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/text.hpp"
 
-namespace geotrack::cli::report {
+namespace geotrack::report {
 
 namespace fs = std::filesystem;
 
@@ -126,4 +126,4 @@ inline fs::path json_path(const nlohmann::json& j, const char* key) {
   return f;
 }
 
-}  // namespace geotrack::cli::report
+}  // namespace geotrack::report

@@ -9,6 +9,8 @@
 #include "geotrack/app/config.hpp"
 #include "geotrack/app/overrides.hpp"
 #include "geotrack/app/tracker.hpp"
+#include "geotrack/core/text.hpp"
+#include "test_support.hpp"
 
 using namespace geotrack;
 using namespace geotrack::app;
@@ -116,4 +118,27 @@ TEST_CASE("app: make_tracker builds the configured tracker") {
   t.active = TrackerKind::deepocsort;
   t.deepocsort_reid = true;
   CHECK(error_of([&] { (void)make_tracker(t); }).find("with_reid") != std::string::npos);
+}
+
+TEST_CASE("app: the configuration written back as YAML loads to the same configuration") {
+  test::TempDir dir;
+  for (const char* name : {"default", "confident", "lenient", "stable"}) {
+    INFO(name);
+    PipelineConfig c = load_pipeline_config(name);
+    c.tracker.active = TrackerKind::tracktrack, c.extraction.decode = pipeline::FrameDecode::grey;
+    c.processing.cut_frame_right = 120, c.output.folder = "run folder";
+    c.georef.geo_source = GeoSource::center_text_file;
+    const auto file = dir / (std::string(name) + "_config.yaml");
+    io::write_file_atomic(file, to_yaml(c));
+    const PipelineConfig back = load_pipeline_config(file);
+    CHECK(back.source == file);
+    CHECK(to_yaml(back) == to_yaml(c));
+    CHECK(back.tracker.active == TrackerKind::tracktrack);
+    CHECK(back.extraction.decode == pipeline::FrameDecode::grey);
+    CHECK(back.processing.cut_frame_right == 120);
+    CHECK(back.output.folder == "run folder");
+    CHECK(back.georef.geo_source == c.georef.geo_source);
+    CHECK(back.extraction.min_track_length == c.extraction.min_track_length);
+    CHECK(back.tracker.active_buffer() == c.tracker.active_buffer());
+  }
 }

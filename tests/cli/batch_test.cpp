@@ -61,11 +61,12 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
   REQUIRE(test::run_geotrack(batch_args(videos, dir / "all", ""), dir / "all.log") == 0);
   const auto all = snapshot(dir / "all");
   INFO(test::slurp(dir / "all.log"));
-  REQUIRE(all.size() == 12);  // 3 x (track file + _vid_transf + _registration.csv + _reg_sigma)
+  REQUIRE(all.size() == 15);  // 3 x (track file + _vid_transf + _registration.csv + _reg_sigma + _config.yaml)
   CHECK(all.count("a.txt") == 1);
   CHECK(all.count("c_vid_transf.txt") == 1);
   CHECK(all.count("b_registration.csv") == 1);
   CHECK(all.count("c_reg_sigma.txt") == 1);
+  CHECK(all.count("b_config.yaml") == 1);
   // the run record of each video: version, inputs, configuration, each stage's command and time
   const std::string rec = test::slurp(dir / "all/a_run.json");
   CHECK(rec.find("\"geotrack\": \"geotrack ") != std::string::npos);
@@ -97,7 +98,7 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
       test::run_geotrack(batch_args(videos, dir / "resumed", ""), dir / "k.log", "GEOTRACK_BATCH_KILL_AFTER_STAGES=1");
   CHECK(killed == 128 + 9);
   const auto partial = snapshot(dir / "resumed");
-  CHECK(partial.size() == 4);  // the first video's files only, no partial or temporary file
+  CHECK(partial.size() == 5);  // the first video's files only, no partial or temporary file
   REQUIRE(test::run_geotrack(batch_args(videos, dir / "resumed", "--verbose"), dir / "r.log") == 0);
   CHECK(snapshot(dir / "resumed") == all);
   const std::string resumed_log = test::slurp(dir / "r.log");

@@ -24,7 +24,7 @@ def test_walkthrough_runs(tmp_path, monkeypatch):
     namespace: dict = {}
     for i, code in enumerate(blocks):
         exec(compile(code, f"docs/python.md walkthrough block {i + 1}", "exec"), namespace)
-    assert sorted(os.listdir("run")) == ["speeds.png", "video.csv", "video.txt", "video_reg_sigma.txt", "video_registration.csv", "video_vid_transf.txt"]
+    assert sorted(os.listdir("run")) == ["speeds.png", "video.csv", "video.txt", "video_config.yaml", "video_reg_sigma.txt", "video_registration.csv", "video_vid_transf.txt"]
     assert Path("run/speeds.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     df = namespace["df"]
     assert len(df) > 100 and df.Vehicle_Speed.notna().any()

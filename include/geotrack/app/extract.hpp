@@ -178,7 +178,7 @@ struct ExtractRunOptions {
   std::size_t prefetch = 3;      ///< frames decoded ahead on the second thread, >= 1
   int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
   bool restart = false;          ///< ignore (and replace) an existing checkpoint instead of resuming it
-  bool write_outputs = true;     ///< write the track file and `_vid_transf.txt` (false: only return them)
+  bool write_outputs = true;  ///< write the track file, `_vid_transf.txt` and `_config.yaml` (false: only return them)
   /// The thread count `registration_threads` stands for on this machine.
   [[nodiscard]] int resolved_registration_threads() const {
     if (registration_threads > 0) return registration_threads;
@@ -425,7 +425,8 @@ inline ExtractResult extract_video(const std::filesystem::path& video, const Pip
       io::write_registration_log(out.registration, reglog);
       io::write_reg_sigma(out.reg_sigma, table.registration_error_px);
     }
-    io::write_tracks(out.tracks, t);  // last: its presence marks the extraction as finished
+    io::write_file_atomic(out.config, to_yaml(cfg));  // what ran, loadable with -c
+    io::write_tracks(out.tracks, t);                  // last: its presence marks the extraction as finished
   }
   if (rs.store) store.remove();
   res.post_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -27,6 +27,7 @@ struct OutputPaths {
   std::filesystem::path report;           ///< `<stem>_report.html`: the interactive report (batch)
   std::filesystem::path provenance;       ///< `<stem>_run.json`: what batch ran, on which inputs, how long (batch)
   std::filesystem::path extract_summary;  ///< `<stem>_extract.json`: extract's --summary-json (batch)
+  std::filesystem::path config;           ///< `<stem>_config.yaml`: the effective configuration (extract)
   std::string stem;
   [[nodiscard]] std::filesystem::path visualization(int mode, const std::string& ext = "mp4",
                                                     const std::string& postfix = {}) const {
@@ -48,6 +49,7 @@ struct OutputPaths {
   p.report = p.dir / (p.stem + "_report.html");
   p.provenance = p.dir / (p.stem + "_run.json");
   p.extract_summary = p.dir / (p.stem + "_extract.json");
+  p.config = p.dir / (p.stem + "_config.yaml");
   return p;
 }
 

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "cli_support.hpp"
+#include "geotrack/app/config.hpp"
 
 using namespace geotrack;
 namespace fs = std::filesystem;
@@ -16,7 +17,8 @@ namespace {
 
 /// Relative path -> content of every output file under `root`, except the run records (`_run.json`,
 /// `_extract.json`), which hold wall times and dates, and the batch's own report and records
-/// (batch_report.json/.txt, batch_status/), which hold times.
+/// (batch_report.json/.txt, batch_status/), which hold times; `root` itself in `_config.yaml`
+/// (the output folder of the effective configuration) reads `<output folder>`.
 std::map<std::string, std::string> snapshot(const fs::path& root) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
@@ -25,9 +27,13 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
     const auto ends = [&](const std::string& suffix) {
       return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
     };
-    if (e.is_regular_file() && rel.rfind("batch_status", 0) != 0 && name != "batch_report.json" &&
-        name != "batch_report.txt" && !ends("_run.json") && !ends("_extract.json"))
-      out[rel] = test::slurp(e.path());
+    if (!e.is_regular_file() || rel.rfind("batch_status", 0) == 0 || name == "batch_report.json" ||
+        name == "batch_report.txt" || ends("_run.json") || ends("_extract.json"))
+      continue;
+    out[rel] = test::slurp(e.path());
+    if (ends("_config.yaml"))  // the effective configuration names the output folder: compared without it
+      for (std::size_t p; (p = out[rel].find(root.string())) != std::string::npos;)
+        out[rel].replace(p, root.string().size(), "<output folder>");
   }
   return out;
 }
@@ -67,6 +73,10 @@ TEST_CASE("cli: batch shards in two processes give the files of one run and a ki
   CHECK(all.count("b_registration.csv") == 1);
   CHECK(all.count("c_reg_sigma.txt") == 1);
   CHECK(all.count("b_config.yaml") == 1);
+  // the effective configuration loads back to the same configuration
+  const std::string written = test::slurp(dir / "all/b_config.yaml");
+  CHECK(app::to_yaml(app::load_pipeline_config(dir / "all/b_config.yaml")) == written);
+  CHECK(written.find("folder: " + (dir / "all").string()) != std::string::npos);
   // the run record of each video: version, inputs, configuration, each stage's command and time
   const std::string rec = test::slurp(dir / "all/a_run.json");
   CHECK(rec.find("\"geotrack\": \"geotrack ") != std::string::npos);

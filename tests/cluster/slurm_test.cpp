@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Relative path -> content of the product files under `root` (track files, homographies,
-/// CSVs): not the batch's own records, reports, logs and script, nor the run records
+/// CSVs, the effective configurations): not the batch's own records, reports, logs and script, nor the run records
 /// (`_run.json`, `_extract.json`) and the HTML reports that show them, whose times differ.
 std::map<std::string, std::string> products(const fs::path& root) {
   std::map<std::string, std::string> out;
@@ -39,6 +39,11 @@ std::map<std::string, std::string> products(const fs::path& root) {
     if (ends("_run.json") || ends("_extract.json") || ends("_report.html") || ends(".georef.json"))
       continue;  // times, paths
     out[rel] = test::slurp(e.path());
+    if (ends("_config.yaml")) {  // checkpoint_every sets how a run resumes, not what it writes: compared without it
+      std::string& text = out[rel];
+      const auto at = text.find("checkpoint_every:");
+      if (at != std::string::npos) text.erase(at, text.find('\n', at) - at);
+    }
   }
   return out;
 }
@@ -100,8 +105,8 @@ TEST_CASE("slurm: a batch job array equals one process byte for byte and survive
   std::string names;
   for (const auto& [rel, text] : one) names += rel + "\n";
   INFO(names);
-  REQUIRE(one.size() ==
-          8 * 5);  // track file, _vid_transf.txt, _registration.csv, _reg_sigma.txt and dataset CSV per flight
+  // track file, _vid_transf.txt, _registration.csv, _reg_sigma.txt, _config.yaml and dataset CSV per flight
+  REQUIRE(one.size() == 8 * 6);
 
   const test::SlurmCluster slurm;
   INFO(slurm.logs());

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <utility>
 
 #include "geotrack/campaign/runner.hpp"
@@ -23,6 +24,11 @@ enum class CampaignPolicies : std::uint8_t {
   exact_fast,  ///< geotrack's exact fast ORB and matcher (the default)
   opencv,      ///< OpenCV's detector and matcher as named by the combination
 };
+
+/// "exact-fast" or "opencv" (the program's names).
+[[nodiscard]] constexpr std::string_view to_string(CampaignPolicies p) noexcept {
+  return p == CampaignPolicies::opencv ? "opencv" : "exact-fast";
+}
 
 /// The registration configuration of a combination (benchmark mode on, mask margin 0.15).
 /// @throws Error naming the parameter for a value the registration does not accept.

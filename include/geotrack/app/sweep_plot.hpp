@@ -10,14 +10,16 @@
 #include <vector>
 
 #include "geotrack/campaign/results.hpp"
-#include "plot/gnuplot.hpp"
+#include "geotrack/app/gnuplot.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
+/// The figure's settings.
 struct SweepPlotOptions {
   double hea_epsilon_px = 1.0;  ///< HEA threshold of the top-left panel
   std::string title;            ///< figure title ("" = none)
-  int width_px = 1400, height_px = 900;
+  int width_px = 1400;          ///< PNG width (px)
+  int height_px = 900;          ///< PNG height (px)
 };
 
 /// The parameter that varies across the results (other than the detector): its key, or "" when
@@ -82,4 +84,4 @@ inline bool plot_sweep(const std::vector<std::pair<int, campaign::CombinationRes
   return true;
 }
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

@@ -71,7 +71,7 @@ struct Output {
   int width_px = 1200;    ///< PNG width (px); the SVG uses the same size
   int height_px = 800;    ///< PNG height (px)
   double font_scale = 1;  ///< pngcairo fontscale
-  bool svg = false;       ///< also write <stem>.svg beside the PNG
+  bool svg = false;       ///< also write the .svg of the same stem beside the PNG
 };
 
 /// Runs gnuplot on a script that writes to `output`. @throws Error when gnuplot is missing or fails.

@@ -4,10 +4,8 @@ find_package(CLI11 REQUIRED)
 
 set(GEOTRACK_PYTHON_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "Build-tree folder of the geotrack Python package")
 file(GLOB geotrack_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-# The commands the module runs whole (geotrack.synth, geotrack.sweep) are the program's own.
-set(geotrack_python_commands ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_synth.cpp ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_sweep.cpp)
 # NO_EXTRAS: no link-time optimisation of this large module (link time) and no stripping.
-pybind11_add_module(geotrack_python MODULE NO_EXTRAS ${geotrack_python_sources} ${geotrack_python_commands})
+pybind11_add_module(geotrack_python MODULE NO_EXTRAS ${geotrack_python_sources})
 set_target_properties(geotrack_python PROPERTIES OUTPUT_NAME _geotrack LIBRARY_OUTPUT_DIRECTORY ${GEOTRACK_PYTHON_DIR}/geotrack)
 target_link_libraries(geotrack_python PRIVATE geotrack::app ${GEOTRACK_INSTANCES_TARGET}
   $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags> CLI11::CLI11)

@@ -34,9 +34,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--scene", args->scene,
                   "Scene image (a 3840x2160 Songdo frame, e.g. examples/data/00003.jpg); required")
       ->required();
-  cmd->add_option_function<std::string>(
-      "--boxes", [&c](const std::string& v) { c.boxes = v; },
-      "YOLO box file of the scene's vehicles; default: the scene path with .txt");
+  cmd->add_option("--boxes", c.boxes, "YOLO box file of the scene's vehicles; default: the scene path with .txt");
   cmd->add_option("--out", args->out, "Output folder (created); required")->required();
   cmd->add_option("--layout", c.layout,
                   "Lane layout: a layout file (docs/synthetic.md, e.g. examples/data/layouts/00972.layout) or a "

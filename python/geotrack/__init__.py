@@ -27,13 +27,14 @@ import math
 import os
 import shutil
 from pathlib import Path
-from typing import Any, Callable, Dict, Mapping, Optional, Union
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _geotrack
 from ._geotrack import (BotSort, ByteTrack, Error, Registrar, Tracker, TrackTable, extract, read_image, register, track,
                         write_image)
+from ._geotrack import CampaignPolicies, FrameSize, SweepConfig, SynthConfig, TrialImage
 from . import metrics
 
 __version__: str = _geotrack.__version__
@@ -41,6 +42,7 @@ __version__: str = _geotrack.__version__
 __all__ = [
     "BotSort", "ByteTrack", "Error", "Registrar", "Tracker", "TrackTable", "extract", "georeference", "metrics", "read_dataset_csv",
     "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
+    "CampaignPolicies", "FrameSize", "SweepConfig", "SynthConfig", "TrialImage", "compare_sweeps", "plot_sweep",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -185,28 +187,48 @@ def _is_na(v: Any) -> bool:
 
 
 def synth(scene: PathLike, out: PathLike, *, overwrite: bool = False, progress: Union[bool, Callable[[int, int], None]] = True,
-          **options: Any) -> Dict[str, Any]:
+          config: Optional[SynthConfig] = None, boxes: Optional[PathLike] = None, layout: Optional[str] = None,
+          camera: Optional[str] = None, seconds: Optional[float] = None, fps: Optional[float] = None,
+          size: Union[None, str, Tuple[int, int], FrameSize] = None, seed: Optional[int] = None,
+          vehicles: Optional[int] = None, parked: Optional[int] = None, warmup: Optional[float] = None,
+          gsd: Optional[float] = None, speed: Optional[float] = None, green: Optional[float] = None,
+          jitter_translation: Optional[float] = None, jitter_rotation: Optional[float] = None,
+          jitter_scale: Optional[float] = None, jitter_perspective: Optional[float] = None,
+          jitter_time: Optional[float] = None, view_zoom: Optional[float] = None,
+          det_centre_sd: Optional[float] = None, det_size_sd: Optional[float] = None,
+          det_correlation: Optional[float] = None, det_miss: Optional[float] = None, det_fp: Optional[float] = None,
+          det_confusion: Optional[float] = None, photo_gain: Optional[float] = None,
+          photo_offset: Optional[float] = None, codec: Optional[str] = None, no_video: Optional[bool] = None,
+          no_detections: Optional[bool] = None) -> Dict[str, Any]:
     """A synthetic drone flight with exact ground truth, as ``geotrack synth`` makes it
     (docs/synthetic.md): video.mp4, detections/, truth/, geo_transf.txt, ortho_affine.txt,
-    orthophoto.png and synth.json in the folder ``out``. Options: the command's, by their names
-    (seconds=60, size="3840x2160", seed=1, fps=29.97, ...; see ``synth_options``). The flight is
-    written into a temporary folder beside ``out`` and moved there when complete, so an
-    interrupted call (Ctrl-C) leaves no partial flight; an existing ``out`` is replaced only with
-    overwrite=True. Returns synth.json as a dict."""
+    orthophoto.png, segmentation.csv and synth.json in the folder ``out``. The options are the
+    fields of ``SynthConfig`` (the command's option names: seconds=60, size="3840x2160", seed=1,
+    fps=29.97, ...; see ``synth_options``), given as keywords (None: the default) or as
+    ``config``, which the keywords override. The flight is written into a temporary folder
+    beside ``out`` and moved there when complete, so an interrupted call (Ctrl-C) leaves no
+    partial flight; an existing ``out`` is replaced only with overwrite=True. Returns synth.json
+    as a dict."""
+    fields = {k: v for k, v in locals().items() if k in _SYNTH_FIELDS and v is not None}
+    if "boxes" in fields:
+        fields["boxes"] = os.fspath(fields["boxes"])
     out = Path(out)
     if out.exists() and not overwrite:
         raise FileExistsError(f"synth(): {out} exists (pass overwrite=True to replace it)")
     tmp = out.with_name(f"{out.name}.partial-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
     try:
-        _geotrack._run_command("synth", ["--scene", os.fspath(scene), "--out", os.fspath(tmp)], progress=progress, **options)
+        summary = _geotrack._synth(os.fspath(scene), os.fspath(tmp), config=config, progress=progress, **fields)
         if out.exists():
             shutil.rmtree(out)
         os.replace(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return json.loads((out / "synth.json").read_text())
+    return summary
+
+
+_SYNTH_FIELDS = frozenset(SynthConfig().to_dict())
 
 
 def _number(text: str) -> Any:
@@ -219,30 +241,59 @@ def _number(text: str) -> Any:
 
 
 def sweep(spec: PathLike, scenes: PathLike, out: PathLike, threads: int = 0, *,
-          progress: Union[bool, Callable[[int, int], None]] = True, **options: Any) -> Dict[str, Any]:
+          progress: Union[bool, Callable[[int, int], None]] = True, config: Optional[SweepConfig] = None,
+          trials: Optional[int] = None, seed: Optional[int] = None, hea_eps: Optional[Sequence[float]] = None,
+          batch: Optional[int] = None, runs: Optional[str] = None, opencv_threads: Optional[int] = None,
+          policies: Union[None, str, CampaignPolicies] = None, trial_images: Union[None, str, TrialImage] = None,
+          no_plot: Optional[bool] = None) -> Dict[str, Any]:
     """The registration campaign (paper §3.4.3), as ``geotrack sweep SPEC --scenes SCENES --out
     OUT`` runs it: resumable (combinations finished in ``out`` are skipped), one result file per
     combination, summary.csv and sweep.png. threads: worker threads over trials (0 = one per
-    hardware thread; results do not depend on it). Options: the command's, by their names
-    (trials=0, seed=..., hea_eps=[1, 2], runs="1-10", no_plot=True; see ``sweep_options``).
-    Ctrl-C stops the sweep (finished combinations stay). Returns {"out", "threads", "summary":
-    the rows of summary.csv as dicts}."""
+    hardware thread; results do not depend on it). The options are the fields of ``SweepConfig``
+    (the command's option names: trials=0, seed=..., hea_eps=[1, 2], runs="1-10", no_plot=True,
+    policies="opencv"; see ``sweep_options``), given as keywords (None: the default) or as
+    ``config``, which the keywords override. Ctrl-C stops the sweep (finished combinations stay).
+    Returns {"out", "threads", "summary": the rows of summary.csv as dicts, "computed",
+    "skipped", "registrations", "dropped", "wall_s", "plotted"}."""
     if threads < 0:
         raise ValueError(f"threads: expected >= 0 (0 = one per hardware thread), got {threads}")
     n = threads if threads > 0 else (os.cpu_count() or 1)
-    args = [os.fspath(spec), "--scenes", os.fspath(scenes), "--out", os.fspath(out), "--threads", str(n)]
-    _geotrack._run_command("sweep", args, progress=progress, helper_thread=True, **options)
+    fields = {k: v for k, v in locals().items() if k in _SWEEP_FIELDS and v is not None}
+    fields["threads"] = n
+    got = _geotrack._sweep(os.fspath(spec), os.fspath(scenes), os.fspath(out), config=config, progress=progress,
+                           **fields)
     with open(Path(out) / "summary.csv", newline="") as f:
         rows = [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(f)]
-    return {"out": os.fspath(out), "threads": n, "summary": rows}
+    result: Dict[str, Any] = {"out": os.fspath(out), "threads": n, "summary": rows}
+    result.update({k: got[k] for k in ("computed", "skipped", "registrations", "dropped", "wall_s", "plotted")})
+    return result
+
+
+_SWEEP_FIELDS = frozenset(SweepConfig().to_dict())
+
+
+def plot_sweep(results: PathLike, png: PathLike, hea_eps: float = 1.0) -> None:
+    """The figure of a sweep's result set (a folder or a result file), as ``geotrack sweep --plot
+    RESULTS PNG`` draws it with gnuplot: HEA at ``hea_eps`` px and MIoU (top), registration time
+    (bottom) against the varied parameter."""
+    _geotrack._plot_sweep(os.fspath(results), os.fspath(png), hea_eps)
+
+
+def compare_sweeps(ours: PathLike, reference: PathLike, hea_eps: Sequence[float] = (1.0, 2.0)) -> str:
+    """The table ``geotrack sweep --compare OURS REFERENCE`` prints: per combination, HEA, MIoU
+    and time next to the reference's combination with the same parameters."""
+    return _geotrack._compare_sweeps(os.fspath(ours), os.fspath(reference), list(hea_eps))
 
 # ---- option tables ---------------------------------------------------------------------------
 
 
 def _options(kind: str) -> Dict[str, str]:
-    if kind in ("synth", "sweep"):
-        return dict(_geotrack._options_command(kind))
     return dict(getattr(_geotrack, f"_options_{kind}")())
+
+
+def _field_docs(cls: Any) -> Dict[str, str]:
+    """{field: docstring} of a bound configuration class, in the fields' order."""
+    return {name: getattr(cls, name).__doc__ or "" for name in cls().to_dict()}
 
 
 def register_options() -> Dict[str, str]:
@@ -271,10 +322,10 @@ def georeference_options() -> Dict[str, str]:
 
 
 def synth_options() -> Dict[str, str]:
-    """The keyword options of ``synth`` with their help."""
-    return _options("synth")
+    """The keyword options of ``synth`` (the fields of ``SynthConfig``) with their help."""
+    return _field_docs(SynthConfig)
 
 
 def sweep_options() -> Dict[str, str]:
-    """The keyword options of ``sweep`` with their help."""
-    return _options("sweep")
+    """The keyword options of ``sweep`` (the fields of ``SweepConfig``) with their help."""
+    return _field_docs(SweepConfig)

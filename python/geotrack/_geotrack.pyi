@@ -55,7 +55,6 @@ def _options_tracker() -> List[Tuple[str, str]]: ...
 def _options_extract() -> List[Tuple[str, str]]: ...
 def _options_georeference() -> List[Tuple[str, str]]: ...
 def _options_detection() -> List[Tuple[str, str]]: ...
-def _options_command(name: str) -> List[Tuple[str, str]]: ...
 
 class BotSort:
     def __init__(self, *, gmc: str = "none", config: Union[None, _Path, Mapping[str, Any]] = None, **options: Any) -> None: ...
@@ -101,6 +100,79 @@ def _detection(pred: Union[_Path, Sequence[Any], Mapping[str, Any]], gt: Union[_
 def corner_error(H_est: npt.ArrayLike, H_true: npt.ArrayLike, width: float, height: float) -> float: ...
 def hea(errors: npt.ArrayLike, threshold: float = 1.0) -> float: ...
 
-def _run_command(name: str, args: List[str], progress: _Progress = False, helper_thread: bool = False,
-                 **options: Any) -> None: ...
-def _command_help(name: str) -> str: ...
+class FrameSize:
+    width: int
+    height: int
+    def __init__(self, size: Union[str, Tuple[int, int]]) -> None: ...
+
+class SynthConfig:
+    boxes: str
+    layout: str
+    camera: str
+    seconds: float
+    fps: float
+    size: FrameSize
+    seed: int
+    vehicles: int
+    parked: int
+    warmup: float
+    gsd: float
+    speed: float
+    green: float
+    jitter_translation: float
+    jitter_rotation: float
+    jitter_scale: float
+    jitter_perspective: float
+    jitter_time: float
+    view_zoom: float
+    det_centre_sd: float
+    det_size_sd: float
+    det_correlation: float
+    det_miss: float
+    det_fp: float
+    det_confusion: float
+    photo_gain: float
+    photo_offset: float
+    codec: str
+    no_video: bool
+    no_detections: bool
+    def __init__(self, **kwargs: Any) -> None: ...
+    def set_fields(self, **kwargs: Any) -> None: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def copy(self) -> SynthConfig: ...
+
+class CampaignPolicies:
+    opencv: CampaignPolicies  # and "exact-fast" (getattr only)
+    name: str
+    value: int
+    def __init__(self, *args: Any, **kwargs: Any) -> None: ...
+
+class TrialImage:
+    grey: TrialImage
+    colour: TrialImage
+    name: str
+    value: int
+    def __init__(self, *args: Any, **kwargs: Any) -> None: ...
+
+class SweepConfig:
+    threads: int
+    trials: int
+    seed: Optional[int]
+    hea_eps: List[float]
+    batch: int
+    runs: str
+    opencv_threads: int
+    policies: CampaignPolicies
+    trial_images: TrialImage
+    no_plot: bool
+    def __init__(self, **kwargs: Any) -> None: ...
+    def set_fields(self, **kwargs: Any) -> None: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def copy(self) -> SweepConfig: ...
+
+def _synth(scene: _Path, out: _Path, config: Optional[SynthConfig] = None, progress: _Progress = False,
+           **kwargs: Any) -> Dict[str, Any]: ...
+def _sweep(spec: _Path, scenes: _Path, out: _Path, config: Optional[SweepConfig] = None, progress: _Progress = False,
+           **kwargs: Any) -> Dict[str, Any]: ...
+def _plot_sweep(results: _Path, png: _Path, hea_eps: float = 1.0) -> None: ...
+def _compare_sweeps(ours: _Path, reference: _Path, hea_eps: Sequence[float] = ...) -> str: ...

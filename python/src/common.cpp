@@ -3,9 +3,13 @@
 #include "common.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 namespace geotrack::python {
 
@@ -403,6 +407,44 @@ void CallHook::on_progress(const std::string& /*label*/, long long done, long lo
   py::gil_scoped_acquire gil;
   if (PyErr_CheckSignals() != 0) throw py::error_already_set();
   if (callback_) callback_(done, total);
+}
+
+void run_interruptible(CallHook& hook, const std::function<void()>& work) {
+  std::exception_ptr failure;
+  std::optional<py::error_already_set> interrupt;
+  {
+    py::gil_scoped_release nogil;
+    std::mutex mutex;
+    std::condition_variable cv;
+    bool done = false;
+    std::thread t([&] {
+      app::ScopedProgressHook scoped(&hook);
+      try {
+        work();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      std::lock_guard lock(mutex);
+      done = true;
+      cv.notify_all();
+    });
+    std::unique_lock lock(mutex);
+    while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        if (!interrupt && PyErr_CheckSignals() != 0) {
+          interrupt.emplace();
+          hook.cancel();
+        }
+      }
+      lock.lock();
+    }
+    lock.unlock();
+    t.join();
+  }
+  if (interrupt) throw *interrupt;
+  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace geotrack::python

@@ -16,6 +16,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -39,7 +40,7 @@ void bind_tracking(py::module_& m);
 void bind_extract(py::module_& m);
 void bind_georeference(py::module_& m);
 void bind_metrics(py::module_& m);
-void bind_commands(py::module_& m);
+void bind_synth(py::module_& m);
 
 // ---- type names and paths ------------------------------------------------------------------
 
@@ -147,5 +148,11 @@ class CallHook final : public app::ProgressHook {
   py::object callback_;
   std::atomic<bool> cancelled_{false};
 };
+
+/// Runs `work` on a helper thread while the calling thread waits with the GIL released and checks
+/// for Ctrl-C every 50 ms: on a signal `hook` cancels the work at its next progress update (from
+/// any of its threads) and the KeyboardInterrupt is raised once the work has stopped. `hook` is
+/// the helper thread's progress hook. Call with the GIL held.
+void run_interruptible(CallHook& hook, const std::function<void()>& work);
 
 }  // namespace geotrack::python

@@ -21,7 +21,7 @@ PYBIND11_MODULE(_geotrack, m) {
   gp::bind_extract(m);
   gp::bind_georeference(m);
   gp::bind_metrics(m);
-  gp::bind_commands(m);
+  gp::bind_synth(m);
   // The public classes are geotrack.X (re-exported by the package), not geotrack._geotrack.X.
   for (const char* name : {"TrackTable", "Registrar", "BotSort", "ByteTrack"})
     m.attr(name).attr("__module__") = "geotrack";

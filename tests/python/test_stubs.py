@@ -18,6 +18,8 @@ def stub_tree():
 def params_of_stub(fn: ast.FunctionDef) -> list:
     a = fn.args
     names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+    if a.vararg:  # an overloaded pybind11 function: (*args, **kwargs)
+        names.append("*" + a.vararg.arg)
     if a.kwarg:
         names.append("**")
     return [n for n in names if n != "self"]
@@ -71,7 +73,11 @@ def test_stub_signatures_match_the_module():
         elif isinstance(node, ast.ClassDef) and node.name != "Error":
             cls = getattr(_geotrack, node.name)
             methods = {m.name for m in node.body if isinstance(m, ast.FunctionDef)}
-            public = {n for n in dir(cls) if not n.startswith("_")} | {"__init__", "__len__"} & set(dir(cls))
+            # fields of configuration classes and enum members, written as annotated attributes
+            methods |= {m.target.id for m in node.body if isinstance(m, ast.AnnAssign) and isinstance(m.target, ast.Name)}
+            # enum members whose names are not identifiers ("exact-fast") cannot be written in a stub
+            public = {n for n in dir(cls) if not n.startswith("_") and n.isidentifier()}
+            public |= {"__init__", "__len__"} & set(dir(cls))
             assert {m for m in methods if not m.startswith("_") or m in ("__init__", "__len__")} == public, node.name
             for m in node.body:
                 if isinstance(m, ast.FunctionDef) and not any(isinstance(d, ast.Name) and d.id == "property" for d in m.decorator_list):

@@ -47,7 +47,7 @@ struct FrameSize {
 /// defaults are the simulator's (sim::FlightOptions, sim::OutputOptions).
 struct SynthConfig {
   // --- the scene
-  std::filesystem::path boxes;    ///< YOLO box file of the scene's vehicles; '' = the scene path with .txt
+  std::string boxes;              ///< YOLO box file of the scene's vehicles; '' = the scene path with .txt
   std::string layout;             ///< a layout file or a built-in layout name; '' = the scene file stem
   std::string camera = "mavic3";  ///< camera model the flight log records (geo::camera_by_name)
   // --- the flight
@@ -146,7 +146,7 @@ struct SynthScene {
 [[nodiscard]] inline SynthScene load_synth_scene(const std::filesystem::path& scene, const SynthConfig& c) {
   namespace fs = std::filesystem;
   SynthScene s;
-  s.boxes = c.boxes.empty() ? fs::path(scene).replace_extension(".txt") : c.boxes;
+  s.boxes = c.boxes.empty() ? fs::path(scene).replace_extension(".txt") : std::filesystem::path(c.boxes);
   s.layout_name = c.layout.empty() ? scene.stem().string() : c.layout;
   if (fs::is_regular_file(s.layout_name)) s.spec = sim::read_layout(s.layout_name);
   s.layout = s.spec ? sim::build_layout(*s.spec) : sim::builtin_layout(s.layout_name);

@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 using namespace geotrack;
 
 void run(const cli::DetEvalArgs& a) {
-  const cli::DetEvalRun r = cli::evaluate_detection_files(a);
+  const cli::DetectionEvalConfig c = cli::detection_eval_config(a);
+  const cli::DetectionEvalRun r = cli::evaluate_detection_files(a.gt, a.pred, c);
   const auto& gt = r.gt;
   const auto& rep = r.report;
   if (r.pred_only > 0 && !cli::global_options().quiet)
@@ -30,7 +31,7 @@ void run(const cli::DetEvalArgs& a) {
 
   std::map<ClassId, std::string> names = gt.class_names;
   if (names.empty()) {
-    const auto paper = cli::detection_voc_options(a).class_names;
+    const auto paper = cli::detection_voc_options(c).class_names;
     for (std::size_t i = 0; i < paper.size(); ++i) names[static_cast<ClassId>(i)] = paper[i];
   }
   const auto name_of = [&](ClassId c) {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "command.hpp"
-#include "mot_eval.hpp"
+#include "geotrack/app/evaluate.hpp"
 
 namespace cmd_mot_eval {  // not anonymous: the program is a unity build (CMakeLists.txt)
 using namespace geotrack;

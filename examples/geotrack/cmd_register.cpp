@@ -29,8 +29,8 @@ void run(const Args& a, CLI::App* cmd) {
   const registration::RegistrationConfig c = cli::registration_config(a.reg, cmd);
   registration::AnyRegistrar reg = cli::make_registrar_for(c, a.reg.config);
   const cv::Mat ref = cli::read_register_image(a.ref_image), cur = cli::read_register_image(a.cur_image);
-  const std::vector<Box> ref_boxes = cli::read_register_boxes(a.ref_boxes, a.reg.box_format, ref.size());
-  const std::vector<Box> cur_boxes = cli::read_register_boxes(a.cur_boxes, a.reg.box_format, cur.size());
+  const std::vector<Box> ref_boxes = cli::read_register_boxes(a.ref_boxes, cli::box_format(a.reg), ref.size());
+  const std::vector<Box> cur_boxes = cli::read_register_boxes(a.cur_boxes, cli::box_format(a.reg), cur.size());
   const auto ref_rep = reg.set_reference(ref, ref_boxes);
   auto rep = reg.register_frame(cur, cur_boxes);
   rep.keypoints_ref = ref_rep.keypoints_ref;

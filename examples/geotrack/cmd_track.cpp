@@ -32,7 +32,7 @@ using namespace geotrack;
 
 struct Args {
   std::string dets, out, warps, images, video, homographies, warps_out, embeddings, score_map = "none";
-  cli::TrackArgs t;  ///< --tracker, -c, the thresholds and --gmc (track_app.hpp, shared with the Python module)
+  cli::TrackArgs t;  ///< --tracker, -c, the thresholds and --gmc (track_app.hpp over app/track.hpp)
 };
 
 /// Frames for the sparse-optical-flow GMC: an image pattern (printf, 1-based frame) or a video.
@@ -91,17 +91,17 @@ void run(Args& a) {
   tracking::ExternalWarps external;
   tracking::RegistrarGmc registrar;
   io::FrameHomographies hs;
-  const std::string& gmc = a.t.gmc;
-  if (gmc == "sparse") {
+  const app::TrackGmc gmc = a.t.gmc;
+  if (gmc == app::TrackGmc::sparse) {
     if (a.images.empty() == a.video.empty())
       throw make_error({"", 0, "--gmc sparse"}, "needs exactly one of --images or --video");
     source.emplace(a.images, a.video);
     warp_of = [&](FrameIndex k) { return sparse.estimate(source->get(k)); };
-  } else if (gmc == "warps") {
+  } else if (gmc == app::TrackGmc::warps) {
     if (a.warps.empty()) throw make_error({"", 0, "--gmc warps"}, "needs --warps FILE");
     external = tracking::ExternalWarps(io::read_warps(a.warps));
     warp_of = [&](FrameIndex k) { return external.estimate(k); };
-  } else if (gmc == "registrar") {
+  } else if (gmc == app::TrackGmc::registrar) {
     if (a.homographies.empty())
       throw make_error({"", 0, "--gmc registrar"}, "needs --homographies FILE (_vid_transf.txt)");
     hs = io::read_vid_transf(a.homographies);
@@ -114,8 +114,6 @@ void run(Args& a) {
         h = Homography::Identity();
       return registrar.estimate(h);
     };
-  } else if (gmc != "none") {
-    throw make_error({"", 0, "--gmc"}, "must be none, sparse, warps or registrar", gmc);
   }
   const app::TrackerKind active = a.t.cfg.active;
   tracking::EmbeddingTable emb;
@@ -128,7 +126,8 @@ void run(Args& a) {
   const bool with_embeddings = !emb.frames().empty();
   cli::AnyTracker tracker(a.t.cfg, std::move(emb), /*external_warps=*/true);
   const auto t0 = std::chrono::steady_clock::now();
-  const cli::TrackRun r = cli::track_sequence(tracker, frames, warp_of, cli::skips_empty_frames(a.t), with_embeddings);
+  const cli::TrackRun r =
+      cli::track_sequence(tracker, frames, warp_of, cli::skips_empty_frames(a.t.cfg), with_embeddings);
   io::write_mot_tracks(a.out, r.rows);
   if (!a.warps_out.empty()) io::write_warps(a.warps_out, r.warps);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -151,7 +150,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--out", a->out,
                   "Output tracks: frame,id,x,y,w,h,score,class (px; the Kalman box, the detection box for OC-SORT)")
       ->required();
-  cmd->add_option("--gmc", a->t.gmc,
+  cmd->add_option("--gmc", a->t.gmc_text,
                   "Camera-motion compensation (every tracker): none, sparse, warps or registrar (default none)");
   cmd->add_option("--warps", a->warps,
                   "With --gmc warps: file of 'frame a00 a01 a02 a10 a11 a12' rows (1-based frames); default none");
@@ -174,7 +173,7 @@ void setup(CLI::App& app) {
       ->check(CLI::IsMember({"none", "sigmoid", "minmax"}));
   cli::add_tracker_options(cmd, a->t);
   cmd->callback([a, cmd] {
-    const std::set<std::string> given = cli::given_options(cmd);
+    const app::SharedTrackerOptions given = cli::shared_tracker_options(a->t, cmd);
     if (!a->t.config.empty()) cli::apply_tracker_config_file(a->t.config, a->t, given);
     cli::apply_tracker_overrides(a->t, given);
     run(*a);

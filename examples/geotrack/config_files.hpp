@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The small files the geotrack program reads itself (not through a library reader): batch
 /// manifests and the probe-vehicle reference CSV of `compare-probe` (the registration and tracker
-/// key files are read in register_app.hpp and track_app.hpp). In a header so that the fuzz
+/// key files are read by geotrack/app/register.hpp and app/track.hpp). In a header so that the fuzz
 /// harnesses (tests/fuzz/) reach them too.
 #pragma once
 

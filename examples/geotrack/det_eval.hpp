@@ -1,27 +1,22 @@
 // SPDX-License-Identifier: MIT
-/// @file The logic of `geotrack det-eval`, shared by the program and the Python module
-/// (`geotrack.metrics.detection`): its options (names, defaults), reading ground truth and
-/// predictions in YOLO, COCO or VOC form, pairing the images by name, and the JSON of the metrics.
+/// @file The command-line edge of `geotrack det-eval`: its CLI11 options (names, help, defaults,
+/// checks) and the typed evaluation options they give; reading the sets, pairing and scoring
+/// them and the JSON are the application layer's (geotrack/app/evaluate.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
-#include <cmath>
-#include <filesystem>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "geotrack/io/coco.hpp"
-#include "geotrack/io/detection_sets.hpp"
-#include "geotrack/io/voc.hpp"
-#include "geotrack/metrics/detection.hpp"
+#include "command.hpp"
+#include "geotrack/app/evaluate.hpp"
+#include "geotrack/core/text.hpp"
 
 namespace geotrack::cli {
 
+/// The arguments of `geotrack det-eval` as the command line gives them.
 struct DetEvalArgs {
   std::string gt, pred;
   std::string format = "auto", gt_format, pred_format;
@@ -71,144 +66,30 @@ inline void add_det_eval_options(CLI::App* cmd, DetEvalArgs& a) {
                 "Map COCO categories to 0..K-1 in id order (default off: class = category_id)");
 }
 
-inline std::string detect_detection_format(const std::filesystem::path& p) {
-  if (std::filesystem::is_regular_file(p) && p.extension() == ".json") return "coco";
-  if (std::filesystem::is_directory(p)) {
-    std::size_t xml = 0, txt = 0;
-    for (const auto& e : std::filesystem::directory_iterator(p))
-      xml += e.path().extension() == ".xml", txt += e.path().extension() == ".txt";
-    if (xml > 0 && xml >= txt) return "voc";
-    if (txt > 0) return "yolo";
-  }
-  throw make_error({p.string()},
-                   "cannot tell the format (a .json file is COCO, a folder of .xml VOC, of .txt YOLO); pass --format");
-}
-
-/// WxH -> size; "" -> nullopt.
-inline std::optional<io::ImageSize> parse_image_size(const std::string& s) {
+/// WxH -> (W, H) in px; "" -> unset. @throws Error naming --image-size.
+[[nodiscard]] inline std::optional<std::pair<double, double>> parse_image_size(const std::string& s) {
   if (s.empty()) return std::nullopt;
   const auto [w, h] = io::parse_wxh(s, {"", 0, "--image-size"});
   if (!(w > 0 && h > 0)) throw make_error({"", 0, "--image-size"}, "must be positive", s);
-  return io::ImageSize{w, h};
+  return std::pair{w, h};
 }
 
-/// The size of the image beside a YOLO label file: same stem in the label folder, or in the
-/// `images` folder of an Ultralytics layout (`.../labels/x.txt` -> `.../images/x.jpg`).
-inline io::ImageSize size_from_image(const std::filesystem::path& label) {
-  std::vector<std::filesystem::path> dirs{label.parent_path()};
-  if (label.parent_path().filename() == "labels") dirs.push_back(label.parent_path().parent_path() / "images");
-  for (const auto& d : dirs)
-    for (const char* ext : {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".JPG", ".PNG"}) {
-      const std::filesystem::path img = d / (label.stem().string() + ext);
-      if (!std::filesystem::exists(img)) continue;
-      const cv::Mat m = cv::imread(img.string(), cv::IMREAD_UNCHANGED);
-      if (m.empty()) throw make_error({img.string()}, "cannot read the image to get its size");
-      return {static_cast<double>(m.cols), static_cast<double>(m.rows)};
-    }
-  return {};
-}
-
-inline io::DetectionSet read_detection_set(const std::string& path, const std::string& format, const DetEvalArgs& a,
-                                           const io::VocOptions& voc, const io::DetectionSet* gt_set,
-                                           const io::CocoDataset* gt_coco, std::optional<io::CocoDataset>* coco_out) {
-  const io::CocoOptions coco_opt{.zero_based_categories = a.zero_based};
-  if (format == "coco") {
-    if (gt_coco) return io::read_coco_results(path, *gt_coco, coco_opt);
-    *coco_out = io::read_coco_dataset(path, coco_opt);
-    return (*coco_out)->set;
-  }
-  if (format == "voc") return io::read_voc_folder(path, voc);
-  if (format == "yolo") {
-    const auto fixed = parse_image_size(a.image_size);
-    return io::read_yolo_folder(path, [&](const std::filesystem::path& label) -> io::ImageSize {
-      if (gt_set) {
-        const auto it = gt_set->images.find(label.stem().string());
-        if (it != gt_set->images.end() && it->second.width > 0) return {it->second.width, it->second.height};
-      }
-      if (fixed) return *fixed;
-      return size_from_image(label);
-    });
-  }
-  throw make_error({"", 0, "--format"}, "unknown format (yolo, coco, voc, auto)", format);
-}
-
-inline nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-inline nlohmann::json detection_metrics_json(const metrics::ClassMetrics& m) {
-  return {{"precision", number_or_null(m.precision)},
-          {"recall", number_or_null(m.recall)},
-          {"ap50", number_or_null(m.ap50)},
-          {"ap50_95", number_or_null(m.ap50_95)}};
-}
-
-/// The evaluator's options of the parsed arguments.
-[[nodiscard]] inline metrics::DetectionEvaluator::Options detection_eval_options(const DetEvalArgs& a) {
-  return {.conf_threshold = a.conf,
-          .tail = a.tail == "step" ? metrics::PrTail::step_to_zero : metrics::PrTail::ramp_to_zero,
-          .group_ties = a.group_ties,
-          .gsd_cm_per_px = a.gsd_cm,
-          .classes = a.classes};
-}
-
-/// The class names of --names (default: the paper's six classes).
-[[nodiscard]] inline io::VocOptions detection_voc_options(const DetEvalArgs& a) {
-  io::VocOptions voc;
-  if (!a.names.empty()) {
-    voc.class_names.clear();
-    for (const auto f : io::split(a.names, ',')) voc.class_names.emplace_back(f);
-  }
-  return voc;
-}
-
-/// What evaluating two sets gave.
-struct DetEvalRun {
-  io::DetectionSet gt;
-  metrics::DetectionReport report;
-  std::size_t pred_only = 0;  ///< prediction files without a ground-truth image (scored as false positives)
-};
-
-/// Reads GT and PRED (formats from the options or guessed), pairs the images by name and scores
-/// them. @throws Error naming the file for unreadable or inconsistent inputs.
-[[nodiscard]] inline DetEvalRun evaluate_detection_files(const DetEvalArgs& a) {
-  const auto gt_format = !a.gt_format.empty() ? a.gt_format
-                         : a.format == "auto" ? detect_detection_format(a.gt)
-                                              : a.format;
-  const auto pred_format = !a.pred_format.empty() ? a.pred_format
-                           : a.format == "auto"   ? detect_detection_format(a.pred)
-                                                  : a.format;
-  const io::VocOptions voc = detection_voc_options(a);
-  DetEvalRun run;
-  std::optional<io::CocoDataset> coco_gt;
-  run.gt = read_detection_set(a.gt, gt_format, a, voc, nullptr, nullptr, &coco_gt);
-  if (pred_format == "coco" && !coco_gt)
-    throw make_error({a.pred}, "COCO predictions need COCO ground truth (the image ids refer to it)");
-  std::optional<io::CocoDataset> unused;
-  const auto pred = read_detection_set(a.pred, pred_format, a, voc, &run.gt, coco_gt ? &*coco_gt : nullptr, &unused);
-
-  // Pair images by name; an image without predictions has none, a prediction without GT image is
-  // scored as false positives.
-  std::vector<metrics::EvalImage> images;
-  for (const auto& [name, im] : run.gt.images) {
-    const auto it = pred.images.find(name);
-    images.push_back({im.boxes, it == pred.images.end() ? Detections{} : it->second.boxes});
-  }
-  for (const auto& [name, im] : pred.images)
-    if (!run.gt.images.count(name)) images.push_back({{}, im.boxes}), ++run.pred_only;
-  run.report = metrics::DetectionEvaluator(detection_eval_options(a)).evaluate(images);
-  return run;
-}
-
-/// The JSON of `geotrack det-eval --json` (NaN as null).
-[[nodiscard]] inline nlohmann::json detection_json(const metrics::DetectionReport& rep) {
-  nlohmann::json j;
-  j["all"] = detection_metrics_json(rep.all);
-  j["classes"] = nlohmann::json::object();
-  for (const auto& c : rep.classes) j["classes"][std::to_string(c.class_id)] = detection_metrics_json(c);
-  j["center_error_px_mean"] = number_or_null(rep.center.mean_px);
-  j["center_error_px_sd"] = number_or_null(rep.center.sd_px);
-  return j;
+/// The typed evaluation options of the parsed arguments. @throws Error naming the option.
+[[nodiscard]] inline DetectionEvalConfig detection_eval_config(const DetEvalArgs& a) {
+  DetectionEvalConfig c;
+  c.format = parse_detection_set_format(a.format, {"", 0, "--format"});
+  if (!a.gt_format.empty()) c.gt_format = parse_detection_set_format(a.gt_format, {"", 0, "--gt-format"});
+  if (!a.pred_format.empty()) c.pred_format = parse_detection_set_format(a.pred_format, {"", 0, "--pred-format"});
+  c.classes = a.classes;
+  if (!a.names.empty())
+    for (const auto f : io::split(a.names, ',')) c.names.emplace_back(f);
+  c.conf = a.conf;
+  c.image_size = parse_image_size(a.image_size);
+  c.gsd_cm = a.gsd_cm;
+  c.tail = parse_pr_tail(a.tail, {"", 0, "--tail"});
+  c.group_ties = a.group_ties;
+  c.coco_zero_based = a.zero_based;
+  return c;
 }
 
 }  // namespace geotrack::cli

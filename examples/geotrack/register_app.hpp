@@ -1,26 +1,17 @@
 // SPDX-License-Identifier: MIT
-/// @file The logic of `geotrack register`, shared by the program and the Python module
-/// (`geotrack.register`, `geotrack.Registrar`): its options (names, defaults, checks), the
-/// registration-key configuration (a YAML/JSON file or an in-memory mapping), box files, and the
-/// JSON report of one registration.
+/// @file The command-line edge of `geotrack register`: its CLI11 options (names, help, defaults,
+/// checks) and the registration configuration they give; the configuration files, box files and
+/// the JSON report are the application layer's (geotrack/app/register.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <yaml-cpp/yaml.h>
 
-#include <filesystem>
 #include <string>
-#include <vector>
 
-#include "geotrack/core/numeric.hpp"
-#include "geotrack/io/yolo.hpp"
-#include "geotrack/registration/make_registrar.hpp"
-#include "geotrack/registration/config.hpp"
-#include "geotrack/registration/report.hpp"
 #include "command.hpp"
-#include "geotrack/app/config.hpp"
+#include "geotrack/app/register.hpp"
+#include "geotrack/core/numeric.hpp"
+#include "geotrack/registration/config.hpp"
 
 namespace geotrack::cli {
 
@@ -76,48 +67,6 @@ inline void add_register_options(CLI::App* cmd, RegisterOptions& a) {
   cmd->add_flag("--benchmark-mode", a.benchmark_mode, "On failure report the identity; default off");
 }
 
-/// Applies a mapping of registration keys (registration::set_config_value's keys, the
-/// reference's `stabilo` names included) or, when it has a pipeline section (`stabilo`,
-/// `extraction`, ...), a whole pipeline configuration's `stabilo` section. `label` names the
-/// source in errors (a file, or "<config dict>").
-/// @throws Error naming the source, line and key.
-inline void apply_registration_yaml(registration::RegistrationConfig& c, const YAML::Node& root,
-                                    const std::string& label) {
-  if (!root || root.IsNull()) return;
-  if (!root.IsMap()) throw make_error({label, 0, ""}, "the configuration must be a mapping of registration keys");
-  static constexpr const char* kSections[] = {"processing", "output",      "extraction", "stabilo",
-                                              "tracker",    "ultralytics", "georef",     "visualization",
-                                              "input",      "batch",       "plotting"};
-  for (const auto& kv : root)  // a key that is not a scalar made yaml-cpp throw (docs/security.md)
-    if (!kv.first.IsScalar()) throw make_error({label, kv.first.Mark().line + 1, ""}, "a key must be a plain name");
-  for (const auto& kv : root)
-    for (const char* s : kSections)
-      if (kv.first.as<std::string>() == s) {
-        PipelineConfig p;
-        p.stabilo = c;
-        apply_yaml(p, root, label);
-        c = p.stabilo;
-        return;
-      }
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (!kv.second.IsScalar()) throw make_error({label, kv.second.Mark().line + 1, key}, "expected a single value");
-    registration::set_config_value(c, key, kv.second.Scalar(), {label, kv.second.Mark().line + 1, ""});
-  }
-}
-
-/// apply_registration_yaml on a YAML or JSON file. @throws Error naming the file.
-inline void apply_registration_config_file(registration::RegistrationConfig& c, const std::string& path) {
-  if (!std::filesystem::exists(path)) throw make_error({path, 0, ""}, "configuration file not found");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw make_error({path, e.mark.line + 1, ""}, std::string("cannot parse the configuration: ") + e.msg);
-  }
-  apply_registration_yaml(c, root, path);
-}
-
 /// The registration configuration of parsed register options: `base` (defaults, or a
 /// configuration applied by the caller), then the --config file, then --fast, then every option given on
 /// `cmd` (an option left at its default does not override the file).
@@ -149,68 +98,7 @@ inline void apply_registration_config_file(registration::RegistrationConfig& c, 
   return c;
 }
 
-/// make_registrar, with an error that names the configuration file when one was given.
-[[nodiscard]] inline registration::AnyRegistrar make_registrar_for(const registration::RegistrationConfig& c,
-                                                                   const std::string& config_label) {
-  try {
-    return registration::make_registrar(c);
-  } catch (const Error& e) {
-    if (config_label.empty()) throw;
-    throw make_error({config_label, 0, ""},
-                     std::string("invalid settings (from this file or the command line): ") + e.what());
-  }
-}
-
-/// Reads an image as the program does (3-channel BGR). @throws Error naming the file.
-[[nodiscard]] inline cv::Mat read_register_image(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw make_error({path, 0, ""}, "image file not found");
-  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img.empty()) throw make_error({path, 0, ""}, "cannot decode the image");
-  return img;
-}
-
-/// Reads a box file: YOLO labels (de-normalised by `size`) or pixel boxes; `format` auto tells
-/// them apart by the extension. @throws Error naming the file.
-[[nodiscard]] inline std::vector<Box> read_register_boxes(const std::string& path, const std::string& format,
-                                                          const cv::Size& size) {
-  if (path.empty()) return {};
-  std::string f = format;
-  if (f == "auto") {
-    const std::string ext = std::filesystem::path(path).extension().string();
-    if (ext == ".txt")
-      f = "yolo";
-    else if (ext == ".csv" || ext == ".boxes" || ext == ".pix")
-      f = "pixel";
-    else
-      throw make_error(
-          {path, 0, "box-format"},
-          "cannot tell the box format from the extension (.txt = YOLO, .csv/.boxes/.pix = pixel): pass --box-format",
-          ext);
-  }
-  if (f == "pixel") return io::read_pixel_boxes(path);
-  std::vector<Box> out;
-  for (const auto& d : io::read_yolo_labels(path, size.width, size.height)) out.push_back(d.box);
-  return out;
-}
-
-/// The JSON report of `geotrack register --json`: H (row-major), status, fallback, counts and
-/// milliseconds per step (`ref` is the reference's report, for its keypoints and time).
-[[nodiscard]] inline nlohmann::ordered_json register_json(const registration::RegistrationReport& rep,
-                                                          const registration::RegistrationReport& ref) {
-  nlohmann::ordered_json j;
-  std::vector<double> h;
-  for (int i = 0; i < 9; ++i) h.push_back(rep.ref_from_cur(i / 3, i % 3));
-  j["H"] = h;
-  j["status"] = std::string(to_string(rep.status));
-  j["fallback"] = std::string(registration::to_string(rep.fallback));
-  j["keypoints_ref"] = ref.keypoints_ref;
-  j["keypoints_cur"] = rep.keypoints_cur;
-  j["good_matches"] = rep.good_matches;
-  j["inliers"] = rep.inliers;
-  j["ms"] = rep.ms.total_ms;
-  for (const auto& f : registration::kStepFields) j["ms_steps"][f.name] = rep.ms.*f.ms;
-  j["ms_steps"]["set_reference"] = ref.ms.total_ms;
-  return j;
-}
+/// The box format of parsed register options.
+[[nodiscard]] inline BoxFormat box_format(const RegisterOptions& a) { return parse_box_format(a.box_format); }
 
 }  // namespace geotrack::cli

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Fuzz harness of the files the geotrack program parses itself (examples/geotrack/
-/// config_files.hpp, register_app.hpp, track_app.hpp): batch manifests, registration key files
+/// config_files.hpp; geotrack/app/register.hpp, app/track.hpp): batch manifests, registration key files
 /// (`register --config`), tracker YAML (`track --config`) and probe reference CSVs
 /// (`compare-probe`), all from the same bytes.
 /// Invariants: only geotrack::Error leaves them, naming the file; the registration configuration

@@ -14,6 +14,7 @@
 #include <set>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "geotrack/core/box.hpp"
@@ -38,6 +39,11 @@ enum class PrTail {
   /// detector scores 1.
   step_to_zero,
 };
+
+/// The tail's name: "ramp" (ramp_to_zero) or "step" (step_to_zero).
+[[nodiscard]] constexpr std::string_view to_string(PrTail t) noexcept {
+  return t == PrTail::step_to_zero ? "step" : "ramp";
+}
 
 /// The ground truth and the predictions of one image, in pixels.
 struct EvalImage {

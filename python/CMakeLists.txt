@@ -1,20 +1,28 @@
 # The compiled module geotrack._geotrack and the pure-Python package around it, laid out in
 # ${PROJECT_BINARY_DIR}/python/geotrack so that PYTHONPATH=build/python imports it.
-find_package(CLI11 REQUIRED)
-
 set(GEOTRACK_PYTHON_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "Build-tree folder of the geotrack Python package")
 file(GLOB geotrack_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-# The commands the module runs whole (geotrack.synth, geotrack.sweep) are the program's own.
-set(geotrack_python_commands ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_synth.cpp ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_sweep.cpp)
 # NO_EXTRAS: no link-time optimisation of this large module (link time) and no stripping.
-pybind11_add_module(geotrack_python MODULE NO_EXTRAS ${geotrack_python_sources} ${geotrack_python_commands})
+pybind11_add_module(geotrack_python MODULE NO_EXTRAS ${geotrack_python_sources})
 set_target_properties(geotrack_python PROPERTIES OUTPUT_NAME _geotrack LIBRARY_OUTPUT_DIRECTORY ${GEOTRACK_PYTHON_DIR}/geotrack)
 target_link_libraries(geotrack_python PRIVATE geotrack::app ${GEOTRACK_INSTANCES_TARGET}
-  $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags> CLI11::CLI11)
-target_include_directories(geotrack_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/examples/geotrack)
+  $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags>)
+target_include_directories(geotrack_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_precompile_headers(geotrack_python PRIVATE <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>
-  <CLI/CLI.hpp> <nlohmann/json.hpp> <yaml-cpp/yaml.h> <opencv2/core.hpp> <opencv2/imgproc.hpp> <Eigen/Dense>
+  <nlohmann/json.hpp> <yaml-cpp/yaml.h> <opencv2/core.hpp> <opencv2/imgproc.hpp> <Eigen/Dense>
   <vector> <string> <filesystem>)
+
+# ---- remaining command-line use, to be removed with the typed synth/sweep and georeference calls --
+# geotrack.synth and geotrack.sweep run the program's commands (bind_commands.cpp, cmd_synth.cpp,
+# cmd_sweep.cpp) and geotrack.georeference parses its keywords with the program's declarations
+# (bind_georeference.cpp, examples/geotrack/georeference.hpp); cli_options.cpp turns keywords into
+# their options. These are the only translation units that include CLI11 or examples/geotrack headers.
+find_package(CLI11 REQUIRED)
+target_sources(geotrack_python PRIVATE ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_synth.cpp
+  ${PROJECT_SOURCE_DIR}/examples/geotrack/cmd_sweep.cpp)
+target_link_libraries(geotrack_python PRIVATE CLI11::CLI11)
+target_include_directories(geotrack_python PRIVATE ${PROJECT_SOURCE_DIR}/examples/geotrack)
+# ---- end of the remaining command-line use ---------------------------------------------------
 
 # The pure-Python layer, copied beside the module (kept in sync at every build).
 file(GLOB geotrack_python_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/geotrack/*.py

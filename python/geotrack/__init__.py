@@ -32,15 +32,21 @@ from typing import Any, Callable, Dict, Mapping, Optional, Union
 import numpy as np
 
 from . import _geotrack
-from ._geotrack import (BotSort, ByteTrack, Error, Registrar, Tracker, TrackTable, extract, read_image, register, track,
-                        write_image)
+from ._geotrack import (BotSort, BotSortOptions, BoxFormat, ByteTrack, DetectionEvalConfig, DetectionSetFormat,
+                        DetectorKind, Error, EstimatorKind, FastTrackerOptions, FilterKind, GmcMethod, MatcherKind,
+                        ModelKind, OcSortOptions, OrbImpl, PrTail, Registrar, RegistrationConfig, SharedTrackerOptions,
+                        Tracker, TrackerConfig, TrackerKind, TrackTable, TrackTrackOptions, extract, read_image,
+                        register, track, write_image)
 from . import metrics
 
 __version__: str = _geotrack.__version__
 
 __all__ = [
-    "BotSort", "ByteTrack", "Error", "Registrar", "Tracker", "TrackTable", "extract", "georeference", "metrics", "read_dataset_csv",
-    "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
+    "BotSort", "BotSortOptions", "BoxFormat", "ByteTrack", "DetectionEvalConfig", "DetectionSetFormat", "DetectorKind",
+    "Error", "EstimatorKind", "FastTrackerOptions", "FilterKind", "GmcMethod", "MatcherKind", "ModelKind",
+    "OcSortOptions", "OrbImpl", "PrTail", "Registrar", "RegistrationConfig", "SharedTrackerOptions", "Tracker",
+    "TrackerConfig", "TrackerKind", "TrackTable", "TrackTrackOptions", "extract", "georeference", "metrics",
+    "read_dataset_csv", "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -57,7 +63,7 @@ def _to_pandas(self: TrackTable) -> "Any":
     return pd.DataFrame(self.columns())
 
 
-TrackTable.to_pandas = _to_pandas  # type: ignore[attr-defined]
+TrackTable.to_pandas = _to_pandas  # type: ignore  # a method added by the pure-Python layer
 
 # ---- the dataset table -----------------------------------------------------------------------
 
@@ -245,14 +251,24 @@ def _options(kind: str) -> Dict[str, str]:
     return dict(getattr(_geotrack, f"_options_{kind}")())
 
 
+def _fields(cls: type, skip: "tuple[str, ...]" = ()) -> Dict[str, str]:
+    """{field: docstring} of a bound configuration class, in declaration order."""
+    return {name: getattr(cls, name).__doc__ or "" for name in cls().to_dict() if name not in skip}
+
+
 def register_options() -> Dict[str, str]:
-    """The keyword options of ``register`` and ``Registrar`` (the program's names) with their help."""
-    return _options("register")
+    """The keyword arguments of ``register`` and ``Registrar`` (the fields of ``RegistrationConfig``
+    and box_format) with their help."""
+    out = _fields(RegistrationConfig)
+    out["box_format"] = BoxFormat.__doc__ or ""
+    return out
 
 
 def tracker_options() -> Dict[str, str]:
-    """The keyword options of ``track``, ``Tracker``, ``BotSort`` and ``ByteTrack`` with their help."""
-    return _options("tracker")
+    """The keyword arguments of ``track``, ``Tracker``, ``BotSort`` and ``ByteTrack`` with their help:
+    the options shared by the trackers (``SharedTrackerOptions``), then the fields of
+    ``TrackerConfig``."""
+    return {**_fields(SharedTrackerOptions), **_fields(TrackerConfig, skip=("tracker",))}
 
 
 def extract_options() -> Dict[str, str]:
@@ -261,8 +277,8 @@ def extract_options() -> Dict[str, str]:
 
 
 def detection_options() -> Dict[str, str]:
-    """The keyword options of ``metrics.detection`` with their help."""
-    return _options("detection")
+    """The keyword arguments of ``metrics.detection`` (the fields of ``DetectionEvalConfig``) with their help."""
+    return _fields(DetectionEvalConfig)
 
 
 def georeference_options() -> Dict[str, str]:

@@ -19,6 +19,18 @@ void bind_extract(py::module_& m) {
   });
   const app::DetectionSource dsrc;
   const app::ExtractRunOptions drun;
+  std::vector<std::string> overrides;
+  for (const app::ConfigOverride& o : app::config_overrides()) {
+    const std::string_view n = o.name;  // output_folder, fast and detector are named parameters of extract
+    if (n != "output_folder" && n != "fast" && n != "detector") overrides.emplace_back(o.name);
+  }
+  const std::string sig = keyword_signature(
+      "extract",
+      "video, *, detections=None, detector=None, config=None, output=None, fast=False, restart=False, progress=True, "
+      "detections_format='auto', yolo_pattern=None, yolo_offset=1, prefetch=3, registration_threads=0",
+      {overrides}, "TrackTable");
+  py::options options;
+  options.disable_function_signatures();
   m.def(
       "extract",
       [](const py::object& video, const py::object& detections, const py::object& detector, const py::object& config,
@@ -88,26 +100,27 @@ void bind_extract(py::module_& m) {
       py::arg("detections_format") = std::string(app::to_string(dsrc.format)), py::arg("yolo_pattern") = py::none(),
       py::arg("yolo_offset") = dsrc.yolo_offset, py::arg("prefetch") = drun.prefetch,
       py::arg("registration_threads") = drun.registration_threads,
-      "extract(video, *, detections=None, detector=None, config=None, output=None, fast=False, restart=False, "
-      "progress=True, "
-      "**options)"
-      " -> TrackTable\n\n"
-      "Detects, tracks and stabilises the vehicles of one video as `geotrack extract` does (paper §3.2-3.4): per frame "
-      "detect -> register to the reference frame (masks from the detections) -> BoT-SORT -> stabilise; then drop short "
-      "tracks, vote classes, estimate pixel dimensions.\n"
-      "detections: replayed detections (a MOT file, a folder of YOLO labels or a track file; detections_format, "
-      "yolo_pattern, yolo_offset as the program's). detector: a callable (frame, index) -> (N, 6) array x1, y1, x2, "
-      "y2, "
-      "score, class in pixels; `frame` is a read-only uint8 (H, W, 3) BGR view of the decoded frame (valid during the "
-      "call; copy it to keep it), `index` the 0-based frame index; it runs on the calling thread with the GIL.\n"
-      "config: a YAML path or a mapping with the reference's keys. output: a folder; also write <stem>.txt and "
-      "<stem>_vid_transf.txt there (the program's files, atomically). fast: the program's --fast (every fast choice, "
-      "docs/fast-mode.md). checkpoint_every=N (an option): a checkpoint in the output folder every N frames; the same "
-      "call again resumes from it with identical outputs (restart=True ignores it; docs/cluster.md). progress: True "
-      "(the "
-      "terminal bar), False, or a callable (done, total) called after each frame. options: the program's overrides "
-      "(cut_frame_left, tracker, gmc, max_features, ...). prefetch, registration_threads: as the program's. Ctrl-C "
-      "stops the run between frames (KeyboardInterrupt) and writes nothing. The GIL is released while computing.");
+      (sig +
+       "\n\n"
+       "Detects, tracks and stabilises the vehicles of one video as `geotrack extract` does (paper §3.2-3.4): per "
+       "frame "
+       "detect -> register to the reference frame (masks from the detections) -> BoT-SORT -> stabilise; then drop "
+       "short "
+       "tracks, vote classes, estimate pixel dimensions.\n"
+       "detections: replayed detections (a MOT file, a folder of YOLO labels or a track file; detections_format, "
+       "yolo_pattern, yolo_offset as the program's). detector: a callable (frame, index) -> (N, 6) array x1, y1, x2, "
+       "y2, "
+       "score, class in pixels; `frame` is a read-only uint8 (H, W, 3) BGR view of the decoded frame (valid during the "
+       "call; copy it to keep it), `index` the 0-based frame index; it runs on the calling thread with the GIL.\n"
+       "config: a YAML path or a mapping with the reference's keys. output: a folder; also write <stem>.txt and "
+       "<stem>_vid_transf.txt there (the program's files, atomically). fast: the program's --fast (every fast choice, "
+       "docs/fast-mode.md). checkpoint_every=N (an option): a checkpoint in the output folder every N frames; the same "
+       "call again resumes from it with identical outputs (restart=True ignores it; docs/cluster.md). progress: True "
+       "(the "
+       "terminal bar), False, or a callable (done, total) called after each frame. options: the program's overrides "
+       "(cut_frame_left, tracker, gmc, max_features, ...). prefetch, registration_threads: as the program's. Ctrl-C "
+       "stops the run between frames (KeyboardInterrupt) and writes nothing. The GIL is released while computing.")
+          .c_str());
 }
 
 }  // namespace geotrack::python

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 /// @file Bindings of the metrics: MOT (CLEAR-MOT, Identity, HOTA: `geotrack mot-eval --json`),
-/// detection (precision, recall, mAP: `geotrack det-eval --json`), the registration's mean corner
-/// error and HEA (paper eq. 6).
+/// detection (precision, recall, mAP: `geotrack det-eval --json`; geotrack.DetectionEvalConfig),
+/// the registration's mean corner error and HEA (paper eq. 6), through the application layer
+/// (geotrack/app/evaluate.hpp).
 #include "common.hpp"
-#include "det_eval.hpp"
+#include "config_class.hpp"
+#include "geotrack/app/evaluate.hpp"
+#include "geotrack/core/text.hpp"
 #include "geotrack/metrics/mot.hpp"
 #include "geotrack/metrics/registration.hpp"
-#include "mot_eval.hpp"
 
 namespace geotrack::python {
 
@@ -50,15 +52,75 @@ std::map<std::string, Detections> image_boxes(const py::object& obj, const char*
   return out;
 }
 
+using app::DetectionEvalConfig;
+using EvalConfig = ConfigClass<DetectionEvalConfig>;
+
+void bind_detection_config(py::module_& m) {
+  using app::DetectionSetFormat;
+  bind_enum<DetectionSetFormat>(
+      m, "DetectionSetFormat",
+      {DetectionSetFormat::automatic, DetectionSetFormat::yolo, DetectionSetFormat::coco, DetectionSetFormat::voc},
+      "The form of a detection set: auto (a .json file is COCO, a folder of .xml VOC, of .txt YOLO), yolo, coco "
+      "or voc.");
+  bind_enum<metrics::PrTail>(m, "PrTail", {metrics::PrTail::ramp_to_zero, metrics::PrTail::step_to_zero},
+                             "PR curve beyond the last recall: ramp (to (1, 0), the YOLO validators') or step "
+                             "(precision 0, COCO-style).");
+  using D = DetectionEvalConfig;
+  EvalConfig(m, "DetectionEvalConfig",
+             "The options of a detection evaluation (geotrack.metrics.detection; defaults: the YOLO validators' "
+             "conventions, paper Table 3).")
+      .field("format", &D::format, "Format of both sets; default auto.")
+      .field("gt_format", &D::gt_format, "Format of the ground truth only; None = format.")
+      .field("pred_format", &D::pred_format, "Format of the predictions only; None = format.")
+      .field("classes", &D::classes, "Evaluate only these class ids; empty = all.")
+      .field("names", &D::names,
+             "Class names by id, for VOC names and the table (a list, or a comma-separated string); empty = car, "
+             "bus, truck, motorcycle, pedestrian, bicycle (COCO: its categories).")
+      .field("conf", &D::conf,
+             "Confidence threshold of precision, recall, confusion matrix and centre error (unitless), [0, 1]; AP "
+             "uses every prediction; default 0.25.")
+      .field("image_size", &D::image_size,
+             "Image size (width, height) in px for YOLO labels (or 'WxH'); None = the image beside each label file, "
+             "or the ground truth's size.")
+      .field("gsd_cm", &D::gsd_cm,
+             "Ground sampling distance (cm/px) for the centre error in cm, >= 0; 0 = none (gsd is accepted too).")
+      .field("tail", &D::tail, "PR curve beyond the last recall: ramp (default) or step.")
+      .field("group_ties", &D::group_ties, "One PR point per distinct confidence; default False: one per prediction.")
+      .field("coco_zero_based", &D::coco_zero_based,
+             "Map COCO categories to 0..K-1 in id order; default False: class = category_id.");
+}
+
+/// The detection evaluation options of a call: `config` (None or a DetectionEvalConfig), then the
+/// keyword arguments (its fields; `gsd` for gsd_cm, image_size as 'WxH' and names as a
+/// comma-separated string accepted).
+DetectionEvalConfig detection_config(const py::object& config, const py::kwargs& kwargs) {
+  DetectionEvalConfig c;
+  if (py::isinstance<DetectionEvalConfig>(config))
+    c = config.cast<DetectionEvalConfig>();
+  else if (!config.is_none())
+    throw py::type_error("config: expected None or a DetectionEvalConfig, got " + type_name(config));
+  py::dict kw = py::dict(kwargs);
+  rename_keyword(kw, "gsd", "gsd_cm", "detection");
+  if (kw.contains("image_size") && py::isinstance<py::str>(kw["image_size"])) {
+    const std::string text = py::str(kw["image_size"]);
+    const auto [w, h] = parse_wxh(text, {"", 0, "image_size"});
+    kw["image_size"] = py::make_tuple(w, h);
+  }
+  if (kw.contains("names") && py::isinstance<py::str>(kw["names"])) {
+    py::list names;
+    const std::string text = py::str(kw["names"]);
+    for (const auto f : split(text, ',')) names.append(py::str(std::string(f)));
+    kw["names"] = names;
+  }
+  EvalConfig::set_fields(c, py::reinterpret_borrow<py::kwargs>(kw), "detection");
+  app::validate(c);
+  return c;
+}
+
 }  // namespace
 
 void bind_metrics(py::module_& m) {
-  m.def("_options_detection", [] {
-    CLI::App app;
-    cli::DetEvalArgs a;
-    cli::add_det_eval_options(&app, a);
-    return option_table(app);
-  });
+  bind_detection_config(m);
   m.def(
       "_mot",
       [](const py::object& gt, const py::object& ts, double iou) {
@@ -68,43 +130,47 @@ void bind_metrics(py::module_& m) {
           py::gil_scoped_release nogil;
           e = metrics::evaluate_mot(g, t, {.iou_threshold = iou});
         }
-        return to_python(cli::mot_eval_json(e));
+        return to_python(app::mot_eval_json(e));
       },
       py::arg("gt"), py::arg("ts"), py::arg("iou") = metrics::MotEvalOptions{}.iou_threshold);
-  m.def(
-      "_detection",
-      [](const py::object& pred, const py::object& gt, const py::kwargs& kwargs) {
-        cli::DetEvalArgs a;
-        CLI::App app;
-        cli::add_det_eval_options(&app, a);
-        parse_options(app, kwargs, "detection");
-        if (is_path(pred) != is_path(gt))
-          throw py::type_error("detection(): give pred and gt both as paths or both as arrays");
-        metrics::DetectionReport rep;
-        if (is_path(pred)) {
-          a.pred = path_text(pred, "pred"), a.gt = path_text(gt, "gt");
-          py::gil_scoped_release nogil;
-          rep = cli::evaluate_detection_files(a).report;
-        } else {
-          const auto p = image_boxes(pred, "pred", true);
-          const auto g = image_boxes(gt, "gt", false);
-          const bool by_position = !py::isinstance<py::dict>(pred);
-          if (by_position && p.size() != g.size())
-            throw py::value_error("detection(): pred has " + std::to_string(p.size()) + " images, gt " +
-                                  std::to_string(g.size()));
-          std::vector<metrics::EvalImage> images;
-          for (const auto& [name, boxes] : g) {
-            const auto it = p.find(name);
-            images.push_back({boxes, it == p.end() ? Detections{} : it->second});
+  {
+    py::options options;
+    options.disable_function_signatures();
+    const std::string sig =
+        keyword_signature("_detection", "pred, gt, *, config=None", {EvalConfig::field_names(), {"gsd"}}, "dict");
+    m.def(
+        "_detection",
+        [](const py::object& pred, const py::object& gt, const py::object& config, const py::kwargs& kwargs) {
+          const DetectionEvalConfig c = detection_config(config, kwargs);
+          if (is_path(pred) != is_path(gt))
+            throw py::type_error("detection(): give pred and gt both as paths or both as arrays");
+          metrics::DetectionReport rep;
+          if (is_path(pred)) {
+            const std::string p = path_text(pred, "pred"), g = path_text(gt, "gt");
+            py::gil_scoped_release nogil;
+            rep = app::evaluate_detection_files(g, p, c).report;
+          } else {
+            const auto p = image_boxes(pred, "pred", true);
+            const auto g = image_boxes(gt, "gt", false);
+            const bool by_position = !py::isinstance<py::dict>(pred);
+            if (by_position && p.size() != g.size())
+              throw py::value_error("detection(): pred has " + std::to_string(p.size()) + " images, gt " +
+                                    std::to_string(g.size()));
+            std::vector<metrics::EvalImage> images;
+            for (const auto& [name, boxes] : g) {
+              const auto it = p.find(name);
+              images.push_back({boxes, it == p.end() ? Detections{} : it->second});
+            }
+            for (const auto& [name, boxes] : p)
+              if (!g.count(name)) images.push_back({{}, boxes});
+            py::gil_scoped_release nogil;
+            rep = metrics::DetectionEvaluator(app::detection_eval_options(c)).evaluate(images);
           }
-          for (const auto& [name, boxes] : p)
-            if (!g.count(name)) images.push_back({{}, boxes});
-          py::gil_scoped_release nogil;
-          rep = metrics::DetectionEvaluator(cli::detection_eval_options(a)).evaluate(images);
-        }
-        return to_python(cli::detection_json(rep));
-      },
-      py::arg("pred"), py::arg("gt"));
+          return to_python(app::detection_json(rep));
+        },
+        py::arg("pred"), py::arg("gt"), py::kw_only(), py::arg("config") = py::none(),
+        (sig + "\n\nThe metrics of geotrack.metrics.detection (see there).").c_str());
+  }
   m.def(
       "corner_error",
       [](const py::object& h_est, const py::object& h_true, double width, double height) {

@@ -1,15 +1,13 @@
 // SPDX-License-Identifier: MIT
 /// @file Shared helpers of the Python bindings: numpy views of images (no copy) and owning numpy
-/// results, box and detection arrays, Python keyword options parsed with the program's own
-/// option declarations, configuration from a path or a mapping, JSON to Python, and the progress
-/// and Ctrl-C hook of long calls.
+/// results, box and detection arrays, typed keyword options, configuration from a path or a
+/// mapping, JSON to Python, and the progress and Ctrl-C hook of long calls.
 #pragma once
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
@@ -27,6 +25,10 @@
 #include "geotrack/app/config.hpp"
 #include "geotrack/app/overrides.hpp"
 #include "geotrack/app/progress.hpp"
+
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace geotrack::python {
 
@@ -96,17 +98,6 @@ py::array_t<T> column(const std::vector<V>& v) {
 
 // ---- options and configuration ---------------------------------------------------------------
 
-/// Parses Python keyword options with a command's own option declarations on `app`: each
-/// `name=value` becomes `--name-with-dashes value` (True for a flag gives the flag, False or None
-/// leaves the default; a list gives several values), so names, defaults, ranges and checks are
-/// the program's. @throws TypeError for an unknown name (listing the valid ones), ValueError for
-/// a value the option refuses (naming the option and value).
-void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& function);
-/// The command-line tokens of Python keyword options for `app`'s options (parse_options without
-/// the parse). @throws TypeError for an unknown name or a flag given a non-boolean.
-std::vector<std::string> option_tokens(const CLI::App& app, const py::dict& kwargs, const std::string& function);
-/// The options of `app` as [(snake_case name, help text)], --help and `skip` left out.
-py::list option_table(const CLI::App& app, const std::vector<std::string>& skip = {});
 /// Python keyword options as typed values of the application layer's overrides
 /// (app::config_overrides), converted by each override's type: a TypeError names an unknown
 /// keyword (with the valid ones) or a value of the wrong type; None means "not given".
@@ -123,6 +114,28 @@ app::PipelineConfig pipeline_config(py::handle config);
 /// nlohmann JSON -> Python (dict keeps the key order).
 py::object to_python(const nlohmann::json& j);
 py::object to_python(const nlohmann::ordered_json& j);
+
+/// The first docstring line of a function whose keyword arguments are a configuration's fields:
+/// `name(fixed, *, kw1=..., kw2=...)` (pybind11 cannot see the names behind **kwargs; the
+/// functions are defined with py::options().disable_function_signatures()).
+std::string keyword_signature(const std::string& name, const std::string& fixed,
+                              const std::vector<std::vector<std::string>>& keyword_groups, const std::string& ret);
+/// Moves `alias` to `name` in `kwargs` (an accepted older name). @throws TypeError when both are given.
+void rename_keyword(py::dict& kwargs, const char* alias, const char* name, const std::string& function);
+
+// ---- command-line options (synth, sweep, georeference) ----------------------------------------
+// Remaining use of CLI11 in the module, for geotrack.synth, geotrack.sweep (bind_commands.cpp) and
+// geotrack.georeference (bind_georeference.cpp), defined in cli_options.cpp.
+
+/// Parses Python keyword options with a command's own option declarations on `app`: each
+/// `name=value` becomes `--name-with-dashes value`. @throws TypeError for an unknown name,
+/// ValueError for a value the option refuses.
+void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& function);
+/// The command-line tokens of Python keyword options for `app`'s options (parse_options without
+/// the parse). @throws TypeError for an unknown name or a flag given a non-boolean.
+std::vector<std::string> option_tokens(const CLI::App& app, const py::dict& kwargs, const std::string& function);
+/// The options of `app` as [(snake_case name, help text)], --help and `skip` left out.
+py::list option_table(const CLI::App& app, const std::vector<std::string>& skip = {});
 
 // ---- long calls: progress, Ctrl-C ------------------------------------------------------------
 

@@ -48,6 +48,19 @@ py::enum_<E> bind_enum(py::handle scope, const char* name, std::initializer_list
   return e;
 }
 
+/// A function argument of enum type `E` bound with bind_enum: an `E` or its name. @throws ValueError
+/// for an unknown name (listing the valid ones), TypeError naming `arg` for another type.
+template <class E>
+E enum_argument(py::handle v, const char* arg) {
+  if (py::isinstance<py::str>(v)) return py::type::of<E>()(v).template cast<E>();
+  try {
+    return v.cast<E>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(arg) + ": expected " + std::string(py::str(py::type::of<E>().attr("__name__"))) +
+                         " or its name, got " + std::string(py::str(py::type::handle_of(v).attr("__name__"))));
+  }
+}
+
 /// The Python class of configuration struct `T`. Declare each field with `field`; the
 /// constructor `T(**fields)`, `set_fields`, `to_dict()`, `copy()`, `__repr__` and `__eq__` (by
 /// to_dict) follow from the declarations.
@@ -110,6 +123,18 @@ class ConfigClass {
       }
     };
     return *this;
+  }
+
+  /// The names of the declared fields, in declaration order (empty before the class is bound).
+  static std::vector<std::string> field_names() {
+    const auto* s = registry();
+    return s == nullptr ? std::vector<std::string>{} : s->order;
+  }
+
+  /// Whether `name` is a declared field.
+  static bool has_field(const std::string& name) {
+    const auto* s = registry();
+    return s != nullptr && s->set.count(name) > 0;
   }
 
   /// The pybind11 class, for methods of its own.

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file The compiled module geotrack._geotrack: one bind_<stage> function per stage
 /// (pycolmap's layout), called from one PYBIND11_MODULE.
-#include "command.hpp"
 #include "common.hpp"
+#include "geotrack/app/progress.hpp"
 #include "geotrack/core/memory.hpp"
 #include "geotrack/version.hpp"
 
@@ -23,6 +23,29 @@ PYBIND11_MODULE(_geotrack, m) {
   gp::bind_metrics(m);
   gp::bind_commands(m);
   // The public classes are geotrack.X (re-exported by the package), not geotrack._geotrack.X.
-  for (const char* name : {"TrackTable", "Registrar", "BotSort", "ByteTrack"})
+  for (const char* name : {"TrackTable",
+                           "Registrar",
+                           "BotSort",
+                           "ByteTrack",
+                           "Tracker",
+                           "RegistrationConfig",
+                           "TrackerConfig",
+                           "BotSortOptions",
+                           "OcSortOptions",
+                           "FastTrackerOptions",
+                           "TrackTrackOptions",
+                           "SharedTrackerOptions",
+                           "DetectionEvalConfig",
+                           "DetectorKind",
+                           "MatcherKind",
+                           "EstimatorKind",
+                           "OrbImpl",
+                           "FilterKind",
+                           "ModelKind",
+                           "BoxFormat",
+                           "TrackerKind",
+                           "GmcMethod",
+                           "DetectionSetFormat",
+                           "PrTail"})
     m.attr(name).attr("__module__") = "geotrack";
 }

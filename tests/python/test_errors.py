@@ -52,15 +52,15 @@ def test_files(tmp_path):
 
 
 def test_options_and_config():
-    with pytest.raises(TypeError, match=r"Registrar\(\) got an unexpected keyword argument 'detectr' \(options: .*detector"):
+    with pytest.raises(TypeError, match=r"Registrar\(\) got an unexpected keyword argument 'detectr' \(fields: .*detector"):
         geotrack.Registrar(detectr="sift")
-    with pytest.raises(ValueError, match=r"--detector: .*surf"):
+    with pytest.raises(ValueError, match=r"DetectorKind: expected one of orb, sift, .* got 'surf'"):
         geotrack.Registrar(detector="surf")
-    with pytest.raises(TypeError, match=r"clahe is a flag: expected True or False"):
+    with pytest.raises(TypeError, match=r"RegistrationConfig.clahe: expected bool, got str"):
         geotrack.Registrar(clahe="yes")
     with pytest.raises(geotrack.Error, match=r"<config dict>: field 'matcher': unknown matcher"):
         geotrack.Registrar(config={"matcher": "knn"})
-    with pytest.raises(TypeError, match=r"config: expected None, a path or a mapping"):
+    with pytest.raises(TypeError, match=r"config: expected None, a RegistrationConfig, a path or a mapping"):
         geotrack.Registrar(config=3)
     reg = geotrack.Registrar(detector="sift", max_features=500, clahe=True)
     with pytest.raises(geotrack.Error, match="call set_reference"):

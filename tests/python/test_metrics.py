@@ -71,6 +71,16 @@ def test_detection_equals_the_program(detection_sets):
     assert geotrack.metrics.detection(d / "pred", d / "gt", image_size="3840x2160", conf=0.5, classes=[0, 1]) == cli_conf
     with pytest.raises(TypeError, match="both as paths or both as arrays"):
         geotrack.metrics.detection(d / "pred", gt_arrays)
+    # the typed options: a DetectionEvalConfig gives what its fields as keywords give
+    cfg = geotrack.DetectionEvalConfig(image_size=(3840, 2160), conf=0.5, classes=[0, 1])
+    assert geotrack.metrics.detection(d / "pred", d / "gt", config=cfg) == cli_conf
+    assert geotrack.metrics.detection(d / "pred", d / "gt", config=cfg, conf=0.25, classes=[]) == cli
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'cnf'"):
+        geotrack.metrics.detection(d / "pred", d / "gt", cnf=0.5)
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'cnf' \(fields: format, .*conf"):
+        geotrack._geotrack._detection(d / "pred", d / "gt", cnf=0.5)
+    with pytest.raises(geotrack.Error, match="conf.*1.5"):
+        geotrack.metrics.detection(d / "pred", d / "gt", conf=1.5)
 
 
 def test_corner_error_and_hea():

@@ -1,9 +1,16 @@
 # SPDX-License-Identifier: MIT
 """The type stubs of the compiled module (python/geotrack/_geotrack.pyi) name exactly what it
-defines, with the parameters its functions take; the package's public names exist."""
+defines, with the parameters its functions take (the configuration classes' constructors: their
+fields); mypy's stubtest agrees with the module; the package's public names exist."""
 import ast
+import os
 import re
+import shutil
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 import geotrack
 from geotrack import _geotrack
@@ -71,16 +78,47 @@ def test_stub_signatures_match_the_module():
         elif isinstance(node, ast.ClassDef) and node.name != "Error":
             cls = getattr(_geotrack, node.name)
             methods = {m.name for m in node.body if isinstance(m, ast.FunctionDef)}
+            attributes = {m.target.id for m in node.body if isinstance(m, ast.AnnAssign) and isinstance(m.target, ast.Name)}
             public = {n for n in dir(cls) if not n.startswith("_")} | {"__init__", "__len__"} & set(dir(cls))
-            assert {m for m in methods if not m.startswith("_") or m in ("__init__", "__len__")} == public, node.name
+            named = {m for m in methods | attributes if not m.startswith("_") or m in ("__init__", "__len__")}
+            assert named == public, node.name
+            is_enum = hasattr(cls, "__members__")
+            is_config = hasattr(cls, "to_dict") and hasattr(cls, "set_fields")
             for m in node.body:
                 if isinstance(m, ast.FunctionDef) and not any(isinstance(d, ast.Name) and d.id == "property" for d in m.decorator_list):
-                    if m.name == "to_pandas":  # added by the pure-Python layer
+                    if m.name == "to_pandas" or (is_enum and m.name.startswith("_")):  # the Python layer's; pybind11's
+                        continue
+                    if is_config and m.name == "__init__":  # keyword arguments: the fields, in their order
+                        assert params_of_stub(m) == list(cls().to_dict()), f"{node.name}.__init__"
+                        continue
+                    if is_config and m.name.startswith("__"):
                         continue
                     assert params_of_stub(m) == params_of_runtime(getattr(cls, m.name)), f"{node.name}.{m.name}"
+            if is_enum:
+                assert attributes - {"__members__"} == set(cls.__members__), node.name
+            if is_config:
+                assert attributes == set(cls().to_dict()), node.name
 
 
 def test_public_names():
     for name in geotrack.__all__:
         assert hasattr(geotrack, name), name
     assert geotrack.__version__ == _geotrack.__version__
+
+
+def test_stubtest_agrees_with_the_module(tmp_path):
+    """mypy's stubtest (Debian: python3-mypy) checks every name, class, field and signature it can see."""
+    try:
+        import mypy.stubtest  # noqa: F401
+    except ImportError:
+        pytest.skip("GEOTRACK-" "SKIPPED: mypy is not installed (Debian: apt-get install python3-mypy)")
+    package_dir = str(Path(geotrack.__file__).parent.parent)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([package_dir, os.environ.get("PYTHONPATH", "")]))
+    config = tmp_path / "mypy.ini"  # pandas has no type information in Debian
+    config.write_text("[mypy]\nignore_missing_imports = True\ncache_dir = " + str(tmp_path / "cache") + "\n")
+    r = subprocess.run([sys.executable, "-m", "mypy.stubtest", "geotrack._geotrack", "--mypy-config-file", str(config)],
+                       capture_output=True, text=True, env=env, cwd=package_dir, timeout=600)
+    # pybind11's classes have its own metaclass, which the stubs cannot name: that one finding is expected.
+    errors = [line for line in r.stdout.splitlines() if line.startswith("error:")]
+    unexpected = [e for e in errors if not e.endswith("is inconsistent, metaclass differs")]
+    assert not unexpected and (r.returncode == 0 or errors), r.stdout + r.stderr

@@ -82,6 +82,16 @@ def test_tracker_options_and_config():
     assert np.array_equal(a, c)
     with pytest.raises(TypeError, match="track_bufer"):
         geotrack.track(det, track_bufer=5)
+    # a TrackerConfig object as the configuration, and its fields as keywords
+    cfg = geotrack.TrackerConfig(botsort=geotrack.BotSortOptions(track_buffer=5, match_thresh=0.7))
+    assert np.array_equal(geotrack.track(det, config=cfg), a)
+    assert np.array_equal(geotrack.track(det, botsort=cfg.botsort), a)
+    assert np.array_equal(geotrack.track(det, config=geotrack.TrackerConfig(tracker="bytetrack"), track_buffer=5,
+                                         match_thresh=0.7), geotrack.track(det, "bytetrack", track_buffer=5, match_thresh=0.7))
+    with pytest.raises(TypeError, match=r"BotSortOptions.track_buffer: expected int, got str"):
+        geotrack.BotSortOptions(track_buffer="5")
+    with pytest.raises(TypeError, match="unexpected keyword argument 'tracker'"):
+        geotrack.BotSort(tracker="ocsort")
     with pytest.raises(geotrack.Error, match="match_thresh"):
         geotrack.track(det, match_thresh=1.5)
     with pytest.raises(ValueError, match=r"dets: expected an \(N, 6\+\) array"):

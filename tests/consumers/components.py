@@ -33,6 +33,7 @@ COMPONENT_HEADERS = {
     "media": ["geotrack/wrangling/remux.hpp"],
     "geotrack": None,  # every installed header but those of the components above it (ABOVE_GEOTRACK)
     "app": ["geotrack/app.hpp"],
+    "report": ["geotrack/report/write.hpp"],
     "instances": ["geotrack/registration.hpp", "geotrack/tracking.hpp"],
     "gis": ["geotrack/exports/gdal.hpp", "geotrack/exports/ortho_cutout.hpp"],
 }

@@ -33,7 +33,10 @@ py::enum_<E> bind_enum(py::handle scope, const char* name, std::initializer_list
   std::string valid;
   for (const E v : values) {
     const std::string n(to_string(v));
-    e.value(n.c_str(), v);
+    std::string member = n;  // an attribute name: "exact-fast" is member exact_fast (the string stays valid)
+    for (char& c : member)
+      if (c == '-') c = '_';
+    e.value(member.c_str(), v);
     valid += (valid.empty() ? "" : ", ") + n;
   }
   const std::vector<E> all(values);

@@ -68,7 +68,9 @@ TEST_CASE("toolchains: every umbrella header compiles with Clang") {
     if (e.path().extension() == ".hpp") tu << "#include \"geotrack/" << e.path().filename().string() << "\"\n";
   tu << "int main() { return 0; }\n";
   tu.close();
-  const std::string cmd = clang + " -std=c++20 -fsyntax-only -Wall -I'" + (src / "include").string() + "'" +
+  // The generated headers (the application layer's presets, the report's assets) too.
+  const std::string cmd = clang + " -std=c++20 -fsyntax-only -Wall -I'" + (src / "include").string() + "' -I'" +
+                          (geotrack::test::binary_dir() / "generated/include").string() + "'" +
                           d::configured_system_includes() + " '" + (dir / "all.cpp").string() + "' > '" +
                           (dir / "clang.log").string() + "' 2>&1";
   const int rc = std::system(cmd.c_str());

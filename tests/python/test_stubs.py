@@ -81,9 +81,7 @@ def test_stub_signatures_match_the_module():
             cls = getattr(_geotrack, node.name)
             methods = {m.name for m in node.body if isinstance(m, ast.FunctionDef)}
             attributes = {m.target.id for m in node.body if isinstance(m, ast.AnnAssign) and isinstance(m.target, ast.Name)}
-            # enum members whose names are not identifiers ("exact-fast") cannot be written in a stub
-            public = {n for n in dir(cls) if not n.startswith("_") and n.isidentifier()}
-            public |= {"__init__", "__len__"} & set(dir(cls))
+            public = {n for n in dir(cls) if not n.startswith("_")} | {"__init__", "__len__"} & set(dir(cls))
             named = {m for m in methods | attributes if not m.startswith("_") or m in ("__init__", "__len__")}
             assert named == public, node.name
             is_enum = hasattr(cls, "__members__")
@@ -99,7 +97,7 @@ def test_stub_signatures_match_the_module():
                         continue
                     assert params_of_stub(m) == params_of_runtime(getattr(cls, m.name)), f"{node.name}.{m.name}"
             if is_enum:
-                assert attributes - {"__members__"} == {n for n in cls.__members__ if n.isidentifier()}, node.name
+                assert attributes - {"__members__"} == set(cls.__members__), node.name
             if is_config:
                 assert attributes == set(cls().to_dict()), node.name
 

@@ -199,79 +199,71 @@ struct IdPairCounts {
   std::vector<double> pair_count;       ///< G x T: frames within the threshold
 };
 
-/// CLEAR-MOT as py-motmetrics' MOTAccumulator computes it (previous correspondences kept while
-/// valid, the rest assigned), finalized into `cm`; returns the pair counts of the ID measures.
-inline IdPairCounts clear_mot(const io::MotTable& gt, const io::MotTable& trk, const MotSequence& q,
-                              double iou_threshold, ClearMot& cm) {
-  const std::size_t G = q.G, T = q.T;
-  const double max_dist = 1.0 - iou_threshold;
-  std::vector<int> last_match(G, -1);  // o -> h of the last match (self.m)
-  std::vector<std::int64_t> tracked(G, 0);
-  IdPairCounts ids{std::vector<std::int64_t>(G, 0), std::vector<std::int64_t>(T, 0), std::vector<double>(G * T, 0.0)};
-  std::vector<std::int64_t>& present = ids.present;
-  std::vector<std::vector<char>> status(G);  // per o, per appearance: 1 tracked, 0 missed
-  for (const auto& [k, f] : q.frames) {
-    ++cm.num_frames;
-    const std::size_t no = f.gt.size(), nh = f.trk.size();
-    cm.num_objects += static_cast<std::int64_t>(no), cm.num_predictions += static_cast<std::int64_t>(nh);
-    std::vector<double> dist(no * nh);
-    for (std::size_t a = 0; a < no; ++a)
-      for (std::size_t b = 0; b < nh; ++b) {
-        const std::size_t i = f.gt[a], j = f.trk[b];
-        const double d = 1.0 - iou_tlwh(gt.x[i], gt.y[i], gt.w[i], gt.h[i], trk.x[j], trk.y[j], trk.w[j], trk.h[j]);
-        dist[a * nh + b] = d <= max_dist ? d : std::numeric_limits<double>::quiet_NaN();
-        if (d <= max_dist)
-          ids.pair_count[static_cast<std::size_t>(q.gid.at(gt.id[i])) * T +
-                         static_cast<std::size_t>(q.tid.at(trk.id[j]))] += 1;
+/// One frame's IoU distances (gt rows x tracker rows; NaN beyond the threshold, 1 - IoU else),
+/// counting the frame for every (gt, tracker) pair within it.
+inline std::vector<double> frame_distances(const io::MotTable& gt, const io::MotTable& trk, const MotSequence& q,
+                                           const FrameRows& f, double max_dist, IdPairCounts& ids) {
+  const std::size_t no = f.gt.size(), nh = f.trk.size();
+  std::vector<double> dist(no * nh);
+  for (std::size_t a = 0; a < no; ++a)
+    for (std::size_t b = 0; b < nh; ++b) {
+      const std::size_t i = f.gt[a], j = f.trk[b];
+      const double d = 1.0 - iou_tlwh(gt.x[i], gt.y[i], gt.w[i], gt.h[i], trk.x[j], trk.y[j], trk.w[j], trk.h[j]);
+      dist[a * nh + b] = d <= max_dist ? d : std::numeric_limits<double>::quiet_NaN();
+      if (d <= max_dist)
+        ids.pair_count[static_cast<std::size_t>(q.gid.at(gt.id[i])) * q.T +
+                       static_cast<std::size_t>(q.tid.at(trk.id[j]))] += 1;
+    }
+  return dist;
+}
+
+/// One frame's matches as MOTAccumulator makes them: the previous correspondences that are still
+/// valid kept, the rest assigned by the minimum-cost assignment (an id switch when a gt id changes
+/// its tracker id). `og`, `ht`: the rows' dense ids; `last_match`: per gt id its last tracker id.
+/// @return per gt row the matched tracker row (-1: missed); `h_taken` marks the matched tracker rows.
+inline std::vector<int> match_frame(const std::vector<double>& dist, const std::vector<int>& og,
+                                    const std::vector<int>& ht, std::vector<int>& last_match, std::vector<int>& h_taken,
+                                    ClearMot& cm) {
+  const std::size_t no = og.size(), nh = ht.size();
+  std::vector<int> o_match(no, -1);
+  h_taken.assign(nh, 0);
+  // 1. Keep previous correspondences that are still valid.
+  for (std::size_t a = 0; a < no; ++a) {
+    const int prev = last_match[static_cast<std::size_t>(og[a])];
+    if (prev < 0) continue;
+    for (std::size_t b = 0; b < nh; ++b)
+      if (!h_taken[b] && ht[b] == prev && std::isfinite(dist[a * nh + b])) {
+        o_match[a] = static_cast<int>(b), h_taken[b] = 1;
+        ++cm.num_matches, cm.sum_distance += dist[a * nh + b];
+        break;
       }
-    std::vector<int> o_match(no, -1), h_taken(nh, 0);
-    std::vector<int> og(no), ht(nh);
-    for (std::size_t a = 0; a < no; ++a) og[a] = q.gid.at(gt.id[f.gt[a]]);
-    for (std::size_t b = 0; b < nh; ++b) ht[b] = q.tid.at(trk.id[f.trk[b]]);
-    for (const int h : ht) ++ids.hyp_count[static_cast<std::size_t>(h)];
-    // 1. Keep previous correspondences that are still valid.
-    for (std::size_t a = 0; a < no; ++a) {
-      const int prev = last_match[static_cast<std::size_t>(og[a])];
-      if (prev < 0) continue;
-      for (std::size_t b = 0; b < nh; ++b)
-        if (!h_taken[b] && ht[b] == prev && std::isfinite(dist[a * nh + b])) {
-          o_match[a] = static_cast<int>(b), h_taken[b] = 1;
-          ++cm.num_matches, cm.sum_distance += dist[a * nh + b];
-          break;
-        }
-    }
-    // 2. Assign the rest.
-    std::vector<std::size_t> ra, cb;
-    for (std::size_t a = 0; a < no; ++a)
-      if (o_match[a] < 0) ra.push_back(a);
-    for (std::size_t b = 0; b < nh; ++b)
-      if (!h_taken[b]) cb.push_back(b);
-    std::vector<double> sub(ra.size() * cb.size());
-    for (std::size_t r = 0; r < ra.size(); ++r)
-      for (std::size_t c = 0; c < cb.size(); ++c) sub[r * cb.size() + c] = dist[ra[r] * nh + cb[c]];
-    for (const auto& [r, c] : assign_with_nan(sub, static_cast<int>(ra.size()), static_cast<int>(cb.size()))) {
-      const std::size_t a = ra[static_cast<std::size_t>(r)], b = cb[static_cast<std::size_t>(c)];
-      const int o = og[a], h = ht[b];
-      if (last_match[static_cast<std::size_t>(o)] >= 0 && last_match[static_cast<std::size_t>(o)] != h)
-        ++cm.id_switches;
-      last_match[static_cast<std::size_t>(o)] = h;
-      o_match[a] = static_cast<int>(b), h_taken[b] = 1;
-      ++cm.num_matches, cm.sum_distance += dist[a * nh + b];
-    }
-    for (std::size_t a = 0; a < no; ++a) {
-      const auto o = static_cast<std::size_t>(og[a]);
-      ++present[o];
-      status[o].push_back(o_match[a] >= 0 ? 1 : 0);
-      if (o_match[a] >= 0)
-        ++tracked[o];
-      else
-        ++cm.misses;
-    }
-    for (std::size_t b = 0; b < nh; ++b)
-      if (!h_taken[b]) ++cm.false_positives;
   }
-  cm.num_unique_objects = static_cast<std::int64_t>(G);
-  for (std::size_t o = 0; o < G; ++o) {
+  // 2. Assign the rest.
+  std::vector<std::size_t> ra, cb;
+  for (std::size_t a = 0; a < no; ++a)
+    if (o_match[a] < 0) ra.push_back(a);
+  for (std::size_t b = 0; b < nh; ++b)
+    if (!h_taken[b]) cb.push_back(b);
+  std::vector<double> sub(ra.size() * cb.size());
+  for (std::size_t r = 0; r < ra.size(); ++r)
+    for (std::size_t c = 0; c < cb.size(); ++c) sub[r * cb.size() + c] = dist[ra[r] * nh + cb[c]];
+  for (const auto& [r, c] : assign_with_nan(sub, static_cast<int>(ra.size()), static_cast<int>(cb.size()))) {
+    const std::size_t a = ra[static_cast<std::size_t>(r)], b = cb[static_cast<std::size_t>(c)];
+    const int o = og[a], h = ht[b];
+    if (last_match[static_cast<std::size_t>(o)] >= 0 && last_match[static_cast<std::size_t>(o)] != h) ++cm.id_switches;
+    last_match[static_cast<std::size_t>(o)] = h;
+    o_match[a] = static_cast<int>(b), h_taken[b] = 1;
+    ++cm.num_matches, cm.sum_distance += dist[a * nh + b];
+  }
+  return o_match;
+}
+
+/// Mostly tracked (>= 80 % of its frames), partially tracked (>= 20 %) or mostly lost, and the
+/// fragmentations (a tracked run interrupted, between its first and last tracked frame), per gt id
+/// from its frames present, frames tracked and per-appearance status (1 tracked, 0 missed).
+inline void track_coverage(const std::vector<std::int64_t>& present, const std::vector<std::int64_t>& tracked,
+                           const std::vector<std::vector<char>>& status, ClearMot& cm) {
+  for (std::size_t o = 0; o < present.size(); ++o) {
     const double ratio = present[o] > 0 ? static_cast<double>(tracked[o]) / static_cast<double>(present[o]) : 0.0;
     if (ratio >= 0.8)
       ++cm.mostly_tracked;
@@ -286,6 +278,43 @@ inline IdPairCounts clear_mot(const io::MotTable& gt, const io::MotTable& trk, c
     for (auto it = first + 1; it < last; ++it)
       if (*it == 0 && *(it - 1) == 1) ++cm.fragmentations;
   }
+}
+
+/// CLEAR-MOT as py-motmetrics' MOTAccumulator computes it (previous correspondences kept while
+/// valid, the rest assigned), finalized into `cm`; returns the pair counts of the ID measures.
+inline IdPairCounts clear_mot(const io::MotTable& gt, const io::MotTable& trk, const MotSequence& q,
+                              double iou_threshold, ClearMot& cm) {
+  const std::size_t G = q.G, T = q.T;
+  const double max_dist = 1.0 - iou_threshold;
+  std::vector<int> last_match(G, -1);  // o -> h of the last match (self.m)
+  std::vector<std::int64_t> tracked(G, 0);
+  IdPairCounts ids{std::vector<std::int64_t>(G, 0), std::vector<std::int64_t>(T, 0), std::vector<double>(G * T, 0.0)};
+  std::vector<std::vector<char>> status(G);  // per o, per appearance: 1 tracked, 0 missed
+  std::vector<int> h_taken;
+  for (const auto& [k, f] : q.frames) {
+    ++cm.num_frames;
+    const std::size_t no = f.gt.size(), nh = f.trk.size();
+    cm.num_objects += static_cast<std::int64_t>(no), cm.num_predictions += static_cast<std::int64_t>(nh);
+    const std::vector<double> dist = frame_distances(gt, trk, q, f, max_dist, ids);
+    std::vector<int> og(no), ht(nh);
+    for (std::size_t a = 0; a < no; ++a) og[a] = q.gid.at(gt.id[f.gt[a]]);
+    for (std::size_t b = 0; b < nh; ++b) ht[b] = q.tid.at(trk.id[f.trk[b]]);
+    for (const int h : ht) ++ids.hyp_count[static_cast<std::size_t>(h)];
+    const std::vector<int> o_match = match_frame(dist, og, ht, last_match, h_taken, cm);
+    for (std::size_t a = 0; a < no; ++a) {
+      const auto o = static_cast<std::size_t>(og[a]);
+      ++ids.present[o];
+      status[o].push_back(o_match[a] >= 0 ? 1 : 0);
+      if (o_match[a] >= 0)
+        ++tracked[o];
+      else
+        ++cm.misses;
+    }
+    for (std::size_t b = 0; b < nh; ++b)
+      if (!h_taken[b]) ++cm.false_positives;
+  }
+  cm.num_unique_objects = static_cast<std::int64_t>(G);
+  track_coverage(ids.present, tracked, status, cm);
   cm.finalize();
   return ids;
 }

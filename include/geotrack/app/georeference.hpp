@@ -237,6 +237,148 @@ struct Georeferencer {
   std::string crs_label;
 };
 
+namespace detail {
+
+/// The orthophoto tier: the chain H_ref->ortho, the orthophoto's affine, WGS84 and the local CRS.
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+void ortho_tier(Georeferencer& t, const GeoreferenceConfig& a, const PipelineConfig& cfg,
+                const geo::TransverseMercatorCrs& crs) {
+  auto& p = t.provenance;
+  const double W = a.frame_width_px, H = a.frame_height_px;
+  const geo::Chain chain = ortho_chain(a, cfg);
+  t.error = geo::ortho_error_model(chain, W, H, a.ortho_sigma_px, a.ortho_abs_sigma_m);
+  t.geo = chain;
+  p["local_frame"] = crs.options().name;
+  p["inputs"] = {{"geo_transf", a.geo_transf.string()}, {"ortho_params", a.ortho_params.string()}};
+  p["error_model"] = {{"ortho_sigma_px", a.ortho_sigma_px}, {"ortho_abs_sigma_m", a.ortho_abs_sigma_m}};
+  p["lat_lon"] = "known";
+}
+
+/// The telemetry tier: the camera's pose at frame `ref` from the flight log (or the options).
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+void telemetry_tier(Georeferencer& t, const GeoreferenceConfig& a, const io::FlightLog* log, FrameIndex ref,
+                    const geo::TransverseMercatorCrs& crs) {
+  auto& p = t.provenance;
+  const double W = a.frame_width_px, H = a.frame_height_px;
+  geo::TelemetryOptions to;
+  to.camera = a.camera;
+  if (a.sensor_w_mm > 0 && a.sensor_h_mm > 0) to.sensor_w_mm = a.sensor_w_mm, to.sensor_h_mm = a.sensor_h_mm;
+  if (a.focal_mm > 0) to.focal_mm = a.focal_mm;
+  if (a.focal_35mm > 0) to.focal_35mm = a.focal_35mm;
+  to.log_focal_is_35mm = !a.focal_is_real;
+  if (a.video_fraction > 0) to.video_width_fraction = a.video_fraction;
+  if (a.altitude_m > 0) to.height_m = a.altitude_m;
+  to.ground_height_m = a.ground_height_m;
+  if (a.yaw_deg && std::isfinite(*a.yaw_deg)) to.yaw_deg = *a.yaw_deg;
+  if (a.pitch_deg && std::isfinite(*a.pitch_deg)) to.pitch_deg = *a.pitch_deg;
+  if (a.roll_deg && std::isfinite(*a.roll_deg)) to.roll_deg = *a.roll_deg;
+  const io::FlightLog empty;
+  const geo::TelemetryInputs in = geo::telemetry_inputs(log ? *log : empty, ref, W, H, to);
+  if (in.status != Status::ok)
+    throw make_error({a.flight_log.string(), 0, "rel_alt"},
+                     "the telemetry tier cannot run: " + in.notes.back() + " (give --altitude M)");
+  geo::TelemetryTolerances tol = a.telemetry_sigma;
+  tol.position_decimals = in.position_decimals;
+  const geo::TelemetryTier tt = geo::telemetry_tier(in.pose, crs, tol);
+  if (tt.status != Status::ok) throw make_error({"", 0, "telemetry"}, tt.note);
+  t.geo = tt.georeferencer;
+  t.error = tt.error;
+  p["local_frame"] =
+      tt.frame == geo::LocalFrame::crs
+          ? nlohmann::ordered_json(crs.options().name)
+          : nlohmann::ordered_json("image: x right, y up (m), origin at the ground point of the frame centre");
+  p["lat_lon"] = tt.frame == geo::LocalFrame::crs ? "known" : "empty: " + tt.note;
+  p["frame"] = ref;
+  p["camera"] = {{"name", in.camera.name},
+                 {"description", in.camera.description},
+                 {"sensor_mm", {in.camera.sensor_w_mm, in.camera.sensor_h_mm}},
+                 {"video_width_fraction", in.camera.video_width_fraction}};
+  p["pose"] = {{"lat_deg", in.pose.lat_deg ? nlohmann::ordered_json(*in.pose.lat_deg) : nullptr},
+               {"lon_deg", in.pose.lon_deg ? nlohmann::ordered_json(*in.pose.lon_deg) : nullptr},
+               {"height_m", in.pose.height_m},
+               {"focal_mm", in.focal_mm},
+               {"focal_px", in.pose.focal_px},
+               {"yaw_deg", in.pose.yaw_deg ? nlohmann::ordered_json(*in.pose.yaw_deg) : nullptr},
+               {"pitch_deg", in.pose.pitch_deg},
+               {"roll_deg", in.pose.roll_deg}};
+  p["gsd_m_per_px"] = tt.gsd_m_per_px;
+  p["sources"] = in.notes;
+  p["error_model"] = {{"height_m", tol.height_m},     {"focal_rel", tol.focal_rel},
+                      {"yaw_deg", tol.yaw_deg},       {"tilt_deg", tol.tilt_deg},
+                      {"position_m", tol.position_m}, {"position_decimals", tol.position_decimals}};
+  t.crs_label = tt.frame == geo::LocalFrame::crs ? crs.options().name : "image frame";
+}
+
+/// The ground-control tier: control points (a planar fit) or known distances (a scale).
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+void gcp_tier(Georeferencer& t, const GeoreferenceConfig& a, const geo::TransverseMercatorCrs& crs) {
+  auto& p = t.provenance;
+  const double W = a.frame_width_px, H = a.frame_height_px;
+  if (a.gcp.empty()) throw make_error({"", 0, "--geo-source gcp"}, "needs --gcp FILE");
+  const std::string gcp = a.gcp.string();
+  const io::GcpFile file = io::read_gcp_file(gcp);
+  const geo::GcpOptions go = a.gcp_options;
+  if (!file.points.empty()) {
+    std::vector<geo::ControlPoint> cps;
+    for (const auto& r : file.points)
+      cps.push_back({r.px, r.lonlat ? crs.forward(r.position.y(), r.position.x()) : r.position});
+    const geo::GcpFit f = geo::fit_gcp(cps, go);
+    if (f.status != Status::ok)
+      throw make_error({gcp}, "the control points cannot be fitted (" + std::string(to_string(f.status)) + ": " +
+                                  value_text(cps.size()) + " points for a " + std::string(to_string(f.model)) + ")");
+    t.geo = geo::PlanarGeoreferencer(f.local_from_ref, crs);
+    t.error = f.error;
+    p["local_frame"] = crs.options().name;
+    p["lat_lon"] = "known";
+    p["model"] = to_string(f.model);
+    p["points"] = cps.size();
+    p["residuals_m"] = f.residuals_m;
+    p["rms_m"] = f.rms_m;
+    p["check_errors_m"] = f.check_errors_m;
+    p["redundancy"] = f.redundancy;
+    p["sigma_m"] = f.sigma_m;
+  } else if (!file.distances.empty()) {
+    std::vector<geo::KnownDistance> ds;
+    for (const auto& r : file.distances) ds.push_back({r.a_px, r.b_px, r.metres});
+    const geo::DistanceFit f = geo::fit_distances(ds, go);
+    if (f.status != Status::ok) throw make_error({gcp}, "no usable distance (pixel length and distance must be > 0)");
+    const geo::ScaleTier st = geo::scale_tier(f.m_per_px, W, H, f.rel_sigma);
+    t.geo = st.georeferencer;
+    t.error = st.error;
+    p["local_frame"] = "image: x right, y up (m), origin at the frame centre";
+    p["lat_lon"] = "empty: known distances give a scale, not a position";
+    p["model"] = "scale";
+    p["distances"] = ds.size();
+    p["m_per_px"] = f.m_per_px;
+    p["residuals_m"] = f.residuals_m;
+    p["rms_m"] = f.rms_m;
+    p["scale_sigma_rel"] = f.rel_sigma;
+    t.crs_label = "image frame";
+  } else {
+    throw make_error({gcp}, "no control point and no distance in the file");
+  }
+  p["error_model"] = {{"gcp_sigma_px", go.sigma_px}, {"gcp_sigma_m", go.sigma_m}, {"prior_dof", go.prior_dof}};
+  p["inputs"] = {{"gcp", gcp}};
+}
+
+/// The scale tier: metres per reference-frame pixel, no position.
+template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
+void scale_tier(Georeferencer& t, const GeoreferenceConfig& a) {
+  auto& p = t.provenance;
+  const double W = a.frame_width_px, H = a.frame_height_px;
+  if (!(a.scale_m_per_px > 0)) throw make_error({"", 0, "--geo-source scale"}, "needs --scale M_PER_PX (> 0)");
+  const geo::ScaleTier st = geo::scale_tier(a.scale_m_per_px, W, H, a.scale_sigma_rel);
+  t.geo = st.georeferencer;
+  t.error = st.error;
+  p["local_frame"] = "image: x right, y up (m), origin at the frame centre";
+  p["lat_lon"] = "empty: a scale gives no position";
+  p["m_per_px"] = a.scale_m_per_px;
+  p["error_model"] = {{"scale_sigma_rel", a.scale_sigma_rel}};
+  t.crs_label = "image frame";
+}
+
+}  // namespace detail
+
 /// The tier of a run (config.geo_source; `automatic`: the orthophoto chain, then ground
 /// control, then the flight log, then a scale), with `cfg` = effective_pipeline(config) and the
 /// flight log when one was read.
@@ -244,7 +386,6 @@ struct Georeferencer {
 template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
 [[nodiscard]] Georeferencer make_georeferencer(const GeoreferenceConfig& a, const PipelineConfig& cfg,
                                                const io::FlightLog* log) {
-  const double W = a.frame_width_px, H = a.frame_height_px;
   const bool has_ortho = (a.ref_to_ortho || !a.geo_transf.empty()) && !a.ortho_params.empty();
   GeoTier src = a.geo_source;
   std::string reason = "--geo-source " + std::string(to_string(a.geo_source));
@@ -270,129 +411,19 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
   p["chosen_because"] = reason;
   switch (src) {
     case GeoTier::automatic:
-    case GeoTier::ortho: {
+    case GeoTier::ortho:
       if (!has_ortho) throw make_error({"", 0, "--geo-source ortho"}, "needs --geo-transf and --ortho-params");
-      const geo::Chain chain = ortho_chain(a, cfg);
-      t.error = geo::ortho_error_model(chain, W, H, a.ortho_sigma_px, a.ortho_abs_sigma_m);
-      t.geo = chain;
-      p["local_frame"] = crs.options().name;
-      p["inputs"] = {{"geo_transf", a.geo_transf.string()}, {"ortho_params", a.ortho_params.string()}};
-      p["error_model"] = {{"ortho_sigma_px", a.ortho_sigma_px}, {"ortho_abs_sigma_m", a.ortho_abs_sigma_m}};
-      p["lat_lon"] = "known";
+      detail::ortho_tier(t, a, cfg, crs);
       break;
-    }
-    case GeoTier::telemetry: {
-      geo::TelemetryOptions to;
-      to.camera = a.camera;
-      if (a.sensor_w_mm > 0 && a.sensor_h_mm > 0) to.sensor_w_mm = a.sensor_w_mm, to.sensor_h_mm = a.sensor_h_mm;
-      if (a.focal_mm > 0) to.focal_mm = a.focal_mm;
-      if (a.focal_35mm > 0) to.focal_35mm = a.focal_35mm;
-      to.log_focal_is_35mm = !a.focal_is_real;
-      if (a.video_fraction > 0) to.video_width_fraction = a.video_fraction;
-      if (a.altitude_m > 0) to.height_m = a.altitude_m;
-      to.ground_height_m = a.ground_height_m;
-      if (a.yaw_deg && std::isfinite(*a.yaw_deg)) to.yaw_deg = *a.yaw_deg;
-      if (a.pitch_deg && std::isfinite(*a.pitch_deg)) to.pitch_deg = *a.pitch_deg;
-      if (a.roll_deg && std::isfinite(*a.roll_deg)) to.roll_deg = *a.roll_deg;
-      const io::FlightLog empty;
-      const geo::TelemetryInputs in = geo::telemetry_inputs(log ? *log : empty, ref, W, H, to);
-      if (in.status != Status::ok)
-        throw make_error({a.flight_log.string(), 0, "rel_alt"},
-                         "the telemetry tier cannot run: " + in.notes.back() + " (give --altitude M)");
-      geo::TelemetryTolerances tol = a.telemetry_sigma;
-      tol.position_decimals = in.position_decimals;
-      const geo::TelemetryTier tt = geo::telemetry_tier(in.pose, crs, tol);
-      if (tt.status != Status::ok) throw make_error({"", 0, "telemetry"}, tt.note);
-      t.geo = tt.georeferencer;
-      t.error = tt.error;
-      p["local_frame"] =
-          tt.frame == geo::LocalFrame::crs
-              ? nlohmann::ordered_json(crs.options().name)
-              : nlohmann::ordered_json("image: x right, y up (m), origin at the ground point of the frame centre");
-      p["lat_lon"] = tt.frame == geo::LocalFrame::crs ? "known" : "empty: " + tt.note;
-      p["frame"] = ref;
-      p["camera"] = {{"name", in.camera.name},
-                     {"description", in.camera.description},
-                     {"sensor_mm", {in.camera.sensor_w_mm, in.camera.sensor_h_mm}},
-                     {"video_width_fraction", in.camera.video_width_fraction}};
-      p["pose"] = {{"lat_deg", in.pose.lat_deg ? nlohmann::ordered_json(*in.pose.lat_deg) : nullptr},
-                   {"lon_deg", in.pose.lon_deg ? nlohmann::ordered_json(*in.pose.lon_deg) : nullptr},
-                   {"height_m", in.pose.height_m},
-                   {"focal_mm", in.focal_mm},
-                   {"focal_px", in.pose.focal_px},
-                   {"yaw_deg", in.pose.yaw_deg ? nlohmann::ordered_json(*in.pose.yaw_deg) : nullptr},
-                   {"pitch_deg", in.pose.pitch_deg},
-                   {"roll_deg", in.pose.roll_deg}};
-      p["gsd_m_per_px"] = tt.gsd_m_per_px;
-      p["sources"] = in.notes;
-      p["error_model"] = {{"height_m", tol.height_m},     {"focal_rel", tol.focal_rel},
-                          {"yaw_deg", tol.yaw_deg},       {"tilt_deg", tol.tilt_deg},
-                          {"position_m", tol.position_m}, {"position_decimals", tol.position_decimals}};
-      t.crs_label = tt.frame == geo::LocalFrame::crs ? crs.options().name : "image frame";
+    case GeoTier::telemetry:
+      detail::telemetry_tier(t, a, log, ref, crs);
       break;
-    }
-    case GeoTier::gcp: {
-      if (a.gcp.empty()) throw make_error({"", 0, "--geo-source gcp"}, "needs --gcp FILE");
-      const std::string gcp = a.gcp.string();
-      const io::GcpFile file = io::read_gcp_file(gcp);
-      const geo::GcpOptions go = a.gcp_options;
-      if (!file.points.empty()) {
-        std::vector<geo::ControlPoint> cps;
-        for (const auto& r : file.points)
-          cps.push_back({r.px, r.lonlat ? crs.forward(r.position.y(), r.position.x()) : r.position});
-        const geo::GcpFit f = geo::fit_gcp(cps, go);
-        if (f.status != Status::ok)
-          throw make_error({gcp}, "the control points cannot be fitted (" + std::string(to_string(f.status)) + ": " +
-                                      value_text(cps.size()) + " points for a " + std::string(to_string(f.model)) +
-                                      ")");
-        t.geo = geo::PlanarGeoreferencer(f.local_from_ref, crs);
-        t.error = f.error;
-        p["local_frame"] = crs.options().name;
-        p["lat_lon"] = "known";
-        p["model"] = to_string(f.model);
-        p["points"] = cps.size();
-        p["residuals_m"] = f.residuals_m;
-        p["rms_m"] = f.rms_m;
-        p["check_errors_m"] = f.check_errors_m;
-        p["redundancy"] = f.redundancy;
-        p["sigma_m"] = f.sigma_m;
-      } else if (!file.distances.empty()) {
-        std::vector<geo::KnownDistance> ds;
-        for (const auto& r : file.distances) ds.push_back({r.a_px, r.b_px, r.metres});
-        const geo::DistanceFit f = geo::fit_distances(ds, go);
-        if (f.status != Status::ok)
-          throw make_error({gcp}, "no usable distance (pixel length and distance must be > 0)");
-        const geo::ScaleTier st = geo::scale_tier(f.m_per_px, W, H, f.rel_sigma);
-        t.geo = st.georeferencer;
-        t.error = st.error;
-        p["local_frame"] = "image: x right, y up (m), origin at the frame centre";
-        p["lat_lon"] = "empty: known distances give a scale, not a position";
-        p["model"] = "scale";
-        p["distances"] = ds.size();
-        p["m_per_px"] = f.m_per_px;
-        p["residuals_m"] = f.residuals_m;
-        p["rms_m"] = f.rms_m;
-        p["scale_sigma_rel"] = f.rel_sigma;
-        t.crs_label = "image frame";
-      } else {
-        throw make_error({gcp}, "no control point and no distance in the file");
-      }
-      p["error_model"] = {{"gcp_sigma_px", go.sigma_px}, {"gcp_sigma_m", go.sigma_m}, {"prior_dof", go.prior_dof}};
-      p["inputs"] = {{"gcp", gcp}};
+    case GeoTier::gcp:
+      detail::gcp_tier(t, a, crs);
       break;
-    }
-    case GeoTier::scale: {
-      if (!(a.scale_m_per_px > 0)) throw make_error({"", 0, "--geo-source scale"}, "needs --scale M_PER_PX (> 0)");
-      const geo::ScaleTier st = geo::scale_tier(a.scale_m_per_px, W, H, a.scale_sigma_rel);
-      t.geo = st.georeferencer;
-      t.error = st.error;
-      p["local_frame"] = "image: x right, y up (m), origin at the frame centre";
-      p["lat_lon"] = "empty: a scale gives no position";
-      p["m_per_px"] = a.scale_m_per_px;
-      p["error_model"] = {{"scale_sigma_rel", a.scale_sigma_rel}};
-      t.crs_label = "image frame";
+    case GeoTier::scale:
+      detail::scale_tier(t, a);
       break;
-    }
   }
   return t;
 }

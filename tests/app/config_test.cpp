@@ -10,9 +10,11 @@
 #include "geotrack/app/overrides.hpp"
 #include "geotrack/app/tracker.hpp"
 #include "geotrack/core/text.hpp"
+#include "error_of.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
+using geotrack::test::error_of;
 using namespace geotrack::app;
 
 namespace {
@@ -20,14 +22,6 @@ PipelineConfig from_yaml(const std::string& text) {
   PipelineConfig c;
   apply_yaml(c, YAML::Load(text), "test.yaml");
   return c;
-}
-std::string error_of(const auto& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 }  // namespace
 

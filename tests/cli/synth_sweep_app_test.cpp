@@ -8,21 +8,12 @@
 #include <string>
 
 #include "cli_support.hpp"
+#include "error_of.hpp"
 #include "geotrack/app/sweep.hpp"
 #include "geotrack/app/synth.hpp"
 
 using namespace geotrack;
-
-namespace {
-std::string error_of(const auto& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-}  // namespace
+using geotrack::test::error_of;
 
 TEST_CASE("app: synthesize writes the bytes geotrack synth writes") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");

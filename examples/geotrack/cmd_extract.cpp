@@ -6,19 +6,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_overrides.hpp"
 #include "command.hpp"
+#include "extract_options.hpp"
 #include "geotrack/app/extract.hpp"
 #include "geotrack/app/extract_summary.hpp"
 
 namespace geotrack::cli {
 namespace cmd_extract {  // not anonymous: the program is a unity build (CMakeLists.txt)
 
-struct ExtractArgs {
-  std::string video, config, summary_json;
-  DetectionSource det;
-  ExtractRunOptions run;
-  ConfigOverrides overrides;
+struct ExtractCommand : ExtractArgs {
+  std::string video, summary_json;
 };
 
 void print_summary(const ExtractResult& r, const OutputPaths& out, int registration_threads) {
@@ -39,7 +36,7 @@ void print_summary(const ExtractResult& r, const OutputPaths& out, int registrat
       out.tracks.string().c_str());
 }
 
-void run(const ExtractArgs& a) {
+void run(const ExtractCommand& a) {
   PipelineConfig cfg = load_pipeline_config(a.config);
   a.overrides.apply(cfg);
   validate(cfg);
@@ -69,7 +66,7 @@ void run(const ExtractArgs& a) {
 }
 
 void setup(CLI::App& app) {
-  auto a = std::make_shared<ExtractArgs>();
+  auto a = std::make_shared<ExtractCommand>();
   auto* cmd = app.add_subcommand(
       "extract",
       "Detect, track and stabilise the vehicles of one video (paper §3.2-3.4): per frame, detect -> register to\n"
@@ -80,42 +77,9 @@ void setup(CLI::App& app) {
   cmd->add_option("video", a->video, "Input video (any format OpenCV/FFmpeg decodes)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option(
-      "-c,--config", a->config,
-      "YAML configuration with the reference's key names (geotrax_default.yaml) or a preset name (default, confident, "
-      "lenient, stable: geotrack config show); options below override it; "
-      "default: built-in defaults (the paper's)");
-  cmd->add_option(
-      "--detections", a->det.detections,
-      "Replayed detections instead of a model: a MOTChallenge file (frame,id,x,y,w,h,score[,class], 1-based frames), "
-      "a folder of per-frame YOLO label files, or a geo-trax track file; default none");
-  add_enum_option(cmd, "--detections-format", a->det.format, kDetectionFormatNames,
-                  "Format of --detections: auto, mot, yolo, tracks; default auto (by content)");
-  cmd->add_option("--yolo-pattern", a->det.yolo_pattern,
-                  "YOLO label file name with one printf integer (file number), e.g. %06d.txt; default '<stem>_%d.txt' "
-                  "(Ultralytics)");
-  cmd->add_option("--yolo-offset", a->det.yolo_offset, "YOLO file number = frame index + this (frames); default 1");
-  cmd->add_option(
-         "--embeddings", a->det.embeddings,
-         "Appearance vectors per detection for deepocsort/tracktrack: rows frame,index,v1,...,vD (1-based frame, "
-         "index of the detection in its frame of --detections); default none (motion only)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option(
-         "--prefetch", a->run.prefetch,
-         "Frames decoded ahead on the second thread (frames, >= 1; raised to 2 per registration thread); default 3")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option(
-         "--registration-threads", a->run.registration_threads,
-         "Frames registered at once on worker threads (same output for any value); default 0 = one per hardware "
-         "thread, at most 8")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_flag(
-      "--restart", a->run.restart,
-      "Ignore an existing checkpoint (<out>/<stem>.checkpoint/) and start from the first frame; default off (resume "
-      "it when it matches the video, detections, configuration and geotrack version, else stop with an error)");
+  add_extract_options(cmd, *a);
   cmd->add_option("--summary-json", a->summary_json,
                   "Also write the run summary (frames, timings per stage in ms) as JSON to this file; default none");
-  a->overrides.add(cmd);
   cmd->callback([a] { run(*a); });
 }
 

@@ -54,7 +54,6 @@ void run(Args& a) {
 }
 
 void setup(CLI::App& app) {
-  using geotrack::cli::detail::add_path_option;
   auto args = std::make_shared<Args>();
   auto& g = args->g;
   auto* c = app.add_subcommand("georeference",
@@ -63,18 +62,7 @@ void setup(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   geotrack::cli::add_geo_source_option(c, g);
-  add_path_option(c, "--vid-transf", g.vid_transf,
-                  "Per-frame homographies <video>_vid_transf.txt (checked against the track frames; default: none)");
-  add_path_option(c, "--geo-transf", g.geo_transf,
-                  "ortho: H_ref->ortho file <video>_geo_transf.txt (9 values); default none");
-  add_path_option(
-      c, "--ortho-params", g.ortho_params,
-      "ortho: orthophoto parameters: text file, large-orthophoto text file (center), or GeoTIFF; default none");
-  add_path_option(c, "--flight-log", g.flight_log,
-                  "Flight log, CSV or DJI .srt: the Timestamp column, and the telemetry tier's camera (default: none = "
-                  "no Timestamp)");
-  add_path_option(c, "--segmentation", g.segmentation,
-                  "Road segmentation CSV for Road_Section/Lane_Number (ortho px; default: none = omitted)");
+  geotrack::cli::add_georeference_input_options(c, g);
   geotrack::cli::add_georeference_options(c, g, args->config_file);
   geotrack::cli::add_tier_options(c, g);
   c->add_option("--out,-o", args->out, "Output CSV (written atomically); the provenance goes to <out>.georef.json")

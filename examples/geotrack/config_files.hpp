@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-/// @file The small files the geotrack program reads itself (not through a library reader): batch
-/// manifests and the probe-vehicle reference CSV of `compare-probe` (the registration and tracker
-/// key files are read by geotrack/app/register.hpp and app/track.hpp). In a header so that the fuzz
-/// harnesses (tests/fuzz/) reach them too.
+/// @file The small files the geotrack program reads itself (not through a library reader): the
+/// probe-vehicle reference CSV of `compare-probe` (batch manifests and the registration
+/// and tracker key files are read by geotrack/app/batch_inputs.hpp, app/register.hpp and
+/// app/track.hpp). In a header so that the fuzz harnesses (tests/fuzz/) reach it too.
 #pragma once
 
 #include <filesystem>
@@ -14,29 +14,6 @@
 #include "geotrack/core/types.hpp"
 
 namespace geotrack::cli {
-
-/// One video of a batch manifest: its path (relative paths resolved against the manifest's
-/// folder) and where it was listed.
-struct ManifestEntry {
-  std::filesystem::path video;
-  SourceLocation where;
-};
-
-/// Reads a manifest: one video path per line, '#' comments and blank lines skipped, order kept.
-/// @throws Error naming the file when it cannot be read.
-[[nodiscard]] inline std::vector<ManifestEntry> read_manifest(const std::filesystem::path& input) {
-  std::vector<ManifestEntry> out;
-  io::LineReader r(input);
-  std::string_view line;
-  while (r.next(line)) {
-    const auto t = io::trim(line);
-    if (t.empty() || t.front() == '#') continue;
-    std::filesystem::path p{std::string(t)};
-    if (p.is_relative()) p = input.parent_path() / p;
-    out.push_back({p, r.where("video")});
-  }
-  return out;
-}
 
 /// Reference CSV with a header naming `x`, `y` (local CRS, m) and `speed` (km/h) columns
 /// (Local_X / Local_Y / Vehicle_Speed are accepted too). @throws Error naming file, line and column.

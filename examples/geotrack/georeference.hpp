@@ -49,6 +49,25 @@ CLI::Option* add_parsed_option(CLI::App* c, const std::string& name, T& out, F p
 }
 }  // namespace detail
 
+/// Adds the stage's input files to `c`: --vid-transf, --geo-transf, --ortho-params, --flight-log,
+/// --segmentation.
+inline void add_georeference_input_options(CLI::App* c, GeoreferenceConfig& g) {
+  detail::add_path_option(
+      c, "--vid-transf", g.vid_transf,
+      "Per-frame homographies <video>_vid_transf.txt (checked against the track frames; default: none)");
+  detail::add_path_option(c, "--geo-transf", g.geo_transf,
+                          "ortho: H_ref->ortho file <video>_geo_transf.txt (9 values); default none");
+  detail::add_path_option(
+      c, "--ortho-params", g.ortho_params,
+      "ortho: orthophoto parameters: text file, large-orthophoto text file (center), or GeoTIFF; default none");
+  detail::add_path_option(
+      c, "--flight-log", g.flight_log,
+      "Flight log, CSV or DJI .srt: the Timestamp column, and the telemetry tier's camera (default: none = "
+      "no Timestamp)");
+  detail::add_path_option(c, "--segmentation", g.segmentation,
+                          "Road segmentation CSV for Road_Section/Lane_Number (ortho px; default: none = omitted)");
+}
+
 /// Adds --geo-source (the tier) to `c`.
 inline void add_geo_source_option(CLI::App* c, GeoreferenceConfig& g) {
   detail::add_parsed_option(

@@ -782,8 +782,8 @@
         ['video', (run.inputs && run.inputs.video) || ''],
       ]));
       if (run.stages) {
-        provDiv.append(el('table', { id: 'prov-stages' }, el('thead', {}, el('tr', {}, el('th', { text: 'stage' }), el('th', { class: 'num', text: 'wall time (s)' }), el('th', { text: 'command' }))),
-          el('tbody', {}, ...run.stages.map((s) => el('tr', {}, el('td', { text: s.name }), el('td', { class: 'num', text: s.wall_s != null ? fmt(s.wall_s, 2) : (s.skipped ? 'skipped (done)' : '') }), el('td', { text: s.command }))))));
+        provDiv.append(el('table', { id: 'prov-stages' }, el('thead', {}, el('tr', {}, el('th', { text: 'stage' }), el('th', { class: 'num', text: 'wall time (s)' }), el('th', { text: 'settings' }))),
+          el('tbody', {}, ...run.stages.map((s) => el('tr', {}, el('td', { text: s.name }), el('td', { class: 'num', text: s.wall_s != null ? fmt(s.wall_s, 2) : (s.skipped ? 'skipped (done)' : '') }), el('td', { text: s.settings ? Object.entries(s.settings).map(([k, v]) => k + ' ' + v).join(', ') : (s.command || '') }))))));
       }
       if (run.inputs) provDiv.append(el('h2', { text: 'Inputs of the run' }), kv(Object.entries(run.inputs).map(([k, v]) => [k, String(v)])));
       if (run.configuration) provDiv.append(el('h2', { text: 'Effective configuration (' + (run.configuration_file || 'built-in defaults') + ')' }), el('pre', { class: 'config', text: run.configuration }));

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 /// @file Fuzz harness of the files the geotrack program parses itself (examples/geotrack/
-/// config_files.hpp; geotrack/app/register.hpp, app/track.hpp): batch manifests, registration key files
+/// config_files.hpp; geotrack/app/batch_inputs.hpp, register.hpp, track.hpp): batch manifests, registration key files
 /// (`register --config`), tracker YAML (`track --config`) and probe reference CSVs
 /// (`compare-probe`), all from the same bytes.
 /// Invariants: only geotrack::Error leaves them, naming the file; the registration configuration
 /// and the tracker options that load pass or fail their validation with an Error.
 #include "config_files.hpp"
+#include "geotrack/app/batch_inputs.hpp"
 #include "fuzz_support.hpp"
 #include "register_app.hpp"
 #include "track_app.hpp"
@@ -14,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace geotrack;
   const auto path = fuzz::write_scratch("in_cli.yaml", fuzz::as_text(data, size));
   fuzz::run(path.string(), [&] {
-    for (const auto& e : cli::read_manifest(path)) GEOTRACK_FUZZ_CHECK(e.where.line >= 1, "");
+    for (const auto& e : app::read_manifest(path)) GEOTRACK_FUZZ_CHECK(e.where.line >= 1, "");
   });
   fuzz::run(path.string(), [&] {
     registration::RegistrationConfig c;

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <string>
 
 namespace geotrack::app {
@@ -24,6 +25,12 @@ inline GlobalOptions& global_options() {
   static GlobalOptions g;
   return g;
 }
+
+/// What a hook throws to cancel long work: work that records a failure and goes on (a batch's
+/// video) lets it through.
+struct Cancelled : std::exception {
+  [[nodiscard]] const char* what() const noexcept override { return "cancelled"; }
+};
 
 /// Observer of the progress of long work, installed per thread by a host that embeds the
 /// commands (ScopedProgressHook). A Progress created on that thread reports every update to it,

@@ -12,11 +12,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <ctime>
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <iterator>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -25,19 +28,35 @@
 #include "geotrack/core/md5.hpp"
 #include "geotrack/core/text.hpp"
 
-namespace geotrack::cli {
+namespace geotrack::app {
 
-/// The status words of the report.
-/// ok: every stage finished, the video decoded completely; damaged: finished, with frames skipped
-/// as damaged or not decodable; truncated: finished on the frames that decoded, the video ends
-/// early; failed: a stage stopped with an error (no outputs of it); running: started and not
-/// finished (the process was killed, or is still at work); pending: not started yet.
+/// A video's outcome in the report.
+enum class VideoState : std::uint8_t {
+  ok,         ///< every stage finished, the video decoded completely
+  damaged,    ///< finished, with frames skipped as damaged or not decodable
+  truncated,  ///< finished on the frames that decoded; the video ends early
+  failed,     ///< a stage stopped with an error (no outputs of it)
+  running,    ///< started and not finished (the process was killed, or is still at work)
+  pending,    ///< not started yet
+};
+/// The status words of the report, in VideoState's order.
 inline constexpr const char* kStatuses[] = {"ok", "damaged", "truncated", "failed", "running", "pending"};
+[[nodiscard]] constexpr std::string_view to_string(VideoState s) noexcept { return kStatuses[static_cast<int>(s)]; }
+/// A status word; an unknown word (a record of another version) reads as pending.
+[[nodiscard]] inline VideoState parse_video_state(std::string_view s) noexcept {
+  for (int i = 0; i < static_cast<int>(std::size(kStatuses)); ++i)
+    if (s == kStatuses[i]) return static_cast<VideoState>(i);
+  return VideoState::pending;
+}
+/// True for the outcomes a rerun retries (failed, damaged, truncated).
+[[nodiscard]] constexpr bool is_bad(VideoState s) noexcept {
+  return s == VideoState::failed || s == VideoState::damaged || s == VideoState::truncated;
+}
 
 /// One video's record.
 struct VideoStatus {
   std::string video;  ///< the video's path as discovered
-  std::string status = "pending";
+  VideoState status = VideoState::pending;
   std::string stage;          ///< the stage that failed or is running ('' when done)
   long long frames = 0;       ///< frames processed (extract, over all resumed runs)
   long long last_frame = -1;  ///< the last frame processed (where a truncated video stopped)
@@ -53,7 +72,7 @@ struct VideoStatus {
 
 [[nodiscard]] inline nlohmann::json to_json(const VideoStatus& s) {
   return {{"video", s.video},
-          {"status", s.status},
+          {"status", std::string(to_string(s.status))},
           {"stage", s.stage},
           {"frames", s.frames},
           {"last_frame", s.last_frame},
@@ -75,11 +94,13 @@ struct VideoStatus {
   const auto get = [&](const char* k, auto& v) {
     if (j.contains(k) && !j[k].is_null()) v = j[k].get<std::decay_t<decltype(v)>>();
   };
-  get("video", s.video), get("status", s.status), get("stage", s.stage), get("frames", s.frames);
+  std::string status;
+  get("video", s.video), get("status", status), get("stage", s.stage), get("frames", s.frames);
   get("last_frame", s.last_frame), get("frames_in_container", s.frames_in_container);
   get("skipped_frames", s.skipped_frames), get("skipped_count", s.skipped_count), get("message", s.message);
   get("wall_s", s.wall_s), get("started", s.started), get("finished", s.finished), get("attempts", s.attempts);
   get("shard", s.shard), get("host", s.host), get("job", s.job);
+  s.status = parse_video_state(status);
   return s;
 }
 
@@ -150,7 +171,7 @@ class BatchRecords {
     for (const auto& v : videos) {
       VideoStatus s = read(v).value_or(VideoStatus{});
       s.video = v.string();
-      ++counts[s.status];
+      ++counts[std::string(to_string(s.status))];
       all.push_back(std::move(s));
     }
     nlohmann::json j;
@@ -184,16 +205,17 @@ class BatchRecords {
     std::vector<const VideoStatus*> order;
     for (const auto& s : all) order.push_back(&s);
     std::stable_sort(order.begin(), order.end(), [](const VideoStatus* a, const VideoStatus* b) {
-      return (a->status == "ok") < (b->status == "ok");
+      return (a->status == VideoState::ok) < (b->status == VideoState::ok);
     });
     for (const VideoStatus* s : order) {
       std::string msg = s->message;
       if (!s->skipped_frames.empty()) msg = "skipped frames " + s->skipped_frames + (msg.empty() ? "" : "; " + msg);
-      if (s->status == "truncated" && s->last_frame >= 0)
+      if (s->status == VideoState::truncated && s->last_frame >= 0)
         msg = "stopped after frame " + std::to_string(s->last_frame) + ": " + msg;
-      if (!s->stage.empty() && (s->status == "failed" || s->status == "running")) msg = s->stage + ": " + msg;
+      if (!s->stage.empty() && (s->status == VideoState::failed || s->status == VideoState::running))
+        msg = s->stage + ": " + msg;
       std::snprintf(line, sizeof line, "%-*s  %-9s  %8lld  %9.1f  ", static_cast<int>(std::min<std::size_t>(w, 200)),
-                    s->video.c_str(), s->status.c_str(), s->frames, s->wall_s);
+                    s->video.c_str(), kStatuses[static_cast<int>(s->status)], s->frames, s->wall_s);
       out += line + msg + "\n";
     }
     return out;
@@ -203,4 +225,4 @@ class BatchRecords {
   std::filesystem::path dir_;
 };
 
-}  // namespace geotrack::cli
+}  // namespace geotrack::app

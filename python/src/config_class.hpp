@@ -11,10 +11,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <filesystem>
 #include <functional>
 #include <initializer_list>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -108,24 +110,41 @@ class ConfigClass {
     });
   }
 
-  /// Declares field `member` as attribute `name` (read-write; docstring `doc`).
+  /// Declares field `member` as attribute `name` (read-write; docstring `doc`). A path field is a
+  /// str attribute ('' = not given) that also takes an os.PathLike.
   template <class M>
   ConfigClass& field(const char* name, M T::*member, const char* doc) {
-    cls_.def_readwrite(name, member, doc);
     const std::string field_name = name, type = name_;
+    const std::string key = type + "." + field_name;
     setters_->order.push_back(field_name);
-    setters_->set[field_name] = [member, field_name, type](T& t, py::handle v) {
-      try {
-        t.*member = v.cast<M>();
-      } catch (const py::cast_error&) {
-        if constexpr (std::is_enum_v<M>)  // an unknown name: the enum's ValueError lists the valid ones
-          if (py::isinstance<py::str>(v)) py::type::of<M>()(v);
-        const std::string expected = py::str(py::type::handle_of(py::cast(T{}.*member)).attr("__name__"));
-        throw py::type_error(type + "." + field_name + ": expected " + expected + ", got " +
-                             std::string(py::str(py::type::handle_of(v).attr("__name__"))));
-      }
-    };
-    return *this;
+    if constexpr (std::is_same_v<M, std::filesystem::path>) {
+      cls_.def_property(
+          name, [member](const T& t) { return (t.*member).string(); },
+          [member, key](T& t, const py::object& v) { t.*member = path_value(v, key); }, doc);
+      setters_->set[field_name] = [member, key](T& t, py::handle v) { t.*member = path_value(v, key); };
+      return *this;
+    } else {
+      cls_.def_readwrite(name, member, doc);
+      setters_->set[field_name] = [member, key](T& t, py::handle v) {
+        try {
+          t.*member = v.cast<M>();
+        } catch (const py::cast_error&) {
+          using E = typename optional_value<M>::type;
+          if constexpr (std::is_enum_v<E>)  // an unknown name: the enum's ValueError lists the valid ones
+            if (py::isinstance<py::str>(v)) {
+              try {
+                py::type::of<E>()(v);
+              } catch (const py::error_already_set& e) {
+                if (!e.matches(PyExc_ValueError)) throw;
+                throw py::value_error(key + ": " + std::string(py::str(e.value())));
+              }
+            }
+          throw py::type_error(key + ": expected " + expected_type<M>() + ", got " +
+                               std::string(py::str(py::type::handle_of(v).attr("__name__"))) + " " + short_repr(v));
+        }
+      };
+      return *this;
+    }
   }
 
   /// The names of the declared fields, in declaration order (empty before the class is bound).
@@ -157,6 +176,43 @@ class ConfigClass {
     std::vector<std::string> order;
     std::map<std::string, std::function<void(T&, py::handle)>> set;
   };
+
+  /// The value type of an optional field (`M` itself otherwise).
+  template <class M>
+  struct optional_value {
+    using type = M;
+  };
+  template <class M>
+  struct optional_value<std::optional<M>> {
+    using type = M;
+  };
+
+  /// The Python type a field takes, for errors ("float", "GeoTier or None").
+  template <class M>
+  static std::string expected_type() {
+    if constexpr (!std::is_same_v<typename optional_value<M>::type, M>)
+      return expected_type<typename optional_value<M>::type>() + " or None";
+    else
+      return py::str(py::type::handle_of(py::cast(M{})).attr("__name__"));
+  }
+
+  /// repr(v), shortened to 60 characters.
+  static std::string short_repr(py::handle v) {
+    std::string r = py::repr(v);
+    if (r.size() > 60) r = r.substr(0, 57) + "...";
+    return "(" + r + ")";
+  }
+
+  /// The text of a str or os.PathLike value of field `key`. @throws TypeError for anything else.
+  static std::filesystem::path path_value(py::handle v, const std::string& key) {
+    if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+    if (py::hasattr(v, "__fspath__")) {
+      const py::object p = py::module_::import("os").attr("fspath")(v);
+      if (py::isinstance<py::str>(p)) return p.cast<std::string>();
+    }
+    throw py::type_error(key + ": expected str or os.PathLike, got " +
+                         std::string(py::str(py::type::handle_of(v).attr("__name__"))) + " " + short_repr(v));
+  }
 
   static const Setters*& registry_slot() {
     static const Setters* s = nullptr;

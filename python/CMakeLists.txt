@@ -12,15 +12,6 @@ target_precompile_headers(geotrack_python PRIVATE <pybind11/pybind11.h> <pybind1
   <nlohmann/json.hpp> <yaml-cpp/yaml.h> <opencv2/core.hpp> <opencv2/imgproc.hpp> <Eigen/Dense>
   <vector> <string> <filesystem>)
 
-# ---- remaining command-line use, to be removed with a typed georeference binding ----------------
-# geotrack.georeference parses its keywords with the program's declarations (bind_georeference.cpp,
-# examples/geotrack/georeference.hpp); cli_options.cpp turns keywords into their options. These are
-# the only translation units that include CLI11 or examples/geotrack headers.
-find_package(CLI11 REQUIRED)
-target_link_libraries(geotrack_python PRIVATE CLI11::CLI11)
-target_include_directories(geotrack_python PRIVATE ${PROJECT_SOURCE_DIR}/examples/geotrack)
-# ---- end of the remaining command-line use ---------------------------------------------------
-
 # The pure-Python layer, copied beside the module (kept in sync at every build).
 file(GLOB geotrack_python_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/geotrack/*.py
      ${CMAKE_CURRENT_SOURCE_DIR}/geotrack/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/geotrack/py.typed)

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-/// @file The command-line edge of the georeference stage, shared by `geotrack georeference` and
-/// the Python module (`geotrack.georeference`): the CLI11 options (names, help, defaults) that
-/// fill app::GeoreferenceConfig, converting text (frame size, enums) where it is parsed. The
-/// stage itself is app::georeference (include/geotrack/app/georeference.hpp).
+/// @file The command-line edge of the georeference stage (`geotrack georeference`): the CLI11
+/// options (names, help, defaults) that fill app::GeoreferenceConfig, converting text (frame
+/// size, enums) where it is parsed. The stage itself is app::georeference
+/// (include/geotrack/app/georeference.hpp); Python binds the struct (python/src/bind_georeference.cpp).
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -38,6 +38,8 @@ from ._geotrack import (BotSort, BotSortOptions, BoxFormat, ByteTrack, Detection
                         Tracker, TrackerConfig, TrackerKind, TrackTable, TrackTrackOptions, extract, read_image,
                         register, track, write_image)
 from ._geotrack import CampaignPolicies, FrameSize, SweepConfig, SynthConfig, TrialImage
+from ._geotrack import (Boundary, GcpModel, GcpOptions, GeoreferenceConfig, GeoTier, OrthoFormat, SpeedSmoother,
+                        TelemetryTolerances, UncertaintyOptions)
 from . import metrics
 
 __version__: str = _geotrack.__version__
@@ -49,6 +51,8 @@ __all__ = [
     "TrackerConfig", "TrackerKind", "TrackTable", "TrackTrackOptions", "extract", "georeference", "metrics",
     "read_dataset_csv", "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
     "CampaignPolicies", "FrameSize", "SweepConfig", "SynthConfig", "TrialImage", "compare_sweeps", "plot_sweep",
+    "Boundary", "GcpModel", "GcpOptions", "GeoreferenceConfig", "GeoTier", "OrthoFormat", "SpeedSmoother",
+    "TelemetryTolerances", "UncertaintyOptions",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -94,11 +98,42 @@ def _dataset_table(cols: "list[tuple[str, Any]]") -> "Any":
     return pd.DataFrame(data) if pd is not None else data
 
 
-def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: str = "auto",
+def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: Union[None, GeoTier, str] = None,
                  vid_transf: Union[None, PathLike, Mapping[int, Any]] = None,
                  geo_transf: Union[None, PathLike, Any] = None, ortho_params: Optional[PathLike] = None,
                  flight_log: Optional[PathLike] = None, segmentation: Optional[PathLike] = None,
-                 config: Union[None, PathLike, Mapping[str, Any]] = None, **options: Any) -> "Any":
+                 config: Union[None, PathLike, Mapping[str, Any]] = None, options: Optional[GeoreferenceConfig] = None,
+                 crs: Optional[str] = None, min_traj_length: Optional[int] = None,
+                 smoother: Union[None, SpeedSmoother, str] = None, boundary: Union[None, Boundary, str] = None,
+                 interpolate: Optional[bool] = None, recompute: Optional[bool] = None,
+                 naive_dimensions: Optional[bool] = None, inclusive_min_traj: Optional[bool] = None,
+                 frame_width_px: Optional[int] = None, frame_height_px: Optional[int] = None,
+                 fps: Optional[float] = None, ortho_format: Union[None, OrthoFormat, str] = None,
+                 ortho_center: Optional[PathLike] = None, ortho_width_px: Optional[float] = None,
+                 pixel_is_area: Optional[bool] = None, ortho_sigma_px: Optional[float] = None,
+                 ortho_abs_sigma_m: Optional[float] = None, camera: Optional[str] = None,
+                 sensor_w_mm: Optional[float] = None, sensor_h_mm: Optional[float] = None,
+                 focal_mm: Optional[float] = None, focal_35mm: Optional[float] = None,
+                 focal_is_real: Optional[bool] = None, video_fraction: Optional[float] = None,
+                 altitude_m: Optional[float] = None, ground_height_m: Optional[float] = None,
+                 yaw_deg: Optional[float] = None, pitch_deg: Optional[float] = None,
+                 roll_deg: Optional[float] = None, telemetry_frame: Optional[int] = None,
+                 telemetry_sigma: Optional[TelemetryTolerances] = None, gcp: Optional[PathLike] = None,
+                 gcp_options: Optional[GcpOptions] = None, scale_m_per_px: Optional[float] = None,
+                 scale_sigma_rel: Optional[float] = None, uncertainty: Optional[bool] = None,
+                 reg_sigma_file: Optional[PathLike] = None, reg_sigma_px: Optional[float] = None,
+                 uncertainty_options: Optional[UncertaintyOptions] = None,
+                 frame_size: Union[None, str, Tuple[int, int], FrameSize] = None,
+                 ortho_width: Optional[float] = None, ortho_abs_sigma: Optional[float] = None,
+                 sensor_mm: Union[None, str, Tuple[float, float]] = None, altitude: Optional[float] = None,
+                 ground_height: Optional[float] = None, yaw: Optional[float] = None, pitch: Optional[float] = None,
+                 roll: Optional[float] = None, altitude_sigma: Optional[float] = None,
+                 focal_sigma: Optional[float] = None, yaw_sigma: Optional[float] = None,
+                 tilt_sigma: Optional[float] = None, position_sigma: Optional[float] = None,
+                 gcp_model: Union[None, GcpModel, str] = None, gcp_sigma_px: Optional[float] = None,
+                 gcp_sigma_m: Optional[float] = None, scale: Optional[float] = None,
+                 scale_sigma: Optional[float] = None, reg_sigma: Optional[PathLike] = None,
+                 detector_sigma: Optional[float] = None, detector_correlation: Optional[float] = None) -> "Any":
     """The dataset table of a track table, as ``geotrack georeference`` computes it.
 
     The post-processing chain of the paper (§3.5-3.6) through one of four tiers
@@ -118,13 +153,18 @@ def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: str = "auto
     visibility, the min_traj_length filter; Timestamp from the ``flight_log``,
     Road_Section/Lane_Number from the ``segmentation`` (ortho tier).
 
-    tracks: a TrackTable (from ``extract``: its video's frame size and rate are then the defaults
-    of frame_size and fps) or a track file. vid_transf: the _vid_transf.txt (or {frame: H}),
-    checked against the track frames (a UserWarning names a frame without a homography).
-    config: a YAML path or a mapping with the reference's keys. options: the program's options
-    by their names, e.g. fps=29.97, frame_size=(3840, 2160) or "3840x2160", crs="epsg:5186",
-    smoother="savgol", min_traj_length=15, altitude=140, scale=0.056, uncertainty=True (see
-    ``georeference_options``); an unknown name is a TypeError naming it.
+    tracks: a TrackTable (from ``extract``: without ``options``, its video's frame size and rate
+    are then the defaults of frame_size and fps) or a track file. vid_transf: the _vid_transf.txt
+    (or {frame: H}), checked against the track frames (a UserWarning names a frame without a
+    homography). config: a YAML path or a mapping with the reference's keys.
+
+    The other keywords are the fields of ``GeoreferenceConfig`` (fps=29.97, crs="epsg:5186",
+    smoother="savgol", min_traj_length=15, altitude_m=140, scale_m_per_px=0.056,
+    uncertainty=True, ...) or the program's option names for them (frame_size=(3840, 2160) or
+    "3840x2160", altitude=140, yaw=-52, sensor_mm="17.3x13", scale=0.056, gcp_model="affine",
+    ...); see ``georeference_options``. None means "not given"; they apply on top of ``options``
+    (a GeoreferenceConfig; None: the defaults). Enum fields take the enum or its name. A value of
+    the wrong type is a TypeError, a bad value a ValueError, each naming the keyword.
 
     Returns a pandas DataFrame with the dataset CSV's columns (Vehicle_ID int64, Timestamp str,
     Frame_Number int64, Ortho_X/Y px, Local_X/Y m, Latitude/Longitude deg, Vehicle_Length/Width m,
@@ -134,25 +174,25 @@ def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: str = "auto
     (the ``.georef.json`` keys: geo_source, chosen_because, ...) is in ``df.attrs["georeference"]``.
     A dict of numpy arrays without pandas. The GIL is released.
     """
-    if isinstance(tracks, TrackTable) and tracks.video is not None:
+    fields = {k: v for k, v in locals().items() if k in _GEOREFERENCE_KEYWORDS and v is not None}
+    if isinstance(tracks, TrackTable) and tracks.video is not None and options is None:
         video = tracks.video
-        if "frame_size" not in options and video["width"] > 0:
-            options["frame_size"] = f"{video['width']}x{video['height']}"
-        if "fps" not in options and video["fps"] > 0:
-            options["fps"] = video["fps"]
-    size = options.get("frame_size")
-    if isinstance(size, (tuple, list)):
-        if len(size) != 2:
-            raise ValueError(f"frame_size: expected (width, height) in pixels, got {size!r}")
-        options["frame_size"] = f"{size[0]}x{size[1]}"
+        if not {"frame_size", "frame_width_px", "frame_height_px"} & fields.keys() and video["width"] > 0:
+            fields["frame_size"] = (video["width"], video["height"])
+        if "fps" not in fields and video["fps"] > 0:
+            fields["fps"] = video["fps"]
+    cfg = _geotrack._georeference_config(options, fields)
     cols, provenance = _geotrack._georeference(tracks, vid_transf=vid_transf, geo_transf=geo_transf,
                                                ortho_params=ortho_params, flight_log=flight_log,
-                                               segmentation=segmentation, config=config, geo_source=geo_source,
-                                               **options)
+                                               segmentation=segmentation, config=config, options=cfg)
     table = _dataset_table(cols)
     if hasattr(table, "attrs"):
         table.attrs["georeference"] = provenance
     return table
+
+
+#: The keywords of ``georeference`` that fill its GeoreferenceConfig (the fields and the program's names).
+_GEOREFERENCE_KEYWORDS = frozenset(dict(_geotrack._options_georeference()))
 
 
 def read_dataset_csv(path: PathLike) -> "Any":
@@ -328,7 +368,8 @@ def detection_options() -> Dict[str, str]:
 
 
 def georeference_options() -> Dict[str, str]:
-    """The keyword options of ``georeference`` with their help."""
+    """The keyword options of ``georeference`` with their help: the fields of ``GeoreferenceConfig``,
+    then the program's option names that set them (frame_size, altitude, scale, ...)."""
     return _options("georeference")
 
 

@@ -27,10 +27,6 @@
 #include "geotrack/app/overrides.hpp"
 #include "geotrack/app/progress.hpp"
 
-namespace CLI {
-class App;
-}  // namespace CLI
-
 namespace geotrack::python {
 
 namespace py = pybind11;
@@ -123,20 +119,6 @@ std::string keyword_signature(const std::string& name, const std::string& fixed,
                               const std::vector<std::vector<std::string>>& keyword_groups, const std::string& ret);
 /// Moves `alias` to `name` in `kwargs` (an accepted older name). @throws TypeError when both are given.
 void rename_keyword(py::dict& kwargs, const char* alias, const char* name, const std::string& function);
-
-// ---- command-line options (synth, sweep, georeference) ----------------------------------------
-// Remaining use of CLI11 in the module, for geotrack.synth, geotrack.sweep (bind_commands.cpp) and
-// geotrack.georeference (bind_georeference.cpp), defined in cli_options.cpp.
-
-/// Parses Python keyword options with a command's own option declarations on `app`: each
-/// `name=value` becomes `--name-with-dashes value`. @throws TypeError for an unknown name,
-/// ValueError for a value the option refuses.
-void parse_options(CLI::App& app, const py::dict& kwargs, const std::string& function);
-/// The command-line tokens of Python keyword options for `app`'s options (parse_options without
-/// the parse). @throws TypeError for an unknown name or a flag given a non-boolean.
-std::vector<std::string> option_tokens(const CLI::App& app, const py::dict& kwargs, const std::string& function);
-/// The options of `app` as [(snake_case name, help text)], --help and `skip` left out.
-py::list option_table(const CLI::App& app, const std::vector<std::string>& skip = {});
 
 // ---- long calls: progress, Ctrl-C ------------------------------------------------------------
 

@@ -81,7 +81,7 @@ def test_bad_tier_options_raise(sample):
         geotrack.georeference(sample["tracks"], geo_source="telemetry", flight_log=sample["srt"], altitud=150)
     with pytest.raises(geotrack.Error, match="--scale"):
         geotrack.georeference(sample["tracks"], geo_source="scale")
-    with pytest.raises(geotrack.Error, match="geo-source.*telemetri"):
+    with pytest.raises(ValueError, match="geo_source.*telemetri"):
         geotrack.georeference(sample["tracks"], geo_source="telemetri")
     with pytest.raises(geotrack.Error, match="nothing to georeference with"):
         geotrack.georeference(sample["tracks"])

@@ -70,7 +70,8 @@ inline constexpr const char* kBoundaryNames[] = {"reflect", "mirror", "nearest",
 
 /// Everything one georeferencing run needs. Defaults are the program's (and the paper's); an
 /// empty path or an unset optional means "not given". Keys in error messages are the program's
-/// option names (`--scale`, `--frame-size`, ...), which are also the Python keyword names.
+/// option names (`--scale`, `--frame-size`, ...). In Python this is geotrack.GeoreferenceConfig,
+/// whose attributes are the field names (geotrack.georeference also takes the option names).
 struct GeoreferenceConfig {
   // --- the pipeline configuration and its overrides
   PipelineConfig pipeline{};                             ///< the YAML configuration (georef, extraction sections)

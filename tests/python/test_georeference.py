@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 """geotrack.georeference and geotrack.write_dataset_csv on the geo-trax sample: the CSV written
 from Python is byte-identical to `geotrack georeference`'s; the DataFrame has the dataset's
-columns and types; bad inputs raise clear errors and write nothing."""
+columns and types; bad inputs raise clear errors and write nothing; GeoreferenceConfig given as
+options= or as keywords (its fields or the program's names) gives the same table."""
 import numpy as np
 import pandas as pd
 import pytest
@@ -126,3 +127,56 @@ def test_without_pandas_results_stay_numpy(sample):
         df = geotrack.georeference(sample["tracks"], geo_transf=sample["geo_transf"], ortho_params=sample["ortho_params"])
         geotrack.write_dataset_csv(df, f"{d}/y.csv")
         assert open(f"{d}/x.csv", "rb").read() == open(f"{d}/y.csv", "rb").read()
+
+
+def test_georeference_config_class():
+    """GeoreferenceConfig: its fields as attributes, keyword arguments onto them, enums by name."""
+    c = geotrack.GeoreferenceConfig(geo_source="scale", scale_m_per_px=0.05)
+    assert c.geo_source == geotrack.GeoTier.scale and c.scale_m_per_px == 0.05
+    assert geotrack.GeoreferenceConfig(**c.to_dict()) == c and c.copy() == c and c != geotrack.GeoreferenceConfig()
+    assert (c.frame_width_px, c.frame_height_px, c.smoother, c.gcp) == (3840, 2160, None, "")
+    assert c.telemetry_sigma.yaw_deg == 2.0 and c.gcp_options.model == geotrack.GcpModel.auto
+    c.set_fields(smoother="savgol", boundary=geotrack.Boundary.mirror, yaw_deg=-52, gcp=data_path("geotrax-U"))
+    assert c.smoother == geotrack.SpeedSmoother.savgol and c.boundary == geotrack.Boundary.mirror
+    assert c.yaw_deg == -52.0 and c.gcp == str(data_path("geotrax-U"))
+    c.telemetry_sigma.yaw_deg = 3.5  # a nested configuration is the config's own
+    assert c.telemetry_sigma.yaw_deg == 3.5
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'scale_m' \(fields: crs, min_traj_length"):
+        geotrack.GeoreferenceConfig(scale_m=0.05)
+    with pytest.raises(TypeError, match=r"GeoreferenceConfig.fps: expected float, got str \('fast'\)"):
+        geotrack.GeoreferenceConfig(fps="fast")
+    with pytest.raises(ValueError, match=r"GeoreferenceConfig.smoother: SpeedSmoother: expected one of gaussian, "
+                                         r"savgol, got 'median'"):
+        geotrack.GeoreferenceConfig(smoother="median")
+    options = geotrack.georeference_options()
+    assert list(options)[:2] == ["crs", "min_traj_length"]
+    assert {"scale_m_per_px", "frame_size", "scale", "altitude", "yaw", "sensor_mm", "gcp_model"} <= options.keys()
+    assert "metres per reference-frame pixel" in options["scale_m_per_px"] and "scale_m_per_px" in options["scale"]
+
+
+def test_options_object_and_keywords_give_the_same_table(sample, tmp_path):
+    """options= gives what the same fields as keywords give, and the program's option names too."""
+    def csv(name, **kw):
+        df = geotrack.georeference(sample["tracks"], **kw)
+        geotrack.write_dataset_csv(df, tmp_path / name)
+        return (tmp_path / name).read_bytes()
+
+    run_cli("georeference", sample["tracks"], "--geo-source", "scale", "--scale", "0.05",
+            "--frame-size", "3840x2160", "--smoother", "savgol", "--out", tmp_path / "cli.csv")
+    expected = (tmp_path / "cli.csv").read_bytes()
+    options = geotrack.GeoreferenceConfig(geo_source="scale", scale_m_per_px=0.05, smoother="savgol")
+    assert csv("options.csv", options=options) == expected
+    savgol = geotrack.SpeedSmoother.savgol
+    assert csv("fields.csv", geo_source="scale", scale_m_per_px=0.05, smoother=savgol) == expected
+    assert csv("names.csv", geo_source="scale", scale=0.05, smoother="savgol", frame_size=(3840, 2160)) == expected
+    assert csv("mixed.csv", options=geotrack.GeoreferenceConfig(geo_source="scale"), scale=0.05,
+               smoother="savgol") == expected
+    assert options == geotrack.GeoreferenceConfig(geo_source="scale", scale_m_per_px=0.05, smoother=savgol)  # as given
+    with pytest.raises(TypeError, match="give scale_m_per_px or scale, not both"):
+        geotrack.georeference(sample["tracks"], scale_m_per_px=0.05, scale=0.05)
+    with pytest.raises(ValueError, match="frame_size.*3840-2160"):
+        geotrack.georeference(sample["tracks"], geo_source="scale", scale=0.05, frame_size="3840-2160")
+    with pytest.raises(TypeError, match=r"altitude: GeoreferenceConfig.altitude_m: expected float, got str \('high'\)"):
+        geotrack.georeference(sample["tracks"], flight_log=sample["flight_log"], altitude="high")
+    with pytest.raises(TypeError, match="options: expected None or a GeoreferenceConfig, got dict"):
+        geotrack.georeference(sample["tracks"], options={"geo_source": "scale"})

@@ -40,6 +40,7 @@ from ._geotrack import (BotSort, BotSortOptions, BoxFormat, ByteTrack, Detection
 from ._geotrack import CampaignPolicies, FrameSize, SweepConfig, SynthConfig, TrialImage
 from ._geotrack import (Boundary, GcpModel, GcpOptions, GeoreferenceConfig, GeoTier, OrthoFormat, SpeedSmoother,
                         TelemetryTolerances, UncertaintyOptions)
+from ._geotrack import batch
 from . import metrics
 
 __version__: str = _geotrack.__version__
@@ -52,7 +53,7 @@ __all__ = [
     "read_dataset_csv", "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
     "CampaignPolicies", "FrameSize", "SweepConfig", "SynthConfig", "TrialImage", "compare_sweeps", "plot_sweep",
     "Boundary", "GcpModel", "GcpOptions", "GeoreferenceConfig", "GeoTier", "OrthoFormat", "SpeedSmoother",
-    "TelemetryTolerances", "UncertaintyOptions",
+    "TelemetryTolerances", "UncertaintyOptions", "batch",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]

@@ -39,12 +39,7 @@ void bind_extract(py::module_& m) {
          std::size_t prefetch, int registration_threads, const py::kwargs& kwargs) {
         const std::string path = path_text(video, "video");
         app::PipelineConfig cfg = pipeline_config(config);
-        {  // the typed overrides of the application layer, by their names (the program's options)
-          if (kwargs.contains("output_folder")) throw py::type_error("extract(): give the output folder as output=...");
-          auto given = override_values(kwargs, "extract");
-          if (fast) given.emplace_back("fast", true);
-          app::apply_overrides(cfg, given);
-        }
+        apply_keyword_overrides(cfg, kwargs, fast, "extract");  // the program's options, typed
         app::DetectionSource src;
         src.yolo_offset = yolo_offset;
         if (!yolo_pattern.is_none()) src.yolo_pattern = py::str(yolo_pattern);
@@ -68,13 +63,7 @@ void bind_extract(py::module_& m) {
           throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" +
                                 detections_format + "'");
         src.format = app::parse_detection_format(detections_format);
-        if (prefetch < 1) throw py::value_error("prefetch: expected >= 1 frames, got " + std::to_string(prefetch));
-        if (registration_threads < 0)
-          throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
-        app::ExtractRunOptions run;
-        run.prefetch = prefetch;
-        run.registration_threads = registration_threads;
-        run.restart = restart;
+        app::ExtractRunOptions run = run_options(prefetch, registration_threads, restart);
         run.write_outputs = !output.is_none();
         if (cfg.extraction.checkpoint_every > 0 && !run.write_outputs)
           throw py::value_error(

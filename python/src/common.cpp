@@ -216,6 +216,24 @@ void rename_keyword(py::dict& kwargs, const char* alias, const char* name, const
   PyDict_DelItemString(kwargs.ptr(), alias);
 }
 
+void apply_keyword_overrides(app::PipelineConfig& cfg, const py::dict& kwargs, bool fast, const std::string& function) {
+  if (kwargs.contains("output_folder")) throw py::type_error(function + "(): give the output folder as output=...");
+  auto given = override_values(kwargs, function);
+  if (fast) given.emplace_back("fast", true);
+  app::apply_overrides(cfg, given);
+}
+
+app::ExtractRunOptions run_options(std::size_t prefetch, int registration_threads, bool restart) {
+  if (prefetch < 1) throw py::value_error("prefetch: expected >= 1 frames, got " + std::to_string(prefetch));
+  if (registration_threads < 0)
+    throw py::value_error("registration_threads: expected >= 0, got " + std::to_string(registration_threads));
+  app::ExtractRunOptions run;
+  run.prefetch = prefetch;
+  run.registration_threads = registration_threads;
+  run.restart = restart;
+  return run;
+}
+
 std::vector<std::pair<std::string, app::OverrideValue>> override_values(const py::dict& kwargs,
                                                                         const std::string& function) {
   std::vector<std::pair<std::string, app::OverrideValue>> out;

@@ -24,6 +24,7 @@
 #include "geotrack/io/mot.hpp"
 #include "geotrack/tracking/types.hpp"
 #include "geotrack/app/config.hpp"
+#include "geotrack/app/extract.hpp"
 #include "geotrack/app/overrides.hpp"
 #include "geotrack/app/progress.hpp"
 
@@ -39,6 +40,7 @@ void bind_extract(py::module_& m);
 void bind_georeference(py::module_& m);
 void bind_metrics(py::module_& m);
 void bind_synth(py::module_& m);
+void bind_batch(py::module_& m);
 
 // ---- type names and paths ------------------------------------------------------------------
 
@@ -100,6 +102,11 @@ py::array_t<T> column(const std::vector<V>& v) {
 /// keyword (with the valid ones) or a value of the wrong type; None means "not given".
 std::vector<std::pair<std::string, app::OverrideValue>> override_values(const py::dict& kwargs,
                                                                         const std::string& function);
+/// Applies the keyword overrides of `function` (extract's options; `fast` the program's --fast)
+/// onto `cfg`. @throws TypeError for output_folder (the functions take output=) or an unknown keyword.
+void apply_keyword_overrides(app::PipelineConfig& cfg, const py::dict& kwargs, bool fast, const std::string& function);
+/// How an extraction runs. @throws ValueError naming prefetch (< 1) or registration_threads (< 0).
+app::ExtractRunOptions run_options(std::size_t prefetch, int registration_threads, bool restart);
 /// The text of one option value (repr for floats, true/false for booleans).
 std::string option_text(py::handle v);
 /// Converts a Python mapping/sequence/scalar into a YAML node (floats by their shortest repr).
@@ -123,10 +130,8 @@ void rename_keyword(py::dict& kwargs, const char* alias, const char* name, const
 // ---- long calls: progress, Ctrl-C ------------------------------------------------------------
 
 /// Thrown inside a long call that was cancelled from another thread (Ctrl-C during a call that
-/// runs on a helper thread).
-struct Cancelled : std::exception {
-  const char* what() const noexcept override { return "cancelled"; }
-};
+/// runs on a helper thread); the application layer lets it through (a batch stops).
+using Cancelled = app::Cancelled;
 
 /// The progress hook of one Python call: between units of work (frames, registrations) it
 /// checks for Ctrl-C (PyErr_CheckSignals: the KeyboardInterrupt leaves the call), calls the

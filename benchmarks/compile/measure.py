@@ -98,14 +98,17 @@ def umbrella_headers(include_dir: Path) -> list[str]:
 
 
 def generated_headers(tree: Path, work: Path) -> list[Path]:
-    """The generated include folder of `tree` (the application layer's preset header), made with
-    the tree's own CMake function in script mode; [] for a tree without one."""
-    presets = tree / "cmake" / "GeotrackPresets.cmake"
-    if not presets.exists():
+    """The generated include folder of `tree` (the application layer's preset header and the
+    report's page assets), made with the tree's own CMake functions in script mode; [] for a tree
+    without them."""
+    generators = [("GeotrackPresets.cmake", "geotrack_generate_presets_header"),
+                  ("GeotrackReportAssets.cmake", "geotrack_generate_report_assets_header")]
+    lines = [f'include("{tree / "cmake" / f}")\n{fn}()\n' for f, fn in generators if (tree / "cmake" / f).exists()]
+    if not lines:
         return []
     binary = work / f"generated-{tree.name}"
     script = work / f"generate-{tree.name}.cmake"
-    script.write_text(f'include("{presets}")\ngeotrack_generate_presets_header()\n')
+    script.write_text("".join(lines))
     subprocess.run(["cmake", f"-DPROJECT_BINARY_DIR={binary}", "-P", str(script)], check=True, capture_output=True)
     return [binary / "generated" / "include"]
 

@@ -135,12 +135,22 @@ class ShiTomasi {
   [[nodiscard]] const Options& options() const noexcept { return options_; }
   /// The kernel path actually used (never `automatic`).
   [[nodiscard]] ShiTomasiPath path() const noexcept { return path_; }
+  /// The last `detect`'s response image (CV_32FC1, before the threshold): equal to
+  /// cv::cornerMinEigenVal, or cv::cornerHarris, of that image. A view of the detector's buffer,
+  /// valid until the next call; empty before the first call and after an empty image.
+  [[nodiscard]] cv::Mat response() const {
+    if (w_ == 0 || h_ == 0) return {};
+    return {h_, w_, CV_32FC1, const_cast<float*>(resp_.data())};
+  }
 
   /// The corners of an 8-bit grey image (CV_8UC1), best first; none for an empty image.
   /// @throws geotrack::Error for another image type.
   void detect(const cv::Mat& grey8, std::vector<cv::Point2f>& out) {
     out.clear();
-    if (grey8.empty()) return;
+    if (grey8.empty()) {
+      w_ = h_ = 0;
+      return;
+    }
     if (grey8.type() != CV_8UC1 || grey8.dims != 2)
       throw make_error({"", 0, "image"}, "must be 8-bit, one channel (CV_8UC1)", value_text(grey8.type()));
     w_ = grey8.cols, h_ = grey8.rows;

@@ -166,7 +166,6 @@ class ShiTomasi {
     const int w = w_, h = h_, b = options_.block_size, r = b / 2;
     const auto wz = static_cast<std::size_t>(w);
     resp_.resize(wz * static_cast<std::size_t>(h));
-    dx_.resize(wz), dy_.resize(wz);
     for (auto& p : pad_) p.resize(wz + static_cast<std::size_t>(b));
     ring_.resize(3 * static_cast<std::size_t>(b) * wz);
     sum_.resize(3 * wz);
@@ -184,14 +183,7 @@ class ShiTomasi {
       const auto* up = img.ptr<std::uint8_t>(detail::reflect101(y - 1, h));
       const auto* mid = img.ptr<std::uint8_t>(y);
       const auto* dn = img.ptr<std::uint8_t>(detail::reflect101(y + 1, h));
-      sobel_row(up, mid, dn, ks);
-      float* pxx = pad_[0].data() + r;
-      float* pxy = pad_[1].data() + r;
-      float* pyy = pad_[2].data() + r;
-      for (int x = 0; x < w; ++x) {
-        const float gx = dx_[static_cast<std::size_t>(x)], gy = dy_[static_cast<std::size_t>(x)];
-        pxx[x] = gx * gx, pxy[x] = gx * gy, pyy[x] = gy * gy;
-      }
+      sobel_row(up, mid, dn, ks, {pad_[0].data() + r, pad_[1].data() + r, pad_[2].data() + r});
       for (int c = 0; c < 3; ++c) {
         float* p = pad_[c].data() + r;
         for (int x = -r; x < 0; ++x) p[x] = p[detail::reflect101(x, w)];
@@ -243,18 +235,19 @@ class ShiTomasi {
     return mx;
   }
 
-  void sobel_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, detail::SobelScale ks) {
+  void sobel_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, detail::SobelScale ks,
+                 const detail::Products& out) const {
     switch (path_) {
 #if GEOTRACK_X86
       case ShiTomasiPath::avx512:
-        detail::sobel_row_avx512(up, mid, dn, w_, ks, dx_.data(), dy_.data());
+        detail::sobel_row_avx512(up, mid, dn, w_, ks, out);
         return;
       case ShiTomasiPath::avx2:
-        detail::sobel_row_avx2(up, mid, dn, w_, ks, dx_.data(), dy_.data());
+        detail::sobel_row_avx2(up, mid, dn, w_, ks, out);
         return;
 #endif
       default:
-        detail::sobel_row_portable(up, mid, dn, w_, ks, dx_.data(), dy_.data());
+        detail::sobel_row_portable(up, mid, dn, w_, ks, out);
         return;
     }
   }
@@ -374,7 +367,7 @@ class ShiTomasi {
   ShiTomasiPath path_ = ShiTomasiPath::portable;
   bool have_avx_ = false;  ///< whether OpenCV's AVX response loop runs on this CPU (Harris order)
   int w_ = 0, h_ = 0;
-  std::vector<float> resp_, dx_, dy_;
+  std::vector<float> resp_;
   std::vector<float> pad_[3];  ///< one row of dx dx, dx dy, dy dy with the block's border
   std::vector<double> ring_;   ///< block_size rows x 3 channels of horizontal box sums
   std::vector<double> sum_;    ///< 3 channels of vertical running sums

@@ -63,15 +63,24 @@ inline void sobel_px(const std::uint8_t* up, const std::uint8_t* mid, const std:
   dy = sd - su;
 }
 
-/// Derivatives of columns [x0, x1) (0 <= x0, x1 <= w) of a row of width w.
+/// Where a row's derivative products go: dx dx, dx dy, dy dy.
+struct Products {
+  float *xx = nullptr, *xy = nullptr, *yy = nullptr;
+};
+
+/// The derivative products of columns [x0, x1) (0 <= x0, x1 <= w) of a row of width w.
 inline void sobel_range_portable(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, int w, int x0,
-                                 int x1, SobelScale k, float* dx, float* dy) noexcept {
-  for (int x = x0; x < x1; ++x) sobel_px(up, mid, dn, reflect101(x - 1, w), x, reflect101(x + 1, w), k, dx[x], dy[x]);
+                                 int x1, SobelScale k, const Products& out) noexcept {
+  for (int x = x0; x < x1; ++x) {
+    float dx = 0, dy = 0;
+    sobel_px(up, mid, dn, reflect101(x - 1, w), x, reflect101(x + 1, w), k, dx, dy);
+    out.xx[x] = dx * dx, out.xy[x] = dx * dy, out.yy[x] = dy * dy;
+  }
 }
 
 inline void sobel_row_portable(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, int w,
-                               SobelScale k, float* dx, float* dy) noexcept {
-  sobel_range_portable(up, mid, dn, w, 0, w, k, dx, dy);
+                               SobelScale k, const Products& out) noexcept {
+  sobel_range_portable(up, mid, dn, w, 0, w, k, out);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -186,10 +195,21 @@ inline float column_response_portable(double* const sum[3], const double* const 
 
 /// Local maxima of row y (rows up, mid, dn of the response): calls `emit(x)` in increasing x for
 /// x in [x0, x1) where v = to_zero(mid[x]) is non-zero and equals the maximum of to_zero over
-/// the 3 x 3 neighbourhood (OpenCV's dilate comparison).
+/// the 3 x 3 neighbourhood (OpenCV's dilate comparison). With t >= 0 that is: mid[x] > t and
+/// mid[x] >= its 8 neighbours (a neighbour not above t is below mid[x] anyway).
 template <class Emit>
 inline void local_max_portable(const float* up, const float* mid, const float* dn, int x0, int x1, float t,
                                Emit&& emit) {
+  if (t >= 0.f) {
+    for (int x = x0; x < x1; ++x) {
+      const float v = mid[x];
+      if (!(v > t)) continue;
+      if (v >= up[x - 1] && v >= up[x] && v >= up[x + 1] && v >= mid[x - 1] && v >= mid[x + 1] && v >= dn[x - 1] &&
+          v >= dn[x] && v >= dn[x + 1])
+        emit(x);
+    }
+    return;
+  }
   for (int x = x0; x < x1; ++x) {
     const float v = to_zero(mid[x], t);
     if (v == 0.f) continue;
@@ -213,13 +233,13 @@ __attribute__((target("avx2,fma"))) inline __m256 load8_u8_ps(const std::uint8_t
 }
 
 __attribute__((target("avx2,fma"))) inline void sobel_row_avx2(const std::uint8_t* up, const std::uint8_t* mid,
-                                                               const std::uint8_t* dn, int w, SobelScale k, float* dx,
-                                                               float* dy) noexcept {
+                                                               const std::uint8_t* dn, int w, SobelScale k,
+                                                               const Products& out) noexcept {
   if (w < 10) {
-    sobel_row_portable(up, mid, dn, w, k, dx, dy);
+    sobel_row_portable(up, mid, dn, w, k, out);
     return;
   }
-  sobel_range_portable(up, mid, dn, w, 0, 1, k, dx, dy);
+  sobel_range_portable(up, mid, dn, w, 0, 1, k, out);
   const __m256 s = _mm256_set1_ps(k.s), s2 = _mm256_set1_ps(k.s2);
   int x = 1;
   for (; x + 8 <= w - 1; x += 8) {
@@ -227,12 +247,15 @@ __attribute__((target("avx2,fma"))) inline void sobel_row_avx2(const std::uint8_
     const __m256 ml = load8_u8_ps(mid + x - 1), mr = load8_u8_ps(mid + x + 1);
     const __m256 dl = load8_u8_ps(dn + x - 1), dc = load8_u8_ps(dn + x), dr = load8_u8_ps(dn + x + 1);
     const __m256 du = _mm256_sub_ps(ur, ul), dm = _mm256_sub_ps(mr, ml), dd = _mm256_sub_ps(dr, dl);
-    _mm256_storeu_ps(dx + x, _mm256_fmadd_ps(_mm256_add_ps(du, dd), s, _mm256_mul_ps(dm, s2)));
+    const __m256 gx = _mm256_fmadd_ps(_mm256_add_ps(du, dd), s, _mm256_mul_ps(dm, s2));
     const __m256 su = _mm256_fmadd_ps(ur, s, _mm256_fmadd_ps(uc, s2, _mm256_mul_ps(ul, s)));
     const __m256 sd = _mm256_fmadd_ps(dr, s, _mm256_fmadd_ps(dc, s2, _mm256_mul_ps(dl, s)));
-    _mm256_storeu_ps(dy + x, _mm256_sub_ps(sd, su));
+    const __m256 gy = _mm256_sub_ps(sd, su);
+    _mm256_storeu_ps(out.xx + x, _mm256_mul_ps(gx, gx));
+    _mm256_storeu_ps(out.xy + x, _mm256_mul_ps(gx, gy));
+    _mm256_storeu_ps(out.yy + x, _mm256_mul_ps(gy, gy));
   }
-  sobel_range_portable(up, mid, dn, w, x, w, k, dx, dy);
+  sobel_range_portable(up, mid, dn, w, x, w, k, out);
 }
 
 __attribute__((target("avx2,fma"))) inline void box_row_avx2(const float* p, int w, int block, double* out) noexcept {
@@ -307,28 +330,23 @@ __attribute__((target("avx2,fma"))) inline float column_response_avx2(double* co
   return column_response_portable(sum, add, sub, x, w, rp, out, mx);
 }
 
-/// to_zero of 8 responses.
-__attribute__((target("avx2,fma"))) inline __m256 to_zero_avx2(const float* p, __m256 t) noexcept {
-  const __m256 v = _mm256_loadu_ps(p);
-  return _mm256_and_ps(_mm256_cmp_ps(v, t, _CMP_GT_OQ), v);
-}
-
 template <class Emit>
 __attribute__((target("avx2,fma"))) inline void local_max_avx2(const float* up, const float* mid, const float* dn,
                                                                int x0, int x1, float t, Emit&& emit) {
-  const __m256 vt = _mm256_set1_ps(t), zero = _mm256_setzero_ps();
+  if (!(t >= 0.f)) {  // the general comparison (rare: every response negative)
+    local_max_portable(up, mid, dn, x0, x1, t, emit);
+    return;
+  }
+  const __m256 vt = _mm256_set1_ps(t);
   int x = x0;
   for (; x + 8 <= x1; x += 8) {
-    const __m256 v = to_zero_avx2(mid + x, vt);
-    const int nz = _mm256_movemask_ps(_mm256_cmp_ps(v, zero, _CMP_NEQ_OQ));
-    if (nz == 0) continue;
-    __m256 m = _mm256_max_ps(v, to_zero_avx2(mid + x - 1, vt));
-    m = _mm256_max_ps(m, to_zero_avx2(mid + x + 1, vt));
-    for (int d = -1; d <= 1; ++d) {
-      m = _mm256_max_ps(m, to_zero_avx2(up + x + d, vt));
-      m = _mm256_max_ps(m, to_zero_avx2(dn + x + d, vt));
-    }
-    unsigned hit = static_cast<unsigned>(nz & _mm256_movemask_ps(_mm256_cmp_ps(v, m, _CMP_EQ_OQ)));
+    const __m256 v = _mm256_loadu_ps(mid + x);
+    const int above = _mm256_movemask_ps(_mm256_cmp_ps(v, vt, _CMP_GT_OQ));
+    if (above == 0) continue;
+    __m256 m = _mm256_max_ps(_mm256_loadu_ps(mid + x - 1), _mm256_loadu_ps(mid + x + 1));
+    for (int d = -1; d <= 1; ++d)
+      m = _mm256_max_ps(m, _mm256_max_ps(_mm256_loadu_ps(up + x + d), _mm256_loadu_ps(dn + x + d)));
+    unsigned hit = static_cast<unsigned>(above & _mm256_movemask_ps(_mm256_cmp_ps(v, m, _CMP_GE_OQ)));
     while (hit) {
       emit(x + __builtin_ctz(hit));
       hit &= hit - 1;
@@ -347,12 +365,12 @@ __attribute__((target("avx512f,avx2,fma"))) inline __m512 load16_u8_ps(const std
 __attribute__((target("avx512f,avx2,fma"))) inline void sobel_row_avx512(const std::uint8_t* up,
                                                                          const std::uint8_t* mid,
                                                                          const std::uint8_t* dn, int w, SobelScale k,
-                                                                         float* dx, float* dy) noexcept {
+                                                                         const Products& out) noexcept {
   if (w < 18) {
-    sobel_row_avx2(up, mid, dn, w, k, dx, dy);
+    sobel_row_avx2(up, mid, dn, w, k, out);
     return;
   }
-  sobel_range_portable(up, mid, dn, w, 0, 1, k, dx, dy);
+  sobel_range_portable(up, mid, dn, w, 0, 1, k, out);
   const __m512 s = _mm512_set1_ps(k.s), s2 = _mm512_set1_ps(k.s2);
   int x = 1;
   for (; x + 16 <= w - 1; x += 16) {
@@ -360,12 +378,15 @@ __attribute__((target("avx512f,avx2,fma"))) inline void sobel_row_avx512(const s
     const __m512 ml = load16_u8_ps(mid + x - 1), mr = load16_u8_ps(mid + x + 1);
     const __m512 dl = load16_u8_ps(dn + x - 1), dc = load16_u8_ps(dn + x), dr = load16_u8_ps(dn + x + 1);
     const __m512 du = _mm512_sub_ps(ur, ul), dm = _mm512_sub_ps(mr, ml), dd = _mm512_sub_ps(dr, dl);
-    _mm512_storeu_ps(dx + x, _mm512_fmadd_ps(_mm512_add_ps(du, dd), s, _mm512_mul_ps(dm, s2)));
+    const __m512 gx = _mm512_fmadd_ps(_mm512_add_ps(du, dd), s, _mm512_mul_ps(dm, s2));
     const __m512 su = _mm512_fmadd_ps(ur, s, _mm512_fmadd_ps(uc, s2, _mm512_mul_ps(ul, s)));
     const __m512 sd = _mm512_fmadd_ps(dr, s, _mm512_fmadd_ps(dc, s2, _mm512_mul_ps(dl, s)));
-    _mm512_storeu_ps(dy + x, _mm512_sub_ps(sd, su));
+    const __m512 gy = _mm512_sub_ps(sd, su);
+    _mm512_storeu_ps(out.xx + x, _mm512_mul_ps(gx, gx));
+    _mm512_storeu_ps(out.xy + x, _mm512_mul_ps(gx, gy));
+    _mm512_storeu_ps(out.yy + x, _mm512_mul_ps(gy, gy));
   }
-  sobel_range_portable(up, mid, dn, w, x, w, k, dx, dy);
+  sobel_range_portable(up, mid, dn, w, x, w, k, out);
 }
 
 __attribute__((target("avx512f,avx2,fma"))) inline void box_row_avx512(const float* p, int w, int block,
@@ -413,28 +434,24 @@ __attribute__((target("avx512f,avx2,fma"))) inline float column_response_avx512(
   return column_response_portable(sum, add, sub, x, w, rp, out, mx);
 }
 
-__attribute__((target("avx512f,avx2,fma"))) inline __m512 to_zero_avx512(const float* p, __m512 t) noexcept {
-  const __m512 v = _mm512_loadu_ps(p);
-  return _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(v, t, _CMP_GT_OQ), v);
-}
-
 template <class Emit>
 __attribute__((target("avx512f,avx2,fma"))) inline void local_max_avx512(const float* up, const float* mid,
                                                                          const float* dn, int x0, int x1, float t,
                                                                          Emit&& emit) {
-  const __m512 vt = _mm512_set1_ps(t), zero = _mm512_setzero_ps();
+  if (!(t >= 0.f)) {
+    local_max_portable(up, mid, dn, x0, x1, t, emit);
+    return;
+  }
+  const __m512 vt = _mm512_set1_ps(t);
   int x = x0;
   for (; x + 16 <= x1; x += 16) {
-    const __m512 v = to_zero_avx512(mid + x, vt);
-    const __mmask16 nz = _mm512_cmp_ps_mask(v, zero, _CMP_NEQ_OQ);
-    if (nz == 0) continue;
-    __m512 m = _mm512_max_ps(v, to_zero_avx512(mid + x - 1, vt));
-    m = _mm512_max_ps(m, to_zero_avx512(mid + x + 1, vt));
-    for (int d = -1; d <= 1; ++d) {
-      m = _mm512_max_ps(m, to_zero_avx512(up + x + d, vt));
-      m = _mm512_max_ps(m, to_zero_avx512(dn + x + d, vt));
-    }
-    unsigned hit = static_cast<unsigned>(nz & _mm512_cmp_ps_mask(v, m, _CMP_EQ_OQ));
+    const __m512 v = _mm512_loadu_ps(mid + x);
+    const __mmask16 above = _mm512_cmp_ps_mask(v, vt, _CMP_GT_OQ);
+    if (above == 0) continue;
+    __m512 m = _mm512_max_ps(_mm512_loadu_ps(mid + x - 1), _mm512_loadu_ps(mid + x + 1));
+    for (int d = -1; d <= 1; ++d)
+      m = _mm512_max_ps(m, _mm512_max_ps(_mm512_loadu_ps(up + x + d), _mm512_loadu_ps(dn + x + d)));
+    unsigned hit = static_cast<unsigned>(_mm512_mask_cmp_ps_mask(above, v, m, _CMP_GE_OQ));
     while (hit) {
       emit(x + __builtin_ctz(hit));
       hit &= hit - 1;

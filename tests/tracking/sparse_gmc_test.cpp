@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
+#include <filesystem>
+#include <iostream>
 
 #include "geotrack/tracking/sparse_gmc.hpp"
 #include "golden_support.hpp"
@@ -73,4 +75,64 @@ TEST_CASE("the fused grey + half of a colour frame gives the GMC estimates of th
     CHECK(wc == wg);  // bit-identical
   }
   CHECK(colour.last_status() == Status::ok);
+}
+
+TEST_CASE("the GMC's warps are identical with OpenCV's and geotrack's corner detector") {
+  tracking::SparseOptFlowGmcOptions theirs, ours;
+  ours.corners = tracking::GmcCorners::geotrack;
+  std::size_t estimated = 0;
+  if (std::filesystem::exists(test::data_path(kDir / "img1/000001.jpg"))) {
+    tracking::SparseOptFlowGmc a(theirs), b(ours);
+    for (FrameIndex k = 0; k < 60; ++k) {
+      const cv::Mat img = image(k);
+      REQUIRE(!img.empty());
+      CAPTURE(k);
+      const tracking::Affine2 wa = a.estimate(img), wb = b.estimate(img);
+      CHECK(a.last_status() == b.last_status());
+      CHECK(wa == wb);  // bit-identical
+      estimated += a.last_status() == Status::ok;
+    }
+  }
+  if (std::filesystem::exists(test::data_path("songdo-scenes/00972.jpg"))) {
+    // A 4K scene moved by a small rotation and shift, then by other options (Harris, a distance,
+    // another block, downscale 1 on the grey frame).
+    const cv::Mat s = cv::imread(test::data_path("songdo-scenes/00972.jpg").string(), cv::IMREAD_COLOR);
+    REQUIRE(!s.empty());
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0.0007, -4.0, -0.0007, 1, 2.5);
+    cv::Mat s1, s2;
+    cv::warpAffine(s, s1, m, s.size());
+    cv::warpAffine(s1, s2, m, s.size());
+    cv::Mat g, g1;
+    cv::cvtColor(s, g, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(s1, g1, cv::COLOR_BGR2GRAY);
+    struct Variant {
+      int downscale, block;
+      double distance;
+      bool harris;
+    };
+    for (const Variant v : {Variant{2, 3, 1, false}, Variant{2, 3, 1, true}, Variant{2, 5, 8, false},
+                            Variant{3, 3, 2.5, false}, Variant{1, 3, 1, false}}) {
+      tracking::SparseOptFlowGmcOptions o1, o2;
+      o1.downscale = o2.downscale = v.downscale;
+      o1.block_size = o2.block_size = v.block;
+      o1.min_distance = o2.min_distance = v.distance;
+      o1.use_harris = o2.use_harris = v.harris;
+      o2.corners = tracking::GmcCorners::geotrack;
+      tracking::SparseOptFlowGmc a(o1), b(o2);
+      const std::vector<const cv::Mat*> frames =
+          v.downscale == 1 ? std::vector<const cv::Mat*>{&g, &g1} : std::vector<const cv::Mat*>{&s, &s1, &s2};
+      for (const cv::Mat* f : frames) {
+        CAPTURE(v.downscale);
+        CAPTURE(v.block);
+        CAPTURE(v.distance);
+        CAPTURE(v.harris);
+        const tracking::Affine2 wa = a.estimate(*f), wb = b.estimate(*f);
+        CHECK(a.last_status() == b.last_status());
+        CHECK(wa == wb);
+        estimated += a.last_status() == Status::ok;
+      }
+    }
+  }
+  if (estimated == 0) std::cout << "GEOTRACK-SKIPPED: real data not found (tracker-golden-synth, songdo-scenes)\n";
+  MESSAGE("warps estimated and compared: " << estimated);
 }

@@ -10,15 +10,24 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/grey_half.hpp"
+#include "geotrack/features/shi_tomasi.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/types.hpp"
 
 namespace geotrack::tracking {
+
+/// Which goodFeaturesToTrack SparseOptFlowGmc calls; both give the same corners, hence the same
+/// warps (tests/tracking/sparse_gmc_test.cpp).
+enum class GmcCorners : std::uint8_t {
+  opencv,    ///< cv::goodFeaturesToTrack (the reference's call)
+  geotrack,  ///< features::ShiTomasi (the same corners, faster: benchmarks/features/shi_tomasi_bench.cpp)
+};
 
 /// Options of SparseOptFlowGmc; defaults are the reference's.
 struct SparseOptFlowGmcOptions {
@@ -29,6 +38,8 @@ struct SparseOptFlowGmcOptions {
   int block_size = 3;           ///< goodFeaturesToTrack blockSize (px)
   bool use_harris = false;      ///< goodFeaturesToTrack useHarrisDetector
   double harris_k = 0.04;       ///< Harris k
+  /// The corner detector's implementation (the same corners either way).
+  GmcCorners corners = GmcCorners::opencv;
 };
 
 /// Grey -> resize by 1/downscale (fused in strips for colour frames at the default downscale 2,
@@ -47,6 +58,13 @@ class SparseOptFlowGmc {
     if (opt_.max_corners <= 0) throw make_error({"", 0, "max_corners"}, "must be > 0", value_text(opt_.max_corners));
     if (!(opt_.quality_level > 0 && opt_.quality_level < 1))
       throw make_error({"", 0, "quality_level"}, "must be in (0, 1)", value_text(opt_.quality_level));
+    if (opt_.corners == GmcCorners::geotrack)
+      shi_tomasi_ = features::ShiTomasi({.max_corners = opt_.max_corners,
+                                         .quality_level = opt_.quality_level,
+                                         .min_distance = opt_.min_distance,
+                                         .block_size = opt_.block_size,
+                                         .use_harris = opt_.use_harris,
+                                         .harris_k = opt_.harris_k});
   }
 
   /// The warp previous processed frame -> `frame` (full-resolution pixels).
@@ -75,8 +93,11 @@ class SparseOptFlowGmc {
       else
         grey.copyTo(small_);  // kept as the next frame's previous image: owned
     }
-    cv::goodFeaturesToTrack(small_, corners_, opt_.max_corners, opt_.quality_level, opt_.min_distance, cv::noArray(),
-                            opt_.block_size, opt_.use_harris, opt_.harris_k);
+    if (opt_.corners == GmcCorners::geotrack)
+      shi_tomasi_.detect(small_, corners_);
+    else
+      cv::goodFeaturesToTrack(small_, corners_, opt_.max_corners, opt_.quality_level, opt_.min_distance, cv::noArray(),
+                              opt_.block_size, opt_.use_harris, opt_.harris_k);
     Affine2 out = identity_warp();
     if (!has_prev_) {
       last_status_ = Status::empty_input;
@@ -142,6 +163,7 @@ class SparseOptFlowGmc {
 
  private:
   Options opt_;
+  features::ShiTomasi shi_tomasi_;  ///< the corner detector with GmcCorners::geotrack
   cv::Mat grey_, small_, prev_;
   std::vector<cv::Point2f> corners_, prev_corners_, next_pts_, src_, dst_;
   std::vector<unsigned char> status_, inliers_;

@@ -241,6 +241,26 @@ TEST_CASE("shi_tomasi: empty tiny flat and constant-gradient images give what Op
   check_all_paths(ramp, {.use_harris = true});
 }
 
+TEST_CASE("shi_tomasi: a sub-matrix gives OpenCV's corners of it (its border reads the parent image)") {
+  const cv::Mat parent = synthetic(300, 200, 77);
+  std::mt19937 rng(5);
+  for (int i = 0; i < 40; ++i) {
+    // Sub-matrices inside the parent, touching its edges (every fourth / fifth) and tiny ones.
+    int x0 = static_cast<int>(rng() % 300), y0 = static_cast<int>(rng() % 200);
+    if (i % 4 == 0) x0 = 0;
+    if (i % 5 == 0) y0 = 0;
+    int w = 1 + static_cast<int>(rng() % static_cast<unsigned>(300 - x0));
+    int h = 1 + static_cast<int>(rng() % static_cast<unsigned>(200 - y0));
+    if (i % 4 == 1) w = 300 - x0;
+    if (i % 5 == 1) h = 200 - y0;
+    const cv::Mat roi = parent(cv::Rect(x0, y0, w, h));
+    CAPTURE(x0);
+    CAPTURE(y0);
+    check_all_paths(roi, {.max_corners = 0});
+    check_all_paths(roi, {.max_corners = 0, .min_distance = 4, .block_size = 5, .use_harris = true});
+  }
+}
+
 TEST_CASE("shi_tomasi: one detector reused on images of changing sizes equals a fresh one") {
   for (const ShiTomasiPath path : supported_paths()) {
     CAPTURE(to_string(path));

@@ -103,8 +103,8 @@ struct ShiTomasiOptions {
 ///    grid of cells of round(min_distance) px, the 3 x 3 cells around it) is dropped; the first
 ///    max_corners are returned.
 ///
-/// The image is taken as a whole: a sub-matrix's border is reflected, where OpenCV would read
-/// the parent image's pixels beyond it.
+/// A sub-matrix gives OpenCV's corners of it too: the derivatives at its border read the parent
+/// image's pixels beyond it, as OpenCV's Sobel filter does.
 class ShiTomasi {
  public:
   using Options = ShiTomasiOptions;
@@ -174,15 +174,26 @@ class ShiTomasi {
     double scale = static_cast<double>(1 << 2) * b;  // OpenCV's cornerEigenValsVecs scale, ksize 3
     scale *= 255.0;
     scale = 1.0 / scale;
-    const detail::SobelScale ks{static_cast<float>(scale), static_cast<float>(2 * scale)};
+    // The Sobel filter reads a sub-matrix's parent image beyond its border (reflected at the
+    // parent's border), as OpenCV's does; the later steps work on images of the input's size.
+    cv::Size whole;
+    cv::Point ofs;
+    img.locateROI(whole, ofs);
+    const detail::SobelParams ks{static_cast<float>(scale), static_cast<float>(2 * scale),
+                                 detail::reflect101(ofs.x - 1, whole.width) - ofs.x,
+                                 detail::reflect101(ofs.x + w, whole.width) - ofs.x};
+    const auto row_at = [&](int y) {
+      const int g = detail::reflect101(ofs.y + y, whole.height) - ofs.y;
+      return img.data + static_cast<std::ptrdiff_t>(g) * static_cast<std::ptrdiff_t>(img.step[0]);
+    };
 
     // Virtual row k (-r <= k < h - r + b - 1) of horizontal box sums, ring slot (k + r) mod b.
     const auto slot = [&](int k, int c) { return ring_.data() + ((static_cast<std::size_t>(k + r) % b) * 3 + c) * wz; };
     const auto box_row = [&](int k) {
       const int y = detail::reflect101(k, h);
-      const auto* up = img.ptr<std::uint8_t>(detail::reflect101(y - 1, h));
-      const auto* mid = img.ptr<std::uint8_t>(y);
-      const auto* dn = img.ptr<std::uint8_t>(detail::reflect101(y + 1, h));
+      const std::uint8_t* up = row_at(y - 1);
+      const std::uint8_t* mid = row_at(y);
+      const std::uint8_t* dn = row_at(y + 1);
       sobel_row(up, mid, dn, ks, {pad_[0].data() + r, pad_[1].data() + r, pad_[2].data() + r});
       for (int c = 0; c < 3; ++c) {
         float* p = pad_[c].data() + r;
@@ -235,7 +246,7 @@ class ShiTomasi {
     return mx;
   }
 
-  void sobel_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, detail::SobelScale ks,
+  void sobel_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, detail::SobelParams ks,
                  const detail::Products& out) const {
     switch (path_) {
 #if GEOTRACK_X86

@@ -38,9 +38,12 @@ using geotrack::detail::no_contract;  // core/fp_exact.hpp
   return p;
 }
 
-/// The Sobel kernels' scale: s for the smoothing taps (1, 2, 1) x s, s2 = 2 s.
-struct SobelScale {
+/// The Sobel kernels' scale (s for the smoothing taps (1, 2, 1) x s, s2 = 2 s) and the row's
+/// border: the columns read left of x = 0 and right of x = w - 1 (reflected inside the image, or
+/// the parent image's pixels beyond a sub-matrix, as OpenCV reads them).
+struct SobelParams {
   float s = 0, s2 = 0;
+  int left = 1, right = -1;
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -51,7 +54,7 @@ struct SobelScale {
 
 /// Derivatives at one pixel: up / mid / down rows, xm / xp the (reflected) left and right columns.
 inline void sobel_px(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, int xm, int x, int xp,
-                     SobelScale k, float& dx, float& dy) noexcept {
+                     SobelParams k, float& dx, float& dy) noexcept {
   const float du = static_cast<float>(up[xp] - up[xm]);
   const float dm = static_cast<float>(mid[xp] - mid[xm]);
   const float dd = static_cast<float>(dn[xp] - dn[xm]);
@@ -70,16 +73,16 @@ struct Products {
 
 /// The derivative products of columns [x0, x1) (0 <= x0, x1 <= w) of a row of width w.
 inline void sobel_range_portable(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, int w, int x0,
-                                 int x1, SobelScale k, const Products& out) noexcept {
+                                 int x1, SobelParams k, const Products& out) noexcept {
   for (int x = x0; x < x1; ++x) {
     float dx = 0, dy = 0;
-    sobel_px(up, mid, dn, reflect101(x - 1, w), x, reflect101(x + 1, w), k, dx, dy);
+    sobel_px(up, mid, dn, x == 0 ? k.left : x - 1, x, x == w - 1 ? k.right : x + 1, k, dx, dy);
     out.xx[x] = dx * dx, out.xy[x] = dx * dy, out.yy[x] = dy * dy;
   }
 }
 
 inline void sobel_row_portable(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, int w,
-                               SobelScale k, const Products& out) noexcept {
+                               SobelParams k, const Products& out) noexcept {
   sobel_range_portable(up, mid, dn, w, 0, w, k, out);
 }
 
@@ -233,7 +236,7 @@ __attribute__((target("avx2,fma"))) inline __m256 load8_u8_ps(const std::uint8_t
 }
 
 __attribute__((target("avx2,fma"))) inline void sobel_row_avx2(const std::uint8_t* up, const std::uint8_t* mid,
-                                                               const std::uint8_t* dn, int w, SobelScale k,
+                                                               const std::uint8_t* dn, int w, SobelParams k,
                                                                const Products& out) noexcept {
   if (w < 10) {
     sobel_row_portable(up, mid, dn, w, k, out);
@@ -364,7 +367,7 @@ __attribute__((target("avx512f,avx2,fma"))) inline __m512 load16_u8_ps(const std
 
 __attribute__((target("avx512f,avx2,fma"))) inline void sobel_row_avx512(const std::uint8_t* up,
                                                                          const std::uint8_t* mid,
-                                                                         const std::uint8_t* dn, int w, SobelScale k,
+                                                                         const std::uint8_t* dn, int w, SobelParams k,
                                                                          const Products& out) noexcept {
   if (w < 18) {
     sobel_row_avx2(up, mid, dn, w, k, out);

@@ -239,6 +239,17 @@ TEST_CASE("shi_tomasi: empty tiny flat and constant-gradient images give what Op
     for (int x = 0; x < ramp.cols; ++x) ramp.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(3 * x + 2 * y);
   check_all_paths(ramp, {});
   check_all_paths(ramp, {.use_harris = true});
+  // Harris with a large k is negative everywhere on a ramp (rank-1 structure): a threshold above 1 x
+  // the (negative) maximum keeps corners through OpenCV's thresholded-image comparison.
+  for (const double q : {0.01, 1.5, 3.0}) {
+    const std::size_t n = check_all_paths(ramp, {.max_corners = 0,
+                                                 .quality_level = q,
+                                                 .min_distance = 0,
+                                                 .block_size = 7,
+                                                 .use_harris = true,
+                                                 .harris_k = 0.2});
+    CHECK((q > 1) == (n > 0));
+  }
 }
 
 TEST_CASE("shi_tomasi: a sub-matrix gives OpenCV's corners of it (its border reads the parent image)") {

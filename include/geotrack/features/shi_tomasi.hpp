@@ -155,18 +155,32 @@ class ShiTomasi {
       throw make_error({"", 0, "image"}, "must be 8-bit, one channel (CV_8UC1)", value_text(grey8.type()));
     w_ = grey8.cols, h_ = grey8.rows;
     const float max_response = responses(grey8);
-    const auto thr = static_cast<float>(static_cast<double>(max_response) * options_.quality_level);
-    collect(thr);
+    float thr = static_cast<float>(static_cast<double>(max_response) * options_.quality_level);
+    if (thr >= 0.f) {
+      // responses() collected the local maxima above a lower bound of the threshold: keep those
+      // above it (the keys order as their responses).
+      thr = thr == 0.f ? 0.f : thr;  // +0
+      const std::uint64_t lowest = key_of(thr, 0xffffffffu);
+      keys_.erase(std::remove_if(keys_.begin(), keys_.end(), [lowest](std::uint64_t k) { return k <= lowest; }),
+                  keys_.end());
+    } else {
+      collect(thr);  // every response negative: the general comparison over the whole image
+    }
     select(out);
   }
 
  private:
-  /// Every pixel's response into resp_; returns the largest.
+  /// Every pixel's response into resp_; returns the largest. On the way, each row's local maxima
+  /// above max(0, the threshold of the largest response so far) - a lower bound of the final
+  /// threshold when that is not negative - into keys_.
   float responses(const cv::Mat& img) {
     const int w = w_, h = h_, b = options_.block_size, r = b / 2;
     const auto wz = static_cast<std::size_t>(w);
     resp_.resize(wz * static_cast<std::size_t>(h));
     for (auto& p : pad_) p.resize(wz + static_cast<std::size_t>(b));
+    hmax_.resize(3 * wz);
+    hits_.resize(wz + 8);
+    keys_.clear();
     ring_.resize(3 * static_cast<std::size_t>(b) * wz);
     sum_.resize(3 * wz);
     std::fill(sum_.begin(), sum_.end(), 0.0);
@@ -242,8 +256,51 @@ class ShiTomasi {
           mx = detail::column_response_portable(sum, add, sub, 0, w, rp, out, mx);
           break;
       }
+      if (w >= 3) scan_row(y, mx);
     }
     return mx;
+  }
+
+  /// Row y's horizontal maxima; then, from y = 2 on, the local maxima of row y - 1 (its three
+  /// rows are done) above max(0, mx quality_level) into keys_.
+  void scan_row(int y, float mx) {
+    const auto wz = static_cast<std::size_t>(w_);
+    const float* row = resp_.data() + static_cast<std::size_t>(y) * wz;
+    const auto hrow = [&](int yy) { return hmax_.data() + static_cast<std::size_t>(yy % 3) * wz; };
+    const float t = std::max(0.f, static_cast<float>(static_cast<double>(mx) * options_.quality_level));
+    const int w1 = w_ - 1;
+    switch (path_) {
+#if GEOTRACK_X86
+      case ShiTomasiPath::avx512:
+        detail::hmax_row_avx512(row, 1, w1, hrow(y));
+        break;
+      case ShiTomasiPath::avx2:
+        detail::hmax_row_avx2(row, 1, w1, hrow(y));
+        break;
+#endif
+      default:
+        detail::hmax_row_portable(row, 1, w1, hrow(y));
+        break;
+    }
+    if (y < 2) return;
+    const float* mid = row - wz;
+    int* hits = hits_.data();
+    int n = 0;
+    switch (path_) {
+#if GEOTRACK_X86
+      case ShiTomasiPath::avx512:
+        n = detail::local_max_h_avx512(hrow(y - 2), mid, hrow(y), 1, w1, t, hits);
+        break;
+      case ShiTomasiPath::avx2:
+        n = detail::local_max_h_avx2(hrow(y - 2), mid, hrow(y), 1, w1, t, hits);
+        break;
+#endif
+      default:
+        n = detail::local_max_h_portable(hrow(y - 2), mid, hrow(y), 1, w1, t, hits);
+        break;
+    }
+    const auto base = static_cast<std::uint32_t>(static_cast<std::size_t>(y - 1) * wz);
+    for (int i = 0; i < n; ++i) keys_.push_back(key_of(mid[hits[i]], base + static_cast<std::uint32_t>(hits[i])));
   }
 
   void sobel_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, detail::SobelParams ks,
@@ -287,7 +344,8 @@ class ShiTomasi {
     return (static_cast<std::uint64_t>(u) << 32) | idx;
   }
 
-  /// The local maxima above the threshold, not on the image's border, into keys_.
+  /// The local maxima above the threshold, not on the image's border, into keys_ (the general
+  /// comparison of OpenCV's thresholded image with its dilation, for a negative threshold).
   void collect(float thr) {
     keys_.clear();
     const int w = w_, h = h_;
@@ -382,6 +440,8 @@ class ShiTomasi {
   std::vector<float> pad_[3];  ///< one row of dx dx, dx dy, dy dy with the block's border
   std::vector<double> ring_;   ///< block_size rows x 3 channels of horizontal box sums
   std::vector<double> sum_;    ///< 3 channels of vertical running sums
+  std::vector<float> hmax_;    ///< 3 rows (ring) of horizontal response maxima
+  std::vector<int> hits_;      ///< one row's local maxima (columns)
   std::vector<std::uint64_t> keys_;
   std::vector<int> head_, next_;  ///< distance grid: first corner of each cell, next in its cell
 };

@@ -227,6 +227,24 @@ inline void local_max_portable(const float* up, const float* mid, const float* d
   }
 }
 
+/// Horizontal 3-maximum of a response row: out[x] = max(r[x - 1], r[x], r[x + 1]), x in [1, w - 1).
+inline void hmax_row_portable(const float* r, int x0, int x1, float* out) noexcept {
+  for (int x = x0; x < x1; ++x) out[x] = std::max(std::max(r[x - 1], r[x]), r[x + 1]);
+}
+
+/// Local maxima of a row from its neighbours' horizontal maxima (hup, hdn: hmax_row of the rows
+/// above and below): the x in [x0, x1) where mid[x] > t and mid[x] >= its 8 neighbours (t >= 0),
+/// in increasing order into `hits` (room for x1 - x0 + 8 entries); returns their count.
+inline int local_max_h_portable(const float* hup, const float* mid, const float* hdn, int x0, int x1, float t,
+                                int* hits) noexcept {
+  int n = 0;
+  for (int x = x0; x < x1; ++x) {
+    const float v = mid[x];
+    if (v > t && v >= hup[x] && v >= hdn[x] && v >= mid[x - 1] && v >= mid[x + 1]) hits[n++] = x;
+  }
+  return n;
+}
+
 #if GEOTRACK_X86
 // ------------------------------------------------------------------------------------------------
 // AVX2 + FMA.
@@ -358,6 +376,34 @@ __attribute__((target("avx2,fma"))) inline void local_max_avx2(const float* up, 
   local_max_portable(up, mid, dn, x, x1, t, emit);
 }
 
+__attribute__((target("avx2,fma"))) inline void hmax_row_avx2(const float* r, int x0, int x1, float* out) noexcept {
+  int x = x0;
+  for (; x + 8 <= x1; x += 8)
+    _mm256_storeu_ps(out + x, _mm256_max_ps(_mm256_max_ps(_mm256_loadu_ps(r + x - 1), _mm256_loadu_ps(r + x)),
+                                            _mm256_loadu_ps(r + x + 1)));
+  hmax_row_portable(r, x, x1, out);
+}
+
+__attribute__((target("avx2,fma"))) inline int local_max_h_avx2(const float* hup, const float* mid, const float* hdn,
+                                                                int x0, int x1, float t, int* hits) noexcept {
+  const __m256 vt = _mm256_set1_ps(t);
+  int n = 0, x = x0;
+  for (; x + 8 <= x1; x += 8) {
+    const __m256 v = _mm256_loadu_ps(mid + x);
+    const int above = _mm256_movemask_ps(_mm256_cmp_ps(v, vt, _CMP_GT_OQ));
+    if (above == 0) continue;
+    const __m256 m = _mm256_max_ps(_mm256_max_ps(_mm256_loadu_ps(hup + x), _mm256_loadu_ps(hdn + x)),
+                                   _mm256_max_ps(_mm256_loadu_ps(mid + x - 1), _mm256_loadu_ps(mid + x + 1)));
+    const auto hit = static_cast<unsigned>(above & _mm256_movemask_ps(_mm256_cmp_ps(v, m, _CMP_GE_OQ)));
+    if (hit == 0) continue;
+    for (int l = 0; l < 8; ++l) {  // branch-free compaction (writes up to 8 past the count)
+      hits[n] = x + l;
+      n += static_cast<int>((hit >> l) & 1u);
+    }
+  }
+  return n + local_max_h_portable(hup, mid, hdn, x, x1, t, hits + n);
+}
+
 // ------------------------------------------------------------------------------------------------
 // AVX-512 (F): 16 floats / 8 doubles per vector; the responses reuse the AVX2 formulas.
 
@@ -461,6 +507,34 @@ __attribute__((target("avx512f,avx2,fma"))) inline void local_max_avx512(const f
     }
   }
   local_max_avx2(up, mid, dn, x, x1, t, emit);
+}
+
+__attribute__((target("avx512f,avx2,fma"))) inline void hmax_row_avx512(const float* r, int x0, int x1,
+                                                                        float* out) noexcept {
+  int x = x0;
+  for (; x + 16 <= x1; x += 16)
+    _mm512_storeu_ps(out + x, _mm512_max_ps(_mm512_max_ps(_mm512_loadu_ps(r + x - 1), _mm512_loadu_ps(r + x)),
+                                            _mm512_loadu_ps(r + x + 1)));
+  hmax_row_avx2(r, x, x1, out);
+}
+
+__attribute__((target("avx512f,avx2,fma"))) inline int local_max_h_avx512(const float* hup, const float* mid,
+                                                                          const float* hdn, int x0, int x1, float t,
+                                                                          int* hits) noexcept {
+  const __m512 vt = _mm512_set1_ps(t);
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  int n = 0, x = x0;
+  for (; x + 16 <= x1; x += 16) {
+    const __m512 v = _mm512_loadu_ps(mid + x);
+    const __mmask16 above = _mm512_cmp_ps_mask(v, vt, _CMP_GT_OQ);
+    if (above == 0) continue;
+    const __m512 m = _mm512_max_ps(_mm512_max_ps(_mm512_loadu_ps(hup + x), _mm512_loadu_ps(hdn + x)),
+                                   _mm512_max_ps(_mm512_loadu_ps(mid + x - 1), _mm512_loadu_ps(mid + x + 1)));
+    const __mmask16 hit = _mm512_mask_cmp_ps_mask(above, v, m, _CMP_GE_OQ);
+    _mm512_mask_compressstoreu_epi32(hits + n, hit, _mm512_add_epi32(lanes, _mm512_set1_epi32(x)));
+    n += __builtin_popcount(static_cast<unsigned>(hit));
+  }
+  return n + local_max_h_avx2(hup, mid, hdn, x, x1, t, hits + n);
 }
 #endif  // GEOTRACK_X86
 

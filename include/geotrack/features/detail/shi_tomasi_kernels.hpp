@@ -324,24 +324,34 @@ __attribute__((target("avx2,fma"))) inline __m256 harris_avx_avx2(__m256 a, __m2
   return static_cast<int>(std::clamp<long long>(e, 0, w));
 }
 
+/// One column-sum step of 4 doubles: s = sum + new; sum = s - old; returns (float) s.
+__attribute__((target("avx2,fma"))) inline __m128 column_step_avx2(double* sp, const double* ap,
+                                                                   const double* bp) noexcept {
+  const __m256d v = _mm256_add_pd(_mm256_loadu_pd(sp), _mm256_loadu_pd(ap));
+  _mm256_storeu_pd(sp, _mm256_sub_pd(v, _mm256_loadu_pd(bp)));
+  return _mm256_cvtpd_ps(v);
+}
+
 __attribute__((target("avx2,fma"))) inline float column_response_avx2(double* const sum[3], const double* const add[3],
                                                                       const double* const sub[3], int w,
                                                                       const ResponseParams& rp, float* out,
                                                                       float mx) noexcept {
   const int xv = vector_response_end(rp, w);
+  const bool harris = rp.harris;
   const __m256 kf = _mm256_set1_ps(rp.kf);
   __m256 vmax = _mm256_set1_ps(mx);
+  double *const s0 = sum[0], *const s1 = sum[1], *const s2 = sum[2];
+  const double *const a0 = add[0], *const a1 = add[1], *const a2 = add[2];
+  const double *const b0 = sub[0], *const b1 = sub[1], *const b2 = sub[2];
   int x = 0;
   for (; x + 8 <= xv; x += 8) {
-    __m256 f[3];
-    for (int c = 0; c < 3; ++c) {
-      const __m256d s0 = _mm256_add_pd(_mm256_loadu_pd(sum[c] + x), _mm256_loadu_pd(add[c] + x));
-      const __m256d s1 = _mm256_add_pd(_mm256_loadu_pd(sum[c] + x + 4), _mm256_loadu_pd(add[c] + x + 4));
-      f[c] = _mm256_set_m128(_mm256_cvtpd_ps(s1), _mm256_cvtpd_ps(s0));
-      _mm256_storeu_pd(sum[c] + x, _mm256_sub_pd(s0, _mm256_loadu_pd(sub[c] + x)));
-      _mm256_storeu_pd(sum[c] + x + 4, _mm256_sub_pd(s1, _mm256_loadu_pd(sub[c] + x + 4)));
-    }
-    const __m256 r = rp.harris ? harris_avx_avx2(f[0], f[1], f[2], kf) : min_eigen_avx2(f[0], f[1], f[2]);
+    const __m256 fa =
+        _mm256_set_m128(column_step_avx2(s0 + x + 4, a0 + x + 4, b0 + x + 4), column_step_avx2(s0 + x, a0 + x, b0 + x));
+    const __m256 fb =
+        _mm256_set_m128(column_step_avx2(s1 + x + 4, a1 + x + 4, b1 + x + 4), column_step_avx2(s1 + x, a1 + x, b1 + x));
+    const __m256 fc =
+        _mm256_set_m128(column_step_avx2(s2 + x + 4, a2 + x + 4, b2 + x + 4), column_step_avx2(s2 + x, a2 + x, b2 + x));
+    const __m256 r = harris ? harris_avx_avx2(fa, fb, fc, kf) : min_eigen_avx2(fa, fb, fc);
     _mm256_storeu_ps(out + x, r);
     vmax = _mm256_max_ps(vmax, r);
   }
@@ -457,23 +467,32 @@ __attribute__((target("avx512f,avx2,fma"))) inline void box_row_avx512(const flo
   if (x < w) box_row_avx2(p + x, w - x, block, out + x);
 }
 
+/// One column-sum step of 8 doubles: s = sum + new; sum = s - old; returns (float) s.
+__attribute__((target("avx512f,avx2,fma"))) inline __m256 column_step_avx512(double* sp, const double* ap,
+                                                                             const double* bp) noexcept {
+  const __m512d v = _mm512_add_pd(_mm512_loadu_pd(sp), _mm512_loadu_pd(ap));
+  _mm512_storeu_pd(sp, _mm512_sub_pd(v, _mm512_loadu_pd(bp)));
+  return _mm512_cvtpd_ps(v);
+}
+
 __attribute__((target("avx512f,avx2,fma"))) inline float column_response_avx512(double* const sum[3],
                                                                                 const double* const add[3],
                                                                                 const double* const sub[3], int w,
                                                                                 const ResponseParams& rp, float* out,
                                                                                 float mx) noexcept {
   const int xv = vector_response_end(rp, w);
+  const bool harris = rp.harris;
   const __m256 kf = _mm256_set1_ps(rp.kf);
   __m256 vmax = _mm256_set1_ps(mx);
+  double *const s0 = sum[0], *const s1 = sum[1], *const s2 = sum[2];
+  const double *const a0 = add[0], *const a1 = add[1], *const a2 = add[2];
+  const double *const b0 = sub[0], *const b1 = sub[1], *const b2 = sub[2];
   int x = 0;
   for (; x + 8 <= xv; x += 8) {
-    __m256 f[3];
-    for (int c = 0; c < 3; ++c) {
-      const __m512d s = _mm512_add_pd(_mm512_loadu_pd(sum[c] + x), _mm512_loadu_pd(add[c] + x));
-      f[c] = _mm512_cvtpd_ps(s);
-      _mm512_storeu_pd(sum[c] + x, _mm512_sub_pd(s, _mm512_loadu_pd(sub[c] + x)));
-    }
-    const __m256 r = rp.harris ? harris_avx_avx2(f[0], f[1], f[2], kf) : min_eigen_avx2(f[0], f[1], f[2]);
+    const __m256 fa = column_step_avx512(s0 + x, a0 + x, b0 + x);
+    const __m256 fb = column_step_avx512(s1 + x, a1 + x, b1 + x);
+    const __m256 fc = column_step_avx512(s2 + x, a2 + x, b2 + x);
+    const __m256 r = harris ? harris_avx_avx2(fa, fb, fc, kf) : min_eigen_avx2(fa, fb, fc);
     _mm256_storeu_ps(out + x, r);
     vmax = _mm256_max_ps(vmax, r);
   }

@@ -79,6 +79,7 @@ TEST_CASE("the fused grey + half of a colour frame gives the GMC estimates of th
 
 TEST_CASE("the GMC's warps are identical with OpenCV's and geotrack's corner detector") {
   tracking::SparseOptFlowGmcOptions theirs, ours;
+  theirs.corners = tracking::GmcCorners::opencv;
   ours.corners = tracking::GmcCorners::geotrack;
   std::size_t estimated = 0;
   if (std::filesystem::exists(test::data_path(kDir / "img1/000001.jpg"))) {
@@ -117,6 +118,7 @@ TEST_CASE("the GMC's warps are identical with OpenCV's and geotrack's corner det
       o1.block_size = o2.block_size = v.block;
       o1.min_distance = o2.min_distance = v.distance;
       o1.use_harris = o2.use_harris = v.harris;
+      o1.corners = tracking::GmcCorners::opencv;
       o2.corners = tracking::GmcCorners::geotrack;
       tracking::SparseOptFlowGmc a(o1), b(o2);
       const std::vector<const cv::Mat*> frames =

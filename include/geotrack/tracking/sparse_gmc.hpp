@@ -22,12 +22,20 @@
 
 namespace geotrack::tracking {
 
-/// Which goodFeaturesToTrack SparseOptFlowGmc calls; both give the same corners, hence the same
-/// warps (tests/tracking/sparse_gmc_test.cpp).
+/// Which goodFeaturesToTrack SparseOptFlowGmc calls. features::ShiTomasi gives OpenCV 4.6's
+/// corners bit for bit where OpenCV runs its AVX2 + FMA filters (any x86-64 CPU with both), hence
+/// the same warps (tests/features/shi_tomasi_test.cpp, tests/tracking/sparse_gmc_test.cpp).
 enum class GmcCorners : std::uint8_t {
-  opencv,    ///< cv::goodFeaturesToTrack (the reference's call)
-  geotrack,  ///< features::ShiTomasi (the same corners, faster: benchmarks/features/shi_tomasi_bench.cpp)
+  automatic,  ///< geotrack where it is bit-identical to OpenCV (AVX2 + FMA), else opencv (the default)
+  opencv,     ///< cv::goodFeaturesToTrack (the reference's call)
+  geotrack,   ///< features::ShiTomasi (faster: benchmarks/features/shi_tomasi_bench.cpp)
 };
+
+/// The implementation `c` stands for on this CPU.
+[[nodiscard]] inline GmcCorners resolve(GmcCorners c) noexcept {
+  if (c != GmcCorners::automatic) return c;
+  return features::is_supported(features::ShiTomasiPath::avx2) ? GmcCorners::geotrack : GmcCorners::opencv;
+}
 
 /// Options of SparseOptFlowGmc; defaults are the reference's.
 struct SparseOptFlowGmcOptions {
@@ -38,8 +46,8 @@ struct SparseOptFlowGmcOptions {
   int block_size = 3;           ///< goodFeaturesToTrack blockSize (px)
   bool use_harris = false;      ///< goodFeaturesToTrack useHarrisDetector
   double harris_k = 0.04;       ///< Harris k
-  /// The corner detector's implementation (the same corners either way).
-  GmcCorners corners = GmcCorners::opencv;
+  /// The corner detector's implementation (the same corners either way on an AVX2 + FMA CPU).
+  GmcCorners corners = GmcCorners::automatic;
 };
 
 /// Grey -> resize by 1/downscale (fused in strips for colour frames at the default downscale 2,
@@ -58,6 +66,7 @@ class SparseOptFlowGmc {
     if (opt_.max_corners <= 0) throw make_error({"", 0, "max_corners"}, "must be > 0", value_text(opt_.max_corners));
     if (!(opt_.quality_level > 0 && opt_.quality_level < 1))
       throw make_error({"", 0, "quality_level"}, "must be in (0, 1)", value_text(opt_.quality_level));
+    opt_.corners = resolve(opt_.corners);
     if (opt_.corners == GmcCorners::geotrack)
       shi_tomasi_ = features::ShiTomasi({.max_corners = opt_.max_corners,
                                          .quality_level = opt_.quality_level,

@@ -74,12 +74,8 @@ app::BatchConfig to_config(const BatchOptions& o) {
   if (c.detection.detections.empty()) c.detection.detections = o.detections, c.detection.format = o.detections_format;
   c.run = ex.run;
   std::string georeference_config;
-  parse_stage_args("georeference", o.georeference_args, [&](CLI::App* p) {
-    add_georeference_input_options(p, c.georeference);
-    add_geo_source_option(p, c.georeference);
-    add_georeference_options(p, c.georeference, georeference_config);
-    add_tier_options(p, c.georeference);
-  });
+  parse_stage_args("georeference", o.georeference_args,
+                   [&](CLI::App* p) { add_georeference_stage_options(p, c.georeference, georeference_config); });
   if (!georeference_config.empty())
     throw make_error({"", 0, "--georeference-arg"}, "every stage reads batch's configuration: give it with -c/--config",
                      "--config " + georeference_config);

@@ -61,10 +61,7 @@ void setup(CLI::App& app) {
   c->add_option("tracks", args->tracks, "Track file <video>.txt (14 or 15 columns)")
       ->required()
       ->check(CLI::ExistingFile);
-  geotrack::cli::add_geo_source_option(c, g);
-  geotrack::cli::add_georeference_input_options(c, g);
-  geotrack::cli::add_georeference_options(c, g, args->config_file);
-  geotrack::cli::add_tier_options(c, g);
+  geotrack::cli::add_georeference_stage_options(c, g, args->config_file);
   c->add_option("--out,-o", args->out, "Output CSV (written atomically); the provenance goes to <out>.georef.json")
       ->required();
   c->callback([args] { run(*args); });

@@ -220,4 +220,14 @@ inline void add_tier_options(CLI::App* c, GeoreferenceConfig& g) {
                 "gcp: sd of a point's surveyed position or a distance (m); default 0.05");
 }
 
+/// Adds every option of `geotrack georeference` but the track file and --out to `c`: the tier, the
+/// input files, the chain's and post-processing's options, the tiers' and uncertainty's (the
+/// command's and `batch --georeference-arg`'s parser).
+inline void add_georeference_stage_options(CLI::App* c, GeoreferenceConfig& g, std::string& config_file) {
+  add_geo_source_option(c, g);
+  add_georeference_input_options(c, g);
+  add_georeference_options(c, g, config_file);
+  add_tier_options(c, g);
+}
+
 }  // namespace geotrack::cli

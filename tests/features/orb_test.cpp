@@ -17,6 +17,7 @@
 #include "geotrack/campaign/scenes.hpp"
 #include "geotrack/features/orb.hpp"
 #include "geotrack/registration/mask.hpp"
+#include "simd_paths.hpp"
 #include "test_support.hpp"
 
 using geotrack::features::Features;
@@ -24,13 +25,6 @@ using geotrack::features::OrbPath;
 using geotrack::features::SimdOrb;
 
 namespace {
-
-std::vector<OrbPath> supported_paths() {
-  std::vector<OrbPath> p{OrbPath::portable};
-  for (OrbPath s : {OrbPath::avx2, OrbPath::avx512})
-    if (geotrack::features::is_supported(s)) p.push_back(s);
-  return p;
-}
 
 /// Every keypoint field and every descriptor byte equal, in the same order.
 void check_equal(const Features& ours, const std::vector<cv::KeyPoint>& kp, const cv::Mat& desc) {
@@ -106,7 +100,7 @@ TEST_CASE("orb: equal to cv::ORB on the Songdo scenes as the registrar feeds the
         cv::Mat desc;
         cv::ORB::create(k)->detectAndCompute(small, m, kp, desc);
         REQUIRE(kp.size() > static_cast<std::size_t>(k * 9 / 10));
-        for (const OrbPath path : supported_paths()) {
+        for (const OrbPath path : geotrack::test::supported_paths<OrbPath>()) {
           if (path == OrbPath::portable && (k != 2000 || !masked)) continue;  // the slow path once per scene
           CAPTURE(scene.name);
           CAPTURE(k);
@@ -140,7 +134,7 @@ TEST_CASE("orb: equal to cv::ORB on synthetic images of odd sizes with other opt
     cv::Mat desc;
     cv::ORB::create(c.k, c.scale, c.levels, c.edge, 0, 2, cv::ORB::HARRIS_SCORE, 31, c.fast)
         ->detectAndCompute(img, mask, kp, desc);
-    for (const OrbPath path : supported_paths()) {
+    for (const OrbPath path : geotrack::test::supported_paths<OrbPath>()) {
       CAPTURE(c.w);
       CAPTURE(c.h);
       CAPTURE(c.levels);
@@ -170,7 +164,7 @@ TEST_CASE("orb: the pyramid resize equals cv::resize(INTER_LINEAR_EXACT) on ever
     if (t % 2) src = (src > 128) & 255;  // binary, as the mask levels
     cv::Mat expected;
     cv::resize(src, expected, {dw, dh}, 0, 0, cv::INTER_LINEAR_EXACT);
-    for (const OrbPath path : supported_paths()) {
+    for (const OrbPath path : geotrack::test::supported_paths<OrbPath>()) {
       CAPTURE(sw);
       CAPTURE(sh);
       CAPTURE(dw);
@@ -195,7 +189,7 @@ TEST_CASE("orb: the smoothing equals cv::GaussianBlur(7 x 7 sigma 2) of a sub-ma
     const cv::Rect inner(1, 1, w - 2, h - 2);
     cv::Mat dst = expected(inner);
     cv::GaussianBlur(img(inner), dst, {7, 7}, 2, 2, cv::BORDER_REFLECT_101);
-    for (const OrbPath path : supported_paths()) {
+    for (const OrbPath path : geotrack::test::supported_paths<OrbPath>()) {
       CAPTURE(w);
       CAPTURE(h);
       CAPTURE(to_string(path));

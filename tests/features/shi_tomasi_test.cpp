@@ -18,6 +18,7 @@
 
 #include "geotrack/campaign/scenes.hpp"
 #include "geotrack/features/shi_tomasi.hpp"
+#include "simd_paths.hpp"
 #include "test_support.hpp"
 
 using geotrack::features::ShiTomasi;
@@ -25,13 +26,6 @@ using geotrack::features::ShiTomasiOptions;
 using geotrack::features::ShiTomasiPath;
 
 namespace {
-
-std::vector<ShiTomasiPath> supported_paths() {
-  std::vector<ShiTomasiPath> p{ShiTomasiPath::portable};
-  for (ShiTomasiPath s : {ShiTomasiPath::avx2, ShiTomasiPath::avx512})
-    if (geotrack::features::is_supported(s)) p.push_back(s);
-  return p;
-}
 
 /// Whether OpenCV's own Sobel filter fuses its multiply-adds here (its AVX2 build runs on CPUs
 /// with AVX2 + FMA), which the detector reproduces: elsewhere OpenCV rounds differently.
@@ -68,7 +62,7 @@ std::size_t check_all_paths(const cv::Mat& img, ShiTomasiOptions o) {
     o.path = ShiTomasiPath::portable;
     ShiTomasi(o).detect(img, expected);
   }
-  for (const ShiTomasiPath path : supported_paths()) {
+  for (const ShiTomasiPath path : geotrack::test::supported_paths<ShiTomasiPath>()) {
     o.path = path;
     ShiTomasi det(o);
     std::vector<cv::Point2f> got;
@@ -191,7 +185,7 @@ TEST_CASE("shi_tomasi: the response equals cv::cornerMinEigenVal and cv::cornerH
           cv::cornerHarris(img, expected, b, 3, 0.04);
         else
           cv::cornerMinEigenVal(img, expected, b, 3);
-        for (const ShiTomasiPath path : supported_paths()) {
+        for (const ShiTomasiPath path : geotrack::test::supported_paths<ShiTomasiPath>()) {
           ShiTomasi det({.block_size = b, .use_harris = harris, .path = path});
           std::vector<cv::Point2f> corners;
           det.detect(img, corners);
@@ -215,7 +209,7 @@ TEST_CASE("shi_tomasi: the response equals cv::cornerMinEigenVal and cv::cornerH
 }
 
 TEST_CASE("shi_tomasi: empty tiny flat and constant-gradient images give what OpenCV gives") {
-  for (const ShiTomasiPath path : supported_paths()) {
+  for (const ShiTomasiPath path : geotrack::test::supported_paths<ShiTomasiPath>()) {
     CAPTURE(to_string(path));
     ShiTomasi det({.path = path});
     std::vector<cv::Point2f> out{{1.f, 2.f}};
@@ -273,7 +267,7 @@ TEST_CASE("shi_tomasi: a sub-matrix gives OpenCV's corners of it (its border rea
 }
 
 TEST_CASE("shi_tomasi: one detector reused on images of changing sizes equals a fresh one") {
-  for (const ShiTomasiPath path : supported_paths()) {
+  for (const ShiTomasiPath path : geotrack::test::supported_paths<ShiTomasiPath>()) {
     CAPTURE(to_string(path));
     ShiTomasi reused({.max_corners = 0, .min_distance = 3, .path = path});
     for (const auto& [w, h] : std::vector<std::pair<int, int>>{{300, 200}, {64, 64}, {301, 199}, {300, 200}, {5, 5}}) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "geotrack/matching/binary_knn.hpp"
+#include "simd_paths.hpp"
 #include "test_support.hpp"
 
 using geotrack::matching::BinaryKnnMatcher;
@@ -17,13 +18,6 @@ using geotrack::matching::KnnMatches;
 using geotrack::matching::SimdPath;
 
 namespace {
-
-std::vector<SimdPath> supported_paths() {
-  std::vector<SimdPath> p{SimdPath::portable};
-  for (SimdPath s : {SimdPath::avx2, SimdPath::avx512})
-    if (geotrack::matching::is_supported(s)) p.push_back(s);
-  return p;
-}
 
 /// Random binary descriptors; `bits_per_byte_mask` < 0xff makes many equal distances (ties).
 cv::Mat random_descriptors(int rows, int cols, std::mt19937& rng, unsigned mask = 0xff) {
@@ -67,7 +61,7 @@ TEST_CASE("binary_knn: random descriptors match OpenCV on every path and size") 
   const std::vector<Shape> shapes = {{37, 53, 32, 0xff},  {64, 1, 32, 0xff},  {5, 2, 32, 0xff},  {100, 300, 32, 0x11},
                                      {41, 129, 64, 0xff}, {33, 77, 61, 0xff}, {20, 45, 8, 0x01}, {19, 30, 200, 0xff},
                                      {10, 8, 24, 0x03},   {3, 7, 32, 0x00}};
-  for (const SimdPath path : supported_paths()) {
+  for (const SimdPath path : geotrack::test::supported_paths<SimdPath>()) {
     for (const int tile : {1, 32}) {
       for (const int threads : {1, 3}) {
         BinaryKnnMatcher m({.path = path, .threads = threads, .tile_kib = tile});
@@ -91,7 +85,7 @@ TEST_CASE("binary_knn: ties go to the lower train index") {
   // Every train descriptor equal: best = 0, second = 1 (OpenCV's batchDistance order).
   cv::Mat t(20, 32, CV_8U, cv::Scalar(0xAA));
   cv::Mat q(3, 32, CV_8U, cv::Scalar(0x0F));
-  for (const SimdPath path : supported_paths()) {
+  for (const SimdPath path : geotrack::test::supported_paths<SimdPath>()) {
     BinaryKnnMatcher m({.path = path});
     const auto r = m.knn2(q, t);
     for (const auto& k : r) {
@@ -152,7 +146,7 @@ TEST_CASE("binary_knn: ORB on the Songdo scenes gives OpenCV's ratio-test matche
     std::vector<std::pair<int, int>> cv_good;
     for (const auto& m : cv_knn)
       if (m.size() == 2 && m[0].distance < 0.9f * m[1].distance) cv_good.emplace_back(m[0].queryIdx, m[0].trainIdx);
-    for (const SimdPath path : supported_paths()) {
+    for (const SimdPath path : geotrack::test::supported_paths<SimdPath>()) {
       CAPTURE(to_string(path));
       BinaryKnnMatcher m({.path = path, .threads = 2});
       const auto ours = m.knn2(dr, dc);

@@ -14,6 +14,7 @@
 #include "geotrack/campaign/scenes.hpp"
 #include "geotrack/matching/brute_force.hpp"
 #include "geotrack/matching/float_knn.hpp"
+#include "simd_paths.hpp"
 #include "test_support.hpp"
 
 using geotrack::matching::FloatKnnMatcher;
@@ -21,13 +22,6 @@ using geotrack::matching::KnnMatches;
 using geotrack::matching::SimdPath;
 
 namespace {
-
-std::vector<SimdPath> supported_paths() {
-  std::vector<SimdPath> p{SimdPath::portable};
-  for (SimdPath s : {SimdPath::avx2, SimdPath::avx512})
-    if (geotrack::matching::is_supported(s)) p.push_back(s);
-  return p;
-}
 
 /// Every field of every query equal to OpenCV's knnMatch(k = 2) (bitwise distances).
 void check_against_opencv(const KnnMatches& ours, const cv::Mat& q, const cv::Mat& t) {
@@ -90,7 +84,7 @@ TEST_CASE("float knn: equal to cv::BFMatcher(NORM_L2) on SIFT and KAZE descripto
     REQUIRE(s.ref.rows > 500);
     REQUIRE(s.cur.rows > 300);
     REQUIRE(s.ref.type() == CV_32F);
-    for (const SimdPath path : supported_paths())
+    for (const SimdPath path : geotrack::test::supported_paths<SimdPath>())
       for (const int threads : {1, 3}) {
         CAPTURE(to_string(path));
         CAPTURE(threads);
@@ -107,7 +101,7 @@ TEST_CASE("float knn: odd widths and ties and duplicate rows and tiny train sets
       cv::Mat t = random_descriptors(53, cols, rng, coarse);
       q.row(3).copyTo(t.row(10));  // exact duplicates: distance 0, twice
       q.row(3).copyTo(t.row(40));
-      for (const SimdPath path : supported_paths()) {
+      for (const SimdPath path : geotrack::test::supported_paths<SimdPath>()) {
         CAPTURE(cols);
         CAPTURE(coarse);
         CAPTURE(to_string(path));

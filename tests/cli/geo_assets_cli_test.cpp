@@ -32,14 +32,19 @@ TEST_CASE("overlay-segmentation: every lane of scene 00003 is tinted and the res
   REQUIRE(seg.lanes.size() > 5);
   CHECK(test::slurp(dir / "b.log").find(std::to_string(seg.lanes.size()) + " lanes drawn (0 outside") !=
         std::string::npos);
-  // Inside each lane (a point 30 % of the way from the centroid to a corner: clear of the label) the colour changed.
+  // Inside each lane (a point 30 % of the way from the centroid to a corner: clear of the label; the
+  // first corner whose point lies in the image, as lanes run past the frame's edge) the colour changed.
+  const auto in_image = [&](const Vec2& q) { return q.x() >= 0 && q.y() >= 0 && q.x() < src.cols && q.y() < src.rows; };
   for (const auto& l : seg.lanes) {
     Vec2 c(0, 0);
     for (const auto& q : l.corners) c += q / 4.0;
-    const Vec2 p = c + 0.3 * (l.corners[0] - c);
+    std::size_t k = 0;
+    while (k < 3 && !in_image(c + 0.3 * (l.corners[k] - c))) ++k;
+    const Vec2 p = c + 0.3 * (l.corners[k] - c);
+    CAPTURE(l.section);
+    REQUIRE(in_image(p));
     const cv::Vec3b a = src.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x())),
                     b = out.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x()));
-    CAPTURE(l.section);
     CHECK(cv::norm(cv::Vec3d(a) - cv::Vec3d(b)) > 5);
   }
   // Far from every lane (no corner or edge within 40 px: sampled on a grid) the pixels are the source's

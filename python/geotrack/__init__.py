@@ -33,10 +33,10 @@ import numpy as np
 
 from . import _geotrack
 from ._geotrack import (BotSort, BotSortOptions, BoxFormat, ByteTrack, DetectionEvalConfig, DetectionSetFormat,
-                        DetectorKind, Error, EstimatorKind, FastTrackerOptions, FilterKind, GmcMethod, MatcherKind,
-                        ModelKind, OcSortOptions, OrbImpl, PrTail, Registrar, RegistrationConfig, SharedTrackerOptions,
-                        Tracker, TrackerConfig, TrackerKind, TrackTable, TrackTrackOptions, extract, read_image,
-                        register, track, write_image)
+                        DetectorKind, Error, EstimatorKind, FastTrackerOptions, FilterKind, GmcMethod, MatcherImpl,
+                        MatcherKind, ModelKind, OcSortOptions, OrbImpl, PrTail, Registrar, RegistrationConfig,
+                        SharedTrackerOptions, Tracker, TrackerConfig, TrackerKind, TrackTable, TrackTrackOptions,
+                        extract, read_image, register, track, write_image)
 from ._geotrack import CampaignPolicies, FrameSize, SweepConfig, SynthConfig, TrialImage
 from ._geotrack import (Boundary, GcpModel, GcpOptions, GeoreferenceConfig, GeoTier, OrthoFormat, SpeedSmoother,
                         TelemetryTolerances, UncertaintyOptions)
@@ -47,7 +47,7 @@ __version__: str = _geotrack.__version__
 
 __all__ = [
     "BotSort", "BotSortOptions", "BoxFormat", "ByteTrack", "DetectionEvalConfig", "DetectionSetFormat", "DetectorKind",
-    "Error", "EstimatorKind", "FastTrackerOptions", "FilterKind", "GmcMethod", "MatcherKind", "ModelKind",
+    "Error", "EstimatorKind", "FastTrackerOptions", "FilterKind", "GmcMethod", "MatcherImpl", "MatcherKind", "ModelKind",
     "OcSortOptions", "OrbImpl", "PrTail", "Registrar", "RegistrationConfig", "SharedTrackerOptions", "Tracker",
     "TrackerConfig", "TrackerKind", "TrackTable", "TrackTrackOptions", "extract", "georeference", "metrics",
     "read_dataset_csv", "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",

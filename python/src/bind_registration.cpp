@@ -116,20 +116,25 @@ class PyRegistrar {
 };
 
 void bind_registration_config(py::module_& m) {
-  using registration::DetectorKind, registration::MatcherKind, registration::EstimatorKind, registration::OrbImpl;
+  using registration::DetectorKind, registration::MatcherKind, registration::EstimatorKind, registration::OrbImpl,
+      registration::MatcherImpl;
   bind_enum<DetectorKind>(m, "DetectorKind",
                           {DetectorKind::orb, DetectorKind::sift, DetectorKind::rsift, DetectorKind::brisk,
                            DetectorKind::kaze, DetectorKind::akaze},
                           "Feature detector of the registration: orb, sift, rsift (RootSIFT), brisk, kaze, akaze.");
   bind_enum<MatcherKind>(m, "MatcherKind", {MatcherKind::bf, MatcherKind::flann, MatcherKind::simd},
-                         "Descriptor matcher: bf (OpenCV brute force), flann (OpenCV FLANN) or simd (geotrack's "
-                         "exact SIMD k-NN, the same matches as bf, faster).");
+                         "Descriptor matcher: bf (brute force, run as RegistrationConfig.matcher_impl says), flann "
+                         "(OpenCV FLANN) or simd (geotrack's exact SIMD k-NN, the same matches as bf, faster).");
   bind_enum<EstimatorKind>(m, "EstimatorKind", {EstimatorKind::opencv, EstimatorKind::geotrack},
                            "Robust fitter: opencv (cv::findHomography / estimateAffine*) or geotrack (geotrack's own "
                            "MAGSAC++).");
-  bind_enum<OrbImpl>(m, "OrbImpl", {OrbImpl::opencv, OrbImpl::geotrack},
-                     "ORB implementation: opencv (cv::ORB) or geotrack (the same keypoints and descriptors, less "
-                     "CPU).");
+  bind_enum<OrbImpl>(m, "OrbImpl", {OrbImpl::opencv, OrbImpl::geotrack, OrbImpl::automatic},
+                     "ORB implementation: opencv (cv::ORB), geotrack (the same keypoints and descriptors, less "
+                     "CPU) or automatic (geotrack on CPUs with AVX2, else opencv).");
+  bind_enum<MatcherImpl>(m, "MatcherImpl", {MatcherImpl::opencv, MatcherImpl::geotrack, MatcherImpl::automatic},
+                         "Brute-force matcher implementation: opencv (cv::BFMatcher), geotrack (geotrack's exact "
+                         "SIMD k-NN: the same matches, less CPU) or automatic (geotrack on CPUs with AVX2, else "
+                         "opencv).");
   bind_enum<matching::FilterKind>(
       m, "FilterKind", {matching::FilterKind::ratio, matching::FilterKind::none, matching::FilterKind::distance},
       "Match filter: ratio (best < ratio * second), none (cross-checked matches) or distance (cross-checked, "
@@ -149,7 +154,10 @@ void bind_registration_config(py::module_& m) {
       .field("matcher", &R::matcher, "Descriptor matcher; default bf.")
       .field("estimator", &R::estimator, "Robust fitter implementation; default opencv.")
       .field("orb", &R::orb,
-             "ORB implementation (identical output, so every choice gives the same estimates); default opencv.")
+             "ORB implementation (identical output, so every choice gives the same estimates); default automatic.")
+      .field("matcher_impl", &R::matcher_impl,
+             "Brute-force matcher implementation (identical matches, so every choice gives the same estimates); "
+             "default automatic.")
       .field("filter", &R::filter, "Match filter; default the ratio test.")
       .field("ratio", &R::ratio, "Ratio test / distance fraction (unitless), (0, 1]; default 0.9.")
       .field("model", &R::model, "Transformation family; default projective.")

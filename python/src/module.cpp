@@ -41,6 +41,7 @@ PYBIND11_MODULE(_geotrack, m) {
                            "MatcherKind",
                            "EstimatorKind",
                            "OrbImpl",
+                           "MatcherImpl",
                            "FilterKind",
                            "ModelKind",
                            "BoxFormat",

@@ -77,15 +77,16 @@ TEST_CASE(
   RegistrationParams p;  // run 9: orb, bf
   const auto fast = to_config(p);
   CHECK(fast.orb == registration::OrbImpl::geotrack);
-  CHECK(fast.matcher == registration::MatcherKind::simd);
+  CHECK(fast.matcher == registration::MatcherKind::bf);  // the combination's name is kept
+  CHECK(registration::effective_matcher(fast) == registration::MatcherKind::simd);
   const auto cv_cfg = to_config(p, CampaignPolicies::opencv);
   CHECK(cv_cfg.orb == registration::OrbImpl::opencv);
-  CHECK(cv_cfg.matcher == registration::MatcherKind::bf);
+  CHECK(registration::effective_matcher(cv_cfg) == registration::MatcherKind::bf);
   p.detector_name = "sift";  // float descriptors: the exact SIMD L2 matcher
-  CHECK(to_config(p).matcher == registration::MatcherKind::simd);
+  CHECK(registration::effective_matcher(to_config(p)) == registration::MatcherKind::simd);
   p.detector_name = "orb";
   p.matcher_name = "flann";  // FLANN is approximate: kept
-  CHECK(to_config(p).matcher == registration::MatcherKind::flann);
+  CHECK(registration::effective_matcher(to_config(p)) == registration::MatcherKind::flann);
 
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00003.jpg");
   const auto scenes = load_scenes(test::data_path("songdo-scenes"));

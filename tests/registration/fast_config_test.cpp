@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The fast policies chosen at run time (matcher simd, estimator geotrack) register a real
-/// warped scene like the OpenCV policies, and invalid combinations are refused.
+/// warped scene like the OpenCV policies, the default implementations (geotrack's ORB and
+/// brute-force matcher) give OpenCV's estimates bit for bit, and invalid combinations are refused.
 #include <doctest/doctest.h>
 
 #include "geotrack/registration/make_registrar.hpp"
@@ -8,6 +9,16 @@
 #include "test_support.hpp"
 
 using namespace geotrack;
+
+namespace {
+/// The paper's policies on OpenCV's own ORB and brute-force matcher.
+registration::RegistrationConfig opencv_config() {
+  registration::RegistrationConfig c;
+  c.orb = registration::OrbImpl::opencv;
+  c.matcher_impl = registration::MatcherImpl::opencv;
+  return c;
+}
+}  // namespace
 
 TEST_CASE("make_registrar builds the fast policy set from a runtime configuration") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
@@ -18,7 +29,7 @@ TEST_CASE("make_registrar builds the fast policy set from a runtime configuratio
   registration::set_config_value(c, "matcher", "simd");
   registration::set_config_value(c, "estimator", "geotrack");
   auto fast = registration::make_registrar(c);
-  auto paper = registration::make_registrar({});
+  auto paper = registration::make_registrar(opencv_config());
   (void)fast.set_reference(scene.image, scene.boxes);
   (void)paper.set_reference(scene.image, scene.boxes);
   const auto rf = fast.register_frame(warp.image, warp.boxes);
@@ -42,24 +53,44 @@ TEST_CASE("The simd matcher takes float descriptors too (exact L2) and unknown e
                        doctest::Contains("cfg.yaml:4: field 'estimator'"), Error);
 }
 
-TEST_CASE("orb geotrack (own ORB) gives the paper registrar's estimate bit for bit and bad values are named") {
+TEST_CASE("the default implementations give the OpenCV registrar's estimate bit for bit and bad values are named") {
   GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
   const auto scene = test::load_scene(test::data_path("songdo-scenes"), "00972");
-  Rng rng(5);
-  const auto warp = test::make_warp(scene, test::random_homography(rng, scene.image.cols, scene.image.rows));
+  const registration::RegistrationConfig defaults;
+  CHECK(defaults.orb == registration::OrbImpl::automatic);
+  CHECK(defaults.matcher_impl == registration::MatcherImpl::automatic);
+  const bool ours = registration::has_exact_vector_paths();
+  CHECK(registration::resolve(defaults.orb) ==
+        (ours ? registration::OrbImpl::geotrack : registration::OrbImpl::opencv));
+  CHECK(registration::effective_matcher(defaults) ==
+        (ours ? registration::MatcherKind::simd : registration::MatcherKind::bf));
+  CHECK(registration::effective_matcher(opencv_config()) == registration::MatcherKind::bf);
+  registration::RegistrationConfig orb_only = opencv_config(), matcher_only = opencv_config();
+  const registration::RegistrationConfig &orb_cfg = orb_only, &matcher_cfg = matcher_only;
+  registration::set_config_value(orb_only, "orb", "geotrack");
+  registration::set_config_value(matcher_only, "matcher_impl", "geotrack");
+  CHECK(registration::effective_matcher(matcher_only) == registration::MatcherKind::simd);
+  for (std::uint64_t seed : {5, 6, 7}) {
+    CAPTURE(seed);
+    Rng rng(seed);
+    const auto warp = test::make_warp(scene, test::random_homography(rng, scene.image.cols, scene.image.rows));
+    auto paper = registration::make_registrar(opencv_config());
+    (void)paper.set_reference(scene.image, scene.boxes);
+    const auto rp = paper.register_frame(warp.image, warp.boxes);
+    REQUIRE(rp.ok());
+    for (const registration::RegistrationConfig* c : {&defaults, &orb_cfg, &matcher_cfg}) {
+      auto own = registration::make_registrar(*c);
+      (void)own.set_reference(scene.image, scene.boxes);
+      const auto ro = own.register_frame(warp.image, warp.boxes);
+      CHECK(ro.status == rp.status);
+      CHECK(ro.good_matches == rp.good_matches);
+      CHECK(ro.inliers == rp.inliers);
+      CHECK(ro.ref_from_cur == rp.ref_from_cur);
+    }
+  }
   registration::RegistrationConfig c;
-  registration::set_config_value(c, "orb", "geotrack");
-  CHECK(c.orb == registration::OrbImpl::geotrack);
-  auto own = registration::make_registrar(c);
-  auto paper = registration::make_registrar({});
-  (void)own.set_reference(scene.image, scene.boxes);
-  (void)paper.set_reference(scene.image, scene.boxes);
-  const auto ro = own.register_frame(warp.image, warp.boxes);
-  const auto rp = paper.register_frame(warp.image, warp.boxes);
-  REQUIRE(rp.ok());
-  CHECK(ro.status == rp.status);
-  CHECK(ro.good_matches == rp.good_matches);
-  CHECK(ro.ref_from_cur == rp.ref_from_cur);
   CHECK_THROWS_WITH_AS(registration::set_config_value(c, "orb", "fast", {"cfg.yaml", 7, ""}),
                        doctest::Contains("cfg.yaml:7: field 'orb'"), Error);
+  CHECK_THROWS_WITH_AS(registration::set_config_value(c, "matcher_impl", "simd", {"cfg.yaml", 8, ""}),
+                       doctest::Contains("cfg.yaml:8: field 'matcher_impl'"), Error);
 }

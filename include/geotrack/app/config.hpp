@@ -250,7 +250,8 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
                                                                     {"mask_use", "mask"},
                                                                     {"mask_margin_ratio", "mask_margin"},
                                                                     {"estimator", "estimator"},
-                                                                    {"orb_impl", "orb"}};
+                                                                    {"orb_impl", "orb"},
+                                                                    {"matcher_impl", "matcher_impl"}};
       for (const auto& [yk, rk] : map) {
         const auto v = n[yk];
         if (!v || v.IsNull()) continue;
@@ -503,6 +504,7 @@ inline void validate(const PipelineConfig& c) {
     << YAML::Value << s.confidence;
   y << YAML::Key << "mask_use" << YAML::Value << s.mask << YAML::Key << "mask_margin_ratio" << YAML::Value
     << s.mask_margin;
+  y << YAML::Key << "matcher_impl" << YAML::Value << std::string(registration::to_string(s.matcher_impl));
   y << YAML::EndMap;
   emit_tracking_yaml(y, c.tracker);
   const auto& d = c.detection;

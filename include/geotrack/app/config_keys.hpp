@@ -35,8 +35,9 @@ inline constexpr const char* kStabiloKeys[] = {
     "sift_enable_precise_upscale",
     "rsift_eps",
     "matcher_name",
-    "estimator",  // geotrack extension: opencv or geotrack
-    "orb_impl",   // geotrack extension: opencv or geotrack (geotrack's own ORB, the same output)
+    "estimator",     // geotrack extension: opencv or geotrack
+    "orb_impl",      // geotrack extension: opencv or geotrack (geotrack's own ORB, the same output)
+    "matcher_impl",  // geotrack extension: opencv or geotrack (what runs matcher_name bf, the same matches)
     "filter_type",
     "filter_ratio",
     "transformation_type",

@@ -295,8 +295,8 @@ void every_tracker(PipelineConfig& c, F f) {
       {"matcher",
        "",
        T::text,
-       "Registration matcher: bf, flann, or simd (geotrack's exact SIMD Hamming or L2 k-NN, same matches as bf); "
-       "default bf",
+       "Registration matcher: bf (brute force, run as --matcher-impl says), flann, or simd (geotrack's exact SIMD "
+       "Hamming or L2 k-NN whatever --matcher-impl says); default bf (stabilo.matcher_name)",
        {"bf", "flann", "simd"},
        [](PipelineConfig& c, V v) {
          registration::set_config_value(c.stabilo, "matcher", as_text(v), {"", 0, "--matcher"});
@@ -312,9 +312,9 @@ void every_tracker(PipelineConfig& c, F f) {
       {"orb",
        "",
        T::text,
-       "Registration ORB: opencv (cv::ORB) or geotrack (own SIMD ORB, identical keypoints and descriptors, ~2.5x less "
-       "CPU); default opencv (stabilo.orb_impl)",
-       {"opencv", "geotrack"},
+       "Registration ORB: geotrack (own SIMD ORB, cv::ORB's keypoints and descriptors bit for bit, ~2.5x less CPU), "
+       "opencv (cv::ORB) or automatic (geotrack on CPUs with AVX2, else opencv); default automatic (stabilo.orb_impl)",
+       {"opencv", "geotrack", "automatic"},
        [](PipelineConfig& c, V v) {
          registration::set_config_value(c.stabilo, "orb", as_text(v), {"", 0, "--orb"});
        }},
@@ -327,6 +327,16 @@ void every_tracker(PipelineConfig& c, F f) {
       {"ransac_method",
        "",
        T::integer,
+      {"matcher_impl",
+       "",
+       T::text,
+       "What runs --matcher bf: geotrack (own exact SIMD k-NN, cv::BFMatcher's matches bit for bit), opencv "
+       "(cv::BFMatcher) or automatic (geotrack on CPUs with AVX2, else opencv); default automatic "
+       "(stabilo.matcher_impl)",
+       {"opencv", "geotrack", "automatic"},
+       [](PipelineConfig& c, V v) {
+         registration::set_config_value(c.stabilo, "matcher_impl", as_text(v), {"", 0, "--matcher-impl"});
+       }},
        "OpenCV robust method code (8 RANSAC, 38 MAGSAC++, ...); default 38 (stabilo.ransac_method)",
        {},
        [](PipelineConfig& c, V v) { c.stabilo.method = as_int32(v); }},

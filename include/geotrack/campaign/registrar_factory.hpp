@@ -51,10 +51,9 @@ enum class CampaignPolicies : std::uint8_t {
   c.clahe = p.clahe;
   c.mask = p.mask_use;
   c.benchmark_mode = true;
-  if (policies == CampaignPolicies::exact_fast) {
-    c.orb = reg::OrbImpl::geotrack;
-    if (c.matcher == reg::MatcherKind::bf) c.matcher = reg::MatcherKind::simd;
-  }
+  const bool ours = policies == CampaignPolicies::exact_fast;
+  c.orb = ours ? reg::OrbImpl::geotrack : reg::OrbImpl::opencv;
+  c.matcher_impl = ours ? reg::MatcherImpl::geotrack : reg::MatcherImpl::opencv;
   reg::validate(c);
   return c;
 }

@@ -28,8 +28,14 @@ enum class MatcherKind : std::uint8_t { bf, flann, simd };
 /// opencv: cv::findHomography / estimateAffine*; geotrack: geotrack's own MAGSAC++ (robust::Fitter).
 enum class EstimatorKind : std::uint8_t { opencv, geotrack };
 /// ORB implementation (detector orb only): opencv: cv::ORB; geotrack: geotrack's own ORB
-/// (features::SimdOrb: the same keypoints, responses, angles and descriptors, ~2.5x less CPU).
-enum class OrbImpl : std::uint8_t { opencv, geotrack };
+/// (features::SimdOrb: the same keypoints, responses, angles and descriptors, ~2.5x less CPU);
+/// automatic: geotrack's where the CPU has one of its vector paths (AVX2), else OpenCV's (the
+/// portable path is exact but slower than cv::ORB).
+enum class OrbImpl : std::uint8_t { opencv, geotrack, automatic };
+/// Implementation of the brute-force matcher (matcher bf only): opencv: cv::BFMatcher; geotrack:
+/// geotrack's exact SIMD k-NN (the matches of cv::BFMatcher, as matcher simd); automatic:
+/// geotrack's where the CPU has one of its vector paths (AVX2), else OpenCV's.
+enum class MatcherImpl : std::uint8_t { opencv, geotrack, automatic };
 
 [[nodiscard]] constexpr std::string_view to_string(DetectorKind k) noexcept {
   constexpr std::string_view names[] = {"orb", "sift", "rsift", "brisk", "kaze", "akaze"};
@@ -42,18 +48,47 @@ enum class OrbImpl : std::uint8_t { opencv, geotrack };
   return k == EstimatorKind::opencv ? "opencv" : "geotrack";
 }
 [[nodiscard]] constexpr std::string_view to_string(OrbImpl k) noexcept {
-  return k == OrbImpl::opencv ? "opencv" : "geotrack";
+  return k == OrbImpl::opencv ? "opencv" : k == OrbImpl::geotrack ? "geotrack" : "automatic";
+}
+[[nodiscard]] constexpr std::string_view to_string(MatcherImpl k) noexcept {
+  return k == MatcherImpl::opencv ? "opencv" : k == MatcherImpl::geotrack ? "geotrack" : "automatic";
+}
+
+/// Whether geotrack's exact ORB and k-NN matchers have a vector path on this CPU (AVX2: the
+/// condition of features::OrbPath::avx2 and matching::SimdPath::avx2), where they are faster than
+/// OpenCV's; the portable paths give the same output more slowly.
+[[nodiscard]] inline bool has_exact_vector_paths() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+/// The implementation `k` runs on this CPU (automatic resolved).
+[[nodiscard]] inline OrbImpl resolve(OrbImpl k) noexcept {
+  return k != OrbImpl::automatic ? k : has_exact_vector_paths() ? OrbImpl::geotrack : OrbImpl::opencv;
+}
+/// The implementation `k` runs on this CPU (automatic resolved).
+[[nodiscard]] inline MatcherImpl resolve(MatcherImpl k) noexcept {
+  return k != MatcherImpl::automatic ? k : has_exact_vector_paths() ? MatcherImpl::geotrack : MatcherImpl::opencv;
 }
 
 /// Everything needed to build a registrar at run time. Defaults = the paper's optimum
 /// (§3.4.2): ORB 2000 / K_ref 4000, BF, ratio 0.9, USAC_MAGSAC 38, 2 px, 0.999999, 5000
-/// iterations, downsample 0.5, masks on with margin 0.15, CLAHE off, projective model.
+/// iterations, downsample 0.5, masks on with margin 0.15, CLAHE off, projective model. ORB and
+/// brute force run on geotrack's own implementations by default where the CPU has their vector
+/// paths: they give OpenCV 4.6's keypoints, descriptors and matches bit for bit at a fraction of
+/// the cost (`orb`, `matcher_impl`; `opencv` runs OpenCV's).
 struct RegistrationConfig {
   DetectorKind detector = DetectorKind::orb;        ///< feature detector; default orb (the paper)
   MatcherKind matcher = MatcherKind::bf;            ///< descriptor matcher; default bf
   EstimatorKind estimator = EstimatorKind::opencv;  ///< robust fitter implementation; default opencv
-  /// ORB implementation (identical output, so every choice gives the same estimates); default opencv
-  OrbImpl orb = OrbImpl::opencv;
+  /// ORB implementation (identical output, so every choice gives the same estimates); default
+  /// automatic (geotrack's on AVX2 CPUs)
+  OrbImpl orb = OrbImpl::automatic;
+  /// Brute-force matcher implementation (identical matches, so every choice gives the same
+  /// estimates); default automatic (geotrack's on AVX2 CPUs)
+  MatcherImpl matcher_impl = MatcherImpl::automatic;
   matching::FilterKind filter = matching::FilterKind::ratio;  ///< match filter; default the ratio test
   double ratio = 0.9;  ///< ratio test / distance fraction (unitless), (0, 1]; default 0.9
   robust::ModelKind model = robust::ModelKind::projective;  ///< transformation family; default projective
@@ -152,7 +187,20 @@ inline void apply_fast_registration(RegistrationConfig& c) noexcept {
 [[nodiscard]] inline OrbImpl parse_orb_impl(std::string_view s, const SourceLocation& where = {"", 0, "orb"}) {
   if (s == "opencv") return OrbImpl::opencv;
   if (s == "geotrack") return OrbImpl::geotrack;
-  throw make_error(where, "unknown ORB implementation (expected opencv or geotrack)", s);
+  if (s == "automatic") return OrbImpl::automatic;
+  throw make_error(where, "unknown ORB implementation (expected opencv, geotrack or automatic)", s);
+}
+[[nodiscard]] inline MatcherImpl parse_matcher_impl(std::string_view s,
+                                                    const SourceLocation& where = {"", 0, "matcher_impl"}) {
+  if (s == "opencv") return MatcherImpl::opencv;
+  if (s == "geotrack") return MatcherImpl::geotrack;
+  if (s == "automatic") return MatcherImpl::automatic;
+  throw make_error(where, "unknown brute-force matcher implementation (expected opencv, geotrack or automatic)", s);
+}
+/// The matcher `c` runs on this CPU: `simd` for `bf` on geotrack's implementation, else `c.matcher`.
+[[nodiscard]] inline MatcherKind effective_matcher(const RegistrationConfig& c) noexcept {
+  return c.matcher == MatcherKind::bf && resolve(c.matcher_impl) == MatcherImpl::geotrack ? MatcherKind::simd
+                                                                                          : c.matcher;
 }
 [[nodiscard]] inline robust::ModelKind parse_model_kind(std::string_view s,
                                                         const SourceLocation& where = {"", 0, "model"}) {
@@ -198,7 +246,8 @@ inline bool config_bool(std::string_view v, const SourceLocation& w) {
 /// [use_masks, mask_use], mask_margin, benchmark_mode, precise_upscale, detector_threshold, gpu
 /// (only false: there is no GPU path).
 /// estimator (opencv or geotrack), matcher simd (geotrack's SIMD Hamming k-NN), orb [orb_impl]
-/// (opencv or geotrack: geotrack's own ORB, the same output).
+/// (opencv, geotrack or automatic: geotrack's own ORB, the same output), matcher_impl (opencv,
+/// geotrack or automatic: what runs matcher bf, the same matches).
 /// @throws Error naming `where` (file, line), the key and the value for an unknown key or a bad value.
 inline void set_config_value(RegistrationConfig& c, std::string_view key, std::string_view value,
                              SourceLocation where = {}) {
@@ -212,6 +261,8 @@ inline void set_config_value(RegistrationConfig& c, std::string_view key, std::s
     c.estimator = parse_estimator_kind(value, w);
   else if (key == "orb" || key == "orb_impl")
     c.orb = parse_orb_impl(value, w);
+  else if (key == "matcher_impl")
+    c.matcher_impl = parse_matcher_impl(value, w);
   else if (key == "filter" || key == "filter_type") {
     try {
       c.filter = matching::parse_filter_kind(value);

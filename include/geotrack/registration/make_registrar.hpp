@@ -32,8 +32,9 @@ AnyRegistrar make_with(const RegistrationConfig& c, D d, Mt m) {
 }
 template <class D>
 AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
-  if (c.matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
-  if (c.matcher == MatcherKind::simd) {
+  const MatcherKind matcher = effective_matcher(c);
+  if (matcher == MatcherKind::flann) return make_with(c, std::move(d), matching::FlannMatcher());
+  if (matcher == MatcherKind::simd) {
     if constexpr (D::kind() == features::DescriptorKind::binary)
       return make_with(c, std::move(d), matching::BinaryKnnMatcher());
     else
@@ -43,10 +44,11 @@ AnyRegistrar make_with_detector(const RegistrationConfig& c, D d) {
 }
 }  // namespace detail
 
-/// Builds the registrar a runtime configuration describes: detector by name; BF, FLANN or
-/// geotrack's SIMD matcher; OpenCV's or geotrack's robust fitter; OpenCV's or geotrack's ORB. For
-/// the defaults this is a wrapped `PaperRegistrar`; `matcher = simd, estimator = geotrack, orb =
-/// geotrack` gives `FastRegistrar`.
+/// Builds the registrar a runtime configuration describes: detector by name; BF (OpenCV's or
+/// geotrack's exact SIMD k-NN), FLANN or geotrack's SIMD matcher; OpenCV's or geotrack's robust
+/// fitter; OpenCV's or geotrack's ORB. For the defaults this is a wrapped `ExactFastRegistrar`
+/// on AVX2 CPUs (the paper's estimates bit for bit; `PaperRegistrar` elsewhere); `orb = opencv, matcher_impl = opencv`
+/// gives `PaperRegistrar` (OpenCV's own ORB and matcher); `matcher = simd, estimator = geotrack` gives `FastRegistrar`.
 /// (A function template with an unused parameter: the 30 registrar types it can build are
 /// instantiated only in the translation units that call it, or once in `geotrack::instances`;
 /// docs/architecture.md, "Compile cost".)
@@ -64,7 +66,7 @@ AnyRegistrar make_registrar(const RegistrationConfig& c) {
   t.clahe = c.clahe;
   switch (c.detector) {
     case DetectorKind::orb:
-      if (c.orb == OrbImpl::geotrack) return detail::make_with_detector(c, features::SimdOrb());
+      if (resolve(c.orb) == OrbImpl::geotrack) return detail::make_with_detector(c, features::SimdOrb());
       return detail::make_with_detector(c, features::Orb());
     case DetectorKind::sift:
       return detail::make_with_detector(c, features::Sift({c.sift_precise_upscale}));

@@ -50,6 +50,10 @@ stabilo:
   sift_enable_precise_upscale: false
   matcher_name: bf              # bf, flann, or simd (geotrack's exact SIMD matcher)
   estimator: opencv             # geotrack key: opencv (cv::findHomography) or geotrack (own MAGSAC++)
+  orb_impl: automatic           # geotrack key: geotrack (own ORB, cv::ORB's output bit for bit), opencv, or
+                                #   automatic (geotrack where the CPU has AVX2)
+  matcher_impl: automatic       # geotrack key: what runs bf: geotrack (own k-NN, the same matches), opencv,
+                                #   or automatic (geotrack where the CPU has AVX2)
   filter_type: ratio            # none, ratio (Lowe's test) or distance
   filter_ratio: 0.9             # ratio-test threshold; lower is stricter
   transformation_type: projective

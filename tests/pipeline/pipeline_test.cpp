@@ -7,6 +7,7 @@
 #include <opencv2/videoio.hpp>
 
 #include <map>
+#include <set>
 #include <tuple>
 
 #include "geotrack/detection.hpp"
@@ -361,4 +362,65 @@ TEST_CASE("pipeline: a user's camera-motion policy is fed through GmcInputFrom")
   TableSink sink2;
   (void)q.run(src2, sink2);
   CHECK(q.tracker().gmc().seen == std::vector<FrameIndex>{0, 1, 2});
+}
+
+namespace {
+/// Replayed detections that count the frames they were asked for.
+struct CountingDetector {
+  detection::ReplayDetector replay;
+  std::vector<FrameIndex>* asked;
+  Detections detect(const cv::Mat& f, FrameIndex k) {
+    asked->push_back(k);
+    return replay.detect(f, k);
+  }
+};
+/// Two vehicles at constant velocity on frames 0..n-1 (car-sized at 0.1 m/px, 30-45 km/h at 30 frames/s).
+std::map<FrameIndex, Detections> moving_vehicles(FrameIndex n) {
+  std::map<FrameIndex, Detections> dets;
+  for (FrameIndex k = 0; k < n; ++k) {
+    const auto x = static_cast<double>(k);
+    dets[k] = {{{100 + 4 * x, 50 + x, 45, 20}, 0, 0.9}, {{300 - 3 * x, 120, 48, 21}, 1, 0.85}};
+  }
+  return dets;
+}
+}  // namespace
+
+TEST_CASE("pipeline: detect_every N detects every N-th frame and the tracker coasts between") {
+  const auto dets = moving_vehicles(20);
+  using P = Pipeline<CountingDetector, tracking::BotSort<>, ShiftRegistrar>;
+  std::vector<FrameIndex> asked;
+  P p(CountingDetector{detection::ReplayDetector::from_table(dets), &asked}, tracking::BotSort<>(), ShiftRegistrar(),
+      {.detect_every = 3});
+  MatSequenceSource src(frames(20, 400, 200), 25, 0);
+  TableSink sink;
+  std::vector<bool> detected;
+  struct Recording {
+    TableSink& sink;
+    std::vector<bool>& detected;
+    void on_frame(const FrameResult& r) {
+      detected.push_back(r.detected);
+      sink.on_frame(r);
+    }
+  } rec{sink, detected};
+  const RunReport rep = p.run(src, rec);
+  CHECK(rep.frames == 20);
+  CHECK(asked == std::vector<FrameIndex>{0, 3, 6, 9, 12, 15, 18});
+  for (std::size_t k = 0; k < detected.size(); ++k) CHECK(detected[k] == (k % 3 == 0));
+  // The masks of a skipped frame are the last detected frame's boxes.
+  for (const std::size_t m : p.registrar().mask_sizes) CHECK(m == 2);
+  // Rows on every frame once the tracks are confirmed (frame 0 reports its new tracks), the same two IDs.
+  std::map<FrameIndex, int> rows;
+  std::set<TrackId> ids;
+  for (std::size_t i = 0; i < sink.tracks.size(); ++i) ++rows[sink.tracks.frame[i]], ids.insert(sink.tracks.id[i]);
+  for (FrameIndex k = 0; k < 20; ++k) CHECK(rows[k] == 2);
+  CHECK(ids == std::set<TrackId>{1, 2});
+  CHECK(rep.tracks == 2);
+
+  CHECK_THROWS_WITH_AS(P(CountingDetector{detection::ReplayDetector::from_table(dets), &asked}, tracking::BotSort<>(),
+                         ShiftRegistrar(), {.detect_every = 0}),
+                       doctest::Contains("detect_every"), Error);
+  using Q = Pipeline<detection::ReplayDetector, EchoTracker, ShiftRegistrar>;  // cannot coast
+  CHECK_THROWS_WITH_AS(
+      Q(detection::ReplayDetector::from_table(dets), EchoTracker(), ShiftRegistrar(), {.detect_every = 2}),
+      doctest::Contains("cannot coast"), Error);
 }

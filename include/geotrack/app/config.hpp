@@ -100,6 +100,11 @@ struct ExtractionConfig {
   /// geotrack extension: write a checkpoint every this many frames, so that a killed run resumes
   /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
   std::int64_t checkpoint_every = 0;
+  /// geotrack extension: run the detector on every N-th frame only; the tracker's prediction and
+  /// the camera motion carry the vehicles between (BoT-SORT and ByteTrack); rows on every frame.
+  /// 1 = every frame (the paper, default). Changes the output (docs/performance.md, "Detecting
+  /// every N-th frame").
+  int detect_every = 1;
   /// geotrack extension: what the decoder gives the pipeline: bgr (the paper's mode, default) or
   /// grey (4:2:0 video: the decoder's luma plane, no colour conversion unless a consumer needs
   /// colour; other formats decode to BGR; part of --fast, docs/fast-mode.md). Changes the output.
@@ -212,6 +217,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
       read(n, "min_track_length", e.min_track_length, s, file);
       read(n, "interpolate", e.interpolate, s, file);
       read(n, "checkpoint_every", e.checkpoint_every, s, file);
+      read(n, "detect_every", e.detect_every, s, file);
       detail::read_enum(n, "decode", e.decode, s, file, parse_frame_decode);
       if (const auto d = n["dimension_estimation"]; d && d.IsMap()) {
         const std::string w = s + ".dimension_estimation";
@@ -352,6 +358,14 @@ inline void validate(const PipelineConfig& c) {
   if (c.extraction.checkpoint_every < 0)
     throw make_error({c.source.string(), 0, "extraction.checkpoint_every"}, "must be >= 0 (0 = no checkpoints)",
                      value_text(c.extraction.checkpoint_every));
+  if (c.extraction.detect_every < 1)
+    throw make_error({c.source.string(), 0, "extraction.detect_every"}, "must be >= 1 (1 = every frame)",
+                     value_text(c.extraction.detect_every));
+  if (c.extraction.detect_every > 1 && c.tracker.active != TrackerKind::botsort &&
+      c.tracker.active != TrackerKind::bytetrack)
+    throw make_error({c.source.string(), 0, "extraction.detect_every"},
+                     "needs a tracker that can coast through frames without detections (botsort or bytetrack)",
+                     value_text(c.extraction.detect_every));
   if (c.extraction.min_track_length < 1)
     throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1",
                      value_text(c.extraction.min_track_length));
@@ -470,6 +484,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "min_track_length" << YAML::Value << e.min_track_length;
   y << YAML::Key << "interpolate" << YAML::Value << e.interpolate;
   y << YAML::Key << "checkpoint_every" << YAML::Value << e.checkpoint_every;
+  y << YAML::Key << "detect_every" << YAML::Value << e.detect_every;
   y << YAML::Key << "decode" << YAML::Value << std::string(pipeline::to_string(e.decode));
   y << YAML::Key << "dimension_estimation" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "gsd" << YAML::Value << e.dimensions.gsd_m_per_px << YAML::Key << "eps" << YAML::Value
@@ -489,6 +504,7 @@ inline void validate(const PipelineConfig& c) {
   y << YAML::Key << "matcher_name" << YAML::Value << std::string(registration::to_string(s.matcher));
   y << YAML::Key << "estimator" << YAML::Value << std::string(registration::to_string(s.estimator));
   y << YAML::Key << "orb_impl" << YAML::Value << std::string(registration::to_string(s.orb));
+  y << YAML::Key << "matcher_impl" << YAML::Value << std::string(registration::to_string(s.matcher_impl));
   y << YAML::Key << "filter_type" << YAML::Value
     << std::string(s.filter == matching::FilterKind::ratio  ? "ratio"
                    : s.filter == matching::FilterKind::none ? "none"
@@ -504,7 +520,6 @@ inline void validate(const PipelineConfig& c) {
     << YAML::Value << s.confidence;
   y << YAML::Key << "mask_use" << YAML::Value << s.mask << YAML::Key << "mask_margin_ratio" << YAML::Value
     << s.mask_margin;
-  y << YAML::Key << "matcher_impl" << YAML::Value << std::string(registration::to_string(s.matcher_impl));
   y << YAML::EndMap;
   emit_tracking_yaml(y, c.tracker);
   const auto& d = c.detection;

@@ -14,6 +14,7 @@ inline constexpr const char* kExtractionKeys[] = {
     "min_track_length",
     "interpolate",
     "checkpoint_every",  // geotrack extension: frames between checkpoints (0 = none)
+    "detect_every",      // geotrack extension: run the detector on every N-th frame (1 = every frame)
     "decode",            // geotrack extension: bgr or grey (the decoder's luma plane, docs/fast-mode.md)
     "dimension_estimation",
     "dimension_estimation.gsd",

@@ -279,9 +279,9 @@ pipeline::RunReport run_pipeline(AnyDetector det, TTracker tracker, const Pipeli
                                  pipeline::TableSink& table, ExtractResult& res, Resume& rs,
                                  io::RegistrationLog& reglog) {
   using Clock = std::chrono::steady_clock;
-  pipeline::Pipeline<AnyDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker),
-                                                                          registration::make_registrar(cfg.stabilo),
-                                                                          {.stabilize = cfg.extraction.stabilize});
+  pipeline::Pipeline<AnyDetector, TTracker, registration::AnyRegistrar> p(
+      std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo),
+      {.stabilize = cfg.extraction.stabilize, .detect_every = cfg.extraction.detect_every});
   const int threads = run.resolved_registration_threads();
   p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
   // The batch of frames being registered is read ahead of the workers: decode at least that far.

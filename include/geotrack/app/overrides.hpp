@@ -266,6 +266,15 @@ void every_tracker(PipelineConfig& c, F f) {
        {},
        [](PipelineConfig& c, V v) { c.extraction.checkpoint_every = as_int(v); },
        0},
+      {"detect_every",
+       "",
+       T::integer,
+       "Run the detector on every N-th frame only (>= 1); the tracker's prediction and the camera motion carry the "
+       "vehicles between, rows on every frame (botsort, bytetrack); changes the output (accuracy per N: "
+       "docs/performance.md); default 1 (extraction.detect_every)",
+       {},
+       [](PipelineConfig& c, V v) { c.extraction.detect_every = static_cast<int>(as_int(v)); },
+       1},
       {"interpolate",
        "",
        T::flag,
@@ -318,15 +327,6 @@ void every_tracker(PipelineConfig& c, F f) {
        [](PipelineConfig& c, V v) {
          registration::set_config_value(c.stabilo, "orb", as_text(v), {"", 0, "--orb"});
        }},
-      {"fast_registration",
-       "",
-       T::flag,
-       "Same as --matcher simd --estimator geotrack --orb geotrack (the fast registration policies); default off",
-       {},
-       [](PipelineConfig& c, V) { registration::apply_fast_registration(c.stabilo); }},
-      {"ransac_method",
-       "",
-       T::integer,
       {"matcher_impl",
        "",
        T::text,
@@ -337,6 +337,15 @@ void every_tracker(PipelineConfig& c, F f) {
        [](PipelineConfig& c, V v) {
          registration::set_config_value(c.stabilo, "matcher_impl", as_text(v), {"", 0, "--matcher-impl"});
        }},
+      {"fast_registration",
+       "",
+       T::flag,
+       "Same as --matcher simd --estimator geotrack --orb geotrack (the fast registration policies); default off",
+       {},
+       [](PipelineConfig& c, V) { registration::apply_fast_registration(c.stabilo); }},
+      {"ransac_method",
+       "",
+       T::integer,
        "OpenCV robust method code (8 RANSAC, 38 MAGSAC++, ...); default 38 (stabilo.ransac_method)",
        {},
        [](PipelineConfig& c, V v) { c.stabilo.method = as_int32(v); }},

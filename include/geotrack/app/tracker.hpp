@@ -18,6 +18,7 @@
 #include "geotrack/app/yaml_values.hpp"
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/error.hpp"
 #include "geotrack/pipeline/concepts.hpp"
 #include "geotrack/tracking/embedding.hpp"
 #include "geotrack/tracking/fasttracker.hpp"
@@ -344,6 +345,9 @@ class AnyTracker {
                                                 FrameIndex frame = -1) {
     return impl_->update_warp(d, warp, frame);
   }
+  /// A frame without detections (extraction.detect_every): the tracker coasts (BoT-SORT and
+  /// ByteTrack, tracking::BasicTracker::coast). @throws Error for a tracker that cannot.
+  std::span<const tracking::TrackOutput> coast(const Input* in) { return impl_->coast(in, name_); }
   void reset() { impl_->reset(); }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] TrackerKind kind() const noexcept { return kind_; }
@@ -366,6 +370,7 @@ class AnyTracker {
     virtual std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) = 0;
     virtual std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w,
                                                                FrameIndex k) = 0;
+    virtual std::span<const tracking::TrackOutput> coast(const Input* in, const std::string& name) = 0;
     virtual void reset() = 0;
     virtual void save_state(ArchiveWriter& a) const = 0;
     virtual void load_state(ArchiveReader& a) = 0;
@@ -376,21 +381,35 @@ class AnyTracker {
     tracking::EmbeddingTable emb;
     template <class... A>
     explicit Impl(A&&... a) : t(std::forward<A>(a)...) {}
-    std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) override {
+    /// The tracker's own camera-motion input within the pipeline's.
+    static const typename T::Input* gmc_input(const Input* in) {
       using G = typename T::Input;
-      const G* g = nullptr;
-      if (in != nullptr) {
-        if constexpr (std::is_same_v<G, cv::Mat>)
-          g = in->image;
-        else if constexpr (std::is_same_v<G, FrameIndex>)
-          g = &in->frame;
-        else if constexpr (std::is_same_v<G, Homography>)
-          g = &in->ref_from_cur;
-      }
+      if (in == nullptr) return nullptr;
+      if constexpr (std::is_same_v<G, cv::Mat>)
+        return in->image;
+      else if constexpr (std::is_same_v<G, FrameIndex>)
+        return &in->frame;
+      else if constexpr (std::is_same_v<G, Homography>)
+        return &in->ref_from_cur;
+      else
+        return nullptr;
+    }
+    std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) override {
       if constexpr (kFileEmbeddings<T>) {
-        if (in != nullptr) return t.update(d, g, &in->frame);
+        if (in != nullptr) return t.update(d, gmc_input(in), &in->frame);
       }
-      return t.update(d, g);
+      return t.update(d, gmc_input(in));
+    }
+    std::span<const tracking::TrackOutput> coast(const Input* in, const std::string& name) override {
+      if constexpr (requires { t.coast(gmc_input(in)); }) {
+        return t.coast(gmc_input(in));
+      } else {
+        (void)in;
+        throw make_error({"", 0, "detect_every"},
+                         "the " + name +
+                             " tracker cannot coast through frames without detections (botsort and "
+                             "bytetrack can)");
+      }
     }
     std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w,
                                                        FrameIndex k) override {

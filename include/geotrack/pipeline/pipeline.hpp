@@ -31,7 +31,19 @@ namespace geotrack::pipeline {
 /// Options of the facade itself (the policies' own options are composed in Pipeline::Options).
 struct PipelineOptions {
   bool stabilize = true;  ///< register every frame and stabilise the boxes (`extraction.stabilize`); default true
+  /// Run the detector on every N-th frame only (counted from the video's first processed frame,
+  /// which is always detected); >= 1; default 1 (every frame, the paper). On the frames between,
+  /// the registration masks the last detected frame's boxes and the tracker coasts
+  /// (`CoastingTracker`: its prediction and camera motion carry the tracks), so every frame still
+  /// gets rows (docs/performance.md, "Detecting every N-th frame").
+  int detect_every = 1;
 };
+
+/// @throws Error naming the field for detect_every < 1.
+inline void validate(const PipelineOptions& o) {
+  if (o.detect_every < 1)
+    throw make_error({"", 0, "detect_every"}, "must be >= 1 (1 = detect every frame)", std::to_string(o.detect_every));
+}
 
 namespace detail {
 using Clock = std::chrono::steady_clock;
@@ -86,16 +98,19 @@ class Pipeline {
   explicit Pipeline(const Options& o) requires std::constructible_from<TDetector, decltype(o.detector)> &&
       std::constructible_from<TTracker, decltype(o.tracker)> &&
       std::constructible_from<TRegistrar, decltype(o.registrar)>
-      : detector_(o.detector), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {}
+      : detector_(o.detector), tracker_(o.tracker), registrar_(o.registrar), options_(checked(o.pipeline)) {}
 
   /// Takes the caller's detector; builds the tracker and registrar from the options.
   Pipeline(TDetector detector, const Options& o) requires std::constructible_from<TTracker, decltype(o.tracker)> &&
       std::constructible_from<TRegistrar, decltype(o.registrar)>
-      : detector_(std::move(detector)), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {}
+      : detector_(std::move(detector)), tracker_(o.tracker), registrar_(o.registrar), options_(checked(o.pipeline)) {}
 
   /// Takes three ready policies.
   Pipeline(TDetector detector, TTracker tracker, TRegistrar registrar, PipelineOptions o = {})
-      : detector_(std::move(detector)), tracker_(std::move(tracker)), registrar_(std::move(registrar)), options_(o) {}
+      : detector_(std::move(detector)),
+        tracker_(std::move(tracker)),
+        registrar_(std::move(registrar)),
+        options_(checked(o)) {}
 
   /// Registers `threads` frames at once in `run` (frame-level parallelism, paper defaults at 4K:
   /// registration is ~90 % of the per-frame work), with registrars made by `factory` that share
@@ -140,6 +155,10 @@ class Pipeline {
   {
     a.section("pipeline");
     a.put_bool(options_.stabilize), a.put_bool(has_reference_), a.put(reference_frame_);
+    a.put<std::int32_t>(options_.detect_every);
+    std::vector<double> masks;
+    for (const Box& b : last_detected_boxes_) masks.insert(masks.end(), {b.cx, b.cy, b.w, b.h});
+    a.put_vector(masks);
     registration::save_reference(a, registrar_.reference());
     registration::FailurePolicy fp = registrar_.failure_policy();
     if constexpr (registration::SharedReferenceRegistrar<TRegistrar>)
@@ -165,6 +184,14 @@ class Pipeline {
       throw a.fail("pipeline.stabilize", "the checkpoint was written with stabilisation set differently");
     has_reference_ = a.get_bool("pipeline.has_reference");
     reference_frame_ = a.get<FrameIndex>("pipeline.reference_frame");
+    if (a.get<std::int32_t>("pipeline.detect_every") != options_.detect_every)
+      throw a.fail("pipeline.detect_every", "the checkpoint was written with another detect_every");
+    const std::vector<double> masks = a.get_vector<double>("pipeline.masks");
+    if (masks.size() % 4 != 0) throw a.fail("pipeline.masks", "expected 4 numbers per box");
+    last_detected_boxes_.clear();
+    for (std::size_t i = 0; i < masks.size(); i += 4)
+      last_detected_boxes_.push_back({masks[i], masks[i + 1], masks[i + 2], masks[i + 3]});
+    detect_origin_ = -1;  // the reference frame (detects)
     const registration::SharedReference ref = registration::load_reference(a);
     const registration::FailurePolicy fp = registration::load_failure_policy(a);
     if (ref) {
@@ -269,12 +296,37 @@ class Pipeline {
     checkpoint_hook_(last);
   }
 
+  static PipelineOptions checked(const PipelineOptions& o) {
+    validate(o);
+    if (o.detect_every > 1 && !CoastingTracker<TTracker>)
+      throw make_error({"", 0, "detect_every"},
+                       "this tracker cannot coast through frames without detections (BoT-SORT and ByteTrack can)",
+                       std::to_string(o.detect_every));
+    return o;
+  }
+
+  /// Whether frame k is detected: every frame, or every detect_every-th from the first one.
+  bool detects(FrameIndex k) {
+    if (options_.detect_every <= 1) return true;
+    if (detect_origin_ < 0) detect_origin_ = has_reference_ ? reference_frame_ : k;
+    return (k - detect_origin_) % options_.detect_every == 0;
+  }
+
+  /// Detects frame k (or, on a frame detect_every skips, leaves `dets` empty and masks the last
+  /// detected frame's boxes). Frames are detected in order.
   void detect(const cv::Mat& image, FrameIndex k, Detections& dets, std::vector<Box>& boxes, FrameResult& r) {
+    r.detected = detects(k);
+    if (!r.detected) {
+      dets.clear();
+      boxes = last_detected_boxes_;
+      return;
+    }
     const auto t0 = detail::Clock::now();
     dets = Detections(detector_.detect(image, k));
     r.ms.detect_ms = detail::ms_since(t0);
     boxes.clear();
     for (const auto& d : dets) boxes.push_back(d.box);
+    if (options_.detect_every > 1) last_detected_boxes_ = boxes;
   }
 
   /// Makes frame k the registration reference (on the workers' shared reference when there are
@@ -312,7 +364,7 @@ class Pipeline {
   void track_and_stabilize(const cv::Mat& image, FrameIndex k, FrameResult& r) {
     auto t0 = detail::Clock::now();
     rows_.clear();
-    for (const tracking::TrackOutput& t : update_tracker(image, k, r.ref_from_cur)) {
+    for (const tracking::TrackOutput& t : update_tracker(image, k, r.ref_from_cur, r.detected)) {
       TrackRow row;
       row.frame = k;
       row.id = t.id;
@@ -399,20 +451,27 @@ class Pipeline {
     }
   }
 
+  /// Updates the tracker with the frame's detections and camera-motion input, or lets it coast
+  /// on a frame that was not detected.
   std::span<const tracking::TrackOutput> update_tracker(const cv::Mat& image, FrameIndex k,
-                                                        const Homography& ref_from_cur) {
+                                                        const Homography& ref_from_cur, bool detected) {
     const std::span<const Detection> d(dets_);
+    const auto feed = [&](const typename TTracker::Input* in) {
+      if constexpr (CoastingTracker<TTracker>)
+        if (!detected) return tracker_.coast(in);
+      return call_tracker(d, in, image, k, ref_from_cur);
+    };
     if constexpr (GmcFromImage<TTracker>) {
-      return call_tracker(d, &image, image, k, ref_from_cur);
+      return feed(&image);
     } else if constexpr (GmcFromFrameIndex<TTracker>) {
-      return call_tracker(d, &k, image, k, ref_from_cur);
+      return feed(&k);
     } else if constexpr (GmcFromRegistration<TTracker>) {
-      return call_tracker(d, &ref_from_cur, image, k, ref_from_cur);
+      return feed(&ref_from_cur);
     } else if constexpr (!GmcNone<TTracker> && GmcFromFrame<TTracker>) {
       const typename TTracker::Input in = GmcInputFrom<typename TTracker::Input>::make({image, k, ref_from_cur});
-      return call_tracker(d, &in, image, k, ref_from_cur);
+      return feed(&in);
     } else {
-      return call_tracker(d, static_cast<const typename TTracker::Input*>(nullptr), image, k, ref_from_cur);
+      return feed(static_cast<const typename TTracker::Input*>(nullptr));
     }
   }
   /// Calls the tracker with its camera-motion input and, for a tracker with appearance
@@ -448,6 +507,8 @@ class Pipeline {
   FrameIndex reference_frame_ = -1;
   Detections dets_;
   std::vector<Box> boxes_;
+  FrameIndex detect_origin_ = -1;         ///< the first detected frame (detect_every > 1)
+  std::vector<Box> last_detected_boxes_;  ///< the masks of frames detect_every skips
   std::vector<TrackRow> rows_;
   std::vector<Box> track_boxes_;
   std::unique_ptr<Runner> runner_;  ///< registration workers (set_registration_workers), or none

@@ -46,6 +46,7 @@ struct FrameResult {
   std::span<const TrackRow> tracks;                  ///< tracker rows with raw and stabilised boxes
   Homography ref_from_cur = Homography::Identity();  ///< current -> reference (identity on the reference frame)
   bool is_reference = false;                         ///< this frame is the registration reference
+  bool detected = true;  ///< the detector ran on this frame (false on frames PipelineOptions::detect_every skips)
   Status registration_status = Status::ok;
   std::size_t good_matches = 0;  ///< registration: matches kept by the match filter (0 on the reference)
   std::size_t inliers = 0;       ///< registration: inliers of the estimated homography

@@ -102,6 +102,24 @@ class BasicTracker {
     return step(dets, &warp);
   }
 
+  /// Carries the tracks through a frame the detector did not see (the pipeline's detect-every-N
+  /// mode): the camera motion of `input` is estimated as in `update` (so the GMC policy follows
+  /// every frame), every track is predicted and warped as `update` does before associating, and
+  /// nothing else changes: no track is matched, lost, created or removed (the next `update` ages
+  /// the lost tracks by the frames elapsed). The frame counts as processed. @returns the confirmed
+  /// tracked tracks with their predicted boxes, the score and class of their last detection and
+  /// `det_index` = kNoDetection, valid until the next call.
+  std::span<const TrackOutput> coast(const Input* input = nullptr) {
+    ++frame_id_;
+    if (input == nullptr) {
+      predict_pool(nullptr);
+    } else {
+      const Affine2 warp = gmc_.estimate(*input);
+      predict_pool(&warp);
+    }
+    return write_output(true);
+  }
+
   /// Forgets all tracks; IDs restart at 1; the GMC policy is reset.
   void reset() {
     slots_.clear(), free_.clear(), tracked_.clear(), lost_.clear(), removed_ids_.clear();
@@ -209,6 +227,11 @@ class BasicTracker {
   }
 
   std::span<const TrackOutput> step(std::span<const Detection> dets, const Affine2* warp);
+  /// Splits the tracked list into the pool (confirmed tracked + lost) and the unconfirmed tracks,
+  /// predicts the pool and applies `warp` to both (the first part of a step).
+  void predict_pool(const Affine2* warp);
+  /// The output rows: the confirmed tracked tracks with finite boxes, in list order.
+  std::span<const TrackOutput> write_output(bool coasted);
 
   void remove_duplicates();
 
@@ -272,27 +295,7 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
     else if (c.score > lo && c.score < hi)
       low_.push_back(c);
   }
-  // Split the tracked list; the pool is tracked (confirmed) + lost.
-  unconfirmed_.clear(), pool_.clear();
-  for (const int s : tracked_) (slots_[static_cast<std::size_t>(s)].activated ? pool_ : unconfirmed_).push_back(s);
-  {
-    auto& st = stamps();
-    ++stamp_value_;
-    for (const int s : pool_) st[static_cast<std::size_t>(s)] = stamp_value_;
-    for (const int s : lost_)
-      if (st[static_cast<std::size_t>(s)] != stamp_value_)
-        pool_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
-  }
-  for (const int s : pool_) {
-    Track& t = slots_[static_cast<std::size_t>(s)];
-    if (t.state != TrackState::tracked) Motion::freeze_size(t.mean);
-    Motion::predict(t.mean, t.cov);
-    t.tlbr = track_box(t.mean);
-  }
-  if (warp != nullptr && *warp != identity_warp()) {
-    for (const int s : pool_) apply_warp(slots_[static_cast<std::size_t>(s)], *warp);
-    for (const int s : unconfirmed_) apply_warp(slots_[static_cast<std::size_t>(s)], *warp);
-  }
+  predict_pool(warp);
   activated_.clear(), refind_.clear(), lost_new_.clear(), removed_new_.clear();
   // 1. pool vs high detections, fused cost.
   associate(pool_, high_, opt_.fuse_score, opt_.match_thresh);
@@ -384,14 +387,43 @@ std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::step(std::span<const D
     for (const int s : *list)
       if (st[static_cast<std::size_t>(s)] != stamp_value_)
         free_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
-  // Output.
+  return write_output(false);
+}
+
+template <MotionModel TMotion, CameraMotion TGmc>
+void BasicTracker<TMotion, TGmc>::predict_pool(const Affine2* warp) {
+  // Split the tracked list; the pool is tracked (confirmed) + lost.
+  unconfirmed_.clear(), pool_.clear();
+  for (const int s : tracked_) (slots_[static_cast<std::size_t>(s)].activated ? pool_ : unconfirmed_).push_back(s);
+  {
+    auto& st = stamps();
+    ++stamp_value_;
+    for (const int s : pool_) st[static_cast<std::size_t>(s)] = stamp_value_;
+    for (const int s : lost_)
+      if (st[static_cast<std::size_t>(s)] != stamp_value_)
+        pool_.push_back(s), st[static_cast<std::size_t>(s)] = stamp_value_;
+  }
+  for (const int s : pool_) {
+    Track& t = slots_[static_cast<std::size_t>(s)];
+    if (t.state != TrackState::tracked) Motion::freeze_size(t.mean);
+    Motion::predict(t.mean, t.cov);
+    t.tlbr = track_box(t.mean);
+  }
+  if (warp != nullptr && *warp != identity_warp()) {
+    for (const int s : pool_) apply_warp(slots_[static_cast<std::size_t>(s)], *warp);
+    for (const int s : unconfirmed_) apply_warp(slots_[static_cast<std::size_t>(s)], *warp);
+  }
+}
+
+template <MotionModel TMotion, CameraMotion TGmc>
+std::span<const TrackOutput> BasicTracker<TMotion, TGmc>::write_output(bool coasted) {
   out_.clear();
   for (const int s : tracked_) {
     const Track& t = slots_[static_cast<std::size_t>(s)];
     if (!t.activated) continue;
     const Box b = Motion::box(t.mean);
     if (!b.is_finite()) continue;  // a state made non-finite by absurd camera warps is not output
-    out_.push_back({t.id, b, static_cast<double>(t.score), t.cls, t.det_index});
+    out_.push_back({t.id, b, static_cast<double>(t.score), t.cls, coasted ? kNoDetection : t.det_index});
   }
   return out_;
 }

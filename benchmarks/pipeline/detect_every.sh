@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Accuracy of `--detect-every N` against N = 1 on synthetic flights with exact truth: for each seed,
+# `geotrack synth` makes a flight over the embedded Songdo scene, `geotrack batch` runs the whole
+# pipeline on it (replayed detections, the paper's mode) once per N, and `geotrack evaluate --json`
+# scores each run. Prints one Markdown table (IDF1, HOTA, ID switches, d_P, speed error, detector
+# calls, extraction wall time) to stdout; the runs stay in the work folder.
+# Usage: benchmarks/pipeline/detect_every.sh [--seeds "1 2"] [--every "1 2 3 5"] [--seconds S]
+#        [--size WxH] [--work DIR] [--geotrack BIN]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+seeds="1 2" every="1 2 3 5" seconds=8 size=1920x1080 work="$root/build/detect-every" gt="$root/build/bin/geotrack"
+while (($#)); do
+  case "$1" in
+    --seeds) seeds="$2"; shift 2 ;;
+    --every) every="$2"; shift 2 ;;
+    --seconds) seconds="$2"; shift 2 ;;
+    --size) size="$2"; shift 2 ;;
+    --work) work="$2"; shift 2 ;;
+    --geotrack) gt="$2"; shift 2 ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    *) echo "detect_every.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[[ -x $gt ]] || { echo "detect_every.sh: $gt not built (cmake --build build --target geotrack_cli)" >&2; exit 1; }
+mkdir -p "$work"
+rows=()
+for seed in $seeds; do
+  flight="$work/flight-seed$seed-${seconds}s-$size"
+  if [[ ! -f $flight/synth.json ]]; then
+    rm -rf "$flight.tmp"
+    "$gt" -q synth --scene "$root/examples/data/00003.jpg" --boxes "$root/examples/data/00003.txt" \
+      --out "$flight.tmp" --seconds "$seconds" --size "$size" --seed "$seed"
+    mv "$flight.tmp" "$flight"
+  fi
+  for n in $every; do
+    run="$work/run-seed$seed-every$n"
+    start=$(date +%s.%N)
+    "$gt" -q batch "$flight" --overwrite -o "$run" --extract-arg="--detect-every=$n" >/dev/null
+    end=$(date +%s.%N)
+    "$gt" -q evaluate --run "$run" --truth "$flight" --json --out "$run/accuracy.json" >/dev/null
+    rows+=("$(/usr/bin/python3 - "$run/accuracy.json" "$seed" "$n" "$start" "$end" <<'EOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+seed, n, wall = sys.argv[2], int(sys.argv[3]), float(sys.argv[5]) - float(sys.argv[4])
+t = j["tracking"]["all"] if "all" in j.get("tracking", {}) else j["tracking"]
+g = j["georeferencing"]
+print(f"| {seed} | {n} | {t['IDF1']:.4f} | {t['HOTA']:.4f} | {t['IDSW']} | {t['Recall']:.4f} | "
+      f"{g['position_deviation_m_mean']:.4f} | {g['speed_error_kmh_mean']:+.3f} +- {g['speed_error_kmh_sd']:.3f} | "
+      f"{wall:.1f} |")
+EOF
+)")
+  done
+done
+echo "| seed | N | IDF1 | HOTA | ID switches | recall | d_P mean (m) | speed error (km/h) | batch wall (s) |"
+echo "|---|---|---|---|---|---|---|---|---|"
+printf '%s\n' "${rows[@]}"

@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MIT
+/// @file The kernels of geotrack's pyramidal Lucas-Kanade tracker (features/lucas_kanade.hpp):
+/// the image pyramid (OpenCV 4.6's pyrDown and its reflected borders), the Scharr derivatives
+/// in 16-bit fixed point, and the two window loops of one point (the gradient matrix and the
+/// mismatch vector) in a portable and an AVX2 version with identical results. Every integer
+/// operation is OpenCV's; the float sums are accumulated in the order of OpenCV's 4-lane SSE2
+/// loops (its video module is built for the SSE2 baseline, without FMA: no_contract here).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "geotrack/core/fp_exact.hpp"
+#include "geotrack/core/platform.hpp"
+#include "geotrack/features/detail/shi_tomasi_kernels.hpp"  // reflect101
+
+namespace geotrack::features::detail {
+
+inline constexpr int kLkWBits = 14;  ///< OpenCV's W_BITS: bilinear weights in 1/16384
+inline constexpr float kLkFltScale = 1.f / (1 << 20);
+
+// ------------------------------------------------------------------------------------------------
+// Pyramid. OpenCV's pyrDown of an 8-bit image: the 5 x 5 kernel (1 4 6 4 1)^2 / 256, rows and
+// columns reflected at the source's own border (BORDER_REFLECT_101), (sum + 128) >> 8.
+
+/// One row of horizontal pyrDown sums: out[x] for x in [0, dw) from a source row of width sw.
+inline void pyr_down_hrow(const std::uint8_t* s, int sw, int dw, int* out) noexcept {
+  const auto px = [&](int x) { return static_cast<int>(s[reflect101(x, sw)]); };
+  int x = 0;
+  for (; x < dw && 2 * x - 2 < 0; ++x)
+    out[x] = px(2 * x) * 6 + (px(2 * x - 1) + px(2 * x + 1)) * 4 + px(2 * x - 2) + px(2 * x + 2);
+  const int inner = std::min(dw, (sw - 3) / 2 + 1);  // 2x + 2 <= sw - 1
+  for (; x < inner; ++x) {
+    const std::uint8_t* p = s + 2 * x;
+    out[x] = p[0] * 6 + (p[-1] + p[1]) * 4 + p[-2] + p[2];
+  }
+  for (; x < dw; ++x) out[x] = px(2 * x) * 6 + (px(2 * x - 1) + px(2 * x + 1)) * 4 + px(2 * x - 2) + px(2 * x + 2);
+}
+
+/// The vertical pass of one destination row from five rows of horizontal sums.
+inline void pyr_down_vrow(const int* r0, const int* r1, const int* r2, const int* r3, const int* r4, int dw,
+                          std::uint8_t* d) noexcept {
+  for (int x = 0; x < dw; ++x) {
+    const int v = r2[x] * 6 + (r1[x] + r3[x]) * 4 + r0[x] + r4[x];
+    d[x] = static_cast<std::uint8_t>(std::clamp((v + 128) >> 8, 0, 255));
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Scharr derivatives (OpenCV's calcScharrDeriv): vertical pass t0 = 3 (up + down) + 10 mid,
+// t1 = down - up (rows reflected); horizontal pass dx = t0[x+1] - t0[x-1],
+// dy = 3 (t1[x-1] + t1[x+1]) + 10 t1[x] (columns reflected); int16, interleaved dx, dy.
+
+inline void scharr_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* dn, int w, std::int16_t* t0,
+                       std::int16_t* t1, std::int16_t* out) noexcept {
+  // t0, t1 have one element before index 0 and one after index w - 1.
+  for (int x = 0; x < w; ++x) {
+    t0[x] = static_cast<std::int16_t>((up[x] + dn[x]) * 3 + mid[x] * 10);
+    t1[x] = static_cast<std::int16_t>(dn[x] - up[x]);
+  }
+  const int x0 = w > 1 ? 1 : 0, x1 = w > 1 ? w - 2 : 0;
+  t0[-1] = t0[x0], t0[w] = t0[x1];
+  t1[-1] = t1[x0], t1[w] = t1[x1];
+  for (int x = 0; x < w; ++x) {
+    out[2 * x] = static_cast<std::int16_t>(t0[x + 1] - t0[x - 1]);
+    out[2 * x + 1] = static_cast<std::int16_t>((t1[x + 1] + t1[x - 1]) * 3 + t1[x] * 10);
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// The window loops of one point. `Win` describes the window and the fixed-point weights.
+
+/// A point's window in the previous (I, dI) or next (J) level image: top-left pixel pointers,
+/// row strides (elements), the window's size and the four bilinear weights (sum 1 << 14).
+struct LkWindow {
+  int width = 0, height = 0;
+  int iw00 = 0, iw01 = 0, iw10 = 0, iw11 = 0;
+};
+
+/// Sums of the window's gradient matrix (before FLT_SCALE), as OpenCV 4.6 adds them.
+struct LkGradSums {
+  float a11 = 0, a12 = 0, a22 = 0;
+};
+
+[[nodiscard]] inline int lk_descale(int v, int n) noexcept { return (v + (1 << (n - 1))) >> n; }
+
+/// The interpolated window of I (into iwin, int16 in 1/32 grey levels) and of dI (into dwin,
+/// interleaved dx, dy) and the gradient matrix's sums. OpenCV's SSE2 loop takes 8 columns at a
+/// time and adds columns x + l and x + 4 + l into lane l (products exact in float, the sums
+/// rounded in that order); the last width % 8 columns go into one scalar sum over all rows;
+/// the result is scalar + ((l0 + l2) + (l1 + l3)).
+inline LkGradSums lk_grad_portable(const std::uint8_t* src, int step_i, const std::int16_t* dsrc, int dstep,
+                                   const LkWindow& w, std::int16_t* iwin, std::int16_t* dwin) noexcept {
+  float q11[4] = {0, 0, 0, 0}, q12[4] = {0, 0, 0, 0}, q22[4] = {0, 0, 0, 0};
+  float s11 = 0, s12 = 0, s22 = 0;
+  const int ww = w.width;
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* s = src + static_cast<std::ptrdiff_t>(y) * step_i;
+    const std::int16_t* d = dsrc + static_cast<std::ptrdiff_t>(y) * dstep;
+    std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
+    std::int16_t* dp = dwin + static_cast<std::ptrdiff_t>(y) * ww * 2;
+    int x = 0;
+    for (; x < ww; ++x) {
+      const int ival = lk_descale(
+          s[x] * w.iw00 + s[x + 1] * w.iw01 + s[x + step_i] * w.iw10 + s[x + step_i + 1] * w.iw11, kLkWBits - 5);
+      const std::int16_t* e = d + 2 * x;
+      const int ix = lk_descale(e[0] * w.iw00 + e[2] * w.iw01 + e[dstep] * w.iw10 + e[dstep + 2] * w.iw11, kLkWBits);
+      const int iy =
+          lk_descale(e[1] * w.iw00 + e[3] * w.iw01 + e[dstep + 1] * w.iw10 + e[dstep + 3] * w.iw11, kLkWBits);
+      ip[x] = static_cast<std::int16_t>(ival);
+      dp[2 * x] = static_cast<std::int16_t>(ix);
+      dp[2 * x + 1] = static_cast<std::int16_t>(iy);
+    }
+    const int nv = ww >= 8 ? ((ww - 8) / 8 + 1) * 8 : 0;  // columns of the vector loop
+    for (x = 0; x < nv; ++x) {
+      const auto fx = static_cast<float>(dp[2 * x]), fy = static_cast<float>(dp[2 * x + 1]);
+      const int l = x & 3;
+      q22[l] = no_contract(fy * fy) + q22[l];
+      q12[l] = no_contract(fx * fy) + q12[l];
+      q11[l] = no_contract(fx * fx) + q11[l];
+    }
+    for (; x < ww; ++x) {
+      const int ix = dp[2 * x], iy = dp[2 * x + 1];
+      s11 += static_cast<float>(ix * ix);
+      s12 += static_cast<float>(ix * iy);
+      s22 += static_cast<float>(iy * iy);
+    }
+  }
+  return {s11 + ((q11[0] + q11[2]) + (q11[1] + q11[3])), s12 + ((q12[0] + q12[2]) + (q12[1] + q12[3])),
+          s22 + ((q22[0] + q22[2]) + (q22[1] + q22[3]))};
+}
+
+/// The mismatch vector's sums (b1, b2 before FLT_SCALE) of the window of J at the weights `w`.
+/// OpenCV's SSE2 loop: per 8 columns, lane pairs (c, c + 4) of It dx and It dy as exact int32
+/// dot products, converted to float and added into two 4-lane sums (qb0: columns 0/4 and 1/5,
+/// qb1: 2/6 and 3/7, lanes alternating x and y); the end is scalar + (s0 + s2), scalar + (s1 + s3)
+/// of s = qb0 + qb1.
+inline void lk_mismatch_portable(const std::uint8_t* jsrc, int step_j, const std::int16_t* iwin,
+                                 const std::int16_t* dwin, const LkWindow& w, float& b1, float& b2) noexcept {
+  float qb0[4] = {0, 0, 0, 0}, qb1[4] = {0, 0, 0, 0};
+  float s1 = 0, s2 = 0;
+  const int ww = w.width;
+  const int nv = ww >= 8 ? ((ww - 8) / 8 + 1) * 8 : 0;
+  int it[8];
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* jp = jsrc + static_cast<std::ptrdiff_t>(y) * step_j;
+    const std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
+    const std::int16_t* dp = dwin + static_cast<std::ptrdiff_t>(y) * ww * 2;
+    const auto diff = [&](int x) {
+      return lk_descale(jp[x] * w.iw00 + jp[x + 1] * w.iw01 + jp[x + step_j] * w.iw10 + jp[x + step_j + 1] * w.iw11,
+                        kLkWBits - 5) -
+             ip[x];
+    };
+    int x = 0;
+    for (; x < nv; x += 8) {
+      for (int k = 0; k < 8; ++k) it[k] = static_cast<std::int16_t>(diff(x + k));  // int16 as v_pack - Iptr
+      const std::int16_t* d = dp + 2 * x;
+      for (int c = 0; c < 2; ++c) {
+        float* q = c == 0 ? qb0 : qb1;
+        for (int h = 0; h < 2; ++h) {
+          const int p = 2 * c + h;  // columns p and p + 4
+          q[2 * h] += static_cast<float>(it[p] * d[2 * p] + it[p + 4] * d[2 * (p + 4)]);
+          q[2 * h + 1] += static_cast<float>(it[p] * d[2 * p + 1] + it[p + 4] * d[2 * (p + 4) + 1]);
+        }
+      }
+    }
+    for (; x < ww; ++x) {
+      const int df = diff(x);
+      s1 += static_cast<float>(df * dp[2 * x]);
+      s2 += static_cast<float>(df * dp[2 * x + 1]);
+    }
+  }
+  const float t0 = qb0[0] + qb1[0], t1 = qb0[1] + qb1[1], t2 = qb0[2] + qb1[2], t3 = qb0[3] + qb1[3];
+  b1 = s1 + (t0 + t2);
+  b2 = s2 + (t1 + t3);
+}
+
+/// The error of the final position: the sum of absolute differences over the window, added in
+/// float row by row as OpenCV does (before its division by 32 x the window's area).
+[[nodiscard]] inline float lk_abs_error(const std::uint8_t* jsrc, int step_j, const std::int16_t* iwin,
+                                        const LkWindow& w) noexcept {
+  float sum = 0;
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* jp = jsrc + static_cast<std::ptrdiff_t>(y) * step_j;
+    const std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * w.width;
+    for (int x = 0; x < w.width; ++x) {
+      const int diff =
+          lk_descale(jp[x] * w.iw00 + jp[x + 1] * w.iw01 + jp[x + step_j] * w.iw10 + jp[x + step_j + 1] * w.iw11,
+                     kLkWBits - 5) -
+          ip[x];
+      sum += static_cast<float>(diff < 0 ? -diff : diff);
+    }
+  }
+  return sum;
+}
+
+}  // namespace geotrack::features::detail

@@ -162,6 +162,7 @@ class PyramidalLK {
     const auto area = static_cast<std::size_t>(o.win_width) * static_cast<std::size_t>(o.win_height);
     iwin_.resize(area + 64);
     dwin_.resize(2 * area + 64);
+    it_.resize(static_cast<std::size_t>(o.win_width) + 32);
   }
 
   [[nodiscard]] const Options& options() const noexcept { return options_; }
@@ -182,7 +183,7 @@ class PyramidalLK {
     for (int level = 0; level <= max_level; ++level) {
       LkPyramid::Level& L = pyr.lv_[static_cast<std::size_t>(level)];
       L.w = w, L.h = h, L.bx = bx, L.by = by, L.has_deriv = false;
-      L.img.resize(static_cast<std::size_t>(h + 2 * by) * static_cast<std::size_t>(w + 2 * bx));
+      L.img.resize(static_cast<std::size_t>(h + 2 * by) * static_cast<std::size_t>(w + 2 * bx) + kSlack);
       if (level == 0) {
         // copyMakeBorder of a sub-matrix takes its parent's pixels as far as there are any (all of
         // the border when there is room: OpenCV then reuses the image itself), then reflects about
@@ -243,6 +244,9 @@ class PyramidalLK {
   }
 
  private:
+  /// Elements after a level's last row that the SIMD window loops may read (32 columns).
+  static constexpr std::size_t kSlack = 64;
+
   /// Fills the border of L by reflection (BORDER_REFLECT_101) about the region of L that is
   /// already set: the image and el, et, er, eb more columns / rows left, top, right, bottom.
   static void reflect_border(LkPyramid::Level& L, int el, int et, int er, int eb) {
@@ -274,7 +278,8 @@ class PyramidalLK {
 
   void scharr(LkPyramid::Level& L) {
     const int w = L.w, h = L.h;
-    const std::size_t total = static_cast<std::size_t>(h + 2 * L.by) * static_cast<std::size_t>(L.stride()) * 2;
+    const std::size_t total =
+        static_cast<std::size_t>(h + 2 * L.by) * static_cast<std::size_t>(L.stride()) * 2 + 2 * kSlack;
     if (L.deriv.size() != total || L.deriv_w != w || L.deriv_h != h) {
       L.deriv.assign(total, 0);  // the zero border (BORDER_CONSTANT), made once per size
       L.deriv_w = w, L.deriv_h = h;
@@ -291,10 +296,28 @@ class PyramidalLK {
 
   detail::LkGradSums grad(const std::uint8_t* src, int step_i, const std::int16_t* dsrc, int dstep,
                           const detail::LkWindow& w) {
-    return detail::lk_grad_portable(src, step_i, dsrc, dstep, w, iwin_.data(), dwin_.data());
+    switch (path_) {
+#if GEOTRACK_X86
+      case LucasKanadePath::avx512:
+      case LucasKanadePath::avx2:
+        return detail::lk_grad_avx2(src, step_i, dsrc, dstep, w, iwin_.data(), dwin_.data());
+#endif
+      default:
+        return detail::lk_grad_portable(src, step_i, dsrc, dstep, w, iwin_.data(), dwin_.data());
+    }
   }
   void mismatch(const std::uint8_t* jsrc, int step_j, const detail::LkWindow& w, float& b1, float& b2) {
-    detail::lk_mismatch_portable(jsrc, step_j, iwin_.data(), dwin_.data(), w, b1, b2);
+    switch (path_) {
+#if GEOTRACK_X86
+      case LucasKanadePath::avx512:
+      case LucasKanadePath::avx2:
+        detail::lk_mismatch_avx2(jsrc, step_j, iwin_.data(), dwin_.data(), w, it_.data(), b1, b2);
+        return;
+#endif
+      default:
+        detail::lk_mismatch_portable(jsrc, step_j, iwin_.data(), dwin_.data(), w, b1, b2);
+        return;
+    }
   }
 
   [[nodiscard]] static detail::LkWindow weights(float a, float b, int ww, int wh) noexcept {
@@ -387,6 +410,7 @@ class PyramidalLK {
   Options options_;
   LucasKanadePath path_ = LucasKanadePath::portable;
   std::vector<std::int16_t> iwin_, dwin_;  ///< one point's interpolated window of I and of dI
+  std::vector<std::int16_t> it_;           ///< one window row of the next image minus the previous one
   std::vector<std::int16_t> trow_;         ///< the Scharr filter's two rows of vertical sums
   LkPyramid own_[2];                       ///< calc()'s pyramids
 };

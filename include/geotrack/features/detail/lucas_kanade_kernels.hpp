@@ -196,4 +196,141 @@ inline void lk_mismatch_portable(const std::uint8_t* jsrc, int step_j, const std
   return sum;
 }
 
+#if GEOTRACK_X86
+// ------------------------------------------------------------------------------------------------
+// AVX2. The fixed-point interpolation of 16 columns at a time (the same integer sums as OpenCV's,
+// in-lane unpack + madd + pack keeps the column order), then the float sums in OpenCV's lane
+// order: the 4-lane sums of columns x + l and x + 4 + l as two dependent 128-bit adds, the tail
+// columns one by one. Reads up to 32 columns (64 int16 of derivatives) past a window row's start:
+// the level buffers have slack after their last row.
+
+/// Interpolates 16 pixels of an 8-bit image: (p00 w00 + p01 w01 + p10 w10 + p11 w11 + 2^8) >> 9.
+__attribute__((target("avx2"))) inline __m256i lk_interp16_u8(const std::uint8_t* p, int step, __m256i w0,
+                                                               __m256i w1) noexcept {
+  const __m256i a = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+  const __m256i b = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 1)));
+  const __m256i c = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + step)));
+  const __m256i d = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + step + 1)));
+  const __m256i delta = _mm256_set1_epi32(1 << (kLkWBits - 5 - 1));
+  __m256i lo = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpacklo_epi16(a, b), w0),
+                                _mm256_madd_epi16(_mm256_unpacklo_epi16(c, d), w1));
+  __m256i hi = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpackhi_epi16(a, b), w0),
+                                _mm256_madd_epi16(_mm256_unpackhi_epi16(c, d), w1));
+  lo = _mm256_srai_epi32(_mm256_add_epi32(lo, delta), kLkWBits - 5);
+  hi = _mm256_srai_epi32(_mm256_add_epi32(hi, delta), kLkWBits - 5);
+  return _mm256_packs_epi32(lo, hi);
+}
+
+/// Interpolates 8 pixels of interleaved (dx, dy) derivatives: 16 int16, >> 14.
+__attribute__((target("avx2"))) inline __m256i lk_interp8_deriv(const std::int16_t* e, int dstep, __m256i w0,
+                                                                 __m256i w1) noexcept {
+  const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e));
+  const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e + 2));
+  const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e + dstep));
+  const __m256i d = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e + dstep + 2));
+  const __m256i delta = _mm256_set1_epi32(1 << (kLkWBits - 1));
+  __m256i lo = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpacklo_epi16(a, b), w0),
+                                _mm256_madd_epi16(_mm256_unpacklo_epi16(c, d), w1));
+  __m256i hi = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpackhi_epi16(a, b), w0),
+                                _mm256_madd_epi16(_mm256_unpackhi_epi16(c, d), w1));
+  lo = _mm256_srai_epi32(_mm256_add_epi32(lo, delta), kLkWBits);
+  hi = _mm256_srai_epi32(_mm256_add_epi32(hi, delta), kLkWBits);
+  return _mm256_packs_epi32(lo, hi);
+}
+
+__attribute__((target("avx2"))) inline __m256i lk_pair(int a, int b) noexcept {
+  return _mm256_set1_epi32(static_cast<int>((static_cast<std::uint32_t>(b) << 16) | (static_cast<std::uint32_t>(a) & 0xffffu)));
+}
+
+/// OpenCV's 4-lane reduction ((l0 + l2) + (l1 + l3)).
+__attribute__((target("avx2"))) inline float lk_reduce4(__m128 v) noexcept {
+  v = _mm_add_ps(v, _mm_movehl_ps(v, v));
+  v = _mm_add_ss(v, _mm_shuffle_ps(v, v, 1));
+  return _mm_cvtss_f32(v);
+}
+
+__attribute__((target("avx2"))) inline LkGradSums lk_grad_avx2(const std::uint8_t* src, int step_i,
+                                                               const std::int16_t* dsrc, int dstep, const LkWindow& w,
+                                                               std::int16_t* iwin, std::int16_t* dwin) noexcept {
+  const __m256i w0 = lk_pair(w.iw00, w.iw01), w1 = lk_pair(w.iw10, w.iw11);
+  const __m256i sel_x = _mm256_set1_epi32(1), sel_y = _mm256_set1_epi32(1 << 16);
+  __m128 q11 = _mm_setzero_ps(), q12 = _mm_setzero_ps(), q22 = _mm_setzero_ps();
+  float s11 = 0, s12 = 0, s22 = 0;
+  const int ww = w.width;
+  const int nv = ww >= 8 ? ((ww - 8) / 8 + 1) * 8 : 0;
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* s = src + static_cast<std::ptrdiff_t>(y) * step_i;
+    const std::int16_t* d = dsrc + static_cast<std::ptrdiff_t>(y) * dstep;
+    std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
+    std::int16_t* dp = dwin + static_cast<std::ptrdiff_t>(y) * ww * 2;
+    for (int x = 0; x < ww; x += 16) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(ip + x), lk_interp16_u8(s + x, step_i, w0, w1));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dp + 2 * x), lk_interp8_deriv(d + 2 * x, dstep, w0, w1));
+      if (x + 8 < ww)
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dp + 2 * x + 16),
+                            lk_interp8_deriv(d + 2 * x + 16, dstep, w0, w1));
+    }
+    int x = 0;
+    for (; x < nv; x += 8) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dp + 2 * x));
+      const __m256 fx = _mm256_cvtepi32_ps(_mm256_madd_epi16(v, sel_x));
+      const __m256 fy = _mm256_cvtepi32_ps(_mm256_madd_epi16(v, sel_y));
+      const __m256 p22 = _mm256_mul_ps(fy, fy), p12 = _mm256_mul_ps(fx, fy), p11 = _mm256_mul_ps(fx, fx);
+      q22 = _mm_add_ps(_mm_add_ps(q22, _mm256_castps256_ps128(p22)), _mm256_extractf128_ps(p22, 1));
+      q12 = _mm_add_ps(_mm_add_ps(q12, _mm256_castps256_ps128(p12)), _mm256_extractf128_ps(p12, 1));
+      q11 = _mm_add_ps(_mm_add_ps(q11, _mm256_castps256_ps128(p11)), _mm256_extractf128_ps(p11, 1));
+    }
+    for (; x < ww; ++x) {
+      const int ix = dp[2 * x], iy = dp[2 * x + 1];
+      s11 += static_cast<float>(ix * ix);
+      s12 += static_cast<float>(ix * iy);
+      s22 += static_cast<float>(iy * iy);
+    }
+  }
+  return {s11 + lk_reduce4(q11), s12 + lk_reduce4(q12), s22 + lk_reduce4(q22)};
+}
+
+/// `it` is scratch of at least the window's width rounded up to 16, + 16 int16.
+__attribute__((target("avx2"))) inline void lk_mismatch_avx2(const std::uint8_t* jsrc, int step_j,
+                                                             const std::int16_t* iwin, const std::int16_t* dwin,
+                                                             const LkWindow& w, std::int16_t* it, float& b1,
+                                                             float& b2) noexcept {
+  const __m256i w0 = lk_pair(w.iw00, w.iw01), w1 = lk_pair(w.iw10, w.iw11);
+  const __m256i dup_lo = _mm256_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3), dup_hi = _mm256_setr_epi32(4, 4, 5, 5, 6, 6, 7, 7);
+  __m256 qb = _mm256_setzero_ps();  // OpenCV's qb0 (low half) and qb1 (high half)
+  float s1 = 0, s2 = 0;
+  const int ww = w.width;
+  const int nv = ww >= 8 ? ((ww - 8) / 8 + 1) * 8 : 0;
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* jp = jsrc + static_cast<std::ptrdiff_t>(y) * step_j;
+    const std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
+    const std::int16_t* dp = dwin + static_cast<std::ptrdiff_t>(y) * ww * 2;
+    for (int x = 0; x < ww; x += 16)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(it + x),
+                          _mm256_sub_epi16(lk_interp16_u8(jp + x, step_j, w0, w1),
+                                           _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ip + x))));
+    int x = 0;
+    for (; x < nv; x += 8) {
+      const __m256i t = _mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(it + x)));
+      const __m256i g = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dp + 2 * x));
+      const __m256i g_lo = _mm256_cvtepi16_epi32(_mm256_castsi256_si128(g));       // Ix0 Iy0 .. Ix3 Iy3
+      const __m256i g_hi = _mm256_cvtepi16_epi32(_mm256_extracti128_si256(g, 1));  // Ix4 Iy4 .. Ix7 Iy7
+      const __m256i p_lo = _mm256_mullo_epi32(_mm256_permutevar8x32_epi32(t, dup_lo), g_lo);
+      const __m256i p_hi = _mm256_mullo_epi32(_mm256_permutevar8x32_epi32(t, dup_hi), g_hi);
+      qb = _mm256_add_ps(qb, _mm256_cvtepi32_ps(_mm256_add_epi32(p_lo, p_hi)));
+    }
+    for (; x < ww; ++x) {
+      const int df = it[x];
+      s1 += static_cast<float>(df * dp[2 * x]);
+      s2 += static_cast<float>(df * dp[2 * x + 1]);
+    }
+  }
+  const __m128 t = _mm_add_ps(_mm256_castps256_ps128(qb), _mm256_extractf128_ps(qb, 1));
+  alignas(16) float l[4];
+  _mm_store_ps(l, t);
+  b1 = s1 + (l[0] + l[2]);
+  b2 = s2 + (l[1] + l[3]);
+}
+#endif  // GEOTRACK_X86
+
 }  // namespace geotrack::features::detail

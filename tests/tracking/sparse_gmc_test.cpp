@@ -138,3 +138,69 @@ TEST_CASE("the GMC's warps are identical with OpenCV's and geotrack's corner det
   if (estimated == 0) std::cout << "GEOTRACK-SKIPPED: real data not found (tracker-golden-synth, songdo-scenes)\n";
   MESSAGE("warps estimated and compared: " << estimated);
 }
+
+TEST_CASE("the GMC's warps are identical with OpenCV's and geotrack's optical flow and across checkpoints") {
+  CHECK(tracking::resolve(tracking::GmcFlow::automatic) ==
+        (GEOTRACK_X86 ? tracking::GmcFlow::geotrack : tracking::GmcFlow::opencv));
+  CHECK(tracking::SparseOptFlowGmcOptions{}.flow == tracking::GmcFlow::automatic);
+  std::size_t estimated = 0;
+  // Frames of one sequence, the same on both sides; a third GMC restarts from a checkpoint taken
+  // after each frame, so its previous pyramid is rebuilt from the restored image.
+  const auto run = [&](const std::vector<cv::Mat>& frames, tracking::SparseOptFlowGmcOptions o) {
+    tracking::SparseOptFlowGmcOptions theirs = o, ours = o;
+    theirs.flow = tracking::GmcFlow::opencv;
+    ours.flow = tracking::GmcFlow::geotrack;
+    tracking::SparseOptFlowGmc a(theirs), b(ours), c(ours);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      CAPTURE(k);
+      CAPTURE(o.downscale);
+      const tracking::Affine2 wa = a.estimate(frames[k]), wb = b.estimate(frames[k]), wc = c.estimate(frames[k]);
+      CHECK(a.last_status() == b.last_status());
+      CHECK(a.last_status() == c.last_status());
+      CHECK(wa == wb);  // bit-identical
+      CHECK(wa == wc);
+      estimated += a.last_status() == Status::ok;
+      ArchiveWriter w;
+      c.save_state(w);
+      tracking::SparseOptFlowGmc restored(ours);
+      ArchiveReader r(w.bytes(), "gmc.state");
+      restored.load_state(r);
+      c = std::move(restored);
+    }
+  };
+  if (std::filesystem::exists(test::data_path(kDir / "img1/000001.jpg"))) {
+    std::vector<cv::Mat> frames;
+    for (FrameIndex k = 0; k < 60; ++k) frames.push_back(image(k));
+    REQUIRE(!frames.back().empty());
+    run(frames, {});
+    run(frames, {.corners = tracking::GmcCorners::opencv});
+  }
+  if (std::filesystem::exists(test::data_path("songdo-scenes/00972.jpg"))) {
+    const cv::Mat s = cv::imread(test::data_path("songdo-scenes/00972.jpg").string(), cv::IMREAD_COLOR);
+    REQUIRE(!s.empty());
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0.0007, -4.0, -0.0007, 1, 2.5);
+    std::vector<cv::Mat> frames{s};
+    for (int k = 0; k < 3; ++k) {
+      cv::Mat next;
+      cv::warpAffine(frames.back(), next, m, s.size());
+      frames.push_back(next);
+    }
+    frames.push_back(cv::Mat());  // an empty frame: identity, the previous frame kept
+    frames.push_back(frames[1]);
+    run(frames, {});
+    run(frames, {.downscale = 3});
+    std::vector<cv::Mat> grey;
+    for (const auto& f : frames) {
+      cv::Mat g;
+      if (!f.empty()) cv::cvtColor(f, g, cv::COLOR_BGR2GRAY);
+      grey.push_back(g);
+    }
+    run(grey, {.downscale = 1});
+    // Another image size in between: a size mismatch, then tracking on the new size.
+    cv::Mat half;
+    cv::resize(frames[0], half, cv::Size(1001, 563));
+    run({frames[0], half, half, frames[1]}, {});
+  }
+  if (estimated == 0) std::cout << "GEOTRACK-SKIPPED: real data not found (tracker-golden-synth, songdo-scenes)\n";
+  MESSAGE("warps estimated and compared: " << estimated);
+}

@@ -320,6 +320,16 @@ class PyramidalLK {
     }
   }
 
+  /// The sum of absolute differences of the window at `w`: OpenCV's float sum row by row, or the
+  /// integer sum where that is the same (every partial sum an integer below 2^24).
+  float abs_error(const std::uint8_t* jsrc, int step_j, const detail::LkWindow& w) {
+#if GEOTRACK_X86
+    if (path_ != LucasKanadePath::portable && static_cast<long long>(w.width) * w.height * 8160 < (1 << 24))
+      return static_cast<float>(detail::lk_abs_sum_avx2(jsrc, step_j, iwin_.data(), w, it_.data()));
+#endif
+    return detail::lk_abs_error(jsrc, step_j, iwin_.data(), w);
+  }
+
   [[nodiscard]] static detail::LkWindow weights(float a, float b, int ww, int wh) noexcept {
     detail::LkWindow w;
     w.width = ww, w.height = wh;
@@ -401,7 +411,7 @@ class PyramidalLK {
           continue;
         }
         w = weights(p.x - static_cast<float>(ip.x), p.y - static_cast<float>(ip.y), ww, wh);
-        const float e = detail::lk_abs_error(J.px(ip.x, ip.y), step_j, iwin_.data(), w);
+        const float e = abs_error(J.px(ip.x, ip.y), step_j, w);
         err[i] = e * 1.f / static_cast<float>(32 * ww * wh);
       }
     }

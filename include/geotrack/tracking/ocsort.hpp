@@ -237,8 +237,8 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
   using BoxD = detail::BoxD;
   using KF = detail::SortKalman;
   struct Track {
-    KF::State x, x_saved;
-    KF::Covariance P, P_saved;
+    KF::State x, x_saved = KF::State::Zero();  // x_saved: set when frozen (zero: GCC 12 warns of a copy otherwise)
+    KF::Covariance P, P_saved = KF::Covariance::Zero();
     bool frozen = false, kf_observed = false;
     BoxD last_obs{-1, -1, -1, -1};
     bool has_obs = false;

@@ -16,6 +16,7 @@
 #include "geotrack/core/archive.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/grey_half.hpp"
+#include "geotrack/features/lucas_kanade.hpp"
 #include "geotrack/features/shi_tomasi.hpp"
 #include "geotrack/tracking/concepts.hpp"
 #include "geotrack/tracking/types.hpp"
@@ -37,6 +38,23 @@ enum class GmcCorners : std::uint8_t {
   return features::is_supported(features::ShiTomasiPath::avx2) ? GmcCorners::geotrack : GmcCorners::opencv;
 }
 
+/// Which calcOpticalFlowPyrLK SparseOptFlowGmc calls. features::PyramidalLK gives OpenCV 4.6's
+/// points, statuses and errors bit for bit on x86-64, where OpenCV runs its SSE2 loops (any CPU:
+/// tests/features/lucas_kanade_test.cpp, tests/tracking/sparse_gmc_test.cpp); elsewhere (NEON)
+/// OpenCV adds its sums in another order.
+enum class GmcFlow : std::uint8_t {
+  automatic,  ///< geotrack where it is bit-identical to OpenCV (x86-64), else opencv (the default)
+  opencv,     ///< cv::calcOpticalFlowPyrLK (the reference's call)
+  geotrack,   ///< features::PyramidalLK, its pyramid kept for the next frame (faster:
+              ///< benchmarks/features/lucas_kanade_bench.cpp)
+};
+
+/// The implementation `f` stands for on this CPU.
+[[nodiscard]] inline GmcFlow resolve(GmcFlow f) noexcept {
+  if (f != GmcFlow::automatic) return f;
+  return GEOTRACK_X86 ? GmcFlow::geotrack : GmcFlow::opencv;
+}
+
 /// Options of SparseOptFlowGmc; defaults are the reference's.
 struct SparseOptFlowGmcOptions {
   int downscale = 2;            ///< integer image downscale factor (>= 1); size W / d, H / d
@@ -48,6 +66,8 @@ struct SparseOptFlowGmcOptions {
   double harris_k = 0.04;       ///< Harris k
   /// The corner detector's implementation (the same corners either way on an AVX2 + FMA CPU).
   GmcCorners corners = GmcCorners::automatic;
+  /// The optical flow's implementation (the same points either way on x86-64).
+  GmcFlow flow = GmcFlow::automatic;
 };
 
 /// Grey -> resize by 1/downscale (fused in strips for colour frames at the default downscale 2,
@@ -67,6 +87,7 @@ class SparseOptFlowGmc {
     if (!(opt_.quality_level > 0 && opt_.quality_level < 1))
       throw make_error({"", 0, "quality_level"}, "must be in (0, 1)", value_text(opt_.quality_level));
     opt_.corners = resolve(opt_.corners);
+    opt_.flow = resolve(opt_.flow);
     if (opt_.corners == GmcCorners::geotrack)
       shi_tomasi_ = features::ShiTomasi({.max_corners = opt_.max_corners,
                                          .quality_level = opt_.quality_level,
@@ -107,13 +128,21 @@ class SparseOptFlowGmc {
     else
       cv::goodFeaturesToTrack(small_, corners_, opt_.max_corners, opt_.quality_level, opt_.min_distance, cv::noArray(),
                               opt_.block_size, opt_.use_harris, opt_.harris_k);
+    const bool own_flow = opt_.flow == GmcFlow::geotrack;
+    if (own_flow) lk_.build(small_, pyr_[cur_]);  // kept: the next frame's previous pyramid
     Affine2 out = identity_warp();
     if (!has_prev_) {
       last_status_ = Status::empty_input;
     } else if (prev_.size() != small_.size() || prev_corners_.empty()) {
       last_status_ = prev_.size() != small_.size() ? Status::size_mismatch : Status::too_few_features;
     } else {
-      cv::calcOpticalFlowPyrLK(prev_, small_, prev_corners_, next_pts_, status_, err_);
+      if (own_flow) {
+        features::LkPyramid& prev = pyr_[1 - cur_];
+        if (!prev_pyr_ok_) lk_.build(prev_, prev);  // after load_state
+        lk_.track(prev, pyr_[cur_], prev_corners_, next_pts_, status_, err_);
+      } else {
+        cv::calcOpticalFlowPyrLK(prev_, small_, prev_corners_, next_pts_, status_, err_);
+      }
       src_.clear(), dst_.clear();
       for (std::size_t i = 0; i < status_.size(); ++i)
         if (status_[i]) src_.push_back(prev_corners_[i]), dst_.push_back(next_pts_[i]);
@@ -134,9 +163,10 @@ class SparseOptFlowGmc {
     cv::swap(prev_, small_);
     prev_corners_.swap(corners_);
     has_prev_ = true;
+    if (own_flow) cur_ = 1 - cur_, prev_pyr_ok_ = true;
     return out;
   }
-  void reset() noexcept { has_prev_ = false; }
+  void reset() noexcept { has_prev_ = false, prev_pyr_ok_ = false; }
   /// Checkpoints (BasicTracker::save_state): the previous frame's downscaled grey image and the
   /// corners detected in it, which the next estimate tracks.
   void save_state(ArchiveWriter& a) const {
@@ -153,6 +183,7 @@ class SparseOptFlowGmc {
   }
   void load_state(ArchiveReader& a) {
     a.section("sparse optical flow gmc");
+    prev_pyr_ok_ = false;  // rebuilt from the restored image at the next estimate
     has_prev_ = a.get_bool("gmc.has_prev");
     last_status_ = a.get<Status>("gmc.last_status");
     const auto rows = a.get<std::int32_t>("gmc.rows"), cols = a.get<std::int32_t>("gmc.cols");
@@ -173,6 +204,10 @@ class SparseOptFlowGmc {
  private:
   Options opt_;
   features::ShiTomasi shi_tomasi_;  ///< the corner detector with GmcCorners::geotrack
+  features::PyramidalLK lk_;        ///< the optical flow with GmcFlow::geotrack
+  features::LkPyramid pyr_[2];      ///< this frame's pyramid (pyr_[cur_]) and the previous one's
+  int cur_ = 0;
+  bool prev_pyr_ok_ = false;  ///< whether pyr_[1 - cur_] is prev_'s pyramid
   cv::Mat grey_, small_, prev_;
   std::vector<cv::Point2f> corners_, prev_corners_, next_pts_, src_, dst_;
   std::vector<unsigned char> status_, inliers_;

@@ -206,7 +206,7 @@ inline void lk_mismatch_portable(const std::uint8_t* jsrc, int step_j, const std
 
 /// Interpolates 16 pixels of an 8-bit image: (p00 w00 + p01 w01 + p10 w10 + p11 w11 + 2^8) >> 9.
 __attribute__((target("avx2"))) inline __m256i lk_interp16_u8(const std::uint8_t* p, int step, __m256i w0,
-                                                               __m256i w1) noexcept {
+                                                              __m256i w1) noexcept {
   const __m256i a = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
   const __m256i b = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 1)));
   const __m256i c = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + step)));
@@ -223,7 +223,7 @@ __attribute__((target("avx2"))) inline __m256i lk_interp16_u8(const std::uint8_t
 
 /// Interpolates 8 pixels of interleaved (dx, dy) derivatives: 16 int16, >> 14.
 __attribute__((target("avx2"))) inline __m256i lk_interp8_deriv(const std::int16_t* e, int dstep, __m256i w0,
-                                                                 __m256i w1) noexcept {
+                                                                __m256i w1) noexcept {
   const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e));
   const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e + 2));
   const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(e + dstep));
@@ -239,7 +239,8 @@ __attribute__((target("avx2"))) inline __m256i lk_interp8_deriv(const std::int16
 }
 
 __attribute__((target("avx2"))) inline __m256i lk_pair(int a, int b) noexcept {
-  return _mm256_set1_epi32(static_cast<int>((static_cast<std::uint32_t>(b) << 16) | (static_cast<std::uint32_t>(a) & 0xffffu)));
+  return _mm256_set1_epi32(
+      static_cast<int>((static_cast<std::uint32_t>(b) << 16) | (static_cast<std::uint32_t>(a) & 0xffffu)));
 }
 
 /// OpenCV's 4-lane reduction ((l0 + l2) + (l1 + l3)).
@@ -330,6 +331,35 @@ __attribute__((target("avx2"))) inline void lk_mismatch_avx2(const std::uint8_t*
   _mm_store_ps(l, t);
   b1 = s1 + (l[0] + l[2]);
   b2 = s2 + (l[1] + l[3]);
+}
+/// lk_abs_error's sum where it is exact in any order (window area x 8160 < 2^24: every partial
+/// sum is an integer below 2^24), as an int.
+__attribute__((target("avx2"))) inline int lk_abs_sum_avx2(const std::uint8_t* jsrc, int step_j,
+                                                           const std::int16_t* iwin, const LkWindow& w,
+                                                           std::int16_t* it) noexcept {
+  const __m256i w0 = lk_pair(w.iw00, w.iw01), w1 = lk_pair(w.iw10, w.iw11);
+  const int ww = w.width;
+  __m256i acc = _mm256_setzero_si256();
+  int sum = 0;
+  const int nv = ww & ~15;
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* jp = jsrc + static_cast<std::ptrdiff_t>(y) * step_j;
+    const std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
+    for (int x = 0; x < ww; x += 16) {
+      const __m256i d = _mm256_abs_epi16(_mm256_sub_epi16(
+          lk_interp16_u8(jp + x, step_j, w0, w1), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ip + x))));
+      if (x < nv) {
+        acc = _mm256_add_epi32(acc, _mm256_madd_epi16(d, _mm256_set1_epi16(1)));
+      } else {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(it), d);
+        for (int k = 0; k < ww - x; ++k) sum += it[k];
+      }
+    }
+  }
+  const __m128i s4 = _mm_add_epi32(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
+  const __m128i s2 = _mm_add_epi32(s4, _mm_shuffle_epi32(s4, 0x4e));
+  const __m128i s1 = _mm_add_epi32(s2, _mm_shuffle_epi32(s2, 0xb1));
+  return sum + _mm_cvtsi128_si32(s1);
 }
 #endif  // GEOTRACK_X86
 

@@ -155,14 +155,15 @@ void BM_OpenCV_estimateAffinePartial2D(benchmark::State& state) {
   cv::setNumThreads(1);
   std::vector<unsigned char> inliers;
   for (auto _ : state) {
-    cv::Mat a = cv::estimateAffinePartial2D(in.src, in.dst, inliers, cv::RANSAC);
+    cv::Mat a = cv::estimateAffinePartial2D(in.src, in.dst, inliers, cv::RANSAC, 3, 2000, 0.99,
+                                            static_cast<std::size_t>(state.range(0)));
     benchmark::DoNotOptimize(a.data);
   }
   cv::setNumThreads(saved);
   state.counters["pairs"] = static_cast<double>(in.src.size());
   state.SetLabel(label("opencv"));
 }
-BENCHMARK(BM_OpenCV_estimateAffinePartial2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCV_estimateAffinePartial2D)->Arg(10)->Arg(0)->ArgName("refine_iters")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -163,6 +163,7 @@ class PyramidalLK {
     iwin_.resize(area + 64);
     dwin_.resize(2 * area + 64);
     it_.resize(static_cast<std::size_t>(o.win_width) + 32);
+    tail_.resize(24 * static_cast<std::size_t>(o.win_height) + 8);
   }
 
   [[nodiscard]] const Options& options() const noexcept { return options_; }
@@ -300,7 +301,7 @@ class PyramidalLK {
 #if GEOTRACK_X86
       case LucasKanadePath::avx512:
       case LucasKanadePath::avx2:
-        return detail::lk_grad_avx2(src, step_i, dsrc, dstep, w, iwin_.data(), dwin_.data());
+        return detail::lk_grad_avx2(src, step_i, dsrc, dstep, w, iwin_.data(), dwin_.data(), tail_.data());
 #endif
       default:
         return detail::lk_grad_portable(src, step_i, dsrc, dstep, w, iwin_.data(), dwin_.data());
@@ -311,7 +312,7 @@ class PyramidalLK {
 #if GEOTRACK_X86
       case LucasKanadePath::avx512:
       case LucasKanadePath::avx2:
-        detail::lk_mismatch_avx2(jsrc, step_j, iwin_.data(), dwin_.data(), w, it_.data(), b1, b2);
+        detail::lk_mismatch_avx2(jsrc, step_j, iwin_.data(), dwin_.data(), w, it_.data(), tail_.data(), b1, b2);
         return;
 #endif
       default:
@@ -421,6 +422,7 @@ class PyramidalLK {
   LucasKanadePath path_ = LucasKanadePath::portable;
   std::vector<std::int16_t> iwin_, dwin_;  ///< one point's interpolated window of I and of dI
   std::vector<std::int16_t> it_;           ///< one window row of the next image minus the previous one
+  std::vector<std::int32_t> tail_;         ///< the window rows' last columns' terms (AVX2 sums)
   std::vector<std::int16_t> trow_;         ///< the Scharr filter's two rows of vertical sums
   LkPyramid own_[2];                       ///< calc()'s pyramids
 };

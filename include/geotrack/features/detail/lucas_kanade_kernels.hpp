@@ -221,6 +221,24 @@ __attribute__((target("avx2"))) inline __m256i lk_interp16_u8(const std::uint8_t
   return _mm256_packs_epi32(lo, hi);
 }
 
+/// The same for 8 pixels (a window row's last columns), in 128-bit registers.
+__attribute__((target("avx2"))) inline __m128i lk_interp8_u8(const std::uint8_t* p, int step, __m256i w0,
+                                                             __m256i w1) noexcept {
+  const __m128i a = _mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)));
+  const __m128i b = _mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + 1)));
+  const __m128i c = _mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + step)));
+  const __m128i d = _mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + step + 1)));
+  const __m128i v0 = _mm256_castsi256_si128(w0), v1 = _mm256_castsi256_si128(w1);
+  const __m128i delta = _mm_set1_epi32(1 << (kLkWBits - 5 - 1));
+  __m128i lo =
+      _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi16(a, b), v0), _mm_madd_epi16(_mm_unpacklo_epi16(c, d), v1));
+  __m128i hi =
+      _mm_add_epi32(_mm_madd_epi16(_mm_unpackhi_epi16(a, b), v0), _mm_madd_epi16(_mm_unpackhi_epi16(c, d), v1));
+  lo = _mm_srai_epi32(_mm_add_epi32(lo, delta), kLkWBits - 5);
+  hi = _mm_srai_epi32(_mm_add_epi32(hi, delta), kLkWBits - 5);
+  return _mm_packs_epi32(lo, hi);
+}
+
 /// Interpolates 8 pixels of interleaved (dx, dy) derivatives: 16 int16, >> 14.
 __attribute__((target("avx2"))) inline __m256i lk_interp8_deriv(const std::int16_t* e, int dstep, __m256i w0,
                                                                 __m256i w1) noexcept {
@@ -250,11 +268,52 @@ __attribute__((target("avx2"))) inline float lk_reduce4(__m128 v) noexcept {
   return _mm_cvtss_f32(v);
 }
 
+/// A window's last columns (fewer than 8, past OpenCV's vector loop) go into one float sum,
+/// column by column, row by row: a chain of dependent adds. Where the absolute values of the
+/// (integer) terms add up to less than 2^24, every partial sum is an exact integer and the chain
+/// equals the integer sum, found with vector adds; otherwise the chain is run on the stored terms.
+/// Lanes hold the tail's columns (at most 8; the rest masked to 0); rows <= kLkTailRows.
+inline constexpr int kLkTailRows = 60;  ///< 60 x 8160 x 4080 < 2^31: lane sums cannot overflow
+
+struct LkTail {
+  __m256i sum, abs;
+};
+
+__attribute__((target("avx2"))) inline void lk_tail_add(LkTail& t, __m256i p, std::int32_t* store) noexcept {
+  t.sum = _mm256_add_epi32(t.sum, p);
+  t.abs = _mm256_add_epi32(t.abs, _mm256_abs_epi32(p));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(store), p);
+}
+
+__attribute__((target("avx2"))) inline long long lk_hsum_epi32(__m256i v) noexcept {
+  alignas(32) std::int32_t l[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(l), v);
+  long long s = 0;
+  for (const std::int32_t x : l) s += x;
+  return s;
+}
+
+/// The tail's float sum: `terms` holds `rows` rows of 8 int32 (stride `stride` int32), the
+/// first `n` of each used.
+__attribute__((target("avx2"))) inline float lk_tail_value(const LkTail& t, const std::int32_t* terms, int stride,
+                                                           int rows, int n) noexcept {
+  if (lk_hsum_epi32(t.abs) < (1 << 24)) return static_cast<float>(lk_hsum_epi32(t.sum));
+  float s = 0;
+  for (int y = 0; y < rows; ++y)
+    for (int k = 0; k < n; ++k) s += static_cast<float>(terms[static_cast<std::ptrdiff_t>(y) * stride + k]);
+  return s;
+}
+
 __attribute__((target("avx2"))) inline LkGradSums lk_grad_avx2(const std::uint8_t* src, int step_i,
                                                                const std::int16_t* dsrc, int dstep, const LkWindow& w,
-                                                               std::int16_t* iwin, std::int16_t* dwin) noexcept {
+                                                               std::int16_t* iwin, std::int16_t* dwin,
+                                                               std::int32_t* tail) noexcept {
   const __m256i w0 = lk_pair(w.iw00, w.iw01), w1 = lk_pair(w.iw10, w.iw11);
   const __m256i sel_x = _mm256_set1_epi32(1), sel_y = _mm256_set1_epi32(1 << 16);
+  const int nv0 = w.width >= 8 ? ((w.width - 8) / 8 + 1) * 8 : 0;
+  const bool vtail = w.width > nv0 && w.height <= kLkTailRows;
+  const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(w.width - nv0), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  LkTail t11{_mm256_setzero_si256(), _mm256_setzero_si256()}, t12 = t11, t22 = t11;
   __m128 q11 = _mm_setzero_ps(), q12 = _mm_setzero_ps(), q22 = _mm_setzero_ps();
   float s11 = 0, s12 = 0, s22 = 0;
   const int ww = w.width;
@@ -265,7 +324,10 @@ __attribute__((target("avx2"))) inline LkGradSums lk_grad_avx2(const std::uint8_
     std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
     std::int16_t* dp = dwin + static_cast<std::ptrdiff_t>(y) * ww * 2;
     for (int x = 0; x < ww; x += 16) {
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(ip + x), lk_interp16_u8(s + x, step_i, w0, w1));
+      if (ww - x > 8)
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(ip + x), lk_interp16_u8(s + x, step_i, w0, w1));
+      else
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(ip + x), lk_interp8_u8(s + x, step_i, w0, w1));
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(dp + 2 * x), lk_interp8_deriv(d + 2 * x, dstep, w0, w1));
       if (x + 8 < ww)
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(dp + 2 * x + 16),
@@ -281,6 +343,15 @@ __attribute__((target("avx2"))) inline LkGradSums lk_grad_avx2(const std::uint8_
       q12 = _mm_add_ps(_mm_add_ps(q12, _mm256_castps256_ps128(p12)), _mm256_extractf128_ps(p12, 1));
       q11 = _mm_add_ps(_mm_add_ps(q11, _mm256_castps256_ps128(p11)), _mm256_extractf128_ps(p11, 1));
     }
+    if (vtail) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dp + 2 * nv));
+      const __m256i ix = _mm256_and_si256(_mm256_madd_epi16(v, sel_x), mask), iy = _mm256_madd_epi16(v, sel_y);
+      std::int32_t* st = tail + static_cast<std::ptrdiff_t>(y) * 24;
+      lk_tail_add(t11, _mm256_mullo_epi32(ix, ix), st);
+      lk_tail_add(t12, _mm256_mullo_epi32(ix, iy), st + 8);
+      lk_tail_add(t22, _mm256_mullo_epi32(_mm256_and_si256(iy, mask), iy), st + 16);
+      continue;
+    }
     for (; x < ww; ++x) {
       const int ix = dp[2 * x], iy = dp[2 * x + 1];
       s11 += static_cast<float>(ix * ix);
@@ -288,15 +359,25 @@ __attribute__((target("avx2"))) inline LkGradSums lk_grad_avx2(const std::uint8_
       s22 += static_cast<float>(iy * iy);
     }
   }
+  if (vtail) {
+    s11 = lk_tail_value(t11, tail, 24, w.height, ww - nv);
+    s12 = lk_tail_value(t12, tail + 8, 24, w.height, ww - nv);
+    s22 = lk_tail_value(t22, tail + 16, 24, w.height, ww - nv);
+  }
   return {s11 + lk_reduce4(q11), s12 + lk_reduce4(q12), s22 + lk_reduce4(q22)};
 }
 
 /// `it` is scratch of at least the window's width rounded up to 16, + 16 int16.
 __attribute__((target("avx2"))) inline void lk_mismatch_avx2(const std::uint8_t* jsrc, int step_j,
                                                              const std::int16_t* iwin, const std::int16_t* dwin,
-                                                             const LkWindow& w, std::int16_t* it, float& b1,
-                                                             float& b2) noexcept {
+                                                             const LkWindow& w, std::int16_t* it, std::int32_t* tail,
+                                                             float& b1, float& b2) noexcept {
   const __m256i w0 = lk_pair(w.iw00, w.iw01), w1 = lk_pair(w.iw10, w.iw11);
+  const __m256i sel_x = _mm256_set1_epi32(1), sel_y = _mm256_set1_epi32(1 << 16);
+  const int nv0 = w.width >= 8 ? ((w.width - 8) / 8 + 1) * 8 : 0;
+  const bool vtail = w.width > nv0 && w.height <= kLkTailRows;
+  const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(w.width - nv0), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  LkTail t1{_mm256_setzero_si256(), _mm256_setzero_si256()}, t2 = t1;
   const __m256i dup_lo = _mm256_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3), dup_hi = _mm256_setr_epi32(4, 4, 5, 5, 6, 6, 7, 7);
   __m256 qb = _mm256_setzero_ps();  // OpenCV's qb0 (low half) and qb1 (high half)
   float s1 = 0, s2 = 0;
@@ -306,10 +387,16 @@ __attribute__((target("avx2"))) inline void lk_mismatch_avx2(const std::uint8_t*
     const std::uint8_t* jp = jsrc + static_cast<std::ptrdiff_t>(y) * step_j;
     const std::int16_t* ip = iwin + static_cast<std::ptrdiff_t>(y) * ww;
     const std::int16_t* dp = dwin + static_cast<std::ptrdiff_t>(y) * ww * 2;
-    for (int x = 0; x < ww; x += 16)
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(it + x),
-                          _mm256_sub_epi16(lk_interp16_u8(jp + x, step_j, w0, w1),
-                                           _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ip + x))));
+    for (int x = 0; x < ww; x += 16) {
+      if (ww - x > 8)
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(it + x),
+                            _mm256_sub_epi16(lk_interp16_u8(jp + x, step_j, w0, w1),
+                                             _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ip + x))));
+      else
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(it + x),
+                         _mm_sub_epi16(lk_interp8_u8(jp + x, step_j, w0, w1),
+                                       _mm_loadu_si128(reinterpret_cast<const __m128i*>(ip + x))));
+    }
     int x = 0;
     for (; x < nv; x += 8) {
       const __m256i t = _mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(it + x)));
@@ -320,11 +407,24 @@ __attribute__((target("avx2"))) inline void lk_mismatch_avx2(const std::uint8_t*
       const __m256i p_hi = _mm256_mullo_epi32(_mm256_permutevar8x32_epi32(t, dup_hi), g_hi);
       qb = _mm256_add_ps(qb, _mm256_cvtepi32_ps(_mm256_add_epi32(p_lo, p_hi)));
     }
+    if (vtail) {
+      const __m256i t =
+          _mm256_and_si256(_mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(it + nv))), mask);
+      const __m256i g = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dp + 2 * nv));
+      std::int32_t* st = tail + static_cast<std::ptrdiff_t>(y) * 16;
+      lk_tail_add(t1, _mm256_mullo_epi32(t, _mm256_madd_epi16(g, sel_x)), st);
+      lk_tail_add(t2, _mm256_mullo_epi32(t, _mm256_madd_epi16(g, sel_y)), st + 8);
+      continue;
+    }
     for (; x < ww; ++x) {
       const int df = it[x];
       s1 += static_cast<float>(df * dp[2 * x]);
       s2 += static_cast<float>(df * dp[2 * x + 1]);
     }
+  }
+  if (vtail) {
+    s1 = lk_tail_value(t1, tail, 16, w.height, ww - nv);
+    s2 = lk_tail_value(t2, tail + 8, 16, w.height, ww - nv);
   }
   const __m128 t = _mm_add_ps(_mm256_castps256_ps128(qb), _mm256_extractf128_ps(qb, 1));
   alignas(16) float l[4];

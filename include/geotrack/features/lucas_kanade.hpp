@@ -25,7 +25,7 @@ namespace geotrack::features {
 /// Instruction-set path of the Lucas-Kanade window loops (same results on every path).
 enum class LucasKanadePath : std::uint8_t {
   automatic,  ///< the fastest path this CPU supports (chosen at run time)
-  avx512,     ///< AVX-512 F + BW + VL (the AVX2 loops with 512-bit integer interpolation)
+  avx512,     ///< AVX-512 F + BW + VL CPUs: the AVX2 loops (a 512-bit interpolation measured slower here)
   avx2,       ///< AVX2
   portable,   ///< plain C++
 };
@@ -63,9 +63,10 @@ enum class LucasKanadePath : std::uint8_t {
   return false;
 }
 
-/// The path `automatic` resolves to on this CPU.
+/// The path `automatic` resolves to on this CPU (AVX2 also on AVX-512 CPUs: 32-column
+/// interpolation took 7.5 ms against AVX2's 6.5 on an AMD EPYC with AVX-512, benchmark
+/// geotrack_lucas_kanade_bench).
 [[nodiscard]] inline LucasKanadePath best_lucas_kanade_path() noexcept {
-  if (is_supported(LucasKanadePath::avx512)) return LucasKanadePath::avx512;
   if (is_supported(LucasKanadePath::avx2)) return LucasKanadePath::avx2;
   return LucasKanadePath::portable;
 }

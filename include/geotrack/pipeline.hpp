@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geotrack/pipeline/concepts.hpp"
+#include "geotrack/pipeline/detect_ahead.hpp"
 #include "geotrack/pipeline/paper.hpp"
 #include "geotrack/pipeline/pipeline.hpp"
 #include "geotrack/pipeline/sink.hpp"

@@ -5,6 +5,9 @@
 #pragma once
 
 #include <concepts>
+#include <cstddef>
+#include <span>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -19,6 +22,21 @@ namespace geotrack::detection {
 template <class T>
 concept ObjectDetector = requires(T& d, const cv::Mat& frame, FrameIndex k) {
   { d.detect(frame, k) } -> std::convertible_to<Detections>;
+};
+
+/// Optional capability: a detector that detects several frames in one call (a model run on a
+/// batch of inputs, a Python callable given a list of frames). `detect_batch(frames, ks)` returns
+/// one `Detections` per frame, in order: frames[i] is 0-based frame ks[i] (the indices increase
+/// but need not be consecutive: a damaged frame the decoder skipped leaves a gap). The result
+/// must equal what `detect(frames[i], ks[i])` returns, whatever the batch's composition, so that
+/// the pipeline's output does not depend on batching. `batch_size()` is the preferred number of
+/// frames per call (>= 1; 1 = the pipeline calls `detect` frame by frame); the pipeline's last
+/// call of a run may get fewer frames.
+template <class T>
+concept BatchObjectDetector = ObjectDetector<T> &&
+    requires(T& d, const T& cd, std::span<const cv::Mat> frames, std::span<const FrameIndex> ks) {
+  { d.detect_batch(frames, ks) } -> std::convertible_to<std::vector<Detections>>;
+  { cd.batch_size() } -> std::convertible_to<std::size_t>;
 };
 
 /// Optional capability: a detector with a nested `Options` struct (composed into the pipeline's).

@@ -4,7 +4,9 @@
 /// each frame's results to a sink.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <set>
@@ -20,6 +22,7 @@
 #include "geotrack/core/tables.hpp"
 #include "geotrack/detection/concepts.hpp"
 #include "geotrack/pipeline/concepts.hpp"
+#include "geotrack/pipeline/detect_ahead.hpp"
 #include "geotrack/pipeline/sink.hpp"
 #include "geotrack/pipeline/video.hpp"
 #include "geotrack/registration/checkpoint.hpp"
@@ -31,7 +34,23 @@ namespace geotrack::pipeline {
 /// Options of the facade itself (the policies' own options are composed in Pipeline::Options).
 struct PipelineOptions {
   bool stabilize = true;  ///< register every frame and stabilise the boxes (`extraction.stabilize`); default true
+  /// Detector calls made ahead by `run` on a detection thread of its own, >= 0; default 0 (detect
+  /// on the run's thread, in the loop). With n > 0, while the rest of the pipeline (registration,
+  /// tracking, stabilisation, sink) works on frame k, the detection thread detects the next
+  /// n x batch frames (batch: detection::BatchObjectDetector's batch_size(), else 1), so that on a
+  /// CPU where the detector dominates, the run takes about the detector's own time. The output is
+  /// identical for every n. Costs n x batch decoded frames of memory (a 4K BGR frame: 25 MB).
+  /// Cores: the detector runs on the detection thread with its own threads (OpenCV DNN: the
+  /// cv::setNumThreads pool, which OpenCV's other parallel loops share; a host's inference: its
+  /// own); the rest of the pipeline keeps its thread (and the registration workers, if set).
+  int detect_ahead = 0;
 };
+
+/// @throws Error naming the offending option.
+inline void validate(const PipelineOptions& o) {
+  if (o.detect_ahead < 0)
+    throw make_error({"", 0, "detect_ahead"}, "must be >= 0 (detector calls made ahead)", value_text(o.detect_ahead));
+}
 
 namespace detail {
 using Clock = std::chrono::steady_clock;
@@ -51,6 +70,14 @@ template <class R>
 struct RunnerOf<R, true> {
   using type = registration::StabilizationRunner<R>;
 };
+/// The run loop's reading side: frames held at most, whether detection is threaded, whether the
+/// source has more, and its error (rethrown once the frames it delivered are).
+struct FrameFeed {
+  std::size_t capacity = 1;
+  bool threaded = false;
+  bool more = true;
+  std::exception_ptr error{};
+};
 }  // namespace detail
 
 /// The whole per-frame method with compile-time policies, owned by value.
@@ -59,8 +86,12 @@ struct RunnerOf<R, true> {
 /// @tparam TTracker a tracker (`tracking::BotSort`, `tracking::ByteTrack`, ...).
 /// @tparam TRegistrar a frame registrar (`registration::Registrar<...>`).
 /// Thread safety: one Pipeline per video. A run uses a second thread when the caller wraps the
-/// source in a `PrefetchSource`, and registers several frames at once on worker threads after
+/// source in a `PrefetchSource`, detects ahead on a detection thread with
+/// PipelineOptions::detect_ahead > 0 (the detector is then used by that thread only, for the
+/// run's duration), and registers several frames at once on worker threads after
 /// `set_registration_workers` (same output as one thread).
+/// A detector that is a detection::BatchObjectDetector with batch_size() > 1 is given that many
+/// frames per call by `run` (same output as frame by frame).
 template <detection::ObjectDetector TDetector, TrackerPolicy TTracker, RegistrarPolicy TRegistrar>
 class Pipeline {
   static_assert(FeedableTracker<TTracker>,
@@ -86,16 +117,22 @@ class Pipeline {
   explicit Pipeline(const Options& o) requires std::constructible_from<TDetector, decltype(o.detector)> &&
       std::constructible_from<TTracker, decltype(o.tracker)> &&
       std::constructible_from<TRegistrar, decltype(o.registrar)>
-      : detector_(o.detector), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {}
+      : detector_(o.detector), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {
+    validate(options_);
+  }
 
   /// Takes the caller's detector; builds the tracker and registrar from the options.
   Pipeline(TDetector detector, const Options& o) requires std::constructible_from<TTracker, decltype(o.tracker)> &&
       std::constructible_from<TRegistrar, decltype(o.registrar)>
-      : detector_(std::move(detector)), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {}
+      : detector_(std::move(detector)), tracker_(o.tracker), registrar_(o.registrar), options_(o.pipeline) {
+    validate(options_);
+  }
 
   /// Takes three ready policies.
   Pipeline(TDetector detector, TTracker tracker, TRegistrar registrar, PipelineOptions o = {})
-      : detector_(std::move(detector)), tracker_(std::move(tracker)), registrar_(std::move(registrar)), options_(o) {}
+      : detector_(std::move(detector)), tracker_(std::move(tracker)), registrar_(std::move(registrar)), options_(o) {
+    validate(options_);
+  }
 
   /// Registers `threads` frames at once in `run` (frame-level parallelism, paper defaults at 4K:
   /// registration is ~90 % of the per-frame work), with registrars made by `factory` that share
@@ -183,31 +220,21 @@ class Pipeline {
   /// Rows: the tracker's output order; `box` raw, `stabilized` mapped by ref_from_cur.
   /// The result's spans point into this object and stay valid until the next call.
   [[nodiscard]] FrameResult process(const cv::Mat& image, FrameIndex k) {
-    using detail::Clock;
     FrameResult r;
     r.frame = k;
     r.image = &image;
     detect(image, k, dets_, boxes_, r);
-
-    const auto t0 = Clock::now();
-    if (!has_reference_) {
-      start_reference(image, std::span<const Box>(boxes_), k, r);
-    } else if (options_.stabilize) {
-      const registration::RegistrationReport rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
-      r.ref_from_cur = rep.ref_from_cur;
-      r.registration_status = rep.status;
-      r.good_matches = rep.good_matches, r.inliers = rep.inliers, r.fallback = rep.fallback;
-      r.registration_error_px = rep.error_px;
-    }
-    r.ms.register_ms = detail::ms_since(t0);
-    track_and_stabilize(image, k, r);
+    register_and_track(image, k, r);
     return r;
   }
 
-  /// Runs the whole source through the pipeline, streaming every frame to `sink`.
-  /// @throws whatever the policies or the source throw (geotrack::Error for bad input); the sink
-  /// has then received the frames before the failing one (with registration workers: before the
-  /// failing frame's batch).
+  /// Runs the whole source through the pipeline, streaming every frame to `sink`. With
+  /// PipelineOptions::detect_ahead > 0 the detector works on a detection thread ahead of the
+  /// rest (pipeline/detect_ahead.hpp); the output is the same.
+  /// @throws whatever the policies or the source throw (geotrack::Error for bad input), in frame
+  /// order: the sink has then received the frames before the failing one (a source's error: every
+  /// frame the source delivered; a batch detector's: the frames before the failing call's first;
+  /// with registration workers, a registration's: the frames before the failing frame's batch).
   template <FrameSource TSource, FrameSink TSink>
   RunReport run(TSource& source, TSink& sink) {
     using detail::Clock;
@@ -229,20 +256,18 @@ class Pipeline {
       for (const auto& row : r.tracks) ids.insert(row.id);
       rep.ms += r.ms;
     };
-    if (runner_ && options_.stabilize) {
-      run_batched(source, deliver);
-    } else {
-      VideoFrame f;
-      while (true) {
-        const auto t0 = Clock::now();
-        if (!source.next(f)) break;
-        const double wait = detail::ms_since(t0);
-        FrameResult r = process(f.image, f.index);
-        r.ms.decode_wait_ms = wait;
-        deliver(r);
-        maybe_checkpoint(r, 1);
-      }
-    }
+    // Frames processed together (1, or a registration batch: 2 per worker), frames per detector
+    // call, and the frames held: one batch, one detector call's frames and detect_ahead calls ahead.
+    const bool batched = runner_ && options_.stabilize;
+    const std::size_t together = batched ? registration_batch_size() : 1;
+    const std::size_t group = detector_group_size();
+    const auto ahead = static_cast<std::size_t>(options_.detect_ahead);
+    detail::FrameFeed feed{together + group - 1 + ahead * group, ahead > 0};
+    DetectAhead queue(group, ahead > 0, [this](std::span<PendingFrame* const> fs) { detect_group(fs); });
+    if (batched)
+      run_batched(source, queue, feed, together, deliver);
+    else
+      run_serial(source, queue, feed, deliver);
     rep.tracks = ids.size();
     if constexpr (requires { source.decode_ms(); }) rep.decode_ms = source.decode_ms();
     rep.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -337,36 +362,152 @@ class Pipeline {
     r.tracks = rows_;
   }
 
-  /// The run loop with registration workers: reads a batch of frames (2 per worker), detects
-  /// them in order, registers the batch concurrently, then tracks and delivers in order.
+  /// Registers frame k against the reference (the first frame becomes it), then tracks and
+  /// stabilises, with the frame's detections in dets_ / boxes_.
+  void register_and_track(const cv::Mat& image, FrameIndex k, FrameResult& r) {
+    const auto t0 = detail::Clock::now();
+    if (!has_reference_) {
+      start_reference(image, std::span<const Box>(boxes_), k, r);
+    } else if (options_.stabilize) {
+      const registration::RegistrationReport rep = registrar_.register_frame(image, std::span<const Box>(boxes_));
+      r.ref_from_cur = rep.ref_from_cur;
+      r.registration_status = rep.status;
+      r.good_matches = rep.good_matches, r.inliers = rep.inliers, r.fallback = rep.fallback;
+      r.registration_error_px = rep.error_px;
+    }
+    r.ms.register_ms = detail::ms_since(t0);
+    track_and_stabilize(image, k, r);
+  }
+  /// Frames per detector call: a batch detector's preferred batch size, else 1.
+  [[nodiscard]] std::size_t detector_group_size() const {
+    if constexpr (detection::BatchObjectDetector<TDetector>)
+      return std::max<std::size_t>(1, static_cast<std::size_t>(detector_.batch_size()));
+    else
+      return 1;
+  }
+  [[nodiscard]] std::size_t registration_batch_size() const {
+    if constexpr (registration::SharedReferenceRegistrar<TRegistrar>)
+      return 2 * static_cast<std::size_t>(runner_->options().threads);
+    else
+      return 1;
+  }
+
+  /// Detects a group of frames (on the detection thread with detect_ahead > 0): one
+  /// detect_batch call for a batch detector given several frames, else frame by frame.
+  /// @throws Error when a batch detector returns a wrong number of results.
+  void detect_group(std::span<PendingFrame* const> fs) {
+    if constexpr (detection::BatchObjectDetector<TDetector>) {
+      if (fs.size() > 1) {
+        std::vector<cv::Mat> images;
+        std::vector<FrameIndex> ks;
+        for (const PendingFrame* f : fs) images.push_back(f->frame.image), ks.push_back(f->frame.index);
+        const auto t0 = detail::Clock::now();
+        std::vector<Detections> out =
+            detector_.detect_batch(std::span<const cv::Mat>(images), std::span<const FrameIndex>(ks));
+        const double ms = detail::ms_since(t0) / static_cast<double>(fs.size());
+        if (out.size() != fs.size())
+          throw make_error({"", 0, "detect_batch"}, "the detector returned " + std::to_string(out.size()) +
+                                                        " results for " + std::to_string(fs.size()) +
+                                                        " frames (frames " + std::to_string(ks.front()) + " to " +
+                                                        std::to_string(ks.back()) + ")");
+        for (std::size_t i = 0; i < fs.size(); ++i) {
+          fs[i]->detections = std::move(out[i]);
+          fs[i]->boxes.clear();
+          for (const auto& d : fs[i]->detections) fs[i]->boxes.push_back(d.box);
+          fs[i]->result.ms.detect_ms = ms;
+        }
+        return;
+      }
+    }
+    for (PendingFrame* f : fs) detect(f->frame.image, f->frame.index, f->detections, f->boxes, f->result);
+  }
+
+  /// Reads frames into the queue until it holds feed.capacity or the source ends; the source's
+  /// error is kept (feed.error) for when the frames before it are delivered.
+  template <class TSource>
+  void fill(TSource& source, DetectAhead& queue, detail::FrameFeed& feed) {
+    while (feed.more && queue.size() < feed.capacity) {
+      VideoFrame f;
+      const auto t0 = detail::Clock::now();
+      bool ok = false;
+      try {
+        ok = source.next(f);
+      } catch (...) {
+        feed.error = std::current_exception();
+      }
+      if (!ok) {
+        feed.more = false;
+        queue.close();
+        break;
+      }
+      queue.push(std::move(f), detail::ms_since(t0));
+    }
+  }
+  /// The oldest queued frame once detected; the time waited for the detection thread goes to
+  /// its detect_wait_ms.
+  static PendingFrame& take(DetectAhead& queue, const detail::FrameFeed& feed) {
+    const auto t0 = detail::Clock::now();
+    PendingFrame& f = queue.front();
+    if (feed.threaded) f.result.ms.detect_wait_ms = detail::ms_since(t0);
+    return f;
+  }
+
+  /// The serial run loop: per frame, its detections (detected ahead or here), registration,
+  /// tracking, sink, checkpoint.
   template <class TSource, class TDeliver>
-  void run_batched(TSource& source, TDeliver& deliver) {
+  void run_serial(TSource& source, DetectAhead& queue, detail::FrameFeed& feed, TDeliver& deliver) {
+    while (true) {
+      fill(source, queue, feed);
+      if (queue.size() == 0) break;
+      PendingFrame& f = take(queue, feed);  // rethrows the detector's error of this frame
+      VideoFrame frame = std::move(f.frame);
+      FrameResult r = f.result;
+      std::swap(dets_, f.detections);
+      std::swap(boxes_, f.boxes);
+      queue.pop_front();
+      if (feed.threaded) fill(source, queue, feed);  // the detection thread goes on meanwhile
+      r.image = &frame.image;
+      register_and_track(frame.image, frame.index, r);
+      deliver(r);
+      maybe_checkpoint(r, 1);
+    }
+    if (feed.error) std::rethrow_exception(feed.error);
+  }
+
+  /// The run loop with registration workers: takes a batch of frames (2 per worker) with their
+  /// detections in order, registers the batch concurrently, then tracks and delivers in order.
+  /// A detector error ends the batch before its frame: the frames before it are delivered, then
+  /// it is rethrown.
+  template <class TSource, class TDeliver>
+  void run_batched(TSource& source, DetectAhead& queue, detail::FrameFeed& feed, std::size_t batch_size,
+                   TDeliver& deliver) {
     if constexpr (registration::SharedReferenceRegistrar<TRegistrar>) {
       using detail::Clock;
-      const std::size_t batch_size = 2 * static_cast<std::size_t>(runner_->options().threads);
       std::vector<VideoFrame> frames(batch_size);
       std::vector<FrameResult> results(batch_size);
       std::vector<Detections> dets(batch_size);
       std::vector<std::vector<Box>> boxes(batch_size);
       std::vector<cv::Mat> images;
-      bool more = true;
-      while (more) {
+      std::exception_ptr detect_error;
+      while (!detect_error) {
+        fill(source, queue, feed);
         std::size_t n = 0;
-        for (; n < batch_size; ++n) {
-          const auto t0 = Clock::now();
-          if (!source.next(frames[n])) {
-            more = false;
+        for (; n < batch_size && queue.size() > 0; ++n) {
+          try {
+            PendingFrame& f = take(queue, feed);
+            frames[n] = std::move(f.frame);
+            results[n] = f.result;
+            std::swap(dets[n], f.detections);
+            std::swap(boxes[n], f.boxes);
+          } catch (...) {
+            detect_error = std::current_exception();
             break;
           }
-          results[n] = {};
-          results[n].ms.decode_wait_ms = detail::ms_since(t0);
+          queue.pop_front();
         }
+        if (feed.threaded) fill(source, queue, feed);  // the detection thread goes on meanwhile
         if (n == 0) break;
-        for (std::size_t i = 0; i < n; ++i) {
-          results[i].frame = frames[i].index;
-          results[i].image = &frames[i].image;
-          detect(frames[i].image, frames[i].index, dets[i], boxes[i], results[i]);
-        }
+        for (std::size_t i = 0; i < n; ++i) results[i].image = &frames[i].image;
         std::size_t first = 0;
         if (!has_reference_) {  // the video's first frame becomes the reference
           const auto t0 = Clock::now();
@@ -393,9 +534,10 @@ class Pipeline {
         }
         maybe_checkpoint(results[n - 1], static_cast<FrameIndex>(n));
       }
+      if (detect_error) std::rethrow_exception(detect_error);
+      if (feed.error) std::rethrow_exception(feed.error);
     } else {
-      (void)source;
-      (void)deliver;
+      (void)source, (void)queue, (void)feed, (void)batch_size, (void)deliver;
     }
   }
 

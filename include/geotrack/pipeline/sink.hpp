@@ -31,9 +31,13 @@ struct StageTimings {
   double track_ms = 0;
   double stabilize_ms = 0;
   double sink_ms = 0;
+  /// The run loop waiting for the detection thread (PipelineOptions::detect_ahead > 0): the part of
+  /// detect_ms that did not overlap the rest (0 when detecting inline, where detect_ms counts).
+  double detect_wait_ms = 0;
   StageTimings& operator+=(const StageTimings& o) {
     decode_wait_ms += o.decode_wait_ms, detect_ms += o.detect_ms, register_ms += o.register_ms;
     track_ms += o.track_ms, stabilize_ms += o.stabilize_ms, sink_ms += o.sink_ms;
+    detect_wait_ms += o.detect_wait_ms;
     return *this;
   }
 };

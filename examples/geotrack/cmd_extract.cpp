@@ -25,14 +25,14 @@ void print_summary(const ExtractResult& r, const OutputPaths& out, int registrat
       stderr,
       "extract: %lld frames (%dx%d, %.3f fps) in %.2f s = %.1f frames/s; %zu detections; %zu track rows, %zu tracks "
       "written (%zu ids tracked); %zu registration failures\n"
-      "  per frame: decode wait %.1f ms, detect %.1f ms, register %.1f ms (on %d thread(s)), track %.1f ms, "
-      "stabilise %.2f ms, "
+      "  per frame: decode wait %.1f ms, detect %.1f ms (waited for %.1f ms), register %.1f ms (on %d thread(s)), "
+      "track %.1f ms, stabilise %.2f ms, "
       "decoder busy %.1f ms (second thread)\n"
       "  post-processing %.0f ms, writing %.0f ms -> %s\n",
       static_cast<long long>(rep.frames), r.info.width, r.info.height, r.info.fps, rep.wall_s, rep.frames_per_s(),
       rep.detections, r.rows_written, r.tracks_written, rep.tracks, rep.registration_failures,
-      rep.ms.decode_wait_ms / n, rep.ms.detect_ms / n, rep.ms.register_ms / n, registration_threads,
-      rep.ms.track_ms / n, rep.ms.stabilize_ms / n, rep.decode_ms / n, r.post_ms, r.write_ms,
+      rep.ms.decode_wait_ms / n, rep.ms.detect_ms / n, rep.ms.detect_wait_ms / n, rep.ms.register_ms / n,
+      registration_threads, rep.ms.track_ms / n, rep.ms.stabilize_ms / n, rep.decode_ms / n, r.post_ms, r.write_ms,
       out.tracks.string().c_str());
 }
 

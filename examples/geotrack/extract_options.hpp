@@ -53,6 +53,11 @@ inline void add_extract_options(CLI::App* cmd, ExtractArgs& a) {
          "Frames registered at once on worker threads (same output for any value); default 0 = one per hardware "
          "thread, at most 8")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--detect-ahead", a.run.detect_ahead,
+                  "Detector calls made ahead on a detection thread of their own, beside the registration and "
+                  "tracking of the frames before (same output for any value; 0 = detect in the loop); default -1 = 1 "
+                  "for a model, 0 for --detections")
+      ->check(CLI::Range(-1, 64));
   cmd->add_flag(
       "--restart", a.run.restart,
       "Ignore an existing checkpoint (<out>/<stem>.checkpoint/) and start from the first frame; default off (resume "

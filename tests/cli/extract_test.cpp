@@ -227,3 +227,39 @@ TEST_CASE("cli: extract with YOLO labels of another stem stops and says which pa
   CHECK(c.find("1 of 4 frames") != std::string::npos);
   CHECK(std::filesystem::exists(dir / "out" / "clip.txt"));
 }
+
+TEST_CASE("cli: extract with an ONNX model gives the same files for every --detect-ahead") {
+  GEOTRACK_REQUIRE_DATA("songdo-scenes/00972.jpg");
+  GEOTRACK_REQUIRE_FILE(std::string("/usr/bin/python3"));
+  if (test::geotrack_exe().empty()) {
+    std::cout << "GEOTRACK-SKIPPED: build the geotrack_cli target first" << std::endl;
+    return;
+  }
+  test::TempDir dir;
+  const auto model = dir / "tiny.onnx";
+  const std::string mk = "/usr/bin/python3 '" + (test::source_dir() / "tests/detection/make_yolo_onnx.py").string() +
+                         "' '" + model.string() + "' 64 > /dev/null 2>&1";
+  if (std::system(mk.c_str()) != 0 || !std::filesystem::exists(model)) {
+    std::cout << "GEOTRACK-SKIPPED: python3-onnx not available" << std::endl;
+    return;
+  }
+  const auto video = dir / "clip.avi";
+  (void)test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 7, 1.0 / 3, 2.5,
+                              -1.5, 0.3);
+  const auto extract = [&](const std::string& name, const std::string& args) {
+    const auto out = dir / name;
+    REQUIRE(test::run_geotrack("-q extract '" + video.string() + "' --model '" + model.string() +
+                                   "' --imgsz 64 --min-track-length 1 -o '" + out.string() + "' " + args,
+                               dir / (name + ".log")) == 0);
+    INFO(test::slurp(dir / (name + ".log")));
+    return std::pair{test::slurp(out / "clip.txt"), test::slurp(out / "clip_vid_transf.txt")};
+  };
+  const auto serial = extract("serial", "--detect-ahead 0 --registration-threads 1");
+  REQUIRE(serial.first.size() > 100);
+  CHECK(extract("default", "--registration-threads 1") == serial);  // one call ahead with a model
+  CHECK(extract("ahead3", "--detect-ahead 3 --registration-threads 2") == serial);
+  CHECK(extract("checkpoints", "--detect-ahead 2 --checkpoint-every 2") == serial);
+  CHECK(test::run_geotrack("-q extract '" + video.string() + "' --model '" + model.string() + "' --detect-ahead -2",
+                           dir / "bad.log") != 0);
+  CHECK(test::slurp(dir / "bad.log").find("--detect-ahead") != std::string::npos);
+}

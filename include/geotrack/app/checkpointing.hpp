@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <mutex>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -39,13 +40,15 @@ namespace geotrack::app {
 
 /// Passes a source's frames on unchanged, remembering each frame's timestamp and the frames the
 /// source skipped before it (FfmpegVideoSource), so that the checkpoint hook can name the exact
-/// input position after a frame. Runs on the pipeline's thread.
+/// input position after a frame. Runs on the pipeline's thread; `colour_of` may be called from the
+/// detection thread too (PipelineOptions::detect_ahead), for a frame passed on and not settled.
 template <pipeline::FrameSource TSource>
 class TapSource {
  public:
   explicit TapSource(TSource& s) : s_(s) {}
   [[nodiscard]] bool next(pipeline::VideoFrame& f) {
     if (!s_.next(f)) return false;
+    std::lock_guard lock(mutex_);
     seen_.push_back({f.index, f.pts, std::move(f.skipped), f.colour});
     f.skipped.clear();
     return true;
@@ -61,6 +64,7 @@ class TapSource {
   /// The decoder's picture of a frame passed on and not yet settled, when it was decoded to its
   /// luma plane (else null).
   [[nodiscard]] const pipeline::ColourPicture* colour_of(FrameIndex k) const {
+    std::lock_guard lock(mutex_);
     for (const auto& r : seen_)
       if (r.index == k) return r.colour.get();
     return nullptr;
@@ -70,6 +74,7 @@ class TapSource {
   /// `issues`; returns k's timestamp.
   std::int64_t settle(FrameIndex k, std::vector<pipeline::FrameIssue>& issues) {
     std::int64_t pts = std::numeric_limits<std::int64_t>::min();
+    std::lock_guard lock(mutex_);
     while (!seen_.empty() && seen_.front().index <= k) {
       auto& r = seen_.front();
       issues.insert(issues.end(), r.skipped.begin(), r.skipped.end());
@@ -87,6 +92,7 @@ class TapSource {
     std::shared_ptr<const pipeline::ColourPicture> colour;  ///< grey decode: the picture (colour on demand)
   };
   TSource& s_;
+  mutable std::mutex mutex_;  ///< seen_ (colour_of from the detection thread)
   std::deque<Seen> seen_;
 };
 

@@ -43,10 +43,36 @@
 
 namespace geotrack::app {
 
-/// A detector given as a function (a host's own inference: the Python module's `detector` callback).
+/// A host's detector that takes several frames per call: frames[i] is frame ks[i]; returns one
+/// Detections per frame.
+using BatchDetectFunction =
+    std::function<std::vector<Detections>(std::span<const cv::Mat> frames, std::span<const FrameIndex> ks)>;
+
+/// A detector given as a function (a host's own inference: the Python module's `detector` callback),
+/// optionally one that takes `frames_per_call` frames per call (`batch_fn`).
 struct FunctionDetector {
   std::function<Detections(const cv::Mat&, FrameIndex)> fn;
-  [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) { return fn(frame, k); }
+  BatchDetectFunction batch_fn{};
+  std::size_t frames_per_call = 1;  ///< frames per batch_fn call (1 = fn frame by frame)
+  /// Frames per call (detection::BatchObjectDetector): frames_per_call with a batch_fn, else 1.
+  [[nodiscard]] std::size_t batch_size() const { return batch_fn ? std::max<std::size_t>(1, frames_per_call) : 1; }
+  [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex k) {
+    if (!fn) return detect_batch(std::span<const cv::Mat>(&frame, 1), std::span<const FrameIndex>(&k, 1)).at(0);
+    return fn(frame, k);
+  }
+  /// @throws Error when the function returns a wrong number of results.
+  [[nodiscard]] std::vector<Detections> detect_batch(std::span<const cv::Mat> frames, std::span<const FrameIndex> ks) {
+    if (!batch_fn) {
+      std::vector<Detections> out;
+      for (std::size_t i = 0; i < frames.size(); ++i) out.push_back(fn(frames[i], ks[i]));
+      return out;
+    }
+    std::vector<Detections> out = batch_fn(frames, ks);
+    if (out.size() != frames.size())
+      throw make_error({"", 0, "detector"}, "returned " + std::to_string(out.size()) + " results for a batch of " +
+                                                std::to_string(frames.size()) + " frames");
+    return out;
+  }
 };
 
 /// The run-time choice of detector (replayed files, an ONNX model, the model sliced into tiles,
@@ -73,6 +99,33 @@ struct AnyDetector {
         ++colour_conversions;
       }
     return std::visit([&](auto& d) { return Detections(d.detect(*image, k)); }, impl);
+  }
+  /// Frames per detector call: a host's batch function's batch size, else 1
+  /// (detection::BatchObjectDetector).
+  [[nodiscard]] std::size_t batch_size() const {
+    const auto* f = std::get_if<FunctionDetector>(&impl);
+    return f != nullptr ? f->batch_size() : 1;
+  }
+  /// Several frames in one call of a host's batch function (each converted to BGR as in `detect`);
+  /// the other detectors frame by frame.
+  template <class = void>
+  [[nodiscard]] std::vector<Detections> detect_batch(std::span<const cv::Mat> frames, std::span<const FrameIndex> ks) {
+    auto* f = std::get_if<FunctionDetector>(&impl);
+    std::vector<Detections> out;
+    if (f == nullptr || !f->batch_fn) {
+      for (std::size_t i = 0; i < frames.size(); ++i) out.push_back(detect(frames[i], ks[i]));
+      return out;
+    }
+    std::vector<cv::Mat> images(frames.begin(), frames.end());
+    for (std::size_t i = 0; i < images.size(); ++i)
+      if (images[i].channels() == 1 && colour_of)
+        if (const pipeline::ColourPicture* c = colour_of(ks[i])) {
+          cv::Mat bgr_i;
+          c->bgr(bgr_i);
+          images[i] = bgr_i;
+          ++colour_conversions;
+        }
+    return f->detect_batch(images, ks);
   }
   /// The replay detector, if that is what runs.
   [[nodiscard]] const detection::ReplayDetector* replay() const {
@@ -102,6 +155,8 @@ inline void check_label_coverage(const AnyDetector& det, const std::filesystem::
         c.frames - c.labelled, c.frames, video.string().c_str());
 }
 static_assert(detection::ObjectDetector<AnyDetector>);
+static_assert(detection::BatchObjectDetector<AnyDetector>);
+static_assert(detection::BatchObjectDetector<FunctionDetector>);
 
 /// The format of replayed detections.
 enum class DetectionFormat : std::uint8_t {
@@ -129,6 +184,9 @@ struct DetectionSource {
   std::filesystem::path embeddings;  ///< appearance vectors per detection (tracking/embedding_file.hpp); '' = none
   /// A host's detector, used when set (instead of the files or the model).
   std::function<Detections(const cv::Mat&, FrameIndex)> function;
+  /// A host's detector taking `batch_size` frames per call, used when set (instead of `function`).
+  BatchDetectFunction batch_function;
+  std::size_t batch_size = 1;  ///< frames per batch_function call, >= 1
 };
 
 /// Guesses the replay format: a folder is YOLO labels; a file whose first row has >= 14
@@ -146,6 +204,8 @@ struct DetectionSource {
 template <class = void>  // deferred: instantiated where it is called (docs/architecture.md, "Compile cost")
 [[nodiscard]] AnyDetector make_detector(const DetectionSource& src, const PipelineConfig& cfg,
                                         const std::filesystem::path& video) {
+  if (src.batch_function)
+    return {FunctionDetector{src.function, src.batch_function, std::max<std::size_t>(1, src.batch_size)}};
   if (src.function) return {FunctionDetector{src.function}};
   if (!src.detections.empty()) {
     const DetectionFormat f =
@@ -182,6 +242,15 @@ struct ExtractRunOptions {
   int registration_threads = 0;  ///< frames registered at once; 0 = one per hardware thread (at most 8)
   bool restart = false;          ///< ignore (and replace) an existing checkpoint instead of resuming it
   bool write_outputs = true;  ///< write the track file, `_vid_transf.txt` and `_config.yaml` (false: only return them)
+  /// Detector calls made ahead on a detection thread (PipelineOptions::detect_ahead), >= 0, or -1
+  /// (the default): 1 for a detector that computes (an ONNX model, a host's function), 0 for
+  /// replayed detections (nothing to overlap).
+  int detect_ahead = -1;
+  /// The detect_ahead this detector runs with.
+  [[nodiscard]] int resolved_detect_ahead(bool replayed) const {
+    if (detect_ahead >= 0) return detect_ahead;
+    return replayed ? 0 : 1;
+  }
   /// The thread count `registration_threads` stands for on this machine.
   [[nodiscard]] int resolved_registration_threads() const {
     if (registration_threads > 0) return registration_threads;
@@ -279,9 +348,12 @@ pipeline::RunReport run_pipeline(AnyDetector det, TTracker tracker, const Pipeli
                                  pipeline::TableSink& table, ExtractResult& res, Resume& rs,
                                  io::RegistrationLog& reglog) {
   using Clock = std::chrono::steady_clock;
-  pipeline::Pipeline<AnyDetector, TTracker, registration::AnyRegistrar> p(std::move(det), std::move(tracker),
-                                                                          registration::make_registrar(cfg.stabilo),
-                                                                          {.stabilize = cfg.extraction.stabilize});
+  // A model or a host's function detects on a thread of its own, one call ahead of the rest
+  // (registration, tracking, checkpoints): on a CPU the run then takes about the detector's time.
+  const int ahead = run.resolved_detect_ahead(det.replay() != nullptr);
+  pipeline::Pipeline<AnyDetector, TTracker, registration::AnyRegistrar> p(
+      std::move(det), std::move(tracker), registration::make_registrar(cfg.stabilo),
+      {.stabilize = cfg.extraction.stabilize, .detect_ahead = ahead});
   const int threads = run.resolved_registration_threads();
   p.set_registration_workers(threads, [&cfg] { return registration::make_registrar(cfg.stabilo); });
   // The batch of frames being registered is read ahead of the workers: decode at least that far.

@@ -75,6 +75,7 @@ namespace geotrack::app {
       {"ms_total",
        {{"decode_wait", rep.ms.decode_wait_ms},
         {"detect", rep.ms.detect_ms},
+        {"detect_wait", rep.ms.detect_wait_ms},
         {"register", rep.ms.register_ms},
         {"track", rep.ms.track_ms},
         {"stabilize", rep.ms.stabilize_ms},

@@ -27,7 +27,8 @@ void bind_extract(py::module_& m) {
   const std::string sig = keyword_signature(
       "extract",
       "video, *, detections=None, detector=None, config=None, output=None, fast=False, restart=False, progress=True, "
-      "detections_format='auto', yolo_pattern=None, yolo_offset=1, prefetch=3, registration_threads=0",
+      "detections_format='auto', yolo_pattern=None, yolo_offset=1, prefetch=3, registration_threads=0, batch_size=1, "
+      "detect_ahead=-1",
       {overrides}, "TrackTable");
   py::options options;
   options.disable_function_signatures();
@@ -36,7 +37,8 @@ void bind_extract(py::module_& m) {
       [](const py::object& video, const py::object& detections, const py::object& detector, const py::object& config,
          const py::object& output, bool fast, bool restart, const py::object& progress,
          const std::string& detections_format, const py::object& yolo_pattern, std::int64_t yolo_offset,
-         std::size_t prefetch, int registration_threads, const py::kwargs& kwargs) {
+         std::size_t prefetch, int registration_threads, std::int64_t batch_size, int detect_ahead,
+         const py::kwargs& kwargs) {
         const std::string path = path_text(video, "video");
         app::PipelineConfig cfg = pipeline_config(config);
         apply_keyword_overrides(cfg, kwargs, fast, "extract");  // the program's options, typed
@@ -50,20 +52,53 @@ void bind_extract(py::module_& m) {
                                  type_name(detector));
           if (!detections.is_none()) throw py::value_error("extract(): give detections or detector, not both");
           // A borrowed handle: the caller's reference keeps the callable alive for the call, and
-          // copies of the function need no GIL.
+          // copies of the function need no GIL. It is called on the pipeline's detection thread
+          // (detect_ahead), which takes the GIL for the call only.
           const py::handle fn = detector;
-          src.function = [fn](const cv::Mat& frame, FrameIndex k) -> Detections {
-            py::gil_scoped_acquire gil;
-            const py::object out = fn(frame_view(frame), k);
-            return detections_from(out, "detector(frame, " + std::to_string(k) + ") returned");
-          };
+          if (batch_size > 1) {
+            src.batch_size = static_cast<std::size_t>(batch_size);
+            src.batch_function = [fn](std::span<const cv::Mat> frames, std::span<const FrameIndex> ks) {
+              py::gil_scoped_acquire gil;
+              py::list images, indices;
+              for (std::size_t i = 0; i < frames.size(); ++i)
+                images.append(frame_view(frames[i])), indices.append(ks[i]);
+              const std::string what = "detector(frames, [" + std::to_string(ks.front()) + ", ...])";
+              const py::object out = fn(images, indices);
+              if (!py::isinstance<py::sequence>(out) || py::isinstance<py::str>(out))
+                throw py::type_error(what + " returned " + type_name(out) + ": expected a list of " +
+                                     std::to_string(frames.size()) + " (N, 6) arrays, one per frame");
+              const auto seq = py::reinterpret_borrow<py::sequence>(out);
+              if (seq.size() != frames.size())
+                throw py::value_error(what + " returned " + std::to_string(seq.size()) + " results for " +
+                                      std::to_string(frames.size()) + " frames");
+              std::vector<Detections> dets;
+              for (std::size_t i = 0; i < frames.size(); ++i)
+                dets.push_back(detections_from(seq[i], "detector(frames, ...)[" + std::to_string(i) + "] (frame " +
+                                                           std::to_string(ks[i]) + ") returned"));
+              return dets;
+            };
+          } else {
+            src.function = [fn](const cv::Mat& frame, FrameIndex k) -> Detections {
+              py::gil_scoped_acquire gil;
+              const py::object out = fn(frame_view(frame), k);
+              return detections_from(out, "detector(frame, " + std::to_string(k) + ") returned");
+            };
+          }
         }
+        if (batch_size < 1)
+          throw py::value_error("batch_size: expected >= 1 frames, got " + std::to_string(batch_size));
+        if (batch_size > 1 && detector.is_none())
+          throw py::value_error("batch_size: a batch size is for a detector callable (detector=...)");
+        if (detect_ahead < -1)
+          throw py::value_error("detect_ahead: expected >= 0 detector calls, or -1 (automatic), got " +
+                                std::to_string(detect_ahead));
         if (std::find(std::begin(app::kDetectionFormatNames), std::end(app::kDetectionFormatNames),
                       detections_format) == std::end(app::kDetectionFormatNames))
           throw py::value_error("detections_format: expected 'auto', 'mot', 'yolo' or 'tracks', got '" +
                                 detections_format + "'");
         src.format = app::parse_detection_format(detections_format);
         app::ExtractRunOptions run = run_options(prefetch, registration_threads, restart);
+        run.detect_ahead = detect_ahead;
         run.write_outputs = !output.is_none();
         if (cfg.extraction.checkpoint_every > 0 && !run.write_outputs)
           throw py::value_error(
@@ -88,7 +123,8 @@ void bind_extract(py::module_& m) {
       py::arg("restart") = false, py::arg("progress") = true,
       py::arg("detections_format") = std::string(app::to_string(dsrc.format)), py::arg("yolo_pattern") = py::none(),
       py::arg("yolo_offset") = dsrc.yolo_offset, py::arg("prefetch") = drun.prefetch,
-      py::arg("registration_threads") = drun.registration_threads,
+      py::arg("registration_threads") = drun.registration_threads, py::arg("batch_size") = 1,
+      py::arg("detect_ahead") = drun.detect_ahead,
       (sig +
        "\n\n"
        "Detects, tracks and stabilises the vehicles of one video as `geotrack extract` does (paper §3.2-3.4): per "
@@ -100,7 +136,12 @@ void bind_extract(py::module_& m) {
        "yolo_pattern, yolo_offset as the program's). detector: a callable (frame, index) -> (N, 6) array x1, y1, x2, "
        "y2, "
        "score, class in pixels; `frame` is a read-only uint8 (H, W, 3) BGR view of the decoded frame (valid during the "
-       "call; copy it to keep it), `index` the 0-based frame index; it runs on the calling thread with the GIL.\n"
+       "call; copy it to keep it), `index` the 0-based frame index. It runs on the pipeline's detection thread, "
+       "taking the GIL for each call, one call ahead of the registration and tracking of the frames before "
+       "(detect_ahead: calls made ahead, 0 = in the loop; -1 = 1 for a detector or model, 0 for replayed files); the "
+       "output does not depend on it. batch_size=N > 1: the detector is called with a list of up to N frames and the "
+       "list of their indices, and returns a list of (N, 6) arrays, one per frame (the same boxes as frame by "
+       "frame).\n"
        "config: a YAML path or a mapping with the reference's keys. output: a folder; also write <stem>.txt and "
        "<stem>_vid_transf.txt there (the program's files, atomically). fast: the program's --fast (every fast choice, "
        "docs/fast-mode.md). checkpoint_every=N (an option): a checkpoint in the output folder every N frames; the same "

@@ -42,6 +42,42 @@ def test_python_detector_equals_the_program(clip, cli_run, tmp_path):
     assert len(t) > 100 and len(np.unique(t.columns()["id"])) >= 5
 
 
+def test_batched_detector_equals_frame_by_frame(clip, cli_run, tmp_path):
+    """A detector taking lists of frames (batch_size=4) is called with 4 frames and their indices
+    at a time, in order (the last call with the rest), and gives the program's files, with the
+    detection thread ahead (the default) and in the loop (detect_ahead=0)."""
+    replay = YoloReplay(clip / "detections")
+    calls = []
+
+    def batched(frames, ks):
+        assert isinstance(frames, list) and isinstance(ks, list) and len(frames) == len(ks)
+        assert all(f.shape == (540, 960, 3) and not f.flags.writeable for f in frames)
+        calls.append(list(ks))
+        return [replay.boxes(k, f.shape[1], f.shape[0]) for f, k in zip(frames, ks)]
+
+    for ahead in (-1, 0):
+        calls.clear()
+        out = tmp_path / f"ahead{ahead}"
+        geotrack.extract(clip / "video.mp4", detector=batched, batch_size=4, detect_ahead=ahead, output=out,
+                         progress=False)
+        assert [k for c in calls for k in c] == list(range(CLIP_FRAMES))
+        assert [len(c) for c in calls] == [4] * (CLIP_FRAMES // 4) + [CLIP_FRAMES % 4]
+        assert (out / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+        assert (out / "video_vid_transf.txt").read_bytes() == (cli_run / "video_vid_transf.txt").read_bytes()
+
+
+def test_batched_detector_errors(clip, tmp_path):
+    with pytest.raises(ValueError, match=r"returned 3 results for 4 frames"):
+        geotrack.extract(clip / "video.mp4", detector=lambda frames, ks: [np.empty((0, 6))] * 3, batch_size=4,
+                         progress=False, gmc="none")
+    with pytest.raises(TypeError, match=r"expected a list of 2 \(N, 6\) arrays"):
+        geotrack.extract(clip / "video.mp4", detector=lambda frames, ks: None, batch_size=2, progress=False, gmc="none")
+    with pytest.raises(ValueError, match="batch_size: expected >= 1"):
+        geotrack.extract(clip / "video.mp4", detector=lambda f, k: np.empty((0, 6)), batch_size=0)
+    with pytest.raises(ValueError, match="detect_ahead: expected >= 0"):
+        geotrack.extract(clip / "video.mp4", detector=lambda f, k: np.empty((0, 6)), detect_ahead=-2)
+
+
 def test_replayed_files_and_no_output(clip, cli_run, tmp_path):
     t = geotrack.extract(clip / "video.mp4", detections=clip / "detections", progress=False)
     t.write(tmp_path / "video.txt")

@@ -10,6 +10,9 @@ foreach(src ${bench_sources})
   target_include_directories(geotrack_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(geotrack_${name} PRIVATE GEOTRACK_DATA_DIR="${GEOTRACK_DATA_DIR}"
     GEOTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(name STREQUAL "detector_first_bench")  # a whole extract: the application layer
+    target_link_libraries(geotrack_${name} PRIVATE geotrack::app)
+  endif()
   if(name STREQUAL "exports_bench" AND TARGET geotrack::gis)
     target_link_libraries(geotrack_${name} PRIVATE geotrack::gis)
   endif()

@@ -2,8 +2,8 @@
 # Accuracy of `--detect-every N` against N = 1 on synthetic flights with exact truth: for each seed,
 # `geotrack synth` makes a flight over the embedded Songdo scene, `geotrack batch` runs the whole
 # pipeline on it (replayed detections, the paper's mode) once per N, and `geotrack evaluate --json`
-# scores each run. Prints one Markdown table (IDF1, HOTA, ID switches, d_P, speed error, detector
-# calls, extraction wall time) to stdout; the runs stay in the work folder.
+# scores each run. Prints one Markdown table (IDF1, HOTA, ID switches, MOTA, position deviation d_P,
+# speed difference, batch wall time) to stdout; the runs stay in the work folder.
 # Usage: benchmarks/pipeline/detect_every.sh [--seeds "1 2"] [--every "1 2 3 5"] [--seconds S]
 #        [--size WxH] [--work DIR] [--geotrack BIN]
 set -euo pipefail
@@ -42,15 +42,13 @@ for seed in $seeds; do
 import json, sys
 j = json.load(open(sys.argv[1]))
 seed, n, wall = sys.argv[2], int(sys.argv[3]), float(sys.argv[5]) - float(sys.argv[4])
-t = j["tracking"]["all"] if "all" in j.get("tracking", {}) else j["tracking"]
-g = j["georeferencing"]
-print(f"| {seed} | {n} | {t['IDF1']:.4f} | {t['HOTA']:.4f} | {t['IDSW']} | {t['Recall']:.4f} | "
-      f"{g['position_deviation_m_mean']:.4f} | {g['speed_error_kmh_mean']:+.3f} +- {g['speed_error_kmh_sd']:.3f} | "
-      f"{wall:.1f} |")
+print(f"| {seed} | {n} | {j['idf1']:.4f} | {j['hota']:.4f} | {j['id_switches']} | {j['mota']:.4f} | "
+      f"{j['position_dev_m_mean']:.4f} +- {j['position_dev_m_sd']:.4f} | "
+      f"{j['speed_diff_kmh_mean']:+.3f} +- {j['speed_diff_kmh_sd']:.3f} | {wall:.1f} |")
 EOF
 )")
   done
 done
-echo "| seed | N | IDF1 | HOTA | ID switches | recall | d_P mean (m) | speed error (km/h) | batch wall (s) |"
+echo "| seed | N | IDF1 | HOTA | ID switches | MOTA | d_P (m) | speed difference (km/h) | batch wall (s) |"
 echo "|---|---|---|---|---|---|---|---|---|"
 printf '%s\n' "${rows[@]}"

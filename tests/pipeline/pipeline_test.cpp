@@ -416,6 +416,25 @@ TEST_CASE("pipeline: detect_every N detects every N-th frame and the tracker coa
   CHECK(ids == std::set<TrackId>{1, 2});
   CHECK(rep.tracks == 2);
 
+  // Detecting ahead on a detection thread gives the same rows and asks for the same frames.
+  for (const int ahead : {1, 3}) {
+    CAPTURE(ahead);
+    std::vector<FrameIndex> asked2;
+    P q(CountingDetector{detection::ReplayDetector::from_table(dets), &asked2}, tracking::BotSort<>(),
+        ShiftRegistrar(), {.detect_every = 3, .detect_ahead = ahead});
+    MatSequenceSource src2(frames(20, 400, 200), 25, 0);
+    TableSink sink2;
+    (void)q.run(src2, sink2);
+    CHECK(asked2 == asked);
+    CHECK(q.registrar().mask_sizes == p.registrar().mask_sizes);
+    REQUIRE(sink2.tracks.size() == sink.tracks.size());
+    for (std::size_t i = 0; i < sink.tracks.size(); ++i) {
+      CHECK(sink2.tracks.id[i] == sink.tracks.id[i]);
+      CHECK(sink2.tracks.cx[i] == sink.tracks.cx[i]);
+      CHECK(sink2.tracks.cy_s[i] == sink.tracks.cy_s[i]);
+    }
+  }
+
   CHECK_THROWS_WITH_AS(P(CountingDetector{detection::ReplayDetector::from_table(dets), &asked}, tracking::BotSort<>(),
                          ShiftRegistrar(), {.detect_every = 0}),
                        doctest::Contains("detect_every"), Error);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-## @file The detector as the pipeline on a CPU (docs/detection.md, "Detecting ahead"): a model with
+## @file The detector as the pipeline on a CPU (docs/pipeline.md, "Detecting ahead"): a model with
 ## YOLOv8s's layers and random weights at 1920 px input (make_yolov8s_onnx.py, written into the
 ## build folder, never committed), a short synthetic 4K flight (geotrack synth), then in one run
 ## of geotrack_detector_first_bench: raw forward() vs OnnxYoloDetector::detect (the backend's

@@ -119,11 +119,12 @@ class LkPyramid {
   int levels_ = 0;
 };
 
-/// Sparse optical flow equal to `cv::calcOpticalFlowPyrLK(prev, next, prev_pts, next_pts, status,
-/// err, Size(win_width, win_height), max_level, TermCriteria(COUNT + EPS, max_count, epsilon), 0,
-/// min_eig_threshold)` of OpenCV 4.6 on x86-64: the same float points, statuses and errors
-/// (tests/features/lucas_kanade_test.cpp, on every path). An error is defined, as OpenCV's, where
-/// the status is 1, and 0 for a point outside the image; elsewhere it is left as it was.
+/// Sparse optical flow equal to OpenCV 4.6's `cv::calcOpticalFlowPyrLK` on x86-64, called with
+/// the window `Size(win_width, win_height)`, `max_level`, the criteria
+/// `TermCriteria(COUNT + EPS, max_count, epsilon)`, flags 0 and `min_eig_threshold`: the same
+/// float points, statuses and errors (tests/features/lucas_kanade_test.cpp, on every path). An
+/// error is defined, as OpenCV's, where the status is 1, and 0 for a point outside the image;
+/// elsewhere it is left as it was.
 ///
 /// What it does, each step as OpenCV does it:
 /// 1. The pyramids (buildOpticalFlowPyramid): level 0 is the image with a border of the window's

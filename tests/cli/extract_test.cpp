@@ -244,8 +244,8 @@ TEST_CASE("cli: extract with an ONNX model gives the same files for every --dete
     return;
   }
   const auto video = dir / "clip.avi";
-  (void)test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 7, 1.0 / 3, 2.5,
-                              -1.5, 0.3);
+  (void)test::make_scene_clip(test::data_path("songdo-scenes/00972.jpg"), video, dir / "det.txt", 7, 1.0 / 3, 2.5, -1.5,
+                              0.3);
   const auto extract = [&](const std::string& name, const std::string& args) {
     const auto out = dir / name;
     REQUIRE(test::run_geotrack("-q extract '" + video.string() + "' --model '" + model.string() +

@@ -420,8 +420,8 @@ TEST_CASE("pipeline: detect_every N detects every N-th frame and the tracker coa
   for (const int ahead : {1, 3}) {
     CAPTURE(ahead);
     std::vector<FrameIndex> asked2;
-    P q(CountingDetector{detection::ReplayDetector::from_table(dets), &asked2}, tracking::BotSort<>(),
-        ShiftRegistrar(), {.detect_every = 3, .detect_ahead = ahead});
+    P q(CountingDetector{detection::ReplayDetector::from_table(dets), &asked2}, tracking::BotSort<>(), ShiftRegistrar(),
+        {.detect_every = 3, .detect_ahead = ahead});
     MatSequenceSource src2(frames(20, 400, 200), 25, 0);
     TableSink sink2;
     (void)q.run(src2, sink2);

@@ -8,6 +8,7 @@
 #include "geotrack/traffic/class_vote.hpp"
 #include "geotrack/traffic/concepts.hpp"
 #include "geotrack/traffic/dimensions.hpp"
+#include "geotrack/traffic/error_draws.hpp"
 #include "geotrack/traffic/heading.hpp"
 #include "geotrack/traffic/interpolation.hpp"
 #include "geotrack/traffic/kinematics.hpp"
@@ -16,4 +17,5 @@
 #include "geotrack/traffic/short_tracks.hpp"
 #include "geotrack/traffic/simplify.hpp"
 #include "geotrack/traffic/smoothing.hpp"
+#include "geotrack/traffic/uncertainty.hpp"
 #include "geotrack/traffic/visibility.hpp"

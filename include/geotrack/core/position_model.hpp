@@ -43,18 +43,29 @@ struct PositionModel {
 
   /// d local / d reference px at p (m/px). NaN when p maps to infinity.
   [[nodiscard]] Eigen::Matrix2d jacobian(const Vec2& p) const { return a * jacobian_of(h, p); }
+  /// Whether p maps to a finite point (H p off the line at infinity).
+  [[nodiscard]] bool maps_finite(const Vec2& p) const {
+    return std::abs((h * Eigen::Vector3d(p.x(), p.y(), 1.0)).z()) > 1e-12;
+  }
+  /// d local / d theta at p (m per unit-sd parameter; 2 x dh.size()): the first-order change of
+  /// the local position of p for each parameter, so that a draw theta moves it by G theta.
+  /// NaN when p maps to infinity.
+  [[nodiscard]] Eigen::Matrix2Xd gradients(const Vec2& p) const {
+    Eigen::Matrix2Xd g(2, static_cast<Eigen::Index>(dh.size()));
+    if (!maps_finite(p)) return g.setConstant(std::numeric_limits<double>::quiet_NaN());
+    const Eigen::Vector3d q = h * Eigen::Vector3d(p.x(), p.y(), 1.0);
+    const Eigen::Vector2d m = q.head<2>() / q.z();
+    for (std::size_t i = 0; i < dh.size(); ++i) {
+      const Eigen::Vector3d dq = dh[i] * Eigen::Vector3d(p.x(), p.y(), 1.0);
+      g.col(static_cast<Eigen::Index>(i)) = a * ((dq.head<2>() - m * dq.z()) / q.z());
+    }
+    return g;
+  }
   /// Covariance of the local position of p from the tier's parameters and c0 (m^2).
   [[nodiscard]] Eigen::Matrix2d covariance(const Vec2& p) const {
-    Eigen::Matrix2d c = c0;
-    const Eigen::Vector3d q = h * Eigen::Vector3d(p.x(), p.y(), 1.0);
-    if (!(std::abs(q.z()) > 1e-12)) return Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
-    const Eigen::Vector2d m = q.head<2>() / q.z();
-    for (const Homography& d : dh) {
-      const Eigen::Vector3d dq = d * Eigen::Vector3d(p.x(), p.y(), 1.0);
-      const Eigen::Vector2d g = a * ((dq.head<2>() - m * dq.z()) / q.z());
-      c += g * g.transpose();
-    }
-    return c;
+    if (!maps_finite(p)) return Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    const Eigen::Matrix2Xd g = gradients(p);
+    return c0 + g * g.transpose();
   }
   /// Relative standard deviation of the local scale sqrt|det J| at p (0.01 = 1 %): what a
   /// systematic scale error does to every speed and dimension measured near p.

@@ -161,6 +161,46 @@ class SmootherRows {
   return 1.4826 * med(v);
 }
 
+inline constexpr std::size_t kNoTrackRow = static_cast<std::size_t>(-1);
+
+/// Dataset row -> the first track row of its vehicle and frame (kNoTrackRow where none).
+[[nodiscard]] inline std::vector<std::size_t> track_rows(const DatasetTable& d, const TrackTable& tracks) {
+  std::unordered_map<std::uint64_t, std::size_t> row_of;
+  row_of.reserve(tracks.size());
+  const auto key = [](TrackId id, FrameIndex k) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(id)) << 32) | static_cast<std::uint32_t>(k);
+  };
+  for (std::size_t i = 0; i < tracks.size(); ++i) row_of.emplace(key(tracks.id[i], tracks.frame[i]), i);
+  std::vector<std::size_t> out(d.size(), kNoTrackRow);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (const auto it = row_of.find(key(d.vehicle_id[i], d.frame[i])); it != row_of.end()) out[i] = it->second;
+  return out;
+}
+
+/// The dataset's rows per vehicle, each in frame order.
+[[nodiscard]] inline std::map<TrackId, std::vector<std::size_t>> rows_by_vehicle(const DatasetTable& d) {
+  std::map<TrackId, std::vector<std::size_t>> by_id;
+  for (std::size_t i = 0; i < d.size(); ++i) by_id[d.vehicle_id[i]].push_back(i);
+  for (auto& [id, rows] : by_id)
+    std::stable_sort(rows.begin(), rows.end(), [&](auto a, auto b) { return d.frame[a] < d.frame[b]; });
+  return by_id;
+}
+
+/// The rows of one vehicle (in frame order) that the kinematics difference, as postprocess
+/// chooses them: visible, measured, with a finite position and local scale `gsd`, the first row
+/// of each frame.
+inline void kinematics_rows(const DatasetTable& d, std::span<const std::size_t> rows, std::span<const double> gsd,
+                            std::vector<std::size_t>& use) {
+  use.clear();
+  for (const std::size_t i : rows) {
+    if (!d.visibility[i] || (d.has_interpolated && d.interpolated[i]) || !std::isfinite(d.local_x[i]) ||
+        !std::isfinite(gsd[i]))
+      continue;
+    if (!use.empty() && d.frame[use.back()] == d.frame[i]) continue;
+    use.push_back(i);
+  }
+}
+
 }  // namespace detail
 
 /// What `add_uncertainty` did.
@@ -201,24 +241,15 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
     rep.status = Status::empty_input;
     return rep;
   }
-  // dataset row -> track row (first row of that vehicle and frame)
-  std::unordered_map<std::uint64_t, std::size_t> row_of;
-  row_of.reserve(tracks.size());
-  const auto key = [](TrackId id, FrameIndex k) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(id)) << 32) | static_cast<std::uint32_t>(k);
-  };
-  for (std::size_t i = 0; i < tracks.size(); ++i) row_of.emplace(key(tracks.id[i], tracks.frame[i]), i);
+  const std::vector<std::size_t> trow = detail::track_rows(d, tracks);
   const double rho = o.detector_correlation_s > 0 ? std::exp(-1.0 / (o.detector_correlation_s * o.fps)) : 0.0;
   const double sd2 = o.detector_sigma_px * o.detector_sigma_px;
 
   // per row: position sd, local gsd (m/px), scale sd
   std::vector<double> gsd(n, nan), scale_sd(n, nan), reg_px(n, nan);
-  std::vector<std::size_t> trow(n, static_cast<std::size_t>(-1));
   for (std::size_t i = 0; i < n; ++i) {
-    const auto it = row_of.find(key(d.vehicle_id[i], d.frame[i]));
-    if (it == row_of.end()) continue;
-    trow[i] = it->second;
-    const Vec2 p(tracks.cx_s[it->second], tracks.cy_s[it->second]);
+    if (trow[i] == detail::kNoTrackRow) continue;
+    const Vec2 p(tracks.cx_s[trow[i]], tracks.cy_s[trow[i]]);
     if (!std::isfinite(d.local_x[i]) || !p.allFinite()) continue;
     const Eigen::Matrix2d j = geo.jacobian(p);
     if (!j.allFinite()) continue;
@@ -232,27 +263,17 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
   }
 
   // per vehicle: rows in frame order
-  std::map<TrackId, std::vector<std::size_t>> by_id;
-  for (std::size_t i = 0; i < n; ++i) by_id[d.vehicle_id[i]].push_back(i);
   detail::SmootherRows srows(smoother);
   std::vector<double> c, wlen, wwid;
-  for (auto& [id, rows] : by_id) {
-    std::stable_sort(rows.begin(), rows.end(), [&](auto a, auto b) { return d.frame[a] < d.frame[b]; });
-    // usable rows as the kinematics choose them (postprocess): visible, measured, finite, first per frame
-    std::vector<std::size_t> use;
-    for (const std::size_t i : rows) {
-      if (!d.visibility[i] || (d.has_interpolated && d.interpolated[i]) || !std::isfinite(d.local_x[i]) ||
-          !std::isfinite(gsd[i]))
-        continue;
-      if (!use.empty() && d.frame[use.back()] == d.frame[i]) continue;
-      use.push_back(i);
-    }
+  std::vector<std::size_t> use;
+  for (const auto& [id, rows] : detail::rows_by_vehicle(d)) {
+    detail::kinematics_rows(d, rows, gsd, use);
     // dimensions: spread of the visible rows' box sides
     wlen.clear(), wwid.clear();
     double g_mean = 0, s_mean = 0;
     std::size_t ng = 0;
     for (const std::size_t i : use) {
-      if (trow[i] == static_cast<std::size_t>(-1)) continue;
+      if (trow[i] == detail::kNoTrackRow) continue;
       const std::size_t t = trow[i];
       wlen.push_back(std::max(tracks.w[t], tracks.h[t])), wwid.push_back(std::min(tracks.w[t], tracks.h[t]));
       g_mean += gsd[i], s_mean += scale_sd[i], ++ng;

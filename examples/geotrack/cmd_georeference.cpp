@@ -47,6 +47,9 @@ void run(Args& a) {
                  "geotrack georeference: %zu track rows -> %zu CSV rows, %zu vehicles, %s tier (%s), %.3f s -> %s\n",
                  tracks.size(), r.dataset.size(), ids, std::string(app::to_string(r.tier)).c_str(), r.crs_label.c_str(),
                  s, a.out.c_str());
+    if (r.draws.draws > 0)
+      std::fprintf(stderr, "geotrack georeference: %zu error draws -> %s\n", r.draws.draws,
+                   app::error_draws_path(a.out).string().c_str());
     if (r.provenance.contains("lat_lon") && r.provenance["lat_lon"] != "known")
       std::fprintf(stderr, "geotrack georeference: Latitude/Longitude %s\n",
                    r.provenance["lat_lon"].get<std::string>().c_str());
@@ -62,7 +65,9 @@ void setup(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   geotrack::cli::add_georeference_stage_options(c, g, args->config_file);
-  c->add_option("--out,-o", args->out, "Output CSV (written atomically); the provenance goes to <out>.georef.json")
+  c->add_option("--out,-o", args->out,
+                "Output CSV (written atomically); the provenance goes to <out>.georef.json, error draws to "
+                "<out>.draws.csv")
       ->required();
   c->callback([args] { run(*args); });
 }

@@ -207,6 +207,12 @@ inline void add_tier_options(CLI::App* c, GeoreferenceConfig& g) {
   c->add_flag_callback(
       "--no-smoother-bias", [&g] { g.uncertainty_options.smoother_bias_term = false; },
       "Leave the smoother's bias (acceleration x the row weights' time offset) out of Speed_Sigma; default: in");
+  c->add_option("--error-draws", g.error_draws,
+                "Write N realisations of the rows' errors to <out>.draws.csv (Draw,Vehicle_ID,Frame_Number,Local_X,"
+                "Local_Y,Vehicle_Speed), drawn with the dependence a per-row sigma cannot show (the georeferencing "
+                "per clip, the registration per frame, the detector per vehicle): compute a derived quantity on "
+                "each draw for its spread (docs/uncertainty.md); implies --uncertainty; default 0 (none)");
+  c->add_option("--error-draw-seed", g.error_draw_seed, "Seed of --error-draws; default 1");
   c->add_option("--ortho-sigma-px", g.ortho_sigma_px,
                 "ortho: corner error of the reference -> orthophoto homography (ortho px, per axis); default 1.04");
   c->add_option("--ortho-abs-sigma", g.ortho_abs_sigma_m,

@@ -134,7 +134,8 @@ def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: Union[None,
                  gcp_model: Union[None, GcpModel, str] = None, gcp_sigma_px: Optional[float] = None,
                  gcp_sigma_m: Optional[float] = None, scale: Optional[float] = None,
                  scale_sigma: Optional[float] = None, reg_sigma: Optional[PathLike] = None,
-                 detector_sigma: Optional[float] = None, detector_correlation: Optional[float] = None) -> "Any":
+                 detector_sigma: Optional[float] = None, detector_correlation: Optional[float] = None,
+                 error_draws: Optional[int] = None, error_draw_seed: Optional[int] = None) -> "Any":
     """The dataset table of a track table, as ``geotrack georeference`` computes it.
 
     The post-processing chain of the paper (§3.5-3.6) through one of four tiers
@@ -173,7 +174,11 @@ def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: Union[None,
     Lane_Number Int64, Visibility 0/1, Is_Interpolated 0/1, and with uncertainty=True the sigma
     columns), unrounded (``write_dataset_csv`` rounds like the program); the tier's provenance
     (the ``.georef.json`` keys: geo_source, chosen_because, ...) is in ``df.attrs["georeference"]``.
-    A dict of numpy arrays without pandas. The GIL is released.
+    With ``error_draws=N``, ``df.attrs["error_draws"]`` holds N realisations of the errors,
+    {"Local_X", "Local_Y", "Vehicle_Speed"}: arrays of shape (N, rows), the table's values plus a
+    draw (the georeferencing one draw per clip, the registration per frame, the detector per
+    vehicle): compute a derived quantity (a travel time, a gap, a TTC) on each draw for its spread
+    (docs/uncertainty.md). A dict of numpy arrays without pandas. The GIL is released.
     """
     fields = {k: v for k, v in locals().items() if k in _GEOREFERENCE_KEYWORDS and v is not None}
     if isinstance(tracks, TrackTable) and tracks.video is not None and options is None:
@@ -183,12 +188,14 @@ def georeference(tracks: Union[TrackTable, PathLike], *, geo_source: Union[None,
         if "fps" not in fields and video["fps"] > 0:
             fields["fps"] = video["fps"]
     cfg = _geotrack._georeference_config(options, fields)
-    cols, provenance = _geotrack._georeference(tracks, vid_transf=vid_transf, geo_transf=geo_transf,
+    cols, provenance, draws = _geotrack._georeference(tracks, vid_transf=vid_transf, geo_transf=geo_transf,
                                                ortho_params=ortho_params, flight_log=flight_log,
                                                segmentation=segmentation, config=config, options=cfg)
     table = _dataset_table(cols)
     if hasattr(table, "attrs"):
         table.attrs["georeference"] = provenance
+        if draws is not None:
+            table.attrs["error_draws"] = draws
     return table
 
 

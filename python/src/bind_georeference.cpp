@@ -147,7 +147,11 @@ void bind_georeference_config(py::module_& m) {
              "Per-frame registration error file <video>_reg_sigma.txt; '' = beside the track file when present.")
       .field("reg_sigma_px", &C::reg_sigma_px,
              "Registration error of frames without an estimate (px, per axis); default 0.3.")
-      .field("uncertainty_options", &C::uncertainty_options, "The detector noise (UncertaintyOptions).");
+      .field("uncertainty_options", &C::uncertainty_options, "The detector noise (UncertaintyOptions).")
+      .field("error_draws", &C::error_draws,
+             "Realisations of the rows' errors with their dependence (the georeferencing per clip, the registration "
+             "per frame, the detector per vehicle), in df.attrs['error_draws']; implies uncertainty; 0 = none.")
+      .field("error_draw_seed", &C::error_draw_seed, "Seed of the error draws; default 1.");
 }
 
 /// A keyword of geotrack.georeference that is not a field: the program's option name (with '_')
@@ -370,7 +374,22 @@ void bind_georeference(py::module_& m) {
         if (missing >= 0) warn(hs_label + " has no homography for frame " + std::to_string(missing) + " of the tracks");
         for (const std::string& w : r.warnings) warn(w);
         py::dict provenance = py::module_::import("json").attr("loads")(r.provenance.dump());
-        return py::make_tuple(dataset_columns(r.dataset), provenance);
+        py::object draws = py::none();
+        if (r.draws.draws > 0) {  // the drawn columns, (draws, rows) each: the table's values plus the draw's errors
+          const auto drawn = [&](const std::vector<double>& base, const std::vector<float>& err) {
+            py::array_t<double> a({static_cast<py::ssize_t>(r.draws.draws), static_cast<py::ssize_t>(r.draws.rows)});
+            double* o = a.mutable_data();
+            for (std::size_t k = 0; k < err.size(); ++k)
+              o[k] = std::isfinite(err[k]) ? base[k % r.draws.rows] + err[k] : std::nan("");
+            return a;
+          };
+          py::dict dd;
+          dd["Local_X"] = drawn(r.dataset.local_x, r.draws.dx_m);
+          dd["Local_Y"] = drawn(r.dataset.local_y, r.draws.dy_m);
+          dd["Vehicle_Speed"] = drawn(r.dataset.speed_kmh, r.draws.dspeed_kmh);
+          draws = std::move(dd);
+        }
+        return py::make_tuple(dataset_columns(r.dataset), provenance, draws);
       },
       py::arg("tracks"), py::kw_only(), py::arg("vid_transf") = py::none(), py::arg("geo_transf") = py::none(),
       py::arg("ortho_params") = py::none(), py::arg("flight_log") = py::none(), py::arg("segmentation") = py::none(),

@@ -6,6 +6,7 @@
 /// --layout` over another Songdo scene with its flight log; `geotrack layout`.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -196,7 +197,8 @@ TEST_CASE("app::georeference: the library call writes the program's bytes (ortho
   CHECK(test::slurp(dir / "lib.csv") == test::slurp(dir / "cli.csv"));
   // telemetry from the SRT with a yaw and the uncertainty columns
   const fs::path srt = test::data_path("dji-srt/U_video_cut.srt");
-  REQUIRE(georef(tr + " --geo-source telemetry --flight-log '" + srt.string() + "' --yaw -52 --uncertainty -o '" +
+  REQUIRE(georef(tr + " --geo-source telemetry --flight-log '" + srt.string() +
+                     "' --yaw -52 --uncertainty --error-draws 20 --error-draw-seed 5 -o '" +
                      (dir / "tcli.csv").string() + "'",
                  dir / "t.log") == 0);
   app::GeoreferenceConfig t;
@@ -205,15 +207,40 @@ TEST_CASE("app::georeference: the library call writes the program's bytes (ortho
   t.flight_log = srt;
   t.yaw_deg = -52;
   t.uncertainty = true;
+  t.error_draws = 20, t.error_draw_seed = 5;
   const app::GeoreferenceResult tr2 = app::georeference(tracks, t);
   CHECK(tr2.tier == app::GeoTier::telemetry);
   CHECK(tr2.provenance["camera"]["name"] == "mavic3");
   app::write_georeference(tr2, t, dir / "tlib.csv");
   CHECK(test::slurp(dir / "tlib.csv") == test::slurp(dir / "tcli.csv"));
+  // the error draws: the same file from both, 20 draws of every row, the header first
+  const std::string draws = test::slurp(dir / "tcli.draws.csv");
+  CHECK(test::slurp(dir / "tlib.draws.csv") == draws);
+  CHECK(draws.rfind("Draw,Vehicle_ID,Frame_Number,Local_X,Local_Y,Vehicle_Speed\n", 0) == 0);
+  CHECK(static_cast<std::size_t>(std::count(draws.begin(), draws.end(), '\n')) == 20 * tr2.dataset.size() + 1);
+  REQUIRE(tr2.draws.draws == 20);
+  REQUIRE(tr2.draws.rows == tr2.dataset.size());
+  CHECK(provenance(dir / "tcli.csv")["uncertainty"]["error_draws"]["draws"] == 20);
+  // the telemetry tier's error is mostly the clip's (GNSS 1.5 m, yaw): the mean shift of a draw's rows
+  // stays ~1 m where independent rows would average it to ~0.02 m
+  double ms = 0;
+  for (std::size_t r = 0; r < tr2.draws.draws; ++r) {
+    double m = 0;
+    for (std::size_t i = 0; i < tr2.draws.rows; ++i) m += tr2.draws.dx_m[tr2.draws.at(r, i)];
+    m /= static_cast<double>(tr2.draws.rows);
+    ms += m * m;
+  }
+  CHECK(std::sqrt(ms / 20) > 0.5);
+  // --error-draws alone adds the sigma columns
+  t.uncertainty = false, t.error_draws = 2;
+  CHECK(app::georeference(tracks, t).dataset.has_uncertainty);
   // bad values name the option and the value
   app::GeoreferenceConfig bad;
   bad.frame_width_px = 0;
   CHECK_THROWS_WITH_AS(app::validate(bad), doctest::Contains("--frame-size"), Error);
+  bad = {};
+  bad.error_draws = 100001;
+  CHECK_THROWS_WITH_AS(app::validate(bad), doctest::Contains("--error-draws"), Error);
   bad = {};
   bad.geo_source = app::GeoTier::scale;
   CHECK_THROWS_WITH_AS((void)app::georeference(tracks, bad), doctest::Contains("--scale"), Error);

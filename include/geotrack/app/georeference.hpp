@@ -34,6 +34,7 @@
 #include "geotrack/io/segmentation.hpp"
 #include "geotrack/io/transforms.hpp"
 #include "geotrack/traffic/smoothing.hpp"
+#include "geotrack/traffic/error_draws.hpp"
 #include "geotrack/traffic/uncertainty.hpp"
 #include "geotrack/traffic/unlocated.hpp"
 #include "geotrack/version.hpp"
@@ -127,6 +128,10 @@ struct GeoreferenceConfig {
   std::filesystem::path reg_sigma_file;               ///< per-frame registration error; '' = beside the track file
   double reg_sigma_px = 0.3;                          ///< registration error of frames without an estimate (px)
   traffic::UncertaintyOptions uncertainty_options{};  ///< detector noise (fps is the run's)
+  /// Realisations of the errors (traffic::draw_errors; GeoreferenceResult::draws, written to
+  /// `<out>.draws.csv`); 0 = none. Implies `uncertainty`. 12 bytes per row and draw in memory.
+  std::size_t error_draws = 0;
+  std::uint32_t error_draw_seed = 1;  ///< seed of the draws
 };
 
 /// Checks the configuration's own values (the pipeline configuration's are checked by
@@ -136,6 +141,8 @@ inline void validate(const GeoreferenceConfig& c) {
     throw make_error({"", 0, "--frame-size"}, "expected WxH in pixels",
                      std::to_string(c.frame_width_px) + "x" + std::to_string(c.frame_height_px));
   if (!(c.fps > 0)) throw make_error({"", 0, "--fps"}, "must be > 0 frames/s", value_text(c.fps));
+  if (c.error_draws > 100000)
+    throw make_error({"", 0, "--error-draws"}, "must be in [0, 100000]", std::to_string(c.error_draws));
   if (c.ortho_width_px < 0) throw make_error({"", 0, "--ortho-width"}, "must be >= 0 px", value_text(c.ortho_width_px));
   if (c.video_fraction < 0 || c.video_fraction > 1)
     throw make_error({"", 0, "--video-fraction"}, "must be in (0, 1]", value_text(c.video_fraction));
@@ -441,6 +448,7 @@ struct GeoreferenceResult {
   /// out of `dataset` so that the CSV never has an empty position (traffic/unlocated.hpp).
   traffic::UnlocatedRows unlocated{};
   traffic::UncertaintyReport uncertainty{};  ///< medians of the sigma columns (when config.uncertainty)
+  traffic::ErrorDraws draws{};               ///< config.error_draws realisations of the rows' errors
   std::filesystem::path reg_sigma_file;      ///< the per-frame registration error file used ('' = constant)
   /// The first track frame without a homography in config.vid_transf (-1: none, or no file).
   FrameIndex frame_without_homography = -1;
@@ -500,7 +508,9 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
             d = detail::postprocess_with(tracks, geo, opt, in, smoother, traffic::AzimuthFilterEstimator(dim));
         },
         tier.geo);
-    if (!a.uncertainty) return traffic::UncertaintyReport{};
+    // the other tiers leave Ortho_X/Y (and maybe lat/lon) empty by design
+    if (tier.tier == GeoTier::ortho) r.unlocated = traffic::drop_unlocated_rows(d);
+    if (!a.uncertainty && a.error_draws == 0) return traffic::UncertaintyReport{};
     // the rows' reference-frame points come from the track table postprocess used
     TrackTable used = tracks;
     if (opt.run_extraction) {  // the extraction stages change the table: rerun them the same way on a copy
@@ -521,7 +531,11 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
     traffic::UncertaintyOptions uo = a.uncertainty_options;
     uo.fps = a.fps;
     r.reg_sigma_file = reg_file;
-    return traffic::add_uncertainty(d, used, tier.error, reg, smoother, uo);
+    const traffic::UncertaintyReport u = traffic::add_uncertainty(d, used, tier.error, reg, smoother, uo);
+    if (a.error_draws > 0)
+      r.draws = traffic::draw_errors(d, used, tier.error, reg, smoother, uo,
+                                     {.draws = a.error_draws, .seed = a.error_draw_seed});
+    return u;
   };
   if (cfg.georef.filter_type == SpeedSmoother::savgol) {
     traffic::smoothing::SavitzkyGolay::Options so{.window = savgol_window(cfg), .order = 2};
@@ -532,20 +546,22 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
     if (a.boundary) go.boundary = *a.boundary;
     r.uncertainty = with_smoother(traffic::smoothing::Gaussian(go));
   }
-  if (tier.tier == GeoTier::ortho) {  // the other tiers leave Ortho_X/Y (and maybe lat/lon) empty by design
-    r.unlocated = traffic::drop_unlocated_rows(d);
-    if (r.unlocated.dropped > 0)
-      r.warnings.push_back(
-          std::to_string(r.unlocated.dropped) + " rows left out: their position maps to infinity under " +
-          (a.ref_to_ortho ? std::string("the reference -> orthophoto homography") : a.geo_transf.string()) +
-          " (degenerate geometry; first: vehicle " + std::to_string(r.unlocated.first_vehicle) + ", frame " +
-          std::to_string(r.unlocated.first_frame) + ")");
-  }
+  if (r.unlocated.dropped > 0)
+    r.warnings.push_back(
+        std::to_string(r.unlocated.dropped) + " rows left out: their position maps to infinity under " +
+        (a.ref_to_ortho ? std::string("the reference -> orthophoto homography") : a.geo_transf.string()) +
+        " (degenerate geometry; first: vehicle " + std::to_string(r.unlocated.first_vehicle) + ", frame " +
+        std::to_string(r.unlocated.first_frame) + ")");
   r.tier = tier.tier;
   r.reason = tier.reason;
   r.crs_label = tier.crs_label;
   r.provenance = tier.provenance;
   return r;
+}
+
+/// The error draws' file beside the dataset CSV `csv`: `<csv stem>.draws.csv`.
+[[nodiscard]] inline std::filesystem::path error_draws_path(const std::filesystem::path& csv) {
+  return csv.parent_path() / (csv.stem().string() + ".draws.csv");
 }
 
 /// The provenance document `<out>.georef.json`: the tier's provenance, the generator, the
@@ -559,7 +575,7 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
   prov["dataset"] = dataset.string();
   prov["rows"] = r.dataset.size();
   prov["ortho_xy"] = r.tier == GeoTier::ortho ? "known" : "empty: no orthophoto";
-  if (a.uncertainty) {
+  if (a.uncertainty || a.error_draws > 0) {
     const auto& u = a.uncertainty_options;
     prov["uncertainty"] = {
         {"columns", {"Position_Sigma (m, per axis)", "Speed_Sigma (km/h)", "Length_Sigma (m)", "Width_Sigma (m)"}},
@@ -574,15 +590,19 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
         {"median_speed_sigma_kmh", r.uncertainty.median_speed_sigma_kmh},
         {"median_scale_sigma_rel", r.uncertainty.median_scale_sigma},
         {"median_registration_sigma_px", r.uncertainty.median_registration_sigma_px}};
+    if (a.error_draws > 0)
+      prov["uncertainty"]["error_draws"] = {
+          {"draws", a.error_draws}, {"seed", a.error_draw_seed}, {"file", error_draws_path(dataset).string()}};
   }
   return prov;
 }
 
-/// Writes the dataset CSV `csv` and the provenance `<csv stem>.georef.json` beside it, each
-/// atomically. @throws Error naming the file that cannot be written.
+/// Writes the dataset CSV `csv`, the provenance `<csv stem>.georef.json` and, with error draws,
+/// `<csv stem>.draws.csv` beside it, each atomically. @throws Error naming the file that cannot be written.
 inline void write_georeference(const GeoreferenceResult& r, const GeoreferenceConfig& a,
                                const std::filesystem::path& csv) {
   io::write_dataset(csv.string(), r.dataset);
+  if (r.draws.draws > 0) io::write_error_draws(error_draws_path(csv), r.dataset, r.draws);
   io::write_file_atomic(csv.parent_path() / (csv.stem().string() + ".georef.json"),
                         provenance_document(r, a, csv).dump(2) + "\n");
 }

@@ -49,9 +49,21 @@ struct DatasetTable {
   }
 };
 
+/// Realisations of a dataset table's errors (traffic::draw_errors makes them), row-aligned with
+/// the table: the error of row i in draw r is at [r * rows + i]. A drawn dataset is the table plus
+/// a draw (Local_X + dx_m, Local_Y + dy_m, Vehicle_Speed + dspeed_kmh); NaN where the row has no
+/// error model (no position) or no speed. float: the errors are small (12 bytes per row and draw).
+struct ErrorDraws {
+  std::size_t draws = 0, rows = 0;
+  std::vector<float> dx_m, dy_m;  ///< position error (m)
+  std::vector<float> dspeed_kmh;  ///< the speed recomputed from the drawn positions minus the row's speed (km/h)
+  [[nodiscard]] std::size_t at(std::size_t draw, std::size_t row) const noexcept { return draw * rows + row; }
+};
+
 /// The names under traffic::, where they lived before core/.
 namespace traffic {
 using geotrack::DatasetTable;
+using geotrack::ErrorDraws;
 using geotrack::kNoLane;
 }  // namespace traffic
 

@@ -16,6 +16,7 @@
 
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/numeric.hpp"
+#include "geotrack/core/error.hpp"
 #include "geotrack/core/text.hpp"
 
 namespace geotrack::io {
@@ -142,6 +143,33 @@ inline void append_rounded(std::string& s, double x, int d) {
   }
   s.resize(static_cast<std::size_t>(o - s.data()));
   return s;
+}
+
+/// Writes the error draws of a dataset table (traffic/error_draws.hpp) as a CSV, atomically:
+/// `Draw,Vehicle_ID,Frame_Number,Local_X,Local_Y,Vehicle_Speed`, one line per draw and row (draw
+/// 0 first, rows in the table's order), the drawn values (the table's plus the draw's error),
+/// rounded to one decimal more than the dataset's columns; empty where the draw has none. Streamed
+/// a draw at a time. @throws Error naming the file on I/O failure (the old file is kept).
+inline void write_error_draws(const std::filesystem::path& path, const traffic::DatasetTable& t,
+                              const traffic::ErrorDraws& e, const DatasetDecimals& dec = {}) {
+  GEOTRACK_ASSERT(e.rows == t.size(), "the draws must be row-aligned with the table");
+  AtomicWriter w(path);
+  w.stream() << "Draw,Vehicle_ID,Frame_Number,Local_X,Local_Y,Vehicle_Speed\n";
+  std::string s;
+  const auto plus = [](double v, float err) { return std::isfinite(err) ? v + err : std::nan(""); };
+  for (std::size_t r = 0; r < e.draws; ++r) {
+    s.clear();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::size_t k = e.at(r, i);
+      s += std::to_string(r), s += ',', s += std::to_string(t.vehicle_id[i]), s += ',', s += std::to_string(t.frame[i]);
+      s += ',', append_rounded(s, plus(t.local_x[i], e.dx_m[k]), dec.local + 1);
+      s += ',', append_rounded(s, plus(t.local_y[i], e.dy_m[k]), dec.local + 1);
+      s += ',', append_rounded(s, plus(t.speed_kmh[i], e.dspeed_kmh[k]), dec.speed + 1);
+      s += '\n';
+    }
+    w.stream().write(s.data(), static_cast<std::streamsize>(s.size()));
+  }
+  w.commit();
 }
 
 /// Writes the CSV atomically.

@@ -39,17 +39,6 @@ inline void validate(const ErrorDrawOptions& o) {
     throw make_error({"", 0, "draws"}, "must be in [1, 100000]", std::to_string(o.draws));
 }
 
-/// The draws, row-aligned with the dataset: the error of row i in draw r is at [r * rows + i].
-/// A drawn dataset is the extracted one plus a draw (Local_X + dx_m, Local_Y + dy_m, Vehicle_Speed
-/// + dspeed_kmh); NaN where the row has no error model (no position) or no speed. float: the
-/// errors are small (12 bytes per row and draw).
-struct ErrorDraws {
-  std::size_t draws = 0, rows = 0;
-  std::vector<float> dx_m, dy_m;  ///< position error (m)
-  std::vector<float> dspeed_kmh;  ///< the speed recomputed from the drawn positions minus the row's speed (km/h)
-  [[nodiscard]] std::size_t at(std::size_t draw, std::size_t row) const noexcept { return draw * rows + row; }
-};
-
 namespace detail {
 /// A draw's own seed: splitmix64 of (seed, draw), so that draws do not share a stream.
 [[nodiscard]] inline std::uint32_t draw_seed(std::uint32_t seed, std::size_t draw) noexcept {

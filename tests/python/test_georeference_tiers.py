@@ -85,3 +85,25 @@ def test_bad_tier_options_raise(sample):
         geotrack.georeference(sample["tracks"], geo_source="telemetri")
     with pytest.raises(geotrack.Error, match="nothing to georeference with"):
         geotrack.georeference(sample["tracks"])
+
+
+def test_error_draws_are_the_programs(sample, tmp_path):
+    """error_draws=N: the program's <out>.draws.csv values as (N, rows) arrays in df.attrs."""
+    run_cli("georeference", sample["tracks"], "--flight-log", sample["srt"], "--yaw", "-52", "--error-draws", "4",
+            "--error-draw-seed", "9", "--out", tmp_path / "cli.csv")
+    df = geotrack.georeference(sample["tracks"], flight_log=sample["srt"], yaw=-52, error_draws=4, error_draw_seed=9)
+    draws = df.attrs["error_draws"]
+    assert set(draws) == {"Local_X", "Local_Y", "Vehicle_Speed"}
+    assert draws["Local_X"].shape == (4, len(df)) and "Position_Sigma" in df.columns
+    lines = (tmp_path / "cli.draws.csv").read_text().splitlines()
+    assert lines[0] == "Draw,Vehicle_ID,Frame_Number,Local_X,Local_Y,Vehicle_Speed" and len(lines) == 4 * len(df) + 1
+    # the file's values are the arrays' rounded to 3 decimals
+    for line in lines[1::997]:
+        r, v, k, x, y, s = line.split(",")
+        row = df.index[(df["Vehicle_ID"] == int(v)) & (df["Frame_Number"] == int(k))][0]
+        assert abs(draws["Local_X"][int(r), row] - float(x)) <= 0.0005 + 1e-9
+        assert abs(draws["Local_Y"][int(r), row] - float(y)) <= 0.0005 + 1e-9
+        assert (s == "") == (draws["Vehicle_Speed"][int(r), row] != draws["Vehicle_Speed"][int(r), row])
+    # a draw moves the rows of the clip together (the tier's GNSS and yaw), by about the reported sd
+    shift = (draws["Local_X"] - df["Local_X"].to_numpy()[None, :]).mean(axis=1)
+    assert (abs(shift) > 0.05).any()

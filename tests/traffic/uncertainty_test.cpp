@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "geotrack/core/rng.hpp"
 #include "geotrack/traffic/postprocess.hpp"
@@ -83,6 +84,70 @@ TEST_CASE("uncertainty: the AR(1) quadratic form equals its double sum") {
         want += c[i] * c[j] * std::pow(rho, std::abs(static_cast<double>(i) - static_cast<double>(j)));
     CHECK(traffic::detail::ar1_quadratic(c, rho) == doctest::Approx(want).epsilon(1e-12));
   }
+}
+
+TEST_CASE("uncertainty: the scaled Bessel functions are continuous where the series switch") {
+  // e^-30 I0(30) = 0.07314594648223727, e^-30 I1(30) = 0.07191633059864756 (the power series
+  // below 30, the asymptotic one from 30; the values' slope is ~e^-t I / (2t), 1.7e-2 relative)
+  for (const double t : {30 - 1e-12, 30.0}) {
+    const auto [i0, i1] = traffic::detail::scaled_bessel_i01(t);
+    CHECK(i0 == doctest::Approx(0.07314594648223727).epsilon(1e-12));
+    CHECK(i1 == doctest::Approx(0.07191633059864756).epsilon(1e-12));
+  }
+  const auto [z0, z1] = traffic::detail::scaled_bessel_i01(0);
+  CHECK(z0 == 1.0);
+  CHECK(z1 == 0.0);
+  const auto [b0, b1] = traffic::detail::scaled_bessel_i01(1e12);  // no overflow: 1 / sqrt(2 pi t)
+  CHECK(b0 == doctest::Approx(1 / std::sqrt(2 * std::numbers::pi * 1e12)).epsilon(1e-9));
+  CHECK(b1 == doctest::Approx(b0).epsilon(1e-9));
+}
+
+TEST_CASE("uncertainty: the Rice mean equals its closed forms and a Monte Carlo") {
+  const double s = 0.7;
+  // standstill: the Rayleigh mean; far from it: sqrt(v^2 + s^2) to O(s^4 / v^3)
+  CHECK(traffic::detail::rice_mean(0, s) == doctest::Approx(s * std::sqrt(std::numbers::pi / 2)).epsilon(1e-14));
+  for (const double v : {30 * s, 300 * s, 1e6 * s}) {
+    CAPTURE(v);
+    CHECK(traffic::detail::rice_mean(v, s) ==
+          doctest::Approx(std::hypot(v, s)).epsilon(s * s * s * s / (v * v * v * v)));
+    CHECK(traffic::detail::rice_mean(v, s) > v);
+  }
+  CHECK(traffic::detail::rice_mean(2.5, 0) == 2.5);
+  Rng rng(11);
+  const int draws = 200000;
+  for (const double v : {0.0, 0.4 * s, s, 2 * s, 4 * s}) {
+    double sum = 0, sq = 0;
+    for (int i = 0; i < draws; ++i) {
+      const double r = std::hypot(v + s * rng.standard_normal(), s * rng.standard_normal());
+      sum += r, sq += r * r;
+    }
+    const double mean = sum / draws, se = std::sqrt((sq / draws - mean * mean) / draws);
+    CAPTURE(v);
+    CHECK(std::abs(traffic::detail::rice_mean(v, s) - mean) < 4 * se);
+  }
+}
+
+TEST_CASE("uncertainty: the Rice mean's inverse round-trips and is 0 below the standstill mean") {
+  const double s = 1.3;
+  for (const double v : {1e-3 * s, 0.1 * s, 0.5 * s, s, 2 * s, 5 * s, 29.9 * s, 100 * s, 1e5 * s}) {
+    CAPTURE(v);
+    const double m = traffic::detail::rice_mean(v, s);
+    CHECK(traffic::detail::rice_inverse_mean(m, s) == doctest::Approx(v).epsilon(1e-9).scale(1e-9 * s));
+  }
+  const double m0 = s * std::sqrt(std::numbers::pi / 2);
+  CHECK(traffic::detail::rice_inverse_mean(m0, s) == 0.0);
+  CHECK(traffic::detail::rice_inverse_mean(0.5 * m0, s) == 0.0);
+  CHECK(traffic::detail::rice_inverse_mean(0, s) == 0.0);
+  CHECK(traffic::detail::rice_inverse_mean(3.0, 0) == 3.0);
+  CHECK(std::isnan(traffic::detail::rice_inverse_mean(std::nan(""), s)));
+  // the bias m(v_t) - v_t falls from the standstill mean towards s^2 / (2 v)
+  double last = traffic::detail::rice_mean(0, s);
+  for (const double m : {1.01 * m0, 1.5 * m0, 3 * m0, 10 * m0}) {
+    const double vt = traffic::detail::rice_inverse_mean(m, s), b = m - vt;
+    CHECK(b < last);
+    last = b;
+  }
+  CHECK(last == doctest::Approx(s * s / (2 * 10 * m0)).epsilon(0.01));
 }
 
 TEST_CASE("uncertainty: reported sds match Monte Carlo runs of the post-processing on noisy tracks") {
@@ -214,4 +279,56 @@ TEST_CASE("uncertainty: the smoother-bias term is the speed error of a noise-fre
       (void)traffic::add_uncertainty(d, tr, plane_model(s, 0.0), reg, sg, off);
     CHECK(d.speed_sigma_kmh[n / 2] == doctest::Approx(0).scale(1e-9));
   }
+}
+
+TEST_CASE("uncertainty: a standing vehicle's speed sd covers its speed error") {
+  // true speed 0: the extracted speed is the smoothed |diff| of the noise alone (about the Rice
+  // mean of the per-interval noise), so the sd must include that bias itself, not the bias left
+  // at the extracted speed
+  const double fps = 29.97, s = 0.05, sd_det = 1.76, tau = 1.0, sd_reg = 0.4;
+  const double rho = std::exp(-1.0 / (tau * fps));
+  const std::size_t n = 300;
+  traffic::PostprocessOptions o;
+  o.visibility = {100000, 100000, 4};
+  o.kinematics.fps = fps;
+  const traffic::smoothing::Gaussian smoother({.sigma = 14});
+  traffic::RegistrationSigma reg;
+  reg.fallback_px = sd_reg;
+  reg.reference_frame = -1;
+  Rng rng(7);
+  std::size_t rows = 0, in1 = 0, in2 = 0;
+  double err_sum = 0, sigma_sum = 0;
+  for (int t = 0; t < 40; ++t) {
+    TrackTable tr;
+    double ex = 0, ey = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double q = std::sqrt(1 - rho * rho);
+      ex = k == 0 ? sd_det * rng.standard_normal() : rho * ex + sd_det * q * rng.standard_normal();
+      ey = k == 0 ? sd_det * rng.standard_normal() : rho * ey + sd_det * q * rng.standard_normal();
+      TrackRow r;
+      r.frame = static_cast<FrameIndex>(k), r.id = 1;
+      r.box = {1000 + ex + sd_reg * rng.standard_normal(), 5000 + ey + sd_reg * rng.standard_normal(), 90, 42};
+      r.stabilized = r.box;
+      r.length_px = 90, r.width_px = 42;
+      tr.push_back(r);
+    }
+    traffic::DatasetTable d = traffic::postprocess(tr, PlaneGeo{s}, o, {}, smoother);
+    (void)traffic::add_uncertainty(d, tr, plane_model(s, 0.0), reg, smoother,
+                                   {.detector_sigma_px = sd_det, .detector_correlation_s = tau, .fps = fps});
+    for (std::size_t k = 0; k < d.size(); ++k) {
+      if (!std::isfinite(d.speed_kmh[k]) || !std::isfinite(d.speed_sigma_kmh[k])) continue;
+      const double e = std::abs(d.speed_kmh[k]);
+      ++rows, in1 += e < d.speed_sigma_kmh[k], in2 += e < 2 * d.speed_sigma_kmh[k];
+      err_sum += e, sigma_sum += d.speed_sigma_kmh[k];
+    }
+  }
+  REQUIRE(rows > 1000);
+  const double c1 = static_cast<double>(in1) / static_cast<double>(rows),
+               c2 = static_cast<double>(in2) / static_cast<double>(rows);
+  MESSAGE("standing: mean |error| " << err_sum / static_cast<double>(rows) << " km/h, mean sd "
+                                    << sigma_sum / static_cast<double>(rows) << ", within 1 / 2 sd " << c1 << " / "
+                                    << c2);
+  CHECK(c1 > 0.4);
+  CHECK(c2 > 0.9);
+  CHECK(sigma_sum < 1.5 * err_sum);  // not covered by an sd far larger than the error either
 }

@@ -13,9 +13,11 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <span>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "geotrack/core/dataset.hpp"
@@ -53,8 +55,10 @@ struct UncertaintyOptions {
   /// slowly (docs/accuracy.md). 0 = independent in every frame. >= 0.
   double detector_correlation_s = 1.0;
   double fps = 29.97002997;  ///< frame rate (frames/s), > 0
-  /// Include the low-speed bias of |diff(position)| (sqrt(v^2 + s^2) - v for the raw per-frame
-  /// noise s) in the speed sd, in quadrature. Default on.
+  /// Include the low-speed bias of |diff(position)| in the speed sd, in quadrature: each interval's
+  /// speed is |v + n| with n the raw per-interval noise (sd s per component), whose mean is the
+  /// Rice mean m(v, s); the bias is m(v_t, s) - v_t at the true-speed estimate v_t that solves
+  /// m(v_t, s) = the row's speed (0 below the standstill mean s sqrt(pi / 2)). Default on.
   bool speed_bias_term = true;
   /// Include the smoother's bias in the speed sd, in quadrature: the smoothed speed of a row is a
   /// weighted mean of the interval speeds around it, so it misses the acceleration times the
@@ -161,6 +165,66 @@ class SmootherRows {
   return 1.4826 * med(v);
 }
 
+/// e^-t I0(t) and e^-t I1(t) for t >= 0 (the exponentially scaled modified Bessel functions of
+/// the first kind): their power series (positive terms) below t = 30, the asymptotic series
+/// (Abramowitz & Stegun 9.7.1, error below e^-2t) above, so nothing overflows.
+[[nodiscard]] inline std::pair<double, double> scaled_bessel_i01(double t) noexcept {
+  if (!(t >= 0)) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  if (t < 30) {
+    const double q = 0.25 * t * t;
+    double a0 = 1, a1 = 0.5 * t, i0 = a0, i1 = a1;
+    for (int k = 1; k < 200 && (a0 > 1e-17 * i0 || a1 > 1e-17 * i1); ++k) {
+      a0 *= q / (static_cast<double>(k) * k), a1 *= q / (static_cast<double>(k) * (k + 1));
+      i0 += a0, i1 += a1;
+    }
+    const double e = std::exp(-t);
+    return {i0 * e, i1 * e};
+  }
+  // I_nu(t) ~ e^t / sqrt(2 pi t) sum_k a_k, a_k = -a_{k-1} (4 nu^2 - (2k - 1)^2) / (8 k t)
+  double a0 = 1, a1 = 1, s0 = 1, s1 = 1;
+  for (int k = 1; k < 100; ++k) {
+    const double odd = (2.0 * k - 1) * (2.0 * k - 1), d = 8.0 * k * t;
+    const double n0 = a0 * odd / d, n1 = a1 * (odd - 4) / d;
+    if (std::abs(n0) >= std::abs(a0) || std::abs(n0) < 1e-17) break;  // smallest term reached
+    a0 = n0, a1 = n1, s0 += a0, s1 += a1;
+  }
+  const double c = 1 / std::sqrt(2 * std::numbers::pi * t);
+  return {c * s0, c * s1};
+}
+
+/// E|v + n| for a 2-D vector of length v >= 0 plus Gaussian noise n of sd `sigma` (>= 0) per axis,
+/// the Rice distribution's mean: sigma sqrt(pi/2) L_1/2(-v^2 / (2 sigma^2)) =
+/// sigma sqrt(pi/2) ((1 + 2t) e^-t I0(t) + 2t e^-t I1(t)), t = v^2 / (4 sigma^2). It is
+/// sigma sqrt(pi/2) at v = 0 and v + sigma^2 / (2v) for v >> sigma; increasing and convex in v.
+[[nodiscard]] inline double rice_mean(double v, double sigma) noexcept {
+  if (!(sigma > 0)) return v;
+  const double t = v * v / (4 * sigma * sigma);
+  const auto [i0, i1] = scaled_bessel_i01(t);
+  return sigma * std::sqrt(std::numbers::pi / 2) * ((1 + 2 * t) * i0 + 2 * t * i1);
+}
+
+/// The method-of-moments inverse of `rice_mean`: the length v >= 0 whose Rice mean is `mean`, 0
+/// where `mean` is below the zero-length mean sigma sqrt(pi/2). Newton's method from v = mean
+/// (above the root, as m(v) > v): on the increasing, convex m(v) its steps fall monotonically to
+/// the root; dm/dv = sqrt(pi/2) v / (2 sigma) (e^-t I0(t) + e^-t I1(t)).
+[[nodiscard]] inline double rice_inverse_mean(double mean, double sigma) noexcept {
+  if (!(sigma > 0)) return std::max(0.0, mean);
+  if (!(mean > sigma * std::sqrt(std::numbers::pi / 2))) return std::isnan(mean) ? mean : 0.0;
+  double v = mean;
+  for (int it = 0; it < 200; ++it) {
+    const double t = v * v / (4 * sigma * sigma);
+    const auto [i0, i1] = scaled_bessel_i01(t);
+    const double k = std::sqrt(std::numbers::pi / 2);
+    const double f = sigma * k * ((1 + 2 * t) * i0 + 2 * t * i1) - mean, df = k * v / (2 * sigma) * (i0 + i1);
+    if (!(f > 0) || !(df > 0)) break;
+    const double next = v - f / df;
+    if (!(next < v) || !(next > 0)) break;
+    v = next;
+    if (f < 1e-15 * mean) break;
+  }
+  return v;
+}
+
 }  // namespace detail
 
 /// What `add_uncertainty` did.
@@ -181,8 +245,10 @@ struct UncertaintyReport {
 /// Model (docs/uncertainty.md): per row, Sigma = J (s_det^2 + s_reg(k)^2) J^T + Sigma_geo(p), the
 /// reported sd is sqrt(trace / 2) (per axis). Speed: the along-track position noise through the
 /// frame difference and the smoother (detector part AR(1)-correlated, registration part white),
-/// the tier's relative scale sd times the speed, (optionally) the low-speed bias and (optionally)
-/// the smoother's bias (acceleration x the row weights' mean time offset), in quadrature.
+/// the tier's relative scale sd times the speed, (optionally) the low-speed bias of |diff| (the
+/// Rice mean's excess over the true speed, at the true speed that the row's speed inverts to) and
+/// (optionally) the smoother's bias (acceleration x the row weights' mean time offset), in
+/// quadrature.
 /// Dimensions: 1.36 x robust spread of the box sides / sqrt(effective rows), times the local
 /// scale, and the scale sd times the dimension.
 /// @throws Error for invalid options. O(rows x smoother support).
@@ -310,10 +376,15 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
       double var = o.fps * o.fps * (det_var + reg_var);
       if (std::isfinite(v)) var += v * scale_sd[i] * v * scale_sd[i];
       if (o.speed_bias_term && std::isfinite(v)) {
-        // raw per-frame noise of one velocity component: fps sqrt(2 (1 - rho) s_det^2 + 2 s_reg^2)
+        // low-speed bias: each interval's speed is fps |d + n|, n the difference of two positions'
+        // noise, per component sd sr = fps sqrt(2 (1 - rho) s_det^2 + 2 s_reg^2) (AR(1) detector
+        // part, white registration part); its mean is the Rice mean, and the smoother (weights
+        // summing to 1) keeps that mean. The row's speed v estimates m(v_t, sr): invert it for the
+        // true speed v_t (0 at standstill, where v is about the bias itself), bias m(v_t) - v_t
         const double sreg_c = sreg[std::min(m - 1, first + w.size() / 2)];
         const double sr = o.fps * std::sqrt(2 * (1 - rho) * s_ref * s_ref + 2 * sreg_c * sreg_c);
-        const double b = std::sqrt(v * v + sr * sr) - v;  // E|v + n| - v for v >> sr, ~sr at standstill
+        const double vt = detail::rice_inverse_mean(v, sr);
+        const double b = detail::rice_mean(vt, sr) - vt;
         var += b * b;
       }
       if (!vsm.empty() && std::isfinite(v)) {

@@ -109,7 +109,7 @@ TEST_CASE("uncertainty: the Rice mean equals its closed forms and a Monte Carlo"
   for (const double v : {30 * s, 300 * s, 1e6 * s}) {
     CAPTURE(v);
     CHECK(traffic::detail::rice_mean(v, s) ==
-          doctest::Approx(std::hypot(v, s)).epsilon(s * s * s * s / (v * v * v * v)));
+          doctest::Approx(std::hypot(v, s)).epsilon(std::max(1e-14, s * s * s * s / (v * v * v * v))));
     CHECK(traffic::detail::rice_mean(v, s) > v);
   }
   CHECK(traffic::detail::rice_mean(2.5, 0) == 2.5);

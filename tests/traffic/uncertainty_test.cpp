@@ -284,7 +284,8 @@ TEST_CASE("uncertainty: the smoother-bias term is the speed error of a noise-fre
 TEST_CASE("uncertainty: a standing vehicle's speed sd covers its speed error") {
   // true speed 0: the extracted speed is the smoothed |diff| of the noise alone (about the Rice
   // mean of the per-interval noise), so the sd must include that bias itself, not the bias left
-  // at the extracted speed
+  // at the extracted speed (sqrt(v^2 + s^2) - v at the extracted v: 0 % / 0.1 % within 1 / 2 sd
+  // here, the sd 1.4 km/h against an error of 4.9 km/h)
   const double fps = 29.97, s = 0.05, sd_det = 1.76, tau = 1.0, sd_reg = 0.4;
   const double rho = std::exp(-1.0 / (tau * fps));
   const std::size_t n = 300;

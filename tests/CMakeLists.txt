@@ -62,6 +62,16 @@ if(GEOTRACK_BUILD_EXAMPLES)
     PROPERTIES LABELS report SKIP_REGULAR_EXPRESSION "GEOTRACK-SKIPPED" TIMEOUT 300 RESOURCE_LOCK chromium)
 endif()
 
+# The uncertainty columns' coverage on one short synthetic flight, in a loose band (the full
+# validation is in scripts/run-benchmarks); once per build kind, not under the sanitizers (minutes).
+if(GEOTRACK_BUILD_EXAMPLES AND NOT GEOTRACK_SANITIZE AND GEOTRACK_PYTHON3)
+  add_test(NAME "uncertainty: coverage of a synthetic flight stays in its band (regression guard)"
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/uncertainty/run_guard.sh $<TARGET_FILE:geotrack_cli> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/uncertainty-guard)
+  set_tests_properties("uncertainty: coverage of a synthetic flight stays in its band (regression guard)"
+    PROPERTIES LABELS uncertainty TIMEOUT 900)
+endif()
+
 # The API reference (docs/Doxyfile): doxygen must report no warning on the public headers; the HTML
 # lands in <build>/tests/api-docs/html. Skipped when doxygen is missing; once per build kind.
 if(NOT GEOTRACK_SANITIZE)

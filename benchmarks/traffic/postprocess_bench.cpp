@@ -1,18 +1,21 @@
 // SPDX-License-Identifier: MIT
 /// @file The whole post-processing of the geo-trax sample (track file text -> dataset CSV text)
 /// on one core; the NumPy/SciPy baseline is postprocess_numpy.py beside this file, which runs this
-/// benchmark for the ratio. Items = input track rows.
+/// benchmark for the ratio. Items = input track rows (the uncertainty benchmarks: dataset rows x draws).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 
 #include "geotrack/geo/chain.hpp"
 #include "geotrack/geo/ortho_params.hpp"
+#include "geotrack/geo/planar.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/flight_log.hpp"
 #include "geotrack/io/tracks.hpp"
 #include "geotrack/io/transforms.hpp"
+#include "geotrack/traffic/error_draws.hpp"
 #include "geotrack/traffic/postprocess.hpp"
+#include "geotrack/traffic/uncertainty.hpp"
 
 namespace {
 const std::filesystem::path kDir = std::filesystem::path(GEOTRACK_DATA_DIR) / "geotrax-U";
@@ -100,6 +103,31 @@ BENCHMARK(BM_Stage)->Name("Stage/georeference_kinematics")->Arg(1)->Unit(benchma
 BENCHMARK(BM_Stage)->Name("Stage/chain_only")->Arg(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage)->Name("Stage/format_csv")->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage)->Name("Stage/azimuth_dimensions")->Arg(3)->Unit(benchmark::kMillisecond);
+/// The uncertainty columns (range 0) and the error draws (range: draws) of the sample's dataset,
+/// ortho tier; items = dataset rows x max(1, draws), for the cost per row and draw against
+/// Stage/georeference_kinematics in the same run.
+void BM_Uncertainty(benchmark::State& st) {
+  if (!have_data(st)) return;
+  const geotrack::TrackTable t = geotrack::io::read_tracks(kDir / "results-full/U_video_cut.txt");
+  const geotrack::geo::Chain chain(geotrack::io::read_geo_transf(kDir / "results-full/U_video_cut_geo_transf.txt"),
+                                   geotrack::geo::read_ortho_text(kDir / "U_ortho_affine_refit.txt"));
+  const geotrack::PositionModel model = geotrack::geo::ortho_error_model(chain, 3840, 2160);
+  const geotrack::traffic::smoothing::Gaussian smoother{};
+  geotrack::traffic::DatasetTable d = geotrack::traffic::postprocess(t, chain, {});
+  const geotrack::traffic::RegistrationSigma reg;
+  const geotrack::traffic::UncertaintyOptions uo;
+  const auto draws = static_cast<std::size_t>(st.range(0));
+  for (auto _ : st) {
+    if (draws == 0)
+      benchmark::DoNotOptimize(geotrack::traffic::add_uncertainty(d, t, model, reg, smoother, uo).rows);
+    else
+      benchmark::DoNotOptimize(
+          geotrack::traffic::draw_errors(d, t, model, reg, smoother, uo, {.draws = draws}).dx_m.data());
+  }
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * d.size() * std::max<std::size_t>(1, draws)));
+}
+BENCHMARK(BM_Uncertainty)->Name("Uncertainty/sigma_columns")->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Uncertainty)->Name("Uncertainty/error_draws")->Arg(20)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 BENCHMARK_MAIN();

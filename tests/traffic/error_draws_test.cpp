@@ -13,37 +13,16 @@
 #include "geotrack/traffic/postprocess.hpp"
 #include "geotrack/traffic/smoothing.hpp"
 #include "geotrack/traffic/uncertainty.hpp"
+#include "plane_fixtures.hpp"
 
 using namespace geotrack;
 
 namespace {
 constexpr double kFps = 29.97, kGsd = 0.05;
 
-/// local = s (x, -y), and its model with a relative scale sd, a translation sd (m) and c0.
-struct PlaneGeo {
-  [[nodiscard]] traffic::GeoPoint georeference(const Vec2& p) const {
-    traffic::GeoPoint g;
-    g.ortho = {std::nan(""), std::nan("")};
-    g.local = {kGsd * p.x(), -kGsd * p.y()};
-    g.lat_deg = g.lon_deg = std::nan("");
-    return g;
-  }
-};
+using test::PlaneGeo;
 traffic::PositionModel plane_model(double rel_sigma, double shift_sigma_m, double c0_m) {
-  traffic::PositionModel m;
-  m.h << kGsd, 0, 0, 0, -kGsd, 0, 0, 0, 1;
-  if (rel_sigma > 0) {
-    Homography d = m.h * rel_sigma;
-    d(2, 2) = 0;
-    m.dh.push_back(d);
-  }
-  if (shift_sigma_m > 0) {
-    Homography d = Homography::Zero();
-    d(0, 2) = shift_sigma_m;
-    m.dh.push_back(d);
-  }
-  m.c0 = Eigen::Matrix2d::Identity() * c0_m * c0_m;
-  return m;
+  return test::plane_model(kGsd, rel_sigma, shift_sigma_m, c0_m);
 }
 
 /// Vehicles along x at `speed_mps`, one per `y0` (px), frames 0 .. n-1: the observed boxes are
@@ -66,12 +45,7 @@ TrackTable straight_tracks(std::size_t n, double speed_mps, const std::vector<do
   return t;
 }
 
-traffic::PostprocessOptions post_options() {
-  traffic::PostprocessOptions o;
-  o.visibility = {100000, 100000, 4};
-  o.kinematics.fps = kFps;
-  return o;
-}
+traffic::PostprocessOptions post_options() { return test::all_visible(kFps); }
 
 /// Time (s) at which the rows of vehicle `id` (frame order) first reach x >= line (linear
 /// interpolation between frames); NaN when they do not.

@@ -12,31 +12,13 @@
 #include "geotrack/traffic/postprocess.hpp"
 #include "geotrack/traffic/smoothing.hpp"
 #include "geotrack/traffic/uncertainty.hpp"
+#include "plane_fixtures.hpp"
 
 using namespace geotrack;
 
 namespace {
-/// A plane georeferencer: local = s (x, -y) (what the scale tier does, without the centring).
-struct PlaneGeo {
-  double s = 0.05;
-  [[nodiscard]] traffic::GeoPoint georeference(const Vec2& p) const {
-    traffic::GeoPoint g;
-    g.ortho = {std::nan(""), std::nan("")};
-    g.local = {s * p.x(), -s * p.y()};
-    g.lat_deg = g.lon_deg = std::nan("");
-    return g;
-  }
-};
-traffic::PositionModel plane_model(double s, double rel_sigma) {
-  traffic::PositionModel m;
-  m.h << s, 0, 0, 0, -s, 0, 0, 0, 1;
-  if (rel_sigma > 0) {
-    Homography d = m.h * rel_sigma;
-    d(2, 2) = 0;
-    m.dh.push_back(d);
-  }
-  return m;
-}
+using test::plane_model;
+using test::PlaneGeo;
 template <class S>
 std::vector<std::vector<double>> brute_rows(const S& s, std::size_t n) {
   std::vector<std::vector<double>> rows(n, std::vector<double>(n));
@@ -156,9 +138,7 @@ TEST_CASE("uncertainty: reported sds match Monte Carlo runs of the post-processi
   const double sd_det = 1.76, tau = 1.0, sd_reg = 0.4;
   const double rho = std::exp(-1.0 / (tau * fps));
   const std::size_t n = 300;
-  traffic::PostprocessOptions o;
-  o.visibility = {100000, 100000, 4};
-  o.kinematics.fps = fps;
+  const traffic::PostprocessOptions o = test::all_visible(fps);
   const traffic::smoothing::Gaussian smoother({.sigma = 14});
   Rng rng(42);
   std::vector<double> err_sum(n, 0), err_sq(n, 0), len_err;
@@ -239,9 +219,7 @@ TEST_CASE("uncertainty: the smoother-bias term is the speed error of a noise-fre
     r.length_px = 90, r.width_px = 42;
     tr.push_back(r);
   }
-  traffic::PostprocessOptions o;
-  o.visibility = {100000, 100000, 4};
-  o.kinematics.fps = fps;
+  const traffic::PostprocessOptions o = test::all_visible(fps);
   for (const bool gaussian : {true, false}) {
     CAPTURE(gaussian);
     const traffic::smoothing::Gaussian g({.sigma = 14});
@@ -289,9 +267,7 @@ TEST_CASE("uncertainty: a standing vehicle's speed sd covers its speed error") {
   const double fps = 29.97, s = 0.05, sd_det = 1.76, tau = 1.0, sd_reg = 0.4;
   const double rho = std::exp(-1.0 / (tau * fps));
   const std::size_t n = 300;
-  traffic::PostprocessOptions o;
-  o.visibility = {100000, 100000, 4};
-  o.kinematics.fps = fps;
+  const traffic::PostprocessOptions o = test::all_visible(fps);
   const traffic::smoothing::Gaussian smoother({.sigma = 14});
   traffic::RegistrationSigma reg;
   reg.fallback_px = sd_reg;

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "geotrack/core/dataset.hpp"
-#include "geotrack/core/numeric.hpp"
 #include "geotrack/core/error.hpp"
+#include "geotrack/core/numeric.hpp"
 #include "geotrack/core/text.hpp"
 
 namespace geotrack::io {

@@ -207,6 +207,9 @@ inline void add_tier_options(CLI::App* c, GeoreferenceConfig& g) {
   c->add_flag_callback(
       "--no-smoother-bias", [&g] { g.uncertainty_options.smoother_bias_term = false; },
       "Leave the smoother's bias (acceleration x the row weights' time offset) out of Speed_Sigma; default: in");
+  c->add_flag_callback(
+      "--no-truncation-term", [&g] { g.uncertainty_options.truncation_term = false; },
+      "Leave the truncation of boxes at the frame's edge (rows with Visibility 0) out of Position_Sigma; default: in");
   c->add_option("--error-draws", g.error_draws,
                 "Write N realisations of the rows' errors to <out>.draws.csv (Draw,Vehicle_ID,Frame_Number,Local_X,"
                 "Local_Y,Vehicle_Speed), drawn with the dependence a per-row sigma cannot show (the georeferencing "

@@ -59,7 +59,10 @@ void bind_error_models(py::module_& m) {
              "Include the low-speed bias of |diff(position)| in the speed sd; default True.")
       .field("smoother_bias_term", &U::smoother_bias_term,
              "Include the smoother's bias (acceleration x the row weights' mean time offset) in the speed sd; "
-             "default True.");
+             "default True.")
+      .field("truncation_term", &U::truncation_term,
+             "Include the truncation of boxes at the frame's edge (rows with Visibility 0: half the hidden part of "
+             "the vehicle's full box) in the position sd; default True.");
 }
 
 void bind_georeference_config(py::module_& m) {

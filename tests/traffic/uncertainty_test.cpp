@@ -309,3 +309,38 @@ TEST_CASE("uncertainty: a standing vehicle's speed sd covers its speed error") {
   CHECK(c2 > 0.9);
   CHECK(sigma_sum < 1.5 * err_sum);  // not covered by an sd far larger than the error either
 }
+
+TEST_CASE("uncertainty: a box cut by the frame's edge adds half its hidden part to the position sd") {
+  // a vehicle 90 x 42 px when fully visible; in frames 20-29 it stands at the left border, which
+  // hides 30 px of its width (the box is 60 px wide, its centre 15 px inward of the vehicle's):
+  // those rows are not fully visible and their sd gets (30 / 2) px along x in quadrature
+  const double fps = 29.97, s = 0.05;
+  TrackTable tr;
+  for (int k = 0; k < 60; ++k) {
+    TrackRow r;
+    r.frame = k, r.id = 1;
+    const bool cut = k >= 20 && k < 30;
+    r.box = {cut ? 25.0 : 100.0, 500, cut ? 60.0 : 90.0, 42};
+    r.stabilized = r.box;
+    r.length_px = 90, r.width_px = 42;
+    tr.push_back(r);
+  }
+  traffic::PostprocessOptions o = test::all_visible(fps);
+  o.visibility = {3840, 2160, 4};  // the cut rows touch the left edge (x - w / 2 = -5)
+  const traffic::smoothing::Gaussian smoother({.sigma = 14});
+  traffic::DatasetTable d = traffic::postprocess(tr, PlaneGeo{s}, o, {}, smoother);
+  REQUIRE(d.visibility[25] == 0);
+  REQUIRE(d.visibility[10] == 1);
+  traffic::RegistrationSigma reg;
+  reg.fallback_px = 0.3;
+  reg.reference_frame = -1;
+  const traffic::UncertaintyOptions uo{.fps = fps};
+  (void)traffic::add_uncertainty(d, tr, plane_model(s, 0.0), reg, smoother, uo);
+  const double base = s * std::sqrt(1.76 * 1.76 + 0.3 * 0.3);
+  CHECK(d.position_sigma_m[10] == doctest::Approx(base));
+  CHECK(d.position_sigma_m[25] == doctest::Approx(std::sqrt(base * base + s * s * 15 * 15 / 2)));
+  traffic::UncertaintyOptions off = uo;
+  off.truncation_term = false;
+  (void)traffic::add_uncertainty(d, tr, plane_model(s, 0.0), reg, smoother, off);
+  CHECK(d.position_sigma_m[25] == doctest::Approx(base));
+}

@@ -583,6 +583,7 @@ template <class = void>  // deferred: instantiated where it is called (docs/arch
         {"detector_correlation_s", u.detector_correlation_s},
         {"speed_bias_term", u.speed_bias_term},
         {"smoother_bias_term", u.smoother_bias_term},
+        {"truncation_term", u.truncation_term},
         {"registration", r.reg_sigma_file.empty()
                              ? "constant " + value_text(a.reg_sigma_px) + " px (no _reg_sigma.txt)"
                              : "per frame from the registration's estimate (" + r.reg_sigma_file.string() + ")"},

@@ -57,7 +57,8 @@ namespace detail {
 /// an AR(1) box-centre sequence (sd detector_sigma_px, coefficient exp(-dt / tau)); both mapped
 /// by the row's Jacobian J. The speeds are recomputed from the drawn positions through the
 /// kinematics' differences and smoother (the row selection of postprocess). So the position
-/// draws' per-axis sd is Position_Sigma; the speed draws hold the noise part of Speed_Sigma, not
+/// draws' per-axis sd is Position_Sigma (less its truncation term on rows cut by the frame's edge,
+/// a bias of the estimate); the speed draws hold the noise part of Speed_Sigma, not
 /// the biases it adds (the smoother's and the low-speed bias are errors of the estimate, not of a
 /// draw around it). O(draws x rows x smoother support).
 /// @throws Error for invalid options.

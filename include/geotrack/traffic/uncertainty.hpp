@@ -66,6 +66,12 @@ struct UncertaintyOptions {
   /// a track's end, where the boundary mode folds the window), with the acceleration taken at the
   /// nearest row whose smoothing window lies inside the track. Default on.
   bool smoother_bias_term = true;
+  /// Include the truncation of a box at the frame's edge in the position sd: a row that is not
+  /// fully visible (Visibility 0) has a box cut by the border, whose centre is off by half the
+  /// hidden part; per axis, half the vehicle's full box side (the median raw side over its
+  /// visible rows) minus the row's, in quadrature. Vehicles without a visible row get none.
+  /// Default on.
+  bool truncation_term = true;
 };
 inline void validate(const UncertaintyOptions& o) {
   if (!(o.detector_sigma_px >= 0))
@@ -150,19 +156,21 @@ class SmootherRows {
   return 2 * cross - diag;
 }
 
+/// Median of a non-empty sample (the mean of the two middle values for an even size); reorders it.
+[[nodiscard]] inline double median_of(std::vector<double>& x) {
+  const auto m = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+  std::nth_element(x.begin(), m, x.end());
+  double r = *m;
+  if (x.size() % 2 == 0) r = 0.5 * (r + *std::max_element(x.begin(), m));
+  return r;
+}
+
 /// Robust sd (1.4826 x median absolute deviation) of a sample.
 [[nodiscard]] inline double robust_sd(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  auto med = [](std::vector<double>& x) {
-    const auto m = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
-    std::nth_element(x.begin(), m, x.end());
-    double r = *m;
-    if (x.size() % 2 == 0) r = 0.5 * (r + *std::max_element(x.begin(), m));
-    return r;
-  };
-  const double c = med(v);
+  const double c = median_of(v);
   for (double& x : v) x = std::abs(x - c);
-  return 1.4826 * med(v);
+  return 1.4826 * median_of(v);
 }
 
 inline constexpr std::size_t kNoTrackRow = static_cast<std::size_t>(-1);
@@ -282,8 +290,9 @@ struct UncertaintyReport {
 /// found by vehicle and frame; its stabilised centres are the reference-frame points, its raw box
 /// sides the samples of the dimension spread); `smoother` the one the kinematics used.
 ///
-/// Model (docs/uncertainty.md): per row, Sigma = J (s_det^2 + s_reg(k)^2) J^T + Sigma_geo(p), the
-/// reported sd is sqrt(trace / 2) (per axis). Speed: the along-track position noise through the
+/// Model (docs/uncertainty.md): per row, Sigma = J (s_det^2 + s_reg(k)^2) J^T + Sigma_geo(p)
+/// (plus, optionally, the truncation of a box cut by the frame's edge), the reported sd is
+/// sqrt(trace / 2) (per axis). Speed: the along-track position noise through the
 /// frame difference and the smoother (detector part AR(1)-correlated, registration part white),
 /// the tier's relative scale sd times the speed, (optionally) the low-speed bias of |diff| (the
 /// Rice mean's excess over the true speed, at the true speed that the row's speed inverts to) and
@@ -311,6 +320,19 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
   const double rho = o.detector_correlation_s > 0 ? std::exp(-1.0 / (o.detector_correlation_s * o.fps)) : 0.0;
   const double sd2 = o.detector_sigma_px * o.detector_sigma_px;
 
+  const auto by_id = detail::rows_by_vehicle(d);
+  // per vehicle: its full box (median raw sides over its visible rows), for the truncated rows
+  std::unordered_map<TrackId, Vec2> full_box;
+  if (o.truncation_term) {
+    std::vector<double> ws, hs;
+    for (const auto& [id, rows] : by_id) {
+      ws.clear(), hs.clear();
+      for (const std::size_t i : rows)
+        if (d.visibility[i] && trow[i] != detail::kNoTrackRow)
+          ws.push_back(tracks.w[trow[i]]), hs.push_back(tracks.h[trow[i]]);
+      if (!ws.empty()) full_box.emplace(id, Vec2(detail::median_of(ws), detail::median_of(hs)));
+    }
+  }
   // per row: position sd, local gsd (m/px), scale sd
   std::vector<double> gsd(n, nan), scale_sd(n, nan), reg_px(n, nan);
   for (std::size_t i = 0; i < n; ++i) {
@@ -321,7 +343,14 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
     if (!j.allFinite()) continue;
     const double r = reg.at(d.frame[i]);
     reg_px[i] = r;
-    const Eigen::Matrix2d c = j * j.transpose() * (sd2 + r * r) + geo.covariance(p);
+    Eigen::Matrix2d c = j * j.transpose() * (sd2 + r * r) + geo.covariance(p);
+    if (o.truncation_term && !d.visibility[i]) {  // the box cut by the border: its centre off by half the hidden part
+      if (const auto it = full_box.find(d.vehicle_id[i]); it != full_box.end()) {
+        const double hx = 0.5 * std::max(0.0, it->second.x() - tracks.w[trow[i]]),
+                     hy = 0.5 * std::max(0.0, it->second.y() - tracks.h[trow[i]]);
+        if (std::isfinite(hx) && std::isfinite(hy)) c += j * Vec2(hx * hx, hy * hy).asDiagonal() * j.transpose();
+      }
+    }
     d.position_sigma_m[i] = std::sqrt(std::max(0.0, c.trace() / 2));
     gsd[i] = std::sqrt(std::abs(j.determinant()));
     scale_sd[i] = geo.scale_sigma(p);
@@ -332,7 +361,7 @@ UncertaintyReport add_uncertainty(DatasetTable& d, const TrackTable& tracks, con
   detail::SmootherRows srows(smoother);
   std::vector<double> c, wlen, wwid;
   std::vector<std::size_t> use;
-  for (const auto& [id, rows] : detail::rows_by_vehicle(d)) {
+  for (const auto& [id, rows] : by_id) {
     detail::kinematics_rows(d, rows, gsd, use);
     // dimensions: spread of the visible rows' box sides
     wlen.clear(), wwid.clear();

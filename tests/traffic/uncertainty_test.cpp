@@ -19,6 +19,10 @@ using namespace geotrack;
 namespace {
 using test::plane_model;
 using test::PlaneGeo;
+/// The next value of an AR(1) sequence of sd `sd` and coefficient `rho` (k = 0: its first).
+double ar1_step(double e, std::size_t k, double sd, double rho, Rng& rng) {
+  return k == 0 ? sd * rng.standard_normal() : rho * e + sd * std::sqrt(1 - rho * rho) * rng.standard_normal();
+}
 template <class S>
 std::vector<std::vector<double>> brute_rows(const S& s, std::size_t n) {
   std::vector<std::vector<double>> rows(n, std::vector<double>(n));
@@ -149,9 +153,7 @@ TEST_CASE("uncertainty: reported sds match Monte Carlo runs of the post-processi
     TrackTable tr;
     double ex = 0, ey = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const double q = std::sqrt(1 - rho * rho);
-      ex = k == 0 ? sd_det * rng.standard_normal() : rho * ex + sd_det * q * rng.standard_normal();
-      ey = k == 0 ? sd_det * rng.standard_normal() : rho * ey + sd_det * q * rng.standard_normal();
+      ex = ar1_step(ex, k, sd_det, rho, rng), ey = ar1_step(ey, k, sd_det, rho, rng);
       const double x = 1000 + v_px * static_cast<double>(k) + ex + sd_reg * rng.standard_normal();
       const double y = 5000 + ey + sd_reg * rng.standard_normal();
       TrackRow r;
@@ -279,9 +281,7 @@ TEST_CASE("uncertainty: a standing vehicle's speed sd covers its speed error") {
     TrackTable tr;
     double ex = 0, ey = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const double q = std::sqrt(1 - rho * rho);
-      ex = k == 0 ? sd_det * rng.standard_normal() : rho * ex + sd_det * q * rng.standard_normal();
-      ey = k == 0 ? sd_det * rng.standard_normal() : rho * ey + sd_det * q * rng.standard_normal();
+      ex = ar1_step(ex, k, sd_det, rho, rng), ey = ar1_step(ey, k, sd_det, rho, rng);
       TrackRow r;
       r.frame = static_cast<FrameIndex>(k), r.id = 1;
       r.box = {1000 + ex + sd_reg * rng.standard_normal(), 5000 + ey + sd_reg * rng.standard_normal(), 90, 42};

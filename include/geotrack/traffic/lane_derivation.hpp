@@ -61,6 +61,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "geotrack/core/affine.hpp"
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/lanes.hpp"
@@ -284,42 +285,11 @@ struct UnionFind {
   return h;
 }
 
-/// The affine map (x, y) = M^T (Ortho_X, Ortho_Y, 1) fitted by least squares to the rows (at
-/// most 200000, evenly spaced) where both are finite, and its RMS residual; `ok` false with fewer
-/// than 3 such rows.
-struct OrthoAffineFit {
-  Eigen::Matrix<double, 3, 2> m = Eigen::Matrix<double, 3, 2>::Zero();
-  double rms = 0;
-  bool ok = false;
-  [[nodiscard]] Vec2 operator()(const Vec2& p) const { return m.transpose() * Eigen::Vector3d(p.x(), p.y(), 1.0); }
-  /// Scale of the map (its units per px): sqrt |det| of the linear part.
-  [[nodiscard]] double scale() const { return std::sqrt(std::abs(m.topRows<2>().determinant())); }
-};
+/// The affine map (x, y) = f(Ortho_X, Ortho_Y) fitted to the rows (core/affine.hpp).
+using OrthoAffineFit = AffineFit;
 [[nodiscard]] inline OrthoAffineFit fit_ortho_affine(const DatasetTable& d, const std::vector<double>& x,
                                                      const std::vector<double>& y) {
-  OrthoAffineFit fit;
-  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-  Eigen::Matrix<double, 3, 2> atb = Eigen::Matrix<double, 3, 2>::Zero();
-  std::size_t n = 0;
-  const std::size_t rows = std::min({d.size(), x.size(), y.size()});
-  const std::size_t stride = std::max<std::size_t>(1, rows / 200000);
-  const auto each = [&](auto&& f) {
-    for (std::size_t i = 0; i < rows; i += stride) {
-      const Eigen::Vector3d a(d.ortho_x[i], d.ortho_y[i], 1.0);
-      const Eigen::Vector2d b(x[i], y[i]);
-      if (a.allFinite() && b.allFinite()) f(a, b);
-    }
-  };
-  each([&](const Eigen::Vector3d& a, const Eigen::Vector2d& b) {
-    ata += a * a.transpose(), atb += a * b.transpose(), ++n;
-  });
-  if (n < 3) return fit;
-  fit.m = ata.ldlt().solve(atb);
-  double ss = 0;
-  each([&](const Eigen::Vector3d& a, const Eigen::Vector2d& b) { ss += (fit.m.transpose() * a - b).squaredNorm(); });
-  fit.rms = std::sqrt(ss / static_cast<double>(n));
-  fit.ok = fit.m.allFinite();
-  return fit;
+  return fit_affine(d.ortho_x, d.ortho_y, x, y);
 }
 
 }  // namespace detail

@@ -78,6 +78,14 @@ struct FlightPlan {
   std::vector<DronePose> poses;
   std::vector<std::vector<TruthRow>> frames;  ///< truth rows per frame k
   OrthoAffine affine;
+  /// The layout's routes as the simulator drove them (index = TruthRow::route): movement, signal
+  /// group, arc length of the stop line and length (scene px).
+  struct RouteTruth {
+    Movement movement = Movement::straight;
+    int signal_group = 0;
+    double stop_s_px = 0, length_px = 0;
+  };
+  std::vector<RouteTruth> routes;
   std::size_t frame_count() const noexcept { return frame_from_scene.size(); }
   /// ref_from_cur of frame k (reference frame 0): frame_from_scene[0] * inv(frame_from_scene[k]).
   [[nodiscard]] Homography ref_from_cur(std::size_t k) const {
@@ -132,6 +140,7 @@ struct FlightPlan {
     for (const auto& r : layout.routes) total += r.flow_veh_per_h;
     to.flow_scale = static_cast<double>(o.vehicles) / (total / 3600.0 * o.seconds);
   }
+  for (const auto& r : layout.routes) plan.routes.push_back({r.movement, r.signal_group, r.stop_s_px, r.path.length()});
   TrafficSim sim(layout, sizes, to, o.seed * 104729u + 3u, o.parked);
   {
     Rng r(o.seed * 31u + 5u);

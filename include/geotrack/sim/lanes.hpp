@@ -21,6 +21,10 @@ namespace geotrack::sim {
 /// Kind of movement through the intersection.
 enum class Movement : std::uint8_t { straight, left, right };
 
+[[nodiscard]] constexpr const char* to_string(Movement m) noexcept {
+  return m == Movement::left ? "left" : m == Movement::right ? "right" : "straight";
+}
+
 /// A lane path in scene pixels, resampled at ~1 px, with arc length, heading and curvature.
 class Path {
  public:

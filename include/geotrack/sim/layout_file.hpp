@@ -57,10 +57,6 @@ struct LayoutSpec {
   std::vector<ParkingSpot> parking;
 };
 
-[[nodiscard]] constexpr const char* to_string(Movement m) noexcept {
-  return m == Movement::left ? "left" : m == Movement::right ? "right" : "straight";
-}
-
 /// @throws Error naming the file, line and field: a lane with fewer than 2 distinct points or a
 /// width <= 0, a duplicate lane or route name, a route naming an unknown lane, a negative flow, a
 /// group beyond signal_groups, no route at all.

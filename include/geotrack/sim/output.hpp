@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file Writes a synthetic flight folder: `video.mp4`, `detections/video_<k+1>.txt` (YOLO labels per
 /// frame, the Ultralytics naming `<stem>_<frame + 1>.txt`),
-/// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`) and the
+/// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`, `journeys.csv`) and the
 /// georeferencing inputs (`geo_transf.txt`, `ortho_affine.txt`, `orthophoto.png`).
 /// Formats: geo-trax's and docs/synthetic.md. All text files are written atomically.
 #pragma once
@@ -9,10 +9,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <future>
+#include <limits>
+#include <map>
 #include <string>
 
 #include "geotrack/core/numeric.hpp"
@@ -72,6 +75,55 @@ inline std::string num(double x, int d) { return python_repr(round_half_even(x, 
                     r.box.cx, r.box.cy, r.box.w, r.box.h, r.visible_fraction, r.parked ? 1 : 0);
       s += buf;
     }
+  return s;
+}
+
+/// One vehicle's journey as the simulator drove it: its route, and the sub-frame frame at which its
+/// centre passed its route's stop line (linear between the two frames whose arc lengths straddle
+/// it; none when that did not happen inside the frames in view).
+struct TruthJourney {
+  TrackId id = 0;
+  int uid = 0, route = -1;
+  ClassId class_id = 0;
+  double stop_line_frame = std::numeric_limits<double>::quiet_NaN();
+  FrameIndex first_frame = 0, last_frame = 0;
+};
+
+/// Every moving truth vehicle's journey (parked vehicles left out), ordered by ID.
+[[nodiscard]] inline std::vector<TruthJourney> truth_journeys(const FlightPlan& plan) {
+  std::map<TrackId, TruthJourney> by_id;
+  std::map<TrackId, std::pair<FrameIndex, double>> last;  // previous in-truth frame and arc length
+  for (const auto& frame : plan.frames)
+    for (const auto& r : frame) {
+      if (!r.in_truth || r.route < 0) continue;
+      auto [it, fresh] = by_id.try_emplace(r.id);
+      TruthJourney& j = it->second;
+      if (fresh) j.id = r.id, j.uid = r.uid, j.route = r.route, j.class_id = r.class_id, j.first_frame = r.frame;
+      j.last_frame = r.frame;
+      const double stop = plan.routes[static_cast<std::size_t>(r.route)].stop_s_px;
+      if (auto p = last.find(r.id); p != last.end() && r.frame == p->second.first + 1 && p->second.second < stop &&
+                                    r.s_px >= stop && std::isnan(j.stop_line_frame))
+        j.stop_line_frame =
+            static_cast<double>(p->second.first) + (stop - p->second.second) / (r.s_px - p->second.second);
+      last[r.id] = {r.frame, r.s_px};
+    }
+  std::vector<TruthJourney> out;
+  for (auto& [id, j] : by_id) out.push_back(j);
+  return out;
+}
+
+/// `truth/journeys.csv`: `Vehicle_ID,Route,Movement,Signal_Group,Class,Stop_Line_Frame,First_Frame,
+/// Last_Frame` (Route: the layout's route index, 0-based; Stop_Line_Frame empty when not seen).
+[[nodiscard]] inline std::string truth_journeys_csv(const FlightPlan& plan) {
+  std::string s = "Vehicle_ID,Route,Movement,Signal_Group,Class,Stop_Line_Frame,First_Frame,Last_Frame\n";
+  char buf[64];
+  for (const TruthJourney& j : truth_journeys(plan)) {
+    const auto& r = plan.routes[static_cast<std::size_t>(j.route)];
+    s += std::to_string(j.id) + ',' + std::to_string(j.route) + ',' + to_string(r.movement) + ',' +
+         std::to_string(r.signal_group) + ',' + std::to_string(j.class_id) + ',';
+    if (!std::isnan(j.stop_line_frame)) std::snprintf(buf, sizeof buf, "%.4f", j.stop_line_frame), s += buf;
+    s += ',' + std::to_string(j.first_frame) + ',' + std::to_string(j.last_frame) + '\n';
+  }
   return s;
 }
 
@@ -137,6 +189,7 @@ struct OutputReport {
   io::write_file_atomic(dir / "truth" / "tracks_mot.txt", truth_mot(plan));
   io::write_file_atomic(dir / "truth" / "trajectories.csv", truth_csv(plan));
   io::write_file_atomic(dir / "truth" / "states.csv", truth_states(plan));
+  io::write_file_atomic(dir / "truth" / "journeys.csv", truth_journeys_csv(plan));
   TrackId max_id = 0;
   for (const auto& f : plan.frames)
     for (const auto& r : f)

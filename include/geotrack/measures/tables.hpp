@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: MIT
+/// @file The measures as CSV tables (docs/measures.md): gate crossings, journeys, counts in long
+/// form, the turning-movement count table in a count report's layout and the OD matrix.
+#pragma once
+
+#include <cstdio>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "geotrack/measures/counts.hpp"
+
+namespace geotrack::measures {
+
+/// The dataset's class names (geo-trax: 0 car, 1 bus, 2 truck, 3 motorcycle), `class<N>` beyond.
+[[nodiscard]] inline std::string class_name(ClassId c) {
+  static const char* names[] = {"car", "bus", "truck", "motorcycle"};
+  return c >= 0 && c < 4 ? names[c] : "class" + std::to_string(c);
+}
+
+namespace detail {
+[[nodiscard]] inline std::string num(double v, int decimals) {
+  if (!std::isfinite(v)) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+[[nodiscard]] inline std::string gate_name(const std::vector<Gate>& g, int k) {
+  return k < 0 ? "" : g[static_cast<std::size_t>(k)].name;
+}
+[[nodiscard]] inline std::string approach_name(const std::vector<Gate>& g, int k) {
+  if (k < 0) return "";
+  const Gate& gate = g[static_cast<std::size_t>(k)];
+  return gate.approach.empty() ? gate.name : gate.approach;
+}
+}  // namespace detail
+
+/// `Vehicle_ID,Gate,Frame,Time_s,Direction,Speed_kmh,Heading_deg,Class`, one row per crossing.
+[[nodiscard]] inline std::string format_crossings(const std::vector<GateCrossing>& cs, const std::vector<Gate>& gates) {
+  std::string s = "Vehicle_ID,Gate,Frame,Time_s,Direction,Speed_kmh,Heading_deg,Class\n";
+  for (const GateCrossing& c : cs)
+    s += std::to_string(c.vehicle) + ',' + gates[c.gate].name + ',' + detail::num(c.frame, 3) + ',' +
+         detail::num(c.time_s, 3) + ',' + to_string(c.direction) + ',' + detail::num(c.speed_kmh, 2) + ',' +
+         detail::num(c.heading_deg, 1) + ',' + class_name(c.vehicle_class) + '\n';
+  return s;
+}
+
+/// One row per journey: `Vehicle_ID,Pieces,Class,Status,Entry_Gate,Exit_Gate,Approach,Movement,
+/// Turn_deg,Entry_s,Exit_s,Travel_Time_s,First_s,Last_s` (Pieces: the joined Vehicle_IDs, `;`).
+[[nodiscard]] inline std::string format_journeys(const JourneySet& js, const std::vector<Gate>& gates) {
+  std::string s =
+      "Vehicle_ID,Pieces,Class,Status,Entry_Gate,Exit_Gate,Approach,Movement,Turn_deg,Entry_s,Exit_s,Travel_Time_s,"
+      "First_s,Last_s\n";
+  for (const Journey& j : js.journeys) {
+    std::string pieces;
+    for (std::size_t k = 0; k < j.pieces.size(); ++k) pieces += (k ? ";" : "") + std::to_string(j.pieces[k]);
+    s += std::to_string(j.pieces.front()) + ',' + pieces + ',' + class_name(j.vehicle_class) + ',' +
+         to_string(j.status) + ',' + detail::gate_name(gates, j.entry_gate) + ',' +
+         detail::gate_name(gates, j.exit_gate) + ',' + detail::approach_name(gates, j.entry_gate) + ',' +
+         (j.status == JourneyStatus::complete ? to_string(j.movement) : "") + ',' + detail::num(j.turn_deg, 1) + ',' +
+         detail::num(j.entry_s, 3) + ',' + detail::num(j.exit_s, 3) + ',' + detail::num(j.travel_time_s(), 3) + ',' +
+         detail::num(j.first_s, 3) + ',' + detail::num(j.last_s, 3) + '\n';
+  }
+  return s;
+}
+
+/// Counts in long form: `Interval,Start_s,End_s,Entry_Gate,Exit_Gate,Approach,Movement,Class,
+/// Vehicles,PCU,Peak_Hour` (partial journeys with an empty entry or exit, Movement empty).
+[[nodiscard]] inline std::string format_counts(const Counts& c, const std::vector<Gate>& gates) {
+  std::string s = "Interval,Start_s,End_s,Entry_Gate,Exit_Gate,Approach,Movement,Class,Vehicles,PCU,Peak_Hour\n";
+  for (const CountCell& k : c.cells) {
+    const bool peak =
+        c.peak.found && k.interval >= c.peak.first_interval && k.interval < c.peak.first_interval + c.peak.intervals;
+    const double t0 = c.origin_s + static_cast<double>(k.interval) * c.bin_s;
+    const bool complete = k.entry_gate >= 0 && k.exit_gate >= 0;
+    s += std::to_string(k.interval) + ',' + detail::num(t0, 3) + ',' + detail::num(t0 + c.bin_s, 3) + ',' +
+         detail::gate_name(gates, k.entry_gate) + ',' + detail::gate_name(gates, k.exit_gate) + ',' +
+         detail::approach_name(gates, k.entry_gate) + ',' + (complete ? to_string(k.movement) : "") + ',' +
+         class_name(k.vehicle_class) + ',' + std::to_string(k.vehicles) + ',' + detail::num(k.pcu, 2) + ',' +
+         (peak ? "1" : "0") + '\n';
+  }
+  return s;
+}
+
+/// The turning-movement count table of a count report: one row per interval, one column per
+/// approach x movement seen (complete journeys, all classes; `pcu` = weighted), then `Total` and
+/// `Peak_Hour` (1 in the peak hour's intervals); a last row `Total`.
+[[nodiscard]] inline std::string format_turning_table(const Counts& c, const std::vector<Gate>& gates,
+                                                      bool pcu = false) {
+  std::set<std::pair<std::string, int>> columns;
+  for (const CountCell& k : c.cells)
+    if (k.entry_gate >= 0 && k.exit_gate >= 0)
+      columns.insert({detail::approach_name(gates, k.entry_gate), static_cast<int>(k.movement)});
+  std::vector<std::pair<std::string, int>> cols(columns.begin(), columns.end());
+  std::vector<std::vector<double>> v(c.intervals, std::vector<double>(cols.size(), 0));
+  for (const CountCell& k : c.cells) {
+    if (k.entry_gate < 0 || k.exit_gate < 0) continue;
+    const auto it = std::find(cols.begin(), cols.end(),
+                              std::pair(detail::approach_name(gates, k.entry_gate), static_cast<int>(k.movement)));
+    v[k.interval][static_cast<std::size_t>(it - cols.begin())] += pcu ? k.pcu : static_cast<double>(k.vehicles);
+  }
+  const int dec = pcu ? 2 : 0;
+  std::string s = "Start_s,End_s";
+  for (const auto& [a, m] : cols) s += ',' + a + ' ' + to_string(static_cast<Movement>(m));
+  s += ",Total,Peak_Hour\n";
+  std::vector<double> col_total(cols.size(), 0);
+  double all = 0;
+  for (std::size_t i = 0; i < c.intervals; ++i) {
+    const double t0 = c.origin_s + static_cast<double>(i) * c.bin_s;
+    s += detail::num(t0, 3) + ',' + detail::num(t0 + c.bin_s, 3);
+    double row = 0;
+    for (std::size_t k = 0; k < cols.size(); ++k)
+      s += ',' + detail::num(v[i][k], dec), row += v[i][k], col_total[k] += v[i][k];
+    all += row;
+    const bool peak = c.peak.found && i >= c.peak.first_interval && i < c.peak.first_interval + c.peak.intervals;
+    s += ',' + detail::num(row, dec) + ',' + (peak ? "1" : "0") + '\n';
+  }
+  s += "Total,";
+  for (double t : col_total) s += ',' + detail::num(t, dec);
+  s += ',' + detail::num(all, dec) + ",\n";
+  return s;
+}
+
+/// The OD matrix over the whole count: rows entry gates (then `(not seen entering)`), columns exit
+/// gates (then `(not seen leaving)`), vehicles of all classes, row and column totals.
+[[nodiscard]] inline std::string format_od_matrix(const Counts& c, const std::vector<Gate>& gates) {
+  const std::size_t n = gates.size();
+  std::vector<std::vector<std::size_t>> m(n + 1, std::vector<std::size_t>(n + 1, 0));
+  for (const CountCell& k : c.cells) {
+    const std::size_t r = k.entry_gate < 0 ? n : static_cast<std::size_t>(k.entry_gate);
+    const std::size_t col = k.exit_gate < 0 ? n : static_cast<std::size_t>(k.exit_gate);
+    m[r][col] += k.vehicles;
+  }
+  std::string s = "Entry\\Exit";
+  for (const Gate& g : gates) s += ',' + g.name;
+  s += ",(not seen leaving),Total\n";
+  std::vector<std::size_t> tot(n + 1, 0);
+  for (std::size_t r = 0; r <= n; ++r) {
+    s += r < n ? gates[r].name : "(not seen entering)";
+    std::size_t row = 0;
+    for (std::size_t col = 0; col <= n; ++col)
+      s += ',' + std::to_string(m[r][col]), row += m[r][col], tot[col] += m[r][col];
+    s += ',' + std::to_string(row) + '\n';
+  }
+  s += "Total";
+  std::size_t all = 0;
+  for (std::size_t col = 0; col <= n; ++col) s += ',' + std::to_string(tot[col]), all += tot[col];
+  s += ',' + std::to_string(all) + '\n';
+  return s;
+}
+
+}  // namespace geotrack::measures

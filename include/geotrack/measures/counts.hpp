@@ -21,6 +21,7 @@
 
 #include "geotrack/core/lapjv.hpp"
 #include "geotrack/measures/gates.hpp"
+#include "geotrack/measures/stops.hpp"
 
 namespace geotrack::measures {
 
@@ -91,9 +92,11 @@ struct Journey {
   int entry_gate = -1, exit_gate = -1;  ///< indices into the gates, -1 = not seen
   double entry_s = std::numeric_limits<double>::quiet_NaN(), exit_s = std::numeric_limits<double>::quiet_NaN();
   Movement movement = Movement::unknown;  ///< complete journeys only
-  double turn_deg =
-      std::numeric_limits<double>::quiet_NaN();  ///< the vehicle's heading change (deg, counterclockwise +)
-  double first_s = 0, last_s = 0;                ///< time span of its rows (s)
+  /// The vehicle's own heading change between its entry and exit (deg, counterclockwise +).
+  double turn_deg = std::numeric_limits<double>::quiet_NaN();
+  double first_s = 0, last_s = 0;  ///< time span of its rows (s)
+  std::size_t stops = 0;           ///< its stops (attach_stops; standing at its first row is not one)
+  double stopped_s = 0;            ///< time it stood, at its first row included (s)
   [[nodiscard]] double travel_time_s() const noexcept { return exit_s - entry_s; }
 };
 
@@ -271,6 +274,21 @@ struct PieceEnds {
   std::sort(out.journeys.begin(), out.journeys.end(),
             [](const Journey& a, const Journey& b) { return a.pieces.front() < b.pieces.front(); });
   return out;
+}
+
+/// Fills each journey's stops and standing time from find_stops on the same dataset (all its
+/// pieces').
+inline void attach_stops(JourneySet& js, const std::vector<VehicleStop>& stops) {
+  std::map<TrackId, std::pair<std::size_t, double>> per;
+  for (const VehicleStop& s : stops) {
+    auto& [n, t] = per[s.vehicle];
+    n += !s.at_start, t += s.duration_s();
+  }
+  for (Journey& j : js.journeys) {
+    j.stops = 0, j.stopped_s = 0;
+    for (TrackId id : j.pieces)
+      if (auto it = per.find(id); it != per.end()) j.stops += it->second.first, j.stopped_s += it->second.second;
+  }
 }
 
 /// Passenger-car-unit weights per dataset class (0 car, 1 bus, 2 truck, 3 motorcycle); other

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "geotrack/measures/counts.hpp"
+#include "geotrack/measures/edie.hpp"
+#include "geotrack/measures/stops.hpp"
 
 namespace geotrack::measures {
 
@@ -47,11 +49,12 @@ namespace detail {
 }
 
 /// One row per journey: `Vehicle_ID,Pieces,Class,Status,Entry_Gate,Exit_Gate,Approach,Movement,
-/// Turn_deg,Entry_s,Exit_s,Travel_Time_s,First_s,Last_s` (Pieces: the joined Vehicle_IDs, `;`).
+/// Turn_deg,Entry_s,Exit_s,Travel_Time_s,First_s,Last_s,Stops,Stopped_s` (Pieces: the joined
+/// Vehicle_IDs, `;`).
 [[nodiscard]] inline std::string format_journeys(const JourneySet& js, const std::vector<Gate>& gates) {
   std::string s =
       "Vehicle_ID,Pieces,Class,Status,Entry_Gate,Exit_Gate,Approach,Movement,Turn_deg,Entry_s,Exit_s,Travel_Time_s,"
-      "First_s,Last_s\n";
+      "First_s,Last_s,Stops,Stopped_s\n";
   for (const Journey& j : js.journeys) {
     std::string pieces;
     for (std::size_t k = 0; k < j.pieces.size(); ++k) pieces += (k ? ";" : "") + std::to_string(j.pieces[k]);
@@ -60,7 +63,8 @@ namespace detail {
          detail::gate_name(gates, j.exit_gate) + ',' + detail::approach_name(gates, j.entry_gate) + ',' +
          (j.status == JourneyStatus::complete ? to_string(j.movement) : "") + ',' + detail::num(j.turn_deg, 1) + ',' +
          detail::num(j.entry_s, 3) + ',' + detail::num(j.exit_s, 3) + ',' + detail::num(j.travel_time_s(), 3) + ',' +
-         detail::num(j.first_s, 3) + ',' + detail::num(j.last_s, 3) + '\n';
+         detail::num(j.first_s, 3) + ',' + detail::num(j.last_s, 3) + ',' + std::to_string(j.stops) + ',' +
+         detail::num(j.stopped_s, 3) + '\n';
   }
   return s;
 }
@@ -80,6 +84,33 @@ namespace detail {
          class_name(k.vehicle_class) + ',' + std::to_string(k.vehicles) + ',' + detail::num(k.pcu, 2) + ',' +
          (peak ? "1" : "0") + '\n';
   }
+  return s;
+}
+
+/// Edie's measures: `Region,Interval,Start_s,End_s,Length_m,Duration_s,Vehicles,Distance_m,Time_s,
+/// Flow_veh_h,Density_veh_km,Speed_kmh` (Speed empty without vehicle time).
+[[nodiscard]] inline std::string format_edie(const std::vector<EdieCell>& cells, double bin_s) {
+  std::string s =
+      "Region,Interval,Start_s,End_s,Length_m,Duration_s,Vehicles,Distance_m,Time_s,Flow_veh_h,Density_veh_km,"
+      "Speed_kmh\n";
+  for (const EdieCell& c : cells) {
+    const double t0 = static_cast<double>(c.interval) * bin_s;
+    s += c.name + ',' + std::to_string(c.interval) + ',' + detail::num(t0, 3) + ',' +
+         detail::num(t0 + c.duration_s, 3) + ',' + detail::num(c.length_m, 2) + ',' + detail::num(c.duration_s, 3) +
+         ',' + std::to_string(c.vehicles) + ',' + detail::num(c.distance_m, 2) + ',' + detail::num(c.time_s, 3) + ',' +
+         detail::num(c.flow_veh_h(), 1) + ',' + detail::num(c.density_veh_km(), 2) + ',' +
+         detail::num(c.speed_kmh(), 2) + '\n';
+  }
+  return s;
+}
+
+/// Standstills: `Vehicle_ID,Start_s,End_s,Duration_s,X_m,Y_m,At_Start,At_End` (local CRS).
+[[nodiscard]] inline std::string format_stops(const std::vector<VehicleStop>& stops) {
+  std::string s = "Vehicle_ID,Start_s,End_s,Duration_s,X_m,Y_m,At_Start,At_End\n";
+  for (const VehicleStop& v : stops)
+    s += std::to_string(v.vehicle) + ',' + detail::num(v.start_s, 3) + ',' + detail::num(v.end_s, 3) + ',' +
+         detail::num(v.duration_s(), 3) + ',' + detail::num(v.position_m.x(), 3) + ',' +
+         detail::num(v.position_m.y(), 3) + ',' + (v.at_start ? "1" : "0") + ',' + (v.at_end ? "1" : "0") + '\n';
   return s;
 }
 

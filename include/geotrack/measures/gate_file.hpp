@@ -233,7 +233,10 @@ struct LaneGateOptions {
 /// all its lanes in both directions, at the mean position of its inbound lanes' stop lines (their
 /// ends where a lane has none; the outbound lanes' starts on an arm without inbound lanes), role
 /// `both`, inward towards the intersection: an inward crossing is an arrival from that arm, an
-/// outward one a departure into it. The lines are then extended to meet (close_cordon).
+/// outward one a departure into it. The lines are then extended to meet (close_cordon). Without an
+/// intersection area (a road link), each direction gets an entry line (`NB_entry`, role entry) a
+/// tenth of its lanes' extent in from their upstream end and an exit line (`NB_exit`) a tenth in
+/// from their downstream end: a complete journey drove the stretch between them.
 /// @throws Error when the dataset has no Local_X/Y to place the lanes.
 [[nodiscard]] inline std::vector<Gate> gates_from_lanes(const traffic::LaneDerivation& lanes, const DatasetTable& d,
                                                         const LaneGateOptions& o = {}) {
@@ -274,6 +277,44 @@ struct LaneGateOptions {
       ls.push_back(std::move(x));
     }
     if (ls.empty()) continue;
+    // the lateral extent of the arm's lanes across direction u at the line through b
+    const auto line_across = [&](const Vec2& b, const Vec2& u) {
+      const Vec2 nrm(-u.y(), u.x());
+      double lo = 1e300, hi = -1e300;
+      for (const LaneLine& x : ls) {  // each lane's offset where it comes nearest the line
+        const auto nearest = std::min_element(x.c.begin(), x.c.end(), [&](const Vec2& p, const Vec2& q) {
+          return std::abs(u.dot(p - b)) < std::abs(u.dot(q - b));
+        });
+        const double off = nrm.dot(*nearest - b);
+        lo = std::min(lo, off - x.half_w - o.margin_m), hi = std::max(hi, off + x.half_w + o.margin_m);
+      }
+      return std::vector<Vec2>{b + nrm * lo, b + nrm * hi};
+    };
+    if (lanes.intersection_px.empty()) {
+      // a road without an intersection: per direction an entry line a tenth of the lanes' extent
+      // in from their upstream end and an exit line a tenth in from their downstream end
+      Vec2 u(0, 0), b(0, 0);
+      std::size_t n = 0;
+      for (const LaneLine& x : ls) {
+        u += (x.c.back() - x.c.front()).normalized();
+        for (const Vec2& p : x.c) b += p, ++n;
+      }
+      if (!(u.norm() > 0)) continue;
+      u.normalize(), b /= static_cast<double>(n);
+      double a0 = 1e300, a1 = -1e300;
+      for (const LaneLine& x : ls)
+        for (const Vec2& p : x.c) a0 = std::min(a0, u.dot(p - b)), a1 = std::max(a1, u.dot(p - b));
+      const double len = a1 - a0;
+      for (const bool entry : {true, false}) {
+        Gate g;
+        g.name = arm + (entry ? "_entry" : "_exit"), g.approach = arm, g.kind = GateKind::line;
+        g.role = entry ? GateRole::entry : GateRole::exit;
+        g.points = line_across(b + u * (entry ? a0 + 0.1 * len : a1 - 0.1 * len), u);
+        g.inward = entry ? u : Vec2(-u);  // into the stretch between the two lines
+        gates.push_back(std::move(g));
+      }
+      continue;
+    }
     const bool any_in = std::any_of(ls.begin(), ls.end(), [](const LaneLine& x) { return x.inbound; });
     Vec2 b(0, 0), u(0, 0);
     std::size_t n = 0;
@@ -281,22 +322,13 @@ struct LaneGateOptions {
       if (x.inbound == any_in) b += x.base, u += any_in ? x.dir : Vec2(-x.dir), ++n;
     if (!(u.norm() > 0)) continue;
     b /= static_cast<double>(n), u.normalize();  // u points into the intersection
-    const Vec2 nrm(-u.y(), u.x());
-    double lo = 1e300, hi = -1e300;
-    for (const LaneLine& x : ls) {  // each lane's offset where it comes nearest the line
-      const auto nearest = std::min_element(x.c.begin(), x.c.end(), [&](const Vec2& p, const Vec2& q) {
-        return std::abs(u.dot(p - b)) < std::abs(u.dot(q - b));
-      });
-      const double off = nrm.dot(*nearest - b);
-      lo = std::min(lo, off - x.half_w - o.margin_m), hi = std::max(hi, off + x.half_w + o.margin_m);
-    }
     Gate g;
     g.name = arm, g.approach = arm, g.kind = GateKind::line, g.role = GateRole::both;
-    g.points = {b + nrm * lo, b + nrm * hi};
+    g.points = line_across(b, u);
     g.inward = u;
     gates.push_back(std::move(g));
   }
-  close_cordon(gates);
+  if (!lanes.intersection_px.empty()) close_cordon(gates);
   return gates;
 }
 

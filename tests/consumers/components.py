@@ -36,10 +36,12 @@ COMPONENT_HEADERS = {
     "report": ["geotrack/report/write.hpp"],
     "instances": ["geotrack/registration.hpp", "geotrack/tracking.hpp"],
     "gis": ["geotrack/exports/gdal.hpp", "geotrack/exports/ortho_cutout.hpp"],
+    "xlsx": ["geotrack/measures/workbook.hpp"],
 }
 
 # The headers of the components that build on geotrack::geotrack (left out of its own list).
-ABOVE_GEOTRACK = ("geotrack/app", "geotrack/report", "geotrack/exports/gdal.hpp", "geotrack/exports/ortho_cutout.hpp")
+ABOVE_GEOTRACK = ("geotrack/app", "geotrack/report", "geotrack/exports/gdal.hpp", "geotrack/exports/ortho_cutout.hpp",
+                  "geotrack/measures/workbook.hpp")
 
 # Header folders (or files) of each dependency, and the imported targets that bring it.
 DEPENDENCIES = {
@@ -52,6 +54,7 @@ DEPENDENCIES = {
     "nlohmann_json": (["/usr/include/nlohmann/"], [r"^nlohmann_json::"]),
     "yaml-cpp": (["/usr/include/yaml-cpp/"], [r"^yaml-cpp"]),
     "GDAL": (["/usr/include/gdal/"], [r"^GDAL::"]),
+    "libxlsxwriter": (["/usr/include/xlsxwriter.h", "/usr/include/xlsxwriter/"], [r"^PkgConfig::GEOTRACK_XLSX$"]),
 }
 
 # The C and C++ runtime's packages (what every translation unit may include).

@@ -49,3 +49,9 @@ if(TARGET geotrack::gis)
     SKIP_UNITY_BUILD_INCLUDE ON)
   target_link_libraries(geotrack_cli PRIVATE GDAL::GDAL)
 endif()
+# The count workbook of `geotrack measures` (libxlsxwriter): only cmd_measures.cpp sees it.
+if(TARGET geotrack::xlsx)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_measures.cpp PROPERTIES
+    COMPILE_DEFINITIONS GEOTRACK_HAVE_XLSX=1 SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUDE ON)
+  target_link_libraries(geotrack_cli PRIVATE PkgConfig::GEOTRACK_XLSX)
+endif()

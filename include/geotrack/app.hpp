@@ -2,7 +2,7 @@
 /// @file Umbrella header of the application layer: the typed configurations (loaded from the
 /// reference's YAML keys and the presets), the run-time choice of tracker and georeferencing tier,
 /// and the drivers the program and the Python package call (extract, georeference, batch, register,
-/// track, the detection and MOT evaluations, synth, sweep, checkpoints, progress). Link
+/// track, the detection and MOT evaluations, synth, sweep, layout, measures, checkpoints, progress). Link
 /// `geotrack::app` (it adds yaml-cpp and the generated preset header).
 #pragma once
 
@@ -17,6 +17,7 @@
 #include "geotrack/app/extract_summary.hpp"
 #include "geotrack/app/georeference.hpp"
 #include "geotrack/app/layout.hpp"
+#include "geotrack/app/measures.hpp"
 #include "geotrack/app/outputs.hpp"
 #include "geotrack/app/overrides.hpp"
 #include "geotrack/app/presets.hpp"

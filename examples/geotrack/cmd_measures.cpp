@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+/// @file `geotrack measures`: gate crossings, journeys, turning-movement counts, the OD matrix,
+/// stops and Edie's flow, density and speed of a dataset (docs/measures.md); a shell over
+/// app::run_measures.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "geotrack/app/measures.hpp"
+
+namespace cmd_measures {  // not anonymous: the program is a unity build (CMakeLists.txt)
+
+using namespace geotrack;
+
+struct MeasuresArgs {
+  app::MeasuresConfig config;
+  std::string gates, out;
+  double bin_min = 15;
+  std::vector<double> pcu;
+  bool no_join = false, heading_movements = false, no_edie = false;
+};
+
+void run(MeasuresArgs& a) {
+  app::MeasuresConfig& c = a.config;
+  c.gates = a.gates, c.output_dir = a.out;
+  c.counts.bin_s = a.bin_min * 60;
+  if (!a.pcu.empty()) {
+    if (a.pcu.size() != 4)
+      throw make_error({"", 0, "--pcu"}, "needs 4 weights: car bus truck motorcycle", std::to_string(a.pcu.size()));
+    for (std::size_t k = 0; k < 4; ++k) c.counts.pcu.weight[k] = a.pcu[k];
+  }
+  c.journeys.join_pieces = !a.no_join;
+  c.edie = !a.no_edie;
+  if (a.heading_movements) c.journeys.movement_rule = measures::MovementRule::headings;
+  const app::MeasuresResult r = app::run_measures(c);
+  const auto& k = r.counts;
+  std::printf(
+      "measures %s: %zu gates%s, %zu crossings; journeys: %zu complete, %zu seen only entering, %zu only "
+      "leaving, %zu crossed no gate; %zu track pieces joined\n",
+      c.dataset.string().c_str(), r.gates.size(), c.gates.empty() ? " (at the derived lanes)" : "", r.crossings.size(),
+      k.complete, k.entry_only, k.exit_only, k.no_gate, r.journeys.joins);
+  if (k.peak.found)
+    std::printf("peak hour from %g s: %zu vehicles, %.1f PCU, peak-hour factor %.3f, heavy vehicles %.1f %%\n",
+                k.origin_s + static_cast<double>(k.peak.first_interval) * k.bin_s, k.peak.vehicles, k.peak.pcu,
+                k.peak.peak_hour_factor, 100 * k.peak.heavy_share);
+  std::size_t stops = 0;
+  for (const auto& s : r.stops) stops += !s.at_start;
+  std::printf("%zu stops; Edie's measures on %zu lane x interval cells\n", stops, r.edie_lanes.size());
+  for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!r.written.empty()) std::printf("wrote %zu files to %s\n", r.written.size(), a.out.c_str());
+}
+
+void setup(CLI::App& app) {
+  auto args = std::make_shared<MeasuresArgs>();
+  auto* cmd = app.add_subcommand(
+      "measures",
+      "Gate crossings, journeys, turning-movement counts and the OD matrix of a dataset (docs/measures.md)");
+  cmd->add_option("dataset", args->config.dataset, "The dataset CSV (one site)")->required();
+  cmd->add_option("--gates", args->gates,
+                  "GeoJSON gates: LineString count lines and Polygon zones, properties name, role "
+                  "(both|entry|exit|none), approach, inward (left|right); default none = one cordon line per arm "
+                  "at the lanes derived from the trajectories");
+  static const char* const coords[] = {"auto", "wgs84", "local", "ortho"};
+  cli::add_enum_option(cmd, "--gate-coordinates", args->config.gate_coordinates, coords,
+                       "Coordinates of --gates: WGS84 lon/lat, the local CRS (m) or orthophoto px; default auto "
+                       "(WGS84 when the points lie on the dataset's lon/lat, else local)");
+  cmd->add_option("--out,-o", args->out,
+                  "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
+                  "stops.csv, edie_lanes.csv, edie_sections.csv, gates.geojson, summary.json; default none (print the "
+                  "summary only)");
+  cmd->add_option("--fps", args->config.fps, "Frame rate of the dataset (frames/s); default 29.97");
+  cmd->add_option("--interval", args->bin_min, "Count interval (min); default 15");
+  cmd->add_option("--pcu", args->pcu, "Passenger car units of car bus truck motorcycle (4 numbers); default 1 2 2 1")
+      ->expected(4);
+  cmd->add_option("--debounce", args->config.crossings.debounce_s,
+                  "A crossing undone within this time is dropped with its undoing (s); default 1");
+  cmd->add_flag("--no-join", args->no_join,
+                "Do not join tracks broken by identity switches; default: joined (gap <= 2 s, miss <= 4 m)");
+  cmd->add_option("--join-gap", args->config.journeys.join_gap_s,
+                  "Longest gap between two pieces of one vehicle (s); default 2");
+  cmd->add_option("--join-distance", args->config.journeys.join_distance_m,
+                  "Largest miss of a piece's predicted position by the next piece (m); default 4");
+  cmd->add_option("--straight", args->config.journeys.straight_deg,
+                  "Turns up to this angle are through movements (deg); default 45");
+  cmd->add_flag("--heading-movements", args->heading_movements,
+                "Classify movements by each vehicle's change of heading, not by the entry and exit lines' "
+                "directions; default off");
+  cmd->add_option("--stop-speed", args->config.stops.stop_kmh, "Below this speed a vehicle stops (km/h); default 5");
+  cmd->add_option("--go-speed", args->config.stops.go_kmh,
+                  "Above this speed a stopped vehicle moves again (km/h); default 10");
+  cmd->add_option("--edie-interval", args->config.edie_options.bin_s,
+                  "Interval of Edie's flow, density and speed per derived lane and section (s); default 60");
+  cmd->add_flag("--no-edie", args->no_edie,
+                "Skip Edie's measures (and, with --gates, the lane derivation they need); default off");
+  cmd->add_option("--min-vehicles", args->config.lanes.min_vehicles,
+                  "Distinct vehicles a derived lane needs (count lines without --gates, Edie's lanes); default 10");
+  cmd->callback([args] { run(*args); });
+}
+
+GEOTRACK_REGISTER_COMMAND("measures", setup);
+
+}  // namespace cmd_measures

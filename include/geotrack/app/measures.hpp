@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: MIT
+/// @file What `geotrack measures` does (docs/measures.md): reads a dataset and its gates (a
+/// GeoJSON file, or count lines at the lanes derived from the trajectories), finds every gate
+/// crossing, joins tracks broken by identity switches, builds the journeys and counts them per
+/// interval, gate pair, movement and class; finds the stops and Edie's flow, density and speed per
+/// derived lane and section; writes the tables, each atomically.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "geotrack/core/text.hpp"
+#include "geotrack/io/dataset_csv.hpp"
+#include "geotrack/measures.hpp"
+#include "geotrack/traffic/lane_derivation.hpp"
+#if GEOTRACK_HAVE_XLSX
+#include "geotrack/measures/workbook.hpp"
+#endif
+
+namespace geotrack::app {
+
+/// What `geotrack measures` does. Output files go to `output_dir` ('' = none written).
+struct MeasuresConfig {
+  std::filesystem::path dataset;  ///< the dataset CSV (one site)
+  std::filesystem::path gates;    ///< GeoJSON gates; '' = count lines at the lanes derived from the dataset
+  measures::GateCoordinates gate_coordinates = measures::GateCoordinates::automatic;
+  traffic::LaneDerivationOptions lanes;  ///< the derivation, when there is no gate file
+  measures::LaneGateOptions lane_gates;  ///< where the derived count lines lie
+  double fps = 30000.0 / 1001.0;         ///< frame rate of the dataset (frames/s), > 0; default 29.97
+  measures::CrossingOptions crossings;   ///< (its fps is set from `fps`)
+  measures::JourneyOptions journeys;     ///< (its fps is set from `fps`)
+  measures::CountOptions counts;
+  measures::StopOptions stops;  ///< (its fps is set from `fps`)
+  bool edie = true;             ///< Edie's measures per derived lane and section (the lanes are derived for them)
+  measures::EdieOptions edie_options;  ///< (its fps is set from `fps`); default 60 s intervals
+  /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
+  /// without it a warning); default on.
+  bool workbook = true;
+  std::filesystem::path output_dir;
+};
+
+struct MeasuresResult {
+  std::vector<measures::Gate> gates;
+  std::vector<measures::GateCrossing> crossings;
+  measures::JourneySet journeys;
+  measures::Counts counts;
+  std::vector<measures::VehicleStop> stops;
+  std::vector<measures::EdieCell> edie_lanes, edie_sections;  ///< empty without derived lanes
+  double edie_bin_s = 60;                                     ///< their interval (s)
+  double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
+  std::vector<std::string> warnings;  ///< gates no vehicle crossed, an interval longer than the recording
+  std::vector<std::filesystem::path> written;
+};
+
+/// The summary the program prints and writes as `summary.json`.
+[[nodiscard]] inline nlohmann::ordered_json measures_summary(const MeasuresResult& r) {
+  nlohmann::ordered_json j;
+  const auto& c = r.counts;
+  j["recording_s"] = r.recording_s;
+  j["gates"] = r.gates.size();
+  j["crossings"] = r.crossings.size();
+  std::size_t stops = 0;
+  for (const auto& s : r.stops) stops += !s.at_start;
+  j["stops"] = stops;
+  j["journeys"] = {{"complete", c.complete},
+                   {"entry_only", c.entry_only},
+                   {"exit_only", c.exit_only},
+                   {"no_gate", c.no_gate},
+                   {"joined_pieces", r.journeys.joins}};
+  j["interval_s"] = c.bin_s;
+  j["intervals"] = c.intervals;
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  j["heavy_vehicle_share"] = num(c.heavy_share);
+  if (c.peak.found)
+    j["peak_hour"] = {{"start_s", c.origin_s + static_cast<double>(c.peak.first_interval) * c.bin_s},
+                      {"vehicles", c.peak.vehicles},
+                      {"pcu", c.peak.pcu},
+                      {"peak_hour_factor", num(c.peak.peak_hour_factor)},
+                      {"heavy_vehicle_share", num(c.peak.heavy_share)}};
+  else
+    j["peak_hour"] = nullptr;
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+/// Reads the dataset and the gates, measures, writes the tables asked for.
+/// @throws Error naming the file for an unreadable dataset or gate file, bad gates, invalid
+/// options, a dataset in which no lane was found (without a gate file) or an I/O failure.
+[[nodiscard]] inline MeasuresResult run_measures(const MeasuresConfig& c) {
+  const DatasetTable d = io::read_dataset(c.dataset);
+  MeasuresResult r;
+  if (!c.gates.empty()) r.gates = measures::read_gates(c.gates, d, c.gate_coordinates);
+  std::optional<traffic::LaneDerivation> lanes;
+  std::string lanes_error;
+  if (c.gates.empty() || c.edie) try {
+      lanes = traffic::derive_lanes(d, c.lanes);
+    } catch (const Error& e) {
+      if (c.gates.empty()) throw make_error({c.dataset.string()}, e.what());
+      lanes_error = e.what();
+    }
+  if (c.gates.empty()) {
+    r.gates = measures::gates_from_lanes(*lanes, d, c.lane_gates);
+    if (r.gates.empty())
+      throw make_error({c.dataset.string()},
+                       "no lane found to place count lines on (give --gates, or lower --min-vehicles for a short "
+                       "recording)");
+  }
+  measures::CrossingOptions co = c.crossings;
+  co.fps = c.fps;
+  measures::JourneyOptions jo = c.journeys;
+  jo.fps = c.fps;
+  r.crossings = measures::find_crossings(d, r.gates, co);
+  r.journeys = measures::build_journeys(d, r.gates, r.crossings, jo);
+  r.counts = measures::count_journeys(r.journeys, c.counts);
+  measures::StopOptions so = c.stops;
+  so.fps = c.fps;
+  r.stops = measures::find_stops(d, so);
+  measures::attach_stops(r.journeys, r.stops);
+  if (c.edie) {
+    if (lanes && !lanes->lanes.empty()) {
+      measures::EdieOptions eo = c.edie_options;
+      eo.fps = c.fps, r.edie_bin_s = eo.bin_s;
+      const auto regions = measures::regions_from_lanes(*lanes, d);
+      r.edie_lanes = measures::edie(d, regions, eo);
+      r.edie_sections = measures::edie(d, regions, eo, true);
+    } else {
+      r.warnings.push_back("no Edie measures: no lane derived from the trajectories" +
+                           (lanes_error.empty() ? std::string() : " (" + lanes_error + ")"));
+    }
+  }
+  if (!d.empty()) {
+    const auto [lo, hi] = std::minmax_element(d.frame.begin(), d.frame.end());
+    r.recording_s = static_cast<double>(*hi - *lo + 1) / c.fps;
+  }
+  std::vector<std::size_t> hits(r.gates.size(), 0);
+  for (const auto& x : r.crossings) ++hits[x.gate];
+  for (std::size_t g = 0; g < r.gates.size(); ++g)
+    if (hits[g] == 0) r.warnings.push_back("gate " + r.gates[g].name + ": no vehicle crossed it");
+  if (c.counts.bin_s > r.recording_s)
+    r.warnings.push_back("the count interval (" + value_text(c.counts.bin_s) + " s) is longer than the recording (" +
+                         value_text(r.recording_s) + " s): one partial interval");
+  if (!r.counts.peak.found)
+    r.warnings.push_back("no peak hour: the recording is shorter than an hour or the interval does not divide 60 min");
+  if (!c.output_dir.empty()) {
+    namespace fs = std::filesystem;
+    fs::create_directories(c.output_dir);
+    const auto put = [&](const char* name, const std::string& text) {
+      write_file_atomic(c.output_dir / name, text);
+      r.written.push_back(c.output_dir / name);
+    };
+    put("crossings.csv", measures::format_crossings(r.crossings, r.gates));
+    put("journeys.csv", measures::format_journeys(r.journeys, r.gates));
+    put("counts.csv", measures::format_counts(r.counts, r.gates));
+    put("turning_movements.csv", measures::format_turning_table(r.counts, r.gates));
+    put("turning_movements_pcu.csv", measures::format_turning_table(r.counts, r.gates, true));
+    put("od_matrix.csv", measures::format_od_matrix(r.counts, r.gates));
+    put("stops.csv", measures::format_stops(r.stops));
+    if (!r.edie_lanes.empty()) {
+      put("edie_lanes.csv", measures::format_edie(r.edie_lanes, c.edie_options.bin_s));
+      put("edie_sections.csv", measures::format_edie(r.edie_sections, c.edie_options.bin_s));
+    }
+    if (measures::site_frame(d).lonlat_from_local.ok) put("gates.geojson", measures::format_gates_geojson(r.gates, d));
+    if (c.workbook) {
+#if GEOTRACK_HAVE_XLSX
+      measures::write_count_workbook(c.output_dir / "counts.xlsx", r.counts, r.gates, r.journeys,
+                                     {.site = c.dataset.filename().string()});
+      r.written.push_back(c.output_dir / "counts.xlsx");
+#else
+      r.warnings.push_back("no counts.xlsx: built without libxlsxwriter (geotrack::xlsx)");
+#endif
+    }
+    put("summary.json", measures_summary(r).dump(2) + "\n");
+  }
+  return r;
+}
+
+}  // namespace geotrack::app

@@ -8,6 +8,12 @@ set_target_properties(geotrack_python PROPERTIES OUTPUT_NAME _geotrack LIBRARY_O
 target_link_libraries(geotrack_python PRIVATE geotrack::app ${GEOTRACK_INSTANCES_TARGET}
   $<TARGET_NAME_IF_EXISTS:geotrack_dev_flags>)
 target_include_directories(geotrack_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The count workbook of geotrack.measures (libxlsxwriter): only bind_measures.cpp sees it.
+if(TARGET geotrack::xlsx)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/bind_measures.cpp PROPERTIES
+    COMPILE_DEFINITIONS GEOTRACK_HAVE_XLSX=1 SKIP_PRECOMPILE_HEADERS ON)
+  target_link_libraries(geotrack_python PRIVATE PkgConfig::GEOTRACK_XLSX)
+endif()
 target_precompile_headers(geotrack_python PRIVATE <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>
   <nlohmann/json.hpp> <yaml-cpp/yaml.h> <opencv2/core.hpp> <opencv2/imgproc.hpp> <Eigen/Dense>
   <vector> <string> <filesystem>)

@@ -42,6 +42,7 @@ from ._geotrack import (Boundary, GcpModel, GcpOptions, GeoreferenceConfig, GeoT
                         TelemetryTolerances, UncertaintyOptions)
 from ._geotrack import batch
 from ._geotrack import LaneOptions
+from ._geotrack import GateCoordinates, MovementRule
 from . import metrics
 
 __version__: str = _geotrack.__version__
@@ -55,6 +56,7 @@ __all__ = [
     "CampaignPolicies", "FrameSize", "SweepConfig", "SynthConfig", "TrialImage", "compare_sweeps", "plot_sweep",
     "Boundary", "GcpModel", "GcpOptions", "GeoreferenceConfig", "GeoTier", "OrthoFormat", "SpeedSmoother",
     "TelemetryTolerances", "UncertaintyOptions", "batch", "LaneOptions", "layout_from_dataset",
+    "GateCoordinates", "MovementRule", "measures",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -409,6 +411,42 @@ def layout_from_dataset(dataset: PathLike, *, layout: Optional[PathLike] = None,
     except ImportError:
         return got
     for key in ("lanes", "movements", "rejected"):
+        got[key] = pd.DataFrame(got[key])
+    return got
+
+
+def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Optional[PathLike] = None,
+             gate_coordinates: Union[GateCoordinates, str] = "auto", fps: float = 30000.0 / 1001.0,
+             interval_min: float = 15.0, pcu: Sequence[float] = (1.0, 2.0, 2.0, 1.0), debounce_s: float = 1.0,
+             join: bool = True, join_gap_s: float = 2.0, join_distance_m: float = 4.0, straight_deg: float = 45.0,
+             movement_rule: Union[MovementRule, str] = "gates", stop_kmh: float = 5.0, go_kmh: float = 10.0,
+             edie: bool = True, edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]:
+    """Gate crossings, journeys, turning-movement / OD counts, stops and Edie's flow, density and
+    speed of a dataset, as ``geotrack
+    measures`` computes them (docs/measures.md), through the same library call.
+
+    gates: a GeoJSON file of LineString count lines and Polygon zones (properties name, role,
+    approach, inward); None = one cordon line per arm at the lanes derived from the trajectories
+    (min_vehicles per lane). gate_coordinates: auto, wgs84, local or ortho. out: a folder for the
+    CSV tables, gates.geojson and summary.json (written atomically), None = nothing written.
+    interval_min: the count interval; pcu: car, bus, truck, motorcycle weights; debounce_s: a
+    crossing undone within this time is dropped; join: join tracks broken by identity switches
+    (join_gap_s, join_distance_m); straight_deg: turns up to this are through; movement_rule: gates
+    (the lines' directions) or headings (each vehicle's own turn); stop_kmh / go_kmh: the stop
+    detector's hysteresis; edie: Edie's measures per derived lane and section over edie_interval_s.
+    Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "edie_lanes",
+    "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
+    files), "summary": dict, "written": the files}. Raises geotrack.Error for a bad gate file (naming the feature and field) or a dataset
+    without lanes to place count lines on."""
+    got = _geotrack._measures(os.fspath(dataset), None if gates is None else os.fspath(gates),
+                              None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
+                              debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
+                              go_kmh, edie, edie_interval_s, min_vehicles)
+    try:
+        import pandas as pd
+    except ImportError:
+        return got
+    for key in ("crossings", "journeys", "counts", "stops", "edie_lanes", "edie_sections"):
         got[key] = pd.DataFrame(got[key])
     return got
 

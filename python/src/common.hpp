@@ -42,6 +42,7 @@ void bind_metrics(py::module_& m);
 void bind_synth(py::module_& m);
 void bind_batch(py::module_& m);
 void bind_layout(py::module_& m);
+void bind_measures(py::module_& m);
 
 // ---- type names and paths ------------------------------------------------------------------
 

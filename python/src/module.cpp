@@ -24,6 +24,7 @@ PYBIND11_MODULE(_geotrack, m) {
   gp::bind_synth(m);
   gp::bind_batch(m);
   gp::bind_layout(m);
+  gp::bind_measures(m);
   // The public classes are geotrack.X (re-exported by the package), not geotrack._geotrack.X.
   for (const char* name : {"TrackTable",
                            "Registrar",

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: MIT
+/// @file geotrack.measures over the application layer's typed call (app::run_measures): the
+/// gates, crossings, journeys, counts, stops and Edie's cells as plain data (pandas DataFrames on the Python side).
+#include <filesystem>
+#include <string>
+
+#include "common.hpp"
+#include "config_class.hpp"
+#include "geotrack/app/measures.hpp"
+
+namespace geotrack::python {
+
+namespace {
+
+py::dict to_python(const app::MeasuresResult& r) {
+  const auto gate = [&](int k) { return k < 0 ? std::string() : r.gates[static_cast<std::size_t>(k)].name; };
+  py::list gates, crossings, journeys, counts;
+  for (const auto& g : r.gates) {
+    py::dict x;
+    py::list pts;
+    for (const auto& p : g.points) pts.append(py::make_tuple(p.x(), p.y()));
+    x["name"] = g.name, x["kind"] = measures::to_string(g.kind), x["role"] = measures::to_string(g.role);
+    x["approach"] = g.approach, x["points_m"] = pts, x["inward"] = py::make_tuple(g.inward.x(), g.inward.y());
+    gates.append(x);
+  }
+  for (const auto& c : r.crossings) {
+    py::dict x;
+    x["Vehicle_ID"] = c.vehicle, x["Gate"] = r.gates[c.gate].name, x["Frame"] = c.frame, x["Time_s"] = c.time_s;
+    x["Direction"] = measures::to_string(c.direction), x["Speed_kmh"] = c.speed_kmh;
+    x["Heading_deg"] = c.heading_deg, x["Class"] = measures::class_name(c.vehicle_class);
+    crossings.append(x);
+  }
+  for (const auto& j : r.journeys.journeys) {
+    py::dict x;
+    x["Vehicle_ID"] = j.pieces.front(), x["Pieces"] = j.pieces, x["Class"] = measures::class_name(j.vehicle_class);
+    x["Status"] = measures::to_string(j.status), x["Entry_Gate"] = gate(j.entry_gate);
+    x["Exit_Gate"] = gate(j.exit_gate);
+    x["Approach"] = j.entry_gate < 0 ? std::string() : r.gates[static_cast<std::size_t>(j.entry_gate)].approach;
+    x["Movement"] = j.status == measures::JourneyStatus::complete ? measures::to_string(j.movement) : "";
+    x["Turn_deg"] = j.turn_deg, x["Entry_s"] = j.entry_s, x["Exit_s"] = j.exit_s;
+    x["Travel_Time_s"] = j.travel_time_s(), x["First_s"] = j.first_s, x["Last_s"] = j.last_s;
+    x["Stops"] = j.stops, x["Stopped_s"] = j.stopped_s;
+    journeys.append(x);
+  }
+  const auto& k = r.counts;
+  for (const auto& c : k.cells) {
+    py::dict x;
+    const double t0 = k.origin_s + static_cast<double>(c.interval) * k.bin_s;
+    x["Interval"] = c.interval, x["Start_s"] = t0, x["End_s"] = t0 + k.bin_s;
+    x["Entry_Gate"] = gate(c.entry_gate), x["Exit_Gate"] = gate(c.exit_gate);
+    x["Approach"] = c.entry_gate < 0 ? std::string() : r.gates[static_cast<std::size_t>(c.entry_gate)].approach;
+    x["Movement"] = c.entry_gate >= 0 && c.exit_gate >= 0 ? measures::to_string(c.movement) : "";
+    x["Class"] = measures::class_name(c.vehicle_class), x["Vehicles"] = c.vehicles, x["PCU"] = c.pcu;
+    x["Peak_Hour"] =
+        k.peak.found && c.interval >= k.peak.first_interval && c.interval < k.peak.first_interval + k.peak.intervals;
+    counts.append(x);
+  }
+  py::list stops;
+  for (const auto& v : r.stops) {
+    py::dict x;
+    x["Vehicle_ID"] = v.vehicle, x["Start_s"] = v.start_s, x["End_s"] = v.end_s, x["Duration_s"] = v.duration_s();
+    x["X_m"] = v.position_m.x(), x["Y_m"] = v.position_m.y(), x["At_Start"] = v.at_start, x["At_End"] = v.at_end;
+    stops.append(x);
+  }
+  const auto edie = [&](const std::vector<measures::EdieCell>& cells) {
+    py::list l;
+    for (const auto& e : cells) {
+      py::dict x;
+      const double t0 = static_cast<double>(e.interval) * r.edie_bin_s;
+      x["Region"] = e.name, x["Interval"] = e.interval, x["Start_s"] = t0, x["End_s"] = t0 + e.duration_s;
+      x["Length_m"] = e.length_m, x["Duration_s"] = e.duration_s, x["Vehicles"] = e.vehicles;
+      x["Distance_m"] = e.distance_m, x["Time_s"] = e.time_s, x["Flow_veh_h"] = e.flow_veh_h();
+      x["Density_veh_km"] = e.density_veh_km(), x["Speed_kmh"] = e.speed_kmh();
+      l.append(x);
+    }
+    return l;
+  };
+  py::dict out;
+  out["stops"] = stops, out["edie_lanes"] = edie(r.edie_lanes), out["edie_sections"] = edie(r.edie_sections);
+  out["gates"] = gates, out["crossings"] = crossings, out["journeys"] = journeys, out["counts"] = counts;
+  out["summary"] = py::module_::import("json").attr("loads")(app::measures_summary(r).dump());
+  py::list written;
+  for (const auto& p : r.written) written.append(p.string());
+  out["written"] = written;
+  return out;
+}
+
+}  // namespace
+
+void bind_measures(py::module_& m) {
+  bind_enum<measures::GateCoordinates>(m, "GateCoordinates",
+                                       {measures::GateCoordinates::automatic, measures::GateCoordinates::wgs84,
+                                        measures::GateCoordinates::local, measures::GateCoordinates::ortho_px},
+                                       "Coordinates of a gate file: auto, wgs84 (lon/lat), local (m) or ortho (px).");
+  bind_enum<measures::MovementRule>(m, "MovementRule",
+                                    {measures::MovementRule::gates, measures::MovementRule::headings},
+                                    "What decides a journey's movement: gates (the entry and exit lines' directions) "
+                                    "or headings (the vehicle's own change of heading).");
+  m.def(
+      "_measures",
+      [](const py::object& dataset, const py::object& gates, const py::object& out, const py::object& coords,
+         double fps, double interval_min, const std::vector<double>& pcu, double debounce_s, bool join,
+         double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
+         double stop_kmh, double go_kmh, bool edie, double edie_interval_s, std::size_t min_vehicles) {
+        app::MeasuresConfig c;
+        c.dataset = path_text(dataset, "dataset");
+        if (!gates.is_none()) c.gates = path_text(gates, "gates");
+        if (!out.is_none()) c.output_dir = path_text(out, "out");
+        c.gate_coordinates = enum_argument<measures::GateCoordinates>(coords, "gate_coordinates");
+        c.fps = fps, c.counts.bin_s = interval_min * 60;
+        if (pcu.size() != 4) throw py::value_error("pcu: 4 weights (car, bus, truck, motorcycle)");
+        for (std::size_t i = 0; i < 4; ++i) c.counts.pcu.weight[i] = pcu[i];
+        c.crossings.debounce_s = debounce_s;
+        c.journeys.join_pieces = join, c.journeys.join_gap_s = join_gap_s;
+        c.journeys.join_distance_m = join_distance_m, c.journeys.straight_deg = straight_deg;
+        c.journeys.movement_rule = enum_argument<measures::MovementRule>(movement_rule, "movement_rule");
+        c.stops.stop_kmh = stop_kmh, c.stops.go_kmh = go_kmh;
+        c.edie = edie, c.edie_options.bin_s = edie_interval_s;
+        c.lanes.min_vehicles = min_vehicles;
+        app::MeasuresResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = app::run_measures(c);
+        }
+        return to_python(r);
+      },
+      py::arg("dataset"), py::arg("gates") = py::none(), py::arg("out") = py::none(),
+      py::arg("gate_coordinates") = "auto", py::arg("fps") = 30000.0 / 1001.0, py::arg("interval_min") = 15.0,
+      py::arg("pcu") = std::vector<double>{1, 2, 2, 1}, py::arg("debounce_s") = 1.0, py::arg("join") = true,
+      py::arg("join_gap_s") = 2.0, py::arg("join_distance_m") = 4.0, py::arg("straight_deg") = 45.0,
+      py::arg("movement_rule") = "gates", py::arg("stop_kmh") = 5.0, py::arg("go_kmh") = 10.0, py::arg("edie") = true,
+      py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
+}
+
+}  // namespace geotrack::python

@@ -1,0 +1,47 @@
+# SPDX-License-Identifier: MIT
+"""geotrack.measures on the geo-trax sample: count lines at the lanes derived from its trajectories,
+the tables byte-identical to `geotrack measures`', the DataFrames with the CSV files' columns,
+the typed enumerations by name, and clear errors for a bad gate file."""
+import json
+
+import pandas as pd
+import pytest
+
+import geotrack
+from conftest import data_path, run_cli
+
+
+@pytest.fixture(scope="module")
+def csv():
+    return data_path("geotrax-U/results-full/U_video_cut.csv")
+
+
+def test_measures_match_the_program(csv, tmp_path):
+    got = geotrack.measures(csv, min_vehicles=2, interval_min=1, out=tmp_path / "py")
+    run_cli("measures", csv, "--min-vehicles", "2", "--interval", "1", "-o", tmp_path / "cli")
+    for name in ("crossings.csv", "journeys.csv", "counts.csv", "turning_movements.csv", "od_matrix.csv",
+                 "stops.csv", "edie_lanes.csv", "edie_sections.csv", "gates.geojson", "summary.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    journeys = got["journeys"]
+    assert isinstance(journeys, pd.DataFrame)
+    assert list(journeys.columns) == (tmp_path / "py" / "journeys.csv").read_text().splitlines()[0].split(",")
+    assert set(journeys.Status) <= {"complete", "entry_only", "exit_only", "no_gate"}
+    assert (journeys.Status == "complete").sum() == got["summary"]["journeys"]["complete"]
+    assert len(got["crossings"]) > 0 and {"Gate", "Frame", "Direction"} <= set(got["crossings"])
+    assert {"Flow_veh_h", "Density_veh_km", "Speed_kmh"} <= set(got["edie_sections"])
+    assert len(got["gates"]) >= 3 and all(g["kind"] == "line" for g in got["gates"])
+    summary = json.loads((tmp_path / "py" / "summary.json").read_text())
+    assert summary == got["summary"]
+
+
+def test_enumerations_and_bad_input(csv, tmp_path):
+    with pytest.raises(ValueError, match="GateCoordinates"):
+        geotrack.measures(csv, gates=tmp_path / "none.geojson", gate_coordinates="utm")
+    bad = tmp_path / "bad.geojson"
+    bad.write_text(json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"role": "sideways"},
+         "geometry": {"type": "LineString", "coordinates": [[0, 0], [1, 1]]}}]}))
+    with pytest.raises(geotrack.Error, match="feature 1 properties.role"):
+        geotrack.measures(csv, gates=bad, gate_coordinates=geotrack.GateCoordinates.local)
+    with pytest.raises(geotrack.Error, match="no lane found"):
+        geotrack.measures(csv, min_vehicles=400)

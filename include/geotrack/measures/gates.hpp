@@ -16,13 +16,13 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
-#include <numeric>
 #include <string>
 #include <vector>
 
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/types.hpp"
+#include "geotrack/traffic/postprocess.hpp"
 
 namespace geotrack::measures {
 
@@ -132,11 +132,7 @@ struct VehicleRows {
 };
 [[nodiscard]] inline VehicleRows vehicle_rows(const DatasetTable& d) {
   VehicleRows v;
-  v.order.resize(d.size());
-  std::iota(v.order.begin(), v.order.end(), std::size_t{0});
-  std::stable_sort(v.order.begin(), v.order.end(), [&](std::size_t a, std::size_t b) {
-    return d.vehicle_id[a] != d.vehicle_id[b] ? d.vehicle_id[a] < d.vehicle_id[b] : d.frame[a] < d.frame[b];
-  });
+  v.order = traffic::detail::id_frame_order(d.vehicle_id, d.frame);
   for (std::size_t i = 0; i < v.order.size();) {
     std::size_t j = i;
     while (j < v.order.size() && d.vehicle_id[v.order[j]] == d.vehicle_id[v.order[i]]) ++j;

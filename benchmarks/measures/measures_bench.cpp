@@ -26,9 +26,10 @@ struct Site {
 const Site& site() {
   static const Site s = [] {
     Site x;
-    x.data = test::fly(sim::read_layout(std::filesystem::path(GEOTRACK_SOURCE_DIR) / "examples/data/layouts/03936.layout"),
-                       1800, 0, 11)
-                 .data;
+    x.data =
+        test::fly(sim::read_layout(std::filesystem::path(GEOTRACK_SOURCE_DIR) / "examples/data/layouts/03936.layout"),
+                  1800, 0, 11)
+            .data;
     const auto lanes = traffic::derive_lanes(x.data);
     x.gates = measures::gates_from_lanes(lanes, x.data);
     x.regions = measures::regions_from_lanes(lanes, x.data);
@@ -77,7 +78,8 @@ BENCHMARK(BM_Measures_find_stops)->Unit(benchmark::kMillisecond);
 
 void BM_Measures_edie_sections(benchmark::State& st) {
   const Site& s = site();
-  for (auto _ : st) benchmark::DoNotOptimize(measures::edie(s.data, s.regions, {.fps = 10}, true).size());
+  for (auto _ : st)
+    benchmark::DoNotOptimize(measures::section_cells(s.regions, measures::edie(s.data, s.regions, {.fps = 10})).size());
   rows(st);
   st.counters["regions"] = static_cast<double>(s.regions.size());
 }

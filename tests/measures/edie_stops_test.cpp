@@ -70,7 +70,8 @@ TEST_CASE("edie: a standing vehicle adds density and no flow and sections sum th
   stream(two, 1, 0);
   stream(two, 10000, 3.2);
   add_row(two, 99999, 5999, {-500, -500});
-  const auto sec = edie(two, {lane("L1", "S", 0), lane("L2", "S", 3.2)}, {.fps = 10, .bin_s = 60}, true);
+  const std::vector<EdieRegion> both{lane("L1", "S", 0), lane("L2", "S", 3.2)};
+  const auto sec = section_cells(both, edie(two, both, {.fps = 10, .bin_s = 60}));
   REQUIRE(sec.size() == 10);
   CHECK(sec[3].name == "S");
   CHECK(sec[3].flow_veh_h() == doctest::Approx(3600).epsilon(1e-9));  // two lanes over the section's 100 m
@@ -86,7 +87,8 @@ TEST_CASE("edie: on a synthetic flight the noisy positions give the exact positi
   const auto regions = regions_from_lanes(traffic::derive_lanes(noisy.data, {}), noisy.data);
   REQUIRE(regions.size() >= 20);
   const EdieOptions o{.fps = 10, .bin_s = 120};
-  const auto a = edie(noisy.data, regions, o, true), b = edie(exact.data, regions, o, true);
+  const auto a = section_cells(regions, edie(noisy.data, regions, o));
+  const auto b = section_cells(regions, edie(exact.data, regions, o));
   REQUIRE(a.size() == b.size());
   std::vector<double> flow, density, speed;
   for (std::size_t i = 0; i < a.size(); ++i) {

@@ -126,7 +126,7 @@ struct MeasuresResult {
       eo.fps = c.fps, r.edie_bin_s = eo.bin_s;
       const auto regions = measures::regions_from_lanes(*lanes, d);
       r.edie_lanes = measures::edie(d, regions, eo);
-      r.edie_sections = measures::edie(d, regions, eo, true);
+      r.edie_sections = measures::section_cells(regions, r.edie_lanes);
     } else {
       r.warnings.push_back("no Edie measures: no lane derived from the trajectories" +
                            (lanes_error.empty() ? std::string() : " (" + lanes_error + ")"));

@@ -89,11 +89,12 @@ namespace detail {
 
 }  // namespace detail
 
-/// Edie's measures per region and interval (and per section: `sections`), for every interval from
-/// frame 0 to the dataset's last frame; regions with no vehicle in an interval give zeros.
+/// Edie's measures per region and interval (region-major: region r's interval k at r x intervals
+/// + k), for every interval from frame 0 to the dataset's last frame; regions with no vehicle in an
+/// interval give zeros.
 /// @throws Error for invalid options or a region shorter than 0.
 [[nodiscard]] inline std::vector<EdieCell> edie(const DatasetTable& d, const std::vector<EdieRegion>& regions,
-                                                const EdieOptions& o = {}, bool sections = false) {
+                                                const EdieOptions& o = {}) {
   validate(o);
   for (const EdieRegion& r : regions)
     if (!(r.s1_m > r.s0_m) || r.centre_m.size() < 2)
@@ -175,17 +176,25 @@ namespace detail {
       }
     }
   for (std::size_t i = 0; i < cells.size(); ++i) cells[i].vehicles = seen[i].size();
-  if (!sections) return cells;
-  // per section: the lanes' sums over the section's length (its longest region)
+  return cells;
+}
+
+/// Edie's measures per section from those of its lanes (edie on `regions`): the lanes' sums over
+/// the section's length (its longest region), not each lane's; Vehicles sums the lanes' (a vehicle
+/// that changes lane in an interval counts in both).
+[[nodiscard]] inline std::vector<EdieCell> section_cells(const std::vector<EdieRegion>& regions,
+                                                         const std::vector<EdieCell>& lane_cells) {
+  std::vector<EdieCell> out;
+  if (regions.empty()) return out;
+  const std::size_t bins = lane_cells.size() / regions.size();
   std::map<std::string, std::vector<std::size_t>> by_section;
   for (std::size_t r = 0; r < regions.size(); ++r) by_section[regions[r].section].push_back(r);
-  std::vector<EdieCell> out;
   for (const auto& [sec, rs] : by_section)
     for (std::size_t k = 0; k < bins; ++k) {
       EdieCell c;
-      c.name = sec, c.interval = k, c.duration_s = cells[rs.front() * bins + k].duration_s;
+      c.name = sec, c.interval = k, c.duration_s = lane_cells[rs.front() * bins + k].duration_s;
       for (std::size_t r : rs) {
-        const EdieCell& x = cells[r * bins + k];
+        const EdieCell& x = lane_cells[r * bins + k];
         c.length_m = std::max(c.length_m, x.length_m), c.distance_m += x.distance_m, c.time_s += x.time_s;
         c.vehicles += x.vehicles;
       }

@@ -244,7 +244,9 @@ TEST_CASE("measures: bad gate files name the file and the feature and the field"
                          Error);
   };
   fails(R"({"type":"Feature","geometry":{"type":"Point","coordinates":[0,0]}})", "feature 1 geometry.type");
-  fails(R"({"type":"Feature","geometry":{"type":"LineString","coordinates":[[0,0]]}})", "at least 2 points");
+  fails(R"({"type":"Feature","geometry":{"type":"LineString","coordinates":[[0,0]]}})", "at least 2 positions");
+  fails(R"({"type":"Feature","properties":{"inward":"right"},"geometry":{"type":"LineString"}})",
+        "at least 2 positions");
   fails(R"({"type":"Feature","properties":{"role":"in"},"geometry":{"type":"LineString","coordinates":[[0,0],[1,1]]}})",
         "properties.role");
   fails(R"({"type":"Feature","geometry":{"type":"LineString","coordinates":[[0,0],[1,1]]}},

@@ -79,96 +79,110 @@ struct SiteFrame {
   } catch (const nlohmann::json::exception& e) {
     throw make_error({file}, std::string("not valid JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("type", "") != "FeatureCollection" || !j.contains("features") ||
+  // a member's text ('' when missing or not a string: nlohmann's value() would throw for another type)
+  const auto text_of = [](const nlohmann::json& o, const char* key) {
+    const auto it = o.find(key);
+    return it != o.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  if (!j.is_object() || text_of(j, "type") != "FeatureCollection" || !j.contains("features") ||
       !j["features"].is_array())
     throw make_error({file, 0, "type"}, "a gate file is a GeoJSON FeatureCollection with a features array");
   const SiteFrame frame = site_frame(d);
   std::vector<Gate> gates;
   std::vector<int> inward_side;  // +1 left, -1 right, 0 = from the centroid
   std::size_t n = 0;
-  for (const auto& f : j["features"]) {
-    ++n;
-    const std::string where = "feature " + std::to_string(n);
-    const auto fail = [&](const std::string& field, const std::string& why, const std::string& value = "") {
-      return make_error({file, 0, where + " " + field}, why, value);
-    };
-    if (!f.is_object() || !f.contains("geometry") || !f["geometry"].is_object())
-      throw fail("geometry", "a feature needs a geometry object");
-    const auto& g = f["geometry"];
-    const std::string type = g.value("type", "");
-    Gate gate;
-    nlohmann::json pts;
-    if (type == "LineString") {
-      gate.kind = GateKind::line;
-      pts = g.value("coordinates", nlohmann::json::array());
-    } else if (type == "Polygon") {
-      gate.kind = GateKind::zone;
-      const auto rings = g.value("coordinates", nlohmann::json::array());
-      if (!rings.is_array() || rings.empty()) throw fail("coordinates", "a Polygon needs an outer ring");
-      pts = rings[0];
-    } else {
-      throw fail("geometry.type", "unsupported geometry (LineString or Polygon)", type);
-    }
-    if (!pts.is_array()) throw fail("coordinates", "must be an array of positions");
-    for (const auto& p : pts) {
-      if (!p.is_array() || p.size() < 2 || !p[0].is_number() || !p[1].is_number())
-        throw fail("coordinates", "a position is [x, y] numbers", p.dump());
-      gate.points.emplace_back(p[0].get<double>(), p[1].get<double>());
-    }
-    if (gate.kind == GateKind::zone && gate.points.size() > 1 && gate.points.front() == gate.points.back())
-      gate.points.pop_back();
-    const auto props =
-        f.contains("properties") && f["properties"].is_object() ? f["properties"] : nlohmann::json::object();
-    const auto text_prop = [&](const char* key, const std::string& dflt) {
-      if (!props.contains(key) || props[key].is_null()) return dflt;
-      if (!props[key].is_string()) throw fail(std::string("properties.") + key, "must be a string", props[key].dump());
-      return props[key].get<std::string>();
-    };
-    gate.name = text_prop("name", "gate" + std::to_string(n));
-    gate.approach = text_prop("approach", gate.name);
-    const std::string role = text_prop("role", "both");
-    if (role == "both")
-      gate.role = GateRole::both;
-    else if (role == "entry")
-      gate.role = GateRole::entry;
-    else if (role == "exit")
-      gate.role = GateRole::exit;
-    else if (role == "none")
-      gate.role = GateRole::none;
-    else
-      throw fail("properties.role", "must be both, entry, exit or none", role);
-    const std::string side = text_prop("inward", "");
-    if (side != "" && side != "left" && side != "right") throw fail("properties.inward", "must be left or right", side);
-    inward_side.push_back(side == "left" ? 1 : side == "right" ? -1 : 0);
-    // coordinates into the local CRS
-    GateCoordinates c = coords;
-    if (c == GateCoordinates::automatic) {
-      const bool ll =
-          frame.local_from_lonlat.ok && std::all_of(gate.points.begin(), gate.points.end(), [&](const Vec2& p) {
-            return p.x() >= frame.lon_min - 0.01 && p.x() <= frame.lon_max + 0.01 && p.y() >= frame.lat_min - 0.01 &&
-                   p.y() <= frame.lat_max + 0.01;
-          });
-      c = ll ? GateCoordinates::wgs84 : GateCoordinates::local;
-    }
-    const AffineFit* map = c == GateCoordinates::wgs84      ? &frame.local_from_lonlat
-                           : c == GateCoordinates::ortho_px ? &frame.local_from_ortho
-                                                            : nullptr;
-    if (map && !map->ok)
-      throw fail("coordinates", c == GateCoordinates::wgs84
-                                    ? "the dataset has no Longitude/Latitude to place WGS84 gates"
-                                    : "the dataset has no Ortho_X/Y to place orthophoto gates");
-    if (map)
-      for (Vec2& p : gate.points) p = (*map)(p);
-    try {
-      if (gate.kind == GateKind::line && inward_side.back() != 0) {
-        const Vec2 chord = gate.points.back() - gate.points.front();
-        if (chord.norm() > 0) gate.inward = Vec2(-chord.y(), chord.x()).normalized() * inward_side.back();
+  try {
+    for (const auto& f : j["features"]) {
+      ++n;
+      const std::string where = "feature " + std::to_string(n);
+      const auto fail = [&](const std::string& field, const std::string& why, const std::string& value = "") {
+        return make_error({file, 0, where + " " + field}, why, value);
+      };
+      if (!f.is_object() || !f.contains("geometry") || !f["geometry"].is_object())
+        throw fail("geometry", "a feature needs a geometry object");
+      const auto& g = f["geometry"];
+      const std::string type = text_of(g, "type");
+      Gate gate;
+      nlohmann::json pts;
+      if (type == "LineString") {
+        gate.kind = GateKind::line;
+        pts = g.value("coordinates", nlohmann::json::array());
+      } else if (type == "Polygon") {
+        gate.kind = GateKind::zone;
+        const auto rings = g.value("coordinates", nlohmann::json::array());
+        if (!rings.is_array() || rings.empty()) throw fail("coordinates", "a Polygon needs an outer ring");
+        pts = rings[0];
+      } else {
+        throw fail("geometry.type", "unsupported geometry (LineString or Polygon)", type);
       }
-      if (gate.kind == GateKind::zone) validate(gate);
-    } catch (const Error& e) {
-      throw fail("geometry", e.what());
+      if (!pts.is_array()) throw fail("coordinates", "must be an array of positions");
+      for (const auto& p : pts) {
+        if (!p.is_array() || p.size() < 2 || !p[0].is_number() || !p[1].is_number())
+          throw fail("coordinates", "a position is [x, y] numbers", p.dump());
+        gate.points.emplace_back(p[0].get<double>(), p[1].get<double>());
+      }
+      if (gate.kind == GateKind::zone && gate.points.size() > 1 && gate.points.front() == gate.points.back())
+        gate.points.pop_back();
+      if (gate.points.size() < (gate.kind == GateKind::line ? 2u : 3u))
+        throw fail("coordinates", gate.kind == GateKind::line ? "a LineString needs at least 2 positions"
+                                                              : "a Polygon's ring needs at least 3 distinct positions");
+      const auto props =
+          f.contains("properties") && f["properties"].is_object() ? f["properties"] : nlohmann::json::object();
+      const auto text_prop = [&](const char* key, const std::string& dflt) {
+        if (!props.contains(key) || props[key].is_null()) return dflt;
+        if (!props[key].is_string())
+          throw fail(std::string("properties.") + key, "must be a string", props[key].dump());
+        return props[key].get<std::string>();
+      };
+      gate.name = text_prop("name", "gate" + std::to_string(n));
+      gate.approach = text_prop("approach", gate.name);
+      const std::string role = text_prop("role", "both");
+      if (role == "both")
+        gate.role = GateRole::both;
+      else if (role == "entry")
+        gate.role = GateRole::entry;
+      else if (role == "exit")
+        gate.role = GateRole::exit;
+      else if (role == "none")
+        gate.role = GateRole::none;
+      else
+        throw fail("properties.role", "must be both, entry, exit or none", role);
+      const std::string side = text_prop("inward", "");
+      if (side != "" && side != "left" && side != "right")
+        throw fail("properties.inward", "must be left or right", side);
+      inward_side.push_back(side == "left" ? 1 : side == "right" ? -1 : 0);
+      // coordinates into the local CRS
+      GateCoordinates c = coords;
+      if (c == GateCoordinates::automatic) {
+        const bool ll =
+            frame.local_from_lonlat.ok && std::all_of(gate.points.begin(), gate.points.end(), [&](const Vec2& p) {
+              return p.x() >= frame.lon_min - 0.01 && p.x() <= frame.lon_max + 0.01 && p.y() >= frame.lat_min - 0.01 &&
+                     p.y() <= frame.lat_max + 0.01;
+            });
+        c = ll ? GateCoordinates::wgs84 : GateCoordinates::local;
+      }
+      const AffineFit* map = c == GateCoordinates::wgs84      ? &frame.local_from_lonlat
+                             : c == GateCoordinates::ortho_px ? &frame.local_from_ortho
+                                                              : nullptr;
+      if (map && !map->ok)
+        throw fail("coordinates", c == GateCoordinates::wgs84
+                                      ? "the dataset has no Longitude/Latitude to place WGS84 gates"
+                                      : "the dataset has no Ortho_X/Y to place orthophoto gates");
+      if (map)
+        for (Vec2& p : gate.points) p = (*map)(p);
+      try {
+        if (gate.kind == GateKind::line && inward_side.back() != 0) {
+          const Vec2 chord = gate.points.back() - gate.points.front();
+          if (chord.norm() > 0) gate.inward = Vec2(-chord.y(), chord.x()).normalized() * inward_side.back();
+        }
+        if (gate.kind == GateKind::zone) validate(gate);
+      } catch (const Error& e) {
+        throw fail("geometry", e.what());
+      }
+      gates.push_back(std::move(gate));
     }
-    gates.push_back(std::move(gate));
+  } catch (const nlohmann::json::exception& e) {  // a value of an unexpected type
+    throw make_error({file}, std::string("malformed gate file: ") + e.what());
   }
   if (gates.empty()) throw make_error({file, 0, "features"}, "no gate in the file");
   resolve_inward(gates);
@@ -192,7 +206,8 @@ struct SiteFrame {
 /// (a line that already reaches past its neighbour is kept: the arms' lanes decide its extent) and
 /// at most `max_extension_m`.
 inline void close_cordon(std::vector<Gate>& gates, double max_extension_m = 60) {
-  if (gates.size() < 3) return;
+  if (gates.size() < 3 || std::any_of(gates.begin(), gates.end(), [](const Gate& g) { return g.points.size() < 2; }))
+    return;
   Vec2 c(0, 0);
   for (const Gate& g : gates) c += (g.points.front() + g.points.back()) / 2;
   c /= static_cast<double>(gates.size());

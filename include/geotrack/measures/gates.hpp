@@ -144,8 +144,8 @@ struct VehicleRows {
 
 }  // namespace detail
 
-/// Checks a gate's geometry: finite points, a line of >= 2 distinct points, a zone of >= 3 points
-/// that is a simple polygon (no self-intersection) with a non-zero area, a unit inward normal on a
+/// Checks a gate's geometry: finite points, a line of >= 2 distinct points, a zone of 3 to 10000
+/// points that is a simple polygon (no self-intersection) with a non-zero area, a unit inward normal on a
 /// line. @throws Error naming the gate.
 inline void validate(const Gate& g) {
   const auto bad = [&](const std::string& why) { return make_error({"", 0, "gate"}, why, g.name); };
@@ -161,6 +161,7 @@ inline void validate(const Gate& g) {
   }
   const std::size_t n = g.points.size();
   if (n < 3) throw bad("a zone needs at least 3 points");
+  if (n > 10000) throw bad("a zone has more than 10000 points (simplify it)");
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j)
       if (detail::segments_cross(g.points[i], g.points[(i + 1) % n], g.points[j], g.points[(j + 1) % n]))
@@ -177,16 +178,18 @@ inline void validate(const Gate& g) {
 /// without a normal gets the left-hand normal of its direction (x east, y north).
 inline void resolve_inward(std::vector<Gate>& gates) {
   Vec2 c(0, 0);
-  for (const Gate& g : gates) c += (g.points.front() + g.points.back()) / 2;
-  if (!gates.empty()) c /= static_cast<double>(gates.size());
+  std::size_t n = 0;
+  for (const Gate& g : gates)
+    if (!g.points.empty()) c += (g.points.front() + g.points.back()) / 2, ++n;
+  if (n > 0) c /= static_cast<double>(n);
   for (Gate& g : gates) {
     if (g.kind != GateKind::line || g.points.size() < 2 || g.inward.norm() > 0) continue;
     const Vec2 chord = g.points.back() - g.points.front();
     if (!(chord.norm() > 0)) continue;
-    Vec2 n = Vec2(-chord.y(), chord.x()).normalized();
+    Vec2 normal = Vec2(-chord.y(), chord.x()).normalized();
     const Vec2 mid = (g.points.front() + g.points.back()) / 2;
-    if (gates.size() > 1 && n.dot(c - mid) < 0) n = -n;
-    g.inward = n;
+    if (gates.size() > 1 && normal.dot(c - mid) < 0) normal = -normal;
+    g.inward = normal;
   }
 }
 

@@ -44,9 +44,7 @@ void run(MeasuresArgs& a) {
     std::printf("peak hour from %g s: %zu vehicles, %.1f PCU, peak-hour factor %.3f, heavy vehicles %.1f %%\n",
                 k.origin_s + static_cast<double>(k.peak.first_interval) * k.bin_s, k.peak.vehicles, k.peak.pcu,
                 k.peak.peak_hour_factor, 100 * k.peak.heavy_share);
-  std::size_t stops = 0;
-  for (const auto& s : r.stops) stops += !s.at_start;
-  std::printf("%zu stops; Edie's measures on %zu lane x interval cells\n", stops, r.edie_lanes.size());
+  std::printf("%zu stops; Edie's measures on %zu lane x interval cells\n", r.stop_count(), r.edie_lanes.size());
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!r.written.empty()) std::printf("wrote %zu files to %s\n", r.written.size(), a.out.c_str());
 }

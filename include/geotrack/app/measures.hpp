@@ -54,6 +54,11 @@ struct MeasuresResult {
   double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
   std::vector<std::string> warnings;  ///< gates no vehicle crossed, an interval longer than the recording
   std::vector<std::filesystem::path> written;
+  /// Stops counted (a vehicle standing from its first row is not one).
+  [[nodiscard]] std::size_t stop_count() const {
+    return static_cast<std::size_t>(
+        std::count_if(stops.begin(), stops.end(), [](const auto& s) { return !s.at_start; }));
+  }
 };
 
 /// The summary the program prints and writes as `summary.json`.
@@ -63,9 +68,7 @@ struct MeasuresResult {
   j["recording_s"] = r.recording_s;
   j["gates"] = r.gates.size();
   j["crossings"] = r.crossings.size();
-  std::size_t stops = 0;
-  for (const auto& s : r.stops) stops += !s.at_start;
-  j["stops"] = stops;
+  j["stops"] = r.stop_count();
   j["journeys"] = {{"complete", c.complete},
                    {"entry_only", c.entry_only},
                    {"exit_only", c.exit_only},
@@ -163,7 +166,8 @@ struct MeasuresResult {
       put("edie_lanes.csv", measures::format_edie(r.edie_lanes, c.edie_options.bin_s));
       put("edie_sections.csv", measures::format_edie(r.edie_sections, c.edie_options.bin_s));
     }
-    if (measures::site_frame(d).lonlat_from_local.ok) put("gates.geojson", measures::format_gates_geojson(r.gates, d));
+    if (const measures::SiteFrame frame = measures::site_frame(d); frame.lonlat_from_local.ok)
+      put("gates.geojson", measures::format_gates_geojson(r.gates, frame));
     if (c.workbook) {
 #if GEOTRACK_HAVE_XLSX
       measures::write_count_workbook(c.output_dir / "counts.xlsx", r.counts, r.gates, r.journeys,

@@ -67,28 +67,6 @@ struct EdieCell {
   }
 };
 
-namespace detail {
-
-/// Foot of p on a polyline extended straight beyond its ends: arc length (negative before the start)
-/// and the signed distance to it (left +).
-[[nodiscard]] inline std::pair<double, double> project(const std::vector<Vec2>& c, const std::vector<double>& arc,
-                                                       const Vec2& p) {
-  double best = std::numeric_limits<double>::infinity(), s = 0, lat = 0;
-  for (std::size_t i = 1; i < c.size(); ++i) {
-    const Vec2 d = c[i] - c[i - 1];
-    const double len2 = d.squaredNorm();
-    const double lo = i == 1 ? -1e300 : 0.0, hi = i + 1 == c.size() ? 1e300 : 1.0;  // the ends extend
-    const double u = len2 > 0 ? std::clamp((p - c[i - 1]).dot(d) / len2, lo, hi) : 0.0;
-    const Vec2 f = c[i - 1] + u * d;
-    const double dist = (p - f).squaredNorm();
-    if (dist < best)
-      best = dist, s = arc[i - 1] + u * std::sqrt(len2), lat = std::copysign(std::sqrt(dist), cross2(d, p - c[i - 1]));
-  }
-  return {s, lat};
-}
-
-}  // namespace detail
-
 /// Edie's measures per region and interval (region-major: region r's interval k at r x intervals
 /// + k), for every interval from frame 0 to the dataset's last frame; regions with no vehicle in an
 /// interval give zeros.
@@ -102,13 +80,6 @@ namespace detail {
   double last_frame = 0;
   for (FrameIndex f : d.frame) last_frame = std::max(last_frame, static_cast<double>(f));
   const auto bins = static_cast<std::size_t>(std::floor(last_frame / o.fps / o.bin_s)) + 1;
-  std::vector<std::vector<double>> arcs;
-  for (const EdieRegion& r : regions) {
-    std::vector<double> a{0};
-    for (std::size_t i = 1; i < r.centre_m.size(); ++i)
-      a.push_back(a.back() + (r.centre_m[i] - r.centre_m[i - 1]).norm());
-    arcs.push_back(std::move(a));
-  }
   std::vector<std::array<double, 4>> box;  // x0, y0, x1, y1 of each centre line, grown by its half width
   for (const EdieRegion& r : regions) {
     std::array<double, 4> b{1e300, 1e300, -1e300, -1e300};
@@ -141,9 +112,11 @@ namespace detail {
       for (std::size_t q = 0; q < regions.size(); ++q) {
         const auto& bq = box[q];
         if (pa.x() < bq[0] || pa.y() < bq[1] || pa.x() > bq[2] || pa.y() > bq[3]) continue;
-        const auto [xa, la] = detail::project(regions[q].centre_m, arcs[q], pa);
-        const auto [xb, lb] = detail::project(regions[q].centre_m, arcs[q], pb);
-        const double off = std::max(std::abs(la), std::abs(lb)), step = (pb - pa).norm();
+        // the feet on the centre line extended straight beyond its ends
+        const auto fa = traffic::detail::project_onto(regions[q].centre_m, pa);
+        const auto fb = traffic::detail::project_onto(regions[q].centre_m, pb);
+        const double xa = fa.s, xb = fb.s;
+        const double off = std::max(fa.distance, fb.distance), step = (pb - pa).norm();
         if (off > regions[q].half_width_m || off >= best) continue;
         // not along the lane (or backwards); a slow or standing vehicle's position noise is on it
         if (!slow && xb - xa < cos_tol * step) continue;

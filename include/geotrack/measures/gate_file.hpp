@@ -353,12 +353,12 @@ struct GatesGeoJsonOptions {
 
 /// Gates as a GeoJSON FeatureCollection in WGS84 (through the dataset's Local -> lon/lat map),
 /// with the properties parse_gates reads (`inward` written explicitly), so the file reads back to
-/// the same gates. @throws Error when the dataset has no Longitude/Latitude.
-[[nodiscard]] inline std::string format_gates_geojson(const std::vector<Gate>& gates, const DatasetTable& d,
+/// the same gates. `f` is the dataset's site_frame. @throws Error when the dataset has no
+/// Longitude/Latitude.
+[[nodiscard]] inline std::string format_gates_geojson(const std::vector<Gate>& gates, const SiteFrame& f,
                                                       const GatesGeoJsonOptions& o = {}) {
   if (o.coordinate_decimals < 0 || o.coordinate_decimals > 15)
     throw make_error({"", 0, "coordinate_decimals"}, "must be in 0..15", value_text(o.coordinate_decimals));
-  const SiteFrame f = site_frame(d);
   if (!f.lonlat_from_local.ok)
     throw make_error({"", 0, "Longitude"}, "the dataset has no Longitude/Latitude to place the gates");
   std::string s = R"({"type":"FeatureCollection","features":[)";
@@ -387,6 +387,12 @@ struct GatesGeoJsonOptions {
   }
   s += "]}\n";
   return s;
+}
+
+/// The same, placed by the dataset's own columns.
+[[nodiscard]] inline std::string format_gates_geojson(const std::vector<Gate>& gates, const DatasetTable& d,
+                                                      const GatesGeoJsonOptions& o = {}) {
+  return format_gates_geojson(gates, site_frame(d), o);
 }
 
 inline void write_gates_geojson(const std::filesystem::path& path, const std::vector<Gate>& gates,

@@ -153,31 +153,42 @@ namespace detail {
   return s;
 }
 
-/// The OD matrix over the whole count: rows entry gates (then `(not seen entering)`), columns exit
-/// gates (then `(not seen leaving)`), vehicles of all classes, row and column totals.
-[[nodiscard]] inline std::string format_od_matrix(const Counts& c, const std::vector<Gate>& gates) {
+/// The OD matrix over the whole count with its totals: `columns` the exit gates, then
+/// `(not seen leaving)` and `Total`; `rows` the entry gates, then `(not seen entering)` and `Total`;
+/// `vehicles[row][column]` of all classes.
+struct OdTable {
+  std::vector<std::string> rows, columns;
+  std::vector<std::vector<std::size_t>> vehicles;
+};
+
+[[nodiscard]] inline OdTable od_table(const Counts& c, const std::vector<Gate>& gates) {
   const std::size_t n = gates.size();
-  std::vector<std::vector<std::size_t>> m(n + 1, std::vector<std::size_t>(n + 1, 0));
+  OdTable t;
+  for (const Gate& g : gates) t.rows.push_back(g.name), t.columns.push_back(g.name);
+  t.rows.insert(t.rows.end(), {"(not seen entering)", "Total"});
+  t.columns.insert(t.columns.end(), {"(not seen leaving)", "Total"});
+  t.vehicles.assign(n + 2, std::vector<std::size_t>(n + 2, 0));
   for (const CountCell& k : c.cells) {
     const std::size_t r = k.entry_gate < 0 ? n : static_cast<std::size_t>(k.entry_gate);
     const std::size_t col = k.exit_gate < 0 ? n : static_cast<std::size_t>(k.exit_gate);
-    m[r][col] += k.vehicles;
+    for (const std::size_t rr : {r, n + 1})
+      for (const std::size_t cc : {col, n + 1}) t.vehicles[rr][cc] += k.vehicles;
   }
+  return t;
+}
+
+/// The OD matrix (od_table) as CSV: `Entry\Exit,<exit gates>,(not seen leaving),Total`, a row per
+/// entry gate, `(not seen entering)`, `Total`.
+[[nodiscard]] inline std::string format_od_matrix(const Counts& c, const std::vector<Gate>& gates) {
+  const OdTable t = od_table(c, gates);
   std::string s = "Entry\\Exit";
-  for (const Gate& g : gates) s += ',' + g.name;
-  s += ",(not seen leaving),Total\n";
-  std::vector<std::size_t> tot(n + 1, 0);
-  for (std::size_t r = 0; r <= n; ++r) {
-    s += r < n ? gates[r].name : "(not seen entering)";
-    std::size_t row = 0;
-    for (std::size_t col = 0; col <= n; ++col)
-      s += ',' + std::to_string(m[r][col]), row += m[r][col], tot[col] += m[r][col];
-    s += ',' + std::to_string(row) + '\n';
+  for (const std::string& col : t.columns) s += ',' + col;
+  s += '\n';
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    s += t.rows[r];
+    for (const std::size_t v : t.vehicles[r]) s += ',' + std::to_string(v);
+    s += '\n';
   }
-  s += "Total";
-  std::size_t all = 0;
-  for (std::size_t col = 0; col <= n; ++col) s += ',' + std::to_string(tot[col]), all += tot[col];
-  s += ',' + std::to_string(all) + '\n';
   return s;
 }
 

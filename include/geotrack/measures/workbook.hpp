@@ -145,26 +145,19 @@ inline void write_count_workbook(const std::filesystem::path& path, const Counts
         wb, name.c_str(), c, gates, info, "Vehicles (" + name + ")",
         [cls](const CountCell& k) { return k.vehicle_class == cls; }, vehicles);
   }
-  // the OD matrix, from its CSV layout
+  // the OD matrix
   lxw_worksheet* od = workbook_add_worksheet(wb, "OD matrix");
   lxw_format* bold = workbook_add_format(wb);
   format_set_bold(bold);
-  const std::string text = format_od_matrix(c, gates);
-  lxw_row_t r = 0;
-  for (std::size_t a = 0; a < text.size(); ++r) {
-    const std::size_t e = text.find('\n', a);
-    const std::string line = text.substr(a, e - a);
-    a = e + 1;
-    lxw_col_t k = 0;
-    for (std::size_t p = 0; p <= line.size(); ++k) {
-      const std::size_t q = std::min(line.find(',', p), line.size());
-      const std::string field = line.substr(p, q - p);
-      if (r > 0 && k > 0)
-        worksheet_write_number(od, r, k, std::stod(field), nullptr);
-      else
-        worksheet_write_string(od, r, k, field.c_str(), bold);
-      p = q + 1;
-    }
+  const OdTable t = od_table(c, gates);
+  worksheet_write_string(od, 0, 0, "Entry\\Exit", bold);
+  for (std::size_t k = 0; k < t.columns.size(); ++k)
+    worksheet_write_string(od, 0, static_cast<lxw_col_t>(k + 1), t.columns[k].c_str(), bold);
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    worksheet_write_string(od, static_cast<lxw_row_t>(r + 1), 0, t.rows[r].c_str(), bold);
+    for (std::size_t k = 0; k < t.columns.size(); ++k)
+      worksheet_write_number(od, static_cast<lxw_row_t>(r + 1), static_cast<lxw_col_t>(k + 1),
+                             static_cast<double>(t.vehicles[r][k]), nullptr);
   }
   worksheet_set_column(od, 0, 0, 20, nullptr);
   lxw_worksheet* sum = workbook_add_worksheet(wb, "Summary");
@@ -177,7 +170,7 @@ inline void write_count_workbook(const std::filesystem::path& path, const Counts
       {"interval (s)", c.bin_s},
       {"heavy-vehicle share", c.heavy_share},
   };
-  r = 0;
+  lxw_row_t r = 0;
   for (const auto& [k, v] : rows) {
     worksheet_write_string(sum, r, 0, k, bold);
     if (std::isfinite(v)) worksheet_write_number(sum, r, 1, v, nullptr);

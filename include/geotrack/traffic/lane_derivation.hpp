@@ -199,9 +199,10 @@ inline void validate(const LaneDerivationOptions& o) {
 namespace detail {
 
 /// Where a point falls on a polyline: arc length of its foot (extended beyond both ends),
-/// signed lateral offset (+ = left of travel in image axes) and whether the foot is interior.
+/// signed lateral offset (+ = left of travel in image axes), the distance to the foot and whether
+/// the foot is interior.
 struct PolylineFoot {
-  double s = 0, lateral = 0;
+  double s = 0, lateral = 0, distance = std::numeric_limits<double>::infinity();
   bool interior = false;
 };
 
@@ -223,7 +224,7 @@ struct PolylineFoot {
     if (dist < best_d) {
       best_d = dist;
       const Vec2 left(u.y(), -u.x());
-      best = {s0 + t, (p - foot).dot(left), interior};
+      best = {s0 + t, (p - foot).dot(left), dist, interior};
     }
     s0 += len;
   }

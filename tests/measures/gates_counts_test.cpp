@@ -268,9 +268,6 @@ sim::LayoutSpec scene_spec(const std::string& name) {
 }  // namespace
 
 TEST_CASE("measures: counts per route equal the simulator's on flights over the three scenes") {
-  // 00972's north arm: its right-turn lane stops short of the west arm's line, so a right turner
-  // from the north cuts the cordon's corner and is seen only leaving (exit_only, counted as such).
-  const std::map<std::string, std::size_t> corner_cutters{{"00003", 0}, {"00972", 11}, {"03936", 0}};
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
     const test::Flight f = test::fly(scene_spec(scene), 600, 0, 11);
@@ -320,8 +317,8 @@ TEST_CASE("measures: counts per route equal the simulator's on flights over the 
                   << " in their route's OD cell, " << complete_in_cell << " of them complete, " << movement_agrees
                   << " with the route's movement");
     CHECK(in_route_cell == considered);
-    CHECK(complete_in_cell == considered - corner_cutters.at(scene));
-    CHECK(movement_agrees == considered - corner_cutters.at(scene));
+    CHECK(complete_in_cell == considered);
+    CHECK(movement_agrees == considered);
     // the entry line lies at the derived stop line, the true one a little downstream: the measured
     // entry precedes the truth's stop-line passage by a fraction of a second
     std::sort(dt.begin(), dt.end());

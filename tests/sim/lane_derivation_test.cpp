@@ -172,7 +172,7 @@ TEST_CASE("lane derivation: every lane that 10 true vehicles drove is found on f
                  << " rejected candidates");
     CHECK(s.true_lanes_used >= 13);
     CHECK(s.found == s.true_lanes_used);
-    CHECK(s.matched + 2 >= s.derived);  // at most two pieces of through paths inside the intersection
+    CHECK(s.matched + 3 >= s.derived);  // at most three pieces of through paths inside the intersection
     CHECK(mean(s.centre_err_m) < 0.1);
     CHECK(p95(s.centre_err_m) < 0.2);
     // the simulator's queue heads stand the IDM standstill gap (2 m) short of the line

@@ -86,6 +86,8 @@ struct FlightPlan {
     double stop_s_px = 0, length_px = 0;
   };
   std::vector<RouteTruth> routes;
+  SignalPlan signals;       ///< the signal plan the simulator ran (its times are simulator times)
+  double frame0_sim_s = 0;  ///< simulator time of frame 0 (s): frame k is at frame0_sim_s + k / fps
   std::size_t frame_count() const noexcept { return frame_from_scene.size(); }
   /// ref_from_cur of frame k (reference frame 0): frame_from_scene[0] * inv(frame_from_scene[k]).
   [[nodiscard]] Homography ref_from_cur(std::size_t k) const {
@@ -149,6 +151,8 @@ struct FlightPlan {
   const double dt = 1.0 / o.fps;
   const auto warm = static_cast<std::size_t>(std::round(o.warmup_s * o.fps));
   for (std::size_t i = 0; i < warm; ++i) sim.step(dt);
+  plan.signals = sim.signals();
+  plan.frame0_sim_s = sim.time();
 
   std::map<int, TrackId> ids;
   const double gsd = o.traffic.gsd_m_per_px;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Writes a synthetic flight folder: `video.mp4`, `detections/video_<k+1>.txt` (YOLO labels per
 /// frame, the Ultralytics naming `<stem>_<frame + 1>.txt`),
-/// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`, `journeys.csv`) and the
+/// `truth/` (`tracks_mot.txt`, `vid_transf.txt`, `trajectories.csv`, `states.csv`, `journeys.csv`,
+/// `signals.csv`, `queues.csv`) and the
 /// georeferencing inputs (`geo_transf.txt`, `ortho_affine.txt`, `orthophoto.png`).
 /// Formats: geo-trax's and docs/synthetic.md. All text files are written atomically.
 #pragma once
@@ -127,6 +128,82 @@ struct TruthJourney {
   return s;
 }
 
+/// One green of one signal group in flight time (s from frame 0, frame k at k / fps), clipped to
+/// neither end: a green that began before frame 0 keeps its true start.
+struct TruthGreen {
+  int group = 0;
+  double start_s = 0, end_s = 0;
+};
+
+/// Every green of every signal group that overlaps the flight, ordered by start. The simulator
+/// reads the signal at the start of each step, so vehicles answer a change within one frame.
+[[nodiscard]] inline std::vector<TruthGreen> truth_greens(const FlightPlan& plan) {
+  std::vector<TruthGreen> out;
+  const double t0 = plan.frame0_sim_s, t1 = t0 + static_cast<double>(plan.frame_count()) / plan.options.fps;
+  for (int g = 0; g < plan.signals.groups; ++g)
+    for (const auto& [a, b] : plan.signals.greens(g, t0, t1)) out.push_back({g, a - t0, b - t0});
+  std::sort(out.begin(), out.end(), [](const TruthGreen& x, const TruthGreen& y) { return x.start_s < y.start_s; });
+  return out;
+}
+
+/// The queue of one signal group's approach in one frame: the vehicles in view on its routes whose
+/// centre has not passed their stop line and that stand (exact speed below `stop_kmh` until it
+/// exceeds `go_kmh`, the measures' default hysteresis), and the back of the queue: the largest
+/// distance (m, along the route) from the stop line to a queued vehicle's rear, 0 without one.
+struct TruthQueue {
+  FrameIndex frame = 0;
+  int group = 0;
+  std::size_t vehicles = 0;
+  double back_m = 0;
+};
+
+/// The queue of every signalised approach in every frame, frame-major, groups ascending.
+[[nodiscard]] inline std::vector<TruthQueue> truth_queues(const FlightPlan& plan, double stop_kmh = 5,
+                                                          double go_kmh = 10) {
+  std::vector<TruthQueue> out;
+  std::map<int, bool> standing;  // uid -> hysteresis state
+  const double gsd = plan.options.traffic.gsd_m_per_px;
+  for (std::size_t k = 0; k < plan.frames.size(); ++k) {
+    const std::size_t base = out.size();
+    for (int g = 0; g < plan.signals.groups; ++g) out.push_back({static_cast<FrameIndex>(k), g, 0, 0.0});
+    for (const auto& r : plan.frames[k]) {
+      if (!r.in_truth || r.route < 0) continue;
+      const double kmh = r.speed_mps * 3.6;
+      auto [it, fresh] = standing.try_emplace(r.uid, kmh < stop_kmh);
+      if (!fresh) it->second = it->second ? kmh <= go_kmh : kmh < stop_kmh;
+      const auto& rt = plan.routes[static_cast<std::size_t>(r.route)];
+      if (!it->second || rt.signal_group < 0 || r.s_px >= rt.stop_s_px) continue;
+      TruthQueue& q = out[base + static_cast<std::size_t>(rt.signal_group)];
+      ++q.vehicles;
+      q.back_m = std::max(q.back_m, (rt.stop_s_px - r.s_px) * gsd + r.length_m / 2);
+    }
+  }
+  return out;
+}
+
+/// `truth/signals.csv`: `Group,Green_Start_s,Green_End_s` (flight time, s from frame 0).
+[[nodiscard]] inline std::string truth_greens_csv(const FlightPlan& plan) {
+  std::string s = "Group,Green_Start_s,Green_End_s\n";
+  char buf[96];
+  for (const TruthGreen& g : truth_greens(plan)) {
+    std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f\n", g.group, g.start_s, g.end_s);
+    s += buf;
+  }
+  return s;
+}
+
+/// `truth/queues.csv`: `Frame,Group,Vehicles,Back_Of_Queue_m` (every frame and signal group).
+[[nodiscard]] inline std::string truth_queues_csv(const FlightPlan& plan) {
+  std::string s = "Frame,Group,Vehicles,Back_Of_Queue_m\n";
+  char buf[96];
+  for (const TruthQueue& q : truth_queues(plan)) {
+    std::snprintf(buf, sizeof buf, "%lld,%d,%zu,%.3f\n", static_cast<long long>(q.frame), q.group, q.vehicles,
+                  q.back_m);
+    s += buf;
+  }
+  return s;
+}
+
 /// MOTChallenge ground truth: `frame(1-based),id,left,top,w,h,1,class,visible_fraction`, boxes
 /// clipped to the frame, px with 3 decimals.
 [[nodiscard]] inline std::string truth_mot(const FlightPlan& plan) {
@@ -190,6 +267,8 @@ struct OutputReport {
   io::write_file_atomic(dir / "truth" / "trajectories.csv", truth_csv(plan));
   io::write_file_atomic(dir / "truth" / "states.csv", truth_states(plan));
   io::write_file_atomic(dir / "truth" / "journeys.csv", truth_journeys_csv(plan));
+  io::write_file_atomic(dir / "truth" / "signals.csv", truth_greens_csv(plan));
+  io::write_file_atomic(dir / "truth" / "queues.csv", truth_queues_csv(plan));
   TrackId max_id = 0;
   for (const auto& f : plan.frames)
     for (const auto& r : f)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "geotrack/core/error.hpp"
@@ -51,6 +52,29 @@ inline void validate(const TrafficOptions& o) {
   if (!(o.flow_scale >= 0)) throw make_error({"", 0, "flow_scale"}, "must be >= 0", value_text(o.flow_scale));
 }
 
+/// The fixed-time split-phase signal plan: the groups' greens in order, each followed by a
+/// clearance; `offset_s` shifts the cycle (a group g is green on
+/// [g c_g, g c_g + green_s) modulo the cycle, c_g = green_s + clearance_s, of t + offset_s).
+struct SignalPlan {
+  int groups = 4;
+  double green_s = 11, clearance_s = 3, offset_s = 0;
+  [[nodiscard]] double cycle_s() const noexcept { return groups * (green_s + clearance_s); }
+  /// Signal group with green at time t (s), or -1 during clearance.
+  [[nodiscard]] int green_group(double t) const {
+    const double u = std::fmod(t + offset_s, cycle_s());
+    const int g = static_cast<int>(u / (green_s + clearance_s));
+    return (u - g * (green_s + clearance_s)) < green_s ? g : -1;
+  }
+  /// The greens of `group` that overlap [t0, t1]: (start, end) times (s), in order.
+  [[nodiscard]] std::vector<std::pair<double, double>> greens(int group, double t0, double t1) const {
+    std::vector<std::pair<double, double>> out;
+    const double phase = group * (green_s + clearance_s) - offset_s;
+    for (double s = phase + std::floor((t0 - phase) / cycle_s()) * cycle_s(); s <= t1; s += cycle_s())
+      if (s + green_s >= t0) out.emplace_back(s, s + green_s);
+    return out;
+  }
+};
+
 /// One simulated vehicle (moving on a route, or parked when `route < 0`).
 struct SimVehicle {
   int uid = 0;     ///< creation order (0-based)
@@ -94,13 +118,11 @@ class TrafficSim {
   }
 
   /// Signal group with green at time t (s), or -1 during clearance.
-  [[nodiscard]] int green_group(double t) const {
-    const double cycle = layout_.signal_groups * (o_.green_s + o_.clearance_s);
-    const double u = std::fmod(t + offset_s_, cycle);
-    const int g = static_cast<int>(u / (o_.green_s + o_.clearance_s));
-    return (u - g * (o_.green_s + o_.clearance_s)) < o_.green_s ? g : -1;
-  }
+  [[nodiscard]] int green_group(double t) const { return signals().green_group(t); }
   void set_signal_offset(double s) { offset_s_ = s; }
+  [[nodiscard]] SignalPlan signals() const noexcept {
+    return {layout_.signal_groups, o_.green_s, o_.clearance_s, offset_s_};
+  }
 
   /// Advances by dt seconds: spawns, computes IDM accelerations, integrates, removes finished.
   void step(double dt) {
@@ -125,7 +147,15 @@ class TrafficSim {
         } else {
           const Vec2 d = (o.pos - me.pos) * gsd;
           const double ahead = d.dot(dir), lat = std::abs(d.x() * dir.y() - d.y() * dir.x());
-          if (ahead > 0 && ahead < 80 && lat < (o.width_m + me.width_m) / 2 + 0.6) {
+          // a parked vehicle blocks only what would touch it: drivers pass a car at the kerb
+          // closely, where a moving one ahead keeps its corridor's margin
+          const double reach = (o.width_m + me.width_m) / 2 + (o.route < 0 ? 0.0 : 0.6);
+          // two vehicles each in the other's corridor (side by side where lanes converge): the
+          // earlier one goes first, or both would wait for ever
+          const Vec2 odir(std::cos(o.heading), std::sin(o.heading));
+          const double o_ahead = -d.dot(odir), o_lat = std::abs(d.x() * odir.y() - d.y() * odir.x());
+          const bool yields = o.route >= 0 && me.uid < o.uid && o_ahead > 0 && o_ahead < 80 && o_lat < reach;
+          if (ahead > 0 && ahead < 80 && lat < reach && !yields) {
             const double along = std::abs(std::cos(o.heading - me.heading));
             gap = ahead - me.length_m / 2 - (o.length_m * along + o.width_m * (1 - along)) / 2;
             vl = o.v * std::cos(o.heading - me.heading);

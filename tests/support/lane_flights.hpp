@@ -45,15 +45,17 @@ struct Flight {
 };
 
 /// A flight's truth as a dataset with a share of lane changes, each driver's own lateral position
-/// in the lane (sd `wander_m`) and per-row position noise (sd `noise_m`), the whole scene in view.
+/// in the lane (sd `wander_m`) and per-row position noise (sd `noise_m`), the whole scene in view;
+/// each signal group green for `green_s`.
 inline Flight fly(sim::LayoutSpec spec, double seconds, std::size_t vehicles, std::uint32_t seed,
-                  double lane_changes = 0.25, double wander_m = 0.25, double noise_m = 0.08) {
+                  double lane_changes = 0.25, double wander_m = 0.25, double noise_m = 0.08, double green_s = 11) {
   Flight f;
   f.spec = std::move(spec);
   sim::FlightOptions fo;
   fo.seconds = seconds, fo.fps = 10, fo.frame_w = 3840, fo.frame_h = 2160, fo.vehicles = vehicles;
   fo.warmup_s = 30, fo.seed = seed, fo.drone.view_zoom = 1.0, fo.parked = 3;
   fo.traffic.lane_change_share = lane_changes;
+  fo.traffic.green_s = green_s;
   f.plan = sim::plan_flight(blank_scene(f.spec), sim::build_layout(f.spec), fo);
   const double gsd = fo.traffic.gsd_m_per_px;
   Rng rng(seed * 17u + 3u);

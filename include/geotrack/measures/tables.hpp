@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The measures as CSV tables (docs/measures.md): gate crossings, journeys, counts in long
-/// form, the turning-movement count table in a count report's layout and the OD matrix.
+/// form, the turning-movement count table in a count report's layout, the OD matrix, stops,
+/// Edie's cells, queues and signal timings.
 #pragma once
 
 #include <cstdio>
@@ -11,6 +12,8 @@
 
 #include "geotrack/measures/counts.hpp"
 #include "geotrack/measures/edie.hpp"
+#include "geotrack/measures/queues.hpp"
+#include "geotrack/measures/signals.hpp"
 #include "geotrack/measures/stops.hpp"
 
 namespace geotrack::measures {
@@ -189,6 +192,63 @@ struct OdTable {
     for (const std::size_t v : t.vehicles[r]) s += ',' + std::to_string(v);
     s += '\n';
   }
+  return s;
+}
+
+/// `queues.csv`: `Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m`, one row per sample and approach.
+[[nodiscard]] inline std::string format_queues(const Queues& q, const std::vector<Gate>& gates) {
+  std::string s = "Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m\n";
+  for (const QueueSample& x : q.samples)
+    s += detail::num(x.time_s, 3) + ',' + detail::approach_name(gates, x.gate) + ',' +
+         detail::gate_name(gates, x.gate) + ',' + std::to_string(x.vehicles) + ',' + detail::num(x.back_m, 2) + '\n';
+  return s;
+}
+
+/// `queue_summary.csv`: per approach `Approach,Gate,Max_Vehicles,Mean_Vehicles,Max_Back_Of_Queue_m,
+/// P95_Back_Of_Queue_m,Queued_Vehicle_s`.
+[[nodiscard]] inline std::string format_queue_summary(const Queues& q, const std::vector<Gate>& gates) {
+  std::string s = "Approach,Gate,Max_Vehicles,Mean_Vehicles,Max_Back_Of_Queue_m,P95_Back_Of_Queue_m,Queued_Vehicle_s\n";
+  for (const ApproachQueue& a : q.approaches)
+    s += detail::approach_name(gates, a.gate) + ',' + detail::gate_name(gates, a.gate) + ',' +
+         std::to_string(a.max_vehicles) + ',' + detail::num(a.mean_vehicles, 3) + ',' + detail::num(a.max_back_m, 2) +
+         ',' + detail::num(a.p95_back_m, 2) + ',' + detail::num(a.queued_vehicle_s, 1) + '\n';
+  return s;
+}
+
+/// `greens.csv`: `Approach,Gate,Green,Start_s,Queued,Last_Crossing_s` (Green: 0-based per table).
+[[nodiscard]] inline std::string format_greens(const SignalTimings& t, const std::vector<Gate>& gates) {
+  std::string s = "Approach,Gate,Green,Start_s,Queued,Last_Crossing_s\n";
+  for (std::size_t k = 0; k < t.greens.size(); ++k) {
+    const GreenStart& g = t.greens[k];
+    s += detail::approach_name(gates, g.gate) + ',' + detail::gate_name(gates, g.gate) + ',' + std::to_string(k) + ',' +
+         detail::num(g.start_s, 3) + ',' + std::to_string(g.queued) + ',' + detail::num(g.last_crossing_s, 3) + '\n';
+  }
+  return s;
+}
+
+/// `discharges.csv`: `Vehicle_ID,Class,Approach,Green,Lane,Position,Start_Of_Motion_s,Crossing_s,Headway_s`.
+[[nodiscard]] inline std::string format_discharges(const SignalTimings& t, const std::vector<Gate>& gates) {
+  std::string s = "Vehicle_ID,Class,Approach,Green,Lane,Position,Start_Of_Motion_s,Crossing_s,Headway_s\n";
+  for (const Discharge& x : t.discharges)
+    s += std::to_string(x.vehicle) + ',' + class_name(x.vehicle_class) + ',' + detail::approach_name(gates, x.gate) +
+         ',' + std::to_string(x.green) + ',' + std::to_string(x.lane) + ',' + std::to_string(x.position) + ',' +
+         detail::num(x.start_of_motion_s, 3) + ',' + detail::num(x.crossing_s, 3) + ',' + detail::num(x.headway_s, 3) +
+         '\n';
+  return s;
+}
+
+/// `saturation.csv`: per approach and lane `Approach,Gate,Lane,Offset_m,Greens,Saturated_Headways,
+/// Saturation_Headway_s,Saturation_Headway_SE_s,Saturation_Flow_vph,Startup_Lost_Time_s`.
+[[nodiscard]] inline std::string format_saturation(const SignalTimings& t, const std::vector<Gate>& gates) {
+  std::string s =
+      "Approach,Gate,Lane,Offset_m,Greens,Saturated_Headways,Saturation_Headway_s,Saturation_Headway_SE_s,"
+      "Saturation_Flow_vph,Startup_Lost_Time_s\n";
+  for (const LaneSaturation& l : t.lanes)
+    s += detail::approach_name(gates, l.gate) + ',' + detail::gate_name(gates, l.gate) + ',' + std::to_string(l.lane) +
+         ',' + detail::num(l.offset_m, 2) + ',' + std::to_string(l.greens) + ',' +
+         std::to_string(l.saturated_headways) + ',' + detail::num(l.saturation_headway_s, 3) + ',' +
+         detail::num(l.saturation_headway_se_s, 3) + ',' + detail::num(l.saturation_flow_vph, 0) + ',' +
+         detail::num(l.startup_lost_time_s, 3) + '\n';
   return s;
 }
 

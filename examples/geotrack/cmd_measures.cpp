@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack measures`: gate crossings, journeys, turning-movement counts, the OD matrix,
-/// stops and Edie's flow, density and speed of a dataset (docs/measures.md); a shell over
+/// stops, queues, signal timings and Edie's flow, density and speed of a dataset (docs/measures.md); a shell over
 /// app::run_measures.
 #include <cstdio>
 #include <memory>
@@ -18,7 +18,7 @@ struct MeasuresArgs {
   std::string gates, out;
   double bin_min = 15;
   std::vector<double> pcu;
-  bool no_join = false, heading_movements = false, no_edie = false;
+  bool no_join = false, heading_movements = false, no_edie = false, no_signals = false;
 };
 
 void run(MeasuresArgs& a) {
@@ -32,6 +32,7 @@ void run(MeasuresArgs& a) {
   }
   c.journeys.join_pieces = !a.no_join;
   c.edie = !a.no_edie;
+  c.signals = !a.no_signals;
   if (a.heading_movements) c.journeys.movement_rule = measures::MovementRule::headings;
   const app::MeasuresResult r = app::run_measures(c);
   const auto& k = r.counts;
@@ -45,6 +46,16 @@ void run(MeasuresArgs& a) {
                 k.origin_s + static_cast<double>(k.peak.first_interval) * k.bin_s, k.peak.vehicles, k.peak.pcu,
                 k.peak.peak_hour_factor, 100 * k.peak.heavy_share);
   std::printf("%zu stops; Edie's measures on %zu lane x interval cells\n", r.stop_count(), r.edie_lanes.size());
+  for (const auto& q : r.queues.approaches) {
+    std::size_t greens = 0;
+    for (const auto& g : r.signals.greens) greens += g.gate == q.gate;
+    std::printf("approach %s: queue up to %zu vehicles, back of queue p95 %.1f m, %zu greens",
+                measures::detail::approach_name(r.gates, q.gate).c_str(), q.max_vehicles, q.p95_back_m, greens);
+    for (const auto& l : r.signals.lanes)
+      if (l.gate == q.gate && l.saturated_headways > 0)
+        std::printf("; lane %d %.0f veh/h (%zu headways)", l.lane, l.saturation_flow_vph, l.saturated_headways);
+    std::printf("\n");
+  }
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!r.written.empty()) std::printf("wrote %zu files to %s\n", r.written.size(), a.out.c_str());
 }
@@ -53,7 +64,8 @@ void setup(CLI::App& app) {
   auto args = std::make_shared<MeasuresArgs>();
   auto* cmd = app.add_subcommand(
       "measures",
-      "Gate crossings, journeys, turning-movement counts and the OD matrix of a dataset (docs/measures.md)");
+      "Gate crossings, journeys, turning-movement counts, the OD matrix, stops, queues, signal timings and Edie's "
+      "measures of a dataset (docs/measures.md)");
   cmd->add_option("dataset", args->config.dataset, "The dataset CSV (one site)")->required();
   cmd->add_option("--gates", args->gates,
                   "GeoJSON gates: LineString count lines and Polygon zones, properties name, role "
@@ -65,8 +77,9 @@ void setup(CLI::App& app) {
                        "(WGS84 when the points lie on the dataset's lon/lat, else local)");
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
-                  "stops.csv, edie_lanes.csv, edie_sections.csv, gates.geojson, summary.json; default none (print the "
-                  "summary only)");
+                  "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, "
+                  "edie_lanes.csv, edie_sections.csv, gates.geojson, summary.json; default none (print the summary "
+                  "only)");
   cmd->add_option("--fps", args->config.fps, "Frame rate of the dataset (frames/s); default 29.97");
   cmd->add_option("--interval", args->bin_min, "Count interval (min); default 15");
   cmd->add_option("--pcu", args->pcu, "Passenger car units of car bus truck motorcycle (4 numbers); default 1 2 2 1")
@@ -91,6 +104,17 @@ void setup(CLI::App& app) {
                   "Interval of Edie's flow, density and speed per derived lane and section (s); default 60");
   cmd->add_flag("--no-edie", args->no_edie,
                 "Skip Edie's measures (and, with --gates, the lane derivation they need); default off");
+  cmd->add_flag("--no-signals", args->no_signals, "Skip the queues and signal timings at the approaches; default off");
+  cmd->add_option("--queue-step", args->config.queues.step_s, "Sampling interval of the queues (s); default 1");
+  cmd->add_option("--cycle-gap", args->config.signal_options.cycle_gap_s,
+                  "Queue departures further apart than this begin a new green (s); default 20");
+  cmd->add_option("--lane-split", args->config.signal_options.lane_split_m,
+                  "Entry crossings further apart along the entry line than this are in different lanes (m); "
+                  "default 1.5");
+  cmd->add_option("--first-saturated", args->config.signal_options.first_saturated,
+                  "Queue position of the first saturation headway (HCM); default 5");
+  cmd->add_option("--reaction", args->config.signal_options.reaction_s,
+                  "Taken from the queue's first start of motion to give the green start (s); default 0");
   cmd->add_option("--min-vehicles", args->config.lanes.min_vehicles,
                   "Distinct vehicles a derived lane needs (count lines without --gates, Edie's lanes); default 10");
   cmd->callback([args] { run(*args); });

@@ -863,4 +863,6 @@ def _measures(dataset: _Path, gates: Optional[_Path] = None, out: Optional[_Path
               interval_min: float = 15.0, pcu: List[float] = ..., debounce_s: float = 1.0, join: bool = True,
               join_gap_s: float = 2.0, join_distance_m: float = 4.0, straight_deg: float = 45.0,
               movement_rule: Union[MovementRule, str] = "gates", stop_kmh: float = 5.0, go_kmh: float = 10.0,
-              edie: bool = True, edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]: ...
+              signals: bool = True, queue_step_s: float = 1.0, cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
+              first_saturated: int = 5, reaction_s: float = 0.0, edie: bool = True, edie_interval_s: float = 60.0,
+              min_vehicles: int = 10) -> Dict[str, Any]: ...

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file geotrack.measures over the application layer's typed call (app::run_measures): the
-/// gates, crossings, journeys, counts, stops and Edie's cells as plain data (pandas DataFrames on the Python side).
+/// gates, crossings, journeys, counts, stops, queues, signal timings and Edie's cells as plain data (pandas DataFrames
+/// on the Python side).
 #include <filesystem>
 #include <string>
 
@@ -75,7 +76,46 @@ py::dict to_python(const app::MeasuresResult& r) {
     }
     return l;
   };
+  const auto approach = [&](int g) { return measures::detail::approach_name(r.gates, g); };
+  py::list queues, queue_summary, greens, discharges, saturation;
+  for (const auto& q : r.queues.samples) {
+    py::dict x;
+    x["Time_s"] = q.time_s, x["Approach"] = approach(q.gate), x["Gate"] = gate(q.gate);
+    x["Vehicles"] = q.vehicles, x["Back_Of_Queue_m"] = q.back_m;
+    queues.append(x);
+  }
+  for (const auto& a : r.queues.approaches) {
+    py::dict x;
+    x["Approach"] = approach(a.gate), x["Gate"] = gate(a.gate), x["Max_Vehicles"] = a.max_vehicles;
+    x["Mean_Vehicles"] = a.mean_vehicles, x["Max_Back_Of_Queue_m"] = a.max_back_m;
+    x["P95_Back_Of_Queue_m"] = a.p95_back_m, x["Queued_Vehicle_s"] = a.queued_vehicle_s;
+    queue_summary.append(x);
+  }
+  for (std::size_t k = 0; k < r.signals.greens.size(); ++k) {
+    const auto& g = r.signals.greens[k];
+    py::dict x;
+    x["Approach"] = approach(g.gate), x["Gate"] = gate(g.gate), x["Green"] = k, x["Start_s"] = g.start_s;
+    x["Queued"] = g.queued, x["Last_Crossing_s"] = g.last_crossing_s;
+    greens.append(x);
+  }
+  for (const auto& d : r.signals.discharges) {
+    py::dict x;
+    x["Vehicle_ID"] = d.vehicle, x["Class"] = measures::class_name(d.vehicle_class), x["Approach"] = approach(d.gate);
+    x["Green"] = d.green, x["Lane"] = d.lane, x["Position"] = d.position;
+    x["Start_Of_Motion_s"] = d.start_of_motion_s, x["Crossing_s"] = d.crossing_s, x["Headway_s"] = d.headway_s;
+    discharges.append(x);
+  }
+  for (const auto& l : r.signals.lanes) {
+    py::dict x;
+    x["Approach"] = approach(l.gate), x["Gate"] = gate(l.gate), x["Lane"] = l.lane, x["Offset_m"] = l.offset_m;
+    x["Greens"] = l.greens, x["Saturated_Headways"] = l.saturated_headways;
+    x["Saturation_Headway_s"] = l.saturation_headway_s, x["Saturation_Headway_SE_s"] = l.saturation_headway_se_s;
+    x["Saturation_Flow_vph"] = l.saturation_flow_vph, x["Startup_Lost_Time_s"] = l.startup_lost_time_s;
+    saturation.append(x);
+  }
   py::dict out;
+  out["queues"] = queues, out["queue_summary"] = queue_summary, out["greens"] = greens;
+  out["discharges"] = discharges, out["saturation"] = saturation;
   out["stops"] = stops, out["edie_lanes"] = edie(r.edie_lanes), out["edie_sections"] = edie(r.edie_sections);
   out["gates"] = gates, out["crossings"] = crossings, out["journeys"] = journeys, out["counts"] = counts;
   out["summary"] = py::module_::import("json").attr("loads")(app::measures_summary(r).dump());
@@ -101,7 +141,8 @@ void bind_measures(py::module_& m) {
       [](const py::object& dataset, const py::object& gates, const py::object& out, const py::object& coords,
          double fps, double interval_min, const std::vector<double>& pcu, double debounce_s, bool join,
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
-         double stop_kmh, double go_kmh, bool edie, double edie_interval_s, std::size_t min_vehicles) {
+         double stop_kmh, double go_kmh, bool signals, double queue_step_s, double cycle_gap_s, double lane_split_m,
+         int first_saturated, double reaction_s, bool edie, double edie_interval_s, std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -115,6 +156,9 @@ void bind_measures(py::module_& m) {
         c.journeys.join_distance_m = join_distance_m, c.journeys.straight_deg = straight_deg;
         c.journeys.movement_rule = enum_argument<measures::MovementRule>(movement_rule, "movement_rule");
         c.stops.stop_kmh = stop_kmh, c.stops.go_kmh = go_kmh;
+        c.signals = signals, c.queues.step_s = queue_step_s;
+        c.signal_options.cycle_gap_s = cycle_gap_s, c.signal_options.lane_split_m = lane_split_m;
+        c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
         c.edie = edie, c.edie_options.bin_s = edie_interval_s;
         c.lanes.min_vehicles = min_vehicles;
         app::MeasuresResult r;
@@ -128,8 +172,10 @@ void bind_measures(py::module_& m) {
       py::arg("gate_coordinates") = "auto", py::arg("fps") = 30000.0 / 1001.0, py::arg("interval_min") = 15.0,
       py::arg("pcu") = std::vector<double>{1, 2, 2, 1}, py::arg("debounce_s") = 1.0, py::arg("join") = true,
       py::arg("join_gap_s") = 2.0, py::arg("join_distance_m") = 4.0, py::arg("straight_deg") = 45.0,
-      py::arg("movement_rule") = "gates", py::arg("stop_kmh") = 5.0, py::arg("go_kmh") = 10.0, py::arg("edie") = true,
-      py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
+      py::arg("movement_rule") = "gates", py::arg("stop_kmh") = 5.0, py::arg("go_kmh") = 10.0,
+      py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("cycle_gap_s") = 20.0,
+      py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5, py::arg("reaction_s") = 0.0,
+      py::arg("edie") = true, py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
 }
 
 }  // namespace geotrack::python

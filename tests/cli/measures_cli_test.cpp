@@ -2,7 +2,8 @@
 /// @file `geotrack measures` on real trajectories (the geo-trax sample: 5 s of a signalised
 /// arterial) and on a synthetic flight: zones drawn around the published road sections give the
 /// published Road_Section sequence of every vehicle that changes section; count lines at the lanes
-/// derived from the trajectories give the library call's tables byte for byte; bad gate files are
+/// derived from the trajectories give the library call's tables (counts, queues, signal timings)
+/// byte for byte; bad gate files are
 /// clear errors that write nothing.
 #include <doctest/doctest.h>
 
@@ -131,9 +132,17 @@ TEST_CASE("measures: count lines at the derived lanes of a synthetic flight give
   CHECK(test::slurp(dir / "out" / "od_matrix.csv") == measures::format_od_matrix(r.counts, r.gates));
   CHECK(test::slurp(dir / "out" / "turning_movements.csv") == measures::format_turning_table(r.counts, r.gates));
   CHECK(test::slurp(dir / "out" / "counts.csv") == measures::format_counts(r.counts, r.gates));
+  CHECK(test::slurp(dir / "out" / "queues.csv") == measures::format_queues(r.queues, r.gates));
+  CHECK(test::slurp(dir / "out" / "greens.csv") == measures::format_greens(r.signals, r.gates));
+  CHECK(test::slurp(dir / "out" / "saturation.csv") == measures::format_saturation(r.signals, r.gates));
+  // the simulator's 56-s cycle over 240 s: four approaches, each with greens, their queues printed
+  CHECK(r.queues.approaches.size() == 4);
+  CHECK(r.signals.greens.size() >= 12);
+  CHECK(log.find("approach ") != std::string::npos);
   const auto summary = nlohmann::json::parse(test::slurp(dir / "out" / "summary.json"));
   CHECK(summary["journeys"]["complete"] == r.counts.complete);
   CHECK(summary["intervals"] == 4);
+  CHECK(summary["approaches"].size() == 4);
   // the workbook's turning-movement sheet holds the CSV table's numbers (read back with openpyxl)
   const bool xlsx = summary["warnings"].dump().find("libxlsxwriter") == std::string::npos;
   if (!xlsx) {

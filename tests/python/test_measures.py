@@ -20,7 +20,8 @@ def test_measures_match_the_program(csv, tmp_path):
     got = geotrack.measures(csv, min_vehicles=2, interval_min=1, out=tmp_path / "py")
     run_cli("measures", csv, "--min-vehicles", "2", "--interval", "1", "-o", tmp_path / "cli")
     for name in ("crossings.csv", "journeys.csv", "counts.csv", "turning_movements.csv", "od_matrix.csv",
-                 "stops.csv", "edie_lanes.csv", "edie_sections.csv", "gates.geojson", "summary.json"):
+                 "stops.csv", "queues.csv", "queue_summary.csv", "greens.csv", "discharges.csv", "saturation.csv",
+                 "edie_lanes.csv", "edie_sections.csv", "gates.geojson", "summary.json"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     journeys = got["journeys"]
     assert isinstance(journeys, pd.DataFrame)
@@ -29,9 +30,18 @@ def test_measures_match_the_program(csv, tmp_path):
     assert (journeys.Status == "complete").sum() == got["summary"]["journeys"]["complete"]
     assert len(got["crossings"]) > 0 and {"Gate", "Frame", "Direction"} <= set(got["crossings"])
     assert {"Flow_veh_h", "Density_veh_km", "Speed_kmh"} <= set(got["edie_sections"])
+    for key in ("queues", "queue_summary", "greens", "discharges", "saturation"):
+        header = (tmp_path / "py" / f"{key}.csv").read_text().splitlines()[0].split(",")
+        assert isinstance(got[key], pd.DataFrame) and (got[key].empty or list(got[key].columns) == header), key
+    assert len(got["queue_summary"]) == len(summary_approaches(got))
+    assert (got["queues"].Vehicles >= 0).all() and len(got["queues"]) > 0
     assert len(got["gates"]) >= 3 and all(g["kind"] == "line" for g in got["gates"])
     summary = json.loads((tmp_path / "py" / "summary.json").read_text())
     assert summary == got["summary"]
+
+
+def summary_approaches(got):
+    return got["summary"].get("approaches", [])
 
 
 def test_enumerations_and_bad_input(csv, tmp_path):

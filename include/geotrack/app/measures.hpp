@@ -2,8 +2,9 @@
 /// @file What `geotrack measures` does (docs/measures.md): reads a dataset and its gates (a
 /// GeoJSON file, or count lines at the lanes derived from the trajectories), finds every gate
 /// crossing, joins tracks broken by identity switches, builds the journeys and counts them per
-/// interval, gate pair, movement and class; finds the stops and Edie's flow, density and speed per
-/// derived lane and section; writes the tables, each atomically.
+/// interval, gate pair, movement and class; finds the stops, the queues of every approach and the
+/// signal timings (green starts, discharge headways, saturation flow per lane), Edie's flow,
+/// density and speed per derived lane and section; writes the tables, each atomically.
 #pragma once
 
 #include <filesystem>
@@ -35,7 +36,11 @@ struct MeasuresConfig {
   measures::JourneyOptions journeys;     ///< (its fps is set from `fps`)
   measures::CountOptions counts;
   measures::StopOptions stops;  ///< (its fps is set from `fps`)
-  bool edie = true;             ///< Edie's measures per derived lane and section (the lanes are derived for them)
+  /// Queues and signal timings at the approaches (the gates that are journeys' entries); default on.
+  bool signals = true;
+  measures::QueueOptions queues;           ///< (its fps is set from `fps`)
+  measures::SignalOptions signal_options;  ///< (its fps is set from `fps`)
+  bool edie = true;  ///< Edie's measures per derived lane and section (the lanes are derived for them)
   measures::EdieOptions edie_options;  ///< (its fps is set from `fps`); default 60 s intervals
   /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
   /// without it a warning); default on.
@@ -49,6 +54,8 @@ struct MeasuresResult {
   measures::JourneySet journeys;
   measures::Counts counts;
   std::vector<measures::VehicleStop> stops;
+  measures::Queues queues;                                    ///< empty without MeasuresConfig::signals
+  measures::SignalTimings signals;                            ///< empty without MeasuresConfig::signals
   std::vector<measures::EdieCell> edie_lanes, edie_sections;  ///< empty without derived lanes
   double edie_bin_s = 60;                                     ///< their interval (s)
   double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
@@ -86,6 +93,26 @@ struct MeasuresResult {
                       {"heavy_vehicle_share", num(c.peak.heavy_share)}};
   else
     j["peak_hour"] = nullptr;
+  if (!r.queues.approaches.empty() || !r.signals.greens.empty()) {
+    auto approaches = nlohmann::ordered_json::array();
+    for (const auto& a : r.queues.approaches) {
+      std::size_t greens = 0;
+      for (const auto& g : r.signals.greens) greens += g.gate == a.gate;
+      auto lanes = nlohmann::ordered_json::array();
+      for (const auto& l : r.signals.lanes)
+        if (l.gate == a.gate && l.saturated_headways > 0)
+          lanes.push_back({{"lane", l.lane},
+                           {"saturated_headways", l.saturated_headways},
+                           {"saturation_flow_vph", num(l.saturation_flow_vph)},
+                           {"startup_lost_time_s", num(l.startup_lost_time_s)}});
+      approaches.push_back({{"gate", measures::detail::gate_name(r.gates, a.gate)},
+                            {"max_queue_vehicles", a.max_vehicles},
+                            {"p95_back_of_queue_m", a.p95_back_m},
+                            {"greens", greens},
+                            {"saturated_lanes", lanes}});
+    }
+    j["approaches"] = approaches;
+  }
   j["warnings"] = r.warnings;
   return j;
 }
@@ -123,6 +150,14 @@ struct MeasuresResult {
   so.fps = c.fps;
   r.stops = measures::find_stops(d, so);
   measures::attach_stops(r.journeys, r.stops);
+  if (c.signals) {
+    measures::QueueOptions qo = c.queues;
+    qo.fps = c.fps;
+    measures::SignalOptions sg = c.signal_options;
+    sg.fps = c.fps;
+    r.queues = measures::queue_lengths(d, r.gates, r.journeys, r.stops, qo);
+    r.signals = measures::signal_timings(d, r.gates, r.crossings, r.journeys, r.stops, sg, so);
+  }
   if (c.edie) {
     if (lanes && !lanes->lanes.empty()) {
       measures::EdieOptions eo = c.edie_options;
@@ -162,6 +197,13 @@ struct MeasuresResult {
     put("turning_movements_pcu.csv", measures::format_turning_table(r.counts, r.gates, true));
     put("od_matrix.csv", measures::format_od_matrix(r.counts, r.gates));
     put("stops.csv", measures::format_stops(r.stops));
+    if (c.signals) {
+      put("queues.csv", measures::format_queues(r.queues, r.gates));
+      put("queue_summary.csv", measures::format_queue_summary(r.queues, r.gates));
+      put("greens.csv", measures::format_greens(r.signals, r.gates));
+      put("discharges.csv", measures::format_discharges(r.signals, r.gates));
+      put("saturation.csv", measures::format_saturation(r.signals, r.gates));
+    }
     if (!r.edie_lanes.empty()) {
       put("edie_lanes.csv", measures::format_edie(r.edie_lanes, c.edie_options.bin_s));
       put("edie_sections.csv", measures::format_edie(r.edie_sections, c.edie_options.bin_s));

@@ -21,6 +21,7 @@ struct Site {
   std::vector<measures::EdieRegion> regions;
   std::vector<measures::GateCrossing> crossings;
   measures::JourneySet journeys;
+  std::vector<measures::VehicleStop> stops;
 };
 
 const Site& site() {
@@ -35,6 +36,7 @@ const Site& site() {
     x.regions = measures::regions_from_lanes(lanes, x.data);
     x.crossings = measures::find_crossings(x.data, x.gates, {.fps = 10});
     x.journeys = measures::build_journeys(x.data, x.gates, x.crossings, {.fps = 10});
+    x.stops = measures::find_stops(x.data, {.fps = 10});
     return x;
   }();
   return s;
@@ -75,6 +77,27 @@ void BM_Measures_find_stops(benchmark::State& st) {
   rows(st);
 }
 BENCHMARK(BM_Measures_find_stops)->Unit(benchmark::kMillisecond);
+
+void BM_Measures_queue_lengths(benchmark::State& st) {
+  const Site& s = site();
+  for (auto _ : st)
+    benchmark::DoNotOptimize(measures::queue_lengths(s.data, s.gates, s.journeys, s.stops, {.fps = 10}).samples.size());
+  rows(st);
+}
+BENCHMARK(BM_Measures_queue_lengths)->Unit(benchmark::kMillisecond);
+
+void BM_Measures_signal_timings(benchmark::State& st) {
+  const Site& s = site();
+  std::size_t greens = 0;
+  for (auto _ : st) {
+    const auto t = measures::signal_timings(s.data, s.gates, s.crossings, s.journeys, s.stops, {.fps = 10});
+    greens = t.greens.size();
+    benchmark::DoNotOptimize(greens);
+  }
+  rows(st);
+  st.counters["greens"] = static_cast<double>(greens);
+}
+BENCHMARK(BM_Measures_signal_timings)->Unit(benchmark::kMillisecond);
 
 void BM_Measures_edie_sections(benchmark::State& st) {
   const Site& s = site();

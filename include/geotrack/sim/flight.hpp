@@ -59,6 +59,9 @@ struct TruthRow {
   Vec2 scene_px{0, 0};     ///< centre on the background / orthophoto (scene px)
   double heading_rad = 0;  ///< direction of travel on the scene (image axes, rad)
   double speed_mps = 0;    ///< true speed (m/s)
+  /// speed on a free road at this position (m/s): the driver's desired speed capped by the curve
+  /// speed limit ahead (what the simulator's IDM drives towards); 0 when parked
+  double free_speed_mps = 0;
   double accel_mps2 = 0;   ///< true acceleration (m/s^2), applied over the next frame interval
   double length_m = 0, width_m = 0;
   bool parked = false;
@@ -178,6 +181,7 @@ struct FlightPlan {
       if (r.visible_fraction <= 0) continue;
       r.in_truth = r.visible_fraction >= o.min_visible_fraction;
       r.speed_mps = v.v;
+      r.free_speed_mps = sim.free_speed(v);
       // the acceleration of the step that led to this frame: v_k = v_{k-1} + a dt
       r.accel_mps2 = v.route < 0 ? 0 : v.a;
       plan.frames[k].push_back(r);

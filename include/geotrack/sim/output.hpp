@@ -61,19 +61,19 @@ inline std::string num(double x, int d) { return python_repr(round_half_even(x, 
 }
 
 /// Full-precision truth per (frame, vehicle): `frame,id,class,x_px,y_px,heading_deg,speed_mps,
-/// accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_fraction,parked`.
+/// accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_fraction,parked,free_speed_mps`.
 [[nodiscard]] inline std::string truth_states(const FlightPlan& plan) {
   std::string s =
       "frame,id,class,x_px,y_px,heading_deg,speed_mps,accel_mps2,length_m,width_m,box_cx,box_cy,box_w,box_h,visible_"
-      "fraction,parked\n";
+      "fraction,parked,free_speed_mps\n";
   char buf[512];
   for (const auto& f : plan.frames)
     for (const auto& r : f) {
       if (!r.in_truth) continue;
-      std::snprintf(buf, sizeof buf, "%lld,%lld,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n",
+      std::snprintf(buf, sizeof buf, "%lld,%lld,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%.6f\n",
                     static_cast<long long>(r.frame), static_cast<long long>(r.id), r.class_id, r.scene_px.x(),
                     r.scene_px.y(), r.heading_rad * 180 / M_PI, r.speed_mps, r.accel_mps2, r.length_m, r.width_m,
-                    r.box.cx, r.box.cy, r.box.w, r.box.h, r.visible_fraction, r.parked ? 1 : 0);
+                    r.box.cx, r.box.cy, r.box.w, r.box.h, r.visible_fraction, r.parked ? 1 : 0, r.free_speed_mps);
       s += buf;
     }
   return s;
@@ -179,6 +179,24 @@ struct TruthQueue {
     }
   }
   return out;
+}
+
+/// A vehicle's delay between flight times t0 and t1 (s): the integral of 1 - v / v_free over its
+/// frames in [t0, t1), each frame standing for 1 / fps, i.e. the time it took less the time it
+/// would have taken at its free-road speed (TruthRow::free_speed_mps) over the same path: HCM's
+/// control delay when t0, t1 bracket the intersection. NaN when it has no frame there.
+[[nodiscard]] inline double truth_delay_s(const FlightPlan& plan, TrackId id, double t0, double t1) {
+  const double dt = 1.0 / plan.options.fps;
+  double delay = 0;
+  bool seen = false;
+  const auto k0 = static_cast<std::size_t>(std::max(0.0, std::ceil(t0 * plan.options.fps - 1e-9)));
+  for (std::size_t k = k0; k < plan.frames.size() && static_cast<double>(k) * dt < t1; ++k)
+    for (const auto& r : plan.frames[k])
+      if (r.id == id && r.in_truth && r.free_speed_mps > 0) {
+        delay += (1 - r.speed_mps / r.free_speed_mps) * dt, seen = true;
+        break;
+      }
+  return seen ? delay : std::numeric_limits<double>::quiet_NaN();
 }
 
 /// `truth/signals.csv`: `Group,Green_Start_s,Green_End_s` (flight time, s from frame 0).

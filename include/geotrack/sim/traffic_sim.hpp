@@ -120,6 +120,11 @@ class TrafficSim {
   /// Signal group with green at time t (s), or -1 during clearance.
   [[nodiscard]] int green_group(double t) const { return signals().green_group(t); }
   void set_signal_offset(double s) { offset_s_ = s; }
+  /// The speed a vehicle would drive at its position on a free road (m/s): its desired speed,
+  /// capped by the curve speed limit ahead; 0 for a parked one.
+  [[nodiscard]] double free_speed(const SimVehicle& v) const {
+    return v.route < 0 ? 0.0 : std::min(v.v0, speed_limit(v.route, v.s_px));
+  }
   [[nodiscard]] SignalPlan signals() const noexcept {
     return {layout_.signal_groups, o_.green_s, o_.clearance_s, offset_s_};
   }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The measures as CSV tables (docs/measures.md): gate crossings, journeys, counts in long
 /// form, the turning-movement count table in a count report's layout, the OD matrix, stops,
-/// Edie's cells, queues and signal timings.
+/// Edie's cells, queues, signal timings and delays.
 #pragma once
 
 #include <cstdio>
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "geotrack/measures/counts.hpp"
+#include "geotrack/measures/delay.hpp"
 #include "geotrack/measures/edie.hpp"
 #include "geotrack/measures/queues.hpp"
 #include "geotrack/measures/signals.hpp"
@@ -249,6 +250,41 @@ struct OdTable {
          std::to_string(l.saturated_headways) + ',' + detail::num(l.saturation_headway_s, 3) + ',' +
          detail::num(l.saturation_headway_se_s, 3) + ',' + detail::num(l.saturation_flow_vph, 0) + ',' +
          detail::num(l.startup_lost_time_s, 3) + '\n';
+  return s;
+}
+
+/// `delays.csv`: per complete journey with a free-flow time `Vehicle_ID,Class,Approach,Entry_Gate,
+/// Exit_Gate,Movement,Entry_s,Travel_Time_s,Free_Flow_s,Delay_s`.
+[[nodiscard]] inline std::string format_delays(const Delays& x, const JourneySet& js, const std::vector<Gate>& gates) {
+  std::string s = "Vehicle_ID,Class,Approach,Entry_Gate,Exit_Gate,Movement,Entry_s,Travel_Time_s,Free_Flow_s,Delay_s\n";
+  for (const JourneyDelay& d : x.journeys) {
+    const Journey& j = js.journeys[d.journey];
+    s += std::to_string(j.pieces.front()) + ',' + class_name(j.vehicle_class) + ',' +
+         detail::approach_name(gates, j.entry_gate) + ',' + detail::gate_name(gates, j.entry_gate) + ',' +
+         detail::gate_name(gates, j.exit_gate) + ',' + to_string(j.movement) + ',' + detail::num(j.entry_s, 3) + ',' +
+         detail::num(d.travel_time_s, 3) + ',' + detail::num(d.free_flow_s, 3) + ',' + detail::num(d.delay_s, 3) + '\n';
+  }
+  return s;
+}
+
+/// `delay_summary.csv`: `Level,Approach,Entry_Gate,Exit_Gate,Movement,Vehicles,Length_m,
+/// Free_Flow_s,Mean_Delay_s,P95_Delay_s,LOS` with Level movement, approach (its Length_m: the
+/// upstream stretch) or intersection.
+[[nodiscard]] inline std::string format_delay_summary(const Delays& x, const std::vector<Gate>& gates) {
+  std::string s =
+      "Level,Approach,Entry_Gate,Exit_Gate,Movement,Vehicles,Length_m,Free_Flow_s,Mean_Delay_s,P95_Delay_s,"
+      "LOS\n";
+  for (const MovementDelay& m : x.movements)
+    s += "movement," + detail::approach_name(gates, m.entry_gate) + ',' + detail::gate_name(gates, m.entry_gate) + ',' +
+         detail::gate_name(gates, m.exit_gate) + ',' + to_string(m.movement) + ',' + std::to_string(m.vehicles) + ',' +
+         detail::num(m.length_m, 2) + ',' + detail::num(m.free_flow_s, 3) + ',' + detail::num(m.mean_delay_s, 3) + ',' +
+         detail::num(m.p95_delay_s, 3) + ',' + m.los + '\n';
+  for (const GroupDelay& a : x.approaches)
+    s += "approach," + detail::approach_name(gates, a.gate) + ',' + detail::gate_name(gates, a.gate) + ",,," +
+         std::to_string(a.vehicles) + ',' + detail::num(a.upstream_m, 2) + ",," + detail::num(a.mean_delay_s, 3) +
+         ",," + a.los + '\n';
+  s += "intersection,,,,," + std::to_string(x.intersection.vehicles) + ",,," +
+       detail::num(x.intersection.mean_delay_s, 3) + ",," + x.intersection.los + '\n';
   return s;
 }
 

@@ -18,7 +18,7 @@ struct MeasuresArgs {
   std::string gates, out;
   double bin_min = 15;
   std::vector<double> pcu;
-  bool no_join = false, heading_movements = false, no_edie = false, no_signals = false;
+  bool no_join = false, heading_movements = false, no_edie = false, no_signals = false, no_delay = false;
 };
 
 void run(MeasuresArgs& a) {
@@ -33,6 +33,7 @@ void run(MeasuresArgs& a) {
   c.journeys.join_pieces = !a.no_join;
   c.edie = !a.no_edie;
   c.signals = !a.no_signals;
+  c.delay = !a.no_delay;
   if (a.heading_movements) c.journeys.movement_rule = measures::MovementRule::headings;
   const app::MeasuresResult r = app::run_measures(c);
   const auto& k = r.counts;
@@ -56,6 +57,10 @@ void run(MeasuresArgs& a) {
         std::printf("; lane %d %.0f veh/h (%zu headways)", l.lane, l.saturation_flow_vph, l.saturated_headways);
     std::printf("\n");
   }
+  if (r.delays.intersection.vehicles > 0)
+    std::printf("control delay: %.1f s/veh over %zu vehicles, level of service %c (%s)\n",
+                r.delays.intersection.mean_delay_s, r.delays.intersection.vehicles, r.delays.intersection.los,
+                measures::to_string(r.delays.control));
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!r.written.empty()) std::printf("wrote %zu files to %s\n", r.written.size(), a.out.c_str());
 }
@@ -64,8 +69,8 @@ void setup(CLI::App& app) {
   auto args = std::make_shared<MeasuresArgs>();
   auto* cmd = app.add_subcommand(
       "measures",
-      "Gate crossings, journeys, turning-movement counts, the OD matrix, stops, queues, signal timings and Edie's "
-      "measures of a dataset (docs/measures.md)");
+      "Gate crossings, journeys, turning-movement counts, the OD matrix, stops, queues, signal timings, control "
+      "delay and Edie's measures of a dataset (docs/measures.md)");
   cmd->add_option("dataset", args->config.dataset, "The dataset CSV (one site)")->required();
   cmd->add_option("--gates", args->gates,
                   "GeoJSON gates: LineString count lines and Polygon zones, properties name, role "
@@ -77,7 +82,8 @@ void setup(CLI::App& app) {
                        "(WGS84 when the points lie on the dataset's lon/lat, else local)");
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
-                  "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, "
+                  "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, delays.csv, "
+                  "delay_summary.csv, "
                   "edie_lanes.csv, edie_sections.csv, gates.geojson, summary.json; default none (print the summary "
                   "only)");
   cmd->add_option("--fps", args->config.fps, "Frame rate of the dataset (frames/s); default 29.97");
@@ -115,6 +121,16 @@ void setup(CLI::App& app) {
                   "Queue position of the first saturation headway (HCM); default 5");
   cmd->add_option("--reaction", args->config.signal_options.reaction_s,
                   "Taken from the queue's first start of motion to give the green start (s); default 0");
+  cmd->add_flag("--no-delay", args->no_delay, "Skip the control delay and level of service; default off");
+  static const char* const controls[] = {"signalized", "unsignalized"};
+  cli::add_enum_option(cmd, "--control", args->config.delays.control, controls,
+                       "Intersection control, for the HCM level-of-service thresholds; default signalized");
+  cmd->add_option("--upstream", args->config.delays.upstream_m,
+                  "The delay counts from this far before the entry line (m; per approach at most what 90 % of "
+                  "its vehicles were seen over); default 100");
+  cmd->add_option("--free-flow-percentile", args->config.delays.free_flow_percentile,
+                  "Free-flow pace of each 5-m piece of a movement: this percentile of its vehicles' paces; "
+                  "default 5");
   cmd->add_option("--min-vehicles", args->config.lanes.min_vehicles,
                   "Distinct vehicles a derived lane needs (count lines without --gates, Edie's lanes); default 10");
   cmd->callback([args] { run(*args); });

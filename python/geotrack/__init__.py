@@ -42,7 +42,7 @@ from ._geotrack import (Boundary, GcpModel, GcpOptions, GeoreferenceConfig, GeoT
                         TelemetryTolerances, UncertaintyOptions)
 from ._geotrack import batch
 from ._geotrack import LaneOptions
-from ._geotrack import GateCoordinates, MovementRule
+from ._geotrack import GateCoordinates, IntersectionControl, MovementRule
 from . import metrics
 
 __version__: str = _geotrack.__version__
@@ -56,7 +56,7 @@ __all__ = [
     "CampaignPolicies", "FrameSize", "SweepConfig", "SynthConfig", "TrialImage", "compare_sweeps", "plot_sweep",
     "Boundary", "GcpModel", "GcpOptions", "GeoreferenceConfig", "GeoTier", "OrthoFormat", "SpeedSmoother",
     "TelemetryTolerances", "UncertaintyOptions", "batch", "LaneOptions", "layout_from_dataset",
-    "GateCoordinates", "MovementRule", "measures",
+    "GateCoordinates", "IntersectionControl", "MovementRule", "measures",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -421,10 +421,12 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
              join: bool = True, join_gap_s: float = 2.0, join_distance_m: float = 4.0, straight_deg: float = 45.0,
              movement_rule: Union[MovementRule, str] = "gates", stop_kmh: float = 5.0, go_kmh: float = 10.0,
              signals: bool = True, queue_step_s: float = 1.0, cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
-             first_saturated: int = 5, reaction_s: float = 0.0, edie: bool = True, edie_interval_s: float = 60.0,
+             first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
+             control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
+             free_flow_percentile: float = 5.0, edie: bool = True, edie_interval_s: float = 60.0,
              min_vehicles: int = 10) -> Dict[str, Any]:
-    """Gate crossings, journeys, turning-movement / OD counts, stops, queues, signal timings and
-    Edie's flow, density and speed of a dataset, as ``geotrack measures`` computes them
+    """Gate crossings, journeys, turning-movement / OD counts, stops, queues, signal timings, control
+    delay and Edie's flow, density and speed of a dataset, as ``geotrack measures`` computes them
     (docs/measures.md), through the same library call.
 
     gates: a GeoJSON file of LineString count lines and Polygon zones (properties name, role,
@@ -438,23 +440,28 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     detector's hysteresis; signals: the queues of every approach every queue_step_s and the signal
     timings (greens: queue departures more than cycle_gap_s apart begin a new one; lanes split
     where entry crossings are more than lane_split_m apart; saturation headways from queue position
-    first_saturated on; reaction_s taken from the first start of motion); edie: Edie's measures per
-    derived lane and section over edie_interval_s.
+    first_saturated on; reaction_s taken from the first start of motion); delay: the control delay
+    of every complete journey from upstream_m before its entry line to its exit line against its
+    movement's free-flow time (each 5-m piece's free_flow_percentile pace) and the HCM level of
+    service for control (IntersectionControl or its name); edie: Edie's measures per derived lane and
+    section over edie_interval_s.
     Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "queues",
-    "queue_summary", "greens", "discharges", "saturation", "edie_lanes", "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
+    "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "edie_lanes",
+    "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
     files), "summary": dict, "written": the files}. Raises geotrack.Error for a bad gate file (naming the feature and field) or a dataset
     without lanes to place count lines on."""
     got = _geotrack._measures(os.fspath(dataset), None if gates is None else os.fspath(gates),
                               None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
                               debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
                               go_kmh, signals, queue_step_s, cycle_gap_s, lane_split_m, first_saturated,
-                              reaction_s, edie, edie_interval_s, min_vehicles)
+                              reaction_s, delay, control, upstream_m, free_flow_percentile, edie, edie_interval_s,
+                              min_vehicles)
     try:
         import pandas as pd
     except ImportError:
         return got
     for key in ("crossings", "journeys", "counts", "stops", "queues", "queue_summary", "greens", "discharges",
-                "saturation", "edie_lanes", "edie_sections"):
+                "saturation", "delays", "delay_summary", "edie_lanes", "edie_sections"):
         got[key] = pd.DataFrame(got[key])
     return got
 

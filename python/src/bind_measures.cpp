@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 /// @file geotrack.measures over the application layer's typed call (app::run_measures): the
-/// gates, crossings, journeys, counts, stops, queues, signal timings and Edie's cells as plain data (pandas DataFrames
-/// on the Python side).
+/// gates, crossings, journeys, counts, stops, queues, signal timings, delays and Edie's cells as plain data (pandas
+/// DataFrames on the Python side).
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "common.hpp"
@@ -113,7 +114,34 @@ py::dict to_python(const app::MeasuresResult& r) {
     x["Saturation_Flow_vph"] = l.saturation_flow_vph, x["Startup_Lost_Time_s"] = l.startup_lost_time_s;
     saturation.append(x);
   }
+  py::list delays, delay_summary;
+  for (const auto& x : r.delays.journeys) {
+    const auto& j = r.journeys.journeys[x.journey];
+    py::dict e;
+    e["Vehicle_ID"] = j.pieces.front(), e["Class"] = measures::class_name(j.vehicle_class);
+    e["Approach"] = approach(j.entry_gate), e["Entry_Gate"] = gate(j.entry_gate), e["Exit_Gate"] = gate(j.exit_gate);
+    e["Movement"] = measures::to_string(j.movement), e["Entry_s"] = j.entry_s, e["Travel_Time_s"] = x.travel_time_s;
+    e["Free_Flow_s"] = x.free_flow_s, e["Delay_s"] = x.delay_s;
+    delays.append(e);
+  }
+  const auto group_row = [&](const char* level, int entry, int exit, const std::string& movement, std::size_t n,
+                             double length, double ff, double mean, double p95, char los) {
+    py::dict e;
+    e["Level"] = level, e["Approach"] = approach(entry), e["Entry_Gate"] = gate(entry), e["Exit_Gate"] = gate(exit);
+    e["Movement"] = movement, e["Vehicles"] = n, e["Length_m"] = length, e["Free_Flow_s"] = ff;
+    e["Mean_Delay_s"] = mean, e["P95_Delay_s"] = p95, e["LOS"] = std::string(1, los);
+    delay_summary.append(e);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& m : r.delays.movements)
+    group_row("movement", m.entry_gate, m.exit_gate, measures::to_string(m.movement), m.vehicles, m.length_m,
+              m.free_flow_s, m.mean_delay_s, m.p95_delay_s, m.los);
+  for (const auto& a : r.delays.approaches)
+    group_row("approach", a.gate, -1, "", a.vehicles, a.upstream_m, nan, a.mean_delay_s, nan, a.los);
+  group_row("intersection", -1, -1, "", r.delays.intersection.vehicles, nan, nan, r.delays.intersection.mean_delay_s,
+            nan, r.delays.intersection.los);
   py::dict out;
+  out["delays"] = delays, out["delay_summary"] = delay_summary;
   out["queues"] = queues, out["queue_summary"] = queue_summary, out["greens"] = greens;
   out["discharges"] = discharges, out["saturation"] = saturation;
   out["stops"] = stops, out["edie_lanes"] = edie(r.edie_lanes), out["edie_sections"] = edie(r.edie_sections);
@@ -136,13 +164,18 @@ void bind_measures(py::module_& m) {
                                     {measures::MovementRule::gates, measures::MovementRule::headings},
                                     "What decides a journey's movement: gates (the entry and exit lines' directions) "
                                     "or headings (the vehicle's own change of heading).");
+  bind_enum<measures::IntersectionControl>(
+      m, "IntersectionControl",
+      {measures::IntersectionControl::signalized, measures::IntersectionControl::unsignalized},
+      "How the intersection is controlled (the HCM level-of-service thresholds): signalized or unsignalized.");
   m.def(
       "_measures",
       [](const py::object& dataset, const py::object& gates, const py::object& out, const py::object& coords,
          double fps, double interval_min, const std::vector<double>& pcu, double debounce_s, bool join,
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
          double stop_kmh, double go_kmh, bool signals, double queue_step_s, double cycle_gap_s, double lane_split_m,
-         int first_saturated, double reaction_s, bool edie, double edie_interval_s, std::size_t min_vehicles) {
+         int first_saturated, double reaction_s, bool delay, const py::object& control, double upstream_m,
+         double free_flow_percentile, bool edie, double edie_interval_s, std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -159,6 +192,8 @@ void bind_measures(py::module_& m) {
         c.signals = signals, c.queues.step_s = queue_step_s;
         c.signal_options.cycle_gap_s = cycle_gap_s, c.signal_options.lane_split_m = lane_split_m;
         c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
+        c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
+        c.delays.upstream_m = upstream_m, c.delays.free_flow_percentile = free_flow_percentile;
         c.edie = edie, c.edie_options.bin_s = edie_interval_s;
         c.lanes.min_vehicles = min_vehicles;
         app::MeasuresResult r;
@@ -175,7 +210,9 @@ void bind_measures(py::module_& m) {
       py::arg("movement_rule") = "gates", py::arg("stop_kmh") = 5.0, py::arg("go_kmh") = 10.0,
       py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("cycle_gap_s") = 20.0,
       py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5, py::arg("reaction_s") = 0.0,
-      py::arg("edie") = true, py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
+      py::arg("delay") = true, py::arg("control") = "signalized", py::arg("upstream_m") = 100.0,
+      py::arg("free_flow_percentile") = 5.0, py::arg("edie") = true, py::arg("edie_interval_s") = 60.0,
+      py::arg("min_vehicles") = 10);
 }
 
 }  // namespace geotrack::python

@@ -139,10 +139,14 @@ TEST_CASE("measures: count lines at the derived lanes of a synthetic flight give
   CHECK(r.queues.approaches.size() == 4);
   CHECK(r.signals.greens.size() >= 12);
   CHECK(log.find("approach ") != std::string::npos);
+  CHECK(test::slurp(dir / "out" / "delay_summary.csv") == measures::format_delay_summary(r.delays, r.gates));
+  CHECK(r.delays.intersection.vehicles > 50);
+  CHECK(log.find("control delay: ") != std::string::npos);
   const auto summary = nlohmann::json::parse(test::slurp(dir / "out" / "summary.json"));
   CHECK(summary["journeys"]["complete"] == r.counts.complete);
   CHECK(summary["intervals"] == 4);
   CHECK(summary["approaches"].size() == 4);
+  CHECK(summary["delay"]["los"] == std::string(1, r.delays.intersection.los));
   // the workbook's turning-movement sheet holds the CSV table's numbers (read back with openpyxl)
   const bool xlsx = summary["warnings"].dump().find("libxlsxwriter") == std::string::npos;
   if (!xlsx) {

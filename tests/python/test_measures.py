@@ -21,6 +21,7 @@ def test_measures_match_the_program(csv, tmp_path):
     run_cli("measures", csv, "--min-vehicles", "2", "--interval", "1", "-o", tmp_path / "cli")
     for name in ("crossings.csv", "journeys.csv", "counts.csv", "turning_movements.csv", "od_matrix.csv",
                  "stops.csv", "queues.csv", "queue_summary.csv", "greens.csv", "discharges.csv", "saturation.csv",
+                 "delays.csv", "delay_summary.csv",
                  "edie_lanes.csv", "edie_sections.csv", "gates.geojson", "summary.json"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     journeys = got["journeys"]
@@ -30,7 +31,7 @@ def test_measures_match_the_program(csv, tmp_path):
     assert (journeys.Status == "complete").sum() == got["summary"]["journeys"]["complete"]
     assert len(got["crossings"]) > 0 and {"Gate", "Frame", "Direction"} <= set(got["crossings"])
     assert {"Flow_veh_h", "Density_veh_km", "Speed_kmh"} <= set(got["edie_sections"])
-    for key in ("queues", "queue_summary", "greens", "discharges", "saturation"):
+    for key in ("queues", "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary"):
         header = (tmp_path / "py" / f"{key}.csv").read_text().splitlines()[0].split(",")
         assert isinstance(got[key], pd.DataFrame) and (got[key].empty or list(got[key].columns) == header), key
     assert len(got["queue_summary"]) == len(summary_approaches(got))
@@ -45,6 +46,8 @@ def summary_approaches(got):
 
 
 def test_enumerations_and_bad_input(csv, tmp_path):
+    with pytest.raises(ValueError, match="IntersectionControl"):
+        geotrack.measures(csv, min_vehicles=2, control="roundabout")
     with pytest.raises(ValueError, match="GateCoordinates"):
         geotrack.measures(csv, gates=tmp_path / "none.geojson", gate_coordinates="utm")
     bad = tmp_path / "bad.geojson"

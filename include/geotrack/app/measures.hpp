@@ -40,6 +40,8 @@ struct MeasuresConfig {
   bool signals = true;
   measures::QueueOptions queues;           ///< (its fps is set from `fps`)
   measures::SignalOptions signal_options;  ///< (its fps is set from `fps`)
+  bool delay = true;                       ///< control delay and level of service; default on
+  measures::DelayOptions delays;           ///< (its fps is set from `fps`)
   bool edie = true;  ///< Edie's measures per derived lane and section (the lanes are derived for them)
   measures::EdieOptions edie_options;  ///< (its fps is set from `fps`); default 60 s intervals
   /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
@@ -56,6 +58,7 @@ struct MeasuresResult {
   std::vector<measures::VehicleStop> stops;
   measures::Queues queues;                                    ///< empty without MeasuresConfig::signals
   measures::SignalTimings signals;                            ///< empty without MeasuresConfig::signals
+  measures::Delays delays;                                    ///< empty without MeasuresConfig::delay
   std::vector<measures::EdieCell> edie_lanes, edie_sections;  ///< empty without derived lanes
   double edie_bin_s = 60;                                     ///< their interval (s)
   double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
@@ -113,6 +116,19 @@ struct MeasuresResult {
     }
     j["approaches"] = approaches;
   }
+  if (r.delays.intersection.vehicles > 0) {
+    auto approaches = nlohmann::ordered_json::array();
+    for (const auto& a : r.delays.approaches)
+      approaches.push_back({{"gate", measures::detail::gate_name(r.gates, a.gate)},
+                            {"vehicles", a.vehicles},
+                            {"mean_delay_s", num(a.mean_delay_s)},
+                            {"los", std::string(1, a.los)}});
+    j["delay"] = {{"control", measures::to_string(r.delays.control)},
+                  {"vehicles", r.delays.intersection.vehicles},
+                  {"mean_delay_s", num(r.delays.intersection.mean_delay_s)},
+                  {"los", std::string(1, r.delays.intersection.los)},
+                  {"approaches", approaches}};
+  }
   j["warnings"] = r.warnings;
   return j;
 }
@@ -157,6 +173,14 @@ struct MeasuresResult {
     sg.fps = c.fps;
     r.queues = measures::queue_lengths(d, r.gates, r.journeys, r.stops, qo);
     r.signals = measures::signal_timings(d, r.gates, r.crossings, r.journeys, r.stops, sg, so);
+  }
+  if (c.delay) {
+    measures::DelayOptions dopt = c.delays;
+    dopt.fps = c.fps;
+    r.delays = measures::control_delays(d, r.journeys, dopt);
+    if (r.delays.movements_without_free_flow > 0)
+      r.warnings.push_back(std::to_string(r.delays.movements_without_free_flow) + " movement(s) with fewer than " +
+                           std::to_string(dopt.min_journeys) + " journeys: no delay for them");
   }
   if (c.edie) {
     if (lanes && !lanes->lanes.empty()) {
@@ -203,6 +227,10 @@ struct MeasuresResult {
       put("greens.csv", measures::format_greens(r.signals, r.gates));
       put("discharges.csv", measures::format_discharges(r.signals, r.gates));
       put("saturation.csv", measures::format_saturation(r.signals, r.gates));
+    }
+    if (c.delay) {
+      put("delays.csv", measures::format_delays(r.delays, r.journeys, r.gates));
+      put("delay_summary.csv", measures::format_delay_summary(r.delays, r.gates));
     }
     if (!r.edie_lanes.empty()) {
       put("edie_lanes.csv", measures::format_edie(r.edie_lanes, c.edie_options.bin_s));

@@ -133,12 +133,13 @@ struct Way {
 };
 
 [[nodiscard]] inline Way journey_way(const DatasetTable& d, const VehicleRows& vr,
-                                     const std::map<TrackId, std::size_t>& span_of, const Journey& j, double fps) {
+                                     const std::map<TrackId, std::pair<std::size_t, std::size_t>>& span_of,
+                                     const Journey& j, double fps) {
   std::vector<std::size_t> rows;
   for (TrackId id : j.pieces) {
     const auto it = span_of.find(id);
     if (it == span_of.end()) continue;
-    const auto [first, count] = vr.spans[it->second];
+    const auto [first, count] = it->second;
     for (std::size_t r = first; r < first + count; ++r)
       if (Vec2(d.local_x[vr.order[r]], d.local_y[vr.order[r]]).allFinite()) rows.push_back(vr.order[r]);
   }
@@ -185,8 +186,7 @@ struct Way {
   Delays out;
   out.control = o.control;
   const detail::VehicleRows vr = detail::vehicle_rows(d);
-  std::map<TrackId, std::size_t> span_of;
-  for (std::size_t k = 0; k < vr.spans.size(); ++k) span_of[d.vehicle_id[vr.order[vr.spans[k].first]]] = k;
+  const auto span_of = detail::spans_by_vehicle(d, vr);
 
   // each complete journey's way; the approaches' upstream stretches
   std::vector<detail::Way> way(js.journeys.size());

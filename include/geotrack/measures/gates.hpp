@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -140,6 +141,14 @@ struct VehicleRows {
     i = j;
   }
   return v;
+}
+
+/// Each vehicle's span in `vr`: Vehicle_ID -> (first index into `vr.order`, count).
+[[nodiscard]] inline std::map<TrackId, std::pair<std::size_t, std::size_t>> spans_by_vehicle(const DatasetTable& d,
+                                                                                             const VehicleRows& vr) {
+  std::map<TrackId, std::pair<std::size_t, std::size_t>> out;
+  for (const auto& sp : vr.spans) out.emplace(d.vehicle_id[vr.order[sp.first]], sp);
+  return out;
 }
 
 }  // namespace detail

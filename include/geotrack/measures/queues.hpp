@@ -98,8 +98,7 @@ struct Queues {
 
   // rows of each vehicle, by frame
   const detail::VehicleRows vr = detail::vehicle_rows(d);
-  std::map<TrackId, std::pair<std::size_t, std::size_t>> span_of;
-  for (const auto& sp : vr.spans) span_of[d.vehicle_id[vr.order[sp.first]]] = sp;
+  const auto span_of = detail::spans_by_vehicle(d, vr);
   // the vehicle's row of the sample's frame (the last row at or before t, at most one frame
   // earlier); -1 when it is not seen then
   const auto row_at = [&](TrackId id, double t) -> std::ptrdiff_t {
@@ -141,7 +140,6 @@ struct Queues {
     double entry_s = j.entry_s;
     if (entry < 0 && j.exit_gate < 0) {
       entry = pending_entry(j), entry_s = std::numeric_limits<double>::infinity();
-      if (entry >= 0 && slot[static_cast<std::size_t>(entry)] < 0) entry = -1;
     }
     if (entry < 0 || !(s.start_s < entry_s)) continue;
     const double end = std::min(s.end_s, entry_s);

@@ -142,8 +142,7 @@ namespace detail {
   validate(o);
   SignalTimings out;
   const detail::VehicleRows vr = detail::vehicle_rows(d);
-  std::map<TrackId, std::pair<std::size_t, std::size_t>> span_of;
-  for (const auto& sp : vr.spans) span_of[d.vehicle_id[vr.order[sp.first]]] = sp;
+  const auto span_of = detail::spans_by_vehicle(d, vr);
   std::map<TrackId, std::vector<const VehicleStop*>> stops_of;
   for (const VehicleStop& s : stops) stops_of[s.vehicle].push_back(&s);
 

@@ -18,7 +18,8 @@ struct MeasuresArgs {
   std::string gates, out;
   double bin_min = 15;
   std::vector<double> pcu;
-  bool no_join = false, heading_movements = false, no_edie = false, no_signals = false, no_delay = false;
+  bool no_join = false, heading_movements = false, no_edie = false, no_signals = false, no_delay = false,
+       no_figures = false;
 };
 
 void run(MeasuresArgs& a) {
@@ -34,6 +35,7 @@ void run(MeasuresArgs& a) {
   c.edie = !a.no_edie;
   c.signals = !a.no_signals;
   c.delay = !a.no_delay;
+  c.figures = !a.no_figures;
   if (a.heading_movements) c.journeys.movement_rule = measures::MovementRule::headings;
   const app::MeasuresResult r = app::run_measures(c);
   const auto& k = r.counts;
@@ -83,7 +85,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
                   "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, delays.csv, "
-                  "delay_summary.csv, "
+                  "delay_summary.csv, queues.png, discharge_headways.png, "
                   "edie_lanes.csv, edie_sections.csv, gates.geojson, summary.json; default none (print the summary "
                   "only)");
   cmd->add_option("--fps", args->config.fps, "Frame rate of the dataset (frames/s); default 29.97");
@@ -121,6 +123,9 @@ void setup(CLI::App& app) {
                   "Queue position of the first saturation headway (HCM); default 5");
   cmd->add_option("--reaction", args->config.signal_options.reaction_s,
                   "Taken from the queue's first start of motion to give the green start (s); default 0");
+  cmd->add_flag("--no-figures", args->no_figures,
+                "Do not draw queues.png and discharge_headways.png (gnuplot); default: drawn with --out");
+  cmd->add_flag("--svg", args->config.figure_options.svg, "Also write the figures as SVG; default off");
   cmd->add_flag("--no-delay", args->no_delay, "Skip the control delay and level of service; default off");
   static const char* const controls[] = {"signalized", "unsignalized"};
   cli::add_enum_option(cmd, "--control", args->config.delays.control, controls,

@@ -423,8 +423,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
              signals: bool = True, queue_step_s: float = 1.0, cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
              first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
              control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
-             free_flow_percentile: float = 5.0, edie: bool = True, edie_interval_s: float = 60.0,
-             min_vehicles: int = 10) -> Dict[str, Any]:
+             free_flow_percentile: float = 5.0, figures: bool = True, edie: bool = True,
+             edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]:
     """Gate crossings, journeys, turning-movement / OD counts, stops, queues, signal timings, control
     delay and Edie's flow, density and speed of a dataset, as ``geotrack measures`` computes them
     (docs/measures.md), through the same library call.
@@ -443,7 +443,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     first_saturated on; reaction_s taken from the first start of motion); delay: the control delay
     of every complete journey from upstream_m before its entry line to its exit line against its
     movement's free-flow time (each 5-m piece's free_flow_percentile pace) and the HCM level of
-    service for control (IntersectionControl or its name); edie: Edie's measures per derived lane and
+    service for control (IntersectionControl or its name); figures: queues.png and
+    discharge_headways.png in out (gnuplot); edie: Edie's measures per derived lane and
     section over edie_interval_s.
     Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "queues",
     "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "edie_lanes",
@@ -454,8 +455,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
                               None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
                               debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
                               go_kmh, signals, queue_step_s, cycle_gap_s, lane_split_m, first_saturated,
-                              reaction_s, delay, control, upstream_m, free_flow_percentile, edie, edie_interval_s,
-                              min_vehicles)
+                              reaction_s, delay, control, upstream_m, free_flow_percentile, figures, edie,
+                              edie_interval_s, min_vehicles)
     try:
         import pandas as pd
     except ImportError:

@@ -175,7 +175,7 @@ void bind_measures(py::module_& m) {
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
          double stop_kmh, double go_kmh, bool signals, double queue_step_s, double cycle_gap_s, double lane_split_m,
          int first_saturated, double reaction_s, bool delay, const py::object& control, double upstream_m,
-         double free_flow_percentile, bool edie, double edie_interval_s, std::size_t min_vehicles) {
+         double free_flow_percentile, bool figures, bool edie, double edie_interval_s, std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -194,6 +194,7 @@ void bind_measures(py::module_& m) {
         c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
         c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
         c.delays.upstream_m = upstream_m, c.delays.free_flow_percentile = free_flow_percentile;
+        c.figures = figures;
         c.edie = edie, c.edie_options.bin_s = edie_interval_s;
         c.lanes.min_vehicles = min_vehicles;
         app::MeasuresResult r;
@@ -211,8 +212,8 @@ void bind_measures(py::module_& m) {
       py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("cycle_gap_s") = 20.0,
       py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5, py::arg("reaction_s") = 0.0,
       py::arg("delay") = true, py::arg("control") = "signalized", py::arg("upstream_m") = 100.0,
-      py::arg("free_flow_percentile") = 5.0, py::arg("edie") = true, py::arg("edie_interval_s") = 60.0,
-      py::arg("min_vehicles") = 10);
+      py::arg("free_flow_percentile") = 5.0, py::arg("figures") = true, py::arg("edie") = true,
+      py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
 }
 
 }  // namespace geotrack::python

@@ -142,6 +142,12 @@ TEST_CASE("measures: count lines at the derived lanes of a synthetic flight give
   CHECK(test::slurp(dir / "out" / "delay_summary.csv") == measures::format_delay_summary(r.delays, r.gates));
   CHECK(r.delays.intersection.vehicles > 50);
   CHECK(log.find("control delay: ") != std::string::npos);
+  for (const char* png : {"queues.png", "discharge_headways.png"}) {
+    CAPTURE(png);
+    const std::string bytes = test::slurp(dir / "out" / png);
+    CHECK(bytes.size() > 10000);
+    CHECK(bytes.substr(0, 8) == "\x89PNG\r\n\x1a\n");
+  }
   const auto summary = nlohmann::json::parse(test::slurp(dir / "out" / "summary.json"));
   CHECK(summary["journeys"]["complete"] == r.counts.complete);
   CHECK(summary["intervals"] == 4);

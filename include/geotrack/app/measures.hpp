@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geotrack/app/measures_plot.hpp"
 #include "geotrack/core/text.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/measures.hpp"
@@ -47,6 +48,9 @@ struct MeasuresConfig {
   /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
   /// without it a warning); default on.
   bool workbook = true;
+  /// queues.png and discharge_headways.png in output_dir (gnuplot; without it a warning); default on.
+  bool figures = true;
+  MeasuresPlotOptions figure_options;
   std::filesystem::path output_dir;
 };
 
@@ -228,6 +232,18 @@ struct MeasuresResult {
       put("discharges.csv", measures::format_discharges(r.signals, r.gates));
       put("saturation.csv", measures::format_saturation(r.signals, r.gates));
     }
+    if (c.signals && c.figures) try {
+        if (!r.queues.approaches.empty()) {
+          plot_queues(c.output_dir / "queues.png", r.queues, r.signals, r.gates, c.figure_options);
+          r.written.push_back(c.output_dir / "queues.png");
+        }
+        if (!r.signals.discharges.empty()) {
+          plot_discharge_headways(c.output_dir / "discharge_headways.png", r.signals, r.gates, c.figure_options);
+          r.written.push_back(c.output_dir / "discharge_headways.png");
+        }
+      } catch (const Error& e) {
+        r.warnings.push_back(std::string("no queue figures: ") + e.what());
+      }
     if (c.delay) {
       put("delays.csv", measures::format_delays(r.delays, r.journeys, r.gates));
       put("delay_summary.csv", measures::format_delay_summary(r.delays, r.gates));

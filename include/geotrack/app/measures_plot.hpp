@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: MIT
+/// @file The measures' figures, drawn by gnuplot (app/gnuplot.hpp): the queue of every approach
+/// over time (back of queue and queued vehicles, the green starts marked) and the discharge
+/// headways by queue position (each queued vehicle's, their mean per position and each lane's
+/// saturation headway).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "geotrack/app/gnuplot.hpp"
+#include "geotrack/measures/queues.hpp"
+#include "geotrack/measures/signals.hpp"
+#include "geotrack/measures/tables.hpp"
+
+namespace geotrack::app {
+
+/// The figures' size.
+struct MeasuresPlotOptions {
+  int width_px = 1600;        ///< PNG width (px)
+  int panel_height_px = 260;  ///< PNG height per approach (px)
+  bool svg = false;           ///< also write the .svg beside each PNG
+};
+
+/// `queues.png`: one panel per approach, the back of queue (m, left axis) and the queued vehicles
+/// (right axis) against time, the green starts as vertical lines.
+/// @throws Error when gnuplot is missing or fails.
+inline void plot_queues(const std::filesystem::path& png, const measures::Queues& q, const measures::SignalTimings& t,
+                        const std::vector<measures::Gate>& gates, const MeasuresPlotOptions& o = {}) {
+  plot::Script g;
+  const auto n = static_cast<int>(q.approaches.size());
+  g("set multiplot layout " + std::to_string(std::max(n, 1)) + ",1 title 'Queues per approach'");
+  g("set grid")("set key top left")("set ylabel 'back of queue (m)'")("set y2label 'queued vehicles'");
+  g("set ytics nomirror")("set y2tics")("set yrange [0:*]")("set y2range [0:*]");
+  for (int a = 0; a < n; ++a) {
+    const int gate = q.approaches[static_cast<std::size_t>(a)].gate;
+    g.begin_block("q" + std::to_string(a));
+    for (const auto& s : q.samples)
+      if (s.gate == gate) g.row(s.time_s, s.back_m, s.vehicles);
+    g.end_block();
+    g("unset arrow");
+    for (const auto& gs : t.greens)
+      if (gs.gate == gate && std::isfinite(gs.start_s))
+        g("set arrow from " + std::to_string(gs.start_s) + ", graph 0 to " + std::to_string(gs.start_s) +
+          ", graph 1 nohead lc rgb '#2ca02c' dt 2");
+    g("set title " + plot::quote("approach " + measures::detail::approach_name(gates, gate)) + " noenhanced");
+    if (a + 1 == n) g("set xlabel 'time (s); dashed: green starts'");
+    g("plot $q" + std::to_string(a) + " using 1:2 with steps lw 2 lc rgb '#1f77b4' title 'back of queue', $q" +
+      std::to_string(a) + " using 1:3 axes x1y2 with steps lc rgb '#d62728' title 'vehicles'");
+  }
+  g("unset multiplot");
+  plot::render(png, g, {.width_px = o.width_px, .height_px = o.panel_height_px * std::max(n, 1) + 60, .svg = o.svg});
+}
+
+/// `discharge_headways.png`: per approach the headway of each queued vehicle against its queue
+/// position (points), their mean per position (line) and each lane's saturation headway (dashed).
+/// @throws Error when gnuplot is missing or fails.
+inline void plot_discharge_headways(const std::filesystem::path& png, const measures::SignalTimings& t,
+                                    const std::vector<measures::Gate>& gates, const MeasuresPlotOptions& o = {}) {
+  std::vector<int> approach;
+  for (const auto& x : t.discharges)
+    if (std::find(approach.begin(), approach.end(), x.gate) == approach.end()) approach.push_back(x.gate);
+  std::sort(approach.begin(), approach.end());
+  const auto n = static_cast<int>(approach.size());
+  plot::Script g;
+  g("set multiplot layout 1," + std::to_string(std::max(n, 1)) + " title 'Discharge headways'");
+  g("set grid")("set xtics 1")("set xlabel 'queue position'")("set ylabel 'headway (s)'")("set yrange [0:*]")(
+      "set key top right");
+  for (int a = 0; a < n; ++a) {
+    const int gate = approach[static_cast<std::size_t>(a)];
+    std::map<int, std::pair<double, int>> mean;  // position -> (sum, n)
+    g.begin_block("h" + std::to_string(a));
+    for (const auto& x : t.discharges)
+      if (x.gate == gate && std::isfinite(x.headway_s)) {
+        g.row(x.position, x.headway_s);
+        mean[x.position].first += x.headway_s, ++mean[x.position].second;
+      }
+    g.end_block();
+    g.begin_block("m" + std::to_string(a));
+    for (const auto& [p, sn] : mean) g.row(p, sn.first / sn.second);
+    g.end_block();
+    std::string sat;
+    for (const auto& l : t.lanes)
+      if (l.gate == gate && std::isfinite(l.saturation_headway_s))
+        sat += ", " + std::to_string(l.saturation_headway_s) + " with lines dt 2 title " +
+               plot::quote("lane " + std::to_string(l.lane) + " saturation");
+    g("set title " + plot::quote("approach " + measures::detail::approach_name(gates, gate)) + " noenhanced");
+    g("plot $h" + std::to_string(a) + " using 1:2 with points pt 7 ps 0.5 lc rgb '#7f7f7f' title 'vehicles', $m" +
+      std::to_string(a) + " using 1:2 with linespoints lw 2 pt 5 lc rgb '#1f77b4' title 'mean'" + sat);
+  }
+  g("unset multiplot");
+  plot::render(png, g, {.width_px = o.width_px, .height_px = 520, .svg = o.svg});
+}
+
+}  // namespace geotrack::app

@@ -27,10 +27,7 @@ struct Site {
 const Site& site() {
   static const Site s = [] {
     Site x;
-    x.data =
-        test::fly(sim::read_layout(std::filesystem::path(GEOTRACK_SOURCE_DIR) / "examples/data/layouts/03936.layout"),
-                  1800, 0, 11)
-            .data;
+    x.data = test::fly(test::scene_spec("03936", GEOTRACK_SOURCE_DIR), 1800, 0, 11).data;
     const auto lanes = traffic::derive_lanes(x.data);
     x.gates = measures::gates_from_lanes(lanes, x.data);
     x.regions = measures::regions_from_lanes(lanes, x.data);

@@ -42,11 +42,6 @@ void add_driver(DatasetTable& d, TrackId id, double t0, double y0, double y1, do
   }
 }
 
-sim::LayoutSpec scene_spec(const std::string& name) {
-  if (name == "00003") return sim::songdo_00003_spec();
-  return sim::read_layout(test::source_dir() / "examples/data/layouts" / (name + ".layout"));
-}
-
 }  // namespace
 
 TEST_CASE("delay: hand-computed free-flow times delays means and levels of service") {
@@ -121,7 +116,7 @@ TEST_CASE("delay: hand-computed free-flow times delays means and levels of servi
 TEST_CASE("delay: flights over the three scenes match the simulator's delay of every journey") {
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
-    const test::Flight f = test::fly(scene_spec(scene), 600, 0, 11, 0.25, 0.25, 0.08, 25);
+    const test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11, 0.25, 0.25, 0.08, 25);
     const auto lanes = traffic::derive_lanes(f.data, {});
     const auto gates = gates_from_lanes(lanes, f.data);
     const auto cs = find_crossings(f.data, gates, {.fps = 10});

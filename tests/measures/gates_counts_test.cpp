@@ -258,19 +258,10 @@ TEST_CASE("measures: bad gate files name the file and the feature and the field"
                        Error);
 }
 
-namespace {
-
-sim::LayoutSpec scene_spec(const std::string& name) {
-  if (name == "00003") return sim::songdo_00003_spec();
-  return sim::read_layout(test::source_dir() / "examples/data/layouts" / (name + ".layout"));
-}
-
-}  // namespace
-
 TEST_CASE("measures: counts per route equal the simulator's on flights over the three scenes") {
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
-    const test::Flight f = test::fly(scene_spec(scene), 600, 0, 11);
+    const test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11);
     const auto lanes = traffic::derive_lanes(f.data, {});
     const auto gates = gates_from_lanes(lanes, f.data);
     REQUIRE(gates.size() == 4);

@@ -160,20 +160,11 @@ TEST_CASE("queues and signals: bad options are errors naming the field") {
   CHECK_THROWS_WITH_AS(validate(SignalOptions{.near_m = 4, .far_m = 1}), doctest::Contains("near_m"), Error);
 }
 
-namespace {
-
-sim::LayoutSpec scene_spec(const std::string& name) {
-  if (name == "00003") return sim::songdo_00003_spec();
-  return sim::read_layout(test::source_dir() / "examples/data/layouts" / (name + ".layout"));
-}
-
-}  // namespace
-
 TEST_CASE("queues and signals: flights over the three scenes match the simulator's queues greens and headways") {
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
     // 25-s greens: queues of about ten vehicles a lane at the red, so that saturation is reached
-    const test::Flight f = test::fly(scene_spec(scene), 600, 0, 11, 0.25, 0.25, 0.08, 25);
+    const test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11, 0.25, 0.25, 0.08, 25);
     const auto lanes = traffic::derive_lanes(f.data, {});
     const auto gates = gates_from_lanes(lanes, f.data);
     REQUIRE(gates.size() == 4);

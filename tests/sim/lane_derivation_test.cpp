@@ -22,11 +22,6 @@ using test::fly;
 
 namespace {
 
-sim::LayoutSpec scene_spec(const std::string& name) {
-  if (name == "00003") return sim::songdo_00003_spec();
-  return sim::read_layout(test::source_dir() / "examples/data/layouts" / (name + ".layout"));
-}
-
 /// How the derived lanes compare with the true ones.
 struct Score {
   std::size_t true_lanes_used = 0, found = 0, derived = 0, matched = 0;
@@ -156,7 +151,7 @@ double p95(std::vector<double> v) {
 TEST_CASE("lane derivation: every lane that 10 true vehicles drove is found on flights over the three scenes") {
   for (const std::string name : {"00003", "00972", "03936"}) {
     CAPTURE(name);
-    const Flight f = fly(scene_spec(name), 600, 0, 11);
+    const Flight f = fly(test::scene_spec(name, test::source_dir()), 600, 0, 11);
     const auto got = traffic::derive_lanes(f.data);
     REQUIRE(got.status == Status::ok);
     CHECK(got.gsd_m_per_px == doctest::Approx(0.05).epsilon(1e-6));
@@ -189,7 +184,7 @@ TEST_CASE("lane derivation: every lane that 10 true vehicles drove is found on f
 }
 
 TEST_CASE("lane derivation: too few vehicles are reported as candidates and make no lane") {
-  const Flight f = fly(scene_spec("00003"), 60, 0, 5);
+  const Flight f = fly(test::scene_spec("00003", test::source_dir()), 60, 0, 5);
   const auto got = traffic::derive_lanes(f.data);
   REQUIRE(got.status == Status::ok);
   for (const auto& l : got.lanes) CHECK(l.vehicles >= 10);
@@ -207,7 +202,7 @@ TEST_CASE("lane derivation: too few vehicles are reported as candidates and make
 }
 
 TEST_CASE("lane derivation: a dataset from two sites is refused and bad options are named") {
-  Flight f = fly(scene_spec("00003"), 20, 0, 5);
+  Flight f = fly(test::scene_spec("00003", test::source_dir()), 20, 0, 5);
   DatasetTable two = f.data;
   const std::size_t n = two.size();
   for (std::size_t i = 0; i < n; ++i) {  // the same pixels at a site 5 km away
@@ -232,7 +227,7 @@ TEST_CASE("lane derivation: a dataset from two sites is refused and bad options 
 }
 
 TEST_CASE("lane derivation: the segmentation of the derived lanes gives the rows their lane") {
-  const Flight f = fly(scene_spec("03936"), 600, 0, 11);
+  const Flight f = fly(test::scene_spec("03936", test::source_dir()), 600, 0, 11);
   const auto got = traffic::derive_lanes(f.data);
   const RoadSegmentation seg = traffic::to_segmentation(got);
   REQUIRE(!seg.lanes.empty());
@@ -257,7 +252,7 @@ TEST_CASE("lane derivation: the segmentation of the derived lanes gives the rows
 }
 
 TEST_CASE("lane derivation: the derived lanes as a layout file build and the simulator flies over them") {
-  const Flight f = fly(scene_spec("03936"), 600, 0, 11);
+  const Flight f = fly(test::scene_spec("03936", test::source_dir()), 600, 0, 11);
   const auto got = traffic::derive_lanes(f.data);
   const sim::DerivedLayout dl = sim::layout_from_lanes(got, {.fps = 10});
   REQUIRE(dl.status == Status::ok);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
@@ -36,6 +37,13 @@ inline sim::Scene blank_scene(const sim::LayoutSpec& spec) {
     s.sprites[c].push_back(sp);
   }
   return s;
+}
+
+/// The layout of one of the three shared scenes: 00003 built in, 00972 and 03936 from
+/// examples/data/layouts/ under `source_dir`.
+inline sim::LayoutSpec scene_spec(const std::string& name, const std::filesystem::path& source_dir) {
+  if (name == "00003") return sim::songdo_00003_spec();
+  return sim::read_layout(source_dir / "examples/data/layouts" / (name + ".layout"));
 }
 
 struct Flight {

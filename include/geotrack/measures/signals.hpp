@@ -248,7 +248,8 @@ namespace detail {
   std::map<int, std::vector<std::size_t>> by_gate;
   for (std::size_t k = 0; k < queued.size(); ++k) by_gate[queued[k].gate].push_back(k);
   std::vector<int> lane_of(queued.size(), 0);
-  for (auto& [gate, ks] : by_gate) {
+  for (auto& [g, ks] : by_gate) {
+    const int gate = g;  // a structured binding is not captured by a lambda before C++20's P1091 (Clang 14)
     std::sort(ks.begin(), ks.end(), [&](std::size_t a, std::size_t b) { return queued[a].along < queued[b].along; });
     int lane = 0;
     std::vector<double> offsets;

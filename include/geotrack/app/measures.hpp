@@ -2,9 +2,10 @@
 /// @file What `geotrack measures` does (docs/measures.md): reads a dataset and its gates (a
 /// GeoJSON file, or count lines at the lanes derived from the trajectories), finds every gate
 /// crossing, joins tracks broken by identity switches, builds the journeys and counts them per
-/// interval, gate pair, movement and class; finds the stops, the queues of every approach and the
-/// signal timings (green starts, discharge headways, saturation flow per lane), Edie's flow,
-/// density and speed per derived lane and section; writes the tables, each atomically.
+/// interval, gate pair, movement and class; finds the stops, the queues of every approach, the
+/// signal timings (green starts, discharge headways, saturation flow per lane), the control delay
+/// and level of service, Edie's flow, density and speed per derived lane and section; writes the
+/// tables and figures, each atomically.
 #pragma once
 
 #include <filesystem>

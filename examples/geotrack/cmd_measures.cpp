@@ -52,8 +52,9 @@ void run(MeasuresArgs& a) {
   for (const auto& q : r.queues.approaches) {
     std::size_t greens = 0;
     for (const auto& g : r.signals.greens) greens += g.gate == q.gate;
-    std::printf("approach %s: queue up to %zu vehicles, back of queue p95 %.1f m, %zu greens",
-                measures::detail::approach_name(r.gates, q.gate).c_str(), q.max_vehicles, q.p95_back_m, greens);
+    std::printf("approach %s: queue up to %zu vehicles, back of queue p95 %.1f m, spillback %.0f s, %zu greens",
+                measures::detail::approach_name(r.gates, q.gate).c_str(), q.max_vehicles, q.p95_back_m, q.spillback_s,
+                greens);
     for (const auto& l : r.signals.lanes)
       if (l.gate == q.gate && l.saturated_headways > 0)
         std::printf("; lane %d %.0f veh/h (%zu headways)", l.lane, l.saturation_flow_vph, l.saturated_headways);
@@ -114,6 +115,10 @@ void setup(CLI::App& app) {
                 "Skip Edie's measures (and, with --gates, the lane derivation they need); default off");
   cmd->add_flag("--no-signals", args->no_signals, "Skip the queues and signal timings at the approaches; default off");
   cmd->add_option("--queue-step", args->config.queues.step_s, "Sampling interval of the queues (s); default 1");
+  cmd->add_option("--spillback", args->config.queues.spillback_m,
+                  "Distance from the entry line at which the queue spills back (m, e.g. to an upstream "
+                  "intersection); default: the edge of the view (the median distance at which the vehicles are "
+                  "first seen, less 7 m)");
   cmd->add_option("--cycle-gap", args->config.signal_options.cycle_gap_s,
                   "Queue departures further apart than this begin a new green (s); default 20");
   cmd->add_option("--lane-split", args->config.signal_options.lane_split_m,

@@ -420,7 +420,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
              interval_min: float = 15.0, pcu: Sequence[float] = (1.0, 2.0, 2.0, 1.0), debounce_s: float = 1.0,
              join: bool = True, join_gap_s: float = 2.0, join_distance_m: float = 4.0, straight_deg: float = 45.0,
              movement_rule: Union[MovementRule, str] = "gates", stop_kmh: float = 5.0, go_kmh: float = 10.0,
-             signals: bool = True, queue_step_s: float = 1.0, cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
+             signals: bool = True, queue_step_s: float = 1.0, spillback_m: Optional[float] = None,
+             cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
              first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
              control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
              free_flow_percentile: float = 5.0, figures: bool = True, edie: bool = True,
@@ -437,7 +438,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     crossing undone within this time is dropped; join: join tracks broken by identity switches
     (join_gap_s, join_distance_m); straight_deg: turns up to this are through; movement_rule: gates
     (the lines' directions) or headings (each vehicle's own turn); stop_kmh / go_kmh: the stop
-    detector's hysteresis; signals: the queues of every approach every queue_step_s and the signal
+    detector's hysteresis; signals: the queues of every approach every queue_step_s (spillback_m: the
+    distance from the entry line at which a queue spills back, None = the edge of the view) and the signal
     timings (greens: queue departures more than cycle_gap_s apart begin a new one; lanes split
     where entry crossings are more than lane_split_m apart; saturation headways from queue position
     first_saturated on; reaction_s taken from the first start of motion); delay: the control delay
@@ -454,7 +456,7 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     got = _geotrack._measures(os.fspath(dataset), None if gates is None else os.fspath(gates),
                               None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
                               debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
-                              go_kmh, signals, queue_step_s, cycle_gap_s, lane_split_m, first_saturated,
+                              go_kmh, signals, queue_step_s, spillback_m, cycle_gap_s, lane_split_m, first_saturated,
                               reaction_s, delay, control, upstream_m, free_flow_percentile, figures, edie,
                               edie_interval_s, min_vehicles)
     try:

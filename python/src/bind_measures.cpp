@@ -82,7 +82,7 @@ py::dict to_python(const app::MeasuresResult& r) {
   for (const auto& q : r.queues.samples) {
     py::dict x;
     x["Time_s"] = q.time_s, x["Approach"] = approach(q.gate), x["Gate"] = gate(q.gate);
-    x["Vehicles"] = q.vehicles, x["Back_Of_Queue_m"] = q.back_m;
+    x["Vehicles"] = q.vehicles, x["Back_Of_Queue_m"] = q.back_m, x["Spillback"] = q.spillback ? 1 : 0;
     queues.append(x);
   }
   for (const auto& a : r.queues.approaches) {
@@ -90,6 +90,7 @@ py::dict to_python(const app::MeasuresResult& r) {
     x["Approach"] = approach(a.gate), x["Gate"] = gate(a.gate), x["Max_Vehicles"] = a.max_vehicles;
     x["Mean_Vehicles"] = a.mean_vehicles, x["Max_Back_Of_Queue_m"] = a.max_back_m;
     x["P95_Back_Of_Queue_m"] = a.p95_back_m, x["Queued_Vehicle_s"] = a.queued_vehicle_s;
+    x["Observed_m"] = a.observed_m, x["Spillback_Limit_m"] = a.spillback_limit_m, x["Spillback_s"] = a.spillback_s;
     queue_summary.append(x);
   }
   for (std::size_t k = 0; k < r.signals.greens.size(); ++k) {
@@ -173,9 +174,10 @@ void bind_measures(py::module_& m) {
       [](const py::object& dataset, const py::object& gates, const py::object& out, const py::object& coords,
          double fps, double interval_min, const std::vector<double>& pcu, double debounce_s, bool join,
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
-         double stop_kmh, double go_kmh, bool signals, double queue_step_s, double cycle_gap_s, double lane_split_m,
-         int first_saturated, double reaction_s, bool delay, const py::object& control, double upstream_m,
-         double free_flow_percentile, bool figures, bool edie, double edie_interval_s, std::size_t min_vehicles) {
+         double stop_kmh, double go_kmh, bool signals, double queue_step_s, const py::object& spillback_m,
+         double cycle_gap_s, double lane_split_m, int first_saturated, double reaction_s, bool delay,
+         const py::object& control, double upstream_m, double free_flow_percentile, bool figures, bool edie,
+         double edie_interval_s, std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -190,6 +192,7 @@ void bind_measures(py::module_& m) {
         c.journeys.movement_rule = enum_argument<measures::MovementRule>(movement_rule, "movement_rule");
         c.stops.stop_kmh = stop_kmh, c.stops.go_kmh = go_kmh;
         c.signals = signals, c.queues.step_s = queue_step_s;
+        if (!spillback_m.is_none()) c.queues.spillback_m = spillback_m.cast<double>();
         c.signal_options.cycle_gap_s = cycle_gap_s, c.signal_options.lane_split_m = lane_split_m;
         c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
         c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
@@ -209,11 +212,11 @@ void bind_measures(py::module_& m) {
       py::arg("pcu") = std::vector<double>{1, 2, 2, 1}, py::arg("debounce_s") = 1.0, py::arg("join") = true,
       py::arg("join_gap_s") = 2.0, py::arg("join_distance_m") = 4.0, py::arg("straight_deg") = 45.0,
       py::arg("movement_rule") = "gates", py::arg("stop_kmh") = 5.0, py::arg("go_kmh") = 10.0,
-      py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("cycle_gap_s") = 20.0,
-      py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5, py::arg("reaction_s") = 0.0,
-      py::arg("delay") = true, py::arg("control") = "signalized", py::arg("upstream_m") = 100.0,
-      py::arg("free_flow_percentile") = 5.0, py::arg("figures") = true, py::arg("edie") = true,
-      py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
+      py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("spillback_m") = py::none(),
+      py::arg("cycle_gap_s") = 20.0, py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5,
+      py::arg("reaction_s") = 0.0, py::arg("delay") = true, py::arg("control") = "signalized",
+      py::arg("upstream_m") = 100.0, py::arg("free_flow_percentile") = 5.0, py::arg("figures") = true,
+      py::arg("edie") = true, py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
 }
 
 }  // namespace geotrack::python

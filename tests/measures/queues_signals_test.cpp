@@ -119,7 +119,16 @@ TEST_CASE("queues and signals: a constructed queue's lengths green start headway
   CHECK(std::isnan(st.lanes[1].saturation_headway_s));
   // the tables carry them
   CHECK(format_saturation(st, gates).find("S,S,0,6.00,1,2,") != std::string::npos);
-  CHECK(format_queues(q, gates).find("10.000,S,S,9,40.25") != std::string::npos);
+  CHECK(format_queues(q, gates).find("10.000,S,S,9,40.25,") != std::string::npos);
+  // spillback 30 m upstream: the back stands at 40.25 m until A6 leaves, 1.39 s after 25 s
+  const Queues spill = queue_lengths(d, gates, js, stops, {.fps = kFps, .step_s = 0.5, .spillback_m = 30});
+  double at_limit = 0;
+  for (const QueueSample& s : spill.samples) at_limit += s.back_m >= 30 && s.vehicles > 0 ? 0.5 : 0.0;
+  CHECK(spill.approaches[0].spillback_s == doctest::Approx(at_limit));
+  CHECK(spill.approaches[0].spillback_s == doctest::Approx(26.5));  // samples 0, 0.5, .., 26
+  CHECK(spill.samples[20].spillback);
+  // every vehicle is seen from its place in the queue: the median of 3, 3, 10, 10, 17, 17, 24, 31, 38
+  CHECK(spill.approaches[0].observed_m == doctest::Approx(17));
 }
 
 TEST_CASE("queues and signals: a vehicle still queued when the recording ends joins the approach ahead of it") {
@@ -156,6 +165,7 @@ TEST_CASE("queues and signals: a vehicle still queued when the recording ends jo
 TEST_CASE("queues and signals: bad options are errors naming the field") {
   CHECK_THROWS_WITH_AS(validate(QueueOptions{.step_s = 0}), doctest::Contains("step_s"), Error);
   CHECK_THROWS_WITH_AS(validate(QueueOptions{.max_ahead_m = 0}), doctest::Contains("max_ahead_m"), Error);
+  CHECK_THROWS_WITH_AS(validate(QueueOptions{.spillback_m = -1}), doctest::Contains("spillback_m"), Error);
   CHECK_THROWS_WITH_AS(validate(SignalOptions{.first_saturated = 1}), doctest::Contains("first_saturated"), Error);
   CHECK_THROWS_WITH_AS(validate(SignalOptions{.near_m = 4, .far_m = 1}), doctest::Contains("near_m"), Error);
 }

@@ -116,6 +116,7 @@ struct MeasuresResult {
       approaches.push_back({{"gate", measures::detail::gate_name(r.gates, a.gate)},
                             {"max_queue_vehicles", a.max_vehicles},
                             {"p95_back_of_queue_m", a.p95_back_m},
+                            {"spillback_s", a.spillback_s},
                             {"greens", greens},
                             {"saturated_lanes", lanes}});
     }

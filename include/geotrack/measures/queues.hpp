@@ -2,7 +2,8 @@
 /// @file Queues per approach over time: the vehicles that stand (a stop of find_stops) before
 /// they cross their journey's entry line, counted every `step_s`, and the back of the queue, the
 /// largest distance from the entry line to a queued vehicle's rear; the maximum and the 95th
-/// percentile of the back of queue per approach (docs/measures.md, "Queues").
+/// percentile of the back of queue per approach, and the time the queue spills back beyond a
+/// limit (docs/measures.md, "Queues").
 #pragma once
 
 #include <algorithm>
@@ -25,6 +26,11 @@ struct QueueOptions {
   /// A vehicle still queued when the recording ends (it crosses no gate) joins the approach whose
   /// entry line its direction of travel meets within this distance ahead (m), > 0; default 150.
   double max_ahead_m = 150;
+  /// Spillback: the distance from the entry line at which the queue blocks what lies upstream (an
+  /// upstream intersection or access, m), > 0; NaN (default): the edge of the view, where the
+  /// queue may go on unseen: the median distance from the line at which the approach's vehicles
+  /// are first seen, less one queued vehicle's spacing (7 m).
+  double spillback_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 inline void validate(const QueueOptions& o) {
@@ -33,6 +39,8 @@ inline void validate(const QueueOptions& o) {
     throw make_error({"", 0, "step_s"}, "must be > 0", value_text(o.step_s));
   if (!(o.max_ahead_m > 0) || !std::isfinite(o.max_ahead_m))
     throw make_error({"", 0, "max_ahead_m"}, "must be > 0", value_text(o.max_ahead_m));
+  if (!std::isnan(o.spillback_m) && !(o.spillback_m > 0 && std::isfinite(o.spillback_m)))
+    throw make_error({"", 0, "spillback_m"}, "must be > 0 (or NaN: the edge of the view)", value_text(o.spillback_m));
 }
 
 /// The queue of one approach at one instant.
@@ -40,7 +48,8 @@ struct QueueSample {
   double time_s = 0;  ///< s from frame 0 (a multiple of step_s)
   int gate = -1;      ///< the approach's entry gate (index into the gates)
   std::size_t vehicles = 0;
-  double back_m = 0;  ///< entry line to the rear of the farthest queued vehicle (m), 0 without one
+  double back_m = 0;       ///< entry line to the rear of the farthest queued vehicle (m), 0 without one
+  bool spillback = false;  ///< the back of queue at or beyond the approach's spillback limit
 };
 
 /// One approach's queue over the recording.
@@ -50,6 +59,11 @@ struct ApproachQueue {
   double mean_vehicles = 0;
   double max_back_m = 0, p95_back_m = 0;  ///< over the samples (NumPy's linear percentile)
   double queued_vehicle_s = 0;            ///< vehicle-seconds spent in the queue
+  /// The median distance from the entry line at which its vehicles are first seen (m): the view's
+  /// reach upstream.
+  double observed_m = std::numeric_limits<double>::quiet_NaN();
+  double spillback_limit_m = std::numeric_limits<double>::quiet_NaN();  ///< QueueOptions::spillback_m
+  double spillback_s = 0;  ///< time with the back of queue at the limit (samples x step)
 };
 
 struct Queues {
@@ -158,13 +172,29 @@ struct Queues {
       x.back_m = std::max(x.back_m, traffic::detail::project_onto(g.points, p).distance + len / 2);
     }
   }
+  // the view's reach upstream per approach: its journeys' first rows before the entry line
+  std::vector<std::vector<double>> first_seen(na);
+  for (const Journey& j : js.journeys) {
+    if (j.entry_gate < 0 || slot[static_cast<std::size_t>(j.entry_gate)] < 0) continue;
+    const auto it = span_of.find(j.pieces.front());
+    if (it == span_of.end()) continue;
+    const std::size_t r = vr.order[it->second.first];
+    const Vec2 p(d.local_x[r], d.local_y[r]);
+    if (p.allFinite())
+      first_seen[static_cast<std::size_t>(slot[static_cast<std::size_t>(j.entry_gate)])].push_back(
+          traffic::detail::project_onto(gates[static_cast<std::size_t>(j.entry_gate)].points, p).distance);
+  }
   for (std::size_t a = 0; a < na; ++a) {
     ApproachQueue aq;
     aq.gate = approach_gates[a];
+    if (!first_seen[a].empty()) aq.observed_m = percentile_linear(first_seen[a], 50);
+    aq.spillback_limit_m = std::isnan(o.spillback_m) ? aq.observed_m - 7 : o.spillback_m;
     std::vector<double> back(n);
     double sum = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const QueueSample& x = q.samples[k * na + a];
+      QueueSample& x = q.samples[k * na + a];
+      x.spillback = x.vehicles > 0 && x.back_m >= aq.spillback_limit_m;
+      aq.spillback_s += x.spillback ? o.step_s : 0.0;
       back[k] = x.back_m, sum += static_cast<double>(x.vehicles);
       aq.max_vehicles = std::max(aq.max_vehicles, x.vehicles);
       aq.max_back_m = std::max(aq.max_back_m, x.back_m);

@@ -196,23 +196,29 @@ struct OdTable {
   return s;
 }
 
-/// `queues.csv`: `Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m`, one row per sample and approach.
+/// `queues.csv`: `Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m,Spillback`, one row per sample and
+/// approach.
 [[nodiscard]] inline std::string format_queues(const Queues& q, const std::vector<Gate>& gates) {
-  std::string s = "Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m\n";
+  std::string s = "Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m,Spillback\n";
   for (const QueueSample& x : q.samples)
     s += detail::num(x.time_s, 3) + ',' + detail::approach_name(gates, x.gate) + ',' +
-         detail::gate_name(gates, x.gate) + ',' + std::to_string(x.vehicles) + ',' + detail::num(x.back_m, 2) + '\n';
+         detail::gate_name(gates, x.gate) + ',' + std::to_string(x.vehicles) + ',' + detail::num(x.back_m, 2) + ',' +
+         (x.spillback ? '1' : '0') + '\n';
   return s;
 }
 
 /// `queue_summary.csv`: per approach `Approach,Gate,Max_Vehicles,Mean_Vehicles,Max_Back_Of_Queue_m,
-/// P95_Back_Of_Queue_m,Queued_Vehicle_s`.
+/// P95_Back_Of_Queue_m,Queued_Vehicle_s,Observed_m,Spillback_Limit_m,Spillback_s`.
 [[nodiscard]] inline std::string format_queue_summary(const Queues& q, const std::vector<Gate>& gates) {
-  std::string s = "Approach,Gate,Max_Vehicles,Mean_Vehicles,Max_Back_Of_Queue_m,P95_Back_Of_Queue_m,Queued_Vehicle_s\n";
+  std::string s =
+      "Approach,Gate,Max_Vehicles,Mean_Vehicles,Max_Back_Of_Queue_m,P95_Back_Of_Queue_m,Queued_Vehicle_s,Observed_m,"
+      "Spillback_Limit_m,Spillback_s\n";
   for (const ApproachQueue& a : q.approaches)
     s += detail::approach_name(gates, a.gate) + ',' + detail::gate_name(gates, a.gate) + ',' +
          std::to_string(a.max_vehicles) + ',' + detail::num(a.mean_vehicles, 3) + ',' + detail::num(a.max_back_m, 2) +
-         ',' + detail::num(a.p95_back_m, 2) + ',' + detail::num(a.queued_vehicle_s, 1) + '\n';
+         ',' + detail::num(a.p95_back_m, 2) + ',' + detail::num(a.queued_vehicle_s, 1) + ',' +
+         detail::num(a.observed_m, 2) + ',' + detail::num(a.spillback_limit_m, 2) + ',' +
+         detail::num(a.spillback_s, 1) + '\n';
   return s;
 }
 

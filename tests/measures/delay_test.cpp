@@ -13,6 +13,7 @@
 #include "geotrack/measures.hpp"
 #include "geotrack/sim/output.hpp"
 #include "lane_flights.hpp"
+#include "signal_flights.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
@@ -116,13 +117,9 @@ TEST_CASE("delay: hand-computed free-flow times delays means and levels of servi
 TEST_CASE("delay: flights over the three scenes match the simulator's delay of every journey") {
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
-    const test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11, 0.25, 0.25, 0.08, 25);
-    const auto lanes = traffic::derive_lanes(f.data, {});
-    const auto gates = gates_from_lanes(lanes, f.data);
-    const auto cs = find_crossings(f.data, gates, {.fps = 10});
-    auto js = build_journeys(f.data, gates, cs, {.fps = 10});
-    const auto stops = find_stops(f.data, {.fps = 10});
-    attach_stops(js, stops);
+    const test::SignalFlight& sf = test::signal_flight(scene);
+    const test::Flight& f = sf.flight;
+    const JourneySet& js = sf.journeys;
     const Delays x = control_delays(f.data, js, {.fps = 10});
     REQUIRE(!x.journeys.empty());
     std::size_t within = 0;

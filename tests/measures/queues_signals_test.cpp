@@ -15,6 +15,7 @@
 #include "geotrack/measures.hpp"
 #include "geotrack/sim/output.hpp"
 #include "lane_flights.hpp"
+#include "signal_flights.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
@@ -173,14 +174,13 @@ TEST_CASE("queues and signals: bad options are errors naming the field") {
 TEST_CASE("queues and signals: flights over the three scenes match the simulator's queues greens and headways") {
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
-    // 25-s greens: queues of about ten vehicles a lane at the red, so that saturation is reached
-    const test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11, 0.25, 0.25, 0.08, 25);
-    const auto lanes = traffic::derive_lanes(f.data, {});
-    const auto gates = gates_from_lanes(lanes, f.data);
+    const test::SignalFlight& sf = test::signal_flight(scene);
+    const test::Flight& f = sf.flight;
+    const auto& gates = sf.gates;
+    const auto& cs = sf.crossings;
+    const auto& js = sf.journeys;
+    const auto& stops = sf.stops;
     REQUIRE(gates.size() == 4);
-    const auto cs = find_crossings(f.data, gates, {.fps = 10});
-    const auto js = build_journeys(f.data, gates, cs, {.fps = 10});
-    const auto stops = find_stops(f.data, {.fps = 10});
     const Queues q = queue_lengths(f.data, gates, js, stops, {.fps = 10});
     const SignalTimings st = signal_timings(f.data, gates, cs, js, stops, {.fps = 10});
 

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 /// @file Umbrella header of the measures stage: gates and zones, crossings, journeys, counts and
 /// OD matrices, stops, queues, signal timings, control delay and level of service, Edie's flow,
-/// density and speed (docs/measures.md). Eigen, nlohmann-json and the standard library.
+/// density and speed, traffic conflicts (docs/measures.md). Eigen, nlohmann-json and the standard library.
 #pragma once
 
+#include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/counts.hpp"
 #include "geotrack/measures/delay.hpp"
 #include "geotrack/measures/edie.hpp"

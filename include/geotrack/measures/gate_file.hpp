@@ -24,6 +24,7 @@
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/text.hpp"
+#include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/gates.hpp"
 #include "geotrack/traffic/lane_derivation.hpp"
 
@@ -393,6 +394,35 @@ struct GatesGeoJsonOptions {
 [[nodiscard]] inline std::string format_gates_geojson(const std::vector<Gate>& gates, const DatasetTable& d,
                                                       const GatesGeoJsonOptions& o = {}) {
   return format_gates_geojson(gates, site_frame(d), o);
+}
+
+/// Conflicts as GeoJSON points in WGS84 (through the dataset's Local -> lon/lat map), with the
+/// columns of format_conflicts as properties (null where a value is absent), for QGIS.
+/// @throws Error when the dataset had no Longitude/Latitude or for invalid options.
+[[nodiscard]] inline std::string format_conflicts_geojson(const Conflicts& cs, const SiteFrame& f,
+                                                          const GatesGeoJsonOptions& o = {}) {
+  if (o.coordinate_decimals < 0 || o.coordinate_decimals > 15)
+    throw make_error({"", 0, "coordinate_decimals"}, "must be in 0..15", value_text(o.coordinate_decimals));
+  if (!f.lonlat_from_local.ok)
+    throw make_error({"", 0, "Longitude"}, "the dataset has no Longitude/Latitude to place the conflicts");
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  std::string s = R"({"type":"FeatureCollection","features":[)";
+  for (std::size_t k = 0; k < cs.list.size(); ++k) {
+    const Conflict& c = cs.list[k];
+    const Vec2 ll = f.lonlat_from_local(c.position_m);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, R"(%s{"type":"Feature","geometry":{"type":"Point","coordinates":[%.*f,%.*f]})",
+                  k ? "," : "", o.coordinate_decimals, ll.x(), o.coordinate_decimals, ll.y());
+    s += buf;
+    nlohmann::ordered_json p;
+    p["conflict"] = k + 1, p["type"] = to_string(c.type), p["severity"] = to_string(c.severity);
+    p["vehicle_a"] = c.vehicle_a, p["vehicle_b"] = c.vehicle_b, p["time_s"] = c.time_s;
+    p["min_ttc_s"] = num(c.min_ttc_s), p["max_drac_mps2"] = num(c.max_drac_mps2), p["pet_s"] = num(c.pet_s);
+    p["angle_deg"] = c.angle_deg, p["speed_a_kmh"] = num(c.speed_a_kmh), p["speed_b_kmh"] = num(c.speed_b_kmh);
+    s += R"(,"properties":)" + p.dump() + "}";
+  }
+  s += "]}\n";
+  return s;
 }
 
 inline void write_gates_geojson(const std::filesystem::path& path, const std::vector<Gate>& gates,

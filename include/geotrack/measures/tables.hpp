@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The measures as CSV tables (docs/measures.md): gate crossings, journeys, counts in long
 /// form, the turning-movement count table in a count report's layout, the OD matrix, stops,
-/// Edie's cells, queues, signal timings and delays.
+/// Edie's cells, queues, signal timings, delays and conflicts.
 #pragma once
 
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/counts.hpp"
 #include "geotrack/measures/delay.hpp"
 #include "geotrack/measures/edie.hpp"
@@ -115,6 +116,26 @@ namespace detail {
     s += std::to_string(v.vehicle) + ',' + detail::num(v.start_s, 3) + ',' + detail::num(v.end_s, 3) + ',' +
          detail::num(v.duration_s(), 3) + ',' + detail::num(v.position_m.x(), 3) + ',' +
          detail::num(v.position_m.y(), 3) + ',' + (v.at_start ? "1" : "0") + ',' + (v.at_end ? "1" : "0") + '\n';
+  return s;
+}
+
+/// One row per conflict: `Conflict,Type,Severity,Vehicle_A,Class_A,Vehicle_B,Class_B,Time_s,
+/// Start_s,End_s,Min_TTC_s,Max_DRAC_mps2,PET_s,Angle_deg,Speed_A_kmh,Speed_B_kmh,X_m,Y_m` (empty
+/// Min_TTC_s / Max_DRAC_mps2 / PET_s: not at or below its threshold; X/Y local CRS).
+[[nodiscard]] inline std::string format_conflicts(const Conflicts& cs) {
+  std::string s =
+      "Conflict,Type,Severity,Vehicle_A,Class_A,Vehicle_B,Class_B,Time_s,Start_s,End_s,Min_TTC_s,Max_DRAC_mps2,PET_s,"
+      "Angle_deg,Speed_A_kmh,Speed_B_kmh,X_m,Y_m\n";
+  for (std::size_t k = 0; k < cs.list.size(); ++k) {
+    const Conflict& c = cs.list[k];
+    s += std::to_string(k + 1) + ',' + to_string(c.type) + ',' + to_string(c.severity) + ',' +
+         std::to_string(c.vehicle_a) + ',' + class_name(c.class_a) + ',' + std::to_string(c.vehicle_b) + ',' +
+         class_name(c.class_b) + ',' + detail::num(c.time_s, 3) + ',' + detail::num(c.start_s, 3) + ',' +
+         detail::num(c.end_s, 3) + ',' + detail::num(c.min_ttc_s, 3) + ',' + detail::num(c.max_drac_mps2, 2) + ',' +
+         detail::num(c.pet_s, 3) + ',' + detail::num(c.angle_deg, 1) + ',' + detail::num(c.speed_a_kmh, 1) + ',' +
+         detail::num(c.speed_b_kmh, 1) + ',' + detail::num(c.position_m.x(), 3) + ',' +
+         detail::num(c.position_m.y(), 3) + '\n';
+  }
   return s;
 }
 

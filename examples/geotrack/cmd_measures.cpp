@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack measures`: gate crossings, journeys, turning-movement counts, the OD matrix,
-/// stops, queues, signal timings and Edie's flow, density and speed of a dataset (docs/measures.md); a shell over
-/// app::run_measures.
+/// stops, queues, signal timings, control delay, Edie's flow, density and speed and the traffic conflicts
+/// of a dataset (docs/measures.md); a shell over app::run_measures.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -19,7 +19,7 @@ struct MeasuresArgs {
   double bin_min = 15;
   std::vector<double> pcu;
   bool no_join = false, heading_movements = false, no_edie = false, no_signals = false, no_delay = false,
-       no_figures = false;
+       no_figures = false, no_conflicts = false;
 };
 
 void run(MeasuresArgs& a) {
@@ -36,6 +36,7 @@ void run(MeasuresArgs& a) {
   c.signals = !a.no_signals;
   c.delay = !a.no_delay;
   c.figures = !a.no_figures;
+  c.conflicts = !a.no_conflicts;
   if (a.heading_movements) c.journeys.movement_rule = measures::MovementRule::headings;
   const app::MeasuresResult r = app::run_measures(c);
   const auto& k = r.counts;
@@ -64,6 +65,16 @@ void run(MeasuresArgs& a) {
     std::printf("control delay: %.1f s/veh over %zu vehicles, level of service %c (%s)\n",
                 r.delays.intersection.mean_delay_s, r.delays.intersection.vehicles, r.delays.intersection.los,
                 measures::to_string(r.delays.control));
+  if (r.conflicts_measured) {
+    const auto& cs = r.conflicts;
+    std::printf(
+        "%zu conflicts (TTC <= %g s or PET <= %g s): %zu rear end, %zu lane change, %zu crossing; severity "
+        "%zu high, %zu medium, %zu low\n",
+        cs.list.size(), cs.options.ttc_s, cs.options.pet_s, cs.count(measures::ConflictType::rear_end),
+        cs.count(measures::ConflictType::lane_change), cs.count(measures::ConflictType::crossing),
+        cs.count(measures::ConflictSeverity::high), cs.count(measures::ConflictSeverity::medium),
+        cs.count(measures::ConflictSeverity::low));
+  }
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!r.written.empty()) std::printf("wrote %zu files to %s\n", r.written.size(), a.out.c_str());
 }
@@ -73,7 +84,7 @@ void setup(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "measures",
       "Gate crossings, journeys, turning-movement counts, the OD matrix, stops, queues, signal timings, control "
-      "delay and Edie's measures of a dataset (docs/measures.md)");
+      "delay, Edie's measures and traffic conflicts (TTC, PET) of a dataset (docs/measures.md)");
   cmd->add_option("dataset", args->config.dataset, "The dataset CSV (one site)")->required();
   cmd->add_option("--gates", args->gates,
                   "GeoJSON gates: LineString count lines and Polygon zones, properties name, role "
@@ -86,8 +97,9 @@ void setup(CLI::App& app) {
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
                   "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, delays.csv, "
-                  "delay_summary.csv, queues.png, discharge_headways.png, "
-                  "edie_lanes.csv, edie_sections.csv, gates.geojson, summary.json; default none (print the summary "
+                  "delay_summary.csv, conflicts.csv, queues.png, discharge_headways.png, conflicts.png, "
+                  "edie_lanes.csv, edie_sections.csv, gates.geojson, conflicts.geojson, summary.json; default none "
+                  "(print the summary "
                   "only)");
   cmd->add_option("--fps", args->config.fps, "Frame rate of the dataset (frames/s); default 29.97");
   cmd->add_option("--interval", args->bin_min, "Count interval (min); default 15");
@@ -129,7 +141,8 @@ void setup(CLI::App& app) {
   cmd->add_option("--reaction", args->config.signal_options.reaction_s,
                   "Taken from the queue's first start of motion to give the green start (s); default 0");
   cmd->add_flag("--no-figures", args->no_figures,
-                "Do not draw queues.png and discharge_headways.png (gnuplot); default: drawn with --out");
+                "Do not draw queues.png, discharge_headways.png and conflicts.png (gnuplot); default: drawn with "
+                "--out");
   cmd->add_flag("--svg", args->config.figure_options.svg, "Also write the figures as SVG; default off");
   cmd->add_flag("--no-delay", args->no_delay, "Skip the control delay and level of service; default off");
   static const char* const controls[] = {"signalized", "unsignalized"};
@@ -141,6 +154,24 @@ void setup(CLI::App& app) {
   cmd->add_option("--free-flow-percentile", args->config.delays.free_flow_percentile,
                   "Free-flow pace of each 5-m piece of a movement: this percentile of its vehicles' paces; "
                   "default 5");
+  cmd->add_flag("--no-conflicts", args->no_conflicts, "Skip the traffic conflicts; default off");
+  cmd->add_option("--ttc", args->config.conflict_options.ttc_s,
+                  "A two-dimensional time to collision (the vehicles' rectangles at their current velocities) at "
+                  "or below this is a conflict (s); default 1.5");
+  cmd->add_option("--pet", args->config.conflict_options.pet_s,
+                  "A post-encroachment time at the crossing of two paths at or below this is a conflict (s); "
+                  "default 1.5");
+  cmd->add_option("--min-closing", args->config.conflict_options.min_relative_speed_mps,
+                  "TTC only where the two vehicles close faster than this (m/s); default 2");
+  cmd->add_option("--rear-end-angle", args->config.conflict_options.rear_end_deg,
+                  "Below this angle between the headings a conflict is a rear end, and paths this parallel get no "
+                  "PET (deg); default 30 (SSAM)");
+  cmd->add_option("--crossing-angle", args->config.conflict_options.crossing_deg,
+                  "Above this angle a conflict is a crossing, between the two a lane change (deg); default 85 (SSAM)");
+  cmd->add_option("--severe", args->config.conflict_options.high_s,
+                  "Severity high at or below this TTC or PET (s); default 0.5");
+  cmd->add_option("--moderate", args->config.conflict_options.medium_s,
+                  "Severity medium at or below this TTC or PET (s), low above up to the thresholds; default 1");
   cmd->add_option("--min-vehicles", args->config.lanes.min_vehicles,
                   "Distinct vehicles a derived lane needs (count lines without --gates, Edie's lanes); default 10");
   cmd->callback([args] { run(*args); });

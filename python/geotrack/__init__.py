@@ -424,11 +424,13 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
              cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
              first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
              control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
-             free_flow_percentile: float = 5.0, figures: bool = True, edie: bool = True,
-             edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]:
+             free_flow_percentile: float = 5.0, conflicts: bool = True, ttc_s: float = 1.5,
+             pet_s: float = 1.5, min_closing_mps: float = 2.0, rear_end_deg: float = 30.0,
+             crossing_deg: float = 85.0, severe_s: float = 0.5, moderate_s: float = 1.0, figures: bool = True,
+             edie: bool = True, edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]:
     """Gate crossings, journeys, turning-movement / OD counts, stops, queues, signal timings, control
-    delay and Edie's flow, density and speed of a dataset, as ``geotrack measures`` computes them
-    (docs/measures.md), through the same library call.
+    delay, Edie's flow, density and speed and the traffic conflicts of a dataset, as ``geotrack
+    measures`` computes them (docs/measures.md), through the same library call.
 
     gates: a GeoJSON file of LineString count lines and Polygon zones (properties name, role,
     approach, inward); None = one cordon line per arm at the lanes derived from the trajectories
@@ -445,26 +447,31 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     first_saturated on; reaction_s taken from the first start of motion); delay: the control delay
     of every complete journey from upstream_m before its entry line to its exit line against its
     movement's free-flow time (each 5-m piece's free_flow_percentile pace) and the HCM level of
-    service for control (IntersectionControl or its name); figures: queues.png and
-    discharge_headways.png in out (gnuplot); edie: Edie's measures per derived lane and
-    section over edie_interval_s.
+    service for control (IntersectionControl or its name); conflicts: every pair of vehicles whose
+    two-dimensional TTC (s) is at most ttc_s while closing faster than min_closing_mps (m/s), and
+    every crossing of two paths with a post-encroachment time of at most pet_s, typed by the angle
+    between the headings (rear end below rear_end_deg, crossing above crossing_deg, else lane
+    change) and graded high / medium / low at severe_s / moderate_s; figures: queues.png,
+    discharge_headways.png and conflicts.png in out (gnuplot); edie: Edie's measures per derived
+    lane and section over edie_interval_s.
     Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "queues",
-    "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "edie_lanes",
-    "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
+    "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "conflicts",
+    "edie_lanes", "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
     files), "summary": dict, "written": the files}. Raises geotrack.Error for a bad gate file (naming the feature and field) or a dataset
     without lanes to place count lines on."""
     got = _geotrack._measures(os.fspath(dataset), None if gates is None else os.fspath(gates),
                               None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
                               debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
                               go_kmh, signals, queue_step_s, spillback_m, cycle_gap_s, lane_split_m, first_saturated,
-                              reaction_s, delay, control, upstream_m, free_flow_percentile, figures, edie,
+                              reaction_s, delay, control, upstream_m, free_flow_percentile, conflicts, ttc_s, pet_s,
+                              min_closing_mps, rear_end_deg, crossing_deg, severe_s, moderate_s, figures, edie,
                               edie_interval_s, min_vehicles)
     try:
         import pandas as pd
     except ImportError:
         return got
     for key in ("crossings", "journeys", "counts", "stops", "queues", "queue_summary", "greens", "discharges",
-                "saturation", "delays", "delay_summary", "edie_lanes", "edie_sections"):
+                "saturation", "delays", "delay_summary", "conflicts", "edie_lanes", "edie_sections"):
         got[key] = pd.DataFrame(got[key])
     return got
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file geotrack.measures over the application layer's typed call (app::run_measures): the
-/// gates, crossings, journeys, counts, stops, queues, signal timings, delays and Edie's cells as plain data (pandas
-/// DataFrames on the Python side).
+/// gates, crossings, journeys, counts, stops, queues, signal timings, delays, Edie's cells and conflicts as plain
+/// data (pandas DataFrames on the Python side).
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -141,7 +141,20 @@ py::dict to_python(const app::MeasuresResult& r) {
     group_row("approach", a.gate, -1, "", a.vehicles, a.upstream_m, nan, a.mean_delay_s, nan, a.los);
   group_row("intersection", -1, -1, "", r.delays.intersection.vehicles, nan, nan, r.delays.intersection.mean_delay_s,
             nan, r.delays.intersection.los);
+  py::list conflicts;
+  for (std::size_t k = 0; k < r.conflicts.list.size(); ++k) {
+    const auto& c = r.conflicts.list[k];
+    py::dict e;
+    e["Conflict"] = k + 1, e["Type"] = measures::to_string(c.type), e["Severity"] = measures::to_string(c.severity);
+    e["Vehicle_A"] = c.vehicle_a, e["Class_A"] = measures::class_name(c.class_a), e["Vehicle_B"] = c.vehicle_b;
+    e["Class_B"] = measures::class_name(c.class_b), e["Time_s"] = c.time_s, e["Start_s"] = c.start_s;
+    e["End_s"] = c.end_s, e["Min_TTC_s"] = c.min_ttc_s, e["Max_DRAC_mps2"] = c.max_drac_mps2, e["PET_s"] = c.pet_s;
+    e["Angle_deg"] = c.angle_deg, e["Speed_A_kmh"] = c.speed_a_kmh, e["Speed_B_kmh"] = c.speed_b_kmh;
+    e["X_m"] = c.position_m.x(), e["Y_m"] = c.position_m.y();
+    conflicts.append(e);
+  }
   py::dict out;
+  out["conflicts"] = conflicts;
   out["delays"] = delays, out["delay_summary"] = delay_summary;
   out["queues"] = queues, out["queue_summary"] = queue_summary, out["greens"] = greens;
   out["discharges"] = discharges, out["saturation"] = saturation;
@@ -176,8 +189,9 @@ void bind_measures(py::module_& m) {
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
          double stop_kmh, double go_kmh, bool signals, double queue_step_s, const py::object& spillback_m,
          double cycle_gap_s, double lane_split_m, int first_saturated, double reaction_s, bool delay,
-         const py::object& control, double upstream_m, double free_flow_percentile, bool figures, bool edie,
-         double edie_interval_s, std::size_t min_vehicles) {
+         const py::object& control, double upstream_m, double free_flow_percentile, bool conflicts, double ttc_s,
+         double pet_s, double min_closing_mps, double rear_end_deg, double crossing_deg, double severe_s,
+         double moderate_s, bool figures, bool edie, double edie_interval_s, std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -197,6 +211,10 @@ void bind_measures(py::module_& m) {
         c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
         c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
         c.delays.upstream_m = upstream_m, c.delays.free_flow_percentile = free_flow_percentile;
+        c.conflicts = conflicts, c.conflict_options.ttc_s = ttc_s, c.conflict_options.pet_s = pet_s;
+        c.conflict_options.min_relative_speed_mps = min_closing_mps;
+        c.conflict_options.rear_end_deg = rear_end_deg, c.conflict_options.crossing_deg = crossing_deg;
+        c.conflict_options.high_s = severe_s, c.conflict_options.medium_s = moderate_s;
         c.figures = figures;
         c.edie = edie, c.edie_options.bin_s = edie_interval_s;
         c.lanes.min_vehicles = min_vehicles;
@@ -215,7 +233,9 @@ void bind_measures(py::module_& m) {
       py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("spillback_m") = py::none(),
       py::arg("cycle_gap_s") = 20.0, py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5,
       py::arg("reaction_s") = 0.0, py::arg("delay") = true, py::arg("control") = "signalized",
-      py::arg("upstream_m") = 100.0, py::arg("free_flow_percentile") = 5.0, py::arg("figures") = true,
+      py::arg("upstream_m") = 100.0, py::arg("free_flow_percentile") = 5.0, py::arg("conflicts") = true,
+      py::arg("ttc_s") = 1.5, py::arg("pet_s") = 1.5, py::arg("min_closing_mps") = 2.0, py::arg("rear_end_deg") = 30.0,
+      py::arg("crossing_deg") = 85.0, py::arg("severe_s") = 0.5, py::arg("moderate_s") = 1.0, py::arg("figures") = true,
       py::arg("edie") = true, py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
 }
 

@@ -4,8 +4,8 @@
 /// crossing, joins tracks broken by identity switches, builds the journeys and counts them per
 /// interval, gate pair, movement and class; finds the stops, the queues of every approach, the
 /// signal timings (green starts, discharge headways, saturation flow per lane), the control delay
-/// and level of service, Edie's flow, density and speed per derived lane and section; writes the
-/// tables and figures, each atomically.
+/// and level of service, Edie's flow, density and speed per derived lane and section, the traffic
+/// conflicts (TTC, PET); writes the tables and figures, each atomically.
 #pragma once
 
 #include <filesystem>
@@ -45,11 +45,14 @@ struct MeasuresConfig {
   bool delay = true;                       ///< control delay and level of service; default on
   measures::DelayOptions delays;           ///< (its fps is set from `fps`)
   bool edie = true;  ///< Edie's measures per derived lane and section (the lanes are derived for them)
-  measures::EdieOptions edie_options;  ///< (its fps is set from `fps`); default 60 s intervals
+  measures::EdieOptions edie_options;          ///< (its fps is set from `fps`); default 60 s intervals
+  bool conflicts = true;                       ///< traffic conflicts (TTC and PET); default on
+  measures::ConflictOptions conflict_options;  ///< (its fps is set from `fps`)
   /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
   /// without it a warning); default on.
   bool workbook = true;
-  /// queues.png and discharge_headways.png in output_dir (gnuplot; without it a warning); default on.
+  /// queues.png, discharge_headways.png and conflicts.png in output_dir (gnuplot; without it a
+  /// warning); default on.
   bool figures = true;
   MeasuresPlotOptions figure_options;
   std::filesystem::path output_dir;
@@ -65,7 +68,9 @@ struct MeasuresResult {
   measures::SignalTimings signals;                            ///< empty without MeasuresConfig::signals
   measures::Delays delays;                                    ///< empty without MeasuresConfig::delay
   std::vector<measures::EdieCell> edie_lanes, edie_sections;  ///< empty without derived lanes
+  measures::Conflicts conflicts;                              ///< empty without MeasuresConfig::conflicts
   double edie_bin_s = 60;                                     ///< their interval (s)
+  bool conflicts_measured = false;                            ///< MeasuresConfig::conflicts was on
   double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
   std::vector<std::string> warnings;  ///< gates no vehicle crossed, an interval longer than the recording
   std::vector<std::filesystem::path> written;
@@ -135,6 +140,29 @@ struct MeasuresResult {
                   {"los", std::string(1, r.delays.intersection.los)},
                   {"approaches", approaches}};
   }
+  if (r.conflicts_measured) {
+    const auto& cs = r.conflicts;
+    const auto& o = cs.options;
+    nlohmann::ordered_json types, severities;
+    for (const auto t :
+         {measures::ConflictType::rear_end, measures::ConflictType::lane_change, measures::ConflictType::crossing})
+      types[measures::to_string(t)] = cs.count(t);
+    for (const auto s :
+         {measures::ConflictSeverity::low, measures::ConflictSeverity::medium, measures::ConflictSeverity::high})
+      severities[measures::to_string(s)] = cs.count(s);
+    j["conflicts"] = {{"conflicts", cs.list.size()},
+                      {"by_type", types},
+                      {"by_severity", severities},
+                      {"ttc_s", o.ttc_s},
+                      {"pet_s", o.pet_s},
+                      {"min_relative_speed_mps", o.min_relative_speed_mps},
+                      {"min_speed_mps", o.min_speed_mps},
+                      {"rear_end_deg", o.rear_end_deg},
+                      {"crossing_deg", o.crossing_deg},
+                      {"high_s", o.high_s},
+                      {"medium_s", o.medium_s},
+                      {"overlapping_pair_frames", cs.overlapping_pair_frames}};
+  }
   j["warnings"] = r.warnings;
   return j;
 }
@@ -200,6 +228,12 @@ struct MeasuresResult {
                            (lanes_error.empty() ? std::string() : " (" + lanes_error + ")"));
     }
   }
+  if (c.conflicts) {
+    measures::ConflictOptions cfo = c.conflict_options;
+    cfo.fps = c.fps;
+    r.conflicts = measures::find_conflicts(d, cfo);
+    r.conflicts_measured = true;
+  }
   if (!d.empty()) {
     const auto [lo, hi] = std::minmax_element(d.frame.begin(), d.frame.end());
     r.recording_s = static_cast<double>(*hi - *lo + 1) / c.fps;
@@ -254,8 +288,17 @@ struct MeasuresResult {
       put("edie_lanes.csv", measures::format_edie(r.edie_lanes, c.edie_options.bin_s));
       put("edie_sections.csv", measures::format_edie(r.edie_sections, c.edie_options.bin_s));
     }
-    if (const measures::SiteFrame frame = measures::site_frame(d); frame.lonlat_from_local.ok)
+    if (c.conflicts) put("conflicts.csv", measures::format_conflicts(r.conflicts));
+    if (c.conflicts && c.figures) try {
+        plot_conflict_map(c.output_dir / "conflicts.png", d, r.conflicts, r.gates, c.figure_options);
+        r.written.push_back(c.output_dir / "conflicts.png");
+      } catch (const Error& e) {
+        r.warnings.push_back(std::string("no conflict map: ") + e.what());
+      }
+    if (const measures::SiteFrame frame = measures::site_frame(d); frame.lonlat_from_local.ok) {
       put("gates.geojson", measures::format_gates_geojson(r.gates, frame));
+      if (c.conflicts) put("conflicts.geojson", measures::format_conflicts_geojson(r.conflicts, frame));
+    }
     if (c.workbook) {
 #if GEOTRACK_HAVE_XLSX
       measures::write_count_workbook(c.output_dir / "counts.xlsx", r.counts, r.gates, r.journeys,

@@ -2,7 +2,7 @@
 /// @file The measures' figures, drawn by gnuplot (app/gnuplot.hpp): the queue of every approach
 /// over time (back of queue and queued vehicles, the green starts marked) and the discharge
 /// headways by queue position (each queued vehicle's, their mean per position and each lane's
-/// saturation headway).
+/// saturation headway), and the conflict map (the conflicts over the trajectories and the gates).
 #pragma once
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "geotrack/app/gnuplot.hpp"
+#include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/queues.hpp"
 #include "geotrack/measures/signals.hpp"
 #include "geotrack/measures/tables.hpp"
@@ -94,6 +95,47 @@ inline void plot_discharge_headways(const std::filesystem::path& png, const meas
   }
   g("unset multiplot");
   plot::render(png, g, {.width_px = o.width_px, .height_px = 520, .svg = o.svg});
+}
+
+/// `conflicts.png`: the site in the local CRS, the trajectories in grey (every `stride`-th row),
+/// the gates, and each conflict as a point coloured by type, larger the more severe.
+/// @throws Error when gnuplot is missing or fails.
+inline void plot_conflict_map(const std::filesystem::path& png, const DatasetTable& d, const measures::Conflicts& cs,
+                              const std::vector<measures::Gate>& gates, const MeasuresPlotOptions& o = {},
+                              std::size_t stride = 10) {
+  plot::Script g;
+  g("set title 'Conflicts (" + std::to_string(cs.list.size()) + "): TTC <= " + value_text(cs.options.ttc_s) +
+    " s or PET <= " + value_text(cs.options.pet_s) + " s' noenhanced");
+  g("set size ratio -1")("set grid")("set key outside right top")("set xlabel 'x (m, local CRS)'")(
+      "set ylabel 'y (m)'");
+  g.begin_block("t");
+  for (std::size_t i = 0; i < d.size(); i += std::max<std::size_t>(stride, 1))
+    if (std::isfinite(d.local_x[i]) && std::isfinite(d.local_y[i])) g.row(d.local_x[i], d.local_y[i]);
+  g.end_block();
+  g.begin_block("g");
+  for (const auto& gate : gates) {
+    for (const Vec2& p : gate.points) g.row(p.x(), p.y());
+    if (gate.kind == measures::GateKind::zone) g.row(gate.points.front().x(), gate.points.front().y());
+    g.raw("\n");
+  }
+  g.end_block();
+  std::string plot =
+      "plot $t using 1:2 with dots lc rgb '#c8c8c8' notitle, $g using 1:2 with lines lc rgb '#555555' "
+      "title 'gates'";
+  const std::pair<measures::ConflictType, const char*> types[] = {{measures::ConflictType::rear_end, "#1f77b4"},
+                                                                  {measures::ConflictType::lane_change, "#ff7f0e"},
+                                                                  {measures::ConflictType::crossing, "#d62728"}};
+  for (const auto& [type, colour] : types) {
+    const std::string name = std::string("c") + measures::to_string(type);
+    g.begin_block(name);
+    for (const auto& c : cs.list)
+      if (c.type == type) g.row(c.position_m.x(), c.position_m.y(), 0.8 + 0.6 * static_cast<int>(c.severity));
+    g.end_block();
+    plot += ", $" + name + " using 1:2:3 with points pt 7 ps variable lc rgb '" + colour + "' title " +
+            plot::quote(std::string(measures::to_string(type)) + " (" + std::to_string(cs.count(type)) + ")");
+  }
+  g(plot);
+  plot::render(png, g, {.width_px = o.width_px, .height_px = o.width_px * 3 / 4, .svg = o.svg});
 }
 
 }  // namespace geotrack::app

@@ -5,6 +5,7 @@
 #include "geotrack/sim/camera_log.hpp"
 #include "geotrack/sim/detector.hpp"
 #include "geotrack/sim/drone.hpp"
+#include "geotrack/sim/encounters.hpp"
 #include "geotrack/sim/flight.hpp"
 #include "geotrack/sim/georef.hpp"
 #include "geotrack/sim/lanes.hpp"

@@ -52,24 +52,14 @@ struct Flight {
   DatasetTable data;
 };
 
-/// A flight's truth as a dataset with a share of lane changes, each driver's own lateral position
-/// in the lane (sd `wander_m`) and per-row position noise (sd `noise_m`), the whole scene in view;
-/// each signal group green for `green_s`.
-inline Flight fly(sim::LayoutSpec spec, double seconds, std::size_t vehicles, std::uint32_t seed,
-                  double lane_changes = 0.25, double wander_m = 0.25, double noise_m = 0.08, double green_s = 11) {
-  Flight f;
-  f.spec = std::move(spec);
-  sim::FlightOptions fo;
-  fo.seconds = seconds, fo.fps = 10, fo.frame_w = 3840, fo.frame_h = 2160, fo.vehicles = vehicles;
-  fo.warmup_s = 30, fo.seed = seed, fo.drone.view_zoom = 1.0, fo.parked = 3;
-  fo.traffic.lane_change_share = lane_changes;
-  fo.traffic.green_s = green_s;
-  f.plan = sim::plan_flight(blank_scene(f.spec), sim::build_layout(f.spec), fo);
-  const double gsd = fo.traffic.gsd_m_per_px;
+/// A flight plan's truth rows as a dataset, each driver with its own lateral position in the lane
+/// (sd `wander_m`) and per-row position noise (sd `noise_m`); Local = scene px x gsd (y up).
+inline DatasetTable noisy_dataset(const sim::FlightPlan& plan, std::uint32_t seed, double wander_m, double noise_m) {
+  const double gsd = plan.options.traffic.gsd_m_per_px;
   Rng rng(seed * 17u + 3u);
   std::map<int, double> offset;
-  auto& d = f.data;
-  for (const auto& frame : f.plan.frames)
+  DatasetTable d;
+  for (const auto& frame : plan.frames)
     for (const auto& r : frame) {
       if (!r.in_truth) continue;
       if (!offset.count(r.uid)) offset[r.uid] = rng.normal(0, wander_m);
@@ -85,6 +75,29 @@ inline Flight fly(sim::LayoutSpec spec, double seconds, std::size_t vehicles, st
       d.width_m.push_back(r.width_m), d.vehicle_class.push_back(r.class_id), d.accel_mps2.push_back(r.accel_mps2);
       d.visibility.push_back(1);
     }
+  return d;
+}
+
+/// The flight options of the measures' flights: frames at 10 /s, 4K, the whole scene in view.
+inline sim::FlightOptions flight_options(double seconds, std::size_t vehicles, std::uint32_t seed) {
+  sim::FlightOptions fo;
+  fo.seconds = seconds, fo.fps = 10, fo.frame_w = 3840, fo.frame_h = 2160, fo.vehicles = vehicles;
+  fo.warmup_s = 30, fo.seed = seed, fo.drone.view_zoom = 1.0, fo.parked = 3;
+  return fo;
+}
+
+/// A flight's truth as a dataset with a share of lane changes, each driver's own lateral position
+/// in the lane (sd `wander_m`) and per-row position noise (sd `noise_m`), the whole scene in view;
+/// each signal group green for `green_s`.
+inline Flight fly(sim::LayoutSpec spec, double seconds, std::size_t vehicles, std::uint32_t seed,
+                  double lane_changes = 0.25, double wander_m = 0.25, double noise_m = 0.08, double green_s = 11) {
+  Flight f;
+  f.spec = std::move(spec);
+  sim::FlightOptions fo = flight_options(seconds, vehicles, seed);
+  fo.traffic.lane_change_share = lane_changes;
+  fo.traffic.green_s = green_s;
+  f.plan = sim::plan_flight(blank_scene(f.spec), sim::build_layout(f.spec), fo);
+  f.data = noisy_dataset(f.plan, seed, wander_m, noise_m);
   return f;
 }
 

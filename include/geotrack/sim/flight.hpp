@@ -31,6 +31,9 @@ struct FlightOptions {
   std::size_t vehicles = 0;
   double min_visible_fraction = 0.3;  ///< truth rows need this much of the box inside the frame, default 0.3
   TrafficOptions traffic{};
+  /// Vehicles driven by a plan (planted conflicts, sim/encounters.hpp); their times are flight
+  /// times (s from frame 0). Default none.
+  std::vector<ScriptedDrive> scripted;
   DroneOptions drone{};
   DetectorOptions detector{};
   GeoOptions geo{};
@@ -62,7 +65,7 @@ struct TruthRow {
   /// speed on a free road at this position (m/s): the driver's desired speed capped by the curve
   /// speed limit ahead (what the simulator's IDM drives towards); 0 when parked
   double free_speed_mps = 0;
-  double accel_mps2 = 0;   ///< true acceleration (m/s^2), applied over the next frame interval
+  double accel_mps2 = 0;  ///< true acceleration (m/s^2), applied over the next frame interval
   double length_m = 0, width_m = 0;
   bool parked = false;
   Box box;      ///< axis-aligned box of the 4 projected corners, frame px (unclipped)
@@ -89,6 +92,17 @@ struct FlightPlan {
     double stop_s_px = 0, length_px = 0;
   };
   std::vector<RouteTruth> routes;
+  /// A scripted vehicle as driven: its route's path, size, truth ID (0 = never in the truth) and
+  /// its steps, their times flight times (s from frame 0).
+  struct ScriptedTruth {
+    ScriptedDrive drive;  ///< times in flight time
+    Path path;
+    int uid = -1;
+    TrackId id = 0;
+    double length_m = 0, width_m = 0;
+    std::vector<ScriptStep> steps;
+  };
+  std::vector<ScriptedTruth> scripted;
   SignalPlan signals;       ///< the signal plan the simulator ran (its times are simulator times)
   double frame0_sim_s = 0;  ///< simulator time of frame 0 (s): frame k is at frame0_sim_s + k / fps
   std::size_t frame_count() const noexcept { return frame_from_scene.size(); }
@@ -153,6 +167,14 @@ struct FlightPlan {
   }
   const double dt = 1.0 / o.fps;
   const auto warm = static_cast<std::size_t>(std::round(o.warmup_s * o.fps));
+  {
+    double t0 = 0;  // the simulator time of frame 0, summed as the simulator sums it
+    for (std::size_t i = 0; i < warm; ++i) t0 += dt;
+    for (ScriptedDrive d : o.scripted) {
+      d.pass_time_s += t0, d.brake_time_s += t0;
+      sim.script(d);
+    }
+  }
   for (std::size_t i = 0; i < warm; ++i) sim.step(dt);
   plan.signals = sim.signals();
   plan.frame0_sim_s = sim.time();
@@ -195,6 +217,17 @@ struct FlightPlan {
       if (it == ids.end()) it = ids.emplace(r.uid, static_cast<TrackId>(ids.size() + 1)).first;
       r.id = it->second;
     }
+  for (std::size_t k = 0; k < sim.scripts(); ++k) {
+    FlightPlan::ScriptedTruth t;
+    t.drive = o.scripted[k];
+    t.path = layout.routes[static_cast<std::size_t>(t.drive.route)].path;
+    t.uid = sim.script_uid(k);
+    if (const auto it = ids.find(t.uid); it != ids.end()) t.id = it->second;
+    t.length_m = sizes[0][0].first * gsd, t.width_m = sizes[0][0].second * gsd;
+    t.steps = sim.script_log(k);
+    for (auto& st : t.steps) st.t_s -= plan.frame0_sim_s;
+    plan.scripted.push_back(std::move(t));
+  }
   return plan;
 }
 

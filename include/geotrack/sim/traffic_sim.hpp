@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Microscopic traffic on the lane paths: Poisson arrivals, the Intelligent Driver Model
-/// (Treiber et al. 2000) with curve speed limits, a split-phase signal plan for stop-and-go, and
-/// parked vehicles. Exact state per step: position, heading, speed, acceleration, dimensions.
+/// (Treiber et al. 2000) with curve speed limits, a split-phase signal plan for stop-and-go,
+/// parked vehicles, and scripted vehicles that drive a plan of their own (planted conflicts).
+/// Exact state per step: position, heading, speed, acceleration, dimensions.
 #pragma once
 
 #include <algorithm>
@@ -75,6 +76,28 @@ struct SignalPlan {
   }
 };
 
+/// A vehicle driven by a plan instead of the driver model: constant speed, then optionally a
+/// braking to a lower speed; it ignores signals and other vehicles (they still react to it).
+/// Its constant-speed plan puts its centre at arc length `pass_s_px` at time `pass_time_s`; it
+/// enters at the route's start.
+struct ScriptedDrive {
+  int route = 0;
+  double speed_mps = 10;   ///< speed until it brakes (m/s), > 0
+  double pass_s_px = 0;    ///< the plan's reference point: arc length on the route (px)
+  double pass_time_s = 0;  ///< when the constant-speed plan passes it (simulator s)
+  /// It brakes from the first step at or after this time (simulator s); +inf = never.
+  double brake_time_s = std::numeric_limits<double>::infinity();
+  double brake_mps2 = 6;    ///< deceleration (m/s^2), > 0
+  double brake_to_mps = 0;  ///< down to this speed (m/s), then holds it
+};
+
+/// The motion of a scripted vehicle, step by step: at simulator time t_s its arc length s_px,
+/// speed v_mps, and the acceleration a_mps2 applied until the next entry (exact between them:
+/// s(t) = s + v tau + a tau^2 / 2).
+struct ScriptStep {
+  double t_s = 0, s_px = 0, v_mps = 0, a_mps2 = 0;
+};
+
 /// One simulated vehicle (moving on a route, or parked when `route < 0`).
 struct SimVehicle {
   int uid = 0;     ///< creation order (0-based)
@@ -93,6 +116,7 @@ struct SimVehicle {
   /// Lane change: lateral offset (px, along the left normal (-sin, cos) of the heading) before
   /// `lc_start_px`, eased to 0 over `lc_length_px` of arc length; 0 = none.
   double lc_offset_px = 0, lc_start_px = 0, lc_length_px = 1;
+  int script = -1;  ///< index of its ScriptedDrive, -1 = the driver model
 };
 
 /// Sprite sizes by class: (length_px, width_px) of each sprite, from the scene.
@@ -117,6 +141,24 @@ class TrafficSim {
     }
   }
 
+  /// Adds a scripted vehicle (it enters when its plan reaches the route's start). Returns its index.
+  /// @throws Error for a route that does not exist or a speed or deceleration <= 0.
+  std::size_t script(const ScriptedDrive& d) {
+    if (d.route < 0 || static_cast<std::size_t>(d.route) >= layout_.routes.size())
+      throw make_error({"", 0, "route"}, "no such route", value_text(d.route));
+    if (!(d.speed_mps > 0) || !(d.brake_mps2 > 0) || !(d.brake_to_mps >= 0))
+      throw make_error({"", 0, "speed_mps"}, "speed and deceleration must be > 0", value_text(d.speed_mps));
+    scripts_.push_back(d);
+    script_log_.emplace_back();
+    script_uid_.push_back(-1);
+    return scripts_.size() - 1;
+  }
+  /// The steps of scripted vehicle k (empty until it entered).
+  [[nodiscard]] const std::vector<ScriptStep>& script_log(std::size_t k) const { return script_log_.at(k); }
+  /// Its simulator uid, -1 until it entered.
+  [[nodiscard]] int script_uid(std::size_t k) const { return script_uid_.at(k); }
+  [[nodiscard]] std::size_t scripts() const noexcept { return scripts_.size(); }
+
   /// Signal group with green at time t (s), or -1 during clearance.
   [[nodiscard]] int green_group(double t) const { return signals().green_group(t); }
   void set_signal_offset(double s) { offset_s_ = s; }
@@ -138,6 +180,13 @@ class TrafficSim {
     for (std::size_t i = 0; i < vehicles_.size(); ++i) {
       SimVehicle& me = vehicles_[i];
       if (me.route < 0) continue;
+      if (me.script >= 0) {
+        const ScriptedDrive& sd = scripts_[static_cast<std::size_t>(me.script)];
+        acc[i] = t_ >= sd.brake_time_s && me.v > sd.brake_to_mps
+                     ? std::max(-sd.brake_mps2, (sd.brake_to_mps - me.v) / dt)
+                     : 0.0;
+        continue;
+      }
       const Route& rt = layout_.routes[static_cast<std::size_t>(me.route)];
       const double v0 = std::min(me.v0, speed_limit(me.route, me.s_px));
       double a = idm_free(me, v0);
@@ -182,9 +231,11 @@ class TrafficSim {
       double a = acc[i];
       if (me.v + a * dt < 0) a = -me.v / dt;  // stop exactly, never reverse
       me.a = a;
+      if (me.script >= 0) script_log_[static_cast<std::size_t>(me.script)].back().a_mps2 = a;
       me.s_px += (me.v * dt + 0.5 * a * dt * dt) / gsd;
       me.v += a * dt;
       place(me);
+      if (me.script >= 0) script_log_[static_cast<std::size_t>(me.script)].push_back({t_ + dt, me.s_px, me.v, 0});
       if (me.s_px >= layout_.routes[static_cast<std::size_t>(me.route)].path.length()) me.done = true;
     }
     std::erase_if(vehicles_, [](const SimVehicle& v) { return v.done; });
@@ -271,6 +322,20 @@ class TrafficSim {
     }
   }
   void spawn() {
+    for (std::size_t k = 0; k < scripts_.size(); ++k) {
+      const ScriptedDrive& sd = scripts_[k];
+      const double enter = sd.pass_time_s - sd.pass_s_px * o_.gsd_m_per_px / sd.speed_mps;
+      if (script_uid_[k] >= 0 || t_ < enter) continue;
+      SimVehicle v;
+      v.uid = next_uid_++, v.route = sd.route, v.class_id = 0, v.sprite = 0, v.script = static_cast<int>(k);
+      v.length_m = sizes_[0][0].first * o_.gsd_m_per_px, v.width_m = sizes_[0][0].second * o_.gsd_m_per_px;
+      v.v = v.v0 = sd.speed_mps, v.a_max = o_.max_accel_car;
+      v.s_px = (t_ - enter) * sd.speed_mps / o_.gsd_m_per_px;
+      place(v);
+      vehicles_.push_back(v);
+      script_uid_[k] = v.uid;
+      script_log_[k].push_back({t_, v.s_px, v.v, 0});
+    }
     for (std::size_t r = 0; r < layout_.routes.size(); ++r) {
       if (t_ < next_arrival_[r]) continue;
       // room at the path start?
@@ -331,6 +396,9 @@ class TrafficSim {
   std::vector<double> next_arrival_;
   std::vector<std::vector<double>> limits_;
   std::vector<std::vector<double>> neighbours_;  ///< per route: lateral offsets of the lanes beside it (px)
+  std::vector<ScriptedDrive> scripts_;
+  std::vector<std::vector<ScriptStep>> script_log_;
+  std::vector<int> script_uid_;
   double t_ = 0, offset_s_ = 0;
   int next_uid_ = 0;
 };

@@ -161,8 +161,9 @@ void setup(CLI::App& app) {
   cmd->add_option("--pet", args->config.conflict_options.pet_s,
                   "A post-encroachment time at the crossing of two paths at or below this is a conflict (s); "
                   "default 1.5");
-  cmd->add_option("--min-closing", args->config.conflict_options.min_relative_speed_mps,
-                  "TTC only where the two vehicles close faster than this (m/s); default 2");
+  cmd->add_option("--min-closing", args->config.conflict_options.min_closing_mps,
+                  "TTC only where the gap between the two vehicles closes faster than this on average until "
+                  "their predicted contact (the current distance over the TTC; m/s); default 2");
   cmd->add_option("--rear-end-angle", args->config.conflict_options.rear_end_deg,
                   "Below this angle between the headings a conflict is a rear end, and paths this parallel get no "
                   "PET (deg); default 30 (SSAM)");

@@ -448,7 +448,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     of every complete journey from upstream_m before its entry line to its exit line against its
     movement's free-flow time (each 5-m piece's free_flow_percentile pace) and the HCM level of
     service for control (IntersectionControl or its name); conflicts: every pair of vehicles whose
-    two-dimensional TTC (s) is at most ttc_s while closing faster than min_closing_mps (m/s), and
+    two-dimensional TTC (s) is at most ttc_s while their gap closes faster than min_closing_mps
+    (m/s, on average until the predicted contact), and
     every crossing of two paths with a post-encroachment time of at most pet_s, typed by the angle
     between the headings (rear end below rear_end_deg, crossing above crossing_deg, else lane
     change) and graded high / medium / low at severe_s / moderate_s; figures: queues.png,

@@ -212,7 +212,7 @@ void bind_measures(py::module_& m) {
         c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
         c.delays.upstream_m = upstream_m, c.delays.free_flow_percentile = free_flow_percentile;
         c.conflicts = conflicts, c.conflict_options.ttc_s = ttc_s, c.conflict_options.pet_s = pet_s;
-        c.conflict_options.min_relative_speed_mps = min_closing_mps;
+        c.conflict_options.min_closing_mps = min_closing_mps;
         c.conflict_options.rear_end_deg = rear_end_deg, c.conflict_options.crossing_deg = crossing_deg;
         c.conflict_options.high_s = severe_s, c.conflict_options.medium_s = moderate_s;
         c.figures = figures;

@@ -10,6 +10,7 @@
 #include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/gate_file.hpp"
 #include "geotrack/measures/tables.hpp"
+#include "geotrack/traffic/heading.hpp"
 #include "error_of.hpp"
 #include "test_support.hpp"
 
@@ -114,7 +115,7 @@ TEST_CASE("conflicts: a follower closing at 10 m/s has the TTC of its gap over t
   CHECK(c.position_m.y() == doctest::Approx(0));
 
   ConflictOptions o = options();
-  o.min_relative_speed_mps = 10.5;  // closing at 10 m/s: not a conflict any more
+  o.min_closing_mps = 10.5;  // closing at 10 m/s: not a conflict any more
   CHECK(find_conflicts(d, o).list.empty());
 }
 
@@ -130,16 +131,27 @@ TEST_CASE("conflicts: a creeping queue and vehicles side by side are no conflict
 }
 
 TEST_CASE("conflicts: the events of a pair a little apart are one conflict") {
-  // the follower's rows have a gap of 0.5 s (frames 40..54 missing): one conflict, below the
-  // merge gap of 1 s; two with a merge gap of 0.2 s
+  // the follower closes on the leader twice: its rows 0..39 predict contact at 2.55 s; rows
+  // 100..130, 20 m behind again at 3.33 s, below the TTC threshold from 3.83 s. 1.28 s apart: two
+  // conflicts with the merge gap of 1 s, one with 1.5 s. The motion is given (the follower's
+  // velocity exactly 12 m/s east), as a tracker's jump would not be.
   DatasetTable d;
   drive(d, 7, {30, 0}, 0, 2, 0, 150);
   drive(d, 8, {0, 0}, 0, 12, 0, 39);
-  drive(d, 8, Vec2(12.0 * 55 / kFps, 0), 0, 12, 55, 60);
-  CHECK(find_conflicts(d, options()).list.size() == 1);
+  drive(d, 8, {36.0 + 2.0 / 3 - 4.5 - 20, 0}, 0, 12, 100, 130);
+  traffic::DatasetMotion m = traffic::dataset_motion(d, {.fps = kFps});
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (d.vehicle_id[i] == 8) m.vx_mps[i] = 12, m.vy_mps[i] = 0, m.heading_deg[i] = 0;
+  const Conflicts two = find_conflicts(d, m, options());
+  REQUIRE(two.list.size() == 2);
+  CHECK(two.list[0].min_ttc_s == doctest::Approx((25.5 - 13) / 10).epsilon(1e-9));  // frame 39
+  CHECK(two.list[1].start_s == doctest::Approx(115 / kFps).epsilon(1e-12));
   ConflictOptions o = options();
-  o.merge_gap_s = 0.2;
-  CHECK(find_conflicts(d, o).list.size() == 2);
+  o.merge_gap_s = 1.5;
+  const Conflicts one = find_conflicts(d, m, o);
+  REQUIRE(one.list.size() == 1);
+  CHECK(one.list[0].start_s == doctest::Approx(32 / kFps).epsilon(1e-12));
+  CHECK(one.list[0].end_s == doctest::Approx(130 / kFps).epsilon(1e-12));
 }
 
 TEST_CASE("conflicts: the CSV and the GeoJSON carry every conflict") {

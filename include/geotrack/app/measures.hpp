@@ -155,7 +155,7 @@ struct MeasuresResult {
                       {"by_severity", severities},
                       {"ttc_s", o.ttc_s},
                       {"pet_s", o.pet_s},
-                      {"min_relative_speed_mps", o.min_relative_speed_mps},
+                      {"min_closing_mps", o.min_closing_mps},
                       {"min_speed_mps", o.min_speed_mps},
                       {"rear_end_deg", o.rear_end_deg},
                       {"crossing_deg", o.crossing_deg},

@@ -106,7 +106,7 @@ inline void plot_conflict_map(const std::filesystem::path& png, const DatasetTab
   plot::Script g;
   g("set title 'Conflicts (" + std::to_string(cs.list.size()) + "): TTC <= " + value_text(cs.options.ttc_s) +
     " s or PET <= " + value_text(cs.options.pet_s) + " s' noenhanced");
-  g("set size ratio -1")("set grid")("set key outside right top")("set xlabel 'x (m, local CRS)'")(
+  g("set size ratio -1")("set grid")("set key top left opaque box")("set xlabel 'x (m, local CRS)'")(
       "set ylabel 'y (m)'");
   g.begin_block("t");
   for (std::size_t i = 0; i < d.size(); i += std::max<std::size_t>(stride, 1))
@@ -120,7 +120,8 @@ inline void plot_conflict_map(const std::filesystem::path& png, const DatasetTab
   }
   g.end_block();
   std::string plot =
-      "plot $t using 1:2 with dots lc rgb '#c8c8c8' notitle, $g using 1:2 with lines lc rgb '#555555' "
+      "plot $t using 1:2 with points pt 7 ps 0.15 lc rgb '#c0c0c0' notitle, $g using 1:2 with lines lw 2 lc rgb "
+      "'#555555' "
       "title 'gates'";
   const std::pair<measures::ConflictType, const char*> types[] = {{measures::ConflictType::rear_end, "#1f77b4"},
                                                                   {measures::ConflictType::lane_change, "#ff7f0e"},

@@ -39,21 +39,25 @@ struct ConflictOptions {
   double fps = 30000.0 / 1001.0;  ///< frame rate of the dataset (frames/s), > 0; default 29.97
   double ttc_s = 1.5;             ///< a two-dimensional TTC at or below this is a conflict (s), > 0; default 1.5
   double pet_s = 1.5;             ///< a PET at or below this is a conflict (s), > 0; default 1.5
-  /// TTC only where the two vehicles close faster than this (m/s, >= 0; default 2 = 7.2 km/h):
-  /// creeping queues and the jitter of standing vehicles are not conflicts.
-  double min_relative_speed_mps = 2;
+  /// TTC only where the gap between the two rectangles closes faster than this on average until
+  /// their predicted contact (the current distance over the TTC; m/s, >= 0; default 2 = 7.2 km/h):
+  /// creeping queues, the jitter of standing vehicles and the grazing contacts that a heading
+  /// error of a few degrees predicts for vehicles passing side by side are not conflicts.
+  double min_closing_mps = 2;
   /// PET only where both vehicles pass the crossing point faster than this (m/s, > 0; default 1).
   double min_speed_mps = 1;
   double rear_end_deg = 30;  ///< below this angle between headings a rear end (deg); default 30 (SSAM)
   double crossing_deg = 85;  ///< above this a crossing, between the two a lane change (deg); default 85 (SSAM)
-  /// Frames of a pair below the TTC threshold less than this apart are one conflict, and a PET
-  /// of the pair that close to them joins it (s, >= 0; default 1).
+  /// Frames of a pair below the TTC threshold less than this apart (each reaching to its
+  /// predicted contact) are one conflict, and a PET of the pair that close to them joins it
+  /// (s, >= 0; default 1).
   double merge_gap_s = 1;
   double high_s = 0.5;    ///< severity high at or below this TTC or PET (s); default 0.5
   double medium_s = 1.0;  ///< severity medium at or below this (s), >= high_s; default 1
-  /// Standard deviation of the Gaussian that smooths the velocities (s, > 0; default 0.467, the
-  /// paper's 14 frames at 29.97 frames/s): the headings and velocities of the rectangles.
-  double velocity_sigma_s = 14 / (30000.0 / 1001.0);
+  /// Standard deviation of the Gaussian that smooths the velocities of the rectangles (s, > 0;
+  /// default 0.3: on the planted conflicts of docs/measures.md the paper's 0.467 s (14 frames at
+  /// 29.97 frames/s) lags a hard braking by about 0.1 s, 0.2 s lets noise through).
+  double velocity_sigma_s = 0.3;
 };
 
 inline void validate(const ConflictOptions& o) {
@@ -62,8 +66,8 @@ inline void validate(const ConflictOptions& o) {
   };
   positive(o.fps, "fps"), positive(o.ttc_s, "ttc_s"), positive(o.pet_s, "pet_s");
   positive(o.min_speed_mps, "min_speed_mps"), positive(o.velocity_sigma_s, "velocity_sigma_s");
-  if (!(o.min_relative_speed_mps >= 0) || !std::isfinite(o.min_relative_speed_mps))
-    throw make_error({"", 0, "min_relative_speed_mps"}, "must be >= 0", value_text(o.min_relative_speed_mps));
+  if (!(o.min_closing_mps >= 0) || !std::isfinite(o.min_closing_mps))
+    throw make_error({"", 0, "min_closing_mps"}, "must be >= 0", value_text(o.min_closing_mps));
   if (!(o.rear_end_deg > 0 && o.rear_end_deg <= o.crossing_deg && o.crossing_deg < 180))
     throw make_error({"", 0, "rear_end_deg"}, "needs 0 < rear_end_deg <= crossing_deg < 180",
                      value_text(o.rear_end_deg) + ", " + value_text(o.crossing_deg));
@@ -149,7 +153,7 @@ struct Path {
 /// One candidate of a pair: a frame below the TTC threshold or a crossing below the PET threshold.
 struct PairEvent {
   TrackId lo = 0, hi = 0;  ///< the pair, lo < hi
-  double t0 = 0, t1 = 0;   ///< time span (s): the frame; the PET's departure and arrival
+  double t0 = 0, t1 = 0;   ///< time span (s): the frame to its predicted contact; the PET's departure and arrival
   bool pet = false;
   Conflict c;  ///< the values of this event alone
 };
@@ -161,13 +165,16 @@ struct PairEvent {
 ///
 /// TTC: on each frame, each pair of usable rows (finite position, velocity, heading; length and
 /// width > 0) whose centres can come within half their diagonals' sum in `ttc_s` at their
-/// current velocities and that close faster than `min_relative_speed_mps` gets its two-dimensional
-/// TTC and DRAC (traffic::surrogate_safety, the rectangles along the headings). PET: where the
+/// current velocities gets its two-dimensional TTC and DRAC (traffic::surrogate_safety, the
+/// rectangles along the headings); a TTC counts when the gap closes at `min_closing_mps` or faster
+/// on average until the contact (current distance / TTC). PET: where the
 /// polylines of two vehicles' centres cross at an angle of at least `rear_end_deg` between their
 /// headings, both faster than `min_speed_mps`, a leaves the point when its centre is half its
 /// length past it and b arrives when its centre is half its length short of it (linear between
 /// rows, so sub-frame); PET = arrival - departure. Smaller angles are vehicles in one lane, judged by
-/// TTC. The events of a pair less than `merge_gap_s` apart are one conflict.
+/// TTC. The events of a pair less than `merge_gap_s` apart are one conflict, a frame's event
+/// lasting to its predicted contact (its time plus its TTC): a near miss avoided by braking, whose
+/// paths then cross behind, is one conflict with both its TTC and its PET.
 /// @throws Error for invalid options or a motion of another size. O(n log n) in the rows, plus the
 /// pairs near each other on each frame and the path pieces near each other in space and time.
 [[nodiscard]] inline Conflicts find_conflicts(const DatasetTable& d, const traffic::DatasetMotion& motion,
@@ -228,7 +235,7 @@ struct PairEvent {
         const Vec2 dc = centre(j) - centre(i), w = velocity(j) - velocity(i);
         if (dc.norm() > reach[a - f0] + reach[b - f0] || d.vehicle_id[i] == d.vehicle_id[j]) continue;
         const double ww = w.squaredNorm();
-        if (!(std::sqrt(ww) > o.min_relative_speed_mps) || ww == 0) continue;
+        if (!(std::sqrt(ww) > o.min_closing_mps) || ww == 0) continue;
         const double tc = std::clamp(-dc.dot(w) / ww, 0.0, o.ttc_s);
         const double touch = (std::hypot(d.length_m[i], d.width_m[i]) + std::hypot(d.length_m[j], d.width_m[j])) / 2;
         if ((dc + w * tc).norm() > touch) continue;
@@ -242,10 +249,10 @@ struct PairEvent {
           ++out.overlapping_pair_frames;
           continue;
         }
-        if (!(s.ttc_s <= o.ttc_s)) continue;
+        if (!(s.ttc_s <= o.ttc_s) || (s.ttc_s > 0 && s.current_distance_m / s.ttc_s < o.min_closing_mps)) continue;
         detail::PairEvent e;
         e.lo = std::min(d.vehicle_id[i], d.vehicle_id[j]), e.hi = std::max(d.vehicle_id[i], d.vehicle_id[j]);
-        e.t0 = e.t1 = time_of(i);
+        e.t0 = time_of(i), e.t1 = e.t0 + s.ttc_s;  // to the predicted contact
         Conflict& c = e.c;
         c.vehicle_a = d.vehicle_id[ra], c.vehicle_b = d.vehicle_id[rb];
         c.class_a = d.vehicle_class[ra], c.class_b = d.vehicle_class[rb];
@@ -402,8 +409,8 @@ struct PairEvent {
         }
         if (!ttc_min || e.c.min_ttc_s < ttc_min->c.min_ttc_s) ttc_min = &e;
         if (!(max_drac >= e.c.max_drac_mps2)) max_drac = e.c.max_drac_mps2;
-        ttc_start = std::isfinite(ttc_start) ? std::min(ttc_start, e.t0) : e.t0;
-        ttc_end = std::isfinite(ttc_end) ? std::max(ttc_end, e.t1) : e.t1;
+        ttc_start = std::isfinite(ttc_start) ? std::min(ttc_start, e.c.start_s) : e.c.start_s;
+        ttc_end = std::isfinite(ttc_end) ? std::max(ttc_end, e.c.end_s) : e.c.end_s;
       }
       Conflict c = ttc_min ? ttc_min->c : pet_min->c;
       if (ttc_min) {

@@ -105,6 +105,20 @@ void BM_Measures_edie_sections(benchmark::State& st) {
 }
 BENCHMARK(BM_Measures_edie_sections)->Unit(benchmark::kMillisecond);
 
+void BM_Measures_find_conflicts(benchmark::State& st) {
+  const Site& s = site();
+  std::size_t n = 0, pairs = 0;
+  for (auto _ : st) {
+    const auto cs = measures::find_conflicts(s.data, {.fps = 10});
+    n = cs.list.size(), pairs = cs.pair_frames;
+    benchmark::DoNotOptimize(n);
+  }
+  rows(st);
+  st.counters["conflicts"] = static_cast<double>(n);
+  st.counters["pair_frames"] = static_cast<double>(pairs);
+}
+BENCHMARK(BM_Measures_find_conflicts)->Unit(benchmark::kMillisecond);
+
 /// The baseline: parsing the same rows from the dataset CSV text (what any use of the file costs).
 void BM_Measures_read_csv_baseline(benchmark::State& st) {
   const Site& s = site();

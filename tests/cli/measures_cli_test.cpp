@@ -142,7 +142,11 @@ TEST_CASE("measures: count lines at the derived lanes of a synthetic flight give
   CHECK(test::slurp(dir / "out" / "delay_summary.csv") == measures::format_delay_summary(r.delays, r.gates));
   CHECK(r.delays.intersection.vehicles > 50);
   CHECK(log.find("control delay: ") != std::string::npos);
-  for (const char* png : {"queues.png", "discharge_headways.png"}) {
+  CHECK(test::slurp(dir / "out" / "conflicts.csv") == measures::format_conflicts(r.conflicts));
+  CHECK(test::slurp(dir / "out" / "conflicts.geojson") ==
+        measures::format_conflicts_geojson(r.conflicts, measures::site_frame(d)));
+  CHECK(log.find(" conflicts (TTC <= 1.5 s or PET <= 1.5 s)") != std::string::npos);
+  for (const char* png : {"queues.png", "discharge_headways.png", "conflicts.png"}) {
     CAPTURE(png);
     const std::string bytes = test::slurp(dir / "out" / png);
     CHECK(bytes.size() > 10000);
@@ -153,6 +157,8 @@ TEST_CASE("measures: count lines at the derived lanes of a synthetic flight give
   CHECK(summary["intervals"] == 4);
   CHECK(summary["approaches"].size() == 4);
   CHECK(summary["delay"]["los"] == std::string(1, r.delays.intersection.los));
+  CHECK(summary["conflicts"]["conflicts"] == r.conflicts.list.size());
+  CHECK(summary["conflicts"]["ttc_s"] == 1.5);
   // the workbook's turning-movement sheet holds the CSV table's numbers (read back with openpyxl)
   const bool xlsx = summary["warnings"].dump().find("libxlsxwriter") == std::string::npos;
   if (!xlsx) {

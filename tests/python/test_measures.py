@@ -21,7 +21,7 @@ def test_measures_match_the_program(csv, tmp_path):
     run_cli("measures", csv, "--min-vehicles", "2", "--interval", "1", "-o", tmp_path / "cli")
     for name in ("crossings.csv", "journeys.csv", "counts.csv", "turning_movements.csv", "od_matrix.csv",
                  "stops.csv", "queues.csv", "queue_summary.csv", "greens.csv", "discharges.csv", "saturation.csv",
-                 "delays.csv", "delay_summary.csv",
+                 "delays.csv", "delay_summary.csv", "conflicts.csv", "conflicts.geojson",
                  "edie_lanes.csv", "edie_sections.csv", "gates.geojson", "summary.json"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     journeys = got["journeys"]
@@ -31,7 +31,8 @@ def test_measures_match_the_program(csv, tmp_path):
     assert (journeys.Status == "complete").sum() == got["summary"]["journeys"]["complete"]
     assert len(got["crossings"]) > 0 and {"Gate", "Frame", "Direction"} <= set(got["crossings"])
     assert {"Flow_veh_h", "Density_veh_km", "Speed_kmh"} <= set(got["edie_sections"])
-    for key in ("queues", "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary"):
+    for key in ("queues", "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary",
+                "conflicts"):
         header = (tmp_path / "py" / f"{key}.csv").read_text().splitlines()[0].split(",")
         assert isinstance(got[key], pd.DataFrame) and (got[key].empty or list(got[key].columns) == header), key
     assert len(got["queue_summary"]) == len(summary_approaches(got))
@@ -58,3 +59,34 @@ def test_enumerations_and_bad_input(csv, tmp_path):
         geotrack.measures(csv, gates=bad, gate_coordinates=geotrack.GateCoordinates.local)
     with pytest.raises(geotrack.Error, match="no lane found"):
         geotrack.measures(csv, min_vehicles=400)
+
+
+def test_conflicts_of_a_constructed_crossing(tmp_path):
+    # vehicle 1 east at 10 m/s, at the origin at t = 5 s; vehicle 2 north at 10 m/s, there 1.35 s
+    # later; both 4.5 m long: PET = 1.35 - 0.45 = 0.9 s (30 frames/s)
+    rows = ["Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,"
+            "Vehicle_Width,Vehicle_Class,Vehicle_Speed,Vehicle_Acceleration,Visibility"]
+    for vid, start, (dx, dy) in ((1, 0, (1, 0)), (2, round(1.35 * 30), (0, 1))):
+        for k in range(300):
+            t = (start + k) / 30.0
+            along = -50 + 10 * (t - (0 if vid == 1 else 1.35))
+            x, y = along * dx, along * dy
+            rows.append(f"{vid},{start + k},{x * 10:.4f},{-y * 10:.4f},{x:.6f},{y:.6f},{37 + y * 1e-5:.9f},"
+                        f"{127 + x * 1e-5:.9f},4.5,1.8,0,36,0,1")
+    csv = tmp_path / "crossing.csv"
+    csv.write_text("\n".join(rows) + "\n")
+    gates = tmp_path / "gates.geojson"
+    gates.write_text(json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "L"},
+         "geometry": {"type": "LineString", "coordinates": [[-30, -5], [-30, 5]]}}]}))
+    got = geotrack.measures(csv, gates=gates, gate_coordinates="local", fps=30, edie=False, signals=False,
+                            delay=False, figures=False)
+    conflicts = got["conflicts"]
+    assert len(conflicts) == 1
+    c = conflicts.iloc[0]
+    assert (c.Type, c.Severity, c.Vehicle_A, c.Vehicle_B) == ("crossing", "medium", 1, 2)
+    assert c.PET_s == pytest.approx(0.9, abs=1e-6)
+    assert got["summary"]["conflicts"]["by_type"]["crossing"] == 1
+    assert got["summary"]["conflicts"]["pet_s"] == 1.5
+    assert geotrack.measures(csv, gates=gates, gate_coordinates="local", fps=30, edie=False, signals=False,
+                             delay=False, figures=False, pet_s=0.8)["conflicts"].empty

@@ -97,7 +97,8 @@ void setup(CLI::App& app) {
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
                   "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, delays.csv, "
-                  "delay_summary.csv, conflicts.csv, queues.png, discharge_headways.png, conflicts.png, "
+                  "delay_summary.csv, conflicts.csv, queues.png, discharge_headways.png, od_matrix.png, "
+                  "fundamental_diagram.png, conflicts.png, "
                   "edie_lanes.csv, edie_sections.csv, gates.geojson, conflicts.geojson, summary.json; default none "
                   "(print the summary "
                   "only)");
@@ -141,8 +142,8 @@ void setup(CLI::App& app) {
   cmd->add_option("--reaction", args->config.signal_options.reaction_s,
                   "Taken from the queue's first start of motion to give the green start (s); default 0");
   cmd->add_flag("--no-figures", args->no_figures,
-                "Do not draw queues.png, discharge_headways.png and conflicts.png (gnuplot); default: drawn with "
-                "--out");
+                "Do not draw the figures (queues, discharge headways, OD matrix, fundamental diagram, conflict "
+                "map; gnuplot); default: drawn with --out");
   cmd->add_flag("--svg", args->config.figure_options.svg, "Also write the figures as SVG; default off");
   cmd->add_flag("--no-delay", args->no_delay, "Skip the control delay and level of service; default off");
   static const char* const controls[] = {"signalized", "unsignalized"};

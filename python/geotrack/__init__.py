@@ -453,8 +453,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     every crossing of two paths with a post-encroachment time of at most pet_s, typed by the angle
     between the headings (rear end below rear_end_deg, crossing above crossing_deg, else lane
     change) and graded high / medium / low at severe_s / moderate_s; figures: queues.png,
-    discharge_headways.png and conflicts.png in out (gnuplot); edie: Edie's measures per derived
-    lane and section over edie_interval_s.
+    discharge_headways.png, od_matrix.png, fundamental_diagram.png and conflicts.png in out
+    (gnuplot); edie: Edie's measures per derived lane and section over edie_interval_s.
     Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "queues",
     "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "conflicts",
     "edie_lanes", "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV

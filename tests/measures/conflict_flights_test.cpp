@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "geotrack/measures/conflicts.hpp"
@@ -99,7 +100,9 @@ TEST_CASE("conflict flights: planted conflicts are found with the PET and TTC of
       const PlantedFlight f = planted_flight(scene, seed);
       const measures::Conflicts cs = measures::find_conflicts(f.data, {.fps = 10});
       measured += cs.list.size();
-      for (const auto& [i, j, tr] : f.truth) {
+      for (const auto& entry : f.truth) {
+        const std::size_t i = std::get<0>(entry), j = std::get<1>(entry);
+        const sim::EncounterTruth& tr = std::get<2>(entry);
         CAPTURE(i);
         CAPTURE(j);
         const bool is_planted = tr.pet_s <= 1.5 || (tr.min_ttc_s >= 0 && tr.min_ttc_s <= 1.5);

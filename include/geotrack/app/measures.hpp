@@ -51,8 +51,8 @@ struct MeasuresConfig {
   /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
   /// without it a warning); default on.
   bool workbook = true;
-  /// queues.png, discharge_headways.png and conflicts.png in output_dir (gnuplot; without it a
-  /// warning); default on.
+  /// queues.png, discharge_headways.png, od_matrix.png, fundamental_diagram.png and conflicts.png in
+  /// output_dir (gnuplot; without it a warning); default on.
   bool figures = true;
   MeasuresPlotOptions figure_options;
   std::filesystem::path output_dir;
@@ -289,6 +289,19 @@ struct MeasuresResult {
       put("edie_sections.csv", measures::format_edie(r.edie_sections, c.edie_options.bin_s));
     }
     if (c.conflicts) put("conflicts.csv", measures::format_conflicts(r.conflicts));
+    if (c.figures) try {
+        if (r.counts.complete > 0) {
+          plot_od_matrix(c.output_dir / "od_matrix.png", r.counts, r.gates, c.figure_options);
+          r.written.push_back(c.output_dir / "od_matrix.png");
+        }
+        if (!r.edie_sections.empty()) {
+          plot_fundamental_diagram(c.output_dir / "fundamental_diagram.png", r.edie_sections, r.edie_bin_s,
+                                   c.figure_options);
+          r.written.push_back(c.output_dir / "fundamental_diagram.png");
+        }
+      } catch (const Error& e) {
+        r.warnings.push_back(std::string("no OD matrix or fundamental diagram figure: ") + e.what());
+      }
     if (c.conflicts && c.figures) try {
         plot_conflict_map(c.output_dir / "conflicts.png", d, r.conflicts, r.gates, c.figure_options);
         r.written.push_back(c.output_dir / "conflicts.png");

@@ -2,7 +2,8 @@
 /// @file The measures' figures, drawn by gnuplot (app/gnuplot.hpp): the queue of every approach
 /// over time (back of queue and queued vehicles, the green starts marked) and the discharge
 /// headways by queue position (each queued vehicle's, their mean per position and each lane's
-/// saturation headway), and the conflict map (the conflicts over the trajectories and the gates).
+/// saturation headway), the OD matrix, the fundamental diagram of Edie's cells and the conflict map
+/// (the conflicts over the trajectories and the gates).
 #pragma once
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 
 #include "geotrack/app/gnuplot.hpp"
 #include "geotrack/measures/conflicts.hpp"
+#include "geotrack/measures/edie.hpp"
 #include "geotrack/measures/queues.hpp"
 #include "geotrack/measures/signals.hpp"
 #include "geotrack/measures/tables.hpp"
@@ -97,6 +99,63 @@ inline void plot_discharge_headways(const std::filesystem::path& png, const meas
   plot::render(png, g, {.width_px = o.width_px, .height_px = 520, .svg = o.svg});
 }
 
+/// `od_matrix.png`: the OD matrix over the whole recording as a heat map, entry gates down,
+/// exit gates across, the vehicles written in each cell (the partial row and column included).
+/// @throws Error when gnuplot is missing or fails.
+inline void plot_od_matrix(const std::filesystem::path& png, const measures::Counts& c,
+                           const std::vector<measures::Gate>& gates, const MeasuresPlotOptions& o = {}) {
+  const measures::OdTable t = measures::od_table(c, gates);
+  const std::size_t n = t.rows.size() - 1, m = t.columns.size() - 1;  // without the totals
+  plot::Script g;
+  g("set title 'OD matrix (" + std::to_string(c.complete) + " complete journeys)' noenhanced");
+  g("set xlabel 'exit'")("set ylabel 'entry'")("set yrange [" + std::to_string(n) + "-0.5:-0.5]");
+  g("set xrange [-0.5:" + std::to_string(m) + "-0.5]")("set palette defined (0 '#ffffff', 1 '#6baed6', 2 '#08306b')");
+  g("set cblabel 'vehicles'")("set tics scale 0");
+  std::string xt = "set xtics (", yt = "set ytics (";
+  for (std::size_t k = 0; k < m; ++k) xt += (k ? ", " : "") + plot::quote(t.columns[k]) + " " + std::to_string(k);
+  for (std::size_t k = 0; k < n; ++k) yt += (k ? ", " : "") + plot::quote(t.rows[k]) + " " + std::to_string(k);
+  g(xt + ") noenhanced")(yt + ") noenhanced");
+  g.begin_block("od");
+  for (std::size_t r = 0; r < n; ++r)
+    for (std::size_t k = 0; k < m; ++k) g.row(k, r, t.vehicles[r][k]);
+  g.end_block();
+  g("plot $od using 1:2:3 with image notitle, $od using 1:2:(sprintf('%d', $3)) with labels notitle");
+  const int side = std::min(o.width_px, 300 + 110 * static_cast<int>(std::max(n, m)));
+  plot::render(png, g, {.width_px = side + 200, .height_px = side, .svg = o.svg});
+}
+
+/// `fundamental_diagram.png`: Edie's flow against density (left) and speed against density
+/// (right) of every section and interval with vehicles, a colour per section.
+/// @throws Error when gnuplot is missing or fails.
+inline void plot_fundamental_diagram(const std::filesystem::path& png, const std::vector<measures::EdieCell>& cells,
+                                     double bin_s, const MeasuresPlotOptions& o = {}) {
+  std::vector<std::string> names;
+  for (const auto& e : cells)
+    if (std::find(names.begin(), names.end(), e.name) == names.end()) names.push_back(e.name);
+  plot::Script g;
+  g("set multiplot layout 1,2 title 'Fundamental diagram: Edie cells of " + value_text(bin_s) +
+    " s per section' "
+    "noenhanced");
+  g("set grid")("set key top right noenhanced")("set xlabel 'density (veh/km)'")("set xrange [0:*]")(
+      "set yrange [0:*]");
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    g.begin_block("s" + std::to_string(k));
+    for (const auto& e : cells)
+      if (e.name == names[k] && e.time_s > 0) g.row(e.density_veh_km(), e.flow_veh_h(), e.speed_kmh());
+    g.end_block();
+  }
+  for (const int col : {2, 3}) {
+    g(col == 2 ? "set ylabel 'flow (veh/h)'" : "set ylabel 'space-mean speed (km/h)'");
+    std::string plot = "plot";
+    for (std::size_t k = 0; k < names.size(); ++k)
+      plot += std::string(k ? "," : "") + " $s" + std::to_string(k) + " using 1:" + std::to_string(col) +
+              " with points pt 7 ps 0.6 title " + plot::quote(names[k]);
+    g(names.empty() ? "plot 0 notitle" : plot);
+  }
+  g("unset multiplot");
+  plot::render(png, g, {.width_px = o.width_px, .height_px = 620, .svg = o.svg});
+}
+
 /// `conflicts.png`: the site in the local CRS, the trajectories in grey (every `stride`-th row),
 /// the gates, and each conflict as a point coloured by type, larger the more severe.
 /// @throws Error when gnuplot is missing or fails.
@@ -128,12 +187,14 @@ inline void plot_conflict_map(const std::filesystem::path& png, const DatasetTab
                                                                   {measures::ConflictType::crossing, "#d62728"}};
   for (const auto& [type, colour] : types) {
     const std::string name = std::string("c") + measures::to_string(type);
+    std::string label = measures::to_string(type);
+    std::replace(label.begin(), label.end(), '_', ' ');
     g.begin_block(name);
     for (const auto& c : cs.list)
       if (c.type == type) g.row(c.position_m.x(), c.position_m.y(), 0.8 + 0.6 * static_cast<int>(c.severity));
     g.end_block();
     plot += ", $" + name + " using 1:2:3 with points pt 7 ps variable lc rgb '" + colour + "' title " +
-            plot::quote(std::string(measures::to_string(type)) + " (" + std::to_string(cs.count(type)) + ")");
+            plot::quote(label + " (" + std::to_string(cs.count(type)) + ")");
   }
   g(plot);
   plot::render(png, g, {.width_px = o.width_px, .height_px = o.width_px * 3 / 4, .svg = o.svg});

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <vector>
 
@@ -73,7 +74,9 @@ struct TruthRow {
   double visible_fraction = 1;
   bool in_truth = true;  ///< visible_fraction >= min_visible_fraction: in the truth files
   int route = -1;        ///< simulator's route (index into Layout::routes), -1 = parked
-  double s_px = 0;       ///< arc length along the route (scene px)
+  /// The driver's critical gap on a yielding route (s, Route::yield_to); NaN elsewhere.
+  double critical_gap_s = std::numeric_limits<double>::quiet_NaN();
+  double s_px = 0;  ///< arc length along the route (scene px)
 };
 
 /// The plan: homographies and truth per frame, plus the georeferencing of the scene.
@@ -197,6 +200,7 @@ struct FlightPlan {
       r.parked = v.route < 0;
       r.route = v.route;
       r.s_px = v.s_px;
+      r.critical_gap_s = v.critical_gap_s;
       r.box = vehicle_box(plan.frame_from_scene[k], v.pos, v.heading, v.length_m / gsd, v.width_m / gsd);
       r.clipped = r.box.clipped(o.frame_w, o.frame_h);
       r.visible_fraction = r.box.area() > 0 ? r.clipped.area() / r.box.area() : 0;

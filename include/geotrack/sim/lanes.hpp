@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "geotrack/core/error.hpp"
@@ -95,6 +96,54 @@ class Path {
   std::vector<double> s_, heading_, curvature_;
 };
 
+/// Where two paths first cross: arc lengths on each (px), the point (scene px) and the angle
+/// between their headings there (deg, [0, 180]).
+struct PathCrossing {
+  double s_a_px = 0, s_b_px = 0;
+  Vec2 point{0, 0};
+  double angle_deg = 0;
+};
+
+/// The first crossing of `a` by `b` along `a` (samples every `step_px`, refined on the paths'
+/// own samples), or none.
+[[nodiscard]] inline std::optional<PathCrossing> first_crossing(const Path& a, const Path& b, double step_px = 20) {
+  const auto coarse = [&](const Path& p) {
+    std::vector<double> s;
+    for (double x = 0; x < p.length(); x += step_px) s.push_back(x);
+    s.push_back(p.length());
+    return s;
+  };
+  const auto cross = [](const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1, double& t, double& u) {
+    const Vec2 r = p1 - p0, q = q1 - q0, w = q0 - p0;
+    const double den = r.x() * q.y() - r.y() * q.x();
+    if (den == 0) return false;
+    t = (w.x() * q.y() - w.y() * q.x()) / den, u = (w.x() * r.y() - w.y() * r.x()) / den;
+    return t >= 0 && t < 1 && u >= 0 && u <= 1;
+  };
+  const std::vector<double> sa = coarse(a), sb = coarse(b);
+  for (std::size_t i = 0; i + 1 < sa.size(); ++i)
+    for (std::size_t j = 0; j + 1 < sb.size(); ++j) {
+      double t = 0, u = 0;
+      // a little wider than the coarse pieces: the fine paths bend between the samples
+      const double ea = sa[i + 1] - sa[i], eb = sb[j + 1] - sb[j];
+      if (!cross(a.point(sa[i]), a.point(sa[i + 1]), b.point(sb[j]), b.point(sb[j + 1]), t, u)) continue;
+      // refine on 1-px steps around the coarse crossing
+      double s0 = sa[i] - ea, s1 = sa[i + 1] + ea, r0 = sb[j] - eb, r1 = sb[j + 1] + eb;
+      for (double x = std::max(0.0, s0); x < std::min(a.length(), s1); x += 1)
+        for (double y = std::max(0.0, r0); y < std::min(b.length(), r1); y += 1) {
+          double tt = 0, uu = 0;
+          if (!cross(a.point(x), a.point(x + 1), b.point(y), b.point(y + 1), tt, uu)) continue;
+          PathCrossing c;
+          c.s_a_px = x + tt, c.s_b_px = y + uu;
+          c.point = a.point(c.s_a_px);
+          const double d = std::abs(std::remainder(a.heading(c.s_a_px) - b.heading(c.s_b_px), 2 * M_PI));
+          c.angle_deg = d * 180 / M_PI;
+          return c;
+        }
+    }
+  return std::nullopt;
+}
+
 /// A lane path with its signal group and the arc length of its stop line.
 struct Route {
   Path path;
@@ -102,6 +151,10 @@ struct Route {
   int signal_group = 0;         ///< index into the signal plan's green phases; < 0 = no signal
   double stop_s_px = 0;         ///< arc length of the stop line (px)
   double flow_veh_per_h = 400;  ///< arrival rate at the path start (vehicles per hour)
+  /// Routes this one yields to (a two-way stop): its drivers stop at the stop line and go when the
+  /// time between two passages of those routes' vehicles at the crossing of the paths, or from
+  /// their own arrival to the next passage, is at least their critical gap; empty = none.
+  std::vector<int> yield_to;
 };
 
 /// A stationary (parked) vehicle: centre and heading in scene px / rad.

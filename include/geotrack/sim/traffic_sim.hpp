@@ -38,6 +38,11 @@ struct TrafficOptions {
   /// default 0 (no lane changes; the draws of other flights are unchanged).
   double lane_change_share = 0;
   double lane_change_length_m = 40;  ///< length of a lane change along the lane (m), > 0; default 40
+  /// The critical gaps of the drivers on yielding routes (Route::yield_to): log-normal, its median
+  /// (s, > 0; default 4.5) and the standard deviation of its log (>= 0; default 0.2). Drawn only
+  /// for them (the draws of other flights are unchanged).
+  double critical_gap_median_s = 4.5;
+  double critical_gap_sd_log = 0.2;
 };
 
 inline void validate(const TrafficOptions& o) {
@@ -51,6 +56,9 @@ inline void validate(const TrafficOptions& o) {
   if (!(o.green_s > 0 && o.clearance_s >= 0))
     throw make_error({"", 0, "green_s"}, "green must be positive and clearance >= 0", value_text(o.green_s));
   if (!(o.flow_scale >= 0)) throw make_error({"", 0, "flow_scale"}, "must be >= 0", value_text(o.flow_scale));
+  if (!(o.critical_gap_median_s > 0) || !(o.critical_gap_sd_log >= 0))
+    throw make_error({"", 0, "critical_gap_median_s"}, "needs a median > 0 and a log sd >= 0",
+                     value_text(o.critical_gap_median_s) + ", " + value_text(o.critical_gap_sd_log));
 }
 
 /// The fixed-time split-phase signal plan: the groups' greens in order, each followed by a
@@ -117,6 +125,11 @@ struct SimVehicle {
   /// `lc_start_px`, eased to 0 over `lc_length_px` of arc length; 0 = none.
   double lc_offset_px = 0, lc_start_px = 0, lc_length_px = 1;
   int script = -1;  ///< index of its ScriptedDrive, -1 = the driver model
+  /// On a yielding route: its critical gap (s; NaN elsewhere), when it arrived at the stop line
+  /// (first below 5 km/h within 15 m of it; simulator s, NaN before) and whether it has accepted a gap.
+  double critical_gap_s = std::numeric_limits<double>::quiet_NaN();
+  double arrived_s = std::numeric_limits<double>::quiet_NaN();
+  bool accepted = false;
 };
 
 /// Sprite sizes by class: (length_px, width_px) of each sprite, from the scene.
@@ -132,6 +145,7 @@ class TrafficSim {
     next_arrival_.resize(layout_.routes.size());
     for (std::size_t r = 0; r < layout_.routes.size(); ++r) next_arrival_[r] = draw_gap(r);
     build_speed_limits();
+    find_yield_points();
     if (o_.lane_change_share > 0) find_neighbour_lanes();
     for (std::size_t i = 0; i < std::min(parked, layout_.parking.size()); ++i) {
       SimVehicle v = new_vehicle(-1);
@@ -219,6 +233,10 @@ class TrafficSim {
       }
       // red signal: a stationary obstacle at the stop line when the vehicle can still stop
       const double to_stop = (rt.stop_s_px - me.s_px) * gsd - me.length_m / 2;
+      if (!rt.yield_to.empty() && !me.accepted) {  // a two-way stop: stop, then wait for a gap
+        if (me.v < 0.1 && to_stop < 3 && gap_open(me)) me.accepted = true;
+        if (!me.accepted) a = std::min(a, idm(me, v0, std::max(to_stop, 0.01), me.v));
+      }
       if (rt.signal_group >= 0 && rt.signal_group != green && to_stop > -0.5) {  // group < 0: no signal
         const double need = me.v * me.v / (2 * std::max(to_stop, 0.1));
         if (need < 4.5) a = std::min(a, idm(me, v0, std::max(to_stop, 0.01), me.v));
@@ -232,10 +250,18 @@ class TrafficSim {
       if (me.v + a * dt < 0) a = -me.v / dt;  // stop exactly, never reverse
       me.a = a;
       if (me.script >= 0) script_log_[static_cast<std::size_t>(me.script)].back().a_mps2 = a;
+      const double s_before = me.s_px;
       me.s_px += (me.v * dt + 0.5 * a * dt * dt) / gsd;
+      for (auto& yp : yield_points_)  // the last passage of a centre over each yield point (linear in the step)
+        if (yp.major == me.route && s_before < yp.s_major_px && me.s_px >= yp.s_major_px)
+          yp.last_pass_s = t_ + dt * (yp.s_major_px - s_before) / (me.s_px - s_before);
       me.v += a * dt;
       place(me);
       if (me.script >= 0) script_log_[static_cast<std::size_t>(me.script)].push_back({t_ + dt, me.s_px, me.v, 0});
+      const Route& rt = layout_.routes[static_cast<std::size_t>(me.route)];
+      if (!rt.yield_to.empty() && std::isnan(me.arrived_s) && me.v < 5 / 3.6 &&
+          (rt.stop_s_px - me.s_px) * gsd - me.length_m / 2 < 15)
+        me.arrived_s = t_ + dt;
       if (me.s_px >= layout_.routes[static_cast<std::size_t>(me.route)].path.length()) me.done = true;
     }
     std::erase_if(vehicles_, [](const SimVehicle& v) { return v.done; });
@@ -350,10 +376,48 @@ class TrafficSim {
       }
       v.v = std::isfinite(last_s) ? std::min(v.v0, std::max(last_v, 0.0) + std::max(0.0, gap - 10) * 0.3) : v.v0;
       v.v = std::min(v.v, speed_limit(static_cast<int>(r), 0));
+      if (!layout_.routes[r].yield_to.empty())
+        v.critical_gap_s = o_.critical_gap_median_s * std::exp(o_.critical_gap_sd_log * rng_.normal(0, 1));
       place(v);
       vehicles_.push_back(v);
       next_arrival_[r] = draw_gap(r);
     }
+  }
+  /// The points where a yielding route's path crosses a route it yields to.
+  struct YieldPoint {
+    int minor = 0, major = 0;
+    double s_minor_px = 0, s_major_px = 0;
+    double last_pass_s = -std::numeric_limits<double>::infinity();  ///< last centre passage (simulator s)
+  };
+  void find_yield_points() {
+    for (std::size_t r = 0; r < layout_.routes.size(); ++r)
+      for (const int q : layout_.routes[r].yield_to) {
+        if (q < 0 || static_cast<std::size_t>(q) >= layout_.routes.size())
+          throw make_error({"", 0, "yield_to"}, "no such route", value_text(q));
+        const auto c = first_crossing(layout_.routes[r].path, layout_.routes[static_cast<std::size_t>(q)].path);
+        if (!c) throw make_error({"", 0, "yield_to"}, "the paths do not cross", value_text(r) + " " + value_text(q));
+        yield_points_.push_back({static_cast<int>(r), q, c->s_a_px, c->s_b_px});
+      }
+  }
+  /// Whether the driver `me`, standing at its stop line, may go: at every point where it crosses a
+  /// route it yields to, no vehicle of that route covers the point, and the time from the last
+  /// passage there (or from its own arrival, if later) to the next one (at the current speeds) is
+  /// at least its critical gap.
+  [[nodiscard]] bool gap_open(const SimVehicle& me) const {
+    const double gsd = o_.gsd_m_per_px;
+    for (const YieldPoint& yp : yield_points_) {
+      if (yp.minor != me.route) continue;
+      double next = std::numeric_limits<double>::infinity();
+      for (const SimVehicle& o : vehicles_) {
+        if (o.route != yp.major) continue;
+        const double ahead_m = (yp.s_major_px - o.s_px) * gsd;                // centre to the point
+        if (std::abs(ahead_m) < (o.length_m + me.width_m) / 2) return false;  // on the point
+        if (ahead_m > 0) next = std::min(next, t_ + ahead_m / std::max(o.v, 0.1));
+      }
+      const double start = std::max(yp.last_pass_s, me.arrived_s);
+      if (next - start < me.critical_gap_s) return false;
+    }
+    return true;
   }
   [[nodiscard]] double idm_free(const SimVehicle& me, double v0) const {
     return me.a_max * (1 - std::pow(me.v / std::max(v0, 0.1), 4));
@@ -399,6 +463,7 @@ class TrafficSim {
   std::vector<ScriptedDrive> scripts_;
   std::vector<std::vector<ScriptStep>> script_log_;
   std::vector<int> script_uid_;
+  std::vector<YieldPoint> yield_points_;
   double t_ = 0, offset_s_ = 0;
   int next_uid_ = 0;
 };

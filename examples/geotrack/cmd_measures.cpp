@@ -65,6 +65,14 @@ void run(MeasuresArgs& a) {
     std::printf("control delay: %.1f s/veh over %zu vehicles, level of service %c (%s)\n",
                 r.delays.intersection.mean_delay_s, r.delays.intersection.vehicles, r.delays.intersection.los,
                 measures::to_string(r.delays.control));
+  if (!c.gaps.conflict_gate.empty()) {
+    const auto& g = r.gaps;
+    std::printf(
+        "gap acceptance at %s: %zu major passages, %zu minor drivers stopped, %zu used; critical gap %.2f "
+        "+- %.2f s (median %.2f s), follow-up %.2f s over %zu\n",
+        c.gaps.conflict_gate.c_str(), g.major_passages_s.size(), g.drivers.size(), g.used, g.mean_s, g.mean_se_s,
+        g.median_s, g.follow_up_s, g.follow_ups);
+  }
   if (r.conflicts_measured) {
     const auto& cs = r.conflicts;
     std::printf(
@@ -97,7 +105,7 @@ void setup(CLI::App& app) {
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
                   "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, delays.csv, "
-                  "delay_summary.csv, conflicts.csv, queues.png, discharge_headways.png, od_matrix.png, "
+                  "delay_summary.csv, conflicts.csv, gaps.csv, queues.png, discharge_headways.png, od_matrix.png, "
                   "fundamental_diagram.png, conflicts.png, "
                   "edie_lanes.csv, edie_sections.csv, gates.geojson, conflicts.geojson, summary.json; default none "
                   "(print the summary "
@@ -155,6 +163,23 @@ void setup(CLI::App& app) {
   cmd->add_option("--free-flow-percentile", args->config.delays.free_flow_percentile,
                   "Free-flow pace of each 5-m piece of a movement: this percentile of its vehicles' paces; "
                   "default 5");
+  cmd->add_option("--gap-zone", args->config.gaps.conflict_gate,
+                  "Gap acceptance at this gate of --gates (a zone: a passage is an entry into it; or a line): "
+                  "gaps.csv and the critical gap and follow-up time in summary.json; default none");
+  cmd->add_option("--major", args->config.gaps.major_entries,
+                  "Entry gates of the major stream, for --gap-zone (names, comma-separated)")
+      ->delimiter(',');
+  cmd->add_option("--minor", args->config.gaps.minor_entries,
+                  "Entry gates of the minor stream, for --gap-zone (names, comma-separated)")
+      ->delimiter(',');
+  cmd->add_flag_function(
+      "--no-lags", [args](std::int64_t) { args->config.gaps.lags = false; },
+      "Gap acceptance without lags (the time from a driver's arrival to the first major passage); "
+      "default: lags count as gaps offered");
+  cmd->add_flag_function(
+      "--rejecters-only", [args](std::int64_t) { args->config.gaps.include_unrejected = false; },
+      "Estimate the critical gap from the drivers who rejected a gap only (biased up); default: every "
+      "driver, those who took the first gap with F(a)");
   cmd->add_flag("--no-conflicts", args->no_conflicts, "Skip the traffic conflicts; default off");
   cmd->add_option("--ttc", args->config.conflict_options.ttc_s,
                   "A two-dimensional time to collision (the vehicles' rectangles at their current velocities) at "

@@ -424,7 +424,9 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
              cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
              first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
              control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
-             free_flow_percentile: float = 5.0, conflicts: bool = True, ttc_s: float = 1.5,
+             free_flow_percentile: float = 5.0, gap_zone: Optional[str] = None, major: Sequence[str] = (),
+             minor: Sequence[str] = (), lags: bool = True, rejecters_only: bool = False,
+             conflicts: bool = True, ttc_s: float = 1.5,
              pet_s: float = 1.5, min_closing_mps: float = 2.0, rear_end_deg: float = 30.0,
              crossing_deg: float = 85.0, severe_s: float = 0.5, moderate_s: float = 1.0, figures: bool = True,
              edie: bool = True, edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]:
@@ -447,7 +449,11 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     first_saturated on; reaction_s taken from the first start of motion); delay: the control delay
     of every complete journey from upstream_m before its entry line to its exit line against its
     movement's free-flow time (each 5-m piece's free_flow_percentile pace) and the HCM level of
-    service for control (IntersectionControl or its name); conflicts: every pair of vehicles whose
+    service for control (IntersectionControl or its name); gap_zone: gap acceptance at this gate
+    of the gate file (a zone or a line) between the journeys entering at the gates named in major
+    and minor: each minor driver's rejected and accepted gaps (lags too unless lags=False), the
+    critical gap by maximum likelihood (every driver, or rejecters_only) and the follow-up time
+    (the "gaps" table, summary "gap_acceptance"); conflicts: every pair of vehicles whose
     two-dimensional TTC (s) is at most ttc_s while their gap closes faster than min_closing_mps
     (m/s, on average until the predicted contact), and
     every crossing of two paths with a post-encroachment time of at most pet_s, typed by the angle
@@ -456,7 +462,7 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     discharge_headways.png, od_matrix.png, fundamental_diagram.png and conflicts.png in out
     (gnuplot); edie: Edie's measures per derived lane and section over edie_interval_s.
     Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "queues",
-    "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "conflicts",
+    "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "conflicts", "gaps",
     "edie_lanes", "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
     files), "summary": dict, "written": the files}. Raises geotrack.Error for a bad gate file (naming the feature and field) or a dataset
     without lanes to place count lines on."""
@@ -464,7 +470,8 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
                               None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
                               debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
                               go_kmh, signals, queue_step_s, spillback_m, cycle_gap_s, lane_split_m, first_saturated,
-                              reaction_s, delay, control, upstream_m, free_flow_percentile, conflicts, ttc_s, pet_s,
+                              reaction_s, delay, control, upstream_m, free_flow_percentile, gap_zone, list(major),
+                              list(minor), lags, rejecters_only, conflicts, ttc_s, pet_s,
                               min_closing_mps, rear_end_deg, crossing_deg, severe_s, moderate_s, figures, edie,
                               edie_interval_s, min_vehicles)
     try:
@@ -472,7 +479,7 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     except ImportError:
         return got
     for key in ("crossings", "journeys", "counts", "stops", "queues", "queue_summary", "greens", "discharges",
-                "saturation", "delays", "delay_summary", "conflicts", "edie_lanes", "edie_sections"):
+                "saturation", "delays", "delay_summary", "conflicts", "gaps", "edie_lanes", "edie_sections"):
         got[key] = pd.DataFrame(got[key])
     return got
 

@@ -882,7 +882,8 @@ def _measures(dataset: _Path, gates: Optional[_Path] = None, out: Optional[_Path
               cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
               first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
               control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
-              free_flow_percentile: float = 5.0, conflicts: bool = True, ttc_s: float = 1.5, pet_s: float = 1.5,
+              free_flow_percentile: float = 5.0, gap_zone: Optional[str] = None, major: List[str] = ...,
+              minor: List[str] = ..., lags: bool = True, rejecters_only: bool = False, conflicts: bool = True, ttc_s: float = 1.5, pet_s: float = 1.5,
               min_closing_mps: float = 2.0, rear_end_deg: float = 30.0, crossing_deg: float = 85.0,
               severe_s: float = 0.5, moderate_s: float = 1.0, figures: bool = True, edie: bool = True,
               edie_interval_s: float = 60.0, min_vehicles: int = 10) -> Dict[str, Any]: ...

@@ -153,8 +153,17 @@ py::dict to_python(const app::MeasuresResult& r) {
     e["X_m"] = c.position_m.x(), e["Y_m"] = c.position_m.y();
     conflicts.append(e);
   }
+  py::list gaps;
+  for (const auto& x : r.gaps.drivers) {
+    py::dict e;
+    e["Vehicle_ID"] = x.vehicle, e["Arrival_s"] = x.arrival_s, e["Passage_s"] = x.passage_s;
+    e["Rejected_s"] = x.rejected_s;
+    e["Largest_Rejected_s"] = x.rejected_s.empty() ? 0.0 : *std::max_element(x.rejected_s.begin(), x.rejected_s.end());
+    e["Accepted_s"] = x.accepted_s, e["Accepted_Lag"] = x.accepted_lag, e["Queued"] = x.queued, e["Used"] = x.used;
+    gaps.append(e);
+  }
   py::dict out;
-  out["conflicts"] = conflicts;
+  out["conflicts"] = conflicts, out["gaps"] = gaps;
   out["delays"] = delays, out["delay_summary"] = delay_summary;
   out["queues"] = queues, out["queue_summary"] = queue_summary, out["greens"] = greens;
   out["discharges"] = discharges, out["saturation"] = saturation;
@@ -189,9 +198,11 @@ void bind_measures(py::module_& m) {
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
          double stop_kmh, double go_kmh, bool signals, double queue_step_s, const py::object& spillback_m,
          double cycle_gap_s, double lane_split_m, int first_saturated, double reaction_s, bool delay,
-         const py::object& control, double upstream_m, double free_flow_percentile, bool conflicts, double ttc_s,
-         double pet_s, double min_closing_mps, double rear_end_deg, double crossing_deg, double severe_s,
-         double moderate_s, bool figures, bool edie, double edie_interval_s, std::size_t min_vehicles) {
+         const py::object& control, double upstream_m, double free_flow_percentile, const py::object& gap_zone,
+         const std::vector<std::string>& major, const std::vector<std::string>& minor, bool lags, bool rejecters_only,
+         bool conflicts, double ttc_s, double pet_s, double min_closing_mps, double rear_end_deg, double crossing_deg,
+         double severe_s, double moderate_s, bool figures, bool edie, double edie_interval_s,
+         std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -211,6 +222,9 @@ void bind_measures(py::module_& m) {
         c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
         c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
         c.delays.upstream_m = upstream_m, c.delays.free_flow_percentile = free_flow_percentile;
+        if (!gap_zone.is_none()) c.gaps.conflict_gate = gap_zone.cast<std::string>();
+        c.gaps.major_entries = major, c.gaps.minor_entries = minor, c.gaps.lags = lags;
+        c.gaps.include_unrejected = !rejecters_only;
         c.conflicts = conflicts, c.conflict_options.ttc_s = ttc_s, c.conflict_options.pet_s = pet_s;
         c.conflict_options.min_closing_mps = min_closing_mps;
         c.conflict_options.rear_end_deg = rear_end_deg, c.conflict_options.crossing_deg = crossing_deg;
@@ -233,8 +247,10 @@ void bind_measures(py::module_& m) {
       py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("spillback_m") = py::none(),
       py::arg("cycle_gap_s") = 20.0, py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5,
       py::arg("reaction_s") = 0.0, py::arg("delay") = true, py::arg("control") = "signalized",
-      py::arg("upstream_m") = 100.0, py::arg("free_flow_percentile") = 5.0, py::arg("conflicts") = true,
-      py::arg("ttc_s") = 1.5, py::arg("pet_s") = 1.5, py::arg("min_closing_mps") = 2.0, py::arg("rear_end_deg") = 30.0,
+      py::arg("upstream_m") = 100.0, py::arg("free_flow_percentile") = 5.0, py::arg("gap_zone") = py::none(),
+      py::arg("major") = std::vector<std::string>{}, py::arg("minor") = std::vector<std::string>{},
+      py::arg("lags") = true, py::arg("rejecters_only") = false, py::arg("conflicts") = true, py::arg("ttc_s") = 1.5,
+      py::arg("pet_s") = 1.5, py::arg("min_closing_mps") = 2.0, py::arg("rear_end_deg") = 30.0,
       py::arg("crossing_deg") = 85.0, py::arg("severe_s") = 0.5, py::arg("moderate_s") = 1.0, py::arg("figures") = true,
       py::arg("edie") = true, py::arg("edie_interval_s") = 60.0, py::arg("min_vehicles") = 10);
 }

@@ -16,6 +16,7 @@
 #include "cli_support.hpp"
 #include "geotrack/app/measures.hpp"
 #include "geotrack/io/dataset_csv.hpp"
+#include "gap_flights.hpp"
 #include "lane_flights.hpp"
 
 using namespace geotrack;
@@ -224,4 +225,49 @@ TEST_CASE("measures: a bad gate file is a clear error that writes nothing") {
   CHECK(log.find("feature 1 geometry") != std::string::npos);
   CHECK(log.find("intersects itself") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_CASE("measures: gap acceptance at a two-way stop of a synthetic flight gives the library's table") {
+  const test::GapFlight g = test::gap_flight("00003", 3, 1200);
+  const fs::path dir = test::binary_dir() / "tests" / "measures_gaps";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  io::write_dataset(dir / "flight.csv", g.flight.data);
+  nlohmann::json features = nlohmann::json::array();
+  for (const measures::Gate& gate : g.gates) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const Vec2& p : gate.points) pts.push_back({p.x(), p.y()});
+    if (gate.kind == measures::GateKind::zone) pts.push_back(pts[0]);
+    const bool zone = gate.kind == measures::GateKind::zone;
+    const Vec2 chord = gate.points.back() - gate.points.front();
+    nlohmann::json props = {{"name", gate.name}, {"role", measures::to_string(gate.role)}};
+    if (!zone) props["inward"] = Vec2(-chord.y(), chord.x()).dot(gate.inward) >= 0 ? "left" : "right";
+    features.push_back(
+        {{"type", "Feature"},
+         {"properties", props},
+         {"geometry",
+          {{"type", zone ? "Polygon" : "LineString"}, {"coordinates", zone ? nlohmann::json::array({pts}) : pts}}}});
+  }
+  write_file_atomic(dir / "gates.geojson",
+                    nlohmann::json{{"type", "FeatureCollection"}, {"features", features}}.dump());
+  const int rc = test::run_geotrack("measures '" + (dir / "flight.csv").string() + "' --gates '" +
+                                        (dir / "gates.geojson").string() +
+                                        "' --gate-coordinates local --fps 10 --gap-zone Z --major MAJ --minor MIN "
+                                        "--no-edie --no-conflicts -o '" +
+                                        (dir / "out").string() + "'",
+                                    dir / "log.txt");
+  const std::string log = test::slurp(dir / "log.txt");
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("gap acceptance at Z: ") != std::string::npos);
+  app::MeasuresConfig c;
+  c.dataset = dir / "flight.csv", c.gates = dir / "gates.geojson", c.fps = 10, c.edie = false, c.conflicts = false;
+  c.gate_coordinates = measures::GateCoordinates::local;
+  c.gaps = {.conflict_gate = "Z", .major_entries = {"MAJ"}, .minor_entries = {"MIN"}};
+  const app::MeasuresResult r = app::run_measures(c);
+  CHECK(r.gaps.used > 20);
+  CHECK(test::slurp(dir / "out" / "gaps.csv") == measures::format_gaps(r.gaps));
+  const auto summary = nlohmann::json::parse(test::slurp(dir / "out" / "summary.json"));
+  CHECK(summary["gap_acceptance"]["used"] == r.gaps.used);
+  CHECK(summary["gap_acceptance"]["critical_gap_mean_s"].get<double>() == doctest::Approx(r.gaps.mean_s));
 }

@@ -14,30 +14,15 @@
 #include "geotrack/measures/gaps.hpp"
 #include "error_of.hpp"
 #include "geotrack/core/rng.hpp"
-#include "lane_flights.hpp"
+#include "gap_flights.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
 using namespace geotrack::measures;
-
-namespace {
-
-Gate zone_gate(const std::string& name, Vec2 c, double half) {
-  Gate g;
-  g.name = name, g.kind = GateKind::zone, g.role = GateRole::none;
-  g.points = {c + Vec2(-half, -half), c + Vec2(half, -half), c + Vec2(half, half), c + Vec2(-half, half)};
-  return g;
-}
-
-Gate entry_line(const std::string& name, Vec2 p, Vec2 along) {
-  Gate g;
-  g.name = name, g.role = GateRole::entry;
-  const Vec2 n(-along.y(), along.x());
-  g.points = {p - 6 * n, p + 6 * n}, g.inward = along;
-  return g;
-}
-
-}  // namespace
+using test::entry_line;
+using test::gap_flight;
+using test::GapFlight;
+using test::zone_gate;
 
 TEST_CASE("gaps: rejected and accepted gaps lags queued drivers and the follow-up time by hand") {
   // gates: 0 Z (the conflict zone), 1 MAJ, 2 MIN; major passages of Z at 10, 13, 15, 21, 30, 31, 40 s
@@ -144,60 +129,6 @@ TEST_CASE("gaps: the estimator recovers a log-normal critical gap from simulated
   CHECK(g.mean_se_s < 0.15);
   CHECK(std::abs(g.sigma - sigma) < 0.1);
 }
-
-namespace {
-
-/// A flight over `scene` with a two-way stop: the most perpendicular crossing of two routes with
-/// 60 m before the crossing on both, the major route at 700 veh/h, the minor one at 200 veh/h
-/// yielding to it (its stop line 4 m before the crossing), no signals, no other traffic.
-struct GapFlight {
-  test::Flight flight;
-  std::vector<Gate> gates;                 ///< Z (4 x 4 m around the crossing), MAJ and MIN entry lines
-  std::map<TrackId, double> critical_gap;  ///< the minor-stream drivers' own
-};
-
-GapFlight gap_flight(const std::string& scene, std::uint32_t seed, double seconds) {
-  GapFlight g;
-  g.flight.spec = test::scene_spec(scene, test::source_dir());
-  sim::Layout layout = sim::build_layout(g.flight.spec);
-  sim::FlightOptions fo = test::flight_options(seconds, 0, seed);
-  fo.parked = 0;
-  const double gsd = fo.traffic.gsd_m_per_px;
-  int minor = -1, major = -1;
-  double best = 1e9;
-  sim::PathCrossing at;
-  for (std::size_t i = 0; i < layout.routes.size(); ++i)
-    for (std::size_t j = 0; j < layout.routes.size(); ++j) {
-      if (i == j) continue;
-      const auto &a = layout.routes[i].path, &b = layout.routes[j].path;
-      const auto c = sim::first_crossing(a, b);
-      if (!c || c->s_a_px * gsd < 60 || c->s_b_px * gsd < 60 || (a.length() - c->s_a_px) * gsd < 30 ||
-          (b.length() - c->s_b_px) * gsd < 30 || std::abs(c->angle_deg - 90) >= best)
-        continue;
-      best = std::abs(c->angle_deg - 90), minor = static_cast<int>(i), major = static_cast<int>(j), at = *c;
-    }
-  REQUIRE(minor >= 0);
-  for (auto& r : layout.routes) r.signal_group = -1, r.flow_veh_per_h = 0;
-  auto& mi = layout.routes[static_cast<std::size_t>(minor)];
-  auto& ma = layout.routes[static_cast<std::size_t>(major)];
-  ma.flow_veh_per_h = 700, mi.flow_veh_per_h = 200;
-  mi.yield_to = {major}, mi.stop_s_px = at.s_a_px - 4 / gsd;
-  g.flight.plan = sim::plan_flight(test::blank_scene(g.flight.spec), layout, fo);
-  g.flight.data = test::noisy_dataset(g.flight.plan, seed, 0, 0.08);
-  const auto local = [&](const Vec2& px) { return Vec2(px.x() * gsd, -px.y() * gsd); };
-  const auto dir = [&](const sim::Path& p, double s) {
-    return (local(p.point(s + 1 / gsd)) - local(p.point(s))).normalized();
-  };
-  g.gates = {zone_gate("Z", local(at.point), 2),
-             entry_line("MAJ", local(ma.path.point(at.s_b_px - 40 / gsd)), dir(ma.path, at.s_b_px - 40 / gsd)),
-             entry_line("MIN", local(mi.path.point(at.s_a_px - 30 / gsd)), dir(mi.path, at.s_a_px - 30 / gsd))};
-  for (const auto& f : g.flight.plan.frames)
-    for (const auto& r : f)
-      if (r.in_truth && std::isfinite(r.critical_gap_s)) g.critical_gap[r.id] = r.critical_gap_s;
-  return g;
-}
-
-}  // namespace
 
 TEST_CASE(
     "gaps: on two-way stops of the three scenes each driver's critical gap lies between its gaps and the mean is "

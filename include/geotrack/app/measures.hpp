@@ -5,7 +5,8 @@
 /// interval, gate pair, movement and class; finds the stops, the queues of every approach, the
 /// signal timings (green starts, discharge headways, saturation flow per lane), the control delay
 /// and level of service, Edie's flow, density and speed per derived lane and section, the traffic
-/// conflicts (TTC, PET); writes the tables and figures, each atomically.
+/// conflicts (TTC, PET), gap acceptance at a conflict gate; writes the tables and figures, each
+/// atomically.
 #pragma once
 
 #include <filesystem>
@@ -45,7 +46,10 @@ struct MeasuresConfig {
   bool delay = true;                       ///< control delay and level of service; default on
   measures::DelayOptions delays;           ///< (its fps is set from `fps`)
   bool edie = true;  ///< Edie's measures per derived lane and section (the lanes are derived for them)
-  measures::EdieOptions edie_options;          ///< (its fps is set from `fps`); default 60 s intervals
+  measures::EdieOptions edie_options;  ///< (its fps is set from `fps`); default 60 s intervals
+  /// Gap acceptance at a conflict gate of the gate file (GapOptions::conflict_gate, with the major
+  /// and minor streams' entry gates); default none (an empty conflict_gate).
+  measures::GapOptions gaps;
   bool conflicts = true;                       ///< traffic conflicts (TTC and PET); default on
   measures::ConflictOptions conflict_options;  ///< (its fps is set from `fps`)
   /// counts.xlsx in output_dir, the count report's workbook (needs geotrack::xlsx, libxlsxwriter:
@@ -69,6 +73,7 @@ struct MeasuresResult {
   measures::Delays delays;                                    ///< empty without MeasuresConfig::delay
   std::vector<measures::EdieCell> edie_lanes, edie_sections;  ///< empty without derived lanes
   measures::Conflicts conflicts;                              ///< empty without MeasuresConfig::conflicts
+  measures::GapAcceptance gaps;                               ///< empty without MeasuresConfig::gaps.conflict_gate
   double edie_bin_s = 60;                                     ///< their interval (s)
   bool conflicts_measured = false;                            ///< MeasuresConfig::conflicts was on
   double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
@@ -139,6 +144,22 @@ struct MeasuresResult {
                   {"mean_delay_s", num(r.delays.intersection.mean_delay_s)},
                   {"los", std::string(1, r.delays.intersection.los)},
                   {"approaches", approaches}};
+  }
+  if (!r.gaps.drivers.empty() || !r.gaps.major_passages_s.empty()) {
+    const auto& g = r.gaps;
+    j["gap_acceptance"] = {{"major_passages", g.major_passages_s.size()},
+                           {"minor_drivers_stopped", g.drivers.size()},
+                           {"not_stopped", g.not_stopped},
+                           {"used", g.used},
+                           {"inconsistent", g.inconsistent},
+                           {"critical_gap_mean_s", num(g.mean_s)},
+                           {"critical_gap_mean_se_s", num(g.mean_se_s)},
+                           {"critical_gap_median_s", num(g.median_s)},
+                           {"critical_gap_median_se_s", num(g.median_se_s)},
+                           {"log_sd", num(g.sigma)},
+                           {"follow_up_s", num(g.follow_up_s)},
+                           {"follow_up_sd_s", num(g.follow_up_sd_s)},
+                           {"follow_ups", g.follow_ups}};
   }
   if (r.conflicts_measured) {
     const auto& cs = r.conflicts;
@@ -228,6 +249,15 @@ struct MeasuresResult {
                            (lanes_error.empty() ? std::string() : " (" + lanes_error + ")"));
     }
   }
+  if (!c.gaps.conflict_gate.empty()) {
+    if (c.gates.empty())
+      throw make_error({"", 0, "conflict_gate"}, "gap acceptance needs a gate file with the conflict gate",
+                       c.gaps.conflict_gate);
+    r.gaps = measures::gap_acceptance(d, r.gates, r.journeys, r.stops, c.gaps, c.fps);
+    if (r.gaps.used < 3)
+      r.warnings.push_back("gap acceptance: " + std::to_string(r.gaps.used) +
+                           " minor-stream driver(s) usable, no critical gap estimated");
+  }
   if (c.conflicts) {
     measures::ConflictOptions cfo = c.conflict_options;
     cfo.fps = c.fps;
@@ -289,6 +319,7 @@ struct MeasuresResult {
       put("edie_sections.csv", measures::format_edie(r.edie_sections, c.edie_options.bin_s));
     }
     if (c.conflicts) put("conflicts.csv", measures::format_conflicts(r.conflicts));
+    if (!c.gaps.conflict_gate.empty()) put("gaps.csv", measures::format_gaps(r.gaps));
     if (c.figures) try {
         if (r.counts.complete > 0) {
           plot_od_matrix(c.output_dir / "od_matrix.png", r.counts, r.gates, c.figure_options);

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The measures as CSV tables (docs/measures.md): gate crossings, journeys, counts in long
 /// form, the turning-movement count table in a count report's layout, the OD matrix, stops,
-/// Edie's cells, queues, signal timings, delays and conflicts.
+/// Edie's cells, queues, signal timings, delays, conflicts and gap acceptance.
 #pragma once
 
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include "geotrack/measures/counts.hpp"
 #include "geotrack/measures/delay.hpp"
 #include "geotrack/measures/edie.hpp"
+#include "geotrack/measures/gaps.hpp"
 #include "geotrack/measures/queues.hpp"
 #include "geotrack/measures/signals.hpp"
 #include "geotrack/measures/stops.hpp"
@@ -135,6 +136,23 @@ namespace detail {
          detail::num(c.pet_s, 3) + ',' + detail::num(c.angle_deg, 1) + ',' + detail::num(c.speed_a_kmh, 1) + ',' +
          detail::num(c.speed_b_kmh, 1) + ',' + detail::num(c.position_m.x(), 3) + ',' +
          detail::num(c.position_m.y(), 3) + '\n';
+  }
+  return s;
+}
+
+/// `gaps.csv`: one row per minor-stream driver that stopped before the conflict gate:
+/// `Vehicle_ID,Arrival_s,Passage_s,Rejected_s,Largest_Rejected_s,Accepted_s,Accepted_Lag,Queued,Used`
+/// (Rejected_s: the gaps and lag it let pass, `;`-separated; empty Accepted_s: the gap it went
+/// in was still open when the recording ended).
+[[nodiscard]] inline std::string format_gaps(const GapAcceptance& g) {
+  std::string s = "Vehicle_ID,Arrival_s,Passage_s,Rejected_s,Largest_Rejected_s,Accepted_s,Accepted_Lag,Queued,Used\n";
+  for (const GapDriver& x : g.drivers) {
+    std::string rej;
+    for (const double r : x.rejected_s) rej += (rej.empty() ? "" : ";") + detail::num(r, 3);
+    const double largest = x.rejected_s.empty() ? 0.0 : *std::max_element(x.rejected_s.begin(), x.rejected_s.end());
+    s += std::to_string(x.vehicle) + ',' + detail::num(x.arrival_s, 3) + ',' + detail::num(x.passage_s, 3) + ',' + rej +
+         ',' + detail::num(largest, 3) + ',' + detail::num(x.accepted_s, 3) + ',' + (x.accepted_lag ? '1' : '0') + ',' +
+         (x.queued ? '1' : '0') + ',' + (x.used ? '1' : '0') + '\n';
   }
   return s;
 }

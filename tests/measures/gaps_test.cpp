@@ -128,6 +128,12 @@ TEST_CASE("gaps: the estimator recovers a log-normal critical gap from simulated
   CHECK(std::abs(g.mean_s - true_mean) <= 2 * g.mean_se_s);
   CHECK(g.mean_se_s < 0.15);
   CHECK(std::abs(g.sigma - sigma) < 0.1);
+  // drivers who rejected a gap only: the quick deciders are missing, the estimate is biased up
+  const GapAcceptance only = gap_acceptance(
+      gates, xs, js, stops,
+      {.conflict_gate = "Z", .major_entries = {"MAJ"}, .minor_entries = {"MIN"}, .include_unrejected = false});
+  MESSAGE("rejecters only: " << only.used << " drivers, mean " << only.mean_s << " +- " << only.mean_se_s << " s");
+  CHECK(only.mean_s > true_mean + 2 * only.mean_se_s);
 }
 
 TEST_CASE(

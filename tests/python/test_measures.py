@@ -90,3 +90,10 @@ def test_conflicts_of_a_constructed_crossing(tmp_path):
     assert got["summary"]["conflicts"]["pet_s"] == 1.5
     assert geotrack.measures(csv, gates=gates, gate_coordinates="local", fps=30, edie=False, signals=False,
                              delay=False, figures=False, pet_s=0.8)["conflicts"].empty
+
+
+def test_gap_acceptance_needs_its_gate(csv):
+    got = geotrack.measures(csv, min_vehicles=2, figures=False)
+    assert isinstance(got["gaps"], pd.DataFrame) and got["gaps"].empty
+    with pytest.raises(geotrack.Error, match="gap acceptance needs a gate file"):
+        geotrack.measures(csv, min_vehicles=2, gap_zone="Z", major=["E"], minor=["S"])

@@ -284,6 +284,9 @@ struct PairEvent {
     double t0, t1, hold_s;  // its times; half the vehicle's length over its speed
   };
   constexpr double kCell = 10;  // m
+  const auto cell_of = [](double v) { return static_cast<std::int64_t>(std::floor(v / kCell)); };
+  // a hash of the cell (two cells may share one: their pieces are then compared too, harmlessly)
+  const auto cell_key = [](std::int64_t cx, std::int64_t cy) { return cx * 4000037 + cy; };
   const double max_step_s = 1.0;
   std::vector<Piece> pieces;
   double max_hold = 0;
@@ -297,14 +300,12 @@ struct PairEvent {
       const double hold = d.length_m[r0] / 2 / std::min(velocity(r0).norm(), velocity(r1).norm());
       max_hold = std::max(max_hold, hold);
       const Vec2 a = centre(r0), b = centre(r1);
-      const auto cx0 = static_cast<std::int64_t>(std::floor(std::min(a.x(), b.x()) / kCell));
-      const auto cx1 = static_cast<std::int64_t>(std::floor(std::max(a.x(), b.x()) / kCell));
-      const auto cy0 = static_cast<std::int64_t>(std::floor(std::min(a.y(), b.y()) / kCell));
-      const auto cy1 = static_cast<std::int64_t>(std::floor(std::max(a.y(), b.y()) / kCell));
+      const auto cx0 = cell_of(std::min(a.x(), b.x())), cx1 = cell_of(std::max(a.x(), b.x()));
+      const auto cy0 = cell_of(std::min(a.y(), b.y())), cy1 = cell_of(std::max(a.y(), b.y()));
       for (auto cx = cx0; cx <= cx1; ++cx)
         for (auto cy = cy0; cy <= cy1; ++cy)
           pieces.push_back(
-              {cx * 4000037 + cy, static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(k), t0, t1, hold});
+              {cell_key(cx, cy), static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(k), t0, t1, hold});
     }
   }
   std::sort(pieces.begin(), pieces.end(),
@@ -352,8 +353,10 @@ struct PairEvent {
         double u = 0, v = 0;
         if (!detail::intersect(centre(e0), centre(e1), centre(f0), centre(f1), u, v)) continue;
         if (u < 0 || u > 1 || v < 0 || v > 1) continue;
-        ++out.path_crossings;
         const Vec2 point = centre(e0) + u * (centre(e1) - centre(e0));
+        if (cell_key(cell_of(point.x()), cell_of(point.y())) != e.cell)
+          continue;  // the two pieces share other cells: counted once, in the point's
+        ++out.path_crossings;
         const double te = time_of(e0) + u * (time_of(e1) - time_of(e0));
         const double tf = time_of(f0) + v * (time_of(f1) - time_of(f0));
         const bool e_first = te <= tf;

@@ -167,10 +167,10 @@ void setup(CLI::App& app) {
                   "Gap acceptance at this gate of --gates (a zone: a passage is an entry into it; or a line): "
                   "gaps.csv and the critical gap and follow-up time in summary.json; default none");
   cmd->add_option("--major", args->config.gaps.major_entries,
-                  "Entry gates of the major stream, for --gap-zone (names, comma-separated)")
+                  "Entry gates of the major stream, for --gap-zone (names, comma-separated); default none")
       ->delimiter(',');
   cmd->add_option("--minor", args->config.gaps.minor_entries,
-                  "Entry gates of the minor stream, for --gap-zone (names, comma-separated)")
+                  "Entry gates of the minor stream, for --gap-zone (names, comma-separated); default none")
       ->delimiter(',');
   cmd->add_flag_function(
       "--no-lags", [args](std::int64_t) { args->config.gaps.lags = false; },

@@ -158,7 +158,7 @@ py::dict to_python(const app::MeasuresResult& r) {
     py::dict e;
     e["Vehicle_ID"] = x.vehicle, e["Arrival_s"] = x.arrival_s, e["Passage_s"] = x.passage_s;
     e["Rejected_s"] = x.rejected_s;
-    e["Largest_Rejected_s"] = x.rejected_s.empty() ? 0.0 : *std::max_element(x.rejected_s.begin(), x.rejected_s.end());
+    e["Largest_Rejected_s"] = x.largest_rejected_s();
     e["Accepted_s"] = x.accepted_s, e["Accepted_Lag"] = x.accepted_lag, e["Queued"] = x.queued, e["Used"] = x.used;
     gaps.append(e);
   }

@@ -153,7 +153,7 @@ TEST_CASE(
       if (!x.used) continue;
       ++used;
       const double tc = g.critical_gap.at(x.vehicle);
-      const double rej = x.rejected_s.empty() ? 0.0 : *std::max_element(x.rejected_s.begin(), x.rejected_s.end());
+      const double rej = x.largest_rejected_s();
       between += rej < tc && tc <= x.accepted_s;
     }
     const double true_mean = 4.5 * std::exp(0.2 * 0.2 / 2);

@@ -44,10 +44,14 @@ struct GapDriver {
   std::vector<double> rejected_s;  ///< the gaps (and lag) it let pass (s), in order
   double accepted_s = std::numeric_limits<double>::quiet_NaN();  ///< the gap (or lag) it went in (s)
   bool accepted_lag = false;  ///< it went before the first major passage after its arrival
-  /// It stood behind another minor-stream driver (stopped before the previous one passed): its
+  /// It stood behind another minor-stream driver (stopped before the one ahead of it passed): its
   /// gaps are not its own choice (it is used for the follow-up time only).
   bool queued = false;
   bool used = false;  ///< in the likelihood
+  /// The largest gap (or lag) it let pass (s), 0 when it took the first one offered.
+  [[nodiscard]] double largest_rejected_s() const {
+    return rejected_s.empty() ? 0.0 : *std::max_element(rejected_s.begin(), rejected_s.end());
+  }
 };
 
 struct GapAcceptance {
@@ -136,11 +140,11 @@ namespace detail {
 /// (every interval between two major passages that ended before it passed, and the lag from its
 /// arrival to the first major passage) and the one it went in; the log-normal critical gap by
 /// maximum likelihood (Troutbeck 1992: maximise sum log(F(a_i) - F(r_i)), r_i the largest rejected
-/// gap, a_i the accepted one) over the drivers who rejected a gap, were not queued behind another
-/// minor-stream driver and accepted more than they rejected; the follow-up time from the queued
-/// ones. `stops` is find_stops of the dataset; `crossings` holds the conflict gate's, found with
-/// no debounce (a vehicle crosses a small conflict zone in less than the default second: the
-/// overload with the dataset finds them so).
+/// gap or 0, a_i the accepted one) over the drivers who were not queued behind another
+/// minor-stream driver and accepted more than they rejected (with GapOptions::include_unrejected
+/// off, only those who rejected a gap); the follow-up time from the queued ones. `stops` is find_stops of the dataset;
+/// `crossings` holds the conflict gate's, found with no debounce (a vehicle crosses a small conflict zone in less than
+/// the default second: the overload with the dataset finds them so).
 /// @throws Error naming the option for a conflict gate or an entry gate that is not among `gates`.
 [[nodiscard]] inline GapAcceptance gap_acceptance(const std::vector<Gate>& gates,
                                                   const std::vector<GateCrossing>& crossings, const JourneySet& js,
@@ -213,7 +217,7 @@ namespace detail {
         follow.push_back(g.passage_s - p.passage_s);
       continue;
     }
-    const double r = g.rejected_s.empty() ? 0.0 : *std::max_element(g.rejected_s.begin(), g.rejected_s.end());
+    const double r = g.largest_rejected_s();
     if (r <= 0 && !o.include_unrejected) continue;
     if (!(g.accepted_s > r)) {
       ++out.inconsistent;

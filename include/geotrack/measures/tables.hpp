@@ -149,10 +149,9 @@ namespace detail {
   for (const GapDriver& x : g.drivers) {
     std::string rej;
     for (const double r : x.rejected_s) rej += (rej.empty() ? "" : ";") + detail::num(r, 3);
-    const double largest = x.rejected_s.empty() ? 0.0 : *std::max_element(x.rejected_s.begin(), x.rejected_s.end());
     s += std::to_string(x.vehicle) + ',' + detail::num(x.arrival_s, 3) + ',' + detail::num(x.passage_s, 3) + ',' + rej +
-         ',' + detail::num(largest, 3) + ',' + detail::num(x.accepted_s, 3) + ',' + (x.accepted_lag ? '1' : '0') + ',' +
-         (x.queued ? '1' : '0') + ',' + (x.used ? '1' : '0') + '\n';
+         ',' + detail::num(x.largest_rejected_s(), 3) + ',' + detail::num(x.accepted_s, 3) + ',' +
+         (x.accepted_lag ? '1' : '0') + ',' + (x.queued ? '1' : '0') + ',' + (x.used ? '1' : '0') + '\n';
   }
   return s;
 }

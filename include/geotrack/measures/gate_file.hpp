@@ -352,16 +352,23 @@ struct GatesGeoJsonOptions {
   int coordinate_decimals = 8;  ///< decimals of lon / lat (deg), 0..15; default 8 (~1 mm)
 };
 
+namespace detail {
+/// What a GeoJSON of `what` in WGS84 needs: decimals in 0..15 and the dataset's lon/lat.
+inline void check_geojson_output(const SiteFrame& f, const GatesGeoJsonOptions& o, const char* what) {
+  if (o.coordinate_decimals < 0 || o.coordinate_decimals > 15)
+    throw make_error({"", 0, "coordinate_decimals"}, "must be in 0..15", value_text(o.coordinate_decimals));
+  if (!f.lonlat_from_local.ok)
+    throw make_error({"", 0, "Longitude"}, std::string("the dataset has no Longitude/Latitude to place the ") + what);
+}
+}  // namespace detail
+
 /// Gates as a GeoJSON FeatureCollection in WGS84 (through the dataset's Local -> lon/lat map),
 /// with the properties parse_gates reads (`inward` written explicitly), so the file reads back to
 /// the same gates. `f` is the dataset's site_frame. @throws Error when the dataset has no
 /// Longitude/Latitude.
 [[nodiscard]] inline std::string format_gates_geojson(const std::vector<Gate>& gates, const SiteFrame& f,
                                                       const GatesGeoJsonOptions& o = {}) {
-  if (o.coordinate_decimals < 0 || o.coordinate_decimals > 15)
-    throw make_error({"", 0, "coordinate_decimals"}, "must be in 0..15", value_text(o.coordinate_decimals));
-  if (!f.lonlat_from_local.ok)
-    throw make_error({"", 0, "Longitude"}, "the dataset has no Longitude/Latitude to place the gates");
+  detail::check_geojson_output(f, o, "gates");
   std::string s = R"({"type":"FeatureCollection","features":[)";
   for (std::size_t k = 0; k < gates.size(); ++k) {
     const Gate& g = gates[k];
@@ -401,10 +408,7 @@ struct GatesGeoJsonOptions {
 /// @throws Error when the dataset had no Longitude/Latitude or for invalid options.
 [[nodiscard]] inline std::string format_conflicts_geojson(const Conflicts& cs, const SiteFrame& f,
                                                           const GatesGeoJsonOptions& o = {}) {
-  if (o.coordinate_decimals < 0 || o.coordinate_decimals > 15)
-    throw make_error({"", 0, "coordinate_decimals"}, "must be in 0..15", value_text(o.coordinate_decimals));
-  if (!f.lonlat_from_local.ok)
-    throw make_error({"", 0, "Longitude"}, "the dataset has no Longitude/Latitude to place the conflicts");
+  detail::check_geojson_output(f, o, "conflicts");
   const auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
   std::string s = R"({"type":"FeatureCollection","features":[)";
   for (std::size_t k = 0; k < cs.list.size(); ++k) {

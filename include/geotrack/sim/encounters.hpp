@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "geotrack/core/error.hpp"
@@ -47,6 +48,17 @@ struct ScriptedState {
 }
 
 namespace detail {
+/// Bisection of [lo, hi] where `below` holds at lo and not at hi: `iterations` halvings, the
+/// final bracket (lo, hi).
+template <class F>
+[[nodiscard]] std::pair<double, double> bisect(double lo, double hi, const F& below, int iterations) {
+  for (int it = 0; it < iterations; ++it) {
+    const double mid = (lo + hi) / 2;
+    (below(mid) ? lo : hi) = mid;
+  }
+  return {lo, hi};
+}
+
 /// Whether two convex quadrilaterals overlap with a positive area (separating axes).
 [[nodiscard]] inline bool quads_overlap(const std::array<Vec2, 4>& a, const std::array<Vec2, 4>& b) {
   for (const auto* q : {&a, &b})
@@ -87,14 +99,13 @@ struct EncounterTruth {
     out.point_m = c->point * gsd;
     // time at which a vehicle's centre passes arc length s (bisection on its steps; NaN if never)
     const auto pass_time = [&](const FlightPlan::ScriptedTruth& v, double s) {
-      double lo = v.steps.front().t_s, hi = v.steps.back().t_s;
+      if (v.steps.size() < 2) return std::numeric_limits<double>::quiet_NaN();  // it never entered
+      const double lo = v.steps.front().t_s, hi = v.steps.back().t_s;
       if (!(scripted_state(v, lo, gsd).s_px <= s && scripted_state(v, hi, gsd).s_px >= s))
         return std::numeric_limits<double>::quiet_NaN();
-      for (int it = 0; it < 80; ++it) {
-        const double mid = (lo + hi) / 2;
-        (scripted_state(v, mid, gsd).s_px < s ? lo : hi) = mid;
-      }
-      return (lo + hi) / 2;
+      const auto [l, h] = detail::bisect(
+          lo, hi, [&](double t) { return scripted_state(v, t, gsd).s_px < s; }, 80);
+      return (l + h) / 2;
     };
     const double ta = pass_time(va, c->s_a_px), tb = pass_time(vb, c->s_b_px);
     if (std::isfinite(ta) && std::isfinite(tb)) {
@@ -115,13 +126,10 @@ struct EncounterTruth {
           const double nt = t + dir * step;
           const double dn = dist(v, nt);
           if (!std::isfinite(dn)) return std::numeric_limits<double>::quiet_NaN();
-          if (dn >= r) {
-            double lo = t, hi = nt;  // dist(lo) < r <= dist(hi)
-            for (int it = 0; it < 60; ++it) {
-              const double mid = (lo + hi) / 2;
-              (dist(v, mid) < r ? lo : hi) = mid;
-            }
-            return (lo + hi) / 2;
+          if (dn >= r) {  // dist(t) < r <= dist(nt)
+            const auto [l, h] = detail::bisect(
+                t, nt, [&](double x) { return dist(v, x) < r; }, 60);
+            return (l + h) / 2;
           }
           t = nt;
         }
@@ -151,12 +159,9 @@ struct EncounterTruth {
     } else {
       for (double tau = kStep; tau <= horizon_s; tau += kStep)
         if (overlap(tau)) {
-          double lo = tau - kStep, hi = tau;
-          for (int it = 0; it < 30; ++it) {
-            const double mid = (lo + hi) / 2;
-            (overlap(mid) ? hi : lo) = mid;
-          }
-          ttc = hi;
+          ttc = detail::bisect(
+                    tau - kStep, tau, [&](double x) { return !overlap(x); }, 30)
+                    .second;
           break;
         }
     }

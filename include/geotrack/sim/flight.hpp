@@ -225,10 +225,11 @@ struct FlightPlan {
     FlightPlan::ScriptedTruth t;
     t.drive = o.scripted[k];
     t.path = layout.routes[static_cast<std::size_t>(t.drive.route)].path;
-    t.uid = sim.script_uid(k);
+    const ScriptedRun& run = sim.scripted_run(k);
+    t.uid = run.uid;
     if (const auto it = ids.find(t.uid); it != ids.end()) t.id = it->second;
-    t.length_m = sizes[0][0].first * gsd, t.width_m = sizes[0][0].second * gsd;
-    t.steps = sim.script_log(k);
+    t.length_m = run.length_m, t.width_m = run.width_m;
+    t.steps = run.steps;
     for (auto& st : t.steps) st.t_s -= plan.frame0_sim_s;
     plan.scripted.push_back(std::move(t));
   }

@@ -106,6 +106,14 @@ struct ScriptStep {
   double t_s = 0, s_px = 0, v_mps = 0, a_mps2 = 0;
 };
 
+/// A scripted vehicle as the simulator drove it: its uid (-1 until it entered), its size and its
+/// steps (empty until it entered).
+struct ScriptedRun {
+  int uid = -1;
+  double length_m = 0, width_m = 0;
+  std::vector<ScriptStep> steps;
+};
+
 /// One simulated vehicle (moving on a route, or parked when `route < 0`).
 struct SimVehicle {
   int uid = 0;     ///< creation order (0-based)
@@ -163,14 +171,11 @@ class TrafficSim {
     if (!(d.speed_mps > 0) || !(d.brake_mps2 > 0) || !(d.brake_to_mps >= 0))
       throw make_error({"", 0, "speed_mps"}, "speed and deceleration must be > 0", value_text(d.speed_mps));
     scripts_.push_back(d);
-    script_log_.emplace_back();
-    script_uid_.push_back(-1);
+    runs_.emplace_back();
     return scripts_.size() - 1;
   }
-  /// The steps of scripted vehicle k (empty until it entered).
-  [[nodiscard]] const std::vector<ScriptStep>& script_log(std::size_t k) const { return script_log_.at(k); }
-  /// Its simulator uid, -1 until it entered.
-  [[nodiscard]] int script_uid(std::size_t k) const { return script_uid_.at(k); }
+  /// Scripted vehicle k as driven so far.
+  [[nodiscard]] const ScriptedRun& scripted_run(std::size_t k) const { return runs_.at(k); }
   [[nodiscard]] std::size_t scripts() const noexcept { return scripts_.size(); }
 
   /// Signal group with green at time t (s), or -1 during clearance.
@@ -249,7 +254,7 @@ class TrafficSim {
       double a = acc[i];
       if (me.v + a * dt < 0) a = -me.v / dt;  // stop exactly, never reverse
       me.a = a;
-      if (me.script >= 0) script_log_[static_cast<std::size_t>(me.script)].back().a_mps2 = a;
+      if (me.script >= 0) runs_[static_cast<std::size_t>(me.script)].steps.back().a_mps2 = a;
       const double s_before = me.s_px;
       me.s_px += (me.v * dt + 0.5 * a * dt * dt) / gsd;
       for (auto& yp : yield_points_)  // the last passage of a centre over each yield point (linear in the step)
@@ -257,7 +262,7 @@ class TrafficSim {
           yp.last_pass_s = t_ + dt * (yp.s_major_px - s_before) / (me.s_px - s_before);
       me.v += a * dt;
       place(me);
-      if (me.script >= 0) script_log_[static_cast<std::size_t>(me.script)].push_back({t_ + dt, me.s_px, me.v, 0});
+      if (me.script >= 0) runs_[static_cast<std::size_t>(me.script)].steps.push_back({t_ + dt, me.s_px, me.v, 0});
       const Route& rt = layout_.routes[static_cast<std::size_t>(me.route)];
       if (!rt.yield_to.empty() && std::isnan(me.arrived_s) && me.v < 5 / 3.6 &&
           (rt.stop_s_px - me.s_px) * gsd - me.length_m / 2 < 15)
@@ -351,7 +356,8 @@ class TrafficSim {
     for (std::size_t k = 0; k < scripts_.size(); ++k) {
       const ScriptedDrive& sd = scripts_[k];
       const double enter = sd.pass_time_s - sd.pass_s_px * o_.gsd_m_per_px / sd.speed_mps;
-      if (script_uid_[k] >= 0 || t_ < enter) continue;
+      ScriptedRun& run = runs_[k];
+      if (run.uid >= 0 || t_ < enter) continue;
       SimVehicle v;
       v.uid = next_uid_++, v.route = sd.route, v.class_id = 0, v.sprite = 0, v.script = static_cast<int>(k);
       v.length_m = sizes_[0][0].first * o_.gsd_m_per_px, v.width_m = sizes_[0][0].second * o_.gsd_m_per_px;
@@ -359,8 +365,8 @@ class TrafficSim {
       v.s_px = (t_ - enter) * sd.speed_mps / o_.gsd_m_per_px;
       place(v);
       vehicles_.push_back(v);
-      script_uid_[k] = v.uid;
-      script_log_[k].push_back({t_, v.s_px, v.v, 0});
+      run.uid = v.uid, run.length_m = v.length_m, run.width_m = v.width_m;
+      run.steps.push_back({t_, v.s_px, v.v, 0});
     }
     for (std::size_t r = 0; r < layout_.routes.size(); ++r) {
       if (t_ < next_arrival_[r]) continue;
@@ -386,7 +392,7 @@ class TrafficSim {
   /// The points where a yielding route's path crosses a route it yields to.
   struct YieldPoint {
     int minor = 0, major = 0;
-    double s_minor_px = 0, s_major_px = 0;
+    double s_major_px = 0;
     double last_pass_s = -std::numeric_limits<double>::infinity();  ///< last centre passage (simulator s)
   };
   void find_yield_points() {
@@ -396,7 +402,7 @@ class TrafficSim {
           throw make_error({"", 0, "yield_to"}, "no such route", value_text(q));
         const auto c = first_crossing(layout_.routes[r].path, layout_.routes[static_cast<std::size_t>(q)].path);
         if (!c) throw make_error({"", 0, "yield_to"}, "the paths do not cross", value_text(r) + " " + value_text(q));
-        yield_points_.push_back({static_cast<int>(r), q, c->s_a_px, c->s_b_px});
+        yield_points_.push_back({static_cast<int>(r), q, c->s_b_px});
       }
   }
   /// Whether the driver `me`, standing at its stop line, may go: at every point where it crosses a
@@ -461,8 +467,7 @@ class TrafficSim {
   std::vector<std::vector<double>> limits_;
   std::vector<std::vector<double>> neighbours_;  ///< per route: lateral offsets of the lanes beside it (px)
   std::vector<ScriptedDrive> scripts_;
-  std::vector<std::vector<ScriptStep>> script_log_;
-  std::vector<int> script_uid_;
+  std::vector<ScriptedRun> runs_;  ///< per scripted vehicle
   std::vector<YieldPoint> yield_points_;
   double t_ = 0, offset_s_ = 0;
   int next_uid_ = 0;

@@ -134,8 +134,7 @@ inline void plot_fundamental_diagram(const std::filesystem::path& png, const std
     if (std::find(names.begin(), names.end(), e.name) == names.end()) names.push_back(e.name);
   plot::Script g;
   g("set multiplot layout 1,2 title 'Fundamental diagram: Edie cells of " + value_text(bin_s) +
-    " s per section' "
-    "noenhanced");
+    " s per section' noenhanced");
   g("set grid")("set key top right noenhanced")("set xlabel 'density (veh/km)'")("set xrange [0:*]")(
       "set yrange [0:*]");
   for (std::size_t k = 0; k < names.size(); ++k) {
@@ -179,9 +178,8 @@ inline void plot_conflict_map(const std::filesystem::path& png, const DatasetTab
   }
   g.end_block();
   std::string plot =
-      "plot $t using 1:2 with points pt 7 ps 0.15 lc rgb '#c0c0c0' notitle, $g using 1:2 with lines lw 2 lc rgb "
-      "'#555555' "
-      "title 'gates'";
+      "plot $t using 1:2 with points pt 7 ps 0.15 lc rgb '#c0c0c0' notitle, "
+      "$g using 1:2 with lines lw 2 lc rgb '#555555' title 'gates'";
   const std::pair<measures::ConflictType, const char*> types[] = {{measures::ConflictType::rear_end, "#1f77b4"},
                                                                   {measures::ConflictType::lane_change, "#ff7f0e"},
                                                                   {measures::ConflictType::crossing, "#d62728"}};

@@ -123,6 +123,10 @@ inline void add_georeference_options(CLI::App* c, GeoreferenceConfig& g, std::st
               "Also drop vehicles with exactly min-traj-length rows (the paper's wording; default off)");
   c->add_flag("--interpolate", g.interpolate,
               "Fill track gaps and add Is_Interpolated (default: extraction.interpolate = false)");
+  c->add_flag("--zero-standing", g.zero_standing,
+              "Standing vehicles read 0 km/h instead of the smoothed magnitude of their position noise (a "
+              "standstill detector on the positions, docs/traffic.md; default off: georef.filtering.zero_standing = "
+              "false, the reference's speeds)");
   c->add_flag("--recompute", g.recompute,
               "Re-run min_track_length, class vote and pixel dimensions on the input (default off)");
   c->add_flag("--naive-dimensions", g.naive_dimensions,

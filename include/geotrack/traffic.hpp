@@ -18,6 +18,7 @@
 #include "geotrack/traffic/short_tracks.hpp"
 #include "geotrack/traffic/simplify.hpp"
 #include "geotrack/traffic/smoothing.hpp"
+#include "geotrack/traffic/standstill.hpp"
 #include "geotrack/traffic/surrogate_safety.hpp"
 #include "geotrack/traffic/uncertainty.hpp"
 #include "geotrack/traffic/visibility.hpp"

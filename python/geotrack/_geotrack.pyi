@@ -628,6 +628,7 @@ class GeoreferenceConfig:
     smoother: Optional[SpeedSmoother]
     boundary: Optional[Boundary]
     interpolate: bool
+    zero_standing: bool
     recompute: bool
     naive_dimensions: bool
     inclusive_min_traj: bool
@@ -665,7 +666,7 @@ class GeoreferenceConfig:
     uncertainty_options: UncertaintyOptions
     error_draws: int
     error_draw_seed: int
-    def __init__(self, *, crs: str = ..., min_traj_length: Optional[int] = ..., smoother: Union[None, SpeedSmoother, str] = ..., boundary: Union[None, Boundary, str] = ..., interpolate: bool = ..., recompute: bool = ..., naive_dimensions: bool = ..., inclusive_min_traj: bool = ..., frame_width_px: int = ..., frame_height_px: int = ..., fps: float = ..., geo_source: Union[GeoTier, str] = ..., ortho_format: Union[None, OrthoFormat, str] = ..., ortho_center: _Path = ..., ortho_width_px: float = ..., pixel_is_area: bool = ..., ortho_sigma_px: float = ..., ortho_abs_sigma_m: float = ..., camera: str = ..., sensor_w_mm: float = ..., sensor_h_mm: float = ..., focal_mm: float = ..., focal_35mm: float = ..., focal_is_real: bool = ..., video_fraction: float = ..., altitude_m: float = ..., ground_height_m: float = ..., yaw_deg: Optional[float] = ..., pitch_deg: Optional[float] = ..., roll_deg: Optional[float] = ..., telemetry_frame: Optional[int] = ..., telemetry_sigma: TelemetryTolerances = ..., gcp: _Path = ..., gcp_options: GcpOptions = ..., scale_m_per_px: float = ..., scale_sigma_rel: float = ..., uncertainty: bool = ..., reg_sigma_file: _Path = ..., reg_sigma_px: float = ..., uncertainty_options: UncertaintyOptions = ..., error_draws: int = ..., error_draw_seed: int = ...) -> None: ...
+    def __init__(self, *, crs: str = ..., min_traj_length: Optional[int] = ..., smoother: Union[None, SpeedSmoother, str] = ..., boundary: Union[None, Boundary, str] = ..., interpolate: bool = ..., zero_standing: bool = ..., recompute: bool = ..., naive_dimensions: bool = ..., inclusive_min_traj: bool = ..., frame_width_px: int = ..., frame_height_px: int = ..., fps: float = ..., geo_source: Union[GeoTier, str] = ..., ortho_format: Union[None, OrthoFormat, str] = ..., ortho_center: _Path = ..., ortho_width_px: float = ..., pixel_is_area: bool = ..., ortho_sigma_px: float = ..., ortho_abs_sigma_m: float = ..., camera: str = ..., sensor_w_mm: float = ..., sensor_h_mm: float = ..., focal_mm: float = ..., focal_35mm: float = ..., focal_is_real: bool = ..., video_fraction: float = ..., altitude_m: float = ..., ground_height_m: float = ..., yaw_deg: Optional[float] = ..., pitch_deg: Optional[float] = ..., roll_deg: Optional[float] = ..., telemetry_frame: Optional[int] = ..., telemetry_sigma: TelemetryTolerances = ..., gcp: _Path = ..., gcp_options: GcpOptions = ..., scale_m_per_px: float = ..., scale_sigma_rel: float = ..., uncertainty: bool = ..., reg_sigma_file: _Path = ..., reg_sigma_px: float = ..., uncertainty_options: UncertaintyOptions = ..., error_draws: int = ..., error_draw_seed: int = ...) -> None: ...
     def set_fields(self, **kwargs: Any) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
     def copy(self) -> GeoreferenceConfig: ...

@@ -96,6 +96,9 @@ void bind_georeference_config(py::module_& m) {
       .field("smoother", &C::smoother, "Speed smoother gaussian | savgol; None = georef.filtering.filter_type.")
       .field("boundary", &C::boundary, "The smoother's boundary; None = the smoother's default.")
       .field("interpolate", &C::interpolate, "Fill track gaps and add Is_Interpolated (sets extraction.interpolate).")
+      .field("zero_standing", &C::zero_standing,
+             "Standing vehicles read 0 km/h instead of the smoothed magnitude of their position noise (sets "
+             "georef.filtering.zero_standing; default False, the reference's speeds).")
       .field("recompute", &C::recompute, "Rerun min_track_length, class vote and pixel dimensions on the input.")
       .field("naive_dimensions", &C::naive_dimensions,
              "With recompute: mean box sides instead of the azimuth filter (paper §4.1 baseline).")

@@ -63,6 +63,19 @@ def test_inputs_in_memory_give_the_same_bytes(sample, tmp_path):
     assert (tmp_path / "dict.csv").read_bytes() == expected
 
 
+def test_zero_standing_equals_the_program_and_only_lowers_standing_speeds(sample, tmp_path):
+    expected = cli_csv(sample, tmp_path / "cli.csv", "--zero-standing")
+    df = geotrack.georeference(sample["tracks"], vid_transf=sample["vid_transf"], geo_transf=sample["geo_transf"],
+                               ortho_params=sample["ortho_params"], flight_log=sample["flight_log"], zero_standing=True)
+    geotrack.write_dataset_csv(df, tmp_path / "py.csv")
+    assert (tmp_path / "py.csv").read_bytes() == expected
+    ref = geotrack.georeference(sample["tracks"], vid_transf=sample["vid_transf"], geo_transf=sample["geo_transf"],
+                                ortho_params=sample["ortho_params"], flight_log=sample["flight_log"])
+    changed = ref.Vehicle_Speed.ne(df.Vehicle_Speed) & ref.Vehicle_Speed.notna()
+    assert changed.sum() > 1000  # the sample's queue stands
+    assert (df.Vehicle_Speed[changed] == 0).all() and (ref.Vehicle_Speed[changed] < 15).all()
+
+
 def test_read_dataset_csv_round_trip(sample, tmp_path):
     expected = cli_csv(sample, tmp_path / "cli.csv")
     df = geotrack.read_dataset_csv(tmp_path / "cli.csv")

@@ -168,6 +168,35 @@ TEST_CASE("postprocess with segmentation and timestamps and interpolation and ex
   CHECK(d.length_m[0] == doctest::Approx(90));
 }
 
+TEST_CASE("postprocess with zero_standing reads 0 where the vehicle stands and equals zero_standing_speeds") {
+  // 60 frames standing with a 0.05 m jitter, then 60 frames at 1 m/frame (30 m/s at 30 frames/s)
+  TrackTable t;
+  for (int k = 0; k < 120; ++k) {
+    TrackRow r;
+    r.frame = k, r.id = 4, r.score = 0.9;
+    const double x = k < 60 ? 500 + (k % 2 ? 0.05 : -0.05) : 500 + (k - 59);
+    r.box = {x, 500, 90, 40};
+    r.stabilized = r.box;
+    t.push_back(r);
+  }
+  PostprocessOptions o;
+  o.kinematics.fps = 30;
+  const DatasetTable ref = postprocess(t, PlaneGeo{}, o);
+  o.zero_standing = true;
+  const DatasetTable z = postprocess(t, PlaneGeo{}, o);
+  CHECK(ref.speed_kmh[30] > 1);  // the reference: the smoothed magnitude of the jitter
+  CHECK(z.speed_kmh[30] == 0);
+  CHECK(z.accel_mps2[30] == 0);
+  CHECK(z.speed_kmh[110] == ref.speed_kmh[110]);  // moving: unchanged
+  DatasetTable again = ref;
+  CHECK(zero_standing_speeds(again, 30) > 40);
+  for (std::size_t i = 1; i < z.size(); ++i) {
+    CAPTURE(i);
+    CHECK(again.speed_kmh[i] == z.speed_kmh[i]);
+    if (std::isfinite(z.accel_mps2[i])) CHECK(again.accel_mps2[i] == z.accel_mps2[i]);
+  }
+}
+
 TEST_CASE("Probe comparison: d_P is the distance to the line through the two nearest points") {
   const std::vector<Vec2> traj = {{0, 0}, {1, 0}, {2, 0}, {3, 0}};
   const std::vector<double> v = {10, 10, 20, 20};

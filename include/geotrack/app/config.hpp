@@ -137,9 +137,12 @@ struct GeorefConfig {
   double kernel_size = 14;                              ///< Gaussian sigma or Savitzky-Golay window (frames)
   std::int64_t min_traj_length = 15;                    ///< output filter (non-interpolated rows)
   double visibility_margin = 4;                         ///< visibility flag margin (px)
-  std::int64_t ref_frame = 0;                           ///< reference frame of the stabilisation
-  bool use_master = true, recompute = false;            ///< master-frame registration options
-  std::optional<GeoSource> geo_source;                  ///< the orthophoto parameters' kind; none = from the file
+  /// geotrack extension (`filtering.zero_standing`): standing vehicles read 0 km/h
+  /// (traffic/standstill.hpp); false (default, the reference: the smoothed |diff| of the noise).
+  bool zero_standing = false;
+  std::int64_t ref_frame = 0;                 ///< reference frame of the stabilisation
+  bool use_master = true, recompute = false;  ///< master-frame registration options
+  std::optional<GeoSource> geo_source;        ///< the orthophoto parameters' kind; none = from the file
 };
 
 /// Every section the pipeline reads.
@@ -323,6 +326,7 @@ inline void apply_yaml(PipelineConfig& cfg, const YAML::Node& root, const std::s
         read(f, "kernel_size", g.kernel_size, w, file);
         read(f, "min_traj_length", g.min_traj_length, w, file);
         read(f, "visibility_margin", g.visibility_margin, w, file);
+        read(f, "zero_standing", g.zero_standing, w, file);
       }
       if (const auto pr = n["processing"]; pr && pr.IsMap()) {
         const std::string w = s + ".processing";
@@ -393,6 +397,7 @@ inline void validate(const PipelineConfig& c) {
   o.output_filter.min_rows = c.georef.min_traj_length;
   o.min_track.min_rows = c.extraction.min_track_length;
   o.interpolate = c.extraction.interpolate;
+  o.zero_standing = c.georef.zero_standing;
   traffic::validate(o);
   return o;
 }
@@ -546,6 +551,7 @@ inline void validate(const PipelineConfig& c) {
     << YAML::Value << g.kernel_size;
   y << YAML::Key << "min_traj_length" << YAML::Value << g.min_traj_length;
   y << YAML::Key << "visibility_margin" << YAML::Value << g.visibility_margin;
+  y << YAML::Key << "zero_standing" << YAML::Value << g.zero_standing;
   y << YAML::EndMap << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "ref_frame" << YAML::Value << g.ref_frame << YAML::Key << "use_master" << YAML::Value
     << g.use_master;

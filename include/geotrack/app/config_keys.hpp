@@ -272,6 +272,7 @@ inline constexpr const char* kGeorefKeys[] = {
     "filtering.kernel_size",
     "filtering.min_traj_length",
     "filtering.visibility_margin",
+    "filtering.zero_standing",  // geotrack extension: standing vehicles read 0 km/h (traffic/standstill.hpp)
     "processing",
     "processing.ref_frame",
     "processing.use_master",

@@ -81,9 +81,10 @@ struct GeoreferenceConfig {
   std::optional<SpeedSmoother> smoother;                 ///< unset = georef.filtering.filter_type
   std::optional<traffic::smoothing::Boundary> boundary;  ///< unset = the smoother's default
   bool interpolate = false;                              ///< fill track gaps (sets extraction.interpolate)
-  bool recompute = false;                                ///< rerun min_track_length, class vote and pixel dimensions
-  bool naive_dimensions = false;                         ///< with recompute: mean box sides (paper §4.1 baseline)
-  bool inclusive_min_traj = false;                       ///< also drop vehicles with exactly min_traj_length rows
+  bool zero_standing = false;       ///< standing vehicles read 0 km/h (sets georef.filtering.zero_standing)
+  bool recompute = false;           ///< rerun min_track_length, class vote and pixel dimensions
+  bool naive_dimensions = false;    ///< with recompute: mean box sides (paper §4.1 baseline)
+  bool inclusive_min_traj = false;  ///< also drop vehicles with exactly min_traj_length rows
   // --- the video
   int frame_width_px = 3840, frame_height_px = 2160;  ///< video frame size (px), > 0
   double fps = 29.97002997;                           ///< video frame rate (frames/s), > 0
@@ -153,12 +154,13 @@ inline void validate(const GeoreferenceConfig& c) {
 }
 
 /// The pipeline configuration with the run's overrides (crs, min_traj_length, interpolate,
-/// smoother) applied. @throws Error naming the YAML key and the value.
+/// zero_standing, smoother) applied. @throws Error naming the YAML key and the value.
 [[nodiscard]] inline PipelineConfig effective_pipeline(const GeoreferenceConfig& c) {
   PipelineConfig cfg = c.pipeline;
   if (!c.crs.empty()) cfg.georef.target_crs = c.crs;
   if (c.min_traj_length) cfg.georef.min_traj_length = *c.min_traj_length;
   if (c.interpolate) cfg.extraction.interpolate = true;
+  if (c.zero_standing) cfg.georef.zero_standing = true;
   if (c.smoother) cfg.georef.filter_type = *c.smoother;
   validate(cfg);
   return cfg;

@@ -19,6 +19,7 @@
 #include "geotrack/traffic/kinematics.hpp"
 #include "geotrack/traffic/short_tracks.hpp"
 #include "geotrack/traffic/smoothing.hpp"
+#include "geotrack/traffic/standstill.hpp"
 #include "geotrack/traffic/visibility.hpp"
 
 namespace geotrack::traffic {
@@ -67,11 +68,16 @@ struct PostprocessOptions {
   ShortTrackOptions min_track{.min_rows = 3};  ///< extraction: min_track_length (rows)
   bool interpolate = false;                    ///< gap interpolation (extraction.interpolate)
   InterpolationOptions interpolation{};
+  /// geotrack extension: standing vehicles read speed 0 and acceleration 0 (standstill.hpp)
+  /// instead of the smoothed magnitude of their position noise; false (default, the reference).
+  bool zero_standing = false;
+  StandstillOptions standstill{};
 };
 inline void validate(const PostprocessOptions& o) {
   validate(o.visibility);
   validate(o.kinematics);
   validate(o.interpolation);
+  validate(o.standstill);
 }
 
 /// Optional inputs: the flight log's timestamps and the road segmentation (nullptr = absent,
@@ -153,9 +159,12 @@ template <Georeferencer G, smoothing::Smoother S = smoothing::Gaussian, Dimensio
       fr.push_back(tracks.frame[i]), xs.push_back(d.local_x[i]), ys.push_back(d.local_y[i]), rows.push_back(i);
     }
     const TrackKinematics kin = track_kinematics(fr, xs, ys, smoother, o.kinematics);
+    const std::vector<std::uint8_t> standing =
+        o.zero_standing ? standing_rows(fr, xs, ys, o.kinematics.fps, o.standstill) : std::vector<std::uint8_t>();
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      d.speed_kmh[rows[k]] = kin.speed_mps[k] * 3.6;
-      d.accel_mps2[rows[k]] = kin.accel_mps2[k];
+      const bool zero = !standing.empty() && standing[k] && std::isfinite(kin.speed_mps[k]);
+      d.speed_kmh[rows[k]] = zero ? 0.0 : kin.speed_mps[k] * 3.6;
+      d.accel_mps2[rows[k]] = zero && std::isfinite(kin.accel_mps2[k]) ? 0.0 : kin.accel_mps2[k];
     }
     s = e;
   }

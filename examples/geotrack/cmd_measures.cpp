@@ -2,6 +2,7 @@
 /// @file `geotrack measures`: gate crossings, journeys, turning-movement counts, the OD matrix,
 /// stops, queues, signal timings, control delay, Edie's flow, density and speed and the traffic conflicts
 /// of a dataset (docs/measures.md); a shell over app::run_measures.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -18,6 +19,7 @@ struct MeasuresArgs {
   std::string gates, out;
   double bin_min = 15;
   std::vector<double> pcu;
+  std::vector<std::string> timings;
   bool no_join = false, heading_movements = false, no_edie = false, no_signals = false, no_delay = false,
        no_figures = false, no_conflicts = false;
 };
@@ -31,6 +33,7 @@ void run(MeasuresArgs& a) {
       throw make_error({"", 0, "--pcu"}, "needs 4 weights: car bus truck motorcycle", std::to_string(a.pcu.size()));
     for (std::size_t k = 0; k < 4; ++k) c.counts.pcu.weight[k] = a.pcu[k];
   }
+  for (const auto& t : a.timings) c.capacity.timings.push_back(measures::parse_approach_timing(t));
   c.journeys.join_pieces = !a.no_join;
   c.edie = !a.no_edie;
   c.signals = !a.no_signals;
@@ -59,6 +62,11 @@ void run(MeasuresArgs& a) {
     for (const auto& l : r.signals.lanes)
       if (l.gate == q.gate && l.saturated_headways > 0)
         std::printf("; lane %d %.0f veh/h (%zu headways)", l.lane, l.saturation_flow_vph, l.saturated_headways);
+    for (const auto& x : r.capacities)
+      if (x.gate == q.gate && std::isfinite(x.cycle_s)) {
+        std::printf("; cycle %.1f s", x.cycle_s);
+        if (std::isfinite(x.v_c)) std::printf(", capacity %.0f veh/h, v/c %.2f", x.capacity_vph, x.v_c);
+      }
     std::printf("\n");
   }
   if (r.delays.intersection.vehicles > 0)
@@ -104,7 +112,8 @@ void setup(CLI::App& app) {
                        "(WGS84 when the points lie on the dataset's lon/lat, else local)");
   cmd->add_option("--out,-o", args->out,
                   "Folder for crossings.csv, journeys.csv, counts.csv, turning_movements(_pcu).csv, od_matrix.csv, "
-                  "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, delays.csv, "
+                  "stops.csv, queues.csv, queue_summary.csv, greens.csv, discharges.csv, saturation.csv, capacity.csv, "
+                  "delays.csv, "
                   "delay_summary.csv, conflicts.csv, gaps.csv, queues.png, discharge_headways.png, od_matrix.png, "
                   "fundamental_diagram.png, conflicts.png, "
                   "edie_lanes.csv, edie_sections.csv, gates.geojson, conflicts.geojson, summary.json; default none "
@@ -145,6 +154,13 @@ void setup(CLI::App& app) {
   cmd->add_option("--lane-split", args->config.signal_options.lane_split_m,
                   "Entry crossings further apart along the entry line than this are in different lanes (m); "
                   "default 1.5");
+  cmd->add_option("--signal-timing", args->timings,
+                  "Known effective green of an approach, NAME=GREEN or NAME=GREEN/CYCLE (s; the approach is its "
+                  "entry gate's name; repeat for each), for its capacity and v/c in capacity.csv; the cycle is "
+                  "measured from the green starts unless given; default none (no capacity)");
+  cmd->add_option("--saturation-flow", args->config.capacity.saturation_flow_vph,
+                  "Saturation flow of every lane for the capacity (veh/h/lane); default: measured per lane from the "
+                  "discharge headways");
   cmd->add_option("--first-saturated", args->config.signal_options.first_saturated,
                   "Queue position of the first saturation headway (HCM); default 5");
   cmd->add_option("--reaction", args->config.signal_options.reaction_s,

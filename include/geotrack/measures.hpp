@@ -5,6 +5,7 @@
 /// library.
 #pragma once
 
+#include "geotrack/measures/capacity.hpp"
 #include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/counts.hpp"
 #include "geotrack/measures/delay.hpp"

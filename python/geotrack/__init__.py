@@ -423,7 +423,9 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
              movement_rule: Union[MovementRule, str] = "gates", stop_kmh: float = 5.0, go_kmh: float = 10.0,
              signals: bool = True, queue_step_s: float = 1.0, spillback_m: Optional[float] = None,
              cycle_gap_s: float = 20.0, lane_split_m: float = 1.5,
-             first_saturated: int = 5, reaction_s: float = 0.0, delay: bool = True,
+             first_saturated: int = 5, reaction_s: float = 0.0,
+             signal_timing: Optional[Mapping[str, Union[float, Tuple[float, float]]]] = None,
+             saturation_flow_vph: Optional[float] = None, delay: bool = True,
              control: Union[IntersectionControl, str] = "signalized", upstream_m: float = 100.0,
              free_flow_percentile: float = 5.0, gap_zone: Optional[str] = None, major: Sequence[str] = (),
              minor: Sequence[str] = (), lags: bool = True, rejecters_only: bool = False,
@@ -447,7 +449,11 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     distance from the entry line at which a queue spills back, None = the edge of the view) and the signal
     timings (greens: queue departures more than cycle_gap_s apart begin a new one; lanes split
     where entry crossings are more than lane_split_m apart; saturation headways from queue position
-    first_saturated on; reaction_s taken from the first start of motion); delay: the control delay
+    first_saturated on; reaction_s taken from the first start of motion); signal_timing: the known
+    effective green of approaches, {approach: green_s} or {approach: (green_s, cycle_s)}, for their
+    capacity (saturation flow x green / cycle; the cycle measured from the green starts unless
+    given) and v/c in the "capacity" table (saturation_flow_vph: the saturation flow of every lane,
+    None = measured per lane); delay: the control delay
     of every complete journey from upstream_m before its entry line to its exit line against its
     movement's free-flow time (each 5-m piece's free_flow_percentile pace) and the HCM level of
     service for control (IntersectionControl or its name); gap_zone: gap acceptance at this gate
@@ -463,7 +469,7 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     discharge_headways.png, od_matrix.png, fundamental_diagram.png and conflicts.png in out
     (gnuplot); edie: Edie's measures per derived lane and section over edie_interval_s.
     Returns {"gates": list of dicts, "crossings", "journeys", "counts", "stops", "queues",
-    "queue_summary", "greens", "discharges", "saturation", "delays", "delay_summary", "conflicts", "gaps",
+    "queue_summary", "greens", "discharges", "saturation", "capacity", "delays", "delay_summary", "conflicts", "gaps",
     "edie_lanes", "edie_sections": DataFrames when pandas is installed (else lists of dicts; the columns of the CSV
     files), "summary": dict, "written": the files}. Raises geotrack.Error for a bad gate file (naming the feature and field) or a dataset
     without lanes to place count lines on."""
@@ -471,7 +477,7 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
                               None if out is None else os.fspath(out), gate_coordinates, fps, interval_min, list(pcu),
                               debounce_s, join, join_gap_s, join_distance_m, straight_deg, movement_rule, stop_kmh,
                               go_kmh, signals, queue_step_s, spillback_m, cycle_gap_s, lane_split_m, first_saturated,
-                              reaction_s, delay, control, upstream_m, free_flow_percentile, gap_zone, list(major),
+                              reaction_s, dict(signal_timing or {}), saturation_flow_vph, delay, control, upstream_m, free_flow_percentile, gap_zone, list(major),
                               list(minor), lags, rejecters_only, conflicts, ttc_s, pet_s,
                               min_closing_mps, rear_end_deg, crossing_deg, severe_s, moderate_s, figures, edie,
                               edie_interval_s, min_vehicles)
@@ -480,7 +486,7 @@ def measures(dataset: PathLike, *, gates: Optional[PathLike] = None, out: Option
     except ImportError:
         return got
     for key in ("crossings", "journeys", "counts", "stops", "queues", "queue_summary", "greens", "discharges",
-                "saturation", "delays", "delay_summary", "conflicts", "gaps", "edie_lanes", "edie_sections"):
+                "saturation", "capacity", "delays", "delay_summary", "conflicts", "gaps", "edie_lanes", "edie_sections"):
         got[key] = pd.DataFrame(got[key])
     return got
 

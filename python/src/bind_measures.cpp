@@ -115,6 +115,16 @@ py::dict to_python(const app::MeasuresResult& r) {
     x["Saturation_Flow_vph"] = l.saturation_flow_vph, x["Startup_Lost_Time_s"] = l.startup_lost_time_s;
     saturation.append(x);
   }
+  py::list capacity;
+  for (const auto& a : r.capacities) {
+    py::dict x;
+    x["Approach"] = approach(a.gate), x["Gate"] = gate(a.gate), x["Entries"] = a.entries;
+    x["Volume_vph"] = a.volume_vph, x["Lanes"] = a.lanes, x["Saturation_Flow_vph"] = a.saturation_flow_vph;
+    x["Saturation_Given"] = a.saturation_given, x["Cycles"] = a.cycles, x["Cycle_s"] = a.cycle_s;
+    x["Cycle_Given"] = a.cycle_given, x["Effective_Green_s"] = a.effective_green_s;
+    x["Capacity_vph"] = a.capacity_vph, x["V_C"] = a.v_c;
+    capacity.append(x);
+  }
   py::list delays, delay_summary;
   for (const auto& x : r.delays.journeys) {
     const auto& j = r.journeys.journeys[x.journey];
@@ -166,7 +176,7 @@ py::dict to_python(const app::MeasuresResult& r) {
   out["conflicts"] = conflicts, out["gaps"] = gaps;
   out["delays"] = delays, out["delay_summary"] = delay_summary;
   out["queues"] = queues, out["queue_summary"] = queue_summary, out["greens"] = greens;
-  out["discharges"] = discharges, out["saturation"] = saturation;
+  out["discharges"] = discharges, out["saturation"] = saturation, out["capacity"] = capacity;
   out["stops"] = stops, out["edie_lanes"] = edie(r.edie_lanes), out["edie_sections"] = edie(r.edie_sections);
   out["gates"] = gates, out["crossings"] = crossings, out["journeys"] = journeys, out["counts"] = counts;
   out["summary"] = py::module_::import("json").attr("loads")(app::measures_summary(r).dump());
@@ -197,12 +207,12 @@ void bind_measures(py::module_& m) {
          double fps, double interval_min, const std::vector<double>& pcu, double debounce_s, bool join,
          double join_gap_s, double join_distance_m, double straight_deg, const py::object& movement_rule,
          double stop_kmh, double go_kmh, bool signals, double queue_step_s, const py::object& spillback_m,
-         double cycle_gap_s, double lane_split_m, int first_saturated, double reaction_s, bool delay,
-         const py::object& control, double upstream_m, double free_flow_percentile, const py::object& gap_zone,
-         const std::vector<std::string>& major, const std::vector<std::string>& minor, bool lags, bool rejecters_only,
-         bool conflicts, double ttc_s, double pet_s, double min_closing_mps, double rear_end_deg, double crossing_deg,
-         double severe_s, double moderate_s, bool figures, bool edie, double edie_interval_s,
-         std::size_t min_vehicles) {
+         double cycle_gap_s, double lane_split_m, int first_saturated, double reaction_s, const py::dict& signal_timing,
+         const py::object& saturation_flow_vph, bool delay, const py::object& control, double upstream_m,
+         double free_flow_percentile, const py::object& gap_zone, const std::vector<std::string>& major,
+         const std::vector<std::string>& minor, bool lags, bool rejecters_only, bool conflicts, double ttc_s,
+         double pet_s, double min_closing_mps, double rear_end_deg, double crossing_deg, double severe_s,
+         double moderate_s, bool figures, bool edie, double edie_interval_s, std::size_t min_vehicles) {
         app::MeasuresConfig c;
         c.dataset = path_text(dataset, "dataset");
         if (!gates.is_none()) c.gates = path_text(gates, "gates");
@@ -220,6 +230,19 @@ void bind_measures(py::module_& m) {
         if (!spillback_m.is_none()) c.queues.spillback_m = spillback_m.cast<double>();
         c.signal_options.cycle_gap_s = cycle_gap_s, c.signal_options.lane_split_m = lane_split_m;
         c.signal_options.first_saturated = first_saturated, c.signal_options.reaction_s = reaction_s;
+        for (const auto& [name, value] : signal_timing) {
+          measures::ApproachTiming t;
+          t.approach = py::str(name);
+          if (py::isinstance<py::tuple>(value) || py::isinstance<py::list>(value)) {
+            const auto v = value.cast<std::vector<double>>();
+            if (v.size() != 2) throw py::value_error("signal_timing[" + t.approach + "]: green or (green, cycle) in s");
+            t.effective_green_s = v[0], t.cycle_s = v[1];
+          } else {
+            t.effective_green_s = value.cast<double>();
+          }
+          c.capacity.timings.push_back(t);
+        }
+        if (!saturation_flow_vph.is_none()) c.capacity.saturation_flow_vph = saturation_flow_vph.cast<double>();
         c.delay = delay, c.delays.control = enum_argument<measures::IntersectionControl>(control, "control");
         c.delays.upstream_m = upstream_m, c.delays.free_flow_percentile = free_flow_percentile;
         if (!gap_zone.is_none()) c.gaps.conflict_gate = gap_zone.cast<std::string>();
@@ -246,8 +269,9 @@ void bind_measures(py::module_& m) {
       py::arg("movement_rule") = "gates", py::arg("stop_kmh") = 5.0, py::arg("go_kmh") = 10.0,
       py::arg("signals") = true, py::arg("queue_step_s") = 1.0, py::arg("spillback_m") = py::none(),
       py::arg("cycle_gap_s") = 20.0, py::arg("lane_split_m") = 1.5, py::arg("first_saturated") = 5,
-      py::arg("reaction_s") = 0.0, py::arg("delay") = true, py::arg("control") = "signalized",
-      py::arg("upstream_m") = 100.0, py::arg("free_flow_percentile") = 5.0, py::arg("gap_zone") = py::none(),
+      py::arg("reaction_s") = 0.0, py::arg("signal_timing") = py::dict(), py::arg("saturation_flow_vph") = py::none(),
+      py::arg("delay") = true, py::arg("control") = "signalized", py::arg("upstream_m") = 100.0,
+      py::arg("free_flow_percentile") = 5.0, py::arg("gap_zone") = py::none(),
       py::arg("major") = std::vector<std::string>{}, py::arg("minor") = std::vector<std::string>{},
       py::arg("lags") = true, py::arg("rejecters_only") = false, py::arg("conflicts") = true, py::arg("ttc_s") = 1.5,
       py::arg("pet_s") = 1.5, py::arg("min_closing_mps") = 2.0, py::arg("rear_end_deg") = 30.0,

@@ -171,6 +171,46 @@ TEST_CASE("queues and signals: bad options are errors naming the field") {
   CHECK_THROWS_WITH_AS(validate(SignalOptions{.near_m = 4, .far_m = 1}), doctest::Contains("near_m"), Error);
 }
 
+TEST_CASE("capacity: the cycle from green starts with a missed green and v/c by hand") {
+  // greens every 60 s, the one at 180 s without a queue, starts off by up to 0.4 s
+  std::size_t used = 0;
+  CHECK(cycle_from_greens({0.2, 60.0, 119.6, 240.4, 300.0}, &used) == doctest::Approx(59.85));
+  CHECK(used == 4);
+  CHECK(std::isnan(cycle_from_greens({5})));
+  // one approach (gate 0, two lanes, one of them measured at 1800 veh/h), 12 entries in 600 s
+  std::vector<Gate> gates(2);
+  gates[0].name = "S", gates[1].name = "N";
+  JourneySet js;
+  js.journeys.resize(14);
+  for (std::size_t k = 0; k < 14; ++k) js.journeys[k].entry_gate = k < 12 ? 0 : 1;
+  SignalTimings st;
+  for (double t : {10.0, 100.0, 190.0, 280.0}) st.greens.push_back({0, t, 3, t + 8});
+  st.lanes.push_back({0, 0, 1.0, 4, 10, 2.0, 0.05, 1800, 2.1});
+  st.lanes.push_back({0, 1, 4.5, 2, 0});
+  const auto caps = approach_capacities(gates, js, st, 600, {.timings = {{"S", 30}}});
+  REQUIRE(caps.size() == 1);  // gate 1 has no green
+  const ApproachCapacity& a = caps[0];
+  CHECK(a.entries == 12);
+  CHECK(a.volume_vph == doctest::Approx(72));
+  CHECK(a.lanes == 2);
+  CHECK(a.saturation_flow_vph == doctest::Approx(3600));  // the unmeasured lane takes the measured one's
+  CHECK(a.cycle_s == doctest::Approx(90));
+  CHECK(a.capacity_vph == doctest::Approx(3600.0 * 30 / 90));
+  CHECK(a.v_c == doctest::Approx(72.0 / 1200));
+  const auto given =
+      approach_capacities(gates, js, st, 600, {.timings = {{"S", 30, 120}}, .saturation_flow_vph = 1900});
+  CHECK(given[0].cycle_given);
+  CHECK(given[0].capacity_vph == doctest::Approx(2 * 1900.0 * 30 / 120));
+  CHECK(std::isnan(approach_capacities(gates, js, st, 600)[0].v_c));  // no timing: no capacity
+  CHECK_THROWS_WITH((void)approach_capacities(gates, js, st, 600, {.timings = {{"W", 30}}}),
+                    doctest::Contains("no gate has this name"));
+  CHECK_THROWS_WITH((void)approach_capacities(gates, js, st, 600, {.timings = {{"S", 100}}}),
+                    doctest::Contains("longer than the measured cycle"));
+  CHECK_THROWS_WITH((void)approach_capacities(gates, js, st, 600, {.timings = {{"S", 30, 20}}}),
+                    doctest::Contains("cycle must be >= the effective green"));
+  CHECK_THROWS_WITH((void)approach_capacities(gates, js, st, 0), doctest::Contains("recording_s"));
+}
+
 TEST_CASE("queues and signals: flights over the three scenes match the simulator's queues greens and headways") {
   for (const std::string scene : {"00003", "00972", "03936"}) {
     CAPTURE(scene);
@@ -262,6 +302,57 @@ TEST_CASE("queues and signals: flights over the three scenes match the simulator
                   << worst_hs << " s");
     CHECK(lanes_compared >= 3);
     CHECK(worst_hs <= 0.1);
+
+    // capacity: the cycle measured from the green starts against the plan's; with the plan's green
+    // given, v/c against the simulator's own: its stop-line passages per hour over the capacity of
+    // the same lanes from the truth's saturated headways of the same discharges (per lane, the
+    // mean of the measured lanes for a lane without one, as the estimator does)
+    const double cycle = f.plan.signals.cycle_s(), green = f.plan.signals.green_s;
+    CapacityOptions copt;
+    for (const auto& [gate, group] : group_of)
+      copt.timings.push_back({gates[static_cast<std::size_t>(gate)].name, green});
+    const auto caps = approach_capacities(gates, js, st, 600, copt);
+    double worst_cycle = 0, worst_vc = 0;
+    std::size_t vc_compared = 0;
+    for (const ApproachCapacity& a : caps) {
+      if (edge_m.at(a.gate) < 5) continue;
+      worst_cycle = std::max(worst_cycle, std::abs(a.cycle_s - cycle));
+      if (!std::isfinite(a.v_c)) continue;  // no lane with saturated headways
+      CHECK(a.capacity_vph == doctest::Approx(a.saturation_flow_vph * green / a.cycle_s));
+      std::size_t passed = 0;
+      for (const auto& t : sim::truth_journeys(f.plan))
+        passed += !std::isnan(t.stop_line_frame) &&
+                  f.plan.routes[static_cast<std::size_t>(t.route)].signal_group == group_of.at(a.gate);
+      double flow_sum = 0;
+      std::size_t measured = 0;
+      for (const LaneSaturation& l : st.lanes) {
+        if (l.gate != a.gate || l.saturated_headways == 0) continue;
+        std::vector<double> h;
+        std::map<std::size_t, std::vector<const Discharge*>> by_green;
+        for (const Discharge& x : st.discharges)
+          if (x.gate == l.gate && x.lane == l.lane) by_green[x.green].push_back(&x);
+        for (const auto& [g, xs] : by_green)
+          for (std::size_t k = 1; k < xs.size(); ++k)
+            if (xs[k]->position >= 5 && truth_cross.count(xs[k]->vehicle) && truth_cross.count(xs[k - 1]->vehicle))
+              h.push_back(truth_cross.at(xs[k]->vehicle) - truth_cross.at(xs[k - 1]->vehicle));
+        if (h.empty()) continue;
+        double mean = 0;
+        for (double v : h) mean += v / static_cast<double>(h.size());
+        flow_sum += 3600 / mean, ++measured;
+      }
+      REQUIRE(measured > 0);
+      const double truth_capacity =
+          flow_sum / static_cast<double>(measured) * static_cast<double>(a.lanes) * green / cycle;
+      const double truth_vc = static_cast<double>(passed) * 3600 / 600 / truth_capacity;
+      CHECK(a.entries == passed);
+      worst_vc = std::max(worst_vc, std::abs(a.v_c - truth_vc) / truth_vc);
+      ++vc_compared;
+    }
+    MESSAGE(scene << ": cycle " << cycle << " s, worst measured cycle error " << worst_cycle << " s; v/c on "
+                  << vc_compared << " approaches, worst relative error " << worst_vc);
+    CHECK(worst_cycle <= 0.3);
+    CHECK(vc_compared >= 2);
+    CHECK(worst_vc <= 0.05);
 
     // queues: every second within 1 vehicle and 5 m of the simulator's (99 % and 95 % of the samples)
     const auto tq = sim::truth_queues(f.plan);

@@ -21,7 +21,7 @@ def test_measures_match_the_program(csv, tmp_path):
     run_cli("measures", csv, "--min-vehicles", "2", "--interval", "1", "-o", tmp_path / "cli")
     for name in ("crossings.csv", "journeys.csv", "counts.csv", "turning_movements.csv", "od_matrix.csv",
                  "stops.csv", "queues.csv", "queue_summary.csv", "greens.csv", "discharges.csv", "saturation.csv",
-                 "delays.csv", "delay_summary.csv", "conflicts.csv", "conflicts.geojson",
+                 "capacity.csv", "delays.csv", "delay_summary.csv", "conflicts.csv", "conflicts.geojson",
                  "edie_lanes.csv", "edie_sections.csv", "gates.geojson", "summary.json"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     journeys = got["journeys"]
@@ -40,6 +40,52 @@ def test_measures_match_the_program(csv, tmp_path):
     assert len(got["gates"]) >= 3 and all(g["kind"] == "line" for g in got["gates"])
     summary = json.loads((tmp_path / "py" / "summary.json").read_text())
     assert summary == got["summary"]
+
+
+def test_capacity_with_a_known_timing(tmp_path):
+    """A constructed approach: two lanes of queues released at greens 60 s apart, a 20-s effective
+    green given; the cycle, the volume and v/c from the same library call as the program's."""
+    rows = ["Vehicle_ID,Frame_Number,Ortho_X,Ortho_Y,Local_X,Local_Y,Latitude,Longitude,Vehicle_Length,"
+            "Vehicle_Width,Vehicle_Class,Vehicle_Speed,Vehicle_Acceleration,Visibility"]
+    vid = 0
+    for green in (10, 70, 130, 190):
+        for lane, x in enumerate((0.0, 3.5)):
+            for pos in range(6):
+                vid += 1
+                y0 = -3 - 7 * pos  # standing before the line at y = 0, leaving at the green
+                for f in range(max(0, (green - 8) * 10), (green + 20) * 10):
+                    t = f / 10
+                    go = max(0.0, t - green - 1.2 * pos)
+                    y = y0 + go * go  # 2 m/s^2 from rest
+                    if y > 30:
+                        break
+                    v = 2 * go * 3.6
+                    rows.append(f"{vid},{f},{x * 10:.4f},{-y * 10:.4f},{x:.6f},{y:.6f},{37 + y * 1e-5:.9f},"
+                                f"{127 + x * 1e-5:.9f},4.5,1.8,0,{v:.3f},0,1")
+    csv = tmp_path / "queues.csv"
+    csv.write_text("\n".join(rows) + "\n")
+    gates = tmp_path / "gates.geojson"
+    gates.write_text(json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "S", "role": "entry", "inward": "left"},
+         "geometry": {"type": "LineString", "coordinates": [[-2, 0], [6, 0]]}}]}))
+    got = geotrack.measures(csv, gates=gates, gate_coordinates="local", fps=10, edie=False, conflicts=False,
+                            delay=False, figures=False, signal_timing={"S": 20}, out=tmp_path / "py")
+    run_cli("measures", csv, "--gates", gates, "--gate-coordinates", "local", "--fps", "10", "--no-edie",
+            "--no-conflicts", "--no-delay", "--no-figures", "--signal-timing", "S=20", "-o", tmp_path / "cli")
+    assert (tmp_path / "py" / "capacity.csv").read_bytes() == (tmp_path / "cli" / "capacity.csv").read_bytes()
+    cap = got["capacity"]
+    assert list(cap.columns) == (tmp_path / "py" / "capacity.csv").read_text().splitlines()[0].split(",")
+    row = cap.iloc[0]
+    assert row.Approach == "S" and row.Lanes == 2 and row.Entries == 48
+    assert row.Cycle_s == pytest.approx(60, abs=0.05)
+    assert row.Capacity_vph == pytest.approx(row.Saturation_Flow_vph * 20 / row.Cycle_s)
+    assert row.V_C == pytest.approx(row.Volume_vph / row.Capacity_vph)
+    given = geotrack.measures(csv, gates=gates, gate_coordinates="local", fps=10, edie=False, conflicts=False,
+                              delay=False, figures=False, signal_timing={"S": (20, 90)}, saturation_flow_vph=1800)
+    assert given["capacity"].iloc[0].Capacity_vph == pytest.approx(2 * 1800 * 20 / 90)
+    with pytest.raises(geotrack.Error, match="no gate has this name"):
+        geotrack.measures(csv, gates=gates, gate_coordinates="local", fps=10, edie=False, conflicts=False,
+                          figures=False, signal_timing={"W": 20})
 
 
 def summary_approaches(got):

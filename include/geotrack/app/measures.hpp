@@ -21,6 +21,7 @@
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/measures.hpp"
 #include "geotrack/traffic/lane_derivation.hpp"
+#include "geotrack/traffic/standstill.hpp"
 #if GEOTRACK_HAVE_XLSX
 #include "geotrack/measures/workbook.hpp"
 #endif
@@ -38,14 +39,19 @@ struct MeasuresConfig {
   measures::CrossingOptions crossings;   ///< (its fps is set from `fps`)
   measures::JourneyOptions journeys;     ///< (its fps is set from `fps`)
   measures::CountOptions counts;
+  /// Standing vehicles read 0 km/h before anything is measured (traffic::zero_standing_speeds; a
+  /// dataset written with georef.filtering.zero_standing is unchanged by it): always applied.
+  traffic::StandstillOptions standstill;
   measures::StopOptions stops;  ///< (its fps is set from `fps`)
   /// Queues and signal timings at the approaches (the gates that are journeys' entries); default on.
   bool signals = true;
   measures::QueueOptions queues;           ///< (its fps is set from `fps`)
   measures::SignalOptions signal_options;  ///< (its fps is set from `fps`)
-  bool delay = true;                       ///< control delay and level of service; default on
-  measures::DelayOptions delays;           ///< (its fps is set from `fps`)
-  bool edie = true;  ///< Edie's measures per derived lane and section (the lanes are derived for them)
+  /// Capacity and v/c of the signalised approaches: their known timings, a given saturation flow.
+  measures::CapacityOptions capacity;
+  bool delay = true;              ///< control delay and level of service; default on
+  measures::DelayOptions delays;  ///< (its fps is set from `fps`)
+  bool edie = true;               ///< Edie's measures per derived lane and section (the lanes are derived for them)
   measures::EdieOptions edie_options;  ///< (its fps is set from `fps`); default 60 s intervals
   /// Gap acceptance at a conflict gate of the gate file (GapOptions::conflict_gate, with the major
   /// and minor streams' entry gates); default none (an empty conflict_gate).
@@ -70,6 +76,7 @@ struct MeasuresResult {
   std::vector<measures::VehicleStop> stops;
   measures::Queues queues;                                    ///< empty without MeasuresConfig::signals
   measures::SignalTimings signals;                            ///< empty without MeasuresConfig::signals
+  std::vector<measures::ApproachCapacity> capacities;         ///< empty without MeasuresConfig::signals
   measures::Delays delays;                                    ///< empty without MeasuresConfig::delay
   std::vector<measures::EdieCell> edie_lanes, edie_sections;  ///< empty without derived lanes
   measures::Conflicts conflicts;                              ///< empty without MeasuresConfig::conflicts
@@ -77,6 +84,7 @@ struct MeasuresResult {
   double edie_bin_s = 60;                                     ///< their interval (s)
   bool conflicts_measured = false;                            ///< MeasuresConfig::conflicts was on
   double recording_s = 0;                                     ///< time spanned by the dataset's frames (s)
+  std::size_t standing_rows = 0;                              ///< rows whose speed the standstill detector set to 0
   std::vector<std::string> warnings;  ///< gates no vehicle crossed, an interval longer than the recording
   std::vector<std::filesystem::path> written;
   /// Stops counted (a vehicle standing from its first row is not one).
@@ -94,6 +102,7 @@ struct MeasuresResult {
   j["gates"] = r.gates.size();
   j["crossings"] = r.crossings.size();
   j["stops"] = r.stop_count();
+  j["standing_rows"] = r.standing_rows;
   j["journeys"] = {{"complete", c.complete},
                    {"entry_only", c.entry_only},
                    {"exit_only", c.exit_only},
@@ -123,12 +132,20 @@ struct MeasuresResult {
                            {"saturated_headways", l.saturated_headways},
                            {"saturation_flow_vph", num(l.saturation_flow_vph)},
                            {"startup_lost_time_s", num(l.startup_lost_time_s)}});
-      approaches.push_back({{"gate", measures::detail::gate_name(r.gates, a.gate)},
-                            {"max_queue_vehicles", a.max_vehicles},
-                            {"p95_back_of_queue_m", a.p95_back_m},
-                            {"spillback_s", a.spillback_s},
-                            {"greens", greens},
-                            {"saturated_lanes", lanes}});
+      nlohmann::ordered_json x = {{"gate", measures::detail::gate_name(r.gates, a.gate)},
+                                  {"max_queue_vehicles", a.max_vehicles},
+                                  {"p95_back_of_queue_m", a.p95_back_m},
+                                  {"spillback_s", a.spillback_s},
+                                  {"greens", greens},
+                                  {"saturated_lanes", lanes}};
+      for (const auto& k : r.capacities)
+        if (k.gate == a.gate) {
+          x["volume_vph"] = k.volume_vph, x["saturation_flow_vph"] = num(k.saturation_flow_vph);
+          x["cycle_s"] = num(k.cycle_s), x["cycle_given"] = k.cycle_given;
+          x["effective_green_s"] = num(k.effective_green_s), x["capacity_vph"] = num(k.capacity_vph);
+          x["v_c"] = num(k.v_c);
+        }
+      approaches.push_back(x);
     }
     j["approaches"] = approaches;
   }
@@ -192,8 +209,9 @@ struct MeasuresResult {
 /// @throws Error naming the file for an unreadable dataset or gate file, bad gates, invalid
 /// options, a dataset in which no lane was found (without a gate file) or an I/O failure.
 [[nodiscard]] inline MeasuresResult run_measures(const MeasuresConfig& c) {
-  const DatasetTable d = io::read_dataset(c.dataset);
+  DatasetTable d = io::read_dataset(c.dataset);
   MeasuresResult r;
+  r.standing_rows = traffic::zero_standing_speeds(d, c.fps, c.standstill);
   if (!c.gates.empty()) r.gates = measures::read_gates(c.gates, d, c.gate_coordinates);
   std::optional<traffic::LaneDerivation> lanes;
   std::string lanes_error;
@@ -209,6 +227,10 @@ struct MeasuresResult {
       throw make_error({c.dataset.string()},
                        "no lane found to place count lines on (give --gates, or lower --min-vehicles for a short "
                        "recording)");
+  }
+  if (!d.empty()) {
+    const auto [lo, hi] = std::minmax_element(d.frame.begin(), d.frame.end());
+    r.recording_s = static_cast<double>(*hi - *lo + 1) / c.fps;
   }
   measures::CrossingOptions co = c.crossings;
   co.fps = c.fps;
@@ -228,6 +250,12 @@ struct MeasuresResult {
     sg.fps = c.fps;
     r.queues = measures::queue_lengths(d, r.gates, r.journeys, r.stops, qo);
     r.signals = measures::signal_timings(d, r.gates, r.crossings, r.journeys, r.stops, sg, so);
+    if (r.recording_s > 0)
+      r.capacities = measures::approach_capacities(r.gates, r.journeys, r.signals, r.recording_s, c.capacity);
+    for (const auto& t : c.capacity.timings)
+      if (std::none_of(r.capacities.begin(), r.capacities.end(),
+                       [&](const auto& k) { return r.gates[static_cast<std::size_t>(k.gate)].name == t.approach; }))
+        r.warnings.push_back("signal timing of " + t.approach + ": no green seen at this approach, no capacity");
   }
   if (c.delay) {
     measures::DelayOptions dopt = c.delays;
@@ -264,10 +292,6 @@ struct MeasuresResult {
     r.conflicts = measures::find_conflicts(d, cfo);
     r.conflicts_measured = true;
   }
-  if (!d.empty()) {
-    const auto [lo, hi] = std::minmax_element(d.frame.begin(), d.frame.end());
-    r.recording_s = static_cast<double>(*hi - *lo + 1) / c.fps;
-  }
   std::vector<std::size_t> hits(r.gates.size(), 0);
   for (const auto& x : r.crossings) ++hits[x.gate];
   for (std::size_t g = 0; g < r.gates.size(); ++g)
@@ -297,6 +321,7 @@ struct MeasuresResult {
       put("greens.csv", measures::format_greens(r.signals, r.gates));
       put("discharges.csv", measures::format_discharges(r.signals, r.gates));
       put("saturation.csv", measures::format_saturation(r.signals, r.gates));
+      put("capacity.csv", measures::format_capacity(r.capacities, r.gates));
     }
     if (c.signals && c.figures) try {
         if (!r.queues.approaches.empty()) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/measures/capacity.hpp"
 #include "geotrack/measures/conflicts.hpp"
 #include "geotrack/measures/counts.hpp"
 #include "geotrack/measures/delay.hpp"
@@ -294,6 +295,24 @@ struct OdTable {
          std::to_string(l.saturated_headways) + ',' + detail::num(l.saturation_headway_s, 3) + ',' +
          detail::num(l.saturation_headway_se_s, 3) + ',' + detail::num(l.saturation_flow_vph, 0) + ',' +
          detail::num(l.startup_lost_time_s, 3) + '\n';
+  return s;
+}
+
+/// `capacity.csv`: per signalised approach `Approach,Gate,Entries,Volume_vph,Lanes,
+/// Saturation_Flow_vph,Saturation_Given,Cycles,Cycle_s,Cycle_Given,Effective_Green_s,Capacity_vph,V_C`
+/// (empty: not known; the Given columns 0/1).
+[[nodiscard]] inline std::string format_capacity(const std::vector<ApproachCapacity>& cs,
+                                                 const std::vector<Gate>& gates) {
+  std::string s =
+      "Approach,Gate,Entries,Volume_vph,Lanes,Saturation_Flow_vph,Saturation_Given,Cycles,Cycle_s,Cycle_Given,"
+      "Effective_Green_s,Capacity_vph,V_C\n";
+  for (const ApproachCapacity& a : cs)
+    s += detail::approach_name(gates, a.gate) + ',' + detail::gate_name(gates, a.gate) + ',' +
+         std::to_string(a.entries) + ',' + detail::num(a.volume_vph, 1) + ',' + std::to_string(a.lanes) + ',' +
+         detail::num(a.saturation_flow_vph, 0) + ',' + (a.saturation_given ? "1" : "0") + ',' +
+         std::to_string(a.cycles) + ',' + detail::num(a.cycle_s, 2) + ',' + (a.cycle_given ? "1" : "0") + ',' +
+         detail::num(a.effective_green_s, 2) + ',' + detail::num(a.capacity_vph, 1) + ',' + detail::num(a.v_c, 3) +
+         '\n';
   return s;
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file `geotrack report RUN_DIR`: one self-contained, offline HTML page to inspect a processed
 /// video (trajectories over the orthophoto, profiles, time slider, space-time diagrams per lane,
-/// registration quality, flight-log checks, every finding, provenance). docs/report.md.
+/// registration quality, flight-log checks, every finding, the traffic measures, provenance). docs/report.md.
 #include <cstdio>
 #include <memory>
 
@@ -14,7 +14,7 @@ namespace cmd_report {  // not anonymous: the program is a unity build (CMakeLis
 struct ReportArgs {
   std::string run_dir, out, frame_size;
   report::RunFiles files;
-  std::string csv, tracks, vid_transf, geo_transf, registration, flight_log, background, video;
+  std::string csv, tracks, vid_transf, geo_transf, registration, flight_log, background, video, measures;
   report::ReportOptions opt;
 };
 
@@ -23,6 +23,7 @@ void run(ReportArgs a) {
   auto& f = a.files;
   f.csv = a.csv, f.tracks = a.tracks, f.vid_transf = a.vid_transf, f.geo_transf = a.geo_transf;
   f.registration = a.registration, f.flight_log = a.flight_log, f.background = a.background, f.video = a.video;
+  f.measures = a.measures;
   if (!a.frame_size.empty()) {
     const auto [w, h] = io::parse_wxh_int(a.frame_size, {"", 0, "--frame-size"}, "expected WxH in pixels");
     a.opt.frame_w = static_cast<int>(w), a.opt.frame_h = static_cast<int>(h);
@@ -49,6 +50,7 @@ void run(ReportArgs a) {
       show("geo_transf", files.geo_transf), show("registration", files.registration),
           show("flight log", files.flight_log);
       show("background", files.background), show("video", files.video), show("provenance", files.provenance);
+      show("measures", files.measures);
     }
   }
 }
@@ -90,6 +92,10 @@ void setup(CLI::App& app) {
                   "Orthophoto image (pixels = Ortho_X/Y); default: batch's record, orthophoto.png beside the video, "
                   "else the video's reference frame, else none")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--measures", a->measures,
+                  "A geotrack measures -o folder (or its summary.json) for the Measures view; default "
+                  "<stem>_measures/ or measures/ beside the CSV, else none")
+      ->check(CLI::ExistingPath);
   cmd->add_option("--video", a->video,
                   "The video (reference frame as background, frame count); default: batch's record, else none")
       ->check(CLI::ExistingFile);

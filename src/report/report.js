@@ -763,6 +763,95 @@
     else { logHighlight = range; setFrame(f.first_frame); showTab('log'); }
   }
 
+  // ---------------------------------------------------------------- measures
+  const measDiv = addTab('measures', 'Measures');
+  let queuePlot = null;
+  (function buildMeasures() {
+    const Ms = DATA.measures;
+    if (!Ms) {
+      measDiv.append(el('h2', { text: 'Traffic measures' }), el('p', { class: 'hint', id: 'no-measures', text: 'No measures in the run folder: run geotrack measures ' + M.csv + ' -o <stem>_measures (or give --measures DIR) and write the report again.' }));
+      return;
+    }
+    const S = Ms.summary || {};
+    const kv = (rows) => el('table', { class: 'kv' }, el('tbody', {}, ...rows.map(([k, v]) => el('tr', {}, el('td', { text: k }), el('td', { text: v })))));
+    const J = S.journeys || {};
+    const rows = [
+      ['measured by', 'geotrack measures → ' + Ms.dir],
+      ['journeys', `${J.complete} complete, ${J.entry_only} seen only entering, ${J.exit_only} only leaving, ${J.no_gate} crossed no gate; ${J.joined_pieces} track pieces joined`],
+      ['gates, crossings, stops', `${S.gates} gates, ${S.crossings} crossings, ${S.stops} stops`],
+      ['heavy vehicles', fmt(100 * S.heavy_vehicle_share, 1) + ' %'],
+    ];
+    if (S.peak_hour) rows.push(['peak hour', `from ${fmt(S.peak_hour.start_s, 0)} s: ${S.peak_hour.vehicles} vehicles, peak-hour factor ${fmt(S.peak_hour.peak_hour_factor, 3)}`]);
+    if (S.delay) rows.push(['control delay', `${fmt(S.delay.mean_delay_s, 1)} s/veh over ${S.delay.vehicles} vehicles, level of service ${S.delay.los} (${S.delay.control})`]);
+    if (S.conflicts) {
+      const by = (o) => Object.entries(o || {}).map(([k, v]) => k.replace('_', ' ') + ' ' + v).join(', ');
+      rows.push(['conflicts', `${S.conflicts.conflicts} (TTC ≤ ${S.conflicts.ttc_s} s or PET ≤ ${S.conflicts.pet_s} s): ${by(S.conflicts.by_type)}; severity ${by(S.conflicts.by_severity)}`]);
+    }
+    const G = S.gap_acceptance;
+    if (G && G.critical_gap_mean_s != null) rows.push(['gap acceptance', `critical gap ${fmt(G.critical_gap_mean_s, 2)} ± ${fmt(G.critical_gap_mean_se_s, 2)} s over ${G.used} drivers, follow-up ${fmt(G.follow_up_s, 2)} s`]);
+    measDiv.append(el('h2', { text: 'Traffic measures of this dataset' }), kv(rows));
+    // approaches: queues, signals, capacity, delay
+    const A = S.approaches || [];
+    if (A.length) {
+      const delayOf = {};
+      if (S.delay && S.delay.approaches) for (const d of S.delay.approaches) delayOf[d.gate] = d;
+      const head = ['approach', 'max queue (veh)', 'p95 back of queue (m)', 'spillback (s)', 'greens', 'cycle (s)', 'saturation flow (veh/h)', 'volume (veh/h)', 'v/c', 'delay (s/veh)', 'LOS'];
+      const tb = el('tbody', {}, ...A.map((a) => el('tr', {},
+        el('td', { text: a.gate }), el('td', { class: 'num', text: String(a.max_queue_vehicles) }), el('td', { class: 'num', text: fmt(a.p95_back_of_queue_m, 1) }),
+        el('td', { class: 'num', text: fmt(a.spillback_s, 0) }), el('td', { class: 'num', text: String(a.greens) }), el('td', { class: 'num', text: fmt(a.cycle_s, 1) }),
+        el('td', { class: 'num', text: fmt(a.saturation_flow_vph, 0) }), el('td', { class: 'num', text: fmt(a.volume_vph, 0) }), el('td', { class: 'num', text: fmt(a.v_c, 2) }),
+        el('td', { class: 'num', text: delayOf[a.gate] ? fmt(delayOf[a.gate].mean_delay_s, 1) : '–' }), el('td', { text: delayOf[a.gate] ? delayOf[a.gate].los : '–' }))));
+      measDiv.append(el('h2', { text: 'Approaches' }), el('table', { id: 'measures-approaches' }, el('thead', {}, el('tr', {}, ...head.map((h, k) => el('th', { class: k ? 'num' : '', text: h })))), tb));
+    }
+    if (Ms.od) {
+      const O = Ms.od;
+      measDiv.append(el('h2', { text: 'Origin-destination matrix (vehicles; rows: entry, columns: exit)' }),
+        el('table', { id: 'measures-od' }, el('thead', {}, el('tr', {}, el('th', { text: 'entry \\ exit' }), ...O.cols.map((c) => el('th', { class: 'num', text: c })))),
+          el('tbody', {}, ...O.rows.map((r, k) => el('tr', {}, el('td', { text: r }), ...O.v[k].map((v) => el('td', { class: 'num', text: String(v) })))))));
+    }
+    if (Ms.queues && Ms.queues.t.length) {
+      const Q = Ms.queues;
+      const div = el('div', { id: 'queue-plot' });
+      measDiv.append(el('h2', { text: 'Back of queue per approach over time (m); click to move the time slider' }), div);
+      const colors = ['#2f7fd0', '#d62728', '#2ca02c', '#f08c1a', '#9467bd', '#8c564b', '#17becf', '#7f7f7f'];
+      const make = () => {
+        if (queuePlot) return;
+        queuePlot = new uPlot({
+          width: Math.max(600, measDiv.clientWidth - 30), height: 240,
+          scales: { x: { time: false } },
+          axes: [{ label: 'time (s)' }, { label: 'back of queue (m)', size: 55 }],
+          series: [{ label: 's' }, ...Q.approaches.map((a, k) => ({ label: a, stroke: colors[k % colors.length], width: 1.3, value: (u, v) => fmt(v, 1) }))],
+          plugins: [{ hooks: { draw: [(u) => {
+            const x = u.valToPos(frame / FPS, 'x', true), c = u.ctx;
+            c.save(); c.strokeStyle = '#d00'; c.lineWidth = 1.5 * devicePixelRatio;
+            c.beginPath(); c.moveTo(x, u.bbox.top); c.lineTo(x, u.bbox.top + u.bbox.height); c.stroke(); c.restore();
+          }] } }],
+        }, [Q.t, ...Q.back], div);
+        queuePlot.over.addEventListener('click', () => { if (queuePlot.cursor.idx != null) setFrame(Math.round(Q.t[queuePlot.cursor.idx] * FPS), { from: 'measures' }); });
+      };
+      views.measures.shown = () => { make(); queuePlot.redraw(false, false); };
+      timeListeners.push(() => { if (queuePlot && api.tab === 'measures') queuePlot.redraw(false, false); });
+    }
+    if (Ms.conflicts) {
+      const C = Ms.conflicts;
+      measDiv.append(el('h2', { text: `Conflicts (${C.length}); a link selects the first vehicle and moves the slider to the conflict` }));
+      if (!C.length) { measDiv.append(el('p', { id: 'no-conflicts', text: 'No conflicts at the thresholds used.' })); return; }
+      const tb = el('tbody');
+      C.forEach(([type, sev, a, b, t, ttc, pet, drac, angle], k) => {
+        const go = () => {
+          const i = idIndex.get(a);
+          if (i !== undefined) select(i, { from: 'measures' });
+          setFrame(Math.max(M.first_frame, Math.min(M.last_frame, Math.round(t * FPS))));
+          window.scrollTo({ top: 0 });
+        };
+        tb.append(el('tr', {}, el('td', { class: 'num', text: String(k + 1) }), el('td', { text: type }), el('td', { class: 'sev-' + (sev === 'high' ? 'error' : sev === 'medium' ? 'warning' : 'info'), text: sev }),
+          el('td', {}, el('a', { class: 'link', 'data-conflict': k, text: `${a} and ${b}`, onclick: go })), el('td', { class: 'num', text: fmt(t, 2) }),
+          el('td', { class: 'num', text: fmt(ttc, 2) }), el('td', { class: 'num', text: fmt(pet, 2) }), el('td', { class: 'num', text: fmt(drac, 1) }), el('td', { class: 'num', text: fmt(angle, 0) })));
+      });
+      measDiv.append(el('table', { id: 'measures-conflicts' }, el('thead', {}, el('tr', {}, ...['#', 'type', 'severity', 'vehicles', 'time (s)', 'min TTC (s)', 'PET (s)', 'max DRAC (m/s²)', 'angle (°)'].map((h, k) => el('th', { class: k && k < 4 ? '' : 'num', text: h })))), tb));
+    }
+  })();
+
   // ---------------------------------------------------------------- provenance
   const provDiv = addTab('prov', 'Provenance');
   (function buildProv() {

@@ -3,11 +3,13 @@
 // (playwright-core drives it) and checks what a person would: no console errors and no network
 // request; the numbers shown for a chosen vehicle equal the dataset CSV's; clicking its trajectory
 // opens its profile, whose points are CSV rows; hovering names it; moving the time slider moves
-// the vehicles; a space-time line and a finding link back to their vehicle or frames; a
+// the vehicles; a space-time line, a finding and a conflict link back to their vehicle or frames; the
+// Measures view shows what `geotrack measures` wrote (its approaches and OD matrix equal the files); a
 // screenshot of each view is written and checked to be non-blank. The browser is closed on every
 // exit path (finally, signals, watchdog).
 // Usage: node report_browser_test.js REPORT.html DATASET.csv OUT_DIR [--expect-log] [--expect-raw]
 //        [--batch-index batch_report.html]  (also: the batch index lists the video and links its report)
+//        [--measures DIR]  (the Measures view shows DIR's summary.json, od_matrix.csv and conflicts.csv)
 'use strict';
 const path = require('path');
 const fs = require('fs');
@@ -18,6 +20,7 @@ const [reportPath, csvPath, outDir, ...flags] = process.argv.slice(2);
 const expectLog = flags.includes('--expect-log');
 const expectRaw = flags.includes('--expect-raw');
 const indexPath = flags.includes('--batch-index') ? flags[flags.indexOf('--batch-index') + 1] : null;
+const measuresDir = flags.includes('--measures') ? flags[flags.indexOf('--measures') + 1] : null;
 if (!reportPath || !csvPath || !outDir) { console.error('usage: node report_browser_test.js REPORT.html DATASET.csv OUT_DIR'); process.exit(2); }
 fs.mkdirSync(outDir, { recursive: true });
 
@@ -256,6 +259,36 @@ async function main() {
     await page.click('nav.tabs button[data-tab=findings]');
   }
   await shot(page, 'view_findings', page.locator('#view-findings'));
+
+  // ----- measures: the view shows the measures folder's numbers; a conflict links to its vehicle and time
+  await page.click('nav.tabs button[data-tab=measures]');
+  if (!measuresDir) {
+    check((await page.locator('#no-measures').count()) === 1, 'without measures the Measures view says how to make them');
+  } else {
+    const summary = JSON.parse(fs.readFileSync(path.join(measuresDir, 'summary.json'), 'utf8'));
+    const approaches = summary.approaches || [];
+    check((await page.locator('#measures-approaches tbody tr').count()) === approaches.length, `the approaches table lists the summary's ${approaches.length} approaches`);
+    if (approaches.length) {
+      const first = await page.locator('#measures-approaches tbody tr').first().locator('td').allTextContents();
+      check(first[0] === approaches[0].gate && Number(first[1]) === approaches[0].max_queue_vehicles, `approach ${approaches[0].gate}: max queue ${first[1]} (summary ${approaches[0].max_queue_vehicles})`);
+    }
+    const od = readCsv(path.join(measuresDir, 'od_matrix.csv'));
+    const odShown = await page.locator('#measures-od tbody tr').evaluateAll((trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+    check(odShown.length === od.rows.length && odShown.every((r, k) => r.slice(0, od.header.length).join(',') === od.rows[k].join(',')), `the OD matrix shows od_matrix.csv's ${od.rows.length} rows`);
+    const conflicts = readCsv(path.join(measuresDir, 'conflicts.csv'));
+    check((await page.locator('#measures-conflicts tbody tr').count()) === conflicts.rows.length || (conflicts.rows.length === 0 && (await page.locator('#no-conflicts').count()) === 1), `the conflict list shows conflicts.csv's ${conflicts.rows.length} conflicts`);
+    if (conflicts.rows.length) {
+      const c = conflicts.col, r = conflicts.rows[0];
+      await page.click('#measures-conflicts a[data-conflict="0"]');
+      const sel = await page.evaluate(() => window.geotrackReport.selectedId());
+      const fr = await page.evaluate(() => window.geotrackReport.frame());
+      const want = Math.round(Number(r[c('Time_s')]) * data.fps);
+      check(sel === Number(r[c('Vehicle_A')]) && Math.abs(fr - want) <= 1, `a conflict selects vehicle ${r[c('Vehicle_A')]} (selected ${sel}) at its time (frame ${fr}, expected ${want})`);
+      await page.click('nav.tabs button[data-tab=measures]');
+    }
+    if (summary.approaches && summary.approaches.length) check((await page.locator('#queue-plot canvas').count()) >= 1, 'the Measures view has the queue plot');
+    await shot(page, 'view_measures', page.locator('#view-measures'));
+  }
 
   // ----- provenance, the CSV link, the whole page
   await page.click('nav.tabs button[data-tab=prov]');

@@ -2,7 +2,8 @@
 # ctest driver of the report's browser test (label `report`): makes a short synthetic flight
 # (geotrack synth, 4 s at 960x540), runs `geotrack batch` on it (extract, georeference, report),
 # opens the report in headless Chromium (report_browser_test.js), then does the same for the real
-# geo-trax sample's run folder (geotrack report) when ../shared/data is there.
+# geo-trax sample's run folder (geotrack measures, then geotrack report with its Measures view) when
+# ../shared/data is there.
 # Usage: run_report_test.sh GEOTRACK_EXE SOURCE_DIR OUT_DIR DATA_DIR
 set -euo pipefail
 gt="$1" src="$2" out="$3" data="$4"
@@ -25,8 +26,12 @@ node "$src/tests/report/report_browser_test.js" "$flight/run/video_report.html" 
   --batch-index "$flight/run/batch_report.html"
 u="$data/geotrax-U/results-full"
 if [[ -f $u/U_video_cut.csv ]]; then
-  "$gt" -q report "$u" -o "$out/geotrax-U/U_video_cut_report.html" --frame-size 3840x2160
-  node "$src/tests/report/report_browser_test.js" "$out/geotrax-U/U_video_cut_report.html" "$u/U_video_cut.csv" "$out/geotrax-U" --expect-log --expect-raw
+  # the Measures view: the sample's measures at the derived lanes, with thresholds that find a few
+  # conflicts in its 5 s
+  "$gt" -q measures "$u/U_video_cut.csv" --ttc 3 --pet 3 --no-figures -o "$out/geotrax-U/measures" >/dev/null
+  "$gt" -q report "$u" -o "$out/geotrax-U/U_video_cut_report.html" --frame-size 3840x2160 --measures "$out/geotrax-U/measures"
+  node "$src/tests/report/report_browser_test.js" "$out/geotrax-U/U_video_cut_report.html" "$u/U_video_cut.csv" "$out/geotrax-U" --expect-log --expect-raw \
+    --measures "$out/geotrax-U/measures"
 else
   echo "real data not found: $u (the geo-trax sample's report is not checked)"
 fi

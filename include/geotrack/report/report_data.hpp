@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/core/csv_table.hpp"
 #include "geotrack/core/homography.hpp"
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/io/detection_sets.hpp"
@@ -773,6 +774,74 @@ inline void append_provenance(std::string& s, const ReportInputs& in, const RunF
   s += p.dump();
 }
 
+/// "measures": what `geotrack measures` wrote (null without a measures folder): its summary.json,
+/// the OD matrix (od_matrix.csv), the queues per approach over time (queues.csv) and the
+/// conflicts (conflicts.csv), each table only when its file is there.
+/// @throws Error naming the file, line and field of an unreadable table.
+inline void append_measures(std::string& s, const RunFiles& f) {
+  append_key(s, "measures");
+  if (f.measures.empty()) {
+    s += "null";
+    return;
+  }
+  nlohmann::ordered_json m;
+  m["dir"] = f.measures.parent_path().string();
+  m["summary"] = read_json_or_null(f.measures);
+  const fs::path dir = f.measures.parent_path();
+  std::error_code ec;
+  const auto have = [&](const char* name) { return fs::is_regular_file(dir / name, ec); };
+  if (have("od_matrix.csv")) {
+    const CsvTable t(dir / "od_matrix.csv");
+    nlohmann::ordered_json od;
+    od["cols"] = std::vector<std::string>(t.header().begin() + 1, t.header().end());
+    auto rows = nlohmann::ordered_json::array(), cells = nlohmann::ordered_json::array();
+    for (std::size_t r = 0; r < t.size(); ++r) {
+      rows.push_back(t.text(r, 0));
+      auto line = nlohmann::ordered_json::array();
+      for (std::size_t c = 1; c < t.header().size(); ++c)
+        line.push_back(parse_int(t.text(r, c), {t.file(), t.line_of(r), t.header()[c]}));
+      cells.push_back(line);
+    }
+    od["rows"] = rows, od["v"] = cells;
+    m["od"] = od;
+  }
+  if (have("queues.csv")) {
+    const CsvTable t(dir / "queues.csv");
+    const auto time = t.numbers("Time_s"), veh = t.numbers("Vehicles"), back = t.numbers("Back_Of_Queue_m");
+    const std::size_t ca = t.require("Approach");
+    std::vector<std::string> names;
+    std::vector<double> times;
+    std::map<std::string, std::size_t> slot;
+    for (std::size_t r = 0; r < t.size(); ++r) {
+      if (slot.emplace(t.text(r, ca), names.size()).second) names.push_back(t.text(r, ca));
+      if (times.empty() || times.back() != time[r]) times.push_back(time[r]);
+    }
+    std::vector<std::vector<double>> v(names.size(), std::vector<double>(times.size(), 0)), b = v;
+    std::size_t k = 0;
+    for (std::size_t r = 0; r < t.size(); ++r) {
+      while (times[k] != time[r]) ++k;  // rows are time-major (format_queues)
+      const std::size_t a = slot.at(t.text(r, ca));
+      v[a][k] = veh[r], b[a][k] = std::round(back[r] * 10) / 10;
+    }
+    m["queues"] = {{"t", times}, {"approaches", names}, {"veh", v}, {"back", b}};
+  }
+  if (have("conflicts.csv")) {
+    const CsvTable t(dir / "conflicts.csv");
+    const auto a = t.integers("Vehicle_A"), b = t.integers("Vehicle_B");
+    const auto time = t.numbers("Time_s");
+    const auto ttc = t.numbers("Min_TTC_s"), pet = t.numbers("PET_s"), drac = t.numbers("Max_DRAC_mps2");
+    const auto angle = t.numbers("Angle_deg");
+    const std::size_t ct = t.require("Type"), cs = t.require("Severity");
+    const auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(); };
+    auto list = nlohmann::ordered_json::array();
+    for (std::size_t r = 0; r < t.size(); ++r)
+      list.push_back(
+          {t.text(r, ct), t.text(r, cs), a[r], b[r], time[r], num(ttc[r]), num(pet[r]), num(drac[r]), num(angle[r])});
+    m["conflicts"] = list;
+  }
+  s += m.dump();
+}
+
 }  // namespace detail
 
 /// Reads the run's files and builds the report's data, one section after the other (the keys of
@@ -795,6 +864,7 @@ inline void append_provenance(std::string& s, const ReportInputs& in, const RunF
   const wrangling::Findings reg_findings = detail::append_registration(out, in, f);
   const wrangling::Findings log_findings = detail::append_flight_log(s, in, f, opt);
   detail::append_findings(out, in, f, opt, log_findings, reg_findings);
+  detail::append_measures(s, f);
   detail::append_provenance(s, in, f);
   s += '}';
   return out;

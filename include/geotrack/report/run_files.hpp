@@ -32,6 +32,9 @@ struct RunFiles {
   fs::path video;            ///< the video (reference frame as background; frame count)
   fs::path provenance;       ///< `<stem>_run.json` written by batch
   fs::path extract_summary;  ///< `<stem>_extract.json` (extract --summary-json)
+  /// `summary.json` of a `geotrack measures -o` folder (`<stem>_measures/`, `measures/`): the
+  /// Measures view reads it and the tables beside it.
+  fs::path measures;
 };
 
 /// True when the first line of a CSV names the dataset's Vehicle_ID column.
@@ -110,6 +113,10 @@ inline fs::path json_path(const nlohmann::json& j, const char* key) {
   if (f.geo_transf.empty())
     f.geo_transf = detail::first_existing({in("_geo_transf.txt"), detail::json_path(prov, "geo_transf")});
   if (f.registration.empty()) f.registration = detail::first_existing({in("_registration.csv")});
+  if (f.measures.empty())
+    f.measures = detail::first_existing({in("_measures") / "summary.json", d / "measures" / "summary.json"});
+  else if (fs::is_directory(f.measures, ec))
+    f.measures /= "summary.json";
   if (f.video.empty()) f.video = detail::first_existing({detail::json_path(prov, "video")});
   const fs::path vdir = f.video.empty() ? fs::path() : f.video.parent_path();
   if (f.flight_log.empty()) {

@@ -9,6 +9,7 @@
 
 #include "geotrack/io/dataset_csv.hpp"
 #include "geotrack/measures.hpp"
+#include "geotrack/traffic/standstill.hpp"
 #include "lane_flights.hpp"
 
 namespace {
@@ -118,6 +119,31 @@ void BM_Measures_find_conflicts(benchmark::State& st) {
   st.counters["pair_frames"] = static_cast<double>(pairs);
 }
 BENCHMARK(BM_Measures_find_conflicts)->Unit(benchmark::kMillisecond);
+
+/// The standstill detector the measures stage runs first (on a copy, which the timing includes).
+void BM_Measures_zero_standing_speeds(benchmark::State& st) {
+  const Site& s = site();
+  std::size_t zeroed = 0;
+  for (auto _ : st) {
+    DatasetTable d = s.data;
+    zeroed = traffic::zero_standing_speeds(d, 10);
+    benchmark::DoNotOptimize(zeroed);
+  }
+  rows(st);
+  st.counters["zeroed"] = static_cast<double>(zeroed);
+}
+BENCHMARK(BM_Measures_zero_standing_speeds)->Unit(benchmark::kMillisecond);
+
+/// Copying the table alone: what the previous benchmark spends outside the detector.
+void BM_Measures_copy_table_baseline(benchmark::State& st) {
+  const Site& s = site();
+  for (auto _ : st) {
+    DatasetTable d = s.data;
+    benchmark::DoNotOptimize(d.vehicle_id.data());
+  }
+  rows(st);
+}
+BENCHMARK(BM_Measures_copy_table_baseline)->Unit(benchmark::kMillisecond);
 
 /// The baseline: parsing the same rows from the dataset CSV text (what any use of the file costs).
 void BM_Measures_read_csv_baseline(benchmark::State& st) {

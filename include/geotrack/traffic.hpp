@@ -15,6 +15,7 @@
 #include "geotrack/traffic/lane_derivation.hpp"
 #include "geotrack/traffic/lane_relations.hpp"
 #include "geotrack/traffic/postprocess.hpp"
+#include "geotrack/traffic/row_order.hpp"
 #include "geotrack/traffic/short_tracks.hpp"
 #include "geotrack/traffic/simplify.hpp"
 #include "geotrack/traffic/smoothing.hpp"

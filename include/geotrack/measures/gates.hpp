@@ -23,7 +23,7 @@
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/types.hpp"
-#include "geotrack/traffic/postprocess.hpp"
+#include "geotrack/traffic/row_order.hpp"
 
 namespace geotrack::measures {
 

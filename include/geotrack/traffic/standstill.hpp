@@ -21,6 +21,7 @@
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/error.hpp"
 #include "geotrack/core/types.hpp"
+#include "geotrack/traffic/row_order.hpp"
 
 namespace geotrack::traffic {
 
@@ -84,17 +85,12 @@ inline void validate(const StandstillOptions& o) {
 /// Sets Vehicle_Speed and Vehicle_Acceleration to 0 on the standing rows of every vehicle
 /// (standing_rows on its usable rows: visible, not interpolated, finite position, first row of a
 /// duplicated frame); the other rows keep theirs. Idempotent: the detector reads positions only.
-/// @return the rows set to 0. @throws Error for invalid options. O(n log n) in the rows.
+/// @return the rows set to 0. @throws Error for invalid options. O(n) in the rows (dense IDs).
 inline std::size_t zero_standing_speeds(DatasetTable& d, double fps, const StandstillOptions& o = {}) {
   validate(o);
   if (!(fps > 0) || !std::isfinite(fps)) throw make_error({"", 0, "fps"}, "must be > 0", value_text(fps));
   const std::size_t n = d.size();
-  std::vector<std::size_t> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return d.vehicle_id[a] != d.vehicle_id[b] ? d.vehicle_id[a] < d.vehicle_id[b]
-                                              : (d.frame[a] != d.frame[b] ? d.frame[a] < d.frame[b] : a < b);
-  });
+  const std::vector<std::size_t> order = detail::id_frame_order(d.vehicle_id, d.frame);
   std::vector<FrameIndex> fr;
   std::vector<double> xs, ys;
   std::vector<std::size_t> rows;

@@ -259,62 +259,67 @@ TEST_CASE("measures: bad gate files name the file and the feature and the field"
 }
 
 TEST_CASE("measures: counts per route equal the simulator's on flights over the three scenes") {
-  for (const std::string scene : {"00003", "00972", "03936"}) {
-    CAPTURE(scene);
-    const test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11);
-    const auto lanes = traffic::derive_lanes(f.data, {});
-    const auto gates = gates_from_lanes(lanes, f.data);
-    REQUIRE(gates.size() == 4);
-    const auto cs = find_crossings(f.data, gates, {.fps = 10});
-    const auto js = build_journeys(f.data, gates, cs, {.fps = 10});
-    std::map<TrackId, const Journey*> by_id;
-    for (const Journey& j : js.journeys) by_id[j.pieces.front()] = &j;
-    // truth: vehicles that passed their stop line and drove on out of the scene before the end
-    const auto truth = sim::truth_journeys(f.plan);
-    const auto last_frame = static_cast<FrameIndex>(f.plan.frame_count() - 1);
-    std::map<int, std::map<std::pair<int, int>, std::size_t>> route_cells;  // route -> (entry, exit) -> n
-    std::size_t considered = 0, movement_agrees = 0;
-    std::vector<double> dt;
-    for (const auto& t : truth) {
-      if (std::isnan(t.stop_line_frame) || t.last_frame >= last_frame - 30 || t.first_frame == 0) continue;
-      ++considered;
-      const auto it = by_id.find(t.id);
-      REQUIRE(it != by_id.end());
-      const Journey& j = *it->second;
-      ++route_cells[t.route][{j.entry_gate, j.exit_gate}];
-      const sim::Movement m = f.plan.routes[static_cast<std::size_t>(t.route)].movement;
-      const Movement want = m == sim::Movement::left    ? Movement::left
-                            : m == sim::Movement::right ? Movement::right
-                                                        : Movement::through;
-      movement_agrees += j.status == JourneyStatus::complete && j.movement == want;
-      if (j.status == JourneyStatus::complete) dt.push_back(j.entry_s - t.stop_line_frame / 10);
+  for (const std::string scene : {"00003", "00972", "03936"})
+    for (const bool detector : {false, true}) {
+      CAPTURE(scene);
+      CAPTURE(detector);
+      test::Flight f = test::fly(test::scene_spec(scene, test::source_dir()), 600, 0, 11);
+      // the per-row noise of the other flights, or the simulated detector's (correlated, misses)
+      if (detector) f.data = test::detector_dataset(f.plan, 11);
+      const auto lanes = traffic::derive_lanes(f.data, {});
+      const auto gates = gates_from_lanes(lanes, f.data);
+      REQUIRE(gates.size() == 4);
+      const auto cs = find_crossings(f.data, gates, {.fps = 10});
+      const auto js = build_journeys(f.data, gates, cs, {.fps = 10});
+      std::map<TrackId, const Journey*> by_id;
+      for (const Journey& j : js.journeys) by_id[j.pieces.front()] = &j;
+      // truth: vehicles that passed their stop line and drove on out of the scene before the end
+      const auto truth = sim::truth_journeys(f.plan);
+      const auto last_frame = static_cast<FrameIndex>(f.plan.frame_count() - 1);
+      std::map<int, std::map<std::pair<int, int>, std::size_t>> route_cells;  // route -> (entry, exit) -> n
+      std::size_t considered = 0, movement_agrees = 0;
+      std::vector<double> dt;
+      for (const auto& t : truth) {
+        if (std::isnan(t.stop_line_frame) || t.last_frame >= last_frame - 30 || t.first_frame == 0) continue;
+        ++considered;
+        const auto it = by_id.find(t.id);
+        REQUIRE(it != by_id.end());
+        const Journey& j = *it->second;
+        ++route_cells[t.route][{j.entry_gate, j.exit_gate}];
+        const sim::Movement m = f.plan.routes[static_cast<std::size_t>(t.route)].movement;
+        const Movement want = m == sim::Movement::left    ? Movement::left
+                              : m == sim::Movement::right ? Movement::right
+                                                          : Movement::through;
+        movement_agrees += j.status == JourneyStatus::complete && j.movement == want;
+        if (j.status == JourneyStatus::complete) dt.push_back(j.entry_s - t.stop_line_frame / 10);
+      }
+      REQUIRE(considered > 100);
+      // each route falls in one (entry, exit) cell of the measured OD; routes that share a cell
+      // (parallel lanes of one movement) share their movement
+      std::map<std::pair<int, int>, sim::Movement> cell_movement;
+      std::size_t in_route_cell = 0, complete_in_cell = 0;
+      for (const auto& [route, cells] : route_cells) {
+        const auto best = std::max_element(cells.begin(), cells.end(),
+                                           [](const auto& a, const auto& b) { return a.second < b.second; });
+        in_route_cell += best->second;
+        if (best->first.first < 0 || best->first.second < 0) continue;
+        complete_in_cell += best->second;
+        const sim::Movement m = f.plan.routes[static_cast<std::size_t>(route)].movement;
+        const auto [it, fresh] = cell_movement.try_emplace(best->first, m);
+        CHECK(it->second == m);
+      }
+      MESSAGE(scene << std::string(detector ? " (detector noise)" : " (row noise)") << ": " << considered
+                    << " vehicles through the intersection, " << in_route_cell << " in their route's OD cell, "
+                    << complete_in_cell << " of them complete, " << movement_agrees << " with the route's movement");
+      CHECK(in_route_cell == considered);
+      CHECK(complete_in_cell == considered);
+      CHECK(movement_agrees == considered);
+      // the entry line lies at the derived stop line, the true one a little downstream: the measured
+      // entry precedes the truth's stop-line passage by a fraction of a second
+      std::sort(dt.begin(), dt.end());
+      MESSAGE(scene << std::string(detector ? " (detector noise)" : " (row noise)")
+                    << ": entry minus the truth's stop-line passage, median " << dt[dt.size() / 2] << " s");
+      CHECK(dt[dt.size() / 2] <= 0.5);
+      CHECK(dt[dt.size() / 2] >= -2.0);
     }
-    REQUIRE(considered > 100);
-    // each route falls in one (entry, exit) cell of the measured OD; routes that share a cell
-    // (parallel lanes of one movement) share their movement
-    std::map<std::pair<int, int>, sim::Movement> cell_movement;
-    std::size_t in_route_cell = 0, complete_in_cell = 0;
-    for (const auto& [route, cells] : route_cells) {
-      const auto best = std::max_element(cells.begin(), cells.end(),
-                                         [](const auto& a, const auto& b) { return a.second < b.second; });
-      in_route_cell += best->second;
-      if (best->first.first < 0 || best->first.second < 0) continue;
-      complete_in_cell += best->second;
-      const sim::Movement m = f.plan.routes[static_cast<std::size_t>(route)].movement;
-      const auto [it, fresh] = cell_movement.try_emplace(best->first, m);
-      CHECK(it->second == m);
-    }
-    MESSAGE(scene << ": " << considered << " vehicles through the intersection, " << in_route_cell
-                  << " in their route's OD cell, " << complete_in_cell << " of them complete, " << movement_agrees
-                  << " with the route's movement");
-    CHECK(in_route_cell == considered);
-    CHECK(complete_in_cell == considered);
-    CHECK(movement_agrees == considered);
-    // the entry line lies at the derived stop line, the true one a little downstream: the measured
-    // entry precedes the truth's stop-line passage by a fraction of a second
-    std::sort(dt.begin(), dt.end());
-    MESSAGE(scene << ": entry minus the truth's stop-line passage, median " << dt[dt.size() / 2] << " s");
-    CHECK(dt[dt.size() / 2] <= 0.5);
-    CHECK(dt[dt.size() / 2] >= -2.0);
-  }
 }

@@ -18,6 +18,10 @@
 
 #include "geotrack/core/dataset.hpp"
 #include "geotrack/core/rng.hpp"
+#include "geotrack/traffic/kinematics.hpp"
+#include "geotrack/traffic/row_order.hpp"
+#include "geotrack/traffic/smoothing.hpp"
+#include "geotrack/sim/detector.hpp"
 #include "geotrack/sim/flight.hpp"
 #include "geotrack/sim/layout_file.hpp"
 
@@ -75,6 +79,56 @@ inline DatasetTable noisy_dataset(const sim::FlightPlan& plan, std::uint32_t see
       d.width_m.push_back(r.width_m), d.vehicle_class.push_back(r.class_id), d.accel_mps2.push_back(r.accel_mps2);
       d.visibility.push_back(1);
     }
+  return d;
+}
+
+/// A flight plan's truth as the simulated detector sees it (sim::SimulatedDetector's defaults: the
+/// paper's 2.2 px mean centre error at 4K, correlated over 1 s per vehicle, 1 % of the boxes
+/// missed; no false positives and no class confusion, which the tracker and the class vote take
+/// out before a dataset exists), each detected box centre mapped back to the scene, the truth's IDs
+/// (no identity switches); speed and acceleration from those positions as the dataset stage
+/// computes them (the paper's Gaussian, sigma 14 frames).
+inline DatasetTable detector_dataset(const sim::FlightPlan& plan, std::uint32_t seed) {
+  const double gsd = plan.options.traffic.gsd_m_per_px;
+  sim::DetectorOptions o;
+  o.false_positives_per_frame = 0, o.class_confusion_prob = 0;
+  sim::SimulatedDetector det(o, seed * 31u + 7u, plan.options.frame_w, plan.options.frame_h, plan.options.fps);
+  DatasetTable d;
+  for (std::size_t k = 0; k < plan.frame_count(); ++k) {
+    const Homography scene_from_frame = plan.frame_from_scene[k].inverse();
+    for (const auto& r : plan.frames[k]) {
+      if (!r.in_truth) continue;
+      const auto boxes = det.detect({{r.clipped, r.class_id, r.visible_fraction, r.id}});  // one: its own box
+      if (boxes.size() != 1) continue;                                                     // missed
+      const auto px = apply(scene_from_frame, Vec2(boxes[0].box.cx, boxes[0].box.cy));
+      if (!px) continue;
+      const Vec2 p = px.point;
+      d.vehicle_id.push_back(r.id), d.frame.push_back(r.frame);
+      d.ortho_x.push_back(p.x()), d.ortho_y.push_back(p.y());
+      d.local_x.push_back(p.x() * gsd), d.local_y.push_back(-p.y() * gsd);
+      d.speed_kmh.push_back(std::numeric_limits<double>::quiet_NaN()), d.length_m.push_back(r.length_m);
+      d.latitude.push_back(std::numeric_limits<double>::quiet_NaN());
+      d.longitude.push_back(std::numeric_limits<double>::quiet_NaN());
+      d.width_m.push_back(r.width_m), d.vehicle_class.push_back(r.class_id);
+      d.accel_mps2.push_back(std::numeric_limits<double>::quiet_NaN());
+      d.visibility.push_back(1);
+    }
+  }
+  const auto order = traffic::detail::id_frame_order(d.vehicle_id, d.frame);
+  const traffic::smoothing::Gaussian g;
+  std::vector<FrameIndex> fr;
+  std::vector<double> xs, ys;
+  for (std::size_t s = 0; s < order.size();) {
+    std::size_t e = s;
+    while (e < order.size() && d.vehicle_id[order[e]] == d.vehicle_id[order[s]]) ++e;
+    fr.clear(), xs.clear(), ys.clear();
+    for (std::size_t k = s; k < e; ++k)
+      fr.push_back(d.frame[order[k]]), xs.push_back(d.local_x[order[k]]), ys.push_back(d.local_y[order[k]]);
+    const auto kin = traffic::track_kinematics(fr, xs, ys, g, {.fps = plan.options.fps});
+    for (std::size_t k = s; k < e; ++k)
+      d.speed_kmh[order[k]] = kin.speed_mps[k - s] * 3.6, d.accel_mps2[order[k]] = kin.accel_mps2[k - s];
+    s = e;
+  }
   return d;
 }
 

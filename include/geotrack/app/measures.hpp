@@ -257,6 +257,8 @@ struct MeasuresResult {
                        [&](const auto& k) { return r.gates[static_cast<std::size_t>(k.gate)].name == t.approach; }))
         r.warnings.push_back("signal timing of " + t.approach + ": no green seen at this approach, no capacity");
   }
+  if (!c.signals && !c.capacity.timings.empty())
+    r.warnings.push_back("signal timings given without the signals (--no-signals): no capacity");
   if (c.delay) {
     measures::DelayOptions dopt = c.delays;
     dopt.fps = c.fps;

@@ -86,7 +86,7 @@ struct ApproachCapacity {
   double v_c = std::numeric_limits<double>::quiet_NaN();                ///< volume / capacity
 };
 
-/// The cycle of a fixed-time signal from one approach's green starts (s, ascending): the median
+/// The cycle of a fixed-time signal from one approach's green starts (s, any order): the median
 /// interval m between successive starts, then the mean of every interval divided by its whole
 /// number of cycles (a cycle without a queue doubles an interval) among those within 20 % of m.
 /// NaN with fewer than two starts. `used` receives the intervals kept.

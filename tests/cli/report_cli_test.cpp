@@ -52,3 +52,35 @@ TEST_CASE("report: relative_href from an empty folder is relative to the current
   CHECK(report::relative_href(here / "run" / "a b.csv", "") == "run/a%20b.csv");
   CHECK(report::relative_href(here / "run" / "v.csv", here / "run") == "v.csv");
 }
+
+TEST_CASE("report: the measures folder beside the CSV is found and its tables are the page's data") {
+  test::TempDir dir;
+  fs::create_directories(dir / "run/v_measures");
+  io::write_dataset(dir / "run/v.csv", small_dataset());
+  write_file_atomic(dir / "run/v_measures/summary.json", R"({"gates": 2, "approaches": []})");
+  write_file_atomic(dir / "run/v_measures/od_matrix.csv", "Entry\\Exit,S,Total\nN,3,3\nTotal,3,3\n");
+  // rows out of time order: the page's series are by time all the same
+  write_file_atomic(dir / "run/v_measures/queues.csv",
+                    "Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m,Spillback\n1.000,N,N_in,2,12.34,0\n"
+                    "0.000,N,N_in,1,6.00,0\n0.000,S,S_in,0,0.00,0\n1.000,S,S_in,3,20.00,1\n");
+  const report::RunFiles f = report::discover_run_files(dir / "run", {});
+  CHECK(f.measures == dir / "run/v_measures/summary.json");
+  const auto data = nlohmann::json::parse(report::build_report_data(f, {}).json);
+  const auto& m = data["measures"];
+  CHECK(m["summary"]["gates"] == 2);
+  CHECK(m["od"]["rows"] == nlohmann::json({"N", "Total"}));
+  CHECK(m["od"]["v"][0] == nlohmann::json({3, 3}));
+  CHECK(m["queues"]["t"] == nlohmann::json({0.0, 1.0}));
+  CHECK(m["queues"]["approaches"] == nlohmann::json({"N", "S"}));
+  CHECK(m["queues"]["back"][0] == nlohmann::json({6.0, 12.3}));
+  CHECK(m["queues"]["veh"][1] == nlohmann::json({0.0, 3.0}));
+  CHECK(!m.contains("conflicts"));  // no conflicts.csv
+  write_file_atomic(dir / "run/v_measures/queues.csv",
+                    "Time_s,Approach,Gate,Vehicles,Back_Of_Queue_m,Spillback\n,N,N_in,2,12.34,0\n");
+  CHECK_THROWS_WITH((void)report::build_report_data(f, {}), doctest::Contains("queues.csv:2: field 'Time_s'"));
+  // without a measures folder the key is null
+  fs::remove_all(dir / "run/v_measures");
+  const auto none =
+      nlohmann::json::parse(report::build_report_data(report::discover_run_files(dir / "run", {}), {}).json);
+  CHECK(none["measures"].is_null());
+}

@@ -810,17 +810,20 @@ inline void append_measures(std::string& s, const RunFiles& f) {
     const auto time = t.numbers("Time_s"), veh = t.numbers("Vehicles"), back = t.numbers("Back_Of_Queue_m");
     const std::size_t ca = t.require("Approach");
     std::vector<std::string> names;
-    std::vector<double> times;
     std::map<std::string, std::size_t> slot;
+    std::map<double, std::size_t> at;  // sample time -> column
     for (std::size_t r = 0; r < t.size(); ++r) {
+      if (!std::isfinite(time[r]))
+        throw make_error({t.file(), t.line_of(r), "Time_s"}, "must be a finite time (s)",
+                         t.text(r, t.require("Time_s")));
       if (slot.emplace(t.text(r, ca), names.size()).second) names.push_back(t.text(r, ca));
-      if (times.empty() || times.back() != time[r]) times.push_back(time[r]);
+      at.emplace(time[r], 0);
     }
+    std::vector<double> times;
+    for (auto& [x, k] : at) k = times.size(), times.push_back(x);
     std::vector<std::vector<double>> v(names.size(), std::vector<double>(times.size(), 0)), b = v;
-    std::size_t k = 0;
     for (std::size_t r = 0; r < t.size(); ++r) {
-      while (times[k] != time[r]) ++k;  // rows are time-major (format_queues)
-      const std::size_t a = slot.at(t.text(r, ca));
+      const std::size_t a = slot.at(t.text(r, ca)), k = at.at(time[r]);
       v[a][k] = veh[r], b[a][k] = std::round(back[r] * 10) / 10;
     }
     m["queues"] = {{"t", times}, {"approaches", names}, {"veh", v}, {"back", b}};

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <utility>
@@ -281,10 +282,8 @@ TEST_CASE("queues and signals: flights over the three scenes match the simulator
     std::map<TrackId, double> truth_cross;
     for (const auto& t : sim::truth_journeys(f.plan))
       if (!std::isnan(t.stop_line_frame)) truth_cross[t.id] = t.stop_line_frame / 10;
-    std::size_t lanes_compared = 0;
-    double worst_hs = 0;
-    for (const LaneSaturation& l : st.lanes) {
-      if (l.saturated_headways < 8) continue;
+    // the mean of the truth's headways of a lane's saturated discharges (NaN without one)
+    const auto truth_saturation_headway = [&](const LaneSaturation& l) {
       std::vector<double> h;
       std::map<std::size_t, std::vector<const Discharge*>> by_green;
       for (const Discharge& x : st.discharges)
@@ -295,6 +294,13 @@ TEST_CASE("queues and signals: flights over the three scenes match the simulator
             h.push_back(truth_cross.at(xs[k]->vehicle) - truth_cross.at(xs[k - 1]->vehicle));
       double mean = 0;
       for (double v : h) mean += v / static_cast<double>(h.size());
+      return h.empty() ? std::numeric_limits<double>::quiet_NaN() : mean;
+    };
+    std::size_t lanes_compared = 0;
+    double worst_hs = 0;
+    for (const LaneSaturation& l : st.lanes) {
+      if (l.saturated_headways < 8) continue;
+      const double mean = truth_saturation_headway(l);
       ++lanes_compared;
       worst_hs = std::max(worst_hs, std::abs(mean - l.saturation_headway_s));
     }
@@ -327,17 +333,8 @@ TEST_CASE("queues and signals: flights over the three scenes match the simulator
       std::size_t measured = 0;
       for (const LaneSaturation& l : st.lanes) {
         if (l.gate != a.gate || l.saturated_headways == 0) continue;
-        std::vector<double> h;
-        std::map<std::size_t, std::vector<const Discharge*>> by_green;
-        for (const Discharge& x : st.discharges)
-          if (x.gate == l.gate && x.lane == l.lane) by_green[x.green].push_back(&x);
-        for (const auto& [g, xs] : by_green)
-          for (std::size_t k = 1; k < xs.size(); ++k)
-            if (xs[k]->position >= 5 && truth_cross.count(xs[k]->vehicle) && truth_cross.count(xs[k - 1]->vehicle))
-              h.push_back(truth_cross.at(xs[k]->vehicle) - truth_cross.at(xs[k - 1]->vehicle));
-        if (h.empty()) continue;
-        double mean = 0;
-        for (double v : h) mean += v / static_cast<double>(h.size());
+        const double mean = truth_saturation_headway(l);
+        if (std::isnan(mean)) continue;
         flow_sum += 3600 / mean, ++measured;
       }
       REQUIRE(measured > 0);

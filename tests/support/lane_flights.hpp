@@ -116,6 +116,7 @@ inline DatasetTable detector_dataset(const sim::FlightPlan& plan, std::uint32_t 
   }
   const auto order = traffic::detail::id_frame_order(d.vehicle_id, d.frame);
   const traffic::smoothing::Gaussian g;
+  const traffic::KinematicsOptions ko{.fps = plan.options.fps};
   std::vector<FrameIndex> fr;
   std::vector<double> xs, ys;
   for (std::size_t s = 0; s < order.size();) {
@@ -124,7 +125,7 @@ inline DatasetTable detector_dataset(const sim::FlightPlan& plan, std::uint32_t 
     fr.clear(), xs.clear(), ys.clear();
     for (std::size_t k = s; k < e; ++k)
       fr.push_back(d.frame[order[k]]), xs.push_back(d.local_x[order[k]]), ys.push_back(d.local_y[order[k]]);
-    const auto kin = traffic::track_kinematics(fr, xs, ys, g, {.fps = plan.options.fps});
+    const traffic::TrackKinematics kin = traffic::track_kinematics(fr, xs, ys, g, ko);
     for (std::size_t k = s; k < e; ++k)
       d.speed_kmh[order[k]] = kin.speed_mps[k - s] * 3.6, d.accel_mps2[order[k]] = kin.accel_mps2[k - s];
     s = e;

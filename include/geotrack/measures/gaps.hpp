@@ -25,7 +25,7 @@ struct GapOptions {
   std::string conflict_gate;
   std::vector<std::string> major_entries;  ///< entry gates of the major stream's journeys (by name)
   std::vector<std::string> minor_entries;  ///< entry gates of the minor stream's journeys (by name)
-  /// The time from a minor driver's arrival (the start of its last stop before the conflict gate)
+  /// The time from a minor driver's arrival (the start of its final standstill before the conflict gate)
   /// to the next major passage is a gap it was offered (a lag); default on.
   bool lags = true;
   /// Drivers who took the first gap (or lag) offered enter the likelihood with a largest rejected
@@ -39,7 +39,7 @@ struct GapOptions {
 struct GapDriver {
   std::size_t journey = 0;         ///< index into JourneySet::journeys
   TrackId vehicle = 0;             ///< its first piece
-  double arrival_s = 0;            ///< start of its last stop before the conflict gate (s)
+  double arrival_s = 0;            ///< start of its final standstill before the conflict gate (s)
   double passage_s = 0;            ///< its own passage of the conflict gate (s)
   std::vector<double> rejected_s;  ///< the gaps (and lag) it let pass (s), in order
   double accepted_s = std::numeric_limits<double>::quiet_NaN();  ///< the gap (or lag) it went in (s)
@@ -136,7 +136,7 @@ namespace detail {
 }  // namespace detail
 
 /// Gap acceptance at `o.conflict_gate`: the major stream's passages of it, each minor-stream
-/// driver's arrival (the start of its last stop before its own passage), the gaps it rejected
+/// driver's arrival (the start of its final standstill before its own passage), the gaps it rejected
 /// (every interval between two major passages that ended before it passed, and the lag from its
 /// arrival to the first major passage) and the one it went in; the log-normal critical gap by
 /// maximum likelihood (Troutbeck 1992: maximise sum log(F(a_i) - F(r_i)), r_i the largest rejected

@@ -119,13 +119,14 @@ inline DatasetTable detector_dataset(const sim::FlightPlan& plan, std::uint32_t 
   const traffic::KinematicsOptions ko{.fps = plan.options.fps};
   std::vector<FrameIndex> fr;
   std::vector<double> xs, ys;
+  traffic::TrackKinematics kin;
   for (std::size_t s = 0; s < order.size();) {
     std::size_t e = s;
     while (e < order.size() && d.vehicle_id[order[e]] == d.vehicle_id[order[s]]) ++e;
     fr.clear(), xs.clear(), ys.clear();
     for (std::size_t k = s; k < e; ++k)
       fr.push_back(d.frame[order[k]]), xs.push_back(d.local_x[order[k]]), ys.push_back(d.local_y[order[k]]);
-    const traffic::TrackKinematics kin = traffic::track_kinematics(fr, xs, ys, g, ko);
+    kin = traffic::track_kinematics(fr, xs, ys, g, ko);
     for (std::size_t k = s; k < e; ++k)
       d.speed_kmh[order[k]] = kin.speed_mps[k - s] * 3.6, d.accel_mps2[order[k]] = kin.accel_mps2[k - s];
     s = e;

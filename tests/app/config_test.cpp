@@ -114,6 +114,23 @@ TEST_CASE("app: make_tracker builds the configured tracker") {
   CHECK(error_of([&] { (void)make_tracker(t); }).find("with_reid") != std::string::npos);
 }
 
+TEST_CASE("app: every configured tracker coasts through frames without detections") {
+  TrackerConfig t;
+  for (int i = 0; i < static_cast<int>(std::size(kTrackerNames)); ++i) {
+    t.active = static_cast<TrackerKind>(i);
+    CAPTURE(kTrackerNames[i]);
+    AnyTracker a = make_tracker(t);
+    for (int frame = 0; frame < 6; ++frame) {
+      const std::vector<Detection> d = {{Box{100.0 + 2 * frame, 100, 40, 20}, 0, 0.9}};
+      (void)a.update(d, nullptr);
+    }
+    const auto rows = a.coast(nullptr);
+    REQUIRE(rows.size() == 1);
+    CHECK(rows[0].det_index == tracking::kNoDetection);
+    CHECK(rows[0].box.cx > 110);  // predicted one frame on
+  }
+}
+
 TEST_CASE("app: the configuration written back as YAML loads to the same configuration") {
   test::TempDir dir;
   for (const char* name : {"default", "confident", "lenient", "stable"}) {

@@ -12,6 +12,7 @@
 
 #include "geotrack/detection.hpp"
 #include "geotrack/pipeline.hpp"
+#include "geotrack/tracking.hpp"
 #include "test_support.hpp"
 
 using namespace geotrack;
@@ -442,4 +443,23 @@ TEST_CASE("pipeline: detect_every N detects every N-th frame and the tracker coa
   CHECK_THROWS_WITH_AS(
       Q(detection::ReplayDetector::from_table(dets), EchoTracker(), ShiftRegistrar(), {.detect_every = 2}),
       doctest::Contains("cannot coast"), Error);
+}
+
+TEST_CASE_TEMPLATE("pipeline: detect_every N with the other trackers", T, tracking::OcSort, tracking::FastTracker<>,
+                   tracking::TrackTrack<>) {
+  const auto dets = moving_vehicles(20);
+  std::vector<FrameIndex> asked;
+  Pipeline<CountingDetector, T, ShiftRegistrar> p(CountingDetector{detection::ReplayDetector::from_table(dets), &asked},
+                                                  T(), ShiftRegistrar(), {.detect_every = 3});
+  MatSequenceSource src(frames(20, 400, 200), 25, 0);
+  TableSink sink;
+  (void)p.run(src, sink);
+  CHECK(asked == std::vector<FrameIndex>{0, 3, 6, 9, 12, 15, 18});
+  // Rows on every frame once the tracks are confirmed (OC-SORT's min_hits counts matches: 3 after
+  // its first frame, i.e. frame 9 here), the same two IDs.
+  std::map<FrameIndex, int> rows;
+  std::set<TrackId> ids;
+  for (std::size_t i = 0; i < sink.tracks.size(); ++i) ++rows[sink.tracks.frame[i]], ids.insert(sink.tracks.id[i]);
+  for (FrameIndex k = 9; k < 20; ++k) CHECK(rows[k] == 2);
+  CHECK(ids == std::set<TrackId>{1, 2});
 }

@@ -101,7 +101,7 @@ struct ExtractionConfig {
   /// (docs/cluster.md); 0 = no checkpoints. Does not change the outputs.
   std::int64_t checkpoint_every = 0;
   /// geotrack extension: run the detector on every N-th frame only; the tracker's prediction and
-  /// the camera motion carry the vehicles between (BoT-SORT and ByteTrack); rows on every frame.
+  /// the camera motion carry the vehicles between (every tracker coasts); rows on every frame.
   /// 1 = every frame (the paper, default). Changes the output (docs/performance.md, "Detecting
   /// every N-th frame").
   int detect_every = 1;
@@ -364,11 +364,6 @@ inline void validate(const PipelineConfig& c) {
                      value_text(c.extraction.checkpoint_every));
   if (c.extraction.detect_every < 1)
     throw make_error({c.source.string(), 0, "extraction.detect_every"}, "must be >= 1 (1 = every frame)",
-                     value_text(c.extraction.detect_every));
-  if (c.extraction.detect_every > 1 && c.tracker.active != TrackerKind::botsort &&
-      c.tracker.active != TrackerKind::bytetrack)
-    throw make_error({c.source.string(), 0, "extraction.detect_every"},
-                     "needs a tracker that can coast through frames without detections (botsort or bytetrack)",
                      value_text(c.extraction.detect_every));
   if (c.extraction.min_track_length < 1)
     throw make_error({c.source.string(), 0, "extraction.min_track_length"}, "must be >= 1",

@@ -270,7 +270,7 @@ void every_tracker(PipelineConfig& c, F f) {
        "",
        T::integer,
        "Run the detector on every N-th frame only (>= 1); the tracker's prediction and the camera motion carry the "
-       "vehicles between, rows on every frame (botsort, bytetrack); changes the output (accuracy per N: "
+       "vehicles between, rows on every frame (every tracker); changes the output (accuracy per N: "
        "docs/performance.md); default 1 (extraction.detect_every)",
        {},
        [](PipelineConfig& c, V v) { c.extraction.detect_every = static_cast<int>(as_int(v)); },

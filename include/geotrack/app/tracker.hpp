@@ -345,9 +345,9 @@ class AnyTracker {
                                                 FrameIndex frame = -1) {
     return impl_->update_warp(d, warp, frame);
   }
-  /// A frame without detections (extraction.detect_every): the tracker coasts (BoT-SORT and
-  /// ByteTrack, tracking::BasicTracker::coast). @throws Error for a tracker that cannot.
-  std::span<const tracking::TrackOutput> coast(const Input* in) { return impl_->coast(in, name_); }
+  /// A frame without detections (extraction.detect_every): the tracker coasts (each tracker's
+  /// `coast`, docs/tracking.md).
+  std::span<const tracking::TrackOutput> coast(const Input* in) { return impl_->coast(in); }
   void reset() { impl_->reset(); }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] TrackerKind kind() const noexcept { return kind_; }
@@ -370,7 +370,7 @@ class AnyTracker {
     virtual std::span<const tracking::TrackOutput> update(std::span<const Detection> d, const Input* in) = 0;
     virtual std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w,
                                                                FrameIndex k) = 0;
-    virtual std::span<const tracking::TrackOutput> coast(const Input* in, const std::string& name) = 0;
+    virtual std::span<const tracking::TrackOutput> coast(const Input* in) = 0;
     virtual void reset() = 0;
     virtual void save_state(ArchiveWriter& a) const = 0;
     virtual void load_state(ArchiveReader& a) = 0;
@@ -400,17 +400,7 @@ class AnyTracker {
       }
       return t.update(d, gmc_input(in));
     }
-    std::span<const tracking::TrackOutput> coast(const Input* in, const std::string& name) override {
-      if constexpr (requires { t.coast(gmc_input(in)); }) {
-        return t.coast(gmc_input(in));
-      } else {
-        (void)in;
-        throw make_error({"", 0, "detect_every"},
-                         "the " + name +
-                             " tracker cannot coast through frames without detections (botsort and "
-                             "bytetrack can)");
-      }
-    }
+    std::span<const tracking::TrackOutput> coast(const Input* in) override { return t.coast(gmc_input(in)); }
     std::span<const tracking::TrackOutput> update_warp(std::span<const Detection> d, const tracking::Affine2& w,
                                                        FrameIndex k) override {
       if constexpr (kFileEmbeddings<T>) {

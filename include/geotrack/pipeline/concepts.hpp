@@ -61,9 +61,8 @@ concept GmcFromFrame = requires(const GmcFrame& f) {
   { GmcInputFrom<typename T::Input>::make(f) } -> std::convertible_to<typename T::Input>;
 };
 
-/// A tracker that can carry its tracks through a frame without detections (`coast(input)`:
-/// tracking::BasicTracker, i.e. BoT-SORT and ByteTrack): what `PipelineOptions::detect_every`
-/// > 1 needs.
+/// A tracker that can carry its tracks through a frame without detections (`coast(input)`; every
+/// shipped tracker): what `PipelineOptions::detect_every` > 1 needs.
 template <class T>
 concept CoastingTracker = TrackerPolicy<T> && requires(T& t, const typename T::Input* in) {
   t.coast(in);

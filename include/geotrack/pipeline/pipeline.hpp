@@ -315,7 +315,8 @@ class Pipeline {
     validate(o);
     if (o.detect_every > 1 && !CoastingTracker<TTracker>)
       throw make_error({"", 0, "detect_every"},
-                       "this tracker cannot coast through frames without detections (BoT-SORT and ByteTrack can)",
+                       "this tracker cannot coast through frames without detections (it has no coast(input); "
+                       "every shipped tracker has one)",
                        std::to_string(o.detect_every));
     return o;
   }

@@ -114,6 +114,28 @@ class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
   std::span<const TrackOutput> update(std::span<const Detection> dets, const Affine2& warp) {
     return step(dets, &warp);
   }
+  /// A frame the detector did not see (the pipeline's detect-every-N mode): the GMC policy
+  /// estimates its warp as in `update`, every track is predicted and warped as there (occluded ones
+  /// with dampened motion, whose occlusion count goes on in frames), and nothing is associated: no
+  /// track is matched, occluded, lost, created or removed. Lost windows count the frames elapsed
+  /// at the next `update`. @returns the activated tracks matched on the last detected frame, with
+  /// their predicted boxes and det_index = kNoDetection, valid until the next call.
+  std::span<const TrackOutput> coast(const Input* input = nullptr) {
+    ++frame_id_;
+    if (input == nullptr) {
+      predict_tracks(nullptr);
+    } else {
+      const Affine2 w = gmc_.estimate(*input);
+      predict_tracks(&w);
+    }
+    out_.clear();
+    for (Track& t : tracks_) {
+      if (t.state == State::occluded) ++t.occ_count;
+      if (t.activated && t.state == State::tracked)
+        out_.push_back({t.id, Motion::box(t.mean), t.score, t.cls, kNoDetection});
+    }
+    return out_;
+  }
 
   /// Forgets every track; IDs restart at 1.
   void reset() {
@@ -242,6 +264,16 @@ class FastTracker : public detail::CheckpointedState<FastTracker<TGmc>> {
   }
 
   std::span<const TrackOutput> step(std::span<const Detection> dets, const Affine2* warp);
+  /// Predicts every track (occluded ones with dampened motion), then compensates camera motion.
+  void predict_tracks(const Affine2* warp) {
+    for (Track& t : tracks_) {
+      if (t.state == State::lost) Motion::freeze_size(t.mean);
+      if (t.state == State::occluded) t.mean.template tail<4>() *= opt_.dampen_motion_occ;
+      Motion::predict(t.mean, t.cov);
+      if (warp != nullptr && *warp != identity_warp()) Motion::apply_warp(t.mean, t.cov, *warp);
+      t.tlbr = box_f(t.mean);
+    }
+  }
 
   Options opt_;
   [[no_unique_address]] TGmc gmc_;
@@ -280,14 +312,7 @@ std::span<const TrackOutput> FastTracker<TGmc>::step(std::span<const Detection> 
     else if (c.score > lo)
       low_.push_back(c);
   }
-  // Predict every track (occluded ones with dampened motion), then compensate camera motion.
-  for (Track& t : tracks_) {
-    if (t.state == State::lost) Motion::freeze_size(t.mean);
-    if (t.state == State::occluded) t.mean.template tail<4>() *= opt_.dampen_motion_occ;
-    Motion::predict(t.mean, t.cov);
-    if (warp != nullptr && *warp != identity_warp()) Motion::apply_warp(t.mean, t.cov, *warp);
-    t.tlbr = box_f(t.mean);
-  }
+  predict_tracks(warp);
   pool_.clear(), unconfirmed_.clear();
   for (std::size_t i = 0; i < tracks_.size(); ++i)
     (tracks_[i].activated ? pool_ : unconfirmed_).push_back(static_cast<int>(i));

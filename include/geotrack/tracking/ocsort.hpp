@@ -191,7 +191,14 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
   }
 
   // update(dets, input*), update(dets, input*, embedder input*), update(dets, warp),
-  // update(dets, warp, embeddings): detail::AppearanceUpdates.
+  // update(dets, warp, embeddings), coast(input*): detail::AppearanceUpdates. On a coasted frame
+  // (one the detector did not see) every track is predicted and warped as in `update` and nothing
+  // is associated: no track is matched, created or removed. The filter treats it as a frame
+  // whose observation is missing (frozen, so the next match replays the observation-centric
+  // re-update over the gap), and the next `update` counts the frames since each track's last
+  // match (max_age is in frames, coasted ones included). The rows are the tracks matched on the
+  // last detected frame that `update` reported there, with their predicted boxes and
+  // det_index = kNoDetection.
 
   /// Forgets every track; IDs restart at 1; the GMC policy is reset.
   void reset() {
@@ -288,6 +295,14 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
     });
   }
   std::span<const TrackOutput> step(std::span<const Detection> dets, const Affine2* warp, const Embeddings* emb);
+  std::span<const TrackOutput> coast_step(const Affine2* warp);
+  /// One frame's prediction of every track (age + 1), the removal of those whose box is no longer
+  /// finite, then the camera motion.
+  void predict_tracks(const Affine2* warp);
+  /// Whether a track matched on the last detected frame is reported (min_hits).
+  [[nodiscard]] bool reported(const Track& t) const noexcept {
+    return t.hit_streak >= opt_.min_hits || frame_count_ <= opt_.min_hits;
+  }
   void associate_first(std::span<const Cand> cands, const Embeddings* emb);
   void match_iou(std::span<const int> trk, std::span<const int> det, std::span<const BoxD> trk_boxes,
                  std::span<const Cand> cands, std::vector<std::pair<int, int>>& out);
@@ -317,6 +332,36 @@ class BasicOcSort : public detail::AppearanceUpdates<BasicOcSort<TGmc, TEmbedder
   detail::GainAssigner assigner_;
   std::vector<TrackOutput> out_;
 };
+
+template <CameraMotion TGmc, Embedder TEmbedder>
+void BasicOcSort<TGmc, TEmbedder>::predict_tracks(const Affine2* warp) {
+  for (Track& t : tracks_) {
+    if (t.x[6] + t.x[2] <= 0) t.x[6] = 0;
+    KF::predict(t.x, t.P);
+    ++t.age;
+  }
+  std::erase_if(tracks_, [](const Track& t) {
+    const BoxD b = KF::box(t.x);
+    return !(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]) && std::isfinite(b[3]));
+  });
+  if (warp != nullptr && *warp != identity_warp())
+    for (Track& t : tracks_) warp_track(t, *warp);
+}
+
+template <CameraMotion TGmc, Embedder TEmbedder>
+std::span<const TrackOutput> BasicOcSort<TGmc, TEmbedder>::coast_step(const Affine2* warp) {
+  ++frame_count_;
+  predict_tracks(warp);
+  out_.clear();
+  for (Track& t : tracks_) {
+    // The filter sees a frame without an observation, as on a missed one: frozen for the
+    // observation-centric re-update that the next match replays over the gap.
+    if (t.kf_observed && !t.frozen) t.x_saved = t.x, t.P_saved = t.P, t.frozen = true;
+    if (t.time_since_update == 0 && reported(t))
+      out_.push_back({t.id, detail::to_box(KF::box(t.x)), t.score, t.cls, kNoDetection});
+  }
+  return out_;
+}
 
 template <CameraMotion TGmc, Embedder TEmbedder>
 void BasicOcSort<TGmc, TEmbedder>::warp_track(Track& t, const Affine2& w) const {
@@ -507,20 +552,12 @@ std::span<const TrackOutput> BasicOcSort<TGmc, TEmbedder>::step(std::span<const 
     else if (opt_.use_byte && d.score > opt_.low_thresh)
       low_.push_back(c);
   }
-  // 2. Predict; a track whose predicted box is not finite is removed.
-  for (Track& t : tracks_) {
-    if (t.x[6] + t.x[2] <= 0) t.x[6] = 0;
-    KF::predict(t.x, t.P);
-    ++t.age;
+  // 2. Predict; a track whose predicted box is not finite is removed. The frames since the last
+  //    match count coasted frames too (age - last_obs_age; without coasting, one more than before).
+  for (Track& t : tracks_)
     if (t.time_since_update > 0) t.hit_streak = 0;
-    ++t.time_since_update;
-  }
-  std::erase_if(tracks_, [](const Track& t) {
-    const BoxD b = KF::box(t.x);
-    return !(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]) && std::isfinite(b[3]));
-  });
-  if (warp != nullptr && *warp != identity_warp())
-    for (Track& t : tracks_) warp_track(t, *warp);
+  predict_tracks(warp);
+  for (Track& t : tracks_) t.time_since_update = static_cast<int>(t.age - t.last_obs_age);
   pred_.clear(), last_.clear();
   for (const Track& t : tracks_) pred_.push_back(KF::box(t.x)), last_.push_back(t.last_obs);
   trk_match_.assign(tracks_.size(), -1), det_match_.assign(high_.size(), -1);
@@ -574,7 +611,7 @@ std::span<const TrackOutput> BasicOcSort<TGmc, TEmbedder>::step(std::span<const 
   // 8. Output, then removal of tracks unmatched for more than max_age frames.
   out_.clear();
   for (const Track& t : tracks_) {
-    if (t.time_since_update < 1 && (t.hit_streak >= opt_.min_hits || frame_count_ <= opt_.min_hits)) {
+    if (t.time_since_update < 1 && reported(t)) {
       const Box b = detail::to_box(t.has_obs ? t.last_obs : KF::box(t.x));
       out_.push_back({t.id, b, t.score, t.cls, t.det_index});
     }

@@ -116,7 +116,11 @@ class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>,
   }
 
   // update(dets, input*), update(dets, input*, embedder input*), update(dets, warp),
-  // update(dets, warp, embeddings): detail::AppearanceUpdates.
+  // update(dets, warp, embeddings), coast(input*): detail::AppearanceUpdates. On a coasted frame
+  // (one the detector did not see) every track is predicted and warped as in `update` and nothing
+  // is associated: no track is matched, lost, created or removed; lost tracks age by the frames
+  // elapsed at the next `update`. The rows are the confirmed tracks matched on the last detected
+  // frame, with their predicted boxes and det_index = kNoDetection.
 
   void reset() {
     tracks_.clear(), out_.clear();
@@ -228,6 +232,10 @@ class TrackTrack : public detail::AppearanceUpdates<TrackTrack<TGmc, TEmbedder>,
   void iterate(std::span<const int> rows, std::span<const int> cols, double gate, const Embeddings* emb);
   void update_track(Track& t, const Cand& c, const Embeddings* emb);
   std::span<const TrackOutput> step(std::span<const Detection> dets, const Affine2* warp, const Embeddings* emb);
+  std::span<const TrackOutput> coast_step(const Affine2* warp);
+  /// Predicts every track (lost ones at a frozen size), then compensates camera motion (the
+  /// observations kept for the angle cost too).
+  void predict_tracks(const Affine2* warp);
 
   Options opt_;
   [[no_unique_address]] TGmc gmc_;
@@ -316,6 +324,34 @@ void TrackTrack<TGmc, TEmbedder>::update_track(Track& t, const Cand& c, const Em
 }
 
 template <CameraMotion TGmc, Embedder TEmbedder>
+void TrackTrack<TGmc, TEmbedder>::predict_tracks(const Affine2* warp) {
+  for (Track& t : tracks_) {
+    if (t.state != TrackState::tracked) Motion::freeze_size(t.mean);
+    Motion::predict(t.mean, t.cov);
+    if (warp != nullptr && *warp != identity_warp()) {
+      Motion::apply_warp(t.mean, t.cov, *warp);
+      for (Box& b : t.obs) {
+        const double x = (*warp)(0, 0) * b.cx + (*warp)(0, 1) * b.cy + (*warp)(0, 2);
+        const double y = (*warp)(1, 0) * b.cx + (*warp)(1, 1) * b.cy + (*warp)(1, 2);
+        const double s = std::sqrt(std::abs(warp->template leftCols<2>().determinant()));
+        b = {x, y, b.w * s, b.h * s};
+      }
+    }
+  }
+}
+
+template <CameraMotion TGmc, Embedder TEmbedder>
+std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::coast_step(const Affine2* warp) {
+  ++frame_id_;
+  predict_tracks(warp);
+  out_.clear();
+  for (const Track& t : tracks_)
+    if (t.confirmed && t.state == TrackState::tracked)
+      out_.push_back({t.id, Motion::box(t.mean), t.score, t.cls, kNoDetection});
+  return out_;
+}
+
+template <CameraMotion TGmc, Embedder TEmbedder>
 std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::step(std::span<const Detection> dets, const Affine2* warp,
                                                                const Embeddings* emb) {
   if (emb != nullptr && !emb->empty() && emb->rows() != dets.size())
@@ -344,20 +380,7 @@ std::span<const TrackOutput> TrackTrack<TGmc, TEmbedder>::step(std::span<const D
         break;
       }
     }
-  // Predict, compensate camera motion.
-  for (Track& t : tracks_) {
-    if (t.state != TrackState::tracked) Motion::freeze_size(t.mean);
-    Motion::predict(t.mean, t.cov);
-    if (warp != nullptr && *warp != identity_warp()) {
-      Motion::apply_warp(t.mean, t.cov, *warp);
-      for (Box& b : t.obs) {
-        const double x = (*warp)(0, 0) * b.cx + (*warp)(0, 1) * b.cy + (*warp)(0, 2);
-        const double y = (*warp)(1, 0) * b.cx + (*warp)(1, 1) * b.cy + (*warp)(1, 2);
-        const double s = std::sqrt(std::abs(warp->template leftCols<2>().determinant()));
-        b = {x, y, b.w * s, b.h * s};
-      }
-    }
-  }
+  predict_tracks(warp);
   trk_match_.assign(tracks_.size(), -1), det_match_.assign(cands_.size(), -1);
   // Track-perspective association: every track (tracked and lost) vs every candidate.
   rows_.resize(tracks_.size()), cols_.resize(cands_.size());

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The detector as the pipeline on a CPU: OnnxYoloDetector's own cost (letterbox + blob,
-/// decode + NMS) against OpenCV DNN's raw forward() of the same model in the same run, and a
+/// OpenCV's way and its own; decode + NMS) against OpenCV DNN's raw forward() of the same model in the same run, and a
 /// whole `extract` (app::extract_video: decode, detect, register, track, post-process) against
 /// the detector alone on the same frames with the same thread count, with the detection thread
 /// ahead (PipelineOptions::detect_ahead = 1) and without (0).
@@ -101,7 +101,8 @@ void BM_Detect(benchmark::State& state) {
 }
 BENCHMARK(BM_Detect)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
-/// The backend's own work around forward(): letterbox + blob of a 4K frame.
+/// The backend's own work around forward(): letterbox + blob of a 4K frame, as OpenCV's
+/// functions do it (apply_letterbox, then cv::dnn::blobFromImage).
 void BM_Preprocess(benchmark::State& state) {
   GEOTRACK_BENCH_INPUTS(state)
   const cv::Mat& f = in.images[0];
@@ -111,7 +112,21 @@ void BM_Preprocess(benchmark::State& state) {
                                                     cv::Scalar(), true, false, CV_32F));
   }
 }
-BENCHMARK(BM_Preprocess)->Unit(benchmark::kMillisecond)->MinTime(0.5)->UseRealTime();
+BENCHMARK(BM_Preprocess)->Unit(benchmark::kMillisecond)->MinTime(0.5)->UseRealTime()->MeasureProcessCPUTime();
+
+/// What OnnxYoloDetector::detect does instead for a BGR frame (the same floats): letterbox_blob,
+/// one pass over the resized frame into the blob, rows on OpenCV's threads, buffers kept.
+void BM_LetterboxBlob(benchmark::State& state) {
+  GEOTRACK_BENCH_INPUTS(state)
+  const cv::Mat& f = in.images[0];
+  cv::Mat resized, blob;
+  for (auto _ : state) {
+    const detection::Letterbox lb = detection::compute_letterbox(f.cols, f.rows, in.imgsz, in.imgsz);
+    detection::letterbox_blob(f, lb, resized, blob);
+    benchmark::DoNotOptimize(blob.data);
+  }
+}
+BENCHMARK(BM_LetterboxBlob)->Unit(benchmark::kMillisecond)->MinTime(0.5)->UseRealTime()->MeasureProcessCPUTime();
 
 /// ... and decode + NMS of the model's output for that frame (candidates above 0.25, then NMS).
 void BM_DecodeNms(benchmark::State& state) {

@@ -4,9 +4,12 @@
 #include <doctest/doctest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
+#include <tuple>
 
+#include <opencv2/dnn.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "geotrack/detection.hpp"
@@ -126,7 +129,38 @@ TEST_CASE("letterbox: 4K into 1920 and portrait frames round-trip boxes") {
   CHECK(out.rows == 64);
   CHECK(out.at<cv::Vec3b>(10, 0) == cv::Vec3b(114, 114, 114));
   CHECK(out.at<cv::Vec3b>(10, 32) == cv::Vec3b(1, 2, 3));
+  // A sub-matrix of the input size is padded with the value, not its parent's pixels.
+  const cv::Mat parent(80, 64, CV_8UC3, cv::Scalar(9, 9, 9));
+  const cv::Mat tile = apply_letterbox(parent(cv::Rect(0, 10, 64, 40)), compute_letterbox(64, 40, 64, 64));
+  CHECK(tile.at<cv::Vec3b>(0, 0) == cv::Vec3b(114, 114, 114));
+  CHECK(tile.at<cv::Vec3b>(63, 63) == cv::Vec3b(114, 114, 114));
+  CHECK(tile.at<cv::Vec3b>(32, 32) == cv::Vec3b(9, 9, 9));
   CHECK_THROWS_AS((void)compute_letterbox(0, 10, 64, 64), Error);
+}
+
+TEST_CASE("letterbox: letterbox_blob gives blobFromImage's floats bit for bit") {
+  cv::RNG rng(7);
+  cv::Mat resized, blob;  // reused across sizes, as the detector does
+  const std::vector<std::tuple<int, int, int, int>> cases = {{3840, 2160, 1920, 1920}, {1006, 566, 640, 640},
+                                                             {100, 201, 64, 64},       {101, 50, 64, 64},
+                                                             {64, 64, 64, 64},  // no resize
+                                                             {3, 1, 32, 32},           {1920, 1080, 1920, 1920}};
+  for (const auto& [w, h, iw, ih] : cases) {
+    CAPTURE(w);
+    CAPTURE(h);
+    cv::Mat parent(h + 6, w + 10, CV_8UC3);
+    rng.fill(parent, cv::RNG::UNIFORM, 0, 256);
+    const cv::Mat img = parent(cv::Rect(3, 2, w, h));  // a sub-matrix: rows not contiguous
+    const Letterbox l = compute_letterbox(w, h, iw, ih);
+    for (const cv::Scalar& pad : {cv::Scalar(114, 114, 114), cv::Scalar(0, 127.6, 300)}) {
+      letterbox_blob(img, l, resized, blob, pad);
+      const cv::Mat want = cv::dnn::blobFromImage(apply_letterbox(img, l, pad), 1.0 / 255.0, cv::Size(), cv::Scalar(),
+                                                  true, false, CV_32F);
+      REQUIRE(blob.dims == 4);
+      for (int d = 0; d < 4; ++d) CHECK(blob.size[d] == want.size[d]);
+      CHECK(std::memcmp(blob.ptr<float>(), want.ptr<float>(), want.total() * sizeof(float)) == 0);
+    }
+  }
 }
 
 TEST_CASE("replay: per-frame YOLO label files with and without confidence") {

@@ -63,8 +63,55 @@ struct Letterbox {
   else
     resized = frame;
   cv::Mat out;
-  cv::copyMakeBorder(resized, out, l.pad_top, l.pad_bottom, l.pad_left, l.pad_right, cv::BORDER_CONSTANT, pad_value);
+  // Isolated: a sub-matrix frame (a tile) is padded with the value too, not with its parent's pixels.
+  cv::copyMakeBorder(resized, out, l.pad_top, l.pad_bottom, l.pad_left, l.pad_right,
+                     cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, pad_value);
   return out;
+}
+
+/// The network input of a BGR frame (CV_8UC3) under letterbox `l` as a 1 x 3 x H x W float blob:
+/// RGB planes, each value v * (1/255), the same floats as
+/// `cv::dnn::blobFromImage(apply_letterbox(frame, l, pad_value), 1 / 255.0, {}, {}, true, false, CV_32F)`
+/// (tests/detection/detection_test.cpp) in one pass without the padded image, rows in parallel
+/// (OpenCV's thread pool), written into `blob` and `resized` (scratch), which keep their memory
+/// across calls of one size: no allocation, and no page faults, after the first frame.
+inline void letterbox_blob(const cv::Mat& frame, const Letterbox& l, cv::Mat& resized, cv::Mat& blob,
+                           const cv::Scalar& pad_value = cv::Scalar(114, 114, 114)) {
+  GEOTRACK_ASSERT(frame.type() == CV_8UC3, "frame must be CV_8UC3");
+  const cv::Mat* src = &frame;
+  if (frame.cols != l.resized_w || frame.rows != l.resized_h) {
+    cv::resize(frame, resized, cv::Size(l.resized_w, l.resized_h), 0, 0, cv::INTER_LINEAR);
+    src = &resized;
+  }
+  const int w = l.pad_left + l.resized_w + l.pad_right, h = l.pad_top + l.resized_h + l.pad_bottom;
+  const int sizes[] = {1, 3, h, w};
+  blob.create(4, sizes, CV_32F);
+  // blobFromImage converts to float, then multiplies by the scale as a float (v * float(1/255)).
+  const auto scale = static_cast<float>(1.0 / 255.0);
+  float lut[256];
+  for (int v = 0; v < 256; ++v) lut[v] = static_cast<float>(v) * scale;
+  float pad[3];  // plane c (R, G, B) holds BGR channel 2 - c; the border is written as 8-bit first
+  for (int c = 0; c < 3; ++c) pad[c] = static_cast<float>(cv::saturate_cast<uchar>(pad_value[2 - c])) * scale;
+  const std::size_t plane = static_cast<std::size_t>(h) * static_cast<std::size_t>(w);
+  float* const out = blob.ptr<float>();
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      float* row[3];
+      for (int c = 0; c < 3; ++c) row[c] = out + c * plane + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+      const int sy = y - l.pad_top;
+      if (sy < 0 || sy >= l.resized_h) {
+        for (int c = 0; c < 3; ++c) std::fill(row[c], row[c] + w, pad[c]);
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) {
+        std::fill(row[c], row[c] + l.pad_left, pad[c]);
+        std::fill(row[c] + l.pad_left + l.resized_w, row[c] + w, pad[c]);
+      }
+      const uchar* s = src->ptr<uchar>(sy);
+      float *r = row[0] + l.pad_left, *g = row[1] + l.pad_left, *b = row[2] + l.pad_left;
+      for (int x = 0; x < l.resized_w; ++x, s += 3) r[x] = lut[s[2]], g[x] = lut[s[1]], b[x] = lut[s[0]];
+    }
+  });
 }
 
 }  // namespace geotrack::detection

@@ -100,10 +100,12 @@ class OnnxYoloDetector {
   [[nodiscard]] Detections detect(const cv::Mat& frame, FrameIndex /*k*/) {
     if (frame.empty()) return {};
     const Letterbox lb = compute_letterbox(frame.cols, frame.rows, options_.input_size, options_.input_size);
-    const cv::Mat input = apply_letterbox(frame, lb);
-    const cv::Mat blob =
-        cv::dnn::blobFromImage(input, 1.0 / 255.0, cv::Size(), cv::Scalar(), /*swapRB=*/true, false, CV_32F);
-    net_.setInput(blob);
+    if (frame.type() == CV_8UC3)
+      letterbox_blob(frame, lb, resized_, blob_);
+    else  // other layouts as blobFromImage takes them (a model then checks its channels)
+      blob_ = cv::dnn::blobFromImage(apply_letterbox(frame, lb), 1.0 / 255.0, cv::Size(), cv::Scalar(),
+                                     /*swapRB=*/true, false, CV_32F);
+    net_.setInput(blob_);
     const cv::Mat out = net_.forward();
     Detections cand = decode_yolov8(out, lb, frame.cols, frame.rows, options_.conf_threshold, options_.classes,
                                     options_.transposed_output);
@@ -122,6 +124,7 @@ class OnnxYoloDetector {
  private:
   Options options_;
   cv::dnn::Net net_;
+  cv::Mat resized_, blob_;  ///< the letterbox's buffers, kept across frames (letterbox_blob)
 };
 
 }  // namespace geotrack::detection

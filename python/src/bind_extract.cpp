@@ -10,6 +10,31 @@
 
 namespace geotrack::python {
 
+namespace {
+/// One call of a batch detector callable `fn(frames, indices)`, with the GIL: a list of (N, 6)
+/// arrays, one per frame. @throws TypeError / ValueError naming the call for another answer.
+std::vector<Detections> call_batch_detector(py::handle fn, std::span<const cv::Mat> frames,
+                                            std::span<const FrameIndex> ks) {
+  py::gil_scoped_acquire gil;
+  py::list images, indices;
+  for (std::size_t i = 0; i < frames.size(); ++i) images.append(frame_view(frames[i])), indices.append(ks[i]);
+  const std::string what = "detector(frames, [" + std::to_string(ks.front()) + ", ...])";
+  const py::object out = fn(images, indices);
+  if (!py::isinstance<py::sequence>(out) || py::isinstance<py::str>(out))
+    throw py::type_error(what + " returned " + type_name(out) + ": expected a list of " +
+                         std::to_string(frames.size()) + " (N, 6) arrays, one per frame");
+  const auto seq = py::reinterpret_borrow<py::sequence>(out);
+  if (seq.size() != frames.size())
+    throw py::value_error(what + " returned " + std::to_string(seq.size()) + " results for " +
+                          std::to_string(frames.size()) + " frames");
+  std::vector<Detections> dets;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    dets.push_back(detections_from(
+        seq[i], "detector(frames, ...)[" + std::to_string(i) + "] (frame " + std::to_string(ks[i]) + ") returned"));
+  return dets;
+}
+}  // namespace
+
 void bind_extract(py::module_& m) {
   m.def("_options_extract", [] {
     py::list out;
@@ -47,42 +72,43 @@ void bind_extract(py::module_& m) {
         src.yolo_offset = yolo_offset;
         if (!yolo_pattern.is_none()) src.yolo_pattern = py::str(yolo_pattern);
         if (!detections.is_none()) src.detections = path_text(detections, "detections");
+        MainThreadCalls calls_box;
+        MainThreadCalls* calls = nullptr;  // set when the detection thread hands its calls here
         if (!detector.is_none()) {
+          app::ExtractRunOptions ahead;
+          ahead.detect_ahead = detect_ahead;
+          if (ahead.resolved_detect_ahead(false) > 0) calls = &calls_box;
           if (!PyCallable_Check(detector.ptr()))
             throw py::type_error("detector: expected a callable (frame, index) -> (N, 6) array, got " +
                                  type_name(detector));
           if (!detections.is_none()) throw py::value_error("extract(): give detections or detector, not both");
           // A borrowed handle: the caller's reference keeps the callable alive for the call, and
-          // copies of the function need no GIL. It is called on the pipeline's detection thread
-          // (detect_ahead), which takes the GIL for the call only.
+          // copies of the function need no GIL. With detect_ahead the pipeline's detection thread
+          // hands each call to this thread (MainThreadCalls), which runs it with the GIL; without,
+          // the pipeline runs on this thread and calls it here.
           const py::handle fn = detector;
+          const auto on_caller = [calls](const std::function<void()>& call) {
+            if (calls)
+              calls->run(call);
+            else
+              call();
+          };
           if (batch_size > 1) {
             src.batch_size = static_cast<std::size_t>(batch_size);
-            src.batch_function = [fn](std::span<const cv::Mat> frames, std::span<const FrameIndex> ks) {
-              py::gil_scoped_acquire gil;
-              py::list images, indices;
-              for (std::size_t i = 0; i < frames.size(); ++i)
-                images.append(frame_view(frames[i])), indices.append(ks[i]);
-              const std::string what = "detector(frames, [" + std::to_string(ks.front()) + ", ...])";
-              const py::object out = fn(images, indices);
-              if (!py::isinstance<py::sequence>(out) || py::isinstance<py::str>(out))
-                throw py::type_error(what + " returned " + type_name(out) + ": expected a list of " +
-                                     std::to_string(frames.size()) + " (N, 6) arrays, one per frame");
-              const auto seq = py::reinterpret_borrow<py::sequence>(out);
-              if (seq.size() != frames.size())
-                throw py::value_error(what + " returned " + std::to_string(seq.size()) + " results for " +
-                                      std::to_string(frames.size()) + " frames");
+            src.batch_function = [fn, on_caller](std::span<const cv::Mat> frames,
+                                                 std::span<const FrameIndex> ks) -> std::vector<Detections> {
               std::vector<Detections> dets;
-              for (std::size_t i = 0; i < frames.size(); ++i)
-                dets.push_back(detections_from(seq[i], "detector(frames, ...)[" + std::to_string(i) + "] (frame " +
-                                                           std::to_string(ks[i]) + ") returned"));
+              on_caller([&] { dets = call_batch_detector(fn, frames, ks); });
               return dets;
             };
           } else {
-            src.function = [fn](const cv::Mat& frame, FrameIndex k) -> Detections {
-              py::gil_scoped_acquire gil;
-              const py::object out = fn(frame_view(frame), k);
-              return detections_from(out, "detector(frame, " + std::to_string(k) + ") returned");
+            src.function = [fn, on_caller](const cv::Mat& frame, FrameIndex k) -> Detections {
+              Detections d;
+              on_caller([&] {
+                py::gil_scoped_acquire gil;
+                d = detections_from(fn(frame_view(frame), k), "detector(frame, " + std::to_string(k) + ") returned");
+              });
+              return d;
             };
           }
         }
@@ -108,14 +134,19 @@ void bind_extract(py::module_& m) {
         app::validate(cfg);
         CallHook hook(progress);
         PyTrackTable t;
-        {
-          py::gil_scoped_release nogil;
-          app::ScopedProgressHook scoped(&hook);
+        const auto work = [&] {
           app::ExtractResult r = app::extract_video(path, cfg, src, run);
           t.summary = app::extract_summary_json(r, path, run.resolved_registration_threads());
           t.table = std::move(r.tracks);
           if (cfg.extraction.stabilize) t.ref_from_cur = std::move(r.ref_from_cur);
           t.video = r.info;
+        };
+        if (calls != nullptr) {  // the pipeline on a helper thread, the detector's calls on this one
+          run_interruptible(hook, work, calls);
+        } else {
+          py::gil_scoped_release nogil;
+          app::ScopedProgressHook scoped(&hook);
+          work();
         }
         return t;
       },

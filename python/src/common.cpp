@@ -387,14 +387,43 @@ void CallHook::on_progress(const std::string& /*label*/, long long done, long lo
   if (callback_) callback_(done, total);
 }
 
-void run_interruptible(CallHook& hook, const std::function<void()>& work) {
+void MainThreadCalls::run(const std::function<void()>& call) {
+  Request r{&call};
+  std::unique_lock lock(mutex_);
+  if (cancelled_) throw Cancelled();
+  pending_.push_back(&r);
+  cv_.notify_all();
+  cv_.wait(lock, [&] { return r.done; });
+  if (r.error) std::rethrow_exception(r.error);
+}
+
+void MainThreadCalls::serve(std::unique_lock<std::mutex>& lock) {
+  while (!pending_.empty()) {
+    Request* r = pending_.front();
+    pending_.pop_front();
+    if (cancelled_) {
+      r->error = std::make_exception_ptr(Cancelled());
+    } else {
+      lock.unlock();
+      try {
+        (*r->call)();
+      } catch (...) {
+        r->error = std::current_exception();
+      }
+      lock.lock();
+    }
+    r->done = true;
+    cv_.notify_all();
+  }
+}
+
+void run_interruptible(CallHook& hook, const std::function<void()>& work, MainThreadCalls* calls) {
   std::exception_ptr failure;
   std::optional<py::error_already_set> interrupt;
+  MainThreadCalls none;  // the mailbox when no call is handed over: only the end of the work
+  MainThreadCalls& box = calls != nullptr ? *calls : none;
   {
     py::gil_scoped_release nogil;
-    std::mutex mutex;
-    std::condition_variable cv;
-    bool done = false;
     std::thread t([&] {
       app::ScopedProgressHook scoped(&hook);
       try {
@@ -402,12 +431,16 @@ void run_interruptible(CallHook& hook, const std::function<void()>& work) {
       } catch (...) {
         failure = std::current_exception();
       }
-      std::lock_guard lock(mutex);
-      done = true;
-      cv.notify_all();
+      std::lock_guard lock(box.mutex_);
+      box.finished_ = true;
+      box.cv_.notify_all();
     });
-    std::unique_lock lock(mutex);
-    while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
+    std::unique_lock lock(box.mutex_);
+    while (true) {
+      box.serve(lock);
+      if (box.finished_) break;
+      if (box.cv_.wait_for(lock, std::chrono::milliseconds(50), [&] { return box.finished_ || !box.pending_.empty(); }))
+        continue;
       lock.unlock();
       {
         py::gil_scoped_acquire gil;
@@ -417,6 +450,7 @@ void run_interruptible(CallHook& hook, const std::function<void()>& work) {
         }
       }
       lock.lock();
+      if (interrupt) box.cancelled_ = true;  // calls from now on fail: the work stops
     }
     lock.unlock();
     t.join();

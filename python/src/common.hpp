@@ -13,9 +13,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -152,10 +156,40 @@ class CallHook final : public app::ProgressHook {
   std::atomic<bool> cancelled_{false};
 };
 
+/// Calls that other threads hand to the thread waiting in `run_interruptible` (the caller's,
+/// usually the interpreter's main thread) and wait for. A Python detector called from the
+/// pipeline's detection thread (detect_ahead) so runs on the thread it was made and warmed on:
+/// its memory allocator arena and thread-local state. On a thread of its own, PyTorch's large
+/// tensors fault their pages in again on every call (glibc gives each new thread an arena whose
+/// heaps are unmapped when they empty), which made the detector about 40 % slower there.
+class MainThreadCalls {
+ public:
+  /// Runs `call` on the serving thread and waits for it. @throws what `call` threw; Cancelled once
+  /// the serving thread has stopped serving (Ctrl-C).
+  void run(const std::function<void()>& call);
+
+ private:
+  friend void run_interruptible(CallHook&, const std::function<void()>&, MainThreadCalls*);
+  struct Request {
+    const std::function<void()>* call;
+    std::exception_ptr error;
+    bool done = false;
+  };
+  /// Runs the queued calls, `lock` (on mutex_) held on entry and exit, released during each call.
+  void serve(std::unique_lock<std::mutex>& lock);
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Request*> pending_;
+  bool finished_ = false;  ///< the work is over (set by run_interruptible)
+  bool cancelled_ = false;
+};
+
 /// Runs `work` on a helper thread while the calling thread waits with the GIL released and checks
 /// for Ctrl-C every 50 ms: on a signal `hook` cancels the work at its next progress update (from
 /// any of its threads) and the KeyboardInterrupt is raised once the work has stopped. `hook` is
-/// the helper thread's progress hook. Call with the GIL held.
-void run_interruptible(CallHook& hook, const std::function<void()>& work);
+/// the helper thread's progress hook. Meanwhile the calling thread runs the calls handed to it
+/// through `calls` (when given), one at a time. Call with the GIL held.
+void run_interruptible(CallHook& hook, const std::function<void()>& work, MainThreadCalls* calls = nullptr);
 
 }  // namespace geotrack::python

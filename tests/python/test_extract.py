@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -157,6 +158,59 @@ def test_ctrl_c_stops_promptly_and_writes_nothing(clip, tmp_path):
     assert max(frames) < CLIP_FRAMES, "the run went to the end"
     # Promptly: the run stops at the next frame boundary, within the registration batch in flight
     # (2 frames per registration thread), however long those frames take.
+    assert len(frames) - sent[0] <= 4, f"{len(frames) - sent[0]} frames delivered after the interrupt"
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_python_detector_runs_on_the_calling_thread(clip, cli_run, tmp_path):
+    """With the detection thread ahead (the default) the pipeline hands each detector call to the
+    thread that called extract (the detector's allocator arena and thread state: docs/pipeline.md);
+    in the loop (detect_ahead=0) it calls it there too. Both give the program's files."""
+    for ahead in (-1, 0):
+        replay = YoloReplay(clip / "detections")
+        threads = set()
+
+        def detector(frame, k):
+            threads.add(threading.get_ident())
+            return replay(frame, k)
+
+        out = tmp_path / f"ahead{ahead}"
+        geotrack.extract(clip / "video.mp4", detector=detector, detect_ahead=ahead, output=out, progress=False)
+        assert threads == {threading.get_ident()}
+        assert (out / "video.txt").read_bytes() == (cli_run / "video.txt").read_bytes()
+
+
+def test_ctrl_c_stops_a_python_detector_run(clip, tmp_path):
+    """Ctrl-C while the detection thread hands its calls to this thread: the KeyboardInterrupt
+    leaves extract within a few frames and nothing is written."""
+    frames = []
+    started = threading.Event()
+    replay = YoloReplay(clip / "detections")
+
+    def detector(frame, k):
+        time.sleep(0.02)  # a detector that takes a while
+        return replay(frame, k)
+
+    def progress(done, total):
+        frames.append(done)
+        if done == 3:
+            started.set()
+
+    sent = []
+
+    def interrupt():
+        started.wait(30)
+        sent.append(len(frames))
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            geotrack.extract(clip / "video.mp4", detector=detector, output=tmp_path, progress=progress)
+    finally:
+        t.join()
+    assert sent, "the run ended before the interrupt was sent"
     assert len(frames) - sent[0] <= 4, f"{len(frames) - sent[0]} frames delivered after the interrupt"
     assert not any(tmp_path.iterdir())
 

@@ -83,7 +83,7 @@ def bench_extract(geotrack, exe: Path, args) -> dict:
     info = json.loads((cache / "synth.json").read_text())
     video, dets = cache / "video.mp4", cache / "detections"
     policy = [] if args.paper else ["--fast-registration", "--gmc", "registrar"]
-    py_policy = {} if args.paper else {"fast": True, "gmc": "registrar"}
+    py_policy = {} if args.paper else {"fast_registration": True, "gmc": "registrar"}
     pre = Preloaded(dets, info["frame_w"], info["frame_h"], info["frames"])
     work = Path(tempfile.mkdtemp(prefix="geotrack-pybench-"))
     runs = {"cli": [], "python_preloaded": [], "python_reading": [], "python_replay": []}

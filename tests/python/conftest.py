@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -117,3 +118,25 @@ def gil_free_steps(call) -> int:
         stop.set()
         t.join()
         sys.setswitchinterval(old)
+
+
+def interrupted(call, started: threading.Event, done: list, timeout: float = 30) -> int:
+    """Runs `call()` while another thread sends SIGINT to this process once `started` is set;
+    asserts that the KeyboardInterrupt leaves the call. @returns len(done) when the signal was
+    sent (the work done by then, for a bound on the work done after it)."""
+    sent = []
+
+    def interrupt():
+        started.wait(timeout)
+        sent.append(len(done))
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        t.join()
+    assert sent, "the call ended before the interrupt was sent"
+    return sent[0]

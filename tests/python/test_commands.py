@@ -10,7 +10,7 @@ import os
 import pytest
 
 import geotrack
-from conftest import CLIP_FRAMES, data_path, run_cli
+from conftest import CLIP_FRAMES, data_path, interrupted, run_cli
 
 
 def test_synth_summary_and_files(clip):
@@ -69,7 +69,6 @@ def test_sweep_equals_the_program(tmp_path):
 
 
 def test_ctrl_c_stops_a_sweep_running_on_worker_threads(tmp_path):
-    import signal
     import threading
 
     spec = tmp_path / "spec.json"
@@ -80,23 +79,11 @@ def test_ctrl_c_stops_a_sweep_running_on_worker_threads(tmp_path):
         done.append(k)
         first.set()
 
-    sent = []  # trials done when the signal was sent
-
-    def interrupt():
-        first.wait(60)
-        sent.append(len(done))
-        os.kill(os.getpid(), signal.SIGINT)
-
-    t = threading.Thread(target=interrupt)
-    t.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            geotrack.sweep(spec, data_path("songdo-scenes"), tmp_path / "out", threads=2, no_plot=True, progress=progress)
-    finally:
-        t.join()
-    assert sent and max(done) < 60, "the sweep went to the end"
+    sent = interrupted(lambda: geotrack.sweep(spec, data_path("songdo-scenes"), tmp_path / "out", threads=2,
+                                              no_plot=True, progress=progress), first, done, timeout=60)
+    assert max(done) < 60, "the sweep went to the end"
     # Promptly: each of the 2 workers finishes at most the trial it is running.
-    assert len(done) - sent[0] <= 2, f"{len(done) - sent[0]} trials finished after the interrupt"
+    assert len(done) - sent <= 2, f"{len(done) - sent} trials finished after the interrupt"
     assert not (tmp_path / "out" / "summary.csv").exists()
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import geotrack
-from conftest import CLIP_FRAMES, YoloReplay, gil_free_steps, run_cli
+from conftest import CLIP_FRAMES, YoloReplay, gil_free_steps, interrupted, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -139,26 +139,12 @@ def test_ctrl_c_stops_promptly_and_writes_nothing(clip, tmp_path):
         if done == 3:
             started.set()
 
-    sent = []  # frames delivered when the signal was sent
-
-    def interrupt():
-        started.wait(30)
-        sent.append(len(frames))
-        os.kill(os.getpid(), signal.SIGINT)
-
-    t = threading.Thread(target=interrupt)
-    t.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            geotrack.extract(clip / "video.mp4", detections=clip / "detections", output=tmp_path, progress=progress,
-                             registration_threads=2)
-    finally:
-        t.join()
-    assert sent, "the run ended before the interrupt was sent"
+    sent = interrupted(lambda: geotrack.extract(clip / "video.mp4", detections=clip / "detections", output=tmp_path,
+                                                progress=progress, registration_threads=2), started, frames)
     assert max(frames) < CLIP_FRAMES, "the run went to the end"
     # Promptly: the run stops at the next frame boundary, within the registration batch in flight
     # (2 frames per registration thread), however long those frames take.
-    assert len(frames) - sent[0] <= 4, f"{len(frames) - sent[0]} frames delivered after the interrupt"
+    assert len(frames) - sent <= 4, f"{len(frames) - sent} frames delivered after the interrupt"
     assert not any(tmp_path.iterdir())
 
 
@@ -196,22 +182,9 @@ def test_ctrl_c_stops_a_python_detector_run(clip, tmp_path):
         if done == 3:
             started.set()
 
-    sent = []
-
-    def interrupt():
-        started.wait(30)
-        sent.append(len(frames))
-        os.kill(os.getpid(), signal.SIGINT)
-
-    t = threading.Thread(target=interrupt)
-    t.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            geotrack.extract(clip / "video.mp4", detector=detector, output=tmp_path, progress=progress)
-    finally:
-        t.join()
-    assert sent, "the run ended before the interrupt was sent"
-    assert len(frames) - sent[0] <= 4, f"{len(frames) - sent[0]} frames delivered after the interrupt"
+    sent = interrupted(lambda: geotrack.extract(clip / "video.mp4", detector=detector, output=tmp_path,
+                                                progress=progress), started, frames)
+    assert len(frames) - sent <= 4, f"{len(frames) - sent} frames delivered after the interrupt"
     assert not any(tmp_path.iterdir())
 
 

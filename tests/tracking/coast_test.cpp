@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Coasting (the pipeline's detect-every-N mode) of OC-SORT, FastTracker and TrackTrack: frames
-// without detections carry the tracks on their predictions; BoT-SORT's and ByteTrack's own
-// coasting is tested in tracker_test.cpp.
+// Coasting (the pipeline's detect-every-N mode) of every tracker: frames without detections
+// carry the tracks on their predictions (BoT-SORT's lost buffer: tracker_test.cpp).
 #include <doctest/doctest.h>
 
 #include <set>
@@ -24,6 +23,8 @@ template <class T>
 std::size_t track_count(const T& t) {
   if constexpr (requires { t.num_tracks(); })
     return t.num_tracks();
+  else if constexpr (requires { t.num_tracked(); })
+    return t.num_tracked() + t.num_lost();
   else
     return t.tracks().size();
 }
@@ -39,8 +40,8 @@ typename T::Options window_options(int frames) {
 }
 }  // namespace
 
-TEST_CASE_TEMPLATE("coast: the tracks are carried through frames without detections", T, tracking::OcSort,
-                   tracking::FastTracker<>, tracking::TrackTrack<>) {
+TEST_CASE_TEMPLATE("coast: the tracks are carried through frames without detections", T, tracking::BotSort<>,
+                   tracking::ByteTrack, tracking::OcSort, tracking::FastTracker<>, tracking::TrackTrack<>) {
   // Two vehicles at constant velocity, detected on every third frame only.
   const auto truth = [](int frame, int v) {
     return det(100.0 + 3.0 * frame + 300.0 * v, 200.0 + 1.0 * frame, 40, 20, 0.9, static_cast<ClassId>(v));
@@ -57,8 +58,11 @@ TEST_CASE_TEMPLATE("coast: the tracks are carried through frames without detecti
       for (const auto& r : rows) CHECK(r.det_index != tracking::kNoDetection);
     } else {
       const std::size_t tracks = track_count(sparse);
+      std::size_t lost = 0;
+      if constexpr (requires { sparse.num_lost(); }) lost = sparse.num_lost();
       const auto rows = sparse.coast();
       CHECK(track_count(sparse) == tracks);  // nothing created or removed
+      if constexpr (requires { sparse.num_lost(); }) CHECK(sparse.num_lost() == lost);  // nor lost
       if (frame < 9) continue;
       REQUIRE(rows.size() == 2);
       CHECK(ids(rows) == std::set<TrackId>{1, 2});

@@ -364,45 +364,6 @@ TEST_CASE("tracker: ByteTrack with camera-motion compensation follows a rotating
   CHECK(t.next_id() == 2);  // one track over the whole rotation
 }
 
-TEST_CASE_TEMPLATE("tracker: coast carries the tracks through frames without detections", T, BotSort<>, ByteTrack) {
-  // Two vehicles moving at constant velocity, detected on every third frame only.
-  const auto truth = [](int frame, int v) {
-    return det(100.0 + 6.0 * frame + 300.0 * v, 200.0 + 2.0 * frame, 40, 20, 0.9, static_cast<ClassId>(v));
-  };
-  T every(tracking::TrackerOptions{}), sparse(tracking::TrackerOptions{});
-  std::vector<Detection> d;
-  for (int frame = 0; frame < 40; ++frame) {
-    d = {truth(frame, 0), truth(frame, 1)};
-    const auto full = every.update(d);
-    std::vector<tracking::TrackOutput> full_rows(full.begin(), full.end());
-    CAPTURE(frame);
-    if (frame % 3 == 0) {
-      const auto rows = sparse.update(d);
-      CHECK(ids(rows) == ids(full_rows));
-      for (const auto& r : rows) CHECK(r.det_index != tracking::kNoDetection);
-    } else {
-      const std::size_t tracked = sparse.num_tracked(), lost = sparse.num_lost();
-      const TrackId next = sparse.next_id();
-      const auto rows = sparse.coast();
-      // Nothing is matched, lost or created; the confirmed tracks are output with predicted boxes.
-      CHECK(sparse.num_tracked() == tracked);
-      CHECK(sparse.num_lost() == lost);
-      CHECK(sparse.next_id() == next);
-      REQUIRE(rows.size() == 2);
-      CHECK(ids(rows) == std::set<TrackId>{1, 2});
-      for (const auto& r : rows) {
-        CHECK(r.det_index == tracking::kNoDetection);
-        CHECK(r.score == doctest::Approx(0.9));
-        const Detection t = truth(frame, static_cast<int>(r.id) - 1);
-        // Once the velocity has settled the prediction follows the truth closely.
-        if (frame > 15) CHECK(std::abs(r.box.cx - t.box.cx) < 1.0);
-        if (frame > 15) CHECK(std::abs(r.box.cy - t.box.cy) < 1.0);
-      }
-    }
-    CHECK(sparse.frames_processed() == frame + 1);
-  }
-}
-
 TEST_CASE("tracker: coasted frames count towards the lost-track buffer") {
   tracking::TrackerOptions o;
   o.track_buffer = 6;  // frames a lost track survives

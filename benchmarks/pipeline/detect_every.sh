@@ -5,19 +5,21 @@
 # scores each run. Prints one Markdown table (IDF1, HOTA, ID switches, MOTA, position deviation d_P,
 # speed difference, batch wall time) to stdout; the runs stay in the work folder.
 # Usage: benchmarks/pipeline/detect_every.sh [--seeds "1 2"] [--every "1 2 3 5"] [--seconds S]
-#        [--size WxH] [--work DIR] [--geotrack BIN]
+#        [--size WxH] [--tracker NAME] [--work DIR] [--geotrack BIN]
+# --tracker: the tracker of every run (--tracker of extract; default the configuration's, botsort).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-seeds="1 2" every="1 2 3 5" seconds=8 size=1920x1080 work="$root/build/detect-every" gt="$root/build/bin/geotrack"
+seeds="1 2" every="1 2 3 5" seconds=8 size=1920x1080 work="$root/build/detect-every" gt="$root/build/bin/geotrack" tracker=""
 while (($#)); do
   case "$1" in
     --seeds) seeds="$2"; shift 2 ;;
     --every) every="$2"; shift 2 ;;
     --seconds) seconds="$2"; shift 2 ;;
     --size) size="$2"; shift 2 ;;
+    --tracker) tracker="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --geotrack) gt="$2"; shift 2 ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
     *) echo "detect_every.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -33,9 +35,10 @@ for seed in $seeds; do
     mv "$flight.tmp" "$flight"
   fi
   for n in $every; do
-    run="$work/run-seed$seed-every$n"
+    run="$work/run-seed$seed-every$n${tracker:+-$tracker}"
     start=$(date +%s.%N)
-    "$gt" -q batch "$flight" --overwrite -o "$run" --extract-arg="--detect-every=$n" >/dev/null
+    "$gt" -q batch "$flight" --overwrite -o "$run" --extract-arg="--detect-every=$n" \
+      ${tracker:+--extract-arg=--tracker=$tracker} >/dev/null
     end=$(date +%s.%N)
     "$gt" -q evaluate --run "$run" --truth "$flight" --json --out "$run/accuracy.json" >/dev/null
     rows+=("$(/usr/bin/python3 - "$run/accuracy.json" "$seed" "$n" "$start" "$end" <<'EOF'
@@ -49,6 +52,7 @@ EOF
 )")
   done
 done
+[[ -n $tracker ]] && echo "tracker: $tracker"
 echo "| seed | N | IDF1 | HOTA | ID switches | MOTA | d_P (m) | speed difference (km/h) | batch wall (s) |"
 echo "|---|---|---|---|---|---|---|---|---|"
 printf '%s\n' "${rows[@]}"

@@ -7,18 +7,14 @@
 #include <vector>
 
 #include "geotrack/tracking.hpp"
+#include "tracker_rows.hpp"
 
 using namespace geotrack;
 
+using test::det;
+using test::ids;
+
 namespace {
-Detection det(double cx, double cy, double w, double h, double score, ClassId c = 0) {
-  return {Box{cx, cy, w, h}, c, score};
-}
-std::set<TrackId> ids(std::span<const tracking::TrackOutput> rows) {
-  std::set<TrackId> s;
-  for (const auto& r : rows) s.insert(r.id);
-  return s;
-}
 template <class T>
 std::size_t track_count(const T& t) {
   if constexpr (requires { t.num_tracks(); })
@@ -61,7 +57,7 @@ TEST_CASE_TEMPLATE("coast: the tracks are carried through frames without detecti
       std::size_t lost = 0;
       if constexpr (requires { sparse.num_lost(); }) lost = sparse.num_lost();
       const auto rows = sparse.coast();
-      CHECK(track_count(sparse) == tracks);  // nothing created or removed
+      CHECK(track_count(sparse) == tracks);                                             // nothing created or removed
       if constexpr (requires { sparse.num_lost(); }) CHECK(sparse.num_lost() == lost);  // nor lost
       if (frame < 9) continue;
       REQUIRE(rows.size() == 2);

@@ -9,12 +9,14 @@
 
 #include "geotrack/tracking/fasttracker.hpp"
 #include "test_support.hpp"
+#include "tracker_rows.hpp"
 
 using namespace geotrack;
 using FT = tracking::FastTracker<>;
 
+using test::det;
+
 namespace {
-Detection det(double cx, double cy, double w, double h, double score = 0.9) { return {Box{cx, cy, w, h}, 0, score}; }
 TrackId id_of(std::span<const tracking::TrackOutput> rows, std::size_t index) {
   for (const auto& r : rows)
     if (r.det_index == index) return r.id;

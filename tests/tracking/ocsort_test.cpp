@@ -15,12 +15,14 @@
 
 #include "geotrack/tracking/ocsort.hpp"
 #include "test_support.hpp"
+#include "tracker_rows.hpp"
 
 using namespace geotrack;
 using tracking::OcSort;
 
+using test::det;
+
 namespace {
-Detection det(double cx, double cy, double w, double h, double score = 0.9) { return {Box{cx, cy, w, h}, 0, score}; }
 /// The ID reported for detection `index` in this frame's output (0 when not reported).
 TrackId id_of(std::span<const tracking::TrackOutput> rows, std::size_t index) {
   for (const auto& r : rows)

@@ -9,21 +9,14 @@
 #include "geotrack/tracking.hpp"
 #include "golden_support.hpp"
 #include "test_support.hpp"
+#include "tracker_rows.hpp"
 
 using namespace geotrack;
 using tracking::BotSort;
 using tracking::ByteTrack;
 
-namespace {
-Detection det(double cx, double cy, double w, double h, double score, ClassId c = 0) {
-  return {Box{cx, cy, w, h}, c, score};
-}
-std::set<TrackId> ids(std::span<const tracking::TrackOutput> rows) {
-  std::set<TrackId> s;
-  for (const auto& r : rows) s.insert(r.id);
-  return s;
-}
-}  // namespace
+using test::det;
+using test::ids;
 
 // Explicit instantiations: every member compiles. With geotrack::instances
 // linked, the library holds these (src/instances/tracking.cpp) and a second definition would break

@@ -75,9 +75,6 @@ void bind_extract(py::module_& m) {
         MainThreadCalls calls_box;
         MainThreadCalls* calls = nullptr;  // set when the detection thread hands its calls here
         if (!detector.is_none()) {
-          app::ExtractRunOptions ahead;
-          ahead.detect_ahead = detect_ahead;
-          if (ahead.resolved_detect_ahead(false) > 0) calls = &calls_box;
           if (!PyCallable_Check(detector.ptr()))
             throw py::type_error("detector: expected a callable (frame, index) -> (N, 6) array, got " +
                                  type_name(detector));
@@ -87,7 +84,7 @@ void bind_extract(py::module_& m) {
           // hands each call to this thread (MainThreadCalls), which runs it with the GIL; without,
           // the pipeline runs on this thread and calls it here.
           const py::handle fn = detector;
-          const auto on_caller = [calls](const std::function<void()>& call) {
+          const auto on_caller = [&calls](const std::function<void()>& call) {  // calls: set with the run options
             if (calls)
               calls->run(call);
             else
@@ -126,6 +123,7 @@ void bind_extract(py::module_& m) {
         src.format = app::parse_detection_format(detections_format);
         app::ExtractRunOptions run = run_options(prefetch, registration_threads, decode_threads, restart);
         run.detect_ahead = detect_ahead;
+        if (!detector.is_none() && run.resolved_detect_ahead(false) > 0) calls = &calls_box;
         run.write_outputs = !output.is_none();
         if (cfg.extraction.checkpoint_every > 0 && !run.write_outputs)
           throw py::value_error(

@@ -10,11 +10,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <numeric>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "geotrack/core/text.hpp"
 #include "geotrack/exports/dataset_input.hpp"
@@ -50,13 +52,44 @@ inline void validate(const SumoOptions& o) {
   }
 }
 
-/// Writes the FCD file. `rel` (optional, the same table's lane relations) adds `lane`
-/// ("<Road_Section>_<Lane_Number>") and `pos` (m along the lane from its first observed point).
+/// Lane positions of the rows for the FCD's `lane` and `pos`, row-aligned: `lane[i]` indexes
+/// `names` (-1 = none), `pos_m[i]` the distance along that lane (m).
+struct FcdLanes {
+  std::vector<std::string> names;
+  std::vector<std::int32_t> lane;
+  std::vector<double> pos_m;
+};
+
+/// The lane relations' lanes as FCD lanes: "<Road_Section>_<Lane_Number>", pos from the lane's
+/// first observed point along its direction.
+[[nodiscard]] inline FcdLanes fcd_lanes(const traffic::LaneRelations& rel, const traffic::DatasetTable& t) {
+  FcdLanes f;
+  for (const auto& L : rel.lanes) f.names.push_back(L.section + "_" + std::to_string(L.lane));
+  f.lane.assign(t.size(), -1), f.pos_m.assign(t.size(), 0);
+  std::vector<double> s0(rel.lanes.size(), std::numeric_limits<double>::infinity());
+  const auto along = [&](std::size_t i, std::size_t k) {
+    const Vec2& d = rel.lanes[k].direction;
+    return t.local_x[i] * d.x() + t.local_y[i] * d.y();
+  };
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (const auto k = rel.lane_key[i]; k >= 0)
+      s0[static_cast<std::size_t>(k)] =
+          std::min(s0[static_cast<std::size_t>(k)], along(i, static_cast<std::size_t>(k)));
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (const auto k = rel.lane_key[i]; k >= 0)
+      f.lane[i] = k, f.pos_m[i] = along(i, static_cast<std::size_t>(k)) - s0[static_cast<std::size_t>(k)];
+  return f;
+}
+
+/// Writes the FCD file. `lanes` (optional, row-aligned with the table: fcd_lanes of its lane
+/// relations, or of a SUMO network, exports/sumo_net.hpp) adds `pos` and `lane`; a row without
+/// a heading takes its lane's direction when the lanes are lane relations (`rel`).
 /// @throws Error for a missing Vehicle_ID, Frame_Number, Local_X, Local_Y or Vehicle_Class column,
-/// a motion of another size, invalid options or an I/O failure (nothing is left at `out` then).
+/// a motion or lanes of another size, invalid options or an I/O failure (nothing is left at `out` then).
 [[nodiscard]] inline ExportReport write_sumo_fcd(const DatasetInput& in, const traffic::DatasetMotion& m,
                                                  const std::filesystem::path& out, const SumoOptions& o,
-                                                 const Provenance& prov, const traffic::LaneRelations* rel = nullptr) {
+                                                 const Provenance& prov, const traffic::LaneRelations* rel = nullptr,
+                                                 const FcdLanes* lanes = nullptr) {
   validate(o);
   in.require({Col::vehicle_id, Col::frame, Col::local_x, Col::local_y, Col::vehicle_class}, "SUMO FCD");
   const auto& t = in.table;
@@ -77,17 +110,11 @@ inline void validate(const SumoOptions& o) {
         ex = std::min(ex, t.local_x[i]), ny = std::min(ny, t.local_y[i]);
     if (std::isfinite(ex)) off = {std::floor(ex), std::floor(ny)};
   }
-  // lane start: the minimum position along each lane's direction
-  std::vector<double> lane_s0;
-  if (rel) {
-    lane_s0.assign(rel->lanes.size(), std::numeric_limits<double>::infinity());
-    for (std::size_t i = 0; i < t.size(); ++i)
-      if (const auto k = rel->lane_key[i]; k >= 0) {
-        const Vec2& d = rel->lanes[static_cast<std::size_t>(k)].direction;
-        lane_s0[static_cast<std::size_t>(k)] =
-            std::min(lane_s0[static_cast<std::size_t>(k)], t.local_x[i] * d.x() + t.local_y[i] * d.y());
-      }
-  }
+  std::optional<FcdLanes> from_rel;
+  if (rel && !lanes) from_rel = fcd_lanes(*rel, t), lanes = &*from_rel;
+  if (lanes && (lanes->lane.size() != t.size() || lanes->pos_m.size() != t.size()))
+    throw make_error({"", 0, "lanes"}, "lane positions have another number of rows",
+                     std::to_string(lanes->lane.size()));
   std::vector<std::size_t> order(t.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
@@ -143,14 +170,10 @@ inline void validate(const SumoOptions& o) {
       s += sumo_type(t.vehicle_class[i]);
       s += "\" speed=\"";
       append_fixed(s, speed, dec);
-      if (lk >= 0) {
-        const auto& L = rel->lanes[static_cast<std::size_t>(lk)];
+      if (const std::int32_t fl = lanes ? lanes->lane[i] : -1; fl >= 0) {
         s += "\" pos=\"";
-        append_fixed(
-            s, t.local_x[i] * L.direction.x() + t.local_y[i] * L.direction.y() - lane_s0[static_cast<std::size_t>(lk)],
-            dec);
-        s += "\" lane=\"" + markup_escape(L.section) + "_";
-        append_int(s, L.lane);
+        append_fixed(s, lanes->pos_m[i], dec);
+        s += "\" lane=\"" + markup_escape(lanes->names[static_cast<std::size_t>(fl)]);
       }
       s += "\"/>\n";
       ++rep.written;

@@ -152,6 +152,12 @@ struct LaneCandidate {
   std::size_t vehicles = 0;
 };
 
+/// One vehicle's lanes in the order it drove them (runs of at least min_run_m of its path).
+struct VehicleLanes {
+  TrackId vehicle = 0;
+  std::vector<std::size_t> lanes;  ///< indices into LaneDerivation::lanes
+};
+
 /// What the derivation found.
 struct LaneDerivation {
   Status status = Status::ok;  ///< empty_input without moving vehicles
@@ -160,9 +166,10 @@ struct LaneDerivation {
   std::vector<TurningMovement> movements;
   std::vector<Vec2> intersection_px;  ///< convex hull of the intersection area (empty = none found)
   std::vector<LaneCandidate> rejected;
-  std::size_t vehicles = 0;           ///< moving vehicles in the dataset
-  std::size_t vehicles_on_lanes = 0;  ///< of them, on at least one derived lane
-  double frames = 0;                  ///< frames spanned by the dataset
+  std::vector<VehicleLanes> vehicle_lanes;  ///< every moving vehicle with a lane run, by Vehicle_ID
+  std::size_t vehicles = 0;                 ///< moving vehicles in the dataset
+  std::size_t vehicles_on_lanes = 0;        ///< of them, on at least one derived lane
+  double frames = 0;                        ///< frames spanned by the dataset
 };
 
 /// @throws Error naming the option for an option outside its range.
@@ -229,6 +236,12 @@ struct PolylineFoot {
     s0 += len;
   }
   return best;
+}
+
+[[nodiscard]] inline double polyline_length(const std::vector<Vec2>& line) {
+  double s = 0;
+  for (std::size_t i = 1; i < line.size(); ++i) s += (line[i] - line[i - 1]).norm();
+  return s;
 }
 
 [[nodiscard]] inline Vec2 point_at(const std::vector<Vec2>& line, double s) {
@@ -979,8 +992,14 @@ using OrthoAffineFit = AffineFit;
     }
   }
   std::map<std::pair<std::size_t, std::size_t>, std::vector<std::pair<std::size_t, std::size_t>>> moves;
-  for (const auto& seq : visits) {
-    if (!seq.empty()) ++out.vehicles_on_lanes;
+  for (std::size_t v = 0; v < visits.size(); ++v) {
+    const auto& seq = visits[v];
+    if (!seq.empty()) {
+      ++out.vehicles_on_lanes;
+      VehicleLanes vl{ids[v], {}};
+      for (const Visit& x : seq) vl.lanes.push_back(static_cast<std::size_t>(x.lane));
+      out.vehicle_lanes.push_back(std::move(vl));
+    }
     // entry: the last inbound lane (the one at the stop line, after any lane change); exit: the
     // first outbound lane of another section after it
     std::size_t e = seq.size();

@@ -41,7 +41,7 @@ from ._geotrack import CampaignPolicies, FrameSize, SweepConfig, SynthConfig, Tr
 from ._geotrack import (Boundary, GcpModel, GcpOptions, GeoreferenceConfig, GeoTier, OrthoFormat, SpeedSmoother,
                         TelemetryTolerances, UncertaintyOptions)
 from ._geotrack import batch
-from ._geotrack import LaneOptions
+from ._geotrack import LaneOptions, SumoSignals
 from ._geotrack import GateCoordinates, IntersectionControl, MovementRule
 from . import metrics
 
@@ -55,7 +55,7 @@ __all__ = [
     "read_dataset_csv", "read_image", "register", "sweep", "synth", "track", "write_dataset_csv", "write_image",
     "CampaignPolicies", "FrameSize", "SweepConfig", "SynthConfig", "TrialImage", "compare_sweeps", "plot_sweep",
     "Boundary", "GcpModel", "GcpOptions", "GeoreferenceConfig", "GeoTier", "OrthoFormat", "SpeedSmoother",
-    "TelemetryTolerances", "UncertaintyOptions", "batch", "LaneOptions", "layout_from_dataset",
+    "TelemetryTolerances", "UncertaintyOptions", "batch", "LaneOptions", "layout_from_dataset", "SumoSignals", "sumo_scenario",
     "GateCoordinates", "IntersectionControl", "MovementRule", "measures",
 ]
 
@@ -413,6 +413,38 @@ def layout_from_dataset(dataset: PathLike, *, layout: Optional[PathLike] = None,
         return got
     for key in ("lanes", "movements", "rejected"):
         got[key] = pd.DataFrame(got[key])
+    return got
+
+
+def sumo_scenario(dataset: PathLike, out: PathLike, *, stem: str = "site", fps: float = 30000.0 / 1001.0,
+                  signals: Union[SumoSignals, str] = "auto", yellow_s: float = 3.0, all_red_s: float = 2.0,
+                  phase_group_s: float = 3.0, speed_quantile: float = 0.95, tau_s: float = 0.0,
+                  calibrate_headway: bool = True, min_gap_m: float = 2.0, drain_s: float = 120.0,
+                  right_hand_traffic: bool = True, run: bool = True, netconvert: str = "netconvert",
+                  sumo: str = "sumo", config: Optional[LaneOptions] = None, **options: Any) -> Dict[str, Any]:
+    """A SUMO scenario of a site from its dataset, as ``geotrack sumo`` builds it (docs/layouts.md,
+    "A SUMO scenario"): the lanes derived from the trajectories as a network compiled by SUMO's
+    netconvert, a fixed-time programme fitted to the measured green starts (``signals``: "auto",
+    "fixed" or "none"), one vehicle per observed vehicle, the observed FCD on the network's lanes;
+    with ``run`` sumo runs it and the run is compared with the observation.
+
+    Writes into ``out``: <stem>.nod/edg/con/tll.xml, .net.xml, .rou.xml, .add.xml, .sumocfg,
+    .observed.fcd.xml, .summary.json (and SUMO's outputs with ``run``). yellow_s, all_red_s: the
+    intergreen; phase_group_s: approaches starting within it share a phase; speed_quantile: a
+    section's speed limit is this quantile of its speeds; tau_s: the drivers' time headway (0 = from
+    the measured saturation headways when ``calibrate_headway``, else SUMO's 1 s); min_gap_m: the
+    standstill gap; drain_s: simulated time after the recording. The lane derivation's options are
+    the fields of ``LaneOptions`` (keywords or ``config``). Returns the summary (the JSON's content:
+    lanes, edges, signals with the cycle and each approach's start, vehicles, the FCD's share on
+    lanes and, with ``run``, the run's teleports, collisions, green starts and counts per movement)
+    with "files" (the paths). Raises geotrack.Error for a dataset without lanes or a failed
+    netconvert or sumo (the message quotes its log)."""
+    import json
+    text, files = _geotrack._sumo_scenario(
+        os.fspath(dataset), os.fspath(out), stem, fps, signals, yellow_s, all_red_s, phase_group_s, speed_quantile,
+        tau_s, calibrate_headway, min_gap_m, drain_s, right_hand_traffic, run, netconvert, sumo, config, **options)
+    got = json.loads(text)
+    got["files"] = files
     return got
 
 

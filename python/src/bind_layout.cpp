@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: MIT
-/// @file geotrack.layout_from_dataset over the application layer's typed call
-/// (app::layout_from_dataset): LaneOptions (traffic::LaneDerivationOptions) as a class whose
-/// keyword arguments are its fields, the derived lanes, movements and candidates as plain data.
+/// @file geotrack.layout_from_dataset and geotrack.sumo_scenario over the application layer's typed
+/// calls (app::layout_from_dataset, app::sumo_scenario): LaneOptions (traffic::LaneDerivationOptions)
+/// as a class whose keyword arguments are its fields, the derived lanes, movements and candidates
+/// as plain data, the scenario's summary as its JSON text.
 #include <filesystem>
 #include <string>
 
 #include "common.hpp"
 #include "config_class.hpp"
 #include "geotrack/app/layout.hpp"
+#include "geotrack/app/sumo.hpp"
 
 namespace geotrack::python {
 
@@ -115,6 +117,52 @@ void bind_layout(py::module_& m) {
       },
       py::arg("dataset"), py::arg("layout") = py::none(), py::arg("segmentation") = py::none(),
       py::arg("geojson") = py::none(), py::arg("fps") = 30000.0 / 1001.0, py::arg("config") = py::none());
+
+  bind_enum<exports::SumoSignals>(
+      m, "SumoSignals", {exports::SumoSignals::automatic, exports::SumoSignals::fixed_time, exports::SumoSignals::none},
+      "Signal control of a SUMO scenario: auto (fixed where two approaches have measured greens), fixed (a "
+      "fixed-time programme fitted to the measured green starts) or none (a priority junction).");
+  m.def(
+      "_sumo_scenario",
+      [](const py::object& dataset, const py::object& out, const std::string& stem, double fps,
+         const py::object& signals, double yellow_s, double all_red_s, double phase_group_s, double speed_quantile,
+         double tau_s, bool calibrate_headway, double min_gap_m, double drain_s, bool right_hand_traffic, bool run,
+         const std::string& netconvert, const std::string& sumo, const py::object& config, const py::kwargs& fields) {
+        app::SumoScenarioConfig c;
+        c.dataset = path_text(dataset, "dataset"), c.out_dir = path_text(out, "out"), c.stem = stem;
+        auto& o = c.sumo;
+        o.fps = fps, o.signals = enum_argument<exports::SumoSignals>(signals, "signals");
+        o.yellow_s = yellow_s, o.all_red_s = all_red_s, o.phase_group_s = phase_group_s;
+        o.speed_quantile = speed_quantile, o.tau_s = tau_s, o.min_gap_m = min_gap_m, o.drain_s = drain_s;
+        o.right_hand_traffic = right_hand_traffic;
+        c.calibrate_headway = calibrate_headway, c.run = run, c.netconvert = netconvert, c.sumo_binary = sumo;
+        if (!config.is_none()) c.lanes = config.cast<traffic::LaneDerivationOptions>();
+        ConfigClass<traffic::LaneDerivationOptions>::set_fields(c.lanes, fields, "sumo_scenario");
+        c.lanes.right_hand_traffic = right_hand_traffic;
+        app::SumoScenarioResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = app::sumo_scenario(c);
+        }
+        py::dict files;
+        const auto& f = r.files;
+        for (const auto& [k, v] : {std::pair{"net", f.net},
+                                   {"routes", f.routes},
+                                   {"config", f.config},
+                                   {"observed_fcd", f.observed_fcd},
+                                   {"nodes", f.nodes},
+                                   {"edges", f.edges},
+                                   {"connections", f.connections},
+                                   {"tllogic", f.tllogic}})
+          files[k] = v.string();
+        return py::make_tuple(app::sumo_summary(r).dump(), files);
+      },
+      py::arg("dataset"), py::arg("out"), py::arg("stem") = "site", py::arg("fps") = 30000.0 / 1001.0,
+      py::arg("signals") = "auto", py::arg("yellow_s") = 3.0, py::arg("all_red_s") = 2.0,
+      py::arg("phase_group_s") = 3.0, py::arg("speed_quantile") = 0.95, py::arg("tau_s") = 0.0,
+      py::arg("calibrate_headway") = true, py::arg("min_gap_m") = 2.0, py::arg("drain_s") = 120.0,
+      py::arg("right_hand_traffic") = true, py::arg("run") = true, py::arg("netconvert") = "netconvert",
+      py::arg("sumo") = "sumo", py::arg("config") = py::none());
 }
 
 }  // namespace geotrack::python

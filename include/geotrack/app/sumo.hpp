@@ -38,12 +38,12 @@ namespace geotrack::app {
 struct SumoScenarioConfig {
   std::filesystem::path dataset;         ///< the dataset CSV (one site)
   std::filesystem::path out_dir;         ///< the scenario's folder (created)
-  std::string stem = "site";             ///< file names: <stem>.net.xml, <stem>.rou.xml, ...
+  std::string stem = "site";             ///< file names: STEM.net.xml, STEM.rou.xml, ...
   traffic::LaneDerivationOptions lanes;  ///< the lane derivation's options (docs/layouts.md)
   exports::SumoScenarioOptions sumo;     ///< the scenario's options (fps is the dataset's)
   measures::SignalOptions signal;        ///< how green starts are measured (its fps is set from sumo.fps)
   bool run = true;                       ///< run `sumo` on the scenario and compare it with the observation
-  /// Set the drivers' time headway (sumo.tau_s) from the measured saturation headways
+  /// Where sumo.tau_s is 0: set the drivers' time headway from the measured saturation headways
   /// (exports::saturation_tau_s, clamped to [0.3, 3] s) where they were measured; default on.
   bool calibrate_headway = true;
   std::string netconvert = "netconvert", sumo_binary = "sumo";  ///< the programs (on PATH or paths)
@@ -162,7 +162,7 @@ inline void run_sumo_tool(const std::vector<std::string>& argv, const std::files
     measures::SignalOptions so = c.signal;
     so.fps = fps;
     r.timings = measures::signal_timings(d, r.gates, crossings, journeys, stops, so, {.fps = fps});
-    if (c.calibrate_headway)
+    if (c.calibrate_headway && c.sumo.tau_s == 0)
       r.tau_s = exports::saturation_tau_s(d, r.timings, crossings, so.first_saturated, c.sumo.min_gap_m);
   }
   std::map<int, std::size_t> greens_per_gate;

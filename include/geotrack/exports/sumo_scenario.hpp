@@ -46,8 +46,9 @@ enum class SumoSignals : std::uint8_t {
   fixed_time,  ///< a fixed-time programme fitted to the observed green starts (error without greens)
   none,        ///< an unsignalised (priority) junction
 };
+/// The names of the program's --signals and of Python's SumoSignals: auto, fixed, none.
 [[nodiscard]] constexpr const char* to_string(SumoSignals s) noexcept {
-  return s == SumoSignals::fixed_time ? "fixed_time" : s == SumoSignals::none ? "none" : "automatic";
+  return s == SumoSignals::fixed_time ? "fixed" : s == SumoSignals::none ? "none" : "auto";
 }
 
 struct SumoScenarioOptions {

@@ -12,6 +12,7 @@
 
 #include "geotrack/app/sumo.hpp"
 #include "geotrack/io/dataset_csv.hpp"
+#include "gap_flights.hpp"
 #include "lane_flights.hpp"
 #include "test_support.hpp"
 
@@ -102,4 +103,36 @@ TEST_CASE(
                   << r.demand.tau_s << " s");
     CHECK(worst < 0.6);  // 00972: 0.49 m on S_in, whose four lanes fan out (one SUMO edge has parallel lanes)
   }
+}
+
+TEST_CASE("sumo: a two-way stop without signals becomes a priority junction that runs") {
+  if (!have_sumo()) {
+    MESSAGE("GEOTRACK-SKIPPED: netconvert and sumo not installed (Debian's sumo package)");
+    return;
+  }
+  const test::GapFlight g = test::gap_flight("03936", 5, 600);
+  const fs::path dir = test::binary_dir() / "tests" / "sumo" / "two_way_stop";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  io::write_dataset(dir / "flight.csv", g.flight.data);
+  app::SumoScenarioConfig c;
+  c.dataset = dir / "flight.csv", c.out_dir = dir / "scenario", c.sumo.fps = 10;
+  const app::SumoScenarioResult r = app::sumo_scenario(c);
+  REQUIRE(r.check);
+  const auto& k = *r.check;
+  MESSAGE(r.network.edges.size() << " edges, " << r.network.connections.size() << " connections, "
+                                 << r.demand.trips.size() << " vehicles, teleports " << k.statistics.teleports
+                                 << ", collisions " << k.statistics.collisions);
+  for (const auto& n : r.notes) MESSAGE(n);
+  CHECK(!r.network.signalised);
+  CHECK(!r.signals);
+  CHECK(r.network.connections.size() >= 2);
+  CHECK(k.statistics.teleports == 0);
+  CHECK(k.statistics.collisions == 0);
+  CHECK(k.arrived == r.demand.trips.size());
+  CHECK(read_file(r.files.nodes).find("type=\"priority\"") != std::string::npos);
+  // fixed signals asked for where too few greens were measured: an error naming the reason
+  c.sumo.signals = exports::SumoSignals::fixed_time, c.out_dir = dir / "fixed";
+  CHECK_THROWS_WITH_AS((void)app::sumo_scenario(c), doctest::Contains("fewer than two approaches have measured greens"),
+                       Error);
 }

@@ -150,8 +150,10 @@ TEST_CASE("sumo scenario: the fixed-time programme is fitted to green starts wit
   slow.yellow_s = 24;
   CHECK_THROWS_WITH_AS(fixed_time_programme(four_gates(), greens, lanes, plan, net, slow),
                        doctest::Contains("approach N"), Error);
-  // no approach with two greens: no cycle
-  CHECK_THROWS_WITH_AS(fixed_time_programme(four_gates(), {greens[0]}, lanes, plan, net, o),
+  // one approach with greens (a stop sign's departures): no programme; no approach with two: no cycle
+  CHECK_THROWS_WITH_AS(fixed_time_programme(four_gates(), {greens[0], greens[4]}, lanes, plan, net, o),
+                       doctest::Contains("fewer than two approaches have measured greens (1)"), Error);
+  CHECK_THROWS_WITH_AS(fixed_time_programme(four_gates(), {greens[0], greens[1]}, lanes, plan, net, o),
                        doctest::Contains("no approach has two measured greens"), Error);
 }
 

@@ -429,8 +429,8 @@ struct SumoSignalPlan {
 /// another approach. An inbound arm of the network without measured greens gets a phase of its
 /// own in the longest green (noted). States are written against the compiled network's link
 /// indices (`net`, the network netconvert built from `plan`).
-/// @throws Error when fewer than one approach has two greens (no cycle), or when two phases start
-/// closer than the yellow and all-red allow.
+/// @throws Error when fewer than two approaches have greens or none has two (no cycle), or when
+/// two phases start closer than the yellow and all-red allow.
 [[nodiscard]] inline SumoSignalPlan fixed_time_programme(const std::vector<measures::Gate>& gates,
                                                          const std::vector<measures::GreenStart>& greens,
                                                          const traffic::LaneDerivation& lanes,
@@ -447,6 +447,10 @@ struct SumoSignalPlan {
     std::sort(s.begin(), s.end());
     if (const double c = measures::cycle_from_greens(s); std::isfinite(c)) cycles.push_back(c);
   }
+  if (by_arm.size() < 2)
+    throw make_error({"", 0, "signals"}, "fewer than two approaches have measured greens (" +
+                                             std::to_string(by_arm.size()) +
+                                             "): no signal programme to build (signals none: a priority junction)");
   if (cycles.empty())
     throw make_error({"", 0, "signals"},
                      "no approach has two measured greens: no cycle to build a fixed-time programme from");

@@ -38,23 +38,34 @@ struct LayoutFromDatasetResult {
   RoadSegmentation segmentation;
 };
 
+/// The lanes of the dataset read from `path` (traffic::derive_lanes).
+/// @throws Error naming `path` for a dataset from several sites, invalid options or a dataset in
+/// which no lane was found (with the candidates' count and the thresholds).
+[[nodiscard]] inline traffic::LaneDerivation derive_site_lanes(const DatasetTable& d,
+                                                               const traffic::LaneDerivationOptions& o,
+                                                               const std::filesystem::path& path) {
+  traffic::LaneDerivation lanes;
+  try {
+    lanes = traffic::derive_lanes(d, o);
+  } catch (const Error& e) {
+    throw make_error({path.string()}, e.what());
+  }
+  if (lanes.lanes.empty())
+    throw make_error({path.string()}, "no lane found: " + std::to_string(lanes.vehicles) + " moving vehicles, " +
+                                          std::to_string(lanes.rejected.size()) + " candidate lanes with fewer than " +
+                                          std::to_string(o.min_vehicles) + " vehicles or shorter than " +
+                                          value_text(o.min_length_m) +
+                                          " m (lower --min-vehicles for a short recording)");
+  return lanes;
+}
+
 /// Reads the dataset, derives its lanes and writes the outputs asked for.
 /// @throws Error for an unreadable dataset, one from several sites, invalid options, a dataset in
 /// which no lane was found (nothing is written then) or an I/O failure.
 [[nodiscard]] inline LayoutFromDatasetResult layout_from_dataset(const LayoutFromDatasetConfig& c) {
   const DatasetTable d = io::read_dataset(c.dataset);
   LayoutFromDatasetResult r;
-  try {
-    r.lanes = traffic::derive_lanes(d, c.lanes);
-  } catch (const Error& e) {
-    throw make_error({c.dataset.string()}, e.what());
-  }
-  if (r.lanes.lanes.empty())
-    throw make_error({c.dataset.string()},
-                     "no lane found: " + std::to_string(r.lanes.vehicles) + " moving vehicles, " +
-                         std::to_string(r.lanes.rejected.size()) + " candidate lanes with fewer than " +
-                         std::to_string(c.lanes.min_vehicles) + " vehicles or shorter than " +
-                         value_text(c.lanes.min_length_m) + " m (lower --min-vehicles for a short recording)");
+  r.lanes = derive_site_lanes(d, c.lanes, c.dataset);
   double w = c.scene_width_px, h = c.scene_height_px;
   for (std::size_t i = 0; i < d.size() && (c.scene_width_px == 0 || c.scene_height_px == 0); ++i)
     if (std::isfinite(d.ortho_x[i]) && std::isfinite(d.ortho_y[i])) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "geotrack/app/layout.hpp"
 #include "geotrack/app/tools.hpp"
 #include "geotrack/core/text.hpp"
 #include "geotrack/exports/dataset_input.hpp"
@@ -143,14 +144,7 @@ inline void run_sumo_tool(const std::vector<std::string>& argv, const std::files
   const exports::DatasetInput in = exports::read_dataset_input(c.dataset);
   const DatasetTable& d = in.table;
   SumoScenarioResult r;
-  try {
-    r.lanes = traffic::derive_lanes(d, c.lanes);
-  } catch (const Error& e) {
-    throw make_error({c.dataset.string()}, e.what());
-  }
-  if (r.lanes.lanes.empty())
-    throw make_error({c.dataset.string()}, "no lane found: " + std::to_string(r.lanes.vehicles) +
-                                               " moving vehicles (lower --min-vehicles for a short recording)");
+  r.lanes = derive_site_lanes(d, c.lanes, c.dataset);
   const double fps = c.sumo.fps;
   const bool has_x = !r.lanes.intersection_px.empty();
   if (has_x && c.sumo.signals != exports::SumoSignals::none) {

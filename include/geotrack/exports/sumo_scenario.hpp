@@ -247,7 +247,7 @@ inline void append_shape(std::string& s, const std::vector<Vec2>& line) {
     plan.nodes.push_back({plan.junction, net_of(c / static_cast<double>(lanes.intersection_px.size())), true});
   }
   plan.edge_of.assign(lanes.lanes.size(), -1), plan.sumo_index.assign(lanes.lanes.size(), 0);
-  std::map<std::string, std::vector<std::size_t>> sections;  // by lane number
+  std::map<std::string, std::vector<std::size_t>> sections;  // name -> its lanes (by lane number below)
   for (std::size_t l = 0; l < lanes.lanes.size(); ++l) sections[lanes.lanes[l].section].push_back(l);
   for (auto& [name, members] : sections) {
     std::sort(members.begin(), members.end(),
@@ -257,9 +257,6 @@ inline void append_shape(std::string& s, const std::vector<Vec2>& line) {
     const std::size_t n = members.size();
     // lane 1 (next to the centre line) is the highest SUMO index on both sides of the road
     std::vector<std::vector<Vec2>> lines(n);  // by SUMO index, net coordinates, cut at the stop line
-    std::vector<double> stops;
-    for (const std::size_t l : members)
-      if (e.inbound && std::isfinite(lanes.lanes[l].stop_s_px)) stops.push_back(lanes.lanes[l].stop_s_px * scale);
     e.widths_m.resize(n), e.lanes.resize(n);
     for (std::size_t r = 0; r < n; ++r) {
       const std::size_t l = members[r];
@@ -276,20 +273,14 @@ inline void append_shape(std::string& s, const std::vector<Vec2>& line) {
     for (std::size_t i = 1; i < n; ++i)
       if (traffic::detail::polyline_length(lines[i]) > traffic::detail::polyline_length(lines[ref])) ref = i;
     std::vector<Vec2> base = lines[ref];
-    if (!stops.empty()) {
-      const double stop = std::accumulate(stops.begin(), stops.end(), 0.0) / static_cast<double>(stops.size());
-      // the stop line's arc on the reference: the mean stop point projected onto it
-      Vec2 sp(0, 0);
-      std::size_t k = 0;
-      for (const std::size_t l : members)
-        if (std::isfinite(lanes.lanes[l].stop_s_px)) {
-          std::vector<Vec2> line;
-          for (const Vec2& p : lanes.lanes[l].centre_px) line.push_back(net_of(p));
-          sp += traffic::detail::point_at(line, lanes.lanes[l].stop_s_px * scale), ++k;
-        }
-      const double s_ref = k ? traffic::detail::project_onto(base, sp / static_cast<double>(k)).s : stop;
-      base = detail::cut_at(base, std::max(1.0, s_ref));
-    }
+    Vec2 stop(0, 0);  // the mean of the lanes' stop points, projected onto the reference
+    std::size_t stops = 0;
+    for (std::size_t r = 0; r < n; ++r)
+      if (const double st = lanes.lanes[members[r]].stop_s_px; e.inbound && std::isfinite(st))
+        stop += traffic::detail::point_at(lines[n - 1 - r], st * scale), ++stops;
+    if (stops)
+      base =
+          detail::cut_at(base, std::max(1.0, traffic::detail::project_onto(base, stop / static_cast<double>(stops)).s));
     // lateral offsets (left of travel positive) of the lanes from the reference
     double total = 0;
     for (const double w : e.widths_m) total += w;
@@ -705,7 +696,7 @@ struct SumoDemand {
         t.route.push_back(e.id);
         break;
       }
-    // the first row on the entry lane, the last row on any lane of the entry edge
+    // it departs at its first row on the entry lane
     const auto on = [&](std::size_t i) { return rl[i] >= 0 && static_cast<std::size_t>(rl[i]) == first; };
     const auto it = std::find_if(r.begin(), r.end(), on);
     if (it == r.end()) continue;

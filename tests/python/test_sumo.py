@@ -46,3 +46,10 @@ def test_bad_input_is_a_clear_error(sample, tmp_path):
         geotrack.sumo_scenario(sample, tmp_path / "x", yellow_s=-1)
     with pytest.raises(geotrack.Error, match="cannot start"):
         geotrack.sumo_scenario(sample, tmp_path / "x", min_vehicles=2, netconvert="no-such-netconvert")
+    # a tool that fails: its exit status and log named, nothing half-written left behind
+    with pytest.raises(geotrack.Error, match=r"site\.log.*false failed \(exit status 1\)"):
+        geotrack.sumo_scenario(sample, tmp_path / "y", min_vehicles=2, netconvert="false")
+    assert not (tmp_path / "y/site.net.xml").exists()
+    with pytest.raises(geotrack.Error, match=r"false failed \(exit status 1\)"):
+        geotrack.sumo_scenario(sample, tmp_path / "z", min_vehicles=2, sumo="false")
+    assert (tmp_path / "z/site.net.xml").exists() and not (tmp_path / "z/site.stats.xml").exists()

@@ -122,16 +122,20 @@ struct SumoScenarioResult {
 
 namespace detail {
 
-/// Runs a SUMO tool and throws with its log's last lines when it fails.
+/// Runs a SUMO tool and throws with its log's last lines when it fails, after removing what it
+/// wrote (`outputs`: SUMO writes in place, a failed run leaves no partial file).
 inline void run_sumo_tool(const std::vector<std::string>& argv, const std::filesystem::path& log,
-                          const std::filesystem::path& cwd) {
+                          const std::filesystem::path& cwd, const std::vector<std::filesystem::path>& outputs) {
   std::vector<std::string> env;
   if (!std::getenv("SUMO_HOME") && std::filesystem::exists("/usr/share/sumo"))
     env.push_back("SUMO_HOME=/usr/share/sumo");
+  for (const auto& o : outputs) std::filesystem::remove(o);
   const ToolRun t = run_tool(argv, log, cwd, env);
-  if (t.exit_code != 0)
+  if (t.exit_code != 0) {
+    for (const auto& o : outputs) std::filesystem::remove(o);
     throw make_error({log.string()},
                      argv[0] + " failed (exit status " + std::to_string(t.exit_code) + "): " + tail_of(log, 3));
+  }
 }
 
 }  // namespace detail
@@ -197,17 +201,15 @@ inline void run_sumo_tool(const std::vector<std::string>& argv, const std::files
                               "--output-file",
                               name(f.net)};
   if (!c.sumo.right_hand_traffic) nc.insert(nc.end(), {"--lefthand", "true"});
-  // netconvert writes its output in place: a failed build leaves no network behind
-  std::filesystem::remove(f.net);
-  detail::run_sumo_tool(nc, log, c.out_dir);
+  detail::run_sumo_tool(nc, log, c.out_dir, {f.net});
   r.net = exports::read_sumo_net(f.net);
+  std::filesystem::remove(f.tllogic);  // a programme from an earlier build in this folder
   if (signalised) {
     r.signals = exports::fixed_time_programme(r.gates, r.timings.greens, r.lanes, r.network, r.net, c.sumo);
     for (const auto& n : r.signals->notes) r.notes.push_back(n);
     write_file_atomic(f.tllogic, exports::sumo_tllogic_xml(r.network, *r.signals));
     nc.insert(nc.end() - 2, {"--tllogic-files", name(f.tllogic)});
-    std::filesystem::remove(f.net);
-    detail::run_sumo_tool(nc, log, c.out_dir);
+    detail::run_sumo_tool(nc, log, c.out_dir, {f.net});
     r.net = exports::read_sumo_net(f.net);
   }
   exports::SumoScenarioOptions so = c.sumo;
@@ -238,9 +240,10 @@ inline void run_sumo_tool(const std::vector<std::string>& argv, const std::files
     r.fcd_rows_on_lanes += on.lane[i] >= 0, r.fcd_simulated_rows += sim,
         r.fcd_simulated_rows_on_lanes += sim && on.lane[i] >= 0;
   }
+  const std::vector<std::filesystem::path> outputs{f.statistics, f.switches, f.vehroutes};
+  for (const auto& o : outputs) std::filesystem::remove(o);  // an earlier run's
   if (c.run) {
-    for (const auto& out : {f.statistics, f.switches, f.vehroutes}) std::filesystem::remove(out);
-    detail::run_sumo_tool({c.sumo_binary, "--configuration-file", name(f.config)}, log, c.out_dir);
+    detail::run_sumo_tool({c.sumo_binary, "--configuration-file", name(f.config)}, log, c.out_dir, outputs);
     const auto stats = exports::read_sumo_statistics(f.statistics);
     const auto switches = signalised ? exports::read_sumo_switches(f.switches) : std::vector<exports::SumoSwitch>{};
     const auto routes = exports::read_sumo_vehroutes(f.vehroutes);

@@ -25,6 +25,23 @@ bool have_sumo() {
   return std::system("command -v netconvert > /dev/null 2>&1 && command -v sumo > /dev/null 2>&1") == 0;
 }
 
+// the largest mean distance of a derived lane's centre line to its SUMO lane (m)
+double worst_centre_distance_m(const app::SumoScenarioResult& r) {
+  double worst = 0;
+  for (std::size_t l = 0; l < r.lanes.lanes.size(); ++l) {
+    const auto* L = r.net.lane(r.network.lane_id(l));
+    REQUIRE(L != nullptr);
+    double sum = 0;
+    std::size_t n = 0;
+    for (const Vec2& px : r.lanes.lanes[l].centre_px) {
+      const auto foot = traffic::detail::project_onto(L->shape, Vec2(r.network.to_local(px) - r.network.offset_m));
+      if (foot.interior) sum += foot.distance, ++n;
+    }
+    if (n) worst = std::max(worst, sum / static_cast<double>(n));
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE(
@@ -87,18 +104,7 @@ TEST_CASE(
     std::size_t normal = 0;
     for (const auto& l : r.net.lanes) normal += !l.internal;
     CHECK(normal == r.lanes.lanes.size());
-    double worst = 0;
-    for (std::size_t l = 0; l < r.lanes.lanes.size(); ++l) {
-      const auto* L = r.net.lane(r.network.lane_id(l));
-      REQUIRE(L != nullptr);
-      double sum = 0;
-      std::size_t n = 0;
-      for (const Vec2& px : r.lanes.lanes[l].centre_px) {
-        const auto foot = traffic::detail::project_onto(L->shape, Vec2(r.network.to_local(px) - r.network.offset_m));
-        if (foot.interior) sum += foot.distance, ++n;
-      }
-      if (n) worst = std::max(worst, sum / static_cast<double>(n));
-    }
+    const double worst = worst_centre_distance_m(r);
     MESSAGE(scene << ": worst mean distance of a derived centre line to its SUMO lane " << worst << " m, tau "
                   << r.demand.tau_s << " s");
     CHECK(worst < 0.6);  // 00972: 0.49 m on S_in, whose four lanes fan out (one SUMO edge has parallel lanes)
@@ -135,4 +141,32 @@ TEST_CASE("sumo: a two-way stop without signals becomes a priority junction that
   c.sumo.signals = exports::SumoSignals::fixed_time, c.out_dir = dir / "fixed";
   CHECK_THROWS_WITH_AS((void)app::sumo_scenario(c), doctest::Contains("fewer than two approaches have measured greens"),
                        Error);
+}
+
+TEST_CASE("sumo: a left-hand-traffic site (the 00003 flight mirrored) runs on a lefthand network") {
+  if (!have_sumo()) {
+    MESSAGE("GEOTRACK-SKIPPED: netconvert and sumo not installed (Debian's sumo package)");
+    return;
+  }
+  test::Flight f = test::fly(test::scene_spec("00003", test::source_dir()), 600, 0, 11, 0.25, 0.25, 0.08, 25);
+  for (std::size_t i = 0; i < f.data.size(); ++i)  // mirrored east-west: vehicles keep to the left
+    f.data.local_x[i] = -f.data.local_x[i], f.data.ortho_x[i] = f.spec.width_px - f.data.ortho_x[i];
+  const fs::path dir = test::binary_dir() / "tests" / "sumo" / "left_hand";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  io::write_dataset(dir / "flight.csv", f.data);
+  app::SumoScenarioConfig c;
+  c.dataset = dir / "flight.csv", c.out_dir = dir / "scenario", c.sumo.fps = 10;
+  c.lanes.right_hand_traffic = c.sumo.right_hand_traffic = false;
+  const app::SumoScenarioResult r = app::sumo_scenario(c);
+  REQUIRE(r.check);
+  const auto& k = *r.check;
+  CHECK(r.network.signalised);
+  CHECK(k.statistics.teleports == 0);
+  CHECK(k.statistics.collisions == 0);
+  CHECK(k.arrived == r.demand.trips.size());
+  CHECK(read_file(r.files.net).find("lefthand=\"true\"") != std::string::npos);
+  const double worst = worst_centre_distance_m(r);
+  MESSAGE("left-hand traffic: worst mean distance of a derived centre line to its SUMO lane " << worst << " m");
+  CHECK(worst < 0.6);
 }

@@ -46,8 +46,9 @@ void run(SumoArgs& a) {
       std::printf("  approach %s: %zu of %zu green starts within 1 s (%zu off the plan), max error %.2f s\n",
                   g.arm.c_str(), g.within_1s, g.observed - g.off_plan, g.off_plan, g.max_abs_error_s);
     for (const auto& m : k.movements)
-      std::printf("  %s -> %s: %zu observed, %zu simulated, stop-line crossing %+.1f s (median)\n", m.from.c_str(),
-                  m.to.c_str(), m.observed, m.simulated, std::isfinite(m.median_delay_s) ? m.median_delay_s : 0.0);
+      std::printf("  %s -> %s: %zu observed, %zu simulated, stop line crossed %+.1f s from the observed (median)\n",
+                  m.from.c_str(), m.to.c_str(), m.observed, m.simulated,
+                  std::isfinite(m.median_delay_s) ? m.median_delay_s : 0.0);
   }
   for (const auto& n : r.notes) std::printf("  note: %s\n", n.c_str());
   std::printf("  -> %s (sumo-gui -c %s)\n", c.out_dir.string().c_str(), r.files.config.string().c_str());

@@ -250,12 +250,9 @@ struct SumoMatchOptions {
                                                         const SumoMatchOptions& o = {}) {
   SumoLanePositions out;
   out.lane.assign(p.size(), -1), out.pos_m.assign(p.size(), std::numeric_limits<double>::quiet_NaN());
-  std::vector<Eigen::AlignedBox2d> box(net.lanes.size());
-  for (std::size_t l = 0; l < net.lanes.size(); ++l) {
-    for (const Vec2& q : net.lanes[l].shape) box[l].extend(q);
-    const double h = net.lanes[l].width_m / 2 + o.lateral_tolerance_m;
-    if (!box[l].isEmpty()) box[l] = Eigen::AlignedBox2d(box[l].min().array() - h, box[l].max().array() + h);
-  }
+  std::vector<Eigen::AlignedBox2d> box;
+  for (const auto& l : net.lanes)
+    box.push_back(traffic::detail::grown_box(l.shape, l.width_m / 2 + o.lateral_tolerance_m));
   const double cos_tol = std::cos(o.heading_tolerance_deg * std::numbers::pi / 180);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!std::isfinite(p[i].x()) || !std::isfinite(p[i].y())) continue;
@@ -268,9 +265,7 @@ struct SumoMatchOptions {
       const auto f = traffic::detail::project_onto(L.shape, p[i]);
       if (f.distance > L.width_m / 2 + o.lateral_tolerance_m || f.distance >= best) continue;
       if (has_heading) {
-        const Vec2 d = traffic::detail::point_at(L.shape, std::min(f.s + 0.5, std::max(0.0, f.s))) -
-                       traffic::detail::point_at(L.shape, std::max(0.0, f.s - 0.5));
-        if (d.norm() > 0 && d.normalized().dot(u) < cos_tol) continue;
+        if (traffic::detail::direction_at(L.shape, f.s, u).dot(u) < cos_tol) continue;  // none on a 0-length lane
       }
       best = f.distance, out.lane[i] = static_cast<std::int32_t>(l), out.pos_m[i] = std::max(0.0, f.s);
     }

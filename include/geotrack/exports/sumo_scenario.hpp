@@ -125,6 +125,7 @@ struct SumoNetworkPlan {
   AffineFit to_local;                       ///< orthophoto px -> Local (m)
   std::vector<std::int32_t> edge_of;        ///< per derived lane: index into edges
   std::vector<int> sumo_index;              ///< per derived lane: its SUMO lane index
+  std::vector<std::int32_t> row_lane;       ///< per row of the dataset planned from: its derived lane (-1 = none)
   [[nodiscard]] std::string lane_id(std::size_t derived) const {
     return edges[static_cast<std::size_t>(edge_of[derived])].id + "_" + std::to_string(sumo_index[derived]);
   }
@@ -136,14 +137,6 @@ struct SumoNetworkPlan {
 };
 
 namespace detail {
-
-/// Unit direction of a polyline at arc length s (the chord over +-0.5 units).
-[[nodiscard]] inline Vec2 direction_at(const std::vector<Vec2>& line, double s) {
-  const double len = traffic::detail::polyline_length(line);
-  const Vec2 d =
-      traffic::detail::point_at(line, std::min(len, s + 0.5)) - traffic::detail::point_at(line, std::max(0.0, s - 0.5));
-  return d.norm() > 0 ? Vec2(d / d.norm()) : Vec2(1, 0);
-}
 
 /// The polyline cut to its first `s` units.
 [[nodiscard]] inline std::vector<Vec2> cut_at(const std::vector<Vec2>& line, double s) {
@@ -182,27 +175,13 @@ inline void append_shape(std::string& s, const std::vector<Vec2>& line) {
 
 [[nodiscard]] inline std::string arm_of(const std::string& section) { return section.substr(0, section.find('_')); }
 
-/// Per dataset row: the derived lane it lies on (interior foot within half the lane's width, the
-/// nearest such lane), -1 on none. Orthophoto px, as the derivation.
+/// Per dataset row: the derived lane it lies on (traffic::LaneLocator without a direction), -1 on none.
 [[nodiscard]] inline std::vector<std::int32_t> row_lanes(const DatasetTable& d, const traffic::LaneDerivation& lanes) {
   std::vector<std::int32_t> out(d.size(), -1);
-  std::vector<Eigen::AlignedBox2d> box(lanes.lanes.size());
-  for (std::size_t l = 0; l < lanes.lanes.size(); ++l) {
-    for (const Vec2& q : lanes.lanes[l].centre_px) box[l].extend(q);
-    const double h = lanes.lanes[l].width_px / 2;
-    if (!box[l].isEmpty()) box[l] = Eigen::AlignedBox2d(box[l].min().array() - h, box[l].max().array() + h);
-  }
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    const Vec2 p(d.ortho_x[i], d.ortho_y[i]);
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t l = 0; l < lanes.lanes.size(); ++l) {
-      if (!box[l].contains(p)) continue;
-      const auto f = traffic::detail::project_onto(lanes.lanes[l].centre_px, p);
-      if (!f.interior || std::abs(f.lateral) > lanes.lanes[l].width_px / 2 || std::abs(f.lateral) >= best) continue;
-      best = std::abs(f.lateral), out[i] = static_cast<std::int32_t>(l);
-    }
-  }
+  const traffic::LaneLocator lane_of(lanes.lanes);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (const Vec2 p(d.ortho_x[i], d.ortho_y[i]); std::isfinite(p.x()) && std::isfinite(p.y()))
+      out[i] = static_cast<std::int32_t>(lane_of(p));
   return out;
 }
 
@@ -232,9 +211,10 @@ inline void append_shape(std::string& s, const std::vector<Vec2>& line) {
   plan.offset_m = o.offset_m ? *o.offset_m : detail::default_offset(d);
   const double scale = plan.to_local.scale();
   const auto net_of = [&](const Vec2& px) { return Vec2(plan.to_local(px) - plan.offset_m); };
+  plan.row_lane = detail::row_lanes(d, lanes);
   const auto speeds = [&] {  // per derived lane, its moving rows' speeds (km/h)
     std::vector<std::vector<double>> v(lanes.lanes.size());
-    const auto rl = detail::row_lanes(d, lanes);
+    const auto& rl = plan.row_lane;
     for (std::size_t i = 0; i < d.size(); ++i)
       if (rl[i] >= 0 && d.speed_kmh[i] >= o.moving_kmh) v[static_cast<std::size_t>(rl[i])].push_back(d.speed_kmh[i]);
     return v;
@@ -290,7 +270,7 @@ inline void append_shape(std::string& s, const std::vector<Vec2>& line) {
       for (const Vec2& p : lines[i]) {
         const auto f = traffic::detail::project_onto(base, p);
         if (!f.interior) continue;
-        const Vec2 u = detail::direction_at(base, f.s), left(-u.y(), u.x());
+        const Vec2 u = traffic::detail::direction_at(base, f.s), left(-u.y(), u.x());
         off.push_back((p - traffic::detail::point_at(base, f.s)).dot(left));
       }
       // the lane's centre in the edge: SUMO's lane 0 is the kerbside one (on the left in --lefthand networks)
@@ -666,13 +646,19 @@ struct SumoDemand {
 /// vehicle_lanes). Its route is its entry section and, when it made a turning movement, the
 /// movement's exit section; it departs at its first row on its first lane, at that row's position
 /// along the compiled lane (`net`) and speed (capped at the limit), with a speed factor from its
-/// own speeds; its type is its class's, with the class's median length and width.
+/// own speeds; its type is its class's, with the class's median length and width. `plan` is
+/// plan_sumo_network's of the same dataset (its rows' lanes). @throws Error for a plan of another
+/// dataset.
 [[nodiscard]] inline SumoDemand plan_sumo_demand(const DatasetTable& d, const traffic::LaneDerivation& lanes,
                                                  const SumoNetworkPlan& plan, const SumoNet& net,
                                                  const SumoScenarioOptions& o) {
   validate(o);
   SumoDemand dem;
-  const auto rl = detail::row_lanes(d, lanes);
+  if (plan.row_lane.size() != d.size())
+    throw make_error({"", 0, "plan"},
+                     "the network was planned from another dataset (rows: " + std::to_string(plan.row_lane.size()) +
+                         " against " + std::to_string(d.size()) + ")");
+  const auto& rl = plan.row_lane;
   std::map<TrackId, std::vector<std::size_t>> rows;  // by frame
   FrameIndex last = 0;
   for (std::size_t i = 0; i < d.size(); ++i) rows[d.vehicle_id[i]].push_back(i), last = std::max(last, d.frame[i]);

@@ -257,6 +257,21 @@ struct PolylineFoot {
   return line.empty() ? Vec2(0, 0) : line.front();
 }
 
+/// Unit direction of a polyline at arc length s: the chord over s +- 0.5 units, clamped to the
+/// line; `fallback` where that chord has no length.
+[[nodiscard]] inline Vec2 direction_at(const std::vector<Vec2>& line, double s, const Vec2& fallback = Vec2(1, 0)) {
+  const double len = polyline_length(line);
+  const Vec2 d = point_at(line, std::min(len, s + 0.5)) - point_at(line, std::max(0.0, s - 0.5));
+  return d.norm() > 0 ? Vec2(d / d.norm()) : fallback;
+}
+
+/// The bounding box of a polyline grown by `h` on every side (empty for an empty line).
+[[nodiscard]] inline Eigen::AlignedBox2d grown_box(const std::vector<Vec2>& line, double h) {
+  Eigen::AlignedBox2d b;
+  for (const Vec2& q : line) b.extend(q);
+  return b.isEmpty() ? b : Eigen::AlignedBox2d(b.min().array() - h, b.max().array() + h);
+}
+
 [[nodiscard]] inline Vec2 mean_direction(const std::vector<Vec2>& line) {
   const Vec2 d = line.back() - line.front();
   return d.norm() > 0 ? Vec2(d.normalized()) : Vec2(1, 0);
@@ -307,6 +322,41 @@ using OrthoAffineFit = AffineFit;
 }
 
 }  // namespace detail
+
+/// Which derived lane a point lies on: the nearest lane (by lateral offset) whose centre line has
+/// an interior foot within half the lane's width and, when a direction is given, whose mean
+/// direction is within the heading tolerance of it; -1 on none. Each lane's bounding box grown by
+/// half its width skips most lanes without a projection. Keeps a reference to the lanes.
+class LaneLocator {
+ public:
+  /// @param cos_tolerance cosine of the heading tolerance of the directional lookup
+  explicit LaneLocator(const std::vector<DerivedLane>& lanes, double cos_tolerance = 1)
+      : lanes_(&lanes), cos_tol_(cos_tolerance) {
+    for (const auto& l : lanes)
+      dir_.push_back(detail::mean_direction(l.centre_px)),
+          box_.push_back(detail::grown_box(l.centre_px, l.width_px / 2));
+  }
+  [[nodiscard]] std::int64_t operator()(const Vec2& p, const Vec2* u = nullptr) const {
+    std::int64_t best = -1;
+    double best_lat = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < lanes_->size(); ++i) {
+      if ((u != nullptr && dir_[i].dot(*u) < cos_tol_) || !box_[i].contains(p)) continue;
+      const DerivedLane& l = (*lanes_)[i];
+      const auto f = detail::project_onto(l.centre_px, p);
+      if (!f.interior || std::abs(f.lateral) > l.width_px / 2) continue;
+      if (std::abs(f.lateral) < best_lat) best_lat = std::abs(f.lateral), best = static_cast<std::int64_t>(i);
+    }
+    return best;
+  }
+  /// Lane i's mean direction (its centre line's end minus its start, unit).
+  [[nodiscard]] const Vec2& direction(std::size_t i) const { return dir_[i]; }
+
+ private:
+  const std::vector<DerivedLane>* lanes_;
+  double cos_tol_;
+  std::vector<Vec2> dir_;
+  std::vector<Eigen::AlignedBox2d> box_;
+};
 
 /// Derives lanes, sections, stop lines and turning movements from a dataset's trajectories
 /// (Vehicle_ID, Frame_Number, Ortho_X/Y, Vehicle_Speed, Vehicle_Length; Local_X/Y for the scale).
@@ -897,30 +947,12 @@ using OrthoAffineFit = AffineFit;
   });
   {
     std::vector<DerivedLane> sorted;
-    std::vector<Vec2> sdir;
-    for (const std::size_t i : perm) sorted.push_back(std::move(out.lanes[i])), sdir.push_back(ldir[i]);
-    out.lanes = std::move(sorted), ldir = std::move(sdir);
+    for (const std::size_t i : perm) sorted.push_back(std::move(out.lanes[i]));
+    out.lanes = std::move(sorted);
   }
 
-  // which lane a point moving along u is on (-1 = none)
-  // each lane's bounding box grown by half its width: most lanes are skipped without a projection
-  std::vector<Eigen::AlignedBox2d> lane_box(nl);
-  for (std::size_t i = 0; i < nl; ++i) {
-    for (const Vec2& q : out.lanes[i].centre_px) lane_box[i].extend(q);
-    const double h = out.lanes[i].width_px / 2;
-    lane_box[i] = Eigen::AlignedBox2d(lane_box[i].min().array() - h, lane_box[i].max().array() + h);
-  }
-  const auto lane_of = [&](const Vec2& p, const Vec2* u) -> std::int64_t {
-    std::int64_t best = -1;
-    double best_lat = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < nl; ++i) {
-      if ((u != nullptr && ldir[i].dot(*u) < cos_tol) || !lane_box[i].contains(p)) continue;
-      const auto f = detail::project_onto(out.lanes[i].centre_px, p);
-      if (!f.interior || std::abs(f.lateral) > out.lanes[i].width_px / 2) continue;
-      if (std::abs(f.lateral) < best_lat) best_lat = std::abs(f.lateral), best = static_cast<std::int64_t>(i);
-    }
-    return best;
-  };
+  // which lane a point moving along u is on (-1 = none); the lanes' directions in their new order
+  const LaneLocator lane_of(out.lanes, cos_tol);
 
   // 8. stop lines: standing fronts per lane (the standing vehicle's lane by position alone, up to
   // stop_search_m beyond the lane's end: the straight part of a turning lane ends before its line)
@@ -1020,10 +1052,10 @@ using OrthoAffineFit = AffineFit;
     TurningMovement m;
     m.from = ab.first, m.to = ab.second, m.vehicles = list.size();
     m.share = static_cast<double>(list.size()) / static_cast<double>(from_total[ab.first]);
-    const double dh = std::remainder(std::atan2(ldir[ab.second].y(), ldir[ab.second].x()) -
-                                         std::atan2(ldir[ab.first].y(), ldir[ab.first].x()),
-                                     2 * std::numbers::pi) *
-                      180 / std::numbers::pi;
+    const Vec2 &u_to = lane_of.direction(ab.second), &u_from = lane_of.direction(ab.first);
+    const double dh =
+        std::remainder(std::atan2(u_to.y(), u_to.x()) - std::atan2(u_from.y(), u_from.x()), 2 * std::numbers::pi) *
+        180 / std::numbers::pi;
     m.turn = std::abs(dh) < o.straight_deg         ? Turn::straight
              : std::abs(dh) > 180 - o.straight_deg ? Turn::u_turn
              : dh < 0                              ? Turn::left
